@@ -1,0 +1,200 @@
+#include "app/cli/CliOptions.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "io/data/Error.h"
+
+namespace cv::app {
+
+namespace {
+
+double parseNumber(const std::string& option, const std::string& text) {
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(v))
+        throw UsageError(option + ": \"" + text + "\" is not a number");
+    return v;
+}
+
+std::vector<double> parseNumbers(const std::string& option, const std::string& text, std::size_t n,
+                                 char sep = ',') {
+    std::vector<double> out;
+    std::stringstream ss(text);
+    std::string part;
+    while (std::getline(ss, part, sep)) out.push_back(parseNumber(option, part));
+    if (out.size() != n)
+        throw UsageError(option + ": expected " + std::to_string(n) + " numbers separated by '" +
+                         std::string(1, sep) + "', got \"" + text + "\"");
+    return out;
+}
+
+std::array<float, 3> parseColor(const std::string& text) {
+    if (text.size() != 7 || text[0] != '#') throw UsageError("color=" + text + ": expected #rrggbb");
+    std::array<float, 3> c{};
+    for (int i = 0; i < 3; ++i) {
+        char* end = nullptr;
+        const std::string hex = text.substr(std::size_t(1 + 2 * i), 2);
+        const long v = std::strtol(hex.c_str(), &end, 16);
+        if (*end != '\0') throw UsageError("color=" + text + ": expected #rrggbb");
+        c[std::size_t(i)] = float(v) / 255.0f;
+    }
+    return c;
+}
+
+}  // namespace
+
+render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role) {
+    std::vector<std::string> parts;
+    std::stringstream ss(spec);
+    std::string part;
+    while (std::getline(ss, part, ',')) parts.push_back(part);
+    if (parts.empty()) throw UsageError("empty layer specification");
+    render::Layer layer;
+    layer.role = role;
+    const bool focus = role == render::LayerRole::Focus;
+    layer.shader = focus ? render::SurfaceShader::Bone : render::SurfaceShader::Skin;
+    const std::string& source = parts[0];
+    if (source.rfind("iso:", 0) == 0) {
+        layer.isoHu = parseNumber("iso", source.substr(4));
+    } else if (source.rfind("segment:", 0) == 0 || source == "volume" || source.rfind("mesh:", 0) == 0) {
+        throw UsageError("layer \"" + source + "\": segment, volume and mesh layers are not in this "
+                         "version yet; use iso:HU");
+    } else {
+        throw UsageError("layer \"" + source + "\": expected iso:HU, segment:NAME, volume or mesh:FILE");
+    }
+    for (std::size_t i = 1; i < parts.size(); ++i) {
+        const auto eq = parts[i].find('=');
+        const std::string key = parts[i].substr(0, eq);
+        const std::string value = eq == std::string::npos ? "" : parts[i].substr(eq + 1);
+        if (key == "shader") {
+            if (!render::parseShader(value, layer.shader))
+                throw UsageError("shader=" + value + ": expected skin, bone, diffuse or gooch");
+        } else if (key == "color") {
+            layer.color = parseColor(value);
+        } else {
+            throw UsageError("layer option \"" + parts[i] + "\": expected shader=... or color=#rrggbb");
+        }
+    }
+    return layer;
+}
+
+CliOptions parseCommandLine(const std::vector<std::string>& args) {
+    CliOptions o;
+    std::vector<render::Layer> layers;
+    bool presetGiven = false;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> const std::string& {
+            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+            return args[++i];
+        };
+        auto number = [&]() { return parseNumber(a, value()); };
+        if (a == "--help" || a == "-h") o.help = true;
+        else if (a == "--dicom") o.study.dicomFolder = value();
+        else if (a == "--series") o.study.series = value();
+        else if (a == "--volume") o.study.volumeFile = value();
+        else if (a == "--labels") o.study.labelsFile = value();
+        else if (a == "--label-names") o.study.labelNames = value();
+        else if (a == "--sample") o.study.sample = value();
+        else if (a == "--context") layers.push_back(parseLayerSpec(value(), render::LayerRole::Context));
+        else if (a == "--focus") layers.push_back(parseLayerSpec(value(), render::LayerRole::Focus));
+        else if (a == "--preset") {
+            if (value() != "skin-bone") throw UsageError("--preset: the preset is skin-bone");
+            presetGiven = true;
+        } else if (a == "--hotspot") {
+            const auto v = parseNumbers(a, value(), 2);
+            o.hotspotPixel = std::array<int, 2>{int(std::lround(v[0])), int(std::lround(v[1]))};
+        } else if (a == "--hotspot-lps") {
+            const auto v = parseNumbers(a, value(), 3);
+            o.hotspotLps = Vec3{v[0], v[1], v[2]};
+        } else if (a == "--radius") {
+            o.view.radiusMm = number();
+            o.radiusGiven = true;
+            if (!(o.view.radiusMm > 0)) throw UsageError("--radius must be positive (mm)");
+        } else if (a == "--importance") {
+            if (!render::parseImportance(value(), o.view.importance))
+                throw UsageError("--importance: expected curvature, distance or view-distance");
+        } else if (a == "--context-weight") o.view.contextWeight = number();
+        else if (a == "--distance-scale") {
+            o.view.distanceScaleMm = number();
+            if (!(o.view.distanceScaleMm > 0)) throw UsageError("--distance-scale must be positive (mm)");
+        } else if (a == "--border") o.view.border = number();
+        else if (a == "--view") {
+            if (!render::parseView(value(), o.view.camera.view))
+                throw UsageError("--view: expected anterior, posterior, left, right, superior or inferior");
+        } else if (a == "--rotate") {
+            const auto v = parseNumbers(a, value(), 2);
+            o.view.camera.azimuthDeg = v[0];
+            o.view.camera.elevationDeg = v[1];
+        } else if (a == "--zoom") {
+            o.view.camera.zoom = number();
+            if (!(o.view.camera.zoom > 0)) throw UsageError("--zoom must be positive");
+        } else if (a == "--size") {
+            const auto v = parseNumbers(a, value(), 2, 'x');
+            o.width = int(v[0]);
+            o.height = int(v[1]);
+            if (o.width < 1 || o.height < 1 || v[0] != o.width || v[1] != o.height)
+                throw UsageError("--size: expected WxH in whole pixels, e.g. 800x600");
+        } else if (a == "--out") o.outPng = value();
+        else if (a == "--force") o.force = true;
+        else if (a == "--transparent") o.view.transparentBackground = true;
+        else if (a == "--info") o.info = true;
+        else if (a == "--probe-lps") {
+            const auto v = parseNumbers(a, value(), 3);
+            o.probes.push_back({v[0], v[1], v[2]});
+        } else if (a == "--timing") o.timing = true;
+        else if (a == "--frames") o.frames = int(number());
+        else if (a == "--hotspot-frames") o.hotspotFrames = int(number());
+        else if (a == "--measure") {
+            const auto v = parseNumbers(a, value(), 2);
+            o.measures.push_back({int(std::lround(v[0])), int(std::lround(v[1]))});
+        } else if (a == "--step") {
+            o.view.stepVoxels = number();
+            if (!(o.view.stepVoxels > 0.01 && o.view.stepVoxels <= 4))
+                throw UsageError("--step: the ray step is between 0.01 and 4 voxels");
+        } else if (a == "--debug-view") {
+            const std::string v = value();
+            using D = render::DebugView;
+            if (v == "off") o.view.debugView = D::Off;
+            else if (v == "positions") o.view.debugView = D::Positions;
+            else if (v == "normals") o.view.debugView = D::Normals;
+            else if (v == "curvature") o.view.debugView = D::Curvature;
+            else if (v == "importance") o.view.debugView = D::Importance;
+            else throw UsageError("--debug-view: expected off, positions, normals, curvature or importance");
+        } else if (a == "--debug-layer") o.view.debugLayer = int(number());
+        else throw UsageError("unknown option \"" + a + "\" (see --help)");
+    }
+    if (o.frames < 0 || o.hotspotFrames < 0) throw UsageError("--frames and --hotspot-frames count from 0");
+    if (!layers.empty()) {
+        if (presetGiven) throw UsageError("--preset cannot be combined with --context/--focus");
+        if (int(layers.size()) > render::ViewSettings::kMaxLayers)
+            throw UsageError("at most " + std::to_string(render::ViewSettings::kMaxLayers) + " layers");
+        o.view.layers = layers;
+    }
+    if (o.hotspotPixel && o.hotspotLps) throw UsageError("give --hotspot or --hotspot-lps, not both");
+    if (!o.info && !o.help && o.outPng.empty() && !o.timing && o.measures.empty())
+        throw UsageError("nothing to do: give --out FILE.png, --info, --timing or --measure");
+    return o;
+}
+
+const char* usageText() {
+    return R"(clearview-render: ClearView focus+context images of a CT, without a window.
+
+Input:   --dicom DIR [--series UID|N] | --volume FILE | --sample head|abdomen
+         [--labels FILE] [--label-names FILE]        (default: the bundled sample "head")
+Layers:  --context SPEC --focus SPEC  (SPEC: iso:HU[,shader=skin|bone|diffuse|gooch][,color=#rrggbb])
+         --preset skin-bone            (default: skin -500 HU context, bone 300 HU focus)
+Hotspot: --hotspot X,Y | --hotspot-lps X,Y,Z  --radius MM  --context-weight W
+         --importance curvature|distance|view-distance  --distance-scale MM  --border B
+View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL  --zoom F
+         --size WxH  --step VOXELS  --debug-view off|positions|normals|curvature|importance
+Output:  --out FILE.png [--force] [--transparent]
+Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]
+         --measure X,Y ...
+Exit:    0 success, 2 bad usage, 3 bad input or output, 4 graphics failure.
+)";
+}
+
+}  // namespace cv::app

@@ -1,0 +1,40 @@
+// The clearview-render command line (../shared/CLI.md) parsed into our settings struct plus what
+// only the CLI needs. Throws cv::UsageError with a message naming the option.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/common/Study.h"
+#include "render/ViewSettings.h"
+
+namespace cv::app {
+
+struct CliOptions {
+    StudyRequest study;
+    render::ViewSettings view = render::skinBonePreset();
+    bool radiusGiven = false;
+
+    std::optional<std::array<int, 2>> hotspotPixel;  // origin top-left
+    std::optional<Vec3> hotspotLps;
+
+    int width = 800, height = 600;
+    std::string outPng;
+    bool force = false;  // replace an existing output file
+
+    bool info = false;
+    std::vector<Vec3> probes;  // --probe-lps
+    bool timing = false;
+    int frames = 0, hotspotFrames = 0;
+    std::vector<std::array<int, 2>> measures;
+    bool help = false;
+};
+
+CliOptions parseCommandLine(const std::vector<std::string>& args);
+const char* usageText();
+
+// "iso:-500,shader=skin,color=#ffeedd" -> a layer of the given role.
+render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role);
+
+}  // namespace cv::app

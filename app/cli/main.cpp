@@ -1,0 +1,196 @@
+// clearview-render: the ClearView renderer without a window (../shared/CLI.md).
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli/CliOptions.h"
+#include "app/common/InfoReport.h"
+#include "app/common/OutputPolicy.h"
+#include "app/common/Study.h"
+#include "io/data/Error.h"
+#include "render/OffscreenTarget.h"
+#include "render/PngImage.h"
+#include "render/Renderer.h"
+#include "render/gl/HeadlessContext.h"
+
+namespace {
+
+using namespace cv;
+using json = nlohmann::ordered_json;
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+json vec(Vec3 v) { return {v.x, v.y, v.z}; }
+
+io::Progress terminalProgress() {
+    if (!isatty(STDERR_FILENO)) return {};
+    return [last = -1](double f) mutable {
+        const int pct = int(std::lround(f * 100));
+        if (pct != last) {
+            std::fprintf(stderr, "\rloading %3d%%%s", pct, pct >= 100 ? "\n" : "");
+            last = pct;
+        }
+        return true;
+    };
+}
+
+// The focus point for the final image: --hotspot-lps, --hotspot X,Y (the focus hit there), or by
+// default the focus hit under the image's centre. Without a focus hit the context stays opaque.
+void placeHotspot(const app::CliOptions& o, render::Renderer& r, render::ViewSettings& s) {
+    if (o.hotspotLps) {
+        s.hasFocusPoint = true;
+        s.focusPoint = *o.hotspotLps;
+        return;
+    }
+    const int x = o.hotspotPixel ? (*o.hotspotPixel)[0] : o.width / 2;
+    const int y = o.hotspotPixel ? (*o.hotspotPixel)[1] : o.height / 2;
+    r.setSettings(s);
+    if (const auto hit = r.focusHitAt(x, y)) {
+        s.hasFocusPoint = true;
+        s.focusPoint = *hit;
+    } else if (o.hotspotPixel) {
+        std::cerr << "note: no focus surface under pixel (" << x << "," << y
+                  << "); the context stays opaque\n";
+    }
+}
+
+json runTiming(const app::CliOptions& o, render::Renderer& r, const render::ViewSettings& base,
+               GLuint fbo) {
+    // One untimed frame first: the GL driver compiles its shader variants at first use.
+    r.setSettings(base);
+    r.render(fbo);
+    r.setTimingEnabled(true);
+    std::vector<double> extract, composite;
+    const int frames = std::max(o.frames, 1);
+    for (int f = 1; f <= frames; ++f) {
+        render::ViewSettings s = base;
+        s.camera.azimuthDeg += 360.0 * f / frames;  // the last frame is the requested view again
+        r.setSettings(s);
+        r.render(fbo);
+        const render::PassTimings t = r.lastTimings();
+        extract.push_back(t.extractionMs + t.curvatureMs + t.proximityMs);
+        composite.push_back(t.compositeMs);
+    }
+    // Hotspot moves: focus points on a circle around the centre, found before timing starts.
+    r.setSettings(base);
+    std::vector<Vec3> points;
+    for (int m = 0; m < o.hotspotFrames; ++m) {
+        const double a = 6.283185307179586 * m / std::max(o.hotspotFrames, 1);
+        const int x = int(o.width * (0.5 + 0.25 * std::cos(a)));
+        const int y = int(o.height * (0.5 + 0.25 * std::sin(a)));
+        points.push_back(r.focusHitAt(x, y).value_or(base.focusPoint));
+    }
+    std::vector<double> hotspot;
+    for (const Vec3& p : points) {
+        render::ViewSettings s = base;
+        s.hasFocusPoint = true;
+        s.focusPoint = p;
+        r.setSettings(s);
+        r.render(fbo);
+        hotspot.push_back(r.lastTimings().compositeMs);
+    }
+    r.setTimingEnabled(false);
+    r.setSettings(base);
+    json j;
+    j["width"] = o.width;
+    j["height"] = o.height;
+    j["layers"] = base.layers.size();
+    j["extract_ms"] = median(extract);
+    j["composite_ms"] = median(hotspot.empty() ? composite : hotspot);
+    j["frames"] = frames;
+    j["hotspot_frames"] = o.hotspotFrames;
+    return j;
+}
+
+json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::ViewSettings& s) {
+    json list = json::array();
+    for (const auto& px : o.measures) {
+        const render::PixelProbe p = r.probe(px[0], px[1]);
+        json layers = json::array();
+        for (std::size_t i = 0; i < p.layers.size(); ++i) {
+            const render::Layer& l = s.layers[i];
+            layers.push_back({{"role", render::toString(l.role)},
+                              {"spec", "iso:" + json(l.isoHu).dump()},
+                              {"hit_lps", p.layers[i].hit ? vec(p.layers[i].lps) : json(nullptr)}});
+        }
+        list.push_back({{"pixel", {px[0], px[1]}},
+                        {"layers", layers},
+                        {"normal_distance_mm", p.normalDistanceMm ? json(*p.normalDistanceMm) : json(nullptr)},
+                        {"view_distance_mm", p.viewDistanceMm ? json(*p.viewDistanceMm) : json(nullptr)}});
+    }
+    return list;
+}
+
+int run(const std::vector<std::string>& args) {
+    const app::CliOptions o = app::parseCommandLine(args);
+    if (o.help) {
+        std::cout << app::usageText();
+        return 0;
+    }
+    const app::Study study = app::loadStudy(o.study, terminalProgress());
+    if (!study.seriesChoice.empty()) std::cerr << study.seriesChoice << "\n";
+    for (const std::string& n : study.notices) std::cerr << "notice: " << n << "\n";
+    if (o.info) {
+        std::cout << app::infoReport(study, o.probes).dump(2) << "\n";
+        return 0;
+    }
+    if (!o.outPng.empty()) app::checkOutputPath(o.outPng, study.inputFolders, o.force);
+
+    render::gl::HeadlessContext context;
+    render::Renderer renderer;
+    renderer.setVolume(study.volume);
+    renderer.setViewport(o.width, o.height);
+    render::ViewSettings s = o.view;
+    if (!o.radiusGiven) s.radiusMm = 0.15 * study.volume.grid.diagonalMm();
+    placeHotspot(o, renderer, s);
+    renderer.setSettings(s);
+
+    render::OffscreenTarget target(o.width, o.height);
+    json report;
+    if (o.timing) report = runTiming(o, renderer, s, target.framebuffer());
+    renderer.render(target.framebuffer());
+    if (!o.measures.empty()) report["measures"] = runMeasures(o, renderer, s);
+
+    if (!o.outPng.empty()) {
+        render::RgbaImage image = target.read();
+        if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+            throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
+        render::writePng(o.outPng, image);
+        std::cerr << "wrote " << o.outPng << "\n";
+    }
+    if (!report.is_null()) std::cout << report.dump(2) << "\n";
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(std::vector<std::string>(argv + 1, argv + argc));
+    } catch (const UsageError& e) {
+        std::cerr << "clearview-render: " << e.what() << "\n";
+        return 2;
+    } catch (const InputError& e) {
+        std::cerr << "clearview-render: " << e.what() << "\n";
+        return 3;
+    } catch (const OutputError& e) {
+        std::cerr << "clearview-render: " << e.what() << "\n";
+        return 3;
+    } catch (const GraphicsError& e) {
+        std::cerr << "clearview-render: graphics failure: " << e.what() << "\n";
+        return 4;
+    } catch (const std::exception& e) {
+        std::cerr << "clearview-render: " << e.what() << "\n";
+        return 3;
+    }
+}

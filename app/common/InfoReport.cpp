@@ -1,0 +1,58 @@
+#include "app/common/InfoReport.h"
+
+#include <algorithm>
+
+#include "segmentation/LabelOps.h"
+
+namespace cv::app {
+
+std::optional<double> probeLps(const Volume& volume, Vec3 lps) {
+    double v = 0;
+    if (!sampleTrilinear(volume.grid, volume.voxels, volume.grid.lpsToIndex(lps), v)) return std::nullopt;
+    return v;
+}
+
+nlohmann::ordered_json infoReport(const Study& s, const std::vector<Vec3>& probes) {
+    using json = nlohmann::ordered_json;
+    const Volume& v = s.volume;
+    const Grid& g = v.grid;
+    json j;
+    j["dims"] = {g.dims[0], g.dims[1], g.dims[2]};
+    j["spacing"] = {g.spacing.x, g.spacing.y, g.spacing.z};
+    j["origin"] = {g.origin.x, g.origin.y, g.origin.z};
+    json dir = json::array();
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) dir.push_back(g.direction.m[r][c]);
+    j["direction"] = dir;
+    j["modality"] = v.study.modality;
+    j["series_uid"] = v.study.seriesUid;
+    j["study_uid"] = v.study.studyUid;
+    j["slices"] = v.study.slices > 0 ? v.study.slices : g.dims[2];
+    const auto [lo, hi] = std::minmax_element(v.voxels.begin(), v.voxels.end());
+    j["min"] = v.voxels.empty() ? 0 : int(*lo);
+    j["max"] = v.voxels.empty() ? 0 : int(*hi);
+    j["warnings"] = s.notices;
+    if (s.labelsAsStored) {
+        json labels = json::array();
+        const auto stats = seg::segmentStats(*s.labelsAsStored);
+        for (std::size_t i = 0; i < stats.size(); ++i) {
+            labels.push_back({{"value", stats[i].value},
+                              {"name", s.labelsAsStored->segments[i].name},
+                              {"voxels", stats[i].voxels},
+                              {"centroid_lps",
+                               {stats[i].centroidLps.x, stats[i].centroidLps.y, stats[i].centroidLps.z}}});
+        }
+        j["labels"] = labels;
+    }
+    if (!probes.empty()) {
+        json list = json::array();
+        for (const Vec3& p : probes) {
+            const auto value = probeLps(v, p);
+            list.push_back({{"lps", {p.x, p.y, p.z}}, {"value", value ? json(*value) : json(nullptr)}});
+        }
+        j["probes"] = list;
+    }
+    return j;
+}
+
+}  // namespace cv::app

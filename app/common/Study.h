@@ -1,0 +1,45 @@
+// What the user asked to open (a DICOM folder, a volume file, a bundled sample, labels) and the
+// loaded result. Shared by the window and the CLI so both open data the same way.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/VolumeReaders.h"
+#include "io/data/LabelMap.h"
+#include "io/data/Volume.h"
+
+namespace cv::app {
+
+struct StudyRequest {
+    std::string dicomFolder;   // --dicom
+    std::string series;        // --series UID|N
+    std::string volumeFile;    // --volume
+    std::string labelsFile;    // --labels
+    std::string labelNames;    // --label-names
+    std::string sample;        // --sample head|abdomen; used when nothing else is given
+
+    bool operator==(const StudyRequest&) const = default;
+};
+
+struct Study {
+    Volume volume;
+    std::optional<LabelMap> labels;          // resampled onto the volume's grid
+    std::optional<LabelMap> labelsAsStored;  // on its own grid (statistics are taken here)
+    std::string seriesChoice;                // which DICOM series was taken, and why
+    std::vector<std::string> notices;        // warnings the user should read (geometry, resampling)
+    std::vector<std::string> inputFolders;   // folders nothing may be written into
+};
+
+// The folder of the bundled samples: $CLEARVIEW_SAMPLES, else next to the executable
+// (../share/clearview/samples), else the source tree's resources/samples.
+std::string samplesFolder();
+// Fills in the bundled sample's paths when the request names no input (default "head").
+// Throws UsageError for an unknown sample name.
+StudyRequest resolveSample(const StudyRequest& request);
+
+// Loads everything or throws (InputError, Cancelled): never a half-loaded study.
+Study loadStudy(const StudyRequest& request, const io::Progress& progress = {});
+
+}  // namespace cv::app

@@ -1,0 +1,240 @@
+#include "app/gui/MainWindow.h"
+
+#include <QAction>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QSlider>
+#include <QStatusBar>
+#include <QtConcurrent/QtConcurrent>
+
+#include <cmath>
+
+#include "app/common/OutputPolicy.h"
+#include "app/gui/Viewport.h"
+#include "io/data/Error.h"
+#include "render/PngImage.h"
+
+namespace cv::app {
+
+MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+    setWindowTitle("ClearView");
+    viewport_ = new Viewport(this);
+    setCentralWidget(viewport_);
+    buildMenus();
+    buildControls();
+    connect(viewport_, &Viewport::settingsChanged, this, &MainWindow::syncControls);
+    connect(viewport_, &Viewport::cursorInfo, cursorLabel_, &QLabel::setText);
+    connect(viewport_, &Viewport::graphicsFailed, this,
+            [this](const QString& m) { showError("Graphics failure", m); });
+    connect(&watcher_, &QFutureWatcher<std::shared_ptr<Study>>::finished, this, &MainWindow::onLoadFinished);
+    resize(1200, 800);
+}
+
+MainWindow::~MainWindow() {
+    cancelLoading();
+    watcher_.waitForFinished();
+}
+
+void MainWindow::buildMenus() {
+    QMenu* file = menuBar()->addMenu("&File");
+    QAction* openDicom = file->addAction("Open &DICOM Folder...", this, [this] {
+        const QString dir = QFileDialog::getExistingDirectory(this, "Open DICOM folder");
+        if (!dir.isEmpty()) openStudy(StudyRequest{dir.toStdString(), "", "", "", "", ""});
+    });
+    openDicom->setShortcut(QKeySequence::Open);
+    file->addAction("Open &Volume File...", this, [this] {
+        const QString f = QFileDialog::getOpenFileName(
+            this, "Open volume", {}, "Volumes (*.nii *.nii.gz *.nrrd *.nhdr *.mha *.mhd *.vti)");
+        if (!f.isEmpty()) openStudy(StudyRequest{"", "", f.toStdString(), "", "", ""});
+    });
+    QMenu* samples = file->addMenu("Open &Sample");
+    samples->addAction("&Head CT (skull phantom)", this,
+                       [this] { openStudy(StudyRequest{"", "", "", "", "", "head"}); });
+    samples->addAction("&Abdomen CT with organ labels", this,
+                       [this] { openStudy(StudyRequest{"", "", "", "", "", "abdomen"}); });
+    file->addSeparator();
+    QAction* save = file->addAction("Save &Image...", this, &MainWindow::saveImage);
+    save->setShortcut(QKeySequence::Save);
+    file->addSeparator();
+    QAction* quit = file->addAction("&Quit", this, &QWidget::close);
+    quit->setShortcut(QKeySequence::Quit);
+
+    QMenu* view = menuBar()->addMenu("&View");
+    const std::pair<const char*, render::ViewDirection> views[] = {
+        {"&Anterior", render::ViewDirection::Anterior}, {"&Posterior", render::ViewDirection::Posterior},
+        {"&Left", render::ViewDirection::Left},         {"&Right", render::ViewDirection::Right},
+        {"&Superior", render::ViewDirection::Superior}, {"&Inferior", render::ViewDirection::Inferior}};
+    const char keys[] = {'A', 'P', 'L', 'R', 'S', 'I'};
+    for (int i = 0; i < 6; ++i) {
+        const render::ViewDirection dir = views[i].second;
+        QAction* a = view->addAction(views[i].first, this, [this, dir] {
+            updateSettings([dir](render::ViewSettings& s) { s.camera = render::CameraSettings{dir, 0, 0, 1}; });
+        });
+        a->setShortcut(QKeySequence(QChar(keys[i])));
+    }
+}
+
+void MainWindow::buildControls() {
+    auto* dock = new QDockWidget("Hotspot", this);
+    dock->setObjectName("hotspotDock");
+    auto* panel = new QWidget(dock);
+    auto* form = new QFormLayout(panel);
+
+    radius_ = new QSlider(Qt::Horizontal, panel);
+    radius_->setObjectName("radiusSlider");
+    radius_->setRange(2, 300);
+    radiusLabel_ = new QLabel(panel);
+    auto* radiusRow = new QHBoxLayout;
+    radiusRow->addWidget(radius_);
+    radiusRow->addWidget(radiusLabel_);
+    form->addRow("Radius", radiusRow);
+    connect(radius_, &QSlider::valueChanged, this, [this](int v) {
+        if (!syncing_) updateSettings([v](render::ViewSettings& s) { s.radiusMm = v; });
+    });
+
+    weight_ = new QSlider(Qt::Horizontal, panel);
+    weight_->setObjectName("weightSlider");
+    weight_->setRange(0, 400);  // context weight w x 100
+    weightLabel_ = new QLabel(panel);
+    auto* weightRow = new QHBoxLayout;
+    weightRow->addWidget(weight_);
+    weightRow->addWidget(weightLabel_);
+    form->addRow("Context weight", weightRow);
+    connect(weight_, &QSlider::valueChanged, this, [this](int v) {
+        if (!syncing_) updateSettings([v](render::ViewSettings& s) { s.contextWeight = v / 100.0; });
+    });
+
+    importance_ = new QComboBox(panel);
+    importance_->addItems({"Curvature", "Distance to focus", "View distance"});
+    form->addRow("Importance", importance_);
+    connect(importance_, &QComboBox::currentIndexChanged, this, [this](int i) {
+        if (!syncing_)
+            updateSettings([i](render::ViewSettings& s) { s.importance = render::ImportanceMode(i); });
+    });
+
+    dock->setWidget(panel);
+    addDockWidget(Qt::RightDockWidgetArea, dock);
+
+    cursorLabel_ = new QLabel(this);
+    statusBar()->addWidget(cursorLabel_, 1);
+    progress_ = new QProgressBar(this);
+    progress_->setRange(0, 100);
+    progress_->setMaximumWidth(220);
+    progress_->hide();
+    cancel_ = new QPushButton("Cancel", this);
+    cancel_->hide();
+    connect(cancel_, &QPushButton::clicked, this, &MainWindow::cancelLoading);
+    statusBar()->addPermanentWidget(progress_);
+    statusBar()->addPermanentWidget(cancel_);
+    syncControls(viewport_->settings());
+}
+
+void MainWindow::syncControls(const render::ViewSettings& s) {
+    syncing_ = true;
+    radius_->setValue(int(std::lround(s.radiusMm)));
+    radiusLabel_->setText(QString("%1 mm").arg(s.radiusMm, 0, 'f', 0));
+    weight_->setValue(int(std::lround(s.contextWeight * 100)));
+    weightLabel_->setText(QString::number(s.contextWeight, 'f', 2));
+    importance_->setCurrentIndex(int(s.importance));
+    syncing_ = false;
+}
+
+void MainWindow::updateSettings(const std::function<void(render::ViewSettings&)>& change) {
+    render::ViewSettings s = viewport_->settings();
+    change(s);
+    viewport_->setSettings(s);
+}
+
+void MainWindow::openStudy(const StudyRequest& request) {
+    cancelLoading();
+    watcher_.waitForFinished();
+    pending_ = request;
+    cancelFlag_ = std::make_shared<std::atomic<bool>>(false);
+    progress_->setValue(0);
+    progress_->show();
+    cancel_->show();
+    statusBar()->showMessage("Loading...");
+    auto flag = cancelFlag_;
+    QPointer<QProgressBar> bar = progress_;
+    watcher_.setFuture(QtConcurrent::run([request, flag, bar]() {
+        io::Progress progress = [flag, bar](double f) {
+            QMetaObject::invokeMethod(bar, [bar, f] { if (bar) bar->setValue(int(f * 100)); },
+                                      Qt::QueuedConnection);
+            return !flag->load();
+        };
+        return std::make_shared<Study>(loadStudy(request, progress));
+    }));
+}
+
+bool MainWindow::isLoading() const { return watcher_.isRunning(); }
+
+void MainWindow::cancelLoading() {
+    if (cancelFlag_) cancelFlag_->store(true);
+}
+
+void MainWindow::onLoadFinished() {
+    progress_->hide();
+    cancel_->hide();
+    statusBar()->clearMessage();
+    std::shared_ptr<Study> loaded;
+    try {
+        loaded = watcher_.result();
+    } catch (const Cancelled&) {
+        statusBar()->showMessage("Loading cancelled", 4000);
+        return;
+    } catch (const std::exception& e) {
+        showError("Cannot open the study", QString::fromStdString(e.what()));
+        emit loadFailed(lastError_);
+        return;
+    }
+    study_ = loaded;
+    render::ViewSettings s = render::skinBonePreset();
+    s.radiusMm = std::round(0.15 * study_->volume.grid.diagonalMm());
+    viewport_->setVolume(std::shared_ptr<const Volume>(study_, &study_->volume));
+    viewport_->setSettings(s);
+    const StudyInfo& info = study_->volume.study;
+    const QString what = QString::fromStdString(
+        info.seriesDescription.empty() ? info.sourcePath : info.seriesDescription);
+    setWindowTitle(QString("ClearView - %1").arg(what));
+    QString notes;
+    for (const std::string& n : study_->notices) notes += QString::fromStdString(n) + "  ";
+    if (!notes.isEmpty()) statusBar()->showMessage(notes, 15000);
+    emit studyLoaded();
+}
+
+void MainWindow::showError(const QString& title, const QString& message) {
+    lastError_ = message;
+    auto* box = new QMessageBox(QMessageBox::Critical, title, message, QMessageBox::Ok, this);
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->open();  // window-modal, does not block the event loop
+}
+
+void MainWindow::saveImage() {
+    const QString path = QFileDialog::getSaveFileName(this, "Save image", "clearview.png", "PNG (*.png)");
+    if (path.isEmpty()) return;
+    const QImage img = viewport_->grabFramebuffer().convertToFormat(QImage::Format_RGBA8888);
+    render::RgbaImage out;
+    out.width = img.width();
+    out.height = img.height();
+    out.pixels.resize(std::size_t(out.width) * out.height * 4);
+    for (int y = 0; y < out.height; ++y)
+        std::memcpy(out.at(0, y), img.constScanLine(y), std::size_t(out.width) * 4);
+    try {
+        // The file dialog has already asked before replacing a file.
+        checkOutputPath(path.toStdString(), study_ ? study_->inputFolders : std::vector<std::string>{}, true);
+        render::writePng(path.toStdString(), out);
+        statusBar()->showMessage("Saved " + path, 5000);
+    } catch (const std::exception& e) {
+        showError("Cannot save the image", QString::fromStdString(e.what()));
+    }
+}
+
+}  // namespace cv::app

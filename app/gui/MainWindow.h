@@ -1,0 +1,71 @@
+// The ClearView main window: the viewport, the hotspot controls, loading in the background with a
+// progress bar and Cancel, and a dialog for anything that cannot be opened.
+#pragma once
+
+#include <QFutureWatcher>
+#include <QMainWindow>
+
+#include <atomic>
+#include <memory>
+
+#include "app/common/Study.h"
+#include "render/ViewSettings.h"
+
+class QComboBox;
+class QLabel;
+class QProgressBar;
+class QPushButton;
+class QSlider;
+
+namespace cv::app {
+
+class Viewport;
+
+class MainWindow : public QMainWindow {
+    Q_OBJECT
+public:
+    explicit MainWindow(QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    // Starts loading in the background; the current study stays shown until the new one is
+    // complete. A failure shows a dialog and keeps the previous state.
+    void openStudy(const StudyRequest& request);
+    bool isLoading() const;
+    void cancelLoading();
+
+    Viewport* viewport() const { return viewport_; }
+    const Study* study() const { return study_.get(); }
+    QString lastError() const { return lastError_; }
+
+signals:
+    void studyLoaded();
+    void loadFailed(const QString& message);
+
+private:
+    void buildMenus();
+    void buildControls();
+    void onLoadFinished();
+    void syncControls(const render::ViewSettings& s);
+    void updateSettings(const std::function<void(render::ViewSettings&)>& change);
+    void showError(const QString& title, const QString& message);
+    void saveImage();
+
+    Viewport* viewport_ = nullptr;
+    QSlider* radius_ = nullptr;
+    QLabel* radiusLabel_ = nullptr;
+    QSlider* weight_ = nullptr;
+    QLabel* weightLabel_ = nullptr;
+    QComboBox* importance_ = nullptr;
+    QLabel* cursorLabel_ = nullptr;
+    QProgressBar* progress_ = nullptr;
+    QPushButton* cancel_ = nullptr;
+
+    std::shared_ptr<Study> study_;
+    QFutureWatcher<std::shared_ptr<Study>> watcher_;
+    std::shared_ptr<std::atomic<bool>> cancelFlag_;
+    StudyRequest pending_;
+    QString lastError_;
+    bool syncing_ = false;
+};
+
+}  // namespace cv::app

@@ -1,0 +1,161 @@
+#include "app/gui/Viewport.h"
+
+#include <QMouseEvent>
+#include <QWheelEvent>
+
+#include <algorithm>
+#include <cmath>
+
+#include "io/data/Error.h"
+
+namespace cv::app {
+
+Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent) {
+    setMouseTracking(true);
+    setMinimumSize(320, 240);
+    setFocusPolicy(Qt::StrongFocus);
+}
+
+Viewport::~Viewport() {
+    // GL objects must die with their context current.
+    makeCurrent();
+    renderer_.reset();
+    doneCurrent();
+}
+
+void Viewport::setVolume(std::shared_ptr<const Volume> volume) {
+    volume_ = std::move(volume);
+    volumeDirty_ = true;
+    renderedVolume_ = false;
+    update();
+}
+
+void Viewport::setSettings(const render::ViewSettings& s) {
+    settings_ = s;
+    emit settingsChanged(settings_);
+    update();
+}
+
+render::PassCounts Viewport::passCounts() const {
+    return renderer_ ? renderer_->passCounts() : render::PassCounts{};
+}
+
+void Viewport::initializeGL() {
+    try {
+        renderer_ = std::make_unique<render::Renderer>();
+    } catch (const std::exception& e) {
+        graphicsError_ = QString::fromStdString(e.what());
+        emit graphicsFailed(graphicsError_);
+    }
+}
+
+void Viewport::resizeGL(int, int) { update(); }
+
+void Viewport::paintGL() {
+    if (!renderer_) return;
+    try {
+        if (volumeDirty_ && volume_) {
+            renderer_->setVolume(*volume_);
+            volumeDirty_ = false;
+        }
+        renderer_->setViewport(int(width() * devicePixelRatioF()), int(height() * devicePixelRatioF()));
+        renderer_->setSettings(settings_);
+        renderer_->render(defaultFramebufferObject());
+        renderedVolume_ = renderer_->hasVolume();
+        emit frameRendered();
+    } catch (const std::exception& e) {
+        graphicsError_ = QString::fromStdString(e.what());
+        emit graphicsFailed(graphicsError_);
+    }
+}
+
+QPoint Viewport::toPixels(QPoint p) const {
+    const double dpr = devicePixelRatioF();
+    return {int(p.x() * dpr), int(p.y() * dpr)};
+}
+
+bool Viewport::moveHotspotTo(QPoint widgetPos) {
+    if (!renderer_ || !renderer_->hasVolume()) return false;
+    makeCurrent();
+    const QPoint px = toPixels(widgetPos);
+    std::optional<Vec3> hit;
+    try {
+        renderer_->setViewport(int(width() * devicePixelRatioF()), int(height() * devicePixelRatioF()));
+        renderer_->setSettings(settings_);
+        hit = renderer_->focusHitAt(px.x(), px.y());
+    } catch (const std::exception& e) {
+        graphicsError_ = QString::fromStdString(e.what());
+    }
+    doneCurrent();
+    if (!hit) return false;  // off the focus surface the hotspot stays where it was
+    settings_.hasFocusPoint = true;
+    settings_.focusPoint = *hit;
+    emit settingsChanged(settings_);
+    update();
+    return true;
+}
+
+void Viewport::reportCursor(QPoint widgetPos) {
+    if (!renderer_ || !renderer_->hasVolume() || !volume_) return;
+    makeCurrent();
+    const QPoint px = toPixels(widgetPos);
+    render::PixelProbe probe;
+    try {
+        probe = renderer_->probe(px.x(), px.y());
+    } catch (const std::exception&) {
+    }
+    doneCurrent();
+    QString text;
+    for (std::size_t i = 0; i < probe.layers.size(); ++i) {
+        if (!probe.layers[i].hit) continue;
+        const Vec3 p = probe.layers[i].lps;
+        double hu = 0;
+        const bool inside = sampleTrilinear(volume_->grid, volume_->voxels, volume_->grid.lpsToIndex(p), hu);
+        text = QString("%1 surface at L %2  P %3  S %4 mm%5")
+                   .arg(settings_.layers[i].role == render::LayerRole::Focus ? "focus" : "context")
+                   .arg(p.x, 0, 'f', 1).arg(p.y, 0, 'f', 1).arg(p.z, 0, 'f', 1)
+                   .arg(inside ? QString(", %1 HU").arg(std::lround(hu)) : QString());
+        break;
+    }
+    if (probe.viewDistanceMm)
+        text += QString("   focus %1 mm behind along the view").arg(*probe.viewDistanceMm, 0, 'f', 1);
+    emit cursorInfo(text);
+}
+
+void Viewport::mousePressEvent(QMouseEvent* e) {
+    if (e->button() == Qt::LeftButton) {
+        dragStart_ = e->position().toPoint();
+        dragCamera_ = settings_.camera;
+    }
+}
+
+void Viewport::mouseReleaseEvent(QMouseEvent* e) {
+    if (e->button() == Qt::LeftButton) dragStart_.reset();
+}
+
+void Viewport::mouseMoveEvent(QMouseEvent* e) {
+    const QPoint pos = e->position().toPoint();
+    if (dragStart_ && (e->buttons() & Qt::LeftButton)) {
+        const QPoint d = pos - *dragStart_;
+        render::ViewSettings s = settings_;
+        s.camera = dragCamera_;
+        s.camera.azimuthDeg -= d.x() * 0.4;
+        s.camera.elevationDeg = std::clamp(dragCamera_.elevationDeg + d.y() * 0.4, -89.0, 89.0);
+        setSettings(s);
+        return;
+    }
+    moveHotspotTo(pos);
+    reportCursor(pos);
+}
+
+void Viewport::wheelEvent(QWheelEvent* e) {
+    const double steps = e->angleDelta().y() / 120.0;
+    render::ViewSettings s = settings_;
+    if (e->modifiers() & Qt::ControlModifier)
+        s.radiusMm = std::clamp(s.radiusMm * std::pow(1.1, steps), 1.0, 1000.0);
+    else
+        s.camera.zoom = std::clamp(s.camera.zoom * std::pow(1.1, steps), 0.2, 20.0);
+    setSettings(s);
+}
+
+}  // namespace cv::app

@@ -1,0 +1,65 @@
+// The ClearView viewport: a QOpenGLWidget that hands its own GL context and framebuffer to the
+// renderer. The hotspot follows the mouse (compositing only); left-drag rotates, the wheel zooms,
+// Ctrl+wheel changes the focus radius.
+#pragma once
+
+#include <QOpenGLWidget>
+
+#include <memory>
+#include <optional>
+
+#include "io/data/Volume.h"
+#include "render/Renderer.h"
+#include "render/ViewSettings.h"
+
+namespace cv::app {
+
+class Viewport : public QOpenGLWidget {
+    Q_OBJECT
+public:
+    explicit Viewport(QWidget* parent = nullptr);
+    ~Viewport() override;
+
+    // Shows a new volume; takes effect at the next frame (the GL context may not exist yet).
+    void setVolume(std::shared_ptr<const Volume> volume);
+    std::shared_ptr<const Volume> volume() const { return volume_; }
+    void setSettings(const render::ViewSettings& settings);
+    const render::ViewSettings& settings() const { return settings_; }
+    // Places the hotspot on the focus surface under a widget position (logical pixels).
+    bool moveHotspotTo(QPoint widgetPos);
+    // How many passes of each kind have run (for tests and the status bar).
+    render::PassCounts passCounts() const;
+    bool hasRenderedVolume() const { return renderedVolume_; }
+    QString graphicsError() const { return graphicsError_; }
+
+signals:
+    void settingsChanged(const cv::render::ViewSettings& settings);
+    // Under the cursor: the LPS point on the nearest surface and the HU there; empty off the data.
+    void cursorInfo(const QString& text);
+    void frameRendered();
+    void graphicsFailed(const QString& message);
+
+protected:
+    void initializeGL() override;
+    void paintGL() override;
+    void resizeGL(int w, int h) override;
+    void mouseMoveEvent(QMouseEvent* e) override;
+    void mousePressEvent(QMouseEvent* e) override;
+    void mouseReleaseEvent(QMouseEvent* e) override;
+    void wheelEvent(QWheelEvent* e) override;
+
+private:
+    QPoint toPixels(QPoint widgetPos) const;
+    void reportCursor(QPoint widgetPos);
+
+    std::unique_ptr<render::Renderer> renderer_;
+    std::shared_ptr<const Volume> volume_;
+    bool volumeDirty_ = false;
+    bool renderedVolume_ = false;
+    render::ViewSettings settings_ = render::skinBonePreset();
+    std::optional<QPoint> dragStart_;
+    render::CameraSettings dragCamera_;
+    QString graphicsError_;
+};
+
+}  // namespace cv::app

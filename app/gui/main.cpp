@@ -1,0 +1,74 @@
+// clearview: the ClearView desktop application.
+//   clearview [FOLDER|FILE] [--labels FILE] [--label-names FILE] [--sample head|abdomen]
+// With no argument it opens the bundled sample head CT. For tests and scripts:
+//   --screenshot FILE.png  saves the first frame that shows the study, then quits.
+#include <QApplication>
+#include <QFileInfo>
+#include <QSurfaceFormat>
+#include <QTimer>
+
+#include <iostream>
+
+#include "app/gui/MainWindow.h"
+#include "app/gui/Viewport.h"
+
+int main(int argc, char** argv) {
+    QSurfaceFormat format;
+    format.setVersion(4, 5);
+    format.setProfile(QSurfaceFormat::CoreProfile);
+    format.setDepthBufferSize(0);
+    format.setSamples(0);
+    QSurfaceFormat::setDefaultFormat(format);
+
+    QApplication app(argc, argv);
+    QApplication::setApplicationName("ClearView");
+
+    cv::app::StudyRequest request;
+    QString screenshot;
+    const QStringList args = QApplication::arguments();
+    for (int i = 1; i < args.size(); ++i) {
+        const QString& a = args[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) {
+                std::cerr << "clearview: " << a.toStdString() << " needs a value\n";
+                std::exit(2);
+            }
+            return args[++i].toStdString();
+        };
+        if (a == "--labels") request.labelsFile = value();
+        else if (a == "--label-names") request.labelNames = value();
+        else if (a == "--sample") request.sample = value();
+        else if (a == "--series") request.series = value();
+        else if (a == "--screenshot") screenshot = QString::fromStdString(value());
+        else if (a.startsWith("--")) {
+            std::cerr << "clearview: unknown option " << a.toStdString() << "\n";
+            return 2;
+        } else if (QFileInfo(a).isDir()) request.dicomFolder = a.toStdString();
+        else request.volumeFile = a.toStdString();
+    }
+
+    cv::app::MainWindow window;
+    window.show();
+    window.openStudy(request);
+
+    if (!screenshot.isEmpty()) {
+        int status = 1;
+        QObject::connect(&window, &cv::app::MainWindow::loadFailed, [&](const QString& m) {
+            std::cerr << "clearview: " << m.toStdString() << "\n";
+            status = 3;
+            app.exit(status);
+        });
+        QObject::connect(window.viewport(), &cv::app::Viewport::frameRendered, [&] {
+            if (!window.viewport()->hasRenderedVolume()) return;
+            QTimer::singleShot(0, [&] {
+                if (window.viewport()->grabFramebuffer().save(screenshot)) status = 0;
+                app.exit(status);
+            });
+        });
+        QObject::connect(window.viewport(), &cv::app::Viewport::graphicsFailed, [&](const QString& m) {
+            std::cerr << "clearview: graphics failure: " << m.toStdString() << "\n";
+            app.exit(4);
+        });
+    }
+    return app.exec();
+}

@@ -1,0 +1,19 @@
+# cv_data: our own plain data types (Volume, LabelMap, Grid, errors) with no third-party include.
+add_library(cv_data STATIC data/AtomicFile.cpp)
+target_include_directories(cv_data PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(cv_data PRIVATE cv_warnings)
+
+# cv_io: readers on top of ITK (DICOM via GDCM, NIfTI, NRRD, MetaImage), DCMTK and VTK (.vti).
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM ITKIONIFTI ITKIONRRD
+             ITKIOMeta ITKIOVTK ITKImageIntensity)
+find_package(DCMTK REQUIRED CONFIG)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+
+add_library(cv_io STATIC VolumeReaders.cpp)
+target_link_libraries(cv_io PUBLIC cv_data PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata
+                      VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+find_package(GDCM REQUIRED)
+target_include_directories(cv_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIRS})
+target_link_libraries(cv_io PRIVATE gdcmCommon)
+# Register ITK's image IO factories (NIfTI, NRRD, GDCM, ...) in this library.
+include(${ITK_USE_FILE})

@@ -1,0 +1,442 @@
+#include "io/VolumeReaders.h"
+
+#include <itkCommand.h>
+#include <itkGDCMImageIO.h>
+#include <itkGDCMSeriesFileNames.h>
+#include <itkImage.h>
+#include <itkImageFileReader.h>
+#include <itkImageSeriesReader.h>
+
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+#include <dcmtk/oflog/oflog.h>
+
+#include <vtkImageData.h>
+#include <vtkMatrix3x3.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkDataArray.h>
+#include <vtkXMLImageDataReader.h>
+
+#include <gdcmTrace.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "io/data/Error.h"
+
+namespace cv::io {
+
+namespace fs = std::filesystem;
+using ImageType = itk::Image<int16_t, 3>;
+using LabelImageType = itk::Image<uint16_t, 3>;
+
+namespace {
+
+void quietLibraries() {
+    static const bool once = [] {
+        gdcm::Trace::SetWarning(false);
+        gdcm::Trace::SetDebug(false);
+        OFLog::configure(OFLogger::ERROR_LOG_LEVEL);
+        return true;
+    }();
+    (void)once;
+}
+
+void requireExisting(const std::string& path, bool folder) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw InputError(path + ": no such file or folder");
+    if (folder && !fs::is_directory(path, ec)) throw InputError(path + ": not a folder");
+    if (!folder && fs::is_directory(path, ec)) throw InputError(path + ": is a folder, not a file");
+}
+
+// ITK progress -> our callback, and our cancel -> ITK's abort.
+class ProgressObserver : public itk::Command {
+public:
+    using Self = ProgressObserver;
+    using Pointer = itk::SmartPointer<Self>;
+    itkNewMacro(Self)
+    Progress callback;
+    bool cancelled = false;
+    void Execute(itk::Object* caller, const itk::EventObject& e) override {
+        auto* po = dynamic_cast<itk::ProcessObject*>(caller);
+        if (!po || !itk::ProgressEvent().CheckEvent(&e) || !callback) return;
+        if (!callback(po->GetProgress())) {
+            cancelled = true;
+            po->AbortGenerateDataOn();
+        }
+    }
+    void Execute(const itk::Object*, const itk::EventObject&) override {}
+};
+
+template <typename Image>
+Grid gridOf(const typename Image::Pointer& img) {
+    Grid g;
+    const auto size = img->GetLargestPossibleRegion().GetSize();
+    for (int a = 0; a < 3; ++a) {
+        g.dims[a] = int(size[a]);
+        g.spacing[a] = img->GetSpacing()[a];
+        g.origin[a] = img->GetOrigin()[a];
+    }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) g.direction.m[r][c] = img->GetDirection()(r, c);
+    return g;
+}
+
+void validateGrid(const Grid& g, const std::string& path) {
+    for (int a = 0; a < 3; ++a) {
+        if (g.dims[a] < 1) throw InputError(path + ": the image has no voxels along axis " + std::to_string(a));
+        if (!(g.spacing[a] > 0) || !std::isfinite(g.spacing[a]))
+            throw InputError(path + ": voxel spacing " + std::to_string(g.spacing[a]) +
+                             " mm along axis " + std::to_string(a) + " is not a positive number");
+        if (!std::isfinite(g.origin[a])) throw InputError(path + ": the image origin is not a finite number");
+    }
+    const double det = determinant(g.direction);
+    if (!std::isfinite(det) || std::abs(std::abs(det) - 1) > 1e-3)
+        throw InputError(path + ": the image orientation is not a rotation (determinant " +
+                         std::to_string(det) + ")");
+    if (double(g.dims[0]) * g.dims[1] * g.dims[2] > double(kMaxVoxels))
+        throw InputError(path + ": " + std::to_string(g.dims[0]) + "x" + std::to_string(g.dims[1]) +
+                         "x" + std::to_string(g.dims[2]) + " voxels is more than this program accepts (" +
+                         std::to_string(kMaxVoxels) + ")");
+}
+
+std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
+    OFString s;
+    if (ds && ds->findAndGetOFStringArray(key, s).good()) return s.c_str();
+    return {};
+}
+
+struct SliceHeader {
+    bool ok = false;
+    Vec3 position;
+    Vec3 rowDir, colDir;
+};
+
+SliceHeader readSliceHeader(const std::string& file) {
+    SliceHeader h;
+    DcmFileFormat ff;
+    if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return h;
+    DcmDataset* ds = ff.getDataset();
+    Float64 ipp[3], iop[6];
+    for (int i = 0; i < 3; ++i)
+        if (ds->findAndGetFloat64(DCM_ImagePositionPatient, ipp[i], i).bad()) return h;
+    for (int i = 0; i < 6; ++i)
+        if (ds->findAndGetFloat64(DCM_ImageOrientationPatient, iop[i], i).bad()) return h;
+    h.position = {ipp[0], ipp[1], ipp[2]};
+    h.rowDir = {iop[0], iop[1], iop[2]};
+    h.colDir = {iop[3], iop[4], iop[5]};
+    h.ok = true;
+    return h;
+}
+
+std::string mm(double v) {
+    std::ostringstream s;
+    s.precision(3);
+    s << v;
+    return s.str();
+}
+
+// Notices about slice geometry that a regular grid cannot represent exactly.
+void checkSliceGeometry(const std::vector<std::string>& files, Volume& v) {
+    std::vector<SliceHeader> h;
+    for (const auto& f : files) h.push_back(readSliceHeader(f));
+    if (h.size() < 2 || !std::all_of(h.begin(), h.end(), [](const SliceHeader& s) { return s.ok; })) return;
+    const Vec3 n = normalize(cross(h[0].rowDir, h[0].colDir));
+    std::vector<double> pos;
+    for (const auto& s : h) pos.push_back(dot(s.position, n));
+    std::sort(pos.begin(), pos.end());
+    double lo = 1e30, hi = 0;
+    for (std::size_t i = 1; i < pos.size(); ++i) {
+        lo = std::min(lo, pos[i] - pos[i - 1]);
+        hi = std::max(hi, pos[i] - pos[i - 1]);
+    }
+    if (lo < 1e-3)
+        v.warnings.push_back("series has slices at duplicate positions");
+    else if (hi > lo * 1.01 + 1e-3)
+        v.warnings.push_back("uneven slice distances (" + mm(lo) + " to " + mm(hi) +
+                             " mm): slices are placed on a regular grid of " +
+                             mm(v.grid.spacing.z) + " mm");
+    const Vec3 along = normalize(h.back().position - h.front().position);
+    const double cosA = std::abs(dot(along, n));
+    const double angle = std::acos(std::min(1.0, cosA)) * 180.0 / 3.14159265358979;
+    if (angle > 0.5) v.warnings.push_back("gantry tilt of " + mm(angle) + " degrees is not corrected");
+}
+
+}  // namespace
+
+std::vector<SeriesEntry> listDicomSeries(const std::string& folder) {
+    quietLibraries();
+    requireExisting(folder, true);
+    std::vector<SeriesEntry> out;
+    try {
+        auto names = itk::GDCMSeriesFileNames::New();
+        names->SetUseSeriesDetails(false);
+        names->SetRecursive(true);
+        names->SetInputDirectory(folder);
+        for (const std::string& uid : names->GetSeriesUIDs()) {
+            const auto& files = names->GetFileNames(uid);
+            if (files.empty()) continue;
+            SeriesEntry e;
+            e.uid = uid;
+            e.files = int(files.size());
+            DcmFileFormat ff;
+            if (ff.loadFile(files.front().c_str(), EXS_Unknown, EGL_noChange, 1024).good()) {
+                DcmDataset* ds = ff.getDataset();
+                e.uid = tagString(ds, DCM_SeriesInstanceUID).empty() ? uid : tagString(ds, DCM_SeriesInstanceUID);
+                e.modality = tagString(ds, DCM_Modality);
+                e.description = tagString(ds, DCM_SeriesDescription);
+                e.seriesNumber = tagString(ds, DCM_SeriesNumber);
+            }
+            out.push_back(e);
+        }
+    } catch (const itk::ExceptionObject& e) {
+        throw InputError(folder + ": cannot scan for DICOM files (" + e.GetDescription() + ")");
+    }
+    if (out.empty()) throw InputError(folder + ": no DICOM image series found in this folder");
+    return out;
+}
+
+std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::string& selector,
+                         std::string& choice) {
+    auto describe = [&](std::size_t i) {
+        const SeriesEntry& e = series[i];
+        return "series " + std::to_string(i + 1) + " of " + std::to_string(series.size()) + " (" +
+               (e.modality.empty() ? "?" : e.modality) + ", " + std::to_string(e.files) + " slices" +
+               (e.description.empty() ? "" : ", \"" + e.description + "\"") + ", UID " + e.uid + ")";
+    };
+    if (!selector.empty()) {
+        for (std::size_t i = 0; i < series.size(); ++i)
+            if (series[i].uid == selector) {
+                choice = "using " + describe(i);
+                return i;
+            }
+        char* end = nullptr;
+        const long n = std::strtol(selector.c_str(), &end, 10);
+        if (end && *end == '\0' && n >= 1 && std::size_t(n) <= series.size()) {
+            choice = "using " + describe(std::size_t(n - 1));
+            return std::size_t(n - 1);
+        }
+        throw InputError("no series \"" + selector + "\" here; there are " + std::to_string(series.size()) +
+                         " (numbers 1.." + std::to_string(series.size()) + ")");
+    }
+    std::size_t best = 0;
+    bool bestCt = false;
+    for (std::size_t i = 0; i < series.size(); ++i) {
+        const bool ct = series[i].modality == "CT";
+        if ((ct && !bestCt) || (ct == bestCt && series[i].files > series[best].files)) {
+            best = i;
+            bestCt = ct;
+        }
+    }
+    choice = "using " + describe(best) +
+             (series.size() > 1 ? (bestCt ? ": the CT series with the most slices" : ": the series with the most slices")
+                                : "");
+    return best;
+}
+
+Volume readDicomSeries(const std::string& folder, const std::string& selector,
+                       const Progress& progress, std::string* choiceOut) {
+    quietLibraries();
+    const std::vector<SeriesEntry> series = listDicomSeries(folder);
+    std::string choice;
+    const SeriesEntry& entry = series[chooseSeries(series, selector, choice)];
+    if (choiceOut) *choiceOut = choice;
+
+    std::vector<std::string> files;
+    try {
+        auto names = itk::GDCMSeriesFileNames::New();
+        names->SetUseSeriesDetails(false);
+        names->SetRecursive(true);
+        names->SetInputDirectory(folder);
+        for (const std::string& uid : names->GetSeriesUIDs()) {
+            const auto& f = names->GetFileNames(uid);
+            if (uid == entry.uid || (!f.empty() && int(f.size()) == entry.files && files.empty() &&
+                                     series.size() == 1))
+                files = f;
+        }
+    } catch (const itk::ExceptionObject& e) {
+        throw InputError(folder + ": cannot list the series' files (" + e.GetDescription() + ")");
+    }
+    if (files.empty()) throw InputError(folder + ": series " + entry.uid + " has no readable files");
+
+    Volume v;
+    auto reader = itk::ImageSeriesReader<ImageType>::New();
+    auto gdcmIo = itk::GDCMImageIO::New();
+    reader->SetImageIO(gdcmIo);
+    reader->SetFileNames(files);
+    auto observer = ProgressObserver::New();
+    observer->callback = progress;
+    reader->AddObserver(itk::ProgressEvent(), observer);
+    try {
+        reader->UpdateOutputInformation();
+        validateGrid(gridOf<ImageType>(reader->GetOutput()), folder);
+        reader->Update();
+    } catch (const itk::ExceptionObject& e) {
+        if (observer->cancelled) throw Cancelled();
+        throw InputError(folder + ": cannot read series " + entry.uid + " (" + e.GetDescription() + ")");
+    }
+    if (observer->cancelled) throw Cancelled();
+    ImageType::Pointer img = reader->GetOutput();
+    v.grid = gridOf<ImageType>(img);
+    validateGrid(v.grid, folder);
+    v.voxels.assign(img->GetBufferPointer(), img->GetBufferPointer() + v.grid.voxelCount());
+
+    DcmFileFormat ff;
+    if (ff.loadFile(files.front().c_str(), EXS_Unknown, EGL_noChange, 1024).good()) {
+        DcmDataset* ds = ff.getDataset();
+        v.study.modality = tagString(ds, DCM_Modality);
+        v.study.seriesUid = tagString(ds, DCM_SeriesInstanceUID);
+        v.study.studyUid = tagString(ds, DCM_StudyInstanceUID);
+        v.study.seriesDescription = tagString(ds, DCM_SeriesDescription);
+        v.study.studyDescription = tagString(ds, DCM_StudyDescription);
+        v.study.studyDate = tagString(ds, DCM_StudyDate);
+        v.study.patientName = tagString(ds, DCM_PatientName);
+        v.study.patientId = tagString(ds, DCM_PatientID);
+    }
+    v.study.slices = int(files.size());
+    v.study.sourcePath = folder;
+    v.study.files = files;
+    checkSliceGeometry(files, v);
+    return v;
+}
+
+namespace {
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() &&
+           std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(),
+                      [](char a, char b) { return std::tolower(a) == std::tolower(b); });
+}
+
+Volume readVti(const std::string& path) {
+    vtkNew<vtkXMLImageDataReader> reader;
+    if (!reader->CanReadFile(path.c_str())) throw InputError(path + ": not a VTK XML image file");
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    vtkImageData* img = reader->GetOutput();
+    vtkDataArray* scalars = img ? img->GetPointData()->GetScalars() : nullptr;
+    if (!scalars) throw InputError(path + ": the VTK image holds no scalar values");
+    Volume v;
+    int dims[3];
+    img->GetDimensions(dims);
+    double sp[3], org[3];
+    img->GetSpacing(sp);
+    img->GetOrigin(org);
+    for (int a = 0; a < 3; ++a) {
+        v.grid.dims[a] = dims[a];
+        v.grid.spacing[a] = sp[a];
+        v.grid.origin[a] = org[a];
+    }
+    vtkMatrix3x3* dir = img->GetDirectionMatrix();
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) v.grid.direction.m[r][c] = dir->GetElement(r, c);
+    validateGrid(v.grid, path);
+    const vtkIdType n = scalars->GetNumberOfTuples();
+    if (std::size_t(n) != v.grid.voxelCount()) throw InputError(path + ": voxel count does not match its dimensions");
+    v.voxels.resize(std::size_t(n));
+    for (vtkIdType i = 0; i < n; ++i)
+        v.voxels[std::size_t(i)] = int16_t(std::clamp(scalars->GetComponent(i, 0), -32768.0, 32767.0));
+    return v;
+}
+
+template <typename Image>
+typename Image::Pointer readItkImage(const std::string& path, const Progress& progress) {
+    auto reader = itk::ImageFileReader<Image>::New();
+    reader->SetFileName(path);
+    auto observer = ProgressObserver::New();
+    observer->callback = progress;
+    reader->AddObserver(itk::ProgressEvent(), observer);
+    try {
+        reader->UpdateOutputInformation();
+        validateGrid(gridOf<Image>(reader->GetOutput()), path);
+        reader->Update();
+    } catch (const itk::ExceptionObject& e) {
+        if (observer->cancelled) throw Cancelled();
+        std::string why = e.GetDescription();
+        if (why.find("Could not create IO object") != std::string::npos)
+            why = "not a volume format this program reads (NIfTI, NRRD, MetaImage, VTK XML image)";
+        throw InputError(path + ": " + why);
+    }
+    if (observer->cancelled) throw Cancelled();
+    return reader->GetOutput();
+}
+
+}  // namespace
+
+Volume readVolumeFile(const std::string& path, const Progress& progress) {
+    quietLibraries();
+    requireExisting(path, false);
+    if (endsWith(path, ".vti")) return readVti(path);
+    ImageType::Pointer img = readItkImage<ImageType>(path, progress);
+    Volume v;
+    v.grid = gridOf<ImageType>(img);
+    v.voxels.assign(img->GetBufferPointer(), img->GetBufferPointer() + v.grid.voxelCount());
+    v.study.sourcePath = path;
+    return v;
+}
+
+namespace {
+
+std::array<uint8_t, 3> paletteColor(int value) {
+    // Evenly spread hues (golden angle) at a fixed saturation and value.
+    const double h = std::fmod(value * 137.508, 360.0) / 60.0, s = 0.65, val = 0.9;
+    const double c = val * s, x = c * (1 - std::abs(std::fmod(h, 2.0) - 1)), m = val - c;
+    double r = 0, g = 0, b = 0;
+    if (h < 1) { r = c; g = x; } else if (h < 2) { r = x; g = c; } else if (h < 3) { g = c; b = x; }
+    else if (h < 4) { g = x; b = c; } else if (h < 5) { r = x; b = c; } else { r = c; b = x; }
+    return {uint8_t(std::lround((r + m) * 255)), uint8_t(std::lround((g + m) * 255)),
+            uint8_t(std::lround((b + m) * 255))};
+}
+
+}  // namespace
+
+LabelMap readLabelMap(const std::string& path, const Progress& progress) {
+    quietLibraries();
+    requireExisting(path, false);
+    LabelImageType::Pointer img = readItkImage<LabelImageType>(path, progress);
+    LabelMap m;
+    m.grid = gridOf<LabelImageType>(img);
+    m.labels.assign(img->GetBufferPointer(), img->GetBufferPointer() + m.grid.voxelCount());
+    m.sourcePath = path;
+    std::vector<bool> present(65536, false);
+    for (uint16_t l : m.labels) present[l] = true;
+    for (int value = 1; value < 65536; ++value)
+        if (present[std::size_t(value)])
+            m.segments.push_back(Segment{value, "label " + std::to_string(value), paletteColor(value)});
+    return m;
+}
+
+void applyLabelNames(LabelMap& labels, const std::string& tsvPath) {
+    requireExisting(tsvPath, false);
+    std::ifstream in(tsvPath);
+    if (!in) throw InputError(tsvPath + ": cannot open the file");
+    std::string line;
+    int lineNo = 0, named = 0;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.empty() || line[0] == '#') continue;
+        const auto tab = line.find('\t');
+        char* end = nullptr;
+        const long value = tab == std::string::npos ? 0 : std::strtol(line.c_str(), &end, 10);
+        if (tab == std::string::npos || end != line.c_str() + tab) {
+            if (lineNo == 1) continue;  // a header line
+            throw InputError(tsvPath + ": line " + std::to_string(lineNo) +
+                             " is not \"label<TAB>name\"");
+        }
+        for (Segment& s : labels.segments)
+            if (s.value == value) {
+                s.name = line.substr(tab + 1);
+                ++named;
+            }
+    }
+    if (named == 0 && !labels.segments.empty())
+        labels.warnings.push_back(tsvPath + " names none of the labels present in the map");
+}
+
+}  // namespace cv::io

@@ -1,0 +1,61 @@
+// A scalar CT (or other) volume in our own terms: int16 voxels (HU for CT) on a Grid in LPS mm,
+// with the study metadata the application shows and copies into exports.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/data/Grid.h"
+
+namespace cv {
+
+struct StudyInfo {
+    std::string modality;           // "CT", "MR", ... ; empty for non-DICOM volumes
+    std::string seriesUid, studyUid;
+    std::string seriesDescription, studyDescription, studyDate;
+    std::string patientName, patientId;  // never printed by default (patient data)
+    int slices = 0;                  // DICOM files the volume was built from (0 for other files)
+    std::string sourcePath;          // the folder or file it was read from
+    std::vector<std::string> files;  // DICOM files, sorted along the slice normal
+};
+
+struct Volume {
+    Grid grid;
+    std::vector<int16_t> voxels;  // i fastest, then j, then k
+    StudyInfo study;
+    std::vector<std::string> warnings;  // notices a user should read (resampling, skipped files)
+
+    int16_t at(int i, int j, int k) const { return voxels[grid.linearIndex(i, j, k)]; }
+};
+
+// Trilinear value at continuous index p (voxel units); false outside the voxel-centre hull.
+inline bool sampleTrilinear(const Grid& g, const std::vector<int16_t>& v, Vec3 p, double& out) {
+    const double eps = 1e-6;
+    for (int a = 0; a < 3; ++a)
+        if (p[a] < -eps || p[a] > g.dims[a] - 1 + eps) return false;
+    int i0[3];
+    double f[3];
+    for (int a = 0; a < 3; ++a) {
+        const double c = std::fmin(std::fmax(p[a], 0.0), g.dims[a] - 1.0);
+        i0[a] = std::min(int(c), std::max(g.dims[a] - 2, 0));
+        f[a] = c - i0[a];
+    }
+    auto val = [&](int di, int dj, int dk) {
+        const int i = std::min(i0[0] + di, g.dims[0] - 1), j = std::min(i0[1] + dj, g.dims[1] - 1),
+                  k = std::min(i0[2] + dk, g.dims[2] - 1);
+        return double(v[g.linearIndex(i, j, k)]);
+    };
+    double r = 0;
+    for (int n = 0; n < 8; ++n) {
+        const int di = n & 1, dj = (n >> 1) & 1, dk = (n >> 2) & 1;
+        const double w = (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
+        if (w != 0) r += w * val(di, dj, dk);
+    }
+    out = r;
+    return true;
+}
+
+}  // namespace cv

@@ -1,0 +1,76 @@
+#include "render/Camera.h"
+
+#include <cmath>
+
+namespace cv::render {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Rotation of v about the unit axis k by angle a (radians), Rodrigues' formula.
+Vec3 rotate(Vec3 v, Vec3 k, double a) {
+    return v * std::cos(a) + cross(k, v) * std::sin(a) + k * (dot(k, v) * (1 - std::cos(a)));
+}
+
+// Forward and up vectors of each standard view, patient upright (LPS: +x left, +y posterior,
+// +z superior). Anterior: the camera stands in front of the patient, the patient's left on the
+// screen's right.
+void viewBasis(ViewDirection v, Vec3& forward, Vec3& up) {
+    switch (v) {
+        case ViewDirection::Anterior: forward = {0, 1, 0}; up = {0, 0, 1}; break;
+        case ViewDirection::Posterior: forward = {0, -1, 0}; up = {0, 0, 1}; break;
+        case ViewDirection::Left: forward = {-1, 0, 0}; up = {0, 0, 1}; break;
+        case ViewDirection::Right: forward = {1, 0, 0}; up = {0, 0, 1}; break;
+        case ViewDirection::Superior: forward = {0, 0, -1}; up = {0, -1, 0}; break;
+        case ViewDirection::Inferior: forward = {0, 0, 1}; up = {0, -1, 0}; break;
+    }
+}
+
+}  // namespace
+
+CameraFrame makeCamera(const CameraSettings& s, const Grid& grid, int width, int height) {
+    Vec3 f, u;
+    viewBasis(s.view, f, u);
+    const double az = s.azimuthDeg * kPi / 180, el = s.elevationDeg * kPi / 180;
+    const Vec3 superior{0, 0, 1};
+    f = rotate(f, superior, az);
+    u = rotate(u, superior, az);
+    const Vec3 r0 = normalize(cross(f, u));
+    f = rotate(f, r0, el);
+    u = rotate(u, r0, el);
+
+    CameraFrame c;
+    c.forward = normalize(f);
+    c.up = normalize(u);
+    c.right = normalize(cross(c.forward, c.up));
+    c.target = grid.centerLps();
+
+    const double t = std::tan(kFieldOfViewDeg * 0.5 * kPi / 180);
+    const double aspect = height > 0 ? double(width) / height : 1.0;
+    const double zoom = s.zoom > 0 ? s.zoom : 1.0;
+    c.tanHalfY = (aspect >= 1 ? t : t / aspect) / zoom;
+    c.tanHalfX = (aspect >= 1 ? t * aspect : t) / zoom;
+    // Far enough that the sphere around the whole volume fits the shorter side at zoom 1.
+    const double radius = 0.5 * grid.diagonalMm() + 1.0;
+    const double distance = radius / std::sin(std::atan(t)) * 1.02;
+    c.eye = c.target - c.forward * distance;
+    return c;
+}
+
+Vec3 CameraFrame::rayDirection(double px, double py, int w, int h) const {
+    const double nx = 2 * px / w - 1;
+    const double ny = 1 - 2 * py / h;
+    return normalize(forward + right * (nx * tanHalfX) + up * (ny * tanHalfY));
+}
+
+std::optional<std::array<double, 2>> CameraFrame::project(Vec3 lps, int w, int h) const {
+    const Vec3 d = lps - eye;
+    const double z = dot(d, forward);
+    if (z <= 1e-9) return std::nullopt;
+    const double nx = dot(d, right) / z / tanHalfX;
+    const double ny = dot(d, up) / z / tanHalfY;
+    return std::array<double, 2>{(nx + 1) * 0.5 * w, (1 - ny) * 0.5 * h};
+}
+
+}  // namespace cv::render

@@ -1,0 +1,32 @@
+// The pinhole camera that looks at a volume from one of the patient's sides, in LPS mm.
+// Shared by the GL passes (lib/camera.glsl), the CPU reference and the CLI's pixel picking.
+#pragma once
+
+#include <optional>
+
+#include "io/data/Grid.h"
+#include "render/ViewSettings.h"
+
+namespace cv::render {
+
+struct CameraFrame {
+    Vec3 eye;      // LPS mm
+    Vec3 forward;  // unit, into the screen
+    Vec3 right;    // unit, screen +x
+    Vec3 up;       // unit, screen +y (upwards)
+    double tanHalfX = 0, tanHalfY = 0;
+    Vec3 target;   // LPS mm the camera orbits about (the volume's centre)
+
+    // Ray direction (unit, LPS) through pixel (px, py) of a w x h image, origin top-left, pixel
+    // centres at +0.5.
+    Vec3 rayDirection(double px, double py, int w, int h) const;
+    // Pixel (origin top-left) where an LPS point projects; empty behind the eye.
+    std::optional<std::array<double, 2>> project(Vec3 lps, int w, int h) const;
+};
+
+// Vertical field of view (degrees) at zoom 1 for the shorter side of the image.
+constexpr double kFieldOfViewDeg = 30.0;
+
+CameraFrame makeCamera(const CameraSettings& settings, const Grid& grid, int width, int height);
+
+}  // namespace cv::render

@@ -1,0 +1,83 @@
+// The ClearView renderer: owns the volume on the GPU and the passes, and draws into a framebuffer
+// that someone else owns (a QOpenGLWidget's, or an offscreen one headless). Needs a current
+// OpenGL 4.5 core context for its whole life.
+//
+// Setters only mark stages dirty (render/Stages.h); render() decides what to re-run: a camera,
+// viewport or layer change re-extracts, a hotspot, radius, weight or shading change re-composites.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "io/data/Volume.h"
+#include "render/Camera.h"
+#include "render/Luts.h"
+#include "render/ViewSettings.h"
+
+namespace cv::render {
+
+// How many times each pass has run since construction (tests count them).
+struct PassCounts {
+    int extraction = 0, curvature = 0, proximity = 0, composite = 0;
+};
+
+// GPU time of the last run of each pass (GL timer queries), in milliseconds; 0 if not run.
+struct PassTimings {
+    double extractionMs = 0, curvatureMs = 0, proximityMs = 0, compositeMs = 0;
+};
+
+// What lies under one pixel: every layer's hit and the proximity distances a surgeon reads off.
+struct PixelProbe {
+    struct LayerHit {
+        bool hit = false;
+        Vec3 lps;         // mm
+        Vec3 normal;      // outward, unit
+        double t = 0;     // mm from the eye along the ray
+    };
+    std::vector<LayerHit> layers;        // one per settings layer, front to back
+    std::optional<double> normalDistanceMm;  // first context hit -> focus surface along -N
+    std::optional<double> viewDistanceMm;    // first context hit -> nearest focus hit, along the ray
+};
+
+class Renderer {
+public:
+    // Builds the programs. Throws GraphicsError (no GL 4.5, a shader that does not build).
+    explicit Renderer(const Luts& luts = defaultLuts());
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    // Uploads a new volume (re-extracts). Throws GraphicsError if it does not fit the GPU.
+    void setVolume(const Volume& volume);
+    bool hasVolume() const;
+    const Grid& grid() const;
+
+    // Throws UsageError for more layers than ViewSettings::kMaxLayers.
+    void setSettings(const ViewSettings& settings);
+    const ViewSettings& settings() const;
+    // Output size in physical pixels.
+    void setViewport(int width, int height);
+    int width() const;
+    int height() const;
+
+    // Runs the dirty stages and composites into `framebuffer` (a GL framebuffer name).
+    void render(unsigned framebuffer);
+
+    // Focus layer hit under pixel (x, y), origin top-left; empty where the focus layer misses.
+    // Re-extracts first if the layers are out of date. One texel is read back.
+    std::optional<Vec3> focusHitAt(int x, int y);
+    // Everything under pixel (x, y), origin top-left (runs the proximity pass if needed).
+    PixelProbe probe(int x, int y);
+
+    CameraFrame camera() const;
+    const PassCounts& passCounts() const;
+    // Enables GL timer queries per pass (a small stall at the end of each frame).
+    void setTimingEnabled(bool on);
+    PassTimings lastTimings() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cv::render

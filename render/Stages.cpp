@@ -1,0 +1,30 @@
+#include "render/Stages.h"
+
+namespace cv::render {
+
+unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
+    // Geometry of the layers: where rays hit. Everything downstream depends on it.
+    bool extraction = a.camera != b.camera || a.stepVoxels != b.stepVoxels ||
+                      a.layers.size() != b.layers.size();
+    for (std::size_t i = 0; !extraction && i < a.layers.size(); ++i)
+        extraction = a.layers[i].role != b.layers[i].role || a.layers[i].isoHu != b.layers[i].isoHu;
+    if (extraction) return kStageAll;
+
+    unsigned stages = kStageNone;
+    if (a.maxProximityMm != b.maxProximityMm) stages |= kStageProximity | kStageComposite;
+
+    // Everything else is looked up per pixel in the compositing pass.
+    const bool composite =
+        a.hasFocusPoint != b.hasFocusPoint || a.focusPoint.x != b.focusPoint.x ||
+        a.focusPoint.y != b.focusPoint.y || a.focusPoint.z != b.focusPoint.z ||
+        a.radiusMm != b.radiusMm || a.contextWeight != b.contextWeight ||
+        a.importance != b.importance || a.distanceScaleMm != b.distanceScaleMm ||
+        a.border != b.border || a.ambient != b.ambient || a.lightOffsetMm.x != b.lightOffsetMm.x ||
+        a.lightOffsetMm.y != b.lightOffsetMm.y || a.lightOffsetMm.z != b.lightOffsetMm.z ||
+        a.background != b.background || a.transparentBackground != b.transparentBackground ||
+        a.debugView != b.debugView || a.debugLayer != b.debugLayer || a.layers != b.layers;
+    if (composite) stages |= kStageComposite;
+    return stages;
+}
+
+}  // namespace cv::render

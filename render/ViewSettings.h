@@ -1,0 +1,81 @@
+// The one typed settings struct of a ClearView view: layers, camera, hotspot and compositing.
+// The CLI, the window's panels, presets, session files and the tests all write this same struct.
+// Units: HU for iso-values, LPS mm for positions and distances, degrees for angles.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "io/data/Math.h"
+
+namespace cv::render {
+
+enum class LayerRole { Context, Focus };
+enum class SurfaceShader { Skin, Bone, Diffuse, Gooch };
+enum class ImportanceMode { Curvature, Distance, ViewDistance };
+enum class ViewDirection { Anterior, Posterior, Left, Right, Superior, Inferior };
+
+// One surface layer: an iso-surface of the CT at isoHu.
+struct Layer {
+    LayerRole role = LayerRole::Context;
+    double isoHu = -500;
+    SurfaceShader shader = SurfaceShader::Skin;
+    std::array<float, 3> color{0.9f, 0.75f, 0.65f};  // albedo for the diffuse and Gooch shaders
+    bool operator==(const Layer&) const = default;
+};
+
+struct CameraSettings {
+    ViewDirection view = ViewDirection::Anterior;  // patient upright, seen from that side
+    double azimuthDeg = 0;    // about the patient's superior axis
+    double elevationDeg = 0;  // about the screen horizontal
+    double zoom = 1;
+    bool operator==(const CameraSettings&) const = default;
+};
+
+// Debug views of intermediate textures (the paper's Fig. 7).
+enum class DebugView { Off, Positions, Normals, Curvature, Importance };
+
+struct ViewSettings {
+    static constexpr int kVersion = 1;
+    static constexpr int kMaxLayers = 4;
+
+    std::vector<Layer> layers;  // front to back
+    CameraSettings camera;
+
+    bool hasFocusPoint = false;  // without one the context is opaque everywhere
+    Vec3 focusPoint;             // C, LPS mm
+    double radiusMm = 40;        // s
+    double contextWeight = 1;    // w
+    ImportanceMode importance = ImportanceMode::Curvature;
+    double distanceScaleMm = 10;  // delta
+    double border = 0.4;          // b
+    double maxProximityMm = 100;  // how far the distance importance marches along -N
+
+    double ambient = 0.25;            // ka of the diffuse shader
+    Vec3 lightOffsetMm;               // light position relative to the eye; 0: light at camera
+    std::array<float, 3> background{0.08f, 0.08f, 0.1f};
+    bool transparentBackground = false;
+
+    double stepVoxels = 0.5;  // ray-march step, in voxels along the ray's dominant axis
+
+    DebugView debugView = DebugView::Off;
+    int debugLayer = 0;
+
+    int focusLayerIndex() const;  // the first focus layer, or -1
+};
+
+// The default for a CT without labels (SPEC.md section 4): skin context at -500 HU with the skin
+// shader, bone focus at 300 HU with the bone shader, curvature importance, anterior view.
+ViewSettings skinBonePreset();
+
+// Names used by the CLI and session files.
+const char* toString(SurfaceShader s);
+const char* toString(ImportanceMode m);
+const char* toString(ViewDirection v);
+const char* toString(LayerRole r);
+bool parseShader(const std::string& s, SurfaceShader& out);
+bool parseImportance(const std::string& s, ImportanceMode& out);
+bool parseView(const std::string& s, ViewDirection& out);
+
+}  // namespace cv::render

@@ -1,0 +1,131 @@
+#include "render/gl/ShaderProgram.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <regex>
+#include <sstream>
+
+#include "io/data/Error.h"
+#include "render/Embedded.h"
+
+namespace cv::render::gl {
+
+namespace {
+
+std::string readShaderFile(const std::string& path) {
+    if (const char* dir = std::getenv("CLEARVIEW_SHADER_DIR"); dir && *dir) {
+        std::ifstream f(std::string(dir) + "/" + path);
+        if (!f) throw GraphicsError("shader " + path + " not found in CLEARVIEW_SHADER_DIR=" + dir);
+        return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+    }
+    const embedded::File* f = embedded::shaders().find(path);
+    if (!f) throw GraphicsError("shader " + path + " is missing from this build");
+    return std::string(f->text());
+}
+
+}  // namespace
+
+PreprocessedSource preprocessShader(const std::string& path) {
+    PreprocessedSource out;
+    static const std::regex includeLine(R"(^\s*#\s*include\s+"([^"]+)\"\s*$)");
+    std::function<void(const std::string&, int)> expand = [&](const std::string& file, int depth) {
+        if (depth > 8) throw GraphicsError("shader " + file + ": #include nested too deeply");
+        const int index = int(out.files.size());
+        out.files.push_back(file);
+        std::istringstream in(readShaderFile(file));
+        std::string line;
+        int lineNo = 0;
+        bool versionSeen = depth > 0;  // only the top file carries #version
+        if (depth > 0) out.text += "#line 1 " + std::to_string(index) + "\n";
+        while (std::getline(in, line)) {
+            ++lineNo;
+            std::smatch m;
+            if (std::regex_match(line, m, includeLine)) {
+                expand(m[1].str(), depth + 1);
+                out.text += "#line " + std::to_string(lineNo + 1) + " " + std::to_string(index) + "\n";
+                continue;
+            }
+            out.text += line + "\n";
+            if (!versionSeen && line.rfind("#version", 0) == 0) {
+                versionSeen = true;
+                out.text += "#line " + std::to_string(lineNo + 1) + " " + std::to_string(index) + "\n";
+            }
+        }
+    };
+    expand(path, 0);
+    return out;
+}
+
+std::string mapInfoLog(const std::string& log, const std::vector<std::string>& files) {
+    // Mesa writes "N:LINE(COL): ...", NVIDIA "N(LINE) : ..."; N is the #line source number.
+    static const std::regex mesa(R"(^(\d+):(\d+)\((\d+)\))");
+    static const std::regex nvidia(R"(^(\d+)\((\d+)\))");
+    std::istringstream in(log);
+    std::string line, out;
+    while (std::getline(in, line)) {
+        std::smatch m;
+        auto name = [&](const std::string& n) {
+            const std::size_t i = std::stoul(n);
+            return i < files.size() ? files[i] : n;
+        };
+        if (std::regex_search(line, m, mesa))
+            line = name(m[1]) + ":" + m[2].str() + "(" + m[3].str() + ")" + m.suffix().str();
+        else if (std::regex_search(line, m, nvidia))
+            line = name(m[1]) + ":" + m[2].str() + m.suffix().str();
+        out += line + "\n";
+    }
+    return out;
+}
+
+namespace {
+
+GLuint compile(GLenum type, const std::string& path) {
+    const PreprocessedSource src = preprocessShader(path);
+    const GLuint shader = glCreateShader(type);
+    const char* text = src.text.c_str();
+    glShaderSource(shader, 1, &text, nullptr);
+    glCompileShader(shader);
+    GLint ok = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        GLint len = 0;
+        glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &len);
+        std::string log(std::size_t(std::max(len, 1)), '\0');
+        glGetShaderInfoLog(shader, len, nullptr, log.data());
+        glDeleteShader(shader);
+        throw GraphicsError("shader " + path + " does not compile:\n" + mapInfoLog(log, src.files));
+    }
+    return shader;
+}
+
+}  // namespace
+
+ShaderProgram::ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath) {
+    const GLuint vs = compile(GL_VERTEX_SHADER, vertexPath);
+    GLuint fs = 0;
+    try {
+        fs = compile(GL_FRAGMENT_SHADER, fragmentPath);
+    } catch (...) {
+        glDeleteShader(vs);
+        throw;
+    }
+    program_ = ProgramHandle(glCreateProgram());
+    glAttachShader(program_.id(), vs);
+    glAttachShader(program_.id(), fs);
+    glLinkProgram(program_.id());
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = 0;
+    glGetProgramiv(program_.id(), GL_LINK_STATUS, &ok);
+    if (!ok) {
+        GLint len = 0;
+        glGetProgramiv(program_.id(), GL_INFO_LOG_LENGTH, &len);
+        std::string log(std::size_t(std::max(len, 1)), '\0');
+        glGetProgramInfoLog(program_.id(), len, nullptr, log.data());
+        throw GraphicsError("shaders " + vertexPath + " + " + fragmentPath + " do not link:\n" + log);
+    }
+}
+
+}  // namespace cv::render::gl

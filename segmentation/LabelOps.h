@@ -1,0 +1,27 @@
+// Pure algorithms on label maps: per-segment statistics and resampling onto another grid.
+// Positions are LPS mm; no I/O, no GUI, no GL.
+#pragma once
+
+#include <vector>
+
+#include "io/data/LabelMap.h"
+
+namespace cv::seg {
+
+struct SegmentStats {
+    int value = 0;
+    std::size_t voxels = 0;
+    Vec3 centroidLps;  // mean of the segment's voxel centres, LPS mm
+};
+
+// One entry per segment in `map.segments` (in that order), counted on the map's own grid.
+std::vector<SegmentStats> segmentStats(const LabelMap& map);
+
+// The map resampled onto `target` by physical position (nearest label); voxels of `target`
+// outside the map get 0. The segment table is kept.
+LabelMap resampleNearest(const LabelMap& map, const Grid& target);
+
+// How many voxels of `target` the map covers (non-zero overlap in LPS).
+std::size_t overlapVoxels(const LabelMap& map, const Grid& target);
+
+}  // namespace cv::seg
