@@ -18,6 +18,7 @@ target_compile_options(cv_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=l
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 find_package(PNG REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 # The bundled samples and the data shared with the tests (read-only, used in place).
 set(CLEARVIEW_SAMPLE_DIR "${CMAKE_SOURCE_DIR}/resources/samples")

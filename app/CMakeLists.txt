@@ -1,4 +1,4 @@
-find_package(nlohmann_json REQUIRED)
+
 
 # Shared by the window and the CLI: opening studies, the --info report, output rules.
 add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/OutputPolicy.cpp)

@@ -9,11 +9,12 @@ find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM ITKI
 find_package(DCMTK REQUIRED CONFIG)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 
-add_library(cv_io STATIC VolumeReaders.cpp)
+find_package(ZLIB REQUIRED)
+add_library(cv_io STATIC VolumeReaders.cpp NrrdReader.cpp)
 target_link_libraries(cv_io PUBLIC cv_data PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 find_package(GDCM REQUIRED)
 target_include_directories(cv_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIRS})
-target_link_libraries(cv_io PRIVATE gdcmCommon)
+target_link_libraries(cv_io PRIVATE gdcmCommon ZLIB::ZLIB)
 # Register ITK's image IO factories (NIfTI, NRRD, GDCM, ...) in this library.
 include(${ITK_USE_FILE})

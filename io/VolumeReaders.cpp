@@ -27,6 +27,7 @@
 #include <map>
 #include <sstream>
 
+#include "io/NrrdReader.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
@@ -42,6 +43,7 @@ void quietLibraries() {
         gdcm::Trace::SetWarning(false);
         gdcm::Trace::SetDebug(false);
         OFLog::configure(OFLogger::ERROR_LOG_LEVEL);
+        itk::Object::GlobalWarningDisplayOff();  // our own checks report what matters
         return true;
     }();
     (void)once;
@@ -372,7 +374,18 @@ Volume readVolumeFile(const std::string& path, const Progress& progress) {
     quietLibraries();
     requireExisting(path, false);
     if (endsWith(path, ".vti")) return readVti(path);
-    ImageType::Pointer img = readItkImage<ImageType>(path, progress);
+    ImageType::Pointer img;
+    try {
+        img = readItkImage<ImageType>(path, progress);
+    } catch (const InputError&) {
+        // ITK's NrrdIO rejects some headers that are common in practice; read those ourselves.
+        if (!endsWith(path, ".nhdr") && !endsWith(path, ".nrrd")) throw;
+        Volume v = readNrrd(path);
+        validateGrid(v.grid, path);
+        v.warnings.push_back(path + ": read by ClearView's own NRRD reader (ITK's NrrdIO refused "
+                             "the header)");
+        return v;
+    }
     Volume v;
     v.grid = gridOf<ImageType>(img);
     v.voxels.assign(img->GetBufferPointer(), img->GetBufferPointer() + v.grid.voxelCount());

@@ -1,5 +1,6 @@
 #include "render/Camera.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cv::render {
@@ -51,9 +52,21 @@ CameraFrame makeCamera(const CameraSettings& s, const Grid& grid, int width, int
     const double zoom = s.zoom > 0 ? s.zoom : 1.0;
     c.tanHalfY = (aspect >= 1 ? t : t / aspect) / zoom;
     c.tanHalfX = (aspect >= 1 ? t * aspect : t) / zoom;
-    // Far enough that the sphere around the whole volume fits the shorter side at zoom 1.
-    const double radius = 0.5 * grid.diagonalMm() + 1.0;
-    const double distance = radius / std::sin(std::atan(t)) * 1.02;
+    // Far enough that the volume's corners fit the image at zoom 1 in this view and in the same
+    // view turned by quarter turns about the patient's long axis, so an orbit keeps its scale.
+    const double fitX = (aspect >= 1 ? t * aspect : t) * 0.92, fitY = (aspect >= 1 ? t : t / aspect) * 0.92;
+    Vec3 f0, u0;
+    viewBasis(s.view, f0, u0);
+    double distance = 1.0;
+    for (int quarter = 0; quarter < 4; ++quarter) {
+        const Vec3 f = rotate(f0, superior, quarter * kPi / 2), u = rotate(u0, superior, quarter * kPi / 2);
+        const Vec3 r = cross(f, u);
+        for (const Vec3& corner : grid.cornersLps()) {
+            const Vec3 d = corner - c.target;
+            const double z = dot(d, f);
+            distance = std::max({distance, std::abs(dot(d, r)) / fitX - z, std::abs(dot(d, u)) / fitY - z});
+        }
+    }
     c.eye = c.target - c.forward * distance;
     return c;
 }

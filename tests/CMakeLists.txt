@@ -1,1 +1,44 @@
+find_package(GTest REQUIRED)
+find_package(Qt6 REQUIRED COMPONENTS Test)
+include(GoogleTest)
 
+set(CV_TEST_OUTPUT ${CMAKE_BINARY_DIR}/test-output)
+add_library(cv_test_support STATIC support/ImageCompare.cpp)
+target_include_directories(cv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cv_test_support PUBLIC cv_render PRIVATE cv_warnings)
+target_compile_definitions(cv_test_support PUBLIC
+    CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}"
+    CLEARVIEW_TEST_OUTPUT="${CV_TEST_OUTPUT}"
+    CLEARVIEW_BASELINES="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
+    CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")
+
+# unit: pure logic, no GL, no data sets.
+add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/LabelOpsTest.cpp unit/FilesTest.cpp)
+target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_warnings GTest::gtest_main)
+gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# gl: the renderer alone (no Qt, ITK, DCMTK): GLSL against C++ twins, analytic phantoms.
+add_executable(cv_gl_tests gl/ShaderTwinTest.cpp gl/RendererTest.cpp)
+target_link_libraries(cv_gl_tests PRIVATE cv_render cv_warnings GTest::gtest_main)
+gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
+
+# data: readers and image baselines on ../shared/data.
+add_executable(cv_data_tests data/ReadersTest.cpp data/ImageTest.cpp)
+target_link_libraries(cv_data_tests PRIVATE cv_appcommon cv_render cv_test_support cv_warnings GTest::gtest_main)
+gtest_discover_tests(cv_data_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
+
+# app: the CLI as a program, and the window's real widgets under Xvfb.
+add_executable(cv_cli_tests app/CliTest.cpp)
+target_link_libraries(cv_cli_tests PRIVATE cv_test_support nlohmann_json::nlohmann_json cv_warnings GTest::gtest_main)
+target_compile_definitions(cv_cli_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
+add_dependencies(cv_cli_tests clearview-render)
+gtest_discover_tests(cv_cli_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
+
+if(TARGET cv_gui)
+    set(CMAKE_AUTOMOC ON)
+    add_executable(cv_gui_tests app/GuiTest.cpp)
+    target_link_libraries(cv_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
+    # Without a DISPLAY the binary re-runs itself under xvfb-run (tests/app/GuiTest.cpp).
+    find_program(XVFB_RUN xvfb-run REQUIRED)
+    gtest_discover_tests(cv_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+endif()

@@ -34,7 +34,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(viewport_, &Viewport::cursorInfo, cursorLabel_, &QLabel::setText);
     connect(viewport_, &Viewport::graphicsFailed, this,
             [this](const QString& m) { showError("Graphics failure", m); });
-    connect(&watcher_, &QFutureWatcher<std::shared_ptr<Study>>::finished, this, &MainWindow::onLoadFinished);
+    connect(&watcher_, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::onLoadFinished);
     resize(1200, 800);
 }
 
@@ -170,7 +170,15 @@ void MainWindow::openStudy(const StudyRequest& request) {
                                       Qt::QueuedConnection);
             return !flag->load();
         };
-        return std::make_shared<Study>(loadStudy(request, progress));
+        LoadResult result;
+        try {
+            result.study = std::make_shared<Study>(loadStudy(request, progress));
+        } catch (const Cancelled&) {
+            result.cancelled = true;
+        } catch (const std::exception& e) {
+            result.error = QString::fromStdString(e.what());
+        }
+        return result;
     }));
 }
 
@@ -184,17 +192,17 @@ void MainWindow::onLoadFinished() {
     progress_->hide();
     cancel_->hide();
     statusBar()->clearMessage();
-    std::shared_ptr<Study> loaded;
-    try {
-        loaded = watcher_.result();
-    } catch (const Cancelled&) {
+    const LoadResult result = watcher_.result();
+    if (result.cancelled) {
         statusBar()->showMessage("Loading cancelled", 4000);
         return;
-    } catch (const std::exception& e) {
-        showError("Cannot open the study", QString::fromStdString(e.what()));
+    }
+    if (!result.study) {
+        showError("Cannot open the study", result.error);
         emit loadFailed(lastError_);
         return;
     }
+    const std::shared_ptr<Study> loaded = result.study;
     study_ = loaded;
     render::ViewSettings s = render::skinBonePreset();
     s.radiusMm = std::round(0.15 * study_->volume.grid.diagonalMm());

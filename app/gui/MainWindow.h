@@ -21,6 +21,13 @@ namespace cv::app {
 
 class Viewport;
 
+// The outcome of a background load: QtConcurrent does not carry our exceptions across threads.
+struct LoadResult {
+    std::shared_ptr<Study> study;
+    QString error;  // empty on success
+    bool cancelled = false;
+};
+
 class MainWindow : public QMainWindow {
     Q_OBJECT
 public:
@@ -61,7 +68,7 @@ private:
     QPushButton* cancel_ = nullptr;
 
     std::shared_ptr<Study> study_;
-    QFutureWatcher<std::shared_ptr<Study>> watcher_;
+    QFutureWatcher<LoadResult> watcher_;
     std::shared_ptr<std::atomic<bool>> cancelFlag_;
     StudyRequest pending_;
     QString lastError_;

@@ -28,13 +28,17 @@ std::string readShaderFile(const std::string& path) {
 }  // namespace
 
 PreprocessedSource preprocessShader(const std::string& path) {
+    return preprocessShaderText(path, readShaderFile(path));
+}
+
+PreprocessedSource preprocessShaderText(const std::string& name, const std::string& rootText) {
     PreprocessedSource out;
     static const std::regex includeLine(R"(^\s*#\s*include\s+"([^"]+)\"\s*$)");
     std::function<void(const std::string&, int)> expand = [&](const std::string& file, int depth) {
         if (depth > 8) throw GraphicsError("shader " + file + ": #include nested too deeply");
         const int index = int(out.files.size());
         out.files.push_back(file);
-        std::istringstream in(readShaderFile(file));
+        std::istringstream in(depth == 0 ? rootText : readShaderFile(file));
         std::string line;
         int lineNo = 0;
         bool versionSeen = depth > 0;  // only the top file carries #version
@@ -54,7 +58,7 @@ PreprocessedSource preprocessShader(const std::string& path) {
             }
         }
     };
-    expand(path, 0);
+    expand(name, 0);
     return out;
 }
 
@@ -81,8 +85,8 @@ std::string mapInfoLog(const std::string& log, const std::vector<std::string>& f
 
 namespace {
 
-GLuint compile(GLenum type, const std::string& path) {
-    const PreprocessedSource src = preprocessShader(path);
+GLuint compile(GLenum type, const PreprocessedSource& src) {
+    const std::string& path = src.files.front();
     const GLuint shader = glCreateShader(type);
     const char* text = src.text.c_str();
     glShaderSource(shader, 1, &text, nullptr);
@@ -102,11 +106,14 @@ GLuint compile(GLenum type, const std::string& path) {
 
 }  // namespace
 
-ShaderProgram::ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath) {
-    const GLuint vs = compile(GL_VERTEX_SHADER, vertexPath);
+ShaderProgram::ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath)
+    : ShaderProgram(vertexPath, preprocessShader(fragmentPath)) {}
+
+ShaderProgram::ShaderProgram(const std::string& vertexPath, const PreprocessedSource& fragment) {
+    const GLuint vs = compile(GL_VERTEX_SHADER, preprocessShader(vertexPath));
     GLuint fs = 0;
     try {
-        fs = compile(GL_FRAGMENT_SHADER, fragmentPath);
+        fs = compile(GL_FRAGMENT_SHADER, fragment);
     } catch (...) {
         glDeleteShader(vs);
         throw;
@@ -124,7 +131,7 @@ ShaderProgram::ShaderProgram(const std::string& vertexPath, const std::string& f
         glGetProgramiv(program_.id(), GL_INFO_LOG_LENGTH, &len);
         std::string log(std::size_t(std::max(len, 1)), '\0');
         glGetProgramInfoLog(program_.id(), len, nullptr, log.data());
-        throw GraphicsError("shaders " + vertexPath + " + " + fragmentPath + " do not link:\n" + log);
+        throw GraphicsError("shaders " + vertexPath + " + " + fragment.files.front() + " do not link:\n" + log);
     }
 }
 

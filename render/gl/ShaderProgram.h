@@ -19,6 +19,9 @@ struct PreprocessedSource {
 
 // Reads `path` (relative to shaders/) and resolves `#include "lib/x.glsl"`. Throws GraphicsError.
 PreprocessedSource preprocessShader(const std::string& path);
+// The same for source text of one's own (`name` is what errors call it); includes come from
+// shaders/ as above. Used by tests that run the shader library on float targets.
+PreprocessedSource preprocessShaderText(const std::string& name, const std::string& text);
 
 // Rewrites a driver's info log so that "0:12(5): error" reads "extract.frag:12(5): error".
 std::string mapInfoLog(const std::string& log, const std::vector<std::string>& files);
@@ -28,6 +31,7 @@ public:
     ShaderProgram() = default;
     // Builds and links; throws GraphicsError with the mapped log on failure.
     ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath);
+    ShaderProgram(const std::string& vertexPath, const PreprocessedSource& fragment);
 
     GLuint id() const { return program_.id(); }
     void use() const { glUseProgram(program_.id()); }

@@ -1,0 +1,260 @@
+#include "io/NrrdReader.h"
+
+#include <zlib.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/VolumeReaders.h"
+#include "io/data/Error.h"
+
+namespace cv::io {
+
+namespace fs = std::filesystem;
+
+int NrrdHeader::bytesPerVoxel() const {
+    if (type == "int8" || type == "uint8") return 1;
+    if (type == "int16" || type == "uint16") return 2;
+    if (type == "int32" || type == "uint32" || type == "float") return 4;
+    if (type == "double") return 8;
+    return 0;
+}
+
+namespace {
+
+std::string trim(const std::string& s) {
+    const auto a = s.find_first_not_of(" \t\r");
+    const auto b = s.find_last_not_of(" \t\r");
+    return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+std::string canonicalType(const std::string& t) {
+    static const std::pair<const char*, const char*> names[] = {
+        {"signed char", "int8"}, {"int8", "int8"}, {"int8_t", "int8"}, {"char", "int8"},
+        {"uchar", "uint8"}, {"unsigned char", "uint8"}, {"uint8", "uint8"}, {"uint8_t", "uint8"},
+        {"short", "int16"}, {"short int", "int16"}, {"signed short", "int16"}, {"int16", "int16"},
+        {"int16_t", "int16"}, {"ushort", "uint16"}, {"unsigned short", "uint16"},
+        {"uint16", "uint16"}, {"uint16_t", "uint16"}, {"int", "int32"}, {"signed int", "int32"},
+        {"int32", "int32"}, {"int32_t", "int32"}, {"uint", "uint32"}, {"unsigned int", "uint32"},
+        {"uint32", "uint32"}, {"uint32_t", "uint32"}, {"float", "float"}, {"double", "double"}};
+    for (const auto& [from, to] : names)
+        if (t == from) return to;
+    return {};
+}
+
+std::vector<double> numbersIn(const std::string& s) {
+    std::vector<double> out;
+    std::string cleaned = s;
+    for (char& c : cleaned)
+        if (c == '(' || c == ')' || c == ',') c = ' ';
+    std::istringstream in(cleaned);
+    std::string tok;
+    while (in >> tok) {
+        char* end = nullptr;
+        const double v = std::strtod(tok.c_str(), &end);
+        out.push_back(*end == '\0' ? v : std::nan(""));
+    }
+    return out;
+}
+
+}  // namespace
+
+NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path) {
+    if (text.rfind("NRRD000", 0) != 0) throw InputError(path + ": not a NRRD file (no NRRD magic)");
+    NrrdHeader h;
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);
+    h.headerBytes = line.size() + 1;
+    bool haveSizes = false, haveDirections = false, dataListFollows = false;
+    int dimension = 0;
+    std::string dataFile;
+    while (std::getline(in, line)) {
+        h.headerBytes += line.size() + 1;
+        if (dataListFollows) {
+            if (trim(line).empty()) break;
+            h.dataFiles.push_back(trim(line));
+            continue;
+        }
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.empty()) break;  // end of header
+        if (line[0] == '#') continue;
+        auto sep = line.find(": ");
+        if (sep == std::string::npos) {
+            sep = line.find(":=");  // key/value pairs
+            if (sep == std::string::npos)
+                throw InputError(path + ": malformed NRRD header line \"" + line + "\"");
+            continue;
+        }
+        const std::string key = trim(line.substr(0, sep));
+        const std::string value = trim(line.substr(sep + 2));
+        if (key == "dimension") {
+            dimension = std::atoi(value.c_str());
+        } else if (key == "type") {
+            h.type = canonicalType(value);
+            if (h.type.empty()) throw InputError(path + ": NRRD voxel type \"" + value + "\" is not supported");
+        } else if (key == "sizes") {
+            const auto v = numbersIn(value);
+            if (v.size() != 3) throw InputError(path + ": only 3-dimensional NRRD volumes are supported");
+            for (int a = 0; a < 3; ++a) {
+                if (!(v[a] >= 1 && v[a] <= 1e6)) throw InputError(path + ": NRRD sizes \"" + value + "\" are not valid");
+                h.sizes[a] = int(v[a]);
+            }
+            haveSizes = true;
+        } else if (key == "spacings") {
+            const auto v = numbersIn(value);
+            if (v.size() != 3) throw InputError(path + ": NRRD spacings need 3 values");
+            for (int a = 0; a < 3; ++a) h.spacing[a] = v[a];
+        } else if (key == "space directions") {
+            const auto v = numbersIn(value);
+            if (v.size() != 9) throw InputError(path + ": NRRD space directions need three 3-vectors");
+            for (int a = 0; a < 3; ++a) {
+                const Vec3 axis{v[3 * a], v[3 * a + 1], v[3 * a + 2]};
+                h.spacing[a] = length(axis);
+                if (!(h.spacing[a] > 0)) throw InputError(path + ": NRRD space direction " + std::to_string(a) + " is zero");
+                const Vec3 u = axis / h.spacing[a];
+                for (int r = 0; r < 3; ++r) h.direction.m[r][a] = u[r];
+            }
+            haveDirections = true;
+        } else if (key == "space origin") {
+            const auto v = numbersIn(value);
+            if (v.size() != 3) throw InputError(path + ": NRRD space origin needs 3 values");
+            h.origin = {v[0], v[1], v[2]};
+        } else if (key == "space") {
+            h.rasSpace = value == "right-anterior-superior" || value == "RAS" ||
+                         value == "scanner-xyz" || value == "3D-right-handed";
+        } else if (key == "endian") {
+            h.bigEndian = value == "big";
+        } else if (key == "encoding") {
+            h.encoding = value == "gz" ? "gzip" : value;
+            if (h.encoding != "raw" && h.encoding != "gzip")
+                throw InputError(path + ": NRRD encoding \"" + value + "\" is not supported (raw, gzip)");
+        } else if (key == "data file" || key == "datafile") {
+            dataFile = value;
+        }
+    }
+    if (dimension != 3) throw InputError(path + ": only 3-dimensional NRRD volumes are supported");
+    if (!haveSizes || h.type.empty() || h.encoding.empty())
+        throw InputError(path + ": NRRD header lacks sizes, type or encoding");
+    (void)haveDirections;
+    for (int a = 0; a < 3; ++a)
+        if (!(h.spacing[a] > 0) || !std::isfinite(h.spacing[a]))
+            throw InputError(path + ": NRRD spacing along axis " + std::to_string(a) + " is not positive");
+    if (!dataFile.empty()) {
+        // "LIST" (names follow), a printf pattern "name.%d min max step [dim]", or one file name.
+        if (dataFile == "LIST") {
+            dataListFollows = true;
+            while (std::getline(in, line))
+                if (!trim(line).empty()) h.dataFiles.push_back(trim(line));
+        } else if (dataFile.find('%') != std::string::npos) {
+            std::istringstream f(dataFile);
+            std::string pattern;
+            long first = 0, last = 0, step = 1;
+            f >> pattern >> first >> last >> step;
+            if (!f || step == 0 || std::abs(last - first) / std::abs(step) > 100000)
+                throw InputError(path + ": NRRD data file pattern \"" + dataFile + "\" is not valid");
+            for (long i = first; step > 0 ? i <= last : i >= last; i += step) {
+                char name[4096];
+                std::snprintf(name, sizeof name, pattern.c_str(), int(i));
+                h.dataFiles.push_back(name);
+            }
+        } else {
+            h.dataFiles.push_back(dataFile);
+        }
+    }
+    return h;
+}
+
+namespace {
+
+std::string readAll(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw InputError(path + ": cannot open the file");
+    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+std::string gunzip(const std::string& data, std::size_t expected, const std::string& path) {
+    std::string out(expected, '\0');
+    z_stream z{};
+    if (inflateInit2(&z, 15 + 32) != Z_OK) throw InputError(path + ": cannot start gzip decoding");
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
+    z.avail_in = uInt(data.size());
+    z.next_out = reinterpret_cast<Bytef*>(out.data());
+    z.avail_out = uInt(out.size());
+    const int rc = inflate(&z, Z_FINISH);
+    const std::size_t produced = z.total_out;
+    inflateEnd(&z);
+    if ((rc != Z_STREAM_END && rc != Z_BUF_ERROR && rc != Z_OK) || produced < expected)
+        throw InputError(path + ": the gzip-compressed voxel data is damaged or too short");
+    return out;
+}
+
+}  // namespace
+
+Volume readNrrd(const std::string& path) {
+    const std::string file = readAll(path);
+    const auto headerEnd = file.find("\n\n");
+    const NrrdHeader h = parseNrrdHeader(file.substr(0, headerEnd == std::string::npos ? file.size() : headerEnd + 2), path);
+
+    Volume v;
+    v.grid.dims = h.sizes;
+    v.grid.spacing = h.spacing;
+    v.grid.origin = h.origin;
+    v.grid.direction = h.direction;
+    if (h.rasSpace) {  // RAS -> LPS: negate x and y of origin and directions
+        v.grid.origin.x = -v.grid.origin.x;
+        v.grid.origin.y = -v.grid.origin.y;
+        for (int c = 0; c < 3; ++c) {
+            v.grid.direction.m[0][c] = -v.grid.direction.m[0][c];
+            v.grid.direction.m[1][c] = -v.grid.direction.m[1][c];
+        }
+    }
+    if (double(h.sizes[0]) * h.sizes[1] * h.sizes[2] > double(kMaxVoxels))
+        throw InputError(path + ": the NRRD header claims more voxels than this program accepts");
+    const std::size_t count = v.grid.voxelCount();
+    const std::size_t bytes = count * std::size_t(h.bytesPerVoxel());
+
+    std::string data;
+    if (h.dataFiles.empty()) {
+        if (headerEnd == std::string::npos) throw InputError(path + ": the NRRD file holds no voxel data");
+        data = file.substr(headerEnd + 2);
+    } else {
+        const fs::path dir = fs::path(path).parent_path();
+        for (const std::string& name : h.dataFiles) {
+            const fs::path p = fs::path(name).is_absolute() ? fs::path(name) : dir / name;
+            data += readAll(p.string());
+            if (data.size() > bytes * 4 + (1u << 20)) break;  // never read far more than needed
+        }
+    }
+    if (h.encoding == "gzip") data = gunzip(data, bytes, path);
+    if (data.size() < bytes)
+        throw InputError(path + ": the voxel data is truncated (" + std::to_string(data.size()) + " of " +
+                         std::to_string(bytes) + " bytes)");
+    // Raw data may be preceded by a skipped header; NRRD puts the voxels at the end.
+    const unsigned char* p = reinterpret_cast<const unsigned char*>(data.data()) + (data.size() - bytes);
+
+    v.voxels.resize(count);
+    const int n = h.bytesPerVoxel();
+    for (std::size_t i = 0; i < count; ++i, p += n) {
+        unsigned char b[8];
+        for (int k = 0; k < n; ++k) b[k] = p[h.bigEndian ? n - 1 - k : k];
+        double value = 0;
+        if (h.type == "int8") value = int8_t(b[0]);
+        else if (h.type == "uint8") value = b[0];
+        else if (h.type == "int16") { int16_t x; std::memcpy(&x, b, 2); value = x; }
+        else if (h.type == "uint16") { uint16_t x; std::memcpy(&x, b, 2); value = x; }
+        else if (h.type == "int32") { int32_t x; std::memcpy(&x, b, 4); value = x; }
+        else if (h.type == "uint32") { uint32_t x; std::memcpy(&x, b, 4); value = x; }
+        else if (h.type == "float") { float x; std::memcpy(&x, b, 4); value = std::isfinite(x) ? x : 0; }
+        else { double x; std::memcpy(&x, b, 8); value = std::isfinite(x) ? x : 0; }
+        v.voxels[i] = int16_t(std::lround(std::clamp(value, -32768.0, 32767.0)));
+    }
+    v.study.sourcePath = path;
+    return v;
+}
+
+}  // namespace cv::io

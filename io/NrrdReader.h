@@ -1,0 +1,33 @@
+// Our own reader for NRRD volumes that ITK's NrrdIO refuses though they are common in the wild
+// (e.g. "spacings" given together with "space", as in the classic headsq quarter.nhdr). Handles
+// attached and detached headers, raw and gzip encodings, single or numbered data files.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "io/data/Volume.h"
+
+namespace cv::io {
+
+struct NrrdHeader {
+    std::array<int, 3> sizes{0, 0, 0};
+    std::string type;  // canonical: int8 uint8 int16 uint16 int32 uint32 float double
+    bool bigEndian = false;
+    std::string encoding;  // raw | gzip
+    Vec3 spacing{1, 1, 1};
+    Vec3 origin{0, 0, 0};
+    Mat3 direction;
+    bool rasSpace = false;              // "space: right-anterior-superior" / RAS
+    std::vector<std::string> dataFiles;  // empty: data follows the header in the same file
+    std::size_t headerBytes = 0;         // where attached data starts
+    int bytesPerVoxel() const;
+};
+
+// Parses the header text (up to the blank line). Throws InputError naming `path`.
+NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path);
+
+// Reads header and data; the result's grid is in LPS. Throws InputError.
+Volume readNrrd(const std::string& path);
+
+}  // namespace cv::io

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Set-up on a fresh Debian 12 machine, in one command each (see README.md):
+#   bash scripts/clearview.sh demo   install what is missing, build, open the bundled head CT
+#                                    (the window with a display, else a ClearView PNG)
+#   bash scripts/clearview.sh test   install what is missing, build, run the whole test suite
+# With CI=true the build treats warnings as errors.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(cmake ninja-build g++ pkg-config
+          qt6-base-dev libqt6opengl6-dev libvtk9-dev libinsighttoolkit5-dev libgdcm-dev libdcmtk-dev
+          libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0 libpng-dev
+          zlib1g-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
+          xvfb xauth imagemagick)
+
+install_missing() {
+    local missing=()
+    for p in "${PACKAGES[@]}"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    done
+    [ ${#missing[@]} -eq 0 ] && return 0
+    echo "installing: ${missing[*]}"
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+build() {
+    local preset=$1
+    cmake --preset "$preset" >/dev/null
+    cmake --build --preset "$preset" -j "$(nproc)"
+}
+
+preset=release
+[ "${CI:-}" = "true" ] && preset=ci
+
+case "${1:-}" in
+    demo)
+        install_missing
+        build "$preset"
+        bin="build/$preset/app"
+        if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
+            exec "$bin/gui/clearview"
+        fi
+        out="$PWD/build/$preset/clearview-head.png"
+        "$bin/clearview-render" --out "$out" --force
+        echo "no display: wrote the ClearView image of the bundled head CT to $out"
+        ;;
+    test)
+        install_missing
+        build "$preset"
+        ctest --preset "$preset"
+        ;;
+    *)
+        echo "usage: bash scripts/clearview.sh demo|test" >&2
+        exit 2
+        ;;
+esac

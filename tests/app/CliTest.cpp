@@ -1,0 +1,235 @@
+// clearview-render run as a user runs it: exit statuses, messages, outputs (../shared/CLI.md).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "render/Camera.h"
+#include "render/PngImage.h"
+#include "support/ImageCompare.h"
+
+namespace cv {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+struct Result {
+    int status = -1;
+    std::string out, err;
+};
+
+std::string quote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) {
+        if (c == '\'')
+            q.append("'\\''");
+        else
+            q.push_back(c);
+    }
+    q.push_back('\'');
+    return q;
+}
+
+Result runCli(const std::vector<std::string>& args) {
+    static int n = 0;
+    const fs::path dir = fs::path(test::outputDir()) / "cli";
+    fs::create_directories(dir);
+    const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(n++);
+    const fs::path out = dir / ("out-" + tag), err = dir / ("err-" + tag);
+    std::string cmd = quote(CLEARVIEW_RENDER_EXE);
+    for (const auto& a : args) cmd.append(" ").append(quote(a));
+    cmd.append(" >").append(quote(out.string())).append(" 2>").append(quote(err.string())).append(" </dev/null");
+    const int raw = std::system(cmd.c_str());
+    Result r;
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    auto slurp = [](const fs::path& p) {
+        std::ifstream f(p);
+        return std::string{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+    };
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+fs::path scratch(const std::string& name) {
+    const fs::path d = fs::path(test::outputDir()) / "cli-scratch";
+    fs::create_directories(d);
+    fs::remove(d / name);
+    return d / name;
+}
+
+TEST(Cli, MissingPathExits3AndWritesNothing) {
+    const fs::path out = scratch("missing.png");
+    const Result r = runCli({"--dicom", "/no/such/folder", "--out", out.string()});
+    EXPECT_EQ(r.status, 3);
+    EXPECT_NE(r.err.find("/no/such/folder"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, BadUsageExits2) {
+    EXPECT_EQ(runCli({"--frobnicate"}).status, 2);
+    EXPECT_EQ(runCli({"--size", "huge", "--out", "x.png"}).status, 2);
+    const Result r = runCli({"--context", "segment:liver", "--out", "x.png"});
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("segment"), std::string::npos);
+}
+
+TEST(Cli, ForeignFileExits3NamingIt) {
+    const fs::path fake = scratch("fake.nii.gz");
+    std::ofstream(fake) << "this is text, not a NIfTI volume\n";
+    const Result r = runCli({"--volume", fake.string(), "--info"});
+    EXPECT_EQ(r.status, 3);
+    EXPECT_NE(r.err.find("fake.nii.gz"), std::string::npos) << r.err;
+}
+
+TEST(Cli, InfoOnTheBundledHead) {
+    const Result r = runCli({"--info", "--probe-lps", "0,100,760", "--probe-lps", "0,0,0"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j["dims"], json({512, 512, 28}));
+    EXPECT_NEAR(j["spacing"][2].get<double>(), 5.0, 1e-6);
+    EXPECT_EQ(j["direction"].size(), 9u);
+    EXPECT_EQ(j["modality"], "CT");
+    EXPECT_EQ(j["slices"], 28);
+    EXPECT_EQ(j["min"], -1024);
+    EXPECT_EQ(j["max"], 782);
+    EXPECT_FALSE(j["series_uid"].get<std::string>().empty());
+    EXPECT_FALSE(j["study_uid"].get<std::string>().empty());
+    EXPECT_TRUE(j["warnings"].is_array());
+    EXPECT_TRUE(j["probes"][0]["value"].is_number());
+    EXPECT_TRUE(j["probes"][1]["value"].is_null());
+    EXPECT_EQ(r.out.find("PatientName"), std::string::npos);
+    EXPECT_NE(r.err.find("CT, 28 slices"), std::string::npos) << "says which series it took";
+}
+
+TEST(Cli, InfoListsLabelsWithNames) {
+    const Result r = runCli({"--sample", "abdomen", "--info"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json j = json::parse(r.out);
+    bool liver = false;
+    for (const auto& l : j["labels"]) {
+        EXPECT_GT(l["voxels"].get<long>(), 0);
+        EXPECT_EQ(l["centroid_lps"].size(), 3u);
+        liver |= l["name"] == "liver";
+    }
+    EXPECT_TRUE(liver);
+}
+
+TEST(Cli, RefusesToOverwriteWithoutForce) {
+    const fs::path out = scratch("exists.png");
+    std::ofstream(out) << "keep me";
+    const Result r = runCli({"--out", out.string(), "--size", "64x48"});
+    EXPECT_EQ(r.status, 3);
+    EXPECT_NE(r.err.find("--force"), std::string::npos);
+    std::ifstream f(out);
+    std::string content;
+    std::getline(f, content);
+    EXPECT_EQ(content, "keep me");
+    EXPECT_EQ(runCli({"--out", out.string(), "--size", "64x48", "--force"}).status, 0);
+}
+
+TEST(Cli, NeverWritesIntoTheInputFolder) {
+    const std::string head = std::string(CLEARVIEW_SAMPLE_DIR) + "/head";
+    const Result r = runCli({"--dicom", head, "--out", head + "/x.png"});
+    EXPECT_EQ(r.status, 3);
+    EXPECT_FALSE(fs::exists(head + "/x.png"));
+}
+
+// The hotspot clears the skin around it and shows bone; pixels far outside the sphere are
+// identical to the image with the hotspot placed far away.
+TEST(Cli, HotspotClearsOnlyInsideTheSphere) {
+    const fs::path withHotspot = scratch("hotspot.png"), farAway = scratch("far.png"), boneOnly = scratch("bone.png");
+    const std::string size = "400x300";
+    ASSERT_EQ(runCli({"--size", size, "--hotspot", "200,150", "--radius", "40", "--out", withHotspot.string()}).status, 0);
+    ASSERT_EQ(runCli({"--size", size, "--hotspot-lps", "5000,5000,5000", "--radius", "40", "--out", farAway.string()}).status, 0);
+    ASSERT_EQ(runCli({"--size", size, "--focus", "iso:300,shader=bone", "--out", boneOnly.string()}).status, 0);
+    const Result m = runCli({"--size", size, "--measure", "200,150", "--out", scratch("m.png").string()});
+    ASSERT_EQ(m.status, 0) << m.err;
+    const json measure = json::parse(m.out)["measures"][0];
+    ASSERT_FALSE(measure["layers"][1]["hit_lps"].is_null());
+    const Vec3 c{measure["layers"][1]["hit_lps"][0], measure["layers"][1]["hit_lps"][1], measure["layers"][1]["hit_lps"][2]};
+
+    const render::RgbaImage a = render::readPng(withHotspot.string()), b = render::readPng(farAway.string()),
+                            bone = render::readPng(boneOnly.string());
+    // Where the sphere (40 mm about C) can appear on screen: project C, scale 40 mm at its depth.
+    const json info = json::parse(runCli({"--info"}).out);
+    Grid g;
+    for (int i = 0; i < 3; ++i) {
+        g.dims[i] = info["dims"][i];
+        g.spacing[i] = info["spacing"][i];
+        g.origin[i] = info["origin"][i];
+    }
+    const render::CameraFrame cam = render::makeCamera({}, g, 400, 300);
+    const auto centre = cam.project(c, 400, 300);
+    ASSERT_TRUE(centre.has_value());
+    const double depth = dot(c - cam.eye, cam.forward) - 40;
+    const double radiusPx = 40 / (depth * cam.tanHalfY) * 150 * 1.05 + 2;
+    int changed = 0;
+    for (int y = 0; y < 300; ++y)
+        for (int x = 0; x < 400; ++x) {
+            const bool same = std::equal(a.at(x, y), a.at(x, y) + 4, b.at(x, y));
+            if (!same) {
+                ++changed;
+                ASSERT_LT(std::hypot(x + 0.5 - (*centre)[0], y + 0.5 - (*centre)[1]), radiusPx)
+                    << "pixel " << x << "," << y << " changed outside the focus sphere";
+            }
+        }
+    EXPECT_GT(changed, 500);
+    // At the hotspot's centre the skin is gone: the pixel is the bone's colour.
+    const uint8_t *p = a.at(200, 150), *q = bone.at(200, 150), *r = b.at(200, 150);
+    int toBone = 0, toSkin = 0;
+    for (int k = 0; k < 3; ++k) {
+        toBone += std::abs(p[k] - q[k]);
+        toSkin += std::abs(p[k] - r[k]);
+    }
+    EXPECT_LT(toBone, 12);
+    EXPECT_GT(toSkin, 20);
+}
+
+TEST(Cli, TimingReportsMediansOfBothStages) {
+    const Result r = runCli({"--timing", "--frames", "2", "--hotspot-frames", "3", "--size", "200x150"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j["width"], 200);
+    EXPECT_EQ(j["height"], 150);
+    EXPECT_EQ(j["layers"], 2);
+    EXPECT_EQ(j["frames"], 2);
+    EXPECT_EQ(j["hotspot_frames"], 3);
+    EXPECT_GT(j["extract_ms"].get<double>(), 0);
+    EXPECT_GT(j["composite_ms"].get<double>(), 0);
+}
+
+TEST(Cli, MeasureGivesHitsAndDistances) {
+    const Result r = runCli({"--measure", "200,150", "--measure", "0,0", "--size", "400x300", "--out", scratch("measure.png").string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json m = json::parse(r.out)["measures"];
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_EQ(m[0]["layers"][0]["role"], "context");
+    EXPECT_EQ(m[0]["layers"][1]["role"], "focus");
+    EXPECT_FALSE(m[0]["layers"][0]["hit_lps"].is_null());
+    EXPECT_GT(m[0]["view_distance_mm"].get<double>(), 0);
+    EXPECT_GT(m[0]["normal_distance_mm"].get<double>(), 0);
+    EXPECT_TRUE(m[1]["layers"][0]["hit_lps"].is_null());
+    EXPECT_TRUE(m[1]["normal_distance_mm"].is_null());
+}
+
+TEST(Cli, LargerThanAnyScreenAndTransparent) {
+    const fs::path out = scratch("big.png");
+    // Wider than any screen; few rows keep the test quick on a software renderer.
+    const Result r = runCli({"--size", "6000x200", "--zoom", "0.1", "--transparent", "--out", out.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const render::RgbaImage img = render::readPng(out.string());
+    EXPECT_EQ(img.width, 6000);
+    EXPECT_EQ(img.height, 200);
+    EXPECT_EQ(img.at(0, 0)[3], 0);
+    EXPECT_EQ(img.at(3000, 100)[3], 255);
+}
+
+}  // namespace
+}  // namespace cv

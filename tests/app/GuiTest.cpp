@@ -1,0 +1,124 @@
+// The real window under Xvfb: it opens the sample, the hotspot follows the mouse, bad input shows
+// a dialog and keeps what was shown.
+#include <gtest/gtest.h>
+
+#include <QApplication>
+#include <QSignalSpy>
+#include <QSurfaceFormat>
+#include <QTest>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "app/gui/MainWindow.h"
+#include "app/gui/Viewport.h"
+
+namespace cv::app {
+namespace {
+
+bool waitFor(const std::function<bool()>& done, int ms = 60000) {
+    QElapsedTimer t;
+    t.start();
+    while (!done() && t.elapsed() < ms) QTest::qWait(20);
+    return done();
+}
+
+class GuiTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        window = std::make_unique<MainWindow>();
+        window->resize(900, 650);
+        window->show();
+        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+        if (!window->viewport()->graphicsError().isEmpty())
+            GTEST_SKIP() << "no OpenGL 4.5 in the window: " << window->viewport()->graphicsError().toStdString();
+    }
+    void openHead() {
+        QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+        window->openStudy(StudyRequest{});
+        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+        ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    }
+    std::unique_ptr<MainWindow> window;
+};
+
+TEST_F(GuiTest, ShowsTheBundledSample) {
+    openHead();
+    const QImage img = window->viewport()->grabFramebuffer();
+    ASSERT_FALSE(img.isNull());
+    // A picture of the head, not an empty background: many distinct colours in the middle.
+    QSet<QRgb> colours;
+    for (int y = img.height() / 4; y < 3 * img.height() / 4; y += 3)
+        for (int x = img.width() / 4; x < 3 * img.width() / 4; x += 3) colours.insert(img.pixel(x, y));
+    EXPECT_GT(colours.size(), 200);
+    EXPECT_NE(window->windowTitle().toStdString().find("STD BRAIN"), std::string::npos);
+}
+
+TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
+    openHead();
+    Viewport* v = window->viewport();
+    const QPoint centre(v->width() / 2, v->height() / 2);
+    QTest::mouseMove(v, centre);
+    ASSERT_TRUE(waitFor([&] { return v->settings().hasFocusPoint; }));
+    const Vec3 first = v->settings().focusPoint;
+    const QImage before = v->grabFramebuffer();
+    const render::PassCounts counts = v->passCounts();
+    QTest::mouseMove(v, centre + QPoint(40, -30));
+    ASSERT_TRUE(waitFor([&] { return length(v->settings().focusPoint - first) > 1; }));
+    const QImage after = v->grabFramebuffer();
+    EXPECT_NE(before, after);
+    EXPECT_EQ(v->passCounts().extraction, counts.extraction) << "moving the hotspot must not re-extract";
+    EXPECT_GT(v->passCounts().composite, counts.composite);
+}
+
+TEST_F(GuiTest, DragRotatesAndReextracts) {
+    openHead();
+    Viewport* v = window->viewport();
+    const int extractions = v->passCounts().extraction;
+    const QPoint c(v->width() / 2, v->height() / 2);
+    QTest::mousePress(v, Qt::LeftButton, Qt::NoModifier, c);
+    QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(60, 0)), v->mapToGlobal(QPointF(c + QPoint(60, 0))),
+                     Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(v, &move);
+    QTest::mouseRelease(v, Qt::LeftButton, Qt::NoModifier, c + QPoint(60, 0));
+    EXPECT_NE(v->settings().camera.azimuthDeg, 0);
+    v->grabFramebuffer();
+    EXPECT_GT(v->passCounts().extraction, extractions);
+}
+
+TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {
+    openHead();
+    const Study* shown = window->study();
+    QSignalSpy failed(window.get(), &MainWindow::loadFailed);
+    window->openStudy(StudyRequest{"/no/such/dicom", "", "", "", "", ""});
+    ASSERT_TRUE(waitFor([&] { return failed.count() > 0; }));
+    EXPECT_NE(window->lastError().toStdString().find("/no/such/dicom"), std::string::npos);
+    EXPECT_EQ(window->study(), shown);
+    EXPECT_TRUE(window->viewport()->hasRenderedVolume());
+}
+
+}  // namespace
+}  // namespace cv::app
+
+int main(int argc, char** argv) {
+    // Without a display, run again inside a private X server (Xvfb), as CI does.
+    if (!std::getenv("DISPLAY") && !std::getenv("CLEARVIEW_IN_XVFB")) {
+        setenv("CLEARVIEW_IN_XVFB", "1", 1);
+        std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"),
+                                   const_cast<char*>("-s"), const_cast<char*>("-screen 0 1280x1024x24")};
+        for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
+        args.push_back(nullptr);
+        execvp("xvfb-run", args.data());
+        std::perror("xvfb-run");
+        return 1;
+    }
+    ::testing::InitGoogleTest(&argc, argv);
+    QSurfaceFormat format;
+    format.setVersion(4, 5);
+    format.setProfile(QSurfaceFormat::CoreProfile);
+    QSurfaceFormat::setDefaultFormat(format);
+    QApplication app(argc, argv);
+    return RUN_ALL_TESTS();
+}

@@ -1,0 +1,154 @@
+// Reading the shared real data: geometry against written-down truth, metadata, label maps.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "app/common/InfoReport.h"
+#include "app/common/Study.h"
+#include "io/VolumeReaders.h"
+#include "io/data/Error.h"
+#include "segmentation/LabelOps.h"
+#include "support/ImageCompare.h"
+
+namespace cv {
+namespace {
+
+using test::sharedData;
+
+TEST(DicomGeometry, TotalSegAbdomenJpeg2000) {
+    std::string choice;
+    const Volume v = io::readDicomSeries(sharedData("ct/totalseg-abdomen-j2k"), "", {}, &choice);
+    EXPECT_EQ(v.grid.dims, (std::array<int, 3>{512, 512, 20}));
+    EXPECT_NEAR(v.grid.spacing.x, 0.9765625, 1e-6);
+    EXPECT_NEAR(v.grid.spacing.y, 0.9765625, 1e-6);
+    EXPECT_NEAR(v.grid.spacing.z, 2.0, 1e-6);
+    const auto [lo, hi] = std::minmax_element(v.voxels.begin(), v.voxels.end());
+    EXPECT_EQ(*lo, -1024);
+    EXPECT_EQ(*hi, 1839);
+    EXPECT_EQ(v.study.modality, "CT");
+    EXPECT_EQ(v.study.slices, 20);
+    EXPECT_TRUE(v.warnings.empty());
+    // Axial, patient-aligned: identity direction.
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(v.grid.direction.m[r][c], r == c ? 1 : 0, 1e-6);
+}
+
+TEST(DicomGeometry, PhilipsPhantomHead) {
+    const Volume v = io::readDicomSeries(sharedData("ct/philips-phantom-5mm"), "");
+    EXPECT_EQ(v.grid.dims, (std::array<int, 3>{512, 512, 28}));
+    EXPECT_NEAR(v.grid.spacing.x, 0.451171875, 1e-6);
+    EXPECT_NEAR(v.grid.spacing.z, 5.0, 1e-6);
+    EXPECT_NEAR(v.grid.origin.x, -115.5, 1e-3);
+    EXPECT_NEAR(v.grid.origin.y, -1.85, 1e-3);
+    EXPECT_NEAR(v.grid.origin.z, 696.21, 1e-3);
+    EXPECT_EQ(v.study.slices, 28);
+    EXPECT_EQ(v.study.seriesDescription, "STD BRAIN 5MM");
+    // Slices are sorted along the normal: positions rise with k.
+    EXPECT_GT(v.grid.indexToLps({0, 0, 27}).z, v.grid.indexToLps({0, 0, 0}).z);
+}
+
+TEST(DicomGeometry, TiltedUnevenSeriesIsFlagged) {
+    const Volume v = io::readDicomSeries(sharedData("ct/ge-head-tilt-gaps"), "");
+    EXPECT_EQ(v.study.slices, 28);
+    const auto has = [&](const char* text) {
+        return std::any_of(v.warnings.begin(), v.warnings.end(),
+                           [&](const std::string& w) { return w.find(text) != std::string::npos; });
+    };
+    EXPECT_TRUE(has("uneven slice distances")) << "never silently mis-spaced";
+    EXPECT_TRUE(has("tilt of 18.5"));
+}
+
+TEST(DicomSeries, FolderWithoutDicomIsAnError) {
+    try {
+        io::readDicomSeries(sharedData("volumes/headsq"), "");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("no DICOM"), std::string::npos) << e.what();
+    }
+}
+
+TEST(DicomSeries, UnknownSeriesSelectorIsAnError) {
+    EXPECT_THROW(io::readDicomSeries(sharedData("ct/philips-phantom-5mm"), "7"), InputError);
+    EXPECT_NO_THROW(io::readDicomSeries(sharedData("ct/philips-phantom-5mm"), "1"));
+}
+
+TEST(VolumeFiles, HeadsqNrrdWithNumberedSlices) {
+    const Volume v = io::readVolumeFile(sharedData("volumes/headsq/quarter.nhdr"));
+    EXPECT_EQ(v.grid.dims, (std::array<int, 3>{64, 64, 93}));
+    EXPECT_NEAR(v.grid.spacing.x, 3.2, 1e-9);
+    EXPECT_NEAR(v.grid.spacing.z, 1.5, 1e-9);
+    const auto [lo, hi] = std::minmax_element(v.voxels.begin(), v.voxels.end());
+    EXPECT_EQ(*lo, 0);
+    EXPECT_EQ(*hi, 3926);
+}
+
+TEST(VolumeFiles, NiftiAndVtiAndNrrd) {
+    const Volume ct = io::readVolumeFile(sharedData("labels/totalseg-abdomen-ct.nii.gz"));
+    EXPECT_EQ(ct.grid.dims, (std::array<int, 3>{122, 101, 112}));
+    EXPECT_NEAR(ct.grid.spacing.z, 3.0, 1e-4);
+    const Volume engine = io::readVolumeFile(sharedData("volumes/engine.vti"));
+    EXPECT_EQ(engine.grid.dims, (std::array<int, 3>{256, 256, 128}));
+    const Volume tooth = io::readVolumeFile(sharedData("volumes/tooth.nrrd"));
+    EXPECT_EQ(tooth.grid.dims, (std::array<int, 3>{103, 94, 161}));
+}
+
+TEST(VolumeFiles, ForeignFileIsRefusedWithItsName) {
+    try {
+        io::readVolumeFile(sharedData("SOURCES.md"));
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("SOURCES.md"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(io::readVolumeFile(sharedData("does-not-exist.nii.gz")), InputError);
+}
+
+TEST(LabelMaps, AbdomenNamesAndCentroids) {
+    LabelMap m = io::readLabelMap(sharedData("labels/totalseg-abdomen-seg.nii.gz"));
+    io::applyLabelNames(m, sharedData("labels/totalsegmentator-v2-total-names.tsv"));
+    const Segment* liver = nullptr;
+    for (const Segment& s : m.segments)
+        if (s.name == "liver") liver = &s;
+    ASSERT_NE(liver, nullptr);
+    const auto stats = seg::segmentStats(m);
+    const auto it = std::find_if(stats.begin(), stats.end(), [&](const seg::SegmentStats& s) { return s.value == liver->value; });
+    ASSERT_NE(it, stats.end());
+    EXPECT_GT(it->voxels, 1000u);
+    // The liver lies in the patient's right (LPS x < the body's centre).
+    const Vec3 c = m.grid.centerLps();
+    EXPECT_LT(it->centroidLps.x, c.x);
+}
+
+TEST(Study, AbdomenSampleLoadsWithLabelsOnTheCtGrid) {
+    const app::Study s = app::loadStudy(app::StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(s.labels.has_value());
+    EXPECT_TRUE(s.labels->grid.sameAs(s.volume.grid));
+    EXPECT_EQ(s.labels->labels.size(), s.volume.voxels.size());
+    const auto report = app::infoReport(s, {s.volume.grid.centerLps(), {1e4, 0, 0}});
+    EXPECT_GT(report["labels"].size(), 20u);
+    EXPECT_TRUE(report["probes"][0]["value"].is_number());
+    EXPECT_TRUE(report["probes"][1]["value"].is_null());
+}
+
+TEST(Study, LabelsOnAnotherGridAreResampled) {
+    app::StudyRequest r;
+    r.volumeFile = sharedData("labels/totalseg-abdomen-ct.nii.gz");
+    r.labelsFile = sharedData("labels/totalseg-small-seg.nii.gz");
+    const app::Study s = app::loadStudy(r);
+    ASSERT_TRUE(s.labels.has_value());
+    EXPECT_TRUE(s.labels->grid.sameAs(s.volume.grid));
+    EXPECT_TRUE(std::any_of(s.notices.begin(), s.notices.end(),
+                            [](const std::string& n) { return n.find("resampled") != std::string::npos; }));
+}
+
+TEST(Study, ProbeIsTrilinearHu) {
+    const app::Study s = app::loadStudy(app::StudyRequest{});
+    const Grid& g = s.volume.grid;
+    // At a voxel centre the probe is that voxel's HU exactly.
+    const auto v = app::probeLps(s.volume, g.indexToLps({256, 200, 14}));
+    ASSERT_TRUE(v.has_value());
+    EXPECT_DOUBLE_EQ(*v, s.volume.at(256, 200, 14));
+    EXPECT_FALSE(app::probeLps(s.volume, g.indexToLps({-2, 0, 0})).has_value());
+}
+
+}  // namespace
+}  // namespace cv

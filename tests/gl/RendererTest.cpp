@@ -1,0 +1,207 @@
+// The whole pipeline on an analytic phantom: hits on the true spheres in LPS, normals, proximity
+// distances, which passes run after which change, and the hotspot's effect on the image.
+#include <gtest/gtest.h>
+
+#include <epoxy/gl.h>
+
+#include "GlTestEnvironment.h"
+#include "Phantom.h"
+#include "render/OffscreenTarget.h"
+#include "render/Renderer.h"
+#include "render/Stages.h"
+
+namespace cv::test {
+namespace {
+
+constexpr int kW = 160, kH = 120;
+
+render::ViewSettings phantomSettings() {
+    render::ViewSettings s = render::skinBonePreset();
+    s.layers[1].isoHu = 350;  // the inner sphere of the phantom
+    s.radiusMm = 10;
+    return s;
+}
+
+class RendererTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        REQUIRE_GL();
+        phantom = makeBallPhantom();
+        renderer = std::make_unique<render::Renderer>();
+        renderer->setVolume(phantom.volume);
+        renderer->setViewport(kW, kH);
+        renderer->setSettings(phantomSettings());
+        target = std::make_unique<render::OffscreenTarget>(kW, kH);
+    }
+    render::RgbaImage draw(const render::ViewSettings& s) {
+        renderer->setSettings(s);
+        renderer->render(target->framebuffer());
+        return target->read();
+    }
+
+    BallPhantom phantom;
+    std::unique_ptr<render::Renderer> renderer;
+    std::unique_ptr<render::OffscreenTarget> target;
+};
+
+TEST_F(RendererTest, AnteriorViewSeesAnteriorPole) {
+    // The image centre looks along +y (posterior) through the centre of the volume.
+    const render::PixelProbe p = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(p.layers[0].hit && p.layers[1].hit);
+    const double voxel = 1.2;
+    const Vec3 anteriorPole = phantom.centre - Vec3{0, phantom.outerRadius, 0};
+    EXPECT_LT(length(p.layers[0].lps - anteriorPole), 0.5 * voxel);
+    EXPECT_LT(length(p.layers[1].lps - (phantom.centre - Vec3{0, phantom.innerRadius, 0})), 0.5 * voxel);
+    EXPECT_GT(dot(p.layers[0].normal, Vec3{0, -1, 0}), 0.99) << "outward normal faces anterior";
+}
+
+TEST_F(RendererTest, HitsLieOnTheTrueSpheres) {
+    int checked = 0;
+    for (int y = 10; y < kH; y += 9)
+        for (int x = 10; x < kW; x += 11) {
+            const render::PixelProbe p = renderer->probe(x, y);
+            if (p.layers[0].hit) {
+                EXPECT_NEAR(length(p.layers[0].lps - phantom.centre), phantom.outerRadius, 0.5) << x << "," << y;
+                // The outward normal of a sphere is radial.
+                EXPECT_GT(dot(p.layers[0].normal, normalize(p.layers[0].lps - phantom.centre)), 0.97);
+                ++checked;
+            }
+            if (p.layers[1].hit) {
+                EXPECT_NEAR(length(p.layers[1].lps - phantom.centre), phantom.innerRadius, 0.5) << x << "," << y;
+            }
+        }
+    EXPECT_GT(checked, 20);
+}
+
+TEST_F(RendererTest, ProximityEqualsTheGapBetweenSpheres) {
+    render::ViewSettings s = phantomSettings();
+    s.importance = render::ImportanceMode::Distance;
+    renderer->setSettings(s);
+    const double gap = phantom.outerRadius - phantom.innerRadius;
+    const render::PixelProbe centre = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(centre.normalDistanceMm && centre.viewDistanceMm);
+    EXPECT_NEAR(*centre.normalDistanceMm, gap, 0.6);
+    EXPECT_NEAR(*centre.viewDistanceMm, gap, 0.6);
+    // Off-centre the view ray runs obliquely, the normal radially: the normal distance stays the gap.
+    const render::PixelProbe off = renderer->probe(kW / 2 + 18, kH / 2 - 6);
+    ASSERT_TRUE(off.normalDistanceMm.has_value());
+    EXPECT_NEAR(*off.normalDistanceMm, gap, 0.6);
+}
+
+TEST_F(RendererTest, MissesOutsideTheVolume) {
+    const render::PixelProbe corner = renderer->probe(0, 0);
+    EXPECT_FALSE(corner.layers[0].hit);
+    EXPECT_FALSE(renderer->focusHitAt(0, 0).has_value());
+    EXPECT_TRUE(renderer->focusHitAt(kW / 2, kH / 2).has_value());
+}
+
+TEST_F(RendererTest, HotspotMovesCompositeOnly) {
+    draw(phantomSettings());
+    const render::PassCounts before = renderer->passCounts();
+    render::ViewSettings s = phantomSettings();
+    s.hasFocusPoint = true;
+    s.focusPoint = phantom.centre;
+    draw(s);
+    s.radiusMm = 12;
+    draw(s);
+    s.contextWeight = 0.3;
+    s.layers[0].shader = render::SurfaceShader::Gooch;
+    s.border = 0.9;
+    draw(s);
+    s.importance = render::ImportanceMode::ViewDistance;
+    draw(s);
+    const render::PassCounts after = renderer->passCounts();
+    EXPECT_EQ(after.extraction, before.extraction);
+    EXPECT_EQ(after.curvature, before.curvature);
+    EXPECT_EQ(after.composite, before.composite + 4);
+}
+
+TEST_F(RendererTest, CameraAndIsoChangesReextract) {
+    draw(phantomSettings());
+    const render::PassCounts before = renderer->passCounts();
+    render::ViewSettings s = phantomSettings();
+    s.camera.azimuthDeg = 30;
+    draw(s);
+    s.layers[0].isoHu = -400;
+    draw(s);
+    renderer->setViewport(kW, kH + 2);
+    draw(s);
+    const render::PassCounts after = renderer->passCounts();
+    EXPECT_EQ(after.extraction, before.extraction + 3);
+    EXPECT_EQ(after.curvature, before.curvature + 3);
+    renderer->setViewport(kW, kH);
+}
+
+TEST_F(RendererTest, DistanceImportanceRunsProximityOnce) {
+    render::ViewSettings s = phantomSettings();
+    s.hasFocusPoint = true;
+    s.focusPoint = phantom.centre;
+    draw(s);
+    const int before = renderer->passCounts().proximity;
+    s.importance = render::ImportanceMode::Distance;
+    draw(s);
+    s.focusPoint = s.focusPoint + Vec3{2, 0, 0};
+    draw(s);
+    EXPECT_EQ(renderer->passCounts().proximity, before + 1);
+}
+
+TEST_F(RendererTest, FarPixelsIgnoreTheHotspot) {
+    render::ViewSettings far = phantomSettings();
+    far.hasFocusPoint = true;
+    far.focusPoint = phantom.centre + Vec3{1000, 0, 0};
+    const render::RgbaImage farImage = draw(far);
+    render::ViewSettings near = far;
+    near.focusPoint = phantom.centre - Vec3{0, phantom.outerRadius, 0};
+    const render::RgbaImage nearImage = draw(near);
+    int identical = 0, changedInside = 0;
+    for (int y = 0; y < kH; y += 2)
+        for (int x = 0; x < kW; x += 2) {
+            const render::PixelProbe p = renderer->probe(x, y);
+            const bool same = std::equal(farImage.at(x, y), farImage.at(x, y) + 4, nearImage.at(x, y));
+            if (!p.layers[0].hit || length(p.layers[0].lps - near.focusPoint) > near.radiusMm * 1.01) {
+                ASSERT_TRUE(same) << "pixel " << x << "," << y << " lies outside the sphere";
+                ++identical;
+            } else if (length(p.layers[0].lps - near.focusPoint) < 0.5 * near.radiusMm && !same) {
+                ++changedInside;
+            }
+        }
+    EXPECT_GT(identical, kW * kH / 8);
+    EXPECT_GT(changedInside, 20) << "inside the sphere the context clears";
+}
+
+TEST_F(RendererTest, ClearedContextShowsTheFocus) {
+    render::ViewSettings s = phantomSettings();
+    s.hasFocusPoint = true;
+    s.focusPoint = phantom.centre - Vec3{0, phantom.outerRadius, 0};
+    s.contextWeight = 0;  // only the distance to the focus point counts
+    const render::RgbaImage cleared = draw(s);
+    render::ViewSettings focusOnly = s;
+    focusOnly.layers.erase(focusOnly.layers.begin());
+    const render::RgbaImage bone = draw(focusOnly);
+    // At the focus point alpha = 0: the pixel is exactly the focus layer's colour.
+    const uint8_t* a = cleared.at(kW / 2, kH / 2);
+    const uint8_t* b = bone.at(kW / 2, kH / 2);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], b[c], 1);
+}
+
+TEST_F(RendererTest, TransparentBackgroundHasZeroAlpha) {
+    render::ViewSettings s = phantomSettings();
+    s.transparentBackground = true;
+    const render::RgbaImage img = draw(s);
+    EXPECT_EQ(img.at(0, 0)[3], 0);
+    EXPECT_EQ(img.at(kW / 2, kH / 2)[3], 255);
+}
+
+TEST_F(RendererTest, DebugViewShowsNormals) {
+    render::ViewSettings s = phantomSettings();
+    s.debugView = render::DebugView::Normals;
+    const render::RgbaImage img = draw(s);
+    // The anterior pole's normal (0,-1,0) shows as (0.5, 0, 0.5).
+    const uint8_t* c = img.at(kW / 2, kH / 2);
+    EXPECT_NEAR(c[0], 128, 6);
+    EXPECT_NEAR(c[1], 0, 6);
+    EXPECT_NEAR(c[2], 128, 6);
+}
+
+}  // namespace
+}  // namespace cv::test

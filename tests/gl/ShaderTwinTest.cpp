@@ -1,0 +1,256 @@
+// Each GLSL function of shaders/lib is run on a float target and compared with its C++ twin in
+// render/reference/Shading.h.
+#include <gtest/gtest.h>
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "GlTestEnvironment.h"
+#include "io/data/Error.h"
+#include "render/Luts.h"
+#include "render/gl/GlObjects.h"
+#include "render/gl/ShaderProgram.h"
+#include "render/reference/Shading.h"
+
+namespace cv::test {
+namespace {
+
+using render::reference::Rgb;
+constexpr int kSize = 32;  // a 32x32 target: 1024 cases per function
+
+// Evaluates `expression` (GLSL, a vec4 from inputs A, B, C: three vec4 per texel) over kSize^2
+// texels and returns the RGBA results.
+std::vector<float> runGlsl(const std::string& includes, const std::string& expression,
+                           const std::vector<float>& a, const std::vector<float>& b,
+                           const std::vector<float>& c) {
+    const std::string text = "#version 450 core\n" + includes +
+                             "uniform sampler2D uA, uB, uC;\nuniform sampler2D uLutSkin, uLutBone;\n"
+                             "out vec4 oResult;\nvoid main() {\n"
+                             "    ivec2 p = ivec2(gl_FragCoord.xy);\n"
+                             "    vec4 A = texelFetch(uA, p, 0), B = texelFetch(uB, p, 0), C = texelFetch(uC, p, 0);\n"
+                             "    oResult = " + expression + ";\n}\n";
+    const render::gl::ShaderProgram program("fullscreen.vert", render::gl::preprocessShaderText("twin.frag", text));
+    auto input = [](const std::vector<float>& data) {
+        render::gl::Texture t = render::gl::createTexture(GL_TEXTURE_2D);
+        glTextureStorage2D(t.id(), 1, GL_RGBA32F, kSize, kSize);
+        glTextureSubImage2D(t.id(), 0, 0, 0, kSize, kSize, GL_RGBA, GL_FLOAT, data.data());
+        return t;
+    };
+    const render::gl::Texture ta = input(a), tb = input(b), tc = input(c);
+    const auto& luts = render::defaultLuts();
+    auto lut = [](const render::reference::Lut& l) {
+        render::gl::Texture t = render::gl::createTexture(GL_TEXTURE_2D);
+        glTextureStorage2D(t.id(), 1, GL_RGB8, 256, 1);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTextureSubImage2D(t.id(), 0, 0, 0, 256, 1, GL_RGB, GL_UNSIGNED_BYTE, l.entries.data());
+        glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        return t;
+    };
+    const render::gl::Texture skin = lut(luts.skin), bone = lut(luts.bone);
+    render::gl::Texture out = render::gl::createTexture(GL_TEXTURE_2D);
+    glTextureStorage2D(out.id(), 1, GL_RGBA32F, kSize, kSize);
+    render::gl::Framebuffer fbo = render::gl::createFramebuffer();
+    glNamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT0, out.id(), 0);
+    render::gl::VertexArray vao = render::gl::createVertexArray();
+    const GLuint units[] = {ta.id(), tb.id(), tc.id(), skin.id(), bone.id()};
+    const char* names[] = {"uA", "uB", "uC", "uLutSkin", "uLutBone"};
+    for (int i = 0; i < 5; ++i) {
+        glBindTextureUnit(GLuint(i), units[i]);
+        program.set(names[i], i);
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo.id());
+    glViewport(0, 0, kSize, kSize);
+    program.use();
+    glBindVertexArray(vao.id());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    std::vector<float> result(std::size_t(kSize * kSize * 4));
+    glGetTextureImage(out.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(result.size() * sizeof(float)), result.data());
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return result;
+}
+
+Vec3 randomUnit(std::mt19937& rng) {
+    std::normal_distribution<double> n;
+    return normalize(Vec3{n(rng), n(rng), n(rng)});
+}
+
+void put(std::vector<float>& v, std::size_t i, Vec3 x, double w = 0) {
+    v[4 * i] = float(x.x);
+    v[4 * i + 1] = float(x.y);
+    v[4 * i + 2] = float(x.z);
+    v[4 * i + 3] = float(w);
+}
+Vec3 get(const std::vector<float>& v, std::size_t i) { return {v[4 * i], v[4 * i + 1], v[4 * i + 2]}; }
+
+// Random shading configurations: N facing the viewer, V and L near it, as in deferred shading.
+struct ShadingCases {
+    std::vector<float> n, v, l;
+    ShadingCases() : n(kSize * kSize * 4), v(n.size()), l(n.size()) {
+        std::mt19937 rng(7);
+        for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
+            const Vec3 V = randomUnit(rng);
+            Vec3 N = randomUnit(rng);
+            if (dot(N, V) < 0) N = -N;
+            const Vec3 L = (i % 3 == 0) ? V : normalize(V + 0.5 * randomUnit(rng));
+            put(n, i, N);
+            put(v, i, V);
+            put(l, i, L);
+        }
+    }
+};
+
+void expectNear(const std::vector<float>& gl, std::size_t i, const Rgb& cpu, double tol, const char* what) {
+    for (int c = 0; c < 3; ++c)
+        ASSERT_NEAR(gl[4 * i + std::size_t(c)], cpu[std::size_t(c)], tol) << what << " case " << i << " channel " << c;
+}
+
+TEST(ShaderTwin, SkinMatchesCpp) {
+    REQUIRE_GL();
+    const ShadingCases s;
+    const auto out = runGlsl("#include \"lib/shading.glsl\"\n", "vec4(shadeSkin(uLutSkin, A.xyz, B.xyz, C.xyz), 1)", s.n, s.v, s.l);
+    const auto& lut = render::defaultLuts().skin;
+    for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i)
+        expectNear(out, i, render::reference::shadeSkin(lut, get(s.n, i), get(s.v, i), get(s.l, i)), 2.0 / 255, "skin");
+}
+
+TEST(ShaderTwin, BoneMatchesCpp) {
+    REQUIRE_GL();
+    const ShadingCases s;
+    const auto out = runGlsl("#include \"lib/shading.glsl\"\n", "vec4(shadeBone(uLutBone, A.xyz, B.xyz, C.xyz), 1)", s.n, s.v, s.l);
+    const auto& lut = render::defaultLuts().bone;
+    for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i)
+        expectNear(out, i, render::reference::shadeBone(lut, get(s.n, i), get(s.v, i), get(s.l, i)), 2.0 / 255, "bone");
+}
+
+TEST(ShaderTwin, DiffuseMatchesCpp) {
+    REQUIRE_GL();
+    const ShadingCases s;
+    const auto out = runGlsl("#include \"lib/shading.glsl\"\n",
+                             "vec4(shadeDiffuse(vec3(0.9, 0.6, 0.3), 0.2, A.xyz, C.xyz), 1)", s.n, s.v, s.l);
+    for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i)
+        expectNear(out, i, render::reference::shadeDiffuse({0.9, 0.6, 0.3}, 0.2, get(s.n, i), get(s.l, i)), 1e-4, "diffuse");
+}
+
+TEST(ShaderTwin, GoochMatchesCpp) {
+    REQUIRE_GL();
+    const ShadingCases s;
+    const auto out = runGlsl("#include \"lib/shading.glsl\"\n", "vec4(shadeGooch(vec3(0.8, 0.3, 0.3), A.xyz, C.xyz), 1)",
+                             s.n, s.v, s.l);
+    for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i)
+        expectNear(out, i, render::reference::shadeGooch({0.8, 0.3, 0.3}, get(s.n, i), get(s.l, i)), 1e-4, "gooch");
+}
+
+// Positions P and C within 60 mm, radius s in [5, 45] mm, weight w in [0, 3], importance in [0, 2].
+struct AlphaCases {
+    std::vector<float> p, c, params;
+    AlphaCases() : p(kSize * kSize * 4), c(p.size()), params(p.size()) {
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<double> u(0, 1);
+        for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
+            put(p, i, randomUnit(rng) * (60 * u(rng)) + Vec3{100, -20, 700});
+            put(c, i, Vec3{100, -20, 700});
+            params[4 * i] = float(5 + 40 * u(rng));  // s
+            params[4 * i + 1] = float(3 * u(rng));   // w
+            params[4 * i + 2] = float(2 * u(rng));   // I
+            params[4 * i + 3] = float(u(rng));       // b
+        }
+    }
+};
+
+TEST(ShaderTwin, ContextAlphaMatchesCpp) {
+    REQUIRE_GL();
+    const AlphaCases a;
+    const auto out = runGlsl("#include \"lib/importance.glsl\"\n",
+                             "vec4(contextAlpha(A.xyz, B.xyz, C.x, C.y, C.z), borderScale(A.xyz, B.xyz, C.x, C.w), 0, 1)",
+                             a.p, a.c, a.params);
+    int clearedInside = 0, opaqueOutside = 0;
+    for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
+        const Vec3 P = get(a.p, i), C = get(a.c, i);
+        const double s = a.params[4 * i], w = a.params[4 * i + 1], I = a.params[4 * i + 2], b = a.params[4 * i + 3];
+        const double alpha = render::reference::contextAlpha(P, C, s, w, I);
+        ASSERT_NEAR(out[4 * i], alpha, 1e-4) << "case " << i;
+        const double border = render::reference::borderScale(P, C, s, b);
+        const double r = length(P - C);
+        // The ring test is a comparison: cases within float rounding of its edges may go either way.
+        if (std::abs(r - 0.95 * s) > 1e-3 && std::abs(r - s) > 1e-3) {
+            ASSERT_NEAR(out[4 * i + 1], border, 1e-5) << "case " << i;
+        }
+        if (r > s) {
+            ASSERT_EQ(out[4 * i], 1.0f) << "outside the sphere the context is opaque";
+            ++opaqueOutside;
+        } else if (out[4 * i] < 1.0f) {
+            ++clearedInside;
+        }
+    }
+    EXPECT_GT(clearedInside, 50);
+    EXPECT_GT(opaqueOutside, 50);
+}
+
+TEST(ShaderTwin, CurvatureMatchesCpp) {
+    REQUIRE_GL();
+    // A random normal field with holes (no hit) and a disc-shaped surface, so silhouettes occur.
+    std::vector<float> normals(kSize * kSize * 4), unused(normals.size());
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const std::size_t i = std::size_t(y * kSize + x);
+            const double dx = x - 15.5, dy = y - 15.5;
+            const bool hit = dx * dx + dy * dy < 12 * 12 && u(rng) > 0.05;
+            put(normals, i, hit ? normalize(Vec3{dx / 14, dy / 14, 1} + 0.05 * randomUnit(rng)) : Vec3{}, hit ? 1 : 0);
+        }
+    const auto out = runGlsl("#include \"lib/curvature.glsl\"\n", "vec4(umbrellaCurvature(uA, p), 0, 0, 1)", normals, unused, unused);
+    auto normalAt = [&](int x, int y, Vec3& n) {
+        if (x < 0 || y < 0 || x >= kSize || y >= kSize) return false;
+        const std::size_t i = std::size_t(y * kSize + x);
+        n = get(normals, i);
+        return normals[4 * i + 3] > 0.5f;
+    };
+    double maxSilhouette = 0;
+    std::vector<double> interior;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const double k = render::reference::umbrellaCurvature(normalAt, x, y);
+            ASSERT_NEAR(out[4 * std::size_t(y * kSize + x)], k, 1e-4) << x << "," << y;
+            Vec3 n;
+            if (!normalAt(x, y, n)) continue;
+            const double r = std::hypot(x - 15.5, y - 15.5);
+            if (r > 10.5) maxSilhouette = std::max(maxSilhouette, k);
+            if (r < 6) interior.push_back(k);
+        }
+    std::sort(interior.begin(), interior.end());
+    const double medianInterior = interior[interior.size() / 2];
+    EXPECT_GT(maxSilhouette, 0.9) << "silhouettes must stand out";
+    EXPECT_LT(medianInterior, 0.6) << "a smooth surface has low curvature";
+}
+
+TEST(ShaderCompile, ErrorNamesOriginalFileAndLine) {
+    REQUIRE_GL();
+    const std::string text = "#version 450 core\n#include \"lib/shading.glsl\"\nout vec4 o;\n"
+                             "void main() {\n    o = vec4(undefinedThing);\n}\n";
+    try {
+        render::gl::ShaderProgram p("fullscreen.vert", render::gl::preprocessShaderText("broken.frag", text));
+        FAIL() << "a broken shader must not build";
+    } catch (const GraphicsError& e) {
+        EXPECT_NE(std::string(e.what()).find("broken.frag:5"), std::string::npos) << e.what();
+    }
+}
+
+TEST(HeadlessGl, ContextIsCore45) {
+    REQUIRE_GL();
+    GLint major = 0, minor = 0, profile = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    glGetIntegerv(GL_CONTEXT_PROFILE_MASK, &profile);
+    EXPECT_GE(major * 10 + minor, 45);
+    EXPECT_TRUE(profile & GL_CONTEXT_CORE_PROFILE_BIT);
+}
+
+}  // namespace
+}  // namespace cv::test

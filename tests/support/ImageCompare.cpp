@@ -1,0 +1,78 @@
+#include "support/ImageCompare.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+namespace cv::test {
+
+namespace fs = std::filesystem;
+
+std::string sharedData(const std::string& relative) { return std::string(CLEARVIEW_SHARED_DATA) + "/" + relative; }
+
+std::string outputDir() {
+    const fs::path dir = fs::path(CLEARVIEW_TEST_OUTPUT);
+    fs::create_directories(dir);
+    return dir.string();
+}
+
+ImageDiff compareImages(const render::RgbaImage& a, const render::RgbaImage& b, int tolerance) {
+    ImageDiff d;
+    d.width = a.width;
+    d.height = a.height;
+    if (a.width != b.width || a.height != b.height) {
+        d.maxChannelDiff = 255;
+        d.fractionOverTolerance = 1;
+        return d;
+    }
+    std::size_t over = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); i += 4) {
+        int m = 0;
+        for (int c = 0; c < 4; ++c) m = std::max(m, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
+        d.maxChannelDiff = std::max(d.maxChannelDiff, m);
+        if (m > tolerance) ++over;
+    }
+    d.fractionOverTolerance = double(over) / double(std::max<std::size_t>(1, a.pixels.size() / 4));
+    return d;
+}
+
+std::string matchesBaseline(const render::RgbaImage& image, const std::string& name, int tolerance,
+                            double allowedFraction) {
+    const fs::path baseline = fs::path(CLEARVIEW_BASELINES) / (name + ".png");
+    const fs::path candidate = fs::path(outputDir()) / (name + ".png");
+    if (const char* u = std::getenv("CLEARVIEW_UPDATE_BASELINES"); u && std::string(u) == "1") {
+        render::writePng(baseline.string(), image);
+        return {};
+    }
+    if (!fs::exists(baseline)) {
+        render::writePng(candidate.string(), image);
+        return "no baseline " + baseline.string() + "; the candidate is " + candidate.string();
+    }
+    const render::RgbaImage expected = render::readPng(baseline.string());
+    const ImageDiff d = compareImages(image, expected, tolerance);
+    if (d.fractionOverTolerance <= allowedFraction) return {};
+    render::writePng(candidate.string(), image);
+    render::RgbaImage diff = image;
+    if (expected.width == image.width && expected.height == image.height) {
+        for (std::size_t i = 0; i < diff.pixels.size(); i += 4) {
+            int m = 0;
+            for (int c = 0; c < 3; ++c)
+                m = std::max(m, std::abs(int(image.pixels[i + c]) - int(expected.pixels[i + c])));
+            const uint8_t v = uint8_t(std::min(255, m * 4));
+            diff.pixels[i] = v;
+            diff.pixels[i + 1] = m > tolerance ? 0 : v;
+            diff.pixels[i + 2] = m > tolerance ? 0 : v;
+            diff.pixels[i + 3] = 255;
+        }
+    }
+    const fs::path diffPath = fs::path(outputDir()) / (name + ".diff.png");
+    render::writePng(diffPath.string(), diff);
+    std::ostringstream msg;
+    msg << name << ": " << d.fractionOverTolerance * 100 << "% of pixels differ by more than "
+        << tolerance << " (max " << d.maxChannelDiff << "), allowed " << allowedFraction * 100
+        << "%; candidate " << candidate.string() << ", diff " << diffPath.string();
+    return msg.str();
+}
+
+}  // namespace cv::test
