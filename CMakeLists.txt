@@ -12,7 +12,9 @@ option(CLEARVIEW_BUILD_TESTS "Build the tests" ON)
 option(CLEARVIEW_BUILD_APP "Build the Qt window" ON)
 
 add_library(cv_warnings INTERFACE)
-target_compile_options(cv_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+# -Wno-restrict: GCC 12 reports a false -Wrestrict inside libstdc++ for "literal" + std::string at
+# -O3 (GCC bug 105651), which would fail -Werror builds on correct code.
+target_compile_options(cv_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wno-restrict
                        $<$<BOOL:${CLEARVIEW_WERROR}>:-Werror>)
 
 find_package(PkgConfig REQUIRED)

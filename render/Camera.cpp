@@ -59,12 +59,12 @@ CameraFrame makeCamera(const CameraSettings& s, const Grid& grid, int width, int
     viewBasis(s.view, f0, u0);
     double distance = 1.0;
     for (int quarter = 0; quarter < 4; ++quarter) {
-        const Vec3 f = rotate(f0, superior, quarter * kPi / 2), u = rotate(u0, superior, quarter * kPi / 2);
-        const Vec3 r = cross(f, u);
+        const Vec3 qf = rotate(f0, superior, quarter * kPi / 2), qu = rotate(u0, superior, quarter * kPi / 2);
+        const Vec3 qr = cross(qf, qu);
         for (const Vec3& corner : grid.cornersLps()) {
             const Vec3 d = corner - c.target;
-            const double z = dot(d, f);
-            distance = std::max({distance, std::abs(dot(d, r)) / fitX - z, std::abs(dot(d, u)) / fitY - z});
+            const double z = dot(d, qf);
+            distance = std::max({distance, std::abs(dot(d, qr)) / fitX - z, std::abs(dot(d, qu)) / fitY - z});
         }
     }
     c.eye = c.target - c.forward * distance;

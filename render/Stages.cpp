@@ -5,6 +5,7 @@ namespace cv::render {
 unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
     // Geometry of the layers: where rays hit. Everything downstream depends on it.
     bool extraction = a.camera != b.camera || a.stepVoxels != b.stepVoxels ||
+                      a.emptySpaceSkipping != b.emptySpaceSkipping ||
                       a.layers.size() != b.layers.size();
     for (std::size_t i = 0; !extraction && i < a.layers.size(); ++i)
         extraction = a.layers[i].role != b.layers[i].role || a.layers[i].isoHu != b.layers[i].isoHu;

@@ -58,6 +58,7 @@ struct ViewSettings {
     bool transparentBackground = false;
 
     double stepVoxels = 0.5;  // ray-march step, in voxels along the ray's dominant axis
+    bool emptySpaceSkipping = true;  // jump over bricks that cannot hold the next surface
 
     DebugView debugView = DebugView::Off;
     int debugLayer = 0;

@@ -1,10 +1,42 @@
 #include "render/VolumeTexture.h"
 
+#include <algorithm>
+#include <array>
 #include <string>
+#include <vector>
 
 #include "io/data/Error.h"
 
 namespace cv::render {
+
+namespace {
+
+// Highest HU per brick of kBrick^3 voxels, over the brick and a one-voxel apron: every trilinear
+// sample taken inside a brick's cell reads only voxels in that range.
+std::vector<float> brickMaxima(const Volume& v, int brick, std::array<int, 3>& bricks) {
+    const auto& d = v.grid.dims;
+    for (int a = 0; a < 3; ++a) bricks[a] = (d[a] + brick - 1) / brick;
+    const std::size_t count = std::size_t(bricks[0]) * std::size_t(bricks[1]) * std::size_t(bricks[2]);
+    std::vector<float> out(count, -32768.0f);
+    // A direct pass over each brick with its apron reads each voxel about (10/8)^3 = 2 times.
+    for (int bk = 0; bk < bricks[2]; ++bk)
+        for (int bj = 0; bj < bricks[1]; ++bj)
+            for (int bi = 0; bi < bricks[0]; ++bi) {
+                int16_t m = -32768;
+                const int k0 = std::max(bk * brick - 1, 0), k1 = std::min(bk * brick + brick, d[2] - 1);
+                const int j0 = std::max(bj * brick - 1, 0), j1 = std::min(bj * brick + brick, d[1] - 1);
+                const int i0 = std::max(bi * brick - 1, 0), i1 = std::min(bi * brick + brick, d[0] - 1);
+                for (int k = k0; k <= k1; ++k)
+                    for (int j = j0; j <= j1; ++j) {
+                        const int16_t* row = &v.voxels[v.grid.linearIndex(0, j, k)];
+                        for (int i = i0; i <= i1; ++i) m = std::max(m, row[i]);
+                    }
+                out[(std::size_t(bk) * bricks[1] + bj) * bricks[0] + bi] = float(m);
+            }
+    return out;
+}
+
+}  // namespace
 
 VolumeTexture::VolumeTexture(const Volume& volume) : grid_(volume.grid) {
     GLint maxSize = 0;
@@ -27,10 +59,24 @@ VolumeTexture::VolumeTexture(const Volume& volume) : grid_(volume.grid) {
     glTextureParameteri(texture_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
         glTextureParameteri(texture_.id(), wrap, GL_CLAMP_TO_EDGE);
+    std::array<int, 3> bricks{};
+    const std::vector<float> maxima = brickMaxima(volume, kBrick, bricks);
+    brickMax_ = gl::createTexture(GL_TEXTURE_3D);
+    glTextureStorage3D(brickMax_.id(), 1, GL_R32F, bricks[0], bricks[1], bricks[2]);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTextureSubImage3D(brickMax_.id(), 0, 0, 0, 0, bricks[0], bricks[1], bricks[2], GL_RED, GL_FLOAT,
+                        maxima.data());
+    glTextureParameteri(brickMax_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(brickMax_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     if (const GLenum err = glGetError(); err != GL_NO_ERROR)
         throw GraphicsError(err == GL_OUT_OF_MEMORY
                                 ? "the GPU has not enough memory for this volume"
                                 : "uploading the volume failed (GL error " + std::to_string(err) + ")");
+}
+
+void VolumeTexture::bindBricks(const gl::ShaderProgram& p, GLuint unit) const {
+    glBindTextureUnit(unit, brickMax_.id());
+    p.set("uBrickMax", int(unit));
 }
 
 void VolumeTexture::bind(const gl::ShaderProgram& p, GLuint unit) const {

@@ -17,10 +17,15 @@ public:
     const Grid& grid() const { return grid_; }
     // Binds the texture to `unit` and sets uVolume, uDims, uLpsToIndex, uIndexGradToLps.
     void bind(const gl::ShaderProgram& program, GLuint unit) const;
+    // Binds the brick maximum grid (uBrickMax) to `unit`, for empty-space skipping.
+    void bindBricks(const gl::ShaderProgram& program, GLuint unit) const;
+
+    static constexpr int kBrick = 8;  // voxels per brick side (shaders/extract.frag: kBrick)
 
 private:
     Grid grid_;
     gl::Texture texture_;
+    gl::Texture brickMax_;
 };
 
 }  // namespace cv::render

@@ -4,7 +4,9 @@
 // Out: oPosition[i] = (LPS mm of the first hit of layer i, ray distance t in mm), 0 on a miss;
 //      oNormal[i]   = (outward unit normal in LPS facing the eye, 1) on a hit, 0 on a miss.
 // Layer i's search starts at layer i-1's hit (SPEC.md section 2): the first sample at or above its
-// iso-value after that point, refined by bisection.
+// iso-value after that point, refined by bisection. Empty space is skipped brick by brick: a brick
+// whose highest HU (uBrickMax, over its voxels and a one-voxel apron) is below the iso-value being
+// sought cannot hold a crossing, so the ray jumps to where it leaves the brick.
 #version 450 core
 
 #include "lib/volume.glsl"
@@ -17,6 +19,10 @@ in vec2 vUv;
 uniform int uLayerCount;
 uniform float uIso[kMaxLayers];
 uniform float uStepVoxels;
+uniform sampler3D uBrickMax;  // R32F, one texel per brick of kBrick^3 voxels
+uniform int uSkipEmpty;
+
+const float kBrick = 8.0;
 
 layout(location = 0) out vec4 oPosition[kMaxLayers];
 layout(location = 4) out vec4 oNormal[kMaxLayers];
@@ -66,6 +72,25 @@ void main() {
                 continue;  // the next layer may already be reached at this sample
             }
             if (t >= span.y) break;
+            if (uSkipEmpty != 0) {
+                // Bricks partition index space into cells [8b - 0.5, 8b + 7.5).
+                vec3 idx = o + t * d;
+                ivec3 b = clamp(ivec3(floor((idx + 0.5) / kBrick)), ivec3(0),
+                                textureSize(uBrickMax, 0) - 1);
+                if (texelFetch(uBrickMax, b, 0).r < uIso[layer]) {
+                    vec3 lo = vec3(b) * kBrick - 0.5;
+                    vec3 far = mix(lo, lo + kBrick, greaterThan(d, vec3(0.0)));
+                    vec3 safe = mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
+                    vec3 tAxis = (far - o) / safe;
+                    float tExit = min(min(tAxis.x, tAxis.y), tAxis.z);
+                    if (tExit > t) {
+                        tPrev = tExit;  // still inside the brick: below the iso-value
+                        t = min(tExit + 1e-3, span.y);
+                        v = huAtIndex(o + t * d);
+                        continue;
+                    }
+                }
+            }
             tPrev = t;
             t = min(t + dt, span.y);
             v = huAtIndex(o + t * d);

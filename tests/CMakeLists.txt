@@ -41,4 +41,8 @@ if(TARGET cv_gui)
     # Without a DISPLAY the binary re-runs itself under xvfb-run (tests/app/GuiTest.cpp).
     find_program(XVFB_RUN xvfb-run REQUIRED)
     gtest_discover_tests(cv_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+    add_test(NAME App.WindowShowsTheSampleAndQuits
+             COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window.png
+                     -DXVFB_RUN=${XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)
+    set_tests_properties(App.WindowShowsTheSampleAndQuits PROPERTIES LABELS app)
 endif()

@@ -164,6 +164,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             else if (v == "importance") o.view.debugView = D::Importance;
             else throw UsageError("--debug-view: expected off, positions, normals, curvature or importance");
         } else if (a == "--debug-layer") o.view.debugLayer = int(number());
+        else if (a == "--no-skip") o.view.emptySpaceSkipping = false;
         else throw UsageError("unknown option \"" + a + "\" (see --help)");
     }
     if (o.frames < 0 || o.hotspotFrames < 0) throw UsageError("--frames and --hotspot-frames count from 0");
@@ -189,7 +190,8 @@ Layers:  --context SPEC --focus SPEC  (SPEC: iso:HU[,shader=skin|bone|diffuse|go
 Hotspot: --hotspot X,Y | --hotspot-lps X,Y,Z  --radius MM  --context-weight W
          --importance curvature|distance|view-distance  --distance-scale MM  --border B
 View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL  --zoom F
-         --size WxH  --step VOXELS  --debug-view off|positions|normals|curvature|importance
+         --size WxH  --step VOXELS  --no-skip (no empty-space skipping)
+         --debug-view off|positions|normals|curvature|importance [--debug-layer I]
 Output:  --out FILE.png [--force] [--transparent]
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]
          --measure X,Y ...

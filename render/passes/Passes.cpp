@@ -1,5 +1,6 @@
 #include "render/passes/Passes.h"
 
+#include <algorithm>
 #include <string>
 
 namespace cv::render {
@@ -53,6 +54,8 @@ void ExtractionPass::run(const VolumeTexture& volume, const CameraFrame& camera,
     program_.set("uLayerCount", t.layers);
     for (int i = 0; i < t.layers; ++i) program_.set(indexed("uIso", i).c_str(), float(s.layers[i].isoHu));
     program_.set("uStepVoxels", float(s.stepVoxels));
+    volume.bindBricks(program_, 1);
+    program_.set("uSkipEmpty", s.emptySpaceSkipping ? 1 : 0);
     drawIntoOwnTargets(t.width, t.height);
 }
 

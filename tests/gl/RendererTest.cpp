@@ -184,6 +184,27 @@ TEST_F(RendererTest, ClearedContextShowsTheFocus) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], b[c], 1);
 }
 
+TEST_F(RendererTest, EmptySpaceSkippingFindsTheSameSurfaces) {
+    render::ViewSettings s = phantomSettings();
+    s.camera.azimuthDeg = 20;
+    s.camera.elevationDeg = 15;
+    s.camera.zoom = 1.6;
+    const render::RgbaImage skipped = draw(s);
+    s.emptySpaceSkipping = false;
+    const render::RgbaImage marched = draw(s);
+    int differing = 0;
+    for (std::size_t i = 0; i < skipped.pixels.size(); ++i)
+        differing += std::abs(int(skipped.pixels[i]) - int(marched.pixels[i])) > 2 ? 1 : 0;
+    EXPECT_LE(differing, 3) << "skipping may only change where a sample lands, not what is hit";
+    // And the hits themselves agree to a small fraction of a voxel.
+    const render::PixelProbe a = renderer->probe(kW / 2 + 7, kH / 2 + 5);
+    s.emptySpaceSkipping = true;
+    renderer->setSettings(s);
+    const render::PixelProbe b = renderer->probe(kW / 2 + 7, kH / 2 + 5);
+    ASSERT_TRUE(a.layers[0].hit && b.layers[0].hit);
+    EXPECT_LT(length(a.layers[0].lps - b.layers[0].lps), 0.05);
+}
+
 TEST_F(RendererTest, TransparentBackgroundHasZeroAlpha) {
     render::ViewSettings s = phantomSettings();
     s.transparentBackground = true;
