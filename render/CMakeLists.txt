@@ -2,7 +2,8 @@
 file(GLOB_RECURSE CV_SHADER_FILES RELATIVE ${CMAKE_SOURCE_DIR}/shaders CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/shaders/*.vert ${CMAKE_SOURCE_DIR}/shaders/*.frag
      ${CMAKE_SOURCE_DIR}/shaders/*.comp ${CMAKE_SOURCE_DIR}/shaders/*.glsl)
-set(CV_RESOURCE_FILES luts/skin.png luts/bone.png)
+set(CV_RESOURCE_FILES luts/skin.png luts/bone.png transfer-functions/ct-soft-tissue.json
+    transfer-functions/ct-bone.json transfer-functions/ct-angio.json)
 
 function(cv_embed out function base files)
     set(deps "")
@@ -22,7 +23,9 @@ cv_embed(${CMAKE_CURRENT_BINARY_DIR}/EmbeddedResources.cpp resources ${CMAKE_SOU
 
 add_library(cv_render STATIC
     Camera.cpp Luts.cpp OffscreenTarget.cpp PngImage.cpp Renderer.cpp Stages.cpp ViewSettings.cpp
-    VolumeTexture.cpp gl/HeadlessContext.cpp gl/ShaderProgram.cpp passes/FullscreenPass.cpp
+    TransferFunction.cpp VolumeTexture.cpp gl/HeadlessContext.cpp gl/ShaderProgram.cpp
+    passes/FullscreenPass.cpp passes/LayerPlan.cpp reference/ReferenceRenderer.cpp
     passes/LayerTargets.cpp passes/Passes.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedShaders.cpp ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedResources.cpp)
-target_link_libraries(cv_render PUBLIC cv_data PkgConfig::EPOXY PRIVATE cv_warnings PNG::PNG)
+target_link_libraries(cv_render PUBLIC cv_data PkgConfig::EPOXY PRIVATE cv_warnings PNG::PNG
+                      nlohmann_json::nlohmann_json)

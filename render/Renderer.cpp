@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <string>
 
 #include "io/data/Error.h"
@@ -58,12 +59,17 @@ struct Renderer::Impl {
     explicit Impl(const Luts& luts) : composite(luts) {}
 
     ExtractionPass extraction;
+    NormalsPass normals;
+    MeshPass mesh;
     CurvaturePass curvature;
     ProximityPass proximity;
     CompositePass composite;
     LayerTargets targets;
     std::unique_ptr<VolumeTexture> volume;
+    std::map<std::string, std::unique_ptr<VolumeTexture>> fields;
+    std::map<std::string, std::unique_ptr<MeshBuffers>> meshes;
     ViewSettings settings = skinBonePreset();
+    LayerPlan plan = planLayers(settings);
     int width = 800, height = 600;
     unsigned dirty = kStageAll;
     bool timing = false;
@@ -71,40 +77,52 @@ struct Renderer::Impl {
     PassTimings timings;
 
     bool needsProximity() const {
-        return settings.importance == ImportanceMode::Distance && settings.focusLayerIndex() >= 0;
+        return settings.importance == ImportanceMode::Distance && plan.focusSurface >= 0;
+    }
+
+    FieldSlots fieldSlots() const {
+        FieldSlots slots;
+        for (const std::string& key : plan.fieldKeys)
+            slots.push_back(key.empty() ? volume.get() : fields.at(key).get());
+        return slots;
     }
 
     // Brings the layer textures up to date for the current camera and layers.
     void updateLayers(bool withProximity) {
         if (!volume) throw Error("no volume to render");
-        const int layers = int(settings.layers.size());
-        targets.allocate(width, height, layers);
+        targets.allocate(width, height, int(settings.layers.size()));
         const CameraFrame cam = makeCamera(settings.camera, volume->grid(), width, height);
+        const FieldSlots slots = fieldSlots();
         if (dirty & kStageExtraction) {
             PassTimer timer(timing, timings.extractionMs);
-            extraction.run(*volume, cam, settings, targets);
+            extraction.run(slots, cam, settings, plan, targets);
+            normals.run(slots, cam, plan, targets);
+            mesh.run(meshes, cam, plan, targets);
             ++counts.extraction;
+            ++counts.normals;
+            ++counts.mesh;
             dirty &= ~kStageExtraction;
         }
         if (dirty & kStageCurvature) {
             PassTimer timer(timing, timings.curvatureMs);
-            curvature.run(targets);
+            curvature.run(plan, targets);
             ++counts.curvature;
             dirty &= ~kStageCurvature;
         }
         if (withProximity && (dirty & kStageProximity)) {
             PassTimer timer(timing, timings.proximityMs);
-            proximity.run(*volume, settings, targets);
+            proximity.run(slots, settings, plan, targets);
             ++counts.proximity;
             dirty &= ~kStageProximity;
         }
     }
 
-    template <typename T>
-    T readTexel(const gl::Texture& tex, GLenum format, int x, int y) {
-        T v{};
-        glGetTextureSubImage(tex.id(), 0, x, targets.height - 1 - y, 0, 1, 1, 1, format, GL_FLOAT,
-                             sizeof v, &v);
+    // One texel of layer `layer` of an array target, (x, y) with origin top-left.
+    template <int N>
+    std::array<float, N> readTexel(const gl::Texture& tex, int layer, int x, int y) {
+        std::array<float, N> v{};
+        glGetTextureSubImage(tex.id(), 0, x, targets.height - 1 - y, layer, 1, 1, 1,
+                             N == 4 ? GL_RGBA : GL_RED, GL_FLOAT, sizeof v, v.data());
         return v;
     }
 };
@@ -117,9 +135,25 @@ Renderer::Renderer(const Luts& luts) {
 Renderer::~Renderer() = default;
 
 void Renderer::setVolume(const Volume& volume) {
-    impl_->volume = std::make_unique<VolumeTexture>(volume);
+    impl_->volume = std::make_unique<VolumeTexture>(volume, 32767.0, false);
+    impl_->fields.clear();
+    impl_->meshes.clear();
     impl_->dirty = kStageAll;
 }
+
+void Renderer::setField(const std::string& key, const Volume& indicator) {
+    impl_->fields[key] = std::make_unique<VolumeTexture>(indicator, 1.0, true);
+    impl_->dirty = kStageAll;
+}
+
+bool Renderer::hasField(const std::string& key) const { return impl_->fields.count(key) > 0; }
+
+void Renderer::setMesh(const std::string& key, const Mesh& mesh) {
+    impl_->meshes[key] = std::make_unique<MeshBuffers>(mesh);
+    impl_->dirty = kStageAll;
+}
+
+bool Renderer::hasMesh(const std::string& key) const { return impl_->meshes.count(key) > 0; }
 
 bool Renderer::hasVolume() const { return impl_->volume != nullptr; }
 const Grid& Renderer::grid() const {
@@ -128,11 +162,16 @@ const Grid& Renderer::grid() const {
 }
 
 void Renderer::setSettings(const ViewSettings& s) {
-    if (int(s.layers.size()) > ViewSettings::kMaxLayers)
-        throw UsageError("at most " + std::to_string(ViewSettings::kMaxLayers) +
-                         " layers can be shown at once");
+    LayerPlan plan = planLayers(s);
+    for (const Layer& l : s.layers) {
+        if (l.source == LayerSource::Segment && !hasField(l.dataKey()))
+            throw UsageError("segment layer \"" + l.spec() + "\" has no prepared surface");
+        if (l.source == LayerSource::Mesh && !hasMesh(l.dataKey()))
+            throw UsageError("mesh layer \"" + l.meshPath + "\" has not been loaded");
+    }
     impl_->dirty |= invalidatedStages(impl_->settings, s);
     impl_->settings = s;
+    impl_->plan = std::move(plan);
 }
 
 const ViewSettings& Renderer::settings() const { return impl_->settings; }
@@ -161,22 +200,27 @@ void Renderer::render(unsigned framebuffer) {
     }
     d.updateLayers(d.needsProximity());
     PassTimer timer(d.timing, d.timings.compositeMs);
-    d.composite.run(camera(), d.settings, d.targets, framebuffer);
+    d.composite.run(camera(), d.settings, d.plan, d.targets, framebuffer);
     ++d.counts.composite;
     d.dirty &= ~kStageComposite;
 }
 
 std::optional<Vec3> Renderer::focusHitAt(int x, int y) {
     Impl& d = *impl_;
-    const int focus = d.settings.focusLayerIndex();
-    if (!d.volume || focus < 0 || x < 0 || y < 0 || x >= d.width || y >= d.height) return std::nullopt;
+    if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return std::nullopt;
     gl::SavedFramebufferState saved;
     d.updateLayers(false);
-    struct Texel { float v[4]; };
-    const Texel n = d.readTexel<Texel>(d.targets.normal[focus], GL_RGBA, x, y);
-    if (n.v[3] < 0.5f) return std::nullopt;
-    const Texel p = d.readTexel<Texel>(d.targets.position[focus], GL_RGBA, x, y);
-    return Vec3{p.v[0], p.v[1], p.v[2]};
+    std::optional<Vec3> nearest;
+    float tNearest = 0;
+    for (int i = 0; i < int(d.settings.layers.size()); ++i) {
+        if (d.settings.layers[std::size_t(i)].role != LayerRole::Focus) continue;
+        const auto p = d.readTexel<4>(d.targets.position, i, x, y);
+        if (p[3] >= 0 && (!nearest || p[3] < tNearest)) {
+            nearest = Vec3{p[0], p[1], p[2]};
+            tNearest = p[3];
+        }
+    }
+    return nearest;
 }
 
 PixelProbe Renderer::probe(int x, int y) {
@@ -185,26 +229,26 @@ PixelProbe Renderer::probe(int x, int y) {
     out.layers.resize(d.settings.layers.size());
     if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return out;
     gl::SavedFramebufferState saved;
-    d.updateLayers(d.settings.focusLayerIndex() >= 0);
-    struct Texel { float v[4]; };
+    d.updateLayers(d.plan.focusSurface >= 0);
     int firstContext = -1, nearestFocus = -1;
-    for (std::size_t i = 0; i < d.settings.layers.size(); ++i) {
-        const Texel n = d.readTexel<Texel>(d.targets.normal[i], GL_RGBA, x, y);
-        if (n.v[3] < 0.5f) continue;
-        const Texel p = d.readTexel<Texel>(d.targets.position[i], GL_RGBA, x, y);
-        PixelProbe::LayerHit& h = out.layers[i];
+    for (int i = 0; i < int(d.settings.layers.size()); ++i) {
+        const auto p = d.readTexel<4>(d.targets.position, i, x, y);
+        if (p[3] < 0) continue;
+        const auto n = d.readTexel<4>(d.targets.normal, i, x, y);
+        PixelProbe::LayerHit& h = out.layers[std::size_t(i)];
         h.hit = true;
-        h.lps = {p.v[0], p.v[1], p.v[2]};
-        h.normal = {n.v[0], n.v[1], n.v[2]};
-        h.t = p.v[3];
-        if (d.settings.layers[i].role == LayerRole::Context) {
-            if (firstContext < 0) firstContext = int(i);
+        h.lps = {p[0], p[1], p[2]};
+        h.normal = {n[0], n[1], n[2]};
+        h.t = p[3];
+        const bool volumeLayer = d.plan.layers[std::size_t(i)].kind == LayerKind::Volume;
+        if (d.settings.layers[std::size_t(i)].role == LayerRole::Context) {
+            if (!volumeLayer && (firstContext < 0 || h.t < out.layers[std::size_t(firstContext)].t)) firstContext = i;
         } else if (nearestFocus < 0 || h.t < out.layers[std::size_t(nearestFocus)].t) {
-            nearestFocus = int(i);
+            nearestFocus = i;
         }
     }
-    if (firstContext >= 0 && d.settings.focusLayerIndex() >= 0) {
-        const float dn = d.readTexel<float>(d.targets.proximity[firstContext], GL_RED, x, y);
+    if (firstContext >= 0 && d.plan.focusSurface >= 0) {
+        const float dn = d.readTexel<1>(d.targets.proximity, firstContext, x, y)[0];
         if (dn >= 0) out.normalDistanceMm = dn;
         if (nearestFocus >= 0)
             out.viewDistanceMm = std::abs(out.layers[std::size_t(nearestFocus)].t -

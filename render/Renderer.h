@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "io/data/Mesh.h"
 #include "io/data/Volume.h"
 #include "render/Camera.h"
 #include "render/Luts.h"
@@ -18,7 +19,7 @@ namespace cv::render {
 
 // How many times each pass has run since construction (tests count them).
 struct PassCounts {
-    int extraction = 0, curvature = 0, proximity = 0, composite = 0;
+    int extraction = 0, normals = 0, mesh = 0, curvature = 0, proximity = 0, composite = 0;
 };
 
 // GPU time of the last run of each pass (GL timer queries), in milliseconds; 0 if not run.
@@ -47,12 +48,21 @@ public:
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
 
-    // Uploads a new volume (re-extracts). Throws GraphicsError if it does not fit the GPU.
+    // Uploads a new volume (re-extracts); forgets the fields and meshes of the previous one.
+    // Throws GraphicsError if it does not fit the GPU.
     void setVolume(const Volume& volume);
+    // A segment layer's smoothed indicator (int16, 0..32767 for 0..1, on its own cropped grid in
+    // LPS), under the key Layer::dataKey() gives ("segment:3+5").
+    void setField(const std::string& key, const Volume& indicator);
+    bool hasField(const std::string& key) const;
+    // A mesh layer's triangles (LPS mm), under the key "mesh:<path>".
+    void setMesh(const std::string& key, const Mesh& mesh);
+    bool hasMesh(const std::string& key) const;
     bool hasVolume() const;
     const Grid& grid() const;
 
-    // Throws UsageError for more layers than ViewSettings::kMaxLayers.
+    // Throws UsageError for layers beyond one pass's capacity (ViewSettings::kMaxLayers layers,
+    // five segment surfaces, eight render targets), or whose field or mesh was not provided.
     void setSettings(const ViewSettings& settings);
     const ViewSettings& settings() const;
     // Output size in physical pixels.

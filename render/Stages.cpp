@@ -7,8 +7,12 @@ unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
     bool extraction = a.camera != b.camera || a.stepVoxels != b.stepVoxels ||
                       a.emptySpaceSkipping != b.emptySpaceSkipping ||
                       a.layers.size() != b.layers.size();
-    for (std::size_t i = 0; !extraction && i < a.layers.size(); ++i)
-        extraction = a.layers[i].role != b.layers[i].role || a.layers[i].isoHu != b.layers[i].isoHu;
+    for (std::size_t i = 0; !extraction && i < a.layers.size(); ++i) {
+        const Layer &x = a.layers[i], &y = b.layers[i];
+        extraction = x.role != y.role || x.source != y.source || x.isoHu != y.isoHu ||
+                     x.segments != y.segments || x.meshPath != y.meshPath ||
+                     x.transferFunction != y.transferFunction;
+    }
     if (extraction) return kStageAll;
 
     unsigned stages = kStageNone;

@@ -2,6 +2,35 @@
 
 namespace cv::render {
 
+std::string Layer::dataKey() const {
+    switch (source) {
+        case LayerSource::Segment: {
+            std::string key = "segment:";
+            for (std::size_t i = 0; i < segments.size(); ++i)
+                key += (i ? "+" : "") + std::to_string(segments[i]);
+            return key;
+        }
+        case LayerSource::Mesh: return "mesh:" + meshPath;
+        default: return "";
+    }
+}
+
+std::string Layer::spec() const {
+    switch (source) {
+        case LayerSource::Iso: {
+            std::string v = std::to_string(isoHu);
+            v.erase(v.find_last_not_of('0') + 1);
+            if (!v.empty() && v.back() == '.') v.pop_back();
+            return "iso:" + v;
+        }
+        case LayerSource::Segment:
+            return "segment:" + (name.empty() ? dataKey().substr(8) : name);
+        case LayerSource::Volume: return "volume";
+        case LayerSource::Mesh: return "mesh:" + meshPath;
+    }
+    return "";
+}
+
 int ViewSettings::focusLayerIndex() const {
     for (std::size_t i = 0; i < layers.size(); ++i)
         if (layers[i].role == LayerRole::Focus) return int(i);
@@ -10,10 +39,17 @@ int ViewSettings::focusLayerIndex() const {
 
 ViewSettings skinBonePreset() {
     ViewSettings s;
-    s.layers = {
-        Layer{LayerRole::Context, -500, SurfaceShader::Skin, {0.9f, 0.75f, 0.65f}},
-        Layer{LayerRole::Focus, 300, SurfaceShader::Bone, {0.95f, 0.92f, 0.82f}},
-    };
+    Layer skin;
+    skin.role = LayerRole::Context;
+    skin.isoHu = -500;
+    skin.shader = SurfaceShader::Skin;
+    skin.color = {0.9f, 0.75f, 0.65f};
+    Layer bone;
+    bone.role = LayerRole::Focus;
+    bone.isoHu = 300;
+    bone.shader = SurfaceShader::Bone;
+    bone.color = {0.95f, 0.92f, 0.82f};
+    s.layers = {skin, bone};
     return s;
 }
 
@@ -37,6 +73,10 @@ const char* toString(SurfaceShader s) { return kShaderNames[std::size_t(s)]; }
 const char* toString(ImportanceMode m) { return kImportanceNames[std::size_t(m)]; }
 const char* toString(ViewDirection v) { return kViewNames[std::size_t(v)]; }
 const char* toString(LayerRole r) { return r == LayerRole::Focus ? "focus" : "context"; }
+const char* toString(LayerSource s) {
+    constexpr std::array<const char*, 4> names{"iso", "segment", "volume", "mesh"};
+    return names[std::size_t(s)];
+}
 bool parseShader(const std::string& s, SurfaceShader& out) { return parseName(s, kShaderNames, out); }
 bool parseImportance(const std::string& s, ImportanceMode& out) {
     return parseName(s, kImportanceNames, out);

@@ -12,17 +12,31 @@
 namespace cv::render {
 
 enum class LayerRole { Context, Focus };
+// Where a layer's surface comes from: an iso-surface of the CT, the smooth 0.5 surface of a
+// segment's smoothed indicator, a volume rendered through a transfer function (up to the next
+// surface), or a triangle mesh in LPS mm.
+enum class LayerSource { Iso, Segment, Volume, Mesh };
 enum class SurfaceShader { Skin, Bone, Diffuse, Gooch };
 enum class ImportanceMode { Curvature, Distance, ViewDistance };
 enum class ViewDirection { Anterior, Posterior, Left, Right, Superior, Inferior };
 
-// One surface layer: an iso-surface of the CT at isoHu.
 struct Layer {
     LayerRole role = LayerRole::Context;
-    double isoHu = -500;
+    LayerSource source = LayerSource::Iso;
+    double isoHu = -500;                 // Iso: the CT value of the surface
+    std::vector<int> segments;           // Segment: the label values that form this surface
+    std::string name;                    // Segment: as the user named it (segment:NAME)
+    std::string transferFunction = "ct-soft-tissue";  // Volume: a preset of resources/transfer-functions
+    std::string meshPath;                // Mesh: STL, OBJ or PLY file in LPS mm
     SurfaceShader shader = SurfaceShader::Skin;
     std::array<float, 3> color{0.9f, 0.75f, 0.65f};  // albedo for the diffuse and Gooch shaders
     bool operator==(const Layer&) const = default;
+
+    // The key of the data this layer samples or draws: "" for the CT itself, "segment:3+5",
+    // "mesh:/path/file.ply". The application provides segment fields and meshes under these keys.
+    std::string dataKey() const;
+    // "iso:-500", "segment:liver", "volume", "mesh:/x.ply": the CLI's spelling.
+    std::string spec() const;
 };
 
 struct CameraSettings {
@@ -38,7 +52,7 @@ enum class DebugView { Off, Positions, Normals, Curvature, Importance };
 
 struct ViewSettings {
     static constexpr int kVersion = 1;
-    static constexpr int kMaxLayers = 4;
+    static constexpr int kMaxLayers = 8;
 
     std::vector<Layer> layers;  // front to back
     CameraSettings camera;
@@ -75,6 +89,7 @@ const char* toString(SurfaceShader s);
 const char* toString(ImportanceMode m);
 const char* toString(ViewDirection v);
 const char* toString(LayerRole r);
+const char* toString(LayerSource s);
 bool parseShader(const std::string& s, SurfaceShader& out);
 bool parseImportance(const std::string& s, ImportanceMode& out);
 bool parseView(const std::string& s, ViewDirection& out);

@@ -11,14 +11,14 @@ namespace cv::render {
 
 namespace {
 
-// Highest HU per brick of kBrick^3 voxels, over the brick and a one-voxel apron: every trilinear
-// sample taken inside a brick's cell reads only voxels in that range.
-std::vector<float> brickMaxima(const Volume& v, int brick, std::array<int, 3>& bricks) {
+// Highest value per brick of kBrick^3 voxels (in field units), over the brick and a one-voxel
+// apron: every trilinear sample taken inside a brick's cell reads only voxels in that range.
+// A direct pass over each brick with its apron reads each voxel about (10/8)^3 = 2 times.
+std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::array<int, 3>& bricks) {
     const auto& d = v.grid.dims;
     for (int a = 0; a < 3; ++a) bricks[a] = (d[a] + brick - 1) / brick;
     const std::size_t count = std::size_t(bricks[0]) * std::size_t(bricks[1]) * std::size_t(bricks[2]);
-    std::vector<float> out(count, -32768.0f);
-    // A direct pass over each brick with its apron reads each voxel about (10/8)^3 = 2 times.
+    std::vector<float> out(count);
     for (int bk = 0; bk < bricks[2]; ++bk)
         for (int bj = 0; bj < bricks[1]; ++bj)
             for (int bi = 0; bi < bricks[0]; ++bi) {
@@ -31,14 +31,17 @@ std::vector<float> brickMaxima(const Volume& v, int brick, std::array<int, 3>& b
                         const int16_t* row = &v.voxels[v.grid.linearIndex(0, j, k)];
                         for (int i = i0; i <= i1; ++i) m = std::max(m, row[i]);
                     }
-                out[(std::size_t(bk) * bricks[1] + bj) * bricks[0] + bi] = float(m);
+                out[(std::size_t(bk) * bricks[1] + bj) * bricks[0] + bi] = float(m / 32767.0 * scale);
             }
     return out;
 }
 
+std::string indexed(const char* name, int i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
+
 }  // namespace
 
-VolumeTexture::VolumeTexture(const Volume& volume) : grid_(volume.grid) {
+VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutside)
+    : grid_(volume.grid), scale_(scale) {
     GLint maxSize = 0;
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
     const auto& d = grid_.dims;
@@ -53,14 +56,17 @@ VolumeTexture::VolumeTexture(const Volume& volume) : grid_(volume.grid) {
     texture_ = gl::createTexture(GL_TEXTURE_3D);
     glTextureStorage3D(texture_.id(), 1, GL_R16_SNORM, d[0], d[1], d[2]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
-    glTextureSubImage3D(texture_.id(), 0, 0, 0, 0, d[0], d[1], d[2], GL_RED, GL_SHORT,
-                        volume.voxels.data());
+    glTextureSubImage3D(texture_.id(), 0, 0, 0, 0, d[0], d[1], d[2], GL_RED, GL_SHORT, volume.voxels.data());
     glTextureParameteri(texture_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(texture_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-        glTextureParameteri(texture_.id(), wrap, GL_CLAMP_TO_EDGE);
+    const GLint wrap = zeroOutside ? GL_CLAMP_TO_BORDER : GL_CLAMP_TO_EDGE;
+    for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        glTextureParameteri(texture_.id(), w, wrap);
+    const float zero[4] = {0, 0, 0, 0};
+    glTextureParameterfv(texture_.id(), GL_TEXTURE_BORDER_COLOR, zero);
+
     std::array<int, 3> bricks{};
-    const std::vector<float> maxima = brickMaxima(volume, kBrick, bricks);
+    const std::vector<float> maxima = brickMaxima(volume, kBrick, scale, bricks);
     brickMax_ = gl::createTexture(GL_TEXTURE_3D);
     glTextureStorage3D(brickMax_.id(), 1, GL_R32F, bricks[0], bricks[1], bricks[2]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
@@ -74,30 +80,30 @@ VolumeTexture::VolumeTexture(const Volume& volume) : grid_(volume.grid) {
                                 : "uploading the volume failed (GL error " + std::to_string(err) + ")");
 }
 
-void VolumeTexture::bindBricks(const gl::ShaderProgram& p, GLuint unit) const {
-    glBindTextureUnit(unit, brickMax_.id());
-    p.set("uBrickMax", int(unit));
-}
-
-void VolumeTexture::bind(const gl::ShaderProgram& p, GLuint unit) const {
-    glBindTextureUnit(unit, texture_.id());
-    p.set("uVolume", int(unit));
-    glProgramUniform3f(p.id(), p.location("uDims"), float(grid_.dims[0]), float(grid_.dims[1]),
-                       float(grid_.dims[2]));
-    const Mat3 m = grid_.indexToLpsMatrix();
-    const Mat3 inv = inverse(m);
+void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {
+    const int unit = 2 * slot;
+    glBindTextureUnit(GLuint(unit), texture_.id());
+    glBindTextureUnit(GLuint(unit + 1), brickMax_.id());
+    p.set(("uField" + std::to_string(slot)).c_str(), unit);
+    p.set(("uBricks" + std::to_string(slot)).c_str(), unit + 1);
+    glProgramUniform3f(p.id(), p.location(indexed("uFieldDims", slot).c_str()), float(grid_.dims[0]),
+                       float(grid_.dims[1]), float(grid_.dims[2]));
+    p.set(indexed("uFieldScale", slot).c_str(), float(scale_));
+    const Mat3 inv = inverse(grid_.indexToLpsMatrix());
     const Vec3 t = inv * (-grid_.origin);
     // Column-major mat4 of the affine LPS -> index.
     const float lpsToIndex[16] = {float(inv.m[0][0]), float(inv.m[1][0]), float(inv.m[2][0]), 0,
                                   float(inv.m[0][1]), float(inv.m[1][1]), float(inv.m[2][1]), 0,
                                   float(inv.m[0][2]), float(inv.m[1][2]), float(inv.m[2][2]), 0,
                                   float(t.x),         float(t.y),         float(t.z),         1};
-    glProgramUniformMatrix4fv(p.id(), p.location("uLpsToIndex"), 1, GL_FALSE, lpsToIndex);
+    glProgramUniformMatrix4fv(p.id(), p.location(indexed("uFieldLpsToIndex", slot).c_str()), 1, GL_FALSE,
+                              lpsToIndex);
     const Mat3 g = transpose(inv);  // M^-T
     const float gradToLps[9] = {float(g.m[0][0]), float(g.m[1][0]), float(g.m[2][0]),
                                 float(g.m[0][1]), float(g.m[1][1]), float(g.m[2][1]),
                                 float(g.m[0][2]), float(g.m[1][2]), float(g.m[2][2])};
-    glProgramUniformMatrix3fv(p.id(), p.location("uIndexGradToLps"), 1, GL_FALSE, gradToLps);
+    glProgramUniformMatrix3fv(p.id(), p.location(indexed("uFieldGradToLps", slot).c_str()), 1, GL_FALSE,
+                              gradToLps);
 }
 
 }  // namespace cv::render

@@ -1,5 +1,6 @@
-// The CT volume on the GPU: an R16_SNORM 3D texture (HU / 32767, linear filtering) and the
-// uniforms of shaders/lib/volume.glsl that place it in LPS mm.
+// A scalar field on the GPU: the CT (HU) or a segment's smoothed indicator, as an R16_SNORM 3D
+// texture (value / 32767, linear filtering) with its brick maximum grid, and the uniforms of
+// shaders/lib/fields.glsl that place it in LPS mm.
 #pragma once
 
 #include "io/data/Volume.h"
@@ -10,20 +11,21 @@ namespace cv::render {
 
 class VolumeTexture {
 public:
-    // Uploads the voxels. Throws GraphicsError when the grid exceeds GL_MAX_3D_TEXTURE_SIZE or
-    // the GPU runs out of memory.
-    explicit VolumeTexture(const Volume& volume);
+    static constexpr int kBrick = 8;  // voxels per brick side (shaders/lib/fields.glsl: kBrick)
+
+    // `scale` turns texels into field units (32767 for HU). With zeroOutside, samples outside the
+    // grid read 0 (cropped indicators); otherwise the edge voxels continue (the CT).
+    // Throws GraphicsError when the grid exceeds GL_MAX_3D_TEXTURE_SIZE or GPU memory.
+    VolumeTexture(const Volume& volume, double scale, bool zeroOutside);
 
     const Grid& grid() const { return grid_; }
-    // Binds the texture to `unit` and sets uVolume, uDims, uLpsToIndex, uIndexGradToLps.
-    void bind(const gl::ShaderProgram& program, GLuint unit) const;
-    // Binds the brick maximum grid (uBrickMax) to `unit`, for empty-space skipping.
-    void bindBricks(const gl::ShaderProgram& program, GLuint unit) const;
-
-    static constexpr int kBrick = 8;  // voxels per brick side (shaders/extract.frag: kBrick)
+    // Binds field and bricks of slot `slot` (uFieldN, uBricksN and the per-slot uniform arrays),
+    // using texture units 2*slot and 2*slot + 1.
+    void bind(const gl::ShaderProgram& program, int slot) const;
 
 private:
     Grid grid_;
+    double scale_;
     gl::Texture texture_;
     gl::Texture brickMax_;
 };

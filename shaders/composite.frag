@@ -1,27 +1,26 @@
-// Stage 2, compositing (every frame; cost depends on pixels and layers only, never the volume).
-// In:  per layer i: uPosition[i] (LPS mm, t), uNormal[i] (LPS unit normal, hit), uCurvature[i],
-//      uProximity[i] (mm along -N to the focus, -1 none); the focus point uFocusPoint (LPS mm),
-//      radius uRadius (mm), context weight, importance mode, distance scale (mm), border strength;
-//      per-layer role, shader and albedo; the skin and bone LUTs.
-// Out: oColor, premultiplied RGBA: background, then the nearest focus hit (opaque), then each
-//      context layer from farthest to nearest with alpha = saturate(max(|C-P|/s, w I)).
+// Stage 2, compositing (every frame; its cost depends on pixels and layers only, never the volume).
+// In:  per layer i (array layer i): uPositions (LPS mm, t; t < 0 on a miss), uNormals (unit normal,
+//      or a volume layer's premultiplied colour), uCurvature, uProximity (mm along -N, -1 none);
+//      the focus point uFocusPoint (LPS mm), radius uRadius (mm), context weight, importance
+//      mode, distance scale (mm), border strength; per-layer shader and albedo; the LUTs.
+// Out: oColor, premultiplied RGBA: background, then the nearest focus hit (opaque), then every
+//      context hit from farthest to nearest with alpha = saturate(max(|C-P|/s, w I)); a volume
+//      layer's own alpha is scaled by the same factor.
 // uDebugView > 0 shows one intermediate texture of layer uDebugLayer instead (paper Fig. 7).
 #version 450 core
 
 #include "lib/shading.glsl"
 #include "lib/importance.glsl"
+#include "lib/layers.glsl"
 
-const int kMaxLayers = 4;
 const int kImportanceCurvature = 0;
 const int kImportanceDistance = 1;
 const int kImportanceViewDistance = 2;
 
-uniform int uLayerCount;
-uniform sampler2D uPosition[kMaxLayers];
-uniform sampler2D uNormal[kMaxLayers];
-uniform sampler2D uCurvature[kMaxLayers];
-uniform sampler2D uProximity[kMaxLayers];
-uniform int uIsFocus[kMaxLayers];
+uniform sampler2DArray uPositions;
+uniform sampler2DArray uNormals;
+uniform sampler2DArray uCurvature;
+uniform sampler2DArray uProximity;
 uniform int uShader[kMaxLayers];
 uniform vec3 uAlbedo[kMaxLayers];
 uniform float uAmbient;
@@ -50,9 +49,10 @@ vec3 shadeLayer(int i, vec3 P, vec3 N) {
 }
 
 float importanceAt(int i, ivec2 p, float tContext, float tFocus) {
-    if (uImportance == kImportanceCurvature) return texelFetch(uCurvature[i], p, 0).r;
+    if (uImportance == kImportanceCurvature || uLayerKind[i] == kKindVolume)
+        return texelFetch(uCurvature, ivec3(p, i), 0).r;
     if (uImportance == kImportanceDistance) {
-        float dn = texelFetch(uProximity[i], p, 0).r;
+        float dn = texelFetch(uProximity, ivec3(p, i), 0).r;
         return dn < 0.0 ? 1.0 : dn / uDistanceScale;
     }
     return tFocus < 0.0 ? 1.0 : abs(tFocus - tContext) / uDistanceScale;
@@ -60,28 +60,42 @@ float importanceAt(int i, ivec2 p, float tContext, float tFocus) {
 
 vec4 debugColor(ivec2 p, float tFocus) {
     int i = clamp(uDebugLayer, 0, max(uLayerCount - 1, 0));
-    vec4 pos = texelFetch(uPosition[i], p, 0);
-    vec4 n = texelFetch(uNormal[i], p, 0);
-    if (n.w < 0.5) return uBackground;
+    vec4 pos = texelFetch(uPositions, ivec3(p, i), 0);
+    if (!isHit(pos)) return uBackground;
+    vec4 n = texelFetch(uNormals, ivec3(p, i), 0);
     if (uDebugView == 1) return vec4(fract(pos.xyz / 100.0), 1.0);
-    if (uDebugView == 2) return vec4(0.5 * n.xyz + 0.5, 1.0);
-    if (uDebugView == 3) return vec4(vec3(saturate(texelFetch(uCurvature[i], p, 0).r)), 1.0);
+    if (uDebugView == 2) return uLayerKind[i] == kKindVolume ? vec4(n.rgb, 1.0) : vec4(0.5 * n.xyz + 0.5, 1.0);
+    if (uDebugView == 3) return vec4(vec3(saturate(texelFetch(uCurvature, ivec3(p, i), 0).r)), 1.0);
     return vec4(vec3(saturate(importanceAt(i, p, pos.w, tFocus))), 1.0);
 }
 
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
 
-    // The nearest focus hit under this pixel.
+    // The nearest focus hit, and the context hits sorted far to near.
     int focus = -1;
     float tFocus = -1.0;
-    for (int i = 0; i < kMaxLayers; ++i) {
-        if (i >= uLayerCount || uIsFocus[i] == 0) continue;
-        vec4 pos = texelFetch(uPosition[i], p, 0);
-        if (texelFetch(uNormal[i], p, 0).w > 0.5 && (focus < 0 || pos.w < tFocus)) {
-            focus = i;
-            tFocus = pos.w;
+    int order[kMaxLayers];
+    float depth[kMaxLayers];
+    int contexts = 0;
+    for (int i = 0; i < uLayerCount; ++i) {
+        vec4 pos = texelFetch(uPositions, ivec3(p, i), 0);
+        if (!isHit(pos)) continue;
+        if (uLayerIsFocus[i] != 0) {
+            if (focus < 0 || pos.w < tFocus) {
+                focus = i;
+                tFocus = pos.w;
+            }
+            continue;
         }
+        int k = contexts++;
+        while (k > 0 && depth[k - 1] < pos.w) {  // insertion sort, farthest first
+            order[k] = order[k - 1];
+            depth[k] = depth[k - 1];
+            --k;
+        }
+        order[k] = i;
+        depth[k] = pos.w;
     }
 
     if (uDebugView > 0) {
@@ -91,23 +105,25 @@ void main() {
 
     vec4 acc = uBackground;
     if (focus >= 0) {
-        vec3 P = texelFetch(uPosition[focus], p, 0).xyz;
-        acc = vec4(shadeLayer(focus, P, texelFetch(uNormal[focus], p, 0).xyz), 1.0);
+        vec3 P = texelFetch(uPositions, ivec3(p, focus), 0).xyz;
+        acc = vec4(shadeLayer(focus, P, texelFetch(uNormals, ivec3(p, focus), 0).xyz), 1.0);
     }
 
-    for (int i = kMaxLayers - 1; i >= 0; --i) {
-        if (i >= uLayerCount || uIsFocus[i] != 0) continue;
-        vec4 n = texelFetch(uNormal[i], p, 0);
-        if (n.w < 0.5) continue;
-        vec4 pos = texelFetch(uPosition[i], p, 0);
-        vec3 c = shadeLayer(i, pos.xyz, n.xyz);
+    for (int k = 0; k < contexts; ++k) {
+        int i = order[k];
+        vec4 pos = texelFetch(uPositions, ivec3(p, i), 0);
+        vec4 n = texelFetch(uNormals, ivec3(p, i), 0);
         float alpha = 1.0;
+        float border = 1.0;
         if (uHasFocusPoint != 0) {
-            float I = importanceAt(i, p, pos.w, tFocus);
-            alpha = contextAlpha(pos.xyz, uFocusPoint, uRadius, uContextWeight, I);
-            c *= borderScale(pos.xyz, uFocusPoint, uRadius, uBorder);
+            alpha = contextAlpha(pos.xyz, uFocusPoint, uRadius, uContextWeight, importanceAt(i, p, pos.w, tFocus));
+            border = borderScale(pos.xyz, uFocusPoint, uRadius, uBorder);
         }
-        acc = alpha * vec4(c, 1.0) + (1.0 - alpha) * acc;
+        if (uLayerKind[i] == kKindVolume) {
+            acc = alpha * vec4(n.rgb * border, n.a) + (1.0 - alpha * n.a) * acc;
+        } else {
+            acc = alpha * vec4(shadeLayer(i, pos.xyz, n.xyz) * border, 1.0) + (1.0 - alpha) * acc;
+        }
     }
     oColor = acc;
 }

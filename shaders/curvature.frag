@@ -1,14 +1,13 @@
-// Stage 1, curvature: image-space umbrella curvature of every layer's stored normals.
-// In:  uNormal[i], the normal targets of the extraction pass (xyz LPS unit normal, w hit flag).
-// Out: oCurvature[i] = kappa at this texel (0 where layer i has no hit).
+// Stage 1, curvature: image-space umbrella curvature of every layer's stored normals (or, for
+// volume layers, of their colour).
+// In:  uNormals, one array layer per layer (xyz LPS unit normal or colour, w > 0 on a hit).
+// Out: location i = kappa of layer i at this texel (0 where it has no hit).
 #version 450 core
 
 #include "lib/curvature.glsl"
+#include "lib/layers.glsl"
 
-const int kMaxLayers = 4;
-
-uniform int uLayerCount;
-uniform sampler2D uNormal[kMaxLayers];
+uniform sampler2DArray uNormals;
 
 layout(location = 0) out float oCurvature[kMaxLayers];
 
@@ -17,8 +16,8 @@ void main() {
     float k[kMaxLayers];
     for (int i = 0; i < kMaxLayers; ++i) {
         k[i] = 0.0;
-        if (i < uLayerCount && texelFetch(uNormal[i], p, 0).w > 0.5)
-            k[i] = umbrellaCurvature(uNormal[i], p);
+        if (i < uLayerCount && texelFetch(uNormals, ivec3(p, i), 0).w > 0.0)
+            k[i] = umbrellaCurvature(uNormals, p, i);
     }
     for (int i = 0; i < kMaxLayers; ++i) oCurvature[i] = k[i];
 }

@@ -1,104 +1,165 @@
-// Stage 1, layer extraction: one ray-march per pixel finds every iso-surface layer, front to back.
-// In:  the volume (lib/volume.glsl), the camera (lib/camera.glsl), uIso[i] per layer (HU), the
-//      sampling step in voxels.
-// Out: oPosition[i] = (LPS mm of the first hit of layer i, ray distance t in mm), 0 on a miss;
-//      oNormal[i]   = (outward unit normal in LPS facing the eye, 1) on a hit, 0 on a miss.
-// Layer i's search starts at layer i-1's hit (SPEC.md section 2): the first sample at or above its
-// iso-value after that point, refined by bisection. Empty space is skipped brick by brick: a brick
-// whose highest HU (uBrickMax, over its voxels and a one-voxel apron) is below the iso-value being
-// sought cannot hold a crossing, so the ray jumps to where it leaves the brick.
+// Stage 1, layer extraction: one ray per pixel finds every ray-cast layer (paper section 4).
+// In:  the fields (lib/fields.glsl), the camera (lib/camera.glsl), the layers (lib/layers.glsl),
+//      the sampling step in voxels, the volume layers' transfer functions (one row each).
+// Out: location uPositionOut[i]: (LPS mm of layer i's hit, t mm from the eye), w = -1 on a miss;
+//      for volume layers also location uColorOut[i]: the accumulated premultiplied RGBA.
+// Context layers are chained front to back: each starts at the latest context hit before it
+// (SPEC.md section 2). Every focus layer starts at the last context hit. A surface is the first
+// sample at or above its iso-value, refined by bisection; bricks whose maximum lies below the
+// iso-value are jumped over. A volume layer integrates from its start up to the next surface hit.
 #version 450 core
 
-#include "lib/volume.glsl"
+#include "lib/fields.glsl"
+#include "lib/layers.glsl"
 #include "lib/camera.glsl"
 
-const int kMaxLayers = 4;
+const int kMaxOutputs = 8;
 
 in vec2 vUv;
 
-uniform int uLayerCount;
-uniform float uIso[kMaxLayers];
 uniform float uStepVoxels;
-uniform sampler3D uBrickMax;  // R32F, one texel per brick of kBrick^3 voxels
 uniform int uSkipEmpty;
+uniform int uPositionOut[kMaxLayers];
+uniform int uColorOut[kMaxLayers];
+uniform sampler2D uTransfer;     // rows: volume layers; columns: HU over uTransferRange
+uniform vec2 uTransferRange;     // HU at the first and last column
+uniform int uTransferRow[kMaxLayers];
+uniform float uTransferRows;
 
-const float kBrick = 8.0;
+layout(location = 0) out vec4 oTarget[kMaxOutputs];
 
-layout(location = 0) out vec4 oPosition[kMaxLayers];
-layout(location = 4) out vec4 oNormal[kMaxLayers];
+vec3 gEye;
+vec3 gDir;
 
-// Entry and exit distances (mm along the ray) through the voxel-centre hull [0, dims-1].
-vec2 intersectHull(vec3 o, vec3 d) {
+// Entry and exit distances (mm) of the ray through field f's voxel-centre hull.
+vec2 intersectHull(int f) {
+    vec3 o = lpsToFieldIndex(f, gEye);
+    vec3 d = lpsDirToFieldIndex(f, gDir);
     vec3 safe = mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
-    vec3 inv = 1.0 / safe;
-    vec3 t0 = (vec3(0.0) - o) * inv;
-    vec3 t1 = (uDims - 1.0 - o) * inv;
+    vec3 t0 = (vec3(0.0) - o) / safe;
+    vec3 t1 = (uFieldDims[f] - 1.0 - o) / safe;
     vec3 tmin = min(t0, t1);
     vec3 tmax = max(t0, t1);
     return vec2(max(max(tmin.x, tmin.y), max(tmin.z, 0.0)), min(min(tmax.x, tmax.y), tmax.z));
 }
 
-void main() {
-    vec3 dir = rayDirection(vUv);
-    vec3 o = (uLpsToIndex * vec4(uEye, 1.0)).xyz;
-    vec3 d = mat3(uLpsToIndex) * dir;  // index units per mm
-    vec2 span = intersectHull(o, d);
-
-    vec4 positions[kMaxLayers];
-    vec4 normals[kMaxLayers];
-    for (int i = 0; i < kMaxLayers; ++i) {
-        positions[i] = vec4(0.0);
-        normals[i] = vec4(0.0);
+// First t in [ta, tb] where field f reaches iso; -1 if none.
+float marchSurface(int f, float iso, float ta, float tb) {
+    vec3 o = lpsToFieldIndex(f, gEye);
+    vec3 d = lpsDirToFieldIndex(f, gDir);
+    float dt = uStepVoxels / max(max(abs(d.x), abs(d.y)), abs(d.z));
+    float tPrev = ta;  // last point known to lie below iso
+    float t = ta;
+    float v = fieldAtIndex(f, o + t * d);
+    for (int guard = 0; guard < 100000; ++guard) {
+        if (v >= iso) {
+            float a = tPrev, b = t;
+            for (int n = 0; n < 6 && b > a; ++n) {
+                float m = 0.5 * (a + b);
+                if (fieldAtIndex(f, o + m * d) >= iso) b = m; else a = m;
+            }
+            return b;
+        }
+        if (t >= tb) return -1.0;
+        if (uSkipEmpty != 0) {
+            // Bricks partition index space into cells [8b - 0.5, 8b + 7.5).
+            ivec3 b = ivec3(floor((o + t * d + 0.5) / kBrick));
+            if (brickMax(f, b) < iso) {
+                vec3 lo = vec3(b) * kBrick - 0.5;
+                vec3 far = mix(lo, lo + kBrick, greaterThan(d, vec3(0.0)));
+                vec3 safe = mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
+                vec3 tAxis = (far - o) / safe;
+                float tExit = min(min(tAxis.x, tAxis.y), tAxis.z);
+                if (tExit > t) {
+                    tPrev = tExit;  // still inside the brick: below iso
+                    t = min(tExit + 1e-3, tb);
+                    v = fieldAtIndex(f, o + t * d);
+                    continue;
+                }
+            }
+        }
+        tPrev = t;
+        t = min(t + dt, tb);
+        v = fieldAtIndex(f, o + t * d);
     }
+    return -1.0;
+}
 
-    if (span.x <= span.y && uLayerCount > 0) {
-        float dt = uStepVoxels / max(max(abs(d.x), abs(d.y)), abs(d.z));
-        int layer = 0;
-        float tPrev = span.x;  // last point known to lie below the current layer's iso-value
-        float t = span.x;
-        float v = huAtIndex(o + t * d);
-        while (layer < uLayerCount) {
-            if (v >= uIso[layer]) {
-                float a = tPrev, b = t;
-                for (int n = 0; n < 6 && b > a; ++n) {
-                    float m = 0.5 * (a + b);
-                    if (huAtIndex(o + m * d) >= uIso[layer]) b = m; else a = m;
-                }
-                vec3 idx = o + b * d;
-                positions[layer] = vec4(uEye + b * dir, b);
-                normals[layer] = vec4(surfaceNormal(idx, -dir), 1.0);
-                tPrev = b;
-                ++layer;
-                continue;  // the next layer may already be reached at this sample
+// Front-to-back integration of the CT through layer i's transfer function over [ta, tb].
+// Opacity in the table is per millimetre. Returns premultiplied RGBA; tFirst receives where the
+// accumulated opacity first exceeds 2 % (the layer's position), -1 if never.
+vec4 integrateVolume(int i, float ta, float tb, out float tFirst) {
+    vec3 o = lpsToFieldIndex(0, gEye);
+    vec3 d = lpsDirToFieldIndex(0, gDir);
+    float dt = uStepVoxels / max(max(abs(d.x), abs(d.y)), abs(d.z));
+    float row = (float(uTransferRow[i]) + 0.5) / uTransferRows;
+    vec4 acc = vec4(0.0);
+    tFirst = -1.0;
+    for (float t = ta; t < tb && acc.a < 0.99; t += dt) {
+        float hu = fieldAtIndex(0, o + t * d);
+        float x = (hu - uTransferRange.x) / (uTransferRange.y - uTransferRange.x);
+        vec4 c = texture(uTransfer, vec2(clamp(x, 0.0, 1.0), row));
+        float a = 1.0 - pow(1.0 - clamp(c.a, 0.0, 0.999), min(dt, tb - t));
+        acc += (1.0 - acc.a) * vec4(c.rgb * a, a);
+        if (tFirst < 0.0 && acc.a > 0.02) tFirst = t;
+    }
+    return acc;
+}
+
+void main() {
+    gEye = uEye;
+    gDir = rayDirection(vUv);
+    vec4 outs[kMaxOutputs];
+    for (int k = 0; k < kMaxOutputs; ++k) outs[k] = vec4(0.0, 0.0, 0.0, -1.0);
+    for (int i = 0; i < uLayerCount; ++i)
+        if (uColorOut[i] >= 0) outs[uColorOut[i]] = vec4(0.0);
+
+    vec2 span = intersectHull(0);
+    if (span.x <= span.y) {
+        float tStart = span.x;   // the latest context hit (or the entry point)
+        int pendingVolume = -1;  // a volume layer waiting for the next surface
+        float volumeStart = 0.0;
+
+        // Contexts, chained in order.
+        for (int i = 0; i < uLayerCount; ++i) {
+            if (uLayerIsFocus[i] != 0 || uLayerKind[i] == kKindMesh) continue;
+            if (uLayerKind[i] == kKindVolume) {
+                pendingVolume = i;
+                volumeStart = tStart;
+                continue;
             }
-            if (t >= span.y) break;
-            if (uSkipEmpty != 0) {
-                // Bricks partition index space into cells [8b - 0.5, 8b + 7.5).
-                vec3 idx = o + t * d;
-                ivec3 b = clamp(ivec3(floor((idx + 0.5) / kBrick)), ivec3(0),
-                                textureSize(uBrickMax, 0) - 1);
-                if (texelFetch(uBrickMax, b, 0).r < uIso[layer]) {
-                    vec3 lo = vec3(b) * kBrick - 0.5;
-                    vec3 far = mix(lo, lo + kBrick, greaterThan(d, vec3(0.0)));
-                    vec3 safe = mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
-                    vec3 tAxis = (far - o) / safe;
-                    float tExit = min(min(tAxis.x, tAxis.y), tAxis.z);
-                    if (tExit > t) {
-                        tPrev = tExit;  // still inside the brick: below the iso-value
-                        t = min(tExit + 1e-3, span.y);
-                        v = huAtIndex(o + t * d);
-                        continue;
-                    }
+            float t = marchSurface(uLayerField[i], uLayerIso[i], tStart, span.y);
+            if (t < 0.0) continue;
+            outs[uPositionOut[i]] = vec4(gEye + t * gDir, t);
+            if (pendingVolume >= 0) {
+                float tFirst;
+                vec4 c = integrateVolume(pendingVolume, volumeStart, t, tFirst);
+                if (tFirst >= 0.0) {
+                    outs[uPositionOut[pendingVolume]] = vec4(gEye + tFirst * gDir, tFirst);
+                    outs[uColorOut[pendingVolume]] = c;
                 }
+                pendingVolume = -1;
             }
-            tPrev = t;
-            t = min(t + dt, span.y);
-            v = huAtIndex(o + t * d);
+            tStart = t;
+        }
+
+        // Focus layers, each from the last context hit.
+        float tNearestFocus = span.y;
+        for (int i = 0; i < uLayerCount; ++i) {
+            if (uLayerIsFocus[i] == 0 || uLayerKind[i] != kKindSurface) continue;
+            float t = marchSurface(uLayerField[i], uLayerIso[i], tStart, span.y);
+            if (t < 0.0) continue;
+            outs[uPositionOut[i]] = vec4(gEye + t * gDir, t);
+            tNearestFocus = min(tNearestFocus, t);
+        }
+        if (pendingVolume >= 0) {
+            float tFirst;
+            vec4 c = integrateVolume(pendingVolume, volumeStart, tNearestFocus, tFirst);
+            if (tFirst >= 0.0) {
+                outs[uPositionOut[pendingVolume]] = vec4(gEye + tFirst * gDir, tFirst);
+                outs[uColorOut[pendingVolume]] = c;
+            }
         }
     }
-
-    for (int i = 0; i < kMaxLayers; ++i) {
-        oPosition[i] = positions[i];
-        oNormal[i] = normals[i];
-    }
+    for (int k = 0; k < kMaxOutputs; ++k) oTarget[k] = outs[k];
 }

@@ -1,37 +1,37 @@
-// Stage 1, proximity (for distance importance and the proximity readout): from each context
-// layer's stored hit, march into the context along -N until the focus iso-value is reached.
-// In:  uPosition[i], uNormal[i] of the extraction pass (LPS mm, LPS unit normals); the volume;
-//      uFocusIso (HU); uMaxDistance (mm); uStepMm.
-// Out: oDistance[i] = distance in mm from the context hit to the focus surface along -N, or -1
-//      where none is met within uMaxDistance or layer i is not a context layer with a hit.
+// Stage 1, proximity (distance importance and the proximity readout): from each context surface
+// layer's stored hit, march into the context along -N until the focus layer's surface is reached.
+// In:  uPositions, uNormals (array layer per layer), the fields; uFocusLayer (its field and
+//      iso-value); uMaxDistance (mm); uStepMm.
+// Out: location i = distance in mm from layer i's hit to the focus surface along -N, or -1 where
+//      none is met within uMaxDistance or layer i is not a context surface with a hit.
 #version 450 core
 
-#include "lib/volume.glsl"
+#include "lib/fields.glsl"
+#include "lib/layers.glsl"
 
-const int kMaxLayers = 4;
-
-uniform int uLayerCount;
-uniform int uIsContext[kMaxLayers];
-uniform sampler2D uPosition[kMaxLayers];
-uniform sampler2D uNormal[kMaxLayers];
-uniform float uFocusIso;
+uniform sampler2DArray uPositions;
+uniform sampler2DArray uNormals;
+uniform int uFocusLayer;
 uniform float uMaxDistance;
 uniform float uStepMm;
 
 layout(location = 0) out float oDistance[kMaxLayers];
 
 float marchToFocus(vec3 P, vec3 N) {
-    vec3 o = (uLpsToIndex * vec4(P, 1.0)).xyz;
-    vec3 d = mat3(uLpsToIndex) * (-N);
+    int f = uLayerField[uFocusLayer];
+    float iso = uLayerIso[uFocusLayer];
+    vec3 o = lpsToFieldIndex(f, P);
+    vec3 d = lpsDirToFieldIndex(f, -N);
+    vec3 hi = uFieldDims[f] - 0.5;
     float tPrev = 0.0;
     for (float t = uStepMm; t <= uMaxDistance + 0.5 * uStepMm; t += uStepMm) {
         vec3 idx = o + t * d;
-        if (any(lessThan(idx, vec3(-0.5))) || any(greaterThan(idx, uDims - 0.5))) return -1.0;
-        if (huAtIndex(idx) >= uFocusIso) {
+        if (any(lessThan(idx, vec3(-0.5))) || any(greaterThan(idx, hi))) return -1.0;
+        if (fieldAtIndex(f, idx) >= iso) {
             float a = tPrev, b = t;
             for (int n = 0; n < 6; ++n) {
                 float m = 0.5 * (a + b);
-                if (huAtIndex(o + m * d) >= uFocusIso) b = m; else a = m;
+                if (fieldAtIndex(f, o + m * d) >= iso) b = m; else a = m;
             }
             return b;
         }
@@ -45,10 +45,9 @@ void main() {
     float dist[kMaxLayers];
     for (int i = 0; i < kMaxLayers; ++i) {
         dist[i] = -1.0;
-        if (i < uLayerCount && uIsContext[i] != 0) {
-            vec4 n = texelFetch(uNormal[i], p, 0);
-            if (n.w > 0.5) dist[i] = marchToFocus(texelFetch(uPosition[i], p, 0).xyz, n.xyz);
-        }
+        if (i >= uLayerCount || uLayerIsFocus[i] != 0 || uLayerKind[i] == kKindVolume) continue;
+        vec4 pos = texelFetch(uPositions, ivec3(p, i), 0);
+        if (isHit(pos)) dist[i] = marchToFocus(pos.xyz, texelFetch(uNormals, ivec3(p, i), 0).xyz);
     }
     for (int i = 0; i < kMaxLayers; ++i) oDistance[i] = dist[i];
 }

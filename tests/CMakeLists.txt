@@ -17,9 +17,10 @@ add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/La
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-# gl: the renderer alone (no Qt, ITK, DCMTK): GLSL against C++ twins, analytic phantoms.
-add_executable(cv_gl_tests gl/ShaderTwinTest.cpp gl/RendererTest.cpp)
-target_link_libraries(cv_gl_tests PRIVATE cv_render cv_warnings GTest::gtest_main)
+# gl: the renderer (no Qt, ITK, DCMTK, VTK) and the pure segmentation algorithms: GLSL against
+# C++ twins, analytic phantoms, whole frames against the CPU reference renderer.
+add_executable(cv_gl_tests gl/ShaderTwinTest.cpp gl/RendererTest.cpp gl/ReferenceTest.cpp)
+target_link_libraries(cv_gl_tests PRIVATE cv_render cv_seg cv_test_support cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
 
 # data: readers and image baselines on ../shared/data.

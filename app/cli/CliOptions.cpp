@@ -45,7 +45,7 @@ std::array<float, 3> parseColor(const std::string& text) {
 
 }  // namespace
 
-render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role) {
+render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bool* colorGiven) {
     std::vector<std::string> parts;
     std::stringstream ss(spec);
     std::string part;
@@ -58,12 +58,20 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role) {
     const std::string& source = parts[0];
     if (source.rfind("iso:", 0) == 0) {
         layer.isoHu = parseNumber("iso", source.substr(4));
-    } else if (source.rfind("segment:", 0) == 0 || source == "volume" || source.rfind("mesh:", 0) == 0) {
-        throw UsageError("layer \"" + source + "\": segment, volume and mesh layers are not in this "
-                         "version yet; use iso:HU");
+    } else if (source.rfind("segment:", 0) == 0 && source.size() > 8) {
+        layer.source = render::LayerSource::Segment;
+        layer.name = source.substr(8);
+        layer.shader = render::SurfaceShader::Diffuse;
+    } else if (source == "volume") {
+        layer.source = render::LayerSource::Volume;
+    } else if (source.rfind("mesh:", 0) == 0 && source.size() > 5) {
+        layer.source = render::LayerSource::Mesh;
+        layer.meshPath = source.substr(5);
+        layer.shader = render::SurfaceShader::Diffuse;
     } else {
         throw UsageError("layer \"" + source + "\": expected iso:HU, segment:NAME, volume or mesh:FILE");
     }
+    if (colorGiven) *colorGiven = false;
     for (std::size_t i = 1; i < parts.size(); ++i) {
         const auto eq = parts[i].find('=');
         const std::string key = parts[i].substr(0, eq);
@@ -73,8 +81,11 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role) {
                 throw UsageError("shader=" + value + ": expected skin, bone, diffuse or gooch");
         } else if (key == "color") {
             layer.color = parseColor(value);
+            if (colorGiven) *colorGiven = true;
+        } else if (key == "tf" && layer.source == render::LayerSource::Volume) {
+            layer.transferFunction = value;
         } else {
-            throw UsageError("layer option \"" + parts[i] + "\": expected shader=... or color=#rrggbb");
+            throw UsageError("layer option \"" + parts[i] + "\": expected shader=..., color=#rrggbb or, for volume, tf=...");
         }
     }
     return layer;
@@ -98,8 +109,12 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         else if (a == "--labels") o.study.labelsFile = value();
         else if (a == "--label-names") o.study.labelNames = value();
         else if (a == "--sample") o.study.sample = value();
-        else if (a == "--context") layers.push_back(parseLayerSpec(value(), render::LayerRole::Context));
-        else if (a == "--focus") layers.push_back(parseLayerSpec(value(), render::LayerRole::Focus));
+        else if (a == "--context" || a == "--focus") {
+            bool colorGiven = false;
+            layers.push_back(parseLayerSpec(value(), a == "--focus" ? render::LayerRole::Focus : render::LayerRole::Context,
+                                            &colorGiven));
+            o.layerColorGiven.push_back(colorGiven);
+        }
         else if (a == "--preset") {
             if (value() != "skin-bone") throw UsageError("--preset: the preset is skin-bone");
             presetGiven = true;
@@ -185,7 +200,9 @@ const char* usageText() {
 
 Input:   --dicom DIR [--series UID|N] | --volume FILE | --sample head|abdomen
          [--labels FILE] [--label-names FILE]        (default: the bundled sample "head")
-Layers:  --context SPEC --focus SPEC  (SPEC: iso:HU[,shader=skin|bone|diffuse|gooch][,color=#rrggbb])
+Layers:  --context SPEC --focus SPEC, front to back; SPEC: iso:HU | segment:NAME|LABEL[+...] |
+         volume[,tf=ct-soft-tissue|ct-bone|ct-angio] | mesh:FILE.stl|obj|ply
+         [,shader=skin|bone|diffuse|gooch][,color=#rrggbb]
          --preset skin-bone            (default: skin -500 HU context, bone 300 HU focus)
 Hotspot: --hotspot X,Y | --hotspot-lps X,Y,Z  --radius MM  --context-weight W
          --importance curvature|distance|view-distance  --distance-scale MM  --border B

@@ -14,6 +14,7 @@ namespace cv::app {
 struct CliOptions {
     StudyRequest study;
     render::ViewSettings view = render::skinBonePreset();
+    std::vector<bool> layerColorGiven;  // per layer: color= was given (else segments take theirs)
     bool radiusGiven = false;
 
     std::optional<std::array<int, 2>> hotspotPixel;  // origin top-left
@@ -34,7 +35,8 @@ struct CliOptions {
 CliOptions parseCommandLine(const std::vector<std::string>& args);
 const char* usageText();
 
-// "iso:-500,shader=skin,color=#ffeedd" -> a layer of the given role.
-render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role);
+// "iso:-500,shader=skin,color=#ffeedd", "segment:liver+spleen", "volume,tf=ct-bone", "mesh:x.ply"
+// -> a layer of the given role. colorGiven (optional) tells whether color= was given.
+render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bool* colorGiven = nullptr);
 
 }  // namespace cv::app

@@ -10,6 +10,7 @@
 
 #include "app/cli/CliOptions.h"
 #include "app/common/InfoReport.h"
+#include "app/common/LayerData.h"
 #include "app/common/OutputPolicy.h"
 #include "app/common/Study.h"
 #include "io/data/Error.h"
@@ -120,7 +121,7 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
         for (std::size_t i = 0; i < p.layers.size(); ++i) {
             const render::Layer& l = s.layers[i];
             layers.push_back({{"role", render::toString(l.role)},
-                              {"spec", "iso:" + json(l.isoHu).dump()},
+                              {"spec", l.spec()},
                               {"hit_lps", p.layers[i].hit ? vec(p.layers[i].lps) : json(nullptr)}});
         }
         list.push_back({{"pixel", {px[0], px[1]}},
@@ -146,11 +147,13 @@ int run(const std::vector<std::string>& args) {
     }
     if (!o.outPng.empty()) app::checkOutputPath(o.outPng, study.inputFolders, o.force);
 
+    render::ViewSettings s = o.view;
+    app::resolveSegmentLayers(s, study, o.layerColorGiven);
     render::gl::HeadlessContext context;
     render::Renderer renderer;
     renderer.setVolume(study.volume);
     renderer.setViewport(o.width, o.height);
-    render::ViewSettings s = o.view;
+    app::provideLayerData(renderer, s, study);
     if (!o.radiusGiven) s.radiusMm = 0.15 * study.volume.grid.diagonalMm();
     placeHotspot(o, renderer, s);
     renderer.setSettings(s);

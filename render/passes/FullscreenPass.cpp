@@ -1,31 +1,43 @@
 #include "render/passes/FullscreenPass.h"
 
+#include <cstdio>
+
 #include "io/data/Error.h"
 
 namespace cv::render {
+
+void attachLayers(GLuint fbo, const std::vector<Attachment>& targets, GLuint depthTexture) {
+    GLint maxBuffers = 0;
+    glGetIntegerv(GL_MAX_DRAW_BUFFERS, &maxBuffers);
+    if (int(targets.size()) > maxBuffers)
+        throw GraphicsError("a pass needs " + std::to_string(targets.size()) +
+                            " render targets; this GPU draws to " + std::to_string(maxBuffers));
+    std::vector<GLenum> buffers(targets.size(), GL_NONE);
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+        const GLenum point = GLenum(GL_COLOR_ATTACHMENT0 + i);
+        if (targets[i].texture) {
+            glNamedFramebufferTextureLayer(fbo, point, targets[i].texture, 0, targets[i].layer);
+            buffers[i] = point;
+        } else {
+            glNamedFramebufferTexture(fbo, point, 0, 0);
+        }
+    }
+    glNamedFramebufferTexture(fbo, GL_DEPTH_ATTACHMENT, depthTexture, 0);
+    glNamedFramebufferDrawBuffers(fbo, GLsizei(buffers.size()), buffers.data());
+    const GLenum status = glCheckNamedFramebufferStatus(fbo, GL_DRAW_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+        char code[16];
+        std::snprintf(code, sizeof code, "%x", status);
+        throw GraphicsError(std::string("incomplete framebuffer for a render pass (status 0x") + code + ")");
+    }
+}
 
 FullscreenPass::FullscreenPass(const std::string& fragmentPath)
     : program_("fullscreen.vert", fragmentPath),
       fbo_(gl::createFramebuffer()),
       vao_(gl::createVertexArray()) {}
 
-void FullscreenPass::attach(const std::vector<GLuint>& targets) {
-    std::vector<GLenum> buffers(targets.size(), GL_NONE);
-    for (std::size_t i = 0; i < targets.size(); ++i) {
-        glNamedFramebufferTexture(fbo_.id(), GLenum(GL_COLOR_ATTACHMENT0 + i), targets[i], 0);
-        if (targets[i]) buffers[i] = GLenum(GL_COLOR_ATTACHMENT0 + i);
-    }
-    glNamedFramebufferDrawBuffers(fbo_.id(), GLsizei(buffers.size()), buffers.data());
-    const GLenum status = glCheckNamedFramebufferStatus(fbo_.id(), GL_DRAW_FRAMEBUFFER);
-    if (status != GL_FRAMEBUFFER_COMPLETE)
-        throw GraphicsError("incomplete framebuffer for a render pass (status 0x" +
-                            [status] {
-                                char b[16];
-                                std::snprintf(b, sizeof b, "%x", status);
-                                return std::string(b);
-                            }() +
-                            ")");
-}
+void FullscreenPass::attach(const std::vector<Attachment>& targets) { attachLayers(fbo_.id(), targets); }
 
 void FullscreenPass::drawInto(GLuint framebuffer, int width, int height) const {
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);

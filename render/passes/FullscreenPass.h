@@ -1,5 +1,6 @@
 // Base of the image-space passes: one fragment program drawn over the viewport with a full-screen
-// triangle, into textures attached to the pass's own framebuffer or into a caller's framebuffer.
+// triangle, into array-texture layers attached to the pass's own framebuffer or into a caller's
+// framebuffer.
 #pragma once
 
 #include <string>
@@ -10,6 +11,12 @@
 
 namespace cv::render {
 
+// One colour attachment: a layer of a 2D array texture, or nothing (texture 0).
+struct Attachment {
+    GLuint texture = 0;
+    int layer = 0;
+};
+
 class FullscreenPass {
 public:
     const gl::ShaderProgram& program() const { return program_; }
@@ -17,9 +24,9 @@ public:
 protected:
     explicit FullscreenPass(const std::string& fragmentPath);
 
-    // Attaches targets[i] as colour attachment i (0 leaves it unattached, drawing to GL_NONE) and
-    // checks completeness. Throws GraphicsError on an incomplete framebuffer.
-    void attach(const std::vector<GLuint>& targets);
+    // Attaches targets[i] as colour attachment i and checks completeness. Throws GraphicsError on
+    // an incomplete framebuffer.
+    void attach(const std::vector<Attachment>& targets);
     void drawInto(GLuint framebuffer, int width, int height) const;
     void drawIntoOwnTargets(int width, int height) const { drawInto(fbo_.id(), width, height); }
 
@@ -29,5 +36,8 @@ private:
     gl::Framebuffer fbo_;
     gl::VertexArray vao_;
 };
+
+// Attaches colour attachments to `fbo` (0 leaves one unused) and checks completeness.
+void attachLayers(GLuint fbo, const std::vector<Attachment>& targets, GLuint depthTexture = 0);
 
 }  // namespace cv::render

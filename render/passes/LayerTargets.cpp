@@ -1,5 +1,6 @@
 #include "render/passes/LayerTargets.h"
 
+#include <algorithm>
 #include <string>
 
 #include "io/data/Error.h"
@@ -8,9 +9,9 @@ namespace cv::render {
 
 namespace {
 
-gl::Texture makeTarget(GLenum format, int w, int h) {
-    gl::Texture t = gl::createTexture(GL_TEXTURE_2D);
-    glTextureStorage2D(t.id(), 1, format, w, h);
+gl::Texture makeArray(GLenum format, int w, int h, int layers) {
+    gl::Texture t = gl::createTexture(GL_TEXTURE_2D_ARRAY);
+    glTextureStorage3D(t.id(), 1, format, w, h, layers);
     glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -29,13 +30,13 @@ void LayerTargets::allocate(int w, int h, int layerCount) {
                             " is outside this GPU's limit of " + std::to_string(maxSize) + " pixels a side");
     while (glGetError() != GL_NO_ERROR) {
     }
-    for (int i = 0; i < kMax; ++i) {
-        const bool used = i < layerCount;
-        position[i] = used ? makeTarget(GL_RGBA32F, w, h) : gl::Texture();
-        normal[i] = used ? makeTarget(GL_RGBA16F, w, h) : gl::Texture();
-        curvature[i] = used ? makeTarget(GL_R32F, w, h) : gl::Texture();
-        proximity[i] = used ? makeTarget(GL_R32F, w, h) : gl::Texture();
-    }
+    const int n = std::max(layerCount, 1);
+    position = makeArray(GL_RGBA32F, w, h, n);
+    normal = makeArray(GL_RGBA16F, w, h, n);
+    curvature = makeArray(GL_R32F, w, h, n);
+    proximity = makeArray(GL_R32F, w, h, n);
+    depth = gl::createTexture(GL_TEXTURE_2D);
+    glTextureStorage2D(depth.id(), 1, GL_DEPTH_COMPONENT32F, w, h);
     if (glGetError() == GL_OUT_OF_MEMORY) {
         width = height = layers = 0;
         throw GraphicsError("the GPU has not enough memory for " + std::to_string(w) + "x" +

@@ -1,7 +1,10 @@
 #include "render/passes/Passes.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
+
+#include "io/data/Error.h"
 
 namespace cv::render {
 
@@ -21,14 +24,12 @@ gl::Texture uploadLut(const reference::Lut& lut) {
     return t;
 }
 
-// Binds texture array `name[i]` of every layer slot to consecutive units from `firstUnit`;
-// slots without a layer get texture 0 (never read: the shaders test uLayerCount).
-void bindLayerTextures(const gl::ShaderProgram& p, const char* name,
-                       const std::array<gl::Texture, LayerTargets::kMax>& textures, int firstUnit) {
-    for (int i = 0; i < LayerTargets::kMax; ++i) {
-        glBindTextureUnit(GLuint(firstUnit + i), textures[i].id());
-        p.set(indexed(name, i).c_str(), firstUnit + i);
-    }
+// Texture units: fields use 0..11 (2 per slot); pass inputs start here.
+constexpr int kFirstInputUnit = 2 * LayerPlan::kMaxFields;
+
+void bindInput(const gl::ShaderProgram& p, const char* name, const gl::Texture& t, int unit) {
+    glBindTextureUnit(GLuint(unit), t.id());
+    p.set(name, unit);
 }
 
 }  // namespace
@@ -41,72 +42,198 @@ void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c) {
     glProgramUniform2f(p.id(), p.location("uTanHalf"), float(c.tanHalfX), float(c.tanHalfY));
 }
 
-void ExtractionPass::run(const VolumeTexture& volume, const CameraFrame& camera,
-                         const ViewSettings& s, LayerTargets& t) {
-    std::vector<GLuint> outs(2 * LayerTargets::kMax, 0);
-    for (int i = 0; i < t.layers; ++i) {
-        outs[std::size_t(i)] = t.position[i].id();
-        outs[std::size_t(LayerTargets::kMax + i)] = t.normal[i].id();
+void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan) {
+    p.set("uLayerCount", int(plan.layers.size()));
+    for (int i = 0; i < int(plan.layers.size()); ++i) {
+        const LayerPlan::Entry& e = plan.layers[std::size_t(i)];
+        p.set(indexed("uLayerKind", i).c_str(), int(e.kind));
+        p.set(indexed("uLayerIsFocus", i).c_str(), e.focus ? 1 : 0);
+        p.set(indexed("uLayerField", i).c_str(), e.field);
+        p.set(indexed("uLayerIso", i).c_str(), e.iso);
+    }
+}
+
+void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields) {
+    // Unused slots get the CT so every sampler is complete.
+    for (int slot = 0; slot < LayerPlan::kMaxFields; ++slot)
+        fields[std::size_t(slot) < fields.size() ? std::size_t(slot) : 0]->bind(p, slot);
+}
+
+ExtractionPass::ExtractionPass() : FullscreenPass("extract.frag") {}
+
+void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
+                         const LayerPlan& plan, LayerTargets& t) {
+    std::vector<Attachment> outs(std::size_t(std::max(plan.outputs, 1)));
+    for (int i = 0; i < int(plan.layers.size()); ++i) {
+        const LayerPlan::Entry& e = plan.layers[std::size_t(i)];
+        if (e.positionOut >= 0) outs[std::size_t(e.positionOut)] = {t.position.id(), i};
+        if (e.colorOut >= 0) outs[std::size_t(e.colorOut)] = {t.normal.id(), i};
+        program_.set(indexed("uPositionOut", i).c_str(), e.positionOut);
+        program_.set(indexed("uColorOut", i).c_str(), e.colorOut);
+        program_.set(indexed("uTransferRow", i).c_str(), std::max(e.transferRow, 0));
     }
     attach(outs);
-    volume.bind(program_, 0);
+    bindFields(program_, fields);
     setCameraUniforms(program_, camera);
-    program_.set("uLayerCount", t.layers);
-    for (int i = 0; i < t.layers; ++i) program_.set(indexed("uIso", i).c_str(), float(s.layers[i].isoHu));
+    setLayerUniforms(program_, plan);
     program_.set("uStepVoxels", float(s.stepVoxels));
-    volume.bindBricks(program_, 1);
     program_.set("uSkipEmpty", s.emptySpaceSkipping ? 1 : 0);
+
+    // Transfer functions, one row per volume layer.
+    const int rows = std::max(int(plan.transfers.size()), 1);
+    std::vector<float> table;
+    for (const TransferFunction& tf : plan.transfers) {
+        const auto row = tf.table();
+        table.insert(table.end(), row.begin(), row.end());
+    }
+    table.resize(std::size_t(rows) * TransferFunction::kColumns * 4, 0.0f);
+    transfer_ = gl::createTexture(GL_TEXTURE_2D);
+    glTextureStorage2D(transfer_.id(), 1, GL_RGBA32F, TransferFunction::kColumns, rows);
+    glTextureSubImage2D(transfer_.id(), 0, 0, 0, TransferFunction::kColumns, rows, GL_RGBA, GL_FLOAT, table.data());
+    glTextureParameteri(transfer_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(transfer_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(transfer_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(transfer_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    bindInput(program_, "uTransfer", transfer_, kFirstInputUnit);
+    // Column centres: the first and last column sit at kHuMin and kHuMax.
+    const double halfColumn = 0.5 * (TransferFunction::kHuMax - TransferFunction::kHuMin) / (TransferFunction::kColumns - 1);
+    glProgramUniform2f(program_.id(), program_.location("uTransferRange"), float(TransferFunction::kHuMin - halfColumn),
+                       float(TransferFunction::kHuMax + halfColumn));
+    program_.set("uTransferRows", float(rows));
     drawIntoOwnTargets(t.width, t.height);
 }
 
-void CurvaturePass::run(LayerTargets& t) {
-    std::vector<GLuint> outs(LayerTargets::kMax, 0);
-    for (int i = 0; i < t.layers; ++i) outs[std::size_t(i)] = t.curvature[i].id();
+void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const LayerPlan& plan, LayerTargets& t) {
+    std::vector<Attachment> outs;
+    for (int i = 0; i < int(plan.layers.size()); ++i) {
+        const bool surface = plan.layers[std::size_t(i)].kind == LayerKind::Surface;
+        program_.set(indexed("uNormalOut", i).c_str(), surface ? int(outs.size()) : -1);
+        if (surface) outs.push_back({t.normal.id(), i});
+    }
+    if (outs.empty()) return;
     attach(outs);
-    program_.set("uLayerCount", t.layers);
-    bindLayerTextures(program_, "uNormal", t.normal, 0);
+    bindFields(program_, fields);
+    setLayerUniforms(program_, plan);
+    bindInput(program_, "uPositions", t.position, kFirstInputUnit);
+    program_.set("uEye", camera.eye);
     drawIntoOwnTargets(t.width, t.height);
 }
 
-void ProximityPass::run(const VolumeTexture& volume, const ViewSettings& s, LayerTargets& t) {
-    std::vector<GLuint> outs(LayerTargets::kMax, 0);
-    for (int i = 0; i < t.layers; ++i) outs[std::size_t(i)] = t.proximity[i].id();
+void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
+    std::vector<Attachment> outs;
+    for (int i = 0; i < int(plan.layers.size()); ++i) outs.push_back({t.curvature.id(), i});
+    if (outs.empty()) return;
     attach(outs);
-    volume.bind(program_, 0);
-    bindLayerTextures(program_, "uPosition", t.position, 1);
-    bindLayerTextures(program_, "uNormal", t.normal, 1 + LayerTargets::kMax);
-    program_.set("uLayerCount", t.layers);
-    for (int i = 0; i < LayerTargets::kMax; ++i)
-        program_.set(indexed("uIsContext", i).c_str(),
-                     i < t.layers && s.layers[i].role == LayerRole::Context ? 1 : 0);
-    const int focus = s.focusLayerIndex();
-    program_.set("uFocusIso", float(focus >= 0 ? s.layers[focus].isoHu : 1e9));
-    program_.set("uMaxDistance", float(s.maxProximityMm));
-    const Vec3 sp = volume.grid().spacing;
+    setLayerUniforms(program_, plan);
+    bindInput(program_, "uNormals", t.normal, kFirstInputUnit);
+    drawIntoOwnTargets(t.width, t.height);
+}
+
+void ProximityPass::run(const FieldSlots& fields, const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
+    std::vector<Attachment> outs;
+    for (int i = 0; i < int(plan.layers.size()); ++i) outs.push_back({t.proximity.id(), i});
+    if (outs.empty()) return;
+    attach(outs);
+    bindFields(program_, fields);
+    setLayerUniforms(program_, plan);
+    bindInput(program_, "uPositions", t.position, kFirstInputUnit);
+    bindInput(program_, "uNormals", t.normal, kFirstInputUnit + 1);
+    program_.set("uFocusLayer", std::max(plan.focusSurface, 0));
+    program_.set("uMaxDistance", plan.focusSurface >= 0 ? float(s.maxProximityMm) : 0.0f);
+    const VolumeTexture& focusField = *fields[std::size_t(plan.layers[std::size_t(std::max(plan.focusSurface, 0))].field)];
+    const Vec3 sp = focusField.grid().spacing;
     program_.set("uStepMm", float(0.5 * std::min({sp.x, sp.y, sp.z})));
     drawIntoOwnTargets(t.width, t.height);
+}
+
+MeshBuffers::MeshBuffers(const Mesh& mesh) : vao_(gl::createVertexArray()) {
+    std::vector<float> interleaved;
+    interleaved.reserve(mesh.vertices.size() * 6);
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+        const Vec3 p = mesh.vertices[i];
+        const Vec3 n = i < mesh.normals.size() ? mesh.normals[i] : Vec3{};
+        for (double v : {p.x, p.y, p.z, n.x, n.y, n.z}) interleaved.push_back(float(v));
+    }
+    glCreateBuffers(2, buffers_);
+    glNamedBufferStorage(buffers_[0], GLsizeiptr(interleaved.size() * sizeof(float)), interleaved.data(), 0);
+    glNamedBufferStorage(buffers_[1], GLsizeiptr(mesh.triangles.size() * sizeof(mesh.triangles[0])),
+                         mesh.triangles.data(), 0);
+    indexCount_ = GLsizei(mesh.triangles.size() * 3);
+    glVertexArrayVertexBuffer(vao_.id(), 0, buffers_[0], 0, 6 * sizeof(float));
+    glVertexArrayElementBuffer(vao_.id(), buffers_[1]);
+    for (GLuint a = 0; a < 2; ++a) {
+        glEnableVertexArrayAttrib(vao_.id(), a);
+        glVertexArrayAttribFormat(vao_.id(), a, 3, GL_FLOAT, GL_FALSE, a * 3 * sizeof(float));
+        glVertexArrayAttribBinding(vao_.id(), a, 0);
+    }
+}
+
+MeshBuffers::~MeshBuffers() { glDeleteBuffers(2, buffers_); }
+
+void MeshBuffers::draw() const {
+    glBindVertexArray(vao_.id());
+    glDrawElements(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr);
+    glBindVertexArray(0);
+}
+
+MeshPass::MeshPass() : program_("mesh.vert", "mesh.frag"), fbo_(gl::createFramebuffer()) {}
+
+void MeshPass::run(const std::map<std::string, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& c,
+                   const LayerPlan& plan, LayerTargets& t) {
+    // Perspective projection of the ray-caster's camera: x_ndc = (d.r) / (z tanX), likewise y.
+    const double zNear = 1.0, zFar = 1e5;
+    const double a = (zFar + zNear) / (zFar - zNear), b = -2 * zFar * zNear / (zFar - zNear);
+    const Vec3 r = c.right / c.tanHalfX, u = c.up / c.tanHalfY, f = c.forward;
+    // Rows of the 4x4 clip matrix acting on (P - eye).
+    const Vec3 rows[4] = {r, u, f * a, f};
+    const double offsets[4] = {-dot(r, c.eye), -dot(u, c.eye), -a * dot(f, c.eye) + b, -dot(f, c.eye)};
+    float m[16];  // column-major
+    for (int row = 0; row < 4; ++row) {
+        m[0 * 4 + row] = float(rows[row].x);
+        m[1 * 4 + row] = float(rows[row].y);
+        m[2 * 4 + row] = float(rows[row].z);
+        m[3 * 4 + row] = float(offsets[row]);
+    }
+    glProgramUniformMatrix4fv(program_.id(), program_.location("uViewProjection"), 1, GL_FALSE, m);
+    program_.set("uEye", c.eye);
+    for (int i = 0; i < int(plan.layers.size()); ++i) {
+        const LayerPlan::Entry& e = plan.layers[std::size_t(i)];
+        if (e.kind != LayerKind::Mesh) continue;
+        attachLayers(fbo_.id(), {{t.position.id(), i}, {t.normal.id(), i}}, t.depth.id());
+        const float miss[4] = {0, 0, 0, -1}, zero[4] = {0, 0, 0, 0};
+        glClearNamedFramebufferfv(fbo_.id(), GL_COLOR, 0, miss);
+        glClearNamedFramebufferfv(fbo_.id(), GL_COLOR, 1, zero);
+        glClearNamedFramebufferfi(fbo_.id(), GL_DEPTH_STENCIL, 0, 1.0f, 0);
+        const auto it = meshes.find(e.dataKey);
+        if (it == meshes.end()) continue;
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_.id());
+        glViewport(0, 0, t.width, t.height);
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_LESS);
+        glDisable(GL_CULL_FACE);
+        glDisable(GL_BLEND);
+        program_.use();
+        it->second->draw();
+        glDisable(GL_DEPTH_TEST);
+    }
 }
 
 CompositePass::CompositePass(const Luts& luts)
     : FullscreenPass("composite.frag"), lutSkin_(uploadLut(luts.skin)), lutBone_(uploadLut(luts.bone)) {}
 
-void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerTargets& t,
-                        GLuint framebuffer) {
+void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
+                        const LayerTargets& t, GLuint framebuffer) {
     const gl::ShaderProgram& p = program_;
-    const int kMax = LayerTargets::kMax;
-    bindLayerTextures(p, "uPosition", t.position, 0);
-    bindLayerTextures(p, "uNormal", t.normal, kMax);
-    bindLayerTextures(p, "uCurvature", t.curvature, 2 * kMax);
-    bindLayerTextures(p, "uProximity", t.proximity, 3 * kMax);
-    glBindTextureUnit(GLuint(4 * kMax), lutSkin_.id());
-    glBindTextureUnit(GLuint(4 * kMax + 1), lutBone_.id());
-    p.set("uLutSkin", 4 * kMax);
-    p.set("uLutBone", 4 * kMax + 1);
-
-    p.set("uLayerCount", t.layers);
-    for (int i = 0; i < t.layers; ++i) {
-        const Layer& l = s.layers[i];
-        p.set(indexed("uIsFocus", i).c_str(), l.role == LayerRole::Focus ? 1 : 0);
+    int unit = kFirstInputUnit;
+    bindInput(p, "uPositions", t.position, unit++);
+    bindInput(p, "uNormals", t.normal, unit++);
+    bindInput(p, "uCurvature", t.curvature, unit++);
+    bindInput(p, "uProximity", t.proximity, unit++);
+    bindInput(p, "uLutSkin", lutSkin_, unit++);
+    bindInput(p, "uLutBone", lutBone_, unit++);
+    setLayerUniforms(p, plan);
+    for (int i = 0; i < int(s.layers.size()); ++i) {
+        const Layer& l = s.layers[std::size_t(i)];
         p.set(indexed("uShader", i).c_str(), int(l.shader));
         p.set(indexed("uAlbedo", i).c_str(), Vec3{l.color[0], l.color[1], l.color[2]});
     }

@@ -1,46 +1,93 @@
 // The passes of the ClearView pipeline (SPEC.md section 2), each with declared inputs and outputs
 // that are named textures of LayerTargets:
-//   ExtractionPass: volume + camera + layer iso-values -> position[i], normal[i]
-//   CurvaturePass:  normal[i] -> curvature[i]
-//   ProximityPass:  volume + position[i], normal[i] + focus iso-value -> proximity[i]
+//   ExtractionPass: fields + camera + layers -> position (all ray-cast layers), normal (volume colour)
+//   MeshPass:       meshes + camera -> position, normal (mesh layers)
+//   NormalsPass:    fields + position -> normal (surface layers)
+//   CurvaturePass:  normal -> curvature
+//   ProximityPass:  fields + position + normal -> proximity
 //   CompositePass:  all of them + hotspot and shading settings -> the caller's framebuffer
 #pragma once
 
+#include <map>
+#include <memory>
+
+#include "io/data/Mesh.h"
 #include "render/Camera.h"
 #include "render/Luts.h"
 #include "render/VolumeTexture.h"
 #include "render/passes/FullscreenPass.h"
+#include "render/passes/LayerPlan.h"
 #include "render/passes/LayerTargets.h"
 
 namespace cv::render {
 
+// The fields of a plan's slots, in slot order (slot 0: the CT).
+using FieldSlots = std::vector<const VolumeTexture*>;
+
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& camera);
+void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan);
+void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields);
 
 class ExtractionPass : public FullscreenPass {
 public:
-    ExtractionPass() : FullscreenPass("extract.frag") {}
-    void run(const VolumeTexture& volume, const CameraFrame& camera, const ViewSettings& settings,
-             LayerTargets& targets);
+    ExtractionPass();
+    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings,
+             const LayerPlan& plan, LayerTargets& targets);
+
+private:
+    gl::Texture transfer_;
+};
+
+class NormalsPass : public FullscreenPass {
+public:
+    NormalsPass() : FullscreenPass("normals.frag") {}
+    void run(const FieldSlots& fields, const CameraFrame& camera, const LayerPlan& plan, LayerTargets& targets);
 };
 
 class CurvaturePass : public FullscreenPass {
 public:
     CurvaturePass() : FullscreenPass("curvature.frag") {}
-    void run(LayerTargets& targets);
+    void run(const LayerPlan& plan, LayerTargets& targets);
 };
 
 class ProximityPass : public FullscreenPass {
 public:
     ProximityPass() : FullscreenPass("proximity.frag") {}
-    void run(const VolumeTexture& volume, const ViewSettings& settings, LayerTargets& targets);
+    void run(const FieldSlots& fields, const ViewSettings& settings, const LayerPlan& plan, LayerTargets& targets);
+};
+
+// A mesh uploaded once: positions and normals interleaved, triangle indices.
+class MeshBuffers {
+public:
+    explicit MeshBuffers(const Mesh& mesh);
+    ~MeshBuffers();
+    MeshBuffers(const MeshBuffers&) = delete;
+    MeshBuffers& operator=(const MeshBuffers&) = delete;
+    void draw() const;
+
+private:
+    gl::VertexArray vao_;
+    GLuint buffers_[2]{0, 0};
+    GLsizei indexCount_ = 0;
+};
+
+class MeshPass {
+public:
+    MeshPass();
+    void run(const std::map<std::string, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& camera,
+             const LayerPlan& plan, LayerTargets& targets);
+
+private:
+    gl::ShaderProgram program_;
+    gl::Framebuffer fbo_;
 };
 
 class CompositePass : public FullscreenPass {
 public:
     explicit CompositePass(const Luts& luts);
-    // Draws the final premultiplied RGBA image into `framebuffer` over width x height pixels.
-    void run(const CameraFrame& camera, const ViewSettings& settings, const LayerTargets& targets,
-             GLuint framebuffer);
+    // Draws the final premultiplied RGBA image into `framebuffer` over the targets' size.
+    void run(const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
+             const LayerTargets& targets, GLuint framebuffer);
 
 private:
     gl::Texture lutSkin_, lutBone_;

@@ -75,9 +75,51 @@ TEST(Cli, MissingPathExits3AndWritesNothing) {
 TEST(Cli, BadUsageExits2) {
     EXPECT_EQ(runCli({"--frobnicate"}).status, 2);
     EXPECT_EQ(runCli({"--size", "huge", "--out", "x.png"}).status, 2);
-    const Result r = runCli({"--context", "segment:liver", "--out", "x.png"});
+    const Result r = runCli({"--context", "blob:1", "--out", "x.png"});
     EXPECT_EQ(r.status, 2);
-    EXPECT_NE(r.err.find("segment"), std::string::npos);
+    EXPECT_NE(r.err.find("blob:1"), std::string::npos);
+    EXPECT_EQ(runCli({"--context", "volume,tf=rainbow", "--out", "x.png"}).status, 2);
+}
+
+TEST(Cli, SegmentLayersNeedLabelsAndKnownNames) {
+    const Result none = runCli({"--focus", "segment:liver", "--out", scratch("nolabels.png").string()});
+    EXPECT_EQ(none.status, 3);
+    EXPECT_NE(none.err.find("label map"), std::string::npos) << none.err;
+    const Result unknown = runCli({"--sample", "abdomen", "--focus", "segment:unicorn", "--out", scratch("unknown.png").string()});
+    EXPECT_EQ(unknown.status, 3);
+    EXPECT_NE(unknown.err.find("unicorn"), std::string::npos);
+    EXPECT_NE(unknown.err.find("liver"), std::string::npos) << "lists the names there are";
+}
+
+TEST(Cli, OrgansAsFocusShowTheirLabelColours) {
+    const fs::path out = scratch("organs.png");
+    const Result r = runCli({"--sample", "abdomen", "--focus", "segment:liver", "--focus", "segment:3",
+                             "--size", "200x150", "--measure", "70,30", "--out", out.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json m = json::parse(r.out)["measures"][0];
+    EXPECT_EQ(m["layers"][0]["spec"], "segment:liver");
+    EXPECT_EQ(m["layers"][1]["spec"], "segment:3");
+    const render::RgbaImage img = render::readPng(out.string());
+    int coloured = 0;  // organ pixels are saturated label colours, not the grey background
+    for (int y = 0; y < 150; ++y)
+        for (int x = 0; x < 200; ++x) {
+            const uint8_t* p = img.at(x, y);
+            coloured += std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}) > 60;
+        }
+    EXPECT_GT(coloured, 500);
+}
+
+TEST(Cli, VolumeAndMeshLayers) {
+    const Result v = runCli({"--context", "volume,tf=ct-bone", "--focus", "iso:300", "--size", "160x120",
+                             "--out", scratch("volume.png").string()});
+    EXPECT_EQ(v.status, 0) << v.err;
+    const Result m = runCli({"--volume", test::sharedData("volumes/tooth.nrrd"), "--context", "iso:100",
+                             "--focus", "mesh:" + test::sharedData("meshes/footbones.ply"), "--size", "160x120",
+                             "--out", scratch("mesh.png").string()});
+    EXPECT_EQ(m.status, 0) << m.err;
+    const Result bad = runCli({"--focus", "mesh:/no/such.ply", "--out", scratch("nomesh.png").string()});
+    EXPECT_EQ(bad.status, 3);
+    EXPECT_NE(bad.err.find("/no/such.ply"), std::string::npos);
 }
 
 TEST(Cli, ForeignFileExits3NamingIt) {

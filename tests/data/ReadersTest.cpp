@@ -5,6 +5,7 @@
 
 #include "app/common/InfoReport.h"
 #include "app/common/Study.h"
+#include "io/MeshReader.h"
 #include "io/VolumeReaders.h"
 #include "io/data/Error.h"
 #include "segmentation/LabelOps.h"
@@ -100,6 +101,15 @@ TEST(VolumeFiles, ForeignFileIsRefusedWithItsName) {
         EXPECT_NE(std::string(e.what()).find("SOURCES.md"), std::string::npos) << e.what();
     }
     EXPECT_THROW(io::readVolumeFile(sharedData("does-not-exist.nii.gz")), InputError);
+}
+
+TEST(Meshes, FootbonesPly) {
+    const Mesh m = io::readMesh(sharedData("meshes/footbones.ply"));
+    EXPECT_EQ(m.vertices.size(), 2154u);
+    EXPECT_EQ(m.triangles.size(), 4204u);
+    ASSERT_EQ(m.normals.size(), m.vertices.size());
+    for (const Vec3& n : m.normals) ASSERT_NEAR(length(n), 1.0, 1e-6);
+    EXPECT_THROW(io::readMesh(sharedData("SOURCES.md")), InputError);
 }
 
 TEST(LabelMaps, AbdomenNamesAndCentroids) {

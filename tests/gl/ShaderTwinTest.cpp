@@ -24,14 +24,19 @@ constexpr int kSize = 32;  // a 32x32 target: 1024 cases per function
 
 // Evaluates `expression` (GLSL, a vec4 from inputs A, B, C: three vec4 per texel) over kSize^2
 // texels and returns the RGBA results.
+// With `arrayInput` input A is bound as a one-layer 2D array texture (uA is a sampler2DArray).
 std::vector<float> runGlsl(const std::string& includes, const std::string& expression,
                            const std::vector<float>& a, const std::vector<float>& b,
-                           const std::vector<float>& c) {
+                           const std::vector<float>& c, bool arrayInput = false) {
     const std::string text = "#version 450 core\n" + includes +
-                             "uniform sampler2D uA, uB, uC;\nuniform sampler2D uLutSkin, uLutBone;\n"
+                             (arrayInput ? "uniform sampler2DArray uA;\nuniform sampler2D uB, uC;\n"
+                                         : "uniform sampler2D uA, uB, uC;\n") +
+                             "uniform sampler2D uLutSkin, uLutBone;\n"
                              "out vec4 oResult;\nvoid main() {\n"
                              "    ivec2 p = ivec2(gl_FragCoord.xy);\n"
-                             "    vec4 A = texelFetch(uA, p, 0), B = texelFetch(uB, p, 0), C = texelFetch(uC, p, 0);\n"
+                             + (arrayInput ? "    vec4 A = texelFetch(uA, ivec3(p, 0), 0);\n"
+                                           : "    vec4 A = texelFetch(uA, p, 0);\n") +
+                             "    vec4 B = texelFetch(uB, p, 0), C = texelFetch(uC, p, 0);\n"
                              "    oResult = " + expression + ";\n}\n";
     const render::gl::ShaderProgram program("fullscreen.vert", render::gl::preprocessShaderText("twin.frag", text));
     auto input = [](const std::vector<float>& data) {
@@ -40,7 +45,13 @@ std::vector<float> runGlsl(const std::string& includes, const std::string& expre
         glTextureSubImage2D(t.id(), 0, 0, 0, kSize, kSize, GL_RGBA, GL_FLOAT, data.data());
         return t;
     };
-    const render::gl::Texture ta = input(a), tb = input(b), tc = input(c);
+    render::gl::Texture ta = input(a);
+    const render::gl::Texture tb = input(b), tc = input(c);
+    if (arrayInput) {
+        ta = render::gl::createTexture(GL_TEXTURE_2D_ARRAY);
+        glTextureStorage3D(ta.id(), 1, GL_RGBA32F, kSize, kSize, 1);
+        glTextureSubImage3D(ta.id(), 0, 0, 0, 0, kSize, kSize, 1, GL_RGBA, GL_FLOAT, a.data());
+    }
     const auto& luts = render::defaultLuts();
     auto lut = [](const render::reference::Lut& l) {
         render::gl::Texture t = render::gl::createTexture(GL_TEXTURE_2D);
@@ -205,7 +216,7 @@ TEST(ShaderTwin, CurvatureMatchesCpp) {
             const bool hit = dx * dx + dy * dy < 12 * 12 && u(rng) > 0.05;
             put(normals, i, hit ? normalize(Vec3{dx / 14, dy / 14, 1} + 0.05 * randomUnit(rng)) : Vec3{}, hit ? 1 : 0);
         }
-    const auto out = runGlsl("#include \"lib/curvature.glsl\"\n", "vec4(umbrellaCurvature(uA, p), 0, 0, 1)", normals, unused, unused);
+    const auto out = runGlsl("#include \"lib/curvature.glsl\"\n", "vec4(umbrellaCurvature(uA, p, 0), 0, 0, 1)", normals, unused, unused, true);
     auto normalAt = [&](int x, int y, Vec3& n) {
         if (x < 0 || y < 0 || x >= kSize || y >= kSize) return false;
         const std::size_t i = std::size_t(y * kSize + x);

@@ -37,6 +37,32 @@ ImageDiff compareImages(const render::RgbaImage& a, const render::RgbaImage& b, 
     return d;
 }
 
+namespace {
+
+render::RgbaImage differenceImage(const render::RgbaImage& a, const render::RgbaImage& b, int tolerance) {
+    render::RgbaImage diff = a;
+    if (a.width != b.width || a.height != b.height) return diff;
+    for (std::size_t i = 0; i < diff.pixels.size(); i += 4) {
+        int m = 0;
+        for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
+        const uint8_t v = uint8_t(std::min(255, m * 4));
+        diff.pixels[i] = v;
+        diff.pixels[i + 1] = m > tolerance ? 0 : v;
+        diff.pixels[i + 2] = m > tolerance ? 0 : v;
+        diff.pixels[i + 3] = 255;
+    }
+    return diff;
+}
+
+}  // namespace
+
+void writeComparison(const std::string& name, const render::RgbaImage& a, const render::RgbaImage& b) {
+    const fs::path dir = outputDir();
+    render::writePng((dir / (name + ".gl.png")).string(), a);
+    render::writePng((dir / (name + ".reference.png")).string(), b);
+    render::writePng((dir / (name + ".diff.png")).string(), differenceImage(a, b, 2));
+}
+
 std::string matchesBaseline(const render::RgbaImage& image, const std::string& name, int tolerance,
                             double allowedFraction) {
     const fs::path baseline = fs::path(CLEARVIEW_BASELINES) / (name + ".png");
@@ -53,19 +79,7 @@ std::string matchesBaseline(const render::RgbaImage& image, const std::string& n
     const ImageDiff d = compareImages(image, expected, tolerance);
     if (d.fractionOverTolerance <= allowedFraction) return {};
     render::writePng(candidate.string(), image);
-    render::RgbaImage diff = image;
-    if (expected.width == image.width && expected.height == image.height) {
-        for (std::size_t i = 0; i < diff.pixels.size(); i += 4) {
-            int m = 0;
-            for (int c = 0; c < 3; ++c)
-                m = std::max(m, std::abs(int(image.pixels[i + c]) - int(expected.pixels[i + c])));
-            const uint8_t v = uint8_t(std::min(255, m * 4));
-            diff.pixels[i] = v;
-            diff.pixels[i + 1] = m > tolerance ? 0 : v;
-            diff.pixels[i + 2] = m > tolerance ? 0 : v;
-            diff.pixels[i + 3] = 255;
-        }
-    }
+    const render::RgbaImage diff = differenceImage(image, expected, tolerance);
     const fs::path diffPath = fs::path(outputDir()) / (name + ".diff.png");
     render::writePng(diffPath.string(), diff);
     std::ostringstream msg;

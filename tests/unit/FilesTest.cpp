@@ -129,7 +129,7 @@ TEST(ShaderSource, IncludesAreExpandedWithLineMapping) {
     EXPECT_EQ(src.files[0], "extract.frag");
     EXPECT_EQ(src.text.find("#include"), std::string::npos);
     EXPECT_EQ(src.text.rfind("// Stage 1", 0), 0u) << "the file's opening comment stays first";
-    EXPECT_NE(src.text.find("float huAtIndex"), std::string::npos);
+    EXPECT_NE(src.text.find("float fieldAtIndex"), std::string::npos);
     EXPECT_NE(src.text.find("#line 1 1"), std::string::npos);
 }
 

@@ -1,0 +1,70 @@
+#include "app/common/LayerData.h"
+
+#include <algorithm>
+#include <cctype>
+#include <sstream>
+
+#include "io/MeshReader.h"
+#include "io/data/Error.h"
+#include "segmentation/SmoothedIndicator.h"
+
+namespace cv::app {
+
+namespace {
+
+// Names compare without case, and with spaces, '-' and '_' alike ("Kidney left" = "kidney_left").
+std::string normalizedName(const std::string& s) {
+    std::string out;
+    for (unsigned char c : s) out += (c == ' ' || c == '-') ? '_' : char(std::tolower(c));
+    return out;
+}
+
+int findSegment(const LabelMap& map, const std::string& part) {
+    char* end = nullptr;
+    const long v = std::strtol(part.c_str(), &end, 10);
+    if (!part.empty() && *end == '\0') {
+        if (!map.find(int(v))) throw InputError(map.sourcePath + ": no voxel carries label " + part);
+        return int(v);
+    }
+    for (const Segment& s : map.segments)
+        if (normalizedName(s.name) == normalizedName(part)) return s.value;
+    std::string names;
+    for (std::size_t i = 0; i < map.segments.size() && i < 12; ++i)
+        names += (i ? ", " : "") + map.segments[i].name;
+    throw InputError(map.sourcePath + ": no segment named \"" + part + "\" (there are: " + names +
+                     (map.segments.size() > 12 ? ", ..." : "") + ")");
+}
+
+}  // namespace
+
+void resolveSegmentLayers(render::ViewSettings& settings, const Study& study, const std::vector<bool>& keepColor) {
+    for (std::size_t i = 0; i < settings.layers.size(); ++i) {
+        render::Layer& l = settings.layers[i];
+        if (l.source != render::LayerSource::Segment) continue;
+        if (!study.labels) throw InputError("segment layer \"" + l.name + "\" needs a label map (--labels FILE)");
+        l.segments.clear();
+        std::stringstream parts(l.name);
+        std::string part;
+        while (std::getline(parts, part, '+')) l.segments.push_back(findSegment(*study.labels, part));
+        std::sort(l.segments.begin(), l.segments.end());
+        l.segments.erase(std::unique(l.segments.begin(), l.segments.end()), l.segments.end());
+        if (i >= keepColor.size() || !keepColor[i]) {
+            const auto& c = study.labels->find(l.segments.front())->color;
+            l.color = {c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f};
+        }
+    }
+}
+
+void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings, const Study& study) {
+    for (const render::Layer& l : settings.layers) {
+        const std::string key = l.dataKey();
+        if (l.source == render::LayerSource::Segment && !renderer.hasField(key)) {
+            if (!study.labels) throw InputError("segment layers need a label map (--labels FILE)");
+            renderer.setField(key, seg::smoothedIndicator(*study.labels, l.segments));
+        } else if (l.source == render::LayerSource::Mesh && !renderer.hasMesh(key)) {
+            renderer.setMesh(key, io::readMesh(l.meshPath));
+        }
+    }
+}
+
+}  // namespace cv::app

@@ -1,0 +1,23 @@
+// Turning layer specifications into what the renderer draws: segment names resolved against the
+// label map, smoothed indicators for segment layers, meshes read from their files. Shared by the
+// window and the CLI.
+#pragma once
+
+#include <vector>
+
+#include "app/common/Study.h"
+#include "render/Renderer.h"
+#include "render/ViewSettings.h"
+
+namespace cv::app {
+
+// Fills each segment layer's label values from its name ("liver", "5", "liver+spleen"), and its
+// colour from the label table where `keepColor[i]` is false. Throws InputError for a name the
+// map does not have, or segment layers without a label map.
+void resolveSegmentLayers(render::ViewSettings& settings, const Study& study,
+                          const std::vector<bool>& keepColor = {});
+
+// Gives the renderer the fields and meshes the layers need that it does not have yet.
+void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings, const Study& study);
+
+}  // namespace cv::app

@@ -1,0 +1,322 @@
+#include "render/reference/ReferenceRenderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "render/Camera.h"
+#include "render/TransferFunction.h"
+#include "render/reference/Shading.h"
+
+namespace cv::render::reference {
+
+namespace {
+
+// A field as the GPU samples it: trilinear between voxel centres, texel = value / 32767 * scale,
+// clamped to the edge voxels (the CT) or 0 outside the grid (cropped indicators).
+struct Field {
+    const Volume* v = nullptr;
+    double scale = 1;
+    bool zeroOutside = false;
+    Mat3 toIndex;  // LPS -> index (linear part)
+
+    explicit Field(const Volume* volume, double s, bool zero)
+        : v(volume), scale(s), zeroOutside(zero), toIndex(inverse(volume->grid.indexToLpsMatrix())) {}
+
+    Vec3 index(Vec3 lps) const { return toIndex * (lps - v->grid.origin); }
+    double texel(int i, int j, int k) const {
+        const auto& d = v->grid.dims;
+        if (zeroOutside && (i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2])) return 0;
+        i = std::clamp(i, 0, d[0] - 1);
+        j = std::clamp(j, 0, d[1] - 1);
+        k = std::clamp(k, 0, d[2] - 1);
+        return v->voxels[v->grid.linearIndex(i, j, k)] / 32767.0 * scale;
+    }
+    double atIndex(Vec3 p) const {
+        const int i0 = int(std::floor(p.x)), j0 = int(std::floor(p.y)), k0 = int(std::floor(p.z));
+        const double fx = p.x - i0, fy = p.y - j0, fz = p.z - k0;
+        double r = 0;
+        for (int n = 0; n < 8; ++n) {
+            const int di = n & 1, dj = (n >> 1) & 1, dk = (n >> 2) & 1;
+            r += (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz) * texel(i0 + di, j0 + dj, k0 + dk);
+        }
+        return r;
+    }
+    double at(Vec3 lps) const { return atIndex(index(lps)); }
+    Vec3 normal(Vec3 lps, Vec3 V) const {
+        const Vec3 p = index(lps);
+        const Vec3 g{atIndex(p + Vec3{1, 0, 0}) - atIndex(p - Vec3{1, 0, 0}),
+                     atIndex(p + Vec3{0, 1, 0}) - atIndex(p - Vec3{0, 1, 0}),
+                     atIndex(p + Vec3{0, 0, 1}) - atIndex(p - Vec3{0, 0, 1})};
+        const Vec3 grad = transpose(toIndex) * (0.5 * g);
+        if (length(grad) < 1e-9) return V;
+        const Vec3 N = -normalize(grad);
+        return dot(N, V) < 0 ? -N : N;
+    }
+};
+
+struct Hit {
+    bool hit = false;
+    Vec3 p;
+    double t = -1;
+    Vec3 n;          // surfaces, meshes
+    Rgb color{};     // volume layers: premultiplied
+    double alpha = 0;
+};
+
+// First t in [ta, tb] where the field reaches iso (the GL pass's march without skipping).
+std::optional<double> march(const Field& f, double iso, Vec3 eye, Vec3 dir, double ta, double tb, double stepVoxels) {
+    const Vec3 d = f.toIndex * dir;
+    const double dt = stepVoxels / std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+    double tPrev = ta, t = ta;
+    double v = f.at(eye + t * dir);
+    while (true) {
+        if (v >= iso) {
+            double a = tPrev, b = t;
+            for (int n = 0; n < 6 && b > a; ++n) {
+                const double m = 0.5 * (a + b);
+                (f.at(eye + m * dir) >= iso ? b : a) = m;
+            }
+            return b;
+        }
+        if (t >= tb) return std::nullopt;
+        tPrev = t;
+        t = std::min(t + dt, tb);
+        v = f.at(eye + t * dir);
+    }
+}
+
+Hit integrate(const Field& ct, const TransferFunction& tf, Vec3 eye, Vec3 dir, double ta, double tb, double stepVoxels) {
+    const Vec3 d = ct.toIndex * dir;
+    const double dt = stepVoxels / std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+    Hit h;
+    double acc[4] = {0, 0, 0, 0};
+    for (double t = ta; t < tb && acc[3] < 0.99; t += dt) {
+        const auto c = tf.at(ct.at(eye + t * dir));
+        const double a = 1 - std::pow(1 - std::clamp(double(c[3]), 0.0, 0.999), std::min(dt, tb - t));
+        for (int k = 0; k < 3; ++k) acc[k] += (1 - acc[3]) * c[std::size_t(k)] * a;
+        acc[3] += (1 - acc[3]) * a;
+        if (!h.hit && acc[3] > 0.02) {
+            h.hit = true;
+            h.t = t;
+            h.p = eye + t * dir;
+        }
+    }
+    h.color = {acc[0], acc[1], acc[2]};
+    h.alpha = acc[3];
+    return h;
+}
+
+// Nearest triangle hit (Moller-Trumbore).
+Hit intersectMesh(const Mesh& m, Vec3 eye, Vec3 dir) {
+    Hit best;
+    for (const auto& tri : m.triangles) {
+        const Vec3 a = m.vertices[tri[0]], b = m.vertices[tri[1]], c = m.vertices[tri[2]];
+        const Vec3 e1 = b - a, e2 = c - a, pv = cross(dir, e2);
+        const double det = dot(e1, pv);
+        if (std::abs(det) < 1e-12) continue;
+        const Vec3 tv = eye - a;
+        const double u = dot(tv, pv) / det;
+        if (u < 0 || u > 1) continue;
+        const Vec3 qv = cross(tv, e1);
+        const double w = dot(dir, qv) / det;
+        if (w < 0 || u + w > 1) continue;
+        const double t = dot(e2, qv) / det;
+        if (t <= 0 || (best.hit && t >= best.t)) continue;
+        best.hit = true;
+        best.t = t;
+        best.p = eye + t * dir;
+        Vec3 n = normalize(m.normals[tri[0]] * (1 - u - w) + m.normals[tri[1]] * u + m.normals[tri[2]] * w);
+        if (length(n) == 0) n = -dir;
+        best.n = dot(n, -dir) < 0 ? -n : n;
+    }
+    return best;
+}
+
+}  // namespace
+
+RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, const Luts& luts) {
+    const Field ct(scene.ct, 32767.0, false);
+    const CameraFrame cam = makeCamera(s.camera, scene.ct->grid, W, H);
+    const std::size_t L = s.layers.size();
+    std::vector<Field> fields;
+    std::vector<std::optional<TransferFunction>> tfs(L);
+    std::vector<std::size_t> fieldOf(L, 0);
+    for (std::size_t i = 0; i < L; ++i) {
+        const Layer& l = s.layers[i];
+        if (l.source == LayerSource::Segment) {
+            fields.emplace_back(scene.fields.at(l.dataKey()), 1.0, true);
+            fieldOf[i] = fields.size();  // 0 is the CT
+        }
+        if (l.source == LayerSource::Volume) tfs[i] = transferPreset(l.transferFunction);
+    }
+    auto fieldFor = [&](std::size_t i) -> const Field& { return fieldOf[i] == 0 ? ct : fields[fieldOf[i] - 1]; };
+    auto iso = [&](std::size_t i) { return s.layers[i].source == LayerSource::Segment ? 0.5 : s.layers[i].isoHu; };
+
+    // Stage 1 per pixel.
+    std::vector<Hit> hits(std::size_t(W) * H * L);
+    auto hitAt = [&](int x, int y, std::size_t i) -> Hit& { return hits[(std::size_t(y) * W + x) * L + i]; };
+    const Grid& g = scene.ct->grid;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            // Pixel (x, y) counted from the top; the GL passes see row H-1-y at the same height.
+            const Vec3 dir = cam.rayDirection(x + 0.5, y + 0.5, W, H);
+            const Vec3 o = ct.index(cam.eye), d = ct.toIndex * dir;
+            double t0 = 0, t1 = 1e300;
+            for (int a = 0; a < 3; ++a) {
+                const double dd = std::abs(d[a]) < 1e-12 ? 1e-12 : d[a];
+                double ta = (0 - o[a]) / dd, tb = (g.dims[a] - 1 - o[a]) / dd;
+                if (ta > tb) std::swap(ta, tb);
+                t0 = std::max(t0, ta);
+                t1 = std::min(t1, tb);
+            }
+            for (std::size_t i = 0; i < L; ++i)
+                if (s.layers[i].source == LayerSource::Mesh) hitAt(x, y, i) = intersectMesh(*scene.meshes.at(s.layers[i].dataKey()), cam.eye, dir);
+            if (t0 > t1) continue;
+            double tStart = t0;
+            int pendingVolume = -1;
+            double volumeStart = 0;
+            for (std::size_t i = 0; i < L; ++i) {
+                const Layer& l = s.layers[i];
+                if (l.role == LayerRole::Focus || l.source == LayerSource::Mesh) continue;
+                if (l.source == LayerSource::Volume) {
+                    pendingVolume = int(i);
+                    volumeStart = tStart;
+                    continue;
+                }
+                const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
+                if (!t) continue;
+                hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t, {}, {}, 0};
+                if (pendingVolume >= 0) {
+                    hitAt(x, y, std::size_t(pendingVolume)) = integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart, *t, s.stepVoxels);
+                    pendingVolume = -1;
+                }
+                tStart = *t;
+            }
+            double nearestFocus = t1;
+            for (std::size_t i = 0; i < L; ++i) {
+                const Layer& l = s.layers[i];
+                if (l.role != LayerRole::Focus || l.source == LayerSource::Mesh) continue;
+                const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
+                if (!t) continue;
+                hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t, {}, {}, 0};
+                nearestFocus = std::min(nearestFocus, *t);
+            }
+            if (pendingVolume >= 0)
+                hitAt(x, y, std::size_t(pendingVolume)) = integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart, nearestFocus, s.stepVoxels);
+            for (std::size_t i = 0; i < L; ++i) {
+                Hit& h = hitAt(x, y, i);
+                if (h.hit && (s.layers[i].source == LayerSource::Iso || s.layers[i].source == LayerSource::Segment))
+                    h.n = fieldFor(i).normal(h.p, normalize(cam.eye - h.p));
+            }
+        }
+
+    // Curvature (or a volume layer's colour high-pass) and proximity.
+    auto vecOf = [&](int x, int y, std::size_t i, Vec3& v) {
+        if (x < 0 || y < 0 || x >= W || y >= H) return false;
+        const Hit& h = hitAt(x, y, i);
+        if (!h.hit) return false;
+        v = s.layers[i].source == LayerSource::Volume ? Vec3{h.color[0], h.color[1], h.color[2]} : h.n;
+        return s.layers[i].source != LayerSource::Volume || h.alpha > 0;
+    };
+    int focusSurface = -1;
+    for (std::size_t i = 0; i < L && focusSurface < 0; ++i)
+        if (s.layers[i].role == LayerRole::Focus && s.layers[i].source != LayerSource::Mesh && s.layers[i].source != LayerSource::Volume)
+            focusSurface = int(i);
+
+    RgbaImage img;
+    img.width = W;
+    img.height = H;
+    img.pixels.resize(std::size_t(W) * H * 4);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            int focus = -1;
+            for (std::size_t i = 0; i < L; ++i)
+                if (s.layers[i].role == LayerRole::Focus && hitAt(x, y, i).hit &&
+                    (focus < 0 || hitAt(x, y, i).t < hitAt(x, y, std::size_t(focus)).t))
+                    focus = int(i);
+            auto shade = [&](std::size_t i) {
+                const Hit& h = hitAt(x, y, i);
+                const Vec3 V = normalize(cam.eye - h.p), Lv = normalize(cam.eye + s.lightOffsetMm - h.p);
+                const Layer& l = s.layers[i];
+                const Rgb albedo{l.color[0], l.color[1], l.color[2]};
+                switch (l.shader) {
+                    case SurfaceShader::Skin: return shadeSkin(luts.skin, h.n, V, Lv);
+                    case SurfaceShader::Bone: return shadeBone(luts.bone, h.n, V, Lv);
+                    case SurfaceShader::Diffuse: return shadeDiffuse(albedo, s.ambient, h.n, Lv);
+                    case SurfaceShader::Gooch: return shadeGooch(albedo, h.n, Lv);
+                }
+                return Rgb{};
+            };
+            const double bgA = s.transparentBackground ? 0 : 1;
+            double acc[4] = {s.background[0] * bgA, s.background[1] * bgA, s.background[2] * bgA, bgA};
+            if (focus >= 0) {
+                const Rgb c = shade(std::size_t(focus));
+                acc[0] = c[0], acc[1] = c[1], acc[2] = c[2], acc[3] = 1;
+            }
+            std::vector<std::size_t> contexts;
+            for (std::size_t i = 0; i < L; ++i)
+                if (s.layers[i].role == LayerRole::Context && hitAt(x, y, i).hit) contexts.push_back(i);
+            std::stable_sort(contexts.begin(), contexts.end(), [&](std::size_t a, std::size_t b) { return hitAt(x, y, a).t > hitAt(x, y, b).t; });
+            for (std::size_t i : contexts) {
+                const Hit& h = hitAt(x, y, i);
+                const bool volumeLayer = s.layers[i].source == LayerSource::Volume;
+                double alpha = 1, border = 1;
+                if (s.hasFocusPoint) {
+                    double I = 0;
+                    if (s.importance == ImportanceMode::Curvature || volumeLayer) {
+                        I = umbrellaCurvature([&](int qx, int qy, Vec3& n) { return vecOf(qx, qy, i, n); }, x, y);
+                    } else if (s.importance == ImportanceMode::Distance) {
+                        std::optional<double> dn;
+                        if (focusSurface >= 0 && s.layers[i].source != LayerSource::Volume) {
+                            const Field& f = fieldFor(std::size_t(focusSurface));
+                            const Vec3 sp = f.v->grid.spacing;
+                            const double step = 0.5 * std::min({sp.x, sp.y, sp.z});
+                            const Vec3 od = f.index(h.p), dd = f.toIndex * (-h.n);
+                            double tPrev = 0;
+                            for (double t = step; t <= s.maxProximityMm + 0.5 * step; t += step) {
+                                const Vec3 idx = od + t * dd;
+                                bool outside = false;
+                                for (int a = 0; a < 3; ++a) outside |= idx[a] < -0.5 || idx[a] > f.v->grid.dims[a] - 0.5;
+                                if (outside) break;
+                                if (f.atIndex(idx) >= iso(std::size_t(focusSurface))) {
+                                    double a = tPrev, b = t;
+                                    for (int n = 0; n < 6; ++n) {
+                                        const double m = 0.5 * (a + b);
+                                        (f.atIndex(od + m * dd) >= iso(std::size_t(focusSurface)) ? b : a) = m;
+                                    }
+                                    dn = b;
+                                    break;
+                                }
+                                tPrev = t;
+                            }
+                        }
+                        I = dn ? *dn / s.distanceScaleMm : 1;
+                    } else {
+                        I = focus < 0 ? 1 : std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) / s.distanceScaleMm;
+                    }
+                    alpha = contextAlpha(h.p, s.focusPoint, s.radiusMm, s.contextWeight, I);
+                    border = borderScale(h.p, s.focusPoint, s.radiusMm, s.border);
+                }
+                if (volumeLayer) {
+                    for (int k = 0; k < 3; ++k) acc[k] = alpha * h.color[std::size_t(k)] * border + (1 - alpha * h.alpha) * acc[k];
+                    acc[3] = alpha * h.alpha + (1 - alpha * h.alpha) * acc[3];
+                } else {
+                    const Rgb c = shade(i);
+                    for (int k = 0; k < 3; ++k) acc[k] = alpha * c[std::size_t(k)] * border + (1 - alpha) * acc[k];
+                    acc[3] = alpha + (1 - alpha) * acc[3];
+                }
+            }
+            uint8_t* out = img.at(x, y);
+            const int a8 = int(std::lround(std::clamp(acc[3], 0.0, 1.0) * 255));
+            for (int k = 0; k < 3; ++k) {
+                const int c8 = int(std::lround(std::clamp(acc[k], 0.0, 1.0) * 255));
+                out[k] = uint8_t((a8 == 255 || a8 == 0) ? c8 : std::min(255L, std::lround(c8 * 255.0 / a8)));
+            }
+            out[3] = uint8_t(a8);
+        }
+    return img;
+}
+
+}  // namespace cv::render::reference

@@ -1,0 +1,27 @@
+// A CPU reference of the whole ClearView frame (extraction, normals, curvature, proximity,
+// compositing), written from SPEC.md independently of the GL passes, for whole-frame comparison
+// on tiny volumes in the tests. Slow by design: double precision, no skipping, one ray at a time.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "io/data/Mesh.h"
+#include "io/data/Volume.h"
+#include "render/Luts.h"
+#include "render/PngImage.h"
+#include "render/ViewSettings.h"
+
+namespace cv::render::reference {
+
+struct Scene {
+    const Volume* ct = nullptr;
+    std::map<std::string, const Volume*> fields;  // segment indicators by Layer::dataKey()
+    std::map<std::string, const Mesh*> meshes;    // by Layer::dataKey()
+};
+
+// The frame as OffscreenTarget::read() returns it: top row first, straight alpha.
+RgbaImage renderFrame(const Scene& scene, const ViewSettings& settings, int width, int height,
+                      const Luts& luts = defaultLuts());
+
+}  // namespace cv::render::reference

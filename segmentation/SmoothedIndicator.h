@@ -1,0 +1,19 @@
+// The smooth surface of a segment (SPEC.md section 2): the indicator of a set of labels (1 inside,
+// 0 outside), cropped to their bounding box with a margin and Gaussian-smoothed, so that its 0.5
+// iso-surface is smooth rather than voxel stairs and its gradient gives smooth normals.
+#pragma once
+
+#include <vector>
+
+#include "io/data/LabelMap.h"
+#include "io/data/Volume.h"
+
+namespace cv::seg {
+
+// The indicator as int16 0..32767 (for 0..1) on the cropped grid (same orientation and spacing as
+// the map, LPS). sigmaVoxels: the Gaussian's standard deviation along each axis, in voxels.
+// Throws InputError when none of `labels` occurs in the map.
+Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, double sigmaVoxels = 1.0,
+                         int marginVoxels = 4);
+
+}  // namespace cv::seg

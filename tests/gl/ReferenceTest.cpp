@@ -1,0 +1,240 @@
+// Whole frames from the GL passes against the CPU reference renderer (render/reference) on tiny
+// analytic scenes: every layer type, importance measure and shader. On failure both images and
+// their difference are written to the build's test output.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "GlTestEnvironment.h"
+#include "Phantom.h"
+#include "render/OffscreenTarget.h"
+#include "render/Renderer.h"
+#include "render/reference/ReferenceRenderer.h"
+#include "segmentation/SmoothedIndicator.h"
+#include "support/ImageCompare.h"
+
+namespace cv::test {
+namespace {
+
+constexpr int kW = 72, kH = 56;
+
+// A sphere mesh (UV sphere) in LPS mm with outward normals.
+Mesh sphereMesh(Vec3 centre, double radius, int rings = 12, int segments = 18) {
+    Mesh m;
+    for (int r = 0; r <= rings; ++r)
+        for (int s = 0; s < segments; ++s) {
+            const double th = 3.14159265358979 * r / rings, ph = 2 * 3.14159265358979 * s / segments;
+            const Vec3 n{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
+            m.vertices.push_back(centre + radius * n);
+            m.normals.push_back(n);
+        }
+    for (int r = 0; r < rings; ++r)
+        for (int s = 0; s < segments; ++s) {
+            const uint32_t a = uint32_t(r * segments + s), b = uint32_t(r * segments + (s + 1) % segments);
+            const uint32_t c = a + uint32_t(segments), d = b + uint32_t(segments);
+            m.triangles.push_back({a, c, b});
+            m.triangles.push_back({b, c, d});
+        }
+    return m;
+}
+
+// A label map on the phantom's grid: label 2 inside a ball of 6 mm off the centre.
+LabelMap ballLabels(const BallPhantom& p, Vec3 centre, double radius) {
+    LabelMap m;
+    m.grid = p.volume.grid;
+    m.labels.assign(m.grid.voxelCount(), 0);
+    for (int k = 0; k < m.grid.dims[2]; ++k)
+        for (int j = 0; j < m.grid.dims[1]; ++j)
+            for (int i = 0; i < m.grid.dims[0]; ++i)
+                if (length(m.grid.indexToLps({double(i), double(j), double(k)}) - centre) <= radius)
+                    m.labels[m.grid.linearIndex(i, j, k)] = 2;
+    m.segments = {{2, "ball", {40, 200, 90}}};
+    m.sourcePath = "test ball";
+    return m;
+}
+
+class ReferenceTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        REQUIRE_GL();
+        phantom = makeBallPhantom();
+        labels = ballLabels(phantom, phantom.centre + Vec3{0, -2, 3}, 6);
+        indicator = seg::smoothedIndicator(labels, {2});
+        mesh = sphereMesh(phantom.centre + Vec3{3, 0, -2}, 5);
+        renderer = std::make_unique<render::Renderer>();
+        renderer->setVolume(phantom.volume);
+        renderer->setField("segment:2", indicator);
+        renderer->setMesh("mesh:sphere", mesh);
+        renderer->setViewport(kW, kH);
+        target = std::make_unique<render::OffscreenTarget>(kW, kH);
+    }
+
+    render::ViewSettings base() const {
+        render::ViewSettings s = render::skinBonePreset();
+        s.layers[1].isoHu = 350;
+        s.emptySpaceSkipping = false;  // the reference marches every step
+        s.camera.azimuthDeg = 25;
+        s.camera.elevationDeg = 10;
+        s.camera.zoom = 1.8;
+        s.hasFocusPoint = true;
+        s.focusPoint = phantom.centre - Vec3{0, phantom.outerRadius, 0};
+        s.radiusMm = 11;
+        return s;
+    }
+
+    // GL against reference: at most `allowed` of the pixels may differ by more than 2/255.
+    void expectMatch(const render::ViewSettings& s, const std::string& name, double allowed = 0.01) {
+        renderer->setSettings(s);
+        renderer->render(target->framebuffer());
+        const render::RgbaImage gl = target->read();
+        render::reference::Scene scene;
+        scene.ct = &phantom.volume;
+        scene.fields["segment:2"] = &indicator;
+        scene.meshes["mesh:sphere"] = &mesh;
+        const render::RgbaImage cpu = render::reference::renderFrame(scene, s, kW, kH);
+        const ImageDiff d = compareImages(gl, cpu, 2);
+        int distinct = 0;  // the scene must show something, not an empty frame on both sides
+        for (std::size_t i = 0; i + 4 < cpu.pixels.size(); i += 4) distinct += cpu.pixels[i] != cpu.pixels[i + 4];
+        EXPECT_GT(distinct, 50) << name << ": the reference frame is nearly uniform";
+        const char* keep = std::getenv("CLEARVIEW_WRITE_COMPARISONS");  // to look at them
+        if (keep && std::string(keep) == "1") writeComparison(name, gl, cpu);
+        std::printf("%s: %.3f%% of pixels beyond 2/255, max difference %d\n", name.c_str(),
+                    d.fractionOverTolerance * 100, d.maxChannelDiff);
+        if (d.fractionOverTolerance > allowed) {
+            writeComparison(name, gl, cpu);
+            ADD_FAILURE() << name << ": " << d.fractionOverTolerance * 100 << "% of pixels differ by more than 2/255 (max "
+                          << d.maxChannelDiff << "); images in " << outputDir();
+        }
+    }
+
+    BallPhantom phantom;
+    LabelMap labels;
+    Volume indicator;
+    Mesh mesh;
+    std::unique_ptr<render::Renderer> renderer;
+    std::unique_ptr<render::OffscreenTarget> target;
+};
+
+TEST_F(ReferenceTest, SkinAndBoneWithCurvatureImportance) { expectMatch(base(), "ref-skin-bone-curvature"); }
+
+TEST_F(ReferenceTest, DistanceImportance) {
+    render::ViewSettings s = base();
+    s.importance = render::ImportanceMode::Distance;
+    s.distanceScaleMm = 12;
+    expectMatch(s, "ref-distance");
+}
+
+TEST_F(ReferenceTest, ViewDistanceImportance) {
+    render::ViewSettings s = base();
+    s.importance = render::ImportanceMode::ViewDistance;
+    s.distanceScaleMm = 9;
+    expectMatch(s, "ref-view-distance");
+}
+
+TEST_F(ReferenceTest, DiffuseAndGoochShaders) {
+    render::ViewSettings s = base();
+    s.layers[0].shader = render::SurfaceShader::Gooch;
+    s.layers[0].color = {0.3f, 0.6f, 0.9f};
+    s.layers[1].shader = render::SurfaceShader::Diffuse;
+    s.layers[1].color = {0.9f, 0.8f, 0.3f};
+    s.ambient = 0.3;
+    s.lightOffsetMm = {40, 0, 30};
+    expectMatch(s, "ref-diffuse-gooch");
+}
+
+TEST_F(ReferenceTest, SegmentFocusLayer) {
+    render::ViewSettings s = base();
+    render::Layer seg;
+    seg.role = render::LayerRole::Focus;
+    seg.source = render::LayerSource::Segment;
+    seg.segments = {2};
+    seg.shader = render::SurfaceShader::Diffuse;
+    seg.color = {0.2f, 0.8f, 0.4f};
+    s.layers = {s.layers[0], seg};
+    s.radiusMm = 14;
+    expectMatch(s, "ref-segment");
+}
+
+TEST_F(ReferenceTest, VolumeContextLayer) {
+    render::ViewSettings s = base();
+    render::Layer vol;
+    vol.source = render::LayerSource::Volume;
+    vol.transferFunction = "ct-soft-tissue";
+    s.layers = {vol, s.layers[1]};
+    s.contextWeight = 0.5;
+    expectMatch(s, "ref-volume");
+}
+
+TEST_F(ReferenceTest, MeshFocusInsideRayCastContext) {
+    render::ViewSettings s = base();
+    render::Layer m;
+    m.role = render::LayerRole::Focus;
+    m.source = render::LayerSource::Mesh;
+    m.meshPath = "sphere";
+    m.shader = render::SurfaceShader::Gooch;
+    m.color = {0.8f, 0.3f, 0.3f};
+    s.layers = {s.layers[0], m};
+    s.radiusMm = 14;
+    // Rasterised and ray-traced triangles differ along their edges: allow those pixels.
+    expectMatch(s, "ref-mesh", 0.03);
+}
+
+TEST_F(ReferenceTest, ThreeChainedContextsAndTwoFocusLayers) {
+    render::ViewSettings s = base();
+    render::Layer outer = s.layers[0], middle = s.layers[0], inner = s.layers[1], seg;
+    middle.isoHu = -200;
+    middle.shader = render::SurfaceShader::Gooch;
+    middle.color = {0.5f, 0.5f, 0.9f};
+    seg.role = render::LayerRole::Focus;
+    seg.source = render::LayerSource::Segment;
+    seg.segments = {2};
+    seg.shader = render::SurfaceShader::Diffuse;
+    inner.role = render::LayerRole::Focus;
+    render::Layer third = middle;
+    third.isoHu = 100;
+    s.layers = {outer, middle, third, seg, inner};
+    expectMatch(s, "ref-chain");
+}
+
+TEST(SegmentSurface, SmoothedIndicatorGivesSmoothNormals) {
+    REQUIRE_GL();
+    // A voxelised sphere label: its raw boundary is all stairs; the 0.5 surface of the smoothed
+    // indicator must follow the sphere, with normals within 10 degrees of the radial direction.
+    BallPhantom p = makeBallPhantom();
+    const Vec3 c = p.centre;
+    const LabelMap labels = ballLabels(p, c, 11);
+    const Volume ind = seg::smoothedIndicator(labels, {2});
+    render::Renderer r;
+    r.setVolume(p.volume);
+    r.setField("segment:2", ind);
+    r.setViewport(120, 100);
+    render::ViewSettings s;
+    render::Layer seg;
+    seg.role = render::LayerRole::Focus;
+    seg.source = render::LayerSource::Segment;
+    seg.segments = {2};
+    s.layers = {seg};
+    s.camera.zoom = 2;
+    s.camera.azimuthDeg = 17;
+    r.setSettings(s);
+    double worst = 0;
+    int checked = 0;
+    for (int y = 2; y < 100; y += 3)
+        for (int x = 2; x < 120; x += 3) {
+            const render::PixelProbe pr = r.probe(x, y);
+            if (!pr.layers[0].hit) continue;
+            const Vec3 radial = normalize(pr.layers[0].lps - c);
+            // Grazing silhouettes aside (where a pixel straddles the rim), every normal is radial.
+            if (dot(radial, -r.camera().rayDirection(x + 0.5, y + 0.5, 120, 100)) < 0.3) continue;
+            worst = std::max(worst, std::acos(std::min(1.0, dot(pr.layers[0].normal, radial))) * 180 / 3.14159265);
+            EXPECT_NEAR(length(pr.layers[0].lps - c), 11, 1.2);
+            ++checked;
+        }
+    EXPECT_GT(checked, 100);
+    EXPECT_LT(worst, 10.0) << "stairs would give about 45 degrees";
+}
+
+}  // namespace
+}  // namespace cv::test
