@@ -18,6 +18,7 @@
 #include <cmath>
 
 #include "app/common/OutputPolicy.h"
+#include "app/gui/LayersPanel.h"
 #include "app/gui/Viewport.h"
 #include "io/data/Error.h"
 #include "render/PngImage.h"
@@ -34,6 +35,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(viewport_, &Viewport::cursorInfo, cursorLabel_, &QLabel::setText);
     connect(viewport_, &Viewport::graphicsFailed, this,
             [this](const QString& m) { showError("Graphics failure", m); });
+    connect(viewport_, &Viewport::settingsRefused, this, [this](const QString& m) {
+        lastError_ = m;
+        statusBar()->showMessage(m, 10000);
+        layers_->setLayers(viewport_->settings().layers);
+    });
     connect(&watcher_, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::onLoadFinished);
     resize(1200, 800);
 }
@@ -80,6 +86,19 @@ void MainWindow::buildMenus() {
         });
         a->setShortcut(QKeySequence(QChar(keys[i])));
     }
+    view->addSeparator();
+    QAction* debug = view->addAction("Cycle &Debug Texture (positions, normals, curvature, importance)", this, [this] {
+        updateSettings([](render::ViewSettings& s) { s.debugView = render::DebugView((int(s.debugView) + 1) % 5); });
+        static const char* names[] = {"off", "positions", "normals", "curvature", "importance"};
+        statusBar()->showMessage(QString("Debug texture: ") + names[int(viewport_->settings().debugView)], 4000);
+    });
+    debug->setShortcut(QKeySequence(Qt::Key_D));
+    QAction* debugLayer = view->addAction("Debug Texture of the &Next Layer", this, [this] {
+        updateSettings([](render::ViewSettings& s) {
+            s.debugLayer = s.layers.empty() ? 0 : (s.debugLayer + 1) % int(s.layers.size());
+        });
+    });
+    debugLayer->setShortcut(QKeySequence(Qt::SHIFT | Qt::Key_D));
 }
 
 void MainWindow::buildControls() {
@@ -122,6 +141,16 @@ void MainWindow::buildControls() {
 
     dock->setWidget(panel);
     addDockWidget(Qt::RightDockWidgetArea, dock);
+
+    auto* layersDock = new QDockWidget("Layers", this);
+    layersDock->setObjectName("layersDock");
+    layers_ = new LayersPanel(layersDock);
+    layersDock->setWidget(layers_);
+    addDockWidget(Qt::RightDockWidgetArea, layersDock);
+    layers_->setLayers(viewport_->settings().layers);
+    connect(layers_, &LayersPanel::layersChanged, this, [this](const std::vector<render::Layer>& layers) {
+        updateSettings([&](render::ViewSettings& s) { s.layers = layers; });
+    });
 
     cursorLabel_ = new QLabel(this);
     statusBar()->addWidget(cursorLabel_, 1);
@@ -203,11 +232,14 @@ void MainWindow::onLoadFinished() {
         return;
     }
     const std::shared_ptr<Study> loaded = result.study;
+    layers_->setStudy(nullptr);  // it points into the study being replaced
     study_ = loaded;
     render::ViewSettings s = render::skinBonePreset();
     s.radiusMm = std::round(0.15 * study_->volume.grid.diagonalMm());
-    viewport_->setVolume(std::shared_ptr<const Volume>(study_, &study_->volume));
+    viewport_->setStudy(study_);
     viewport_->setSettings(s);
+    layers_->setStudy(study_.get());
+    layers_->setLayers(s.layers);
     const StudyInfo& info = study_->volume.study;
     const QString what = QString::fromStdString(
         info.seriesDescription.empty() ? info.sourcePath : info.seriesDescription);

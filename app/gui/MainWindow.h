@@ -19,6 +19,7 @@ class QSlider;
 
 namespace cv::app {
 
+class LayersPanel;
 class Viewport;
 
 // The outcome of a background load: QtConcurrent does not carry our exceptions across threads.
@@ -41,6 +42,7 @@ public:
     void cancelLoading();
 
     Viewport* viewport() const { return viewport_; }
+    LayersPanel* layersPanel() const { return layers_; }
     const Study* study() const { return study_.get(); }
     QString lastError() const { return lastError_; }
 
@@ -58,6 +60,7 @@ private:
     void saveImage();
 
     Viewport* viewport_ = nullptr;
+    LayersPanel* layers_ = nullptr;
     QSlider* radius_ = nullptr;
     QLabel* radiusLabel_ = nullptr;
     QSlider* weight_ = nullptr;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/common/LayerData.h"
 #include "io/data/Error.h"
 
 namespace cv::app {
@@ -23,8 +24,8 @@ Viewport::~Viewport() {
     doneCurrent();
 }
 
-void Viewport::setVolume(std::shared_ptr<const Volume> volume) {
-    volume_ = std::move(volume);
+void Viewport::setStudy(std::shared_ptr<const Study> study) {
+    study_ = std::move(study);
     volumeDirty_ = true;
     renderedVolume_ = false;
     update();
@@ -51,15 +52,30 @@ void Viewport::initializeGL() {
 
 void Viewport::resizeGL(int, int) { update(); }
 
+bool Viewport::applySettings() {
+    renderer_->setViewport(int(width() * devicePixelRatioF()), int(height() * devicePixelRatioF()));
+    try {
+        if (study_) provideLayerData(*renderer_, settings_, *study_);
+        renderer_->setSettings(settings_);
+        return true;
+    } catch (const GraphicsError&) {
+        throw;
+    } catch (const std::exception& e) {
+        settings_ = renderer_->settings();
+        emit settingsRefused(QString::fromStdString(e.what()));
+        emit settingsChanged(settings_);
+        return false;
+    }
+}
+
 void Viewport::paintGL() {
     if (!renderer_) return;
     try {
-        if (volumeDirty_ && volume_) {
-            renderer_->setVolume(*volume_);
+        if (volumeDirty_ && study_) {
+            renderer_->setVolume(study_->volume);
             volumeDirty_ = false;
         }
-        renderer_->setViewport(int(width() * devicePixelRatioF()), int(height() * devicePixelRatioF()));
-        renderer_->setSettings(settings_);
+        applySettings();
         renderer_->render(defaultFramebufferObject());
         renderedVolume_ = renderer_->hasVolume();
         emit frameRendered();
@@ -80,9 +96,7 @@ bool Viewport::moveHotspotTo(QPoint widgetPos) {
     const QPoint px = toPixels(widgetPos);
     std::optional<Vec3> hit;
     try {
-        renderer_->setViewport(int(width() * devicePixelRatioF()), int(height() * devicePixelRatioF()));
-        renderer_->setSettings(settings_);
-        hit = renderer_->focusHitAt(px.x(), px.y());
+        if (applySettings()) hit = renderer_->focusHitAt(px.x(), px.y());
     } catch (const std::exception& e) {
         graphicsError_ = QString::fromStdString(e.what());
     }
@@ -96,7 +110,7 @@ bool Viewport::moveHotspotTo(QPoint widgetPos) {
 }
 
 void Viewport::reportCursor(QPoint widgetPos) {
-    if (!renderer_ || !renderer_->hasVolume() || !volume_) return;
+    if (!renderer_ || !renderer_->hasVolume() || !study_) return;
     makeCurrent();
     const QPoint px = toPixels(widgetPos);
     render::PixelProbe probe;
@@ -110,15 +124,18 @@ void Viewport::reportCursor(QPoint widgetPos) {
         if (!probe.layers[i].hit) continue;
         const Vec3 p = probe.layers[i].lps;
         double hu = 0;
-        const bool inside = sampleTrilinear(volume_->grid, volume_->voxels, volume_->grid.lpsToIndex(p), hu);
+        const Volume& v = study_->volume;
+        const bool inside = sampleTrilinear(v.grid, v.voxels, v.grid.lpsToIndex(p), hu);
         text = QString("%1 surface at L %2  P %3  S %4 mm%5")
                    .arg(settings_.layers[i].role == render::LayerRole::Focus ? "focus" : "context")
                    .arg(p.x, 0, 'f', 1).arg(p.y, 0, 'f', 1).arg(p.z, 0, 'f', 1)
                    .arg(inside ? QString(", %1 HU").arg(std::lround(hu)) : QString());
         break;
     }
+    if (probe.normalDistanceMm)
+        text += QString("   focus %1 mm beneath (along the normal)").arg(*probe.normalDistanceMm, 0, 'f', 1);
     if (probe.viewDistanceMm)
-        text += QString("   focus %1 mm behind along the view").arg(*probe.viewDistanceMm, 0, 'f', 1);
+        text += QString("   %1 mm behind along the view").arg(*probe.viewDistanceMm, 0, 'f', 1);
     emit cursorInfo(text);
 }
 

@@ -8,7 +8,7 @@
 #include <memory>
 #include <optional>
 
-#include "io/data/Volume.h"
+#include "app/common/Study.h"
 #include "render/Renderer.h"
 #include "render/ViewSettings.h"
 
@@ -20,9 +20,9 @@ public:
     explicit Viewport(QWidget* parent = nullptr);
     ~Viewport() override;
 
-    // Shows a new volume; takes effect at the next frame (the GL context may not exist yet).
-    void setVolume(std::shared_ptr<const Volume> volume);
-    std::shared_ptr<const Volume> volume() const { return volume_; }
+    // Shows a new study; takes effect at the next frame (the GL context may not exist yet).
+    void setStudy(std::shared_ptr<const Study> study);
+    std::shared_ptr<const Study> study() const { return study_; }
     void setSettings(const render::ViewSettings& settings);
     const render::ViewSettings& settings() const { return settings_; }
     // Places the hotspot on the focus surface under a widget position (logical pixels).
@@ -38,6 +38,9 @@ signals:
     void cursorInfo(const QString& text);
     void frameRendered();
     void graphicsFailed(const QString& message);
+    // Settings the renderer could not take (a layer's data cannot be prepared, too many layers):
+    // the previous settings stay in force.
+    void settingsRefused(const QString& message);
 
 protected:
     void initializeGL() override;
@@ -50,10 +53,12 @@ protected:
 
 private:
     QPoint toPixels(QPoint widgetPos) const;
+    // Hands size, layer data and settings to the renderer (GL context current). False if refused.
+    bool applySettings();
     void reportCursor(QPoint widgetPos);
 
     std::unique_ptr<render::Renderer> renderer_;
-    std::shared_ptr<const Volume> volume_;
+    std::shared_ptr<const Study> study_;
     bool volumeDirty_ = false;
     bool renderedVolume_ = false;
     render::ViewSettings settings_ = render::skinBonePreset();

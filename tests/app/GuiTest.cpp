@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <QListWidget>
+
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
@@ -86,6 +88,38 @@ TEST_F(GuiTest, DragRotatesAndReextracts) {
     EXPECT_NE(v->settings().camera.azimuthDeg, 0);
     v->grabFramebuffer();
     EXPECT_GT(v->passCounts().extraction, extractions);
+}
+
+TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    auto* list = window->findChild<QListWidget*>("segmentList");
+    ASSERT_NE(list, nullptr);
+    QListWidgetItem* liver = nullptr;
+    for (int i = 0; i < list->count(); ++i)
+        if (list->item(i)->text().endsWith(" liver")) liver = list->item(i);
+    ASSERT_NE(liver, nullptr);
+    // Open the skin with a wide hotspot, so that what lies inside shows.
+    render::ViewSettings open = window->viewport()->settings();
+    open.hasFocusPoint = true;
+    open.focusPoint = window->study()->volume.grid.centerLps();
+    open.radiusMm = 400;
+    open.contextWeight = 0;
+    window->viewport()->setSettings(open);
+    const QImage before = window->viewport()->grabFramebuffer();
+    liver->setCheckState(Qt::Checked);
+    const auto& layers = window->viewport()->settings().layers;
+    ASSERT_EQ(layers.size(), 3u);
+    EXPECT_EQ(layers.back().source, render::LayerSource::Segment);
+    EXPECT_EQ(layers.back().role, render::LayerRole::Focus);
+    EXPECT_EQ(layers.back().name, "liver");
+    const QImage after = window->viewport()->grabFramebuffer();
+    EXPECT_NE(before, after);
+    EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
+    liver->setCheckState(Qt::Unchecked);
+    EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);
 }
 
 TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {

@@ -1,0 +1,259 @@
+#include "app/gui/LayersPanel.h"
+
+#include <QColorDialog>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QListWidget>
+#include <QMenu>
+#include <QPushButton>
+#include <QVBoxLayout>
+
+#include <algorithm>
+
+#include "render/TransferFunction.h"
+
+namespace cv::app {
+
+namespace {
+
+QString describe(const render::Layer& l) {
+    QString what;
+    switch (l.source) {
+        case render::LayerSource::Iso: what = QString("iso %1 HU").arg(l.isoHu); break;
+        case render::LayerSource::Segment: what = QString("segment %1").arg(QString::fromStdString(l.name)); break;
+        case render::LayerSource::Volume: what = QString("volume (%1)").arg(QString::fromStdString(l.transferFunction)); break;
+        case render::LayerSource::Mesh: what = QString("mesh %1").arg(QString::fromStdString(l.meshPath).section('/', -1)); break;
+    }
+    return QString("%1 · %2 · %3")
+        .arg(l.role == render::LayerRole::Focus ? "focus" : "context", what, render::toString(l.shader));
+}
+
+QColor toQColor(const std::array<float, 3>& c) { return QColor::fromRgbF(c[0], c[1], c[2]); }
+
+}  // namespace
+
+LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
+    auto* layout = new QVBoxLayout(this);
+    list_ = new QListWidget(this);
+    list_->setObjectName("layerList");
+    list_->setMinimumHeight(110);
+    layout->addWidget(list_);
+
+    auto* buttons = new QHBoxLayout;
+    auto* add = new QPushButton("Add", this);
+    auto* menu = new QMenu(add);
+    menu->addAction("Iso surface", this, [this] {
+        render::Layer l;
+        l.isoHu = 300;
+        l.role = render::LayerRole::Focus;
+        l.shader = render::SurfaceShader::Bone;
+        layers_.push_back(l);
+        commit();
+    });
+    menu->addAction("Volume (transfer function)", this, [this] {
+        render::Layer l;
+        l.source = render::LayerSource::Volume;
+        layers_.insert(layers_.begin(), l);
+        commit();
+    });
+    menu->addAction("Mesh file...", this, [this] {
+        const QString f = QFileDialog::getOpenFileName(this, "Mesh in patient coordinates (LPS mm)", {},
+                                                       "Meshes (*.stl *.obj *.ply)");
+        if (f.isEmpty()) return;
+        render::Layer l;
+        l.source = render::LayerSource::Mesh;
+        l.role = render::LayerRole::Focus;
+        l.meshPath = f.toStdString();
+        l.shader = render::SurfaceShader::Gooch;
+        l.color = {0.85f, 0.35f, 0.3f};
+        layers_.push_back(l);
+        commit();
+    });
+    add->setMenu(menu);
+    auto* remove = new QPushButton("Remove", this);
+    auto* up = new QPushButton("Up", this);
+    auto* down = new QPushButton("Down", this);
+    for (QPushButton* b : {add, remove, up, down}) buttons->addWidget(b);
+    layout->addLayout(buttons);
+    connect(remove, &QPushButton::clicked, this, [this] {
+        const int row = list_->currentRow();
+        if (row < 0 || row >= int(layers_.size())) return;
+        layers_.erase(layers_.begin() + row);
+        commit();
+    });
+    auto move = [this](int delta) {
+        const int row = list_->currentRow(), to = row + delta;
+        if (row < 0 || to < 0 || to >= int(layers_.size())) return;
+        std::swap(layers_[std::size_t(row)], layers_[std::size_t(to)]);
+        commit();
+        list_->setCurrentRow(to);
+    };
+    connect(up, &QPushButton::clicked, this, [move] { move(-1); });
+    connect(down, &QPushButton::clicked, this, [move] { move(1); });
+
+    auto* form = new QFormLayout;
+    role_ = new QComboBox(this);
+    role_->addItems({"Context", "Focus"});
+    shader_ = new QComboBox(this);
+    shader_->addItems({"Skin", "Bone", "Diffuse", "Cool to warm"});
+    iso_ = new QDoubleSpinBox(this);
+    iso_->setObjectName("isoValue");
+    iso_->setRange(-1024, 3071);
+    iso_->setSingleStep(10);
+    iso_->setSuffix(" HU");
+    iso_->setKeyboardTracking(false);
+    transfer_ = new QComboBox(this);
+    for (const std::string& n : render::transferPresetNames()) transfer_->addItem(QString::fromStdString(n));
+    color_ = new QPushButton("Colour...", this);
+    form->addRow("Role", role_);
+    form->addRow("Shader", shader_);
+    form->addRow("Iso-value", iso_);
+    form->addRow("Transfer function", transfer_);
+    form->addRow("Colour", color_);
+    layout->addLayout(form);
+    connect(role_, &QComboBox::currentIndexChanged, this,
+            [this](int i) { edit([i](render::Layer& l) { l.role = render::LayerRole(i); }); });
+    connect(shader_, &QComboBox::currentIndexChanged, this,
+            [this](int i) { edit([i](render::Layer& l) { l.shader = render::SurfaceShader(i); }); });
+    connect(iso_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
+        edit([v](render::Layer& l) {
+            if (l.source == render::LayerSource::Iso) l.isoHu = v;
+        });
+    });
+    connect(transfer_, &QComboBox::currentTextChanged, this, [this](const QString& t) {
+        edit([t](render::Layer& l) {
+            if (l.source == render::LayerSource::Volume) l.transferFunction = t.toStdString();
+        });
+    });
+    connect(color_, &QPushButton::clicked, this, [this] {
+        const int row = list_->currentRow();
+        if (row < 0 || row >= int(layers_.size())) return;
+        const QColor c = QColorDialog::getColor(toQColor(layers_[std::size_t(row)].color), this, "Layer colour");
+        if (c.isValid())
+            edit([c](render::Layer& l) { l.color = {float(c.redF()), float(c.greenF()), float(c.blueF())}; });
+    });
+    connect(list_, &QListWidget::currentRowChanged, this, &LayersPanel::showSelected);
+
+    layout->addWidget(new QLabel("Segments (tick to show as focus)", this));
+    segments_ = new QListWidget(this);
+    segments_->setObjectName("segmentList");
+    layout->addWidget(segments_, 1);
+    connect(segments_, &QListWidget::itemChanged, this, [this](QListWidgetItem* item) {
+        if (syncing_) return;
+        const int value = item->data(Qt::UserRole).toInt();
+        if (item->checkState() == Qt::Checked) {
+            addSegmentLayer(value);
+        } else {
+            layers_.erase(std::remove_if(layers_.begin(), layers_.end(), [value](const render::Layer& l) {
+                              return l.source == render::LayerSource::Segment && l.segments == std::vector<int>{value};
+                          }),
+                          layers_.end());
+            commit();
+        }
+    });
+    showSelected();
+}
+
+void LayersPanel::setLayers(const std::vector<render::Layer>& layers) {
+    layers_ = layers;
+    rebuildList();
+    syncSegmentChecks();
+}
+
+void LayersPanel::setStudy(const Study* study) {
+    study_ = study;
+    syncing_ = true;
+    segments_->clear();
+    if (study && study->labels) {
+        for (const Segment& s : study->labels->segments) {
+            auto* item = new QListWidgetItem(QString("%1  %2").arg(s.value).arg(QString::fromStdString(s.name)), segments_);
+            item->setData(Qt::UserRole, s.value);
+            item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
+            item->setCheckState(Qt::Unchecked);
+            QPixmap swatch(12, 12);
+            swatch.fill(QColor(s.color[0], s.color[1], s.color[2]));
+            item->setIcon(QIcon(swatch));
+        }
+    }
+    syncing_ = false;
+    syncSegmentChecks();
+}
+
+void LayersPanel::addSegmentLayer(int value) {
+    if (!study_ || !study_->labels) return;
+    const Segment* s = study_->labels->find(value);
+    if (!s) return;
+    render::Layer l;
+    l.role = render::LayerRole::Focus;
+    l.source = render::LayerSource::Segment;
+    l.segments = {value};
+    l.name = s->name;
+    l.shader = render::SurfaceShader::Diffuse;
+    l.color = {s->color[0] / 255.0f, s->color[1] / 255.0f, s->color[2] / 255.0f};
+    layers_.push_back(l);
+    commit();
+}
+
+void LayersPanel::rebuildList() {
+    syncing_ = true;
+    const int row = list_->currentRow();
+    list_->clear();
+    for (const render::Layer& l : layers_) {
+        auto* item = new QListWidgetItem(describe(l), list_);
+        QPixmap swatch(12, 12);
+        swatch.fill(toQColor(l.color));
+        item->setIcon(QIcon(swatch));
+    }
+    list_->setCurrentRow(std::min(std::max(row, 0), int(layers_.size()) - 1));
+    syncing_ = false;
+    showSelected();
+}
+
+void LayersPanel::showSelected() {
+    const int row = list_->currentRow();
+    const bool valid = row >= 0 && row < int(layers_.size());
+    for (QWidget* w : std::initializer_list<QWidget*>{role_, shader_, iso_, transfer_, color_}) w->setEnabled(valid);
+    if (!valid) return;
+    const render::Layer& l = layers_[std::size_t(row)];
+    syncing_ = true;
+    role_->setCurrentIndex(int(l.role));
+    shader_->setCurrentIndex(int(l.shader));
+    iso_->setEnabled(l.source == render::LayerSource::Iso);
+    iso_->setValue(l.isoHu);
+    transfer_->setEnabled(l.source == render::LayerSource::Volume);
+    transfer_->setCurrentText(QString::fromStdString(l.transferFunction));
+    shader_->setEnabled(l.source != render::LayerSource::Volume);
+    syncing_ = false;
+}
+
+void LayersPanel::edit(const std::function<void(render::Layer&)>& change) {
+    const int row = list_->currentRow();
+    if (syncing_ || row < 0 || row >= int(layers_.size())) return;
+    change(layers_[std::size_t(row)]);
+    commit();
+}
+
+void LayersPanel::commit() {
+    rebuildList();
+    syncSegmentChecks();
+    emit layersChanged(layers_);
+}
+
+void LayersPanel::syncSegmentChecks() {
+    syncing_ = true;
+    for (int i = 0; i < segments_->count(); ++i) {
+        QListWidgetItem* item = segments_->item(i);
+        const int value = item->data(Qt::UserRole).toInt();
+        const bool shown = std::any_of(layers_.begin(), layers_.end(), [value](const render::Layer& l) {
+            return l.source == render::LayerSource::Segment && l.segments == std::vector<int>{value};
+        });
+        item->setCheckState(shown ? Qt::Checked : Qt::Unchecked);
+    }
+    syncing_ = false;
+}
+
+}  // namespace cv::app

@@ -1,0 +1,55 @@
+// The Layers panel: the context and focus layers front to back (add iso, segment, volume or mesh
+// layers; remove; reorder; role, shader, iso-value, transfer function and colour of the selected
+// one), and the label map's segments with check boxes that add a segment as a focus layer.
+#pragma once
+
+#include <QWidget>
+
+#include "app/common/Study.h"
+#include "render/ViewSettings.h"
+
+class QComboBox;
+class QDoubleSpinBox;
+class QListWidget;
+class QPushButton;
+
+namespace cv::app {
+
+class LayersPanel : public QWidget {
+    Q_OBJECT
+public:
+    explicit LayersPanel(QWidget* parent = nullptr);
+
+    // Shows these layers (does not emit).
+    void setLayers(const std::vector<render::Layer>& layers);
+    // The label map's segments for the segment list; null for none.
+    void setStudy(const Study* study);
+    const std::vector<render::Layer>& layers() const { return layers_; }
+
+    // Adds a segment (by label value) as a focus layer, as ticking it in the list does.
+    void addSegmentLayer(int value);
+
+signals:
+    void layersChanged(const std::vector<cv::render::Layer>& layers);
+
+private:
+    void rebuildList();
+    void showSelected();
+    void edit(const std::function<void(render::Layer&)>& change);
+    void commit();
+    void syncSegmentChecks();
+
+    std::vector<render::Layer> layers_;
+    const Study* study_ = nullptr;
+    bool syncing_ = false;
+
+    QListWidget* list_ = nullptr;
+    QComboBox* role_ = nullptr;
+    QComboBox* shader_ = nullptr;
+    QDoubleSpinBox* iso_ = nullptr;
+    QComboBox* transfer_ = nullptr;
+    QPushButton* color_ = nullptr;
+    QListWidget* segments_ = nullptr;
+};
+
+}  // namespace cv::app
