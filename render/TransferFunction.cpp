@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 
 #include "io/data/Error.h"
 #include "render/Embedded.h"
@@ -59,6 +61,15 @@ TransferFunction parseTransferFunction(const std::string& text, const std::strin
 }
 
 std::vector<std::string> transferPresetNames() { return {"ct-soft-tissue", "ct-bone", "ct-angio"}; }
+
+TransferFunction transferFunctionNamed(const std::string& nameOrPath) {
+    if (nameOrPath.size() > 5 && nameOrPath.compare(nameOrPath.size() - 5, 5, ".json") == 0) {
+        std::ifstream f(nameOrPath);
+        if (!f) throw InputError(nameOrPath + ": cannot open the transfer function file");
+        return parseTransferFunction({std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()}, nameOrPath);
+    }
+    return transferPreset(nameOrPath);
+}
 
 TransferFunction transferPreset(const std::string& name) {
     const embedded::File* f = embedded::resources().find("transfer-functions/" + name + ".json");

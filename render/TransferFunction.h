@@ -31,6 +31,10 @@ struct TransferFunction {
 // Preset names: "ct-soft-tissue", "ct-bone", "ct-angio". Throws cv::UsageError for others.
 TransferFunction transferPreset(const std::string& name);
 std::vector<std::string> transferPresetNames();
+// A preset name, or the path of a JSON file of one's own (ending in .json) with the presets' form:
+// {"name": ..., "points": [{"hu": -100, "rgb": [r, g, b], "opacity": per_mm}, ...]}.
+// Throws cv::UsageError for an unknown preset, cv::InputError for an unreadable file.
+TransferFunction transferFunctionNamed(const std::string& nameOrPath);
 // Parses the JSON of a preset file. Throws cv::InputError naming `what`.
 TransferFunction parseTransferFunction(const std::string& json, const std::string& what);
 

@@ -1,5 +1,6 @@
 #include "app/cli/CliOptions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -179,6 +180,10 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             else if (v == "importance") o.view.debugView = D::Importance;
             else throw UsageError("--debug-view: expected off, positions, normals, curvature or importance");
         } else if (a == "--debug-layer") o.view.debugLayer = int(number());
+        else if (a == "--light-offset") {
+            const auto v = parseNumbers(a, value(), 3);
+            o.view.lightOffsetMm = {v[0], v[1], v[2]};
+        } else if (a == "--ambient") o.view.ambient = std::clamp(number(), 0.0, 1.0);
         else if (a == "--no-skip") o.view.emptySpaceSkipping = false;
         else throw UsageError("unknown option \"" + a + "\" (see --help)");
     }
@@ -201,13 +206,14 @@ const char* usageText() {
 Input:   --dicom DIR [--series UID|N] | --volume FILE | --sample head|abdomen
          [--labels FILE] [--label-names FILE]        (default: the bundled sample "head")
 Layers:  --context SPEC --focus SPEC, front to back; SPEC: iso:HU | segment:NAME|LABEL[+...] |
-         volume[,tf=ct-soft-tissue|ct-bone|ct-angio] | mesh:FILE.stl|obj|ply
+         volume[,tf=ct-soft-tissue|ct-bone|ct-angio|FILE.json] | mesh:FILE.stl|obj|ply
          [,shader=skin|bone|diffuse|gooch][,color=#rrggbb]
          --preset skin-bone            (default: skin -500 HU context, bone 300 HU focus)
 Hotspot: --hotspot X,Y | --hotspot-lps X,Y,Z  --radius MM  --context-weight W
          --importance curvature|distance|view-distance  --distance-scale MM  --border B
 View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL  --zoom F
          --size WxH  --step VOXELS  --no-skip (no empty-space skipping)
+         --light-offset X,Y,Z (mm from the eye; default 0: light at the camera)  --ambient KA
          --debug-view off|positions|normals|curvature|importance [--debug-layer I]
 Output:  --out FILE.png [--force] [--transparent]
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]

@@ -139,6 +139,25 @@ void MainWindow::buildControls() {
             updateSettings([i](render::ViewSettings& s) { s.importance = render::ImportanceMode(i); });
     });
 
+    distanceScale_ = new QSlider(Qt::Horizontal, panel);
+    distanceScale_->setObjectName("distanceScaleSlider");
+    distanceScale_->setRange(1, 100);  // delta in mm
+    distanceScaleLabel_ = new QLabel(panel);
+    auto* distanceRow = new QHBoxLayout;
+    distanceRow->addWidget(distanceScale_);
+    distanceRow->addWidget(distanceScaleLabel_);
+    form->addRow("Distance scale", distanceRow);
+    connect(distanceScale_, &QSlider::valueChanged, this, [this](int v) {
+        if (!syncing_) updateSettings([v](render::ViewSettings& s) { s.distanceScaleMm = v; });
+    });
+    border_ = new QSlider(Qt::Horizontal, panel);
+    border_->setObjectName("borderSlider");
+    border_->setRange(0, 100);  // border strength x 100
+    form->addRow("Border", border_);
+    connect(border_, &QSlider::valueChanged, this, [this](int v) {
+        if (!syncing_) updateSettings([v](render::ViewSettings& s) { s.border = v / 100.0; });
+    });
+
     dock->setWidget(panel);
     addDockWidget(Qt::RightDockWidgetArea, dock);
 
@@ -173,6 +192,9 @@ void MainWindow::syncControls(const render::ViewSettings& s) {
     weight_->setValue(int(std::lround(s.contextWeight * 100)));
     weightLabel_->setText(QString::number(s.contextWeight, 'f', 2));
     importance_->setCurrentIndex(int(s.importance));
+    distanceScale_->setValue(int(std::lround(s.distanceScaleMm)));
+    distanceScaleLabel_->setText(QString("%1 mm").arg(s.distanceScaleMm, 0, 'f', 0));
+    border_->setValue(int(std::lround(s.border * 100)));
     syncing_ = false;
 }
 

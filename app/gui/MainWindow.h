@@ -66,6 +66,9 @@ private:
     QSlider* weight_ = nullptr;
     QLabel* weightLabel_ = nullptr;
     QComboBox* importance_ = nullptr;
+    QSlider* distanceScale_ = nullptr;
+    QLabel* distanceScaleLabel_ = nullptr;
+    QSlider* border_ = nullptr;
     QLabel* cursorLabel_ = nullptr;
     QProgressBar* progress_ = nullptr;
     QPushButton* cancel_ = nullptr;

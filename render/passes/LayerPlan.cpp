@@ -27,7 +27,7 @@ LayerPlan planLayers(const ViewSettings& s) {
                 if (e.focus) throw UsageError("a volume layer is context; use a surface as focus");
                 e.kind = LayerKind::Volume;
                 e.transferRow = int(plan.transfers.size());
-                plan.transfers.push_back(transferPreset(l.transferFunction));
+                plan.transfers.push_back(transferFunctionNamed(l.transferFunction));
                 break;
             case LayerSource::Mesh: e.kind = LayerKind::Mesh; break;
         }

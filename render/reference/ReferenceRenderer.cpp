@@ -149,7 +149,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             fields.emplace_back(scene.fields.at(l.dataKey()), 1.0, true);
             fieldOf[i] = fields.size();  // 0 is the CT
         }
-        if (l.source == LayerSource::Volume) tfs[i] = transferPreset(l.transferFunction);
+        if (l.source == LayerSource::Volume) tfs[i] = transferFunctionNamed(l.transferFunction);
     }
     auto fieldFor = [&](std::size_t i) -> const Field& { return fieldOf[i] == 0 ? ct : fields[fieldOf[i] - 1]; };
     auto iso = [&](std::size_t i) { return s.layers[i].source == LayerSource::Segment ? 0.5 : s.layers[i].isoHu; };
