@@ -25,9 +25,11 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "io/NrrdReader.h"
+#include "io/SliceGeometry.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
@@ -113,60 +115,27 @@ std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
     return {};
 }
 
-struct SliceHeader {
-    bool ok = false;
-    Vec3 position;
-    Vec3 rowDir, colDir;
-};
-
-SliceHeader readSliceHeader(const std::string& file) {
-    SliceHeader h;
+// The geometry tags of one slice; empty when a tag is missing (then ITK's geometry stands).
+std::optional<SlicePlacement> readPlacement(const std::string& file) {
     DcmFileFormat ff;
-    if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return h;
+    if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return std::nullopt;
     DcmDataset* ds = ff.getDataset();
-    Float64 ipp[3], iop[6];
+    Float64 ipp[3], iop[6], ps[2];
     for (int i = 0; i < 3; ++i)
-        if (ds->findAndGetFloat64(DCM_ImagePositionPatient, ipp[i], i).bad()) return h;
+        if (ds->findAndGetFloat64(DCM_ImagePositionPatient, ipp[i], unsigned(i)).bad()) return std::nullopt;
     for (int i = 0; i < 6; ++i)
-        if (ds->findAndGetFloat64(DCM_ImageOrientationPatient, iop[i], i).bad()) return h;
-    h.position = {ipp[0], ipp[1], ipp[2]};
-    h.rowDir = {iop[0], iop[1], iop[2]};
-    h.colDir = {iop[3], iop[4], iop[5]};
-    h.ok = true;
-    return h;
-}
-
-std::string mm(double v) {
-    std::ostringstream s;
-    s.precision(3);
-    s << v;
-    return s.str();
-}
-
-// Notices about slice geometry that a regular grid cannot represent exactly.
-void checkSliceGeometry(const std::vector<std::string>& files, Volume& v) {
-    std::vector<SliceHeader> h;
-    for (const auto& f : files) h.push_back(readSliceHeader(f));
-    if (h.size() < 2 || !std::all_of(h.begin(), h.end(), [](const SliceHeader& s) { return s.ok; })) return;
-    const Vec3 n = normalize(cross(h[0].rowDir, h[0].colDir));
-    std::vector<double> pos;
-    for (const auto& s : h) pos.push_back(dot(s.position, n));
-    std::sort(pos.begin(), pos.end());
-    double lo = 1e30, hi = 0;
-    for (std::size_t i = 1; i < pos.size(); ++i) {
-        lo = std::min(lo, pos[i] - pos[i - 1]);
-        hi = std::max(hi, pos[i] - pos[i - 1]);
-    }
-    if (lo < 1e-3)
-        v.warnings.push_back("series has slices at duplicate positions");
-    else if (hi > lo * 1.01 + 1e-3)
-        v.warnings.push_back("uneven slice distances (" + mm(lo) + " to " + mm(hi) +
-                             " mm): slices are placed on a regular grid of " +
-                             mm(v.grid.spacing.z) + " mm");
-    const Vec3 along = normalize(h.back().position - h.front().position);
-    const double cosA = std::abs(dot(along, n));
-    const double angle = std::acos(std::min(1.0, cosA)) * 180.0 / 3.14159265358979;
-    if (angle > 0.5) v.warnings.push_back("gantry tilt of " + mm(angle) + " degrees is not corrected");
+        if (ds->findAndGetFloat64(DCM_ImageOrientationPatient, iop[i], unsigned(i)).bad()) return std::nullopt;
+    for (int i = 0; i < 2; ++i)
+        if (ds->findAndGetFloat64(DCM_PixelSpacing, ps[i], unsigned(i)).bad()) return std::nullopt;
+    SlicePlacement p;
+    p.position = {ipp[0], ipp[1], ipp[2]};
+    p.rowDirection = normalize(Vec3{iop[0], iop[1], iop[2]});
+    p.colDirection = normalize(Vec3{iop[3], iop[4], iop[5]});
+    p.rowSpacing = ps[0];  // PixelSpacing: between rows, then between columns
+    p.columnSpacing = ps[1];
+    if (!(p.rowSpacing > 0) || !(p.columnSpacing > 0) || length(cross(p.rowDirection, p.colDirection)) < 0.5)
+        return std::nullopt;
+    return p;
 }
 
 }  // namespace
@@ -266,6 +235,39 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
     }
     if (files.empty()) throw InputError(folder + ": series " + entry.uid + " has no readable files");
 
+    // Our own order and geometry from the tags, when every slice has them.
+    std::vector<SlicePlacement> placements;
+    std::vector<std::string> notices;
+    for (const std::string& f : files) {
+        const auto p = readPlacement(f);
+        if (!p) {
+            placements.clear();
+            break;
+        }
+        placements.push_back(*p);
+    }
+    if (placements.size() == files.size() && files.size() > 1) {
+        const std::vector<std::size_t> order = sortSlices(placements, folder);
+        std::vector<std::string> sortedFiles;
+        std::vector<SlicePlacement> sortedPlacements;
+        const Vec3 n = normalize(cross(placements[0].rowDirection, placements[0].colDirection));
+        int duplicates = 0;
+        for (std::size_t k : order) {
+            if (!sortedPlacements.empty() && dot(placements[k].position - sortedPlacements.back().position, n) < 1e-3) {
+                ++duplicates;  // the same position twice: keep the first
+                continue;
+            }
+            sortedFiles.push_back(files[k]);
+            sortedPlacements.push_back(placements[k]);
+        }
+        if (duplicates > 0)
+            notices.push_back(std::to_string(duplicates) + " slice(s) at a position already taken were left out");
+        files = sortedFiles;
+        placements = sortedPlacements;
+    } else {
+        placements.clear();
+    }
+
     Volume v;
     auto reader = itk::ImageSeriesReader<ImageType>::New();
     auto gdcmIo = itk::GDCMImageIO::New();
@@ -288,6 +290,27 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
     validateGrid(v.grid, folder);
     v.voxels.assign(img->GetBufferPointer(), img->GetBufferPointer() + v.grid.voxelCount());
 
+    if (!placements.empty() && int(placements.size()) == v.grid.dims[2]) {
+        const SliceSurvey survey = surveySlices(placements);
+        if (survey.regular) {
+            // A regular stack: the grid comes straight from the tags.
+            const SlicePlacement& f = placements.front();
+            v.grid.origin = f.position;
+            v.grid.direction = Mat3::fromColumns(f.rowDirection, f.colDirection, cross(f.rowDirection, f.colDirection));
+            v.grid.spacing = {f.columnSpacing, f.rowSpacing,
+                              dot(placements.back().position - f.position, cross(f.rowDirection, f.colDirection)) /
+                                  double(placements.size() - 1)};
+        } else {
+            Volume resampled = resampleSlices(placements, v.voxels, v.grid.dims[0], v.grid.dims[1],
+                                              *std::min_element(v.voxels.begin(), v.voxels.end()));
+            v.grid = resampled.grid;
+            v.voxels = std::move(resampled.voxels);
+        }
+        for (const std::string& n : survey.notices) notices.push_back(n);
+        validateGrid(v.grid, folder);
+    }
+    v.warnings = notices;
+
     DcmFileFormat ff;
     if (ff.loadFile(files.front().c_str(), EXS_Unknown, EGL_noChange, 1024).good()) {
         DcmDataset* ds = ff.getDataset();
@@ -303,7 +326,6 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
     v.study.slices = int(files.size());
     v.study.sourcePath = folder;
     v.study.files = files;
-    checkSliceGeometry(files, v);
     return v;
 }
 

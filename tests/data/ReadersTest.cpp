@@ -57,7 +57,47 @@ TEST(DicomGeometry, TiltedUnevenSeriesIsFlagged) {
     };
     EXPECT_TRUE(has("uneven slice distances")) << "never silently mis-spaced";
     EXPECT_TRUE(has("tilt of 18.5"));
+    EXPECT_TRUE(has("slices missing between"));
 }
+
+// ONE volume over the whole scanned range, each slice's pixels at the LPS points its tags give.
+void expectSlicesInPlace(const std::string& folder, double interpolatedTolerance) {
+    const Volume v = io::readDicomSeries(sharedData(folder), "");
+    ASSERT_GE(v.study.files.size(), 3u);
+    const std::size_t n = v.study.files.size();
+    for (std::size_t k : {std::size_t(0), n / 2, n - 1}) {
+        const Volume slice = io::readVolumeFile(v.study.files[k]);  // one file: ITK's own geometry
+        ASSERT_EQ(slice.grid.dims[2], 1);
+        for (const auto& [i, j] : {std::pair{256, 256}, std::pair{200, 300}, std::pair{300, 180}}) {
+            const Vec3 lps = slice.grid.indexToLps({double(i), double(j), 0});
+            double hu = 0;
+            ASSERT_TRUE(sampleTrilinear(v.grid, v.voxels, v.grid.lpsToIndex(lps), hu))
+                << folder << " slice " << k << " lies outside the volume";
+            // The grid keeps the first slice's pixel lattice: there values are exact; elsewhere
+            // a tilt shifts slices by fractions of a pixel and values are interpolated.
+            const double tolerance = k == 0 ? 1.0 : interpolatedTolerance;
+            EXPECT_NEAR(hu, slice.at(i, j, 0), tolerance) << folder << " slice " << k << " pixel " << i << "," << j;
+        }
+    }
+}
+
+TEST(DicomGeometry, TiltedSeriesWithGapsBecomesOneCorrectVolume) {
+    const Volume v = io::readDicomSeries(sharedData("ct/ge-head-tilt-gaps"), "");
+    // The scanned range, slice positions (S) 5.8 to 157.8 mm, lies inside the one volume.
+    double zMin = 1e9, zMax = -1e9;
+    for (const Vec3& c : v.grid.cornersLps()) {
+        zMin = std::min(zMin, c.z);
+        zMax = std::max(zMax, c.z);
+    }
+    EXPECT_LT(zMin, 5.9);
+    EXPECT_GT(zMax, 157.7);
+    // An unsheared grid: orthonormal axes, the third along the slice normal (tilted 18.5 degrees).
+    EXPECT_NEAR(std::abs(determinant(v.grid.direction)), 1, 1e-9);
+    EXPECT_NEAR(std::acos(v.grid.direction.m[2][2]) * 180 / 3.14159265358979, 18.5, 0.1);
+    expectSlicesInPlace("ct/ge-head-tilt-gaps", 40);
+}
+
+TEST(DicomGeometry, TiltedPhantomKeepsEverySliceInPlace) { expectSlicesInPlace("ct/philips-phantom-tilt", 40); }
 
 TEST(DicomSeries, FolderWithoutDicomIsAnError) {
     try {

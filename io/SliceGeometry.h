@@ -1,0 +1,41 @@
+// Assembling a volume from DICOM slices as the scanner placed them: slices sorted along their
+// normal, and, where the slices do not form a regular grid (uneven distances, missing slices,
+// gantry tilt), resampling onto one that does, so that every voxel sits at the LPS point the
+// slices' tags give. Pure geometry on our own types; io/VolumeReaders.cpp feeds it.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "io/data/Volume.h"
+
+namespace cv::io {
+
+struct SlicePlacement {
+    Vec3 position;      // ImagePositionPatient: LPS mm of pixel (0, 0)'s centre
+    Vec3 rowDirection;  // ImageOrientationPatient[0..2]: along a row (increasing column index)
+    Vec3 colDirection;  // ImageOrientationPatient[3..5]: down a column (increasing row index)
+    double columnSpacing = 1, rowSpacing = 1;  // mm between columns, between rows
+};
+
+// Whether slices (sorted along the normal) need resampling, and the notices that say why.
+struct SliceSurvey {
+    bool regular = true;
+    double tiltDegrees = 0;
+    double finestDistance = 0, coarsestDistance = 0, medianDistance = 0;
+    std::vector<std::string> notices;
+};
+
+// Sorts slice indices by position along the common normal (row x col). Throws InputError naming
+// the folder if orientations or pixel spacings differ between slices.
+std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, const std::string& what);
+
+SliceSurvey surveySlices(const std::vector<SlicePlacement>& sorted);
+
+// The slices' pixels (stack: slice k's rows x columns, column index fastest) resampled onto a
+// regular grid along the slice normal at (at most) the finest slice distance, covering every slice's
+// extent; linear between slices, bilinear within a slice; `outside` where no slice reaches.
+Volume resampleSlices(const std::vector<SlicePlacement>& sorted, const std::vector<int16_t>& stack,
+                      int columns, int rows, int16_t outside = -1024);
+
+}  // namespace cv::io

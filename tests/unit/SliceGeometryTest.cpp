@@ -1,0 +1,104 @@
+// Assembling volumes from slices: order along the normal, notices, and resampling of tilted and
+// unevenly spaced series onto a regular grid that keeps every value at its LPS point.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "io/SliceGeometry.h"
+#include "io/data/Error.h"
+
+namespace cv {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// HU as a linear function of LPS position: bilinear and linear interpolation reproduce it exactly.
+double linearHu(Vec3 p) { return 2.0 * p.x - 3.0 * p.y + 4.0 * p.z + 100; }
+
+struct Series {
+    std::vector<io::SlicePlacement> slices;
+    std::vector<int16_t> stack;
+    int columns = 20, rows = 16;
+};
+
+// Slices tilted by `tiltDeg` about the patient's left-right axis at the given positions along the
+// table (z, mm), as a gantry tilt produces: each slice's origin shifts along y with z.
+Series tiltedSeries(double tiltDeg, const std::vector<double>& tableZ) {
+    Series s;
+    const double t = tiltDeg * kPi / 180;
+    const Vec3 row{1, 0, 0}, col{0, std::cos(t), -std::sin(t)};
+    for (double z : tableZ) {
+        io::SlicePlacement p;
+        p.rowDirection = row;
+        p.colDirection = col;
+        p.columnSpacing = 1.5;
+        p.rowSpacing = 1.25;
+        p.position = {-10, -12, z};
+        s.slices.push_back(p);
+        for (int j = 0; j < s.rows; ++j)
+            for (int i = 0; i < s.columns; ++i)
+                s.stack.push_back(int16_t(std::lround(linearHu(p.position + row * (i * 1.5) + col * (j * 1.25)))));
+    }
+    return s;
+}
+
+TEST(SliceGeometry, SortsAlongTheNormalNotByFileOrder) {
+    Series s = tiltedSeries(0, {30, 10, 20});
+    const auto order = io::sortSlices(s.slices, "test");
+    EXPECT_EQ(order, (std::vector<std::size_t>{1, 2, 0}));
+}
+
+TEST(SliceGeometry, MixedOrientationsAreRefused) {
+    Series s = tiltedSeries(0, {0, 5});
+    s.slices[1].rowDirection = {0, 1, 0};
+    s.slices[1].colDirection = {1, 0, 0};
+    EXPECT_THROW(io::sortSlices(s.slices, "test"), InputError);
+}
+
+TEST(SliceGeometry, RegularStackNeedsNoResampling) {
+    const Series s = tiltedSeries(0, {0, 2.5, 5, 7.5});
+    const io::SliceSurvey v = io::surveySlices(s.slices);
+    EXPECT_TRUE(v.regular);
+    EXPECT_TRUE(v.notices.empty());
+    EXPECT_NEAR(v.finestDistance, 2.5, 1e-9);
+}
+
+TEST(SliceGeometry, TiltAndGapsAreNamed) {
+    const Series s = tiltedSeries(12, {0, 2, 4, 6, 14, 16, 18});
+    const io::SliceSurvey v = io::surveySlices(s.slices);
+    EXPECT_FALSE(v.regular);
+    EXPECT_NEAR(v.tiltDegrees, 12, 1e-6);
+    ASSERT_GE(v.notices.size(), 3u);
+    EXPECT_NE(v.notices[0].find("tilt of 12.0 degrees"), std::string::npos) << v.notices[0];
+    EXPECT_NE(v.notices[1].find("missing"), std::string::npos) << v.notices[1];
+}
+
+TEST(SliceGeometry, ResampledTiltedUnevenSeriesKeepsValuesAtTheirLpsPoints) {
+    const Series s = tiltedSeries(18.5, {0, 1.1, 2.2, 5.0, 12.0, 13.1});
+    const Volume v = io::resampleSlices(s.slices, s.stack, s.columns, s.rows);
+    // A grid along the slice normal (not the table) at the finest distance along that normal.
+    const Vec3 n = normalize(cross(s.slices[0].rowDirection, s.slices[0].colDirection));
+    EXPECT_NEAR(length(v.grid.direction.column(2) - n), 0, 1e-9);
+    const double finest = 1.1 * std::cos(18.5 * kPi / 180);
+    EXPECT_LE(v.grid.spacing.z, finest + 1e-9);
+    EXPECT_GT(v.grid.spacing.z, 0.9 * finest);
+    // Every voxel that some slice pair covers holds the linear function at its LPS point.
+    int checked = 0;
+    for (int k = 0; k < v.grid.dims[2]; ++k)
+        for (int j = 0; j < v.grid.dims[1]; ++j)
+            for (int i = 0; i < v.grid.dims[0]; ++i) {
+                const int16_t value = v.at(i, j, k);
+                if (value == -1024) continue;
+                const Vec3 p = v.grid.indexToLps({double(i), double(j), double(k)});
+                ASSERT_NEAR(value, linearHu(p), 1.01) << i << "," << j << "," << k;
+                ++checked;
+            }
+    EXPECT_GT(checked, int(v.grid.voxelCount() / 2)) << v.grid.dims[0] << "x" << v.grid.dims[1] << "x" << v.grid.dims[2];
+    // The whole scanned range is covered: first to last slice along the normal.
+    const double first = dot(s.slices.front().position, n), last = dot(s.slices.back().position, n);
+    EXPECT_NEAR(dot(v.grid.origin, n), first, 1e-9);
+    EXPECT_NEAR(dot(v.grid.indexToLps({0, 0, v.grid.dims[2] - 1.0}), n), last, 1e-9);
+}
+
+}  // namespace
+}  // namespace cv
