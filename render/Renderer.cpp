@@ -45,12 +45,17 @@ private:
 };
 
 void requireGl45() {
-    GLint major = 0, minor = 0;
+    GLint major = 0, minor = 0, units = 0;
     glGetIntegerv(GL_MAJOR_VERSION, &major);
     glGetIntegerv(GL_MINOR_VERSION, &minor);
     if (major * 10 + minor < 45)
         throw GraphicsError("OpenGL 4.5 is required; this context offers " + std::to_string(major) +
                             "." + std::to_string(minor));
+    // Ten fields with their brick grids plus the pass inputs, in one fragment stage.
+    glGetIntegerv(GL_MAX_TEXTURE_IMAGE_UNITS, &units);
+    if (units < 2 * LayerPlan::kMaxFields + 6)
+        throw GraphicsError("this GPU samples " + std::to_string(units) + " textures per shader; ClearView needs " +
+                            std::to_string(2 * LayerPlan::kMaxFields + 6));
 }
 
 }  // namespace

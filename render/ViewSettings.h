@@ -52,7 +52,7 @@ enum class DebugView { Off, Positions, Normals, Curvature, Importance };
 
 struct ViewSettings {
     static constexpr int kVersion = 1;
-    static constexpr int kMaxLayers = 8;
+    static constexpr int kMaxLayers = 16;  // shaders/lib/layers.glsl
 
     std::vector<Layer> layers;  // front to back
     CameraSettings camera;

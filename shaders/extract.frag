@@ -1,8 +1,9 @@
 // Stage 1, layer extraction: one ray per pixel finds every ray-cast layer (paper section 4).
 // In:  the fields (lib/fields.glsl), the camera (lib/camera.glsl), the layers (lib/layers.glsl),
 //      the sampling step in voxels, the volume layers' transfer functions (one row each).
-// Out: location uPositionOut[i]: (LPS mm of layer i's hit, t mm from the eye), w = -1 on a miss;
-//      for volume layers also location uColorOut[i]: the accumulated premultiplied RGBA.
+// Out: uPositionsOut layer i: (LPS mm of layer i's hit, t mm from the eye), w = -1 on a miss;
+//      for volume layers also uColorsOut layer i: the accumulated premultiplied RGBA. Written as
+//      image stores, so any number of layers fits one pass.
 // Context layers are chained front to back: each starts at the latest context hit before it
 // (SPEC.md section 2). Every focus layer starts at the last context hit. A surface is the first
 // sample at or above its iso-value, refined by bisection; bricks whose maximum lies below the
@@ -13,20 +14,16 @@
 #include "lib/layers.glsl"
 #include "lib/camera.glsl"
 
-const int kMaxOutputs = 8;
-
 in vec2 vUv;
 
 uniform float uStepVoxels;
 uniform int uSkipEmpty;
-uniform int uPositionOut[kMaxLayers];
-uniform int uColorOut[kMaxLayers];
+layout(rgba32f, binding = 0) uniform writeonly image2DArray uPositionsOut;
+layout(rgba16f, binding = 1) uniform writeonly image2DArray uColorsOut;
 uniform sampler2D uTransfer;     // rows: volume layers; columns: HU over uTransferRange
 uniform vec2 uTransferRange;     // HU at the first and last column
 uniform int uTransferRow[kMaxLayers];
 uniform float uTransferRows;
-
-layout(location = 0) out vec4 oTarget[kMaxOutputs];
 
 vec3 gEye;
 vec3 gDir;
@@ -106,13 +103,23 @@ vec4 integrateVolume(int i, float ta, float tb, out float tFirst) {
     return acc;
 }
 
+void storeVolume(ivec2 p, int i, float ta, float tb) {
+    float tFirst;
+    vec4 c = integrateVolume(i, ta, tb, tFirst);
+    if (tFirst < 0.0) return;
+    imageStore(uPositionsOut, ivec3(p, i), vec4(gEye + tFirst * gDir, tFirst));
+    imageStore(uColorsOut, ivec3(p, i), c);
+}
+
 void main() {
     gEye = uEye;
     gDir = rayDirection(vUv);
-    vec4 outs[kMaxOutputs];
-    for (int k = 0; k < kMaxOutputs; ++k) outs[k] = vec4(0.0, 0.0, 0.0, -1.0);
-    for (int i = 0; i < uLayerCount; ++i)
-        if (uColorOut[i] >= 0) outs[uColorOut[i]] = vec4(0.0);
+    ivec2 p = ivec2(gl_FragCoord.xy);
+    for (int i = 0; i < uLayerCount; ++i) {
+        if (uLayerKind[i] == kKindMesh) continue;
+        imageStore(uPositionsOut, ivec3(p, i), vec4(0.0, 0.0, 0.0, -1.0));
+        if (uLayerKind[i] == kKindVolume) imageStore(uColorsOut, ivec3(p, i), vec4(0.0));
+    }
 
     vec2 span = intersectHull(0);
     if (span.x <= span.y) {
@@ -130,14 +137,9 @@ void main() {
             }
             float t = marchSurface(uLayerField[i], uLayerIso[i], tStart, span.y);
             if (t < 0.0) continue;
-            outs[uPositionOut[i]] = vec4(gEye + t * gDir, t);
+            imageStore(uPositionsOut, ivec3(p, i), vec4(gEye + t * gDir, t));
             if (pendingVolume >= 0) {
-                float tFirst;
-                vec4 c = integrateVolume(pendingVolume, volumeStart, t, tFirst);
-                if (tFirst >= 0.0) {
-                    outs[uPositionOut[pendingVolume]] = vec4(gEye + tFirst * gDir, tFirst);
-                    outs[uColorOut[pendingVolume]] = c;
-                }
+                storeVolume(p, pendingVolume, volumeStart, t);
                 pendingVolume = -1;
             }
             tStart = t;
@@ -149,17 +151,9 @@ void main() {
             if (uLayerIsFocus[i] == 0 || uLayerKind[i] != kKindSurface) continue;
             float t = marchSurface(uLayerField[i], uLayerIso[i], tStart, span.y);
             if (t < 0.0) continue;
-            outs[uPositionOut[i]] = vec4(gEye + t * gDir, t);
+            imageStore(uPositionsOut, ivec3(p, i), vec4(gEye + t * gDir, t));
             tNearestFocus = min(tNearestFocus, t);
         }
-        if (pendingVolume >= 0) {
-            float tFirst;
-            vec4 c = integrateVolume(pendingVolume, volumeStart, tNearestFocus, tFirst);
-            if (tFirst >= 0.0) {
-                outs[uPositionOut[pendingVolume]] = vec4(gEye + tFirst * gDir, tFirst);
-                outs[uColorOut[pendingVolume]] = c;
-            }
-        }
+        if (pendingVolume >= 0) storeVolume(p, pendingVolume, volumeStart, tNearestFocus);
     }
-    for (int k = 0; k < kMaxOutputs; ++k) oTarget[k] = outs[k];
 }

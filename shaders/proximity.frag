@@ -2,7 +2,7 @@
 // layer's stored hit, march into the context along -N until the focus layer's surface is reached.
 // In:  uPositions, uNormals (array layer per layer), the fields; uFocusLayer (its field and
 //      iso-value); uMaxDistance (mm); uStepMm.
-// Out: location i = distance in mm from layer i's hit to the focus surface along -N, or -1 where
+// Out: uProximityOut layer i = distance in mm from layer i's hit to the focus surface along -N, or -1 where
 //      none is met within uMaxDistance or layer i is not a context surface with a hit.
 #version 450 core
 
@@ -14,8 +14,7 @@ uniform sampler2DArray uNormals;
 uniform int uFocusLayer;
 uniform float uMaxDistance;
 uniform float uStepMm;
-
-layout(location = 0) out float oDistance[kMaxLayers];
+layout(r32f, binding = 3) uniform writeonly image2DArray uProximityOut;
 
 float marchToFocus(vec3 P, vec3 N) {
     int f = uLayerField[uFocusLayer];
@@ -42,12 +41,11 @@ float marchToFocus(vec3 P, vec3 N) {
 
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    float dist[kMaxLayers];
-    for (int i = 0; i < kMaxLayers; ++i) {
-        dist[i] = -1.0;
-        if (i >= uLayerCount || uLayerIsFocus[i] != 0 || uLayerKind[i] == kKindVolume) continue;
+    for (int i = 0; i < uLayerCount; ++i) {
+        float dist = -1.0;
         vec4 pos = texelFetch(uPositions, ivec3(p, i), 0);
-        if (isHit(pos)) dist[i] = marchToFocus(pos.xyz, texelFetch(uNormals, ivec3(p, i), 0).xyz);
+        if (uLayerIsFocus[i] == 0 && uLayerKind[i] != kKindVolume && isHit(pos))
+            dist = marchToFocus(pos.xyz, texelFetch(uNormals, ivec3(p, i), 0).xyz);
+        imageStore(uProximityOut, ivec3(p, i), vec4(dist));
     }
-    for (int i = 0; i < kMaxLayers; ++i) oDistance[i] = dist[i];
 }

@@ -23,7 +23,11 @@ void attachLayers(GLuint fbo, const std::vector<Attachment>& targets, GLuint dep
         }
     }
     glNamedFramebufferTexture(fbo, GL_DEPTH_ATTACHMENT, depthTexture, 0);
-    glNamedFramebufferDrawBuffers(fbo, GLsizei(buffers.size()), buffers.data());
+    if (buffers.empty()) {
+        glNamedFramebufferDrawBuffer(fbo, GL_NONE);
+    } else {
+        glNamedFramebufferDrawBuffers(fbo, GLsizei(buffers.size()), buffers.data());
+    }
     const GLenum status = glCheckNamedFramebufferStatus(fbo, GL_DRAW_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
         char code[16];
@@ -36,6 +40,19 @@ FullscreenPass::FullscreenPass(const std::string& fragmentPath)
     : program_("fullscreen.vert", fragmentPath),
       fbo_(gl::createFramebuffer()),
       vao_(gl::createVertexArray()) {}
+
+void bindImageForWriting(GLuint unit, GLuint texture, GLenum format) {
+    glBindImageTexture(unit, texture, 0, GL_TRUE, 0, GL_WRITE_ONLY, format);
+}
+
+void FullscreenPass::drawForImageStores(int width, int height) {
+    glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_WIDTH, width);
+    glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, height);
+    attachLayers(fbo_.id(), {});
+    drawInto(fbo_.id(), width, height);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT |
+                    GL_TEXTURE_UPDATE_BARRIER_BIT);
+}
 
 void FullscreenPass::attach(const std::vector<Attachment>& targets) { attachLayers(fbo_.id(), targets); }
 

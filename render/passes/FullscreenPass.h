@@ -29,6 +29,9 @@ protected:
     void attach(const std::vector<Attachment>& targets);
     void drawInto(GLuint framebuffer, int width, int height) const;
     void drawIntoOwnTargets(int width, int height) const { drawInto(fbo_.id(), width, height); }
+    // Draws over width x height pixels into a framebuffer without attachments: the program writes
+    // its results with image stores. A memory barrier makes them visible to later passes.
+    void drawForImageStores(int width, int height);
 
     gl::ShaderProgram program_;
 
@@ -36,6 +39,9 @@ private:
     gl::Framebuffer fbo_;
     gl::VertexArray vao_;
 };
+
+// Binds layer array `texture` as image unit `unit` for writing in `format`.
+void bindImageForWriting(GLuint unit, GLuint texture, GLenum format);
 
 // Attaches colour attachments to `fbo` (0 leaves one unused) and checks completeness.
 void attachLayers(GLuint fbo, const std::vector<Attachment>& targets, GLuint depthTexture = 0);

@@ -31,8 +31,6 @@ LayerPlan planLayers(const ViewSettings& s) {
                 break;
             case LayerSource::Mesh: e.kind = LayerKind::Mesh; break;
         }
-        if (e.kind != LayerKind::Mesh) e.positionOut = plan.outputs++;
-        if (e.kind == LayerKind::Volume) e.colorOut = plan.outputs++;
         if (e.focus && e.kind == LayerKind::Surface && plan.focusSurface < 0)
             plan.focusSurface = int(plan.layers.size());
         plan.layers.push_back(e);
@@ -40,9 +38,6 @@ LayerPlan planLayers(const ViewSettings& s) {
     if (int(plan.fieldKeys.size()) > LayerPlan::kMaxFields)
         throw UsageError("at most " + std::to_string(LayerPlan::kMaxFields - 1) +
                          " different segment surfaces can be shown at once");
-    if (plan.outputs > LayerPlan::kMaxOutputs)
-        throw UsageError("these layers need " + std::to_string(plan.outputs) + " render targets; at most " +
-                         std::to_string(LayerPlan::kMaxOutputs) + " (a volume layer takes two)");
     return plan;
 }
 

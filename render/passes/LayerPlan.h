@@ -14,27 +14,24 @@ namespace cv::render {
 enum class LayerKind { Surface = 0, Volume = 1, Mesh = 2 };  // shaders/lib/layers.glsl
 
 struct LayerPlan {
-    static constexpr int kMaxFields = 6;   // shaders/lib/fields.glsl
-    static constexpr int kMaxOutputs = 8;  // render targets of the extraction pass
+    static constexpr int kMaxFields = 10;  // shaders/lib/fields.glsl: the CT and nine segment surfaces
 
     struct Entry {
         LayerKind kind = LayerKind::Surface;
         bool focus = false;
         int field = 0;        // slot
         float iso = 0;        // in field units
-        int positionOut = -1;  // extraction output location
-        int colorOut = -1;     // volume layers: the colour output location
         int transferRow = -1;  // volume layers
         std::string dataKey;
     };
     std::vector<Entry> layers;
     std::vector<std::string> fieldKeys{""};  // slot -> data key
     std::vector<TransferFunction> transfers;  // one per volume layer
-    int outputs = 0;
     int focusSurface = -1;  // the first focus surface layer (the proximity target)
 };
 
-// Throws UsageError when the layers need more fields or render targets than one pass has.
+// Throws UsageError for more than ViewSettings::kMaxLayers layers or more distinct segment
+// surfaces than one pass samples.
 LayerPlan planLayers(const ViewSettings& settings);
 
 }  // namespace cv::render

@@ -63,16 +63,10 @@ ExtractionPass::ExtractionPass() : FullscreenPass("extract.frag") {}
 
 void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
                          const LayerPlan& plan, LayerTargets& t) {
-    std::vector<Attachment> outs(std::size_t(std::max(plan.outputs, 1)));
-    for (int i = 0; i < int(plan.layers.size()); ++i) {
-        const LayerPlan::Entry& e = plan.layers[std::size_t(i)];
-        if (e.positionOut >= 0) outs[std::size_t(e.positionOut)] = {t.position.id(), i};
-        if (e.colorOut >= 0) outs[std::size_t(e.colorOut)] = {t.normal.id(), i};
-        program_.set(indexed("uPositionOut", i).c_str(), e.positionOut);
-        program_.set(indexed("uColorOut", i).c_str(), e.colorOut);
-        program_.set(indexed("uTransferRow", i).c_str(), std::max(e.transferRow, 0));
-    }
-    attach(outs);
+    for (int i = 0; i < int(plan.layers.size()); ++i)
+        program_.set(indexed("uTransferRow", i).c_str(), std::max(plan.layers[std::size_t(i)].transferRow, 0));
+    bindImageForWriting(0, t.position.id(), GL_RGBA32F);
+    bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
     bindFields(program_, fields);
     setCameraUniforms(program_, camera);
     setLayerUniforms(program_, plan);
@@ -100,40 +94,27 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     glProgramUniform2f(program_.id(), program_.location("uTransferRange"), float(TransferFunction::kHuMin - halfColumn),
                        float(TransferFunction::kHuMax + halfColumn));
     program_.set("uTransferRows", float(rows));
-    drawIntoOwnTargets(t.width, t.height);
+    drawForImageStores(t.width, t.height);
 }
 
 void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const LayerPlan& plan, LayerTargets& t) {
-    std::vector<Attachment> outs;
-    for (int i = 0; i < int(plan.layers.size()); ++i) {
-        const bool surface = plan.layers[std::size_t(i)].kind == LayerKind::Surface;
-        program_.set(indexed("uNormalOut", i).c_str(), surface ? int(outs.size()) : -1);
-        if (surface) outs.push_back({t.normal.id(), i});
-    }
-    if (outs.empty()) return;
-    attach(outs);
+    bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
     bindFields(program_, fields);
     setLayerUniforms(program_, plan);
     bindInput(program_, "uPositions", t.position, kFirstInputUnit);
     program_.set("uEye", camera.eye);
-    drawIntoOwnTargets(t.width, t.height);
+    drawForImageStores(t.width, t.height);
 }
 
 void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
-    std::vector<Attachment> outs;
-    for (int i = 0; i < int(plan.layers.size()); ++i) outs.push_back({t.curvature.id(), i});
-    if (outs.empty()) return;
-    attach(outs);
+    bindImageForWriting(2, t.curvature.id(), GL_R32F);
     setLayerUniforms(program_, plan);
     bindInput(program_, "uNormals", t.normal, kFirstInputUnit);
-    drawIntoOwnTargets(t.width, t.height);
+    drawForImageStores(t.width, t.height);
 }
 
 void ProximityPass::run(const FieldSlots& fields, const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
-    std::vector<Attachment> outs;
-    for (int i = 0; i < int(plan.layers.size()); ++i) outs.push_back({t.proximity.id(), i});
-    if (outs.empty()) return;
-    attach(outs);
+    bindImageForWriting(3, t.proximity.id(), GL_R32F);
     bindFields(program_, fields);
     setLayerUniforms(program_, plan);
     bindInput(program_, "uPositions", t.position, kFirstInputUnit);
@@ -143,7 +124,7 @@ void ProximityPass::run(const FieldSlots& fields, const ViewSettings& s, const L
     const VolumeTexture& focusField = *fields[std::size_t(plan.layers[std::size_t(std::max(plan.focusSurface, 0))].field)];
     const Vec3 sp = focusField.grid().spacing;
     program_.set("uStepMm", float(0.5 * std::min({sp.x, sp.y, sp.z})));
-    drawIntoOwnTargets(t.width, t.height);
+    drawForImageStores(t.width, t.height);
 }
 
 MeshBuffers::MeshBuffers(const Mesh& mesh) : vao_(gl::createVertexArray()) {
@@ -216,6 +197,7 @@ void MeshPass::run(const std::map<std::string, std::unique_ptr<MeshBuffers>>& me
         it->second->draw();
         glDisable(GL_DEPTH_TEST);
     }
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
 }
 
 CompositePass::CompositePass(const Luts& luts)

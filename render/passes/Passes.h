@@ -1,5 +1,6 @@
 // The passes of the ClearView pipeline (SPEC.md section 2), each with declared inputs and outputs
 // that are named textures of LayerTargets:
+// Image-space passes write their results with image stores, so any number of layers fits one pass.
 //   ExtractionPass: fields + camera + layers -> position (all ray-cast layers), normal (volume colour)
 //   MeshPass:       meshes + camera -> position, normal (mesh layers)
 //   NormalsPass:    fields + position -> normal (surface layers)

@@ -2,7 +2,7 @@
 // Kinds: surfaces (iso-value of the CT or 0.5 of a segment's indicator) are ray-cast; volume layers
 // accumulate a transfer function; meshes are rasterised by the mesh pass.
 
-const int kMaxLayers = 8;
+const int kMaxLayers = 16;
 const int kKindSurface = 0;
 const int kKindVolume = 1;
 const int kKindMesh = 2;

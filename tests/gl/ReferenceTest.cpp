@@ -198,6 +198,38 @@ TEST_F(ReferenceTest, ThreeChainedContextsAndTwoFocusLayers) {
     expectMatch(s, "ref-chain");
 }
 
+TEST_F(ReferenceTest, TwelveLayersInOnePass) {
+    // More layers than a fragment shader has render targets: ten chained contexts (every 100 HU
+    // from -900 to 0), a segment and the bone as focus.
+    render::ViewSettings s = base();
+    std::vector<render::Layer> layers;
+    for (int k = 0; k < 10; ++k) {
+        render::Layer l;
+        l.isoHu = -900 + 100 * k;
+        l.shader = k % 2 ? render::SurfaceShader::Gooch : render::SurfaceShader::Skin;
+        l.color = {0.2f + 0.08f * k, 0.5f, 0.9f - 0.08f * k};
+        layers.push_back(l);
+    }
+    render::Layer seg;
+    seg.role = render::LayerRole::Focus;
+    seg.source = render::LayerSource::Segment;
+    seg.segments = {2};
+    seg.shader = render::SurfaceShader::Diffuse;
+    layers.push_back(seg);
+    layers.push_back(s.layers[1]);
+    s.layers = layers;
+    s.contextWeight = 0.4;
+    s.radiusMm = 16;
+    expectMatch(s, "ref-twelve-layers");
+    // Each context layer's hit lies outside the next one's along the ray (the chain).
+    renderer->setSettings(s);
+    const render::PixelProbe p = renderer->probe(kW / 2, kH / 2);
+    for (int k = 1; k < 10; ++k) {
+        ASSERT_TRUE(p.layers[std::size_t(k)].hit) << k;
+        EXPECT_GE(p.layers[std::size_t(k)].t, p.layers[std::size_t(k - 1)].t) << k;
+    }
+}
+
 TEST(SegmentSurface, SmoothedIndicatorGivesSmoothNormals) {
     REQUIRE_GL();
     // A voxelised sphere label: its raw boundary is all stairs; the 0.5 surface of the smoothed
