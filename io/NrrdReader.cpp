@@ -63,7 +63,7 @@ std::vector<double> numbersIn(const std::string& s) {
 
 }  // namespace
 
-NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path) {
+NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, bool anyEncoding) {
     if (text.rfind("NRRD000", 0) != 0) throw InputError(path + ": not a NRRD file (no NRRD magic)");
     NrrdHeader h;
     std::istringstream in(text);
@@ -131,7 +131,7 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path) {
             h.bigEndian = value == "big";
         } else if (key == "encoding") {
             h.encoding = value == "gz" ? "gzip" : value;
-            if (h.encoding != "raw" && h.encoding != "gzip")
+            if (!anyEncoding && h.encoding != "raw" && h.encoding != "gzip")
                 throw InputError(path + ": NRRD encoding \"" + value + "\" is not supported (raw, gzip)");
         } else if (key == "data file" || key == "datafile") {
             dataFile = value;
@@ -194,6 +194,17 @@ std::string gunzip(const std::string& data, std::size_t expected, const std::str
 }
 
 }  // namespace
+
+void checkNrrdGeometry(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw InputError(path + ": cannot open the file");
+    std::string header, line;
+    while (std::getline(f, line) && header.size() < (1u << 20)) {
+        header += line + "\n";
+        if (line.empty() || line == "\r") break;
+    }
+    parseNrrdHeader(header, path, true);
+}
 
 Volume readNrrd(const std::string& path) {
     const std::string file = readAll(path);

@@ -24,8 +24,13 @@ struct NrrdHeader {
     int bytesPerVoxel() const;
 };
 
-// Parses the header text (up to the blank line). Throws InputError naming `path`.
-NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path);
+// Parses the header text (up to the blank line). Throws InputError naming `path`. With
+// anyEncoding, encodings this reader cannot decode (bzip2, ascii, hex) pass: used to check the
+// geometry of headers that ITK will read, since ITK quietly takes 1 mm for a spacing it cannot parse.
+NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, bool anyEncoding = false);
+
+// Reads just the header of a .nrrd or .nhdr file and checks its geometry fields. Throws InputError.
+void checkNrrdGeometry(const std::string& path);
 
 // Reads header and data; the result's grid is in LPS. Throws InputError.
 Volume readNrrd(const std::string& path);

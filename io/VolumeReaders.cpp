@@ -44,7 +44,7 @@ void quietLibraries() {
     static const bool once = [] {
         gdcm::Trace::SetWarning(false);
         gdcm::Trace::SetDebug(false);
-        OFLog::configure(OFLogger::ERROR_LOG_LEVEL);
+        OFLog::configure(OFLogger::FATAL_LOG_LEVEL);  // we report problems ourselves, naming the file
         itk::Object::GlobalWarningDisplayOff();  // our own checks report what matters
         return true;
     }();
@@ -113,6 +113,48 @@ std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
     OFString s;
     if (ds && ds->findAndGetOFStringArray(key, s).good()) return s.c_str();
     return {};
+}
+
+struct PixelModule {
+    Uint16 rows = 0, columns = 0;
+};
+
+// Refuses a slice whose file is damaged or whose pixel module cannot be what its pixel data holds,
+// before any decoder sees it (GDCM asserts on some contradictions instead of failing).
+PixelModule checkSliceFile(const std::string& file) {
+    DcmFileFormat ff;
+    const OFCondition loaded = ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024);
+    if (loaded.bad()) throw InputError(file + ": damaged DICOM file (" + loaded.text() + ")");
+    DcmDataset* ds = ff.getDataset();
+    PixelModule m;
+    Uint16 bits = 0, samples = 1;
+    if (ds->findAndGetUint16(DCM_Rows, m.rows).bad() || ds->findAndGetUint16(DCM_Columns, m.columns).bad() ||
+        ds->findAndGetUint16(DCM_BitsAllocated, bits).bad() || m.rows == 0 || m.columns == 0)
+        throw InputError(file + ": the image has no rows, columns or bits allocated");
+    ds->findAndGetUint16(DCM_SamplesPerPixel, samples);
+    if (bits != 8 && bits != 16)
+        throw InputError(file + ": " + std::to_string(bits) + "-bit pixels are not supported (8 or 16 bits)");
+    if (samples != 1) throw InputError(file + ": colour images are not CT slices (" + std::to_string(samples) + " samples per pixel)");
+    Float64 spacing = 1;
+    for (unsigned i = 0; i < 2; ++i)
+        if (ds->findAndGetFloat64(DCM_PixelSpacing, spacing, i).good() && !(spacing > 0))
+            throw InputError(file + ": pixel spacing " + std::to_string(spacing) + " mm is not positive");
+    DcmElement* pixels = nullptr;
+    if (ds->findAndGetElement(DCM_PixelData, pixels).bad() || !pixels)
+        throw InputError(file + ": the file holds no pixel data");
+    const E_TransferSyntax xfer = ds->getOriginalXfer();
+    if (!DcmXfer(xfer).isEncapsulated()) {
+        OFString framesText;
+        long frames = 1;
+        if (ds->findAndGetOFString(DCM_NumberOfFrames, framesText).good()) frames = std::max(1L, std::atol(framesText.c_str()));
+        const std::size_t expected = std::size_t(m.rows) * m.columns * (bits / 8) * std::size_t(frames);
+        const std::size_t stored = pixels->getLength();
+        if (stored < expected)
+            throw InputError(file + ": the pixel data holds " + std::to_string(stored) + " bytes where " +
+                             std::to_string(m.rows) + "x" + std::to_string(m.columns) + " pixels of " +
+                             std::to_string(bits) + " bits need " + std::to_string(expected));
+    }
+    return m;
 }
 
 // The geometry tags of one slice; empty when a tag is missing (then ITK's geometry stands).
@@ -234,6 +276,17 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
         throw InputError(folder + ": cannot list the series' files (" + e.GetDescription() + ")");
     }
     if (files.empty()) throw InputError(folder + ": series " + entry.uid + " has no readable files");
+
+    // Every slice's file must be whole and its pixel module consistent with the others.
+    std::optional<PixelModule> first;
+    for (const std::string& f : files) {
+        const PixelModule m = checkSliceFile(f);
+        if (!first) first = m;
+        else if (m.rows != first->rows || m.columns != first->columns)
+            throw InputError(folder + ": the series mixes matrix sizes (" + std::to_string(first->columns) + "x" +
+                             std::to_string(first->rows) + " and " + std::to_string(m.columns) + "x" +
+                             std::to_string(m.rows) + " in " + f + ")");
+    }
 
     // Our own order and geometry from the tags, when every slice has them.
     std::vector<SlicePlacement> placements;
@@ -396,9 +449,11 @@ Volume readVolumeFile(const std::string& path, const Progress& progress) {
     quietLibraries();
     requireExisting(path, false);
     if (endsWith(path, ".vti")) return readVti(path);
-    ImageType::Pointer img;
+    if (endsWith(path, ".nhdr") || endsWith(path, ".nrrd")) checkNrrdGeometry(path);
+    using FloatImage = itk::Image<float, 3>;
+    FloatImage::Pointer img;
     try {
-        img = readItkImage<ImageType>(path, progress);
+        img = readItkImage<FloatImage>(path, progress);
     } catch (const InputError&) {
         // ITK's NrrdIO rejects some headers that are common in practice; read those ourselves.
         if (!endsWith(path, ".nhdr") && !endsWith(path, ".nrrd")) throw;
@@ -409,8 +464,19 @@ Volume readVolumeFile(const std::string& path, const Progress& progress) {
         return v;
     }
     Volume v;
-    v.grid = gridOf<ImageType>(img);
-    v.voxels.assign(img->GetBufferPointer(), img->GetBufferPointer() + v.grid.voxelCount());
+    v.grid = gridOf<FloatImage>(img);
+    const float* data = img->GetBufferPointer();
+    v.voxels.resize(v.grid.voxelCount());
+    std::size_t clipped = 0;
+    for (std::size_t i = 0; i < v.voxels.size(); ++i) {
+        const float x = data[i];
+        if (!std::isfinite(x))
+            throw InputError(path + ": voxel " + std::to_string(i) + " is not a number (NaN or infinite)");
+        if (x < -32768.0f || x > 32767.0f) ++clipped;
+        v.voxels[i] = int16_t(std::lround(std::clamp(x, -32768.0f, 32767.0f)));
+    }
+    if (clipped > 0)
+        v.warnings.push_back(path + ": " + std::to_string(clipped) + " voxel values beyond the 16-bit range were clipped");
     v.study.sourcePath = path;
     return v;
 }
@@ -433,6 +499,7 @@ std::array<uint8_t, 3> paletteColor(int value) {
 LabelMap readLabelMap(const std::string& path, const Progress& progress) {
     quietLibraries();
     requireExisting(path, false);
+    if (endsWith(path, ".nhdr") || endsWith(path, ".nrrd")) checkNrrdGeometry(path);
     LabelImageType::Pointer img = readItkImage<LabelImageType>(path, progress);
     LabelMap m;
     m.grid = gridOf<LabelImageType>(img);

@@ -30,8 +30,10 @@ target_link_libraries(cv_data_tests PRIVATE cv_appcommon cv_render cv_test_suppo
 gtest_discover_tests(cv_data_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
 # app: the CLI as a program, and the window's real widgets under Xvfb.
-add_executable(cv_cli_tests app/CliTest.cpp)
-target_link_libraries(cv_cli_tests PRIVATE cv_test_support nlohmann_json::nlohmann_json cv_warnings GTest::gtest_main)
+find_package(DCMTK REQUIRED CONFIG)
+add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp)
+target_link_libraries(cv_cli_tests PRIVATE cv_test_support nlohmann_json::nlohmann_json DCMTK::dcmdata cv_warnings
+                      GTest::gtest_main)
 target_compile_definitions(cv_cli_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
 add_dependencies(cv_cli_tests clearview-render)
 gtest_discover_tests(cv_cli_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)

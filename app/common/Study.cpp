@@ -66,6 +66,7 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress) {
 
     if (withLabels) {
         LabelMap map = io::readLabelMap(r.labelsFile, part(split, 1.0));
+        if (map.segments.empty()) throw InputError(r.labelsFile + ": the label map holds no labels (every voxel is 0)");
         if (!r.labelNames.empty()) io::applyLabelNames(map, r.labelNames);
         s.inputFolders.push_back(fs::path(r.labelsFile).parent_path().string());
         if (map.grid.sameAs(s.volume.grid)) {

@@ -51,16 +51,19 @@ int main(int argc, char** argv) {
     window.show();
     window.openStudy(request);
 
+    // Both live until main returns, longer than every connection below.
+    int status = 1;
+    bool shotTaken = false;
     if (!screenshot.isEmpty()) {
-        int status = 1;
         QObject::connect(&window, &cv::app::MainWindow::loadFailed, [&](const QString& m) {
             std::cerr << "clearview: " << m.toStdString() << "\n";
             status = 3;
             app.exit(status);
         });
-        QObject::connect(window.viewport(), &cv::app::Viewport::frameRendered, [&] {
-            if (!window.viewport()->hasRenderedVolume()) return;
-            QTimer::singleShot(0, [&] {
+        QObject::connect(window.viewport(), &cv::app::Viewport::frameRendered, &window, [&] {
+            if (shotTaken || !window.viewport()->hasRenderedVolume()) return;
+            shotTaken = true;
+            QTimer::singleShot(0, &window, [&] {
                 if (window.viewport()->grabFramebuffer().save(screenshot)) status = 0;
                 app.exit(status);
             });

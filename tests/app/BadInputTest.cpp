@@ -1,0 +1,178 @@
+// A corpus of bad input made from real files: every case ends with exit status 3, a message that
+// names the file and the problem, no output file, no crash, within seconds.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "support/ImageCompare.h"
+
+namespace cv {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+    int status = -1;
+    std::string err;
+    double seconds = 0;
+};
+
+RunResult render(const std::vector<std::string>& args, const fs::path& out) {
+    std::string cmd = std::string("'") + CLEARVIEW_RENDER_EXE + "'";
+    for (const auto& a : args) cmd.append(" '").append(a).append("'");
+    const fs::path err = out.string() + ".stderr";
+    cmd.append(" --out '").append(out.string()).append("' 2>'").append(err.string()).append("' >/dev/null </dev/null");
+    const auto start = std::chrono::steady_clock::now();
+    const int raw = std::system(cmd.c_str());
+    RunResult r;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    std::ifstream f(err);
+    r.err.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    return r;
+}
+
+class BadInput : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir = fs::path(test::outputDir()) / "bad-input" /
+              ::testing::UnitTest::GetInstance()->current_test_info()->name();
+        fs::remove_all(dir);
+        fs::remove_all(dir.string() + "-out");
+        fs::create_directories(dir);
+    }
+    // Runs clearview-render on the input and checks the outcome every bad input must have.
+    void expectRefused(const std::vector<std::string>& args, const std::string& mustName) {
+        const fs::path outDir = dir.string() + "-out";  // never inside the input folder
+        fs::create_directories(outDir);
+        const fs::path out = outDir / "out.png";
+        const RunResult r = render(args, out);
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_NE(r.err.find(mustName), std::string::npos) << "the message should name " << mustName << ": " << r.err;
+        EXPECT_FALSE(fs::exists(out)) << "no output file, partial or not";
+        EXPECT_LT(r.seconds, 20) << "refused within seconds";
+    }
+    void write(const fs::path& p, const std::string& bytes) {
+        std::ofstream f(p, std::ios::binary);
+        f << bytes;
+    }
+    fs::path copyOfSeries(const std::string& name) {
+        const fs::path d = dir / name;
+        fs::create_directories(d);
+        for (const auto& e : fs::directory_iterator(test::sharedData("ct/philips-phantom-5mm")))
+            if (e.path().filename() != "DIRFILE") fs::copy_file(e.path(), d / e.path().filename());
+        for (const auto& e : fs::directory_iterator(d)) fs::permissions(e.path(), fs::perms::owner_write, fs::perm_options::add);
+        return d;
+    }
+    fs::path dir;
+};
+
+TEST_F(BadInput, ZeroByteAndRandomFilesNamedDcm) {
+    fs::create_directories(dir / "junk");
+    write(dir / "junk/empty.dcm", "");
+    std::mt19937 rng(3);
+    std::string noise(20000, '\0');
+    for (char& c : noise) c = char(rng());
+    write(dir / "junk/noise.dcm", noise);
+    expectRefused({"--dicom", (dir / "junk").string()}, "no DICOM image series");
+}
+
+TEST_F(BadInput, SliceTruncatedInItsPixelData) {
+    const fs::path d = copyOfSeries("truncated");
+    const fs::path victim = d / "I140";
+    fs::resize_file(victim, fs::file_size(victim) / 2);
+    expectRefused({"--dicom", d.string()}, d.string());
+}
+
+TEST_F(BadInput, MatrixSizesDifferWithinASeries) {
+    const fs::path d = copyOfSeries("sizes");
+    DcmFileFormat ff;
+    ASSERT_TRUE(ff.loadFile((d / "I100").c_str()).good());
+    ff.getDataset()->putAndInsertUint16(DCM_Rows, 256);
+    ASSERT_TRUE(ff.saveFile((d / "I100").c_str(), EXS_LittleEndianExplicit).good());
+    expectRefused({"--dicom", d.string()}, "I100");
+}
+
+TEST_F(BadInput, NegativePixelSpacingInDicom) {
+    const fs::path d = copyOfSeries("spacing");
+    DcmFileFormat ff;
+    ASSERT_TRUE(ff.loadFile((d / "I50").c_str()).good());
+    ff.getDataset()->putAndInsertString(DCM_PixelSpacing, "-0.45\\0.45");
+    ASSERT_TRUE(ff.saveFile((d / "I50").c_str(), EXS_LittleEndianExplicit).good());
+    expectRefused({"--dicom", d.string()}, "I50");
+}
+
+TEST_F(BadInput, PixelModuleContradictsItsData) {
+    const fs::path d = copyOfSeries("rows");
+    DcmFileFormat ff;
+    ASSERT_TRUE(ff.loadFile((d / "I100").c_str()).good());
+    ff.getDataset()->putAndInsertUint16(DCM_Rows, 2048);
+    ff.getDataset()->putAndInsertUint16(DCM_BitsAllocated, 32);
+    ASSERT_TRUE(ff.saveFile((d / "I100").c_str(), EXS_LittleEndianExplicit).good());
+    expectRefused({"--dicom", d.string()}, "I100");
+}
+
+TEST_F(BadInput, NrrdHeaderClaimingAbsurdSize) {
+    write(dir / "huge.nrrd", "NRRD0004\ntype: short\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n\n" + std::string(64, '\0'));
+    expectRefused({"--volume", (dir / "huge.nrrd").string()}, "huge.nrrd");
+}
+
+TEST_F(BadInput, TruncatedNrrdData) {
+    write(dir / "short.nrrd", "NRRD0004\ntype: short\ndimension: 3\nsizes: 64 64 64\nencoding: raw\nendian: little\n\n" + std::string(1000, '\1'));
+    expectRefused({"--volume", (dir / "short.nrrd").string()}, "short.nrrd");
+}
+
+TEST_F(BadInput, ZeroAndNonNumericSpacing) {
+    const std::string body(8 * 4, '\0');
+    write(dir / "zero.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nspacings: 1 0 1\nencoding: raw\nendian: little\n\n" + body);
+    expectRefused({"--volume", (dir / "zero.nrrd").string()}, "zero.nrrd");
+    write(dir / "nan-spacing.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nspacings: 1 nan 1\nencoding: raw\nendian: little\n\n" + body);
+    expectRefused({"--volume", (dir / "nan-spacing.nrrd").string()}, "nan-spacing.nrrd");
+}
+
+TEST_F(BadInput, NanAndInfiniteValues) {
+    std::string body;
+    const float values[8] = {0, 1, 2, std::numeric_limits<float>::quiet_NaN(), 4, 5, std::numeric_limits<float>::infinity(), 7};
+    body.assign(reinterpret_cast<const char*>(values), sizeof values);
+    write(dir / "nan.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nendian: little\n\n" + body);
+    expectRefused({"--volume", (dir / "nan.nrrd").string()}, "nan.nrrd");
+}
+
+TEST_F(BadInput, TextNamedNiftiAndMissingPaths) {
+    write(dir / "notes.nii.gz", "patient notes, not a volume\n");
+    expectRefused({"--volume", (dir / "notes.nii.gz").string()}, "notes.nii.gz");
+    expectRefused({"--volume", (dir / "absent.nii.gz").string()}, "absent.nii.gz");
+    expectRefused({"--dicom", (dir / "absent-folder").string()}, "absent-folder");
+    expectRefused({"--labels", (dir / "absent-labels.nii.gz").string()}, "absent-labels.nii.gz");
+}
+
+TEST_F(BadInput, LabelMapThatDoesNotOverlapTheCt) {
+    // One labelled voxel, 10 m away from the head.
+    write(dir / "far.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nspace: left-posterior-superior\n"
+                            "space directions: (1,0,0) (0,1,0) (0,0,1)\nspace origin: (10000,10000,10000)\nencoding: raw\n\n" +
+                                std::string("\1\0\0\0\0\0\0\0", 8));
+    expectRefused({"--labels", (dir / "far.nrrd").string()}, "does not overlap");
+}
+
+TEST_F(BadInput, EmptyLabelMap) {
+    write(dir / "empty.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n" + std::string(8, '\0'));
+    expectRefused({"--labels", (dir / "empty.nrrd").string()}, "holds no labels");
+}
+
+TEST_F(BadInput, UnreadableFile) {
+    if (::geteuid() == 0) GTEST_SKIP() << "running as root: file permissions do not keep root out";
+    write(dir / "locked.nrrd", "NRRD0004\n");
+    fs::permissions(dir / "locked.nrrd", fs::perms::none);
+    expectRefused({"--volume", (dir / "locked.nrrd").string()}, "locked.nrrd");
+}
+
+}  // namespace
+}  // namespace cv
