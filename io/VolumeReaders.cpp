@@ -43,6 +43,7 @@ namespace {
 void quietLibraries() {
     static const bool once = [] {
         gdcm::Trace::SetWarning(false);
+        gdcm::Trace::SetError(false);  // our messages name the file and the problem
         gdcm::Trace::SetDebug(false);
         OFLog::configure(OFLogger::FATAL_LOG_LEVEL);  // we report problems ourselves, naming the file
         itk::Object::GlobalWarningDisplayOff();  // our own checks report what matters
@@ -115,6 +116,16 @@ std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
     return {};
 }
 
+// The transfer syntax's name when `file` is a DICOM file with pixel data, else empty.
+std::string dicomTransferSyntax(const std::string& file) {
+    DcmFileFormat ff;
+    if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return {};
+    DcmElement* pixels = nullptr;
+    if (ff.getDataset()->findAndGetElement(DCM_PixelData, pixels).bad()) return {};
+    const char* name = DcmXfer(ff.getDataset()->getOriginalXfer()).getXferName();
+    return name ? name : "unknown";
+}
+
 struct PixelModule {
     Uint16 rows = 0, columns = 0;
 };
@@ -143,6 +154,12 @@ PixelModule checkSliceFile(const std::string& file) {
     if (ds->findAndGetElement(DCM_PixelData, pixels).bad() || !pixels)
         throw InputError(file + ": the file holds no pixel data");
     const E_TransferSyntax xfer = ds->getOriginalXfer();
+    Uint16 bitsStored = bits;
+    ds->findAndGetUint16(DCM_BitsStored, bitsStored);
+    // Debian's GDCM decodes JPEG with an 8-bit libjpeg only: 12-bit JPEG Extended would come out empty.
+    if (xfer == EXS_JPEGProcess2_4 && bitsStored > 8)
+        throw InputError(file + ": " + std::to_string(bitsStored) + "-bit JPEG Extended (transfer syntax " +
+                         DcmXfer(xfer).getXferName() + ") cannot be decoded by this build");
     if (!DcmXfer(xfer).isEncapsulated()) {
         OFString framesText;
         long frames = 1;
@@ -335,7 +352,8 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
         reader->Update();
     } catch (const itk::ExceptionObject& e) {
         if (observer->cancelled) throw Cancelled();
-        throw InputError(folder + ": cannot read series " + entry.uid + " (" + e.GetDescription() + ")");
+        throw InputError(folder + ": cannot read series " + entry.uid + ", transfer syntax " +
+                         dicomTransferSyntax(files.front()) + " (" + e.GetDescription() + ")");
     }
     if (observer->cancelled) throw Cancelled();
     ImageType::Pointer img = reader->GetOutput();
@@ -450,11 +468,15 @@ Volume readVolumeFile(const std::string& path, const Progress& progress) {
     requireExisting(path, false);
     if (endsWith(path, ".vti")) return readVti(path);
     if (endsWith(path, ".nhdr") || endsWith(path, ".nrrd")) checkNrrdGeometry(path);
+    const std::string syntax = dicomTransferSyntax(path);
+    if (!syntax.empty()) checkSliceFile(path);  // a DICOM file: refuse what GDCM would choke on
     using FloatImage = itk::Image<float, 3>;
     FloatImage::Pointer img;
     try {
         img = readItkImage<FloatImage>(path, progress);
     } catch (const InputError&) {
+        if (!syntax.empty())
+            throw InputError(path + ": cannot decode its pixel data (transfer syntax " + syntax + ")");
         // ITK's NrrdIO rejects some headers that are common in practice; read those ourselves.
         if (!endsWith(path, ".nhdr") && !endsWith(path, ".nrrd")) throw;
         Volume v = readNrrd(path);
