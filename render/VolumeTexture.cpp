@@ -84,8 +84,8 @@ void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {
     const int unit = 2 * slot;
     glBindTextureUnit(GLuint(unit), texture_.id());
     glBindTextureUnit(GLuint(unit + 1), brickMax_.id());
-    p.set(("uField" + std::to_string(slot)).c_str(), unit);
-    p.set(("uBricks" + std::to_string(slot)).c_str(), unit + 1);
+    p.set(indexed("uFields", slot).c_str(), unit);
+    p.set(indexed("uBricks", slot).c_str(), unit + 1);
     glProgramUniform3f(p.id(), p.location(indexed("uFieldDims", slot).c_str()), float(grid_.dims[0]),
                        float(grid_.dims[1]), float(grid_.dims[2]));
     p.set(indexed("uFieldScale", slot).c_str(), float(scale_));
