@@ -36,8 +36,6 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::ar
     return out;
 }
 
-std::string indexed(const char* name, int i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
-
 }  // namespace
 
 VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutside)
@@ -84,11 +82,11 @@ void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {
     const int unit = 2 * slot;
     glBindTextureUnit(GLuint(unit), texture_.id());
     glBindTextureUnit(GLuint(unit + 1), brickMax_.id());
-    p.set(indexed("uFields", slot).c_str(), unit);
-    p.set(indexed("uBricks", slot).c_str(), unit + 1);
-    glProgramUniform3f(p.id(), p.location(indexed("uFieldDims", slot).c_str()), float(grid_.dims[0]),
+    p.set(gl::uniformName("uFields", slot).c_str(), unit);
+    p.set(gl::uniformName("uBricks", slot).c_str(), unit + 1);
+    glProgramUniform3f(p.id(), p.location(gl::uniformName("uFieldDims", slot).c_str()), float(grid_.dims[0]),
                        float(grid_.dims[1]), float(grid_.dims[2]));
-    p.set(indexed("uFieldScale", slot).c_str(), float(scale_));
+    p.set(gl::uniformName("uFieldScale", slot).c_str(), float(scale_));
     const Mat3 inv = inverse(grid_.indexToLpsMatrix());
     const Vec3 t = inv * (-grid_.origin);
     // Column-major mat4 of the affine LPS -> index.
@@ -96,13 +94,13 @@ void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {
                                   float(inv.m[0][1]), float(inv.m[1][1]), float(inv.m[2][1]), 0,
                                   float(inv.m[0][2]), float(inv.m[1][2]), float(inv.m[2][2]), 0,
                                   float(t.x),         float(t.y),         float(t.z),         1};
-    glProgramUniformMatrix4fv(p.id(), p.location(indexed("uFieldLpsToIndex", slot).c_str()), 1, GL_FALSE,
+    glProgramUniformMatrix4fv(p.id(), p.location(gl::uniformName("uFieldLpsToIndex", slot).c_str()), 1, GL_FALSE,
                               lpsToIndex);
     const Mat3 g = transpose(inv);  // M^-T
     const float gradToLps[9] = {float(g.m[0][0]), float(g.m[1][0]), float(g.m[2][0]),
                                 float(g.m[0][1]), float(g.m[1][1]), float(g.m[2][1]),
                                 float(g.m[0][2]), float(g.m[1][2]), float(g.m[2][2])};
-    glProgramUniformMatrix3fv(p.id(), p.location(indexed("uFieldGradToLps", slot).c_str()), 1, GL_FALSE,
+    glProgramUniformMatrix3fv(p.id(), p.location(gl::uniformName("uFieldGradToLps", slot).c_str()), 1, GL_FALSE,
                               gradToLps);
 }
 

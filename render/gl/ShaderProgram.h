@@ -26,6 +26,11 @@ PreprocessedSource preprocessShaderText(const std::string& name, const std::stri
 // Rewrites a driver's info log so that "0:12(5): error" reads "extract.frag:12(5): error".
 std::string mapInfoLog(const std::string& log, const std::vector<std::string>& files);
 
+// "name[i]": the uniform name of element i of a uniform array.
+inline std::string uniformName(const char* name, int i) {
+    return std::string(name) + "[" + std::to_string(i) + "]";
+}
+
 class ShaderProgram {
 public:
     ShaderProgram() = default;

@@ -10,7 +10,15 @@ namespace cv::render {
 
 namespace {
 
-std::string indexed(const char* name, int i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
+// Texture units: fields use 0..11 (2 per slot); pass inputs start here.
+constexpr int kFirstInputUnit = 2 * LayerPlan::kMaxFields;
+
+void bindInput(const gl::ShaderProgram& p, const char* name, const gl::Texture& t, int unit) {
+    glBindTextureUnit(GLuint(unit), t.id());
+    p.set(name, unit);
+}
+
+}  // namespace
 
 gl::Texture uploadLut(const reference::Lut& lut) {
     gl::Texture t = gl::createTexture(GL_TEXTURE_2D);
@@ -24,16 +32,6 @@ gl::Texture uploadLut(const reference::Lut& lut) {
     return t;
 }
 
-// Texture units: fields use 0..11 (2 per slot); pass inputs start here.
-constexpr int kFirstInputUnit = 2 * LayerPlan::kMaxFields;
-
-void bindInput(const gl::ShaderProgram& p, const char* name, const gl::Texture& t, int unit) {
-    glBindTextureUnit(GLuint(unit), t.id());
-    p.set(name, unit);
-}
-
-}  // namespace
-
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c) {
     p.set("uEye", c.eye);
     p.set("uForward", c.forward);
@@ -46,10 +44,10 @@ void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan) {
     p.set("uLayerCount", int(plan.layers.size()));
     for (int i = 0; i < int(plan.layers.size()); ++i) {
         const LayerPlan::Entry& e = plan.layers[std::size_t(i)];
-        p.set(indexed("uLayerKind", i).c_str(), int(e.kind));
-        p.set(indexed("uLayerIsFocus", i).c_str(), e.focus ? 1 : 0);
-        p.set(indexed("uLayerField", i).c_str(), e.field);
-        p.set(indexed("uLayerIso", i).c_str(), e.iso);
+        p.set(gl::uniformName("uLayerKind", i).c_str(), int(e.kind));
+        p.set(gl::uniformName("uLayerIsFocus", i).c_str(), e.focus ? 1 : 0);
+        p.set(gl::uniformName("uLayerField", i).c_str(), e.field);
+        p.set(gl::uniformName("uLayerIso", i).c_str(), e.iso);
     }
 }
 
@@ -64,7 +62,7 @@ ExtractionPass::ExtractionPass() : FullscreenPass("extract.frag") {}
 void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
                          const LayerPlan& plan, LayerTargets& t) {
     for (int i = 0; i < int(plan.layers.size()); ++i)
-        program_.set(indexed("uTransferRow", i).c_str(), std::max(plan.layers[std::size_t(i)].transferRow, 0));
+        program_.set(gl::uniformName("uTransferRow", i).c_str(), std::max(plan.layers[std::size_t(i)].transferRow, 0));
     bindImageForWriting(0, t.position.id(), GL_RGBA32F);
     bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
     bindFields(program_, fields);
@@ -216,8 +214,8 @@ void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const 
     setLayerUniforms(p, plan);
     for (int i = 0; i < int(s.layers.size()); ++i) {
         const Layer& l = s.layers[std::size_t(i)];
-        p.set(indexed("uShader", i).c_str(), int(l.shader));
-        p.set(indexed("uAlbedo", i).c_str(), Vec3{l.color[0], l.color[1], l.color[2]});
+        p.set(gl::uniformName("uShader", i).c_str(), int(l.shader));
+        p.set(gl::uniformName("uAlbedo", i).c_str(), Vec3{l.color[0], l.color[1], l.color[2]});
     }
     p.set("uAmbient", float(s.ambient));
     p.set("uEye", camera.eye);

@@ -26,6 +26,8 @@ namespace cv::render {
 using FieldSlots = std::vector<const VolumeTexture*>;
 
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& camera);
+// A 256x1 RGB8 texture of a LUT, linearly filtered (the twin of reference::Lut's lookup).
+gl::Texture uploadLut(const reference::Lut& lut);
 void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan);
 void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields);
 

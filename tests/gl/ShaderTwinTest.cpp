@@ -14,6 +14,7 @@
 #include "render/Luts.h"
 #include "render/gl/GlObjects.h"
 #include "render/gl/ShaderProgram.h"
+#include "render/passes/Passes.h"
 #include "render/reference/Shading.h"
 
 namespace cv::test {
@@ -53,17 +54,7 @@ std::vector<float> runGlsl(const std::string& includes, const std::string& expre
         glTextureSubImage3D(ta.id(), 0, 0, 0, 0, kSize, kSize, 1, GL_RGBA, GL_FLOAT, a.data());
     }
     const auto& luts = render::defaultLuts();
-    auto lut = [](const render::reference::Lut& l) {
-        render::gl::Texture t = render::gl::createTexture(GL_TEXTURE_2D);
-        glTextureStorage2D(t.id(), 1, GL_RGB8, 256, 1);
-        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        glTextureSubImage2D(t.id(), 0, 0, 0, 256, 1, GL_RGB, GL_UNSIGNED_BYTE, l.entries.data());
-        glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-        glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        return t;
-    };
-    const render::gl::Texture skin = lut(luts.skin), bone = lut(luts.bone);
+    const render::gl::Texture skin = render::uploadLut(luts.skin), bone = render::uploadLut(luts.bone);
     render::gl::Texture out = render::gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(out.id(), 1, GL_RGBA32F, kSize, kSize);
     render::gl::Framebuffer fbo = render::gl::createFramebuffer();
