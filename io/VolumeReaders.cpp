@@ -214,6 +214,7 @@ std::vector<SeriesEntry> listDicomSeries(const std::string& folder) {
             SeriesEntry e;
             e.uid = uid;
             e.files = int(files.size());
+            e.paths = files;
             DcmFileFormat ff;
             if (ff.loadFile(files.front().c_str(), EXS_Unknown, EGL_noChange, 1024).good()) {
                 DcmDataset* ds = ff.getDataset();
@@ -277,21 +278,7 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
     const SeriesEntry& entry = series[chooseSeries(series, selector, choice)];
     if (choiceOut) *choiceOut = choice;
 
-    std::vector<std::string> files;
-    try {
-        auto names = itk::GDCMSeriesFileNames::New();
-        names->SetUseSeriesDetails(false);
-        names->SetRecursive(true);
-        names->SetInputDirectory(folder);
-        for (const std::string& uid : names->GetSeriesUIDs()) {
-            const auto& f = names->GetFileNames(uid);
-            if (uid == entry.uid || (!f.empty() && int(f.size()) == entry.files && files.empty() &&
-                                     series.size() == 1))
-                files = f;
-        }
-    } catch (const itk::ExceptionObject& e) {
-        throw InputError(folder + ": cannot list the series' files (" + e.GetDescription() + ")");
-    }
+    std::vector<std::string> files = entry.paths;
     if (files.empty()) throw InputError(folder + ": series " + entry.uid + " has no readable files");
 
     // Every slice's file must be whole and its pixel module consistent with the others.

@@ -21,6 +21,7 @@ struct SeriesEntry {
     std::string description;
     std::string seriesNumber;
     int files = 0;
+    std::vector<std::string> paths;  // the series' files, as found
 };
 
 // Every DICOM series under `folder` (searched recursively), in a stable order. Files that are
