@@ -108,6 +108,7 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     iso_->setKeyboardTracking(false);
     transfer_ = new QComboBox(this);
     for (const std::string& n : render::transferPresetNames()) transfer_->addItem(QString::fromStdString(n));
+    transfer_->addItem("From file...");
     color_ = new QPushButton("Colour...", this);
     form->addRow("Role", role_);
     form->addRow("Shader", shader_);
@@ -124,7 +125,17 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
             if (l.source == render::LayerSource::Iso) l.isoHu = v;
         });
     });
-    connect(transfer_, &QComboBox::currentTextChanged, this, [this](const QString& t) {
+    connect(transfer_, &QComboBox::currentTextChanged, this, [this](const QString& chosen) {
+        if (syncing_) return;
+        QString t = chosen;
+        if (t == "From file...") {
+            // A JSON file of one's own, in the form of resources/transfer-functions/*.json.
+            t = QFileDialog::getOpenFileName(this, "Transfer function", {}, "Transfer functions (*.json)");
+            if (t.isEmpty()) {
+                showSelected();
+                return;
+            }
+        }
         edit([t](render::Layer& l) {
             if (l.source == render::LayerSource::Volume) l.transferFunction = t.toStdString();
         });
@@ -225,7 +236,9 @@ void LayersPanel::showSelected() {
     iso_->setEnabled(l.source == render::LayerSource::Iso);
     iso_->setValue(l.isoHu);
     transfer_->setEnabled(l.source == render::LayerSource::Volume);
-    transfer_->setCurrentText(QString::fromStdString(l.transferFunction));
+    const QString tf = QString::fromStdString(l.transferFunction);
+    if (transfer_->findText(tf) < 0) transfer_->insertItem(transfer_->count() - 1, tf);  // a file chosen before
+    transfer_->setCurrentText(tf);
     shader_->setEnabled(l.source != render::LayerSource::Volume);
     syncing_ = false;
 }
