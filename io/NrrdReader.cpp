@@ -83,13 +83,13 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.empty()) break;  // end of header
         if (line[0] == '#') continue;
-        auto sep = line.find(": ");
-        if (sep == std::string::npos) {
-            sep = line.find(":=");  // key/value pairs
-            if (sep == std::string::npos)
-                throw InputError(path + ": malformed NRRD header line \"" + line + "\"");
+        const auto kv = line.find(":=");
+        if (kv != std::string::npos) {  // key/value pairs
+            h.keyValues[trim(line.substr(0, kv))] = trim(line.substr(kv + 2));
             continue;
         }
+        const auto sep = line.find(": ");
+        if (sep == std::string::npos) throw InputError(path + ": malformed NRRD header line \"" + line + "\"");
         const std::string key = trim(line.substr(0, sep));
         const std::string value = trim(line.substr(sep + 2));
         if (key == "dimension") {
@@ -195,7 +195,7 @@ std::string gunzip(const std::string& data, std::size_t expected, const std::str
 
 }  // namespace
 
-void checkNrrdGeometry(const std::string& path) {
+NrrdHeader checkNrrdGeometry(const std::string& path) {
     std::ifstream f(path, std::ios::binary);
     if (!f) throw InputError(path + ": cannot open the file");
     std::string header, line;
@@ -203,7 +203,7 @@ void checkNrrdGeometry(const std::string& path) {
         header += line + "\n";
         if (line.empty() || line == "\r") break;
     }
-    parseNrrdHeader(header, path, true);
+    return parseNrrdHeader(header, path, true);
 }
 
 Volume readNrrd(const std::string& path) {

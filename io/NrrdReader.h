@@ -3,6 +3,7 @@
 // attached and detached headers, raw and gzip encodings, single or numbered data files.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@ struct NrrdHeader {
     bool rasSpace = false;              // "space: right-anterior-superior" / RAS
     std::vector<std::string> dataFiles;  // empty: data follows the header in the same file
     std::size_t headerBytes = 0;         // where attached data starts
+    std::map<std::string, std::string> keyValues;  // "key:=value" lines (Slicer's segment fields)
     int bytesPerVoxel() const;
 };
 
@@ -30,7 +32,7 @@ struct NrrdHeader {
 NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, bool anyEncoding = false);
 
 // Reads just the header of a .nrrd or .nhdr file and checks its geometry fields. Throws InputError.
-void checkNrrdGeometry(const std::string& path);
+NrrdHeader checkNrrdGeometry(const std::string& path);
 
 // Reads header and data; the result's grid is in LPS. Throws InputError.
 Volume readNrrd(const std::string& path);

@@ -503,12 +503,40 @@ std::array<uint8_t, 3> paletteColor(int value) {
             uint8_t(std::lround((b + m) * 255))};
 }
 
+// Slicer's .seg.nrrd segment fields (SegmentN_Name, _Color as RGB in 0..1, _LabelValue, _Layer):
+// names and colours for the label values the map holds.
+void applySlicerSegments(LabelMap& m, const std::map<std::string, std::string>& kv, const std::string& path) {
+    for (int n = 0; n < 10000; ++n) {
+        const std::string prefix = "Segment" + std::to_string(n) + "_";
+        const auto name = kv.find(prefix + "Name");
+        if (name == kv.end()) break;
+        const auto layer = kv.find(prefix + "Layer");
+        if (layer != kv.end() && std::atoi(layer->second.c_str()) != 0)
+            throw InputError(path + ": segment \"" + name->second + "\" lies in layer " + layer->second +
+                             "; segmentations with overlapping layers are not supported yet");
+        const auto value = kv.find(prefix + "LabelValue");
+        const int label = value == kv.end() ? n + 1 : std::atoi(value->second.c_str());
+        for (Segment& s : m.segments) {
+            if (s.value != label) continue;
+            s.name = name->second;
+            const auto color = kv.find(prefix + "Color");
+            if (color != kv.end()) {
+                std::istringstream in(color->second);
+                double c[3];
+                if (in >> c[0] >> c[1] >> c[2])
+                    for (int k = 0; k < 3; ++k) s.color[std::size_t(k)] = uint8_t(std::lround(std::clamp(c[k], 0.0, 1.0) * 255));
+            }
+        }
+    }
+}
+
 }  // namespace
 
 LabelMap readLabelMap(const std::string& path, const Progress& progress) {
     quietLibraries();
     requireExisting(path, false);
-    if (endsWith(path, ".nhdr") || endsWith(path, ".nrrd")) checkNrrdGeometry(path);
+    NrrdHeader nrrd;
+    if (endsWith(path, ".nhdr") || endsWith(path, ".nrrd")) nrrd = checkNrrdGeometry(path);
     LabelImageType::Pointer img = readItkImage<LabelImageType>(path, progress);
     LabelMap m;
     m.grid = gridOf<LabelImageType>(img);
@@ -519,6 +547,7 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress) {
     for (int value = 1; value < 65536; ++value)
         if (present[std::size_t(value)])
             m.segments.push_back(Segment{value, "label " + std::to_string(value), paletteColor(value)});
+    applySlicerSegments(m, nrrd.keyValues, path);
     return m;
 }
 

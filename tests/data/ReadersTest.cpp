@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 
 #include "app/common/InfoReport.h"
 #include "app/common/Study.h"
@@ -143,6 +144,37 @@ TEST(VolumeFiles, ForeignFileIsRefusedWithItsName) {
     EXPECT_THROW(io::readVolumeFile(sharedData("does-not-exist.nii.gz")), InputError);
 }
 
+TEST(LabelMaps, SlicerSegNrrdNamesColoursAndValues) {
+    // A segmentation as 3D Slicer writes it: one layer, segment fields in key:=value lines.
+    const std::string path = test::outputDir() + "/two-organs.seg.nrrd";
+    {
+        std::ofstream f(path, std::ios::binary);
+        f << "NRRD0004\ntype: unsigned char\ndimension: 3\nspace: left-posterior-superior\nsizes: 4 3 2\n"
+             "space directions: (2,0,0) (0,2,0) (0,0,3)\nspace origin: (-10,20,30)\nencoding: raw\n"
+             "Segment0_ID:=Segment_1\nSegment0_Name:=kidney tumour\nSegment0_Color:=1 0.5 0\n"
+             "Segment0_LabelValue:=3\nSegment0_Layer:=0\n"
+             "Segment1_ID:=Segment_2\nSegment1_Name:=renal artery\nSegment1_Color:=0.2 0.2 1\n"
+             "Segment1_LabelValue:=7\nSegment1_Layer:=0\n\n";
+        std::string voxels(24, '\0');
+        voxels[0] = 3;
+        voxels[1] = 3;
+        voxels[23] = 7;
+        f << voxels;
+    }
+    const LabelMap m = io::readLabelMap(path);
+    ASSERT_EQ(m.segments.size(), 2u);
+    EXPECT_EQ(m.segments[0].value, 3);
+    EXPECT_EQ(m.segments[0].name, "kidney tumour");
+    EXPECT_EQ(m.segments[0].color, (std::array<uint8_t, 3>{255, 128, 0}));
+    EXPECT_EQ(m.segments[1].name, "renal artery");
+    EXPECT_EQ(m.segments[1].color, (std::array<uint8_t, 3>{51, 51, 255}));
+    EXPECT_NEAR(m.grid.origin.x, -10, 1e-9);
+    EXPECT_NEAR(m.grid.spacing.z, 3, 1e-9);
+    const auto stats = seg::segmentStats(m);
+    EXPECT_EQ(stats[0].voxels, 2u);
+    EXPECT_NEAR(stats[0].centroidLps.x, -9, 1e-9);  // voxels i = 0, 1 at x = -10, -8
+}
+
 TEST(Meshes, FootbonesPly) {
     const Mesh m = io::readMesh(sharedData("meshes/footbones.ply"));
     EXPECT_EQ(m.vertices.size(), 2154u);
@@ -188,6 +220,42 @@ TEST(Study, LabelsOnAnotherGridAreResampled) {
     EXPECT_TRUE(s.labels->grid.sameAs(s.volume.grid));
     EXPECT_TRUE(std::any_of(s.notices.begin(), s.notices.end(),
                             [](const std::string& n) { return n.find("resampled") != std::string::npos; }));
+}
+
+TEST(Study, FlippedNiftiLabelsLandOnTheirOrgans) {
+    // The label map stores its rows flipped against the DICOM series; its affine says so. After
+    // resampling onto the CT grid every organ's LPS centroid must be where ITK puts it in the
+    // NIfTI itself, and the liver must lie in the patient's right.
+    app::StudyRequest r;
+    r.dicomFolder = sharedData("ct/totalseg-abdomen-j2k");
+    r.labelsFile = sharedData("labels/totalseg-abdomen-j2k-seg.nii.gz");
+    r.labelNames = sharedData("labels/totalsegmentator-v2-total-names.tsv");
+    const app::Study s = app::loadStudy(r);
+    ASSERT_TRUE(s.labels && s.labelsAsStored);
+    const auto stored = seg::segmentStats(*s.labelsAsStored);
+    const auto onCt = seg::segmentStats(*s.labels);
+    ASSERT_EQ(stored.size(), onCt.size());
+    int compared = 0;
+    for (std::size_t i = 0; i < stored.size(); ++i) {
+        if (stored[i].voxels < 1000) continue;
+        EXPECT_LT(length(stored[i].centroidLps - onCt[i].centroidLps), 1.0) << s.labels->segments[i].name;
+        ++compared;
+    }
+    EXPECT_GE(compared, 4);
+    const Segment* liver = nullptr;
+    const Segment* spleen = nullptr;
+    for (const Segment& seg : s.labels->segments) {
+        if (seg.name == "liver") liver = &seg;
+        if (seg.name == "spleen") spleen = &seg;
+    }
+    ASSERT_TRUE(liver && spleen);
+    auto centroidOf = [&](int value) {
+        for (const auto& st : onCt)
+            if (st.value == value) return st.centroidLps;
+        return Vec3{};
+    };
+    EXPECT_LT(centroidOf(liver->value).x, 0) << "the liver lies in the patient's right (LPS x < 0)";
+    EXPECT_GT(centroidOf(spleen->value).x, 0) << "the spleen in the left";
 }
 
 TEST(Study, ProbeIsTrilinearHu) {
