@@ -8,6 +8,7 @@
 #include "io/data/Error.h"
 #include "render/Stages.h"
 #include "render/gl/GlObjects.h"
+#include "render/OffscreenTarget.h"
 #include "render/passes/Passes.h"
 
 namespace cv::render {
@@ -80,6 +81,8 @@ struct Renderer::Impl {
     bool timing = false;
     PassCounts counts;
     PassTimings timings;
+    std::unique_ptr<OffscreenTarget> scaled;  // for frames shown at another size
+    int scaledWidth = 0, scaledHeight = 0;
 
     bool needsProximity() const {
         return settings.importance == ImportanceMode::Distance && plan.focusSurface >= 0;
@@ -208,6 +211,22 @@ void Renderer::render(unsigned framebuffer) {
     d.composite.run(camera(), d.settings, d.plan, d.targets, framebuffer);
     ++d.counts.composite;
     d.dirty &= ~kStageComposite;
+}
+
+void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
+    Impl& d = *impl_;
+    if (outputWidth == d.width && outputHeight == d.height) {
+        render(framebuffer);
+        return;
+    }
+    if (!d.scaled || d.scaledWidth != d.width || d.scaledHeight != d.height) {
+        d.scaled = std::make_unique<OffscreenTarget>(d.width, d.height);
+        d.scaledWidth = d.width;
+        d.scaledHeight = d.height;
+    }
+    render(d.scaled->framebuffer());
+    glBlitNamedFramebuffer(d.scaled->framebuffer(), framebuffer, 0, 0, d.width, d.height, 0, 0, outputWidth,
+                           outputHeight, GL_COLOR_BUFFER_BIT, GL_LINEAR);
 }
 
 std::optional<Vec3> Renderer::focusHitAt(int x, int y) {

@@ -72,6 +72,9 @@ public:
 
     // Runs the dirty stages and composites into `framebuffer` (a GL framebuffer name).
     void render(unsigned framebuffer);
+    // The same, shown at outputWidth x outputHeight pixels of `framebuffer`: when that differs from
+    // the viewport (a reduced resolution while the camera moves) the frame is scaled up linearly.
+    void render(unsigned framebuffer, int outputWidth, int outputHeight);
 
     // Focus layer hit under pixel (x, y), origin top-left; empty where the focus layer misses.
     // Re-extracts first if the layers are out of date. One texel is read back.

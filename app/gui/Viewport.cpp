@@ -15,6 +15,12 @@ Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent) {
     setMouseTracking(true);
     setMinimumSize(320, 240);
     setFocusPolicy(Qt::StrongFocus);
+    settle_.setSingleShot(true);
+    settle_.setInterval(kSettleMs);
+    connect(&settle_, &QTimer::timeout, this, [this] {
+        moving_ = false;
+        update();
+    });
 }
 
 Viewport::~Viewport() {
@@ -53,7 +59,9 @@ void Viewport::initializeGL() {
 void Viewport::resizeGL(int, int) { update(); }
 
 bool Viewport::applySettings() {
-    renderer_->setViewport(int(width() * devicePixelRatioF()), int(height() * devicePixelRatioF()));
+    const double scale = moving_ ? 0.5 : 1.0;  // progressive: fewer rays while the camera moves
+    renderer_->setViewport(std::max(1, int(width() * devicePixelRatioF() * scale)),
+                           std::max(1, int(height() * devicePixelRatioF() * scale)));
     try {
         if (study_) provideLayerData(*renderer_, settings_, *study_);
         renderer_->setSettings(settings_);
@@ -76,7 +84,9 @@ void Viewport::paintGL() {
             volumeDirty_ = false;
         }
         applySettings();
-        renderer_->render(defaultFramebufferObject());
+        const int w = int(width() * devicePixelRatioF()), h = int(height() * devicePixelRatioF());
+        renderer_->render(defaultFramebufferObject(), w, h);
+        lastRenderSize_ = QSize(renderer_->width(), renderer_->height());
         renderedVolume_ = renderer_->hasVolume();
         emit frameRendered();
     } catch (const std::exception& e) {
@@ -91,7 +101,7 @@ QPoint Viewport::toPixels(QPoint p) const {
 }
 
 bool Viewport::moveHotspotTo(QPoint widgetPos) {
-    if (!renderer_ || !renderer_->hasVolume()) return false;
+    if (!renderer_ || !renderer_->hasVolume() || moving_) return false;
     makeCurrent();
     const QPoint px = toPixels(widgetPos);
     std::optional<Vec3> hit;
@@ -110,7 +120,7 @@ bool Viewport::moveHotspotTo(QPoint widgetPos) {
 }
 
 void Viewport::reportCursor(QPoint widgetPos) {
-    if (!renderer_ || !renderer_->hasVolume() || !study_) return;
+    if (!renderer_ || !renderer_->hasVolume() || !study_ || moving_) return;
     makeCurrent();
     const QPoint px = toPixels(widgetPos);
     render::PixelProbe probe;
@@ -158,6 +168,8 @@ void Viewport::mouseMoveEvent(QMouseEvent* e) {
         s.camera = dragCamera_;
         s.camera.azimuthDeg -= d.x() * 0.4;
         s.camera.elevationDeg = std::clamp(dragCamera_.elevationDeg + d.y() * 0.4, -89.0, 89.0);
+        moving_ = true;
+        settle_.start();
         setSettings(s);
         return;
     }
@@ -170,8 +182,11 @@ void Viewport::wheelEvent(QWheelEvent* e) {
     render::ViewSettings s = settings_;
     if (e->modifiers() & Qt::ControlModifier)
         s.radiusMm = std::clamp(s.radiusMm * std::pow(1.1, steps), 1.0, 1000.0);
-    else
+    else {
         s.camera.zoom = std::clamp(s.camera.zoom * std::pow(1.1, steps), 0.2, 20.0);
+        moving_ = true;
+        settle_.start();
+    }
     setSettings(s);
 }
 

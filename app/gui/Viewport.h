@@ -4,6 +4,7 @@
 #pragma once
 
 #include <QOpenGLWidget>
+#include <QTimer>
 
 #include <memory>
 #include <optional>
@@ -30,6 +31,11 @@ public:
     // How many passes of each kind have run (for tests and the status bar).
     render::PassCounts passCounts() const;
     bool hasRenderedVolume() const { return renderedVolume_; }
+    // While the camera moves, frames are extracted at half resolution; full resolution returns
+    // kSettleMs after the last move.
+    bool isMovingCamera() const { return moving_; }
+    QSize lastRenderSize() const { return lastRenderSize_; }
+    static constexpr int kSettleMs = 200;
     QString graphicsError() const { return graphicsError_; }
 
 signals:
@@ -65,6 +71,9 @@ private:
     std::optional<QPoint> dragStart_;
     render::CameraSettings dragCamera_;
     QString graphicsError_;
+    bool moving_ = false;
+    QTimer settle_;
+    QSize lastRenderSize_;
 };
 
 }  // namespace cv::app

@@ -86,8 +86,15 @@ TEST_F(GuiTest, DragRotatesAndReextracts) {
     QApplication::sendEvent(v, &move);
     QTest::mouseRelease(v, Qt::LeftButton, Qt::NoModifier, c + QPoint(60, 0));
     EXPECT_NE(v->settings().camera.azimuthDeg, 0);
+    EXPECT_TRUE(v->isMovingCamera());
     v->grabFramebuffer();
     EXPECT_GT(v->passCounts().extraction, extractions);
+    // Progressive: half resolution while moving, full resolution once the camera has settled.
+    const QSize full(int(v->width() * v->devicePixelRatioF()), int(v->height() * v->devicePixelRatioF()));
+    EXPECT_EQ(v->lastRenderSize(), full / 2);
+    ASSERT_TRUE(waitFor([&] { return !v->isMovingCamera(); }, 5000));
+    v->grabFramebuffer();
+    EXPECT_EQ(v->lastRenderSize(), full);
 }
 
 TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
