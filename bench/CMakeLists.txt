@@ -1,0 +1,18 @@
+# Benchmarks print figures; they are not tests. scripts/bench.sh runs both and prints the ratios.
+add_library(cv_bench_volume STATIC BenchVolume.cpp)
+target_link_libraries(cv_bench_volume PUBLIC cv_io PRIVATE cv_warnings)
+target_compile_definitions(cv_bench_volume PUBLIC CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}")
+
+add_executable(clearview-bench clearview_bench.cpp)
+target_link_libraries(clearview-bench PRIVATE cv_bench_volume cv_render nlohmann_json::nlohmann_json cv_warnings)
+
+# The peer: VTK's GPU ray-caster (non-Qt modules only).
+find_package(VTK COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2 RenderingVolume
+             RenderingVolumeOpenGL2 OPTIONAL_COMPONENTS RenderingUI)
+if(TARGET VTK::RenderingVolumeOpenGL2)
+    add_executable(vtk-peer vtk_peer.cpp)
+    target_link_libraries(vtk-peer PRIVATE cv_bench_volume VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore
+                          VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2
+                          nlohmann_json::nlohmann_json)
+    vtk_module_autoinit(TARGETS vtk-peer MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+endif()

@@ -1,0 +1,115 @@
+// The peer: VTK's vtkGPUVolumeRayCastMapper in isosurface blend mode on the same volumes,
+// viewport, iso-values and GL implementation (VTK's X window; run under Xvfb without a display),
+// sample distance equal to ClearView's (half the smallest voxel spacing). Non-Qt VTK modules only.
+// Prints median frame times of an orbit about the patient's long axis; JSON to argv[1].
+#include <vtkCamera.h>
+#include <vtkColorTransferFunction.h>
+#include <vtkContourValues.h>
+#include <vtkGPUVolumeRayCastMapper.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPiecewiseFunction.h>
+#include <vtkPointData.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkShortArray.h>
+#include <vtkVolume.h>
+#include <vtkVolumeProperty.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "BenchVolume.h"
+
+namespace {
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const std::string out = argc > 1 ? argv[1] : "bench-vtk.json";
+    const std::string data = argc > 2 ? argv[2] : CLEARVIEW_SHARED_DATA;
+    nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+    try {
+        const cv::Volume ge = cv::bench::loadGeHead(data);
+        const cv::Volume cube = cv::bench::makeCube512(data);
+        std::printf("%-18s %-10s %6s %12s\n", "volume", "size", "isos", "VTK frame ms");
+        for (const auto& [name, v] : {std::pair<const char*, const cv::Volume*>{"512^3", &cube}, {"ge-head", &ge}}) {
+            vtkNew<vtkImageData> image;
+            image->SetDimensions(v->grid.dims[0], v->grid.dims[1], v->grid.dims[2]);
+            image->SetSpacing(v->grid.spacing.x, v->grid.spacing.y, v->grid.spacing.z);
+            image->SetOrigin(v->grid.origin.x, v->grid.origin.y, v->grid.origin.z);
+            image->SetDirectionMatrix(v->grid.direction.m[0][0], v->grid.direction.m[0][1], v->grid.direction.m[0][2],
+                                      v->grid.direction.m[1][0], v->grid.direction.m[1][1], v->grid.direction.m[1][2],
+                                      v->grid.direction.m[2][0], v->grid.direction.m[2][1], v->grid.direction.m[2][2]);
+            vtkNew<vtkShortArray> scalars;
+            scalars->SetArray(const_cast<int16_t*>(v->voxels.data()), vtkIdType(v->voxels.size()), 1);
+            image->GetPointData()->SetScalars(scalars);
+            for (const auto& [w, h] : {std::pair{800, 600}, std::pair{1600, 1200}})
+                for (int isos : {1, 2}) {
+                    vtkNew<vtkGPUVolumeRayCastMapper> mapper;
+                    mapper->SetInputData(image);
+                    mapper->SetBlendModeToIsoSurface();
+                    mapper->SetAutoAdjustSampleDistances(false);
+                    mapper->SetSampleDistance(float(0.5 * std::min({v->grid.spacing.x, v->grid.spacing.y, v->grid.spacing.z})));
+                    vtkNew<vtkColorTransferFunction> color;
+                    color->AddRGBPoint(-500, 0.9, 0.7, 0.6);
+                    color->AddRGBPoint(300, 1.0, 1.0, 0.9);
+                    vtkNew<vtkPiecewiseFunction> opacity;
+                    opacity->AddPoint(-1024, isos == 2 ? 0.3 : 1.0);
+                    opacity->AddPoint(3071, 1.0);
+                    vtkNew<vtkVolumeProperty> property;
+                    property->SetColor(color);
+                    property->SetScalarOpacity(opacity);
+                    property->ShadeOn();
+                    property->SetInterpolationTypeToLinear();
+                    property->GetIsoSurfaceValues()->SetValue(0, -500);
+                    if (isos == 2) property->GetIsoSurfaceValues()->SetValue(1, 300);
+                    vtkNew<vtkVolume> volume;
+                    volume->SetMapper(mapper);
+                    volume->SetProperty(property);
+                    vtkNew<vtkRenderer> renderer;
+                    renderer->AddVolume(volume);
+                    vtkNew<vtkRenderWindow> window;
+                    window->SetSize(w, h);
+                    window->SetMultiSamples(0);
+                    window->AddRenderer(renderer);
+                    // Seen from the front (anterior), patient upright, as ClearView's default view.
+                    vtkCamera* cam = renderer->GetActiveCamera();
+                    const cv::Vec3 c = v->grid.centerLps();
+                    cam->SetFocalPoint(c.x, c.y, c.z);
+                    cam->SetPosition(c.x, c.y - 3 * v->grid.diagonalMm(), c.z);
+                    cam->SetViewUp(0, 0, 1);
+                    cam->SetViewAngle(30);
+                    renderer->ResetCameraClippingRange();
+                    window->Render();  // warm-up: upload and shader build
+                    std::vector<double> times;
+                    for (int f = 0; f < 3; ++f) {
+                        cam->Azimuth(15);
+                        renderer->ResetCameraClippingRange();
+                        const auto t0 = std::chrono::steady_clock::now();
+                        window->Render();
+                        window->WaitForCompletion();
+                        times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+                    }
+                    const double ms = median(times);
+                    std::printf("%-18s %4dx%-5d %6d %12.1f\n", name, w, h, isos, ms);
+                    frames.push_back({{"volume", name}, {"width", w}, {"height", h}, {"isos", isos}, {"frame_ms", ms}});
+                }
+        }
+        std::ofstream(out) << nlohmann::ordered_json{{"frames", frames}}.dump(2);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vtk-peer: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
