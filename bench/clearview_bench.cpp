@@ -79,13 +79,15 @@ int main(int argc, char** argv) {
                     r.setSettings(s);
                     r.render(target.framebuffer());  // warm-up: shader variants compile on first use
                     r.setTimingEnabled(true);
-                    std::vector<double> camera, hotspot;
+                    std::vector<double> camera, hotspot, extraction, curvature;
                     for (int f = 1; f <= 5; ++f) {
                         s.camera.azimuthDeg = 15.0 * f;  // orbit about the patient's long axis
                         r.setSettings(s);
                         r.render(target.framebuffer());
                         const auto t = r.lastTimings();
                         camera.push_back(t.extractionMs + t.curvatureMs + t.compositeMs);
+                        extraction.push_back(t.extractionMs);  // ray-march, normals, meshes
+                        curvature.push_back(t.curvatureMs);
                     }
                     for (int m = 0; m < 20; ++m) {
                         s.focusPoint = s.focusPoint + Vec3{0.5, 0, 0.5};
@@ -95,9 +97,11 @@ int main(int argc, char** argv) {
                     }
                     r.setTimingEnabled(false);
                     const double c = median(camera), hs = median(hotspot);
-                    std::printf("%-18s %4dx%-5d %6d %12.1f %12.2f %8.1f\n", name, w, h, n, c, hs, c / hs);
+                    std::printf("%-18s %4dx%-5d %6d %12.1f %12.2f %8.1f   (extraction %.0f, curvature %.0f)\n", name,
+                                w, h, n, c, hs, c / hs, median(extraction), median(curvature));
                     report.push_back({{"volume", name}, {"width", w}, {"height", h}, {"layers", n},
-                                      {"camera_ms", c}, {"hotspot_ms", hs}});
+                                      {"camera_ms", c}, {"hotspot_ms", hs}, {"extraction_ms", median(extraction)},
+                                      {"curvature_ms", median(curvature)}});
                 }
         }
         std::printf("peak memory: %.0f MB\n", peakRssMb());
