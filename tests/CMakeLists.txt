@@ -41,7 +41,7 @@ gtest_discover_tests(cv_cli_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
 if(TARGET cv_gui)
     set(CMAKE_AUTOMOC ON)
     add_executable(cv_gui_tests app/GuiTest.cpp)
-    target_link_libraries(cv_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
+    target_link_libraries(cv_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings GTest::gtest)
     # Without a DISPLAY the binary re-runs itself under xvfb-run (tests/app/GuiTest.cpp).
     find_program(XVFB_RUN xvfb-run REQUIRED)
     gtest_discover_tests(cv_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)

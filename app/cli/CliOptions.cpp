@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "app/common/Session.h"
 #include "io/data/Error.h"
 
 namespace cv::app {
@@ -94,7 +95,31 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bo
 
 CliOptions parseCommandLine(const std::vector<std::string>& args) {
     CliOptions o;
+    // A session file gives the starting point; the options below override it.
+    for (std::size_t i = 0; i + 1 < args.size(); ++i)
+        if (args[i] == "--session") o.sessionIn = args[i + 1];
+    bool hotspotFromSession = false;
+    if (!o.sessionIn.empty()) {
+        const Session s = readSession(o.sessionIn);
+        o.study = s.study;
+        o.view = s.view;
+        o.width = s.width;
+        o.height = s.height;
+        o.radiusGiven = true;
+        if (s.view.hasFocusPoint) {
+            o.hotspotLps = s.view.focusPoint;
+            hotspotFromSession = true;
+        }
+        o.layerColorGiven.assign(o.view.layers.size(), true);
+    }
+    auto newInput = [&o] {  // an input on the command line replaces the session's
+        o.study.dicomFolder.clear();
+        o.study.volumeFile.clear();
+        o.study.sample.clear();
+        o.study.series.clear();
+    };
     std::vector<render::Layer> layers;
+    std::vector<bool> layerColorGiven;
     bool presetGiven = false;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
@@ -104,17 +129,27 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         };
         auto number = [&]() { return parseNumber(a, value()); };
         if (a == "--help" || a == "-h") o.help = true;
-        else if (a == "--dicom") o.study.dicomFolder = value();
-        else if (a == "--series") o.study.series = value();
-        else if (a == "--volume") o.study.volumeFile = value();
+        else if (a == "--session") value();  // read above
+        else if (a == "--save-session") o.sessionOut = value();
+        else if (a == "--dicom") {
+            newInput();
+            o.study.dicomFolder = value();
+        } else if (a == "--series") o.study.series = value();
+        else if (a == "--volume") {
+            newInput();
+            o.study.volumeFile = value();
+        }
         else if (a == "--labels") o.study.labelsFile = value();
         else if (a == "--label-names") o.study.labelNames = value();
-        else if (a == "--sample") o.study.sample = value();
+        else if (a == "--sample") {
+            newInput();
+            o.study.sample = value();
+        }
         else if (a == "--context" || a == "--focus") {
             bool colorGiven = false;
             layers.push_back(parseLayerSpec(value(), a == "--focus" ? render::LayerRole::Focus : render::LayerRole::Context,
                                             &colorGiven));
-            o.layerColorGiven.push_back(colorGiven);
+            layerColorGiven.push_back(colorGiven);
         }
         else if (a == "--preset") {
             if (value() != "skin-bone") throw UsageError("--preset: the preset is skin-bone");
@@ -122,9 +157,12 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         } else if (a == "--hotspot") {
             const auto v = parseNumbers(a, value(), 2);
             o.hotspotPixel = std::array<int, 2>{int(std::lround(v[0])), int(std::lround(v[1]))};
+            if (hotspotFromSession) o.hotspotLps.reset();
+            hotspotFromSession = false;
         } else if (a == "--hotspot-lps") {
             const auto v = parseNumbers(a, value(), 3);
             o.hotspotLps = Vec3{v[0], v[1], v[2]};
+            hotspotFromSession = false;
         } else if (a == "--radius") {
             o.view.radiusMm = number();
             o.radiusGiven = true;
@@ -193,10 +231,14 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         if (int(layers.size()) > render::ViewSettings::kMaxLayers)
             throw UsageError("at most " + std::to_string(render::ViewSettings::kMaxLayers) + " layers");
         o.view.layers = layers;
+        o.layerColorGiven = layerColorGiven;
+    } else if (presetGiven) {
+        o.view.layers = render::skinBonePreset().layers;
+        o.layerColorGiven.assign(o.view.layers.size(), true);
     }
     if (o.hotspotPixel && o.hotspotLps) throw UsageError("give --hotspot or --hotspot-lps, not both");
-    if (!o.info && !o.help && o.outPng.empty() && !o.timing && o.measures.empty())
-        throw UsageError("nothing to do: give --out FILE.png, --info, --timing or --measure");
+    if (!o.info && !o.help && o.outPng.empty() && !o.timing && o.measures.empty() && o.sessionOut.empty())
+        throw UsageError("nothing to do: give --out FILE.png, --info, --timing, --measure or --save-session");
     return o;
 }
 
@@ -216,6 +258,8 @@ View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL 
          --light-offset X,Y,Z (mm from the eye; default 0: light at the camera)  --ambient KA
          --debug-view off|positions|normals|curvature|importance [--debug-layer I]
 Output:  --out FILE.png [--force] [--transparent]
+Session: --session FILE.json (every setting; options given here override it)
+         --save-session FILE.json (every setting of this run, the hotspot as placed)
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]
          --measure X,Y ...
 Exit:    0 success, 2 bad usage, 3 bad input or output, 4 graphics failure.

@@ -30,8 +30,11 @@ struct CliOptions {
     int frames = 0, hotspotFrames = 0;
     std::vector<std::array<int, 2>> measures;
     bool help = false;
+    std::string sessionIn;   // --session: every setting from this file, the command line overriding
+    std::string sessionOut;  // --save-session
 };
 
+// Throws UsageError for bad usage, InputError for a session file that cannot be read.
 CliOptions parseCommandLine(const std::vector<std::string>& args);
 const char* usageText();
 

@@ -12,6 +12,7 @@
 #include "app/common/InfoReport.h"
 #include "app/common/LayerData.h"
 #include "app/common/OutputPolicy.h"
+#include "app/common/Session.h"
 #include "app/common/Study.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
@@ -146,6 +147,7 @@ int run(const std::vector<std::string>& args) {
         return 0;
     }
     if (!o.outPng.empty()) app::checkOutputPath(o.outPng, study.inputFolders, o.force);
+    if (!o.sessionOut.empty()) app::checkOutputPath(o.sessionOut, study.inputFolders, o.force);
 
     render::ViewSettings s = o.view;
     app::resolveSegmentLayers(s, study, o.layerColorGiven);
@@ -170,6 +172,15 @@ int run(const std::vector<std::string>& args) {
             throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
         render::writePng(o.outPng, image);
         std::cerr << "wrote " << o.outPng << "\n";
+    }
+    if (!o.sessionOut.empty()) {
+        app::Session session;
+        session.study = o.study;
+        session.view = s;  // the hotspot as placed, so the session reproduces these pixels
+        session.width = o.width;
+        session.height = o.height;
+        app::writeSession(o.sessionOut, session, o.force);
+        std::cerr << "wrote " << o.sessionOut << "\n";
     }
     if (!report.is_null()) std::cout << report.dump(2) << "\n";
     return 0;

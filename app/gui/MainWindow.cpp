@@ -18,6 +18,7 @@
 #include <cmath>
 
 #include "app/common/OutputPolicy.h"
+#include "app/common/Session.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/Viewport.h"
 #include "io/data/Error.h"
@@ -66,6 +67,16 @@ void MainWindow::buildMenus() {
                        [this] { openStudy(StudyRequest{"", "", "", "", "", "head"}); });
     samples->addAction("&Abdomen CT with organ labels", this,
                        [this] { openStudy(StudyRequest{"", "", "", "", "", "abdomen"}); });
+    file->addSeparator();
+    file->addAction("Open Sessio&n...", this, [this] {
+        const QString f = QFileDialog::getOpenFileName(this, "Open session", {}, "ClearView sessions (*.json)");
+        if (!f.isEmpty()) openSession(f);
+    });
+    file->addAction("Save Sessi&on...", this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, "Save session", "clearview-session.json",
+                                                       "ClearView sessions (*.json)");
+        if (!f.isEmpty()) saveSession(f);
+    });
     file->addSeparator();
     QAction* save = file->addAction("Save &Image...", this, &MainWindow::saveImage);
     save->setShortcut(QKeySequence::Save);
@@ -233,6 +244,35 @@ void MainWindow::openStudy(const StudyRequest& request) {
     }));
 }
 
+void MainWindow::openSession(const QString& path) {
+    try {
+        const Session s = readSession(path.toStdString());
+        pendingView_ = s.view;
+        openStudy(s.study);
+    } catch (const std::exception& e) {
+        showError("Cannot open the session", QString::fromStdString(e.what()));
+        emit loadFailed(lastError_);
+    }
+}
+
+bool MainWindow::saveSession(const QString& path) {
+    Session s;
+    s.study = current_;
+    s.view = viewport_->settings();
+    s.width = int(viewport_->width() * viewport_->devicePixelRatioF());
+    s.height = int(viewport_->height() * viewport_->devicePixelRatioF());
+    try {
+        // The file dialog has already asked before replacing a file.
+        checkOutputPath(path.toStdString(), study_ ? study_->inputFolders : std::vector<std::string>{}, true);
+        writeSession(path.toStdString(), s, true);
+        statusBar()->showMessage("Saved " + path, 5000);
+        return true;
+    } catch (const std::exception& e) {
+        showError("Cannot save the session", QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
 bool MainWindow::isLoading() const { return watcher_.isRunning(); }
 
 void MainWindow::cancelLoading() {
@@ -245,10 +285,12 @@ void MainWindow::onLoadFinished() {
     statusBar()->clearMessage();
     const LoadResult result = watcher_.result();
     if (result.cancelled) {
+        pendingView_.reset();
         statusBar()->showMessage("Loading cancelled", 4000);
         return;
     }
     if (!result.study) {
+        pendingView_.reset();
         showError("Cannot open the study", result.error);
         emit loadFailed(lastError_);
         return;
@@ -256,8 +298,10 @@ void MainWindow::onLoadFinished() {
     const std::shared_ptr<Study> loaded = result.study;
     layers_->setStudy(nullptr);  // it points into the study being replaced
     study_ = loaded;
+    current_ = pending_;
     render::ViewSettings s = render::skinBonePreset();
     s.radiusMm = std::round(0.15 * study_->volume.grid.diagonalMm());
+    if (pendingView_) s = *std::exchange(pendingView_, std::nullopt);
     viewport_->setStudy(study_);
     viewport_->setSettings(s);
     layers_->setStudy(study_.get());

@@ -6,6 +6,7 @@
 #include <QMainWindow>
 
 #include <atomic>
+#include <optional>
 #include <memory>
 
 #include "app/common/Study.h"
@@ -38,6 +39,10 @@ public:
     // Starts loading in the background; the current study stays shown until the new one is
     // complete. A failure shows a dialog and keeps the previous state.
     void openStudy(const StudyRequest& request);
+    // Opens a session file: its study, then its settings once the study is loaded. Dialog on error.
+    void openSession(const QString& path);
+    // Writes the current study request and settings; false (with a dialog) if refused.
+    bool saveSession(const QString& path);
     bool isLoading() const;
     void cancelLoading();
 
@@ -77,6 +82,8 @@ private:
     QFutureWatcher<LoadResult> watcher_;
     std::shared_ptr<std::atomic<bool>> cancelFlag_;
     StudyRequest pending_;
+    StudyRequest current_;
+    std::optional<render::ViewSettings> pendingView_;  // from a session, applied after loading
     QString lastError_;
     bool syncing_ = false;
 };

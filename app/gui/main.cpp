@@ -1,5 +1,6 @@
 // clearview: the ClearView desktop application.
 //   clearview [FOLDER|FILE] [--labels FILE] [--label-names FILE] [--sample head|abdomen]
+//             [--session FILE.json]
 // With no argument it opens the bundled sample head CT. For tests and scripts:
 //   --screenshot FILE.png  saves the first frame that shows the study, then quits.
 #include <QApplication>
@@ -24,7 +25,7 @@ int main(int argc, char** argv) {
     QApplication::setApplicationName("ClearView");
 
     cv::app::StudyRequest request;
-    QString screenshot;
+    QString screenshot, session;
     const QStringList args = QApplication::arguments();
     for (int i = 1; i < args.size(); ++i) {
         const QString& a = args[i];
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
         else if (a == "--sample") request.sample = value();
         else if (a == "--series") request.series = value();
         else if (a == "--screenshot") screenshot = QString::fromStdString(value());
+        else if (a == "--session") session = QString::fromStdString(value());
         else if (a.startsWith("--")) {
             std::cerr << "clearview: unknown option " << a.toStdString() << "\n";
             return 2;
@@ -49,7 +51,8 @@ int main(int argc, char** argv) {
 
     cv::app::MainWindow window;
     window.show();
-    window.openStudy(request);
+    if (session.isEmpty()) window.openStudy(request);
+    else window.openSession(session);
 
     // Both live until main returns, longer than every connection below.
     int status = 1;

@@ -234,6 +234,50 @@ TEST(Cli, HotspotClearsOnlyInsideTheSphere) {
     EXPECT_GT(toSkin, 20);
 }
 
+TEST(Cli, SessionRoundTripGivesIdenticalPixels) {
+    const fs::path first = scratch("session-a.png"), second = scratch("session-b.png"), session = scratch("s.json");
+    const Result a = runCli({"--sample", "abdomen", "--context", "iso:-500", "--focus", "segment:liver,shader=gooch",
+                             "--focus", "iso:200,shader=bone", "--hotspot", "150,60", "--radius", "120", "--rotate", "20,5",
+                             "--importance", "view-distance", "--border", "0.6", "--size", "300x220", "--out",
+                             first.string(), "--save-session", session.string()});
+    ASSERT_EQ(a.status, 0) << a.err;
+    const Result b = runCli({"--session", session.string(), "--out", second.string()});
+    ASSERT_EQ(b.status, 0) << b.err;
+    const render::RgbaImage x = render::readPng(first.string()), y = render::readPng(second.string());
+    EXPECT_EQ(x.width, 300);
+    EXPECT_EQ(x.pixels, y.pixels) << "restoring a session reproduces the same pixels";
+    // Options on the command line override the session.
+    const fs::path third = scratch("session-c.png");
+    ASSERT_EQ(runCli({"--session", session.string(), "--size", "200x100", "--out", third.string()}).status, 0);
+    EXPECT_EQ(render::readPng(third.string()).width, 200);
+    const json j = json::parse(std::ifstream(session));
+    EXPECT_EQ(j["version"], 1);
+    EXPECT_EQ(j["input"]["sample"], "abdomen");
+    EXPECT_EQ(j["layers"][1]["name"], "liver");
+    EXPECT_FALSE(j["hotspot_lps"].is_null());
+}
+
+TEST(Cli, BrokenSessionFilesAreRefused) {
+    const std::pair<const char*, const char*> cases[] = {
+        {"truncated.json", "{\"version\": 1, \"layers\": [{\"role\": \"cont"},
+        {"version.json", "{\"version\": 99}"},
+        {"types.json", "{\"version\": 1, \"radius_mm\": \"wide\"}"},
+        {"names.json", "{\"version\": 1, \"importance\": \"beauty\"}"},
+        {"range.json", "{\"version\": 1, \"radius_mm\": -4}"},
+        {"array.json", "[1, 2, 3]"},
+    };
+    for (const auto& [name, text] : cases) {
+        const fs::path p = scratch(name);
+        std::ofstream(p) << text;
+        const fs::path out = scratch(std::string(name) + ".png");
+        const Result r = runCli({"--session", p.string(), "--out", out.string()});
+        EXPECT_EQ(r.status, 3) << name << ": " << r.err;
+        EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+        EXPECT_FALSE(fs::exists(out));
+    }
+    EXPECT_EQ(runCli({"--session", scratch("absent.json").string(), "--out", "x.png"}).status, 3);
+}
+
 TEST(Cli, TimingReportsMediansOfBothStages) {
     const Result r = runCli({"--timing", "--frames", "2", "--hotspot-frames", "3", "--size", "200x150"});
     ASSERT_EQ(r.status, 0) << r.err;

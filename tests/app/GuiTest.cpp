@@ -15,6 +15,8 @@
 #include <QListWidget>
 
 #include "app/gui/MainWindow.h"
+#include "render/Stages.h"
+#include "support/ImageCompare.h"
 #include "app/gui/Viewport.h"
 
 namespace cv::app {
@@ -127,6 +129,36 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
     liver->setCheckState(Qt::Unchecked);
     EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);
+}
+
+TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
+    openHead();
+    Viewport* v = window->viewport();
+    render::ViewSettings s = v->settings();
+    s.camera.azimuthDeg = 35;
+    s.radiusMm = 31;
+    s.hasFocusPoint = true;
+    s.focusPoint = window->study()->volume.grid.centerLps();
+    s.layers[0].shader = render::SurfaceShader::Gooch;
+    v->setSettings(s);
+    const QImage before = v->grabFramebuffer();
+    const QString path = QString::fromStdString(test::outputDir()) + "/gui-session.json";
+    ASSERT_TRUE(window->saveSession(path)) << window->lastError().toStdString();
+
+    MainWindow other;
+    other.resize(window->size());
+    other.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&other));
+    other.viewport()->resize(v->size());
+    QSignalSpy loaded(&other, &MainWindow::studyLoaded);
+    other.openSession(path);
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << other.lastError().toStdString();
+    EXPECT_EQ(other.viewport()->settings().camera.azimuthDeg, 35);
+    EXPECT_EQ(other.viewport()->settings().radiusMm, 31);
+    EXPECT_EQ(render::invalidatedStages(other.viewport()->settings(), s), render::kStageNone);
+    ASSERT_TRUE(waitFor([&] { return other.viewport()->hasRenderedVolume(); }));
+    ASSERT_EQ(other.viewport()->size(), v->size());
+    EXPECT_EQ(other.viewport()->grabFramebuffer(), before) << "the same pixels";
 }
 
 TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {

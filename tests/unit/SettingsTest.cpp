@@ -2,8 +2,11 @@
 #include <gtest/gtest.h>
 
 #include "app/cli/CliOptions.h"
+#include "app/common/Session.h"
 #include "io/data/Error.h"
 #include "render/Stages.h"
+
+#include <nlohmann/json.hpp>
 
 namespace cv {
 namespace {
@@ -133,6 +136,54 @@ TEST(CliOptions, RejectsBadUsage) {
         args({}),
     };
     for (const auto& a : bad) EXPECT_THROW(app::parseCommandLine(a), UsageError) << (a.empty() ? "(none)" : a[0]);
+}
+
+TEST(Session, JsonRoundTripKeepsEverySetting) {
+    app::Session s;
+    s.study.dicomFolder = "/data/ct";
+    s.study.series = "2";
+    s.study.labelsFile = "/data/seg.nii.gz";
+    s.width = 1024;
+    s.height = 512;
+    render::ViewSettings& v = s.view;
+    render::Layer vol;
+    vol.source = render::LayerSource::Volume;
+    vol.transferFunction = "ct-angio";
+    render::Layer seg;
+    seg.role = render::LayerRole::Focus;
+    seg.source = render::LayerSource::Segment;
+    seg.segments = {3, 5};
+    seg.name = "kidney_left+liver";
+    seg.shader = render::SurfaceShader::Gooch;
+    seg.color = {0.1f, 0.2f, 0.3f};
+    render::Layer mesh;
+    mesh.role = render::LayerRole::Focus;
+    mesh.source = render::LayerSource::Mesh;
+    mesh.meshPath = "/data/implant.stl";
+    v.layers = {v.layers[0], vol, seg, mesh, v.layers[1]};
+    v.camera = {render::ViewDirection::Left, 12.5, -3, 1.7};
+    v.hasFocusPoint = true;
+    v.focusPoint = {1.25, -2.5, 700.125};
+    v.radiusMm = 33;
+    v.contextWeight = 0.4;
+    v.importance = render::ImportanceMode::Distance;
+    v.distanceScaleMm = 7;
+    v.border = 0.9;
+    v.ambient = 0.1;
+    v.lightOffsetMm = {10, 20, 30};
+    v.transparentBackground = true;
+    v.stepVoxels = 0.75;
+    v.emptySpaceSkipping = false;
+    v.debugView = render::DebugView::Curvature;
+    v.debugLayer = 2;
+    const app::Session back = app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(s).dump()), "test");
+    EXPECT_EQ(back.study, s.study);
+    EXPECT_EQ(back.width, 1024);
+    EXPECT_EQ(back.view.layers, v.layers);
+    EXPECT_EQ(back.view.camera, v.camera);
+    EXPECT_TRUE(back.view.hasFocusPoint);
+    EXPECT_EQ(back.view.focusPoint.z, 700.125);
+    EXPECT_EQ(render::invalidatedStages(back.view, v), render::kStageNone) << "nothing differs";
 }
 
 TEST(CliOptions, InfoNeedsNoOutput) {

@@ -1,0 +1,33 @@
+// Sessions: every setting of a view (input paths, series, labels, layers, camera, hotspot and
+// compositing) as versioned JSON, written and read by the window and the CLI (--session,
+// --save-session). The names are those of the CLI.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "app/common/Study.h"
+#include "render/ViewSettings.h"
+
+namespace cv::app {
+
+struct Session {
+    static constexpr int kVersion = 1;
+    StudyRequest study;
+    render::ViewSettings view = render::skinBonePreset();
+    int width = 800, height = 600;
+};
+
+nlohmann::ordered_json sessionToJson(const Session& session);
+// Throws InputError naming `what` for malformed JSON, a wrong version, unknown names or values
+// out of range.
+Session sessionFromJson(const nlohmann::json& json, const std::string& what);
+
+Session readSession(const std::string& path);
+// Atomic; refuses an existing file unless overwrite.
+void writeSession(const std::string& path, const Session& session, bool overwrite);
+
+}  // namespace cv::app
