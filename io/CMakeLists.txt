@@ -10,7 +10,7 @@ find_package(DCMTK REQUIRED CONFIG)
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry IOPLY FiltersCore)
 
 find_package(ZLIB REQUIRED)
-add_library(cv_io STATIC VolumeReaders.cpp NrrdReader.cpp MeshReader.cpp SliceGeometry.cpp)
+add_library(cv_io STATIC VolumeReaders.cpp NrrdReader.cpp MeshReader.cpp SliceGeometry.cpp SecondaryCapture.cpp)
 target_link_libraries(cv_io PUBLIC cv_data PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOGeometry VTK::IOPLY
                       VTK::FiltersCore)

@@ -192,6 +192,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             if (o.width < 1 || o.height < 1 || v[0] != o.width || v[1] != o.height)
                 throw UsageError("--size: expected WxH in whole pixels, e.g. 800x600");
         } else if (a == "--out") o.outPng = value();
+        else if (a == "--dicom-sc") o.dicomSc = value();
         else if (a == "--force") o.force = true;
         else if (a == "--transparent") o.view.transparentBackground = true;
         else if (a == "--info") o.info = true;
@@ -237,7 +238,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         o.layerColorGiven.assign(o.view.layers.size(), true);
     }
     if (o.hotspotPixel && o.hotspotLps) throw UsageError("give --hotspot or --hotspot-lps, not both");
-    if (!o.info && !o.help && o.outPng.empty() && !o.timing && o.measures.empty() && o.sessionOut.empty())
+    if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && !o.timing && o.measures.empty() &&
+        o.sessionOut.empty())
         throw UsageError("nothing to do: give --out FILE.png, --info, --timing, --measure or --save-session");
     return o;
 }
@@ -257,7 +259,7 @@ View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL 
          --size WxH  --step VOXELS  --no-skip (no empty-space skipping)
          --light-offset X,Y,Z (mm from the eye; default 0: light at the camera)  --ambient KA
          --debug-view off|positions|normals|curvature|importance [--debug-layer I]
-Output:  --out FILE.png [--force] [--transparent]
+Output:  --out FILE.png [--force] [--transparent] [--dicom-sc FILE.dcm]
 Session: --session FILE.json (every setting; options given here override it)
          --save-session FILE.json (every setting of this run, the hotspot as placed)
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]

@@ -14,6 +14,7 @@
 #include "app/common/OutputPolicy.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
+#include "io/SecondaryCapture.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/PngImage.h"
@@ -148,6 +149,11 @@ int run(const std::vector<std::string>& args) {
     }
     if (!o.outPng.empty()) app::checkOutputPath(o.outPng, study.inputFolders, o.force);
     if (!o.sessionOut.empty()) app::checkOutputPath(o.sessionOut, study.inputFolders, o.force);
+    if (!o.dicomSc.empty()) {
+        if (study.volume.study.files.empty())
+            throw InputError("--dicom-sc files the image into the source study: the input must be a DICOM series");
+        app::checkOutputPath(o.dicomSc, study.inputFolders, o.force);
+    }
 
     render::ViewSettings s = o.view;
     app::resolveSegmentLayers(s, study, o.layerColorGiven);
@@ -166,12 +172,25 @@ int run(const std::vector<std::string>& args) {
     renderer.render(target.framebuffer());
     if (!o.measures.empty()) report["measures"] = runMeasures(o, renderer, s);
 
-    if (!o.outPng.empty()) {
+    if (!o.outPng.empty() || !o.dicomSc.empty()) {
         render::RgbaImage image = target.read();
         if (const GLenum err = glGetError(); err != GL_NO_ERROR)
             throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
-        render::writePng(o.outPng, image);
-        std::cerr << "wrote " << o.outPng << "\n";
+        if (!o.outPng.empty()) {
+            render::writePng(o.outPng, image);
+            std::cerr << "wrote " << o.outPng << "\n";
+        }
+        if (!o.dicomSc.empty()) {
+            io::CaptureImage capture{image.width, image.height, {}};
+            capture.rgb.reserve(std::size_t(image.width) * image.height * 3);
+            for (std::size_t i = 0; i < image.pixels.size(); i += 4) {
+                const double a = image.pixels[i + 3] / 255.0;  // over the background colour
+                for (int c = 0; c < 3; ++c)
+                    capture.rgb.push_back(uint8_t(std::lround(image.pixels[i + c] * a + s.background[std::size_t(c)] * 255 * (1 - a))));
+            }
+            io::writeSecondaryCapture(o.dicomSc, capture, study.volume.study.files.front(), "ClearView", o.force);
+            std::cerr << "wrote " << o.dicomSc << "\n";
+        }
     }
     if (!o.sessionOut.empty()) {
         app::Session session;

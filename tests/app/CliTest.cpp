@@ -9,6 +9,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+
 #include "render/Camera.h"
 #include "render/PngImage.h"
 #include "support/ImageCompare.h"
@@ -276,6 +279,44 @@ TEST(Cli, BrokenSessionFilesAreRefused) {
         EXPECT_FALSE(fs::exists(out));
     }
     EXPECT_EQ(runCli({"--session", scratch("absent.json").string(), "--out", "x.png"}).status, 3);
+}
+
+TEST(Cli, DicomSecondaryCaptureInTheSourceStudy) {
+    const fs::path png = scratch("sc.png"), dcm = scratch("sc.dcm");
+    const Result r = runCli({"--size", "160x120", "--out", png.string(), "--dicom-sc", dcm.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    DcmFileFormat sc, source;
+    ASSERT_TRUE(sc.loadFile(dcm.c_str()).good());
+    ASSERT_TRUE(source.loadFile((std::string(CLEARVIEW_SAMPLE_DIR) + "/head/I10").c_str()).good());
+    auto tag = [](DcmFileFormat& f, const DcmTagKey& k) {
+        OFString v;
+        f.getDataset()->findAndGetOFStringArray(k, v);
+        return std::string(v.c_str());
+    };
+    EXPECT_EQ(tag(sc, DCM_SOPClassUID), UID_SecondaryCaptureImageStorage);
+    EXPECT_EQ(tag(sc, DCM_StudyInstanceUID), tag(source, DCM_StudyInstanceUID)) << "filed in the source study";
+    EXPECT_EQ(tag(sc, DCM_PatientID), tag(source, DCM_PatientID));
+    EXPECT_NE(tag(sc, DCM_SeriesInstanceUID), tag(source, DCM_SeriesInstanceUID)) << "a new series";
+    EXPECT_NE(tag(sc, DCM_SOPInstanceUID), tag(source, DCM_SOPInstanceUID));
+    EXPECT_EQ(tag(sc, DCM_Rows), "120");
+    EXPECT_EQ(tag(sc, DCM_Columns), "160");
+    const Uint8* pixels = nullptr;
+    unsigned long count = 0;
+    ASSERT_TRUE(sc.getDataset()->findAndGetUint8Array(DCM_PixelData, pixels, &count).good());
+    ASSERT_EQ(count, 160u * 120u * 3u);
+    const render::RgbaImage img = render::readPng(png.string());
+    for (int i = 0; i < 160 * 120; i += 97)
+        for (int c = 0; c < 3; ++c) ASSERT_EQ(pixels[3 * i + c], img.pixels[std::size_t(4 * i + c)]) << i;
+    // dciodvfy (Debian's dicom3tools) finds no error in it, where the tool is installed.
+    if (std::system("command -v dciodvfy >/dev/null 2>&1") == 0) {
+        const std::string report = dcm.string() + ".dciodvfy";
+        std::system(("dciodvfy " + quote(dcm.string()) + " >" + quote(report) + " 2>&1").c_str());
+        std::ifstream f(report);
+        const std::string text{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+        EXPECT_EQ(text.find("Error"), std::string::npos) << text;
+    }
+    // The capture files into a DICOM study: other inputs are refused.
+    EXPECT_EQ(runCli({"--sample", "abdomen", "--dicom-sc", scratch("nope.dcm").string()}).status, 3);
 }
 
 TEST(Cli, TimingReportsMediansOfBothStages) {

@@ -1,0 +1,100 @@
+#include "io/SecondaryCapture.h"
+
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <unistd.h>
+
+#include "io/data/Error.h"
+
+namespace cv::io {
+
+namespace {
+
+void copyTag(DcmDataset* from, DcmDataset* to, const DcmTagKey& key) {
+    OFString v;
+    if (from->findAndGetOFStringArray(key, v).good()) to->putAndInsertString(key, v.c_str());
+}
+
+std::string newUid() {
+    char uid[100];
+    return dcmGenerateUniqueIdentifier(uid, SITE_INSTANCE_UID_ROOT);
+}
+
+}  // namespace
+
+void writeSecondaryCapture(const std::string& path, const CaptureImage& image, const std::string& sourceFile,
+                           const std::string& seriesDescription, bool overwrite) {
+    namespace fs = std::filesystem;
+    if (!overwrite && fs::exists(path)) throw OutputError(path + ": the file exists already (use --force to replace it)");
+    DcmFileFormat source;
+    if (source.loadFile(sourceFile.c_str(), EXS_Unknown, EGL_noChange, 1024).bad())
+        throw InputError(sourceFile + ": cannot read the source study for the Secondary Capture");
+    DcmDataset* src = source.getDataset();
+
+    DcmFileFormat capture;
+    DcmDataset* ds = capture.getDataset();
+    // Patient and study: the source's, so the capture files with the study it shows.
+    for (const DcmTagKey& key : {DCM_SpecificCharacterSet, DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate,
+                                 DCM_PatientSex, DCM_StudyInstanceUID, DCM_StudyDate, DCM_StudyTime, DCM_StudyID,
+                                 DCM_AccessionNumber, DCM_ReferringPhysicianName, DCM_StudyDescription})
+        copyTag(src, ds, key);
+    for (const DcmTagKey& key : {DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate, DCM_PatientSex, DCM_StudyDate,
+                                 DCM_StudyTime, DCM_StudyID, DCM_AccessionNumber, DCM_ReferringPhysicianName})
+        if (!ds->tagExists(key)) ds->putAndInsertString(key, "");  // type 2: present, may be empty
+    if (!ds->tagExists(DCM_StudyInstanceUID)) ds->putAndInsertString(DCM_StudyInstanceUID, newUid().c_str());
+
+    char date[9], time[7];
+    const std::time_t now = std::time(nullptr);
+    std::strftime(date, sizeof date, "%Y%m%d", std::localtime(&now));
+    std::strftime(time, sizeof time, "%H%M%S", std::localtime(&now));
+    const std::string sop = newUid();
+    ds->putAndInsertString(DCM_SOPClassUID, UID_SecondaryCaptureImageStorage);
+    ds->putAndInsertString(DCM_SOPInstanceUID, sop.c_str());
+    ds->putAndInsertString(DCM_SeriesInstanceUID, newUid().c_str());
+    ds->putAndInsertString(DCM_Modality, "OT");
+    ds->putAndInsertString(DCM_SeriesNumber, "9001");
+    ds->putAndInsertString(DCM_SeriesDescription, seriesDescription.c_str());
+    ds->putAndInsertString(DCM_InstanceNumber, "1");
+    ds->putAndInsertString(DCM_ConversionType, "WSD");
+    ds->putAndInsertString(DCM_ImageType, "DERIVED\\SECONDARY");
+    ds->putAndInsertString(DCM_ContentDate, date);
+    ds->putAndInsertString(DCM_ContentTime, time);
+    ds->putAndInsertString(DCM_PatientOrientation, "");
+    ds->putAndInsertString(DCM_Laterality, "");  // 2C; dciodvfy asks for it in General Series
+    ds->putAndInsertString(DCM_Manufacturer, "ClearView");
+    ds->putAndInsertUint16(DCM_SamplesPerPixel, 3);
+    ds->putAndInsertString(DCM_PhotometricInterpretation, "RGB");
+    ds->putAndInsertUint16(DCM_PlanarConfiguration, 0);
+    ds->putAndInsertUint16(DCM_Rows, Uint16(image.height));
+    ds->putAndInsertUint16(DCM_Columns, Uint16(image.width));
+    ds->putAndInsertUint16(DCM_BitsAllocated, 8);
+    ds->putAndInsertUint16(DCM_BitsStored, 8);
+    ds->putAndInsertUint16(DCM_HighBit, 7);
+    ds->putAndInsertUint16(DCM_PixelRepresentation, 0);
+    if (image.width < 1 || image.height < 1 || image.width > 65535 || image.height > 65535 ||
+        image.rgb.size() != std::size_t(image.width) * image.height * 3)
+        throw OutputError(path + ": a Secondary Capture holds at most 65535 x 65535 RGB pixels");
+    ds->putAndInsertUint8Array(DCM_PixelData, image.rgb.data(), static_cast<unsigned long>(image.rgb.size()));
+
+    const fs::path target(path);
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    const std::string tmp = (dir / ("." + target.filename().string() + "." + std::to_string(::getpid()) + ".tmp")).string();
+    const OFCondition saved = capture.saveFile(tmp.c_str(), EXS_LittleEndianExplicit);
+    if (saved.bad()) {
+        std::remove(tmp.c_str());
+        throw OutputError(path + ": cannot write the Secondary Capture (" + saved.text() + ")");
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const std::string why = std::strerror(errno);
+        std::remove(tmp.c_str());
+        throw OutputError(path + ": cannot move the finished file into place (" + why + ")");
+    }
+}
+
+}  // namespace cv::io

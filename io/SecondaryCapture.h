@@ -1,0 +1,21 @@
+// A rendered image as a DICOM Secondary Capture in the source study: patient and study copied
+// from the study's first slice, new series and instance UIDs, RGB 8-bit. Written atomically.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cv::io {
+
+struct CaptureImage {
+    int width = 0, height = 0;
+    std::vector<uint8_t> rgb;  // top row first, 3 bytes a pixel
+};
+
+// `sourceFile`: a DICOM file of the study the image was made from. Throws InputError when it
+// cannot be read, OutputError when the capture cannot be written (or exists and !overwrite).
+void writeSecondaryCapture(const std::string& path, const CaptureImage& image, const std::string& sourceFile,
+                           const std::string& seriesDescription, bool overwrite);
+
+}  // namespace cv::io
