@@ -229,6 +229,15 @@ void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
                            outputHeight, GL_COLOR_BUFFER_BIT, GL_LINEAR);
 }
 
+RgbaImage Renderer::renderImage() {
+    OffscreenTarget target(impl_->width, impl_->height);
+    render(target.framebuffer());
+    RgbaImage image = target.read();
+    if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+        throw GraphicsError("rendering the image failed (GL error " + std::to_string(err) + ")");
+    return image;
+}
+
 std::optional<Vec3> Renderer::focusHitAt(int x, int y) {
     Impl& d = *impl_;
     if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return std::nullopt;

@@ -13,6 +13,7 @@
 #include "io/data/Volume.h"
 #include "render/Camera.h"
 #include "render/Luts.h"
+#include "render/PngImage.h"
 #include "render/ViewSettings.h"
 
 namespace cv::render {
@@ -75,6 +76,10 @@ public:
     // The same, shown at outputWidth x outputHeight pixels of `framebuffer`: when that differs from
     // the viewport (a reduced resolution while the camera moves) the frame is scaled up linearly.
     void render(unsigned framebuffer, int outputWidth, int outputHeight);
+
+    // The frame at the viewport's size, offscreen, read back top row first with straight alpha
+    // (exports at any size up to the GPU's texture limit). Throws GraphicsError.
+    RgbaImage renderImage();
 
     // Focus layer hit under pixel (x, y), origin top-left; empty where the focus layer misses.
     // Re-extracts first if the layers are out of date. One texel is read back.

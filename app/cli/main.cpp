@@ -14,7 +14,7 @@
 #include "app/common/OutputPolicy.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
-#include "io/SecondaryCapture.h"
+#include "app/common/Export.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/PngImage.h"
@@ -181,14 +181,7 @@ int run(const std::vector<std::string>& args) {
             std::cerr << "wrote " << o.outPng << "\n";
         }
         if (!o.dicomSc.empty()) {
-            io::CaptureImage capture{image.width, image.height, {}};
-            capture.rgb.reserve(std::size_t(image.width) * image.height * 3);
-            for (std::size_t i = 0; i < image.pixels.size(); i += 4) {
-                const double a = image.pixels[i + 3] / 255.0;  // over the background colour
-                for (int c = 0; c < 3; ++c)
-                    capture.rgb.push_back(uint8_t(std::lround(image.pixels[i + c] * a + s.background[std::size_t(c)] * 255 * (1 - a))));
-            }
-            io::writeSecondaryCapture(o.dicomSc, capture, study.volume.study.files.front(), "ClearView", o.force);
+            app::exportSecondaryCapture(o.dicomSc, image, study, s.background, o.force);
             std::cerr << "wrote " << o.dicomSc << "\n";
         }
     }

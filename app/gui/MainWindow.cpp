@@ -1,7 +1,11 @@
 #include "app/gui/MainWindow.h"
 
 #include <QAction>
+#include <QCheckBox>
 #include <QComboBox>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QSpinBox>
 #include <QDockWidget>
 #include <QFileDialog>
 #include <QFormLayout>
@@ -17,6 +21,7 @@
 
 #include <cmath>
 
+#include "app/common/Export.h"
 #include "app/common/OutputPolicy.h"
 #include "app/common/Session.h"
 #include "app/gui/LayersPanel.h"
@@ -78,8 +83,9 @@ void MainWindow::buildMenus() {
         if (!f.isEmpty()) saveSession(f);
     });
     file->addSeparator();
-    QAction* save = file->addAction("Save &Image...", this, &MainWindow::saveImage);
+    QAction* save = file->addAction("Export &Image...", this, &MainWindow::saveImage);
     save->setShortcut(QKeySequence::Save);
+    file->addAction("Export DICOM Secondary &Capture...", this, &MainWindow::exportSecondaryCaptureDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
@@ -323,23 +329,58 @@ void MainWindow::showError(const QString& title, const QString& message) {
     box->open();  // window-modal, does not block the event loop
 }
 
-void MainWindow::saveImage() {
-    const QString path = QFileDialog::getSaveFileName(this, "Save image", "clearview.png", "PNG (*.png)");
-    if (path.isEmpty()) return;
-    const QImage img = viewport_->grabFramebuffer().convertToFormat(QImage::Format_RGBA8888);
-    render::RgbaImage out;
-    out.width = img.width();
-    out.height = img.height();
-    out.pixels.resize(std::size_t(out.width) * out.height * 4);
-    for (int y = 0; y < out.height; ++y)
-        std::memcpy(out.at(0, y), img.constScanLine(y), std::size_t(out.width) * 4);
+bool MainWindow::exportImage(const QString& path, int width, int height, bool transparent) {
     try {
         // The file dialog has already asked before replacing a file.
         checkOutputPath(path.toStdString(), study_ ? study_->inputFolders : std::vector<std::string>{}, true);
-        render::writePng(path.toStdString(), out);
+        render::writePng(path.toStdString(), viewport_->renderImage(width, height, transparent));
+        statusBar()->showMessage("Saved " + path, 5000);
+        return true;
+    } catch (const std::exception& e) {
+        showError("Cannot export the image", QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::saveImage() {
+    // Size (any, above the window's too) and background, then where.
+    QDialog dialog(this);
+    dialog.setWindowTitle("Export image");
+    auto* form = new QFormLayout(&dialog);
+    auto* w = new QSpinBox(&dialog);
+    auto* h = new QSpinBox(&dialog);
+    for (QSpinBox* b : {w, h}) b->setRange(16, 16384);
+    w->setValue(int(viewport_->width() * viewport_->devicePixelRatioF()) * 2);
+    h->setValue(int(viewport_->height() * viewport_->devicePixelRatioF()) * 2);
+    w->setSuffix(" px");
+    h->setSuffix(" px");
+    auto* transparent = new QCheckBox("Transparent background", &dialog);
+    form->addRow("Width", w);
+    form->addRow("Height", h);
+    form->addRow(transparent);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+    form->addRow(buttons);
+    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    if (dialog.exec() != QDialog::Accepted) return;
+    const QString path = QFileDialog::getSaveFileName(this, "Export image", "clearview.png", "PNG (*.png)");
+    if (!path.isEmpty()) exportImage(path, w->value(), h->value(), transparent->isChecked());
+}
+
+void MainWindow::exportSecondaryCaptureDialog() {
+    if (!study_) return;
+    const QString path = QFileDialog::getSaveFileName(this, "Export DICOM Secondary Capture", "clearview.dcm",
+                                                      "DICOM (*.dcm)");
+    if (path.isEmpty()) return;
+    try {
+        checkOutputPath(path.toStdString(), study_->inputFolders, true);
+        const int w = int(viewport_->width() * viewport_->devicePixelRatioF());
+        const int h = int(viewport_->height() * viewport_->devicePixelRatioF());
+        exportSecondaryCapture(path.toStdString(), viewport_->renderImage(w, h, false), *study_,
+                               viewport_->settings().background, true);
         statusBar()->showMessage("Saved " + path, 5000);
     } catch (const std::exception& e) {
-        showError("Cannot save the image", QString::fromStdString(e.what()));
+        showError("Cannot export the Secondary Capture", QString::fromStdString(e.what()));
     }
 }
 

@@ -43,6 +43,9 @@ public:
     void openSession(const QString& path);
     // Writes the current study request and settings; false (with a dialog) if refused.
     bool saveSession(const QString& path);
+    // Renders the current view at width x height and writes it as PNG (atomically); false with a
+    // dialog on failure.
+    bool exportImage(const QString& path, int width, int height, bool transparent);
     bool isLoading() const;
     void cancelLoading();
 
@@ -63,6 +66,7 @@ private:
     void updateSettings(const std::function<void(render::ViewSettings&)>& change);
     void showError(const QString& title, const QString& message);
     void saveImage();
+    void exportSecondaryCaptureDialog();
 
     Viewport* viewport_ = nullptr;
     LayersPanel* layers_ = nullptr;

@@ -100,6 +100,26 @@ QPoint Viewport::toPixels(QPoint p) const {
     return {int(p.x() * dpr), int(p.y() * dpr)};
 }
 
+render::RgbaImage Viewport::renderImage(int w, int h, bool transparent) {
+    if (!renderer_ || !study_) throw Error("nothing is shown yet");
+    makeCurrent();
+    struct Restore {  // the window's own size and settings come back whatever happens
+        Viewport* v;
+        ~Restore() {
+            v->doneCurrent();
+            v->update();
+        }
+    } restore{this};
+    render::ViewSettings s = settings_;
+    s.transparentBackground = transparent;
+    renderer_->setViewport(w, h);
+    provideLayerData(*renderer_, s, *study_);
+    renderer_->setSettings(s);
+    render::RgbaImage image = renderer_->renderImage();
+    renderer_->setSettings(settings_);
+    return image;
+}
+
 bool Viewport::moveHotspotTo(QPoint widgetPos) {
     if (!renderer_ || !renderer_->hasVolume() || moving_) return false;
     makeCurrent();
@@ -152,17 +172,25 @@ void Viewport::reportCursor(QPoint widgetPos) {
 void Viewport::mousePressEvent(QMouseEvent* e) {
     if (e->button() == Qt::LeftButton) {
         dragStart_ = e->position().toPoint();
+        pressAt_ = dragStart_;
         dragCamera_ = settings_.camera;
     }
 }
 
 void Viewport::mouseReleaseEvent(QMouseEvent* e) {
-    if (e->button() == Qt::LeftButton) dragStart_.reset();
+    if (e->button() != Qt::LeftButton) return;
+    // A click without a drag pins the hotspot there, or releases it.
+    if (pressAt_ && (e->position().toPoint() - *pressAt_).manhattanLength() < 3) {
+        if (!pinned_) moveHotspotTo(e->position().toPoint());
+        pinned_ = !pinned_;
+    }
+    pressAt_.reset();
+    dragStart_.reset();
 }
 
 void Viewport::mouseMoveEvent(QMouseEvent* e) {
     const QPoint pos = e->position().toPoint();
-    if (dragStart_ && (e->buttons() & Qt::LeftButton)) {
+    if (dragStart_ && (e->buttons() & Qt::LeftButton) && (pos - *dragStart_).manhattanLength() >= 3) {
         const QPoint d = pos - *dragStart_;
         render::ViewSettings s = settings_;
         s.camera = dragCamera_;
@@ -173,7 +201,8 @@ void Viewport::mouseMoveEvent(QMouseEvent* e) {
         setSettings(s);
         return;
     }
-    moveHotspotTo(pos);
+    if (dragStart_) return;  // a press that has not moved far enough to rotate
+    if (!pinned_) moveHotspotTo(pos);
     reportCursor(pos);
 }
 

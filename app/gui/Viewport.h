@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "app/common/Study.h"
+#include "render/PngImage.h"
 #include "render/Renderer.h"
 #include "render/ViewSettings.h"
 
@@ -28,6 +29,12 @@ public:
     const render::ViewSettings& settings() const { return settings_; }
     // Places the hotspot on the focus surface under a widget position (logical pixels).
     bool moveHotspotTo(QPoint widgetPos);
+    // The current view rendered offscreen at width x height pixels (any size up to the GPU's
+    // texture limit), top row first, straight alpha. Throws cv::Error on failure.
+    render::RgbaImage renderImage(int width, int height, bool transparent);
+    // Click to pin the hotspot where it is; click again to let it follow the mouse.
+    bool hotspotPinned() const { return pinned_; }
+    void setHotspotPinned(bool pinned) { pinned_ = pinned; }
     // How many passes of each kind have run (for tests and the status bar).
     render::PassCounts passCounts() const;
     bool hasRenderedVolume() const { return renderedVolume_; }
@@ -72,6 +79,8 @@ private:
     render::CameraSettings dragCamera_;
     QString graphicsError_;
     bool moving_ = false;
+    bool pinned_ = false;
+    std::optional<QPoint> pressAt_;
     QTimer settle_;
     QSize lastRenderSize_;
 };

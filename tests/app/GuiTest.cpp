@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <QFile>
 #include <QListWidget>
 
 #include "app/gui/MainWindow.h"
@@ -159,6 +160,38 @@ TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
     ASSERT_TRUE(waitFor([&] { return other.viewport()->hasRenderedVolume(); }));
     ASSERT_EQ(other.viewport()->size(), v->size());
     EXPECT_EQ(other.viewport()->grabFramebuffer(), before) << "the same pixels";
+}
+
+TEST_F(GuiTest, ExportsAnImageLargerThanTheWindow) {
+    openHead();
+    const QString path = QString::fromStdString(test::outputDir()) + "/gui-export.png";
+    QFile::remove(path);
+    ASSERT_TRUE(window->exportImage(path, 1600, 1200, true)) << window->lastError().toStdString();
+    const render::RgbaImage img = render::readPng(path.toStdString());
+    EXPECT_EQ(img.width, 1600);
+    EXPECT_EQ(img.height, 1200);
+    EXPECT_EQ(img.at(0, 0)[3], 0) << "transparent background";
+    EXPECT_EQ(img.at(800, 600)[3], 255);
+    // The window keeps its own size and frames afterwards.
+    EXPECT_TRUE(window->viewport()->hasRenderedVolume());
+}
+
+TEST_F(GuiTest, ClickPinsTheHotspot) {
+    openHead();
+    Viewport* v = window->viewport();
+    const QPoint c(v->width() / 2, v->height() / 2);
+    QTest::mouseMove(v, c);
+    ASSERT_TRUE(waitFor([&] { return v->settings().hasFocusPoint; }));
+    QTest::mouseClick(v, Qt::LeftButton, Qt::NoModifier, c);
+    EXPECT_TRUE(v->hotspotPinned());
+    const Vec3 pinned = v->settings().focusPoint;
+    QTest::mouseMove(v, c + QPoint(50, 20));
+    QTest::qWait(50);
+    EXPECT_EQ(length(v->settings().focusPoint - pinned), 0) << "a pinned hotspot stays";
+    QTest::mouseClick(v, Qt::LeftButton, Qt::NoModifier, c + QPoint(50, 20));
+    EXPECT_FALSE(v->hotspotPinned());
+    QTest::mouseMove(v, c + QPoint(-40, 10));
+    ASSERT_TRUE(waitFor([&] { return length(v->settings().focusPoint - pinned) > 1; }));
 }
 
 TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {
