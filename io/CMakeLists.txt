@@ -7,13 +7,15 @@ target_link_libraries(cv_data PRIVATE cv_warnings)
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM ITKIONIFTI ITKIONRRD
              ITKIOMeta ITKIOVTK ITKImageIntensity)
 find_package(DCMTK REQUIRED CONFIG)
-find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry IOPLY FiltersCore)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry IOPLY FiltersCore
+             FiltersGeneral)
 
 find_package(ZLIB REQUIRED)
-add_library(cv_io STATIC VolumeReaders.cpp NrrdReader.cpp MeshReader.cpp SliceGeometry.cpp SecondaryCapture.cpp)
+add_library(cv_io STATIC VolumeReaders.cpp NrrdReader.cpp MeshReader.cpp SliceGeometry.cpp SecondaryCapture.cpp
+            SurfaceExport.cpp)
 target_link_libraries(cv_io PUBLIC cv_data PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOGeometry VTK::IOPLY
-                      VTK::FiltersCore)
+                      VTK::FiltersCore VTK::FiltersGeneral VTK::IOGeometry)
 find_package(GDCM REQUIRED)
 target_include_directories(cv_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIRS})
 target_link_libraries(cv_io PRIVATE gdcmCommon ZLIB::ZLIB)

@@ -193,6 +193,13 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
                 throw UsageError("--size: expected WxH in whole pixels, e.g. 800x600");
         } else if (a == "--out") o.outPng = value();
         else if (a == "--dicom-sc") o.dicomSc = value();
+        else if (a == "--export-stl") {
+            const std::string v = value();
+            const auto eq = v.find('=');
+            if (eq == std::string::npos || eq == 0 || eq + 1 == v.size())
+                throw UsageError("--export-stl: expected SEGMENT=FILE.stl, e.g. liver=liver.stl");
+            o.stlExports.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+        }
         else if (a == "--force") o.force = true;
         else if (a == "--transparent") o.view.transparentBackground = true;
         else if (a == "--info") o.info = true;
@@ -239,7 +246,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     }
     if (o.hotspotPixel && o.hotspotLps) throw UsageError("give --hotspot or --hotspot-lps, not both");
     if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && !o.timing && o.measures.empty() &&
-        o.sessionOut.empty())
+        o.sessionOut.empty() && o.stlExports.empty())
         throw UsageError("nothing to do: give --out FILE.png, --info, --timing, --measure or --save-session");
     return o;
 }
@@ -260,6 +267,7 @@ View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL 
          --light-offset X,Y,Z (mm from the eye; default 0: light at the camera)  --ambient KA
          --debug-view off|positions|normals|curvature|importance [--debug-layer I]
 Output:  --out FILE.png [--force] [--transparent] [--dicom-sc FILE.dcm]
+Surface: --export-stl SEGMENT=FILE.stl (a segment's smooth surface in LPS mm; repeatable)
 Session: --session FILE.json (every setting; options given here override it)
          --save-session FILE.json (every setting of this run, the hotspot as placed)
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]

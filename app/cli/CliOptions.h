@@ -23,6 +23,7 @@ struct CliOptions {
     int width = 800, height = 600;
     std::string outPng;
     std::string dicomSc;  // --dicom-sc: also a DICOM Secondary Capture of the image
+    std::vector<std::pair<std::string, std::string>> stlExports;  // --export-stl SEGMENT=FILE.stl
     bool force = false;  // replace an existing output file
 
     bool info = false;

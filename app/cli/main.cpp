@@ -15,6 +15,8 @@
 #include "app/common/Session.h"
 #include "app/common/Study.h"
 #include "app/common/Export.h"
+#include "io/SurfaceExport.h"
+#include "segmentation/SmoothedIndicator.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/PngImage.h"
@@ -148,6 +150,20 @@ int run(const std::vector<std::string>& args) {
         return 0;
     }
     if (!o.outPng.empty()) app::checkOutputPath(o.outPng, study.inputFolders, o.force);
+    for (const auto& [segment, file] : o.stlExports) {
+        // The same surface a segment layer shows: resolve the name, smooth, contour at 0.5.
+        app::checkOutputPath(file, study.inputFolders, o.force);
+        render::ViewSettings one;
+        render::Layer layer;
+        layer.source = render::LayerSource::Segment;
+        layer.name = segment;
+        one.layers = {layer};
+        app::resolveSegmentLayers(one, study);
+        const std::size_t triangles =
+            io::writeSurfaceStl(file, seg::smoothedIndicator(*study.labels, one.layers[0].segments), o.force);
+        std::cerr << "wrote " << file << " (" << triangles << " triangles)\n";
+    }
+    if (o.outPng.empty() && o.dicomSc.empty() && !o.timing && o.measures.empty() && o.sessionOut.empty()) return 0;
     if (!o.sessionOut.empty()) app::checkOutputPath(o.sessionOut, study.inputFolders, o.force);
     if (!o.dicomSc.empty()) {
         if (study.volume.study.files.empty())

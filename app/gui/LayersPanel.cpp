@@ -209,6 +209,11 @@ void LayersPanel::addSegmentLayer(int value) {
     commit();
 }
 
+int LayersPanel::selectedLayer() const {
+    const int row = list_->currentRow();
+    return row >= 0 && row < int(layers_.size()) ? row : -1;
+}
+
 void LayersPanel::rebuildList() {
     syncing_ = true;
     const int row = list_->currentRow();

@@ -25,6 +25,8 @@ public:
     // The label map's segments for the segment list; null for none.
     void setStudy(const Study* study);
     const std::vector<render::Layer>& layers() const { return layers_; }
+    // The selected layer, or -1.
+    int selectedLayer() const;
 
     // Adds a segment (by label value) as a focus layer, as ticking it in the list does.
     void addSegmentLayer(int value);

@@ -23,6 +23,8 @@
 
 #include "app/common/Export.h"
 #include "app/common/OutputPolicy.h"
+#include "io/SurfaceExport.h"
+#include "segmentation/SmoothedIndicator.h"
 #include "app/common/Session.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/Viewport.h"
@@ -86,6 +88,7 @@ void MainWindow::buildMenus() {
     QAction* save = file->addAction("Export &Image...", this, &MainWindow::saveImage);
     save->setShortcut(QKeySequence::Save);
     file->addAction("Export DICOM Secondary &Capture...", this, &MainWindow::exportSecondaryCaptureDialog);
+    file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
@@ -365,6 +368,31 @@ void MainWindow::saveImage() {
     if (dialog.exec() != QDialog::Accepted) return;
     const QString path = QFileDialog::getSaveFileName(this, "Export image", "clearview.png", "PNG (*.png)");
     if (!path.isEmpty()) exportImage(path, w->value(), h->value(), transparent->isChecked());
+}
+
+bool MainWindow::exportSurface(const QString& path) {
+    const auto& layers = viewport_->settings().layers;
+    int chosen = layers_->selectedLayer();
+    if (chosen >= 0 && layers[std::size_t(chosen)].source != render::LayerSource::Segment) chosen = -1;
+    for (int i = 0; i < int(layers.size()) && chosen < 0; ++i)
+        if (layers[std::size_t(i)].source == render::LayerSource::Segment) chosen = i;
+    try {
+        if (!study_ || !study_->labels || chosen < 0)
+            throw Error("no segment layer to export: tick a segment in the list first");
+        checkOutputPath(path.toStdString(), study_->inputFolders, true);
+        const std::size_t n = io::writeSurfaceStl(
+            path.toStdString(), seg::smoothedIndicator(*study_->labels, layers[std::size_t(chosen)].segments), true);
+        statusBar()->showMessage(QString("Saved %1 (%2 triangles)").arg(path).arg(n), 5000);
+        return true;
+    } catch (const std::exception& e) {
+        showError("Cannot export the surface", QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::exportSurfaceDialog() {
+    const QString path = QFileDialog::getSaveFileName(this, "Export segment surface", "segment.stl", "STL (*.stl)");
+    if (!path.isEmpty()) exportSurface(path);
 }
 
 void MainWindow::exportSecondaryCaptureDialog() {

@@ -46,6 +46,8 @@ public:
     // Renders the current view at width x height and writes it as PNG (atomically); false with a
     // dialog on failure.
     bool exportImage(const QString& path, int width, int height, bool transparent);
+    // Writes the selected (or else the first) segment layer's surface as STL in LPS mm.
+    bool exportSurface(const QString& path);
     bool isLoading() const;
     void cancelLoading();
 
@@ -67,6 +69,7 @@ private:
     void showError(const QString& title, const QString& message);
     void saveImage();
     void exportSecondaryCaptureDialog();
+    void exportSurfaceDialog();
 
     Viewport* viewport_ = nullptr;
     LayersPanel* layers_ = nullptr;

@@ -319,6 +319,15 @@ TEST(Cli, DicomSecondaryCaptureInTheSourceStudy) {
     EXPECT_EQ(runCli({"--sample", "abdomen", "--dicom-sc", scratch("nope.dcm").string()}).status, 3);
 }
 
+TEST(Cli, ExportsSegmentSurfacesAsStl) {
+    const fs::path stl = scratch("kidney.stl");
+    const Result r = runCli({"--sample", "abdomen", "--export-stl", "kidney_left=" + stl.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_GT(fs::file_size(stl), 10000u);
+    EXPECT_EQ(runCli({"--sample", "abdomen", "--export-stl", "unicorn=" + scratch("u.stl").string()}).status, 3);
+    EXPECT_EQ(runCli({"--sample", "abdomen", "--export-stl", "kidney_left"}).status, 2);
+}
+
 TEST(Cli, TimingReportsMediansOfBothStages) {
     const Result r = runCli({"--timing", "--frames", "2", "--hotspot-frames", "3", "--size", "200x150"});
     ASSERT_EQ(r.status, 0) << r.err;

@@ -128,6 +128,10 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     const QImage after = window->viewport()->grabFramebuffer();
     EXPECT_NE(before, after);
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
+    const QString stl = QString::fromStdString(test::outputDir()) + "/gui-liver.stl";
+    QFile::remove(stl);
+    EXPECT_TRUE(window->exportSurface(stl)) << window->lastError().toStdString();
+    EXPECT_GT(QFile(stl).size(), 10000);
     liver->setCheckState(Qt::Unchecked);
     EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);
 }

@@ -2,11 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 
 #include "app/common/InfoReport.h"
 #include "app/common/Study.h"
 #include "io/MeshReader.h"
+#include "io/SurfaceExport.h"
+#include "segmentation/SmoothedIndicator.h"
 #include "io/VolumeReaders.h"
 #include "io/data/Error.h"
 #include "segmentation/LabelOps.h"
@@ -173,6 +176,31 @@ TEST(LabelMaps, SlicerSegNrrdNamesColoursAndValues) {
     const auto stats = seg::segmentStats(m);
     EXPECT_EQ(stats[0].voxels, 2u);
     EXPECT_NEAR(stats[0].centroidLps.x, -9, 1e-9);  // voxels i = 0, 1 at x = -10, -8
+}
+
+TEST(Meshes, SegmentSurfaceToStlInLps) {
+    const app::Study s = app::loadStudy(app::StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(s.labels.has_value());
+    int liver = 0;
+    for (const Segment& seg : s.labels->segments)
+        if (seg.name == "liver") liver = seg.value;
+    const std::string path = test::outputDir() + "/liver.stl";
+    std::filesystem::remove(path);
+    const std::size_t triangles = io::writeSurfaceStl(path, seg::smoothedIndicator(*s.labels, {liver}), false);
+    EXPECT_GT(triangles, 5000u);
+    EXPECT_THROW(io::writeSurfaceStl(path, seg::smoothedIndicator(*s.labels, {liver}), false), OutputError);
+    const Mesh m = io::readMesh(path);
+    EXPECT_EQ(m.triangles.size(), triangles);
+    Vec3 mean;
+    for (const Vec3& v : m.vertices) mean = mean + v;
+    mean = mean / double(m.vertices.size());
+    const auto stats = seg::segmentStats(*s.labels);
+    const auto it = std::find_if(stats.begin(), stats.end(), [&](const seg::SegmentStats& st) { return st.value == liver; });
+    ASSERT_NE(it, stats.end());
+    EXPECT_LT(length(mean - it->centroidLps), 10.0) << "the surface surrounds the segment (LPS mm)";
+    int outward = 0;
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) outward += dot(m.normals[i], m.vertices[i] - it->centroidLps) > 0;
+    EXPECT_GT(outward, int(0.7 * m.vertices.size())) << "triangles wound with normals pointing out";
 }
 
 TEST(Meshes, FootbonesPly) {
