@@ -3,7 +3,8 @@ file(GLOB_RECURSE CV_SHADER_FILES RELATIVE ${CMAKE_SOURCE_DIR}/shaders CONFIGURE
      ${CMAKE_SOURCE_DIR}/shaders/*.vert ${CMAKE_SOURCE_DIR}/shaders/*.frag
      ${CMAKE_SOURCE_DIR}/shaders/*.comp ${CMAKE_SOURCE_DIR}/shaders/*.glsl)
 set(CV_RESOURCE_FILES luts/skin.png luts/bone.png transfer-functions/ct-soft-tissue.json
-    transfer-functions/ct-bone.json transfer-functions/ct-angio.json)
+    transfer-functions/ct-bone.json transfer-functions/ct-angio.json presets/skin-bone.json
+    presets/organs.json presets/vessels.json)
 
 function(cv_embed out function base files)
     set(deps "")

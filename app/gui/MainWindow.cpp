@@ -8,6 +8,7 @@
 #include <QSpinBox>
 #include <QDockWidget>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QLabel>
@@ -23,6 +24,7 @@
 
 #include "app/common/Export.h"
 #include "app/common/OutputPolicy.h"
+#include "app/common/Presets.h"
 #include "io/SurfaceExport.h"
 #include "segmentation/SmoothedIndicator.h"
 #include "app/common/Session.h"
@@ -106,6 +108,27 @@ void MainWindow::buildMenus() {
         });
         a->setShortcut(QKeySequence(QChar(keys[i])));
     }
+    view->addSeparator();
+    QMenu* presets = view->addMenu("Pr&esets");
+    for (const PresetInfo& p : builtInPresets()) {
+        const QString id = QString::fromStdString(p.id);
+        presets->addAction(QString::fromStdString(p.name), this, [this, id] { applyPreset(id); });
+    }
+    presets->addSeparator();
+    presets->addAction("Load Preset...", this, [this] {
+        const QString f = QFileDialog::getOpenFileName(this, "Load preset", {}, "ClearView presets (*.json)");
+        if (!f.isEmpty()) applyPreset(f);
+    });
+    presets->addAction("Save View as Preset...", this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, "Save preset", "my-preset.json", "ClearView presets (*.json)");
+        if (f.isEmpty()) return;
+        try {
+            savePreset(f.toStdString(), QFileInfo(f).baseName().toStdString(), viewport_->settings(), true);
+            statusBar()->showMessage("Saved " + f, 5000);
+        } catch (const std::exception& e) {
+            showError("Cannot save the preset", QString::fromStdString(e.what()));
+        }
+    });
     view->addSeparator();
     QAction* debug = view->addAction("Cycle &Debug Texture (positions, normals, curvature, importance)", this, [this] {
         updateSettings([](render::ViewSettings& s) { s.debugView = render::DebugView((int(s.debugView) + 1) % 5); });
@@ -368,6 +391,19 @@ void MainWindow::saveImage() {
     if (dialog.exec() != QDialog::Accepted) return;
     const QString path = QFileDialog::getSaveFileName(this, "Export image", "clearview.png", "PNG (*.png)");
     if (!path.isEmpty()) exportImage(path, w->value(), h->value(), transparent->isChecked());
+}
+
+bool MainWindow::applyPreset(const QString& idOrPath) {
+    if (!study_) return false;
+    try {
+        const render::ViewSettings s = cv::app::applyPreset(idOrPath.toStdString(), *study_, viewport_->settings());
+        viewport_->setSettings(s);
+        layers_->setLayers(s.layers);
+        return true;
+    } catch (const std::exception& e) {
+        showError("Cannot apply the preset", QString::fromStdString(e.what()));
+        return false;
+    }
 }
 
 bool MainWindow::exportSurface(const QString& path) {

@@ -48,6 +48,8 @@ public:
     bool exportImage(const QString& path, int width, int height, bool transparent);
     // Writes the selected (or else the first) segment layer's surface as STL in LPS mm.
     bool exportSurface(const QString& path);
+    // Applies a built-in preset ("skin-bone", "organs", "vessels") or a preset file; dialog on error.
+    bool applyPreset(const QString& idOrPath);
     bool isLoading() const;
     void cancelLoading();
 

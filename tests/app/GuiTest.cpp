@@ -15,6 +15,7 @@
 #include <QFile>
 #include <QListWidget>
 
+#include "app/common/Presets.h"
 #include "app/gui/MainWindow.h"
 #include "render/Stages.h"
 #include "support/ImageCompare.h"
@@ -196,6 +197,37 @@ TEST_F(GuiTest, ClickPinsTheHotspot) {
     EXPECT_FALSE(v->hotspotPinned());
     QTest::mouseMove(v, c + QPoint(-40, 10));
     ASSERT_TRUE(waitFor([&] { return length(v->settings().focusPoint - pinned) > 1; }));
+}
+
+TEST_F(GuiTest, PresetsFromDataFiles) {
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }));
+    auto focusNames = [&] {
+        std::vector<std::string> names;
+        for (const auto& l : window->viewport()->settings().layers)
+            if (l.source == render::LayerSource::Segment) names.push_back(l.name);
+        return names;
+    };
+    ASSERT_TRUE(window->applyPreset("organs")) << window->lastError().toStdString();
+    const auto organs = focusNames();
+    EXPECT_NE(std::find(organs.begin(), organs.end(), "liver"), organs.end());
+    EXPECT_NE(std::find(organs.begin(), organs.end(), "kidney_left"), organs.end());
+    EXPECT_EQ(window->viewport()->settings().importance, render::ImportanceMode::Distance);
+    ASSERT_TRUE(window->applyPreset("skin-bone"));
+    EXPECT_TRUE(focusNames().empty());
+    ASSERT_TRUE(window->applyPreset("vessels")) << window->lastError().toStdString();
+    const auto vessels = focusNames();
+    ASSERT_EQ(vessels.size(), 1u) << "all vessels as one surface";
+    EXPECT_NE(vessels[0].find("aorta"), std::string::npos);
+    EXPECT_EQ(vessels[0].find("liver"), std::string::npos);
+    // A preset saved from the current view gives the same layers back.
+    const std::string path = test::outputDir() + "/gui-preset.json";
+    app::savePreset(path, "mine", window->viewport()->settings(), true);
+    ASSERT_TRUE(window->applyPreset("skin-bone"));
+    ASSERT_TRUE(window->applyPreset(QString::fromStdString(path)));
+    EXPECT_EQ(focusNames(), vessels);
+    EXPECT_TRUE(window->viewport()->hasRenderedVolume());
 }
 
 TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {
