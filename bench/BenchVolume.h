@@ -3,7 +3,9 @@
 // the GE head series as ClearView assembles it.
 #pragma once
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "io/data/Volume.h"
 
@@ -12,5 +14,11 @@ namespace cv::bench {
 // The 512x512x28 phantom (0.45 x 0.45 x 5 mm) resampled along z to 512 slices (linear).
 Volume makeCube512(const std::string& sharedData);
 Volume loadGeHead(const std::string& sharedData);
+
+// The median of frame times (the upper one of an even count).
+inline double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
 
 }  // namespace cv::bench

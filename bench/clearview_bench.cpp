@@ -21,11 +21,7 @@
 namespace {
 
 using namespace cv;
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[v.size() / 2];
-}
+using bench::median;
 
 render::ViewSettings layers(int count) {
     render::ViewSettings s = render::skinBonePreset();

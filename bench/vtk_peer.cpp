@@ -26,15 +26,6 @@
 
 #include "BenchVolume.h"
 
-namespace {
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[v.size() / 2];
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
     const std::string out = argc > 1 ? argv[1] : "bench-vtk.json";
     const std::string data = argc > 2 ? argv[2] : CLEARVIEW_SHARED_DATA;
@@ -101,7 +92,7 @@ int main(int argc, char** argv) {
                         window->WaitForCompletion();
                         times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
                     }
-                    const double ms = median(times);
+                    const double ms = cv::bench::median(times);
                     std::printf("%-18s %4dx%-5d %6d %12.1f\n", name, w, h, isos, ms);
                     frames.push_back({{"volume", name}, {"width", w}, {"height", h}, {"isos", isos}, {"frame_ms", ms}});
                 }

@@ -55,6 +55,17 @@ void resolveSegmentLayers(render::ViewSettings& settings, const Study& study, co
     }
 }
 
+render::Layer focusSegmentLayer(const Segment& s, render::SurfaceShader shader) {
+    render::Layer l;
+    l.role = render::LayerRole::Focus;
+    l.source = render::LayerSource::Segment;
+    l.segments = {s.value};
+    l.name = s.name;
+    l.shader = shader;
+    l.color = {s.color[0] / 255.0f, s.color[1] / 255.0f, s.color[2] / 255.0f};
+    return l;
+}
+
 void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings, const Study& study) {
     for (const render::Layer& l : settings.layers) {
         const std::string key = l.dataKey();

@@ -17,6 +17,9 @@ namespace cv::app {
 void resolveSegmentLayers(render::ViewSettings& settings, const Study& study,
                           const std::vector<bool>& keepColor = {});
 
+// A focus layer showing one segment of the label table in its own colour.
+render::Layer focusSegmentLayer(const Segment& segment, render::SurfaceShader shader);
+
 // Gives the renderer the fields and meshes the layers need that it does not have yet.
 void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings, const Study& study);
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "app/common/LayerData.h"
 #include "app/common/Session.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
@@ -100,16 +101,8 @@ render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study
     for (int value : values) {
         if (++fields > 9) break;
         if (int(v.layers.size()) >= render::ViewSettings::kMaxLayers) break;
-        const Segment* s = study.labels ? study.labels->find(value) : nullptr;
-        if (!s) continue;
-        render::Layer l;
-        l.role = render::LayerRole::Focus;
-        l.source = render::LayerSource::Segment;
-        l.segments = {value};
-        l.name = s->name;
-        l.shader = shader;
-        l.color = {s->color[0] / 255.0f, s->color[1] / 255.0f, s->color[2] / 255.0f};
-        v.layers.push_back(l);
+        if (const Segment* s = study.labels ? study.labels->find(value) : nullptr)
+            v.layers.push_back(focusSegmentLayer(*s, shader));
     }
     return v;
 }

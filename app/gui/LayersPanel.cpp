@@ -14,6 +14,7 @@
 
 #include <algorithm>
 
+#include "app/common/LayerData.h"
 #include "render/TransferFunction.h"
 
 namespace cv::app {
@@ -198,14 +199,7 @@ void LayersPanel::addSegmentLayer(int value) {
     if (!study_ || !study_->labels) return;
     const Segment* s = study_->labels->find(value);
     if (!s) return;
-    render::Layer l;
-    l.role = render::LayerRole::Focus;
-    l.source = render::LayerSource::Segment;
-    l.segments = {value};
-    l.name = s->name;
-    l.shader = render::SurfaceShader::Diffuse;
-    l.color = {s->color[0] / 255.0f, s->color[1] / 255.0f, s->color[2] / 255.0f};
-    layers_.push_back(l);
+    layers_.push_back(focusSegmentLayer(*s, render::SurfaceShader::Diffuse));
     commit();
 }
 

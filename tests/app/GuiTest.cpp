@@ -227,7 +227,8 @@ TEST_F(GuiTest, PresetsFromDataFiles) {
     ASSERT_TRUE(window->applyPreset("skin-bone"));
     ASSERT_TRUE(window->applyPreset(QString::fromStdString(path)));
     EXPECT_EQ(focusNames(), vessels);
-    EXPECT_TRUE(window->viewport()->hasRenderedVolume());
+    EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); })) << "and it renders";
+    EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
 }
 
 TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {
