@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -58,6 +59,39 @@ std::vector<double> numbersIn(const std::string& s) {
         const double v = std::strtod(tok.c_str(), &end);
         out.push_back(*end == '\0' ? v : std::nan(""));
     }
+    return out;
+}
+
+// The name of numbered data file i from a pattern such as "quarter.%d" or "slice%03d.raw". The
+// pattern comes from the file, so it is never handed to printf: only one %d (with an optional
+// zero flag and width) and %% are accepted.
+std::string formatDataFileName(const std::string& pattern, long i, const std::string& path) {
+    std::string out;
+    bool used = false;
+    for (std::size_t k = 0; k < pattern.size(); ++k) {
+        if (pattern[k] != '%') {
+            out += pattern[k];
+            continue;
+        }
+        if (k + 1 < pattern.size() && pattern[k + 1] == '%') {
+            out += '%';
+            ++k;
+            continue;
+        }
+        std::size_t j = k + 1;
+        const bool zero = j < pattern.size() && pattern[j] == '0';
+        int width = 0;
+        while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j])) && width < 100)
+            width = width * 10 + (pattern[j++] - '0');
+        if (used || j >= pattern.size() || pattern[j] != 'd')
+            throw InputError(path + ": NRRD data file pattern \"" + pattern + "\" is not a name with one %d");
+        std::string number = std::to_string(std::labs(i));
+        while (int(number.size()) < width - (i < 0 ? 1 : 0)) number.insert(number.begin(), zero ? '0' : ' ');
+        out += (i < 0 ? "-" : "") + number;
+        used = true;
+        k = j;
+    }
+    if (!used) throw InputError(path + ": NRRD data file pattern \"" + pattern + "\" has no %d");
     return out;
 }
 
@@ -157,11 +191,8 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             f >> pattern >> first >> last >> step;
             if (!f || step == 0 || std::abs(last - first) / std::abs(step) > 100000)
                 throw InputError(path + ": NRRD data file pattern \"" + dataFile + "\" is not valid");
-            for (long i = first; step > 0 ? i <= last : i >= last; i += step) {
-                char name[4096];
-                std::snprintf(name, sizeof name, pattern.c_str(), int(i));
-                h.dataFiles.push_back(name);
-            }
+            for (long i = first; step > 0 ? i <= last : i >= last; i += step)
+                h.dataFiles.push_back(formatDataFileName(pattern, i, path));
         } else {
             h.dataFiles.push_back(dataFile);
         }

@@ -27,6 +27,16 @@ std::string mm(double v) {
 
 std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, const std::string& what) {
     if (slices.empty()) throw InputError(what + ": no slices");
+    for (const SlicePlacement& s : slices) {
+        const Vec3 n = cross(s.rowDirection, s.colDirection);
+        bool finite = std::isfinite(s.columnSpacing) && std::isfinite(s.rowSpacing);
+        for (int a = 0; a < 3; ++a)
+            finite = finite && std::isfinite(s.position[a]) && std::isfinite(s.rowDirection[a]) && std::isfinite(s.colDirection[a]);
+        if (!finite || !(s.columnSpacing > 0) || !(s.rowSpacing > 0))
+            throw InputError(what + ": a slice's position, orientation or pixel spacing is not a valid number");
+        if (std::abs(length(n) - 1) > 1e-3 || std::abs(dot(s.rowDirection, s.colDirection)) > 1e-3)
+            throw InputError(what + ": a slice's orientation is not two perpendicular unit vectors");
+    }
     const SlicePlacement& first = slices.front();
     for (const SlicePlacement& s : slices) {
         if (std::abs(dot(s.rowDirection, first.rowDirection) - 1) > 1e-4 ||
@@ -113,12 +123,14 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
     // the first slice's pixel lattice in-plane (shifts are whole pixels only by chance).
     const double a0 = a[0] - std::ceil((a[0] - aMin) / sx - 1e-6) * sx;
     const double b0 = b[0] - std::ceil((b[0] - bMin) / sy - 1e-6) * sy;
-    g.dims = {int(std::floor((aMax - a0) / sx + 1e-6)) + columns, int(std::floor((bMax - b0) / sy + 1e-6)) + rows,
-              int(std::lround((z.back() - z.front()) / dz)) + 1};
+    // Sizes in doubles first: absurd positions must be refused, not overflow an int.
+    const double nx = std::floor((aMax - a0) / sx + 1e-6) + columns, ny = std::floor((bMax - b0) / sy + 1e-6) + rows,
+                 nz = std::round((z.back() - z.front()) / dz) + 1;
+    const double voxels = nx * ny * nz;
+    if (!std::isfinite(voxels) || nx > 1e6 || ny > 1e6 || nz > 1e6 || voxels > double(std::size_t(1) << 31))
+        throw InputError("resampling this series would need " + std::to_string(voxels) + " voxels: its slices lie too far apart");
+    g.dims = {int(nx), int(ny), int(nz)};
     g.origin = r * a0 + c * b0 + n * z.front();
-    const double voxels = double(g.dims[0]) * g.dims[1] * g.dims[2];
-    if (voxels > double(std::size_t(1) << 31))
-        throw InputError("resampling this series would need " + std::to_string(std::llround(voxels)) + " voxels");
     v.voxels.assign(g.voxelCount(), outside);
 
     auto pixel = [&](std::size_t k, int col, int row) { return double(stack[(k * rows + row) * std::size_t(columns) + col]); };

@@ -91,8 +91,9 @@ render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study
         for (int value : l.segments)
             if (const Segment* s = study.labels->find(value)) l.name += (l.name.empty() ? "" : "+") + s->name;
         l.shader = shader;
-        const auto c = j.value("focus_color", std::vector<float>{0.85f, 0.2f, 0.2f});
-        if (c.size() == 3) l.color = {c[0], c[1], c[2]};
+        const auto c = j.value("focus_color", std::vector<double>{0.85, 0.2, 0.2});
+        if (c.size() == 3 && std::all_of(c.begin(), c.end(), [](double x) { return x >= 0 && x <= 1; }))
+            l.color = {float(c[0]), float(c[1]), float(c[2])};
         v.layers.push_back(l);
         return v;
     }

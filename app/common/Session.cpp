@@ -33,8 +33,9 @@ std::array<float, 3> colorFrom(const json& j, const std::string& what) {
     if (!j.is_array() || j.size() != 3) throw InputError(what + ": a colour is [r, g, b] in 0..1 or \"#rrggbb\"");
     std::array<float, 3> c{};
     for (std::size_t i = 0; i < 3; ++i) {
-        c[i] = j[i].get<float>();
-        if (!(c[i] >= 0 && c[i] <= 1)) throw InputError(what + ": colour components lie in 0..1");
+        const double v = j[i].get<double>();
+        if (!(v >= 0 && v <= 1)) throw InputError(what + ": colour components lie in 0..1");
+        c[i] = float(v);
     }
     return c;
 }
@@ -47,6 +48,17 @@ Vec3 vecFrom(const json& j, const std::string& what, const char* key) {
     if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
         throw InputError(what + ": \"" + key + "\" must be finite");
     return v;
+}
+
+// An integer within [lo, hi]; JSON numbers are checked before any conversion, which would be
+// undefined for out-of-range values.
+int integer(const json& v, const std::string& what, const char* key, double lo, double hi) {
+    if (!v.is_number()) throw InputError(what + ": \"" + std::string(key) + "\" must be a number");
+    const double d = v.get<double>();
+    if (!std::isfinite(d) || d != std::floor(d) || d < lo || d > hi)
+        throw InputError(what + ": \"" + std::string(key) + "\" must be a whole number in " +
+                         std::to_string(long(lo)) + ".." + std::to_string(long(hi)));
+    return int(d);
 }
 
 double number(const json& j, const char* key, double fallback, const std::string& what, double lo, double hi) {
@@ -144,7 +156,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
     Session s;
     try {
         if (!j.is_object()) throw InputError(what + ": a session is a JSON object");
-        const int version = j.value("version", 0);
+        const int version = j.contains("version") ? integer(j.at("version"), what, "version", -1e6, 1e6) : 0;
         if (version != Session::kVersion)
             throw InputError(what + ": session version " + std::to_string(version) + " (this program reads version " +
                              std::to_string(Session::kVersion) + ")");
@@ -159,10 +171,8 @@ Session sessionFromJson(const json& j, const std::string& what) {
         }
         if (j.contains("size")) {
             const json& sz = j.at("size");
-            s.width = sz.at(0).get<int>();
-            s.height = sz.at(1).get<int>();
-            if (s.width < 1 || s.height < 1 || s.width > 65536 || s.height > 65536)
-                throw InputError(what + ": image size out of range");
+            s.width = integer(sz.at(0), what, "size", 1, 65536);
+            s.height = integer(sz.at(1), what, "size", 1, 65536);
         }
         render::ViewSettings& v = s.view;
         if (j.contains("layers")) {
@@ -172,7 +182,9 @@ Session sessionFromJson(const json& j, const std::string& what) {
                 layer.role = named<render::LayerRole>(l, "role", layer.role, parseRole, what);
                 layer.source = named<render::LayerSource>(l, "source", layer.source, parseSource, what);
                 layer.isoHu = number(l, "iso_hu", layer.isoHu, what, -32768, 32767);
-                layer.segments = l.value("segments", std::vector<int>{});
+                if (l.contains("segments"))
+                    for (const json& value : l.at("segments"))
+                        layer.segments.push_back(integer(value, what, "segments", 1, 65535));
                 layer.name = l.value("name", "");
                 layer.transferFunction = l.value("transfer_function", layer.transferFunction);
                 layer.meshPath = l.value("mesh", "");
@@ -207,7 +219,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
         v.stepVoxels = number(j, "step_voxels", v.stepVoxels, what, 0.01, 4);
         v.emptySpaceSkipping = j.value("empty_space_skipping", true);
         v.debugView = named<render::DebugView>(j, "debug_view", v.debugView, parseDebug, what);
-        v.debugLayer = int(number(j, "debug_layer", 0, what, 0, render::ViewSettings::kMaxLayers));
+        v.debugLayer = j.contains("debug_layer") ? integer(j.at("debug_layer"), what, "debug_layer", 0, render::ViewSettings::kMaxLayers) : 0;
     } catch (const json::exception& e) {
         throw InputError(what + ": not a valid session (" + e.what() + ")");
     }

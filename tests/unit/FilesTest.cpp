@@ -123,6 +123,18 @@ TEST(Nrrd, RejectsHostileHeaders) {
     for (const char* text : bad) EXPECT_THROW(io::parseNrrdHeader(text, "bad.nhdr"), InputError) << text;
 }
 
+TEST(Nrrd, DataFilePatternsAreNeverFormatStrings) {
+    // Found by fuzzing: "data file: quarter.%t ..." went to snprintf as a format string.
+    for (const char* pattern : {"quarter.%t 1 3 1", "x%s 1 3 1", "x%d%d 1 3 1", "x%n 1 3 1"}) {
+        const std::string header = std::string("NRRD0004\ndimension: 3\nsizes: 2 2 3\ntype: short\nencoding: raw\n"
+                                               "data file: ") + pattern + "\n\n";
+        EXPECT_THROW(io::parseNrrdHeader(header, "x.nhdr"), InputError) << pattern;
+    }
+    const io::NrrdHeader h = io::parseNrrdHeader(
+        "NRRD0004\ndimension: 3\nsizes: 2 2 3\ntype: short\nencoding: raw\ndata file: s%03d.raw 8 12 2\n\n", "x.nhdr");
+    EXPECT_EQ(h.dataFiles, (std::vector<std::string>{"s008.raw", "s010.raw", "s012.raw"}));
+}
+
 TEST(ShaderSource, IncludesAreExpandedWithLineMapping) {
     const render::gl::PreprocessedSource src = render::gl::preprocessShader("extract.frag");
     ASSERT_GE(src.files.size(), 3u);

@@ -186,6 +186,14 @@ TEST(Session, JsonRoundTripKeepsEverySetting) {
     EXPECT_EQ(render::invalidatedStages(back.view, v), render::kStageNone) << "nothing differs";
 }
 
+TEST(Session, HugeNumbersAreRefusedNotConverted) {
+    // Found by fuzzing: an integer field of 1e18 was converted to int (undefined behaviour).
+    for (const char* text : {R"({"version": 1e18})", R"({"version": 1, "size": [1e18, 2]})",
+                             R"({"version": 1, "layers": [{"segments": [1e18]}]})",
+                             R"({"version": 1, "layers": [{"color": [1e300, 0, 0]}]})", R"({"version": 1.5})"})
+        EXPECT_THROW(app::sessionFromJson(nlohmann::json::parse(text), "s.json"), InputError) << text;
+}
+
 TEST(CliOptions, InfoNeedsNoOutput) {
     const app::CliOptions o = app::parseCommandLine(args({"--info", "--probe-lps", "1,2,3", "--probe-lps", "-4,5.5,6"}));
     EXPECT_TRUE(o.info);

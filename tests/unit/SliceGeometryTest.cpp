@@ -55,6 +55,21 @@ TEST(SliceGeometry, MixedOrientationsAreRefused) {
     EXPECT_THROW(io::sortSlices(s.slices, "test"), InputError);
 }
 
+TEST(SliceGeometry, AbsurdHeadersAreRefusedNotOverflowed) {
+    // Found by fuzzing (tests/fuzz/FuzzSliceGeometry.cpp): NaN positions and slices kilometres
+    // apart overflowed the grid size into undefined behaviour.
+    Series s = tiltedSeries(10, {0, 2});
+    s.slices[1].position.x = std::nan("");
+    EXPECT_THROW(io::sortSlices(s.slices, "test"), InputError);
+    Series far = tiltedSeries(10, {0, 2, 1e12});
+    const auto order = io::sortSlices(far.slices, "test");
+    EXPECT_THROW(io::resampleSlices(far.slices, far.stack, far.columns, far.rows), InputError);
+    Series skew = tiltedSeries(0, {0, 2});
+    skew.slices[0].colDirection = normalize(Vec3{1, 1, 0});  // not perpendicular to the row
+    EXPECT_THROW(io::sortSlices(skew.slices, "test"), InputError);
+    (void)order;
+}
+
 TEST(SliceGeometry, RegularStackNeedsNoResampling) {
     const Series s = tiltedSeries(0, {0, 2.5, 5, 7.5});
     const io::SliceSurvey v = io::surveySlices(s.slices);

@@ -1,0 +1,39 @@
+// libFuzzer target: series assembly from DICOM slice headers (positions, orientations, spacings),
+// as io/SliceGeometry does it before any voxel is read. Bytes become up to 12 slices of doubles.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "io/SliceGeometry.h"
+#include "io/data/Error.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
+    constexpr std::size_t kPerSlice = 11 * sizeof(double);
+    std::vector<cv::io::SlicePlacement> slices;
+    for (std::size_t off = 0; off + kPerSlice <= size && slices.size() < 12; off += kPerSlice) {
+        double v[11];
+        std::memcpy(v, data + off, sizeof v);
+        cv::io::SlicePlacement p;
+        p.position = {v[0], v[1], v[2]};
+        p.rowDirection = cv::normalize(cv::Vec3{v[3], v[4], v[5]});
+        p.colDirection = cv::normalize(cv::Vec3{v[6], v[7], v[8]});
+        p.columnSpacing = v[9];
+        p.rowSpacing = v[10];
+        slices.push_back(p);
+    }
+    if (slices.empty()) return 0;
+    try {
+        const std::vector<std::size_t> order = cv::io::sortSlices(slices, "fuzz");
+        std::vector<cv::io::SlicePlacement> sorted;
+        for (std::size_t k : order) sorted.push_back(slices[k]);
+        (void)cv::io::surveySlices(sorted);
+        // Small slices keep each run fast; the resampler refuses grids it cannot hold.
+        const int columns = 4, rows = 3;
+        std::vector<int16_t> stack(sorted.size() * columns * rows, 100);
+        (void)cv::io::resampleSlices(sorted, stack, columns, rows);
+    } catch (const cv::InputError&) {
+    }
+    return 0;
+}
