@@ -55,6 +55,16 @@ LabelMap ballLabels(const BallPhantom& p, Vec3 centre, double radius) {
     return m;
 }
 
+// The fixture's ball segment (label 2) as a focus layer.
+render::Layer segmentFocus(render::SurfaceShader shader = render::SurfaceShader::Diffuse) {
+    render::Layer seg;
+    seg.role = render::LayerRole::Focus;
+    seg.source = render::LayerSource::Segment;
+    seg.segments = {2};
+    seg.shader = shader;
+    return seg;
+}
+
 class ReferenceTest : public ::testing::Test {
 protected:
     void SetUp() override {
@@ -146,11 +156,7 @@ TEST_F(ReferenceTest, DiffuseAndGoochShaders) {
 
 TEST_F(ReferenceTest, SegmentFocusLayer) {
     render::ViewSettings s = base();
-    render::Layer seg;
-    seg.role = render::LayerRole::Focus;
-    seg.source = render::LayerSource::Segment;
-    seg.segments = {2};
-    seg.shader = render::SurfaceShader::Diffuse;
+    render::Layer seg = segmentFocus();
     seg.color = {0.2f, 0.8f, 0.4f};
     s.layers = {s.layers[0], seg};
     s.radiusMm = 14;
@@ -183,14 +189,11 @@ TEST_F(ReferenceTest, MeshFocusInsideRayCastContext) {
 
 TEST_F(ReferenceTest, ThreeChainedContextsAndTwoFocusLayers) {
     render::ViewSettings s = base();
-    render::Layer outer = s.layers[0], middle = s.layers[0], inner = s.layers[1], seg;
+    render::Layer outer = s.layers[0], middle = s.layers[0], inner = s.layers[1];
     middle.isoHu = -200;
     middle.shader = render::SurfaceShader::Gooch;
     middle.color = {0.5f, 0.5f, 0.9f};
-    seg.role = render::LayerRole::Focus;
-    seg.source = render::LayerSource::Segment;
-    seg.segments = {2};
-    seg.shader = render::SurfaceShader::Diffuse;
+    const render::Layer seg = segmentFocus();
     inner.role = render::LayerRole::Focus;
     render::Layer third = middle;
     third.isoHu = 100;
@@ -210,11 +213,7 @@ TEST_F(ReferenceTest, TwelveLayersInOnePass) {
         l.color = {0.2f + 0.08f * k, 0.5f, 0.9f - 0.08f * k};
         layers.push_back(l);
     }
-    render::Layer seg;
-    seg.role = render::LayerRole::Focus;
-    seg.source = render::LayerSource::Segment;
-    seg.segments = {2};
-    seg.shader = render::SurfaceShader::Diffuse;
+    render::Layer seg = segmentFocus();
     layers.push_back(seg);
     layers.push_back(s.layers[1]);
     s.layers = layers;
@@ -243,11 +242,7 @@ TEST(SegmentSurface, SmoothedIndicatorGivesSmoothNormals) {
     r.setField("segment:2", ind);
     r.setViewport(120, 100);
     render::ViewSettings s;
-    render::Layer seg;
-    seg.role = render::LayerRole::Focus;
-    seg.source = render::LayerSource::Segment;
-    seg.segments = {2};
-    s.layers = {seg};
+    s.layers = {segmentFocus(render::SurfaceShader::Skin)};
     s.camera.zoom = 2;
     s.camera.azimuthDeg = 17;
     r.setSettings(s);
