@@ -31,10 +31,11 @@ gtest_discover_tests(cv_data_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
 # app: the CLI as a program, and the window's real widgets under Xvfb.
 find_package(DCMTK REQUIRED CONFIG)
-add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp)
+add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFailureTest.cpp app/RunCli.cpp)
 target_link_libraries(cv_cli_tests PRIVATE cv_test_support nlohmann_json::nlohmann_json DCMTK::dcmdata cv_warnings
                       GTest::gtest_main)
-target_compile_definitions(cv_cli_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
+target_compile_definitions(cv_cli_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>"
+                           CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders")
 add_dependencies(cv_cli_tests clearview-render)
 gtest_discover_tests(cv_cli_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
 
@@ -42,6 +43,7 @@ if(TARGET cv_gui)
     set(CMAKE_AUTOMOC ON)
     add_executable(cv_gui_tests app/GuiTest.cpp)
     target_link_libraries(cv_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings GTest::gtest)
+    target_compile_definitions(cv_gui_tests PRIVATE CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders")
     # Without a DISPLAY the binary re-runs itself under xvfb-run (tests/app/GuiTest.cpp).
     find_program(XVFB_RUN xvfb-run REQUIRED)
     gtest_discover_tests(cv_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)

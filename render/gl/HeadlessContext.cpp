@@ -72,14 +72,11 @@ HeadlessContext::HeadlessContext() : impl_(std::make_unique<Impl>()) {
     impl_->context = eglCreateContext(impl_->display, noConfig ? EGL_NO_CONFIG_KHR : config,
                                       EGL_NO_CONTEXT, contextAttribs);
     if (impl_->context == EGL_NO_CONTEXT) {
+        const EGLint error = eglGetError();  // before eglTerminate resets it
         eglTerminate(impl_->display);
-        throw GraphicsError("OpenGL 4.5 core is not available (EGL error 0x" +
-                            [] {
-                                char b[16];
-                                std::snprintf(b, sizeof b, "%x", eglGetError());
-                                return std::string(b);
-                            }() +
-                            ")");
+        char code[16];
+        std::snprintf(code, sizeof code, "%x", unsigned(error));
+        throw GraphicsError("OpenGL 4.5 core is not available on this system (EGL error 0x" + std::string(code) + ")");
     }
     makeCurrent();
 }

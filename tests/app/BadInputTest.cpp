@@ -1,44 +1,22 @@
 // A corpus of bad input made from real files: every case ends with exit status 3, a message that
 // names the file and the problem, no output file, no crash, within seconds.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctk.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <random>
 
+#include "app/RunCli.h"
 #include "support/ImageCompare.h"
 
 namespace cv {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct RunResult {
-    int status = -1;
-    std::string err;
-    double seconds = 0;
-};
-
-RunResult render(const std::vector<std::string>& args, const fs::path& out) {
-    std::string cmd = std::string("'") + CLEARVIEW_RENDER_EXE + "'";
-    for (const auto& a : args) cmd.append(" '").append(a).append("'");
-    const fs::path err = out.string() + ".stderr";
-    cmd.append(" --out '").append(out.string()).append("' 2>'").append(err.string()).append("' >/dev/null </dev/null");
-    const auto start = std::chrono::steady_clock::now();
-    const int raw = std::system(cmd.c_str());
-    RunResult r;
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-    std::ifstream f(err);
-    r.err.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-    return r;
-}
 
 class BadInput : public ::testing::Test {
 protected:
@@ -54,7 +32,9 @@ protected:
         const fs::path outDir = dir.string() + "-out";  // never inside the input folder
         fs::create_directories(outDir);
         const fs::path out = outDir / "out.png";
-        const RunResult r = render(args, out);
+        std::vector<std::string> withOut = args;
+        withOut.insert(withOut.end(), {"--out", out.string()});
+        const test::CliResult r = test::runCli(withOut);
         EXPECT_EQ(r.status, 3) << r.err;
         EXPECT_NE(r.err.find(mustName), std::string::npos) << "the message should name " << mustName << ": " << r.err;
         EXPECT_FALSE(fs::exists(out)) << "no output file, partial or not";

@@ -1,6 +1,5 @@
 // clearview-render run as a user runs it: exit statuses, messages, outputs (../shared/CLI.md).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -14,6 +13,7 @@
 
 #include "render/Camera.h"
 #include "render/PngImage.h"
+#include "app/RunCli.h"
 #include "support/ImageCompare.h"
 
 namespace cv {
@@ -22,43 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-struct Result {
-    int status = -1;
-    std::string out, err;
-};
-
-std::string quote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) {
-        if (c == '\'')
-            q.append("'\\''");
-        else
-            q.push_back(c);
-    }
-    q.push_back('\'');
-    return q;
-}
-
-Result runCli(const std::vector<std::string>& args) {
-    static int n = 0;
-    const fs::path dir = fs::path(test::outputDir()) / "cli";
-    fs::create_directories(dir);
-    const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(n++);
-    const fs::path out = dir / ("out-" + tag), err = dir / ("err-" + tag);
-    std::string cmd = quote(CLEARVIEW_RENDER_EXE);
-    for (const auto& a : args) cmd.append(" ").append(quote(a));
-    cmd.append(" >").append(quote(out.string())).append(" 2>").append(quote(err.string())).append(" </dev/null");
-    const int raw = std::system(cmd.c_str());
-    Result r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-    auto slurp = [](const fs::path& p) {
-        std::ifstream f(p);
-        return std::string{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-    };
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-}
+using test::runCli;
+using Result = test::CliResult;
 
 fs::path scratch(const std::string& name) {
     const fs::path d = fs::path(test::outputDir()) / "cli-scratch";
@@ -310,7 +275,7 @@ TEST(Cli, DicomSecondaryCaptureInTheSourceStudy) {
     // dciodvfy (Debian's dicom3tools) finds no error in it, where the tool is installed.
     if (std::system("command -v dciodvfy >/dev/null 2>&1") == 0) {
         const std::string report = dcm.string() + ".dciodvfy";
-        std::system(("dciodvfy " + quote(dcm.string()) + " >" + quote(report) + " 2>&1").c_str());
+        std::system(("dciodvfy " + test::shellQuote(dcm.string()) + " >" + test::shellQuote(report) + " 2>&1").c_str());
         std::ifstream f(report);
         const std::string text{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
         EXPECT_EQ(text.find("Error"), std::string::npos) << text;

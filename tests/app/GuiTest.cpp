@@ -14,6 +14,10 @@
 
 #include <QFile>
 #include <QListWidget>
+#include <QMessageBox>
+
+#include <filesystem>
+#include <fstream>
 
 #include "app/common/Presets.h"
 #include "app/gui/MainWindow.h"
@@ -240,6 +244,31 @@ TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {
     EXPECT_NE(window->lastError().toStdString().find("/no/such/dicom"), std::string::npos);
     EXPECT_EQ(window->study(), shown);
     EXPECT_TRUE(window->viewport()->hasRenderedVolume());
+}
+
+TEST(GuiGraphics, ShaderThatDoesNotBuildShowsDialogNotABlackView) {
+    // A copy of the shaders with a broken compositing shader, as a bad installation would have.
+    namespace fs = std::filesystem;
+    const fs::path copy = fs::path(test::outputDir()) / "gui-broken-shaders";
+    fs::remove_all(copy);
+    fs::copy(CLEARVIEW_SHADER_SOURCE_DIR, copy, fs::copy_options::recursive);
+    {
+        std::ofstream f(copy / "composite.frag", std::ios::app);
+        f << "this is not GLSL;\n";
+    }
+    qputenv("CLEARVIEW_SHADER_DIR", QByteArray::fromStdString(copy.string()));
+    MainWindow window;
+    window.resize(600, 400);
+    window.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
+    qunsetenv("CLEARVIEW_SHADER_DIR");
+    ASSERT_TRUE(waitFor([&] { return !window.viewport()->graphicsError().isEmpty(); }, 20000));
+    EXPECT_NE(window.viewport()->graphicsError().toStdString().find("composite.frag:"), std::string::npos)
+        << window.viewport()->graphicsError().toStdString();
+    const auto boxes = window.findChildren<QMessageBox*>();
+    ASSERT_FALSE(boxes.empty()) << "a dialog tells the user";
+    EXPECT_TRUE(boxes.front()->text().contains("composite.frag"));
+    EXPECT_FALSE(window.viewport()->hasRenderedVolume());
 }
 
 }  // namespace
