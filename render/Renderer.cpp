@@ -163,6 +163,12 @@ void Renderer::setMesh(const std::string& key, const Mesh& mesh) {
 
 bool Renderer::hasMesh(const std::string& key) const { return impl_->meshes.count(key) > 0; }
 
+int Renderer::maxVolumeTextureSize() {
+    GLint size = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &size);
+    return int(size);
+}
+
 bool Renderer::hasVolume() const { return impl_->volume != nullptr; }
 const Grid& Renderer::grid() const {
     if (!impl_->volume) throw Error("no volume loaded");

@@ -49,6 +49,9 @@ public:
     Renderer(const Renderer&) = delete;
     Renderer& operator=(const Renderer&) = delete;
 
+    // GL_MAX_3D_TEXTURE_SIZE of the current context: the largest volume side setVolume takes.
+    static int maxVolumeTextureSize();
+
     // Uploads a new volume (re-extracts); forgets the fields and meshes of the previous one.
     // Throws GraphicsError if it does not fit the GPU.
     void setVolume(const Volume& volume);

@@ -231,6 +231,12 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.view.lightOffsetMm = {v[0], v[1], v[2]};
         } else if (a == "--ambient") o.view.ambient = std::clamp(number(), 0.0, 1.0);
         else if (a == "--no-skip") o.view.emptySpaceSkipping = false;
+        else if (a == "--volume-budget") {
+            const double mb = number();
+            if (!(mb >= 1 && mb <= 1 << 20) || mb != std::floor(mb))
+                throw UsageError("--volume-budget: whole megabytes, from 1 to 1048576");
+            o.volumeBudgetBytes = std::size_t(mb) << 20;
+        }
         else throw UsageError("unknown option \"" + a + "\" (see --help)");
     }
     if (o.frames < 0 || o.hotspotFrames < 0) throw UsageError("--frames and --hotspot-frames count from 0");
@@ -264,6 +270,8 @@ Hotspot: --hotspot X,Y | --hotspot-lps X,Y,Z  --radius MM  --context-weight W
          --importance curvature|distance|view-distance  --distance-scale MM  --border B
 View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL  --zoom F
          --size WxH  --step VOXELS  --no-skip (no empty-space skipping)
+         --volume-budget MB (GPU memory for the volume, default 2048: a larger one is shown
+         averaged over voxel blocks, with a notice; so is one beyond the GPU's 3D texture limit)
          --light-offset X,Y,Z (mm from the eye; default 0: light at the camera)  --ambient KA
          --debug-view off|positions|normals|curvature|importance [--debug-layer I]
 Output:  --out FILE.png [--force] [--transparent] [--dicom-sc FILE.dcm]

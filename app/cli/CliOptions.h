@@ -34,6 +34,7 @@ struct CliOptions {
     bool help = false;
     std::string sessionIn;   // --session: every setting from this file, the command line overriding
     std::string sessionOut;  // --save-session
+    std::size_t volumeBudgetBytes = 0;  // --volume-budget MB; 0: defaultVolumeBudgetBytes()
 };
 
 // Throws UsageError for bad usage, InputError for a session file that cannot be read.

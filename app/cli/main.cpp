@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -142,7 +143,18 @@ int run(const std::vector<std::string>& args) {
         std::cout << app::usageText();
         return 0;
     }
-    const app::Study study = app::loadStudy(o.study, terminalProgress());
+    // A context first when an image is to be made: the GPU's limits decide, before the volume
+    // texture is allocated, whether the volume must be reduced.
+    const bool rendering = !o.info && (!o.outPng.empty() || !o.dicomSc.empty() || o.timing ||
+                                       !o.measures.empty() || !o.sessionOut.empty());
+    std::optional<render::gl::HeadlessContext> context;
+    seg::VolumeLimits limits;
+    if (rendering) {
+        context.emplace();
+        limits.maxTextureSize = render::Renderer::maxVolumeTextureSize();
+        limits.budgetBytes = o.volumeBudgetBytes ? o.volumeBudgetBytes : app::defaultVolumeBudgetBytes();
+    }
+    const app::Study study = app::loadStudy(o.study, terminalProgress(), limits);
     if (!study.seriesChoice.empty()) std::cerr << study.seriesChoice << "\n";
     for (const std::string& n : study.notices) std::cerr << "notice: " << n << "\n";
     if (o.info) {
@@ -160,10 +172,10 @@ int run(const std::vector<std::string>& args) {
         one.layers = {layer};
         app::resolveSegmentLayers(one, study);
         const std::size_t triangles =
-            io::writeSurfaceStl(file, seg::smoothedIndicator(*study.labels, one.layers[0].segments), o.force);
+            io::writeSurfaceStl(file, seg::smoothedIndicator(*study.labelsAsStored, one.layers[0].segments), o.force);
         std::cerr << "wrote " << file << " (" << triangles << " triangles)\n";
     }
-    if (o.outPng.empty() && o.dicomSc.empty() && !o.timing && o.measures.empty() && o.sessionOut.empty()) return 0;
+    if (!rendering) return 0;
     if (!o.sessionOut.empty()) app::checkOutputPath(o.sessionOut, study.inputFolders, o.force);
     if (!o.dicomSc.empty()) {
         if (study.volume.study.files.empty())
@@ -173,7 +185,6 @@ int run(const std::vector<std::string>& args) {
 
     render::ViewSettings s = o.view;
     app::resolveSegmentLayers(s, study, o.layerColorGiven);
-    render::gl::HeadlessContext context;
     render::Renderer renderer;
     renderer.setVolume(study.volume);
     renderer.setViewport(o.width, o.height);

@@ -43,7 +43,16 @@ StudyRequest resolveSample(const StudyRequest& r) {
     return out;
 }
 
-Study loadStudy(const StudyRequest& request, const io::Progress& progress) {
+std::size_t defaultVolumeBudgetBytes() {
+    if (const char* mb = std::getenv("CLEARVIEW_VOLUME_BUDGET_MB"); mb && *mb) {
+        char* end = nullptr;
+        const unsigned long long v = std::strtoull(mb, &end, 10);
+        if (end && *end == 0 && v > 0) return std::size_t(v) << 20;
+    }
+    return std::size_t(2) << 30;
+}
+
+Study loadStudy(const StudyRequest& request, const io::Progress& progress, const seg::VolumeLimits& limits) {
     const StudyRequest r = resolveSample(request);
     if (!r.dicomFolder.empty() && !r.volumeFile.empty())
         throw UsageError("give either --dicom or --volume, not both");
@@ -63,6 +72,10 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress) {
         s.inputFolders.push_back(fs::absolute(r.volumeFile).parent_path().string());
     }
     for (const std::string& w : s.volume.warnings) s.notices.push_back(w);
+    if (const seg::VolumeFit fit = seg::planVolumeFit(s.volume.grid, limits); fit.reduced()) {
+        s.notices.push_back(seg::fitNotice(s.volume.grid, fit, limits));
+        s.volume = seg::downsample(s.volume, fit.factors);
+    }
 
     if (withLabels) {
         LabelMap map = io::readLabelMap(r.labelsFile, part(split, 1.0));

@@ -9,6 +9,7 @@
 #include "io/VolumeReaders.h"
 #include "io/data/LabelMap.h"
 #include "io/data/Volume.h"
+#include "segmentation/VolumeFit.h"
 
 namespace cv::app {
 
@@ -39,7 +40,14 @@ std::string samplesFolder();
 // Throws UsageError for an unknown sample name.
 StudyRequest resolveSample(const StudyRequest& request);
 
-// Loads everything or throws (InputError, Cancelled): never a half-loaded study.
-Study loadStudy(const StudyRequest& request, const io::Progress& progress = {});
+// The default budget for the volume texture: 2 GiB (a 1024x1024x1024 CT), or
+// $CLEARVIEW_VOLUME_BUDGET_MB.
+std::size_t defaultVolumeBudgetBytes();
+
+// Loads everything or throws (InputError, Cancelled): never a half-loaded study. A volume beyond
+// `limits` (the GPU's, when it is to be rendered) is reduced with a notice, before its texture is
+// allocated; label maps are then resampled onto the reduced grid, while labelsAsStored keeps them
+// at full resolution.
+Study loadStudy(const StudyRequest& request, const io::Progress& progress = {}, const seg::VolumeLimits& limits = {});
 
 }  // namespace cv::app

@@ -258,7 +258,8 @@ void MainWindow::openStudy(const StudyRequest& request) {
     statusBar()->showMessage("Loading...");
     auto flag = cancelFlag_;
     QPointer<QProgressBar> bar = progress_;
-    watcher_.setFuture(QtConcurrent::run([request, flag, bar]() {
+    const seg::VolumeLimits limits = viewport_->volumeLimits();
+    watcher_.setFuture(QtConcurrent::run([request, flag, bar, limits]() {
         io::Progress progress = [flag, bar](double f) {
             QMetaObject::invokeMethod(bar, [bar, f] { if (bar) bar->setValue(int(f * 100)); },
                                       Qt::QueuedConnection);
@@ -266,7 +267,7 @@ void MainWindow::openStudy(const StudyRequest& request) {
         };
         LoadResult result;
         try {
-            result.study = std::make_shared<Study>(loadStudy(request, progress));
+            result.study = std::make_shared<Study>(loadStudy(request, progress, limits));
         } catch (const Cancelled&) {
             result.cancelled = true;
         } catch (const std::exception& e) {

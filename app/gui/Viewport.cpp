@@ -50,6 +50,7 @@ render::PassCounts Viewport::passCounts() const {
 void Viewport::initializeGL() {
     try {
         renderer_ = std::make_unique<render::Renderer>();
+        volumeLimits_.maxTextureSize = render::Renderer::maxVolumeTextureSize();
     } catch (const std::exception& e) {
         graphicsError_ = QString::fromStdString(e.what());
         emit graphicsFailed(graphicsError_);

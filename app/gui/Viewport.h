@@ -44,6 +44,8 @@ public:
     QSize lastRenderSize() const { return lastRenderSize_; }
     static constexpr int kSettleMs = 200;
     QString graphicsError() const { return graphicsError_; }
+    // What a volume must fit to be shown here (known once the GL context exists).
+    seg::VolumeLimits volumeLimits() const { return volumeLimits_; }
 
 signals:
     void settingsChanged(const cv::render::ViewSettings& settings);
@@ -78,6 +80,7 @@ private:
     std::optional<QPoint> dragStart_;
     render::CameraSettings dragCamera_;
     QString graphicsError_;
+    seg::VolumeLimits volumeLimits_{0, defaultVolumeBudgetBytes()};
     bool moving_ = false;
     bool pinned_ = false;
     std::optional<QPoint> pressAt_;

@@ -151,6 +151,35 @@ TEST(Cli, NeverWritesIntoTheInputFolder) {
     EXPECT_FALSE(fs::exists(head + "/x.png"));
 }
 
+// A volume beyond the memory budget is shown reduced, with a notice, at the same place: the head's
+// silhouette in the reduced image covers the full-resolution one. --info still reports the volume
+// as stored.
+TEST(Cli, VolumeBeyondTheBudgetIsReducedWithANotice) {
+    const fs::path full = scratch("budget-full.png"), reduced = scratch("budget-reduced.png");
+    ASSERT_EQ(runCli({"--size", "400x300", "--out", full.string()}).status, 0);
+    const Result r = runCli({"--size", "400x300", "--volume-budget", "2", "--out", reduced.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("notice: the volume (512x512x28 voxels"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("171x171x28"), std::string::npos) << r.err;
+    const render::RgbaImage a = render::readPng(full.string()), b = render::readPng(reduced.string());
+    ASSERT_EQ(a.pixels.size(), b.pixels.size());
+    const auto bg = [](const render::RgbaImage& im, std::size_t p) {
+        return im.pixels[4 * p] == im.pixels[0] && im.pixels[4 * p + 1] == im.pixels[1] &&
+               im.pixels[4 * p + 2] == im.pixels[2];
+    };
+    std::size_t inA = 0, inBoth = 0, inEither = 0;
+    for (std::size_t p = 0; p < a.pixels.size() / 4; ++p) {
+        inA += !bg(a, p);
+        inBoth += !bg(a, p) && !bg(b, p);
+        inEither += !bg(a, p) || !bg(b, p);
+    }
+    ASSERT_GT(inA, 20000u) << "the head fills a good part of the image";
+    EXPECT_GT(double(inBoth) / double(inEither), 0.97) << "the reduced head lies where the full one does";
+    const json info = json::parse(runCli({"--info", "--volume-budget", "2"}).out);
+    EXPECT_EQ(info["dims"][0], 512) << "--info reports the volume as stored";
+    EXPECT_EQ(runCli({"--volume-budget", "0", "--out", scratch("budget-zero.png").string()}).status, 2);
+}
+
 // The hotspot clears the skin around it and shows bone; pixels far outside the sphere are
 // identical to the image with the hotspot placed far away.
 TEST(Cli, HotspotClearsOnlyInsideTheSphere) {
