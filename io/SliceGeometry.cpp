@@ -67,6 +67,7 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
     v.coarsestDistance = sorted.back();
     v.medianDistance = sorted[sorted.size() / 2];
     if (v.finestDistance < 1e-3) throw InputError("two slices share one position; the series holds duplicates");
+    v.gridDistance = std::max(v.finestDistance, v.medianDistance / 4);
     const Vec3 along = normalize(s.back().position - s.front().position);
     v.tiltDegrees = std::acos(std::min(1.0, std::abs(dot(along, n)))) * 180 / kPi;
     if (v.tiltDegrees > 0.05) {
@@ -91,7 +92,7 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
     if (v.coarsestDistance > v.finestDistance * 1.01 + 1e-3) {
         v.regular = false;
         v.notices.push_back("uneven slice distances (" + mm(v.finestDistance) + " to " + mm(v.coarsestDistance) +
-                            " mm): resampled onto a regular grid of " + mm(v.finestDistance) + " mm");
+                            " mm): resampled onto a regular grid of " + mm(v.gridDistance) + " mm");
     }
     return v;
 }
@@ -104,7 +105,7 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
     // At most the finest distance, and a whole number of steps from the first slice to the last,
     // so that both end slices lie on grid planes.
     const double range = dot(s.back().position - s.front().position, sliceNormal(f));
-    const double dz = s.size() > 1 ? range / std::ceil(range / survey.finestDistance - 1e-9) : 1.0;
+    const double dz = s.size() > 1 ? range / std::ceil(range / survey.gridDistance - 1e-9) : 1.0;
     // Slice k in the (r, c, n) frame: its pixel (0, 0) at (a_k, b_k, z_k).
     std::vector<double> a(s.size()), b(s.size()), z(s.size());
     for (std::size_t k = 0; k < s.size(); ++k) {
@@ -127,8 +128,13 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
     const double nx = std::floor((aMax - a0) / sx + 1e-6) + columns, ny = std::floor((bMax - b0) / sy + 1e-6) + rows,
                  nz = std::round((z.back() - z.front()) / dz) + 1;
     const double voxels = nx * ny * nz;
-    if (!std::isfinite(voxels) || nx > 1e6 || ny > 1e6 || nz > 1e6 || voxels > double(std::size_t(1) << 31))
-        throw InputError("resampling this series would need " + std::to_string(voxels) + " voxels: its slices lie too far apart");
+    const double given = double(s.size()) * columns * rows;
+    if (!std::isfinite(voxels) || nx > 1e6 || ny > 1e6 || nz > 1e6 || voxels > double(std::size_t(1) << 31) ||
+        voxels > kMaxResampleGrowth * given)
+        throw InputError("resampling this series would need " + std::to_string(std::llround(std::min(voxels, 1e18))) +
+                         " voxels, more than " + std::to_string(int(kMaxResampleGrowth)) + " times the " +
+                         std::to_string(std::llround(given)) + " it holds: its slices lie too far apart or too far "
+                         "off their common axis");
     g.dims = {int(nx), int(ny), int(nz)};
     g.origin = r * a0 + c * b0 + n * z.front();
     v.voxels.assign(g.voxelCount(), outside);

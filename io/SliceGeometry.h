@@ -23,6 +23,9 @@ struct SliceSurvey {
     bool regular = true;
     double tiltDegrees = 0;
     double finestDistance = 0, coarsestDistance = 0, medianDistance = 0;
+    // The distance a resampled grid aims at: the finest slice distance, but no finer than a quarter
+    // of the median (two slices 0.01 mm apart must not turn a CT into 30000 planes).
+    double gridDistance = 0;
     std::vector<std::string> notices;
 };
 
@@ -33,8 +36,10 @@ std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, c
 SliceSurvey surveySlices(const std::vector<SlicePlacement>& sorted);
 
 // The slices' pixels (stack: slice k's rows x columns, column index fastest) resampled onto a
-// regular grid along the slice normal at (at most) the finest slice distance, covering every slice's
-// extent; linear between slices, bilinear within a slice; `outside` where no slice reaches.
+// regular grid along the slice normal at (at most) the survey's grid distance, covering every slice's
+// extent; linear between slices, bilinear within a slice; `outside` where no slice reaches. Throws
+// InputError when that grid would hold more than kMaxResampleGrowth times the slices' voxels.
+constexpr double kMaxResampleGrowth = 16;
 Volume resampleSlices(const std::vector<SlicePlacement>& sorted, const std::vector<int16_t>& stack,
                       int columns, int rows, int16_t outside = -1024);
 

@@ -70,6 +70,31 @@ TEST(SliceGeometry, AbsurdHeadersAreRefusedNotOverflowed) {
     (void)order;
 }
 
+TEST(SliceGeometry, NearDuplicateSlicesDoNotExplodeTheGrid) {
+    // Two slices 0.01 mm apart among 5 mm ones: the grid takes a quarter of the median distance
+    // (1.25 mm), not 0.01 mm (which would make 4000 planes of 45 mm), and the values stay exact.
+    const Series s = tiltedSeries(0, {0, 0.01, 5, 10, 15, 20, 25, 30, 35, 40, 45});
+    const io::SliceSurvey v = io::surveySlices(s.slices);
+    EXPECT_NEAR(v.gridDistance, 1.25, 1e-9);
+    const Volume r = io::resampleSlices(s.slices, s.stack, s.columns, s.rows);
+    EXPECT_EQ(r.grid.dims[2], 37);
+    for (int k = 0; k < r.grid.dims[2]; k += 4)
+        EXPECT_NEAR(r.at(3, 4, k), linearHu(r.grid.indexToLps({3, 4, double(k)})), 1.0) << k;
+}
+
+TEST(SliceGeometry, GridFarBeyondTheSlicesIsRefused) {
+    // Slices sliding 600 mm sideways over 6 mm: the unsheared grid would be mostly empty and many
+    // times the data; refused with the reason rather than allocated.
+    Series s = tiltedSeries(0, {0, 2, 4, 6});
+    for (std::size_t k = 0; k < s.slices.size(); ++k) s.slices[k].position.x += 200.0 * double(k);
+    try {
+        (void)io::resampleSlices(s.slices, s.stack, s.columns, s.rows);
+        FAIL() << "a grid 16 times the data must be refused";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("times the"), std::string::npos) << e.what();
+    }
+}
+
 TEST(SliceGeometry, RegularStackNeedsNoResampling) {
     const Series s = tiltedSeries(0, {0, 2.5, 5, 7.5});
     const io::SliceSurvey v = io::surveySlices(s.slices);
