@@ -28,6 +28,7 @@
 #include <optional>
 #include <sstream>
 
+#include "io/DicomSeg.h"
 #include "io/NrrdReader.h"
 #include "io/SliceGeometry.h"
 #include "io/data/Error.h"
@@ -535,6 +536,10 @@ void applySlicerSegments(LabelMap& m, const std::map<std::string, std::string>& 
 LabelMap readLabelMap(const std::string& path, const Progress& progress) {
     quietLibraries();
     requireExisting(path, false);
+    if (isDicomSegmentation(path)) {
+        if (progress && !progress(0)) throw Cancelled();
+        return readDicomSegmentation(path);
+    }
     NrrdHeader nrrd;
     if (endsWith(path, ".nhdr") || endsWith(path, ".nrrd")) nrrd = checkNrrdGeometry(path);
     LabelImageType::Pointer img = readItkImage<LabelImageType>(path, progress);

@@ -41,7 +41,8 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
 // NIfTI (.nii, .nii.gz), NRRD (.nrrd, .nhdr), MetaImage (.mha, .mhd) or VTK XML image (.vti).
 Volume readVolumeFile(const std::string& path, const Progress& progress = {});
 
-// A label map (NIfTI, NRRD, MetaImage); segments named "label N" until names are applied.
+// A label map (NIfTI, NRRD, MetaImage; a DICOM Segmentation, io/DicomSeg.h); segments named
+// "label N" until names are applied (a SEG and a Slicer .seg.nrrd carry their own).
 LabelMap readLabelMap(const std::string& path, const Progress& progress = {});
 
 // Names from a TSV of `label<TAB>name` lines (a header line and # comments are skipped).

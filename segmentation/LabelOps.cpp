@@ -14,17 +14,21 @@ std::vector<SegmentStats> segmentStats(const LabelMap& map) {
         out[i].value = map.segments[i].value;
     }
     const Grid& g = map.grid;
-    std::size_t n = 0;
-    for (int k = 0; k < g.dims[2]; ++k)
-        for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i, ++n) {
-                const int l = map.labels[n];
-                if (l == 0) continue;
-                const auto it = slot.find(l);
-                if (it == slot.end()) continue;
-                ++out[it->second].voxels;
-                indexSum[it->second] = indexSum[it->second] + Vec3{double(i), double(j), double(k)};
-            }
+    auto count = [&](const std::vector<uint16_t>& layer) {
+        std::size_t n = 0;
+        for (int k = 0; k < g.dims[2]; ++k)
+            for (int j = 0; j < g.dims[1]; ++j)
+                for (int i = 0; i < g.dims[0]; ++i, ++n) {
+                    const int l = layer[n];
+                    if (l == 0) continue;
+                    const auto it = slot.find(l);
+                    if (it == slot.end()) continue;
+                    ++out[it->second].voxels;
+                    indexSum[it->second] = indexSum[it->second] + Vec3{double(i), double(j), double(k)};
+                }
+    };
+    count(map.labels);
+    for (const auto& layer : map.moreLayers) count(layer);
     for (std::size_t s = 0; s < out.size(); ++s)
         if (out[s].voxels > 0) out[s].centroidLps = g.indexToLps(indexSum[s] / double(out[s].voxels));
     return out;
@@ -61,8 +65,11 @@ LabelMap resampleNearest(const LabelMap& map, const Grid& target) {
     out.sourcePath = map.sourcePath;
     out.warnings = map.warnings;
     out.labels.assign(target.voxelCount(), 0);
+    out.moreLayers.assign(map.moreLayers.size(), std::vector<uint16_t>(target.voxelCount(), 0));
     forEachMapped(map.grid, target, [&](std::size_t t, long s) {
-        if (s >= 0) out.labels[t] = map.labels[std::size_t(s)];
+        if (s < 0) return;
+        out.labels[t] = map.labels[std::size_t(s)];
+        for (std::size_t l = 0; l < map.moreLayers.size(); ++l) out.moreLayers[l][t] = map.moreLayers[l][std::size_t(s)];
     });
     return out;
 }

@@ -48,7 +48,7 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, do
     for (int k = 0; k < g.dims[2]; ++k)
         for (int j = 0; j < g.dims[1]; ++j)
             for (int i = 0; i < g.dims[0]; ++i, ++n)
-                if (wanted[map.labels[n]]) {
+                if (map.carries(n, wanted)) {
                     lo = {std::min(lo[0], i), std::min(lo[1], j), std::min(lo[2], k)};
                     hi = {std::max(hi[0], i), std::max(hi[1], j), std::max(hi[2], k)};
                 }
@@ -69,16 +69,21 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, do
             for (int i = 0; i < dims[0]; ++i) {
                 const int si = start[0] + i, sj = start[1] + j, sk = start[2] + k;
                 if (si < 0 || sj < 0 || sk < 0 || si >= g.dims[0] || sj >= g.dims[1] || sk >= g.dims[2]) continue;
-                if (wanted[map.labels[g.linearIndex(si, sj, sk)]])
+                if (map.carries(g.linearIndex(si, sj, sk), wanted))
                     f[(std::size_t(k) * dims[1] + j) * dims[0] + i] = 1.0f;
             }
-    if (sigma > 0) {
-        const int r = std::max(1, int(std::ceil(3 * sigma)));
+    // Along an axis where the segment is only a few voxels thick (a structure on one or two slices
+    // of a thin study) the full sigma would blur it below 0.5 and its surface would vanish: there
+    // the blur narrows to a quarter of the thickness, which keeps the centre above 0.95.
+    for (int axis = 0; axis < 3; ++axis) {
+        const double s = std::min(sigma, (hi[axis] - lo[axis] + 1) / 4.0);
+        if (!(s > 0)) continue;
+        const int r = std::max(1, int(std::ceil(3 * s)));
         std::vector<float> kernel(std::size_t(2 * r + 1));
         float sum = 0;
-        for (int k = -r; k <= r; ++k) sum += kernel[std::size_t(k + r)] = float(std::exp(-0.5 * k * k / (sigma * sigma)));
+        for (int k = -r; k <= r; ++k) sum += kernel[std::size_t(k + r)] = float(std::exp(-0.5 * k * k / (s * s)));
         for (float& w : kernel) w /= sum;
-        for (int axis = 0; axis < 3; ++axis) blurAxis(f, dims, axis, kernel);
+        blurAxis(f, dims, axis, kernel);
     }
     Volume out;
     out.grid.dims = dims;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <unistd.h>
 
+#include "io/DicomSeg.h"
 #include "io/data/Error.h"
 #include "segmentation/LabelOps.h"
 
@@ -28,6 +29,12 @@ std::string samplesFolder() {
 
 StudyRequest resolveSample(const StudyRequest& r) {
     if (!r.dicomFolder.empty() || !r.volumeFile.empty()) return r;
+    // A DICOM Segmentation alone: the series it was made on, from the folder it lies in.
+    if (r.sample.empty() && !r.labelsFile.empty() && io::isDicomSegmentation(r.labelsFile)) {
+        StudyRequest out = r;
+        out.dicomFolder = fs::absolute(r.labelsFile).parent_path().string();
+        return out;
+    }
     StudyRequest out = r;
     const std::string name = r.sample.empty() ? "head" : r.sample;
     const fs::path base = samplesFolder();
@@ -65,7 +72,17 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress, const
     };
     const double split = withLabels ? 0.85 : 1.0;
     if (!r.dicomFolder.empty()) {
-        s.volume = io::readDicomSeries(r.dicomFolder, r.series, part(0, split), &s.seriesChoice);
+        std::string series = r.series;
+        if (series.empty() && withLabels && io::isDicomSegmentation(r.labelsFile)) {
+            // The series the segmentation references, when the folder holds it.
+            const std::string uid = io::referencedSeriesUid(r.labelsFile);
+            for (const io::SeriesEntry& e : io::listDicomSeries(r.dicomFolder))
+                if (!uid.empty() && e.uid == uid) series = uid;
+            if (series.empty())
+                s.notices.push_back(r.labelsFile + ": the series it was made on (" + (uid.empty() ? "unnamed" : uid) +
+                                    ") is not in " + r.dicomFolder + "; its segments are placed by patient position");
+        }
+        s.volume = io::readDicomSeries(r.dicomFolder, series, part(0, split), &s.seriesChoice);
         s.inputFolders.push_back(r.dicomFolder);
     } else {
         s.volume = io::readVolumeFile(r.volumeFile, part(0, split));

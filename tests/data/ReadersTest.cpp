@@ -7,6 +7,7 @@
 
 #include "app/common/InfoReport.h"
 #include "app/common/Study.h"
+#include "io/DicomSeg.h"
 #include "io/MeshReader.h"
 #include "io/SurfaceExport.h"
 #include "segmentation/SmoothedIndicator.h"
@@ -145,6 +146,95 @@ TEST(VolumeFiles, ForeignFileIsRefusedWithItsName) {
         EXPECT_NE(std::string(e.what()).find("SOURCES.md"), std::string::npos) << e.what();
     }
     EXPECT_THROW(io::readVolumeFile(sharedData("does-not-exist.nii.gz")), InputError);
+}
+
+// DICOM Segmentations (seg/dcmqi) against the NRRD label maps they were made from.
+
+// The voxels carrying `value` in any layer of `m`, as linear indices.
+std::vector<std::size_t> voxelsOf(const LabelMap& m, int value) {
+    std::vector<bool> wanted(65536, false);
+    wanted[std::size_t(value)] = true;
+    std::vector<std::size_t> out;
+    for (std::size_t n = 0; n < m.labels.size(); ++n)
+        if (m.carries(n, wanted)) out.push_back(n);
+    return out;
+}
+
+TEST(DicomSeg, LiverEqualsTheLabelMapItWasMadeFrom) {
+    const LabelMap seg = io::readLabelMap(sharedData("seg/dcmqi/liver.dcm"));
+    const LabelMap nrrd = io::readLabelMap(sharedData("seg/dcmqi/liver_seg.nrrd"));
+    ASSERT_TRUE(seg.grid.sameAs(nrrd.grid, 1e-3)) << "same grid in LPS";
+    ASSERT_EQ(seg.segments.size(), 1u);
+    EXPECT_EQ(seg.segments[0].name, "Liver");
+    EXPECT_TRUE(seg.moreLayers.empty());
+    const auto a = voxelsOf(seg, 1), b = voxelsOf(nrrd, 1);
+    EXPECT_GT(a.size(), 100000u);
+    EXPECT_EQ(a, b) << "every voxel of the SEG is a voxel of the NRRD and back";
+}
+
+TEST(DicomSeg, OverlappingSegmentsStaySeparate) {
+    // partial_overlaps.dcm holds 5 segments, some overlapping; partial_overlaps-1..3.nrrd are the
+    // label maps they came from. Each segment must equal exactly one label of one of those maps.
+    const LabelMap seg = io::readLabelMap(sharedData("seg/dcmqi/partial_overlaps.dcm"));
+    ASSERT_EQ(seg.segments.size(), 5u);
+    EXPECT_FALSE(seg.moreLayers.empty()) << "overlaps need further layers";
+    std::vector<std::vector<std::size_t>> truth;
+    for (int f = 1; f <= 3; ++f) {
+        const LabelMap m = io::readLabelMap(sharedData("seg/dcmqi/partial_overlaps-" + std::to_string(f) + ".nrrd"));
+        ASSERT_TRUE(seg.grid.sameAs(m.grid, 1e-3));
+        for (const Segment& s : m.segments) truth.push_back(voxelsOf(m, s.value));
+    }
+    std::vector<std::string> names;
+    for (const Segment& s : seg.segments) {
+        names.push_back(s.name);
+        const auto mine = voxelsOf(seg, s.value);
+        EXPECT_FALSE(mine.empty()) << s.name;
+        EXPECT_EQ(std::count(truth.begin(), truth.end(), mine), 1) << s.name << " matches no label of the NRRDs";
+    }
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(names, (std::vector<std::string>{"DARK_BLUE", "GREEN", "LIGHT_BLUE", "ORANGE", "PURPLE"}));
+    // Colours from the recommended CIELab values: GREEN is green, ORANGE is orange.
+    for (const Segment& s : seg.segments) {
+        if (s.name == "GREEN") {
+            EXPECT_GT(s.color[1], std::max(s.color[0], s.color[2]));
+        }
+        if (s.name == "ORANGE") {
+            EXPECT_TRUE(s.color[0] > s.color[1] && s.color[1] > s.color[2]);
+        }
+    }
+    // A segment on a single slice still has a surface to show.
+    for (const Segment& s : seg.segments) EXPECT_NO_THROW(seg::smoothedIndicator(seg, {s.value})) << s.name;
+}
+
+TEST(DicomSeg, FramesThatDoNotFillWholeBytes) {
+    // 23 x 38 pixels are 874 bits a frame: frames start mid-byte in the packed pixel data.
+    for (const std::string size : {"23x38x3", "24x38x3"}) {
+        const LabelMap seg = io::readLabelMap(sharedData("seg/dcmqi/" + size + "/seg/label.seg"));
+        const LabelMap nrrd = io::readLabelMap(sharedData("seg/dcmqi/" + size + "/nrrd/label.nrrd"));
+        ASSERT_TRUE(seg.grid.sameAs(nrrd.grid, 1e-3)) << size;
+        EXPECT_EQ(voxelsOf(seg, 1), voxelsOf(nrrd, 1)) << size;
+    }
+}
+
+TEST(DicomSeg, TheReferencedSeriesIsFoundByUid) {
+    // Only the SEG is given: its folder holds nine series; the one it references is taken.
+    app::StudyRequest r;
+    r.labelsFile = sharedData("seg/dcmqi/liver.dcm");
+    const app::Study s = app::loadStudy(r);
+    EXPECT_EQ(s.volume.study.seriesUid, io::referencedSeriesUid(r.labelsFile));
+    EXPECT_EQ(s.volume.study.seriesUid, "1.2.392.200103.20080913.113635.1.2009.6.22.21.43.10.23430.1");
+    ASSERT_TRUE(s.labels);
+    EXPECT_TRUE(s.labels->grid.sameAs(s.volume.grid));
+}
+
+TEST(DicomSeg, LabelMapSegmentationIsRefusedByName) {
+    try {
+        (void)io::readLabelMap(sharedData("seg/dcmqi/sparse-labelmap-noppv.dcm"));
+        FAIL() << "not readable by this build";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("sparse-labelmap-noppv.dcm: a DICOM Label Map Segmentation"),
+                  std::string::npos) << e.what();
+    }
 }
 
 TEST(LabelMaps, SlicerSegNrrdNamesColoursAndValues) {

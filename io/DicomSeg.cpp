@@ -1,0 +1,244 @@
+#include "io/DicomSeg.h"
+
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+#include <dcmtk/dcmfg/fgpixmsr.h>
+#include <dcmtk/dcmfg/fgplanor.h>
+#include <dcmtk/dcmfg/fgplanpo.h>
+#include <dcmtk/dcmfg/fgseg.h>
+#include <dcmtk/dcmseg/segdoc.h>
+#include <dcmtk/dcmseg/segment.h>
+#include <dcmtk/dcmseg/segutils.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "io/data/Error.h"
+
+namespace cv::io {
+
+namespace {
+
+std::string fileError(const std::string& path, const std::string& what) { return path + ": " + what; }
+
+double srgbGamma(double c) {
+    c = std::clamp(c, 0.0, 1.0);
+    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+}
+
+// One frame as 0/1 bytes, rows x columns, whatever its encoding.
+std::vector<uint8_t> frameMask(const DcmIODTypes::Frame& frame, Uint16 rows, Uint16 columns, bool binary,
+                               unsigned maxFractional, const std::string& path) {
+    const std::size_t pixels = std::size_t(rows) * columns;
+    std::vector<uint8_t> mask(pixels, 0);
+    if (binary && frame.length == DcmSegUtils::getBytesForBinaryFrame(pixels)) {
+        for (std::size_t p = 0; p < pixels; ++p) mask[p] = (frame.pixData[p / 8] >> (p % 8)) & 1;
+    } else if (frame.length >= pixels) {
+        // Unpacked binary (one byte a pixel) or fractional: set where at least half.
+        const unsigned threshold = binary ? 1 : (maxFractional + 1) / 2;
+        for (std::size_t p = 0; p < pixels; ++p) mask[p] = frame.pixData[p] >= threshold ? 1 : 0;
+    } else {
+        throw InputError(fileError(path, "a frame holds " + std::to_string(frame.length) + " bytes, too few for " +
+                                             std::to_string(rows) + "x" + std::to_string(columns) + " pixels"));
+    }
+    return mask;
+}
+
+struct FramePlace {
+    Vec3 position;
+    Uint16 segment = 0;
+};
+
+}  // namespace
+
+std::array<uint8_t, 3> dicomLabToRgb(uint16_t Lq, uint16_t aq, uint16_t bq) {
+    const double L = Lq / 65535.0 * 100, a = aq / 65535.0 * 255 - 128, b = bq / 65535.0 * 255 - 128;
+    const double fy = (L + 16) / 116, fx = fy + a / 500, fz = fy - b / 200;
+    auto inv = [](double t) { return t > 6.0 / 29 ? t * t * t : 3 * (6.0 / 29) * (6.0 / 29) * (t - 4.0 / 29); };
+    const double X = 0.95047 * inv(fx), Y = inv(fy), Z = 1.08883 * inv(fz);  // D65 white
+    const double r = 3.2404542 * X - 1.5371385 * Y - 0.4985314 * Z;
+    const double g = -0.9692660 * X + 1.8760108 * Y + 0.0415560 * Z;
+    const double bl = 0.0556434 * X - 0.2040259 * Y + 1.0572252 * Z;
+    return {uint8_t(std::lround(srgbGamma(r) * 255)), uint8_t(std::lround(srgbGamma(g) * 255)),
+            uint8_t(std::lround(srgbGamma(bl) * 255))};
+}
+
+namespace {
+
+constexpr const char* kLabelMapSegmentationStorage = "1.2.840.10008.5.1.4.1.1.66.7";
+
+std::string sopClass(const std::string& path) {
+    DcmFileFormat ff;
+    if (ff.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, 256, ERM_metaOnly).bad()) return {};
+    OFString sop;
+    ff.getMetaInfo()->findAndGetOFString(DCM_MediaStorageSOPClassUID, sop);
+    return sop.c_str();
+}
+
+}  // namespace
+
+bool isDicomSegmentation(const std::string& path) {
+    const std::string sop = sopClass(path);
+    return sop == UID_SegmentationStorage || sop == kLabelMapSegmentationStorage;
+}
+
+std::string referencedSeriesUid(const std::string& path) {
+    DcmFileFormat ff;
+    if (ff.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, 256).bad()) return {};
+    DcmItem* item = nullptr;
+    OFString uid;
+    if (ff.getDataset()->findAndGetSequenceItem(DCM_ReferencedSeriesSequence, item, 0).good() && item &&
+        item->findAndGetOFString(DCM_SeriesInstanceUID, uid).good())
+        return uid.c_str();
+    return {};
+}
+
+LabelMap readDicomSegmentation(const std::string& path) {
+    DcmFileFormat ff;
+    const OFCondition loaded = ff.loadFile(path.c_str());
+    if (loaded.bad()) throw InputError(fileError(path, std::string("damaged DICOM file (") + loaded.text() + ")"));
+    DcmDataset* ds = ff.getDataset();
+    OFString sop, type;
+    ds->findAndGetOFString(DCM_SOPClassUID, sop);
+    if (sop == kLabelMapSegmentationStorage)
+        throw InputError(fileError(path, "a DICOM Label Map Segmentation (2024); this build reads binary and "
+                                         "fractional DICOM Segmentations only"));
+    if (sop != UID_SegmentationStorage) throw InputError(fileError(path, "not a DICOM Segmentation object"));
+    ds->findAndGetOFString(DCM_SegmentationType, type);
+    if (type != "BINARY" && type != "FRACTIONAL")
+        throw InputError(fileError(path, "segmentation type " + std::string(type.c_str()) +
+                                             " is not supported (BINARY and FRACTIONAL are)"));
+    Uint16 maxFractional = 255;
+    ds->findAndGetUint16(DCM_MaximumFractionalValue, maxFractional);
+
+    DcmSegmentation* raw = nullptr;
+    const OFCondition parsed = DcmSegmentation::loadDataset(*ds, raw);
+    std::unique_ptr<DcmSegmentation> seg(raw);
+    if (parsed.bad() || !seg) throw InputError(fileError(path, std::string("not a valid DICOM Segmentation (") + parsed.text() + ")"));
+    const bool binary = seg->getSegmentationType() == DcmSegTypes::ST_BINARY;
+
+    Uint16 rows = 0, columns = 0;
+    ds->findAndGetUint16(DCM_Rows, rows);
+    ds->findAndGetUint16(DCM_Columns, columns);
+    const std::size_t frames = seg->getNumberOfFrames(), segments = seg->getNumberOfSegments();
+    if (rows == 0 || columns == 0 || frames == 0) throw InputError(fileError(path, "the segmentation holds no frames"));
+    if (segments == 0 || segments > 65535) throw InputError(fileError(path, "the segmentation defines no segments"));
+
+    // Geometry: one orientation and pixel spacing for all frames, a position per frame.
+    FGInterface& fg = seg->getFunctionalGroups();
+    auto* orient = dynamic_cast<FGPlaneOrientationPatient*>(fg.get(0, DcmFGTypes::EFG_PLANEORIENTPATIENT));
+    auto* measures = dynamic_cast<FGPixelMeasures*>(fg.get(0, DcmFGTypes::EFG_PIXELMEASURES));
+    if (!orient || !measures) throw InputError(fileError(path, "the segmentation has no plane orientation or pixel measures"));
+    Float64 o[6], ps[2];
+    if (orient->getImageOrientationPatient(o[0], o[1], o[2], o[3], o[4], o[5]).bad() ||
+        !std::all_of(o, o + 6, [](double v) { return std::isfinite(v); }))
+        throw InputError(fileError(path, "Image Orientation (Patient) is missing or not a number"));
+    for (unsigned i = 0; i < 2; ++i)
+        if (measures->getPixelSpacing(ps[i], i).bad() || !(ps[i] > 0) || !std::isfinite(ps[i]))
+            throw InputError(fileError(path, "Pixel Spacing is missing or not positive"));
+    const Vec3 r = normalize(Vec3{o[0], o[1], o[2]}), c = normalize(Vec3{o[3], o[4], o[5]});
+    if (!(std::abs(dot(r, c)) < 1e-3) || !(std::abs(length(cross(r, c)) - 1) < 1e-3))
+        throw InputError(fileError(path, "Image Orientation (Patient) is not two perpendicular unit vectors"));
+    const Vec3 n = cross(r, c);
+
+    std::vector<FramePlace> places(frames);
+    for (std::size_t f = 0; f < frames; ++f) {
+        auto* pos = dynamic_cast<FGPlanePosPatient*>(fg.get(Uint32(f), DcmFGTypes::EFG_PLANEPOSPATIENT));
+        auto* which = dynamic_cast<FGSegmentation*>(fg.get(Uint32(f), DcmFGTypes::EFG_SEGMENTATION));
+        Float64 x = 0, y = 0, z = 0;
+        if (!pos || pos->getImagePositionPatient(x, y, z).bad() || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " has no Image Position (Patient)"));
+        if (!which || which->getReferencedSegmentNumber(places[f].segment).bad() || places[f].segment == 0 ||
+            places[f].segment > segments)
+            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " names no segment of this object"));
+        places[f].position = {x, y, z};
+    }
+    // In-plane, every frame must sit on the first one's lattice (whole pixels apart at most).
+    const Vec3 p0 = places.front().position;
+    for (const FramePlace& p : places) {
+        const double du = dot(p.position - p0, r) / ps[1], dv = dot(p.position - p0, c) / ps[0];
+        if (std::abs(du) > 1e-3 || std::abs(dv) > 1e-3)
+            throw InputError(fileError(path, "frames are shifted against each other within their plane"));
+    }
+    // Along the normal: slice positions on a regular grid at Spacing Between Slices (else the
+    // smallest distance between frame planes, else the slice thickness, else 1 mm).
+    std::vector<double> z;
+    for (const FramePlace& p : places) z.push_back(dot(p.position, n));
+    std::vector<double> planes = z;
+    std::sort(planes.begin(), planes.end());
+    planes.erase(std::unique(planes.begin(), planes.end(), [](double a, double b) { return std::abs(a - b) < 1e-3; }),
+                 planes.end());
+    Float64 dz = 0;
+    measures->getSpacingBetweenSlices(dz);
+    if (!(dz > 0) || !std::isfinite(dz)) {
+        dz = 0;
+        for (std::size_t k = 1; k < planes.size(); ++k)
+            dz = dz == 0 ? planes[k] - planes[k - 1] : std::min(dz, planes[k] - planes[k - 1]);
+        if (!(dz > 0)) measures->getSliceThickness(dz);
+        if (!(dz > 0) || !std::isfinite(dz)) dz = 1;
+    }
+    const double slicesD = std::round((planes.back() - planes.front()) / dz) + 1;
+    if (!(slicesD <= 10000) || slicesD * rows * columns > 2.0e9)
+        throw InputError(fileError(path, "the frames span " + std::to_string(planes.back() - planes.front()) +
+                                             " mm at " + std::to_string(dz) + " mm between slices: too many slices"));
+
+    LabelMap m;
+    m.sourcePath = path;
+    m.grid.dims = {columns, rows, int(slicesD)};
+    m.grid.spacing = {ps[1], ps[0], dz};
+    m.grid.direction = Mat3::fromColumns(r, c, n);
+    m.grid.origin = p0 + n * (planes.front() - dot(p0, n));
+    m.labels.assign(m.grid.voxelCount(), 0);
+    std::vector<int> frameSlice(frames);
+    for (std::size_t f = 0; f < frames; ++f) {
+        const double k = (z[f] - planes.front()) / dz;
+        if (std::abs(k - std::round(k)) > 0.05)
+            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " lies between the slice planes (" +
+                                                 std::to_string(dz) + " mm apart)"));
+        frameSlice[f] = int(std::lround(k));
+    }
+
+    // Segments in number order; each goes into the first layer where it overlaps nothing.
+    const std::size_t plane = std::size_t(rows) * columns;
+    for (std::size_t s = 1; s <= segments; ++s) {
+        DcmSegment* segment = seg->getSegment(s);
+        Segment entry;
+        entry.value = int(s);
+        OFString label;
+        if (segment && segment->getSegmentLabel(label).good() && !label.empty()) entry.name = label.c_str();
+        else entry.name = "segment " + std::to_string(s);
+        Uint16 L = 0, a = 0, b = 0;
+        if (segment && segment->getRecommendedDisplayCIELabValue(L, a, b).good()) entry.color = dicomLabToRgb(L, a, b);
+        m.segments.push_back(entry);
+
+        std::vector<std::pair<int, std::vector<uint8_t>>> masks;  // (slice, mask) of this segment's frames
+        for (std::size_t f = 0; f < frames; ++f) {
+            if (places[f].segment != s) continue;
+            const DcmIODTypes::Frame* frame = seg->getFrame(f);
+            if (!frame || !frame->pixData) throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " has no pixel data"));
+            masks.emplace_back(frameSlice[f], frameMask(*frame, rows, columns, binary, maxFractional, path));
+        }
+        auto fits = [&](const std::vector<uint16_t>& layer) {
+            for (const auto& [k, mask] : masks)
+                for (std::size_t p = 0; p < plane; ++p)
+                    if (mask[p] && layer[std::size_t(k) * plane + p] != 0) return false;
+            return true;
+        };
+        std::vector<uint16_t>* target = &m.labels;
+        for (std::size_t l = 0; !fits(*target); ++l) {
+            if (l == m.moreLayers.size()) m.moreLayers.emplace_back(m.grid.voxelCount(), 0);
+            target = &m.moreLayers[l];
+        }
+        for (const auto& [k, mask] : masks)
+            for (std::size_t p = 0; p < plane; ++p)
+                if (mask[p]) (*target)[std::size_t(k) * plane + p] = uint16_t(s);
+    }
+    if (!m.moreLayers.empty())
+        m.warnings.push_back(path + ": segments overlap; they are kept as separate segments in " +
+                             std::to_string(m.moreLayers.size() + 1) + " layers");
+    return m;
+}
+
+}  // namespace cv::io
