@@ -105,8 +105,8 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
     std::getline(in, line);
     h.headerBytes = line.size() + 1;
     bool haveSizes = false, haveDirections = false, dataListFollows = false;
-    int dimension = 0;
-    std::string dataFile;
+    int dimension = 0, sizeCount = 0;
+    std::string dataFile, firstKind;
     while (std::getline(in, line)) {
         h.headerBytes += line.size() + 1;
         if (dataListFollows) {
@@ -132,19 +132,30 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             h.type = canonicalType(value);
             if (h.type.empty()) throw InputError(path + ": NRRD voxel type \"" + value + "\" is not supported");
         } else if (key == "sizes") {
-            const auto v = numbersIn(value);
-            if (v.size() != 3) throw InputError(path + ": only 3-dimensional NRRD volumes are supported");
+            auto v = numbersIn(value);
+            if (v.size() != 3 && v.size() != 4) throw InputError(path + ": only 3-dimensional NRRD volumes are supported");
+            sizeCount = int(v.size());
+            if (v.size() == 4) {
+                if (!(v[0] >= 1 && v[0] <= 256)) throw InputError(path + ": NRRD sizes \"" + value + "\" are not valid");
+                h.layers = int(v[0]);
+                v.erase(v.begin());
+            }
             for (int a = 0; a < 3; ++a) {
                 if (!(v[a] >= 1 && v[a] <= 1e6)) throw InputError(path + ": NRRD sizes \"" + value + "\" are not valid");
                 h.sizes[a] = int(v[a]);
             }
             haveSizes = true;
+        } else if (key == "kinds") {
+            std::istringstream k(value);
+            k >> firstKind;
         } else if (key == "spacings") {
-            const auto v = numbersIn(value);
+            auto v = numbersIn(value);
+            if (v.size() == 4) v.erase(v.begin());  // the list axis has no spacing
             if (v.size() != 3) throw InputError(path + ": NRRD spacings need 3 values");
             for (int a = 0; a < 3; ++a) h.spacing[a] = v[a];
         } else if (key == "space directions") {
-            const auto v = numbersIn(value);
+            const std::string spatial = value.rfind("none", 0) == 0 ? value.substr(4) : value;  // list axis
+            const auto v = numbersIn(spatial);
             if (v.size() != 9) throw InputError(path + ": NRRD space directions need three 3-vectors");
             for (int a = 0; a < 3; ++a) {
                 const Vec3 axis{v[3 * a], v[3 * a + 1], v[3 * a + 2]};
@@ -171,7 +182,12 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             dataFile = value;
         }
     }
-    if (dimension != 3) throw InputError(path + ": only 3-dimensional NRRD volumes are supported");
+    const bool layered = dimension == 4 && sizeCount == 4 && (firstKind == "list" || firstKind == "vector");
+    if (dimension != 3 && !layered)
+        throw InputError(path + ": only 3-dimensional NRRD volumes (or a list of them, as Slicer's "
+                                "segmentation layers) are supported");
+    if (haveSizes && sizeCount != dimension)
+        throw InputError(path + ": NRRD sizes do not match its dimension " + std::to_string(dimension));
     if (!haveSizes || h.type.empty() || h.encoding.empty())
         throw InputError(path + ": NRRD header lacks sizes, type or encoding");
     (void)haveDirections;
@@ -237,27 +253,36 @@ NrrdHeader checkNrrdGeometry(const std::string& path) {
     return parseNrrdHeader(header, path, true);
 }
 
-Volume readNrrd(const std::string& path) {
+namespace {
+
+// Header, LPS grid and every value of a NRRD file (layer fastest, then i, j, k), decoded to doubles.
+struct DecodedNrrd {
+    NrrdHeader header;
+    Grid grid;
+    std::vector<double> values;
+};
+
+DecodedNrrd decodeNrrd(const std::string& path) {
     const std::string file = readAll(path);
     const auto headerEnd = file.find("\n\n");
-    const NrrdHeader h = parseNrrdHeader(file.substr(0, headerEnd == std::string::npos ? file.size() : headerEnd + 2), path);
-
-    Volume v;
-    v.grid.dims = h.sizes;
-    v.grid.spacing = h.spacing;
-    v.grid.origin = h.origin;
-    v.grid.direction = h.direction;
+    DecodedNrrd d;
+    d.header = parseNrrdHeader(file.substr(0, headerEnd == std::string::npos ? file.size() : headerEnd + 2), path);
+    const NrrdHeader& h = d.header;
+    d.grid.dims = h.sizes;
+    d.grid.spacing = h.spacing;
+    d.grid.origin = h.origin;
+    d.grid.direction = h.direction;
     if (h.rasSpace) {  // RAS -> LPS: negate x and y of origin and directions
-        v.grid.origin.x = -v.grid.origin.x;
-        v.grid.origin.y = -v.grid.origin.y;
+        d.grid.origin.x = -d.grid.origin.x;
+        d.grid.origin.y = -d.grid.origin.y;
         for (int c = 0; c < 3; ++c) {
-            v.grid.direction.m[0][c] = -v.grid.direction.m[0][c];
-            v.grid.direction.m[1][c] = -v.grid.direction.m[1][c];
+            d.grid.direction.m[0][c] = -d.grid.direction.m[0][c];
+            d.grid.direction.m[1][c] = -d.grid.direction.m[1][c];
         }
     }
-    if (double(h.sizes[0]) * h.sizes[1] * h.sizes[2] > double(kMaxVoxels))
+    if (double(h.sizes[0]) * h.sizes[1] * h.sizes[2] * h.layers > double(kMaxVoxels))
         throw InputError(path + ": the NRRD header claims more voxels than this program accepts");
-    const std::size_t count = v.grid.voxelCount();
+    const std::size_t count = d.grid.voxelCount() * std::size_t(h.layers);
     const std::size_t bytes = count * std::size_t(h.bytesPerVoxel());
 
     std::string data;
@@ -279,7 +304,7 @@ Volume readNrrd(const std::string& path) {
     // Raw data may be preceded by a skipped header; NRRD puts the voxels at the end.
     const unsigned char* p = reinterpret_cast<const unsigned char*>(data.data()) + (data.size() - bytes);
 
-    v.voxels.resize(count);
+    d.values.resize(count);
     const int n = h.bytesPerVoxel();
     for (std::size_t i = 0; i < count; ++i, p += n) {
         unsigned char b[8];
@@ -293,10 +318,42 @@ Volume readNrrd(const std::string& path) {
         else if (h.type == "uint32") { uint32_t x; std::memcpy(&x, b, 4); value = x; }
         else if (h.type == "float") { float x; std::memcpy(&x, b, 4); value = std::isfinite(x) ? x : 0; }
         else { double x; std::memcpy(&x, b, 8); value = std::isfinite(x) ? x : 0; }
-        v.voxels[i] = int16_t(std::lround(std::clamp(value, -32768.0, 32767.0)));
+        d.values[i] = value;
     }
+    return d;
+}
+
+}  // namespace
+
+Volume readNrrd(const std::string& path) {
+    const DecodedNrrd d = decodeNrrd(path);
+    if (d.header.layers != 1)
+        throw InputError(path + ": holds " + std::to_string(d.header.layers) + " volumes; open one volume at a time");
+    Volume v;
+    v.grid = d.grid;
+    v.voxels.resize(d.values.size());
+    for (std::size_t i = 0; i < d.values.size(); ++i)
+        v.voxels[i] = int16_t(std::lround(std::clamp(d.values[i], -32768.0, 32767.0)));
     v.study.sourcePath = path;
     return v;
+}
+
+NrrdLabelLayers readNrrdLabelLayers(const std::string& path) {
+    const DecodedNrrd d = decodeNrrd(path);
+    NrrdLabelLayers out;
+    out.grid = d.grid;
+    out.header = d.header;
+    const std::size_t layers = std::size_t(d.header.layers), count = d.grid.voxelCount();
+    out.layers.assign(layers, std::vector<uint16_t>(count, 0));
+    for (std::size_t n = 0; n < count; ++n)
+        for (std::size_t l = 0; l < layers; ++l) {
+            const double v = d.values[n * layers + l];
+            if (!(v >= 0 && v <= 65535 && v == std::floor(v)))
+                throw InputError(path + ": voxel " + std::to_string(n) + " holds " + std::to_string(v) +
+                                 ", not a label value (a whole number from 0 to 65535)");
+            out.layers[l][n] = uint16_t(v);
+        }
+    return out;
 }
 
 }  // namespace cv::io

@@ -12,7 +12,8 @@
 namespace cv::io {
 
 struct NrrdHeader {
-    std::array<int, 3> sizes{0, 0, 0};
+    std::array<int, 3> sizes{0, 0, 0};  // the three space axes
+    int layers = 1;  // a 4-D file's leading list axis (Slicer's segmentation layers), else 1
     std::string type;  // canonical: int8 uint8 int16 uint16 int32 uint32 float double
     bool bigEndian = false;
     std::string encoding;  // raw | gzip
@@ -34,7 +35,16 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
 // Reads just the header of a .nrrd or .nhdr file and checks its geometry fields. Throws InputError.
 NrrdHeader checkNrrdGeometry(const std::string& path);
 
-// Reads header and data; the result's grid is in LPS. Throws InputError.
+// Reads header and data; the result's grid is in LPS. Throws InputError (also for several layers).
 Volume readNrrd(const std::string& path);
+
+// A label NRRD of one or more layers (a 4-D Slicer .seg.nrrd: the list axis first): per layer the
+// voxel values (0..65535), all on `grid` (LPS). Throws InputError.
+struct NrrdLabelLayers {
+    Grid grid;
+    std::vector<std::vector<uint16_t>> layers;
+    NrrdHeader header;
+};
+NrrdLabelLayers readNrrdLabelLayers(const std::string& path);
 
 }  // namespace cv::io

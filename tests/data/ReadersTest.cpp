@@ -268,6 +268,50 @@ TEST(LabelMaps, SlicerSegNrrdNamesColoursAndValues) {
     EXPECT_NEAR(stats[0].centroidLps.x, -9, 1e-9);  // voxels i = 0, 1 at x = -10, -8
 }
 
+TEST(LabelMaps, SlicerSegNrrdWithOverlappingLayers) {
+    // Slicer writes overlapping segments as a 4-D NRRD: a list axis of layers first. Here a tumour
+    // (layer 0, value 1) and a vessel (layer 1, value 1: the same value in another layer) share
+    // voxel 5, and a cyst (layer 0, value 2) lies apart. Each must stay its own segment.
+    const std::string path = test::outputDir() + "/layers.seg.nrrd";
+    {
+        std::ofstream f(path, std::ios::binary);
+        f << "NRRD0004\ntype: unsigned char\ndimension: 4\nspace: left-posterior-superior\nsizes: 2 4 3 2\n"
+             "space directions: none (2,0,0) (0,2,0) (0,0,3)\nkinds: list domain domain domain\n"
+             "space origin: (-10,20,30)\nencoding: raw\n"
+             "Segment0_Name:=tumour\nSegment0_LabelValue:=1\nSegment0_Layer:=0\nSegment0_Color:=1 0 0\n"
+             "Segment1_Name:=vessel\nSegment1_LabelValue:=1\nSegment1_Layer:=1\nSegment1_Color:=0 0 1\n"
+             "Segment2_Name:=cyst\nSegment2_LabelValue:=2\nSegment2_Layer:=0\n\n";
+        std::string voxels(48, '\0');  // (layer, i, j, k), layer fastest
+        auto at = [&](int layer, int n) -> char& { return voxels[std::size_t(2 * n + layer)]; };
+        at(0, 4) = at(0, 5) = 1;   // tumour: voxels 4, 5
+        at(1, 5) = at(1, 6) = 1;   // vessel: voxels 5, 6
+        at(0, 23) = 2;             // cyst: the last voxel
+        f << voxels;
+    }
+    const LabelMap m = io::readLabelMap(path);
+    ASSERT_EQ(m.segments.size(), 3u);
+    EXPECT_EQ(m.moreLayers.size(), 1u);
+    auto voxelsNamed = [&](const std::string& name) {
+        for (const Segment& s : m.segments)
+            if (s.name == name) return voxelsOf(m, s.value);
+        return std::vector<std::size_t>{};
+    };
+    EXPECT_EQ(voxelsNamed("tumour"), (std::vector<std::size_t>{4, 5}));
+    EXPECT_EQ(voxelsNamed("vessel"), (std::vector<std::size_t>{5, 6}));
+    EXPECT_EQ(voxelsNamed("cyst"), (std::vector<std::size_t>{23}));
+    EXPECT_EQ(m.segments[1].color, (std::array<uint8_t, 3>{0, 0, 255}));
+    EXPECT_NEAR(m.grid.spacing.z, 3, 1e-9);
+    const auto stats = seg::segmentStats(m);
+    EXPECT_EQ(stats[0].voxels + stats[1].voxels + stats[2].voxels, 5u);
+    // On another grid the layers are resampled together and stay apart.
+    Grid finer = m.grid;
+    finer.dims = {8, 6, 4};
+    finer.spacing = m.grid.spacing / 2.0;
+    const LabelMap r = seg::resampleNearest(m, finer);
+    ASSERT_EQ(r.moreLayers.size(), 1u);
+    for (const auto& st : seg::segmentStats(r)) EXPECT_GE(st.voxels, 4u) << st.value;
+}
+
 TEST(Meshes, SegmentSurfaceToStlInLps) {
     const app::Study s = app::loadStudy(app::StudyRequest{"", "", "", "", "", "abdomen"});
     ASSERT_TRUE(s.labels.has_value());
