@@ -99,7 +99,11 @@ LabelMap readDicomSegmentation(const std::string& path) {
     DcmFileFormat ff;
     const OFCondition loaded = ff.loadFile(path.c_str());
     if (loaded.bad()) throw InputError(fileError(path, std::string("damaged DICOM file (") + loaded.text() + ")"));
-    DcmDataset* ds = ff.getDataset();
+    return readDicomSegmentation(*ff.getDataset(), path);
+}
+
+LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path) {
+    DcmDataset* ds = &dataset;
     OFString sop, type;
     ds->findAndGetOFString(DCM_SOPClassUID, sop);
     if (sop == kLabelMapSegmentationStorage)

@@ -10,6 +10,8 @@
 
 #include "io/data/LabelMap.h"
 
+class DcmDataset;
+
 namespace cv::io {
 
 // Whether `path` is a DICOM file whose SOP class is a Segmentation Storage, binary/fractional or
@@ -22,6 +24,8 @@ std::string referencedSeriesUid(const std::string& path);
 // Throws InputError naming the file and the problem (not a SEG, an unsupported type, frames that
 // do not form a grid, ...).
 LabelMap readDicomSegmentation(const std::string& path);
+// The same from a parsed dataset (the fuzzer's way in); `path` names it in messages.
+LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path);
 
 // DICOM's CIELab (each of L*, a*, b* scaled to 0..65535; D65) as 8-bit sRGB.
 std::array<uint8_t, 3> dicomLabToRgb(uint16_t L, uint16_t a, uint16_t b);

@@ -127,7 +127,8 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
         const std::string key = trim(line.substr(0, sep));
         const std::string value = trim(line.substr(sep + 2));
         if (key == "dimension") {
-            dimension = std::atoi(value.c_str());
+            const long d = std::strtol(value.c_str(), nullptr, 10);
+            dimension = d == 3 || d == 4 ? int(d) : 0;  // others are refused below
         } else if (key == "type") {
             h.type = canonicalType(value);
             if (h.type.empty()) throw InputError(path + ": NRRD voxel type \"" + value + "\" is not supported");

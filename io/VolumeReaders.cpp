@@ -28,8 +28,10 @@
 #include <optional>
 #include <sstream>
 
+#include "io/DicomHeaders.h"
 #include "io/DicomSeg.h"
 #include "io/NrrdReader.h"
+#include "io/SlicerSegments.h"
 #include "io/SliceGeometry.h"
 #include "io/data/Error.h"
 
@@ -115,87 +117,6 @@ std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
     OFString s;
     if (ds && ds->findAndGetOFStringArray(key, s).good()) return s.c_str();
     return {};
-}
-
-// The transfer syntax's name when `file` is a DICOM file with pixel data, else empty.
-std::string dicomTransferSyntax(const std::string& file) {
-    DcmFileFormat ff;
-    if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return {};
-    DcmElement* pixels = nullptr;
-    if (ff.getDataset()->findAndGetElement(DCM_PixelData, pixels).bad()) return {};
-    const char* name = DcmXfer(ff.getDataset()->getOriginalXfer()).getXferName();
-    return name ? name : "unknown";
-}
-
-struct PixelModule {
-    Uint16 rows = 0, columns = 0;
-};
-
-// Refuses a slice whose file is damaged or whose pixel module cannot be what its pixel data holds,
-// before any decoder sees it (GDCM asserts on some contradictions instead of failing).
-PixelModule checkSliceFile(const std::string& file) {
-    DcmFileFormat ff;
-    const OFCondition loaded = ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024);
-    if (loaded.bad()) throw InputError(file + ": damaged DICOM file (" + loaded.text() + ")");
-    DcmDataset* ds = ff.getDataset();
-    PixelModule m;
-    Uint16 bits = 0, samples = 1;
-    if (ds->findAndGetUint16(DCM_Rows, m.rows).bad() || ds->findAndGetUint16(DCM_Columns, m.columns).bad() ||
-        ds->findAndGetUint16(DCM_BitsAllocated, bits).bad() || m.rows == 0 || m.columns == 0)
-        throw InputError(file + ": the image has no rows, columns or bits allocated");
-    ds->findAndGetUint16(DCM_SamplesPerPixel, samples);
-    if (bits != 8 && bits != 16)
-        throw InputError(file + ": " + std::to_string(bits) + "-bit pixels are not supported (8 or 16 bits)");
-    if (samples != 1) throw InputError(file + ": colour images are not CT slices (" + std::to_string(samples) + " samples per pixel)");
-    Float64 spacing = 1;
-    for (unsigned i = 0; i < 2; ++i)
-        if (ds->findAndGetFloat64(DCM_PixelSpacing, spacing, i).good() && !(spacing > 0))
-            throw InputError(file + ": pixel spacing " + std::to_string(spacing) + " mm is not positive");
-    DcmElement* pixels = nullptr;
-    if (ds->findAndGetElement(DCM_PixelData, pixels).bad() || !pixels)
-        throw InputError(file + ": the file holds no pixel data");
-    const E_TransferSyntax xfer = ds->getOriginalXfer();
-    Uint16 bitsStored = bits;
-    ds->findAndGetUint16(DCM_BitsStored, bitsStored);
-    // Debian's GDCM decodes JPEG with an 8-bit libjpeg only: 12-bit JPEG Extended would come out empty.
-    if (xfer == EXS_JPEGProcess2_4 && bitsStored > 8)
-        throw InputError(file + ": " + std::to_string(bitsStored) + "-bit JPEG Extended (transfer syntax " +
-                         DcmXfer(xfer).getXferName() + ") cannot be decoded by this build");
-    if (!DcmXfer(xfer).isEncapsulated()) {
-        OFString framesText;
-        long frames = 1;
-        if (ds->findAndGetOFString(DCM_NumberOfFrames, framesText).good()) frames = std::max(1L, std::atol(framesText.c_str()));
-        const std::size_t expected = std::size_t(m.rows) * m.columns * (bits / 8) * std::size_t(frames);
-        const std::size_t stored = pixels->getLength();
-        if (stored < expected)
-            throw InputError(file + ": the pixel data holds " + std::to_string(stored) + " bytes where " +
-                             std::to_string(m.rows) + "x" + std::to_string(m.columns) + " pixels of " +
-                             std::to_string(bits) + " bits need " + std::to_string(expected));
-    }
-    return m;
-}
-
-// The geometry tags of one slice; empty when a tag is missing (then ITK's geometry stands).
-std::optional<SlicePlacement> readPlacement(const std::string& file) {
-    DcmFileFormat ff;
-    if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return std::nullopt;
-    DcmDataset* ds = ff.getDataset();
-    Float64 ipp[3], iop[6], ps[2];
-    for (int i = 0; i < 3; ++i)
-        if (ds->findAndGetFloat64(DCM_ImagePositionPatient, ipp[i], unsigned(i)).bad()) return std::nullopt;
-    for (int i = 0; i < 6; ++i)
-        if (ds->findAndGetFloat64(DCM_ImageOrientationPatient, iop[i], unsigned(i)).bad()) return std::nullopt;
-    for (int i = 0; i < 2; ++i)
-        if (ds->findAndGetFloat64(DCM_PixelSpacing, ps[i], unsigned(i)).bad()) return std::nullopt;
-    SlicePlacement p;
-    p.position = {ipp[0], ipp[1], ipp[2]};
-    p.rowDirection = normalize(Vec3{iop[0], iop[1], iop[2]});
-    p.colDirection = normalize(Vec3{iop[3], iop[4], iop[5]});
-    p.rowSpacing = ps[0];  // PixelSpacing: between rows, then between columns
-    p.columnSpacing = ps[1];
-    if (!(p.rowSpacing > 0) || !(p.columnSpacing > 0) || length(cross(p.rowDirection, p.colDirection)) < 0.5)
-        return std::nullopt;
-    return p;
 }
 
 }  // namespace
@@ -491,117 +412,6 @@ Volume readVolumeFile(const std::string& path, const Progress& progress) {
     return v;
 }
 
-namespace {
-
-std::array<uint8_t, 3> paletteColor(int value) {
-    // Evenly spread hues (golden angle) at a fixed saturation and value.
-    const double h = std::fmod(value * 137.508, 360.0) / 60.0, s = 0.65, val = 0.9;
-    const double c = val * s, x = c * (1 - std::abs(std::fmod(h, 2.0) - 1)), m = val - c;
-    double r = 0, g = 0, b = 0;
-    if (h < 1) { r = c; g = x; } else if (h < 2) { r = x; g = c; } else if (h < 3) { g = c; b = x; }
-    else if (h < 4) { g = x; b = c; } else if (h < 5) { r = x; b = c; } else { r = c; b = x; }
-    return {uint8_t(std::lround((r + m) * 255)), uint8_t(std::lround((g + m) * 255)),
-            uint8_t(std::lround((b + m) * 255))};
-}
-
-// Slicer's .seg.nrrd segment fields: SegmentN_Name, _Color (RGB in 0..1), _LabelValue, _Layer.
-struct SlicerSegment {
-    std::string name;
-    std::optional<std::array<uint8_t, 3>> color;
-    int labelValue = 0, layer = 0;
-};
-
-std::vector<SlicerSegment> slicerSegments(const std::map<std::string, std::string>& kv, const std::string& path) {
-    std::vector<SlicerSegment> out;
-    for (int n = 0; n < 10000; ++n) {
-        const std::string prefix = "Segment" + std::to_string(n) + "_";
-        const auto name = kv.find(prefix + "Name");
-        if (name == kv.end()) break;
-        SlicerSegment s;
-        s.name = name->second;
-        const auto value = kv.find(prefix + "LabelValue");
-        s.labelValue = value == kv.end() ? n + 1 : std::atoi(value->second.c_str());
-        if (s.labelValue < 1 || s.labelValue > 65535)
-            throw InputError(path + ": segment \"" + s.name + "\" has label value " + value->second +
-                             " (expected 1 to 65535)");
-        if (const auto layer = kv.find(prefix + "Layer"); layer != kv.end()) s.layer = std::atoi(layer->second.c_str());
-        if (const auto color = kv.find(prefix + "Color"); color != kv.end()) {
-            std::istringstream in(color->second);
-            double c[3];
-            if (in >> c[0] >> c[1] >> c[2]) {
-                std::array<uint8_t, 3> rgb{};
-                for (int k = 0; k < 3; ++k) rgb[std::size_t(k)] = uint8_t(std::lround(std::clamp(c[k], 0.0, 1.0) * 255));
-                s.color = rgb;
-            }
-        }
-        out.push_back(s);
-    }
-    return out;
-}
-
-// Names and colours for the label values a one-layer map holds.
-void applySlicerSegments(LabelMap& m, const std::map<std::string, std::string>& kv, const std::string& path) {
-    for (const SlicerSegment& d : slicerSegments(kv, path)) {
-        if (d.layer != 0)
-            throw InputError(path + ": segment \"" + d.name + "\" lies in layer " + std::to_string(d.layer) +
-                             " but the file holds one layer");
-        for (Segment& s : m.segments) {
-            if (s.value != d.labelValue) continue;
-            s.name = d.name;
-            if (d.color) s.color = *d.color;
-        }
-    }
-}
-
-// A Slicer segmentation of several layers: each (layer, label value) becomes a segment of its own
-// value (its SegmentN index + 1; values no segment declares follow), so that segments sharing a
-// voxel in different layers stay separate.
-LabelMap slicerLayeredMap(io::NrrdLabelLayers&& in, const std::string& path) {
-    const std::vector<SlicerSegment> declared = slicerSegments(in.header.keyValues, path);
-    std::map<std::pair<int, int>, int> idOf;  // (layer, value) -> segment value
-    LabelMap m;
-    m.grid = in.grid;
-    m.sourcePath = path;
-    for (std::size_t n = 0; n < declared.size(); ++n) {
-        const SlicerSegment& d = declared[n];
-        if (d.layer < 0 || d.layer >= int(in.layers.size()))
-            throw InputError(path + ": segment \"" + d.name + "\" lies in layer " + std::to_string(d.layer) +
-                             " of " + std::to_string(in.layers.size()));
-        if (!idOf.emplace(std::pair{d.layer, d.labelValue}, int(n) + 1).second)
-            throw InputError(path + ": two segments share label value " + std::to_string(d.labelValue) +
-                             " in layer " + std::to_string(d.layer));
-        m.segments.push_back(Segment{int(n) + 1, d.name, d.color.value_or(paletteColor(int(n) + 1))});
-    }
-    std::vector<bool> used(m.segments.size() + 1, false);
-    for (std::size_t l = 0; l < in.layers.size(); ++l) {
-        std::vector<uint16_t>& layer = in.layers[l];
-        for (uint16_t& v : layer) {
-            if (v == 0) continue;
-            auto it = idOf.find({int(l), v});
-            if (it == idOf.end()) {
-                const int id = int(m.segments.size()) + 1;
-                if (id > 65535) throw InputError(path + ": more than 65535 segments");
-                m.segments.push_back(Segment{id, "label " + std::to_string(v) + " (layer " + std::to_string(l) + ")",
-                                             paletteColor(id)});
-                used.push_back(false);
-                it = idOf.emplace(std::pair{int(l), int(v)}, id).first;
-            }
-            v = uint16_t(it->second);
-            used[std::size_t(it->second)] = true;
-        }
-    }
-    // Segments without a voxel are left out of the table, as for other maps.
-    std::vector<Segment> present;
-    for (const Segment& s : m.segments)
-        if (used[std::size_t(s.value)]) present.push_back(s);
-    m.segments = std::move(present);
-    m.labels = std::move(in.layers.front());
-    for (std::size_t l = 1; l < in.layers.size(); ++l) m.moreLayers.push_back(std::move(in.layers[l]));
-    return m;
-}
-
-}  // namespace
-
 LabelMap readLabelMap(const std::string& path, const Progress& progress) {
     quietLibraries();
     requireExisting(path, false);
@@ -628,7 +438,7 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress) {
     for (uint16_t l : m.labels) present[l] = true;
     for (int value = 1; value < 65536; ++value)
         if (present[std::size_t(value)])
-            m.segments.push_back(Segment{value, "label " + std::to_string(value), paletteColor(value)});
+            m.segments.push_back(Segment{value, "label " + std::to_string(value), labelColor(value)});
     applySlicerSegments(m, nrrd.keyValues, path);
     return m;
 }

@@ -2,6 +2,7 @@
 // segment table giving each value its name and colour.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -15,6 +16,17 @@ struct Segment {
     std::string name;
     std::array<uint8_t, 3> color{255, 255, 255};
 };
+
+// The colour a label value gets when its file names none: hues spread by the golden angle.
+inline std::array<uint8_t, 3> labelColor(int value) {
+    const double h = std::fmod(value * 137.508, 360.0) / 60.0, s = 0.65, val = 0.9;
+    const double c = val * s, x = c * (1 - std::abs(std::fmod(h, 2.0) - 1)), m = val - c;
+    double r = 0, g = 0, b = 0;
+    if (h < 1) { r = c; g = x; } else if (h < 2) { r = x; g = c; } else if (h < 3) { g = c; b = x; }
+    else if (h < 4) { g = x; b = c; } else if (h < 5) { r = x; b = c; } else { r = c; b = x; }
+    return {uint8_t(std::lround((r + m) * 255)), uint8_t(std::lround((g + m) * 255)),
+            uint8_t(std::lround((b + m) * 255))};
+}
 
 struct LabelMap {
     Grid grid;
