@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "io/LibraryLogs.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
 
 std::string dicomTransferSyntax(const std::string& file) {
+    quietDcmtk();
     DcmFileFormat ff;
     if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return {};
     DcmElement* pixels = nullptr;
@@ -60,6 +62,7 @@ PixelModule checkSlice(DcmDataset& dataset, const std::string& file) {
 }
 
 PixelModule checkSliceFile(const std::string& file) {
+    quietDcmtk();
     DcmFileFormat ff;
     const OFCondition loaded = ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024);
     if (loaded.bad()) throw InputError(file + ": damaged DICOM file (" + loaded.text() + ")");
@@ -87,6 +90,7 @@ std::optional<SlicePlacement> placementOf(DcmDataset& dataset) {
 }
 
 std::optional<SlicePlacement> readPlacement(const std::string& file) {
+    quietDcmtk();
     DcmFileFormat ff;
     if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return std::nullopt;
     return placementOf(*ff.getDataset());

@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 
+#include "io/LibraryLogs.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
@@ -80,11 +81,13 @@ std::string sopClass(const std::string& path) {
 }  // namespace
 
 bool isDicomSegmentation(const std::string& path) {
+    quietDcmtk();
     const std::string sop = sopClass(path);
     return sop == UID_SegmentationStorage || sop == kLabelMapSegmentationStorage;
 }
 
 std::string referencedSeriesUid(const std::string& path) {
+    quietDcmtk();
     DcmFileFormat ff;
     if (ff.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, 256).bad()) return {};
     DcmItem* item = nullptr;
@@ -96,6 +99,7 @@ std::string referencedSeriesUid(const std::string& path) {
 }
 
 LabelMap readDicomSegmentation(const std::string& path) {
+    quietDcmtk();
     DcmFileFormat ff;
     const OFCondition loaded = ff.loadFile(path.c_str());
     if (loaded.bad()) throw InputError(fileError(path, std::string("damaged DICOM file (") + loaded.text() + ")"));

@@ -62,6 +62,7 @@ void applySlicerSegments(LabelMap& m, const std::map<std::string, std::string>& 
 }
 
 LabelMap slicerLayeredMap(NrrdLabelLayers&& in, const std::string& path) {
+    if (in.layers.empty()) throw InputError(path + ": the segmentation holds no layers");
     const std::vector<SlicerSegment> declared = slicerSegments(in.header.keyValues, path);
     std::map<std::pair<int, int>, int> idOf;  // (layer, value) -> segment value
     LabelMap m;

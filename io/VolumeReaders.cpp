@@ -2,10 +2,12 @@
 
 #include <itkCommand.h>
 #include <itkGDCMImageIO.h>
-#include <itkGDCMSeriesFileNames.h>
 #include <itkImage.h>
 #include <itkImageFileReader.h>
 #include <itkImageSeriesReader.h>
+#include <itkMetaImageIO.h>
+#include <itkNiftiImageIO.h>
+#include <itkNrrdImageIO.h>
 
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctk.h>
@@ -29,6 +31,7 @@
 #include <sstream>
 
 #include "io/DicomHeaders.h"
+#include "io/LibraryLogs.h"
 #include "io/DicomSeg.h"
 #include "io/NrrdReader.h"
 #include "io/SlicerSegments.h"
@@ -41,19 +44,20 @@ namespace fs = std::filesystem;
 using ImageType = itk::Image<int16_t, 3>;
 using LabelImageType = itk::Image<uint16_t, 3>;
 
-namespace {
-
 void quietLibraries() {
     static const bool once = [] {
+        quietDcmtk();
         gdcm::Trace::SetWarning(false);
-        gdcm::Trace::SetError(false);  // our messages name the file and the problem
+        gdcm::Trace::SetError(false);
         gdcm::Trace::SetDebug(false);
-        OFLog::configure(OFLogger::FATAL_LOG_LEVEL);  // we report problems ourselves, naming the file
-        itk::Object::GlobalWarningDisplayOff();  // our own checks report what matters
+        itk::Object::GlobalWarningDisplayOff();
         return true;
     }();
     (void)once;
 }
+
+namespace {
+
 
 void requireExisting(const std::string& path, bool folder) {
     std::error_code ec;
@@ -123,33 +127,9 @@ std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
 
 std::vector<SeriesEntry> listDicomSeries(const std::string& folder) {
     quietLibraries();
-    requireExisting(folder, true);
     std::vector<SeriesEntry> out;
-    try {
-        auto names = itk::GDCMSeriesFileNames::New();
-        names->SetUseSeriesDetails(false);
-        names->SetRecursive(true);
-        names->SetInputDirectory(folder);
-        for (const std::string& uid : names->GetSeriesUIDs()) {
-            const auto& files = names->GetFileNames(uid);
-            if (files.empty()) continue;
-            SeriesEntry e;
-            e.uid = uid;
-            e.files = int(files.size());
-            e.paths = files;
-            DcmFileFormat ff;
-            if (ff.loadFile(files.front().c_str(), EXS_Unknown, EGL_noChange, 1024).good()) {
-                DcmDataset* ds = ff.getDataset();
-                e.uid = tagString(ds, DCM_SeriesInstanceUID).empty() ? uid : tagString(ds, DCM_SeriesInstanceUID);
-                e.modality = tagString(ds, DCM_Modality);
-                e.description = tagString(ds, DCM_SeriesDescription);
-                e.seriesNumber = tagString(ds, DCM_SeriesNumber);
-            }
-            out.push_back(e);
-        }
-    } catch (const itk::ExceptionObject& e) {
-        throw InputError(folder + ": cannot scan for DICOM files (" + e.GetDescription() + ")");
-    }
+    for (SeriesEntry& e : scanDicomFolder(folder).series)
+        if (e.images) out.push_back(std::move(e));
     if (out.empty()) throw InputError(folder + ": no DICOM image series found in this folder");
     return out;
 }
@@ -160,7 +140,8 @@ std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::stri
         const SeriesEntry& e = series[i];
         return "series " + std::to_string(i + 1) + " of " + std::to_string(series.size()) + " (" +
                (e.modality.empty() ? "?" : e.modality) + ", " + std::to_string(e.files) + " slices" +
-               (e.description.empty() ? "" : ", \"" + e.description + "\"") + ", UID " + e.uid + ")";
+               (e.description.empty() ? "" : ", \"" + e.description + "\"") +
+               (e.uid.empty() ? ", no series UID" : ", UID " + e.uid) + ")";
     };
     if (!selector.empty()) {
         for (std::size_t i = 0; i < series.size(); ++i)
@@ -195,11 +176,25 @@ std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::stri
 Volume readDicomSeries(const std::string& folder, const std::string& selector,
                        const Progress& progress, std::string* choiceOut) {
     quietLibraries();
-    const std::vector<SeriesEntry> series = listDicomSeries(folder);
+    // Scanning the folder takes the first tenth of the progress bar, reading the slices the rest.
+    auto part = [&](double from, double to) -> Progress {
+        if (!progress) return {};
+        return [=](double f) { return progress(from + (to - from) * f); };
+    };
+    const FolderScan scan = scanDicomFolder(folder, part(0, 0.1));
+    std::vector<SeriesEntry> series;
+    for (const SeriesEntry& e : scan.series)
+        if (e.images) series.push_back(e);
+    if (series.empty()) throw InputError(folder + ": no DICOM image series found in this folder" +
+                                         (scan.skippedFiles ? " (" + scan.notice(folder).substr(folder.size() + 2) + ")" : ""));
     std::string choice;
     const SeriesEntry& entry = series[chooseSeries(series, selector, choice)];
     if (choiceOut) *choiceOut = choice;
 
+    if (!entry.damaged.empty())
+        throw InputError(entry.damaged.front() + (entry.damaged.size() > 1 ? " (and " + std::to_string(entry.damaged.size() - 1) +
+                                                                                  " more damaged files in this series)"
+                                                                            : ""));
     std::vector<std::string> files = entry.paths;
     if (files.empty()) throw InputError(folder + ": series " + entry.uid + " has no readable files");
 
@@ -217,6 +212,7 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
     // Our own order and geometry from the tags, when every slice has them.
     std::vector<SlicePlacement> placements;
     std::vector<std::string> notices;
+    if (const std::string skipped = scan.notice(folder); !skipped.empty()) notices.push_back(skipped);
     for (const std::string& f : files) {
         const auto p = readPlacement(f);
         if (!p) {
@@ -253,7 +249,7 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
     reader->SetImageIO(gdcmIo);
     reader->SetFileNames(files);
     auto observer = ProgressObserver::New();
-    observer->callback = progress;
+    observer->callback = part(0.1, 1.0);
     reader->AddObserver(itk::ProgressEvent(), observer);
     try {
         reader->UpdateOutputInformation();
@@ -348,10 +344,37 @@ Volume readVti(const std::string& path) {
     return v;
 }
 
+bool hasDicomMagic(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    char magic[4] = {};
+    return f.seekg(128) && f.read(magic, 4) && std::equal(magic, magic + 4, "DICM");
+}
+
+// The ITK reader for `path`, chosen by its name; anything else must be DICOM that DCMTK parses
+// cleanly and whose pixel module holds together, before GDCM sees it (Debian's GDCM aborts the
+// program on some damaged files, and ITK's format probing would hand it any file).
+itk::ImageIOBase::Pointer imageIoFor(const std::string& path) {
+    if (endsWith(path, ".nii") || endsWith(path, ".nii.gz")) return itk::NiftiImageIO::New().GetPointer();
+    if (endsWith(path, ".nrrd") || endsWith(path, ".nhdr")) return itk::NrrdImageIO::New().GetPointer();
+    if (endsWith(path, ".mha") || endsWith(path, ".mhd")) return itk::MetaImageIO::New().GetPointer();
+    if (dicomTransferSyntax(path).empty()) {  // not DICOM, damaged, or DICOM without an image
+        DcmFileFormat ff;
+        const bool parses = ff.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, 1024).good();
+        if (!parses && !hasDicomMagic(path))
+            throw InputError(path + ": not a volume format this program reads (NIfTI, NRRD, MetaImage, VTK XML image, DICOM)");
+        if (!parses) checkSliceFile(path);  // names the damage
+        throw InputError(path + ": a DICOM object without image pixel data (a report, a waveform, ...): not a volume "
+                                "format this program reads");
+    }
+    checkSliceFile(path);
+    return itk::GDCMImageIO::New().GetPointer();
+}
+
 template <typename Image>
 typename Image::Pointer readItkImage(const std::string& path, const Progress& progress) {
     auto reader = itk::ImageFileReader<Image>::New();
     reader->SetFileName(path);
+    reader->SetImageIO(imageIoFor(path));
     auto observer = ProgressObserver::New();
     observer->callback = progress;
     reader->AddObserver(itk::ProgressEvent(), observer);
@@ -378,7 +401,7 @@ Volume readVolumeFile(const std::string& path, const Progress& progress) {
     if (endsWith(path, ".vti")) return readVti(path);
     if (endsWith(path, ".nhdr") || endsWith(path, ".nrrd")) checkNrrdGeometry(path);
     const std::string syntax = dicomTransferSyntax(path);
-    if (!syntax.empty()) checkSliceFile(path);  // a DICOM file: refuse what GDCM would choke on
+    if (!syntax.empty()) checkSliceFile(path);  // its own message, before "cannot decode" below
     using FloatImage = itk::Image<float, 3>;
     FloatImage::Pointer img;
     try {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "io/DicomScan.h"
 #include "io/data/LabelMap.h"
 #include "io/data/Volume.h"
 
@@ -15,17 +16,9 @@ namespace cv::io {
 // Called with the fraction done (0..1); returning false cancels (cv::Cancelled is thrown).
 using Progress = std::function<bool(double fraction)>;
 
-struct SeriesEntry {
-    std::string uid;
-    std::string modality;
-    std::string description;
-    std::string seriesNumber;
-    int files = 0;
-    std::vector<std::string> paths;  // the series' files, as found
-};
 
-// Every DICOM series under `folder` (searched recursively), in a stable order. Files that are
-// not DICOM images are skipped. Throws InputError if the folder is missing or holds no series.
+// Every DICOM image series under `folder` (io/DicomScan.h), in a stable order. Throws InputError if
+// the folder is missing or holds no image series.
 std::vector<SeriesEntry> listDicomSeries(const std::string& folder);
 
 // Picks a series: `selector` is a SeriesInstanceUID, a 1-based number into listDicomSeries(), or

@@ -35,7 +35,8 @@ add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFai
 target_link_libraries(cv_cli_tests PRIVATE cv_test_support nlohmann_json::nlohmann_json DCMTK::dcmdata cv_warnings
                       GTest::gtest_main)
 target_compile_definitions(cv_cli_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>"
-                           CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders")
+                           CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders"
+                           CLEARVIEW_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/data/fuzz-regressions")
 add_dependencies(cv_cli_tests clearview-render)
 gtest_discover_tests(cv_cli_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
 

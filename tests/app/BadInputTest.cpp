@@ -72,6 +72,33 @@ TEST_F(BadInput, SliceTruncatedInItsPixelData) {
     expectRefused({"--dicom", d.string()}, d.string());
 }
 
+// Found by fuzzing (tests/fuzz/FuzzDicomSeg.cpp): damaged DICOM files on which Debian's GDCM aborts
+// the program by an assertion. DCMTK must refuse them first, whichever way they arrive.
+TEST_F(BadInput, FilesThatAbortGdcm) {
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(CLEARVIEW_FUZZ_REGRESSIONS)) {
+        if (e.path().extension() != ".dcm") continue;
+        ++files;
+        const std::string name = e.path().filename().string();
+        const fs::path alone = dir / ("alone-" + name);
+        fs::create_directories(alone);
+        fs::copy_file(e.path(), alone / name);
+        expectRefused({"--dicom", alone.string()}, name + ": damaged DICOM file");
+        expectRefused({"--volume", (alone / name).string()}, name + ": damaged DICOM file");
+        expectRefused({"--labels", (alone / name).string()}, name + ": damaged DICOM file");
+    }
+    EXPECT_EQ(files, 3);
+    // Among the slices of a good series they are skipped, and the notice says so.
+    const fs::path mixed = copyOfSeries("mixed");
+    for (const auto& e : fs::directory_iterator(CLEARVIEW_FUZZ_REGRESSIONS)) fs::copy_file(e.path(), mixed / e.path().filename());
+    // (the README among them, as a README among slices would be; the file with damaged pixel data
+    // still names its series, which is then refused if chosen, so it is not among the skipped)
+    const test::CliResult r = test::runCli({"--dicom", mixed.string(), "--info"});
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("3 file(s) that are not DICOM or are damaged were skipped"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("\"slices\": 28"), std::string::npos) << r.out;
+}
+
 TEST_F(BadInput, MatrixSizesDifferWithinASeries) {
     const fs::path d = copyOfSeries("sizes");
     DcmFileFormat ff;
