@@ -46,6 +46,7 @@ cp -f ../shared/data/seg/dcmqi/24x38x3/seg/label.seg "$dicomseg/24x38x3.seg"
 segnrrd=$(seeds seg-nrrd tests/data/fuzz-seeds/*.seg.nrrd)
 for f in ../shared/data/seg/dcmqi/*.nrrd; do head -c 2000 "$f" > "$segnrrd/$(basename "$f").header"; done
 
+export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0"
 declare -A maxlen=([nrrd]=4096 [session]=4096 [slices]=4096 [dicom-header]=4096 [dicom-seg]=12000 [seg-nrrd]=4096)
 for t in ${TARGETS:-nrrd session slices dicom-header dicom-seg seg-nrrd}; do
     echo "== fuzz-$t: $runs runs"

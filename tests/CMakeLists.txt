@@ -29,6 +29,12 @@ add_executable(cv_data_tests data/ReadersTest.cpp data/ImageTest.cpp data/Syntax
 target_link_libraries(cv_data_tests PRIVATE cv_appcommon cv_render cv_test_support cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_data_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
+# threads: loading, cancelling and segment preparation from several threads (ThreadSanitizer:
+# scripts/tsan.sh).
+add_executable(cv_thread_tests threads/LoadingThreadsTest.cpp)
+target_link_libraries(cv_thread_tests PRIVATE cv_appcommon cv_seg cv_test_support cv_warnings GTest::gtest_main)
+gtest_discover_tests(cv_thread_tests PROPERTIES LABELS threads DISCOVERY_TIMEOUT 60)
+
 # app: the CLI as a program, and the window's real widgets under Xvfb.
 find_package(DCMTK REQUIRED CONFIG)
 add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFailureTest.cpp app/RunCli.cpp)
