@@ -40,6 +40,15 @@ protected:
         EXPECT_FALSE(fs::exists(out)) << "no output file, partial or not";
         EXPECT_LT(r.seconds, 20) << "refused within seconds";
     }
+    // Loads a slice wholly (it is saved over itself), lets `change` edit it and saves it.
+    template <typename F>
+    void modify(const fs::path& slice, F change) {
+        DcmFileFormat ff;
+        ASSERT_TRUE(ff.loadFile(slice.c_str()).good());
+        ASSERT_TRUE(ff.loadAllDataIntoMemory().good());
+        change(*ff.getDataset());
+        ASSERT_TRUE(ff.saveFile(slice.c_str(), EXS_LittleEndianExplicit).good());
+    }
     void write(const fs::path& p, const std::string& bytes) {
         std::ofstream f(p, std::ios::binary);
         f << bytes;
@@ -99,32 +108,53 @@ TEST_F(BadInput, FilesThatAbortGdcm) {
     EXPECT_NE(r.out.find("\"slices\": 28"), std::string::npos) << r.out;
 }
 
+// Patient data stays out of the console, the PNG and the session (issue 7): a series whose patient
+// is "DOE^JANE", ID "PID-4711-SECRET", rendered with every report the CLI prints.
+TEST_F(BadInput, NoPatientDataInConsoleOrImageFiles) {
+    const fs::path d = copyOfSeries("patient");
+    for (const auto& e : fs::directory_iterator(d))
+        modify(e.path(), [](DcmDataset& ds) {
+            ds.putAndInsertString(DCM_PatientName, "DOE^JANE");
+            ds.putAndInsertString(DCM_PatientID, "PID-4711-SECRET");
+        });
+    const fs::path outDir = dir.string() + "-out";
+    fs::create_directories(outDir);
+    const fs::path png = outDir / "view.png", session = outDir / "view.json";
+    const test::CliResult info = test::runCli({"--dicom", d.string(), "--info"});
+    const test::CliResult render = test::runCli({"--dicom", d.string(), "--size", "160x120", "--timing", "--measure",
+                                                 "80,60", "--out", png.string(), "--save-session", session.string()});
+    ASSERT_EQ(info.status, 0) << info.err;
+    ASSERT_EQ(render.status, 0) << render.err;
+    auto slurp = [](const fs::path& p) {
+        std::ifstream f(p, std::ios::binary);
+        return std::string{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+    };
+    for (const std::string& text : {info.out, info.err, render.out, render.err, slurp(png), slurp(session)})
+        for (const char* secret : {"DOE", "JANE", "PID-4711"}) EXPECT_EQ(text.find(secret), std::string::npos) << secret;
+}
+
 TEST_F(BadInput, MatrixSizesDifferWithinASeries) {
     const fs::path d = copyOfSeries("sizes");
-    DcmFileFormat ff;
-    ASSERT_TRUE(ff.loadFile((d / "I100").c_str()).good());
-    ff.getDataset()->putAndInsertUint16(DCM_Rows, 256);
-    ASSERT_TRUE(ff.saveFile((d / "I100").c_str(), EXS_LittleEndianExplicit).good());
-    expectRefused({"--dicom", d.string()}, "I100");
+    modify(d / "I100", [](DcmDataset& ds) {
+        ds.putAndInsertUint16(DCM_Rows, 256);
+        ds.putAndInsertUint16(DCM_Columns, 1024);  // the same pixel count: the data fits
+    });
+    expectRefused({"--dicom", d.string()}, "mixes matrix sizes (512x512 and 1024x256 in " + (d / "I100").string());
 }
 
 TEST_F(BadInput, NegativePixelSpacingInDicom) {
     const fs::path d = copyOfSeries("spacing");
-    DcmFileFormat ff;
-    ASSERT_TRUE(ff.loadFile((d / "I50").c_str()).good());
-    ff.getDataset()->putAndInsertString(DCM_PixelSpacing, "-0.45\\0.45");
-    ASSERT_TRUE(ff.saveFile((d / "I50").c_str(), EXS_LittleEndianExplicit).good());
-    expectRefused({"--dicom", d.string()}, "I50");
+    modify(d / "I50", [](DcmDataset& ds) { ds.putAndInsertString(DCM_PixelSpacing, "-0.45\\0.45"); });
+    expectRefused({"--dicom", d.string()}, (d / "I50").string() + ": pixel spacing -0.45");
 }
 
 TEST_F(BadInput, PixelModuleContradictsItsData) {
     const fs::path d = copyOfSeries("rows");
-    DcmFileFormat ff;
-    ASSERT_TRUE(ff.loadFile((d / "I100").c_str()).good());
-    ff.getDataset()->putAndInsertUint16(DCM_Rows, 2048);
-    ff.getDataset()->putAndInsertUint16(DCM_BitsAllocated, 32);
-    ASSERT_TRUE(ff.saveFile((d / "I100").c_str(), EXS_LittleEndianExplicit).good());
-    expectRefused({"--dicom", d.string()}, "I100");
+    modify(d / "I100", [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Rows, 2048); });
+    expectRefused({"--dicom", d.string()}, (d / "I100").string() + ": the pixel data holds 524288 bytes where 2048x512");
+    const fs::path b = copyOfSeries("bits");
+    modify(b / "I100", [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_BitsAllocated, 32); });
+    expectRefused({"--dicom", b.string()}, (b / "I100").string() + ": 32-bit pixels are not supported");
 }
 
 TEST_F(BadInput, NrrdHeaderClaimingAbsurdSize) {
