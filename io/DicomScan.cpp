@@ -119,7 +119,10 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
             e.kernel = text(ds, DCM_ConvolutionKernel);
             Float64 thickness = 0;
             if (ds->findAndGetFloat64(DCM_SliceThickness, thickness).good() && thickness > 0) e.sliceThicknessMm = thickness;
-            e.images = ds->tagExists(DCM_PixelData);
+            OFString sopClass;
+            ds->findAndGetOFString(DCM_SOPClassUID, sopClass);
+            e.segmentation = sopClass == UID_SegmentationStorage || sopClass == "1.2.840.10008.5.1.4.1.1.66.7";
+            e.images = ds->tagExists(DCM_PixelData) && !e.segmentation;
             scan.series.push_back(e);
         }
         SeriesEntry& e = scan.series[it->second];

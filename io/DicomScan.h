@@ -20,7 +20,8 @@ struct SeriesEntry {
     std::string studyUid, studyDate, studyDescription;
     std::string bodyPart, kernel;
     double sliceThicknessMm = 0;
-    bool images = true;              // holds pixel data (not an SR, a presentation state, ...)
+    bool images = true;              // a volume to show: pixel data, and not a segmentation
+    bool segmentation = false;       // a DICOM Segmentation (labels for the series it references)
     int files = 0;
     std::vector<std::string> paths;  // the series' files, as found
     // Files of this series that DCMTK found damaged ("file: reason"): the series must not be shown

@@ -29,6 +29,7 @@
 #include "segmentation/SmoothedIndicator.h"
 #include "app/common/Session.h"
 #include "app/gui/LayersPanel.h"
+#include "app/gui/SeriesBrowser.h"
 #include "app/gui/Viewport.h"
 #include "io/data/Error.h"
 #include "render/PngImage.h"
@@ -51,21 +52,31 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         layers_->setLayers(viewport_->settings().layers);
     });
     connect(&watcher_, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::onLoadFinished);
+    connect(&scanWatcher_, &QFutureWatcher<ScanResult>::finished, this, &MainWindow::onScanFinished);
     resize(1200, 800);
 }
 
 MainWindow::~MainWindow() {
     cancelLoading();
     watcher_.waitForFinished();
+    scanWatcher_.waitForFinished();
 }
 
 void MainWindow::buildMenus() {
     QMenu* file = menuBar()->addMenu("&File");
     QAction* openDicom = file->addAction("Open &DICOM Folder...", this, [this] {
         const QString dir = QFileDialog::getExistingDirectory(this, "Open DICOM folder");
-        if (!dir.isEmpty()) openStudy(StudyRequest{dir.toStdString(), "", "", "", "", ""});
+        if (!dir.isEmpty()) browseFolder(dir);
     });
     openDicom->setShortcut(QKeySequence::Open);
+    QAction* browse = file->addAction("&Series Browser...", this, [this] {
+        if (current_.dicomFolder.empty()) {
+            statusBar()->showMessage("The study shown was not opened from a DICOM folder", 5000);
+            return;
+        }
+        browseFolder(QString::fromStdString(current_.dicomFolder));
+    });
+    browse->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_B));
     file->addAction("Open &Volume File...", this, [this] {
         const QString f = QFileDialog::getOpenFileName(
             this, "Open volume", {}, "Volumes (*.nii *.nii.gz *.nrrd *.nhdr *.mha *.mhd *.vti)");
@@ -247,15 +258,81 @@ void MainWindow::updateSettings(const std::function<void(render::ViewSettings&)>
     viewport_->setSettings(s);
 }
 
-void MainWindow::openStudy(const StudyRequest& request) {
+void MainWindow::startProgress(const QString& what) {
     cancelLoading();
     watcher_.waitForFinished();
-    pending_ = request;
+    scanWatcher_.waitForFinished();
     cancelFlag_ = std::make_shared<std::atomic<bool>>(false);
     progress_->setValue(0);
     progress_->show();
     cancel_->show();
-    statusBar()->showMessage("Loading...");
+    statusBar()->showMessage(what);
+}
+
+void MainWindow::browseFolder(const QString& folder) {
+    startProgress("Scanning " + folder + "...");
+    scanFolder_ = folder;
+    auto flag = cancelFlag_;
+    QPointer<QProgressBar> bar = progress_;
+    scanWatcher_.setFuture(QtConcurrent::run([folder, flag, bar]() {
+        auto progress = [flag, bar](double f) {
+            QMetaObject::invokeMethod(bar, [bar, f] { if (bar) bar->setValue(int(f * 100)); }, Qt::QueuedConnection);
+            return !flag->load();
+        };
+        ScanResult result;
+        try {
+            result.scan = io::scanDicomFolder(folder.toStdString(), progress);
+        } catch (const Cancelled&) {
+            result.cancelled = true;
+        } catch (const std::exception& e) {
+            result.error = QString::fromStdString(e.what());
+        }
+        return result;
+    }));
+}
+
+void MainWindow::onScanFinished() {
+    progress_->hide();
+    cancel_->hide();
+    statusBar()->clearMessage();
+    const ScanResult result = scanWatcher_.result();
+    if (result.cancelled) {
+        statusBar()->showMessage("Scanning cancelled", 4000);
+        return;
+    }
+    if (!result.error.isEmpty()) {
+        showError("Cannot open the folder", result.error);
+        emit loadFailed(lastError_);
+        return;
+    }
+    int images = 0;
+    for (const io::SeriesEntry& e : result.scan.series) images += e.images ? 1 : 0;
+    if (images == 0) {
+        const std::string notice = result.scan.notice(scanFolder_.toStdString());
+        showError("Cannot open the folder", scanFolder_ + ": no DICOM image series found in this folder" +
+                                               (notice.empty() ? QString() : "\n" + QString::fromStdString(notice)));
+        emit loadFailed(lastError_);
+        return;
+    }
+    if (images == 1) {
+        openStudy(StudyRequest{scanFolder_.toStdString(), "", "", "", "", ""});
+        return;
+    }
+    if (browser_) browser_->deleteLater();
+    browser_ = new SeriesBrowser(scanFolder_, result.scan, this);
+    connect(browser_, &SeriesBrowser::seriesChosen, this, [this](const QString& folder, const QString& selector) {
+        openStudy(StudyRequest{folder.toStdString(), selector.toStdString(), "", "", "", ""});
+    });
+    connect(browser_, &SeriesBrowser::segmentationChosen, this, [this](const QString& folder, const QString& seg) {
+        openStudy(StudyRequest{folder.toStdString(), "", "", seg.toStdString(), "", ""});
+    });
+    browser_->open();
+    emit seriesListed();
+}
+
+void MainWindow::openStudy(const StudyRequest& request) {
+    startProgress("Loading...");
+    pending_ = request;
     auto flag = cancelFlag_;
     QPointer<QProgressBar> bar = progress_;
     const seg::VolumeLimits limits = viewport_->volumeLimits();
@@ -306,7 +383,7 @@ bool MainWindow::saveSession(const QString& path) {
     }
 }
 
-bool MainWindow::isLoading() const { return watcher_.isRunning(); }
+bool MainWindow::isLoading() const { return watcher_.isRunning() || scanWatcher_.isRunning(); }
 
 void MainWindow::cancelLoading() {
     if (cancelFlag_) cancelFlag_->store(true);

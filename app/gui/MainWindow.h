@@ -23,6 +23,15 @@ namespace cv::app {
 class LayersPanel;
 class Viewport;
 
+class SeriesBrowser;
+
+// The outcome of a background folder scan.
+struct ScanResult {
+    io::FolderScan scan;
+    QString error;
+    bool cancelled = false;
+};
+
 // The outcome of a background load: QtConcurrent does not carry our exceptions across threads.
 struct LoadResult {
     std::shared_ptr<Study> study;
@@ -39,6 +48,10 @@ public:
     // Starts loading in the background; the current study stays shown until the new one is
     // complete. A failure shows a dialog and keeps the previous state.
     void openStudy(const StudyRequest& request);
+    // Scans a DICOM folder in the background; one image series opens at once, several show the
+    // series browser (seriesBrowser()), none a dialog.
+    void browseFolder(const QString& folder);
+    SeriesBrowser* seriesBrowser() const { return browser_; }
     // Opens a session file: its study, then its settings once the study is loaded. Dialog on error.
     void openSession(const QString& path);
     // Writes the current study request and settings; false (with a dialog) if refused.
@@ -60,12 +73,15 @@ public:
 
 signals:
     void studyLoaded();
+    void seriesListed();  // the series browser is showing
     void loadFailed(const QString& message);
 
 private:
     void buildMenus();
     void buildControls();
     void onLoadFinished();
+    void onScanFinished();
+    void startProgress(const QString& what);
     void syncControls(const render::ViewSettings& s);
     void updateSettings(const std::function<void(render::ViewSettings&)>& change);
     void showError(const QString& title, const QString& message);
@@ -89,6 +105,9 @@ private:
 
     std::shared_ptr<Study> study_;
     QFutureWatcher<LoadResult> watcher_;
+    QFutureWatcher<ScanResult> scanWatcher_;
+    QString scanFolder_;
+    SeriesBrowser* browser_ = nullptr;
     std::shared_ptr<std::atomic<bool>> cancelFlag_;
     StudyRequest pending_;
     StudyRequest current_;

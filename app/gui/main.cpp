@@ -1,7 +1,8 @@
 // clearview: the ClearView desktop application.
 //   clearview [FOLDER|FILE] [--labels FILE] [--label-names FILE] [--sample head|abdomen]
-//             [--session FILE.json]
-// With no argument it opens the bundled sample head CT. For tests and scripts:
+//             [--series UID|N] [--session FILE.json]
+// With no argument it opens the bundled sample head CT; a folder of several series opens the
+// series browser (unless --series or --labels picks one). For tests and scripts:
 //   --screenshot FILE.png  saves the first frame that shows the study, then quits.
 #include <QApplication>
 #include <QFileInfo>
@@ -51,8 +52,10 @@ int main(int argc, char** argv) {
 
     cv::app::MainWindow window;
     window.show();
-    if (session.isEmpty()) window.openStudy(request);
-    else window.openSession(session);
+    if (!session.isEmpty()) window.openSession(session);
+    else if (!request.dicomFolder.empty() && request.series.empty() && request.labelsFile.empty() && screenshot.isEmpty())
+        window.browseFolder(QString::fromStdString(request.dicomFolder));  // several series: the browser
+    else window.openStudy(request);
 
     // Both live until main returns, longer than every connection below.
     int status = 1;

@@ -15,6 +15,9 @@
 #include <QFile>
 #include <QListWidget>
 #include <QMessageBox>
+#include <QTableWidget>
+#include <QDialogButtonBox>
+#include <QPushButton>
 
 #include <filesystem>
 #include <fstream>
@@ -23,6 +26,7 @@
 #include "app/gui/MainWindow.h"
 #include "render/Stages.h"
 #include "support/ImageCompare.h"
+#include "app/gui/SeriesBrowser.h"
 #include "app/gui/Viewport.h"
 
 namespace cv::app {
@@ -244,6 +248,59 @@ TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {
     EXPECT_NE(window->lastError().toStdString().find("/no/such/dicom"), std::string::npos);
     EXPECT_EQ(window->study(), shown);
     EXPECT_TRUE(window->viewport()->hasRenderedVolume());
+}
+
+TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
+    // seg/dcmqi holds nine series (CTs, SEGs); the browser lists the image series with their
+    // metadata, sorted as asked, and a double-click opens the one chosen.
+    QSignalSpy listed(window.get(), &MainWindow::seriesListed);
+    window->browseFolder(QString::fromStdString(test::sharedData("seg/dcmqi")));
+    ASSERT_TRUE(waitFor([&] { return listed.count() > 0; })) << window->lastError().toStdString();
+    SeriesBrowser* browser = window->seriesBrowser();
+    ASSERT_TRUE(browser);
+    QTableWidget* table = browser->table();
+    EXPECT_GE(table->rowCount(), 5);
+    const std::string wanted = "1.2.392.200103.20080913.113635.1.2009.6.22.21.43.10.23430.1";  // ct-3slice
+    int row = -1;
+    for (int r = 0; r < table->rowCount(); ++r)
+        if (table->item(r, 5)->data(Qt::UserRole).toString().toStdString() == wanted) row = r;
+    ASSERT_GE(row, 0) << "the 3-slice CT is listed";
+    EXPECT_EQ(table->item(row, 6)->text(), "CT");
+    EXPECT_EQ(table->item(row, 9)->text(), "3");
+    // Sorting by slice count puts the rows in numeric order.
+    table->sortItems(9, Qt::DescendingOrder);
+    for (int r = 1; r < table->rowCount(); ++r)
+        EXPECT_GE(table->item(r - 1, 9)->text().toInt(), table->item(r, 9)->text().toInt());
+    for (int r = 0; r < table->rowCount(); ++r)
+        if (table->item(r, 5)->data(Qt::UserRole).toString().toStdString() == wanted) row = r;
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(browser));
+    table->scrollToItem(table->item(row, 5));
+    const QRect cell = table->visualItemRect(table->item(row, 5));
+    QTest::mouseClick(table->viewport(), Qt::LeftButton, {}, cell.center());
+    QTest::mouseDClick(table->viewport(), Qt::LeftButton, {}, cell.center());
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    EXPECT_EQ(window->study()->volume.study.seriesUid, wanted);
+    EXPECT_EQ(window->study()->volume.grid.dims[2], 3);
+
+    // A segmentation's row opens the series it references, with its segments.
+    window->browseFolder(QString::fromStdString(test::sharedData("seg/dcmqi")));
+    ASSERT_TRUE(waitFor([&] { return listed.count() > 1; }));
+    browser = window->seriesBrowser();
+    table = browser->table();
+    int segRow = -1;
+    for (int r = 0; r < table->rowCount(); ++r)
+        if (table->item(r, 5)->text() == "Liver Segmentation") segRow = r;
+    ASSERT_GE(segRow, 0);
+    EXPECT_EQ(table->item(segRow, 6)->text(), "SEG");
+    table->selectRow(segRow);
+    QMetaObject::invokeMethod(browser, [browser] {
+        browser->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Open)->click();
+    });
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 1; })) << window->lastError().toStdString();
+    EXPECT_EQ(window->study()->volume.study.seriesUid, wanted);
+    ASSERT_TRUE(window->study()->labels);
+    EXPECT_EQ(window->study()->labels->segments.at(0).name, "Liver");
 }
 
 TEST(GuiGraphics, ShaderThatDoesNotBuildShowsDialogNotABlackView) {
