@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
 #include "io/data/Error.h"
 
@@ -14,7 +15,7 @@ namespace cv::io {
 std::string dicomTransferSyntax(const std::string& file) {
     quietDcmtk();
     DcmFileFormat ff;
-    if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return {};
+    if (loadDicomFile(ff, file, 1024).bad()) return {};
     DcmElement* pixels = nullptr;
     if (ff.getDataset()->findAndGetElement(DCM_PixelData, pixels).bad()) return {};
     const char* name = DcmXfer(ff.getDataset()->getOriginalXfer()).getXferName();
@@ -64,7 +65,7 @@ PixelModule checkSlice(DcmDataset& dataset, const std::string& file) {
 PixelModule checkSliceFile(const std::string& file) {
     quietDcmtk();
     DcmFileFormat ff;
-    const OFCondition loaded = ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024);
+    const OFCondition loaded = loadDicomFile(ff, file, 1024);
     if (loaded.bad()) throw InputError(file + ": damaged DICOM file (" + loaded.text() + ")");
     return checkSlice(*ff.getDataset(), file);
 }
@@ -92,7 +93,7 @@ std::optional<SlicePlacement> placementOf(DcmDataset& dataset) {
 std::optional<SlicePlacement> readPlacement(const std::string& file) {
     quietDcmtk();
     DcmFileFormat ff;
-    if (ff.loadFile(file.c_str(), EXS_Unknown, EGL_noChange, 1024).bad()) return std::nullopt;
+    if (loadDicomFile(ff, file, 1024).bad()) return std::nullopt;
     return placementOf(*ff.getDataset());
 }
 

@@ -10,6 +10,7 @@
 #include <map>
 #include <tuple>
 
+#include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
 #include "io/data/Error.h"
 
@@ -81,7 +82,7 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         const fs::path& p = files[n];
         DcmFileFormat ff;
         // Values over 1 KB stay on disk; DCMTK still checks every element against the file.
-        const OFCondition c = ff.loadFile(p.string().c_str(), EXS_Unknown, EGL_noChange, 1024);
+        const OFCondition c = loadDicomFile(ff, p.string(), 1024);
         DcmDataset* ds = ff.getDataset();
         if (c.bad()) {
             // A DICOM file damaged after its header still names its series: that series is then

@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 
+#include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
 #include "io/data/Error.h"
 
@@ -72,7 +73,7 @@ constexpr const char* kLabelMapSegmentationStorage = "1.2.840.10008.5.1.4.1.1.66
 
 std::string sopClass(const std::string& path) {
     DcmFileFormat ff;
-    if (ff.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, 256, ERM_metaOnly).bad()) return {};
+    if (loadDicomFile(ff, path, 256, ERM_metaOnly).bad()) return {};
     OFString sop;
     ff.getMetaInfo()->findAndGetOFString(DCM_MediaStorageSOPClassUID, sop);
     return sop.c_str();
@@ -89,7 +90,7 @@ bool isDicomSegmentation(const std::string& path) {
 std::string referencedSeriesUid(const std::string& path) {
     quietDcmtk();
     DcmFileFormat ff;
-    if (ff.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, 256).bad()) return {};
+    if (loadDicomFile(ff, path, 256).bad()) return {};
     DcmItem* item = nullptr;
     OFString uid;
     if (ff.getDataset()->findAndGetSequenceItem(DCM_ReferencedSeriesSequence, item, 0).good() && item &&
@@ -101,12 +102,30 @@ std::string referencedSeriesUid(const std::string& path) {
 LabelMap readDicomSegmentation(const std::string& path) {
     quietDcmtk();
     DcmFileFormat ff;
-    const OFCondition loaded = ff.loadFile(path.c_str());
+    const OFCondition loaded = loadDicomFile(ff, path);
     if (loaded.bad()) throw InputError(fileError(path, std::string("damaged DICOM file (") + loaded.text() + ")"));
     return readDicomSegmentation(*ff.getDataset(), path);
 }
 
+namespace {
+
+LabelMap readSegmentation(DcmDataset& dataset, const std::string& path);
+
+}  // namespace
+
 LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path) {
+    try {
+        return readSegmentation(dataset, path);
+    } catch (const InputError&) {
+        throw;
+    } catch (const std::exception& e) {  // DCMTK's own exceptions on damaged objects
+        throw InputError(fileError(path, std::string("damaged DICOM Segmentation (") + e.what() + ")"));
+    }
+}
+
+namespace {
+
+LabelMap readSegmentation(DcmDataset& dataset, const std::string& path) {
     DcmDataset* ds = &dataset;
     OFString sop, type;
     ds->findAndGetOFString(DCM_SOPClassUID, sop);
@@ -248,5 +267,7 @@ LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path) {
                              std::to_string(m.moreLayers.size() + 1) + " layers");
     return m;
 }
+
+}  // namespace
 
 }  // namespace cv::io

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <unistd.h>
 
+#include "io/DicomFile.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
@@ -33,7 +34,7 @@ void writeSecondaryCapture(const std::string& path, const CaptureImage& image, c
     namespace fs = std::filesystem;
     if (!overwrite && fs::exists(path)) throw OutputError(path + ": the file exists already (use --force to replace it)");
     DcmFileFormat source;
-    if (source.loadFile(sourceFile.c_str(), EXS_Unknown, EGL_noChange, 1024).bad())
+    if (loadDicomFile(source, sourceFile, 1024).bad())
         throw InputError(sourceFile + ": cannot read the source study for the Secondary Capture");
     DcmDataset* src = source.getDataset();
 

@@ -30,6 +30,7 @@
 #include <optional>
 #include <sstream>
 
+#include "io/DicomFile.h"
 #include "io/DicomHeaders.h"
 #include "io/LibraryLogs.h"
 #include "io/DicomSeg.h"
@@ -288,7 +289,7 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
     v.warnings = notices;
 
     DcmFileFormat ff;
-    if (ff.loadFile(files.front().c_str(), EXS_Unknown, EGL_noChange, 1024).good()) {
+    if (loadDicomFile(ff, files.front(), 1024).good()) {
         DcmDataset* ds = ff.getDataset();
         v.study.modality = tagString(ds, DCM_Modality);
         v.study.seriesUid = tagString(ds, DCM_SeriesInstanceUID);
@@ -359,7 +360,7 @@ itk::ImageIOBase::Pointer imageIoFor(const std::string& path) {
     if (endsWith(path, ".mha") || endsWith(path, ".mhd")) return itk::MetaImageIO::New().GetPointer();
     if (dicomTransferSyntax(path).empty()) {  // not DICOM, damaged, or DICOM without an image
         DcmFileFormat ff;
-        const bool parses = ff.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, 1024).good();
+        const bool parses = loadDicomFile(ff, path, 1024).good();
         if (!parses && !hasDicomMagic(path))
             throw InputError(path + ": not a volume format this program reads (NIfTI, NRRD, MetaImage, VTK XML image, DICOM)");
         if (!parses) checkSliceFile(path);  // names the damage

@@ -81,9 +81,10 @@ TEST_F(BadInput, SliceTruncatedInItsPixelData) {
     expectRefused({"--dicom", d.string()}, d.string());
 }
 
-// Found by fuzzing (tests/fuzz/FuzzDicomSeg.cpp): damaged DICOM files on which Debian's GDCM aborts
-// the program by an assertion. DCMTK must refuse them first, whichever way they arrive.
-TEST_F(BadInput, FilesThatAbortGdcm) {
+// Found by fuzzing (tests/fuzz/FuzzDicomSeg.cpp, FuzzDicomHeader.cpp): damaged DICOM files on which
+// Debian's GDCM aborts or DCMTK throws; they must be refused, naming the file, whichever way they
+// arrive (GDCM only ever sees files DCMTK has parsed cleanly).
+TEST_F(BadInput, FilesThatAbortGdcmOrMakeDcmtkThrow) {
     int files = 0;
     for (const auto& e : fs::directory_iterator(CLEARVIEW_FUZZ_REGRESSIONS)) {
         if (e.path().extension() != ".dcm") continue;
@@ -96,7 +97,7 @@ TEST_F(BadInput, FilesThatAbortGdcm) {
         expectRefused({"--volume", (alone / name).string()}, name + ": damaged DICOM file");
         expectRefused({"--labels", (alone / name).string()}, name + ": damaged DICOM file");
     }
-    EXPECT_EQ(files, 3);
+    EXPECT_EQ(files, 4);
     // Among the slices of a good series they are skipped, and the notice says so.
     const fs::path mixed = copyOfSeries("mixed");
     for (const auto& e : fs::directory_iterator(CLEARVIEW_FUZZ_REGRESSIONS)) fs::copy_file(e.path(), mixed / e.path().filename());
@@ -104,7 +105,7 @@ TEST_F(BadInput, FilesThatAbortGdcm) {
     // still names its series, which is then refused if chosen, so it is not among the skipped)
     const test::CliResult r = test::runCli({"--dicom", mixed.string(), "--info"});
     EXPECT_EQ(r.status, 0) << r.err;
-    EXPECT_NE(r.err.find("3 file(s) that are not DICOM or are damaged were skipped"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("4 file(s) that are not DICOM or are damaged were skipped"), std::string::npos) << r.err;
     EXPECT_NE(r.out.find("\"slices\": 28"), std::string::npos) << r.out;
 }
 
