@@ -51,6 +51,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         statusBar()->showMessage(m, 10000);
         layers_->setLayers(viewport_->settings().layers);
     });
+    connect(viewport_, &Viewport::preparingSegments, this,
+            [this](const QString& names) { statusBar()->showMessage("Preparing the surface of " + names + "..."); });
+    connect(viewport_, &Viewport::segmentsPrepared, this, [this] { statusBar()->clearMessage(); });
     connect(&watcher_, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::onLoadFinished);
     connect(&scanWatcher_, &QFutureWatcher<ScanResult>::finished, this, &MainWindow::onScanFinished);
     resize(1200, 800);

@@ -2,12 +2,14 @@
 
 #include <QMouseEvent>
 #include <QWheelEvent>
+#include <QtConcurrent/QtConcurrent>
 
 #include <algorithm>
 #include <cmath>
 
 #include "app/common/LayerData.h"
 #include "io/data/Error.h"
+#include "segmentation/SmoothedIndicator.h"
 
 namespace cv::app {
 
@@ -21,9 +23,11 @@ Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent) {
         moving_ = false;
         update();
     });
+    connect(&prepWatcher_, &QFutureWatcher<PreparedFields>::finished, this, &Viewport::onSegmentsPrepared);
 }
 
 Viewport::~Viewport() {
+    prepWatcher_.waitForFinished();
     // GL objects must die with their context current.
     makeCurrent();
     renderer_.reset();
@@ -32,6 +36,7 @@ Viewport::~Viewport() {
 
 void Viewport::setStudy(std::shared_ptr<const Study> study) {
     study_ = std::move(study);
+    ready_.clear();  // made from the previous study
     volumeDirty_ = true;
     renderedVolume_ = false;
     update();
@@ -40,6 +45,13 @@ void Viewport::setStudy(std::shared_ptr<const Study> study) {
 void Viewport::setSettings(const render::ViewSettings& s) {
     settings_ = s;
     emit settingsChanged(settings_);
+    if (renderer_ && study_ && !volumeDirty_) {
+        try {
+            prepareMissingSegments();  // at once, not at the next frame
+        } catch (const std::exception&) {
+            // reported by the next frame's applySettings()
+        }
+    }
     update();
 }
 
@@ -64,8 +76,19 @@ bool Viewport::applySettings() {
     renderer_->setViewport(std::max(1, int(width() * devicePixelRatioF() * scale)),
                            std::max(1, int(height() * devicePixelRatioF() * scale)));
     try {
-        if (study_) provideLayerData(*renderer_, settings_, *study_);
-        renderer_->setSettings(settings_);
+        for (auto& [key, field] : ready_) renderer_->setField(key, field);
+        ready_.clear();
+        render::ViewSettings shown = settings_;
+        if (study_) {
+            prepareMissingSegments();
+            // Segment layers still being prepared are left out of this frame.
+            std::erase_if(shown.layers, [this](const render::Layer& l) {
+                return l.source == render::LayerSource::Segment && !renderer_->hasField(l.dataKey());
+            });
+            if (shown.debugLayer >= int(shown.layers.size())) shown.debugLayer = 0;
+            provideLayerData(*renderer_, shown, *study_);
+        }
+        renderer_->setSettings(shown);
         return true;
     } catch (const GraphicsError&) {
         throw;
@@ -75,6 +98,55 @@ bool Viewport::applySettings() {
         emit settingsChanged(settings_);
         return false;
     }
+}
+
+void Viewport::prepareMissingSegments() {
+    if (prepWatcher_.isRunning()) return;  // what is still missing starts when it is done
+    std::vector<std::pair<std::string, std::vector<int>>> missing;
+    QStringList names;
+    for (const render::Layer& l : settings_.layers) {
+        if (l.source != render::LayerSource::Segment || renderer_->hasField(l.dataKey())) continue;
+        if (std::any_of(missing.begin(), missing.end(), [&](const auto& m) { return m.first == l.dataKey(); })) continue;
+        missing.emplace_back(l.dataKey(), l.segments);
+        names << QString::fromStdString(l.name);
+    }
+    if (missing.empty()) return;
+    if (!study_->labels) throw InputError("segment layers need a label map (--labels FILE)");
+    for (const auto& m : missing) preparing_.insert(m.first);
+    emit preparingSegments(names.join(", "));
+    std::shared_ptr<const Study> study = study_;  // alive until the worker is done
+    prepWatcher_.setFuture(QtConcurrent::run([study, missing]() {
+        PreparedFields out;
+        out.study = study.get();
+        for (const auto& [key, labels] : missing) {
+            try {
+                out.fields.emplace_back(key, seg::smoothedIndicator(*study->labels, labels));
+            } catch (const std::exception& e) {
+                out.failedKeys.push_back(key);
+                out.error = QString::fromStdString(e.what());
+            }
+        }
+        return out;
+    }));
+}
+
+void Viewport::onSegmentsPrepared() {
+    PreparedFields result = prepWatcher_.result();
+    preparing_.clear();
+    if (result.study != study_.get()) {  // the study changed meanwhile: prepare again if needed
+        update();
+        return;
+    }
+    for (auto& f : result.fields) ready_.push_back(std::move(f));
+    if (!result.failedKeys.empty()) {
+        std::erase_if(settings_.layers, [&](const render::Layer& l) {
+            return std::find(result.failedKeys.begin(), result.failedKeys.end(), l.dataKey()) != result.failedKeys.end();
+        });
+        emit settingsRefused(result.error);
+        emit settingsChanged(settings_);
+    }
+    update();
+    emit segmentsPrepared();
 }
 
 void Viewport::paintGL() {

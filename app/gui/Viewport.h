@@ -3,11 +3,16 @@
 // Ctrl+wheel changes the focus radius.
 #pragma once
 
+#include <QFutureWatcher>
 #include <QOpenGLWidget>
 #include <QTimer>
 
 #include <memory>
 #include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "app/common/Study.h"
 #include "render/PngImage.h"
@@ -15,6 +20,14 @@
 #include "render/ViewSettings.h"
 
 namespace cv::app {
+
+// Segment surfaces prepared on a worker thread (smoothed indicators, keyed as the renderer keys them).
+struct PreparedFields {
+    const Study* study = nullptr;  // the study they were made from
+    std::vector<std::pair<std::string, Volume>> fields;
+    std::vector<std::string> failedKeys;
+    QString error;
+};
 
 class Viewport : public QOpenGLWidget {
     Q_OBJECT
@@ -44,6 +57,9 @@ public:
     QSize lastRenderSize() const { return lastRenderSize_; }
     static constexpr int kSettleMs = 200;
     QString graphicsError() const { return graphicsError_; }
+    // Segment layers whose surfaces are still being prepared on a worker thread: until they are
+    // ready the frame leaves them out and everything else stays interactive.
+    bool isPreparingSegments() const { return !preparing_.empty(); }
     // What a volume must fit to be shown here (known once the GL context exists).
     seg::VolumeLimits volumeLimits() const { return volumeLimits_; }
 
@@ -56,6 +72,9 @@ signals:
     // Settings the renderer could not take (a layer's data cannot be prepared, too many layers):
     // the previous settings stay in force.
     void settingsRefused(const QString& message);
+    // Segment surfaces finished preparing (and are shown from the next frame).
+    void segmentsPrepared();
+    void preparingSegments(const QString& names);
 
 protected:
     void initializeGL() override;
@@ -71,6 +90,9 @@ private:
     // Hands size, layer data and settings to the renderer (GL context current). False if refused.
     bool applySettings();
     void reportCursor(QPoint widgetPos);
+    // Starts smoothing the segment layers' indicators that the renderer lacks, off the UI thread.
+    void prepareMissingSegments();
+    void onSegmentsPrepared();
 
     std::unique_ptr<render::Renderer> renderer_;
     std::shared_ptr<const Study> study_;
@@ -86,6 +108,9 @@ private:
     std::optional<QPoint> pressAt_;
     QTimer settle_;
     QSize lastRenderSize_;
+    QFutureWatcher<PreparedFields> prepWatcher_;
+    std::set<std::string> preparing_;                       // keys being prepared
+    std::vector<std::pair<std::string, Volume>> ready_;    // prepared, to upload at the next frame
 };
 
 }  // namespace cv::app

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
             app.exit(status);
         });
         QObject::connect(window.viewport(), &cv::app::Viewport::frameRendered, &window, [&] {
-            if (shotTaken || !window.viewport()->hasRenderedVolume()) return;
+            if (shotTaken || !window.viewport()->hasRenderedVolume() || window.viewport()->isPreparingSegments()) return;
             shotTaken = true;
             QTimer::singleShot(0, &window, [&] {
                 if (window.viewport()->grabFramebuffer().save(screenshot)) status = 0;

@@ -129,6 +129,9 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     window->viewport()->setSettings(open);
     const QImage before = window->viewport()->grabFramebuffer();
     liver->setCheckState(Qt::Checked);
+    // The liver's surface is prepared on a worker thread; the window stays interactive meanwhile.
+    EXPECT_TRUE(window->viewport()->isPreparingSegments());
+    ASSERT_TRUE(waitFor([&] { return !window->viewport()->isPreparingSegments(); }));
     const auto& layers = window->viewport()->settings().layers;
     ASSERT_EQ(layers.size(), 3u);
     EXPECT_EQ(layers.back().source, render::LayerSource::Segment);
