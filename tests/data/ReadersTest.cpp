@@ -104,6 +104,52 @@ TEST(DicomGeometry, TiltedSeriesWithGapsBecomesOneCorrectVolume) {
 
 TEST(DicomGeometry, TiltedPhantomKeepsEverySliceInPlace) { expectSlicesInPlace("ct/philips-phantom-tilt", 40); }
 
+// Golden geometry of every set in ../shared/data/ct: what the tags give (pixel spacing, the first
+// slice's position, the tilt of the slice normal: cos 18.5 deg = 0.948324) and the notices a user
+// reads. Values at points are checked against each file's own geometry in expectSlicesInPlace.
+struct Golden {
+    const char* folder;
+    std::array<int, 3> dims;
+    Vec3 spacing, origin;
+    double normalY, normalZ;  // the grid's third axis (0, normalY, normalZ)
+    int slices;
+    std::vector<std::string> warnings;  // each must appear (as a fragment), and no others
+};
+
+TEST(DicomGeometry, GoldenGeometryOfEveryCtSet) {
+    const std::vector<Golden> sets = {
+        {"ct/ge-head-tilt-gaps", {512, 611, 135}, {0.488281, 0.488281, 1.075286}, {-125.0, -169.3823, 21.1745},
+         0.317305, 0.948324, 28, {"gantry tilt of 18.5 degrees", "slices missing between 19.4 to 110.4 mm",
+                                   "uneven slice distances (1.08 to 7.00 mm)"}},
+        {"ct/philips-phantom-5mm", {512, 512, 28}, {0.451172, 0.451172, 5.0}, {-115.5, -1.85, 696.21}, 0, 1, 28, {}},
+        {"ct/philips-phantom-tilt", {512, 600, 54}, {0.482422, 0.482422, 2.370809}, {-123.5, -55.9003, 755.8158},
+         0.317305, 0.948324, 54, {"gantry tilt of 18.5 degrees"}},
+        {"ct/totalseg-abdomen-j2k", {512, 512, 20}, {0.976562, 0.976562, 2.0}, {-249.5117, -437.5117, -804.5}, 0, 1, 20, {}},
+    };
+    for (const Golden& g : sets) {
+        SCOPED_TRACE(g.folder);
+        const Volume v = io::readDicomSeries(sharedData(g.folder), "");
+        EXPECT_EQ(v.grid.dims, g.dims);
+        for (int a = 0; a < 3; ++a) {
+            EXPECT_NEAR(v.grid.spacing[a], g.spacing[a], 1e-5) << a;
+            EXPECT_NEAR(v.grid.origin[a], g.origin[a], 1e-3) << a;
+        }
+        // Rows along +x (L), columns and the normal in the y-z plane.
+        EXPECT_NEAR(v.grid.direction.m[0][0], 1, 1e-6);
+        EXPECT_NEAR(v.grid.direction.m[1][2], g.normalY, 1e-5);
+        EXPECT_NEAR(v.grid.direction.m[2][2], g.normalZ, 1e-5);
+        EXPECT_NEAR(determinant(v.grid.direction), 1, 1e-9);
+        EXPECT_EQ(v.study.slices, g.slices);
+        EXPECT_EQ(v.warnings.size(), g.warnings.size());
+        for (const std::string& w : g.warnings)
+            EXPECT_TRUE(std::any_of(v.warnings.begin(), v.warnings.end(),
+                                    [&](const std::string& x) { return x.find(w) != std::string::npos; }))
+                << "missing notice: " << w;
+    }
+    expectSlicesInPlace("ct/philips-phantom-5mm", 1.0);
+    expectSlicesInPlace("ct/totalseg-abdomen-j2k", 1.0);
+}
+
 TEST(DicomSeries, FolderWithoutDicomIsAnError) {
     try {
         io::readDicomSeries(sharedData("volumes/headsq"), "");
