@@ -6,6 +6,14 @@ target_compile_definitions(cv_bench_volume PUBLIC CLEARVIEW_SHARED_DATA="${CLEAR
 add_executable(clearview-bench clearview_bench.cpp)
 target_link_libraries(clearview-bench PRIVATE cv_bench_volume cv_render nlohmann_json::nlohmann_json cv_warnings)
 
+# Loading a DICOM series against a plain ITK series reader (ITK and DCMTK directly, as the peer).
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM)
+find_package(DCMTK REQUIRED CONFIG)
+add_executable(clearview-load-bench load_bench.cpp)
+target_include_directories(clearview-load-bench SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(clearview-load-bench PRIVATE cv_bench_volume ${ITK_LIBRARIES} DCMTK::dcmdata
+                      nlohmann_json::nlohmann_json cv_warnings)
+
 # The peer: VTK's GPU ray-caster (non-Qt modules only).
 find_package(VTK COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2 RenderingVolume
              RenderingVolumeOpenGL2 OPTIONAL_COMPONENTS RenderingUI)

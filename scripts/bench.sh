@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Benchmark: ClearView's camera and hotspot frames beside VTK's GPU ray-caster (isosurface mode)
-# on the same volumes, viewport and GL implementation, one after the other in one run.
+# Benchmark: loading a 512x512x141 DICOM series beside a plain ITK series reader; ClearView's
+# camera and hotspot frames beside VTK's GPU ray-caster (isosurface mode) on the same volumes,
+# viewport and GL implementation, one after the other in one run.
 #   bash scripts/bench.sh [BUILD_DIR]      (default build/release; figures and ratios printed,
 #                                          JSON written to BUILD_DIR/bench-*.json)
 # Without a display the VTK peer runs under Xvfb (VTK draws into an X window).
@@ -8,6 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
 [ -x "$build/bench/clearview-bench" ] || { cmake --preset release >/dev/null; cmake --build --preset release; }
+"$build/bench/clearview-load-bench" "$build/bench-load.json" "$build/bench-series-512x512x141"
 "$build/bench/clearview-bench" "$build/bench-clearview.json"
 if [ -x "$build/bench/vtk-peer" ]; then
     if [ -n "${DISPLAY:-}" ]; then "$build/bench/vtk-peer" "$build/bench-vtk.json"
