@@ -17,6 +17,7 @@
 #include "app/common/Study.h"
 #include "app/common/Export.h"
 #include "io/SurfaceExport.h"
+#include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
@@ -118,10 +119,27 @@ json runTiming(const app::CliOptions& o, render::Renderer& r, const render::View
     return j;
 }
 
-json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::ViewSettings& s) {
+json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::ViewSettings& s, const app::Study& study) {
+    // Exact distances to the focus segments' surfaces (signed distance fields), from the first
+    // context hit: how close the structure is in any direction, not only along the normal or view.
+    std::vector<std::pair<std::string, seg::SignedDistanceField>> fields;
+    for (const render::Layer& l : s.layers)
+        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment && study.labels)
+            fields.emplace_back(l.name, seg::signedDistance(*study.labels, l.segments));
     json list = json::array();
     for (const auto& px : o.measures) {
         const render::PixelProbe p = r.probe(px[0], px[1]);
+        std::optional<double> nearest;
+        std::string nearestName;
+        for (std::size_t i = 0; i < p.layers.size(); ++i) {
+            if (!p.layers[i].hit || s.layers[i].role != render::LayerRole::Context) continue;
+            for (const auto& [name, f] : fields)
+                if (const auto d = f.at(p.layers[i].lps); d && (!nearest || *d < *nearest)) {
+                    nearest = *d;
+                    nearestName = name;
+                }
+            break;  // the first context surface the ray meets
+        }
         json layers = json::array();
         for (std::size_t i = 0; i < p.layers.size(); ++i) {
             const render::Layer& l = s.layers[i];
@@ -132,7 +150,9 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
         list.push_back({{"pixel", {px[0], px[1]}},
                         {"layers", layers},
                         {"normal_distance_mm", p.normalDistanceMm ? json(*p.normalDistanceMm) : json(nullptr)},
-                        {"view_distance_mm", p.viewDistanceMm ? json(*p.viewDistanceMm) : json(nullptr)}});
+                        {"view_distance_mm", p.viewDistanceMm ? json(*p.viewDistanceMm) : json(nullptr)},
+                        {"nearest_focus_mm", nearest ? json(*nearest) : json(nullptr)},
+                        {"nearest_focus", nearest ? json(nearestName) : json(nullptr)}});
     }
     return list;
 }
@@ -197,7 +217,7 @@ int run(const std::vector<std::string>& args) {
     json report;
     if (o.timing) report = runTiming(o, renderer, s, target.framebuffer());
     renderer.render(target.framebuffer());
-    if (!o.measures.empty()) report["measures"] = runMeasures(o, renderer, s);
+    if (!o.measures.empty()) report["measures"] = runMeasures(o, renderer, s, study);
 
     if (!o.outPng.empty() || !o.dicomSc.empty()) {
         render::RgbaImage image = target.read();

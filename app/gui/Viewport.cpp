@@ -37,6 +37,7 @@ Viewport::~Viewport() {
 void Viewport::setStudy(std::shared_ptr<const Study> study) {
     study_ = std::move(study);
     ready_.clear();  // made from the previous study
+    distances_.clear();
     volumeDirty_ = true;
     renderedVolume_ = false;
     update();
@@ -121,6 +122,8 @@ void Viewport::prepareMissingSegments() {
         for (const auto& [key, labels] : missing) {
             try {
                 out.fields.emplace_back(key, seg::smoothedIndicator(*study->labels, labels));
+                out.distances.emplace_back(key, std::make_shared<const seg::SignedDistanceField>(
+                                                    seg::signedDistance(*study->labels, labels)));
             } catch (const std::exception& e) {
                 out.failedKeys.push_back(key);
                 out.error = QString::fromStdString(e.what());
@@ -138,6 +141,7 @@ void Viewport::onSegmentsPrepared() {
         return;
     }
     for (auto& f : result.fields) ready_.push_back(std::move(f));
+    for (auto& [key, field] : result.distances) distances_[key] = field;
     if (!result.failedKeys.empty()) {
         std::erase_if(settings_.layers, [&](const render::Layer& l) {
             return std::find(result.failedKeys.begin(), result.failedKeys.end(), l.dataKey()) != result.failedKeys.end();
@@ -223,16 +227,25 @@ void Viewport::reportCursor(QPoint widgetPos) {
     }
     doneCurrent();
     QString text;
-    for (std::size_t i = 0; i < probe.layers.size(); ++i) {
+    const auto& shown = renderer_->settings().layers;  // the probe's layers (some may be preparing)
+    for (std::size_t i = 0; i < probe.layers.size() && i < shown.size(); ++i) {
         if (!probe.layers[i].hit) continue;
         const Vec3 p = probe.layers[i].lps;
         double hu = 0;
         const Volume& v = study_->volume;
         const bool inside = sampleTrilinear(v.grid, v.voxels, v.grid.lpsToIndex(p), hu);
         text = QString("%1 surface at L %2  P %3  S %4 mm%5")
-                   .arg(settings_.layers[i].role == render::LayerRole::Focus ? "focus" : "context")
+                   .arg(shown[i].role == render::LayerRole::Focus ? "focus" : "context")
                    .arg(p.x, 0, 'f', 1).arg(p.y, 0, 'f', 1).arg(p.z, 0, 'f', 1)
                    .arg(inside ? QString(", %1 HU").arg(std::lround(hu)) : QString());
+        // From a context surface: the exact distance to each focus segment, in any direction.
+        if (shown[i].role == render::LayerRole::Context)
+            for (const render::Layer& l : shown) {
+                const auto it = distances_.find(l.dataKey());
+                if (l.role != render::LayerRole::Focus || it == distances_.end()) continue;
+                if (const auto d = it->second->at(p))
+                    text += QString("   nearest %1 %2 mm").arg(QString::fromStdString(l.name)).arg(*d, 0, 'f', 1);
+            }
         break;
     }
     if (probe.normalDistanceMm)

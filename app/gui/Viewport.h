@@ -7,6 +7,7 @@
 #include <QOpenGLWidget>
 #include <QTimer>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -18,6 +19,7 @@
 #include "render/PngImage.h"
 #include "render/Renderer.h"
 #include "render/ViewSettings.h"
+#include "segmentation/SignedDistance.h"
 
 namespace cv::app {
 
@@ -25,6 +27,7 @@ namespace cv::app {
 struct PreparedFields {
     const Study* study = nullptr;  // the study they were made from
     std::vector<std::pair<std::string, Volume>> fields;
+    std::vector<std::pair<std::string, std::shared_ptr<const seg::SignedDistanceField>>> distances;
     std::vector<std::string> failedKeys;
     QString error;
 };
@@ -111,6 +114,8 @@ private:
     QFutureWatcher<PreparedFields> prepWatcher_;
     std::set<std::string> preparing_;                       // keys being prepared
     std::vector<std::pair<std::string, Volume>> ready_;    // prepared, to upload at the next frame
+    // Per segment layer key: the signed distance to its surface, for the proximity readout.
+    std::map<std::string, std::shared_ptr<const seg::SignedDistanceField>> distances_;
 };
 
 }  // namespace cv::app

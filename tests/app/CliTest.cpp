@@ -180,6 +180,34 @@ TEST(Cli, VolumeBeyondTheBudgetIsReducedWithANotice) {
     EXPECT_EQ(runCli({"--volume-budget", "0", "--out", scratch("budget-zero.png").string()}).status, 2);
 }
 
+// The nearest distance from the skin to the liver (its signed distance field) can be no longer
+// than the distance along the normal or along the view, where those exist, and it is found where
+// they are not.
+TEST(Cli, NearestFocusDistanceIsTheShortest) {
+    std::vector<std::string> args = {"--sample", "abdomen", "--context", "iso:-500,shader=skin", "--focus", "segment:liver",
+                                     "--size", "800x600", "--out", scratch("nearest.png").string()};
+    for (int x = 200; x <= 600; x += 25)
+        for (int y = 150; y <= 450; y += 25) args.insert(args.end(), {"--measure", std::to_string(x) + "," + std::to_string(y)});
+    const Result r = runCli(args);
+    ASSERT_EQ(r.status, 0) << r.err;
+    int compared = 0, found = 0;
+    const json report = json::parse(r.out);  // kept: a range-for over a temporary's member dangles
+    for (const json& m : report["measures"]) {
+        if (m["nearest_focus_mm"].is_null()) continue;
+        ++found;
+        EXPECT_EQ(m["nearest_focus"], "liver");
+        const double nearest = m["nearest_focus_mm"];
+        EXPECT_GT(nearest, 0) << "the skin lies outside the liver";
+        for (const char* along : {"normal_distance_mm", "view_distance_mm"})
+            if (!m[along].is_null()) {
+                ++compared;
+                EXPECT_LE(nearest, m[along].get<double>() + 1.5) << along << " at " << m["pixel"];
+            }
+    }
+    EXPECT_GT(compared, 0);
+    EXPECT_GT(found, 50);
+}
+
 // The hotspot clears the skin around it and shows bone; pixels far outside the sphere are
 // identical to the image with the hotspot placed far away.
 TEST(Cli, HotspotClearsOnlyInsideTheSphere) {

@@ -16,6 +16,7 @@
 #include <QListWidget>
 #include <QMessageBox>
 #include <QTableWidget>
+#include <QRegularExpression>
 #include <QDialogButtonBox>
 #include <QPushButton>
 
@@ -139,6 +140,17 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     EXPECT_EQ(layers.back().name, "liver");
     const QImage after = window->viewport()->grabFramebuffer();
     EXPECT_NE(before, after);
+    // Over the skin the status bar reads the exact distance to the liver (its distance field).
+    window->viewport()->setHotspotPinned(true);
+    QSignalSpy cursor(window->viewport(), &Viewport::cursorInfo);
+    bool nearest = false;
+    for (int y = 2; y <= 6 && !nearest; ++y)
+        for (int x = 2; x <= 6 && !nearest; ++x) {
+            QTest::mouseMove(window->viewport(), QPoint(window->viewport()->width() * x / 8, window->viewport()->height() * y / 8));
+            QTest::qWait(30);
+            for (const auto& args : cursor) nearest = nearest || args.at(0).toString().contains(QRegularExpression("nearest liver [0-9.]+ mm"));
+        }
+    EXPECT_TRUE(nearest) << (cursor.isEmpty() ? std::string("no cursor text") : cursor.last().at(0).toString().toStdString());
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
     const QString stl = QString::fromStdString(test::outputDir()) + "/gui-liver.stl";
     QFile::remove(stl);

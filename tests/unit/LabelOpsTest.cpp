@@ -1,7 +1,11 @@
 // Segment statistics and resampling of label maps by physical position.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "segmentation/LabelOps.h"
+#include "segmentation/SignedDistance.h"
+#include "io/data/Error.h"
 
 namespace cv {
 namespace {
@@ -67,6 +71,33 @@ TEST(LabelOps, DisjointGridsDoNotOverlap) {
     Grid far = m.grid;
     far.origin = far.origin + Vec3{0, 0, 500};
     EXPECT_EQ(seg::overlapVoxels(m, far), 0u);
+}
+
+// A ball of radius 12 mm on an anisotropic, rotated grid: the signed distance at any point within
+// the margin is |p - c| - 12 to within the voxel discretisation (half the coarsest spacing).
+TEST(SignedDistance, BallOnAnAnisotropicGrid) {
+    LabelMap m;
+    m.grid.dims = {60, 50, 30};
+    m.grid.spacing = {1.0, 1.2, 2.0};
+    const double c = std::cos(0.4), sn = std::sin(0.4);
+    m.grid.direction = Mat3::fromColumns({c, sn, 0}, {-sn, c, 0}, {0, 0, 1});
+    m.grid.origin = {-20, 10, 100};
+    const Vec3 centre = m.grid.indexToLps({30, 25, 15});
+    m.labels.assign(m.grid.voxelCount(), 0);
+    for (int k = 0; k < 30; ++k)
+        for (int j = 0; j < 50; ++j)
+            for (int i = 0; i < 60; ++i)
+                if (length(m.grid.indexToLps({double(i), double(j), double(k)}) - centre) <= 12) m.labels[m.grid.linearIndex(i, j, k)] = 4;
+    m.segments = {Segment{4, "ball", {255, 0, 0}}};
+    const seg::SignedDistanceField f = seg::signedDistance(m, {4}, 15);
+    for (const Vec3 dir : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}, normalize(Vec3{1, -1, 0.5})})
+        for (double r : {0.0, 5.0, 11.0, 12.0, 13.0, 20.0, 26.0}) {
+            const auto d = f.at(centre + dir * r);
+            ASSERT_TRUE(d.has_value()) << r;
+            EXPECT_NEAR(*d, r - 12, 1.2) << "at " << r << " mm from the centre";
+        }
+    EXPECT_FALSE(f.at(centre + Vec3{0, 0, 60}).has_value()) << "beyond the margin";
+    EXPECT_THROW(seg::signedDistance(m, {9}), InputError);
 }
 
 }  // namespace

@@ -1,0 +1,26 @@
+// The signed distance to a segment's surface, in mm, for proximity queries ("how close is the
+// tumour to the vessel"): negative inside, positive outside, on the segment's bounding box grown
+// by a margin (farther points report "beyond the margin"). Exact Euclidean distance transform
+// (Felzenszwalb and Huttenlocher's lower envelope, one axis at a time, anisotropic spacing) between
+// voxel centres; the surface is taken halfway between inside and outside voxels.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "io/data/LabelMap.h"
+
+namespace cv::seg {
+
+struct SignedDistanceField {
+    Grid grid;                // cropped, the map's orientation and spacing
+    std::vector<float> mm;    // per voxel of `grid`
+    double marginMm = 0;
+    // Trilinear at an LPS point; empty outside the field (farther than the margin from the segment).
+    std::optional<double> at(Vec3 lps) const;
+};
+
+// Throws InputError when none of `labels` occurs in the map.
+SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels, double marginMm = 40);
+
+}  // namespace cv::seg
