@@ -30,6 +30,7 @@
 #include "app/common/Session.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/SeriesBrowser.h"
+#include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 #include "io/data/Error.h"
 #include "render/PngImage.h"
@@ -80,6 +81,13 @@ void MainWindow::buildMenus() {
         browseFolder(QString::fromStdString(current_.dicomFolder));
     });
     browse->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_B));
+    QAction* info = file->addAction("Study &Information...", this, [this] {
+        if (!study_) return;
+        auto* dialog = new StudyInfoDialog(*study_, this);
+        dialog->setAttribute(Qt::WA_DeleteOnClose);
+        dialog->open();
+    });
+    info->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_I));
     file->addAction("Open &Volume File...", this, [this] {
         const QString f = QFileDialog::getOpenFileName(
             this, "Open volume", {}, "Volumes (*.nii *.nii.gz *.nrrd *.nhdr *.mha *.mhd *.vti)");

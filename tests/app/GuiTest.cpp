@@ -16,6 +16,8 @@
 #include <QListWidget>
 #include <QMessageBox>
 #include <QTableWidget>
+#include <QAction>
+#include <QTextBrowser>
 #include <QRegularExpression>
 #include <QDialogButtonBox>
 #include <QPushButton>
@@ -28,6 +30,7 @@
 #include "render/Stages.h"
 #include "support/ImageCompare.h"
 #include "app/gui/SeriesBrowser.h"
+#include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 
 namespace cv::app {
@@ -69,6 +72,24 @@ TEST_F(GuiTest, ShowsTheBundledSample) {
         for (int x = img.width() / 4; x < 3 * img.width() / 4; x += 3) colours.insert(img.pixel(x, y));
     EXPECT_GT(colours.size(), 200);
     EXPECT_NE(window->windowTitle().toStdString().find("STD BRAIN"), std::string::npos);
+}
+
+TEST_F(GuiTest, StudyInformationShowsWhatInfoReports) {
+    openHead();
+    // The menu entry behind Ctrl+I (without a window manager Xvfb gives the window no key focus).
+    QAction* info = nullptr;
+    for (QAction* a : window->findChildren<QAction*>())
+        if (a->shortcut() == QKeySequence(Qt::CTRL | Qt::Key_I)) info = a;
+    ASSERT_TRUE(info);
+    info->trigger();
+    ASSERT_TRUE(waitFor([&] { return window->findChild<StudyInfoDialog*>() != nullptr; }, 5000));
+    const auto* text = window->findChild<StudyInfoDialog*>()->findChild<QTextBrowser*>("studyInformation");
+    ASSERT_TRUE(text);
+    const QString shown = text->toPlainText();
+    EXPECT_TRUE(shown.contains("512 × 512 × 28")) << shown.toStdString();
+    EXPECT_TRUE(shown.contains("STD BRAIN 5MM"));
+    EXPECT_TRUE(shown.contains(QString::fromStdString(window->study()->volume.study.seriesUid)));
+    EXPECT_TRUE(shown.contains("-1024 to 782 HU"));
 }
 
 TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
