@@ -13,6 +13,7 @@
 #include "app/common/InfoReport.h"
 #include "app/common/LayerData.h"
 #include "app/common/OutputPolicy.h"
+#include "app/common/Proximity.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
 #include "app/common/Export.h"
@@ -119,13 +120,20 @@ json runTiming(const app::CliOptions& o, render::Renderer& r, const render::View
     return j;
 }
 
-json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::ViewSettings& s, const app::Study& study) {
-    // Exact distances to the focus segments' surfaces (signed distance fields), from the first
-    // context hit: how close the structure is in any direction, not only along the normal or view.
+// The signed distance fields of the focus segment layers, for the proximity figures.
+std::vector<std::pair<std::string, seg::SignedDistanceField>> focusDistanceFields(const render::ViewSettings& s,
+                                                                                  const app::Study& study) {
     std::vector<std::pair<std::string, seg::SignedDistanceField>> fields;
     for (const render::Layer& l : s.layers)
         if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment && study.labels)
             fields.emplace_back(l.name, seg::signedDistance(*study.labels, l.segments));
+    return fields;
+}
+
+json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::ViewSettings& s,
+                 const std::vector<std::pair<std::string, seg::SignedDistanceField>>& fields) {
+    // Exact distances to the focus segments' surfaces (signed distance fields), from the first
+    // context hit: how close the structure is in any direction, not only along the normal or view.
     json list = json::array();
     for (const auto& px : o.measures) {
         const render::PixelProbe p = r.probe(px[0], px[1]);
@@ -217,7 +225,17 @@ int run(const std::vector<std::string>& args) {
     json report;
     if (o.timing) report = runTiming(o, renderer, s, target.framebuffer());
     renderer.render(target.framebuffer());
-    if (!o.measures.empty()) report["measures"] = runMeasures(o, renderer, s, study);
+    if (!o.measures.empty()) {
+        const auto fields = focusDistanceFields(s, study);
+        report["measures"] = runMeasures(o, renderer, s, fields);
+        // Inside the hotspot: the closest the context surface comes to a focus segment.
+        std::vector<std::pair<std::string, const seg::SignedDistanceField*>> refs;
+        for (const auto& [name, f] : fields) refs.emplace_back(name, &f);
+        if (const auto c = app::closestFocusInHotspot(study, s, refs))
+            report["hotspot_closest"] = {{"mm", c->mm}, {"context_lps", vec(c->contextLps)}, {"focus", c->focus}};
+        else
+            report["hotspot_closest"] = nullptr;
+    }
 
     if (!o.outPng.empty() || !o.dicomSc.empty()) {
         render::RgbaImage image = target.read();

@@ -45,6 +45,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     buildControls();
     connect(viewport_, &Viewport::settingsChanged, this, &MainWindow::syncControls);
     connect(viewport_, &Viewport::cursorInfo, cursorLabel_, &QLabel::setText);
+    connect(viewport_, &Viewport::hotspotProximity, proximityLabel_, &QLabel::setText);
     connect(viewport_, &Viewport::graphicsFailed, this,
             [this](const QString& m) { showError("Graphics failure", m); });
     connect(viewport_, &Viewport::settingsRefused, this, [this](const QString& m) {
@@ -238,6 +239,9 @@ void MainWindow::buildControls() {
 
     cursorLabel_ = new QLabel(this);
     statusBar()->addWidget(cursorLabel_, 1);
+    proximityLabel_ = new QLabel(this);
+    proximityLabel_->setObjectName("hotspotProximity");
+    statusBar()->addPermanentWidget(proximityLabel_);
     progress_ = new QProgressBar(this);
     progress_->setRange(0, 100);
     progress_->setMaximumWidth(220);

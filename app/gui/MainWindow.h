@@ -100,6 +100,7 @@ private:
     QLabel* distanceScaleLabel_ = nullptr;
     QSlider* border_ = nullptr;
     QLabel* cursorLabel_ = nullptr;
+    QLabel* proximityLabel_ = nullptr;
     QProgressBar* progress_ = nullptr;
     QPushButton* cancel_ = nullptr;
 

@@ -24,10 +24,50 @@ Viewport::Viewport(QWidget* parent) : QOpenGLWidget(parent) {
         update();
     });
     connect(&prepWatcher_, &QFutureWatcher<PreparedFields>::finished, this, &Viewport::onSegmentsPrepared);
+    proximityTimer_.setSingleShot(true);
+    proximityTimer_.setInterval(150);  // once the hotspot rests
+    connect(&proximityTimer_, &QTimer::timeout, this, &Viewport::startHotspotProximity);
+    connect(&proximityWatcher_, &QFutureWatcher<ProximityResult>::finished, this, [this] {
+        ProximityResult r = proximityWatcher_.result();
+        if (r.study != study_.get()) return;
+        exteriors_ = std::move(r.exteriors);
+        emit hotspotProximity(r.closest ? QString("closest in hotspot: %1 %2 mm")
+                                              .arg(QString::fromStdString(r.closest->focus))
+                                              .arg(r.closest->mm, 0, 'f', 1)
+                                        : QString());
+        if (settings_.focusPoint != proximityAt_) proximityTimer_.start();  // it moved meanwhile
+    });
+}
+
+void Viewport::startHotspotProximity() {
+    if (!study_ || !settings_.hasFocusPoint || proximityWatcher_.isRunning()) {
+        if (proximityWatcher_.isRunning()) proximityTimer_.start();
+        return;
+    }
+    std::vector<std::pair<std::string, std::shared_ptr<const seg::SignedDistanceField>>> fields;
+    for (const render::Layer& l : settings_.layers) {
+        const auto it = distances_.find(l.dataKey());
+        if (l.role == render::LayerRole::Focus && it != distances_.end()) fields.emplace_back(l.name, it->second);
+    }
+    if (fields.empty()) {
+        emit hotspotProximity({});
+        return;
+    }
+    proximityAt_ = settings_.focusPoint;
+    proximityWatcher_.setFuture(QtConcurrent::run([study = study_, s = settings_, fields, cache = exteriors_]() mutable {
+        ProximityResult r;
+        r.study = study.get();
+        std::vector<std::pair<std::string, const seg::SignedDistanceField*>> refs;
+        for (const auto& [name, f] : fields) refs.emplace_back(name, f.get());
+        r.closest = closestFocusInHotspot(*study, s, refs, &cache);
+        r.exteriors = std::move(cache);
+        return r;
+    }));
 }
 
 Viewport::~Viewport() {
     prepWatcher_.waitForFinished();
+    proximityWatcher_.waitForFinished();
     // GL objects must die with their context current.
     makeCurrent();
     renderer_.reset();
@@ -38,13 +78,17 @@ void Viewport::setStudy(std::shared_ptr<const Study> study) {
     study_ = std::move(study);
     ready_.clear();  // made from the previous study
     distances_.clear();
+    exteriors_.clear();
     volumeDirty_ = true;
     renderedVolume_ = false;
     update();
 }
 
 void Viewport::setSettings(const render::ViewSettings& s) {
+    const bool hotspotChanged = s.focusPoint != settings_.focusPoint || s.radiusMm != settings_.radiusMm ||
+                                s.layers != settings_.layers || s.hasFocusPoint != settings_.hasFocusPoint;
     settings_ = s;
+    if (hotspotChanged) proximityTimer_.start();
     emit settingsChanged(settings_);
     if (renderer_ && study_ && !volumeDirty_) {
         try {
@@ -142,6 +186,7 @@ void Viewport::onSegmentsPrepared() {
     }
     for (auto& f : result.fields) ready_.push_back(std::move(f));
     for (auto& [key, field] : result.distances) distances_[key] = field;
+    proximityTimer_.start();  // the new fields may give a proximity
     if (!result.failedKeys.empty()) {
         std::erase_if(settings_.layers, [&](const render::Layer& l) {
             return std::find(result.failedKeys.begin(), result.failedKeys.end(), l.dataKey()) != result.failedKeys.end();
@@ -211,6 +256,7 @@ bool Viewport::moveHotspotTo(QPoint widgetPos) {
     if (!hit) return false;  // off the focus surface the hotspot stays where it was
     settings_.hasFocusPoint = true;
     settings_.focusPoint = *hit;
+    proximityTimer_.start();
     emit settingsChanged(settings_);
     update();
     return true;

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "app/common/Proximity.h"
 #include "app/common/Study.h"
 #include "render/PngImage.h"
 #include "render/Renderer.h"
@@ -78,6 +79,9 @@ signals:
     // Segment surfaces finished preparing (and are shown from the next frame).
     void segmentsPrepared();
     void preparingSegments(const QString& names);
+    // Within the hotspot, the closest the context surface comes to a focus segment ("" when none),
+    // worked out on a worker thread once the hotspot rests.
+    void hotspotProximity(const QString& text);
 
 protected:
     void initializeGL() override;
@@ -96,6 +100,7 @@ private:
     // Starts smoothing the segment layers' indicators that the renderer lacks, off the UI thread.
     void prepareMissingSegments();
     void onSegmentsPrepared();
+    void startHotspotProximity();
 
     std::unique_ptr<render::Renderer> renderer_;
     std::shared_ptr<const Study> study_;
@@ -116,6 +121,16 @@ private:
     std::vector<std::pair<std::string, Volume>> ready_;    // prepared, to upload at the next frame
     // Per segment layer key: the signed distance to its surface, for the proximity readout.
     std::map<std::string, std::shared_ptr<const seg::SignedDistanceField>> distances_;
+    QTimer proximityTimer_;
+    struct ProximityResult {
+        const Study* study = nullptr;
+        std::optional<HotspotProximity> closest;
+        ExteriorCache exteriors;
+    };
+    QFutureWatcher<ProximityResult> proximityWatcher_;
+    ExteriorCache exteriors_;
+    Vec3 proximityAt_;
+    bool proximityHad_ = false;
 };
 
 }  // namespace cv::app

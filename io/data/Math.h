@@ -12,6 +12,7 @@ struct Vec3 {
 
     double& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
     double operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+    bool operator==(const Vec3&) const = default;
 };
 
 inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }

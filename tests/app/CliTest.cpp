@@ -208,6 +208,22 @@ TEST(Cli, NearestFocusDistanceIsTheShortest) {
     EXPECT_GT(found, 50);
 }
 
+// Inside the hotspot the skin comes closest to the liver somewhere; no closer than the abdominal
+// wall allows, and no farther than the skin point at the hotspot's own pixel.
+TEST(Cli, ClosestFocusInsideTheHotspot) {
+    const Result r = runCli({"--sample", "abdomen", "--context", "iso:-500,shader=skin", "--focus", "segment:liver",
+                             "--hotspot", "250,200", "--radius", "60", "--measure", "250,200", "--size", "800x600",
+                             "--out", scratch("closest.png").string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json report = json::parse(r.out);
+    const json& closest = report["hotspot_closest"];
+    ASSERT_FALSE(closest.is_null());
+    EXPECT_EQ(closest["focus"], "liver");
+    const double mm = closest["mm"], atPixel = report["measures"][0]["nearest_focus_mm"];
+    EXPECT_GT(mm, 5) << "the lungs' walls behind the skin do not count: only the skin faces the air";
+    EXPECT_LE(mm, atPixel + 1.0);
+}
+
 // The hotspot clears the skin around it and shows bone; pixels far outside the sphere are
 // identical to the image with the hotspot placed far away.
 TEST(Cli, HotspotClearsOnlyInsideTheSphere) {

@@ -16,6 +16,7 @@
 #include <QListWidget>
 #include <QMessageBox>
 #include <QTableWidget>
+#include <QLabel>
 #include <QAction>
 #include <QTextBrowser>
 #include <QRegularExpression>
@@ -172,6 +173,12 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
             for (const auto& args : cursor) nearest = nearest || args.at(0).toString().contains(QRegularExpression("nearest liver [0-9.]+ mm"));
         }
     EXPECT_TRUE(nearest) << (cursor.isEmpty() ? std::string("no cursor text") : cursor.last().at(0).toString().toStdString());
+    // Once the hotspot rests, the status bar gives the closest approach inside it, worked out on a
+    // worker thread.
+    auto* proximity = window->findChild<QLabel*>("hotspotProximity");
+    ASSERT_TRUE(proximity);
+    EXPECT_TRUE(waitFor([&] { return proximity->text().contains(QRegularExpression("closest in hotspot: liver [0-9.]+ mm")); }, 20000))
+        << proximity->text().toStdString();
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
     const QString stl = QString::fromStdString(test::outputDir()) + "/gui-liver.stl";
     QFile::remove(stl);

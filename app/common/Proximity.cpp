@@ -1,0 +1,120 @@
+#include "app/common/Proximity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+namespace cv::app {
+
+std::vector<bool> exteriorBelow(const Volume& volume, double iso) {
+    const Grid& g = volume.grid;
+    std::vector<bool> outside(g.voxelCount(), false);
+    std::vector<std::size_t> stack;
+    auto seed = [&](int i, int j, int k) {
+        const std::size_t n = g.linearIndex(i, j, k);
+        if (!outside[n] && volume.voxels[n] < iso) {
+            outside[n] = true;
+            stack.push_back(n);
+        }
+    };
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i)
+                if (i == 0 || j == 0 || k == 0 || i == g.dims[0] - 1 || j == g.dims[1] - 1 || k == g.dims[2] - 1) seed(i, j, k);
+    const std::size_t sx = 1, sy = std::size_t(g.dims[0]), sz = sy * std::size_t(g.dims[1]);
+    while (!stack.empty()) {
+        const std::size_t n = stack.back();
+        stack.pop_back();
+        const int i = int(n % sy), j = int((n / sy) % std::size_t(g.dims[1])), k = int(n / sz);
+        auto visit = [&](std::size_t m) {
+            if (!outside[m] && volume.voxels[m] < iso) {
+                outside[m] = true;
+                stack.push_back(m);
+            }
+        };
+        if (i > 0) visit(n - sx);
+        if (i + 1 < g.dims[0]) visit(n + sx);
+        if (j > 0) visit(n - sy);
+        if (j + 1 < g.dims[1]) visit(n + sy);
+        if (k > 0) visit(n - sz);
+        if (k + 1 < g.dims[2]) visit(n + sz);
+    }
+    return outside;
+}
+
+std::optional<HotspotProximity> closestFocusInHotspot(
+    const Study& study, const render::ViewSettings& s,
+    const std::vector<std::pair<std::string, const seg::SignedDistanceField*>>& focusFields, ExteriorCache* cache) {
+    if (!s.hasFocusPoint || focusFields.empty() || !(s.radiusMm > 0)) return std::nullopt;
+    const Grid& g = study.volume.grid;
+    // The index box around the sphere.
+    std::array<int, 3> lo{g.dims[0], g.dims[1], g.dims[2]}, hi{-1, -1, -1};
+    for (int n = 0; n < 8; ++n) {
+        const Vec3 corner = s.focusPoint + Vec3{(n & 1) ? s.radiusMm : -s.radiusMm, (n & 2) ? s.radiusMm : -s.radiusMm,
+                                                (n & 4) ? s.radiusMm : -s.radiusMm};
+        const Vec3 p = g.lpsToIndex(corner);
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], int(std::floor(p[a])));
+            hi[a] = std::max(hi[a], int(std::ceil(p[a])));
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(lo[a], 0);
+        hi[a] = std::min(hi[a], g.dims[a] - 1);
+        if (lo[a] > hi[a]) return std::nullopt;
+    }
+    // Context surfaces: each as an "inside" test on voxels. An iso-surface counts where it faces the
+    // air outside the body (what the context shows: the skin, not the lungs' walls behind it).
+    std::vector<std::function<bool(std::size_t)>> inside;
+    ExteriorCache local;
+    ExteriorCache& masks = cache ? *cache : local;
+    for (const render::Layer& l : s.layers) {
+        if (l.role != render::LayerRole::Context) continue;
+        if (l.source == render::LayerSource::Iso) {
+            auto& mask = masks[l.isoHu];
+            if (!mask) mask = std::make_shared<const std::vector<bool>>(exteriorBelow(study.volume, l.isoHu));
+            std::shared_ptr<const std::vector<bool>> outside = mask;
+            inside.push_back([outside](std::size_t n) { return !(*outside)[n]; });
+        } else if (l.source == render::LayerSource::Segment && study.labels) {
+            std::vector<bool> wanted(65536, false);
+            for (int v : l.segments)
+                if (v > 0 && v < 65536) wanted[std::size_t(v)] = true;
+            inside.push_back([&study, wanted](std::size_t n) { return study.labels->carries(n, wanted); });
+        }
+    }
+    if (inside.empty()) return std::nullopt;
+    std::optional<HotspotProximity> best;
+    const double r2 = s.radiusMm * s.radiusMm;
+    for (int k = lo[2]; k <= hi[2]; ++k)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+            for (int i = lo[0]; i <= hi[0]; ++i) {
+                const Vec3 p = g.indexToLps({double(i), double(j), double(k)});
+                const Vec3 d = p - s.focusPoint;
+                if (dot(d, d) > r2) continue;
+                const std::size_t n = g.linearIndex(i, j, k);
+                bool surface = false;
+                for (const auto& in : inside) {
+                    if (!in(n)) continue;
+                    // On the boundary: a face neighbour lies outside.
+                    const int nb[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+                    for (const auto& o : nb) {
+                        const int a = i + o[0], b = j + o[1], c = k + o[2];
+                        if (a < 0 || b < 0 || c < 0 || a >= g.dims[0] || b >= g.dims[1] || c >= g.dims[2]) continue;
+                        if (!in(g.linearIndex(a, b, c))) {
+                            surface = true;
+                            break;
+                        }
+                    }
+                    if (surface) break;
+                }
+                if (!surface) continue;
+                for (const auto& [name, field] : focusFields) {
+                    const auto dist = field->at(p);
+                    if (!dist || *dist < 0) continue;  // a context voxel inside the focus is not a gap
+                    if (!best || *dist < best->mm) best = HotspotProximity{*dist, p, name};
+                }
+            }
+    return best;
+}
+
+}  // namespace cv::app
