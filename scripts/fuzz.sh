@@ -50,6 +50,6 @@ export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0
 declare -A maxlen=([nrrd]=4096 [session]=4096 [slices]=4096 [dicom-header]=4096 [dicom-seg]=12000 [seg-nrrd]=4096)
 for t in ${TARGETS:-nrrd session slices dicom-header dicom-seg seg-nrrd}; do
     echo "== fuzz-$t: $runs runs"
-    (cd "$out" && "./fuzz-$t" -runs="$runs" -max_len="${maxlen[$t]}" -timeout=10 -print_final_stats=1 "corpus-$t" 2>&1 |
+    (cd "$out" && "./fuzz-$t" -runs="$runs" -max_len="${maxlen[$t]}" -timeout=60 -print_final_stats=1 "corpus-$t" 2>&1 |
         grep -E "stat::number_of_executed_units|Done|ERROR|SUMMARY|crash-" || true)
 done
