@@ -153,6 +153,12 @@ void MainWindow::buildMenus() {
         }
     });
     view->addSeparator();
+    QAction* ruler = view->addAction("&Ruler (click two surface points)", this,
+                                     [this](bool on) { viewport_->setRulerMode(on); });
+    ruler->setCheckable(true);
+    ruler->setShortcut(QKeySequence(Qt::Key_M));
+    connect(viewport_, &Viewport::rulerMeasured, this,
+            [this](double mm) { statusBar()->showMessage(QString("Ruler: %1 mm").arg(mm, 0, 'f', 1), 20000); });
     QAction* debug = view->addAction("Cycle &Debug Texture (positions, normals, curvature, importance)", this, [this] {
         updateSettings([](render::ViewSettings& s) { s.debugView = render::DebugView((int(s.debugView) + 1) % 5); });
         static const char* names[] = {"off", "positions", "normals", "curvature", "importance"};

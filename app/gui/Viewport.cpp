@@ -1,6 +1,7 @@
 #include "app/gui/Viewport.h"
 
 #include <QMouseEvent>
+#include <QPainter>
 #include <QWheelEvent>
 #include <QtConcurrent/QtConcurrent>
 
@@ -8,6 +9,7 @@
 #include <cmath>
 
 #include "app/common/LayerData.h"
+#include "render/Camera.h"
 #include "io/data/Error.h"
 #include "segmentation/SmoothedIndicator.h"
 
@@ -79,6 +81,7 @@ void Viewport::setStudy(std::shared_ptr<const Study> study) {
     ready_.clear();  // made from the previous study
     distances_.clear();
     exteriors_.clear();
+    rulerPoints_.clear();
     volumeDirty_ = true;
     renderedVolume_ = false;
     update();
@@ -210,10 +213,59 @@ void Viewport::paintGL() {
         renderer_->render(defaultFramebufferObject(), w, h);
         lastRenderSize_ = QSize(renderer_->width(), renderer_->height());
         renderedVolume_ = renderer_->hasVolume();
+        if (!rulerPoints_.empty() && renderedVolume_) drawRuler();
         emit frameRendered();
     } catch (const std::exception& e) {
         graphicsError_ = QString::fromStdString(e.what());
         emit graphicsFailed(graphicsError_);
+    }
+}
+
+void Viewport::setRulerMode(bool on) {
+    rulerMode_ = on;
+    rulerPoints_.clear();
+    setCursor(on ? Qt::CrossCursor : Qt::ArrowCursor);
+    update();
+}
+
+void Viewport::addRulerPoint(QPoint widgetPos) {
+    if (!renderer_ || !renderer_->hasVolume() || moving_) return;
+    makeCurrent();
+    const QPoint px = toPixels(widgetPos);
+    std::optional<Vec3> hit;
+    try {
+        const render::PixelProbe probe = renderer_->probe(px.x(), px.y());
+        for (const auto& l : probe.layers)  // the nearest surface the ray meets
+            if (l.hit && (!hit || length(l.lps - renderer_->camera().eye) < length(*hit - renderer_->camera().eye)))
+                hit = l.lps;
+    } catch (const std::exception&) {
+    }
+    doneCurrent();
+    if (!hit) return;  // off every surface
+    if (rulerPoints_.size() == 2) rulerPoints_.clear();
+    rulerPoints_.push_back(*hit);
+    if (rulerPoints_.size() == 2) emit rulerMeasured(length(rulerPoints_[1] - rulerPoints_[0]));
+    update();
+}
+
+void Viewport::drawRuler() {
+    const int w = int(width() * devicePixelRatioF()), h = int(height() * devicePixelRatioF());
+    const render::CameraFrame cam = render::makeCamera(settings_.camera, renderer_->grid(), w, h);
+    std::vector<QPointF> ends;
+    for (const Vec3& p : rulerPoints_)
+        if (const auto px = cam.project(p, w, h)) ends.emplace_back((*px)[0] / devicePixelRatioF(), (*px)[1] / devicePixelRatioF());
+    QPainter painter(this);
+    painter.setRenderHint(QPainter::Antialiasing);
+    painter.setPen(QPen(QColor(255, 220, 0), 2));
+    for (const QPointF& e : ends) painter.drawEllipse(e, 4, 4);
+    if (ends.size() == 2) {
+        painter.drawLine(ends[0], ends[1]);
+        const QString text = QString("%1 mm").arg(length(rulerPoints_[1] - rulerPoints_[0]), 0, 'f', 1);
+        const QPointF at = (ends[0] + ends[1]) / 2 + QPointF(8, -8);
+        painter.setPen(Qt::black);
+        painter.drawText(at + QPointF(1, 1), text);
+        painter.setPen(QColor(255, 220, 0));
+        painter.drawText(at, text);
     }
 }
 
@@ -311,10 +363,14 @@ void Viewport::mousePressEvent(QMouseEvent* e) {
 
 void Viewport::mouseReleaseEvent(QMouseEvent* e) {
     if (e->button() != Qt::LeftButton) return;
-    // A click without a drag pins the hotspot there, or releases it.
+    // A click without a drag pins the hotspot there, or releases it (with the ruler on: puts an end).
     if (pressAt_ && (e->position().toPoint() - *pressAt_).manhattanLength() < 3) {
-        if (!pinned_) moveHotspotTo(e->position().toPoint());
-        pinned_ = !pinned_;
+        if (rulerMode_) {
+            addRulerPoint(e->position().toPoint());
+        } else {
+            if (!pinned_) moveHotspotTo(e->position().toPoint());
+            pinned_ = !pinned_;
+        }
     }
     pressAt_.reset();
     dragStart_.reset();

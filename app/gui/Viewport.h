@@ -61,6 +61,11 @@ public:
     QSize lastRenderSize() const { return lastRenderSize_; }
     static constexpr int kSettleMs = 200;
     QString graphicsError() const { return graphicsError_; }
+    // The ruler: while on, clicks put its two ends on the nearest surface under the cursor (a third
+    // click starts a new one); the line and its length in mm are drawn over the view.
+    void setRulerMode(bool on);
+    bool rulerMode() const { return rulerMode_; }
+    const std::vector<Vec3>& rulerPoints() const { return rulerPoints_; }
     // Segment layers whose surfaces are still being prepared on a worker thread: until they are
     // ready the frame leaves them out and everything else stays interactive.
     bool isPreparingSegments() const { return !preparing_.empty(); }
@@ -82,6 +87,8 @@ signals:
     // Within the hotspot, the closest the context surface comes to a focus segment ("" when none),
     // worked out on a worker thread once the hotspot rests.
     void hotspotProximity(const QString& text);
+    // The ruler's length between its two ends, LPS mm.
+    void rulerMeasured(double mm);
 
 protected:
     void initializeGL() override;
@@ -101,6 +108,8 @@ private:
     void prepareMissingSegments();
     void onSegmentsPrepared();
     void startHotspotProximity();
+    void addRulerPoint(QPoint widgetPos);
+    void drawRuler();
 
     std::unique_ptr<render::Renderer> renderer_;
     std::shared_ptr<const Study> study_;
@@ -130,7 +139,8 @@ private:
     QFutureWatcher<ProximityResult> proximityWatcher_;
     ExteriorCache exteriors_;
     Vec3 proximityAt_;
-    bool proximityHad_ = false;
+    bool rulerMode_ = false;
+    std::vector<Vec3> rulerPoints_;
 };
 
 }  // namespace cv::app

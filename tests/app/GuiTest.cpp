@@ -93,6 +93,40 @@ TEST_F(GuiTest, StudyInformationShowsWhatInfoReports) {
     EXPECT_TRUE(shown.contains("-1024 to 782 HU"));
 }
 
+TEST_F(GuiTest, RulerMeasuresBetweenTwoSurfacePoints) {
+    openHead();
+    Viewport* v = window->viewport();
+    v->setRulerMode(true);
+    QSignalSpy measured(v, &Viewport::rulerMeasured);
+    const QPoint a(v->width() / 2 - 60, v->height() / 2), b(v->width() / 2 + 60, v->height() / 2 + 30);
+    QTest::mouseClick(v, Qt::LeftButton, {}, a);
+    QTest::mouseClick(v, Qt::LeftButton, {}, b);
+    ASSERT_EQ(measured.count(), 1);
+    ASSERT_EQ(v->rulerPoints().size(), 2u);
+    const double mm = measured.first().at(0).toDouble();
+    EXPECT_NEAR(mm, length(v->rulerPoints()[1] - v->rulerPoints()[0]), 1e-9);
+    EXPECT_GT(mm, 20);
+    EXPECT_FALSE(v->hotspotPinned()) << "with the ruler on, clicks do not pin the hotspot";
+    // Both ends lie on the skin (-500 HU iso-surface): the CT there is close to the iso-value.
+    for (const Vec3& p : v->rulerPoints()) {
+        double hu = 0;
+        const Volume& vol = window->study()->volume;
+        ASSERT_TRUE(sampleTrilinear(vol.grid, vol.voxels, vol.grid.lpsToIndex(p), hu));
+        EXPECT_NEAR(hu, -500, 150);
+    }
+    const QImage shot = v->grabFramebuffer();
+    shot.save(QString::fromStdString(test::outputDir()) + "/gui-ruler.png");
+    // The line is drawn in the ruler's yellow between the ends.
+    const QPoint mid = (a + b) / 2;
+    bool yellow = false;
+    for (int dy = -3; dy <= 3; ++dy)
+        for (int dx = -3; dx <= 3; ++dx) {
+            const QColor c = shot.pixelColor(int((mid.x() + dx) * shot.devicePixelRatio()), int((mid.y() + dy) * shot.devicePixelRatio()));
+            yellow = yellow || (c.red() > 200 && c.green() > 180 && c.blue() < 80);
+        }
+    EXPECT_TRUE(yellow);
+}
+
 TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
     openHead();
     Viewport* v = window->viewport();
