@@ -11,6 +11,7 @@
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QHBoxLayout>
+#include <QVBoxLayout>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -30,6 +31,7 @@
 #include "app/common/Session.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/SeriesBrowser.h"
+#include "app/gui/SliceView.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 #include "io/data/Error.h"
@@ -43,6 +45,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     setCentralWidget(viewport_);
     buildMenus();
     buildControls();
+    buildSliceViews();
     connect(viewport_, &Viewport::settingsChanged, this, &MainWindow::syncControls);
     connect(viewport_, &Viewport::cursorInfo, cursorLabel_, &QLabel::setText);
     connect(viewport_, &Viewport::hotspotProximity, proximityLabel_, &QLabel::setText);
@@ -173,6 +176,49 @@ void MainWindow::buildMenus() {
     debugLayer->setShortcut(QKeySequence(Qt::SHIFT | Qt::Key_D));
 }
 
+void MainWindow::buildSliceViews() {
+    auto* dock = new QDockWidget("Slices", this);
+    dock->setObjectName("slicesDock");
+    auto* panel = new QWidget(dock);
+    auto* layout = new QVBoxLayout(panel);
+    auto* row = new QHBoxLayout;
+    auto* wl = new QComboBox(panel);
+    wl->setObjectName("windowLevel");
+    for (const WindowLevel& p : windowLevelPresets())
+        wl->addItem(QString("%1  %2/%3").arg(p.name).arg(p.window).arg(p.level));
+    row->addWidget(new QLabel("Window/level (HU):", panel));
+    row->addWidget(wl);
+    row->addWidget(new QLabel("click: set the focus point · wheel: next slice · right-drag: window/level", panel));
+    row->addStretch();
+    layout->addLayout(row);
+    auto* views = new QHBoxLayout;
+    for (SliceOrientation o : {SliceOrientation::Axial, SliceOrientation::Coronal, SliceOrientation::Sagittal}) {
+        auto* v = new SliceView(o, panel);
+        slices_.push_back(v);
+        views->addWidget(v);
+        connect(v, &SliceView::focusPicked, this, [this](const Vec3& lps) {
+            // The 3D hotspot goes there and stays (pinned) until the user moves it again.
+            viewport_->setHotspotPinned(true);
+            updateSettings([lps](render::ViewSettings& s) {
+                s.hasFocusPoint = true;
+                s.focusPoint = lps;
+            });
+        });
+        connect(v, &SliceView::windowLevelChanged, this, [this, v](double w, double l) {
+            for (SliceView* other : slices_)
+                if (other != v) other->setWindowLevel(w, l);
+        });
+    }
+    layout->addLayout(views, 1);
+    connect(wl, &QComboBox::currentIndexChanged, this, [this](int i) {
+        if (i < 0) return;
+        const WindowLevel& p = windowLevelPresets()[std::size_t(i)];
+        for (SliceView* v : slices_) v->setWindowLevel(p.window, p.level);
+    });
+    dock->setWidget(panel);
+    addDockWidget(Qt::BottomDockWidgetArea, dock);
+}
+
 void MainWindow::buildControls() {
     auto* dock = new QDockWidget("Hotspot", this);
     dock->setObjectName("hotspotDock");
@@ -271,6 +317,11 @@ void MainWindow::syncControls(const render::ViewSettings& s) {
     distanceScaleLabel_->setText(QString("%1 mm").arg(s.distanceScaleMm, 0, 'f', 0));
     border_->setValue(int(std::lround(s.border * 100)));
     syncing_ = false;
+    // The slices follow the 3D focus point.
+    if (s.hasFocusPoint && (!slicesAt_ || !(*slicesAt_ == s.focusPoint))) {
+        slicesAt_ = s.focusPoint;
+        for (SliceView* v : slices_) v->setFocusPoint(s.focusPoint);
+    }
 }
 
 void MainWindow::updateSettings(const std::function<void(render::ViewSettings&)>& change) {
@@ -434,6 +485,8 @@ void MainWindow::onLoadFinished() {
     s.radiusMm = std::round(0.15 * study_->volume.grid.diagonalMm());
     if (pendingView_) s = *std::exchange(pendingView_, std::nullopt);
     viewport_->setStudy(study_);
+    slicesAt_.reset();
+    for (SliceView* v : slices_) v->setStudy(study_);
     viewport_->setSettings(s);
     layers_->setStudy(study_.get());
     layers_->setLayers(s.layers);

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <optional>
+#include <vector>
 #include <memory>
 
 #include "app/common/Study.h"
@@ -24,6 +25,7 @@ class LayersPanel;
 class Viewport;
 
 class SeriesBrowser;
+class SliceView;
 
 // The outcome of a background folder scan.
 struct ScanResult {
@@ -68,6 +70,7 @@ public:
 
     Viewport* viewport() const { return viewport_; }
     LayersPanel* layersPanel() const { return layers_; }
+    const std::vector<SliceView*>& sliceViews() const { return slices_; }
     const Study* study() const { return study_.get(); }
     QString lastError() const { return lastError_; }
 
@@ -79,6 +82,7 @@ signals:
 private:
     void buildMenus();
     void buildControls();
+    void buildSliceViews();
     void onLoadFinished();
     void onScanFinished();
     void startProgress(const QString& what);
@@ -101,6 +105,8 @@ private:
     QSlider* border_ = nullptr;
     QLabel* cursorLabel_ = nullptr;
     QLabel* proximityLabel_ = nullptr;
+    std::vector<SliceView*> slices_;
+    std::optional<Vec3> slicesAt_;
     QProgressBar* progress_ = nullptr;
     QPushButton* cancel_ = nullptr;
 

@@ -16,6 +16,7 @@
 #include <QListWidget>
 #include <QMessageBox>
 #include <QTableWidget>
+#include <QComboBox>
 #include <QLabel>
 #include <QAction>
 #include <QTextBrowser>
@@ -31,6 +32,7 @@
 #include "render/Stages.h"
 #include "support/ImageCompare.h"
 #include "app/gui/SeriesBrowser.h"
+#include "app/gui/SliceView.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 
@@ -125,6 +127,48 @@ TEST_F(GuiTest, RulerMeasuresBetweenTwoSurfacePoints) {
             yellow = yellow || (c.red() > 200 && c.green() > 180 && c.blue() < 80);
         }
     EXPECT_TRUE(yellow);
+}
+
+TEST_F(GuiTest, LinkedSliceViews) {
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    const auto& views = window->sliceViews();
+    ASSERT_EQ(views.size(), 3u);
+    SliceView* axial = views[0];
+    ASSERT_FALSE(axial->image().isNull());
+    EXPECT_EQ(std::string(axial->plane().edgeLetters()[0]), "R");
+    // Clicking the axial view puts the 3D focus point there; the other two planes pass through it.
+    const QPoint at(axial->width() / 2 + 20, axial->height() / 2 - 10);
+    const Vec3 expected = axial->plane().lpsAt(at.x() - 0.5, at.y() - 0.5);  // the point under the cursor
+    QTest::mouseClick(axial, Qt::LeftButton, {}, at);
+    const render::ViewSettings s = window->viewport()->settings();
+    ASSERT_TRUE(s.hasFocusPoint);
+    EXPECT_LT(length(s.focusPoint - expected), axial->plane().mmPerPixel);
+    EXPECT_TRUE(window->viewport()->hotspotPinned());
+    EXPECT_NEAR(views[1]->plane().centre.y, s.focusPoint.y, 1e-6) << "the coronal plane through the point";
+    EXPECT_NEAR(views[2]->plane().centre.x, s.focusPoint.x, 1e-6) << "the sagittal plane through the point";
+    // Moving the hotspot in 3D moves the slices.
+    render::ViewSettings moved = s;
+    moved.focusPoint = s.focusPoint + Vec3{0, 0, 15};
+    window->viewport()->setSettings(moved);
+    EXPECT_NEAR(axial->plane().centre.z, moved.focusPoint.z, 1e-6);
+    // Window/level presets change the picture: bone 1800/400 darkens soft tissue.
+    auto* wl = window->findChild<QComboBox*>("windowLevel");
+    ASSERT_TRUE(wl);
+    const QImage soft = axial->image();
+    wl->setCurrentIndex(1);
+    EXPECT_EQ(axial->window(), 1800);
+    EXPECT_EQ(views[2]->level(), 400);
+    EXPECT_NE(soft, axial->image());
+    // The label map shows as a translucent overlay: some pixels carry a segment's tint.
+    int tinted = 0;
+    for (int y = 0; y < soft.height(); y += 4)
+        for (int x = 0; x < soft.width(); x += 4) {
+            const QColor c = soft.pixelColor(x, y);
+            tinted += std::abs(c.red() - c.green()) > 20 || std::abs(c.green() - c.blue()) > 20;
+        }
+    EXPECT_GT(tinted, 50);
 }
 
 TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
