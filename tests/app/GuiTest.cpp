@@ -204,7 +204,7 @@ TEST_F(GuiTest, DragRotatesAndReextracts) {
     EXPECT_GT(v->passCounts().extraction, extractions);
     // Progressive: half resolution while moving, full resolution once the camera has settled.
     const QSize full(int(v->width() * v->devicePixelRatioF()), int(v->height() * v->devicePixelRatioF()));
-    EXPECT_EQ(v->lastRenderSize(), full / 2);
+    EXPECT_EQ(v->lastRenderSize(), QSize(full.width() / 2, full.height() / 2));  // whole pixels, rounded down
     ASSERT_TRUE(waitFor([&] { return !v->isMovingCamera(); }, 5000));
     v->grabFramebuffer();
     EXPECT_EQ(v->lastRenderSize(), full);
