@@ -149,7 +149,8 @@ ojson sessionToJson(const Session& s) {
             {"step_voxels", v.stepVoxels},
             {"empty_space_skipping", v.emptySpaceSkipping},
             {"debug_view", debug[int(v.debugView)]},
-            {"debug_layer", v.debugLayer}};
+            {"debug_layer", v.debugLayer},
+            {"slices", {{"window", s.sliceWindow}, {"level", s.sliceLevel}}}};
 }
 
 Session sessionFromJson(const json& j, const std::string& what) {
@@ -220,6 +221,12 @@ Session sessionFromJson(const json& j, const std::string& what) {
         v.emptySpaceSkipping = j.value("empty_space_skipping", true);
         v.debugView = named<render::DebugView>(j, "debug_view", v.debugView, parseDebug, what);
         v.debugLayer = j.contains("debug_layer") ? integer(j.at("debug_layer"), what, "debug_layer", 0, render::ViewSettings::kMaxLayers) : 0;
+        if (j.contains("slices")) {
+            const json& sl = j.at("slices");
+            if (!sl.is_object()) throw InputError(what + ": \"slices\" is an object {window, level}");
+            s.sliceWindow = number(sl, "window", s.sliceWindow, what, 1, 100000);
+            s.sliceLevel = number(sl, "level", s.sliceLevel, what, -32768, 32767);
+        }
     } catch (const json::exception& e) {
         throw InputError(what + ": not a valid session (" + e.what() + ")");
     }

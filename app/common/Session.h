@@ -1,5 +1,5 @@
-// Sessions: every setting of a view (input paths, series, labels, layers, camera, hotspot and
-// compositing) as versioned JSON, written and read by the window and the CLI (--session,
+// Sessions: every setting of a view (input paths, series, labels, layers, camera, hotspot,
+// compositing and the 2D views' window/level) as versioned JSON, written and read by the window and the CLI (--session,
 // --save-session). The names are those of the CLI.
 #pragma once
 
@@ -19,6 +19,8 @@ struct Session {
     StudyRequest study;
     render::ViewSettings view = render::skinBonePreset();
     int width = 800, height = 600;
+    // The 2D slice views: window and level in HU (their planes pass through the hotspot).
+    double sliceWindow = 400, sliceLevel = 40;
 };
 
 nlohmann::ordered_json sessionToJson(const Session& session);

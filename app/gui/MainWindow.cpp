@@ -430,6 +430,7 @@ void MainWindow::openSession(const QString& path) {
     try {
         const Session s = readSession(path.toStdString());
         pendingView_ = s.view;
+        for (SliceView* v : slices_) v->setWindowLevel(s.sliceWindow, s.sliceLevel);
         openStudy(s.study);
     } catch (const std::exception& e) {
         showError("Cannot open the session", QString::fromStdString(e.what()));
@@ -443,6 +444,10 @@ bool MainWindow::saveSession(const QString& path) {
     s.view = viewport_->settings();
     s.width = int(viewport_->width() * viewport_->devicePixelRatioF());
     s.height = int(viewport_->height() * viewport_->devicePixelRatioF());
+    if (!slices_.empty()) {
+        s.sliceWindow = slices_.front()->window();
+        s.sliceLevel = slices_.front()->level();
+    }
     try {
         // The file dialog has already asked before replacing a file.
         checkOutputPath(path.toStdString(), study_ ? study_->inputFolders : std::vector<std::string>{}, true);

@@ -276,6 +276,7 @@ TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
     s.focusPoint = window->study()->volume.grid.centerLps();
     s.layers[0].shader = render::SurfaceShader::Gooch;
     v->setSettings(s);
+    for (SliceView* slice : window->sliceViews()) slice->setWindowLevel(1800, 400);  // bone
     const QImage before = v->grabFramebuffer();
     const QString path = QString::fromStdString(test::outputDir()) + "/gui-session.json";
     ASSERT_TRUE(window->saveSession(path)) << window->lastError().toStdString();
@@ -294,6 +295,9 @@ TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
     ASSERT_TRUE(waitFor([&] { return other.viewport()->hasRenderedVolume(); }));
     ASSERT_EQ(other.viewport()->size(), v->size());
     EXPECT_EQ(other.viewport()->grabFramebuffer(), before) << "the same pixels";
+    EXPECT_EQ(other.sliceViews()[0]->window(), 1800) << "the 2D views' window/level";
+    EXPECT_EQ(other.sliceViews()[2]->level(), 400);
+    EXPECT_NEAR(other.sliceViews()[0]->plane().centre.z, s.focusPoint.z, 1e-6) << "the slices through the hotspot";
 }
 
 TEST_F(GuiTest, ExportsAnImageLargerThanTheWindow) {
