@@ -150,6 +150,20 @@ TEST(DicomGeometry, GoldenGeometryOfEveryCtSet) {
     expectSlicesInPlace("ct/totalseg-abdomen-j2k", 1.0);
 }
 
+TEST(DicomGeometry, EnhancedMultiFrameCtTakesItsPerFramePositions) {
+    // syntax/eCT_Supplemental.dcm: two frames at S = -159 and -149 mm (Plane Position in the
+    // per-frame functional groups), rows along -L (Plane Orientation), 0.388672 mm pixels.
+    const Volume v = io::readVolumeFile(sharedData("syntax/eCT_Supplemental.dcm"));
+    EXPECT_EQ(v.grid.dims, (std::array<int, 3>{512, 512, 2}));
+    EXPECT_NEAR(v.grid.origin.x, 99.5, 1e-3);
+    EXPECT_NEAR(v.grid.origin.y, -301.5, 1e-3);
+    EXPECT_NEAR(v.grid.origin.z, -159.0, 1e-3);
+    EXPECT_NEAR(v.grid.spacing.x, 0.388672, 1e-6);
+    EXPECT_NEAR(v.grid.spacing.z, 10.0, 1e-6);
+    EXPECT_NEAR(v.grid.direction.m[0][0], -1, 1e-9);
+    EXPECT_NEAR(v.grid.indexToLps({0, 0, 1}).z, -149.0, 1e-3);
+}
+
 TEST(DicomSeries, FolderWithoutDicomIsAnError) {
     try {
         io::readDicomSeries(sharedData("volumes/headsq"), "");
