@@ -201,6 +201,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.stlExports.emplace_back(v.substr(0, eq), v.substr(eq + 1));
         }
         else if (a == "--force") o.force = true;
+        else if (a == "--annotate") o.annotate = true;
+        else if (a == "--annotate-patient") o.annotate = o.annotatePatient = true;
         else if (a == "--transparent") o.view.transparentBackground = true;
         else if (a == "--info") o.info = true;
         else if (a == "--probe-lps") {
@@ -275,6 +277,8 @@ View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL 
          --light-offset X,Y,Z (mm from the eye; default 0: light at the camera)  --ambient KA
          --debug-view off|positions|normals|curvature|importance [--debug-layer I]
 Output:  --out FILE.png [--force] [--transparent] [--dicom-sc FILE.dcm]
+         [--annotate] (orientation letters, scale bar at the hotspot's depth)
+         [--annotate-patient] (also the patient ID: patient data, only when asked)
 Surface: --export-stl SEGMENT=FILE.stl (a segment's smooth surface in LPS mm; repeatable)
 Session: --session FILE.json (every setting; options given here override it)
          --save-session FILE.json (every setting of this run, the hotspot as placed)

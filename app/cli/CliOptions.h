@@ -25,6 +25,8 @@ struct CliOptions {
     std::string dicomSc;  // --dicom-sc: also a DICOM Secondary Capture of the image
     std::vector<std::pair<std::string, std::string>> stlExports;  // --export-stl SEGMENT=FILE.stl
     bool force = false;  // replace an existing output file
+    bool annotate = false;         // --annotate: orientation letters and a scale bar burnt in
+    bool annotatePatient = false;  // --annotate-patient: also the patient ID (patient data)
 
     bool info = false;
     std::vector<Vec3> probes;  // --probe-lps

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli/CliOptions.h"
+#include "app/common/Annotations.h"
 #include "app/common/InfoReport.h"
 #include "app/common/LayerData.h"
 #include "app/common/OutputPolicy.h"
@@ -241,6 +242,9 @@ int run(const std::vector<std::string>& args) {
         render::RgbaImage image = target.read();
         if (const GLenum err = glGetError(); err != GL_NO_ERROR)
             throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
+        if (o.annotate)
+            app::burnAnnotations(image, renderer.camera(), s.hasFocusPoint ? s.focusPoint : study.volume.grid.centerLps(),
+                                 study.volume.study, {true, true, o.annotatePatient});
         if (!o.outPng.empty()) {
             render::writePng(o.outPng, image);
             std::cerr << "wrote " << o.outPng << "\n";

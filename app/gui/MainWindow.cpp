@@ -34,6 +34,7 @@
 #include "app/gui/SliceView.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
+#include "render/Camera.h"
 #include "io/data/Error.h"
 #include "render/PngImage.h"
 
@@ -512,11 +513,19 @@ void MainWindow::showError(const QString& title, const QString& message) {
     box->open();  // window-modal, does not block the event loop
 }
 
-bool MainWindow::exportImage(const QString& path, int width, int height, bool transparent) {
+bool MainWindow::exportImage(const QString& path, int width, int height, bool transparent,
+                             const AnnotationOptions& annotations) {
     try {
         // The file dialog has already asked before replacing a file.
         checkOutputPath(path.toStdString(), study_ ? study_->inputFolders : std::vector<std::string>{}, true);
-        render::writePng(path.toStdString(), viewport_->renderImage(width, height, transparent));
+        render::RgbaImage image = viewport_->renderImage(width, height, transparent);
+        if (study_ && (annotations.orientation || annotations.scaleBar || annotations.patientId)) {
+            const render::ViewSettings& s = viewport_->settings();
+            burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, width, height),
+                            s.hasFocusPoint ? s.focusPoint : study_->volume.grid.centerLps(), study_->volume.study,
+                            annotations);
+        }
+        render::writePng(path.toStdString(), image);
         statusBar()->showMessage("Saved " + path, 5000);
         return true;
     } catch (const std::exception& e) {
@@ -538,16 +547,23 @@ void MainWindow::saveImage() {
     w->setSuffix(" px");
     h->setSuffix(" px");
     auto* transparent = new QCheckBox("Transparent background", &dialog);
+    auto* annotate = new QCheckBox("Burn in orientation letters and a scale bar", &dialog);
+    annotate->setChecked(true);
+    auto* patient = new QCheckBox("Burn in the patient ID", &dialog);  // patient data: off unless asked
     form->addRow("Width", w);
     form->addRow("Height", h);
     form->addRow(transparent);
+    form->addRow(annotate);
+    form->addRow(patient);
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
     form->addRow(buttons);
     connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
     connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
     if (dialog.exec() != QDialog::Accepted) return;
     const QString path = QFileDialog::getSaveFileName(this, "Export image", "clearview.png", "PNG (*.png)");
-    if (!path.isEmpty()) exportImage(path, w->value(), h->value(), transparent->isChecked());
+    if (!path.isEmpty())
+        exportImage(path, w->value(), h->value(), transparent->isChecked(),
+                    {annotate->isChecked(), annotate->isChecked(), patient->isChecked()});
 }
 
 bool MainWindow::applyPreset(const QString& idOrPath) {

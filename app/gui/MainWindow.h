@@ -10,6 +10,7 @@
 #include <vector>
 #include <memory>
 
+#include "app/common/Annotations.h"
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
@@ -60,7 +61,8 @@ public:
     bool saveSession(const QString& path);
     // Renders the current view at width x height and writes it as PNG (atomically); false with a
     // dialog on failure.
-    bool exportImage(const QString& path, int width, int height, bool transparent);
+    bool exportImage(const QString& path, int width, int height, bool transparent,
+                     const AnnotationOptions& annotations = {false, false, false});
     // Writes the selected (or else the first) segment layer's surface as STL in LPS mm.
     bool exportSurface(const QString& path);
     // Applies a built-in preset ("skin-bone", "organs", "vessels") or a preset file; dialog on error.

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -222,6 +223,39 @@ TEST(Cli, ClosestFocusInsideTheHotspot) {
     const double mm = closest["mm"], atPixel = report["measures"][0]["nearest_focus_mm"];
     EXPECT_GT(mm, 5) << "the lungs' walls behind the skin do not count: only the skin faces the air";
     EXPECT_LE(mm, atPixel + 1.0);
+}
+
+// Burnt-in annotations: the letters at the edges, the scale bar bottom left, the patient ID only
+// with --annotate-patient; nothing else in the picture changes.
+TEST(Cli, AnnotationsBurntIn) {
+    const fs::path plain = scratch("ann-plain.png"), ann = scratch("ann.png"), patient = scratch("ann-patient.png");
+    ASSERT_EQ(runCli({"--size", "800x600", "--out", plain.string()}).status, 0);
+    ASSERT_EQ(runCli({"--size", "800x600", "--annotate", "--out", ann.string()}).status, 0);
+    ASSERT_EQ(runCli({"--size", "800x600", "--annotate-patient", "--out", patient.string()}).status, 0);
+    const render::RgbaImage a = render::readPng(plain.string()), b = render::readPng(ann.string()),
+                            c = render::readPng(patient.string());
+    auto white = [](const render::RgbaImage& im, int x0, int y0, int x1, int y1) {
+        int n = 0;
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) n += im.at(x, y)[0] == 255 && im.at(x, y)[1] == 255 && im.at(x, y)[2] == 255;
+        return n;
+    };
+    // Where the annotations go: left and right middle, top and bottom centre, the bar bottom left.
+    auto annotated = [](int x, int y) {
+        return (x < 40 && std::abs(y - 300) < 30) || (x > 760 && std::abs(y - 300) < 30) ||
+               (std::abs(x - 400) < 30 && (y < 40 || y > 560)) || (x < 260 && y > 540) || (x < 200 && y < 40);
+    };
+    int changedOutside = 0;
+    for (int y = 0; y < 600; ++y)
+        for (int x = 0; x < 800; ++x)
+            if (!annotated(x, y) && std::memcmp(a.at(x, y), b.at(x, y), 4) != 0) ++changedOutside;
+    EXPECT_EQ(changedOutside, 0);
+    EXPECT_GT(white(b, 0, 270, 40, 330), 10) << "R at the left of an anterior view";
+    EXPECT_GT(white(b, 760, 270, 800, 330), 10) << "L at the right";
+    EXPECT_GT(white(b, 370, 0, 430, 40), 10) << "S at the top";
+    EXPECT_GT(white(b, 0, 540, 260, 600), 60) << "the scale bar and its label";
+    EXPECT_EQ(white(b, 0, 0, 200, 40), 0) << "no patient ID unless asked";
+    EXPECT_GT(white(c, 0, 0, 200, 40), 20) << "the patient ID when asked";
 }
 
 // The hotspot clears the skin around it and shows bone; pixels far outside the sphere are

@@ -312,6 +312,15 @@ TEST_F(GuiTest, ExportsAnImageLargerThanTheWindow) {
     EXPECT_EQ(img.at(800, 600)[3], 255);
     // The window keeps its own size and frames afterwards.
     EXPECT_TRUE(window->viewport()->hasRenderedVolume());
+    // With annotations: opaque white letters at the edges of the transparent background.
+    const QString annotated = QString::fromStdString(test::outputDir()) + "/gui-export-annotated.png";
+    QFile::remove(annotated);
+    ASSERT_TRUE(window->exportImage(annotated, 1600, 1200, true, {true, true, false}));
+    const render::RgbaImage a = render::readPng(annotated.toStdString());
+    int white = 0;
+    for (int y = 560; y < 640; ++y)
+        for (int x = 0; x < 60; ++x) white += a.at(x, y)[0] == 255 && a.at(x, y)[3] == 255;
+    EXPECT_GT(white, 20) << "the R at the left edge";
 }
 
 TEST_F(GuiTest, ClickPinsTheHotspot) {

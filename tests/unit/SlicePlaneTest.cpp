@@ -2,6 +2,7 @@
 // orientation, pixels and LPS points in both directions.
 #include <gtest/gtest.h>
 
+#include "app/common/Annotations.h"
 #include "app/common/SlicePlane.h"
 
 namespace cv::app {
@@ -57,6 +58,27 @@ TEST(SlicePlane, WindowLevel) {
     EXPECT_EQ(windowed(-160, 400, 40), 0);
     EXPECT_EQ(windowed(240, 400, 40), 255);
     EXPECT_EQ(windowLevelPresets()[2].level, -600);
+}
+
+TEST(Annotations, EdgeLettersFollowTheCamera) {
+    Grid g;
+    g.dims = {100, 100, 100};
+    auto letters = [&](render::ViewDirection v) {
+        render::CameraSettings c;
+        c.view = v;
+        const auto l = edgeLetters(render::makeCamera(c, g, 400, 300));
+        return l[0] + l[1] + l[2] + l[3];
+    };
+    EXPECT_EQ(letters(render::ViewDirection::Anterior), "RLSI");
+    EXPECT_EQ(letters(render::ViewDirection::Posterior), "LRSI");
+    EXPECT_EQ(letters(render::ViewDirection::Left), "APSI");
+    EXPECT_EQ(letters(render::ViewDirection::Superior), "LRAP");  // from above, the nose at the top
+}
+
+TEST(Annotations, ScaleBarIsARoundNumber) {
+    EXPECT_EQ(scaleBarMm(0.3, 800), 50);    // a fifth of 240 mm
+    EXPECT_EQ(scaleBarMm(1.0, 1000), 200);
+    EXPECT_EQ(scaleBarMm(0.01, 500), 1);
 }
 
 }  // namespace
