@@ -1,7 +1,11 @@
 #include "segmentation/LabelOps.h"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <unordered_map>
+
+#include "io/data/Error.h"
 
 namespace cv::seg {
 
@@ -72,6 +76,32 @@ LabelMap resampleNearest(const LabelMap& map, const Grid& target) {
         for (std::size_t l = 0; l < map.moreLayers.size(); ++l) out.moreLayers[l][t] = map.moreLayers[l][std::size_t(s)];
     });
     return out;
+}
+
+std::vector<bool> labelSet(const std::vector<int>& labels) {
+    std::vector<bool> wanted(65536, false);
+    for (int l : labels)
+        if (l > 0 && l < 65536) wanted[std::size_t(l)] = true;
+    return wanted;
+}
+
+IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted, const std::vector<int>& labels) {
+    const Grid& g = map.grid;
+    IndexBox box{{g.dims[0], g.dims[1], g.dims[2]}, {-1, -1, -1}};
+    std::size_t n = 0;
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i, ++n)
+                if (map.carries(n, wanted)) {
+                    box.lo = {std::min(box.lo[0], i), std::min(box.lo[1], j), std::min(box.lo[2], k)};
+                    box.hi = {std::max(box.hi[0], i), std::max(box.hi[1], j), std::max(box.hi[2], k)};
+                }
+    if (box.hi[0] < 0) {
+        std::string list;
+        for (int l : labels) list += (list.empty() ? "" : ", ") + std::to_string(l);
+        throw InputError(map.sourcePath + ": no voxel carries label " + list);
+    }
+    return box;
 }
 
 std::size_t overlapVoxels(const LabelMap& map, const Grid& target) {

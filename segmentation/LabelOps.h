@@ -2,6 +2,7 @@
 // Positions are LPS mm; no I/O, no GUI, no GL.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "io/data/LabelMap.h"
@@ -20,6 +21,16 @@ std::vector<SegmentStats> segmentStats(const LabelMap& map);
 // The map resampled onto `target` by physical position (nearest label); voxels of `target`
 // outside the map get 0. The segment table is kept.
 LabelMap resampleNearest(const LabelMap& map, const Grid& target);
+
+// Indexed by label value: true for each of `labels` (values outside 1..65535 are ignored).
+std::vector<bool> labelSet(const std::vector<int>& labels);
+
+// The index box (inclusive) of the voxels carrying any of `wanted` in any layer. Throws InputError
+// naming the map's file when there is none.
+struct IndexBox {
+    std::array<int, 3> lo, hi;
+};
+IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted, const std::vector<int>& labels);
 
 // How many voxels of `target` the map covers (non-zero overlap in LPS).
 std::size_t overlapVoxels(const LabelMap& map, const Grid& target);

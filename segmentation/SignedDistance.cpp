@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "io/data/Error.h"
+#include "segmentation/LabelOps.h"
 
 namespace cv::seg {
 
@@ -106,23 +107,10 @@ std::optional<double> SignedDistanceField::at(Vec3 lps) const {
 
 SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels, double marginMm) {
     const Grid& g = map.grid;
-    std::vector<bool> wanted(65536, false);
-    for (int l : labels)
-        if (l > 0 && l < 65536) wanted[std::size_t(l)] = true;
-    std::array<int, 3> lo{g.dims[0], g.dims[1], g.dims[2]}, hi{-1, -1, -1};
-    std::size_t n = 0;
-    for (int k = 0; k < g.dims[2]; ++k)
-        for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i, ++n)
-                if (map.carries(n, wanted)) {
-                    lo = {std::min(lo[0], i), std::min(lo[1], j), std::min(lo[2], k)};
-                    hi = {std::max(hi[0], i), std::max(hi[1], j), std::max(hi[2], k)};
-                }
-    if (hi[0] < 0) {
-        std::string list;
-        for (int l : labels) list += (list.empty() ? "" : ", ") + std::to_string(l);
-        throw InputError(map.sourcePath + ": no voxel carries label " + list);
-    }
+    const std::vector<bool> wanted = labelSet(labels);
+    const IndexBox box = segmentBounds(map, wanted, labels);
+    const std::array<int, 3>& lo = box.lo;
+    const std::array<int, 3>& hi = box.hi;
     SignedDistanceField out;
     out.marginMm = marginMm;
     std::array<int, 3> start{}, dims{};

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <functional>
 
+#include "segmentation/LabelOps.h"
+
 namespace cv::app {
 
 std::vector<bool> exteriorBelow(const Volume& volume, double iso) {
@@ -76,9 +78,7 @@ std::optional<HotspotProximity> closestFocusInHotspot(
             std::shared_ptr<const std::vector<bool>> outside = mask;
             inside.push_back([outside](std::size_t n) { return !(*outside)[n]; });
         } else if (l.source == render::LayerSource::Segment && study.labels) {
-            std::vector<bool> wanted(65536, false);
-            for (int v : l.segments)
-                if (v > 0 && v < 65536) wanted[std::size_t(v)] = true;
+            std::vector<bool> wanted = seg::labelSet(l.segments);
             inside.push_back([&study, wanted](std::size_t n) { return study.labels->carries(n, wanted); });
         }
     }

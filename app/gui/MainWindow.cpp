@@ -345,13 +345,7 @@ void MainWindow::startProgress(const QString& what) {
 void MainWindow::browseFolder(const QString& folder) {
     startProgress("Scanning " + folder + "...");
     scanFolder_ = folder;
-    auto flag = cancelFlag_;
-    QPointer<QProgressBar> bar = progress_;
-    scanWatcher_.setFuture(QtConcurrent::run([folder, flag, bar]() {
-        auto progress = [flag, bar](double f) {
-            QMetaObject::invokeMethod(bar, [bar, f] { if (bar) bar->setValue(int(f * 100)); }, Qt::QueuedConnection);
-            return !flag->load();
-        };
+    scanWatcher_.setFuture(QtConcurrent::run([folder, progress = workerProgress()]() {
         ScanResult result;
         try {
             result.scan = io::scanDicomFolder(folder.toStdString(), progress);
@@ -364,10 +358,24 @@ void MainWindow::browseFolder(const QString& folder) {
     }));
 }
 
-void MainWindow::onScanFinished() {
+io::Progress MainWindow::workerProgress() const {
+    // Called on the worker: the bar is updated on the UI thread; Cancel sets the flag.
+    auto flag = cancelFlag_;
+    QPointer<QProgressBar> bar = progress_;
+    return [flag, bar](double f) {
+        QMetaObject::invokeMethod(bar, [bar, f] { if (bar) bar->setValue(int(f * 100)); }, Qt::QueuedConnection);
+        return !flag->load();
+    };
+}
+
+void MainWindow::stopProgress() {
     progress_->hide();
     cancel_->hide();
     statusBar()->clearMessage();
+}
+
+void MainWindow::onScanFinished() {
+    stopProgress();
     const ScanResult result = scanWatcher_.result();
     if (result.cancelled) {
         statusBar()->showMessage("Scanning cancelled", 4000);
@@ -406,15 +414,8 @@ void MainWindow::onScanFinished() {
 void MainWindow::openStudy(const StudyRequest& request) {
     startProgress("Loading...");
     pending_ = request;
-    auto flag = cancelFlag_;
-    QPointer<QProgressBar> bar = progress_;
     const seg::VolumeLimits limits = viewport_->volumeLimits();
-    watcher_.setFuture(QtConcurrent::run([request, flag, bar, limits]() {
-        io::Progress progress = [flag, bar](double f) {
-            QMetaObject::invokeMethod(bar, [bar, f] { if (bar) bar->setValue(int(f * 100)); },
-                                      Qt::QueuedConnection);
-            return !flag->load();
-        };
+    watcher_.setFuture(QtConcurrent::run([request, limits, progress = workerProgress()]() {
         LoadResult result;
         try {
             result.study = std::make_shared<Study>(loadStudy(request, progress, limits));
@@ -468,9 +469,7 @@ void MainWindow::cancelLoading() {
 }
 
 void MainWindow::onLoadFinished() {
-    progress_->hide();
-    cancel_->hide();
-    statusBar()->clearMessage();
+    stopProgress();
     const LoadResult result = watcher_.result();
     if (result.cancelled) {
         pendingView_.reset();

@@ -88,6 +88,8 @@ private:
     void onLoadFinished();
     void onScanFinished();
     void startProgress(const QString& what);
+    void stopProgress();
+    io::Progress workerProgress() const;  // for the current load or scan
     void syncControls(const render::ViewSettings& s);
     void updateSettings(const std::function<void(render::ViewSettings&)>& change);
     void showError(const QString& title, const QString& message);
