@@ -7,11 +7,12 @@
 
 namespace cv::bench {
 
-Volume makeCube512(const std::string& sharedData) {
+Volume makeCube512(const std::string& sharedData) { return makeTallVolume(sharedData, 512); }
+
+Volume makeTallVolume(const std::string& sharedData, int nz) {
     const Volume src = io::readDicomSeries(sharedData + "/ct/philips-phantom-5mm", "");
     Volume v;
     v.grid = src.grid;
-    const int nz = 512;
     v.grid.dims[2] = nz;
     v.grid.spacing.z = src.grid.spacing.z * (src.grid.dims[2] - 1) / (nz - 1);
     v.voxels.resize(v.grid.voxelCount());

@@ -13,6 +13,8 @@ namespace cv::bench {
 
 // The 512x512x28 phantom (0.45 x 0.45 x 5 mm) resampled along z to 512 slices (linear).
 Volume makeCube512(const std::string& sharedData);
+// The phantom resampled along z to `slices` slices over its own range (512 x 512 x slices).
+Volume makeTallVolume(const std::string& sharedData, int slices);
 Volume loadGeHead(const std::string& sharedData);
 
 // The median of frame times (the upper one of an even count).

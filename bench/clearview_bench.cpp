@@ -1,11 +1,13 @@
 // ClearView's benchmark: camera-move frames (extraction + compositing) and hotspot-move frames
-// (compositing only) at 800x600 and 1600x1200 with 2 and 3 layers, on a 512^3 CT and on the GE
-// head series; load time of a DICOM series against a plain ITK series read is in the CLI's --info
-// path. Prints a table and writes JSON (argv[1], default bench-clearview.json). Figures are medians.
+// (compositing only) at 800x600 and 1600x1200 with 2 and 3 layers, on a 512^3 CT, the same CT at
+// 64^3 (compositing must not depend on the volume) and the GE head series; then a 512x512x2000 CT
+// uploaded and rendered. Series loading is bench/load_bench.cpp. Prints a table and writes JSON
+// (argv[1], default bench-clearview.json). Figures are medians.
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <vector>
@@ -17,6 +19,7 @@
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
 #include "render/gl/HeadlessContext.h"
+#include "segmentation/VolumeFit.h"
 
 namespace {
 
@@ -56,9 +59,12 @@ int main(int argc, char** argv) {
         std::printf("load ge-head-tilt-gaps (28 files, resampled to %dx%dx%d): %.0f ms\n", ge.grid.dims[0],
                     ge.grid.dims[1], ge.grid.dims[2], loadMs);
         const Volume cube = bench::makeCube512(data);
+        // The same CT at 64^3 (8 x 8 x 8 blocks averaged): compositing must not depend on the volume.
+        const Volume small = seg::downsample(cube, {8, 8, 8});
 
         std::printf("%-18s %-10s %6s %12s %12s %8s\n", "volume", "size", "layers", "camera ms", "hotspot ms", "ratio");
-        for (const auto& [name, volume] : {std::pair<const char*, const Volume*>{"512^3", &cube}, {"ge-head", &ge}}) {
+        for (const auto& [name, volume] :
+             {std::pair<const char*, const Volume*>{"512^3", &cube}, {"64^3", &small}, {"ge-head", &ge}}) {
             render::Renderer r;
             r.setVolume(*volume);
             for (const auto& [w, h] : {std::pair{800, 600}, std::pair{1600, 1200}})
@@ -100,8 +106,59 @@ int main(int argc, char** argv) {
                                       {"curvature_ms", median(curvature)}});
                 }
         }
+        // Compositing against the volume's size, same viewport and layers.
+        auto hotspotOf = [&](const char* volume, int w, int layers) {
+            for (const auto& f : report)
+                if (f["volume"] == volume && f["width"] == w && f["layers"] == layers) return f["hotspot_ms"].get<double>();
+            return 0.0;
+        };
+        const double h512 = hotspotOf("512^3", 800, 2), h64 = hotspotOf("64^3", 800, 2);
+        std::printf("compositing at 800x600, 2 layers: 512^3 %.2f ms, 64^3 %.2f ms: they differ by %.0f %% (target < 20 %%)\n",
+                    h512, h64, 100 * std::abs(h512 - h64) / std::max(h512, h64));
+
+        // A large study: 512 x 512 x 2000 (1000 MB of 16-bit voxels), within the GPU's limits and
+        // the 2 GB budget, uploaded whole and rendered.
+        double largeUploadMs = 0, largeCameraMs = 0, largeHotspotMs = 0;
+        {
+            const Volume tall = bench::makeTallVolume(data, 2000);
+            const seg::VolumeFit fit = seg::planVolumeFit(tall.grid, {render::Renderer::maxVolumeTextureSize(),
+                                                                     std::size_t(2) << 30});
+            render::Renderer r;
+            const auto u0 = std::chrono::steady_clock::now();
+            r.setVolume(tall);
+            largeUploadMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - u0).count();
+            render::OffscreenTarget target(800, 600);
+            r.setViewport(800, 600);
+            render::ViewSettings s = layers(2);
+            s.radiusMm = 0.15 * tall.grid.diagonalMm();
+            r.setSettings(s);
+            if (const auto hit = r.focusHitAt(400, 300)) {
+                s.hasFocusPoint = true;
+                s.focusPoint = *hit;
+            }
+            r.setSettings(s);
+            r.render(target.framebuffer());
+            r.setTimingEnabled(true);
+            s.camera.azimuthDeg = 20;
+            r.setSettings(s);
+            r.render(target.framebuffer());
+            largeCameraMs = r.lastTimings().extractionMs + r.lastTimings().curvatureMs + r.lastTimings().compositeMs;
+            s.focusPoint = s.focusPoint + Vec3{1, 0, 1};
+            r.setSettings(s);
+            r.render(target.framebuffer());
+            largeHotspotMs = r.lastTimings().compositeMs;
+            std::printf("512x512x2000 (%s): upload %.0f ms, camera move %.0f ms, hotspot move %.1f ms at 800x600\n",
+                        fit.reduced() ? "reduced" : "whole, no reduction needed", largeUploadMs, largeCameraMs,
+                        largeHotspotMs);
+        }
         std::printf("peak memory: %.0f MB\n", peakRssMb());
-        std::ofstream(out) << nlohmann::ordered_json{{"load_ge_ms", loadMs}, {"peak_rss_mb", peakRssMb()},
+        std::ofstream(out) << nlohmann::ordered_json{{"load_ge_ms", loadMs},
+                                                      {"peak_rss_mb", peakRssMb()},
+                                                      {"compositing_512_ms", h512},
+                                                      {"compositing_64_ms", h64},
+                                                      {"large_512x512x2000", {{"upload_ms", largeUploadMs},
+                                                                              {"camera_ms", largeCameraMs},
+                                                                              {"hotspot_ms", largeHotspotMs}}},
                                                       {"frames", report}}.dump(2);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "clearview-bench: %s\n", e.what());
