@@ -59,4 +59,8 @@ if(TARGET cv_gui)
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window.png
                      -DXVFB_RUN=${XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)
     set_tests_properties(App.WindowShowsTheSampleAndQuits PROPERTIES LABELS app)
+    add_test(NAME App.WindowIsSharpOnHiDpi
+             COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window-hidpi.png
+                     -DXVFB_RUN=${XVFB_RUN} -DSCALE=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)
+    set_tests_properties(App.WindowIsSharpOnHiDpi PROPERTIES LABELS app)
 endif()

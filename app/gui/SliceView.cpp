@@ -47,10 +47,13 @@ void SliceView::rebuild() {
         update();
         return;
     }
-    const SlicePlane p = plane();
+    // In physical pixels (sharp on HiDPI screens); the same region as plane() in logical ones.
+    const double dpr = devicePixelRatioF();
+    const SlicePlane p = makeSlicePlane(orientation_, focus_, study_->volume.grid, int(width() * dpr), int(height() * dpr));
     const Volume& v = study_->volume;
     const LabelMap* labels = study_->labels ? &*study_->labels : nullptr;
     image_ = QImage(p.width, p.height, QImage::Format_RGB32);
+    image_.setDevicePixelRatio(dpr);
     const Mat3 toIndex = inverse(v.grid.indexToLpsMatrix());
     const Vec3 di = toIndex * (p.right * p.mmPerPixel);
     for (int y = 0; y < p.height; ++y) {
