@@ -104,19 +104,22 @@ void MainWindow::buildMenus() {
     samples->addAction("&Abdomen CT with organ labels", this,
                        [this] { openStudy(StudyRequest{"", "", "", "", "", "abdomen"}); });
     file->addSeparator();
-    file->addAction("Open Sessio&n...", this, [this] {
+    QAction* openSess = file->addAction("Open Sessio&n...", this, [this] {
         const QString f = QFileDialog::getOpenFileName(this, "Open session", {}, "ClearView sessions (*.json)");
         if (!f.isEmpty()) openSession(f);
     });
-    file->addAction("Save Sessi&on...", this, [this] {
+    openSess->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_O));
+    QAction* saveSess = file->addAction("Save Sessi&on...", this, [this] {
         const QString f = QFileDialog::getSaveFileName(this, "Save session", "clearview-session.json",
                                                        "ClearView sessions (*.json)");
         if (!f.isEmpty()) saveSession(f);
     });
+    saveSess->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
     file->addSeparator();
     QAction* save = file->addAction("Export &Image...", this, &MainWindow::saveImage);
     save->setShortcut(QKeySequence::Save);
-    file->addAction("Export DICOM Secondary &Capture...", this, &MainWindow::exportSecondaryCaptureDialog);
+    file->addAction("Export DICOM Secondary &Capture...", this, &MainWindow::exportSecondaryCaptureDialog)
+        ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
@@ -134,6 +137,27 @@ void MainWindow::buildMenus() {
             updateSettings([dir](render::ViewSettings& s) { s.camera = render::CameraSettings{dir, 0, 0, 1}; });
         });
         a->setShortcut(QKeySequence(QChar(keys[i])));
+    }
+    view->addAction("Rese&t View", this, [this] {
+        updateSettings([](render::ViewSettings& s) { s.camera = render::CameraSettings{}; });
+    })->setShortcut(QKeySequence(Qt::Key_Home));
+    view->addAction("Zoom &In", this, [this] {
+        updateSettings([](render::ViewSettings& s) { s.camera.zoom = std::min(s.camera.zoom * 1.25, 20.0); });
+    })->setShortcut(QKeySequence::ZoomIn);
+    view->addAction("Zoom &Out", this, [this] {
+        updateSettings([](render::ViewSettings& s) { s.camera.zoom = std::max(s.camera.zoom / 1.25, 0.05); });
+    })->setShortcut(QKeySequence::ZoomOut);
+    QAction* pin = view->addAction("&Pin the Hotspot", this, [this] {
+        viewport_->setHotspotPinned(!viewport_->hotspotPinned());
+        statusBar()->showMessage(viewport_->hotspotPinned() ? "Hotspot pinned" : "Hotspot follows the mouse", 3000);
+    });
+    pin->setShortcut(QKeySequence(Qt::Key_Space));
+    QMenu* wl = view->addMenu("Slice &Window/Level");
+    for (std::size_t i = 0; i < windowLevelPresets().size(); ++i) {
+        const WindowLevel& p = windowLevelPresets()[i];
+        wl->addAction(QString("%1 (%2/%3)").arg(p.name).arg(p.window).arg(p.level), this, [this, i] {
+            if (auto* box = findChild<QComboBox*>("windowLevel")) box->setCurrentIndex(int(i));
+        })->setShortcut(QKeySequence(QChar('1' + int(i))));
     }
     view->addSeparator();
     QMenu* presets = view->addMenu("Pr&esets");

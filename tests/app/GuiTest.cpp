@@ -16,6 +16,7 @@
 #include <QListWidget>
 #include <QMessageBox>
 #include <QTableWidget>
+#include <map>
 #include <QComboBox>
 #include <QLabel>
 #include <QAction>
@@ -169,6 +170,30 @@ TEST_F(GuiTest, LinkedSliceViews) {
             tinted += std::abs(c.red() - c.green()) > 20 || std::abs(c.green() - c.blue()) > 20;
         }
     EXPECT_GT(tinted, 50);
+}
+
+TEST_F(GuiTest, KeyboardShortcutsForEverythingFrequent) {
+    openHead();
+    std::map<QString, QAction*> byKey;
+    for (QAction* a : window->findChildren<QAction*>()) {
+        if (a->shortcut().isEmpty()) continue;
+        const QString key = a->shortcut().toString();
+        EXPECT_EQ(byKey.count(key), 0u) << "two actions share " << key.toStdString();
+        byKey[key] = a;
+    }
+    for (const char* key : {"Ctrl+O", "Ctrl+B", "Ctrl+I", "Ctrl+S", "Ctrl+E", "Ctrl+Shift+O", "Ctrl+Shift+S", "A", "P",
+                            "L", "R", "S", "I", "Home", "Ctrl++", "Ctrl+-", "M", "Space", "1", "2", "3", "4", "D", "Ctrl+Q"})
+        EXPECT_EQ(byKey.count(key), 1u) << "no action for " << key;
+    // A few of them do what they say.
+    byKey["L"]->trigger();
+    EXPECT_EQ(window->viewport()->settings().camera.view, render::ViewDirection::Left);
+    byKey["Home"]->trigger();
+    EXPECT_EQ(window->viewport()->settings().camera.view, render::ViewDirection::Anterior);
+    const bool pinned = window->viewport()->hotspotPinned();
+    byKey["Space"]->trigger();
+    EXPECT_NE(window->viewport()->hotspotPinned(), pinned);
+    byKey["2"]->trigger();
+    EXPECT_EQ(window->sliceViews()[0]->window(), 1800);
 }
 
 TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
