@@ -30,6 +30,7 @@ struct Layer {
     std::string meshPath;                // Mesh: STL, OBJ or PLY file in LPS mm
     SurfaceShader shader = SurfaceShader::Skin;
     std::array<float, 3> color{0.9f, 0.75f, 0.65f};  // albedo for the diffuse and Gooch shaders
+    bool visible = true;  // hidden layers stay in the list (and the session) but are not drawn
     bool operator==(const Layer&) const = default;
 
     // The key of the data this layer samples or draws: "" for the CT itself, "segment:3+5",

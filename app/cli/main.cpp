@@ -213,7 +213,14 @@ int run(const std::vector<std::string>& args) {
     }
 
     render::ViewSettings s = o.view;
-    app::resolveSegmentLayers(s, study, o.layerColorGiven);
+    // Layers a session keeps hidden are not drawn (their colour flags go with them).
+    std::vector<bool> colorGiven = o.layerColorGiven;
+    for (std::size_t i = s.layers.size(); i-- > 0;)
+        if (!s.layers[i].visible) {
+            s.layers.erase(s.layers.begin() + long(i));
+            if (i < colorGiven.size()) colorGiven.erase(colorGiven.begin() + long(i));
+        }
+    app::resolveSegmentLayers(s, study, colorGiven);
     render::Renderer renderer;
     renderer.setVolume(study.volume);
     renderer.setViewport(o.width, o.height);

@@ -118,7 +118,8 @@ ojson sessionToJson(const Session& s) {
                           {"transfer_function", l.transferFunction},
                           {"mesh", l.meshPath},
                           {"shader", render::toString(l.shader)},
-                          {"color", l.color}});  // RGB 0..1, exact; "#rrggbb" is read too
+                          {"color", l.color},  // RGB 0..1, exact; "#rrggbb" is read too
+                          {"visible", l.visible}});
     const char* debug[] = {"off", "positions", "normals", "curvature", "importance"};
     return {{"version", Session::kVersion},
             {"input",
@@ -191,6 +192,10 @@ Session sessionFromJson(const json& j, const std::string& what) {
                 layer.meshPath = l.value("mesh", "");
                 layer.shader = named<render::SurfaceShader>(l, "shader", layer.shader, render::parseShader, what);
                 if (l.contains("color")) layer.color = colorFrom(l.at("color"), what);
+                if (l.contains("visible")) {
+                    if (!l.at("visible").is_boolean()) throw InputError(what + ": a layer's \"visible\" is true or false");
+                    layer.visible = l.at("visible").get<bool>();
+                }
                 v.layers.push_back(layer);
             }
             if (int(v.layers.size()) > render::ViewSettings::kMaxLayers)

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 
+#include "app/gui/HistogramSlider.h"
 #include "app/common/LayerData.h"
 #include "render/TransferFunction.h"
 
@@ -114,6 +115,9 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     form->addRow("Role", role_);
     form->addRow("Shader", shader_);
     form->addRow("Iso-value", iso_);
+    histogram_ = new HistogramSlider(this);
+    histogram_->setObjectName("isoHistogram");
+    form->addRow(histogram_);
     form->addRow("Transfer function", transfer_);
     form->addRow("Colour", color_);
     layout->addLayout(form);
@@ -122,10 +126,13 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     connect(shader_, &QComboBox::currentIndexChanged, this,
             [this](int i) { edit([i](render::Layer& l) { l.shader = render::SurfaceShader(i); }); });
     connect(iso_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
+        histogram_->setValue(v);
         edit([v](render::Layer& l) {
             if (l.source == render::LayerSource::Iso) l.isoHu = v;
         });
     });
+    // The histogram sets the value through the spin box, so that both always agree.
+    connect(histogram_, &HistogramSlider::valueChanged, this, [this](double hu) { iso_->setValue(hu); });
     connect(transfer_, &QComboBox::currentTextChanged, this, [this](const QString& chosen) {
         if (syncing_) return;
         QString t = chosen;
@@ -149,6 +156,14 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
             edit([c](render::Layer& l) { l.color = {float(c.redF()), float(c.greenF()), float(c.blueF())}; });
     });
     connect(list_, &QListWidget::currentRowChanged, this, &LayersPanel::showSelected);
+    connect(list_, &QListWidget::itemChanged, this, [this](QListWidgetItem* item) {
+        const int row = list_->row(item);
+        if (syncing_ || row < 0 || row >= int(layers_.size())) return;
+        const bool visible = item->checkState() == Qt::Checked;
+        if (layers_[std::size_t(row)].visible == visible) return;
+        layers_[std::size_t(row)].visible = visible;
+        emit layersChanged(layers_);  // the list stays as it is; the frame leaves the layer out
+    });
 
     layout->addWidget(new QLabel("Segments (tick to show as focus)", this));
     segments_ = new QListWidget(this);
@@ -178,6 +193,7 @@ void LayersPanel::setLayers(const std::vector<render::Layer>& layers) {
 
 void LayersPanel::setStudy(const Study* study) {
     study_ = study;
+    histogram_->setVolume(study ? &study->volume : nullptr);
     syncing_ = true;
     segments_->clear();
     if (study && study->labels) {
@@ -214,6 +230,8 @@ void LayersPanel::rebuildList() {
     list_->clear();
     for (const render::Layer& l : layers_) {
         auto* item = new QListWidgetItem(describe(l), list_);
+        item->setFlags(item->flags() | Qt::ItemIsUserCheckable);  // ticked: shown
+        item->setCheckState(l.visible ? Qt::Checked : Qt::Unchecked);
         QPixmap swatch(12, 12);
         swatch.fill(toQColor(l.color));
         item->setIcon(QIcon(swatch));
@@ -234,6 +252,8 @@ void LayersPanel::showSelected() {
     shader_->setCurrentIndex(int(l.shader));
     iso_->setEnabled(l.source == render::LayerSource::Iso);
     iso_->setValue(l.isoHu);
+    histogram_->setEnabled(l.source == render::LayerSource::Iso);
+    histogram_->setValue(l.isoHu);
     transfer_->setEnabled(l.source == render::LayerSource::Volume);
     const QString tf = QString::fromStdString(l.transferFunction);
     if (transfer_->findText(tf) < 0) transfer_->insertItem(transfer_->count() - 1, tf);  // a file chosen before

@@ -1,6 +1,6 @@
 // The Layers panel: the context and focus layers front to back (add iso, segment, volume or mesh
-// layers; remove; reorder; role, shader, iso-value, transfer function and colour of the selected
-// one), and the label map's segments with check boxes that add a segment as a focus layer.
+// layers; remove; reorder; show or hide (the tick); role, shader, iso-value (with the volume's
+// histogram), transfer function and colour of the selected one), and the label map's segments with check boxes that add a segment as a focus layer.
 #pragma once
 
 #include <QWidget>
@@ -14,6 +14,8 @@ class QListWidget;
 class QPushButton;
 
 namespace cv::app {
+
+class HistogramSlider;
 
 class LayersPanel : public QWidget {
     Q_OBJECT
@@ -49,6 +51,7 @@ private:
     QComboBox* role_ = nullptr;
     QComboBox* shader_ = nullptr;
     QDoubleSpinBox* iso_ = nullptr;
+    HistogramSlider* histogram_ = nullptr;
     QComboBox* transfer_ = nullptr;
     QPushButton* color_ = nullptr;
     QListWidget* segments_ = nullptr;

@@ -127,6 +127,7 @@ bool Viewport::applySettings() {
         for (auto& [key, field] : ready_) renderer_->setField(key, field);
         ready_.clear();
         render::ViewSettings shown = settings_;
+        std::erase_if(shown.layers, [](const render::Layer& l) { return !l.visible; });
         if (study_) {
             prepareMissingSegments();
             // Segment layers still being prepared are left out of this frame.

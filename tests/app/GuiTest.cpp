@@ -16,6 +16,7 @@
 #include <QListWidget>
 #include <QMessageBox>
 #include <QTableWidget>
+#include <QDoubleSpinBox>
 #include <map>
 #include <QComboBox>
 #include <QLabel>
@@ -34,6 +35,8 @@
 #include "support/ImageCompare.h"
 #include "app/gui/SeriesBrowser.h"
 #include "app/gui/SliceView.h"
+#include "app/gui/HistogramSlider.h"
+#include "app/gui/LayersPanel.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 
@@ -194,6 +197,33 @@ TEST_F(GuiTest, KeyboardShortcutsForEverythingFrequent) {
     EXPECT_NE(window->viewport()->hotspotPinned(), pinned);
     byKey["2"]->trigger();
     EXPECT_EQ(window->sliceViews()[0]->window(), 1800);
+}
+
+TEST_F(GuiTest, LayerVisibilityAndTheHistogramSlider) {
+    openHead();
+    auto* list = window->layersPanel()->findChild<QListWidget*>();
+    ASSERT_TRUE(list);
+    ASSERT_EQ(list->count(), 2);
+    EXPECT_EQ(list->item(0)->checkState(), Qt::Checked);
+    const QImage both = window->viewport()->grabFramebuffer();
+    // Hiding the skin: the layer stays in the list and the settings, the frame shows bone only.
+    list->item(0)->setCheckState(Qt::Unchecked);
+    EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);
+    EXPECT_FALSE(window->viewport()->settings().layers[0].visible);
+    const QImage boneOnly = window->viewport()->grabFramebuffer();
+    EXPECT_NE(both, boneOnly);
+    list->item(0)->setCheckState(Qt::Checked);
+    EXPECT_TRUE(window->viewport()->settings().layers[0].visible);
+    // The histogram slider under the iso-value: a click sets the selected iso layer's HU there.
+    list->setCurrentRow(1);  // bone, iso 300 HU
+    auto* histogram = window->layersPanel()->findChild<HistogramSlider*>("isoHistogram");
+    ASSERT_TRUE(histogram);
+    EXPECT_LE(histogram->minimum(), -1000);
+    const double x = histogram->xOf(500);
+    QTest::mouseClick(histogram, Qt::LeftButton, {}, QPoint(int(std::lround(x)), histogram->height() / 2));
+    const double iso = window->viewport()->settings().layers[1].isoHu;
+    EXPECT_NEAR(iso, 500, (histogram->maximum() - histogram->minimum()) / histogram->width() + 1);
+    EXPECT_NEAR(window->layersPanel()->findChild<QDoubleSpinBox*>("isoValue")->value(), iso, 1e-9);
 }
 
 TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
