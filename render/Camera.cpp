@@ -45,7 +45,7 @@ CameraFrame makeCamera(const CameraSettings& s, const Grid& grid, int width, int
     c.forward = normalize(f);
     c.up = normalize(u);
     c.right = normalize(cross(c.forward, c.up));
-    c.target = grid.centerLps();
+    const Vec3 centre = grid.centerLps();
 
     const double t = std::tan(kFieldOfViewDeg * 0.5 * kPi / 180);
     const double aspect = height > 0 ? double(width) / height : 1.0;
@@ -62,11 +62,12 @@ CameraFrame makeCamera(const CameraSettings& s, const Grid& grid, int width, int
         const Vec3 qf = rotate(f0, superior, quarter * kPi / 2), qu = rotate(u0, superior, quarter * kPi / 2);
         const Vec3 qr = cross(qf, qu);
         for (const Vec3& corner : grid.cornersLps()) {
-            const Vec3 d = corner - c.target;
+            const Vec3 d = corner - centre;
             const double z = dot(d, qf);
             distance = std::max({distance, std::abs(dot(d, qr)) / fitX - z, std::abs(dot(d, qu)) / fitY - z});
         }
     }
+    c.target = centre + c.right * s.panRightMm + c.up * s.panUpMm;
     c.eye = c.target - c.forward * distance;
     return c;
 }

@@ -45,6 +45,7 @@ struct CameraSettings {
     double azimuthDeg = 0;    // about the patient's superior axis
     double elevationDeg = 0;  // about the screen horizontal
     double zoom = 1;
+    double panRightMm = 0, panUpMm = 0;  // the orbit centre moved in the screen plane
     bool operator==(const CameraSettings&) const = default;
 };
 

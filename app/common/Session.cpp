@@ -135,7 +135,8 @@ ojson sessionToJson(const Session& s) {
              {{"view", render::toString(v.camera.view)},
               {"azimuth_deg", v.camera.azimuthDeg},
               {"elevation_deg", v.camera.elevationDeg},
-              {"zoom", v.camera.zoom}}},
+              {"zoom", v.camera.zoom},
+              {"pan_mm", {v.camera.panRightMm, v.camera.panUpMm}}}},
             {"hotspot_lps", v.hasFocusPoint ? vec(v.focusPoint) : ojson(nullptr)},
             {"radius_mm", v.radiusMm},
             {"context_weight", v.contextWeight},
@@ -207,6 +208,16 @@ Session sessionFromJson(const json& j, const std::string& what) {
             v.camera.azimuthDeg = number(c, "azimuth_deg", 0, what, -1e6, 1e6);
             v.camera.elevationDeg = number(c, "elevation_deg", 0, what, -1e6, 1e6);
             v.camera.zoom = number(c, "zoom", 1, what, 1e-3, 1e3);
+            if (c.contains("pan_mm")) {
+                const json& p = c.at("pan_mm");
+                if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+                    throw InputError(what + ": camera pan_mm is [right, up] in mm");
+                v.camera.panRightMm = p[0].get<double>();
+                v.camera.panUpMm = p[1].get<double>();
+                if (!std::isfinite(v.camera.panRightMm) || !std::isfinite(v.camera.panUpMm) ||
+                    std::abs(v.camera.panRightMm) > 1e5 || std::abs(v.camera.panUpMm) > 1e5)
+                    throw InputError(what + ": camera pan_mm is out of range");
+            }
         }
         if (j.contains("hotspot_lps") && !j.at("hotspot_lps").is_null()) {
             v.hasFocusPoint = true;

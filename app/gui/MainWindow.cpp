@@ -19,6 +19,7 @@
 #include <QPushButton>
 #include <QSlider>
 #include <QStatusBar>
+#include <QToolBar>
 #include <QtConcurrent/QtConcurrent>
 
 #include <cmath>
@@ -138,9 +139,10 @@ void MainWindow::buildMenus() {
         });
         a->setShortcut(QKeySequence(QChar(keys[i])));
     }
-    view->addAction("Rese&t View", this, [this] {
+    QAction* reset = view->addAction("Rese&t View", this, [this] {
         updateSettings([](render::ViewSettings& s) { s.camera = render::CameraSettings{}; });
-    })->setShortcut(QKeySequence(Qt::Key_Home));
+    });
+    reset->setShortcut(QKeySequence(Qt::Key_Home));
     view->addAction("Zoom &In", this, [this] {
         updateSettings([](render::ViewSettings& s) { s.camera.zoom = std::min(s.camera.zoom * 1.25, 20.0); });
     })->setShortcut(QKeySequence::ZoomIn);
@@ -199,6 +201,14 @@ void MainWindow::buildMenus() {
         });
     });
     debugLayer->setShortcut(QKeySequence(Qt::SHIFT | Qt::Key_D));
+
+    // The frequent ones once more, one click away.
+    QToolBar* bar = addToolBar("Main");
+    bar->setObjectName("mainToolBar");
+    bar->setMovable(false);
+    for (QAction* a : {openDicom, browse, info, save}) bar->addAction(a);
+    bar->addSeparator();
+    for (QAction* a : {reset, ruler, pin}) bar->addAction(a);
 }
 
 void MainWindow::buildSliceViews() {

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "app/common/LayerData.h"
+#include "app/common/Annotations.h"
 #include "render/Camera.h"
 #include "io/data/Error.h"
 #include "segmentation/SmoothedIndicator.h"
@@ -214,7 +215,7 @@ void Viewport::paintGL() {
         renderer_->render(defaultFramebufferObject(), w, h);
         lastRenderSize_ = QSize(renderer_->width(), renderer_->height());
         renderedVolume_ = renderer_->hasVolume();
-        if (!rulerPoints_.empty() && renderedVolume_) drawRuler();
+        if (renderedVolume_) drawOverlay();
         emit frameRendered();
     } catch (const std::exception& e) {
         graphicsError_ = QString::fromStdString(e.what());
@@ -249,14 +250,34 @@ void Viewport::addRulerPoint(QPoint widgetPos) {
     update();
 }
 
-void Viewport::drawRuler() {
+void Viewport::drawOverlay() {
     const int w = int(width() * devicePixelRatioF()), h = int(height() * devicePixelRatioF());
     const render::CameraFrame cam = render::makeCamera(settings_.camera, renderer_->grid(), w, h);
+    QPainter painter(this);
+    painter.setRenderHint(QPainter::Antialiasing);
+    // The patient's directions at the edges of the view.
+    QFont bold = painter.font();
+    bold.setBold(true);
+    painter.setFont(bold);
+    painter.setPen(QColor(255, 220, 0));
+    const auto letters = edgeLetters(cam);
+    const QRect r = rect().adjusted(6, 4, -6, -4);
+    painter.drawText(r, Qt::AlignLeft | Qt::AlignVCenter, QString::fromStdString(letters[0]));
+    painter.drawText(r, Qt::AlignRight | Qt::AlignVCenter, QString::fromStdString(letters[1]));
+    painter.drawText(r, Qt::AlignHCenter | Qt::AlignTop, QString::fromStdString(letters[2]));
+    painter.drawText(r, Qt::AlignHCenter | Qt::AlignBottom, QString::fromStdString(letters[3]));
+    // Beside the cursor: how close the focus is (the same figures as the status bar).
+    if (!cursorNote_.isEmpty() && rect().contains(cursorAt_)) {
+        const QPoint at = cursorAt_ + QPoint(16, 20);
+        painter.setPen(Qt::black);
+        painter.drawText(at + QPoint(1, 1), cursorNote_);
+        painter.setPen(QColor(255, 255, 255));
+        painter.drawText(at, cursorNote_);
+    }
+    if (rulerPoints_.empty()) return;
     std::vector<QPointF> ends;
     for (const Vec3& p : rulerPoints_)
         if (const auto px = cam.project(p, w, h)) ends.emplace_back((*px)[0] / devicePixelRatioF(), (*px)[1] / devicePixelRatioF());
-    QPainter painter(this);
-    painter.setRenderHint(QPainter::Antialiasing);
     painter.setPen(QPen(QColor(255, 220, 0), 2));
     for (const QPointF& e : ends) painter.drawEllipse(e, 4, 4);
     if (ends.size() == 2) {
@@ -351,11 +372,21 @@ void Viewport::reportCursor(QPoint widgetPos) {
         text += QString("   focus %1 mm beneath (along the normal)").arg(*probe.normalDistanceMm, 0, 'f', 1);
     if (probe.viewDistanceMm)
         text += QString("   %1 mm behind along the view").arg(*probe.viewDistanceMm, 0, 'f', 1);
+    // The shortest of these figures, drawn beside the cursor.
+    QString note;
+    const int nearestAt = text.indexOf("nearest ");
+    if (nearestAt >= 0) note = text.mid(nearestAt).section("   ", 0, 0);
+    else if (probe.normalDistanceMm) note = QString("%1 mm to the focus").arg(*probe.normalDistanceMm, 0, 'f', 1);
+    if (note != cursorNote_ || cursorAt_ != widgetPos) {
+        cursorNote_ = note;
+        cursorAt_ = widgetPos;
+        update();
+    }
     emit cursorInfo(text);
 }
 
 void Viewport::mousePressEvent(QMouseEvent* e) {
-    if (e->button() == Qt::LeftButton) {
+    if (e->button() == Qt::LeftButton || e->button() == Qt::MiddleButton) {
         dragStart_ = e->position().toPoint();
         pressAt_ = dragStart_;
         dragCamera_ = settings_.camera;
@@ -363,6 +394,11 @@ void Viewport::mousePressEvent(QMouseEvent* e) {
 }
 
 void Viewport::mouseReleaseEvent(QMouseEvent* e) {
+    if (e->button() == Qt::MiddleButton) {  // the end of a pan
+        pressAt_.reset();
+        dragStart_.reset();
+        return;
+    }
     if (e->button() != Qt::LeftButton) return;
     // A click without a drag pins the hotspot there, or releases it (with the ruler on: puts an end).
     if (pressAt_ && (e->position().toPoint() - *pressAt_).manhattanLength() < 3) {
@@ -379,12 +415,22 @@ void Viewport::mouseReleaseEvent(QMouseEvent* e) {
 
 void Viewport::mouseMoveEvent(QMouseEvent* e) {
     const QPoint pos = e->position().toPoint();
-    if (dragStart_ && (e->buttons() & Qt::LeftButton) && (pos - *dragStart_).manhattanLength() >= 3) {
+    if (dragStart_ && (e->buttons() & (Qt::LeftButton | Qt::MiddleButton)) && (pos - *dragStart_).manhattanLength() >= 3) {
         const QPoint d = pos - *dragStart_;
         render::ViewSettings s = settings_;
         s.camera = dragCamera_;
-        s.camera.azimuthDeg -= d.x() * 0.4;
-        s.camera.elevationDeg = std::clamp(dragCamera_.elevationDeg + d.y() * 0.4, -89.0, 89.0);
+        if ((e->buttons() & Qt::MiddleButton) || (e->modifiers() & Qt::ShiftModifier)) {
+            // Pan: the image follows the mouse at the depth of the orbit centre.
+            if (renderer_ && renderer_->hasVolume()) {
+                const render::CameraFrame cam = render::makeCamera(dragCamera_, renderer_->grid(), width(), height());
+                const double mmPerPixel = 2 * length(cam.target - cam.eye) * cam.tanHalfY / std::max(1, height());
+                s.camera.panRightMm = dragCamera_.panRightMm - d.x() * mmPerPixel;
+                s.camera.panUpMm = dragCamera_.panUpMm + d.y() * mmPerPixel;
+            }
+        } else {
+            s.camera.azimuthDeg -= d.x() * 0.4;
+            s.camera.elevationDeg = std::clamp(dragCamera_.elevationDeg + d.y() * 0.4, -89.0, 89.0);
+        }
         moving_ = true;
         settle_.start();
         setSettings(s);

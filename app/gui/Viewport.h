@@ -109,7 +109,8 @@ private:
     void onSegmentsPrepared();
     void startHotspotProximity();
     void addRulerPoint(QPoint widgetPos);
-    void drawRuler();
+    // Over the frame: orientation letters, the distance beside the cursor, the ruler.
+    void drawOverlay();
 
     std::unique_ptr<render::Renderer> renderer_;
     std::shared_ptr<const Study> study_;
@@ -139,6 +140,8 @@ private:
     QFutureWatcher<ProximityResult> proximityWatcher_;
     ExteriorCache exteriors_;
     Vec3 proximityAt_;
+    QString cursorNote_;
+    QPoint cursorAt_;
     bool rulerMode_ = false;
     std::vector<Vec3> rulerPoints_;
 };

@@ -16,6 +16,7 @@
 #include <QListWidget>
 #include <QMessageBox>
 #include <QTableWidget>
+#include <QToolBar>
 #include <QDoubleSpinBox>
 #include <map>
 #include <QComboBox>
@@ -224,6 +225,39 @@ TEST_F(GuiTest, LayerVisibilityAndTheHistogramSlider) {
     const double iso = window->viewport()->settings().layers[1].isoHu;
     EXPECT_NEAR(iso, 500, (histogram->maximum() - histogram->minimum()) / histogram->width() + 1);
     EXPECT_NEAR(window->layersPanel()->findChild<QDoubleSpinBox*>("isoValue")->value(), iso, 1e-9);
+}
+
+TEST_F(GuiTest, PanLettersAndToolbar) {
+    openHead();
+    Viewport* v = window->viewport();
+    // The orientation letters over the 3D view: an R (yellow) at the left edge of the anterior view.
+    const QImage shot = v->grabFramebuffer();
+    int yellow = 0;
+    for (int y = shot.height() / 2 - 12; y < shot.height() / 2 + 12; ++y)
+        for (int x = 0; x < 24; ++x) {
+            const QColor c = shot.pixelColor(x, y);
+            yellow += c.red() > 200 && c.green() > 180 && c.blue() < 80;
+        }
+    EXPECT_GT(yellow, 5);
+    // Middle-drag pans: the orbit centre follows the mouse; Home resets it.
+    const QPoint c(v->width() / 2, v->height() / 2);
+    QTest::mousePress(v, Qt::MiddleButton, Qt::NoModifier, c);
+    QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(40, 0)), v->mapToGlobal(QPointF(c + QPoint(40, 0))),
+                     Qt::NoButton, Qt::MiddleButton, Qt::NoModifier);
+    QApplication::sendEvent(v, &move);
+    QTest::mouseRelease(v, Qt::MiddleButton, Qt::NoModifier, c + QPoint(40, 0));
+    EXPECT_LT(v->settings().camera.panRightMm, -5) << "dragging right moves the view centre to the left";
+    const QImage panned = v->grabFramebuffer();
+    EXPECT_NE(panned, shot);
+    QAction* home = nullptr;
+    for (QAction* a : window->findChildren<QAction*>())
+        if (a->shortcut() == QKeySequence(Qt::Key_Home)) home = a;
+    ASSERT_TRUE(home);
+    home->trigger();
+    EXPECT_EQ(v->settings().camera.panRightMm, 0);
+    auto* bar = window->findChild<QToolBar*>("mainToolBar");
+    ASSERT_TRUE(bar);
+    EXPECT_GE(bar->actions().size(), 7);
 }
 
 TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
