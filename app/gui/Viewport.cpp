@@ -8,10 +8,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "app/common/LayerData.h"
 #include "app/common/Annotations.h"
-#include "render/Camera.h"
+#include "app/common/LayerData.h"
 #include "io/data/Error.h"
+#include "render/Camera.h"
 #include "segmentation/SmoothedIndicator.h"
 
 namespace cv::app {
@@ -139,11 +139,12 @@ bool Viewport::applySettings() {
             provideLayerData(*renderer_, shown, *study_);
         }
         renderer_->setSettings(shown);
+        accepted_ = settings_;
         return true;
     } catch (const GraphicsError&) {
         throw;
     } catch (const std::exception& e) {
-        settings_ = renderer_->settings();
+        settings_ = accepted_;  // the last settings that applied (hidden layers and all)
         emit settingsRefused(QString::fromStdString(e.what()));
         emit settingsChanged(settings_);
         return false;

@@ -117,6 +117,7 @@ private:
     bool volumeDirty_ = false;
     bool renderedVolume_ = false;
     render::ViewSettings settings_ = render::skinBonePreset();
+    render::ViewSettings accepted_ = settings_;  // the last settings the renderer took
     std::optional<QPoint> dragStart_;
     render::CameraSettings dragCamera_;
     QString graphicsError_;
