@@ -47,9 +47,13 @@ segnrrd=$(seeds seg-nrrd tests/data/fuzz-seeds/*.seg.nrrd)
 for f in ../shared/data/seg/dcmqi/*.nrrd; do head -c 2000 "$f" > "$segnrrd/$(basename "$f").header"; done
 
 export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0"
+# DCMTK's dcmseg leaks on many damaged objects (tests/fuzz/lsan.supp): LeakSanitizer's check after
+# each such input stops the world and slows the target a hundredfold, so its leak checks are off;
+# ASan still reports every out-of-bounds access and use-after-free.
+declare -A extra=([dicom-seg]="-detect_leaks=0")
 declare -A maxlen=([nrrd]=4096 [session]=4096 [slices]=4096 [dicom-header]=4096 [dicom-seg]=12000 [seg-nrrd]=4096)
 for t in ${TARGETS:-nrrd session slices dicom-header dicom-seg seg-nrrd}; do
     echo "== fuzz-$t: $runs runs"
-    (cd "$out" && "./fuzz-$t" -runs="$runs" -max_len="${maxlen[$t]}" -timeout=60 -print_final_stats=1 "corpus-$t" 2>&1 |
+    (cd "$out" && "./fuzz-$t" -runs="$runs" -max_len="${maxlen[$t]}" -timeout=60 ${extra[$t]:-} -print_final_stats=1 "corpus-$t" 2>&1 |
         grep -E "stat::number_of_executed_units|Done|ERROR|SUMMARY|crash-" || true)
 done
