@@ -49,8 +49,9 @@ for f in ../shared/data/seg/dcmqi/*.nrrd; do head -c 2000 "$f" > "$segnrrd/$(bas
 export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0"
 # DCMTK's dcmseg leaks on many damaged objects (tests/fuzz/lsan.supp): LeakSanitizer's check after
 # each such input stops the world and slows the target a hundredfold, so its leak checks are off;
-# ASan still reports every out-of-bounds access and use-after-free.
-declare -A extra=([dicom-seg]="-detect_leaks=0")
+# ASan still reports every out-of-bounds access and use-after-free. Those leaks also grow the
+# process by about 5 MB per thousand inputs, hence the larger memory limit.
+declare -A extra=([dicom-seg]="-detect_leaks=0 -rss_limit_mb=8000")
 declare -A maxlen=([nrrd]=4096 [session]=4096 [slices]=4096 [dicom-header]=4096 [dicom-seg]=12000 [seg-nrrd]=4096)
 for t in ${TARGETS:-nrrd session slices dicom-header dicom-seg seg-nrrd}; do
     echo "== fuzz-$t: $runs runs"
