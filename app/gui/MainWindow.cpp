@@ -641,16 +641,22 @@ void MainWindow::exportSecondaryCaptureDialog() {
     if (!study_) return;
     const QString path = QFileDialog::getSaveFileName(this, "Export DICOM Secondary Capture", "clearview.dcm",
                                                       "DICOM (*.dcm)");
-    if (path.isEmpty()) return;
+    if (!path.isEmpty()) exportSecondaryCapture(path);
+}
+
+bool MainWindow::exportSecondaryCapture(const QString& path) {
+    if (!study_) return false;
     try {
-        checkOutputPath(path.toStdString(), study_->inputFolders, true);
+        checkOutputPath(path.toStdString(), study_->inputFolders, true);  // the dialog has asked
         const int w = int(viewport_->width() * viewport_->devicePixelRatioF());
         const int h = int(viewport_->height() * viewport_->devicePixelRatioF());
-        exportSecondaryCapture(path.toStdString(), viewport_->renderImage(w, h, false), *study_,
-                               viewport_->settings().background, true);
+        app::exportSecondaryCapture(path.toStdString(), viewport_->renderImage(w, h, false), *study_,
+                                    viewport_->settings().background, true);
         statusBar()->showMessage("Saved " + path, 5000);
+        return true;
     } catch (const std::exception& e) {
         showError("Cannot export the Secondary Capture", QString::fromStdString(e.what()));
+        return false;
     }
 }
 

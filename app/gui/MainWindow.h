@@ -63,6 +63,8 @@ public:
     // dialog on failure.
     bool exportImage(const QString& path, int width, int height, bool transparent,
                      const AnnotationOptions& annotations = {false, false, false});
+    // The view as a DICOM Secondary Capture filed into the source study; false with a dialog.
+    bool exportSecondaryCapture(const QString& path);
     // Writes the selected (or else the first) segment layer's surface as STL in LPS mm.
     bool exportSurface(const QString& path);
     // Applies a built-in preset ("skin-bone", "organs", "vessels") or a preset file; dialog on error.

@@ -412,6 +412,26 @@ TEST_F(GuiTest, ExportsAnImageLargerThanTheWindow) {
     EXPECT_GT(white, 20) << "the R at the left edge";
 }
 
+TEST_F(GuiTest, ExportsASecondaryCaptureIntoTheStudy) {
+    openHead();
+    const QString path = QString::fromStdString(test::outputDir()) + "/gui-sc.dcm";
+    QFile::remove(path);
+    ASSERT_TRUE(window->exportSecondaryCapture(path)) << window->lastError().toStdString();
+    EXPECT_GT(QFile(path).size(), 100000);
+    // Never into the DICOM input folder.
+    const QString inside = QString::fromStdString(window->study()->inputFolders.front()) + "/sc.dcm";
+    EXPECT_FALSE(window->exportSecondaryCapture(inside));
+    EXPECT_FALSE(QFile::exists(inside));
+    if (std::system("command -v dciodvfy >/dev/null 2>&1") == 0) {
+        const std::string report = test::outputDir() + "/gui-sc.dciodvfy";
+        std::system(("dciodvfy '" + path.toStdString() + "' >'" + report + "' 2>&1").c_str());
+        QFile f(QString::fromStdString(report));
+        ASSERT_TRUE(f.open(QIODevice::ReadOnly));
+        const QString text = f.readAll();
+        EXPECT_FALSE(text.contains("Error")) << text.toStdString();
+    }
+}
+
 TEST_F(GuiTest, ClickPinsTheHotspot) {
     openHead();
     Viewport* v = window->viewport();
