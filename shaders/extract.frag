@@ -41,45 +41,48 @@ vec2 intersectHull(int f) {
 }
 
 // First t in [ta, tb] where field f reaches iso; -1 if none.
+// The march only brackets the crossing; the bisection runs once, after the loop: a GPU (and
+// llvmpipe's SIMD lanes) executes a branch inside a loop for every lane whenever one lane takes
+// it, so six refinement samples inside the loop cost six samples per step (measured: 3x slower).
 float marchSurface(int f, float iso, float ta, float tb) {
     vec3 o = lpsToFieldIndex(f, gEye);
     vec3 d = lpsDirToFieldIndex(f, gDir);
     float dt = uStepVoxels / max(max(abs(d.x), abs(d.y)), abs(d.z));
+    vec3 safe = mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
+    // Bricks partition index space into cells [8b - 0.5, 8b + 7.5); the side a ray leaves by.
+    vec3 exitSide = mix(vec3(0.0), vec3(kBrick), greaterThan(d, vec3(0.0))) - 0.5;
     float tPrev = ta;  // last point known to lie below iso
     float t = ta;
-    float v = fieldAtIndex(f, o + t * d);
+    bool found = false;
     for (int guard = 0; guard < 100000; ++guard) {
-        if (v >= iso) {
-            float a = tPrev, b = t;
-            for (int n = 0; n < 6 && b > a; ++n) {
-                float m = 0.5 * (a + b);
-                if (fieldAtIndex(f, o + m * d) >= iso) b = m; else a = m;
-            }
-            return b;
-        }
-        if (t >= tb) return -1.0;
         if (uSkipEmpty != 0) {
-            // Bricks partition index space into cells [8b - 0.5, 8b + 7.5).
             ivec3 b = ivec3(floor((o + t * d + 0.5) / kBrick));
             if (brickMax(f, b) < iso) {
-                vec3 lo = vec3(b) * kBrick - 0.5;
-                vec3 far = mix(lo, lo + kBrick, greaterThan(d, vec3(0.0)));
-                vec3 safe = mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
-                vec3 tAxis = (far - o) / safe;
+                vec3 tAxis = (vec3(b) * kBrick + exitSide - o) / safe;
                 float tExit = min(min(tAxis.x, tAxis.y), tAxis.z);
                 if (tExit > t) {
-                    tPrev = tExit;  // still inside the brick: below iso
-                    t = min(tExit + 1e-3, tb);
-                    v = fieldAtIndex(f, o + t * d);
+                    if (tExit >= tb) break;  // empty up to the end
+                    tPrev = tExit;           // still inside the brick: below iso
+                    t = tExit + 1e-3;
                     continue;
                 }
             }
         }
+        if (fieldAtIndex(f, o + t * d) >= iso) {
+            found = true;
+            break;
+        }
+        if (t >= tb) break;
         tPrev = t;
         t = min(t + dt, tb);
-        v = fieldAtIndex(f, o + t * d);
     }
-    return -1.0;
+    if (!found) return -1.0;
+    float a = tPrev, b = t;
+    for (int n = 0; n < 6; ++n) {
+        float m = 0.5 * (a + b);
+        if (fieldAtIndex(f, o + m * d) >= iso) b = m; else a = m;
+    }
+    return b;
 }
 
 // Front-to-back integration of the CT through layer i's transfer function over [ta, tb].
