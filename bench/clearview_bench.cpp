@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
                         r.setSettings(s);
                         r.render(target.framebuffer());
                         const auto t = r.lastTimings();
-                        camera.push_back(t.extractionMs + t.curvatureMs + t.compositeMs);
+                        camera.push_back(t.frameMs());
                         extraction.push_back(t.extractionMs);  // ray-march, normals, meshes
                         curvature.push_back(t.curvatureMs);
                     }
@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
             s.camera.azimuthDeg = 20;
             r.setSettings(s);
             r.render(target.framebuffer());
-            largeCameraMs = r.lastTimings().extractionMs + r.lastTimings().curvatureMs + r.lastTimings().compositeMs;
+            largeCameraMs = r.lastTimings().frameMs();
             s.focusPoint = s.focusPoint + Vec3{1, 0, 1};
             r.setSettings(s);
             r.render(target.framebuffer());

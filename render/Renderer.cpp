@@ -62,13 +62,14 @@ void requireGl45() {
 }  // namespace
 
 struct Renderer::Impl {
-    explicit Impl(const Luts& luts) : composite(luts) {}
+    explicit Impl(const Luts& luts) : shade(luts) {}
 
     ExtractionPass extraction;
     NormalsPass normals;
     MeshPass mesh;
     CurvaturePass curvature;
     ProximityPass proximity;
+    ShadePass shade;
     CompositePass composite;
     LayerTargets targets;
     std::unique_ptr<VolumeTexture> volume;
@@ -95,8 +96,9 @@ struct Renderer::Impl {
         return slots;
     }
 
-    // Brings the layer textures up to date for the current camera and layers.
-    void updateLayers(bool withProximity) {
+    // Brings the layer textures up to date for the current camera and layers; the shaded layers
+    // (what compositing reads) too when `withShading`.
+    void updateLayers(bool withProximity, bool withShading) {
         if (!volume) throw Error("no volume to render");
         targets.allocate(width, height, int(settings.layers.size()));
         const CameraFrame cam = makeCamera(settings.camera, volume->grid(), width, height);
@@ -122,6 +124,13 @@ struct Renderer::Impl {
             proximity.run(slots, settings, plan, targets);
             ++counts.proximity;
             dirty &= ~kStageProximity;
+            dirty |= kStageShade;
+        }
+        if (withShading && (dirty & kStageShade)) {
+            PassTimer timer(timing, timings.shadingMs);
+            shade.run(cam, settings, plan, targets);
+            ++counts.shading;
+            dirty &= ~kStageShade;
         }
     }
 
@@ -138,6 +147,11 @@ struct Renderer::Impl {
 Renderer::Renderer(const Luts& luts) {
     requireGl45();
     impl_ = std::make_unique<Impl>(luts);
+    // The programs of the default layers, built now: a shader that does not build shows at once.
+    Impl& d = *impl_;
+    for (FullscreenPass* pass : std::initializer_list<FullscreenPass*>{&d.extraction, &d.normals, &d.curvature,
+                                                                       &d.proximity, &d.shade, &d.composite})
+        pass->prepare(d.settings, d.plan);
 }
 
 Renderer::~Renderer() = default;
@@ -212,7 +226,8 @@ void Renderer::render(unsigned framebuffer) {
         glClear(GL_COLOR_BUFFER_BIT);
         return;
     }
-    d.updateLayers(d.needsProximity());
+    d.timings = {};
+    d.updateLayers(d.needsProximity(), true);
     PassTimer timer(d.timing, d.timings.compositeMs);
     d.composite.run(camera(), d.settings, d.plan, d.targets, framebuffer);
     ++d.counts.composite;
@@ -248,7 +263,7 @@ std::optional<Vec3> Renderer::focusHitAt(int x, int y) {
     Impl& d = *impl_;
     if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return std::nullopt;
     gl::SavedFramebufferState saved;
-    d.updateLayers(false);
+    d.updateLayers(false, false);
     std::optional<Vec3> nearest;
     float tNearest = 0;
     for (int i = 0; i < int(d.settings.layers.size()); ++i) {
@@ -268,7 +283,7 @@ PixelProbe Renderer::probe(int x, int y) {
     out.layers.resize(d.settings.layers.size());
     if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return out;
     gl::SavedFramebufferState saved;
-    d.updateLayers(d.plan.focusSurface >= 0);
+    d.updateLayers(d.plan.focusSurface >= 0, false);
     int firstContext = -1, nearestFocus = -1;
     for (int i = 0; i < int(d.settings.layers.size()); ++i) {
         const auto p = d.readTexel<4>(d.targets.position, i, x, y);

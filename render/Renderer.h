@@ -20,12 +20,15 @@ namespace cv::render {
 
 // How many times each pass has run since construction (tests count them).
 struct PassCounts {
-    int extraction = 0, normals = 0, mesh = 0, curvature = 0, proximity = 0, composite = 0;
+    int extraction = 0, normals = 0, mesh = 0, curvature = 0, proximity = 0, shading = 0, composite = 0;
 };
 
-// GPU time of the last run of each pass (GL timer queries), in milliseconds; 0 if not run.
+// GPU time of each pass in the last frame rendered (GL timer queries), in milliseconds; 0 for a
+// pass that frame did not need to run (a hotspot move runs compositing alone).
 struct PassTimings {
-    double extractionMs = 0, curvatureMs = 0, proximityMs = 0, compositeMs = 0;
+    double extractionMs = 0, curvatureMs = 0, proximityMs = 0, shadingMs = 0, compositeMs = 0;
+    // What a camera move costs in all: every pass of the frame.
+    double frameMs() const { return extractionMs + curvatureMs + proximityMs + shadingMs + compositeMs; }
 };
 
 // What lies under one pixel: every layer's hit and the proximity distances a surgeon reads off.

@@ -16,18 +16,22 @@ unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
     if (extraction) return kStageAll;
 
     unsigned stages = kStageNone;
-    if (a.maxProximityMm != b.maxProximityMm) stages |= kStageProximity | kStageComposite;
+    if (a.maxProximityMm != b.maxProximityMm) stages |= kStageProximity | kStageShade | kStageComposite;
 
-    // Everything else is looked up per pixel in the compositing pass.
+    // A layer's colour and importance at each pixel (what does not depend on the hotspot).
+    const bool shade = a.importance != b.importance || a.distanceScaleMm != b.distanceScaleMm ||
+                       a.ambient != b.ambient || a.lightOffsetMm.x != b.lightOffsetMm.x ||
+                       a.lightOffsetMm.y != b.lightOffsetMm.y || a.lightOffsetMm.z != b.lightOffsetMm.z ||
+                       a.layers != b.layers;  // shader, colour, name, visibility
+    if (shade) stages |= kStageShade | kStageComposite;
+
+    // The rest is blended per pixel in the compositing pass.
     const bool composite =
         a.hasFocusPoint != b.hasFocusPoint || a.focusPoint.x != b.focusPoint.x ||
         a.focusPoint.y != b.focusPoint.y || a.focusPoint.z != b.focusPoint.z ||
-        a.radiusMm != b.radiusMm || a.contextWeight != b.contextWeight ||
-        a.importance != b.importance || a.distanceScaleMm != b.distanceScaleMm ||
-        a.border != b.border || a.ambient != b.ambient || a.lightOffsetMm.x != b.lightOffsetMm.x ||
-        a.lightOffsetMm.y != b.lightOffsetMm.y || a.lightOffsetMm.z != b.lightOffsetMm.z ||
+        a.radiusMm != b.radiusMm || a.contextWeight != b.contextWeight || a.border != b.border ||
         a.background != b.background || a.transparentBackground != b.transparentBackground ||
-        a.debugView != b.debugView || a.debugLayer != b.debugLayer || a.layers != b.layers;
+        a.debugView != b.debugView || a.debugLayer != b.debugLayer;
     if (composite) stages |= kStageComposite;
     return stages;
 }

@@ -10,10 +10,14 @@
 uniform sampler2DArray uNormals;
 layout(r32f, binding = 2) uniform writeonly image2DArray uCurvatureOut;
 
+ivec2 gPixel;
+
+void curvatureOf(int i) {
+    float k = texelFetch(uNormals, ivec3(gPixel, i), 0).w > 0.0 ? umbrellaCurvature(uNormals, gPixel, i) : 0.0;
+    imageStore(uCurvatureOut, ivec3(gPixel, i), vec4(k));
+}
+
 void main() {
-    ivec2 p = ivec2(gl_FragCoord.xy);
-    for (int i = 0; i < uLayerCount; ++i) {
-        float k = texelFetch(uNormals, ivec3(p, i), 0).w > 0.0 ? umbrellaCurvature(uNormals, p, i) : 0.0;
-        imageStore(uCurvatureOut, ivec3(p, i), vec4(k));
-    }
+    gPixel = ivec2(gl_FragCoord.xy);
+    CV_EACH_LAYER(curvatureOf)
 }

@@ -114,49 +114,57 @@ void storeVolume(ivec2 p, int i, float ta, float tb) {
     imageStore(uColorsOut, ivec3(p, i), c);
 }
 
+// State of this pixel's ray while the layers are visited in order (CV_EACH_LAYER).
+ivec2 gPixel;
+vec2 gSpan;               // the ray's entry and exit through the CT's hull
+float gStart;             // the latest context hit (or the entry point)
+int gPendingVolume = -1;  // a volume layer waiting for the next surface
+float gVolumeStart;
+float gNearestFocus;
+
+void clearLayer(int i) {
+    if (kLayerKind[i] == kKindMesh) return;
+    imageStore(uPositionsOut, ivec3(gPixel, i), vec4(0.0, 0.0, 0.0, -1.0));
+    if (kLayerKind[i] == kKindVolume) imageStore(uColorsOut, ivec3(gPixel, i), vec4(0.0));
+}
+
+// Contexts, chained in order.
+void contextLayer(int i) {
+    if (kLayerIsFocus[i] != 0 || kLayerKind[i] == kKindMesh) return;
+    if (kLayerKind[i] == kKindVolume) {
+        gPendingVolume = i;
+        gVolumeStart = gStart;
+        return;
+    }
+    float t = marchSurface(kLayerField[i], uLayerIso[i], gStart, gSpan.y);
+    if (t < 0.0) return;
+    imageStore(uPositionsOut, ivec3(gPixel, i), vec4(gEye + t * gDir, t));
+    if (gPendingVolume >= 0) {
+        storeVolume(gPixel, gPendingVolume, gVolumeStart, t);
+        gPendingVolume = -1;
+    }
+    gStart = t;
+}
+
+// Focus layers, each from the last context hit.
+void focusLayer(int i) {
+    if (kLayerIsFocus[i] == 0 || kLayerKind[i] != kKindSurface) return;
+    float t = marchSurface(kLayerField[i], uLayerIso[i], gStart, gSpan.y);
+    if (t < 0.0) return;
+    imageStore(uPositionsOut, ivec3(gPixel, i), vec4(gEye + t * gDir, t));
+    gNearestFocus = min(gNearestFocus, t);
+}
+
 void main() {
     gEye = uEye;
     gDir = rayDirection(vUv);
-    ivec2 p = ivec2(gl_FragCoord.xy);
-    for (int i = 0; i < uLayerCount; ++i) {
-        if (uLayerKind[i] == kKindMesh) continue;
-        imageStore(uPositionsOut, ivec3(p, i), vec4(0.0, 0.0, 0.0, -1.0));
-        if (uLayerKind[i] == kKindVolume) imageStore(uColorsOut, ivec3(p, i), vec4(0.0));
-    }
-
-    vec2 span = intersectHull(0);
-    if (span.x <= span.y) {
-        float tStart = span.x;   // the latest context hit (or the entry point)
-        int pendingVolume = -1;  // a volume layer waiting for the next surface
-        float volumeStart = 0.0;
-
-        // Contexts, chained in order.
-        for (int i = 0; i < uLayerCount; ++i) {
-            if (uLayerIsFocus[i] != 0 || uLayerKind[i] == kKindMesh) continue;
-            if (uLayerKind[i] == kKindVolume) {
-                pendingVolume = i;
-                volumeStart = tStart;
-                continue;
-            }
-            float t = marchSurface(uLayerField[i], uLayerIso[i], tStart, span.y);
-            if (t < 0.0) continue;
-            imageStore(uPositionsOut, ivec3(p, i), vec4(gEye + t * gDir, t));
-            if (pendingVolume >= 0) {
-                storeVolume(p, pendingVolume, volumeStart, t);
-                pendingVolume = -1;
-            }
-            tStart = t;
-        }
-
-        // Focus layers, each from the last context hit.
-        float tNearestFocus = span.y;
-        for (int i = 0; i < uLayerCount; ++i) {
-            if (uLayerIsFocus[i] == 0 || uLayerKind[i] != kKindSurface) continue;
-            float t = marchSurface(uLayerField[i], uLayerIso[i], tStart, span.y);
-            if (t < 0.0) continue;
-            imageStore(uPositionsOut, ivec3(p, i), vec4(gEye + t * gDir, t));
-            tNearestFocus = min(tNearestFocus, t);
-        }
-        if (pendingVolume >= 0) storeVolume(p, pendingVolume, volumeStart, tNearestFocus);
-    }
+    gPixel = ivec2(gl_FragCoord.xy);
+    CV_EACH_LAYER(clearLayer)
+    gSpan = intersectHull(0);
+    if (gSpan.x > gSpan.y) return;
+    gStart = gSpan.x;
+    gNearestFocus = gSpan.y;
+    CV_EACH_LAYER(contextLayer)
+    CV_EACH_LAYER(focusLayer)
+    if (gPendingVolume >= 0) storeVolume(gPixel, gPendingVolume, gVolumeStart, gNearestFocus);
 }

@@ -87,7 +87,7 @@ json runTiming(const app::CliOptions& o, render::Renderer& r, const render::View
         r.setSettings(s);
         r.render(fbo);
         const render::PassTimings t = r.lastTimings();
-        extract.push_back(t.extractionMs + t.curvatureMs + t.proximityMs);
+        extract.push_back(t.frameMs() - t.compositeMs);  // every pass before compositing
         composite.push_back(t.compositeMs);
     }
     // Hotspot moves: focus points on a circle around the centre, found before timing starts.

@@ -27,11 +27,12 @@ std::string readShaderFile(const std::string& path) {
 
 }  // namespace
 
-PreprocessedSource preprocessShader(const std::string& path) {
-    return preprocessShaderText(path, readShaderFile(path));
+PreprocessedSource preprocessShader(const std::string& path, const std::string& defines) {
+    return preprocessShaderText(path, readShaderFile(path), defines);
 }
 
-PreprocessedSource preprocessShaderText(const std::string& name, const std::string& rootText) {
+PreprocessedSource preprocessShaderText(const std::string& name, const std::string& rootText,
+                                        const std::string& defines) {
     PreprocessedSource out;
     static const std::regex includeLine(R"(^\s*#\s*include\s+"([^"]+)\"\s*$)");
     std::function<void(const std::string&, int)> expand = [&](const std::string& file, int depth) {
@@ -54,6 +55,8 @@ PreprocessedSource preprocessShaderText(const std::string& name, const std::stri
             out.text += line + "\n";
             if (!versionSeen && line.rfind("#version", 0) == 0) {
                 versionSeen = true;
+                out.text += defines;
+                if (!defines.empty() && defines.back() != '\n') out.text += "\n";
                 out.text += "#line " + std::to_string(lineNo + 1) + " " + std::to_string(index) + "\n";
             }
         }
@@ -106,8 +109,9 @@ GLuint compile(GLenum type, const PreprocessedSource& src) {
 
 }  // namespace
 
-ShaderProgram::ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath)
-    : ShaderProgram(vertexPath, preprocessShader(fragmentPath)) {}
+ShaderProgram::ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath,
+                             const std::string& defines)
+    : ShaderProgram(vertexPath, preprocessShader(fragmentPath, defines)) {}
 
 ShaderProgram::ShaderProgram(const std::string& vertexPath, const PreprocessedSource& fragment) {
     const GLuint vs = compile(GL_VERTEX_SHADER, preprocessShader(vertexPath));

@@ -17,11 +17,14 @@ struct PreprocessedSource {
     std::vector<std::string> files;  // index = the source-string number used in #line
 };
 
-// Reads `path` (relative to shaders/) and resolves `#include "lib/x.glsl"`. Throws GraphicsError.
-PreprocessedSource preprocessShader(const std::string& path);
+// Reads `path` (relative to shaders/) and resolves `#include "lib/x.glsl"`. `defines` (lines of
+// #define) go right after the #version line; line numbers in logs still map to the files.
+// Throws GraphicsError.
+PreprocessedSource preprocessShader(const std::string& path, const std::string& defines = {});
 // The same for source text of one's own (`name` is what errors call it); includes come from
 // shaders/ as above. Used by tests that run the shader library on float targets.
-PreprocessedSource preprocessShaderText(const std::string& name, const std::string& text);
+PreprocessedSource preprocessShaderText(const std::string& name, const std::string& text,
+                                        const std::string& defines = {});
 
 // Rewrites a driver's info log so that "0:12(5): error" reads "extract.frag:12(5): error".
 std::string mapInfoLog(const std::string& log, const std::vector<std::string>& files);
@@ -35,7 +38,7 @@ class ShaderProgram {
 public:
     ShaderProgram() = default;
     // Builds and links; throws GraphicsError with the mapped log on failure.
-    ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath);
+    ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath, const std::string& defines = {});
     ShaderProgram(const std::string& vertexPath, const PreprocessedSource& fragment);
 
     GLuint id() const { return program_.id(); }

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "io/data/Error.h"
+#include "render/passes/LayerPlan.h"
 
 namespace cv::render {
 
@@ -36,34 +37,39 @@ void attachLayers(GLuint fbo, const std::vector<Attachment>& targets, GLuint dep
     }
 }
 
-FullscreenPass::FullscreenPass(const std::string& fragmentPath)
-    : program_("fullscreen.vert", fragmentPath),
-      fbo_(gl::createFramebuffer()),
-      vao_(gl::createVertexArray()) {}
+FullscreenPass::FullscreenPass(std::string fragmentPath)
+    : fragmentPath_(std::move(fragmentPath)), fbo_(gl::createFramebuffer()), vao_(gl::createVertexArray()) {}
+
+std::string FullscreenPass::defines(const ViewSettings&, const LayerPlan& plan) const { return shaderDefines(plan); }
+
+const gl::ShaderProgram& FullscreenPass::program(const std::string& defines) {
+    if (const auto it = programs_.find(defines); it != programs_.end()) return it->second;
+    gl::ShaderProgram built("fullscreen.vert", fragmentPath_, defines);
+    if (programs_.size() >= kMaxPrograms) programs_.clear();
+    return programs_.emplace(defines, std::move(built)).first->second;
+}
 
 void bindImageForWriting(GLuint unit, GLuint texture, GLenum format) {
     glBindImageTexture(unit, texture, 0, GL_TRUE, 0, GL_WRITE_ONLY, format);
 }
 
-void FullscreenPass::drawForImageStores(int width, int height) {
+void FullscreenPass::drawForImageStores(const gl::ShaderProgram& program, int width, int height) {
     glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_WIDTH, width);
     glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, height);
     attachLayers(fbo_.id(), {});
-    drawInto(fbo_.id(), width, height);
+    drawInto(program, fbo_.id(), width, height);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT |
                     GL_TEXTURE_UPDATE_BARRIER_BIT);
 }
 
-void FullscreenPass::attach(const std::vector<Attachment>& targets) { attachLayers(fbo_.id(), targets); }
-
-void FullscreenPass::drawInto(GLuint framebuffer, int width, int height) const {
+void FullscreenPass::drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width, int height) const {
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
     glViewport(0, 0, width, height);
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
     glDisable(GL_SCISSOR_TEST);
     glDisable(GL_CULL_FACE);
-    program_.use();
+    program.use();
     glBindVertexArray(vao_.id());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindVertexArray(0);

@@ -1,8 +1,10 @@
 // Base of the image-space passes: one fragment program drawn over the viewport with a full-screen
 // triangle, into array-texture layers attached to the pass's own framebuffer or into a caller's
-// framebuffer.
+// framebuffer. The program is compiled per set of #defines (the layer plan, LayerPlan.h:
+// shaderDefines) on first use and kept, so a plan seen before costs no compile.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -17,25 +19,33 @@ struct Attachment {
     int layer = 0;
 };
 
+struct LayerPlan;
+struct ViewSettings;
+
 class FullscreenPass {
 public:
-    const gl::ShaderProgram& program() const { return program_; }
+    virtual ~FullscreenPass() = default;
+    // Builds the program these settings need now rather than at the first frame (a broken shader
+    // shows when the renderer is made). Throws GraphicsError.
+    void prepare(const ViewSettings& settings, const LayerPlan& plan) { program(defines(settings, plan)); }
 
 protected:
-    explicit FullscreenPass(const std::string& fragmentPath);
+    explicit FullscreenPass(std::string fragmentPath);
 
-    // Attaches targets[i] as colour attachment i and checks completeness. Throws GraphicsError on
-    // an incomplete framebuffer.
-    void attach(const std::vector<Attachment>& targets);
-    void drawInto(GLuint framebuffer, int width, int height) const;
-    void drawIntoOwnTargets(int width, int height) const { drawInto(fbo_.id(), width, height); }
+    // What the pass compiles in: the plan (shaderDefines), and what else a pass adds.
+    virtual std::string defines(const ViewSettings& settings, const LayerPlan& plan) const;
+    // The pass's program built with `defines`. Throws GraphicsError when it does not compile.
+    const gl::ShaderProgram& program(const std::string& defines);
+    void drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width, int height) const;
     // Draws over width x height pixels into a framebuffer without attachments: the program writes
     // its results with image stores. A memory barrier makes them visible to later passes.
-    void drawForImageStores(int width, int height);
-
-    gl::ShaderProgram program_;
+    void drawForImageStores(const gl::ShaderProgram& program, int width, int height);
 
 private:
+    static constexpr std::size_t kMaxPrograms = 24;  // variants kept per pass
+
+    std::string fragmentPath_;
+    std::map<std::string, gl::ShaderProgram> programs_;
     gl::Framebuffer fbo_;
     gl::VertexArray vao_;
 };

@@ -41,4 +41,37 @@ LayerPlan planLayers(const ViewSettings& s) {
     return plan;
 }
 
+std::string glslLayerList(const std::vector<int>& values) {
+    std::string out;
+    for (int i = 0; i < ViewSettings::kMaxLayers; ++i) {
+        if (i > 0) out += ",";
+        out += std::to_string(i < int(values.size()) ? values[std::size_t(i)] : 0);
+    }
+    return out;
+}
+
+std::string shaderDefines(const LayerPlan& plan) {
+    std::vector<int> kinds, focus, fields;
+    std::string forward, backward;
+    bool meshes = false;
+    for (std::size_t i = 0; i < plan.layers.size(); ++i) {
+        const LayerPlan::Entry& e = plan.layers[i];
+        kinds.push_back(int(e.kind));
+        focus.push_back(e.focus ? 1 : 0);
+        fields.push_back(e.field);
+        meshes = meshes || e.kind == LayerKind::Mesh;
+        forward += " F(" + std::to_string(i) + ");";
+        backward = " F(" + std::to_string(i) + ");" + backward;
+    }
+    return "#define CV_LAYER_COUNT " + std::to_string(plan.layers.size()) + "\n" +
+           "#define CV_LAYER_KINDS " + glslLayerList(kinds) + "\n" +
+           "#define CV_LAYER_FOCUS " + glslLayerList(focus) + "\n" +
+           "#define CV_LAYER_FIELDS " + glslLayerList(fields) + "\n" +
+           "#define CV_FOCUS_SURFACE " + std::to_string(std::max(plan.focusSurface, 0)) + "\n" +
+           "#define CV_HAS_FOCUS_SURFACE " + (plan.focusSurface >= 0 ? "1" : "0") + "\n" +
+           "#define CV_HAS_MESH_LAYERS " + (meshes ? "1" : "0") + "\n" +
+           "#define CV_EACH_LAYER(F)" + forward + "\n" +
+           "#define CV_EACH_LAYER_BACKWARDS(F)" + backward + "\n";
+}
+
 }  // namespace cv::render

@@ -34,4 +34,13 @@ struct LayerPlan {
 // surfaces than one pass samples.
 LayerPlan planLayers(const ViewSettings& settings);
 
+// The plan as GLSL #defines (shaders/lib/layers.glsl): the layer count, kinds, roles and field
+// slots as constants, and CV_EACH_LAYER(F) / CV_EACH_LAYER_BACKWARDS(F) calling F(0); F(1); ...
+// Iso-values stay uniforms: dragging one recompiles nothing.
+std::string shaderDefines(const LayerPlan& plan);
+
+// "a,b,c,0,0,...": `values` padded with zeros to ViewSettings::kMaxLayers, for a GLSL array
+// initialiser.
+std::string glslLayerList(const std::vector<int>& values);
+
 }  // namespace cv::render

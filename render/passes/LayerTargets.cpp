@@ -35,6 +35,7 @@ void LayerTargets::allocate(int w, int h, int layerCount) {
     normal = makeArray(GL_RGBA16F, w, h, n);
     curvature = makeArray(GL_R32F, w, h, n);
     proximity = makeArray(GL_R32F, w, h, n);
+    shaded = makeArray(GL_RGBA32UI, w, h, n);
     depth = gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(depth.id(), 1, GL_DEPTH_COMPONENT32F, w, h);
     if (glGetError() == GL_OUT_OF_MEMORY) {

@@ -5,6 +5,8 @@
 //                       a volume layer's accumulated premultiplied RGBA
 //   curvature  R32F     umbrella curvature of `normal` (a volume layer's colour high-pass)
 //   proximity  R32F     mm from a context hit to the focus surface along -N, -1 where none
+//   shaded     RGBA32UI what compositing reads, one texel per layer (shaders/shade.frag): t, the
+//                       shaded colour as two half pairs, the importance I
 //   depth      a depth buffer for rasterised mesh layers
 #pragma once
 
@@ -14,7 +16,7 @@ namespace cv::render {
 
 struct LayerTargets {
     int width = 0, height = 0, layers = 0;
-    gl::Texture position, normal, curvature, proximity, depth;
+    gl::Texture position, normal, curvature, proximity, shaded, depth;
 
     // (Re)allocates for `layerCount` layers at w x h pixels. Throws GraphicsError.
     void allocate(int w, int h, int layerCount);

@@ -41,14 +41,8 @@ void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c) {
 }
 
 void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan) {
-    p.set("uLayerCount", int(plan.layers.size()));
-    for (int i = 0; i < int(plan.layers.size()); ++i) {
-        const LayerPlan::Entry& e = plan.layers[std::size_t(i)];
-        p.set(gl::uniformName("uLayerKind", i).c_str(), int(e.kind));
-        p.set(gl::uniformName("uLayerIsFocus", i).c_str(), e.focus ? 1 : 0);
-        p.set(gl::uniformName("uLayerField", i).c_str(), e.field);
-        p.set(gl::uniformName("uLayerIso", i).c_str(), e.iso);
-    }
+    for (int i = 0; i < int(plan.layers.size()); ++i)
+        p.set(gl::uniformName("uLayerIso", i).c_str(), plan.layers[std::size_t(i)].iso);
 }
 
 void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields) {
@@ -61,15 +55,16 @@ ExtractionPass::ExtractionPass() : FullscreenPass("extract.frag") {}
 
 void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
                          const LayerPlan& plan, LayerTargets& t) {
+    const gl::ShaderProgram& p = program(defines(s, plan));
     for (int i = 0; i < int(plan.layers.size()); ++i)
-        program_.set(gl::uniformName("uTransferRow", i).c_str(), std::max(plan.layers[std::size_t(i)].transferRow, 0));
+        p.set(gl::uniformName("uTransferRow", i).c_str(), std::max(plan.layers[std::size_t(i)].transferRow, 0));
     bindImageForWriting(0, t.position.id(), GL_RGBA32F);
     bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
-    bindFields(program_, fields);
-    setCameraUniforms(program_, camera);
-    setLayerUniforms(program_, plan);
-    program_.set("uStepVoxels", float(s.stepVoxels));
-    program_.set("uSkipEmpty", s.emptySpaceSkipping ? 1 : 0);
+    bindFields(p, fields);
+    setCameraUniforms(p, camera);
+    setLayerUniforms(p, plan);
+    p.set("uStepVoxels", float(s.stepVoxels));
+    p.set("uSkipEmpty", s.emptySpaceSkipping ? 1 : 0);
 
     // Transfer functions, one row per volume layer.
     const int rows = std::max(int(plan.transfers.size()), 1);
@@ -86,43 +81,44 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     glTextureParameteri(transfer_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTextureParameteri(transfer_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTextureParameteri(transfer_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    bindInput(program_, "uTransfer", transfer_, kFirstInputUnit);
+    bindInput(p, "uTransfer", transfer_, kFirstInputUnit);
     // Column centres: the first and last column sit at kHuMin and kHuMax.
     const double halfColumn = 0.5 * (TransferFunction::kHuMax - TransferFunction::kHuMin) / (TransferFunction::kColumns - 1);
-    glProgramUniform2f(program_.id(), program_.location("uTransferRange"), float(TransferFunction::kHuMin - halfColumn),
+    glProgramUniform2f(p.id(), p.location("uTransferRange"), float(TransferFunction::kHuMin - halfColumn),
                        float(TransferFunction::kHuMax + halfColumn));
-    program_.set("uTransferRows", float(rows));
-    drawForImageStores(t.width, t.height);
+    p.set("uTransferRows", float(rows));
+    drawForImageStores(p, t.width, t.height);
 }
 
 void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const LayerPlan& plan, LayerTargets& t) {
+    const gl::ShaderProgram& p = program(shaderDefines(plan));
     bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
-    bindFields(program_, fields);
-    setLayerUniforms(program_, plan);
-    bindInput(program_, "uPositions", t.position, kFirstInputUnit);
-    program_.set("uEye", camera.eye);
-    drawForImageStores(t.width, t.height);
+    bindFields(p, fields);
+    setLayerUniforms(p, plan);
+    bindInput(p, "uPositions", t.position, kFirstInputUnit);
+    p.set("uEye", camera.eye);
+    drawForImageStores(p, t.width, t.height);
 }
 
 void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
+    const gl::ShaderProgram& p = program(shaderDefines(plan));
     bindImageForWriting(2, t.curvature.id(), GL_R32F);
-    setLayerUniforms(program_, plan);
-    bindInput(program_, "uNormals", t.normal, kFirstInputUnit);
-    drawForImageStores(t.width, t.height);
+    bindInput(p, "uNormals", t.normal, kFirstInputUnit);
+    drawForImageStores(p, t.width, t.height);
 }
 
 void ProximityPass::run(const FieldSlots& fields, const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
+    const gl::ShaderProgram& p = program(shaderDefines(plan));
     bindImageForWriting(3, t.proximity.id(), GL_R32F);
-    bindFields(program_, fields);
-    setLayerUniforms(program_, plan);
-    bindInput(program_, "uPositions", t.position, kFirstInputUnit);
-    bindInput(program_, "uNormals", t.normal, kFirstInputUnit + 1);
-    program_.set("uFocusLayer", std::max(plan.focusSurface, 0));
-    program_.set("uMaxDistance", plan.focusSurface >= 0 ? float(s.maxProximityMm) : 0.0f);
+    bindFields(p, fields);
+    setLayerUniforms(p, plan);
+    bindInput(p, "uPositions", t.position, kFirstInputUnit);
+    bindInput(p, "uNormals", t.normal, kFirstInputUnit + 1);
+    p.set("uMaxDistance", plan.focusSurface >= 0 ? float(s.maxProximityMm) : 0.0f);
     const VolumeTexture& focusField = *fields[std::size_t(plan.layers[std::size_t(std::max(plan.focusSurface, 0))].field)];
     const Vec3 sp = focusField.grid().spacing;
-    program_.set("uStepMm", float(0.5 * std::min({sp.x, sp.y, sp.z})));
-    drawForImageStores(t.width, t.height);
+    p.set("uStepMm", float(0.5 * std::min({sp.x, sp.y, sp.z})));
+    drawForImageStores(p, t.width, t.height);
 }
 
 MeshBuffers::MeshBuffers(const Mesh& mesh) : vao_(gl::createVertexArray()) {
@@ -198,12 +194,19 @@ void MeshPass::run(const std::map<std::string, std::unique_ptr<MeshBuffers>>& me
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
 }
 
-CompositePass::CompositePass(const Luts& luts)
-    : FullscreenPass("composite.frag"), lutSkin_(uploadLut(luts.skin)), lutBone_(uploadLut(luts.bone)) {}
+ShadePass::ShadePass(const Luts& luts)
+    : FullscreenPass("shade.frag"), lutSkin_(uploadLut(luts.skin)), lutBone_(uploadLut(luts.bone)) {}
 
-void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
-                        const LayerTargets& t, GLuint framebuffer) {
-    const gl::ShaderProgram& p = program_;
+std::string ShadePass::defines(const ViewSettings& s, const LayerPlan& plan) const {
+    std::vector<int> shaders;
+    for (const Layer& l : s.layers) shaders.push_back(int(l.shader));
+    return shaderDefines(plan) + "#define CV_LAYER_SHADERS " + glslLayerList(shaders) + "\n#define CV_IMPORTANCE " +
+           std::to_string(int(s.importance)) + "\n";
+}
+
+void ShadePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
+    const gl::ShaderProgram& p = program(defines(s, plan));
+    bindImageForWriting(4, t.shaded.id(), GL_RGBA32UI);
     int unit = kFirstInputUnit;
     bindInput(p, "uPositions", t.position, unit++);
     bindInput(p, "uNormals", t.normal, unit++);
@@ -211,28 +214,57 @@ void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const 
     bindInput(p, "uProximity", t.proximity, unit++);
     bindInput(p, "uLutSkin", lutSkin_, unit++);
     bindInput(p, "uLutBone", lutBone_, unit++);
-    setLayerUniforms(p, plan);
     for (int i = 0; i < int(s.layers.size()); ++i) {
         const Layer& l = s.layers[std::size_t(i)];
-        p.set(gl::uniformName("uShader", i).c_str(), int(l.shader));
         p.set(gl::uniformName("uAlbedo", i).c_str(), Vec3{l.color[0], l.color[1], l.color[2]});
     }
     p.set("uAmbient", float(s.ambient));
     p.set("uEye", camera.eye);
     p.set("uLightOffset", s.lightOffsetMm);
+    p.set("uDistanceScale", float(std::max(s.distanceScaleMm, 1e-3)));
+    drawForImageStores(p, t.width, t.height);
+}
+
+namespace {
+
+void setBackground(const gl::ShaderProgram& p, const ViewSettings& s) {
+    const float a = s.transparentBackground ? 0.0f : 1.0f;
+    glProgramUniform4f(p.id(), p.location("uBackground"), s.background[0] * a, s.background[1] * a,
+                       s.background[2] * a, a);
+}
+
+}  // namespace
+
+void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
+                        const LayerTargets& t, GLuint framebuffer) {
+    if (s.debugView != DebugView::Off) {
+        debug_.run(s, plan, t, framebuffer);
+        return;
+    }
+    const gl::ShaderProgram& p = program(defines(s, plan));
+    bindInput(p, "uShaded", t.shaded, kFirstInputUnit);
+    setCameraUniforms(p, camera);
     p.set("uHasFocusPoint", s.hasFocusPoint ? 1 : 0);
     p.set("uFocusPoint", s.focusPoint);
     p.set("uRadius", float(std::max(s.radiusMm, 1e-3)));
     p.set("uContextWeight", float(s.contextWeight));
-    p.set("uImportance", int(s.importance));
-    p.set("uDistanceScale", float(std::max(s.distanceScaleMm, 1e-3)));
     p.set("uBorder", float(s.border));
-    const float a = s.transparentBackground ? 0.0f : 1.0f;
-    glProgramUniform4f(p.id(), p.location("uBackground"), s.background[0] * a, s.background[1] * a,
-                       s.background[2] * a, a);
+    setBackground(p, s);
+    drawInto(p, framebuffer, t.width, t.height);
+}
+
+void CompositePass::DebugViewPass::run(const ViewSettings& s, const LayerPlan& plan, const LayerTargets& t,
+                                       GLuint framebuffer) {
+    const gl::ShaderProgram& p = program(shaderDefines(plan));
+    int unit = kFirstInputUnit;
+    bindInput(p, "uPositions", t.position, unit++);
+    bindInput(p, "uNormals", t.normal, unit++);
+    bindInput(p, "uCurvature", t.curvature, unit++);
+    bindInput(p, "uShaded", t.shaded, unit++);
     p.set("uDebugView", int(s.debugView));
     p.set("uDebugLayer", s.debugLayer);
-    drawInto(framebuffer, t.width, t.height);
+    setBackground(p, s);
+    drawInto(p, framebuffer, t.width, t.height);
 }
 
 }  // namespace cv::render

@@ -6,7 +6,10 @@
 //   NormalsPass:    fields + position -> normal (surface layers)
 //   CurvaturePass:  normal -> curvature
 //   ProximityPass:  fields + position + normal -> proximity
-//   CompositePass:  all of them + hotspot and shading settings -> the caller's framebuffer
+//   ShadePass:      position + normal + curvature + proximity + shading settings -> shaded
+//   CompositePass:  shaded + hotspot -> the caller's framebuffer (or one layer's intermediate
+//                   images, the debug views)
+// Each compiles its program for the layer plan (LayerPlan.h: shaderDefines).
 #pragma once
 
 #include <map>
@@ -28,6 +31,7 @@ using FieldSlots = std::vector<const VolumeTexture*>;
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& camera);
 // A 256x1 RGB8 texture of a LUT, linearly filtered (the twin of reference::Lut's lookup).
 gl::Texture uploadLut(const reference::Lut& lut);
+// The layers' iso-values (the rest of the plan is compiled in).
 void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan);
 void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields);
 
@@ -85,15 +89,33 @@ private:
     gl::Framebuffer fbo_;
 };
 
+class ShadePass : public FullscreenPass {
+public:
+    explicit ShadePass(const Luts& luts);
+    void run(const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan, LayerTargets& targets);
+
+protected:
+    // The plan, each layer's shader and the importance measure.
+    std::string defines(const ViewSettings& settings, const LayerPlan& plan) const override;
+
+private:
+    gl::Texture lutSkin_, lutBone_;
+};
+
 class CompositePass : public FullscreenPass {
 public:
-    explicit CompositePass(const Luts& luts);
+    CompositePass() : FullscreenPass("composite.frag") {}
     // Draws the final premultiplied RGBA image into `framebuffer` over the targets' size.
     void run(const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
              const LayerTargets& targets, GLuint framebuffer);
 
 private:
-    gl::Texture lutSkin_, lutBone_;
+    class DebugViewPass : public FullscreenPass {
+    public:
+        DebugViewPass() : FullscreenPass("debug.frag") {}
+        void run(const ViewSettings& settings, const LayerPlan& plan, const LayerTargets& targets, GLuint framebuffer);
+    };
+    DebugViewPass debug_;
 };
 
 }  // namespace cv::render

@@ -1,17 +1,26 @@
-// Per-layer description shared by the passes (set by render/passes/Passes.cpp).
-// Kinds: surfaces (iso-value of the CT or 0.5 of a segment's indicator) are ray-cast; volume layers
-// accumulate a transfer function; meshes are rasterised by the mesh pass.
+// Per-layer description shared by the passes. Kinds: surfaces (iso-value of the CT or 0.5 of a
+// segment's indicator) are ray-cast; volume layers accumulate a transfer function; meshes are
+// rasterised by the mesh pass.
+// The layer plan is compiled in (render/passes/LayerPlan.cpp: shaderDefines): the count, kinds,
+// roles and field slots are constants, and per-layer code is a function of its layer index
+// called once per layer through CV_EACH_LAYER(F), which expands to F(0); F(1); ... With the index
+// a constant, the compiler keeps only the code of the kinds present. That matters: llvmpipe (and
+// a GPU on a divergent branch) runs both sides of every branch with lanes masked, so code for an
+// absent kind would cost every pixel (measured: a fifth of a camera frame).
 
 const int kMaxLayers = 16;
 const int kKindSurface = 0;
 const int kKindVolume = 1;
 const int kKindMesh = 2;
 
-uniform int uLayerCount;
-uniform int uLayerKind[kMaxLayers];
-uniform int uLayerIsFocus[kMaxLayers];
-uniform int uLayerField[kMaxLayers];   // field slot sampled (surfaces); the CT for volumes
-uniform float uLayerIso[kMaxLayers];   // in field units
+const int kLayerCount = CV_LAYER_COUNT;
+const int kLayerKind[kMaxLayers] = int[kMaxLayers](CV_LAYER_KINDS);
+const int kLayerIsFocus[kMaxLayers] = int[kMaxLayers](CV_LAYER_FOCUS);
+const int kLayerField[kMaxLayers] = int[kMaxLayers](CV_LAYER_FIELDS);  // field slot (the CT for volumes)
+const int kFocusSurface = CV_FOCUS_SURFACE;  // the first focus surface layer (proximity's target)
+const bool kHasFocusSurface = CV_HAS_FOCUS_SURFACE != 0;
+
+uniform float uLayerIso[kMaxLayers];  // in field units
 
 // Stored positions: xyz LPS mm, w = distance t from the eye in mm, negative where there is no hit.
 bool isHit(vec4 position) { return position.w >= 0.0; }

@@ -103,16 +103,18 @@ TEST_F(RendererTest, HotspotMovesCompositeOnly) {
     s.focusPoint = phantom.centre;
     draw(s);
     s.radiusMm = 12;
-    draw(s);
     s.contextWeight = 0.3;
-    s.layers[0].shader = render::SurfaceShader::Gooch;
     s.border = 0.9;
+    draw(s);
+    EXPECT_EQ(renderer->passCounts().shading, before.shading) << "the hotspot alone only blends";
+    s.layers[0].shader = render::SurfaceShader::Gooch;
     draw(s);
     s.importance = render::ImportanceMode::ViewDistance;
     draw(s);
     const render::PassCounts after = renderer->passCounts();
     EXPECT_EQ(after.extraction, before.extraction);
     EXPECT_EQ(after.curvature, before.curvature);
+    EXPECT_EQ(after.shading, before.shading + 2) << "a shader or importance change re-shades";
     EXPECT_EQ(after.composite, before.composite + 4);
 }
 

@@ -13,7 +13,7 @@ namespace {
 
 using render::ViewSettings;
 
-TEST(Stages, HotspotRadiusWeightShaderAreCompositeOnly) {
+TEST(Stages, HotspotRadiusWeightBorderAreCompositeOnly) {
     const ViewSettings a = render::skinBonePreset();
     ViewSettings b = a;
     b.hasFocusPoint = true;
@@ -23,14 +23,30 @@ TEST(Stages, HotspotRadiusWeightShaderAreCompositeOnly) {
     b.radiusMm = 77;
     b.contextWeight = 0.1;
     b.border = 0;
+    b.background = {1, 1, 1};
+    EXPECT_EQ(render::invalidatedStages(a, b), render::kStageComposite);
+}
+
+TEST(Stages, ShadersLightAndImportanceReshadeWithoutReextracting) {
+    const ViewSettings a = render::skinBonePreset();
+    const unsigned shade = render::kStageShade | render::kStageComposite;
+    ViewSettings b = a;
+    b.layers[0].shader = render::SurfaceShader::Diffuse;
+    EXPECT_EQ(render::invalidatedStages(a, b), shade);
+    b = a;
+    b.layers[1].color = {1, 0, 0};
+    EXPECT_EQ(render::invalidatedStages(a, b), shade);
+    b = a;
+    b.lightOffsetMm = {10, 0, 0};
+    b.ambient = 0.5;
+    EXPECT_EQ(render::invalidatedStages(a, b), shade);
+    b = a;
     b.distanceScaleMm = 3;
     b.importance = render::ImportanceMode::ViewDistance;
-    EXPECT_EQ(render::invalidatedStages(a, b), render::kStageComposite);
+    EXPECT_EQ(render::invalidatedStages(a, b), shade);
     b = a;
-    b.layers[0].shader = render::SurfaceShader::Diffuse;
-    b.layers[1].color = {1, 0, 0};
-    b.lightOffsetMm = {10, 0, 0};
-    EXPECT_EQ(render::invalidatedStages(a, b), render::kStageComposite);
+    b.maxProximityMm = 12;
+    EXPECT_EQ(render::invalidatedStages(a, b), shade | render::kStageProximity);
 }
 
 TEST(Stages, CameraAndLayerDefinitionsReextract) {
