@@ -45,6 +45,45 @@ private:
     std::chrono::steady_clock::time_point start_;
 };
 
+// A rectangle of pixels in GL's convention (origin bottom-left), half-open.
+struct PixelRect {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    PixelRect united(const PixelRect& o) const {
+        return {std::min(x0, o.x0), std::min(y0, o.y0), std::max(x1, o.x1), std::max(y1, o.y1)};
+    }
+};
+
+// The pixels where the hotspot (focus point c, radius r mm) can change the composite: the
+// projection of the cube about its sphere, two pixels wider. Outside it every context hit lies
+// beyond the sphere (alpha 1, no border), whatever c. Empty optional: the eye is at or inside
+// the cube, so possibly every pixel.
+std::optional<PixelRect> hotspotFootprint(const CameraFrame& cam, Vec3 c, double r, int w, int h) {
+    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+    for (int corner = 0; corner < 8; ++corner) {
+        const Vec3 p = c + cam.right * ((corner & 1) ? r : -r) + cam.up * ((corner & 2) ? r : -r) +
+                       cam.forward * ((corner & 4) ? r : -r);
+        if (dot(p - cam.eye, cam.forward) < 1.0) return std::nullopt;
+        const auto px = cam.project(p, w, h);
+        if (!px) return std::nullopt;
+        x0 = std::min(x0, (*px)[0]);
+        x1 = std::max(x1, (*px)[0]);
+        y0 = std::min(y0, (*px)[1]);
+        y1 = std::max(y1, (*px)[1]);
+    }
+    // Top-left pixel coordinates to GL rows, clamped to the image.
+    auto clampTo = [](double v, int hi) { return int(std::clamp(v, 0.0, double(hi))); };
+    return PixelRect{clampTo(std::floor(x0) - 2, w), clampTo(std::floor(h - y1) - 2, h), clampTo(std::ceil(x1) + 2, w),
+                     clampTo(std::ceil(h - y0) + 2, h)};
+}
+
+// True when b differs from a only in where the hotspot is or how large.
+bool onlyHotspotMoved(const ViewSettings& a, const ViewSettings& b) {
+    ViewSettings moved = b;
+    moved.focusPoint = a.focusPoint;
+    moved.radiusMm = a.radiusMm;
+    return invalidatedStages(a, moved) == kStageNone;
+}
+
 void requireGl45() {
     GLint major = 0, minor = 0, units = 0;
     glGetIntegerv(GL_MAJOR_VERSION, &major);
@@ -82,8 +121,17 @@ struct Renderer::Impl {
     bool timing = false;
     PassCounts counts;
     PassTimings timings;
-    std::unique_ptr<OffscreenTarget> scaled;  // for frames shown at another size
-    int scaledWidth = 0, scaledHeight = 0;
+    // The composited frame, kept: a hotspot move re-composites only the pixels it can change
+    // (hotspotFootprint) and the whole frame is copied out. fullComposite: it must be redone.
+    std::unique_ptr<OffscreenTarget> frame;
+    int frameWidth = 0, frameHeight = 0;
+    bool fullComposite = true;
+    std::optional<PixelRect> hotspotRegion;  // what the hotspot changes since the last composite need
+
+    std::optional<PixelRect> footprint(const ViewSettings& s) const {
+        return hotspotFootprint(makeCamera(s.camera, volume->grid(), width, height), s.focusPoint,
+                                std::max(s.radiusMm, 1e-3), width, height);
+    }
 
     bool needsProximity() const {
         return settings.importance == ImportanceMode::Distance && plan.focusSurface >= 0;
@@ -109,6 +157,7 @@ struct Renderer::Impl {
             normals.run(slots, cam, plan, targets);
             mesh.run(meshes, cam, plan, targets);
             ++counts.extraction;
+            fullComposite = true;
             ++counts.normals;
             ++counts.mesh;
             dirty &= ~kStageExtraction;
@@ -131,6 +180,7 @@ struct Renderer::Impl {
             shade.run(cam, settings, plan, targets);
             ++counts.shading;
             dirty &= ~kStageShade;
+            fullComposite = true;
         }
     }
 
@@ -197,9 +247,23 @@ void Renderer::setSettings(const ViewSettings& s) {
         if (l.source == LayerSource::Mesh && !hasMesh(l.dataKey()))
             throw UsageError("mesh layer \"" + l.meshPath + "\" has not been loaded");
     }
-    impl_->dirty |= invalidatedStages(impl_->settings, s);
-    impl_->settings = s;
-    impl_->plan = std::move(plan);
+    Impl& d = *impl_;
+    const unsigned stages = invalidatedStages(d.settings, s);
+    if (stages == kStageComposite && d.volume && onlyHotspotMoved(d.settings, s)) {
+        if (s.hasFocusPoint) {
+            const auto before = d.footprint(d.settings), after = d.footprint(s);
+            if (before && after)
+                d.hotspotRegion = d.hotspotRegion ? d.hotspotRegion->united(before->united(*after))
+                                                  : before->united(*after);
+            else
+                d.fullComposite = true;
+        }
+    } else if (stages != kStageNone) {
+        d.fullComposite = true;
+    }
+    d.dirty |= stages;
+    d.settings = s;
+    d.plan = std::move(plan);
 }
 
 const ViewSettings& Renderer::settings() const { return impl_->settings; }
@@ -214,40 +278,45 @@ void Renderer::setViewport(int width, int height) {
 int Renderer::width() const { return impl_->width; }
 int Renderer::height() const { return impl_->height; }
 
-void Renderer::render(unsigned framebuffer) {
+void Renderer::render(unsigned framebuffer) { render(framebuffer, impl_->width, impl_->height); }
+
+void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
     gl::SavedFramebufferState saved;
     Impl& d = *impl_;
+    d.timings = {};
     if (!d.volume || d.settings.layers.empty()) {
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
-        glViewport(0, 0, d.width, d.height);
+        glViewport(0, 0, outputWidth, outputHeight);
         const float a = d.settings.transparentBackground ? 0.0f : 1.0f;
         glClearColor(d.settings.background[0] * a, d.settings.background[1] * a,
                      d.settings.background[2] * a, a);
         glClear(GL_COLOR_BUFFER_BIT);
+        d.fullComposite = true;
         return;
     }
-    d.timings = {};
     d.updateLayers(d.needsProximity(), true);
     PassTimer timer(d.timing, d.timings.compositeMs);
-    d.composite.run(camera(), d.settings, d.plan, d.targets, framebuffer);
-    ++d.counts.composite;
+    if (!d.frame || d.frameWidth != d.width || d.frameHeight != d.height) {
+        d.frame = std::make_unique<OffscreenTarget>(d.width, d.height);
+        d.frameWidth = d.width;
+        d.frameHeight = d.height;
+        d.fullComposite = true;
+    }
+    if (d.fullComposite || d.hotspotRegion || (d.dirty & kStageComposite)) {
+        std::optional<std::array<int, 4>> region;
+        if (!d.fullComposite && d.hotspotRegion) {
+            const PixelRect& r = *d.hotspotRegion;
+            region = std::array<int, 4>{r.x0, r.y0, std::max(r.x1 - r.x0, 0), std::max(r.y1 - r.y0, 0)};
+        }
+        d.composite.run(camera(), d.settings, d.plan, d.targets, d.frame->framebuffer(), region);
+        ++d.counts.composite;
+    }
+    d.fullComposite = false;
+    d.hotspotRegion.reset();
     d.dirty &= ~kStageComposite;
-}
-
-void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
-    Impl& d = *impl_;
-    if (outputWidth == d.width && outputHeight == d.height) {
-        render(framebuffer);
-        return;
-    }
-    if (!d.scaled || d.scaledWidth != d.width || d.scaledHeight != d.height) {
-        d.scaled = std::make_unique<OffscreenTarget>(d.width, d.height);
-        d.scaledWidth = d.width;
-        d.scaledHeight = d.height;
-    }
-    render(d.scaled->framebuffer());
-    glBlitNamedFramebuffer(d.scaled->framebuffer(), framebuffer, 0, 0, d.width, d.height, 0, 0, outputWidth,
-                           outputHeight, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    glBlitNamedFramebuffer(d.frame->framebuffer(), framebuffer, 0, 0, d.width, d.height, 0, 0, outputWidth,
+                           outputHeight, GL_COLOR_BUFFER_BIT,
+                           outputWidth == d.width && outputHeight == d.height ? GL_NEAREST : GL_LINEAR);
 }
 
 RgbaImage Renderer::renderImage() {

@@ -77,7 +77,9 @@ public:
     int width() const;
     int height() const;
 
-    // Runs the dirty stages and composites into `framebuffer` (a GL framebuffer name).
+    // Runs the dirty stages, composites into the renderer's own frame and copies that into
+    // `framebuffer` (a GL framebuffer name). The frame is kept: after a change of the hotspot
+    // alone only the pixels its sphere covers, before and after, are composited again.
     void render(unsigned framebuffer);
     // The same, shown at outputWidth x outputHeight pixels of `framebuffer`: when that differs from
     // the viewport (a reduced resolution while the camera moves) the frame is scaled up linearly.

@@ -62,17 +62,24 @@ void FullscreenPass::drawForImageStores(const gl::ShaderProgram& program, int wi
                     GL_TEXTURE_UPDATE_BARRIER_BIT);
 }
 
-void FullscreenPass::drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width, int height) const {
+void FullscreenPass::drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width, int height,
+                              const std::optional<std::array<int, 4>>& scissor) const {
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
     glViewport(0, 0, width, height);
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
-    glDisable(GL_SCISSOR_TEST);
     glDisable(GL_CULL_FACE);
+    if (scissor) {
+        glEnable(GL_SCISSOR_TEST);
+        glScissor((*scissor)[0], (*scissor)[1], (*scissor)[2], (*scissor)[3]);
+    } else {
+        glDisable(GL_SCISSOR_TEST);
+    }
     program.use();
     glBindVertexArray(vao_.id());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindVertexArray(0);
+    glDisable(GL_SCISSOR_TEST);
 }
 
 }  // namespace cv::render

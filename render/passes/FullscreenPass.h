@@ -4,7 +4,9 @@
 // shaderDefines) on first use and kept, so a plan seen before costs no compile.
 #pragma once
 
+#include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,7 +38,10 @@ protected:
     virtual std::string defines(const ViewSettings& settings, const LayerPlan& plan) const;
     // The pass's program built with `defines`. Throws GraphicsError when it does not compile.
     const gl::ShaderProgram& program(const std::string& defines);
-    void drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width, int height) const;
+    // Draws over width x height pixels of `framebuffer`; only inside `scissor` (x, y, w, h, GL's
+    // origin bottom-left) when given.
+    void drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width, int height,
+                  const std::optional<std::array<int, 4>>& scissor = std::nullopt) const;
     // Draws over width x height pixels into a framebuffer without attachments: the program writes
     // its results with image stores. A memory barrier makes them visible to later passes.
     void drawForImageStores(const gl::ShaderProgram& program, int width, int height);

@@ -236,7 +236,7 @@ void setBackground(const gl::ShaderProgram& p, const ViewSettings& s) {
 }  // namespace
 
 void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
-                        const LayerTargets& t, GLuint framebuffer) {
+                        const LayerTargets& t, GLuint framebuffer, const std::optional<std::array<int, 4>>& region) {
     if (s.debugView != DebugView::Off) {
         debug_.run(s, plan, t, framebuffer);
         return;
@@ -250,7 +250,7 @@ void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const 
     p.set("uContextWeight", float(s.contextWeight));
     p.set("uBorder", float(s.border));
     setBackground(p, s);
-    drawInto(p, framebuffer, t.width, t.height);
+    drawInto(p, framebuffer, t.width, t.height, region);
 }
 
 void CompositePass::DebugViewPass::run(const ViewSettings& s, const LayerPlan& plan, const LayerTargets& t,

@@ -105,9 +105,11 @@ private:
 class CompositePass : public FullscreenPass {
 public:
     CompositePass() : FullscreenPass("composite.frag") {}
-    // Draws the final premultiplied RGBA image into `framebuffer` over the targets' size.
+    // Draws the final premultiplied RGBA image into `framebuffer` over the targets' size, or only
+    // into `region` (x, y, w, h, origin bottom-left) of it.
     void run(const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
-             const LayerTargets& targets, GLuint framebuffer);
+             const LayerTargets& targets, GLuint framebuffer,
+             const std::optional<std::array<int, 4>>& region = std::nullopt);
 
 private:
     class DebugViewPass : public FullscreenPass {

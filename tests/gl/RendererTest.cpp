@@ -4,6 +4,8 @@
 
 #include <epoxy/gl.h>
 
+#include <tuple>
+
 #include "GlTestEnvironment.h"
 #include "Phantom.h"
 #include "render/OffscreenTarget.h"
@@ -116,6 +118,36 @@ TEST_F(RendererTest, HotspotMovesCompositeOnly) {
     EXPECT_EQ(after.curvature, before.curvature);
     EXPECT_EQ(after.shading, before.shading + 2) << "a shader or importance change re-shades";
     EXPECT_EQ(after.composite, before.composite + 4);
+}
+
+TEST_F(RendererTest, HotspotMovesRecompositeTheirFootprintAndMatchAWholeFrame) {
+    // The renderer keeps its frame and re-composites only where the hotspot's sphere was and is;
+    // the result must be the frame a fresh renderer composites whole.
+    render::ViewSettings s = phantomSettings();
+    s.hasFocusPoint = true;
+    s.focusPoint = *renderer->focusHitAt(kW / 2, kH / 2);
+    const render::RgbaImage first = draw(s);
+    for (const auto& [x, y, radius] : {std::tuple{kW / 2 + 12, kH / 2, 10.0}, {kW / 2 - 10, kH / 2 + 8, 14.0},
+                                       {kW / 2 - 6, kH / 2 - 9, 8.0}}) {
+        const auto hit = renderer->focusHitAt(x, y);
+        ASSERT_TRUE(hit.has_value());
+        s.focusPoint = *hit;
+        s.radiusMm = radius;
+        draw(s);
+    }
+    const render::RgbaImage kept = target->read();
+    EXPECT_NE(kept.pixels, first.pixels) << "the hotspot moved";
+
+    render::Renderer fresh;
+    fresh.setVolume(phantom.volume);
+    fresh.setViewport(kW, kH);
+    fresh.setSettings(s);
+    render::OffscreenTarget whole(kW, kH);
+    fresh.render(whole.framebuffer());
+    const render::RgbaImage expected = whole.read();
+    int differing = 0;
+    for (std::size_t i = 0; i < expected.pixels.size(); ++i) differing += expected.pixels[i] != kept.pixels[i];
+    EXPECT_EQ(differing, 0) << "bytes that differ from a whole composite";
 }
 
 TEST_F(RendererTest, CameraAndIsoChangesReextract) {
