@@ -19,7 +19,7 @@ find_package(VTK COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOp
              RenderingVolumeOpenGL2 OPTIONAL_COMPONENTS RenderingUI)
 if(TARGET VTK::RenderingVolumeOpenGL2)
     add_executable(vtk-peer vtk_peer.cpp)
-    target_link_libraries(vtk-peer PRIVATE cv_bench_volume VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore
+    target_link_libraries(vtk-peer PRIVATE cv_bench_volume cv_render VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore
                           VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2
                           nlohmann_json::nlohmann_json)
     vtk_module_autoinit(TARGETS vtk-peer MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)

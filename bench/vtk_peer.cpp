@@ -1,7 +1,8 @@
 // The peer: VTK's vtkGPUVolumeRayCastMapper in isosurface blend mode on the same volumes,
 // viewport, iso-values and GL implementation (VTK's X window; run under Xvfb without a display),
 // sample distance equal to ClearView's (half the smallest voxel spacing). Non-Qt VTK modules only.
-// Prints median frame times of an orbit about the patient's long axis; JSON to argv[1].
+// The camera is ClearView's (render/Camera.h). Prints median frame times of the same orbit about
+// the patient's long axis as clearview-bench; JSON to argv[1].
 #include <vtkCamera.h>
 #include <vtkColorTransferFunction.h>
 #include <vtkContourValues.h>
@@ -18,6 +19,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <vector>
@@ -25,6 +27,7 @@
 #include <nlohmann/json.hpp>
 
 #include "BenchVolume.h"
+#include "render/Camera.h"
 
 int main(int argc, char** argv) {
     const std::string out = argc > 1 ? argv[1] : "bench-vtk.json";
@@ -74,19 +77,25 @@ int main(int argc, char** argv) {
                     window->SetSize(w, h);
                     window->SetMultiSamples(0);
                     window->AddRenderer(renderer);
-                    // Seen from the front (anterior), patient upright, as ClearView's default view.
+                    // ClearView's own camera for this view and image (render/Camera.h): seen from
+                    // the front, patient upright, the volume fitted to the image, the same
+                    // orbit about the patient's long axis; so both cast the same rays.
                     vtkCamera* cam = renderer->GetActiveCamera();
-                    const cv::Vec3 c = v->grid.centerLps();
-                    cam->SetFocalPoint(c.x, c.y, c.z);
-                    cam->SetPosition(c.x, c.y - 3 * v->grid.diagonalMm(), c.z);
-                    cam->SetViewUp(0, 0, 1);
-                    cam->SetViewAngle(30);
-                    renderer->ResetCameraClippingRange();
+                    auto place = [&](double azimuthDeg) {
+                        cv::render::CameraSettings settings;
+                        settings.azimuthDeg = azimuthDeg;
+                        const cv::render::CameraFrame c = cv::render::makeCamera(settings, v->grid, w, h);
+                        cam->SetPosition(c.eye.x, c.eye.y, c.eye.z);
+                        cam->SetFocalPoint(c.target.x, c.target.y, c.target.z);
+                        cam->SetViewUp(c.up.x, c.up.y, c.up.z);
+                        cam->SetViewAngle(2 * std::atan(c.tanHalfY) * 180 / 3.141592653589793);
+                        renderer->ResetCameraClippingRange();
+                    };
+                    place(0);
                     window->Render();  // warm-up: upload and shader build
                     std::vector<double> times;
-                    for (int f = 0; f < 3; ++f) {
-                        cam->Azimuth(15);
-                        renderer->ResetCameraClippingRange();
+                    for (int f = 1; f <= 5; ++f) {
+                        place(15.0 * f);
                         const auto t0 = std::chrono::steady_clock::now();
                         window->Render();
                         window->WaitForCompletion();
