@@ -63,6 +63,14 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(viewport_, &Viewport::segmentsPrepared, this, [this] { statusBar()->clearMessage(); });
     connect(&watcher_, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::onLoadFinished);
     connect(&scanWatcher_, &QFutureWatcher<ScanResult>::finished, this, &MainWindow::onScanFinished);
+    connect(&surfaceWatcher_, &QFutureWatcher<SurfaceExport>::finished, this, [this] {
+        const SurfaceExport done = surfaceWatcher_.result();
+        if (!done.error.isEmpty()) {
+            showError("Cannot export the surface", done.error);
+            return;
+        }
+        statusBar()->showMessage(QString("Saved %1 (%2 triangles)").arg(done.path).arg(done.triangles), 5000);
+    });
     resize(1200, 800);
 }
 
@@ -70,6 +78,7 @@ MainWindow::~MainWindow() {
     cancelLoading();
     watcher_.waitForFinished();
     scanWatcher_.waitForFinished();
+    surfaceWatcher_.waitForFinished();  // a surface being written is finished, not cut off
 }
 
 void MainWindow::buildMenus() {
@@ -619,17 +628,30 @@ bool MainWindow::exportSurface(const QString& path) {
     for (int i = 0; i < int(layers.size()) && chosen < 0; ++i)
         if (layers[std::size_t(i)].source == render::LayerSource::Segment) chosen = i;
     try {
+        if (isExportingSurface()) throw Error("a surface is still being written; try again when it is saved");
         if (!study_ || !study_->labels || chosen < 0)
             throw Error("no segment layer to export: tick a segment in the list first");
         checkOutputPath(path.toStdString(), study_->inputFolders, true);
-        const std::size_t n = io::writeSurfaceStl(
-            path.toStdString(), seg::smoothedIndicator(*study_->labels, layers[std::size_t(chosen)].segments), true);
-        statusBar()->showMessage(QString("Saved %1 (%2 triangles)").arg(path).arg(n), 5000);
-        return true;
     } catch (const std::exception& e) {
         showError("Cannot export the surface", QString::fromStdString(e.what()));
         return false;
     }
+    // The surface of a large organ takes a second or more: the window stays responsive. The
+    // worker holds the study, so opening another meanwhile is safe; the file appears whole or not.
+    statusBar()->showMessage("Exporting the surface to " + path + "...");
+    surfaceWatcher_.setFuture(
+        QtConcurrent::run([study = study_, segments = layers[std::size_t(chosen)].segments, path]() {
+            SurfaceExport out;
+            out.path = path;
+            try {
+                out.triangles = io::writeSurfaceStl(path.toStdString(),
+                                                    seg::smoothedIndicator(*study->labels, segments), true);
+            } catch (const std::exception& e) {
+                out.error = QString::fromStdString(e.what());
+            }
+            return out;
+        }));
+    return true;
 }
 
 void MainWindow::exportSurfaceDialog() {

@@ -35,6 +35,13 @@ struct ScanResult {
     bool cancelled = false;
 };
 
+// The outcome of a background surface export.
+struct SurfaceExport {
+    QString path;
+    std::size_t triangles = 0;
+    QString error;  // empty on success
+};
+
 // The outcome of a background load: QtConcurrent does not carry our exceptions across threads.
 struct LoadResult {
     std::shared_ptr<Study> study;
@@ -65,8 +72,11 @@ public:
                      const AnnotationOptions& annotations = {false, false, false});
     // The view as a DICOM Secondary Capture filed into the source study; false with a dialog.
     bool exportSecondaryCapture(const QString& path);
-    // Writes the selected (or else the first) segment layer's surface as STL in LPS mm.
+    // Starts writing the selected (or else the first) segment layer's surface as STL in LPS mm
+    // on a worker thread (the status bar says when it is saved; a dialog if it fails). False,
+    // with a dialog, when there is nothing to export or the path is refused.
     bool exportSurface(const QString& path);
+    bool isExportingSurface() const { return surfaceWatcher_.isRunning(); }
     // Applies a built-in preset ("skin-bone", "organs", "vessels") or a preset file; dialog on error.
     bool applyPreset(const QString& idOrPath);
     bool isLoading() const;
@@ -119,6 +129,7 @@ private:
     std::shared_ptr<Study> study_;
     QFutureWatcher<LoadResult> watcher_;
     QFutureWatcher<ScanResult> scanWatcher_;
+    QFutureWatcher<SurfaceExport> surfaceWatcher_;
     QString scanFolder_;
     SeriesBrowser* browser_ = nullptr;
     std::shared_ptr<std::atomic<bool>> cancelFlag_;

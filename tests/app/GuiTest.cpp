@@ -4,6 +4,7 @@
 
 #include <QApplication>
 #include <QSignalSpy>
+#include <QStatusBar>
 #include <QSurfaceFormat>
 #include <QTest>
 
@@ -350,6 +351,11 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     const QString stl = QString::fromStdString(test::outputDir()) + "/gui-liver.stl";
     QFile::remove(stl);
     EXPECT_TRUE(window->exportSurface(stl)) << window->lastError().toStdString();
+    EXPECT_TRUE(window->isExportingSurface()) << "the surface is written on a worker thread";
+    EXPECT_TRUE(waitFor([&] { return !window->isExportingSurface(); }, 30000));
+    QTest::qWait(50);  // the finished signal reaches the window
+    EXPECT_TRUE(window->statusBar()->currentMessage().contains("triangles"))
+        << window->statusBar()->currentMessage().toStdString();
     EXPECT_GT(QFile(stl).size(), 10000);
     liver->setCheckState(Qt::Unchecked);
     EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);

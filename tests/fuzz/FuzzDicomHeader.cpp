@@ -6,10 +6,9 @@
 #include <cstring>
 #include <vector>
 
+#include "fuzz/AssembleSlices.h"
 #include "fuzz/DicomFuzzFile.h"
 #include "io/DicomHeaders.h"
-#include "io/SliceGeometry.h"
-#include "io/data/Error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string file = cv::fuzz::writeInput(data, size, ".dcm");
@@ -30,15 +29,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
         s.position = p->position + n * (spacing * k);
         slices.push_back(s);
     }
-    try {
-        const auto order = cv::io::sortSlices(slices, "fuzz");
-        std::vector<cv::io::SlicePlacement> sorted;
-        for (std::size_t k : order) sorted.push_back(slices[k]);
-        (void)cv::io::surveySlices(sorted);
-        const int columns = 3, rows = 2;
-        std::vector<int16_t> stack(sorted.size() * columns * rows, 7);
-        (void)cv::io::resampleSlices(sorted, stack, columns, rows);
-    } catch (const cv::InputError&) {
-    }
+    cv::fuzz::assembleTinySeries(slices, 3, 2, 7);
     return 0;
 }

@@ -1,13 +1,11 @@
 // libFuzzer target: series assembly from DICOM slice headers (positions, orientations, spacings),
 // as io/SliceGeometry does it before any voxel is read. Bytes become up to 12 slices of doubles.
-#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <vector>
 
-#include "io/SliceGeometry.h"
-#include "io/data/Error.h"
+#include "fuzz/AssembleSlices.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     constexpr std::size_t kPerSlice = 11 * sizeof(double);
@@ -23,17 +21,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
         p.rowSpacing = v[10];
         slices.push_back(p);
     }
-    if (slices.empty()) return 0;
-    try {
-        const std::vector<std::size_t> order = cv::io::sortSlices(slices, "fuzz");
-        std::vector<cv::io::SlicePlacement> sorted;
-        for (std::size_t k : order) sorted.push_back(slices[k]);
-        (void)cv::io::surveySlices(sorted);
-        // Small slices keep each run fast; the resampler refuses grids it cannot hold.
-        const int columns = 4, rows = 3;
-        std::vector<int16_t> stack(sorted.size() * columns * rows, 100);
-        (void)cv::io::resampleSlices(sorted, stack, columns, rows);
-    } catch (const cv::InputError&) {
-    }
+    if (!slices.empty()) cv::fuzz::assembleTinySeries(slices, 4, 3, 100);
     return 0;
 }
