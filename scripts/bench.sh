@@ -16,7 +16,8 @@ if [ -x "$build/bench/vtk-peer" ]; then
     else xvfb-run -a -s "-screen 0 1920x1280x24" "$build/bench/vtk-peer" "$build/bench-vtk.json"; fi
     python3 - "$build/bench-clearview.json" "$build/bench-vtk.json" <<'PY'
 import json, sys
-ours = json.load(open(sys.argv[1]))["frames"]
+report = json.load(open(sys.argv[1]))
+ours = report["frames"]
 vtk = {(f["volume"], f["width"], f["isos"]): f["frame_ms"] for f in json.load(open(sys.argv[2]))["frames"]}
 print(f"{'volume':10} {'size':>10} {'layers':>6} {'camera':>10} {'hotspot':>9} {'VTK 2-iso':>10} {'cam/VTK':>8} {'hot/cam':>8}")
 for f in ours:
@@ -24,5 +25,17 @@ for f in ours:
     ratio = f"{f['camera_ms'] / v:8.3f}" if v else "       -"
     print(f"{f['volume']:10} {f['width']:>4}x{f['height']:<5} {f['layers']:>6} {f['camera_ms']:10.1f} "
           f"{f['hotspot_ms']:9.2f} {v or 0:10.1f} {ratio} {f['hotspot_ms'] / f['camera_ms']:8.3f}")
+# The three targets of issue 6, on the 512^3 CT at 800x600 with skin context + bone focus.
+main = next(f for f in ours if f["volume"] == "512^3" and f["width"] == 800 and f["layers"] == 2)
+peer = vtk.get(("512^3", 800, 2))
+def verdict(ok): return "holds" if ok else "MISSED"
+if peer:
+    r = main["camera_ms"] / peer
+    print(f"camera move / VTK two-iso frame: {r:.3f} (target <= 0.1): {verdict(r <= 0.1)}")
+r = main["camera_ms"] / main["hotspot_ms"]
+print(f"camera move / hotspot move: {r:.0f} (target >= 50): {verdict(r >= 50)}")
+a, b = report["compositing_512_ms"], report["compositing_64_ms"]
+d = abs(a - b) / max(a, b)
+print(f"compositing 512^3 {a:.2f} ms, 64^3 {b:.2f} ms: differ by {100 * d:.0f} % (target < 20 %): {verdict(d < 0.2)}")
 PY
 fi
