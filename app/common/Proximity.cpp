@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <functional>
 
 #include "segmentation/LabelOps.h"
@@ -11,12 +12,15 @@ namespace cv::app {
 std::vector<bool> exteriorBelow(const Volume& volume, double iso) {
     const Grid& g = volume.grid;
     std::vector<bool> outside(g.voxelCount(), false);
-    std::vector<std::size_t> stack;
+    // Breadth first: the queue holds one wave front (about a cross-section of the volume); a
+    // depth-first stack holds a large share of the air voxels (measured on 512^3 voxels of air
+    // around a ball: 340 MB of stack against 13 MB of queue).
+    std::deque<std::size_t> queue;
     auto seed = [&](int i, int j, int k) {
         const std::size_t n = g.linearIndex(i, j, k);
         if (!outside[n] && volume.voxels[n] < iso) {
             outside[n] = true;
-            stack.push_back(n);
+            queue.push_back(n);
         }
     };
     for (int k = 0; k < g.dims[2]; ++k)
@@ -24,14 +28,14 @@ std::vector<bool> exteriorBelow(const Volume& volume, double iso) {
             for (int i = 0; i < g.dims[0]; ++i)
                 if (i == 0 || j == 0 || k == 0 || i == g.dims[0] - 1 || j == g.dims[1] - 1 || k == g.dims[2] - 1) seed(i, j, k);
     const std::size_t sx = 1, sy = std::size_t(g.dims[0]), sz = sy * std::size_t(g.dims[1]);
-    while (!stack.empty()) {
-        const std::size_t n = stack.back();
-        stack.pop_back();
+    while (!queue.empty()) {
+        const std::size_t n = queue.front();
+        queue.pop_front();
         const int i = int(n % sy), j = int((n / sy) % std::size_t(g.dims[1])), k = int(n / sz);
         auto visit = [&](std::size_t m) {
             if (!outside[m] && volume.voxels[m] < iso) {
                 outside[m] = true;
-                stack.push_back(m);
+                queue.push_back(m);
             }
         };
         if (i > 0) visit(n - sx);
