@@ -1,5 +1,6 @@
-// ClearView's benchmark: camera-move frames (extraction + compositing) and hotspot-move frames
-// (compositing only) at 800x600 and 1600x1200 with 2 and 3 layers, on a 512^3 CT, the same CT at
+// ClearView's benchmark: camera-move frames (every pass) and hotspot-move frames (compositing only,
+// of the pixels the hotspot's sphere covers; and for comparison compositing every pixel) at
+// 800x600 and 1600x1200 with 2 and 3 layers, on a 512^3 CT, the same CT at
 // 64^3 (compositing must not depend on the volume) and the GE head series; then a 512x512x2000 CT
 // uploaded and rendered. Series loading is bench/load_bench.cpp. Prints a table and writes JSON
 // (argv[1], default bench-clearview.json). Figures are medians.
@@ -81,7 +82,7 @@ int main(int argc, char** argv) {
                     r.setSettings(s);
                     r.render(target.framebuffer());  // warm-up: shader variants compile on first use
                     r.setTimingEnabled(true);
-                    std::vector<double> camera, hotspot, extraction, curvature;
+                    std::vector<double> camera, hotspot, whole, extraction, curvature;
                     for (int f = 1; f <= 5; ++f) {
                         s.camera.azimuthDeg = 15.0 * f;  // orbit about the patient's long axis
                         r.setSettings(s);
@@ -97,13 +98,24 @@ int main(int argc, char** argv) {
                         r.render(target.framebuffer());
                         hotspot.push_back(r.lastTimings().compositeMs);
                     }
+                    // Compositing every pixel (a change of the border strength redoes the whole
+                    // frame; a hotspot move redoes only the pixels its sphere covers).
+                    const double border = s.border;
+                    for (int m = 0; m < 10; ++m) {
+                        s.border = border + 0.01 * (m % 2 + 1);
+                        r.setSettings(s);
+                        r.render(target.framebuffer());
+                        whole.push_back(r.lastTimings().compositeMs);
+                    }
+                    s.border = border;
                     r.setTimingEnabled(false);
-                    const double c = median(camera), hs = median(hotspot);
-                    std::printf("%-18s %4dx%-5d %6d %12.1f %12.2f %8.1f   (extraction %.0f, curvature %.0f)\n", name,
-                                w, h, n, c, hs, c / hs, median(extraction), median(curvature));
+                    const double c = median(camera), hs = median(hotspot), all = median(whole);
+                    std::printf("%-18s %4dx%-5d %6d %12.1f %12.2f %8.1f   (extraction %.0f, curvature %.0f; "
+                                "whole-frame composite %.2f ms)\n",
+                                name, w, h, n, c, hs, c / hs, median(extraction), median(curvature), all);
                     report.push_back({{"volume", name}, {"width", w}, {"height", h}, {"layers", n},
-                                      {"camera_ms", c}, {"hotspot_ms", hs}, {"extraction_ms", median(extraction)},
-                                      {"curvature_ms", median(curvature)}});
+                                      {"camera_ms", c}, {"hotspot_ms", hs}, {"whole_composite_ms", all},
+                                      {"extraction_ms", median(extraction)}, {"curvature_ms", median(curvature)}});
                 }
         }
         // Compositing against the volume's size, same viewport and layers.

@@ -157,10 +157,10 @@ struct Renderer::Impl {
             normals.run(slots, cam, plan, targets);
             mesh.run(meshes, cam, plan, targets);
             ++counts.extraction;
-            fullComposite = true;
             ++counts.normals;
             ++counts.mesh;
             dirty &= ~kStageExtraction;
+            fullComposite = true;
         }
         if (dirty & kStageCurvature) {
             PassTimer timer(timing, timings.curvatureMs);
@@ -314,6 +314,7 @@ void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
     d.fullComposite = false;
     d.hotspotRegion.reset();
     d.dirty &= ~kStageComposite;
+    glDisable(GL_SCISSOR_TEST);  // the caller's scissor must not crop the copy
     glBlitNamedFramebuffer(d.frame->framebuffer(), framebuffer, 0, 0, d.width, d.height, 0, 0, outputWidth,
                            outputHeight, GL_COLOR_BUFFER_BIT,
                            outputWidth == d.width && outputHeight == d.height ? GL_NEAREST : GL_LINEAR);

@@ -13,7 +13,8 @@ build=${1:-build/release}
 "$build/bench/clearview-bench" "$build/bench-clearview.json"
 if [ -x "$build/bench/vtk-peer" ]; then
     if [ -n "${DISPLAY:-}" ]; then "$build/bench/vtk-peer" "$build/bench-vtk.json"
-    else xvfb-run -a -s "-screen 0 1920x1280x24" "$build/bench/vtk-peer" "$build/bench-vtk.json"; fi
+    # -noreset: Xvfb must not reset between VTK windows (one closes, the next connects).
+    else xvfb-run -a -s "-screen 0 1920x1280x24 -noreset" "$build/bench/vtk-peer" "$build/bench-vtk.json"; fi
     python3 - "$build/bench-clearview.json" "$build/bench-vtk.json" <<'PY'
 import json, sys
 report = json.load(open(sys.argv[1]))
@@ -34,6 +35,9 @@ if peer:
     print(f"camera move / VTK two-iso frame: {r:.3f} (target <= 0.1): {verdict(r <= 0.1)}")
 r = main["camera_ms"] / main["hotspot_ms"]
 print(f"camera move / hotspot move: {r:.0f} (target >= 50): {verdict(r >= 50)}")
+r = main["camera_ms"] / main["whole_composite_ms"]
+print(f"  (a hotspot move re-composites the pixels its sphere covers; compositing every pixel: "
+      f"{main['whole_composite_ms']:.2f} ms, 1/{r:.0f} of a camera move)")
 a, b = report["compositing_512_ms"], report["compositing_64_ms"]
 d = abs(a - b) / max(a, b)
 print(f"compositing 512^3 {a:.2f} ms, 64^3 {b:.2f} ms: differ by {100 * d:.0f} % (target < 20 %): {verdict(d < 0.2)}")
