@@ -41,46 +41,55 @@ vec2 intersectHull(int f) {
 }
 
 // First t in [ta, tb] where field f reaches iso; -1 if none.
-// The march only brackets the crossing; the bisection runs once, after the loop: a GPU (and
-// llvmpipe's SIMD lanes) executes a branch inside a loop for every lane whenever one lane takes
-// it, so six refinement samples inside the loop cost six samples per step (measured: 3x slower).
+// Shaped for SIMD lanes (a GPU's, or llvmpipe's, which runs both sides of every branch with lanes
+// masked): each step takes exactly one sample, after either a jump over an empty brick or a step
+// of dt, so no lane's sample is wasted; the march only brackets the crossing and the bisection
+// runs once, after the loop (inside it, its six samples cost every lane six samples a step:
+// measured 3x slower).
 float marchSurface(int f, float iso, float ta, float tb) {
     vec3 o = lpsToFieldIndex(f, gEye);
     vec3 d = lpsDirToFieldIndex(f, gDir);
     float dt = uStepVoxels / max(max(abs(d.x), abs(d.y)), abs(d.z));
-    vec3 safe = mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
-    // Bricks partition index space into cells [8b - 0.5, 8b + 7.5); the side a ray leaves by.
-    vec3 exitSide = mix(vec3(0.0), vec3(kBrick), greaterThan(d, vec3(0.0))) - 0.5;
+    vec3 invD = 1.0 / mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
+    // The ray in brick units (bricks partition index space into cells [8b - 0.5, 8b + 7.5)), the
+    // side it leaves a brick by, and the ray in texture coordinates.
+    vec3 oBrick = (o + 0.5) / kBrick, dBrick = d / kBrick;
+    vec3 exitSide = mix(vec3(0.0), vec3(kBrick), greaterThan(d, vec3(0.0))) - 0.5 - o;
+    vec3 oTex = (o + 0.5) / uFieldDims[f], dTex = d / uFieldDims[f];
+    ivec3 lastBrick = textureSize(uBricks[f], 0) - 1;
+
     float tPrev = ta;  // last point known to lie below iso
     float t = ta;
+    float v = texture(uFields[f], oTex + t * dTex).r * uFieldScale[f];
     bool found = false;
     for (int guard = 0; guard < 100000; ++guard) {
-        if (uSkipEmpty != 0) {
-            ivec3 b = ivec3(floor((o + t * d + 0.5) / kBrick));
-            if (brickMax(f, b) < iso) {
-                vec3 tAxis = (vec3(b) * kBrick + exitSide - o) / safe;
-                float tExit = min(min(tAxis.x, tAxis.y), tAxis.z);
-                if (tExit > t) {
-                    if (tExit >= tb) break;  // empty up to the end
-                    tPrev = tExit;           // still inside the brick: below iso
-                    t = tExit + 1e-3;
-                    continue;
-                }
-            }
-        }
-        if (fieldAtIndex(f, o + t * d) >= iso) {
+        if (v >= iso) {
             found = true;
             break;
         }
         if (t >= tb) break;
-        tPrev = t;
-        t = min(t + dt, tb);
+        float prev = t, next = min(t + dt, tb);
+        if (uSkipEmpty != 0) {
+            ivec3 b = ivec3(floor(oBrick + t * dBrick));
+            if (texelFetch(uBricks[f], clamp(b, ivec3(0), lastBrick), 0).r < iso) {
+                vec3 tAxis = (vec3(b) * kBrick + exitSide) * invD;
+                float tExit = min(min(tAxis.x, tAxis.y), tAxis.z);
+                if (tExit >= tb) break;  // empty up to the end
+                if (tExit > t) {
+                    prev = tExit;  // still inside the brick: below iso
+                    next = min(tExit + 1e-3, tb);
+                }
+            }
+        }
+        tPrev = prev;
+        t = next;
+        v = texture(uFields[f], oTex + t * dTex).r * uFieldScale[f];
     }
     if (!found) return -1.0;
     float a = tPrev, b = t;
     for (int n = 0; n < 6; ++n) {
         float m = 0.5 * (a + b);
-        if (fieldAtIndex(f, o + m * d) >= iso) b = m; else a = m;
+        if (texture(uFields[f], oTex + m * dTex).r * uFieldScale[f] >= iso) b = m; else a = m;
     }
     return b;
 }

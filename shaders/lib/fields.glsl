@@ -10,7 +10,7 @@ const float kBrick = 8.0;
 
 // Indexed only by dynamically uniform values (a layer's field slot), as GLSL requires.
 uniform sampler3D uFields[kMaxFields];
-uniform sampler3D uBricks[kMaxFields];
+uniform sampler3D uBricks[kMaxFields];  // texel b: the highest value in brick b, field units
 uniform mat4 uFieldLpsToIndex[kMaxFields];  // affine LPS mm -> index
 uniform mat3 uFieldGradToLps[kMaxFields];   // (D diag(spacing))^-T: index gradient -> LPS gradient
 uniform vec3 uFieldDims[kMaxFields];
@@ -18,11 +18,6 @@ uniform float uFieldScale[kMaxFields];
 
 float fieldAtIndex(int f, vec3 idx) {
     return texture(uFields[f], (idx + 0.5) / uFieldDims[f]).r * uFieldScale[f];
-}
-
-// The highest field value anywhere in brick b (in field units).
-float brickMax(int f, ivec3 b) {
-    return texelFetch(uBricks[f], clamp(b, ivec3(0), textureSize(uBricks[f], 0) - 1), 0).r;
 }
 
 vec3 lpsToFieldIndex(int f, vec3 lps) { return (uFieldLpsToIndex[f] * vec4(lps, 1.0)).xyz; }
