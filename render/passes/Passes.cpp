@@ -18,6 +18,12 @@ void bindInput(const gl::ShaderProgram& p, const char* name, const gl::Texture& 
     p.set(name, unit);
 }
 
+void setBackground(const gl::ShaderProgram& p, const ViewSettings& s) {
+    const float a = s.transparentBackground ? 0.0f : 1.0f;
+    glProgramUniform4f(p.id(), p.location("uBackground"), s.background[0] * a, s.background[1] * a,
+                       s.background[2] * a, a);
+}
+
 }  // namespace
 
 gl::Texture uploadLut(const reference::Lut& lut) {
@@ -108,7 +114,7 @@ void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
 }
 
 void ProximityPass::run(const FieldSlots& fields, const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
-    const gl::ShaderProgram& p = program(shaderDefines(plan));
+    const gl::ShaderProgram& p = program(defines(s, plan));
     bindImageForWriting(3, t.proximity.id(), GL_R32F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);
@@ -225,16 +231,6 @@ void ShadePass::run(const CameraFrame& camera, const ViewSettings& s, const Laye
     drawForImageStores(p, t.width, t.height);
 }
 
-namespace {
-
-void setBackground(const gl::ShaderProgram& p, const ViewSettings& s) {
-    const float a = s.transparentBackground ? 0.0f : 1.0f;
-    glProgramUniform4f(p.id(), p.location("uBackground"), s.background[0] * a, s.background[1] * a,
-                       s.background[2] * a, a);
-}
-
-}  // namespace
-
 void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
                         const LayerTargets& t, GLuint framebuffer, const std::optional<std::array<int, 4>>& region) {
     if (s.debugView != DebugView::Off) {
@@ -255,7 +251,7 @@ void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const 
 
 void CompositePass::DebugViewPass::run(const ViewSettings& s, const LayerPlan& plan, const LayerTargets& t,
                                        GLuint framebuffer) {
-    const gl::ShaderProgram& p = program(shaderDefines(plan));
+    const gl::ShaderProgram& p = program(defines(s, plan));
     int unit = kFirstInputUnit;
     bindInput(p, "uPositions", t.position, unit++);
     bindInput(p, "uNormals", t.normal, unit++);
