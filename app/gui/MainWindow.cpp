@@ -66,6 +66,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connect(&surfaceWatcher_, &QFutureWatcher<SurfaceExport>::finished, this, [this] {
         const SurfaceExport done = surfaceWatcher_.result();
         if (!done.error.isEmpty()) {
+            statusBar()->clearMessage();
             showError("Cannot export the surface", done.error);
             return;
         }
