@@ -36,6 +36,24 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::ar
     return out;
 }
 
+// The next mip level of a maximum grid: each cell the highest of the 2x2x2 cells below it (a
+// grid of odd size keeps its last cell alone). `dims` becomes the new level's size; a mip level
+// of size d has max(d / 2, 1) cells, as GL sizes them.
+std::vector<float> coarserMaxima(const std::vector<float>& fine, std::array<int, 3>& dims) {
+    const std::array<int, 3> f = dims;
+    for (int a = 0; a < 3; ++a) dims[a] = std::max(f[a] / 2, 1);
+    std::vector<float> out(std::size_t(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]), -1e30f);
+    for (int k = 0; k < f[2]; ++k)
+        for (int j = 0; j < f[1]; ++j)
+            for (int i = 0; i < f[0]; ++i) {
+                const int ci = std::min(i / 2, dims[0] - 1), cj = std::min(j / 2, dims[1] - 1),
+                          ck = std::min(k / 2, dims[2] - 1);
+                float& m = out[(std::size_t(ck) * dims[1] + cj) * dims[0] + ci];
+                m = std::max(m, fine[(std::size_t(k) * f[1] + j) * f[0] + i]);
+            }
+    return out;
+}
+
 }  // namespace
 
 VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutside)
@@ -63,14 +81,18 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
     const float zero[4] = {0, 0, 0, 0};
     glTextureParameterfv(texture_.id(), GL_TEXTURE_BORDER_COLOR, zero);
 
+    // The brick maxima and, as mip levels, the maxima over 2x2x2 cells of the level below.
     std::array<int, 3> bricks{};
-    const std::vector<float> maxima = brickMaxima(volume, kBrick, scale, bricks);
+    std::vector<float> maxima = brickMaxima(volume, kBrick, scale, bricks);
     brickMax_ = gl::createTexture(GL_TEXTURE_3D);
-    glTextureStorage3D(brickMax_.id(), 1, GL_R32F, bricks[0], bricks[1], bricks[2]);
+    glTextureStorage3D(brickMax_.id(), kCoarseLevel + 1, GL_R32F, bricks[0], bricks[1], bricks[2]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    glTextureSubImage3D(brickMax_.id(), 0, 0, 0, 0, bricks[0], bricks[1], bricks[2], GL_RED, GL_FLOAT,
-                        maxima.data());
-    glTextureParameteri(brickMax_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    for (int level = 0; level <= kCoarseLevel; ++level) {
+        if (level > 0) maxima = coarserMaxima(maxima, bricks);
+        glTextureSubImage3D(brickMax_.id(), level, 0, 0, 0, bricks[0], bricks[1], bricks[2], GL_RED, GL_FLOAT,
+                            maxima.data());
+    }
+    glTextureParameteri(brickMax_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
     glTextureParameteri(brickMax_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     if (const GLenum err = glGetError(); err != GL_NO_ERROR)
         throw GraphicsError(err == GL_OUT_OF_MEMORY

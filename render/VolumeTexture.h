@@ -1,6 +1,7 @@
 // A scalar field on the GPU: the CT (HU) or a segment's smoothed indicator, as an R16_SNORM 3D
-// texture (value / 32767, linear filtering) with its brick maximum grid, and the uniforms of
-// shaders/lib/fields.glsl that place it in LPS mm.
+// texture (value / 32767, linear filtering) with its brick maximum grid (mip level 0: bricks of
+// kBrick^3 voxels; level kCoarseLevel: cells of kBrick * 2^kCoarseLevel voxels a side), and the
+// uniforms of shaders/lib/fields.glsl that place it in LPS mm.
 #pragma once
 
 #include "io/data/Volume.h"
@@ -11,7 +12,8 @@ namespace cv::render {
 
 class VolumeTexture {
 public:
-    static constexpr int kBrick = 8;  // voxels per brick side (shaders/lib/fields.glsl: kBrick)
+    static constexpr int kBrick = 4;        // voxels per brick side (shaders/lib/fields.glsl: kBrick)
+    static constexpr int kCoarseLevel = 2;  // the coarse cells' mip level (fields.glsl: kCoarseLevel)
 
     // `scale` turns texels into field units (32767 for HU). With zeroOutside, samples outside the
     // grid read 0 (cropped indicators); otherwise the edge voxels continue (the CT).

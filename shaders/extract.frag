@@ -6,7 +6,7 @@
 //      image stores, so any number of layers fits one pass.
 // Context layers are chained front to back: each starts at the latest context hit before it
 // (SPEC.md section 2). Every focus layer starts at the last context hit. A surface is the first
-// sample at or above its iso-value, refined by bisection; bricks whose maximum lies below the
+// sample at or above its iso-value, refined by bisection; cells whose maximum lies below the
 // iso-value are jumped over. A volume layer integrates from its start up to the next surface hit.
 #version 450 core
 
@@ -42,21 +42,23 @@ vec2 intersectHull(int f) {
 
 // First t in [ta, tb] where field f reaches iso; -1 if none.
 // Shaped for SIMD lanes (a GPU's, or llvmpipe's, which runs both sides of every branch with lanes
-// masked): each step takes exactly one sample, after either a jump over an empty brick or a step
-// of dt, so no lane's sample is wasted; the march only brackets the crossing and the bisection
-// runs once, after the loop (inside it, its six samples cost every lane six samples a step:
-// measured 3x slower).
+// masked): each step takes exactly one sample, after a jump over an empty cell (a coarse one when
+// it is empty, else a brick) or a step of dt alike, so no lane's sample is wasted; the march only
+// brackets the crossing and the bisection runs once, after the loop (inside it, its six samples
+// cost every lane six samples a step: measured 3x slower).
 float marchSurface(int f, float iso, float ta, float tb) {
     vec3 o = lpsToFieldIndex(f, gEye);
     vec3 d = lpsDirToFieldIndex(f, gDir);
     float dt = uStepVoxels / max(max(abs(d.x), abs(d.y)), abs(d.z));
     vec3 invD = 1.0 / mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
-    // The ray in brick units (bricks partition index space into cells [8b - 0.5, 8b + 7.5)), the
-    // side it leaves a brick by, and the ray in texture coordinates.
+    // Cells of side s partition index space into [s b - 0.5, s b + s - 0.5); the ray in cell units
+    // of bricks and of coarse cells, and in texture coordinates.
+    vec3 forward = mix(vec3(0.0), vec3(1.0), greaterThan(d, vec3(0.0)));  // the side a ray leaves by
     vec3 oBrick = (o + 0.5) / kBrick, dBrick = d / kBrick;
-    vec3 exitSide = mix(vec3(0.0), vec3(kBrick), greaterThan(d, vec3(0.0))) - 0.5 - o;
+    vec3 oCoarse = (o + 0.5) / kCoarse, dCoarse = d / kCoarse;
     vec3 oTex = (o + 0.5) / uFieldDims[f], dTex = d / uFieldDims[f];
     ivec3 lastBrick = textureSize(uBricks[f], 0) - 1;
+    ivec3 lastCoarse = textureSize(uBricks[f], kCoarseLevel) - 1;
 
     float tPrev = ta;  // last point known to lie below iso
     float t = ta;
@@ -70,13 +72,17 @@ float marchSurface(int f, float iso, float ta, float tb) {
         if (t >= tb) break;
         float prev = t, next = min(t + dt, tb);
         if (uSkipEmpty != 0) {
-            ivec3 b = ivec3(floor(oBrick + t * dBrick));
-            if (texelFetch(uBricks[f], clamp(b, ivec3(0), lastBrick), 0).r < iso) {
-                vec3 tAxis = (vec3(b) * kBrick + exitSide) * invD;
+            ivec3 coarse = ivec3(floor(oCoarse + t * dCoarse));
+            ivec3 brick = ivec3(floor(oBrick + t * dBrick));
+            bool coarseEmpty = texelFetch(uBricks[f], clamp(coarse, ivec3(0), lastCoarse), kCoarseLevel).r < iso;
+            if (coarseEmpty || texelFetch(uBricks[f], clamp(brick, ivec3(0), lastBrick), 0).r < iso) {
+                float side = coarseEmpty ? kCoarse : kBrick;
+                vec3 cell = coarseEmpty ? vec3(coarse) : vec3(brick);
+                vec3 tAxis = ((cell + forward) * side - 0.5 - o) * invD;
                 float tExit = min(min(tAxis.x, tAxis.y), tAxis.z);
                 if (tExit >= tb) break;  // empty up to the end
                 if (tExit > t) {
-                    prev = tExit;  // still inside the brick: below iso
+                    prev = tExit;  // still inside the cell: below iso
                     next = min(tExit + 1e-3, tb);
                 }
             }

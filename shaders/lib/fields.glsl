@@ -2,15 +2,18 @@
 // in the other slots, each a R16_SNORM 3D texture on its own grid.
 // Spaces: LPS mm (world); a field's index space (voxel centres at integers, from 0); its texture
 // space ((index + 0.5) / dims). Value = texel * uFieldScale (HU for the CT, indicator for segments).
-// Each field has a brick grid of maxima (uBricksN, one texel per kBrick^3 voxels with a one-voxel
-// apron) for empty-space skipping.
+// Each field has a brick grid of maxima for empty-space skipping (uBricksN: mip level 0, one texel
+// per kBrick^3 voxels with a one-voxel apron; level kCoarseLevel, one texel per cell of
+// kCoarse^3 voxels). render/VolumeTexture.h builds them.
 
 const int kMaxFields = 10;
-const float kBrick = 8.0;
+const float kBrick = 4.0;
+const int kCoarseLevel = 2;
+const float kCoarse = kBrick * 4.0;  // kBrick * 2^kCoarseLevel
 
 // Indexed only by dynamically uniform values (a layer's field slot), as GLSL requires.
 uniform sampler3D uFields[kMaxFields];
-uniform sampler3D uBricks[kMaxFields];  // texel b: the highest value in brick b, field units
+uniform sampler3D uBricks[kMaxFields];  // texel b: the highest value in cell b, field units
 uniform mat4 uFieldLpsToIndex[kMaxFields];  // affine LPS mm -> index
 uniform mat3 uFieldGradToLps[kMaxFields];   // (D diag(spacing))^-T: index gradient -> LPS gradient
 uniform vec3 uFieldDims[kMaxFields];
