@@ -9,36 +9,49 @@
 
 namespace cv::render {
 
-namespace {
-
-// Highest value per brick of kBrick^3 voxels (in field units), over the brick and a one-voxel
-// apron: every trilinear sample taken inside a brick's cell reads only voxels in that range.
-// A direct pass over each brick with its apron reads each voxel about (10/8)^3 = 2 times.
+// Separable: the window maximum along x of every row, then along y, then along z, so each voxel
+// is read about (brick + 2) / brick times (a pass per brick with its apron reads (6/4)^3 = 3.4).
 std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::array<int, 3>& bricks) {
     const auto& d = v.grid.dims;
     for (int a = 0; a < 3; ++a) bricks[a] = (d[a] + brick - 1) / brick;
-    const std::size_t count = std::size_t(bricks[0]) * std::size_t(bricks[1]) * std::size_t(bricks[2]);
-    std::vector<float> out(count);
-    for (int bk = 0; bk < bricks[2]; ++bk)
-        for (int bj = 0; bj < bricks[1]; ++bj)
+    const std::size_t bx = std::size_t(bricks[0]), by = std::size_t(bricks[1]), bz = std::size_t(bricks[2]);
+    auto window = [&](int b, int axis) {
+        return std::pair{std::max(b * brick - 1, 0), std::min(b * brick + brick, d[axis] - 1)};
+    };
+    // Slice by slice along x and y (the x maxima of one slice at a time), then along z.
+    std::vector<int16_t> alongX(bx * std::size_t(d[1]));
+    std::vector<int16_t> alongY(bx * by * std::size_t(d[2]), -32768);
+    for (int k = 0; k < d[2]; ++k) {
+        for (int j = 0; j < d[1]; ++j) {
+            const int16_t* row = &v.voxels[v.grid.linearIndex(0, j, k)];
             for (int bi = 0; bi < bricks[0]; ++bi) {
-                int16_t m = -32768;
-                const int k0 = std::max(bk * brick - 1, 0), k1 = std::min(bk * brick + brick, d[2] - 1);
-                const int j0 = std::max(bj * brick - 1, 0), j1 = std::min(bj * brick + brick, d[1] - 1);
-                const int i0 = std::max(bi * brick - 1, 0), i1 = std::min(bi * brick + brick, d[0] - 1);
-                for (int k = k0; k <= k1; ++k)
-                    for (int j = j0; j <= j1; ++j) {
-                        const int16_t* row = &v.voxels[v.grid.linearIndex(0, j, k)];
-                        for (int i = i0; i <= i1; ++i) m = std::max(m, row[i]);
-                    }
-                out[(std::size_t(bk) * bricks[1] + bj) * bricks[0] + bi] = float(m / 32767.0 * scale);
+                const auto [i0, i1] = window(bi, 0);
+                alongX[std::size_t(j) * bx + bi] = *std::max_element(row + i0, row + i1 + 1);
             }
+        }
+        for (int bj = 0; bj < bricks[1]; ++bj) {
+            const auto [j0, j1] = window(bj, 1);
+            int16_t* out = &alongY[(std::size_t(k) * by + bj) * bx];
+            for (int j = j0; j <= j1; ++j) {
+                const int16_t* in = &alongX[std::size_t(j) * bx];
+                for (std::size_t bi = 0; bi < bx; ++bi) out[bi] = std::max(out[bi], in[bi]);
+            }
+        }
+    }
+    std::vector<float> out(bx * by * bz);
+    std::vector<int16_t> m(bx * by);
+    for (int bk = 0; bk < bricks[2]; ++bk) {
+        const auto [k0, k1] = window(bk, 2);
+        std::fill(m.begin(), m.end(), int16_t(-32768));
+        for (int k = k0; k <= k1; ++k) {
+            const int16_t* in = &alongY[std::size_t(k) * by * bx];
+            for (std::size_t n = 0; n < m.size(); ++n) m[n] = std::max(m[n], in[n]);
+        }
+        for (std::size_t n = 0; n < m.size(); ++n) out[std::size_t(bk) * by * bx + n] = float(m[n] / 32767.0 * scale);
+    }
     return out;
 }
 
-// The next mip level of a maximum grid: each cell the highest of the 2x2x2 cells below it (a
-// grid of odd size keeps its last cell alone). `dims` becomes the new level's size; a mip level
-// of size d has max(d / 2, 1) cells, as GL sizes them.
 std::vector<float> coarserMaxima(const std::vector<float>& fine, std::array<int, 3>& dims) {
     const std::array<int, 3> f = dims;
     for (int a = 0; a < 3; ++a) dims[a] = std::max(f[a] / 2, 1);
@@ -53,8 +66,6 @@ std::vector<float> coarserMaxima(const std::vector<float>& fine, std::array<int,
             }
     return out;
 }
-
-}  // namespace
 
 VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutside)
     : grid_(volume.grid), scale_(scale) {

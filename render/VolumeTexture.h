@@ -4,6 +4,9 @@
 // uniforms of shaders/lib/fields.glsl that place it in LPS mm.
 #pragma once
 
+#include <array>
+#include <vector>
+
 #include "io/data/Volume.h"
 #include "render/gl/GlObjects.h"
 #include "render/gl/ShaderProgram.h"
@@ -31,5 +34,14 @@ private:
     gl::Texture texture_;
     gl::Texture brickMax_;
 };
+
+// Highest value per brick of `brick`^3 voxels (times scale / 32767: field units), over the brick
+// and a one-voxel apron, so that no trilinear sample inside a brick's cell exceeds it. `bricks`
+// receives the grid's size (dims / brick, rounded up).
+std::vector<float> brickMaxima(const Volume& volume, int brick, double scale, std::array<int, 3>& bricks);
+// The next mip level of a maximum grid: each cell the highest of the 2x2x2 cells below it (the
+// last cell of an odd size takes three). `dims` becomes the new level's size, max(d / 2, 1) as GL
+// sizes mip levels.
+std::vector<float> coarserMaxima(const std::vector<float>& fine, std::array<int, 3>& dims);
 
 }  // namespace cv::render
