@@ -55,7 +55,7 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::ar
 std::vector<float> coarserMaxima(const std::vector<float>& fine, std::array<int, 3>& dims) {
     const std::array<int, 3> f = dims;
     for (int a = 0; a < 3; ++a) dims[a] = std::max(f[a] / 2, 1);
-    std::vector<float> out(std::size_t(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]), -1e30f);
+    std::vector<float> out(static_cast<std::size_t>(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]), -1e30f);
     for (int k = 0; k < f[2]; ++k)
         for (int j = 0; j < f[1]; ++j)
             for (int i = 0; i < f[0]; ++i) {

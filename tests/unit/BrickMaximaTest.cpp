@@ -44,7 +44,7 @@ TEST(BrickMaxima, EachBrickHoldsTheHighestVoxelOfItsCellAndApron) {
 
 TEST(BrickMaxima, CoarserLevelsCoverTheCellsBelowWithGlMipSizes) {
     const std::array<int, 3> fine{5, 4, 1};
-    std::vector<float> level(std::size_t(fine[0] * fine[1] * fine[2]));
+    std::vector<float> level(static_cast<std::size_t>(fine[0] * fine[1] * fine[2]));
     for (std::size_t n = 0; n < level.size(); ++n) level[n] = float((n * 7) % 11);
     std::array<int, 3> dims = fine;
     const std::vector<float> coarse = render::coarserMaxima(level, dims);
