@@ -95,6 +95,16 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
     // The brick maxima and, as mip levels, the maxima over 2x2x2 cells of the level below.
     std::array<int, 3> bricks{};
     std::vector<float> maxima = brickMaxima(volume, kBrick, scale, bricks);
+    // GL gives a texture no more mip levels than its largest side has halvings: a small field (a
+    // segment of a few voxels) gets empty bricks beyond its end along x, never sampled by a ray.
+    if (const int least = 1 << kCoarseLevel; std::max({bricks[0], bricks[1], bricks[2]}) < least) {
+        const std::size_t rows = std::size_t(bricks[1]) * std::size_t(bricks[2]);
+        std::vector<float> padded(rows * std::size_t(least), -1e30f);
+        for (std::size_t row = 0; row < rows; ++row)
+            std::copy_n(&maxima[row * std::size_t(bricks[0])], bricks[0], &padded[row * std::size_t(least)]);
+        maxima = std::move(padded);
+        bricks[0] = least;
+    }
     brickMax_ = gl::createTexture(GL_TEXTURE_3D);
     glTextureStorage3D(brickMax_.id(), kCoarseLevel + 1, GL_R32F, bricks[0], bricks[1], bricks[2]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);

@@ -239,6 +239,19 @@ TEST_F(RendererTest, EmptySpaceSkippingFindsTheSameSurfaces) {
     EXPECT_LT(length(a.layers[0].lps - b.layers[0].lps), 0.05);
 }
 
+TEST_F(RendererTest, TinyFieldsUploadWithTheirSkippingLevels) {
+    // A segment of a few voxels has a cropped indicator smaller than one coarse cell: its brick
+    // grid must still carry every skipping level (GL refuses more mip levels than a size has).
+    for (const std::array<int, 3>& dims : {std::array<int, 3>{1, 1, 1}, std::array<int, 3>{5, 3, 2},
+                                           std::array<int, 3>{12, 12, 12}}) {
+        Volume tiny;
+        tiny.grid.dims = dims;
+        tiny.grid.origin = phantom.centre;
+        tiny.voxels.assign(tiny.grid.voxelCount(), 32767);
+        EXPECT_NO_THROW(renderer->setField("segment:tiny", tiny)) << dims[0] << "x" << dims[1] << "x" << dims[2];
+    }
+}
+
 TEST_F(RendererTest, TransparentBackgroundHasZeroAlpha) {
     render::ViewSettings s = phantomSettings();
     s.transparentBackground = true;
