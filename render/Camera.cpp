@@ -87,4 +87,9 @@ std::optional<std::array<double, 2>> CameraFrame::project(Vec3 lps, int w, int h
     return std::array<double, 2>{(nx + 1) * 0.5 * w, (1 - ny) * 0.5 * h};
 }
 
+double CameraFrame::mmPerPixelAt(Vec3 lps, int h) const {
+    // The image spans 2 z tan(fov/2) mm at distance z along the view.
+    return 2 * dot(lps - eye, forward) * tanHalfY / std::max(h, 1);
+}
+
 }  // namespace cv::render

@@ -22,6 +22,9 @@ struct CameraFrame {
     Vec3 rayDirection(double px, double py, int w, int h) const;
     // Pixel (origin top-left) where an LPS point projects; empty behind the eye.
     std::optional<std::array<double, 2>> project(Vec3 lps, int w, int h) const;
+    // Millimetres one pixel spans, in an image h pixels high, at the depth of `lps` along the view
+    // (0 or less behind the eye).
+    double mmPerPixelAt(Vec3 lps, int h) const;
 };
 
 // Vertical field of view (degrees) at zoom 1 for the shorter side of the image.

@@ -250,8 +250,7 @@ int run(const std::vector<std::string>& args) {
         if (const GLenum err = glGetError(); err != GL_NO_ERROR)
             throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
         if (o.annotate)
-            app::burnAnnotations(image, renderer.camera(), s.hasFocusPoint ? s.focusPoint : study.volume.grid.centerLps(),
-                                 study.volume.study, {true, true, o.annotatePatient});
+            app::burnAnnotations(image, renderer.camera(), s, study.volume, {true, true, o.annotatePatient});
         if (!o.outPng.empty()) {
             render::writePng(o.outPng, image);
             std::cerr << "wrote " << o.outPng << "\n";

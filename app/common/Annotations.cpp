@@ -47,7 +47,7 @@ const Glyph* glyph(char c) {
     return nullptr;  // drawn as a space
 }
 
-void blend(render::RgbaImage& im, int x, int y, uint8_t r, uint8_t g, uint8_t b) {
+void setPixel(render::RgbaImage& im, int x, int y, uint8_t r, uint8_t g, uint8_t b) {
     if (x < 0 || y < 0 || x >= im.width || y >= im.height) return;
     uint8_t* p = im.at(x, y);
     p[0] = r;
@@ -58,7 +58,7 @@ void blend(render::RgbaImage& im, int x, int y, uint8_t r, uint8_t g, uint8_t b)
 
 void fillRect(render::RgbaImage& im, int x0, int y0, int w, int h, uint8_t v) {
     for (int y = y0; y < y0 + h; ++y)
-        for (int x = x0; x < x0 + w; ++x) blend(im, x, y, v, v, v);
+        for (int x = x0; x < x0 + w; ++x) setPixel(im, x, y, v, v, v);
 }
 
 // Text with its top-left corner at (x, y), `scale` image pixels per font pixel, white on black.
@@ -106,8 +106,8 @@ double scaleBarMm(double mmPerPixel, int imageWidth) {
     return best;
 }
 
-void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera, Vec3 depthPoint,
-                     const StudyInfo& study, const AnnotationOptions& o) {
+void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera, const render::ViewSettings& view,
+                     const Volume& volume, const AnnotationOptions& o) {
     const int scale = std::max(1, std::min(im.width, im.height) / 250);
     const int margin = 4 * scale, lineH = 7 * scale;
     if (o.orientation) {
@@ -118,10 +118,10 @@ void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera, V
         drawText(im, l[3], (im.width - textWidth(l[3], scale)) / 2, im.height - margin - lineH, scale);
     }
     if (o.scaleBar) {
-        // One pixel spans 2 d tan(fov/2) / height mm at distance d along the view.
-        const double depth = dot(depthPoint - camera.eye, camera.forward);
-        if (depth > 0) {
-            const double mmPerPixel = 2 * depth * camera.tanHalfY / im.height;
+        // True at the hotspot's depth, else at the volume's centre.
+        const double mmPerPixel =
+            camera.mmPerPixelAt(view.hasFocusPoint ? view.focusPoint : volume.grid.centerLps(), im.height);
+        if (mmPerPixel > 0) {
             const double mm = scaleBarMm(mmPerPixel, im.width);
             const int length = int(std::lround(mm / mmPerPixel));
             const int y = im.height - margin - lineH - 3 * scale;
@@ -136,7 +136,8 @@ void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera, V
             drawText(im, label, margin, y + 2 * scale, scale);
         }
     }
-    if (o.patientId && !study.patientId.empty()) drawText(im, "ID " + study.patientId, margin, margin, scale);
+    if (o.patientId && !volume.study.patientId.empty())
+        drawText(im, "ID " + volume.study.patientId, margin, margin, scale);
 }
 
 }  // namespace cv::app

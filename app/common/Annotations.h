@@ -27,8 +27,9 @@ std::array<std::string, 4> edgeLetters(const render::CameraFrame& camera);
 // for `mmPerPixel` at the chosen depth.
 double scaleBarMm(double mmPerPixel, int imageWidth);
 
-// Draws onto `image` (RGBA, top row first). `depthPoint`: where the scale bar holds (LPS).
-void burnAnnotations(render::RgbaImage& image, const render::CameraFrame& camera, Vec3 depthPoint,
-                     const StudyInfo& study, const AnnotationOptions& options);
+// Draws onto `image` (RGBA, top row first) taken by `camera` with `view` of `volume` (its study
+// gives the patient ID); the scale bar holds at the hotspot's depth, or at the volume's centre.
+void burnAnnotations(render::RgbaImage& image, const render::CameraFrame& camera, const render::ViewSettings& view,
+                     const Volume& volume, const AnnotationOptions& options);
 
 }  // namespace cv::app

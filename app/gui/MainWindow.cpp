@@ -564,8 +564,7 @@ bool MainWindow::exportImage(const QString& path, int width, int height, bool tr
         render::RgbaImage image = viewport_->renderImage(width, height, transparent);
         if (study_ && (annotations.orientation || annotations.scaleBar || annotations.patientId)) {
             const render::ViewSettings& s = viewport_->settings();
-            burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, width, height),
-                            s.hasFocusPoint ? s.focusPoint : study_->volume.grid.centerLps(), study_->volume.study,
+            burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, width, height), s, study_->volume,
                             annotations);
         }
         render::writePng(path.toStdString(), image);

@@ -424,7 +424,7 @@ void Viewport::mouseMoveEvent(QMouseEvent* e) {
             // Pan: the image follows the mouse at the depth of the orbit centre.
             if (renderer_ && renderer_->hasVolume()) {
                 const render::CameraFrame cam = render::makeCamera(dragCamera_, renderer_->grid(), width(), height());
-                const double mmPerPixel = 2 * length(cam.target - cam.eye) * cam.tanHalfY / std::max(1, height());
+                const double mmPerPixel = cam.mmPerPixelAt(cam.target, height());
                 s.camera.panRightMm = dragCamera_.panRightMm - d.x() * mmPerPixel;
                 s.camera.panUpMm = dragCamera_.panUpMm + d.y() * mmPerPixel;
             }
