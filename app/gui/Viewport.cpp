@@ -238,9 +238,9 @@ void Viewport::addRulerPoint(QPoint widgetPos) {
     std::optional<Vec3> hit;
     try {
         const render::PixelProbe probe = renderer_->probe(px.x(), px.y());
+        const Vec3 eye = renderer_->camera().eye;
         for (const auto& l : probe.layers)  // the nearest surface the ray meets
-            if (l.hit && (!hit || length(l.lps - renderer_->camera().eye) < length(*hit - renderer_->camera().eye)))
-                hit = l.lps;
+            if (l.hit && (!hit || length(l.lps - eye) < length(*hit - eye))) hit = l.lps;
     } catch (const std::exception&) {
     }
     doneCurrent();
@@ -348,6 +348,7 @@ void Viewport::reportCursor(QPoint widgetPos) {
     }
     doneCurrent();
     QString text;
+    QString note;  // beside the cursor: the first focus segment's distance, else the normal distance
     const auto& shown = renderer_->settings().layers;  // the probe's layers (some may be preparing)
     for (std::size_t i = 0; i < probe.layers.size() && i < shown.size(); ++i) {
         if (!probe.layers[i].hit) continue;
@@ -364,8 +365,12 @@ void Viewport::reportCursor(QPoint widgetPos) {
             for (const render::Layer& l : shown) {
                 const auto it = distances_.find(l.dataKey());
                 if (l.role != render::LayerRole::Focus || it == distances_.end()) continue;
-                if (const auto d = it->second->at(p))
-                    text += QString("   nearest %1 %2 mm").arg(QString::fromStdString(l.name)).arg(*d, 0, 'f', 1);
+                if (const auto d = it->second->at(p)) {
+                    const QString figure =
+                        QString("nearest %1 %2 mm").arg(QString::fromStdString(l.name)).arg(*d, 0, 'f', 1);
+                    text += "   " + figure;
+                    if (note.isEmpty()) note = figure;
+                }
             }
         break;
     }
@@ -373,11 +378,8 @@ void Viewport::reportCursor(QPoint widgetPos) {
         text += QString("   focus %1 mm beneath (along the normal)").arg(*probe.normalDistanceMm, 0, 'f', 1);
     if (probe.viewDistanceMm)
         text += QString("   %1 mm behind along the view").arg(*probe.viewDistanceMm, 0, 'f', 1);
-    // The shortest of these figures, drawn beside the cursor.
-    QString note;
-    const int nearestAt = text.indexOf("nearest ");
-    if (nearestAt >= 0) note = text.mid(nearestAt).section("   ", 0, 0);
-    else if (probe.normalDistanceMm) note = QString("%1 mm to the focus").arg(*probe.normalDistanceMm, 0, 'f', 1);
+    if (note.isEmpty() && probe.normalDistanceMm)
+        note = QString("%1 mm to the focus").arg(*probe.normalDistanceMm, 0, 'f', 1);
     if (note != cursorNote_ || cursorAt_ != widgetPos) {
         cursorNote_ = note;
         cursorAt_ = widgetPos;
