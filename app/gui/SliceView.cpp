@@ -17,9 +17,15 @@ SliceView::SliceView(SliceOrientation orientation, QWidget* parent) : QWidget(pa
 
 void SliceView::setStudy(std::shared_ptr<const Study> study) {
     study_ = std::move(study);
+    segmentOf_.clear();
     if (study_) {
         focus_ = study_->volume.grid.centerLps();
         hasFocus_ = true;
+        if (study_->labels) {
+            segmentOf_.assign(65536, nullptr);
+            for (const Segment& s : study_->labels->segments)
+                if (s.value > 0 && s.value < 65536) segmentOf_[std::size_t(s.value)] = &s;
+        }
     }
     rebuild();
 }
@@ -73,7 +79,7 @@ void SliceView::rebuild() {
                     const std::size_t n = v.grid.linearIndex(int(i), int(j), int(k));
                     int value = labels->labels[n];
                     for (std::size_t l = 0; value == 0 && l < labels->moreLayers.size(); ++l) value = labels->moreLayers[l][n];
-                    if (const Segment* s = value ? labels->find(value) : nullptr) {  // 40 % label colour
+                    if (const Segment* s = segmentOf_[std::size_t(value)]) {  // 40 % label colour
                         r = int(0.6 * r + 0.4 * s->color[0]);
                         gg = int(0.6 * gg + 0.4 * s->color[1]);
                         b = int(0.6 * b + 0.4 * s->color[2]);

@@ -8,6 +8,7 @@
 #include <QWidget>
 
 #include <memory>
+#include <vector>
 
 #include "app/common/SlicePlane.h"
 #include "app/common/Study.h"
@@ -43,6 +44,7 @@ private:
 
     SliceOrientation orientation_;
     std::shared_ptr<const Study> study_;
+    std::vector<const Segment*> segmentOf_;  // by label value, from the study's segment table
     Vec3 focus_;
     bool hasFocus_ = false;
     double window_ = 400, level_ = 40;
