@@ -52,6 +52,16 @@ bool waitFor(const std::function<bool()>& done, int ms = 60000) {
     return done();
 }
 
+// Press `button` at `from`, move by `by` with it held (QTest's mouseMove carries no buttons),
+// release there.
+void drag(QWidget* w, Qt::MouseButton button, QPoint from, QPoint by) {
+    QTest::mousePress(w, button, Qt::NoModifier, from);
+    const QPointF to(from + by);
+    QMouseEvent move(QEvent::MouseMove, to, w->mapToGlobal(to), Qt::NoButton, button, Qt::NoModifier);
+    QApplication::sendEvent(w, &move);
+    QTest::mouseRelease(w, button, Qt::NoModifier, from + by);
+}
+
 class GuiTest : public ::testing::Test {
 protected:
     void SetUp() override {
@@ -242,11 +252,7 @@ TEST_F(GuiTest, PanLettersAndToolbar) {
     EXPECT_GT(yellow, 5);
     // Middle-drag pans: the orbit centre follows the mouse; Home resets it.
     const QPoint c(v->width() / 2, v->height() / 2);
-    QTest::mousePress(v, Qt::MiddleButton, Qt::NoModifier, c);
-    QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(40, 0)), v->mapToGlobal(QPointF(c + QPoint(40, 0))),
-                     Qt::NoButton, Qt::MiddleButton, Qt::NoModifier);
-    QApplication::sendEvent(v, &move);
-    QTest::mouseRelease(v, Qt::MiddleButton, Qt::NoModifier, c + QPoint(40, 0));
+    drag(v, Qt::MiddleButton, c, QPoint(40, 0));
     EXPECT_LT(v->settings().camera.panRightMm, -5) << "dragging right moves the view centre to the left";
     const QImage panned = v->grabFramebuffer();
     EXPECT_NE(panned, shot);
@@ -283,11 +289,7 @@ TEST_F(GuiTest, DragRotatesAndReextracts) {
     Viewport* v = window->viewport();
     const int extractions = v->passCounts().extraction;
     const QPoint c(v->width() / 2, v->height() / 2);
-    QTest::mousePress(v, Qt::LeftButton, Qt::NoModifier, c);
-    QMouseEvent move(QEvent::MouseMove, QPointF(c + QPoint(60, 0)), v->mapToGlobal(QPointF(c + QPoint(60, 0))),
-                     Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
-    QApplication::sendEvent(v, &move);
-    QTest::mouseRelease(v, Qt::LeftButton, Qt::NoModifier, c + QPoint(60, 0));
+    drag(v, Qt::LeftButton, c, QPoint(60, 0));
     EXPECT_NE(v->settings().camera.azimuthDeg, 0);
     EXPECT_TRUE(v->isMovingCamera());
     v->grabFramebuffer();
