@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <string>
 
@@ -9,6 +10,7 @@
 #include "render/Stages.h"
 #include "render/gl/GlObjects.h"
 #include "render/OffscreenTarget.h"
+#include "render/ScreenScale.h"
 #include "render/passes/Passes.h"
 
 namespace cv::render {
@@ -59,6 +61,7 @@ struct PixelRect {
 // the cube, so possibly every pixel.
 std::optional<PixelRect> hotspotFootprint(const CameraFrame& cam, Vec3 c, double r, int w, int h) {
     double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+    const int margin = 2 + int(std::ceil(0.5 * borderWidthPx(h)));  // the ring straddles the edge
     for (int corner = 0; corner < 8; ++corner) {
         const Vec3 p = c + cam.right * ((corner & 1) ? r : -r) + cam.up * ((corner & 2) ? r : -r) +
                        cam.forward * ((corner & 4) ? r : -r);
@@ -72,8 +75,23 @@ std::optional<PixelRect> hotspotFootprint(const CameraFrame& cam, Vec3 c, double
     }
     // Top-left pixel coordinates to GL rows, clamped to the image.
     auto clampTo = [](double v, int hi) { return int(std::clamp(v, 0.0, double(hi))); };
-    return PixelRect{clampTo(std::floor(x0) - 2, w), clampTo(std::floor(h - y1) - 2, h), clampTo(std::ceil(x1) + 2, w),
-                     clampTo(std::ceil(h - y0) + 2, h)};
+    return PixelRect{clampTo(std::floor(x0) - margin, w), clampTo(std::floor(h - y1) - margin, h),
+                     clampTo(std::ceil(x1) + margin, w), clampTo(std::ceil(h - y0) + margin, h)};
+}
+
+// The same for the lens, the tube of radius r about the view ray through c: it projects to a
+// disc about c's pixel, widest at the nearest depth where it meets the volume (`nearMm`, the
+// eye's distance to the volume's bounding sphere). Empty: possibly every pixel.
+std::optional<PixelRect> lensFootprint(const CameraFrame& cam, Vec3 c, double r, double nearMm, int w, int h) {
+    const auto centre = cam.project(c, w, h);
+    if (!centre || nearMm <= r) return std::nullopt;
+    const double halfAngle = std::asin(r / nearMm);
+    const double radiusPx = std::tan(halfAngle) / cam.tanHalfY * 0.5 * h;
+    const int margin = 2 + int(std::ceil(0.5 * borderWidthPx(h)));
+    auto clampTo = [](double v, int hi) { return int(std::clamp(v, 0.0, double(hi))); };
+    const double x = (*centre)[0], y = h - (*centre)[1];
+    return PixelRect{clampTo(std::floor(x - radiusPx) - margin, w), clampTo(std::floor(y - radiusPx) - margin, h),
+                     clampTo(std::ceil(x + radiusPx) + margin, w), clampTo(std::ceil(y + radiusPx) + margin, h)};
 }
 
 // True when b differs from a only in where the hotspot is or how large.
@@ -129,8 +147,18 @@ struct Renderer::Impl {
     std::optional<PixelRect> hotspotRegion;  // what the hotspot changes since the last composite need
 
     std::optional<PixelRect> footprint(const ViewSettings& s) const {
-        return hotspotFootprint(makeCamera(s.camera, volume->grid(), width, height), s.focusPoint,
-                                std::max(s.radiusMm, 1e-3), width, height);
+        const CameraFrame cam = makeCamera(s.camera, volume->grid(), width, height);
+        const double r = std::max(s.radiusMm, 1e-3);
+        if (s.hotspotShape == HotspotShape::Lens) {
+            const Grid& g = volume->grid();
+            const auto corners = g.cornersLps();
+            Vec3 centre{};
+            for (const Vec3& p : corners) centre = centre + p * (1.0 / double(corners.size()));
+            double radius = 0;
+            for (const Vec3& p : corners) radius = std::max(radius, length(p - centre));
+            return lensFootprint(cam, s.focusPoint, r, length(centre - cam.eye) - radius, width, height);
+        }
+        return hotspotFootprint(cam, s.focusPoint, r, width, height);
     }
 
     bool needsProximity() const {
@@ -345,6 +373,28 @@ std::optional<Vec3> Renderer::focusHitAt(int x, int y) {
         }
     }
     return nearest;
+}
+
+std::optional<Vec3> Renderer::hotspotAt(int x, int y) {
+    Impl& d = *impl_;
+    if (!d.settings.focusDepthMm) return focusHitAt(x, y);
+    if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return std::nullopt;
+    gl::SavedFramebufferState saved;
+    d.updateLayers(false, false);
+    std::optional<float> tFocus, tContext;
+    for (int i = 0; i < int(d.settings.layers.size()); ++i) {
+        const auto p = d.readTexel<4>(d.targets.position, i, x, y);
+        if (p[3] < 0) continue;
+        std::optional<float>& t = d.settings.layers[std::size_t(i)].role == LayerRole::Focus ? tFocus : tContext;
+        // A volume context has no surface to measure from; a volume focus starts where it shows.
+        if (&t == &tContext && d.plan.layers[std::size_t(i)].kind == LayerKind::Volume) continue;
+        if (!t || p[3] < *t) t = p[3];
+    }
+    if (!tFocus && !tContext) return std::nullopt;
+    double t = tFocus ? *tFocus : 1e30;
+    if (tContext) t = std::min(t, double(*tContext) + std::max(*d.settings.focusDepthMm, 0.0));
+    const CameraFrame cam = camera();
+    return cam.eye + t * cam.rayDirection(x + 0.5, y + 0.5, d.width, d.height);
 }
 
 PixelProbe Renderer::probe(int x, int y) {

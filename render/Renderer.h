@@ -92,6 +92,12 @@ public:
     // Focus layer hit under pixel (x, y), origin top-left; empty where the focus layer misses.
     // Re-extracts first if the layers are out of date. One texel is read back.
     std::optional<Vec3> focusHitAt(int x, int y);
+    // Where the focus point goes for the cursor at pixel (x, y), origin top-left (LPS mm): with
+    // settings().focusDepthMm = m, the nearest focus hit moved along its ray to at most m behind
+    // the first context surface hit (and m behind that hit where no focus surface lies beneath
+    // it, so the hotspot follows the cursor anywhere on the body); without m, focusHitAt.
+    // Empty where the ray meets neither.
+    std::optional<Vec3> hotspotAt(int x, int y);
     // Everything under pixel (x, y), origin top-left (runs the proximity pass if needed).
     PixelProbe probe(int x, int y);
 

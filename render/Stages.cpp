@@ -29,7 +29,7 @@ unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
     const bool composite =
         a.hasFocusPoint != b.hasFocusPoint || a.focusPoint.x != b.focusPoint.x ||
         a.focusPoint.y != b.focusPoint.y || a.focusPoint.z != b.focusPoint.z ||
-        a.radiusMm != b.radiusMm || a.contextWeight != b.contextWeight || a.border != b.border ||
+        a.radiusMm != b.radiusMm || a.hotspotShape != b.hotspotShape || a.contextWeight != b.contextWeight || a.border != b.border ||
         a.background != b.background || a.transparentBackground != b.transparentBackground ||
         a.debugView != b.debugView || a.debugLayer != b.debugLayer;
     if (composite) stages |= kStageComposite;

@@ -67,8 +67,11 @@ constexpr std::array<const char*, 4> kShaderNames{"skin", "bone", "diffuse", "go
 constexpr std::array<const char*, 3> kImportanceNames{"curvature", "distance", "view-distance"};
 constexpr std::array<const char*, 6> kViewNames{"anterior", "posterior", "left",
                                                 "right",    "superior",  "inferior"};
+constexpr std::array<const char*, 2> kHotspotShapeNames{"sphere", "lens"};
 }  // namespace
 
+const char* toString(HotspotShape h) { return kHotspotShapeNames[std::size_t(h)]; }
+bool parseHotspotShape(const std::string& s, HotspotShape& out) { return parseName(s, kHotspotShapeNames, out); }
 const char* toString(SurfaceShader s) { return kShaderNames[std::size_t(s)]; }
 const char* toString(ImportanceMode m) { return kImportanceNames[std::size_t(m)]; }
 const char* toString(ViewDirection v) { return kViewNames[std::size_t(v)]; }

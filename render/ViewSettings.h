@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,9 @@ enum class LayerSource { Iso, Segment, Volume, Mesh };
 enum class SurfaceShader { Skin, Bone, Diffuse, Gooch };
 enum class ImportanceMode { Curvature, Distance, ViewDistance };
 enum class ViewDirection { Anterior, Posterior, Left, Right, Superior, Inferior };
+// How the context fades about the focus point C: by the distance to C (the paper's sphere), or
+// by the distance to the view ray through C (a see-through tube at any depth).
+enum class HotspotShape { Sphere, Lens };
 
 struct Layer {
     LayerRole role = LayerRole::Context;
@@ -62,6 +66,12 @@ struct ViewSettings {
     bool hasFocusPoint = false;  // without one the context is opaque everywhere
     Vec3 focusPoint;             // C, LPS mm
     double radiusMm = 40;        // s
+    HotspotShape hotspotShape = HotspotShape::Sphere;
+    // Where a hotspot picked under a pixel lies (Renderer::hotspotAt): the focus hit, moved along
+    // its ray to at most this far (mm) behind the first context hit, so that the context under
+    // the cursor clears even where the first focus surface lies deep (between ribs). Empty: the
+    // paper's rule, the focus hit itself.
+    std::optional<double> focusDepthMm = 10.0;
     double contextWeight = 1;    // w
     ImportanceMode importance = ImportanceMode::Curvature;
     double distanceScaleMm = 10;  // delta
@@ -90,10 +100,12 @@ ViewSettings skinBonePreset();
 const char* toString(SurfaceShader s);
 const char* toString(ImportanceMode m);
 const char* toString(ViewDirection v);
+const char* toString(HotspotShape h);
 const char* toString(LayerRole r);
 const char* toString(LayerSource s);
 bool parseShader(const std::string& s, SurfaceShader& out);
 bool parseImportance(const std::string& s, ImportanceMode& out);
 bool parseView(const std::string& s, ViewDirection& out);
+bool parseHotspotShape(const std::string& s, HotspotShape& out);
 
 }  // namespace cv::render

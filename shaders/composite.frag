@@ -2,10 +2,12 @@
 // one texel per layer, blended with the hotspot.
 // In:  uShaded layer i (shade.frag: t, colour, importance I); the camera (a hit's position is
 //      eye + t ray); the focus point uFocusPoint (LPS mm), radius uRadius (mm), context weight,
-//      border strength, background.
+//      border strength and ring width (pixels), the hotspot's shape (sphere or lens), background.
 // Out: oColor, premultiplied RGBA: background, then the nearest focus hit (opaque), then every
-//      context hit from farthest to nearest with alpha = saturate(max(|C-P|/s, w I)); a volume
-//      layer's own alpha is scaled by the same factor.
+//      context hit in front of it from farthest to nearest with alpha = saturate(max(dist/s, w I))
+//      (dist: to C, or to the view ray through C for the lens); a volume layer's own alpha is
+//      scaled by the same factor. Layers occlude by depth whatever their kind: a context hit
+//      behind the nearest focus hit is hidden by it.
 // Context hits lie front to back in layer order (extraction chains them), so they blend in
 // reverse layer order; mesh layers are rasterised apart from that chain, and a plan with any
 // sorts its hits by t.
@@ -23,6 +25,9 @@ uniform vec3 uFocusPoint;
 uniform float uRadius;
 uniform float uContextWeight;
 uniform float uBorder;
+uniform float uBorderWidthPx;
+uniform int uLens;
+uniform float uPixelAngle;  // mm one pixel spans per mm of depth
 uniform vec4 uBackground;
 
 layout(location = 0) out vec4 oColor;
@@ -32,11 +37,23 @@ vec3 gDir;
 uvec4 gTexel[kMaxLayers];
 vec4 gAcc;
 float gFocusT = -1.0;
+vec3 gAxis;                    // unit, eye -> focus point
+float gDist[kMaxLayers];       // each layer's hit: mm from the hotspot (sphere or lens)
+float gDistPerPx[kMaxLayers];  // how much that changes from pixel to pixel (capped)
 
 float layerT(int i) { return uintBitsToFloat(gTexel[i].x); }
 vec4 layerColor(int i) { return vec4(unpackHalf2x16(gTexel[i].y), unpackHalf2x16(gTexel[i].z)); }
 
 void fetchLayer(int i) { gTexel[i] = texelFetch(uShaded, ivec3(gPixel, i), 0); }
+
+// In uniform control flow (screen-space derivatives): every layer, hit or not.
+void hotspotDistanceOf(int i) {
+    float t = layerT(i);
+    gDist[i] = hotspotDistance(uEye + t * gDir, uFocusPoint, gAxis, uLens != 0);
+    float perPx = length(vec2(dFdxFine(gDist[i]), dFdyFine(gDist[i])));  // within 2x2 quads
+    // Across a silhouette the neighbour lies on another surface: no slope beyond 4x grazing.
+    gDistPerPx[i] = min(perPx, 4.0 * abs(t) * uPixelAngle);
+}
 
 void nearestFocus(int i) {
     if (kLayerIsFocus[i] == 0) return;
@@ -50,14 +67,13 @@ void nearestFocus(int i) {
 void blendContext(int i) {
     if (kLayerIsFocus[i] != 0) return;
     float t = layerT(i);
-    if (t < 0.0) return;
+    if (t < 0.0 || (gFocusT >= 0.0 && t > gFocusT)) return;
     vec4 c = layerColor(i);
     float alpha = 1.0;
     float border = 1.0;
     if (uHasFocusPoint != 0) {
-        vec3 P = uEye + t * gDir;
-        alpha = contextAlpha(P, uFocusPoint, uRadius, uContextWeight, uintBitsToFloat(gTexel[i].w));
-        border = borderScale(P, uFocusPoint, uRadius, uBorder);
+        alpha = contextAlpha(gDist[i], uRadius, uContextWeight, uintBitsToFloat(gTexel[i].w));
+        border = borderScale(gDist[i], gDistPerPx[i], uRadius, uBorder, uBorderWidthPx);
     }
     gAcc = alpha * vec4(c.rgb * border, c.a) + (1.0 - alpha * c.a) * gAcc;
 }
@@ -84,7 +100,9 @@ void main() {
     gPixel = ivec2(gl_FragCoord.xy);
     gDir = rayDirection(vUv);
     gAcc = uBackground;
+    gAxis = normalize(uFocusPoint - uEye);
     CV_EACH_LAYER(fetchLayer)
+    CV_EACH_LAYER(hotspotDistanceOf)
     CV_EACH_LAYER(nearestFocus)
 #if CV_HAS_MESH_LAYERS
     CV_EACH_LAYER(sortContext)

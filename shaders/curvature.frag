@@ -8,12 +8,13 @@
 #include "lib/layers.glsl"
 
 uniform sampler2DArray uNormals;
+uniform float uScalePx;  // pixels of this image per pixel of the 600-row reference frame
 layout(r32f, binding = 2) uniform writeonly image2DArray uCurvatureOut;
 
 ivec2 gPixel;
 
 void curvatureOf(int i) {
-    float k = texelFetch(uNormals, ivec3(gPixel, i), 0).w > 0.0 ? umbrellaCurvature(uNormals, gPixel, i) : 0.0;
+    float k = texelFetch(uNormals, ivec3(gPixel, i), 0).w > 0.0 ? umbrellaCurvature(uNormals, gPixel, i, uScalePx) : 0.0;
     imageStore(uCurvatureOut, ivec3(gPixel, i), vec4(k));
 }
 

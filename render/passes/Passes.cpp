@@ -5,12 +5,13 @@
 #include <string>
 
 #include "io/data/Error.h"
+#include "render/ScreenScale.h"
 
 namespace cv::render {
 
 namespace {
 
-// Texture units: fields use 0..11 (2 per slot); pass inputs start here.
+// Texture units: fields use 0..19 (2 per slot); pass inputs start here.
 constexpr int kFirstInputUnit = 2 * LayerPlan::kMaxFields;
 
 void bindInput(const gl::ShaderProgram& p, const char* name, const gl::Texture& t, int unit) {
@@ -110,6 +111,7 @@ void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
     const gl::ShaderProgram& p = program(shaderDefines(plan));
     bindImageForWriting(2, t.curvature.id(), GL_R32F);
     bindInput(p, "uNormals", t.normal, kFirstInputUnit);
+    p.set("uScalePx", float(curvatureScalePx(t.height)));
     drawForImageStores(p, t.width, t.height);
 }
 
@@ -245,6 +247,9 @@ void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const 
     p.set("uRadius", float(std::max(s.radiusMm, 1e-3)));
     p.set("uContextWeight", float(s.contextWeight));
     p.set("uBorder", float(s.border));
+    p.set("uBorderWidthPx", float(borderWidthPx(t.height)));
+    p.set("uLens", s.hotspotShape == HotspotShape::Lens ? 1 : 0);
+    p.set("uPixelAngle", float(2 * camera.tanHalfY / std::max(t.height, 1)));
     setBackground(p, s);
     drawInto(p, framebuffer, t.width, t.height, region);
 }

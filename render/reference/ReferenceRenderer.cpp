@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "render/Camera.h"
+#include "render/ScreenScale.h"
 #include "render/TransferFunction.h"
 #include "render/reference/Shading.h"
 
@@ -225,6 +226,12 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
         if (s.layers[i].role == LayerRole::Focus && s.layers[i].source != LayerSource::Mesh && s.layers[i].source != LayerSource::Volume)
             focusSurface = int(i);
 
+    auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H; };
+    const Vec3 axis = normalize(s.focusPoint - cam.eye);
+    const bool lens = s.hotspotShape == HotspotShape::Lens;
+    auto distanceOf = [&](Vec3 p) { return hotspotDistance(p, s.focusPoint, axis, lens); };
+    const double pixelAngle = 2 * cam.tanHalfY / H;
+
     RgbaImage img;
     img.width = W;
     img.height = H;
@@ -256,8 +263,11 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 acc[0] = c[0], acc[1] = c[1], acc[2] = c[2], acc[3] = 1;
             }
             std::vector<std::size_t> contexts;
+            // Layers occlude by depth: a context hit behind the nearest focus hit is hidden.
             for (std::size_t i = 0; i < L; ++i)
-                if (s.layers[i].role == LayerRole::Context && hitAt(x, y, i).hit) contexts.push_back(i);
+                if (s.layers[i].role == LayerRole::Context && hitAt(x, y, i).hit &&
+                    (focus < 0 || hitAt(x, y, i).t <= hitAt(x, y, std::size_t(focus)).t))
+                    contexts.push_back(i);
             std::stable_sort(contexts.begin(), contexts.end(), [&](std::size_t a, std::size_t b) { return hitAt(x, y, a).t > hitAt(x, y, b).t; });
             for (std::size_t i : contexts) {
                 const Hit& h = hitAt(x, y, i);
@@ -266,7 +276,8 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 if (s.hasFocusPoint) {
                     double I = 0;
                     if (s.importance == ImportanceMode::Curvature || volumeLayer) {
-                        I = umbrellaCurvature([&](int qx, int qy, Vec3& n) { return vecOf(qx, qy, i, n); }, x, y);
+                        I = umbrellaCurvature([&](int qx, int qy, Vec3& n) { return vecOf(qx, qy, i, n); },
+                                              inside, x, y, curvatureScalePx(H));
                     } else if (s.importance == ImportanceMode::Distance) {
                         std::optional<double> dn;
                         if (focusSurface >= 0 && s.layers[i].source != LayerSource::Volume) {
@@ -296,8 +307,21 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                     } else {
                         I = focus < 0 ? 1 : std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) / s.distanceScaleMm;
                     }
-                    alpha = contextAlpha(h.p, s.focusPoint, s.radiusMm, s.contextWeight, I);
-                    border = borderScale(h.p, s.focusPoint, s.radiusMm, s.border);
+                    const double dist = distanceOf(h.p);
+                    alpha = contextAlpha(dist, s.radiusMm, s.contextWeight, I);
+                    // How dist changes from pixel to pixel on this layer: the GPU's fine
+                    // derivatives, differences within 2x2 quads of GL's rows (counted from the
+                    // bottom), capped at a fourfold grazing slope; a miss beside it has no slope.
+                    auto across = [&](int ax, int ay, int bx, int by) {
+                        const Hit &a = hitAt(ax, ay, i), &b = hitAt(bx, by, i);
+                        return a.hit && b.hit ? std::abs(distanceOf(b.p) - distanceOf(a.p)) : 1e30;
+                    };
+                    const int x0 = x & ~1, glRow0 = (H - 1 - y) & ~1;
+                    const int yLow = H - 1 - glRow0, yHigh = H - 1 - (glRow0 + 1);
+                    const double dx = x0 + 1 < W ? across(x0, y, x0 + 1, y) : 0;
+                    const double dy = yHigh >= 0 ? across(x, yLow, x, yHigh) : 0;
+                    const double perPx = std::min(std::hypot(dx, dy), 4 * h.t * pixelAngle);
+                    border = borderScale(dist, perPx, s.radiusMm, s.border, borderWidthPx(H));
                 }
                 if (volumeLayer) {
                     for (int k = 0; k < 3; ++k) acc[k] = alpha * h.color[std::size_t(k)] * border + (1 - alpha * h.alpha) * acc[k];

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "io/data/Math.h"
 
@@ -70,27 +71,40 @@ inline Rgb shadeGooch(Rgb albedo, Vec3 N, Vec3 L) {
     return add(scale(cool, 1 - k), scale(warm, k));
 }
 
-// alpha = saturate(max(|C - P| / s, w I)).
-inline double contextAlpha(Vec3 P, Vec3 C, double s, double w, double I) {
-    return saturate(std::max(length(C - P) / s, w * I));
+// Distance (mm) from a context point P to the hotspot: to C (sphere), or to the view ray through
+// C (lens; axis: unit vector from the eye to C).
+inline double hotspotDistance(Vec3 P, Vec3 C, Vec3 axis, bool lens) {
+    const Vec3 d = P - C;
+    return lens ? length(d - dot(d, axis) * axis) : length(d);
 }
 
-inline double borderScale(Vec3 P, Vec3 C, double s, double b) {
-    const double r = length(P - C);
-    return (r >= 0.95 * s && r <= s) ? 1 - b : 1;
+// alpha = saturate(max(dist / s, w I)).
+inline double contextAlpha(double dist, double s, double w, double I) {
+    return saturate(std::max(dist / s, w * I));
 }
 
-// kappa(p) = sum over the 4 neighbours q of |N(p) - N(q)|, N(q) = 0 where q has no hit.
-// normalAt(x, y, N) returns false where there is no hit or (x, y) is outside the image.
-template <typename NormalAt>
-double umbrellaCurvature(NormalAt normalAt, int x, int y) {
+// The ring where dist = s, antialiased, widthPx pixels wide; mmPerPx: dist's change per pixel.
+inline double borderScale(double dist, double mmPerPx, double s, double b, double widthPx) {
+    const double px = std::abs(dist - s) / std::max(mmPerPx, 1e-6);
+    return 1 - b * saturate(0.5 * widthPx + 0.5 - px);
+}
+
+// kappa(p) = sum over the 4 neighbours q of |N(p) - N(q)|, N(q) = 0 where q has no hit; the
+// neighbours max(1, round(scalePx)) pixels away, kappa scaled by min(scalePx, 1); neighbours
+// outside the image count as p itself. normalAt(x, y, N) returns false where there is no hit;
+// inside(x, y) whether the pixel lies in the image.
+template <typename NormalAt, typename Inside>
+double umbrellaCurvature(NormalAt normalAt, Inside inside, int x, int y, double scalePx) {
     auto get = [&](int qx, int qy) {
         Vec3 n;
         return normalAt(qx, qy, n) ? n : Vec3{};
     };
+    const int o = std::max(1, int(std::lround(scalePx)));
     const Vec3 n = get(x, y);
-    return length(n - get(x + 1, y)) + length(n - get(x - 1, y)) + length(n - get(x, y + 1)) +
-           length(n - get(x, y - 1));
+    double k = 0;
+    for (const auto& [qx, qy] : {std::pair{x + o, y}, std::pair{x - o, y}, std::pair{x, y + o}, std::pair{x, y - o}})
+        if (inside(qx, qy)) k += length(n - get(qx, qy));
+    return k * std::min(scalePx, 1.0);
 }
 
 }  // namespace cv::render::reference

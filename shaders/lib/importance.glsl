@@ -3,13 +3,22 @@
 // I: importance (curvature, normal distance / delta, or view distance / delta; 1 where undefined).
 // C++ twin: render/reference/Shading.h.
 
-float contextAlpha(vec3 P, vec3 C, float s, float w, float I) {
-    float d = length(C - P) / s;
-    return clamp(max(d, w * I), 0.0, 1.0);
+// Distance (mm) from a context point P to the hotspot: to C itself (the paper's sphere), or to
+// the view ray through C (the lens, a see-through tube; axis: unit vector from the eye to C).
+float hotspotDistance(vec3 P, vec3 C, vec3 axis, bool lens) {
+    vec3 d = P - C;
+    return lens ? length(d - dot(d, axis) * axis) : length(d);
 }
 
-// Luminance scale for the ring where the sphere cuts the context surface.
-float borderScale(vec3 P, vec3 C, float s, float b) {
-    float r = length(P - C);
-    return (r >= 0.95 * s && r <= s) ? 1.0 - b : 1.0;
+// alpha = saturate(max(dist / s, w I)), dist = hotspotDistance.
+float contextAlpha(float dist, float s, float w, float I) {
+    return clamp(max(dist / s, w * I), 0.0, 1.0);
+}
+
+// Luminance scale of the ring where the hotspot's edge (dist = s) crosses the context surface:
+// an antialiased line widthPx pixels wide on screen, whatever the surface's slope. mmPerPx: how
+// much dist changes from one pixel to the next there.
+float borderScale(float dist, float mmPerPx, float s, float b, float widthPx) {
+    float px = abs(dist - s) / max(mmPerPx, 1e-6);
+    return 1.0 - b * clamp(0.5 * widthPx + 0.5 - px, 0.0, 1.0);
 }

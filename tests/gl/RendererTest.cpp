@@ -10,6 +10,7 @@
 #include "Phantom.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
+#include "render/ScreenScale.h"
 #include "render/Stages.h"
 
 namespace cv::test {
@@ -192,8 +193,13 @@ TEST_F(RendererTest, FarPixelsIgnoreTheHotspot) {
         for (int x = 0; x < kW; x += 2) {
             const render::PixelProbe p = renderer->probe(x, y);
             const bool same = std::equal(farImage.at(x, y), farImage.at(x, y) + 4, nearImage.at(x, y));
-            if (!p.layers[0].hit || length(p.layers[0].lps - near.focusPoint) > near.radiusMm * 1.01) {
-                ASSERT_TRUE(same) << "pixel " << x << "," << y << " lies outside the sphere";
+            // The border ring straddles the sphere: at most half its width (plus a pixel of
+            // antialiasing) beyond, on a slope of at most four times a pixel's footprint.
+            const double ringMm = p.layers[0].hit ? (0.5 * render::borderWidthPx(kH) + 0.5) * 4 *
+                                                        renderer->camera().mmPerPixelAt(p.layers[0].lps, kH)
+                                                  : 0;
+            if (!p.layers[0].hit || length(p.layers[0].lps - near.focusPoint) > near.radiusMm + ringMm) {
+                ASSERT_TRUE(same) << "pixel " << x << "," << y << " lies outside the sphere and its ring";
                 ++identical;
             } else if (length(p.layers[0].lps - near.focusPoint) < 0.5 * near.radiusMm && !same) {
                 ++changedInside;

@@ -148,15 +148,16 @@ TEST(ShaderTwin, GoochMatchesCpp) {
         expectNear(out, i, render::reference::shadeGooch({0.8, 0.3, 0.3}, get(s.n, i), get(s.l, i)), 1e-4, "gooch");
 }
 
-// Positions P and C within 60 mm, radius s in [5, 45] mm, weight w in [0, 3], importance in [0, 2].
+// Positions P and C within 60 mm, radius s in [5, 45] mm, weight w in [0, 3], importance in [0, 2];
+// half the cases with the lens (A.w: mm per pixel, B.w: lens), the lens axis fixed.
 struct AlphaCases {
     std::vector<float> p, c, params;
     AlphaCases() : p(kSize * kSize * 4), c(p.size()), params(p.size()) {
         std::mt19937 rng(11);
         std::uniform_real_distribution<double> u(0, 1);
         for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
-            put(p, i, randomUnit(rng) * (60 * u(rng)) + Vec3{100, -20, 700});
-            put(c, i, Vec3{100, -20, 700});
+            put(p, i, randomUnit(rng) * (60 * u(rng)) + Vec3{100, -20, 700}, float(0.05 + 2 * u(rng)));
+            put(c, i, Vec3{100, -20, 700}, i % 2 ? 1.0f : 0.0f);
             params[4 * i] = float(5 + 40 * u(rng));  // s
             params[4 * i + 1] = float(3 * u(rng));   // w
             params[4 * i + 2] = float(2 * u(rng));   // I
@@ -165,26 +166,43 @@ struct AlphaCases {
     }
 };
 
+const Vec3 kLensAxis = normalize(Vec3{0.3, -0.2, 1});
+constexpr double kRingWidthPx = 3;
+
 TEST(ShaderTwin, ContextAlphaMatchesCpp) {
     REQUIRE_GL();
     const AlphaCases a;
     const auto out = runGlsl("#include \"lib/importance.glsl\"\n",
-                             "vec4(contextAlpha(A.xyz, B.xyz, C.x, C.y, C.z), borderScale(A.xyz, B.xyz, C.x, C.w), 0, 1)",
+                             "vec4(contextAlpha(hotspotDistance(A.xyz, B.xyz, normalize(vec3(0.3, -0.2, 1)), B.w > 0.5), "
+                             "C.x, C.y, C.z), borderScale(hotspotDistance(A.xyz, B.xyz, normalize(vec3(0.3, -0.2, 1)), "
+                             "B.w > 0.5), A.w, C.x, C.w, 3.0), 0, 1)",
                              a.p, a.c, a.params);
-    int clearedInside = 0, opaqueOutside = 0;
+    int clearedInside = 0, opaqueOutside = 0, ring = 0, lensDiffers = 0;
     for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
         const Vec3 P = get(a.p, i), C = get(a.c, i);
+        const bool lens = a.c[4 * i + 3] > 0.5f;
         const double s = a.params[4 * i], w = a.params[4 * i + 1], I = a.params[4 * i + 2], b = a.params[4 * i + 3];
-        const double alpha = render::reference::contextAlpha(P, C, s, w, I);
+        const double perPx = a.p[4 * i + 3];
+        const double dist = render::reference::hotspotDistance(P, C, kLensAxis, lens);
+        const double alpha = render::reference::contextAlpha(dist, s, w, I);
         ASSERT_NEAR(out[4 * i], alpha, 1e-4) << "case " << i;
-        const double border = render::reference::borderScale(P, C, s, b);
-        const double r = length(P - C);
-        // The ring test is a comparison: cases within float rounding of its edges may go either way.
-        if (std::abs(r - 0.95 * s) > 1e-3 && std::abs(r - s) > 1e-3) {
-            ASSERT_NEAR(out[4 * i + 1], border, 1e-5) << "case " << i;
+        const double border = render::reference::borderScale(dist, perPx, s, b, kRingWidthPx);
+        ASSERT_NEAR(out[4 * i + 1], border, 1e-4) << "case " << i;
+        if (lens) {
+            // The lens measures across the view ray only: a point along the axis is at distance 0.
+            ASSERT_LE(dist, length(P - C) + 1e-9);
+            if (length(P - C) - dist > 1) ++lensDiffers;
         }
-        if (r > s) {
-            ASSERT_EQ(out[4 * i], 1.0f) << "outside the sphere the context is opaque";
+        // The ring: dark within half its width of the edge, untouched a pixel beyond.
+        const double px = std::abs(dist - s) / perPx;
+        if (px < 0.5 * kRingWidthPx - 0.5) {
+            ASSERT_NEAR(border, 1 - b, 1e-9);
+            ++ring;
+        } else if (px > 0.5 * kRingWidthPx + 1) {
+            ASSERT_EQ(border, 1.0);
+        }
+        if (dist > s) {
+            ASSERT_EQ(out[4 * i], 1.0f) << "outside the hotspot the context is opaque";
             ++opaqueOutside;
         } else if (out[4 * i] < 1.0f) {
             ++clearedInside;
@@ -192,44 +210,63 @@ TEST(ShaderTwin, ContextAlphaMatchesCpp) {
     }
     EXPECT_GT(clearedInside, 50);
     EXPECT_GT(opaqueOutside, 50);
+    EXPECT_GT(ring, 10);
+    EXPECT_GT(lensDiffers, 50);
 }
 
-TEST(ShaderTwin, CurvatureMatchesCpp) {
-    REQUIRE_GL();
-    // A random normal field with holes (no hit) and a disc-shaped surface, so silhouettes occur.
-    std::vector<float> normals(kSize * kSize * 4), unused(normals.size());
+// Normals of a random field with holes (no hit) and a disc-shaped surface, so silhouettes occur;
+// the disc touches the target's left edge, which must not count as a silhouette.
+std::vector<float> curvatureCase() {
+    std::vector<float> normals(kSize * kSize * 4);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
     for (int y = 0; y < kSize; ++y)
         for (int x = 0; x < kSize; ++x) {
             const std::size_t i = std::size_t(y * kSize + x);
-            const double dx = x - 15.5, dy = y - 15.5;
-            const bool hit = dx * dx + dy * dy < 12 * 12 && u(rng) > 0.05;
-            put(normals, i, hit ? normalize(Vec3{dx / 14, dy / 14, 1} + 0.05 * randomUnit(rng)) : Vec3{}, hit ? 1 : 0);
+            const double dx = x - 12.5, dy = y - 15.5;
+            const bool hole = u(rng) < 0.05 && x >= 4;  // no holes near the edge under test
+            const bool hit = dx * dx + dy * dy < 14 * 14 && !hole;
+            put(normals, i, hit ? normalize(Vec3{dx / 16, dy / 16, 1} + 0.05 * randomUnit(rng)) : Vec3{}, hit ? 1 : 0);
         }
-    const auto out = runGlsl("#include \"lib/curvature.glsl\"\n", "vec4(umbrellaCurvature(uA, p, 0), 0, 0, 1)", normals, unused, unused, true);
+    return normals;
+}
+
+TEST(ShaderTwin, CurvatureMatchesCpp) {
+    REQUIRE_GL();
+    const std::vector<float> normals = curvatureCase(), unused(normals.size());
+    auto inside = [](int x, int y) { return x >= 0 && y >= 0 && x < kSize && y < kSize; };
+    auto anywhere = [](int, int) { return true; };  // the old rule: outside the image is a miss
     auto normalAt = [&](int x, int y, Vec3& n) {
-        if (x < 0 || y < 0 || x >= kSize || y >= kSize) return false;
+        if (!inside(x, y)) return false;
         const std::size_t i = std::size_t(y * kSize + x);
         n = get(normals, i);
         return normals[4 * i + 3] > 0.5f;
     };
-    double maxSilhouette = 0;
-    std::vector<double> interior;
-    for (int y = 0; y < kSize; ++y)
-        for (int x = 0; x < kSize; ++x) {
-            const double k = render::reference::umbrellaCurvature(normalAt, x, y);
-            ASSERT_NEAR(out[4 * std::size_t(y * kSize + x)], k, 1e-4) << x << "," << y;
-            Vec3 n;
-            if (!normalAt(x, y, n)) continue;
-            const double r = std::hypot(x - 15.5, y - 15.5);
-            if (r > 10.5) maxSilhouette = std::max(maxSilhouette, k);
-            if (r < 6) interior.push_back(k);
-        }
-    std::sort(interior.begin(), interior.end());
-    const double medianInterior = interior[interior.size() / 2];
-    EXPECT_GT(maxSilhouette, 0.9) << "silhouettes must stand out";
-    EXPECT_LT(medianInterior, 0.6) << "a smooth surface has low curvature";
+    for (const double scale : {0.5, 1.0, 2.0, 2.5}) {
+        const auto out = runGlsl("#include \"lib/curvature.glsl\"\n",
+                                 "vec4(umbrellaCurvature(uA, p, 0, " + std::to_string(scale) + "), 0, 0, 1)", normals,
+                                 unused, unused, true);
+        double maxSilhouette = 0, maxEdge = 0;  // maxEdge: the old rule's excess at the edge
+        std::vector<double> interior;
+        for (int y = 0; y < kSize; ++y)
+            for (int x = 0; x < kSize; ++x) {
+                const double k = render::reference::umbrellaCurvature(normalAt, inside, x, y, scale);
+                ASSERT_NEAR(out[4 * std::size_t(y * kSize + x)], k, 1e-4) << x << "," << y << " scale " << scale;
+                Vec3 n;
+                if (!normalAt(x, y, n)) continue;
+                const double r = std::hypot(x - 12.5, y - 15.5);
+                if (r > 12.5 && x > 3) maxSilhouette = std::max(maxSilhouette, k);
+                if (x == 0 && std::abs(y - 15.5) < 4)  // on the disc, at the image's edge
+                    maxEdge = std::max(maxEdge, render::reference::umbrellaCurvature(normalAt, anywhere, x, y, scale) - k);
+                if (r < 6) interior.push_back(k);
+            }
+        std::sort(interior.begin(), interior.end());
+        const double medianInterior = interior[interior.size() / 2];
+        EXPECT_GT(maxSilhouette, 0.45) << "silhouettes must stand out, scale " << scale;
+        EXPECT_LT(medianInterior, 0.6 * std::max(scale, 1.0)) << "a smooth surface has low curvature, scale " << scale;
+        // What the old rule would have added there: a silhouette along the image's edge.
+        EXPECT_GT(maxEdge, 0.9 * std::min(scale, 1.0)) << "the image's edge is no silhouette, scale " << scale;
+    }
 }
 
 TEST(ShaderCompile, ErrorNamesOriginalFileAndLine) {
