@@ -23,7 +23,7 @@ cv_embed(${CMAKE_CURRENT_BINARY_DIR}/EmbeddedResources.cpp resources ${CMAKE_SOU
          "${CV_RESOURCE_FILES}")
 
 add_library(cv_render STATIC
-    Camera.cpp Luts.cpp OffscreenTarget.cpp PngImage.cpp Renderer.cpp Stages.cpp ViewSettings.cpp
+    Camera.cpp Clipping.cpp Luts.cpp OffscreenTarget.cpp PngImage.cpp Renderer.cpp Stages.cpp ViewSettings.cpp
     TransferFunction.cpp VolumeTexture.cpp gl/HeadlessContext.cpp gl/ShaderProgram.cpp
     passes/FullscreenPass.cpp passes/LayerPlan.cpp reference/ReferenceRenderer.cpp
     passes/LayerTargets.cpp passes/Passes.cpp

@@ -182,8 +182,8 @@ struct Renderer::Impl {
         if (dirty & kStageExtraction) {
             PassTimer timer(timing, timings.extractionMs);
             extraction.run(slots, cam, settings, plan, targets);
-            normals.run(slots, cam, plan, targets);
-            mesh.run(meshes, cam, plan, targets);
+            normals.run(slots, cam, settings, plan, targets);
+            mesh.run(meshes, cam, settings, plan, targets);
             ++counts.extraction;
             ++counts.normals;
             ++counts.mesh;
@@ -198,14 +198,14 @@ struct Renderer::Impl {
         }
         if (withProximity && (dirty & kStageProximity)) {
             PassTimer timer(timing, timings.proximityMs);
-            proximity.run(slots, settings, plan, targets);
+            proximity.run(slots, cam, settings, plan, targets);
             ++counts.proximity;
             dirty &= ~kStageProximity;
             dirty |= kStageShade;
         }
         if (withShading && (dirty & kStageShade)) {
             PassTimer timer(timing, timings.shadingMs);
-            shade.run(cam, settings, plan, targets);
+            shade.run(slots, cam, settings, plan, targets);
             ++counts.shading;
             dirty &= ~kStageShade;
             fullComposite = true;
@@ -414,6 +414,7 @@ PixelProbe Renderer::probe(int x, int y) {
         h.lps = {p[0], p[1], p[2]};
         h.normal = {n[0], n[1], n[2]};
         h.t = p[3];
+        h.onCut = d.plan.layers[std::size_t(i)].kind == LayerKind::Surface && n[3] > 1.5f;
         const bool volumeLayer = d.plan.layers[std::size_t(i)].kind == LayerKind::Volume;
         if (d.settings.layers[std::size_t(i)].role == LayerRole::Context) {
             if (!volumeLayer && (firstContext < 0 || h.t < out.layers[std::size_t(firstContext)].t)) firstContext = i;
@@ -421,7 +422,7 @@ PixelProbe Renderer::probe(int x, int y) {
             nearestFocus = i;
         }
     }
-    if (firstContext >= 0 && d.plan.focusSurface >= 0) {
+    if (firstContext >= 0 && d.plan.focusSurface >= 0 && !out.layers[std::size_t(firstContext)].onCut) {
         const float dn = d.readTexel<1>(d.targets.proximity, firstContext, x, y)[0];
         if (dn >= 0) out.normalDistanceMm = dn;
         if (nearestFocus >= 0)

@@ -38,9 +38,11 @@ struct PixelProbe {
         Vec3 lps;         // mm
         Vec3 normal;      // outward, unit
         double t = 0;     // mm from the eye along the ray
+        bool onCut = false;  // on a cut face (crop box, clip plane, the CT's own edge)
     };
     std::vector<LayerHit> layers;        // one per settings layer, front to back
-    std::optional<double> normalDistanceMm;  // first context hit -> focus surface along -N
+    // Both empty where the first context hit lies on a cut face (no surface of the patient there).
+    std::optional<double> normalDistanceMm;  // first context hit -> nearest focus surface along -N
     std::optional<double> viewDistanceMm;    // first context hit -> nearest focus hit, along the ray
 };
 

@@ -6,7 +6,9 @@ unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
     // Geometry of the layers: where rays hit. Everything downstream depends on it.
     bool extraction = a.camera != b.camera || a.stepVoxels != b.stepVoxels ||
                       a.emptySpaceSkipping != b.emptySpaceSkipping ||
-                      a.layers.size() != b.layers.size();
+                      a.layers.size() != b.layers.size() || a.cropLps != b.cropLps ||
+                      a.clipPlanes != b.clipPlanes || a.clipAtHotspot != b.clipAtHotspot ||
+                      (b.clipAtHotspot && (a.hasFocusPoint != b.hasFocusPoint || !(a.focusPoint == b.focusPoint)));
     for (std::size_t i = 0; !extraction && i < a.layers.size(); ++i) {
         const Layer &x = a.layers[i], &y = b.layers[i];
         extraction = x.role != y.role || x.source != y.source || x.isoHu != y.isoHu ||
@@ -19,7 +21,7 @@ unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
     if (a.maxProximityMm != b.maxProximityMm) stages |= kStageProximity | kStageShade | kStageComposite;
 
     // A layer's colour and importance at each pixel (what does not depend on the hotspot).
-    const bool shade = a.importance != b.importance || a.distanceScaleMm != b.distanceScaleMm ||
+    const bool shade = a.cutWindow != b.cutWindow || a.cutLevel != b.cutLevel || a.importance != b.importance || a.distanceScaleMm != b.distanceScaleMm ||
                        a.ambient != b.ambient || a.lightOffsetMm.x != b.lightOffsetMm.x ||
                        a.lightOffsetMm.y != b.lightOffsetMm.y || a.lightOffsetMm.z != b.lightOffsetMm.z ||
                        a.layers != b.layers;  // shader, colour, name, visibility

@@ -53,6 +53,19 @@ struct CameraSettings {
     bool operator==(const CameraSettings&) const = default;
 };
 
+// A box in LPS mm, faces parallel to the patient's axes: what a crop keeps.
+struct CropBox {
+    Vec3 min, max;
+    bool operator==(const CropBox&) const = default;
+};
+
+// A half-space kept by a clip plane: the points P with (P - point) . normal >= 0 (LPS mm).
+struct ClipPlane {
+    Vec3 point;
+    Vec3 normal;  // unit
+    bool operator==(const ClipPlane&) const = default;
+};
+
 // Debug views of intermediate textures (the paper's Fig. 7).
 enum class DebugView { Off, Positions, Normals, Curvature, Importance };
 
@@ -85,6 +98,15 @@ struct ViewSettings {
 
     double stepVoxels = 0.5;  // ray-march step, in voxels along the ray's dominant axis
     bool emptySpaceSkipping = true;  // jump over bricks that cannot hold the next surface
+
+    // Cropping: every layer is cut to the crop box and the clip planes (and, as always, to the
+    // CT's extent). A surface met where the cut enters it is a cut face: drawn as the CT's grey
+    // values at cutWindow/cutLevel (HU), never shaded as skin, never part of a proximity figure.
+    static constexpr int kMaxClipPlanes = 6;  // shaders/lib/clip.glsl, plus the hotspot's
+    std::optional<CropBox> cropLps;
+    std::vector<ClipPlane> clipPlanes;
+    bool clipAtHotspot = false;  // also cut away what lies in front of the focus point, along the view
+    double cutWindow = 400, cutLevel = 40;
 
     DebugView debugView = DebugView::Off;
     int debugLayer = 0;

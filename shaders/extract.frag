@@ -8,9 +8,13 @@
 // (SPEC.md section 2). Every focus layer starts at the last context hit. A surface is the first
 // sample at or above its iso-value, refined by bisection; cells whose maximum lies below the
 // iso-value are jumped over. A volume layer integrates from its start up to the next surface hit.
+// Rays run only where the crop box and the clip planes keep the CT (lib/span.glsl): a surface
+// met where that begins is a cut face (the normals pass marks it).
 #version 450 core
 
 #include "lib/fields.glsl"
+#include "lib/clip.glsl"
+#include "lib/span.glsl"
 #include "lib/layers.glsl"
 #include "lib/camera.glsl"
 
@@ -27,18 +31,6 @@ uniform float uTransferRows;
 
 vec3 gEye;
 vec3 gDir;
-
-// Entry and exit distances (mm) of the ray through field f's voxel-centre hull.
-vec2 intersectHull(int f) {
-    vec3 o = lpsToFieldIndex(f, gEye);
-    vec3 d = lpsDirToFieldIndex(f, gDir);
-    vec3 safe = mix(d, vec3(1e-12), lessThan(abs(d), vec3(1e-12)));
-    vec3 t0 = (vec3(0.0) - o) / safe;
-    vec3 t1 = (uFieldDims[f] - 1.0 - o) / safe;
-    vec3 tmin = min(t0, t1);
-    vec3 tmax = max(t0, t1);
-    return vec2(max(max(tmin.x, tmin.y), max(tmin.z, 0.0)), min(min(tmax.x, tmax.y), tmax.z));
-}
 
 // First t in [ta, tb] where field f reaches iso; -1 if none.
 // Shaped for SIMD lanes (a GPU's, or llvmpipe's, which runs both sides of every branch with lanes
@@ -131,7 +123,7 @@ void storeVolume(ivec2 p, int i, float ta, float tb) {
 
 // State of this pixel's ray while the layers are visited in order (CV_EACH_LAYER).
 ivec2 gPixel;
-vec2 gSpan;               // the ray's entry and exit through the CT's hull
+vec2 gSpan;               // the ray's entry and exit: the CT's hull, the crop and the clip planes
 float gStart;             // the latest context hit (or the entry point)
 int gPendingVolume = -1;  // a volume layer waiting for the next surface
 float gVolumeStart;
@@ -175,7 +167,8 @@ void main() {
     gDir = rayDirection(vUv);
     gPixel = ivec2(gl_FragCoord.xy);
     CV_EACH_LAYER(clearLayer)
-    gSpan = intersectHull(0);
+    RaySpan span = raySpan(gEye, gDir);
+    gSpan = vec2(span.t0, span.t1);
     if (gSpan.x > gSpan.y) return;
     gStart = gSpan.x;
     gNearestFocus = gSpan.y;

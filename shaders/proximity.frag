@@ -1,12 +1,16 @@
 // Stage 1, proximity (distance importance and the proximity readout): from each context surface
-// layer's stored hit, march into the context along -N until the focus layer's surface is reached.
-// In:  uPositions, uNormals (array layer per layer), the fields; the focus surface layer
-//      kFocusSurface (its field and iso-value); uMaxDistance (mm); uStepMm.
-// Out: uProximityOut layer i = distance in mm from layer i's hit to the focus surface along -N, or -1 where
-//      none is met within uMaxDistance or layer i is not a context surface with a hit.
+// layer's stored hit, march into the context along -N until the first focus surface is reached,
+// whichever focus layer it belongs to (every ray-cast focus surface counts, in any order).
+// In:  uPositions, uNormals (array layer per layer; normal w = 2 on a cut face), the fields, the
+//      focus surface layers (their fields and iso-values), uMaxDistance (mm), uStepMm, the crop
+//      box and clip planes (what they cut away holds no focus).
+// Out: uProximityOut layer i = distance in mm from layer i's hit to the nearest focus surface along
+//      -N, or -1 where none is met within uMaxDistance, inside the CT and the cut, or layer i is
+//      not a context surface with a hit, or its hit is on a cut face.
 #version 450 core
 
 #include "lib/fields.glsl"
+#include "lib/clip.glsl"
 #include "lib/layers.glsl"
 
 uniform sampler2DArray uPositions;
@@ -15,21 +19,35 @@ uniform float uMaxDistance;
 uniform float uStepMm;
 layout(r32f, binding = 3) uniform writeonly image2DArray uProximityOut;
 
+bool gInFocus;
+vec3 gAt;  // LPS mm
+
+void focusSurfaceAt(int i) {
+    if (kLayerIsFocus[i] == 0 || kLayerKind[i] != kKindSurface) return;
+    int f = kLayerField[i];
+    gInFocus = gInFocus || fieldAtIndex(f, lpsToFieldIndex(f, gAt)) >= uLayerIso[i];
+}
+
+// Whether P (LPS mm) lies inside any focus surface.
+bool inAnyFocus(vec3 P) {
+    gInFocus = false;
+    gAt = P;
+    CV_EACH_LAYER(focusSurfaceAt)
+    return gInFocus;
+}
+
 float marchToFocus(vec3 P, vec3 N) {
-    const int f = kLayerField[kFocusSurface];
-    float iso = uLayerIso[kFocusSurface];
-    vec3 o = lpsToFieldIndex(f, P);
-    vec3 d = lpsDirToFieldIndex(f, -N);
-    vec3 hi = uFieldDims[f] - 0.5;
+    vec3 hi = uFieldDims[0] - 0.5;
     float tPrev = 0.0;
     for (float t = uStepMm; t <= uMaxDistance + 0.5 * uStepMm; t += uStepMm) {
-        vec3 idx = o + t * d;
-        if (any(lessThan(idx, vec3(-0.5))) || any(greaterThan(idx, hi))) return -1.0;
-        if (fieldAtIndex(f, idx) >= iso) {
+        vec3 Q = P - t * N;
+        vec3 idx = lpsToFieldIndex(0, Q);
+        if (any(lessThan(idx, vec3(-0.5))) || any(greaterThan(idx, hi)) || !insideCut(Q)) return -1.0;
+        if (inAnyFocus(Q)) {
             float a = tPrev, b = t;
             for (int n = 0; n < 6; ++n) {
                 float m = 0.5 * (a + b);
-                if (fieldAtIndex(f, o + m * d) >= iso) b = m; else a = m;
+                if (inAnyFocus(P - m * N)) b = m; else a = m;
             }
             return b;
         }
@@ -44,7 +62,8 @@ void proximityOf(int i) {
     float dist = -1.0;
     if (kHasFocusSurface && kLayerIsFocus[i] == 0 && kLayerKind[i] != kKindVolume) {
         vec4 pos = texelFetch(uPositions, ivec3(gPixel, i), 0);
-        if (isHit(pos)) dist = marchToFocus(pos.xyz, texelFetch(uNormals, ivec3(gPixel, i), 0).xyz);
+        vec4 n = texelFetch(uNormals, ivec3(gPixel, i), 0);
+        if (isHit(pos) && n.w < 1.5) dist = marchToFocus(pos.xyz, n.xyz);
     }
     imageStore(uProximityOut, ivec3(gPixel, i), vec4(dist));
 }

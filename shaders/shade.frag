@@ -3,13 +3,17 @@
 // In:  per layer i (array layer i): uPositions (LPS mm, t; t < 0 on a miss), uNormals (unit normal,
 //      or a volume layer's premultiplied colour), uCurvature, uProximity (mm along -N, -1 none);
 //      per-layer shader (CV_LAYER_SHADERS) and albedo, ambient, light, the LUTs; the importance
-//      measure (CV_IMPORTANCE) and its distance scale (mm).
+//      measure (CV_IMPORTANCE) and its distance scale (mm); the CT (field 0) and the window and
+//      level (HU) that cut faces show it at.
 // Out: uShadedOut layer i = (t as float bits, colour rg and ba as two half pairs, importance I as
 //      float bits): the shaded surface colour with alpha 1, or a volume layer's premultiplied
 //      colour; I of SPEC.md section 2 (1 where undefined). t < 0 where layer i has no hit.
+//      A cut face (normal w = 2) shows the CT's grey value just behind it, unlit; it measures no
+//      distance to a focus, so its distance importances are 0 (the hotspot clears it).
 #version 450 core
 
 #include "lib/shading.glsl"
+#include "lib/fields.glsl"
 #include "lib/layers.glsl"
 
 const int kImportanceCurvature = 0;
@@ -29,6 +33,7 @@ uniform sampler2D uLutBone;
 uniform vec3 uEye;
 uniform vec3 uLightOffset;  // LPS mm from the eye; 0 puts the light at the camera
 uniform float uDistanceScale;
+uniform vec2 uCutWindowLevel;  // HU
 layout(rgba32ui, binding = 4) uniform writeonly uimage2DArray uShadedOut;
 
 ivec2 gPixel;
@@ -41,9 +46,10 @@ void fetchPosition(int i) {
         gFocusT = gPosition[i].w;
 }
 
-float importanceOf(int i) {
+float importanceOf(int i, bool cut) {
     if (kImportance == kImportanceCurvature || kLayerKind[i] == kKindVolume)
         return texelFetch(uCurvature, ivec3(gPixel, i), 0).r;
+    if (cut) return 0.0;
     if (kImportance == kImportanceDistance) {
         if (!kHasFocusSurface) return 1.0;
         float dn = texelFetch(uProximity, ivec3(gPixel, i), 0).r;
@@ -60,8 +66,16 @@ void shadeLayer(int i) {
     }
     vec4 n = texelFetch(uNormals, ivec3(gPixel, i), 0);
     vec4 color;
+    bool cut = kLayerKind[i] == kKindSurface && n.w > 1.5;
     if (kLayerKind[i] == kKindVolume) {
         color = n;
+    } else if (cut) {
+        // Half a voxel behind the face, so that the sample is the tissue cut, not its edge.
+        vec3 inward = normalize(pos.xyz - uEye);
+        vec3 idx = lpsToFieldIndex(0, pos.xyz) + 0.5 * normalize(lpsDirToFieldIndex(0, inward));
+        float hu = fieldAtIndex(0, idx);
+        float grey = clamp((hu - (uCutWindowLevel.y - 0.5 * uCutWindowLevel.x)) / uCutWindowLevel.x, 0.0, 1.0);
+        color = vec4(vec3(grey), 1.0);
     } else {
         vec3 V = normalize(uEye - pos.xyz);
         vec3 L = normalize(uEye + uLightOffset - pos.xyz);
@@ -69,7 +83,7 @@ void shadeLayer(int i) {
     }
     imageStore(uShadedOut, ivec3(gPixel, i),
                uvec4(floatBitsToUint(pos.w), packHalf2x16(color.rg), packHalf2x16(color.ba),
-                     floatBitsToUint(importanceOf(i))));
+                     floatBitsToUint(importanceOf(i, cut))));
 }
 
 void main() {

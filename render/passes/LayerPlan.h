@@ -34,9 +34,12 @@ struct LayerPlan {
 // surfaces than one pass samples.
 LayerPlan planLayers(const ViewSettings& settings);
 
+// Constants GLSL shares with C++, as #defines (CV_MAX_CLIP_PLANES: shaders/lib/clip.glsl).
+std::string sharedDefines();
+
 // The plan as GLSL #defines (shaders/lib/layers.glsl): the layer count, kinds, roles and field
 // slots as constants, and CV_EACH_LAYER(F) / CV_EACH_LAYER_BACKWARDS(F) calling F(0); F(1); ...
-// Iso-values stay uniforms: dragging one recompiles nothing.
+// Iso-values stay uniforms: dragging one recompiles nothing. Includes sharedDefines().
 std::string shaderDefines(const LayerPlan& plan);
 
 // "a,b,c,0,0,...": `values` padded with zeros to ViewSettings::kMaxLayers, for a GLSL array

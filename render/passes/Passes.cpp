@@ -5,6 +5,7 @@
 #include <string>
 
 #include "io/data/Error.h"
+#include "render/Clipping.h"
 #include "render/ScreenScale.h"
 
 namespace cv::render {
@@ -39,6 +40,21 @@ gl::Texture uploadLut(const reference::Lut& lut) {
     return t;
 }
 
+void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& s, const CameraFrame& camera) {
+    p.set("uCropOn", s.cropLps ? 1 : 0);
+    if (s.cropLps) {
+        p.set("uCropMin", s.cropLps->min);
+        p.set("uCropMax", s.cropLps->max);
+    }
+    const std::vector<ClipPlane> planes = activeClipPlanes(s, camera);
+    p.set("uClipPlaneCount", int(planes.size()));
+    for (int k = 0; k < int(planes.size()); ++k) {
+        const ClipPlane& c = planes[std::size_t(k)];
+        glProgramUniform4f(p.id(), p.location(gl::uniformName("uClipPlanes", k).c_str()), float(c.normal.x),
+                           float(c.normal.y), float(c.normal.z), float(-dot(c.normal, c.point)));
+    }
+}
+
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c) {
     p.set("uEye", c.eye);
     p.set("uForward", c.forward);
@@ -69,6 +85,7 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
     setCameraUniforms(p, camera);
+    setClipUniforms(p, s, camera);
     setLayerUniforms(p, plan);
     p.set("uStepVoxels", float(s.stepVoxels));
     p.set("uSkipEmpty", s.emptySpaceSkipping ? 1 : 0);
@@ -97,13 +114,15 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     drawForImageStores(p, t.width, t.height);
 }
 
-void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const LayerPlan& plan, LayerTargets& t) {
+void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
+                      const LayerPlan& plan, LayerTargets& t) {
     const gl::ShaderProgram& p = program(shaderDefines(plan));
     bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);
     bindInput(p, "uPositions", t.position, kFirstInputUnit);
-    p.set("uEye", camera.eye);
+    setCameraUniforms(p, camera);
+    setClipUniforms(p, s, camera);
     drawForImageStores(p, t.width, t.height);
 }
 
@@ -115,18 +134,28 @@ void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
     drawForImageStores(p, t.width, t.height);
 }
 
-void ProximityPass::run(const FieldSlots& fields, const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
+void ProximityPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
+                        LayerTargets& t) {
     const gl::ShaderProgram& p = program(defines(s, plan));
     bindImageForWriting(3, t.proximity.id(), GL_R32F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);
+    setClipUniforms(p, s, camera);
     bindInput(p, "uPositions", t.position, kFirstInputUnit);
     bindInput(p, "uNormals", t.normal, kFirstInputUnit + 1);
     p.set("uMaxDistance", plan.focusSurface >= 0 ? float(s.maxProximityMm) : 0.0f);
-    const VolumeTexture& focusField = *fields[std::size_t(plan.layers[std::size_t(std::max(plan.focusSurface, 0))].field)];
-    const Vec3 sp = focusField.grid().spacing;
-    p.set("uStepMm", float(0.5 * std::min({sp.x, sp.y, sp.z})));
+    p.set("uStepMm", float(proximityStepMm(fields, plan)));
     drawForImageStores(p, t.width, t.height);
+}
+
+double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan) {
+    double step = 1e30;
+    for (const LayerPlan::Entry& e : plan.layers)
+        if (e.focus && e.kind == LayerKind::Surface) {
+            const Vec3 sp = fields[std::size_t(e.field)]->grid().spacing;
+            step = std::min(step, 0.5 * std::min({sp.x, sp.y, sp.z}));
+        }
+    return step < 1e30 ? step : 1.0;
 }
 
 MeshBuffers::MeshBuffers(const Mesh& mesh) : vao_(gl::createVertexArray()) {
@@ -159,10 +188,11 @@ void MeshBuffers::draw() const {
     glBindVertexArray(0);
 }
 
-MeshPass::MeshPass() : program_("mesh.vert", "mesh.frag"), fbo_(gl::createFramebuffer()) {}
+MeshPass::MeshPass() : program_("mesh.vert", "mesh.frag", sharedDefines()), fbo_(gl::createFramebuffer()) {}
 
 void MeshPass::run(const std::map<std::string, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& c,
-                   const LayerPlan& plan, LayerTargets& t) {
+                   const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
+    setClipUniforms(program_, s, c);
     // Perspective projection of the ray-caster's camera: x_ndc = (d.r) / (z tanX), likewise y.
     const double zNear = 1.0, zFar = 1e5;
     const double a = (zFar + zNear) / (zFar - zNear), b = -2 * zFar * zNear / (zFar - zNear);
@@ -212,9 +242,12 @@ std::string ShadePass::defines(const ViewSettings& s, const LayerPlan& plan) con
            std::to_string(int(s.importance)) + "\n";
 }
 
-void ShadePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
+void ShadePass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
+                    LayerTargets& t) {
     const gl::ShaderProgram& p = program(defines(s, plan));
     bindImageForWriting(4, t.shaded.id(), GL_RGBA32UI);
+    bindFields(p, fields);  // cut faces show the CT
+    glProgramUniform2f(p.id(), p.location("uCutWindowLevel"), float(std::max(s.cutWindow, 1.0)), float(s.cutLevel));
     int unit = kFirstInputUnit;
     bindInput(p, "uPositions", t.position, unit++);
     bindInput(p, "uNormals", t.normal, unit++);

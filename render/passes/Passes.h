@@ -1,9 +1,9 @@
 // The passes of the ClearView pipeline (SPEC.md section 2), each with declared inputs and outputs
 // that are named textures of LayerTargets:
 // Image-space passes write their results with image stores, so any number of layers fits one pass.
-//   ExtractionPass: fields + camera + layers -> position (all ray-cast layers), normal (volume colour)
+//   ExtractionPass: fields + camera + layers + cuts -> position (all ray-cast layers), normal (volume colour)
 //   MeshPass:       meshes + camera -> position, normal (mesh layers)
-//   NormalsPass:    fields + position -> normal (surface layers)
+//   NormalsPass:    fields + position + cuts -> normal (surface layers; w = 2 on a cut face)
 //   CurvaturePass:  normal -> curvature
 //   ProximityPass:  fields + position + normal -> proximity
 //   ShadePass:      position + normal + curvature + proximity + shading settings -> shaded
@@ -29,6 +29,8 @@ namespace cv::render {
 using FieldSlots = std::vector<const VolumeTexture*>;
 
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& camera);
+// The crop box and the clip planes in force (render/Clipping.h; shaders/lib/clip.glsl).
+void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& settings, const CameraFrame& camera);
 // A 256x1 RGB8 texture of a LUT, linearly filtered (the twin of reference::Lut's lookup).
 gl::Texture uploadLut(const reference::Lut& lut);
 // The layers' iso-values (the rest of the plan is compiled in).
@@ -48,7 +50,8 @@ private:
 class NormalsPass : public FullscreenPass {
 public:
     NormalsPass() : FullscreenPass("normals.frag") {}
-    void run(const FieldSlots& fields, const CameraFrame& camera, const LayerPlan& plan, LayerTargets& targets);
+    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
+             LayerTargets& targets);
 };
 
 class CurvaturePass : public FullscreenPass {
@@ -60,8 +63,12 @@ public:
 class ProximityPass : public FullscreenPass {
 public:
     ProximityPass() : FullscreenPass("proximity.frag") {}
-    void run(const FieldSlots& fields, const ViewSettings& settings, const LayerPlan& plan, LayerTargets& targets);
+    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
+             LayerTargets& targets);
 };
+
+// The proximity march's step (mm): half the finest voxel of the focus surfaces' fields.
+double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan);
 
 // A mesh uploaded once: positions and normals interleaved, triangle indices.
 class MeshBuffers {
@@ -82,7 +89,7 @@ class MeshPass {
 public:
     MeshPass();
     void run(const std::map<std::string, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& camera,
-             const LayerPlan& plan, LayerTargets& targets);
+             const ViewSettings& settings, const LayerPlan& plan, LayerTargets& targets);
 
 private:
     gl::ShaderProgram program_;
@@ -92,7 +99,8 @@ private:
 class ShadePass : public FullscreenPass {
 public:
     explicit ShadePass(const Luts& luts);
-    void run(const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan, LayerTargets& targets);
+    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
+             LayerTargets& targets);
 
 protected:
     // The plan, each layer's shader and the importance measure.

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "render/Camera.h"
+#include "render/Clipping.h"
 #include "render/ScreenScale.h"
 #include "render/TransferFunction.h"
 #include "render/reference/Shading.h"
@@ -62,6 +63,7 @@ struct Hit {
     Vec3 p;
     double t = -1;
     Vec3 n;          // surfaces, meshes
+    bool cut = false;  // surfaces: on a cut face (where the crop, a clip plane or the CT's edge begins)
     Rgb color{};     // volume layers: premultiplied
     double alpha = 0;
 };
@@ -109,8 +111,9 @@ Hit integrate(const Field& ct, const TransferFunction& tf, Vec3 eye, Vec3 dir, d
     return h;
 }
 
-// Nearest triangle hit (Moller-Trumbore).
-Hit intersectMesh(const Mesh& m, Vec3 eye, Vec3 dir) {
+// Nearest triangle hit (Moller-Trumbore) among the points `kept` keeps.
+template <typename Kept>
+Hit intersectMesh(const Mesh& m, Vec3 eye, Vec3 dir, Kept kept) {
     Hit best;
     for (const auto& tri : m.triangles) {
         const Vec3 a = m.vertices[tri[0]], b = m.vertices[tri[1]], c = m.vertices[tri[2]];
@@ -124,7 +127,7 @@ Hit intersectMesh(const Mesh& m, Vec3 eye, Vec3 dir) {
         const double w = dot(dir, qv) / det;
         if (w < 0 || u + w > 1) continue;
         const double t = dot(e2, qv) / det;
-        if (t <= 0 || (best.hit && t >= best.t)) continue;
+        if (t <= 0 || (best.hit && t >= best.t) || !kept(eye + t * dir)) continue;
         best.hit = true;
         best.t = t;
         best.p = eye + t * dir;
@@ -173,8 +176,51 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 t1 = std::min(t1, tb);
             }
             for (std::size_t i = 0; i < L; ++i)
-                if (s.layers[i].source == LayerSource::Mesh) hitAt(x, y, i) = intersectMesh(*scene.meshes.at(s.layers[i].dataKey()), cam.eye, dir);
+                if (s.layers[i].source == LayerSource::Mesh)
+                    hitAt(x, y, i) = intersectMesh(*scene.meshes.at(s.layers[i].dataKey()), cam.eye, dir,
+                                                   [&](Vec3 p) { return insideCut(s, cam, p); });
+            // The entry face: the hull's, then the crop box's and the clip planes' (outward normals).
+            Vec3 entry = -dir;
+            {
+                double tHull = 0;
+                for (int a = 0; a < 3; ++a) {
+                    const double dd = std::abs(d[a]) < 1e-12 ? 1e-12 : d[a];
+                    const double ta = std::min((0 - o[a]) / dd, (g.dims[a] - 1 - o[a]) / dd);
+                    if (ta > tHull) {
+                        tHull = ta;
+                        Vec3 n{};
+                        n[a] = d[a] > 0 ? -1 : 1;
+                        entry = normalize(transpose(ct.toIndex) * n);
+                    }
+                }
+            }
+            if (s.cropLps) {
+                for (int a = 0; a < 3; ++a) {
+                    const double dd = std::abs(dir[a]) < 1e-12 ? 1e-12 : dir[a];
+                    const double ta = (s.cropLps->min[a] - cam.eye[a]) / dd, tb = (s.cropLps->max[a] - cam.eye[a]) / dd;
+                    if (std::min(ta, tb) > t0) {
+                        t0 = std::min(ta, tb);
+                        entry = Vec3{};
+                        entry[a] = dir[a] > 0 ? -1 : 1;
+                    }
+                    t1 = std::min(t1, std::max(ta, tb));
+                }
+            }
+            for (const ClipPlane& c : activeClipPlanes(s, cam)) {
+                const double side = dot(c.normal, cam.eye - c.point), rate = dot(c.normal, dir);
+                if (std::abs(rate) < 1e-9) {
+                    if (side < 0) t1 = -1;
+                } else if (rate > 0) {
+                    if (-side / rate > t0) {
+                        t0 = -side / rate;
+                        entry = -c.normal;
+                    }
+                } else {
+                    t1 = std::min(t1, -side / rate);
+                }
+            }
             if (t0 > t1) continue;
+            const double spanStart = t0;
             double tStart = t0;
             int pendingVolume = -1;
             double volumeStart = 0;
@@ -208,8 +254,11 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 hitAt(x, y, std::size_t(pendingVolume)) = integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart, nearestFocus, s.stepVoxels);
             for (std::size_t i = 0; i < L; ++i) {
                 Hit& h = hitAt(x, y, i);
-                if (h.hit && (s.layers[i].source == LayerSource::Iso || s.layers[i].source == LayerSource::Segment))
-                    h.n = fieldFor(i).normal(h.p, normalize(cam.eye - h.p));
+                if (h.hit && (s.layers[i].source == LayerSource::Iso || s.layers[i].source == LayerSource::Segment)) {
+                    const Vec3 V = normalize(cam.eye - h.p);
+                    h.cut = spanStart > 0 && std::abs(h.t - spanStart) < 1e-3;
+                    h.n = h.cut ? (dot(entry, V) < 0 ? -entry : entry) : fieldFor(i).normal(h.p, V);
+                }
             }
         }
 
@@ -227,6 +276,13 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             focusSurface = int(i);
 
     auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H; };
+    double proximityStep = 1e30;  // half the finest voxel of the focus surfaces' fields
+    for (std::size_t i = 0; i < L; ++i)
+        if (s.layers[i].role == LayerRole::Focus &&
+            (s.layers[i].source == LayerSource::Iso || s.layers[i].source == LayerSource::Segment)) {
+            const Vec3 sp = fieldFor(i).v->grid.spacing;
+            proximityStep = std::min(proximityStep, 0.5 * std::min({sp.x, sp.y, sp.z}));
+        }
     const Vec3 axis = normalize(s.focusPoint - cam.eye);
     const bool lens = s.hotspotShape == HotspotShape::Lens;
     auto distanceOf = [&](Vec3 p) { return hotspotDistance(p, s.focusPoint, axis, lens); };
@@ -245,6 +301,13 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                     focus = int(i);
             auto shade = [&](std::size_t i) {
                 const Hit& h = hitAt(x, y, i);
+                if (h.cut) {  // the CT's grey value half a voxel behind the face, unlit
+                    const Vec3 inward = normalize(h.p - cam.eye);
+                    const double hu = ct.atIndex(ct.index(h.p) + 0.5 * normalize(ct.toIndex * inward));
+                    const double grey = saturate((hu - (s.cutLevel - 0.5 * std::max(s.cutWindow, 1.0))) /
+                                                 std::max(s.cutWindow, 1.0));
+                    return Rgb{grey, grey, grey};
+                }
                 const Vec3 V = normalize(cam.eye - h.p), Lv = normalize(cam.eye + s.lightOffsetMm - h.p);
                 const Layer& l = s.layers[i];
                 const Rgb albedo{l.color[0], l.color[1], l.color[2]};
@@ -280,22 +343,28 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                                               inside, x, y, curvatureScalePx(H));
                     } else if (s.importance == ImportanceMode::Distance) {
                         std::optional<double> dn;
-                        if (focusSurface >= 0 && s.layers[i].source != LayerSource::Volume) {
-                            const Field& f = fieldFor(std::size_t(focusSurface));
-                            const Vec3 sp = f.v->grid.spacing;
-                            const double step = 0.5 * std::min({sp.x, sp.y, sp.z});
-                            const Vec3 od = f.index(h.p), dd = f.toIndex * (-h.n);
+                        if (focusSurface >= 0 && s.layers[i].source != LayerSource::Volume && !h.cut) {
+                            // Into the context along -N to the first point inside any focus surface,
+                            // within the CT and the cut.
+                            auto inFocus = [&](Vec3 p) {
+                                for (std::size_t f = 0; f < L; ++f)
+                                    if (s.layers[f].role == LayerRole::Focus && (s.layers[f].source == LayerSource::Iso ||
+                                                                                 s.layers[f].source == LayerSource::Segment) &&
+                                        fieldFor(f).at(p) >= iso(f))
+                                        return true;
+                                return false;
+                            };
                             double tPrev = 0;
-                            for (double t = step; t <= s.maxProximityMm + 0.5 * step; t += step) {
-                                const Vec3 idx = od + t * dd;
-                                bool outside = false;
-                                for (int a = 0; a < 3; ++a) outside |= idx[a] < -0.5 || idx[a] > f.v->grid.dims[a] - 0.5;
+                            for (double t = proximityStep; t <= s.maxProximityMm + 0.5 * proximityStep; t += proximityStep) {
+                                const Vec3 q = h.p - t * h.n, idx = ct.index(q);
+                                bool outside = !insideCut(s, cam, q);
+                                for (int a = 0; a < 3; ++a) outside |= idx[a] < -0.5 || idx[a] > g.dims[a] - 0.5;
                                 if (outside) break;
-                                if (f.atIndex(idx) >= iso(std::size_t(focusSurface))) {
+                                if (inFocus(q)) {
                                     double a = tPrev, b = t;
                                     for (int n = 0; n < 6; ++n) {
                                         const double m = 0.5 * (a + b);
-                                        (f.atIndex(od + m * dd) >= iso(std::size_t(focusSurface)) ? b : a) = m;
+                                        (inFocus(h.p - m * h.n) ? b : a) = m;
                                     }
                                     dn = b;
                                     break;
@@ -303,9 +372,9 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                                 tPrev = t;
                             }
                         }
-                        I = dn ? *dn / s.distanceScaleMm : 1;
+                        I = h.cut ? 0 : dn ? *dn / s.distanceScaleMm : 1;
                     } else {
-                        I = focus < 0 ? 1 : std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) / s.distanceScaleMm;
+                        I = h.cut ? 0 : focus < 0 ? 1 : std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) / s.distanceScaleMm;
                     }
                     const double dist = distanceOf(h.p);
                     alpha = contextAlpha(dist, s.radiusMm, s.contextWeight, I);

@@ -3,6 +3,8 @@
 // their difference are written to the build's test output.
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -261,6 +263,166 @@ TEST(SegmentSurface, SmoothedIndicatorGivesSmoothNormals) {
         }
     EXPECT_GT(checked, 100);
     EXPECT_LT(worst, 10.0) << "stairs would give about 45 degrees";
+}
+
+TEST_F(ReferenceTest, CropBoxAndClipPlaneMakeCutFaces) {
+    // The anterior third of the phantom cropped away, and an oblique plane through it: the rays
+    // meet the cut first. Distance importance, so the cut's proximity rule shows in the frame.
+    render::ViewSettings s = base();
+    s.importance = render::ImportanceMode::Distance;
+    s.distanceScaleMm = 12;
+    const Vec3 c = phantom.centre;
+    s.cropLps = render::CropBox{c - Vec3{40, 5, 40}, c + Vec3{40, 40, 40}};
+    s.clipPlanes = {{c + Vec3{6, 0, 0}, normalize(Vec3{-1, 0.2, 0.1})}};
+    s.focusPoint = c - Vec3{0, 5, 0};
+    expectMatch(s, "ref-cut");
+    renderer->setSettings(s);
+    // The centre ray enters the kept part through the crop face, which lies in the soft tissue.
+    const render::PixelProbe centre = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(centre.layers[0].hit);
+    EXPECT_TRUE(centre.layers[0].onCut);
+    EXPECT_NEAR(centre.layers[0].lps.y, c.y - 5, 0.05) << "the hit lies on the crop face";
+    EXPECT_FALSE(centre.normalDistanceMm) << "a cut face is no surface of the patient";
+    EXPECT_FALSE(centre.viewDistanceMm);
+    // Without the cuts the same pixel meets the skin itself, with a proximity figure.
+    render::ViewSettings uncut = s;
+    uncut.cropLps.reset();
+    uncut.clipPlanes.clear();
+    renderer->setSettings(uncut);
+    const render::PixelProbe skin = renderer->probe(kW / 2, kH / 2);
+    EXPECT_FALSE(skin.layers[0].onCut);
+    EXPECT_TRUE(skin.normalDistanceMm);
+}
+
+TEST_F(ReferenceTest, TheVolumesOwnEdgeIsACutFace) {
+    // The phantom with its top slices gone: the ball sticks out of the scan's top face, which a
+    // superior view sees first.
+    Volume cut = phantom.volume;
+    cut.grid.dims[2] = 28;
+    cut.voxels.resize(cut.grid.voxelCount());
+    renderer->setVolume(cut);
+    render::ViewSettings s = base();
+    s.camera = {};
+    s.camera.view = render::ViewDirection::Superior;
+    s.hasFocusPoint = false;
+    s.importance = render::ImportanceMode::Distance;
+    renderer->setSettings(s);
+    const render::PixelProbe p = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(p.layers[0].hit && p.layers[1].hit);
+    EXPECT_TRUE(p.layers[0].onCut && p.layers[1].onCut) << "skin and bone both end at the scan's top face";
+    EXPECT_NEAR(p.layers[0].lps.z, cut.grid.indexToLps({0, 0, 27}).z, 0.05);
+    EXPECT_FALSE(p.normalDistanceMm);
+    render::reference::Scene scene;
+    scene.ct = &cut;
+    const render::RgbaImage cpu = render::reference::renderFrame(scene, s, kW, kH);
+    renderer->render(target->framebuffer());
+    const ImageDiff d = compareImages(target->read(), cpu, 2);
+    EXPECT_LT(d.fractionOverTolerance, 0.01) << "cut faces against the reference";
+}
+
+TEST_F(ReferenceTest, DistanceImportanceOverEveryFocusInAnyOrder) {
+    // Two focus surfaces, the segment ball and the bone: the distance is to the nearer, whichever
+    // comes first in the list.
+    render::ViewSettings s = base();
+    s.importance = render::ImportanceMode::Distance;
+    s.distanceScaleMm = 12;
+    s.layers = {s.layers[0], segmentFocus(), s.layers[1]};
+    expectMatch(s, "ref-two-foci");
+    renderer->setSettings(s);
+    renderer->render(target->framebuffer());
+    const render::RgbaImage first = target->read();
+    std::swap(s.layers[1], s.layers[2]);
+    renderer->setSettings(s);
+    renderer->render(target->framebuffer());
+    const ImageDiff d = compareImages(first, target->read(), 1);
+    EXPECT_LT(d.fractionOverTolerance, 0.001) << "the order of the focus layers must not matter";
+    // Per pixel the distance is the smaller of the two foci's own.
+    auto distances = [&](const std::vector<render::Layer>& layers) {
+        render::ViewSettings one = s;
+        one.layers = layers;
+        renderer->setSettings(one);
+        std::vector<std::optional<double>> out;
+        for (int y = 0; y < kH; y += 3)
+            for (int x = 0; x < kW; x += 3) out.push_back(renderer->probe(x, y).normalDistanceMm);
+        return out;
+    };
+    const auto both = distances(s.layers), boneOnly = distances({s.layers[0], s.layers[1]}),
+               segOnly = distances({s.layers[0], s.layers[2]});
+    int segmentNearer = 0;
+    for (std::size_t i = 0; i < both.size(); ++i) {
+        if (!boneOnly[i] && !segOnly[i]) {
+            EXPECT_FALSE(both[i]);
+            continue;
+        }
+        const double expected = std::min(boneOnly[i].value_or(1e9), segOnly[i].value_or(1e9));
+        ASSERT_TRUE(both[i]) << "sample " << i;
+        EXPECT_NEAR(*both[i], expected, 1e-3) << "sample " << i;
+        segmentNearer += segOnly[i] && (!boneOnly[i] || *segOnly[i] < *boneOnly[i] - 0.1);
+    }
+    EXPECT_GT(segmentNearer, 5) << "somewhere the second focus must be the nearer one";
+}
+
+// Without a hotspot every layer is opaque: per pixel the nearest hit of the two layers must show,
+// whatever their kinds and whichever is the context.
+TEST_F(ReferenceTest, EveryKindOccludesByDepth) {
+    const Mesh small = sphereMesh(phantom.centre + Vec3{3, 0, -2}, 5), large = sphereMesh(phantom.centre, 12);
+    renderer->setMesh("mesh:small", small);
+    renderer->setMesh("mesh:large", large);
+    auto meshLayer = [](const char* key) {
+        render::Layer m;
+        m.source = render::LayerSource::Mesh;
+        m.meshPath = key;
+        m.shader = render::SurfaceShader::Gooch;
+        m.color = {0.8f, 0.3f, 0.3f};
+        return m;
+    };
+    render::Layer skin = base().layers[0], bone = base().layers[1], seg = segmentFocus();
+    skin.role = bone.role = seg.role = render::LayerRole::Context;
+    struct Pair {
+        render::Layer context, focus;
+        const char* what;
+    };
+    auto asFocus = [](render::Layer l) {
+        l.role = render::LayerRole::Focus;
+        return l;
+    };
+    const std::vector<Pair> pairs = {
+        {meshLayer("small"), asFocus(bone), "mesh context behind a ray-cast focus"},
+        {meshLayer("large"), asFocus(bone), "mesh context in front of a ray-cast focus"},
+        {skin, asFocus(meshLayer("small")), "ray-cast context in front of a mesh focus"},
+        {bone, asFocus(meshLayer("large")), "ray-cast context behind a mesh focus"},
+        {seg, asFocus(meshLayer("large")), "segment context behind a mesh focus"},
+        {meshLayer("large"), asFocus(seg), "mesh context in front of a segment focus"},
+        {meshLayer("small"), asFocus(meshLayer("large")), "mesh context behind a mesh focus"},
+    };
+    auto frame = [&](const std::vector<render::Layer>& layers) {
+        render::ViewSettings s = base();
+        s.hasFocusPoint = false;
+        s.layers = layers;
+        renderer->setSettings(s);
+        renderer->render(target->framebuffer());
+        return target->read();
+    };
+    for (const Pair& pr : pairs) {
+        const render::RgbaImage both = frame({pr.context, pr.focus});
+        std::vector<render::PixelProbe> probes;
+        for (int y = 0; y < kH; ++y)
+            for (int x = 0; x < kW; ++x) probes.push_back(renderer->probe(x, y));
+        const render::RgbaImage contextAlone = frame({pr.context}), focusAlone = frame({pr.focus});
+        int front = 0, behind = 0;
+        for (int y = 0; y < kH; ++y)
+            for (int x = 0; x < kW; ++x) {
+                const render::PixelProbe& p = probes[std::size_t(y * kW + x)];
+                if (!p.layers[0].hit || !p.layers[1].hit || std::abs(p.layers[0].t - p.layers[1].t) < 0.5) continue;
+                const bool contextNearer = p.layers[0].t < p.layers[1].t;
+                const uint8_t* expected = contextNearer ? contextAlone.at(x, y) : focusAlone.at(x, y);
+                for (int c = 0; c < 3; ++c)
+                    ASSERT_NEAR(both.at(x, y)[c], expected[c], 1)
+                        << pr.what << ": pixel " << x << "," << y << " shows the farther layer";
+                ++(contextNearer ? front : behind);
+            }
+        EXPECT_GT(front + behind, 100) << pr.what << ": the layers overlap on the screen";
+    }
 }
 
 }  // namespace
