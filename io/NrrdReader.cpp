@@ -1,7 +1,5 @@
 #include "io/NrrdReader.h"
 
-#include <zlib.h>
-
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +8,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/LabelValues.h"
 #include "io/VolumeReaders.h"
+#include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
@@ -104,13 +104,18 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
     std::string line;
     std::getline(in, line);
     h.headerBytes = line.size() + 1;
-    bool haveSizes = false, haveDirections = false, dataListFollows = false;
-    int dimension = 0, sizeCount = 0;
+    bool haveSizes = false, dataListFollows = false;
+    int dimension = 0, sizeCount = 0, lineNo = 1;
     std::string dataFile, firstKind;
     while (std::getline(in, line)) {
         h.headerBytes += line.size() + 1;
+        ++lineNo;
+        if (line.size() > 65536)
+            throw InputError(path + ": NRRD header line " + std::to_string(lineNo) + " is " + std::to_string(line.size()) +
+                             " characters long; a header line holds at most 65536");
         if (dataListFollows) {
             if (trim(line).empty()) break;
+            if (h.dataFiles.size() >= 100000) throw InputError(path + ": the NRRD header lists more than 100000 data files");
             h.dataFiles.push_back(trim(line));
             continue;
         }
@@ -123,7 +128,8 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             continue;
         }
         const auto sep = line.find(": ");
-        if (sep == std::string::npos) throw InputError(path + ": malformed NRRD header line \"" + line + "\"");
+        if (sep == std::string::npos)
+            throw InputError(path + ": malformed NRRD header line " + std::to_string(lineNo) + " \"" + line.substr(0, 80) + "\"");
         const std::string key = trim(line.substr(0, sep));
         const std::string value = trim(line.substr(sep + 2));
         if (key == "dimension") {
@@ -131,18 +137,20 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             dimension = d == 3 || d == 4 ? int(d) : 0;  // others are refused below
         } else if (key == "type") {
             h.type = canonicalType(value);
-            if (h.type.empty()) throw InputError(path + ": NRRD voxel type \"" + value + "\" is not supported");
+            if (h.type.empty()) throw InputError(path + ": NRRD voxel type \"" + value.substr(0, 40) + "\" is not supported");
         } else if (key == "sizes") {
             auto v = numbersIn(value);
             if (v.size() != 3 && v.size() != 4) throw InputError(path + ": only 3-dimensional NRRD volumes are supported");
             sizeCount = int(v.size());
             if (v.size() == 4) {
-                if (!(v[0] >= 1 && v[0] <= 256)) throw InputError(path + ": NRRD sizes \"" + value + "\" are not valid");
+                if (!(v[0] >= 1 && v[0] <= 256) || v[0] != std::floor(v[0]))
+                    throw InputError(path + ": NRRD sizes \"" + value.substr(0, 80) + "\" are not valid");
                 h.layers = int(v[0]);
                 v.erase(v.begin());
             }
             for (int a = 0; a < 3; ++a) {
-                if (!(v[a] >= 1 && v[a] <= 1e6)) throw InputError(path + ": NRRD sizes \"" + value + "\" are not valid");
+                if (!(v[a] >= 1 && v[a] <= 1e6) || v[a] != std::floor(v[a]))
+                    throw InputError(path + ": NRRD sizes \"" + value.substr(0, 80) + "\" are not valid");
                 h.sizes[a] = int(v[a]);
             }
             haveSizes = true;
@@ -161,14 +169,15 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             for (int a = 0; a < 3; ++a) {
                 const Vec3 axis{v[3 * a], v[3 * a + 1], v[3 * a + 2]};
                 h.spacing[a] = length(axis);
-                if (!(h.spacing[a] > 0)) throw InputError(path + ": NRRD space direction " + std::to_string(a) + " is zero");
+                if (!(h.spacing[a] > 0) || !std::isfinite(h.spacing[a]))
+                    throw InputError(path + ": NRRD space direction " + std::to_string(a) + " is zero or not a number");
                 const Vec3 u = axis / h.spacing[a];
                 for (int r = 0; r < 3; ++r) h.direction.m[r][a] = u[r];
             }
-            haveDirections = true;
         } else if (key == "space origin") {
             const auto v = numbersIn(value);
-            if (v.size() != 3) throw InputError(path + ": NRRD space origin needs 3 values");
+            if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+                throw InputError(path + ": NRRD space origin needs 3 numbers");
             h.origin = {v[0], v[1], v[2]};
         } else if (key == "space") {
             h.rasSpace = value == "right-anterior-superior" || value == "RAS" ||
@@ -178,9 +187,23 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
         } else if (key == "encoding") {
             h.encoding = value == "gz" ? "gzip" : value;
             if (!anyEncoding && h.encoding != "raw" && h.encoding != "gzip")
-                throw InputError(path + ": NRRD encoding \"" + value + "\" is not supported (raw, gzip)");
+                throw InputError(path + ": NRRD encoding \"" + value.substr(0, 40) + "\" is not supported (raw, gzip)");
+        } else if (key == "byte skip" || key == "byteskip") {
+            char* end = nullptr;
+            const long long v = std::strtoll(value.c_str(), &end, 10);
+            if (end == value.c_str() || *end != '\0' || v < -1 || v > (1ll << 50))
+                throw InputError(path + ": NRRD byte skip \"" + value.substr(0, 40) + "\" is not a byte count");
+            h.byteSkip = v;
+        } else if (key == "line skip" || key == "lineskip") {
+            char* end = nullptr;
+            const long v = std::strtol(value.c_str(), &end, 10);
+            if (end == value.c_str() || *end != '\0' || v < 0 || v > 100000)
+                throw InputError(path + ": NRRD line skip \"" + value.substr(0, 40) + "\" is not a line count");
+            h.lineSkip = v;
         } else if (key == "data file" || key == "datafile") {
-            dataFile = value;
+            // "LIST [subdim]": the names follow, one a line, to the end of the header.
+            if (value == "LIST" || value.rfind("LIST ", 0) == 0) dataListFollows = true;
+            else dataFile = value;
         }
     }
     const bool layered = dimension == 4 && sizeCount == 4 && (firstKind == "list" || firstKind == "vector");
@@ -191,169 +214,169 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
         throw InputError(path + ": NRRD sizes do not match its dimension " + std::to_string(dimension));
     if (!haveSizes || h.type.empty() || h.encoding.empty())
         throw InputError(path + ": NRRD header lacks sizes, type or encoding");
-    (void)haveDirections;
     for (int a = 0; a < 3; ++a)
         if (!(h.spacing[a] > 0) || !std::isfinite(h.spacing[a]))
             throw InputError(path + ": NRRD spacing along axis " + std::to_string(a) + " is not positive");
+    if (dataListFollows && h.dataFiles.empty()) throw InputError(path + ": the NRRD header's LIST of data files is empty");
     if (!dataFile.empty()) {
-        // "LIST" (names follow), a printf pattern "name.%d min max step [dim]", or one file name.
-        if (dataFile == "LIST") {
-            dataListFollows = true;
-            while (std::getline(in, line))
-                if (!trim(line).empty()) h.dataFiles.push_back(trim(line));
-        } else if (dataFile.find('%') != std::string::npos) {
+        // A printf pattern "name.%d min max step [dim]", or one file name.
+        if (dataFile.find('%') != std::string::npos) {
             std::istringstream f(dataFile);
             std::string pattern;
             long first = 0, last = 0, step = 1;
             f >> pattern >> first >> last >> step;
-            if (!f || step == 0 || std::abs(last - first) / std::abs(step) > 100000)
-                throw InputError(path + ": NRRD data file pattern \"" + dataFile + "\" is not valid");
+            if (!f || step == 0 || std::labs(first) > 1000000000 || std::labs(last) > 1000000000 ||
+                std::labs(last - first) / std::labs(step) > 100000 || (last - first) / step < 0)
+                throw InputError(path + ": NRRD data file pattern \"" + dataFile.substr(0, 80) + "\" is not valid");
             for (long i = first; step > 0 ? i <= last : i >= last; i += step)
                 h.dataFiles.push_back(formatDataFileName(pattern, i, path));
         } else {
             h.dataFiles.push_back(dataFile);
         }
     }
+    if (h.byteSkip == -1 && h.encoding != "raw")
+        throw InputError(path + ": NRRD byte skip -1 (data at the end) is only possible with raw encoding");
     return h;
 }
 
 namespace {
 
-std::string readAll(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw InputError(path + ": cannot open the file");
-    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+// The header text of a NRRD file: up to its first blank line (attached data follow it) or the end
+// of a detached header. At most kMaxHeaderBytes are read.
+std::string nrrdHeaderText(const std::string& path) {
+    InputFile f(path, "a NRRD file");
+    const std::string head = f.readHead(std::size_t(std::min<std::uint64_t>(f.size(), kMaxHeaderBytes)));
+    const auto blank = head.find("\n\n"), blankCr = head.find("\n\r\n");
+    const auto end = std::min(blank == std::string::npos ? std::string::npos : blank + 2,
+                              blankCr == std::string::npos ? std::string::npos : blankCr + 3);
+    if (end != std::string::npos) return head.substr(0, end);
+    if (f.size() > head.size())
+        throw InputError(path + ": the NRRD header has no end within its first " + byteSize(kMaxHeaderBytes) +
+                         " (no blank line before the data)");
+    return head;
 }
 
-std::string gunzip(const std::string& data, std::size_t expected, const std::string& path) {
-    std::string out(expected, '\0');
-    z_stream z{};
-    if (inflateInit2(&z, 15 + 32) != Z_OK) throw InputError(path + ": cannot start gzip decoding");
-    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
-    z.avail_in = uInt(data.size());
-    z.next_out = reinterpret_cast<Bytef*>(out.data());
-    z.avail_out = uInt(out.size());
-    const int rc = inflate(&z, Z_FINISH);
-    const std::size_t produced = z.total_out;
-    inflateEnd(&z);
-    if ((rc != Z_STREAM_END && rc != Z_BUF_ERROR && rc != Z_OK) || produced < expected)
-        throw InputError(path + ": the gzip-compressed voxel data is damaged or too short");
-    return out;
+VoxelType voxelTypeOf(const std::string& t) {
+    if (t == "int8") return VoxelType::Int8;
+    if (t == "uint8") return VoxelType::UInt8;
+    if (t == "int16") return VoxelType::Int16;
+    if (t == "uint16") return VoxelType::UInt16;
+    if (t == "int32") return VoxelType::Int32;
+    if (t == "uint32") return VoxelType::UInt32;
+    if (t == "float") return VoxelType::Float32;
+    return VoxelType::Float64;
+}
+
+// Where the data of `file` start after `lines` lines (NRRD "line skip"), from byte `from`.
+std::uint64_t afterLines(const std::string& file, std::uint64_t from, long lines, const std::string& path) {
+    if (lines <= 0) return from;
+    InputFile f(file, "a data file of " + path);
+    f.seek(from);
+    std::vector<char> buf(1 << 16);
+    std::uint64_t at = from;
+    long seen = 0;
+    while (at - from < (std::uint64_t(16) << 20)) {
+        const std::size_t got = f.read(buf.data(), buf.size());
+        if (got == 0) break;
+        for (std::size_t k = 0; k < got; ++k)
+            if (buf[k] == '\n' && ++seen == lines) return at + k + 1;
+        at += got;
+    }
+    throw InputError(path + ": its data file " + file + " does not hold the " + std::to_string(lines) +
+                     " lines its header says to skip");
 }
 
 }  // namespace
 
 NrrdHeader checkNrrdGeometry(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw InputError(path + ": cannot open the file");
-    std::string header, line;
-    while (std::getline(f, line) && header.size() < (1u << 20)) {
-        header += line + "\n";
-        if (line.empty() || line == "\r") break;
+    NrrdHeader h = parseNrrdHeader(nrrdHeaderText(path), path, true);
+    std::vector<std::string> resolved;
+    for (const std::string& name : h.dataFiles) resolved.push_back(dataFileBeside(path, name));
+    if (h.encoding == "raw" || h.encoding == "gzip") {
+        checkVoxelParts(nrrdVoxelData(h, path), path);
+    } else {
+        for (const std::string& f : resolved) checkInputFile(f, "a data file of " + path);
     }
-    return parseNrrdHeader(header, path, true);
+    return h;
 }
 
-namespace {
-
-// Header, LPS grid and every value of a NRRD file (layer fastest, then i, j, k), decoded to doubles.
-struct DecodedNrrd {
-    NrrdHeader header;
-    Grid grid;
-    std::vector<double> values;
-};
-
-DecodedNrrd decodeNrrd(const std::string& path) {
-    const std::string file = readAll(path);
-    const auto headerEnd = file.find("\n\n");
-    DecodedNrrd d;
-    d.header = parseNrrdHeader(file.substr(0, headerEnd == std::string::npos ? file.size() : headerEnd + 2), path);
-    const NrrdHeader& h = d.header;
-    d.grid.dims = h.sizes;
-    d.grid.spacing = h.spacing;
-    d.grid.origin = h.origin;
-    d.grid.direction = h.direction;
+Grid nrrdGrid(const NrrdHeader& h) {
+    Grid g;
+    g.dims = h.sizes;
+    g.spacing = h.spacing;
+    g.origin = h.origin;
+    g.direction = h.direction;
     if (h.rasSpace) {  // RAS -> LPS: negate x and y of origin and directions
-        d.grid.origin.x = -d.grid.origin.x;
-        d.grid.origin.y = -d.grid.origin.y;
+        g.origin.x = -g.origin.x;
+        g.origin.y = -g.origin.y;
         for (int c = 0; c < 3; ++c) {
-            d.grid.direction.m[0][c] = -d.grid.direction.m[0][c];
-            d.grid.direction.m[1][c] = -d.grid.direction.m[1][c];
+            g.direction.m[0][c] = -g.direction.m[0][c];
+            g.direction.m[1][c] = -g.direction.m[1][c];
         }
     }
-    if (double(h.sizes[0]) * h.sizes[1] * h.sizes[2] * h.layers > double(kMaxVoxels))
-        throw InputError(path + ": the NRRD header claims more voxels than this program accepts");
-    const std::size_t count = d.grid.voxelCount() * std::size_t(h.layers);
-    const std::size_t bytes = count * std::size_t(h.bytesPerVoxel());
+    return g;
+}
 
-    std::string data;
+VoxelData nrrdVoxelData(const NrrdHeader& h, const std::string& path) {
+    if (h.encoding != "raw" && h.encoding != "gzip")
+        throw InputError(path + ": NRRD encoding \"" + h.encoding + "\" is not supported (raw, gzip)");
+    VoxelData d;
+    d.dims = {std::size_t(h.sizes[0]), std::size_t(h.sizes[1]), std::size_t(h.sizes[2])};
+    d.layers = std::size_t(h.layers);
+    d.type = voxelTypeOf(h.type);
+    d.bigEndian = h.bigEndian;
+    auto part = [&](const std::string& file, std::uint64_t start) {
+        VoxelPart p;
+        p.file = file;
+        p.offset = afterLines(file, start, h.lineSkip, path) + std::uint64_t(std::max<long long>(h.byteSkip, 0));
+        p.fromEnd = h.byteSkip == -1;
+        p.encoding = h.encoding == "gzip" ? VoxelPart::Encoding::Compressed : VoxelPart::Encoding::Raw;
+        return p;
+    };
     if (h.dataFiles.empty()) {
-        if (headerEnd == std::string::npos) throw InputError(path + ": the NRRD file holds no voxel data");
-        data = file.substr(headerEnd + 2);
+        d.parts.push_back(part(path, h.headerBytes));
     } else {
-        const fs::path dir = fs::path(path).parent_path();
-        for (const std::string& name : h.dataFiles) {
-            const fs::path p = fs::path(name).is_absolute() ? fs::path(name) : dir / name;
-            data += readAll(p.string());
-            if (data.size() > bytes * 4 + (1u << 20)) break;  // never read far more than needed
-        }
-    }
-    if (h.encoding == "gzip") data = gunzip(data, bytes, path);
-    if (data.size() < bytes)
-        throw InputError(path + ": the voxel data is truncated (" + std::to_string(data.size()) + " of " +
-                         std::to_string(bytes) + " bytes)");
-    // Raw data may be preceded by a skipped header; NRRD puts the voxels at the end.
-    const unsigned char* p = reinterpret_cast<const unsigned char*>(data.data()) + (data.size() - bytes);
-
-    d.values.resize(count);
-    const int n = h.bytesPerVoxel();
-    for (std::size_t i = 0; i < count; ++i, p += n) {
-        unsigned char b[8];
-        for (int k = 0; k < n; ++k) b[k] = p[h.bigEndian ? n - 1 - k : k];
-        double value = 0;
-        if (h.type == "int8") value = int8_t(b[0]);
-        else if (h.type == "uint8") value = b[0];
-        else if (h.type == "int16") { int16_t x; std::memcpy(&x, b, 2); value = x; }
-        else if (h.type == "uint16") { uint16_t x; std::memcpy(&x, b, 2); value = x; }
-        else if (h.type == "int32") { int32_t x; std::memcpy(&x, b, 4); value = x; }
-        else if (h.type == "uint32") { uint32_t x; std::memcpy(&x, b, 4); value = x; }
-        else if (h.type == "float") { float x; std::memcpy(&x, b, 4); value = std::isfinite(x) ? x : 0; }
-        else { double x; std::memcpy(&x, b, 8); value = std::isfinite(x) ? x : 0; }
-        d.values[i] = value;
+        if (h.byteSkip == -1 && h.dataFiles.size() > 1)
+            throw InputError(path + ": NRRD byte skip -1 with several data files, which this program does not read");
+        for (const std::string& name : h.dataFiles) d.parts.push_back(part(dataFileBeside(path, name), 0));
     }
     return d;
 }
 
-}  // namespace
-
-Volume readNrrd(const std::string& path) {
-    const DecodedNrrd d = decodeNrrd(path);
-    if (d.header.layers != 1)
-        throw InputError(path + ": holds " + std::to_string(d.header.layers) + " volumes; open one volume at a time");
+Volume readNrrd(const std::string& path, std::size_t budgetBytes, const std::function<bool(double)>& progress) {
+    const NrrdHeader h = checkNrrdGeometry(path);
+    if (h.layers != 1)
+        throw InputError(path + ": holds " + std::to_string(h.layers) + " volumes; open one volume at a time");
+    const VoxelData data = nrrdVoxelData(h, path);
+    checkReadAllowance(path, {double(h.sizes[0]), double(h.sizes[1]), double(h.sizes[2])}, 1, sizeof(int16_t), budgetBytes);
     Volume v;
-    v.grid = d.grid;
-    v.voxels.resize(d.values.size());
-    for (std::size_t i = 0; i < d.values.size(); ++i)
-        v.voxels[i] = int16_t(std::lround(std::clamp(d.values[i], -32768.0, 32767.0)));
+    v.grid = nrrdGrid(h);
+    v.voxels.resize(data.values());
+    Int16Converter convert(v.voxels);
+    decodeVoxels(data, path, std::ref(convert), progress);
+    if (const std::string clipped = convert.finish(path, data.dims); !clipped.empty()) v.warnings.push_back(clipped);
     v.study.sourcePath = path;
     return v;
 }
 
-NrrdLabelLayers readNrrdLabelLayers(const std::string& path) {
-    const DecodedNrrd d = decodeNrrd(path);
+NrrdLabelLayers readNrrdLabelLayers(const std::string& path, std::size_t budgetBytes, const std::function<bool(double)>& progress) {
+    const NrrdHeader h = checkNrrdGeometry(path);
+    const VoxelData data = nrrdVoxelData(h, path);
+    checkReadAllowance(path, {double(h.sizes[0]), double(h.sizes[1]), double(h.sizes[2])}, double(h.layers),
+                       sizeof(uint16_t), budgetBytes);
     NrrdLabelLayers out;
-    out.grid = d.grid;
-    out.header = d.header;
-    const std::size_t layers = std::size_t(d.header.layers), count = d.grid.voxelCount();
+    out.grid = nrrdGrid(h);
+    out.header = h;
+    const std::size_t layers = std::size_t(h.layers), count = out.grid.voxelCount();
     out.layers.assign(layers, std::vector<uint16_t>(count, 0));
-    for (std::size_t n = 0; n < count; ++n)
-        for (std::size_t l = 0; l < layers; ++l) {
-            const double v = d.values[n * layers + l];
-            if (!(v >= 0 && v <= 65535 && v == std::floor(v)))
-                throw InputError(path + ": voxel " + std::to_string(n) + " holds " + std::to_string(v) +
-                                 ", not a label value (a whole number from 0 to 65535)");
-            out.layers[l][n] = uint16_t(v);
+    LabelCheck check;
+    decodeVoxels(data, path, [&](const double* values, std::size_t n, std::size_t first) {
+        for (std::size_t k = 0; k < n; ++k) {
+            const std::size_t at = first + k;
+            out.layers[at % layers][at / layers] = check.take(values[k], at);
         }
+    }, progress);
+    check.finish(path, data.dims, layers);
     return out;
 }
 

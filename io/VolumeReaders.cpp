@@ -13,12 +13,6 @@
 #include <dcmtk/dcmdata/dctk.h>
 #include <dcmtk/oflog/oflog.h>
 
-#include <vtkImageData.h>
-#include <vtkMatrix3x3.h>
-#include <vtkNew.h>
-#include <vtkPointData.h>
-#include <vtkDataArray.h>
-#include <vtkXMLImageDataReader.h>
 
 #include <gdcmTrace.h>
 
@@ -31,6 +25,10 @@
 #include <sstream>
 
 #include "io/DicomFile.h"
+#include "io/ImageHeaders.h"
+#include "io/LabelValues.h"
+#include "io/VoxelData.h"
+#include "io/data/BoundedFile.h"
 #include "io/DicomHeaders.h"
 #include "io/LibraryLogs.h"
 #include "io/DicomSeg.h"
@@ -59,13 +57,6 @@ void quietLibraries() {
 
 namespace {
 
-
-void requireExisting(const std::string& path, bool folder) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw InputError(path + ": no such file or folder");
-    if (folder && !fs::is_directory(path, ec)) throw InputError(path + ": not a folder");
-    if (!folder && fs::is_directory(path, ec)) throw InputError(path + ": is a folder, not a file");
-}
 
 // ITK progress -> our callback, and our cancel -> ITK's abort.
 class ProgressObserver : public itk::Command {
@@ -118,193 +109,9 @@ void validateGrid(const Grid& g, const std::string& path) {
                          std::to_string(kMaxVoxels) + ")");
 }
 
-std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
-    OFString s;
-    if (ds && ds->findAndGetOFStringArray(key, s).good()) return s.c_str();
-    return {};
-}
-
 }  // namespace
 
-std::vector<SeriesEntry> listDicomSeries(const std::string& folder) {
-    quietLibraries();
-    std::vector<SeriesEntry> out;
-    for (SeriesEntry& e : scanDicomFolder(folder).series)
-        if (e.images) out.push_back(std::move(e));
-    if (out.empty()) throw InputError(folder + ": no DICOM image series found in this folder");
-    return out;
-}
-
-std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::string& selector,
-                         std::string& choice) {
-    auto describe = [&](std::size_t i) {
-        const SeriesEntry& e = series[i];
-        return "series " + std::to_string(i + 1) + " of " + std::to_string(series.size()) + " (" +
-               (e.modality.empty() ? "?" : e.modality) + ", " + std::to_string(e.files) + " slices" +
-               (e.description.empty() ? "" : ", \"" + e.description + "\"") +
-               (e.uid.empty() ? ", no series UID" : ", UID " + e.uid) + ")";
-    };
-    if (!selector.empty()) {
-        for (std::size_t i = 0; i < series.size(); ++i)
-            if (series[i].uid == selector) {
-                choice = "using " + describe(i);
-                return i;
-            }
-        char* end = nullptr;
-        const long n = std::strtol(selector.c_str(), &end, 10);
-        if (end && *end == '\0' && n >= 1 && std::size_t(n) <= series.size()) {
-            choice = "using " + describe(std::size_t(n - 1));
-            return std::size_t(n - 1);
-        }
-        throw InputError("no series \"" + selector + "\" here; there are " + std::to_string(series.size()) +
-                         " (numbers 1.." + std::to_string(series.size()) + ")");
-    }
-    std::size_t best = 0;
-    bool bestCt = false;
-    for (std::size_t i = 0; i < series.size(); ++i) {
-        const bool ct = series[i].modality == "CT";
-        if ((ct && !bestCt) || (ct == bestCt && series[i].files > series[best].files)) {
-            best = i;
-            bestCt = ct;
-        }
-    }
-    choice = "using " + describe(best) +
-             (series.size() > 1 ? (bestCt ? ": the CT series with the most slices" : ": the series with the most slices")
-                                : "");
-    return best;
-}
-
-Volume readDicomSeries(const std::string& folder, const std::string& selector,
-                       const Progress& progress, std::string* choiceOut) {
-    quietLibraries();
-    // Scanning the folder takes the first tenth of the progress bar, reading the slices the rest.
-    auto part = [&](double from, double to) -> Progress {
-        if (!progress) return {};
-        return [=](double f) { return progress(from + (to - from) * f); };
-    };
-    const FolderScan scan = scanDicomFolder(folder, part(0, 0.1));
-    std::vector<SeriesEntry> series;
-    for (const SeriesEntry& e : scan.series)
-        if (e.images) series.push_back(e);
-    if (series.empty()) throw InputError(folder + ": no DICOM image series found in this folder" +
-                                         (scan.skippedFiles ? " (" + scan.notice(folder).substr(folder.size() + 2) + ")" : ""));
-    std::string choice;
-    const SeriesEntry& entry = series[chooseSeries(series, selector, choice)];
-    if (choiceOut) *choiceOut = choice;
-
-    if (!entry.damaged.empty())
-        throw InputError(entry.damaged.front() + (entry.damaged.size() > 1 ? " (and " + std::to_string(entry.damaged.size() - 1) +
-                                                                                  " more damaged files in this series)"
-                                                                            : ""));
-    std::vector<std::string> files = entry.paths;
-    if (files.empty()) throw InputError(folder + ": series " + entry.uid + " has no readable files");
-
-    // Every slice's file must be whole and its pixel module consistent with the others.
-    std::optional<PixelModule> first;
-    for (const std::string& f : files) {
-        const PixelModule m = checkSliceFile(f);
-        if (!first) first = m;
-        else if (m.rows != first->rows || m.columns != first->columns)
-            throw InputError(folder + ": the series mixes matrix sizes (" + std::to_string(first->columns) + "x" +
-                             std::to_string(first->rows) + " and " + std::to_string(m.columns) + "x" +
-                             std::to_string(m.rows) + " in " + f + ")");
-    }
-
-    // Our own order and geometry from the tags, when every slice has them.
-    std::vector<SlicePlacement> placements;
-    std::vector<std::string> notices;
-    if (const std::string skipped = scan.notice(folder); !skipped.empty()) notices.push_back(skipped);
-    for (const std::string& f : files) {
-        const auto p = readPlacement(f);
-        if (!p) {
-            placements.clear();
-            break;
-        }
-        placements.push_back(*p);
-    }
-    if (placements.size() == files.size() && files.size() > 1) {
-        const std::vector<std::size_t> order = sortSlices(placements, folder);
-        std::vector<std::string> sortedFiles;
-        std::vector<SlicePlacement> sortedPlacements;
-        const Vec3 n = normalize(cross(placements[0].rowDirection, placements[0].colDirection));
-        int duplicates = 0;
-        for (std::size_t k : order) {
-            if (!sortedPlacements.empty() && dot(placements[k].position - sortedPlacements.back().position, n) < 1e-3) {
-                ++duplicates;  // the same position twice: keep the first
-                continue;
-            }
-            sortedFiles.push_back(files[k]);
-            sortedPlacements.push_back(placements[k]);
-        }
-        if (duplicates > 0)
-            notices.push_back(std::to_string(duplicates) + " slice(s) at a position already taken were left out");
-        files = sortedFiles;
-        placements = sortedPlacements;
-    } else {
-        placements.clear();
-    }
-
-    Volume v;
-    auto reader = itk::ImageSeriesReader<ImageType>::New();
-    auto gdcmIo = itk::GDCMImageIO::New();
-    reader->SetImageIO(gdcmIo);
-    reader->SetFileNames(files);
-    auto observer = ProgressObserver::New();
-    observer->callback = part(0.1, 1.0);
-    reader->AddObserver(itk::ProgressEvent(), observer);
-    try {
-        reader->UpdateOutputInformation();
-        validateGrid(gridOf<ImageType>(reader->GetOutput()), folder);
-        reader->Update();
-    } catch (const itk::ExceptionObject& e) {
-        if (observer->cancelled) throw Cancelled();
-        throw InputError(folder + ": cannot read series " + entry.uid + ", transfer syntax " +
-                         dicomTransferSyntax(files.front()) + " (" + e.GetDescription() + ")");
-    }
-    if (observer->cancelled) throw Cancelled();
-    ImageType::Pointer img = reader->GetOutput();
-    v.grid = gridOf<ImageType>(img);
-    validateGrid(v.grid, folder);
-    v.voxels.assign(img->GetBufferPointer(), img->GetBufferPointer() + v.grid.voxelCount());
-
-    if (!placements.empty() && int(placements.size()) == v.grid.dims[2]) {
-        const SliceSurvey survey = surveySlices(placements);
-        if (survey.regular) {
-            // A regular stack: the grid comes straight from the tags.
-            const SlicePlacement& f = placements.front();
-            v.grid.origin = f.position;
-            v.grid.direction = Mat3::fromColumns(f.rowDirection, f.colDirection, cross(f.rowDirection, f.colDirection));
-            v.grid.spacing = {f.columnSpacing, f.rowSpacing,
-                              dot(placements.back().position - f.position, cross(f.rowDirection, f.colDirection)) /
-                                  double(placements.size() - 1)};
-        } else {
-            Volume resampled = resampleSlices(placements, v.voxels, v.grid.dims[0], v.grid.dims[1],
-                                              *std::min_element(v.voxels.begin(), v.voxels.end()));
-            v.grid = resampled.grid;
-            v.voxels = std::move(resampled.voxels);
-        }
-        for (const std::string& n : survey.notices) notices.push_back(n);
-        validateGrid(v.grid, folder);
-    }
-    v.warnings = notices;
-
-    DcmFileFormat ff;
-    if (loadDicomFile(ff, files.front(), 1024).good()) {
-        DcmDataset* ds = ff.getDataset();
-        v.study.modality = tagString(ds, DCM_Modality);
-        v.study.seriesUid = tagString(ds, DCM_SeriesInstanceUID);
-        v.study.studyUid = tagString(ds, DCM_StudyInstanceUID);
-        v.study.seriesDescription = tagString(ds, DCM_SeriesDescription);
-        v.study.studyDescription = tagString(ds, DCM_StudyDescription);
-        v.study.studyDate = tagString(ds, DCM_StudyDate);
-        v.study.patientName = tagString(ds, DCM_PatientName);
-        v.study.patientId = tagString(ds, DCM_PatientID);
-    }
-    v.study.slices = int(files.size());
-    v.study.sourcePath = folder;
-    v.study.files = files;
-    return v;
-}
+// listDicomSeries, chooseSeries and readDicomSeries: io/DicomSeries.cpp.
 
 namespace {
 
@@ -312,37 +119,6 @@ bool endsWith(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() &&
            std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(),
                       [](char a, char b) { return std::tolower(a) == std::tolower(b); });
-}
-
-Volume readVti(const std::string& path) {
-    vtkNew<vtkXMLImageDataReader> reader;
-    if (!reader->CanReadFile(path.c_str())) throw InputError(path + ": not a VTK XML image file");
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    vtkImageData* img = reader->GetOutput();
-    vtkDataArray* scalars = img ? img->GetPointData()->GetScalars() : nullptr;
-    if (!scalars) throw InputError(path + ": the VTK image holds no scalar values");
-    Volume v;
-    int dims[3];
-    img->GetDimensions(dims);
-    double sp[3], org[3];
-    img->GetSpacing(sp);
-    img->GetOrigin(org);
-    for (int a = 0; a < 3; ++a) {
-        v.grid.dims[a] = dims[a];
-        v.grid.spacing[a] = sp[a];
-        v.grid.origin[a] = org[a];
-    }
-    vtkMatrix3x3* dir = img->GetDirectionMatrix();
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) v.grid.direction.m[r][c] = dir->GetElement(r, c);
-    validateGrid(v.grid, path);
-    const vtkIdType n = scalars->GetNumberOfTuples();
-    if (std::size_t(n) != v.grid.voxelCount()) throw InputError(path + ": voxel count does not match its dimensions");
-    v.voxels.resize(std::size_t(n));
-    for (vtkIdType i = 0; i < n; ++i)
-        v.voxels[std::size_t(i)] = int16_t(std::clamp(scalars->GetComponent(i, 0), -32768.0, 32767.0));
-    return v;
 }
 
 bool hasDicomMagic(const std::string& path) {
@@ -371,9 +147,11 @@ itk::ImageIOBase::Pointer imageIoFor(const std::string& path) {
     return itk::GDCMImageIO::New().GetPointer();
 }
 
-template <typename Image>
-typename Image::Pointer readItkImage(const std::string& path, const Progress& progress) {
-    auto reader = itk::ImageFileReader<Image>::New();
+// A whole image through ITK as floats (DICOM files, NRRD encodings our decoder lacks), its size
+// checked against the budget from the header first: ITK holds the stored values and the floats.
+itk::Image<float, 3>::Pointer readItkImage(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
+    using FloatImage = itk::Image<float, 3>;
+    auto reader = itk::ImageFileReader<FloatImage>::New();
     reader->SetFileName(path);
     reader->SetImageIO(imageIoFor(path));
     auto observer = ProgressObserver::New();
@@ -381,7 +159,10 @@ typename Image::Pointer readItkImage(const std::string& path, const Progress& pr
     reader->AddObserver(itk::ProgressEvent(), observer);
     try {
         reader->UpdateOutputInformation();
-        validateGrid(gridOf<Image>(reader->GetOutput()), path);
+        const Grid g = gridOf<FloatImage>(reader->GetOutput());
+        checkReadAllowance(path, {double(g.dims[0]), double(g.dims[1]), double(g.dims[2])}, 1,
+                           8 + 2, budgetBytes);  // stored (up to 8 bytes), floats, our 16-bit copy
+        validateGrid(g, path);
         reader->Update();
     } catch (const itk::ExceptionObject& e) {
         if (observer->cancelled) throw Cancelled();
@@ -394,103 +175,284 @@ typename Image::Pointer readItkImage(const std::string& path, const Progress& pr
     return reader->GetOutput();
 }
 
+// The grid ITK's IO gives from the header alone, as itk::ImageFileReader would set it.
+Grid itkGeometry(itk::ImageIOBase* io, const std::string& path) {
+    try {
+        io->SetFileName(path);
+        io->ReadImageInformation();
+    } catch (const itk::ExceptionObject& e) {
+        throw InputError(path + ": " + e.GetDescription());
+    }
+    const unsigned nd = io->GetNumberOfDimensions();
+    Grid g;
+    for (unsigned a = 0; a < 3; ++a) {
+        g.dims[a] = a < nd ? int(std::min<std::size_t>(io->GetDimensions(a), 2147483647)) : 1;
+        g.spacing[int(a)] = a < nd ? io->GetSpacing(a) : 1;
+        g.origin[int(a)] = a < nd ? io->GetOrigin(a) : 0;
+        for (unsigned r = 0; r < 3; ++r)
+            g.direction.m[r][a] = a < nd && r < nd ? io->GetDirection(a)[r] : (r == a ? 1 : 0);
+    }
+    return g;
+}
+
+enum class Kind { Nifti, Nrrd, MetaImage, Vti, Other };
+
+Kind kindOf(const std::string& path) {
+    if (endsWith(path, ".nii") || endsWith(path, ".nii.gz")) return Kind::Nifti;
+    if (endsWith(path, ".nrrd") || endsWith(path, ".nhdr")) return Kind::Nrrd;
+    if (endsWith(path, ".mha") || endsWith(path, ".mhd")) return Kind::MetaImage;
+    if (endsWith(path, ".vti")) return Kind::Vti;
+    return Kind::Other;
+}
+
+// An image file's voxels as our decoder reads them: where they lie, on which grid, and what the
+// header made us note. Nothing of the voxels has been read or allocated.
+struct ImageSource {
+    Grid grid;
+    VoxelData data;
+    std::vector<std::string> notices;
+    NrrdHeader nrrd;  // for NRRD files (Slicer's segment fields)
+};
+
+void expectSameDims(const Grid& itk, const VoxelData& ours, const std::string& path) {
+    for (int a = 0; a < 3; ++a)
+        if (std::size_t(itk.dims[a]) != ours.dims[a])
+            throw InputError(path + ": the header is read two ways (" + voxelSize(ours.dims) + " and " +
+                             voxelSize({std::size_t(itk.dims[0]), std::size_t(itk.dims[1]), std::size_t(itk.dims[2])}) +
+                             "); it is damaged or unusual");
+}
+
+ImageSource niftiSource(const std::string& path, std::size_t bytesPerValue, std::size_t budgetBytes) {
+    const bool gz = endsWith(path, ".gz");
+    InputFile file(path, "");
+    const std::string head = gz ? decompressedHead(path, kNiftiHeaderBytes) : file.readHead(kNiftiHeaderBytes);
+    const NiftiHeader h = parseNiftiHeader(head, path, gz);
+    ImageSource s;
+    s.data = h.data;
+    const auto& d = s.data.dims;
+    checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, 1, double(bytesPerValue), budgetBytes);
+    if (!gz) {
+        const std::uint64_t start = s.data.parts.front().offset;
+        if (start >= file.size())
+            throw InputError(path + ": the NIfTI voxel data should start at byte " + std::to_string(start) +
+                             " (vox_offset), beyond the end of the file (" + std::to_string(file.size()) + " bytes)");
+        if (file.size() - start < s.data.bytes())
+            throw InputError(path + ": the voxel data is truncated: the header declares " + voxelSize(d) + " of " +
+                             nameOf(s.data.type) + " (" + std::to_string(s.data.bytes()) + " bytes from byte " +
+                             std::to_string(start) + "), the file holds " + std::to_string(file.size() - start));
+    }
+    auto io = itk::NiftiImageIO::New();
+    s.grid = itkGeometry(io, path);
+    expectSameDims(s.grid, s.data, path);
+    if (const double apart = niftiPlacementDisagreementMm(h); apart > 1.0) {
+        // Which of the two ITK took: the nearer to its grid.
+        auto distance = [&](const NiftiPlacement& p) {
+            double worst = 0;
+            for (const Vec3& c : s.grid.cornersLps()) worst = std::max(worst, length(c - (p.matrix * s.grid.lpsToIndex(c) + p.offset)));
+            return worst;
+        };
+        const bool sform = distance(h.sform) <= distance(h.qform);
+        char text[64];
+        std::snprintf(text, sizeof text, "%.1f", apart);
+        s.notices.push_back(path + ": its two placements in the patient (the NIfTI sform and qform) disagree, by up to " +
+                            text + " mm at the image's corners; the " + (sform ? "sform" : "qform") +
+                            " was used. Check that the anatomy lies where expected");
+    }
+    return s;
+}
+
+ImageSource metaImageSource(const std::string& path, std::size_t bytesPerValue, std::size_t budgetBytes) {
+    InputFile file(path, "");
+    const std::string text = file.readHead(std::size_t(std::min<std::uint64_t>(file.size(), kMaxHeaderBytes)));
+    MetaImageHeader h = parseMetaImageHeader(text, path);
+    ImageSource s;
+    s.data = h.data;
+    const auto& d = s.data.dims;
+    checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, 1, double(bytesPerValue), budgetBytes);
+    if (!h.local)
+        for (VoxelPart& p : s.data.parts) p.file = dataFileBeside(path, p.file);
+    checkVoxelParts(s.data, path);
+    auto io = itk::MetaImageIO::New();
+    s.grid = itkGeometry(io, path);
+    expectSameDims(s.grid, s.data, path);
+    return s;
+}
+
+ImageSource nrrdSource(const std::string& path, std::size_t bytesPerValue, std::size_t budgetBytes) {
+    ImageSource s;
+    s.nrrd = checkNrrdGeometry(path);
+    s.data = nrrdVoxelData(s.nrrd, path);
+    const auto& d = s.data.dims;
+    checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, double(s.data.layers), double(bytesPerValue),
+                       budgetBytes);
+    if (s.nrrd.layers > 1) {
+        s.grid = nrrdGrid(s.nrrd);
+        return s;
+    }
+    // ITK's geometry where its NrrdIO takes the header; ours where it refuses one that is common.
+    try {
+        auto io = itk::NrrdImageIO::New();
+        s.grid = itkGeometry(io, path);
+        expectSameDims(s.grid, s.data, path);
+    } catch (const InputError&) {
+        s.grid = nrrdGrid(s.nrrd);
+        s.notices.push_back(path + ": read by ClearView's own NRRD reader (ITK's NrrdIO refused the header)");
+    }
+    return s;
+}
+
+ImageSource vtiSource(const std::string& path, std::size_t bytesPerValue, std::size_t budgetBytes) {
+    InputFile file(path, "");
+    // The XML up to the appended data's start mark; inline data make the whole file XML.
+    std::string xml = file.readHead(std::size_t(std::min<std::uint64_t>(file.size(), 64u << 20)));
+    bool whole = xml.size() == file.size();
+    if (const auto app = xml.find("<AppendedData"); app != std::string::npos) {
+        const auto mark = xml.find('_', app);
+        if (mark != std::string::npos) xml.resize(mark + 1);
+    } else if (!whole) {
+        checkReadAllowance(path, {1, 1, 1}, 1, 0, budgetBytes, 2.0 * double(file.size()));
+        xml = file.readAll();
+        whole = true;
+    }
+    const VtiHeader h = parseVtiHeader(xml, path);
+    const auto dims = h.dims();
+    const bool textual = h.format != "appended" || h.appendedEncoding == "base64";
+    checkReadAllowance(path, {double(dims[0]), double(dims[1]), double(dims[2])}, 1, double(bytesPerValue), budgetBytes,
+                       textual ? 2.0 * double(file.size()) : 0.0);
+    std::shared_ptr<const std::string> bytes;
+    if (textual) bytes = std::make_shared<const std::string>(whole && xml.size() == file.size() ? std::move(xml) : file.readAll());
+    ImageSource s;
+    s.data = vtiVoxelData(h, path, file.size(), bytes);
+    Grid& g = s.grid;
+    for (int a = 0; a < 3; ++a) g.dims[a] = int(dims[std::size_t(a)]);
+    g.spacing = h.spacing;
+    g.direction = h.direction;
+    // VTK's origin is that of index 0, not of the extent's first voxel.
+    g.origin = h.origin + g.direction * Mat3::diagonal(h.spacing) *
+                              Vec3{double(h.wholeExtent[0]), double(h.wholeExtent[2]), double(h.wholeExtent[4])};
+    return s;
+}
+
+// The source of a NIfTI, NRRD, MetaImage or VTK image file; nullopt for other files (DICOM).
+std::optional<ImageSource> imageSource(const std::string& path, std::size_t bytesPerValue, std::size_t budgetBytes) {
+    switch (kindOf(path)) {
+    case Kind::Nifti: return niftiSource(path, bytesPerValue, budgetBytes);
+    case Kind::MetaImage: return metaImageSource(path, bytesPerValue, budgetBytes);
+    case Kind::Vti: return vtiSource(path, bytesPerValue, budgetBytes);
+    case Kind::Nrrd: {
+        const NrrdHeader h = checkNrrdGeometry(path);
+        if (h.encoding != "raw" && h.encoding != "gzip") return std::nullopt;  // ITK reads it
+        return nrrdSource(path, bytesPerValue, budgetBytes);
+    }
+    case Kind::Other: return std::nullopt;
+    }
+    return std::nullopt;
+}
+
 }  // namespace
 
-Volume readVolumeFile(const std::string& path, const Progress& progress) {
+Volume readVolumeFile(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
     quietLibraries();
-    requireExisting(path, false);
-    if (endsWith(path, ".vti")) return readVti(path);
-    if (endsWith(path, ".nhdr") || endsWith(path, ".nrrd")) checkNrrdGeometry(path);
+    checkInputFile(path, "");
+    if (std::optional<ImageSource> source = imageSource(path, sizeof(int16_t), budgetBytes)) {
+        validateGrid(source->grid, path);
+        Volume v;
+        v.grid = source->grid;
+        v.voxels.resize(v.grid.voxelCount());
+        Int16Converter convert(v.voxels);
+        decodeVoxels(source->data, path, std::ref(convert), progress);
+        v.warnings = source->notices;
+        if (const std::string clipped = convert.finish(path, source->data.dims); !clipped.empty()) v.warnings.push_back(clipped);
+        v.study.sourcePath = path;
+        return v;
+    }
+    if (kindOf(path) == Kind::Nrrd) checkNrrdGeometry(path);
     const std::string syntax = dicomTransferSyntax(path);
     if (!syntax.empty()) checkSliceFile(path);  // its own message, before "cannot decode" below
-    using FloatImage = itk::Image<float, 3>;
-    FloatImage::Pointer img;
+    itk::Image<float, 3>::Pointer img;
     try {
-        img = readItkImage<FloatImage>(path, progress);
+        img = readItkImage(path, progress, budgetBytes);
     } catch (const InputError&) {
         if (!syntax.empty())
             throw InputError(path + ": cannot decode its pixel data (transfer syntax " + syntax + ")");
-        // ITK's NrrdIO rejects some headers that are common in practice; read those ourselves.
-        if (!endsWith(path, ".nhdr") && !endsWith(path, ".nrrd")) throw;
-        Volume v = readNrrd(path);
-        validateGrid(v.grid, path);
-        v.warnings.push_back(path + ": read by ClearView's own NRRD reader (ITK's NrrdIO refused "
-                             "the header)");
-        return v;
+        throw;
     }
     Volume v;
-    v.grid = gridOf<FloatImage>(img);
-    const float* data = img->GetBufferPointer();
+    v.grid = gridOf<itk::Image<float, 3>>(img);
+    validateGrid(v.grid, path);
     v.voxels.resize(v.grid.voxelCount());
-    std::size_t clipped = 0;
-    for (std::size_t i = 0; i < v.voxels.size(); ++i) {
-        const float x = data[i];
-        if (!std::isfinite(x))
-            throw InputError(path + ": voxel " + std::to_string(i) + " is not a number (NaN or infinite)");
-        if (x < -32768.0f || x > 32767.0f) ++clipped;
-        v.voxels[i] = int16_t(std::lround(std::clamp(x, -32768.0f, 32767.0f)));
+    Int16Converter convert(v.voxels);
+    std::vector<double> chunk;
+    const float* data = img->GetBufferPointer();
+    for (std::size_t at = 0; at < v.voxels.size(); at += chunk.size()) {
+        chunk.assign(data + at, data + std::min(v.voxels.size(), at + (std::size_t(1) << 16)));
+        convert(chunk.data(), chunk.size(), at);
     }
-    if (clipped > 0)
-        v.warnings.push_back(path + ": " + std::to_string(clipped) + " voxel values beyond the 16-bit range were clipped");
+    const std::array<std::size_t, 3> dims{std::size_t(v.grid.dims[0]), std::size_t(v.grid.dims[1]), std::size_t(v.grid.dims[2])};
+    if (const std::string clipped = convert.finish(path, dims); !clipped.empty()) v.warnings.push_back(clipped);
     v.study.sourcePath = path;
     return v;
 }
 
-LabelMap readLabelMap(const std::string& path, const Progress& progress) {
+LabelMap readLabelMap(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
     quietLibraries();
-    requireExisting(path, false);
+    checkInputFile(path, "the label map");
     if (isDicomSegmentation(path)) {
         if (progress && !progress(0)) throw Cancelled();
         return readDicomSegmentation(path);
     }
-    NrrdHeader nrrd;
-    if (endsWith(path, ".nhdr") || endsWith(path, ".nrrd")) {
-        nrrd = checkNrrdGeometry(path);
+    if (kindOf(path) == Kind::Nrrd) {
+        const NrrdHeader nrrd = checkNrrdGeometry(path);
         if (nrrd.layers > 1) {
-            if (progress && !progress(0)) throw Cancelled();
-            LabelMap m = slicerLayeredMap(readNrrdLabelLayers(path), path);
+            LabelMap m = slicerLayeredMap(readNrrdLabelLayers(path, budgetBytes, progress), path);
             validateGrid(m.grid, path);
             return m;
         }
     }
-    LabelImageType::Pointer img = readItkImage<LabelImageType>(path, progress);
     LabelMap m;
-    m.grid = gridOf<LabelImageType>(img);
-    m.labels.assign(img->GetBufferPointer(), img->GetBufferPointer() + m.grid.voxelCount());
     m.sourcePath = path;
+    LabelCheck check;
+    std::map<std::string, std::string> keyValues;
+    std::array<std::size_t, 3> dims{};
+    if (std::optional<ImageSource> source = imageSource(path, sizeof(uint16_t), budgetBytes)) {
+        validateGrid(source->grid, path);
+        m.grid = source->grid;
+        m.warnings = source->notices;
+        m.labels.resize(m.grid.voxelCount());
+        decodeVoxels(source->data, path, [&](const double* values, std::size_t n, std::size_t first) {
+            for (std::size_t k = 0; k < n; ++k) m.labels[first + k] = check.take(values[k], first + k);
+        }, progress);
+        dims = source->data.dims;
+        keyValues = source->nrrd.keyValues;
+    } else {
+        const itk::Image<float, 3>::Pointer img = readItkImage(path, progress, budgetBytes);
+        m.grid = gridOf<itk::Image<float, 3>>(img);
+        validateGrid(m.grid, path);
+        m.labels.resize(m.grid.voxelCount());
+        const float* data = img->GetBufferPointer();
+        for (std::size_t n = 0; n < m.labels.size(); ++n) m.labels[n] = check.take(data[n], n);
+        dims = {std::size_t(m.grid.dims[0]), std::size_t(m.grid.dims[1]), std::size_t(m.grid.dims[2])};
+        if (kindOf(path) == Kind::Nrrd) keyValues = checkNrrdGeometry(path).keyValues;
+    }
+    check.finish(path, dims);
     std::vector<bool> present(65536, false);
     for (uint16_t l : m.labels) present[l] = true;
     for (int value = 1; value < 65536; ++value)
         if (present[std::size_t(value)])
             m.segments.push_back(Segment{value, "label " + std::to_string(value), labelColor(value)});
-    applySlicerSegments(m, nrrd.keyValues, path);
+    applySlicerSegments(m, keyValues, path);
     return m;
 }
 
 void applyLabelNames(LabelMap& labels, const std::string& tsvPath) {
-    requireExisting(tsvPath, false);
-    std::ifstream in(tsvPath);
-    if (!in) throw InputError(tsvPath + ": cannot open the file");
-    std::string line;
-    int lineNo = 0, named = 0;
-    while (std::getline(in, line)) {
-        ++lineNo;
-        if (!line.empty() && line.back() == '\r') line.pop_back();
-        if (line.empty() || line[0] == '#') continue;
-        const auto tab = line.find('\t');
-        char* end = nullptr;
-        const long value = tab == std::string::npos ? 0 : std::strtol(line.c_str(), &end, 10);
-        if (tab == std::string::npos || end != line.c_str() + tab) {
-            if (lineNo == 1) continue;  // a header line
-            throw InputError(tsvPath + ": line " + std::to_string(lineNo) +
-                             " is not \"label<TAB>name\"");
+    const std::map<int, std::string> names =
+        parseLabelNames(readWholeFile(tsvPath, "the label names file", kMaxTextFileBytes), tsvPath);
+    int named = 0;
+    for (Segment& s : labels.segments)
+        if (const auto it = names.find(s.value); it != names.end()) {
+            s.name = it->second;
+            ++named;
         }
-        for (Segment& s : labels.segments)
-            if (s.value == value) {
-                s.name = line.substr(tab + 1);
-                ++named;
-            }
-    }
     if (named == 0 && !labels.segments.empty())
         labels.warnings.push_back(tsvPath + " names none of the labels present in the map");
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "io/DicomScan.h"
+#include "io/DicomSeries.h"
 #include "io/data/LabelMap.h"
 #include "io/data/Volume.h"
 
@@ -17,28 +18,26 @@ namespace cv::io {
 using Progress = std::function<bool(double fraction)>;
 
 
-// Every DICOM image series under `folder` (io/DicomScan.h), in a stable order. Throws InputError if
-// the folder is missing or holds no image series.
-std::vector<SeriesEntry> listDicomSeries(const std::string& folder);
+// DICOM series (listDicomSeries, chooseSeries, readDicomSeries): io/DicomSeries.h.
 
-// Picks a series: `selector` is a SeriesInstanceUID, a 1-based number into listDicomSeries(), or
-// empty for the CT series with the most slices (any modality if there is no CT).
-// `choice` receives a sentence saying which series was taken and why.
-std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::string& selector,
-                         std::string& choice);
+// NIfTI (.nii, .nii.gz), NRRD (.nrrd, .nhdr), MetaImage (.mha, .mhd) or VTK XML image (.vti);
+// a single DICOM file. Only regular files are read (io/data/BoundedFile.h); the header is checked
+// by our own parser (io/ImageHeaders.h) and the image's size against twice the volume budget
+// (`budgetBytes`, 0 for the default: io/VoxelData.h) before anything is allocated; the voxels are
+// decoded by io/VoxelData.h (never zero-filled: data that end early are refused). NaN or infinite
+// voxels are refused; values beyond 16 bits are clipped with a warning, as is a NIfTI whose sform
+// and qform disagree. Throws InputError naming the file, or Cancelled.
+Volume readVolumeFile(const std::string& path, const Progress& progress = {}, std::size_t budgetBytes = 0);
 
-// Reads one DICOM series as HU (int16) with its LPS geometry and study metadata.
-Volume readDicomSeries(const std::string& folder, const std::string& selector,
-                       const Progress& progress = {}, std::string* choice = nullptr);
+// A label map (NIfTI, NRRD, Slicer .seg.nrrd, MetaImage; a DICOM Segmentation, io/DicomSeg.h),
+// read as readVolumeFile() reads volumes; every value must be a label value (io/LabelValues.h:
+// NaN, negative, fractional or larger values, and CTs given as label maps, are refused naming the
+// value). Segments are named "label N" until names are applied (a SEG and a Slicer .seg.nrrd
+// carry their own).
+LabelMap readLabelMap(const std::string& path, const Progress& progress = {}, std::size_t budgetBytes = 0);
 
-// NIfTI (.nii, .nii.gz), NRRD (.nrrd, .nhdr), MetaImage (.mha, .mhd) or VTK XML image (.vti).
-Volume readVolumeFile(const std::string& path, const Progress& progress = {});
-
-// A label map (NIfTI, NRRD, MetaImage; a DICOM Segmentation, io/DicomSeg.h); segments named
-// "label N" until names are applied (a SEG and a Slicer .seg.nrrd carry their own).
-LabelMap readLabelMap(const std::string& path, const Progress& progress = {});
-
-// Names from a TSV of `label<TAB>name` lines (a header line and # comments are skipped).
+// Names from a TSV of `label<TAB>name` lines (io/LabelValues.h: parseLabelNames; at most 16 MB, a
+// regular file). Throws InputError naming the file and line.
 void applyLabelNames(LabelMap& labels, const std::string& tsvPath);
 
 // The largest volume we accept, in voxels, checked from headers before anything is allocated.
