@@ -2,48 +2,55 @@
 
 #include <vtkCellArray.h>
 #include <vtkDataArray.h>
+#include <vtkIdList.h>
 #include <vtkNew.h>
-#include <vtkOBJReader.h>
-#include <vtkPLYReader.h>
 #include <vtkPointData.h>
+#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataNormals.h>
-#include <vtkSTLReader.h>
-#include <vtkSmartPointer.h>
 #include <vtkTriangleFilter.h>
 
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
 
+#include "io/MeshFormats.h"
+#include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
 
 Mesh readMesh(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path + ": no such file");
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    vtkSmartPointer<vtkPolyDataAlgorithm> reader;
-    if (ext == ".stl") {
-        auto r = vtkSmartPointer<vtkSTLReader>::New();
-        r->SetFileName(path.c_str());
-        reader = r;
-    } else if (ext == ".obj") {
-        auto r = vtkSmartPointer<vtkOBJReader>::New();
-        r->SetFileName(path.c_str());
-        reader = r;
-    } else if (ext == ".ply") {
-        if (!vtkPLYReader::CanReadFile(path.c_str())) throw InputError(path + ": not a readable PLY file");
-        auto r = vtkSmartPointer<vtkPLYReader>::New();
-        r->SetFileName(path.c_str());
-        reader = r;
-    } else {
+    if (ext != ".stl" && ext != ".obj" && ext != ".ply")
         throw InputError(path + ": meshes are read from .stl, .obj or .ply files");
+    // Our own parsers check every count and index; VTK only triangulates and computes normals of
+    // a mesh known to be whole.
+    const std::string bytes = readWholeFile(path, "the mesh", kMaxMeshFileBytes);
+    const PolygonMesh parsed = ext == ".stl" ? parseStl(bytes, path) : ext == ".obj" ? parseObj(bytes, path) : parsePly(bytes, path);
+    if (parsed.polygons() == 0) throw InputError(path + ": the file holds no triangles");
+
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(vtkIdType(parsed.vertices.size()));
+    for (std::size_t i = 0; i < parsed.vertices.size(); ++i) {
+        const Vec3& v = parsed.vertices[i];
+        points->SetPoint(vtkIdType(i), v.x, v.y, v.z);
     }
+    vtkNew<vtkCellArray> polys;
+    vtkNew<vtkIdList> ids;
+    for (std::size_t p = 0; p < parsed.polygons(); ++p) {
+        ids->Reset();
+        for (std::size_t k = parsed.offsets[p]; k < parsed.offsets[p + 1]; ++k) ids->InsertNextId(vtkIdType(parsed.indices[k]));
+        polys->InsertNextCell(ids);
+    }
+    vtkNew<vtkPolyData> input;
+    input->SetPoints(points);
+    input->SetPolys(polys);
+
     vtkNew<vtkTriangleFilter> triangles;
-    triangles->SetInputConnection(reader->GetOutputPort());
+    triangles->SetInputData(input);
     vtkNew<vtkPolyDataNormals> normals;
     normals->SetInputConnection(triangles->GetOutputPort());
     normals->SplittingOff();
@@ -56,22 +63,27 @@ Mesh readMesh(const std::string& path) {
     Mesh m;
     m.sourcePath = path;
     vtkDataArray* n = poly->GetPointData()->GetNormals();
-    for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) {
+    const vtkIdType count = poly->GetNumberOfPoints();
+    m.vertices.reserve(std::size_t(count));
+    m.normals.reserve(std::size_t(count));
+    for (vtkIdType i = 0; i < count; ++i) {
         double p[3];
         poly->GetPoint(i, p);
-        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-            throw InputError(path + ": vertex " + std::to_string(i) + " is not a finite point");
         m.vertices.push_back({p[0], p[1], p[2]});
         double q[3] = {0, 0, 0};
         if (n) n->GetTuple(i, q);
         m.normals.push_back(normalize(Vec3{q[0], q[1], q[2]}));
     }
-    vtkCellArray* polys = poly->GetPolys();
-    vtkIdType count = 0;
-    const vtkIdType* ids = nullptr;
-    for (polys->InitTraversal(); polys->GetNextCell(count, ids);)
-        if (count == 3)
-            m.triangles.push_back({uint32_t(ids[0]), uint32_t(ids[1]), uint32_t(ids[2])});
+    vtkCellArray* out = poly->GetPolys();
+    vtkIdType corners = 0;
+    const vtkIdType* cell = nullptr;
+    for (out->InitTraversal(); out->GetNextCell(corners, cell);) {
+        if (corners != 3) continue;
+        bool inside = true;
+        for (int k = 0; k < 3; ++k) inside = inside && cell[k] >= 0 && cell[k] < count;
+        if (inside) m.triangles.push_back({uint32_t(cell[0]), uint32_t(cell[1]), uint32_t(cell[2])});
+    }
+    if (m.triangles.empty()) throw InputError(path + ": the file holds no triangles");
     return m;
 }
 
