@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "app/common/Session.h"
+#include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
 
 namespace cv::app {
@@ -59,7 +60,7 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bo
     layer.shader = focus ? render::SurfaceShader::Bone : render::SurfaceShader::Skin;
     const std::string& source = parts[0];
     if (source.rfind("iso:", 0) == 0) {
-        layer.isoHu = parseNumber("iso", source.substr(4));
+        layer.isoHu = checkOption(Setting::IsoHu, parseNumber("iso", source.substr(4)), source);
     } else if (source.rfind("segment:", 0) == 0 && source.size() > 8) {
         layer.source = render::LayerSource::Segment;
         layer.name = source.substr(8);
@@ -121,6 +122,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     std::vector<render::Layer> layers;
     std::vector<bool> layerColorGiven;
     bool presetGiven = false;
+    std::optional<std::array<double, 2>> hotspotGiven;  // pixels, checked against the final size
+    std::vector<std::array<double, 2>> measuresGiven;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
         auto value = [&]() -> const std::string& {
@@ -128,6 +131,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             return args[++i];
         };
         auto number = [&]() { return parseNumber(a, value()); };
+        auto ranged = [&](Setting setting) { return checkOption(setting, number(), a); };  // SettingsRanges.h
         if (a == "--help" || a == "-h") o.help = true;
         else if (a == "--session") value();  // read above
         else if (a == "--save-session") o.sessionOut = value();
@@ -156,41 +160,41 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             presetGiven = true;
         } else if (a == "--hotspot") {
             const auto v = parseNumbers(a, value(), 2);
-            o.hotspotPixel = std::array<int, 2>{int(std::lround(v[0])), int(std::lround(v[1]))};
+            hotspotGiven = std::array<double, 2>{v[0], v[1]};
+            o.hotspotPixel = std::array<int, 2>{0, 0};  // placed below, once the image size is known
             if (hotspotFromSession) o.hotspotLps.reset();
             hotspotFromSession = false;
         } else if (a == "--hotspot-lps") {
             const auto v = parseNumbers(a, value(), 3);
+            for (double c : v) checkOption(Setting::HotspotLpsMm, c, a);
             o.hotspotLps = Vec3{v[0], v[1], v[2]};
             hotspotFromSession = false;
         } else if (a == "--radius") {
-            o.view.radiusMm = number();
+            o.view.radiusMm = ranged(Setting::RadiusMm);
             o.radiusGiven = true;
-            if (!(o.view.radiusMm > 0)) throw UsageError("--radius must be positive (mm)");
         } else if (a == "--importance") {
             if (!render::parseImportance(value(), o.view.importance))
                 throw UsageError("--importance: expected curvature, distance or view-distance");
-        } else if (a == "--context-weight") o.view.contextWeight = number();
+        } else if (a == "--context-weight") o.view.contextWeight = ranged(Setting::ContextWeight);
         else if (a == "--distance-scale") {
-            o.view.distanceScaleMm = number();
-            if (!(o.view.distanceScaleMm > 0)) throw UsageError("--distance-scale must be positive (mm)");
-        } else if (a == "--border") o.view.border = number();
+            o.view.distanceScaleMm = ranged(Setting::DistanceScaleMm);
+        } else if (a == "--border") o.view.border = ranged(Setting::Border);
         else if (a == "--view") {
             if (!render::parseView(value(), o.view.camera.view))
                 throw UsageError("--view: expected anterior, posterior, left, right, superior or inferior");
         } else if (a == "--rotate") {
             const auto v = parseNumbers(a, value(), 2);
-            o.view.camera.azimuthDeg = v[0];
-            o.view.camera.elevationDeg = v[1];
+            o.view.camera.azimuthDeg = checkOption(Setting::AzimuthDeg, v[0], a);
+            o.view.camera.elevationDeg = checkOption(Setting::ElevationDeg, v[1], a);
         } else if (a == "--zoom") {
-            o.view.camera.zoom = number();
-            if (!(o.view.camera.zoom > 0)) throw UsageError("--zoom must be positive");
+            o.view.camera.zoom = ranged(Setting::Zoom);
         } else if (a == "--size") {
             const auto v = parseNumbers(a, value(), 2, 'x');
+            if (!inRange(Setting::Width, v[0]) || !inRange(Setting::Height, v[1]))
+                throw UsageError("--size: expected WxH in whole pixels, e.g. 800x600; allowed are " +
+                                 allowedRange(Setting::Width));
             o.width = int(v[0]);
             o.height = int(v[1]);
-            if (o.width < 1 || o.height < 1 || v[0] != o.width || v[1] != o.height)
-                throw UsageError("--size: expected WxH in whole pixels, e.g. 800x600");
         } else if (a == "--out") o.outPng = value();
         else if (a == "--dicom-sc") o.dicomSc = value();
         else if (a == "--export-stl") {
@@ -209,15 +213,13 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             const auto v = parseNumbers(a, value(), 3);
             o.probes.push_back({v[0], v[1], v[2]});
         } else if (a == "--timing") o.timing = true;
-        else if (a == "--frames") o.frames = int(number());
-        else if (a == "--hotspot-frames") o.hotspotFrames = int(number());
+        else if (a == "--frames") o.frames = int(ranged(Setting::Frames));
+        else if (a == "--hotspot-frames") o.hotspotFrames = int(ranged(Setting::HotspotFrames));
         else if (a == "--measure") {
             const auto v = parseNumbers(a, value(), 2);
-            o.measures.push_back({int(std::lround(v[0])), int(std::lround(v[1]))});
+            measuresGiven.push_back({v[0], v[1]});
         } else if (a == "--step") {
-            o.view.stepVoxels = number();
-            if (!(o.view.stepVoxels > 0.01 && o.view.stepVoxels <= 4))
-                throw UsageError("--step: the ray step is between 0.01 and 4 voxels");
+            o.view.stepVoxels = ranged(Setting::StepVoxels);
         } else if (a == "--debug-view") {
             const std::string v = value();
             using D = render::DebugView;
@@ -227,11 +229,12 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             else if (v == "curvature") o.view.debugView = D::Curvature;
             else if (v == "importance") o.view.debugView = D::Importance;
             else throw UsageError("--debug-view: expected off, positions, normals, curvature or importance");
-        } else if (a == "--debug-layer") o.view.debugLayer = int(number());
+        } else if (a == "--debug-layer") o.view.debugLayer = int(ranged(Setting::DebugLayer));
         else if (a == "--light-offset") {
             const auto v = parseNumbers(a, value(), 3);
+            for (double c : v) checkOption(Setting::LightOffsetMm, c, a);
             o.view.lightOffsetMm = {v[0], v[1], v[2]};
-        } else if (a == "--ambient") o.view.ambient = std::clamp(number(), 0.0, 1.0);
+        } else if (a == "--ambient") o.view.ambient = ranged(Setting::Ambient);
         else if (a == "--no-skip") o.view.emptySpaceSkipping = false;
         else if (a == "--volume-budget") {
             const double mb = number();
@@ -252,6 +255,17 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         o.view.layers = render::skinBonePreset().layers;
         o.layerColorGiven.assign(o.view.layers.size(), true);
     }
+    // Output pixels lie in the image (a far-off number is refused, not converted).
+    auto pixel = [&o](const char* option, const std::array<double, 2>& p) {
+        if (!(p[0] >= -0.5 && p[0] < o.width - 0.5 && p[1] >= -0.5 && p[1] < o.height - 0.5))
+            throw UsageError(std::string(option) + ": pixel (" + formatNumber(p[0]) + ", " + formatNumber(p[1]) +
+                             ") lies outside the " + std::to_string(o.width) + "x" + std::to_string(o.height) +
+                             " image (x from 0 to " + std::to_string(o.width - 1) + ", y from 0 to " +
+                             std::to_string(o.height - 1) + ")");
+        return std::array<int, 2>{int(std::lround(p[0])), int(std::lround(p[1]))};
+    };
+    if (hotspotGiven) o.hotspotPixel = pixel("--hotspot", *hotspotGiven);
+    for (const auto& m : measuresGiven) o.measures.push_back(pixel("--measure", m));
     if (o.hotspotPixel && o.hotspotLps) throw UsageError("give --hotspot or --hotspot-lps, not both");
     if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && !o.timing && o.measures.empty() &&
         o.sessionOut.empty() && o.stlExports.empty())

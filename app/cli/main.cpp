@@ -21,6 +21,7 @@
 #include "io/SurfaceExport.h"
 #include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
+#include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/PngImage.h"
@@ -190,26 +191,36 @@ int run(const std::vector<std::string>& args) {
         std::cout << app::infoReport(study, o.probes).dump(2) << "\n";
         return 0;
     }
-    if (!o.outPng.empty()) app::checkOutputPath(o.outPng, study.inputFolders, o.force);
+    // Every output of the run is staged and checked now, before the work, and made visible
+    // together at the end, only when all of them were written (app/common/OutputPolicy.h).
+    if (rendering && !o.dicomSc.empty() && study.volume.study.files.empty())
+        throw InputError("--dicom-sc files the image into the source study: the input must be a DICOM series");
+    OutputFiles outputs(o.force, app::runInputs(o.study, &study, o.view, {{o.sessionIn, "the session file"}}));
+    if (rendering) {
+        if (!o.outPng.empty()) outputs.stage(o.outPng, "--out");
+        if (!o.dicomSc.empty()) outputs.stage(o.dicomSc, "--dicom-sc");
+        if (!o.sessionOut.empty()) outputs.stage(o.sessionOut, "--save-session");
+    }
+    for (const auto& [segment, file] : o.stlExports) outputs.stage(file, "--export-stl");
+    std::vector<std::string> wrote;  // said once every output is in place
     for (const auto& [segment, file] : o.stlExports) {
         // The same surface a segment layer shows: resolve the name, smooth, contour at 0.5.
-        app::checkOutputPath(file, study.inputFolders, o.force);
         render::ViewSettings one;
         render::Layer layer;
         layer.source = render::LayerSource::Segment;
         layer.name = segment;
         one.layers = {layer};
         app::resolveSegmentLayers(one, study);
-        const std::size_t triangles =
-            io::writeSurfaceStl(file, seg::smoothedIndicator(*study.labelsAsStored, one.layers[0].segments), o.force);
-        std::cerr << "wrote " << file << " (" << triangles << " triangles)\n";
+        std::size_t triangles = 0;
+        outputs.write(file, [&](const std::string& tmp) {
+            triangles = io::writeSurfaceStl(tmp, seg::smoothedIndicator(*study.labelsAsStored, one.layers[0].segments), true);
+        });
+        wrote.push_back(file + " (" + std::to_string(triangles) + " triangles)");
     }
-    if (!rendering) return 0;
-    if (!o.sessionOut.empty()) app::checkOutputPath(o.sessionOut, study.inputFolders, o.force);
-    if (!o.dicomSc.empty()) {
-        if (study.volume.study.files.empty())
-            throw InputError("--dicom-sc files the image into the source study: the input must be a DICOM series");
-        app::checkOutputPath(o.dicomSc, study.inputFolders, o.force);
+    if (!rendering) {
+        outputs.commit();
+        for (const std::string& w : wrote) std::cerr << "wrote " << w << "\n";
+        return 0;
     }
 
     render::ViewSettings s = o.view;
@@ -252,12 +263,14 @@ int run(const std::vector<std::string>& args) {
         if (o.annotate)
             app::burnAnnotations(image, renderer.camera(), s, study.volume, {true, true, o.annotatePatient});
         if (!o.outPng.empty()) {
-            render::writePng(o.outPng, image);
-            std::cerr << "wrote " << o.outPng << "\n";
+            outputs.write(o.outPng, [&](const std::string& tmp) { render::writePng(tmp, image); });
+            wrote.push_back(o.outPng);
         }
         if (!o.dicomSc.empty()) {
-            app::exportSecondaryCapture(o.dicomSc, image, study, s.background, o.force);
-            std::cerr << "wrote " << o.dicomSc << "\n";
+            outputs.write(o.dicomSc, [&](const std::string& tmp) {
+                app::exportSecondaryCapture(tmp, image, study, s.background, true);
+            });
+            wrote.push_back(o.dicomSc);
         }
     }
     if (!o.sessionOut.empty()) {
@@ -266,9 +279,11 @@ int run(const std::vector<std::string>& args) {
         session.view = s;  // the hotspot as placed, so the session reproduces these pixels
         session.width = o.width;
         session.height = o.height;
-        app::writeSession(o.sessionOut, session, o.force);
-        std::cerr << "wrote " << o.sessionOut << "\n";
+        outputs.write(o.sessionOut, [&](const std::string& tmp) { app::writeSession(tmp, session, true); });
+        wrote.push_back(o.sessionOut);
     }
+    outputs.commit();
+    for (const std::string& w : wrote) std::cerr << "wrote " << w << "\n";
     if (!report.is_null()) std::cout << report.dump(2) << "\n";
     return 0;
 }
@@ -276,6 +291,7 @@ int run(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    cv::removeTemporariesOnSignals();  // an interrupted run leaves no temporary behind
     try {
         return run(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const UsageError& e) {

@@ -52,7 +52,9 @@ std::vector<PresetInfo> builtInPresets() {
 render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study, const render::ViewSettings& current) {
     const json j = loadPresetJson(idOrPath);
     // The preset's keys are those of a session; what it does not name keeps the defaults.
-    const Session parsed = sessionFromJson(j, idOrPath);
+    const Session parsed = sessionFromJson(j, idOrPath,
+                                           {"name", "description", "focus_segments", "focus_segments_containing",
+                                            "focus_shader", "focus_as_one_layer", "focus_color", "use_ticked_segments"});
     render::ViewSettings v = current;
     v.layers = parsed.view.layers;
     v.importance = parsed.view.importance;

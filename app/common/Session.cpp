@@ -1,9 +1,17 @@
 #include "app/common/Session.h"
 
-#include <cmath>
-#include <fstream>
-#include <iterator>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "app/common/SettingsRanges.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 
@@ -14,46 +22,49 @@ using ojson = nlohmann::ordered_json;
 
 namespace {
 
-std::array<float, 3> parseHexColor(const std::string& s, const std::string& what) {
-    if (s.size() != 7 || s[0] != '#') throw InputError(what + ": colour \"" + s + "\" is not #rrggbb");
-    std::array<float, 3> c{};
-    for (int i = 0; i < 3; ++i) {
-        char* end = nullptr;
-        const std::string part = s.substr(std::size_t(1 + 2 * i), 2);
-        const long v = std::strtol(part.c_str(), &end, 16);
-        if (*end) throw InputError(what + ": colour \"" + s + "\" is not #rrggbb");
-        c[std::size_t(i)] = float(v) / 255.0f;
-    }
-    return c;
+// A value as a message quotes it: the string "front", the number 5, an object.
+std::string describe(const json& v) {
+    if (v.is_string()) return "the text \"" + v.get<std::string>().substr(0, 60) + "\"";
+    if (v.is_number()) return "the number " + formatNumber(v.get<double>());
+    if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+    if (v.is_null()) return "null";
+    return std::string(v.is_array() ? "a list" : "an object");
 }
 
-// A colour as [r, g, b] in 0..1 or as "#rrggbb".
-std::array<float, 3> colorFrom(const json& j, const std::string& what) {
-    if (j.is_string()) return parseHexColor(j.get<std::string>(), what);
-    if (!j.is_array() || j.size() != 3) throw InputError(what + ": a colour is [r, g, b] in 0..1 or \"#rrggbb\"");
-    std::array<float, 3> c{};
-    for (std::size_t i = 0; i < 3; ++i) {
-        const double v = j[i].get<double>();
-        if (!(v >= 0 && v <= 1)) throw InputError(what + ": colour components lie in 0..1");
-        c[i] = float(v);
-    }
-    return c;
+// Every key of `obj` must be one of `keys`: a misspelt or foreign setting is not silently lost.
+void onlyKeys(const json& obj, const std::vector<std::string>& keys, const std::string& what, const std::string& prefix) {
+    for (auto it = obj.begin(); it != obj.end(); ++it)
+        if (std::find(keys.begin(), keys.end(), it.key()) == keys.end())
+            throw InputError(what + ": unknown key \"" + prefix + it.key() +
+                             "\" (a misspelt setting, or one this version of ClearView does not have)");
 }
 
-ojson vec(Vec3 v) { return {v.x, v.y, v.z}; }
-
-Vec3 vecFrom(const json& j, const std::string& what, const char* key) {
-    if (!j.is_array() || j.size() != 3) throw InputError(what + ": \"" + key + "\" must be three numbers");
-    const Vec3 v{j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
-    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
-        throw InputError(what + ": \"" + key + "\" must be finite");
-    return v;
+// The object under `key`, or null when there is none.
+const json* section(const json& j, const char* key, const std::string& what) {
+    if (!j.contains(key)) return nullptr;
+    const json& v = j.at(key);
+    if (!v.is_object())
+        throw InputError(what + ": \"" + key + "\" must be an object of settings {...}, not " + describe(v));
+    return &v;
 }
 
-// An integer within [lo, hi]; JSON numbers are checked before any conversion, which would be
+// A number checked against its setting's range (app/common/SettingsRanges.h).
+double checkedNumber(const json& v, Setting s, const std::string& what, std::string_view key,
+                     const char* expected = "a number") {
+    if (!v.is_number()) throw InputError(what + ": \"" + std::string(key) + "\" must be " + expected + ", not " + describe(v));
+    return checkValue(s, v.get<double>(), what, key);
+}
+
+double number(const json& j, const char* key, double fallback, Setting s, const std::string& what,
+              std::string_view keyName = {}) {
+    if (!j.contains(key)) return fallback;
+    return checkedNumber(j.at(key), s, what, keyName.empty() ? settingRange(s).key : keyName);
+}
+
+// An integer within [lo, hi] (the version); checked before any conversion, which would be
 // undefined for out-of-range values.
 int integer(const json& v, const std::string& what, const char* key, double lo, double hi) {
-    if (!v.is_number()) throw InputError(what + ": \"" + std::string(key) + "\" must be a number");
+    if (!v.is_number()) throw InputError(what + ": \"" + std::string(key) + "\" must be a number, not " + describe(v));
     const double d = v.get<double>();
     if (!std::isfinite(d) || d != std::floor(d) || d < lo || d > hi)
         throw InputError(what + ": \"" + std::string(key) + "\" must be a whole number in " +
@@ -61,21 +72,63 @@ int integer(const json& v, const std::string& what, const char* key, double lo, 
     return int(d);
 }
 
-double number(const json& j, const char* key, double fallback, const std::string& what, double lo, double hi) {
+std::string text(const json& j, const char* key, const std::string& fallback, const std::string& what,
+                 std::string_view keyName) {
     if (!j.contains(key)) return fallback;
-    const double v = j.at(key).get<double>();
-    if (!std::isfinite(v) || v < lo || v > hi)
-        throw InputError(what + ": \"" + std::string(key) + "\" = " + std::to_string(v) + " is out of range");
-    return v;
+    const json& v = j.at(key);
+    if (!v.is_string()) throw InputError(what + ": \"" + std::string(keyName) + "\" must be text, not " + describe(v));
+    return v.get<std::string>();
+}
+
+bool flag(const json& j, const char* key, bool fallback, const std::string& what, std::string_view keyName) {
+    if (!j.contains(key)) return fallback;
+    const json& v = j.at(key);
+    if (!v.is_boolean())
+        throw InputError(what + ": \"" + std::string(keyName) + "\" must be true or false, not " + describe(v));
+    return v.get<bool>();
 }
 
 template <typename E>
-E named(const json& j, const char* key, E fallback, bool (*parse)(const std::string&, E&), const std::string& what) {
+E named(const json& j, const char* key, E fallback, bool (*parse)(const std::string&, E&), const std::string& what,
+        std::string_view keyName) {
     if (!j.contains(key)) return fallback;
+    const std::string s = text(j, key, "", what, keyName);
     E out{};
-    const std::string s = j.at(key).get<std::string>();
-    if (!parse(s, out)) throw InputError(what + ": \"" + std::string(key) + "\" has the unknown value \"" + s + "\"");
+    if (!parse(s, out))
+        throw InputError(what + ": \"" + std::string(keyName) + "\" has the unknown value \"" + s + "\"");
     return out;
+}
+
+std::array<float, 3> parseHexColor(const std::string& s, const std::string& what, std::string_view key) {
+    const std::string bad = what + ": \"" + std::string(key) + "\": colour \"" + s + "\" is not #rrggbb";
+    if (s.size() != 7 || s[0] != '#') throw InputError(bad);
+    std::array<float, 3> c{};
+    for (int i = 0; i < 3; ++i) {
+        char* end = nullptr;
+        const std::string part = s.substr(std::size_t(1 + 2 * i), 2);
+        const long v = std::strtol(part.c_str(), &end, 16);
+        if (*end || !std::isxdigit(static_cast<unsigned char>(part[0]))) throw InputError(bad);
+        c[std::size_t(i)] = float(v) / 255.0f;
+    }
+    return c;
+}
+
+// A colour as [r, g, b] in 0..1 or as "#rrggbb".
+std::array<float, 3> colorFrom(const json& j, const std::string& what, std::string_view key) {
+    if (j.is_string()) return parseHexColor(j.get<std::string>(), what, key);
+    if (!j.is_array() || j.size() != 3)
+        throw InputError(what + ": \"" + std::string(key) + "\": a colour is [r, g, b] in 0..1 or \"#rrggbb\"");
+    std::array<float, 3> c{};
+    for (std::size_t i = 0; i < 3; ++i) c[i] = float(checkedNumber(j[i], Setting::ColorComponent, what, key));
+    return c;
+}
+
+ojson vec(Vec3 v) { return {v.x, v.y, v.z}; }
+
+Vec3 vecFrom(const json& j, Setting s, const std::string& what, std::string_view key) {
+    if (!j.is_array() || j.size() != 3)
+        throw InputError(what + ": \"" + std::string(key) + "\" must be three numbers [x, y, z]");
+    return {checkedNumber(j[0], s, what, key), checkedNumber(j[1], s, what, key), checkedNumber(j[2], s, what, key)};
 }
 
 bool parseRole(const std::string& s, render::LayerRole& r) {
@@ -102,6 +155,47 @@ bool parseDebug(const std::string& s, render::DebugView& d) {
             return true;
         }
     return false;
+}
+
+// The session file's text: a regular file only (a named pipe would block the program for ever,
+// a device never end), of at most kMaxSessionBytes.
+constexpr std::size_t kMaxSessionBytes = std::size_t(16) << 20;
+
+std::string readSessionText(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) throw InputError(path + ": cannot open the session file (" + std::strerror(errno) + ")");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        const mode_t m = st.st_mode;
+        ::close(fd);
+        const char* kind = S_ISDIR(m) ? "a folder" : S_ISFIFO(m) ? "a named pipe (FIFO)"
+                           : (S_ISCHR(m) || S_ISBLK(m)) ? "a device" : S_ISSOCK(m) ? "a socket" : "not a regular file";
+        throw InputError(path + ": is " + std::string(kind) + ", not a session file");
+    }
+    if (std::uint64_t(st.st_size) > kMaxSessionBytes) {
+        ::close(fd);
+        throw InputError(path + ": " + std::to_string(st.st_size >> 20) +
+                         " MB is far too large for a session file (at most 16 MB)");
+    }
+    std::string text;
+    char buffer[65536];
+    for (;;) {
+        const ssize_t n = ::read(fd, buffer, sizeof buffer);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) {
+            const std::string why = std::strerror(errno);
+            ::close(fd);
+            throw InputError(path + ": cannot read the session file (" + why + ")");
+        }
+        if (n == 0) break;
+        text.append(buffer, std::size_t(n));
+        if (text.size() > kMaxSessionBytes) {
+            ::close(fd);
+            throw InputError(path + ": far too large for a session file (at most 16 MB)");
+        }
+    }
+    ::close(fd);
+    return text;
 }
 
 }  // namespace
@@ -139,6 +233,8 @@ ojson sessionToJson(const Session& s) {
               {"pan_mm", {v.camera.panRightMm, v.camera.panUpMm}}}},
             {"hotspot_lps", v.hasFocusPoint ? vec(v.focusPoint) : ojson(nullptr)},
             {"radius_mm", v.radiusMm},
+            {"hotspot_shape", render::toString(v.hotspotShape)},
+            {"focus_depth_mm", v.focusDepthMm ? ojson(*v.focusDepthMm) : ojson("off")},
             {"context_weight", v.contextWeight},
             {"importance", render::toString(v.importance)},
             {"distance_scale_mm", v.distanceScaleMm},
@@ -155,93 +251,116 @@ ojson sessionToJson(const Session& s) {
             {"slices", {{"window", s.sliceWindow}, {"level", s.sliceLevel}}}};
 }
 
-Session sessionFromJson(const json& j, const std::string& what) {
+Session sessionFromJson(const json& j, const std::string& what, const std::vector<std::string>& extraKeys) {
     Session s;
     try {
         if (!j.is_object()) throw InputError(what + ": a session is a JSON object");
+        std::vector<std::string> topKeys = {"version",      "input",          "size",
+                                            "layers",       "camera",         "hotspot_lps",
+                                            "radius_mm",    "hotspot_shape",  "focus_depth_mm",
+                                            "context_weight", "importance",   "distance_scale_mm",
+                                            "border",       "max_proximity_mm", "ambient",
+                                            "light_offset_mm", "background",  "transparent",
+                                            "step_voxels",  "empty_space_skipping", "debug_view",
+                                            "debug_layer",  "slices"};
+        topKeys.insert(topKeys.end(), extraKeys.begin(), extraKeys.end());
+        onlyKeys(j, topKeys, what, "");
         const int version = j.contains("version") ? integer(j.at("version"), what, "version", -1e6, 1e6) : 0;
         if (version != Session::kVersion)
             throw InputError(what + ": session version " + std::to_string(version) + " (this program reads version " +
                              std::to_string(Session::kVersion) + ")");
-        if (j.contains("input")) {
-            const json& in = j.at("input");
-            s.study.dicomFolder = in.value("dicom", "");
-            s.study.series = in.value("series", "");
-            s.study.volumeFile = in.value("volume", "");
-            s.study.labelsFile = in.value("labels", "");
-            s.study.labelNames = in.value("label_names", "");
-            s.study.sample = in.value("sample", "");
+        if (const json* in = section(j, "input", what)) {
+            onlyKeys(*in, {"dicom", "series", "volume", "labels", "label_names", "sample"}, what, "input.");
+            s.study.dicomFolder = text(*in, "dicom", "", what, "input.dicom");
+            s.study.series = text(*in, "series", "", what, "input.series");
+            s.study.volumeFile = text(*in, "volume", "", what, "input.volume");
+            s.study.labelsFile = text(*in, "labels", "", what, "input.labels");
+            s.study.labelNames = text(*in, "label_names", "", what, "input.label_names");
+            s.study.sample = text(*in, "sample", "", what, "input.sample");
         }
         if (j.contains("size")) {
             const json& sz = j.at("size");
-            s.width = integer(sz.at(0), what, "size", 1, 65536);
-            s.height = integer(sz.at(1), what, "size", 1, 65536);
+            if (!sz.is_array() || sz.size() != 2) throw InputError(what + ": \"size\" is [width, height] in pixels");
+            s.width = int(checkedNumber(sz[0], Setting::Width, what, "size"));
+            s.height = int(checkedNumber(sz[1], Setting::Height, what, "size"));
         }
         render::ViewSettings& v = s.view;
         if (j.contains("layers")) {
+            const json& list = j.at("layers");
+            if (!list.is_array()) throw InputError(what + ": \"layers\" is a list of layers");
+            if (int(list.size()) > render::ViewSettings::kMaxLayers)
+                throw InputError(what + ": more layers than " + std::to_string(render::ViewSettings::kMaxLayers));
             v.layers.clear();
-            for (const json& l : j.at("layers")) {
+            for (const json& l : list) {
+                if (!l.is_object()) throw InputError(what + ": each of \"layers\" is an object of layer settings");
+                onlyKeys(l,
+                         {"role", "source", "iso_hu", "segments", "name", "transfer_function", "mesh", "shader", "color",
+                          "visible"},
+                         what, "layers[].");
                 render::Layer layer;
-                layer.role = named<render::LayerRole>(l, "role", layer.role, parseRole, what);
-                layer.source = named<render::LayerSource>(l, "source", layer.source, parseSource, what);
-                layer.isoHu = number(l, "iso_hu", layer.isoHu, what, -32768, 32767);
-                if (l.contains("segments"))
+                layer.role = named<render::LayerRole>(l, "role", layer.role, parseRole, what, "layers[].role");
+                layer.source = named<render::LayerSource>(l, "source", layer.source, parseSource, what, "layers[].source");
+                layer.isoHu = number(l, "iso_hu", layer.isoHu, Setting::IsoHu, what, "layers[].iso_hu");
+                if (l.contains("segments")) {
+                    if (!l.at("segments").is_array())
+                        throw InputError(what + ": \"layers[].segments\" is a list of label values");
                     for (const json& value : l.at("segments"))
-                        layer.segments.push_back(integer(value, what, "segments", 1, 65535));
-                layer.name = l.value("name", "");
-                layer.transferFunction = l.value("transfer_function", layer.transferFunction);
-                layer.meshPath = l.value("mesh", "");
-                layer.shader = named<render::SurfaceShader>(l, "shader", layer.shader, render::parseShader, what);
-                if (l.contains("color")) layer.color = colorFrom(l.at("color"), what);
-                if (l.contains("visible")) {
-                    if (!l.at("visible").is_boolean()) throw InputError(what + ": a layer's \"visible\" is true or false");
-                    layer.visible = l.at("visible").get<bool>();
+                        layer.segments.push_back(int(checkedNumber(value, Setting::SegmentValue, what, "layers[].segments")));
                 }
+                layer.name = text(l, "name", "", what, "layers[].name");
+                layer.transferFunction = text(l, "transfer_function", layer.transferFunction, what, "layers[].transfer_function");
+                layer.meshPath = text(l, "mesh", "", what, "layers[].mesh");
+                layer.shader = named<render::SurfaceShader>(l, "shader", layer.shader, render::parseShader, what, "layers[].shader");
+                if (l.contains("color")) layer.color = colorFrom(l.at("color"), what, "layers[].color");
+                layer.visible = flag(l, "visible", layer.visible, what, "layers[].visible");
                 v.layers.push_back(layer);
             }
-            if (int(v.layers.size()) > render::ViewSettings::kMaxLayers)
-                throw InputError(what + ": more layers than " + std::to_string(render::ViewSettings::kMaxLayers));
         }
-        if (j.contains("camera")) {
-            const json& c = j.at("camera");
-            v.camera.view = named<render::ViewDirection>(c, "view", v.camera.view, render::parseView, what);
-            v.camera.azimuthDeg = number(c, "azimuth_deg", 0, what, -1e6, 1e6);
-            v.camera.elevationDeg = number(c, "elevation_deg", 0, what, -1e6, 1e6);
-            v.camera.zoom = number(c, "zoom", 1, what, 1e-3, 1e3);
-            if (c.contains("pan_mm")) {
-                const json& p = c.at("pan_mm");
-                if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-                    throw InputError(what + ": camera pan_mm is [right, up] in mm");
-                v.camera.panRightMm = p[0].get<double>();
-                v.camera.panUpMm = p[1].get<double>();
-                if (!std::isfinite(v.camera.panRightMm) || !std::isfinite(v.camera.panUpMm) ||
-                    std::abs(v.camera.panRightMm) > 1e5 || std::abs(v.camera.panUpMm) > 1e5)
-                    throw InputError(what + ": camera pan_mm is out of range");
+        if (const json* c = section(j, "camera", what)) {
+            onlyKeys(*c, {"view", "azimuth_deg", "elevation_deg", "zoom", "pan_mm"}, what, "camera.");
+            v.camera.view = named<render::ViewDirection>(*c, "view", v.camera.view, render::parseView, what, "camera.view");
+            v.camera.azimuthDeg = number(*c, "azimuth_deg", v.camera.azimuthDeg, Setting::AzimuthDeg, what);
+            v.camera.elevationDeg = number(*c, "elevation_deg", v.camera.elevationDeg, Setting::ElevationDeg, what);
+            v.camera.zoom = number(*c, "zoom", v.camera.zoom, Setting::Zoom, what);
+            if (c->contains("pan_mm")) {
+                const json& p = c->at("pan_mm");
+                if (!p.is_array() || p.size() != 2) throw InputError(what + ": \"camera.pan_mm\" is [right, up] in mm");
+                v.camera.panRightMm = checkedNumber(p[0], Setting::PanMm, what, "camera.pan_mm");
+                v.camera.panUpMm = checkedNumber(p[1], Setting::PanMm, what, "camera.pan_mm");
             }
         }
         if (j.contains("hotspot_lps") && !j.at("hotspot_lps").is_null()) {
             v.hasFocusPoint = true;
-            v.focusPoint = vecFrom(j.at("hotspot_lps"), what, "hotspot_lps");
+            v.focusPoint = vecFrom(j.at("hotspot_lps"), Setting::HotspotLpsMm, what, "hotspot_lps");
         }
-        v.radiusMm = number(j, "radius_mm", v.radiusMm, what, 1e-3, 1e6);
-        v.contextWeight = number(j, "context_weight", v.contextWeight, what, 0, 1e6);
-        v.importance = named<render::ImportanceMode>(j, "importance", v.importance, render::parseImportance, what);
-        v.distanceScaleMm = number(j, "distance_scale_mm", v.distanceScaleMm, what, 1e-3, 1e6);
-        v.border = number(j, "border", v.border, what, 0, 1);
-        v.maxProximityMm = number(j, "max_proximity_mm", v.maxProximityMm, what, 0, 1e5);
-        v.ambient = number(j, "ambient", v.ambient, what, 0, 1);
-        if (j.contains("light_offset_mm")) v.lightOffsetMm = vecFrom(j.at("light_offset_mm"), what, "light_offset_mm");
-        if (j.contains("background")) v.background = colorFrom(j.at("background"), what);
-        v.transparentBackground = j.value("transparent", false);
-        v.stepVoxels = number(j, "step_voxels", v.stepVoxels, what, 0.01, 4);
-        v.emptySpaceSkipping = j.value("empty_space_skipping", true);
-        v.debugView = named<render::DebugView>(j, "debug_view", v.debugView, parseDebug, what);
-        v.debugLayer = j.contains("debug_layer") ? integer(j.at("debug_layer"), what, "debug_layer", 0, render::ViewSettings::kMaxLayers) : 0;
-        if (j.contains("slices")) {
-            const json& sl = j.at("slices");
-            if (!sl.is_object()) throw InputError(what + ": \"slices\" is an object {window, level}");
-            s.sliceWindow = number(sl, "window", s.sliceWindow, what, 1, 100000);
-            s.sliceLevel = number(sl, "level", s.sliceLevel, what, -32768, 32767);
+        v.radiusMm = number(j, "radius_mm", v.radiusMm, Setting::RadiusMm, what);
+        v.hotspotShape = named<render::HotspotShape>(j, "hotspot_shape", v.hotspotShape, render::parseHotspotShape, what,
+                                                     "hotspot_shape");
+        if (j.contains("focus_depth_mm")) {
+            const json& d = j.at("focus_depth_mm");
+            if (d.is_string() && d.get<std::string>() == "off")
+                v.focusDepthMm.reset();
+            else
+                v.focusDepthMm = checkedNumber(d, Setting::FocusDepthMm, what, "focus_depth_mm", "a number (mm) or \"off\"");
+        }
+        v.contextWeight = number(j, "context_weight", v.contextWeight, Setting::ContextWeight, what);
+        v.importance = named<render::ImportanceMode>(j, "importance", v.importance, render::parseImportance, what, "importance");
+        v.distanceScaleMm = number(j, "distance_scale_mm", v.distanceScaleMm, Setting::DistanceScaleMm, what);
+        v.border = number(j, "border", v.border, Setting::Border, what);
+        v.maxProximityMm = number(j, "max_proximity_mm", v.maxProximityMm, Setting::MaxProximityMm, what);
+        v.ambient = number(j, "ambient", v.ambient, Setting::Ambient, what);
+        if (j.contains("light_offset_mm"))
+            v.lightOffsetMm = vecFrom(j.at("light_offset_mm"), Setting::LightOffsetMm, what, "light_offset_mm");
+        if (j.contains("background")) v.background = colorFrom(j.at("background"), what, "background");
+        v.transparentBackground = flag(j, "transparent", v.transparentBackground, what, "transparent");
+        v.stepVoxels = number(j, "step_voxels", v.stepVoxels, Setting::StepVoxels, what);
+        v.emptySpaceSkipping = flag(j, "empty_space_skipping", v.emptySpaceSkipping, what, "empty_space_skipping");
+        v.debugView = named<render::DebugView>(j, "debug_view", v.debugView, parseDebug, what, "debug_view");
+        v.debugLayer = int(number(j, "debug_layer", v.debugLayer, Setting::DebugLayer, what));
+        if (const json* sl = section(j, "slices", what)) {
+            onlyKeys(*sl, {"window", "level"}, what, "slices.");
+            s.sliceWindow = number(*sl, "window", s.sliceWindow, Setting::SliceWindow, what);
+            s.sliceLevel = number(*sl, "level", s.sliceLevel, Setting::SliceLevel, what);
         }
     } catch (const json::exception& e) {
         throw InputError(what + ": not a valid session (" + e.what() + ")");
@@ -250,9 +369,7 @@ Session sessionFromJson(const json& j, const std::string& what) {
 }
 
 Session readSession(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw InputError(path + ": cannot open the session file");
-    const std::string text{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+    const std::string text = readSessionText(path);
     json j;
     try {
         j = json::parse(text);

@@ -8,6 +8,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
@@ -24,10 +25,14 @@ struct Session {
 };
 
 nlohmann::ordered_json sessionToJson(const Session& session);
-// Throws InputError naming `what` for malformed JSON, a wrong version, unknown names or values
-// out of range.
-Session sessionFromJson(const nlohmann::json& json, const std::string& what);
+// Throws InputError naming `what` and the key for malformed JSON, a wrong version, a key it does
+// not know (a preset passes its own in extraKeys), a value of the wrong type, an unknown name or a
+// value outside its range (app/common/SettingsRanges.h: the CLI's ranges).
+Session sessionFromJson(const nlohmann::json& json, const std::string& what,
+                        const std::vector<std::string>& extraKeys = {});
 
+// Reads a regular file only (a named pipe or a device is refused at once, never waited on), of at
+// most 16 MB. Throws InputError naming the file.
 Session readSession(const std::string& path);
 // Atomic; refuses an existing file unless overwrite.
 void writeSession(const std::string& path, const Session& session, bool overwrite);

@@ -86,7 +86,6 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress, const
         s.inputFolders.push_back(r.dicomFolder);
     } else {
         s.volume = io::readVolumeFile(r.volumeFile, part(0, split));
-        s.inputFolders.push_back(fs::absolute(r.volumeFile).parent_path().string());
     }
     for (const std::string& w : s.volume.warnings) s.notices.push_back(w);
     if (const seg::VolumeFit fit = seg::planVolumeFit(s.volume.grid, limits); fit.reduced()) {
@@ -98,7 +97,6 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress, const
         LabelMap map = io::readLabelMap(r.labelsFile, part(split, 1.0));
         if (map.segments.empty()) throw InputError(r.labelsFile + ": the label map holds no labels (every voxel is 0)");
         if (!r.labelNames.empty()) io::applyLabelNames(map, r.labelNames);
-        s.inputFolders.push_back(fs::absolute(r.labelsFile).parent_path().string());
         if (map.grid.sameAs(s.volume.grid)) {
             map.grid = s.volume.grid;
             s.labels = map;

@@ -30,7 +30,9 @@ struct Study {
     std::optional<LabelMap> labelsAsStored;  // on its own grid (statistics are taken here)
     std::string seriesChoice;                // which DICOM series was taken, and why
     std::vector<std::string> notices;        // warnings the user should read (geometry, resampling)
-    std::vector<std::string> inputFolders;   // folders nothing may be written into
+    // The DICOM folder read, which nothing may be written into; the files read are protected
+    // one by one (app/common/OutputPolicy.h: runInputs), a volume file's folder is not.
+    std::vector<std::string> inputFolders;
 };
 
 // The folder of the bundled samples: $CLEARVIEW_SAMPLES, else next to the executable

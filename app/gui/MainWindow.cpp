@@ -496,8 +496,8 @@ bool MainWindow::saveSession(const QString& path) {
     }
     try {
         // The file dialog has already asked before replacing a file.
-        checkOutputPath(path.toStdString(), study_ ? study_->inputFolders : std::vector<std::string>{}, true);
-        writeSession(path.toStdString(), s, true);
+        writeOutput(path.toStdString(), runInputs(current_, study_.get(), s.view), true,
+                    [&](const std::string& tmp) { writeSession(tmp, s, true); });
         statusBar()->showMessage("Saved " + path, 5000);
         return true;
     } catch (const std::exception& e) {
@@ -560,14 +560,15 @@ bool MainWindow::exportImage(const QString& path, int width, int height, bool tr
                              const AnnotationOptions& annotations) {
     try {
         // The file dialog has already asked before replacing a file.
-        checkOutputPath(path.toStdString(), study_ ? study_->inputFolders : std::vector<std::string>{}, true);
+        const ProtectedPaths inputs = runInputs(current_, study_.get(), viewport_->settings());
+        checkOutputPath(path.toStdString(), inputs, true);
         render::RgbaImage image = viewport_->renderImage(width, height, transparent);
         if (study_ && (annotations.orientation || annotations.scaleBar || annotations.patientId)) {
             const render::ViewSettings& s = viewport_->settings();
             burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, width, height), s, study_->volume,
                             annotations);
         }
-        render::writePng(path.toStdString(), image);
+        writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) { render::writePng(tmp, image); });
         statusBar()->showMessage("Saved " + path, 5000);
         return true;
     } catch (const std::exception& e) {
@@ -631,7 +632,7 @@ bool MainWindow::exportSurface(const QString& path) {
         if (isExportingSurface()) throw Error("a surface is still being written; try again when it is saved");
         if (!study_ || !study_->labels || chosen < 0)
             throw Error("no segment layer to export: tick a segment in the list first");
-        checkOutputPath(path.toStdString(), study_->inputFolders, true);
+        checkOutputPath(path.toStdString(), runInputs(current_, study_.get(), viewport_->settings()), true);
     } catch (const std::exception& e) {
         showError("Cannot export the surface", QString::fromStdString(e.what()));
         return false;
@@ -640,12 +641,14 @@ bool MainWindow::exportSurface(const QString& path) {
     // worker holds the study, so opening another meanwhile is safe; the file appears whole or not.
     statusBar()->showMessage("Exporting the surface to " + path + "...");
     surfaceWatcher_.setFuture(
-        QtConcurrent::run([study = study_, segments = layers[std::size_t(chosen)].segments, path]() {
+        QtConcurrent::run([study = study_, segments = layers[std::size_t(chosen)].segments, path,
+                           inputs = runInputs(current_, study_.get(), viewport_->settings())]() {
             SurfaceExport out;
             out.path = path;
             try {
-                out.triangles = io::writeSurfaceStl(path.toStdString(),
-                                                    seg::smoothedIndicator(*study->labels, segments), true);
+                writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
+                    out.triangles = io::writeSurfaceStl(tmp, seg::smoothedIndicator(*study->labels, segments), true);
+                });
             } catch (const std::exception& e) {
                 out.error = QString::fromStdString(e.what());
             }
@@ -669,11 +672,14 @@ void MainWindow::exportSecondaryCaptureDialog() {
 bool MainWindow::exportSecondaryCapture(const QString& path) {
     if (!study_) return false;
     try {
-        checkOutputPath(path.toStdString(), study_->inputFolders, true);  // the dialog has asked
+        const ProtectedPaths inputs = runInputs(current_, study_.get(), viewport_->settings());
+        checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
         const int w = int(viewport_->width() * viewport_->devicePixelRatioF());
         const int h = int(viewport_->height() * viewport_->devicePixelRatioF());
-        app::exportSecondaryCapture(path.toStdString(), viewport_->renderImage(w, h, false), *study_,
-                                    viewport_->settings().background, true);
+        const render::RgbaImage image = viewport_->renderImage(w, h, false);
+        writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
+            app::exportSecondaryCapture(tmp, image, *study_, viewport_->settings().background, true);
+        });
         statusBar()->showMessage("Saved " + path, 5000);
         return true;
     } catch (const std::exception& e) {

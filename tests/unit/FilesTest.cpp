@@ -1,9 +1,13 @@
-// Atomic writes, output rules, PNG round trips, NRRD headers and shader preprocessing: the parts
-// that need no GL and no data set.
+// The outputs of a run (staged, all or none, never onto inputs, devices or each other), PNG round
+// trips, NRRD headers and shader preprocessing: the parts that need no GL and no data set.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "app/common/OutputPolicy.h"
 #include "io/NrrdReader.h"
@@ -41,17 +45,258 @@ TEST(AtomicFile, WritesWholeFileAndLeavesNoTemporary) {
     fs::remove_all(d);
 }
 
-TEST(OutputPolicy, RefusesInputFolderAndExistingFiles) {
+std::size_t entries(const fs::path& d) {
+    return std::size_t(std::distance(fs::directory_iterator(d), fs::directory_iterator()));
+}
+
+std::string messageOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return "(nothing thrown)";
+}
+
+// A pid that no process has any more: a child that has exited and been reaped.
+pid_t deadPid() {
+    const pid_t child = ::fork();
+    if (child == 0) ::_exit(0);
+    ::waitpid(child, nullptr, 0);
+    return child;
+}
+
+TEST(AtomicFile, ALegalNameOf254CharactersWorks) {
+    // The temporaries live in a staging folder of a short name: the target's length never adds up.
+    const fs::path d = freshDir("longname");
+    const std::string name = std::string(250, 'n') + ".png";
+    ASSERT_EQ(name.size(), 254u);
+    writeFileAtomic((d / name).string(), "png bytes", false);
+    EXPECT_EQ(slurp(d / name), "png bytes");
+    EXPECT_EQ(entries(d), 1u);
+    fs::remove_all(d);
+}
+
+TEST(OutputFiles, NothingAppearsUnlessEveryOutputWasWritten) {
+    const fs::path d = freshDir("allornone");
+    fs::create_directories(d / "sub");
+    {
+        OutputFiles out(false);
+        const std::string a = out.stage((d / "a.png").string(), "--out");
+        out.stage((d / "sub/b.json").string(), "--save-session");
+        out.write((d / "a.png").string(), [](const std::string& tmp) { std::ofstream(tmp) << "image"; });
+        EXPECT_TRUE(fs::exists(a)) << "staged";
+        EXPECT_FALSE(fs::exists(d / "a.png")) << "not visible before commit";
+        // The second output fails: the run ends with an exception, no commit.
+    }
+    EXPECT_FALSE(fs::exists(d / "a.png"));
+    EXPECT_FALSE(fs::exists(d / "sub/b.json"));
+    EXPECT_EQ(entries(d), 1u) << "only sub/: no temporary left";
+    EXPECT_EQ(entries(d / "sub"), 0u);
+
+    OutputFiles out(false);
+    out.stage((d / "a.png").string());
+    out.stage((d / "sub/b.json").string());
+    EXPECT_THROW(out.commit(), OutputError) << "an output that was never written";
+    out.write((d / "a.png").string(), [](const std::string& tmp) { std::ofstream(tmp) << "image"; });
+    out.write((d / "sub/b.json").string(), [](const std::string& tmp) { std::ofstream(tmp) << "{}"; });
+    out.commit();
+    EXPECT_EQ(slurp(d / "a.png"), "image");
+    EXPECT_EQ(slurp(d / "sub/b.json"), "{}");
+    EXPECT_EQ(entries(d), 2u);
+    EXPECT_EQ(entries(d / "sub"), 1u);
+    fs::remove_all(d);
+}
+
+TEST(OutputFiles, AFileMadeMeanwhileByAnotherRunIsNotReplacedAndTheOthersAreTakenBack) {
+    const fs::path d = freshDir("race");
+    OutputFiles out(false);
+    for (const char* n : {"a.png", "b.dcm"}) {
+        out.stage((d / n).string());
+        out.write((d / n).string(), [](const std::string& tmp) { std::ofstream(tmp) << "ours"; });
+    }
+    std::ofstream(d / "b.dcm") << "theirs";  // another run was quicker
+    const std::string m = messageOf([&] { out.commit(); });
+    EXPECT_NE(m.find("b.dcm: the file exists already"), std::string::npos) << m;
+    EXPECT_FALSE(fs::exists(d / "a.png")) << "a.png was placed first and is taken back";
+    EXPECT_EQ(slurp(d / "b.dcm"), "theirs");
+    fs::remove_all(d);
+}
+
+TEST(OutputFiles, ReplacingKeepsThePermissionsAndTakesBackOnFailure) {
+    const fs::path d = freshDir("replace");
+    std::ofstream(d / "a.png") << "old a";
+    fs::permissions(d / "a.png", fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+    {
+        OutputFiles out(true);
+        out.stage((d / "a.png").string());
+        out.write((d / "a.png").string(), [](const std::string& tmp) { std::ofstream(tmp) << "new a"; });
+        out.commit();
+    }
+    EXPECT_EQ(slurp(d / "a.png"), "new a");
+    EXPECT_EQ(fs::status(d / "a.png").permissions() & fs::perms::all,
+              fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+    // Replacing two, the second of which turns into a folder meanwhile: the first is restored.
+    std::ofstream(d / "b.png") << "old b";
+    OutputFiles out(true);
+    for (const char* n : {"a.png", "b.png"}) {
+        out.stage((d / n).string());
+        out.write((d / n).string(), [](const std::string& tmp) { std::ofstream(tmp) << "newer"; });
+    }
+    fs::remove(d / "b.png");
+    fs::create_directory(d / "b.png");
+    EXPECT_THROW(out.commit(), OutputError);
+    EXPECT_EQ(slurp(d / "a.png"), "new a") << "restored";
+    EXPECT_TRUE(fs::is_directory(d / "b.png")) << "a folder is never replaced";
+    fs::remove_all(d);
+}
+
+TEST(OutputFiles, NeverOntoANonRegularFileEvenWithOverwrite) {
+    const fs::path d = freshDir("nonregular");
+    ASSERT_EQ(::mkfifo((d / "pipe").c_str(), 0600), 0);
+    fs::create_directory(d / "folder");
+    fs::create_symlink("/dev/null", d / "to-null");
+    for (const std::string& target :
+         {std::string("/dev/null"), (d / "pipe").string(), (d / "folder").string(), (d / "to-null").string(),
+          (d / "folder/").string()}) {
+        OutputFiles out(true);
+        const std::string m = messageOf([&] { out.stage(target); });
+        EXPECT_NE(m.find(target), std::string::npos) << m;
+        EXPECT_TRUE(m.find("not a regular file") != std::string::npos || m.find("names a folder") != std::string::npos)
+            << m;
+    }
+    struct stat st {};
+    ASSERT_EQ(::lstat((d / "pipe").c_str(), &st), 0);
+    EXPECT_TRUE(S_ISFIFO(st.st_mode)) << "the pipe is still a pipe";
+    ASSERT_EQ(::stat("/dev/null", &st), 0);
+    EXPECT_TRUE(S_ISCHR(st.st_mode));
+    EXPECT_EQ(entries(d), 3u) << "no staging folder left";
+    fs::remove_all(d);
+}
+
+TEST(OutputFiles, TwoOutputsNamingOneFileAreRefused) {
+    const fs::path d = freshDir("twice");
+    std::ofstream(d / "x.png") << "keep";
+    fs::create_symlink(d / "x.png", d / "link.png");
+    fs::create_hard_link(d / "x.png", d / "hard.png");
+    for (const fs::path& second : {d / "x.png", d / "link.png", d / "hard.png", d / "." / "x.png"}) {
+        OutputFiles out(true);
+        out.stage((d / "x.png").string(), "--out");
+        const std::string m = messageOf([&] { out.stage(second.string(), "--save-session"); });
+        EXPECT_NE(m.find("named by two outputs of this run (--out and --save-session)"), std::string::npos) << m;
+    }
+    EXPECT_EQ(slurp(d / "x.png"), "keep");
+    fs::remove_all(d);
+}
+
+TEST(OutputFiles, InputsAreProtectedByPathAndIdentity) {
+    const fs::path d = freshDir("inputs");
+    fs::create_directories(d / "dicom/sub");
+    std::ofstream(d / "ct.mha") << "volume";
+    std::ofstream(d / "mesh.ply") << "mesh";
+    fs::create_hard_link(d / "mesh.ply", d / "mesh-alias.ply");
+    fs::create_symlink(d / "ct.mha", d / "ct-link.mha");
+    ProtectedPaths p;
+    p.files = {{(d / "ct.mha").string(), "the volume"}, {(d / "mesh.ply").string(), "the mesh file of a layer"}};
+    p.folders = {{(d / "dicom").string(), "the DICOM folder"}};
+    struct Case {
+        fs::path target;
+        const char* says;
+    };
+    for (const Case& c : {Case{d / "ct.mha", "is the volume of this run"}, Case{d / "ct-link.mha", "is the volume"},
+                          Case{d / "mesh-alias.ply", "is the mesh file of a layer"},
+                          Case{d / "dicom/out.png", "refusing to write into the DICOM folder"},
+                          Case{d / "dicom/sub/out.png", "refusing to write into the DICOM folder"},
+                          Case{d / "dicom/sub/../out.png", "refusing to write into the DICOM folder"}}) {
+        const std::string m = messageOf([&] { checkOutputFile(c.target.string(), true, p); });
+        EXPECT_NE(m.find(c.says), std::string::npos) << c.target << ": " << m;
+    }
+    EXPECT_EQ(slurp(d / "ct.mha"), "volume");
+    // The volume file's folder is not protected, nor a folder beside the DICOM folder.
+    fs::create_directories(d / "renders");
+    fs::create_directories(d / "dicom-renders");
+    EXPECT_NO_THROW(checkOutputFile((d / "a.png").string(), false, p));
+    EXPECT_NO_THROW(checkOutputFile((d / "renders/a.png").string(), false, p));
+    EXPECT_NO_THROW(checkOutputFile((d / "dicom-renders/a.png").string(), false, p));
+    fs::remove_all(d);
+}
+
+TEST(OutputFiles, LeftoversOfAKilledRunAreRemovedAndThoseOfARunningOneKept) {
+    const fs::path d = freshDir("leftovers");
+    const fs::path dead = d / (std::string(kTemporaryPrefix) + std::to_string(deadPid()) + "-AbC123");
+    const fs::path alive = d / (std::string(kTemporaryPrefix) + std::to_string(::getppid()) + "-XyZ789");
+    for (const fs::path& f : {dead, alive}) {
+        fs::create_directory(f);
+        std::ofstream(f / "0.png") << "partial";
+    }
+    std::ofstream(d / ".clearview-tmp-notapid") << "not ours";
+    writeFileAtomic((d / "new.png").string(), "whole", false);
+    EXPECT_FALSE(fs::exists(dead)) << "the killed run's staging folder is gone";
+    EXPECT_TRUE(fs::exists(alive / "0.png")) << "a running process's is left alone";
+    EXPECT_TRUE(fs::exists(d / ".clearview-tmp-notapid"));
+    EXPECT_EQ(slurp(d / "new.png"), "whole");
+    EXPECT_EQ(removeStaleTemporaries(d.string()), 0);
+    fs::remove_all(d);
+}
+
+TEST(OutputFiles, MessagesNameTheTargetNotItsTemporary) {
+    const fs::path d = freshDir("messages");
+    OutputFiles out(false);
+    const std::string tmp = out.stage((d / "view.png").string());
+    const std::string m = messageOf([&] {
+        out.write((d / "view.png").string(), [](const std::string& t) { throw OutputError(t + ": writing failed (disk full)"); });
+    });
+    EXPECT_NE(m.find((d / "view.png").string() + ": writing failed (disk full)"), std::string::npos) << m;
+    EXPECT_EQ(m.find(kTemporaryPrefix), std::string::npos) << m;
+    fs::remove_all(d);
+}
+
+TEST(OutputPolicy, RunInputsProtectEveryFileReadButNotAVolumesFolder) {
     const fs::path d = freshDir("policy");
-    fs::create_directories(d / "dicom" / "sub");
-    std::ofstream(d / "exists.png") << "x";
-    const std::vector<std::string> inputs = {(d / "dicom").string()};
-    EXPECT_THROW(app::checkOutputPath((d / "dicom/out.png").string(), inputs, true), OutputError);
-    EXPECT_THROW(app::checkOutputPath((d / "dicom/sub/out.png").string(), inputs, true), OutputError);
-    EXPECT_THROW(app::checkOutputPath((d / "exists.png").string(), inputs, false), OutputError);
-    EXPECT_NO_THROW(app::checkOutputPath((d / "exists.png").string(), inputs, true));
-    EXPECT_NO_THROW(app::checkOutputPath((d / "new.png").string(), inputs, false));
-    EXPECT_THROW(app::checkOutputPath((d / "nowhere/new.png").string(), inputs, false), OutputError);
+    fs::create_directories(d / "renders");
+    std::ofstream(d / "ct.mhd") << "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_SHORT\n"
+                                   "ElementDataFile = ct.raw\n";
+    std::ofstream(d / "ct.raw") << std::string(16, '\0');
+    std::ofstream(d / "names.tsv") << "1\tliver\n";
+    std::ofstream(d / "tf.json") << "{}";
+    std::ofstream(d / "s.json") << "{}";
+    app::StudyRequest r;
+    r.volumeFile = (d / "ct.mhd").string();
+    r.labelNames = (d / "names.tsv").string();
+    render::ViewSettings v = render::skinBonePreset();
+    render::Layer tf;
+    tf.source = render::LayerSource::Volume;
+    tf.transferFunction = (d / "tf.json").string();
+    v.layers.push_back(tf);
+    const ProtectedPaths p = app::runInputs(r, nullptr, v, {{(d / "s.json").string(), "the session file"}});
+    for (const char* n : {"ct.mhd", "ct.raw", "names.tsv", "tf.json", "s.json"})
+        EXPECT_THROW(app::checkOutputPath((d / n).string(), p, true), OutputError) << n;
+    EXPECT_NO_THROW(app::checkOutputPath((d / "a.png").string(), p, false));
+    EXPECT_NO_THROW(app::checkOutputPath((d / "renders/a.png").string(), p, false));
+    EXPECT_THROW(app::checkOutputPath((d / "nowhere/new.png").string(), p, false), OutputError);
+    // A DICOM folder is protected as a tree.
+    app::StudyRequest dicom;
+    dicom.dicomFolder = (d / "renders").string();
+    EXPECT_THROW(app::checkOutputPath((d / "renders/a.png").string(), app::runInputs(dicom, nullptr, v), true), OutputError);
+    fs::remove_all(d);
+}
+
+TEST(OutputPolicy, DetachedHeadersNameTheirDataFiles) {
+    const fs::path d = freshDir("datafiles");
+    std::ofstream(d / "list.mhd") << "NDims = 3\nElementDataFile = LIST\ns1.raw\ns2.raw s3.raw\n";
+    std::ofstream(d / "pattern.nhdr") << "NRRD0004\ndimension: 3\ndata file: q.%03d 1 5 2\n\nignored: x\n";
+    std::ofstream(d / "fmt.nhdr") << "NRRD0004\ndata file: q.%s%n 1 3 1\n\n";
+    std::ofstream(d / "attached.nrrd") << "NRRD0004\ndimension: 3\n\n";
+    const auto names = [&](const char* f) {
+        std::vector<std::string> out;
+        for (const std::string& p : app::volumeDataFiles((d / f).string())) out.push_back(fs::path(p).filename().string());
+        return out;
+    };
+    EXPECT_EQ(names("list.mhd"), (std::vector<std::string>{"s1.raw", "s2.raw", "s3.raw"}));
+    EXPECT_EQ(names("pattern.nhdr"), (std::vector<std::string>{"q.001", "q.003", "q.005"}));
+    EXPECT_TRUE(names("fmt.nhdr").empty()) << "never a format string";
+    EXPECT_TRUE(names("attached.nrrd").empty());
+    EXPECT_TRUE(app::volumeDataFiles("/dev/zero").empty()) << "only regular files are read";
     fs::remove_all(d);
 }
 

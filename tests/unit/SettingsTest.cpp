@@ -1,8 +1,19 @@
-// The settings struct, which stage each change invalidates, and the CLI's parsing into it.
+// The settings struct, which stage each change invalidates, the CLI's parsing into it, and the
+// one range table the CLI, sessions and presets share (whatever is saved can be reopened).
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
 #include "app/cli/CliOptions.h"
+#include "app/common/Presets.h"
 #include "app/common/Session.h"
+#include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
 #include "render/Stages.h"
 
@@ -12,6 +23,7 @@ namespace cv {
 namespace {
 
 using render::ViewSettings;
+namespace fs = std::filesystem;
 
 TEST(Stages, HotspotRadiusWeightBorderAreCompositeOnly) {
     const ViewSettings a = render::skinBonePreset();
@@ -215,6 +227,198 @@ TEST(CliOptions, InfoNeedsNoOutput) {
     EXPECT_TRUE(o.info);
     ASSERT_EQ(o.probes.size(), 2u);
     EXPECT_EQ(o.probes[1].y, 5.5);
+}
+
+// ---- One range per setting (app/common/SettingsRanges.h), shared by the CLI, sessions and presets.
+
+std::string messageOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return "(nothing thrown)";
+}
+
+TEST(SettingsRanges, EveryDefaultLiesInItsRange) {
+    const auto& table = app::settingRanges();
+    for (std::size_t i = 0; i < table.size(); ++i) {
+        const app::SettingRange& r = table[i];
+        EXPECT_EQ(std::size_t(r.setting), i) << "the table follows the enum";
+        EXPECT_LE(r.min, r.max) << r.key;
+        EXPECT_TRUE(app::inRange(r.setting, r.defaultValue)) << r.key << " default " << r.defaultValue;
+        EXPECT_FALSE(r.key.empty() && r.option.empty()) << "named somewhere";
+    }
+    EXPECT_FALSE(app::inRange(app::Setting::Border, std::nan("")));
+    EXPECT_FALSE(app::inRange(app::Setting::DebugLayer, 1.5)) << "whole numbers only";
+    EXPECT_EQ(app::allowedRange(app::Setting::Border), "values from 0 to 1");
+    EXPECT_EQ(app::allowedRange(app::Setting::DebugLayer), "whole numbers from 0 to 15");
+    EXPECT_EQ(app::formatNumber(1e300), "1e+300");
+    EXPECT_EQ(app::formatNumber(-5), "-5");
+}
+
+TEST(SettingsRanges, TheCliRefusesOutOfRangeValuesNamingTheOptionAndTheRange) {
+    const std::pair<std::vector<std::string>, const char*> cases[] = {
+        {args({"--context-weight", "-5"}), "--context-weight: -5 is out of range; allowed are values from 0 to"},
+        {args({"--border", "-3"}), "--border: -3 is out of range; allowed are values from 0 to 1"},
+        {args({"--border", "7"}), "--border: 7 is out of range"},
+        {args({"--radius", "1e308"}), "--radius: 1e+308 is out of range; allowed are values from 0.001 to 1000000 mm"},
+        {args({"--radius", "0"}), "--radius: 0 is out of range"},
+        {args({"--zoom", "1e-9"}), "--zoom: 1e-09 is out of range; allowed are values from 0.001 to 1000"},
+        {args({"--rotate", "1e300,0"}), "--rotate: 1e+300 is out of range"},
+        {args({"--rotate", "0,-1e300"}), "--rotate: -1e+300 is out of range"},
+        {args({"--context", "iso:1e30"}), "iso:1e30: 1e+30 is out of range; allowed are values from -32768 to 32767 HU"},
+        {args({"--debug-layer", "99"}), "--debug-layer: 99 is out of range; allowed are whole numbers from 0 to 15"},
+        {args({"--debug-layer", "1.5"}), "--debug-layer: 1.5 is out of range"},
+        {args({"--ambient", "5"}), "--ambient: 5 is out of range; allowed are values from 0 to 1"},
+        {args({"--step", "0.001"}), "--step: 0.001 is out of range"},
+        {args({"--distance-scale", "-1"}), "--distance-scale: -1 is out of range"},
+        {args({"--frames", "1e300"}), "--frames: 1e+300 is out of range"},
+        {args({"--hotspot-frames", "-2"}), "--hotspot-frames: -2 is out of range"},
+        {args({"--hotspot-lps", "0,1e300,0"}), "--hotspot-lps: 1e+300 is out of range"},
+        {args({"--light-offset", "1e20,0,0"}), "--light-offset: 1e+20 is out of range"},
+        {args({"--size", "100000x10"}), "--size: expected WxH in whole pixels"},
+        {args({"--hotspot", "1e300,5"}), "--hotspot: pixel (1e+300, 5) lies outside the 800x600 image (x from 0 to 799"},
+        {args({"--hotspot", "-3,5"}), "--hotspot: pixel (-3, 5) lies outside"},
+        {args({"--hotspot", "100,50", "--size", "64x48"}), "--hotspot: pixel (100, 50) lies outside the 64x48 image"},
+        {args({"--measure", "800,0"}), "--measure: pixel (800, 0) lies outside the 800x600 image"},
+    };
+    for (const auto& [given, says] : cases) {
+        std::vector<std::string> a = given;
+        a.insert(a.end(), {"--out", "x.png"});
+        const std::string m = messageOf([&] {
+            try {
+                app::parseCommandLine(a);
+            } catch (const UsageError&) {
+                throw;
+            } catch (const std::exception& e) {
+                throw std::runtime_error(std::string("not a UsageError: ") + e.what());
+            }
+        });
+        EXPECT_NE(m.find(says), std::string::npos) << given[0] << " " << given[1] << ": " << m;
+    }
+    // The edges themselves are allowed.
+    EXPECT_NO_THROW(app::parseCommandLine(args({"--context-weight", "0", "--border", "1", "--radius", "1000000",
+                                                "--zoom", "0.001", "--rotate", "-1000000,1000000", "--debug-layer",
+                                                "15", "--ambient", "0", "--step", "0.01", "--hotspot", "799,599",
+                                                "--out", "x.png"})));
+}
+
+TEST(SettingsRanges, TheSessionReaderRefusesTheSameValuesNamingTheKey) {
+    const std::pair<const char*, const char*> cases[] = {
+        {R"({"version": 1, "context_weight": -5})", "\"context_weight\" = -5 is out of range; allowed are values from 0"},
+        {R"({"version": 1, "border": -3})", "\"border\" = -3 is out of range"},
+        {R"({"version": 1, "border": 7})", "\"border\" = 7 is out of range"},
+        {R"({"version": 1, "radius_mm": 1e308})", "\"radius_mm\" = 1e+308 is out of range"},
+        {R"({"version": 1, "camera": {"zoom": 1e-9}})", "\"camera.zoom\" = 1e-09 is out of range"},
+        {R"({"version": 1, "camera": {"azimuth_deg": 1e300}})", "\"camera.azimuth_deg\" = 1e+300 is out of range"},
+        {R"({"version": 1, "layers": [{"iso_hu": 1e30}]})", "\"layers[].iso_hu\" = 1e+30 is out of range"},
+        {R"({"version": 1, "debug_layer": 99})", "\"debug_layer\" = 99 is out of range"},
+        {R"({"version": 1, "ambient": 5})", "\"ambient\" = 5 is out of range"},
+        {R"({"version": 1, "hotspot_lps": [0, 1e300, 0]})", "\"hotspot_lps\" = 1e+300 is out of range"},
+        {R"({"version": 1, "size": [100000, 10]})", "\"size\" = 100000 is out of range"},
+        {R"({"version": 1, "camera": "front"})", "\"camera\" must be an object of settings {...}, not the text \"front\""},
+        {R"({"version": 1, "slices": [400, 40]})", "\"slices\" must be an object"},
+        {R"({"version": 1, "radius_mm": "wide"})", "\"radius_mm\" must be a number, not the text \"wide\""},
+        {R"({"version": 1, "transparent": "yes"})", "\"transparent\" must be true or false"},
+        {R"({"version": 1, "layers": [{"visible": 1}]})", "\"layers[].visible\" must be true or false"},
+        {R"({"version": 1, "layers": [{"shader": 3}]})", "\"layers[].shader\" must be text"},
+        {R"({"version": 1, "layers": {"role": "focus"}})", "\"layers\" is a list of layers"},
+        {R"({"version": 1, "radius": 30})", "unknown key \"radius\""},
+        {R"({"version": 1, "camera": {"fov": 30}})", "unknown key \"camera.fov\""},
+        {R"({"version": 1, "input": {"dicom": "/x", "patient": "DOE"}})", "unknown key \"input.patient\""},
+        {R"({"version": 1, "layers": [{"role": "focus", "opacity": 0.5}]})", "unknown key \"layers[].opacity\""},
+        {R"({"version": 1, "slices": {"window": 400, "gamma": 2}})", "unknown key \"slices.gamma\""},
+        {R"({"version": 1, "background": [0, 2, 0]})", "\"background\" = 2 is out of range"},
+        {R"({"version": 1, "focus_depth_mm": "deep"})", "\"focus_depth_mm\" must be a number (mm) or \"off\""},
+    };
+    for (const auto& [text, says] : cases) {
+        const std::string m = messageOf([&] {
+            try {
+                app::sessionFromJson(nlohmann::json::parse(text), "s.json");
+            } catch (const InputError&) {
+                throw;
+            } catch (const std::exception& e) {
+                throw std::runtime_error(std::string("not an InputError: ") + e.what());
+            }
+        });
+        EXPECT_EQ(m.rfind("s.json: ", 0), 0u) << m;
+        EXPECT_NE(m.find(says), std::string::npos) << text << ": " << m;
+    }
+}
+
+// Whatever the CLI accepts, a session written from it reads back, unchanged.
+TEST(SettingsRanges, EverySessionTheCliCanWriteReadsBack) {
+    const std::vector<std::vector<std::string>> runs = {
+        args({"--context-weight", "0", "--border", "1", "--radius", "1000000", "--zoom", "0.001", "--rotate",
+              "-1000000,1000000", "--debug-layer", "15", "--ambient", "1", "--step", "4", "--distance-scale",
+              "0.001", "--size", "65536x1", "--hotspot-lps", "-1000000,1000000,0", "--light-offset",
+              "1000000,-1000000,0", "--context", "iso:-32768,color=#000000", "--focus", "iso:32767,color=#ffffff"}),
+        args({"--context-weight", "1000000", "--border", "0", "--radius", "0.001", "--zoom", "1000", "--ambient", "0",
+              "--step", "0.01", "--distance-scale", "1000000", "--size", "1x65536", "--debug-view", "normals",
+              "--importance", "view-distance", "--transparent", "--no-skip"}),
+    };
+    for (std::vector<std::string> a : runs) {
+        a.insert(a.end(), {"--out", "x.png"});
+        const app::CliOptions o = app::parseCommandLine(a);
+        app::Session s;
+        s.study = o.study;
+        s.view = o.view;
+        if (o.hotspotLps) {
+            s.view.hasFocusPoint = true;
+            s.view.focusPoint = *o.hotspotLps;
+        }
+        s.width = o.width;
+        s.height = o.height;
+        app::Session back;
+        ASSERT_NO_THROW(back = app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(s).dump()), "saved.json"))
+            << a[1];
+        EXPECT_EQ(render::invalidatedStages(back.view, s.view), render::kStageNone);
+        EXPECT_EQ(back.view.layers, s.view.layers);
+        EXPECT_EQ(back.width, s.width);
+        EXPECT_EQ(back.height, s.height);
+    }
+}
+
+TEST(SettingsRanges, PresetsKeepTheirOwnKeysAndShareTheRanges) {
+    const app::Study none;
+    // The bundled presets load (the segment ones then ask for a label map, not about their keys).
+    EXPECT_NO_THROW(app::applyPreset("skin-bone", none, render::skinBonePreset()));
+    for (const char* id : {"organs", "vessels"}) {
+        const std::string m = messageOf([&] { app::applyPreset(id, none, render::skinBonePreset()); });
+        EXPECT_NE(m.find("no label map"), std::string::npos) << id << ": " << m;
+    }
+    const fs::path d = fs::temp_directory_path() / ("clearview-presets-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    std::ofstream(d / "weight.json") << R"({"version": 1, "name": "mine", "context_weight": -5})";
+    std::ofstream(d / "typo.json") << R"({"version": 1, "name": "mine", "focus_segment": ["liver"]})";
+    EXPECT_NE(messageOf([&] { app::applyPreset((d / "weight.json").string(), none, render::skinBonePreset()); })
+                  .find("\"context_weight\" = -5 is out of range"),
+              std::string::npos);
+    EXPECT_NE(messageOf([&] { app::applyPreset((d / "typo.json").string(), none, render::skinBonePreset()); })
+                  .find("unknown key \"focus_segment\""),
+              std::string::npos);
+    // What Save View as Preset writes, Load Preset reads.
+    render::ViewSettings v = render::skinBonePreset();
+    v.contextWeight = 0;
+    v.border = 1;
+    app::savePreset((d / "saved.json").string(), "saved", v, true);
+    const render::ViewSettings back = app::applyPreset((d / "saved.json").string(), none, render::skinBonePreset());
+    EXPECT_EQ(back.contextWeight, 0);
+    EXPECT_EQ(back.border, 1);
+    fs::remove_all(d);
+}
+
+TEST(Session, AFifoOrADeviceIsRefusedAtOnce) {
+    const fs::path d = fs::temp_directory_path() / ("clearview-session-fifo-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    ASSERT_EQ(::mkfifo((d / "s.json").c_str(), 0600), 0);
+    // Nothing writes to the pipe: a blocking open would wait for ever.
+    const std::string m = messageOf([&] { app::readSession((d / "s.json").string()); });
+    EXPECT_NE(m.find("s.json: is a named pipe (FIFO), not a session file"), std::string::npos) << m;
+    EXPECT_NE(messageOf([] { app::readSession("/dev/zero"); }).find("/dev/zero: is a device"), std::string::npos);
+    EXPECT_NE(messageOf([&] { app::readSession(d.string()); }).find("is a folder"), std::string::npos);
+    fs::remove_all(d);
 }
 
 }  // namespace
