@@ -87,6 +87,16 @@ std::optional<std::array<double, 2>> CameraFrame::project(Vec3 lps, int w, int h
     return std::array<double, 2>{(nx + 1) * 0.5 * w, (1 - ny) * 0.5 * h};
 }
 
+Vec3 lightPosition(const CameraFrame& c, double azimuthDeg, double elevationDeg, Vec3 offsetMm) {
+    // The eye seen from the orbit centre, turned right-left about up, then up-down about right.
+    const double az = azimuthDeg * kPi / 180, el = elevationDeg * kPi / 180;
+    const Vec3 back = c.eye - c.target;
+    const double d = length(back);
+    const Vec3 dir = normalize(std::cos(el) * (std::cos(az) * normalize(back) + std::sin(az) * c.right) +
+                               std::sin(el) * c.up);
+    return c.target + d * dir + offsetMm;
+}
+
 double CameraFrame::mmPerPixelAt(Vec3 lps, int h) const {
     // The image spans 2 z tan(fov/2) mm at distance z along the view.
     return 2 * dot(lps - eye, forward) * tanHalfY / std::max(h, 1);

@@ -32,4 +32,7 @@ constexpr double kFieldOfViewDeg = 30.0;
 
 CameraFrame makeCamera(const CameraSettings& settings, const Grid& grid, int width, int height);
 
+// Where the light stands (LPS mm) for ViewSettings' light angles and offset, seen through `camera`.
+Vec3 lightPosition(const CameraFrame& camera, double azimuthDeg, double elevationDeg, Vec3 offsetMm);
+
 }  // namespace cv::render

@@ -22,7 +22,8 @@ unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
 
     // A layer's colour and importance at each pixel (what does not depend on the hotspot).
     const bool shade = a.cutWindow != b.cutWindow || a.cutLevel != b.cutLevel || a.importance != b.importance || a.distanceScaleMm != b.distanceScaleMm ||
-                       a.ambient != b.ambient || a.lightOffsetMm.x != b.lightOffsetMm.x ||
+                       a.ambient != b.ambient || a.lightAzimuthDeg != b.lightAzimuthDeg ||
+                       a.lightElevationDeg != b.lightElevationDeg || a.lightOffsetMm.x != b.lightOffsetMm.x ||
                        a.lightOffsetMm.y != b.lightOffsetMm.y || a.lightOffsetMm.z != b.lightOffsetMm.z ||
                        a.layers != b.layers;  // shader, colour, name, visibility
     if (shade) stages |= kStageShade | kStageComposite;

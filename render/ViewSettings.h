@@ -92,7 +92,12 @@ struct ViewSettings {
     double maxProximityMm = 100;  // how far the distance importance marches along -N
 
     double ambient = 0.25;            // ka of the diffuse shader
-    Vec3 lightOffsetMm;               // light position relative to the eye; 0: light at camera
+    // The light: a point at the eye's distance from the orbit centre, turned from the eye by
+    // these angles about the screen's up and right axes (0, 0: at the camera, the paper's
+    // headlight, where N.L = N.V everywhere and the shaders show little shape), then moved by
+    // lightOffsetMm (LPS). Default: above and to the left, as a lamp over the viewer's shoulder.
+    double lightAzimuthDeg = -30, lightElevationDeg = 35;
+    Vec3 lightOffsetMm;
     std::array<float, 3> background{0.08f, 0.08f, 0.1f};
     bool transparentBackground = false;
 

@@ -3,7 +3,8 @@
 // In:  uShaded layer i (shade.frag: t, colour, importance I); the camera (a hit's position is
 //      eye + t ray); the focus point uFocusPoint (LPS mm), radius uRadius (mm), context weight,
 //      border strength and ring width (pixels), the hotspot's shape (sphere or lens), background.
-// Out: oColor, premultiplied RGBA: background, then the nearest focus hit (opaque), then every
+// Out: oColor, premultiplied RGBA: background, then the nearest focus surface hit (opaque), a
+//      volume focus over it (premultiplied, it ends at that surface), then every
 //      context hit in front of it from farthest to nearest with alpha = saturate(max(dist/s, w I))
 //      (dist: to C, or to the view ray through C for the lens); a volume layer's own alpha is
 //      scaled by the same factor. Layers occlude by depth whatever their kind: a context hit
@@ -56,12 +57,20 @@ void hotspotDistanceOf(int i) {
 }
 
 void nearestFocus(int i) {
-    if (kLayerIsFocus[i] == 0) return;
+    if (kLayerIsFocus[i] == 0 || kLayerKind[i] == kKindVolume) return;
     float t = layerT(i);
     if (t >= 0.0 && (gFocusT < 0.0 || t < gFocusT)) {
         gFocusT = t;
         gAcc = vec4(layerColor(i).rgb, 1.0);
     }
+}
+
+// A volume focus lies in front of every focus surface (it integrates up to the nearest): its
+// premultiplied colour goes over them.
+void volumeFocusOver(int i) {
+    if (kLayerIsFocus[i] == 0 || kLayerKind[i] != kKindVolume || layerT(i) < 0.0) return;
+    vec4 c = layerColor(i);
+    gAcc = c + (1.0 - c.a) * gAcc;  // it does not hide what lies behind its start: it is no surface
 }
 
 void blendContext(int i) {
@@ -104,6 +113,7 @@ void main() {
     CV_EACH_LAYER(fetchLayer)
     CV_EACH_LAYER(hotspotDistanceOf)
     CV_EACH_LAYER(nearestFocus)
+    CV_EACH_LAYER(volumeFocusOver)
 #if CV_HAS_MESH_LAYERS
     CV_EACH_LAYER(sortContext)
     for (int k = 0; k < gContexts; ++k) blendContext(gOrder[k]);

@@ -5,7 +5,8 @@
 //      for volume layers also uColorsOut layer i: the accumulated premultiplied RGBA. Written as
 //      image stores, so any number of layers fits one pass.
 // Context layers are chained front to back: each starts at the latest context hit before it
-// (SPEC.md section 2). Every focus layer starts at the last context hit. A surface is the first
+// (SPEC.md section 2). Every focus layer starts at the last context hit; a volume focus
+// integrates from there to the nearest focus surface. A surface is the first
 // sample at or above its iso-value, refined by bisection; cells whose maximum lies below the
 // iso-value are jumped over. A volume layer integrates from its start up to the next surface hit.
 // Rays run only where the crop box and the clip planes keep the CT (lib/span.glsl): a surface
@@ -162,6 +163,13 @@ void focusLayer(int i) {
     gNearestFocus = min(gNearestFocus, t);
 }
 
+// A volume focus: all matter from the last context hit to the nearest focus surface (the paper's
+// stag beetle: the inside rendered directly, under a context surface).
+void volumeFocus(int i) {
+    if (kLayerIsFocus[i] == 0 || kLayerKind[i] != kKindVolume) return;
+    storeVolume(gPixel, i, gStart, gNearestFocus);
+}
+
 void main() {
     gEye = uEye;
     gDir = rayDirection(vUv);
@@ -174,5 +182,6 @@ void main() {
     gNearestFocus = gSpan.y;
     CV_EACH_LAYER(contextLayer)
     CV_EACH_LAYER(focusLayer)
+    CV_EACH_LAYER(volumeFocus)
     if (gPendingVolume >= 0) storeVolume(gPixel, gPendingVolume, gVolumeStart, gNearestFocus);
 }

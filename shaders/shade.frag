@@ -2,7 +2,7 @@
 // moving the hotspot only blends (composite.frag).
 // In:  per layer i (array layer i): uPositions (LPS mm, t; t < 0 on a miss), uNormals (unit normal,
 //      or a volume layer's premultiplied colour), uCurvature, uProximity (mm along -N, -1 none);
-//      per-layer shader (CV_LAYER_SHADERS) and albedo, ambient, light, the LUTs; the importance
+//      per-layer shader (CV_LAYER_SHADERS) and albedo, ambient, the light's position, the LUTs; the importance
 //      measure (CV_IMPORTANCE) and its distance scale (mm); the CT (field 0) and the window and
 //      level (HU) that cut faces show it at.
 // Out: uShadedOut layer i = (t as float bits, colour rg and ba as two half pairs, importance I as
@@ -31,7 +31,7 @@ uniform float uAmbient;
 uniform sampler2D uLutSkin;
 uniform sampler2D uLutBone;
 uniform vec3 uEye;
-uniform vec3 uLightOffset;  // LPS mm from the eye; 0 puts the light at the camera
+uniform vec3 uLight;  // LPS mm (render/Camera.h: lightPosition)
 uniform float uDistanceScale;
 uniform vec2 uCutWindowLevel;  // HU
 layout(rgba32ui, binding = 4) uniform writeonly uimage2DArray uShadedOut;
@@ -78,7 +78,7 @@ void shadeLayer(int i) {
         color = vec4(vec3(grey), 1.0);
     } else {
         vec3 V = normalize(uEye - pos.xyz);
-        vec3 L = normalize(uEye + uLightOffset - pos.xyz);
+        vec3 L = normalize(uLight - pos.xyz);
         color = vec4(shadeSurface(kShader[i], uLutSkin, uLutBone, uAlbedo[i], uAmbient, n.xyz, V, L), 1.0);
     }
     imageStore(uShadedOut, ivec3(gPixel, i),

@@ -25,7 +25,6 @@ LayerPlan planLayers(const ViewSettings& s) {
                 break;
             }
             case LayerSource::Volume:
-                if (e.focus) throw UsageError("a volume layer is context; use a surface as focus");
                 e.kind = LayerKind::Volume;
                 e.transferRow = int(plan.transfers.size());
                 plan.transfers.push_back(transferFunctionNamed(l.transferFunction));

@@ -261,7 +261,7 @@ void ShadePass::run(const FieldSlots& fields, const CameraFrame& camera, const V
     }
     p.set("uAmbient", float(s.ambient));
     p.set("uEye", camera.eye);
-    p.set("uLightOffset", s.lightOffsetMm);
+    p.set("uLight", lightPosition(camera, s.lightAzimuthDeg, s.lightElevationDeg, s.lightOffsetMm));
     p.set("uDistanceScale", float(std::max(s.distanceScaleMm, 1e-3)));
     drawForImageStores(p, t.width, t.height);
 }

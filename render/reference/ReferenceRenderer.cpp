@@ -244,12 +244,15 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             double nearestFocus = t1;
             for (std::size_t i = 0; i < L; ++i) {
                 const Layer& l = s.layers[i];
-                if (l.role != LayerRole::Focus || l.source == LayerSource::Mesh) continue;
+                if (l.role != LayerRole::Focus || l.source == LayerSource::Mesh || l.source == LayerSource::Volume) continue;
                 const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
                 if (!t) continue;
                 hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t, {}, {}, 0};
                 nearestFocus = std::min(nearestFocus, *t);
             }
+            for (std::size_t i = 0; i < L; ++i)  // a volume focus: from the last context hit to the nearest focus surface
+                if (s.layers[i].role == LayerRole::Focus && s.layers[i].source == LayerSource::Volume)
+                    hitAt(x, y, i) = integrate(ct, *tfs[i], cam.eye, dir, tStart, nearestFocus, s.stepVoxels);
             if (pendingVolume >= 0)
                 hitAt(x, y, std::size_t(pendingVolume)) = integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart, nearestFocus, s.stepVoxels);
             for (std::size_t i = 0; i < L; ++i) {
@@ -287,6 +290,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     const bool lens = s.hotspotShape == HotspotShape::Lens;
     auto distanceOf = [&](Vec3 p) { return hotspotDistance(p, s.focusPoint, axis, lens); };
     const double pixelAngle = 2 * cam.tanHalfY / H;
+    const Vec3 light = lightPosition(cam, s.lightAzimuthDeg, s.lightElevationDeg, s.lightOffsetMm);
 
     RgbaImage img;
     img.width = W;
@@ -296,7 +300,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
         for (int x = 0; x < W; ++x) {
             int focus = -1;
             for (std::size_t i = 0; i < L; ++i)
-                if (s.layers[i].role == LayerRole::Focus && hitAt(x, y, i).hit &&
+                if (s.layers[i].role == LayerRole::Focus && s.layers[i].source != LayerSource::Volume && hitAt(x, y, i).hit &&
                     (focus < 0 || hitAt(x, y, i).t < hitAt(x, y, std::size_t(focus)).t))
                     focus = int(i);
             auto shade = [&](std::size_t i) {
@@ -308,7 +312,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                                                  std::max(s.cutWindow, 1.0));
                     return Rgb{grey, grey, grey};
                 }
-                const Vec3 V = normalize(cam.eye - h.p), Lv = normalize(cam.eye + s.lightOffsetMm - h.p);
+                const Vec3 V = normalize(cam.eye - h.p), Lv = normalize(light - h.p);
                 const Layer& l = s.layers[i];
                 const Rgb albedo{l.color[0], l.color[1], l.color[2]};
                 switch (l.shader) {
@@ -325,6 +329,12 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 const Rgb c = shade(std::size_t(focus));
                 acc[0] = c[0], acc[1] = c[1], acc[2] = c[2], acc[3] = 1;
             }
+            for (std::size_t i = 0; i < L; ++i)  // a volume focus over the focus surfaces, premultiplied
+                if (s.layers[i].role == LayerRole::Focus && s.layers[i].source == LayerSource::Volume && hitAt(x, y, i).hit) {
+                    const Hit& h = hitAt(x, y, i);
+                    for (int k = 0; k < 3; ++k) acc[k] = h.color[std::size_t(k)] + (1 - h.alpha) * acc[k];
+                    acc[3] = h.alpha + (1 - h.alpha) * acc[3];
+                }
             std::vector<std::size_t> contexts;
             // Layers occlude by depth: a context hit behind the nearest focus hit is hidden.
             for (std::size_t i = 0; i < L; ++i)

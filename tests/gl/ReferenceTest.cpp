@@ -265,6 +265,32 @@ TEST(SegmentSurface, SmoothedIndicatorGivesSmoothNormals) {
     EXPECT_LT(worst, 10.0) << "stairs would give about 45 degrees";
 }
 
+TEST_F(ReferenceTest, VolumeFocusUnderASkin) {
+    // The paper's last figure: a surface context over the inside rendered directly.
+    render::ViewSettings s = base();
+    render::Layer vol;
+    vol.role = render::LayerRole::Focus;
+    vol.source = render::LayerSource::Volume;
+    vol.transferFunction = "ct-bone";
+    s.layers = {s.layers[0], vol};
+    s.radiusMm = 13;
+    expectMatch(s, "ref-volume-focus");
+    renderer->setSettings(s);
+    const render::PixelProbe p = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(p.layers[1].hit) << "the volume focus shows under the hotspot";
+    EXPECT_GE(p.layers[1].t, p.layers[0].t) << "behind the context surface";
+    // The hotspot clears the skin over it: the centre differs from the skin without a hotspot.
+    render::ViewSettings closed = s;
+    closed.hasFocusPoint = false;
+    renderer->setSettings(closed);
+    renderer->render(target->framebuffer());
+    const render::RgbaImage opaque = target->read();
+    renderer->setSettings(s);
+    renderer->render(target->framebuffer());
+    const render::RgbaImage open = target->read();
+    EXPECT_GT(compareImages(open, opaque, 8).fractionOverTolerance, 0.02);
+}
+
 TEST_F(ReferenceTest, CropBoxAndClipPlaneMakeCutFaces) {
     // The anterior third of the phantom cropped away, and an oblique plane through it: the rays
     // meet the cut first. Distance importance, so the cut's proximity rule shows in the frame.
