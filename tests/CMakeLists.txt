@@ -15,7 +15,7 @@ target_compile_definitions(cv_test_support PUBLIC
 # unit: pure logic, no GL, no data sets.
 add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/LabelOpsTest.cpp unit/FilesTest.cpp
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
-               unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp)
+               unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp)
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

@@ -23,10 +23,35 @@ std::vector<bool> exteriorBelow(const Volume& volume, double iso) {
             queue.push_back(n);
         }
     };
-    for (int k = 0; k < g.dims[2]; ++k)
-        for (int j = 0; j < g.dims[1]; ++j)
-            for (int i = 0; i < g.dims[0]; ++i)
-                if (i == 0 || j == 0 || k == 0 || i == g.dims[0] - 1 || j == g.dims[1] - 1 || k == g.dims[2] - 1) seed(i, j, k);
+    // Seeds: the air on each of the volume's six faces that reaches the face's rim within the face,
+    // the air around the body. Air the body encloses where the scan cuts through it (the lungs,
+    // bowel gas or the trachea on the end slices) is inside the patient: seeded from there, the
+    // flood would make the lungs' walls skin.
+    for (int axis = 0; axis < 3; ++axis) {
+        const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3, nu = g.dims[a1], nv = g.dims[a2];
+        for (const int side : {0, g.dims[axis] - 1}) {
+            std::vector<bool> seen(std::size_t(nu) * std::size_t(nv), false);
+            std::deque<std::array<int, 2>> face;
+            auto visit = [&](int u, int v) {
+                if (u < 0 || v < 0 || u >= nu || v >= nv || seen[std::size_t(v) * nu + u]) return;
+                std::array<int, 3> idx{};
+                idx[axis] = side;
+                idx[a1] = u;
+                idx[a2] = v;
+                if (!(volume.voxels[g.linearIndex(idx[0], idx[1], idx[2])] < iso)) return;
+                seen[std::size_t(v) * nu + u] = true;
+                face.push_back({u, v});
+                seed(idx[0], idx[1], idx[2]);
+            };
+            for (int u = 0; u < nu; ++u) visit(u, 0), visit(u, nv - 1);
+            for (int v = 0; v < nv; ++v) visit(0, v), visit(nu - 1, v);
+            while (!face.empty()) {
+                const auto [u, v] = face.front();
+                face.pop_front();
+                visit(u - 1, v), visit(u + 1, v), visit(u, v - 1), visit(u, v + 1);
+            }
+        }
+    }
     const std::size_t sx = 1, sy = std::size_t(g.dims[0]), sz = sy * std::size_t(g.dims[1]);
     while (!queue.empty()) {
         const std::size_t n = queue.front();
