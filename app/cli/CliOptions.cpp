@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "app/common/ClosestApproach.h"
 #include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
@@ -169,6 +170,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             for (double c : v) checkOption(Setting::HotspotLpsMm, c, a);
             o.hotspotLps = Vec3{v[0], v[1], v[2]};
             hotspotFromSession = false;
+        } else if (a == "--closest") {
+            o.closest = parseClosestSegments(value());
         } else if (a == "--radius") {
             o.view.radiusMm = ranged(Setting::RadiusMm);
             o.radiusGiven = true;
@@ -267,9 +270,11 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     if (hotspotGiven) o.hotspotPixel = pixel("--hotspot", *hotspotGiven);
     for (const auto& m : measuresGiven) o.measures.push_back(pixel("--measure", m));
     if (o.hotspotPixel && o.hotspotLps) throw UsageError("give --hotspot or --hotspot-lps, not both");
+    if (!o.closest.empty() && (o.hotspotPixel || (o.hotspotLps && !hotspotFromSession)))
+        throw UsageError("--closest places the hotspot itself: give it or --hotspot/--hotspot-lps, not both");
     if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && !o.timing && o.measures.empty() &&
-        o.sessionOut.empty() && o.stlExports.empty())
-        throw UsageError("nothing to do: give --out FILE.png, --info, --timing, --measure or --save-session");
+        o.sessionOut.empty() && o.stlExports.empty() && o.closest.empty())
+        throw UsageError("nothing to do: give --out FILE.png, --info, --timing, --measure, --closest or --save-session");
     return o;
 }
 
@@ -284,6 +289,10 @@ Layers:  --context SPEC --focus SPEC, front to back; SPEC: iso:HU | segment:NAME
          --preset skin-bone            (default: skin -500 HU context, bone 300 HU focus)
 Hotspot: --hotspot X,Y | --hotspot-lps X,Y,Z  --radius MM  --context-weight W
          --importance curvature|distance|view-distance  --distance-scale MM  --border B
+         --closest SEGMENT[,SEGMENT] (where SEGMENT comes closest to the first iso or segment
+         context surface, or to the second SEGMENT; the hotspot goes on that context surface,
+         or midway between the two segments; closest: {distance_mm, lps_a on the first
+         segment, lps_b on the other} joins the JSON on stdout)
 View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL  --zoom F
          --size WxH  --step VOXELS  --no-skip (no empty-space skipping)
          --volume-budget MB (GPU memory for the volume, default 2048: a larger one is shown

@@ -19,6 +19,7 @@ struct CliOptions {
 
     std::optional<std::array<int, 2>> hotspotPixel;  // origin top-left
     std::optional<Vec3> hotspotLps;
+    std::vector<std::string> closest;  // --closest SEGMENT[,SEGMENT]: the hotspot where they come closest
 
     int width = 800, height = 600;
     std::string outPng;

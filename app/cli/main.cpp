@@ -11,6 +11,7 @@
 
 #include "app/cli/CliOptions.h"
 #include "app/common/Annotations.h"
+#include "app/common/ClosestApproach.h"
 #include "app/common/InfoReport.h"
 #include "app/common/LayerData.h"
 #include "app/common/OutputPolicy.h"
@@ -41,6 +42,10 @@ double median(std::vector<double> v) {
 }
 
 json vec(Vec3 v) { return {v.x, v.y, v.z}; }
+
+json closestJson(const app::ClosestApproach& c) {
+    return {{"distance_mm", c.distanceMm}, {"lps_a", vec(c.lpsA)}, {"lps_b", vec(c.lpsB)}};
+}
 
 io::Progress terminalProgress() {
     if (!isatty(STDERR_FILENO)) return {};
@@ -217,6 +222,10 @@ int run(const std::vector<std::string>& args) {
         });
         wrote.push_back(file + " (" + std::to_string(triangles) + " triangles)");
     }
+    // --closest: where the segment comes closest; with an image the hotspot goes there.
+    const std::optional<app::ClosestApproach> closest =
+        o.closest.empty() ? std::nullopt : std::optional(app::closestApproach(study, o.view, o.closest));
+    if (closest && !rendering) std::cout << json{{"closest", closestJson(*closest)}}.dump(2) << "\n";
     if (!rendering) {
         outputs.commit();
         for (const std::string& w : wrote) std::cerr << "wrote " << w << "\n";
@@ -237,12 +246,18 @@ int run(const std::vector<std::string>& args) {
     renderer.setViewport(o.width, o.height);
     app::provideLayerData(renderer, s, study);
     if (!o.radiusGiven) s.radiusMm = 0.15 * study.volume.grid.diagonalMm();
-    placeHotspot(o, renderer, s);
+    if (closest) {
+        s.hasFocusPoint = true;
+        s.focusPoint = closest->hotspotLps;
+    } else {
+        placeHotspot(o, renderer, s);
+    }
     renderer.setSettings(s);
 
     render::OffscreenTarget target(o.width, o.height);
     json report;
     if (o.timing) report = runTiming(o, renderer, s, target.framebuffer());
+    if (closest) report["closest"] = closestJson(*closest);
     renderer.render(target.framebuffer());
     if (!o.measures.empty()) {
         const auto fields = focusDistanceFields(s, study);

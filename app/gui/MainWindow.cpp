@@ -24,6 +24,7 @@
 
 #include <cmath>
 
+#include "app/common/ClosestApproach.h"
 #include "app/common/Export.h"
 #include "app/common/OutputPolicy.h"
 #include "app/common/Presets.h"
@@ -199,6 +200,9 @@ void MainWindow::buildMenus() {
     ruler->setShortcut(QKeySequence(Qt::Key_M));
     connect(viewport_, &Viewport::rulerMeasured, this,
             [this](double mm) { statusBar()->showMessage(QString("Ruler: %1 mm").arg(mm, 0, 'f', 1), 20000); });
+    view->addAction("&Closest Approach (a segment to the skin or to another segment)...", this,
+                    &MainWindow::closestApproachDialog)
+        ->setShortcut(QKeySequence(Qt::Key_C));
     QAction* debug = view->addAction("Cycle &Debug Texture (positions, normals, curvature, importance)", this, [this] {
         updateSettings([](render::ViewSettings& s) { s.debugView = render::DebugView((int(s.debugView) + 1) % 5); });
         static const char* names[] = {"off", "positions", "normals", "curvature", "importance"};
@@ -655,6 +659,98 @@ bool MainWindow::exportSurface(const QString& path) {
             return out;
         }));
     return true;
+}
+
+namespace {
+
+// The outcome of a closest approach worked out on a worker thread.
+struct ClosestOutcome {
+    std::optional<ClosestApproach> closest;
+    QString error;
+};
+
+}  // namespace
+
+bool MainWindow::showClosestApproach(const std::vector<std::string>& segments) {
+    if (!study_ || segments.empty()) {
+        showError("Closest approach", "Open a study with segments (a label map) first.");
+        return false;
+    }
+    std::shared_ptr<const Study> study = study_;
+    const render::ViewSettings settings = viewport_->settings();
+    statusBar()->showMessage("Finding where " + QString::fromStdString(segments.front()) + " comes closest...");
+    auto* watcher = new QFutureWatcher<ClosestOutcome>(this);
+    connect(watcher, &QFutureWatcher<ClosestOutcome>::finished, this, [this, watcher, study] {
+        const ClosestOutcome r = watcher->result();
+        watcher->deleteLater();
+        if (study != study_) return;  // another study was opened meanwhile
+        statusBar()->clearMessage();
+        if (!r.closest) {
+            showError("Cannot find the closest approach", r.error);
+            return;
+        }
+        const ClosestApproach& c = *r.closest;
+        viewport_->showClosestApproach(c);
+        auto at = [](const Vec3& p) {
+            return QString("L %1 P %2 S %3").arg(p.x, 0, 'f', 1).arg(p.y, 0, 'f', 1).arg(p.z, 0, 'f', 1);
+        };
+        statusBar()->showMessage(QString("Closest approach: %1 to %2 %3 mm (%4 and %5); the hotspot is pinned there")
+                                     .arg(QString::fromStdString(c.nameA), QString::fromStdString(c.nameB))
+                                     .arg(c.distanceMm, 0, 'f', 1)
+                                     .arg(at(c.lpsA), at(c.lpsB)),
+                                 60000);
+    });
+    watcher->setFuture(QtConcurrent::run([study, settings, segments] {
+        ClosestOutcome r;
+        try {
+            r.closest = app::closestApproach(*study, settings, segments);
+        } catch (const std::exception& e) {
+            r.error = QString::fromStdString(e.what());
+        }
+        return r;
+    }));
+    return true;
+}
+
+void MainWindow::closestApproachDialog() {
+    if (!study_ || !study_->labels || study_->labels->segments.empty()) {
+        showError("Closest approach", "The closest approach is measured from a segment: open a study with a label map first.");
+        return;
+    }
+    QDialog dialog(this);
+    dialog.setWindowTitle("Closest Approach");
+    auto* form = new QFormLayout(&dialog);
+    auto* from = new QComboBox(&dialog);
+    auto* to = new QComboBox(&dialog);
+    const render::ViewSettings& s = viewport_->settings();
+    for (const render::Layer& l : s.layers)
+        if (l.visible && l.role == render::LayerRole::Context &&
+            (l.source == render::LayerSource::Iso || l.source == render::LayerSource::Segment)) {
+            to->addItem(QString("the context surface (%1)").arg(QString::fromStdString(l.spec())), QString());
+            break;
+        }
+    for (const Segment& segment : study_->labels->segments) {
+        const QString name = QString::fromStdString(segment.name);
+        from->addItem(name, name);
+        to->addItem(name, name);
+    }
+    for (const render::Layer& l : s.layers)  // the first focus segment to start with
+        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment) {
+            const QString name = QString::fromStdString(l.name);
+            if (from->findData(name) < 0) from->insertItem(0, name, name);
+            from->setCurrentIndex(from->findData(name));
+            break;
+        }
+    form->addRow("Segment", from);
+    form->addRow("comes closest to", to);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    form->addRow(buttons);
+    if (dialog.exec() != QDialog::Accepted) return;
+    std::vector<std::string> names{from->currentData().toString().toStdString()};
+    if (const QString other = to->currentData().toString(); !other.isEmpty()) names.push_back(other.toStdString());
+    showClosestApproach(names);
 }
 
 void MainWindow::exportSurfaceDialog() {

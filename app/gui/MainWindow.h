@@ -79,6 +79,11 @@ public:
     bool isExportingSurface() const { return surfaceWatcher_.isRunning(); }
     // Applies a built-in preset ("skin-bone", "organs", "vessels") or a preset file; dialog on error.
     bool applyPreset(const QString& idOrPath);
+    // Closest approach (View menu, key C): where the first segment comes closest to the first
+    // context surface (one name) or to the second segment, worked out on a worker thread; then the
+    // hotspot is pinned there and the view shows both points and the distance (the status bar
+    // too). False, with a dialog, without a study.
+    bool showClosestApproach(const std::vector<std::string>& segments);
     bool isLoading() const;
     void cancelLoading();
 
@@ -108,6 +113,7 @@ private:
     void saveImage();
     void exportSecondaryCaptureDialog();
     void exportSurfaceDialog();
+    void closestApproachDialog();
 
     Viewport* viewport_ = nullptr;
     LayersPanel* layers_ = nullptr;

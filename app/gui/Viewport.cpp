@@ -83,6 +83,7 @@ void Viewport::setStudy(std::shared_ptr<const Study> study) {
     distances_.clear();
     exteriors_.clear();
     rulerPoints_.clear();
+    closest_.reset();
     volumeDirty_ = true;
     renderedVolume_ = false;
     update();
@@ -224,6 +225,15 @@ void Viewport::paintGL() {
     }
 }
 
+void Viewport::showClosestApproach(const ClosestApproach& closest) {
+    closest_ = closest;
+    pinned_ = true;
+    render::ViewSettings s = settings_;
+    s.hasFocusPoint = true;
+    s.focusPoint = closest.hotspotLps;
+    setSettings(s);
+}
+
 void Viewport::setRulerMode(bool on) {
     rulerMode_ = on;
     rulerPoints_.clear();
@@ -274,6 +284,27 @@ void Viewport::drawOverlay() {
         painter.drawText(at + QPoint(1, 1), cursorNote_);
         painter.setPen(QColor(255, 255, 255));
         painter.drawText(at, cursorNote_);
+    }
+    // The closest approach, while the hotspot stays where it put it.
+    if (closest_ && settings_.hasFocusPoint && settings_.focusPoint == closest_->hotspotLps) {
+        const auto a = cam.project(closest_->lpsA, w, h), b = cam.project(closest_->lpsB, w, h);
+        if (a && b) {
+            const double dpr = devicePixelRatioF();
+            const QPointF pa((*a)[0] / dpr, (*a)[1] / dpr), pb((*b)[0] / dpr, (*b)[1] / dpr);
+            const QColor cyan(0, 230, 255);
+            painter.setPen(QPen(cyan, 2));
+            painter.drawLine(pa, pb);
+            painter.drawEllipse(pa, 4, 4);
+            painter.drawEllipse(pb, 4, 4);
+            const QString text = QString("%1 to %2: %3 mm")
+                                     .arg(QString::fromStdString(closest_->nameA), QString::fromStdString(closest_->nameB))
+                                     .arg(closest_->distanceMm, 0, 'f', 1);
+            const QPointF at = (pa + pb) / 2 + QPointF(10, -10);
+            painter.setPen(Qt::black);
+            painter.drawText(at + QPointF(1, 1), text);
+            painter.setPen(cyan);
+            painter.drawText(at, text);
+        }
     }
     if (rulerPoints_.empty()) return;
     std::vector<QPointF> ends;

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "app/common/ClosestApproach.h"
 #include "app/common/Proximity.h"
 #include "app/common/Study.h"
 #include "render/PngImage.h"
@@ -66,6 +67,10 @@ public:
     void setRulerMode(bool on);
     bool rulerMode() const { return rulerMode_; }
     const std::vector<Vec3>& rulerPoints() const { return rulerPoints_; }
+    // Closest approach: pins the hotspot at closest.hotspotLps; while it stays there the two points
+    // are drawn over the view, joined by a line labelled with the distance.
+    void showClosestApproach(const ClosestApproach& closest);
+    const std::optional<ClosestApproach>& closestApproach() const { return closest_; }
     // Segment layers whose surfaces are still being prepared on a worker thread: until they are
     // ready the frame leaves them out and everything else stays interactive.
     bool isPreparingSegments() const { return !preparing_.empty(); }
@@ -145,6 +150,7 @@ private:
     QPoint cursorAt_;
     bool rulerMode_ = false;
     std::vector<Vec3> rulerPoints_;
+    std::optional<ClosestApproach> closest_;
 };
 
 }  // namespace cv::app

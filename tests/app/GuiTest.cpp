@@ -33,6 +33,7 @@
 
 #include "app/common/Presets.h"
 #include "app/gui/MainWindow.h"
+#include "render/Camera.h"
 #include "render/Stages.h"
 #include "support/ImageCompare.h"
 #include "app/gui/SeriesBrowser.h"
@@ -361,6 +362,56 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     EXPECT_GT(QFile(stl).size(), 10000);
     liver->setCheckState(Qt::Unchecked);
     EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);
+}
+
+// Closest approach (View menu, C): the hotspot pinned where the liver comes closest to the skin,
+// both points joined by a line with the distance; then kidney to liver; a bad name shows a dialog.
+TEST_F(GuiTest, ClosestApproachPinsTheHotspotAndDrawsTheDistance) {
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    QAction* action = nullptr;
+    for (QAction* a : window->findChildren<QAction*>())
+        if (a->shortcut() == QKeySequence(Qt::Key_C)) action = a;
+    ASSERT_NE(action, nullptr);
+    EXPECT_TRUE(action->text().contains("Closest")) << action->text().toStdString();
+    Viewport* v = window->viewport();
+    ASSERT_TRUE(window->showClosestApproach({"liver"}));
+    ASSERT_TRUE(waitFor([&] { return v->closestApproach().has_value(); }, 30000)) << window->lastError().toStdString();
+    const ClosestApproach c = *v->closestApproach();
+    EXPECT_EQ(c.nameA, "liver");
+    EXPECT_GT(c.distanceMm, 3.0);
+    EXPECT_TRUE(v->hotspotPinned());
+    EXPECT_EQ(v->settings().focusPoint, c.hotspotLps);
+    EXPECT_EQ(c.hotspotLps, c.lpsB) << "on the skin";
+    EXPECT_TRUE(window->statusBar()->currentMessage().contains(QRegularExpression("Closest approach: liver to iso:-500 [0-9.]+ mm")))
+        << window->statusBar()->currentMessage().toStdString();
+    // The line between the two points, in cyan, through the projection of their midpoint.
+    const QImage shot = v->grabFramebuffer();
+    shot.save(QString::fromStdString(test::outputDir()) + "/gui-closest.png");
+    const render::CameraFrame cam = render::makeCamera(v->settings().camera, window->study()->volume.grid, shot.width(), shot.height());
+    const auto mid = cam.project((c.lpsA + c.lpsB) * 0.5, shot.width(), shot.height());
+    ASSERT_TRUE(mid);
+    bool cyan = false;
+    for (int dy = -4; dy <= 4; ++dy)
+        for (int dx = -4; dx <= 4; ++dx) {
+            const int x = int((*mid)[0]) + dx, y = int((*mid)[1]) + dy;
+            if (x < 0 || y < 0 || x >= shot.width() || y >= shot.height()) continue;
+            const QColor p = shot.pixelColor(x, y);
+            cyan = cyan || (p.red() < 90 && p.green() > 170 && p.blue() > 200);
+        }
+    EXPECT_TRUE(cyan);
+    // Two segments: the hotspot midway between them.
+    ASSERT_TRUE(window->showClosestApproach({"kidney_right", "liver"}));
+    ASSERT_TRUE(waitFor([&] { return v->closestApproach() && v->closestApproach()->nameA == "kidney_right"; }, 30000))
+        << window->lastError().toStdString();
+    const ClosestApproach k = *v->closestApproach();
+    EXPECT_EQ(k.nameB, "liver");
+    EXPECT_LT(length(v->settings().focusPoint - (k.lpsA + k.lpsB) * 0.5), 1e-9);
+    ASSERT_TRUE(window->showClosestApproach({"unicorn"}));
+    EXPECT_TRUE(waitFor([&] { return window->lastError().contains("unicorn"); }, 30000)) << window->lastError().toStdString();
+    EXPECT_EQ(v->settings().focusPoint, k.hotspotLps) << "the hotspot stays where it was";
 }
 
 TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
