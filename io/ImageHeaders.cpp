@@ -800,7 +800,7 @@ VoxelData vtiVoxelData(const VtiHeader& h, const std::string& path, std::uint64_
     if (total < double(need))
         throw InputError(path + ": the VTK image's compressed data inflate to " + std::to_string(std::uint64_t(total)) +
                          " bytes; its extent declares " + voxelSize(d.dims) + " of " + nameOf(d.type) + " (" + std::to_string(need) + " bytes)");
-    if (total > double(need) + double(blockSize))
+    if (total > double(need))
         throw InputError(path + ": the VTK image's compressed data claim " + byteSize(std::uint64_t(std::min(total, 1e18))) +
                          ", far more than its extent declares (" + std::to_string(need) + " bytes)");
     const std::string sizes = read(start + 3 * word, std::size_t(blocks) * word);

@@ -59,7 +59,7 @@ void LabelCheck::finish(const std::string& path, const std::array<std::size_t, 3
         throw InputError(path + ": holds " + (different > kMaxDistinctLabels ? "more than " + std::to_string(kMaxDistinctLabels)
                                                                             : std::to_string(different)) +
                          " different values, from " + number(lowest_) + " to " + number(highest_) +
-                         ": this looks like a CT or other image, not a label map (" + kWhatALabelIs + ")");
+                         ": this looks like a CT or other image, not a label map; " + kWhatALabelIs);
     if (negative_.count > 0)
         throw InputError(path + ": " + where(negative_) + " holds " + number(negative_.value) + ", a negative value" +
                          more(negative_, "negative values") + "; " + kWhatALabelIs);
@@ -161,7 +161,8 @@ std::map<int, std::string> parseLabelNames(const std::string& text, const std::s
         const long value = std::strtol(first.c_str(), &end, 10);
         const bool numeric = end != first.c_str() && first.find_first_not_of(" 0123456789+-") == std::string::npos &&
                              std::string(end).find_first_not_of(' ') == std::string::npos;
-        const bool header = firstContent && !numeric;
+        // A header names its columns: its first field holds no digit ("label", "value", "index").
+        const bool header = firstContent && first.find_first_of("0123456789") == std::string::npos;
         firstContent = false;
         if (header) continue;
         if (tab == std::string::npos)

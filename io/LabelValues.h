@@ -63,7 +63,7 @@ private:
 };
 
 // Names from the text of a TSV file of `label<TAB>name` lines (further columns ignored; a first
-// line whose label is not a number is a header; empty lines and # comments skipped; a UTF-8 byte
+// line whose first field holds no digit is a header; empty lines and # comments skipped; a UTF-8 byte
 // order mark allowed). Refuses, naming `path` and the line: a label that is not a whole number
 // from 0 to 65535, an empty name, a name longer than 256 bytes, with control characters or not
 // UTF-8, one label given two different names, more than 65536 lines of labels. Label 0 (the

@@ -113,6 +113,8 @@ float littleFloat(const unsigned char* p) {
     return std::bit_cast<float>(u);
 }
 
+PolygonMesh parseTextStlLines(const std::string& b, const std::string& path);
+
 PolygonMesh parseBinaryStl(const std::string& b, const std::string& path, std::uint64_t count) {
     PolygonMesh m;
     limitVertices(std::size_t(count * 3), path);
@@ -135,6 +137,20 @@ PolygonMesh parseBinaryStl(const std::string& b, const std::string& path, std::u
 }
 
 PolygonMesh parseTextStl(const std::string& b, const std::string& path) {
+    try {
+        return parseTextStlLines(b, path);
+    } catch (const InputError&) {
+        // A file cut inside a line ends without a line end, its last line no "endsolid": say so
+        // rather than quote the fragment.
+        const std::size_t start = b.rfind('\n') == std::string::npos ? 0 : b.rfind('\n') + 1;
+        const std::size_t word = b.find_first_not_of(" \t\r", start);
+        if (!b.empty() && b.back() != '\n' && word != std::string::npos && b.compare(word, 8, "endsolid") != 0)
+            throw InputError(path + ": the text STL file ends in the middle of a line: the file is cut short");
+        throw;
+    }
+}
+
+PolygonMesh parseTextStlLines(const std::string& b, const std::string& path) {
     PolygonMesh m;
     VertexMerger merge(m);
     Lines lines(b);

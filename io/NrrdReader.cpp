@@ -293,7 +293,7 @@ NrrdHeader checkNrrdGeometry(const std::string& path) {
     std::vector<std::string> resolved;
     for (const std::string& name : h.dataFiles) resolved.push_back(dataFileBeside(path, name));
     if (h.encoding == "raw" || h.encoding == "gzip") {
-        checkVoxelParts(nrrdVoxelData(h, path), path);
+        checkVoxelParts(nrrdVoxelData(h, path), path, false);  // sizes: once the budget allows the read
     } else {
         for (const std::string& f : resolved) checkInputFile(f, "a data file of " + path);
     }
@@ -349,6 +349,7 @@ Volume readNrrd(const std::string& path, std::size_t budgetBytes, const std::fun
         throw InputError(path + ": holds " + std::to_string(h.layers) + " volumes; open one volume at a time");
     const VoxelData data = nrrdVoxelData(h, path);
     checkReadAllowance(path, {double(h.sizes[0]), double(h.sizes[1]), double(h.sizes[2])}, 1, sizeof(int16_t), budgetBytes);
+    checkVoxelParts(data, path);
     Volume v;
     v.grid = nrrdGrid(h);
     v.voxels.resize(data.values());
@@ -364,6 +365,7 @@ NrrdLabelLayers readNrrdLabelLayers(const std::string& path, std::size_t budgetB
     const VoxelData data = nrrdVoxelData(h, path);
     checkReadAllowance(path, {double(h.sizes[0]), double(h.sizes[1]), double(h.sizes[2])}, double(h.layers),
                        sizeof(uint16_t), budgetBytes);
+    checkVoxelParts(data, path);
     NrrdLabelLayers out;
     out.grid = nrrdGrid(h);
     out.header = h;

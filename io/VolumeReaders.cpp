@@ -239,7 +239,7 @@ ImageSource niftiSource(const std::string& path, std::size_t bytesPerValue, std:
         if (file.size() - start < s.data.bytes())
             throw InputError(path + ": the voxel data is truncated: the header declares " + voxelSize(d) + " of " +
                              nameOf(s.data.type) + " (" + std::to_string(s.data.bytes()) + " bytes from byte " +
-                             std::to_string(start) + "), the file holds " + std::to_string(file.size() - start));
+                             std::to_string(start) + "), the file holds " + std::to_string(file.size() - start) + " bytes");
     }
     auto io = itk::NiftiImageIO::New();
     s.grid = itkGeometry(io, path);
@@ -285,6 +285,7 @@ ImageSource nrrdSource(const std::string& path, std::size_t bytesPerValue, std::
     const auto& d = s.data.dims;
     checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, double(s.data.layers), double(bytesPerValue),
                        budgetBytes);
+    checkVoxelParts(s.data, path);
     if (s.nrrd.layers > 1) {
         s.grid = nrrdGrid(s.nrrd);
         return s;

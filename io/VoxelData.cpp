@@ -282,7 +282,7 @@ void decodeText(PartReader& in, Assembler& a, const std::string& path) {
 
 }  // namespace
 
-void checkVoxelParts(const VoxelData& d, const std::string& path) {
+void checkVoxelParts(const VoxelData& d, const std::string& path, bool sizes) {
     if (d.parts.empty()) throw InputError(path + ": the header names no voxel data");
     std::uint64_t raw = 0;
     bool allRaw = true;
@@ -312,7 +312,7 @@ void checkVoxelParts(const VoxelData& d, const std::string& path) {
         throw InputError(missing == 1 ? firstProblem
                                       : path + ": " + std::to_string(missing) + " of its " + std::to_string(d.parts.size()) +
                                             " data files cannot be read; the first: " + firstProblem);
-    if (allRaw && raw < d.bytes())
+    if (sizes && allRaw && raw < d.bytes())
         throw InputError(path + ": the voxel data is truncated: the header declares " + declared(d) + ", the data holds " +
                          std::to_string(raw) + " bytes");
 }

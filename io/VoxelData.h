@@ -63,9 +63,10 @@ void checkReadAllowance(const std::string& path, const std::array<double, 3>& di
 std::string voxelSize(const std::array<std::size_t, 3>& dims);
 
 // Checks that every file part can be read (a regular file, beside the header: the caller resolves
-// the names) and that uncompressed parts hold the bytes the header declares; refuses otherwise,
-// naming `path` (the header) and the part. Throws InputError.
-void checkVoxelParts(const VoxelData& data, const std::string& path);
+// the names; missing ones are counted) and, with `sizes`, that uncompressed parts hold the bytes
+// the header declares; refuses otherwise, naming `path` (the header) and the part. Throws
+// InputError.
+void checkVoxelParts(const VoxelData& data, const std::string& path, bool sizes = true);
 
 // Decodes every value in order (layer fastest, then i, j, k), calling sink(values, n, first) with
 // chunks of values as doubles (the scaling applied), `first` the index of values[0]. progress

@@ -152,6 +152,12 @@ std::string dataFileBeside(const std::string& headerPath, const std::string& nam
     if (folder.empty()) folder = ".";
     const fs::path base = fs::weakly_canonical(fs::absolute(folder, ec), ec);
     if (ec) throw InputError(headerPath + ": cannot resolve the header's folder (" + ec.message() + ")");
+    // A plain name that is not a symbolic link lies in the folder (the common case, and a list of
+    // 100000 slices must not take seconds).
+    if (!given.is_absolute() && name.find('/') == std::string::npos && name != "." && name != "..") {
+        struct stat st {};
+        if (::lstat((base / given).c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return (base / given).string();
+    }
     const fs::path candidate = given.is_absolute() ? given : fs::path(folder) / given;
     const fs::path resolved = fs::weakly_canonical(fs::absolute(candidate, ec), ec);
     if (ec) throw InputError(headerPath + ": cannot resolve its data file \"" + name + "\" (" + ec.message() + ")");
