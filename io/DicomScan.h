@@ -1,8 +1,10 @@
 // Finding the DICOM series under a folder as they come from CDs and PACS exports: recursive,
-// skipping what is not DICOM (a LICENSE or README among the slices, thumbnails, hidden files) and
-// what DCMTK finds damaged, noting DICOMDIR index files, grouping the rest by patient, study and
-// series with the metadata a series browser shows. Only files DCMTK parses cleanly ever reach
-// GDCM's decoder (Debian's GDCM aborts the program on some damaged files).
+// skipping what is not DICOM (a LICENSE or README among the slices, thumbnails, hidden files, a
+// huge file of zeros: io/DicomProbe.h decides before DCMTK parses), what cannot be read (with the
+// real reason), FIFOs and devices (never opened) and what DCMTK finds damaged, noting DICOMDIR
+// index files, grouping the rest by patient, study and series (a series UID that several studies
+// or frames of reference share is split by them) with the metadata a series browser shows. Only
+// files DCMTK parses cleanly ever reach GDCM's decoder (Debian's GDCM aborts on some damaged files).
 #pragma once
 
 #include <functional>
@@ -18,6 +20,7 @@ struct SeriesEntry {
     std::string seriesNumber;
     std::string patientName, patientId;  // patient data: shown in the window, never logged
     std::string studyUid, studyDate, studyDescription;
+    std::string frameOfReferenceUid;
     std::string bodyPart, kernel;
     double sliceThicknessMm = 0;
     bool images = true;              // a volume to show: pixel data, and not a segmentation
@@ -27,12 +30,18 @@ struct SeriesEntry {
     // Files of this series that DCMTK found damaged ("file: reason"): the series must not be shown
     // as if complete, so reading it is refused.
     std::vector<std::string> damaged;
+    // What a reader should be told: files that were copies of others (one SOP Instance UID, read
+    // once), a Series Instance UID shared by several studies or frames of reference (bad
+    // anonymisers do this), which are then kept apart as separate series, never merged.
+    std::vector<std::string> notices;
+    int sharedUid = 1;  // how many series here carry this series' UID (more than 1: split)
 };
 
 struct FolderScan {
     std::vector<SeriesEntry> series;  // by patient, study (date), series number
     int dicomFiles = 0;
-    int skippedFiles = 0;                      // not DICOM, or damaged beyond telling their series
+    int skippedFiles = 0;                      // not DICOM, damaged beyond telling their series, unreadable
+    int unreadableFiles = 0;                   // of those: unreadable, FIFOs, devices (never opened)
     std::vector<std::string> skippedExamples;  // the first few, with the reason
     int dicomdirs = 0;                         // DICOMDIR index files seen (not images themselves)
     // "" when nothing was skipped; else how many files were skipped and examples.

@@ -25,25 +25,29 @@ std::string mm(double v) {
 
 }  // namespace
 
-std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, const std::string& what) {
+std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, const std::string& what,
+                                    const std::vector<std::string>& names) {
     if (slices.empty()) throw InputError(what + ": no slices");
-    for (const SlicePlacement& s : slices) {
-        const Vec3 n = cross(s.rowDirection, s.colDirection);
+    auto named = [&](std::size_t k) { return k < names.size() ? names[k] : what; };
+    for (std::size_t k = 0; k < slices.size(); ++k) {
+        const SlicePlacement& s = slices[k];
         bool finite = std::isfinite(s.columnSpacing) && std::isfinite(s.rowSpacing);
         for (int a = 0; a < 3; ++a)
             finite = finite && std::isfinite(s.position[a]) && std::isfinite(s.rowDirection[a]) && std::isfinite(s.colDirection[a]);
         if (!finite || !(s.columnSpacing > 0) || !(s.rowSpacing > 0))
-            throw InputError(what + ": a slice's position, orientation or pixel spacing is not a valid number");
-        if (std::abs(length(n) - 1) > 1e-3 || std::abs(dot(s.rowDirection, s.colDirection)) > 1e-3)
-            throw InputError(what + ": a slice's orientation is not two perpendicular unit vectors");
+            throw InputError(named(k) + ": a slice's position, orientation or pixel spacing is not a valid number");
+        if (std::abs(length(s.rowDirection) - 1) > 1e-3 || std::abs(length(s.colDirection) - 1) > 1e-3 ||
+            std::abs(dot(s.rowDirection, s.colDirection)) > 1e-3)
+            throw InputError(named(k) + ": a slice's orientation is not two perpendicular unit vectors");
     }
     const SlicePlacement& first = slices.front();
-    for (const SlicePlacement& s : slices) {
+    for (std::size_t k = 0; k < slices.size(); ++k) {
+        const SlicePlacement& s = slices[k];
         if (std::abs(dot(s.rowDirection, first.rowDirection) - 1) > 1e-4 ||
             std::abs(dot(s.colDirection, first.colDirection) - 1) > 1e-4)
-            throw InputError(what + ": the series mixes slice orientations; open one orientation at a time");
+            throw InputError(named(k) + ": the series mixes slice orientations; open one orientation at a time");
         if (std::abs(s.columnSpacing - first.columnSpacing) > 1e-4 || std::abs(s.rowSpacing - first.rowSpacing) > 1e-4)
-            throw InputError(what + ": the series mixes pixel spacings (" + mm(first.columnSpacing) + " and " +
+            throw InputError(named(k) + ": the series mixes pixel spacings (" + mm(first.columnSpacing) + " and " +
                              mm(s.columnSpacing) + " mm)");
     }
     const Vec3 n = sliceNormal(first);
@@ -53,6 +57,121 @@ std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, c
         return dot(slices[a].position, n) < dot(slices[b].position, n);
     });
     return order;
+}
+
+namespace {
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+}
+
+}  // namespace
+
+SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices, const std::vector<std::string>& names,
+                          const std::string& what) {
+    SeriesLayout out;
+    const std::vector<std::size_t> sorted = sortSlices(slices, what, names);
+    auto named = [&](std::size_t k) { return k < names.size() ? names[k] : "slice " + std::to_string(k + 1); };
+    const SlicePlacement& f = slices[sorted.front()];
+    const Vec3 r = f.rowDirection, c = f.colDirection, n = sliceNormal(f);
+    // Half a millimetre, or a pixel where pixels are larger: well above the rounding of written
+    // positions, far below a slice of another scan.
+    const double tolerance = std::max({0.5, f.columnSpacing, f.rowSpacing});
+    auto inPlane = [&](std::size_t a, std::size_t b) {
+        const Vec3 d = slices[a].position - slices[b].position;
+        return std::hypot(dot(d, r), dot(d, c));
+    };
+
+    // Positions: slices at one place are copies (the first is kept).
+    std::vector<std::size_t> left;
+    int copies = 0, crowded = 0;
+    std::string firstCopy;
+    for (std::size_t i = 0; i < sorted.size();) {
+        std::size_t j = i + 1;
+        while (j < sorted.size() && dot(slices[sorted[j]].position - slices[sorted[i]].position, n) < 1e-3) ++j;
+        for (std::size_t k = i + 1; k < j; ++k) {
+            if (inPlane(sorted[k], sorted[i]) > tolerance)
+                throw InputError(named(sorted[k]) + " lies in the plane of " + named(sorted[i]) + " but " +
+                                 mm(inPlane(sorted[k], sorted[i])) + " mm beside it: the series mixes slices of "
+                                 "different scans (two studies under one Series Instance UID?)");
+            if (firstCopy.empty()) firstCopy = named(sorted[k]);
+            ++copies;
+        }
+        crowded += j - i > 1 ? 1 : 0;
+        left.push_back(sorted[i]);
+        i = j;
+    }
+    if (left.size() == 1 && slices.size() > 1)
+        throw InputError(what + ": all " + std::to_string(slices.size()) + " slices lie at one position (" +
+                         mm(dot(f.position, n)) + " mm along the slice normal): repeated images of one place, "
+                         "not a volume; the slice distance cannot be known");
+    if (crowded >= 2 && 4 * crowded >= int(left.size()))
+        throw InputError(what + ": " + std::to_string(crowded) + " of the " + std::to_string(left.size()) +
+                         " slice positions hold more than one slice (" + firstCopy + ", ...): the series holds two "
+                         "stacks at the same places (two scans or phases under one Series Instance UID) and "
+                         "ClearView cannot tell which slice belongs to which");
+    if (copies > 0)
+        out.notices.push_back(std::to_string(copies) + " slice(s) at a position already taken were left out (" +
+                              firstCopy + (copies > 1 ? ", ..." : "") + ")");
+
+    // One line through every position: in-plane offsets (a, b) linear in the depth z. The line is
+    // fitted robustly (medians of slopes between slices half the stack apart), and compared with
+    // the untilted line (no slope) so that, among three slices, the odd one is the one named.
+    if (left.size() >= 3) {
+        const std::size_t m = left.size(), h = (m + 1) / 2;
+        std::vector<double> a(m), b(m), z(m);
+        for (std::size_t k = 0; k < m; ++k) {
+            a[k] = dot(slices[left[k]].position, r);
+            b[k] = dot(slices[left[k]].position, c);
+            z[k] = dot(slices[left[k]].position, n);
+        }
+        std::vector<double> sa, sb;
+        for (std::size_t k = 0; k + h < m; ++k) {
+            sa.push_back((a[k + h] - a[k]) / (z[k + h] - z[k]));
+            sb.push_back((b[k + h] - b[k]) / (z[k + h] - z[k]));
+        }
+        struct Fit {
+            std::vector<double> off;
+            int outliers = 0;
+            std::size_t worst = 0;
+        };
+        auto fit = [&](double slopeA, double slopeB) {
+            std::vector<double> ia(m), ib(m);
+            for (std::size_t k = 0; k < m; ++k) {
+                ia[k] = a[k] - slopeA * z[k];
+                ib[k] = b[k] - slopeB * z[k];
+            }
+            const double a0 = median(ia), b0 = median(ib);
+            Fit result;
+            result.off.resize(m);
+            for (std::size_t k = 0; k < m; ++k) {
+                result.off[k] = std::hypot(ia[k] - a0, ib[k] - b0);
+                if (!(result.off[k] <= tolerance)) ++result.outliers;
+                if (!(result.off[k] <= result.off[result.worst])) result.worst = k;
+            }
+            return result;
+        };
+        const Fit untilted = fit(0, 0), tilted = fit(median(sa), median(sb));
+        const Fit& best = tilted.outliers < untilted.outliers ? tilted : untilted;
+        if (best.outliers > 0) {
+            const std::string worst = named(left[best.worst]);
+            const std::string offBy = std::isfinite(best.off[best.worst]) && best.off[best.worst] < 1e7
+                                          ? mm(best.off[best.worst]) + " mm"
+                                          : "kilometres";
+            if (best.outliers == 1)
+                throw InputError(worst + " lies " + offBy + " off the line through the other slices' positions "
+                                 "(more than " + mm(tolerance) + " mm): it does not belong to this stack (another "
+                                 "scan under the same Series Instance UID, or a wrong Image Position (Patient))");
+            throw InputError(what + ": " + std::to_string(best.outliers) + " of " + std::to_string(m) +
+                             " slices lie off the line through the others' positions (up to " + offBy + ", " + worst +
+                             "): the series mixes slices of different scans (two studies under one Series Instance "
+                             "UID?) and is not read as one volume");
+        }
+    }
+    out.order = left;
+    return out;
 }
 
 SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
@@ -74,6 +193,19 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
         v.regular = false;
         v.notices.push_back("gantry tilt of " + mm(v.tiltDegrees) +
                             " degrees: resampled onto an unsheared grid along the slice normal");
+    }
+    // Positions off the straight line from the first slice to the last (within layoutSeries'
+    // tolerance): above a tenth of a pixel each slice is resampled where its tags put it.
+    double offLine = 0;
+    const double depth = dot(s.back().position - s.front().position, n);
+    for (const SlicePlacement& p : s) {
+        const double t = depth > 0 ? dot(p.position - s.front().position, n) / depth : 0;
+        offLine = std::max(offLine, length(p.position - (s.front().position + (s.back().position - s.front().position) * t)));
+    }
+    if (offLine > 0.1 * std::min(s.front().columnSpacing, s.front().rowSpacing)) {
+        v.regular = false;
+        v.notices.push_back("slice positions up to " + mm(offLine) +
+                            " mm off a straight line: resampled so that every slice lies where its tags put it");
     }
     // Runs of consecutive wide gaps are reported as one stretch.
     std::vector<std::string> missing;
@@ -97,27 +229,24 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
     return v;
 }
 
-Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<int16_t>& stack, int columns,
-                      int rows, int16_t outside) {
+Grid resampledGrid(const std::vector<SlicePlacement>& s, int columns, int rows, std::size_t maxVoxels) {
+    if (s.empty() || columns < 1 || rows < 1) throw InputError("no slices to resample");
     const SlicePlacement& f = s.front();
     const Vec3 r = normalize(f.rowDirection), c = normalize(f.colDirection), n = sliceNormal(f);
     const SliceSurvey survey = surveySlices(s);
     // At most the finest distance, and a whole number of steps from the first slice to the last,
     // so that both end slices lie on grid planes.
-    const double range = dot(s.back().position - s.front().position, sliceNormal(f));
+    const double range = dot(s.back().position - s.front().position, n);
     const double dz = s.size() > 1 ? range / std::ceil(range / survey.gridDistance - 1e-9) : 1.0;
-    // Slice k in the (r, c, n) frame: its pixel (0, 0) at (a_k, b_k, z_k).
-    std::vector<double> a(s.size()), b(s.size()), z(s.size());
+    std::vector<double> a(s.size()), b(s.size());
     for (std::size_t k = 0; k < s.size(); ++k) {
         a[k] = dot(s[k].position, r);
         b[k] = dot(s[k].position, c);
-        z[k] = dot(s[k].position, n);
     }
     const double sx = f.columnSpacing, sy = f.rowSpacing;
     const double aMin = *std::min_element(a.begin(), a.end()), aMax = *std::max_element(a.begin(), a.end());
     const double bMin = *std::min_element(b.begin(), b.end()), bMax = *std::max_element(b.begin(), b.end());
-    Volume v;
-    Grid& g = v.grid;
+    Grid g;
     g.spacing = {sx, sy, dz};
     g.direction = Mat3::fromColumns(r, c, n);
     // The grid starts at the lowest slice's plane and at the smallest in-plane offset, and keeps
@@ -126,17 +255,42 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
     const double b0 = b[0] - std::ceil((b[0] - bMin) / sy - 1e-6) * sy;
     // Sizes in doubles first: absurd positions must be refused, not overflow an int.
     const double nx = std::floor((aMax - a0) / sx + 1e-6) + columns, ny = std::floor((bMax - b0) / sy + 1e-6) + rows,
-                 nz = std::round((z.back() - z.front()) / dz) + 1;
+                 nz = std::round(range / dz) + 1;
     const double voxels = nx * ny * nz;
     const double given = double(s.size()) * columns * rows;
-    if (!std::isfinite(voxels) || nx > 1e6 || ny > 1e6 || nz > 1e6 || voxels > double(std::size_t(1) << 31) ||
-        voxels > kMaxResampleGrowth * given)
+    if (!std::isfinite(voxels) || nx > 1e6 || ny > 1e6 || nz > 1e6 || voxels > kMaxResampleGrowth * given)
         throw InputError("resampling this series would need " + std::to_string(std::llround(std::min(voxels, 1e18))) +
                          " voxels, more than " + std::to_string(int(kMaxResampleGrowth)) + " times the " +
                          std::to_string(std::llround(given)) + " it holds: its slices lie too far apart or too far "
                          "off their common axis");
+    if (voxels > double(maxVoxels))
+        throw InputError("resampling this series onto a regular grid would need " +
+                         std::to_string(std::llround(voxels)) + " voxels (" +
+                         std::to_string(std::llround(voxels * 2 / (1 << 20))) + " MB), more than the volume budget of " +
+                         std::to_string(maxVoxels * 2 >> 20) + " MB (--volume-budget)");
     g.dims = {int(nx), int(ny), int(nz)};
-    g.origin = r * a0 + c * b0 + n * z.front();
+    g.origin = r * a0 + c * b0 + n * dot(f.position, n);
+    return g;
+}
+
+Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<int16_t>& stack, int columns,
+                      int rows, int16_t outside, std::size_t maxVoxels) {
+    const SlicePlacement& f = s.front();
+    const Vec3 r = normalize(f.rowDirection), c = normalize(f.colDirection), n = sliceNormal(f);
+    Volume v;
+    v.grid = resampledGrid(s, columns, rows, maxVoxels);
+    const Grid& g = v.grid;
+    if (stack.size() < s.size() * std::size_t(columns) * std::size_t(rows))
+        throw InputError("the slices hold fewer pixels than their sizes say");
+    // Slice k in the (r, c, n) frame: its pixel (0, 0) at (a_k, b_k, z_k).
+    std::vector<double> a(s.size()), b(s.size()), z(s.size());
+    for (std::size_t k = 0; k < s.size(); ++k) {
+        a[k] = dot(s[k].position, r);
+        b[k] = dot(s[k].position, c);
+        z[k] = dot(s[k].position, n);
+    }
+    const double sx = g.spacing.x, sy = g.spacing.y, dz = g.spacing.z;
+    const double a0 = dot(g.origin, r), b0 = dot(g.origin, c);
     v.voxels.assign(g.voxelCount(), outside);
 
     auto pixel = [&](std::size_t k, int col, int row) { return double(stack[(k * rows + row) * std::size_t(columns) + col]); };

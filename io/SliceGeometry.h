@@ -30,17 +30,39 @@ struct SliceSurvey {
 };
 
 // Sorts slice indices by position along the common normal (row x col). Throws InputError naming
-// the folder if orientations or pixel spacings differ between slices.
-std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, const std::string& what);
+// the folder (and, when `names` are given, the slice's file) if a placement is not valid (numbers,
+// orientation two perpendicular unit vectors, positive spacing) or orientations or pixel spacings
+// differ between slices.
+std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, const std::string& what,
+                                    const std::vector<std::string>& names = {});
+
+// The one validator of a DICOM series' geometry, run on the tags before any pixel is decoded:
+// sortSlices, then the positions: slices at one place (copies) are left out with a notice, but all
+// slices at one position, or two stacks at the same places, are refused; every slice must lie on
+// one line through the others' positions (straight along the normal, or tilted by the gantry),
+// within a pixel (at least 0.5 mm): a slice moved sideways, or the slices of two scans sharing one
+// series UID, are refused with the file named and the reason, never stacked.
+struct SeriesLayout {
+    std::vector<std::size_t> order;  // the slices to stack, sorted along the normal
+    std::vector<std::string> notices;
+};
+SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices, const std::vector<std::string>& names,
+                          const std::string& what);
 
 SliceSurvey surveySlices(const std::vector<SlicePlacement>& sorted);
 
-// The slices' pixels (stack: slice k's rows x columns, column index fastest) resampled onto a
-// regular grid along the slice normal at (at most) the survey's grid distance, covering every slice's
-// extent; linear between slices, bilinear within a slice; `outside` where no slice reaches. Throws
-// InputError when that grid would hold more than kMaxResampleGrowth times the slices' voxels.
+// The regular grid the slices (sorted along the normal) are resampled onto: along the slice normal
+// at (at most) the survey's grid distance, covering every slice's extent. Decided before anything
+// is allocated: throws InputError when it would hold more than kMaxResampleGrowth times the slices'
+// voxels, or more than `maxVoxels`.
 constexpr double kMaxResampleGrowth = 16;
+Grid resampledGrid(const std::vector<SlicePlacement>& sorted, int columns, int rows,
+                   std::size_t maxVoxels = std::size_t(1) << 31);
+
+// The slices' pixels (stack: slice k's rows x columns, column index fastest) resampled onto
+// resampledGrid(): linear between slices, bilinear within a slice; `outside` where no slice reaches.
 Volume resampleSlices(const std::vector<SlicePlacement>& sorted, const std::vector<int16_t>& stack,
-                      int columns, int rows, int16_t outside = -1024);
+                      int columns, int rows, int16_t outside = -1024,
+                      std::size_t maxVoxels = std::size_t(1) << 31);
 
 }  // namespace cv::io

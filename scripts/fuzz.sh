@@ -17,8 +17,8 @@ build() {  # name sources...
 build fuzz-nrrd tests/fuzz/FuzzNrrdHeader.cpp io/NrrdReader.cpp io/data/AtomicFile.cpp
 build fuzz-session tests/fuzz/FuzzSession.cpp app/common/Session.cpp render/ViewSettings.cpp io/data/AtomicFile.cpp
 build fuzz-slices tests/fuzz/FuzzSliceGeometry.cpp io/SliceGeometry.cpp
-build fuzz-dicom-header tests/fuzz/FuzzDicomHeader.cpp io/DicomHeaders.cpp io/SliceGeometry.cpp io/LibraryLogs.cpp
-build fuzz-dicom-seg tests/fuzz/FuzzDicomSeg.cpp io/DicomSeg.cpp io/LibraryLogs.cpp
+build fuzz-dicom-header tests/fuzz/FuzzDicomHeader.cpp io/DicomHeaders.cpp io/DicomProbe.cpp io/SliceGeometry.cpp io/LibraryLogs.cpp
+build fuzz-dicom-seg tests/fuzz/FuzzDicomSeg.cpp io/DicomSeg.cpp io/DicomProbe.cpp io/LibraryLogs.cpp
 build fuzz-seg-nrrd tests/fuzz/FuzzSegNrrd.cpp io/NrrdReader.cpp io/SlicerSegments.cpp io/data/AtomicFile.cpp
 
 seeds() {  # name files...

@@ -1,0 +1,305 @@
+#include "io/DicomSeries.h"
+
+#include <itkGDCMImageIO.h>
+#include <itkImage.h>
+#include <itkImageFileReader.h>
+
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "io/DicomFile.h"
+#include "io/LibraryLogs.h"
+#include "io/SliceGeometry.h"
+#include "io/VoxelData.h"
+#include "io/data/Error.h"
+
+namespace cv::io {
+
+namespace {
+
+using FloatImage = itk::Image<float, 3>;
+
+std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
+    OFString s;
+    if (ds && ds->findAndGetOFStringArray(key, s).good()) return s.c_str();
+    return {};
+}
+
+// One file's pixels as real numbers (GDCM applies the rescale slope and intercept).
+FloatImage::Pointer decode(const std::string& file) {
+    auto reader = itk::ImageFileReader<FloatImage>::New();
+    reader->SetFileName(file);
+    reader->SetImageIO(itk::GDCMImageIO::New());
+    try {
+        reader->Update();
+    } catch (const itk::ExceptionObject& e) {
+        throw InputError(file + ": cannot decode its pixel data (transfer syntax " + dicomTransferSyntax(file) + ": " +
+                         e.GetDescription() + ")");
+    }
+    return reader->GetOutput();
+}
+
+Grid gridOf(const FloatImage::Pointer& img) {
+    Grid g;
+    const auto size = img->GetLargestPossibleRegion().GetSize();
+    for (int a = 0; a < 3; ++a) {
+        g.dims[a] = int(size[a]);
+        g.spacing[a] = img->GetSpacing()[a];
+        g.origin[a] = img->GetOrigin()[a];
+    }
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) g.direction.m[r][c] = img->GetDirection()(r, c);
+    return g;
+}
+
+void checkGrid(const Grid& g, const std::string& path) {
+    for (int a = 0; a < 3; ++a) {
+        if (g.dims[a] < 1) throw InputError(path + ": the image has no voxels along axis " + std::to_string(a));
+        if (!(g.spacing[a] > 0) || !std::isfinite(g.spacing[a]))
+            throw InputError(path + ": the voxel spacing along axis " + std::to_string(a) + " (" +
+                             std::to_string(g.spacing[a]) + " mm) is not a positive number");
+        if (!std::isfinite(g.origin[a])) throw InputError(path + ": the image origin is not a finite number");
+    }
+    const double det = determinant(g.direction);
+    if (!std::isfinite(det) || std::abs(std::abs(det) - 1) > 1e-3)
+        throw InputError(path + ": the image orientation is not a rotation (determinant " + std::to_string(det) + ")");
+}
+
+// Real values into int16, counting (not wrapping) what lies beyond.
+struct Clipping {
+    std::size_t voxels = 0;
+    double lowest = 0, highest = 0;
+    void store(const float* from, std::size_t n, int16_t* to, const std::string& file) {
+        for (std::size_t i = 0; i < n; ++i) {
+            const float x = from[i];
+            if (!std::isfinite(x)) throw InputError(file + ": a pixel value is not a number (NaN or infinite)");
+            if (x < -32768.0f || x > 32767.0f) {
+                lowest = voxels == 0 ? x : std::min(lowest, double(x));
+                highest = voxels == 0 ? x : std::max(highest, double(x));
+                ++voxels;
+            }
+            to[i] = int16_t(std::lround(std::clamp(x, -32768.0f, 32767.0f)));
+        }
+    }
+};
+
+}  // namespace
+
+std::vector<SeriesEntry> listDicomSeries(const std::string& folder) {
+    quietLibraries();
+    std::vector<SeriesEntry> out;
+    for (SeriesEntry& e : scanDicomFolder(folder).series)
+        if (e.images) out.push_back(std::move(e));
+    if (out.empty()) throw InputError(folder + ": no DICOM image series found in this folder");
+    return out;
+}
+
+std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::string& selector, std::string& choice) {
+    auto describe = [&](std::size_t i) {
+        const SeriesEntry& e = series[i];
+        return "series " + std::to_string(i + 1) + " of " + std::to_string(series.size()) + " (" +
+               (e.modality.empty() ? "?" : e.modality) + ", " + std::to_string(e.files) + " slices" +
+               (e.description.empty() ? "" : ", \"" + e.description + "\"") +
+               (e.uid.empty() ? ", no series UID" : ", UID " + e.uid) + ")";
+    };
+    if (!selector.empty()) {
+        std::vector<std::size_t> byUid;
+        for (std::size_t i = 0; i < series.size(); ++i)
+            if (series[i].uid == selector) byUid.push_back(i);
+        if (byUid.size() == 1) {
+            choice = "using " + describe(byUid[0]);
+            return byUid[0];
+        }
+        if (byUid.size() > 1) {
+            std::string numbers;
+            for (std::size_t i : byUid) numbers += (numbers.empty() ? "" : ", ") + std::to_string(i + 1);
+            throw InputError("the series UID " + selector + " is shared here by " + std::to_string(byUid.size()) +
+                             " series of different studies or frames of reference (numbers " + numbers +
+                             "): choose one by its number");
+        }
+        char* end = nullptr;
+        const long n = std::strtol(selector.c_str(), &end, 10);
+        if (end && *end == '\0' && n >= 1 && std::size_t(n) <= series.size()) {
+            choice = "using " + describe(std::size_t(n - 1));
+            return std::size_t(n - 1);
+        }
+        throw InputError("no series \"" + selector + "\" here; there are " + std::to_string(series.size()) +
+                         " (numbers 1.." + std::to_string(series.size()) + ")");
+    }
+    std::size_t best = 0;
+    bool bestCt = false;
+    for (std::size_t i = 0; i < series.size(); ++i) {
+        const bool ct = series[i].modality == "CT";
+        if ((ct && !bestCt) || (ct == bestCt && series[i].files > series[best].files)) {
+            best = i;
+            bestCt = ct;
+        }
+    }
+    choice = "using " + describe(best) +
+             (series.size() > 1 ? (bestCt ? ": the CT series with the most slices" : ": the series with the most slices")
+                                : "");
+    return best;
+}
+
+Volume readDicomSeries(const std::string& folder, const std::string& selector, const Progress& progress,
+                       std::string* choiceOut, std::size_t budgetBytes) {
+    quietLibraries();
+    const std::size_t budget = volumeBudgetOrDefault(budgetBytes);
+    // Scanning the folder takes the first tenth of the progress bar, reading the slices the rest.
+    auto part = [&](double from, double to) -> Progress {
+        if (!progress) return {};
+        return [=](double f) { return progress(from + (to - from) * f); };
+    };
+    const FolderScan scan = scanDicomFolder(folder, part(0, 0.1));
+    std::vector<SeriesEntry> series;
+    for (const SeriesEntry& e : scan.series)
+        if (e.images) series.push_back(e);
+    if (series.empty())
+        throw InputError(folder + ": no DICOM image series found in this folder" +
+                         (scan.skippedFiles ? " (" + scan.notice(folder).substr(folder.size() + 2) + ")" : ""));
+    std::string choice;
+    const SeriesEntry& entry = series[chooseSeries(series, selector, choice)];
+    if (choiceOut) *choiceOut = choice;
+
+    if (!entry.damaged.empty())
+        throw InputError(entry.damaged.front() + (entry.damaged.size() > 1 ? " (and " + std::to_string(entry.damaged.size() - 1) +
+                                                                                  " more damaged files in this series)"
+                                                                            : ""));
+    std::vector<std::string> files = entry.paths;
+    if (files.empty()) throw InputError(folder + ": series " + entry.uid + " has no readable files");
+    std::vector<std::string> notices;
+    if (const std::string skipped = scan.notice(folder); !skipped.empty()) notices.push_back(skipped);
+    for (const std::string& n : entry.notices) notices.push_back(folder + ": " + n);
+
+    // Every slice's file must be whole, its pixel module consistent with the others', and the
+    // whole series within the budget: decided from the headers, before any decoder allocates.
+    PixelModule first;
+    for (std::size_t k = 0; k < files.size(); ++k) {
+        const PixelModule m = checkSliceFile(files[k], 2 * budget);
+        if (k == 0) first = m;
+        else if (m.rows != first.rows || m.columns != first.columns)
+            throw InputError(folder + ": the series mixes matrix sizes (" + std::to_string(first.columns) + "x" +
+                             std::to_string(first.rows) + " and " + std::to_string(m.columns) + "x" +
+                             std::to_string(m.rows) + " in " + files[k] + ")");
+        if (files.size() > 1 && m.frames > 1)
+            throw InputError(files[k] + ": holds " + std::to_string(m.frames) + " frames among " +
+                             std::to_string(files.size()) + " files of one series: open the multi-frame file by itself");
+    }
+    // Geometry from the tags, one validator for every series (io/SliceGeometry.h).
+    std::vector<SlicePlacement> placements;
+    bool resample = false;
+    SliceSurvey survey;
+    double resampledVoxels = 0;
+    if (files.size() > 1) {
+        for (const std::string& f : files) {
+            const PlacementTags t = readPlacementTags(f);
+            if (!t.placement)
+                throw InputError(f + ": " + t.problem + (t.absent ? ": the slice cannot be placed in the patient" : ""));
+            placements.push_back(*t.placement);
+        }
+        const SeriesLayout layout = layoutSeries(placements, files, folder);
+        std::vector<std::string> sortedFiles;
+        std::vector<SlicePlacement> sortedPlacements;
+        for (std::size_t k : layout.order) {
+            sortedFiles.push_back(files[k]);
+            sortedPlacements.push_back(placements[k]);
+        }
+        files = std::move(sortedFiles);
+        placements = std::move(sortedPlacements);
+        for (const std::string& n : layout.notices) notices.push_back(folder + ": " + n);
+        try {
+            survey = surveySlices(placements);
+            resample = !survey.regular;
+            // The resampled grid is decided (and refused) before the slices are decoded.
+            if (resample) resampledVoxels = double(resampledGrid(placements, first.columns, first.rows).voxelCount());
+        } catch (const InputError& e) {
+            throw InputError(folder + ": " + e.what());
+        }
+    } else {
+        const PlacementTags t = readPlacementTags(files.front());
+        if (!t.placement && !t.absent) throw InputError(files.front() + ": " + t.problem);
+    }
+    // Held at once: the int16 stack, a resampled grid, and one file decoded as floats.
+    checkReadAllowance(folder, {double(first.columns), double(first.rows), double(files.size()) * first.frames}, 1,
+                       sizeof(int16_t), budget, resampledVoxels * sizeof(int16_t) + double(first.decodedBytes()) * 2);
+
+    // Decoding, slice by slice, into the volume: real values, clipped (and counted) to int16.
+    Volume v;
+    Clipping clipping;
+    const std::size_t plane = std::size_t(first.rows) * first.columns;
+    const Progress reading = part(0.1, 1.0);
+    if (files.size() == 1) {
+        if (reading && !reading(0)) throw Cancelled();
+        const FloatImage::Pointer img = decode(files.front());
+        v.grid = gridOf(img);
+        checkGrid(v.grid, files.front());
+        if (v.grid.dims[0] != first.columns || v.grid.dims[1] != first.rows)
+            throw InputError(files.front() + ": decoded as " + std::to_string(v.grid.dims[0]) + "x" +
+                             std::to_string(v.grid.dims[1]) + " pixels where its header says " +
+                             std::to_string(first.columns) + "x" + std::to_string(first.rows));
+        v.voxels.resize(v.grid.voxelCount());
+        clipping.store(img->GetBufferPointer(), v.voxels.size(), v.voxels.data(), files.front());
+    } else {
+        v.voxels.resize(plane * files.size());
+        for (std::size_t k = 0; k < files.size(); ++k) {
+            if (reading && !reading(double(k) / double(files.size()))) throw Cancelled();
+            const FloatImage::Pointer img = decode(files[k]);
+            const auto size = img->GetLargestPossibleRegion().GetSize();
+            if (size[0] != first.columns || size[1] != first.rows || size[2] != 1)
+                throw InputError(files[k] + ": decoded as " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" +
+                                 std::to_string(size[2]) + " pixels where its header says " + std::to_string(first.columns) +
+                                 "x" + std::to_string(first.rows));
+            clipping.store(img->GetBufferPointer(), plane, v.voxels.data() + k * plane, files[k]);
+        }
+        if (!resample) {
+            // A regular stack: the grid comes straight from the tags.
+            const SlicePlacement& f = placements.front();
+            const Vec3 n = normalize(cross(f.rowDirection, f.colDirection));
+            v.grid.dims = {first.columns, first.rows, int(files.size())};
+            v.grid.origin = f.position;
+            v.grid.direction = Mat3::fromColumns(f.rowDirection, f.colDirection, n);
+            v.grid.spacing = {f.columnSpacing, f.rowSpacing,
+                              dot(placements.back().position - f.position, n) / double(placements.size() - 1)};
+        } else {
+            const int16_t outside = *std::min_element(v.voxels.begin(), v.voxels.end());
+            Volume resampled = resampleSlices(placements, v.voxels, first.columns, first.rows, outside);
+            v.grid = resampled.grid;
+            v.voxels = std::move(resampled.voxels);
+        }
+        for (const std::string& n : survey.notices) notices.push_back(n);
+        checkGrid(v.grid, folder);
+    }
+    if (reading && !reading(1.0)) throw Cancelled();
+    if (clipping.voxels > 0) {
+        char range[96];
+        std::snprintf(range, sizeof range, "%.0f to %.0f", clipping.lowest, clipping.highest);
+        notices.push_back(folder + ": " + std::to_string(clipping.voxels) +
+                          " voxel(s) hold values beyond the 16-bit range ClearView stores (-32768 to 32767; in the "
+                          "files, after the rescale slope and intercept: " + range + "): they were clipped");
+    }
+    v.warnings = notices;
+
+    DcmFileFormat ff;
+    if (loadDicomFile(ff, files.front(), 1024).good()) {
+        DcmDataset* ds = ff.getDataset();
+        v.study.modality = tagString(ds, DCM_Modality);
+        v.study.seriesUid = tagString(ds, DCM_SeriesInstanceUID);
+        v.study.studyUid = tagString(ds, DCM_StudyInstanceUID);
+        v.study.seriesDescription = tagString(ds, DCM_SeriesDescription);
+        v.study.studyDescription = tagString(ds, DCM_StudyDescription);
+        v.study.studyDate = tagString(ds, DCM_StudyDate);
+        v.study.patientName = tagString(ds, DCM_PatientName);
+        v.study.patientId = tagString(ds, DCM_PatientID);
+    }
+    v.study.slices = int(files.size());
+    v.study.sourcePath = folder;
+    v.study.files = files;
+    return v;
+}
+
+}  // namespace cv::io

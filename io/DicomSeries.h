@@ -1,0 +1,42 @@
+// Reading one DICOM series into a volume: the folder scanned (io/DicomScan.h), a series chosen,
+// every slice's header checked (io/DicomHeaders.h) and its size against the volume budget, the
+// geometry validated (io/SliceGeometry.h, layoutSeries) and the resampled grid decided, all before
+// any pixel is decoded; then each slice decoded through ITK+GDCM as real numbers (rescale slope
+// and intercept applied) and stored as int16, values beyond that range clipped with a notice that
+// says how many.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "io/DicomHeaders.h"
+#include "io/DicomScan.h"
+#include "io/data/Volume.h"
+
+namespace cv::io {
+
+// Called with the fraction done (0..1); returning false cancels (cv::Cancelled is thrown).
+using Progress = std::function<bool(double fraction)>;
+
+// Every DICOM image series under `folder` (io/DicomScan.h), in a stable order. Throws InputError if
+// the folder is missing or holds no image series.
+std::vector<SeriesEntry> listDicomSeries(const std::string& folder);
+
+// Picks a series: `selector` is a SeriesInstanceUID, a 1-based number into listDicomSeries(), or
+// empty for the CT series with the most slices (any modality if there is no CT). A UID that several
+// series share (split by study or frame of reference) must be given as a number.
+// `choice` receives a sentence saying which series was taken and why.
+std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::string& selector,
+                         std::string& choice);
+
+// Reads one DICOM series as HU (int16) with its LPS geometry and study metadata. What the read
+// holds at once (the int16 stack, a resampled grid, one decoded slice) must stay within twice the
+// volume budget (`budgetBytes`, 0 for the default: io/VoxelData.h volumeBudgetOrDefault), decided
+// from the headers before any pixel is decoded.
+Volume readDicomSeries(const std::string& folder, const std::string& selector,
+                       const Progress& progress = {}, std::string* choice = nullptr,
+                       std::size_t budgetBytes = 0);
+
+}  // namespace cv::io
