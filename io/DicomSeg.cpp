@@ -12,8 +12,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
@@ -99,23 +101,24 @@ std::string referencedSeriesUid(const std::string& path) {
     return {};
 }
 
-LabelMap readDicomSegmentation(const std::string& path) {
+LabelMap readDicomSegmentation(const std::string& path, std::size_t maxBytes) {
     quietDcmtk();
     DcmFileFormat ff;
-    const OFCondition loaded = loadDicomFile(ff, path);
-    if (loaded.bad()) throw InputError(fileError(path, std::string("damaged DICOM file (") + loaded.text() + ")"));
-    return readDicomSegmentation(*ff.getDataset(), path);
+    DicomProbe probe;
+    const OFCondition loaded = loadDicomFile(ff, path, DCM_MaxReadLength, ERM_autoDetect, &probe);
+    if (loaded.bad()) throw InputError(fileError(path, loadFailure(probe, loaded)));
+    return readDicomSegmentation(*ff.getDataset(), path, maxBytes);
 }
 
 namespace {
 
-LabelMap readSegmentation(DcmDataset& dataset, const std::string& path);
+LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::size_t maxBytes);
 
 }  // namespace
 
-LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path) {
+LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path, std::size_t maxBytes) {
     try {
-        return readSegmentation(dataset, path);
+        return readSegmentation(dataset, path, maxBytes);
     } catch (const InputError&) {
         throw;
     } catch (const std::exception& e) {  // DCMTK's own exceptions on damaged objects
@@ -125,7 +128,43 @@ LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path) {
 
 namespace {
 
-LabelMap readSegmentation(DcmDataset& dataset, const std::string& path) {
+struct SegmentInfo {
+    std::string name;
+    std::optional<std::array<uint8_t, 3>> color;
+};
+
+// The Segment Sequence as written: each item's Segment Number (what frames refer to, and the
+// label value), Segment Label and recommended colour. Numbers may have gaps; a number defined
+// twice is refused (which name would its frames carry?).
+std::map<Uint16, SegmentInfo> segmentsOf(DcmDataset& ds, const std::string& path) {
+    DcmSequenceOfItems* sequence = nullptr;
+    if (ds.findAndGetSequence(DCM_SegmentSequence, sequence).bad() || !sequence || sequence->card() == 0)
+        throw InputError(fileError(path, "the segmentation defines no segments (no Segment Sequence)"));
+    std::map<Uint16, SegmentInfo> out;
+    for (unsigned long i = 0; i < sequence->card(); ++i) {
+        DcmItem* item = sequence->getItem(i);
+        Uint16 number = 0;
+        if (!item || item->findAndGetUint16(DCM_SegmentNumber, number).bad() || number == 0)
+            throw InputError(fileError(path, "segment " + std::to_string(i + 1) + " of the Segment Sequence has no "
+                                                 "Segment Number"));
+        SegmentInfo info;
+        OFString label;
+        if (item->findAndGetOFString(DCM_SegmentLabel, label).good()) info.name = label.c_str();
+        Uint16 lab[3];
+        if (item->findAndGetUint16(DCM_RecommendedDisplayCIELabValue, lab[0], 0).good() &&
+            item->findAndGetUint16(DCM_RecommendedDisplayCIELabValue, lab[1], 1).good() &&
+            item->findAndGetUint16(DCM_RecommendedDisplayCIELabValue, lab[2], 2).good())
+            info.color = dicomLabToRgb(lab[0], lab[1], lab[2]);
+        const auto [known, added] = out.emplace(number, info);
+        if (!added)
+            throw InputError(fileError(path, "segment number " + std::to_string(number) + " is defined twice (\"" +
+                                                 known->second.name + "\" and \"" + info.name +
+                                                 "\"): which name its frames carry cannot be known"));
+    }
+    return out;
+}
+
+LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::size_t maxBytes) {
     DcmDataset* ds = &dataset;
     OFString sop, type;
     ds->findAndGetOFString(DCM_SOPClassUID, sop);
@@ -137,8 +176,41 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path) {
     if (type != "BINARY" && type != "FRACTIONAL")
         throw InputError(fileError(path, "segmentation type " + std::string(type.c_str()) +
                                              " is not supported (BINARY and FRACTIONAL are)"));
-    Uint16 maxFractional = 255;
-    ds->findAndGetUint16(DCM_MaximumFractionalValue, maxFractional);
+    const bool binaryType = type == "BINARY";
+    Uint16 maxFractional = 0;
+    if (!binaryType && (ds->findAndGetUint16(DCM_MaximumFractionalValue, maxFractional).bad() || maxFractional == 0))
+        throw InputError(fileError(path, "a fractional segmentation whose Maximum Fractional Value is " +
+                                             std::string(maxFractional == 0 && ds->tagExists(DCM_MaximumFractionalValue)
+                                                             ? "0"
+                                                             : "missing") +
+                                             ": what its pixel values mean cannot be known"));
+
+    // The grid the header declares, against the pixel data and the memory limit, before dcmseg
+    // reads a frame (it allocates what the header claims).
+    Uint16 rows = 0, columns = 0;
+    ds->findAndGetUint16(DCM_Rows, rows);
+    ds->findAndGetUint16(DCM_Columns, columns);
+    OFString framesText;
+    ds->findAndGetOFString(DCM_NumberOfFrames, framesText);
+    const double declaredFrames = std::atof(framesText.c_str());
+    if (rows == 0 || columns == 0 || !(declaredFrames >= 1))
+        throw InputError(fileError(path, "the segmentation holds no frames (Rows, Columns or Number of Frames is 0)"));
+    const double framePixels = double(rows) * columns;
+    if (framePixels * declaredFrames / 8 > double(maxBytes))
+        throw InputError(fileError(path, std::to_string(columns) + "x" + std::to_string(rows) + " pixels in " +
+                                             framesText.c_str() + " frames are more than this program holds in memory"));
+    DcmElement* pixels = nullptr;
+    if (ds->findAndGetElement(DCM_PixelData, pixels).bad() || !pixels)
+        throw InputError(fileError(path, "the segmentation holds no pixel data"));
+    if (!DcmXfer(ds->getOriginalXfer()).isEncapsulated()) {
+        const double needed = binaryType ? std::ceil(framePixels * declaredFrames / 8) : framePixels * declaredFrames;
+        if (double(pixels->getLength()) < needed)
+            throw InputError(fileError(path, "the pixel data holds " + std::to_string(pixels->getLength()) + " bytes where " +
+                                                 framesText.c_str() + " frames of " + std::to_string(columns) + "x" +
+                                                 std::to_string(rows) + " pixels need " +
+                                                 std::to_string(std::llround(needed)) + ": the header claims more than the file holds"));
+    }
+    const std::map<Uint16, SegmentInfo> defined = segmentsOf(*ds, path);
 
     DcmSegmentation* raw = nullptr;
     const OFCondition parsed = DcmSegmentation::loadDataset(*ds, raw);
@@ -146,12 +218,8 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path) {
     if (parsed.bad() || !seg) throw InputError(fileError(path, std::string("not a valid DICOM Segmentation (") + parsed.text() + ")"));
     const bool binary = seg->getSegmentationType() == DcmSegTypes::ST_BINARY;
 
-    Uint16 rows = 0, columns = 0;
-    ds->findAndGetUint16(DCM_Rows, rows);
-    ds->findAndGetUint16(DCM_Columns, columns);
-    const std::size_t frames = seg->getNumberOfFrames(), segments = seg->getNumberOfSegments();
-    if (rows == 0 || columns == 0 || frames == 0) throw InputError(fileError(path, "the segmentation holds no frames"));
-    if (segments == 0 || segments > 65535) throw InputError(fileError(path, "the segmentation defines no segments"));
+    const std::size_t frames = seg->getNumberOfFrames();
+    if (frames == 0) throw InputError(fileError(path, "the segmentation holds no frames"));
 
     // Geometry: one orientation and pixel spacing for all frames, a position per frame.
     FGInterface& fg = seg->getFunctionalGroups();
@@ -177,9 +245,12 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path) {
         Float64 x = 0, y = 0, z = 0;
         if (!pos || pos->getImagePositionPatient(x, y, z).bad() || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
             throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " has no Image Position (Patient)"));
-        if (!which || which->getReferencedSegmentNumber(places[f].segment).bad() || places[f].segment == 0 ||
-            places[f].segment > segments)
-            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " names no segment of this object"));
+        if (!which || which->getReferencedSegmentNumber(places[f].segment).bad())
+            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " names no segment"));
+        if (!defined.count(places[f].segment))
+            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " belongs to segment number " +
+                                                 std::to_string(places[f].segment) +
+                                                 ", which the Segment Sequence does not define"));
         places[f].position = {x, y, z};
     }
     // In-plane, every frame must sit on the first one's lattice (whole pixels apart at most).
@@ -207,9 +278,14 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path) {
         if (!(dz > 0) || !std::isfinite(dz)) dz = 1;
     }
     const double slicesD = std::round((planes.back() - planes.front()) / dz) + 1;
-    if (!(slicesD <= 10000) || slicesD * rows * columns > 2.0e9)
+    // The label grid is decided here, before it is allocated: 16-bit labels within the limit.
+    if (!(slicesD <= 100000) || slicesD * rows * columns * sizeof(uint16_t) > double(maxBytes))
         throw InputError(fileError(path, "the frames span " + std::to_string(planes.back() - planes.front()) +
-                                             " mm at " + std::to_string(dz) + " mm between slices: too many slices"));
+                                             " mm at " + std::to_string(dz) + " mm between slices: a grid of " +
+                                             std::to_string(columns) + "x" + std::to_string(rows) + "x" +
+                                             std::to_string(std::llround(std::min(slicesD, 1e15))) +
+                                             " voxels, more than this program holds in memory (" +
+                                             std::to_string(maxBytes >> 20) + " MB)"));
 
     LabelMap m;
     m.sourcePath = path;
@@ -227,17 +303,14 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path) {
         frameSlice[f] = int(std::lround(k));
     }
 
-    // Segments in number order; each goes into the first layer where it overlaps nothing.
+    // Segments in number order (their numbers are their label values, gaps kept); each goes into
+    // the first layer where it overlaps nothing.
     const std::size_t plane = std::size_t(rows) * columns;
-    for (std::size_t s = 1; s <= segments; ++s) {
-        DcmSegment* segment = seg->getSegment(s);
+    for (const auto& [s, info] : defined) {
         Segment entry;
         entry.value = int(s);
-        OFString label;
-        if (segment && segment->getSegmentLabel(label).good() && !label.empty()) entry.name = label.c_str();
-        else entry.name = "segment " + std::to_string(s);
-        Uint16 L = 0, a = 0, b = 0;
-        if (segment && segment->getRecommendedDisplayCIELabValue(L, a, b).good()) entry.color = dicomLabToRgb(L, a, b);
+        entry.name = info.name.empty() ? "segment " + std::to_string(s) : info.name;
+        if (info.color) entry.color = *info.color;
         m.segments.push_back(entry);
 
         std::vector<std::pair<int, std::vector<uint8_t>>> masks;  // (slice, mask) of this segment's frames
@@ -255,6 +328,9 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path) {
         };
         std::vector<uint16_t>* target = &m.labels;
         for (std::size_t l = 0; !fits(*target); ++l) {
+            if (l == m.moreLayers.size() && double(l + 2) * double(m.grid.voxelCount()) * sizeof(uint16_t) > double(maxBytes))
+                throw InputError(fileError(path, "its segments overlap in more layers (" + std::to_string(l + 2) +
+                                                     ") than this program holds in memory"));
             if (l == m.moreLayers.size()) m.moreLayers.emplace_back(m.grid.voxelCount(), 0);
             target = &m.moreLayers[l];
         }

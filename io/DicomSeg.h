@@ -8,6 +8,7 @@
 #include <array>
 #include <string>
 
+#include "io/DicomHeaders.h"
 #include "io/data/LabelMap.h"
 
 class DcmDataset;
@@ -22,10 +23,14 @@ bool isDicomSegmentation(const std::string& path);
 std::string referencedSeriesUid(const std::string& path);
 
 // Throws InputError naming the file and the problem (not a SEG, an unsupported type, frames that
-// do not form a grid, ...).
-LabelMap readDicomSegmentation(const std::string& path);
+// do not form a grid, pixel data shorter than the header claims, a fractional SEG whose maximum
+// is 0, a segment number defined twice, a frame of an undefined segment, ...). Segment numbers are
+// the label values (gaps kept), each with its own name. The label grid (and overlap layers) are
+// sized against `maxBytes` before anything is allocated.
+LabelMap readDicomSegmentation(const std::string& path, std::size_t maxBytes = kDefaultMaxDecodedBytes);
 // The same from a parsed dataset (the fuzzer's way in); `path` names it in messages.
-LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path);
+LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path,
+                               std::size_t maxBytes = kDefaultMaxDecodedBytes);
 
 // DICOM's CIELab (each of L*, a*, b* scaled to 0..65535; D65) as 8-bit sRGB.
 std::array<uint8_t, 3> dicomLabToRgb(uint16_t L, uint16_t a, uint16_t b);
