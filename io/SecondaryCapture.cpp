@@ -29,13 +29,16 @@ std::string newUid() {
 
 }  // namespace
 
-void writeSecondaryCapture(const std::string& path, const CaptureImage& image, const std::string& sourceFile,
-                           const std::string& seriesDescription, bool overwrite) {
+std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image, const std::string& sourceFile,
+                                  const std::string& seriesDescription, bool overwrite) {
     namespace fs = std::filesystem;
     if (!overwrite && fs::exists(path)) throw OutputError(path + ": the file exists already (use --force to replace it)");
     DcmFileFormat source;
-    if (loadDicomFile(source, sourceFile, 1024).bad())
-        throw InputError(sourceFile + ": cannot read the source study for the Secondary Capture");
+    DicomProbe probe;
+    const OFCondition loaded = loadDicomFile(source, sourceFile, 1024, ERM_autoDetect, &probe);
+    if (loaded.bad())
+        throw InputError(sourceFile + ": cannot read the source study for the Secondary Capture (" +
+                         loadFailure(probe, loaded) + ")");
     DcmDataset* src = source.getDataset();
 
     DcmFileFormat capture;
@@ -48,7 +51,16 @@ void writeSecondaryCapture(const std::string& path, const CaptureImage& image, c
     for (const DcmTagKey& key : {DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate, DCM_PatientSex, DCM_StudyDate,
                                  DCM_StudyTime, DCM_StudyID, DCM_AccessionNumber, DCM_ReferringPhysicianName})
         if (!ds->tagExists(key)) ds->putAndInsertString(key, "");  // type 2: present, may be empty
-    if (!ds->tagExists(DCM_StudyInstanceUID)) ds->putAndInsertString(DCM_StudyInstanceUID, newUid().c_str());
+    // A study UID is type 1: where the source has none (anonymised data), the capture gets a new
+    // study of its own, and the caller is told so.
+    std::string notice;
+    OFString study;
+    if (ds->findAndGetOFString(DCM_StudyInstanceUID, study).bad() || study.empty()) {
+        const std::string uid = newUid();
+        ds->putAndInsertString(DCM_StudyInstanceUID, uid.c_str());
+        notice = "the source series carries no Study Instance UID, so the Secondary Capture was given a new one (" +
+                 uid + "); a PACS files it as a study of its own";
+    }
 
     char date[9], time[7];
     const std::time_t now = std::time(nullptr);
@@ -96,6 +108,7 @@ void writeSecondaryCapture(const std::string& path, const CaptureImage& image, c
         std::remove(tmp.c_str());
         throw OutputError(path + ": cannot move the finished file into place (" + why + ")");
     }
+    return notice;
 }
 
 }  // namespace cv::io

@@ -1,5 +1,6 @@
 // A rendered image as a DICOM Secondary Capture in the source study: patient and study copied
-// from the study's first slice, new series and instance UIDs, RGB 8-bit. Written atomically.
+// from the study's first slice (a new study UID where it has none), new series and instance UIDs,
+// RGB 8-bit. Written atomically.
 #pragma once
 
 #include <cstdint>
@@ -15,7 +16,9 @@ struct CaptureImage {
 
 // `sourceFile`: a DICOM file of the study the image was made from. Throws InputError when it
 // cannot be read, OutputError when the capture cannot be written (or exists and !overwrite).
-void writeSecondaryCapture(const std::string& path, const CaptureImage& image, const std::string& sourceFile,
-                           const std::string& seriesDescription, bool overwrite);
+// Returns a notice for the user, empty when there is nothing to say: a source without Study
+// Instance UID (anonymised data) gives the capture a newly generated one, and the notice says so.
+std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image, const std::string& sourceFile,
+                                  const std::string& seriesDescription, bool overwrite);
 
 }  // namespace cv::io

@@ -283,7 +283,8 @@ int run(const std::vector<std::string>& args) {
         }
         if (!o.dicomSc.empty()) {
             outputs.write(o.dicomSc, [&](const std::string& tmp) {
-                app::exportSecondaryCapture(tmp, image, study, s.background, true);
+                const std::string note = app::exportSecondaryCapture(tmp, image, study, s.background, true);
+                if (!note.empty()) std::cerr << "notice: " << o.dicomSc << ": " << note << "\n";
             });
             wrote.push_back(o.dicomSc);
         }

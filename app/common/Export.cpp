@@ -7,8 +7,8 @@
 
 namespace cv::app {
 
-void exportSecondaryCapture(const std::string& path, const render::RgbaImage& image, const Study& study,
-                            const std::array<float, 3>& background, bool overwrite) {
+std::string exportSecondaryCapture(const std::string& path, const render::RgbaImage& image, const Study& study,
+                                   const std::array<float, 3>& background, bool overwrite) {
     if (study.volume.study.files.empty())
         throw InputError("a Secondary Capture is filed into the source study: open a DICOM series to export one");
     io::CaptureImage capture{image.width, image.height, {}};
@@ -18,7 +18,7 @@ void exportSecondaryCapture(const std::string& path, const render::RgbaImage& im
         for (int c = 0; c < 3; ++c)
             capture.rgb.push_back(uint8_t(std::lround(image.pixels[i + c] * a + background[std::size_t(c)] * 255 * (1 - a))));
     }
-    io::writeSecondaryCapture(path, capture, study.volume.study.files.front(), "ClearView", overwrite);
+    return io::writeSecondaryCapture(path, capture, study.volume.study.files.front(), "ClearView", overwrite);
 }
 
 }  // namespace cv::app

@@ -12,7 +12,8 @@ namespace cv::app {
 
 // The image (straight alpha) over `background` as RGB, filed into the study's DICOM study.
 // Throws InputError when the study was not read from DICOM, OutputError when writing fails.
-void exportSecondaryCapture(const std::string& path, const render::RgbaImage& image, const Study& study,
-                            const std::array<float, 3>& background, bool overwrite);
+// Returns a notice for the user, empty when none (io::writeSecondaryCapture: a new study UID).
+std::string exportSecondaryCapture(const std::string& path, const render::RgbaImage& image, const Study& study,
+                                   const std::array<float, 3>& background, bool overwrite);
 
 }  // namespace cv::app
