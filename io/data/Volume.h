@@ -31,9 +31,12 @@ struct Volume {
     int16_t at(int i, int j, int k) const { return voxels[grid.linearIndex(i, j, k)]; }
 };
 
-// Trilinear value at continuous index p (voxel units); false outside the voxel-centre hull.
+// Trilinear value at continuous index p (voxel units); false outside the voxel-centre hull. A
+// point on the hull's faces is inside, within 1e-3 voxel: DICOM's decimal tags (orientations to
+// about 7 digits, positions hundreds of mm from the origin) put a point computed on the first or
+// last slice plane up to ~1e-4 voxel off it.
 inline bool sampleTrilinear(const Grid& g, const std::vector<int16_t>& v, Vec3 p, double& out) {
-    const double eps = 1e-6;
+    const double eps = 1e-3;
     for (int a = 0; a < 3; ++a)
         if (p[a] < -eps || p[a] > g.dims[a] - 1 + eps) return false;
     int i0[3];
