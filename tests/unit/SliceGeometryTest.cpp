@@ -140,5 +140,79 @@ TEST(SliceGeometry, ResampledTiltedUnevenSeriesKeepsValuesAtTheirLpsPoints) {
     EXPECT_NEAR(dot(v.grid.indexToLps({0, 0, v.grid.dims[2] - 1.0}), n), last, 1e-9);
 }
 
+std::vector<std::string> names(std::size_t n) {
+    std::vector<std::string> out;
+    for (std::size_t k = 0; k < n; ++k) out.push_back("S" + std::to_string(k));
+    return out;
+}
+
+std::string refusal(const Series& s) {
+    try {
+        (void)io::layoutSeries(s.slices, names(s.slices.size()), "folder");
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return {};
+}
+
+TEST(SeriesLayout, TiltedAndUnevenStacksAreOneLine) {
+    const Series s = tiltedSeries(18.5, {40, 0, 1.1, 2.2, 5.0, 12.0, 13.1});
+    const io::SeriesLayout l = io::layoutSeries(s.slices, names(s.slices.size()), "folder");
+    EXPECT_EQ(l.order, (std::vector<std::size_t>{1, 2, 3, 4, 5, 6, 0}));
+    EXPECT_TRUE(l.notices.empty());
+}
+
+TEST(SeriesLayout, TheSliceOffTheLineIsNamed) {
+    // Among three slices either end could be the odd one; the untilted reading names the moved one.
+    for (std::size_t moved : {0u, 1u, 2u}) {
+        Series s = tiltedSeries(0, {0, 5, 10});
+        s.slices[moved].position.x += 100;
+        const std::string why = refusal(s);
+        EXPECT_EQ(why.rfind("S" + std::to_string(moved) + " lies 100.0 mm off the line", 0), 0u) << why;
+    }
+    // In a tilted stack of 20, one slice 3 mm aside.
+    Series t = tiltedSeries(12, {0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36, 38});
+    t.slices[7].position.x += 3;
+    EXPECT_EQ(refusal(t).rfind("S7 lies 3.00 mm off the line", 0), 0u) << refusal(t);
+    // Within half a millimetre: kept.
+    t.slices[7].position.x -= 2.7;
+    EXPECT_EQ(refusal(t), "");
+}
+
+TEST(SeriesLayout, TwoScansAreNotOneVolume) {
+    // Interleaved stacks 30 mm apart: half the slices are off any one line.
+    Series s = tiltedSeries(0, {0, 2.5, 5, 7.5, 10, 12.5, 15, 17.5});
+    for (std::size_t k = 1; k < s.slices.size(); k += 2) s.slices[k].position.x += 30;
+    EXPECT_NE(refusal(s).find("4 of 8 slices lie off the line"), std::string::npos) << refusal(s);
+    // Two stacks at the same places.
+    const Series twice = tiltedSeries(0, {0, 0, 5, 5, 10, 10, 15, 15});
+    EXPECT_NE(refusal(twice).find("4 of the 4 slice positions hold more than one slice"), std::string::npos)
+        << refusal(twice);
+    // One place only: not a volume, and said so (no "nan mm").
+    const Series one = tiltedSeries(0, {3, 3, 3, 3});
+    EXPECT_NE(refusal(one).find("all 4 slices lie at one position"), std::string::npos) << refusal(one);
+    // Two slices at one level but side by side.
+    Series beside = tiltedSeries(0, {0, 5, 5, 10});
+    beside.slices[2].position.y += 40;
+    EXPECT_NE(refusal(beside).find("but 40.0 mm beside it"), std::string::npos) << refusal(beside);
+}
+
+TEST(SeriesLayout, OneDuplicateIsLeftOutWithANotice) {
+    const Series s = tiltedSeries(0, {0, 5, 5, 10, 15, 20});
+    const io::SeriesLayout l = io::layoutSeries(s.slices, names(s.slices.size()), "folder");
+    EXPECT_EQ(l.order.size(), 5u);
+    ASSERT_EQ(l.notices.size(), 1u);
+    EXPECT_NE(l.notices[0].find("1 slice(s) at a position already taken were left out (S2)"), std::string::npos) << l.notices[0];
+}
+
+TEST(SeriesLayout, ResampledGridIsDecidedBeforeAllocating) {
+    const Series s = tiltedSeries(18.5, {0, 1.1, 2.2, 5.0, 12.0, 13.1});
+    const Grid g = io::resampledGrid(s.slices, s.columns, s.rows);
+    const Volume v = io::resampleSlices(s.slices, s.stack, s.columns, s.rows);
+    EXPECT_EQ(g.dims, v.grid.dims);
+    EXPECT_TRUE(g.sameAs(v.grid, 1e-9));
+    EXPECT_THROW(io::resampledGrid(s.slices, s.columns, s.rows, g.voxelCount() - 1), InputError);
+}
+
 }  // namespace
 }  // namespace cv
