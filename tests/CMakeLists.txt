@@ -38,7 +38,7 @@ gtest_discover_tests(cv_thread_tests PROPERTIES LABELS threads DISCOVERY_TIMEOUT
 
 # app: the CLI as a program, and the window's real widgets under Xvfb.
 find_package(DCMTK REQUIRED CONFIG)
-add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFailureTest.cpp app/RunCli.cpp
+add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFailureTest.cpp app/RunCli.cpp app/OutputsTest.cpp
                app/ClosestCliTest.cpp)
 target_link_libraries(cv_cli_tests PRIVATE cv_test_support cv_appcommon nlohmann_json::nlohmann_json DCMTK::dcmdata cv_warnings
                       GTest::gtest_main)
