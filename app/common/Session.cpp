@@ -1,18 +1,12 @@
 #include "app/common/Session.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 
 #include "app/common/SettingsRanges.h"
 #include "io/data/AtomicFile.h"
+#include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
 
 namespace cv::app {
@@ -155,47 +149,6 @@ bool parseDebug(const std::string& s, render::DebugView& d) {
             return true;
         }
     return false;
-}
-
-// The session file's text: a regular file only (a named pipe would block the program for ever,
-// a device never end), of at most kMaxSessionBytes.
-constexpr std::size_t kMaxSessionBytes = std::size_t(16) << 20;
-
-std::string readSessionText(const std::string& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) throw InputError(path + ": cannot open the session file (" + std::strerror(errno) + ")");
-    struct stat st {};
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-        const mode_t m = st.st_mode;
-        ::close(fd);
-        const char* kind = S_ISDIR(m) ? "a folder" : S_ISFIFO(m) ? "a named pipe (FIFO)"
-                           : (S_ISCHR(m) || S_ISBLK(m)) ? "a device" : S_ISSOCK(m) ? "a socket" : "not a regular file";
-        throw InputError(path + ": is " + std::string(kind) + ", not a session file");
-    }
-    if (std::uint64_t(st.st_size) > kMaxSessionBytes) {
-        ::close(fd);
-        throw InputError(path + ": " + std::to_string(st.st_size >> 20) +
-                         " MB is far too large for a session file (at most 16 MB)");
-    }
-    std::string text;
-    char buffer[65536];
-    for (;;) {
-        const ssize_t n = ::read(fd, buffer, sizeof buffer);
-        if (n < 0 && errno == EINTR) continue;
-        if (n < 0) {
-            const std::string why = std::strerror(errno);
-            ::close(fd);
-            throw InputError(path + ": cannot read the session file (" + why + ")");
-        }
-        if (n == 0) break;
-        text.append(buffer, std::size_t(n));
-        if (text.size() > kMaxSessionBytes) {
-            ::close(fd);
-            throw InputError(path + ": far too large for a session file (at most 16 MB)");
-        }
-    }
-    ::close(fd);
-    return text;
 }
 
 }  // namespace
@@ -369,7 +322,8 @@ Session sessionFromJson(const json& j, const std::string& what, const std::vecto
 }
 
 Session readSession(const std::string& path) {
-    const std::string text = readSessionText(path);
+    // A regular file only (a named pipe would block for ever, a device never end), of bounded size.
+    const std::string text = readWholeFile(path, "the session file", kMaxTextFileBytes);
     json j;
     try {
         j = json::parse(text);

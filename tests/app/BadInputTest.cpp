@@ -383,7 +383,7 @@ TEST_F(BadInput, ALegalOutputNameOf254CharactersWorks) {
 
 TEST_F(BadInput, ASessionThatIsAPipeIsRefusedAtOnce) {
     ASSERT_EQ(::mkfifo((dir / "s.json").c_str(), 0600), 0);  // nobody ever writes to it
-    expectRefused({"--session", (dir / "s.json").string()}, (dir / "s.json").string() + ": is a named pipe (FIFO)");
+    expectRefused({"--session", (dir / "s.json").string()}, (dir / "s.json").string() + " (the session file): is a named pipe (FIFO)");
 }
 
 // Whatever --save-session writes, --session reads back; what the reader would refuse, the CLI

@@ -415,8 +415,9 @@ TEST(Session, AFifoOrADeviceIsRefusedAtOnce) {
     ASSERT_EQ(::mkfifo((d / "s.json").c_str(), 0600), 0);
     // Nothing writes to the pipe: a blocking open would wait for ever.
     const std::string m = messageOf([&] { app::readSession((d / "s.json").string()); });
-    EXPECT_NE(m.find("s.json: is a named pipe (FIFO), not a session file"), std::string::npos) << m;
-    EXPECT_NE(messageOf([] { app::readSession("/dev/zero"); }).find("/dev/zero: is a device"), std::string::npos);
+    EXPECT_NE(m.find("s.json (the session file): is a named pipe (FIFO)"), std::string::npos) << m;
+    EXPECT_NE(messageOf([] { app::readSession("/dev/zero"); }).find("/dev/zero (the session file): is a device"),
+              std::string::npos);
     EXPECT_NE(messageOf([&] { app::readSession(d.string()); }).find("is a folder"), std::string::npos);
     fs::remove_all(d);
 }
