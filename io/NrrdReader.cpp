@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include "io/LabelValues.h"
-#include "io/VolumeReaders.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
 

@@ -1,5 +1,7 @@
 #include "io/VoxelData.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -295,11 +297,21 @@ void checkVoxelParts(const VoxelData& d, const std::string& path, bool sizes) {
             continue;
         }
         std::uint64_t size = 0;
-        try {
-            size = checkInputFile(p.file, "a data file of " + path);
-        } catch (const InputError& e) {
-            if (++missing == 1) firstProblem = e.what();
-            continue;
+        if (missing > 0) {  // only counted now: the message names the first
+            struct stat st {};
+            if (::stat(p.file.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || ::access(p.file.c_str(), R_OK) != 0) {
+                ++missing;
+                continue;
+            }
+            size = std::uint64_t(st.st_size);
+        } else {
+            try {
+                size = checkInputFile(p.file, "a data file of " + path);
+            } catch (const InputError& e) {
+                ++missing;
+                firstProblem = e.what();
+                continue;
+            }
         }
         if (p.encoding != VoxelPart::Encoding::Raw) {
             allRaw = false;

@@ -3,9 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <fstream>
-#include <iterator>
 
+#include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
 #include "render/Embedded.h"
 
@@ -64,9 +63,8 @@ std::vector<std::string> transferPresetNames() { return {"ct-soft-tissue", "ct-b
 
 TransferFunction transferFunctionNamed(const std::string& nameOrPath) {
     if (nameOrPath.size() > 5 && nameOrPath.compare(nameOrPath.size() - 5, 5, ".json") == 0) {
-        std::ifstream f(nameOrPath);
-        if (!f) throw InputError(nameOrPath + ": cannot open the transfer function file");
-        return parseTransferFunction({std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()}, nameOrPath);
+        // A regular file of at most 16 MB: a pipe or /dev/zero is refused, never read.
+        return parseTransferFunction(readWholeFile(nameOrPath, "the transfer function", kMaxTextFileBytes), nameOrPath);
     }
     return transferPreset(nameOrPath);
 }

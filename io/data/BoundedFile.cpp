@@ -150,8 +150,19 @@ std::string dataFileBeside(const std::string& headerPath, const std::string& nam
     if (name.find('\0') != std::string::npos) throw InputError(headerPath + ": a data file name holds a NUL character");
     fs::path folder = fs::path(headerPath).parent_path();
     if (folder.empty()) folder = ".";
-    const fs::path base = fs::weakly_canonical(fs::absolute(folder, ec), ec);
-    if (ec) throw InputError(headerPath + ": cannot resolve the header's folder (" + ec.message() + ")");
+    // The folder resolved once for the many data files of one header.
+    thread_local std::string lastFolder;
+    thread_local fs::path lastBase;
+    const std::string absoluteFolder = fs::absolute(folder, ec).string();
+    if (absoluteFolder != lastFolder || lastBase.empty()) {
+        lastBase = fs::weakly_canonical(absoluteFolder, ec);
+        if (ec) {
+            lastBase.clear();
+            throw InputError(headerPath + ": cannot resolve the header's folder (" + ec.message() + ")");
+        }
+        lastFolder = absoluteFolder;
+    }
+    const fs::path base = lastBase;
     // A plain name that is not a symbolic link lies in the folder (the common case, and a list of
     // 100000 slices must not take seconds).
     if (!given.is_absolute() && name.find('/') == std::string::npos && name != "." && name != "..") {

@@ -24,6 +24,7 @@
 #include "io/VolumeReaders.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
+#include "render/TransferFunction.h"
 #include "support/ImageCompare.h"
 
 namespace cv {
@@ -359,12 +360,18 @@ TEST_F(Hostile, FilesThatAreNotFilesOrLieElsewhere) {
         fs::resize_file(big, 20u << 20);  // sparse: 20 MB of zeros
         refused(t, big, names(big), {"20 MB", "more than"});
     }
-    // The transfer function, session and preset files go through the same reader.
-    auto text = [&](const fs::path& p) { return [=] { readWholeFile(p.string(), "a transfer function", kMaxTextFileBytes); }; };
-    refused(t, fifo("tf.json"), text(dir / "tf.json"), {"named pipe"});
-    refused(t, link("tf-zero.json", "/dev/zero"), text(dir / "tf-zero.json"), {"device"});
+    // Transfer functions (and the session and preset files) go through the same reader.
+    auto tf = [&](const fs::path& p) { return [=] { render::transferFunctionNamed(p.string()); }; };
+    refused(t, fifo("tf.json"), tf(dir / "tf.json"), {"named pipe"});
+    refused(t, link("tf-zero.json", "/dev/zero"), tf(dir / "tf-zero.json"), {"device"});
+    accepted(t, file("tf-own.json", "{\"name\": \"mine\", \"points\": [{\"hu\": 100, \"rgb\": [1, 0, 0], \"opacity\": 0.5}]}"),
+             [&] {
+                 EXPECT_EQ(render::transferFunctionNamed((dir / "tf-own.json").string()).name, "mine");
+                 return std::vector<std::string>{};
+             });
     {
         const std::string longName(5000, 'a');
+        auto text = [&](const fs::path& p) { return [=] { readWholeFile(p.string(), "a session", kMaxTextFileBytes); }; };
         refused(t, dir / longName, text(dir / longName), {"longer than the system allows"});
     }
 
