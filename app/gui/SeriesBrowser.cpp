@@ -62,8 +62,10 @@ SeriesBrowser::SeriesBrowser(const QString& folder, const io::FolderScan& scan, 
         for (int c = 0; c < cells.size(); ++c) table_->setItem(row, c, new QTableWidgetItem(cells[c]));
         table_->setItem(row, 4, numberItem(std::atof(e.seriesNumber.c_str()), QString::fromStdString(e.seriesNumber)));
         auto* description = new QTableWidgetItem(QString::fromStdString(e.description));
-        // The selector this row opens: its UID, or its number where the files carry no UID.
-        description->setData(Qt::UserRole, e.uid.empty() ? QString::number(number) : QString::fromStdString(e.uid));
+        // The selector this row opens: its UID, or its number where the files carry no UID or
+        // share it with another series (split by study or frame of reference: io/DicomScan.h).
+        description->setData(Qt::UserRole, e.uid.empty() || (e.images && e.sharedUid > 1) ? QString::number(number)
+                                                                                           : QString::fromStdString(e.uid));
         if (e.segmentation) description->setData(Qt::UserRole + 2, QString::fromStdString(e.paths.front()));
         description->setToolTip(e.damaged.empty() ? QString::fromStdString(e.uid)
                                                   : QString::fromStdString(e.damaged.front()));
