@@ -85,7 +85,7 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress, const
         s.volume = io::readDicomSeries(r.dicomFolder, series, part(0, split), &s.seriesChoice);
         s.inputFolders.push_back(r.dicomFolder);
     } else {
-        s.volume = io::readVolumeFile(r.volumeFile, part(0, split));
+        s.volume = io::readVolumeFile(r.volumeFile, part(0, split), limits.budgetBytes);
     }
     for (const std::string& w : s.volume.warnings) s.notices.push_back(w);
     if (const seg::VolumeFit fit = seg::planVolumeFit(s.volume.grid, limits); fit.reduced()) {
@@ -94,7 +94,7 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress, const
     }
 
     if (withLabels) {
-        LabelMap map = io::readLabelMap(r.labelsFile, part(split, 1.0));
+        LabelMap map = io::readLabelMap(r.labelsFile, part(split, 1.0), limits.budgetBytes);
         if (map.segments.empty()) throw InputError(r.labelsFile + ": the label map holds no labels (every voxel is 0)");
         if (!r.labelNames.empty()) io::applyLabelNames(map, r.labelNames);
         if (map.grid.sameAs(s.volume.grid)) {
