@@ -187,7 +187,9 @@ void MainWindow::buildMenus() {
         const QString f = QFileDialog::getSaveFileName(this, "Save preset", "my-preset.json", "ClearView presets (*.json)");
         if (f.isEmpty()) return;
         try {
-            savePreset(f.toStdString(), QFileInfo(f).baseName().toStdString(), viewport_->settings(), true);
+            const std::string name = QFileInfo(f).baseName().toStdString();
+            writeOutput(f.toStdString(), runInputs(current_, study_.get(), viewport_->settings()), true,
+                        [&](const std::string& tmp) { savePreset(tmp, name, viewport_->settings(), true); });
             statusBar()->showMessage("Saved " + f, 5000);
         } catch (const std::exception& e) {
             showError("Cannot save the preset", QString::fromStdString(e.what()));
