@@ -165,6 +165,12 @@ NiftiHeader parseNiftiHeader(const std::string& bytes, const std::string& path, 
     const double voxOffset = b.at<float>(108);
     if (!std::isfinite(voxOffset) || voxOffset < 0 || voxOffset != std::floor(voxOffset) || voxOffset > 1e15)
         throw InputError(path + ": the NIfTI data offset (vox_offset) " + number(voxOffset) + " is not a byte offset");
+    // Between the header and the data lie extensions, which niftilib reads whole: in a compressed
+    // file nothing else bounds them.
+    if (compressed && voxOffset > 352 + double(kMaxNiftiExtensionBytes))
+        throw InputError(path + ": the NIfTI data offset (vox_offset) " + number(voxOffset) + " leaves " +
+                         byteSize(std::uint64_t(voxOffset - 352)) + " for header extensions, more than the " +
+                         byteSize(kMaxNiftiExtensionBytes) + " this program reads");
     double slope = b.at<float>(112), inter = b.at<float>(116);
     if (!std::isfinite(slope) || slope == 0) {  // NIfTI: no scaling
         slope = 1;

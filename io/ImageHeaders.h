@@ -18,6 +18,7 @@ namespace cv::io {
 // ---- NIfTI-1 -------------------------------------------------------------------------------
 
 inline constexpr std::size_t kNiftiHeaderBytes = 348;
+inline constexpr std::uint64_t kMaxNiftiExtensionBytes = std::uint64_t(64) << 20;
 
 struct NiftiPlacement {
     int code = 0;  // NIFTI_XFORM_*: 0 = none
@@ -35,7 +36,8 @@ struct NiftiHeader {
 // `bytes`: at least the first 348 bytes of the (decompressed) file. `compressed`: a .nii.gz.
 // Refuses: not NIfTI-1 (or NIfTI-2, a header/image pair), dimensions that are not positive, 4-D
 // and larger images with more than one volume, RGB, complex and other voxel types that are not
-// one scalar, a voxel size that is zero or not a number, a data offset that is not a byte offset.
+// one scalar, a voxel size that is zero or not a number, a data offset that is not a byte offset
+// (or, compressed, leaves more than 64 MB of header extensions).
 NiftiHeader parseNiftiHeader(const std::string& bytes, const std::string& path, bool compressed);
 
 // The largest distance (mm) between where the sform and the qform put the grid's corner voxels;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "io/LabelValues.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
@@ -27,7 +28,9 @@ std::vector<SlicerSegment> slicerSegments(const std::map<std::string, std::strin
         const auto name = kv.find(prefix + "Name");
         if (name == kv.end()) break;
         SlicerSegment s;
-        s.name = name->second;
+        // Names reach the window, JSON and DICOM: well-formed UTF-8 without control characters.
+        s.name = sanitizedUtf8(name->second.substr(0, 256));
+        if (s.name.empty()) s.name = "segment " + std::to_string(n + 1);
         const auto value = kv.find(prefix + "LabelValue");
         s.labelValue = value == kv.end() ? n + 1 : int(wholeNumber(value->second));
         if (s.labelValue < 1 || s.labelValue > 65535)

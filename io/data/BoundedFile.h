@@ -15,7 +15,7 @@ namespace cv {
 // Size limits, in bytes, of the files read whole into memory.
 inline constexpr std::uint64_t kMaxTextFileBytes = std::uint64_t(16) << 20;    // label names, transfer functions, sessions, presets
 inline constexpr std::uint64_t kMaxHeaderBytes = std::uint64_t(16) << 20;      // volume headers (with their lists of data files)
-inline constexpr std::uint64_t kMaxMeshFileBytes = std::uint64_t(2) << 30;     // STL, OBJ, PLY
+inline constexpr std::uint64_t kMaxMeshFileBytes = std::uint64_t(512) << 20;   // STL, OBJ, PLY (10 million triangles)
 inline constexpr std::uint64_t kNoSizeLimit = ~std::uint64_t(0);
 
 // An input file open for reading, known to be a regular file of at most the size asked for.

@@ -461,6 +461,13 @@ TEST_F(Hostile, DecompressionBombsAndHugeGrids) {
     refused(t, file("layers.seg.nrrd", "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 200 1000 1000 100\nkinds: list domain domain domain\n"
                                        "encoding: gzip\n\n" + gzipped("x")),
             labels(dir / "layers.seg.nrrd"), {"200 layers", "volume budget"});
+    {
+        // Extensions that niftilib would read whole: 1 GB of them in a small compressed file.
+        Nifti n;
+        n.voxOffset = 1e9;
+        n.data = std::string(1 << 16, '\0');
+        refused(t, file("extensions.nii.gz", gzipped(n.bytes())), volume(dir / "extensions.nii.gz"), {"header extensions"});
+    }
     // The budget given is the one held to: 64^3 16-bit voxels (512 KB) need a budget of 256 KB.
     Nifti n;
     n.dim = {3, 64, 64, 64, 1, 1, 1, 1};
@@ -734,6 +741,13 @@ TEST_F(Hostile, LabelValuesAndNames) {
                                       "encoding: raw\nendian: little\n\n" + bytesOf(std::vector<int16_t>{0, 1, 0, 0, 0, 0, -3, 0})),
             labels(dir / "layer.seg.nrrd"), {"holds -3", "layer 0"});
 
+    accepted(t, file("names.seg.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                                       "Segment0_Name:=Leber\xff\x01\nSegment0_LabelValue:=1\n\n" + std::string("\0\1\0\0\0\0\0\0", 8)),
+             [&] {
+                 const LabelMap m = io::readLabelMap((dir / "names.seg.nrrd").string());
+                 EXPECT_EQ(m.segments.at(0).name, "Leber??") << "a name that is not UTF-8 is made readable, not dropped";
+                 return m.warnings;
+             });
     const fs::path map = file("map.nrrd", nrrd("uchar", "2 2 2", "", std::string("\0\1\2\0\0\0\0\3", 8)));
     auto names = [&](const std::string& name, const std::string& text) {
         const fs::path p = file(name, text);
