@@ -278,12 +278,12 @@ std::vector<std::string> OutputFiles::targets() const {
     return out;
 }
 
-std::string OutputFiles::stagingFolder(const std::string& folder) {
+std::string OutputFiles::stagingFolder(const std::string& folder, const std::string& target) {
     if (const auto it = staging_.find(folder); it != staging_.end()) return it->second;
     removeStaleTemporaries(folder);
     std::string tmpl = folder + "/" + std::string(kTemporaryPrefix) + std::to_string(::getpid()) + "-XXXXXX";
     if (!::mkdtemp(tmpl.data()))
-        throw OutputError("cannot create a file in the folder " + folder + " (" + why(errno) + ")");
+        throw OutputError(target + ": cannot create a file in the folder " + folder + " (" + why(errno) + ")");
     slots_.push_back(registerFolder(tmpl));
     staging_[folder] = tmpl;
     return tmpl;
@@ -307,7 +307,7 @@ std::string OutputFiles::stage(const std::string& target, const std::string& wha
     // A short name whatever the target's length; the extension kept for writers that look at it.
     std::string ext = fs::path(t.path).extension().string();
     if (ext.size() > 16) ext.clear();
-    o.staged = stagingFolder(t.folder) + "/" + std::to_string(outputs_.size()) + ext;
+    o.staged = stagingFolder(t.folder, target) + "/" + std::to_string(outputs_.size()) + ext;
     outputs_.push_back(o);
     return o.staged;
 }

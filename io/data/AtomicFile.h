@@ -72,7 +72,7 @@ private:
         ino_t ino = 0;
         mode_t mode = 0644;
     };
-    std::string stagingFolder(const std::string& folder);
+    std::string stagingFolder(const std::string& folder, const std::string& target);
     void discard() noexcept;
 
     bool overwrite_;

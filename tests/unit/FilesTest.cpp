@@ -251,6 +251,17 @@ TEST(OutputFiles, MessagesNameTheTargetNotItsTemporary) {
     fs::remove_all(d);
 }
 
+TEST(OutputFiles, AFolderOneMayNotWriteIntoIsRefusedNamingTheFile) {
+    if (::geteuid() == 0) GTEST_SKIP() << "running as root: permissions do not keep root out";
+    const fs::path d = freshDir("readonly");
+    fs::permissions(d, fs::perms::owner_read | fs::perms::owner_exec);
+    OutputFiles out(false);
+    const std::string m = messageOf([&] { out.stage((d / "a.png").string()); });
+    fs::permissions(d, fs::perms::owner_all);
+    EXPECT_EQ(m.rfind((d / "a.png").string() + ": cannot create a file in the folder", 0), 0u) << m;
+    fs::remove_all(d);
+}
+
 TEST(OutputPolicy, RunInputsProtectEveryFileReadButNotAVolumesFolder) {
     const fs::path d = freshDir("policy");
     fs::create_directories(d / "renders");
