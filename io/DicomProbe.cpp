@@ -10,6 +10,8 @@
 #include <cstring>
 #include <vector>
 
+#include <zlib.h>
+
 namespace cv::io {
 
 std::string openFailure(const std::string& path, int error) {
@@ -34,6 +36,9 @@ constexpr uint32_t kUndefined = 0xFFFFFFFFu;
 constexpr uint64_t kNoEnd = UINT64_MAX;
 constexpr uint64_t kMaxElements = 4'000'000;  // an enhanced CT of thousands of frames holds ~10^5
 constexpr uint64_t kMaxZeroPadding = 1 << 20;  // trailing zeros DCMTK tolerates and we accept
+// DCMTK holds a deflated data set whole in memory while it parses (deflate is for reports, rarely
+// for images): 1 GB, inflated here at about 1 GB a second.
+constexpr uint64_t kMaxInflatedBytes = uint64_t(1) << 30;
 
 // Reads through a 64 KB window with pread: element headers are small and mostly near each other,
 // values are skipped without being read.
@@ -120,8 +125,11 @@ public:
             if (!meta(pos, xfer)) return damaged(out, failure_);
             if (xfer == "1.2.840.10008.1.2") explicit_ = false;
             if (xfer == "1.2.840.10008.1.2.2") bigEndian_ = true;
-            // A deflated data set cannot be walked without inflating it; DCMTK reads it.
-            if (xfer == "1.2.840.10008.1.2.1.99" || xfer == "1.2.840.10008.1.2.4.95") return dicom(out);
+            // A deflated data set is inflated here, counting, not kept: DCMTK would hold all of it.
+            if (xfer == "1.2.840.10008.1.2.1.99" || xfer == "1.2.840.10008.1.2.4.95") {
+                if (!inflatesWithin(pos, kMaxInflatedBytes)) return damaged(out, failure_);
+                return dicom(out);
+            }
         } else if (!part10) {
             // A raw data set (ACR-NEMA style, no preamble) starts with an element of group 0008.
             if (u16le(first) == 0x0008) bigEndian_ = false;
@@ -172,6 +180,36 @@ private:
     bool cutShort(uint64_t at) {
         return fail(in_.error() ? std::string("cannot be read (") + std::strerror(in_.error()) + ")"
                                 : "cut short at byte " + std::to_string(at) + " of " + std::to_string(in_.size()));
+    }
+
+    // Whether the raw deflate stream from `pos` inflates to at most `limit` bytes.
+    bool inflatesWithin(uint64_t pos, uint64_t limit) {
+        z_stream z{};
+        if (inflateInit2(&z, -MAX_WBITS) != Z_OK) return fail("its deflated data set cannot be read");
+        std::vector<uint8_t> in(1 << 16), outBuffer(1 << 18);
+        uint64_t inflated = 0;
+        int status = Z_OK;
+        while (status != Z_STREAM_END) {
+            if (z.avail_in == 0) {
+                const std::size_t n = std::size_t(std::min<uint64_t>(in.size(), in_.size() - pos));
+                if (n == 0 || !in_.read(pos, n, in.data())) break;
+                pos += n;
+                z.next_in = in.data();
+                z.avail_in = unsigned(n);
+            }
+            z.next_out = outBuffer.data();
+            z.avail_out = unsigned(outBuffer.size());
+            status = inflate(&z, Z_NO_FLUSH);
+            if (status != Z_OK && status != Z_STREAM_END) break;
+            inflated += outBuffer.size() - z.avail_out;
+            if (inflated > limit) {
+                inflateEnd(&z);
+                return fail("its deflated data set inflates to more than " + byteCount(limit) +
+                            " (a compression bomb, or not an image this program holds)");
+            }
+        }
+        inflateEnd(&z);
+        return true;  // damage in the stream itself is DCMTK's to report
     }
 
     // The file meta information: explicit VR little endian elements of group 0002.

@@ -34,6 +34,8 @@
 #include "io/data/Error.h"
 #include "support/ImageCompare.h"
 
+#include <zlib.h>
+
 namespace cv {
 namespace {
 
@@ -188,6 +190,51 @@ TEST_F(DicomHostile, HugeFilesOfZerosAmongTheSlicesAreSkippedAtOnce) {
     const fs::path t = copyOfSeries("tail");
     fs::resize_file(t / "I100", std::uintmax_t(3) << 30);
     expectRefused({"--dicom", t.string(), "--info"}, {(t / "I100").string() + ": damaged DICOM file", "GB of zeros"});
+}
+
+// A deflated data set (1.2.840.10008.1.2.1.99) of 1.5 GB of zeros in a 1.5 MB file: DCMTK would
+// inflate and hold all of it while scanning the folder.
+TEST_F(DicomHostile, DeflateBombAmongTheSlicesIsSkipped) {
+    const fs::path d = copyOfSeries("deflate", "ct/philips-phantom-5mm", 4);
+    const fs::path bomb = d / "bomb.dcm";
+    {
+        DcmFileFormat ff;
+        ff.getDataset()->putAndInsertString(DCM_SOPClassUID, UID_SecondaryCaptureImageStorage);
+        ff.getDataset()->putAndInsertString(DCM_SOPInstanceUID, uid().c_str());
+        ASSERT_TRUE(ff.saveFile(bomb.c_str(), EXS_DeflatedLittleEndianExplicit).good());
+    }
+    // Keep the meta header (group length at byte 140), replace the data set by the bomb.
+    std::string bytes;
+    {
+        std::ifstream in(bomb, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    ASSERT_EQ(bytes.substr(128, 4), "DICM");
+    const uint32_t group = uint8_t(bytes[140]) | uint8_t(bytes[141]) << 8 | uint8_t(bytes[142]) << 16 | uint32_t(uint8_t(bytes[143])) << 24;
+    bytes.resize(144 + group);
+    z_stream z{};
+    ASSERT_EQ(deflateInit2(&z, 9, Z_DEFLATED, -MAX_WBITS, 9, Z_DEFAULT_STRATEGY), Z_OK);
+    std::vector<uint8_t> zeros(1 << 20, 0), out(1 << 16);
+    for (int mb = 0; mb < 1536; ++mb) {
+        z.next_in = zeros.data();
+        z.avail_in = unsigned(zeros.size());
+        const int flush = mb == 1535 ? Z_FINISH : Z_NO_FLUSH;
+        do {
+            z.next_out = out.data();
+            z.avail_out = unsigned(out.size());
+            deflate(&z, flush);
+            bytes.append(reinterpret_cast<const char*>(out.data()), out.size() - z.avail_out);
+        } while (z.avail_out == 0);
+    }
+    deflateEnd(&z);
+    ASSERT_LT(bytes.size(), std::size_t(4) << 20);
+    std::ofstream(bomb, std::ios::binary) << bytes;
+    const test::CliResult r = test::runCli({"--dicom", d.string(), "--info"}, {}, "ulimit -v 3000000; timeout 120");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_LT(r.seconds, 20);
+    EXPECT_NE(r.err.find("bomb.dcm: damaged DICOM file (its deflated data set inflates to more than 1.0 GB"), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.out.find("\"slices\": 4"), std::string::npos) << r.out;
 }
 
 TEST_F(DicomHostile, FifosAndDevicesInTheFolderAreNeverOpened) {
