@@ -213,7 +213,7 @@ TEST_F(DicomHostile, DeflateBombAmongTheSlicesIsSkipped) {
     const uint32_t group = uint8_t(bytes[140]) | uint8_t(bytes[141]) << 8 | uint8_t(bytes[142]) << 16 | uint32_t(uint8_t(bytes[143])) << 24;
     bytes.resize(144 + group);
     z_stream z{};
-    ASSERT_EQ(deflateInit2(&z, 9, Z_DEFLATED, -MAX_WBITS, 9, Z_DEFAULT_STRATEGY), Z_OK);
+    ASSERT_EQ(deflateInit2(&z, 1, Z_DEFLATED, -MAX_WBITS, 9, Z_RLE), Z_OK);
     std::vector<uint8_t> zeros(1 << 20, 0), out(1 << 16);
     for (int mb = 0; mb < 1536; ++mb) {
         z.next_in = zeros.data();
