@@ -17,7 +17,8 @@ build() {  # name sources... (only the TARGETS asked for, when given)
     clang++ "${flags[@]}" "$@" -o "$out/$name" -lz "${dcmtk[@]}"
 }
 build fuzz-nrrd tests/fuzz/FuzzNrrdHeader.cpp io/NrrdReader.cpp io/VoxelData.cpp io/LabelValues.cpp io/data/BoundedFile.cpp io/data/AtomicFile.cpp
-build fuzz-session tests/fuzz/FuzzSession.cpp app/common/Session.cpp render/ViewSettings.cpp io/data/AtomicFile.cpp
+build fuzz-session tests/fuzz/FuzzSession.cpp app/common/Session.cpp app/common/SettingsRanges.cpp render/ViewSettings.cpp \
+    io/data/AtomicFile.cpp io/data/BoundedFile.cpp
 build fuzz-slices tests/fuzz/FuzzSliceGeometry.cpp io/SliceGeometry.cpp
 build fuzz-dicom-header tests/fuzz/FuzzDicomHeader.cpp io/DicomHeaders.cpp io/DicomProbe.cpp io/SliceGeometry.cpp io/LibraryLogs.cpp
 build fuzz-dicom-seg tests/fuzz/FuzzDicomSeg.cpp io/DicomSeg.cpp io/DicomProbe.cpp io/LibraryLogs.cpp
