@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/common/SettingsRanges.h"
+
 namespace cv::app {
 
 SliceView::SliceView(SliceOrientation orientation, QWidget* parent) : QWidget(parent), orientation_(orientation) {
@@ -37,8 +39,11 @@ void SliceView::setFocusPoint(Vec3 lps) {
 }
 
 void SliceView::setWindowLevel(double window, double level) {
-    window_ = std::max(1.0, window);
-    level_ = level;
+    // Within the ranges a session keeps (app/common/SettingsRanges.h), so a saved view reopens.
+    const SettingRange& w = settingRange(Setting::SliceWindow);
+    const SettingRange& l = settingRange(Setting::SliceLevel);
+    window_ = std::clamp(window, w.min, w.max);
+    level_ = std::clamp(level, l.min, l.max);
     rebuild();
 }
 

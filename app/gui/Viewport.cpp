@@ -10,6 +10,7 @@
 
 #include "app/common/Annotations.h"
 #include "app/common/LayerData.h"
+#include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
 #include "render/Camera.h"
 #include "segmentation/SmoothedIndicator.h"
@@ -458,8 +459,10 @@ void Viewport::mouseMoveEvent(QMouseEvent* e) {
             if (renderer_ && renderer_->hasVolume()) {
                 const render::CameraFrame cam = render::makeCamera(dragCamera_, renderer_->grid(), width(), height());
                 const double mmPerPixel = cam.mmPerPixelAt(cam.target, height());
-                s.camera.panRightMm = dragCamera_.panRightMm - d.x() * mmPerPixel;
-                s.camera.panUpMm = dragCamera_.panUpMm + d.y() * mmPerPixel;
+                // Within the range a session keeps (app/common/SettingsRanges.h).
+                const SettingRange& pan = settingRange(Setting::PanMm);
+                s.camera.panRightMm = std::clamp(dragCamera_.panRightMm - d.x() * mmPerPixel, pan.min, pan.max);
+                s.camera.panUpMm = std::clamp(dragCamera_.panUpMm + d.y() * mmPerPixel, pan.min, pan.max);
             }
         } else {
             s.camera.azimuthDeg -= d.x() * 0.4;
