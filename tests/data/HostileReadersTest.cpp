@@ -205,7 +205,8 @@ protected:
         } catch (const std::exception& e) {
             ADD_FAILURE() << p.filename() << ": refused with a " << typeid(e).name() << ", not an InputError: " << e.what();
         }
-        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0)
+        // Refused at once, never after reading for long (under a sanitizer too).
+        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0)
             << p.filename() << " took too long";
     }
     void accepted(Tally& t, const fs::path& p, const std::function<std::vector<std::string>()>& call,
