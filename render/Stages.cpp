@@ -5,6 +5,7 @@ namespace cv::render {
 unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
     // Geometry of the layers: where rays hit. Everything downstream depends on it.
     bool extraction = a.camera != b.camera || a.stepVoxels != b.stepVoxels ||
+                      a.smoothThickSlices != b.smoothThickSlices ||
                       a.emptySpaceSkipping != b.emptySpaceSkipping ||
                       a.layers.size() != b.layers.size() || a.cropLps != b.cropLps ||
                       a.clipPlanes != b.clipPlanes || a.clipAtHotspot != b.clipAtHotspot ||

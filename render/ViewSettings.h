@@ -102,6 +102,10 @@ struct ViewSettings {
     bool transparentBackground = false;
 
     double stepVoxels = 0.5;  // ray-march step, in voxels along the ray's dominant axis
+    // Normals of CT iso-surfaces from the CT's cubic B-spline approximation where its slices are
+    // thick or its voxels coarse (Grid::hasThickSlices): no terraces of the slices in the shading
+    // and the curvature. Fine CT keeps the central differences of the CT itself.
+    bool smoothThickSlices = true;
     bool emptySpaceSkipping = true;  // jump over bricks that cannot hold the next surface
 
     // Cropping: every layer is cut to the crop box and the clip planes (and, as always, to the

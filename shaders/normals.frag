@@ -5,6 +5,9 @@
 // Out: uNormalsOut layer i = (unit normal in LPS facing the eye, 1) on a hit, 0 on a miss, for
 //      surface layers; other layers are left as they are. On a cut face (lib/span.glsl) the
 //      normal is the cut's, facing the eye, and w = 2.
+// With CV_SMOOTH_CT (coarse CT: Grid::hasThickSlices), the CT's iso-surface hits are first moved
+// along their rays onto the CT's cubic B-spline approximation where it crosses within 1.5 voxels
+// (uPositionsOut), and their normals come from that approximation: no terraces of the slices.
 #version 450 core
 
 #include "lib/fields.glsl"
@@ -16,25 +19,68 @@
 in vec2 vUv;
 
 uniform sampler2DArray uPositions;
+layout(rgba32f, binding = 0) uniform image2DArray uPositionsOut;
 layout(rgba16f, binding = 1) uniform writeonly image2DArray uNormalsOut;
 
 ivec2 gPixel;
+vec3 gDir;
+RaySpan gSpan;
+
+vec4 cutNormal(vec3 V) { return vec4(dot(gSpan.entry, V) < 0.0 ? -gSpan.entry : gSpan.entry, 2.0); }
 
 void normalOf(int i) {
     if (kLayerKind[i] != kKindSurface) return;
+#if CV_SMOOTH_CT
+    if (kLayerField[i] == 0) return;  // smoothCtLayers
+#endif
     vec4 pos = texelFetch(uPositions, ivec3(gPixel, i), 0);
     vec4 n = vec4(0.0);
     if (isHit(pos)) {
         int f = kLayerField[i];
         vec3 V = normalize(uEye - pos.xyz);
-        RaySpan span = raySpan(uEye, rayDirection(vUv));  // the extraction's very ray
-        n = onCutFace(span, pos.w) ? vec4(dot(span.entry, V) < 0.0 ? -span.entry : span.entry, 2.0)
-                                   : vec4(surfaceNormal(f, lpsToFieldIndex(f, pos.xyz), V), 1.0);
+        n = onCutFace(gSpan, pos.w) ? cutNormal(V) : vec4(surfaceNormal(f, lpsToFieldIndex(f, pos.xyz), V, false), 1.0);
     }
     imageStore(uNormalsOut, ivec3(gPixel, i), n);
 }
 
+#if CV_SMOOTH_CT
+// The CT's layers in one loop, not through CV_EACH_LAYER: the B-spline code is compiled once
+// instead of once per layer (inlined per layer, a dozen layers took LLVM minutes to compile).
+void smoothCtLayers() {
+    vec3 o = lpsToFieldIndex(0, uEye), d = lpsDirToFieldIndex(0, gDir);
+    float h = 1.5 / max(max(abs(d.x), abs(d.y)), abs(d.z));  // 1.5 voxels along the ray, mm
+    for (int i = 0; i < kLayerCount; ++i) {
+        if (kLayerKind[i] != kKindSurface || kLayerField[i] != 0) continue;
+        vec4 pos = imageLoad(uPositionsOut, ivec3(gPixel, i));
+        vec4 n = vec4(0.0);
+        if (isHit(pos)) {
+            vec3 V = normalize(uEye - pos.xyz);
+            if (onCutFace(gSpan, pos.w)) {
+                n = cutNormal(V);
+            } else {
+                float iso = uLayerIso[i], lo = max(pos.w - h, gSpan.t0), hi = pos.w + h;
+                if (fieldBSplineAtIndex(0, o + lo * d) < iso && fieldBSplineAtIndex(0, o + hi * d) >= iso) {
+                    for (int k = 0; k < 6; ++k) {
+                        float m = 0.5 * (lo + hi);
+                        if (fieldBSplineAtIndex(0, o + m * d) >= iso) hi = m; else lo = m;
+                    }
+                    pos = vec4(uEye + hi * gDir, hi);
+                    imageStore(uPositionsOut, ivec3(gPixel, i), pos);
+                }
+                n = vec4(surfaceNormal(0, lpsToFieldIndex(0, pos.xyz), V, true), 1.0);
+            }
+        }
+        imageStore(uNormalsOut, ivec3(gPixel, i), n);
+    }
+}
+#endif
+
 void main() {
     gPixel = ivec2(gl_FragCoord.xy);
+    gDir = rayDirection(vUv);
+    gSpan = raySpan(uEye, gDir);  // the extraction's very ray
     CV_EACH_LAYER(normalOf)
+#if CV_SMOOTH_CT
+    smoothCtLayers();
+#endif
 }

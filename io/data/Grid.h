@@ -2,6 +2,7 @@
 // index (i, j, k) from 0 at voxel centres, exactly as ITK and DICOM define it.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -22,6 +23,12 @@ struct Grid {
     std::size_t linearIndex(int i, int j, int k) const {
         return (std::size_t(k) * std::size_t(dims[1]) + std::size_t(j)) * std::size_t(dims[0]) +
                std::size_t(i);
+    }
+    // Thick slices or coarse voxels, which show as terraces on an iso-surface: a spacing 1.5 times
+    // the finest or more (a 5 mm head of 0.5 mm pixels), or of 2 mm or more (a 3 mm abdomen).
+    bool hasThickSlices() const {
+        const double lo = std::min({spacing.x, spacing.y, spacing.z}), hi = std::max({spacing.x, spacing.y, spacing.z});
+        return hi >= 1.5 * lo || hi >= 2.0;
     }
     // Index (continuous, voxel units) -> LPS mm.
     Mat3 indexToLpsMatrix() const { return direction * Mat3::diagonal(spacing); }

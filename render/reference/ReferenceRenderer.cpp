@@ -1,6 +1,7 @@
 #include "render/reference/ReferenceRenderer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -46,11 +47,30 @@ struct Field {
         return r;
     }
     double at(Vec3 lps) const { return atIndex(index(lps)); }
-    Vec3 normal(Vec3 lps, Vec3 V) const {
+    // The cubic B-spline approximation over the 64 voxels about p (shaders/lib/fields.glsl).
+    double bsplineAtIndex(Vec3 p) const {
+        const int i0 = int(std::floor(p.x)), j0 = int(std::floor(p.y)), k0 = int(std::floor(p.z));
+        auto weights = [](double a) {
+            return std::array<double, 4>{(1 - a) * (1 - a) * (1 - a) / 6, (4 - 6 * a * a + 3 * a * a * a) / 6,
+                                         (1 + 3 * a + 3 * a * a - 3 * a * a * a) / 6, a * a * a / 6};
+        };
+        const auto wx = weights(p.x - i0), wy = weights(p.y - j0), wz = weights(p.z - k0);
+        double r = 0;
+        for (int c = 0; c < 4; ++c)
+            for (int b = 0; b < 4; ++b)
+                for (int a = 0; a < 4; ++a) r += wx[a] * wy[b] * wz[c] * texel(i0 - 1 + a, j0 - 1 + b, k0 - 1 + c);
+        return r;
+    }
+    Vec3 normal(Vec3 lps, Vec3 V, bool smooth = false) const {
         const Vec3 p = index(lps);
-        const Vec3 g{atIndex(p + Vec3{1, 0, 0}) - atIndex(p - Vec3{1, 0, 0}),
-                     atIndex(p + Vec3{0, 1, 0}) - atIndex(p - Vec3{0, 1, 0}),
-                     atIndex(p + Vec3{0, 0, 1}) - atIndex(p - Vec3{0, 0, 1})};
+        Vec3 g;
+        if (smooth) {  // the B-spline's gradient from a tetrahedron of four samples, as the pass
+            for (const Vec3 e : {Vec3{1, 1, 1}, Vec3{1, -1, -1}, Vec3{-1, 1, -1}, Vec3{-1, -1, 1}})
+                g = g + 0.5 * bsplineAtIndex(p + e) * e;
+        } else {
+            g = {atIndex(p + Vec3{1, 0, 0}) - atIndex(p - Vec3{1, 0, 0}), atIndex(p + Vec3{0, 1, 0}) - atIndex(p - Vec3{0, 1, 0}),
+                 atIndex(p + Vec3{0, 0, 1}) - atIndex(p - Vec3{0, 0, 1})};
+        }
         const Vec3 grad = transpose(toIndex) * (0.5 * g);
         if (length(grad) < 1e-9) return V;
         const Vec3 N = -normalize(grad);
@@ -158,6 +178,8 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     auto fieldFor = [&](std::size_t i) -> const Field& { return fieldOf[i] == 0 ? ct : fields[fieldOf[i] - 1]; };
     auto iso = [&](std::size_t i) { return s.layers[i].source == LayerSource::Segment ? 0.5 : s.layers[i].isoHu; };
 
+    const bool smoothCt = s.smoothThickSlices && scene.ct->grid.hasThickSlices();
+
     // Stage 1 per pixel.
     std::vector<Hit> hits(std::size_t(W) * H * L);
     auto hitAt = [&](int x, int y, std::size_t i) -> Hit& { return hits[(std::size_t(y) * W + x) * L + i]; };
@@ -260,7 +282,21 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 if (h.hit && (s.layers[i].source == LayerSource::Iso || s.layers[i].source == LayerSource::Segment)) {
                     const Vec3 V = normalize(cam.eye - h.p);
                     h.cut = spanStart > 0 && std::abs(h.t - spanStart) < 1e-3;
-                    h.n = h.cut ? (dot(entry, V) < 0 ? -entry : entry) : fieldFor(i).normal(h.p, V);
+                    const bool smooth = smoothCt && fieldOf[i] == 0 && !h.cut;
+                    if (smooth) {  // onto the B-spline approximation's crossing within 1.5 voxels
+                        const Vec3 o = ct.index(cam.eye), dd = ct.toIndex * dir;
+                        const double step = 1.5 / std::max({std::abs(dd.x), std::abs(dd.y), std::abs(dd.z)});
+                        double lo = std::max(h.t - step, spanStart), hi = h.t + step;
+                        if (ct.bsplineAtIndex(o + lo * dd) < iso(i) && ct.bsplineAtIndex(o + hi * dd) >= iso(i)) {
+                            for (int n = 0; n < 6; ++n) {
+                                const double m = 0.5 * (lo + hi);
+                                (ct.bsplineAtIndex(o + m * dd) >= iso(i) ? hi : lo) = m;
+                            }
+                            h.t = hi;
+                            h.p = cam.eye + hi * dir;
+                        }
+                    }
+                    h.n = h.cut ? (dot(entry, V) < 0 ? -entry : entry) : fieldFor(i).normal(h.p, V, smooth);
                 }
             }
         }

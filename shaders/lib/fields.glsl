@@ -35,10 +35,41 @@ vec3 fieldGradientLps(int f, vec3 idx) {
     return uFieldGradToLps[f] * (0.5 * g);
 }
 
+// The field's cubic B-spline approximation at index idx (C2 across voxels, where trilinear
+// interpolation has kinks at every slice): 64 voxels weighted, read as 8 trilinear fetches
+// placed by the weights (Sigg and Hadwiger, GPU Gems 2, chapter 20). C++ twin: the reference's
+// Field::bsplineAtIndex.
+float fieldBSplineAtIndex(int f, vec3 idx) {
+    vec3 i0 = floor(idx), a = idx - i0;
+    vec3 w0 = (1.0 - a) * (1.0 - a) * (1.0 - a) / 6.0;
+    vec3 w1 = (4.0 - 6.0 * a * a + 3.0 * a * a * a) / 6.0;
+    vec3 w3 = a * a * a / 6.0;
+    vec3 w2 = 1.0 - w0 - w1 - w3;
+    vec3 g0 = w0 + w1, g1 = w2 + w3;
+    vec3 h0 = i0 - 1.0 + w1 / g0, h1 = i0 + 1.0 + w3 / g1;
+    float r = 0.0;
+    for (int n = 0; n < 8; ++n) {
+        bvec3 upper = bvec3((n & 1) != 0, (n & 2) != 0, (n & 4) != 0);
+        vec3 g = mix(g0, g1, upper);
+        r += g.x * g.y * g.z * fieldAtIndex(f, mix(h0, h1, upper));
+    }
+    return r;
+}
+
+// The gradient (field units per mm, LPS) of that approximation from four samples at the corners
+// of a tetrahedron one voxel about idx (exact for a linear field): the smooth normals of coarse
+// CT, without the terraces of its slices.
+vec3 smoothFieldGradientLps(int f, vec3 idx) {
+    const vec3 a = vec3(1, 1, 1), b = vec3(1, -1, -1), c = vec3(-1, 1, -1), d = vec3(-1, -1, 1);
+    vec3 g = a * fieldBSplineAtIndex(f, idx + a) + b * fieldBSplineAtIndex(f, idx + b) +
+             c * fieldBSplineAtIndex(f, idx + c) + d * fieldBSplineAtIndex(f, idx + d);
+    return uFieldGradToLps[f] * (0.25 * g);
+}
+
 // Outward surface normal (the field rises inward), flipped to face the viewer (N.V >= 0).
-// V: unit vector from the surface to the eye, LPS.
-vec3 surfaceNormal(int f, vec3 idx, vec3 V) {
-    vec3 g = fieldGradientLps(f, idx);
+// V: unit vector from the surface to the eye, LPS. `smoothed`: from the B-spline approximation.
+vec3 surfaceNormal(int f, vec3 idx, vec3 V, bool smoothed) {
+    vec3 g = smoothed ? smoothFieldGradientLps(f, idx) : fieldGradientLps(f, idx);
     float len = length(g);
     if (len < 1e-9) return V;
     vec3 N = -g / len;

@@ -291,6 +291,42 @@ TEST_F(ReferenceTest, VolumeFocusUnderASkin) {
     EXPECT_GT(compareImages(open, opaque, 8).fractionOverTolerance, 0.02);
 }
 
+TEST_F(ReferenceTest, ThickSlicesOnTheBSplineSurface) {
+    // The phantom resampled to 3 mm slices: its iso-surfaces and normals come from the CT's
+    // B-spline approximation, in both renderers; without it the slices show as terraces.
+    Volume thick = phantom.volume;
+    thick.grid.dims[2] = 14;
+    thick.grid.spacing.z = 3.0;
+    thick.voxels.assign(thick.grid.voxelCount(), 0);
+    for (int k = 0; k < 14; ++k)
+        for (int j = 0; j < thick.grid.dims[1]; ++j)
+            for (int i = 0; i < thick.grid.dims[0]; ++i) {
+                const Vec3 p = thick.grid.indexToLps({double(i), double(j), double(k)});
+                const Vec3 src = phantom.volume.grid.lpsToIndex(p);
+                const int kk = std::clamp(int(std::lround(src.z)), 0, phantom.volume.grid.dims[2] - 1);
+                thick.voxels[thick.grid.linearIndex(i, j, k)] = phantom.volume.at(i, j, kk);
+            }
+    ASSERT_TRUE(thick.grid.hasThickSlices());
+    renderer->setVolume(thick);
+    render::ViewSettings s = base();
+    s.layers = {s.layers[0], s.layers[1]};
+    render::reference::Scene scene;
+    scene.ct = &thick;
+    std::vector<render::RgbaImage> frames;
+    for (const bool smooth : {true, false}) {
+        s.smoothThickSlices = smooth;
+        renderer->setSettings(s);
+        renderer->render(target->framebuffer());
+        const render::RgbaImage gl = target->read();
+        frames.push_back(gl);
+        const ImageDiff d = compareImages(gl, render::reference::renderFrame(scene, s, kW, kH), 2);
+        std::printf("thick slices, smoothing %s: %.3f%% of pixels beyond 2/255\n", smooth ? "on" : "off",
+                    d.fractionOverTolerance * 100);
+        EXPECT_LT(d.fractionOverTolerance, 0.02) << (smooth ? "smoothed" : "as sampled");
+    }
+    EXPECT_GT(compareImages(frames[0], frames[1], 2).fractionOverTolerance, 0.05) << "the smoothing must show";
+}
+
 TEST_F(ReferenceTest, CropBoxAndClipPlaneMakeCutFaces) {
     // The anterior third of the phantom cropped away, and an oblique plane through it: the rays
     // meet the cut first. Distance importance, so the cut's proximity rule shows in the frame.
