@@ -108,6 +108,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         o.width = s.width;
         o.height = s.height;
         o.radiusGiven = true;
+        o.distanceScaleGiven = true;
+        o.defaultLayers = false;
         if (s.view.hasFocusPoint) {
             o.hotspotLps = s.view.focusPoint;
             hotspotFromSession = true;
@@ -181,7 +183,45 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         } else if (a == "--context-weight") o.view.contextWeight = ranged(Setting::ContextWeight);
         else if (a == "--distance-scale") {
             o.view.distanceScaleMm = ranged(Setting::DistanceScaleMm);
+            o.distanceScaleGiven = true;
         } else if (a == "--border") o.view.border = ranged(Setting::Border);
+        else if (a == "--focus-depth") {
+            const std::string v = value();
+            if (v == "off") {
+                o.view.focusDepthMm.reset();
+            } else {
+                const double mm = parseNumber(a, v);
+                if (!(mm >= 0 && mm <= 1000)) throw UsageError("--focus-depth: mm from 0 to 1000, or off");
+                o.view.focusDepthMm = mm;
+            }
+        } else if (a == "--hotspot-shape") {
+            if (!render::parseHotspotShape(value(), o.view.hotspotShape))
+                throw UsageError("--hotspot-shape: expected sphere or lens");
+        } else if (a == "--max-proximity") {
+            o.view.maxProximityMm = number();
+            if (!(o.view.maxProximityMm >= 1 && o.view.maxProximityMm <= 1000))
+                throw UsageError("--max-proximity: mm from 1 to 1000");
+        }
+        else if (a == "--crop-lps") {
+            const auto v = parseNumbers(a, value(), 6);
+            if (!(v[0] < v[1] && v[2] < v[3] && v[4] < v[5]))
+                throw UsageError("--crop-lps: XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX in mm, each minimum below its maximum");
+            o.view.cropLps = render::CropBox{{v[0], v[2], v[4]}, {v[1], v[3], v[5]}};
+        } else if (a == "--clip-plane") {
+            const auto v = parseNumbers(a, value(), 6);
+            const Vec3 n{v[3], v[4], v[5]};
+            if (!(length(n) > 1e-9)) throw UsageError("--clip-plane: X,Y,Z,NX,NY,NZ with a normal that is not zero");
+            if (int(o.view.clipPlanes.size()) >= render::ViewSettings::kMaxClipPlanes)
+                throw UsageError("--clip-plane: at most " + std::to_string(render::ViewSettings::kMaxClipPlanes) + " planes");
+            o.view.clipPlanes.push_back({{v[0], v[1], v[2]}, normalize(n)});
+        } else if (a == "--clip-at-hotspot") o.view.clipAtHotspot = true;
+        else if (a == "--cut-window") {
+            const auto v = parseNumbers(a, value(), 2);
+            if (!(v[0] >= 1 && v[0] <= 100000 && v[1] >= -32768 && v[1] <= 32767))
+                throw UsageError("--cut-window: W,L in HU, the window from 1 to 100000");
+            o.view.cutWindow = v[0];
+            o.view.cutLevel = v[1];
+        }
         else if (a == "--view") {
             if (!render::parseView(value(), o.view.camera.view))
                 throw UsageError("--view: expected anterior, posterior, left, right, superior or inferior");
@@ -233,12 +273,19 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             else if (v == "importance") o.view.debugView = D::Importance;
             else throw UsageError("--debug-view: expected off, positions, normals, curvature or importance");
         } else if (a == "--debug-layer") o.view.debugLayer = int(ranged(Setting::DebugLayer));
-        else if (a == "--light-offset") {
+        else if (a == "--light") {
+            const auto v = parseNumbers(a, value(), 2);
+            if (!(std::abs(v[0]) <= 180 && std::abs(v[1]) <= 90))
+                throw UsageError("--light: AZ,EL in degrees, azimuth -180 to 180, elevation -90 to 90");
+            o.view.lightAzimuthDeg = v[0];
+            o.view.lightElevationDeg = v[1];
+        } else if (a == "--light-offset") {
             const auto v = parseNumbers(a, value(), 3);
             for (double c : v) checkOption(Setting::LightOffsetMm, c, a);
             o.view.lightOffsetMm = {v[0], v[1], v[2]};
         } else if (a == "--ambient") o.view.ambient = ranged(Setting::Ambient);
         else if (a == "--no-skip") o.view.emptySpaceSkipping = false;
+        else if (a == "--no-smooth") o.view.smoothThickSlices = false;
         else if (a == "--volume-budget") {
             const double mb = number();
             if (!(mb >= 1 && mb <= 1 << 20) || mb != std::floor(mb))
@@ -248,6 +295,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         else throw UsageError("unknown option \"" + a + "\" (see --help)");
     }
     if (o.frames < 0 || o.hotspotFrames < 0) throw UsageError("--frames and --hotspot-frames count from 0");
+    if (!layers.empty() || presetGiven) o.defaultLayers = false;
     if (!layers.empty()) {
         if (presetGiven) throw UsageError("--preset cannot be combined with --context/--focus");
         if (int(layers.size()) > render::ViewSettings::kMaxLayers)
@@ -293,11 +341,21 @@ Hotspot: --hotspot X,Y | --hotspot-lps X,Y,Z  --radius MM  --context-weight W
          context surface, or to the second SEGMENT; the hotspot goes on that context surface,
          or midway between the two segments; closest: {distance_mm, lps_a on the first
          segment, lps_b on the other} joins the JSON on stdout)
+         --focus-depth MM|off (with --hotspot X,Y: the focus point at most MM behind the first
+         context hit, default 10; off: the focus hit itself, the paper's rule)
+         --hotspot-shape sphere|lens (lens: a see-through tube along the view, any depth)
+         --max-proximity MM (how far distance importance looks for a focus, default 100)
+Cropping: --crop-lps XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX (mm)  --clip-plane X,Y,Z,NX,NY,NZ (keeps
+         (P - X) . N >= 0; repeatable)  --clip-at-hotspot (cut away what lies in front of the
+         focus point)  --cut-window W,L (HU; cut faces show the CT's grey values, default 400,40)
 View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL  --zoom F
          --size WxH  --step VOXELS  --no-skip (no empty-space skipping)
+         --no-smooth (thick-slice CT: normals from the slices as they are, terraces and all)
          --volume-budget MB (GPU memory for the volume, default 2048: a larger one is shown
          averaged over voxel blocks, with a notice; so is one beyond the GPU's 3D texture limit)
-         --light-offset X,Y,Z (mm from the eye; default 0: light at the camera)  --ambient KA
+         --light AZ,EL (degrees from the eye about the screen's up and right axes; default
+         -30,35: above left; 0,0: a headlight at the camera)  --light-offset X,Y,Z (mm, LPS)
+         --ambient KA
          --debug-view off|positions|normals|curvature|importance [--debug-layer I]
 Output:  --out FILE.png [--force] [--transparent] [--dicom-sc FILE.dcm]
          [--annotate] (orientation letters, scale bar at the hotspot's depth)

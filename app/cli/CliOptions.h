@@ -16,6 +16,8 @@ struct CliOptions {
     render::ViewSettings view = render::skinBonePreset();
     std::vector<bool> layerColorGiven;  // per layer: color= was given (else segments take theirs)
     bool radiusGiven = false;
+    bool distanceScaleGiven = false;  // else measured on the first frame (app/common/StudyDefaults.h)
+    bool defaultLayers = true;        // the skin-bone preset by default: its bone iso fits the study
 
     std::optional<std::array<int, 2>> hotspotPixel;  // origin top-left
     std::optional<Vec3> hotspotLps;

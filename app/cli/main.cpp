@@ -18,6 +18,7 @@
 #include "app/common/Proximity.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
+#include "app/common/StudyDefaults.h"
 #include "app/common/Export.h"
 #include "io/SurfaceExport.h"
 #include "segmentation/SignedDistance.h"
@@ -70,11 +71,11 @@ void placeHotspot(const app::CliOptions& o, render::Renderer& r, render::ViewSet
     const int x = o.hotspotPixel ? (*o.hotspotPixel)[0] : o.width / 2;
     const int y = o.hotspotPixel ? (*o.hotspotPixel)[1] : o.height / 2;
     r.setSettings(s);
-    if (const auto hit = r.focusHitAt(x, y)) {
+    if (const auto hit = r.hotspotAt(x, y)) {
         s.hasFocusPoint = true;
         s.focusPoint = *hit;
     } else if (o.hotspotPixel) {
-        std::cerr << "note: no focus surface under pixel (" << x << "," << y
+        std::cerr << "note: no surface under pixel (" << x << "," << y
                   << "); the context stays opaque\n";
     }
 }
@@ -103,7 +104,7 @@ json runTiming(const app::CliOptions& o, render::Renderer& r, const render::View
         const double a = 6.283185307179586 * m / std::max(o.hotspotFrames, 1);
         const int x = int(o.width * (0.5 + 0.25 * std::cos(a)));
         const int y = int(o.height * (0.5 + 0.25 * std::sin(a)));
-        points.push_back(r.focusHitAt(x, y).value_or(base.focusPoint));
+        points.push_back(r.hotspotAt(x, y).value_or(base.focusPoint));
     }
     std::vector<double> hotspot;
     for (const Vec3& p : points) {
@@ -148,6 +149,7 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
         std::string nearestName;
         for (std::size_t i = 0; i < p.layers.size(); ++i) {
             if (!p.layers[i].hit || s.layers[i].role != render::LayerRole::Context) continue;
+            if (p.layers[i].onCut) break;  // a cut face is no surface of the patient: no figure
             for (const auto& [name, f] : fields)
                 if (const auto d = f.at(p.layers[i].lps); d && (!nearest || *d < *nearest)) {
                     nearest = *d;
@@ -160,7 +162,8 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
             const render::Layer& l = s.layers[i];
             layers.push_back({{"role", render::toString(l.role)},
                               {"spec", l.spec()},
-                              {"hit_lps", p.layers[i].hit ? vec(p.layers[i].lps) : json(nullptr)}});
+                              {"hit_lps", p.layers[i].hit ? vec(p.layers[i].lps) : json(nullptr)},
+                              {"on_cut", p.layers[i].hit && p.layers[i].onCut}});
         }
         list.push_back({{"pixel", {px[0], px[1]}},
                         {"layers", layers},
@@ -240,12 +243,20 @@ int run(const std::vector<std::string>& args) {
             s.layers.erase(s.layers.begin() + long(i));
             if (i < colorGiven.size()) colorGiven.erase(colorGiven.begin() + long(i));
         }
+    if (o.defaultLayers)  // the preset's bone, at an iso-value this study has
+        for (render::Layer& l : s.layers)
+            if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso)
+                l.isoHu = app::defaultBoneIsoHu(study.volume);
     app::resolveSegmentLayers(s, study, colorGiven);
     render::Renderer renderer;
     renderer.setVolume(study.volume);
     renderer.setViewport(o.width, o.height);
     app::provideLayerData(renderer, s, study);
-    if (!o.radiusGiven) s.radiusMm = 0.15 * study.volume.grid.diagonalMm();
+    if (!o.radiusGiven) s.radiusMm = app::defaultRadiusMm(study.volume);
+    if (!o.distanceScaleGiven && s.importance != render::ImportanceMode::Curvature) {
+        renderer.setSettings(s);
+        s.distanceScaleMm = app::measuredDistanceScaleMm(renderer, s.distanceScaleMm);
+    }
     if (closest) {
         s.hasFocusPoint = true;
         s.focusPoint = closest->hotspotLps;

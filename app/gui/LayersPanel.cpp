@@ -1,5 +1,6 @@
 #include "app/gui/LayersPanel.h"
 
+#include <QCheckBox>
 #include <QColorDialog>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -169,6 +170,11 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     segments_ = new QListWidget(this);
     segments_->setObjectName("segmentList");
     layout->addWidget(segments_, 1);
+    keepBone_ = new QCheckBox("Keep the iso-surface focus with segments", this);
+    keepBone_->setObjectName("keepIsoFocus");
+    keepBone_->setToolTip("Unticked, a ticked segment replaces the bone iso-surface as the focus "
+                          "(they would overlap where the segment is a bone)");
+    layout->addWidget(keepBone_);
     connect(segments_, &QListWidget::itemChanged, this, [this](QListWidgetItem* item) {
         if (syncing_) return;
         const int value = item->data(Qt::UserRole).toInt();
@@ -179,6 +185,15 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
                               return l.source == render::LayerSource::Segment && l.segments == std::vector<int>{value};
                           }),
                           layers_.end());
+            // The last segment focus gone: the iso-surface focus it replaced comes back.
+            const bool segmentFocusLeft = std::any_of(layers_.begin(), layers_.end(), [](const render::Layer& l) {
+                return l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment;
+            });
+            if (!segmentFocusLeft)
+                for (render::Layer& l : layers_)
+                    if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso && hiddenBySegments_)
+                        l.visible = true;
+            if (!segmentFocusLeft) hiddenBySegments_ = false;
             commit();
         }
     });
@@ -216,6 +231,13 @@ void LayersPanel::addSegmentLayer(int value) {
     const Segment* s = study_->labels->find(value);
     if (!s) return;
     layers_.push_back(focusSegmentLayer(*s, render::SurfaceShader::Diffuse));
+    // A segment replaces the iso-surface focus (the 300 HU bone), unless the user keeps it.
+    if (!keepBone_->isChecked())
+        for (render::Layer& l : layers_)
+            if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso && l.visible) {
+                l.visible = false;
+                hiddenBySegments_ = true;
+            }
     commit();
 }
 

@@ -10,6 +10,7 @@
 
 class QComboBox;
 class QDoubleSpinBox;
+class QCheckBox;
 class QListWidget;
 class QPushButton;
 
@@ -55,6 +56,8 @@ private:
     QComboBox* transfer_ = nullptr;
     QPushButton* color_ = nullptr;
     QListWidget* segments_ = nullptr;
+    QCheckBox* keepBone_ = nullptr;
+    bool hiddenBySegments_ = false;  // the iso focus was hidden when a segment was ticked
 };
 
 }  // namespace cv::app

@@ -24,6 +24,7 @@
 
 #include <cmath>
 
+#include "app/common/StudyDefaults.h"
 #include "app/common/ClosestApproach.h"
 #include "app/common/Export.h"
 #include "app/common/OutputPolicy.h"
@@ -319,6 +320,52 @@ void MainWindow::buildControls() {
     connect(distanceScale_, &QSlider::valueChanged, this, [this](int v) {
         if (!syncing_) updateSettings([v](render::ViewSettings& s) { s.distanceScaleMm = v; });
     });
+    shape_ = new QComboBox(panel);
+    shape_->setObjectName("hotspotShape");
+    shape_->addItems({"Sphere", "Lens (see-through tube)"});
+    form->addRow("Shape", shape_);
+    connect(shape_, &QComboBox::currentIndexChanged, this, [this](int i) {
+        if (!syncing_) updateSettings([i](render::ViewSettings& s) { s.hotspotShape = render::HotspotShape(i); });
+    });
+
+    // Where the hotspot goes under the cursor: at most this deep behind the skin, or (the
+    // paper's rule) on the first focus surface however deep.
+    focusDepth_ = new QSlider(Qt::Horizontal, panel);
+    focusDepth_->setObjectName("focusDepthSlider");
+    focusDepth_->setRange(0, 100);  // mm
+    focusDepthOff_ = new QCheckBox("Paper's rule", panel);
+    focusDepthOff_->setObjectName("focusDepthOff");
+    focusDepthOff_->setToolTip("The hotspot on the first focus surface under the cursor, however deep");
+    focusDepthLabel_ = new QLabel(panel);
+    auto* depthRow = new QHBoxLayout;
+    depthRow->addWidget(focusDepth_);
+    depthRow->addWidget(focusDepthLabel_);
+    depthRow->addWidget(focusDepthOff_);
+    form->addRow("Focus depth", depthRow);
+    auto applyDepth = [this] {
+        if (syncing_) return;
+        const bool off = focusDepthOff_->isChecked();
+        const double mm = focusDepth_->value();
+        updateSettings([off, mm](render::ViewSettings& s) {
+            s.focusDepthMm = off ? std::nullopt : std::optional<double>(mm);
+        });
+    };
+    connect(focusDepth_, &QSlider::valueChanged, this, applyDepth);
+    connect(focusDepthOff_, &QCheckBox::toggled, this, applyDepth);
+
+    maxProximity_ = new QSlider(Qt::Horizontal, panel);
+    maxProximity_->setObjectName("maxProximitySlider");
+    maxProximity_->setRange(10, 300);  // mm
+    maxProximityLabel_ = new QLabel(panel);
+    auto* reachRow = new QHBoxLayout;
+    reachRow->addWidget(maxProximity_);
+    reachRow->addWidget(maxProximityLabel_);
+    form->addRow("Proximity reach", reachRow);
+    maxProximity_->setToolTip("How far distance importance looks for a focus surface");
+    connect(maxProximity_, &QSlider::valueChanged, this, [this](int v) {
+        if (!syncing_) updateSettings([v](render::ViewSettings& s) { s.maxProximityMm = v; });
+    });
+
     border_ = new QSlider(Qt::Horizontal, panel);
     border_->setObjectName("borderSlider");
     border_->setRange(0, 100);  // border strength x 100
@@ -367,6 +414,13 @@ void MainWindow::syncControls(const render::ViewSettings& s) {
     distanceScale_->setValue(int(std::lround(s.distanceScaleMm)));
     distanceScaleLabel_->setText(QString("%1 mm").arg(s.distanceScaleMm, 0, 'f', 0));
     border_->setValue(int(std::lround(s.border * 100)));
+    shape_->setCurrentIndex(int(s.hotspotShape));
+    focusDepthOff_->setChecked(!s.focusDepthMm);
+    focusDepth_->setEnabled(bool(s.focusDepthMm));
+    if (s.focusDepthMm) focusDepth_->setValue(int(std::lround(*s.focusDepthMm)));
+    focusDepthLabel_->setText(s.focusDepthMm ? QString("%1 mm").arg(*s.focusDepthMm, 0, 'f', 0) : QString("off"));
+    maxProximity_->setValue(int(std::lround(s.maxProximityMm)));
+    maxProximityLabel_->setText(QString("%1 mm").arg(s.maxProximityMm, 0, 'f', 0));
     syncing_ = false;
     // The slices follow the 3D focus point.
     if (s.hasFocusPoint && (!slicesAt_ || !(*slicesAt_ == s.focusPoint))) {
@@ -537,12 +591,17 @@ void MainWindow::onLoadFinished() {
     study_ = loaded;
     current_ = pending_;
     render::ViewSettings s = render::skinBonePreset();
-    s.radiusMm = std::round(0.15 * study_->volume.grid.diagonalMm());
+    s.radiusMm = defaultRadiusMm(study_->volume);
+    for (render::Layer& l : s.layers)
+        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso)
+            l.isoHu = defaultBoneIsoHu(study_->volume);
+    const bool fresh = !pendingView_;
     if (pendingView_) s = *std::exchange(pendingView_, std::nullopt);
     viewport_->setStudy(study_);
     slicesAt_.reset();
     for (SliceView* v : slices_) v->setStudy(study_);
     viewport_->setSettings(s);
+    if (fresh) viewport_->measureDistanceScaleOnNextFrame();
     layers_->setStudy(study_.get());
     layers_->setLayers(s.layers);
     const StudyInfo& info = study_->volume.study;

@@ -14,6 +14,7 @@
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
+class QCheckBox;
 class QComboBox;
 class QLabel;
 class QProgressBar;
@@ -125,6 +126,12 @@ private:
     QSlider* distanceScale_ = nullptr;
     QLabel* distanceScaleLabel_ = nullptr;
     QSlider* border_ = nullptr;
+    QComboBox* shape_ = nullptr;
+    QSlider* focusDepth_ = nullptr;
+    QCheckBox* focusDepthOff_ = nullptr;
+    QLabel* focusDepthLabel_ = nullptr;
+    QSlider* maxProximity_ = nullptr;
+    QLabel* maxProximityLabel_ = nullptr;
     QLabel* cursorLabel_ = nullptr;
     QLabel* proximityLabel_ = nullptr;
     std::vector<SliceView*> slices_;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/common/StudyDefaults.h"
 #include "app/common/Annotations.h"
 #include "app/common/LayerData.h"
 #include "app/common/SettingsRanges.h"
@@ -218,6 +219,17 @@ void Viewport::paintGL() {
         renderer_->render(defaultFramebufferObject(), w, h);
         lastRenderSize_ = QSize(renderer_->width(), renderer_->height());
         renderedVolume_ = renderer_->hasVolume();
+        if (renderedVolume_ && measureDistanceScale_ && !moving_) {
+            // The distance scale of a newly opened study, from its first full frame; the next
+            // frame shows it (only the shading and compositing run again).
+            measureDistanceScale_ = false;
+            const double mm = measuredDistanceScaleMm(*renderer_, settings_.distanceScaleMm);
+            if (mm != settings_.distanceScaleMm) {
+                render::ViewSettings s = settings_;
+                s.distanceScaleMm = mm;
+                QTimer::singleShot(0, this, [this, s] { setSettings(s); });
+            }
+        }
         if (renderedVolume_) drawOverlay();
         emit frameRendered();
     } catch (const std::exception& e) {
@@ -278,6 +290,14 @@ void Viewport::drawOverlay() {
     painter.drawText(r, Qt::AlignRight | Qt::AlignVCenter, QString::fromStdString(letters[1]));
     painter.drawText(r, Qt::AlignHCenter | Qt::AlignTop, QString::fromStdString(letters[2]));
     painter.drawText(r, Qt::AlignHCenter | Qt::AlignBottom, QString::fromStdString(letters[3]));
+    // Bottom left: whether the hotspot follows the cursor or stays where it was pinned.
+    if (settings_.hasFocusPoint) {
+        const QString state = pinned_ ? "Hotspot pinned (click or Space to follow)" : "Hotspot follows the cursor";
+        painter.setPen(Qt::black);
+        painter.drawText(r.translated(1, 1), Qt::AlignLeft | Qt::AlignBottom, state);
+        painter.setPen(pinned_ ? QColor(255, 160, 60) : QColor(160, 220, 255));
+        painter.drawText(r, Qt::AlignLeft | Qt::AlignBottom, state);
+    }
     // Beside the cursor: how close the focus is (the same figures as the status bar).
     if (!cursorNote_.isEmpty() && rect().contains(cursorAt_)) {
         const QPoint at = cursorAt_ + QPoint(16, 20);
@@ -355,7 +375,7 @@ bool Viewport::moveHotspotTo(QPoint widgetPos) {
     const QPoint px = toPixels(widgetPos);
     std::optional<Vec3> hit;
     try {
-        if (applySettings()) hit = renderer_->focusHitAt(px.x(), px.y());
+        if (applySettings()) hit = renderer_->hotspotAt(px.x(), px.y());
     } catch (const std::exception& e) {
         graphicsError_ = QString::fromStdString(e.what());
     }
@@ -442,6 +462,7 @@ void Viewport::mouseReleaseEvent(QMouseEvent* e) {
         } else {
             if (!pinned_) moveHotspotTo(e->position().toPoint());
             pinned_ = !pinned_;
+            update();
         }
     }
     pressAt_.reset();

@@ -52,7 +52,12 @@ public:
     render::RgbaImage renderImage(int width, int height, bool transparent);
     // Click to pin the hotspot where it is; click again to let it follow the mouse.
     bool hotspotPinned() const { return pinned_; }
-    void setHotspotPinned(bool pinned) { pinned_ = pinned; }
+    void setHotspotPinned(bool pinned) {
+        pinned_ = pinned;
+        update();  // the overlay says which
+    }
+    // Measures the distance scale on the next full frame (app/common/StudyDefaults.h) and takes it.
+    void measureDistanceScaleOnNextFrame() { measureDistanceScale_ = true; }
     // How many passes of each kind have run (for tests and the status bar).
     render::PassCounts passCounts() const;
     bool hasRenderedVolume() const { return renderedVolume_; }
@@ -129,6 +134,7 @@ private:
     seg::VolumeLimits volumeLimits_{0, defaultVolumeBudgetBytes()};
     bool moving_ = false;
     bool pinned_ = false;
+    bool measureDistanceScale_ = false;
     std::optional<QPoint> pressAt_;
     QTimer settle_;
     QSize lastRenderSize_;
