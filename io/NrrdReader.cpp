@@ -372,6 +372,7 @@ NrrdLabelLayers readNrrdLabelLayers(const std::string& path, std::size_t budgetB
     out.layers.assign(layers, std::vector<uint16_t>(count, 0));
     LabelCheck check;
     decodeVoxels(data, path, [&](const double* values, std::size_t n, std::size_t first) {
+        if (first + n > count * layers) throw InputError(path + ": more values than voxels (internal error)");
         for (std::size_t k = 0; k < n; ++k) {
             const std::size_t at = first + k;
             out.layers[at % layers][at / layers] = check.take(values[k], at);

@@ -356,6 +356,9 @@ Volume readVolumeFile(const std::string& path, const Progress& progress, std::si
     quietLibraries();
     checkInputFile(path, "");
     if (std::optional<ImageSource> source = imageSource(path, sizeof(int16_t), budgetBytes)) {
+        if (source->data.layers != 1)
+            throw InputError(path + ": holds " + std::to_string(source->data.layers) +
+                             " volumes (layers of a segmentation); open one volume at a time");
         validateGrid(source->grid, path);
         Volume v;
         v.grid = source->grid;
@@ -416,11 +419,13 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
     std::map<std::string, std::string> keyValues;
     std::array<std::size_t, 3> dims{};
     if (std::optional<ImageSource> source = imageSource(path, sizeof(uint16_t), budgetBytes)) {
+        if (source->data.layers != 1) throw InputError(path + ": a label map of several layers that is not a NRRD");
         validateGrid(source->grid, path);
         m.grid = source->grid;
         m.warnings = source->notices;
         m.labels.resize(m.grid.voxelCount());
         decodeVoxels(source->data, path, [&](const double* values, std::size_t n, std::size_t first) {
+            if (first + n > m.labels.size()) throw InputError(path + ": more values than voxels (internal error)");
             for (std::size_t k = 0; k < n; ++k) m.labels[first + k] = check.take(values[k], first + k);
         }, progress);
         dims = source->data.dims;

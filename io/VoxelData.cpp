@@ -380,6 +380,7 @@ std::string decompressedHead(const std::string& path, std::size_t n) {
 }
 
 void Int16Converter::operator()(const double* values, std::size_t n, std::size_t first) {
+    if (first + n > out_.size()) throw InputError("more voxel values than the grid holds (internal error)");
     for (std::size_t k = 0; k < n; ++k) {
         const double v = values[k];
         if (!std::isfinite(v)) {

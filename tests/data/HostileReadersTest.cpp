@@ -738,6 +738,9 @@ TEST_F(Hostile, LabelValuesAndNames) {
                  EXPECT_EQ(m.labels[7], 40000) << "int32 labels are not truncated";
                  return m.warnings;
              });
+    refused(t, file("layers-as-volume.seg.nrrd", "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 3 2 2 2\n"
+                                                 "kinds: list domain domain domain\nencoding: raw\n\n" + std::string(24, '\1')),
+            volume(dir / "layers-as-volume.seg.nrrd"), {"holds 3 volumes"});
     refused(t, file("layer.seg.nrrd", "NRRD0004\ntype: short\ndimension: 4\nsizes: 2 2 2 1\nkinds: list domain domain domain\n"
                                       "encoding: raw\nendian: little\n\n" + bytesOf(std::vector<int16_t>{0, 1, 0, 0, 0, 0, -3, 0})),
             labels(dir / "layer.seg.nrrd"), {"holds -3", "layer 0"});
