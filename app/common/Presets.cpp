@@ -10,6 +10,7 @@
 #include "app/common/LayerData.h"
 #include "app/common/Session.h"
 #include "io/data/AtomicFile.h"
+#include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
 #include "render/Embedded.h"
 
@@ -29,9 +30,8 @@ json loadPresetJson(const std::string& idOrPath) {
     if (const embedded::File* f = embedded::resources().find("presets/" + idOrPath + ".json")) {
         text = std::string(f->text());
     } else {
-        std::ifstream in(idOrPath);
-        if (!in) throw InputError(idOrPath + ": no such preset or preset file");
-        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        // Not a built-in name: a file of one's own, read as every input is (regular files only).
+        text = readWholeFile(idOrPath, "the preset file", kMaxTextFileBytes);
     }
     try {
         return json::parse(text);

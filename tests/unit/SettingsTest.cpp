@@ -419,6 +419,9 @@ TEST(Session, AFifoOrADeviceIsRefusedAtOnce) {
     EXPECT_NE(messageOf([] { app::readSession("/dev/zero"); }).find("/dev/zero (the session file): is a device"),
               std::string::npos);
     EXPECT_NE(messageOf([&] { app::readSession(d.string()); }).find("is a folder"), std::string::npos);
+    // A preset file likewise (Load Preset...).
+    const std::string p = messageOf([&] { app::applyPreset((d / "s.json").string(), app::Study{}, render::skinBonePreset()); });
+    EXPECT_NE(p.find("s.json (the preset file): is a named pipe (FIFO)"), std::string::npos) << p;
     fs::remove_all(d);
 }
 
