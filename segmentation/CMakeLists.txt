@@ -1,2 +1,2 @@
-add_library(cv_seg STATIC LabelOps.cpp SmoothedIndicator.cpp VolumeFit.cpp SignedDistance.cpp)
+add_library(cv_seg STATIC LabelOps.cpp SmoothedIndicator.cpp VolumeFit.cpp SignedDistance.cpp BodyMask.cpp)
 target_link_libraries(cv_seg PUBLIC cv_data PRIVATE cv_warnings)

@@ -15,7 +15,7 @@ target_compile_definitions(cv_test_support PUBLIC
 # unit: pure logic, no GL, no data sets.
 add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/LabelOpsTest.cpp unit/FilesTest.cpp
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
-               unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp)
+               unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp)
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -26,7 +26,7 @@ target_link_libraries(cv_gl_tests PRIVATE cv_render cv_seg cv_test_support cv_wa
 gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
 
 # data: readers and image baselines on ../shared/data.
-add_executable(cv_data_tests data/ReadersTest.cpp data/HostileReadersTest.cpp data/ImageTest.cpp data/SyntaxTest.cpp)
+add_executable(cv_data_tests data/ReadersTest.cpp data/HostileReadersTest.cpp data/ImageTest.cpp data/SyntaxTest.cpp data/BodyMaskDataTest.cpp)
 target_link_libraries(cv_data_tests PRIVATE cv_appcommon cv_render cv_test_support cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_data_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 

@@ -148,6 +148,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         }
         else if (a == "--labels") o.study.labelsFile = value();
         else if (a == "--label-names") o.study.labelNames = value();
+        else if (a == "--remove-table") o.study.removeTable = true;
         else if (a == "--sample") {
             newInput();
             o.study.sample = value();
@@ -331,6 +332,7 @@ const char* usageText() {
 
 Input:   --dicom DIR [--series UID|N] | --volume FILE | --sample head|abdomen
          [--labels FILE] [--label-names FILE]        (default: the bundled sample "head")
+         [--remove-table] (what is not connected to the body, e.g. the CT table, becomes air)
 Layers:  --context SPEC --focus SPEC, front to back; SPEC: iso:HU | segment:NAME|LABEL[+...] |
          volume[,tf=ct-soft-tissue|ct-bone|ct-angio|FILE.json] | mesh:FILE.stl|obj|ply
          [,shader=skin|bone|diffuse|gooch][,color=#rrggbb]

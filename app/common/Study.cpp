@@ -59,6 +59,13 @@ std::size_t defaultVolumeBudgetBytes() {
     return std::size_t(2) << 30;
 }
 
+seg::BodyRemoval removeTable(Study& study) {
+    seg::BodyRemoval removal = seg::removeOutsideBody(study.volume);
+    study.notices.push_back(removal.notice);
+    study.tableRemoval = removal;
+    return removal;
+}
+
 Study loadStudy(const StudyRequest& request, const io::Progress& progress, const seg::VolumeLimits& limits) {
     const StudyRequest r = resolveSample(request);
     if (!r.dicomFolder.empty() && !r.volumeFile.empty())
@@ -88,6 +95,7 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress, const
         s.volume = io::readVolumeFile(r.volumeFile, part(0, split), limits.budgetBytes);
     }
     for (const std::string& w : s.volume.warnings) s.notices.push_back(w);
+    if (r.removeTable) removeTable(s);
     if (const seg::VolumeFit fit = seg::planVolumeFit(s.volume.grid, limits); fit.reduced()) {
         s.notices.push_back(seg::fitNotice(s.volume.grid, fit, limits));
         s.volume = seg::downsample(s.volume, fit.factors);

@@ -9,6 +9,7 @@
 #include "io/VolumeReaders.h"
 #include "io/data/LabelMap.h"
 #include "io/data/Volume.h"
+#include "segmentation/BodyMask.h"
 #include "segmentation/VolumeFit.h"
 
 namespace cv::app {
@@ -20,6 +21,7 @@ struct StudyRequest {
     std::string labelsFile;    // --labels
     std::string labelNames;    // --label-names
     std::string sample;        // --sample head|abdomen; used when nothing else is given
+    bool removeTable = false;  // --remove-table: what is not connected to the body goes (removeTable())
 
     bool operator==(const StudyRequest&) const = default;
 };
@@ -33,6 +35,7 @@ struct Study {
     // The DICOM folder read, which nothing may be written into; the files read are protected
     // one by one (app/common/OutputPolicy.h: runInputs), a volume file's folder is not.
     std::vector<std::string> inputFolders;
+    std::optional<seg::BodyRemoval> tableRemoval;  // what removeTable() took, when it ran
 };
 
 // The folder of the bundled samples: $CLEARVIEW_SAMPLES, else next to the executable
@@ -46,10 +49,19 @@ StudyRequest resolveSample(const StudyRequest& request);
 // $CLEARVIEW_VOLUME_BUDGET_MB.
 std::size_t defaultVolumeBudgetBytes();
 
+// Removes from the study's volume, in memory, what is not connected to the patient's body (the CT
+// table, a head holder, cables, blankets; seg::findBody states the rule): those voxels become air,
+// so every view of the study (the rendering and the slices) shows the body alone. The input files
+// are never touched. Records the result in tableRemoval and its notice ("removed 3.2 % of the
+// voxels at or above -500 HU ...") in notices, and returns it. Running it twice removes nothing
+// more.
+seg::BodyRemoval removeTable(Study& study);
+
 // Loads everything or throws (InputError, Cancelled): never a half-loaded study. A volume beyond
 // `limits` (the GPU's, when it is to be rendered) is reduced with a notice, before its texture is
 // allocated; label maps are then resampled onto the reduced grid, while labelsAsStored keeps them
-// at full resolution.
+// at full resolution. With request.removeTable, removeTable() runs on the volume as read (before
+// any reduction).
 Study loadStudy(const StudyRequest& request, const io::Progress& progress = {}, const seg::VolumeLimits& limits = {});
 
 }  // namespace cv::app
