@@ -268,6 +268,7 @@ int run(const std::vector<std::string>& args) {
     render::OffscreenTarget target(o.width, o.height);
     json report;
     if (o.timing) report = runTiming(o, renderer, s, target.framebuffer());
+    if (o.timing && study.tableRemoval) report["remove_table_ms"] = study.tableRemoval->seconds * 1000;
     if (closest) report["closest"] = closestJson(*closest);
     renderer.render(target.framebuffer());
     if (!o.measures.empty()) {

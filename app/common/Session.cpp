@@ -175,7 +175,8 @@ ojson sessionToJson(const Session& s) {
               {"volume", s.study.volumeFile},
               {"labels", s.study.labelsFile},
               {"label_names", s.study.labelNames},
-              {"sample", s.study.sample}}},
+              {"sample", s.study.sample},
+              {"remove_table", s.study.removeTable}}},
             {"size", {s.width, s.height}},
             {"layers", layers},
             {"camera",
@@ -223,13 +224,15 @@ Session sessionFromJson(const json& j, const std::string& what, const std::vecto
             throw InputError(what + ": session version " + std::to_string(version) + " (this program reads version " +
                              std::to_string(Session::kVersion) + ")");
         if (const json* in = section(j, "input", what)) {
-            onlyKeys(*in, {"dicom", "series", "volume", "labels", "label_names", "sample"}, what, "input.");
+            onlyKeys(*in, {"dicom", "series", "volume", "labels", "label_names", "sample", "remove_table"}, what,
+                     "input.");
             s.study.dicomFolder = text(*in, "dicom", "", what, "input.dicom");
             s.study.series = text(*in, "series", "", what, "input.series");
             s.study.volumeFile = text(*in, "volume", "", what, "input.volume");
             s.study.labelsFile = text(*in, "labels", "", what, "input.labels");
             s.study.labelNames = text(*in, "label_names", "", what, "input.label_names");
             s.study.sample = text(*in, "sample", "", what, "input.sample");
+            s.study.removeTable = flag(*in, "remove_table", false, what, "input.remove_table");
         }
         if (j.contains("size")) {
             const json& sz = j.at("size");

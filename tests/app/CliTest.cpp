@@ -439,5 +439,52 @@ TEST(Cli, LargerThanAnyScreenAndTransparent) {
     EXPECT_EQ(img.at(3000, 100)[3], 255);
 }
 
+TEST(Cli, RemoveTableShowsTheBackAndIsKeptInTheSession) {
+    // The 3 mm abdomen from behind: the table's rails hide its flanks. With --remove-table the
+    // notice says how much went, the pixels change where the rails were (the outer thirds) and
+    // hardly in the middle, where the back was visible all along; a session keeps the setting.
+    const std::string ct = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
+    const fs::path plain = scratch("table-kept.png"), removed = scratch("table-removed.png"),
+                   restored = scratch("table-restored.png"), session = scratch("table.json");
+    const std::vector<std::string> view = {"--volume", ct, "--context", "iso:-500", "--view", "posterior", "--size",
+                                           "200x150"};
+    auto with = [&](std::vector<std::string> extra) {
+        std::vector<std::string> args = view;
+        args.insert(args.end(), extra.begin(), extra.end());
+        return args;
+    };
+    const Result a = runCli(with({"--out", plain.string()}));
+    ASSERT_EQ(a.status, 0) << a.err;
+    EXPECT_EQ(a.err.find("table removal"), std::string::npos);
+    const Result b = runCli(with({"--remove-table", "--out", removed.string(), "--save-session", session.string()}));
+    ASSERT_EQ(b.status, 0) << b.err;
+    EXPECT_NE(b.err.find("notice: table removal: removed 0.8 % of the voxels at or above -500 HU (7331 of 884964)"),
+              std::string::npos)
+        << b.err;
+    const render::RgbaImage x = render::readPng(plain.string()), y = render::readPng(removed.string());
+    int outer = 0, middle = 0;
+    for (int py = 0; py < x.height; ++py)
+        for (int px = 0; px < x.width; ++px) {
+            int d = 0;
+            for (int k = 0; k < 3; ++k) d += std::abs(x.at(px, py)[k] - y.at(px, py)[k]);
+            if (d <= 30) continue;
+            if (px < 60 || px >= 140) ++outer;
+            else ++middle;
+        }
+    EXPECT_GT(outer, 1500) << "the rails are gone";
+    EXPECT_LT(middle, 120) << "the back was visible between the rails (under 1 % of the middle third changes)";
+
+    const json j = json::parse(std::ifstream(session));
+    EXPECT_EQ(j["input"]["remove_table"], true);
+    const Result c = runCli({"--session", session.string(), "--out", restored.string()});
+    ASSERT_EQ(c.status, 0) << c.err;
+    EXPECT_NE(c.err.find("notice: table removal"), std::string::npos) << c.err;
+    EXPECT_EQ(render::readPng(restored.string()).pixels, y.pixels);
+    // The input file is untouched: without the option the table is back.
+    const Result d = runCli(with({"--out", restored.string(), "--force"}));
+    ASSERT_EQ(d.status, 0) << d.err;
+    EXPECT_EQ(render::readPng(restored.string()).pixels, x.pixels);
+}
+
 }  // namespace
 }  // namespace cv
