@@ -191,25 +191,23 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             if (v == "off") {
                 o.view.focusDepthMm.reset();
             } else {
-                const double mm = parseNumber(a, v);
-                if (!(mm >= 0 && mm <= 1000)) throw UsageError("--focus-depth: mm from 0 to 1000, or off");
-                o.view.focusDepthMm = mm;
+                o.view.focusDepthMm = checkOption(Setting::FocusDepthMm, parseNumber(a, v), a);
             }
         } else if (a == "--hotspot-shape") {
             if (!render::parseHotspotShape(value(), o.view.hotspotShape))
                 throw UsageError("--hotspot-shape: expected sphere or lens");
         } else if (a == "--max-proximity") {
-            o.view.maxProximityMm = number();
-            if (!(o.view.maxProximityMm >= 1 && o.view.maxProximityMm <= 1000))
-                throw UsageError("--max-proximity: mm from 1 to 1000");
+            o.view.maxProximityMm = ranged(Setting::MaxProximityMm);
         }
         else if (a == "--crop-lps") {
             const auto v = parseNumbers(a, value(), 6);
+            for (double c : v) checkOption(Setting::CropLpsMm, c, a);
             if (!(v[0] < v[1] && v[2] < v[3] && v[4] < v[5]))
                 throw UsageError("--crop-lps: XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX in mm, each minimum below its maximum");
             o.view.cropLps = render::CropBox{{v[0], v[2], v[4]}, {v[1], v[3], v[5]}};
         } else if (a == "--clip-plane") {
             const auto v = parseNumbers(a, value(), 6);
+            for (double c : v) checkOption(Setting::HotspotLpsMm, c, a);
             const Vec3 n{v[3], v[4], v[5]};
             if (!(length(n) > 1e-9)) throw UsageError("--clip-plane: X,Y,Z,NX,NY,NZ with a normal that is not zero");
             if (int(o.view.clipPlanes.size()) >= render::ViewSettings::kMaxClipPlanes)
@@ -218,10 +216,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         } else if (a == "--clip-at-hotspot") o.view.clipAtHotspot = true;
         else if (a == "--cut-window") {
             const auto v = parseNumbers(a, value(), 2);
-            if (!(v[0] >= 1 && v[0] <= 100000 && v[1] >= -32768 && v[1] <= 32767))
-                throw UsageError("--cut-window: W,L in HU, the window from 1 to 100000");
-            o.view.cutWindow = v[0];
-            o.view.cutLevel = v[1];
+            o.view.cutWindow = checkOption(Setting::CutWindow, v[0], a);
+            o.view.cutLevel = checkOption(Setting::CutLevel, v[1], a);
         }
         else if (a == "--view") {
             if (!render::parseView(value(), o.view.camera.view))
@@ -276,10 +272,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         } else if (a == "--debug-layer") o.view.debugLayer = int(ranged(Setting::DebugLayer));
         else if (a == "--light") {
             const auto v = parseNumbers(a, value(), 2);
-            if (!(std::abs(v[0]) <= 180 && std::abs(v[1]) <= 90))
-                throw UsageError("--light: AZ,EL in degrees, azimuth -180 to 180, elevation -90 to 90");
-            o.view.lightAzimuthDeg = v[0];
-            o.view.lightElevationDeg = v[1];
+            o.view.lightAzimuthDeg = checkOption(Setting::LightAzimuthDeg, v[0], a);
+            o.view.lightElevationDeg = checkOption(Setting::LightElevationDeg, v[1], a);
         } else if (a == "--light-offset") {
             const auto v = parseNumbers(a, value(), 3);
             for (double c : v) checkOption(Setting::LightOffsetMm, c, a);

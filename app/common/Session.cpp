@@ -151,6 +151,51 @@ bool parseDebug(const std::string& s, render::DebugView& d) {
     return false;
 }
 
+ojson clipPlanesJson(const std::vector<render::ClipPlane>& planes) {
+    ojson list = ojson::array();
+    for (const render::ClipPlane& p : planes) list.push_back({{"point", vec(p.point)}, {"normal", vec(p.normal)}});
+    return list;
+}
+
+// crop_lps [xmin, xmax, ymin, ymax, zmin, zmax] or null, clip_planes [{point, normal}],
+// clip_at_hotspot, cut_window [window, level].
+void readCuts(const json& j, render::ViewSettings& v, const std::string& what) {
+    if (j.contains("crop_lps") && !j.at("crop_lps").is_null()) {
+        const json& c = j.at("crop_lps");
+        if (!c.is_array() || c.size() != 6)
+            throw InputError(what + ": \"crop_lps\" must be [xmin, xmax, ymin, ymax, zmin, zmax] in mm");
+        double b[6];
+        for (std::size_t k = 0; k < 6; ++k) b[k] = checkedNumber(c[k], Setting::CropLpsMm, what, "crop_lps");
+        if (!(b[0] < b[1] && b[2] < b[3] && b[4] < b[5]))
+            throw InputError(what + ": \"crop_lps\" needs each minimum below its maximum");
+        v.cropLps = render::CropBox{{b[0], b[2], b[4]}, {b[1], b[3], b[5]}};
+    }
+    if (j.contains("clip_planes")) {
+        const json& list = j.at("clip_planes");
+        if (!list.is_array() || int(list.size()) > render::ViewSettings::kMaxClipPlanes)
+            throw InputError(what + ": \"clip_planes\" must be a list of at most " +
+                             std::to_string(render::ViewSettings::kMaxClipPlanes) + " {point, normal}");
+        for (const json& p : list) {
+            if (!p.is_object()) throw InputError(what + ": a clip plane is {\"point\": [x, y, z], \"normal\": [x, y, z]}");
+            onlyKeys(p, {"point", "normal"}, what, "clip_planes.");
+            if (!p.contains("point") || !p.contains("normal"))
+                throw InputError(what + ": a clip plane needs its \"point\" and its \"normal\"");
+            const Vec3 n = vecFrom(p.at("normal"), Setting::HotspotLpsMm, what, "clip_planes.normal");
+            if (!(length(n) > 1e-9)) throw InputError(what + ": a clip plane's normal must not be zero");
+            // Kept as written when it is a unit vector already, so that a session reads back exactly.
+            v.clipPlanes.push_back({vecFrom(p.at("point"), Setting::HotspotLpsMm, what, "clip_planes.point"),
+                                    std::abs(length(n) - 1) < 1e-12 ? n : normalize(n)});
+        }
+    }
+    v.clipAtHotspot = flag(j, "clip_at_hotspot", v.clipAtHotspot, what, "clip_at_hotspot");
+    if (j.contains("cut_window")) {
+        const json& w = j.at("cut_window");
+        if (!w.is_array() || w.size() != 2) throw InputError(what + ": \"cut_window\" must be [window, level] in HU");
+        v.cutWindow = checkedNumber(w[0], Setting::CutWindow, what, "cut_window");
+        v.cutLevel = checkedNumber(w[1], Setting::CutLevel, what, "cut_window");
+    }
+}
+
 }  // namespace
 
 ojson sessionToJson(const Session& s) {
@@ -194,7 +239,15 @@ ojson sessionToJson(const Session& s) {
             {"distance_scale_mm", v.distanceScaleMm},
             {"border", v.border},
             {"max_proximity_mm", v.maxProximityMm},
+            {"crop_lps", v.cropLps ? ojson{v.cropLps->min.x, v.cropLps->max.x, v.cropLps->min.y, v.cropLps->max.y,
+                                           v.cropLps->min.z, v.cropLps->max.z}
+                                   : ojson(nullptr)},
+            {"clip_planes", clipPlanesJson(v.clipPlanes)},
+            {"clip_at_hotspot", v.clipAtHotspot},
+            {"cut_window", {v.cutWindow, v.cutLevel}},
+            {"smooth_thick_slices", v.smoothThickSlices},
             {"ambient", v.ambient},
+            {"light_deg", {v.lightAzimuthDeg, v.lightElevationDeg}},
             {"light_offset_mm", vec(v.lightOffsetMm)},
             {"background", v.background},
             {"transparent", v.transparentBackground},
@@ -215,6 +268,8 @@ Session sessionFromJson(const json& j, const std::string& what, const std::vecto
                                             "context_weight", "importance",   "distance_scale_mm",
                                             "border",       "max_proximity_mm", "ambient",
                                             "light_offset_mm", "background",  "transparent",
+                                            "crop_lps",     "clip_planes",    "clip_at_hotspot",
+                                            "cut_window",   "smooth_thick_slices", "light_deg",
                                             "step_voxels",  "empty_space_skipping", "debug_view",
                                             "debug_layer",  "slices"};
         topKeys.insert(topKeys.end(), extraKeys.begin(), extraKeys.end());
@@ -307,6 +362,15 @@ Session sessionFromJson(const json& j, const std::string& what, const std::vecto
         v.ambient = number(j, "ambient", v.ambient, Setting::Ambient, what);
         if (j.contains("light_offset_mm"))
             v.lightOffsetMm = vecFrom(j.at("light_offset_mm"), Setting::LightOffsetMm, what, "light_offset_mm");
+        if (j.contains("light_deg")) {
+            const json& l = j.at("light_deg");
+            if (!l.is_array() || l.size() != 2)
+                throw InputError(what + ": \"light_deg\" must be [azimuth, elevation] in degrees");
+            v.lightAzimuthDeg = checkedNumber(l[0], Setting::LightAzimuthDeg, what, "light_deg");
+            v.lightElevationDeg = checkedNumber(l[1], Setting::LightElevationDeg, what, "light_deg");
+        }
+        readCuts(j, v, what);
+        v.smoothThickSlices = flag(j, "smooth_thick_slices", v.smoothThickSlices, what, "smooth_thick_slices");
         if (j.contains("background")) v.background = colorFrom(j.at("background"), what, "background");
         v.transparentBackground = flag(j, "transparent", v.transparentBackground, what, "transparent");
         v.stepVoxels = number(j, "step_voxels", v.stepVoxels, Setting::StepVoxels, what);

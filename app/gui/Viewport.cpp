@@ -223,12 +223,15 @@ void Viewport::paintGL() {
             // The distance scale of a newly opened study, from its first full frame; the next
             // frame shows it (only the shading and compositing run again).
             measureDistanceScale_ = false;
-            const double mm = measuredDistanceScaleMm(*renderer_, settings_.distanceScaleMm);
-            if (mm != settings_.distanceScaleMm) {
-                render::ViewSettings s = settings_;
-                s.distanceScaleMm = mm;
-                QTimer::singleShot(0, this, [this, s] { setSettings(s); });
-            }
+            const double before = settings_.distanceScaleMm;
+            const double mm = measuredDistanceScaleMm(*renderer_, before);
+            if (mm != before)
+                QTimer::singleShot(0, this, [this, before, mm] {
+                    if (settings_.distanceScaleMm != before) return;  // the user set one meanwhile
+                    render::ViewSettings s = settings_;  // as it is then, not as it was
+                    s.distanceScaleMm = mm;
+                    setSettings(s);  // tells the panels
+                });
         }
         if (renderedVolume_) drawOverlay();
         emit frameRendered();

@@ -204,7 +204,21 @@ TEST(Session, JsonRoundTripKeepsEverySetting) {
     v.emptySpaceSkipping = false;
     v.debugView = render::DebugView::Curvature;
     v.debugLayer = 2;
+    v.hotspotShape = render::HotspotShape::Lens;
+    v.focusDepthMm.reset();  // the paper's rule
+    v.cropLps = render::CropBox{{-100, -80, 10}, {120, 90.5, 300}};
+    v.clipPlanes = {{{0, 0, 100}, {0, 0, 1}}, {{5, 0, 0}, normalize(Vec3{1, 1, 0})}};
+    v.clipAtHotspot = true;
+    v.cutWindow = 1500;
+    v.cutLevel = -600;
+    v.lightAzimuthDeg = 20;
+    v.lightElevationDeg = -10;
+    v.smoothThickSlices = false;
     const app::Session back = app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(s).dump()), "test");
+    EXPECT_EQ(back.view.hotspotShape, render::HotspotShape::Lens);
+    EXPECT_FALSE(back.view.focusDepthMm);
+    EXPECT_EQ(back.view.cropLps, v.cropLps);
+    EXPECT_EQ(back.view.clipPlanes, v.clipPlanes);
     EXPECT_EQ(back.study, s.study);
     EXPECT_EQ(back.width, 1024);
     EXPECT_EQ(back.view.layers, v.layers);
