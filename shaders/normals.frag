@@ -19,7 +19,7 @@
 in vec2 vUv;
 
 uniform sampler2DArray uPositions;
-layout(rgba32f, binding = 0) uniform image2DArray uPositionsOut;
+layout(rgba32f, binding = 0) uniform writeonly image2DArray uPositionsOut;
 layout(rgba16f, binding = 1) uniform writeonly image2DArray uNormalsOut;
 
 ivec2 gPixel;
@@ -51,7 +51,7 @@ void smoothCtLayers() {
     float h = 1.5 / max(max(abs(d.x), abs(d.y)), abs(d.z));  // 1.5 voxels along the ray, mm
     for (int i = 0; i < kLayerCount; ++i) {
         if (kLayerKind[i] != kKindSurface || kLayerField[i] != 0) continue;
-        vec4 pos = imageLoad(uPositionsOut, ivec3(gPixel, i));
+        vec4 pos = texelFetch(uPositions, ivec3(gPixel, i), 0);  // read before this texel is written
         vec4 n = vec4(0.0);
         if (isHit(pos)) {
             vec3 V = normalize(uEye - pos.xyz);

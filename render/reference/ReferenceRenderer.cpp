@@ -63,14 +63,10 @@ struct Field {
     }
     Vec3 normal(Vec3 lps, Vec3 V, bool smooth = false) const {
         const Vec3 p = index(lps);
-        Vec3 g;
-        if (smooth) {  // the B-spline's gradient from a tetrahedron of four samples, as the pass
-            for (const Vec3 e : {Vec3{1, 1, 1}, Vec3{1, -1, -1}, Vec3{-1, 1, -1}, Vec3{-1, -1, 1}})
-                g = g + 0.5 * bsplineAtIndex(p + e) * e;
-        } else {
-            g = {atIndex(p + Vec3{1, 0, 0}) - atIndex(p - Vec3{1, 0, 0}), atIndex(p + Vec3{0, 1, 0}) - atIndex(p - Vec3{0, 1, 0}),
-                 atIndex(p + Vec3{0, 0, 1}) - atIndex(p - Vec3{0, 0, 1})};
-        }
+        auto value = [&](Vec3 q) { return smooth ? bsplineAtIndex(q) : atIndex(q); };
+        const Vec3 g{value(p + Vec3{1, 0, 0}) - value(p - Vec3{1, 0, 0}),
+                     value(p + Vec3{0, 1, 0}) - value(p - Vec3{0, 1, 0}),
+                     value(p + Vec3{0, 0, 1}) - value(p - Vec3{0, 0, 1})};
         const Vec3 grad = transpose(toIndex) * (0.5 * g);
         if (length(grad) < 1e-9) return V;
         const Vec3 N = -normalize(grad);

@@ -56,14 +56,15 @@ float fieldBSplineAtIndex(int f, vec3 idx) {
     return r;
 }
 
-// The gradient (field units per mm, LPS) of that approximation from four samples at the corners
-// of a tetrahedron one voxel about idx (exact for a linear field): the smooth normals of coarse
-// CT, without the terraces of its slices.
+// The gradient (field units per mm, LPS) of that approximation, by central differences of one
+// voxel along each axis (a stencil across the axes at once, a tetrahedron, sampled off thin
+// shells such as a skull's skin and turned their normals): the smooth normals of coarse CT.
 vec3 smoothFieldGradientLps(int f, vec3 idx) {
-    const vec3 a = vec3(1, 1, 1), b = vec3(1, -1, -1), c = vec3(-1, 1, -1), d = vec3(-1, -1, 1);
-    vec3 g = a * fieldBSplineAtIndex(f, idx + a) + b * fieldBSplineAtIndex(f, idx + b) +
-             c * fieldBSplineAtIndex(f, idx + c) + d * fieldBSplineAtIndex(f, idx + d);
-    return uFieldGradToLps[f] * (0.25 * g);
+    vec3 g;
+    g.x = fieldBSplineAtIndex(f, idx + vec3(1, 0, 0)) - fieldBSplineAtIndex(f, idx - vec3(1, 0, 0));
+    g.y = fieldBSplineAtIndex(f, idx + vec3(0, 1, 0)) - fieldBSplineAtIndex(f, idx - vec3(0, 1, 0));
+    g.z = fieldBSplineAtIndex(f, idx + vec3(0, 0, 1)) - fieldBSplineAtIndex(f, idx - vec3(0, 0, 1));
+    return uFieldGradToLps[f] * (0.5 * g);
 }
 
 // Outward surface normal (the field rises inward), flipped to face the viewer (N.V >= 0).
