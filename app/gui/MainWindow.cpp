@@ -32,6 +32,7 @@
 #include "io/SurfaceExport.h"
 #include "segmentation/SmoothedIndicator.h"
 #include "app/common/Session.h"
+#include "app/gui/CropPanel.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/SeriesBrowser.h"
 #include "app/gui/SliceView.h"
@@ -64,6 +65,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
             [this](const QString& names) { statusBar()->showMessage("Preparing the surface of " + names + "..."); });
     connect(viewport_, &Viewport::segmentsPrepared, this, [this] { statusBar()->clearMessage(); });
     connect(&watcher_, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::onLoadFinished);
+    connect(&watcher_, &QFutureWatcher<LoadResult>::finished, this,
+            [this] { crop_->setStudy(study_.get(), current_.removeTable); });  // also undoes a refused tick
     connect(&scanWatcher_, &QFutureWatcher<ScanResult>::finished, this, &MainWindow::onScanFinished);
     connect(&surfaceWatcher_, &QFutureWatcher<SurfaceExport>::finished, this, [this] {
         const SurfaceExport done = surfaceWatcher_.result();
@@ -387,6 +390,22 @@ void MainWindow::buildControls() {
         updateSettings([&](render::ViewSettings& s) { s.layers = layers; });
     });
 
+    auto* cropDock = new QDockWidget("Cropping", this);
+    cropDock->setObjectName("cropDock");
+    crop_ = new CropPanel(cropDock);
+    cropDock->setWidget(crop_);
+    addDockWidget(Qt::RightDockWidgetArea, cropDock);
+    tabifyDockWidget(dock, cropDock);
+    dock->raise();
+    connect(crop_, &CropPanel::settingsEdited, this, &MainWindow::updateSettings);
+    connect(crop_, &CropPanel::removeTableRequested, this, [this](bool on) {
+        if (!study_ || current_.removeTable == on) return;
+        StudyRequest request = current_;
+        request.removeTable = on;
+        pendingView_ = viewport_->settings();  // reloaded with the view as the user left it
+        openStudy(request);
+    });
+
     cursorLabel_ = new QLabel(this);
     statusBar()->addWidget(cursorLabel_, 1);
     proximityLabel_ = new QLabel(this);
@@ -421,6 +440,7 @@ void MainWindow::syncControls(const render::ViewSettings& s) {
     focusDepthLabel_->setText(s.focusDepthMm ? QString("%1 mm").arg(*s.focusDepthMm, 0, 'f', 0) : QString("off"));
     maxProximity_->setValue(int(std::lround(s.maxProximityMm)));
     maxProximityLabel_->setText(QString("%1 mm").arg(s.maxProximityMm, 0, 'f', 0));
+    crop_->setSettings(s);
     syncing_ = false;
     // The slices follow the 3D focus point.
     if (s.hasFocusPoint && (!slicesAt_ || !(*slicesAt_ == s.focusPoint))) {

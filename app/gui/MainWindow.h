@@ -23,6 +23,7 @@ class QSlider;
 
 namespace cv::app {
 
+class CropPanel;
 class LayersPanel;
 class Viewport;
 
@@ -90,6 +91,7 @@ public:
 
     Viewport* viewport() const { return viewport_; }
     LayersPanel* layersPanel() const { return layers_; }
+    CropPanel* cropPanel() const { return crop_; }
     const std::vector<SliceView*>& sliceViews() const { return slices_; }
     const Study* study() const { return study_.get(); }
     QString lastError() const { return lastError_; }
@@ -118,6 +120,7 @@ private:
 
     Viewport* viewport_ = nullptr;
     LayersPanel* layers_ = nullptr;
+    CropPanel* crop_ = nullptr;
     QSlider* radius_ = nullptr;
     QLabel* radiusLabel_ = nullptr;
     QSlider* weight_ = nullptr;
