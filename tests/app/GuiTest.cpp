@@ -39,6 +39,8 @@
 #include "app/gui/SeriesBrowser.h"
 #include "app/gui/SliceView.h"
 #include "app/gui/HistogramSlider.h"
+#include "app/gui/CropPanel.h"
+#include <QCheckBox>
 #include "app/gui/LayersPanel.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
@@ -362,6 +364,115 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     EXPECT_GT(QFile(stl).size(), 10000);
     liver->setCheckState(Qt::Unchecked);
     EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);
+}
+
+// The Cropping panel: ticking Crop and moving the anterior limit 40 mm inward crops the view.
+TEST_F(GuiTest, CropPanelCropsTheAnteriorOfTheHead) {
+    openHead();
+    CropPanel* panel = window->cropPanel();
+    ASSERT_TRUE(panel);
+    ASSERT_TRUE(panel->isEnabled());
+    auto* crop = panel->findChild<QCheckBox*>("cropEnabled");
+    auto* yMin = panel->findChild<QDoubleSpinBox*>("cropYMin");
+    ASSERT_TRUE(crop && yMin);
+    // The limits start at the whole volume: the extent of the grid's corners.
+    const Grid& grid = window->study()->volume.grid;
+    double lo = 1e300, hi = -1e300;
+    for (const Vec3& c : grid.cornersLps()) {
+        lo = std::min(lo, c.y);
+        hi = std::max(hi, c.y);
+    }
+    EXPECT_NEAR(yMin->value(), lo, 0.051);
+    EXPECT_NEAR(panel->findChild<QDoubleSpinBox*>("cropYMax")->value(), hi, 0.051);
+    EXPECT_FALSE(window->viewport()->settings().cropLps);
+    const QImage before = window->viewport()->grabFramebuffer();
+    crop->setChecked(true);
+    ASSERT_TRUE(window->viewport()->settings().cropLps);
+    yMin->setValue(yMin->value() + 40);
+    const auto box = window->viewport()->settings().cropLps;
+    ASSERT_TRUE(box);
+    EXPECT_NEAR(box->min.y, lo + 40, 0.051);
+    EXPECT_NEAR(box->max.y, hi, 0.051);
+    const QImage after = window->viewport()->grabFramebuffer();
+    EXPECT_NE(before, after) << "the face is cut away";
+    // Unticking restores the whole head; a loaded view with a crop shows its limits.
+    crop->setChecked(false);
+    EXPECT_FALSE(window->viewport()->settings().cropLps);
+    render::ViewSettings s = window->viewport()->settings();
+    s.cropLps = render::CropBox{{grid.centerLps().x - 30, lo, grid.centerLps().z - 20}, {grid.centerLps().x + 30, hi, grid.centerLps().z + 20}};
+    window->viewport()->setSettings(s);
+    EXPECT_TRUE(crop->isChecked());
+    EXPECT_NEAR(panel->findChild<QDoubleSpinBox*>("cropXMax")->value(), grid.centerLps().x + 30, 0.051);
+    EXPECT_EQ(window->viewport()->settings().cropLps, s.cropLps) << "showing a crop does not change it";
+}
+
+// Cut in front of the hotspot, and a clip plane through the hotspot facing the view.
+TEST_F(GuiTest, CropPanelCutsInFrontOfTheHotspotAndAddsClipPlanes) {
+    openHead();
+    Viewport* v = window->viewport();
+    v->setHotspotPinned(true);
+    render::ViewSettings s = v->settings();
+    s.hasFocusPoint = true;
+    s.focusPoint = window->study()->volume.grid.centerLps();
+    v->setSettings(s);
+    CropPanel* panel = window->cropPanel();
+    auto* atHotspot = panel->findChild<QCheckBox*>("clipAtHotspot");
+    ASSERT_TRUE(atHotspot);
+    const QImage before = v->grabFramebuffer();
+    atHotspot->setChecked(true);
+    EXPECT_TRUE(v->settings().clipAtHotspot);
+    const QImage cut = v->grabFramebuffer();
+    EXPECT_NE(before, cut) << "what lies in front of the focus point is cut away";
+    atHotspot->setChecked(false);
+    EXPECT_FALSE(v->settings().clipAtHotspot);
+    EXPECT_EQ(v->grabFramebuffer(), before);
+
+    auto* add = panel->findChild<QPushButton*>("addClipPlane");
+    auto* remove = panel->findChild<QPushButton*>("removeClipPlane");
+    auto* list = panel->findChild<QListWidget*>("clipPlaneList");
+    ASSERT_TRUE(add && remove && list);
+    ASSERT_TRUE(add->isEnabled());
+    EXPECT_FALSE(remove->isEnabled());
+    add->click();
+    ASSERT_EQ(v->settings().clipPlanes.size(), 1u);
+    const render::ClipPlane plane = v->settings().clipPlanes.front();
+    EXPECT_EQ(plane.point, s.focusPoint);
+    const Vec3 forward = render::makeCamera(s.camera, window->study()->volume.grid, v->width(), v->height()).forward;
+    EXPECT_NEAR(length(plane.normal - forward), 0, 1e-9);
+    ASSERT_EQ(list->count(), 1);
+    EXPECT_TRUE(list->item(0)->text().contains("anterior")) << list->item(0)->text().toStdString();
+    EXPECT_NE(v->grabFramebuffer(), before);
+    for (int i = 1; i < render::ViewSettings::kMaxClipPlanes; ++i) add->click();
+    EXPECT_EQ(int(v->settings().clipPlanes.size()), render::ViewSettings::kMaxClipPlanes);
+    EXPECT_FALSE(add->isEnabled()) << "no more planes than the shaders hold";
+    while (remove->isEnabled()) remove->click();
+    EXPECT_TRUE(v->settings().clipPlanes.empty());
+    EXPECT_EQ(list->count(), 0);
+}
+
+// Remove table reloads the study with the table removed, keeps the view and says what it took.
+TEST_F(GuiTest, CropPanelRemoveTableReloadsTheStudyKeepingTheView) {
+    openHead();
+    render::ViewSettings s = window->viewport()->settings();
+    s.radiusMm = 77;
+    s.camera.view = render::ViewDirection::Left;
+    window->viewport()->setSettings(s);
+    auto* table = window->cropPanel()->findChild<QCheckBox*>("removeTable");
+    ASSERT_TRUE(table);
+    EXPECT_FALSE(window->study()->tableRemoval);
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    table->setChecked(true);
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(window->study()->tableRemoval);
+    EXPECT_EQ(window->viewport()->settings().radiusMm, 77);
+    EXPECT_EQ(window->viewport()->settings().camera.view, render::ViewDirection::Left);
+    EXPECT_TRUE(window->statusBar()->currentMessage().contains("table removal:"))
+        << window->statusBar()->currentMessage().toStdString();
+    EXPECT_TRUE(table->isChecked());
+    table->setChecked(false);
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 1; })) << window->lastError().toStdString();
+    EXPECT_FALSE(window->study()->tableRemoval);
+    EXPECT_EQ(window->viewport()->settings().radiusMm, 77);
 }
 
 // Closest approach (View menu, C): the hotspot pinned where the liver comes closest to the skin,
