@@ -1,0 +1,177 @@
+// Where the hotspot goes on real bodies, and pictures that do not depend on the resolution:
+// issue "ClearView on real patients". The figures are printed as well as checked.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "../gl/GlTestEnvironment.h"
+#include "app/common/LayerData.h"
+#include "app/common/Study.h"
+#include "app/common/StudyDefaults.h"
+#include "render/OffscreenTarget.h"
+#include "render/Renderer.h"
+#include "support/ImageCompare.h"
+
+namespace cv {
+namespace {
+
+struct Frame {
+    render::Renderer renderer;
+    render::OffscreenTarget target;
+    Frame(const app::Study& study, const render::ViewSettings& s, int w, int h) : target(w, h) {
+        renderer.setVolume(study.volume);
+        renderer.setViewport(w, h);
+        renderer.setSettings(s);
+    }
+    render::RgbaImage draw(const render::ViewSettings& s) {
+        renderer.setSettings(s);
+        renderer.render(target.framebuffer());
+        return target.read();
+    }
+};
+
+// Of an 11x11 grid of cursor positions over the body (pixels whose ray meets the context), the share
+// where the hotspot placed under the cursor clears the context there: at least 30 % of what lies
+// behind shows through. Measured exactly, whatever the colours: the frame is drawn twice with
+// the focus and the background flat black and then flat white, and their difference at the
+// pixel is the context's transparency there.
+double clearedShare(const app::Study& study, render::ViewSettings s, int* positions = nullptr) {
+    constexpr int kSize = 400;
+    Frame f(study, s, kSize, kSize);
+    auto flat = [&](render::ViewSettings v, float grey) {
+        v.ambient = 1;  // the diffuse shader then draws the albedo itself
+        v.background = {grey, grey, grey};
+        for (render::Layer& l : v.layers)
+            if (l.role == render::LayerRole::Focus) {
+                l.shader = render::SurfaceShader::Diffuse;
+                l.color = {grey, grey, grey};
+            }
+        return v;
+    };
+    int onBody = 0, cleared = 0;
+    for (int gy = 0; gy < 11; ++gy)
+        for (int gx = 0; gx < 11; ++gx) {
+            const int x = (2 * gx + 1) * kSize / 22, y = (2 * gy + 1) * kSize / 22;
+            f.renderer.setSettings(s);
+            if (!f.renderer.probe(x, y).layers[0].hit) continue;
+            ++onBody;
+            const auto c = f.renderer.hotspotAt(x, y);
+            if (!c) continue;
+            render::ViewSettings h = s;
+            h.hasFocusPoint = true;
+            h.focusPoint = *c;
+            const int black = f.draw(flat(h, 0)).at(x, y)[0], white = f.draw(flat(h, 1)).at(x, y)[0];
+            const double transparency = (white - black) / 255.0;
+            cleared += transparency >= 0.3;
+            if (transparency < 0.3 && std::getenv("CLEARVIEW_TEST_VERBOSE"))
+                std::printf("  not cleared at %d,%d (transparency %.2f)\n", x, y, transparency);
+        }
+    if (positions) *positions = onBody;
+    return onBody ? double(cleared) / onBody : 0;
+}
+
+struct Body {
+    const char* name;
+    app::StudyRequest request;
+    render::ViewDirection view;
+    double atLeast;  // the share of positions that must clear
+};
+
+TEST(HotspotOnRealBodies, FollowsTheCursorWithTheDefaults) {
+    REQUIRE_GL();
+    app::StudyRequest abdomen, slab, head;
+    abdomen.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
+    slab.dicomFolder = test::sharedData("ct/totalseg-abdomen-j2k");
+    head.dicomFolder = test::sharedData("ct/ge-head-tilt-gaps");
+    // The GE head's slices lie up to 7 mm apart: its skin's terraces keep some curvature
+    // importance even inside the hotspot, as the paper means silhouettes to.
+    const Body bodies[] = {{"abdomen 3 mm, anterior", abdomen, render::ViewDirection::Anterior, 0.9},
+                           {"abdomen 3 mm, left", abdomen, render::ViewDirection::Left, 0.9},
+                           {"abdomen 3 mm, posterior", abdomen, render::ViewDirection::Posterior, 0.9},
+                           {"abdomen slab (j2k), superior", slab, render::ViewDirection::Superior, 0.9},
+                           {"GE head, anterior", head, render::ViewDirection::Anterior, 0.85},
+                           {"GE head, right", head, render::ViewDirection::Right, 0.85}};
+    for (Body b : bodies) {
+        b.request.removeTable = true;  // the table and the head holder are no context to clear
+        const app::Study study = app::loadStudy(b.request);
+        render::ViewSettings s = render::skinBonePreset();
+        s.layers[1].isoHu = app::defaultBoneIsoHu(study.volume);
+        s.radiusMm = 40;
+        s.camera.view = b.view;
+        int positions = 0;
+        const double followed = clearedShare(study, s, &positions);
+        render::ViewSettings paper = s;
+        paper.focusDepthMm.reset();
+        const double paperRule = clearedShare(study, paper);
+        render::ViewSettings lens = s;
+        lens.hotspotShape = render::HotspotShape::Lens;
+        std::printf("%-30s %3d positions on the body: cleared at %3.0f %% (the paper's rule %3.0f %%, the lens %3.0f %%)\n",
+                    b.name, positions, 100 * followed, 100 * paperRule, 100 * clearedShare(study, lens));
+        EXPECT_GE(positions, 10) << b.name;
+        EXPECT_GE(followed, b.atLeast) << b.name << ": the context under the cursor must clear";
+        EXPECT_GT(followed, paperRule) << b.name << ": better than the paper's rule on a body";
+    }
+}
+
+// A frame box-filtered down by an integer factor.
+render::RgbaImage downsample(const render::RgbaImage& in, int factor) {
+    render::RgbaImage out;
+    out.width = in.width / factor;
+    out.height = in.height / factor;
+    out.pixels.resize(std::size_t(out.width) * out.height * 4);
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x)
+            for (int c = 0; c < 4; ++c) {
+                int sum = 0;
+                for (int dy = 0; dy < factor; ++dy)
+                    for (int dx = 0; dx < factor; ++dx) sum += in.at(x * factor + dx, y * factor + dy)[c];
+                out.at(x, y)[c] = uint8_t((sum + factor * factor / 2) / (factor * factor));
+            }
+    return out;
+}
+
+// Mean absolute difference per channel (0..255) over the frame.
+double meanDifference(const render::RgbaImage& a, const render::RgbaImage& b) {
+    double sum = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i) sum += std::abs(int(a.pixels[i]) - int(b.pixels[i]));
+    return sum / double(a.pixels.size());
+}
+
+TEST(ResolutionIndependence, CurvatureKeepsTheSameContextAtEverySize) {
+    REQUIRE_GL();
+    app::StudyRequest head;
+    head.sample = "head";
+    const app::Study study = app::loadStudy(app::resolveSample(head));
+    render::ViewSettings s = render::skinBonePreset();
+    s.hasFocusPoint = true;
+    s.radiusMm = 45;
+    {
+        Frame f(study, s, 400, 300);
+        s.focusPoint = f.renderer.hotspotAt(200, 150).value();
+    }
+    // How far each size, brought down to 400x300, lies from the 400x300 frame: with curvature
+    // importance, and without any importance (context weight 0) as the yardstick.
+    auto spread = [&](double weight) {
+        render::ViewSettings v = s;
+        v.contextWeight = weight;
+        Frame small(study, v, 400, 300);
+        const render::RgbaImage base = small.draw(v);
+        double worst = 0;
+        for (const int factor : {2, 4, 10}) {
+            Frame big(study, v, 400 * factor, 300 * factor);
+            worst = std::max(worst, meanDifference(downsample(big.draw(v), factor), base));
+        }
+        return worst;
+    };
+    const double withCurvature = spread(1.0), without = spread(0.0);
+    std::printf("mean difference to the 400x300 frame, worst of 800x600, 1600x1200, 4000x3000: "
+                "curvature importance %.2f, no importance %.2f (of 255)\n",
+                withCurvature, without);
+    EXPECT_LE(withCurvature, 1.3 * without + 0.3) << "curvature importance must not depend on the resolution";
+}
+
+}  // namespace
+}  // namespace cv
