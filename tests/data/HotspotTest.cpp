@@ -173,5 +173,32 @@ TEST(ResolutionIndependence, CurvatureKeepsTheSameContextAtEverySize) {
     EXPECT_LE(withCurvature, 1.3 * without + 0.3) << "curvature importance must not depend on the resolution";
 }
 
+TEST(ThickSlices, TheBellyOfTheAbdomenLosesItsTerraces) {
+    // The 3 mm abdomen sample from the front: the mean curvature over the flat belly (the debug
+    // view's grey level, 0..255) with the B-spline surface and with the voxels as they are.
+    REQUIRE_GL();
+    app::StudyRequest abdomen;
+    abdomen.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
+    const app::Study study = app::loadStudy(abdomen);
+    render::ViewSettings s = render::skinBonePreset();
+    s.debugView = render::DebugView::Curvature;
+    auto bellyCurvature = [&](bool smooth) {
+        s.smoothThickSlices = smooth;
+        Frame f(study, s, 800, 600);
+        const render::RgbaImage image = f.draw(s);
+        double sum = 0;
+        for (int y = 300; y < 450; ++y)
+            for (int x = 450; x < 650; ++x) sum += image.at(x, y)[0];
+        if (smooth) {
+            const std::string failure = test::matchesBaseline(image, "abdomen-belly-curvature", 3, 0.01);
+            EXPECT_TRUE(failure.empty()) << failure;
+        }
+        return sum / (150 * 200);
+    };
+    const double smooth = bellyCurvature(true), raw = bellyCurvature(false);
+    std::printf("mean curvature of the belly: %.1f smoothed, %.1f as sampled\n", smooth, raw);
+    EXPECT_LT(smooth, 0.7 * raw) << "the slices' terraces must leave the curvature";
+}
+
 }  // namespace
 }  // namespace cv
