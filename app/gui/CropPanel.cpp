@@ -23,16 +23,20 @@ namespace cv::app {
 namespace {
 
 // The patient's sides along each LPS axis: the low end, then the high end.
-constexpr const char* kSides[3][2] = {{"right", "left"}, {"anterior", "posterior"}, {"inferior", "superior"}};
-constexpr const char* kLimitNames[6] = {"cropXMin", "cropXMax", "cropYMin", "cropYMax", "cropZMin", "cropZMax"};
-constexpr const char* kLimitLabels[6] = {"Right (x min)",    "Left (x max)",     "Anterior (y min)",
-                                         "Posterior (y max)", "Inferior (z min)", "Superior (z max)"};
+constexpr const char* kSides[3][2] = {
+    {"right", "left"}, {"anterior", "posterior"}, {"inferior", "superior"}};
+constexpr const char* kLimitNames[6] = {"cropXMin", "cropXMax", "cropYMin",
+                                        "cropYMax", "cropZMin", "cropZMax"};
+constexpr const char* kLimitLabels[6] = {"Right (x min)",    "Left (x max)",
+                                         "Anterior (y min)", "Posterior (y max)",
+                                         "Inferior (z min)", "Superior (z max)"};
 
 // "cuts away the anterior side of L 1.0 P -20.0 S 30.0": the side the normal points away from.
 QString describe(const render::ClipPlane& p) {
     int axis = 0;
     for (int a = 1; a < 3; ++a)
-        if (std::abs(p.normal[a]) > std::abs(p.normal[axis])) axis = a;
+        if (std::abs(p.normal[a]) > std::abs(p.normal[axis]))
+            axis = a;
     const char* side = kSides[axis][p.normal[axis] > 0 ? 0 : 1];
     return QString("cuts away the %1 side of L %2 P %3 S %4")
         .arg(side)
@@ -77,17 +81,21 @@ CropPanel::CropPanel(QWidget* parent) : QWidget(parent) {
         row->addWidget(spin);
         form->addRow(kLimitLabels[i], row);
         connect(slider, &QSlider::valueChanged, this, [this, spin](int v) {
-            if (!syncing_) spin->setValue(v);
+            if (!syncing_)
+                spin->setValue(v);
         });
         connect(spin, &QDoubleSpinBox::valueChanged, this, [this, slider, i](double v) {
             const QSignalBlocker block(slider);
             slider->setValue(int(std::lround(v)));
-            if (syncing_) return;
+            if (syncing_)
+                return;
             // The other limit of the axis gives way, so that the box never turns inside out.
             const std::size_t other = std::size_t(i ^ 1);
             const QSignalBlocker blockOther(limits_[other]);
-            if (i % 2 == 0 && limits_[other]->value() < v) limits_[other]->setValue(v);
-            if (i % 2 == 1 && limits_[other]->value() > v) limits_[other]->setValue(v);
+            if (i % 2 == 0 && limits_[other]->value() < v)
+                limits_[other]->setValue(v);
+            if (i % 2 == 1 && limits_[other]->value() > v)
+                limits_[other]->setValue(v);
             sliders_[other]->blockSignals(true);
             sliders_[other]->setValue(int(std::lround(limits_[other]->value())));
             sliders_[other]->blockSignals(false);
@@ -104,20 +112,24 @@ CropPanel::CropPanel(QWidget* parent) : QWidget(parent) {
     whole->setObjectName("cropReset");
     layout->addWidget(whole);
     connect(whole, &QPushButton::clicked, this, [this] {
-        if (!bounds_) return;
+        if (!bounds_)
+            return;
         showLimits(*bounds_);
         emitCrop();
     });
     connect(crop_, &QCheckBox::toggled, this, [this] {
-        if (!syncing_) emitCrop();
+        if (!syncing_)
+            emitCrop();
     });
 
     atHotspot_ = new QCheckBox("Cut in front of the hotspot", this);
     atHotspot_->setObjectName("clipAtHotspot");
-    atHotspot_->setToolTip("Cut away what lies between the eye and the focus point, along the view");
+    atHotspot_->setToolTip(
+        "Cut away what lies between the eye and the focus point, along the view");
     layout->addWidget(atHotspot_);
     connect(atHotspot_, &QCheckBox::toggled, this, [this](bool on) {
-        if (!syncing_) emit settingsEdited([on](render::ViewSettings& s) { s.clipAtHotspot = on; });
+        if (!syncing_)
+            emit settingsEdited([on](render::ViewSettings& s) { s.clipAtHotspot = on; });
     });
 
     auto* planesBox = new QGroupBox("Clip planes", this);
@@ -134,19 +146,25 @@ CropPanel::CropPanel(QWidget* parent) : QWidget(parent) {
     planesLayout->addWidget(removePlane_);
     layout->addWidget(planesBox);
     connect(addPlane_, &QPushButton::clicked, this, [this] {
-        if (!grid_ || !shown_.hasFocusPoint) return;
+        if (!grid_ || !shown_.hasFocusPoint)
+            return;
         const Grid grid = *grid_;
         emit settingsEdited([grid](render::ViewSettings& s) {
-            if (!s.hasFocusPoint || int(s.clipPlanes.size()) >= render::ViewSettings::kMaxClipPlanes) return;
+            if (!s.hasFocusPoint ||
+                int(s.clipPlanes.size()) >= render::ViewSettings::kMaxClipPlanes)
+                return;
             // The forward direction does not depend on the image's size.
-            s.clipPlanes.push_back({s.focusPoint, render::makeCamera(s.camera, grid, 1, 1).forward});
+            s.clipPlanes.push_back(
+                {s.focusPoint, render::makeCamera(s.camera, grid, 1, 1).forward});
         });
     });
     connect(removePlane_, &QPushButton::clicked, this, [this] {
         const int row = planes_->currentRow() >= 0 ? planes_->currentRow() : planes_->count() - 1;
-        if (row < 0) return;
+        if (row < 0)
+            return;
         emit settingsEdited([row](render::ViewSettings& s) {
-            if (row < int(s.clipPlanes.size())) s.clipPlanes.erase(s.clipPlanes.begin() + row);
+            if (row < int(s.clipPlanes.size()))
+                s.clipPlanes.erase(s.clipPlanes.begin() + row);
         });
     });
 
@@ -167,10 +185,12 @@ CropPanel::CropPanel(QWidget* parent) : QWidget(parent) {
     cutForm->addRow("level", cutLevel_);
     layout->addLayout(cutForm);
     connect(cutWindow_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
-        if (!syncing_) emit settingsEdited([v](render::ViewSettings& s) { s.cutWindow = v; });
+        if (!syncing_)
+            emit settingsEdited([v](render::ViewSettings& s) { s.cutWindow = v; });
     });
     connect(cutLevel_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
-        if (!syncing_) emit settingsEdited([v](render::ViewSettings& s) { s.cutLevel = v; });
+        if (!syncing_)
+            emit settingsEdited([v](render::ViewSettings& s) { s.cutLevel = v; });
     });
 
     removeTable_ = new QCheckBox("Remove table", this);
@@ -180,7 +200,8 @@ CropPanel::CropPanel(QWidget* parent) : QWidget(parent) {
         "the files are not changed");
     layout->addWidget(removeTable_);
     connect(removeTable_, &QCheckBox::toggled, this, [this](bool on) {
-        if (!syncing_) emit removeTableRequested(on);
+        if (!syncing_)
+            emit removeTableRequested(on);
     });
     layout->addStretch();
     setStudy(nullptr, false);
@@ -228,17 +249,21 @@ void CropPanel::setSettings(const render::ViewSettings& s) {
     shown_ = s;
     syncing_ = true;
     crop_->setChecked(bool(s.cropLps));
-    if (s.cropLps) showLimits(*s.cropLps);  // without a crop the limits stay where the user left them
+    if (s.cropLps)
+        showLimits(*s.cropLps);  // without a crop the limits stay where the user left them
     atHotspot_->setChecked(s.clipAtHotspot);
     const int row = planes_->currentRow();
     planes_->clear();
-    for (const render::ClipPlane& p : s.clipPlanes) planes_->addItem(describe(p));
-    if (row >= 0 && row < planes_->count()) planes_->setCurrentRow(row);
+    for (const render::ClipPlane& p : s.clipPlanes)
+        planes_->addItem(describe(p));
+    if (row >= 0 && row < planes_->count())
+        planes_->setCurrentRow(row);
     const bool room = int(s.clipPlanes.size()) < render::ViewSettings::kMaxClipPlanes;
     addPlane_->setEnabled(s.hasFocusPoint && room);
-    addPlane_->setToolTip(!room ? QString("At most %1 clip planes").arg(render::ViewSettings::kMaxClipPlanes)
-                                : s.hasFocusPoint ? QString()
-                                                  : QString("Move the mouse over the view to place the hotspot first"));
+    addPlane_->setToolTip(
+        !room ? QString("At most %1 clip planes").arg(render::ViewSettings::kMaxClipPlanes)
+        : s.hasFocusPoint ? QString()
+                          : QString("Move the mouse over the view to place the hotspot first"));
     removePlane_->setEnabled(!s.clipPlanes.empty());
     cutWindow_->setValue(s.cutWindow);
     cutLevel_->setValue(s.cutLevel);
@@ -249,7 +274,8 @@ void CropPanel::emitCrop() {
     std::optional<render::CropBox> box;
     if (crop_->isChecked()) {
         render::CropBox b;
-        for (int i = 0; i < 6; ++i) (i % 2 == 0 ? b.min : b.max)[i / 2] = limits_[std::size_t(i)]->value();
+        for (int i = 0; i < 6; ++i)
+            (i % 2 == 0 ? b.min : b.max)[i / 2] = limits_[std::size_t(i)]->value();
         box = b;
     }
     emit settingsEdited([box](render::ViewSettings& s) { s.cropLps = box; });

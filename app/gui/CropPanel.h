@@ -22,7 +22,7 @@ namespace cv::app {
 
 class CropPanel : public QWidget {
     Q_OBJECT
-public:
+  public:
     explicit CropPanel(QWidget* parent = nullptr);
 
     // The study whose extent ranges the limits (null: the panel is disabled); the limits start
@@ -35,13 +35,13 @@ public:
     // The extent of the study's voxel centres, LPS mm; empty without a study.
     std::optional<render::CropBox> bounds() const { return bounds_; }
 
-signals:
+  signals:
     // A change the window applies to its view settings.
     void settingsEdited(const std::function<void(cv::render::ViewSettings&)>& change);
     // The user ticked or unticked "Remove table": the study is to be reloaded with it.
     void removeTableRequested(bool on);
 
-private:
+  private:
     void emitCrop();
     void showLimits(const render::CropBox& box);
 
