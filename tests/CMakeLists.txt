@@ -27,7 +27,7 @@ gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
 
 # data: readers and image baselines on ../shared/data.
 add_executable(cv_data_tests data/ReadersTest.cpp data/HostileReadersTest.cpp data/ImageTest.cpp data/SyntaxTest.cpp data/BodyMaskDataTest.cpp
-               data/HotspotTest.cpp)
+               data/HotspotTest.cpp support/HostileCorpus.cpp)
 target_link_libraries(cv_data_tests PRIVATE cv_appcommon cv_render cv_test_support cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_data_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
@@ -58,7 +58,7 @@ gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
 if(TARGET cv_gui)
     set(CMAKE_AUTOMOC ON)
-    add_executable(cv_gui_tests app/GuiTest.cpp)
+    add_executable(cv_gui_tests app/GuiTest.cpp support/HostileCorpus.cpp)
     target_link_libraries(cv_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings GTest::gtest)
     target_compile_definitions(cv_gui_tests PRIVATE CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders")
     # Without a DISPLAY the binary re-runs itself under xvfb-run (tests/app/GuiTest.cpp).
