@@ -20,6 +20,7 @@
 #include <QToolBar>
 #include <QDoubleSpinBox>
 #include <map>
+#include <optional>
 #include <QComboBox>
 #include <QLabel>
 #include <QAction>
@@ -35,6 +36,7 @@
 #include "app/gui/MainWindow.h"
 #include "render/Camera.h"
 #include "render/Stages.h"
+#include "support/HostileCorpus.h"
 #include "support/ImageCompare.h"
 #include "app/gui/SeriesBrowser.h"
 #include "app/gui/SliceView.h"
@@ -714,6 +716,125 @@ TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
     EXPECT_EQ(window->study()->volume.study.seriesUid, wanted);
     ASSERT_TRUE(window->study()->labels);
     EXPECT_EQ(window->study()->labels->segments.at(0).name, "Liver");
+}
+
+// The hostile corpus (tests/support/HostileCorpus.h) through the window's own open paths: volume
+// files as the study's volume, label maps as its labels (on the head sample), label-name files as
+// its names (on the abdomen sample). Each refused input gives a dialog naming the file and leaves
+// the study on screen; nothing is written beside the inputs. Inputs the readers accept open (those
+// with a warning must), then the head sample is opened again. Not tried here, as the window has
+// no path for them that a test can drive: meshes (a file dialog in the Layers panel), transfer
+// functions, over-long names, and inputs refused only under a smaller volume budget than the
+// window's.
+class WindowCorpus : public test::hostile::Corpus {
+public:
+    explicit WindowCorpus(MainWindow* w) : window(w) {}
+    MainWindow* window;
+    const Study* head = nullptr;
+    int dialogs = 0, opened = 0, refusedByWindow = 0, notTried = 0;
+
+    void reopenHead() {
+        QSignalSpy loaded(window, &MainWindow::studyLoaded);
+        window->openStudy(StudyRequest{});
+        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+        ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+        head = window->study();
+    }
+
+protected:
+    using Files = std::map<std::string, std::pair<int, std::uintmax_t>>;
+    Files listing() const {
+        Files out;
+        for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+            std::error_code ec;
+            const std::uintmax_t size = e.is_regular_file(ec) && !e.is_symlink(ec) ? e.file_size(ec) : 0;
+            out[e.path().string()] = {int(e.symlink_status(ec).type()), size};
+        }
+        return out;
+    }
+    std::optional<StudyRequest> request(const std::string& group, const std::filesystem::path& p,
+                                        test::hostile::Reader reader) const {
+        const std::string ext = p.extension().string();
+        if (ext == ".tsv") return StudyRequest{"", "", "", "", p.string(), "abdomen"};
+        if (reader == test::hostile::Reader::Other && group == "label maps") reader = test::hostile::Reader::Labels;
+        if (reader == test::hostile::Reader::Other && ext != ".json" && ext != ".stl" && ext != ".obj" && ext != ".ply" &&
+            p.filename().string().size() < 255)
+            reader = test::hostile::Reader::Volume;
+        if (reader == test::hostile::Reader::Volume) return StudyRequest{"", "", p.string(), "", "", ""};
+        if (reader == test::hostile::Reader::Labels) return StudyRequest{"", "", "", p.string(), "", "head"};
+        return std::nullopt;
+    }
+    // Opens `r`; true if it opened, false if it gave a dialog naming `p` and kept the head.
+    bool open(const StudyRequest& r, const std::filesystem::path& p) {
+        const Files before = listing();
+        QSignalSpy loaded(window, &MainWindow::studyLoaded), failed(window, &MainWindow::loadFailed);
+        window->openStudy(r);
+        EXPECT_TRUE(waitFor([&] { return loaded.count() + failed.count() > 0; }, 30000)) << p << ": no outcome";
+        EXPECT_EQ(listing(), before) << p << ": something was written or removed beside the inputs";
+        if (loaded.count() > 0) {
+            ++opened;
+            EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); })) << p << " opens but does not render";
+            reopenHead();
+            return true;
+        }
+        const std::string m = window->lastError().toStdString();
+        EXPECT_TRUE(m.find(p.filename().string()) != std::string::npos || m.find(p.parent_path().string()) != std::string::npos)
+            << "the message should name " << p << ": " << m;
+        bool shown = false;
+        for (QMessageBox* box : window->findChildren<QMessageBox*>()) {
+            shown = shown || (box->isVisible() && box->text() == window->lastError());
+            box->close();
+        }
+        EXPECT_TRUE(shown) << p << ": no dialog";
+        EXPECT_EQ(window->study(), head) << p << ": the study on screen was replaced";
+        EXPECT_TRUE(window->viewport()->hasRenderedVolume()) << p << ": the view no longer renders";
+        ++dialogs;
+        QTest::qWait(1);
+        return false;
+    }
+    void refused(test::hostile::Tally& t, const std::filesystem::path& p, const test::hostile::Call& call,
+                 const std::vector<std::string>&) override {
+        const auto r = request(t.group, p, call.reader);
+        if (!r || call.budget) {
+            ++notTried;
+            return;
+        }
+        EXPECT_FALSE(open(*r, p)) << p << ": the window opened what the reader refuses";
+        ++t.refused;
+    }
+    void accepted(test::hostile::Tally& t, const std::filesystem::path& p,
+                  const std::function<std::vector<std::string>()>&, const std::string& warning) override {
+        const auto r = request(t.group, p, test::hostile::Reader::Other);
+        if (!r) {
+            ++notTried;
+            return;
+        }
+        if (open(*r, p)) {
+            ++t.accepted;
+            if (!warning.empty()) ++t.warned;
+        } else {
+            EXPECT_TRUE(warning.empty()) << p << ": read with a warning by the reader, so the window must open it";
+            ++refusedByWindow;
+        }
+    }
+};
+
+TEST_F(GuiTest, HostileCorpusGivesDialogsAndKeepsTheStudy) {
+    WindowCorpus corpus(window.get());
+    corpus.dir = std::filesystem::path(test::outputDir()) / "gui-hostile";
+    std::filesystem::remove_all(corpus.dir);
+    std::filesystem::create_directories(corpus.dir);
+    corpus.reopenHead();
+    corpus.meshes();
+    corpus.boundedReading();
+    corpus.budget();
+    corpus.volumeFiles();
+    corpus.labelMaps();
+    std::printf("[window corpus] %d inputs opened: %d refused with a dialog, %d opened, %d read by the readers but "
+                "refused by the window (naming the file); %d not tried (no window path)\n",
+                corpus.dialogs + corpus.opened, corpus.dialogs, corpus.opened, corpus.refusedByWindow, corpus.notTried);
+    EXPECT_GT(corpus.dialogs, 60);
+    EXPECT_EQ(window->study(), corpus.head);
 }
 
 TEST(GuiGraphics, ShaderThatDoesNotBuildShowsDialogNotABlackView) {
