@@ -725,13 +725,15 @@ TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
 // with a warning must), then the head sample is opened again. Not tried here, as the window has
 // no path for them that a test can drive: meshes (a file dialog in the Layers panel), transfer
 // functions, over-long names, and inputs refused only under a smaller volume budget than the
-// window's.
+// window's. Each label-name file loads the whole abdomen sample: to keep the test under a minute only
+// the first kLabelNameFiles of them (every group's, in order) are opened.
 class WindowCorpus : public test::hostile::Corpus {
 public:
     explicit WindowCorpus(MainWindow* w) : window(w) {}
     MainWindow* window;
     const Study* head = nullptr;
-    int dialogs = 0, opened = 0, refusedByWindow = 0, notTried = 0;
+    static constexpr int kLabelNameFiles = 6;
+    int dialogs = 0, opened = 0, refusedByWindow = 0, notTried = 0, sampledOut = 0, labelNameFiles = 0;
 
     void reopenHead() {
         QSignalSpy loaded(window, &MainWindow::studyLoaded);
@@ -753,8 +755,13 @@ protected:
         return out;
     }
     std::optional<StudyRequest> request(const std::string& group, const std::filesystem::path& p,
-                                        test::hostile::Reader reader) const {
+                                        test::hostile::Reader reader) {
         const std::string ext = p.extension().string();
+        if (ext == ".tsv" && ++labelNameFiles > kLabelNameFiles) {
+            ++sampledOut;
+            --notTried;  // counted apart
+            return std::nullopt;
+        }
         if (ext == ".tsv") return StudyRequest{"", "", "", "", p.string(), "abdomen"};
         if (reader == test::hostile::Reader::Other && group == "label maps") reader = test::hostile::Reader::Labels;
         if (reader == test::hostile::Reader::Other && ext != ".json" && ext != ".stl" && ext != ".obj" && ext != ".ply" &&
@@ -831,8 +838,9 @@ TEST_F(GuiTest, HostileCorpusGivesDialogsAndKeepsTheStudy) {
     corpus.volumeFiles();
     corpus.labelMaps();
     std::printf("[window corpus] %d inputs opened: %d refused with a dialog, %d opened, %d read by the readers but "
-                "refused by the window (naming the file); %d not tried (no window path)\n",
-                corpus.dialogs + corpus.opened, corpus.dialogs, corpus.opened, corpus.refusedByWindow, corpus.notTried);
+                "refused by the window (naming the file); %d not tried (no window path), %d label-name files left out\n",
+                corpus.dialogs + corpus.opened, corpus.dialogs, corpus.opened, corpus.refusedByWindow, corpus.notTried,
+                corpus.sampledOut);
     EXPECT_GT(corpus.dialogs, 60);
     EXPECT_EQ(window->study(), corpus.head);
 }
