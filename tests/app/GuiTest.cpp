@@ -725,8 +725,8 @@ TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
 // with a warning must), then the head sample is opened again. Not tried here, as the window has
 // no path for them that a test can drive: meshes (a file dialog in the Layers panel), transfer
 // functions, over-long names, and inputs refused only under a smaller volume budget than the
-// window's. Each label-name file loads the whole abdomen sample: to keep the test under a minute only
-// the first kLabelNameFiles of them (every group's, in order) are opened.
+// window's. Each label-name file loads the whole abdomen sample: to keep the test under a minute,
+// only the first kLabelNameFiles of them (every group's, in order) are opened.
 class WindowCorpus : public test::hostile::Corpus {
 public:
     explicit WindowCorpus(MainWindow* w) : window(w) {}
