@@ -26,15 +26,6 @@ float fieldAtIndex(int f, vec3 idx) {
 vec3 lpsToFieldIndex(int f, vec3 lps) { return (uFieldLpsToIndex[f] * vec4(lps, 1.0)).xyz; }
 vec3 lpsDirToFieldIndex(int f, vec3 dir) { return mat3(uFieldLpsToIndex[f]) * dir; }
 
-// Gradient (field units per mm, LPS) by central differences of one voxel in index space.
-vec3 fieldGradientLps(int f, vec3 idx) {
-    vec3 g;
-    g.x = fieldAtIndex(f, idx + vec3(1, 0, 0)) - fieldAtIndex(f, idx - vec3(1, 0, 0));
-    g.y = fieldAtIndex(f, idx + vec3(0, 1, 0)) - fieldAtIndex(f, idx - vec3(0, 1, 0));
-    g.z = fieldAtIndex(f, idx + vec3(0, 0, 1)) - fieldAtIndex(f, idx - vec3(0, 0, 1));
-    return uFieldGradToLps[f] * (0.5 * g);
-}
-
 // The field's cubic B-spline approximation at index idx (C2 across voxels, where trilinear
 // interpolation has kinks at every slice): 64 voxels weighted, read as 8 trilinear fetches
 // placed by the weights (Sigg and Hadwiger, GPU Gems 2, chapter 20). C++ twin: the reference's
@@ -56,21 +47,26 @@ float fieldBSplineAtIndex(int f, vec3 idx) {
     return r;
 }
 
-// The gradient (field units per mm, LPS) of that approximation, by central differences of one
-// voxel along each axis (a stencil across the axes at once, a tetrahedron, sampled off thin
-// shells such as a skull's skin and turned their normals): the smooth normals of coarse CT.
-vec3 smoothFieldGradientLps(int f, vec3 idx) {
+// The field at idx, or (smoothed) its B-spline approximation.
+float fieldSample(int f, vec3 idx, bool smoothed) {
+    return smoothed ? fieldBSplineAtIndex(f, idx) : fieldAtIndex(f, idx);
+}
+
+// Gradient (field units per mm, LPS) by central differences of one voxel in index space, one axis
+// at a time (a stencil across the axes at once, a tetrahedron, samples off thin shells such as a
+// skull's skin and turns their normals), of the field or of its B-spline approximation.
+vec3 fieldGradientLps(int f, vec3 idx, bool smoothed) {
     vec3 g;
-    g.x = fieldBSplineAtIndex(f, idx + vec3(1, 0, 0)) - fieldBSplineAtIndex(f, idx - vec3(1, 0, 0));
-    g.y = fieldBSplineAtIndex(f, idx + vec3(0, 1, 0)) - fieldBSplineAtIndex(f, idx - vec3(0, 1, 0));
-    g.z = fieldBSplineAtIndex(f, idx + vec3(0, 0, 1)) - fieldBSplineAtIndex(f, idx - vec3(0, 0, 1));
+    g.x = fieldSample(f, idx + vec3(1, 0, 0), smoothed) - fieldSample(f, idx - vec3(1, 0, 0), smoothed);
+    g.y = fieldSample(f, idx + vec3(0, 1, 0), smoothed) - fieldSample(f, idx - vec3(0, 1, 0), smoothed);
+    g.z = fieldSample(f, idx + vec3(0, 0, 1), smoothed) - fieldSample(f, idx - vec3(0, 0, 1), smoothed);
     return uFieldGradToLps[f] * (0.5 * g);
 }
 
 // Outward surface normal (the field rises inward), flipped to face the viewer (N.V >= 0).
 // V: unit vector from the surface to the eye, LPS. `smoothed`: from the B-spline approximation.
 vec3 surfaceNormal(int f, vec3 idx, vec3 V, bool smoothed) {
-    vec3 g = smoothed ? smoothFieldGradientLps(f, idx) : fieldGradientLps(f, idx);
+    vec3 g = fieldGradientLps(f, idx, smoothed);
     float len = length(g);
     if (len < 1e-9) return V;
     vec3 N = -g / len;
