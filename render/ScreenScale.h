@@ -11,9 +11,13 @@ constexpr int kReferenceRows = 600;
 
 // How many of this image's pixels span one pixel of the reference frame (the curvature
 // operator's neighbour distance, shaders/lib/curvature.glsl).
-inline double curvatureScalePx(int rows) { return double(rows) / kReferenceRows; }
+inline double curvatureScalePx(int rows) {
+    return double(rows) / kReferenceRows;
+}
 
 // The focus border ring's width in pixels: two reference pixels, never under one.
-inline double borderWidthPx(int rows) { return std::max(1.0, 2.0 * rows / kReferenceRows); }
+inline double borderWidthPx(int rows) {
+    return std::max(1.0, 2.0 * rows / kReferenceRows);
+}
 
 }  // namespace cv::render

@@ -12,17 +12,22 @@ double defaultRadiusMm(const Volume& volume) {
 
 double defaultBoneIsoHu(const Volume& volume) {
     const std::vector<int16_t>& v = volume.voxels;
-    if (v.empty()) return 300;
-    const std::size_t bone = std::size_t(std::count_if(v.begin(), v.end(), [](int16_t x) { return x >= 300; }));
-    if (bone * 2000 >= v.size()) return 300;
+    if (v.empty())
+        return 300;
+    const std::size_t bone =
+        std::size_t(std::count_if(v.begin(), v.end(), [](int16_t x) { return x >= 300; }));
+    if (bone * 2000 >= v.size())
+        return 300;
     // The 99.5th percentile by a histogram of the int16 range (no copy of the voxels).
     std::vector<std::size_t> histogram(65536, 0);
-    for (const int16_t x : v) ++histogram[std::size_t(int(x) + 32768)];
+    for (const int16_t x : v)
+        ++histogram[std::size_t(int(x) + 32768)];
     const std::size_t target = v.size() - v.size() / 200;
     std::size_t seen = 0;
     for (std::size_t i = 0; i < histogram.size(); ++i) {
         seen += histogram[i];
-        if (seen >= target) return double(int(i) - 32768);
+        if (seen >= target)
+            return double(int(i) - 32768);
     }
     return 300;
 }
@@ -35,9 +40,11 @@ double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm) {
         for (int c = 0; c < kColumns; ++c) {
             const int x = (2 * c + 1) * w / (2 * kColumns), y = (2 * r + 1) * h / (2 * kRows);
             const render::PixelProbe p = renderer.probe(x, y);
-            if (p.viewDistanceMm && *p.viewDistanceMm > 0) depths.push_back(*p.viewDistanceMm);
+            if (p.viewDistanceMm && *p.viewDistanceMm > 0)
+                depths.push_back(*p.viewDistanceMm);
         }
-    if (depths.empty()) return fallbackMm;
+    if (depths.empty())
+        return fallbackMm;
     std::nth_element(depths.begin(), depths.begin() + long(depths.size() / 2), depths.end());
     return std::clamp(std::round(depths[depths.size() / 2]), 5.0, 50.0);
 }

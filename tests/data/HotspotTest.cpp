@@ -33,9 +33,9 @@ struct Frame {
     }
 };
 
-// Of an 11x11 grid of cursor positions over the body (pixels whose ray meets the context), the share
-// where the hotspot placed under the cursor clears the context there: at least 30 % of what lies
-// behind shows through. Measured exactly, whatever the colours: the frame is drawn twice with
+// Of an 11x11 grid of cursor positions over the body (pixels whose ray meets the context), the
+// share where the hotspot placed under the cursor clears the context there: at least 30 % of what
+// lies behind shows through. Measured exactly, whatever the colours: the frame is drawn twice with
 // the focus and the background flat black and then flat white, and their difference at the
 // pixel is the context's transparency there.
 double clearedShare(const app::Study& study, render::ViewSettings s, int* positions = nullptr) {
@@ -56,20 +56,24 @@ double clearedShare(const app::Study& study, render::ViewSettings s, int* positi
         for (int gx = 0; gx < 11; ++gx) {
             const int x = (2 * gx + 1) * kSize / 22, y = (2 * gy + 1) * kSize / 22;
             f.renderer.setSettings(s);
-            if (!f.renderer.probe(x, y).layers[0].hit) continue;
+            if (!f.renderer.probe(x, y).layers[0].hit)
+                continue;
             ++onBody;
             const auto c = f.renderer.hotspotAt(x, y);
-            if (!c) continue;
+            if (!c)
+                continue;
             render::ViewSettings h = s;
             h.hasFocusPoint = true;
             h.focusPoint = *c;
-            const int black = f.draw(flat(h, 0)).at(x, y)[0], white = f.draw(flat(h, 1)).at(x, y)[0];
+            const int black = f.draw(flat(h, 0)).at(x, y)[0],
+                      white = f.draw(flat(h, 1)).at(x, y)[0];
             const double transparency = (white - black) / 255.0;
             cleared += transparency >= 0.3;
             if (transparency < 0.3 && std::getenv("CLEARVIEW_TEST_VERBOSE"))
                 std::printf("  not cleared at %d,%d (transparency %.2f)\n", x, y, transparency);
         }
-    if (positions) *positions = onBody;
+    if (positions)
+        *positions = onBody;
     return onBody ? double(cleared) / onBody : 0;
 }
 
@@ -88,12 +92,13 @@ TEST(HotspotOnRealBodies, FollowsTheCursorWithTheDefaults) {
     head.dicomFolder = test::sharedData("ct/ge-head-tilt-gaps");
     // The GE head's slices lie up to 7 mm apart: its skin's terraces keep some curvature
     // importance even inside the hotspot, as the paper means silhouettes to.
-    const Body bodies[] = {{"abdomen 3 mm, anterior", abdomen, render::ViewDirection::Anterior, 0.9},
-                           {"abdomen 3 mm, left", abdomen, render::ViewDirection::Left, 0.9},
-                           {"abdomen 3 mm, posterior", abdomen, render::ViewDirection::Posterior, 0.9},
-                           {"abdomen slab (j2k), superior", slab, render::ViewDirection::Superior, 0.9},
-                           {"GE head, anterior", head, render::ViewDirection::Anterior, 0.85},
-                           {"GE head, right", head, render::ViewDirection::Right, 0.85}};
+    const Body bodies[] = {
+        {"abdomen 3 mm, anterior", abdomen, render::ViewDirection::Anterior, 0.9},
+        {"abdomen 3 mm, left", abdomen, render::ViewDirection::Left, 0.9},
+        {"abdomen 3 mm, posterior", abdomen, render::ViewDirection::Posterior, 0.9},
+        {"abdomen slab (j2k), superior", slab, render::ViewDirection::Superior, 0.9},
+        {"GE head, anterior", head, render::ViewDirection::Anterior, 0.85},
+        {"GE head, right", head, render::ViewDirection::Right, 0.85}};
     for (Body b : bodies) {
         b.request.removeTable = true;  // the table and the head holder are no context to clear
         const app::Study study = app::loadStudy(b.request);
@@ -108,8 +113,10 @@ TEST(HotspotOnRealBodies, FollowsTheCursorWithTheDefaults) {
         const double paperRule = clearedShare(study, paper);
         render::ViewSettings lens = s;
         lens.hotspotShape = render::HotspotShape::Lens;
-        std::printf("%-30s %3d positions on the body: cleared at %3.0f %% (the paper's rule %3.0f %%, the lens %3.0f %%)\n",
-                    b.name, positions, 100 * followed, 100 * paperRule, 100 * clearedShare(study, lens));
+        std::printf(
+            "%-30s %3d positions on the body: cleared at %3.0f %% (the paper's rule %3.0f %%, the "
+            "lens %3.0f %%)\n",
+            b.name, positions, 100 * followed, 100 * paperRule, 100 * clearedShare(study, lens));
         EXPECT_GE(positions, 10) << b.name;
         EXPECT_GE(followed, b.atLeast) << b.name << ": the context under the cursor must clear";
         EXPECT_GT(followed, paperRule) << b.name << ": better than the paper's rule on a body";
@@ -127,7 +134,8 @@ render::RgbaImage downsample(const render::RgbaImage& in, int factor) {
             for (int c = 0; c < 4; ++c) {
                 int sum = 0;
                 for (int dy = 0; dy < factor; ++dy)
-                    for (int dx = 0; dx < factor; ++dx) sum += in.at(x * factor + dx, y * factor + dy)[c];
+                    for (int dx = 0; dx < factor; ++dx)
+                        sum += in.at(x * factor + dx, y * factor + dy)[c];
                 out.at(x, y)[c] = uint8_t((sum + factor * factor / 2) / (factor * factor));
             }
     return out;
@@ -136,7 +144,8 @@ render::RgbaImage downsample(const render::RgbaImage& in, int factor) {
 // Mean absolute difference per channel (0..255) over the frame.
 double meanDifference(const render::RgbaImage& a, const render::RgbaImage& b) {
     double sum = 0;
-    for (std::size_t i = 0; i < a.pixels.size(); ++i) sum += std::abs(int(a.pixels[i]) - int(b.pixels[i]));
+    for (std::size_t i = 0; i < a.pixels.size(); ++i)
+        sum += std::abs(int(a.pixels[i]) - int(b.pixels[i]));
     return sum / double(a.pixels.size());
 }
 
@@ -167,10 +176,12 @@ TEST(ResolutionIndependence, CurvatureKeepsTheSameContextAtEverySize) {
         return worst;
     };
     const double withCurvature = spread(1.0), without = spread(0.0);
-    std::printf("mean difference to the 400x300 frame, worst of 800x600, 1600x1200, 4000x3000: "
-                "curvature importance %.2f, no importance %.2f (of 255)\n",
-                withCurvature, without);
-    EXPECT_LE(withCurvature, 1.3 * without + 0.3) << "curvature importance must not depend on the resolution";
+    std::printf(
+        "mean difference to the 400x300 frame, worst of 800x600, 1600x1200, 4000x3000: "
+        "curvature importance %.2f, no importance %.2f (of 255)\n",
+        withCurvature, without);
+    EXPECT_LE(withCurvature, 1.3 * without + 0.3)
+        << "curvature importance must not depend on the resolution";
 }
 
 TEST(ThickSlices, TheBellyOfTheAbdomenLosesItsTerraces) {
@@ -188,9 +199,11 @@ TEST(ThickSlices, TheBellyOfTheAbdomenLosesItsTerraces) {
         const render::RgbaImage image = f.draw(s);
         double sum = 0;
         for (int y = 300; y < 450; ++y)
-            for (int x = 450; x < 650; ++x) sum += image.at(x, y)[0];
+            for (int x = 450; x < 650; ++x)
+                sum += image.at(x, y)[0];
         if (smooth) {
-            const std::string failure = test::matchesBaseline(image, "abdomen-belly-curvature", 3, 0.01);
+            const std::string failure =
+                test::matchesBaseline(image, "abdomen-belly-curvature", 3, 0.01);
             EXPECT_TRUE(failure.empty()) << failure;
         }
         return sum / (150 * 200);
