@@ -280,7 +280,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                     h.cut = spanStart > 0 && std::abs(h.t - spanStart) < 1e-3;
                     const bool smooth = smoothCt && fieldOf[i] == 0 && !h.cut;
                     if (smooth) {  // onto the B-spline approximation's crossing within 1.5 voxels
-                        const Vec3 o = ct.index(cam.eye), dd = ct.toIndex * dir;
+                        const Vec3& dd = d;  // the ray in the CT's index space, from o
                         const double step = 1.5 / std::max({std::abs(dd.x), std::abs(dd.y), std::abs(dd.z)});
                         double lo = std::max(h.t - step, spanStart), hi = h.t + step;
                         if (ct.bsplineAtIndex(o + lo * dd) < iso(i) && ct.bsplineAtIndex(o + hi * dd) >= iso(i)) {
