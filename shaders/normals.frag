@@ -5,9 +5,10 @@
 // Out: uNormalsOut layer i = (unit normal in LPS facing the eye, 1) on a hit, 0 on a miss, for
 //      surface layers; other layers are left as they are. On a cut face (lib/span.glsl) the
 //      normal is the cut's, facing the eye, and w = 2.
-// With CV_SMOOTH_CT (coarse CT: Grid::hasThickSlices), the CT's iso-surface hits are first moved
-// along their rays onto the CT's cubic B-spline approximation where it crosses within 1.5 voxels
-// (uPositionsOut), and their normals come from that approximation: no terraces of the slices.
+// With CV_SMOOTH_CT (coarse CT: Grid::hasThickSlices) the normals of the CT's iso-surfaces come
+// from the CT's cubic B-spline approximation: the slices' terraces leave the shading and the
+// curvature. (Moving the hits onto that approximation's surface too cost 40 % more of a camera
+// frame and changed the belly's curvature by nothing measurable: 16.5 against 16.9.)
 #version 450 core
 
 #include "lib/fields.glsl"
@@ -19,7 +20,6 @@
 in vec2 vUv;
 
 uniform sampler2DArray uPositions;
-layout(rgba32f, binding = 0) uniform writeonly image2DArray uPositionsOut;
 layout(rgba16f, binding = 1) uniform writeonly image2DArray uNormalsOut;
 
 ivec2 gPixel;
@@ -47,28 +47,13 @@ void normalOf(int i) {
 // The CT's layers in one loop, not through CV_EACH_LAYER: the B-spline code is compiled once
 // instead of once per layer (inlined per layer, a dozen layers took LLVM minutes to compile).
 void smoothCtLayers() {
-    vec3 o = lpsToFieldIndex(0, uEye), d = lpsDirToFieldIndex(0, gDir);
-    float h = 1.5 / max(max(abs(d.x), abs(d.y)), abs(d.z));  // 1.5 voxels along the ray, mm
     for (int i = 0; i < kLayerCount; ++i) {
         if (kLayerKind[i] != kKindSurface || kLayerField[i] != 0) continue;
-        vec4 pos = texelFetch(uPositions, ivec3(gPixel, i), 0);  // read before this texel is written
+        vec4 pos = texelFetch(uPositions, ivec3(gPixel, i), 0);
         vec4 n = vec4(0.0);
         if (isHit(pos)) {
             vec3 V = normalize(uEye - pos.xyz);
-            if (onCutFace(gSpan, pos.w)) {
-                n = cutNormal(V);
-            } else {
-                float iso = uLayerIso[i], lo = max(pos.w - h, gSpan.t0), hi = pos.w + h;
-                if (fieldBSplineAtIndex(0, o + lo * d) < iso && fieldBSplineAtIndex(0, o + hi * d) >= iso) {
-                    for (int k = 0; k < 6; ++k) {
-                        float m = 0.5 * (lo + hi);
-                        if (fieldBSplineAtIndex(0, o + m * d) >= iso) hi = m; else lo = m;
-                    }
-                    pos = vec4(uEye + hi * gDir, hi);
-                    imageStore(uPositionsOut, ivec3(gPixel, i), pos);
-                }
-                n = vec4(surfaceNormal(0, lpsToFieldIndex(0, pos.xyz), V, true), 1.0);
-            }
+            n = onCutFace(gSpan, pos.w) ? cutNormal(V) : vec4(surfaceNormal(0, lpsToFieldIndex(0, pos.xyz), V, true), 1.0);
         }
         imageStore(uNormalsOut, ivec3(gPixel, i), n);
     }

@@ -132,6 +132,9 @@ bool Viewport::applySettings() {
         ready_.clear();
         render::ViewSettings shown = settings_;
         std::erase_if(shown.layers, [](const render::Layer& l) { return !l.visible; });
+        // A drag's reduced frames leave out the costly smooth normals of coarse CT; the settled
+        // frame (extracted again at full resolution anyway) has them.
+        shown.smoothThickSlices = settings_.smoothThickSlices && !moving_;
         if (study_) {
             prepareMissingSegments();
             // Segment layers still being prepared are left out of this frame.

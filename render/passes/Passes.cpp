@@ -116,10 +116,9 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
 
 void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
                       const LayerPlan& plan, LayerTargets& t) {
-    // Coarse CT: its iso-surfaces moved onto its B-spline approximation (compiled in only then).
+    // Coarse CT: its iso-surfaces' normals from its B-spline approximation (compiled in only then).
     const bool smooth = s.smoothThickSlices && fields[0]->grid().hasThickSlices();
     const gl::ShaderProgram& p = program(shaderDefines(plan) + "#define CV_SMOOTH_CT " + (smooth ? "1" : "0") + "\n");
-    bindImageForWriting(0, t.position.id(), GL_RGBA32F);
     bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);

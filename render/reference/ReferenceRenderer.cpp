@@ -279,19 +279,6 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                     const Vec3 V = normalize(cam.eye - h.p);
                     h.cut = spanStart > 0 && std::abs(h.t - spanStart) < 1e-3;
                     const bool smooth = smoothCt && fieldOf[i] == 0 && !h.cut;
-                    if (smooth) {  // onto the B-spline approximation's crossing within 1.5 voxels
-                        const Vec3& dd = d;  // the ray in the CT's index space, from o
-                        const double step = 1.5 / std::max({std::abs(dd.x), std::abs(dd.y), std::abs(dd.z)});
-                        double lo = std::max(h.t - step, spanStart), hi = h.t + step;
-                        if (ct.bsplineAtIndex(o + lo * dd) < iso(i) && ct.bsplineAtIndex(o + hi * dd) >= iso(i)) {
-                            for (int n = 0; n < 6; ++n) {
-                                const double m = 0.5 * (lo + hi);
-                                (ct.bsplineAtIndex(o + m * dd) >= iso(i) ? hi : lo) = m;
-                            }
-                            h.t = hi;
-                            h.p = cam.eye + hi * dir;
-                        }
-                    }
                     h.n = h.cut ? (dot(entry, V) < 0 ? -entry : entry) : fieldFor(i).normal(h.p, V, smooth);
                 }
             }

@@ -291,9 +291,9 @@ TEST_F(ReferenceTest, VolumeFocusUnderASkin) {
     EXPECT_GT(compareImages(open, opaque, 8).fractionOverTolerance, 0.02);
 }
 
-TEST_F(ReferenceTest, ThickSlicesOnTheBSplineSurface) {
-    // The phantom resampled to 3 mm slices: its iso-surfaces and normals come from the CT's
-    // B-spline approximation, in both renderers; without it the slices show as terraces.
+TEST_F(ReferenceTest, ThickSlicesShadedFromTheBSpline) {
+    // The phantom resampled to 3 mm slices: its iso-surfaces' normals come from the CT's B-spline
+    // approximation, in both renderers; without it the slices show as terraces.
     Volume thick = phantom.volume;
     thick.grid.dims[2] = 14;
     thick.grid.spacing.z = 3.0;
@@ -324,7 +324,7 @@ TEST_F(ReferenceTest, ThickSlicesOnTheBSplineSurface) {
                     d.fractionOverTolerance * 100);
         EXPECT_LT(d.fractionOverTolerance, 0.02) << (smooth ? "smoothed" : "as sampled");
     }
-    EXPECT_GT(compareImages(frames[0], frames[1], 2).fractionOverTolerance, 0.05) << "the smoothing must show";
+    EXPECT_GT(compareImages(frames[0], frames[1], 2).fractionOverTolerance, 0.01) << "the smoothing must show";
 }
 
 TEST_F(ReferenceTest, CropBoxAndClipPlaneMakeCutFaces) {
