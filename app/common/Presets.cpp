@@ -61,6 +61,24 @@ render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study
     v.contextWeight = parsed.view.contextWeight;
     v.distanceScaleMm = parsed.view.distanceScaleMm;
     v.border = parsed.view.border;
+    // The hotspot's shape and depth, the cuts, the light and the smoothing where the preset names
+    // them (a saved view has them all); otherwise the current view keeps its own.
+    const render::ViewSettings& p = parsed.view;
+    if (j.contains("hotspot_shape")) v.hotspotShape = p.hotspotShape;
+    if (j.contains("focus_depth_mm")) v.focusDepthMm = p.focusDepthMm;
+    if (j.contains("max_proximity_mm")) v.maxProximityMm = p.maxProximityMm;
+    if (j.contains("crop_lps")) v.cropLps = p.cropLps;
+    if (j.contains("clip_planes")) v.clipPlanes = p.clipPlanes;
+    if (j.contains("clip_at_hotspot")) v.clipAtHotspot = p.clipAtHotspot;
+    if (j.contains("cut_window")) {
+        v.cutWindow = p.cutWindow;
+        v.cutLevel = p.cutLevel;
+    }
+    if (j.contains("light_deg")) {
+        v.lightAzimuthDeg = p.lightAzimuthDeg;
+        v.lightElevationDeg = p.lightElevationDeg;
+    }
+    if (j.contains("smooth_thick_slices")) v.smoothThickSlices = p.smoothThickSlices;
 
     const bool wantsSegments = j.contains("focus_segments") || j.contains("focus_segments_containing");
     std::vector<int> values;  // the ticked segments first, where the preset says so

@@ -416,10 +416,31 @@ TEST(SettingsRanges, PresetsKeepTheirOwnKeysAndShareTheRanges) {
     render::ViewSettings v = render::skinBonePreset();
     v.contextWeight = 0;
     v.border = 1;
+    v.hotspotShape = render::HotspotShape::Lens;
+    v.focusDepthMm.reset();
+    v.cropLps = render::CropBox{{-50, -60, 700}, {50, 80, 820}};
+    v.clipPlanes = {{{0, 10, 0}, {0, 1, 0}}};
+    v.clipAtHotspot = true;
+    v.cutWindow = 1800;
+    v.cutLevel = 400;
+    v.lightAzimuthDeg = 15;
+    v.smoothThickSlices = false;
     app::savePreset((d / "saved.json").string(), "saved", v, true);
     const render::ViewSettings back = app::applyPreset((d / "saved.json").string(), none, render::skinBonePreset());
     EXPECT_EQ(back.contextWeight, 0);
     EXPECT_EQ(back.border, 1);
+    EXPECT_EQ(back.hotspotShape, render::HotspotShape::Lens);
+    EXPECT_FALSE(back.focusDepthMm);
+    EXPECT_EQ(back.cropLps, v.cropLps);
+    EXPECT_EQ(back.clipPlanes, v.clipPlanes);
+    EXPECT_TRUE(back.clipAtHotspot);
+    EXPECT_EQ(back.cutWindow, 1800);
+    EXPECT_EQ(back.lightAzimuthDeg, 15);
+    EXPECT_FALSE(back.smoothThickSlices);
+    // A preset that names none of them leaves the current view's own.
+    render::ViewSettings cropped = render::skinBonePreset();
+    cropped.cropLps = v.cropLps;
+    EXPECT_EQ(app::applyPreset("skin-bone", none, cropped).cropLps, v.cropLps);
     fs::remove_all(d);
 }
 
