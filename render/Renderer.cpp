@@ -244,6 +244,8 @@ void Renderer::setVolume(const Volume& volume) {
 void Renderer::setField(const std::string& key, const Volume& indicator) {
     impl_->fields[key] = std::make_unique<VolumeTexture>(indicator, 1.0, true);
     impl_->dirty = kStageAll;
+    // A mesh focus's field arriving after its layer: the plan gives it a slot now.
+    impl_->plan = planLayers(impl_->settings, [this](const std::string& k) { return hasField(k); });
 }
 
 bool Renderer::hasField(const std::string& key) const { return impl_->fields.count(key) > 0; }
@@ -268,7 +270,7 @@ const Grid& Renderer::grid() const {
 }
 
 void Renderer::setSettings(const ViewSettings& s) {
-    LayerPlan plan = planLayers(s);
+    LayerPlan plan = planLayers(s, [this](const std::string& key) { return hasField(key); });
     for (const Layer& l : s.layers) {
         if (l.source == LayerSource::Segment && !hasField(l.dataKey()))
             throw UsageError("segment layer \"" + l.spec() + "\" has no prepared surface");

@@ -1,6 +1,7 @@
 // Stage 1, proximity (distance importance and the proximity readout): from each context surface
 // layer's stored hit, march into the context along -N until the first focus surface is reached,
-// whichever focus layer it belongs to (every ray-cast focus surface counts, in any order).
+// whichever focus layer it belongs to (every ray-cast focus surface and every mesh focus with a
+// field counts, in any order).
 // In:  uPositions, uNormals (array layer per layer; normal w = 2 on a cut face), the fields, the
 //      focus surface layers (their fields and iso-values), uMaxDistance (mm), uStepMm, the crop
 //      box and clip planes (what they cut away holds no focus).
@@ -22,8 +23,10 @@ layout(r32f, binding = 3) uniform writeonly image2DArray uProximityOut;
 bool gInFocus;
 vec3 gAt;  // LPS mm
 
+// A mesh focus counts through its field (seg::meshIndicator, slot > 0), as a segment does.
 void focusSurfaceAt(int i) {
-    if (kLayerIsFocus[i] == 0 || kLayerKind[i] != kKindSurface) return;
+    if (kLayerIsFocus[i] == 0 || kLayerKind[i] == kKindVolume) return;
+    if (kLayerKind[i] == kKindMesh && kLayerField[i] == 0) return;
     int f = kLayerField[i];
     gInFocus = gInFocus || fieldAtIndex(f, lpsToFieldIndex(f, gAt)) >= uLayerIso[i];
 }

@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "io/MeshReader.h"
+#include "render/passes/LayerPlan.h"
+#include "segmentation/MeshIndicator.h"
 #include "io/data/Error.h"
 #include "segmentation/SmoothedIndicator.h"
 
@@ -73,7 +75,14 @@ void provideLayerData(render::Renderer& renderer, const render::ViewSettings& se
             if (!study.labels) throw InputError("segment layers need a label map (--labels FILE)");
             renderer.setField(key, seg::smoothedIndicator(*study.labels, l.segments));
         } else if (l.source == render::LayerSource::Mesh && !renderer.hasMesh(key)) {
-            renderer.setMesh(key, io::readMesh(l.meshPath));
+            const Mesh mesh = io::readMesh(l.meshPath);
+            renderer.setMesh(key, mesh);
+            // A mesh focus is a target of distance importance through its field, on voxels as
+            // fine as the CT's finest spacing.
+            if (l.role == render::LayerRole::Focus) {
+                const Vec3 sp = study.volume.grid.spacing;
+                renderer.setField(render::meshFieldKey(l), seg::meshIndicator(mesh, std::min({sp.x, sp.y, sp.z})));
+            }
         }
     }
 }

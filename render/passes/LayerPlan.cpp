@@ -7,7 +7,9 @@
 
 namespace cv::render {
 
-LayerPlan planLayers(const ViewSettings& s) {
+std::string meshFieldKey(const Layer& mesh) { return "meshfield:" + mesh.meshPath; }
+
+LayerPlan planLayers(const ViewSettings& s, const std::function<bool(const std::string&)>& hasField) {
     if (int(s.layers.size()) > ViewSettings::kMaxLayers)
         throw UsageError("at most " + std::to_string(ViewSettings::kMaxLayers) + " layers can be shown at once");
     LayerPlan plan;
@@ -29,10 +31,20 @@ LayerPlan planLayers(const ViewSettings& s) {
                 e.transferRow = int(plan.transfers.size());
                 plan.transfers.push_back(transferFunctionNamed(l.transferFunction));
                 break;
-            case LayerSource::Mesh: e.kind = LayerKind::Mesh; break;
+            case LayerSource::Mesh: {
+                e.kind = LayerKind::Mesh;
+                const std::string key = meshFieldKey(l);
+                if (e.focus && hasField && hasField(key)) {  // a target of distance importance
+                    e.iso = 0.5f;
+                    const auto it = std::find(plan.fieldKeys.begin(), plan.fieldKeys.end(), key);
+                    e.field = int(it - plan.fieldKeys.begin());
+                    if (it == plan.fieldKeys.end()) plan.fieldKeys.push_back(key);
+                }
+                break;
+            }
         }
-        if (e.focus && e.kind == LayerKind::Surface && plan.focusSurface < 0)
-            plan.focusSurface = int(plan.layers.size());
+        const bool target = e.kind == LayerKind::Surface || (e.kind == LayerKind::Mesh && e.field > 0);
+        if (e.focus && target && plan.focusSurface < 0) plan.focusSurface = int(plan.layers.size());
         plan.layers.push_back(e);
     }
     if (int(plan.fieldKeys.size()) > LayerPlan::kMaxFields)

@@ -3,6 +3,7 @@
 // once per settings change (render/Renderer.cpp) and read by every pass.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,12 +28,17 @@ struct LayerPlan {
     std::vector<Entry> layers;
     std::vector<std::string> fieldKeys{""};  // slot -> data key
     std::vector<TransferFunction> transfers;  // one per volume layer
-    int focusSurface = -1;  // the first focus surface layer (the proximity target)
+    int focusSurface = -1;  // the first focus surface layer (a proximity target: surfaces, meshes with a field)
 };
 
+// The key of a mesh focus layer's field (seg::meshIndicator), by which distance importance
+// measures to the mesh: "meshfield:<path>".
+std::string meshFieldKey(const Layer& mesh);
+
 // Throws UsageError for more than ViewSettings::kMaxLayers layers or more distinct segment
-// surfaces than one pass samples.
-LayerPlan planLayers(const ViewSettings& settings);
+// surfaces than one pass samples. `hasField` tells which mesh focus layers come with a field
+// (meshFieldKey): those get a slot and count as focus surfaces for distance importance.
+LayerPlan planLayers(const ViewSettings& settings, const std::function<bool(const std::string&)>& hasField = {});
 
 // Constants GLSL shares with C++, as #defines (CV_MAX_CLIP_PLANES: shaders/lib/clip.glsl).
 std::string sharedDefines();

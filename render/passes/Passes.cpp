@@ -153,7 +153,7 @@ void ProximityPass::run(const FieldSlots& fields, const CameraFrame& camera, con
 double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan) {
     double step = 1e30;
     for (const LayerPlan::Entry& e : plan.layers)
-        if (e.focus && e.kind == LayerKind::Surface) {
+        if (e.focus && (e.kind == LayerKind::Surface || (e.kind == LayerKind::Mesh && e.field > 0))) {
             const Vec3 sp = fields[std::size_t(e.field)]->grid().spacing;
             step = std::min(step, 0.5 * std::min({sp.x, sp.y, sp.z}));
         }

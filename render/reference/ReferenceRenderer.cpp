@@ -10,6 +10,7 @@
 #include "render/Clipping.h"
 #include "render/ScreenScale.h"
 #include "render/TransferFunction.h"
+#include "render/passes/LayerPlan.h"
 #include "render/reference/Shading.h"
 
 namespace cv::render::reference {
@@ -169,10 +170,21 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             fields.emplace_back(scene.fields.at(l.dataKey()), 1.0, true);
             fieldOf[i] = fields.size();  // 0 is the CT
         }
+        // A mesh focus given its field (seg::meshIndicator) is a target of distance importance.
+        if (l.source == LayerSource::Mesh && l.role == LayerRole::Focus && scene.fields.count(meshFieldKey(l))) {
+            fields.emplace_back(scene.fields.at(meshFieldKey(l)), 1.0, true);
+            fieldOf[i] = fields.size();
+        }
         if (l.source == LayerSource::Volume) tfs[i] = transferFunctionNamed(l.transferFunction);
     }
     auto fieldFor = [&](std::size_t i) -> const Field& { return fieldOf[i] == 0 ? ct : fields[fieldOf[i] - 1]; };
-    auto iso = [&](std::size_t i) { return s.layers[i].source == LayerSource::Segment ? 0.5 : s.layers[i].isoHu; };
+    auto iso = [&](std::size_t i) { return s.layers[i].source == LayerSource::Iso ? s.layers[i].isoHu : 0.5; };
+    // Proximity targets: ray-cast focus surfaces, and mesh foci with a field.
+    auto target = [&](std::size_t i) {
+        const Layer& l = s.layers[i];
+        return l.role == LayerRole::Focus && (l.source == LayerSource::Iso || l.source == LayerSource::Segment ||
+                                              (l.source == LayerSource::Mesh && fieldOf[i] > 0));
+    };
 
     const bool smoothCt = s.smoothThickSlices && scene.ct->grid.hasThickSlices();
 
@@ -294,14 +306,12 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     };
     int focusSurface = -1;
     for (std::size_t i = 0; i < L && focusSurface < 0; ++i)
-        if (s.layers[i].role == LayerRole::Focus && s.layers[i].source != LayerSource::Mesh && s.layers[i].source != LayerSource::Volume)
-            focusSurface = int(i);
+        if (target(i)) focusSurface = int(i);
 
     auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H; };
     double proximityStep = 1e30;  // half the finest voxel of the focus surfaces' fields
     for (std::size_t i = 0; i < L; ++i)
-        if (s.layers[i].role == LayerRole::Focus &&
-            (s.layers[i].source == LayerSource::Iso || s.layers[i].source == LayerSource::Segment)) {
+        if (target(i)) {
             const Vec3 sp = fieldFor(i).v->grid.spacing;
             proximityStep = std::min(proximityStep, 0.5 * std::min({sp.x, sp.y, sp.z}));
         }
@@ -377,10 +387,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                             // within the CT and the cut.
                             auto inFocus = [&](Vec3 p) {
                                 for (std::size_t f = 0; f < L; ++f)
-                                    if (s.layers[f].role == LayerRole::Focus && (s.layers[f].source == LayerSource::Iso ||
-                                                                                 s.layers[f].source == LayerSource::Segment) &&
-                                        fieldFor(f).at(p) >= iso(f))
-                                        return true;
+                                    if (target(f) && fieldFor(f).at(p) >= iso(f)) return true;
                                 return false;
                             };
                             double tPrev = 0;

@@ -13,7 +13,9 @@
 #include "Phantom.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
+#include "render/passes/LayerPlan.h"
 #include "render/reference/ReferenceRenderer.h"
+#include "segmentation/MeshIndicator.h"
 #include "segmentation/SmoothedIndicator.h"
 #include "support/ImageCompare.h"
 
@@ -325,6 +327,38 @@ TEST_F(ReferenceTest, ThickSlicesShadedFromTheBSpline) {
         EXPECT_LT(d.fractionOverTolerance, 0.02) << (smooth ? "smoothed" : "as sampled");
     }
     EXPECT_GT(compareImages(frames[0], frames[1], 2).fractionOverTolerance, 0.01) << "the smoothing must show";
+}
+
+TEST_F(ReferenceTest, AMeshFocusIsATargetOfDistanceImportance) {
+    // The mesh sphere (5 mm about a point 3 mm left, 2 mm inferior of the centre) as the focus,
+    // measured through its field: from the skin's anterior pole straight back, the ray meets it
+    // sqrt(25 - 13) = 3.46 mm before the centre's depth, so 15 - 3.46 = 11.54 mm in.
+    const Volume field = seg::meshIndicator(mesh, 1.0);
+    render::Layer m;
+    m.role = render::LayerRole::Focus;
+    m.source = render::LayerSource::Mesh;
+    m.meshPath = "sphere";
+    m.shader = render::SurfaceShader::Gooch;
+    render::ViewSettings s = base();
+    s.camera = {};
+    s.layers = {s.layers[0], m};
+    s.importance = render::ImportanceMode::Distance;
+    s.distanceScaleMm = 12;
+    renderer->setSettings(s);
+    EXPECT_FALSE(renderer->probe(kW / 2, kH / 2).normalDistanceMm) << "without its field a mesh is no target";
+    renderer->setField(render::meshFieldKey(m), field);
+    renderer->setSettings(s);
+    const render::PixelProbe p = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(p.normalDistanceMm);
+    EXPECT_NEAR(*p.normalDistanceMm, 15 - std::sqrt(12.0), 0.8) << "the UV sphere's facets and a voxel";
+    renderer->render(target->framebuffer());
+    const render::RgbaImage gl = target->read();
+    render::reference::Scene scene;
+    scene.ct = &phantom.volume;
+    scene.meshes["mesh:sphere"] = &mesh;
+    scene.fields[render::meshFieldKey(m)] = &field;
+    const ImageDiff d = compareImages(gl, render::reference::renderFrame(scene, s, kW, kH), 2);
+    EXPECT_LT(d.fractionOverTolerance, 0.03) << "against the reference (rasterised mesh edges aside)";
 }
 
 TEST_F(ReferenceTest, CropBoxAndClipPlaneMakeCutFaces) {
