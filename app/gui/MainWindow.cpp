@@ -192,7 +192,7 @@ void MainWindow::buildMenus() {
         if (f.isEmpty()) return;
         try {
             const std::string name = QFileInfo(f).baseName().toStdString();
-            writeOutput(f.toStdString(), runInputs(current_, study_.get(), viewport_->settings()), true,
+            writeOutput(f.toStdString(), protectedInputs(), true,
                         [&](const std::string& tmp) { savePreset(tmp, name, viewport_->settings(), true); });
             statusBar()->showMessage("Saved " + f, 5000);
         } catch (const std::exception& e) {
@@ -552,9 +552,18 @@ void MainWindow::openStudy(const StudyRequest& request) {
     }));
 }
 
+ProtectedPaths MainWindow::protectedInputs() const { return protectedInputs(viewport_->settings()); }
+
+ProtectedPaths MainWindow::protectedInputs(const render::ViewSettings& view) const {
+    std::vector<ProtectedPath> more;
+    if (!openedSession_.empty()) more.push_back({openedSession_, "the session file"});
+    return runInputs(current_, study_.get(), view, more);
+}
+
 void MainWindow::openSession(const QString& path) {
     try {
         const Session s = readSession(path.toStdString());
+        openedSession_ = path.toStdString();  // never written over by an export of this view
         pendingView_ = s.view;
         for (SliceView* v : slices_) v->setWindowLevel(s.sliceWindow, s.sliceLevel);
         openStudy(s.study);
@@ -576,7 +585,7 @@ bool MainWindow::saveSession(const QString& path) {
     }
     try {
         // The file dialog has already asked before replacing a file.
-        writeOutput(path.toStdString(), runInputs(current_, study_.get(), s.view), true,
+        writeOutput(path.toStdString(), protectedInputs(s.view), true,
                     [&](const std::string& tmp) { writeSession(tmp, s, true); });
         statusBar()->showMessage("Saved " + path, 5000);
         return true;
@@ -645,7 +654,7 @@ bool MainWindow::exportImage(const QString& path, int width, int height, bool tr
                              const AnnotationOptions& annotations) {
     try {
         // The file dialog has already asked before replacing a file.
-        const ProtectedPaths inputs = runInputs(current_, study_.get(), viewport_->settings());
+        const ProtectedPaths inputs = protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);
         render::RgbaImage image = viewport_->renderImage(width, height, transparent);
         if (study_ && (annotations.orientation || annotations.scaleBar || annotations.patientId)) {
@@ -717,7 +726,7 @@ bool MainWindow::exportSurface(const QString& path) {
         if (isExportingSurface()) throw Error("a surface is still being written; try again when it is saved");
         if (!study_ || !study_->labels || chosen < 0)
             throw Error("no segment layer to export: tick a segment in the list first");
-        checkOutputPath(path.toStdString(), runInputs(current_, study_.get(), viewport_->settings()), true);
+        checkOutputPath(path.toStdString(), protectedInputs(), true);
     } catch (const std::exception& e) {
         showError("Cannot export the surface", QString::fromStdString(e.what()));
         return false;
@@ -727,7 +736,7 @@ bool MainWindow::exportSurface(const QString& path) {
     statusBar()->showMessage("Exporting the surface to " + path + "...");
     surfaceWatcher_.setFuture(
         QtConcurrent::run([study = study_, segments = layers[std::size_t(chosen)].segments, path,
-                           inputs = runInputs(current_, study_.get(), viewport_->settings())]() {
+                           inputs = protectedInputs()]() {
             SurfaceExport out;
             out.path = path;
             try {
@@ -849,7 +858,7 @@ void MainWindow::exportSecondaryCaptureDialog() {
 bool MainWindow::exportSecondaryCapture(const QString& path) {
     if (!study_) return false;
     try {
-        const ProtectedPaths inputs = runInputs(current_, study_.get(), viewport_->settings());
+        const ProtectedPaths inputs = protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
         const int w = int(viewport_->width() * viewport_->devicePixelRatioF());
         const int h = int(viewport_->height() * viewport_->devicePixelRatioF());

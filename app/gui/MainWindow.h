@@ -12,6 +12,7 @@
 
 #include "app/common/Annotations.h"
 #include "app/common/Study.h"
+#include "io/data/AtomicFile.h"
 #include "render/ViewSettings.h"
 
 class QCheckBox;
@@ -111,6 +112,10 @@ private:
     void stopProgress();
     io::Progress workerProgress() const;  // for the current load or scan
     void syncControls(const render::ViewSettings& s);
+    // What no output of the window may replace: the study's files, the layers' files and the
+    // session opened last (app/common/OutputPolicy.h).
+    ProtectedPaths protectedInputs() const;
+    ProtectedPaths protectedInputs(const render::ViewSettings& view) const;
     void updateSettings(const std::function<void(render::ViewSettings&)>& change);
     void showError(const QString& title, const QString& message);
     void saveImage();
@@ -143,6 +148,7 @@ private:
     QPushButton* cancel_ = nullptr;
 
     std::shared_ptr<Study> study_;
+    std::string openedSession_;  // the session file this view came from, if any
     QFutureWatcher<LoadResult> watcher_;
     QFutureWatcher<ScanResult> scanWatcher_;
     QFutureWatcher<SurfaceExport> surfaceWatcher_;

@@ -559,6 +559,17 @@ TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
     EXPECT_EQ(other.sliceViews()[0]->window(), 1800) << "the 2D views' window/level";
     EXPECT_EQ(other.sliceViews()[2]->level(), 400);
     EXPECT_NEAR(other.sliceViews()[0]->plane().centre.z, s.focusPoint.z, 1e-6) << "the slices through the hotspot";
+    // The session the view came from is an input: no export replaces it, even when told to.
+    auto contents = [&] {
+        std::ifstream f(path.toStdString(), std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), {});
+    };
+    const std::string kept = contents();
+    EXPECT_FALSE(other.exportImage(path, 200, 150, false));
+    EXPECT_FALSE(other.saveSession(path));
+    EXPECT_NE(other.lastError().indexOf("session"), -1) << other.lastError().toStdString();
+    EXPECT_EQ(contents(), kept) << "the session file is untouched";
+    for (QMessageBox* box : other.findChildren<QMessageBox*>()) box->close();
 }
 
 TEST_F(GuiTest, ExportsAnImageLargerThanTheWindow) {
