@@ -11,7 +11,7 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry
              FiltersGeneral)
 
 find_package(ZLIB REQUIRED)
-add_library(cv_io STATIC VolumeReaders.cpp NrrdReader.cpp MeshReader.cpp VoxelData.cpp ImageHeaders.cpp LabelValues.cpp MeshFormats.cpp SliceGeometry.cpp SecondaryCapture.cpp
+add_library(cv_io STATIC VolumeReaders.cpp ItkGrid.cpp NrrdReader.cpp MeshReader.cpp VoxelData.cpp ImageHeaders.cpp LabelValues.cpp MeshFormats.cpp SliceGeometry.cpp SecondaryCapture.cpp
             SurfaceExport.cpp DicomSeg.cpp DicomHeaders.cpp SlicerSegments.cpp DicomScan.cpp LibraryLogs.cpp
             DicomProbe.cpp DicomSeries.cpp)
 target_link_libraries(cv_io PUBLIC cv_data PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod

@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "io/DicomFile.h"
+#include "io/ItkGrid.h"
 #include "io/LibraryLogs.h"
 #include "io/SliceGeometry.h"
 #include "io/VoxelData.h"
@@ -42,32 +43,6 @@ FloatImage::Pointer decode(const std::string& file) {
                          e.GetDescription() + ")");
     }
     return reader->GetOutput();
-}
-
-Grid gridOf(const FloatImage::Pointer& img) {
-    Grid g;
-    const auto size = img->GetLargestPossibleRegion().GetSize();
-    for (int a = 0; a < 3; ++a) {
-        g.dims[a] = int(size[a]);
-        g.spacing[a] = img->GetSpacing()[a];
-        g.origin[a] = img->GetOrigin()[a];
-    }
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) g.direction.m[r][c] = img->GetDirection()(r, c);
-    return g;
-}
-
-void checkGrid(const Grid& g, const std::string& path) {
-    for (int a = 0; a < 3; ++a) {
-        if (g.dims[a] < 1) throw InputError(path + ": the image has no voxels along axis " + std::to_string(a));
-        if (!(g.spacing[a] > 0) || !std::isfinite(g.spacing[a]))
-            throw InputError(path + ": the voxel spacing along axis " + std::to_string(a) + " (" +
-                             std::to_string(g.spacing[a]) + " mm) is not a positive number");
-        if (!std::isfinite(g.origin[a])) throw InputError(path + ": the image origin is not a finite number");
-    }
-    const double det = determinant(g.direction);
-    if (!std::isfinite(det) || std::abs(std::abs(det) - 1) > 1e-3)
-        throw InputError(path + ": the image orientation is not a rotation (determinant " + std::to_string(det) + ")");
 }
 
 // Real values into int16, counting (not wrapping) what lies beyond.
@@ -237,7 +212,7 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
         if (reading && !reading(0)) throw Cancelled();
         const FloatImage::Pointer img = decode(files.front());
         v.grid = gridOf(img);
-        checkGrid(v.grid, files.front());
+        validateGrid(v.grid, files.front());
         if (v.grid.dims[0] != first.columns || v.grid.dims[1] != first.rows)
             throw InputError(files.front() + ": decoded as " + std::to_string(v.grid.dims[0]) + "x" +
                              std::to_string(v.grid.dims[1]) + " pixels where its header says " +
@@ -272,7 +247,7 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
             v.voxels = std::move(resampled.voxels);
         }
         for (const std::string& n : survey.notices) notices.push_back(n);
-        checkGrid(v.grid, folder);
+        validateGrid(v.grid, folder);
     }
     if (reading && !reading(1.0)) throw Cancelled();
     if (clipping.voxels > 0) {

@@ -26,6 +26,7 @@
 
 #include "io/DicomFile.h"
 #include "io/ImageHeaders.h"
+#include "io/ItkGrid.h"
 #include "io/LabelValues.h"
 #include "io/VoxelData.h"
 #include "io/data/BoundedFile.h"
@@ -77,38 +78,6 @@ public:
     void Execute(const itk::Object*, const itk::EventObject&) override {}
 };
 
-template <typename Image>
-Grid gridOf(const typename Image::Pointer& img) {
-    Grid g;
-    const auto size = img->GetLargestPossibleRegion().GetSize();
-    for (int a = 0; a < 3; ++a) {
-        g.dims[a] = int(size[a]);
-        g.spacing[a] = img->GetSpacing()[a];
-        g.origin[a] = img->GetOrigin()[a];
-    }
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) g.direction.m[r][c] = img->GetDirection()(r, c);
-    return g;
-}
-
-void validateGrid(const Grid& g, const std::string& path) {
-    for (int a = 0; a < 3; ++a) {
-        if (g.dims[a] < 1) throw InputError(path + ": the image has no voxels along axis " + std::to_string(a));
-        if (!(g.spacing[a] > 0) || !std::isfinite(g.spacing[a]))
-            throw InputError(path + ": voxel spacing " + std::to_string(g.spacing[a]) +
-                             " mm along axis " + std::to_string(a) + " is not a positive number");
-        if (!std::isfinite(g.origin[a])) throw InputError(path + ": the image origin is not a finite number");
-    }
-    const double det = determinant(g.direction);
-    if (!std::isfinite(det) || std::abs(std::abs(det) - 1) > 1e-3)
-        throw InputError(path + ": the image orientation is not a rotation (determinant " +
-                         std::to_string(det) + ")");
-    if (double(g.dims[0]) * g.dims[1] * g.dims[2] > double(kMaxVoxels))
-        throw InputError(path + ": " + std::to_string(g.dims[0]) + "x" + std::to_string(g.dims[1]) +
-                         "x" + std::to_string(g.dims[2]) + " voxels is more than this program accepts (" +
-                         std::to_string(kMaxVoxels) + ")");
-}
-
 }  // namespace
 
 // listDicomSeries, chooseSeries and readDicomSeries: io/DicomSeries.cpp.
@@ -159,7 +128,7 @@ itk::Image<float, 3>::Pointer readItkImage(const std::string& path, const Progre
     reader->AddObserver(itk::ProgressEvent(), observer);
     try {
         reader->UpdateOutputInformation();
-        const Grid g = gridOf<FloatImage>(reader->GetOutput());
+        const Grid g = gridOf(reader->GetOutput());
         checkReadAllowance(path, {double(g.dims[0]), double(g.dims[1]), double(g.dims[2])}, 1,
                            8 + 2, budgetBytes);  // stored (up to 8 bytes), floats, our 16-bit copy
         validateGrid(g, path);
@@ -382,7 +351,7 @@ Volume readVolumeFile(const std::string& path, const Progress& progress, std::si
         throw;
     }
     Volume v;
-    v.grid = gridOf<itk::Image<float, 3>>(img);
+    v.grid = gridOf(img);
     validateGrid(v.grid, path);
     v.voxels.resize(v.grid.voxelCount());
     Int16Converter convert(v.voxels);
@@ -432,7 +401,7 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
         keyValues = source->nrrd.keyValues;
     } else {
         const itk::Image<float, 3>::Pointer img = readItkImage(path, progress, budgetBytes);
-        m.grid = gridOf<itk::Image<float, 3>>(img);
+        m.grid = gridOf(img);
         validateGrid(m.grid, path);
         m.labels.resize(m.grid.voxelCount());
         const float* data = img->GetBufferPointer();
