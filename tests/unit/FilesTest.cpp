@@ -16,11 +16,13 @@
 #include "render/Luts.h"
 #include "render/PngImage.h"
 #include "render/gl/ShaderProgram.h"
+#include "../support/Messages.h"
 
 namespace cv {
 namespace {
 
 namespace fs = std::filesystem;
+using test::messageOf;
 
 fs::path freshDir(const std::string& name) {
     const fs::path d = fs::temp_directory_path() / ("clearview-test-" + name + "-" + std::to_string(::getpid()));
@@ -49,14 +51,6 @@ std::size_t entries(const fs::path& d) {
     return std::size_t(std::distance(fs::directory_iterator(d), fs::directory_iterator()));
 }
 
-std::string messageOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "(nothing thrown)";
-}
 
 // A pid that no process has any more: a child that has exited and been reaped.
 pid_t deadPid() {

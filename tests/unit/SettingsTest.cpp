@@ -16,6 +16,7 @@
 #include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
 #include "render/Stages.h"
+#include "../support/Messages.h"
 
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,7 @@ namespace {
 
 using render::ViewSettings;
 namespace fs = std::filesystem;
+using test::messageOf;
 
 TEST(Stages, HotspotRadiusWeightBorderAreCompositeOnly) {
     const ViewSettings a = render::skinBonePreset();
@@ -245,14 +247,6 @@ TEST(CliOptions, InfoNeedsNoOutput) {
 
 // ---- One range per setting (app/common/SettingsRanges.h), shared by the CLI, sessions and presets.
 
-std::string messageOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "(nothing thrown)";
-}
 
 TEST(SettingsRanges, EveryDefaultLiesInItsRange) {
     const auto& table = app::settingRanges();
