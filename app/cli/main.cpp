@@ -243,10 +243,7 @@ int run(const std::vector<std::string>& args) {
             s.layers.erase(s.layers.begin() + long(i));
             if (i < colorGiven.size()) colorGiven.erase(colorGiven.begin() + long(i));
         }
-    if (o.defaultLayers)  // the preset's bone, at an iso-value this study has
-        for (render::Layer& l : s.layers)
-            if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso)
-                l.isoHu = app::defaultBoneIsoHu(study.volume);
+    if (o.defaultLayers) app::fitIsoFocusToStudy(s, study.volume);  // the preset's bone, where this study has it
     app::resolveSegmentLayers(s, study, colorGiven);
     render::Renderer renderer;
     renderer.setVolume(study.volume);

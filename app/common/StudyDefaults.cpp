@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 namespace cv::app {
@@ -30,6 +31,15 @@ double defaultBoneIsoHu(const Volume& volume) {
             return double(int(i) - 32768);
     }
     return 300;
+}
+
+void fitIsoFocusToStudy(render::ViewSettings& view, const Volume& volume) {
+    std::optional<double> iso;  // the histogram once, and only when there is such a layer
+    for (render::Layer& l : view.layers)
+        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso) {
+            if (!iso) iso = defaultBoneIsoHu(volume);
+            l.isoHu = *iso;
+        }
 }
 
 double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm) {

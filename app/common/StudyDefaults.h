@@ -16,6 +16,9 @@ double defaultRadiusMm(const Volume& volume);
 // 300); otherwise the volume's 99.5th percentile (an MR, a phantom, a scan without bone).
 double defaultBoneIsoHu(const Volume& volume);
 
+// Puts every iso-surface focus layer of `view` (the preset's bone) at defaultBoneIsoHu.
+void fitIsoFocusToStudy(render::ViewSettings& view, const Volume& volume);
+
 // The distance scale (mm) measured on the first frame: the median depth, along the view, from
 // the first context hit to the nearest focus hit over a 24x18 grid of the renderer's pixels
 // where both exist, within 5..50 mm and whole; `fallbackMm` where no pixel has both. 20-30 mm on

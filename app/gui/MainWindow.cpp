@@ -619,13 +619,14 @@ void MainWindow::onLoadFinished() {
     layers_->setStudy(nullptr);  // it points into the study being replaced
     study_ = loaded;
     current_ = pending_;
-    render::ViewSettings s = render::skinBonePreset();
-    s.radiusMm = defaultRadiusMm(study_->volume);
-    for (render::Layer& l : s.layers)
-        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso)
-            l.isoHu = defaultBoneIsoHu(study_->volume);
     const bool fresh = !pendingView_;
-    if (pendingView_) s = *std::exchange(pendingView_, std::nullopt);
+    render::ViewSettings s = render::skinBonePreset();
+    if (fresh) {  // else the view asked for (a session, a reload) stands as it is
+        s.radiusMm = defaultRadiusMm(study_->volume);
+        fitIsoFocusToStudy(s, study_->volume);
+    } else {
+        s = *std::exchange(pendingView_, std::nullopt);
+    }
     viewport_->setStudy(study_);
     slicesAt_.reset();
     for (SliceView* v : slices_) v->setStudy(study_);
