@@ -16,6 +16,7 @@
 #include "io/ItkGrid.h"
 #include "io/LibraryLogs.h"
 #include "io/SliceGeometry.h"
+#include "io/data/BlockAverage.h"
 #include "io/VoxelData.h"
 #include "io/data/Error.h"
 
@@ -122,7 +123,7 @@ std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::stri
 }
 
 Volume readDicomSeries(const std::string& folder, const std::string& selector, const Progress& progress,
-                       std::string* choiceOut, std::size_t budgetBytes) {
+                       std::string* choiceOut, std::size_t budgetBytes, const ReductionPlan& reduce) {
     quietLibraries();
     const std::size_t budget = volumeBudgetOrDefault(budgetBytes);
     // Scanning the folder takes the first tenth of the progress bar, reading the slices the rest.
@@ -199,14 +200,36 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
         const PlacementTags t = readPlacementTags(files.front());
         if (!t.placement && !t.absent) throw InputError(files.front() + ": " + t.problem);
     }
-    // Held at once: the int16 stack, a resampled grid, and one file decoded as floats.
-    checkReadAllowance(folder, {double(first.columns), double(first.rows), double(files.size()) * first.frames}, 1,
-                       sizeof(int16_t), budget, resampledVoxels * sizeof(int16_t) + double(first.decodedBytes()) * 2);
+    // A regular stack's grid comes straight from the tags, known before any pixel is decoded; so is
+    // the reduction it needs, if any.
+    Grid stackGrid;
+    std::array<int, 3> factors{1, 1, 1};
+    if (files.size() > 1 && !resample) {
+        const SlicePlacement& f = placements.front();
+        const Vec3 n = normalize(cross(f.rowDirection, f.colDirection));
+        stackGrid.dims = {first.columns, first.rows, int(files.size())};
+        stackGrid.origin = f.position;
+        stackGrid.direction = Mat3::fromColumns(f.rowDirection, f.colDirection, n);
+        stackGrid.spacing = {f.columnSpacing, f.rowSpacing,
+                             dot(placements.back().position - f.position, n) / double(placements.size() - 1)};
+        if (reduce) factors = reduce(stackGrid);
+    }
+    const bool reducing = factors != std::array<int, 3>{1, 1, 1};
+    const std::size_t plane = std::size_t(first.rows) * first.columns;
+    if (reducing) {
+        // Held at once: the reduced volume, one slab of decoded slices, and one file as floats.
+        const Grid reduced = blockAveragedGrid(stackGrid, factors);
+        checkReadAllowance(folder, {double(reduced.dims[0]), double(reduced.dims[1]), double(reduced.dims[2])}, 1,
+                           sizeof(int16_t), budget, double(plane) * factors[2] * sizeof(int16_t) + double(first.decodedBytes()) * 2);
+    } else {
+        // Held at once: the int16 stack, a resampled grid, and one file decoded as floats.
+        checkReadAllowance(folder, {double(first.columns), double(first.rows), double(files.size()) * first.frames}, 1,
+                           sizeof(int16_t), budget, resampledVoxels * sizeof(int16_t) + double(first.decodedBytes()) * 2);
+    }
 
     // Decoding, slice by slice, into the volume: real values, clipped (and counted) to int16.
     Volume v;
     Clipping clipping;
-    const std::size_t plane = std::size_t(first.rows) * first.columns;
     const Progress reading = part(0.1, 1.0);
     if (files.size() == 1) {
         if (reading && !reading(0)) throw Cancelled();
@@ -220,7 +243,11 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
         v.voxels.resize(v.grid.voxelCount());
         clipping.store(img->GetBufferPointer(), v.voxels.size(), v.voxels.data(), files.front());
     } else {
-        v.voxels.resize(plane * files.size());
+        // Without a reduction the slab is the whole stack; with one, factors[2] slices, averaged
+        // into one plane of the reduced volume each time it is full.
+        const Grid target = reducing ? blockAveragedGrid(stackGrid, factors) : Grid{};
+        std::vector<int16_t> slab(plane * (reducing ? std::size_t(factors[2]) : files.size()));
+        if (reducing) v.voxels.resize(target.voxelCount());
         for (std::size_t k = 0; k < files.size(); ++k) {
             if (reading && !reading(double(k) / double(files.size()))) throw Cancelled();
             const FloatImage::Pointer img = decode(files[k]);
@@ -229,20 +256,20 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
                 throw InputError(files[k] + ": decoded as " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" +
                                  std::to_string(size[2]) + " pixels where its header says " + std::to_string(first.columns) +
                                  "x" + std::to_string(first.rows));
-            clipping.store(img->GetBufferPointer(), plane, v.voxels.data() + k * plane, files[k]);
+            const std::size_t inSlab = reducing ? k % std::size_t(factors[2]) : k;
+            clipping.store(img->GetBufferPointer(), plane, slab.data() + inSlab * plane, files[k]);
+            if (reducing && (inSlab + 1 == std::size_t(factors[2]) || k + 1 == files.size()))
+                averageSlab(slab.data(), int(inSlab + 1), first.columns, first.rows, factors,
+                            &v.voxels[target.linearIndex(0, 0, int(k / std::size_t(factors[2])))]);
         }
-        if (!resample) {
-            // A regular stack: the grid comes straight from the tags.
-            const SlicePlacement& f = placements.front();
-            const Vec3 n = normalize(cross(f.rowDirection, f.colDirection));
-            v.grid.dims = {first.columns, first.rows, int(files.size())};
-            v.grid.origin = f.position;
-            v.grid.direction = Mat3::fromColumns(f.rowDirection, f.colDirection, n);
-            v.grid.spacing = {f.columnSpacing, f.rowSpacing,
-                              dot(placements.back().position - f.position, n) / double(placements.size() - 1)};
+        if (reducing) {
+            v.grid = target;
+        } else if (!resample) {
+            v.grid = stackGrid;
+            v.voxels = std::move(slab);
         } else {
-            const int16_t outside = *std::min_element(v.voxels.begin(), v.voxels.end());
-            Volume resampled = resampleSlices(placements, v.voxels, first.columns, first.rows, outside);
+            const int16_t outside = *std::min_element(slab.begin(), slab.end());
+            Volume resampled = resampleSlices(placements, slab, first.columns, first.rows, outside);
             v.grid = resampled.grid;
             v.voxels = std::move(resampled.voxels);
         }

@@ -6,6 +6,7 @@
 // says how many.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -31,12 +32,19 @@ std::vector<SeriesEntry> listDicomSeries(const std::string& folder);
 std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::string& selector,
                          std::string& choice);
 
+// The reduction a series' grid needs (voxels averaged along i, j, k: io/data/BlockAverage.h), asked
+// once the grid is known from the headers and before any pixel is decoded; {1, 1, 1} for none.
+using ReductionPlan = std::function<std::array<int, 3>(const Grid& full)>;
+
 // Reads one DICOM series as HU (int16) with its LPS geometry and study metadata. What the read
 // holds at once (the int16 stack, a resampled grid, one decoded slice) must stay within twice the
 // volume budget (`budgetBytes`, 0 for the default: io/VoxelData.h volumeBudgetOrDefault), decided
-// from the headers before any pixel is decoded.
+// from the headers before any pixel is decoded. A regular stack of slices that `reduce` asks to
+// reduce is averaged slab by slab while it is decoded, so only the reduced volume is ever held:
+// such a series may be far larger than the budget. A stack that must be resampled (tilted or
+// uneven slices) and a multi-frame file are decoded whole, and reduced afterwards by the caller.
 Volume readDicomSeries(const std::string& folder, const std::string& selector,
                        const Progress& progress = {}, std::string* choice = nullptr,
-                       std::size_t budgetBytes = 0);
+                       std::size_t budgetBytes = 0, const ReductionPlan& reduce = {});
 
 }  // namespace cv::io

@@ -1,13 +1,14 @@
 #include "segmentation/VolumeFit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+
+#include "io/data/BlockAverage.h"
 
 namespace cv::seg {
 
 namespace {
-
-int reducedSize(int size, int factor) { return (size + factor - 1) / factor; }
 
 std::size_t textureBytes(const std::array<int, 3>& dims) {
     return std::size_t(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]) * sizeof(int16_t);
@@ -18,11 +19,11 @@ std::size_t textureBytes(const std::array<int, 3>& dims) {
 VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits) {
     VolumeFit fit;
     auto update = [&] {
-        for (int a = 0; a < 3; ++a) fit.dims[a] = reducedSize(grid.dims[a], fit.factors[a]);
+        for (int a = 0; a < 3; ++a) fit.dims[a] = io::blockCount(grid.dims[a], fit.factors[a]);
     };
     if (limits.maxTextureSize > 0)
         for (int a = 0; a < 3; ++a)
-            fit.factors[a] = std::max(1, reducedSize(grid.dims[a], limits.maxTextureSize));
+            fit.factors[a] = std::max(1, io::blockCount(grid.dims[a], limits.maxTextureSize));
     update();
     while (limits.budgetBytes > 0 && textureBytes(fit.dims) > limits.budgetBytes) {
         int finest = -1;
@@ -47,32 +48,14 @@ Volume downsample(const Volume& volume, std::array<int, 3> factors) {
     Volume out;
     out.study = volume.study;
     out.warnings = volume.warnings;
-    out.grid = g;
-    for (int a = 0; a < 3; ++a) {
-        out.grid.dims[a] = reducedSize(g.dims[a], factors[a]);
-        out.grid.spacing[a] = g.spacing[a] * factors[a];
-    }
-    // Voxel (0,0,0) of the result is the centre of the first block.
-    out.grid.origin = g.indexToLps({(factors[0] - 1) / 2.0, (factors[1] - 1) / 2.0, (factors[2] - 1) / 2.0});
+    out.grid = io::blockAveragedGrid(g, factors);
     out.voxels.assign(out.grid.voxelCount(), 0);
-    const auto& d = out.grid.dims;
-    std::vector<double> sum(static_cast<std::size_t>(d[0]));
-    std::vector<int> count(static_cast<std::size_t>(d[0]));
-    for (int k = 0; k < d[2]; ++k)
-        for (int j = 0; j < d[1]; ++j) {
-            std::fill(sum.begin(), sum.end(), 0.0);
-            std::fill(count.begin(), count.end(), 0);
-            for (int kk = k * factors[2]; kk < std::min(g.dims[2], (k + 1) * factors[2]); ++kk)
-                for (int jj = j * factors[1]; jj < std::min(g.dims[1], (j + 1) * factors[1]); ++jj) {
-                    const int16_t* row = &volume.voxels[g.linearIndex(0, jj, kk)];
-                    for (int ii = 0; ii < g.dims[0]; ++ii) {
-                        sum[std::size_t(ii / factors[0])] += row[ii];
-                        ++count[std::size_t(ii / factors[0])];
-                    }
-                }
-            int16_t* dst = &out.voxels[out.grid.linearIndex(0, j, k)];
-            for (int i = 0; i < d[0]; ++i) dst[i] = int16_t(std::lround(sum[std::size_t(i)] / count[std::size_t(i)]));
-        }
+    const std::size_t plane = std::size_t(g.dims[0]) * std::size_t(g.dims[1]);
+    for (int k = 0; k < out.grid.dims[2]; ++k) {
+        const int first = k * factors[2], planes = std::min(g.dims[2], first + factors[2]) - first;
+        io::averageSlab(&volume.voxels[std::size_t(first) * plane], planes, g.dims[0], g.dims[1], factors,
+                        &out.voxels[out.grid.linearIndex(0, 0, k)]);
+    }
     return out;
 }
 

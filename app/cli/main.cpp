@@ -186,7 +186,8 @@ int run(const std::vector<std::string>& args) {
     const bool rendering = !o.info && (!o.outPng.empty() || !o.dicomSc.empty() || o.timing ||
                                        !o.measures.empty() || !o.sessionOut.empty());
     std::optional<render::gl::HeadlessContext> context;
-    seg::VolumeLimits limits;
+    // Without an image to make, only a budget given on the command line reduces the volume.
+    seg::VolumeLimits limits{0, o.volumeBudgetBytes};
     if (rendering) {
         context.emplace();
         limits.maxTextureSize = render::Renderer::maxVolumeTextureSize();

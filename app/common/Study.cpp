@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "io/DicomSeg.h"
+#include "io/VoxelData.h"
 #include "io/data/Error.h"
 #include "segmentation/LabelOps.h"
 
@@ -50,14 +51,7 @@ StudyRequest resolveSample(const StudyRequest& r) {
     return out;
 }
 
-std::size_t defaultVolumeBudgetBytes() {
-    if (const char* mb = std::getenv("CLEARVIEW_VOLUME_BUDGET_MB"); mb && *mb) {
-        char* end = nullptr;
-        const unsigned long long v = std::strtoull(mb, &end, 10);
-        if (end && *end == 0 && v > 0) return std::size_t(v) << 20;
-    }
-    return std::size_t(2) << 30;
-}
+std::size_t defaultVolumeBudgetBytes() { return io::volumeBudgetOrDefault(0); }
 
 seg::BodyRemoval removeTable(Study& study) {
     seg::BodyRemoval removal = seg::removeOutsideBody(study.volume);
@@ -89,7 +83,16 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress, const
                 s.notices.push_back(r.labelsFile + ": the series it was made on (" + (uid.empty() ? "unnamed" : uid) +
                                     ") is not in " + r.dicomFolder + "; its segments are placed by patient position");
         }
-        s.volume = io::readDicomSeries(r.dicomFolder, series, part(0, split), &s.seriesChoice);
+        // A series beyond the limits is reduced while it is read, never held whole.
+        io::ReductionPlan reduce;
+        if (limits.budgetBytes > 0 || limits.maxTextureSize > 0)
+            reduce = [&](const Grid& full) {
+                const seg::VolumeFit fit = seg::planVolumeFit(full, limits);
+                if (fit.reduced()) s.notices.push_back(seg::fitNotice(full, fit, limits));
+                return fit.factors;
+            };
+        s.volume = io::readDicomSeries(r.dicomFolder, series, part(0, split), &s.seriesChoice, limits.budgetBytes,
+                                       reduce);
         s.inputFolders.push_back(r.dicomFolder);
     } else {
         s.volume = io::readVolumeFile(r.volumeFile, part(0, split), limits.budgetBytes);

@@ -32,6 +32,7 @@
 #include "io/DicomSeries.h"
 #include "io/VolumeReaders.h"
 #include "io/data/Error.h"
+#include "segmentation/VolumeFit.h"
 #include "support/ImageCompare.h"
 
 #include <zlib.h>
@@ -164,6 +165,37 @@ TEST_F(DicomHostile, SeriesBeyondTwiceTheVolumeBudgetIsRefusedBeforeDecoding) {
         EXPECT_NE(std::string(e.what()).find("twice the volume budget"), std::string::npos) << e.what();
     }
     EXPECT_NO_THROW(io::readDicomSeries(folder, "", {}, nullptr, std::size_t(8) << 20));
+}
+
+TEST_F(DicomHostile, SeriesBeyondTheBudgetIsReducedWhileItIsRead) {
+    // The same 14 MB series against a 4 MB budget, this time with a reduction asked for (as
+    // rendering and --volume-budget do): averaged slab by slab as the slices are decoded, so it is
+    // never held whole (held whole it would be refused, above). The voxels are exactly those of
+    // the whole series reduced afterwards.
+    const std::string folder = test::sharedData("ct/philips-phantom-5mm");
+    const std::array<int, 3> factors{2, 3, 2};
+    Grid asked;
+    const Volume whileRead = io::readDicomSeries(folder, "", {}, nullptr, std::size_t(4) << 20, [&](const Grid& g) {
+        asked = g;
+        return factors;
+    });
+    const Volume whole = io::readDicomSeries(folder, "");
+    EXPECT_TRUE(asked.sameAs(whole.grid)) << "the plan is asked with the series' own grid";
+    const Volume after = seg::downsample(whole, factors);
+    EXPECT_EQ(whileRead.grid.dims, (std::array<int, 3>{256, 171, 14}));
+    EXPECT_TRUE(whileRead.grid.sameAs(after.grid));
+    EXPECT_EQ(whileRead.voxels, after.voxels);
+
+    // The CLI with --volume-budget 4 reads it, says what was reduced, and reports the reduced grid.
+    const test::CliResult r = cli({"--dicom", folder, "--volume-budget", "4", "--info"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("averaged over 2x2x1 voxel blocks (256x256x28 voxels"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("256"), std::string::npos) << r.out;
+    // Rendering with it: the image is made from the reduced volume, within the budget.
+    const fs::path png = dir / "reduced.png";
+    const test::CliResult render = cli({"--dicom", folder, "--volume-budget", "4", "--size", "64x64", "--out", png.string()});
+    EXPECT_EQ(render.status, 0) << render.err;
+    EXPECT_TRUE(fs::exists(png));
 }
 
 // ---- 2. Files that used to hang the folder scan ------------------------------------------------
