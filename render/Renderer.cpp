@@ -130,8 +130,9 @@ struct Renderer::Impl {
     CompositePass composite;
     LayerTargets targets;
     std::unique_ptr<VolumeTexture> volume;
-    std::map<std::string, std::unique_ptr<VolumeTexture>> fields;
-    std::map<std::string, std::unique_ptr<MeshBuffers>> meshes;
+    std::map<DataKey, std::unique_ptr<VolumeTexture>> fields;
+    std::map<DataKey, std::unique_ptr<MeshBuffers>> meshes;
+    std::map<std::string, TransferFunction> transfers;  // by Layer::transferFunction
     ViewSettings settings = skinBonePreset();
     LayerPlan plan = planLayers(settings);
     int width = 800, height = 600;
@@ -145,6 +146,15 @@ struct Renderer::Impl {
     int frameWidth = 0, frameHeight = 0;
     bool fullComposite = true;
     std::optional<PixelRect> hotspotRegion;  // what the hotspot changes since the last composite need
+
+    LayerPlan planFor(const ViewSettings& s) const {
+        return planLayers(
+            s, [this](const DataKey& key) { return fields.count(key) > 0; },
+            [this](const std::string& name) -> const TransferFunction* {
+                const auto it = transfers.find(name);
+                return it == transfers.end() ? nullptr : &it->second;
+            });
+    }
 
     std::optional<PixelRect> footprint(const ViewSettings& s) const {
         const CameraFrame cam = makeCamera(s.camera, volume->grid(), width, height);
@@ -167,8 +177,8 @@ struct Renderer::Impl {
 
     FieldSlots fieldSlots() const {
         FieldSlots slots;
-        for (const std::string& key : plan.fieldKeys)
-            slots.push_back(key.empty() ? volume.get() : fields.at(key).get());
+        for (const DataKey& key : plan.fieldKeys)
+            slots.push_back(key.kind == DataKey::Kind::Ct ? volume.get() : fields.at(key).get());
         return slots;
     }
 
@@ -241,21 +251,41 @@ void Renderer::setVolume(const Volume& volume) {
     impl_->dirty = kStageAll;
 }
 
-void Renderer::setField(const std::string& key, const Volume& indicator) {
+void Renderer::setField(const DataKey& key, const Volume& indicator) {
     impl_->fields[key] = std::make_unique<VolumeTexture>(indicator, 1.0, true);
     impl_->dirty = kStageAll;
     // A mesh focus's field arriving after its layer: the plan gives it a slot now.
-    impl_->plan = planLayers(impl_->settings, [this](const std::string& k) { return hasField(k); });
+    impl_->plan = impl_->planFor(impl_->settings);
 }
 
-bool Renderer::hasField(const std::string& key) const { return impl_->fields.count(key) > 0; }
+bool Renderer::hasField(const DataKey& key) const { return impl_->fields.count(key) > 0; }
 
-void Renderer::setMesh(const std::string& key, const Mesh& mesh) {
+void Renderer::setField(const std::string& key, const Volume& indicator) {
+    setField(DataKey::parse(key), indicator);
+}
+
+bool Renderer::hasField(const std::string& key) const { return hasField(DataKey::parse(key)); }
+
+void Renderer::setMesh(const DataKey& key, const Mesh& mesh) {
     impl_->meshes[key] = std::make_unique<MeshBuffers>(mesh);
     impl_->dirty = kStageAll;
 }
 
-bool Renderer::hasMesh(const std::string& key) const { return impl_->meshes.count(key) > 0; }
+bool Renderer::hasMesh(const DataKey& key) const { return impl_->meshes.count(key) > 0; }
+
+void Renderer::setTransferFunction(const std::string& name, const TransferFunction& tf) {
+    const auto it = impl_->transfers.find(name);
+    if (it != impl_->transfers.end() && it->second == tf) return;
+    impl_->transfers[name] = tf;
+    // The settings' volume layers sample the table: their rows are uploaded at extraction.
+    impl_->dirty = kStageAll;
+    impl_->fullComposite = true;
+    impl_->plan = impl_->planFor(impl_->settings);
+}
+
+bool Renderer::hasTransferFunction(const std::string& name) const {
+    return impl_->transfers.count(name) > 0;
+}
 
 int Renderer::maxVolumeTextureSize() {
     GLint size = 0;
@@ -270,11 +300,11 @@ const Grid& Renderer::grid() const {
 }
 
 void Renderer::setSettings(const ViewSettings& s) {
-    LayerPlan plan = planLayers(s, [this](const std::string& key) { return hasField(key); });
+    LayerPlan plan = impl_->planFor(s);  // values only: no file is read here
     for (const Layer& l : s.layers) {
-        if (l.source == LayerSource::Segment && !hasField(l.dataKey()))
+        if (l.source == LayerSource::Segment && !hasField(l.key()))
             throw UsageError("segment layer \"" + l.spec() + "\" has no prepared surface");
-        if (l.source == LayerSource::Mesh && !hasMesh(l.dataKey()))
+        if (l.source == LayerSource::Mesh && !hasMesh(l.key()))
             throw UsageError("mesh layer \"" + l.meshPath + "\" has not been loaded");
     }
     Impl& d = *impl_;

@@ -12,8 +12,10 @@
 #include "io/data/Mesh.h"
 #include "io/data/Volume.h"
 #include "render/Camera.h"
+#include "render/DataKey.h"
 #include "render/Luts.h"
 #include "render/PngImage.h"
+#include "render/TransferFunction.h"
 #include "render/ViewSettings.h"
 
 namespace cv::render {
@@ -61,17 +63,27 @@ public:
     // Throws GraphicsError if it does not fit the GPU.
     void setVolume(const Volume& volume);
     // A segment layer's smoothed indicator (int16, 0..32767 for 0..1, on its own cropped grid in
-    // LPS), under the key Layer::dataKey() gives ("segment:3+5").
+    // LPS) under its Layer::key(), or a mesh focus's field under meshFieldKey (LayerPlan.h).
+    void setField(const DataKey& key, const Volume& indicator);
+    bool hasField(const DataKey& key) const;
+    // The same under the key's text (DataKey::parse), for the window's string keys
+    // (app/gui/Viewport) until they are DataKey. Throws UsageError for text no key writes.
     void setField(const std::string& key, const Volume& indicator);
     bool hasField(const std::string& key) const;
-    // A mesh layer's triangles (LPS mm), under the key "mesh:<path>".
-    void setMesh(const std::string& key, const Mesh& mesh);
-    bool hasMesh(const std::string& key) const;
+    // A mesh layer's triangles (LPS mm), under its Layer::key().
+    void setMesh(const DataKey& key, const Mesh& mesh);
+    bool hasMesh(const DataKey& key) const;
+    // A volume layer's transfer function under its Layer::transferFunction (a preset's name or a
+    // file's path), as the application read it (app/common/TransferFunctions.h): the renderer
+    // reads no files. A different table under a name already given re-renders everything.
+    void setTransferFunction(const std::string& name, const TransferFunction& tf);
+    bool hasTransferFunction(const std::string& name) const;
     bool hasVolume() const;
     const Grid& grid() const;
 
     // Throws UsageError for layers beyond one pass's capacity (ViewSettings::kMaxLayers layers,
-    // five segment surfaces, eight render targets), or whose field or mesh was not provided.
+    // five segment surfaces, eight render targets), or whose field, mesh or transfer function was
+    // not provided.
     void setSettings(const ViewSettings& settings);
     const ViewSettings& settings() const;
     // Output size in physical pixels.

@@ -1,5 +1,6 @@
 // Transfer functions of volume layers: piecewise-linear colour and opacity (per millimetre) over
-// HU, from presets shipped as JSON in resources/transfer-functions/ (embedded) or given as points.
+// HU. The renderer takes them as values (Renderer::setTransferFunction); reading presets and
+// files is the application's (app/common/TransferFunctions.h).
 #pragma once
 
 #include <array>
@@ -26,16 +27,7 @@ struct TransferFunction {
     std::array<float, 4> at(double hu) const;
     // The table the GPU samples: kColumns RGBA entries.
     std::vector<float> table() const;
+    bool operator==(const TransferFunction&) const = default;
 };
-
-// Preset names: "ct-soft-tissue", "ct-bone", "ct-angio". Throws cv::UsageError for others.
-TransferFunction transferPreset(const std::string& name);
-std::vector<std::string> transferPresetNames();
-// A preset name, or the path of a JSON file of one's own (ending in .json) with the presets' form:
-// {"name": ..., "points": [{"hu": -100, "rgb": [r, g, b], "opacity": per_mm}, ...]}.
-// Throws cv::UsageError for an unknown preset, cv::InputError for an unreadable file.
-TransferFunction transferFunctionNamed(const std::string& nameOrPath);
-// Parses the JSON of a preset file. Throws cv::InputError naming `what`.
-TransferFunction parseTransferFunction(const std::string& json, const std::string& what);
 
 }  // namespace cv::render

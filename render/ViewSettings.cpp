@@ -2,18 +2,15 @@
 
 namespace cv::render {
 
-std::string Layer::dataKey() const {
+DataKey Layer::key() const {
     switch (source) {
-        case LayerSource::Segment: {
-            std::string key = "segment:";
-            for (std::size_t i = 0; i < segments.size(); ++i)
-                key += (i ? "+" : "") + std::to_string(segments[i]);
-            return key;
-        }
-        case LayerSource::Mesh: return "mesh:" + meshPath;
-        default: return "";
+        case LayerSource::Segment: return DataKey::segment(segments);
+        case LayerSource::Mesh: return DataKey::mesh(meshPath);
+        default: return DataKey::ct();
     }
 }
+
+std::string Layer::dataKey() const { return key().text(); }
 
 std::string Layer::spec() const {
     switch (source) {
@@ -24,7 +21,13 @@ std::string Layer::spec() const {
             return "iso:" + v;
         }
         case LayerSource::Segment:
-            return "segment:" + (name.empty() ? dataKey().substr(8) : name);
+            if (name.empty()) {
+                std::string values;
+                for (std::size_t i = 0; i < segments.size(); ++i)
+                    values += (i ? "+" : "") + std::to_string(segments[i]);
+                return "segment:" + values;
+            }
+            return "segment:" + name;
         case LayerSource::Volume: return "volume";
         case LayerSource::Mesh: return "mesh:" + meshPath;
     }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "io/data/Math.h"
+#include "render/DataKey.h"
 
 namespace cv::render {
 
@@ -37,8 +38,11 @@ struct Layer {
     bool visible = true;  // hidden layers stay in the list (and the session) but are not drawn
     bool operator==(const Layer&) const = default;
 
-    // The key of the data this layer samples or draws: "" for the CT itself, "segment:3+5",
-    // "mesh:/path/file.ply". The application provides segment fields and meshes under these keys.
+    // The key of the data this layer samples or draws: the CT itself (iso and volume layers), its
+    // segments' field, its mesh. The application provides fields and meshes under these keys.
+    DataKey key() const;
+    // key().text(), "segment:3+5": the window's string keys (app/gui/Viewport) until they are
+    // DataKey.
     std::string dataKey() const;
     // "iso:-500", "segment:liver", "volume", "mesh:/x.ply": the CLI's spelling.
     std::string spec() const;

@@ -26,7 +26,8 @@ build fuzz-seg-nrrd tests/fuzz/FuzzSegNrrd.cpp io/NrrdReader.cpp io/SlicerSegmen
 build fuzz-mesh tests/fuzz/FuzzMesh.cpp io/MeshFormats.cpp
 build fuzz-volume-headers tests/fuzz/FuzzVolumeHeaders.cpp io/ImageHeaders.cpp io/VoxelData.cpp io/data/BoundedFile.cpp
 build fuzz-label-names tests/fuzz/FuzzLabelNames.cpp io/LabelValues.cpp io/VoxelData.cpp io/data/BoundedFile.cpp
-build fuzz-transfer-function tests/fuzz/FuzzTransferFunction.cpp render/TransferFunction.cpp io/data/BoundedFile.cpp
+build fuzz-transfer-function tests/fuzz/FuzzTransferFunction.cpp app/common/TransferFunctions.cpp \
+    render/TransferFunction.cpp io/data/BoundedFile.cpp
 
 seeds() {  # name files...
     local dir="$out/corpus-$1"; shift

@@ -12,6 +12,11 @@ target_compile_definitions(cv_test_support PUBLIC
     CLEARVIEW_BASELINES="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
     CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")
 
+# The CPU reference renderer, the oracle of the GL tests: test-only, nothing shipped links it.
+add_library(cv_render_reference STATIC reference/ReferenceRenderer.cpp)
+target_include_directories(cv_render_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cv_render_reference PUBLIC cv_render PRIVATE cv_warnings)
+
 # unit: pure logic, no GL, no data sets.
 add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/LabelOpsTest.cpp unit/FilesTest.cpp
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
@@ -22,7 +27,8 @@ gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # gl: the renderer (no Qt, ITK, DCMTK, VTK) and the pure segmentation algorithms: GLSL against
 # C++ twins, analytic phantoms, whole frames against the CPU reference renderer.
 add_executable(cv_gl_tests gl/ShaderTwinTest.cpp gl/RendererTest.cpp gl/ReferenceTest.cpp)
-target_link_libraries(cv_gl_tests PRIVATE cv_render cv_seg cv_test_support cv_warnings GTest::gtest_main)
+target_link_libraries(cv_gl_tests PRIVATE cv_render cv_render_reference cv_appresources cv_seg cv_test_support
+                      cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
 
 # data: readers and image baselines on ../shared/data.

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <sstream>
 
+#include "app/common/TransferFunctions.h"
 #include "io/MeshReader.h"
 #include "render/passes/LayerPlan.h"
 #include "segmentation/MeshIndicator.h"
@@ -70,10 +71,13 @@ render::Layer focusSegmentLayer(const Segment& s, render::SurfaceShader shader) 
 
 void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings, const Study& study) {
     for (const render::Layer& l : settings.layers) {
-        const std::string key = l.dataKey();
+        const render::DataKey key = l.key();
         if (l.source == render::LayerSource::Segment && !renderer.hasField(key)) {
             if (!study.labels) throw InputError("segment layers need a label map (--labels FILE)");
             renderer.setField(key, seg::smoothedIndicator(*study.labels, l.segments));
+        } else if (l.source == render::LayerSource::Volume && !renderer.hasTransferFunction(l.transferFunction)) {
+            // Read once per renderer: later settings changes (a hotspot move) read nothing.
+            renderer.setTransferFunction(l.transferFunction, transferFunctionNamed(l.transferFunction));
         } else if (l.source == render::LayerSource::Mesh && !renderer.hasMesh(key)) {
             const Mesh mesh = io::readMesh(l.meshPath);
             renderer.setMesh(key, mesh);

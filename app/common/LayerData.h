@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "app/common/Study.h"
+#include "app/common/TransferFunctions.h"
 #include "render/Renderer.h"
 #include "render/ViewSettings.h"
 
@@ -20,7 +21,8 @@ void resolveSegmentLayers(render::ViewSettings& settings, const Study& study,
 // A focus layer showing one segment of the label table in its own colour.
 render::Layer focusSegmentLayer(const Segment& segment, render::SurfaceShader shader);
 
-// Gives the renderer the fields and meshes the layers need that it does not have yet.
+// Gives the renderer the fields, meshes and transfer functions the layers need that it does not
+// have yet (each read from its file or the embedded presets once).
 void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings, const Study& study);
 
 }  // namespace cv::app

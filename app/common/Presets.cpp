@@ -12,7 +12,7 @@
 #include "io/data/AtomicFile.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
-#include "render/Embedded.h"
+#include "app/common/Resources.h"
 
 namespace cv::app {
 
@@ -27,7 +27,7 @@ std::string lower(std::string s) {
 
 json loadPresetJson(const std::string& idOrPath) {
     std::string text;
-    if (const embedded::File* f = embedded::resources().find("presets/" + idOrPath + ".json")) {
+    if (const embedded::File* f = embedded::appResources().find("presets/" + idOrPath + ".json")) {
         text = std::string(f->text());
     } else {
         // Not a built-in name: a file of one's own, read as every input is (regular files only).

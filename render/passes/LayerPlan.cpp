@@ -7,16 +7,17 @@
 
 namespace cv::render {
 
-std::string meshFieldKey(const Layer& mesh) { return "meshfield:" + mesh.meshPath; }
+DataKey meshFieldKey(const Layer& mesh) { return DataKey::meshField(mesh.meshPath); }
 
-LayerPlan planLayers(const ViewSettings& s, const std::function<bool(const std::string&)>& hasField) {
+LayerPlan planLayers(const ViewSettings& s, const std::function<bool(const DataKey&)>& hasField,
+                     const TransferLookup& transferOf) {
     if (int(s.layers.size()) > ViewSettings::kMaxLayers)
         throw UsageError("at most " + std::to_string(ViewSettings::kMaxLayers) + " layers can be shown at once");
     LayerPlan plan;
     for (const Layer& l : s.layers) {
         LayerPlan::Entry e;
         e.focus = l.role == LayerRole::Focus;
-        e.dataKey = l.dataKey();
+        e.dataKey = l.key();
         switch (l.source) {
             case LayerSource::Iso: e.iso = float(l.isoHu); break;
             case LayerSource::Segment: {
@@ -26,14 +27,19 @@ LayerPlan planLayers(const ViewSettings& s, const std::function<bool(const std::
                 if (it == plan.fieldKeys.end()) plan.fieldKeys.push_back(e.dataKey);
                 break;
             }
-            case LayerSource::Volume:
+            case LayerSource::Volume: {
                 e.kind = LayerKind::Volume;
                 e.transferRow = int(plan.transfers.size());
-                plan.transfers.push_back(transferFunctionNamed(l.transferFunction));
+                const TransferFunction* tf = transferOf ? transferOf(l.transferFunction) : nullptr;
+                if (!tf)
+                    throw UsageError("volume layer's transfer function \"" + l.transferFunction +
+                                     "\" has not been provided");
+                plan.transfers.push_back(*tf);
                 break;
+            }
             case LayerSource::Mesh: {
                 e.kind = LayerKind::Mesh;
-                const std::string key = meshFieldKey(l);
+                const DataKey key = meshFieldKey(l);
                 if (e.focus && hasField && hasField(key)) {  // a target of distance importance
                     e.iso = 0.5f;
                     const auto it = std::find(plan.fieldKeys.begin(), plan.fieldKeys.end(), key);

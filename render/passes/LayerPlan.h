@@ -1,12 +1,14 @@
 // How the settings' layers map onto the passes: which field each samples (slot 0 is the CT),
 // which render target each writes, which transfer-function row a volume layer uses. Worked out
-// once per settings change (render/Renderer.cpp) and read by every pass.
+// once per settings change (render/Renderer.cpp) from the settings and the data the application
+// gave the renderer (fields, transfer functions: values, never files), and read by every pass.
 #pragma once
 
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "render/DataKey.h"
 #include "render/TransferFunction.h"
 #include "render/ViewSettings.h"
 
@@ -23,22 +25,29 @@ struct LayerPlan {
         int field = 0;        // slot
         float iso = 0;        // in field units
         int transferRow = -1;  // volume layers
-        std::string dataKey;
+        DataKey dataKey;
     };
     std::vector<Entry> layers;
-    std::vector<std::string> fieldKeys{""};  // slot -> data key
+    std::vector<DataKey> fieldKeys{DataKey::ct()};  // slot -> data key
     std::vector<TransferFunction> transfers;  // one per volume layer
     int focusSurface = -1;  // the first focus surface layer (a proximity target: surfaces, meshes with a field)
 };
 
 // The key of a mesh focus layer's field (seg::meshIndicator), by which distance importance
-// measures to the mesh: "meshfield:<path>".
-std::string meshFieldKey(const Layer& mesh);
+// measures to the mesh.
+DataKey meshFieldKey(const Layer& mesh);
 
-// Throws UsageError for more than ViewSettings::kMaxLayers layers or more distinct segment
-// surfaces than one pass samples. `hasField` tells which mesh focus layers come with a field
-// (meshFieldKey): those get a slot and count as focus surfaces for distance importance.
-LayerPlan planLayers(const ViewSettings& settings, const std::function<bool(const std::string&)>& hasField = {});
+// The transfer function the application gave under a volume layer's Layer::transferFunction
+// (a preset name or a file's path), or null.
+using TransferLookup = std::function<const TransferFunction*(const std::string& name)>;
+
+// Throws UsageError for more than ViewSettings::kMaxLayers layers, more distinct segment
+// surfaces than one pass samples, or a volume layer whose transfer function `transferOf` lacks.
+// `hasField` tells which mesh focus layers come with a field (meshFieldKey): those get a slot
+// and count as focus surfaces for distance importance.
+LayerPlan planLayers(const ViewSettings& settings,
+                     const std::function<bool(const DataKey&)>& hasField = {},
+                     const TransferLookup& transferOf = {});
 
 // Constants GLSL shares with C++, as #defines (CV_MAX_CLIP_PLANES: shaders/lib/clip.glsl).
 std::string sharedDefines();

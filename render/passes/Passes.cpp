@@ -28,7 +28,7 @@ void setBackground(const gl::ShaderProgram& p, const ViewSettings& s) {
 
 }  // namespace
 
-gl::Texture uploadLut(const reference::Lut& lut) {
+gl::Texture uploadLut(const Lut& lut) {
     gl::Texture t = gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(t.id(), 1, GL_RGB8, 256, 1);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -192,7 +192,7 @@ void MeshBuffers::draw() const {
 
 MeshPass::MeshPass() : program_("mesh.vert", "mesh.frag", sharedDefines()), fbo_(gl::createFramebuffer()) {}
 
-void MeshPass::run(const std::map<std::string, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& c,
+void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& c,
                    const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
     setClipUniforms(program_, s, c);
     // Perspective projection of the ray-caster's camera: x_ndc = (d.r) / (z tanX), likewise y.

@@ -31,8 +31,8 @@ using FieldSlots = std::vector<const VolumeTexture*>;
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& camera);
 // The crop box and the clip planes in force (render/Clipping.h; shaders/lib/clip.glsl).
 void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& settings, const CameraFrame& camera);
-// A 256x1 RGB8 texture of a LUT, linearly filtered (the twin of reference::Lut's lookup).
-gl::Texture uploadLut(const reference::Lut& lut);
+// A 256x1 RGB8 texture of a LUT, linearly filtered (the twin of Lut's lookup).
+gl::Texture uploadLut(const Lut& lut);
 // The layers' iso-values (the rest of the plan is compiled in).
 void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan);
 void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields);
@@ -88,7 +88,7 @@ private:
 class MeshPass {
 public:
     MeshPass();
-    void run(const std::map<std::string, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& camera,
+    void run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& camera,
              const ViewSettings& settings, const LayerPlan& plan, LayerTargets& targets);
 
 private:

@@ -8,7 +8,7 @@
 // are the next pixels and kappa is scaled by scalePx (a smooth surface's |N(p) - N(q)| grows
 // with the distance; a silhouette one pixel wide then weighs as one of the reference frame's).
 // Neighbours outside the image count as p itself: the image's edge is no silhouette.
-// C++ twin: render/reference/Shading.h.
+// C++ twin: tests/reference/Shading.h.
 
 // Layer `layer` of `normals`: xyz the unit normal (or premultiplied colour), w > 0 where it has a hit.
 vec3 normalOrZero(sampler2DArray normals, ivec2 p, int layer) {

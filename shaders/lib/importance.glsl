@@ -1,7 +1,7 @@
 // Context opacity and the focus border of SPEC.md section 2.
 // P: context position (LPS mm), C: focus point (LPS mm), s: focus radius (mm), w: context weight,
 // I: importance (curvature, normal distance / delta, or view distance / delta; 1 where undefined).
-// C++ twin: render/reference/Shading.h.
+// C++ twin: tests/reference/Shading.h.
 
 // Distance (mm) from a context point P to the hotspot: to C itself (the paper's sphere), or to
 // the view ray through C (the lens, a see-through tube; axis: unit vector from the eye to C).

@@ -1,6 +1,6 @@
 // Deferred shading functions of SPEC.md section 3. Pure functions of unit vectors in LPS:
 // N outward normal, V surface->eye, L surface->light. LUTs are 256-entry RGB tables over [0,1].
-// C++ twin: render/reference/Shading.h (tests compare the two).
+// C++ twin: tests/reference/Shading.h (tests compare the two).
 
 const int kShaderSkin = 0;
 const int kShaderBone = 1;

@@ -1,4 +1,4 @@
-// libFuzzer target: transfer function files (render/TransferFunction.h). Any input must give a
+// libFuzzer target: transfer function files (app/common/TransferFunctions.h). Any input must give a
 // transfer function whose table holds numbers from 0 to 1, or throw cv::InputError.
 #include <cmath>
 #include <cstddef>
@@ -7,12 +7,12 @@
 #include <string>
 
 #include "io/data/Error.h"
-#include "render/Embedded.h"
-#include "render/TransferFunction.h"
+#include "app/common/Resources.h"
+#include "app/common/TransferFunctions.h"
 
 // The presets are not needed here (they are embedded in the real build).
 namespace cv::embedded {
-const Table& resources() {
+const Table& appResources() {
     static const Table none{nullptr, 0};
     return none;
 }
@@ -21,7 +21,7 @@ const Table& resources() {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     try {
         const cv::render::TransferFunction tf =
-            cv::render::parseTransferFunction(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json");
+            cv::app::parseTransferFunction(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json");
         for (float x : tf.table())
             if (!(x >= 0 && x <= 1)) std::abort();
         (void)tf.at(std::nan(""));

@@ -1,4 +1,4 @@
-// Whole frames from the GL passes against the CPU reference renderer (render/reference) on tiny
+// Whole frames from the GL passes against the CPU reference renderer (tests/reference) on tiny
 // analytic scenes: every layer type, importance measure and shader. On failure both images and
 // their difference are written to the build's test output.
 #include <gtest/gtest.h>
@@ -10,11 +10,12 @@
 #include <cstdlib>
 
 #include "GlTestEnvironment.h"
+#include "app/common/TransferFunctions.h"
 #include "Phantom.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
 #include "render/passes/LayerPlan.h"
-#include "render/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 #include "segmentation/MeshIndicator.h"
 #include "segmentation/SmoothedIndicator.h"
 #include "support/ImageCompare.h"
@@ -79,8 +80,12 @@ protected:
         mesh = sphereMesh(phantom.centre + Vec3{3, 0, -2}, 5);
         renderer = std::make_unique<render::Renderer>();
         renderer->setVolume(phantom.volume);
-        renderer->setField("segment:2", indicator);
-        renderer->setMesh("mesh:sphere", mesh);
+        renderer->setField(render::DataKey::segment({2}), indicator);
+        renderer->setMesh(render::DataKey::mesh("sphere"), mesh);
+        for (const std::string& tf : {"ct-soft-tissue", "ct-bone"}) {
+            transfers[tf] = app::transferPreset(tf);
+            renderer->setTransferFunction(tf, transfers[tf]);
+        }
         renderer->setViewport(kW, kH);
         target = std::make_unique<render::OffscreenTarget>(kW, kH);
     }
@@ -105,8 +110,9 @@ protected:
         const render::RgbaImage gl = target->read();
         render::reference::Scene scene;
         scene.ct = &phantom.volume;
-        scene.fields["segment:2"] = &indicator;
-        scene.meshes["mesh:sphere"] = &mesh;
+        scene.fields[render::DataKey::segment({2})] = &indicator;
+        scene.meshes[render::DataKey::mesh("sphere")] = &mesh;
+        scene.transfers = transfers;
         const render::RgbaImage cpu = render::reference::renderFrame(scene, s, kW, kH);
         const ImageDiff d = compareImages(gl, cpu, 2);
         int distinct = 0;  // the scene must show something, not an empty frame on both sides
@@ -127,6 +133,7 @@ protected:
     LabelMap labels;
     Volume indicator;
     Mesh mesh;
+    std::map<std::string, render::TransferFunction> transfers;  // by name, as the app reads them
     std::unique_ptr<render::Renderer> renderer;
     std::unique_ptr<render::OffscreenTarget> target;
 };
@@ -243,7 +250,7 @@ TEST(SegmentSurface, SmoothedIndicatorGivesSmoothNormals) {
     const Volume ind = seg::smoothedIndicator(labels, {2});
     render::Renderer r;
     r.setVolume(p.volume);
-    r.setField("segment:2", ind);
+    r.setField(render::DataKey::segment({2}), ind);
     r.setViewport(120, 100);
     render::ViewSettings s;
     s.layers = {segmentFocus(render::SurfaceShader::Skin)};
@@ -355,7 +362,7 @@ TEST_F(ReferenceTest, AMeshFocusIsATargetOfDistanceImportance) {
     const render::RgbaImage gl = target->read();
     render::reference::Scene scene;
     scene.ct = &phantom.volume;
-    scene.meshes["mesh:sphere"] = &mesh;
+    scene.meshes[render::DataKey::mesh("sphere")] = &mesh;
     scene.fields[render::meshFieldKey(m)] = &field;
     const ImageDiff d = compareImages(gl, render::reference::renderFrame(scene, s, kW, kH), 2);
     EXPECT_LT(d.fractionOverTolerance, 0.03) << "against the reference (rasterised mesh edges aside)";
@@ -462,8 +469,8 @@ TEST_F(ReferenceTest, DistanceImportanceOverEveryFocusInAnyOrder) {
 // whatever their kinds and whichever is the context.
 TEST_F(ReferenceTest, EveryKindOccludesByDepth) {
     const Mesh small = sphereMesh(phantom.centre + Vec3{3, 0, -2}, 5), large = sphereMesh(phantom.centre, 12);
-    renderer->setMesh("mesh:small", small);
-    renderer->setMesh("mesh:large", large);
+    renderer->setMesh(render::DataKey::mesh("small"), small);
+    renderer->setMesh(render::DataKey::mesh("large"), large);
     auto meshLayer = [](const char* key) {
         render::Layer m;
         m.source = render::LayerSource::Mesh;

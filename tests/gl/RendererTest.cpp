@@ -254,7 +254,7 @@ TEST_F(RendererTest, TinyFieldsUploadWithTheirSkippingLevels) {
         tiny.grid.dims = dims;
         tiny.grid.origin = phantom.centre;
         tiny.voxels.assign(tiny.grid.voxelCount(), 32767);
-        EXPECT_NO_THROW(renderer->setField("segment:tiny", tiny)) << dims[0] << "x" << dims[1] << "x" << dims[2];
+        EXPECT_NO_THROW(renderer->setField(render::DataKey::segment({9}), tiny)) << dims[0] << "x" << dims[1] << "x" << dims[2];
     }
 }
 

@@ -1,5 +1,5 @@
 // Each GLSL function of shaders/lib is run on a float target and compared with its C++ twin in
-// render/reference/Shading.h.
+// tests/reference/Shading.h.
 #include <gtest/gtest.h>
 
 #include <epoxy/gl.h>
@@ -15,7 +15,7 @@
 #include "render/gl/GlObjects.h"
 #include "render/gl/ShaderProgram.h"
 #include "render/passes/Passes.h"
-#include "render/reference/Shading.h"
+#include "reference/Shading.h"
 
 namespace cv::test {
 namespace {

@@ -16,12 +16,12 @@
 #include <limits>
 #include <tuple>
 
+#include "app/common/TransferFunctions.h"
 #include "io/LabelValues.h"
 #include "io/MeshReader.h"
 #include "io/VolumeReaders.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
-#include "render/TransferFunction.h"
 
 namespace cv::test::hostile {
 
@@ -316,12 +316,12 @@ void Corpus::boundedReading() {
         refused(t, big, names(big), {"20 MB", "more than"});
     }
     // Transfer functions (and the session and preset files) go through the same reader.
-    auto tf = [&](const fs::path& p) { return [=] { render::transferFunctionNamed(p.string()); }; };
+    auto tf = [&](const fs::path& p) { return [=] { app::transferFunctionNamed(p.string()); }; };
     refused(t, fifo("tf.json"), tf(dir / "tf.json"), {"named pipe"});
     refused(t, link("tf-zero.json", "/dev/zero"), tf(dir / "tf-zero.json"), {"device"});
     accepted(t, file("tf-own.json", "{\"name\": \"mine\", \"points\": [{\"hu\": 100, \"rgb\": [1, 0, 0], \"opacity\": 0.5}]}"),
              [&] {
-                 EXPECT_EQ(render::transferFunctionNamed((dir / "tf-own.json").string()).name, "mine");
+                 EXPECT_EQ(app::transferFunctionNamed((dir / "tf-own.json").string()).name, "mine");
                  return std::vector<std::string>{};
              });
     {

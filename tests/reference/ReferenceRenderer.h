@@ -1,6 +1,7 @@
 // A CPU reference of the whole ClearView frame (extraction, normals, curvature, proximity,
 // compositing), written from SPEC.md independently of the GL passes, for whole-frame comparison
 // on tiny volumes in the tests. Slow by design: double precision, no skipping, one ray at a time.
+// Test-only (the cv_render_reference target, tests/CMakeLists.txt): nothing shipped links it.
 #pragma once
 
 #include <map>
@@ -9,15 +10,18 @@
 #include "io/data/Mesh.h"
 #include "io/data/Volume.h"
 #include "render/Luts.h"
+#include "render/DataKey.h"
 #include "render/PngImage.h"
+#include "render/TransferFunction.h"
 #include "render/ViewSettings.h"
 
 namespace cv::render::reference {
 
 struct Scene {
     const Volume* ct = nullptr;
-    std::map<std::string, const Volume*> fields;  // segment indicators by Layer::dataKey()
-    std::map<std::string, const Mesh*> meshes;    // by Layer::dataKey()
+    std::map<DataKey, const Volume*> fields;  // segment indicators by Layer::key(), mesh fields
+    std::map<DataKey, const Mesh*> meshes;    // by Layer::key()
+    std::map<std::string, TransferFunction> transfers;  // by Layer::transferFunction
 };
 
 // The frame as OffscreenTarget::read() returns it: top row first, straight alpha.

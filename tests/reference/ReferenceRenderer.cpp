@@ -1,4 +1,4 @@
-#include "render/reference/ReferenceRenderer.h"
+#include "reference/ReferenceRenderer.h"
 
 #include <algorithm>
 #include <array>
@@ -11,7 +11,7 @@
 #include "render/ScreenScale.h"
 #include "render/TransferFunction.h"
 #include "render/passes/LayerPlan.h"
-#include "render/reference/Shading.h"
+#include "reference/Shading.h"
 
 namespace cv::render::reference {
 
@@ -167,7 +167,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     for (std::size_t i = 0; i < L; ++i) {
         const Layer& l = s.layers[i];
         if (l.source == LayerSource::Segment) {
-            fields.emplace_back(scene.fields.at(l.dataKey()), 1.0, true);
+            fields.emplace_back(scene.fields.at(l.key()), 1.0, true);
             fieldOf[i] = fields.size();  // 0 is the CT
         }
         // A mesh focus given its field (seg::meshIndicator) is a target of distance importance.
@@ -175,7 +175,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             fields.emplace_back(scene.fields.at(meshFieldKey(l)), 1.0, true);
             fieldOf[i] = fields.size();
         }
-        if (l.source == LayerSource::Volume) tfs[i] = transferFunctionNamed(l.transferFunction);
+        if (l.source == LayerSource::Volume) tfs[i] = scene.transfers.at(l.transferFunction);
     }
     auto fieldFor = [&](std::size_t i) -> const Field& { return fieldOf[i] == 0 ? ct : fields[fieldOf[i] - 1]; };
     auto iso = [&](std::size_t i) { return s.layers[i].source == LayerSource::Iso ? s.layers[i].isoHu : 0.5; };
@@ -207,7 +207,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             }
             for (std::size_t i = 0; i < L; ++i)
                 if (s.layers[i].source == LayerSource::Mesh)
-                    hitAt(x, y, i) = intersectMesh(*scene.meshes.at(s.layers[i].dataKey()), cam.eye, dir,
+                    hitAt(x, y, i) = intersectMesh(*scene.meshes.at(s.layers[i].key()), cam.eye, dir,
                                                    [&](Vec3 p) { return insideCut(s, cam, p); });
             // The entry face: the hull's, then the crop box's and the clip planes' (outward normals).
             Vec3 entry = -dir;

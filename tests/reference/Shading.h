@@ -10,25 +10,11 @@
 #include <utility>
 
 #include "io/data/Math.h"
+#include "render/Luts.h"
 
 namespace cv::render::reference {
 
 using Rgb = std::array<double, 3>;
-
-// A 256-entry RGB table over [0,1], looked up with linear interpolation between entries.
-struct Lut {
-    std::array<std::array<uint8_t, 3>, 256> entries{};
-
-    Rgb operator()(double x) const {
-        const double f = std::clamp(x, 0.0, 1.0) * 255.0;
-        const int i0 = std::min(int(f), 254);
-        const double w = f - i0;
-        Rgb c;
-        for (int ch = 0; ch < 3; ++ch)
-            c[ch] = ((1 - w) * entries[i0][ch] + w * entries[i0 + 1][ch]) / 255.0;
-        return c;
-    }
-};
 
 inline double saturate(double x) { return std::clamp(x, 0.0, 1.0); }
 inline Rgb scale(Rgb c, double s) { return {c[0] * s, c[1] * s, c[2] * s}; }

@@ -1,0 +1,13 @@
+// What the application embeds in its binaries at build time (cmake/EmbedFiles.cmake): the view
+// presets (resources/presets/*.json) and the transfer-function presets
+// (resources/transfer-functions/*.json), under their paths relative to resources/. The renderer
+// embeds only what it draws with (its shaders and the skin and bone LUTs, render/Embedded.h).
+#pragma once
+
+#include "render/Embedded.h"
+
+namespace cv::embedded {
+
+const Table& appResources();  // presets/*.json, transfer-functions/*.json
+
+}  // namespace cv::embedded
