@@ -1,42 +1,116 @@
 #include "render/Stages.h"
 
+#include <array>
+#include <stdexcept>
+
 namespace cv::render {
 
+namespace {
+
+constexpr unsigned kExtract = kStageAll;  // where rays hit: everything downstream depends on it
+constexpr unsigned kProximity = kStageProximity | kStageShade | kStageComposite;
+constexpr unsigned kShade = kStageShade | kStageComposite;  // a layer's colour and importance
+constexpr unsigned kComposite = kStageComposite;            // blended per pixel
+
+template <auto Member>
+bool differ(const ViewSettings& a, const ViewSettings& b) {
+    return !(a.*Member == b.*Member);
+}
+
+template <auto Member>
+bool differCamera(const ViewSettings& a, const ViewSettings& b) {
+    return !(a.camera.*Member == b.camera.*Member);
+}
+
+// A layer field: differs in any layer (a change of the count is a field of its own).
+template <auto Member>
+bool differLayers(const ViewSettings& a, const ViewSettings& b) {
+    if (a.layers.size() != b.layers.size()) return false;
+    for (std::size_t i = 0; i < a.layers.size(); ++i)
+        if (!(a.layers[i].*Member == b.layers[i].*Member)) return true;
+    return false;
+}
+
+bool differPan(const ViewSettings& a, const ViewSettings& b) {
+    return a.camera.panRightMm != b.camera.panRightMm || a.camera.panUpMm != b.camera.panUpMm;
+}
+
+bool differFocus(const ViewSettings& a, const ViewSettings& b) {
+    return a.hasFocusPoint != b.hasFocusPoint || !(a.focusPoint == b.focusPoint);
+}
+
+bool differLayerCount(const ViewSettings& a, const ViewSettings& b) {
+    return a.layers.size() != b.layers.size();
+}
+
+using V = ViewSettings;
+using L = Layer;
+using C = CameraSettings;
+using F = ViewField;
+
+const std::array<FieldStages, 41> kFields{{
+    {F::CameraView, "camera.view", kExtract, differCamera<&C::view>},
+    {F::CameraAzimuth, "camera.azimuthDeg", kExtract, differCamera<&C::azimuthDeg>},
+    {F::CameraElevation, "camera.elevationDeg", kExtract, differCamera<&C::elevationDeg>},
+    {F::CameraZoom, "camera.zoom", kExtract, differCamera<&C::zoom>},
+    {F::CameraPan, "camera.panRightMm, camera.panUpMm", kExtract, differPan},
+    // Compositing alone, unless the view is cut at the focus point (then the cut moves with it).
+    {F::FocusPoint, "focusPoint", kComposite, differFocus},
+    {F::Radius, "radiusMm", kComposite, differ<&V::radiusMm>},
+    {F::HotspotShape, "hotspotShape", kComposite, differ<&V::hotspotShape>},
+    // Where a hotspot picked under a pixel lies (Renderer::hotspotAt): no pass reads it.
+    {F::FocusDepth, "focusDepthMm", kStageNone, differ<&V::focusDepthMm>},
+    {F::ContextWeight, "contextWeight", kComposite, differ<&V::contextWeight>},
+    {F::Importance, "importance", kShade, differ<&V::importance>},
+    {F::DistanceScale, "distanceScaleMm", kShade, differ<&V::distanceScaleMm>},
+    {F::Border, "border", kComposite, differ<&V::border>},
+    {F::MaxProximity, "maxProximityMm", kProximity, differ<&V::maxProximityMm>},
+    {F::Ambient, "ambient", kShade, differ<&V::ambient>},
+    {F::LightAzimuth, "lightAzimuthDeg", kShade, differ<&V::lightAzimuthDeg>},
+    {F::LightElevation, "lightElevationDeg", kShade, differ<&V::lightElevationDeg>},
+    {F::LightOffset, "lightOffsetMm", kShade, differ<&V::lightOffsetMm>},
+    {F::Background, "background", kComposite, differ<&V::background>},
+    {F::Transparent, "transparentBackground", kComposite, differ<&V::transparentBackground>},
+    {F::Step, "stepVoxels", kExtract, differ<&V::stepVoxels>},
+    {F::SmoothThickSlices, "smoothThickSlices", kExtract, differ<&V::smoothThickSlices>},
+    {F::EmptySpaceSkipping, "emptySpaceSkipping", kExtract, differ<&V::emptySpaceSkipping>},
+    {F::Crop, "cropLps", kExtract, differ<&V::cropLps>},
+    {F::ClipPlanes, "clipPlanes", kExtract, differ<&V::clipPlanes>},
+    {F::ClipAtHotspot, "clipAtHotspot", kExtract, differ<&V::clipAtHotspot>},
+    {F::CutWindow, "cutWindow", kShade, differ<&V::cutWindow>},
+    {F::CutLevel, "cutLevel", kShade, differ<&V::cutLevel>},
+    {F::DebugView, "debugView", kComposite, differ<&V::debugView>},
+    {F::DebugLayer, "debugLayer", kComposite, differ<&V::debugLayer>},
+    {F::LayerCount, "layers.size()", kExtract, differLayerCount},
+    {F::LayerRole, "layers[].role", kExtract, differLayers<&L::role>},
+    {F::LayerSource, "layers[].source", kExtract, differLayers<&L::source>},
+    {F::LayerIso, "layers[].isoHu", kExtract, differLayers<&L::isoHu>},
+    {F::LayerSegments, "layers[].segments", kExtract, differLayers<&L::segments>},
+    {F::LayerName, "layers[].name", kShade, differLayers<&L::name>},
+    {F::LayerTransferFunction, "layers[].transferFunction", kExtract,
+     differLayers<&L::transferFunction>},
+    {F::LayerMesh, "layers[].meshPath", kExtract, differLayers<&L::meshPath>},
+    {F::LayerShader, "layers[].shader", kShade, differLayers<&L::shader>},
+    {F::LayerColor, "layers[].color", kShade, differLayers<&L::color>},
+    {F::LayerVisible, "layers[].visible", kShade, differLayers<&L::visible>},
+}};
+
+}  // namespace
+
+std::span<const FieldStages> viewFields() { return kFields; }
+
+unsigned stagesOf(ViewField field) {
+    const std::size_t i = std::size_t(field);
+    if (i >= kFields.size() || kFields[i].field != field)
+        throw std::logic_error("render::viewFields() out of order");
+    return kFields[i].stages;
+}
+
 unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
-    // Geometry of the layers: where rays hit. Everything downstream depends on it.
-    bool extraction = a.camera != b.camera || a.stepVoxels != b.stepVoxels ||
-                      a.smoothThickSlices != b.smoothThickSlices ||
-                      a.emptySpaceSkipping != b.emptySpaceSkipping ||
-                      a.layers.size() != b.layers.size() || a.cropLps != b.cropLps ||
-                      a.clipPlanes != b.clipPlanes || a.clipAtHotspot != b.clipAtHotspot ||
-                      (b.clipAtHotspot && (a.hasFocusPoint != b.hasFocusPoint || !(a.focusPoint == b.focusPoint)));
-    for (std::size_t i = 0; !extraction && i < a.layers.size(); ++i) {
-        const Layer &x = a.layers[i], &y = b.layers[i];
-        extraction = x.role != y.role || x.source != y.source || x.isoHu != y.isoHu ||
-                     x.segments != y.segments || x.meshPath != y.meshPath ||
-                     x.transferFunction != y.transferFunction;
-    }
-    if (extraction) return kStageAll;
-
     unsigned stages = kStageNone;
-    if (a.maxProximityMm != b.maxProximityMm) stages |= kStageProximity | kStageShade | kStageComposite;
-
-    // A layer's colour and importance at each pixel (what does not depend on the hotspot).
-    const bool shade = a.cutWindow != b.cutWindow || a.cutLevel != b.cutLevel || a.importance != b.importance || a.distanceScaleMm != b.distanceScaleMm ||
-                       a.ambient != b.ambient || a.lightAzimuthDeg != b.lightAzimuthDeg ||
-                       a.lightElevationDeg != b.lightElevationDeg || a.lightOffsetMm.x != b.lightOffsetMm.x ||
-                       a.lightOffsetMm.y != b.lightOffsetMm.y || a.lightOffsetMm.z != b.lightOffsetMm.z ||
-                       a.layers != b.layers;  // shader, colour, name, visibility
-    if (shade) stages |= kStageShade | kStageComposite;
-
-    // The rest is blended per pixel in the compositing pass.
-    const bool composite =
-        a.hasFocusPoint != b.hasFocusPoint || a.focusPoint.x != b.focusPoint.x ||
-        a.focusPoint.y != b.focusPoint.y || a.focusPoint.z != b.focusPoint.z ||
-        a.radiusMm != b.radiusMm || a.hotspotShape != b.hotspotShape || a.contextWeight != b.contextWeight || a.border != b.border ||
-        a.background != b.background || a.transparentBackground != b.transparentBackground ||
-        a.debugView != b.debugView || a.debugLayer != b.debugLayer;
-    if (composite) stages |= kStageComposite;
+    for (const FieldStages& f : kFields)
+        if ((stages & f.stages) != f.stages && f.differs(a, b)) stages |= f.stages;
+    if (b.clipAtHotspot && differFocus(a, b)) stages |= kExtract;
     return stages;
 }
 

@@ -1,5 +1,7 @@
 #include "render/ViewSettings.h"
 
+#include <array>
+
 namespace cv::render {
 
 DataKey Layer::key() const {
@@ -57,36 +59,66 @@ ViewSettings skinBonePreset() {
 }
 
 namespace {
-template <typename E, std::size_t N>
-bool parseName(const std::string& s, const std::array<const char*, N>& names, E& out) {
-    for (std::size_t i = 0; i < N; ++i)
-        if (s == names[i]) {
-            out = E(i);
-            return true;
-        }
-    return false;
-}
-constexpr std::array<const char*, 4> kShaderNames{"skin", "bone", "diffuse", "gooch"};
-constexpr std::array<const char*, 3> kImportanceNames{"curvature", "distance", "view-distance"};
-constexpr std::array<const char*, 6> kViewNames{"anterior", "posterior", "left",
-                                                "right",    "superior",  "inferior"};
-constexpr std::array<const char*, 2> kHotspotShapeNames{"sphere", "lens"};
+constexpr std::array<std::string_view, 2> kRoleNames{"context", "focus"};
+constexpr std::array<std::string_view, 4> kSourceNames{"iso", "segment", "volume", "mesh"};
+constexpr std::array<std::string_view, 4> kShaderNames{"skin", "bone", "diffuse", "gooch"};
+constexpr std::array<std::string_view, 3> kImportanceNames{"curvature", "distance", "view-distance"};
+constexpr std::array<std::string_view, 6> kViewNames{"anterior", "posterior", "left",
+                                                     "right",    "superior",  "inferior"};
+constexpr std::array<std::string_view, 2> kHotspotShapeNames{"sphere", "lens"};
+constexpr std::array<std::string_view, 5> kDebugViewNames{"off", "positions", "normals",
+                                                          "curvature", "importance"};
 }  // namespace
 
-const char* toString(HotspotShape h) { return kHotspotShapeNames[std::size_t(h)]; }
-bool parseHotspotShape(const std::string& s, HotspotShape& out) { return parseName(s, kHotspotShapeNames, out); }
-const char* toString(SurfaceShader s) { return kShaderNames[std::size_t(s)]; }
-const char* toString(ImportanceMode m) { return kImportanceNames[std::size_t(m)]; }
-const char* toString(ViewDirection v) { return kViewNames[std::size_t(v)]; }
-const char* toString(LayerRole r) { return r == LayerRole::Focus ? "focus" : "context"; }
-const char* toString(LayerSource s) {
-    constexpr std::array<const char*, 4> names{"iso", "segment", "volume", "mesh"};
-    return names[std::size_t(s)];
+template <>
+std::span<const std::string_view> enumNames<LayerRole>() {
+    return kRoleNames;
 }
-bool parseShader(const std::string& s, SurfaceShader& out) { return parseName(s, kShaderNames, out); }
-bool parseImportance(const std::string& s, ImportanceMode& out) {
-    return parseName(s, kImportanceNames, out);
+template <>
+std::span<const std::string_view> enumNames<LayerSource>() {
+    return kSourceNames;
 }
-bool parseView(const std::string& s, ViewDirection& out) { return parseName(s, kViewNames, out); }
+template <>
+std::span<const std::string_view> enumNames<SurfaceShader>() {
+    return kShaderNames;
+}
+template <>
+std::span<const std::string_view> enumNames<ImportanceMode>() {
+    return kImportanceNames;
+}
+template <>
+std::span<const std::string_view> enumNames<ViewDirection>() {
+    return kViewNames;
+}
+template <>
+std::span<const std::string_view> enumNames<HotspotShape>() {
+    return kHotspotShapeNames;
+}
+template <>
+std::span<const std::string_view> enumNames<DebugView>() {
+    return kDebugViewNames;
+}
+
+std::string namesInWords(std::span<const std::string_view> names) {
+    std::string out;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+        if (i) out += i + 1 == names.size() ? " or " : ", ";
+        out += names[i];
+    }
+    return out;
+}
+
+// The tables hold literals, so each name's data() ends in a NUL.
+const char* toString(HotspotShape h) { return nameOf(h).data(); }
+bool parseHotspotShape(const std::string& s, HotspotShape& out) { return parseEnum(s, out); }
+const char* toString(SurfaceShader s) { return nameOf(s).data(); }
+const char* toString(ImportanceMode m) { return nameOf(m).data(); }
+const char* toString(ViewDirection v) { return nameOf(v).data(); }
+const char* toString(LayerRole r) { return nameOf(r).data(); }
+const char* toString(LayerSource s) { return nameOf(s).data(); }
+const char* toString(DebugView d) { return nameOf(d).data(); }
+bool parseShader(const std::string& s, SurfaceShader& out) { return parseEnum(s, out); }
+bool parseImportance(const std::string& s, ImportanceMode& out) { return parseEnum(s, out); }
+bool parseView(const std::string& s, ViewDirection& out) { return parseEnum(s, out); }
 
 }  // namespace cv::render

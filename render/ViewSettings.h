@@ -5,7 +5,9 @@
 
 #include <array>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "io/data/Math.h"
@@ -131,7 +133,48 @@ struct ViewSettings {
 // shader, bone focus at 300 HU with the bone shader, curvature importance, anterior view.
 ViewSettings skinBonePreset();
 
-// Names used by the CLI and session files.
+// One name table per enum, used by every parser and writer: the CLI, session and preset files,
+// the window's menus and messages. The names are in the order of the enum.
+template <typename E>
+std::span<const std::string_view> enumNames();
+template <>
+std::span<const std::string_view> enumNames<LayerRole>();
+template <>
+std::span<const std::string_view> enumNames<LayerSource>();
+template <>
+std::span<const std::string_view> enumNames<SurfaceShader>();
+template <>
+std::span<const std::string_view> enumNames<ImportanceMode>();
+template <>
+std::span<const std::string_view> enumNames<ViewDirection>();
+template <>
+std::span<const std::string_view> enumNames<HotspotShape>();
+template <>
+std::span<const std::string_view> enumNames<DebugView>();
+
+template <typename E>
+std::string_view nameOf(E e) {
+    return enumNames<E>()[std::size_t(e)];
+}
+// Whether `s` is one of the names of E; out is set only when it is.
+template <typename E>
+bool parseEnum(std::string_view s, E& out) {
+    const auto names = enumNames<E>();
+    for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == s) {
+            out = E(i);
+            return true;
+        }
+    return false;
+}
+// "skin, bone, diffuse or gooch": the names as a message lists them.
+std::string namesInWords(std::span<const std::string_view> names);
+template <typename E>
+std::string namesInWords() {
+    return namesInWords(enumNames<E>());
+}
+
+// The names of the tables above, as C strings.
 const char* toString(SurfaceShader s);
 const char* toString(ImportanceMode m);
 const char* toString(ViewDirection v);
@@ -142,5 +185,6 @@ bool parseShader(const std::string& s, SurfaceShader& out);
 bool parseImportance(const std::string& s, ImportanceMode& out);
 bool parseView(const std::string& s, ViewDirection& out);
 bool parseHotspotShape(const std::string& s, HotspotShape& out);
+const char* toString(DebugView d);
 
 }  // namespace cv::render
