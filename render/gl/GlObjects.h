@@ -37,21 +37,32 @@ private:
 };
 
 inline void deleteTexture(GLuint id) { glDeleteTextures(1, &id); }
+inline void deleteBuffer(GLuint id) { glDeleteBuffers(1, &id); }
 inline void deleteFramebuffer(GLuint id) { glDeleteFramebuffers(1, &id); }
 inline void deleteVertexArray(GLuint id) { glDeleteVertexArrays(1, &id); }
 inline void deleteQuery(GLuint id) { glDeleteQueries(1, &id); }
 inline void deleteProgram(GLuint id) { glDeleteProgram(id); }
+inline void deleteShader(GLuint id) { glDeleteShader(id); }
 
 using Texture = Handle<deleteTexture>;
+using Buffer = Handle<deleteBuffer>;
 using Framebuffer = Handle<deleteFramebuffer>;
 using VertexArray = Handle<deleteVertexArray>;
 using Query = Handle<deleteQuery>;
 using ProgramHandle = Handle<deleteProgram>;
+using ShaderHandle = Handle<deleteShader>;
 
 inline Texture createTexture(GLenum target) {
     GLuint id = 0;
     glCreateTextures(target, 1, &id);
     return Texture(id);
+}
+// A buffer holding `bytes` bytes of `data`, immutable (glNamedBufferStorage with no flags).
+inline Buffer createBuffer(GLsizeiptr bytes, const void* data) {
+    GLuint id = 0;
+    glCreateBuffers(1, &id);
+    glNamedBufferStorage(id, bytes, data, 0);
+    return Buffer(id);
 }
 inline Framebuffer createFramebuffer() {
     GLuint id = 0;

@@ -88,20 +88,19 @@ std::string mapInfoLog(const std::string& log, const std::vector<std::string>& f
 
 namespace {
 
-GLuint compile(GLenum type, const PreprocessedSource& src) {
+ShaderHandle compile(GLenum type, const PreprocessedSource& src) {
     const std::string& path = src.files.front();
-    const GLuint shader = glCreateShader(type);
+    ShaderHandle shader(glCreateShader(type));
     const char* text = src.text.c_str();
-    glShaderSource(shader, 1, &text, nullptr);
-    glCompileShader(shader);
+    glShaderSource(shader.id(), 1, &text, nullptr);
+    glCompileShader(shader.id());
     GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    glGetShaderiv(shader.id(), GL_COMPILE_STATUS, &ok);
     if (!ok) {
         GLint len = 0;
-        glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &len);
+        glGetShaderiv(shader.id(), GL_INFO_LOG_LENGTH, &len);
         std::string log(std::size_t(std::max(len, 1)), '\0');
-        glGetShaderInfoLog(shader, len, nullptr, log.data());
-        glDeleteShader(shader);
+        glGetShaderInfoLog(shader.id(), len, nullptr, log.data());
         throw GraphicsError("shader " + path + " does not compile:\n" + mapInfoLog(log, src.files));
     }
     return shader;
@@ -114,20 +113,16 @@ ShaderProgram::ShaderProgram(const std::string& vertexPath, const std::string& f
     : ShaderProgram(vertexPath, preprocessShader(fragmentPath, defines)) {}
 
 ShaderProgram::ShaderProgram(const std::string& vertexPath, const PreprocessedSource& fragment) {
-    const GLuint vs = compile(GL_VERTEX_SHADER, preprocessShader(vertexPath));
-    GLuint fs = 0;
-    try {
-        fs = compile(GL_FRAGMENT_SHADER, fragment);
-    } catch (...) {
-        glDeleteShader(vs);
-        throw;
-    }
+    const PreprocessedSource vertex = preprocessShader(vertexPath);
+    const ShaderHandle vs = compile(GL_VERTEX_SHADER, vertex);
+    const ShaderHandle fs = compile(GL_FRAGMENT_SHADER, fragment);
     program_ = ProgramHandle(glCreateProgram());
-    glAttachShader(program_.id(), vs);
-    glAttachShader(program_.id(), fs);
+    glAttachShader(program_.id(), vs.id());
+    glAttachShader(program_.id(), fs.id());
     glLinkProgram(program_.id());
-    glDeleteShader(vs);
-    glDeleteShader(fs);
+    // Linked: the shader objects go when their handles do (they are only flagged while attached).
+    glDetachShader(program_.id(), vs.id());
+    glDetachShader(program_.id(), fs.id());
     GLint ok = 0;
     glGetProgramiv(program_.id(), GL_LINK_STATUS, &ok);
     if (!ok) {

@@ -160,7 +160,7 @@ double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan) {
     return step < 1e30 ? step : 1.0;
 }
 
-MeshBuffers::MeshBuffers(const Mesh& mesh) : vao_(gl::createVertexArray()) {
+MeshBuffers::MeshBuffers(const Mesh& mesh) {
     std::vector<float> interleaved;
     interleaved.reserve(mesh.vertices.size() * 6);
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
@@ -168,21 +168,20 @@ MeshBuffers::MeshBuffers(const Mesh& mesh) : vao_(gl::createVertexArray()) {
         const Vec3 n = i < mesh.normals.size() ? mesh.normals[i] : Vec3{};
         for (double v : {p.x, p.y, p.z, n.x, n.y, n.z}) interleaved.push_back(float(v));
     }
-    glCreateBuffers(2, buffers_);
-    glNamedBufferStorage(buffers_[0], GLsizeiptr(interleaved.size() * sizeof(float)), interleaved.data(), 0);
-    glNamedBufferStorage(buffers_[1], GLsizeiptr(mesh.triangles.size() * sizeof(mesh.triangles[0])),
-                         mesh.triangles.data(), 0);
+    vertices_ =
+        gl::createBuffer(GLsizeiptr(interleaved.size() * sizeof(float)), interleaved.data());
+    indices_ = gl::createBuffer(GLsizeiptr(mesh.triangles.size() * sizeof(mesh.triangles[0])),
+                                mesh.triangles.data());
     indexCount_ = GLsizei(mesh.triangles.size() * 3);
-    glVertexArrayVertexBuffer(vao_.id(), 0, buffers_[0], 0, 6 * sizeof(float));
-    glVertexArrayElementBuffer(vao_.id(), buffers_[1]);
+    vao_ = gl::createVertexArray();
+    glVertexArrayVertexBuffer(vao_.id(), 0, vertices_.id(), 0, 6 * sizeof(float));
+    glVertexArrayElementBuffer(vao_.id(), indices_.id());
     for (GLuint a = 0; a < 2; ++a) {
         glEnableVertexArrayAttrib(vao_.id(), a);
         glVertexArrayAttribFormat(vao_.id(), a, 3, GL_FLOAT, GL_FALSE, a * 3 * sizeof(float));
         glVertexArrayAttribBinding(vao_.id(), a, 0);
     }
 }
-
-MeshBuffers::~MeshBuffers() { glDeleteBuffers(2, buffers_); }
 
 void MeshBuffers::draw() const {
     glBindVertexArray(vao_.id());

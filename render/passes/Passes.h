@@ -70,18 +70,16 @@ public:
 // The proximity march's step (mm): half the finest voxel of the focus surfaces' fields.
 double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan);
 
-// A mesh uploaded once: positions and normals interleaved, triangle indices.
+// A mesh uploaded once: positions and normals interleaved, triangle indices, and the vertex
+// array that reads them (attribute 0 the position, 1 the normal).
 class MeshBuffers {
 public:
     explicit MeshBuffers(const Mesh& mesh);
-    ~MeshBuffers();
-    MeshBuffers(const MeshBuffers&) = delete;
-    MeshBuffers& operator=(const MeshBuffers&) = delete;
     void draw() const;
 
 private:
+    gl::Buffer vertices_, indices_;
     gl::VertexArray vao_;
-    GLuint buffers_[2]{0, 0};
     GLsizei indexCount_ = 0;
 };
 
