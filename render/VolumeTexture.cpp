@@ -133,18 +133,12 @@ void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {
     const Mat3 inv = inverse(grid_.indexToLpsMatrix());
     const Vec3 t = inv * (-grid_.origin);
     // Column-major mat4 of the affine LPS -> index.
-    const float lpsToIndex[16] = {float(inv.m[0][0]), float(inv.m[1][0]), float(inv.m[2][0]), 0,
-                                  float(inv.m[0][1]), float(inv.m[1][1]), float(inv.m[2][1]), 0,
-                                  float(inv.m[0][2]), float(inv.m[1][2]), float(inv.m[2][2]), 0,
-                                  float(t.x),         float(t.y),         float(t.z),         1};
-    glProgramUniformMatrix4fv(p.id(), p.location(gl::uniformName("uFieldLpsToIndex", slot).c_str()), 1, GL_FALSE,
-                              lpsToIndex);
-    const Mat3 g = transpose(inv);  // M^-T
-    const float gradToLps[9] = {float(g.m[0][0]), float(g.m[1][0]), float(g.m[2][0]),
-                                float(g.m[0][1]), float(g.m[1][1]), float(g.m[2][1]),
-                                float(g.m[0][2]), float(g.m[1][2]), float(g.m[2][2])};
-    glProgramUniformMatrix3fv(p.id(), p.location(gl::uniformName("uFieldGradToLps", slot).c_str()), 1, GL_FALSE,
-                              gradToLps);
+    const gl::Mat4f lpsToIndex{{float(inv.m[0][0]), float(inv.m[1][0]), float(inv.m[2][0]), 0,
+                                float(inv.m[0][1]), float(inv.m[1][1]), float(inv.m[2][1]), 0,
+                                float(inv.m[0][2]), float(inv.m[1][2]), float(inv.m[2][2]), 0,
+                                float(t.x),         float(t.y),         float(t.z),         1}};
+    p.set(gl::uniformName("uFieldLpsToIndex", slot), lpsToIndex);
+    p.set(gl::uniformName("uFieldGradToLps", slot), gl::mat3(transpose(inv)));  // M^-T
 }
 
 }  // namespace cv::render

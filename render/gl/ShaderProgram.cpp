@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <iterator>
 #include <regex>
 #include <sstream>
@@ -132,6 +133,80 @@ ShaderProgram::ShaderProgram(const std::string& vertexPath, const PreprocessedSo
         glGetProgramInfoLog(program_.id(), len, nullptr, log.data());
         throw GraphicsError("shaders " + vertexPath + " + " + fragment.files.front() + " do not link:\n" + log);
     }
+    name_ = vertexPath + " + " + fragment.files.front();
+    declared_ = declaredUniforms(vertex.text);
+    declared_.merge(declaredUniforms(fragment.text));
+}
+
+GLint ShaderProgram::location(const char* name) const {
+    if (const auto it = locations_.find(std::string_view(name)); it != locations_.end())
+        return it->second;
+    const GLint loc = glGetUniformLocation(program_.id(), name);
+    locations_.emplace(name, loc);
+    if (loc >= 0) return loc;
+    const std::string_view whole(name);
+    const std::string_view base = whole.substr(0, whole.find('['));
+    if (declared_.find(base) != declared_.end()) return loc;  // optimised away: nothing to set
+    const std::string message =
+        "shaders " + name_ + " have no uniform \"" + std::string(name) + "\"";
+#ifdef NDEBUG
+    std::cerr << "ClearView: " << message << " (the value is not set)\n";
+#else
+    throw GraphicsError(message);
+#endif
+    return loc;
+}
+
+std::set<std::string, std::less<>> declaredUniforms(const std::string& source) {
+    // Comments out, then every "uniform ... ;" outside a block: its declarators, split at the
+    // commas between them, each "name", "name[n]" or "name = value".
+    std::string text;
+    text.reserve(source.size());
+    for (std::size_t i = 0; i < source.size(); ++i) {
+        if (source.compare(i, 2, "//") == 0) {
+            i = std::min(source.find('\n', i), source.size()) - 1;
+            text += ' ';
+        } else if (source.compare(i, 2, "/*") == 0) {
+            i = std::min(source.find("*/", i + 2), source.size() - 2) + 1;
+            text += ' ';
+        } else {
+            text += source[i];
+        }
+    }
+    static const std::regex declaration(R"(\buniform\b([^;{]*);)");
+    static const std::regex identifier(R"([A-Za-z_]\w*)");
+    std::set<std::string, std::less<>> names;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), declaration);
+         it != std::sregex_iterator(); ++it) {
+        // Array sizes and initialisers hold no names; what is left is "qualifiers type a, b, c".
+        std::string flat;
+        int depth = 0;
+        bool initialiser = false;
+        for (const char c : (*it)[1].str()) {
+            if (c == '[' || c == '(') ++depth;
+            if (depth == 0 && c == '=') initialiser = true;
+            if (depth == 0 && c == ',') initialiser = false;
+            if (depth == 0 && !initialiser) flat += c;
+            if (c == ']' || c == ')') --depth;
+        }
+        std::stringstream declarators(flat);
+        for (std::string declarator; std::getline(declarators, declarator, ',');) {
+            std::string last;  // a declarator's last word is its name
+            for (auto w = std::sregex_iterator(declarator.begin(), declarator.end(), identifier);
+                 w != std::sregex_iterator(); ++w)
+                last = w->str();
+            if (!last.empty()) names.insert(last);
+        }
+    }
+    return names;
+}
+
+Mat3f mat3(const Mat3& m) {
+    Mat3f out;
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r)
+            out.columnMajor[std::size_t(c * 3 + r)] = float(m.m[std::size_t(r)][std::size_t(c)]);
+    return out;
 }
 
 }  // namespace cv::render::gl

@@ -22,8 +22,8 @@ void bindInput(const gl::ShaderProgram& p, const char* name, const gl::Texture& 
 
 void setBackground(const gl::ShaderProgram& p, const ViewSettings& s) {
     const float a = s.transparentBackground ? 0.0f : 1.0f;
-    glProgramUniform4f(p.id(), p.location("uBackground"), s.background[0] * a, s.background[1] * a,
-                       s.background[2] * a, a);
+    p.set("uBackground",
+          gl::Vec4f{s.background[0] * a, s.background[1] * a, s.background[2] * a, a});
 }
 
 }  // namespace
@@ -48,11 +48,11 @@ void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& s, const Ca
     }
     const std::vector<ClipPlane> planes = activeClipPlanes(s, camera);
     p.set("uClipPlaneCount", int(planes.size()));
-    for (int k = 0; k < int(planes.size()); ++k) {
-        const ClipPlane& c = planes[std::size_t(k)];
-        glProgramUniform4f(p.id(), p.location(gl::uniformName("uClipPlanes", k).c_str()), float(c.normal.x),
-                           float(c.normal.y), float(c.normal.z), float(-dot(c.normal, c.point)));
-    }
+    std::vector<gl::Vec4f> halfSpaces;  // (n, w): dot(n, P) + w >= 0 is kept
+    for (const ClipPlane& c : planes)
+        halfSpaces.push_back({float(c.normal.x), float(c.normal.y), float(c.normal.z),
+                              float(-dot(c.normal, c.point))});
+    if (!halfSpaces.empty()) p.set("uClipPlanes", std::span<const gl::Vec4f>(halfSpaces));
 }
 
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c) {
@@ -60,12 +60,13 @@ void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c) {
     p.set("uForward", c.forward);
     p.set("uRight", c.right);
     p.set("uUp", c.up);
-    glProgramUniform2f(p.id(), p.location("uTanHalf"), float(c.tanHalfX), float(c.tanHalfY));
+    p.set("uTanHalf", gl::Vec2f{float(c.tanHalfX), float(c.tanHalfY)});
 }
 
 void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan) {
-    for (int i = 0; i < int(plan.layers.size()); ++i)
-        p.set(gl::uniformName("uLayerIso", i).c_str(), plan.layers[std::size_t(i)].iso);
+    std::vector<float> iso;
+    for (const LayerPlan::Entry& e : plan.layers) iso.push_back(e.iso);
+    if (!iso.empty()) p.set("uLayerIso", std::span<const float>(iso));
 }
 
 void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields) {
@@ -108,8 +109,8 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     bindInput(p, "uTransfer", transfer_, kFirstInputUnit);
     // Column centres: the first and last column sit at kHuMin and kHuMax.
     const double halfColumn = 0.5 * (TransferFunction::kHuMax - TransferFunction::kHuMin) / (TransferFunction::kColumns - 1);
-    glProgramUniform2f(p.id(), p.location("uTransferRange"), float(TransferFunction::kHuMin - halfColumn),
-                       float(TransferFunction::kHuMax + halfColumn));
+    p.set("uTransferRange", gl::Vec2f{float(TransferFunction::kHuMin - halfColumn),
+                                      float(TransferFunction::kHuMax + halfColumn)});
     p.set("uTransferRows", float(rows));
     drawForImageStores(p, t.width, t.height);
 }
@@ -256,10 +257,10 @@ void ShadePass::run(const FieldSlots& fields, const CameraFrame& camera, const V
     bindInput(p, "uProximity", t.proximity, unit++);
     bindInput(p, "uLutSkin", lutSkin_, unit++);
     bindInput(p, "uLutBone", lutBone_, unit++);
-    for (int i = 0; i < int(s.layers.size()); ++i) {
-        const Layer& l = s.layers[std::size_t(i)];
-        p.set(gl::uniformName("uAlbedo", i).c_str(), Vec3{l.color[0], l.color[1], l.color[2]});
-    }
+    std::vector<gl::Vec3f> albedo;
+    for (const Layer& l : s.layers)
+        albedo.push_back({float(l.color[0]), float(l.color[1]), float(l.color[2])});
+    if (!albedo.empty()) p.set("uAlbedo", std::span<const gl::Vec3f>(albedo));
     p.set("uAmbient", float(s.ambient));
     p.set("uEye", camera.eye);
     p.set("uLight", lightPosition(camera, s.lightAzimuthDeg, s.lightElevationDeg, s.lightOffsetMm));
