@@ -111,9 +111,9 @@ void requireGl45() {
                             "." + std::to_string(minor));
     // Ten fields with their brick grids plus the pass inputs, in one fragment stage.
     glGetIntegerv(GL_MAX_TEXTURE_IMAGE_UNITS, &units);
-    if (units < 2 * LayerPlan::kMaxFields + 6)
+    if (units < gl::kTextureUnitCount)
         throw GraphicsError("this GPU samples " + std::to_string(units) + " textures per shader; ClearView needs " +
-                            std::to_string(2 * LayerPlan::kMaxFields + 6));
+                            std::to_string(gl::kTextureUnitCount));
 }
 
 }  // namespace
@@ -245,7 +245,7 @@ Renderer::Renderer(const Luts& luts) {
 Renderer::~Renderer() = default;
 
 void Renderer::setVolume(const Volume& volume) {
-    impl_->volume = std::make_unique<VolumeTexture>(volume, 32767.0, false);
+    impl_->volume = std::make_unique<VolumeTexture>(volume, gl::kSnorm16Max, false);
     impl_->fields.clear();
     impl_->meshes.clear();
     impl_->dirty = kStageAll;

@@ -82,8 +82,8 @@ public:
     const Grid& grid() const;
 
     // Throws UsageError for layers beyond one pass's capacity (ViewSettings::kMaxLayers layers,
-    // five segment surfaces, eight render targets), or whose field, mesh or transfer function was
-    // not provided.
+    // LayerPlan::kMaxFields - 1 = nine distinct segment surfaces), or whose field, mesh or
+    // transfer function was not provided.
     void setSettings(const ViewSettings& settings);
     const ViewSettings& settings() const;
     // Output size in physical pixels.

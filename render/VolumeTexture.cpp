@@ -47,7 +47,8 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::ar
             const int16_t* in = &alongY[std::size_t(k) * by * bx];
             for (std::size_t n = 0; n < m.size(); ++n) m[n] = std::max(m[n], in[n]);
         }
-        for (std::size_t n = 0; n < m.size(); ++n) out[std::size_t(bk) * by * bx + n] = float(m[n] / 32767.0 * scale);
+        for (std::size_t n = 0; n < m.size(); ++n)
+            out[std::size_t(bk) * by * bx + n] = float(m[n] / gl::kSnorm16Max * scale);
     }
     return out;
 }
@@ -122,14 +123,14 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
 }
 
 void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {
-    const int unit = 2 * slot;
+    const int unit = gl::fieldUnit(slot), bricksUnit = gl::brickUnit(slot);
     glBindTextureUnit(GLuint(unit), texture_.id());
-    glBindTextureUnit(GLuint(unit + 1), brickMax_.id());
-    p.set(gl::uniformName("uFields", slot).c_str(), unit);
-    p.set(gl::uniformName("uBricks", slot).c_str(), unit + 1);
-    glProgramUniform3f(p.id(), p.location(gl::uniformName("uFieldDims", slot).c_str()), float(grid_.dims[0]),
-                       float(grid_.dims[1]), float(grid_.dims[2]));
-    p.set(gl::uniformName("uFieldScale", slot).c_str(), float(scale_));
+    glBindTextureUnit(GLuint(bricksUnit), brickMax_.id());
+    p.set(gl::uniformName("uFields", slot), unit);
+    p.set(gl::uniformName("uBricks", slot), bricksUnit);
+    p.set(gl::uniformName("uFieldDims", slot),
+          gl::Vec3f{float(grid_.dims[0]), float(grid_.dims[1]), float(grid_.dims[2])});
+    p.set(gl::uniformName("uFieldScale", slot), float(scale_));
     const Mat3 inv = inverse(grid_.indexToLpsMatrix());
     const Vec3 t = inv * (-grid_.origin);
     // Column-major mat4 of the affine LPS -> index.

@@ -1,7 +1,7 @@
 // A scalar field on the GPU: the CT (HU) or a segment's smoothed indicator, as an R16_SNORM 3D
-// texture (value / 32767, linear filtering) with its brick maximum grid (mip level 0: bricks of
-// kBrick^3 voxels; level kCoarseLevel: cells of kBrick * 2^kCoarseLevel voxels a side), and the
-// uniforms of shaders/lib/fields.glsl that place it in LPS mm.
+// texture (value / gl::kSnorm16Max, linear filtering) with its brick maximum grid (mip level 0:
+// bricks of kBrick^3 voxels; level kCoarseLevel: cells of kBrick * 2^kCoarseLevel voxels a side),
+// and the uniforms of shaders/lib/fields.glsl that place it in LPS mm.
 #pragma once
 
 #include <array>
@@ -9,23 +9,25 @@
 
 #include "io/data/Volume.h"
 #include "render/gl/GlObjects.h"
+#include "render/gl/ShaderConstants.h"
 #include "render/gl/ShaderProgram.h"
 
 namespace cv::render {
 
 class VolumeTexture {
 public:
-    static constexpr int kBrick = 4;        // voxels per brick side (shaders/lib/fields.glsl: kBrick)
-    static constexpr int kCoarseLevel = 2;  // the coarse cells' mip level (fields.glsl: kCoarseLevel)
+    static constexpr int kBrick = gl::kBrick;              // voxels per brick side
+    static constexpr int kCoarseLevel = gl::kCoarseLevel;  // the coarse cells' mip level
 
-    // `scale` turns texels into field units (32767 for HU). With zeroOutside, samples outside the
-    // grid read 0 (cropped indicators); otherwise the edge voxels continue (the CT).
+    // `scale` turns texels into field units (gl::kSnorm16Max for HU). With zeroOutside, samples
+    // outside the grid read 0 (cropped indicators); otherwise the edge voxels continue (the CT).
     // Throws GraphicsError when the grid exceeds GL_MAX_3D_TEXTURE_SIZE or GPU memory.
     VolumeTexture(const Volume& volume, double scale, bool zeroOutside);
 
     const Grid& grid() const { return grid_; }
-    // Binds field and bricks of slot `slot` (uFieldN, uBricksN and the per-slot uniform arrays),
-    // using texture units 2*slot and 2*slot + 1.
+    // Binds field and bricks as slot `slot` of lib/fields.glsl (element `slot` of uFields,
+    // uBricks and the other per-slot uniform arrays), on texture units gl::fieldUnit(slot) and
+    // gl::brickUnit(slot).
     void bind(const gl::ShaderProgram& program, int slot) const;
 
 private:
@@ -35,9 +37,9 @@ private:
     gl::Texture brickMax_;
 };
 
-// Highest value per brick of `brick`^3 voxels (times scale / 32767: field units), over the brick
-// and a one-voxel apron, so that no trilinear sample inside a brick's cell exceeds it. `bricks`
-// receives the grid's size (dims / brick, rounded up).
+// Highest value per brick of `brick`^3 voxels (times scale / gl::kSnorm16Max: field units), over
+// the brick and a one-voxel apron, so that no trilinear sample inside a brick's cell exceeds it.
+// `bricks` receives the grid's size (dims / brick, rounded up).
 std::vector<float> brickMaxima(const Volume& volume, int brick, double scale, std::array<int, 3>& bricks);
 // The next mip level of a maximum grid: each cell the highest of the 2x2x2 cells below it (the
 // last cell of an odd size takes three). `dims` becomes the new level's size, max(d / 2, 1) as GL

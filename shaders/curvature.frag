@@ -9,7 +9,7 @@
 
 uniform sampler2DArray uNormals;
 uniform float uScalePx;  // pixels of this image per pixel of the 600-row reference frame
-layout(r32f, binding = 2) uniform writeonly image2DArray uCurvatureOut;
+layout(r32f, binding = CV_IMAGE_CURVATURE) uniform writeonly image2DArray uCurvatureOut;
 
 ivec2 gPixel;
 

@@ -23,8 +23,8 @@ in vec2 vUv;
 
 uniform float uStepVoxels;
 uniform int uSkipEmpty;
-layout(rgba32f, binding = 0) uniform writeonly image2DArray uPositionsOut;
-layout(rgba16f, binding = 1) uniform writeonly image2DArray uColorsOut;
+layout(rgba32f, binding = CV_IMAGE_POSITIONS) uniform writeonly image2DArray uPositionsOut;
+layout(rgba16f, binding = CV_IMAGE_NORMALS) uniform writeonly image2DArray uColorsOut;
 uniform sampler2D uTransfer;     // rows: volume layers; columns: HU over uTransferRange
 uniform vec2 uTransferRange;     // HU at the first and last column
 uniform int uTransferRow[kMaxLayers];

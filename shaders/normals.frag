@@ -20,7 +20,7 @@
 in vec2 vUv;
 
 uniform sampler2DArray uPositions;
-layout(rgba16f, binding = 1) uniform writeonly image2DArray uNormalsOut;
+layout(rgba16f, binding = CV_IMAGE_NORMALS) uniform writeonly image2DArray uNormalsOut;
 
 ivec2 gPixel;
 vec3 gDir;

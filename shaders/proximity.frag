@@ -18,7 +18,7 @@ uniform sampler2DArray uPositions;
 uniform sampler2DArray uNormals;
 uniform float uMaxDistance;
 uniform float uStepMm;
-layout(r32f, binding = 3) uniform writeonly image2DArray uProximityOut;
+layout(r32f, binding = CV_IMAGE_PROXIMITY) uniform writeonly image2DArray uProximityOut;
 
 bool gInFocus;
 vec3 gAt;  // LPS mm

@@ -34,7 +34,7 @@ uniform vec3 uEye;
 uniform vec3 uLight;  // LPS mm (render/Camera.h: lightPosition)
 uniform float uDistanceScale;
 uniform vec2 uCutWindowLevel;  // HU
-layout(rgba32ui, binding = 4) uniform writeonly uimage2DArray uShadedOut;
+layout(rgba32ui, binding = CV_IMAGE_SHADED) uniform writeonly uimage2DArray uShadedOut;
 
 ivec2 gPixel;
 vec4 gPosition[kMaxLayers];

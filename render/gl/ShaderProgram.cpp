@@ -10,6 +10,7 @@
 
 #include "io/data/Error.h"
 #include "render/Embedded.h"
+#include "render/gl/ShaderConstants.h"
 
 namespace cv::render::gl {
 
@@ -56,6 +57,7 @@ PreprocessedSource preprocessShaderText(const std::string& name, const std::stri
             out.text += line + "\n";
             if (!versionSeen && line.rfind("#version", 0) == 0) {
                 versionSeen = true;
+                out.text += shaderConstantDefines();
                 out.text += defines;
                 if (!defines.empty() && defines.back() != '\n') out.text += "\n";
                 out.text += "#line " + std::to_string(lineNo + 1) + " " + std::to_string(index) + "\n";

@@ -23,7 +23,8 @@ struct PreprocessedSource {
 };
 
 // Reads `path` (relative to shaders/) and resolves `#include "lib/x.glsl"`. `defines` (lines of
-// #define) go right after the #version line; line numbers in logs still map to the files.
+// #define) go right after the #version line, after the constants every shader gets
+// (ShaderConstants.h: shaderConstantDefines); line numbers in logs still map to the files.
 // Throws GraphicsError.
 PreprocessedSource preprocessShader(const std::string& path, const std::string& defines = {});
 // The same for source text of one's own (`name` is what errors call it); includes come from

@@ -68,10 +68,6 @@ std::string glslLayerList(const std::vector<int>& values) {
     return out;
 }
 
-std::string sharedDefines() {
-    return "#define CV_MAX_CLIP_PLANES " + std::to_string(kMaxActiveClipPlanes) + "\n";
-}
-
 std::string shaderDefines(const LayerPlan& plan) {
     std::vector<int> kinds, focus, fields;
     std::string forward, backward;
@@ -85,7 +81,7 @@ std::string shaderDefines(const LayerPlan& plan) {
         forward += " F(" + std::to_string(i) + ");";
         backward = " F(" + std::to_string(i) + ");" + backward;
     }
-    return sharedDefines() + "#define CV_LAYER_COUNT " + std::to_string(plan.layers.size()) + "\n" +
+    return "#define CV_LAYER_COUNT " + std::to_string(plan.layers.size()) + "\n" +
            "#define CV_LAYER_KINDS " + glslLayerList(kinds) + "\n" +
            "#define CV_LAYER_FOCUS " + glslLayerList(focus) + "\n" +
            "#define CV_LAYER_FIELDS " + glslLayerList(fields) + "\n" +

@@ -11,13 +11,14 @@
 #include "render/DataKey.h"
 #include "render/TransferFunction.h"
 #include "render/ViewSettings.h"
+#include "render/gl/ShaderConstants.h"
 
 namespace cv::render {
 
 enum class LayerKind { Surface = 0, Volume = 1, Mesh = 2 };  // shaders/lib/layers.glsl
 
 struct LayerPlan {
-    static constexpr int kMaxFields = 10;  // shaders/lib/fields.glsl: the CT and nine segment surfaces
+    static constexpr int kMaxFields = gl::kMaxFields;  // the CT and nine segment surfaces
 
     struct Entry {
         LayerKind kind = LayerKind::Surface;
@@ -49,12 +50,10 @@ LayerPlan planLayers(const ViewSettings& settings,
                      const std::function<bool(const DataKey&)>& hasField = {},
                      const TransferLookup& transferOf = {});
 
-// Constants GLSL shares with C++, as #defines (CV_MAX_CLIP_PLANES: shaders/lib/clip.glsl).
-std::string sharedDefines();
-
 // The plan as GLSL #defines (shaders/lib/layers.glsl): the layer count, kinds, roles and field
 // slots as constants, and CV_EACH_LAYER(F) / CV_EACH_LAYER_BACKWARDS(F) calling F(0); F(1); ...
-// Iso-values stay uniforms: dragging one recompiles nothing. Includes sharedDefines().
+// Iso-values stay uniforms: dragging one recompiles nothing. The constants GLSL shares with C++
+// are not here: every shader gets them (render/gl/ShaderConstants.h).
 std::string shaderDefines(const LayerPlan& plan);
 
 // "a,b,c,0,0,...": `values` padded with zeros to ViewSettings::kMaxLayers, for a GLSL array

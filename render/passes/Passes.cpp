@@ -12,8 +12,9 @@ namespace cv::render {
 
 namespace {
 
-// Texture units: fields use 0..19 (2 per slot); pass inputs start here.
-constexpr int kFirstInputUnit = 2 * LayerPlan::kMaxFields;
+// Texture units: the fields use 0..2 * kMaxFields - 1 (two per slot, VolumeTexture::bind); a
+// pass's inputs follow from here (render/gl/ShaderConstants.h).
+using gl::kFirstInputUnit;
 
 void bindInput(const gl::ShaderProgram& p, const char* name, const gl::Texture& t, int unit) {
     glBindTextureUnit(GLuint(unit), t.id());
@@ -80,10 +81,11 @@ ExtractionPass::ExtractionPass() : FullscreenPass("extract.frag") {}
 void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
                          const LayerPlan& plan, LayerTargets& t) {
     const gl::ShaderProgram& p = program(defines(s, plan));
-    for (int i = 0; i < int(plan.layers.size()); ++i)
-        p.set(gl::uniformName("uTransferRow", i).c_str(), std::max(plan.layers[std::size_t(i)].transferRow, 0));
-    bindImageForWriting(0, t.position.id(), GL_RGBA32F);
-    bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
+    std::vector<int> rowOf;
+    for (const LayerPlan::Entry& e : plan.layers) rowOf.push_back(std::max(e.transferRow, 0));
+    if (!rowOf.empty()) p.set("uTransferRow", std::span<const int>(rowOf));
+    bindImageForWriting(gl::kImagePositions, t.position.id(), GL_RGBA32F);
+    bindImageForWriting(gl::kImageNormals, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
     setCameraUniforms(p, camera);
     setClipUniforms(p, s, camera);
@@ -120,7 +122,7 @@ void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const
     // Coarse CT: its iso-surfaces' normals from its B-spline approximation (compiled in only then).
     const bool smooth = s.smoothThickSlices && fields[0]->grid().hasThickSlices();
     const gl::ShaderProgram& p = program(shaderDefines(plan) + "#define CV_SMOOTH_CT " + (smooth ? "1" : "0") + "\n");
-    bindImageForWriting(1, t.normal.id(), GL_RGBA16F);
+    bindImageForWriting(gl::kImageNormals, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);
     bindInput(p, "uPositions", t.position, kFirstInputUnit);
@@ -131,7 +133,7 @@ void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const
 
 void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
     const gl::ShaderProgram& p = program(shaderDefines(plan));
-    bindImageForWriting(2, t.curvature.id(), GL_R32F);
+    bindImageForWriting(gl::kImageCurvature, t.curvature.id(), GL_R32F);
     bindInput(p, "uNormals", t.normal, kFirstInputUnit);
     p.set("uScalePx", float(curvatureScalePx(t.height)));
     drawForImageStores(p, t.width, t.height);
@@ -140,7 +142,7 @@ void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
 void ProximityPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
                         LayerTargets& t) {
     const gl::ShaderProgram& p = program(defines(s, plan));
-    bindImageForWriting(3, t.proximity.id(), GL_R32F);
+    bindImageForWriting(gl::kImageProximity, t.proximity.id(), GL_R32F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);
     setClipUniforms(p, s, camera);
@@ -190,7 +192,7 @@ void MeshBuffers::draw() const {
     glBindVertexArray(0);
 }
 
-MeshPass::MeshPass() : program_("mesh.vert", "mesh.frag", sharedDefines()), fbo_(gl::createFramebuffer()) {}
+MeshPass::MeshPass() : program_("mesh.vert", "mesh.frag"), fbo_(gl::createFramebuffer()) {}
 
 void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& c,
                    const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
@@ -247,9 +249,9 @@ std::string ShadePass::defines(const ViewSettings& s, const LayerPlan& plan) con
 void ShadePass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
                     LayerTargets& t) {
     const gl::ShaderProgram& p = program(defines(s, plan));
-    bindImageForWriting(4, t.shaded.id(), GL_RGBA32UI);
+    bindImageForWriting(gl::kImageShaded, t.shaded.id(), GL_RGBA32UI);
     bindFields(p, fields);  // cut faces show the CT
-    glProgramUniform2f(p.id(), p.location("uCutWindowLevel"), float(std::max(s.cutWindow, 1.0)), float(s.cutLevel));
+    p.set("uCutWindowLevel", gl::Vec2f{float(std::max(s.cutWindow, 1.0)), float(s.cutLevel)});
     int unit = kFirstInputUnit;
     bindInput(p, "uPositions", t.position, unit++);
     bindInput(p, "uNormals", t.normal, unit++);

@@ -1,6 +1,7 @@
 // The passes of the ClearView pipeline (SPEC.md section 2), each with declared inputs and outputs
 // that are named textures of LayerTargets:
-// Image-space passes write their results with image stores, so any number of layers fits one pass.
+// Image-space passes write their results with image stores (through the image units of
+// render/gl/ShaderConstants.h), so any number of layers fits one pass.
 //   ExtractionPass: fields + camera + layers + cuts -> position (all ray-cast layers), normal (volume colour)
 //   MeshPass:       meshes + camera -> position, normal (mesh layers)
 //   NormalsPass:    fields + position + cuts -> normal (surface layers; w = 2 on a cut face)

@@ -1,7 +1,8 @@
 // Cropping (SPEC.md section 2, "On real bodies"): the crop box and the clip planes, LPS mm.
-// What the uniforms hold: render/Clipping.h (setClipUniforms), the hotspot's plane included.
+// What the uniforms hold: render/Clipping.h's activeClipPlanes, the hotspot's plane included, as
+// render/passes/Passes.cpp's setClipUniforms sets them.
 
-const int kMaxClipPlanes = CV_MAX_CLIP_PLANES;
+const int kMaxClipPlanes = CV_MAX_CLIP_PLANES;  // render/gl/ShaderConstants.h
 
 uniform int uCropOn;
 uniform vec3 uCropMin;

@@ -2,14 +2,15 @@
 // in the other slots, each a R16_SNORM 3D texture on its own grid.
 // Spaces: LPS mm (world); a field's index space (voxel centres at integers, from 0); its texture
 // space ((index + 0.5) / dims). Value = texel * uFieldScale (HU for the CT, indicator for segments).
-// Each field has a brick grid of maxima for empty-space skipping (uBricksN: mip level 0, one texel
-// per kBrick^3 voxels with a one-voxel apron; level kCoarseLevel, one texel per cell of
-// kCoarse^3 voxels). render/VolumeTexture.h builds them.
+// Each field has a brick grid of maxima for empty-space skipping (uBricks[f]: mip level 0, one
+// texel per kBrick^3 voxels with a one-voxel apron; level kCoarseLevel, one texel per cell of
+// kCoarse^3 voxels). render/VolumeTexture.h builds them. The CV_ constants come from C++
+// (render/gl/ShaderConstants.h), compiled into every shader.
 
-const int kMaxFields = 10;
-const float kBrick = 4.0;
-const int kCoarseLevel = 2;
-const float kCoarse = kBrick * 4.0;  // kBrick * 2^kCoarseLevel
+const int kMaxFields = CV_MAX_FIELDS;
+const float kBrick = float(CV_BRICK);
+const int kCoarseLevel = CV_COARSE_LEVEL;
+const float kCoarse = kBrick * float(1 << kCoarseLevel);
 
 // Indexed only by dynamically uniform values (a layer's field slot), as GLSL requires.
 uniform sampler3D uFields[kMaxFields];

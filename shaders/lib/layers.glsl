@@ -8,7 +8,7 @@
 // a GPU on a divergent branch) runs both sides of every branch with lanes masked, so code for an
 // absent kind would cost every pixel (measured: a fifth of a camera frame).
 
-const int kMaxLayers = 16;
+const int kMaxLayers = CV_MAX_LAYERS;  // render/gl/ShaderConstants.h
 const int kKindSurface = 0;
 const int kKindVolume = 1;
 const int kKindMesh = 2;
