@@ -4,6 +4,7 @@
 #include <string>
 
 #include "io/data/Error.h"
+#include "render/gl/GlState.h"
 
 namespace cv::render {
 
@@ -32,6 +33,7 @@ RgbaImage OffscreenTarget::read() const {
     img.width = width_;
     img.height = height_;
     std::vector<uint8_t> raw(std::size_t(width_) * height_ * 4);
+    const gl::SavedPixelStore savedPixelStore;
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glGetTextureImage(color_.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(raw.size()), raw.data());
     img.pixels.resize(raw.size());

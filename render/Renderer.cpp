@@ -9,6 +9,8 @@
 #include "io/data/Error.h"
 #include "render/Stages.h"
 #include "render/gl/GlObjects.h"
+#include "render/gl/GlState.h"
+#include "render/gl/ShaderConstants.h"
 #include "render/OffscreenTarget.h"
 #include "render/ScreenScale.h"
 #include "render/passes/Passes.h"
@@ -341,7 +343,7 @@ int Renderer::height() const { return impl_->height; }
 void Renderer::render(unsigned framebuffer) { render(framebuffer, impl_->width, impl_->height); }
 
 void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
-    gl::SavedFramebufferState saved;
+    gl::SavedGlState saved;
     Impl& d = *impl_;
     d.timings = {};
     if (!d.volume || d.settings.layers.empty()) {
@@ -350,6 +352,7 @@ void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
         const float a = d.settings.transparentBackground ? 0.0f : 1.0f;
         glClearColor(d.settings.background[0] * a, d.settings.background[1] * a,
                      d.settings.background[2] * a, a);
+        gl::setDrawState(false);  // no scissor or colour mask of the caller's on the clear
         glClear(GL_COLOR_BUFFER_BIT);
         d.fullComposite = true;
         return;
@@ -392,7 +395,7 @@ RgbaImage Renderer::renderImage() {
 std::optional<Vec3> Renderer::focusHitAt(int x, int y) {
     Impl& d = *impl_;
     if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return std::nullopt;
-    gl::SavedFramebufferState saved;
+    gl::SavedGlState saved;
     d.updateLayers(false, false);
     std::optional<Vec3> nearest;
     float tNearest = 0;
@@ -411,7 +414,7 @@ std::optional<Vec3> Renderer::hotspotAt(int x, int y) {
     Impl& d = *impl_;
     if (!d.settings.focusDepthMm) return focusHitAt(x, y);
     if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return std::nullopt;
-    gl::SavedFramebufferState saved;
+    gl::SavedGlState saved;
     d.updateLayers(false, false);
     std::optional<float> tFocus, tContext;
     for (int i = 0; i < int(d.settings.layers.size()); ++i) {
@@ -434,7 +437,7 @@ PixelProbe Renderer::probe(int x, int y) {
     PixelProbe out;
     out.layers.resize(d.settings.layers.size());
     if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return out;
-    gl::SavedFramebufferState saved;
+    gl::SavedGlState saved;
     d.updateLayers(d.plan.focusSurface >= 0, false);
     int firstContext = -1, nearestFocus = -1;
     for (int i = 0; i < int(d.settings.layers.size()); ++i) {

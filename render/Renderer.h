@@ -1,6 +1,7 @@
 // The ClearView renderer: owns the volume on the GPU and the passes, and draws into a framebuffer
 // that someone else owns (a QOpenGLWidget's, or an offscreen one headless). Needs a current
-// OpenGL 4.5 core context for its whole life.
+// OpenGL 4.5 core context for its whole life; every call leaves that context's state as it found
+// it (render/gl/GlState.h).
 //
 // Setters only mark stages dirty (render/Stages.h); render() decides what to re-run: a camera,
 // viewport or layer change re-extracts, a hotspot, radius, weight or shading change re-composites.

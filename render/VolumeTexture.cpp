@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "io/data/Error.h"
+#include "render/gl/GlState.h"
 
 namespace cv::render {
 
@@ -81,6 +82,7 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
         throw InputError("volume voxel count does not match its grid");
     while (glGetError() != GL_NO_ERROR) {
     }
+    const gl::SavedPixelStore savedPixelStore;
     texture_ = gl::createTexture(GL_TEXTURE_3D);
     glTextureStorage3D(texture_.id(), 1, GL_R16_SNORM, d[0], d[1], d[2]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 2);

@@ -1,5 +1,7 @@
-// RAII owners for OpenGL objects, so that no pass leaks a name when it throws or is rebuilt.
-// Requires a current GL 4.5 core context whenever one is created or destroyed.
+// RAII owners for OpenGL objects (textures, buffers, framebuffers, vertex arrays, queries,
+// programs and shaders), so that no pass leaks a name when it throws or is rebuilt. The state a
+// pass changes is saved and restored by render/gl/GlState.h. Requires a current GL 4.5 core
+// context whenever one is created or destroyed.
 #pragma once
 
 #include <epoxy/gl.h>
@@ -79,27 +81,5 @@ inline Query createQuery(GLenum target) {
     glCreateQueries(target, 1, &id);
     return Query(id);
 }
-
-// Saves the framebuffer binding and viewport on entry and restores them on exit, so the renderer
-// leaves the caller's (Qt's) state as it found it.
-class SavedFramebufferState {
-public:
-    SavedFramebufferState() {
-        glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw_);
-        glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read_);
-        glGetIntegerv(GL_VIEWPORT, viewport_);
-    }
-    ~SavedFramebufferState() {
-        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(draw_));
-        glBindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(read_));
-        glViewport(viewport_[0], viewport_[1], viewport_[2], viewport_[3]);
-    }
-    SavedFramebufferState(const SavedFramebufferState&) = delete;
-    SavedFramebufferState& operator=(const SavedFramebufferState&) = delete;
-
-private:
-    GLint draw_ = 0, read_ = 0;
-    GLint viewport_[4]{};
-};
 
 }  // namespace cv::render::gl

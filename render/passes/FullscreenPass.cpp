@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "io/data/Error.h"
+#include "render/gl/GlState.h"
 #include "render/passes/LayerPlan.h"
 
 namespace cv::render {
@@ -66,20 +67,10 @@ void FullscreenPass::drawInto(const gl::ShaderProgram& program, GLuint framebuff
                               const std::optional<std::array<int, 4>>& scissor) const {
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
     glViewport(0, 0, width, height);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_BLEND);
-    glDisable(GL_CULL_FACE);
-    if (scissor) {
-        glEnable(GL_SCISSOR_TEST);
-        glScissor((*scissor)[0], (*scissor)[1], (*scissor)[2], (*scissor)[3]);
-    } else {
-        glDisable(GL_SCISSOR_TEST);
-    }
+    gl::setDrawState(false, scissor);
     program.use();
     glBindVertexArray(vao_.id());
     glDrawArrays(GL_TRIANGLES, 0, 3);
-    glBindVertexArray(0);
-    glDisable(GL_SCISSOR_TEST);
 }
 
 }  // namespace cv::render

@@ -1,7 +1,9 @@
 // Base of the image-space passes: one fragment program drawn over the viewport with a full-screen
-// triangle, into array-texture layers attached to the pass's own framebuffer or into a caller's
-// framebuffer. The program is compiled per set of #defines (the layer plan, LayerPlan.h:
-// shaderDefines) on first use and kept, so a plan seen before costs no compile.
+// triangle, either into the pass's own framebuffer without attachments, the program writing its
+// array-texture layers with image stores (drawForImageStores), or into a given framebuffer
+// (drawInto: compositing, the debug views). The program is compiled per set of #defines (the
+// layer plan, LayerPlan.h: shaderDefines) on first use and kept, so a plan seen before costs no
+// compile.
 #pragma once
 
 #include <array>
@@ -39,7 +41,8 @@ protected:
     // The pass's program built with `defines`. Throws GraphicsError when it does not compile.
     const gl::ShaderProgram& program(const std::string& defines);
     // Draws over width x height pixels of `framebuffer`; only inside `scissor` (x, y, w, h, GL's
-    // origin bottom-left) when given.
+    // origin bottom-left) when given. Sets the state it draws with (gl::setDrawState) and leaves
+    // it: the caller's SavedGlState (render/gl/GlState.h) puts back what was there before.
     void drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width, int height,
                   const std::optional<std::array<int, 4>>& scissor = std::nullopt) const;
     // Draws over width x height pixels into a framebuffer without attachments: the program writes

@@ -7,6 +7,8 @@
 #include "io/data/Error.h"
 #include "render/Clipping.h"
 #include "render/ScreenScale.h"
+#include "render/gl/GlState.h"
+#include "render/gl/ShaderConstants.h"
 
 namespace cv::render {
 
@@ -30,6 +32,7 @@ void setBackground(const gl::ShaderProgram& p, const ViewSettings& s) {
 }  // namespace
 
 gl::Texture uploadLut(const Lut& lut) {
+    const gl::SavedPixelStore savedPixelStore;
     gl::Texture t = gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(t.id(), 1, GL_RGB8, 256, 1);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -103,6 +106,7 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     table.resize(std::size_t(rows) * TransferFunction::kColumns * 4, 0.0f);
     transfer_ = gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(transfer_.id(), 1, GL_RGBA32F, TransferFunction::kColumns, rows);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);  // rows of floats; the caller's SavedGlState restores it
     glTextureSubImage2D(transfer_.id(), 0, 0, 0, TransferFunction::kColumns, rows, GL_RGBA, GL_FLOAT, table.data());
     glTextureParameteri(transfer_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(transfer_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -189,7 +193,6 @@ MeshBuffers::MeshBuffers(const Mesh& mesh) {
 void MeshBuffers::draw() const {
     glBindVertexArray(vao_.id());
     glDrawElements(GL_TRIANGLES, indexCount_, GL_UNSIGNED_INT, nullptr);
-    glBindVertexArray(0);
 }
 
 MeshPass::MeshPass() : program_("mesh.vert", "mesh.frag"), fbo_(gl::createFramebuffer()) {}
@@ -204,15 +207,17 @@ void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes
     // Rows of the 4x4 clip matrix acting on (P - eye).
     const Vec3 rows[4] = {r, u, f * a, f};
     const double offsets[4] = {-dot(r, c.eye), -dot(u, c.eye), -a * dot(f, c.eye) + b, -dot(f, c.eye)};
-    float m[16];  // column-major
-    for (int row = 0; row < 4; ++row) {
-        m[0 * 4 + row] = float(rows[row].x);
-        m[1 * 4 + row] = float(rows[row].y);
-        m[2 * 4 + row] = float(rows[row].z);
-        m[3 * 4 + row] = float(offsets[row]);
+    gl::Mat4f m;
+    for (std::size_t row = 0; row < 4; ++row) {
+        m.columnMajor[0 * 4 + row] = float(rows[row].x);
+        m.columnMajor[1 * 4 + row] = float(rows[row].y);
+        m.columnMajor[2 * 4 + row] = float(rows[row].z);
+        m.columnMajor[3 * 4 + row] = float(offsets[row]);
     }
-    glProgramUniformMatrix4fv(program_.id(), program_.location("uViewProjection"), 1, GL_FALSE, m);
+    program_.set("uViewProjection", m);
     program_.set("uEye", c.eye);
+    // The clears below honour the scissor test and the depth mask too: the state first.
+    gl::setDrawState(true);
     for (int i = 0; i < int(plan.layers.size()); ++i) {
         const LayerPlan::Entry& e = plan.layers[std::size_t(i)];
         if (e.kind != LayerKind::Mesh) continue;
@@ -225,13 +230,8 @@ void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes
         if (it == meshes.end()) continue;
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_.id());
         glViewport(0, 0, t.width, t.height);
-        glEnable(GL_DEPTH_TEST);
-        glDepthFunc(GL_LESS);
-        glDisable(GL_CULL_FACE);
-        glDisable(GL_BLEND);
         program_.use();
         it->second->draw();
-        glDisable(GL_DEPTH_TEST);
     }
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
 }

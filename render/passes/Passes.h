@@ -8,9 +8,10 @@
 //   CurvaturePass:  normal -> curvature
 //   ProximityPass:  fields + position + normal -> proximity
 //   ShadePass:      position + normal + curvature + proximity + shading settings -> shaded
-//   CompositePass:  shaded + hotspot -> the caller's framebuffer (or one layer's intermediate
-//                   images, the debug views)
-// Each compiles its program for the layer plan (LayerPlan.h: shaderDefines).
+//   CompositePass:  shaded + hotspot -> a framebuffer (the renderer's kept frame), or one
+//                   layer's intermediate images there (the debug views)
+// Each compiles its program for the layer plan (LayerPlan.h: shaderDefines), and sets the GL
+// state it draws with (gl::setDrawState); the Renderer's gl::SavedGlState puts back the caller's.
 #pragma once
 
 #include <map>
