@@ -20,14 +20,15 @@ target_link_libraries(cv_render_reference PUBLIC cv_render PRIVATE cv_warnings)
 # unit: pure logic, no GL, no data sets.
 add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/LabelOpsTest.cpp unit/FilesTest.cpp
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
-               unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp)
+               unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp
+               unit/DataKeyTest.cpp)
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # gl: the renderer (no Qt, ITK, DCMTK, VTK) and the pure segmentation algorithms: GLSL against
 # C++ twins, analytic phantoms, whole frames against the CPU reference renderer.
 add_executable(cv_gl_tests gl/ShaderTwinTest.cpp gl/RendererTest.cpp gl/ReferenceTest.cpp
-               gl/GlStateTest.cpp gl/ShaderConstantsTest.cpp)
+               gl/GlStateTest.cpp gl/ShaderConstantsTest.cpp gl/LayerValuesTest.cpp)
 target_link_libraries(cv_gl_tests PRIVATE cv_render cv_render_reference cv_appresources cv_seg cv_test_support
                       cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
