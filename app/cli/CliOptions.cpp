@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "app/common/ClosestApproach.h"
+#include "app/common/ExitCodes.h"
 #include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
@@ -47,6 +48,13 @@ std::array<float, 3> parseColor(const std::string& text) {
     return c;
 }
 
+// "skin|bone|diffuse|gooch"
+std::string alternatives(std::span<const std::string_view> names) {
+    std::string out;
+    for (std::string_view n : names) out += (out.empty() ? "" : "|") + std::string(n);
+    return out;
+}
+
 }  // namespace
 
 render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bool* colorGiven) {
@@ -81,8 +89,9 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bo
         const std::string key = parts[i].substr(0, eq);
         const std::string value = eq == std::string::npos ? "" : parts[i].substr(eq + 1);
         if (key == "shader") {
-            if (!render::parseShader(value, layer.shader))
-                throw UsageError("shader=" + value + ": expected skin, bone, diffuse or gooch");
+            if (!render::parseEnum(value, layer.shader))
+                throw UsageError("shader=" + value + ": expected " +
+                                 render::namesInWords<render::SurfaceShader>());
         } else if (key == "color") {
             layer.color = parseColor(value);
             if (colorGiven) *colorGiven = true;
@@ -134,7 +143,11 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             return args[++i];
         };
         auto number = [&]() { return parseNumber(a, value()); };
-        auto ranged = [&](Setting setting) { return checkOption(setting, number(), a); };  // SettingsRanges.h
+        // A row of the settings schema (app/common/SettingsRanges.h) the option sets.
+        auto schemaValue = [&]() {
+            const SettingRow* row = findSettingByOption(a);
+            return parseOptionValue(*row, row->type == SettingType::Bool ? std::string() : value(), a);
+        };
         if (a == "--help" || a == "-h") o.help = true;
         else if (a == "--session") value();  // read above
         else if (a == "--save-session") o.sessionOut = value();
@@ -168,43 +181,12 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.hotspotPixel = std::array<int, 2>{0, 0};  // placed below, once the image size is known
             if (hotspotFromSession) o.hotspotLps.reset();
             hotspotFromSession = false;
-        } else if (a == "--hotspot-lps") {
-            const auto v = parseNumbers(a, value(), 3);
-            for (double c : v) checkOption(Setting::HotspotLpsMm, c, a);
+        } else if (a == "--hotspot-lps") {  // the hotspot_lps row, placed in main.cpp
+            const std::vector<double> v = schemaValue().numbers;
             o.hotspotLps = Vec3{v[0], v[1], v[2]};
             hotspotFromSession = false;
         } else if (a == "--closest") {
             o.closest = parseClosestSegments(value());
-        } else if (a == "--radius") {
-            o.view.radiusMm = ranged(Setting::RadiusMm);
-            o.radiusGiven = true;
-        } else if (a == "--importance") {
-            if (!render::parseImportance(value(), o.view.importance))
-                throw UsageError("--importance: expected curvature, distance or view-distance");
-        } else if (a == "--context-weight") o.view.contextWeight = ranged(Setting::ContextWeight);
-        else if (a == "--distance-scale") {
-            o.view.distanceScaleMm = ranged(Setting::DistanceScaleMm);
-            o.distanceScaleGiven = true;
-        } else if (a == "--border") o.view.border = ranged(Setting::Border);
-        else if (a == "--focus-depth") {
-            const std::string v = value();
-            if (v == "off") {
-                o.view.focusDepthMm.reset();
-            } else {
-                o.view.focusDepthMm = checkOption(Setting::FocusDepthMm, parseNumber(a, v), a);
-            }
-        } else if (a == "--hotspot-shape") {
-            if (!render::parseHotspotShape(value(), o.view.hotspotShape))
-                throw UsageError("--hotspot-shape: expected sphere or lens");
-        } else if (a == "--max-proximity") {
-            o.view.maxProximityMm = ranged(Setting::MaxProximityMm);
-        }
-        else if (a == "--crop-lps") {
-            const auto v = parseNumbers(a, value(), 6);
-            for (double c : v) checkOption(Setting::CropLpsMm, c, a);
-            if (!(v[0] < v[1] && v[2] < v[3] && v[4] < v[5]))
-                throw UsageError("--crop-lps: XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX in mm, each minimum below its maximum");
-            o.view.cropLps = render::CropBox{{v[0], v[2], v[4]}, {v[1], v[3], v[5]}};
         } else if (a == "--clip-plane") {
             const auto v = parseNumbers(a, value(), 6);
             for (double c : v) checkOption(Setting::HotspotLpsMm, c, a);
@@ -213,28 +195,6 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             if (int(o.view.clipPlanes.size()) >= render::ViewSettings::kMaxClipPlanes)
                 throw UsageError("--clip-plane: at most " + std::to_string(render::ViewSettings::kMaxClipPlanes) + " planes");
             o.view.clipPlanes.push_back({{v[0], v[1], v[2]}, normalize(n)});
-        } else if (a == "--clip-at-hotspot") o.view.clipAtHotspot = true;
-        else if (a == "--cut-window") {
-            const auto v = parseNumbers(a, value(), 2);
-            o.view.cutWindow = checkOption(Setting::CutWindow, v[0], a);
-            o.view.cutLevel = checkOption(Setting::CutLevel, v[1], a);
-        }
-        else if (a == "--view") {
-            if (!render::parseView(value(), o.view.camera.view))
-                throw UsageError("--view: expected anterior, posterior, left, right, superior or inferior");
-        } else if (a == "--rotate") {
-            const auto v = parseNumbers(a, value(), 2);
-            o.view.camera.azimuthDeg = checkOption(Setting::AzimuthDeg, v[0], a);
-            o.view.camera.elevationDeg = checkOption(Setting::ElevationDeg, v[1], a);
-        } else if (a == "--zoom") {
-            o.view.camera.zoom = ranged(Setting::Zoom);
-        } else if (a == "--size") {
-            const auto v = parseNumbers(a, value(), 2, 'x');
-            if (!inRange(Setting::Width, v[0]) || !inRange(Setting::Height, v[1]))
-                throw UsageError("--size: expected WxH in whole pixels, e.g. 800x600; allowed are " +
-                                 allowedRange(Setting::Width));
-            o.width = int(v[0]);
-            o.height = int(v[1]);
         } else if (a == "--out") o.outPng = value();
         else if (a == "--dicom-sc") o.dicomSc = value();
         else if (a == "--export-stl") {
@@ -247,47 +207,38 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         else if (a == "--force") o.force = true;
         else if (a == "--annotate") o.annotate = true;
         else if (a == "--annotate-patient") o.annotate = o.annotatePatient = true;
-        else if (a == "--transparent") o.view.transparentBackground = true;
         else if (a == "--info") o.info = true;
         else if (a == "--probe-lps") {
             const auto v = parseNumbers(a, value(), 3);
             o.probes.push_back({v[0], v[1], v[2]});
         } else if (a == "--timing") o.timing = true;
-        else if (a == "--frames") o.frames = int(ranged(Setting::Frames));
-        else if (a == "--hotspot-frames") o.hotspotFrames = int(ranged(Setting::HotspotFrames));
+        else if (a == "--frames") o.frames = int(schemaValue().numbers[0]);
+        else if (a == "--hotspot-frames") o.hotspotFrames = int(schemaValue().numbers[0]);
         else if (a == "--measure") {
             const auto v = parseNumbers(a, value(), 2);
             measuresGiven.push_back({v[0], v[1]});
-        } else if (a == "--step") {
-            o.view.stepVoxels = ranged(Setting::StepVoxels);
-        } else if (a == "--debug-view") {
-            const std::string v = value();
-            using D = render::DebugView;
-            if (v == "off") o.view.debugView = D::Off;
-            else if (v == "positions") o.view.debugView = D::Positions;
-            else if (v == "normals") o.view.debugView = D::Normals;
-            else if (v == "curvature") o.view.debugView = D::Curvature;
-            else if (v == "importance") o.view.debugView = D::Importance;
-            else throw UsageError("--debug-view: expected off, positions, normals, curvature or importance");
-        } else if (a == "--debug-layer") o.view.debugLayer = int(ranged(Setting::DebugLayer));
-        else if (a == "--light") {
-            const auto v = parseNumbers(a, value(), 2);
-            o.view.lightAzimuthDeg = checkOption(Setting::LightAzimuthDeg, v[0], a);
-            o.view.lightElevationDeg = checkOption(Setting::LightElevationDeg, v[1], a);
-        } else if (a == "--light-offset") {
-            const auto v = parseNumbers(a, value(), 3);
-            for (double c : v) checkOption(Setting::LightOffsetMm, c, a);
-            o.view.lightOffsetMm = {v[0], v[1], v[2]};
-        } else if (a == "--ambient") o.view.ambient = ranged(Setting::Ambient);
-        else if (a == "--no-skip") o.view.emptySpaceSkipping = false;
-        else if (a == "--no-smooth") o.view.smoothThickSlices = false;
+        }
         else if (a == "--volume-budget") {
             const double mb = number();
             if (!(mb >= 1 && mb <= 1 << 20) || mb != std::floor(mb))
                 throw UsageError("--volume-budget: whole megabytes, from 1 to 1048576");
             o.volumeBudgetBytes = std::size_t(mb) << 20;
         }
-        else throw UsageError("unknown option \"" + a + "\" (see --help)");
+        else if (!rowsOfOption(a).empty()) {
+            // Every other setting: parsed, ranged and set by its row (one or, --rotate, several).
+            const std::string text =
+                findSettingByOption(a)->type == SettingType::Bool ? std::string() : value();
+            Session s{o.study, o.view, o.width, o.height};
+            for (const auto& [row, v] : parseOptionValues(a, text)) {
+                row->set(s, v);
+                o.radiusGiven |= row->key == "radius_mm";
+                o.distanceScaleGiven |= row->key == "distance_scale_mm";
+            }
+            o.view = s.view;
+            o.width = s.width;
+            o.height = s.height;
+        } else
+            throw UsageError("unknown option \"" + a + "\" (see --help)");
     }
     if (o.frames < 0 || o.hotspotFrames < 0) throw UsageError("--frames and --hotspot-frames count from 0");
     if (!layers.empty() || presetGiven) o.defaultLayers = false;
@@ -321,39 +272,25 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     return o;
 }
 
-const char* usageText() {
-    return R"(clearview-render: ClearView focus+context images of a CT, without a window.
+const std::string& usageText() {
+    static const std::string text = std::string(R"(clearview-render: ClearView focus+context images of a CT, without a window.
 
 Input:   --dicom DIR [--series UID|N] | --volume FILE | --sample head|abdomen
          [--labels FILE] [--label-names FILE]        (default: the bundled sample "head")
          [--remove-table] (what is not connected to the body, e.g. the CT table, becomes air)
 Layers:  --context SPEC --focus SPEC, front to back; SPEC: iso:HU | segment:NAME|LABEL[+...] |
          volume[,tf=ct-soft-tissue|ct-bone|ct-angio|FILE.json] | mesh:FILE.stl|obj|ply
-         [,shader=skin|bone|diffuse|gooch][,color=#rrggbb]
+         [,shader=)") + alternatives(render::enumNames<render::SurfaceShader>()) + R"(][,color=#rrggbb]
          --preset skin-bone            (default: skin -500 HU context, bone 300 HU focus)
-Hotspot: --hotspot X,Y | --hotspot-lps X,Y,Z  --radius MM  --context-weight W
-         --importance curvature|distance|view-distance  --distance-scale MM  --border B
+Hotspot: --hotspot X,Y (the focus hit under that output pixel, origin top-left)
          --closest SEGMENT[,SEGMENT] (where SEGMENT comes closest to the first iso or segment
          context surface, or to the second SEGMENT; the hotspot goes on that context surface,
          or midway between the two segments; closest: {distance_mm, lps_a on the first
          segment, lps_b on the other} joins the JSON on stdout)
-         --focus-depth MM|off (with --hotspot X,Y: the focus point at most MM behind the first
-         context hit, default 10; off: the focus hit itself, the paper's rule)
-         --hotspot-shape sphere|lens (lens: a see-through tube along the view, any depth)
-         --max-proximity MM (how far distance importance looks for a focus, default 100)
-Cropping: --crop-lps XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX (mm)  --clip-plane X,Y,Z,NX,NY,NZ (keeps
-         (P - X) . N >= 0; repeatable)  --clip-at-hotspot (cut away what lies in front of the
-         focus point)  --cut-window W,L (HU; cut faces show the CT's grey values, default 400,40)
-View:    --view anterior|posterior|left|right|superior|inferior  --rotate AZ,EL  --zoom F
-         --size WxH  --step VOXELS  --no-skip (no empty-space skipping)
-         --no-smooth (thick-slice CT: normals from the slices as they are, terraces and all)
-         --volume-budget MB (GPU memory for the volume, default 2048: a larger one is shown
+Cropping: --clip-plane X,Y,Z,NX,NY,NZ (keeps (P - X) . N >= 0; repeatable)
+Memory:  --volume-budget MB (GPU memory for the volume, default 2048: a larger one is shown
          averaged over voxel blocks, with a notice; so is one beyond the GPU's 3D texture limit)
-         --light AZ,EL (degrees from the eye about the screen's up and right axes; default
-         -30,35: above left; 0,0: a headlight at the camera)  --light-offset X,Y,Z (mm, LPS)
-         --ambient KA
-         --debug-view off|positions|normals|curvature|importance [--debug-layer I]
-Output:  --out FILE.png [--force] [--transparent] [--dicom-sc FILE.dcm]
+Output:  --out FILE.png [--force] [--dicom-sc FILE.dcm]
          [--annotate] (orientation letters, scale bar at the hotspot's depth)
          [--annotate-patient] (also the patient ID: patient data, only when asked)
 Surface: --export-stl SEGMENT=FILE.stl (a segment's smooth surface in LPS mm; repeatable)
@@ -361,8 +298,13 @@ Session: --session FILE.json (every setting; options given here override it)
          --save-session FILE.json (every setting of this run, the hotspot as placed)
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]
          --measure X,Y ...
-Exit:    0 success, 2 bad usage, 3 bad input or output, 4 graphics failure.
-)";
+Settings (unit, range, default; the same names and ranges as session files):
+)" + settingsHelp() +
+                                   "Exit:    " + std::to_string(kExitSuccess) + " success, " +
+                                   std::to_string(kExitUsage) + " bad usage, " + std::to_string(kExitInput) +
+                                   " bad input or output, " + std::to_string(kExitGraphics) +
+                                   " graphics failure.\n";
+    return text;
 }
 
 }  // namespace cv::app

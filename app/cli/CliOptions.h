@@ -44,7 +44,8 @@ struct CliOptions {
 
 // Throws UsageError for bad usage, InputError for a session file that cannot be read.
 CliOptions parseCommandLine(const std::vector<std::string>& args);
-const char* usageText();
+// --help: the options by hand, the settings from the schema (app/common/SettingsRanges.h).
+const std::string& usageText();
 
 // "iso:-500,shader=skin,color=#ffeedd", "segment:liver+spleen", "volume,tf=ct-bone", "mesh:x.ply"
 // -> a layer of the given role. colorGiven (optional) tells whether color= was given.

@@ -9,6 +9,7 @@
 
 #include "app/common/LayerData.h"
 #include "app/common/Session.h"
+#include "app/common/SettingsRanges.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
@@ -55,30 +56,22 @@ render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study
     const Session parsed = sessionFromJson(j, idOrPath,
                                            {"name", "description", "focus_segments", "focus_segments_containing",
                                             "focus_shader", "focus_as_one_layer", "focus_color", "use_ticked_segments"});
-    render::ViewSettings v = current;
-    v.layers = parsed.view.layers;
-    v.importance = parsed.view.importance;
-    v.contextWeight = parsed.view.contextWeight;
-    v.distanceScaleMm = parsed.view.distanceScaleMm;
-    v.border = parsed.view.border;
-    // The hotspot's shape and depth, the cuts, the light and the smoothing where the preset names
-    // them (a saved view has them all); otherwise the current view keeps its own.
-    const render::ViewSettings& p = parsed.view;
-    if (j.contains("hotspot_shape")) v.hotspotShape = p.hotspotShape;
-    if (j.contains("focus_depth_mm")) v.focusDepthMm = p.focusDepthMm;
-    if (j.contains("max_proximity_mm")) v.maxProximityMm = p.maxProximityMm;
-    if (j.contains("crop_lps")) v.cropLps = p.cropLps;
-    if (j.contains("clip_planes")) v.clipPlanes = p.clipPlanes;
-    if (j.contains("clip_at_hotspot")) v.clipAtHotspot = p.clipAtHotspot;
-    if (j.contains("cut_window")) {
-        v.cutWindow = p.cutWindow;
-        v.cutLevel = p.cutLevel;
+    // The rows a preset holds (app/common/SettingsRanges.h, PresetUse): some always (their
+    // defaults where the preset does not name them), the rest where the preset names them (a
+    // saved view has them all); the camera and hotspot stay.
+    Session target;
+    target.view = current;
+    for (const SettingRow& r : settingsSchema()) {
+        if (r.preset == PresetUse::No || (r.preset == PresetUse::IfNamed && !j.contains(std::string(r.key))))
+            continue;
+        if (r.key == "layers")
+            target.view.layers = parsed.view.layers;
+        else if (r.key == "clip_planes")
+            target.view.clipPlanes = parsed.view.clipPlanes;
+        else
+            r.set(target, r.get(parsed));
     }
-    if (j.contains("light_deg")) {
-        v.lightAzimuthDeg = p.lightAzimuthDeg;
-        v.lightElevationDeg = p.lightElevationDeg;
-    }
-    if (j.contains("smooth_thick_slices")) v.smoothThickSlices = p.smoothThickSlices;
+    render::ViewSettings v = target.view;
 
     const bool wantsSegments = j.contains("focus_segments") || j.contains("focus_segments_containing");
     std::vector<int> values;  // the ticked segments first, where the preset says so
@@ -100,7 +93,10 @@ render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study
     if (values.empty())
         throw InputError(std::string(j.value("name", idOrPath)) + ": this study has no label map with such segments");
     render::SurfaceShader shader = render::SurfaceShader::Diffuse;
-    render::parseShader(j.value("focus_shader", "diffuse"), shader);
+    if (j.contains("focus_shader") &&
+        (!j.at("focus_shader").is_string() || !render::parseEnum(j.at("focus_shader").get<std::string>(), shader)))
+        throw InputError(idOrPath + ": \"focus_shader\" must be one of " +
+                         render::namesInWords<render::SurfaceShader>());
     if (j.value("focus_as_one_layer", false) && !values.empty()) {
         // Many small structures (vessels) as one surface: one field, one colour.
         render::Layer l;
@@ -131,9 +127,11 @@ render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study
 void savePreset(const std::string& path, const std::string& name, const render::ViewSettings& view, bool overwrite) {
     Session s;
     s.view = view;
-    nlohmann::ordered_json j = sessionToJson(s);
-    for (const char* key : {"input", "size", "camera", "hotspot_lps", "debug_view", "debug_layer"}) j.erase(key);
-    j["name"] = name;
+    // The version and the rows a preset applies: what is saved is what loading it sets.
+    const nlohmann::ordered_json all = sessionToJson(s);
+    nlohmann::ordered_json j = {{"version", all.at("version")}, {"name", name}};
+    for (const SettingRow& r : settingsSchema())
+        if (r.preset != PresetUse::No) j[std::string(r.key)] = all.at(std::string(r.key));
     writeFileAtomic(path, j.dump(2) + "\n", overwrite);
 }
 

@@ -1,6 +1,6 @@
 // Sessions: every setting of a view (input paths, series, labels, layers, camera, hotspot,
-// compositing and the 2D views' window/level) as versioned JSON, written and read by the window and the CLI (--session,
-// --save-session). The names are those of the CLI.
+// compositing and the 2D views' window/level) as versioned JSON, written and read by the window
+// and the CLI (--session, --save-session). The names are those of the CLI.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -16,7 +16,9 @@
 namespace cv::app {
 
 struct Session {
-    static constexpr int kVersion = 1;
+    // The format of a session file: render::ViewSettings::kVersion. Older versions are read
+    // (brought to this one's layout), newer ones refused.
+    static constexpr int kVersion = render::ViewSettings::kVersion;
     StudyRequest study;
     render::ViewSettings view = render::skinBonePreset();
     int width = 800, height = 600;
@@ -25,9 +27,10 @@ struct Session {
 };
 
 nlohmann::ordered_json sessionToJson(const Session& session);
-// Throws InputError naming `what` and the key for malformed JSON, a wrong version, a key it does
-// not know (a preset passes its own in extraKeys), a value of the wrong type, an unknown name or a
-// value outside its range (app/common/SettingsRanges.h: the CLI's ranges).
+// Both go by the settings schema (app/common/SettingsRanges.h): its keys, types and ranges.
+// Throws InputError naming `what` and the key for malformed JSON, a missing or newer version, a
+// key it does not know (a preset passes its own in extraKeys), a value of the wrong type, an
+// unknown name or a value outside its range (the CLI's ranges).
 Session sessionFromJson(const nlohmann::json& json, const std::string& what,
                         const std::vector<std::string>& extraKeys = {});
 

@@ -285,7 +285,14 @@ TEST(SettingsRanges, TheCliRefusesOutOfRangeValuesNamingTheOptionAndTheRange) {
         {args({"--hotspot-frames", "-2"}), "--hotspot-frames: -2 is out of range"},
         {args({"--hotspot-lps", "0,1e300,0"}), "--hotspot-lps: 1e+300 is out of range"},
         {args({"--light-offset", "1e20,0,0"}), "--light-offset: 1e+20 is out of range"},
-        {args({"--size", "100000x10"}), "--size: expected WxH in whole pixels"},
+        {args({"--size", "100000x10"}), "--size: 100000 is out of range; allowed are whole numbers from 1 to 65536"},
+        {args({"--size", "800x0.5"}), "--size: 0.5 is out of range"},
+        {args({"--context-weight", "-2"}), "--context-weight: -2 is out of range"},
+        {args({"--border", "-1"}), "--border: -1 is out of range"},
+        {args({"--light", "0,91"}), "--light: 91 is out of range; allowed are values from -90 to 90 degrees"},
+        {args({"--cut-window", "0,40"}), "--cut-window: 0 is out of range; allowed are values from 1 to"},
+        {args({"--crop-lps", "5,-5,0,1,0,1"}), "--crop-lps: XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX in mm, each minimum"},
+        {args({"--debug-view", "depth"}), "--debug-view: \"depth\" is not one of off, positions, normals, curvature or"},
         {args({"--hotspot", "1e300,5"}), "--hotspot: pixel (1e+300, 5) lies outside the 800x600 image (x from 0 to 799"},
         {args({"--hotspot", "-3,5"}), "--hotspot: pixel (-3, 5) lies outside"},
         {args({"--hotspot", "100,50", "--size", "64x48"}), "--hotspot: pixel (100, 50) lies outside the 64x48 image"},
@@ -452,6 +459,365 @@ TEST(Session, AFifoOrADeviceIsRefusedAtOnce) {
     const std::string p = messageOf([&] { app::applyPreset((d / "s.json").string(), app::Study{}, render::skinBonePreset()); });
     EXPECT_NE(p.find("s.json (the preset file): is a named pipe (FIFO)"), std::string::npos) << p;
     fs::remove_all(d);
+}
+
+// ---- The schema walked row by row: every setting through the CLI, a session and a preset.
+
+using app::SettingRow;
+using app::SettingType;
+using app::SettingValue;
+
+// A value of the row other than its default, within its ranges.
+SettingValue otherValue(const SettingRow& r) {
+    SettingValue v = app::defaultValue(r);
+    switch (r.type) {
+        case SettingType::Bool: v.on = !v.on; return v;
+        case SettingType::Enum: v.index = int((std::size_t(v.index) + 1) % r.names.size()); return v;
+        case SettingType::Text: v.text = "another-" + v.text; return v;
+        case SettingType::WholeList: v.numbers = {4, 9}; return v;
+        case SettingType::Color: v.numbers = {0.5, 0.25, 1}; return v;
+        default: break;
+    }
+    if (v.none || v.numbers.empty()) {  // none by default: some numbers, each minimum below its maximum
+        v.none = false;
+        v.numbers.clear();
+        for (std::size_t i = 0; i < r.count; ++i) v.numbers.push_back(i % 2 ? 12.5 : -7.25);
+        return v;
+    }
+    for (std::size_t i = 0; i < v.numbers.size(); ++i) {
+        const app::SettingRange& range = app::settingRange(r.part(i));
+        const double up = v.numbers[i] + 1;
+        v.numbers[i] = up <= range.max ? up : v.numbers[i] - 1;
+        if (!range.whole && up > range.max) v.numbers[i] = 0.5 * (range.min + range.max);
+    }
+    return v;
+}
+
+// The command line that gives the row (and the other rows of its option) these values.
+std::vector<std::string> optionArgs(const SettingRow& r, const SettingValue& v) {
+    if (r.type == SettingType::Bool) return {std::string(r.option)};
+    std::string text;
+    for (const SettingRow* p : app::rowsOfOption(r.option))
+        text += (text.empty() ? "" : ",") + app::formatValue(*p, p == &r ? v : app::defaultValue(*p));
+    return {std::string(r.option), text};
+}
+
+app::Session sessionOf(const app::CliOptions& o) {
+    app::Session s;
+    s.study = o.study;
+    s.view = o.view;
+    s.width = o.width;
+    s.height = o.height;
+    if (o.hotspotLps) {
+        s.view.hasFocusPoint = true;
+        s.view.focusPoint = *o.hotspotLps;
+    }
+    return s;
+}
+
+unsigned stagesOfRow(const SettingRow& r) {
+    unsigned stages = render::kStageNone;
+    for (render::ViewField f : r.fields) stages |= render::stagesOf(f);
+    return stages;
+}
+
+std::string messageOfSession(const nlohmann::json& j) {
+    return messageOf([&] { app::sessionFromJson(j, "walk.json"); });
+}
+
+TEST(Schema, EverySettingRoundTripsThroughTheCliASessionAndAPreset) {
+    const fs::path d = fs::temp_directory_path() / ("clearview-schema-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    int walked = 0;
+    for (const SettingRow& r : app::settingsSchema()) {
+        if (r.key.empty() || r.type == SettingType::Custom) continue;
+        SCOPED_TRACE(std::string(r.key));
+        ++walked;
+        const SettingValue v = otherValue(r);
+        ASSERT_NE(v, app::defaultValue(r)) << "the walk needs a value that is not the default";
+        app::Session changed;
+        r.set(changed, v);
+        EXPECT_EQ(r.get(changed), v) << "set then get";
+
+        // A session: written, read back.
+        const app::Session back =
+            app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(changed).dump()), "walk.json");
+        EXPECT_EQ(r.get(back), v) << app::formatValue(r, r.get(back));
+
+        // The command line.
+        if (!r.option.empty()) {
+            std::vector<std::string> a = optionArgs(r, v);
+            a.insert(a.end(), {"--out", "x.png"});
+            const app::CliOptions o = app::parseCommandLine(a);
+            EXPECT_EQ(r.get(sessionOf(o)), v) << a[0] << " " << (a.size() > 3 ? a[1] : "");
+        }
+
+        // A preset: saved from the view, applied onto a fresh one.
+        if (r.preset != app::PresetUse::No) {
+            const std::string path = (d / "walk.json").string();
+            app::savePreset(path, "walk", changed.view, true);
+            app::Session applied;
+            applied.view = app::applyPreset(path, app::Study{}, render::skinBonePreset());
+            EXPECT_EQ(r.get(applied), v) << "through a preset";
+        }
+
+        // Stages: the change invalidates exactly its fields' stages.
+        if (!r.fields.empty())
+            EXPECT_EQ(render::invalidatedStages(app::Session{}.view, changed.view), stagesOfRow(r));
+        else
+            EXPECT_EQ(render::invalidatedStages(app::Session{}.view, changed.view), render::kStageNone);
+    }
+    EXPECT_GE(walked, 28);
+    fs::remove_all(d);
+}
+
+TEST(Schema, EveryLayerSettingRoundTripsThroughASessionAndAPreset) {
+    const fs::path d = fs::temp_directory_path() / ("clearview-schema-layers-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    for (const SettingRow& r : app::layerSchema()) {
+        SCOPED_TRACE(std::string(r.key));
+        const SettingValue v = otherValue(r);
+        ASSERT_NE(v, app::defaultValue(r));
+        app::Session changed;
+        r.setLayer(changed.view.layers[0], v);
+        const app::Session back =
+            app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(changed).dump()), "walk.json");
+        EXPECT_EQ(r.getLayer(back.view.layers[0]), v);
+        app::savePreset((d / "walk.json").string(), "walk", changed.view, true);
+        const render::ViewSettings applied =
+            app::applyPreset((d / "walk.json").string(), app::Study{}, render::skinBonePreset());
+        EXPECT_EQ(r.getLayer(applied.layers.at(0)), v) << "through a preset";
+        EXPECT_EQ(render::invalidatedStages(app::Session{}.view, changed.view), stagesOfRow(r));
+    }
+    fs::remove_all(d);
+}
+
+TEST(Schema, OutOfRangeValuesAndUnknownNamesAreRefusedByNameEverywhere) {
+    int refused = 0;
+    for (const SettingRow& r : app::settingsSchema()) {
+        if (r.key.empty() || r.type == SettingType::Custom || r.type == SettingType::Bool) continue;
+        SCOPED_TRACE(std::string(r.key));
+        // The values to try: each number past its maximum and below its minimum, or a name no
+        // table has.
+        std::vector<SettingValue> bad;
+        const SettingValue good = otherValue(r);
+        if (r.type == SettingType::Enum) {
+            SettingValue v = good;
+            v.index = int(r.names.size());
+            bad.push_back(v);
+        } else {
+            for (std::size_t i = 0; i < good.numbers.size(); ++i) {
+                const app::SettingRange& range = app::settingRange(r.part(i));
+                for (double x : {range.max + 1, range.min - 1, range.max * 10 + 1e6}) {
+                    SettingValue v = good;
+                    v.numbers[i] = x;
+                    bad.push_back(v);
+                }
+            }
+        }
+        for (const SettingValue& v : bad) {
+            ++refused;
+            app::Session s;
+            // The session file: the bad value written in place of a good one.
+            r.set(s, good);
+            nlohmann::json j = nlohmann::json::parse(app::sessionToJson(s).dump());
+            nlohmann::json& at = r.section().empty() ? j[std::string(r.key)]
+                                                     : j[std::string(r.section())][std::string(r.name())];
+            if (r.type == SettingType::Enum) {
+                at = "no-such-name";
+            } else if (r.type == SettingType::Number || r.type == SettingType::Whole ||
+                       r.type == SettingType::NumberOrOff) {
+                at = v.numbers[0];
+            } else {
+                for (std::size_t i = 0; i < v.numbers.size(); ++i) at[i] = v.numbers[i];
+            }
+            const std::string m = messageOfSession(j);
+            EXPECT_EQ(m.rfind("walk.json: \"" + std::string(r.key) + "\"", 0), 0u) << m;
+            EXPECT_TRUE(m.find("out of range") != std::string::npos || m.find("unknown value") != std::string::npos)
+                << m;
+            // The command line.
+            if (r.option.empty()) continue;
+            std::vector<std::string> a;
+            if (r.type == SettingType::Enum) {
+                a = {std::string(r.option), "no-such-name"};
+            } else {
+                std::string text;
+                for (const SettingRow* p : app::rowsOfOption(r.option)) {
+                    SettingValue pv = p == &r ? v : app::defaultValue(*p);
+                    if (pv.none) pv = otherValue(*p);
+                    std::string t;
+                    for (std::size_t i = 0; i < pv.numbers.size(); ++i)
+                        t += (i ? std::string(1, p->separator) : "") + std::to_string(pv.numbers[i]);
+                    text += (text.empty() ? "" : ",") + t;
+                }
+                a = {std::string(r.option), text};
+            }
+            a.insert(a.end(), {"--out", "x.png"});
+            std::string cli;
+            try {
+                app::parseCommandLine(a);
+            } catch (const UsageError& e) {
+                cli = e.what();
+            }
+            EXPECT_EQ(cli.rfind(std::string(r.option) + ": ", 0), 0u) << a[1] << ": " << cli;
+        }
+    }
+    EXPECT_GT(refused, 60);
+}
+
+TEST(Schema, UnknownKeysAreRefusedNamingTheKeyAndTheFile) {
+    const fs::path d = fs::temp_directory_path() / ("clearview-schema-keys-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    const std::pair<const char*, const char*> cases[] = {
+        {R"({"version": 1, "bordr": 0.5})", "unknown key \"bordr\""},
+        {R"({"version": 1, "camera": {"zom": 2}})", "unknown key \"camera.zom\""},
+        {R"({"version": 1, "slices": {"windw": 400}})", "unknown key \"slices.windw\""},
+        {R"({"version": 1, "layers": [{"shadr": "skin"}]})", "unknown key \"layers[].shadr\""},
+        {R"({"version": 1, "clip_planes": [{"point": [0, 0, 0], "normal": [0, 0, 1], "d": 1}]})",
+         "unknown key \"clip_planes.d\""},
+        {R"({"version": 1, "input": {"dicom_dir": "/x"}})", "unknown key \"input.dicom_dir\""},
+    };
+    for (const auto& [text, says] : cases) {
+        std::ofstream(d / "s.json") << text;
+        const std::string path = (d / "s.json").string();
+        const std::string m = messageOf([&] { app::readSession(path); });
+        EXPECT_EQ(m.rfind(path + ": ", 0), 0u) << m;
+        EXPECT_NE(m.find(says), std::string::npos) << m;
+        const std::string p = messageOf([&] { app::applyPreset(path, app::Study{}, render::skinBonePreset()); });
+        EXPECT_EQ(p.rfind(path + ": ", 0), 0u) << p;
+        EXPECT_NE(p.find(says), std::string::npos) << p;
+    }
+    fs::remove_all(d);
+}
+
+TEST(Schema, EveryKeyASessionWritesIsOneTheReaderKnows) {
+    const nlohmann::ordered_json j = app::sessionToJson(app::Session{});
+    for (auto it = j.begin(); it != j.end(); ++it) {
+        if (it->is_object()) {
+            for (auto in = it->begin(); in != it->end(); ++in)
+                if (it.key() != "input") {
+                    EXPECT_NE(app::findSettingByKey(it.key() + "." + in.key()), nullptr) << in.key();
+                }
+        } else {
+            EXPECT_NE(app::findSettingByKey(it.key()), nullptr) << it.key();
+        }
+    }
+    for (const auto& layer : j.at("layers"))
+        for (auto it = layer.begin(); it != layer.end(); ++it)
+            EXPECT_NE(app::findSettingByKey("layers[]." + it.key()), nullptr) << it.key();
+}
+
+TEST(Schema, EveryViewFieldHasItsStageAndARow) {
+    const auto fields = render::viewFields();
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+        EXPECT_EQ(std::size_t(fields[i].field), i) << fields[i].name;
+        EXPECT_NO_THROW(render::stagesOf(fields[i].field));
+        bool named = false;
+        for (const auto rows : {app::settingsSchema(), app::layerSchema()})
+            for (const SettingRow& r : rows)
+                named |= std::find(r.fields.begin(), r.fields.end(), fields[i].field) != r.fields.end();
+        EXPECT_TRUE(named) << fields[i].name << ": no row of the settings schema changes it";
+    }
+    // The one rule beyond the rows: with the cut at the hotspot, moving it re-extracts.
+    render::ViewSettings a = render::skinBonePreset(), b = a;
+    a.clipAtHotspot = b.clipAtHotspot = true;
+    b.hasFocusPoint = true;
+    EXPECT_EQ(render::invalidatedStages(a, b), render::kStageAll);
+}
+
+TEST(Schema, OneNameTablePerEnum) {
+    EXPECT_EQ(render::namesInWords<render::DebugView>(), "off, positions, normals, curvature or importance");
+    EXPECT_EQ(render::namesInWords<render::HotspotShape>(), "sphere or lens");
+    for (std::size_t i = 0; i < render::enumNames<render::DebugView>().size(); ++i) {
+        render::DebugView d{};
+        ASSERT_TRUE(render::parseEnum(render::enumNames<render::DebugView>()[i], d));
+        EXPECT_EQ(std::size_t(d), i);
+        EXPECT_EQ(render::toString(d), render::enumNames<render::DebugView>()[i]);
+    }
+    render::LayerSource src{};
+    EXPECT_FALSE(render::parseEnum("Iso", src)) << "names are exact";
+    // The CLI, sessions and the schema's rows name the same tables.
+    EXPECT_EQ(app::findSettingByKey("debug_view")->names.data(), render::enumNames<render::DebugView>().data());
+    EXPECT_EQ(app::findSettingByOption("--view")->names.data(), render::enumNames<render::ViewDirection>().data());
+}
+
+TEST(Schema, HelpListsEverySettingOptionWithItsRange) {
+    const std::string help = app::usageText();
+    for (const SettingRow& r : app::settingsSchema())
+        if (!r.option.empty()) {
+            EXPECT_NE(help.find("  " + std::string(r.option)), std::string::npos) << r.option;
+        }
+    EXPECT_NE(help.find("--border B"), std::string::npos);
+    EXPECT_NE(help.find("(0 to 1; default 0.4)"), std::string::npos) << help;
+    EXPECT_NE(help.find("--debug-view off|positions|normals|curvature|importance"), std::string::npos);
+    EXPECT_NE(help.find("Exit:    0 success, 2 bad usage, 3 bad input or output, 4 graphics failure."),
+              std::string::npos);
+}
+
+TEST(Schema, TheWindowsZoomLimitsAreOneRangeWithinTheRows) {
+    const app::SettingRange& zoom = app::settingRange(app::Setting::Zoom);
+    EXPECT_LE(zoom.min, app::kZoomMin);
+    EXPECT_GE(zoom.max, app::kZoomMax);
+    EXPECT_EQ(app::findSettingByKey("camera.zoom")->panel.min, app::kZoomMin);
+    EXPECT_EQ(app::zoomedBy(1, 1e9), app::kZoomMax);
+    EXPECT_EQ(app::zoomedBy(1, 1e-9), app::kZoomMin);
+    EXPECT_DOUBLE_EQ(app::zoomedBy(2, 1.25), 2.5);
+    // Every panel's reach lies within its row's range.
+    for (const SettingRow& r : app::settingsSchema())
+        if (r.panel.max > r.panel.min) {
+            EXPECT_TRUE(app::inRange(r.part(0), r.panel.min)) << r.key;
+            EXPECT_TRUE(app::inRange(r.part(0), r.panel.max)) << r.key;
+        }
+}
+
+// ---- Versions.
+
+fs::path sessionsDir() { return fs::path(__FILE__).parent_path().parent_path() / "data" / "sessions"; }
+
+TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
+    // Written by the session writer as it stood before the schema (commit 4a7dcef).
+    const app::Session s = app::readSession((sessionsDir() / "session-v1.json").string());
+    EXPECT_EQ(s.study.dicomFolder, "/data/ct");
+    EXPECT_TRUE(s.study.removeTable);
+    EXPECT_EQ(s.width, 1024);
+    EXPECT_EQ(s.sliceWindow, 1500);
+    const render::ViewSettings& v = s.view;
+    ASSERT_EQ(v.layers.size(), 3u);
+    EXPECT_EQ(v.layers[1].segments, (std::vector<int>{3, 5}));
+    EXPECT_EQ(v.layers[1].shader, render::SurfaceShader::Gooch);
+    EXPECT_FALSE(v.layers[1].visible);
+    EXPECT_FLOAT_EQ(v.layers[1].color[2], 0.3f);
+    EXPECT_EQ(v.camera.view, render::ViewDirection::Left);
+    EXPECT_EQ(v.camera.panUpMm, -6);
+    EXPECT_EQ(v.focusPoint.z, 700.125);
+    EXPECT_EQ(v.hotspotShape, render::HotspotShape::Lens);
+    EXPECT_EQ(v.focusDepthMm, 25);
+    EXPECT_EQ(v.maxProximityMm, 55);
+    EXPECT_EQ(v.cutLevel, -600);
+    EXPECT_EQ(v.lightElevationDeg, -10);
+    EXPECT_EQ(v.debugView, render::DebugView::Curvature);
+    EXPECT_EQ(v.debugLayer, 2);
+    EXPECT_FALSE(v.smoothThickSlices);
+    ASSERT_TRUE(v.cropLps);
+    EXPECT_EQ(v.cropLps->max.y, 90.5);
+    // And this program writes it back the same, key for key.
+    std::ifstream in(sessionsDir() / "session-v1.json");
+    const nlohmann::json file = nlohmann::json::parse(in);
+    EXPECT_EQ(nlohmann::json::parse(app::sessionToJson(s).dump()), file);
+}
+
+TEST(SessionVersion, ANewerOrAMissingVersionIsRefusedSayingSo) {
+    EXPECT_EQ(app::Session::kVersion, render::ViewSettings::kVersion);
+    const std::string newer = messageOfSession(nlohmann::json{{"version", app::Session::kVersion + 1}});
+    EXPECT_NE(newer.find("walk.json: written by a newer ClearView (session version " +
+                         std::to_string(app::Session::kVersion + 1) + "); this one reads versions 1 to " +
+                         std::to_string(app::Session::kVersion)),
+              std::string::npos)
+        << newer;
+    EXPECT_NE(messageOfSession(nlohmann::json::object()).find("walk.json: no \"version\""), std::string::npos);
+    EXPECT_NE(messageOfSession(nlohmann::json{{"version", 0}}).find("is no session version"), std::string::npos);
+    EXPECT_NE(messageOfSession(nlohmann::json{{"version", "1"}}).find("\"version\" must be a number"),
+              std::string::npos);
 }
 
 }  // namespace
