@@ -21,7 +21,7 @@ target_link_libraries(cv_render_reference PUBLIC cv_render PRIVATE cv_warnings)
 add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/LabelOpsTest.cpp unit/FilesTest.cpp
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
                unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp
-               unit/DataKeyTest.cpp)
+               unit/DataKeyTest.cpp unit/SegmentSurfaceTest.cpp)
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -48,7 +48,7 @@ gtest_discover_tests(cv_thread_tests PROPERTIES LABELS threads DISCOVERY_TIMEOUT
 # app: the CLI as a program, and the window's real widgets under Xvfb.
 find_package(DCMTK REQUIRED CONFIG)
 add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFailureTest.cpp app/RunCli.cpp app/OutputsTest.cpp
-               app/ClosestCliTest.cpp)
+               app/ClosestCliTest.cpp app/SegmentStlCliTest.cpp)
 target_link_libraries(cv_cli_tests PRIVATE cv_test_support cv_appcommon nlohmann_json::nlohmann_json DCMTK::dcmdata cv_warnings
                       GTest::gtest_main)
 target_compile_definitions(cv_cli_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>"

@@ -20,9 +20,8 @@
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
 #include "app/common/Export.h"
-#include "io/SurfaceExport.h"
+#include "app/common/SegmentSurface.h"
 #include "segmentation/SignedDistance.h"
-#include "segmentation/SmoothedIndicator.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
@@ -213,7 +212,7 @@ int run(const std::vector<std::string>& args) {
     for (const auto& [segment, file] : o.stlExports) outputs.stage(file, "--export-stl");
     std::vector<std::string> wrote;  // said once every output is in place
     for (const auto& [segment, file] : o.stlExports) {
-        // The same surface a segment layer shows: resolve the name, smooth, contour at 0.5.
+        // The segment's surface on the label map's own grid (app/common/SegmentSurface.h).
         render::ViewSettings one;
         render::Layer layer;
         layer.source = render::LayerSource::Segment;
@@ -222,7 +221,7 @@ int run(const std::vector<std::string>& args) {
         app::resolveSegmentLayers(one, study);
         std::size_t triangles = 0;
         outputs.write(file, [&](const std::string& tmp) {
-            triangles = io::writeSurfaceStl(tmp, seg::smoothedIndicator(*study.labelsAsStored, one.layers[0].segments), true);
+            triangles = app::writeSegmentStl(tmp, study, one.layers[0].segments);
         });
         wrote.push_back(file + " (" + std::to_string(triangles) + " triangles)");
     }

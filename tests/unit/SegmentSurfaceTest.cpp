@@ -1,0 +1,142 @@
+// app::writeSegmentStl, the one STL export of the window and the CLI (issue 13): a label-map
+// sphere of known radius on its own fine grid, with a coarser CT beside it. The exported surface
+// lies on the true sphere (the label map's own grid); the same segment resampled onto the CT's
+// grid, as the window's export once took it, lies measurably off.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "app/common/SegmentSurface.h"
+#include "io/MeshReader.h"
+#include "io/SurfaceExport.h"
+#include "io/data/Error.h"
+#include "segmentation/LabelOps.h"
+#include "segmentation/SmoothedIndicator.h"
+
+namespace cv {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kRadiusMm = 12;
+const Vec3 kCentre{20.3, 19.8, 20.1};  // off the voxel centres of both grids
+
+// A study as loadStudy leaves it: the label map as stored (1 mm voxels, a ball of label 1) and
+// resampled by nearest label onto the CT's 3 mm grid, shifted by a third of a CT voxel.
+app::Study sphereStudy() {
+    LabelMap map;
+    map.grid.dims = {41, 41, 41};
+    map.grid.spacing = {1, 1, 1};
+    map.grid.origin = {0, 0, 0};
+    map.labels.assign(map.grid.voxelCount(), 0);
+    for (int k = 0; k < 41; ++k)
+        for (int j = 0; j < 41; ++j)
+            for (int i = 0; i < 41; ++i)
+                if (length(map.grid.indexToLps({double(i), double(j), double(k)}) - kCentre) <= kRadiusMm)
+                    map.labels[map.grid.linearIndex(i, j, k)] = 1;
+    map.segments = {Segment{1, "ball", {200, 80, 80}}};
+    map.sourcePath = "ball.nrrd";
+
+    app::Study study;
+    study.volume.grid.dims = {15, 15, 15};
+    study.volume.grid.spacing = {3, 3, 3};
+    study.volume.grid.origin = {-1, -1, -1};
+    study.volume.voxels.assign(study.volume.grid.voxelCount(), 0);
+    study.labels = seg::resampleNearest(map, study.volume.grid);
+    study.labelsAsStored = map;
+    return study;
+}
+
+struct RadialError {
+    double maxMm = 0, meanMm = 0;
+    std::size_t vertices = 0;
+};
+
+RadialError radialError(const Mesh& mesh) {
+    RadialError e;
+    for (const Vec3& v : mesh.vertices) {
+        const double d = std::abs(length(v - kCentre) - kRadiusMm);
+        e.maxMm = std::max(e.maxMm, d);
+        e.meanMm += d;
+    }
+    e.vertices = mesh.vertices.size();
+    if (e.vertices) e.meanMm /= double(e.vertices);
+    return e;
+}
+
+fs::path scratch(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("cv-segment-surface-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d / name;
+}
+
+std::string bytesOf(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+TEST(SegmentStl, TheExportLiesOnTheTrueSphere) {
+    const app::Study study = sphereStudy();
+    const fs::path stl = scratch("ball.stl");
+    const std::size_t triangles = app::writeSegmentStl(stl.string(), study, {1});
+    EXPECT_GT(triangles, 1000u);
+    const Mesh mesh = io::readMesh(stl.string());
+    ASSERT_GT(mesh.vertices.size(), 500u);
+    const RadialError e = radialError(mesh);
+    // Within half the label map's voxel everywhere, a tenth of it on average: what is left of the
+    // voxels' stairs after the smoothing, and its inward shift (about sigma^2 / R = 0.08 mm).
+    EXPECT_LT(e.maxMm, 0.5) << "mean " << e.meanMm;
+    EXPECT_LT(e.meanMm, 0.15);
+    // LPS mm: the surface is centred where the sphere is.
+    Vec3 mean{0, 0, 0};
+    for (const Vec3& v : mesh.vertices) mean = mean + v * (1.0 / double(mesh.vertices.size()));
+    EXPECT_LT(length(mean - kCentre), 0.1);
+    fs::remove_all(stl.parent_path());
+}
+
+TEST(SegmentStl, TheLabelMapsOwnGridIsTruerThanTheCtGrid) {
+    const app::Study study = sphereStudy();
+    const fs::path own = scratch("own.stl"), onCt = scratch("on-ct.stl");
+    app::writeSegmentStl(own.string(), study, {1});
+    io::writeSurfaceStl(onCt.string(), seg::smoothedIndicator(*study.labels, {1}), true);
+    const RadialError a = radialError(io::readMesh(own.string()));
+    const RadialError b = radialError(io::readMesh(onCt.string()));
+    std::printf("radial error: own grid max %.2f mean %.2f mm; CT grid max %.2f mean %.2f mm\n", a.maxMm,
+                a.meanMm, b.maxMm, b.meanMm);
+    EXPECT_GT(b.maxMm, 2 * a.maxMm);
+    EXPECT_GT(b.meanMm, 2 * a.meanMm);
+    EXPECT_GT(b.maxMm, 0.5) << "the CT grid's export misses the tolerance the own grid keeps";
+    fs::remove_all(own.parent_path());
+}
+
+TEST(SegmentStl, EveryCallerGetsTheSameFile) {
+    // The window and the CLI both call writeSegmentStl with the study and the segment's values:
+    // the same study gives the same bytes, whichever asks and however often.
+    const app::Study study = sphereStudy();
+    const fs::path a = scratch("a.stl"), b = scratch("b.stl");
+    app::writeSegmentStl(a.string(), study, {1});
+    app::writeSegmentStl(b.string(), study, {1});
+    EXPECT_EQ(bytesOf(a), bytesOf(b));
+    // A study whose label map was never resampled (on the CT's own grid) exports from it.
+    app::Study same = study;
+    same.labelsAsStored.reset();
+    EXPECT_GT(app::writeSegmentStl(b.string(), same, {1}), 0u);
+    fs::remove_all(a.parent_path());
+}
+
+TEST(SegmentStl, RefusesWithoutALabelMapOrTheSegment) {
+    app::Study none = sphereStudy();
+    none.labels.reset();
+    none.labelsAsStored.reset();
+    EXPECT_THROW(app::segmentSurfaceIndicator(none, {1}), InputError);
+    EXPECT_THROW(app::segmentSurfaceIndicator(sphereStudy(), {7}), InputError);
+}
+
+}  // namespace
+}  // namespace cv
