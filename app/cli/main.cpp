@@ -12,6 +12,7 @@
 #include "app/cli/CliOptions.h"
 #include "app/common/Annotations.h"
 #include "app/common/ClosestApproach.h"
+#include "app/common/ExitCodes.h"
 #include "app/common/InfoReport.h"
 #include "app/common/LayerData.h"
 #include "app/common/OutputPolicy.h"
@@ -20,8 +21,9 @@
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
 #include "app/common/Export.h"
-#include "app/common/SegmentSurface.h"
+#include "io/SurfaceExport.h"
 #include "segmentation/SignedDistance.h"
+#include "segmentation/SmoothedIndicator.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
@@ -178,7 +180,7 @@ int run(const std::vector<std::string>& args) {
     const app::CliOptions o = app::parseCommandLine(args);
     if (o.help) {
         std::cout << app::usageText();
-        return 0;
+        return app::kExitSuccess;
     }
     // A context first when an image is to be made: the GPU's limits decide, before the volume
     // texture is allocated, whether the volume must be reduced.
@@ -197,7 +199,7 @@ int run(const std::vector<std::string>& args) {
     for (const std::string& n : study.notices) std::cerr << "notice: " << n << "\n";
     if (o.info) {
         std::cout << app::infoReport(study, o.probes).dump(2) << "\n";
-        return 0;
+        return app::kExitSuccess;
     }
     // Every output of the run is staged and checked now, before the work, and made visible
     // together at the end, only when all of them were written (app/common/OutputPolicy.h).
@@ -212,7 +214,7 @@ int run(const std::vector<std::string>& args) {
     for (const auto& [segment, file] : o.stlExports) outputs.stage(file, "--export-stl");
     std::vector<std::string> wrote;  // said once every output is in place
     for (const auto& [segment, file] : o.stlExports) {
-        // The segment's surface on the label map's own grid (app/common/SegmentSurface.h).
+        // The same surface a segment layer shows: resolve the name, smooth, contour at 0.5.
         render::ViewSettings one;
         render::Layer layer;
         layer.source = render::LayerSource::Segment;
@@ -221,7 +223,7 @@ int run(const std::vector<std::string>& args) {
         app::resolveSegmentLayers(one, study);
         std::size_t triangles = 0;
         outputs.write(file, [&](const std::string& tmp) {
-            triangles = app::writeSegmentStl(tmp, study, one.layers[0].segments);
+            triangles = io::writeSurfaceStl(tmp, seg::smoothedIndicator(*study.labelsAsStored, one.layers[0].segments), true);
         });
         wrote.push_back(file + " (" + std::to_string(triangles) + " triangles)");
     }
@@ -232,7 +234,7 @@ int run(const std::vector<std::string>& args) {
     if (!rendering) {
         outputs.commit();
         for (const std::string& w : wrote) std::cerr << "wrote " << w << "\n";
-        return 0;
+        return app::kExitSuccess;
     }
 
     render::ViewSettings s = o.view;
@@ -310,7 +312,7 @@ int run(const std::vector<std::string>& args) {
     outputs.commit();
     for (const std::string& w : wrote) std::cerr << "wrote " << w << "\n";
     if (!report.is_null()) std::cout << report.dump(2) << "\n";
-    return 0;
+    return app::kExitSuccess;
 }
 
 }  // namespace
@@ -321,18 +323,18 @@ int main(int argc, char** argv) {
         return run(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const UsageError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
-        return 2;
+        return cv::app::kExitUsage;
     } catch (const InputError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
-        return 3;
+        return cv::app::kExitInput;
     } catch (const OutputError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
-        return 3;
+        return cv::app::kExitInput;
     } catch (const GraphicsError& e) {
         std::cerr << "clearview-render: graphics failure: " << e.what() << "\n";
-        return 4;
+        return cv::app::kExitGraphics;
     } catch (const std::exception& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
-        return 3;
+        return cv::app::kExitInput;
     }
 }
