@@ -17,13 +17,12 @@
 #include "app/common/LayerData.h"
 #include "app/common/OutputPolicy.h"
 #include "app/common/Proximity.h"
+#include "app/common/SegmentSurface.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
 #include "app/common/Export.h"
-#include "io/SurfaceExport.h"
 #include "segmentation/SignedDistance.h"
-#include "segmentation/SmoothedIndicator.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
@@ -187,8 +186,8 @@ int run(const std::vector<std::string>& args) {
     const bool rendering = !o.info && (!o.outPng.empty() || !o.dicomSc.empty() || o.timing ||
                                        !o.measures.empty() || !o.sessionOut.empty());
     std::optional<render::gl::HeadlessContext> context;
-    // Without an image to make, only a budget given on the command line reduces the volume.
-    seg::VolumeLimits limits{0, o.volumeBudgetBytes};
+    // Without an image to make, nothing is reduced: --info reports the volume as stored.
+    seg::VolumeLimits limits;
     if (rendering) {
         context.emplace();
         limits.maxTextureSize = render::Renderer::maxVolumeTextureSize();
@@ -214,7 +213,7 @@ int run(const std::vector<std::string>& args) {
     for (const auto& [segment, file] : o.stlExports) outputs.stage(file, "--export-stl");
     std::vector<std::string> wrote;  // said once every output is in place
     for (const auto& [segment, file] : o.stlExports) {
-        // The same surface a segment layer shows: resolve the name, smooth, contour at 0.5.
+        // The segment's surface on the label map's own grid (app/common/SegmentSurface.h).
         render::ViewSettings one;
         render::Layer layer;
         layer.source = render::LayerSource::Segment;
@@ -223,7 +222,7 @@ int run(const std::vector<std::string>& args) {
         app::resolveSegmentLayers(one, study);
         std::size_t triangles = 0;
         outputs.write(file, [&](const std::string& tmp) {
-            triangles = io::writeSurfaceStl(tmp, seg::smoothedIndicator(*study.labelsAsStored, one.layers[0].segments), true);
+            triangles = app::writeSegmentStl(tmp, study, one.layers[0].segments);
         });
         wrote.push_back(file + " (" + std::to_string(triangles) + " triangles)");
     }

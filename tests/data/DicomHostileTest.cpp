@@ -72,7 +72,7 @@ protected:
     // A writable copy of a shared series (DICOMDIR index files left out), or of some of its files.
     fs::path copyOfSeries(const std::string& name, const std::string& shared = "ct/philips-phantom-5mm",
                           std::size_t count = 0) {
-        const fs::path d = dir / name;
+        fs::path d = dir / name;
         fs::create_directories(d);
         std::vector<fs::path> files;
         for (const auto& e : fs::directory_iterator(test::sharedData(shared)))
@@ -186,15 +186,11 @@ TEST_F(DicomHostile, SeriesBeyondTheBudgetIsReducedWhileItIsRead) {
     EXPECT_TRUE(whileRead.grid.sameAs(after.grid));
     EXPECT_EQ(whileRead.voxels, after.voxels);
 
-    // The CLI with --volume-budget 4 reads it, says what was reduced, and reports the reduced grid.
-    const test::CliResult r = cli({"--dicom", folder, "--volume-budget", "4", "--info"});
-    ASSERT_EQ(r.status, 0) << r.err;
-    EXPECT_NE(r.err.find("averaged over 2x2x1 voxel blocks (256x256x28 voxels"), std::string::npos) << r.err;
-    EXPECT_NE(r.out.find("256"), std::string::npos) << r.out;
-    // Rendering with it: the image is made from the reduced volume, within the budget.
+    // Rendering with --volume-budget 4 reads it so, says what was reduced, and makes the image.
     const fs::path png = dir / "reduced.png";
-    const test::CliResult render = cli({"--dicom", folder, "--volume-budget", "4", "--size", "64x64", "--out", png.string()});
-    EXPECT_EQ(render.status, 0) << render.err;
+    const test::CliResult r = cli({"--dicom", folder, "--volume-budget", "4", "--size", "64x64", "--out", png.string()});
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("averaged over 2x2x1 voxel blocks (256x256x28 voxels"), std::string::npos) << r.err;
     EXPECT_TRUE(fs::exists(png));
 }
 
@@ -341,7 +337,7 @@ TEST_F(DicomHostile, SliceWithoutPositionAmongOthersIsRefused) {
 // volume with a fake gantry tilt), or refused where they cannot be told apart.
 TEST_F(DicomHostile, TwoScansUnderOneSeriesUidAreKeptApartOrRefused) {
     auto secondScan = [&](const std::string& name, bool newStudy, bool newInstances, Vec3 shift) {
-        const fs::path d = copyOfSeries(name);
+        fs::path d = copyOfSeries(name);
         const fs::path b = d / "b";
         fs::create_directories(b);
         const std::string study = uid(), frame = uid();
@@ -427,7 +423,7 @@ TEST_F(DicomHostile, RescaleSlopeOf1000IsClippedAndCountedNotWrapped) {
 TEST_F(DicomHostile, UnsignedValuesAbove32767AreClippedAndCounted) {
     const fs::path d = copyOfSeries("uint16");
     modify(d / "I100", [](DcmDataset& ds) {
-        std::vector<Uint16> pixels(512 * 512, 100);
+        std::vector<Uint16> pixels(std::size_t{512} * 512, 100);
         for (std::size_t i = 0; i < 1000; ++i) pixels[i * 97] = 40000;
         ds.putAndInsertUint16(DCM_PixelRepresentation, 0);
         ds.putAndInsertUint16(DCM_BitsStored, 16);
@@ -585,7 +581,7 @@ void removeTree(int parent, const std::string& name) {
     std::vector<std::string> names;
     if (DIR* d = ::fdopendir(::dup(fd))) {
         while (dirent* e = ::readdir(d))
-            if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") names.push_back(e->d_name);
+            if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") names.emplace_back(e->d_name);
         ::closedir(d);
     }
     for (const std::string& n : names) removeTree(fd, n);
