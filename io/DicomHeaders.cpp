@@ -148,7 +148,8 @@ void checkEncapsulated(DcmDataset& ds, DcmElement* pixels, const PixelModule& m,
                              std::to_string(s.height) + ": the file is damaged or its header was edited");
     }
     // A run of RLE stores at most 128 bytes in 2.
-    if (rle && double(m.rows) * m.columns * (bits / 8) * m.frames > 64.0 * double(total) + 64.0 * m.frames)
+    const int bytesPerSample = bits / 8;
+    if (rle && double(m.rows) * m.columns * bytesPerSample * m.frames > 64.0 * double(total) + 64.0 * m.frames)
         throw InputError(file + ": its RLE data (" + std::to_string(total) + " bytes) cannot hold " +
                          std::to_string(m.columns) + "x" + std::to_string(m.rows) + " pixels in " +
                          std::to_string(m.frames) + " frame(s): the header claims more than the file holds");

@@ -296,11 +296,10 @@ private:
                     } else {
                         return fail("a sequence item outside any sequence at byte " + std::to_string(pos - 8));
                     }
-                } else if (element == 0xE00D && ctx.type == Context::Item && ctx.end == kNoEnd) {
-                    stack.pop_back();
-                } else if (element == 0xE0DD && (ctx.type == Context::Sequence || ctx.type == Context::Fragments) &&
-                           ctx.end == kNoEnd) {
-                    stack.pop_back();
+                } else if (ctx.end == kNoEnd &&
+                           ((element == 0xE00D && ctx.type == Context::Item) ||
+                            (element == 0xE0DD && (ctx.type == Context::Sequence || ctx.type == Context::Fragments)))) {
+                    stack.pop_back();  // an item, a sequence or the fragments end where the delimiter says
                 } else if (element == 0xE0DD && ctx.type == Context::Item && ctx.end == kNoEnd && stack.size() > 2 &&
                            stack[stack.size() - 2].end == kNoEnd) {
                     stack.resize(stack.size() - 2);  // an item left open by its writer: DCMTK closes both

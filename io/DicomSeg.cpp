@@ -263,6 +263,7 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
     // Along the normal: slice positions on a regular grid at Spacing Between Slices (else the
     // smallest distance between frame planes, else the slice thickness, else 1 mm).
     std::vector<double> z;
+    z.reserve(places.size());
     for (const FramePlace& p : places) z.push_back(dot(p.position, n));
     std::vector<double> planes = z;
     std::sort(planes.begin(), planes.end());

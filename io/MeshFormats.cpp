@@ -124,7 +124,7 @@ PolygonMesh parseBinaryStl(const std::string& b, const std::string& path, std::u
     m.offsets.reserve(std::size_t(count + 1));
     for (std::uint64_t t = 0; t < count; ++t, p += 50) {
         for (int v = 0; v < 3; ++v) {
-            const unsigned char* q = p + 12 + 12 * v;
+            const unsigned char* q = p + 12 + std::ptrdiff_t(12) * v;
             const float x = littleFloat(q), y = littleFloat(q + 4), z = littleFloat(q + 8);
             if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
                 throw InputError(path + ": corner " + std::to_string(v + 1) + " of triangle " + std::to_string(t + 1) +

@@ -166,7 +166,8 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             const auto v = numbersIn(spatial);
             if (v.size() != 9) throw InputError(path + ": NRRD space directions need three 3-vectors");
             for (int a = 0; a < 3; ++a) {
-                const Vec3 axis{v[3 * a], v[3 * a + 1], v[3 * a + 2]};
+                const std::size_t first = 3 * std::size_t(a);
+                const Vec3 axis{v[first], v[first + 1], v[first + 2]};
                 h.spacing[a] = length(axis);
                 if (!(h.spacing[a] > 0) || !std::isfinite(h.spacing[a]))
                     throw InputError(path + ": NRRD space direction " + std::to_string(a) + " is zero or not a number");
@@ -244,7 +245,7 @@ namespace {
 // of a detached header. At most kMaxHeaderBytes are read.
 std::string nrrdHeaderText(const std::string& path) {
     InputFile f(path, "a NRRD file");
-    const std::string head = f.readHead(std::size_t(std::min<std::uint64_t>(f.size(), kMaxHeaderBytes)));
+    std::string head = f.readHead(std::size_t(std::min<std::uint64_t>(f.size(), kMaxHeaderBytes)));
     const auto blank = head.find("\n\n"), blankCr = head.find("\n\r\n");
     const auto end = std::min(blank == std::string::npos ? std::string::npos : blank + 2,
                               blankCr == std::string::npos ? std::string::npos : blankCr + 3);

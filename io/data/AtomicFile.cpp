@@ -2,12 +2,12 @@
 
 #include <dirent.h>
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/stat.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <csignal>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -368,20 +368,21 @@ void OutputFiles::commit() {
     };
     std::vector<Placed> placed;
     auto rollback = [&]() noexcept {
-        for (auto it = placed.rbegin(); it != placed.rend(); ++it) {
-            const Output& o = outputs_[it->index];
-            switch (it->how) {
+        for (std::size_t k = placed.size(); k-- > 0;) {  // the last placed first
+            const Placed& p = placed[k];
+            const Output& o = outputs_[p.index];
+            switch (p.how) {
                 case How::Exchanged:
                     ::renameat2(AT_FDCWD, o.staged.c_str(), AT_FDCWD, o.resolved.c_str(), RENAME_EXCHANGE);
                     break;
                 case How::BackedUp:
-                    ::rename(it->backup.c_str(), o.resolved.c_str());
+                    ::rename(p.backup.c_str(), o.resolved.c_str());
                     break;
                 case How::Created:
                 case How::Replaced: {
                     struct stat now {};
-                    if (::lstat(o.resolved.c_str(), &now) == 0 && now.st_dev == staged[it->index].st_dev &&
-                        now.st_ino == staged[it->index].st_ino)
+                    if (::lstat(o.resolved.c_str(), &now) == 0 && now.st_dev == staged[p.index].st_dev &&
+                        now.st_ino == staged[p.index].st_ino)
                         ::unlink(o.resolved.c_str());
                     break;
                 }
