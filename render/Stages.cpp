@@ -25,9 +25,11 @@ bool differCamera(const ViewSettings& a, const ViewSettings& b) {
 // A layer field: differs in any layer (a change of the count is a field of its own).
 template <auto Member>
 bool differLayers(const ViewSettings& a, const ViewSettings& b) {
-    if (a.layers.size() != b.layers.size()) return false;
+    if (a.layers.size() != b.layers.size())
+        return false;
     for (std::size_t i = 0; i < a.layers.size(); ++i)
-        if (!(a.layers[i].*Member == b.layers[i].*Member)) return true;
+        if (!(a.layers[i].*Member == b.layers[i].*Member))
+            return true;
     return false;
 }
 
@@ -97,7 +99,9 @@ const std::array<FieldStages, 41> kFields{{
 
 }  // namespace
 
-std::span<const FieldStages> viewFields() { return kFields; }
+std::span<const FieldStages> viewFields() {
+    return kFields;
+}
 
 unsigned stagesOf(ViewField field) {
     const std::size_t i = std::size_t(field);
@@ -109,8 +113,10 @@ unsigned stagesOf(ViewField field) {
 unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
     unsigned stages = kStageNone;
     for (const FieldStages& f : kFields)
-        if ((stages & f.stages) != f.stages && f.differs(a, b)) stages |= f.stages;
-    if (b.clipAtHotspot && differFocus(a, b)) stages |= kExtract;
+        if ((stages & f.stages) != f.stages && f.differs(a, b))
+            stages |= f.stages;
+    if (b.clipAtHotspot && differFocus(a, b))
+        stages |= kExtract;
     return stages;
 }
 

@@ -19,7 +19,8 @@ enum Stage : unsigned {
     kStageProximity = 1u << 2,  // distance importance / proximity readout along -N
     kStageCurvature = 1u << 3,
     kStageExtraction = 1u << 4,
-    kStageAll = kStageComposite | kStageShade | kStageProximity | kStageCurvature | kStageExtraction,
+    kStageAll =
+        kStageComposite | kStageShade | kStageProximity | kStageCurvature | kStageExtraction,
 };
 
 // Every field of ViewSettings and of Layer that a view can change.

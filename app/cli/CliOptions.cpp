@@ -51,7 +51,8 @@ std::array<float, 3> parseColor(const std::string& text) {
 // "skin|bone|diffuse|gooch"
 std::string alternatives(std::span<const std::string_view> names) {
     std::string out;
-    for (std::string_view n : names) out += (out.empty() ? "" : "|") + std::string(n);
+    for (std::string_view n : names)
+        out += (out.empty() ? "" : "|") + std::string(n);
     return out;
 }
 
@@ -146,10 +147,13 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         // A row of the settings schema (app/common/SettingsRanges.h) the option sets.
         auto schemaValue = [&]() {
             const SettingRow* row = findSettingByOption(a);
-            return parseOptionValue(*row, row->type == SettingType::Bool ? std::string() : value(), a);
+            return parseOptionValue(*row, row->type == SettingType::Bool ? std::string() : value(),
+                                    a);
         };
-        if (a == "--help" || a == "-h") o.help = true;
-        else if (a == "--session") value();  // read above
+        if (a == "--help" || a == "-h")
+            o.help = true;
+        else if (a == "--session")
+            value();  // read above
         else if (a == "--save-session") o.sessionOut = value();
         else if (a == "--dicom") {
             newInput();
@@ -223,8 +227,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             if (!(mb >= 1 && mb <= 1 << 20) || mb != std::floor(mb))
                 throw UsageError("--volume-budget: whole megabytes, from 1 to 1048576");
             o.volumeBudgetBytes = std::size_t(mb) << 20;
-        }
-        else if (!rowsOfOption(a).empty()) {
+        } else if (!rowsOfOption(a).empty()) {
             // Every other setting: parsed, ranged and set by its row (one or, --rotate, several).
             const std::string text =
                 findSettingByOption(a)->type == SettingType::Bool ? std::string() : value();
@@ -240,7 +243,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         } else
             throw UsageError("unknown option \"" + a + "\" (see --help)");
     }
-    if (o.frames < 0 || o.hotspotFrames < 0) throw UsageError("--frames and --hotspot-frames count from 0");
+    if (o.frames < 0 || o.hotspotFrames < 0)
+        throw UsageError("--frames and --hotspot-frames count from 0");
     if (!layers.empty() || presetGiven) o.defaultLayers = false;
     if (!layers.empty()) {
         if (presetGiven) throw UsageError("--preset cannot be combined with --context/--focus");

@@ -18,32 +18,41 @@ namespace {
 
 // A value as a message quotes it: the string "front", the number 5, an object.
 std::string describe(const json& v) {
-    if (v.is_string()) return "the text \"" + v.get<std::string>().substr(0, 60) + "\"";
-    if (v.is_number()) return "the number " + formatNumber(v.get<double>());
-    if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
-    if (v.is_null()) return "null";
+    if (v.is_string())
+        return "the text \"" + v.get<std::string>().substr(0, 60) + "\"";
+    if (v.is_number())
+        return "the number " + formatNumber(v.get<double>());
+    if (v.is_boolean())
+        return v.get<bool>() ? "true" : "false";
+    if (v.is_null())
+        return "null";
     return std::string(v.is_array() ? "a list" : "an object");
 }
 
-std::string quoted(std::string_view key) { return "\"" + std::string(key) + "\""; }
+std::string quoted(std::string_view key) {
+    return "\"" + std::string(key) + "\"";
+}
 
 // Every key of `obj` must be one of `keys`: a misspelt or foreign setting is not silently lost.
 void onlyKeys(const json& obj, const std::vector<std::string>& keys, const std::string& what,
               const std::string& prefix) {
     for (auto it = obj.begin(); it != obj.end(); ++it)
         if (std::find(keys.begin(), keys.end(), it.key()) == keys.end())
-            throw InputError(what + ": unknown key \"" + prefix + it.key() +
-                             "\" (a misspelt setting, or one this version of ClearView does not have)");
+            throw InputError(
+                what + ": unknown key \"" + prefix + it.key() +
+                "\" (a misspelt setting, or one this version of ClearView does not have)");
 }
 
 // The keys the schema gives a section ("" the top level, "camera", "layers[]").
 std::vector<std::string> keysOf(std::span<const SettingRow> rows, std::string_view section) {
     std::vector<std::string> keys;
     for (const SettingRow& r : rows) {
-        if (r.key.empty()) continue;
+        if (r.key.empty())
+            continue;
         const std::string_view top = r.section().empty() ? r.key : r.section();
         const std::string k(section.empty() ? top : r.name());
-        if ((section.empty() || r.section() == section) && std::find(keys.begin(), keys.end(), k) == keys.end())
+        if ((section.empty() || r.section() == section) &&
+            std::find(keys.begin(), keys.end(), k) == keys.end())
             keys.push_back(k);
     }
     return keys;
@@ -52,28 +61,35 @@ std::vector<std::string> keysOf(std::span<const SettingRow> rows, std::string_vi
 // The object under `key`, or null when there is none.
 const json* section(const json& j, std::string_view key, const std::string& what) {
     const std::string k(key);
-    if (!j.contains(k)) return nullptr;
+    if (!j.contains(k))
+        return nullptr;
     const json& v = j.at(k);
     if (!v.is_object())
-        throw InputError(what + ": " + quoted(key) + " must be an object of settings {...}, not " + describe(v));
+        throw InputError(what + ": " + quoted(key) + " must be an object of settings {...}, not " +
+                         describe(v));
     return &v;
 }
 
-double numberIn(const json& v, std::string_view key, const std::string& what, const char* expected = "a number") {
+double numberIn(const json& v, std::string_view key, const std::string& what,
+                const char* expected = "a number") {
     if (!v.is_number())
-        throw InputError(what + ": " + quoted(key) + " must be " + expected + ", not " + describe(v));
+        throw InputError(what + ": " + quoted(key) + " must be " + expected + ", not " +
+                         describe(v));
     return v.get<double>();
 }
 
-std::vector<double> parseHexColor(const std::string& s, const std::string& what, std::string_view key) {
+std::vector<double> parseHexColor(const std::string& s, const std::string& what,
+                                  std::string_view key) {
     const std::string bad = what + ": " + quoted(key) + ": colour \"" + s + "\" is not #rrggbb";
-    if (s.size() != 7 || s[0] != '#') throw InputError(bad);
+    if (s.size() != 7 || s[0] != '#')
+        throw InputError(bad);
     std::vector<double> c;
     for (int i = 0; i < 3; ++i) {
         char* end = nullptr;
         const std::string part = s.substr(std::size_t(1 + 2 * i), 2);
         const long v = std::strtol(part.c_str(), &end, 16);
-        if (*end || !std::isxdigit(static_cast<unsigned char>(part[0]))) throw InputError(bad);
+        if (*end || !std::isxdigit(static_cast<unsigned char>(part[0])))
+            throw InputError(bad);
         c.push_back(double(float(v) / 255.0f));
     }
     return c;
@@ -86,25 +102,31 @@ SettingValue decode(const SettingRow& r, const json& v, const std::string& what)
     auto numbers = [&](std::size_t n) {
         if (!v.is_array() || (n && v.size() != n))
             throw InputError(what + ": " + quoted(key) + " must be " + std::string(r.form));
-        for (const json& x : v) out.numbers.push_back(numberIn(x, key, what));
+        for (const json& x : v)
+            out.numbers.push_back(numberIn(x, key, what));
     };
     switch (r.type) {
         case SettingType::Number:
-        case SettingType::Whole: out.numbers = {numberIn(v, key, what)}; break;
+        case SettingType::Whole:
+            out.numbers = {numberIn(v, key, what)};
+            break;
         case SettingType::Bool:
             if (!v.is_boolean())
-                throw InputError(what + ": " + quoted(key) + " must be true or false, not " + describe(v));
+                throw InputError(what + ": " + quoted(key) + " must be true or false, not " +
+                                 describe(v));
             out.on = v.get<bool>();
             break;
         case SettingType::Enum: {
-            if (!v.is_string()) throw InputError(what + ": " + quoted(key) + " must be text, not " + describe(v));
+            if (!v.is_string())
+                throw InputError(what + ": " + quoted(key) + " must be text, not " + describe(v));
             const std::string s = v.get<std::string>();
             out.index = -1;
             for (std::size_t i = 0; i < r.names.size(); ++i)
-                if (r.names[i] == s) out.index = int(i);
+                if (r.names[i] == s)
+                    out.index = int(i);
             if (out.index < 0)
-                throw InputError(what + ": " + quoted(key) + " has the unknown value \"" + s + "\" (expected " +
-                                 render::namesInWords(r.names) + ")");
+                throw InputError(what + ": " + quoted(key) + " has the unknown value \"" + s +
+                                 "\" (expected " + render::namesInWords(r.names) + ")");
             break;
         }
         case SettingType::NumberOrOff:
@@ -120,7 +142,9 @@ SettingValue decode(const SettingRow& r, const json& v, const std::string& what)
             }
             numbers(r.count);
             break;
-        case SettingType::Vec: numbers(r.count); break;
+        case SettingType::Vec:
+            numbers(r.count);
+            break;
         case SettingType::Color:
             if (v.is_string())
                 out.numbers = parseHexColor(v.get<std::string>(), what, key);
@@ -128,11 +152,15 @@ SettingValue decode(const SettingRow& r, const json& v, const std::string& what)
                 numbers(3);
             break;
         case SettingType::Text:
-            if (!v.is_string()) throw InputError(what + ": " + quoted(key) + " must be text, not " + describe(v));
+            if (!v.is_string())
+                throw InputError(what + ": " + quoted(key) + " must be text, not " + describe(v));
             out.text = v.get<std::string>();
             break;
-        case SettingType::WholeList: numbers(0); break;
-        case SettingType::Custom: break;
+        case SettingType::WholeList:
+            numbers(0);
+            break;
+        case SettingType::Custom:
+            break;
     }
     checkFileValue(r, out, what);
     return out;
@@ -140,32 +168,44 @@ SettingValue decode(const SettingRow& r, const json& v, const std::string& what)
 
 // A number as a file shows it: whole numbers of whole settings without a decimal point.
 ojson numberJson(const SettingRow& r, std::size_t i, double v) {
-    if (settingRange(r.part(i)).whole) return ojson(static_cast<long long>(v));
+    if (settingRange(r.part(i)).whole)
+        return ojson(static_cast<long long>(v));
     return ojson(v);
 }
 
 ojson encode(const SettingRow& r, const SettingValue& v) {
     auto numbers = [&] {
         ojson list = ojson::array();
-        for (std::size_t i = 0; i < v.numbers.size(); ++i) list.push_back(numberJson(r, i, v.numbers[i]));
+        for (std::size_t i = 0; i < v.numbers.size(); ++i)
+            list.push_back(numberJson(r, i, v.numbers[i]));
         return list;
     };
     switch (r.type) {
         case SettingType::Number:
-        case SettingType::Whole: return numberJson(r, 0, v.numbers.at(0));
-        case SettingType::Bool: return v.on;
-        case SettingType::Enum: return std::string(r.names[std::size_t(v.index)]);
-        case SettingType::NumberOrOff: return v.none ? ojson("off") : ojson(v.numbers.at(0));
-        case SettingType::VecOrNone: return v.none ? ojson(nullptr) : numbers();
+        case SettingType::Whole:
+            return numberJson(r, 0, v.numbers.at(0));
+        case SettingType::Bool:
+            return v.on;
+        case SettingType::Enum:
+            return std::string(r.names[std::size_t(v.index)]);
+        case SettingType::NumberOrOff:
+            return v.none ? ojson("off") : ojson(v.numbers.at(0));
+        case SettingType::VecOrNone:
+            return v.none ? ojson(nullptr) : numbers();
         case SettingType::Vec:
-        case SettingType::WholeList: return numbers();
-        case SettingType::Color: {  // RGB 0..1 as the floats hold them, exact; "#rrggbb" is read too
+        case SettingType::WholeList:
+            return numbers();
+        case SettingType::Color: {  // RGB 0..1 as the floats hold them, exact; "#rrggbb" is read
+                                    // too
             ojson list = ojson::array();
-            for (double x : v.numbers) list.push_back(float(x));
+            for (double x : v.numbers)
+                list.push_back(float(x));
             return list;
         }
-        case SettingType::Text: return v.text;
-        case SettingType::Custom: break;
+        case SettingType::Text:
+            return v.text;
+        case SettingType::Custom:
+            break;
     }
     return nullptr;
 }
@@ -174,39 +214,45 @@ ojson encode(const SettingRow& r, const SettingValue& v) {
 template <typename Target, typename Set>
 void readRow(const SettingRow& r, const json& j, const std::string& what, Target& target, Set set) {
     const std::string name(r.name());
-    if (!j.contains(name)) return;
+    if (!j.contains(name))
+        return;
     set(target, decode(r, j.at(name), what));
 }
 
-ojson vec(Vec3 v) { return {v.x, v.y, v.z}; }
+ojson vec(Vec3 v) {
+    return {v.x, v.y, v.z};
+}
 
 Vec3 vecFrom(const json& j, Setting s, const std::string& what, std::string_view key) {
     if (!j.is_array() || j.size() != 3)
         throw InputError(what + ": " + quoted(key) + " must be three numbers [x, y, z]");
     Vec3 out;
     double* c[] = {&out.x, &out.y, &out.z};
-    for (std::size_t i = 0; i < 3; ++i) *c[i] = checkValue(s, numberIn(j[i], key, what), what, key);
+    for (std::size_t i = 0; i < 3; ++i)
+        *c[i] = checkValue(s, numberIn(j[i], key, what), what, key);
     return out;
 }
 
 // ---- The Custom rows: input, layers, clip_planes.
 
-const std::vector<std::string> kInputKeys = {"dicom",  "series", "volume",      "labels",
+const std::vector<std::string> kInputKeys = {"dicom",       "series", "volume",      "labels",
                                              "label_names", "sample", "remove_table"};
 
 ojson inputJson(const StudyRequest& in) {
-    return {{"dicom", in.dicomFolder},     {"series", in.series},
-            {"volume", in.volumeFile},     {"labels", in.labelsFile},
-            {"label_names", in.labelNames}, {"sample", in.sample},
+    return {{"dicom", in.dicomFolder},       {"series", in.series},
+            {"volume", in.volumeFile},       {"labels", in.labelsFile},
+            {"label_names", in.labelNames},  {"sample", in.sample},
             {"remove_table", in.removeTable}};
 }
 
 void readInput(const json& j, StudyRequest& in, const std::string& what) {
     const json* s = section(j, "input", what);
-    if (!s) return;
+    if (!s)
+        return;
     onlyKeys(*s, kInputKeys, what, "input.");
     auto text = [&](const char* key) -> std::string {
-        if (!s->contains(key)) return "";
+        if (!s->contains(key))
+            return "";
         const json& v = s->at(key);
         if (!v.is_string())
             throw InputError(what + ": \"input." + key + "\" must be text, not " + describe(v));
@@ -221,7 +267,8 @@ void readInput(const json& j, StudyRequest& in, const std::string& what) {
     if (s->contains("remove_table")) {
         const json& v = s->at("remove_table");
         if (!v.is_boolean())
-            throw InputError(what + ": \"input.remove_table\" must be true or false, not " + describe(v));
+            throw InputError(what + ": \"input.remove_table\" must be true or false, not " +
+                             describe(v));
         in.removeTable = v.get<bool>();
     }
 }
@@ -230,37 +277,46 @@ ojson layersJson(const std::vector<render::Layer>& layers) {
     ojson list = ojson::array();
     for (const render::Layer& l : layers) {
         ojson o = ojson::object();
-        for (const SettingRow& r : layerSchema()) o[std::string(r.name())] = encode(r, r.getLayer(l));
+        for (const SettingRow& r : layerSchema())
+            o[std::string(r.name())] = encode(r, r.getLayer(l));
         list.push_back(o);
     }
     return list;
 }
 
 void readLayers(const json& j, std::vector<render::Layer>& layers, const std::string& what) {
-    if (!j.contains("layers")) return;
+    if (!j.contains("layers"))
+        return;
     const json& list = j.at("layers");
-    if (!list.is_array()) throw InputError(what + ": \"layers\" is a list of layers");
+    if (!list.is_array())
+        throw InputError(what + ": \"layers\" is a list of layers");
     if (int(list.size()) > render::ViewSettings::kMaxLayers)
-        throw InputError(what + ": more layers than " + std::to_string(render::ViewSettings::kMaxLayers));
+        throw InputError(what + ": more layers than " +
+                         std::to_string(render::ViewSettings::kMaxLayers));
     static const std::vector<std::string> keys = keysOf(layerSchema(), "layers[]");
     layers.clear();
     for (const json& l : list) {
-        if (!l.is_object()) throw InputError(what + ": each of \"layers\" is an object of layer settings");
+        if (!l.is_object())
+            throw InputError(what + ": each of \"layers\" is an object of layer settings");
         onlyKeys(l, keys, what, "layers[].");
         render::Layer layer;
-        for (const SettingRow& r : layerSchema()) readRow(r, l, what, layer, r.setLayer);
+        for (const SettingRow& r : layerSchema())
+            readRow(r, l, what, layer, r.setLayer);
         layers.push_back(layer);
     }
 }
 
 ojson clipPlanesJson(const std::vector<render::ClipPlane>& planes) {
     ojson list = ojson::array();
-    for (const render::ClipPlane& p : planes) list.push_back({{"point", vec(p.point)}, {"normal", vec(p.normal)}});
+    for (const render::ClipPlane& p : planes)
+        list.push_back({{"point", vec(p.point)}, {"normal", vec(p.normal)}});
     return list;
 }
 
-void readClipPlanes(const json& j, std::vector<render::ClipPlane>& planes, const std::string& what) {
-    if (!j.contains("clip_planes")) return;
+void readClipPlanes(const json& j, std::vector<render::ClipPlane>& planes,
+                    const std::string& what) {
+    if (!j.contains("clip_planes"))
+        return;
     const json& list = j.at("clip_planes");
     if (!list.is_array() || int(list.size()) > render::ViewSettings::kMaxClipPlanes)
         throw InputError(what + ": \"clip_planes\" must be a list of at most " +
@@ -268,12 +324,14 @@ void readClipPlanes(const json& j, std::vector<render::ClipPlane>& planes, const
     planes.clear();
     for (const json& p : list) {
         if (!p.is_object())
-            throw InputError(what + ": a clip plane is {\"point\": [x, y, z], \"normal\": [x, y, z]}");
+            throw InputError(what +
+                             ": a clip plane is {\"point\": [x, y, z], \"normal\": [x, y, z]}");
         onlyKeys(p, {"point", "normal"}, what, "clip_planes.");
         if (!p.contains("point") || !p.contains("normal"))
             throw InputError(what + ": a clip plane needs its \"point\" and its \"normal\"");
         const Vec3 n = vecFrom(p.at("normal"), Setting::HotspotLpsMm, what, "clip_planes.normal");
-        if (!(length(n) > 1e-9)) throw InputError(what + ": a clip plane's normal must not be zero");
+        if (!(length(n) > 1e-9))
+            throw InputError(what + ": a clip plane's normal must not be zero");
         // Kept as written when it is a unit vector already, so that a session reads back exactly.
         planes.push_back({vecFrom(p.at("point"), Setting::HotspotLpsMm, what, "clip_planes.point"),
                           std::abs(length(n) - 1) < 1e-12 ? n : normalize(n)});
@@ -283,7 +341,8 @@ void readClipPlanes(const json& j, std::vector<render::ClipPlane>& planes, const
 // The version of a session or preset: whole, written by this ClearView or an older one.
 int versionOf(const json& j, const std::string& what) {
     if (!j.contains("version"))
-        throw InputError(what + ": no \"version\": not a ClearView session (they start {\"version\": " +
+        throw InputError(what +
+                         ": no \"version\": not a ClearView session (they start {\"version\": " +
                          std::to_string(Session::kVersion) + ", ...})");
     const json& v = j.at("version");
     const double d = numberIn(v, "version", what);
@@ -291,8 +350,9 @@ int versionOf(const json& j, const std::string& what) {
         throw InputError(what + ": \"version\" = " + formatNumber(d) +
                          " is no session version (whole numbers from 1)");
     if (d > Session::kVersion)
-        throw InputError(what + ": written by a newer ClearView (session version " + formatNumber(d) +
-                         "); this one reads versions 1 to " + std::to_string(Session::kVersion));
+        throw InputError(what + ": written by a newer ClearView (session version " +
+                         formatNumber(d) + "); this one reads versions 1 to " +
+                         std::to_string(Session::kVersion));
     return int(d);
 }
 
@@ -301,7 +361,8 @@ int versionOf(const json& j, const std::string& what) {
 ojson sessionToJson(const Session& s) {
     ojson j = ojson::object();
     for (const SettingRow& r : settingsSchema()) {
-        if (r.key.empty()) continue;
+        if (r.key.empty())
+            continue;
         if (r.key == "version")
             j["version"] = Session::kVersion;
         else if (r.key == "input")
@@ -318,10 +379,12 @@ ojson sessionToJson(const Session& s) {
     return j;
 }
 
-Session sessionFromJson(const json& j, const std::string& what, const std::vector<std::string>& extraKeys) {
+Session sessionFromJson(const json& j, const std::string& what,
+                        const std::vector<std::string>& extraKeys) {
     Session s;
     try {
-        if (!j.is_object()) throw InputError(what + ": a session is a JSON object");
+        if (!j.is_object())
+            throw InputError(what + ": a session is a JSON object");
         std::vector<std::string> topKeys = keysOf(settingsSchema(), "");
         topKeys.insert(topKeys.end(), extraKeys.begin(), extraKeys.end());
         onlyKeys(j, topKeys, what, "");
@@ -331,17 +394,13 @@ Session sessionFromJson(const json& j, const std::string& what, const std::vecto
         readInput(j, s.study, what);
         readLayers(j, s.view.layers, what);
         readClipPlanes(j, s.view.clipPlanes, what);
-        for (const SettingRow& r : settingsSchema()) {  // each section once, at its first key
-            if (r.section().empty() || findSettingByKey(r.key) != &r) continue;
-            const std::string name(r.section());
-            if (&r != &*std::find_if(settingsSchema().begin(), settingsSchema().end(),
-                                     [&](const SettingRow& x) { return x.section() == name; }))
-                continue;
-            if (const json* sec = section(j, name, what))
-                onlyKeys(*sec, keysOf(settingsSchema(), name), what, name + ".");
-        }
+        for (const std::string& name : keysOf(settingsSchema(), ""))  // "camera", "slices"
+            if (!keysOf(settingsSchema(), name).empty())
+                if (const json* sec = section(j, name, what))
+                    onlyKeys(*sec, keysOf(settingsSchema(), name), what, name + ".");
         for (const SettingRow& r : settingsSchema()) {
-            if (r.key.empty() || r.type == SettingType::Custom) continue;
+            if (r.key.empty() || r.type == SettingType::Custom)
+                continue;
             if (r.section().empty()) {
                 readRow(r, j, what, s, r.set);
             } else if (const json* sec = section(j, r.section(), what)) {

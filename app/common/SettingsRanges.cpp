@@ -27,7 +27,9 @@ V many(std::vector<double> x) {
     v.numbers = std::move(x);
     return v;
 }
-V one(double x) { return many({x}); }
+V one(double x) {
+    return many({x});
+}
 V flagOf(bool b) {
     V v;
     v.on = b;
@@ -44,15 +46,22 @@ V textOf(std::string s) {
     v.text = std::move(s);
     return v;
 }
-V colorOf(const std::array<float, 3>& c) { return many({c[0], c[1], c[2]}); }
+V colorOf(const std::array<float, 3>& c) {
+    return many({c[0], c[1], c[2]});
+}
 std::array<float, 3> colorFrom(const V& v) {
     return {float(v.numbers[0]), float(v.numbers[1]), float(v.numbers[2])};
 }
-V vec3(Vec3 p) { return many({p.x, p.y, p.z}); }
-Vec3 vec3From(const V& v) { return {v.numbers[0], v.numbers[1], v.numbers[2]}; }
+V vec3(Vec3 p) {
+    return many({p.x, p.y, p.z});
+}
+Vec3 vec3From(const V& v) {
+    return {v.numbers[0], v.numbers[1], v.numbers[2]};
+}
 
 const char* cropOrdered(const V& v) {
-    if (v.none || v.numbers.size() != 6) return nullptr;
+    if (v.none || v.numbers.size() != 6)
+        return nullptr;
     const auto& b = v.numbers;
     return b[0] < b[1] && b[2] < b[3] && b[4] < b[5] ? nullptr
                                                      : "each minimum must lie below its maximum";
@@ -85,7 +94,10 @@ std::vector<SettingRow> makeSchema() {
          .help = "output pixels",
          .form = "[width, height] in pixels",
          .separator = 'x',
-         .get = [](const Sn& s) { return many({double(s.width), double(s.height)}); },
+         .get =
+             [](const Sn& s) {
+                 return many({double(s.width), double(s.height)});
+             },
          .set =
              [](Sn& s, const V& v) {
                  s.width = int(v.numbers[0]);
@@ -144,7 +156,10 @@ std::vector<SettingRow> makeSchema() {
          .help = "the orbit centre moved right and up in the screen plane",
          .form = "[right, up] in mm",
          .fields = {F::CameraPan},
-         .get = [](const Sn& s) { return many({s.view.camera.panRightMm, s.view.camera.panUpMm}); },
+         .get =
+             [](const Sn& s) {
+                 return many({s.view.camera.panRightMm, s.view.camera.panUpMm});
+             },
          .set =
              [](Sn& s, const V& v) {
                  s.view.camera.panRightMm = v.numbers[0];
@@ -214,8 +229,7 @@ std::vector<SettingRow> makeSchema() {
              },
          .set =
              [](Sn& s, const V& v) {
-                 s.view.focusDepthMm =
-                     v.none ? std::nullopt : std::optional<double>(v.numbers[0]);
+                 s.view.focusDepthMm = v.none ? std::nullopt : std::optional<double>(v.numbers[0]);
              }},
         {.key = "context_weight",
          .option = "--context-weight",
@@ -332,7 +346,10 @@ std::vector<SettingRow> makeSchema() {
          .form = "[window, level] in HU",
          .fields = {F::CutWindow, F::CutLevel},
          .preset = P::IfNamed,
-         .get = [](const Sn& s) { return many({s.view.cutWindow, s.view.cutLevel}); },
+         .get =
+             [](const Sn& s) {
+                 return many({s.view.cutWindow, s.view.cutLevel});
+             },
          .set =
              [](Sn& s, const V& v) {
                  s.view.cutWindow = v.numbers[0];
@@ -372,7 +389,9 @@ std::vector<SettingRow> makeSchema() {
          .fields = {F::LightAzimuth, F::LightElevation},
          .preset = P::IfNamed,
          .get =
-             [](const Sn& s) { return many({s.view.lightAzimuthDeg, s.view.lightElevationDeg}); },
+             [](const Sn& s) {
+                 return many({s.view.lightAzimuthDeg, s.view.lightElevationDeg});
+             },
          .set =
              [](Sn& s, const V& v) {
                  s.view.lightAzimuthDeg = v.numbers[0];
@@ -507,9 +526,11 @@ std::vector<SettingRow> makeLayerSchema() {
          .form = "a list of label values",
          .fields = {F::LayerSegments},
          .getLayer =
-             [](const L& l) { return many(std::vector<double>(l.segments.begin(), l.segments.end())); },
-         .setLayer =
-             [](L& l, const V& v) { l.segments.assign(v.numbers.begin(), v.numbers.end()); }},
+             [](const L& l) {
+                 return many(std::vector<double>(l.segments.begin(), l.segments.end()));
+             },
+         .setLayer = [](L& l,
+                        const V& v) { l.segments.assign(v.numbers.begin(), v.numbers.end()); }},
         {.key = "layers[].name",
          .type = T::Text,
          .fields = {F::LayerName},
@@ -579,7 +600,8 @@ const std::vector<PartOf>& partsOf() {
             for (const SettingRow& r : *rows)
                 for (std::size_t i = 0; i < r.parts.size(); ++i) {
                     PartOf& p = out.at(std::size_t(r.parts[i].id));
-                    if (!p.row) p = {&r, i};
+                    if (!p.row)
+                        p = {&r, i};
                 }
         return out;
     }();
@@ -605,17 +627,23 @@ std::string_view SettingRow::name() const {
 }
 
 Setting SettingRow::part(std::size_t i) const {
-    if (parts.empty()) throw std::logic_error("settings schema: \"" + std::string(key) + "\" has no numbers");
+    if (parts.empty())
+        throw std::logic_error("settings schema: \"" + std::string(key) + "\" has no numbers");
     return parts[std::min(i, parts.size() - 1)].id;
 }
 
-std::span<const SettingRow> settingsSchema() { return schemaRows(); }
-std::span<const SettingRow> layerSchema() { return layerRows(); }
+std::span<const SettingRow> settingsSchema() {
+    return schemaRows();
+}
+std::span<const SettingRow> layerSchema() {
+    return layerRows();
+}
 
 const SettingRow* findSettingByKey(std::string_view key) {
     for (const auto* rows : {&schemaRows(), &layerRows()})
         for (const SettingRow& r : *rows)
-            if (!r.key.empty() && r.key == key) return &r;
+            if (!r.key.empty() && r.key == key)
+                return &r;
     return nullptr;
 }
 
@@ -626,11 +654,14 @@ const SettingRow* findSettingByOption(std::string_view option) {
 
 std::vector<const SettingRow*> rowsOfOption(std::string_view option) {
     std::vector<const SettingRow*> out;
-    if (option.rfind("--", 0) != 0) return out;  // the layer rows' "iso", "shader" are no options
+    if (option.rfind("--", 0) != 0)
+        return out;  // the layer rows' "iso", "shader" are no options
     for (const SettingRow& r : schemaRows())
-        if (r.option == option) out.push_back(&r);
-    std::stable_sort(out.begin(), out.end(),
-                     [](const SettingRow* a, const SettingRow* b) { return a->optionPart < b->optionPart; });
+        if (r.option == option)
+            out.push_back(&r);
+    std::stable_sort(out.begin(), out.end(), [](const SettingRow* a, const SettingRow* b) {
+        return a->optionPart < b->optionPart;
+    });
     return out;
 }
 
@@ -641,15 +672,20 @@ const std::vector<SettingRange>& settingRanges() {
         std::vector<SettingRange> out;
         for (std::size_t s = 0; s < partsOf().size(); ++s) {
             const PartOf& p = partsOf()[s];
-            if (!p.row) throw std::logic_error("settings schema: no row names Setting " + std::to_string(s));
+            if (!p.row)
+                throw std::logic_error("settings schema: no row names Setting " +
+                                       std::to_string(s));
             const SettingRow& r = *p.row;
             const SettingRow::Part& part = r.parts[p.index];
             const V v = defaultValue(r);
             // A Vec's number, or the one number of the rest; a list without values: its minimum.
             const std::size_t i = r.optionPart >= 0 ? 0 : p.index;
-            double def = i < v.numbers.size() ? v.numbers[i] : std::max(part.min, std::min(0.0, part.max));
-            if (v.none || !std::isfinite(def)) def = std::clamp(0.0, part.min, part.max);
-            out.push_back({Setting(s), r.key, r.option, part.min, part.max, def, isWhole(r, p.index), r.unit});
+            double def =
+                i < v.numbers.size() ? v.numbers[i] : std::max(part.min, std::min(0.0, part.max));
+            if (v.none || !std::isfinite(def))
+                def = std::clamp(0.0, part.min, part.max);
+            out.push_back({Setting(s), r.key, r.option, part.min, part.max, def,
+                           isWhole(r, p.index), r.unit});
         }
         return out;
     }();
@@ -659,7 +695,8 @@ const std::vector<SettingRange>& settingRanges() {
 const SettingRange& settingRange(Setting s) {
     const auto& t = settingRanges();
     const std::size_t i = std::size_t(s);
-    if (i >= t.size() || t[i].setting != s) throw std::logic_error("settings table out of order");
+    if (i >= t.size() || t[i].setting != s)
+        throw std::logic_error("settings table out of order");
     return t[i];
 }
 
@@ -680,18 +717,22 @@ std::string allowedRange(Setting s) {
     const SettingRange& r = settingRange(s);
     std::string out = std::string(r.whole ? "whole numbers" : "values") + " from " +
                       formatNumber(r.min) + " to " + formatNumber(r.max);
-    if (!r.unit.empty()) out += " " + std::string(r.unit);
+    if (!r.unit.empty())
+        out += " " + std::string(r.unit);
     return out;
 }
 
 double checkOption(Setting s, double v, std::string_view option) {
-    if (inRange(s, v)) return v;
+    if (inRange(s, v))
+        return v;
     const std::string name(option.empty() ? settingRange(s).option : option);
-    throw UsageError(name + ": " + formatNumber(v) + " is out of range; allowed are " + allowedRange(s));
+    throw UsageError(name + ": " + formatNumber(v) + " is out of range; allowed are " +
+                     allowedRange(s));
 }
 
 double checkValue(Setting s, double v, const std::string& what, std::string_view key) {
-    if (inRange(s, v)) return v;
+    if (inRange(s, v))
+        return v;
     const std::string name(key.empty() ? settingRange(s).key : key);
     throw InputError(what + ": \"" + name + "\" = " + formatNumber(v) +
                      " is out of range; allowed are " + allowedRange(s));
@@ -714,7 +755,8 @@ std::vector<double> parseNumberList(const std::string& text, std::size_t n, char
     std::vector<double> out;
     std::stringstream ss(text);
     std::string part;
-    while (std::getline(ss, part, sep)) out.push_back(parseNumberText(part, option));
+    while (std::getline(ss, part, sep))
+        out.push_back(parseNumberText(part, option));
     if (out.size() != n || (!text.empty() && text.back() == sep))
         throw UsageError(std::string(option) + ": expected " + std::to_string(n) + " numbers" +
                          (metavar.empty() ? "" : " " + std::string(metavar)) + " separated by '" +
@@ -724,16 +766,22 @@ std::vector<double> parseNumberList(const std::string& text, std::size_t n, char
 
 }  // namespace
 
-SettingValue parseOptionValue(const SettingRow& row, const std::string& text, std::string_view option) {
+SettingValue parseOptionValue(const SettingRow& row, const std::string& text,
+                              std::string_view option) {
     V v;
     switch (row.type) {
         case T::Number:
-        case T::Whole: v.numbers = {parseNumberText(text, option)}; break;
-        case T::Bool: v.on = row.flagSets; break;
+        case T::Whole:
+            v.numbers = {parseNumberText(text, option)};
+            break;
+        case T::Bool:
+            v.on = row.flagSets;
+            break;
         case T::Enum:
             v.index = -1;
             for (std::size_t i = 0; i < row.names.size(); ++i)
-                if (row.names[i] == text) v.index = int(i);
+                if (row.names[i] == text)
+                    v.index = int(i);
             if (v.index < 0)
                 throw UsageError(std::string(option) + ": \"" + text + "\" is not one of " +
                                  render::namesInWords(row.names));
@@ -749,7 +797,9 @@ SettingValue parseOptionValue(const SettingRow& row, const std::string& text, st
         case T::Color:
             v.numbers = parseNumberList(text, row.count, row.separator, option, row.metavar);
             break;
-        case T::Text: v.text = text; break;
+        case T::Text:
+            v.text = text;
+            break;
         case T::WholeList:
             for (std::size_t from = 0; from <= text.size();) {
                 const std::size_t to = std::min(text.find('+', from), text.size());
@@ -757,7 +807,8 @@ SettingValue parseOptionValue(const SettingRow& row, const std::string& text, st
                 from = to + 1;
             }
             break;
-        case T::Custom: throw std::logic_error("settings schema: a Custom row has no option value");
+        case T::Custom:
+            throw std::logic_error("settings schema: a Custom row has no option value");
     }
     checkOptionValue(row, v, option);
     return v;
@@ -767,8 +818,10 @@ std::vector<std::pair<const SettingRow*, SettingValue>> parseOptionValues(std::s
                                                                           const std::string& text) {
     const std::vector<const SettingRow*> rows = rowsOfOption(option);
     std::vector<std::pair<const SettingRow*, SettingValue>> out;
-    if (rows.size() == 1) out.emplace_back(rows[0], parseOptionValue(*rows[0], text, option));
-    if (rows.size() < 2) return out;
+    if (rows.size() == 1)
+        out.emplace_back(rows[0], parseOptionValue(*rows[0], text, option));
+    if (rows.size() < 2)
+        return out;
     const std::vector<double> numbers =
         parseNumberList(text, rows.size(), rows[0]->separator, option, rows[0]->metavar);
     for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -781,7 +834,8 @@ std::vector<std::pair<const SettingRow*, SettingValue>> parseOptionValues(std::s
 
 void checkOptionValue(const SettingRow& row, const SettingValue& v, std::string_view option) {
     if (!v.none)
-        for (std::size_t i = 0; i < v.numbers.size(); ++i) checkOption(row.part(i), v.numbers[i], option);
+        for (std::size_t i = 0; i < v.numbers.size(); ++i)
+            checkOption(row.part(i), v.numbers[i], option);
     if (row.type == T::Enum && (v.index < 0 || std::size_t(v.index) >= row.names.size()))
         throw UsageError(std::string(option) + ": expected " + render::namesInWords(row.names));
     if (row.invalid)
@@ -792,7 +846,8 @@ void checkOptionValue(const SettingRow& row, const SettingValue& v, std::string_
 
 void checkFileValue(const SettingRow& row, const SettingValue& v, const std::string& what) {
     if (!v.none)
-        for (std::size_t i = 0; i < v.numbers.size(); ++i) checkValue(row.part(i), v.numbers[i], what, row.key);
+        for (std::size_t i = 0; i < v.numbers.size(); ++i)
+            checkValue(row.part(i), v.numbers[i], what, row.key);
     if (row.type == T::Enum && (v.index < 0 || std::size_t(v.index) >= row.names.size()))
         throw InputError(what + ": \"" + std::string(row.key) + "\" must be one of " +
                          render::namesInWords(row.names));
@@ -803,19 +858,26 @@ void checkFileValue(const SettingRow& row, const SettingValue& v, const std::str
 
 std::string formatValue(const SettingRow& row, const SettingValue& v) {
     switch (row.type) {
-        case T::Bool: return v.on ? "true" : "false";
+        case T::Bool:
+            return v.on ? "true" : "false";
         case T::Enum:
-            return v.index >= 0 && std::size_t(v.index) < row.names.size() ? std::string(row.names[v.index])
-                                                                         : "?";
-        case T::Text: return v.text;
-        case T::Custom: return "";
+            return v.index >= 0 && std::size_t(v.index) < row.names.size()
+                       ? std::string(row.names[v.index])
+                       : "?";
+        case T::Text:
+            return v.text;
+        case T::Custom:
+            return "";
         case T::NumberOrOff:
-            if (v.none) return "off";
+            if (v.none)
+                return "off";
             break;
         case T::VecOrNone:
-            if (v.none) return "none";
+            if (v.none)
+                return "none";
             break;
-        default: break;
+        default:
+            break;
     }
     std::string out;
     for (std::size_t i = 0; i < v.numbers.size(); ++i)
@@ -825,8 +887,10 @@ std::string formatValue(const SettingRow& row, const SettingValue& v) {
 }
 
 SettingValue defaultValue(const SettingRow& row) {
-    if (row.get) return row.get(Session{});
-    if (row.getLayer) return row.getLayer(render::Layer{});
+    if (row.get)
+        return row.get(Session{});
+    if (row.getLayer)
+        return row.getLayer(render::Layer{});
     return {};
 }
 
@@ -834,25 +898,30 @@ std::string settingsHelp() {
     constexpr std::size_t kColumn = 30, kWidth = 100;
     std::string out;
     for (const SettingRow& r : schemaRows()) {
-        if (r.option.empty() || r.optionPart > 0) continue;
+        if (r.option.empty() || r.optionPart > 0)
+            continue;
         const std::vector<const SettingRow*> rows = rowsOfOption(r.option);
         std::string metavar(r.metavar);
         if (r.type == T::Enum)
-            for (std::size_t i = 0; i < r.names.size(); ++i) metavar += (i ? "|" : "") + std::string(r.names[i]);
+            for (std::size_t i = 0; i < r.names.size(); ++i)
+                metavar += (i ? "|" : "") + std::string(r.names[i]);
         // The unit, the ranges (each once) and the default, of every row the option sets.
         std::vector<std::string> ranges;
         std::string def;
         for (const SettingRow* p : rows) {
             for (const Part& part : p->parts) {
                 const std::string range = formatNumber(part.min) + " to " + formatNumber(part.max);
-                if (std::find(ranges.begin(), ranges.end(), range) == ranges.end()) ranges.push_back(range);
+                if (std::find(ranges.begin(), ranges.end(), range) == ranges.end())
+                    ranges.push_back(range);
             }
             if (p->get && p->type != T::Bool)
                 def += (def.empty() ? "" : ",") + formatValue(*p, defaultValue(*p));
         }
         std::string facts = r.unit.empty() || ranges.empty() ? "" : std::string(r.unit);
-        for (const std::string& range : ranges) facts += (facts.empty() ? "" : ", ") + range;
-        if (!def.empty()) facts += (facts.empty() ? "" : "; ") + std::string("default ") + def;
+        for (const std::string& range : ranges)
+            facts += (facts.empty() ? "" : ", ") + range;
+        if (!def.empty())
+            facts += (facts.empty() ? "" : "; ") + std::string("default ") + def;
         std::string text = std::string(r.help) + (facts.empty() ? "" : " (" + facts + ")");
         // The option in the first column, the text wrapped in the second.
         std::string line = "  " + std::string(r.option) + (metavar.empty() ? "" : " " + metavar);
@@ -878,6 +947,8 @@ std::string settingsHelp() {
     return out;
 }
 
-double zoomedBy(double zoom, double factor) { return std::clamp(zoom * factor, kZoomMin, kZoomMax); }
+double zoomedBy(double zoom, double factor) {
+    return std::clamp(zoom * factor, kZoomMin, kZoomMax);
+}
 
 }  // namespace cv::app

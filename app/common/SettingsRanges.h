@@ -123,11 +123,11 @@ struct PanelRange {
 };
 
 struct SettingRow {
-    std::string_view key;     // "radius_mm", "camera.zoom" (in the object "camera"), "layers[].iso_hu"
+    std::string_view key;  // "radius_mm", "camera.zoom" (in the object "camera"), "layers[].iso_hu"
     std::string_view option;  // "--radius"; empty when the command line has none
     std::string_view label;   // the window's label; empty when no panel shows it
     SettingType type = SettingType::Number;
-    std::string_view unit;    // of its numbers: "mm", "degrees", "HU", "voxels", "pixels" or ""
+    std::string_view unit;  // of its numbers: "mm", "degrees", "HU", "voxels", "pixels" or ""
     // The range of each number (the last one for the rest when fewer than count).
     struct Part {
         Setting id;
@@ -135,12 +135,12 @@ struct SettingRow {
         bool whole = false;
     };
     std::vector<Part> parts;
-    std::size_t count = 1;       // numbers of a Vec or VecOrNone
+    std::size_t count = 1;                    // numbers of a Vec or VecOrNone
     std::span<const std::string_view> names;  // Enum: render::enumNames<E>()
     std::string_view metavar;                 // on the command line: "MM", "AZ,EL", "WxH"
     std::string_view help;                    // one line for --help
-    std::string_view form;                    // in a file, for messages: "[width, height] in pixels"
-    std::vector<render::ViewField> fields;    // what it changes in the view (its stages)
+    std::string_view form;                  // in a file, for messages: "[width, height] in pixels"
+    std::vector<render::ViewField> fields;  // what it changes in the view (its stages)
     PresetUse preset = PresetUse::No;
     PanelRange panel;
     char separator = ',';  // between the numbers on the command line
@@ -174,7 +174,8 @@ std::vector<const SettingRow*> rowsOfOption(std::string_view option);
 
 // A row's value as its command-line option gives it (for a Bool: no text). Throws UsageError
 // naming `option` and the allowed values or range.
-SettingValue parseOptionValue(const SettingRow& row, const std::string& text, std::string_view option);
+SettingValue parseOptionValue(const SettingRow& row, const std::string& text,
+                              std::string_view option);
 // The value of each row an option sets (one row, or one per part: --rotate AZ,EL), checked.
 std::vector<std::pair<const SettingRow*, SettingValue>> parseOptionValues(std::string_view option,
                                                                           const std::string& text);

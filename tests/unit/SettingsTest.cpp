@@ -267,16 +267,21 @@ TEST(SettingsRanges, EveryDefaultLiesInItsRange) {
 
 TEST(SettingsRanges, TheCliRefusesOutOfRangeValuesNamingTheOptionAndTheRange) {
     const std::pair<std::vector<std::string>, const char*> cases[] = {
-        {args({"--context-weight", "-5"}), "--context-weight: -5 is out of range; allowed are values from 0 to"},
+        {args({"--context-weight", "-5"}),
+         "--context-weight: -5 is out of range; allowed are values from 0 to"},
         {args({"--border", "-3"}), "--border: -3 is out of range; allowed are values from 0 to 1"},
         {args({"--border", "7"}), "--border: 7 is out of range"},
-        {args({"--radius", "1e308"}), "--radius: 1e+308 is out of range; allowed are values from 0.001 to 1000000 mm"},
+        {args({"--radius", "1e308"}),
+         "--radius: 1e+308 is out of range; allowed are values from 0.001 to 1000000 mm"},
         {args({"--radius", "0"}), "--radius: 0 is out of range"},
-        {args({"--zoom", "1e-9"}), "--zoom: 1e-09 is out of range; allowed are values from 0.001 to 1000"},
+        {args({"--zoom", "1e-9"}),
+         "--zoom: 1e-09 is out of range; allowed are values from 0.001 to 1000"},
         {args({"--rotate", "1e300,0"}), "--rotate: 1e+300 is out of range"},
         {args({"--rotate", "0,-1e300"}), "--rotate: -1e+300 is out of range"},
-        {args({"--context", "iso:1e30"}), "iso:1e30: 1e+30 is out of range; allowed are values from -32768 to 32767 HU"},
-        {args({"--debug-layer", "99"}), "--debug-layer: 99 is out of range; allowed are whole numbers from 0 to 15"},
+        {args({"--context", "iso:1e30"}),
+         "iso:1e30: 1e+30 is out of range; allowed are values from -32768 to 32767 HU"},
+        {args({"--debug-layer", "99"}),
+         "--debug-layer: 99 is out of range; allowed are whole numbers from 0 to 15"},
         {args({"--debug-layer", "1.5"}), "--debug-layer: 1.5 is out of range"},
         {args({"--ambient", "5"}), "--ambient: 5 is out of range; allowed are values from 0 to 1"},
         {args({"--step", "0.001"}), "--step: 0.001 is out of range"},
@@ -285,17 +290,24 @@ TEST(SettingsRanges, TheCliRefusesOutOfRangeValuesNamingTheOptionAndTheRange) {
         {args({"--hotspot-frames", "-2"}), "--hotspot-frames: -2 is out of range"},
         {args({"--hotspot-lps", "0,1e300,0"}), "--hotspot-lps: 1e+300 is out of range"},
         {args({"--light-offset", "1e20,0,0"}), "--light-offset: 1e+20 is out of range"},
-        {args({"--size", "100000x10"}), "--size: 100000 is out of range; allowed are whole numbers from 1 to 65536"},
+        {args({"--size", "100000x10"}),
+         "--size: 100000 is out of range; allowed are whole numbers from 1 to 65536"},
         {args({"--size", "800x0.5"}), "--size: 0.5 is out of range"},
         {args({"--context-weight", "-2"}), "--context-weight: -2 is out of range"},
         {args({"--border", "-1"}), "--border: -1 is out of range"},
-        {args({"--light", "0,91"}), "--light: 91 is out of range; allowed are values from -90 to 90 degrees"},
-        {args({"--cut-window", "0,40"}), "--cut-window: 0 is out of range; allowed are values from 1 to"},
-        {args({"--crop-lps", "5,-5,0,1,0,1"}), "--crop-lps: XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX in mm, each minimum"},
-        {args({"--debug-view", "depth"}), "--debug-view: \"depth\" is not one of off, positions, normals, curvature or"},
-        {args({"--hotspot", "1e300,5"}), "--hotspot: pixel (1e+300, 5) lies outside the 800x600 image (x from 0 to 799"},
+        {args({"--light", "0,91"}),
+         "--light: 91 is out of range; allowed are values from -90 to 90 degrees"},
+        {args({"--cut-window", "0,40"}),
+         "--cut-window: 0 is out of range; allowed are values from 1 to"},
+        {args({"--crop-lps", "5,-5,0,1,0,1"}),
+         "--crop-lps: XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX in mm, each minimum"},
+        {args({"--debug-view", "depth"}),
+         "--debug-view: \"depth\" is not one of off, positions, normals, curvature or"},
+        {args({"--hotspot", "1e300,5"}),
+         "--hotspot: pixel (1e+300, 5) lies outside the 800x600 image (x from 0 to 799"},
         {args({"--hotspot", "-3,5"}), "--hotspot: pixel (-3, 5) lies outside"},
-        {args({"--hotspot", "100,50", "--size", "64x48"}), "--hotspot: pixel (100, 50) lies outside the 64x48 image"},
+        {args({"--hotspot", "100,50", "--size", "64x48"}),
+         "--hotspot: pixel (100, 50) lies outside the 64x48 image"},
         {args({"--measure", "800,0"}), "--measure: pixel (800, 0) lies outside the 800x600 image"},
     };
     for (const auto& [given, says] : cases) {
@@ -471,34 +483,50 @@ using app::SettingValue;
 SettingValue otherValue(const SettingRow& r) {
     SettingValue v = app::defaultValue(r);
     switch (r.type) {
-        case SettingType::Bool: v.on = !v.on; return v;
-        case SettingType::Enum: v.index = int((std::size_t(v.index) + 1) % r.names.size()); return v;
-        case SettingType::Text: v.text = "another-" + v.text; return v;
-        case SettingType::WholeList: v.numbers = {4, 9}; return v;
-        case SettingType::Color: v.numbers = {0.5, 0.25, 1}; return v;
-        default: break;
+        case SettingType::Bool:
+            v.on = !v.on;
+            return v;
+        case SettingType::Enum:
+            v.index = int((std::size_t(v.index) + 1) % r.names.size());
+            return v;
+        case SettingType::Text:
+            v.text = "another-" + v.text;
+            return v;
+        case SettingType::WholeList:
+            v.numbers = {4, 9};
+            return v;
+        case SettingType::Color:
+            v.numbers = {0.5, 0.25, 1};
+            return v;
+        default:
+            break;
     }
-    if (v.none || v.numbers.empty()) {  // none by default: some numbers, each minimum below its maximum
+    if (v.none ||
+        v.numbers.empty()) {  // none by default: some numbers, each minimum below its maximum
         v.none = false;
         v.numbers.clear();
-        for (std::size_t i = 0; i < r.count; ++i) v.numbers.push_back(i % 2 ? 12.5 : -7.25);
+        for (std::size_t i = 0; i < r.count; ++i)
+            v.numbers.push_back(i % 2 ? 12.5 : -7.25);
         return v;
     }
     for (std::size_t i = 0; i < v.numbers.size(); ++i) {
         const app::SettingRange& range = app::settingRange(r.part(i));
         const double up = v.numbers[i] + 1;
         v.numbers[i] = up <= range.max ? up : v.numbers[i] - 1;
-        if (!range.whole && up > range.max) v.numbers[i] = 0.5 * (range.min + range.max);
+        if (!range.whole && up > range.max)
+            v.numbers[i] = 0.5 * (range.min + range.max);
     }
     return v;
 }
 
 // The command line that gives the row (and the other rows of its option) these values.
 std::vector<std::string> optionArgs(const SettingRow& r, const SettingValue& v) {
-    if (r.type == SettingType::Bool) return {std::string(r.option)};
+    if (r.type == SettingType::Bool)
+        return {std::string(r.option)};
     std::string text;
     for (const SettingRow* p : app::rowsOfOption(r.option))
-        text += (text.empty() ? "" : ",") + app::formatValue(*p, p == &r ? v : app::defaultValue(*p));
+        text +=
+            (text.empty() ? "" : ",") + app::formatValue(*p, p == &r ? v : app::defaultValue(*p));
     return {std::string(r.option), text};
 }
 
@@ -517,7 +545,8 @@ app::Session sessionOf(const app::CliOptions& o) {
 
 unsigned stagesOfRow(const SettingRow& r) {
     unsigned stages = render::kStageNone;
-    for (render::ViewField f : r.fields) stages |= render::stagesOf(f);
+    for (render::ViewField f : r.fields)
+        stages |= render::stagesOf(f);
     return stages;
 }
 
@@ -526,11 +555,13 @@ std::string messageOfSession(const nlohmann::json& j) {
 }
 
 TEST(Schema, EverySettingRoundTripsThroughTheCliASessionAndAPreset) {
-    const fs::path d = fs::temp_directory_path() / ("clearview-schema-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("clearview-schema-" + std::to_string(::getpid()));
     fs::create_directories(d);
     int walked = 0;
     for (const SettingRow& r : app::settingsSchema()) {
-        if (r.key.empty() || r.type == SettingType::Custom) continue;
+        if (r.key.empty() || r.type == SettingType::Custom)
+            continue;
         SCOPED_TRACE(std::string(r.key));
         ++walked;
         const SettingValue v = otherValue(r);
@@ -540,8 +571,8 @@ TEST(Schema, EverySettingRoundTripsThroughTheCliASessionAndAPreset) {
         EXPECT_EQ(r.get(changed), v) << "set then get";
 
         // A session: written, read back.
-        const app::Session back =
-            app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(changed).dump()), "walk.json");
+        const app::Session back = app::sessionFromJson(
+            nlohmann::json::parse(app::sessionToJson(changed).dump()), "walk.json");
         EXPECT_EQ(r.get(back), v) << app::formatValue(r, r.get(back));
 
         // The command line.
@@ -565,14 +596,16 @@ TEST(Schema, EverySettingRoundTripsThroughTheCliASessionAndAPreset) {
         if (!r.fields.empty())
             EXPECT_EQ(render::invalidatedStages(app::Session{}.view, changed.view), stagesOfRow(r));
         else
-            EXPECT_EQ(render::invalidatedStages(app::Session{}.view, changed.view), render::kStageNone);
+            EXPECT_EQ(render::invalidatedStages(app::Session{}.view, changed.view),
+                      render::kStageNone);
     }
     EXPECT_GE(walked, 28);
     fs::remove_all(d);
 }
 
 TEST(Schema, EveryLayerSettingRoundTripsThroughASessionAndAPreset) {
-    const fs::path d = fs::temp_directory_path() / ("clearview-schema-layers-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("clearview-schema-layers-" + std::to_string(::getpid()));
     fs::create_directories(d);
     for (const SettingRow& r : app::layerSchema()) {
         SCOPED_TRACE(std::string(r.key));
@@ -580,8 +613,8 @@ TEST(Schema, EveryLayerSettingRoundTripsThroughASessionAndAPreset) {
         ASSERT_NE(v, app::defaultValue(r));
         app::Session changed;
         r.setLayer(changed.view.layers[0], v);
-        const app::Session back =
-            app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(changed).dump()), "walk.json");
+        const app::Session back = app::sessionFromJson(
+            nlohmann::json::parse(app::sessionToJson(changed).dump()), "walk.json");
         EXPECT_EQ(r.getLayer(back.view.layers[0]), v);
         app::savePreset((d / "walk.json").string(), "walk", changed.view, true);
         const render::ViewSettings applied =
@@ -595,7 +628,8 @@ TEST(Schema, EveryLayerSettingRoundTripsThroughASessionAndAPreset) {
 TEST(Schema, OutOfRangeValuesAndUnknownNamesAreRefusedByNameEverywhere) {
     int refused = 0;
     for (const SettingRow& r : app::settingsSchema()) {
-        if (r.key.empty() || r.type == SettingType::Custom || r.type == SettingType::Bool) continue;
+        if (r.key.empty() || r.type == SettingType::Custom || r.type == SettingType::Bool)
+            continue;
         SCOPED_TRACE(std::string(r.key));
         // The values to try: each number past its maximum and below its minimum, or a name no
         // table has.
@@ -621,22 +655,26 @@ TEST(Schema, OutOfRangeValuesAndUnknownNamesAreRefusedByNameEverywhere) {
             // The session file: the bad value written in place of a good one.
             r.set(s, good);
             nlohmann::json j = nlohmann::json::parse(app::sessionToJson(s).dump());
-            nlohmann::json& at = r.section().empty() ? j[std::string(r.key)]
-                                                     : j[std::string(r.section())][std::string(r.name())];
+            nlohmann::json& at = r.section().empty()
+                                     ? j[std::string(r.key)]
+                                     : j[std::string(r.section())][std::string(r.name())];
             if (r.type == SettingType::Enum) {
                 at = "no-such-name";
             } else if (r.type == SettingType::Number || r.type == SettingType::Whole ||
                        r.type == SettingType::NumberOrOff) {
                 at = v.numbers[0];
             } else {
-                for (std::size_t i = 0; i < v.numbers.size(); ++i) at[i] = v.numbers[i];
+                for (std::size_t i = 0; i < v.numbers.size(); ++i)
+                    at[i] = v.numbers[i];
             }
             const std::string m = messageOfSession(j);
             EXPECT_EQ(m.rfind("walk.json: \"" + std::string(r.key) + "\"", 0), 0u) << m;
-            EXPECT_TRUE(m.find("out of range") != std::string::npos || m.find("unknown value") != std::string::npos)
+            EXPECT_TRUE(m.find("out of range") != std::string::npos ||
+                        m.find("unknown value") != std::string::npos)
                 << m;
             // The command line.
-            if (r.option.empty()) continue;
+            if (r.option.empty())
+                continue;
             std::vector<std::string> a;
             if (r.type == SettingType::Enum) {
                 a = {std::string(r.option), "no-such-name"};
@@ -644,10 +682,12 @@ TEST(Schema, OutOfRangeValuesAndUnknownNamesAreRefusedByNameEverywhere) {
                 std::string text;
                 for (const SettingRow* p : app::rowsOfOption(r.option)) {
                     SettingValue pv = p == &r ? v : app::defaultValue(*p);
-                    if (pv.none) pv = otherValue(*p);
+                    if (pv.none)
+                        pv = otherValue(*p);
                     std::string t;
                     for (std::size_t i = 0; i < pv.numbers.size(); ++i)
-                        t += (i ? std::string(1, p->separator) : "") + std::to_string(pv.numbers[i]);
+                        t +=
+                            (i ? std::string(1, p->separator) : "") + std::to_string(pv.numbers[i]);
                     text += (text.empty() ? "" : ",") + t;
                 }
                 a = {std::string(r.option), text};
@@ -666,7 +706,8 @@ TEST(Schema, OutOfRangeValuesAndUnknownNamesAreRefusedByNameEverywhere) {
 }
 
 TEST(Schema, UnknownKeysAreRefusedNamingTheKeyAndTheFile) {
-    const fs::path d = fs::temp_directory_path() / ("clearview-schema-keys-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("clearview-schema-keys-" + std::to_string(::getpid()));
     fs::create_directories(d);
     const std::pair<const char*, const char*> cases[] = {
         {R"({"version": 1, "bordr": 0.5})", "unknown key \"bordr\""},
@@ -683,7 +724,8 @@ TEST(Schema, UnknownKeysAreRefusedNamingTheKeyAndTheFile) {
         const std::string m = messageOf([&] { app::readSession(path); });
         EXPECT_EQ(m.rfind(path + ": ", 0), 0u) << m;
         EXPECT_NE(m.find(says), std::string::npos) << m;
-        const std::string p = messageOf([&] { app::applyPreset(path, app::Study{}, render::skinBonePreset()); });
+        const std::string p =
+            messageOf([&] { app::applyPreset(path, app::Study{}, render::skinBonePreset()); });
         EXPECT_EQ(p.rfind(path + ": ", 0), 0u) << p;
         EXPECT_NE(p.find(says), std::string::npos) << p;
     }
@@ -696,7 +738,8 @@ TEST(Schema, EveryKeyASessionWritesIsOneTheReaderKnows) {
         if (it->is_object()) {
             for (auto in = it->begin(); in != it->end(); ++in)
                 if (it.key() != "input") {
-                    EXPECT_NE(app::findSettingByKey(it.key() + "." + in.key()), nullptr) << in.key();
+                    EXPECT_NE(app::findSettingByKey(it.key() + "." + in.key()), nullptr)
+                        << in.key();
                 }
         } else {
             EXPECT_NE(app::findSettingByKey(it.key()), nullptr) << it.key();
@@ -715,7 +758,8 @@ TEST(Schema, EveryViewFieldHasItsStageAndARow) {
         bool named = false;
         for (const auto rows : {app::settingsSchema(), app::layerSchema()})
             for (const SettingRow& r : rows)
-                named |= std::find(r.fields.begin(), r.fields.end(), fields[i].field) != r.fields.end();
+                named |=
+                    std::find(r.fields.begin(), r.fields.end(), fields[i].field) != r.fields.end();
         EXPECT_TRUE(named) << fields[i].name << ": no row of the settings schema changes it";
     }
     // The one rule beyond the rows: with the cut at the hotspot, moving it re-extracts.
@@ -726,7 +770,8 @@ TEST(Schema, EveryViewFieldHasItsStageAndARow) {
 }
 
 TEST(Schema, OneNameTablePerEnum) {
-    EXPECT_EQ(render::namesInWords<render::DebugView>(), "off, positions, normals, curvature or importance");
+    EXPECT_EQ(render::namesInWords<render::DebugView>(),
+              "off, positions, normals, curvature or importance");
     EXPECT_EQ(render::namesInWords<render::HotspotShape>(), "sphere or lens");
     for (std::size_t i = 0; i < render::enumNames<render::DebugView>().size(); ++i) {
         render::DebugView d{};
@@ -737,8 +782,10 @@ TEST(Schema, OneNameTablePerEnum) {
     render::LayerSource src{};
     EXPECT_FALSE(render::parseEnum("Iso", src)) << "names are exact";
     // The CLI, sessions and the schema's rows name the same tables.
-    EXPECT_EQ(app::findSettingByKey("debug_view")->names.data(), render::enumNames<render::DebugView>().data());
-    EXPECT_EQ(app::findSettingByOption("--view")->names.data(), render::enumNames<render::ViewDirection>().data());
+    EXPECT_EQ(app::findSettingByKey("debug_view")->names.data(),
+              render::enumNames<render::DebugView>().data());
+    EXPECT_EQ(app::findSettingByOption("--view")->names.data(),
+              render::enumNames<render::ViewDirection>().data());
 }
 
 TEST(Schema, HelpListsEverySettingOptionWithItsRange) {
@@ -749,9 +796,11 @@ TEST(Schema, HelpListsEverySettingOptionWithItsRange) {
         }
     EXPECT_NE(help.find("--border B"), std::string::npos);
     EXPECT_NE(help.find("(0 to 1; default 0.4)"), std::string::npos) << help;
-    EXPECT_NE(help.find("--debug-view off|positions|normals|curvature|importance"), std::string::npos);
-    EXPECT_NE(help.find("Exit:    0 success, 2 bad usage, 3 bad input or output, 4 graphics failure."),
+    EXPECT_NE(help.find("--debug-view off|positions|normals|curvature|importance"),
               std::string::npos);
+    EXPECT_NE(
+        help.find("Exit:    0 success, 2 bad usage, 3 bad input or output, 4 graphics failure."),
+        std::string::npos);
 }
 
 TEST(Schema, TheWindowsZoomLimitsAreOneRangeWithinTheRows) {
@@ -772,7 +821,9 @@ TEST(Schema, TheWindowsZoomLimitsAreOneRangeWithinTheRows) {
 
 // ---- Versions.
 
-fs::path sessionsDir() { return fs::path(__FILE__).parent_path().parent_path() / "data" / "sessions"; }
+fs::path sessionsDir() {
+    return fs::path(__FILE__).parent_path().parent_path() / "data" / "sessions";
+}
 
 TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
     // Written by the session writer as it stood before the schema (commit 4a7dcef).
@@ -808,16 +859,21 @@ TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
 
 TEST(SessionVersion, ANewerOrAMissingVersionIsRefusedSayingSo) {
     EXPECT_EQ(app::Session::kVersion, render::ViewSettings::kVersion);
-    const std::string newer = messageOfSession(nlohmann::json{{"version", app::Session::kVersion + 1}});
-    EXPECT_NE(newer.find("walk.json: written by a newer ClearView (session version " +
-                         std::to_string(app::Session::kVersion + 1) + "); this one reads versions 1 to " +
-                         std::to_string(app::Session::kVersion)),
-              std::string::npos)
+    const std::string newer =
+        messageOfSession(nlohmann::json{{"version", app::Session::kVersion + 1}});
+    EXPECT_NE(
+        newer.find("walk.json: written by a newer ClearView (session version " +
+                   std::to_string(app::Session::kVersion + 1) + "); this one reads versions 1 to " +
+                   std::to_string(app::Session::kVersion)),
+        std::string::npos)
         << newer;
-    EXPECT_NE(messageOfSession(nlohmann::json::object()).find("walk.json: no \"version\""), std::string::npos);
-    EXPECT_NE(messageOfSession(nlohmann::json{{"version", 0}}).find("is no session version"), std::string::npos);
-    EXPECT_NE(messageOfSession(nlohmann::json{{"version", "1"}}).find("\"version\" must be a number"),
+    EXPECT_NE(messageOfSession(nlohmann::json::object()).find("walk.json: no \"version\""),
               std::string::npos);
+    EXPECT_NE(messageOfSession(nlohmann::json{{"version", 0}}).find("is no session version"),
+              std::string::npos);
+    EXPECT_NE(
+        messageOfSession(nlohmann::json{{"version", "1"}}).find("\"version\" must be a number"),
+        std::string::npos);
 }
 
 }  // namespace
