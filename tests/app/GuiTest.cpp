@@ -7,6 +7,7 @@
 #include <QStatusBar>
 #include <QSurfaceFormat>
 #include <QTest>
+#include <QThread>
 
 #include <unistd.h>
 
@@ -33,6 +34,7 @@
 #include <fstream>
 
 #include "app/common/Presets.h"
+#include "app/gui/BackgroundTask.h"
 #include "app/gui/MainWindow.h"
 #include "render/Camera.h"
 #include "render/Stages.h"
@@ -727,6 +729,112 @@ TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
     EXPECT_EQ(window->study()->volume.study.seriesUid, wanted);
     ASSERT_TRUE(window->study()->labels);
     EXPECT_EQ(window->study()->labels->segments.at(0).name, "Liver");
+}
+
+// ---- BackgroundTask: the one way the window runs work off the UI thread ----------------------
+
+// Collects what a task delivers.
+struct Delivered {
+    std::vector<int> values;
+    QStringList errors;
+    int cancelled = 0;
+    int total() const { return int(values.size()) + int(errors.size()) + cancelled; }
+};
+
+BackgroundTask<int>::Handlers collect(Delivered& d) {
+    return {.done = [&d](int&& v) { d.values.push_back(v); },
+            .failed = [&d](const QString& e) { d.errors << e; },
+            .cancelled = [&d] { ++d.cancelled; }};
+}
+
+TEST(BackgroundTask, AResultOfAnEarlierRunIsDroppedAndTheLatestDelivered) {
+    QObject context;
+    Delivered d;
+    BackgroundTask<int> task(&context, collect(d));
+    std::atomic<bool> release{false};
+    const std::uint64_t first = task.start([&release] {  // still working when the second starts
+        while (!release.load())
+            QThread::msleep(5);
+        return 1;
+    });
+    const std::uint64_t second = task.start([] { return 2; });
+    EXPECT_NE(first, second);
+    ASSERT_TRUE(waitFor([&] { return d.total() > 0; }, 10000));
+    release = true;
+    task.waitForFinished();
+    QTest::qWait(100);  // the first run's outcome has had every chance to arrive
+    EXPECT_EQ(d.values, std::vector<int>{2});
+    EXPECT_EQ(d.total(), 1);
+    EXPECT_FALSE(task.isRunning());
+}
+
+TEST(BackgroundTask, AbandonedRunDeliversNothing) {
+    QObject context;
+    Delivered d;
+    BackgroundTask<int> task(&context, collect(d));
+    task.start([](const TaskControl& c) {
+        while (!c.stopRequested())
+            QThread::msleep(5);
+        return 3;  // it stopped, but returns a value all the same: dropped
+    });
+    EXPECT_TRUE(task.isRunning());
+    task.abandon();  // what a window does when another study replaces the one this was for
+    EXPECT_FALSE(task.isRunning());
+    task.waitForFinished();
+    QTest::qWait(100);
+    EXPECT_EQ(d.total(), 0);
+}
+
+TEST(BackgroundTask, CancelStopsTheWorkerAndSaysSo) {
+    QObject context;
+    Delivered d;
+    BackgroundTask<int> task(&context, collect(d));
+    std::atomic<int> polls{0};
+    task.start([&polls](const TaskControl& c) -> int {
+        while (true) {
+            ++polls;
+            if (c.stopRequested())
+                throw Cancelled();
+            QThread::msleep(5);
+        }
+    });
+    ASSERT_TRUE(waitFor([&] { return polls.load() > 2; }, 10000));
+    task.cancel();
+    ASSERT_TRUE(waitFor([&] { return d.total() > 0; }, 10000));
+    EXPECT_EQ(d.cancelled, 1);
+    EXPECT_TRUE(d.values.empty());
+    EXPECT_TRUE(d.errors.empty());
+}
+
+TEST(BackgroundTask, AnErrorArrivesAsItsMessage) {
+    QObject context;
+    Delivered d;
+    BackgroundTask<int> task(&context, collect(d));
+    task.start([]() -> int { throw InputError("/data/ct.nii: the header says 4 dimensions"); });
+    ASSERT_TRUE(waitFor([&] { return d.total() > 0; }, 10000));
+    ASSERT_EQ(d.errors.size(), 1);
+    EXPECT_EQ(d.errors.front(), "/data/ct.nii: the header says 4 dimensions");
+    EXPECT_TRUE(d.values.empty());
+    // The task runs again after a failure.
+    task.start([] { return 5; });
+    ASSERT_TRUE(waitFor([&] { return d.total() > 1; }, 10000));
+    EXPECT_EQ(d.values, std::vector<int>{5});
+}
+
+TEST(BackgroundTask, NothingArrivesAfterTheTaskIsGone) {
+    QObject context;
+    Delivered d;
+    std::atomic<bool> release{false};
+    {
+        BackgroundTask<int> task(&context, collect(d));
+        task.start([&release](const TaskControl& c) {
+            while (!release.load() && !c.stopRequested())
+                QThread::msleep(5);
+            return 6;
+        });
+    }  // destroyed: it asked the worker to stop and waited for it
+    QTest::qWait(100);
+    EXPECT_EQ(d.total(), 0);
 }
 
 // The hostile corpus (tests/support/HostileCorpus.h) through the window's own open paths: volume
