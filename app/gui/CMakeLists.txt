@@ -2,8 +2,14 @@ find_package(Qt6 REQUIRED COMPONENTS Widgets OpenGLWidgets Concurrent)
 set(CMAKE_AUTOMOC ON)
 
 # The window's widgets as a library, so the GUI tests drive the real widgets.
-add_library(cv_gui STATIC MainWindow.cpp Viewport.cpp LayersPanel.cpp SeriesBrowser.cpp StudyInfo.cpp SliceView.cpp HistogramSlider.cpp CropPanel.cpp MainWindow.h Viewport.h
-            LayersPanel.h SeriesBrowser.h StudyInfo.h SliceView.h HistogramSlider.h CropPanel.h)
+add_library(cv_gui STATIC
+    MainWindow.cpp MainWindow.h BackgroundTask.h
+    LayersPanel.cpp LayersPanel.h CropPanel.cpp CropPanel.h SliceView.cpp SliceView.h
+    HistogramSlider.cpp HistogramSlider.h SeriesBrowser.cpp SeriesBrowser.h StudyInfo.cpp StudyInfo.h
+    # The 3D view: GL host, mouse, overlay, readouts and its two workers.
+    Viewport.cpp Viewport.h ViewportInput.cpp CameraControl.cpp CameraControl.h RulerTool.h
+    ViewportOverlay.cpp ViewportOverlay.h CursorReadout.cpp CursorReadout.h
+    SegmentPreparer.cpp SegmentPreparer.h ProximityReadout.cpp ProximityReadout.h)
 target_link_libraries(cv_gui PUBLIC cv_appcommon cv_render Qt6::Widgets Qt6::OpenGLWidgets
                       Qt6::Concurrent PRIVATE cv_warnings)
 

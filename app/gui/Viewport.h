@@ -3,40 +3,27 @@
 // Ctrl+wheel changes the focus radius.
 #pragma once
 
-#include <QFutureWatcher>
 #include <QOpenGLWidget>
 #include <QTimer>
 
-#include <map>
 #include <memory>
 #include <optional>
-#include <set>
-#include <string>
-#include <utility>
 #include <vector>
 
 #include "app/common/ClosestApproach.h"
-#include "app/common/Proximity.h"
 #include "app/common/Study.h"
+#include "app/gui/ProximityReadout.h"
+#include "app/gui/RulerTool.h"
+#include "app/gui/SegmentPreparer.h"
 #include "render/PngImage.h"
 #include "render/Renderer.h"
 #include "render/ViewSettings.h"
-#include "segmentation/SignedDistance.h"
 
 namespace cv::app {
 
-// Segment surfaces prepared on a worker thread (smoothed indicators, keyed as the renderer keys them).
-struct PreparedFields {
-    const Study* study = nullptr;  // the study they were made from
-    std::vector<std::pair<std::string, Volume>> fields;
-    std::vector<std::pair<std::string, std::shared_ptr<const seg::SignedDistanceField>>> distances;
-    std::vector<std::string> failedKeys;
-    QString error;
-};
-
 class Viewport : public QOpenGLWidget {
     Q_OBJECT
-public:
+  public:
     explicit Viewport(QWidget* parent = nullptr);
     ~Viewport() override;
 
@@ -70,19 +57,19 @@ public:
     // The ruler: while on, clicks put its two ends on the nearest surface under the cursor (a third
     // click starts a new one); the line and its length in mm are drawn over the view.
     void setRulerMode(bool on);
-    bool rulerMode() const { return rulerMode_; }
-    const std::vector<Vec3>& rulerPoints() const { return rulerPoints_; }
+    bool rulerMode() const { return ruler_.on(); }
+    const std::vector<Vec3>& rulerPoints() const { return ruler_.points(); }
     // Closest approach: pins the hotspot at closest.hotspotLps; while it stays there the two points
     // are drawn over the view, joined by a line labelled with the distance.
     void showClosestApproach(const ClosestApproach& closest);
     const std::optional<ClosestApproach>& closestApproach() const { return closest_; }
     // Segment layers whose surfaces are still being prepared on a worker thread: until they are
     // ready the frame leaves them out and everything else stays interactive.
-    bool isPreparingSegments() const { return !preparing_.empty(); }
+    bool isPreparingSegments() const { return segments_.busy(); }
     // What a volume must fit to be shown here (known once the GL context exists).
     seg::VolumeLimits volumeLimits() const { return volumeLimits_; }
 
-signals:
+  signals:
     void settingsChanged(const cv::render::ViewSettings& settings);
     // Under the cursor: the LPS point on the nearest surface and the HU there; empty off the data.
     void cursorInfo(const QString& text);
@@ -100,7 +87,7 @@ signals:
     // The ruler's length between its two ends, LPS mm.
     void rulerMeasured(double mm);
 
-protected:
+  protected:
     void initializeGL() override;
     void paintGL() override;
     void resizeGL(int w, int h) override;
@@ -109,15 +96,16 @@ protected:
     void mouseReleaseEvent(QMouseEvent* e) override;
     void wheelEvent(QWheelEvent* e) override;
 
-private:
+  private:
     QPoint toPixels(QPoint widgetPos) const;
     // Hands size, layer data and settings to the renderer (GL context current). False if refused.
     bool applySettings();
     void reportCursor(QPoint widgetPos);
     // Starts smoothing the segment layers' indicators that the renderer lacks, off the UI thread.
     void prepareMissingSegments();
-    void onSegmentsPrepared();
-    void startHotspotProximity();
+    void onSegmentsPrepared(const std::vector<std::string>& failedKeys, const QString& error);
+    // The nearest surface under a widget position, LPS mm (GL context made current here).
+    std::optional<Vec3> surfaceAt(QPoint widgetPos);
     void addRulerPoint(QPoint widgetPos);
     // Over the frame: orientation letters, the distance beside the cursor, the ruler.
     void drawOverlay();
@@ -138,25 +126,12 @@ private:
     std::optional<QPoint> pressAt_;
     QTimer settle_;
     QSize lastRenderSize_;
-    QFutureWatcher<PreparedFields> prepWatcher_;
-    std::set<std::string> preparing_;                       // keys being prepared
-    std::vector<std::pair<std::string, Volume>> ready_;    // prepared, to upload at the next frame
-    // Per segment layer key: the signed distance to its surface, for the proximity readout.
-    std::map<std::string, std::shared_ptr<const seg::SignedDistanceField>> distances_;
-    QTimer proximityTimer_;
-    struct ProximityResult {
-        const Study* study = nullptr;
-        std::optional<HotspotProximity> closest;
-        ExteriorCache exteriors;
-    };
-    QFutureWatcher<ProximityResult> proximityWatcher_;
-    ExteriorCache exteriors_;
-    Vec3 proximityAt_;
     QString cursorNote_;
     QPoint cursorAt_;
-    bool rulerMode_ = false;
-    std::vector<Vec3> rulerPoints_;
+    RulerTool ruler_;
     std::optional<ClosestApproach> closest_;
+    SegmentPreparer segments_;
+    ProximityReadout proximity_;
 };
 
 }  // namespace cv::app

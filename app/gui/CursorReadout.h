@@ -1,0 +1,33 @@
+// The readout under the cursor: which surface the ray meets first (focus or context), where in
+// LPS mm, the HU there, and from a context surface the distance to each focus segment; plus the
+// short note drawn beside the cursor. Worked out from the renderer's probe of one pixel.
+#pragma once
+
+#include <QString>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/data/Volume.h"
+#include "render/Renderer.h"
+#include "segmentation/SignedDistance.h"
+
+namespace cv::app {
+
+// Per segment layer key: the signed distance to its surface.
+using DistanceFields = std::map<std::string, std::shared_ptr<const seg::SignedDistanceField>>;
+
+struct CursorReadout {
+    QString text;  // for the status bar; empty off the data
+    QString
+        note;  // beside the cursor: the first focus segment's distance, else the normal distance
+};
+
+// shown: the layers of the probed frame (in the probe's order).
+CursorReadout describeProbe(const render::PixelProbe& probe,
+                            const std::vector<render::Layer>& shown, const Volume& ct,
+                            const DistanceFields& distances);
+
+}  // namespace cv::app

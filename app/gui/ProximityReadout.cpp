@@ -1,0 +1,70 @@
+#include "app/gui/ProximityReadout.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cv::app {
+
+ProximityReadout::ProximityReadout(QObject* context,
+                                   std::function<std::shared_ptr<const Study>()> study,
+                                   std::function<const render::ViewSettings&()> settings,
+                                   std::function<const DistanceFields&()> distances,
+                                   std::function<void(const QString&)> report)
+    : study_(std::move(study)),
+      settings_(std::move(settings)),
+      distances_(std::move(distances)),
+      report_(std::move(report)),
+      task_(context, {.done =
+                          [this](Result&& r) {
+                              exteriors_ = std::move(r.exteriors);
+                              report_(r.closest ? QString("closest in hotspot: %1 %2 mm")
+                                                      .arg(QString::fromStdString(r.closest->focus))
+                                                      .arg(r.closest->mm, 0, 'f', 1)
+                                                : QString());
+                              if (settings_().focusPoint != at_)
+                                  rest_.start();  // it moved meanwhile
+                          },
+                      .failed = [this](const QString&) { report_({}); }}) {
+    rest_.setSingleShot(true);
+    rest_.setInterval(150);  // once the hotspot rests
+    QObject::connect(&rest_, &QTimer::timeout, context, [this] { start(); });
+}
+
+void ProximityReadout::reset() {
+    task_.abandon();
+    exteriors_.clear();
+}
+
+void ProximityReadout::start() {
+    const std::shared_ptr<const Study> study = study_();
+    const render::ViewSettings& s = settings_();
+    if (task_.isRunning()) {
+        rest_.start();  // once the running one is done
+        return;
+    }
+    if (!study || !s.hasFocusPoint)
+        return;
+    std::vector<std::pair<std::string, std::shared_ptr<const seg::SignedDistanceField>>> fields;
+    for (const render::Layer& l : s.layers) {
+        const auto it = distances_().find(l.dataKey());
+        if (l.role == render::LayerRole::Focus && it != distances_().end())
+            fields.emplace_back(l.name, it->second);
+    }
+    if (fields.empty()) {
+        report_({});
+        return;
+    }
+    at_ = s.focusPoint;
+    task_.start([study, s, fields, cache = exteriors_]() mutable {
+        Result r;
+        std::vector<std::pair<std::string, const seg::SignedDistanceField*>> refs;
+        for (const auto& [name, f] : fields)
+            refs.emplace_back(name, f.get());
+        r.closest = closestFocusInHotspot(*study, s, refs, &cache);
+        r.exteriors = std::move(cache);
+        return r;
+    });
+}
+
+}  // namespace cv::app
