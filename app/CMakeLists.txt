@@ -1,15 +1,16 @@
 
 
-# The app's embedded resources and the transfer functions read from them or from files: all the
-# GL tests need of the app (no ITK, DCMTK or VTK).
+# The app's embedded resources and its small file formats (transfer functions, PNG images): all
+# the GL tests and the test support need of the app (no ITK, DCMTK or VTK).
 include(${CMAKE_SOURCE_DIR}/cmake/Embed.cmake)
 set(CV_APP_RESOURCE_FILES transfer-functions/ct-soft-tissue.json transfer-functions/ct-bone.json
     transfer-functions/ct-angio.json presets/skin-bone.json presets/organs.json presets/vessels.json)
 cv_embed(${CMAKE_CURRENT_BINARY_DIR}/EmbeddedAppResources.cpp appResources
          ${CMAKE_SOURCE_DIR}/resources "${CV_APP_RESOURCE_FILES}" app/common/Resources.h)
-add_library(cv_appresources STATIC common/TransferFunctions.cpp
+add_library(cv_appresources STATIC common/TransferFunctions.cpp common/PngFile.cpp
             ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedAppResources.cpp)
-target_link_libraries(cv_appresources PUBLIC cv_render PRIVATE cv_warnings nlohmann_json::nlohmann_json)
+target_link_libraries(cv_appresources PUBLIC cv_render PRIVATE cv_warnings nlohmann_json::nlohmann_json
+                      PNG::PNG)
 
 # Shared by the window and the CLI: opening studies, the --info report, output rules.
 add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/OutputPolicy.cpp

@@ -1,4 +1,6 @@
-// 8-bit RGBA images and PNG files (libpng). Rows top to bottom, pixels RGBA, straight alpha.
+// 8-bit RGBA images, what the renderer returns (Renderer::renderImage). Rows top to bottom, pixels
+// RGBA, straight alpha. The renderer decodes PNG data (its built-in LUTs, render/Luts.h) but
+// reads and writes no PNG file: that is the application's (app/common/PngFile.h).
 #pragma once
 
 #include <cstdint>
@@ -15,12 +17,7 @@ struct RgbaImage {
     uint8_t* at(int x, int y) { return &pixels[(std::size_t(y) * width + x) * 4]; }
 };
 
-// Throws cv::InputError naming the file when it is missing or not a PNG.
-RgbaImage readPng(const std::string& path);
+// PNG data in memory. Throws cv::InputError naming `what` when it is not a readable PNG.
 RgbaImage decodePng(const unsigned char* data, std::size_t size, const std::string& what);
-
-// Writes atomically: a temporary file in the target folder, then a rename, so a failure never
-// leaves a partial file. Throws cv::OutputError.
-void writePng(const std::string& path, const RgbaImage& image);
 
 }  // namespace cv::render

@@ -5,7 +5,7 @@ include(GoogleTest)
 set(CV_TEST_OUTPUT ${CMAKE_BINARY_DIR}/test-output)
 add_library(cv_test_support STATIC support/ImageCompare.cpp)
 target_include_directories(cv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cv_test_support PUBLIC cv_render PRIVATE cv_warnings)
+target_link_libraries(cv_test_support PUBLIC cv_render cv_appresources PRIVATE cv_warnings)
 target_compile_definitions(cv_test_support PUBLIC
     CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}"
     CLEARVIEW_TEST_OUTPUT="${CV_TEST_OUTPUT}"

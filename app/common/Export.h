@@ -6,7 +6,7 @@
 #include <string>
 
 #include "app/common/Study.h"
-#include "render/PngImage.h"
+#include "app/common/PngFile.h"
 
 namespace cv::app {
 

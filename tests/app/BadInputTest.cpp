@@ -14,7 +14,7 @@
 #include <set>
 
 #include "app/RunCli.h"
-#include "render/PngImage.h"
+#include "app/common/PngFile.h"
 #include "support/ImageCompare.h"
 
 namespace cv {
@@ -377,7 +377,7 @@ TEST_F(BadInput, ALegalOutputNameOf254CharactersWorks) {
     const fs::path out = dir / (std::string(250, 'v') + ".png");
     const test::CliResult r = test::runCli({"--size", "64x48", "--out", out.string()});
     EXPECT_EQ(r.status, 0) << r.err;
-    EXPECT_EQ(render::readPng(out.string()).width, 64);
+    EXPECT_EQ(app::readPng(out.string()).width, 64);
     EXPECT_EQ(namesIn(dir).size(), 1u) << "no temporary left";
 }
 

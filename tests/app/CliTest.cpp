@@ -13,7 +13,7 @@
 #include <dcmtk/dcmdata/dctk.h>
 
 #include "render/Camera.h"
-#include "render/PngImage.h"
+#include "app/common/PngFile.h"
 #include "app/RunCli.h"
 #include "support/ImageCompare.h"
 
@@ -68,7 +68,7 @@ TEST(Cli, OrgansAsFocusShowTheirLabelColours) {
     const json m = json::parse(r.out)["measures"][0];
     EXPECT_EQ(m["layers"][0]["spec"], "segment:liver");
     EXPECT_EQ(m["layers"][1]["spec"], "segment:3");
-    const render::RgbaImage img = render::readPng(out.string());
+    const render::RgbaImage img = app::readPng(out.string());
     int coloured = 0;  // organ pixels are saturated label colours, not the grey background
     for (int y = 0; y < 150; ++y)
         for (int x = 0; x < 200; ++x) {
@@ -162,7 +162,7 @@ TEST(Cli, VolumeBeyondTheBudgetIsReducedWithANotice) {
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.err.find("notice: the volume (512x512x28 voxels"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("171x171x28"), std::string::npos) << r.err;
-    const render::RgbaImage a = render::readPng(full.string()), b = render::readPng(reduced.string());
+    const render::RgbaImage a = app::readPng(full.string()), b = app::readPng(reduced.string());
     ASSERT_EQ(a.pixels.size(), b.pixels.size());
     const auto bg = [](const render::RgbaImage& im, std::size_t p) {
         return im.pixels[4 * p] == im.pixels[0] && im.pixels[4 * p + 1] == im.pixels[1] &&
@@ -232,8 +232,8 @@ TEST(Cli, AnnotationsBurntIn) {
     ASSERT_EQ(runCli({"--size", "800x600", "--out", plain.string()}).status, 0);
     ASSERT_EQ(runCli({"--size", "800x600", "--annotate", "--out", ann.string()}).status, 0);
     ASSERT_EQ(runCli({"--size", "800x600", "--annotate-patient", "--out", patient.string()}).status, 0);
-    const render::RgbaImage a = render::readPng(plain.string()), b = render::readPng(ann.string()),
-                            c = render::readPng(patient.string());
+    const render::RgbaImage a = app::readPng(plain.string()), b = app::readPng(ann.string()),
+                            c = app::readPng(patient.string());
     auto white = [](const render::RgbaImage& im, int x0, int y0, int x1, int y1) {
         int n = 0;
         for (int y = y0; y < y1; ++y)
@@ -272,8 +272,8 @@ TEST(Cli, HotspotClearsOnlyInsideTheSphere) {
     ASSERT_FALSE(measure["layers"][1]["hit_lps"].is_null());
     const Vec3 c{measure["layers"][1]["hit_lps"][0], measure["layers"][1]["hit_lps"][1], measure["layers"][1]["hit_lps"][2]};
 
-    const render::RgbaImage a = render::readPng(withHotspot.string()), b = render::readPng(farAway.string()),
-                            bone = render::readPng(boneOnly.string());
+    const render::RgbaImage a = app::readPng(withHotspot.string()), b = app::readPng(farAway.string()),
+                            bone = app::readPng(boneOnly.string());
     // Where the sphere (40 mm about C) can appear on screen: project C, scale 40 mm at its depth.
     const json info = json::parse(runCli({"--info"}).out);
     Grid g;
@@ -318,13 +318,13 @@ TEST(Cli, SessionRoundTripGivesIdenticalPixels) {
     ASSERT_EQ(a.status, 0) << a.err;
     const Result b = runCli({"--session", session.string(), "--out", second.string()});
     ASSERT_EQ(b.status, 0) << b.err;
-    const render::RgbaImage x = render::readPng(first.string()), y = render::readPng(second.string());
+    const render::RgbaImage x = app::readPng(first.string()), y = app::readPng(second.string());
     EXPECT_EQ(x.width, 300);
     EXPECT_EQ(x.pixels, y.pixels) << "restoring a session reproduces the same pixels";
     // Options on the command line override the session.
     const fs::path third = scratch("session-c.png");
     ASSERT_EQ(runCli({"--session", session.string(), "--size", "200x100", "--out", third.string()}).status, 0);
-    EXPECT_EQ(render::readPng(third.string()).width, 200);
+    EXPECT_EQ(app::readPng(third.string()).width, 200);
     const json j = json::parse(std::ifstream(session));
     EXPECT_EQ(j["version"], 1);
     EXPECT_EQ(j["input"]["sample"], "abdomen");
@@ -376,7 +376,7 @@ TEST(Cli, DicomSecondaryCaptureInTheSourceStudy) {
     unsigned long count = 0;
     ASSERT_TRUE(sc.getDataset()->findAndGetUint8Array(DCM_PixelData, pixels, &count).good());
     ASSERT_EQ(count, 160u * 120u * 3u);
-    const render::RgbaImage img = render::readPng(png.string());
+    const render::RgbaImage img = app::readPng(png.string());
     for (int i = 0; i < 160 * 120; i += 97)
         for (int c = 0; c < 3; ++c) ASSERT_EQ(pixels[3 * i + c], img.pixels[std::size_t(4 * i + c)]) << i;
     // dciodvfy (Debian's dicom3tools) finds no error in it, where the tool is installed.
@@ -432,7 +432,7 @@ TEST(Cli, LargerThanAnyScreenAndTransparent) {
     // Wider than any screen; few rows keep the test quick on a software renderer.
     const Result r = runCli({"--size", "6000x200", "--zoom", "0.1", "--transparent", "--out", out.string()});
     ASSERT_EQ(r.status, 0) << r.err;
-    const render::RgbaImage img = render::readPng(out.string());
+    const render::RgbaImage img = app::readPng(out.string());
     EXPECT_EQ(img.width, 6000);
     EXPECT_EQ(img.height, 200);
     EXPECT_EQ(img.at(0, 0)[3], 0);
@@ -461,7 +461,7 @@ TEST(Cli, RemoveTableShowsTheBackAndIsKeptInTheSession) {
     EXPECT_NE(b.err.find("notice: table removal: removed 0.8 % of the voxels at or above -500 HU (7331 of 884964)"),
               std::string::npos)
         << b.err;
-    const render::RgbaImage x = render::readPng(plain.string()), y = render::readPng(removed.string());
+    const render::RgbaImage x = app::readPng(plain.string()), y = app::readPng(removed.string());
     int outer = 0, middle = 0;
     for (int py = 0; py < x.height; ++py)
         for (int px = 0; px < x.width; ++px) {
@@ -479,11 +479,11 @@ TEST(Cli, RemoveTableShowsTheBackAndIsKeptInTheSession) {
     const Result c = runCli({"--session", session.string(), "--out", restored.string()});
     ASSERT_EQ(c.status, 0) << c.err;
     EXPECT_NE(c.err.find("notice: table removal"), std::string::npos) << c.err;
-    EXPECT_EQ(render::readPng(restored.string()).pixels, y.pixels);
+    EXPECT_EQ(app::readPng(restored.string()).pixels, y.pixels);
     // The input file is untouched: without the option the table is back.
     const Result d = runCli(with({"--out", restored.string(), "--force"}));
     ASSERT_EQ(d.status, 0) << d.err;
-    EXPECT_EQ(render::readPng(restored.string()).pixels, x.pixels);
+    EXPECT_EQ(app::readPng(restored.string()).pixels, x.pixels);
 }
 
 }  // namespace

@@ -10,7 +10,7 @@
 #include "app/RunCli.h"
 #include "app/common/Study.h"
 #include "render/Camera.h"
-#include "render/PngImage.h"
+#include "app/common/PngFile.h"
 #include "support/ImageCompare.h"
 
 namespace cv {
@@ -100,7 +100,7 @@ TEST(ClosestCli, LiverToTheSkinOnTheAbdomen) {
 
     // The hotspot on the skin there: the picture differs from the opaque skin around that point.
     ASSERT_EQ(runCli(with({"--hotspot-lps", "10000,10000,10000", "--out", opaque.string()})).status, 0);
-    const render::RgbaImage shown = render::readPng(out.string()), plain = render::readPng(opaque.string());
+    const render::RgbaImage shown = app::readPng(out.string()), plain = app::readPng(opaque.string());
     const auto px = render::makeCamera(render::CameraSettings{}, abdomen().volume.grid, 400, 300).project(b, 400, 300);
     ASSERT_TRUE(px);
     int differ = 0, counted = 0;

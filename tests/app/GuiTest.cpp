@@ -33,6 +33,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "app/common/PngFile.h"
 #include "app/common/Presets.h"
 #include "app/gui/BackgroundTask.h"
 #include "app/gui/MainWindow.h"
@@ -579,7 +580,7 @@ TEST_F(GuiTest, ExportsAnImageLargerThanTheWindow) {
     const QString path = QString::fromStdString(test::outputDir()) + "/gui-export.png";
     QFile::remove(path);
     ASSERT_TRUE(window->exportImage(path, 1600, 1200, true)) << window->lastError().toStdString();
-    const render::RgbaImage img = render::readPng(path.toStdString());
+    const render::RgbaImage img = app::readPng(path.toStdString());
     EXPECT_EQ(img.width, 1600);
     EXPECT_EQ(img.height, 1200);
     EXPECT_EQ(img.at(0, 0)[3], 0) << "transparent background";
@@ -590,7 +591,7 @@ TEST_F(GuiTest, ExportsAnImageLargerThanTheWindow) {
     const QString annotated = QString::fromStdString(test::outputDir()) + "/gui-export-annotated.png";
     QFile::remove(annotated);
     ASSERT_TRUE(window->exportImage(annotated, 1600, 1200, true, {true, true, false}));
-    const render::RgbaImage a = render::readPng(annotated.toStdString());
+    const render::RgbaImage a = app::readPng(annotated.toStdString());
     int white = 0;
     for (int y = 560; y < 640; ++y)
         for (int x = 0; x < 60; ++x) white += a.at(x, y)[0] == 255 && a.at(x, y)[3] == 255;

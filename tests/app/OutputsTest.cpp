@@ -21,7 +21,7 @@
 #include <thread>
 
 #include "app/RunCli.h"
-#include "render/PngImage.h"
+#include "app/common/PngFile.h"
 #include "support/ImageCompare.h"
 
 namespace cv {
@@ -94,7 +94,7 @@ bool stagedWithBytes(const fs::path& d, pid_t pid, const std::string& ext) {
 void expectComplete(const fs::path& p) {
     const std::string ext = p.extension().string();
     if (ext == ".png") {
-        EXPECT_NO_THROW(render::readPng(p.string())) << p;
+        EXPECT_NO_THROW(app::readPng(p.string())) << p;
     } else if (ext == ".dcm") {
         DcmFileFormat ff;
         EXPECT_TRUE(ff.loadFile(p.c_str()).good()) << p;

@@ -58,9 +58,9 @@ render::RgbaImage differenceImage(const render::RgbaImage& a, const render::Rgba
 
 void writeComparison(const std::string& name, const render::RgbaImage& a, const render::RgbaImage& b) {
     const fs::path dir = outputDir();
-    render::writePng((dir / (name + ".gl.png")).string(), a);
-    render::writePng((dir / (name + ".reference.png")).string(), b);
-    render::writePng((dir / (name + ".diff.png")).string(), differenceImage(a, b, 2));
+    app::writePng((dir / (name + ".gl.png")).string(), a);
+    app::writePng((dir / (name + ".reference.png")).string(), b);
+    app::writePng((dir / (name + ".diff.png")).string(), differenceImage(a, b, 2));
 }
 
 std::string matchesBaseline(const render::RgbaImage& image, const std::string& name, int tolerance,
@@ -68,20 +68,20 @@ std::string matchesBaseline(const render::RgbaImage& image, const std::string& n
     const fs::path baseline = fs::path(CLEARVIEW_BASELINES) / (name + ".png");
     const fs::path candidate = fs::path(outputDir()) / (name + ".png");
     if (const char* u = std::getenv("CLEARVIEW_UPDATE_BASELINES"); u && std::string(u) == "1") {
-        render::writePng(baseline.string(), image);
+        app::writePng(baseline.string(), image);
         return {};
     }
     if (!fs::exists(baseline)) {
-        render::writePng(candidate.string(), image);
+        app::writePng(candidate.string(), image);
         return "no baseline " + baseline.string() + "; the candidate is " + candidate.string();
     }
-    const render::RgbaImage expected = render::readPng(baseline.string());
+    const render::RgbaImage expected = app::readPng(baseline.string());
     const ImageDiff d = compareImages(image, expected, tolerance);
     if (d.fractionOverTolerance <= allowedFraction) return {};
-    render::writePng(candidate.string(), image);
+    app::writePng(candidate.string(), image);
     const render::RgbaImage diff = differenceImage(image, expected, tolerance);
     const fs::path diffPath = fs::path(outputDir()) / (name + ".diff.png");
-    render::writePng(diffPath.string(), diff);
+    app::writePng(diffPath.string(), diff);
     std::ostringstream msg;
     msg << name << ": " << d.fractionOverTolerance * 100 << "% of pixels differ by more than "
         << tolerance << " (max " << d.maxChannelDiff << "), allowed " << allowedFraction * 100

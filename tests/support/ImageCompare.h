@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "render/PngImage.h"
+#include "app/common/PngFile.h"
 
 namespace cv::test {
 

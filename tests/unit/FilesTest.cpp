@@ -14,7 +14,7 @@
 #include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 #include "render/Luts.h"
-#include "render/PngImage.h"
+#include "app/common/PngFile.h"
 #include "render/gl/ShaderProgram.h"
 #include "../support/Messages.h"
 
@@ -311,13 +311,13 @@ TEST(Png, RoundTripKeepsEveryByte) {
     img.width = 7;
     img.height = 5;
     for (int i = 0; i < 7 * 5 * 4; ++i) img.pixels.push_back(uint8_t(i * 37));
-    render::writePng((d / "t.png").string(), img);
-    const render::RgbaImage back = render::readPng((d / "t.png").string());
+    app::writePng((d / "t.png").string(), img);
+    const render::RgbaImage back = app::readPng((d / "t.png").string());
     EXPECT_EQ(back.width, 7);
     EXPECT_EQ(back.height, 5);
     EXPECT_EQ(back.pixels, img.pixels);
     std::ofstream(d / "fake.png") << "not a png";
-    EXPECT_THROW(render::readPng((d / "fake.png").string()), InputError);
+    EXPECT_THROW(app::readPng((d / "fake.png").string()), InputError);
     fs::remove_all(d);
 }
 
