@@ -6,6 +6,7 @@ add_library(cv_gui STATIC
     MainWindow.cpp MainWindow.h BackgroundTask.h
     LayersPanel.cpp LayersPanel.h CropPanel.cpp CropPanel.h SliceView.cpp SliceView.h
     HistogramSlider.cpp HistogramSlider.h SeriesBrowser.cpp SeriesBrowser.h StudyInfo.cpp StudyInfo.h
+    SettingWidgets.cpp SettingWidgets.h
     # The 3D view: GL host, mouse, overlay, readouts and its two workers.
     Viewport.cpp Viewport.h ViewportInput.cpp CameraControl.cpp CameraControl.h RulerTool.h
     ViewportOverlay.cpp ViewportOverlay.h CursorReadout.cpp CursorReadout.h

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/gui/SettingWidgets.h"
 #include "render/Camera.h"
 
 namespace cv::app {
@@ -171,14 +172,13 @@ CropPanel::CropPanel(QWidget* parent) : QWidget(parent) {
     auto* cutForm = new QFormLayout;
     cutWindow_ = new QDoubleSpinBox(this);
     cutWindow_->setObjectName("cutWindow");
-    cutWindow_->setRange(1, 5000);
+    rangeFromTable(cutWindow_, Setting::CutWindow);
     cutLevel_ = new QDoubleSpinBox(this);
     cutLevel_->setObjectName("cutLevel");
-    cutLevel_->setRange(-1500, 3000);
+    rangeFromTable(cutLevel_, Setting::CutLevel);
     for (QDoubleSpinBox* b : {cutWindow_, cutLevel_}) {
         b->setDecimals(0);
         b->setSingleStep(10);
-        b->setSuffix(" HU");
         b->setKeyboardTracking(false);
     }
     cutForm->addRow("Cut faces: window", cutWindow_);
