@@ -385,12 +385,13 @@ Session sessionFromJson(const json& j, const std::string& what,
     try {
         if (!j.is_object())
             throw InputError(what + ": a session is a JSON object");
+        // The version first: a newer file is refused as such, not for the keys it has. Every
+        // version this program reads has the layout of this one; a change of the layout raises
+        // Session::kVersion, and the older layout is then converted here.
+        versionOf(j, what);
         std::vector<std::string> topKeys = keysOf(settingsSchema(), "");
         topKeys.insert(topKeys.end(), extraKeys.begin(), extraKeys.end());
         onlyKeys(j, topKeys, what, "");
-        // Every version this program reads has the layout of this one: a change of the layout
-        // raises Session::kVersion, and an older file is brought to it here before it is read.
-        versionOf(j, what);
         readInput(j, s.study, what);
         readLayers(j, s.view.layers, what);
         readClipPlanes(j, s.view.clipPlanes, what);

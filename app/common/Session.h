@@ -16,8 +16,8 @@
 namespace cv::app {
 
 struct Session {
-    // The format of a session file: render::ViewSettings::kVersion. Older versions are read
-    // (brought to this one's layout), newer ones refused.
+    // The format of a session file: render::ViewSettings::kVersion. A file of a newer version
+    // is refused; version 1 is the only layout so far (settings added since are optional keys).
     static constexpr int kVersion = render::ViewSettings::kVersion;
     StudyRequest study;
     render::ViewSettings view = render::skinBonePreset();

@@ -867,6 +867,9 @@ TEST(SessionVersion, ANewerOrAMissingVersionIsRefusedSayingSo) {
                    std::to_string(app::Session::kVersion)),
         std::string::npos)
         << newer;
+    const std::string future = messageOfSession(
+        nlohmann::json{{"version", app::Session::kVersion + 1}, {"a_setting_of_the_future", 1}});
+    EXPECT_NE(future.find("written by a newer ClearView"), std::string::npos) << future;
     EXPECT_NE(messageOfSession(nlohmann::json::object()).find("walk.json: no \"version\""),
               std::string::npos);
     EXPECT_NE(messageOfSession(nlohmann::json{{"version", 0}}).find("is no session version"),
