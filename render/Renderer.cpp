@@ -449,7 +449,8 @@ PixelProbe Renderer::probe(int x, int y) {
         h.lps = {p[0], p[1], p[2]};
         h.normal = {n[0], n[1], n[2]};
         h.t = p[3];
-        h.onCut = d.plan.layers[std::size_t(i)].kind == LayerKind::Surface && n[3] > 1.5f;
+        h.onCut = (d.plan.layers[std::size_t(i)].kind == LayerKind::Surface ||
+                   d.plan.layers[std::size_t(i)].kind == LayerKind::Mesh) && n[3] > 1.5f;
         const bool volumeLayer = d.plan.layers[std::size_t(i)].kind == LayerKind::Volume;
         if (d.settings.layers[std::size_t(i)].role == LayerRole::Context) {
             if (!volumeLayer && (firstContext < 0 || h.t < out.layers[std::size_t(firstContext)].t)) firstContext = i;

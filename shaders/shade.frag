@@ -66,7 +66,7 @@ void shadeLayer(int i) {
     }
     vec4 n = texelFetch(uNormals, ivec3(gPixel, i), 0);
     vec4 color;
-    bool cut = kLayerKind[i] == kKindSurface && n.w > 1.5;
+    bool cut = (kLayerKind[i] == kKindSurface || kLayerKind[i] == kKindMesh) && n.w > 1.5;
     if (kLayerKind[i] == kKindVolume) {
         color = n;
     } else if (cut) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "io/data/Error.h"
+#include "io/data/MeshTopology.h"
 #include "render/Clipping.h"
 #include "render/ScreenScale.h"
 #include "render/gl/GlState.h"
@@ -167,7 +168,7 @@ double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan) {
     return step < 1e30 ? step : 1.0;
 }
 
-MeshBuffers::MeshBuffers(const Mesh& mesh) {
+MeshBuffers::MeshBuffers(const Mesh& mesh) : outward_(io::outwardNormalSign(mesh)) {
     std::vector<float> interleaved;
     interleaved.reserve(mesh.vertices.size() * 6);
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
@@ -230,6 +231,7 @@ void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes
         if (it == meshes.end()) continue;
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_.id());
         glViewport(0, 0, t.width, t.height);
+        program_.set("uOutward", float(it->second->outward()));
         program_.use();
         it->second->draw();
     }

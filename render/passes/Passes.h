@@ -78,10 +78,14 @@ class MeshBuffers {
 public:
     explicit MeshBuffers(const Mesh& mesh);
     void draw() const;
+    // +1 or -1: the sign that turns the normals out of a closed mesh; 0 for an open one, which
+    // has no inside to cap where a cut opens it (io/data/MeshTopology.h).
+    int outward() const { return outward_; }
 
 private:
     gl::Buffer vertices_, indices_;
     gl::VertexArray vao_;
+    int outward_ = 0;
     GLsizei indexCount_ = 0;
 };
 

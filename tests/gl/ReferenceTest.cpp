@@ -12,6 +12,7 @@
 #include "GlTestEnvironment.h"
 #include "app/common/TransferFunctions.h"
 #include "Phantom.h"
+#include "io/data/MeshTopology.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
 #include "render/passes/LayerPlan.h"
@@ -25,22 +26,29 @@ namespace {
 
 constexpr int kW = 72, kH = 56;
 
-// A sphere mesh (UV sphere) in LPS mm with outward normals.
+// A closed sphere mesh (UV sphere, one vertex at each pole) in LPS mm with outward normals.
 Mesh sphereMesh(Vec3 centre, double radius, int rings = 12, int segments = 18) {
     Mesh m;
-    for (int r = 0; r <= rings; ++r)
+    auto vertex = [&](double th, double ph) {
+        const Vec3 n{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
+        m.vertices.push_back(centre + radius * n);
+        m.normals.push_back(n);
+    };
+    const double pi = 3.14159265358979;
+    vertex(0, 0);  // 0: the pole at +z, then rings 1 .. rings-1, then the pole at -z
+    for (int r = 1; r < rings; ++r)
+        for (int s = 0; s < segments; ++s) vertex(pi * r / rings, 2 * pi * s / segments);
+    vertex(pi, 0);
+    const uint32_t south = uint32_t(m.vertices.size() - 1);
+    auto at = [&](int r, int s) { return uint32_t(1 + (r - 1) * segments + (s % segments)); };
+    for (int s = 0; s < segments; ++s) {
+        m.triangles.push_back({0, at(1, s), at(1, s + 1)});
+        m.triangles.push_back({south, at(rings - 1, s + 1), at(rings - 1, s)});
+    }
+    for (int r = 1; r + 1 < rings; ++r)
         for (int s = 0; s < segments; ++s) {
-            const double th = 3.14159265358979 * r / rings, ph = 2 * 3.14159265358979 * s / segments;
-            const Vec3 n{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
-            m.vertices.push_back(centre + radius * n);
-            m.normals.push_back(n);
-        }
-    for (int r = 0; r < rings; ++r)
-        for (int s = 0; s < segments; ++s) {
-            const uint32_t a = uint32_t(r * segments + s), b = uint32_t(r * segments + (s + 1) % segments);
-            const uint32_t c = a + uint32_t(segments), d = b + uint32_t(segments);
-            m.triangles.push_back({a, c, b});
-            m.triangles.push_back({b, c, d});
+            m.triangles.push_back({at(r, s), at(r + 1, s), at(r, s + 1)});
+            m.triangles.push_back({at(r, s + 1), at(r + 1, s), at(r + 1, s + 1)});
         }
     return m;
 }
@@ -526,6 +534,55 @@ TEST_F(ReferenceTest, EveryKindOccludesByDepth) {
             }
         EXPECT_GT(front + behind, 100) << pr.what << ": the layers overlap on the screen";
     }
+}
+
+
+TEST_F(ReferenceTest, AClosedMeshOpenedByACutShowsItsCap) {
+    // A closed sphere mesh cut through its centre by a plane facing the eye: the rays that meet
+    // its inside come in through the cut, and see the cap there, a cut face in the CT's grey
+    // values. An open mesh (the same sphere, a band of triangles missing) has no inside to cap.
+    const Mesh closed = sphereMesh(phantom.centre, 12);
+    ASSERT_TRUE(io::isClosed(closed));
+    EXPECT_EQ(io::outwardNormalSign(closed), 1);
+    Mesh inward = closed;
+    for (Vec3& n : inward.normals) n = -n;
+    EXPECT_EQ(io::outwardNormalSign(inward), -1) << "normals pointing in are turned out";
+    Mesh open = closed;
+    open.triangles.erase(open.triangles.begin() + 40, open.triangles.begin() + 60);
+    EXPECT_FALSE(io::isClosed(open));
+    EXPECT_EQ(io::outwardNormalSign(open), 0);
+    renderer->setMesh(render::DataKey::mesh("closed"), closed);
+    renderer->setMesh(render::DataKey::mesh("open"), open);
+
+    render::ViewSettings s = base();
+    s.hasFocusPoint = false;
+    render::Layer m;
+    m.source = render::LayerSource::Mesh;
+    m.meshPath = "closed";
+    m.shader = render::SurfaceShader::Gooch;
+    m.color = {0.8f, 0.3f, 0.3f};
+    s.layers = {m};
+    const render::CameraFrame cam = render::makeCamera(s.camera, phantom.volume.grid, kW, kH);
+    s.clipPlanes = {{phantom.centre, cam.forward}};  // keeps the far half
+    renderer->setSettings(s);
+    const render::PixelProbe centre = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(centre.layers[0].hit);
+    EXPECT_TRUE(centre.layers[0].onCut) << "the inside of the mesh is seen through its cap";
+    EXPECT_NEAR(dot(centre.layers[0].lps - phantom.centre, cam.forward), 0, 0.05) << "the cap lies on the plane";
+    EXPECT_LT(length(centre.layers[0].lps - phantom.centre), 3);
+
+    // GL and the reference agree (the fixture's mesh, which the reference is given, made the
+    // closed one).
+    mesh = closed;
+    renderer->setMesh(render::DataKey::mesh("sphere"), mesh);
+    s.layers[0].meshPath = "sphere";
+    expectMatch(s, "ref-mesh-cap");
+
+    s.layers[0].meshPath = "open";
+    renderer->setSettings(s);
+    const render::PixelProbe through = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(through.layers[0].hit);
+    EXPECT_FALSE(through.layers[0].onCut) << "an open mesh shows its inside as it is";
 }
 
 }  // namespace

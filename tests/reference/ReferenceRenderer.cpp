@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "io/data/MeshTopology.h"
 #include "render/Camera.h"
 #include "render/Clipping.h"
 #include "render/ScreenScale.h"
@@ -81,6 +82,7 @@ struct Hit {
     double t = -1;
     Vec3 n;          // surfaces, meshes
     bool cut = false;  // surfaces: on a cut face (where the crop, a clip plane or the CT's edge begins)
+    bool inside = false;  // meshes: the nearest hit kept is the inside of a closed mesh (a back face)
     Rgb color{};     // volume layers: premultiplied
     double alpha = 0;
 };
@@ -128,9 +130,11 @@ Hit integrate(const Field& ct, const TransferFunction& tf, Vec3 eye, Vec3 dir, d
     return h;
 }
 
-// Nearest triangle hit (Moller-Trumbore) among the points `kept` keeps.
+// Nearest triangle hit (Moller-Trumbore) among the points `kept` keeps. `outward` turns the
+// normals out of a closed mesh (io::outwardNormalSign; 0 for an open one): a hit whose normal
+// then faces away from the eye is on the mesh's inside.
 template <typename Kept>
-Hit intersectMesh(const Mesh& m, Vec3 eye, Vec3 dir, Kept kept) {
+Hit intersectMesh(const Mesh& m, int outward, Vec3 eye, Vec3 dir, Kept kept) {
     Hit best;
     for (const auto& tri : m.triangles) {
         const Vec3 a = m.vertices[tri[0]], b = m.vertices[tri[1]], c = m.vertices[tri[2]];
@@ -150,6 +154,7 @@ Hit intersectMesh(const Mesh& m, Vec3 eye, Vec3 dir, Kept kept) {
         best.p = eye + t * dir;
         Vec3 n = normalize(m.normals[tri[0]] * (1 - u - w) + m.normals[tri[1]] * u + m.normals[tri[2]] * w);
         if (length(n) == 0) n = -dir;
+        best.inside = outward != 0 && dot(double(outward) * n, -dir) < 0;
         best.n = dot(n, -dir) < 0 ? -n : n;
     }
     return best;
@@ -189,6 +194,9 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     const bool smoothCt = s.smoothThickSlices && scene.ct->grid.hasThickSlices();
 
     // Stage 1 per pixel.
+    std::vector<int> outward(L, 0);  // closed meshes: the sign that turns their normals out
+    for (std::size_t i = 0; i < L; ++i)
+        if (s.layers[i].source == LayerSource::Mesh) outward[i] = io::outwardNormalSign(*scene.meshes.at(s.layers[i].key()));
     std::vector<Hit> hits(std::size_t(W) * H * L);
     auto hitAt = [&](int x, int y, std::size_t i) -> Hit& { return hits[(std::size_t(y) * W + x) * L + i]; };
     const Grid& g = scene.ct->grid;
@@ -205,10 +213,6 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 t0 = std::max(t0, ta);
                 t1 = std::min(t1, tb);
             }
-            for (std::size_t i = 0; i < L; ++i)
-                if (s.layers[i].source == LayerSource::Mesh)
-                    hitAt(x, y, i) = intersectMesh(*scene.meshes.at(s.layers[i].key()), cam.eye, dir,
-                                                   [&](Vec3 p) { return insideCut(s, cam, p); });
             // The entry face: the hull's, then the crop box's and the clip planes' (outward normals).
             Vec3 entry = -dir;
             {
@@ -224,31 +228,52 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                     }
                 }
             }
-            if (s.cropLps) {
-                for (int a = 0; a < 3; ++a) {
-                    const double dd = std::abs(dir[a]) < 1e-12 ? 1e-12 : dir[a];
-                    const double ta = (s.cropLps->min[a] - cam.eye[a]) / dd, tb = (s.cropLps->max[a] - cam.eye[a]) / dd;
-                    if (std::min(ta, tb) > t0) {
-                        t0 = std::min(ta, tb);
-                        entry = Vec3{};
-                        entry[a] = dir[a] > 0 ? -1 : 1;
+            // Narrows [a, b] to the crop box and the clip planes; e becomes the face entered by.
+            auto narrowToCut = [&](double& lo, double& hi, Vec3& face) {
+                if (s.cropLps) {
+                    for (int a = 0; a < 3; ++a) {
+                        const double dd = std::abs(dir[a]) < 1e-12 ? 1e-12 : dir[a];
+                        const double ta = (s.cropLps->min[a] - cam.eye[a]) / dd, tb = (s.cropLps->max[a] - cam.eye[a]) / dd;
+                        if (std::min(ta, tb) > lo) {
+                            lo = std::min(ta, tb);
+                            face = Vec3{};
+                            face[a] = dir[a] > 0 ? -1 : 1;
+                        }
+                        hi = std::min(hi, std::max(ta, tb));
                     }
-                    t1 = std::min(t1, std::max(ta, tb));
                 }
-            }
-            for (const ClipPlane& c : activeClipPlanes(s, cam)) {
-                const double side = dot(c.normal, cam.eye - c.point), rate = dot(c.normal, dir);
-                if (std::abs(rate) < 1e-9) {
-                    if (side < 0) t1 = -1;
-                } else if (rate > 0) {
-                    if (-side / rate > t0) {
-                        t0 = -side / rate;
-                        entry = -c.normal;
+                for (const ClipPlane& c : activeClipPlanes(s, cam)) {
+                    const double side = dot(c.normal, cam.eye - c.point), rate = dot(c.normal, dir);
+                    if (std::abs(rate) < 1e-9) {
+                        if (side < 0) hi = -1;
+                    } else if (rate > 0) {
+                        if (-side / rate > lo) {
+                            lo = -side / rate;
+                            face = -c.normal;
+                        }
+                    } else {
+                        hi = std::min(hi, -side / rate);
                     }
-                } else {
-                    t1 = std::min(t1, -side / rate);
                 }
-            }
+            };
+            narrowToCut(t0, t1, entry);
+            // Meshes are cut by the crop box and the clip planes alone. Where the nearest hit kept
+            // is a closed mesh's inside, the ray came in through the cut: the cap is where it
+            // entered what is kept, a cut face (as shaders/mesh.frag).
+            for (std::size_t i = 0; i < L; ++i)
+                if (s.layers[i].source == LayerSource::Mesh) {
+                    Hit& h = hitAt(x, y, i);
+                    h = intersectMesh(*scene.meshes.at(s.layers[i].key()), outward[i], cam.eye, dir,
+                                      [&](Vec3 p) { return insideCut(s, cam, p); });
+                    double ca = 0, cb = 1e300;
+                    Vec3 ce = -dir;
+                    if (h.inside && (narrowToCut(ca, cb, ce), ca > 0)) {
+                        h.t = ca;
+                        h.p = cam.eye + ca * dir;
+                        h.n = dot(ce, dir) > 0 ? -ce : ce;
+                        h.cut = true;
+                    }
+                }
             if (t0 > t1) continue;
             const double spanStart = t0;
             double tStart = t0;
