@@ -652,6 +652,12 @@ const SettingRow* findSettingByOption(std::string_view option) {
     return rows.empty() ? nullptr : rows.front();
 }
 
+const SettingRow& settingRow(Setting s) {
+    const PartOf& p = partsOf().at(std::size_t(s));
+    if (!p.row) throw std::logic_error("settings schema: no row names this Setting");
+    return *p.row;
+}
+
 std::vector<const SettingRow*> rowsOfOption(std::string_view option) {
     std::vector<const SettingRow*> out;
     if (option.rfind("--", 0) != 0)

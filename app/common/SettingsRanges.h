@@ -169,6 +169,8 @@ std::span<const SettingRow> layerSchema();
 // rows an option sets); nullptr when there is none.
 const SettingRow* findSettingByKey(std::string_view key);
 const SettingRow* findSettingByOption(std::string_view option);
+// The row a Setting's number belongs to (the first that names it): its label, panel reach, key.
+const SettingRow& settingRow(Setting s);
 // Every row an option sets, in order of their parts.
 std::vector<const SettingRow*> rowsOfOption(std::string_view option);
 

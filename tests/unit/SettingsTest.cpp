@@ -808,6 +808,9 @@ TEST(Schema, TheWindowsZoomLimitsAreOneRangeWithinTheRows) {
     EXPECT_LE(zoom.min, app::kZoomMin);
     EXPECT_GE(zoom.max, app::kZoomMax);
     EXPECT_EQ(app::findSettingByKey("camera.zoom")->panel.min, app::kZoomMin);
+    EXPECT_EQ(&app::settingRow(app::Setting::Zoom), app::findSettingByKey("camera.zoom"));
+    EXPECT_EQ(app::settingRow(app::Setting::RadiusMm).label, "Radius");
+    EXPECT_EQ(app::settingRow(app::Setting::LightElevationDeg).key, "light_deg");
     EXPECT_EQ(app::zoomedBy(1, 1e9), app::kZoomMax);
     EXPECT_EQ(app::zoomedBy(1, 1e-9), app::kZoomMin);
     EXPECT_DOUBLE_EQ(app::zoomedBy(2, 1.25), 2.5);
