@@ -15,8 +15,9 @@
 
 #include <algorithm>
 
-#include "app/gui/HistogramSlider.h"
 #include "app/common/LayerData.h"
+#include "app/gui/HistogramSlider.h"
+#include "app/gui/SettingWidgets.h"
 #include "render/TransferFunction.h"
 
 namespace cv::app {
@@ -38,6 +39,16 @@ QString describe(const render::Layer& l) {
 QColor toQColor(const std::array<float, 3>& c) { return QColor::fromRgbF(c[0], c[1], c[2]); }
 
 }  // namespace
+
+render::Layer LayersPanel::meshLayer(const std::string& path) {
+    render::Layer l;
+    l.source = render::LayerSource::Mesh;
+    l.role = render::LayerRole::Focus;
+    l.meshPath = path;
+    l.shader = render::SurfaceShader::Gooch;
+    l.color = {0.85f, 0.35f, 0.3f};
+    return l;
+}
 
 LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     auto* layout = new QVBoxLayout(this);
@@ -66,15 +77,8 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     menu->addAction("Mesh file...", this, [this] {
         const QString f = QFileDialog::getOpenFileName(this, "Mesh in patient coordinates (LPS mm)", {},
                                                        "Meshes (*.stl *.obj *.ply)");
-        if (f.isEmpty()) return;
-        render::Layer l;
-        l.source = render::LayerSource::Mesh;
-        l.role = render::LayerRole::Focus;
-        l.meshPath = f.toStdString();
-        l.shader = render::SurfaceShader::Gooch;
-        l.color = {0.85f, 0.35f, 0.3f};
-        layers_.push_back(l);
-        commit();
+        if (!f.isEmpty())
+            emit meshFileChosen(f);
     });
     add->setMenu(menu);
     auto* remove = new QPushButton("Remove", this);
@@ -105,9 +109,8 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     shader_->addItems({"Skin", "Bone", "Diffuse", "Cool to warm"});
     iso_ = new QDoubleSpinBox(this);
     iso_->setObjectName("isoValue");
-    iso_->setRange(-1024, 3071);
+    rangeFromTable(iso_, Setting::IsoHu);
     iso_->setSingleStep(10);
-    iso_->setSuffix(" HU");
     iso_->setKeyboardTracking(false);
     transfer_ = new QComboBox(this);
     for (const std::string& n : render::transferPresetNames()) transfer_->addItem(QString::fromStdString(n));

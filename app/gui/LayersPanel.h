@@ -33,11 +33,15 @@ public:
 
     // Adds a segment (by label value) as a focus layer, as ticking it in the list does.
     void addSegmentLayer(int value);
+    // The layer "Mesh file..." adds for a mesh file: a focus, drawn in the Gooch shader.
+    static render::Layer meshLayer(const std::string& path);
 
-signals:
+  signals:
     void layersChanged(const std::vector<cv::render::Layer>& layers);
+    // "Mesh file..." chose this file: the window reads it, then adds meshLayer(path).
+    void meshFileChosen(const QString& path);
 
-private:
+  private:
     void rebuildList();
     void showSelected();
     void edit(const std::function<void(render::Layer&)>& change);

@@ -1,60 +1,45 @@
-// The ClearView main window: the viewport, the hotspot controls, loading in the background with a
-// progress bar and Cancel, and a dialog for anything that cannot be opened.
+// The ClearView main window: the viewport in the middle, the Hotspot, Layers, Cropping and
+// Slices docks around it, and a dialog for anything that cannot be opened or written. What it
+// does is spread over files by what it is about:
+//   MainWindow.cpp          the docks, the study shown, dialogs
+//   WindowMenus.cpp         the menu bar and the toolbar
+//   WindowSessions.cpp      sessions and presets
+//   WindowExports.cpp       image, Secondary Capture and surface exports; protected inputs
+//   WindowClosestApproach.cpp  the closest-approach tool
+// and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock.
 #pragma once
 
-#include <QFutureWatcher>
 #include <QMainWindow>
 
-#include <atomic>
-#include <optional>
-#include <vector>
+#include <functional>
 #include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "app/common/Annotations.h"
+#include "app/common/ClosestApproach.h"
+#include "app/common/OutputPolicy.h"
 #include "app/common/Study.h"
-#include "io/data/AtomicFile.h"
+#include "app/gui/BackgroundTask.h"
 #include "render/ViewSettings.h"
 
-class QCheckBox;
-class QComboBox;
 class QLabel;
-class QProgressBar;
-class QPushButton;
-class QSlider;
 
 namespace cv::app {
 
 class CropPanel;
+class HotspotPanel;
 class LayersPanel;
-class Viewport;
-
 class SeriesBrowser;
+class SliceDock;
 class SliceView;
-
-// The outcome of a background folder scan.
-struct ScanResult {
-    io::FolderScan scan;
-    QString error;
-    bool cancelled = false;
-};
-
-// The outcome of a background surface export.
-struct SurfaceExport {
-    QString path;
-    std::size_t triangles = 0;
-    QString error;  // empty on success
-};
-
-// The outcome of a background load: QtConcurrent does not carry our exceptions across threads.
-struct LoadResult {
-    std::shared_ptr<Study> study;
-    QString error;  // empty on success
-    bool cancelled = false;
-};
+class StudyLoader;
+class Viewport;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
-public:
+  public:
     explicit MainWindow(QWidget* parent = nullptr);
     ~MainWindow() override;
 
@@ -64,7 +49,7 @@ public:
     // Scans a DICOM folder in the background; one image series opens at once, several show the
     // series browser (seriesBrowser()), none a dialog.
     void browseFolder(const QString& folder);
-    SeriesBrowser* seriesBrowser() const { return browser_; }
+    SeriesBrowser* seriesBrowser() const;
     // Opens a session file: its study, then its settings once the study is loaded. Dialog on error.
     void openSession(const QString& path);
     // Writes the current study request and settings; false (with a dialog) if refused.
@@ -79,8 +64,14 @@ public:
     // on a worker thread (the status bar says when it is saved; a dialog if it fails). False,
     // with a dialog, when there is nothing to export or the path is refused.
     bool exportSurface(const QString& path);
-    bool isExportingSurface() const { return surfaceWatcher_.isRunning(); }
-    // Applies a built-in preset ("skin-bone", "organs", "vessels") or a preset file; dialog on error.
+    bool isExportingSurface() const { return surfaceTask_.isRunning(); }
+    // Adds a mesh file (STL, OBJ, PLY in LPS mm) as a focus layer, as the Layers panel's "Mesh
+    // file..." does: the file is read on a worker thread first, then added; meshAdded once a
+    // frame shows it. One that cannot be read or shown gives a dialog naming it and the problem
+    // (meshFailed), and the study and its layers stay as they are.
+    void addMeshLayer(const QString& path);
+    // Applies a built-in preset ("skin-bone", "organs", "vessels") or a preset file; dialog on
+    // error.
     bool applyPreset(const QString& idOrPath);
     // Closest approach (View menu, key C): where the first segment comes closest to the first
     // context surface (one name) or to the second segment, worked out on a worker thread; then the
@@ -93,24 +84,27 @@ public:
     Viewport* viewport() const { return viewport_; }
     LayersPanel* layersPanel() const { return layers_; }
     CropPanel* cropPanel() const { return crop_; }
-    const std::vector<SliceView*>& sliceViews() const { return slices_; }
+    const std::vector<SliceView*>& sliceViews() const;
     const Study* study() const { return study_.get(); }
     QString lastError() const { return lastError_; }
 
-signals:
+  signals:
     void studyLoaded();
     void seriesListed();  // the series browser is showing
     void loadFailed(const QString& message);
+    void meshAdded();
+    void meshFailed(const QString& message);
 
-private:
+  private:
+    // The outcome of a background surface export.
+    struct SurfaceExport {
+        QString path;
+        std::size_t triangles = 0;
+    };
+
     void buildMenus();
-    void buildControls();
-    void buildSliceViews();
-    void onLoadFinished();
-    void onScanFinished();
-    void startProgress(const QString& what);
-    void stopProgress();
-    io::Progress workerProgress() const;  // for the current load or scan
+    void buildDocks();
+    void showStudy(std::shared_ptr<Study> study, const StudyRequest& request);
     void syncControls(const render::ViewSettings& s);
     // What no output of the window may replace: the study's files, the layers' files and the
     // session opened last (app/common/OutputPolicy.h).
@@ -122,44 +116,29 @@ private:
     void exportSecondaryCaptureDialog();
     void exportSurfaceDialog();
     void closestApproachDialog();
+    void closestApproachFound(const ClosestApproach& c);
+    bool showsMesh(const QString& path) const;  // a mesh layer of the view reads path
 
     Viewport* viewport_ = nullptr;
+    HotspotPanel* hotspot_ = nullptr;
     LayersPanel* layers_ = nullptr;
     CropPanel* crop_ = nullptr;
-    QSlider* radius_ = nullptr;
-    QLabel* radiusLabel_ = nullptr;
-    QSlider* weight_ = nullptr;
-    QLabel* weightLabel_ = nullptr;
-    QComboBox* importance_ = nullptr;
-    QSlider* distanceScale_ = nullptr;
-    QLabel* distanceScaleLabel_ = nullptr;
-    QSlider* border_ = nullptr;
-    QComboBox* shape_ = nullptr;
-    QSlider* focusDepth_ = nullptr;
-    QCheckBox* focusDepthOff_ = nullptr;
-    QLabel* focusDepthLabel_ = nullptr;
-    QSlider* maxProximity_ = nullptr;
-    QLabel* maxProximityLabel_ = nullptr;
+    SliceDock* slices_ = nullptr;
     QLabel* cursorLabel_ = nullptr;
     QLabel* proximityLabel_ = nullptr;
-    std::vector<SliceView*> slices_;
-    std::optional<Vec3> slicesAt_;
-    QProgressBar* progress_ = nullptr;
-    QPushButton* cancel_ = nullptr;
+    StudyLoader* loader_ = nullptr;
 
     std::shared_ptr<Study> study_;
-    std::string openedSession_;  // the session file this view came from, if any
-    QFutureWatcher<LoadResult> watcher_;
-    QFutureWatcher<ScanResult> scanWatcher_;
-    QFutureWatcher<SurfaceExport> surfaceWatcher_;
-    QString scanFolder_;
-    SeriesBrowser* browser_ = nullptr;
-    std::shared_ptr<std::atomic<bool>> cancelFlag_;
-    StudyRequest pending_;
     StudyRequest current_;
+    std::string openedSession_;  // the session file this view came from, if any
     std::optional<render::ViewSettings> pendingView_;  // from a session, applied after loading
     QString lastError_;
-    bool syncing_ = false;
+    std::optional<QString> pendingMesh_;  // added, not yet shown in a frame
+    // A surface being written is finished and reported whatever is shown meanwhile; the other
+    // two are dropped when another study is shown (their results belong to the one replaced).
+    BackgroundTask<SurfaceExport> surfaceTask_;
+    BackgroundTask<ClosestApproach> closestTask_;
+    BackgroundTask<QString> meshTask_;  // the mesh file read, to add as a layer
 };
 
 }  // namespace cv::app

@@ -1,0 +1,146 @@
+#include "app/gui/HotspotPanel.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QSlider>
+
+#include <optional>
+
+#include "app/gui/SettingWidgets.h"
+
+namespace cv::app {
+
+namespace {
+
+// A slider with its value's label beside it, as one form row.
+QSlider* sliderRow(QWidget* panel, QFormLayout* form, const QString& label, const char* name,
+                   QLabel** valueLabel, QWidget* extra = nullptr) {
+    auto* slider = new QSlider(Qt::Horizontal, panel);
+    slider->setObjectName(name);
+    auto* row = new QHBoxLayout;
+    row->addWidget(slider);
+    if (valueLabel) {
+        *valueLabel = new QLabel(panel);
+        row->addWidget(*valueLabel);
+    }
+    if (extra)
+        row->addWidget(extra);
+    form->addRow(label, row);
+    return slider;
+}
+
+QString withUnit(double v, int decimals, Setting s) {
+    return QString::number(v, 'f', decimals) + unitSuffix(s);
+}
+
+}  // namespace
+
+HotspotPanel::HotspotPanel(QWidget* parent) : QWidget(parent) {
+    auto* form = new QFormLayout(this);
+    // Each slider reaches what a hand uses (the schema's panel range); a session may hold more,
+    // and the label shows it.
+    radius_ = sliderRow(this, form, "Radius", "radiusSlider", &radiusLabel_);
+    rangeFromTable(radius_, Setting::RadiusMm);
+    connect(radius_, &QSlider::valueChanged, this, [this](int v) {
+        edit([v](render::ViewSettings& s) { s.radiusMm = sliderValue(Setting::RadiusMm, v); });
+    });
+
+    weight_ = sliderRow(this, form, "Context weight", "weightSlider", &weightLabel_);
+    rangeFromTable(weight_, Setting::ContextWeight);
+    connect(weight_, &QSlider::valueChanged, this, [this](int v) {
+        edit([v](render::ViewSettings& s) {
+            s.contextWeight = sliderValue(Setting::ContextWeight, v);
+        });
+    });
+
+    importance_ = new QComboBox(this);
+    importance_->addItems({"Curvature", "Distance to focus", "View distance"});
+    form->addRow("Importance", importance_);
+    connect(importance_, &QComboBox::currentIndexChanged, this, [this](int i) {
+        edit([i](render::ViewSettings& s) { s.importance = render::ImportanceMode(i); });
+    });
+
+    distanceScale_ =
+        sliderRow(this, form, "Distance scale", "distanceScaleSlider", &distanceScaleLabel_);
+    rangeFromTable(distanceScale_, Setting::DistanceScaleMm);
+    connect(distanceScale_, &QSlider::valueChanged, this, [this](int v) {
+        edit([v](render::ViewSettings& s) {
+            s.distanceScaleMm = sliderValue(Setting::DistanceScaleMm, v);
+        });
+    });
+
+    shape_ = new QComboBox(this);
+    shape_->setObjectName("hotspotShape");
+    shape_->addItems({"Sphere", "Lens (see-through tube)"});
+    form->addRow("Shape", shape_);
+    connect(shape_, &QComboBox::currentIndexChanged, this, [this](int i) {
+        edit([i](render::ViewSettings& s) { s.hotspotShape = render::HotspotShape(i); });
+    });
+
+    // Where the hotspot goes under the cursor: at most this deep behind the skin, or (the
+    // paper's rule) on the first focus surface however deep.
+    focusDepthOff_ = new QCheckBox("Paper's rule", this);
+    focusDepthOff_->setObjectName("focusDepthOff");
+    focusDepthOff_->setToolTip(
+        "The hotspot on the first focus surface under the cursor, however deep");
+    focusDepth_ =
+        sliderRow(this, form, "Focus depth", "focusDepthSlider", &focusDepthLabel_, focusDepthOff_);
+    rangeFromTable(focusDepth_, Setting::FocusDepthMm);
+    auto applyDepth = [this] {
+        const bool off = focusDepthOff_->isChecked();
+        const double mm = sliderValue(Setting::FocusDepthMm, focusDepth_->value());
+        edit([off, mm](render::ViewSettings& s) {
+            s.focusDepthMm = off ? std::nullopt : std::optional<double>(mm);
+        });
+    };
+    connect(focusDepth_, &QSlider::valueChanged, this, applyDepth);
+    connect(focusDepthOff_, &QCheckBox::toggled, this, applyDepth);
+
+    maxProximity_ =
+        sliderRow(this, form, "Proximity reach", "maxProximitySlider", &maxProximityLabel_);
+    rangeFromTable(maxProximity_, Setting::MaxProximityMm);
+    maxProximity_->setToolTip("How far distance importance looks for a focus surface");
+    connect(maxProximity_, &QSlider::valueChanged, this, [this](int v) {
+        edit([v](render::ViewSettings& s) {
+            s.maxProximityMm = sliderValue(Setting::MaxProximityMm, v);
+        });
+    });
+
+    border_ = sliderRow(this, form, "Border", "borderSlider", nullptr);
+    rangeFromTable(border_, Setting::Border);
+    connect(border_, &QSlider::valueChanged, this, [this](int v) {
+        edit([v](render::ViewSettings& s) { s.border = sliderValue(Setting::Border, v); });
+    });
+}
+
+void HotspotPanel::edit(const std::function<void(render::ViewSettings&)>& change) {
+    if (!syncing_)
+        emit settingsEdited(change);
+}
+
+void HotspotPanel::setSettings(const render::ViewSettings& s) {
+    syncing_ = true;
+    radius_->setValue(sliderPosition(Setting::RadiusMm, s.radiusMm));
+    radiusLabel_->setText(withUnit(s.radiusMm, 0, Setting::RadiusMm));
+    weight_->setValue(sliderPosition(Setting::ContextWeight, s.contextWeight));
+    weightLabel_->setText(withUnit(s.contextWeight, 2, Setting::ContextWeight));
+    importance_->setCurrentIndex(int(s.importance));
+    distanceScale_->setValue(sliderPosition(Setting::DistanceScaleMm, s.distanceScaleMm));
+    distanceScaleLabel_->setText(withUnit(s.distanceScaleMm, 0, Setting::DistanceScaleMm));
+    border_->setValue(sliderPosition(Setting::Border, s.border));
+    shape_->setCurrentIndex(int(s.hotspotShape));
+    focusDepthOff_->setChecked(!s.focusDepthMm);
+    focusDepth_->setEnabled(bool(s.focusDepthMm));
+    if (s.focusDepthMm)
+        focusDepth_->setValue(sliderPosition(Setting::FocusDepthMm, *s.focusDepthMm));
+    focusDepthLabel_->setText(s.focusDepthMm ? withUnit(*s.focusDepthMm, 0, Setting::FocusDepthMm)
+                                             : QString("off"));
+    maxProximity_->setValue(sliderPosition(Setting::MaxProximityMm, s.maxProximityMm));
+    maxProximityLabel_->setText(withUnit(s.maxProximityMm, 0, Setting::MaxProximityMm));
+    syncing_ = false;
+}
+
+}  // namespace cv::app

@@ -1,0 +1,160 @@
+// What the window writes besides sessions: the view as PNG (any size, annotations burnt in if
+// asked) and as a DICOM Secondary Capture, a segment's surface as STL (on a worker thread); and
+// what none of them may replace (the run's inputs).
+#include <QCheckBox>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QSpinBox>
+#include <QStatusBar>
+
+#include "app/common/Export.h"
+#include "app/common/PngFile.h"
+#include "app/common/SegmentSurface.h"
+#include "app/gui/LayersPanel.h"
+#include "app/gui/MainWindow.h"
+#include "app/gui/SettingWidgets.h"
+#include "app/gui/Viewport.h"
+#include "io/data/Error.h"
+#include "render/Camera.h"
+
+namespace cv::app {
+
+ProtectedPaths MainWindow::protectedInputs() const {
+    return protectedInputs(viewport_->settings());
+}
+
+ProtectedPaths MainWindow::protectedInputs(const render::ViewSettings& view) const {
+    std::vector<ProtectedPath> more;
+    if (!openedSession_.empty())
+        more.push_back({openedSession_, "the session file"});
+    return runInputs(current_, study_.get(), view, more);
+}
+
+bool MainWindow::exportImage(const QString& path, int width, int height, bool transparent,
+                             const AnnotationOptions& annotations) {
+    try {
+        // The file dialog has already asked before replacing a file.
+        const ProtectedPaths inputs = protectedInputs();
+        checkOutputPath(path.toStdString(), inputs, true);
+        render::RgbaImage image = viewport_->renderImage(width, height, transparent);
+        if (study_ && (annotations.orientation || annotations.scaleBar || annotations.patientId)) {
+            const render::ViewSettings& s = viewport_->settings();
+            burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, width, height),
+                            s, study_->volume, annotations);
+        }
+        writeOutput(path.toStdString(), inputs, true,
+                    [&](const std::string& tmp) { app::writePng(tmp, image); });
+        statusBar()->showMessage("Saved " + path, 5000);
+        return true;
+    } catch (const std::exception& e) {
+        showError("Cannot export the image", QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::saveImage() {
+    // Size (any, above the window's too) and background, then where.
+    QDialog dialog(this);
+    dialog.setWindowTitle("Export image");
+    auto* form = new QFormLayout(&dialog);
+    auto* w = new QSpinBox(&dialog);
+    auto* h = new QSpinBox(&dialog);
+    rangeFromTable(w, Setting::Width);
+    rangeFromTable(h, Setting::Height);
+    w->setValue(int(viewport_->width() * viewport_->devicePixelRatioF()) * 2);
+    h->setValue(int(viewport_->height() * viewport_->devicePixelRatioF()) * 2);
+    auto* transparent = new QCheckBox("Transparent background", &dialog);
+    auto* annotate = new QCheckBox("Burn in orientation letters and a scale bar", &dialog);
+    annotate->setChecked(true);
+    auto* patient =
+        new QCheckBox("Burn in the patient ID", &dialog);  // patient data: off unless asked
+    form->addRow("Width", w);
+    form->addRow("Height", h);
+    form->addRow(transparent);
+    form->addRow(annotate);
+    form->addRow(patient);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+    form->addRow(buttons);
+    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    if (dialog.exec() != QDialog::Accepted)
+        return;
+    const QString path =
+        QFileDialog::getSaveFileName(this, "Export image", "clearview.png", "PNG (*.png)");
+    if (!path.isEmpty())
+        exportImage(path, w->value(), h->value(), transparent->isChecked(),
+                    {annotate->isChecked(), annotate->isChecked(), patient->isChecked()});
+}
+
+bool MainWindow::exportSurface(const QString& path) {
+    const auto& layers = viewport_->settings().layers;
+    int chosen = layers_->selectedLayer();
+    if (chosen >= 0 && layers[std::size_t(chosen)].source != render::LayerSource::Segment)
+        chosen = -1;
+    for (int i = 0; i < int(layers.size()) && chosen < 0; ++i)
+        if (layers[std::size_t(i)].source == render::LayerSource::Segment)
+            chosen = i;
+    try {
+        if (isExportingSurface())
+            throw Error("a surface is still being written; try again when it is saved");
+        if (!study_ || !study_->labels || chosen < 0)
+            throw Error("no segment layer to export: tick a segment in the list first");
+        checkOutputPath(path.toStdString(), protectedInputs(), true);
+    } catch (const std::exception& e) {
+        showError("Cannot export the surface", QString::fromStdString(e.what()));
+        return false;
+    }
+    // The surface of a large organ takes a second or more: the window stays responsive. The
+    // worker holds the study, so opening another meanwhile is safe; the file appears whole or not.
+    statusBar()->showMessage("Exporting the surface to " + path + "...");
+    surfaceTask_.start([study = study_, segments = layers[std::size_t(chosen)].segments, path,
+                        inputs = protectedInputs()] {
+        SurfaceExport out{path, 0};
+        writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
+            out.triangles = writeSegmentStl(tmp, *study, segments);  // on the label map's own grid
+        });
+        return out;
+    });
+    return true;
+}
+
+void MainWindow::exportSurfaceDialog() {
+    const QString path =
+        QFileDialog::getSaveFileName(this, "Export segment surface", "segment.stl", "STL (*.stl)");
+    if (!path.isEmpty())
+        exportSurface(path);
+}
+
+void MainWindow::exportSecondaryCaptureDialog() {
+    if (!study_)
+        return;
+    const QString path = QFileDialog::getSaveFileName(this, "Export DICOM Secondary Capture",
+                                                      "clearview.dcm", "DICOM (*.dcm)");
+    if (!path.isEmpty())
+        exportSecondaryCapture(path);
+}
+
+bool MainWindow::exportSecondaryCapture(const QString& path) {
+    if (!study_)
+        return false;
+    try {
+        const ProtectedPaths inputs = protectedInputs();
+        checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
+        const int w = int(viewport_->width() * viewport_->devicePixelRatioF());
+        const int h = int(viewport_->height() * viewport_->devicePixelRatioF());
+        const render::RgbaImage image = viewport_->renderImage(w, h, false);
+        writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
+            app::exportSecondaryCapture(tmp, image, *study_, viewport_->settings().background,
+                                        true);
+        });
+        statusBar()->showMessage("Saved " + path, 5000);
+        return true;
+    } catch (const std::exception& e) {
+        showError("Cannot export the Secondary Capture", QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+}  // namespace cv::app

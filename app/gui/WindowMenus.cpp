@@ -1,0 +1,198 @@
+// The window's menu bar and toolbar: File (open, sessions, exports), View (directions, zoom,
+// the hotspot, slice window/level, presets, ruler, closest approach, debug textures).
+#include <QAction>
+#include <QFileDialog>
+#include <QMenuBar>
+#include <QStatusBar>
+#include <QToolBar>
+
+#include "app/common/Presets.h"
+#include "app/common/SlicePlane.h"
+#include "app/gui/CameraControl.h"
+#include "app/gui/MainWindow.h"
+#include "app/gui/SliceDock.h"
+#include "app/gui/StudyInfo.h"
+#include "app/gui/Viewport.h"
+
+namespace cv::app {
+
+void MainWindow::buildMenus() {
+    QMenu* file = menuBar()->addMenu("&File");
+    QAction* openDicom = file->addAction("Open &DICOM Folder...", this, [this] {
+        const QString dir = QFileDialog::getExistingDirectory(this, "Open DICOM folder");
+        if (!dir.isEmpty())
+            browseFolder(dir);
+    });
+    openDicom->setShortcut(QKeySequence::Open);
+    QAction* browse = file->addAction("&Series Browser...", this, [this] {
+        if (current_.dicomFolder.empty()) {
+            statusBar()->showMessage("The study shown was not opened from a DICOM folder", 5000);
+            return;
+        }
+        browseFolder(QString::fromStdString(current_.dicomFolder));
+    });
+    browse->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_B));
+    QAction* info = file->addAction("Study &Information...", this, [this] {
+        if (!study_)
+            return;
+        auto* dialog = new StudyInfoDialog(*study_, this);
+        dialog->setAttribute(Qt::WA_DeleteOnClose);
+        dialog->open();
+    });
+    info->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_I));
+    file->addAction("Open &Volume File...", this, [this] {
+        const QString f = QFileDialog::getOpenFileName(
+            this, "Open volume", {}, "Volumes (*.nii *.nii.gz *.nrrd *.nhdr *.mha *.mhd *.vti)");
+        if (!f.isEmpty())
+            openStudy(StudyRequest{"", "", f.toStdString(), "", "", ""});
+    });
+    QMenu* samples = file->addMenu("Open &Sample");
+    samples->addAction("&Head CT (skull phantom)", this, [this] {
+        openStudy(StudyRequest{"", "", "", "", "", "head"});
+    });
+    samples->addAction("&Abdomen CT with organ labels", this, [this] {
+        openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    });
+    file->addSeparator();
+    QAction* openSess = file->addAction("Open Sessio&n...", this, [this] {
+        const QString f =
+            QFileDialog::getOpenFileName(this, "Open session", {}, "ClearView sessions (*.json)");
+        if (!f.isEmpty())
+            openSession(f);
+    });
+    openSess->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_O));
+    QAction* saveSess = file->addAction("Save Sessi&on...", this, [this] {
+        const QString f = QFileDialog::getSaveFileName(
+            this, "Save session", "clearview-session.json", "ClearView sessions (*.json)");
+        if (!f.isEmpty())
+            saveSession(f);
+    });
+    saveSess->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
+    file->addSeparator();
+    QAction* save = file->addAction("Export &Image...", this, &MainWindow::saveImage);
+    save->setShortcut(QKeySequence::Save);
+    file->addAction("Export DICOM Secondary &Capture...", this,
+                    &MainWindow::exportSecondaryCaptureDialog)
+        ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+    file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
+    file->addSeparator();
+    QAction* quit = file->addAction("&Quit", this, &QWidget::close);
+    quit->setShortcut(QKeySequence::Quit);
+
+    QMenu* view = menuBar()->addMenu("&View");
+    const std::pair<const char*, render::ViewDirection> views[] = {
+        {"&Anterior", render::ViewDirection::Anterior},
+        {"&Posterior", render::ViewDirection::Posterior},
+        {"&Left", render::ViewDirection::Left},
+        {"&Right", render::ViewDirection::Right},
+        {"&Superior", render::ViewDirection::Superior},
+        {"&Inferior", render::ViewDirection::Inferior}};
+    const char keys[] = {'A', 'P', 'L', 'R', 'S', 'I'};
+    for (int i = 0; i < 6; ++i) {
+        const render::ViewDirection dir = views[i].second;
+        QAction* a = view->addAction(views[i].first, this, [this, dir] {
+            updateSettings([dir](render::ViewSettings& s) {
+                s.camera = render::CameraSettings{dir, 0, 0, 1};
+            });
+        });
+        a->setShortcut(QKeySequence(QChar(keys[i])));
+    }
+    QAction* reset = view->addAction("Rese&t View", this, [this] {
+        updateSettings([](render::ViewSettings& s) { s.camera = render::CameraSettings{}; });
+    });
+    reset->setShortcut(QKeySequence(Qt::Key_Home));
+    view->addAction("Zoom &In", this,
+                    [this] {
+                        updateSettings([](render::ViewSettings& s) {
+                            s.camera.zoom = zoomedBy(s.camera.zoom, 1.25);
+                        });
+                    })
+        ->setShortcut(QKeySequence::ZoomIn);
+    view->addAction("Zoom &Out", this,
+                    [this] {
+                        updateSettings([](render::ViewSettings& s) {
+                            s.camera.zoom = zoomedBy(s.camera.zoom, 1 / 1.25);
+                        });
+                    })
+        ->setShortcut(QKeySequence::ZoomOut);
+    QAction* pin = view->addAction("&Pin the Hotspot", this, [this] {
+        viewport_->setHotspotPinned(!viewport_->hotspotPinned());
+        statusBar()->showMessage(
+            viewport_->hotspotPinned() ? "Hotspot pinned" : "Hotspot follows the mouse", 3000);
+    });
+    pin->setShortcut(QKeySequence(Qt::Key_Space));
+    QMenu* wl = view->addMenu("Slice &Window/Level");
+    for (std::size_t i = 0; i < windowLevelPresets().size(); ++i) {
+        const WindowLevel& p = windowLevelPresets()[i];
+        wl->addAction(QString("%1 (%2/%3)").arg(p.name).arg(p.window).arg(p.level), this,
+                      [this, i] { slices_->choosePreset(int(i)); })
+            ->setShortcut(QKeySequence(QChar('1' + int(i))));
+    }
+    view->addSeparator();
+    QMenu* presets = view->addMenu("Pr&esets");
+    for (const PresetInfo& p : builtInPresets()) {
+        const QString id = QString::fromStdString(p.id);
+        presets->addAction(QString::fromStdString(p.name), this, [this, id] { applyPreset(id); });
+    }
+    presets->addSeparator();
+    presets->addAction("Load Preset...", this, [this] {
+        const QString f =
+            QFileDialog::getOpenFileName(this, "Load preset", {}, "ClearView presets (*.json)");
+        if (!f.isEmpty())
+            applyPreset(f);
+    });
+    presets->addAction("Save View as Preset...", this, [this] {
+        const QString f = QFileDialog::getSaveFileName(this, "Save preset", "my-preset.json",
+                                                       "ClearView presets (*.json)");
+        if (f.isEmpty())
+            return;
+        try {
+            const std::string name = QFileInfo(f).baseName().toStdString();
+            writeOutput(f.toStdString(), protectedInputs(), true, [&](const std::string& tmp) {
+                savePreset(tmp, name, viewport_->settings(), true);
+            });
+            statusBar()->showMessage("Saved " + f, 5000);
+        } catch (const std::exception& e) {
+            showError("Cannot save the preset", QString::fromStdString(e.what()));
+        }
+    });
+    view->addSeparator();
+    QAction* ruler = view->addAction("&Ruler (click two surface points)", this,
+                                     [this](bool on) { viewport_->setRulerMode(on); });
+    ruler->setCheckable(true);
+    ruler->setShortcut(QKeySequence(Qt::Key_M));
+    connect(viewport_, &Viewport::rulerMeasured, this, [this](double mm) {
+        statusBar()->showMessage(QString("Ruler: %1 mm").arg(mm, 0, 'f', 1), 20000);
+    });
+    view->addAction("&Closest Approach (a segment to the skin or to another segment)...", this,
+                    &MainWindow::closestApproachDialog)
+        ->setShortcut(QKeySequence(Qt::Key_C));
+    QAction* debug = view->addAction(
+        "Cycle &Debug Texture (positions, normals, curvature, importance)", this, [this] {
+            updateSettings([](render::ViewSettings& s) {
+                s.debugView = render::DebugView((int(s.debugView) + 1) % 5);
+            });
+            static const char* names[] = {"off", "positions", "normals", "curvature", "importance"};
+            statusBar()->showMessage(
+                QString("Debug texture: ") + names[int(viewport_->settings().debugView)], 4000);
+        });
+    debug->setShortcut(QKeySequence(Qt::Key_D));
+    QAction* debugLayer = view->addAction("Debug Texture of the &Next Layer", this, [this] {
+        updateSettings([](render::ViewSettings& s) {
+            s.debugLayer = s.layers.empty() ? 0 : (s.debugLayer + 1) % int(s.layers.size());
+        });
+    });
+    debugLayer->setShortcut(QKeySequence(Qt::SHIFT | Qt::Key_D));
+
+    // The frequent ones once more, one click away.
+    QToolBar* bar = addToolBar("Main");
+    bar->setObjectName("mainToolBar");
+    bar->setMovable(false);
+    for (QAction* a : {openDicom, browse, info, save})
+        bar->addAction(a);
+    bar->addSeparator();
+    for (QAction* a : {reset, ruler, pin})
+        bar->addAction(a);
+}
+
+}  // namespace cv::app

@@ -1,0 +1,62 @@
+// Sessions (a study and its view in one file, opened and saved) and presets (a view's layers and
+// settings applied to the study shown).
+#include <QStatusBar>
+
+#include "app/common/Presets.h"
+#include "app/common/Session.h"
+#include "app/gui/LayersPanel.h"
+#include "app/gui/MainWindow.h"
+#include "app/gui/SliceDock.h"
+#include "app/gui/Viewport.h"
+
+namespace cv::app {
+
+void MainWindow::openSession(const QString& path) {
+    try {
+        const Session s = readSession(path.toStdString());
+        openedSession_ = path.toStdString();  // never written over by an export of this view
+        pendingView_ = s.view;
+        slices_->setWindowLevel(s.sliceWindow, s.sliceLevel);
+        openStudy(s.study);
+    } catch (const std::exception& e) {
+        showError("Cannot open the session", QString::fromStdString(e.what()));
+        emit loadFailed(lastError_);
+    }
+}
+
+bool MainWindow::saveSession(const QString& path) {
+    Session s;
+    s.study = current_;
+    s.view = viewport_->settings();
+    s.width = int(viewport_->width() * viewport_->devicePixelRatioF());
+    s.height = int(viewport_->height() * viewport_->devicePixelRatioF());
+    s.sliceWindow = slices_->window();
+    s.sliceLevel = slices_->level();
+    try {
+        // The file dialog has already asked before replacing a file.
+        writeOutput(path.toStdString(), protectedInputs(s.view), true,
+                    [&](const std::string& tmp) { writeSession(tmp, s, true); });
+        statusBar()->showMessage("Saved " + path, 5000);
+        return true;
+    } catch (const std::exception& e) {
+        showError("Cannot save the session", QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+bool MainWindow::applyPreset(const QString& idOrPath) {
+    if (!study_)
+        return false;
+    try {
+        const render::ViewSettings s =
+            cv::app::applyPreset(idOrPath.toStdString(), *study_, viewport_->settings());
+        viewport_->setSettings(s);
+        layers_->setLayers(s.layers);
+        return true;
+    } catch (const std::exception& e) {
+        showError("Cannot apply the preset", QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+}  // namespace cv::app
