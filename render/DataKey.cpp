@@ -16,23 +16,29 @@ bool startsWith(const std::string& s, const std::string& prefix) {
 
 std::string DataKey::text() const {
     switch (kind) {
-        case Kind::Ct: return "";
+        case Kind::Ct:
+            return "";
         case Kind::Segment: {
             std::string out = "segment:";
             for (std::size_t i = 0; i < segments.size(); ++i)
                 out += (i ? "+" : "") + std::to_string(segments[i]);
             return out;
         }
-        case Kind::Mesh: return "mesh:" + path;
-        case Kind::MeshField: return "meshfield:" + path;
+        case Kind::Mesh:
+            return "mesh:" + path;
+        case Kind::MeshField:
+            return "meshfield:" + path;
     }
     return "";
 }
 
 DataKey DataKey::parse(const std::string& text) {
-    if (text.empty()) return ct();
-    if (startsWith(text, "meshfield:")) return meshField(text.substr(std::string("meshfield:").size()));
-    if (startsWith(text, "mesh:")) return mesh(text.substr(std::string("mesh:").size()));
+    if (text.empty())
+        return ct();
+    if (startsWith(text, "meshfield:"))
+        return meshField(text.substr(std::string("meshfield:").size()));
+    if (startsWith(text, "mesh:"))
+        return mesh(text.substr(std::string("mesh:").size()));
     if (startsWith(text, "segment:")) {
         DataKey key = segment({});
         const char* p = text.data() + std::string("segment:").size();
@@ -40,14 +46,18 @@ DataKey DataKey::parse(const std::string& text) {
         while (true) {
             int v = 0;
             const auto [next, ec] = std::from_chars(p, end, v);
-            if (ec != std::errc()) break;
+            if (ec != std::errc())
+                break;
             key.segments.push_back(v);
-            if (next == end) return key;
-            if (*next != '+') break;
+            if (next == end)
+                return key;
+            if (*next != '+')
+                break;
             p = next + 1;
         }
     }
-    throw UsageError("\"" + text + "\" names no layer data (a segment's label values, a mesh file)");
+    throw UsageError("\"" + text +
+                     "\" names no layer data (a segment's label values, a mesh file)");
 }
 
 }  // namespace cv::render

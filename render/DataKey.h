@@ -17,7 +17,9 @@ struct DataKey {
     std::string path;           // Mesh, MeshField: the mesh file
 
     static DataKey ct() { return {}; }
-    static DataKey segment(std::vector<int> labels) { return {Kind::Segment, std::move(labels), {}}; }
+    static DataKey segment(std::vector<int> labels) {
+        return {Kind::Segment, std::move(labels), {}};
+    }
     static DataKey mesh(std::string file) { return {Kind::Mesh, {}, std::move(file)}; }
     static DataKey meshField(std::string file) { return {Kind::MeshField, {}, std::move(file)}; }
 

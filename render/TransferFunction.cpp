@@ -5,12 +5,15 @@
 namespace cv::render {
 
 std::array<float, 4> TransferFunction::at(double hu) const {
-    if (points.empty()) return {0, 0, 0, 0};
+    if (points.empty())
+        return {0, 0, 0, 0};
     auto rgba = [](const TransferPoint& p) {
         return std::array<float, 4>{p.rgb[0], p.rgb[1], p.rgb[2], p.opacity};
     };
-    if (hu <= points.front().hu) return rgba(points.front());
-    if (hu >= points.back().hu) return rgba(points.back());
+    if (hu <= points.front().hu)
+        return rgba(points.front());
+    if (hu >= points.back().hu)
+        return rgba(points.back());
     for (std::size_t i = 1; i < points.size(); ++i)
         if (hu <= points[i].hu) {
             const TransferPoint &a = points[i - 1], &b = points[i];

@@ -17,7 +17,7 @@ struct TransferPoint {
 };
 
 struct TransferFunction {
-    static constexpr int kColumns = 1024;   // table entries over [kHuMin, kHuMax]
+    static constexpr int kColumns = 1024;  // table entries over [kHuMin, kHuMax]
     static constexpr double kHuMin = -1024, kHuMax = 3071;
 
     std::string name;

@@ -13,9 +13,11 @@ namespace cv::app {
 
 render::RgbaImage readPng(const std::string& path) {
     std::ifstream f(path, std::ios::binary);
-    if (!f) throw InputError(path + ": cannot open the file");
+    if (!f)
+        throw InputError(path + ": cannot open the file");
     const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    return render::decodePng(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), path);
+    return render::decodePng(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(),
+                             path);
 }
 
 void writePng(const std::string& path, const render::RgbaImage& image) {

@@ -26,6 +26,7 @@ Volume segmentSurfaceIndicator(const Study& study, const std::vector<int>& label
 // Writes the surface of `labels` to `path` (overwriting it; callers stage outputs themselves) and
 // returns the number of triangles. Throws InputError (no label map, no such segment, no surface),
 // OutputError (the file cannot be written).
-std::size_t writeSegmentStl(const std::string& path, const Study& study, const std::vector<int>& labels);
+std::size_t writeSegmentStl(const std::string& path, const Study& study,
+                            const std::vector<int>& labels);
 
 }  // namespace cv::app

@@ -26,8 +26,8 @@ TEST(Cli, ExportStlIsTheSurfaceTheWindowExports) {
     const fs::path dir = fs::path(test::outputDir()) / "segment-stl";
     fs::create_directories(dir);
     const fs::path cli = dir / "cli.stl", direct = dir / "direct.stl";
-    const test::CliResult r =
-        test::runCli({"--sample", "abdomen", "--export-stl", "kidney_left=" + cli.string(), "--force"});
+    const test::CliResult r = test::runCli(
+        {"--sample", "abdomen", "--export-stl", "kidney_left=" + cli.string(), "--force"});
     ASSERT_EQ(r.status, 0) << r.err;
 
     app::StudyRequest request;
@@ -42,8 +42,8 @@ TEST(Cli, ExportStlIsTheSurfaceTheWindowExports) {
     EXPECT_GT(app::writeSegmentStl(direct.string(), study, one.layers[0].segments), 1000u);
     const std::string a = bytesOf(cli), b = bytesOf(direct);
     EXPECT_GT(a.size(), 10000u);
-    EXPECT_TRUE(a == b) << "the CLI's STL (" << a.size() << " bytes) differs from writeSegmentStl's ("
-                        << b.size() << " bytes)";
+    EXPECT_TRUE(a == b) << "the CLI's STL (" << a.size()
+                        << " bytes) differs from writeSegmentStl's (" << b.size() << " bytes)";
 }
 
 }  // namespace

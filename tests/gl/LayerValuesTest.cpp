@@ -21,7 +21,7 @@ namespace {
 constexpr int kW = 96, kH = 72;
 
 class LayerValuesTest : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         REQUIRE_GL();
         phantom = makeBallPhantom();
@@ -75,11 +75,13 @@ TEST_F(LayerValuesTest, AChangedTableReRendersTheSameOneDoesNot) {
     EXPECT_EQ(renderer->passCounts().extraction, before.extraction);
     EXPECT_EQ(compareImages(first, same, 0).maxChannelDiff, 0);
 
-    for (render::TransferPoint& p : tf.points) p.rgb = {0.1f, 0.9f, 0.2f};  // green, same opacity
+    for (render::TransferPoint& p : tf.points)
+        p.rgb = {0.1f, 0.9f, 0.2f};  // green, same opacity
     renderer->setTransferFunction("mine", tf);
     const render::RgbaImage green = draw(s);
     EXPECT_EQ(renderer->passCounts().extraction, before.extraction + 1);
-    EXPECT_GT(compareImages(first, green, 2).fractionOverTolerance, 0.01) << "the new colours must show";
+    EXPECT_GT(compareImages(first, green, 2).fractionOverTolerance, 0.01)
+        << "the new colours must show";
 }
 
 TEST_F(LayerValuesTest, SettingsChangesReadNoFile) {
@@ -88,7 +90,8 @@ TEST_F(LayerValuesTest, SettingsChangesReadNoFile) {
     const std::filesystem::path dir = std::filesystem::temp_directory_path() / "cv-layer-values";
     std::filesystem::create_directories(dir);
     const std::filesystem::path file = dir / "own.json";
-    std::ofstream(file) << R"({"name": "own", "points": [{"hu": -200, "rgb": [1, 0.5, 0.2], "opacity": 0},
+    std::ofstream(file)
+        << R"({"name": "own", "points": [{"hu": -200, "rgb": [1, 0.5, 0.2], "opacity": 0},
                                                        {"hu": 200, "rgb": [1, 0.5, 0.2], "opacity": 0.05}]})";
     renderer->setTransferFunction(file.string(), app::transferFunctionNamed(file.string()));
     std::filesystem::remove_all(dir);
@@ -117,7 +120,8 @@ TEST_F(LayerValuesTest, FieldsAndMeshesAreKeptUnderTypedKeys) {
     EXPECT_TRUE(renderer->hasField("segment:3+5"));
     EXPECT_FALSE(renderer->hasMesh(render::DataKey::mesh("/a.ply")));
     Mesh triangle;
-    triangle.vertices = {phantom.centre, phantom.centre + Vec3{5, 0, 0}, phantom.centre + Vec3{0, 0, 5}};
+    triangle.vertices = {phantom.centre, phantom.centre + Vec3{5, 0, 0},
+                         phantom.centre + Vec3{0, 0, 5}};
     triangle.normals.assign(3, Vec3{0, -1, 0});
     triangle.triangles = {{0, 1, 2}};
     renderer->setMesh(render::DataKey::mesh("/a.ply"), triangle);

@@ -28,13 +28,16 @@ TEST(DataKey, EachLayerSourceGivesItsKind) {
 }
 
 TEST(DataKey, KeysOfDifferentDataDifferAndOrder) {
-    const std::vector<DataKey> keys = {DataKey::ct(), DataKey::segment({3}), DataKey::segment({3, 5}),
-                                       DataKey::segment({5}), DataKey::mesh("segment:3"),
-                                       DataKey::meshField("segment:3"), DataKey::mesh("")};
+    const std::vector<DataKey> keys = {
+        DataKey::ct(),         DataKey::segment({3}),      DataKey::segment({3, 5}),
+        DataKey::segment({5}), DataKey::mesh("segment:3"), DataKey::meshField("segment:3"),
+        DataKey::mesh("")};
     std::map<DataKey, int> byKey;
-    for (std::size_t i = 0; i < keys.size(); ++i) byKey[keys[i]] = int(i);
+    for (std::size_t i = 0; i < keys.size(); ++i)
+        byKey[keys[i]] = int(i);
     EXPECT_EQ(byKey.size(), keys.size()) << "no two keys collide";
-    for (std::size_t i = 0; i < keys.size(); ++i) EXPECT_EQ(byKey.at(keys[i]), int(i));
+    for (std::size_t i = 0; i < keys.size(); ++i)
+        EXPECT_EQ(byKey.at(keys[i]), int(i));
     EXPECT_LT(DataKey::segment({3}), DataKey::segment({3, 5}));
 }
 
@@ -46,7 +49,8 @@ TEST(DataKey, TextIsTheOldSpellingAndParsesBack) {
     for (const DataKey& k : {DataKey::ct(), DataKey::segment({7}), DataKey::segment({-2, 40}),
                              DataKey::mesh("/d/mesh:1.stl"), DataKey::meshField("/d/m.ply")})
         EXPECT_EQ(DataKey::parse(k.text()), k) << k.text();
-    for (const char* bad : {"segment:", "segment:liver", "segment:3+", "segment:3x", "mesh:", "volume"})
+    for (const char* bad :
+         {"segment:", "segment:liver", "segment:3+", "segment:3x", "mesh:", "volume"})
         EXPECT_THROW(DataKey::parse(bad), UsageError) << bad;
 }
 

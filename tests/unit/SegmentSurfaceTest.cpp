@@ -38,7 +38,8 @@ app::Study sphereStudy() {
     for (int k = 0; k < 41; ++k)
         for (int j = 0; j < 41; ++j)
             for (int i = 0; i < 41; ++i)
-                if (length(map.grid.indexToLps({double(i), double(j), double(k)}) - kCentre) <= kRadiusMm)
+                if (length(map.grid.indexToLps({double(i), double(j), double(k)}) - kCentre) <=
+                    kRadiusMm)
                     map.labels[map.grid.linearIndex(i, j, k)] = 1;
     map.segments = {Segment{1, "ball", {200, 80, 80}}};
     map.sourcePath = "ball.nrrd";
@@ -66,12 +67,14 @@ RadialError radialError(const Mesh& mesh) {
         e.meanMm += d;
     }
     e.vertices = mesh.vertices.size();
-    if (e.vertices) e.meanMm /= double(e.vertices);
+    if (e.vertices)
+        e.meanMm /= double(e.vertices);
     return e;
 }
 
 fs::path scratch(const std::string& name) {
-    const fs::path d = fs::temp_directory_path() / ("cv-segment-surface-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("cv-segment-surface-" + std::to_string(::getpid()));
     fs::create_directories(d);
     return d / name;
 }
@@ -95,7 +98,8 @@ TEST(SegmentStl, TheExportLiesOnTheTrueSphere) {
     EXPECT_LT(e.meanMm, 0.15);
     // LPS mm: the surface is centred where the sphere is.
     Vec3 mean{0, 0, 0};
-    for (const Vec3& v : mesh.vertices) mean = mean + v * (1.0 / double(mesh.vertices.size()));
+    for (const Vec3& v : mesh.vertices)
+        mean = mean + v * (1.0 / double(mesh.vertices.size()));
     EXPECT_LT(length(mean - kCentre), 0.1);
     fs::remove_all(stl.parent_path());
 }
@@ -107,8 +111,8 @@ TEST(SegmentStl, TheLabelMapsOwnGridIsTruerThanTheCtGrid) {
     io::writeSurfaceStl(onCt.string(), seg::smoothedIndicator(*study.labels, {1}), true);
     const RadialError a = radialError(io::readMesh(own.string()));
     const RadialError b = radialError(io::readMesh(onCt.string()));
-    std::printf("radial error: own grid max %.2f mean %.2f mm; CT grid max %.2f mean %.2f mm\n", a.maxMm,
-                a.meanMm, b.maxMm, b.meanMm);
+    std::printf("radial error: own grid max %.2f mean %.2f mm; CT grid max %.2f mean %.2f mm\n",
+                a.maxMm, a.meanMm, b.maxMm, b.meanMm);
     EXPECT_GT(b.maxMm, 2 * a.maxMm);
     EXPECT_GT(b.meanMm, 2 * a.meanMm);
     EXPECT_GT(b.maxMm, 0.5) << "the CT grid's export misses the tolerance the own grid keeps";
