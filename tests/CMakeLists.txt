@@ -66,8 +66,9 @@ gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
 if(TARGET cv_gui)
     set(CMAKE_AUTOMOC ON)
-    add_executable(cv_gui_tests app/GuiTest.cpp support/HostileCorpus.cpp)
-    target_link_libraries(cv_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings GTest::gtest)
+    add_executable(cv_gui_tests app/GuiTest.cpp support/HostileCorpus.cpp support/HostileDicom.cpp)
+    target_link_libraries(cv_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test DCMTK::dcmdata cv_warnings
+                          GTest::gtest)
     target_compile_definitions(cv_gui_tests PRIVATE CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders")
     # Without a DISPLAY the binary re-runs itself under xvfb-run (tests/app/GuiTest.cpp).
     find_program(XVFB_RUN xvfb-run REQUIRED)

@@ -33,22 +33,23 @@
 #include <filesystem>
 #include <fstream>
 
+#include <QCheckBox>
 #include "app/common/PngFile.h"
 #include "app/common/Presets.h"
 #include "app/gui/BackgroundTask.h"
+#include "app/gui/CropPanel.h"
+#include "app/gui/HistogramSlider.h"
+#include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"
+#include "app/gui/SeriesBrowser.h"
+#include "app/gui/SliceView.h"
+#include "app/gui/StudyInfo.h"
+#include "app/gui/Viewport.h"
 #include "render/Camera.h"
 #include "render/Stages.h"
 #include "support/HostileCorpus.h"
+#include "support/HostileDicom.h"
 #include "support/ImageCompare.h"
-#include "app/gui/SeriesBrowser.h"
-#include "app/gui/SliceView.h"
-#include "app/gui/HistogramSlider.h"
-#include "app/gui/CropPanel.h"
-#include <QCheckBox>
-#include "app/gui/LayersPanel.h"
-#include "app/gui/StudyInfo.h"
-#include "app/gui/Viewport.h"
 
 namespace cv::app {
 namespace {
@@ -668,6 +669,33 @@ TEST_F(GuiTest, PresetsFromDataFiles) {
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
 }
 
+TEST_F(GuiTest, MeshFileAddsAFocusLayerShownInTheView) {
+    // A 40 mm cube around the head's centre, in LPS mm, through the Layers panel's mesh path.
+    openHead();
+    const Vec3 c = window->study()->volume.grid.centerLps();
+    const std::filesystem::path path = std::filesystem::path(test::outputDir()) / "gui-cube.obj";
+    {
+        std::ofstream f(path);
+        for (int i = 0; i < 8; ++i)
+            f << "v " << c.x + ((i & 1) ? 20 : -20) << " " << c.y + ((i & 2) ? 20 : -20) << " "
+              << c.z + ((i & 4) ? 20 : -20) << "\n";
+        f << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+    }
+    const std::size_t before = window->viewport()->settings().layers.size();
+    QSignalSpy added(window.get(), &MainWindow::meshAdded),
+        failed(window.get(), &MainWindow::meshFailed);
+    window->addMeshLayer(QString::fromStdString(path.string()));
+    ASSERT_TRUE(waitFor([&] { return added.count() + failed.count() > 0; })) << "no outcome";
+    ASSERT_EQ(added.count(), 1) << window->lastError().toStdString();
+    const auto& layers = window->viewport()->settings().layers;
+    ASSERT_EQ(layers.size(), before + 1);
+    EXPECT_EQ(layers.back().source, render::LayerSource::Mesh);
+    EXPECT_EQ(layers.back().role, render::LayerRole::Focus);
+    EXPECT_EQ(layers.back().meshPath, path.string());
+    EXPECT_EQ(window->layersPanel()->layers(), layers);
+    EXPECT_TRUE(window->viewport()->hasRenderedVolume());
+}
+
 TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {
     openHead();
     const Study* shown = window->study();
@@ -840,10 +868,12 @@ TEST(BackgroundTask, NothingArrivesAfterTheTaskIsGone) {
 
 // The hostile corpus (tests/support/HostileCorpus.h) through the window's own open paths: volume
 // files as the study's volume, label maps as its labels (on the head sample), label-name files as
-// its names (on the abdomen sample). Each refused input gives a dialog naming the file and leaves
-// the study on screen; nothing is written beside the inputs. Inputs the readers accept open (those
-// with a warning must), then the head sample is opened again. Not tried here, as the window has
-// no path for them that a test can drive: meshes (a file dialog in the Layers panel), transfer
+// its names (on the abdomen sample), meshes as a mesh layer (the path the Layers panel's "Mesh
+// file..." takes), and hostile DICOM series (tests/support/HostileDicom.h) as a folder opened
+// from the File menu. Each refused input gives a dialog naming the file and leaves the study (and
+// its layers) on screen; nothing is written beside the inputs. Inputs the readers accept open
+// (those with a warning must), then the head sample is opened again (an accepted mesh is taken
+// off again). Not tried here, as the window has no path for them that a test can drive: transfer
 // functions, over-long names, and inputs refused only under a smaller volume budget than the
 // window's. Each label-name file loads the whole abdomen sample: to keep the test under a minute,
 // only the first kLabelNameFiles of them (every group's, in order) are opened.
@@ -854,6 +884,7 @@ public:
     const Study* head = nullptr;
     static constexpr int kLabelNameFiles = 6;
     int dialogs = 0, opened = 0, refusedByWindow = 0, notTried = 0, sampledOut = 0, labelNameFiles = 0;
+    int meshFiles = 0, dicomSeries = 0;
 
     void reopenHead() {
         QSignalSpy loaded(window, &MainWindow::studyLoaded);
@@ -891,6 +922,28 @@ protected:
         if (reader == test::hostile::Reader::Labels) return StudyRequest{"", "", "", p.string(), "", "head"};
         return std::nullopt;
     }
+    // A dialog is showing the last error, which names `p` (a file by its name or folder, a folder
+    // by its path) and holds every word; the head is shown.
+    void expectDialog(const std::filesystem::path& p, const std::vector<std::string>& words = {},
+                      bool folder = false) {
+        const std::string m = window->lastError().toStdString();
+        EXPECT_TRUE(folder ? m.find(p.string()) != std::string::npos
+                           : m.find(p.filename().string()) != std::string::npos ||
+                                 m.find(p.parent_path().string()) != std::string::npos)
+            << "the message should name " << p << ": " << m;
+        for (const std::string& w : words)
+            EXPECT_NE(m.find(w), std::string::npos) << p << ": \"" << w << "\" in: " << m;
+        bool shown = false;
+        for (QMessageBox* box : window->findChildren<QMessageBox*>()) {
+            shown = shown || (box->isVisible() && box->text() == window->lastError());
+            box->close();
+        }
+        EXPECT_TRUE(shown) << p << ": no dialog";
+        EXPECT_EQ(window->study(), head) << p << ": the study on screen was replaced";
+        EXPECT_TRUE(window->viewport()->hasRenderedVolume()) << p << ": the view no longer renders";
+        ++dialogs;
+        QTest::qWait(1);
+    }
     // Opens `r`; true if it opened, false if it gave a dialog naming `p` and kept the head.
     bool open(const StudyRequest& r, const std::filesystem::path& p) {
         const Files before = listing();
@@ -904,23 +957,78 @@ protected:
             reopenHead();
             return true;
         }
-        const std::string m = window->lastError().toStdString();
-        EXPECT_TRUE(m.find(p.filename().string()) != std::string::npos || m.find(p.parent_path().string()) != std::string::npos)
-            << "the message should name " << p << ": " << m;
-        bool shown = false;
-        for (QMessageBox* box : window->findChildren<QMessageBox*>()) {
-            shown = shown || (box->isVisible() && box->text() == window->lastError());
-            box->close();
-        }
-        EXPECT_TRUE(shown) << p << ": no dialog";
-        EXPECT_EQ(window->study(), head) << p << ": the study on screen was replaced";
-        EXPECT_TRUE(window->viewport()->hasRenderedVolume()) << p << ": the view no longer renders";
-        ++dialogs;
-        QTest::qWait(1);
+        expectDialog(p);
         return false;
     }
+    // Adds `p` as a mesh layer as the Layers panel does; true if it was added (and is taken off
+    // again), false if it gave a dialog naming `p` and kept the study and its layers.
+    bool addMesh(const std::filesystem::path& p) {
+        const Files before = listing();
+        const render::ViewSettings shown = window->viewport()->settings();
+        QSignalSpy added(window, &MainWindow::meshAdded), failed(window, &MainWindow::meshFailed);
+        window->addMeshLayer(QString::fromStdString(p.string()));
+        EXPECT_TRUE(waitFor([&] { return added.count() + failed.count() > 0; }, 30000))
+            << p << ": no outcome";
+        EXPECT_EQ(listing(), before) << p << ": something was written or removed beside the inputs";
+        ++meshFiles;
+        if (added.count() > 0) {
+            ++opened;
+            const std::vector<render::Layer>& layers = window->viewport()->settings().layers;
+            EXPECT_EQ(layers.size(), shown.layers.size() + 1)
+                << p << ": " << window->lastError().toStdString();
+            if (!layers.empty()) {
+                EXPECT_EQ(layers.back().meshPath, p.string());
+            }
+            EXPECT_EQ(window->layersPanel()->layers(), layers) << "the Layers panel lists the mesh";
+            window->viewport()->setSettings(shown);  // the head's own layers again
+            window->layersPanel()->setLayers(shown.layers);
+            return true;
+        }
+        EXPECT_EQ(failed.takeFirst().at(0).toString(), window->lastError());
+        expectDialog(p);
+        EXPECT_EQ(window->viewport()->settings().layers, shown.layers)
+            << p << ": the layers changed";
+        EXPECT_EQ(window->layersPanel()->layers(), shown.layers)
+            << p << ": the Layers panel changed";
+        return false;
+    }
+
+  public:
+    // Each hostile DICOM series opened as File > Open DICOM Folder does: a dialog naming the
+    // folder's file, with the reason's words; the head stays.
+    void dicomFolders() {
+        for (const test::dicom::HostileSeries& h : test::dicom::hostileSeries(dir / "dicom")) {
+            const Files before = listing();
+            QSignalSpy loaded(window, &MainWindow::studyLoaded),
+                failed(window, &MainWindow::loadFailed), listed(window, &MainWindow::seriesListed);
+            window->browseFolder(QString::fromStdString(h.folder.string()));
+            EXPECT_TRUE(waitFor(
+                [&] { return loaded.count() + failed.count() + listed.count() > 0; }, 60000))
+                << h.folder << ": no outcome";
+            EXPECT_EQ(listing(), before)
+                << h.folder << ": something was written or removed in the folder";
+            ++dicomSeries;
+            EXPECT_EQ(listed.count(), 0)
+                << h.folder << ": listed as several series instead of refused";
+            if (loaded.count() > 0 || listed.count() > 0) {
+                ADD_FAILURE() << h.folder << ": opened, though the reader refuses it";
+                for (QDialog* d : window->findChildren<QDialog*>())
+                    d->close();
+                reopenHead();
+                continue;
+            }
+            expectDialog(h.folder, h.words, true);  // the folder, or a file in it
+        }
+    }
+
+  protected:
     void refused(test::hostile::Tally& t, const std::filesystem::path& p, const test::hostile::Call& call,
                  const std::vector<std::string>&) override {
+        if (call.reader == test::hostile::Reader::Mesh && !call.budget) {
+            EXPECT_FALSE(addMesh(p)) << p << ": the window added a mesh the reader refuses";
+            ++t.refused;
+            return;
+        }
         const auto r = request(t.group, p, call.reader);
         if (!r || call.budget) {
             ++notTried;
@@ -931,12 +1039,14 @@ protected:
     }
     void accepted(test::hostile::Tally& t, const std::filesystem::path& p,
                   const std::function<std::vector<std::string>()>&, const std::string& warning) override {
+        const std::string ext = p.extension().string();
+        const bool mesh = ext == ".obj" || ext == ".ply" || ext == ".stl";
         const auto r = request(t.group, p, test::hostile::Reader::Other);
-        if (!r) {
+        if (!r && !mesh) {
             ++notTried;
             return;
         }
-        if (open(*r, p)) {
+        if (mesh ? addMesh(p) : open(*r, p)) {
             ++t.accepted;
             if (!warning.empty()) ++t.warned;
         } else {
@@ -957,11 +1067,18 @@ TEST_F(GuiTest, HostileCorpusGivesDialogsAndKeepsTheStudy) {
     corpus.budget();
     corpus.volumeFiles();
     corpus.labelMaps();
-    std::printf("[window corpus] %d inputs opened: %d refused with a dialog, %d opened, %d read by the readers but "
-                "refused by the window (naming the file); %d not tried (no window path), %d label-name files left out\n",
-                corpus.dialogs + corpus.opened, corpus.dialogs, corpus.opened, corpus.refusedByWindow, corpus.notTried,
-                corpus.sampledOut);
+    corpus.dicomFolders();
+    std::printf(
+        "[window corpus] %d inputs opened: %d refused with a dialog, %d opened, %d read by the "
+        "readers but "
+        "refused by the window (naming the file); %d meshes and %d DICOM series among them; %d not "
+        "tried "
+        "(no window path), %d label-name files left out\n",
+        corpus.dialogs + corpus.opened, corpus.dialogs, corpus.opened, corpus.refusedByWindow,
+        corpus.meshFiles, corpus.dicomSeries, corpus.notTried, corpus.sampledOut);
     EXPECT_GT(corpus.dialogs, 60);
+    EXPECT_GE(corpus.meshFiles, 20) << "the mesh group went through the window's mesh path";
+    EXPECT_EQ(corpus.dicomSeries, 8);
     EXPECT_EQ(window->study(), corpus.head);
 }
 
