@@ -16,9 +16,9 @@
 #include "lib/fields.glsl"
 #include "lib/layers.glsl"
 
-const int kImportanceCurvature = 0;
-const int kImportanceDistance = 1;
-const int kImportanceViewDistance = 2;
+const int kImportanceCurvature = CV_IMPORTANCE_CURVATURE;  // render::ImportanceMode
+const int kImportanceDistance = CV_IMPORTANCE_DISTANCE;
+const int kImportanceViewDistance = CV_IMPORTANCE_VIEW_DISTANCE;
 const int kImportance = CV_IMPORTANCE;
 const int kShader[kMaxLayers] = int[kMaxLayers](CV_LAYER_SHADERS);
 

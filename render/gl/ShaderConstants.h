@@ -8,6 +8,7 @@
 
 #include "render/Clipping.h"
 #include "render/ViewSettings.h"
+#include "render/passes/LayerKind.h"
 
 namespace cv::render::gl {
 
@@ -50,6 +51,10 @@ inline constexpr int kFirstInputUnit = 2 * kMaxFields;
 inline constexpr int kMaxPassInputs = 6;
 inline constexpr int kTextureUnitCount = kFirstInputUnit + kMaxPassInputs;
 
+// The enums GLSL switches on reach it as numbers: a layer's kind (CV_KIND_*, lib/layers.glsl),
+// a surface's shader (CV_SHADER_*, lib/shading.glsl) and the importance mode (CV_IMPORTANCE_*,
+// shade.frag), each the C++ enum's own value.
+
 // The #define lines of the constants above that GLSL uses.
 inline std::string shaderConstantDefines() {
     auto line = [](const char* name, const std::string& value) {
@@ -64,7 +69,17 @@ inline std::string shaderConstantDefines() {
            line("CV_IMAGE_NORMALS", i(kImageNormals)) +
            line("CV_IMAGE_CURVATURE", i(kImageCurvature)) +
            line("CV_IMAGE_PROXIMITY", i(kImageProximity)) +
-           line("CV_IMAGE_SHADED", i(kImageShaded));
+           line("CV_IMAGE_SHADED", i(kImageShaded)) +
+           line("CV_KIND_SURFACE", i(int(LayerKind::Surface))) +
+           line("CV_KIND_VOLUME", i(int(LayerKind::Volume))) +
+           line("CV_KIND_MESH", i(int(LayerKind::Mesh))) +
+           line("CV_SHADER_SKIN", i(int(SurfaceShader::Skin))) +
+           line("CV_SHADER_BONE", i(int(SurfaceShader::Bone))) +
+           line("CV_SHADER_DIFFUSE", i(int(SurfaceShader::Diffuse))) +
+           line("CV_SHADER_GOOCH", i(int(SurfaceShader::Gooch))) +
+           line("CV_IMPORTANCE_CURVATURE", i(int(ImportanceMode::Curvature))) +
+           line("CV_IMPORTANCE_DISTANCE", i(int(ImportanceMode::Distance))) +
+           line("CV_IMPORTANCE_VIEW_DISTANCE", i(int(ImportanceMode::ViewDistance)));
 }
 
 }  // namespace cv::render::gl

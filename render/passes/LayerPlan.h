@@ -12,10 +12,9 @@
 #include "render/TransferFunction.h"
 #include "render/ViewSettings.h"
 #include "render/gl/ShaderConstants.h"
+#include "render/passes/LayerKind.h"
 
 namespace cv::render {
-
-enum class LayerKind { Surface = 0, Volume = 1, Mesh = 2 };  // shaders/lib/layers.glsl
 
 struct LayerPlan {
     static constexpr int kMaxFields = gl::kMaxFields;  // the CT and nine segment surfaces

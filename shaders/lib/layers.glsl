@@ -9,9 +9,9 @@
 // absent kind would cost every pixel (measured: a fifth of a camera frame).
 
 const int kMaxLayers = CV_MAX_LAYERS;  // render/gl/ShaderConstants.h
-const int kKindSurface = 0;
-const int kKindVolume = 1;
-const int kKindMesh = 2;
+const int kKindSurface = CV_KIND_SURFACE;  // render/passes/LayerKind.h
+const int kKindVolume = CV_KIND_VOLUME;
+const int kKindMesh = CV_KIND_MESH;
 
 const int kLayerCount = CV_LAYER_COUNT;
 const int kLayerKind[kMaxLayers] = int[kMaxLayers](CV_LAYER_KINDS);

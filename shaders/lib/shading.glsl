@@ -2,10 +2,10 @@
 // N outward normal, V surface->eye, L surface->light. LUTs are 256-entry RGB tables over [0,1].
 // C++ twin: tests/reference/Shading.h (tests compare the two).
 
-const int kShaderSkin = 0;
-const int kShaderBone = 1;
-const int kShaderDiffuse = 2;
-const int kShaderGooch = 3;
+const int kShaderSkin = CV_SHADER_SKIN;  // render::SurfaceShader
+const int kShaderBone = CV_SHADER_BONE;
+const int kShaderDiffuse = CV_SHADER_DIFFUSE;
+const int kShaderGooch = CV_SHADER_GOOCH;
 
 float saturate(float x) { return clamp(x, 0.0, 1.0); }
 

@@ -65,17 +65,27 @@ TEST(ShaderConstants, TheShadersSeeTheCppValues) {
         "    if (p.x == 0) oResult = vec4(kMaxLayers, kMaxFields, kMaxClipPlanes, kBrick);\n"
         "    else if (p.x == 1) oResult = vec4(kCoarseLevel, kCoarse, CV_SNORM16_MAX, "
         "CV_IMAGE_POSITIONS);\n"
-        "    else oResult = vec4(CV_IMAGE_NORMALS, CV_IMAGE_CURVATURE, CV_IMAGE_PROXIMITY, "
-        "CV_IMAGE_SHADED);";
+        "    else if (p.x == 2) oResult = vec4(CV_IMAGE_NORMALS, CV_IMAGE_CURVATURE, "
+        "CV_IMAGE_PROXIMITY, CV_IMAGE_SHADED);\n"
+        "    else if (p.x == 3) oResult = vec4(kKindSurface, kKindVolume, kKindMesh, "
+        "CV_SHADER_SKIN);\n"
+        "    else if (p.x == 4) oResult = vec4(CV_SHADER_BONE, CV_SHADER_DIFFUSE, CV_SHADER_GOOCH, "
+        "CV_IMPORTANCE_CURVATURE);\n"
+        "    else oResult = vec4(CV_IMPORTANCE_DISTANCE, CV_IMPORTANCE_VIEW_DISTANCE, 0, 0);";
     const render::LayerPlan plan = render::planLayers(render::skinBonePreset());
-    const std::vector<float> v = runProgram(libs, main, 3, render::shaderDefines(plan));
+    const std::vector<float> v = runProgram(libs, main, 6, render::shaderDefines(plan));
     const std::vector<float> expected = {
         float(gl::kMaxLayers),      float(gl::kMaxFields),
         float(gl::kMaxClipPlanes),  float(gl::kBrick),
         float(gl::kCoarseLevel),    float(gl::kBrick << gl::kCoarseLevel),
         float(gl::kSnorm16Max),     float(gl::kImagePositions),
         float(gl::kImageNormals),   float(gl::kImageCurvature),
-        float(gl::kImageProximity), float(gl::kImageShaded)};
+        float(gl::kImageProximity), float(gl::kImageShaded),
+        float(render::LayerKind::Surface), float(render::LayerKind::Volume),
+        float(render::LayerKind::Mesh), float(render::SurfaceShader::Skin),
+        float(render::SurfaceShader::Bone), float(render::SurfaceShader::Diffuse),
+        float(render::SurfaceShader::Gooch), float(render::ImportanceMode::Curvature),
+        float(render::ImportanceMode::Distance), float(render::ImportanceMode::ViewDistance), 0, 0};
     ASSERT_EQ(v.size(), expected.size());
     for (std::size_t i = 0; i < v.size(); ++i)
         EXPECT_EQ(v[i], expected[i]) << "value " << i;
@@ -136,6 +146,7 @@ TEST(ShaderConstants, NoShaderSpellsTheSharedNumbers) {
         std::regex(R"(\b32767)"),
         std::regex(
             R"(\bconst\s+\w+\s+k(MaxLayers|MaxFields|MaxClipPlanes|Brick|CoarseLevel|Coarse)\s*=\s*[-0-9.]+\s*;)"),
+        std::regex(R"(\bconst\s+int\s+k(Kind|Shader|Importance)\w+\s*=\s*[-0-9]+\s*;)"),
         std::regex(R"(\[\s*(16|10|7)\s*\])"),
     };
     const embedded::Table& shaders = embedded::shaders();
