@@ -15,11 +15,13 @@ namespace cv::app {
 
 namespace {
 
-// A slider with its value's label beside it, as one form row.
-QSlider* sliderRow(QWidget* panel, QFormLayout* form, const QString& label, const char* name,
+// A slider for the setting with its value's label beside it, as one form row labelled and
+// ranged by the settings schema.
+QSlider* sliderRow(QWidget* panel, QFormLayout* form, Setting s, const char* name,
                    QLabel** valueLabel, QWidget* extra = nullptr) {
     auto* slider = new QSlider(Qt::Horizontal, panel);
     slider->setObjectName(name);
+    rangeFromTable(slider, s);
     auto* row = new QHBoxLayout;
     row->addWidget(slider);
     if (valueLabel) {
@@ -28,7 +30,7 @@ QSlider* sliderRow(QWidget* panel, QFormLayout* form, const QString& label, cons
     }
     if (extra)
         row->addWidget(extra);
-    form->addRow(label, row);
+    form->addRow(panelLabel(s), row);
     return slider;
 }
 
@@ -42,14 +44,12 @@ HotspotPanel::HotspotPanel(QWidget* parent) : QWidget(parent) {
     auto* form = new QFormLayout(this);
     // Each slider reaches what a hand uses (the schema's panel range); a session may hold more,
     // and the label shows it.
-    radius_ = sliderRow(this, form, "Radius", "radiusSlider", &radiusLabel_);
-    rangeFromTable(radius_, Setting::RadiusMm);
+    radius_ = sliderRow(this, form, Setting::RadiusMm, "radiusSlider", &radiusLabel_);
     connect(radius_, &QSlider::valueChanged, this, [this](int v) {
         edit([v](render::ViewSettings& s) { s.radiusMm = sliderValue(Setting::RadiusMm, v); });
     });
 
-    weight_ = sliderRow(this, form, "Context weight", "weightSlider", &weightLabel_);
-    rangeFromTable(weight_, Setting::ContextWeight);
+    weight_ = sliderRow(this, form, Setting::ContextWeight, "weightSlider", &weightLabel_);
     connect(weight_, &QSlider::valueChanged, this, [this](int v) {
         edit([v](render::ViewSettings& s) {
             s.contextWeight = sliderValue(Setting::ContextWeight, v);
@@ -63,9 +63,8 @@ HotspotPanel::HotspotPanel(QWidget* parent) : QWidget(parent) {
         edit([i](render::ViewSettings& s) { s.importance = render::ImportanceMode(i); });
     });
 
-    distanceScale_ =
-        sliderRow(this, form, "Distance scale", "distanceScaleSlider", &distanceScaleLabel_);
-    rangeFromTable(distanceScale_, Setting::DistanceScaleMm);
+    distanceScale_ = sliderRow(this, form, Setting::DistanceScaleMm, "distanceScaleSlider",
+                               &distanceScaleLabel_);
     connect(distanceScale_, &QSlider::valueChanged, this, [this](int v) {
         edit([v](render::ViewSettings& s) {
             s.distanceScaleMm = sliderValue(Setting::DistanceScaleMm, v);
@@ -86,9 +85,8 @@ HotspotPanel::HotspotPanel(QWidget* parent) : QWidget(parent) {
     focusDepthOff_->setObjectName("focusDepthOff");
     focusDepthOff_->setToolTip(
         "The hotspot on the first focus surface under the cursor, however deep");
-    focusDepth_ =
-        sliderRow(this, form, "Focus depth", "focusDepthSlider", &focusDepthLabel_, focusDepthOff_);
-    rangeFromTable(focusDepth_, Setting::FocusDepthMm);
+    focusDepth_ = sliderRow(this, form, Setting::FocusDepthMm, "focusDepthSlider",
+                            &focusDepthLabel_, focusDepthOff_);
     auto applyDepth = [this] {
         const bool off = focusDepthOff_->isChecked();
         const double mm = sliderValue(Setting::FocusDepthMm, focusDepth_->value());
@@ -100,8 +98,7 @@ HotspotPanel::HotspotPanel(QWidget* parent) : QWidget(parent) {
     connect(focusDepthOff_, &QCheckBox::toggled, this, applyDepth);
 
     maxProximity_ =
-        sliderRow(this, form, "Proximity reach", "maxProximitySlider", &maxProximityLabel_);
-    rangeFromTable(maxProximity_, Setting::MaxProximityMm);
+        sliderRow(this, form, Setting::MaxProximityMm, "maxProximitySlider", &maxProximityLabel_);
     maxProximity_->setToolTip("How far distance importance looks for a focus surface");
     connect(maxProximity_, &QSlider::valueChanged, this, [this](int v) {
         edit([v](render::ViewSettings& s) {
@@ -109,8 +106,7 @@ HotspotPanel::HotspotPanel(QWidget* parent) : QWidget(parent) {
         });
     });
 
-    border_ = sliderRow(this, form, "Border", "borderSlider", nullptr);
-    rangeFromTable(border_, Setting::Border);
+    border_ = sliderRow(this, form, Setting::Border, "borderSlider", nullptr);
     connect(border_, &QSlider::valueChanged, this, [this](int v) {
         edit([v](render::ViewSettings& s) { s.border = sliderValue(Setting::Border, v); });
     });

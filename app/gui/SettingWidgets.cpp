@@ -14,14 +14,19 @@ namespace cv::app {
 
 namespace {
 
-// The panel range of the schema row whose numbers are kept under s.
 const PanelRange& panelOf(Setting s) {
-    for (const SettingRow& row : settingsSchema())
-        for (const SettingRow::Part& part : row.parts)
-            if (part.id == s && row.panel.step > 0)
-                return row.panel;
-    throw std::logic_error("no panel range in the settings schema for " +
-                           std::string(settingRange(s).key));
+    const PanelRange& p = settingRow(s).panel;
+    if (p.step <= 0)
+        throw std::logic_error("no panel range in the settings schema for " +
+                               std::string(settingRange(s).key));
+    return p;
+}
+
+// Ticks per unit when a step is 1/n (0.01: 100), so that 57 ticks are 0.57 and not
+// 0.5700000000000001 (a session keeps what the panel set); else 0.
+double ticksPerUnit(double step) {
+    const double n = std::round(1 / step);
+    return n >= 1 && std::abs(n * step - 1) < 1e-9 ? n : 0;
 }
 
 }  // namespace
@@ -48,17 +53,24 @@ void rangeFromTable(QSpinBox* box, Setting s) {
     box->setSuffix(unitSuffix(s));
 }
 
+QString panelLabel(Setting s) {
+    const std::string_view label = settingRow(s).label;
+    return QString::fromUtf8(label.data(), qsizetype(label.size()));
+}
+
 void rangeFromTable(QSlider* slider, Setting s) {
     const PanelRange& p = panelOf(s);
     slider->setRange(sliderPosition(s, p.min), sliderPosition(s, p.max));
 }
 
 double sliderValue(Setting s, int position) {
-    return position * panelOf(s).step;
+    const double step = panelOf(s).step, n = ticksPerUnit(step);
+    return n > 0 ? position / n : position * step;
 }
 
 int sliderPosition(Setting s, double value) {
-    return int(std::lround(value / panelOf(s).step));
+    const double step = panelOf(s).step, n = ticksPerUnit(step);
+    return int(std::lround(n > 0 ? value * n : value / step));
 }
 
 }  // namespace cv::app

@@ -25,6 +25,8 @@ void rangeFromTable(QSlider* slider, Setting s);
 double sliderValue(Setting s, int position);
 int sliderPosition(Setting s, double value);
 
+// The window's label of the setting's row ("Radius").
+QString panelLabel(Setting s);
 // The setting's unit with a leading space, or "" for a setting without one.
 QString unitSuffix(Setting s);
 

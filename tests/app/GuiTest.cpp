@@ -4,10 +4,12 @@
 
 #include <QApplication>
 #include <QSignalSpy>
+#include <QSlider>
 #include <QStatusBar>
 #include <QSurfaceFormat>
 #include <QTest>
 #include <QThread>
+#include <QWheelEvent>
 
 #include <unistd.h>
 
@@ -36,6 +38,7 @@
 #include <QCheckBox>
 #include "app/common/PngFile.h"
 #include "app/common/Presets.h"
+#include "app/common/SettingsRanges.h"
 #include "app/gui/BackgroundTask.h"
 #include "app/gui/CropPanel.h"
 #include "app/gui/HistogramSlider.h"
@@ -667,6 +670,60 @@ TEST_F(GuiTest, PresetsFromDataFiles) {
     EXPECT_EQ(focusNames(), vessels);
     EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); })) << "and it renders";
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
+}
+
+TEST_F(GuiTest, ControlsTakeTheSchemasRangesAndOneZoomReach) {
+    openHead();
+    // Each Hotspot slider spans its row's panel range, in its steps; what it sets is the tick's
+    // value exactly (57 hundredths are 0.57).
+    const std::pair<const char*, Setting> sliders[] = {
+        {"radiusSlider", Setting::RadiusMm},
+        {"weightSlider", Setting::ContextWeight},
+        {"distanceScaleSlider", Setting::DistanceScaleMm},
+        {"focusDepthSlider", Setting::FocusDepthMm},
+        {"maxProximitySlider", Setting::MaxProximityMm},
+        {"borderSlider", Setting::Border}};
+    for (const auto& [name, setting] : sliders) {
+        auto* slider = window->findChild<QSlider*>(name);
+        ASSERT_TRUE(slider) << name;
+        const PanelRange& panel = settingRow(setting).panel;
+        EXPECT_NEAR(slider->minimum() * panel.step, panel.min, 1e-9) << name;
+        EXPECT_NEAR(slider->maximum() * panel.step, panel.max, 1e-9) << name;
+    }
+    window->findChild<QSlider*>("weightSlider")->setValue(57);
+    EXPECT_EQ(window->viewport()->settings().contextWeight, 0.57);
+    auto* cutWindow = window->cropPanel()->findChild<QDoubleSpinBox*>("cutWindow");
+    EXPECT_EQ(cutWindow->minimum(), settingRange(Setting::CutWindow).min);
+    EXPECT_EQ(cutWindow->maximum(), settingRange(Setting::CutWindow).max);
+    auto* iso = window->layersPanel()->findChild<QDoubleSpinBox*>("isoValue");
+    EXPECT_EQ(iso->maximum(), settingRange(Setting::IsoHu).max);
+
+    // The View menu and the wheel stop at the same zoom, kZoomMin and kZoomMax.
+    QAction *in = nullptr, *out = nullptr;
+    for (QAction* a : window->findChildren<QAction*>()) {
+        if (a->text() == "Zoom &In")
+            in = a;
+        if (a->text() == "Zoom &Out")
+            out = a;
+    }
+    ASSERT_TRUE(in && out);
+    auto zoom = [&] { return window->viewport()->settings().camera.zoom; };
+    for (int i = 0; i < 40; ++i)
+        in->trigger();
+    EXPECT_DOUBLE_EQ(zoom(), kZoomMax);
+    for (int i = 0; i < 60; ++i)
+        out->trigger();
+    EXPECT_DOUBLE_EQ(zoom(), kZoomMin);
+    auto wheel = [&](int notches) {
+        const QPointF at(window->viewport()->width() / 2.0, window->viewport()->height() / 2.0);
+        QWheelEvent e(at, window->viewport()->mapToGlobal(at), {}, {0, 120 * notches}, Qt::NoButton,
+                      Qt::NoModifier, Qt::NoScrollPhase, false);
+        QApplication::sendEvent(window->viewport(), &e);
+    };
+    wheel(200);
+    EXPECT_DOUBLE_EQ(zoom(), kZoomMax);
+    wheel(-200);
+    EXPECT_DOUBLE_EQ(zoom(), kZoomMin);
 }
 
 TEST_F(GuiTest, MeshFileAddsAFocusLayerShownInTheView) {
