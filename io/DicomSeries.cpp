@@ -19,6 +19,7 @@
 #include "io/data/BlockAverage.h"
 #include "io/VoxelData.h"
 #include "io/data/Error.h"
+#include "io/data/Volume.h"
 
 namespace cv::io {
 
@@ -54,12 +55,12 @@ struct Clipping {
         for (std::size_t i = 0; i < n; ++i) {
             const float x = from[i];
             if (!std::isfinite(x)) throw InputError(file + ": a pixel value is not a number (NaN or infinite)");
-            if (x < -32768.0f || x > 32767.0f) {
+            if (x < float(kVoxelMin) || x > float(kVoxelMax)) {
                 lowest = voxels == 0 ? x : std::min(lowest, double(x));
                 highest = voxels == 0 ? x : std::max(highest, double(x));
                 ++voxels;
             }
-            to[i] = int16_t(std::lround(std::clamp(x, -32768.0f, 32767.0f)));
+            to[i] = int16_t(std::lround(std::clamp(x, float(kVoxelMin), float(kVoxelMax))));
         }
     }
 };

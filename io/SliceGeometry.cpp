@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "io/data/Error.h"
+#include "io/data/Volume.h"
 
 namespace cv::io {
 
@@ -326,7 +327,7 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
                 else if (h0 && t < 1e-6) value = v0;
                 else if (h1 && t > 1 - 1e-6) value = v1;
                 else continue;
-                v.voxels[g.linearIndex(i, j, kk)] = int16_t(std::lround(std::clamp(value, -32768.0, 32767.0)));
+                v.voxels[g.linearIndex(i, j, kk)] = int16_t(std::lround(std::clamp(value, double(kVoxelMin), double(kVoxelMax))));
             }
     }
     return v;

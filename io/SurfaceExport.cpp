@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "io/data/Error.h"
+#include "io/data/Volume.h"
 
 namespace cv::io {
 
@@ -32,7 +33,7 @@ std::size_t writeSurfaceStl(const std::string& path, const Volume& indicator, bo
     image->GetPointData()->SetScalars(scalars);
     vtkNew<vtkFlyingEdges3D> edges;
     edges->SetInputData(image);
-    edges->SetValue(0, 0.5 * 32767);
+    edges->SetValue(0, 0.5 * kIndicatorOne);
     edges->ComputeNormalsOff();
     edges->ComputeGradientsOff();
     edges->Update();

@@ -11,6 +11,7 @@
 
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
+#include "io/data/Volume.h"
 
 namespace cv::io {
 
@@ -388,12 +389,12 @@ void Int16Converter::operator()(const double* values, std::size_t n, std::size_t
             out_[first + k] = 0;
             continue;
         }
-        if (v < -32768.5 || v >= 32767.5) {
+        if (v < kVoxelMin - 0.5 || v >= kVoxelMax + 0.5) {
             if (clipped_++ == 0) lowest_ = highest_ = v;
             lowest_ = std::min(lowest_, v);
             highest_ = std::max(highest_, v);
         }
-        out_[first + k] = int16_t(std::lround(std::clamp(v, -32768.0, 32767.0)));
+        out_[first + k] = int16_t(std::lround(std::clamp(v, double(kVoxelMin), double(kVoxelMax))));
     }
 }
 

@@ -1,4 +1,5 @@
 #include "segmentation/BodyMask.h"
+#include "io/data/Volume.h"
 
 #include <algorithm>
 #include <array>
@@ -430,7 +431,7 @@ BodyMask findBody(const Volume& ct, const BodyMaskOptions& o) {
     // Tissue: HU >= threshold, compared as integers.
     const int tissueFrom = int(std::ceil(o.thresholdHu));
     const std::int16_t* hu = ct.voxels.data();
-    const std::int16_t tissueFrom16 = std::int16_t(std::clamp(tissueFrom, -32768, 32767));
+    const std::int16_t tissueFrom16 = std::int16_t(std::clamp(tissueFrom, kVoxelMin, kVoxelMax));
 
     // A. Per slice: the tissue eroded by the opening's disc (m = 1; pixels beyond the image are
     // not air, so a body cut by the field of view is not eroded there), and 2 where a pixel is also
@@ -708,7 +709,7 @@ BodyRemoval removeOutsideBody(Volume& ct, const BodyMaskOptions& o) {
         parallelFor(ct.grid.dims[2], threads, [&](int k, int worker) {
             std::size_t removed = 0, changed = 0;
             const std::int16_t air = r.air,
-                               from16 = std::int16_t(std::clamp(tissueFrom, -32768, 32767));
+                               from16 = std::int16_t(std::clamp(tissueFrom, kVoxelMin, kVoxelMax));
             const std::size_t nx = std::size_t(ct.grid.dims[0]);
             for (int j = 0; j < ct.grid.dims[1]; ++j) {
                 const std::size_t row = std::size_t(k) * plane + std::size_t(j) * nx;

@@ -6,6 +6,7 @@
 
 #include "io/data/Error.h"
 #include "segmentation/LabelOps.h"
+#include "io/data/Volume.h"
 
 namespace cv::seg {
 
@@ -80,7 +81,7 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, do
     out.grid.origin = g.indexToLps({double(start[0]), double(start[1]), double(start[2])});
     out.voxels.resize(f.size());
     for (std::size_t i = 0; i < f.size(); ++i)
-        out.voxels[i] = int16_t(std::lround(std::clamp(f[i], 0.0f, 1.0f) * 32767.0f));
+        out.voxels[i] = int16_t(std::lround(std::clamp(f[i], 0.0f, 1.0f) * float(kIndicatorOne)));
     return out;
 }
 

@@ -13,6 +13,7 @@
 #include "segmentation/LabelOps.h"
 #include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
+#include "io/data/Volume.h"
 
 namespace cv::app {
 
@@ -20,8 +21,8 @@ namespace {
 
 using Index = std::array<int, 3>;
 
-// The 0.5 level of a smoothed indicator stored as 0..32767.
-constexpr double kIndicatorHalf = 0.5 * 32767.0;
+// The 0.5 level of a smoothed indicator (io/data/Volume.h).
+constexpr double kIndicatorHalf = 0.5 * kIndicatorOne;
 // How many of the coarse candidates are refined on the surfaces themselves.
 constexpr std::size_t kMaxCandidates = 256;
 

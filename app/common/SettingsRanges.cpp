@@ -10,6 +10,7 @@
 #include "app/common/Session.h"
 #include "io/data/Error.h"
 #include "render/ViewSettings.h"
+#include "io/data/Volume.h"
 
 namespace cv::app {
 
@@ -67,7 +68,7 @@ const char* cropOrdered(const V& v) {
                                                      : "each minimum must lie below its maximum";
 }
 
-constexpr double kHuMin = -32768, kHuMax = 32767;
+constexpr double kHuMin = kVoxelMin, kHuMax = kVoxelMax;
 constexpr double kFar = 1e6;  // mm or degrees: beyond any body, any turn that means something
 constexpr Part kColor{S::ColorComponent, 0, 1};
 

@@ -5,12 +5,20 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "io/data/Grid.h"
 
 namespace cv {
+
+// What a 16-bit voxel holds: whole values from kVoxelMin to kVoxelMax (HU for a CT; the GPU's
+// R16_SNORM texel reads kVoxelMax as 1.0). A segment's smoothed indicator stores its 0..1 as
+// 0..kIndicatorOne.
+inline constexpr int kVoxelMin = std::numeric_limits<int16_t>::min();
+inline constexpr int kVoxelMax = std::numeric_limits<int16_t>::max();
+inline constexpr double kIndicatorOne = kVoxelMax;
 
 struct StudyInfo {
     std::string modality;           // "CT", "MR", ... ; empty for non-DICOM volumes

@@ -9,6 +9,7 @@
 #include "render/Clipping.h"
 #include "render/ViewSettings.h"
 #include "render/passes/LayerKind.h"
+#include "io/data/Volume.h"
 
 namespace cv::render::gl {
 
@@ -26,7 +27,7 @@ inline constexpr int kBrick = 4;
 inline constexpr int kCoarseLevel = 2;
 // The 16-bit voxel value an R16_SNORM texel reads as 1.0: a field's value is texel * scale, and
 // the CT's scale is this (HU): CV_SNORM16_MAX.
-inline constexpr double kSnorm16Max = 32767.0;
+inline constexpr double kSnorm16Max = kVoxelMax;
 
 // Image units the passes write their targets through (render/passes/LayerTargets.h), as
 // `layout(binding = CV_IMAGE_...)` in the shaders. A volume layer's colour goes to the normal

@@ -13,12 +13,13 @@
 #include "render/TransferFunction.h"
 #include "render/passes/LayerPlan.h"
 #include "reference/Shading.h"
+#include "io/data/Volume.h"
 
 namespace cv::render::reference {
 
 namespace {
 
-// A field as the GPU samples it: trilinear between voxel centres, texel = value / 32767 * scale,
+// A field as the GPU samples it: trilinear between voxel centres, texel = value / kVoxelMax * scale,
 // clamped to the edge voxels (the CT) or 0 outside the grid (cropped indicators).
 struct Field {
     const Volume* v = nullptr;
@@ -36,7 +37,7 @@ struct Field {
         i = std::clamp(i, 0, d[0] - 1);
         j = std::clamp(j, 0, d[1] - 1);
         k = std::clamp(k, 0, d[2] - 1);
-        return v->voxels[v->grid.linearIndex(i, j, k)] / 32767.0 * scale;
+        return v->voxels[v->grid.linearIndex(i, j, k)] / kIndicatorOne * scale;
     }
     double atIndex(Vec3 p) const {
         const int i0 = int(std::floor(p.x)), j0 = int(std::floor(p.y)), k0 = int(std::floor(p.z));
@@ -163,7 +164,7 @@ Hit intersectMesh(const Mesh& m, int outward, Vec3 eye, Vec3 dir, Kept kept) {
 }  // namespace
 
 RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, const Luts& luts) {
-    const Field ct(scene.ct, 32767.0, false);
+    const Field ct(scene.ct, kVoxelMax, false);
     const CameraFrame cam = makeCamera(s.camera, scene.ct->grid, W, H);
     const std::size_t L = s.layers.size();
     std::vector<Field> fields;
