@@ -95,7 +95,10 @@ class BackgroundTask {
         ++generation_;
     }
     // Whether the current generation's run has not yet delivered its outcome.
-    bool isRunning() const { return const_cast<BackgroundTask*>(this)->current() != nullptr; }
+    bool isRunning() const {
+        return std::any_of(runs_.begin(), runs_.end(),
+                           [this](const Run& r) { return r.generation == generation_; });
+    }
     std::uint64_t generation() const { return generation_; }
     // Blocks until every run's work is done (their outcomes are delivered by the event loop).
     void waitForFinished() {
