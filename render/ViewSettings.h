@@ -76,7 +76,9 @@ struct ClipPlane {
 enum class DebugView { Off, Positions, Normals, Curvature, Importance };
 
 struct ViewSettings {
-    static constexpr int kVersion = 1;
+    // The session format (app/common/Session.h). 2: every setting written, unknown keys refused.
+    // 1: files from the first releases, which lacked the keys of later settings.
+    static constexpr int kVersion = 2;
     static constexpr int kMaxLayers = 16;  // shaders/lib/layers.glsl
 
     std::vector<Layer> layers;  // front to back

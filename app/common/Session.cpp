@@ -356,6 +356,17 @@ int versionOf(const json& j, const std::string& what) {
     return int(d);
 }
 
+// Version 1 files were written by ClearView before the settings that came later. A key such a
+// file lacks takes what ClearView did before the setting existed, so that the view opens as it
+// was saved: the light at the camera (the paper's headlight), the hotspot on the focus hit
+// itself (the paper's rule) and the CT's own normals on thick slices. (Keys that came later with
+// the old behaviour as their default, such as the crop box or the hotspot's shape, need nothing.)
+void migrateFromVersion1(const json& j, render::ViewSettings& v) {
+    if (!j.contains("light_deg")) v.lightAzimuthDeg = v.lightElevationDeg = 0;
+    if (!j.contains("focus_depth_mm")) v.focusDepthMm.reset();
+    if (!j.contains("smooth_thick_slices")) v.smoothThickSlices = false;
+}
+
 }  // namespace
 
 ojson sessionToJson(const Session& s) {
@@ -388,7 +399,7 @@ Session sessionFromJson(const json& j, const std::string& what,
         // The version first: a newer file is refused as such, not for the keys it has. Every
         // version this program reads has the layout of this one; a change of the layout raises
         // Session::kVersion, and the older layout is then converted here.
-        versionOf(j, what);
+        const int version = versionOf(j, what);
         std::vector<std::string> topKeys = keysOf(settingsSchema(), "");
         topKeys.insert(topKeys.end(), extraKeys.begin(), extraKeys.end());
         onlyKeys(j, topKeys, what, "");
@@ -408,6 +419,7 @@ Session sessionFromJson(const json& j, const std::string& what,
                 readRow(r, *sec, what, s, r.set);
             }
         }
+        if (version < 2) migrateFromVersion1(j, s.view);
     } catch (const json::exception& e) {
         throw InputError(what + ": not a valid session (" + e.what() + ")");
     }

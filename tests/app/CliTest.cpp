@@ -14,6 +14,7 @@
 
 #include "render/Camera.h"
 #include "app/common/PngFile.h"
+#include "app/common/Session.h"
 #include "app/RunCli.h"
 #include "support/ImageCompare.h"
 
@@ -326,7 +327,7 @@ TEST(Cli, SessionRoundTripGivesIdenticalPixels) {
     ASSERT_EQ(runCli({"--session", session.string(), "--size", "200x100", "--out", third.string()}).status, 0);
     EXPECT_EQ(app::readPng(third.string()).width, 200);
     const json j = json::parse(std::ifstream(session));
-    EXPECT_EQ(j["version"], 1);
+    EXPECT_EQ(j["version"], app::Session::kVersion);
     EXPECT_EQ(j["input"]["sample"], "abdomen");
     EXPECT_EQ(j["layers"][1]["name"], "liver");
     EXPECT_FALSE(j["hotspot_lps"].is_null());

@@ -854,10 +854,34 @@ TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
     EXPECT_FALSE(v.smoothThickSlices);
     ASSERT_TRUE(v.cropLps);
     EXPECT_EQ(v.cropLps->max.y, 90.5);
-    // And this program writes it back the same, key for key.
+    // And this program writes it back the same, key for key, as the current version.
     std::ifstream in(sessionsDir() / "session-v1.json");
-    const nlohmann::json file = nlohmann::json::parse(in);
+    nlohmann::json file = nlohmann::json::parse(in);
+    file["version"] = app::Session::kVersion;
     EXPECT_EQ(nlohmann::json::parse(app::sessionToJson(s).dump()), file);
+}
+
+TEST(SessionVersion, AVersionOneFileFromBeforeLaterSettingsOpensAsItWasSaved) {
+    // The first release wrote no light_deg, focus_depth_mm or smooth_thick_slices: it lit from
+    // the camera, put the hotspot on the focus hit itself and shaded thick slices from the CT's
+    // own normals. Such a file opens so; the same file as version 2 takes today's defaults.
+    std::ifstream in(sessionsDir() / "session-v1.json");
+    nlohmann::json old = nlohmann::json::parse(in);
+    for (const char* key : {"light_deg", "focus_depth_mm", "smooth_thick_slices"}) old.erase(key);
+    const render::ViewSettings migrated = app::sessionFromJson(old, "old.json").view;
+    EXPECT_EQ(migrated.lightAzimuthDeg, 0);
+    EXPECT_EQ(migrated.lightElevationDeg, 0);
+    EXPECT_FALSE(migrated.focusDepthMm) << "the paper's rule";
+    EXPECT_FALSE(migrated.smoothThickSlices);
+    EXPECT_EQ(migrated.radiusMm, app::readSession((sessionsDir() / "session-v1.json").string()).view.radiusMm)
+        << "the rest as written";
+    old["version"] = 2;
+    const render::ViewSettings current = app::sessionFromJson(old, "new.json").view;
+    const render::ViewSettings defaults;
+    EXPECT_EQ(current.lightAzimuthDeg, defaults.lightAzimuthDeg);
+    EXPECT_EQ(current.lightElevationDeg, defaults.lightElevationDeg);
+    EXPECT_EQ(current.focusDepthMm, defaults.focusDepthMm);
+    EXPECT_EQ(current.smoothThickSlices, defaults.smoothThickSlices);
 }
 
 TEST(SessionVersion, ANewerOrAMissingVersionIsRefusedSayingSo) {
