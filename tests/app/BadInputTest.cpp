@@ -58,7 +58,7 @@ protected:
         f << bytes;
     }
     fs::path copyOfSeries(const std::string& name) {
-        const fs::path d = dir / name;
+        fs::path d = dir / name;
         fs::create_directories(d);
         for (const auto& e : fs::directory_iterator(test::sharedData("ct/philips-phantom-5mm")))
             if (e.path().filename() != "DIRFILE") fs::copy_file(e.path(), d / e.path().filename());
@@ -173,7 +173,7 @@ TEST_F(BadInput, TruncatedNrrdData) {
 }
 
 TEST_F(BadInput, ZeroAndNonNumericSpacing) {
-    const std::string body(8 * 4, '\0');
+    const std::string body(std::size_t{8} * 4, '\0');
     write(dir / "zero.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nspacings: 1 0 1\nencoding: raw\nendian: little\n\n" + body);
     expectRefused({"--volume", (dir / "zero.nrrd").string()}, "zero.nrrd");
     write(dir / "nan-spacing.nrrd", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nspacings: 1 nan 1\nencoding: raw\nendian: little\n\n" + body);

@@ -25,7 +25,7 @@ protected:
         out = dir / "out.png";
     }
     std::vector<std::string> renderArgs(std::vector<std::string> extra = {}) const {
-        std::vector<std::string> a = {"--dicom", CLEARVIEW_SAMPLE_DIR "/head", "--out", out.string(), "--size", "200x150"};
+        std::vector<std::string> a = {"--dicom", std::string(CLEARVIEW_SAMPLE_DIR) + "/head", "--out", out.string(), "--size", "200x150"};
         a.insert(a.end(), extra.begin(), extra.end());
         return a;
     }
@@ -38,7 +38,7 @@ protected:
     // A copy of the shader sources with `file`'s line `line` (1-based; 0: the line after #version,
     // returned in `line`) replaced by `text`.
     fs::path shadersWith(const std::string& file, int& line, const std::string& text) {
-        const fs::path copy = dir / "shaders";
+        fs::path copy = dir / "shaders";
         fs::copy(CLEARVIEW_SHADER_SOURCE_DIR, copy, fs::copy_options::recursive);
         std::ifstream in(copy / file);
         std::vector<std::string> lines;

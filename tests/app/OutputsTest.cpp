@@ -3,7 +3,7 @@
 // are recognised and removed); two runs writing the same file at once cannot both win.
 #include <gtest/gtest.h>
 #include <fcntl.h>
-#include <signal.h>
+#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 constexpr const char* kPrefix = ".clearview-tmp-";
 
 fs::path freshDir(const std::string& name) {
-    const fs::path d = fs::path(test::outputDir()) / "outputs" / name;
+    fs::path d = fs::path(test::outputDir()) / "outputs" / name;
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
@@ -42,6 +42,7 @@ pid_t spawnCli(const std::vector<std::string>& args, const fs::path& err) {
     std::vector<std::string> all = {CLEARVIEW_RENDER_EXE};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
+    argv.reserve(all.size() + 1);
     for (std::string& a : all) argv.push_back(a.data());
     argv.push_back(nullptr);
     const std::string errPath = err.string();
@@ -167,7 +168,7 @@ TEST_P(KillDuringWrite, LeavesNoPartialOutputAndTheNextRunIsUnaffected) {
 
     // The next run, the same command (with --force only where the outputs exist now).
     std::vector<std::string> again = args;
-    if (!killedBeforeCommit) again.push_back("--force");
+    if (!killedBeforeCommit) again.emplace_back("--force");
     const test::CliResult r = test::runCli(again);
     ASSERT_EQ(r.status, 0) << r.err;
     std::set<std::string> expected;

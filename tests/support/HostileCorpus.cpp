@@ -160,20 +160,20 @@ Tally::~Tally() {
 }
 
 fs::path Corpus::file(const std::string& name, const std::string& bytes) {
-    const fs::path p = dir / name;
+    fs::path p = dir / name;
     fs::create_directories(p.parent_path());
     std::ofstream(p, std::ios::binary) << bytes;
     return p;
 }
 
 fs::path Corpus::fifo(const std::string& name) {
-    const fs::path p = dir / name;
+    fs::path p = dir / name;
     EXPECT_EQ(::mkfifo(p.c_str(), 0600), 0);
     return p;
 }
 
 fs::path Corpus::link(const std::string& name, const std::string& target) {
-    const fs::path p = dir / name;
+    fs::path p = dir / name;
     fs::create_symlink(target, p);
     return p;
 }
@@ -426,7 +426,7 @@ void Corpus::budget() {
     // The budget given is the one held to: 64^3 16-bit voxels (512 KB) need a budget of 256 KB.
     Nifti n;
     n.dim = {3, 64, 64, 64, 1, 1, 1, 1};
-    n.data = int16s(64 * 64 * 64);
+    n.data = int16s(std::size_t{64} * 64 * 64);
     const fs::path cube = file("cube.nii", n.bytes());
     refused(t, cube, volume(cube, 200u << 10), {"more than twice the volume budget of 200 KB"});
     accepted(t, cube, [&] { return io::readVolumeFile(cube.string(), {}, 256u << 10).warnings; });
@@ -457,10 +457,10 @@ void Corpus::volumeFiles() {
     {
         Nifti n = good;
         n.dim = {4, 4, 4, 4, 5, 1, 1, 1};
-        n.data = int16s(64 * 5);
+        n.data = int16s(std::size_t{64} * 5);
         refused(t, nii("4d.nii", n), volume(dir / "4d.nii"), {"5 volumes", "one 3-D volume"});
         n.dim = {7, 4, 4, 4, 1, 1, 1, 2};
-        n.data = int16s(64 * 2);
+        n.data = int16s(std::size_t{64} * 2);
         refused(t, nii("7d.nii", n), volume(dir / "7d.nii"), {"7-D", "2 volumes"});
         n.dim = {4, 4, 4, 4, 1, 1, 1, 1};
         n.data = int16s(64);
@@ -474,7 +474,7 @@ void Corpus::volumeFiles() {
                  "the sform was used");
         n.quatern = {0, 0, 0, 0.0001f, 0, 0};
         accepted(t, nii("sform-qform-agree.nii", n), [&] {
-            const auto w = io::readVolumeFile((dir / "sform-qform-agree.nii").string()).warnings;
+            auto w = io::readVolumeFile((dir / "sform-qform-agree.nii").string()).warnings;
             EXPECT_TRUE(w.empty());
             return w;
         });
@@ -641,7 +641,7 @@ void Corpus::volumeFiles() {
 
 void Corpus::labelMaps() {
     Tally t{"label maps"};
-    auto floats = [](std::vector<float> v) { return bytesOf(v); };
+    auto floats = [](const std::vector<float>& v) { return bytesOf(v); };
     refused(t, file("nan.nrrd", nrrd("float", "2 2 2", "", floats({0, 1, 1, 0, 0, std::nanf(""), 0, 0}))), labels(dir / "nan.nrrd"),
             {"voxel (1, 0, 1)", "NaN"});
     refused(t, file("minus-one.nrrd", nrrd("short", "2 2 2", "", bytesOf(std::vector<int16_t>{0, 1, -1, 0, 0, 0, 0, 0}))),
@@ -652,7 +652,7 @@ void Corpus::labelMaps() {
             labels(dir / "70000.nrrd"), {"holds 70000", "beyond the largest label value 65535"});
     {
         // A CT: 40^3 voxels of HU from -1024 up.
-        std::vector<int16_t> ct(40 * 40 * 40);
+        std::vector<int16_t> ct(std::size_t{40} * 40 * 40);
         for (std::size_t i = 0; i < ct.size(); ++i) ct[i] = int16_t(-1024 + int(i % 3000));
         refused(t, file("ct.nrrd", nrrd("short", "40 40 40", "", bytesOf(ct))), labels(dir / "ct.nrrd"),
                 {"looks like a CT", "-1024"});

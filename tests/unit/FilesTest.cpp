@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 using test::messageOf;
 
 fs::path freshDir(const std::string& name) {
-    const fs::path d = fs::temp_directory_path() / ("clearview-test-" + name + "-" + std::to_string(::getpid()));
+    fs::path d = fs::temp_directory_path() / ("clearview-test-" + name + "-" + std::to_string(::getpid()));
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
