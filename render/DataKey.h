@@ -28,8 +28,6 @@ struct DataKey {
 
     // "" (the CT), "segment:3+5", "mesh:/path/file.ply", "meshfield:/path/file.ply": for messages.
     std::string text() const;
-    // The key text() wrote. Throws cv::UsageError for text no key writes.
-    static DataKey parse(const std::string& text);
 };
 
 }  // namespace cv::render

@@ -262,11 +262,6 @@ void Renderer::setField(const DataKey& key, const Volume& indicator) {
 
 bool Renderer::hasField(const DataKey& key) const { return impl_->fields.count(key) > 0; }
 
-void Renderer::setField(const std::string& key, const Volume& indicator) {
-    setField(DataKey::parse(key), indicator);
-}
-
-bool Renderer::hasField(const std::string& key) const { return hasField(DataKey::parse(key)); }
 
 void Renderer::setMesh(const DataKey& key, const Mesh& mesh) {
     impl_->meshes[key] = std::make_unique<MeshBuffers>(mesh);

@@ -67,10 +67,6 @@ public:
     // LPS) under its Layer::key(), or a mesh focus's field under meshFieldKey (LayerPlan.h).
     void setField(const DataKey& key, const Volume& indicator);
     bool hasField(const DataKey& key) const;
-    // The same under the key's text (DataKey::parse), for the window's string keys
-    // (app/gui/Viewport) until they are DataKey. Throws UsageError for text no key writes.
-    void setField(const std::string& key, const Volume& indicator);
-    bool hasField(const std::string& key) const;
     // A mesh layer's triangles (LPS mm), under its Layer::key().
     void setMesh(const DataKey& key, const Mesh& mesh);
     bool hasMesh(const DataKey& key) const;

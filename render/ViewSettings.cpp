@@ -12,7 +12,6 @@ DataKey Layer::key() const {
     }
 }
 
-std::string Layer::dataKey() const { return key().text(); }
 
 std::string Layer::spec() const {
     switch (source) {

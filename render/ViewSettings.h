@@ -43,9 +43,6 @@ struct Layer {
     // The key of the data this layer samples or draws: the CT itself (iso and volume layers), its
     // segments' field, its mesh. The application provides fields and meshes under these keys.
     DataKey key() const;
-    // key().text(), "segment:3+5": the window's string keys (app/gui/Viewport) until they are
-    // DataKey.
-    std::string dataKey() const;
     // "iso:-500", "segment:liver", "volume", "mesh:/x.ply": the CLI's spelling.
     std::string spec() const;
 };

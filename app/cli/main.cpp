@@ -288,7 +288,7 @@ int run(const std::vector<std::string>& args) {
         if (o.annotate)
             app::burnAnnotations(image, renderer.camera(), s, study.volume, {true, true, o.annotatePatient});
         if (!o.outPng.empty()) {
-            outputs.write(o.outPng, [&](const std::string& tmp) { render::writePng(tmp, image); });
+            outputs.write(o.outPng, [&](const std::string& tmp) { app::writePng(tmp, image); });
             wrote.push_back(o.outPng);
         }
         if (!o.dicomSc.empty()) {

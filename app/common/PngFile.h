@@ -16,9 +16,3 @@ render::RgbaImage readPng(const std::string& path);
 void writePng(const std::string& path, const render::RgbaImage& image);
 
 }  // namespace cv::app
-
-namespace cv::render {
-// The spelling of app/cli/main.cpp and app/gui/WindowExports.cpp until they call app::writePng.
-using app::readPng;
-using app::writePng;
-}  // namespace cv::render

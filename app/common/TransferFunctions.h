@@ -22,8 +22,3 @@ render::TransferFunction transferFunctionNamed(const std::string& nameOrPath);
 render::TransferFunction parseTransferFunction(const std::string& json, const std::string& what);
 
 }  // namespace cv::app
-
-namespace cv::render {
-// The window's spelling (app/gui/LayersPanel.cpp) until it calls app::transferPresetNames().
-using app::transferPresetNames;
-}  // namespace cv::render

@@ -15,7 +15,7 @@ CursorReadout describeProbe(const render::PixelProbe& probe,
         double hu = 0;
         const bool inside = sampleTrilinear(ct.grid, ct.voxels, ct.grid.lpsToIndex(p), hu);
         out.text = QString("%1 surface at L %2  P %3  S %4 mm%5")
-                       .arg(shown[i].role == render::LayerRole::Focus ? "focus" : "context")
+                       .arg(render::toString(shown[i].role))
                        .arg(p.x, 0, 'f', 1)
                        .arg(p.y, 0, 'f', 1)
                        .arg(p.z, 0, 'f', 1)
@@ -23,7 +23,7 @@ CursorReadout describeProbe(const render::PixelProbe& probe,
         // From a context surface: the exact distance to each focus segment, in any direction.
         if (shown[i].role == render::LayerRole::Context)
             for (const render::Layer& l : shown) {
-                const auto it = distances.find(l.dataKey());
+                const auto it = distances.find(l.key());
                 if (l.role != render::LayerRole::Focus || it == distances.end())
                     continue;
                 if (const auto d = it->second->at(p)) {

@@ -17,7 +17,7 @@
 namespace cv::app {
 
 // Per segment layer key: the signed distance to its surface.
-using DistanceFields = std::map<std::string, std::shared_ptr<const seg::SignedDistanceField>>;
+using DistanceFields = std::map<render::DataKey, std::shared_ptr<const seg::SignedDistanceField>>;
 
 struct CursorReadout {
     QString text;  // for the status bar; empty off the data

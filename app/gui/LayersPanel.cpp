@@ -18,7 +18,7 @@
 #include "app/common/LayerData.h"
 #include "app/gui/HistogramSlider.h"
 #include "app/gui/SettingWidgets.h"
-#include "render/TransferFunction.h"
+#include "app/common/TransferFunctions.h"
 
 namespace cv::app {
 
@@ -33,7 +33,7 @@ QString describe(const render::Layer& l) {
         case render::LayerSource::Mesh: what = QString("mesh %1").arg(QString::fromStdString(l.meshPath).section('/', -1)); break;
     }
     return QString("%1 · %2 · %3")
-        .arg(l.role == render::LayerRole::Focus ? "focus" : "context", what, render::toString(l.shader));
+        .arg(render::toString(l.role), what, render::toString(l.shader));
 }
 
 QColor toQColor(const std::array<float, 3>& c) { return QColor::fromRgbF(c[0], c[1], c[2]); }
@@ -113,7 +113,7 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     iso_->setSingleStep(10);
     iso_->setKeyboardTracking(false);
     transfer_ = new QComboBox(this);
-    for (const std::string& n : render::transferPresetNames()) transfer_->addItem(QString::fromStdString(n));
+    for (const std::string& n : transferPresetNames()) transfer_->addItem(QString::fromStdString(n));
     transfer_->addItem("From file...");
     color_ = new QPushButton("Colour...", this);
     form->addRow("Role", role_);

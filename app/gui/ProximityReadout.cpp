@@ -47,7 +47,7 @@ void ProximityReadout::start() {
         return;
     std::vector<std::pair<std::string, std::shared_ptr<const seg::SignedDistanceField>>> fields;
     for (const render::Layer& l : s.layers) {
-        const auto it = distances_().find(l.dataKey());
+        const auto it = distances_().find(l.key());
         if (l.role == render::LayerRole::Focus && it != distances_().end())
             fields.emplace_back(l.name, it->second);
     }

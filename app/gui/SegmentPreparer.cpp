@@ -27,18 +27,18 @@ void SegmentPreparer::setStudy(std::shared_ptr<const Study> study) {
 }
 
 void SegmentPreparer::prepare(const render::ViewSettings& s,
-                              const std::function<bool(const std::string&)>& has) {
+                              const std::function<bool(const render::DataKey&)>& has) {
     if (task_.isRunning() || !study_)
         return;  // what is still missing starts when it is done
-    std::vector<std::pair<std::string, std::vector<int>>> missing;
+    std::vector<std::pair<render::DataKey, std::vector<int>>> missing;
     QStringList names;
     for (const render::Layer& l : s.layers) {
-        if (l.source != render::LayerSource::Segment || has(l.dataKey()))
+        if (l.source != render::LayerSource::Segment || has(l.key()))
             continue;
         if (std::any_of(missing.begin(), missing.end(),
-                        [&](const auto& m) { return m.first == l.dataKey(); }))
+                        [&](const auto& m) { return m.first == l.key(); }))
             continue;
-        missing.emplace_back(l.dataKey(), l.segments);
+        missing.emplace_back(l.key(), l.segments);
         names << QString::fromStdString(l.name);
     }
     if (missing.empty())

@@ -25,7 +25,7 @@ class SegmentPreparer {
     struct Handlers {
         std::function<void(const QString& names)> started;
         // Done, with the keys whose surfaces could not be made and why (empty when none).
-        std::function<void(const std::vector<std::string>& failedKeys, const QString& error)>
+        std::function<void(const std::vector<render::DataKey>& failedKeys, const QString& error)>
             finished;
     };
     SegmentPreparer(QObject* context, Handlers handlers);
@@ -35,26 +35,26 @@ class SegmentPreparer {
     // Starts preparing the segment layers of s that `has` lacks (unless a preparation is running:
     // the rest starts when it is done). Throws InputError when the study has no label map.
     void prepare(const render::ViewSettings& s,
-                 const std::function<bool(const std::string& key)>& has);
+                 const std::function<bool(const render::DataKey& key)>& has);
     bool busy() const { return !preparing_.empty(); }
     // The indicators made since the last call, to upload.
-    std::vector<std::pair<std::string, Volume>> takeReady() { return std::exchange(ready_, {}); }
+    std::vector<std::pair<render::DataKey, Volume>> takeReady() { return std::exchange(ready_, {}); }
     const DistanceFields& distances() const { return distances_; }
 
   private:
     struct Prepared {
-        std::vector<std::pair<std::string, Volume>> fields;
-        std::vector<std::pair<std::string, std::shared_ptr<const seg::SignedDistanceField>>>
+        std::vector<std::pair<render::DataKey, Volume>> fields;
+        std::vector<std::pair<render::DataKey, std::shared_ptr<const seg::SignedDistanceField>>>
             distances;
-        std::vector<std::string> failedKeys;
+        std::vector<render::DataKey> failedKeys;
         QString error;
     };
     void done(Prepared&& p);
 
     Handlers handlers_;
     std::shared_ptr<const Study> study_;
-    std::set<std::string> preparing_;
-    std::vector<std::pair<std::string, Volume>> ready_;
+    std::set<render::DataKey> preparing_;
+    std::vector<std::pair<render::DataKey, Volume>> ready_;
     DistanceFields distances_;
     BackgroundTask<Prepared> task_;
 };

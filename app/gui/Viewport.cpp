@@ -18,7 +18,7 @@ Viewport::Viewport(QWidget* parent)
       segments_(
           this,
           {.started = [this](const QString& names) { emit preparingSegments(names); },
-           .finished = [this](const std::vector<std::string>& failedKeys,
+           .finished = [this](const std::vector<render::DataKey>& failedKeys,
                               const QString& error) { onSegmentsPrepared(failedKeys, error); }}),
       proximity_(
           this, [this] { return study_; },
@@ -107,7 +107,7 @@ bool Viewport::applySettings() {
             // Segment layers still being prepared are left out of this frame.
             std::erase_if(shown.layers, [this](const render::Layer& l) {
                 return l.source == render::LayerSource::Segment &&
-                       !renderer_->hasField(l.dataKey());
+                       !renderer_->hasField(l.key());
             });
             if (shown.debugLayer >= int(shown.layers.size()))
                 shown.debugLayer = 0;
@@ -128,15 +128,15 @@ bool Viewport::applySettings() {
 
 void Viewport::prepareMissingSegments() {
     segments_.prepare(settings_,
-                      [this](const std::string& key) { return renderer_->hasField(key); });
+                      [this](const render::DataKey& key) { return renderer_->hasField(key); });
 }
 
-void Viewport::onSegmentsPrepared(const std::vector<std::string>& failedKeys,
+void Viewport::onSegmentsPrepared(const std::vector<render::DataKey>& failedKeys,
                                   const QString& error) {
     proximity_.changed();  // the new fields may give a proximity
     if (!failedKeys.empty()) {
         std::erase_if(settings_.layers, [&](const render::Layer& l) {
-            return std::find(failedKeys.begin(), failedKeys.end(), l.dataKey()) != failedKeys.end();
+            return std::find(failedKeys.begin(), failedKeys.end(), l.key()) != failedKeys.end();
         });
     }
     if (!error.isEmpty()) {

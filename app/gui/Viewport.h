@@ -103,7 +103,7 @@ class Viewport : public QOpenGLWidget {
     void reportCursor(QPoint widgetPos);
     // Starts smoothing the segment layers' indicators that the renderer lacks, off the UI thread.
     void prepareMissingSegments();
-    void onSegmentsPrepared(const std::vector<std::string>& failedKeys, const QString& error);
+    void onSegmentsPrepared(const std::vector<render::DataKey>& failedKeys, const QString& error);
     // The nearest surface under a widget position, LPS mm (GL context made current here).
     std::optional<Vec3> surfaceAt(QPoint widgetPos);
     void addRulerPoint(QPoint widgetPos);

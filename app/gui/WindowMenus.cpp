@@ -170,11 +170,12 @@ void MainWindow::buildMenus() {
     QAction* debug = view->addAction(
         "Cycle &Debug Texture (positions, normals, curvature, importance)", this, [this] {
             updateSettings([](render::ViewSettings& s) {
-                s.debugView = render::DebugView((int(s.debugView) + 1) % 5);
+                const int views = int(render::enumNames<render::DebugView>().size());
+                s.debugView = render::DebugView((int(s.debugView) + 1) % views);
             });
-            static const char* names[] = {"off", "positions", "normals", "curvature", "importance"};
+            const std::string_view name = render::nameOf(viewport_->settings().debugView);
             statusBar()->showMessage(
-                QString("Debug texture: ") + names[int(viewport_->settings().debugView)], 4000);
+                "Debug texture: " + QString::fromLatin1(name.data(), qsizetype(name.size())), 4000);
         });
     debug->setShortcut(QKeySequence(Qt::Key_D));
     QAction* debugLayer = view->addAction("Debug Texture of the &Next Layer", this, [this] {

@@ -11,6 +11,7 @@
 
 #include <iostream>
 
+#include "app/common/ExitCodes.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
@@ -33,7 +34,7 @@ int main(int argc, char** argv) {
         auto value = [&]() -> std::string {
             if (i + 1 >= args.size()) {
                 std::cerr << "clearview: " << a.toStdString() << " needs a value\n";
-                std::exit(2);
+                std::exit(cv::app::kExitUsage);
             }
             return args[++i].toStdString();
         };
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
         else if (a == "--session") session = QString::fromStdString(value());
         else if (a.startsWith("--")) {
             std::cerr << "clearview: unknown option " << a.toStdString() << "\n";
-            return 2;
+            return cv::app::kExitUsage;
         } else if (QFileInfo(a).isDir()) request.dicomFolder = a.toStdString();
         else request.volumeFile = a.toStdString();
     }
@@ -58,25 +59,25 @@ int main(int argc, char** argv) {
     else window.openStudy(request);
 
     // Both live until main returns, longer than every connection below.
-    int status = 1;
+    int status = 1;  // the screenshot not (yet) saved
     bool shotTaken = false;
     if (!screenshot.isEmpty()) {
         QObject::connect(&window, &cv::app::MainWindow::loadFailed, [&](const QString& m) {
             std::cerr << "clearview: " << m.toStdString() << "\n";
-            status = 3;
+            status = cv::app::kExitInput;
             app.exit(status);
         });
         QObject::connect(window.viewport(), &cv::app::Viewport::frameRendered, &window, [&] {
             if (shotTaken || !window.viewport()->hasRenderedVolume() || window.viewport()->isPreparingSegments()) return;
             shotTaken = true;
             QTimer::singleShot(0, &window, [&] {
-                if (window.viewport()->grabFramebuffer().save(screenshot)) status = 0;
+                if (window.viewport()->grabFramebuffer().save(screenshot)) status = cv::app::kExitSuccess;
                 app.exit(status);
             });
         });
         QObject::connect(window.viewport(), &cv::app::Viewport::graphicsFailed, [&](const QString& m) {
             std::cerr << "clearview: graphics failure: " << m.toStdString() << "\n";
-            app.exit(4);
+            app.exit(cv::app::kExitGraphics);
         });
     }
     return app.exec();

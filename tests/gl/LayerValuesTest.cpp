@@ -116,8 +116,6 @@ TEST_F(LayerValuesTest, FieldsAndMeshesAreKeptUnderTypedKeys) {
     EXPECT_TRUE(renderer->hasField(render::DataKey::segment({3, 5})));
     EXPECT_FALSE(renderer->hasField(render::DataKey::segment({3})));
     EXPECT_FALSE(renderer->hasField(render::DataKey::meshField("3+5")));
-    // The window's string spelling reaches the same key.
-    EXPECT_TRUE(renderer->hasField("segment:3+5"));
     EXPECT_FALSE(renderer->hasMesh(render::DataKey::mesh("/a.ply")));
     Mesh triangle;
     triangle.vertices = {phantom.centre, phantom.centre + Vec3{5, 0, 0},

@@ -41,17 +41,11 @@ TEST(DataKey, KeysOfDifferentDataDifferAndOrder) {
     EXPECT_LT(DataKey::segment({3}), DataKey::segment({3, 5}));
 }
 
-TEST(DataKey, TextIsTheOldSpellingAndParsesBack) {
+TEST(DataKey, TextNamesTheDataInMessages) {
     EXPECT_EQ(DataKey::ct().text(), "");
     EXPECT_EQ(DataKey::segment({3, 5}).text(), "segment:3+5");
     EXPECT_EQ(DataKey::mesh("/x.ply").text(), "mesh:/x.ply");
     EXPECT_EQ(DataKey::meshField("/x.ply").text(), "meshfield:/x.ply");
-    for (const DataKey& k : {DataKey::ct(), DataKey::segment({7}), DataKey::segment({-2, 40}),
-                             DataKey::mesh("/d/mesh:1.stl"), DataKey::meshField("/d/m.ply")})
-        EXPECT_EQ(DataKey::parse(k.text()), k) << k.text();
-    for (const char* bad :
-         {"segment:", "segment:liver", "segment:3+", "segment:3x", "mesh:", "volume"})
-        EXPECT_THROW(DataKey::parse(bad), UsageError) << bad;
 }
 
 TEST(DataKey, SpecOfAnUnnamedSegmentLayerListsItsValues) {
