@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <regex>
@@ -33,6 +34,7 @@
 #include "io/VolumeReaders.h"
 #include "io/data/Error.h"
 #include "segmentation/VolumeFit.h"
+#include "support/HostileDicom.h"
 #include "support/ImageCompare.h"
 
 #include <zlib.h>
@@ -69,43 +71,17 @@ protected:
     }
     static void quiet() { OFLog::configure(OFLogger::FATAL_LOG_LEVEL); }
 
-    // A writable copy of a shared series (DICOMDIR index files left out), or of some of its files.
+    // The shared makers of hostile DICOM (tests/support/HostileDicom.h), in this fixture's folder.
     fs::path copyOfSeries(const std::string& name, const std::string& shared = "ct/philips-phantom-5mm",
                           std::size_t count = 0) {
-        fs::path d = dir / name;
-        fs::create_directories(d);
-        std::vector<fs::path> files;
-        for (const auto& e : fs::directory_iterator(test::sharedData(shared)))
-            if (e.path().filename() != "DIRFILE" && e.path().filename().string().rfind("LICENSE", 0) != 0) files.push_back(e.path());
-        std::sort(files.begin(), files.end());
-        if (count) files.resize(std::min(count, files.size()));
-        for (const fs::path& f : files) {
-            fs::copy_file(f, d / f.filename());
-            fs::permissions(d / f.filename(), fs::perms::owner_write, fs::perm_options::add);
-        }
-        return d;
+        return test::dicom::copyOfSeries(dir / name, shared, count);
     }
-    std::vector<fs::path> slices(const fs::path& folder) {
-        std::vector<fs::path> out;
-        for (const auto& e : fs::directory_iterator(folder))
-            if (e.is_regular_file()) out.push_back(e.path());
-        std::sort(out.begin(), out.end());
-        return out;
+    static std::vector<fs::path> slices(const fs::path& folder) { return test::dicom::slicesOf(folder); }
+    static void modify(const fs::path& file, const std::function<void(DcmDataset&)>& change, const fs::path& to = {}) {
+        test::dicom::modify(file, change, to);
     }
-    // Loads a file wholly, lets `change` edit it and saves it in its own transfer syntax.
-    template <typename F>
-    void modify(const fs::path& file, F change, const fs::path& to = {}) {
-        DcmFileFormat ff;
-        ASSERT_TRUE(ff.loadFile(file.c_str()).good()) << file;
-        ASSERT_TRUE(ff.loadAllDataIntoMemory().good());
-        change(*ff.getDataset());
-        const fs::path target = to.empty() ? file : to;
-        const OFCondition saved = ff.saveFile(target.c_str(), EXS_Unknown);
-        ASSERT_TRUE(saved.good()) << target << ": " << saved.text();
-    }
-    template <typename F>
-    void modifyAll(const fs::path& folder, F change) {
-        for (const fs::path& f : slices(folder)) modify(f, change);
+    static void modifyAll(const fs::path& folder, const std::function<void(DcmDataset&)>& change) {
+        test::dicom::modifyAll(folder, change);
     }
     // The CLI's outcome on `args` (under `timeout`, so that a hang is a failure and not a stuck test).
     test::CliResult cli(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
