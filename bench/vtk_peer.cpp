@@ -81,10 +81,13 @@ int main(int argc, char** argv) {
                     // the front, patient upright, the volume fitted to the image, the same
                     // orbit about the patient's long axis; so both cast the same rays.
                     vtkCamera* cam = renderer->GetActiveCamera();
+                    // Named copies: a lambda may not capture the loops' structured bindings.
+                    const cv::Grid& grid = v->grid;
+                    const int width = w, height = h;
                     auto place = [&](double azimuthDeg) {
                         cv::render::CameraSettings settings;
                         settings.azimuthDeg = azimuthDeg;
-                        const cv::render::CameraFrame c = cv::render::makeCamera(settings, v->grid, w, h);
+                        const cv::render::CameraFrame c = cv::render::makeCamera(settings, grid, width, height);
                         cam->SetPosition(c.eye.x, c.eye.y, c.eye.z);
                         cam->SetFocalPoint(c.target.x, c.target.y, c.target.z);
                         cam->SetViewUp(c.up.x, c.up.y, c.up.z);

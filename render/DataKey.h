@@ -24,6 +24,7 @@ struct DataKey {
     static DataKey meshField(std::string file) { return {Kind::MeshField, {}, std::move(file)}; }
 
     bool operator==(const DataKey&) const = default;
+    // NOLINTNEXTLINE(modernize-use-nullptr): clang-tidy 14 reads the defaulted <=> as a 0 literal
     std::strong_ordering operator<=>(const DataKey&) const = default;
 
     // "" (the CT), "segment:3+5", "mesh:/path/file.ply", "meshfield:/path/file.ply": for messages.

@@ -29,7 +29,7 @@ std::vector<float> TransferFunction::table() const {
     std::vector<float> t(std::size_t(kColumns) * 4);
     for (int i = 0; i < kColumns; ++i) {
         const auto c = at(kHuMin + (kHuMax - kHuMin) * i / (kColumns - 1));
-        std::copy(c.begin(), c.end(), t.begin() + 4 * i);
+        std::copy(c.begin(), c.end(), t.begin() + std::ptrdiff_t(4) * i);
     }
     return t;
 }

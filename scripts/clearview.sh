@@ -2,7 +2,8 @@
 # Set-up on a fresh Debian 12 machine, in one command each (see README.md):
 #   bash scripts/clearview.sh demo   install what is missing, build, open the bundled head CT
 #                                    (the window with a display, else a ClearView PNG)
-#   bash scripts/clearview.sh test   install what is missing, build, run the whole test suite
+#   bash scripts/clearview.sh test   install what is missing, check the C++ layout
+#                                    (scripts/format.sh --check), build, run the whole test suite
 # With CI=true the build treats warnings as errors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,7 +12,7 @@ PACKAGES=(cmake ninja-build g++ pkg-config
           qt6-base-dev libqt6opengl6-dev libvtk9-dev libinsighttoolkit5-dev libgdcm-dev libdcmtk-dev
           libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0 libpng-dev
           zlib1g-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
-          xvfb xauth imagemagick dicom3tools)
+          xvfb xauth imagemagick dicom3tools clang-format-14 clang-tidy-14)
 
 install_missing() {
     local missing=()
@@ -49,6 +50,7 @@ case "${1:-}" in
         ;;
     test)
         install_missing
+        bash scripts/format.sh --check
         build "$preset"
         ctest --preset "$preset"
         ;;

@@ -202,7 +202,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         } else if (a == "--out") o.outPng = value();
         else if (a == "--dicom-sc") o.dicomSc = value();
         else if (a == "--export-stl") {
-            const std::string v = value();
+            const std::string& v = value();
             const auto eq = v.find('=');
             if (eq == std::string::npos || eq == 0 || eq + 1 == v.size())
                 throw UsageError("--export-stl: expected SEGMENT=FILE.stl, e.g. liver=liver.stl");

@@ -274,6 +274,7 @@ int run(const std::vector<std::string>& args) {
         report["measures"] = runMeasures(o, renderer, s, fields);
         // Inside the hotspot: the closest the context surface comes to a focus segment.
         std::vector<std::pair<std::string, const seg::SignedDistanceField*>> refs;
+        refs.reserve(fields.size());
         for (const auto& [name, f] : fields) refs.emplace_back(name, &f);
         if (const auto c = app::closestFocusInHotspot(study, s, refs))
             report["hotspot_closest"] = {{"mm", c->mm}, {"context_lps", vec(c->contextLps)}, {"focus", c->focus}};

@@ -153,7 +153,7 @@ std::vector<std::string> parseClosestSegments(const std::string& text) {
     std::stringstream ss(text);
     std::string part;
     while (std::getline(ss, part, ',')) names.push_back(part);
-    if (!text.empty() && text.back() == ',') names.push_back("");
+    if (!text.empty() && text.back() == ',') names.emplace_back();
     if (names.empty() || names.size() > 2 || std::any_of(names.begin(), names.end(), [](const auto& n) { return n.empty(); }))
         throw UsageError("--closest: expected SEGMENT or SEGMENT,SEGMENT (e.g. liver or kidney_right,liver), got \"" + text + "\"");
     if (names.size() == 2 && names[0] == names[1])

@@ -78,7 +78,7 @@ std::vector<std::string> expandPattern(const std::string& value, std::size_t cap
 }  // namespace
 
 std::vector<std::string> volumeDataFiles(const std::string& headerPath) {
-    const std::string text = headOf(headerPath, 64 * 1024);
+    const std::string text = headOf(headerPath, std::size_t{64} * 1024);
     if (text.empty()) return {};
     const bool nrrd = text.rfind("NRRD", 0) == 0;
     std::vector<std::string> lines;
@@ -116,6 +116,7 @@ std::vector<std::string> volumeDataFiles(const std::string& headerPath) {
         }
     }
     std::vector<std::string> out;
+    out.reserve(names.size());
     const fs::path folder = fs::absolute(headerPath).parent_path();
     for (const std::string& n : names) out.push_back(fs::path(n).is_absolute() ? n : (folder / n).string());
     return out;

@@ -105,10 +105,10 @@ std::optional<HotspotProximity> closestFocusInHotspot(
             auto& mask = masks[l.isoHu];
             if (!mask) mask = std::make_shared<const std::vector<bool>>(exteriorBelow(study.volume, l.isoHu));
             std::shared_ptr<const std::vector<bool>> outside = mask;
-            inside.push_back([outside](std::size_t n) { return !(*outside)[n]; });
+            inside.emplace_back([outside](std::size_t n) { return !(*outside)[n]; });
         } else if (l.source == render::LayerSource::Segment && study.labels) {
             std::vector<bool> wanted = seg::labelSet(l.segments);
-            inside.push_back([&study, wanted](std::size_t n) { return study.labels->carries(n, wanted); });
+            inside.emplace_back([&study, wanted](std::size_t n) { return study.labels->carries(n, wanted); });
         }
     }
     if (inside.empty()) return std::nullopt;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <string>
 
 #include "io/data/Grid.h"
@@ -39,7 +40,7 @@ const std::array<WindowLevel, 4>& windowLevelPresets();
 // HU to 0..255 for a window/level.
 inline int windowed(double hu, double window, double level) {
     const double v = (hu - (level - window / 2)) / window * 255.0;
-    return v <= 0 ? 0 : v >= 255 ? 255 : int(v + 0.5);
+    return v <= 0 ? 0 : v >= 255 ? 255 : int(std::lround(v));
 }
 
 }  // namespace cv::app

@@ -21,7 +21,7 @@ TransferFunction parseTransferFunction(const std::string& text, const std::strin
         for (const auto& p : j.at("points")) {
             TransferPoint tp;
             tp.hu = p.at("hu").get<double>();
-            const auto rgb = p.at("rgb");
+            const auto& rgb = p.at("rgb");
             for (int c = 0; c < 3; ++c)
                 tp.rgb[std::size_t(c)] =
                     std::clamp(rgb.at(std::size_t(c)).get<float>(), 0.0f, 1.0f);

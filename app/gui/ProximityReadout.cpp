@@ -59,6 +59,7 @@ void ProximityReadout::start() {
     task_.start([study, s, fields, cache = exteriors_]() mutable {
         Result r;
         std::vector<std::pair<std::string, const seg::SignedDistanceField*>> refs;
+        refs.reserve(fields.size());
         for (const auto& [name, f] : fields)
             refs.emplace_back(name, f.get());
         r.closest = closestFocusInHotspot(*study, s, refs, &cache);

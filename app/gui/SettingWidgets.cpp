@@ -48,8 +48,8 @@ void rangeFromTable(QDoubleSpinBox* box, Setting s) {
 
 void rangeFromTable(QSpinBox* box, Setting s) {
     const SettingRange& r = settingRange(s);
-    constexpr double most = std::numeric_limits<int>::max();
-    box->setRange(int(std::ceil(std::max(r.min, -most))), int(std::floor(std::min(r.max, most))));
+    constexpr double kMost = std::numeric_limits<int>::max();
+    box->setRange(int(std::ceil(std::max(r.min, -kMost))), int(std::floor(std::min(r.max, kMost))));
     box->setSuffix(unitSuffix(s));
 }
 

@@ -45,7 +45,7 @@ SliceDock::SliceDock(QWidget* parent) : QWidget(parent) {
     });
 }
 
-void SliceDock::setStudy(std::shared_ptr<const Study> study) {
+void SliceDock::setStudy(const std::shared_ptr<const Study>& study) {
     shownAt_.reset();
     for (SliceView* v : views_)
         v->setStudy(study);

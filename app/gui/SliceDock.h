@@ -19,7 +19,7 @@ class SliceDock : public QWidget {
   public:
     explicit SliceDock(QWidget* parent = nullptr);
 
-    void setStudy(std::shared_ptr<const Study> study);
+    void setStudy(const std::shared_ptr<const Study>& study);
     // The planes pass through it (only a point that moved redraws them).
     void setFocusPoint(const Vec3& lps);
     void setWindowLevel(double window, double level);

@@ -54,6 +54,7 @@ void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& s, const Ca
     const std::vector<ClipPlane> planes = activeClipPlanes(s, camera);
     p.set("uClipPlaneCount", int(planes.size()));
     std::vector<gl::Vec4f> halfSpaces;  // (n, w): dot(n, P) + w >= 0 is kept
+    halfSpaces.reserve(planes.size());
     for (const ClipPlane& c : planes)
         halfSpaces.push_back({float(c.normal.x), float(c.normal.y), float(c.normal.z),
                               float(-dot(c.normal, c.point))});
@@ -186,7 +187,7 @@ MeshBuffers::MeshBuffers(const Mesh& mesh) : outward_(io::outwardNormalSign(mesh
     glVertexArrayElementBuffer(vao_.id(), indices_.id());
     for (GLuint a = 0; a < 2; ++a) {
         glEnableVertexArrayAttrib(vao_.id(), a);
-        glVertexArrayAttribFormat(vao_.id(), a, 3, GL_FLOAT, GL_FALSE, a * 3 * sizeof(float));
+        glVertexArrayAttribFormat(vao_.id(), a, 3, GL_FLOAT, GL_FALSE, GLuint(a * std::size_t{3} * sizeof(float)));
         glVertexArrayAttribBinding(vao_.id(), a, 0);
     }
 }
@@ -209,11 +210,11 @@ void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes
     const Vec3 rows[4] = {r, u, f * a, f};
     const double offsets[4] = {-dot(r, c.eye), -dot(u, c.eye), -a * dot(f, c.eye) + b, -dot(f, c.eye)};
     gl::Mat4f m;
-    for (std::size_t row = 0; row < 4; ++row) {
-        m.columnMajor[0 * 4 + row] = float(rows[row].x);
-        m.columnMajor[1 * 4 + row] = float(rows[row].y);
-        m.columnMajor[2 * 4 + row] = float(rows[row].z);
-        m.columnMajor[3 * 4 + row] = float(offsets[row]);
+    for (std::size_t row = 0; row < 4; ++row) {  // column-major: column c at 4c + row
+        m.columnMajor[row] = float(rows[row].x);
+        m.columnMajor[4 + row] = float(rows[row].y);
+        m.columnMajor[8 + row] = float(rows[row].z);
+        m.columnMajor[12 + row] = float(offsets[row]);
     }
     program_.set("uViewProjection", m);
     program_.set("uEye", c.eye);

@@ -93,7 +93,7 @@ Vec3 get(const std::vector<float>& v, std::size_t i) { return {v[4 * i], v[4 * i
 // Random shading configurations: N facing the viewer, V and L near it, as in deferred shading.
 struct ShadingCases {
     std::vector<float> n, v, l;
-    ShadingCases() : n(kSize * kSize * 4), v(n.size()), l(n.size()) {
+    ShadingCases() : n(std::size_t(kSize) * kSize * 4), v(n.size()), l(n.size()) {
         std::mt19937 rng(7);
         for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
             const Vec3 V = randomUnit(rng);
@@ -152,7 +152,7 @@ TEST(ShaderTwin, GoochMatchesCpp) {
 // half the cases with the lens (A.w: mm per pixel, B.w: lens), the lens axis fixed.
 struct AlphaCases {
     std::vector<float> p, c, params;
-    AlphaCases() : p(kSize * kSize * 4), c(p.size()), params(p.size()) {
+    AlphaCases() : p(std::size_t(kSize) * kSize * 4), c(p.size()), params(p.size()) {
         std::mt19937 rng(11);
         std::uniform_real_distribution<double> u(0, 1);
         for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
@@ -217,7 +217,7 @@ TEST(ShaderTwin, ContextAlphaMatchesCpp) {
 // Normals of a random field with holes (no hit) and a disc-shaped surface, so silhouettes occur;
 // the disc touches the target's left edge, which must not count as a silhouette.
 std::vector<float> curvatureCase() {
-    std::vector<float> normals(kSize * kSize * 4);
+    std::vector<float> normals(std::size_t(kSize) * kSize * 4);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
     for (int y = 0; y < kSize; ++y)

@@ -290,7 +290,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 }
                 const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
                 if (!t) continue;
-                hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t, {}, {}, 0};
+                hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t};
                 if (pendingVolume >= 0) {
                     hitAt(x, y, std::size_t(pendingVolume)) = integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart, *t, s.stepVoxels);
                     pendingVolume = -1;
@@ -303,7 +303,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 if (l.role != LayerRole::Focus || l.source == LayerSource::Mesh || l.source == LayerSource::Volume) continue;
                 const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
                 if (!t) continue;
-                hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t, {}, {}, 0};
+                hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t};
                 nearestFocus = std::min(nearestFocus, *t);
             }
             for (std::size_t i = 0; i < L; ++i)  // a volume focus: from the last context hit to the nearest focus surface

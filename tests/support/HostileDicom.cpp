@@ -76,7 +76,7 @@ std::vector<HostileSeries> hostileSeries(const fs::path& dir) {
     auto series = [&](const std::string& name, std::vector<std::string> words,
                       const std::string& shared = "ct/philips-phantom-5mm",
                       std::size_t count = 0) -> fs::path {
-        const fs::path d = copyOfSeries(dir / name, shared, count);
+        fs::path d = copyOfSeries(dir / name, shared, count);
         out.push_back({d, std::move(words)});
         return d;
     };

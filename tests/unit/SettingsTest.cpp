@@ -360,9 +360,10 @@ TEST(SettingsRanges, TheSessionReaderRefusesTheSameValuesNamingTheKey) {
         {R"({"version": 1, "focus_depth_mm": "deep"})", "\"focus_depth_mm\" must be a number (mm) or \"off\""},
     };
     for (const auto& [text, says] : cases) {
+        const std::string& body = text;  // a lambda may not capture a structured binding
         const std::string m = messageOf([&] {
             try {
-                app::sessionFromJson(nlohmann::json::parse(text), "s.json");
+                app::sessionFromJson(nlohmann::json::parse(body), "s.json");
             } catch (const InputError&) {
                 throw;
             } catch (const std::exception& e) {
@@ -789,7 +790,7 @@ TEST(Schema, OneNameTablePerEnum) {
 }
 
 TEST(Schema, HelpListsEverySettingOptionWithItsRange) {
-    const std::string help = app::usageText();
+    const std::string& help = app::usageText();
     for (const SettingRow& r : app::settingsSchema())
         if (!r.option.empty()) {
             EXPECT_NE(help.find("  " + std::string(r.option)), std::string::npos) << r.option;
