@@ -7,7 +7,9 @@
 
 namespace cv::bench {
 
-Volume makeCube512(const std::string& sharedData) { return makeTallVolume(sharedData, 512); }
+Volume makeCube512(const std::string& sharedData) {
+    return makeTallVolume(sharedData, 512);
+}
 
 Volume makeTallVolume(const std::string& sharedData, int nz) {
     const Volume src = io::readDicomSeries(sharedData + "/ct/philips-phantom-5mm", "");
@@ -24,11 +26,14 @@ Volume makeTallVolume(const std::string& sharedData, int nz) {
         const int16_t* a = &src.voxels[std::size_t(k0) * slice];
         const int16_t* b = a + slice;
         int16_t* out = &v.voxels[std::size_t(k) * slice];
-        for (std::size_t i = 0; i < slice; ++i) out[i] = int16_t(std::lround((1 - w) * a[i] + w * b[i]));
+        for (std::size_t i = 0; i < slice; ++i)
+            out[i] = int16_t(std::lround((1 - w) * a[i] + w * b[i]));
     }
     return v;
 }
 
-Volume loadGeHead(const std::string& sharedData) { return io::readDicomSeries(sharedData + "/ct/ge-head-tilt-gaps", ""); }
+Volume loadGeHead(const std::string& sharedData) {
+    return io::readDicomSeries(sharedData + "/ct/ge-head-tilt-gaps", "");
+}
 
 }  // namespace cv::bench

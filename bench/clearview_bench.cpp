@@ -56,16 +56,21 @@ int main(int argc, char** argv) {
 
         const auto t0 = std::chrono::steady_clock::now();
         const Volume ge = bench::loadGeHead(data);
-        const double loadMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        std::printf("load ge-head-tilt-gaps (28 files, resampled to %dx%dx%d): %.0f ms\n", ge.grid.dims[0],
-                    ge.grid.dims[1], ge.grid.dims[2], loadMs);
+        const double loadMs =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        std::printf("load ge-head-tilt-gaps (28 files, resampled to %dx%dx%d): %.0f ms\n",
+                    ge.grid.dims[0], ge.grid.dims[1], ge.grid.dims[2], loadMs);
         const Volume cube = bench::makeCube512(data);
-        // The same CT at 64^3 (8 x 8 x 8 blocks averaged): compositing must not depend on the volume.
+        // The same CT at 64^3 (8 x 8 x 8 blocks averaged): compositing must not depend on the
+        // volume.
         const Volume small = seg::downsample(cube, {8, 8, 8});
 
-        std::printf("%-18s %-10s %6s %12s %12s %8s\n", "volume", "size", "layers", "camera ms", "hotspot ms", "ratio");
-        for (const auto& [name, volume] :
-             {std::pair<const char*, const Volume*>{"512^3", &cube}, {"64^3", &small}, {"ge-head", &ge}}) {
+        std::printf("%-18s %-10s %6s %12s %12s %8s\n", "volume", "size", "layers", "camera ms",
+                    "hotspot ms", "ratio");
+        for (const auto& [name, volume] : {std::pair<const char*, const Volume*>{"512^3", &cube},
+                                           {"64^3", &small},
+                                           {"ge-head", &ge}}) {
             render::Renderer r;
             r.setVolume(*volume);
             for (const auto& [w, h] : {std::pair{800, 600}, std::pair{1600, 1200}})
@@ -80,7 +85,8 @@ int main(int argc, char** argv) {
                         s.focusPoint = *hit;
                     }
                     r.setSettings(s);
-                    r.render(target.framebuffer());  // warm-up: shader variants compile on first use
+                    r.render(
+                        target.framebuffer());  // warm-up: shader variants compile on first use
                     r.setTimingEnabled(true);
                     std::vector<double> camera, hotspot, whole, extraction, curvature;
                     for (int f = 1; f <= 5; ++f) {
@@ -110,35 +116,48 @@ int main(int argc, char** argv) {
                     s.border = border;
                     r.setTimingEnabled(false);
                     const double c = median(camera), hs = median(hotspot), all = median(whole);
-                    std::printf("%-18s %4dx%-5d %6d %12.1f %12.2f %8.1f   (extraction %.0f, curvature %.0f; "
-                                "whole-frame composite %.2f ms)\n",
-                                name, w, h, n, c, hs, c / hs, median(extraction), median(curvature), all);
-                    report.push_back({{"volume", name}, {"width", w}, {"height", h}, {"layers", n},
-                                      {"camera_ms", c}, {"hotspot_ms", hs}, {"whole_composite_ms", all},
-                                      {"extraction_ms", median(extraction)}, {"curvature_ms", median(curvature)}});
+                    std::printf(
+                        "%-18s %4dx%-5d %6d %12.1f %12.2f %8.1f   (extraction %.0f, curvature "
+                        "%.0f; "
+                        "whole-frame composite %.2f ms)\n",
+                        name, w, h, n, c, hs, c / hs, median(extraction), median(curvature), all);
+                    report.push_back({{"volume", name},
+                                      {"width", w},
+                                      {"height", h},
+                                      {"layers", n},
+                                      {"camera_ms", c},
+                                      {"hotspot_ms", hs},
+                                      {"whole_composite_ms", all},
+                                      {"extraction_ms", median(extraction)},
+                                      {"curvature_ms", median(curvature)}});
                 }
         }
         // Compositing against the volume's size, same viewport and layers.
         auto hotspotOf = [&](const char* volume, int w, int layers) {
             for (const auto& f : report)
-                if (f["volume"] == volume && f["width"] == w && f["layers"] == layers) return f["hotspot_ms"].get<double>();
+                if (f["volume"] == volume && f["width"] == w && f["layers"] == layers)
+                    return f["hotspot_ms"].get<double>();
             return 0.0;
         };
         const double h512 = hotspotOf("512^3", 800, 2), h64 = hotspotOf("64^3", 800, 2);
-        std::printf("compositing at 800x600, 2 layers: 512^3 %.2f ms, 64^3 %.2f ms: they differ by %.0f %% (target < 20 %%)\n",
-                    h512, h64, 100 * std::abs(h512 - h64) / std::max(h512, h64));
+        std::printf(
+            "compositing at 800x600, 2 layers: 512^3 %.2f ms, 64^3 %.2f ms: they differ by %.0f %% "
+            "(target < 20 %%)\n",
+            h512, h64, 100 * std::abs(h512 - h64) / std::max(h512, h64));
 
         // A large study: 512 x 512 x 2000 (1000 MB of 16-bit voxels), within the GPU's limits and
         // the 2 GB budget, uploaded whole and rendered.
         double largeUploadMs = 0, largeCameraMs = 0, largeHotspotMs = 0;
         {
             const Volume tall = bench::makeTallVolume(data, 2000);
-            const seg::VolumeFit fit = seg::planVolumeFit(tall.grid, {render::Renderer::maxVolumeTextureSize(),
-                                                                     std::size_t(2) << 30});
+            const seg::VolumeFit fit = seg::planVolumeFit(
+                tall.grid, {render::Renderer::maxVolumeTextureSize(), std::size_t(2) << 30});
             render::Renderer r;
             const auto u0 = std::chrono::steady_clock::now();
             r.setVolume(tall);
-            largeUploadMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - u0).count();
+            largeUploadMs =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - u0)
+                    .count();
             render::OffscreenTarget target(800, 600);
             r.setViewport(800, 600);
             render::ViewSettings s = layers(2);
@@ -159,19 +178,23 @@ int main(int argc, char** argv) {
             r.setSettings(s);
             r.render(target.framebuffer());
             largeHotspotMs = r.lastTimings().compositeMs;
-            std::printf("512x512x2000 (%s): upload %.0f ms, camera move %.0f ms, hotspot move %.1f ms at 800x600\n",
-                        fit.reduced() ? "reduced" : "whole, no reduction needed", largeUploadMs, largeCameraMs,
-                        largeHotspotMs);
+            std::printf(
+                "512x512x2000 (%s): upload %.0f ms, camera move %.0f ms, hotspot move %.1f ms at "
+                "800x600\n",
+                fit.reduced() ? "reduced" : "whole, no reduction needed", largeUploadMs,
+                largeCameraMs, largeHotspotMs);
         }
         std::printf("peak memory: %.0f MB\n", peakRssMb());
-        std::ofstream(out) << nlohmann::ordered_json{{"load_ge_ms", loadMs},
-                                                      {"peak_rss_mb", peakRssMb()},
-                                                      {"compositing_512_ms", h512},
-                                                      {"compositing_64_ms", h64},
-                                                      {"large_512x512x2000", {{"upload_ms", largeUploadMs},
-                                                                              {"camera_ms", largeCameraMs},
-                                                                              {"hotspot_ms", largeHotspotMs}}},
-                                                      {"frames", report}}.dump(2);
+        std::ofstream(out) << nlohmann::ordered_json{
+            {"load_ge_ms", loadMs},
+            {"peak_rss_mb", peakRssMb()},
+            {"compositing_512_ms", h512},
+            {"compositing_64_ms", h64},
+            {"large_512x512x2000",
+             {{"upload_ms", largeUploadMs},
+              {"camera_ms", largeCameraMs},
+              {"hotspot_ms", largeHotspotMs}}},
+            {"frames", report}}.dump(2);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "clearview-bench: %s\n", e.what());
         return 1;

@@ -37,24 +37,28 @@ constexpr int kSlices = 141;
 // 141 slices 1 mm apart, each a copy of one of the phantom's 28 (pixels and tags), with its own
 // position, instance number and UIDs: one regular series.
 void writeSeries(const fs::path& dir, const std::string& shared) {
-    if (fs::exists(dir / "done")) return;
+    if (fs::exists(dir / "done"))
+        return;
     fs::create_directories(dir);
     std::vector<fs::path> sources;
     for (const auto& e : fs::directory_iterator(shared + "/ct/philips-phantom-5mm"))
-        if (e.path().filename() != "DIRFILE") sources.push_back(e.path());
+        if (e.path().filename() != "DIRFILE")
+            sources.push_back(e.path());
     std::sort(sources.begin(), sources.end());
     char series[100];
     dcmGenerateUniqueIdentifier(series, SITE_SERIES_UID_ROOT);
     for (int k = 0; k < kSlices; ++k) {
         DcmFileFormat ff;
-        if (ff.loadFile(sources[std::size_t(k) % sources.size()].c_str()).bad() || ff.loadAllDataIntoMemory().bad())
+        if (ff.loadFile(sources[std::size_t(k) % sources.size()].c_str()).bad() ||
+            ff.loadAllDataIntoMemory().bad())
             throw std::runtime_error("cannot read the phantom");
         DcmDataset* ds = ff.getDataset();
         char sop[100];
         dcmGenerateUniqueIdentifier(sop, SITE_INSTANCE_UID_ROOT);
         ds->putAndInsertString(DCM_SeriesInstanceUID, series);
         ds->putAndInsertString(DCM_SOPInstanceUID, sop);
-        ds->putAndInsertString(DCM_ImagePositionPatient, ("-115.5\\-1.85\\" + std::to_string(600.0 + k)).c_str());
+        ds->putAndInsertString(DCM_ImagePositionPatient,
+                               ("-115.5\\-1.85\\" + std::to_string(600.0 + k)).c_str());
         ds->putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0\\1\\0");
         ds->putAndInsertString(DCM_InstanceNumber, std::to_string(k + 1).c_str());
         ds->putAndInsertString(DCM_SliceLocation, std::to_string(600.0 + k).c_str());
@@ -62,7 +66,8 @@ void writeSeries(const fs::path& dir, const std::string& shared) {
         ff.getMetaInfo()->putAndInsertString(DCM_MediaStorageSOPInstanceUID, sop);
         char name[32];
         std::snprintf(name, sizeof name, "IM%04d.dcm", k);
-        if (ff.saveFile((dir / name).c_str(), EXS_LittleEndianExplicit).bad()) throw std::runtime_error("cannot write");
+        if (ff.saveFile((dir / name).c_str(), EXS_LittleEndianExplicit).bad())
+            throw std::runtime_error("cannot write");
     }
     std::ofstream(dir / "done") << "ok\n";
 }
@@ -82,7 +87,8 @@ double maxRssMb() {
 template <typename F>
 Run inChild(F load) {
     int fd[2];
-    if (pipe(fd) != 0) throw std::runtime_error("pipe");
+    if (pipe(fd) != 0)
+        throw std::runtime_error("pipe");
     const pid_t pid = fork();
     if (pid == 0) {
         close(fd[0]);
@@ -90,7 +96,8 @@ Run inChild(F load) {
         r.baseMb = maxRssMb();
         const auto t0 = std::chrono::steady_clock::now();
         load();
-        r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                   .count();
         r.peakMb = maxRssMb();
         (void)!write(fd[1], &r, sizeof r);
         _exit(0);
@@ -101,7 +108,8 @@ Run inChild(F load) {
     close(fd[0]);
     int status = 0;
     waitpid(pid, &status, 0);
-    if (!ok || !WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("a load failed");
+    if (!ok || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        throw std::runtime_error("a load failed");
     return r;
 }
 
@@ -115,7 +123,8 @@ int main(int argc, char** argv) {
         writeSeries(dir, shared);
         auto ours = [&] {
             const cv::Volume v = cv::io::readDicomSeries(dir.string(), "");
-            if (v.grid.dims[2] != kSlices) _exit(2);
+            if (v.grid.dims[2] != kSlices)
+                _exit(2);
         };
         auto itkPlain = [&] {
             using Image = itk::Image<int16_t, 3>;
@@ -125,7 +134,8 @@ int main(int argc, char** argv) {
             reader->SetImageIO(itk::GDCMImageIO::New());
             reader->SetFileNames(names->GetInputFileNames());
             reader->Update();
-            if (reader->GetOutput()->GetLargestPossibleRegion().GetSize()[2] != kSlices) _exit(2);
+            if (reader->GetOutput()->GetLargestPossibleRegion().GetSize()[2] != kSlices)
+                _exit(2);
         };
         std::vector<double> oursMs, itkMs, oursMb;
         for (int i = 0; i < 5; ++i) {  // alternating, so that both see the same cache and load
@@ -136,13 +146,24 @@ int main(int argc, char** argv) {
         }
         const double volumeMb = 512.0 * 512 * kSlices * 2 / (1 << 20);
         const double o = median(oursMs), p = median(itkMs), m = median(oursMb);
-        std::printf("load 512x512x%d series (%d files): ClearView %.0f ms, plain ITK ImageSeriesReader %.0f ms, "
-                    "ratio %.2f (target <= 1.5)\n", kSlices, kSlices, o, p, o / p);
-        std::printf("ClearView peak memory while loading: %.0f MB = %.2f x the volume's %.0f MB (target <= 4)\n", m,
-                    m / volumeMb, volumeMb);
-        std::ofstream(out) << nlohmann::ordered_json{{"slices", kSlices}, {"clearview_ms", o}, {"itk_ms", p},
-                                                      {"ratio", o / p}, {"peak_mb", m}, {"volume_mb", volumeMb},
-                                                      {"memory_ratio", m / volumeMb}}.dump(2);
+        std::printf(
+            "load 512x512x%d series (%d files): ClearView %.0f ms, plain ITK ImageSeriesReader "
+            "%.0f ms, "
+            "ratio %.2f (target <= 1.5)\n",
+            kSlices, kSlices, o, p, o / p);
+        std::printf(
+            "ClearView peak memory while loading: %.0f MB = %.2f x the volume's %.0f MB (target <= "
+            "4)\n",
+            m, m / volumeMb, volumeMb);
+        std::ofstream(out) << nlohmann::ordered_json{
+            {"slices", kSlices},
+            {"clearview_ms", o},
+            {"itk_ms", p},
+            {"ratio", o / p},
+            {"peak_mb", m},
+            {"volume_mb", volumeMb},
+            {"memory_ratio",
+             m / volumeMb}}.dump(2);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "clearview-load-bench: %s\n", e.what());
         return 1;

@@ -37,16 +37,19 @@ int main(int argc, char** argv) {
         const cv::Volume ge = cv::bench::loadGeHead(data);
         const cv::Volume cube = cv::bench::makeCube512(data);
         std::printf("%-18s %-10s %6s %12s\n", "volume", "size", "isos", "VTK frame ms");
-        for (const auto& [name, v] : {std::pair<const char*, const cv::Volume*>{"512^3", &cube}, {"ge-head", &ge}}) {
+        for (const auto& [name, v] :
+             {std::pair<const char*, const cv::Volume*>{"512^3", &cube}, {"ge-head", &ge}}) {
             vtkNew<vtkImageData> image;
             image->SetDimensions(v->grid.dims[0], v->grid.dims[1], v->grid.dims[2]);
             image->SetSpacing(v->grid.spacing.x, v->grid.spacing.y, v->grid.spacing.z);
             image->SetOrigin(v->grid.origin.x, v->grid.origin.y, v->grid.origin.z);
-            image->SetDirectionMatrix(v->grid.direction.m[0][0], v->grid.direction.m[0][1], v->grid.direction.m[0][2],
-                                      v->grid.direction.m[1][0], v->grid.direction.m[1][1], v->grid.direction.m[1][2],
-                                      v->grid.direction.m[2][0], v->grid.direction.m[2][1], v->grid.direction.m[2][2]);
+            image->SetDirectionMatrix(
+                v->grid.direction.m[0][0], v->grid.direction.m[0][1], v->grid.direction.m[0][2],
+                v->grid.direction.m[1][0], v->grid.direction.m[1][1], v->grid.direction.m[1][2],
+                v->grid.direction.m[2][0], v->grid.direction.m[2][1], v->grid.direction.m[2][2]);
             vtkNew<vtkShortArray> scalars;
-            scalars->SetArray(const_cast<int16_t*>(v->voxels.data()), vtkIdType(v->voxels.size()), 1);
+            scalars->SetArray(const_cast<int16_t*>(v->voxels.data()), vtkIdType(v->voxels.size()),
+                              1);
             image->GetPointData()->SetScalars(scalars);
             for (const auto& [w, h] : {std::pair{800, 600}, std::pair{1600, 1200}})
                 for (int isos : {1, 2}) {
@@ -54,7 +57,8 @@ int main(int argc, char** argv) {
                     mapper->SetInputData(image);
                     mapper->SetBlendModeToIsoSurface();
                     mapper->SetAutoAdjustSampleDistances(false);
-                    mapper->SetSampleDistance(float(0.5 * std::min({v->grid.spacing.x, v->grid.spacing.y, v->grid.spacing.z})));
+                    mapper->SetSampleDistance(float(
+                        0.5 * std::min({v->grid.spacing.x, v->grid.spacing.y, v->grid.spacing.z})));
                     vtkNew<vtkColorTransferFunction> color;
                     color->AddRGBPoint(-500, 0.9, 0.7, 0.6);
                     color->AddRGBPoint(300, 1.0, 1.0, 0.9);
@@ -67,7 +71,8 @@ int main(int argc, char** argv) {
                     property->ShadeOn();
                     property->SetInterpolationTypeToLinear();
                     property->GetIsoSurfaceValues()->SetValue(0, -500);
-                    if (isos == 2) property->GetIsoSurfaceValues()->SetValue(1, 300);
+                    if (isos == 2)
+                        property->GetIsoSurfaceValues()->SetValue(1, 300);
                     vtkNew<vtkVolume> volume;
                     volume->SetMapper(mapper);
                     volume->SetProperty(property);
@@ -87,7 +92,8 @@ int main(int argc, char** argv) {
                     auto place = [&](double azimuthDeg) {
                         cv::render::CameraSettings settings;
                         settings.azimuthDeg = azimuthDeg;
-                        const cv::render::CameraFrame c = cv::render::makeCamera(settings, grid, width, height);
+                        const cv::render::CameraFrame c =
+                            cv::render::makeCamera(settings, grid, width, height);
                         cam->SetPosition(c.eye.x, c.eye.y, c.eye.z);
                         cam->SetFocalPoint(c.target.x, c.target.y, c.target.z);
                         cam->SetViewUp(c.up.x, c.up.y, c.up.z);
@@ -102,11 +108,17 @@ int main(int argc, char** argv) {
                         const auto t0 = std::chrono::steady_clock::now();
                         window->Render();
                         window->WaitForCompletion();
-                        times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+                        times.push_back(std::chrono::duration<double, std::milli>(
+                                            std::chrono::steady_clock::now() - t0)
+                                            .count());
                     }
                     const double ms = cv::bench::median(times);
                     std::printf("%-18s %4dx%-5d %6d %12.1f\n", name, w, h, isos, ms);
-                    frames.push_back({{"volume", name}, {"width", w}, {"height", h}, {"isos", isos}, {"frame_ms", ms}});
+                    frames.push_back({{"volume", name},
+                                      {"width", w},
+                                      {"height", h},
+                                      {"isos", isos},
+                                      {"frame_ms", ms}});
                 }
         }
         std::ofstream(out) << nlohmann::ordered_json{{"frames", frames}}.dump(2);

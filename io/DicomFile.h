@@ -19,28 +19,37 @@ namespace cv::io {
 // denied", "damaged DICOM file (...)".
 inline std::string loadFailure(const DicomProbe& probe, const OFCondition& condition) {
     switch (probe.kind) {
-        case DicomProbe::Kind::Dicom: return std::string("damaged DICOM file (") + condition.text() + ")";
-        case DicomProbe::Kind::Damaged: return "damaged DICOM file (" + probe.reason + ")";
-        default: return probe.reason;
+        case DicomProbe::Kind::Dicom:
+            return std::string("damaged DICOM file (") + condition.text() + ")";
+        case DicomProbe::Kind::Damaged:
+            return "damaged DICOM file (" + probe.reason + ")";
+        default:
+            return probe.reason;
     }
 }
 
 // For a file probeDicomFile() has just found to be DICOM.
-inline OFCondition loadProbedDicomFile(DcmFileFormat& file, const std::string& path, Uint32 maxReadLength = DCM_MaxReadLength,
+inline OFCondition loadProbedDicomFile(DcmFileFormat& file, const std::string& path,
+                                       Uint32 maxReadLength = DCM_MaxReadLength,
                                        E_FileReadMode mode = ERM_autoDetect) {
     try {
         return file.loadFile(path.c_str(), EXS_Unknown, EGL_noChange, maxReadLength, mode);
     } catch (const std::exception& e) {
-        return makeOFCondition(OFM_dcmdata, 1000, OF_error, (std::string("DCMTK failed: ") + e.what()).c_str());
+        return makeOFCondition(OFM_dcmdata, 1000, OF_error,
+                               (std::string("DCMTK failed: ") + e.what()).c_str());
     }
 }
 
 // `probeOut` receives what the probe found (also when the load fails there).
-inline OFCondition loadDicomFile(DcmFileFormat& file, const std::string& path, Uint32 maxReadLength = DCM_MaxReadLength,
-                                 E_FileReadMode mode = ERM_autoDetect, DicomProbe* probeOut = nullptr) {
+inline OFCondition loadDicomFile(DcmFileFormat& file, const std::string& path,
+                                 Uint32 maxReadLength = DCM_MaxReadLength,
+                                 E_FileReadMode mode = ERM_autoDetect,
+                                 DicomProbe* probeOut = nullptr) {
     const DicomProbe probe = probeDicomFile(path);
-    if (probeOut) *probeOut = probe;
-    if (!probe.ok()) return makeOFCondition(OFM_dcmdata, 1001, OF_error, probe.reason.c_str());
+    if (probeOut)
+        *probeOut = probe;
+    if (!probe.ok())
+        return makeOFCondition(OFM_dcmdata, 1001, OF_error, probe.reason.c_str());
     return loadProbedDicomFile(file, path, maxReadLength, mode);
 }
 

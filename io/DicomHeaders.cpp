@@ -21,7 +21,9 @@ namespace cv::io {
 
 namespace {
 
-std::string megabytes(std::size_t bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MB"; }
+std::string megabytes(std::size_t bytes) {
+    return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MB";
+}
 
 std::string number(double v) {
     std::ostringstream o;
@@ -32,7 +34,8 @@ std::string number(double v) {
 
 std::string tagText(DcmDataset& ds, const DcmTagKey& key) {
     OFString s;
-    if (ds.findAndGetOFStringArray(key, s).bad()) return {};
+    if (ds.findAndGetOFStringArray(key, s).bad())
+        return {};
     std::string t = s.c_str();
     return t.size() > 60 ? t.substr(0, 60) + "..." : t;
 }
@@ -43,16 +46,22 @@ struct StreamSize {
     uint32_t width = 0, height = 0;
 };
 
-uint32_t be16(const uint8_t* p) { return uint32_t(p[0]) << 8 | p[1]; }
-uint32_t be32(const uint8_t* p) { return be16(p) << 16 | be16(p + 2); }
+uint32_t be16(const uint8_t* p) {
+    return uint32_t(p[0]) << 8 | p[1];
+}
+uint32_t be32(const uint8_t* p) {
+    return be16(p) << 16 | be16(p + 2);
+}
 
 // JPEG 2000 (and HTJ2K): the SIZ segment right after SOC, in a raw code stream or a JP2 file's
 // contiguous code stream box.
 StreamSize jpeg2000Size(const std::vector<uint8_t>& b) {
     StreamSize s;
     for (std::size_t i = 0; i + 24 <= b.size(); ++i) {
-        if (b[i] != 0xFF || b[i + 1] != 0x4F || b[i + 2] != 0xFF || b[i + 3] != 0x51) continue;
-        const uint32_t xsiz = be32(&b[i + 8]), ysiz = be32(&b[i + 12]), xo = be32(&b[i + 16]), yo = be32(&b[i + 20]);
+        if (b[i] != 0xFF || b[i + 1] != 0x4F || b[i + 2] != 0xFF || b[i + 3] != 0x51)
+            continue;
+        const uint32_t xsiz = be32(&b[i + 8]), ysiz = be32(&b[i + 12]), xo = be32(&b[i + 16]),
+                       yo = be32(&b[i + 20]);
         s.found = true;
         s.width = xsiz > xo ? xsiz - xo : 0;
         s.height = ysiz > yo ? ysiz - yo : 0;
@@ -64,10 +73,12 @@ StreamSize jpeg2000Size(const std::vector<uint8_t>& b) {
 // JPEG (baseline, extended, lossless) and JPEG-LS: the frame header (SOFn, SOF55) before the scan.
 StreamSize jpegSize(const std::vector<uint8_t>& b) {
     StreamSize s;
-    if (b.size() < 4 || b[0] != 0xFF || b[1] != 0xD8) return s;
+    if (b.size() < 4 || b[0] != 0xFF || b[1] != 0xD8)
+        return s;
     std::size_t i = 2;
     while (i + 4 <= b.size()) {
-        if (b[i] != 0xFF) return s;
+        if (b[i] != 0xFF)
+            return s;
         const uint8_t m = b[i + 1];
         if (m == 0xFF) {  // fill byte
             ++i;
@@ -77,15 +88,18 @@ StreamSize jpegSize(const std::vector<uint8_t>& b) {
             i += 2;
             continue;
         }
-        const bool sof = (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) || m == 0xF7;
+        const bool sof =
+            (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) || m == 0xF7;
         if (sof) {
-            if (i + 9 > b.size()) return s;
+            if (i + 9 > b.size())
+                return s;
             s.found = true;
             s.height = be16(&b[i + 5]);
             s.width = be16(&b[i + 7]);
             return s;
         }
-        if (m == 0xDA || m == 0xD9) return s;  // a scan or the end before any frame header
+        if (m == 0xDA || m == 0xD9)
+            return s;  // a scan or the end before any frame header
         i += 2 + be16(&b[i + 2]);
     }
     return s;
@@ -99,9 +113,11 @@ bool startsCodeStream(const std::vector<uint8_t>& b) {
 
 // Compressed pixel data: every frame's code stream must declare Rows x Columns (Debian's GDCM
 // asserts, or allocates what the header claims, when they differ); RLE must be able to hold them.
-void checkEncapsulated(DcmDataset& ds, DcmElement* pixels, const PixelModule& m, unsigned bits, const std::string& file) {
+void checkEncapsulated(DcmDataset& ds, DcmElement* pixels, const PixelModule& m, unsigned bits,
+                       const std::string& file) {
     auto* pd = dynamic_cast<DcmPixelData*>(pixels);
-    if (!pd) return;
+    if (!pd)
+        return;
     E_TransferSyntax xfer = EXS_Unknown;
     const DcmRepresentationParameter* param = nullptr;
     pd->getOriginalRepresentationKey(xfer, param);
@@ -110,49 +126,65 @@ void checkEncapsulated(DcmDataset& ds, DcmElement* pixels, const PixelModule& m,
         throw InputError(file + ": its compressed pixel data holds no image fragment");
     const std::string uid = DcmXfer(ds.getOriginalXfer()).getXferID();
     const std::string name = DcmXfer(ds.getOriginalXfer()).getXferName();
-    const bool j2k = uid.rfind("1.2.840.10008.1.2.4.9", 0) == 0 || uid.rfind("1.2.840.10008.1.2.4.20", 0) == 0;
-    const bool jpeg = !j2k && (uid.rfind("1.2.840.10008.1.2.4.5", 0) == 0 || uid.rfind("1.2.840.10008.1.2.4.6", 0) == 0 ||
-                               uid.rfind("1.2.840.10008.1.2.4.7", 0) == 0 || uid.rfind("1.2.840.10008.1.2.4.8", 0) == 0);
+    const bool j2k =
+        uid.rfind("1.2.840.10008.1.2.4.9", 0) == 0 || uid.rfind("1.2.840.10008.1.2.4.20", 0) == 0;
+    const bool jpeg =
+        !j2k &&
+        (uid.rfind("1.2.840.10008.1.2.4.5", 0) == 0 || uid.rfind("1.2.840.10008.1.2.4.6", 0) == 0 ||
+         uid.rfind("1.2.840.10008.1.2.4.7", 0) == 0 || uid.rfind("1.2.840.10008.1.2.4.8", 0) == 0);
     const bool rle = uid == "1.2.840.10008.1.2.5";
     DcmFileCache cache;
     uint64_t total = 0;
     const unsigned long fragments = seq->card();
     for (unsigned long f = 1; f < fragments; ++f) {
         DcmPixelItem* item = nullptr;
-        if (seq->getItem(item, f).bad() || !item) continue;
+        if (seq->getItem(item, f).bad() || !item)
+            continue;
         const Uint32 length = item->getLength();
         total += length;
-        if (f > 4096 && !rle) continue;  // frames beyond these are checked by their decoder alone
+        if (f > 4096 && !rle)
+            continue;  // frames beyond these are checked by their decoder alone
         std::vector<uint8_t> head(std::min<Uint32>(length, f == 1 || !rle ? 65536 : 0));
-        if (head.empty()) continue;
+        if (head.empty())
+            continue;
         if (item->getPartialValue(head.data(), 0, Uint32(head.size()), &cache).bad())
-            throw InputError(file + ": its compressed pixel data cannot be read (fragment " + std::to_string(f) + ")");
+            throw InputError(file + ": its compressed pixel data cannot be read (fragment " +
+                             std::to_string(f) + ")");
         if (rle && f == 1) {
-            const uint32_t segments = head.size() >= 4 ? uint32_t(head[0]) | uint32_t(head[1]) << 8 | uint32_t(head[2]) << 16 |
-                                                            uint32_t(head[3]) << 24
-                                                      : 0;
+            const uint32_t segments = head.size() >= 4
+                                          ? uint32_t(head[0]) | uint32_t(head[1]) << 8 |
+                                                uint32_t(head[2]) << 16 | uint32_t(head[3]) << 24
+                                          : 0;
             if (segments != bits / 8)
-                throw InputError(file + ": its RLE data declares " + std::to_string(segments) + " segments where " +
-                                 std::to_string(bits) + "-bit pixels need " + std::to_string(bits / 8) + ": damaged");
+                throw InputError(file + ": its RLE data declares " + std::to_string(segments) +
+                                 " segments where " + std::to_string(bits) + "-bit pixels need " +
+                                 std::to_string(bits / 8) + ": damaged");
         }
-        if (!j2k && !jpeg) continue;
-        if (f > 1 && !startsCodeStream(head)) continue;  // a later fragment of the same frame
+        if (!j2k && !jpeg)
+            continue;
+        if (f > 1 && !startsCodeStream(head))
+            continue;  // a later fragment of the same frame
         const StreamSize s = j2k ? jpeg2000Size(head) : jpegSize(head);
         if (!s.found) {
-            if (j2k) throw InputError(file + ": its " + name + " data holds no code stream header: damaged");
+            if (j2k)
+                throw InputError(file + ": its " + name +
+                                 " data holds no code stream header: damaged");
             continue;
         }
         if (s.width != m.columns || (s.height != 0 && s.height != m.rows))
-            throw InputError(file + ": the header says " + std::to_string(m.columns) + "x" + std::to_string(m.rows) +
-                             " pixels, but its compressed image (" + name + ") is " + std::to_string(s.width) + "x" +
-                             std::to_string(s.height) + ": the file is damaged or its header was edited");
+            throw InputError(file + ": the header says " + std::to_string(m.columns) + "x" +
+                             std::to_string(m.rows) + " pixels, but its compressed image (" + name +
+                             ") is " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                             ": the file is damaged or its header was edited");
     }
     // A run of RLE stores at most 128 bytes in 2.
     const int bytesPerSample = bits / 8;
-    if (rle && double(m.rows) * m.columns * bytesPerSample * m.frames > 64.0 * double(total) + 64.0 * m.frames)
-        throw InputError(file + ": its RLE data (" + std::to_string(total) + " bytes) cannot hold " +
-                         std::to_string(m.columns) + "x" + std::to_string(m.rows) + " pixels in " +
-                         std::to_string(m.frames) + " frame(s): the header claims more than the file holds");
+    if (rle && double(m.rows) * m.columns * bytesPerSample * m.frames >
+                   64.0 * double(total) + 64.0 * m.frames)
+        throw InputError(file + ": its RLE data (" + std::to_string(total) +
+                         " bytes) cannot hold " + std::to_string(m.columns) + "x" +
+                         std::to_string(m.rows) + " pixels in " + std::to_string(m.frames) +
+                         " frame(s): the header claims more than the file holds");
 }
 
 }  // namespace
@@ -160,9 +192,11 @@ void checkEncapsulated(DcmDataset& ds, DcmElement* pixels, const PixelModule& m,
 std::string dicomTransferSyntax(const std::string& file) {
     quietDcmtk();
     DcmFileFormat ff;
-    if (loadDicomFile(ff, file, 1024).bad()) return {};
+    if (loadDicomFile(ff, file, 1024).bad())
+        return {};
     DcmElement* pixels = nullptr;
-    if (ff.getDataset()->findAndGetElement(DCM_PixelData, pixels).bad()) return {};
+    if (ff.getDataset()->findAndGetElement(DCM_PixelData, pixels).bad())
+        return {};
     const char* name = DcmXfer(ff.getDataset()->getOriginalXfer()).getXferName();
     return name ? name : "unknown";
 }
@@ -171,13 +205,17 @@ PixelModule checkSlice(DcmDataset& dataset, const std::string& file, std::size_t
     DcmDataset* ds = &dataset;
     PixelModule m;
     Uint16 bits = 0, samples = 1;
-    if (ds->findAndGetUint16(DCM_Rows, m.rows).bad() || ds->findAndGetUint16(DCM_Columns, m.columns).bad() ||
+    if (ds->findAndGetUint16(DCM_Rows, m.rows).bad() ||
+        ds->findAndGetUint16(DCM_Columns, m.columns).bad() ||
         ds->findAndGetUint16(DCM_BitsAllocated, bits).bad() || m.rows == 0 || m.columns == 0)
         throw InputError(file + ": the image has no rows, columns or bits allocated");
     ds->findAndGetUint16(DCM_SamplesPerPixel, samples);
     if (bits != 8 && bits != 16)
-        throw InputError(file + ": " + std::to_string(bits) + "-bit pixels are not supported (8 or 16 bits)");
-    if (samples != 1) throw InputError(file + ": colour images are not CT slices (" + std::to_string(samples) + " samples per pixel)");
+        throw InputError(file + ": " + std::to_string(bits) +
+                         "-bit pixels are not supported (8 or 16 bits)");
+    if (samples != 1)
+        throw InputError(file + ": colour images are not CT slices (" + std::to_string(samples) +
+                         " samples per pixel)");
     Float64 spacing = 1;
     for (unsigned i = 0; i < 2; ++i)
         if (ds->findAndGetFloat64(DCM_PixelSpacing, spacing, i).good() && !(spacing > 0))
@@ -192,24 +230,30 @@ PixelModule checkSlice(DcmDataset& dataset, const std::string& file, std::size_t
     }
     // Decided from the header, before any decoder allocates: as 16-bit voxels within the budget.
     if (double(m.rows) * m.columns * m.frames * sizeof(int16_t) > double(maxDecodedBytes))
-        throw InputError(file + ": " + std::to_string(m.columns) + "x" + std::to_string(m.rows) + " pixels" +
-                         (m.frames > 1 ? " in " + std::to_string(m.frames) + " frames" : std::string()) + " would take " +
-                         megabytes(m.decodedBytes()) + " once decoded, more than twice the volume budget (" +
-                         megabytes(maxDecodedBytes / 2) + "): refused before decoding");
+        throw InputError(
+            file + ": " + std::to_string(m.columns) + "x" + std::to_string(m.rows) + " pixels" +
+            (m.frames > 1 ? " in " + std::to_string(m.frames) + " frames" : std::string()) +
+            " would take " + megabytes(m.decodedBytes()) +
+            " once decoded, more than twice the volume budget (" + megabytes(maxDecodedBytes / 2) +
+            "): refused before decoding");
     const E_TransferSyntax xfer = ds->getOriginalXfer();
     Uint16 bitsStored = bits;
     ds->findAndGetUint16(DCM_BitsStored, bitsStored);
-    // Debian's GDCM decodes JPEG with an 8-bit libjpeg only: 12-bit JPEG Extended would come out empty.
+    // Debian's GDCM decodes JPEG with an 8-bit libjpeg only: 12-bit JPEG Extended would come out
+    // empty.
     if (xfer == EXS_JPEGProcess2_4 && bitsStored > 8)
-        throw InputError(file + ": " + std::to_string(bitsStored) + "-bit JPEG Extended (transfer syntax " +
-                         DcmXfer(xfer).getXferName() + ") cannot be decoded by this build");
+        throw InputError(file + ": " + std::to_string(bitsStored) +
+                         "-bit JPEG Extended (transfer syntax " + DcmXfer(xfer).getXferName() +
+                         ") cannot be decoded by this build");
     if (!DcmXfer(xfer).isEncapsulated()) {
-        const std::size_t expected = std::size_t(m.rows) * m.columns * (bits / 8) * std::size_t(m.frames);
+        const std::size_t expected =
+            std::size_t(m.rows) * m.columns * (bits / 8) * std::size_t(m.frames);
         const std::size_t stored = pixels->getLength();
         if (stored < expected)
-            throw InputError(file + ": the pixel data holds " + std::to_string(stored) + " bytes where " +
-                             std::to_string(m.rows) + "x" + std::to_string(m.columns) + " pixels of " +
-                             std::to_string(bits) + " bits need " + std::to_string(expected));
+            throw InputError(file + ": the pixel data holds " + std::to_string(stored) +
+                             " bytes where " + std::to_string(m.rows) + "x" +
+                             std::to_string(m.columns) + " pixels of " + std::to_string(bits) +
+                             " bits need " + std::to_string(expected));
     } else {
         checkEncapsulated(*ds, pixels, m, bits, file);
     }
@@ -221,16 +265,18 @@ PixelModule checkSliceFile(const std::string& file, std::size_t maxDecodedBytes)
     DcmFileFormat ff;
     DicomProbe probe;
     const OFCondition loaded = loadDicomFile(ff, file, 1024, ERM_autoDetect, &probe);
-    if (loaded.bad()) throw InputError(file + ": " + loadFailure(probe, loaded));
+    if (loaded.bad())
+        throw InputError(file + ": " + loadFailure(probe, loaded));
     return checkSlice(*ff.getDataset(), file, maxDecodedBytes);
 }
 
 PlacementTags placementTagsOf(DcmDataset& dataset) {
     DcmDataset* ds = &dataset;
     PlacementTags t;
-    for (const auto& [key, name] : {std::pair{DCM_ImagePositionPatient, "Image Position (Patient)"},
-                                    std::pair{DCM_ImageOrientationPatient, "Image Orientation (Patient)"},
-                                    std::pair{DCM_PixelSpacing, "Pixel Spacing"}})
+    for (const auto& [key, name] :
+         {std::pair{DCM_ImagePositionPatient, "Image Position (Patient)"},
+          std::pair{DCM_ImageOrientationPatient, "Image Orientation (Patient)"},
+          std::pair{DCM_PixelSpacing, "Pixel Spacing"}})
         if (!ds->tagExistsWithValue(key)) {
             t.absent = true;
             t.problem = std::string("it has no ") + name;
@@ -240,7 +286,8 @@ PlacementTags placementTagsOf(DcmDataset& dataset) {
     auto read = [&](const DcmTagKey& key, Float64* out, unsigned count, const char* name) {
         for (unsigned i = 0; i < count; ++i)
             if (ds->findAndGetFloat64(key, out[i], i).bad() || !std::isfinite(out[i])) {
-                t.problem = std::string(name) + " is not " + std::to_string(count) + " numbers (\"" + tagText(*ds, key) + "\")";
+                t.problem = std::string(name) + " is not " + std::to_string(count) +
+                            " numbers (\"" + tagText(*ds, key) + "\")";
                 return false;
             }
         return true;
@@ -254,20 +301,23 @@ PlacementTags placementTagsOf(DcmDataset& dataset) {
     // Written with a few decimals, the directions are unit vectors to about 1e-6; 1% is generous.
     if (std::abs(lr - 1) > 0.01 || std::abs(lc - 1) > 0.01) {
         t.problem = "Image Orientation (Patient) \"" + tagText(*ds, DCM_ImageOrientationPatient) +
-                    "\" is not two unit vectors (their lengths are " + number(lr) + " and " + number(lc) + ")";
+                    "\" is not two unit vectors (their lengths are " + number(lr) + " and " +
+                    number(lc) + ")";
         return t;
     }
     const double cosine = dot(row, col) / (lr * lc);
     if (std::abs(cosine) > 0.01) {
         t.problem = "Image Orientation (Patient) \"" + tagText(*ds, DCM_ImageOrientationPatient) +
-                    "\" is not two perpendicular directions (" + number(std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / 3.14159265358979) +
+                    "\" is not two perpendicular directions (" +
+                    number(std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / 3.14159265358979) +
                     " degrees apart)";
         return t;
     }
     for (double v : ipp)
         if (std::abs(v) > 1e5) {
-            t.problem = "Image Position (Patient) \"" + tagText(*ds, DCM_ImagePositionPatient) +
-                        "\" lies more than 100 m from the scanner's origin: not a place in a patient";
+            t.problem =
+                "Image Position (Patient) \"" + tagText(*ds, DCM_ImagePositionPatient) +
+                "\" lies more than 100 m from the scanner's origin: not a place in a patient";
             return t;
         }
     if (!(ps[0] > 0) || !(ps[1] > 0)) {
@@ -277,7 +327,8 @@ PlacementTags placementTagsOf(DcmDataset& dataset) {
     SlicePlacement p;
     p.position = {ipp[0], ipp[1], ipp[2]};
     p.rowDirection = normalize(row);
-    p.colDirection = normalize(col - p.rowDirection * dot(col, p.rowDirection));  // exactly perpendicular
+    p.colDirection =
+        normalize(col - p.rowDirection * dot(col, p.rowDirection));  // exactly perpendicular
     p.rowSpacing = ps[0];  // PixelSpacing: between rows, then between columns
     p.columnSpacing = ps[1];
     t.placement = p;
@@ -297,8 +348,12 @@ PlacementTags readPlacementTags(const std::string& file) {
     return placementTagsOf(*ff.getDataset());
 }
 
-std::optional<SlicePlacement> placementOf(DcmDataset& dataset) { return placementTagsOf(dataset).placement; }
+std::optional<SlicePlacement> placementOf(DcmDataset& dataset) {
+    return placementTagsOf(dataset).placement;
+}
 
-std::optional<SlicePlacement> readPlacement(const std::string& file) { return readPlacementTags(file).placement; }
+std::optional<SlicePlacement> readPlacement(const std::string& file) {
+    return readPlacementTags(file).placement;
+}
 
 }  // namespace cv::io

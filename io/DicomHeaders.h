@@ -23,7 +23,9 @@ constexpr std::size_t kDefaultMaxDecodedBytes = std::size_t(4) << 30;
 struct PixelModule {
     uint16_t rows = 0, columns = 0;
     uint32_t frames = 1;
-    std::size_t decodedBytes() const { return std::size_t(rows) * columns * frames * sizeof(int16_t); }
+    std::size_t decodedBytes() const {
+        return std::size_t(rows) * columns * frames * sizeof(int16_t);
+    }
 };
 
 // Refuses (InputError naming `file`) a slice whose pixel module cannot be what its pixel data
@@ -33,8 +35,9 @@ struct PixelModule {
 // decoded bytes (as 16-bit voxels) than `maxDecodedBytes`.
 PixelModule checkSlice(DcmDataset& dataset, const std::string& file,
                        std::size_t maxDecodedBytes = kDefaultMaxDecodedBytes);
-PixelModule checkSliceFile(const std::string& file,
-                           std::size_t maxDecodedBytes = kDefaultMaxDecodedBytes);  // also refuses a damaged file
+PixelModule checkSliceFile(
+    const std::string& file,
+    std::size_t maxDecodedBytes = kDefaultMaxDecodedBytes);  // also refuses a damaged file
 
 // The geometry tags of one slice: Image Position and Orientation (Patient), Pixel Spacing.
 struct PlacementTags {

@@ -23,7 +23,8 @@ namespace {
 
 std::string text(DcmDataset* ds, const DcmTagKey& key) {
     OFString s;
-    if (ds && ds->findAndGetOFStringArray(key, s).good()) return s.c_str();
+    if (ds && ds->findAndGetOFStringArray(key, s).good())
+        return s.c_str();
     return {};
 }
 
@@ -35,12 +36,15 @@ bool hidden(const fs::path& p) {
 }  // namespace
 
 std::string FolderScan::notice(const std::string& folder) const {
-    if (skippedFiles == 0) return {};
+    if (skippedFiles == 0)
+        return {};
     std::string examples;
-    for (const std::string& e : skippedExamples) examples += (examples.empty() ? "" : "; ") + e;
+    for (const std::string& e : skippedExamples)
+        examples += (examples.empty() ? "" : "; ") + e;
     return folder + ": " + std::to_string(skippedFiles) +
-           (unreadableFiles > 0 ? " file(s) that are not DICOM, are damaged or cannot be read were skipped ("
-                                : " file(s) that are not DICOM or are damaged were skipped (") +
+           (unreadableFiles > 0
+                ? " file(s) that are not DICOM, are damaged or cannot be read were skipped ("
+                : " file(s) that are not DICOM or are damaged were skipped (") +
            examples + (int(skippedExamples.size()) < skippedFiles ? "; ..." : "") + ")";
 }
 
@@ -48,15 +52,20 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
     quietDcmtk();
     std::error_code ec;
     const fs::file_status status = fs::status(folder, ec);
-    if (ec && ec != std::errc::no_such_file_or_directory) throw InputError(folder + ": " + openFailure(folder, ec.value()));
-    if (!fs::exists(status)) throw InputError(folder + ": no such file or folder");
-    if (!fs::is_directory(status)) throw InputError(folder + ": not a folder");
+    if (ec && ec != std::errc::no_such_file_or_directory)
+        throw InputError(folder + ": " + openFailure(folder, ec.value()));
+    if (!fs::exists(status))
+        throw InputError(folder + ": no such file or folder");
+    if (!fs::is_directory(status))
+        throw InputError(folder + ": not a folder");
 
     std::vector<fs::path> files, tooLong;
-    for (auto it = fs::recursive_directory_iterator(folder, fs::directory_options::skip_permission_denied, ec);
+    for (auto it = fs::recursive_directory_iterator(
+             folder, fs::directory_options::skip_permission_denied, ec);
          !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
         if (hidden(it->path())) {
-            if (it->is_directory(ec)) it.disable_recursion_pending();
+            if (it->is_directory(ec))
+                it.disable_recursion_pending();
             continue;
         }
         // A folder whose path the system cannot open: its files cannot be read, and the listing
@@ -72,35 +81,50 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         // Regular files, and what is neither a file nor a folder (FIFOs, devices, sockets) so that
         // the notice can say it was left alone; the probe never opens those.
         std::error_code typeError;
-        if (!it->is_directory(typeError)) files.push_back(it->path());
-        if (files.size() > 200000) throw InputError(folder + ": more than 200000 files; open the study's own folder");
+        if (!it->is_directory(typeError))
+            files.push_back(it->path());
+        if (files.size() > 200000)
+            throw InputError(folder + ": more than 200000 files; open the study's own folder");
     }
-    if (ec) throw InputError(folder + ": cannot list the folder (" + openFailure(folder, ec.value()) + ")");
+    if (ec)
+        throw InputError(folder + ": cannot list the folder (" + openFailure(folder, ec.value()) +
+                         ")");
     std::sort(files.begin(), files.end());
 
     FolderScan scan;
-    // Series by (series UID, study UID, frame of reference): one UID that two studies share stays two series.
+    // Series by (series UID, study UID, frame of reference): one UID that two studies share stays
+    // two series.
     std::map<std::tuple<std::string, std::string, std::string>, std::size_t> byKey;
     std::map<std::string, std::vector<std::string>> damagedByUid;
-    std::vector<std::map<std::string, std::string>> instances;  // per series: SOP Instance UID -> its place and size
+    std::vector<std::map<std::string, std::string>>
+        instances;  // per series: SOP Instance UID -> its place and size
     std::vector<int> copies;
     auto skip = [&](const fs::path& p, const std::string& why, bool unreadable = false) {
         ++scan.skippedFiles;
         scan.unreadableFiles += unreadable ? 1 : 0;
         // Files that could not be read come first among the examples: they may be slices.
         const std::string example = p.filename().string() + ": " + why;
-        if (unreadable) scan.skippedExamples.insert(scan.skippedExamples.begin() + std::min(scan.unreadableFiles - 1, 3), example);
-        else scan.skippedExamples.push_back(example);
-        if (scan.skippedExamples.size() > 3) scan.skippedExamples.resize(3);
+        if (unreadable)
+            scan.skippedExamples.insert(
+                scan.skippedExamples.begin() + std::min(scan.unreadableFiles - 1, 3), example);
+        else
+            scan.skippedExamples.push_back(example);
+        if (scan.skippedExamples.size() > 3)
+            scan.skippedExamples.resize(3);
     };
     for (const fs::path& p : tooLong)
-        skip(p, "a folder at a path of " + std::to_string(p.native().size()) + " characters, more than this system opens (" +
-                    std::to_string(PATH_MAX - 1) + "): its files were not read", true);
+        skip(p,
+             "a folder at a path of " + std::to_string(p.native().size()) +
+                 " characters, more than this system opens (" + std::to_string(PATH_MAX - 1) +
+                 "): its files were not read",
+             true);
     for (std::size_t n = 0; n < files.size(); ++n) {
-        if (progress && n % 16 == 0 && !progress(double(n) / double(files.size()))) throw Cancelled();
+        if (progress && n % 16 == 0 && !progress(double(n) / double(files.size())))
+            throw Cancelled();
         const fs::path& p = files[n];
         const DicomProbe probe = probeDicomFile(p.string());
-        if (probe.kind == DicomProbe::Kind::NotRegular || probe.kind == DicomProbe::Kind::Unreadable) {
+        if (probe.kind == DicomProbe::Kind::NotRegular ||
+            probe.kind == DicomProbe::Kind::Unreadable) {
             skip(p, probe.reason, true);
             continue;
         }
@@ -111,8 +135,11 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         if (probe.kind == DicomProbe::Kind::Damaged) {
             // A DICOM file damaged after its header still names its series: that series is then
             // refused when read. Anything else is skipped (damaged beyond telling).
-            if (probe.seriesUid.empty()) skip(p, "damaged DICOM file (" + probe.reason + ")");
-            else damagedByUid[probe.seriesUid].push_back(p.string() + ": damaged DICOM file (" + probe.reason + ")");
+            if (probe.seriesUid.empty())
+                skip(p, "damaged DICOM file (" + probe.reason + ")");
+            else
+                damagedByUid[probe.seriesUid].push_back(p.string() + ": damaged DICOM file (" +
+                                                        probe.reason + ")");
             continue;
         }
         DcmFileFormat ff;
@@ -121,8 +148,10 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         DcmDataset* ds = ff.getDataset();
         if (c.bad()) {
             const std::string uid = text(ds, DCM_SeriesInstanceUID);
-            if (uid.empty()) skip(p, std::string("damaged DICOM file (") + c.text() + ")");
-            else damagedByUid[uid].push_back(p.string() + ": damaged DICOM file (" + c.text() + ")");
+            if (uid.empty())
+                skip(p, std::string("damaged DICOM file (") + c.text() + ")");
+            else
+                damagedByUid[uid].push_back(p.string() + ": damaged DICOM file (" + c.text() + ")");
             continue;
         }
         OFString sop;
@@ -131,12 +160,15 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
             ++scan.dicomdirs;
             continue;
         }
-        // Anonymised exports may blank the Series Instance UID: such files form one series per folder.
+        // Anonymised exports may blank the Series Instance UID: such files form one series per
+        // folder.
         const std::string uid = text(ds, DCM_SeriesInstanceUID);
-        const std::string study = text(ds, DCM_StudyInstanceUID), frame = text(ds, DCM_FrameOfReferenceUID);
+        const std::string study = text(ds, DCM_StudyInstanceUID),
+                          frame = text(ds, DCM_FrameOfReferenceUID);
         ++scan.dicomFiles;
-        auto [it, fresh] = byKey.emplace(std::tuple{uid.empty() ? "folder:" + p.parent_path().string() : uid, study, frame},
-                                         scan.series.size());
+        auto [it, fresh] = byKey.emplace(
+            std::tuple{uid.empty() ? "folder:" + p.parent_path().string() : uid, study, frame},
+            scan.series.size());
         if (fresh) {
             SeriesEntry e;
             e.uid = uid;
@@ -152,10 +184,12 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
             e.bodyPart = text(ds, DCM_BodyPartExamined);
             e.kernel = text(ds, DCM_ConvolutionKernel);
             Float64 thickness = 0;
-            if (ds->findAndGetFloat64(DCM_SliceThickness, thickness).good() && thickness > 0) e.sliceThicknessMm = thickness;
+            if (ds->findAndGetFloat64(DCM_SliceThickness, thickness).good() && thickness > 0)
+                e.sliceThicknessMm = thickness;
             OFString sopClass;
             ds->findAndGetOFString(DCM_SOPClassUID, sopClass);
-            e.segmentation = sopClass == UID_SegmentationStorage || sopClass == "1.2.840.10008.5.1.4.1.1.66.7";
+            e.segmentation =
+                sopClass == UID_SegmentationStorage || sopClass == "1.2.840.10008.5.1.4.1.1.66.7";
             e.images = ds->tagExists(DCM_PixelData) && !e.segmentation;
             scan.series.push_back(e);
             instances.emplace_back();
@@ -164,7 +198,8 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         // The same instance twice (a folder copied into itself, an export beside its source): read
         // once. Anonymisers that give every file one SOP Instance UID are told apart by position.
         const std::string instance = text(ds, DCM_SOPInstanceUID);
-        const std::string where = text(ds, DCM_ImagePositionPatient) + "|" + text(ds, DCM_InstanceNumber);
+        const std::string where =
+            text(ds, DCM_ImagePositionPatient) + "|" + text(ds, DCM_InstanceNumber);
         if (!instance.empty()) {
             auto [known, added] = instances[it->second].emplace(instance, where);
             if (!added && known->second == where) {
@@ -178,26 +213,35 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
     }
     for (std::size_t i = 0; i < scan.series.size(); ++i)
         if (copies[i] > 0)
-            scan.series[i].notices.push_back(std::to_string(copies[i]) + " file(s) are copies of other slices of this "
-                                             "series (the same SOP Instance UID) and were read once");
+            scan.series[i].notices.push_back(
+                std::to_string(copies[i]) +
+                " file(s) are copies of other slices of this "
+                "series (the same SOP Instance UID) and were read once");
     // A series UID that several studies or frames of reference share: kept apart, and said so.
     std::map<std::string, std::vector<std::size_t>> byUid;
     for (std::size_t i = 0; i < scan.series.size(); ++i)
-        if (!scan.series[i].uid.empty()) byUid[scan.series[i].uid].push_back(i);
+        if (!scan.series[i].uid.empty())
+            byUid[scan.series[i].uid].push_back(i);
     for (const auto& [uid, members] : byUid) {
-        if (members.size() < 2) continue;
+        if (members.size() < 2)
+            continue;
         bool studies = false;
-        for (std::size_t i : members) studies = studies || scan.series[i].studyUid != scan.series[members[0]].studyUid;
+        for (std::size_t i : members)
+            studies = studies || scan.series[i].studyUid != scan.series[members[0]].studyUid;
         for (std::size_t i : members) {
             SeriesEntry& e = scan.series[i];
             e.sharedUid = int(members.size());
-            e.notices.push_back("its Series Instance UID " + uid + " is shared by " + std::to_string(members.size()) +
-                                " sets of files with different " + (studies ? "Study Instance UIDs" : "Frames of Reference") +
-                                " (a faulty anonymiser or export?): they are kept apart as separate series, never "
-                                "merged; this one has " + std::to_string(e.files) + " file(s), " +
-                                (studies ? "study " + (e.studyUid.empty() ? std::string("(none)") : e.studyUid)
-                                         : "frame of reference " + (e.frameOfReferenceUid.empty() ? std::string("(none)")
-                                                                                                 : e.frameOfReferenceUid)));
+            e.notices.push_back(
+                "its Series Instance UID " + uid + " is shared by " +
+                std::to_string(members.size()) + " sets of files with different " +
+                (studies ? "Study Instance UIDs" : "Frames of Reference") +
+                " (a faulty anonymiser or export?): they are kept apart as separate series, never "
+                "merged; this one has " +
+                std::to_string(e.files) + " file(s), " +
+                (studies ? "study " + (e.studyUid.empty() ? std::string("(none)") : e.studyUid)
+                         : "frame of reference " + (e.frameOfReferenceUid.empty()
+                                                        ? std::string("(none)")
+                                                        : e.frameOfReferenceUid)));
         }
     }
     for (auto& [uid, list] : damagedByUid) {
@@ -214,13 +258,16 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
             scan.series.push_back(e);
         }
     }
-    if (progress && !progress(1.0)) throw Cancelled();
+    if (progress && !progress(1.0))
+        throw Cancelled();
     // Patient, then study (date, UID), then series number (numerically), then UID.
-    std::stable_sort(scan.series.begin(), scan.series.end(), [](const SeriesEntry& a, const SeriesEntry& b) {
-        const long na = std::strtol(a.seriesNumber.c_str(), nullptr, 10), nb = std::strtol(b.seriesNumber.c_str(), nullptr, 10);
-        return std::tie(a.patientId, a.studyDate, a.studyUid, na, a.uid) <
-               std::tie(b.patientId, b.studyDate, b.studyUid, nb, b.uid);
-    });
+    std::stable_sort(scan.series.begin(), scan.series.end(),
+                     [](const SeriesEntry& a, const SeriesEntry& b) {
+                         const long na = std::strtol(a.seriesNumber.c_str(), nullptr, 10),
+                                    nb = std::strtol(b.seriesNumber.c_str(), nullptr, 10);
+                         return std::tie(a.patientId, a.studyDate, a.studyUid, na, a.uid) <
+                                std::tie(b.patientId, b.studyDate, b.studyUid, nb, b.uid);
+                     });
     return scan;
 }
 

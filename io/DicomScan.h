@@ -4,7 +4,8 @@
 // real reason), FIFOs and devices (never opened) and what DCMTK finds damaged, noting DICOMDIR
 // index files, grouping the rest by patient, study and series (a series UID that several studies
 // or frames of reference share is split by them) with the metadata a series browser shows. Only
-// files DCMTK parses cleanly ever reach GDCM's decoder (Debian's GDCM aborts on some damaged files).
+// files DCMTK parses cleanly ever reach GDCM's decoder (Debian's GDCM aborts on some damaged
+// files).
 #pragma once
 
 #include <functional>
@@ -23,8 +24,8 @@ struct SeriesEntry {
     std::string frameOfReferenceUid;
     std::string bodyPart, kernel;
     double sliceThicknessMm = 0;
-    bool images = true;              // a volume to show: pixel data, and not a segmentation
-    bool segmentation = false;       // a DICOM Segmentation (labels for the series it references)
+    bool images = true;         // a volume to show: pixel data, and not a segmentation
+    bool segmentation = false;  // a DICOM Segmentation (labels for the series it references)
     int files = 0;
     std::vector<std::string> paths;  // the series' files, as found
     // Files of this series that DCMTK found damaged ("file: reason"): the series must not be shown
@@ -40,8 +41,8 @@ struct SeriesEntry {
 struct FolderScan {
     std::vector<SeriesEntry> series;  // by patient, study (date), series number
     int dicomFiles = 0;
-    int skippedFiles = 0;                      // not DICOM, damaged beyond telling their series, unreadable
-    int unreadableFiles = 0;                   // of those: unreadable, FIFOs, devices (never opened)
+    int skippedFiles = 0;     // not DICOM, damaged beyond telling their series, unreadable
+    int unreadableFiles = 0;  // of those: unreadable, FIFOs, devices (never opened)
     std::vector<std::string> skippedExamples;  // the first few, with the reason
     int dicomdirs = 0;                         // DICOMDIR index files seen (not images themselves)
     // "" when nothing was skipped; else how many files were skipped and examples.
@@ -50,6 +51,7 @@ struct FolderScan {
 
 // Throws InputError if the folder is missing. Progress: called with the fraction of files read;
 // returning false cancels (cv::Cancelled).
-FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(double)>& progress = {});
+FolderScan scanDicomFolder(const std::string& folder,
+                           const std::function<bool(double)>& progress = {});
 
 }  // namespace cv::io

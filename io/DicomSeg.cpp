@@ -25,7 +25,9 @@ namespace cv::io {
 
 namespace {
 
-std::string fileError(const std::string& path, const std::string& what) { return path + ": " + what; }
+std::string fileError(const std::string& path, const std::string& what) {
+    return path + ": " + what;
+}
 
 double srgbGamma(double c) {
     c = std::clamp(c, 0.0, 1.0);
@@ -33,19 +35,22 @@ double srgbGamma(double c) {
 }
 
 // One frame as 0/1 bytes, rows x columns, whatever its encoding.
-std::vector<uint8_t> frameMask(const DcmIODTypes::Frame& frame, Uint16 rows, Uint16 columns, bool binary,
-                               unsigned maxFractional, const std::string& path) {
+std::vector<uint8_t> frameMask(const DcmIODTypes::Frame& frame, Uint16 rows, Uint16 columns,
+                               bool binary, unsigned maxFractional, const std::string& path) {
     const std::size_t pixels = std::size_t(rows) * columns;
     std::vector<uint8_t> mask(pixels, 0);
     if (binary && frame.length == DcmSegUtils::getBytesForBinaryFrame(pixels)) {
-        for (std::size_t p = 0; p < pixels; ++p) mask[p] = (frame.pixData[p / 8] >> (p % 8)) & 1;
+        for (std::size_t p = 0; p < pixels; ++p)
+            mask[p] = (frame.pixData[p / 8] >> (p % 8)) & 1;
     } else if (frame.length >= pixels) {
         // Unpacked binary (one byte a pixel) or fractional: set where at least half.
         const unsigned threshold = binary ? 1 : (maxFractional + 1) / 2;
-        for (std::size_t p = 0; p < pixels; ++p) mask[p] = frame.pixData[p] >= threshold ? 1 : 0;
+        for (std::size_t p = 0; p < pixels; ++p)
+            mask[p] = frame.pixData[p] >= threshold ? 1 : 0;
     } else {
-        throw InputError(fileError(path, "a frame holds " + std::to_string(frame.length) + " bytes, too few for " +
-                                             std::to_string(rows) + "x" + std::to_string(columns) + " pixels"));
+        throw InputError(fileError(path, "a frame holds " + std::to_string(frame.length) +
+                                             " bytes, too few for " + std::to_string(rows) + "x" +
+                                             std::to_string(columns) + " pixels"));
     }
     return mask;
 }
@@ -60,7 +65,9 @@ struct FramePlace {
 std::array<uint8_t, 3> dicomLabToRgb(uint16_t Lq, uint16_t aq, uint16_t bq) {
     const double L = Lq / 65535.0 * 100, a = aq / 65535.0 * 255 - 128, b = bq / 65535.0 * 255 - 128;
     const double fy = (L + 16) / 116, fx = fy + a / 500, fz = fy - b / 200;
-    auto inv = [](double t) { return t > 6.0 / 29 ? t * t * t : 3 * (6.0 / 29) * (6.0 / 29) * (t - 4.0 / 29); };
+    auto inv = [](double t) {
+        return t > 6.0 / 29 ? t * t * t : 3 * (6.0 / 29) * (6.0 / 29) * (t - 4.0 / 29);
+    };
     const double X = 0.95047 * inv(fx), Y = inv(fy), Z = 1.08883 * inv(fz);  // D65 white
     const double r = 3.2404542 * X - 1.5371385 * Y - 0.4985314 * Z;
     const double g = -0.9692660 * X + 1.8760108 * Y + 0.0415560 * Z;
@@ -75,7 +82,8 @@ constexpr const char* kLabelMapSegmentationStorage = "1.2.840.10008.5.1.4.1.1.66
 
 std::string sopClass(const std::string& path) {
     DcmFileFormat ff;
-    if (loadDicomFile(ff, path, 256, ERM_metaOnly).bad()) return {};
+    if (loadDicomFile(ff, path, 256, ERM_metaOnly).bad())
+        return {};
     OFString sop;
     ff.getMetaInfo()->findAndGetOFString(DCM_MediaStorageSOPClassUID, sop);
     return sop.c_str();
@@ -92,11 +100,12 @@ bool isDicomSegmentation(const std::string& path) {
 std::string referencedSeriesUid(const std::string& path) {
     quietDcmtk();
     DcmFileFormat ff;
-    if (loadDicomFile(ff, path, 256).bad()) return {};
+    if (loadDicomFile(ff, path, 256).bad())
+        return {};
     DcmItem* item = nullptr;
     OFString uid;
-    if (ff.getDataset()->findAndGetSequenceItem(DCM_ReferencedSeriesSequence, item, 0).good() && item &&
-        item->findAndGetOFString(DCM_SeriesInstanceUID, uid).good())
+    if (ff.getDataset()->findAndGetSequenceItem(DCM_ReferencedSeriesSequence, item, 0).good() &&
+        item && item->findAndGetOFString(DCM_SeriesInstanceUID, uid).good())
         return uid.c_str();
     return {};
 }
@@ -106,7 +115,8 @@ LabelMap readDicomSegmentation(const std::string& path, std::size_t maxBytes) {
     DcmFileFormat ff;
     DicomProbe probe;
     const OFCondition loaded = loadDicomFile(ff, path, DCM_MaxReadLength, ERM_autoDetect, &probe);
-    if (loaded.bad()) throw InputError(fileError(path, loadFailure(probe, loaded)));
+    if (loaded.bad())
+        throw InputError(fileError(path, loadFailure(probe, loaded)));
     return readDicomSegmentation(*ff.getDataset(), path, maxBytes);
 }
 
@@ -122,7 +132,8 @@ LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path, std
     } catch (const InputError&) {
         throw;
     } catch (const std::exception& e) {  // DCMTK's own exceptions on damaged objects
-        throw InputError(fileError(path, std::string("damaged DICOM Segmentation (") + e.what() + ")"));
+        throw InputError(
+            fileError(path, std::string("damaged DICOM Segmentation (") + e.what() + ")"));
     }
 }
 
@@ -138,18 +149,22 @@ struct SegmentInfo {
 // twice is refused (which name would its frames carry?).
 std::map<Uint16, SegmentInfo> segmentsOf(DcmDataset& ds, const std::string& path) {
     DcmSequenceOfItems* sequence = nullptr;
-    if (ds.findAndGetSequence(DCM_SegmentSequence, sequence).bad() || !sequence || sequence->card() == 0)
-        throw InputError(fileError(path, "the segmentation defines no segments (no Segment Sequence)"));
+    if (ds.findAndGetSequence(DCM_SegmentSequence, sequence).bad() || !sequence ||
+        sequence->card() == 0)
+        throw InputError(
+            fileError(path, "the segmentation defines no segments (no Segment Sequence)"));
     std::map<Uint16, SegmentInfo> out;
     for (unsigned long i = 0; i < sequence->card(); ++i) {
         DcmItem* item = sequence->getItem(i);
         Uint16 number = 0;
         if (!item || item->findAndGetUint16(DCM_SegmentNumber, number).bad() || number == 0)
-            throw InputError(fileError(path, "segment " + std::to_string(i + 1) + " of the Segment Sequence has no "
+            throw InputError(fileError(path, "segment " + std::to_string(i + 1) +
+                                                 " of the Segment Sequence has no "
                                                  "Segment Number"));
         SegmentInfo info;
         OFString label;
-        if (item->findAndGetOFString(DCM_SegmentLabel, label).good()) info.name = label.c_str();
+        if (item->findAndGetOFString(DCM_SegmentLabel, label).good())
+            info.name = label.c_str();
         Uint16 lab[3];
         if (item->findAndGetUint16(DCM_RecommendedDisplayCIELabValue, lab[0], 0).good() &&
             item->findAndGetUint16(DCM_RecommendedDisplayCIELabValue, lab[1], 1).good() &&
@@ -157,9 +172,10 @@ std::map<Uint16, SegmentInfo> segmentsOf(DcmDataset& ds, const std::string& path
             info.color = dicomLabToRgb(lab[0], lab[1], lab[2]);
         const auto [known, added] = out.emplace(number, info);
         if (!added)
-            throw InputError(fileError(path, "segment number " + std::to_string(number) + " is defined twice (\"" +
-                                                 known->second.name + "\" and \"" + info.name +
-                                                 "\"): which name its frames carry cannot be known"));
+            throw InputError(fileError(
+                path, "segment number " + std::to_string(number) + " is defined twice (\"" +
+                          known->second.name + "\" and \"" + info.name +
+                          "\"): which name its frames carry cannot be known"));
     }
     return out;
 }
@@ -169,21 +185,26 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
     OFString sop, type;
     ds->findAndGetOFString(DCM_SOPClassUID, sop);
     if (sop == kLabelMapSegmentationStorage)
-        throw InputError(fileError(path, "a DICOM Label Map Segmentation (2024); this build reads binary and "
-                                         "fractional DICOM Segmentations only"));
-    if (sop != UID_SegmentationStorage) throw InputError(fileError(path, "not a DICOM Segmentation object"));
+        throw InputError(
+            fileError(path,
+                      "a DICOM Label Map Segmentation (2024); this build reads binary and "
+                      "fractional DICOM Segmentations only"));
+    if (sop != UID_SegmentationStorage)
+        throw InputError(fileError(path, "not a DICOM Segmentation object"));
     ds->findAndGetOFString(DCM_SegmentationType, type);
     if (type != "BINARY" && type != "FRACTIONAL")
         throw InputError(fileError(path, "segmentation type " + std::string(type.c_str()) +
                                              " is not supported (BINARY and FRACTIONAL are)"));
     const bool binaryType = type == "BINARY";
     Uint16 maxFractional = 0;
-    if (!binaryType && (ds->findAndGetUint16(DCM_MaximumFractionalValue, maxFractional).bad() || maxFractional == 0))
-        throw InputError(fileError(path, "a fractional segmentation whose Maximum Fractional Value is " +
-                                             std::string(maxFractional == 0 && ds->tagExists(DCM_MaximumFractionalValue)
-                                                             ? "0"
-                                                             : "missing") +
-                                             ": what its pixel values mean cannot be known"));
+    if (!binaryType && (ds->findAndGetUint16(DCM_MaximumFractionalValue, maxFractional).bad() ||
+                        maxFractional == 0))
+        throw InputError(fileError(
+            path, "a fractional segmentation whose Maximum Fractional Value is " +
+                      std::string(maxFractional == 0 && ds->tagExists(DCM_MaximumFractionalValue)
+                                      ? "0"
+                                      : "missing") +
+                      ": what its pixel values mean cannot be known"));
 
     // The grid the header declares, against the pixel data and the memory limit, before dcmseg
     // reads a frame (it allocates what the header claims).
@@ -194,38 +215,49 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
     ds->findAndGetOFString(DCM_NumberOfFrames, framesText);
     const double declaredFrames = std::atof(framesText.c_str());
     if (rows == 0 || columns == 0 || !(declaredFrames >= 1))
-        throw InputError(fileError(path, "the segmentation holds no frames (Rows, Columns or Number of Frames is 0)"));
+        throw InputError(fileError(
+            path, "the segmentation holds no frames (Rows, Columns or Number of Frames is 0)"));
     const double framePixels = double(rows) * columns;
     if (framePixels * declaredFrames / 8 > double(maxBytes))
-        throw InputError(fileError(path, std::to_string(columns) + "x" + std::to_string(rows) + " pixels in " +
-                                             framesText.c_str() + " frames are more than this program holds in memory"));
+        throw InputError(fileError(path, std::to_string(columns) + "x" + std::to_string(rows) +
+                                             " pixels in " + framesText.c_str() +
+                                             " frames are more than this program holds in memory"));
     DcmElement* pixels = nullptr;
     if (ds->findAndGetElement(DCM_PixelData, pixels).bad() || !pixels)
         throw InputError(fileError(path, "the segmentation holds no pixel data"));
     if (!DcmXfer(ds->getOriginalXfer()).isEncapsulated()) {
-        const double needed = binaryType ? std::ceil(framePixels * declaredFrames / 8) : framePixels * declaredFrames;
+        const double needed =
+            binaryType ? std::ceil(framePixels * declaredFrames / 8) : framePixels * declaredFrames;
         if (double(pixels->getLength()) < needed)
-            throw InputError(fileError(path, "the pixel data holds " + std::to_string(pixels->getLength()) + " bytes where " +
-                                                 framesText.c_str() + " frames of " + std::to_string(columns) + "x" +
-                                                 std::to_string(rows) + " pixels need " +
-                                                 std::to_string(std::llround(needed)) + ": the header claims more than the file holds"));
+            throw InputError(
+                fileError(path, "the pixel data holds " + std::to_string(pixels->getLength()) +
+                                    " bytes where " + framesText.c_str() + " frames of " +
+                                    std::to_string(columns) + "x" + std::to_string(rows) +
+                                    " pixels need " + std::to_string(std::llround(needed)) +
+                                    ": the header claims more than the file holds"));
     }
     const std::map<Uint16, SegmentInfo> defined = segmentsOf(*ds, path);
 
     DcmSegmentation* raw = nullptr;
     const OFCondition parsed = DcmSegmentation::loadDataset(*ds, raw);
     std::unique_ptr<DcmSegmentation> seg(raw);
-    if (parsed.bad() || !seg) throw InputError(fileError(path, std::string("not a valid DICOM Segmentation (") + parsed.text() + ")"));
+    if (parsed.bad() || !seg)
+        throw InputError(
+            fileError(path, std::string("not a valid DICOM Segmentation (") + parsed.text() + ")"));
     const bool binary = seg->getSegmentationType() == DcmSegTypes::ST_BINARY;
 
     const std::size_t frames = seg->getNumberOfFrames();
-    if (frames == 0) throw InputError(fileError(path, "the segmentation holds no frames"));
+    if (frames == 0)
+        throw InputError(fileError(path, "the segmentation holds no frames"));
 
     // Geometry: one orientation and pixel spacing for all frames, a position per frame.
     FGInterface& fg = seg->getFunctionalGroups();
-    auto* orient = dynamic_cast<FGPlaneOrientationPatient*>(fg.get(0, DcmFGTypes::EFG_PLANEORIENTPATIENT));
+    auto* orient =
+        dynamic_cast<FGPlaneOrientationPatient*>(fg.get(0, DcmFGTypes::EFG_PLANEORIENTPATIENT));
     auto* measures = dynamic_cast<FGPixelMeasures*>(fg.get(0, DcmFGTypes::EFG_PIXELMEASURES));
-    if (!orient || !measures) throw InputError(fileError(path, "the segmentation has no plane orientation or pixel measures"));
+    if (!orient || !measures)
+        throw InputError(
+            fileError(path, "the segmentation has no plane orientation or pixel measures"));
     Float64 o[6], ps[2];
     if (orient->getImageOrientationPatient(o[0], o[1], o[2], o[3], o[4], o[5]).bad() ||
         !std::all_of(o, o + 6, [](double v) { return std::isfinite(v); }))
@@ -235,20 +267,27 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
             throw InputError(fileError(path, "Pixel Spacing is missing or not positive"));
     const Vec3 r = normalize(Vec3{o[0], o[1], o[2]}), c = normalize(Vec3{o[3], o[4], o[5]});
     if (!(std::abs(dot(r, c)) < 1e-3) || !(std::abs(length(cross(r, c)) - 1) < 1e-3))
-        throw InputError(fileError(path, "Image Orientation (Patient) is not two perpendicular unit vectors"));
+        throw InputError(
+            fileError(path, "Image Orientation (Patient) is not two perpendicular unit vectors"));
     const Vec3 n = cross(r, c);
 
     std::vector<FramePlace> places(frames);
     for (std::size_t f = 0; f < frames; ++f) {
-        auto* pos = dynamic_cast<FGPlanePosPatient*>(fg.get(Uint32(f), DcmFGTypes::EFG_PLANEPOSPATIENT));
-        auto* which = dynamic_cast<FGSegmentation*>(fg.get(Uint32(f), DcmFGTypes::EFG_SEGMENTATION));
+        auto* pos =
+            dynamic_cast<FGPlanePosPatient*>(fg.get(Uint32(f), DcmFGTypes::EFG_PLANEPOSPATIENT));
+        auto* which =
+            dynamic_cast<FGSegmentation*>(fg.get(Uint32(f), DcmFGTypes::EFG_SEGMENTATION));
         Float64 x = 0, y = 0, z = 0;
-        if (!pos || pos->getImagePositionPatient(x, y, z).bad() || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " has no Image Position (Patient)"));
+        if (!pos || pos->getImagePositionPatient(x, y, z).bad() || !std::isfinite(x) ||
+            !std::isfinite(y) || !std::isfinite(z))
+            throw InputError(fileError(
+                path, "frame " + std::to_string(f + 1) + " has no Image Position (Patient)"));
         if (!which || which->getReferencedSegmentNumber(places[f].segment).bad())
-            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " names no segment"));
+            throw InputError(
+                fileError(path, "frame " + std::to_string(f + 1) + " names no segment"));
         if (!defined.count(places[f].segment))
-            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " belongs to segment number " +
+            throw InputError(fileError(path, "frame " + std::to_string(f + 1) +
+                                                 " belongs to segment number " +
                                                  std::to_string(places[f].segment) +
                                                  ", which the Segment Sequence does not define"));
         places[f].position = {x, y, z};
@@ -258,16 +297,19 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
     for (const FramePlace& p : places) {
         const double du = dot(p.position - p0, r) / ps[1], dv = dot(p.position - p0, c) / ps[0];
         if (std::abs(du) > 1e-3 || std::abs(dv) > 1e-3)
-            throw InputError(fileError(path, "frames are shifted against each other within their plane"));
+            throw InputError(
+                fileError(path, "frames are shifted against each other within their plane"));
     }
     // Along the normal: slice positions on a regular grid at Spacing Between Slices (else the
     // smallest distance between frame planes, else the slice thickness, else 1 mm).
     std::vector<double> z;
     z.reserve(places.size());
-    for (const FramePlace& p : places) z.push_back(dot(p.position, n));
+    for (const FramePlace& p : places)
+        z.push_back(dot(p.position, n));
     std::vector<double> planes = z;
     std::sort(planes.begin(), planes.end());
-    planes.erase(std::unique(planes.begin(), planes.end(), [](double a, double b) { return std::abs(a - b) < 1e-3; }),
+    planes.erase(std::unique(planes.begin(), planes.end(),
+                             [](double a, double b) { return std::abs(a - b) < 1e-3; }),
                  planes.end());
     Float64 dz = 0;
     measures->getSpacingBetweenSlices(dz);
@@ -275,18 +317,21 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
         dz = 0;
         for (std::size_t k = 1; k < planes.size(); ++k)
             dz = dz == 0 ? planes[k] - planes[k - 1] : std::min(dz, planes[k] - planes[k - 1]);
-        if (!(dz > 0)) measures->getSliceThickness(dz);
-        if (!(dz > 0) || !std::isfinite(dz)) dz = 1;
+        if (!(dz > 0))
+            measures->getSliceThickness(dz);
+        if (!(dz > 0) || !std::isfinite(dz))
+            dz = 1;
     }
     const double slicesD = std::round((planes.back() - planes.front()) / dz) + 1;
     // The label grid is decided here, before it is allocated: 16-bit labels within the limit.
     if (!(slicesD <= 100000) || slicesD * rows * columns * sizeof(uint16_t) > double(maxBytes))
-        throw InputError(fileError(path, "the frames span " + std::to_string(planes.back() - planes.front()) +
-                                             " mm at " + std::to_string(dz) + " mm between slices: a grid of " +
-                                             std::to_string(columns) + "x" + std::to_string(rows) + "x" +
-                                             std::to_string(std::llround(std::min(slicesD, 1e15))) +
-                                             " voxels, more than this program holds in memory (" +
-                                             std::to_string(maxBytes >> 20) + " MB)"));
+        throw InputError(
+            fileError(path, "the frames span " + std::to_string(planes.back() - planes.front()) +
+                                " mm at " + std::to_string(dz) + " mm between slices: a grid of " +
+                                std::to_string(columns) + "x" + std::to_string(rows) + "x" +
+                                std::to_string(std::llround(std::min(slicesD, 1e15))) +
+                                " voxels, more than this program holds in memory (" +
+                                std::to_string(maxBytes >> 20) + " MB)"));
 
     LabelMap m;
     m.sourcePath = path;
@@ -299,7 +344,8 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
     for (std::size_t f = 0; f < frames; ++f) {
         const double k = (z[f] - planes.front()) / dz;
         if (std::abs(k - std::round(k)) > 0.05)
-            throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " lies between the slice planes (" +
+            throw InputError(fileError(path, "frame " + std::to_string(f + 1) +
+                                                 " lies between the slice planes (" +
                                                  std::to_string(dz) + " mm apart)"));
         frameSlice[f] = int(std::lround(k));
     }
@@ -311,33 +357,44 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
         Segment entry;
         entry.value = int(s);
         entry.name = info.name.empty() ? "segment " + std::to_string(s) : info.name;
-        if (info.color) entry.color = *info.color;
+        if (info.color)
+            entry.color = *info.color;
         m.segments.push_back(entry);
 
-        std::vector<std::pair<int, std::vector<uint8_t>>> masks;  // (slice, mask) of this segment's frames
+        std::vector<std::pair<int, std::vector<uint8_t>>>
+            masks;  // (slice, mask) of this segment's frames
         for (std::size_t f = 0; f < frames; ++f) {
-            if (places[f].segment != s) continue;
+            if (places[f].segment != s)
+                continue;
             const DcmIODTypes::Frame* frame = seg->getFrame(f);
-            if (!frame || !frame->pixData) throw InputError(fileError(path, "frame " + std::to_string(f + 1) + " has no pixel data"));
-            masks.emplace_back(frameSlice[f], frameMask(*frame, rows, columns, binary, maxFractional, path));
+            if (!frame || !frame->pixData)
+                throw InputError(
+                    fileError(path, "frame " + std::to_string(f + 1) + " has no pixel data"));
+            masks.emplace_back(frameSlice[f],
+                               frameMask(*frame, rows, columns, binary, maxFractional, path));
         }
         auto fits = [&](const std::vector<uint16_t>& layer) {
             for (const auto& [k, mask] : masks)
                 for (std::size_t p = 0; p < plane; ++p)
-                    if (mask[p] && layer[std::size_t(k) * plane + p] != 0) return false;
+                    if (mask[p] && layer[std::size_t(k) * plane + p] != 0)
+                        return false;
             return true;
         };
         std::vector<uint16_t>* target = &m.labels;
         for (std::size_t l = 0; !fits(*target); ++l) {
-            if (l == m.moreLayers.size() && double(l + 2) * double(m.grid.voxelCount()) * sizeof(uint16_t) > double(maxBytes))
-                throw InputError(fileError(path, "its segments overlap in more layers (" + std::to_string(l + 2) +
+            if (l == m.moreLayers.size() &&
+                double(l + 2) * double(m.grid.voxelCount()) * sizeof(uint16_t) > double(maxBytes))
+                throw InputError(fileError(path, "its segments overlap in more layers (" +
+                                                     std::to_string(l + 2) +
                                                      ") than this program holds in memory"));
-            if (l == m.moreLayers.size()) m.moreLayers.emplace_back(m.grid.voxelCount(), 0);
+            if (l == m.moreLayers.size())
+                m.moreLayers.emplace_back(m.grid.voxelCount(), 0);
             target = &m.moreLayers[l];
         }
         for (const auto& [k, mask] : masks)
             for (std::size_t p = 0; p < plane; ++p)
-                if (mask[p]) (*target)[std::size_t(k) * plane + p] = uint16_t(s);
+                if (mask[p])
+                    (*target)[std::size_t(k) * plane + p] = uint16_t(s);
     }
     if (!m.moreLayers.empty())
         m.warnings.push_back(path + ": segments overlap; they are kept as separate segments in " +

@@ -27,7 +27,8 @@ std::string referencedSeriesUid(const std::string& path);
 // is 0, a segment number defined twice, a frame of an undefined segment, ...). Segment numbers are
 // the label values (gaps kept), each with its own name. The label grid (and overlap layers) are
 // sized against `maxBytes` before anything is allocated.
-LabelMap readDicomSegmentation(const std::string& path, std::size_t maxBytes = kDefaultMaxDecodedBytes);
+LabelMap readDicomSegmentation(const std::string& path,
+                               std::size_t maxBytes = kDefaultMaxDecodedBytes);
 // The same from a parsed dataset (the fuzzer's way in); `path` names it in messages.
 LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path,
                                std::size_t maxBytes = kDefaultMaxDecodedBytes);

@@ -16,8 +16,8 @@
 #include "io/ItkGrid.h"
 #include "io/LibraryLogs.h"
 #include "io/SliceGeometry.h"
-#include "io/data/BlockAverage.h"
 #include "io/VoxelData.h"
+#include "io/data/BlockAverage.h"
 #include "io/data/Error.h"
 #include "io/data/Volume.h"
 
@@ -29,7 +29,8 @@ using FloatImage = itk::Image<float, 3>;
 
 std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
     OFString s;
-    if (ds && ds->findAndGetOFStringArray(key, s).good()) return s.c_str();
+    if (ds && ds->findAndGetOFStringArray(key, s).good())
+        return s.c_str();
     return {};
 }
 
@@ -41,8 +42,8 @@ FloatImage::Pointer decode(const std::string& file) {
     try {
         reader->Update();
     } catch (const itk::ExceptionObject& e) {
-        throw InputError(file + ": cannot decode its pixel data (transfer syntax " + dicomTransferSyntax(file) + ": " +
-                         e.GetDescription() + ")");
+        throw InputError(file + ": cannot decode its pixel data (transfer syntax " +
+                         dicomTransferSyntax(file) + ": " + e.GetDescription() + ")");
     }
     return reader->GetOutput();
 }
@@ -54,7 +55,8 @@ struct Clipping {
     void store(const float* from, std::size_t n, int16_t* to, const std::string& file) {
         for (std::size_t i = 0; i < n; ++i) {
             const float x = from[i];
-            if (!std::isfinite(x)) throw InputError(file + ": a pixel value is not a number (NaN or infinite)");
+            if (!std::isfinite(x))
+                throw InputError(file + ": a pixel value is not a number (NaN or infinite)");
             if (x < float(kVoxelMin) || x > float(kVoxelMax)) {
                 lowest = voxels == 0 ? x : std::min(lowest, double(x));
                 highest = voxels == 0 ? x : std::max(highest, double(x));
@@ -71,33 +73,39 @@ std::vector<SeriesEntry> listDicomSeries(const std::string& folder) {
     quietLibraries();
     std::vector<SeriesEntry> out;
     for (SeriesEntry& e : scanDicomFolder(folder).series)
-        if (e.images) out.push_back(std::move(e));
-    if (out.empty()) throw InputError(folder + ": no DICOM image series found in this folder");
+        if (e.images)
+            out.push_back(std::move(e));
+    if (out.empty())
+        throw InputError(folder + ": no DICOM image series found in this folder");
     return out;
 }
 
-std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::string& selector, std::string& choice) {
+std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::string& selector,
+                         std::string& choice) {
     auto describe = [&](std::size_t i) {
         const SeriesEntry& e = series[i];
         return "series " + std::to_string(i + 1) + " of " + std::to_string(series.size()) + " (" +
-               (e.modality.empty() ? "?" : e.modality) + ", " + std::to_string(e.files) + " slices" +
-               (e.description.empty() ? "" : ", \"" + e.description + "\"") +
+               (e.modality.empty() ? "?" : e.modality) + ", " + std::to_string(e.files) +
+               " slices" + (e.description.empty() ? "" : ", \"" + e.description + "\"") +
                (e.uid.empty() ? ", no series UID" : ", UID " + e.uid) + ")";
     };
     if (!selector.empty()) {
         std::vector<std::size_t> byUid;
         for (std::size_t i = 0; i < series.size(); ++i)
-            if (series[i].uid == selector) byUid.push_back(i);
+            if (series[i].uid == selector)
+                byUid.push_back(i);
         if (byUid.size() == 1) {
             choice = "using " + describe(byUid[0]);
             return byUid[0];
         }
         if (byUid.size() > 1) {
             std::string numbers;
-            for (std::size_t i : byUid) numbers += (numbers.empty() ? "" : ", ") + std::to_string(i + 1);
-            throw InputError("the series UID " + selector + " is shared here by " + std::to_string(byUid.size()) +
-                             " series of different studies or frames of reference (numbers " + numbers +
-                             "): choose one by its number");
+            for (std::size_t i : byUid)
+                numbers += (numbers.empty() ? "" : ", ") + std::to_string(i + 1);
+            throw InputError("the series UID " + selector + " is shared here by " +
+                             std::to_string(byUid.size()) +
+                             " series of different studies or frames of reference (numbers " +
+                             numbers + "): choose one by its number");
         }
         char* end = nullptr;
         const long n = std::strtol(selector.c_str(), &end, 10);
@@ -105,8 +113,9 @@ std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::stri
             choice = "using " + describe(std::size_t(n - 1));
             return std::size_t(n - 1);
         }
-        throw InputError("no series \"" + selector + "\" here; there are " + std::to_string(series.size()) +
-                         " (numbers 1.." + std::to_string(series.size()) + ")");
+        throw InputError("no series \"" + selector + "\" here; there are " +
+                         std::to_string(series.size()) + " (numbers 1.." +
+                         std::to_string(series.size()) + ")");
     }
     std::size_t best = 0;
     bool bestCt = false;
@@ -118,54 +127,68 @@ std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::stri
         }
     }
     choice = "using " + describe(best) +
-             (series.size() > 1 ? (bestCt ? ": the CT series with the most slices" : ": the series with the most slices")
+             (series.size() > 1 ? (bestCt ? ": the CT series with the most slices"
+                                          : ": the series with the most slices")
                                 : "");
     return best;
 }
 
-Volume readDicomSeries(const std::string& folder, const std::string& selector, const Progress& progress,
-                       std::string* choiceOut, std::size_t budgetBytes, const ReductionPlan& reduce) {
+Volume readDicomSeries(const std::string& folder, const std::string& selector,
+                       const Progress& progress, std::string* choiceOut, std::size_t budgetBytes,
+                       const ReductionPlan& reduce) {
     quietLibraries();
     const std::size_t budget = volumeBudgetOrDefault(budgetBytes);
     // Scanning the folder takes the first tenth of the progress bar, reading the slices the rest.
     auto part = [&](double from, double to) -> Progress {
-        if (!progress) return {};
+        if (!progress)
+            return {};
         return [=](double f) { return progress(from + (to - from) * f); };
     };
     const FolderScan scan = scanDicomFolder(folder, part(0, 0.1));
     std::vector<SeriesEntry> series;
     for (const SeriesEntry& e : scan.series)
-        if (e.images) series.push_back(e);
+        if (e.images)
+            series.push_back(e);
     if (series.empty())
-        throw InputError(folder + ": no DICOM image series found in this folder" +
-                         (scan.skippedFiles ? " (" + scan.notice(folder).substr(folder.size() + 2) + ")" : ""));
+        throw InputError(
+            folder + ": no DICOM image series found in this folder" +
+            (scan.skippedFiles ? " (" + scan.notice(folder).substr(folder.size() + 2) + ")" : ""));
     std::string choice;
     const SeriesEntry& entry = series[chooseSeries(series, selector, choice)];
-    if (choiceOut) *choiceOut = choice;
+    if (choiceOut)
+        *choiceOut = choice;
 
     if (!entry.damaged.empty())
-        throw InputError(entry.damaged.front() + (entry.damaged.size() > 1 ? " (and " + std::to_string(entry.damaged.size() - 1) +
-                                                                                  " more damaged files in this series)"
-                                                                            : ""));
+        throw InputError(entry.damaged.front() +
+                         (entry.damaged.size() > 1
+                              ? " (and " + std::to_string(entry.damaged.size() - 1) +
+                                    " more damaged files in this series)"
+                              : ""));
     std::vector<std::string> files = entry.paths;
-    if (files.empty()) throw InputError(folder + ": series " + entry.uid + " has no readable files");
+    if (files.empty())
+        throw InputError(folder + ": series " + entry.uid + " has no readable files");
     std::vector<std::string> notices;
-    if (const std::string skipped = scan.notice(folder); !skipped.empty()) notices.push_back(skipped);
-    for (const std::string& n : entry.notices) notices.push_back(folder + ": " + n);
+    if (const std::string skipped = scan.notice(folder); !skipped.empty())
+        notices.push_back(skipped);
+    for (const std::string& n : entry.notices)
+        notices.push_back(folder + ": " + n);
 
     // Every slice's file must be whole, its pixel module consistent with the others', and the
     // whole series within the budget: decided from the headers, before any decoder allocates.
     PixelModule first;
     for (std::size_t k = 0; k < files.size(); ++k) {
         const PixelModule m = checkSliceFile(files[k], 2 * budget);
-        if (k == 0) first = m;
+        if (k == 0)
+            first = m;
         else if (m.rows != first.rows || m.columns != first.columns)
-            throw InputError(folder + ": the series mixes matrix sizes (" + std::to_string(first.columns) + "x" +
-                             std::to_string(first.rows) + " and " + std::to_string(m.columns) + "x" +
-                             std::to_string(m.rows) + " in " + files[k] + ")");
+            throw InputError(folder + ": the series mixes matrix sizes (" +
+                             std::to_string(first.columns) + "x" + std::to_string(first.rows) +
+                             " and " + std::to_string(m.columns) + "x" + std::to_string(m.rows) +
+                             " in " + files[k] + ")");
         if (files.size() > 1 && m.frames > 1)
             throw InputError(files[k] + ": holds " + std::to_string(m.frames) + " frames among " +
-                             std::to_string(files.size()) + " files of one series: open the multi-frame file by itself");
+                             std::to_string(files.size()) +
+                             " files of one series: open the multi-frame file by itself");
     }
     // Geometry from the tags, one validator for every series (io/SliceGeometry.h).
     std::vector<SlicePlacement> placements;
@@ -176,7 +199,8 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
         for (const std::string& f : files) {
             const PlacementTags t = readPlacementTags(f);
             if (!t.placement)
-                throw InputError(f + ": " + t.problem + (t.absent ? ": the slice cannot be placed in the patient" : ""));
+                throw InputError(f + ": " + t.problem +
+                                 (t.absent ? ": the slice cannot be placed in the patient" : ""));
             placements.push_back(*t.placement);
         }
         const SeriesLayout layout = layoutSeries(placements, files, folder);
@@ -188,18 +212,22 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
         }
         files = std::move(sortedFiles);
         placements = std::move(sortedPlacements);
-        for (const std::string& n : layout.notices) notices.push_back(folder + ": " + n);
+        for (const std::string& n : layout.notices)
+            notices.push_back(folder + ": " + n);
         try {
             survey = surveySlices(placements);
             resample = !survey.regular;
             // The resampled grid is decided (and refused) before the slices are decoded.
-            if (resample) resampledVoxels = double(resampledGrid(placements, first.columns, first.rows).voxelCount());
+            if (resample)
+                resampledVoxels =
+                    double(resampledGrid(placements, first.columns, first.rows).voxelCount());
         } catch (const InputError& e) {
             throw InputError(folder + ": " + e.what());
         }
     } else {
         const PlacementTags t = readPlacementTags(files.front());
-        if (!t.placement && !t.absent) throw InputError(files.front() + ": " + t.problem);
+        if (!t.placement && !t.absent)
+            throw InputError(files.front() + ": " + t.problem);
     }
     // A regular stack's grid comes straight from the tags, known before any pixel is decoded; so is
     // the reduction it needs, if any.
@@ -211,21 +239,28 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
         stackGrid.dims = {first.columns, first.rows, int(files.size())};
         stackGrid.origin = f.position;
         stackGrid.direction = Mat3::fromColumns(f.rowDirection, f.colDirection, n);
-        stackGrid.spacing = {f.columnSpacing, f.rowSpacing,
-                             dot(placements.back().position - f.position, n) / double(placements.size() - 1)};
-        if (reduce) factors = reduce(stackGrid);
+        stackGrid.spacing = {
+            f.columnSpacing, f.rowSpacing,
+            dot(placements.back().position - f.position, n) / double(placements.size() - 1)};
+        if (reduce)
+            factors = reduce(stackGrid);
     }
     const bool reducing = factors != std::array<int, 3>{1, 1, 1};
     const std::size_t plane = std::size_t(first.rows) * first.columns;
     if (reducing) {
         // Held at once: the reduced volume, one slab of decoded slices, and one file as floats.
         const Grid reduced = blockAveragedGrid(stackGrid, factors);
-        checkReadAllowance(folder, {double(reduced.dims[0]), double(reduced.dims[1]), double(reduced.dims[2])}, 1,
-                           sizeof(int16_t), budget, double(plane) * factors[2] * sizeof(int16_t) + double(first.decodedBytes()) * 2);
+        checkReadAllowance(
+            folder, {double(reduced.dims[0]), double(reduced.dims[1]), double(reduced.dims[2])}, 1,
+            sizeof(int16_t), budget,
+            double(plane) * factors[2] * sizeof(int16_t) + double(first.decodedBytes()) * 2);
     } else {
         // Held at once: the int16 stack, a resampled grid, and one file decoded as floats.
-        checkReadAllowance(folder, {double(first.columns), double(first.rows), double(files.size()) * first.frames}, 1,
-                           sizeof(int16_t), budget, resampledVoxels * sizeof(int16_t) + double(first.decodedBytes()) * 2);
+        checkReadAllowance(
+            folder,
+            {double(first.columns), double(first.rows), double(files.size()) * first.frames}, 1,
+            sizeof(int16_t), budget,
+            resampledVoxels * sizeof(int16_t) + double(first.decodedBytes()) * 2);
     }
 
     // Decoding, slice by slice, into the volume: real values, clipped (and counted) to int16.
@@ -233,14 +268,16 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
     Clipping clipping;
     const Progress reading = part(0.1, 1.0);
     if (files.size() == 1) {
-        if (reading && !reading(0)) throw Cancelled();
+        if (reading && !reading(0))
+            throw Cancelled();
         const FloatImage::Pointer img = decode(files.front());
         v.grid = gridOf(img);
         validateGrid(v.grid, files.front());
         if (v.grid.dims[0] != first.columns || v.grid.dims[1] != first.rows)
-            throw InputError(files.front() + ": decoded as " + std::to_string(v.grid.dims[0]) + "x" +
-                             std::to_string(v.grid.dims[1]) + " pixels where its header says " +
-                             std::to_string(first.columns) + "x" + std::to_string(first.rows));
+            throw InputError(files.front() + ": decoded as " + std::to_string(v.grid.dims[0]) +
+                             "x" + std::to_string(v.grid.dims[1]) +
+                             " pixels where its header says " + std::to_string(first.columns) +
+                             "x" + std::to_string(first.rows));
         v.voxels.resize(v.grid.voxelCount());
         clipping.store(img->GetBufferPointer(), v.voxels.size(), v.voxels.data(), files.front());
     } else {
@@ -248,14 +285,17 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
         // into one plane of the reduced volume each time it is full.
         const Grid target = reducing ? blockAveragedGrid(stackGrid, factors) : Grid{};
         std::vector<int16_t> slab(plane * (reducing ? std::size_t(factors[2]) : files.size()));
-        if (reducing) v.voxels.resize(target.voxelCount());
+        if (reducing)
+            v.voxels.resize(target.voxelCount());
         for (std::size_t k = 0; k < files.size(); ++k) {
-            if (reading && !reading(double(k) / double(files.size()))) throw Cancelled();
+            if (reading && !reading(double(k) / double(files.size())))
+                throw Cancelled();
             const FloatImage::Pointer img = decode(files[k]);
             const auto size = img->GetLargestPossibleRegion().GetSize();
             if (size[0] != first.columns || size[1] != first.rows || size[2] != 1)
-                throw InputError(files[k] + ": decoded as " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" +
-                                 std::to_string(size[2]) + " pixels where its header says " + std::to_string(first.columns) +
+                throw InputError(files[k] + ": decoded as " + std::to_string(size[0]) + "x" +
+                                 std::to_string(size[1]) + "x" + std::to_string(size[2]) +
+                                 " pixels where its header says " + std::to_string(first.columns) +
                                  "x" + std::to_string(first.rows));
             const std::size_t inSlab = reducing ? k % std::size_t(factors[2]) : k;
             clipping.store(img->GetBufferPointer(), plane, slab.data() + inSlab * plane, files[k]);
@@ -274,16 +314,20 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector, c
             v.grid = resampled.grid;
             v.voxels = std::move(resampled.voxels);
         }
-        for (const std::string& n : survey.notices) notices.push_back(n);
+        for (const std::string& n : survey.notices)
+            notices.push_back(n);
         validateGrid(v.grid, folder);
     }
-    if (reading && !reading(1.0)) throw Cancelled();
+    if (reading && !reading(1.0))
+        throw Cancelled();
     if (clipping.voxels > 0) {
         char range[96];
         std::snprintf(range, sizeof range, "%.0f to %.0f", clipping.lowest, clipping.highest);
         notices.push_back(folder + ": " + std::to_string(clipping.voxels) +
-                          " voxel(s) hold values beyond the 16-bit range ClearView stores (-32768 to 32767; in the "
-                          "files, after the rescale slope and intercept: " + range + "): they were clipped");
+                          " voxel(s) hold values beyond the 16-bit range ClearView stores (-32768 "
+                          "to 32767; in the "
+                          "files, after the rescale slope and intercept: " +
+                          range + "): they were clipped");
     }
     v.warnings = notices;
 

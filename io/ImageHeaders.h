@@ -47,8 +47,8 @@ double niftiPlacementDisagreementMm(const NiftiHeader& h);
 // ---- MetaImage -----------------------------------------------------------------------------
 
 struct MetaImageHeader {
-    VoxelData data;          // parts' files as the header names them (not yet resolved)
-    bool local = false;      // ElementDataFile = LOCAL: the data follow the header in this file
+    VoxelData data;      // parts' files as the header names them (not yet resolved)
+    bool local = false;  // ElementDataFile = LOCAL: the data follow the header in this file
     std::uint64_t headerBytes = 0;  // where LOCAL data start
     std::array<double, 3> spacing{1, 1, 1};
 };
@@ -65,18 +65,19 @@ struct VtiHeader {
     std::array<long long, 6> wholeExtent{};
     Vec3 origin, spacing{1, 1, 1};
     Mat3 direction;
-    std::string scalars;          // the name of the array read
-    std::string format;           // ascii | binary | appended
-    std::string appendedEncoding; // raw | base64 (appended data only)
-    std::uint64_t arrayOffset = 0;        // appended: offset of the array from the data's start
+    std::string scalars;            // the name of the array read
+    std::string format;             // ascii | binary | appended
+    std::string appendedEncoding;   // raw | base64 (appended data only)
+    std::uint64_t arrayOffset = 0;  // appended: offset of the array from the data's start
     std::uint64_t textBegin = 0, textEnd = 0;  // ascii / binary: the element's text in the file
-    std::uint64_t appendedBegin = 0;      // appended: the byte after '_'
+    std::uint64_t appendedBegin = 0;           // appended: the byte after '_'
     VoxelType type = VoxelType::UInt8;
     bool bigEndian = false;
-    bool header64 = false;       // header_type UInt64 (else UInt32)
-    bool compressed = false;     // vtkZLibDataCompressor
+    bool header64 = false;    // header_type UInt64 (else UInt32)
+    bool compressed = false;  // vtkZLibDataCompressor
     std::array<std::size_t, 3> dims() const {
-        return {std::size_t(wholeExtent[1] - wholeExtent[0] + 1), std::size_t(wholeExtent[3] - wholeExtent[2] + 1),
+        return {std::size_t(wholeExtent[1] - wholeExtent[0] + 1),
+                std::size_t(wholeExtent[3] - wholeExtent[2] + 1),
                 std::size_t(wholeExtent[5] - wholeExtent[4] + 1)};
     }
 };

@@ -19,7 +19,8 @@ Grid gridOf(const ImagePointer& img) {
         g.origin[a] = img->GetOrigin()[a];
     }
     for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) g.direction.m[r][c] = img->GetDirection()(r, c);
+        for (int c = 0; c < 3; ++c)
+            g.direction.m[r][c] = img->GetDirection()(r, c);
     return g;
 }
 

@@ -21,7 +21,7 @@ namespace cv::io {
 inline constexpr std::size_t kMaxDistinctLabels = 1000;
 
 class LabelCheck {
-public:
+  public:
     // The label value of stored value v at value index n (0 when v is not one; finish() refuses).
     uint16_t take(double v, std::size_t n) {
         if (v >= 0 && v <= 65535 && v == double(uint16_t(v))) {
@@ -38,12 +38,14 @@ public:
     }
     // Throws InputError naming `path` and the first offending value and voxel (`layers` values a
     // voxel, `dims` the grid) when any value was not a label value.
-    void finish(const std::string& path, const std::array<std::size_t, 3>& dims, std::size_t layers = 1) const;
+    void finish(const std::string& path, const std::array<std::size_t, 3>& dims,
+                std::size_t layers = 1) const;
     std::size_t distinct() const { return distinct_; }
 
-private:
+  private:
     void note(double v) {
-        if (!any_) lowest_ = highest_ = v;
+        if (!any_)
+            lowest_ = highest_ = v;
         any_ = true;
         lowest_ = v < lowest_ ? v : lowest_;
         highest_ = v > highest_ ? v : highest_;
@@ -63,8 +65,8 @@ private:
 };
 
 // Names from the text of a TSV file of `label<TAB>name` lines (further columns ignored; a first
-// line whose first field holds no digit is a header; empty lines and # comments skipped; a UTF-8 byte
-// order mark allowed). Refuses, naming `path` and the line: a label that is not a whole number
+// line whose first field holds no digit is a header; empty lines and # comments skipped; a UTF-8
+// byte order mark allowed). Refuses, naming `path` and the line: a label that is not a whole number
 // from 0 to 65535, an empty name, a name longer than 256 bytes, with control characters or not
 // UTF-8, one label given two different names, more than 65536 lines of labels. Label 0 (the
 // background) is accepted and left out of the result.

@@ -18,26 +18,28 @@ namespace cv::io {
 
 struct NrrdHeader {
     std::array<int, 3> sizes{0, 0, 0};  // the three space axes
-    int layers = 1;  // a 4-D file's leading list axis (Slicer's segmentation layers), else 1
+    int layers = 1;    // a 4-D file's leading list axis (Slicer's segmentation layers), else 1
     std::string type;  // canonical: int8 uint8 int16 uint16 int32 uint32 float double
     bool bigEndian = false;
     std::string encoding;  // raw | gzip
     Vec3 spacing{1, 1, 1};
     Vec3 origin{0, 0, 0};
     Mat3 direction;
-    bool rasSpace = false;              // "space: right-anterior-superior" / RAS
+    bool rasSpace = false;               // "space: right-anterior-superior" / RAS
     std::vector<std::string> dataFiles;  // empty: data follows the header in the same file
     std::size_t headerBytes = 0;         // where attached data starts
-    long long byteSkip = 0;              // bytes skipped before the data (-1: the data end the file)
-    long lineSkip = 0;                   // lines skipped before the data
+    long long byteSkip = 0;  // bytes skipped before the data (-1: the data end the file)
+    long lineSkip = 0;       // lines skipped before the data
     std::map<std::string, std::string> keyValues;  // "key:=value" lines (Slicer's segment fields)
     int bytesPerVoxel() const;
 };
 
 // Parses the header text (up to the blank line). Throws InputError naming `path`. With
 // anyEncoding, encodings this reader cannot decode (bzip2, ascii, hex) pass: used to check the
-// geometry of headers that ITK will read, since ITK quietly takes 1 mm for a spacing it cannot parse.
-NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, bool anyEncoding = false);
+// geometry of headers that ITK will read, since ITK quietly takes 1 mm for a spacing it cannot
+// parse.
+NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path,
+                           bool anyEncoding = false);
 
 // Reads just the header of a .nrrd or .nhdr file (a regular file; at most 16 MB of header) and
 // checks its geometry fields and that every data file it names lies beside it and can be read.

@@ -3,12 +3,12 @@
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctk.h>
 
+#include <unistd.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
-#include <unistd.h>
 
 #include "io/DicomFile.h"
 #include "io/data/Error.h"
@@ -19,7 +19,8 @@ namespace {
 
 void copyTag(DcmDataset* from, DcmDataset* to, const DcmTagKey& key) {
     OFString v;
-    if (from->findAndGetOFStringArray(key, v).good()) to->putAndInsertString(key, v.c_str());
+    if (from->findAndGetOFStringArray(key, v).good())
+        to->putAndInsertString(key, v.c_str());
 }
 
 std::string newUid() {
@@ -29,10 +30,12 @@ std::string newUid() {
 
 }  // namespace
 
-std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image, const std::string& sourceFile,
+std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image,
+                                  const std::string& sourceFile,
                                   const std::string& seriesDescription, bool overwrite) {
     namespace fs = std::filesystem;
-    if (!overwrite && fs::exists(path)) throw OutputError(path + ": the file exists already (use --force to replace it)");
+    if (!overwrite && fs::exists(path))
+        throw OutputError(path + ": the file exists already (use --force to replace it)");
     DcmFileFormat source;
     DicomProbe probe;
     const OFCondition loaded = loadDicomFile(source, sourceFile, 1024, ERM_autoDetect, &probe);
@@ -44,13 +47,16 @@ std::string writeSecondaryCapture(const std::string& path, const CaptureImage& i
     DcmFileFormat capture;
     DcmDataset* ds = capture.getDataset();
     // Patient and study: the source's, so the capture files with the study it shows.
-    for (const DcmTagKey& key : {DCM_SpecificCharacterSet, DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate,
-                                 DCM_PatientSex, DCM_StudyInstanceUID, DCM_StudyDate, DCM_StudyTime, DCM_StudyID,
-                                 DCM_AccessionNumber, DCM_ReferringPhysicianName, DCM_StudyDescription})
+    for (const DcmTagKey& key :
+         {DCM_SpecificCharacterSet, DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate,
+          DCM_PatientSex, DCM_StudyInstanceUID, DCM_StudyDate, DCM_StudyTime, DCM_StudyID,
+          DCM_AccessionNumber, DCM_ReferringPhysicianName, DCM_StudyDescription})
         copyTag(src, ds, key);
-    for (const DcmTagKey& key : {DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate, DCM_PatientSex, DCM_StudyDate,
-                                 DCM_StudyTime, DCM_StudyID, DCM_AccessionNumber, DCM_ReferringPhysicianName})
-        if (!ds->tagExists(key)) ds->putAndInsertString(key, "");  // type 2: present, may be empty
+    for (const DcmTagKey& key :
+         {DCM_PatientName, DCM_PatientID, DCM_PatientBirthDate, DCM_PatientSex, DCM_StudyDate,
+          DCM_StudyTime, DCM_StudyID, DCM_AccessionNumber, DCM_ReferringPhysicianName})
+        if (!ds->tagExists(key))
+            ds->putAndInsertString(key, "");  // type 2: present, may be empty
     // A study UID is type 1: where the source has none (anonymised data), the capture gets a new
     // study of its own, and the caller is told so.
     std::string notice;
@@ -58,8 +64,10 @@ std::string writeSecondaryCapture(const std::string& path, const CaptureImage& i
     if (ds->findAndGetOFString(DCM_StudyInstanceUID, study).bad() || study.empty()) {
         const std::string uid = newUid();
         ds->putAndInsertString(DCM_StudyInstanceUID, uid.c_str());
-        notice = "the source series carries no Study Instance UID, so the Secondary Capture was given a new one (" +
-                 uid + "); a PACS files it as a study of its own";
+        notice =
+            "the source series carries no Study Instance UID, so the Secondary Capture was given a "
+            "new one (" +
+            uid + "); a PACS files it as a study of its own";
     }
 
     char date[9], time[7];
@@ -93,11 +101,14 @@ std::string writeSecondaryCapture(const std::string& path, const CaptureImage& i
     if (image.width < 1 || image.height < 1 || image.width > 65535 || image.height > 65535 ||
         image.rgb.size() != std::size_t(image.width) * image.height * 3)
         throw OutputError(path + ": a Secondary Capture holds at most 65535 x 65535 RGB pixels");
-    ds->putAndInsertUint8Array(DCM_PixelData, image.rgb.data(), static_cast<unsigned long>(image.rgb.size()));
+    ds->putAndInsertUint8Array(DCM_PixelData, image.rgb.data(),
+                               static_cast<unsigned long>(image.rgb.size()));
 
     const fs::path target(path);
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    const std::string tmp = (dir / ("." + target.filename().string() + "." + std::to_string(::getpid()) + ".tmp")).string();
+    const std::string tmp =
+        (dir / ("." + target.filename().string() + "." + std::to_string(::getpid()) + ".tmp"))
+            .string();
     const OFCondition saved = capture.saveFile(tmp.c_str(), EXS_LittleEndianExplicit);
     if (saved.bad()) {
         std::remove(tmp.c_str());

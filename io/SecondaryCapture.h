@@ -18,7 +18,8 @@ struct CaptureImage {
 // cannot be read, OutputError when the capture cannot be written (or exists and !overwrite).
 // Returns a notice for the user, empty when there is nothing to say: a source without Study
 // Instance UID (anonymised data) gives the capture a newly generated one, and the notice says so.
-std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image, const std::string& sourceFile,
+std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image,
+                                  const std::string& sourceFile,
                                   const std::string& seriesDescription, bool overwrite);
 
 }  // namespace cv::io

@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Vec3 sliceNormal(const SlicePlacement& s) { return normalize(cross(s.rowDirection, s.colDirection)); }
+Vec3 sliceNormal(const SlicePlacement& s) {
+    return normalize(cross(s.rowDirection, s.colDirection));
+}
 
 std::string mm(double v) {
     std::ostringstream o;
@@ -26,30 +28,39 @@ std::string mm(double v) {
 
 }  // namespace
 
-std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, const std::string& what,
+std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices,
+                                    const std::string& what,
                                     const std::vector<std::string>& names) {
-    if (slices.empty()) throw InputError(what + ": no slices");
+    if (slices.empty())
+        throw InputError(what + ": no slices");
     auto named = [&](std::size_t k) { return k < names.size() ? names[k] : what; };
     for (std::size_t k = 0; k < slices.size(); ++k) {
         const SlicePlacement& s = slices[k];
         bool finite = std::isfinite(s.columnSpacing) && std::isfinite(s.rowSpacing);
         for (int a = 0; a < 3; ++a)
-            finite = finite && std::isfinite(s.position[a]) && std::isfinite(s.rowDirection[a]) && std::isfinite(s.colDirection[a]);
+            finite = finite && std::isfinite(s.position[a]) && std::isfinite(s.rowDirection[a]) &&
+                     std::isfinite(s.colDirection[a]);
         if (!finite || !(s.columnSpacing > 0) || !(s.rowSpacing > 0))
-            throw InputError(named(k) + ": a slice's position, orientation or pixel spacing is not a valid number");
-        if (std::abs(length(s.rowDirection) - 1) > 1e-3 || std::abs(length(s.colDirection) - 1) > 1e-3 ||
+            throw InputError(
+                named(k) +
+                ": a slice's position, orientation or pixel spacing is not a valid number");
+        if (std::abs(length(s.rowDirection) - 1) > 1e-3 ||
+            std::abs(length(s.colDirection) - 1) > 1e-3 ||
             std::abs(dot(s.rowDirection, s.colDirection)) > 1e-3)
-            throw InputError(named(k) + ": a slice's orientation is not two perpendicular unit vectors");
+            throw InputError(named(k) +
+                             ": a slice's orientation is not two perpendicular unit vectors");
     }
     const SlicePlacement& first = slices.front();
     for (std::size_t k = 0; k < slices.size(); ++k) {
         const SlicePlacement& s = slices[k];
         if (std::abs(dot(s.rowDirection, first.rowDirection) - 1) > 1e-4 ||
             std::abs(dot(s.colDirection, first.colDirection) - 1) > 1e-4)
-            throw InputError(named(k) + ": the series mixes slice orientations; open one orientation at a time");
-        if (std::abs(s.columnSpacing - first.columnSpacing) > 1e-4 || std::abs(s.rowSpacing - first.rowSpacing) > 1e-4)
-            throw InputError(named(k) + ": the series mixes pixel spacings (" + mm(first.columnSpacing) + " and " +
-                             mm(s.columnSpacing) + " mm)");
+            throw InputError(
+                named(k) + ": the series mixes slice orientations; open one orientation at a time");
+        if (std::abs(s.columnSpacing - first.columnSpacing) > 1e-4 ||
+            std::abs(s.rowSpacing - first.rowSpacing) > 1e-4)
+            throw InputError(named(k) + ": the series mixes pixel spacings (" +
+                             mm(first.columnSpacing) + " and " + mm(s.columnSpacing) + " mm)");
     }
     const Vec3 n = sliceNormal(first);
     std::vector<std::size_t> order(slices.size());
@@ -63,18 +74,21 @@ std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, c
 namespace {
 
 double median(std::vector<double> v) {
-    if (v.empty()) return 0;
+    if (v.empty())
+        return 0;
     std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
     return v[v.size() / 2];
 }
 
 }  // namespace
 
-SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices, const std::vector<std::string>& names,
-                          const std::string& what) {
+SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices,
+                          const std::vector<std::string>& names, const std::string& what) {
     SeriesLayout out;
     const std::vector<std::size_t> sorted = sortSlices(slices, what, names);
-    auto named = [&](std::size_t k) { return k < names.size() ? names[k] : "slice " + std::to_string(k + 1); };
+    auto named = [&](std::size_t k) {
+        return k < names.size() ? names[k] : "slice " + std::to_string(k + 1);
+    };
     const SlicePlacement& f = slices[sorted.front()];
     const Vec3 r = f.rowDirection, c = f.colDirection, n = sliceNormal(f);
     // Half a millimetre, or a pixel where pixels are larger: well above the rounding of written
@@ -91,13 +105,17 @@ SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices, const std::
     std::string firstCopy;
     for (std::size_t i = 0; i < sorted.size();) {
         std::size_t j = i + 1;
-        while (j < sorted.size() && dot(slices[sorted[j]].position - slices[sorted[i]].position, n) < 1e-3) ++j;
+        while (j < sorted.size() &&
+               dot(slices[sorted[j]].position - slices[sorted[i]].position, n) < 1e-3)
+            ++j;
         for (std::size_t k = i + 1; k < j; ++k) {
             if (inPlane(sorted[k], sorted[i]) > tolerance)
-                throw InputError(named(sorted[k]) + " lies in the plane of " + named(sorted[i]) + " but " +
-                                 mm(inPlane(sorted[k], sorted[i])) + " mm beside it: the series mixes slices of "
+                throw InputError(named(sorted[k]) + " lies in the plane of " + named(sorted[i]) +
+                                 " but " + mm(inPlane(sorted[k], sorted[i])) +
+                                 " mm beside it: the series mixes slices of "
                                  "different scans (two studies under one Series Instance UID?)");
-            if (firstCopy.empty()) firstCopy = named(sorted[k]);
+            if (firstCopy.empty())
+                firstCopy = named(sorted[k]);
             ++copies;
         }
         crowded += j - i > 1 ? 1 : 0;
@@ -105,17 +123,21 @@ SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices, const std::
         i = j;
     }
     if (left.size() == 1 && slices.size() > 1)
-        throw InputError(what + ": all " + std::to_string(slices.size()) + " slices lie at one position (" +
-                         mm(dot(f.position, n)) + " mm along the slice normal): repeated images of one place, "
+        throw InputError(what + ": all " + std::to_string(slices.size()) +
+                         " slices lie at one position (" + mm(dot(f.position, n)) +
+                         " mm along the slice normal): repeated images of one place, "
                          "not a volume; the slice distance cannot be known");
     if (crowded >= 2 && 4 * crowded >= int(left.size()))
-        throw InputError(what + ": " + std::to_string(crowded) + " of the " + std::to_string(left.size()) +
-                         " slice positions hold more than one slice (" + firstCopy + ", ...): the series holds two "
-                         "stacks at the same places (two scans or phases under one Series Instance UID) and "
-                         "ClearView cannot tell which slice belongs to which");
+        throw InputError(
+            what + ": " + std::to_string(crowded) + " of the " + std::to_string(left.size()) +
+            " slice positions hold more than one slice (" + firstCopy +
+            ", ...): the series holds two "
+            "stacks at the same places (two scans or phases under one Series Instance UID) and "
+            "ClearView cannot tell which slice belongs to which");
     if (copies > 0)
-        out.notices.push_back(std::to_string(copies) + " slice(s) at a position already taken were left out (" +
-                              firstCopy + (copies > 1 ? ", ..." : "") + ")");
+        out.notices.push_back(std::to_string(copies) +
+                              " slice(s) at a position already taken were left out (" + firstCopy +
+                              (copies > 1 ? ", ..." : "") + ")");
 
     // One line through every position: in-plane offsets (a, b) linear in the depth z. The line is
     // fitted robustly (medians of slopes between slices half the stack apart), and compared with
@@ -149,8 +171,10 @@ SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices, const std::
             result.off.resize(m);
             for (std::size_t k = 0; k < m; ++k) {
                 result.off[k] = std::hypot(ia[k] - a0, ib[k] - b0);
-                if (!(result.off[k] <= tolerance)) ++result.outliers;
-                if (!(result.off[k] <= result.off[result.worst])) result.worst = k;
+                if (!(result.off[k] <= tolerance))
+                    ++result.outliers;
+                if (!(result.off[k] <= result.off[result.worst]))
+                    result.worst = k;
             }
             return result;
         };
@@ -158,16 +182,24 @@ SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices, const std::
         const Fit& best = tilted.outliers < untilted.outliers ? tilted : untilted;
         if (best.outliers > 0) {
             const std::string worst = named(left[best.worst]);
-            const std::string offBy = std::isfinite(best.off[best.worst]) && best.off[best.worst] < 1e7
-                                          ? mm(best.off[best.worst]) + " mm"
-                                          : "kilometres";
+            const std::string offBy =
+                std::isfinite(best.off[best.worst]) && best.off[best.worst] < 1e7
+                    ? mm(best.off[best.worst]) + " mm"
+                    : "kilometres";
             if (best.outliers == 1)
-                throw InputError(worst + " lies " + offBy + " off the line through the other slices' positions "
-                                 "(more than " + mm(tolerance) + " mm): it does not belong to this stack (another "
-                                 "scan under the same Series Instance UID, or a wrong Image Position (Patient))");
-            throw InputError(what + ": " + std::to_string(best.outliers) + " of " + std::to_string(m) +
-                             " slices lie off the line through the others' positions (up to " + offBy + ", " + worst +
-                             "): the series mixes slices of different scans (two studies under one Series Instance "
+                throw InputError(worst + " lies " + offBy +
+                                 " off the line through the other slices' positions "
+                                 "(more than " +
+                                 mm(tolerance) +
+                                 " mm): it does not belong to this stack (another "
+                                 "scan under the same Series Instance UID, or a wrong Image "
+                                 "Position (Patient))");
+            throw InputError(what + ": " + std::to_string(best.outliers) + " of " +
+                             std::to_string(m) +
+                             " slices lie off the line through the others' positions (up to " +
+                             offBy + ", " + worst +
+                             "): the series mixes slices of different scans (two studies under one "
+                             "Series Instance "
                              "UID?) and is not read as one volume");
         }
     }
@@ -177,16 +209,19 @@ SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices, const std::
 
 SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
     SliceSurvey v;
-    if (s.size() < 2) return v;
+    if (s.size() < 2)
+        return v;
     const Vec3 n = sliceNormal(s.front());
     std::vector<double> gaps;
-    for (std::size_t k = 1; k < s.size(); ++k) gaps.push_back(dot(s[k].position - s[k - 1].position, n));
+    for (std::size_t k = 1; k < s.size(); ++k)
+        gaps.push_back(dot(s[k].position - s[k - 1].position, n));
     std::vector<double> sorted = gaps;
     std::sort(sorted.begin(), sorted.end());
     v.finestDistance = sorted.front();
     v.coarsestDistance = sorted.back();
     v.medianDistance = sorted[sorted.size() / 2];
-    if (v.finestDistance < 1e-3) throw InputError("two slices share one position; the series holds duplicates");
+    if (v.finestDistance < 1e-3)
+        throw InputError("two slices share one position; the series holds duplicates");
     v.gridDistance = std::max(v.finestDistance, v.medianDistance / 4);
     const Vec3 along = normalize(s.back().position - s.front().position);
     v.tiltDegrees = std::acos(std::min(1.0, std::abs(dot(along, n)))) * 180 / kPi;
@@ -201,37 +236,48 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
     const double depth = dot(s.back().position - s.front().position, n);
     for (const SlicePlacement& p : s) {
         const double t = depth > 0 ? dot(p.position - s.front().position, n) / depth : 0;
-        offLine = std::max(offLine, length(p.position - (s.front().position + (s.back().position - s.front().position) * t)));
+        offLine = std::max(
+            offLine, length(p.position -
+                            (s.front().position + (s.back().position - s.front().position) * t)));
     }
     if (offLine > 0.1 * std::min(s.front().columnSpacing, s.front().rowSpacing)) {
         v.regular = false;
-        v.notices.push_back("slice positions up to " + mm(offLine) +
-                            " mm off a straight line: resampled so that every slice lies where its tags put it");
+        v.notices.push_back(
+            "slice positions up to " + mm(offLine) +
+            " mm off a straight line: resampled so that every slice lies where its tags put it");
     }
     // Runs of consecutive wide gaps are reported as one stretch.
     std::vector<std::string> missing;
     for (std::size_t k = 0; k < gaps.size(); ++k) {
-        if (gaps[k] <= 1.5 * v.medianDistance) continue;
+        if (gaps[k] <= 1.5 * v.medianDistance)
+            continue;
         std::size_t end = k;
-        while (end + 1 < gaps.size() && gaps[end + 1] > 1.5 * v.medianDistance) ++end;
-        missing.push_back(mm(dot(s[k].position, n)) + " to " + mm(dot(s[end + 1].position, n)) + " mm");
+        while (end + 1 < gaps.size() && gaps[end + 1] > 1.5 * v.medianDistance)
+            ++end;
+        missing.push_back(mm(dot(s[k].position, n)) + " to " + mm(dot(s[end + 1].position, n)) +
+                          " mm");
         k = end;
     }
     if (!missing.empty()) {
         std::string list;
-        for (std::size_t i = 0; i < missing.size(); ++i) list += (i ? ", " : "") + missing[i];
-        v.notices.push_back("slices missing between " + list + " along the slice normal: interpolated");
+        for (std::size_t i = 0; i < missing.size(); ++i)
+            list += (i ? ", " : "") + missing[i];
+        v.notices.push_back("slices missing between " + list +
+                            " along the slice normal: interpolated");
     }
     if (v.coarsestDistance > v.finestDistance * 1.01 + 1e-3) {
         v.regular = false;
-        v.notices.push_back("uneven slice distances (" + mm(v.finestDistance) + " to " + mm(v.coarsestDistance) +
-                            " mm): resampled onto a regular grid of " + mm(v.gridDistance) + " mm");
+        v.notices.push_back("uneven slice distances (" + mm(v.finestDistance) + " to " +
+                            mm(v.coarsestDistance) + " mm): resampled onto a regular grid of " +
+                            mm(v.gridDistance) + " mm");
     }
     return v;
 }
 
-Grid resampledGrid(const std::vector<SlicePlacement>& s, int columns, int rows, std::size_t maxVoxels) {
-    if (s.empty() || columns < 1 || rows < 1) throw InputError("no slices to resample");
+Grid resampledGrid(const std::vector<SlicePlacement>& s, int columns, int rows,
+                   std::size_t maxVoxels) {
+    if (s.empty() || columns < 1 || rows < 1)
+        throw InputError("no slices to resample");
     const SlicePlacement& f = s.front();
     const Vec3 r = normalize(f.rowDirection), c = normalize(f.colDirection), n = sliceNormal(f);
     const SliceSurvey survey = surveySlices(s);
@@ -245,8 +291,10 @@ Grid resampledGrid(const std::vector<SlicePlacement>& s, int columns, int rows, 
         b[k] = dot(s[k].position, c);
     }
     const double sx = f.columnSpacing, sy = f.rowSpacing;
-    const double aMin = *std::min_element(a.begin(), a.end()), aMax = *std::max_element(a.begin(), a.end());
-    const double bMin = *std::min_element(b.begin(), b.end()), bMax = *std::max_element(b.begin(), b.end());
+    const double aMin = *std::min_element(a.begin(), a.end()),
+                 aMax = *std::max_element(a.begin(), a.end());
+    const double bMin = *std::min_element(b.begin(), b.end()),
+                 bMax = *std::max_element(b.begin(), b.end());
     Grid g;
     g.spacing = {sx, sy, dz};
     g.direction = Mat3::fromColumns(r, c, n);
@@ -255,27 +303,31 @@ Grid resampledGrid(const std::vector<SlicePlacement>& s, int columns, int rows, 
     const double a0 = a[0] - std::ceil((a[0] - aMin) / sx - 1e-6) * sx;
     const double b0 = b[0] - std::ceil((b[0] - bMin) / sy - 1e-6) * sy;
     // Sizes in doubles first: absurd positions must be refused, not overflow an int.
-    const double nx = std::floor((aMax - a0) / sx + 1e-6) + columns, ny = std::floor((bMax - b0) / sy + 1e-6) + rows,
-                 nz = std::round(range / dz) + 1;
+    const double nx = std::floor((aMax - a0) / sx + 1e-6) + columns,
+                 ny = std::floor((bMax - b0) / sy + 1e-6) + rows, nz = std::round(range / dz) + 1;
     const double voxels = nx * ny * nz;
     const double given = double(s.size()) * columns * rows;
-    if (!std::isfinite(voxels) || nx > 1e6 || ny > 1e6 || nz > 1e6 || voxels > kMaxResampleGrowth * given)
-        throw InputError("resampling this series would need " + std::to_string(std::llround(std::min(voxels, 1e18))) +
-                         " voxels, more than " + std::to_string(int(kMaxResampleGrowth)) + " times the " +
-                         std::to_string(std::llround(given)) + " it holds: its slices lie too far apart or too far "
+    if (!std::isfinite(voxels) || nx > 1e6 || ny > 1e6 || nz > 1e6 ||
+        voxels > kMaxResampleGrowth * given)
+        throw InputError("resampling this series would need " +
+                         std::to_string(std::llround(std::min(voxels, 1e18))) +
+                         " voxels, more than " + std::to_string(int(kMaxResampleGrowth)) +
+                         " times the " + std::to_string(std::llround(given)) +
+                         " it holds: its slices lie too far apart or too far "
                          "off their common axis");
     if (voxels > double(maxVoxels))
         throw InputError("resampling this series onto a regular grid would need " +
                          std::to_string(std::llround(voxels)) + " voxels (" +
-                         std::to_string(std::llround(voxels * 2 / (1 << 20))) + " MB), more than the volume budget of " +
+                         std::to_string(std::llround(voxels * 2 / (1 << 20))) +
+                         " MB), more than the volume budget of " +
                          std::to_string(maxVoxels * 2 >> 20) + " MB (--volume-budget)");
     g.dims = {int(nx), int(ny), int(nz)};
     g.origin = r * a0 + c * b0 + n * dot(f.position, n);
     return g;
 }
 
-Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<int16_t>& stack, int columns,
-                      int rows, int16_t outside, std::size_t maxVoxels) {
+Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<int16_t>& stack,
+                      int columns, int rows, int16_t outside, std::size_t maxVoxels) {
     const SlicePlacement& f = s.front();
     const Vec3 r = normalize(f.rowDirection), c = normalize(f.colDirection), n = sliceNormal(f);
     Volume v;
@@ -294,13 +346,17 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
     const double a0 = dot(g.origin, r), b0 = dot(g.origin, c);
     v.voxels.assign(g.voxelCount(), outside);
 
-    auto pixel = [&](std::size_t k, int col, int row) { return double(stack[(k * rows + row) * std::size_t(columns) + col]); };
+    auto pixel = [&](std::size_t k, int col, int row) {
+        return double(stack[(k * rows + row) * std::size_t(columns) + col]);
+    };
     // Bilinear within slice k at continuous pixel (u, v); false outside its pixel-centre hull.
     auto sampleSlice = [&](std::size_t k, double u, double w, double& out) {
-        if (u < -1e-6 || w < -1e-6 || u > columns - 1 + 1e-6 || w > rows - 1 + 1e-6) return false;
+        if (u < -1e-6 || w < -1e-6 || u > columns - 1 + 1e-6 || w > rows - 1 + 1e-6)
+            return false;
         u = std::clamp(u, 0.0, columns - 1.0);
         w = std::clamp(w, 0.0, rows - 1.0);
-        const int u0 = std::min(int(u), columns - 2 < 0 ? 0 : columns - 2), w0 = std::min(int(w), rows - 2 < 0 ? 0 : rows - 2);
+        const int u0 = std::min(int(u), columns - 2 < 0 ? 0 : columns - 2),
+                  w0 = std::min(int(w), rows - 2 < 0 ? 0 : rows - 2);
         const int u1 = std::min(u0 + 1, columns - 1), w1 = std::min(w0 + 1, rows - 1);
         const double fu = u - u0, fw = w - w0;
         out = (1 - fu) * (1 - fw) * pixel(k, u0, w0) + fu * (1 - fw) * pixel(k, u1, w0) +
@@ -310,7 +366,8 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
     std::size_t k0 = 0;
     for (int kk = 0; kk < g.dims[2]; ++kk) {
         const double zz = z.front() + kk * dz;
-        while (k0 + 2 < s.size() && z[k0 + 1] < zz - 1e-9) ++k0;
+        while (k0 + 2 < s.size() && z[k0 + 1] < zz - 1e-9)
+            ++k0;
         const std::size_t k1 = std::min(k0 + 1, s.size() - 1);
         const double span = z[k1] - z[k0];
         const double t = span > 0 ? std::clamp((zz - z[k0]) / span, 0.0, 1.0) : 0.0;
@@ -323,11 +380,16 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
                 double value;
                 // Only where both bracketing slices reach (or on a slice's own plane): a value
                 // taken from one slice alone would sit at the wrong depth.
-                if (h0 && h1) value = (1 - t) * v0 + t * v1;
-                else if (h0 && t < 1e-6) value = v0;
-                else if (h1 && t > 1 - 1e-6) value = v1;
-                else continue;
-                v.voxels[g.linearIndex(i, j, kk)] = int16_t(std::lround(std::clamp(value, double(kVoxelMin), double(kVoxelMax))));
+                if (h0 && h1)
+                    value = (1 - t) * v0 + t * v1;
+                else if (h0 && t < 1e-6)
+                    value = v0;
+                else if (h1 && t > 1 - 1e-6)
+                    value = v1;
+                else
+                    continue;
+                v.voxels[g.linearIndex(i, j, kk)] =
+                    int16_t(std::lround(std::clamp(value, double(kVoxelMin), double(kVoxelMax))));
             }
     }
     return v;

@@ -33,7 +33,8 @@ struct SliceSurvey {
 // the folder (and, when `names` are given, the slice's file) if a placement is not valid (numbers,
 // orientation two perpendicular unit vectors, positive spacing) or orientations or pixel spacings
 // differ between slices.
-std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices, const std::string& what,
+std::vector<std::size_t> sortSlices(const std::vector<SlicePlacement>& slices,
+                                    const std::string& what,
                                     const std::vector<std::string>& names = {});
 
 // The one validator of a DICOM series' geometry, run on the tags before any pixel is decoded:
@@ -46,8 +47,8 @@ struct SeriesLayout {
     std::vector<std::size_t> order;  // the slices to stack, sorted along the normal
     std::vector<std::string> notices;
 };
-SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices, const std::vector<std::string>& names,
-                          const std::string& what);
+SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices,
+                          const std::vector<std::string>& names, const std::string& what);
 
 SliceSurvey surveySlices(const std::vector<SlicePlacement>& sorted);
 
@@ -60,7 +61,8 @@ Grid resampledGrid(const std::vector<SlicePlacement>& sorted, int columns, int r
                    std::size_t maxVoxels = std::size_t(1) << 31);
 
 // The slices' pixels (stack: slice k's rows x columns, column index fastest) resampled onto
-// resampledGrid(): linear between slices, bilinear within a slice; `outside` where no slice reaches.
+// resampledGrid(): linear between slices, bilinear within a slice; `outside` where no slice
+// reaches.
 Volume resampleSlices(const std::vector<SlicePlacement>& sorted, const std::vector<int16_t>& stack,
                       int columns, int rows, int16_t outside = -1024,
                       std::size_t maxVoxels = std::size_t(1) << 31);

@@ -21,10 +21,12 @@ struct SlicerSegment {
 };
 
 // The segments the key/value fields declare, in their order. Throws InputError naming `path`.
-std::vector<SlicerSegment> slicerSegments(const std::map<std::string, std::string>& keyValues, const std::string& path);
+std::vector<SlicerSegment> slicerSegments(const std::map<std::string, std::string>& keyValues,
+                                          const std::string& path);
 
 // Names and colours for the label values a one-layer map holds.
-void applySlicerSegments(LabelMap& map, const std::map<std::string, std::string>& keyValues, const std::string& path);
+void applySlicerSegments(LabelMap& map, const std::map<std::string, std::string>& keyValues,
+                         const std::string& path);
 
 // A segmentation of several layers: each (layer, label value) becomes a segment of its own value
 // (its SegmentN index + 1; values no segment declares follow), so that segments sharing a voxel in

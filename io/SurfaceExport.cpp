@@ -10,11 +10,11 @@
 #include <vtkSTLWriter.h>
 #include <vtkShortArray.h>
 
+#include <unistd.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <unistd.h>
 
 #include "io/data/Error.h"
 #include "io/data/Volume.h"
@@ -23,13 +23,15 @@ namespace cv::io {
 
 std::size_t writeSurfaceStl(const std::string& path, const Volume& indicator, bool overwrite) {
     namespace fs = std::filesystem;
-    if (!overwrite && fs::exists(path)) throw OutputError(path + ": the file exists already (use --force to replace it)");
+    if (!overwrite && fs::exists(path))
+        throw OutputError(path + ": the file exists already (use --force to replace it)");
     const Grid& g = indicator.grid;
     // Contour in index space, then place every point in LPS ourselves (any direction matrix).
     vtkNew<vtkImageData> image;
     image->SetDimensions(g.dims[0], g.dims[1], g.dims[2]);
     vtkNew<vtkShortArray> scalars;
-    scalars->SetArray(const_cast<int16_t*>(indicator.voxels.data()), vtkIdType(indicator.voxels.size()), 1);
+    scalars->SetArray(const_cast<int16_t*>(indicator.voxels.data()),
+                      vtkIdType(indicator.voxels.size()), 1);
     image->GetPointData()->SetScalars(scalars);
     vtkNew<vtkFlyingEdges3D> edges;
     edges->SetInputData(image);
@@ -38,7 +40,8 @@ std::size_t writeSurfaceStl(const std::string& path, const Volume& indicator, bo
     edges->ComputeGradientsOff();
     edges->Update();
     vtkPolyData* surface = edges->GetOutput();
-    if (surface->GetNumberOfPolys() == 0) throw InputError(path + ": the segment has no surface to export");
+    if (surface->GetNumberOfPolys() == 0)
+        throw InputError(path + ": the segment has no surface to export");
     vtkPoints* points = surface->GetPoints();
     for (vtkIdType i = 0; i < points->GetNumberOfPoints(); ++i) {
         double p[3];
@@ -56,8 +59,11 @@ std::size_t writeSurfaceStl(const std::string& path, const Volume& indicator, bo
     }
     const fs::path target(path);
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    if (!fs::is_directory(dir)) throw OutputError(path + ": the folder " + dir.string() + " does not exist");
-    const std::string tmp = (dir / ("." + target.filename().string() + "." + std::to_string(::getpid()) + ".tmp")).string();
+    if (!fs::is_directory(dir))
+        throw OutputError(path + ": the folder " + dir.string() + " does not exist");
+    const std::string tmp =
+        (dir / ("." + target.filename().string() + "." + std::to_string(::getpid()) + ".tmp"))
+            .string();
     vtkNew<vtkSTLWriter> writer;
     writer->SetInputData(out);
     writer->SetFileName(tmp.c_str());

@@ -13,7 +13,6 @@
 #include <dcmtk/dcmdata/dctk.h>
 #include <dcmtk/oflog/oflog.h>
 
-
 #include <gdcmTrace.h>
 
 #include <algorithm>
@@ -25,17 +24,17 @@
 #include <sstream>
 
 #include "io/DicomFile.h"
+#include "io/DicomHeaders.h"
+#include "io/DicomSeg.h"
 #include "io/ImageHeaders.h"
 #include "io/ItkGrid.h"
 #include "io/LabelValues.h"
+#include "io/LibraryLogs.h"
+#include "io/NrrdReader.h"
+#include "io/SliceGeometry.h"
+#include "io/SlicerSegments.h"
 #include "io/VoxelData.h"
 #include "io/data/BoundedFile.h"
-#include "io/DicomHeaders.h"
-#include "io/LibraryLogs.h"
-#include "io/DicomSeg.h"
-#include "io/NrrdReader.h"
-#include "io/SlicerSegments.h"
-#include "io/SliceGeometry.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
@@ -58,18 +57,17 @@ void quietLibraries() {
 
 namespace {
 
-
 // ITK progress -> our callback, and our cancel -> ITK's abort.
 class ProgressObserver : public itk::Command {
-public:
+  public:
     using Self = ProgressObserver;
     using Pointer = itk::SmartPointer<Self>;
-    itkNewMacro(Self)
-    Progress callback;
+    itkNewMacro(Self) Progress callback;
     bool cancelled = false;
     void Execute(itk::Object* caller, const itk::EventObject& e) override {
         auto* po = dynamic_cast<itk::ProcessObject*>(caller);
-        if (!po || !itk::ProgressEvent().CheckEvent(&e) || !callback) return;
+        if (!po || !itk::ProgressEvent().CheckEvent(&e) || !callback)
+            return;
         if (!callback(po->GetProgress())) {
             cancelled = true;
             po->AbortGenerateDataOn();
@@ -100,17 +98,25 @@ bool hasDicomMagic(const std::string& path) {
 // cleanly and whose pixel module holds together, before GDCM sees it (Debian's GDCM aborts the
 // program on some damaged files, and ITK's format probing would hand it any file).
 itk::ImageIOBase::Pointer imageIoFor(const std::string& path) {
-    if (endsWith(path, ".nii") || endsWith(path, ".nii.gz")) return itk::NiftiImageIO::New().GetPointer();
-    if (endsWith(path, ".nrrd") || endsWith(path, ".nhdr")) return itk::NrrdImageIO::New().GetPointer();
-    if (endsWith(path, ".mha") || endsWith(path, ".mhd")) return itk::MetaImageIO::New().GetPointer();
+    if (endsWith(path, ".nii") || endsWith(path, ".nii.gz"))
+        return itk::NiftiImageIO::New().GetPointer();
+    if (endsWith(path, ".nrrd") || endsWith(path, ".nhdr"))
+        return itk::NrrdImageIO::New().GetPointer();
+    if (endsWith(path, ".mha") || endsWith(path, ".mhd"))
+        return itk::MetaImageIO::New().GetPointer();
     if (dicomTransferSyntax(path).empty()) {  // not DICOM, damaged, or DICOM without an image
         DcmFileFormat ff;
         const bool parses = loadDicomFile(ff, path, 1024).good();
         if (!parses && !hasDicomMagic(path))
-            throw InputError(path + ": not a volume format this program reads (NIfTI, NRRD, MetaImage, VTK XML image, DICOM)");
-        if (!parses) checkSliceFile(path);  // names the damage
-        throw InputError(path + ": a DICOM object without image pixel data (a report, a waveform, ...): not a volume "
-                                "format this program reads");
+            throw InputError(path +
+                             ": not a volume format this program reads (NIfTI, NRRD, MetaImage, "
+                             "VTK XML image, DICOM)");
+        if (!parses)
+            checkSliceFile(path);  // names the damage
+        throw InputError(
+            path +
+            ": a DICOM object without image pixel data (a report, a waveform, ...): not a volume "
+            "format this program reads");
     }
     checkSliceFile(path);
     return itk::GDCMImageIO::New().GetPointer();
@@ -118,7 +124,8 @@ itk::ImageIOBase::Pointer imageIoFor(const std::string& path) {
 
 // A whole image through ITK as floats (DICOM files, NRRD encodings our decoder lacks), its size
 // checked against the budget from the header first: ITK holds the stored values and the floats.
-itk::Image<float, 3>::Pointer readItkImage(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
+itk::Image<float, 3>::Pointer readItkImage(const std::string& path, const Progress& progress,
+                                           std::size_t budgetBytes) {
     using FloatImage = itk::Image<float, 3>;
     auto reader = itk::ImageFileReader<FloatImage>::New();
     reader->SetFileName(path);
@@ -134,13 +141,15 @@ itk::Image<float, 3>::Pointer readItkImage(const std::string& path, const Progre
         validateGrid(g, path);
         reader->Update();
     } catch (const itk::ExceptionObject& e) {
-        if (observer->cancelled) throw Cancelled();
+        if (observer->cancelled)
+            throw Cancelled();
         std::string why = e.GetDescription();
         if (why.find("Could not create IO object") != std::string::npos)
             why = "not a volume format this program reads (NIfTI, NRRD, MetaImage, VTK XML image)";
         throw InputError(path + ": " + why);
     }
-    if (observer->cancelled) throw Cancelled();
+    if (observer->cancelled)
+        throw Cancelled();
     return reader->GetOutput();
 }
 
@@ -167,10 +176,14 @@ Grid itkGeometry(itk::ImageIOBase* io, const std::string& path) {
 enum class Kind { Nifti, Nrrd, MetaImage, Vti, Other };
 
 Kind kindOf(const std::string& path) {
-    if (endsWith(path, ".nii") || endsWith(path, ".nii.gz")) return Kind::Nifti;
-    if (endsWith(path, ".nrrd") || endsWith(path, ".nhdr")) return Kind::Nrrd;
-    if (endsWith(path, ".mha") || endsWith(path, ".mhd")) return Kind::MetaImage;
-    if (endsWith(path, ".vti")) return Kind::Vti;
+    if (endsWith(path, ".nii") || endsWith(path, ".nii.gz"))
+        return Kind::Nifti;
+    if (endsWith(path, ".nrrd") || endsWith(path, ".nhdr"))
+        return Kind::Nrrd;
+    if (endsWith(path, ".mha") || endsWith(path, ".mhd"))
+        return Kind::MetaImage;
+    if (endsWith(path, ".vti"))
+        return Kind::Vti;
     return Kind::Other;
 }
 
@@ -186,29 +199,37 @@ struct ImageSource {
 void expectSameDims(const Grid& itk, const VoxelData& ours, const std::string& path) {
     for (int a = 0; a < 3; ++a)
         if (std::size_t(itk.dims[a]) != ours.dims[a])
-            throw InputError(path + ": the header is read two ways (" + voxelSize(ours.dims) + " and " +
-                             voxelSize({std::size_t(itk.dims[0]), std::size_t(itk.dims[1]), std::size_t(itk.dims[2])}) +
+            throw InputError(path + ": the header is read two ways (" + voxelSize(ours.dims) +
+                             " and " +
+                             voxelSize({std::size_t(itk.dims[0]), std::size_t(itk.dims[1]),
+                                        std::size_t(itk.dims[2])}) +
                              "); it is damaged or unusual");
 }
 
-ImageSource niftiSource(const std::string& path, std::size_t bytesPerValue, std::size_t budgetBytes) {
+ImageSource niftiSource(const std::string& path, std::size_t bytesPerValue,
+                        std::size_t budgetBytes) {
     const bool gz = endsWith(path, ".gz");
     InputFile file(path, "");
-    const std::string head = gz ? decompressedHead(path, kNiftiHeaderBytes) : file.readHead(kNiftiHeaderBytes);
+    const std::string head =
+        gz ? decompressedHead(path, kNiftiHeaderBytes) : file.readHead(kNiftiHeaderBytes);
     const NiftiHeader h = parseNiftiHeader(head, path, gz);
     ImageSource s;
     s.data = h.data;
     const auto& d = s.data.dims;
-    checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, 1, double(bytesPerValue), budgetBytes);
+    checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, 1, double(bytesPerValue),
+                       budgetBytes);
     if (!gz) {
         const std::uint64_t start = s.data.parts.front().offset;
         if (start >= file.size())
-            throw InputError(path + ": the NIfTI voxel data should start at byte " + std::to_string(start) +
-                             " (vox_offset), beyond the end of the file (" + std::to_string(file.size()) + " bytes)");
+            throw InputError(path + ": the NIfTI voxel data should start at byte " +
+                             std::to_string(start) + " (vox_offset), beyond the end of the file (" +
+                             std::to_string(file.size()) + " bytes)");
         if (file.size() - start < s.data.bytes())
-            throw InputError(path + ": the voxel data is truncated: the header declares " + voxelSize(d) + " of " +
-                             nameOf(s.data.type) + " (" + std::to_string(s.data.bytes()) + " bytes from byte " +
-                             std::to_string(start) + "), the file holds " + std::to_string(file.size() - start) + " bytes");
+            throw InputError(path + ": the voxel data is truncated: the header declares " +
+                             voxelSize(d) + " of " + nameOf(s.data.type) + " (" +
+                             std::to_string(s.data.bytes()) + " bytes from byte " +
+                             std::to_string(start) + "), the file holds " +
+                             std::to_string(file.size() - start) + " bytes");
     }
     auto io = itk::NiftiImageIO::New();
     s.grid = itkGeometry(io, path);
@@ -217,29 +238,36 @@ ImageSource niftiSource(const std::string& path, std::size_t bytesPerValue, std:
         // Which of the two ITK took: the nearer to its grid.
         auto distance = [&](const NiftiPlacement& p) {
             double worst = 0;
-            for (const Vec3& c : s.grid.cornersLps()) worst = std::max(worst, length(c - (p.matrix * s.grid.lpsToIndex(c) + p.offset)));
+            for (const Vec3& c : s.grid.cornersLps())
+                worst = std::max(worst, length(c - (p.matrix * s.grid.lpsToIndex(c) + p.offset)));
             return worst;
         };
         const bool sform = distance(h.sform) <= distance(h.qform);
         char text[64];
         std::snprintf(text, sizeof text, "%.1f", apart);
-        s.notices.push_back(path + ": its two placements in the patient (the NIfTI sform and qform) disagree, by up to " +
-                            text + " mm at the image's corners; the " + (sform ? "sform" : "qform") +
-                            " was used. Check that the anatomy lies where expected");
+        s.notices.push_back(
+            path +
+            ": its two placements in the patient (the NIfTI sform and qform) disagree, by up to " +
+            text + " mm at the image's corners; the " + (sform ? "sform" : "qform") +
+            " was used. Check that the anatomy lies where expected");
     }
     return s;
 }
 
-ImageSource metaImageSource(const std::string& path, std::size_t bytesPerValue, std::size_t budgetBytes) {
+ImageSource metaImageSource(const std::string& path, std::size_t bytesPerValue,
+                            std::size_t budgetBytes) {
     InputFile file(path, "");
-    const std::string text = file.readHead(std::size_t(std::min<std::uint64_t>(file.size(), kMaxHeaderBytes)));
+    const std::string text =
+        file.readHead(std::size_t(std::min<std::uint64_t>(file.size(), kMaxHeaderBytes)));
     MetaImageHeader h = parseMetaImageHeader(text, path);
     ImageSource s;
     s.data = h.data;
     const auto& d = s.data.dims;
-    checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, 1, double(bytesPerValue), budgetBytes);
+    checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, 1, double(bytesPerValue),
+                       budgetBytes);
     if (!h.local)
-        for (VoxelPart& p : s.data.parts) p.file = dataFileBeside(path, p.file);
+        for (VoxelPart& p : s.data.parts)
+            p.file = dataFileBeside(path, p.file);
     checkVoxelParts(s.data, path);
     auto io = itk::MetaImageIO::New();
     s.grid = itkGeometry(io, path);
@@ -247,13 +275,14 @@ ImageSource metaImageSource(const std::string& path, std::size_t bytesPerValue, 
     return s;
 }
 
-ImageSource nrrdSource(const std::string& path, std::size_t bytesPerValue, std::size_t budgetBytes) {
+ImageSource nrrdSource(const std::string& path, std::size_t bytesPerValue,
+                       std::size_t budgetBytes) {
     ImageSource s;
     s.nrrd = checkNrrdGeometry(path);
     s.data = nrrdVoxelData(s.nrrd, path);
     const auto& d = s.data.dims;
-    checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, double(s.data.layers), double(bytesPerValue),
-                       budgetBytes);
+    checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, double(s.data.layers),
+                       double(bytesPerValue), budgetBytes);
     checkVoxelParts(s.data, path);
     if (s.nrrd.layers > 1) {
         s.grid = nrrdGrid(s.nrrd);
@@ -266,7 +295,8 @@ ImageSource nrrdSource(const std::string& path, std::size_t bytesPerValue, std::
         expectSameDims(s.grid, s.data, path);
     } catch (const InputError&) {
         s.grid = nrrdGrid(s.nrrd);
-        s.notices.push_back(path + ": read by ClearView's own NRRD reader (ITK's NrrdIO refused the header)");
+        s.notices.push_back(
+            path + ": read by ClearView's own NRRD reader (ITK's NrrdIO refused the header)");
     }
     return s;
 }
@@ -278,7 +308,8 @@ ImageSource vtiSource(const std::string& path, std::size_t bytesPerValue, std::s
     bool whole = xml.size() == file.size();
     if (const auto app = xml.find("<AppendedData"); app != std::string::npos) {
         const auto mark = xml.find('_', app);
-        if (mark != std::string::npos) xml.resize(mark + 1);
+        if (mark != std::string::npos)
+            xml.resize(mark + 1);
     } else if (!whole) {
         checkReadAllowance(path, {1, 1, 1}, 1, 0, budgetBytes, 2.0 * double(file.size()));
         xml = file.readAll();
@@ -287,34 +318,45 @@ ImageSource vtiSource(const std::string& path, std::size_t bytesPerValue, std::s
     const VtiHeader h = parseVtiHeader(xml, path);
     const auto dims = h.dims();
     const bool textual = h.format != "appended" || h.appendedEncoding == "base64";
-    checkReadAllowance(path, {double(dims[0]), double(dims[1]), double(dims[2])}, 1, double(bytesPerValue), budgetBytes,
+    checkReadAllowance(path, {double(dims[0]), double(dims[1]), double(dims[2])}, 1,
+                       double(bytesPerValue), budgetBytes,
                        textual ? 2.0 * double(file.size()) : 0.0);
     std::shared_ptr<const std::string> bytes;
-    if (textual) bytes = std::make_shared<const std::string>(whole && xml.size() == file.size() ? std::move(xml) : file.readAll());
+    if (textual)
+        bytes = std::make_shared<const std::string>(
+            whole && xml.size() == file.size() ? std::move(xml) : file.readAll());
     ImageSource s;
     s.data = vtiVoxelData(h, path, file.size(), bytes);
     Grid& g = s.grid;
-    for (int a = 0; a < 3; ++a) g.dims[a] = int(dims[std::size_t(a)]);
+    for (int a = 0; a < 3; ++a)
+        g.dims[a] = int(dims[std::size_t(a)]);
     g.spacing = h.spacing;
     g.direction = h.direction;
     // VTK's origin is that of index 0, not of the extent's first voxel.
     g.origin = h.origin + g.direction * Mat3::diagonal(h.spacing) *
-                              Vec3{double(h.wholeExtent[0]), double(h.wholeExtent[2]), double(h.wholeExtent[4])};
+                              Vec3{double(h.wholeExtent[0]), double(h.wholeExtent[2]),
+                                   double(h.wholeExtent[4])};
     return s;
 }
 
 // The source of a NIfTI, NRRD, MetaImage or VTK image file; nullopt for other files (DICOM).
-std::optional<ImageSource> imageSource(const std::string& path, std::size_t bytesPerValue, std::size_t budgetBytes) {
+std::optional<ImageSource> imageSource(const std::string& path, std::size_t bytesPerValue,
+                                       std::size_t budgetBytes) {
     switch (kindOf(path)) {
-    case Kind::Nifti: return niftiSource(path, bytesPerValue, budgetBytes);
-    case Kind::MetaImage: return metaImageSource(path, bytesPerValue, budgetBytes);
-    case Kind::Vti: return vtiSource(path, bytesPerValue, budgetBytes);
-    case Kind::Nrrd: {
-        const NrrdHeader h = checkNrrdGeometry(path);
-        if (h.encoding != "raw" && h.encoding != "gzip") return std::nullopt;  // ITK reads it
-        return nrrdSource(path, bytesPerValue, budgetBytes);
-    }
-    case Kind::Other: return std::nullopt;
+        case Kind::Nifti:
+            return niftiSource(path, bytesPerValue, budgetBytes);
+        case Kind::MetaImage:
+            return metaImageSource(path, bytesPerValue, budgetBytes);
+        case Kind::Vti:
+            return vtiSource(path, bytesPerValue, budgetBytes);
+        case Kind::Nrrd: {
+            const NrrdHeader h = checkNrrdGeometry(path);
+            if (h.encoding != "raw" && h.encoding != "gzip")
+                return std::nullopt;  // ITK reads it
+            return nrrdSource(path, bytesPerValue, budgetBytes);
+        }
+        case Kind::Other:
+            return std::nullopt;
     }
     return std::nullopt;
 }
@@ -335,19 +377,23 @@ Volume readVolumeFile(const std::string& path, const Progress& progress, std::si
         Int16Converter convert(v.voxels);
         decodeVoxels(source->data, path, std::ref(convert), progress);
         v.warnings = source->notices;
-        if (const std::string clipped = convert.finish(path, source->data.dims); !clipped.empty()) v.warnings.push_back(clipped);
+        if (const std::string clipped = convert.finish(path, source->data.dims); !clipped.empty())
+            v.warnings.push_back(clipped);
         v.study.sourcePath = path;
         return v;
     }
-    if (kindOf(path) == Kind::Nrrd) checkNrrdGeometry(path);
+    if (kindOf(path) == Kind::Nrrd)
+        checkNrrdGeometry(path);
     const std::string syntax = dicomTransferSyntax(path);
-    if (!syntax.empty()) checkSliceFile(path);  // its own message, before "cannot decode" below
+    if (!syntax.empty())
+        checkSliceFile(path);  // its own message, before "cannot decode" below
     itk::Image<float, 3>::Pointer img;
     try {
         img = readItkImage(path, progress, budgetBytes);
     } catch (const InputError&) {
         if (!syntax.empty())
-            throw InputError(path + ": cannot decode its pixel data (transfer syntax " + syntax + ")");
+            throw InputError(path + ": cannot decode its pixel data (transfer syntax " + syntax +
+                             ")");
         throw;
     }
     Volume v;
@@ -361,8 +407,10 @@ Volume readVolumeFile(const std::string& path, const Progress& progress, std::si
         chunk.assign(data + at, data + std::min(v.voxels.size(), at + (std::size_t(1) << 16)));
         convert(chunk.data(), chunk.size(), at);
     }
-    const std::array<std::size_t, 3> dims{std::size_t(v.grid.dims[0]), std::size_t(v.grid.dims[1]), std::size_t(v.grid.dims[2])};
-    if (const std::string clipped = convert.finish(path, dims); !clipped.empty()) v.warnings.push_back(clipped);
+    const std::array<std::size_t, 3> dims{std::size_t(v.grid.dims[0]), std::size_t(v.grid.dims[1]),
+                                          std::size_t(v.grid.dims[2])};
+    if (const std::string clipped = convert.finish(path, dims); !clipped.empty())
+        v.warnings.push_back(clipped);
     v.study.sourcePath = path;
     return v;
 }
@@ -371,7 +419,8 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
     quietLibraries();
     checkInputFile(path, "the label map");
     if (isDicomSegmentation(path)) {
-        if (progress && !progress(0)) throw Cancelled();
+        if (progress && !progress(0))
+            throw Cancelled();
         return readDicomSegmentation(path);
     }
     if (kindOf(path) == Kind::Nrrd) {
@@ -388,15 +437,21 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
     std::map<std::string, std::string> keyValues;
     std::array<std::size_t, 3> dims{};
     if (std::optional<ImageSource> source = imageSource(path, sizeof(uint16_t), budgetBytes)) {
-        if (source->data.layers != 1) throw InputError(path + ": a label map of several layers that is not a NRRD");
+        if (source->data.layers != 1)
+            throw InputError(path + ": a label map of several layers that is not a NRRD");
         validateGrid(source->grid, path);
         m.grid = source->grid;
         m.warnings = source->notices;
         m.labels.resize(m.grid.voxelCount());
-        decodeVoxels(source->data, path, [&](const double* values, std::size_t n, std::size_t first) {
-            if (first + n > m.labels.size()) throw InputError(path + ": more values than voxels (internal error)");
-            for (std::size_t k = 0; k < n; ++k) m.labels[first + k] = check.take(values[k], first + k);
-        }, progress);
+        decodeVoxels(
+            source->data, path,
+            [&](const double* values, std::size_t n, std::size_t first) {
+                if (first + n > m.labels.size())
+                    throw InputError(path + ": more values than voxels (internal error)");
+                for (std::size_t k = 0; k < n; ++k)
+                    m.labels[first + k] = check.take(values[k], first + k);
+            },
+            progress);
         dims = source->data.dims;
         keyValues = source->nrrd.keyValues;
     } else {
@@ -405,16 +460,21 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
         validateGrid(m.grid, path);
         m.labels.resize(m.grid.voxelCount());
         const float* data = img->GetBufferPointer();
-        for (std::size_t n = 0; n < m.labels.size(); ++n) m.labels[n] = check.take(data[n], n);
-        dims = {std::size_t(m.grid.dims[0]), std::size_t(m.grid.dims[1]), std::size_t(m.grid.dims[2])};
-        if (kindOf(path) == Kind::Nrrd) keyValues = checkNrrdGeometry(path).keyValues;
+        for (std::size_t n = 0; n < m.labels.size(); ++n)
+            m.labels[n] = check.take(data[n], n);
+        dims = {std::size_t(m.grid.dims[0]), std::size_t(m.grid.dims[1]),
+                std::size_t(m.grid.dims[2])};
+        if (kindOf(path) == Kind::Nrrd)
+            keyValues = checkNrrdGeometry(path).keyValues;
     }
     check.finish(path, dims);
     std::vector<bool> present(65536, false);
-    for (uint16_t l : m.labels) present[l] = true;
+    for (uint16_t l : m.labels)
+        present[l] = true;
     for (int value = 1; value < 65536; ++value)
         if (present[std::size_t(value)])
-            m.segments.push_back(Segment{value, "label " + std::to_string(value), labelColor(value)});
+            m.segments.push_back(
+                Segment{value, "label " + std::to_string(value), labelColor(value)});
     applySlicerSegments(m, keyValues, path);
     return m;
 }

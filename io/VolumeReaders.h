@@ -17,7 +17,6 @@ namespace cv::io {
 // Called with the fraction done (0..1); returning false cancels (cv::Cancelled is thrown).
 using Progress = std::function<bool(double fraction)>;
 
-
 // DICOM series (listDicomSeries, chooseSeries, readDicomSeries): io/DicomSeries.h.
 
 // NIfTI (.nii, .nii.gz), NRRD (.nrrd, .nhdr), MetaImage (.mha, .mhd) or VTK XML image (.vti);
@@ -27,14 +26,16 @@ using Progress = std::function<bool(double fraction)>;
 // decoded by io/VoxelData.h (never zero-filled: data that end early are refused). NaN or infinite
 // voxels are refused; values beyond 16 bits are clipped with a warning, as is a NIfTI whose sform
 // and qform disagree. Throws InputError naming the file, or Cancelled.
-Volume readVolumeFile(const std::string& path, const Progress& progress = {}, std::size_t budgetBytes = 0);
+Volume readVolumeFile(const std::string& path, const Progress& progress = {},
+                      std::size_t budgetBytes = 0);
 
 // A label map (NIfTI, NRRD, Slicer .seg.nrrd, MetaImage; a DICOM Segmentation, io/DicomSeg.h),
 // read as readVolumeFile() reads volumes; every value must be a label value (io/LabelValues.h:
 // NaN, negative, fractional or larger values, and CTs given as label maps, are refused naming the
 // value). Segments are named "label N" until names are applied (a SEG and a Slicer .seg.nrrd
 // carry their own).
-LabelMap readLabelMap(const std::string& path, const Progress& progress = {}, std::size_t budgetBytes = 0);
+LabelMap readLabelMap(const std::string& path, const Progress& progress = {},
+                      std::size_t budgetBytes = 0);
 
 // Names from a TSV of `label<TAB>name` lines (io/LabelValues.h: parseLabelNames; at most 16 MB, a
 // regular file). Throws InputError naming the file and line.

@@ -17,53 +17,72 @@ namespace cv::io {
 
 int bytesOf(VoxelType t) {
     switch (t) {
-    case VoxelType::Int8:
-    case VoxelType::UInt8: return 1;
-    case VoxelType::Int16:
-    case VoxelType::UInt16: return 2;
-    case VoxelType::Int32:
-    case VoxelType::UInt32:
-    case VoxelType::Float32: return 4;
-    case VoxelType::Int64:
-    case VoxelType::UInt64:
-    case VoxelType::Float64: return 8;
+        case VoxelType::Int8:
+        case VoxelType::UInt8:
+            return 1;
+        case VoxelType::Int16:
+        case VoxelType::UInt16:
+            return 2;
+        case VoxelType::Int32:
+        case VoxelType::UInt32:
+        case VoxelType::Float32:
+            return 4;
+        case VoxelType::Int64:
+        case VoxelType::UInt64:
+        case VoxelType::Float64:
+            return 8;
     }
     return 1;
 }
 
 const char* nameOf(VoxelType t) {
     switch (t) {
-    case VoxelType::Int8: return "8-bit signed integers";
-    case VoxelType::UInt8: return "8-bit unsigned integers";
-    case VoxelType::Int16: return "16-bit signed integers";
-    case VoxelType::UInt16: return "16-bit unsigned integers";
-    case VoxelType::Int32: return "32-bit signed integers";
-    case VoxelType::UInt32: return "32-bit unsigned integers";
-    case VoxelType::Int64: return "64-bit signed integers";
-    case VoxelType::UInt64: return "64-bit unsigned integers";
-    case VoxelType::Float32: return "32-bit floating-point numbers";
-    case VoxelType::Float64: return "64-bit floating-point numbers";
+        case VoxelType::Int8:
+            return "8-bit signed integers";
+        case VoxelType::UInt8:
+            return "8-bit unsigned integers";
+        case VoxelType::Int16:
+            return "16-bit signed integers";
+        case VoxelType::UInt16:
+            return "16-bit unsigned integers";
+        case VoxelType::Int32:
+            return "32-bit signed integers";
+        case VoxelType::UInt32:
+            return "32-bit unsigned integers";
+        case VoxelType::Int64:
+            return "64-bit signed integers";
+        case VoxelType::UInt64:
+            return "64-bit unsigned integers";
+        case VoxelType::Float32:
+            return "32-bit floating-point numbers";
+        case VoxelType::Float64:
+            return "64-bit floating-point numbers";
     }
     return "";
 }
 
 std::size_t volumeBudgetOrDefault(std::size_t budgetBytes) {
-    if (budgetBytes > 0) return budgetBytes;
+    if (budgetBytes > 0)
+        return budgetBytes;
     if (const char* mb = std::getenv("CLEARVIEW_VOLUME_BUDGET_MB"); mb && *mb) {
         char* end = nullptr;
         const unsigned long long v = std::strtoull(mb, &end, 10);
-        if (end && *end == 0 && v > 0 && v <= (1ull << 24)) return std::size_t(v) << 20;
+        if (end && *end == 0 && v > 0 && v <= (1ull << 24))
+            return std::size_t(v) << 20;
     }
     return std::size_t(2) << 30;
 }
 
 std::string voxelSize(const std::array<std::size_t, 3>& dims) {
-    return std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) + " voxels";
+    return std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
+           " voxels";
 }
 
 std::string voxelIndexText(std::size_t n, const std::array<std::size_t, 3>& dims) {
-    const std::size_t nx = std::max<std::size_t>(dims[0], 1), ny = std::max<std::size_t>(dims[1], 1);
-    return "(" + std::to_string(n % nx) + ", " + std::to_string(n / nx % ny) + ", " + std::to_string(n / nx / ny) + ")";
+    const std::size_t nx = std::max<std::size_t>(dims[0], 1),
+                      ny = std::max<std::size_t>(dims[1], 1);
+    return "(" + std::to_string(n % nx) + ", " + std::to_string(n / nx % ny) + ", " +
+           std::to_string(n / nx / ny) + ")";
 }
 
 void checkReadAllowance(const std::string& path, const std::array<double, 3>& dims, double layers,
@@ -75,30 +94,39 @@ void checkReadAllowance(const std::string& path, const std::array<double, 3>& di
     };
     for (int a = 0; a < 3; ++a)
         if (!(dims[a] >= 1) || !std::isfinite(dims[a]))
-            throw InputError(path + ": the image has no voxels along its " + "ijk"[a] + " axis (size " +
-                             text(dims[a]) + ")");
-    if (!(layers >= 1) || !std::isfinite(layers)) throw InputError(path + ": the image holds no values");
+            throw InputError(path + ": the image has no voxels along its " + "ijk"[a] +
+                             " axis (size " + text(dims[a]) + ")");
+    if (!(layers >= 1) || !std::isfinite(layers))
+        throw InputError(path + ": the image holds no values");
     const double budget = double(volumeBudgetOrDefault(budgetBytes));
     const double need = dims[0] * dims[1] * dims[2] * layers * bytesPerValue + extraBytes;
     const std::string size = text(dims[0]) + "x" + text(dims[1]) + "x" + text(dims[2]) + " voxels" +
                              (layers > 1 ? " of " + text(layers) + " layers" : "");
     if (!(need <= 2 * budget))
         throw InputError(path + ": the image is " + size + "; reading it would take " +
-                         (std::isfinite(need) && need < 1e19 ? byteSize(std::uint64_t(need)) : "far more memory than exists") +
-                         ", more than twice the volume budget of " + byteSize(std::uint64_t(budget)) +
+                         (std::isfinite(need) && need < 1e19 ? byteSize(std::uint64_t(need))
+                                                             : "far more memory than exists") +
+                         ", more than twice the volume budget of " +
+                         byteSize(std::uint64_t(budget)) +
                          " (a larger budget: --volume-budget MB)");
     // Indices are ints elsewhere in the program.
     for (int a = 0; a < 3; ++a)
-        if (dims[a] > 2147483647.0) throw InputError(path + ": the image is " + size + ", too long along one axis");
+        if (dims[a] > 2147483647.0)
+            throw InputError(path + ": the image is " + size + ", too long along one axis");
 }
 
 namespace {
 
 // Bytes -> values, in chunks, to the sink; stops at the declared count.
 class Assembler {
-public:
-    Assembler(const VoxelData& d, const VoxelSink& sink, const std::function<bool(double)>& progress)
-        : d_(d), sink_(sink), progress_(progress), bpv_(std::size_t(bytesOf(d.type))), total_(d.values()) {
+  public:
+    Assembler(const VoxelData& d, const VoxelSink& sink,
+              const std::function<bool(double)>& progress)
+        : d_(d),
+          sink_(sink),
+          progress_(progress),
+          bpv_(std::size_t(bytesOf(d.type))),
+          total_(d.values()) {
         buffer_.reserve(kChunk);
     }
     bool done() const { return emitted_ + buffer_.size() >= total_; }
@@ -123,43 +151,93 @@ public:
                 continue;
             }
             const std::size_t whole = std::min((n - used) / bpv_, total_ - emitted());
-            for (std::size_t k = 0; k < whole; ++k) push(decode(p + used + k * bpv_));
+            for (std::size_t k = 0; k < whole; ++k)
+                push(decode(p + used + k * bpv_));
             used += whole * bpv_;
         }
         return used;
     }
     void value(double v) {
-        if (!done()) push(v * d_.slope + d_.intercept);
+        if (!done())
+            push(v * d_.slope + d_.intercept);
     }
     void flush() {
-        if (buffer_.empty()) return;
+        if (buffer_.empty())
+            return;
         sink_(buffer_.data(), buffer_.size(), emitted_);
         emitted_ += buffer_.size();
         buffer_.clear();
-        if (progress_ && !progress_(double(emitted_) / double(std::max<std::size_t>(total_, 1)))) throw Cancelled();
+        if (progress_ && !progress_(double(emitted_) / double(std::max<std::size_t>(total_, 1))))
+            throw Cancelled();
     }
 
-private:
+  private:
     static constexpr std::size_t kChunk = 1 << 16;
     void push(double v) {
         buffer_.push_back(v);
-        if (buffer_.size() == kChunk) flush();
+        if (buffer_.size() == kChunk)
+            flush();
     }
     double decode(const unsigned char* p) const {
         unsigned char b[8];
-        for (std::size_t k = 0; k < bpv_; ++k) b[k] = p[d_.bigEndian ? bpv_ - 1 - k : k];
+        for (std::size_t k = 0; k < bpv_; ++k)
+            b[k] = p[d_.bigEndian ? bpv_ - 1 - k : k];
         double v = 0;
         switch (d_.type) {
-        case VoxelType::Int8: v = double(int8_t(b[0])); break;
-        case VoxelType::UInt8: v = b[0]; break;
-        case VoxelType::Int16: { int16_t x; std::memcpy(&x, b, 2); v = x; break; }
-        case VoxelType::UInt16: { uint16_t x; std::memcpy(&x, b, 2); v = x; break; }
-        case VoxelType::Int32: { int32_t x; std::memcpy(&x, b, 4); v = x; break; }
-        case VoxelType::UInt32: { uint32_t x; std::memcpy(&x, b, 4); v = x; break; }
-        case VoxelType::Int64: { int64_t x; std::memcpy(&x, b, 8); v = double(x); break; }
-        case VoxelType::UInt64: { uint64_t x; std::memcpy(&x, b, 8); v = double(x); break; }
-        case VoxelType::Float32: { float x; std::memcpy(&x, b, 4); v = x; break; }
-        case VoxelType::Float64: { double x; std::memcpy(&x, b, 8); v = x; break; }
+            case VoxelType::Int8:
+                v = double(int8_t(b[0]));
+                break;
+            case VoxelType::UInt8:
+                v = b[0];
+                break;
+            case VoxelType::Int16: {
+                int16_t x;
+                std::memcpy(&x, b, 2);
+                v = x;
+                break;
+            }
+            case VoxelType::UInt16: {
+                uint16_t x;
+                std::memcpy(&x, b, 2);
+                v = x;
+                break;
+            }
+            case VoxelType::Int32: {
+                int32_t x;
+                std::memcpy(&x, b, 4);
+                v = x;
+                break;
+            }
+            case VoxelType::UInt32: {
+                uint32_t x;
+                std::memcpy(&x, b, 4);
+                v = x;
+                break;
+            }
+            case VoxelType::Int64: {
+                int64_t x;
+                std::memcpy(&x, b, 8);
+                v = double(x);
+                break;
+            }
+            case VoxelType::UInt64: {
+                uint64_t x;
+                std::memcpy(&x, b, 8);
+                v = double(x);
+                break;
+            }
+            case VoxelType::Float32: {
+                float x;
+                std::memcpy(&x, b, 4);
+                v = x;
+                break;
+            }
+            case VoxelType::Float64: {
+                double x;
+                std::memcpy(&x, b, 8);
+                v = x;
+                break;
+            }
         }
         return v * d_.slope + d_.intercept;
     }
@@ -175,16 +253,18 @@ private:
 
 // A part's bytes, from its file or from memory, in order from its offset.
 class PartReader {
-public:
+  public:
     PartReader(const VoxelPart& part, std::uint64_t rawNeeded) : part_(part) {
-        if (!part.bytes) file_ = std::make_unique<InputFile>(part.file, "a data file of the image");
+        if (!part.bytes)
+            file_ = std::make_unique<InputFile>(part.file, "a data file of the image");
         const std::uint64_t size = part.bytes ? part.bytes->size() : file_->size();
         std::uint64_t start = std::min(part.offset, size);
         end_ = part.length > 0 ? std::min(size, start + part.length) : size;
         if (part.fromEnd && part.encoding == VoxelPart::Encoding::Raw)
             start = end_ >= rawNeeded ? std::max(start, end_ - rawNeeded) : start;
         pos_ = start;
-        if (file_) file_->seek(start);
+        if (file_)
+            file_->seek(start);
     }
     std::uint64_t left() const { return end_ - pos_; }
     std::size_t read(unsigned char* out, std::size_t n) {
@@ -197,33 +277,36 @@ public:
             got = file_->read(out, n);
         }
         pos_ += got;
-        if (got < n) end_ = pos_;  // the file shrank while being read
+        if (got < n)
+            end_ = pos_;  // the file shrank while being read
         return got;
     }
 
-private:
+  private:
     const VoxelPart& part_;
     std::unique_ptr<InputFile> file_;
     std::uint64_t pos_ = 0, end_ = 0;
 };
 
 std::string declared(const VoxelData& d) {
-    return voxelSize(d.dims) + (d.layers > 1 ? " of " + std::to_string(d.layers) + " layers" : "") + " of " +
-           nameOf(d.type) + " (" + std::to_string(d.bytes()) + " bytes)";
+    return voxelSize(d.dims) + (d.layers > 1 ? " of " + std::to_string(d.layers) + " layers" : "") +
+           " of " + nameOf(d.type) + " (" + std::to_string(d.bytes()) + " bytes)";
 }
 
 void decodeRaw(PartReader& in, Assembler& a) {
     std::vector<unsigned char> buf(1 << 20);
     while (!a.done() && in.left() > 0) {
         const std::size_t got = in.read(buf.data(), buf.size());
-        if (got == 0) break;
+        if (got == 0)
+            break;
         a.feed(buf.data(), got);
     }
 }
 
 void decodeCompressed(PartReader& in, Assembler& a, const std::string& path, std::uint64_t skip) {
     z_stream z{};
-    if (inflateInit2(&z, 15 + 32) != Z_OK) throw InputError(path + ": cannot start decompressing the voxel data");
+    if (inflateInit2(&z, 15 + 32) != Z_OK)
+        throw InputError(path + ": cannot start decompressing the voxel data");
     struct End {
         z_stream* z;
         ~End() { inflateEnd(z); }
@@ -232,13 +315,16 @@ void decodeCompressed(PartReader& in, Assembler& a, const std::string& path, std
     bool streamEnded = false;
     while (!a.done()) {
         if (z.avail_in == 0) {
-            if (in.left() == 0) break;
+            if (in.left() == 0)
+                break;
             z.avail_in = uInt(in.read(input.data(), input.size()));
             z.next_in = input.data();
-            if (z.avail_in == 0) break;
+            if (z.avail_in == 0)
+                break;
         }
         if (streamEnded) {  // another gzip member follows
-            if (inflateReset(&z) != Z_OK) throw InputError(path + ": the compressed voxel data is damaged");
+            if (inflateReset(&z) != Z_OK)
+                throw InputError(path + ": the compressed voxel data is damaged");
             streamEnded = false;
         }
         z.next_out = output.data();
@@ -252,9 +338,11 @@ void decodeCompressed(PartReader& in, Assembler& a, const std::string& path, std
             streamEnded = true;
             continue;
         }
-        if (rc == Z_BUF_ERROR && produced == 0 && z.avail_in == 0) continue;
+        if (rc == Z_BUF_ERROR && produced == 0 && z.avail_in == 0)
+            continue;
         if (rc != Z_OK)
-            throw InputError(path + ": the compressed voxel data is damaged (" + (z.msg ? z.msg : "zlib error " + std::to_string(rc)) + ")");
+            throw InputError(path + ": the compressed voxel data is damaged (" +
+                             (z.msg ? z.msg : "zlib error " + std::to_string(rc)) + ")");
     }
 }
 
@@ -262,45 +350,58 @@ void decodeText(PartReader& in, Assembler& a, const std::string& path) {
     std::string token;
     std::vector<unsigned char> buf(1 << 16);
     auto flushToken = [&] {
-        if (token.empty()) return;
+        if (token.empty())
+            return;
         char* end = nullptr;
         const double v = std::strtod(token.c_str(), &end);
         if (end == token.c_str() || *end != '\0')
-            throw InputError(path + ": the text voxel data holds \"" + token.substr(0, 40) + "\", which is not a number");
+            throw InputError(path + ": the text voxel data holds \"" + token.substr(0, 40) +
+                             "\", which is not a number");
         a.value(v);
         token.clear();
     };
     while (!a.done() && in.left() > 0) {
         const std::size_t got = in.read(buf.data(), buf.size());
-        if (got == 0) break;
+        if (got == 0)
+            break;
         for (std::size_t k = 0; k < got && !a.done(); ++k) {
             const char c = char(buf[k]);
-            if (c == ' ' || c == '\n' || c == '\r' || c == '\t' || c == ',') flushToken();
-            else if (token.size() < 64) token += c;
-            else throw InputError(path + ": the text voxel data holds a token that is not a number");
+            if (c == ' ' || c == '\n' || c == '\r' || c == '\t' || c == ',')
+                flushToken();
+            else if (token.size() < 64)
+                token += c;
+            else
+                throw InputError(path + ": the text voxel data holds a token that is not a number");
         }
     }
-    if (!a.done()) flushToken();
+    if (!a.done())
+        flushToken();
 }
 
 }  // namespace
 
 void checkVoxelParts(const VoxelData& d, const std::string& path, bool sizes) {
-    if (d.parts.empty()) throw InputError(path + ": the header names no voxel data");
+    if (d.parts.empty())
+        throw InputError(path + ": the header names no voxel data");
     std::uint64_t raw = 0;
     bool allRaw = true;
     std::size_t missing = 0;
     std::string firstMissing, firstProblem;
     for (const VoxelPart& p : d.parts) {
         if (p.bytes) {
-            if (p.encoding != VoxelPart::Encoding::Raw) allRaw = false;
-            else raw += std::min<std::uint64_t>(p.length ? p.length : p.bytes->size(), p.bytes->size() - std::min<std::uint64_t>(p.offset, p.bytes->size()));
+            if (p.encoding != VoxelPart::Encoding::Raw)
+                allRaw = false;
+            else
+                raw += std::min<std::uint64_t>(
+                    p.length ? p.length : p.bytes->size(),
+                    p.bytes->size() - std::min<std::uint64_t>(p.offset, p.bytes->size()));
             continue;
         }
         std::uint64_t size = 0;
         if (missing > 0) {  // only counted now: the message names the first
             struct stat st {};
-            if (::stat(p.file.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || ::access(p.file.c_str(), R_OK) != 0) {
+            if (::stat(p.file.c_str(), &st) != 0 || !S_ISREG(st.st_mode) ||
+                ::access(p.file.c_str(), R_OK) != 0) {
                 ++missing;
                 continue;
             }
@@ -322,24 +423,33 @@ void checkVoxelParts(const VoxelData& d, const std::string& path, bool sizes) {
         raw += p.length ? std::min(p.length, size - from) : size - from;
     }
     if (missing > 0)
-        throw InputError(missing == 1 ? firstProblem
-                                      : path + ": " + std::to_string(missing) + " of its " + std::to_string(d.parts.size()) +
-                                            " data files cannot be read; the first: " + firstProblem);
+        throw InputError(missing == 1
+                             ? firstProblem
+                             : path + ": " + std::to_string(missing) + " of its " +
+                                   std::to_string(d.parts.size()) +
+                                   " data files cannot be read; the first: " + firstProblem);
     if (sizes && allRaw && raw < d.bytes())
-        throw InputError(path + ": the voxel data is truncated: the header declares " + declared(d) + ", the data holds " +
-                         std::to_string(raw) + " bytes");
+        throw InputError(path + ": the voxel data is truncated: the header declares " +
+                         declared(d) + ", the data holds " + std::to_string(raw) + " bytes");
 }
 
 void decodeVoxels(const VoxelData& d, const std::string& path, const VoxelSink& sink,
                   const std::function<bool(double)>& progress) {
     Assembler a(d, sink, progress);
     for (const VoxelPart& part : d.parts) {
-        if (a.done()) break;
+        if (a.done())
+            break;
         PartReader in(part, a.bytesStillNeeded());
         switch (part.encoding) {
-        case VoxelPart::Encoding::Raw: decodeRaw(in, a); break;
-        case VoxelPart::Encoding::Compressed: decodeCompressed(in, a, path, part.skipDecoded); break;
-        case VoxelPart::Encoding::Text: decodeText(in, a, path); break;
+            case VoxelPart::Encoding::Raw:
+                decodeRaw(in, a);
+                break;
+            case VoxelPart::Encoding::Compressed:
+                decodeCompressed(in, a, path, part.skipDecoded);
+                break;
+            case VoxelPart::Encoding::Text:
+                decodeText(in, a, path);
+                break;
         }
     }
     const std::size_t got = a.emitted();
@@ -348,15 +458,17 @@ void decodeVoxels(const VoxelData& d, const std::string& path, const VoxelSink& 
         const bool compressed = std::any_of(d.parts.begin(), d.parts.end(), [](const VoxelPart& p) {
             return p.encoding == VoxelPart::Encoding::Compressed;
         });
-        throw InputError(path + ": the voxel data ends early: the header declares " + declared(d) + ", the " +
-                         (compressed ? "compressed data holds " : "data holds ") + std::to_string(got) + " values");
+        throw InputError(path + ": the voxel data ends early: the header declares " + declared(d) +
+                         ", the " + (compressed ? "compressed data holds " : "data holds ") +
+                         std::to_string(got) + " values");
     }
 }
 
 std::string decompressedHead(const std::string& path, std::size_t n) {
     InputFile in(path, "");
     z_stream z{};
-    if (inflateInit2(&z, 15 + 32) != Z_OK) throw InputError(path + ": cannot start decompressing the file");
+    if (inflateInit2(&z, 15 + 32) != Z_OK)
+        throw InputError(path + ": cannot start decompressing the file");
     struct End {
         z_stream* z;
         ~End() { inflateEnd(z); }
@@ -369,28 +481,35 @@ std::string decompressedHead(const std::string& path, std::size_t n) {
         if (z.avail_in == 0) {
             z.avail_in = uInt(in.read(input.data(), input.size()));
             z.next_in = input.data();
-            if (z.avail_in == 0) break;
+            if (z.avail_in == 0)
+                break;
         }
         const int rc = inflate(&z, Z_NO_FLUSH);
-        if (rc == Z_STREAM_END) break;
+        if (rc == Z_STREAM_END)
+            break;
         if (rc != Z_OK && rc != Z_BUF_ERROR)
-            throw InputError(path + ": is not gzip-compressed data, as its name says, or the compressed data are damaged");
+            throw InputError(path +
+                             ": is not gzip-compressed data, as its name says, or the compressed "
+                             "data are damaged");
     }
     out.resize(n - z.avail_out);
     return out;
 }
 
 void Int16Converter::operator()(const double* values, std::size_t n, std::size_t first) {
-    if (first + n > out_.size()) throw InputError("more voxel values than the grid holds (internal error)");
+    if (first + n > out_.size())
+        throw InputError("more voxel values than the grid holds (internal error)");
     for (std::size_t k = 0; k < n; ++k) {
         const double v = values[k];
         if (!std::isfinite(v)) {
-            if (nonFinite_++ == 0) firstNonFinite_ = first + k;
+            if (nonFinite_++ == 0)
+                firstNonFinite_ = first + k;
             out_[first + k] = 0;
             continue;
         }
         if (v < kVoxelMin - 0.5 || v >= kVoxelMax + 0.5) {
-            if (clipped_++ == 0) lowest_ = highest_ = v;
+            if (clipped_++ == 0)
+                lowest_ = highest_ = v;
             lowest_ = std::min(lowest_, v);
             highest_ = std::max(highest_, v);
         }
@@ -398,16 +517,19 @@ void Int16Converter::operator()(const double* values, std::size_t n, std::size_t
     }
 }
 
-std::string Int16Converter::finish(const std::string& path, const std::array<std::size_t, 3>& dims) const {
+std::string Int16Converter::finish(const std::string& path,
+                                   const std::array<std::size_t, 3>& dims) const {
     if (nonFinite_ > 0)
-        throw InputError(path + ": " + std::to_string(nonFinite_) + " voxel value" + (nonFinite_ > 1 ? "s are" : " is") +
-                         " not a number (NaN or infinite), the first at voxel " + voxelIndexText(firstNonFinite_, dims) +
-                         "; such values cannot be shown");
-    if (clipped_ == 0) return {};
+        throw InputError(path + ": " + std::to_string(nonFinite_) + " voxel value" +
+                         (nonFinite_ > 1 ? "s are" : " is") +
+                         " not a number (NaN or infinite), the first at voxel " +
+                         voxelIndexText(firstNonFinite_, dims) + "; such values cannot be shown");
+    if (clipped_ == 0)
+        return {};
     char range[96];
     std::snprintf(range, sizeof range, "%.6g to %.6g", lowest_, highest_);
-    return path + ": " + std::to_string(clipped_) + " voxel value" + (clipped_ > 1 ? "s" : "") + " beyond the 16-bit range (" +
-           range + ") clipped to -32768..32767";
+    return path + ": " + std::to_string(clipped_) + " voxel value" + (clipped_ > 1 ? "s" : "") +
+           " beyond the 16-bit range (" + range + ") clipped to -32768..32767";
 }
 
 }  // namespace cv::io

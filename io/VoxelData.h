@@ -25,12 +25,12 @@ const char* nameOf(VoxelType t);  // "16-bit signed integer", ...
 // base64), raw, compressed (zlib or gzip, one stream or several gzip members) or as text numbers.
 struct VoxelPart {
     enum class Encoding { Raw, Compressed, Text };
-    std::string file;                           // read from this file, unless `bytes` is set
-    std::shared_ptr<const std::string> bytes;   // or from these bytes
-    std::uint64_t offset = 0;                   // where the part starts
-    std::uint64_t length = 0;                   // stored bytes of the part; 0: to the end
-    bool fromEnd = false;                       // raw: the voxels are the part's last bytes
-    std::uint64_t skipDecoded = 0;              // compressed: decoded bytes before the voxels
+    std::string file;                          // read from this file, unless `bytes` is set
+    std::shared_ptr<const std::string> bytes;  // or from these bytes
+    std::uint64_t offset = 0;                  // where the part starts
+    std::uint64_t length = 0;                  // stored bytes of the part; 0: to the end
+    bool fromEnd = false;                      // raw: the voxels are the part's last bytes
+    std::uint64_t skipDecoded = 0;             // compressed: decoded bytes before the voxels
     Encoding encoding = Encoding::Raw;
 };
 
@@ -85,7 +85,7 @@ struct Int16Converter {
     // (empty when none were).
     std::string finish(const std::string& path, const std::array<std::size_t, 3>& dims) const;
 
-private:
+  private:
     std::vector<int16_t>& out_;
     std::size_t clipped_ = 0, nonFinite_ = 0, firstNonFinite_ = 0;
     double lowest_ = 0, highest_ = 0;

@@ -19,12 +19,30 @@ Vec3 rotate(Vec3 v, Vec3 k, double a) {
 // screen's right.
 void viewBasis(ViewDirection v, Vec3& forward, Vec3& up) {
     switch (v) {
-        case ViewDirection::Anterior: forward = {0, 1, 0}; up = {0, 0, 1}; break;
-        case ViewDirection::Posterior: forward = {0, -1, 0}; up = {0, 0, 1}; break;
-        case ViewDirection::Left: forward = {-1, 0, 0}; up = {0, 0, 1}; break;
-        case ViewDirection::Right: forward = {1, 0, 0}; up = {0, 0, 1}; break;
-        case ViewDirection::Superior: forward = {0, 0, -1}; up = {0, -1, 0}; break;
-        case ViewDirection::Inferior: forward = {0, 0, 1}; up = {0, -1, 0}; break;
+        case ViewDirection::Anterior:
+            forward = {0, 1, 0};
+            up = {0, 0, 1};
+            break;
+        case ViewDirection::Posterior:
+            forward = {0, -1, 0};
+            up = {0, 0, 1};
+            break;
+        case ViewDirection::Left:
+            forward = {-1, 0, 0};
+            up = {0, 0, 1};
+            break;
+        case ViewDirection::Right:
+            forward = {1, 0, 0};
+            up = {0, 0, 1};
+            break;
+        case ViewDirection::Superior:
+            forward = {0, 0, -1};
+            up = {0, -1, 0};
+            break;
+        case ViewDirection::Inferior:
+            forward = {0, 0, 1};
+            up = {0, -1, 0};
+            break;
     }
 }
 
@@ -54,17 +72,20 @@ CameraFrame makeCamera(const CameraSettings& s, const Grid& grid, int width, int
     c.tanHalfX = (aspect >= 1 ? t * aspect : t) / zoom;
     // Far enough that the volume's corners fit the image at zoom 1 in this view and in the same
     // view turned by quarter turns about the patient's long axis, so an orbit keeps its scale.
-    const double fitX = (aspect >= 1 ? t * aspect : t) * 0.92, fitY = (aspect >= 1 ? t : t / aspect) * 0.92;
+    const double fitX = (aspect >= 1 ? t * aspect : t) * 0.92,
+                 fitY = (aspect >= 1 ? t : t / aspect) * 0.92;
     Vec3 f0, u0;
     viewBasis(s.view, f0, u0);
     double distance = 1.0;
     for (int quarter = 0; quarter < 4; ++quarter) {
-        const Vec3 qf = rotate(f0, superior, quarter * kPi / 2), qu = rotate(u0, superior, quarter * kPi / 2);
+        const Vec3 qf = rotate(f0, superior, quarter * kPi / 2),
+                   qu = rotate(u0, superior, quarter * kPi / 2);
         const Vec3 qr = cross(qf, qu);
         for (const Vec3& corner : grid.cornersLps()) {
             const Vec3 d = corner - centre;
             const double z = dot(d, qf);
-            distance = std::max({distance, std::abs(dot(d, qr)) / fitX - z, std::abs(dot(d, qu)) / fitY - z});
+            distance = std::max(
+                {distance, std::abs(dot(d, qr)) / fitX - z, std::abs(dot(d, qu)) / fitY - z});
         }
     }
     c.target = centre + c.right * s.panRightMm + c.up * s.panUpMm;
@@ -81,7 +102,8 @@ Vec3 CameraFrame::rayDirection(double px, double py, int w, int h) const {
 std::optional<std::array<double, 2>> CameraFrame::project(Vec3 lps, int w, int h) const {
     const Vec3 d = lps - eye;
     const double z = dot(d, forward);
-    if (z <= 1e-9) return std::nullopt;
+    if (z <= 1e-9)
+        return std::nullopt;
     const double nx = dot(d, right) / z / tanHalfX;
     const double ny = dot(d, up) / z / tanHalfY;
     return std::array<double, 2>{(nx + 1) * 0.5 * w, (1 - ny) * 0.5 * h};
@@ -92,8 +114,9 @@ Vec3 lightPosition(const CameraFrame& c, double azimuthDeg, double elevationDeg,
     const double az = azimuthDeg * kPi / 180, el = elevationDeg * kPi / 180;
     const Vec3 back = c.eye - c.target;
     const double d = length(back);
-    const Vec3 dir = normalize(std::cos(el) * (std::cos(az) * normalize(back) + std::sin(az) * c.right) +
-                               std::sin(el) * c.up);
+    const Vec3 dir =
+        normalize(std::cos(el) * (std::cos(az) * normalize(back) + std::sin(az) * c.right) +
+                  std::sin(el) * c.up);
     return c.target + d * dir + offsetMm;
 }
 

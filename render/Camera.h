@@ -15,7 +15,7 @@ struct CameraFrame {
     Vec3 right;    // unit, screen +x
     Vec3 up;       // unit, screen +y (upwards)
     double tanHalfX = 0, tanHalfY = 0;
-    Vec3 target;   // LPS mm the camera orbits about (the volume's centre)
+    Vec3 target;  // LPS mm the camera orbits about (the volume's centre)
 
     // Ray direction (unit, LPS) through pixel (px, py) of a w x h image, origin top-left, pixel
     // centres at +0.5.
@@ -33,6 +33,7 @@ constexpr double kFieldOfViewDeg = 30.0;
 CameraFrame makeCamera(const CameraSettings& settings, const Grid& grid, int width, int height);
 
 // Where the light stands (LPS mm) for ViewSettings' light angles and offset, seen through `camera`.
-Vec3 lightPosition(const CameraFrame& camera, double azimuthDeg, double elevationDeg, Vec3 offsetMm);
+Vec3 lightPosition(const CameraFrame& camera, double azimuthDeg, double elevationDeg,
+                   Vec3 offsetMm);
 
 }  // namespace cv::render

@@ -19,7 +19,8 @@ struct Table {
     std::size_t count;
     const File* find(std::string_view path) const {
         for (std::size_t i = 0; i < count; ++i)
-            if (path == files[i].path) return &files[i];
+            if (path == files[i].path)
+                return &files[i];
         return nullptr;
     }
 };

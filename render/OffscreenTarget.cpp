@@ -44,8 +44,9 @@ RgbaImage OffscreenTarget::read() const {
         for (int x = 0; x < width_; ++x, src += 4, dst += 4) {
             const int a = src[3];
             for (int c = 0; c < 3; ++c)
-                dst[c] = (a == 255 || a == 0) ? src[c]
-                                              : uint8_t(std::min(255L, std::lround(src[c] * 255.0 / a)));
+                dst[c] = (a == 255 || a == 0)
+                             ? src[c]
+                             : uint8_t(std::min(255L, std::lround(src[c] * 255.0 / a)));
             dst[3] = uint8_t(a);
         }
     }

@@ -7,14 +7,14 @@
 namespace cv::render {
 
 class OffscreenTarget {
-public:
+  public:
     // Throws GraphicsError if the size exceeds the GPU's limits or memory.
     OffscreenTarget(int width, int height);
     GLuint framebuffer() const { return fbo_.id(); }
     // The image, top row first; premultiplied colour is converted to straight alpha.
     RgbaImage read() const;
 
-private:
+  private:
     int width_, height_;
     gl::Texture color_;
     gl::Framebuffer fbo_;

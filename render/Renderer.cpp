@@ -7,12 +7,12 @@
 #include <string>
 
 #include "io/data/Error.h"
+#include "render/OffscreenTarget.h"
+#include "render/ScreenScale.h"
 #include "render/Stages.h"
 #include "render/gl/GlObjects.h"
 #include "render/gl/GlState.h"
 #include "render/gl/ShaderConstants.h"
-#include "render/OffscreenTarget.h"
-#include "render/ScreenScale.h"
 #include "render/passes/Passes.h"
 
 namespace cv::render {
@@ -23,26 +23,29 @@ namespace {
 // two glFinish() fences. The larger is kept: some drivers (llvmpipe) stamp timer queries when
 // commands are queued rather than when their rasterisation finishes.
 class PassTimer {
-public:
+  public:
     PassTimer(bool enabled, double& resultMs) : enabled_(enabled), result_(resultMs) {
-        if (!enabled_) return;
+        if (!enabled_)
+            return;
         glFinish();
         query_ = gl::createQuery(GL_TIME_ELAPSED);
         glBeginQuery(GL_TIME_ELAPSED, query_.id());
         start_ = std::chrono::steady_clock::now();
     }
     ~PassTimer() {
-        if (!enabled_) return;
+        if (!enabled_)
+            return;
         glEndQuery(GL_TIME_ELAPSED);
         glFinish();
         const double wallMs =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_)
+                .count();
         GLuint64 ns = 0;
         glGetQueryObjectui64v(query_.id(), GL_QUERY_RESULT, &ns);
         result_ = std::max(double(ns) * 1e-6, wallMs);
     }
 
-private:
+  private:
     bool enabled_;
     double& result_;
     gl::Query query_;
@@ -67,9 +70,11 @@ std::optional<PixelRect> hotspotFootprint(const CameraFrame& cam, Vec3 c, double
     for (int corner = 0; corner < 8; ++corner) {
         const Vec3 p = c + cam.right * ((corner & 1) ? r : -r) + cam.up * ((corner & 2) ? r : -r) +
                        cam.forward * ((corner & 4) ? r : -r);
-        if (dot(p - cam.eye, cam.forward) < 1.0) return std::nullopt;
+        if (dot(p - cam.eye, cam.forward) < 1.0)
+            return std::nullopt;
         const auto px = cam.project(p, w, h);
-        if (!px) return std::nullopt;
+        if (!px)
+            return std::nullopt;
         x0 = std::min(x0, (*px)[0]);
         x1 = std::max(x1, (*px)[0]);
         y0 = std::min(y0, (*px)[1]);
@@ -84,16 +89,20 @@ std::optional<PixelRect> hotspotFootprint(const CameraFrame& cam, Vec3 c, double
 // The same for the lens, the tube of radius r about the view ray through c: it projects to a
 // disc about c's pixel, widest at the nearest depth where it meets the volume (`nearMm`, the
 // eye's distance to the volume's bounding sphere). Empty: possibly every pixel.
-std::optional<PixelRect> lensFootprint(const CameraFrame& cam, Vec3 c, double r, double nearMm, int w, int h) {
+std::optional<PixelRect> lensFootprint(const CameraFrame& cam, Vec3 c, double r, double nearMm,
+                                       int w, int h) {
     const auto centre = cam.project(c, w, h);
-    if (!centre || nearMm <= r) return std::nullopt;
+    if (!centre || nearMm <= r)
+        return std::nullopt;
     const double halfAngle = std::asin(r / nearMm);
     const double radiusPx = std::tan(halfAngle) / cam.tanHalfY * 0.5 * h;
     const int margin = 2 + int(std::ceil(0.5 * borderWidthPx(h)));
     auto clampTo = [](double v, int hi) { return int(std::clamp(v, 0.0, double(hi))); };
     const double x = (*centre)[0], y = h - (*centre)[1];
-    return PixelRect{clampTo(std::floor(x - radiusPx) - margin, w), clampTo(std::floor(y - radiusPx) - margin, h),
-                     clampTo(std::ceil(x + radiusPx) + margin, w), clampTo(std::ceil(y + radiusPx) + margin, h)};
+    return PixelRect{clampTo(std::floor(x - radiusPx) - margin, w),
+                     clampTo(std::floor(y - radiusPx) - margin, h),
+                     clampTo(std::ceil(x + radiusPx) + margin, w),
+                     clampTo(std::ceil(y + radiusPx) + margin, h)};
 }
 
 // True when b differs from a only in where the hotspot is or how large.
@@ -114,7 +123,8 @@ void requireGl45() {
     // Ten fields with their brick grids plus the pass inputs, in one fragment stage.
     glGetIntegerv(GL_MAX_TEXTURE_IMAGE_UNITS, &units);
     if (units < gl::kTextureUnitCount)
-        throw GraphicsError("this GPU samples " + std::to_string(units) + " textures per shader; ClearView needs " +
+        throw GraphicsError("this GPU samples " + std::to_string(units) +
+                            " textures per shader; ClearView needs " +
                             std::to_string(gl::kTextureUnitCount));
 }
 
@@ -147,7 +157,8 @@ struct Renderer::Impl {
     std::unique_ptr<OffscreenTarget> frame;
     int frameWidth = 0, frameHeight = 0;
     bool fullComposite = true;
-    std::optional<PixelRect> hotspotRegion;  // what the hotspot changes since the last composite need
+    std::optional<PixelRect>
+        hotspotRegion;  // what the hotspot changes since the last composite need
 
     LayerPlan planFor(const ViewSettings& s) const {
         return planLayers(
@@ -165,10 +176,13 @@ struct Renderer::Impl {
             const Grid& g = volume->grid();
             const auto corners = g.cornersLps();
             Vec3 centre{};
-            for (const Vec3& p : corners) centre = centre + p * (1.0 / double(corners.size()));
+            for (const Vec3& p : corners)
+                centre = centre + p * (1.0 / double(corners.size()));
             double radius = 0;
-            for (const Vec3& p : corners) radius = std::max(radius, length(p - centre));
-            return lensFootprint(cam, s.focusPoint, r, length(centre - cam.eye) - radius, width, height);
+            for (const Vec3& p : corners)
+                radius = std::max(radius, length(p - centre));
+            return lensFootprint(cam, s.focusPoint, r, length(centre - cam.eye) - radius, width,
+                                 height);
         }
         return hotspotFootprint(cam, s.focusPoint, r, width, height);
     }
@@ -187,7 +201,8 @@ struct Renderer::Impl {
     // Brings the layer textures up to date for the current camera and layers; the shaded layers
     // (what compositing reads) too when `withShading`.
     void updateLayers(bool withProximity, bool withShading) {
-        if (!volume) throw Error("no volume to render");
+        if (!volume)
+            throw Error("no volume to render");
         targets.allocate(width, height, int(settings.layers.size()));
         const CameraFrame cam = makeCamera(settings.camera, volume->grid(), width, height);
         const FieldSlots slots = fieldSlots();
@@ -239,8 +254,8 @@ Renderer::Renderer(const Luts& luts) {
     impl_ = std::make_unique<Impl>(luts);
     // The programs of the default layers, built now: a shader that does not build shows at once.
     Impl& d = *impl_;
-    for (FullscreenPass* pass : std::initializer_list<FullscreenPass*>{&d.extraction, &d.normals, &d.curvature,
-                                                                       &d.proximity, &d.shade, &d.composite})
+    for (FullscreenPass* pass : std::initializer_list<FullscreenPass*>{
+             &d.extraction, &d.normals, &d.curvature, &d.proximity, &d.shade, &d.composite})
         pass->prepare(d.settings, d.plan);
 }
 
@@ -260,19 +275,23 @@ void Renderer::setField(const DataKey& key, const Volume& indicator) {
     impl_->plan = impl_->planFor(impl_->settings);
 }
 
-bool Renderer::hasField(const DataKey& key) const { return impl_->fields.count(key) > 0; }
-
+bool Renderer::hasField(const DataKey& key) const {
+    return impl_->fields.count(key) > 0;
+}
 
 void Renderer::setMesh(const DataKey& key, const Mesh& mesh) {
     impl_->meshes[key] = std::make_unique<MeshBuffers>(mesh);
     impl_->dirty = kStageAll;
 }
 
-bool Renderer::hasMesh(const DataKey& key) const { return impl_->meshes.count(key) > 0; }
+bool Renderer::hasMesh(const DataKey& key) const {
+    return impl_->meshes.count(key) > 0;
+}
 
 void Renderer::setTransferFunction(const std::string& name, const TransferFunction& tf) {
     const auto it = impl_->transfers.find(name);
-    if (it != impl_->transfers.end() && it->second == tf) return;
+    if (it != impl_->transfers.end() && it->second == tf)
+        return;
     impl_->transfers[name] = tf;
     // The settings' volume layers sample the table: their rows are uploaded at extraction.
     impl_->dirty = kStageAll;
@@ -290,9 +309,12 @@ int Renderer::maxVolumeTextureSize() {
     return int(size);
 }
 
-bool Renderer::hasVolume() const { return impl_->volume != nullptr; }
+bool Renderer::hasVolume() const {
+    return impl_->volume != nullptr;
+}
 const Grid& Renderer::grid() const {
-    if (!impl_->volume) throw Error("no volume loaded");
+    if (!impl_->volume)
+        throw Error("no volume loaded");
     return impl_->volume->grid();
 }
 
@@ -323,19 +345,28 @@ void Renderer::setSettings(const ViewSettings& s) {
     d.plan = std::move(plan);
 }
 
-const ViewSettings& Renderer::settings() const { return impl_->settings; }
+const ViewSettings& Renderer::settings() const {
+    return impl_->settings;
+}
 
 void Renderer::setViewport(int width, int height) {
-    if (width == impl_->width && height == impl_->height) return;
+    if (width == impl_->width && height == impl_->height)
+        return;
     impl_->width = width;
     impl_->height = height;
     impl_->dirty = kStageAll;
 }
 
-int Renderer::width() const { return impl_->width; }
-int Renderer::height() const { return impl_->height; }
+int Renderer::width() const {
+    return impl_->width;
+}
+int Renderer::height() const {
+    return impl_->height;
+}
 
-void Renderer::render(unsigned framebuffer) { render(framebuffer, impl_->width, impl_->height); }
+void Renderer::render(unsigned framebuffer) {
+    render(framebuffer, impl_->width, impl_->height);
+}
 
 void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
     gl::SavedGlState saved;
@@ -364,7 +395,8 @@ void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
         std::optional<std::array<int, 4>> region;
         if (!d.fullComposite && d.hotspotRegion) {
             const PixelRect& r = *d.hotspotRegion;
-            region = std::array<int, 4>{r.x0, r.y0, std::max(r.x1 - r.x0, 0), std::max(r.y1 - r.y0, 0)};
+            region =
+                std::array<int, 4>{r.x0, r.y0, std::max(r.x1 - r.x0, 0), std::max(r.y1 - r.y0, 0)};
         }
         d.composite.run(camera(), d.settings, d.plan, d.targets, d.frame->framebuffer(), region);
         ++d.counts.composite;
@@ -373,9 +405,10 @@ void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
     d.hotspotRegion.reset();
     d.dirty &= ~kStageComposite;
     glDisable(GL_SCISSOR_TEST);  // the caller's scissor must not crop the copy
-    glBlitNamedFramebuffer(d.frame->framebuffer(), framebuffer, 0, 0, d.width, d.height, 0, 0, outputWidth,
-                           outputHeight, GL_COLOR_BUFFER_BIT,
-                           outputWidth == d.width && outputHeight == d.height ? GL_NEAREST : GL_LINEAR);
+    glBlitNamedFramebuffer(
+        d.frame->framebuffer(), framebuffer, 0, 0, d.width, d.height, 0, 0, outputWidth,
+        outputHeight, GL_COLOR_BUFFER_BIT,
+        outputWidth == d.width && outputHeight == d.height ? GL_NEAREST : GL_LINEAR);
 }
 
 RgbaImage Renderer::renderImage() {
@@ -389,13 +422,15 @@ RgbaImage Renderer::renderImage() {
 
 std::optional<Vec3> Renderer::focusHitAt(int x, int y) {
     Impl& d = *impl_;
-    if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return std::nullopt;
+    if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height)
+        return std::nullopt;
     gl::SavedGlState saved;
     d.updateLayers(false, false);
     std::optional<Vec3> nearest;
     float tNearest = 0;
     for (int i = 0; i < int(d.settings.layers.size()); ++i) {
-        if (d.settings.layers[std::size_t(i)].role != LayerRole::Focus) continue;
+        if (d.settings.layers[std::size_t(i)].role != LayerRole::Focus)
+            continue;
         const auto p = d.readTexel<4>(d.targets.position, i, x, y);
         if (p[3] >= 0 && (!nearest || p[3] < tNearest)) {
             nearest = Vec3{p[0], p[1], p[2]};
@@ -407,22 +442,30 @@ std::optional<Vec3> Renderer::focusHitAt(int x, int y) {
 
 std::optional<Vec3> Renderer::hotspotAt(int x, int y) {
     Impl& d = *impl_;
-    if (!d.settings.focusDepthMm) return focusHitAt(x, y);
-    if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return std::nullopt;
+    if (!d.settings.focusDepthMm)
+        return focusHitAt(x, y);
+    if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height)
+        return std::nullopt;
     gl::SavedGlState saved;
     d.updateLayers(false, false);
     std::optional<float> tFocus, tContext;
     for (int i = 0; i < int(d.settings.layers.size()); ++i) {
         const auto p = d.readTexel<4>(d.targets.position, i, x, y);
-        if (p[3] < 0) continue;
-        std::optional<float>& t = d.settings.layers[std::size_t(i)].role == LayerRole::Focus ? tFocus : tContext;
+        if (p[3] < 0)
+            continue;
+        std::optional<float>& t =
+            d.settings.layers[std::size_t(i)].role == LayerRole::Focus ? tFocus : tContext;
         // A volume context has no surface to measure from; a volume focus starts where it shows.
-        if (&t == &tContext && d.plan.layers[std::size_t(i)].kind == LayerKind::Volume) continue;
-        if (!t || p[3] < *t) t = p[3];
+        if (&t == &tContext && d.plan.layers[std::size_t(i)].kind == LayerKind::Volume)
+            continue;
+        if (!t || p[3] < *t)
+            t = p[3];
     }
-    if (!tFocus && !tContext) return std::nullopt;
+    if (!tFocus && !tContext)
+        return std::nullopt;
     double t = tFocus ? *tFocus : 1e30;
-    if (tContext) t = std::min(t, double(*tContext) + std::max(*d.settings.focusDepthMm, 0.0));
+    if (tContext)
+        t = std::min(t, double(*tContext) + std::max(*d.settings.focusDepthMm, 0.0));
     const CameraFrame cam = camera();
     return cam.eye + t * cam.rayDirection(x + 0.5, y + 0.5, d.width, d.height);
 }
@@ -431,13 +474,15 @@ PixelProbe Renderer::probe(int x, int y) {
     Impl& d = *impl_;
     PixelProbe out;
     out.layers.resize(d.settings.layers.size());
-    if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height) return out;
+    if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height)
+        return out;
     gl::SavedGlState saved;
     d.updateLayers(d.plan.focusSurface >= 0, false);
     int firstContext = -1, nearestFocus = -1;
     for (int i = 0; i < int(d.settings.layers.size()); ++i) {
         const auto p = d.readTexel<4>(d.targets.position, i, x, y);
-        if (p[3] < 0) continue;
+        if (p[3] < 0)
+            continue;
         const auto n = d.readTexel<4>(d.targets.normal, i, x, y);
         PixelProbe::LayerHit& h = out.layers[std::size_t(i)];
         h.hit = true;
@@ -445,17 +490,21 @@ PixelProbe Renderer::probe(int x, int y) {
         h.normal = {n[0], n[1], n[2]};
         h.t = p[3];
         h.onCut = (d.plan.layers[std::size_t(i)].kind == LayerKind::Surface ||
-                   d.plan.layers[std::size_t(i)].kind == LayerKind::Mesh) && n[3] > 1.5f;
+                   d.plan.layers[std::size_t(i)].kind == LayerKind::Mesh) &&
+                  n[3] > 1.5f;
         const bool volumeLayer = d.plan.layers[std::size_t(i)].kind == LayerKind::Volume;
         if (d.settings.layers[std::size_t(i)].role == LayerRole::Context) {
-            if (!volumeLayer && (firstContext < 0 || h.t < out.layers[std::size_t(firstContext)].t)) firstContext = i;
+            if (!volumeLayer && (firstContext < 0 || h.t < out.layers[std::size_t(firstContext)].t))
+                firstContext = i;
         } else if (nearestFocus < 0 || h.t < out.layers[std::size_t(nearestFocus)].t) {
             nearestFocus = i;
         }
     }
-    if (firstContext >= 0 && d.plan.focusSurface >= 0 && !out.layers[std::size_t(firstContext)].onCut) {
+    if (firstContext >= 0 && d.plan.focusSurface >= 0 &&
+        !out.layers[std::size_t(firstContext)].onCut) {
         const float dn = d.readTexel<1>(d.targets.proximity, firstContext, x, y)[0];
-        if (dn >= 0) out.normalDistanceMm = dn;
+        if (dn >= 0)
+            out.normalDistanceMm = dn;
         if (nearestFocus >= 0)
             out.viewDistanceMm = std::abs(out.layers[std::size_t(nearestFocus)].t -
                                           out.layers[std::size_t(firstContext)].t);
@@ -464,12 +513,19 @@ PixelProbe Renderer::probe(int x, int y) {
 }
 
 CameraFrame Renderer::camera() const {
-    if (!impl_->volume) return {};
+    if (!impl_->volume)
+        return {};
     return makeCamera(impl_->settings.camera, impl_->volume->grid(), impl_->width, impl_->height);
 }
 
-const PassCounts& Renderer::passCounts() const { return impl_->counts; }
-void Renderer::setTimingEnabled(bool on) { impl_->timing = on; }
-PassTimings Renderer::lastTimings() const { return impl_->timings; }
+const PassCounts& Renderer::passCounts() const {
+    return impl_->counts;
+}
+void Renderer::setTimingEnabled(bool on) {
+    impl_->timing = on;
+}
+PassTimings Renderer::lastTimings() const {
+    return impl_->timings;
+}
 
 }  // namespace cv::render

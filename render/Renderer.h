@@ -23,7 +23,8 @@ namespace cv::render {
 
 // How many times each pass has run since construction (tests count them).
 struct PassCounts {
-    int extraction = 0, normals = 0, mesh = 0, curvature = 0, proximity = 0, shading = 0, composite = 0;
+    int extraction = 0, normals = 0, mesh = 0, curvature = 0, proximity = 0, shading = 0,
+        composite = 0;
 };
 
 // GPU time of each pass in the last frame rendered (GL timer queries), in milliseconds; 0 for a
@@ -31,26 +32,28 @@ struct PassCounts {
 struct PassTimings {
     double extractionMs = 0, curvatureMs = 0, proximityMs = 0, shadingMs = 0, compositeMs = 0;
     // What a camera move costs in all: every pass of the frame.
-    double frameMs() const { return extractionMs + curvatureMs + proximityMs + shadingMs + compositeMs; }
+    double frameMs() const {
+        return extractionMs + curvatureMs + proximityMs + shadingMs + compositeMs;
+    }
 };
 
 // What lies under one pixel: every layer's hit and the proximity distances a surgeon reads off.
 struct PixelProbe {
     struct LayerHit {
         bool hit = false;
-        Vec3 lps;         // mm
-        Vec3 normal;      // outward, unit
-        double t = 0;     // mm from the eye along the ray
+        Vec3 lps;            // mm
+        Vec3 normal;         // outward, unit
+        double t = 0;        // mm from the eye along the ray
         bool onCut = false;  // on a cut face (crop box, clip plane, the CT's own edge)
     };
-    std::vector<LayerHit> layers;        // one per settings layer, front to back
+    std::vector<LayerHit> layers;  // one per settings layer, front to back
     // Both empty where the first context hit lies on a cut face (no surface of the patient there).
     std::optional<double> normalDistanceMm;  // first context hit -> nearest focus surface along -N
-    std::optional<double> viewDistanceMm;    // first context hit -> nearest focus hit, along the ray
+    std::optional<double> viewDistanceMm;  // first context hit -> nearest focus hit, along the ray
 };
 
 class Renderer {
-public:
+  public:
     // Builds the programs. Throws GraphicsError (no GL 4.5, a shader that does not build).
     explicit Renderer(const Luts& luts = defaultLuts());
     ~Renderer();
@@ -118,7 +121,7 @@ public:
     void setTimingEnabled(bool on);
     PassTimings lastTimings() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -6,19 +6,22 @@ namespace cv::render {
 
 DataKey Layer::key() const {
     switch (source) {
-        case LayerSource::Segment: return DataKey::segment(segments);
-        case LayerSource::Mesh: return DataKey::mesh(meshPath);
-        default: return DataKey::ct();
+        case LayerSource::Segment:
+            return DataKey::segment(segments);
+        case LayerSource::Mesh:
+            return DataKey::mesh(meshPath);
+        default:
+            return DataKey::ct();
     }
 }
-
 
 std::string Layer::spec() const {
     switch (source) {
         case LayerSource::Iso: {
             std::string v = std::to_string(isoHu);
             v.erase(v.find_last_not_of('0') + 1);
-            if (!v.empty() && v.back() == '.') v.pop_back();
+            if (!v.empty() && v.back() == '.')
+                v.pop_back();
             return "iso:" + v;
         }
         case LayerSource::Segment:
@@ -29,15 +32,18 @@ std::string Layer::spec() const {
                 return "segment:" + values;
             }
             return "segment:" + name;
-        case LayerSource::Volume: return "volume";
-        case LayerSource::Mesh: return "mesh:" + meshPath;
+        case LayerSource::Volume:
+            return "volume";
+        case LayerSource::Mesh:
+            return "mesh:" + meshPath;
     }
     return "";
 }
 
 int ViewSettings::focusLayerIndex() const {
     for (std::size_t i = 0; i < layers.size(); ++i)
-        if (layers[i].role == LayerRole::Focus) return int(i);
+        if (layers[i].role == LayerRole::Focus)
+            return int(i);
     return -1;
 }
 
@@ -61,7 +67,8 @@ namespace {
 constexpr std::array<std::string_view, 2> kRoleNames{"context", "focus"};
 constexpr std::array<std::string_view, 4> kSourceNames{"iso", "segment", "volume", "mesh"};
 constexpr std::array<std::string_view, 4> kShaderNames{"skin", "bone", "diffuse", "gooch"};
-constexpr std::array<std::string_view, 3> kImportanceNames{"curvature", "distance", "view-distance"};
+constexpr std::array<std::string_view, 3> kImportanceNames{"curvature", "distance",
+                                                           "view-distance"};
 constexpr std::array<std::string_view, 6> kViewNames{"anterior", "posterior", "left",
                                                      "right",    "superior",  "inferior"};
 constexpr std::array<std::string_view, 2> kHotspotShapeNames{"sphere", "lens"};
@@ -101,23 +108,46 @@ std::span<const std::string_view> enumNames<DebugView>() {
 std::string namesInWords(std::span<const std::string_view> names) {
     std::string out;
     for (std::size_t i = 0; i < names.size(); ++i) {
-        if (i) out += i + 1 == names.size() ? " or " : ", ";
+        if (i)
+            out += i + 1 == names.size() ? " or " : ", ";
         out += names[i];
     }
     return out;
 }
 
 // The tables hold literals, so each name's data() ends in a NUL.
-const char* toString(HotspotShape h) { return nameOf(h).data(); }
-bool parseHotspotShape(const std::string& s, HotspotShape& out) { return parseEnum(s, out); }
-const char* toString(SurfaceShader s) { return nameOf(s).data(); }
-const char* toString(ImportanceMode m) { return nameOf(m).data(); }
-const char* toString(ViewDirection v) { return nameOf(v).data(); }
-const char* toString(LayerRole r) { return nameOf(r).data(); }
-const char* toString(LayerSource s) { return nameOf(s).data(); }
-const char* toString(DebugView d) { return nameOf(d).data(); }
-bool parseShader(const std::string& s, SurfaceShader& out) { return parseEnum(s, out); }
-bool parseImportance(const std::string& s, ImportanceMode& out) { return parseEnum(s, out); }
-bool parseView(const std::string& s, ViewDirection& out) { return parseEnum(s, out); }
+const char* toString(HotspotShape h) {
+    return nameOf(h).data();
+}
+bool parseHotspotShape(const std::string& s, HotspotShape& out) {
+    return parseEnum(s, out);
+}
+const char* toString(SurfaceShader s) {
+    return nameOf(s).data();
+}
+const char* toString(ImportanceMode m) {
+    return nameOf(m).data();
+}
+const char* toString(ViewDirection v) {
+    return nameOf(v).data();
+}
+const char* toString(LayerRole r) {
+    return nameOf(r).data();
+}
+const char* toString(LayerSource s) {
+    return nameOf(s).data();
+}
+const char* toString(DebugView d) {
+    return nameOf(d).data();
+}
+bool parseShader(const std::string& s, SurfaceShader& out) {
+    return parseEnum(s, out);
+}
+bool parseImportance(const std::string& s, ImportanceMode& out) {
+    return parseEnum(s, out);
+}
+bool parseView(const std::string& s, ViewDirection& out) {
+    return parseEnum(s, out);
+}
 
 }  // namespace cv::render

@@ -30,11 +30,12 @@ enum class HotspotShape { Sphere, Lens };
 struct Layer {
     LayerRole role = LayerRole::Context;
     LayerSource source = LayerSource::Iso;
-    double isoHu = -500;                 // Iso: the CT value of the surface
-    std::vector<int> segments;           // Segment: the label values that form this surface
-    std::string name;                    // Segment: as the user named it (segment:NAME)
-    std::string transferFunction = "ct-soft-tissue";  // Volume: a preset of resources/transfer-functions
-    std::string meshPath;                // Mesh: STL, OBJ or PLY file in LPS mm
+    double isoHu = -500;        // Iso: the CT value of the surface
+    std::vector<int> segments;  // Segment: the label values that form this surface
+    std::string name;           // Segment: as the user named it (segment:NAME)
+    std::string transferFunction =
+        "ct-soft-tissue";  // Volume: a preset of resources/transfer-functions
+    std::string meshPath;  // Mesh: STL, OBJ or PLY file in LPS mm
     SurfaceShader shader = SurfaceShader::Skin;
     std::array<float, 3> color{0.9f, 0.75f, 0.65f};  // albedo for the diffuse and Gooch shaders
     bool visible = true;  // hidden layers stay in the list (and the session) but are not drawn
@@ -49,8 +50,8 @@ struct Layer {
 
 struct CameraSettings {
     ViewDirection view = ViewDirection::Anterior;  // patient upright, seen from that side
-    double azimuthDeg = 0;    // about the patient's superior axis
-    double elevationDeg = 0;  // about the screen horizontal
+    double azimuthDeg = 0;                         // about the patient's superior axis
+    double elevationDeg = 0;                       // about the screen horizontal
     double zoom = 1;
     double panRightMm = 0, panUpMm = 0;  // the orbit centre moved in the screen plane
     bool operator==(const CameraSettings&) const = default;
@@ -90,13 +91,13 @@ struct ViewSettings {
     // the cursor clears even where the first focus surface lies deep (between ribs). Empty: the
     // paper's rule, the focus hit itself.
     std::optional<double> focusDepthMm = 10.0;
-    double contextWeight = 1;    // w
+    double contextWeight = 1;  // w
     ImportanceMode importance = ImportanceMode::Curvature;
     double distanceScaleMm = 10;  // delta
     double border = 0.4;          // b
     double maxProximityMm = 100;  // how far the distance importance marches along -N
 
-    double ambient = 0.25;            // ka of the diffuse shader
+    double ambient = 0.25;  // ka of the diffuse shader
     // The light: a point at the eye's distance from the orbit centre, turned from the eye by
     // these angles about the screen's up and right axes (0, 0: at the camera, the paper's
     // headlight, where N.L = N.V everywhere and the shaders show little shape), then moved by
@@ -119,7 +120,8 @@ struct ViewSettings {
     static constexpr int kMaxClipPlanes = 6;  // shaders/lib/clip.glsl, plus the hotspot's
     std::optional<CropBox> cropLps;
     std::vector<ClipPlane> clipPlanes;
-    bool clipAtHotspot = false;  // also cut away what lies in front of the focus point, along the view
+    bool clipAtHotspot =
+        false;  // also cut away what lies in front of the focus point, along the view
     double cutWindow = 400, cutLevel = 40;
 
     DebugView debugView = DebugView::Off;

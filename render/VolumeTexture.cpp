@@ -12,10 +12,13 @@ namespace cv::render {
 
 // Separable: the window maximum along x of every row, then along y, then along z, so each voxel
 // is read about (brick + 2) / brick times (a pass per brick with its apron reads (6/4)^3 = 3.4).
-std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::array<int, 3>& bricks) {
+std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
+                               std::array<int, 3>& bricks) {
     const auto& d = v.grid.dims;
-    for (int a = 0; a < 3; ++a) bricks[a] = (d[a] + brick - 1) / brick;
-    const std::size_t bx = std::size_t(bricks[0]), by = std::size_t(bricks[1]), bz = std::size_t(bricks[2]);
+    for (int a = 0; a < 3; ++a)
+        bricks[a] = (d[a] + brick - 1) / brick;
+    const std::size_t bx = std::size_t(bricks[0]), by = std::size_t(bricks[1]),
+                      bz = std::size_t(bricks[2]);
     auto window = [&](int b, int axis) {
         return std::pair{std::max(b * brick - 1, 0), std::min(b * brick + brick, d[axis] - 1)};
     };
@@ -35,7 +38,8 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::ar
             int16_t* out = &alongY[(std::size_t(k) * by + bj) * bx];
             for (int j = j0; j <= j1; ++j) {
                 const int16_t* in = &alongX[std::size_t(j) * bx];
-                for (std::size_t bi = 0; bi < bx; ++bi) out[bi] = std::max(out[bi], in[bi]);
+                for (std::size_t bi = 0; bi < bx; ++bi)
+                    out[bi] = std::max(out[bi], in[bi]);
             }
         }
     }
@@ -46,7 +50,8 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::ar
         std::fill(m.begin(), m.end(), int16_t(-32768));
         for (int k = k0; k <= k1; ++k) {
             const int16_t* in = &alongY[std::size_t(k) * by * bx];
-            for (std::size_t n = 0; n < m.size(); ++n) m[n] = std::max(m[n], in[n]);
+            for (std::size_t n = 0; n < m.size(); ++n)
+                m[n] = std::max(m[n], in[n]);
         }
         for (std::size_t n = 0; n < m.size(); ++n)
             out[std::size_t(bk) * by * bx + n] = float(m[n] / gl::kSnorm16Max * scale);
@@ -56,8 +61,10 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale, std::ar
 
 std::vector<float> coarserMaxima(const std::vector<float>& fine, std::array<int, 3>& dims) {
     const std::array<int, 3> f = dims;
-    for (int a = 0; a < 3; ++a) dims[a] = std::max(f[a] / 2, 1);
-    std::vector<float> out(static_cast<std::size_t>(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]), -1e30f);
+    for (int a = 0; a < 3; ++a)
+        dims[a] = std::max(f[a] / 2, 1);
+    std::vector<float> out(
+        static_cast<std::size_t>(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]), -1e30f);
     for (int k = 0; k < f[2]; ++k)
         for (int j = 0; j < f[1]; ++j)
             for (int i = 0; i < f[0]; ++i) {
@@ -75,9 +82,9 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
     const auto& d = grid_.dims;
     if (d[0] > maxSize || d[1] > maxSize || d[2] > maxSize)
-        throw GraphicsError("the volume (" + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" +
-                            std::to_string(d[2]) + ") exceeds this GPU's 3D texture limit of " +
-                            std::to_string(maxSize));
+        throw GraphicsError("the volume (" + std::to_string(d[0]) + "x" + std::to_string(d[1]) +
+                            "x" + std::to_string(d[2]) +
+                            ") exceeds this GPU's 3D texture limit of " + std::to_string(maxSize));
     if (volume.voxels.size() != grid_.voxelCount())
         throw InputError("volume voxel count does not match its grid");
     while (glGetError() != GL_NO_ERROR) {
@@ -86,7 +93,8 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
     texture_ = gl::createTexture(GL_TEXTURE_3D);
     glTextureStorage3D(texture_.id(), 1, GL_R16_SNORM, d[0], d[1], d[2]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
-    glTextureSubImage3D(texture_.id(), 0, 0, 0, 0, d[0], d[1], d[2], GL_RED, GL_SHORT, volume.voxels.data());
+    glTextureSubImage3D(texture_.id(), 0, 0, 0, 0, d[0], d[1], d[2], GL_RED, GL_SHORT,
+                        volume.voxels.data());
     glTextureParameteri(texture_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(texture_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     const GLint wrap = zeroOutside ? GL_CLAMP_TO_BORDER : GL_CLAMP_TO_EDGE;
@@ -104,7 +112,8 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
         const std::size_t rows = std::size_t(bricks[1]) * std::size_t(bricks[2]);
         std::vector<float> padded(rows * std::size_t(least), -1e30f);
         for (std::size_t row = 0; row < rows; ++row)
-            std::copy_n(&maxima[row * std::size_t(bricks[0])], bricks[0], &padded[row * std::size_t(least)]);
+            std::copy_n(&maxima[row * std::size_t(bricks[0])], bricks[0],
+                        &padded[row * std::size_t(least)]);
         maxima = std::move(padded);
         bricks[0] = least;
     }
@@ -112,16 +121,18 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
     glTextureStorage3D(brickMax_.id(), kCoarseLevel + 1, GL_R32F, bricks[0], bricks[1], bricks[2]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     for (int level = 0; level <= kCoarseLevel; ++level) {
-        if (level > 0) maxima = coarserMaxima(maxima, bricks);
-        glTextureSubImage3D(brickMax_.id(), level, 0, 0, 0, bricks[0], bricks[1], bricks[2], GL_RED, GL_FLOAT,
-                            maxima.data());
+        if (level > 0)
+            maxima = coarserMaxima(maxima, bricks);
+        glTextureSubImage3D(brickMax_.id(), level, 0, 0, 0, bricks[0], bricks[1], bricks[2], GL_RED,
+                            GL_FLOAT, maxima.data());
     }
     glTextureParameteri(brickMax_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
     glTextureParameteri(brickMax_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     if (const GLenum err = glGetError(); err != GL_NO_ERROR)
         throw GraphicsError(err == GL_OUT_OF_MEMORY
                                 ? "the GPU has not enough memory for this volume"
-                                : "uploading the volume failed (GL error " + std::to_string(err) + ")");
+                                : "uploading the volume failed (GL error " + std::to_string(err) +
+                                      ")");
 }
 
 void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {
@@ -139,7 +150,7 @@ void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {
     const gl::Mat4f lpsToIndex{{float(inv.m[0][0]), float(inv.m[1][0]), float(inv.m[2][0]), 0,
                                 float(inv.m[0][1]), float(inv.m[1][1]), float(inv.m[2][1]), 0,
                                 float(inv.m[0][2]), float(inv.m[1][2]), float(inv.m[2][2]), 0,
-                                float(t.x),         float(t.y),         float(t.z),         1}};
+                                float(t.x), float(t.y), float(t.z), 1}};
     p.set(gl::uniformName("uFieldLpsToIndex", slot), lpsToIndex);
     p.set(gl::uniformName("uFieldGradToLps", slot), gl::mat3(transpose(inv)));  // M^-T
 }

@@ -15,7 +15,7 @@
 namespace cv::render {
 
 class VolumeTexture {
-public:
+  public:
     static constexpr int kBrick = gl::kBrick;              // voxels per brick side
     static constexpr int kCoarseLevel = gl::kCoarseLevel;  // the coarse cells' mip level
 
@@ -30,7 +30,7 @@ public:
     // gl::brickUnit(slot).
     void bind(const gl::ShaderProgram& program, int slot) const;
 
-private:
+  private:
     Grid grid_;
     double scale_;
     gl::Texture texture_;
@@ -40,7 +40,8 @@ private:
 // Highest value per brick of `brick`^3 voxels (times scale / gl::kSnorm16Max: field units), over
 // the brick and a one-voxel apron, so that no trilinear sample inside a brick's cell exceeds it.
 // `bricks` receives the grid's size (dims / brick, rounded up).
-std::vector<float> brickMaxima(const Volume& volume, int brick, double scale, std::array<int, 3>& bricks);
+std::vector<float> brickMaxima(const Volume& volume, int brick, double scale,
+                               std::array<int, 3>& bricks);
 // The next mip level of a maximum grid: each cell the highest of the 2x2x2 cells below it (the
 // last cell of an odd size takes three). `dims` becomes the new level's size, max(d / 2, 1) as GL
 // sizes mip levels.

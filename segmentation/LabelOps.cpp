@@ -24,17 +24,22 @@ std::vector<SegmentStats> segmentStats(const LabelMap& map) {
             for (int j = 0; j < g.dims[1]; ++j)
                 for (int i = 0; i < g.dims[0]; ++i, ++n) {
                     const int l = layer[n];
-                    if (l == 0) continue;
+                    if (l == 0)
+                        continue;
                     const auto it = slot.find(l);
-                    if (it == slot.end()) continue;
+                    if (it == slot.end())
+                        continue;
                     ++out[it->second].voxels;
-                    indexSum[it->second] = indexSum[it->second] + Vec3{double(i), double(j), double(k)};
+                    indexSum[it->second] =
+                        indexSum[it->second] + Vec3{double(i), double(j), double(k)};
                 }
     };
     count(map.labels);
-    for (const auto& layer : map.moreLayers) count(layer);
+    for (const auto& layer : map.moreLayers)
+        count(layer);
     for (std::size_t s = 0; s < out.size(); ++s)
-        if (out[s].voxels > 0) out[s].centroidLps = g.indexToLps(indexSum[s] / double(out[s].voxels));
+        if (out[s].voxels > 0)
+            out[s].centroidLps = g.indexToLps(indexSum[s] / double(out[s].voxels));
     return out;
 }
 
@@ -71,9 +76,11 @@ LabelMap resampleNearest(const LabelMap& map, const Grid& target) {
     out.labels.assign(target.voxelCount(), 0);
     out.moreLayers.assign(map.moreLayers.size(), std::vector<uint16_t>(target.voxelCount(), 0));
     forEachMapped(map.grid, target, [&](std::size_t t, long s) {
-        if (s < 0) return;
+        if (s < 0)
+            return;
         out.labels[t] = map.labels[std::size_t(s)];
-        for (std::size_t l = 0; l < map.moreLayers.size(); ++l) out.moreLayers[l][t] = map.moreLayers[l][std::size_t(s)];
+        for (std::size_t l = 0; l < map.moreLayers.size(); ++l)
+            out.moreLayers[l][t] = map.moreLayers[l][std::size_t(s)];
     });
     return out;
 }
@@ -81,11 +88,13 @@ LabelMap resampleNearest(const LabelMap& map, const Grid& target) {
 std::vector<bool> labelSet(const std::vector<int>& labels) {
     std::vector<bool> wanted(65536, false);
     for (int l : labels)
-        if (l > 0 && l < 65536) wanted[std::size_t(l)] = true;
+        if (l > 0 && l < 65536)
+            wanted[std::size_t(l)] = true;
     return wanted;
 }
 
-IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted, const std::vector<int>& labels) {
+IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted,
+                       const std::vector<int>& labels) {
     const Grid& g = map.grid;
     IndexBox box{{g.dims[0], g.dims[1], g.dims[2]}, {-1, -1, -1}};
     std::size_t n = 0;
@@ -93,12 +102,15 @@ IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted, con
         for (int j = 0; j < g.dims[1]; ++j)
             for (int i = 0; i < g.dims[0]; ++i, ++n)
                 if (map.carries(n, wanted)) {
-                    box.lo = {std::min(box.lo[0], i), std::min(box.lo[1], j), std::min(box.lo[2], k)};
-                    box.hi = {std::max(box.hi[0], i), std::max(box.hi[1], j), std::max(box.hi[2], k)};
+                    box.lo = {std::min(box.lo[0], i), std::min(box.lo[1], j),
+                              std::min(box.lo[2], k)};
+                    box.hi = {std::max(box.hi[0], i), std::max(box.hi[1], j),
+                              std::max(box.hi[2], k)};
                 }
     if (box.hi[0] < 0) {
         std::string list;
-        for (int l : labels) list += (list.empty() ? "" : ", ") + std::to_string(l);
+        for (int l : labels)
+            list += (list.empty() ? "" : ", ") + std::to_string(l);
         throw InputError(map.sourcePath + ": no voxel carries label " + list);
     }
     return box;

@@ -30,7 +30,8 @@ std::vector<bool> labelSet(const std::vector<int>& labels);
 struct IndexBox {
     std::array<int, 3> lo, hi;
 };
-IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted, const std::vector<int>& labels);
+IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted,
+                       const std::vector<int>& labels);
 
 // How many voxels of `target` the map covers (non-zero overlap in LPS).
 std::size_t overlapVoxels(const LabelMap& map, const Grid& target);

@@ -14,21 +14,25 @@ namespace {
 constexpr float kFar = 1e20f;
 
 // In place along one line: f(x) <- min_q ((x - q) * s)^2 + f(q), the squared distance transform.
-void edt1d(std::vector<float>& f, int n, float s, std::vector<float>& d, std::vector<int>& v, std::vector<float>& z) {
+void edt1d(std::vector<float>& f, int n, float s, std::vector<float>& d, std::vector<int>& v,
+           std::vector<float>& z) {
     int k = 0;
     v[0] = 0;
     z[0] = -std::numeric_limits<float>::infinity();
     z[1] = std::numeric_limits<float>::infinity();
     auto at = [&](int q) { return float(q) * s; };
     for (int q = 1; q < n; ++q) {
-        if (f[std::size_t(q)] >= kFar) continue;  // no site here
+        if (f[std::size_t(q)] >= kFar)
+            continue;  // no site here
         while (true) {
             if (f[std::size_t(v[std::size_t(k)])] >= kFar) {  // the envelope holds no site yet
                 v[std::size_t(k)] = q;
                 break;
             }
             const int p = v[std::size_t(k)];
-            const float sq = ((f[std::size_t(q)] + at(q) * at(q)) - (f[std::size_t(p)] + at(p) * at(p))) / (2 * (at(q) - at(p)));
+            const float sq =
+                ((f[std::size_t(q)] + at(q) * at(q)) - (f[std::size_t(p)] + at(p) * at(p))) /
+                (2 * (at(q) - at(p)));
             if (sq <= z[std::size_t(k)]) {
                 if (k == 0) {
                     v[0] = q;
@@ -44,27 +48,34 @@ void edt1d(std::vector<float>& f, int n, float s, std::vector<float>& d, std::ve
             break;
         }
     }
-    if (f[std::size_t(v[0])] >= kFar) return;  // no site on this line: all stay far
+    if (f[std::size_t(v[0])] >= kFar)
+        return;  // no site on this line: all stay far
     k = 0;
     for (int q = 0; q < n; ++q) {
-        while (z[std::size_t(k) + 1] < at(q)) ++k;
+        while (z[std::size_t(k) + 1] < at(q))
+            ++k;
         const int p = v[std::size_t(k)];
         d[std::size_t(q)] = (at(q) - at(p)) * (at(q) - at(p)) + f[std::size_t(p)];
     }
-    for (int q = 0; q < n; ++q) f[std::size_t(q)] = d[std::size_t(q)];
+    for (int q = 0; q < n; ++q)
+        f[std::size_t(q)] = d[std::size_t(q)];
 }
 
 // Squared distance (mm^2) from every voxel to the nearest voxel where `site` holds.
-std::vector<float> squaredDistance(const std::vector<bool>& site, const std::array<int, 3>& dims, const Vec3& spacing) {
+std::vector<float> squaredDistance(const std::vector<bool>& site, const std::array<int, 3>& dims,
+                                   const Vec3& spacing) {
     std::vector<float> f(site.size());
-    for (std::size_t i = 0; i < site.size(); ++i) f[i] = site[i] ? 0.0f : kFar;
+    for (std::size_t i = 0; i < site.size(); ++i)
+        f[i] = site[i] ? 0.0f : kFar;
     const int longest = std::max({dims[0], dims[1], dims[2]});
-    std::vector<float> line(static_cast<std::size_t>(longest)), d(static_cast<std::size_t>(longest)),
-        z(static_cast<std::size_t>(longest) + 1);
+    std::vector<float> line(static_cast<std::size_t>(longest)),
+        d(static_cast<std::size_t>(longest)), z(static_cast<std::size_t>(longest) + 1);
     std::vector<int> v(static_cast<std::size_t>(longest));
     for (int axis = 0; axis < 3; ++axis) {
         const int n = dims[axis];
-        const std::size_t stride = axis == 0 ? 1 : axis == 1 ? std::size_t(dims[0]) : std::size_t(dims[0]) * dims[1];
+        const std::size_t stride = axis == 0   ? 1
+                                   : axis == 1 ? std::size_t(dims[0])
+                                               : std::size_t(dims[0]) * dims[1];
         const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
         for (int b = 0; b < dims[a2]; ++b)
             for (int a = 0; a < dims[a1]; ++a) {
@@ -72,10 +83,13 @@ std::vector<float> squaredDistance(const std::vector<bool>& site, const std::arr
                 idx[axis] = 0;
                 idx[a1] = a;
                 idx[a2] = b;
-                const std::size_t base = (std::size_t(idx[2]) * dims[1] + idx[1]) * dims[0] + idx[0];
-                for (int i = 0; i < n; ++i) line[std::size_t(i)] = f[base + i * stride];
+                const std::size_t base =
+                    (std::size_t(idx[2]) * dims[1] + idx[1]) * dims[0] + idx[0];
+                for (int i = 0; i < n; ++i)
+                    line[std::size_t(i)] = f[base + i * stride];
                 edt1d(line, n, float(spacing[axis]), d, v, z);
-                for (int i = 0; i < n; ++i) f[base + i * stride] = line[std::size_t(i)];
+                for (int i = 0; i < n; ++i)
+                    f[base + i * stride] = line[std::size_t(i)];
             }
     }
     return f;
@@ -86,7 +100,8 @@ std::vector<float> squaredDistance(const std::vector<bool>& site, const std::arr
 std::optional<double> SignedDistanceField::at(Vec3 lps) const {
     const Vec3 p = grid.lpsToIndex(lps);
     for (int a = 0; a < 3; ++a)
-        if (!(p[a] >= 0 && p[a] <= grid.dims[a] - 1)) return std::nullopt;
+        if (!(p[a] >= 0 && p[a] <= grid.dims[a] - 1))
+            return std::nullopt;
     int i0[3];
     double f[3];
     for (int a = 0; a < 3; ++a) {
@@ -97,15 +112,18 @@ std::optional<double> SignedDistanceField::at(Vec3 lps) const {
     for (int n = 0; n < 8; ++n) {
         const int di = n & 1, dj = (n >> 1) & 1, dk = (n >> 2) & 1;
         const double w = (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
-        if (w == 0) continue;
-        const int i = std::min(i0[0] + di, grid.dims[0] - 1), j = std::min(i0[1] + dj, grid.dims[1] - 1),
+        if (w == 0)
+            continue;
+        const int i = std::min(i0[0] + di, grid.dims[0] - 1),
+                  j = std::min(i0[1] + dj, grid.dims[1] - 1),
                   k = std::min(i0[2] + dk, grid.dims[2] - 1);
         r += w * mm[grid.linearIndex(i, j, k)];
     }
     return r;
 }
 
-SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels, double marginMm) {
+SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels,
+                                   double marginMm) {
     const Grid& g = map.grid;
     const std::vector<bool> wanted = labelSet(labels);
     const IndexBox box = segmentBounds(map, wanted, labels);
@@ -128,7 +146,9 @@ SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& 
         for (int j = 0; j < dims[1]; ++j)
             for (int i = 0; i < dims[0]; ++i) {
                 const int si = start[0] + i, sj = start[1] + j, sk = start[2] + k;
-                if (si < 0 || sj < 0 || sk < 0 || si >= g.dims[0] || sj >= g.dims[1] || sk >= g.dims[2]) continue;
+                if (si < 0 || sj < 0 || sk < 0 || si >= g.dims[0] || sj >= g.dims[1] ||
+                    sk >= g.dims[2])
+                    continue;
                 const std::size_t t = out.grid.linearIndex(i, j, k);
                 if (map.carries(g.linearIndex(si, sj, sk), wanted)) {
                     inside[t] = true;

@@ -13,14 +13,16 @@
 namespace cv::seg {
 
 struct SignedDistanceField {
-    Grid grid;                // cropped, the map's orientation and spacing
-    std::vector<float> mm;    // per voxel of `grid`
+    Grid grid;              // cropped, the map's orientation and spacing
+    std::vector<float> mm;  // per voxel of `grid`
     double marginMm = 0;
-    // Trilinear at an LPS point; empty outside the field (farther than the margin from the segment).
+    // Trilinear at an LPS point; empty outside the field (farther than the margin from the
+    // segment).
     std::optional<double> at(Vec3 lps) const;
 };
 
 // Throws InputError when none of `labels` occurs in the map.
-SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels, double marginMm = 40);
+SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels,
+                                   double marginMm = 40);
 
 }  // namespace cv::seg

@@ -5,18 +5,20 @@
 #include <string>
 
 #include "io/data/Error.h"
-#include "segmentation/LabelOps.h"
 #include "io/data/Volume.h"
+#include "segmentation/LabelOps.h"
 
 namespace cv::seg {
 
 namespace {
 
 // In-place 1D Gaussian along axis `axis` of a float field with dims d.
-void blurAxis(std::vector<float>& f, const std::array<int, 3>& d, int axis, const std::vector<float>& kernel) {
+void blurAxis(std::vector<float>& f, const std::array<int, 3>& d, int axis,
+              const std::vector<float>& kernel) {
     const int r = int(kernel.size() / 2);
     const int n = d[axis];
-    const std::size_t stride = axis == 0 ? 1 : (axis == 1 ? std::size_t(d[0]) : std::size_t(d[0]) * d[1]);
+    const std::size_t stride =
+        axis == 0 ? 1 : (axis == 1 ? std::size_t(d[0]) : std::size_t(d[0]) * d[1]);
     std::vector<float> line(static_cast<std::size_t>(n));
     const int outer1 = d[(axis + 1) % 3], outer2 = d[(axis + 2) % 3];
     for (int b = 0; b < outer2; ++b)
@@ -26,11 +28,13 @@ void blurAxis(std::vector<float>& f, const std::array<int, 3>& d, int axis, cons
             idx[(axis + 1) % 3] = a;
             idx[(axis + 2) % 3] = b;
             const std::size_t base = (std::size_t(idx[2]) * d[1] + idx[1]) * d[0] + idx[0];
-            for (int i = 0; i < n; ++i) line[std::size_t(i)] = f[base + i * stride];
+            for (int i = 0; i < n; ++i)
+                line[std::size_t(i)] = f[base + i * stride];
             for (int i = 0; i < n; ++i) {
                 float sum = 0;
                 for (int k = -r; k <= r; ++k) {
-                    const int j = std::clamp(i + k, 0, n - 1);  // outside the crop: same as the edge (0)
+                    const int j =
+                        std::clamp(i + k, 0, n - 1);  // outside the crop: same as the edge (0)
                     sum += kernel[std::size_t(k + r)] * line[std::size_t(j)];
                 }
                 f[base + i * stride] = sum;
@@ -40,7 +44,8 @@ void blurAxis(std::vector<float>& f, const std::array<int, 3>& d, int axis, cons
 
 }  // namespace
 
-Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, double sigma, int margin) {
+Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, double sigma,
+                         int margin) {
     const Grid& g = map.grid;
     const std::vector<bool> wanted = labelSet(labels);
     const IndexBox box = segmentBounds(map, wanted, labels);
@@ -57,7 +62,9 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, do
         for (int j = 0; j < dims[1]; ++j)
             for (int i = 0; i < dims[0]; ++i) {
                 const int si = start[0] + i, sj = start[1] + j, sk = start[2] + k;
-                if (si < 0 || sj < 0 || sk < 0 || si >= g.dims[0] || sj >= g.dims[1] || sk >= g.dims[2]) continue;
+                if (si < 0 || sj < 0 || sk < 0 || si >= g.dims[0] || sj >= g.dims[1] ||
+                    sk >= g.dims[2])
+                    continue;
                 if (map.carries(g.linearIndex(si, sj, sk), wanted))
                     f[(std::size_t(k) * dims[1] + j) * dims[0] + i] = 1.0f;
             }
@@ -66,12 +73,15 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, do
     // the blur narrows to a quarter of the thickness, which keeps the centre above 0.95.
     for (int axis = 0; axis < 3; ++axis) {
         const double s = std::min(sigma, (hi[axis] - lo[axis] + 1) / 4.0);
-        if (!(s > 0)) continue;
+        if (!(s > 0))
+            continue;
         const int r = std::max(1, int(std::ceil(3 * s)));
         std::vector<float> kernel(std::size_t(2 * r + 1));
         float sum = 0;
-        for (int k = -r; k <= r; ++k) sum += kernel[std::size_t(k + r)] = float(std::exp(-0.5 * k * k / (s * s)));
-        for (float& w : kernel) w /= sum;
+        for (int k = -r; k <= r; ++k)
+            sum += kernel[std::size_t(k + r)] = float(std::exp(-0.5 * k * k / (s * s)));
+        for (float& w : kernel)
+            w /= sum;
         blurAxis(f, dims, axis, kernel);
     }
     Volume out;

@@ -11,11 +11,11 @@
 namespace cv::seg {
 
 // The indicator as int16 0..32767 (for 0..1) on the cropped grid (same orientation and spacing as
-// the map, LPS). sigmaVoxels: the Gaussian's standard deviation along each axis, in voxels; along an
-// axis where the segment spans fewer than 4 * sigmaVoxels voxels, a quarter of its span (so that
+// the map, LPS). sigmaVoxels: the Gaussian's standard deviation along each axis, in voxels; along
+// an axis where the segment spans fewer than 4 * sigmaVoxels voxels, a quarter of its span (so that
 // a segment on a single slice keeps its surface).
 // Throws InputError when none of `labels` occurs in the map.
-Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, double sigmaVoxels = 1.0,
-                         int marginVoxels = 4);
+Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels,
+                         double sigmaVoxels = 1.0, int marginVoxels = 4);
 
 }  // namespace cv::seg

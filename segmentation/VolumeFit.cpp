@@ -19,7 +19,8 @@ std::size_t textureBytes(const std::array<int, 3>& dims) {
 VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits) {
     VolumeFit fit;
     auto update = [&] {
-        for (int a = 0; a < 3; ++a) fit.dims[a] = io::blockCount(grid.dims[a], fit.factors[a]);
+        for (int a = 0; a < 3; ++a)
+            fit.dims[a] = io::blockCount(grid.dims[a], fit.factors[a]);
     };
     if (limits.maxTextureSize > 0)
         for (int a = 0; a < 3; ++a)
@@ -28,15 +29,19 @@ VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits) {
     while (limits.budgetBytes > 0 && textureBytes(fit.dims) > limits.budgetBytes) {
         int finest = -1;
         for (int a = 0; a < 3; ++a) {
-            if (fit.dims[a] <= 1) continue;
+            if (fit.dims[a] <= 1)
+                continue;
             if (finest < 0) {
                 finest = a;
                 continue;
             }
-            const double sa = grid.spacing[a] * fit.factors[a], sf = grid.spacing[finest] * fit.factors[finest];
-            if (sa < sf - 1e-9 || (std::abs(sa - sf) <= 1e-9 && fit.dims[a] > fit.dims[finest])) finest = a;
+            const double sa = grid.spacing[a] * fit.factors[a],
+                         sf = grid.spacing[finest] * fit.factors[finest];
+            if (sa < sf - 1e-9 || (std::abs(sa - sf) <= 1e-9 && fit.dims[a] > fit.dims[finest]))
+                finest = a;
         }
-        if (finest < 0) break;  // a single voxel: nothing left to reduce
+        if (finest < 0)
+            break;  // a single voxel: nothing left to reduce
         ++fit.factors[finest];
         update();
     }
@@ -53,8 +58,8 @@ Volume downsample(const Volume& volume, std::array<int, 3> factors) {
     const std::size_t plane = std::size_t(g.dims[0]) * std::size_t(g.dims[1]);
     for (int k = 0; k < out.grid.dims[2]; ++k) {
         const int first = k * factors[2], planes = std::min(g.dims[2], first + factors[2]) - first;
-        io::averageSlab(&volume.voxels[std::size_t(first) * plane], planes, g.dims[0], g.dims[1], factors,
-                        &out.voxels[out.grid.linearIndex(0, 0, k)]);
+        io::averageSlab(&volume.voxels[std::size_t(first) * plane], planes, g.dims[0], g.dims[1],
+                        factors, &out.voxels[out.grid.linearIndex(0, 0, k)]);
     }
     return out;
 }
@@ -65,18 +70,23 @@ std::string fitNotice(const Grid& before, const VolumeFit& fit, const VolumeLimi
                                                            before.dims[1] > limits.maxTextureSize ||
                                                            before.dims[2] > limits.maxTextureSize);
     std::string why;
-    if (overTexture) why = "the GPU's 3D texture limit of " + std::to_string(limits.maxTextureSize) + " voxels a side";
+    if (overTexture)
+        why = "the GPU's 3D texture limit of " + std::to_string(limits.maxTextureSize) +
+              " voxels a side";
     if (limits.budgetBytes > 0 && textureBytes(before.dims) > limits.budgetBytes) {
-        if (!why.empty()) why += " and ";
+        if (!why.empty())
+            why += " and ";
         why += "the volume memory budget of " + std::to_string(limits.budgetBytes >> 20) + " MB";
     }
     std::snprintf(text, sizeof text,
-                  "the volume (%dx%dx%d voxels of %.2f x %.2f x %.2f mm) is shown averaged over %dx%dx%d voxel "
+                  "the volume (%dx%dx%d voxels of %.2f x %.2f x %.2f mm) is shown averaged over "
+                  "%dx%dx%d voxel "
                   "blocks (%dx%dx%d voxels of %.2f x %.2f x %.2f mm) to fit %s; segment surfaces "
                   "exported as STL keep the full resolution",
-                  before.dims[0], before.dims[1], before.dims[2], before.spacing[0], before.spacing[1],
-                  before.spacing[2], fit.factors[0], fit.factors[1], fit.factors[2], fit.dims[0], fit.dims[1],
-                  fit.dims[2], before.spacing[0] * fit.factors[0], before.spacing[1] * fit.factors[1],
+                  before.dims[0], before.dims[1], before.dims[2], before.spacing[0],
+                  before.spacing[1], before.spacing[2], fit.factors[0], fit.factors[1],
+                  fit.factors[2], fit.dims[0], fit.dims[1], fit.dims[2],
+                  before.spacing[0] * fit.factors[0], before.spacing[1] * fit.factors[1],
                   before.spacing[2] * fit.factors[2], why.c_str());
     return text;
 }

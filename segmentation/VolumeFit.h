@@ -12,8 +12,8 @@
 namespace cv::seg {
 
 struct VolumeLimits {
-    int maxTextureSize = 0;        // GL_MAX_3D_TEXTURE_SIZE; 0 = not known, not checked
-    std::size_t budgetBytes = 0;   // for the 16-bit volume texture; 0 = no budget
+    int maxTextureSize = 0;       // GL_MAX_3D_TEXTURE_SIZE; 0 = not known, not checked
+    std::size_t budgetBytes = 0;  // for the 16-bit volume texture; 0 = no budget
 };
 
 struct VolumeFit {

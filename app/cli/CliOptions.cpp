@@ -28,7 +28,8 @@ std::vector<double> parseNumbers(const std::string& option, const std::string& t
     std::vector<double> out;
     std::stringstream ss(text);
     std::string part;
-    while (std::getline(ss, part, sep)) out.push_back(parseNumber(option, part));
+    while (std::getline(ss, part, sep))
+        out.push_back(parseNumber(option, part));
     if (out.size() != n)
         throw UsageError(option + ": expected " + std::to_string(n) + " numbers separated by '" +
                          std::string(1, sep) + "', got \"" + text + "\"");
@@ -36,13 +37,15 @@ std::vector<double> parseNumbers(const std::string& option, const std::string& t
 }
 
 std::array<float, 3> parseColor(const std::string& text) {
-    if (text.size() != 7 || text[0] != '#') throw UsageError("color=" + text + ": expected #rrggbb");
+    if (text.size() != 7 || text[0] != '#')
+        throw UsageError("color=" + text + ": expected #rrggbb");
     std::array<float, 3> c{};
     for (int i = 0; i < 3; ++i) {
         char* end = nullptr;
         const std::string hex = text.substr(std::size_t(1 + 2 * i), 2);
         const long v = std::strtol(hex.c_str(), &end, 16);
-        if (*end != '\0') throw UsageError("color=" + text + ": expected #rrggbb");
+        if (*end != '\0')
+            throw UsageError("color=" + text + ": expected #rrggbb");
         c[std::size_t(i)] = float(v) / 255.0f;
     }
     return c;
@@ -62,8 +65,10 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bo
     std::vector<std::string> parts;
     std::stringstream ss(spec);
     std::string part;
-    while (std::getline(ss, part, ',')) parts.push_back(part);
-    if (parts.empty()) throw UsageError("empty layer specification");
+    while (std::getline(ss, part, ','))
+        parts.push_back(part);
+    if (parts.empty())
+        throw UsageError("empty layer specification");
     render::Layer layer;
     layer.role = role;
     const bool focus = role == render::LayerRole::Focus;
@@ -82,9 +87,11 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bo
         layer.meshPath = source.substr(5);
         layer.shader = render::SurfaceShader::Diffuse;
     } else {
-        throw UsageError("layer \"" + source + "\": expected iso:HU, segment:NAME, volume or mesh:FILE");
+        throw UsageError("layer \"" + source +
+                         "\": expected iso:HU, segment:NAME, volume or mesh:FILE");
     }
-    if (colorGiven) *colorGiven = false;
+    if (colorGiven)
+        *colorGiven = false;
     for (std::size_t i = 1; i < parts.size(); ++i) {
         const auto eq = parts[i].find('=');
         const std::string key = parts[i].substr(0, eq);
@@ -95,11 +102,13 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bo
                                  render::namesInWords<render::SurfaceShader>());
         } else if (key == "color") {
             layer.color = parseColor(value);
-            if (colorGiven) *colorGiven = true;
+            if (colorGiven)
+                *colorGiven = true;
         } else if (key == "tf" && layer.source == render::LayerSource::Volume) {
             layer.transferFunction = value;
         } else {
-            throw UsageError("layer option \"" + parts[i] + "\": expected shader=..., color=#rrggbb or, for volume, tf=...");
+            throw UsageError("layer option \"" + parts[i] +
+                             "\": expected shader=..., color=#rrggbb or, for volume, tf=...");
         }
     }
     return layer;
@@ -109,7 +118,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     CliOptions o;
     // A session file gives the starting point; the options below override it.
     for (std::size_t i = 0; i + 1 < args.size(); ++i)
-        if (args[i] == "--session") o.sessionIn = args[i + 1];
+        if (args[i] == "--session")
+            o.sessionIn = args[i + 1];
     bool hotspotFromSession = false;
     if (!o.sessionIn.empty()) {
         const Session s = readSession(o.sessionIn);
@@ -140,7 +150,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
         auto value = [&]() -> const std::string& {
-            if (i + 1 >= args.size()) throw UsageError(a + " needs a value");
+            if (i + 1 >= args.size())
+                throw UsageError(a + " needs a value");
             return args[++i];
         };
         auto number = [&]() { return parseNumber(a, value()); };
@@ -154,36 +165,42 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.help = true;
         else if (a == "--session")
             value();  // read above
-        else if (a == "--save-session") o.sessionOut = value();
+        else if (a == "--save-session")
+            o.sessionOut = value();
         else if (a == "--dicom") {
             newInput();
             o.study.dicomFolder = value();
-        } else if (a == "--series") o.study.series = value();
+        } else if (a == "--series")
+            o.study.series = value();
         else if (a == "--volume") {
             newInput();
             o.study.volumeFile = value();
-        }
-        else if (a == "--labels") o.study.labelsFile = value();
-        else if (a == "--label-names") o.study.labelNames = value();
-        else if (a == "--remove-table") o.study.removeTable = true;
+        } else if (a == "--labels")
+            o.study.labelsFile = value();
+        else if (a == "--label-names")
+            o.study.labelNames = value();
+        else if (a == "--remove-table")
+            o.study.removeTable = true;
         else if (a == "--sample") {
             newInput();
             o.study.sample = value();
-        }
-        else if (a == "--context" || a == "--focus") {
+        } else if (a == "--context" || a == "--focus") {
             bool colorGiven = false;
-            layers.push_back(parseLayerSpec(value(), a == "--focus" ? render::LayerRole::Focus : render::LayerRole::Context,
-                                            &colorGiven));
+            layers.push_back(parseLayerSpec(
+                value(), a == "--focus" ? render::LayerRole::Focus : render::LayerRole::Context,
+                &colorGiven));
             layerColorGiven.push_back(colorGiven);
-        }
-        else if (a == "--preset") {
-            if (value() != "skin-bone") throw UsageError("--preset: the preset is skin-bone");
+        } else if (a == "--preset") {
+            if (value() != "skin-bone")
+                throw UsageError("--preset: the preset is skin-bone");
             presetGiven = true;
         } else if (a == "--hotspot") {
             const auto v = parseNumbers(a, value(), 2);
             hotspotGiven = std::array<double, 2>{v[0], v[1]};
-            o.hotspotPixel = std::array<int, 2>{0, 0};  // placed below, once the image size is known
-            if (hotspotFromSession) o.hotspotLps.reset();
+            o.hotspotPixel =
+                std::array<int, 2>{0, 0};  // placed below, once the image size is known
+            if (hotspotFromSession)
+                o.hotspotLps.reset();
             hotspotFromSession = false;
         } else if (a == "--hotspot-lps") {  // the hotspot_lps row, placed in main.cpp
             const std::vector<double> v = schemaValue().numbers;
@@ -193,36 +210,46 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.closest = parseClosestSegments(value());
         } else if (a == "--clip-plane") {
             const auto v = parseNumbers(a, value(), 6);
-            for (double c : v) checkOption(Setting::HotspotLpsMm, c, a);
+            for (double c : v)
+                checkOption(Setting::HotspotLpsMm, c, a);
             const Vec3 n{v[3], v[4], v[5]};
-            if (!(length(n) > 1e-9)) throw UsageError("--clip-plane: X,Y,Z,NX,NY,NZ with a normal that is not zero");
+            if (!(length(n) > 1e-9))
+                throw UsageError("--clip-plane: X,Y,Z,NX,NY,NZ with a normal that is not zero");
             if (int(o.view.clipPlanes.size()) >= render::ViewSettings::kMaxClipPlanes)
-                throw UsageError("--clip-plane: at most " + std::to_string(render::ViewSettings::kMaxClipPlanes) + " planes");
+                throw UsageError("--clip-plane: at most " +
+                                 std::to_string(render::ViewSettings::kMaxClipPlanes) + " planes");
             o.view.clipPlanes.push_back({{v[0], v[1], v[2]}, normalize(n)});
-        } else if (a == "--out") o.outPng = value();
-        else if (a == "--dicom-sc") o.dicomSc = value();
+        } else if (a == "--out")
+            o.outPng = value();
+        else if (a == "--dicom-sc")
+            o.dicomSc = value();
         else if (a == "--export-stl") {
             const std::string& v = value();
             const auto eq = v.find('=');
             if (eq == std::string::npos || eq == 0 || eq + 1 == v.size())
                 throw UsageError("--export-stl: expected SEGMENT=FILE.stl, e.g. liver=liver.stl");
             o.stlExports.emplace_back(v.substr(0, eq), v.substr(eq + 1));
-        }
-        else if (a == "--force") o.force = true;
-        else if (a == "--annotate") o.annotate = true;
-        else if (a == "--annotate-patient") o.annotate = o.annotatePatient = true;
-        else if (a == "--info") o.info = true;
+        } else if (a == "--force")
+            o.force = true;
+        else if (a == "--annotate")
+            o.annotate = true;
+        else if (a == "--annotate-patient")
+            o.annotate = o.annotatePatient = true;
+        else if (a == "--info")
+            o.info = true;
         else if (a == "--probe-lps") {
             const auto v = parseNumbers(a, value(), 3);
             o.probes.push_back({v[0], v[1], v[2]});
-        } else if (a == "--timing") o.timing = true;
-        else if (a == "--frames") o.frames = int(schemaValue().numbers[0]);
-        else if (a == "--hotspot-frames") o.hotspotFrames = int(schemaValue().numbers[0]);
+        } else if (a == "--timing")
+            o.timing = true;
+        else if (a == "--frames")
+            o.frames = int(schemaValue().numbers[0]);
+        else if (a == "--hotspot-frames")
+            o.hotspotFrames = int(schemaValue().numbers[0]);
         else if (a == "--measure") {
             const auto v = parseNumbers(a, value(), 2);
             measuresGiven.push_back({v[0], v[1]});
-        }
-        else if (a == "--volume-budget") {
+        } else if (a == "--volume-budget") {
             const double mb = number();
             if (!(mb >= 1 && mb <= 1 << 20) || mb != std::floor(mb))
                 throw UsageError("--volume-budget: whole megabytes, from 1 to 1048576");
@@ -245,11 +272,14 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     }
     if (o.frames < 0 || o.hotspotFrames < 0)
         throw UsageError("--frames and --hotspot-frames count from 0");
-    if (!layers.empty() || presetGiven) o.defaultLayers = false;
+    if (!layers.empty() || presetGiven)
+        o.defaultLayers = false;
     if (!layers.empty()) {
-        if (presetGiven) throw UsageError("--preset cannot be combined with --context/--focus");
+        if (presetGiven)
+            throw UsageError("--preset cannot be combined with --context/--focus");
         if (int(layers.size()) > render::ViewSettings::kMaxLayers)
-            throw UsageError("at most " + std::to_string(render::ViewSettings::kMaxLayers) + " layers");
+            throw UsageError("at most " + std::to_string(render::ViewSettings::kMaxLayers) +
+                             " layers");
         o.view.layers = layers;
         o.layerColorGiven = layerColorGiven;
     } else if (presetGiven) {
@@ -259,32 +289,41 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     // Output pixels lie in the image (a far-off number is refused, not converted).
     auto pixel = [&o](const char* option, const std::array<double, 2>& p) {
         if (!(p[0] >= -0.5 && p[0] < o.width - 0.5 && p[1] >= -0.5 && p[1] < o.height - 0.5))
-            throw UsageError(std::string(option) + ": pixel (" + formatNumber(p[0]) + ", " + formatNumber(p[1]) +
-                             ") lies outside the " + std::to_string(o.width) + "x" + std::to_string(o.height) +
-                             " image (x from 0 to " + std::to_string(o.width - 1) + ", y from 0 to " +
+            throw UsageError(std::string(option) + ": pixel (" + formatNumber(p[0]) + ", " +
+                             formatNumber(p[1]) + ") lies outside the " + std::to_string(o.width) +
+                             "x" + std::to_string(o.height) + " image (x from 0 to " +
+                             std::to_string(o.width - 1) + ", y from 0 to " +
                              std::to_string(o.height - 1) + ")");
         return std::array<int, 2>{int(std::lround(p[0])), int(std::lround(p[1]))};
     };
-    if (hotspotGiven) o.hotspotPixel = pixel("--hotspot", *hotspotGiven);
-    for (const auto& m : measuresGiven) o.measures.push_back(pixel("--measure", m));
-    if (o.hotspotPixel && o.hotspotLps) throw UsageError("give --hotspot or --hotspot-lps, not both");
+    if (hotspotGiven)
+        o.hotspotPixel = pixel("--hotspot", *hotspotGiven);
+    for (const auto& m : measuresGiven)
+        o.measures.push_back(pixel("--measure", m));
+    if (o.hotspotPixel && o.hotspotLps)
+        throw UsageError("give --hotspot or --hotspot-lps, not both");
     if (!o.closest.empty() && (o.hotspotPixel || (o.hotspotLps && !hotspotFromSession)))
-        throw UsageError("--closest places the hotspot itself: give it or --hotspot/--hotspot-lps, not both");
-    if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && !o.timing && o.measures.empty() &&
-        o.sessionOut.empty() && o.stlExports.empty() && o.closest.empty())
-        throw UsageError("nothing to do: give --out FILE.png, --info, --timing, --measure, --closest or --save-session");
+        throw UsageError(
+            "--closest places the hotspot itself: give it or --hotspot/--hotspot-lps, not both");
+    if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && !o.timing &&
+        o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() && o.closest.empty())
+        throw UsageError(
+            "nothing to do: give --out FILE.png, --info, --timing, --measure, --closest or "
+            "--save-session");
     return o;
 }
 
 const std::string& usageText() {
-    static const std::string text = std::string(R"(clearview-render: ClearView focus+context images of a CT, without a window.
+    static const std::string text =
+        std::string(R"(clearview-render: ClearView focus+context images of a CT, without a window.
 
 Input:   --dicom DIR [--series UID|N] | --volume FILE | --sample head|abdomen
          [--labels FILE] [--label-names FILE]        (default: the bundled sample "head")
          [--remove-table] (what is not connected to the body, e.g. the CT table, becomes air)
 Layers:  --context SPEC --focus SPEC, front to back; SPEC: iso:HU | segment:NAME|LABEL[+...] |
          volume[,tf=ct-soft-tissue|ct-bone|ct-angio|FILE.json] | mesh:FILE.stl|obj|ply
-         [,shader=)") + alternatives(render::enumNames<render::SurfaceShader>()) + R"(][,color=#rrggbb]
+         [,shader=)") +
+        alternatives(render::enumNames<render::SurfaceShader>()) + R"(][,color=#rrggbb]
          --preset skin-bone            (default: skin -500 HU context, bone 300 HU focus)
 Hotspot: --hotspot X,Y (the focus hit under that output pixel, origin top-left)
          --closest SEGMENT[,SEGMENT] (where SEGMENT comes closest to the first iso or segment
@@ -304,10 +343,9 @@ Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames 
          --measure X,Y ...
 Settings (unit, range, default; the same names and ranges as session files):
 )" + settingsHelp() +
-                                   "Exit:    " + std::to_string(kExitSuccess) + " success, " +
-                                   std::to_string(kExitUsage) + " bad usage, " + std::to_string(kExitInput) +
-                                   " bad input or output, " + std::to_string(kExitGraphics) +
-                                   " graphics failure.\n";
+        "Exit:    " + std::to_string(kExitSuccess) + " success, " + std::to_string(kExitUsage) +
+        " bad usage, " + std::to_string(kExitInput) + " bad input or output, " +
+        std::to_string(kExitGraphics) + " graphics failure.\n";
     return text;
 }
 

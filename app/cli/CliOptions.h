@@ -16,18 +16,20 @@ struct CliOptions {
     render::ViewSettings view = render::skinBonePreset();
     std::vector<bool> layerColorGiven;  // per layer: color= was given (else segments take theirs)
     bool radiusGiven = false;
-    bool distanceScaleGiven = false;  // else measured on the first frame (app/common/StudyDefaults.h)
-    bool defaultLayers = true;        // the skin-bone preset by default: its bone iso fits the study
+    bool distanceScaleGiven =
+        false;                  // else measured on the first frame (app/common/StudyDefaults.h)
+    bool defaultLayers = true;  // the skin-bone preset by default: its bone iso fits the study
 
     std::optional<std::array<int, 2>> hotspotPixel;  // origin top-left
     std::optional<Vec3> hotspotLps;
-    std::vector<std::string> closest;  // --closest SEGMENT[,SEGMENT]: the hotspot where they come closest
+    std::vector<std::string>
+        closest;  // --closest SEGMENT[,SEGMENT]: the hotspot where they come closest
 
     int width = 800, height = 600;
     std::string outPng;
     std::string dicomSc;  // --dicom-sc: also a DICOM Secondary Capture of the image
     std::vector<std::pair<std::string, std::string>> stlExports;  // --export-stl SEGMENT=FILE.stl
-    bool force = false;  // replace an existing output file
+    bool force = false;                                           // replace an existing output file
     bool annotate = false;         // --annotate: orientation letters and a scale bar burnt in
     bool annotatePatient = false;  // --annotate-patient: also the patient ID (patient data)
 
@@ -49,6 +51,7 @@ const std::string& usageText();
 
 // "iso:-500,shader=skin,color=#ffeedd", "segment:liver+spleen", "volume,tf=ct-bone", "mesh:x.ply"
 // -> a layer of the given role. colorGiven (optional) tells whether color= was given.
-render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bool* colorGiven = nullptr);
+render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role,
+                             bool* colorGiven = nullptr);
 
 }  // namespace cv::app

@@ -13,6 +13,7 @@
 #include "app/common/Annotations.h"
 #include "app/common/ClosestApproach.h"
 #include "app/common/ExitCodes.h"
+#include "app/common/Export.h"
 #include "app/common/InfoReport.h"
 #include "app/common/LayerData.h"
 #include "app/common/OutputPolicy.h"
@@ -21,14 +22,13 @@
 #include "app/common/Session.h"
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
-#include "app/common/Export.h"
-#include "segmentation/SignedDistance.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/PngImage.h"
 #include "render/Renderer.h"
 #include "render/gl/HeadlessContext.h"
+#include "segmentation/SignedDistance.h"
 
 namespace {
 
@@ -36,20 +36,24 @@ using namespace cv;
 using json = nlohmann::ordered_json;
 
 double median(std::vector<double> v) {
-    if (v.empty()) return 0;
+    if (v.empty())
+        return 0;
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-json vec(Vec3 v) { return {v.x, v.y, v.z}; }
+json vec(Vec3 v) {
+    return {v.x, v.y, v.z};
+}
 
 json closestJson(const app::ClosestApproach& c) {
     return {{"distance_mm", c.distanceMm}, {"lps_a", vec(c.lpsA)}, {"lps_b", vec(c.lpsB)}};
 }
 
 io::Progress terminalProgress() {
-    if (!isatty(STDERR_FILENO)) return {};
+    if (!isatty(STDERR_FILENO))
+        return {};
     return [last = -1](double f) mutable {
         const int pct = int(std::lround(f * 100));
         if (pct != last) {
@@ -129,11 +133,12 @@ json runTiming(const app::CliOptions& o, render::Renderer& r, const render::View
 }
 
 // The signed distance fields of the focus segment layers, for the proximity figures.
-std::vector<std::pair<std::string, seg::SignedDistanceField>> focusDistanceFields(const render::ViewSettings& s,
-                                                                                  const app::Study& study) {
+std::vector<std::pair<std::string, seg::SignedDistanceField>> focusDistanceFields(
+    const render::ViewSettings& s, const app::Study& study) {
     std::vector<std::pair<std::string, seg::SignedDistanceField>> fields;
     for (const render::Layer& l : s.layers)
-        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment && study.labels)
+        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment &&
+            study.labels)
             fields.emplace_back(l.name, seg::signedDistance(*study.labels, l.segments));
     return fields;
 }
@@ -148,8 +153,10 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
         std::optional<double> nearest;
         std::string nearestName;
         for (std::size_t i = 0; i < p.layers.size(); ++i) {
-            if (!p.layers[i].hit || s.layers[i].role != render::LayerRole::Context) continue;
-            if (p.layers[i].onCut) break;  // a cut face is no surface of the patient: no figure
+            if (!p.layers[i].hit || s.layers[i].role != render::LayerRole::Context)
+                continue;
+            if (p.layers[i].onCut)
+                break;  // a cut face is no surface of the patient: no figure
             for (const auto& [name, f] : fields)
                 if (const auto d = f.at(p.layers[i].lps); d && (!nearest || *d < *nearest)) {
                     nearest = *d;
@@ -165,12 +172,13 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
                               {"hit_lps", p.layers[i].hit ? vec(p.layers[i].lps) : json(nullptr)},
                               {"on_cut", p.layers[i].hit && p.layers[i].onCut}});
         }
-        list.push_back({{"pixel", {px[0], px[1]}},
-                        {"layers", layers},
-                        {"normal_distance_mm", p.normalDistanceMm ? json(*p.normalDistanceMm) : json(nullptr)},
-                        {"view_distance_mm", p.viewDistanceMm ? json(*p.viewDistanceMm) : json(nullptr)},
-                        {"nearest_focus_mm", nearest ? json(*nearest) : json(nullptr)},
-                        {"nearest_focus", nearest ? json(nearestName) : json(nullptr)}});
+        list.push_back(
+            {{"pixel", {px[0], px[1]}},
+             {"layers", layers},
+             {"normal_distance_mm", p.normalDistanceMm ? json(*p.normalDistanceMm) : json(nullptr)},
+             {"view_distance_mm", p.viewDistanceMm ? json(*p.viewDistanceMm) : json(nullptr)},
+             {"nearest_focus_mm", nearest ? json(*nearest) : json(nullptr)},
+             {"nearest_focus", nearest ? json(nearestName) : json(nullptr)}});
     }
     return list;
 }
@@ -191,11 +199,14 @@ int run(const std::vector<std::string>& args) {
     if (rendering) {
         context.emplace();
         limits.maxTextureSize = render::Renderer::maxVolumeTextureSize();
-        limits.budgetBytes = o.volumeBudgetBytes ? o.volumeBudgetBytes : app::defaultVolumeBudgetBytes();
+        limits.budgetBytes =
+            o.volumeBudgetBytes ? o.volumeBudgetBytes : app::defaultVolumeBudgetBytes();
     }
     const app::Study study = app::loadStudy(o.study, terminalProgress(), limits);
-    if (!study.seriesChoice.empty()) std::cerr << study.seriesChoice << "\n";
-    for (const std::string& n : study.notices) std::cerr << "notice: " << n << "\n";
+    if (!study.seriesChoice.empty())
+        std::cerr << study.seriesChoice << "\n";
+    for (const std::string& n : study.notices)
+        std::cerr << "notice: " << n << "\n";
     if (o.info) {
         std::cout << app::infoReport(study, o.probes).dump(2) << "\n";
         return app::kExitSuccess;
@@ -203,14 +214,20 @@ int run(const std::vector<std::string>& args) {
     // Every output of the run is staged and checked now, before the work, and made visible
     // together at the end, only when all of them were written (app/common/OutputPolicy.h).
     if (rendering && !o.dicomSc.empty() && study.volume.study.files.empty())
-        throw InputError("--dicom-sc files the image into the source study: the input must be a DICOM series");
-    OutputFiles outputs(o.force, app::runInputs(o.study, &study, o.view, {{o.sessionIn, "the session file"}}));
+        throw InputError(
+            "--dicom-sc files the image into the source study: the input must be a DICOM series");
+    OutputFiles outputs(
+        o.force, app::runInputs(o.study, &study, o.view, {{o.sessionIn, "the session file"}}));
     if (rendering) {
-        if (!o.outPng.empty()) outputs.stage(o.outPng, "--out");
-        if (!o.dicomSc.empty()) outputs.stage(o.dicomSc, "--dicom-sc");
-        if (!o.sessionOut.empty()) outputs.stage(o.sessionOut, "--save-session");
+        if (!o.outPng.empty())
+            outputs.stage(o.outPng, "--out");
+        if (!o.dicomSc.empty())
+            outputs.stage(o.dicomSc, "--dicom-sc");
+        if (!o.sessionOut.empty())
+            outputs.stage(o.sessionOut, "--save-session");
     }
-    for (const auto& [segment, file] : o.stlExports) outputs.stage(file, "--export-stl");
+    for (const auto& [segment, file] : o.stlExports)
+        outputs.stage(file, "--export-stl");
     std::vector<std::string> wrote;  // said once every output is in place
     for (const auto& [segment, file] : o.stlExports) {
         // The segment's surface on the label map's own grid (app/common/SegmentSurface.h).
@@ -228,11 +245,14 @@ int run(const std::vector<std::string>& args) {
     }
     // --closest: where the segment comes closest; with an image the hotspot goes there.
     const std::optional<app::ClosestApproach> closest =
-        o.closest.empty() ? std::nullopt : std::optional(app::closestApproach(study, o.view, o.closest));
-    if (closest && !rendering) std::cout << json{{"closest", closestJson(*closest)}}.dump(2) << "\n";
+        o.closest.empty() ? std::nullopt
+                          : std::optional(app::closestApproach(study, o.view, o.closest));
+    if (closest && !rendering)
+        std::cout << json{{"closest", closestJson(*closest)}}.dump(2) << "\n";
     if (!rendering) {
         outputs.commit();
-        for (const std::string& w : wrote) std::cerr << "wrote " << w << "\n";
+        for (const std::string& w : wrote)
+            std::cerr << "wrote " << w << "\n";
         return app::kExitSuccess;
     }
 
@@ -242,15 +262,18 @@ int run(const std::vector<std::string>& args) {
     for (std::size_t i = s.layers.size(); i-- > 0;)
         if (!s.layers[i].visible) {
             s.layers.erase(s.layers.begin() + long(i));
-            if (i < colorGiven.size()) colorGiven.erase(colorGiven.begin() + long(i));
+            if (i < colorGiven.size())
+                colorGiven.erase(colorGiven.begin() + long(i));
         }
-    if (o.defaultLayers) app::fitIsoFocusToStudy(s, study.volume);  // the preset's bone, where this study has it
+    if (o.defaultLayers)
+        app::fitIsoFocusToStudy(s, study.volume);  // the preset's bone, where this study has it
     app::resolveSegmentLayers(s, study, colorGiven);
     render::Renderer renderer;
     renderer.setVolume(study.volume);
     renderer.setViewport(o.width, o.height);
     app::provideLayerData(renderer, s, study);
-    if (!o.radiusGiven) s.radiusMm = app::defaultRadiusMm(study.volume);
+    if (!o.radiusGiven)
+        s.radiusMm = app::defaultRadiusMm(study.volume);
     if (!o.distanceScaleGiven && s.importance != render::ImportanceMode::Curvature) {
         renderer.setSettings(s);
         s.distanceScaleMm = app::measuredDistanceScaleMm(renderer, s.distanceScaleMm);
@@ -265,9 +288,12 @@ int run(const std::vector<std::string>& args) {
 
     render::OffscreenTarget target(o.width, o.height);
     json report;
-    if (o.timing) report = runTiming(o, renderer, s, target.framebuffer());
-    if (o.timing && study.tableRemoval) report["remove_table_ms"] = study.tableRemoval->seconds * 1000;
-    if (closest) report["closest"] = closestJson(*closest);
+    if (o.timing)
+        report = runTiming(o, renderer, s, target.framebuffer());
+    if (o.timing && study.tableRemoval)
+        report["remove_table_ms"] = study.tableRemoval->seconds * 1000;
+    if (closest)
+        report["closest"] = closestJson(*closest);
     renderer.render(target.framebuffer());
     if (!o.measures.empty()) {
         const auto fields = focusDistanceFields(s, study);
@@ -275,9 +301,11 @@ int run(const std::vector<std::string>& args) {
         // Inside the hotspot: the closest the context surface comes to a focus segment.
         std::vector<std::pair<std::string, const seg::SignedDistanceField*>> refs;
         refs.reserve(fields.size());
-        for (const auto& [name, f] : fields) refs.emplace_back(name, &f);
+        for (const auto& [name, f] : fields)
+            refs.emplace_back(name, &f);
         if (const auto c = app::closestFocusInHotspot(study, s, refs))
-            report["hotspot_closest"] = {{"mm", c->mm}, {"context_lps", vec(c->contextLps)}, {"focus", c->focus}};
+            report["hotspot_closest"] = {
+                {"mm", c->mm}, {"context_lps", vec(c->contextLps)}, {"focus", c->focus}};
         else
             report["hotspot_closest"] = nullptr;
     }
@@ -287,15 +315,18 @@ int run(const std::vector<std::string>& args) {
         if (const GLenum err = glGetError(); err != GL_NO_ERROR)
             throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
         if (o.annotate)
-            app::burnAnnotations(image, renderer.camera(), s, study.volume, {true, true, o.annotatePatient});
+            app::burnAnnotations(image, renderer.camera(), s, study.volume,
+                                 {true, true, o.annotatePatient});
         if (!o.outPng.empty()) {
             outputs.write(o.outPng, [&](const std::string& tmp) { app::writePng(tmp, image); });
             wrote.push_back(o.outPng);
         }
         if (!o.dicomSc.empty()) {
             outputs.write(o.dicomSc, [&](const std::string& tmp) {
-                const std::string note = app::exportSecondaryCapture(tmp, image, study, s.background, true);
-                if (!note.empty()) std::cerr << "notice: " << o.dicomSc << ": " << note << "\n";
+                const std::string note =
+                    app::exportSecondaryCapture(tmp, image, study, s.background, true);
+                if (!note.empty())
+                    std::cerr << "notice: " << o.dicomSc << ": " << note << "\n";
             });
             wrote.push_back(o.dicomSc);
         }
@@ -306,12 +337,15 @@ int run(const std::vector<std::string>& args) {
         session.view = s;  // the hotspot as placed, so the session reproduces these pixels
         session.width = o.width;
         session.height = o.height;
-        outputs.write(o.sessionOut, [&](const std::string& tmp) { app::writeSession(tmp, session, true); });
+        outputs.write(o.sessionOut,
+                      [&](const std::string& tmp) { app::writeSession(tmp, session, true); });
         wrote.push_back(o.sessionOut);
     }
     outputs.commit();
-    for (const std::string& w : wrote) std::cerr << "wrote " << w << "\n";
-    if (!report.is_null()) std::cout << report.dump(2) << "\n";
+    for (const std::string& w : wrote)
+        std::cerr << "wrote " << w << "\n";
+    if (!report.is_null())
+        std::cout << report.dump(2) << "\n";
     return app::kExitSuccess;
 }
 

@@ -29,7 +29,8 @@ double scaleBarMm(double mmPerPixel, int imageWidth);
 
 // Draws onto `image` (RGBA, top row first) taken by `camera` with `view` of `volume` (its study
 // gives the patient ID); the scale bar holds at the hotspot's depth, or at the volume's centre.
-void burnAnnotations(render::RgbaImage& image, const render::CameraFrame& camera, const render::ViewSettings& view,
-                     const Volume& volume, const AnnotationOptions& options);
+void burnAnnotations(render::RgbaImage& image, const render::CameraFrame& camera,
+                     const render::ViewSettings& view, const Volume& volume,
+                     const AnnotationOptions& options);
 
 }  // namespace cv::app

@@ -36,6 +36,7 @@ std::vector<std::string> parseClosestSegments(const std::string& text);
 // when no surface point of one of them lies inside the scan (off its cut faces). `cache`
 // (optional) supplies and keeps the exterior masks.
 ClosestApproach closestApproach(const Study& study, const render::ViewSettings& settings,
-                                const std::vector<std::string>& segments, ExteriorCache* cache = nullptr);
+                                const std::vector<std::string>& segments,
+                                ExteriorCache* cache = nullptr);
 
 }  // namespace cv::app

@@ -8,7 +8,8 @@ namespace cv::app {
 
 std::optional<double> probeLps(const Volume& volume, Vec3 lps) {
     double v = 0;
-    if (!sampleTrilinear(volume.grid, volume.voxels, volume.grid.lpsToIndex(lps), v)) return std::nullopt;
+    if (!sampleTrilinear(volume.grid, volume.voxels, volume.grid.lpsToIndex(lps), v))
+        return std::nullopt;
     return v;
 }
 
@@ -22,7 +23,8 @@ nlohmann::ordered_json infoReport(const Study& s, const std::vector<Vec3>& probe
     j["origin"] = {g.origin.x, g.origin.y, g.origin.z};
     json dir = json::array();
     for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) dir.push_back(g.direction.m[r][c]);
+        for (int c = 0; c < 3; ++c)
+            dir.push_back(g.direction.m[r][c]);
     j["direction"] = dir;
     j["modality"] = v.study.modality;
     j["series_uid"] = v.study.seriesUid;
@@ -36,11 +38,12 @@ nlohmann::ordered_json infoReport(const Study& s, const std::vector<Vec3>& probe
         json labels = json::array();
         const auto stats = seg::segmentStats(*s.labelsAsStored);
         for (std::size_t i = 0; i < stats.size(); ++i) {
-            labels.push_back({{"value", stats[i].value},
-                              {"name", s.labelsAsStored->segments[i].name},
-                              {"voxels", stats[i].voxels},
-                              {"centroid_lps",
-                               {stats[i].centroidLps.x, stats[i].centroidLps.y, stats[i].centroidLps.z}}});
+            labels.push_back(
+                {{"value", stats[i].value},
+                 {"name", s.labelsAsStored->segments[i].name},
+                 {"voxels", stats[i].voxels},
+                 {"centroid_lps",
+                  {stats[i].centroidLps.x, stats[i].centroidLps.y, stats[i].centroidLps.z}}});
         }
         j["labels"] = labels;
     }
@@ -48,7 +51,8 @@ nlohmann::ordered_json infoReport(const Study& s, const std::vector<Vec3>& probe
         json list = json::array();
         for (const Vec3& p : probes) {
             const auto value = probeLps(v, p);
-            list.push_back({{"lps", {p.x, p.y, p.z}}, {"value", value ? json(*value) : json(nullptr)}});
+            list.push_back(
+                {{"lps", {p.x, p.y, p.z}}, {"value", value ? json(*value) : json(nullptr)}});
         }
         j["probes"] = list;
     }

@@ -6,9 +6,9 @@
 
 #include "app/common/TransferFunctions.h"
 #include "io/MeshReader.h"
+#include "io/data/Error.h"
 #include "render/passes/LayerPlan.h"
 #include "segmentation/MeshIndicator.h"
-#include "io/data/Error.h"
 #include "segmentation/SmoothedIndicator.h"
 
 namespace cv::app {
@@ -18,7 +18,8 @@ namespace {
 // Names compare without case, and with spaces, '-' and '_' alike ("Kidney left" = "kidney_left").
 std::string normalizedName(const std::string& s) {
     std::string out;
-    for (unsigned char c : s) out += (c == ' ' || c == '-') ? '_' : char(std::tolower(c));
+    for (unsigned char c : s)
+        out += (c == ' ' || c == '-') ? '_' : char(std::tolower(c));
     return out;
 }
 
@@ -26,11 +27,13 @@ int findSegment(const LabelMap& map, const std::string& part) {
     char* end = nullptr;
     const long v = std::strtol(part.c_str(), &end, 10);
     if (!part.empty() && *end == '\0') {
-        if (!map.find(int(v))) throw InputError(map.sourcePath + ": no voxel carries label " + part);
+        if (!map.find(int(v)))
+            throw InputError(map.sourcePath + ": no voxel carries label " + part);
         return int(v);
     }
     for (const Segment& s : map.segments)
-        if (normalizedName(s.name) == normalizedName(part)) return s.value;
+        if (normalizedName(s.name) == normalizedName(part))
+            return s.value;
     std::string names;
     for (std::size_t i = 0; i < map.segments.size() && i < 12; ++i)
         names += (i ? ", " : "") + map.segments[i].name;
@@ -40,15 +43,19 @@ int findSegment(const LabelMap& map, const std::string& part) {
 
 }  // namespace
 
-void resolveSegmentLayers(render::ViewSettings& settings, const Study& study, const std::vector<bool>& keepColor) {
+void resolveSegmentLayers(render::ViewSettings& settings, const Study& study,
+                          const std::vector<bool>& keepColor) {
     for (std::size_t i = 0; i < settings.layers.size(); ++i) {
         render::Layer& l = settings.layers[i];
-        if (l.source != render::LayerSource::Segment) continue;
-        if (!study.labels) throw InputError("segment layer \"" + l.name + "\" needs a label map (--labels FILE)");
+        if (l.source != render::LayerSource::Segment)
+            continue;
+        if (!study.labels)
+            throw InputError("segment layer \"" + l.name + "\" needs a label map (--labels FILE)");
         l.segments.clear();
         std::stringstream parts(l.name);
         std::string part;
-        while (std::getline(parts, part, '+')) l.segments.push_back(findSegment(*study.labels, part));
+        while (std::getline(parts, part, '+'))
+            l.segments.push_back(findSegment(*study.labels, part));
         std::sort(l.segments.begin(), l.segments.end());
         l.segments.erase(std::unique(l.segments.begin(), l.segments.end()), l.segments.end());
         if (i >= keepColor.size() || !keepColor[i]) {
@@ -69,15 +76,19 @@ render::Layer focusSegmentLayer(const Segment& s, render::SurfaceShader shader) 
     return l;
 }
 
-void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings, const Study& study) {
+void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings,
+                      const Study& study) {
     for (const render::Layer& l : settings.layers) {
         const render::DataKey key = l.key();
         if (l.source == render::LayerSource::Segment && !renderer.hasField(key)) {
-            if (!study.labels) throw InputError("segment layers need a label map (--labels FILE)");
+            if (!study.labels)
+                throw InputError("segment layers need a label map (--labels FILE)");
             renderer.setField(key, seg::smoothedIndicator(*study.labels, l.segments));
-        } else if (l.source == render::LayerSource::Volume && !renderer.hasTransferFunction(l.transferFunction)) {
+        } else if (l.source == render::LayerSource::Volume &&
+                   !renderer.hasTransferFunction(l.transferFunction)) {
             // Read once per renderer: later settings changes (a hotspot move) read nothing.
-            renderer.setTransferFunction(l.transferFunction, transferFunctionNamed(l.transferFunction));
+            renderer.setTransferFunction(l.transferFunction,
+                                         transferFunctionNamed(l.transferFunction));
         } else if (l.source == render::LayerSource::Mesh && !renderer.hasMesh(key)) {
             const Mesh mesh = io::readMesh(l.meshPath);
             renderer.setMesh(key, mesh);
@@ -85,7 +96,8 @@ void provideLayerData(render::Renderer& renderer, const render::ViewSettings& se
             // fine as the CT's finest spacing.
             if (l.role == render::LayerRole::Focus) {
                 const Vec3 sp = study.volume.grid.spacing;
-                renderer.setField(render::meshFieldKey(l), seg::meshIndicator(mesh, std::min({sp.x, sp.y, sp.z})));
+                renderer.setField(render::meshFieldKey(l),
+                                  seg::meshIndicator(mesh, std::min({sp.x, sp.y, sp.z})));
             }
         }
     }

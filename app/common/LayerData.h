@@ -23,6 +23,7 @@ render::Layer focusSegmentLayer(const Segment& segment, render::SurfaceShader sh
 
 // Gives the renderer the fields, meshes and transfer functions the layers need that it does not
 // have yet (each read from its file or the embedded presets once).
-void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings, const Study& study);
+void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings,
+                      const Study& study);
 
 }  // namespace cv::app

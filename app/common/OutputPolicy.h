@@ -21,7 +21,8 @@ namespace cv::app {
 // Everything a run reads. `request` is what was asked (a sample is resolved to its files here),
 // `study` what was loaded (null before or without one: then the series' files are not known),
 // `view` gives the layers' meshes and transfer-function files, `more` anything else (the session).
-ProtectedPaths runInputs(const StudyRequest& request, const Study* study, const render::ViewSettings& view,
+ProtectedPaths runInputs(const StudyRequest& request, const Study* study,
+                         const render::ViewSettings& view,
                          const std::vector<ProtectedPath>& more = {});
 
 // The data files a detached volume header names (MetaImage ElementDataFile, NRRD "data file"),

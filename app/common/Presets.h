@@ -22,9 +22,11 @@ std::vector<PresetInfo> builtInPresets();
 // hotspot stay. Focus segments come from the ticked ones in `current` where the preset says so
 // ("use_ticked_segments"), else from the label map by the preset's names; "focus_as_one_layer"
 // makes them one surface. Throws InputError when the preset needs segments the study does not have.
-render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study, const render::ViewSettings& current);
+render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study,
+                                 const render::ViewSettings& current);
 
 // Writes the current layers and compositing settings as a preset file (atomic).
-void savePreset(const std::string& path, const std::string& name, const render::ViewSettings& view, bool overwrite);
+void savePreset(const std::string& path, const std::string& name, const render::ViewSettings& view,
+                bool overwrite);
 
 }  // namespace cv::app

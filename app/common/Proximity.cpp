@@ -33,18 +33,22 @@ std::vector<bool> exteriorBelow(const Volume& volume, double iso) {
             std::vector<bool> seen(std::size_t(nu) * std::size_t(nv), false);
             std::deque<std::array<int, 2>> face;
             auto visit = [&](int u, int v) {
-                if (u < 0 || v < 0 || u >= nu || v >= nv || seen[std::size_t(v) * nu + u]) return;
+                if (u < 0 || v < 0 || u >= nu || v >= nv || seen[std::size_t(v) * nu + u])
+                    return;
                 std::array<int, 3> idx{};
                 idx[axis] = side;
                 idx[a1] = u;
                 idx[a2] = v;
-                if (!(volume.voxels[g.linearIndex(idx[0], idx[1], idx[2])] < iso)) return;
+                if (!(volume.voxels[g.linearIndex(idx[0], idx[1], idx[2])] < iso))
+                    return;
                 seen[std::size_t(v) * nu + u] = true;
                 face.push_back({u, v});
                 seed(idx[0], idx[1], idx[2]);
             };
-            for (int u = 0; u < nu; ++u) visit(u, 0), visit(u, nv - 1);
-            for (int v = 0; v < nv; ++v) visit(0, v), visit(nu - 1, v);
+            for (int u = 0; u < nu; ++u)
+                visit(u, 0), visit(u, nv - 1);
+            for (int v = 0; v < nv; ++v)
+                visit(0, v), visit(nu - 1, v);
             while (!face.empty()) {
                 const auto [u, v] = face.front();
                 face.pop_front();
@@ -63,25 +67,34 @@ std::vector<bool> exteriorBelow(const Volume& volume, double iso) {
                 queue.push_back(m);
             }
         };
-        if (i > 0) visit(n - sx);
-        if (i + 1 < g.dims[0]) visit(n + sx);
-        if (j > 0) visit(n - sy);
-        if (j + 1 < g.dims[1]) visit(n + sy);
-        if (k > 0) visit(n - sz);
-        if (k + 1 < g.dims[2]) visit(n + sz);
+        if (i > 0)
+            visit(n - sx);
+        if (i + 1 < g.dims[0])
+            visit(n + sx);
+        if (j > 0)
+            visit(n - sy);
+        if (j + 1 < g.dims[1])
+            visit(n + sy);
+        if (k > 0)
+            visit(n - sz);
+        if (k + 1 < g.dims[2])
+            visit(n + sz);
     }
     return outside;
 }
 
 std::optional<HotspotProximity> closestFocusInHotspot(
     const Study& study, const render::ViewSettings& s,
-    const std::vector<std::pair<std::string, const seg::SignedDistanceField*>>& focusFields, ExteriorCache* cache) {
-    if (!s.hasFocusPoint || focusFields.empty() || !(s.radiusMm > 0)) return std::nullopt;
+    const std::vector<std::pair<std::string, const seg::SignedDistanceField*>>& focusFields,
+    ExteriorCache* cache) {
+    if (!s.hasFocusPoint || focusFields.empty() || !(s.radiusMm > 0))
+        return std::nullopt;
     const Grid& g = study.volume.grid;
     // The index box around the sphere.
     std::array<int, 3> lo{g.dims[0], g.dims[1], g.dims[2]}, hi{-1, -1, -1};
     for (int n = 0; n < 8; ++n) {
-        const Vec3 corner = s.focusPoint + Vec3{(n & 1) ? s.radiusMm : -s.radiusMm, (n & 2) ? s.radiusMm : -s.radiusMm,
+        const Vec3 corner = s.focusPoint + Vec3{(n & 1) ? s.radiusMm : -s.radiusMm,
+                                                (n & 2) ? s.radiusMm : -s.radiusMm,
                                                 (n & 4) ? s.radiusMm : -s.radiusMm};
         const Vec3 p = g.lpsToIndex(corner);
         for (int a = 0; a < 3; ++a) {
@@ -92,26 +105,32 @@ std::optional<HotspotProximity> closestFocusInHotspot(
     for (int a = 0; a < 3; ++a) {
         lo[a] = std::max(lo[a], 0);
         hi[a] = std::min(hi[a], g.dims[a] - 1);
-        if (lo[a] > hi[a]) return std::nullopt;
+        if (lo[a] > hi[a])
+            return std::nullopt;
     }
-    // Context surfaces: each as an "inside" test on voxels. An iso-surface counts where it faces the
-    // air outside the body (what the context shows: the skin, not the lungs' walls behind it).
+    // Context surfaces: each as an "inside" test on voxels. An iso-surface counts where it faces
+    // the air outside the body (what the context shows: the skin, not the lungs' walls behind it).
     std::vector<std::function<bool(std::size_t)>> inside;
     ExteriorCache local;
     ExteriorCache& masks = cache ? *cache : local;
     for (const render::Layer& l : s.layers) {
-        if (l.role != render::LayerRole::Context) continue;
+        if (l.role != render::LayerRole::Context)
+            continue;
         if (l.source == render::LayerSource::Iso) {
             auto& mask = masks[l.isoHu];
-            if (!mask) mask = std::make_shared<const std::vector<bool>>(exteriorBelow(study.volume, l.isoHu));
+            if (!mask)
+                mask =
+                    std::make_shared<const std::vector<bool>>(exteriorBelow(study.volume, l.isoHu));
             std::shared_ptr<const std::vector<bool>> outside = mask;
             inside.emplace_back([outside](std::size_t n) { return !(*outside)[n]; });
         } else if (l.source == render::LayerSource::Segment && study.labels) {
             std::vector<bool> wanted = seg::labelSet(l.segments);
-            inside.emplace_back([&study, wanted](std::size_t n) { return study.labels->carries(n, wanted); });
+            inside.emplace_back(
+                [&study, wanted](std::size_t n) { return study.labels->carries(n, wanted); });
         }
     }
-    if (inside.empty()) return std::nullopt;
+    if (inside.empty())
+        return std::nullopt;
     std::optional<HotspotProximity> best;
     const double r2 = s.radiusMm * s.radiusMm;
     for (int k = lo[2]; k <= hi[2]; ++k)
@@ -119,28 +138,37 @@ std::optional<HotspotProximity> closestFocusInHotspot(
             for (int i = lo[0]; i <= hi[0]; ++i) {
                 const Vec3 p = g.indexToLps({double(i), double(j), double(k)});
                 const Vec3 d = p - s.focusPoint;
-                if (dot(d, d) > r2) continue;
+                if (dot(d, d) > r2)
+                    continue;
                 const std::size_t n = g.linearIndex(i, j, k);
                 bool surface = false;
                 for (const auto& in : inside) {
-                    if (!in(n)) continue;
+                    if (!in(n))
+                        continue;
                     // On the boundary: a face neighbour lies outside.
-                    const int nb[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+                    const int nb[6][3] = {{-1, 0, 0}, {1, 0, 0},  {0, -1, 0},
+                                          {0, 1, 0},  {0, 0, -1}, {0, 0, 1}};
                     for (const auto& o : nb) {
                         const int a = i + o[0], b = j + o[1], c = k + o[2];
-                        if (a < 0 || b < 0 || c < 0 || a >= g.dims[0] || b >= g.dims[1] || c >= g.dims[2]) continue;
+                        if (a < 0 || b < 0 || c < 0 || a >= g.dims[0] || b >= g.dims[1] ||
+                            c >= g.dims[2])
+                            continue;
                         if (!in(g.linearIndex(a, b, c))) {
                             surface = true;
                             break;
                         }
                     }
-                    if (surface) break;
+                    if (surface)
+                        break;
                 }
-                if (!surface) continue;
+                if (!surface)
+                    continue;
                 for (const auto& [name, field] : focusFields) {
                     const auto dist = field->at(p);
-                    if (!dist || *dist < 0) continue;  // a context voxel inside the focus is not a gap
-                    if (!best || *dist < best->mm) best = HotspotProximity{*dist, p, name};
+                    if (!dist || *dist < 0)
+                        continue;  // a context voxel inside the focus is not a gap
+                    if (!best || *dist < best->mm)
+                        best = HotspotProximity{*dist, p, name};
                 }
             }
     return best;

@@ -19,15 +19,16 @@
 namespace cv::app {
 
 struct HotspotProximity {
-    double mm = 0;        // the smallest distance, context surface to focus surface
-    Vec3 contextLps;      // where on the context surface
-    std::string focus;    // which focus segment
+    double mm = 0;      // the smallest distance, context surface to focus surface
+    Vec3 contextLps;    // where on the context surface
+    std::string focus;  // which focus segment
 };
 
 // Voxels below `iso` connected to the volume's border (the air around the body), 6-connected.
 std::vector<bool> exteriorBelow(const Volume& volume, double iso);
 
-// Exterior masks by iso-value, kept between calls for one study (the flood fill is the costly part).
+// Exterior masks by iso-value, kept between calls for one study (the flood fill is the costly
+// part).
 using ExteriorCache = std::map<double, std::shared_ptr<const std::vector<bool>>>;
 
 // Focus fields: (name, field) of the focus segment layers. Empty without a hotspot, a context

@@ -362,9 +362,12 @@ int versionOf(const json& j, const std::string& what) {
 // itself (the paper's rule) and the CT's own normals on thick slices. (Keys that came later with
 // the old behaviour as their default, such as the crop box or the hotspot's shape, need nothing.)
 void migrateFromVersion1(const json& j, render::ViewSettings& v) {
-    if (!j.contains("light_deg")) v.lightAzimuthDeg = v.lightElevationDeg = 0;
-    if (!j.contains("focus_depth_mm")) v.focusDepthMm.reset();
-    if (!j.contains("smooth_thick_slices")) v.smoothThickSlices = false;
+    if (!j.contains("light_deg"))
+        v.lightAzimuthDeg = v.lightElevationDeg = 0;
+    if (!j.contains("focus_depth_mm"))
+        v.focusDepthMm.reset();
+    if (!j.contains("smooth_thick_slices"))
+        v.smoothThickSlices = false;
 }
 
 }  // namespace
@@ -419,7 +422,8 @@ Session sessionFromJson(const json& j, const std::string& what,
                 readRow(r, *sec, what, s, r.set);
             }
         }
-        if (version < 2) migrateFromVersion1(j, s.view);
+        if (version < 2)
+            migrateFromVersion1(j, s.view);
     } catch (const json::exception& e) {
         throw InputError(what + ": not a valid session (" + e.what() + ")");
     }

@@ -9,8 +9,8 @@
 
 #include "app/common/Session.h"
 #include "io/data/Error.h"
-#include "render/ViewSettings.h"
 #include "io/data/Volume.h"
+#include "render/ViewSettings.h"
 
 namespace cv::app {
 
@@ -655,7 +655,8 @@ const SettingRow* findSettingByOption(std::string_view option) {
 
 const SettingRow& settingRow(Setting s) {
     const PartOf& p = partsOf().at(std::size_t(s));
-    if (!p.row) throw std::logic_error("settings schema: no row names this Setting");
+    if (!p.row)
+        throw std::logic_error("settings schema: no row names this Setting");
     return *p.row;
 }
 

@@ -16,20 +16,22 @@ enum class SliceOrientation { Axial, Coronal, Sagittal };
 
 struct SlicePlane {
     SliceOrientation orientation = SliceOrientation::Axial;
-    Vec3 centre;         // LPS mm shown at the view's centre; the plane passes through it
-    Vec3 right, down;    // LPS unit vectors along screen +x and +y (y downwards)
-    Vec3 normal;         // the plane's normal in LPS: S, P or L
+    Vec3 centre;       // LPS mm shown at the view's centre; the plane passes through it
+    Vec3 right, down;  // LPS unit vectors along screen +x and +y (y downwards)
+    Vec3 normal;       // the plane's normal in LPS: S, P or L
     double mmPerPixel = 1;
     int width = 1, height = 1;
 
-    Vec3 lpsAt(double px, double py) const;       // pixel centre at (px + 0.5, py + 0.5)
+    Vec3 lpsAt(double px, double py) const;         // pixel centre at (px + 0.5, py + 0.5)
     std::array<double, 2> pixelOf(Vec3 lps) const;  // the point projected into the plane
     // Letters at the left, right, top and bottom edges ("R", "L", "A", "P", ...).
     std::array<const char*, 4> edgeLetters() const;
 };
 
-// The plane of `orientation` through `centre`, scaled so that the volume's extent fits width x height.
-SlicePlane makeSlicePlane(SliceOrientation orientation, Vec3 centre, const Grid& grid, int width, int height);
+// The plane of `orientation` through `centre`, scaled so that the volume's extent fits width x
+// height.
+SlicePlane makeSlicePlane(SliceOrientation orientation, Vec3 centre, const Grid& grid, int width,
+                          int height);
 
 // Window/level presets in HU: soft tissue 400/40, bone 1800/400, lung 1500/-600, brain 80/40.
 struct WindowLevel {

@@ -15,13 +15,14 @@
 namespace cv::app {
 
 struct StudyRequest {
-    std::string dicomFolder;   // --dicom
-    std::string series;        // --series UID|N
-    std::string volumeFile;    // --volume
-    std::string labelsFile;    // --labels
-    std::string labelNames;    // --label-names
-    std::string sample;        // --sample head|abdomen; used when nothing else is given
-    bool removeTable = false;  // --remove-table: what is not connected to the body goes (removeTable())
+    std::string dicomFolder;  // --dicom
+    std::string series;       // --series UID|N
+    std::string volumeFile;   // --volume
+    std::string labelsFile;   // --labels
+    std::string labelNames;   // --label-names
+    std::string sample;       // --sample head|abdomen; used when nothing else is given
+    bool removeTable =
+        false;  // --remove-table: what is not connected to the body goes (removeTable())
 
     bool operator==(const StudyRequest&) const = default;
 };
@@ -62,6 +63,7 @@ seg::BodyRemoval removeTable(Study& study);
 // allocated; label maps are then resampled onto the reduced grid, while labelsAsStored keeps them
 // at full resolution. With request.removeTable, removeTable() runs on the volume as read (before
 // any reduction).
-Study loadStudy(const StudyRequest& request, const io::Progress& progress = {}, const seg::VolumeLimits& limits = {});
+Study loadStudy(const StudyRequest& request, const io::Progress& progress = {},
+                const seg::VolumeLimits& limits = {});
 
 }  // namespace cv::app

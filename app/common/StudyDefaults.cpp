@@ -37,7 +37,8 @@ void fitIsoFocusToStudy(render::ViewSettings& view, const Volume& volume) {
     std::optional<double> iso;  // the histogram once, and only when there is such a layer
     for (render::Layer& l : view.layers)
         if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso) {
-            if (!iso) iso = defaultBoneIsoHu(volume);
+            if (!iso)
+                iso = defaultBoneIsoHu(volume);
             l.isoHu = *iso;
         }
 }

@@ -11,7 +11,8 @@ namespace cv::app {
 HistogramSlider::HistogramSlider(QWidget* parent) : QWidget(parent) {
     setMinimumHeight(40);
     setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
-    setToolTip("The volume's histogram (HU, counts on a log scale): click or drag to set the iso-value");
+    setToolTip(
+        "The volume's histogram (HU, counts on a log scale): click or drag to set the iso-value");
 }
 
 void HistogramSlider::setVolume(const Volume* v) {
@@ -26,9 +27,11 @@ void HistogramSlider::setVolume(const Volume* v) {
         const double scale = double(bins_.size()) / (hi_ - lo_);
         for (std::size_t i = 0; i < v->voxels.size(); i += 7) {  // a sample is enough for the shape
             const double b = (v->voxels[i] - lo_) * scale;
-            if (b >= 0 && b < double(bins_.size())) ++counts[std::size_t(b)];
+            if (b >= 0 && b < double(bins_.size()))
+                ++counts[std::size_t(b)];
         }
-        for (std::size_t i = 0; i < bins_.size(); ++i) bins_[i] = std::log1p(double(counts[i]));
+        for (std::size_t i = 0; i < bins_.size(); ++i)
+            bins_[i] = std::log1p(double(counts[i]));
     }
     update();
 }
@@ -43,12 +46,15 @@ double HistogramSlider::huAt(double x) const {
     return std::round(lo_ + t * (hi_ - lo_));
 }
 
-double HistogramSlider::xOf(double hu) const { return (hu - lo_) / (hi_ - lo_) * (width() - 1); }
+double HistogramSlider::xOf(double hu) const {
+    return (hu - lo_) / (hi_ - lo_) * (width() - 1);
+}
 
 void HistogramSlider::paintEvent(QPaintEvent*) {
     QPainter p(this);
     p.fillRect(rect(), QColor(30, 30, 34));
-    const double peak = bins_.empty() ? 1 : std::max(1e-9, *std::max_element(bins_.begin(), bins_.end()));
+    const double peak =
+        bins_.empty() ? 1 : std::max(1e-9, *std::max_element(bins_.begin(), bins_.end()));
     p.setPen(Qt::NoPen);
     p.setBrush(QColor(120, 150, 190));
     const double bw = double(width()) / std::max<std::size_t>(1, bins_.size());
@@ -65,14 +71,16 @@ void HistogramSlider::paintEvent(QPaintEvent*) {
 }
 
 void HistogramSlider::mousePressEvent(QMouseEvent* e) {
-    if (!isEnabled() || e->button() != Qt::LeftButton) return;
+    if (!isEnabled() || e->button() != Qt::LeftButton)
+        return;
     value_ = huAt(e->position().x());
     update();
     emit valueChanged(value_);
 }
 
 void HistogramSlider::mouseMoveEvent(QMouseEvent* e) {
-    if (!isEnabled() || !(e->buttons() & Qt::LeftButton)) return;
+    if (!isEnabled() || !(e->buttons() & Qt::LeftButton))
+        return;
     value_ = huAt(e->position().x());
     update();
     emit valueChanged(value_);

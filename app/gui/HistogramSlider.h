@@ -12,7 +12,7 @@ namespace cv::app {
 
 class HistogramSlider : public QWidget {
     Q_OBJECT
-public:
+  public:
     explicit HistogramSlider(QWidget* parent = nullptr);
 
     void setVolume(const Volume* volume);  // null: an empty histogram
@@ -24,16 +24,16 @@ public:
     double huAt(double x) const;
     double xOf(double hu) const;
 
-signals:
+  signals:
     void valueChanged(double hu);
 
-protected:
+  protected:
     void paintEvent(QPaintEvent*) override;
     void mousePressEvent(QMouseEvent* e) override;
     void mouseMoveEvent(QMouseEvent* e) override;
     QSize sizeHint() const override { return {220, 48}; }
 
-private:
+  private:
     std::vector<double> bins_;  // log(1 + count) per bin over [lo_, hi_]
     double lo_ = -1024, hi_ = 3071, value_ = 0;
 };

@@ -16,9 +16,9 @@
 #include <algorithm>
 
 #include "app/common/LayerData.h"
+#include "app/common/TransferFunctions.h"
 #include "app/gui/HistogramSlider.h"
 #include "app/gui/SettingWidgets.h"
-#include "app/common/TransferFunctions.h"
 
 namespace cv::app {
 
@@ -27,16 +27,25 @@ namespace {
 QString describe(const render::Layer& l) {
     QString what;
     switch (l.source) {
-        case render::LayerSource::Iso: what = QString("iso %1 HU").arg(l.isoHu); break;
-        case render::LayerSource::Segment: what = QString("segment %1").arg(QString::fromStdString(l.name)); break;
-        case render::LayerSource::Volume: what = QString("volume (%1)").arg(QString::fromStdString(l.transferFunction)); break;
-        case render::LayerSource::Mesh: what = QString("mesh %1").arg(QString::fromStdString(l.meshPath).section('/', -1)); break;
+        case render::LayerSource::Iso:
+            what = QString("iso %1 HU").arg(l.isoHu);
+            break;
+        case render::LayerSource::Segment:
+            what = QString("segment %1").arg(QString::fromStdString(l.name));
+            break;
+        case render::LayerSource::Volume:
+            what = QString("volume (%1)").arg(QString::fromStdString(l.transferFunction));
+            break;
+        case render::LayerSource::Mesh:
+            what = QString("mesh %1").arg(QString::fromStdString(l.meshPath).section('/', -1));
+            break;
     }
-    return QString("%1 · %2 · %3")
-        .arg(render::toString(l.role), what, render::toString(l.shader));
+    return QString("%1 · %2 · %3").arg(render::toString(l.role), what, render::toString(l.shader));
 }
 
-QColor toQColor(const std::array<float, 3>& c) { return QColor::fromRgbF(c[0], c[1], c[2]); }
+QColor toQColor(const std::array<float, 3>& c) {
+    return QColor::fromRgbF(c[0], c[1], c[2]);
+}
 
 }  // namespace
 
@@ -75,8 +84,8 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
         commit();
     });
     menu->addAction("Mesh file...", this, [this] {
-        const QString f = QFileDialog::getOpenFileName(this, "Mesh in patient coordinates (LPS mm)", {},
-                                                       "Meshes (*.stl *.obj *.ply)");
+        const QString f = QFileDialog::getOpenFileName(this, "Mesh in patient coordinates (LPS mm)",
+                                                       {}, "Meshes (*.stl *.obj *.ply)");
         if (!f.isEmpty())
             emit meshFileChosen(f);
     });
@@ -84,17 +93,20 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     auto* remove = new QPushButton("Remove", this);
     auto* up = new QPushButton("Up", this);
     auto* down = new QPushButton("Down", this);
-    for (QPushButton* b : {add, remove, up, down}) buttons->addWidget(b);
+    for (QPushButton* b : {add, remove, up, down})
+        buttons->addWidget(b);
     layout->addLayout(buttons);
     connect(remove, &QPushButton::clicked, this, [this] {
         const int row = list_->currentRow();
-        if (row < 0 || row >= int(layers_.size())) return;
+        if (row < 0 || row >= int(layers_.size()))
+            return;
         layers_.erase(layers_.begin() + row);
         commit();
     });
     auto move = [this](int delta) {
         const int row = list_->currentRow(), to = row + delta;
-        if (row < 0 || to < 0 || to >= int(layers_.size())) return;
+        if (row < 0 || to < 0 || to >= int(layers_.size()))
+            return;
         std::swap(layers_[std::size_t(row)], layers_[std::size_t(to)]);
         commit();
         list_->setCurrentRow(to);
@@ -113,7 +125,8 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     iso_->setSingleStep(10);
     iso_->setKeyboardTracking(false);
     transfer_ = new QComboBox(this);
-    for (const std::string& n : transferPresetNames()) transfer_->addItem(QString::fromStdString(n));
+    for (const std::string& n : transferPresetNames())
+        transfer_->addItem(QString::fromStdString(n));
     transfer_->addItem("From file...");
     color_ = new QPushButton("Colour...", this);
     form->addRow("Role", role_);
@@ -127,44 +140,56 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     layout->addLayout(form);
     connect(role_, &QComboBox::currentIndexChanged, this,
             [this](int i) { edit([i](render::Layer& l) { l.role = render::LayerRole(i); }); });
-    connect(shader_, &QComboBox::currentIndexChanged, this,
-            [this](int i) { edit([i](render::Layer& l) { l.shader = render::SurfaceShader(i); }); });
+    connect(shader_, &QComboBox::currentIndexChanged, this, [this](int i) {
+        edit([i](render::Layer& l) { l.shader = render::SurfaceShader(i); });
+    });
     connect(iso_, &QDoubleSpinBox::valueChanged, this, [this](double v) {
         histogram_->setValue(v);
         edit([v](render::Layer& l) {
-            if (l.source == render::LayerSource::Iso) l.isoHu = v;
+            if (l.source == render::LayerSource::Iso)
+                l.isoHu = v;
         });
     });
     // The histogram sets the value through the spin box, so that both always agree.
-    connect(histogram_, &HistogramSlider::valueChanged, this, [this](double hu) { iso_->setValue(hu); });
+    connect(histogram_, &HistogramSlider::valueChanged, this,
+            [this](double hu) { iso_->setValue(hu); });
     connect(transfer_, &QComboBox::currentTextChanged, this, [this](const QString& chosen) {
-        if (syncing_) return;
+        if (syncing_)
+            return;
         QString t = chosen;
         if (t == "From file...") {
             // A JSON file of one's own, in the form of resources/transfer-functions/*.json.
-            t = QFileDialog::getOpenFileName(this, "Transfer function", {}, "Transfer functions (*.json)");
+            t = QFileDialog::getOpenFileName(this, "Transfer function", {},
+                                             "Transfer functions (*.json)");
             if (t.isEmpty()) {
                 showSelected();
                 return;
             }
         }
         edit([t](render::Layer& l) {
-            if (l.source == render::LayerSource::Volume) l.transferFunction = t.toStdString();
+            if (l.source == render::LayerSource::Volume)
+                l.transferFunction = t.toStdString();
         });
     });
     connect(color_, &QPushButton::clicked, this, [this] {
         const int row = list_->currentRow();
-        if (row < 0 || row >= int(layers_.size())) return;
-        const QColor c = QColorDialog::getColor(toQColor(layers_[std::size_t(row)].color), this, "Layer colour");
+        if (row < 0 || row >= int(layers_.size()))
+            return;
+        const QColor c =
+            QColorDialog::getColor(toQColor(layers_[std::size_t(row)].color), this, "Layer colour");
         if (c.isValid())
-            edit([c](render::Layer& l) { l.color = {float(c.redF()), float(c.greenF()), float(c.blueF())}; });
+            edit([c](render::Layer& l) {
+                l.color = {float(c.redF()), float(c.greenF()), float(c.blueF())};
+            });
     });
     connect(list_, &QListWidget::currentRowChanged, this, &LayersPanel::showSelected);
     connect(list_, &QListWidget::itemChanged, this, [this](QListWidgetItem* item) {
         const int row = list_->row(item);
-        if (syncing_ || row < 0 || row >= int(layers_.size())) return;
+        if (syncing_ || row < 0 || row >= int(layers_.size()))
+            return;
         const bool visible = item->checkState() == Qt::Checked;
-        if (layers_[std::size_t(row)].visible == visible) return;
+        if (layers_[std::size_t(row)].visible == visible)
+            return;
         layers_[std::size_t(row)].visible = visible;
         emit layersChanged(layers_);  // the list stays as it is; the frame leaves the layer out
     });
@@ -175,28 +200,36 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     layout->addWidget(segments_, 1);
     keepBone_ = new QCheckBox("Keep the iso-surface focus with segments", this);
     keepBone_->setObjectName("keepIsoFocus");
-    keepBone_->setToolTip("Unticked, a ticked segment replaces the bone iso-surface as the focus "
-                          "(they would overlap where the segment is a bone)");
+    keepBone_->setToolTip(
+        "Unticked, a ticked segment replaces the bone iso-surface as the focus "
+        "(they would overlap where the segment is a bone)");
     layout->addWidget(keepBone_);
     connect(segments_, &QListWidget::itemChanged, this, [this](QListWidgetItem* item) {
-        if (syncing_) return;
+        if (syncing_)
+            return;
         const int value = item->data(Qt::UserRole).toInt();
         if (item->checkState() == Qt::Checked) {
             addSegmentLayer(value);
         } else {
-            layers_.erase(std::remove_if(layers_.begin(), layers_.end(), [value](const render::Layer& l) {
-                              return l.source == render::LayerSource::Segment && l.segments == std::vector<int>{value};
-                          }),
+            layers_.erase(std::remove_if(layers_.begin(), layers_.end(),
+                                         [value](const render::Layer& l) {
+                                             return l.source == render::LayerSource::Segment &&
+                                                    l.segments == std::vector<int>{value};
+                                         }),
                           layers_.end());
             // The last segment focus gone: the iso-surface focus it replaced comes back.
-            const bool segmentFocusLeft = std::any_of(layers_.begin(), layers_.end(), [](const render::Layer& l) {
-                return l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment;
-            });
+            const bool segmentFocusLeft =
+                std::any_of(layers_.begin(), layers_.end(), [](const render::Layer& l) {
+                    return l.role == render::LayerRole::Focus &&
+                           l.source == render::LayerSource::Segment;
+                });
             if (!segmentFocusLeft)
                 for (render::Layer& l : layers_)
-                    if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso && hiddenBySegments_)
+                    if (l.role == render::LayerRole::Focus &&
+                        l.source == render::LayerSource::Iso && hiddenBySegments_)
                         l.visible = true;
-            if (!segmentFocusLeft) hiddenBySegments_ = false;
+            if (!segmentFocusLeft)
+                hiddenBySegments_ = false;
             commit();
         }
     });
@@ -216,7 +249,8 @@ void LayersPanel::setStudy(const Study* study) {
     segments_->clear();
     if (study && study->labels) {
         for (const Segment& s : study->labels->segments) {
-            auto* item = new QListWidgetItem(QString("%1  %2").arg(s.value).arg(QString::fromStdString(s.name)), segments_);
+            auto* item = new QListWidgetItem(
+                QString("%1  %2").arg(s.value).arg(QString::fromStdString(s.name)), segments_);
             item->setData(Qt::UserRole, s.value);
             item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
             item->setCheckState(Qt::Unchecked);
@@ -230,14 +264,17 @@ void LayersPanel::setStudy(const Study* study) {
 }
 
 void LayersPanel::addSegmentLayer(int value) {
-    if (!study_ || !study_->labels) return;
+    if (!study_ || !study_->labels)
+        return;
     const Segment* s = study_->labels->find(value);
-    if (!s) return;
+    if (!s)
+        return;
     layers_.push_back(focusSegmentLayer(*s, render::SurfaceShader::Diffuse));
     // A segment replaces the iso-surface focus (the 300 HU bone), unless the user keeps it.
     if (!keepBone_->isChecked())
         for (render::Layer& l : layers_)
-            if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso && l.visible) {
+            if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso &&
+                l.visible) {
                 l.visible = false;
                 hiddenBySegments_ = true;
             }
@@ -269,8 +306,10 @@ void LayersPanel::rebuildList() {
 void LayersPanel::showSelected() {
     const int row = list_->currentRow();
     const bool valid = row >= 0 && row < int(layers_.size());
-    for (QWidget* w : std::initializer_list<QWidget*>{role_, shader_, iso_, transfer_, color_}) w->setEnabled(valid);
-    if (!valid) return;
+    for (QWidget* w : std::initializer_list<QWidget*>{role_, shader_, iso_, transfer_, color_})
+        w->setEnabled(valid);
+    if (!valid)
+        return;
     const render::Layer& l = layers_[std::size_t(row)];
     syncing_ = true;
     role_->setCurrentIndex(int(l.role));
@@ -281,7 +320,8 @@ void LayersPanel::showSelected() {
     histogram_->setValue(l.isoHu);
     transfer_->setEnabled(l.source == render::LayerSource::Volume);
     const QString tf = QString::fromStdString(l.transferFunction);
-    if (transfer_->findText(tf) < 0) transfer_->insertItem(transfer_->count() - 1, tf);  // a file chosen before
+    if (transfer_->findText(tf) < 0)
+        transfer_->insertItem(transfer_->count() - 1, tf);  // a file chosen before
     transfer_->setCurrentText(tf);
     shader_->setEnabled(l.source != render::LayerSource::Volume);
     syncing_ = false;
@@ -289,7 +329,8 @@ void LayersPanel::showSelected() {
 
 void LayersPanel::edit(const std::function<void(render::Layer&)>& change) {
     const int row = list_->currentRow();
-    if (syncing_ || row < 0 || row >= int(layers_.size())) return;
+    if (syncing_ || row < 0 || row >= int(layers_.size()))
+        return;
     change(layers_[std::size_t(row)]);
     commit();
 }
@@ -305,9 +346,11 @@ void LayersPanel::syncSegmentChecks() {
     for (int i = 0; i < segments_->count(); ++i) {
         QListWidgetItem* item = segments_->item(i);
         const int value = item->data(Qt::UserRole).toInt();
-        const bool shown = std::any_of(layers_.begin(), layers_.end(), [value](const render::Layer& l) {
-            return l.source == render::LayerSource::Segment && l.segments == std::vector<int>{value};
-        });
+        const bool shown =
+            std::any_of(layers_.begin(), layers_.end(), [value](const render::Layer& l) {
+                return l.source == render::LayerSource::Segment &&
+                       l.segments == std::vector<int>{value};
+            });
         item->setCheckState(shown ? Qt::Checked : Qt::Unchecked);
     }
     syncing_ = false;

@@ -1,6 +1,7 @@
 // The Layers panel: the context and focus layers front to back (add iso, segment, volume or mesh
 // layers; remove; reorder; show or hide (the tick); role, shader, iso-value (with the volume's
-// histogram), transfer function and colour of the selected one), and the label map's segments with check boxes that add a segment as a focus layer.
+// histogram), transfer function and colour of the selected one), and the label map's segments with
+// check boxes that add a segment as a focus layer.
 #pragma once
 
 #include <QWidget>
@@ -20,7 +21,7 @@ class HistogramSlider;
 
 class LayersPanel : public QWidget {
     Q_OBJECT
-public:
+  public:
     explicit LayersPanel(QWidget* parent = nullptr);
 
     // Shows these layers (does not emit).

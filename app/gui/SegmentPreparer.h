@@ -38,7 +38,9 @@ class SegmentPreparer {
                  const std::function<bool(const render::DataKey& key)>& has);
     bool busy() const { return !preparing_.empty(); }
     // The indicators made since the last call, to upload.
-    std::vector<std::pair<render::DataKey, Volume>> takeReady() { return std::exchange(ready_, {}); }
+    std::vector<std::pair<render::DataKey, Volume>> takeReady() {
+        return std::exchange(ready_, {});
+    }
     const DistanceFields& distances() const { return distances_; }
 
   private:

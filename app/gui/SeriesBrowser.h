@@ -15,18 +15,18 @@ namespace cv::app {
 
 class SeriesBrowser : public QDialog {
     Q_OBJECT
-public:
+  public:
     SeriesBrowser(const QString& folder, const io::FolderScan& scan, QWidget* parent = nullptr);
 
     QTableWidget* table() const { return table_; }
     // The Series Instance UID of the selected row ("" for a series without one: then its number).
     QString selectedSeries() const;
 
-signals:
+  signals:
     void seriesChosen(const QString& folder, const QString& selector);
     void segmentationChosen(const QString& folder, const QString& segFile);
 
-private:
+  private:
     QString folder_;
     QTableWidget* table_ = nullptr;
 };

@@ -11,7 +11,8 @@
 
 namespace cv::app {
 
-SliceView::SliceView(SliceOrientation orientation, QWidget* parent) : QWidget(parent), orientation_(orientation) {
+SliceView::SliceView(SliceOrientation orientation, QWidget* parent)
+    : QWidget(parent), orientation_(orientation) {
     setMinimumSize(160, 160);
     setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
     setMouseTracking(false);
@@ -26,7 +27,8 @@ void SliceView::setStudy(std::shared_ptr<const Study> study) {
         if (study_->labels) {
             segmentOf_.assign(65536, nullptr);
             for (const Segment& s : study_->labels->segments)
-                if (s.value > 0 && s.value < 65536) segmentOf_[std::size_t(s.value)] = &s;
+                if (s.value > 0 && s.value < 65536)
+                    segmentOf_[std::size_t(s.value)] = &s;
         }
     }
     rebuild();
@@ -60,7 +62,8 @@ void SliceView::rebuild() {
     }
     // In physical pixels (sharp on HiDPI screens); the same region as plane() in logical ones.
     const double dpr = devicePixelRatioF();
-    const SlicePlane p = makeSlicePlane(orientation_, focus_, study_->volume.grid, int(width() * dpr), int(height() * dpr));
+    const SlicePlane p = makeSlicePlane(orientation_, focus_, study_->volume.grid,
+                                        int(width() * dpr), int(height() * dpr));
     const Volume& v = study_->volume;
     const LabelMap* labels = study_->labels ? &*study_->labels : nullptr;
     image_ = QImage(p.width, p.height, QImage::Format_RGB32);
@@ -80,10 +83,12 @@ void SliceView::rebuild() {
             int r = g, gg = g, b = g;
             if (labels) {
                 const long i = std::lround(idx.x), j = std::lround(idx.y), k = std::lround(idx.z);
-                if (i >= 0 && j >= 0 && k >= 0 && i < v.grid.dims[0] && j < v.grid.dims[1] && k < v.grid.dims[2]) {
+                if (i >= 0 && j >= 0 && k >= 0 && i < v.grid.dims[0] && j < v.grid.dims[1] &&
+                    k < v.grid.dims[2]) {
                     const std::size_t n = v.grid.linearIndex(int(i), int(j), int(k));
                     int value = labels->labels[n];
-                    for (std::size_t l = 0; value == 0 && l < labels->moreLayers.size(); ++l) value = labels->moreLayers[l][n];
+                    for (std::size_t l = 0; value == 0 && l < labels->moreLayers.size(); ++l)
+                        value = labels->moreLayers[l][n];
                     if (const Segment* s = segmentOf_[std::size_t(value)]) {  // 40 % label colour
                         r = int(0.6 * r + 0.4 * s->color[0]);
                         gg = int(0.6 * gg + 0.4 * s->color[1]);
@@ -100,7 +105,8 @@ void SliceView::rebuild() {
 void SliceView::paintEvent(QPaintEvent*) {
     QPainter painter(this);
     painter.fillRect(rect(), Qt::black);
-    if (image_.isNull()) return;
+    if (image_.isNull())
+        return;
     painter.drawImage(0, 0, image_);
     const SlicePlane p = plane();
     if (hasFocus_) {  // the crosshair at the focus point
@@ -116,19 +122,27 @@ void SliceView::paintEvent(QPaintEvent*) {
     const auto letters = p.edgeLetters();
     const int m = 6, fh = painter.fontMetrics().height();
     painter.drawText(QRect(m, 0, 40, height()), Qt::AlignLeft | Qt::AlignVCenter, letters[0]);
-    painter.drawText(QRect(width() - 40 - m, 0, 40, height()), Qt::AlignRight | Qt::AlignVCenter, letters[1]);
+    painter.drawText(QRect(width() - 40 - m, 0, 40, height()), Qt::AlignRight | Qt::AlignVCenter,
+                     letters[1]);
     painter.drawText(QRect(0, m, width(), fh), Qt::AlignHCenter | Qt::AlignTop, letters[2]);
-    painter.drawText(QRect(0, height() - fh - m, width(), fh), Qt::AlignHCenter | Qt::AlignBottom, letters[3]);
+    painter.drawText(QRect(0, height() - fh - m, width(), fh), Qt::AlignHCenter | Qt::AlignBottom,
+                     letters[3]);
     static const char* names[] = {"Axial", "Coronal", "Sagittal"};
     painter.setPen(QColor(200, 200, 200));
     painter.drawText(QRect(m, m, width(), fh), Qt::AlignLeft | Qt::AlignTop,
-                     QString("%1  W %2 L %3").arg(names[int(orientation_)]).arg(window_, 0, 'f', 0).arg(level_, 0, 'f', 0));
+                     QString("%1  W %2 L %3")
+                         .arg(names[int(orientation_)])
+                         .arg(window_, 0, 'f', 0)
+                         .arg(level_, 0, 'f', 0));
 }
 
-void SliceView::resizeEvent(QResizeEvent*) { rebuild(); }
+void SliceView::resizeEvent(QResizeEvent*) {
+    rebuild();
+}
 
 void SliceView::mousePressEvent(QMouseEvent* e) {
-    if (!study_) return;
+    if (!study_)
+        return;
     if (e->button() == Qt::LeftButton) {
         const SlicePlane p = plane();
         const Vec3 lps = p.lpsAt(e->position().x() - 0.5, e->position().y() - 0.5);
@@ -142,14 +156,16 @@ void SliceView::mousePressEvent(QMouseEvent* e) {
 }
 
 void SliceView::mouseMoveEvent(QMouseEvent* e) {
-    if (!(e->buttons() & Qt::RightButton)) return;
+    if (!(e->buttons() & Qt::RightButton))
+        return;
     const QPoint d = e->position().toPoint() - dragFrom_;
     setWindowLevel(dragWindow_ + 4.0 * d.x(), dragLevel_ - 2.0 * d.y());
     emit windowLevelChanged(window_, level_);
 }
 
 void SliceView::wheelEvent(QWheelEvent* e) {
-    if (!study_) return;
+    if (!study_)
+        return;
     const SlicePlane p = plane();
     // One step: the voxel spacing along the normal.
     const Mat3 toIndex = inverse(study_->volume.grid.indexToLpsMatrix());

@@ -17,7 +17,7 @@ namespace cv::app {
 
 class SliceView : public QWidget {
     Q_OBJECT
-public:
+  public:
     SliceView(SliceOrientation orientation, QWidget* parent = nullptr);
 
     void setStudy(std::shared_ptr<const Study> study);
@@ -28,18 +28,18 @@ public:
     SlicePlane plane() const;
     const QImage& image() const { return image_; }  // the last slice drawn (for tests)
 
-signals:
+  signals:
     void focusPicked(const cv::Vec3& lps);
     void windowLevelChanged(double window, double level);
 
-protected:
+  protected:
     void paintEvent(QPaintEvent*) override;
     void resizeEvent(QResizeEvent*) override;
     void mousePressEvent(QMouseEvent* e) override;
     void mouseMoveEvent(QMouseEvent* e) override;
     void wheelEvent(QWheelEvent* e) override;
 
-private:
+  private:
     void rebuild();
 
     SliceOrientation orientation_;

@@ -11,12 +11,14 @@ namespace cv::app {
 namespace {
 
 QString row(const QString& key, const QString& value) {
-    return "<tr><th align=left>" + key.toHtmlEscaped() + "</th><td>" + value.toHtmlEscaped() + "</td></tr>";
+    return "<tr><th align=left>" + key.toHtmlEscaped() + "</th><td>" + value.toHtmlEscaped() +
+           "</td></tr>";
 }
 
 QString numbers(const nlohmann::ordered_json& a, int decimals, const QString& sep) {
     QStringList parts;
-    for (const auto& x : a) parts << QString::number(x.get<double>(), 'f', decimals);
+    for (const auto& x : a)
+        parts << QString::number(x.get<double>(), 'f', decimals);
     return parts.join(sep);
 }
 
@@ -30,7 +32,9 @@ QString studyInformationHtml(const Study& study) {
     QString html = "<table cellspacing=4>";
     html += row("Patient", name.simplified());
     html += row("Patient ID", QString::fromStdString(s.patientId));
-    html += row("Study", QString::fromStdString(s.studyDescription + (s.studyDate.empty() ? "" : "  (" + s.studyDate + ")")));
+    html += row("Study",
+                QString::fromStdString(s.studyDescription +
+                                       (s.studyDate.empty() ? "" : "  (" + s.studyDate + ")")));
     html += row("Series", QString::fromStdString(s.seriesDescription));
     html += row("Modality", QString::fromStdString(info["modality"].get<std::string>()));
     html += row("Source", QString::fromStdString(s.sourcePath));
@@ -39,24 +43,28 @@ QString studyInformationHtml(const Study& study) {
     html += row("Origin (LPS mm)", numbers(info["origin"], 2, ", "));
     html += row("Direction (rows of D)", numbers(info["direction"], 4, "  "));
     html += row("Slices (files)", QString::number(info["slices"].get<int>()));
-    html += row("Values", QString("%1 to %2%3").arg(info["min"].get<int>()).arg(info["max"].get<int>())
+    html += row("Values", QString("%1 to %2%3")
+                              .arg(info["min"].get<int>())
+                              .arg(info["max"].get<int>())
                               .arg(s.modality == "CT" ? " HU" : ""));
     html += row("Series UID", QString::fromStdString(info["series_uid"].get<std::string>()));
     html += row("Study UID", QString::fromStdString(info["study_uid"].get<std::string>()));
     html += "</table>";
     if (!info["warnings"].empty()) {
         html += "<h4>Notices</h4><ul>";
-        for (const auto& w : info["warnings"]) html += "<li>" + QString::fromStdString(w.get<std::string>()).toHtmlEscaped() + "</li>";
+        for (const auto& w : info["warnings"])
+            html += "<li>" + QString::fromStdString(w.get<std::string>()).toHtmlEscaped() + "</li>";
         html += "</ul>";
     }
     if (info.contains("labels")) {
-        html += "<h4>Segments</h4><table cellspacing=4><tr><th>Label</th><th>Name</th><th>Voxels</th>"
-                "<th>Centroid (LPS mm)</th></tr>";
+        html +=
+            "<h4>Segments</h4><table cellspacing=4><tr><th>Label</th><th>Name</th><th>Voxels</th>"
+            "<th>Centroid (LPS mm)</th></tr>";
         for (const auto& l : info["labels"])
             html += "<tr><td>" + QString::number(l["value"].get<int>()) + "</td><td>" +
-                    QString::fromStdString(l["name"].get<std::string>()).toHtmlEscaped() + "</td><td>" +
-                    QString::number(l["voxels"].get<std::size_t>()) + "</td><td>" + numbers(l["centroid_lps"], 1, ", ") +
-                    "</td></tr>";
+                    QString::fromStdString(l["name"].get<std::string>()).toHtmlEscaped() +
+                    "</td><td>" + QString::number(l["voxels"].get<std::size_t>()) + "</td><td>" +
+                    numbers(l["centroid_lps"], 1, ", ") + "</td></tr>";
         html += "</table>";
     }
     return html;

@@ -1,6 +1,7 @@
 // The study information dialog: what `clearview-render --info` reports (grid, spacing, origin,
 // orientation, modality, UIDs, slices, value range, notices, segments with voxels and centroids),
-// with the patient and study as a radiologist identifies them. Shown only in the window, never logged.
+// with the patient and study as a radiologist identifies them. Shown only in the window, never
+// logged.
 #pragma once
 
 #include <QDialog>
@@ -15,7 +16,7 @@ QString studyInformationHtml(const Study& study);
 
 class StudyInfoDialog : public QDialog {
     Q_OBJECT
-public:
+  public:
     StudyInfoDialog(const Study& study, QWidget* parent = nullptr);
 };
 

@@ -106,8 +106,7 @@ bool Viewport::applySettings() {
             prepareMissingSegments();
             // Segment layers still being prepared are left out of this frame.
             std::erase_if(shown.layers, [this](const render::Layer& l) {
-                return l.source == render::LayerSource::Segment &&
-                       !renderer_->hasField(l.key());
+                return l.source == render::LayerSource::Segment && !renderer_->hasField(l.key());
             });
             if (shown.debugLayer >= int(shown.layers.size()))
                 shown.debugLayer = 0;

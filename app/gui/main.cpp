@@ -38,25 +38,37 @@ int main(int argc, char** argv) {
             }
             return args[++i].toStdString();
         };
-        if (a == "--labels") request.labelsFile = value();
-        else if (a == "--label-names") request.labelNames = value();
-        else if (a == "--sample") request.sample = value();
-        else if (a == "--series") request.series = value();
-        else if (a == "--screenshot") screenshot = QString::fromStdString(value());
-        else if (a == "--session") session = QString::fromStdString(value());
+        if (a == "--labels")
+            request.labelsFile = value();
+        else if (a == "--label-names")
+            request.labelNames = value();
+        else if (a == "--sample")
+            request.sample = value();
+        else if (a == "--series")
+            request.series = value();
+        else if (a == "--screenshot")
+            screenshot = QString::fromStdString(value());
+        else if (a == "--session")
+            session = QString::fromStdString(value());
         else if (a.startsWith("--")) {
             std::cerr << "clearview: unknown option " << a.toStdString() << "\n";
             return cv::app::kExitUsage;
-        } else if (QFileInfo(a).isDir()) request.dicomFolder = a.toStdString();
-        else request.volumeFile = a.toStdString();
+        } else if (QFileInfo(a).isDir())
+            request.dicomFolder = a.toStdString();
+        else
+            request.volumeFile = a.toStdString();
     }
 
     cv::app::MainWindow window;
     window.show();
-    if (!session.isEmpty()) window.openSession(session);
-    else if (!request.dicomFolder.empty() && request.series.empty() && request.labelsFile.empty() && screenshot.isEmpty())
-        window.browseFolder(QString::fromStdString(request.dicomFolder));  // several series: the browser
-    else window.openStudy(request);
+    if (!session.isEmpty())
+        window.openSession(session);
+    else if (!request.dicomFolder.empty() && request.series.empty() && request.labelsFile.empty() &&
+             screenshot.isEmpty())
+        window.browseFolder(
+            QString::fromStdString(request.dicomFolder));  // several series: the browser
+    else
+        window.openStudy(request);
 
     // Both live until main returns, longer than every connection below.
     int status = 1;  // the screenshot not (yet) saved
@@ -68,17 +80,21 @@ int main(int argc, char** argv) {
             app.exit(status);
         });
         QObject::connect(window.viewport(), &cv::app::Viewport::frameRendered, &window, [&] {
-            if (shotTaken || !window.viewport()->hasRenderedVolume() || window.viewport()->isPreparingSegments()) return;
+            if (shotTaken || !window.viewport()->hasRenderedVolume() ||
+                window.viewport()->isPreparingSegments())
+                return;
             shotTaken = true;
             QTimer::singleShot(0, &window, [&] {
-                if (window.viewport()->grabFramebuffer().save(screenshot)) status = cv::app::kExitSuccess;
+                if (window.viewport()->grabFramebuffer().save(screenshot))
+                    status = cv::app::kExitSuccess;
                 app.exit(status);
             });
         });
-        QObject::connect(window.viewport(), &cv::app::Viewport::graphicsFailed, [&](const QString& m) {
-            std::cerr << "clearview: graphics failure: " << m.toStdString() << "\n";
-            app.exit(cv::app::kExitGraphics);
-        });
+        QObject::connect(
+            window.viewport(), &cv::app::Viewport::graphicsFailed, [&](const QString& m) {
+                std::cerr << "clearview: graphics failure: " << m.toStdString() << "\n";
+                app.exit(cv::app::kExitGraphics);
+            });
     }
     return app.exec();
 }

@@ -7,8 +7,8 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <csignal>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -22,15 +22,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string why(int error) { return std::strerror(error); }
+std::string why(int error) {
+    return std::strerror(error);
+}
 
 // What a non-regular file is, in words.
 std::string kindOf(mode_t mode) {
-    if (S_ISDIR(mode)) return "a folder";
-    if (S_ISCHR(mode) || S_ISBLK(mode)) return "a device";
-    if (S_ISFIFO(mode)) return "a named pipe (FIFO)";
-    if (S_ISSOCK(mode)) return "a socket";
-    if (S_ISLNK(mode)) return "a symbolic link";
+    if (S_ISDIR(mode))
+        return "a folder";
+    if (S_ISCHR(mode) || S_ISBLK(mode))
+        return "a device";
+    if (S_ISFIFO(mode))
+        return "a named pipe (FIFO)";
+    if (S_ISSOCK(mode))
+        return "a socket";
+    if (S_ISLNK(mode))
+        return "a symbolic link";
     return "not a regular file";
 }
 
@@ -46,10 +53,12 @@ std::atomic<int> gCommitting{0};
 std::atomic<int> gPendingSignal{0};
 
 int registerFolder(const std::string& path) {
-    if (path.size() >= sizeof gSlots[0].path) return -1;
+    if (path.size() >= sizeof gSlots[0].path)
+        return -1;
     for (int i = 0; i < kSlots; ++i) {
         int expected = 0;
-        if (!gSlots[i].state.compare_exchange_strong(expected, 1)) continue;
+        if (!gSlots[i].state.compare_exchange_strong(expected, 1))
+            continue;
         std::memcpy(gSlots[i].path, path.c_str(), path.size() + 1);
         gSlots[i].state.store(2);
         return i;
@@ -58,23 +67,27 @@ int registerFolder(const std::string& path) {
 }
 
 void unregisterFolder(int slot) {
-    if (slot >= 0) gSlots[slot].state.store(0);
+    if (slot >= 0)
+        gSlots[slot].state.store(0);
 }
 
 // Async-signal-safe: a staging folder holds plain files only.
 void removeFolderNow(const char* path) {
     const int fd = ::open(path, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0) return;
+    if (fd < 0)
+        return;
     alignas(8) char buffer[4096];
     for (;;) {
         const long n = ::syscall(SYS_getdents64, fd, buffer, sizeof buffer);
-        if (n <= 0) break;
+        if (n <= 0)
+            break;
         for (long off = 0; off < n;) {
             // struct linux_dirent64: ino (8), off (8), reclen (2), type (1), name
             unsigned short reclen;
             std::memcpy(&reclen, buffer + off + 16, sizeof reclen);
             const char* name = buffer + off + 19;
-            if (std::strcmp(name, ".") != 0 && std::strcmp(name, "..") != 0) ::unlinkat(fd, name, 0);
+            if (std::strcmp(name, ".") != 0 && std::strcmp(name, "..") != 0)
+                ::unlinkat(fd, name, 0);
             off += reclen;
         }
     }
@@ -87,19 +100,24 @@ void removeFolderNow(const char* path) {
 bool removeStagingFolder(const std::string& path) {
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(path, ec))
-        if (!e.is_directory(ec) || e.is_symlink(ec)) fs::remove(e.path(), ec);
+        if (!e.is_directory(ec) || e.is_symlink(ec))
+            fs::remove(e.path(), ec);
     return fs::remove(path, ec) && !ec;
 }
 
 void removeAllRegistered() {
     for (Slot& s : gSlots)
-        if (s.state.load() == 2) removeFolderNow(s.path);
+        if (s.state.load() == 2)
+            removeFolderNow(s.path);
 }
 
-bool isCrash(int sig) { return sig == SIGSEGV || sig == SIGBUS || sig == SIGFPE || sig == SIGILL || sig == SIGABRT; }
+bool isCrash(int sig) {
+    return sig == SIGSEGV || sig == SIGBUS || sig == SIGFPE || sig == SIGILL || sig == SIGABRT;
+}
 
 void onSignal(int sig) {
-    if (!isCrash(sig) && gCommitting.load() > 0) {  // the commit finishes (all or none), then the signal acts
+    if (!isCrash(sig) &&
+        gCommitting.load() > 0) {  // the commit finishes (all or none), then the signal acts
         gPendingSignal.store(sig);
         return;
     }
@@ -110,11 +128,12 @@ void onSignal(int sig) {
 
 // While a commit moves files into place, a termination signal waits for it.
 class CommitGuard {
-public:
+  public:
     CommitGuard() { gCommitting.fetch_add(1); }
     ~CommitGuard() {
         if (gCommitting.fetch_sub(1) == 1)
-            if (const int sig = gPendingSignal.exchange(0)) onSignal(sig);
+            if (const int sig = gPendingSignal.exchange(0))
+                onSignal(sig);
     }
 };
 
@@ -124,15 +143,18 @@ mode_t currentUmask() {
     std::ifstream f("/proc/self/status");
     std::string line;
     while (std::getline(f, line))
-        if (line.rfind("Umask:", 0) == 0) return mode_t(std::strtoul(line.c_str() + 6, nullptr, 8));
+        if (line.rfind("Umask:", 0) == 0)
+            return mode_t(std::strtoul(line.c_str() + 6, nullptr, 8));
     return 022;
 }
 
 bool inside(const fs::path& p, const fs::path& root) {
     auto a = p.begin(), b = root.begin();
     for (; b != root.end(); ++a, ++b) {
-        if (b->empty() && std::next(b) == root.end()) return true;  // a trailing separator
-        if (a == p.end() || *a != *b) return false;
+        if (b->empty() && std::next(b) == root.end())
+            return true;  // a trailing separator
+        if (a == p.end() || *a != *b)
+            return false;
     }
     return true;
 }
@@ -145,10 +167,12 @@ struct Target {
 };
 
 Target resolve(const std::string& target) {
-    if (target.empty()) throw OutputError("an output file name is empty");
+    if (target.empty())
+        throw OutputError("an output file name is empty");
     std::error_code ec;
     const fs::path abs = fs::absolute(target, ec);
-    if (ec) throw OutputError(target + ": not a usable file name (" + ec.message() + ")");
+    if (ec)
+        throw OutputError(target + ": not a usable file name (" + ec.message() + ")");
     const fs::path name = abs.filename();
     if (name.empty() || name == "." || name == "..")
         throw OutputError(target + ": names a folder; give a file name");
@@ -157,14 +181,17 @@ Target resolve(const std::string& target) {
     if (::stat(folder.c_str(), &fst) != 0 || !S_ISDIR(fst.st_mode))
         throw OutputError(target + ": the folder " + folder.string() + " does not exist");
     const fs::path realFolder = fs::canonical(folder, ec);
-    if (ec) throw OutputError(target + ": the folder " + folder.string() + " cannot be used (" + ec.message() + ")");
+    if (ec)
+        throw OutputError(target + ": the folder " + folder.string() + " cannot be used (" +
+                          ec.message() + ")");
     Target t;
     fs::path p = realFolder / name;
     struct stat lst {};
     if (::lstat(p.c_str(), &lst) == 0 && S_ISLNK(lst.st_mode)) {
         // A link is followed: the file it names is the one written (and checked).
         const fs::path real = fs::canonical(p, ec);
-        if (ec) throw OutputError(target + ": is a symbolic link to a file that does not exist");
+        if (ec)
+            throw OutputError(target + ": is a symbolic link to a file that does not exist");
         p = real;
     }
     t.path = p.string();
@@ -189,7 +216,8 @@ ResolvedProtection resolveProtection(const ProtectedPaths& p) {
     ResolvedProtection r;
     std::error_code ec;
     for (const ProtectedPath& f : p.files) {
-        if (f.path.empty()) continue;
+        if (f.path.empty())
+            continue;
         ResolvedProtection::File rf;
         rf.what = f.what;
         rf.path = fs::weakly_canonical(fs::absolute(f.path, ec), ec).string();
@@ -202,7 +230,8 @@ ResolvedProtection resolveProtection(const ProtectedPaths& p) {
         r.files.push_back(rf);
     }
     for (const ProtectedPath& f : p.folders) {
-        if (f.path.empty()) continue;
+        if (f.path.empty())
+            continue;
         const fs::path c = fs::weakly_canonical(fs::absolute(f.path, ec), ec);
         r.folders.emplace_back(c, f.what);
     }
@@ -217,16 +246,19 @@ void checkProtected(const std::string& target, const std::string& path, const st
                               " of this run; refusing to write over it");
     for (const auto& [folder, what] : p.folders)
         if (inside(fs::path(path), folder))
-            throw OutputError(target + ": refusing to write into " + (what.empty() ? "the input folder" : what) +
-                              " " + folder.string() + ", which this run reads");
+            throw OutputError(target + ": refusing to write into " +
+                              (what.empty() ? "the input folder" : what) + " " + folder.string() +
+                              ", which this run reads");
 }
 
 Target checkTarget(const std::string& target, bool overwrite, const ResolvedProtection& p) {
     Target t = resolve(target);
     if (t.exists && !S_ISREG(t.st.st_mode))
-        throw OutputError(target + ": is " + kindOf(t.st.st_mode) + ", not a regular file; refusing to write onto it");
+        throw OutputError(target + ": is " + kindOf(t.st.st_mode) +
+                          ", not a regular file; refusing to write onto it");
     checkProtected(target, t.path, t.exists ? &t.st : nullptr, p);
-    if (t.exists && !overwrite) throw OutputError(target + ": the file exists already (use --force to replace it)");
+    if (t.exists && !overwrite)
+        throw OutputError(target + ": the file exists already (use --force to replace it)");
     return t;
 }
 
@@ -235,7 +267,8 @@ void writeAll(int fd, std::string_view bytes, const std::string& what) {
     std::size_t left = bytes.size();
     while (left > 0) {
         const ssize_t n = ::write(fd, p, left);
-        if (n < 0 && errno == EINTR) continue;
+        if (n < 0 && errno == EINTR)
+            continue;
         if (n <= 0) {
             const int e = n < 0 ? errno : EIO;
             ::close(fd);
@@ -244,7 +277,8 @@ void writeAll(int fd, std::string_view bytes, const std::string& what) {
         p += n;
         left -= std::size_t(n);
     }
-    if (::close(fd) != 0) throw OutputError(what + ": writing failed (" + why(errno) + ")");
+    if (::close(fd) != 0)
+        throw OutputError(what + ": writing failed (" + why(errno) + ")");
 }
 
 bool insideOwnStagingFolder(const std::string& path) {
@@ -253,7 +287,9 @@ bool insideOwnStagingFolder(const std::string& path) {
     return folder.rfind(own, 0) == 0;
 }
 
-bool unsupported(int e) { return e == EINVAL || e == ENOSYS || e == EOPNOTSUPP || e == EPERM; }
+bool unsupported(int e) {
+    return e == EINVAL || e == ENOSYS || e == EOPNOTSUPP || e == EPERM;
+}
 
 void syncFolder(const std::string& folder) {
     const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -270,32 +306,41 @@ void syncFolder(const std::string& folder) {
 OutputFiles::OutputFiles(bool overwrite, ProtectedPaths protect)
     : overwrite_(overwrite), protect_(std::move(protect)) {}
 
-OutputFiles::~OutputFiles() { discard(); }
+OutputFiles::~OutputFiles() {
+    discard();
+}
 
 std::vector<std::string> OutputFiles::targets() const {
     std::vector<std::string> out;
-    for (const Output& o : outputs_) out.push_back(o.target);
+    for (const Output& o : outputs_)
+        out.push_back(o.target);
     return out;
 }
 
 std::string OutputFiles::stagingFolder(const std::string& folder, const std::string& target) {
-    if (const auto it = staging_.find(folder); it != staging_.end()) return it->second;
+    if (const auto it = staging_.find(folder); it != staging_.end())
+        return it->second;
     removeStaleTemporaries(folder);
-    std::string tmpl = folder + "/" + std::string(kTemporaryPrefix) + std::to_string(::getpid()) + "-XXXXXX";
+    std::string tmpl =
+        folder + "/" + std::string(kTemporaryPrefix) + std::to_string(::getpid()) + "-XXXXXX";
     if (!::mkdtemp(tmpl.data()))
-        throw OutputError(target + ": cannot create a file in the folder " + folder + " (" + why(errno) + ")");
+        throw OutputError(target + ": cannot create a file in the folder " + folder + " (" +
+                          why(errno) + ")");
     slots_.push_back(registerFolder(tmpl));
     staging_[folder] = tmpl;
     return tmpl;
 }
 
 std::string OutputFiles::stage(const std::string& target, const std::string& what) {
-    if (committed_) throw OutputError(target + ": the outputs of this run are already written");
+    if (committed_)
+        throw OutputError(target + ": the outputs of this run are already written");
     const Target t = checkTarget(target, overwrite_, resolveProtection(protect_));
     for (const Output& o : outputs_)
-        if (o.resolved == t.path || (t.exists && o.existed && o.dev == t.st.st_dev && o.ino == t.st.st_ino))
-            throw OutputError(target + ": is named by two outputs of this run (" + (o.what.empty() ? o.target : o.what) +
-                              " and " + (what.empty() ? target : what) + ")");
+        if (o.resolved == t.path ||
+            (t.exists && o.existed && o.dev == t.st.st_dev && o.ino == t.st.st_ino))
+            throw OutputError(target + ": is named by two outputs of this run (" +
+                              (o.what.empty() ? o.target : o.what) + " and " +
+                              (what.empty() ? target : what) + ")");
     Output o;
     o.target = target;
     o.resolved = t.path;
@@ -306,17 +351,21 @@ std::string OutputFiles::stage(const std::string& target, const std::string& wha
     o.mode = t.exists ? (t.st.st_mode & 0777) : (0666 & ~currentUmask());
     // A short name whatever the target's length; the extension kept for writers that look at it.
     std::string ext = fs::path(t.path).extension().string();
-    if (ext.size() > 16) ext.clear();
+    if (ext.size() > 16)
+        ext.clear();
     o.staged = stagingFolder(t.folder, target) + "/" + std::to_string(outputs_.size()) + ext;
     outputs_.push_back(o);
     return o.staged;
 }
 
-void OutputFiles::write(const std::string& target, const std::function<void(const std::string&)>& writer) {
+void OutputFiles::write(const std::string& target,
+                        const std::function<void(const std::string&)>& writer) {
     const Output* found = nullptr;
     for (const Output& o : outputs_)
-        if (o.target == target) found = &o;
-    if (!found) throw OutputError(target + ": not staged");
+        if (o.target == target)
+            found = &o;
+    if (!found)
+        throw OutputError(target + ": not staged");
     const std::string staged = found->staged;
     auto named = [&](std::string message) {
         // The user knows the file by its name, not by its temporary's.
@@ -342,19 +391,22 @@ void OutputFiles::write(const std::string& target, const std::function<void(cons
 }
 
 void OutputFiles::commit() {
-    if (committed_) return;
+    if (committed_)
+        return;
     // Every output complete and on disk before any becomes visible.
     std::vector<struct stat> staged(outputs_.size());
     for (std::size_t i = 0; i < outputs_.size(); ++i) {
         Output& o = outputs_[i];
         const int fd = ::open(o.staged.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
-        if (fd < 0) throw OutputError(o.target + ": the output was not written");
+        if (fd < 0)
+            throw OutputError(o.target + ": the output was not written");
         const bool ok = ::fstat(fd, &staged[i]) == 0 && S_ISREG(staged[i].st_mode);
         const int synced = ok ? ::fsync(fd) : 0;
         const int syncError = errno;
         ::fchmod(fd, o.mode);
         ::close(fd);
-        if (!ok) throw OutputError(o.target + ": the output was not written as a file");
+        if (!ok)
+            throw OutputError(o.target + ": the output was not written as a file");
         if (synced != 0 && syncError != EINVAL)
             throw OutputError(o.target + ": writing failed (" + why(syncError) + ")");
     }
@@ -373,7 +425,8 @@ void OutputFiles::commit() {
             const Output& o = outputs_[p.index];
             switch (p.how) {
                 case How::Exchanged:
-                    ::renameat2(AT_FDCWD, o.staged.c_str(), AT_FDCWD, o.resolved.c_str(), RENAME_EXCHANGE);
+                    ::renameat2(AT_FDCWD, o.staged.c_str(), AT_FDCWD, o.resolved.c_str(),
+                                RENAME_EXCHANGE);
                     break;
                 case How::BackedUp:
                     ::rename(p.backup.c_str(), o.resolved.c_str());
@@ -381,7 +434,8 @@ void OutputFiles::commit() {
                 case How::Created:
                 case How::Replaced: {
                     struct stat now {};
-                    if (::lstat(o.resolved.c_str(), &now) == 0 && now.st_dev == staged[p.index].st_dev &&
+                    if (::lstat(o.resolved.c_str(), &now) == 0 &&
+                        now.st_dev == staged[p.index].st_dev &&
                         now.st_ino == staged[p.index].st_ino)
                         ::unlink(o.resolved.c_str());
                     break;
@@ -390,8 +444,10 @@ void OutputFiles::commit() {
         }
     };
     auto exists = [](const Output& o) {
-        return OutputError(o.target + ": the file exists already (written meanwhile by another program; use --force to "
-                           "replace it)");
+        return OutputError(
+            o.target +
+            ": the file exists already (written meanwhile by another program; use --force to "
+            "replace it)");
     };
     // Replaces an existing target without renameat2: refused unless it is a regular file; the old
     // file is kept as a hard link until the run has placed everything.
@@ -400,13 +456,15 @@ void OutputFiles::commit() {
         struct stat old {};
         if (::lstat(o.resolved.c_str(), &old) == 0) {
             if (!S_ISREG(old.st_mode))
-                throw OutputError(o.target + ": is " + kindOf(old.st_mode) + ", not a regular file; refusing to write onto it");
+                throw OutputError(o.target + ": is " + kindOf(old.st_mode) +
+                                  ", not a regular file; refusing to write onto it");
             checkProtected(o.target, o.resolved, &old, protect);
         }
         const std::string backup = o.staged + ".old";
         const bool backedUp = ::link(o.resolved.c_str(), backup.c_str()) == 0;
         if (::rename(o.staged.c_str(), o.resolved.c_str()) != 0)
-            throw OutputError(o.target + ": cannot move the finished file into place (" + why(errno) + ")");
+            throw OutputError(o.target + ": cannot move the finished file into place (" +
+                              why(errno) + ")");
         placed.push_back({i, backedUp ? How::BackedUp : How::Replaced, backup});
     };
 
@@ -414,14 +472,17 @@ void OutputFiles::commit() {
     try {
         for (std::size_t i = 0; i < outputs_.size(); ++i) {
             const Output& o = outputs_[i];
-            if (::renameat2(AT_FDCWD, o.staged.c_str(), AT_FDCWD, o.resolved.c_str(), RENAME_NOREPLACE) == 0) {
+            if (::renameat2(AT_FDCWD, o.staged.c_str(), AT_FDCWD, o.resolved.c_str(),
+                            RENAME_NOREPLACE) == 0) {
                 placed.push_back({i, How::Created, {}});
                 continue;
             }
             const int e = errno;
             if (e == EEXIST) {
-                if (!overwrite_) throw exists(o);
-                if (::renameat2(AT_FDCWD, o.staged.c_str(), AT_FDCWD, o.resolved.c_str(), RENAME_EXCHANGE) == 0) {
+                if (!overwrite_)
+                    throw exists(o);
+                if (::renameat2(AT_FDCWD, o.staged.c_str(), AT_FDCWD, o.resolved.c_str(),
+                                RENAME_EXCHANGE) == 0) {
                     // The replaced entry now lies at the staged path: it must have been a regular
                     // file and no input, else it goes back.
                     placed.push_back({i, How::Exchanged, {}});
@@ -433,27 +494,33 @@ void OutputFiles::commit() {
                     continue;
                 }
                 if (!unsupported(errno))
-                    throw OutputError(o.target + ": cannot move the finished file into place (" + why(errno) + ")");
+                    throw OutputError(o.target + ": cannot move the finished file into place (" +
+                                      why(errno) + ")");
                 replaceByRename(i);
                 continue;
             }
             if (!unsupported(e))
-                throw OutputError(o.target + ": cannot move the finished file into place (" + why(e) + ")");
+                throw OutputError(o.target + ": cannot move the finished file into place (" +
+                                  why(e) + ")");
             // No renameat2 here (some network file systems): link() is exclusive too.
             if (::link(o.staged.c_str(), o.resolved.c_str()) == 0) {
                 ::unlink(o.staged.c_str());
                 placed.push_back({i, How::Created, {}});
             } else if (errno == EEXIST) {
-                if (!overwrite_) throw exists(o);
+                if (!overwrite_)
+                    throw exists(o);
                 replaceByRename(i);
             } else {
                 struct stat now {};
                 if (::lstat(o.resolved.c_str(), &now) == 0) {
-                    if (!overwrite_) throw exists(o);
+                    if (!overwrite_)
+                        throw exists(o);
                     replaceByRename(i);
                 } else {
                     if (::rename(o.staged.c_str(), o.resolved.c_str()) != 0)
-                        throw OutputError(o.target + ": cannot move the finished file into place (" + why(errno) + ")");
+                        throw OutputError(o.target +
+                                          ": cannot move the finished file into place (" +
+                                          why(errno) + ")");
                     placed.push_back({i, How::Created, {}});
                 }
             }
@@ -463,14 +530,17 @@ void OutputFiles::commit() {
         throw;
     }
     committed_ = true;
-    for (const auto& [folder, stagingPath] : staging_) syncFolder(folder);
+    for (const auto& [folder, stagingPath] : staging_)
+        syncFolder(folder);
     discard();
 }
 
 void OutputFiles::discard() noexcept {
-    for (int slot : slots_) unregisterFolder(slot);
+    for (int slot : slots_)
+        unregisterFolder(slot);
     slots_.clear();
-    for (const auto& [folder, stagingPath] : staging_) removeStagingFolder(stagingPath);
+    for (const auto& [folder, stagingPath] : staging_)
+        removeStagingFolder(stagingPath);
     staging_.clear();
 }
 
@@ -482,16 +552,20 @@ void checkOutputFile(const std::string& target, bool overwrite, const ProtectedP
 
 void writeFileAtomic(const std::string& path, std::string_view bytes, bool overwrite) {
     if (insideOwnStagingFolder(path)) {
-        const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0666);
-        if (fd < 0) throw OutputError(path + ": cannot create the file (" + why(errno) + ")");
+        const int fd =
+            ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0666);
+        if (fd < 0)
+            throw OutputError(path + ": cannot create the file (" + why(errno) + ")");
         writeAll(fd, bytes, path);
         return;
     }
     OutputFiles out(overwrite);
     out.stage(path);
     out.write(path, [&](const std::string& tmp) {
-        const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
-        if (fd < 0) throw OutputError(tmp + ": cannot create the file (" + why(errno) + ")");
+        const int fd =
+            ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+        if (fd < 0)
+            throw OutputError(tmp + ": cannot create the file (" + why(errno) + ")");
         writeAll(fd, bytes, tmp);
     });
     out.commit();
@@ -499,26 +573,33 @@ void writeFileAtomic(const std::string& path, std::string_view bytes, bool overw
 
 int removeStaleTemporaries(const std::string& folder) {
     DIR* d = ::opendir(folder.c_str());
-    if (!d) return 0;
+    if (!d)
+        return 0;
     std::vector<std::string> stale;
     const uid_t me = ::geteuid();
     while (const dirent* e = ::readdir(d)) {
         const std::string_view name = e->d_name;
-        if (name.substr(0, kTemporaryPrefix.size()) != kTemporaryPrefix) continue;
+        if (name.substr(0, kTemporaryPrefix.size()) != kTemporaryPrefix)
+            continue;
         const std::string rest(name.substr(kTemporaryPrefix.size()));
         char* end = nullptr;
         const long pid = std::strtol(rest.c_str(), &end, 10);
-        if (pid <= 0 || end == rest.c_str() || *end != '-') continue;
-        if (pid == ::getpid()) continue;                          // ours (another OutputFiles)
-        if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;  // that process still runs
+        if (pid <= 0 || end == rest.c_str() || *end != '-')
+            continue;
+        if (pid == ::getpid())
+            continue;  // ours (another OutputFiles)
+        if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH)
+            continue;  // that process still runs
         struct stat st {};
         const std::string path = folder + "/" + std::string(name);
-        if (::lstat(path.c_str(), &st) != 0 || st.st_uid != me) continue;
+        if (::lstat(path.c_str(), &st) != 0 || st.st_uid != me)
+            continue;
         stale.push_back(path);
     }
     ::closedir(d);
     int removed = 0;
-    for (const std::string& p : stale) removed += removeStagingFolder(p);
+    for (const std::string& p : stale)
+        removed += removeStagingFolder(p);
     return removed;
 }
 
@@ -527,9 +608,11 @@ void removeTemporariesOnSignals() {
     sa.sa_handler = onSignal;
     sigemptyset(&sa.sa_mask);
     sa.sa_flags = SA_RESTART;
-    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) ::sigaction(sig, &sa, nullptr);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT})
+        ::sigaction(sig, &sa, nullptr);
     // A crash, too, takes its temporaries with it (then the default action: a core, as before).
-    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) ::sigaction(sig, &sa, nullptr);
+    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT})
+        ::sigaction(sig, &sa, nullptr);
     ::signal(SIGXFSZ, SIG_IGN);
 }
 

@@ -37,7 +37,7 @@ struct ProtectedPaths {
 // The outputs of one run. Not copyable; the destructor removes whatever was staged and not
 // committed (nothing becomes visible then).
 class OutputFiles {
-public:
+  public:
     explicit OutputFiles(bool overwrite, ProtectedPaths protect = {});
     ~OutputFiles();
     OutputFiles(const OutputFiles&) = delete;
@@ -52,7 +52,8 @@ public:
 
     // Runs `writer` with the temporary path staged for `target`; what it throws is thrown again
     // with the temporary's path replaced by the target's (the name the user knows).
-    void write(const std::string& target, const std::function<void(const std::string& temporary)>& writer);
+    void write(const std::string& target,
+               const std::function<void(const std::string& temporary)>& writer);
 
     // Moves every staged output into place, all of them or none. Throws OutputError naming the
     // file that could not be placed (nothing of this run is visible then).
@@ -61,7 +62,7 @@ public:
     // The targets, as given to stage().
     std::vector<std::string> targets() const;
 
-private:
+  private:
     struct Output {
         std::string target;    // as given
         std::string resolved;  // absolute, symbolic links resolved
@@ -79,7 +80,7 @@ private:
     ProtectedPaths protect_;
     std::vector<Output> outputs_;
     std::map<std::string, std::string> staging_;  // target folder -> staging folder
-    std::vector<int> slots_;                       // the signal handler's record of them
+    std::vector<int> slots_;                      // the signal handler's record of them
     bool committed_ = false;
 };
 

@@ -11,7 +11,9 @@
 namespace cv::io {
 
 // How many blocks of `factor` voxels cover `size` voxels (a last, partial block included).
-inline int blockCount(int size, int factor) { return (size + factor - 1) / factor; }
+inline int blockCount(int size, int factor) {
+    return (size + factor - 1) / factor;
+}
 
 // The grid of `grid` averaged over blocks of factors[0] x factors[1] x factors[2] voxels. Voxel
 // centres of the result sit at the centres of their blocks in LPS, so the anatomy stays where it
@@ -22,7 +24,7 @@ Grid blockAveragedGrid(const Grid& grid, const std::array<int, 3>& factors);
 // One plane of the reduced grid from the slab of `planes` consecutive planes (1 to factors[2],
 // fewer only for the last slab) of `columns` x `rows` voxels each, stored one after another:
 // each output voxel the rounded mean of the voxels of its block.
-void averageSlab(const int16_t* slab, int planes, int columns, int rows, const std::array<int, 3>& factors,
-                 int16_t* out);
+void averageSlab(const int16_t* slab, int planes, int columns, int rows,
+                 const std::array<int, 3>& factors, int16_t* out);
 
 }  // namespace cv::io

@@ -13,17 +13,21 @@
 namespace cv {
 
 // Size limits, in bytes, of the files read whole into memory.
-inline constexpr std::uint64_t kMaxTextFileBytes = std::uint64_t(16) << 20;    // label names, transfer functions, sessions, presets
-inline constexpr std::uint64_t kMaxHeaderBytes = std::uint64_t(16) << 20;      // volume headers (with their lists of data files)
-inline constexpr std::uint64_t kMaxMeshFileBytes = std::uint64_t(512) << 20;   // STL, OBJ, PLY (10 million triangles)
+inline constexpr std::uint64_t kMaxTextFileBytes =
+    std::uint64_t(16) << 20;  // label names, transfer functions, sessions, presets
+inline constexpr std::uint64_t kMaxHeaderBytes =
+    std::uint64_t(16) << 20;  // volume headers (with their lists of data files)
+inline constexpr std::uint64_t kMaxMeshFileBytes = std::uint64_t(512)
+                                                   << 20;  // STL, OBJ, PLY (10 million triangles)
 inline constexpr std::uint64_t kNoSizeLimit = ~std::uint64_t(0);
 
 // An input file open for reading, known to be a regular file of at most the size asked for.
 // `what` names the kind of file in messages ("the label names file"). Throws InputError naming
 // the path and the problem (missing, a folder, a named pipe, a device, unreadable, too large).
 class InputFile {
-public:
-    InputFile(const std::string& path, const std::string& what, std::uint64_t maxBytes = kNoSizeLimit);
+  public:
+    InputFile(const std::string& path, const std::string& what,
+              std::uint64_t maxBytes = kNoSizeLimit);
     ~InputFile();
     InputFile(const InputFile&) = delete;
     InputFile& operator=(const InputFile&) = delete;
@@ -41,7 +45,7 @@ public:
     // At most n bytes from the start.
     std::string readHead(std::size_t n);
 
-private:
+  private:
     std::string path_;
     int fd_ = -1;
     std::uint64_t size_ = 0;

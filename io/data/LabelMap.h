@@ -22,8 +22,25 @@ inline std::array<uint8_t, 3> labelColor(int value) {
     const double h = std::fmod(value * 137.508, 360.0) / 60.0, s = 0.65, val = 0.9;
     const double c = val * s, x = c * (1 - std::abs(std::fmod(h, 2.0) - 1)), m = val - c;
     double r = 0, g = 0, b = 0;
-    if (h < 1) { r = c; g = x; } else if (h < 2) { r = x; g = c; } else if (h < 3) { g = c; b = x; }
-    else if (h < 4) { g = x; b = c; } else if (h < 5) { r = x; b = c; } else { r = c; b = x; }
+    if (h < 1) {
+        r = c;
+        g = x;
+    } else if (h < 2) {
+        r = x;
+        g = c;
+    } else if (h < 3) {
+        g = c;
+        b = x;
+    } else if (h < 4) {
+        g = x;
+        b = c;
+    } else if (h < 5) {
+        r = x;
+        b = c;
+    } else {
+        r = c;
+        b = x;
+    }
     return {uint8_t(std::lround((r + m) * 255)), uint8_t(std::lround((g + m) * 255)),
             uint8_t(std::lround((b + m) * 255))};
 }
@@ -41,15 +58,18 @@ struct LabelMap {
 
     // Whether voxel n carries any of the `wanted` values (indexed by label value), in any layer.
     bool carries(std::size_t n, const std::vector<bool>& wanted) const {
-        if (wanted[labels[n]]) return true;
+        if (wanted[labels[n]])
+            return true;
         for (const auto& layer : moreLayers)
-            if (wanted[layer[n]]) return true;
+            if (wanted[layer[n]])
+                return true;
         return false;
     }
 
     const Segment* find(int value) const {
         for (const Segment& s : segments)
-            if (s.value == value) return &s;
+            if (s.value == value)
+                return &s;
         return nullptr;
     }
 };

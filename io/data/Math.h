@@ -15,17 +15,33 @@ struct Vec3 {
     bool operator==(const Vec3&) const = default;
 };
 
-inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Vec3 operator-(Vec3 a) { return {-a.x, -a.y, -a.z}; }
-inline Vec3 operator*(Vec3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-inline Vec3 operator*(double s, Vec3 a) { return a * s; }
-inline Vec3 operator/(Vec3 a, double s) { return {a.x / s, a.y / s, a.z / s}; }
-inline double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Vec3 operator+(Vec3 a, Vec3 b) {
+    return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+inline Vec3 operator-(Vec3 a, Vec3 b) {
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline Vec3 operator-(Vec3 a) {
+    return {-a.x, -a.y, -a.z};
+}
+inline Vec3 operator*(Vec3 a, double s) {
+    return {a.x * s, a.y * s, a.z * s};
+}
+inline Vec3 operator*(double s, Vec3 a) {
+    return a * s;
+}
+inline Vec3 operator/(Vec3 a, double s) {
+    return {a.x / s, a.y / s, a.z / s};
+}
+inline double dot(Vec3 a, Vec3 b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 inline Vec3 cross(Vec3 a, Vec3 b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-inline double length(Vec3 a) { return std::sqrt(dot(a, a)); }
+inline double length(Vec3 a) {
+    return std::sqrt(dot(a, a));
+}
 inline Vec3 normalize(Vec3 a) {
     const double l = length(a);
     return l > 0 ? a / l : Vec3{};
@@ -51,15 +67,22 @@ struct Mat3 {
     Vec3 row(int r) const { return {m[r][0], m[r][1], m[r][2]}; }
 };
 
-inline Vec3 operator*(const Mat3& a, Vec3 v) { return {dot(a.row(0), v), dot(a.row(1), v), dot(a.row(2), v)}; }
+inline Vec3 operator*(const Mat3& a, Vec3 v) {
+    return {dot(a.row(0), v), dot(a.row(1), v), dot(a.row(2), v)};
+}
 inline Mat3 operator*(const Mat3& a, const Mat3& b) {
     Mat3 r;
     for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) r.m[i][j] = dot(a.row(i), b.column(j));
+        for (int j = 0; j < 3; ++j)
+            r.m[i][j] = dot(a.row(i), b.column(j));
     return r;
 }
-inline Mat3 transpose(const Mat3& a) { return Mat3::fromColumns(a.row(0), a.row(1), a.row(2)); }
-inline double determinant(const Mat3& a) { return dot(a.row(0), cross(a.row(1), a.row(2))); }
+inline Mat3 transpose(const Mat3& a) {
+    return Mat3::fromColumns(a.row(0), a.row(1), a.row(2));
+}
+inline double determinant(const Mat3& a) {
+    return dot(a.row(0), cross(a.row(1), a.row(2)));
+}
 // Inverse by the adjugate; the caller guarantees a non-singular matrix (grids are validated).
 inline Mat3 inverse(const Mat3& a) {
     const double det = determinant(a);

@@ -21,7 +21,7 @@ inline constexpr int kVoxelMax = std::numeric_limits<int16_t>::max();
 inline constexpr double kIndicatorOne = kVoxelMax;
 
 struct StudyInfo {
-    std::string modality;           // "CT", "MR", ... ; empty for non-DICOM volumes
+    std::string modality;  // "CT", "MR", ... ; empty for non-DICOM volumes
     std::string seriesUid, studyUid;
     std::string seriesDescription, studyDescription, studyDate;
     std::string patientName, patientId;  // never printed by default (patient data)
@@ -46,7 +46,8 @@ struct Volume {
 inline bool sampleTrilinear(const Grid& g, const std::vector<int16_t>& v, Vec3 p, double& out) {
     const double eps = 1e-3;
     for (int a = 0; a < 3; ++a)
-        if (p[a] < -eps || p[a] > g.dims[a] - 1 + eps) return false;
+        if (p[a] < -eps || p[a] > g.dims[a] - 1 + eps)
+            return false;
     int i0[3];
     double f[3];
     for (int a = 0; a < 3; ++a) {
@@ -63,7 +64,8 @@ inline bool sampleTrilinear(const Grid& g, const std::vector<int16_t>& v, Vec3 p
     for (int n = 0; n < 8; ++n) {
         const int di = n & 1, dj = (n >> 1) & 1, dk = (n >> 2) & 1;
         const double w = (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
-        if (w != 0) r += w * val(di, dj, dk);
+        if (w != 0)
+            r += w * val(di, dj, dk);
     }
     out = r;
     return true;

@@ -12,7 +12,7 @@ namespace cv::render::gl {
 
 template <void (*Delete)(GLuint)>
 class Handle {
-public:
+  public:
     Handle() = default;
     explicit Handle(GLuint id) : id_(id) {}
     Handle(const Handle&) = delete;
@@ -30,21 +30,36 @@ public:
     GLuint id() const { return id_; }
     explicit operator bool() const { return id_ != 0; }
     void reset() {
-        if (id_) Delete(id_);
+        if (id_)
+            Delete(id_);
         id_ = 0;
     }
 
-private:
+  private:
     GLuint id_ = 0;
 };
 
-inline void deleteTexture(GLuint id) { glDeleteTextures(1, &id); }
-inline void deleteBuffer(GLuint id) { glDeleteBuffers(1, &id); }
-inline void deleteFramebuffer(GLuint id) { glDeleteFramebuffers(1, &id); }
-inline void deleteVertexArray(GLuint id) { glDeleteVertexArrays(1, &id); }
-inline void deleteQuery(GLuint id) { glDeleteQueries(1, &id); }
-inline void deleteProgram(GLuint id) { glDeleteProgram(id); }
-inline void deleteShader(GLuint id) { glDeleteShader(id); }
+inline void deleteTexture(GLuint id) {
+    glDeleteTextures(1, &id);
+}
+inline void deleteBuffer(GLuint id) {
+    glDeleteBuffers(1, &id);
+}
+inline void deleteFramebuffer(GLuint id) {
+    glDeleteFramebuffers(1, &id);
+}
+inline void deleteVertexArray(GLuint id) {
+    glDeleteVertexArrays(1, &id);
+}
+inline void deleteQuery(GLuint id) {
+    glDeleteQueries(1, &id);
+}
+inline void deleteProgram(GLuint id) {
+    glDeleteProgram(id);
+}
+inline void deleteShader(GLuint id) {
+    glDeleteShader(id);
+}
 
 using Texture = Handle<deleteTexture>;
 using Buffer = Handle<deleteBuffer>;

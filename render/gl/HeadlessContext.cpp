@@ -18,18 +18,22 @@ struct HeadlessContext::Impl {
 namespace {
 
 bool hasExtension(const char* list, const char* name) {
-    if (!list) return false;
+    if (!list)
+        return false;
     const std::size_t n = std::strlen(name);
     for (const char* p = list; (p = std::strstr(p, name)); p += n)
-        if ((p == list || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0')) return true;
+        if ((p == list || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0'))
+            return true;
     return false;
 }
 
 EGLDisplay openDisplay() {
     const char* clientExts = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
     if (hasExtension(clientExts, "EGL_MESA_platform_surfaceless")) {
-        EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-        if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) return d;
+        EGLDisplay d =
+            eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+        if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr))
+            return d;
     }
     if (hasExtension(clientExts, "EGL_EXT_platform_device") &&
         hasExtension(clientExts, "EGL_EXT_device_enumeration")) {
@@ -39,11 +43,13 @@ EGLDisplay openDisplay() {
         if (count > 0 && eglQueryDevicesEXT(count, devices.data(), &count))
             for (EGLDeviceEXT dev : devices) {
                 EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, dev, nullptr);
-                if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) return d;
+                if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr))
+                    return d;
             }
     }
     EGLDisplay d = eglGetDisplay(EGL_DEFAULT_DISPLAY);
-    if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr)) return d;
+    if (d != EGL_NO_DISPLAY && eglInitialize(d, nullptr, nullptr))
+        return d;
     return EGL_NO_DISPLAY;
 }
 
@@ -52,7 +58,8 @@ EGLDisplay openDisplay() {
 HeadlessContext::HeadlessContext() : impl_(std::make_unique<Impl>()) {
     impl_->display = openDisplay();
     if (impl_->display == EGL_NO_DISPLAY)
-        throw GraphicsError("no EGL display: neither surfaceless Mesa nor an EGL device is available");
+        throw GraphicsError(
+            "no EGL display: neither surfaceless Mesa nor an EGL device is available");
     if (!eglBindAPI(EGL_OPENGL_API))
         throw GraphicsError("this EGL cannot create desktop OpenGL contexts");
 
@@ -66,9 +73,13 @@ HeadlessContext::HeadlessContext() : impl_(std::make_unique<Impl>()) {
                       numConfigs < 1))
         throw GraphicsError("no EGL configuration for desktop OpenGL");
 
-    const EGLint contextAttribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
+    const EGLint contextAttribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                     4,
+                                     EGL_CONTEXT_MINOR_VERSION,
+                                     5,
                                      EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                     EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+                                     EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                     EGL_NONE};
     impl_->context = eglCreateContext(impl_->display, noConfig ? EGL_NO_CONFIG_KHR : config,
                                       EGL_NO_CONTEXT, contextAttribs);
     if (impl_->context == EGL_NO_CONTEXT) {
@@ -76,7 +87,8 @@ HeadlessContext::HeadlessContext() : impl_(std::make_unique<Impl>()) {
         eglTerminate(impl_->display);
         char code[16];
         std::snprintf(code, sizeof code, "%x", unsigned(error));
-        throw GraphicsError("OpenGL 4.5 core is not available on this system (EGL error 0x" + std::string(code) + ")");
+        throw GraphicsError("OpenGL 4.5 core is not available on this system (EGL error 0x" +
+                            std::string(code) + ")");
     }
     makeCurrent();
 }
@@ -84,7 +96,8 @@ HeadlessContext::HeadlessContext() : impl_(std::make_unique<Impl>()) {
 HeadlessContext::~HeadlessContext() {
     if (impl_->display != EGL_NO_DISPLAY) {
         eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-        if (impl_->context != EGL_NO_CONTEXT) eglDestroyContext(impl_->display, impl_->context);
+        if (impl_->context != EGL_NO_CONTEXT)
+            eglDestroyContext(impl_->display, impl_->context);
         eglTerminate(impl_->display);
     }
 }

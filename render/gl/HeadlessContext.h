@@ -9,7 +9,7 @@
 namespace cv::render::gl {
 
 class HeadlessContext {
-public:
+  public:
     // Throws cv::GraphicsError when no GL 4.5 core context can be had.
     HeadlessContext();
     ~HeadlessContext();
@@ -20,7 +20,7 @@ public:
     // "4.5 (Core Profile) Mesa 22.3.6 / llvmpipe (LLVM 15.0.6, 256 bits)"
     std::string description() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -6,10 +6,10 @@
 
 #include <string>
 
+#include "io/data/Volume.h"
 #include "render/Clipping.h"
 #include "render/ViewSettings.h"
 #include "render/passes/LayerKind.h"
-#include "io/data/Volume.h"
 
 namespace cv::render::gl {
 

@@ -19,11 +19,13 @@ namespace {
 std::string readShaderFile(const std::string& path) {
     if (const char* dir = std::getenv("CLEARVIEW_SHADER_DIR"); dir && *dir) {
         std::ifstream f(std::string(dir) + "/" + path);
-        if (!f) throw GraphicsError("shader " + path + " not found in CLEARVIEW_SHADER_DIR=" + dir);
+        if (!f)
+            throw GraphicsError("shader " + path + " not found in CLEARVIEW_SHADER_DIR=" + dir);
         return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
     }
     const embedded::File* f = embedded::shaders().find(path);
-    if (!f) throw GraphicsError("shader " + path + " is missing from this build");
+    if (!f)
+        throw GraphicsError("shader " + path + " is missing from this build");
     return std::string(f->text());
 }
 
@@ -38,20 +40,23 @@ PreprocessedSource preprocessShaderText(const std::string& name, const std::stri
     PreprocessedSource out;
     static const std::regex includeLine(R"(^\s*#\s*include\s+"([^"]+)\"\s*$)");
     std::function<void(const std::string&, int)> expand = [&](const std::string& file, int depth) {
-        if (depth > 8) throw GraphicsError("shader " + file + ": #include nested too deeply");
+        if (depth > 8)
+            throw GraphicsError("shader " + file + ": #include nested too deeply");
         const int index = int(out.files.size());
         out.files.push_back(file);
         std::istringstream in(depth == 0 ? rootText : readShaderFile(file));
         std::string line;
         int lineNo = 0;
         bool versionSeen = depth > 0;  // only the top file carries #version
-        if (depth > 0) out.text += "#line 1 " + std::to_string(index) + "\n";
+        if (depth > 0)
+            out.text += "#line 1 " + std::to_string(index) + "\n";
         while (std::getline(in, line)) {
             ++lineNo;
             std::smatch m;
             if (std::regex_match(line, m, includeLine)) {
                 expand(m[1].str(), depth + 1);
-                out.text += "#line " + std::to_string(lineNo + 1) + " " + std::to_string(index) + "\n";
+                out.text +=
+                    "#line " + std::to_string(lineNo + 1) + " " + std::to_string(index) + "\n";
                 continue;
             }
             out.text += line + "\n";
@@ -59,8 +64,10 @@ PreprocessedSource preprocessShaderText(const std::string& name, const std::stri
                 versionSeen = true;
                 out.text += shaderConstantDefines();
                 out.text += defines;
-                if (!defines.empty() && defines.back() != '\n') out.text += "\n";
-                out.text += "#line " + std::to_string(lineNo + 1) + " " + std::to_string(index) + "\n";
+                if (!defines.empty() && defines.back() != '\n')
+                    out.text += "\n";
+                out.text +=
+                    "#line " + std::to_string(lineNo + 1) + " " + std::to_string(index) + "\n";
             }
         }
     };
@@ -133,7 +140,8 @@ ShaderProgram::ShaderProgram(const std::string& vertexPath, const PreprocessedSo
         glGetProgramiv(program_.id(), GL_INFO_LOG_LENGTH, &len);
         std::string log(std::size_t(std::max(len, 1)), '\0');
         glGetProgramInfoLog(program_.id(), len, nullptr, log.data());
-        throw GraphicsError("shaders " + vertexPath + " + " + fragment.files.front() + " do not link:\n" + log);
+        throw GraphicsError("shaders " + vertexPath + " + " + fragment.files.front() +
+                            " do not link:\n" + log);
     }
     name_ = vertexPath + " + " + fragment.files.front();
     declared_ = declaredUniforms(vertex.text);
@@ -145,10 +153,12 @@ GLint ShaderProgram::location(const char* name) const {
         return it->second;
     const GLint loc = glGetUniformLocation(program_.id(), name);
     locations_.emplace(name, loc);
-    if (loc >= 0) return loc;
+    if (loc >= 0)
+        return loc;
     const std::string_view whole(name);
     const std::string_view base = whole.substr(0, whole.find('['));
-    if (declared_.find(base) != declared_.end()) return loc;  // optimised away: nothing to set
+    if (declared_.find(base) != declared_.end())
+        return loc;  // optimised away: nothing to set
     const std::string message =
         "shaders " + name_ + " have no uniform \"" + std::string(name) + "\"";
 #ifdef NDEBUG
@@ -185,11 +195,16 @@ std::set<std::string, std::less<>> declaredUniforms(const std::string& source) {
         int depth = 0;
         bool initialiser = false;
         for (const char c : (*it)[1].str()) {
-            if (c == '[' || c == '(') ++depth;
-            if (depth == 0 && c == '=') initialiser = true;
-            if (depth == 0 && c == ',') initialiser = false;
-            if (depth == 0 && !initialiser) flat += c;
-            if (c == ']' || c == ')') --depth;
+            if (c == '[' || c == '(')
+                ++depth;
+            if (depth == 0 && c == '=')
+                initialiser = true;
+            if (depth == 0 && c == ',')
+                initialiser = false;
+            if (depth == 0 && !initialiser)
+                flat += c;
+            if (c == ']' || c == ')')
+                --depth;
         }
         std::stringstream declarators(flat);
         for (std::string declarator; std::getline(declarators, declarator, ',');) {
@@ -197,7 +212,8 @@ std::set<std::string, std::less<>> declaredUniforms(const std::string& source) {
             for (auto w = std::sregex_iterator(declarator.begin(), declarator.end(), identifier);
                  w != std::sregex_iterator(); ++w)
                 last = w->str();
-            if (!last.empty()) names.insert(last);
+            if (!last.empty())
+                names.insert(last);
         }
     }
     return names;

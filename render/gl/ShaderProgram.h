@@ -54,7 +54,9 @@ struct Mat3f {
 struct Mat4f {
     std::array<float, 16> columnMajor{};
 };
-inline Vec3f vec3(Vec3 v) { return {float(v.x), float(v.y), float(v.z)}; }
+inline Vec3f vec3(Vec3 v) {
+    return {float(v.x), float(v.y), float(v.z)};
+}
 // A row-major double matrix (io/data/Math.h) as a GLSL mat3.
 Mat3f mat3(const Mat3& m);
 
@@ -62,10 +64,11 @@ Mat3f mat3(const Mat3& m);
 std::set<std::string, std::less<>> declaredUniforms(const std::string& source);
 
 class ShaderProgram {
-public:
+  public:
     ShaderProgram() = default;
     // Builds and links; throws GraphicsError with the mapped log on failure.
-    ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath, const std::string& defines = {});
+    ShaderProgram(const std::string& vertexPath, const std::string& fragmentPath,
+                  const std::string& defines = {});
     ShaderProgram(const std::string& vertexPath, const PreprocessedSource& fragment);
 
     GLuint id() const { return program_.id(); }
@@ -126,7 +129,7 @@ public:
 
     void set(const std::string& name, const auto& v) const { set(name.c_str(), v); }
 
-private:
+  private:
     struct NameHash {
         using is_transparent = void;
         std::size_t operator()(std::string_view s) const {

@@ -34,19 +34,26 @@ void attachLayers(GLuint fbo, const std::vector<Attachment>& targets, GLuint dep
     if (status != GL_FRAMEBUFFER_COMPLETE) {
         char code[16];
         std::snprintf(code, sizeof code, "%x", status);
-        throw GraphicsError(std::string("incomplete framebuffer for a render pass (status 0x") + code + ")");
+        throw GraphicsError(std::string("incomplete framebuffer for a render pass (status 0x") +
+                            code + ")");
     }
 }
 
 FullscreenPass::FullscreenPass(std::string fragmentPath)
-    : fragmentPath_(std::move(fragmentPath)), fbo_(gl::createFramebuffer()), vao_(gl::createVertexArray()) {}
+    : fragmentPath_(std::move(fragmentPath)),
+      fbo_(gl::createFramebuffer()),
+      vao_(gl::createVertexArray()) {}
 
-std::string FullscreenPass::defines(const ViewSettings&, const LayerPlan& plan) const { return shaderDefines(plan); }
+std::string FullscreenPass::defines(const ViewSettings&, const LayerPlan& plan) const {
+    return shaderDefines(plan);
+}
 
 const gl::ShaderProgram& FullscreenPass::program(const std::string& defines) {
-    if (const auto it = programs_.find(defines); it != programs_.end()) return it->second;
+    if (const auto it = programs_.find(defines); it != programs_.end())
+        return it->second;
     gl::ShaderProgram built("fullscreen.vert", fragmentPath_, defines);
-    if (programs_.size() >= kMaxPrograms) programs_.clear();
+    if (programs_.size() >= kMaxPrograms)
+        programs_.clear();
     return programs_.emplace(defines, std::move(built)).first->second;
 }
 
@@ -59,12 +66,12 @@ void FullscreenPass::drawForImageStores(const gl::ShaderProgram& program, int wi
     glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, height);
     attachLayers(fbo_.id(), {});
     drawInto(program, fbo_.id(), width, height);
-    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT |
-                    GL_TEXTURE_UPDATE_BARRIER_BIT);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
+                    GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
 }
 
-void FullscreenPass::drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width, int height,
-                              const std::optional<std::array<int, 4>>& scissor) const {
+void FullscreenPass::drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width,
+                              int height, const std::optional<std::array<int, 4>>& scissor) const {
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
     glViewport(0, 0, width, height);
     gl::setDrawState(false, scissor);

@@ -27,13 +27,15 @@ struct LayerPlan;
 struct ViewSettings;
 
 class FullscreenPass {
-public:
+  public:
     virtual ~FullscreenPass() = default;
     // Builds the program these settings need now rather than at the first frame (a broken shader
     // shows when the renderer is made). Throws GraphicsError.
-    void prepare(const ViewSettings& settings, const LayerPlan& plan) { program(defines(settings, plan)); }
+    void prepare(const ViewSettings& settings, const LayerPlan& plan) {
+        program(defines(settings, plan));
+    }
 
-protected:
+  protected:
     explicit FullscreenPass(std::string fragmentPath);
 
     // What the pass compiles in: the plan (shaderDefines), and what else a pass adds.
@@ -49,7 +51,7 @@ protected:
     // its results with image stores. A memory barrier makes them visible to later passes.
     void drawForImageStores(const gl::ShaderProgram& program, int width, int height);
 
-private:
+  private:
     static constexpr std::size_t kMaxPrograms = 24;  // variants kept per pass
 
     std::string fragmentPath_;

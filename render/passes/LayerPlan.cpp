@@ -7,24 +7,30 @@
 
 namespace cv::render {
 
-DataKey meshFieldKey(const Layer& mesh) { return DataKey::meshField(mesh.meshPath); }
+DataKey meshFieldKey(const Layer& mesh) {
+    return DataKey::meshField(mesh.meshPath);
+}
 
 LayerPlan planLayers(const ViewSettings& s, const std::function<bool(const DataKey&)>& hasField,
                      const TransferLookup& transferOf) {
     if (int(s.layers.size()) > ViewSettings::kMaxLayers)
-        throw UsageError("at most " + std::to_string(ViewSettings::kMaxLayers) + " layers can be shown at once");
+        throw UsageError("at most " + std::to_string(ViewSettings::kMaxLayers) +
+                         " layers can be shown at once");
     LayerPlan plan;
     for (const Layer& l : s.layers) {
         LayerPlan::Entry e;
         e.focus = l.role == LayerRole::Focus;
         e.dataKey = l.key();
         switch (l.source) {
-            case LayerSource::Iso: e.iso = float(l.isoHu); break;
+            case LayerSource::Iso:
+                e.iso = float(l.isoHu);
+                break;
             case LayerSource::Segment: {
                 e.iso = 0.5f;
                 const auto it = std::find(plan.fieldKeys.begin(), plan.fieldKeys.end(), e.dataKey);
                 e.field = int(it - plan.fieldKeys.begin());
-                if (it == plan.fieldKeys.end()) plan.fieldKeys.push_back(e.dataKey);
+                if (it == plan.fieldKeys.end())
+                    plan.fieldKeys.push_back(e.dataKey);
                 break;
             }
             case LayerSource::Volume: {
@@ -44,13 +50,16 @@ LayerPlan planLayers(const ViewSettings& s, const std::function<bool(const DataK
                     e.iso = 0.5f;
                     const auto it = std::find(plan.fieldKeys.begin(), plan.fieldKeys.end(), key);
                     e.field = int(it - plan.fieldKeys.begin());
-                    if (it == plan.fieldKeys.end()) plan.fieldKeys.push_back(key);
+                    if (it == plan.fieldKeys.end())
+                        plan.fieldKeys.push_back(key);
                 }
                 break;
             }
         }
-        const bool target = e.kind == LayerKind::Surface || (e.kind == LayerKind::Mesh && e.field > 0);
-        if (e.focus && target && plan.focusSurface < 0) plan.focusSurface = int(plan.layers.size());
+        const bool target =
+            e.kind == LayerKind::Surface || (e.kind == LayerKind::Mesh && e.field > 0);
+        if (e.focus && target && plan.focusSurface < 0)
+            plan.focusSurface = int(plan.layers.size());
         plan.layers.push_back(e);
     }
     if (int(plan.fieldKeys.size()) > LayerPlan::kMaxFields)
@@ -62,7 +71,8 @@ LayerPlan planLayers(const ViewSettings& s, const std::function<bool(const DataK
 std::string glslLayerList(const std::vector<int>& values) {
     std::string out;
     for (int i = 0; i < ViewSettings::kMaxLayers; ++i) {
-        if (i > 0) out += ",";
+        if (i > 0)
+            out += ",";
         out += std::to_string(i < int(values.size()) ? values[std::size_t(i)] : 0);
     }
     return out;
@@ -82,14 +92,13 @@ std::string shaderDefines(const LayerPlan& plan) {
         backward = " F(" + std::to_string(i) + ");" + backward;
     }
     return "#define CV_LAYER_COUNT " + std::to_string(plan.layers.size()) + "\n" +
-           "#define CV_LAYER_KINDS " + glslLayerList(kinds) + "\n" +
-           "#define CV_LAYER_FOCUS " + glslLayerList(focus) + "\n" +
-           "#define CV_LAYER_FIELDS " + glslLayerList(fields) + "\n" +
+           "#define CV_LAYER_KINDS " + glslLayerList(kinds) + "\n" + "#define CV_LAYER_FOCUS " +
+           glslLayerList(focus) + "\n" + "#define CV_LAYER_FIELDS " + glslLayerList(fields) + "\n" +
            "#define CV_FOCUS_SURFACE " + std::to_string(std::max(plan.focusSurface, 0)) + "\n" +
            "#define CV_HAS_FOCUS_SURFACE " + (plan.focusSurface >= 0 ? "1" : "0") + "\n" +
            "#define CV_HAS_MESH_LAYERS " + (meshes ? "1" : "0") + "\n" +
-           "#define CV_EACH_LAYER(F)" + forward + "\n" +
-           "#define CV_EACH_LAYER_BACKWARDS(F)" + backward + "\n";
+           "#define CV_EACH_LAYER(F)" + forward + "\n" + "#define CV_EACH_LAYER_BACKWARDS(F)" +
+           backward + "\n";
 }
 
 }  // namespace cv::render

@@ -22,15 +22,16 @@ struct LayerPlan {
     struct Entry {
         LayerKind kind = LayerKind::Surface;
         bool focus = false;
-        int field = 0;        // slot
-        float iso = 0;        // in field units
+        int field = 0;         // slot
+        float iso = 0;         // in field units
         int transferRow = -1;  // volume layers
         DataKey dataKey;
     };
     std::vector<Entry> layers;
     std::vector<DataKey> fieldKeys{DataKey::ct()};  // slot -> data key
-    std::vector<TransferFunction> transfers;  // one per volume layer
-    int focusSurface = -1;  // the first focus surface layer (a proximity target: surfaces, meshes with a field)
+    std::vector<TransferFunction> transfers;        // one per volume layer
+    int focusSurface =
+        -1;  // the first focus surface layer (a proximity target: surfaces, meshes with a field)
 };
 
 // The key of a mesh focus layer's field (seg::meshIndicator), by which distance importance

@@ -22,12 +22,14 @@ gl::Texture makeArray(GLenum format, int w, int h, int layers) {
 }  // namespace
 
 void LayerTargets::allocate(int w, int h, int layerCount) {
-    if (w == width && h == height && layerCount == layers) return;
+    if (w == width && h == height && layerCount == layers)
+        return;
     GLint maxSize = 0;
     glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
     if (w < 1 || h < 1 || w > maxSize || h > maxSize)
         throw GraphicsError("image size " + std::to_string(w) + "x" + std::to_string(h) +
-                            " is outside this GPU's limit of " + std::to_string(maxSize) + " pixels a side");
+                            " is outside this GPU's limit of " + std::to_string(maxSize) +
+                            " pixels a side");
     while (glGetError() != GL_NO_ERROR) {
     }
     const int n = std::max(layerCount, 1);

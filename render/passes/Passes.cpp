@@ -58,7 +58,8 @@ void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& s, const Ca
     for (const ClipPlane& c : planes)
         halfSpaces.push_back({float(c.normal.x), float(c.normal.y), float(c.normal.z),
                               float(-dot(c.normal, c.point))});
-    if (!halfSpaces.empty()) p.set("uClipPlanes", std::span<const gl::Vec4f>(halfSpaces));
+    if (!halfSpaces.empty())
+        p.set("uClipPlanes", std::span<const gl::Vec4f>(halfSpaces));
 }
 
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c) {
@@ -71,8 +72,10 @@ void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c) {
 
 void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan) {
     std::vector<float> iso;
-    for (const LayerPlan::Entry& e : plan.layers) iso.push_back(e.iso);
-    if (!iso.empty()) p.set("uLayerIso", std::span<const float>(iso));
+    for (const LayerPlan::Entry& e : plan.layers)
+        iso.push_back(e.iso);
+    if (!iso.empty())
+        p.set("uLayerIso", std::span<const float>(iso));
 }
 
 void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields) {
@@ -87,8 +90,10 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
                          const LayerPlan& plan, LayerTargets& t) {
     const gl::ShaderProgram& p = program(defines(s, plan));
     std::vector<int> rowOf;
-    for (const LayerPlan::Entry& e : plan.layers) rowOf.push_back(std::max(e.transferRow, 0));
-    if (!rowOf.empty()) p.set("uTransferRow", std::span<const int>(rowOf));
+    for (const LayerPlan::Entry& e : plan.layers)
+        rowOf.push_back(std::max(e.transferRow, 0));
+    if (!rowOf.empty())
+        p.set("uTransferRow", std::span<const int>(rowOf));
     bindImageForWriting(gl::kImagePositions, t.position.id(), GL_RGBA32F);
     bindImageForWriting(gl::kImageNormals, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
@@ -109,14 +114,16 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     transfer_ = gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(transfer_.id(), 1, GL_RGBA32F, TransferFunction::kColumns, rows);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);  // rows of floats; the caller's SavedGlState restores it
-    glTextureSubImage2D(transfer_.id(), 0, 0, 0, TransferFunction::kColumns, rows, GL_RGBA, GL_FLOAT, table.data());
+    glTextureSubImage2D(transfer_.id(), 0, 0, 0, TransferFunction::kColumns, rows, GL_RGBA,
+                        GL_FLOAT, table.data());
     glTextureParameteri(transfer_.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(transfer_.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTextureParameteri(transfer_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTextureParameteri(transfer_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     bindInput(p, "uTransfer", transfer_, kFirstInputUnit);
     // Column centres: the first and last column sit at kHuMin and kHuMax.
-    const double halfColumn = 0.5 * (TransferFunction::kHuMax - TransferFunction::kHuMin) / (TransferFunction::kColumns - 1);
+    const double halfColumn = 0.5 * (TransferFunction::kHuMax - TransferFunction::kHuMin) /
+                              (TransferFunction::kColumns - 1);
     p.set("uTransferRange", gl::Vec2f{float(TransferFunction::kHuMin - halfColumn),
                                       float(TransferFunction::kHuMax + halfColumn)});
     p.set("uTransferRows", float(rows));
@@ -127,7 +134,8 @@ void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const
                       const LayerPlan& plan, LayerTargets& t) {
     // Coarse CT: its iso-surfaces' normals from its B-spline approximation (compiled in only then).
     const bool smooth = s.smoothThickSlices && fields[0]->grid().hasThickSlices();
-    const gl::ShaderProgram& p = program(shaderDefines(plan) + "#define CV_SMOOTH_CT " + (smooth ? "1" : "0") + "\n");
+    const gl::ShaderProgram& p =
+        program(shaderDefines(plan) + "#define CV_SMOOTH_CT " + (smooth ? "1" : "0") + "\n");
     bindImageForWriting(gl::kImageNormals, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);
@@ -145,8 +153,8 @@ void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
     drawForImageStores(p, t.width, t.height);
 }
 
-void ProximityPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
-                        LayerTargets& t) {
+void ProximityPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
+                        const LayerPlan& plan, LayerTargets& t) {
     const gl::ShaderProgram& p = program(defines(s, plan));
     bindImageForWriting(gl::kImageProximity, t.proximity.id(), GL_R32F);
     bindFields(p, fields);
@@ -162,7 +170,8 @@ void ProximityPass::run(const FieldSlots& fields, const CameraFrame& camera, con
 double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan) {
     double step = 1e30;
     for (const LayerPlan::Entry& e : plan.layers)
-        if (e.focus && (e.kind == LayerKind::Surface || (e.kind == LayerKind::Mesh && e.field > 0))) {
+        if (e.focus &&
+            (e.kind == LayerKind::Surface || (e.kind == LayerKind::Mesh && e.field > 0))) {
             const Vec3 sp = fields[std::size_t(e.field)]->grid().spacing;
             step = std::min(step, 0.5 * std::min({sp.x, sp.y, sp.z}));
         }
@@ -175,7 +184,8 @@ MeshBuffers::MeshBuffers(const Mesh& mesh) : outward_(io::outwardNormalSign(mesh
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
         const Vec3 p = mesh.vertices[i];
         const Vec3 n = i < mesh.normals.size() ? mesh.normals[i] : Vec3{};
-        for (double v : {p.x, p.y, p.z, n.x, n.y, n.z}) interleaved.push_back(float(v));
+        for (double v : {p.x, p.y, p.z, n.x, n.y, n.z})
+            interleaved.push_back(float(v));
     }
     vertices_ =
         gl::createBuffer(GLsizeiptr(interleaved.size() * sizeof(float)), interleaved.data());
@@ -187,7 +197,8 @@ MeshBuffers::MeshBuffers(const Mesh& mesh) : outward_(io::outwardNormalSign(mesh
     glVertexArrayElementBuffer(vao_.id(), indices_.id());
     for (GLuint a = 0; a < 2; ++a) {
         glEnableVertexArrayAttrib(vao_.id(), a);
-        glVertexArrayAttribFormat(vao_.id(), a, 3, GL_FLOAT, GL_FALSE, GLuint(a * std::size_t{3} * sizeof(float)));
+        glVertexArrayAttribFormat(vao_.id(), a, 3, GL_FLOAT, GL_FALSE,
+                                  GLuint(a * std::size_t{3} * sizeof(float)));
         glVertexArrayAttribBinding(vao_.id(), a, 0);
     }
 }
@@ -199,8 +210,9 @@ void MeshBuffers::draw() const {
 
 MeshPass::MeshPass() : program_("mesh.vert", "mesh.frag"), fbo_(gl::createFramebuffer()) {}
 
-void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& c,
-                   const ViewSettings& s, const LayerPlan& plan, LayerTargets& t) {
+void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes,
+                   const CameraFrame& c, const ViewSettings& s, const LayerPlan& plan,
+                   LayerTargets& t) {
     setClipUniforms(program_, s, c);
     // Perspective projection of the ray-caster's camera: x_ndc = (d.r) / (z tanX), likewise y.
     const double zNear = 1.0, zFar = 1e5;
@@ -208,7 +220,8 @@ void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes
     const Vec3 r = c.right / c.tanHalfX, u = c.up / c.tanHalfY, f = c.forward;
     // Rows of the 4x4 clip matrix acting on (P - eye).
     const Vec3 rows[4] = {r, u, f * a, f};
-    const double offsets[4] = {-dot(r, c.eye), -dot(u, c.eye), -a * dot(f, c.eye) + b, -dot(f, c.eye)};
+    const double offsets[4] = {-dot(r, c.eye), -dot(u, c.eye), -a * dot(f, c.eye) + b,
+                               -dot(f, c.eye)};
     gl::Mat4f m;
     for (std::size_t row = 0; row < 4; ++row) {  // column-major: column c at 4c + row
         m.columnMajor[row] = float(rows[row].x);
@@ -222,14 +235,16 @@ void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes
     gl::setDrawState(true);
     for (int i = 0; i < int(plan.layers.size()); ++i) {
         const LayerPlan::Entry& e = plan.layers[std::size_t(i)];
-        if (e.kind != LayerKind::Mesh) continue;
+        if (e.kind != LayerKind::Mesh)
+            continue;
         attachLayers(fbo_.id(), {{t.position.id(), i}, {t.normal.id(), i}}, t.depth.id());
         const float miss[4] = {0, 0, 0, -1}, zero[4] = {0, 0, 0, 0};
         glClearNamedFramebufferfv(fbo_.id(), GL_COLOR, 0, miss);
         glClearNamedFramebufferfv(fbo_.id(), GL_COLOR, 1, zero);
         glClearNamedFramebufferfi(fbo_.id(), GL_DEPTH_STENCIL, 0, 1.0f, 0);
         const auto it = meshes.find(e.dataKey);
-        if (it == meshes.end()) continue;
+        if (it == meshes.end())
+            continue;
         glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_.id());
         glViewport(0, 0, t.width, t.height);
         program_.set("uOutward", float(it->second->outward()));
@@ -240,17 +255,20 @@ void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes
 }
 
 ShadePass::ShadePass(const Luts& luts)
-    : FullscreenPass("shade.frag"), lutSkin_(uploadLut(luts.skin)), lutBone_(uploadLut(luts.bone)) {}
+    : FullscreenPass("shade.frag"),
+      lutSkin_(uploadLut(luts.skin)),
+      lutBone_(uploadLut(luts.bone)) {}
 
 std::string ShadePass::defines(const ViewSettings& s, const LayerPlan& plan) const {
     std::vector<int> shaders;
-    for (const Layer& l : s.layers) shaders.push_back(int(l.shader));
-    return shaderDefines(plan) + "#define CV_LAYER_SHADERS " + glslLayerList(shaders) + "\n#define CV_IMPORTANCE " +
-           std::to_string(int(s.importance)) + "\n";
+    for (const Layer& l : s.layers)
+        shaders.push_back(int(l.shader));
+    return shaderDefines(plan) + "#define CV_LAYER_SHADERS " + glslLayerList(shaders) +
+           "\n#define CV_IMPORTANCE " + std::to_string(int(s.importance)) + "\n";
 }
 
-void ShadePass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
-                    LayerTargets& t) {
+void ShadePass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
+                    const LayerPlan& plan, LayerTargets& t) {
     const gl::ShaderProgram& p = program(defines(s, plan));
     bindImageForWriting(gl::kImageShaded, t.shaded.id(), GL_RGBA32UI);
     bindFields(p, fields);  // cut faces show the CT
@@ -265,7 +283,8 @@ void ShadePass::run(const FieldSlots& fields, const CameraFrame& camera, const V
     std::vector<gl::Vec3f> albedo;
     for (const Layer& l : s.layers)
         albedo.push_back({float(l.color[0]), float(l.color[1]), float(l.color[2])});
-    if (!albedo.empty()) p.set("uAlbedo", std::span<const gl::Vec3f>(albedo));
+    if (!albedo.empty())
+        p.set("uAlbedo", std::span<const gl::Vec3f>(albedo));
     p.set("uAmbient", float(s.ambient));
     p.set("uEye", camera.eye);
     p.set("uLight", lightPosition(camera, s.lightAzimuthDeg, s.lightElevationDeg, s.lightOffsetMm));
@@ -274,7 +293,8 @@ void ShadePass::run(const FieldSlots& fields, const CameraFrame& camera, const V
 }
 
 void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
-                        const LayerTargets& t, GLuint framebuffer, const std::optional<std::array<int, 4>>& region) {
+                        const LayerTargets& t, GLuint framebuffer,
+                        const std::optional<std::array<int, 4>>& region) {
     if (s.debugView != DebugView::Off) {
         debug_.run(s, plan, t, framebuffer);
         return;
@@ -294,8 +314,8 @@ void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const 
     drawInto(p, framebuffer, t.width, t.height, region);
 }
 
-void CompositePass::DebugViewPass::run(const ViewSettings& s, const LayerPlan& plan, const LayerTargets& t,
-                                       GLuint framebuffer) {
+void CompositePass::DebugViewPass::run(const ViewSettings& s, const LayerPlan& plan,
+                                       const LayerTargets& t, GLuint framebuffer) {
     const gl::ShaderProgram& p = program(defines(s, plan));
     int unit = kFirstInputUnit;
     bindInput(p, "uPositions", t.position, unit++);

@@ -2,13 +2,12 @@
 // that are named textures of LayerTargets:
 // Image-space passes write their results with image stores (through the image units of
 // render/gl/ShaderConstants.h), so any number of layers fits one pass.
-//   ExtractionPass: fields + camera + layers + cuts -> position (all ray-cast layers), normal (volume colour)
-//   MeshPass:       meshes + camera -> position, normal (mesh layers)
-//   NormalsPass:    fields + position + cuts -> normal (surface layers; w = 2 on a cut face)
-//   CurvaturePass:  normal -> curvature
-//   ProximityPass:  fields + position + normal -> proximity
-//   ShadePass:      position + normal + curvature + proximity + shading settings -> shaded
-//   CompositePass:  shaded + hotspot -> a framebuffer (the renderer's kept frame), or one
+//   ExtractionPass: fields + camera + layers + cuts -> position (all ray-cast layers), normal
+//   (volume colour) MeshPass:       meshes + camera -> position, normal (mesh layers) NormalsPass:
+//   fields + position + cuts -> normal (surface layers; w = 2 on a cut face) CurvaturePass:  normal
+//   -> curvature ProximityPass:  fields + position + normal -> proximity ShadePass:      position +
+//   normal + curvature + proximity + shading settings -> shaded CompositePass:  shaded + hotspot ->
+//   a framebuffer (the renderer's kept frame), or one
 //                   layer's intermediate images there (the debug views)
 // Each compiles its program for the layer plan (LayerPlan.h: shaderDefines), and sets the GL
 // state it draws with (gl::setDrawState); the Renderer's gl::SavedGlState puts back the caller's.
@@ -32,7 +31,8 @@ using FieldSlots = std::vector<const VolumeTexture*>;
 
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& camera);
 // The crop box and the clip planes in force (render/Clipping.h; shaders/lib/clip.glsl).
-void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& settings, const CameraFrame& camera);
+void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& settings,
+                     const CameraFrame& camera);
 // A 256x1 RGB8 texture of a LUT, linearly filtered (the twin of Lut's lookup).
 gl::Texture uploadLut(const Lut& lut);
 // The layers' iso-values (the rest of the plan is compiled in).
@@ -40,33 +40,33 @@ void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan);
 void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields);
 
 class ExtractionPass : public FullscreenPass {
-public:
+  public:
     ExtractionPass();
     void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings,
              const LayerPlan& plan, LayerTargets& targets);
 
-private:
+  private:
     gl::Texture transfer_;
 };
 
 class NormalsPass : public FullscreenPass {
-public:
+  public:
     NormalsPass() : FullscreenPass("normals.frag") {}
-    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
-             LayerTargets& targets);
+    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings,
+             const LayerPlan& plan, LayerTargets& targets);
 };
 
 class CurvaturePass : public FullscreenPass {
-public:
+  public:
     CurvaturePass() : FullscreenPass("curvature.frag") {}
     void run(const LayerPlan& plan, LayerTargets& targets);
 };
 
 class ProximityPass : public FullscreenPass {
-public:
+  public:
     ProximityPass() : FullscreenPass("proximity.frag") {}
-    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
-             LayerTargets& targets);
+    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings,
+             const LayerPlan& plan, LayerTargets& targets);
 };
 
 // The proximity march's step (mm): half the finest voxel of the focus surfaces' fields.
@@ -75,14 +75,14 @@ double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan);
 // A mesh uploaded once: positions and normals interleaved, triangle indices, and the vertex
 // array that reads them (attribute 0 the position, 1 the normal).
 class MeshBuffers {
-public:
+  public:
     explicit MeshBuffers(const Mesh& mesh);
     void draw() const;
     // +1 or -1: the sign that turns the normals out of a closed mesh; 0 for an open one, which
     // has no inside to cap where a cut opens it (io/data/MeshTopology.h).
     int outward() const { return outward_; }
 
-private:
+  private:
     gl::Buffer vertices_, indices_;
     gl::VertexArray vao_;
     int outward_ = 0;
@@ -90,32 +90,33 @@ private:
 };
 
 class MeshPass {
-public:
+  public:
     MeshPass();
-    void run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes, const CameraFrame& camera,
-             const ViewSettings& settings, const LayerPlan& plan, LayerTargets& targets);
+    void run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes,
+             const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
+             LayerTargets& targets);
 
-private:
+  private:
     gl::ShaderProgram program_;
     gl::Framebuffer fbo_;
 };
 
 class ShadePass : public FullscreenPass {
-public:
+  public:
     explicit ShadePass(const Luts& luts);
-    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
-             LayerTargets& targets);
+    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings,
+             const LayerPlan& plan, LayerTargets& targets);
 
-protected:
+  protected:
     // The plan, each layer's shader and the importance measure.
     std::string defines(const ViewSettings& settings, const LayerPlan& plan) const override;
 
-private:
+  private:
     gl::Texture lutSkin_, lutBone_;
 };
 
 class CompositePass : public FullscreenPass {
-public:
+  public:
     CompositePass() : FullscreenPass("composite.frag") {}
     // Draws the final premultiplied RGBA image into `framebuffer` over the targets' size, or only
     // into `region` (x, y, w, h, origin bottom-left) of it.
@@ -123,11 +124,12 @@ public:
              const LayerTargets& targets, GLuint framebuffer,
              const std::optional<std::array<int, 4>>& region = std::nullopt);
 
-private:
+  private:
     class DebugViewPass : public FullscreenPass {
-    public:
+      public:
         DebugViewPass() : FullscreenPass("debug.frag") {}
-        void run(const ViewSettings& settings, const LayerPlan& plan, const LayerTargets& targets, GLuint framebuffer);
+        void run(const ViewSettings& settings, const LayerPlan& plan, const LayerTargets& targets,
+                 GLuint framebuffer);
     };
     DebugViewPass debug_;
 };

@@ -12,10 +12,10 @@
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctk.h>
 
-#include "render/Camera.h"
+#include "app/RunCli.h"
 #include "app/common/PngFile.h"
 #include "app/common/Session.h"
-#include "app/RunCli.h"
+#include "render/Camera.h"
 #include "support/ImageCompare.h"
 
 namespace cv {
@@ -52,10 +52,12 @@ TEST(Cli, BadUsageExits2) {
 }
 
 TEST(Cli, SegmentLayersNeedLabelsAndKnownNames) {
-    const Result none = runCli({"--focus", "segment:liver", "--out", scratch("nolabels.png").string()});
+    const Result none =
+        runCli({"--focus", "segment:liver", "--out", scratch("nolabels.png").string()});
     EXPECT_EQ(none.status, 3);
     EXPECT_NE(none.err.find("label map"), std::string::npos) << none.err;
-    const Result unknown = runCli({"--sample", "abdomen", "--focus", "segment:unicorn", "--out", scratch("unknown.png").string()});
+    const Result unknown = runCli({"--sample", "abdomen", "--focus", "segment:unicorn", "--out",
+                                   scratch("unknown.png").string()});
     EXPECT_EQ(unknown.status, 3);
     EXPECT_NE(unknown.err.find("unicorn"), std::string::npos);
     EXPECT_NE(unknown.err.find("liver"), std::string::npos) << "lists the names there are";
@@ -63,8 +65,9 @@ TEST(Cli, SegmentLayersNeedLabelsAndKnownNames) {
 
 TEST(Cli, OrgansAsFocusShowTheirLabelColours) {
     const fs::path out = scratch("organs.png");
-    const Result r = runCli({"--sample", "abdomen", "--focus", "segment:liver", "--focus", "segment:3",
-                             "--size", "200x150", "--measure", "70,30", "--out", out.string()});
+    const Result r =
+        runCli({"--sample", "abdomen", "--focus", "segment:liver", "--focus", "segment:3", "--size",
+                "200x150", "--measure", "70,30", "--out", out.string()});
     ASSERT_EQ(r.status, 0) << r.err;
     const json m = json::parse(r.out)["measures"][0];
     EXPECT_EQ(m["layers"][0]["spec"], "segment:liver");
@@ -80,14 +83,16 @@ TEST(Cli, OrgansAsFocusShowTheirLabelColours) {
 }
 
 TEST(Cli, VolumeAndMeshLayers) {
-    const Result v = runCli({"--context", "volume,tf=ct-bone", "--focus", "iso:300", "--size", "160x120",
-                             "--out", scratch("volume.png").string()});
+    const Result v = runCli({"--context", "volume,tf=ct-bone", "--focus", "iso:300", "--size",
+                             "160x120", "--out", scratch("volume.png").string()});
     EXPECT_EQ(v.status, 0) << v.err;
-    const Result m = runCli({"--volume", test::sharedData("volumes/tooth.nrrd"), "--context", "iso:100",
-                             "--focus", "mesh:" + test::sharedData("meshes/footbones.ply"), "--size", "160x120",
-                             "--out", scratch("mesh.png").string()});
+    const Result m =
+        runCli({"--volume", test::sharedData("volumes/tooth.nrrd"), "--context", "iso:100",
+                "--focus", "mesh:" + test::sharedData("meshes/footbones.ply"), "--size", "160x120",
+                "--out", scratch("mesh.png").string()});
     EXPECT_EQ(m.status, 0) << m.err;
-    const Result bad = runCli({"--focus", "mesh:/no/such.ply", "--out", scratch("nomesh.png").string()});
+    const Result bad =
+        runCli({"--focus", "mesh:/no/such.ply", "--out", scratch("nomesh.png").string()});
     EXPECT_EQ(bad.status, 3);
     EXPECT_NE(bad.err.find("/no/such.ply"), std::string::npos);
 }
@@ -159,7 +164,8 @@ TEST(Cli, NeverWritesIntoTheInputFolder) {
 TEST(Cli, VolumeBeyondTheBudgetIsReducedWithANotice) {
     const fs::path full = scratch("budget-full.png"), reduced = scratch("budget-reduced.png");
     ASSERT_EQ(runCli({"--size", "400x300", "--out", full.string()}).status, 0);
-    const Result r = runCli({"--size", "400x300", "--volume-budget", "2", "--out", reduced.string()});
+    const Result r =
+        runCli({"--size", "400x300", "--volume-budget", "2", "--out", reduced.string()});
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.err.find("notice: the volume (512x512x28 voxels"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("171x171x28"), std::string::npos) << r.err;
@@ -176,26 +182,33 @@ TEST(Cli, VolumeBeyondTheBudgetIsReducedWithANotice) {
         inEither += !bg(a, p) || !bg(b, p);
     }
     ASSERT_GT(inA, 20000u) << "the head fills a good part of the image";
-    EXPECT_GT(double(inBoth) / double(inEither), 0.97) << "the reduced head lies where the full one does";
+    EXPECT_GT(double(inBoth) / double(inEither), 0.97)
+        << "the reduced head lies where the full one does";
     const json info = json::parse(runCli({"--info", "--volume-budget", "2"}).out);
     EXPECT_EQ(info["dims"][0], 512) << "--info reports the volume as stored";
-    EXPECT_EQ(runCli({"--volume-budget", "0", "--out", scratch("budget-zero.png").string()}).status, 2);
+    EXPECT_EQ(runCli({"--volume-budget", "0", "--out", scratch("budget-zero.png").string()}).status,
+              2);
 }
 
 // The nearest distance from the skin to the liver (its signed distance field) can be no longer
 // than the distance along the normal or along the view, where those exist, and it is found where
 // they are not.
 TEST(Cli, NearestFocusDistanceIsTheShortest) {
-    std::vector<std::string> args = {"--sample", "abdomen", "--context", "iso:-500,shader=skin", "--focus", "segment:liver",
-                                     "--size", "800x600", "--out", scratch("nearest.png").string()};
+    std::vector<std::string> args = {"--sample",  "abdomen",
+                                     "--context", "iso:-500,shader=skin",
+                                     "--focus",   "segment:liver",
+                                     "--size",    "800x600",
+                                     "--out",     scratch("nearest.png").string()};
     for (int x = 200; x <= 600; x += 25)
-        for (int y = 150; y <= 450; y += 25) args.insert(args.end(), {"--measure", std::to_string(x) + "," + std::to_string(y)});
+        for (int y = 150; y <= 450; y += 25)
+            args.insert(args.end(), {"--measure", std::to_string(x) + "," + std::to_string(y)});
     const Result r = runCli(args);
     ASSERT_EQ(r.status, 0) << r.err;
     int compared = 0, found = 0;
     const json report = json::parse(r.out);  // kept: a range-for over a temporary's member dangles
     for (const json& m : report["measures"]) {
-        if (m["nearest_focus_mm"].is_null()) continue;
+        if (m["nearest_focus_mm"].is_null())
+            continue;
         ++found;
         EXPECT_EQ(m["nearest_focus"], "liver");
         const double nearest = m["nearest_focus_mm"];
@@ -213,43 +226,50 @@ TEST(Cli, NearestFocusDistanceIsTheShortest) {
 // Inside the hotspot the skin comes closest to the liver somewhere; no closer than the abdominal
 // wall allows, and no farther than the skin point at the hotspot's own pixel.
 TEST(Cli, ClosestFocusInsideTheHotspot) {
-    const Result r = runCli({"--sample", "abdomen", "--context", "iso:-500,shader=skin", "--focus", "segment:liver",
-                             "--hotspot", "250,200", "--radius", "60", "--measure", "250,200", "--size", "800x600",
-                             "--out", scratch("closest.png").string()});
+    const Result r =
+        runCli({"--sample", "abdomen", "--context", "iso:-500,shader=skin", "--focus",
+                "segment:liver", "--hotspot", "250,200", "--radius", "60", "--measure", "250,200",
+                "--size", "800x600", "--out", scratch("closest.png").string()});
     ASSERT_EQ(r.status, 0) << r.err;
     const json report = json::parse(r.out);
     const json& closest = report["hotspot_closest"];
     ASSERT_FALSE(closest.is_null());
     EXPECT_EQ(closest["focus"], "liver");
     const double mm = closest["mm"], atPixel = report["measures"][0]["nearest_focus_mm"];
-    EXPECT_GT(mm, 5) << "the lungs' walls behind the skin do not count: only the skin faces the air";
+    EXPECT_GT(mm, 5)
+        << "the lungs' walls behind the skin do not count: only the skin faces the air";
     EXPECT_LE(mm, atPixel + 1.0);
 }
 
 // Burnt-in annotations: the letters at the edges, the scale bar bottom left, the patient ID only
 // with --annotate-patient; nothing else in the picture changes.
 TEST(Cli, AnnotationsBurntIn) {
-    const fs::path plain = scratch("ann-plain.png"), ann = scratch("ann.png"), patient = scratch("ann-patient.png");
+    const fs::path plain = scratch("ann-plain.png"), ann = scratch("ann.png"),
+                   patient = scratch("ann-patient.png");
     ASSERT_EQ(runCli({"--size", "800x600", "--out", plain.string()}).status, 0);
     ASSERT_EQ(runCli({"--size", "800x600", "--annotate", "--out", ann.string()}).status, 0);
-    ASSERT_EQ(runCli({"--size", "800x600", "--annotate-patient", "--out", patient.string()}).status, 0);
+    ASSERT_EQ(runCli({"--size", "800x600", "--annotate-patient", "--out", patient.string()}).status,
+              0);
     const render::RgbaImage a = app::readPng(plain.string()), b = app::readPng(ann.string()),
                             c = app::readPng(patient.string());
     auto white = [](const render::RgbaImage& im, int x0, int y0, int x1, int y1) {
         int n = 0;
         for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) n += im.at(x, y)[0] == 255 && im.at(x, y)[1] == 255 && im.at(x, y)[2] == 255;
+            for (int x = x0; x < x1; ++x)
+                n += im.at(x, y)[0] == 255 && im.at(x, y)[1] == 255 && im.at(x, y)[2] == 255;
         return n;
     };
     // Where the annotations go: left and right middle, top and bottom centre, the bar bottom left.
     auto annotated = [](int x, int y) {
         return (x < 40 && std::abs(y - 300) < 30) || (x > 760 && std::abs(y - 300) < 30) ||
-               (std::abs(x - 400) < 30 && (y < 40 || y > 560)) || (x < 260 && y > 540) || (x < 200 && y < 40);
+               (std::abs(x - 400) < 30 && (y < 40 || y > 560)) || (x < 260 && y > 540) ||
+               (x < 200 && y < 40);
     };
     int changedOutside = 0;
     for (int y = 0; y < 600; ++y)
         for (int x = 0; x < 800; ++x)
-            if (!annotated(x, y) && std::memcmp(a.at(x, y), b.at(x, y), 4) != 0) ++changedOutside;
+            if (!annotated(x, y) && std::memcmp(a.at(x, y), b.at(x, y), 4) != 0)
+                ++changedOutside;
     EXPECT_EQ(changedOutside, 0);
     EXPECT_GT(white(b, 0, 270, 40, 330), 10) << "R at the left of an anterior view";
     EXPECT_GT(white(b, 760, 270, 800, 330), 10) << "L at the right";
@@ -262,18 +282,30 @@ TEST(Cli, AnnotationsBurntIn) {
 // The hotspot clears the skin around it and shows bone; pixels far outside the sphere are
 // identical to the image with the hotspot placed far away.
 TEST(Cli, HotspotClearsOnlyInsideTheSphere) {
-    const fs::path withHotspot = scratch("hotspot.png"), farAway = scratch("far.png"), boneOnly = scratch("bone.png");
+    const fs::path withHotspot = scratch("hotspot.png"), farAway = scratch("far.png"),
+                   boneOnly = scratch("bone.png");
     const std::string size = "400x300";
-    ASSERT_EQ(runCli({"--size", size, "--hotspot", "200,150", "--radius", "40", "--out", withHotspot.string()}).status, 0);
-    ASSERT_EQ(runCli({"--size", size, "--hotspot-lps", "5000,5000,5000", "--radius", "40", "--out", farAway.string()}).status, 0);
-    ASSERT_EQ(runCli({"--size", size, "--focus", "iso:300,shader=bone", "--out", boneOnly.string()}).status, 0);
-    const Result m = runCli({"--size", size, "--measure", "200,150", "--out", scratch("m.png").string()});
+    ASSERT_EQ(runCli({"--size", size, "--hotspot", "200,150", "--radius", "40", "--out",
+                      withHotspot.string()})
+                  .status,
+              0);
+    ASSERT_EQ(runCli({"--size", size, "--hotspot-lps", "5000,5000,5000", "--radius", "40", "--out",
+                      farAway.string()})
+                  .status,
+              0);
+    ASSERT_EQ(runCli({"--size", size, "--focus", "iso:300,shader=bone", "--out", boneOnly.string()})
+                  .status,
+              0);
+    const Result m =
+        runCli({"--size", size, "--measure", "200,150", "--out", scratch("m.png").string()});
     ASSERT_EQ(m.status, 0) << m.err;
     const json measure = json::parse(m.out)["measures"][0];
     ASSERT_FALSE(measure["layers"][1]["hit_lps"].is_null());
-    const Vec3 c{measure["layers"][1]["hit_lps"][0], measure["layers"][1]["hit_lps"][1], measure["layers"][1]["hit_lps"][2]};
+    const Vec3 c{measure["layers"][1]["hit_lps"][0], measure["layers"][1]["hit_lps"][1],
+                 measure["layers"][1]["hit_lps"][2]};
 
-    const render::RgbaImage a = app::readPng(withHotspot.string()), b = app::readPng(farAway.string()),
+    const render::RgbaImage a = app::readPng(withHotspot.string()),
+                            b = app::readPng(farAway.string()),
                             bone = app::readPng(boneOnly.string());
     // Where the sphere (40 mm about C) can appear on screen: project C, scale 40 mm at its depth.
     const json info = json::parse(runCli({"--info"}).out);
@@ -311,11 +343,20 @@ TEST(Cli, HotspotClearsOnlyInsideTheSphere) {
 }
 
 TEST(Cli, SessionRoundTripGivesIdenticalPixels) {
-    const fs::path first = scratch("session-a.png"), second = scratch("session-b.png"), session = scratch("s.json");
-    const Result a = runCli({"--sample", "abdomen", "--context", "iso:-500", "--focus", "segment:liver,shader=gooch",
-                             "--focus", "iso:200,shader=bone", "--hotspot", "150,60", "--radius", "120", "--rotate", "20,5",
-                             "--importance", "view-distance", "--border", "0.6", "--size", "300x220", "--out",
-                             first.string(), "--save-session", session.string()});
+    const fs::path first = scratch("session-a.png"), second = scratch("session-b.png"),
+                   session = scratch("s.json");
+    const Result a = runCli({"--sample",       "abdomen",
+                             "--context",      "iso:-500",
+                             "--focus",        "segment:liver,shader=gooch",
+                             "--focus",        "iso:200,shader=bone",
+                             "--hotspot",      "150,60",
+                             "--radius",       "120",
+                             "--rotate",       "20,5",
+                             "--importance",   "view-distance",
+                             "--border",       "0.6",
+                             "--size",         "300x220",
+                             "--out",          first.string(),
+                             "--save-session", session.string()});
     ASSERT_EQ(a.status, 0) << a.err;
     const Result b = runCli({"--session", session.string(), "--out", second.string()});
     ASSERT_EQ(b.status, 0) << b.err;
@@ -324,7 +365,9 @@ TEST(Cli, SessionRoundTripGivesIdenticalPixels) {
     EXPECT_EQ(x.pixels, y.pixels) << "restoring a session reproduces the same pixels";
     // Options on the command line override the session.
     const fs::path third = scratch("session-c.png");
-    ASSERT_EQ(runCli({"--session", session.string(), "--size", "200x100", "--out", third.string()}).status, 0);
+    ASSERT_EQ(runCli({"--session", session.string(), "--size", "200x100", "--out", third.string()})
+                  .status,
+              0);
     EXPECT_EQ(app::readPng(third.string()).width, 200);
     const json j = json::parse(std::ifstream(session));
     EXPECT_EQ(j["version"], app::Session::kVersion);
@@ -356,7 +399,8 @@ TEST(Cli, BrokenSessionFilesAreRefused) {
 
 TEST(Cli, DicomSecondaryCaptureInTheSourceStudy) {
     const fs::path png = scratch("sc.png"), dcm = scratch("sc.dcm");
-    const Result r = runCli({"--size", "160x120", "--out", png.string(), "--dicom-sc", dcm.string()});
+    const Result r =
+        runCli({"--size", "160x120", "--out", png.string(), "--dicom-sc", dcm.string()});
     ASSERT_EQ(r.status, 0) << r.err;
     DcmFileFormat sc, source;
     ASSERT_TRUE(sc.loadFile(dcm.c_str()).good());
@@ -367,7 +411,8 @@ TEST(Cli, DicomSecondaryCaptureInTheSourceStudy) {
         return std::string(v.c_str());
     };
     EXPECT_EQ(tag(sc, DCM_SOPClassUID), UID_SecondaryCaptureImageStorage);
-    EXPECT_EQ(tag(sc, DCM_StudyInstanceUID), tag(source, DCM_StudyInstanceUID)) << "filed in the source study";
+    EXPECT_EQ(tag(sc, DCM_StudyInstanceUID), tag(source, DCM_StudyInstanceUID))
+        << "filed in the source study";
     EXPECT_EQ(tag(sc, DCM_PatientID), tag(source, DCM_PatientID));
     EXPECT_NE(tag(sc, DCM_SeriesInstanceUID), tag(source, DCM_SeriesInstanceUID)) << "a new series";
     EXPECT_NE(tag(sc, DCM_SOPInstanceUID), tag(source, DCM_SOPInstanceUID));
@@ -379,17 +424,21 @@ TEST(Cli, DicomSecondaryCaptureInTheSourceStudy) {
     ASSERT_EQ(count, 160u * 120u * 3u);
     const render::RgbaImage img = app::readPng(png.string());
     for (int i = 0; i < 160 * 120; i += 97)
-        for (int c = 0; c < 3; ++c) ASSERT_EQ(pixels[3 * i + c], img.pixels[std::size_t(4 * i + c)]) << i;
+        for (int c = 0; c < 3; ++c)
+            ASSERT_EQ(pixels[3 * i + c], img.pixels[std::size_t(4 * i + c)]) << i;
     // dciodvfy (Debian's dicom3tools) finds no error in it, where the tool is installed.
     if (std::system("command -v dciodvfy >/dev/null 2>&1") == 0) {
         const std::string report = dcm.string() + ".dciodvfy";
-        std::system(("dciodvfy " + test::shellQuote(dcm.string()) + " >" + test::shellQuote(report) + " 2>&1").c_str());
+        std::system(("dciodvfy " + test::shellQuote(dcm.string()) + " >" +
+                     test::shellQuote(report) + " 2>&1")
+                        .c_str());
         std::ifstream f(report);
         const std::string text{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
         EXPECT_EQ(text.find("Error"), std::string::npos) << text;
     }
     // The capture files into a DICOM study: other inputs are refused.
-    EXPECT_EQ(runCli({"--sample", "abdomen", "--dicom-sc", scratch("nope.dcm").string()}).status, 3);
+    EXPECT_EQ(runCli({"--sample", "abdomen", "--dicom-sc", scratch("nope.dcm").string()}).status,
+              3);
 }
 
 TEST(Cli, ExportsSegmentSurfacesAsStl) {
@@ -397,12 +446,16 @@ TEST(Cli, ExportsSegmentSurfacesAsStl) {
     const Result r = runCli({"--sample", "abdomen", "--export-stl", "kidney_left=" + stl.string()});
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_GT(fs::file_size(stl), 10000u);
-    EXPECT_EQ(runCli({"--sample", "abdomen", "--export-stl", "unicorn=" + scratch("u.stl").string()}).status, 3);
+    EXPECT_EQ(
+        runCli({"--sample", "abdomen", "--export-stl", "unicorn=" + scratch("u.stl").string()})
+            .status,
+        3);
     EXPECT_EQ(runCli({"--sample", "abdomen", "--export-stl", "kidney_left"}).status, 2);
 }
 
 TEST(Cli, TimingReportsMediansOfBothStages) {
-    const Result r = runCli({"--timing", "--frames", "2", "--hotspot-frames", "3", "--size", "200x150"});
+    const Result r =
+        runCli({"--timing", "--frames", "2", "--hotspot-frames", "3", "--size", "200x150"});
     ASSERT_EQ(r.status, 0) << r.err;
     const json j = json::parse(r.out);
     EXPECT_EQ(j["width"], 200);
@@ -415,7 +468,8 @@ TEST(Cli, TimingReportsMediansOfBothStages) {
 }
 
 TEST(Cli, MeasureGivesHitsAndDistances) {
-    const Result r = runCli({"--measure", "200,150", "--measure", "0,0", "--size", "400x300", "--out", scratch("measure.png").string()});
+    const Result r = runCli({"--measure", "200,150", "--measure", "0,0", "--size", "400x300",
+                             "--out", scratch("measure.png").string()});
     ASSERT_EQ(r.status, 0) << r.err;
     const json m = json::parse(r.out)["measures"];
     ASSERT_EQ(m.size(), 2u);
@@ -431,7 +485,8 @@ TEST(Cli, MeasureGivesHitsAndDistances) {
 TEST(Cli, LargerThanAnyScreenAndTransparent) {
     const fs::path out = scratch("big.png");
     // Wider than any screen; few rows keep the test quick on a software renderer.
-    const Result r = runCli({"--size", "6000x200", "--zoom", "0.1", "--transparent", "--out", out.string()});
+    const Result r =
+        runCli({"--size", "6000x200", "--zoom", "0.1", "--transparent", "--out", out.string()});
     ASSERT_EQ(r.status, 0) << r.err;
     const render::RgbaImage img = app::readPng(out.string());
     EXPECT_EQ(img.width, 6000);
@@ -447,8 +502,8 @@ TEST(Cli, RemoveTableShowsTheBackAndIsKeptInTheSession) {
     const std::string ct = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
     const fs::path plain = scratch("table-kept.png"), removed = scratch("table-removed.png"),
                    restored = scratch("table-restored.png"), session = scratch("table.json");
-    const std::vector<std::string> view = {"--volume", ct, "--context", "iso:-500", "--view", "posterior", "--size",
-                                           "200x150"};
+    const std::vector<std::string> view = {"--volume", ct,          "--context", "iso:-500",
+                                           "--view",   "posterior", "--size",    "200x150"};
     auto with = [&](std::vector<std::string> extra) {
         std::vector<std::string> args = view;
         args.insert(args.end(), extra.begin(), extra.end());
@@ -457,9 +512,11 @@ TEST(Cli, RemoveTableShowsTheBackAndIsKeptInTheSession) {
     const Result a = runCli(with({"--out", plain.string()}));
     ASSERT_EQ(a.status, 0) << a.err;
     EXPECT_EQ(a.err.find("table removal"), std::string::npos);
-    const Result b = runCli(with({"--remove-table", "--out", removed.string(), "--save-session", session.string()}));
+    const Result b = runCli(
+        with({"--remove-table", "--out", removed.string(), "--save-session", session.string()}));
     ASSERT_EQ(b.status, 0) << b.err;
-    EXPECT_NE(b.err.find("notice: table removal: removed 0.8 % of the voxels at or above -500 HU (7331 of 884964)"),
+    EXPECT_NE(b.err.find("notice: table removal: removed 0.8 % of the voxels at or above -500 HU "
+                         "(7331 of 884964)"),
               std::string::npos)
         << b.err;
     const render::RgbaImage x = app::readPng(plain.string()), y = app::readPng(removed.string());
@@ -467,13 +524,18 @@ TEST(Cli, RemoveTableShowsTheBackAndIsKeptInTheSession) {
     for (int py = 0; py < x.height; ++py)
         for (int px = 0; px < x.width; ++px) {
             int d = 0;
-            for (int k = 0; k < 3; ++k) d += std::abs(x.at(px, py)[k] - y.at(px, py)[k]);
-            if (d <= 30) continue;
-            if (px < 60 || px >= 140) ++outer;
-            else ++middle;
+            for (int k = 0; k < 3; ++k)
+                d += std::abs(x.at(px, py)[k] - y.at(px, py)[k]);
+            if (d <= 30)
+                continue;
+            if (px < 60 || px >= 140)
+                ++outer;
+            else
+                ++middle;
         }
     EXPECT_GT(outer, 1500) << "the rails are gone";
-    EXPECT_LT(middle, 120) << "the back was visible between the rails (under 1 % of the middle third changes)";
+    EXPECT_LT(middle, 120)
+        << "the back was visible between the rails (under 1 % of the middle third changes)";
 
     const json j = json::parse(std::ifstream(session));
     EXPECT_EQ(j["input"]["remove_table"], true);

@@ -16,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 class GraphicsFailure : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         dir = fs::path(test::outputDir()) / "gl-failure" /
               ::testing::UnitTest::GetInstance()->current_test_info()->name();
@@ -25,14 +25,17 @@ protected:
         out = dir / "out.png";
     }
     std::vector<std::string> renderArgs(std::vector<std::string> extra = {}) const {
-        std::vector<std::string> a = {"--dicom", std::string(CLEARVIEW_SAMPLE_DIR) + "/head", "--out", out.string(), "--size", "200x150"};
+        std::vector<std::string> a = {"--dicom", std::string(CLEARVIEW_SAMPLE_DIR) + "/head",
+                                      "--out",   out.string(),
+                                      "--size",  "200x150"};
         a.insert(a.end(), extra.begin(), extra.end());
         return a;
     }
     void expectGraphicsFailure(const test::CliResult& r, const std::string& mustSay) {
         EXPECT_EQ(r.status, 4) << r.err;
         EXPECT_NE(r.err.find("graphics failure"), std::string::npos) << r.err;
-        EXPECT_NE(r.err.find(mustSay), std::string::npos) << "the message should say " << mustSay << ": " << r.err;
+        EXPECT_NE(r.err.find(mustSay), std::string::npos)
+            << "the message should say " << mustSay << ": " << r.err;
         EXPECT_FALSE(fs::exists(out)) << "no output file after a graphics failure";
     }
     // A copy of the shader sources with `file`'s line `line` (1-based; 0: the line after #version,
@@ -42,14 +45,17 @@ protected:
         fs::copy(CLEARVIEW_SHADER_SOURCE_DIR, copy, fs::copy_options::recursive);
         std::ifstream in(copy / file);
         std::vector<std::string> lines;
-        for (std::string l; std::getline(in, l);) lines.push_back(l);
+        for (std::string l; std::getline(in, l);)
+            lines.push_back(l);
         in.close();
         for (std::size_t i = 0; line == 0 && i < lines.size(); ++i)
-            if (lines[i].rfind("#version", 0) == 0) line = int(i) + 2;
+            if (lines[i].rfind("#version", 0) == 0)
+                line = int(i) + 2;
         EXPECT_LE(line, int(lines.size()));
         lines[std::size_t(line - 1)] = text;
         std::ofstream o(copy / file, std::ios::trunc);
-        for (const auto& l : lines) o << l << "\n";
+        for (const auto& l : lines)
+            o << l << "\n";
         return copy;
     }
     fs::path dir, out;
@@ -89,12 +95,14 @@ TEST_F(GraphicsFailure, MissingShaderFile) {
 TEST_F(GraphicsFailure, NoOpenGl45) {
     // Mesa can be told to offer only GL 3.3; other drivers ignore the variable.
     const auto r = test::runCli(renderArgs(), {"MESA_GL_VERSION_OVERRIDE=3.3"});
-    if (r.status == 0) GTEST_SKIP() << "this GL driver is not Mesa; it ignores MESA_GL_VERSION_OVERRIDE";
+    if (r.status == 0)
+        GTEST_SKIP() << "this GL driver is not Mesa; it ignores MESA_GL_VERSION_OVERRIDE";
     expectGraphicsFailure(r, "OpenGL 4.5");
 }
 
 TEST_F(GraphicsFailure, MetadataNeedsNoGl) {
-    const auto r = test::runCli({"--dicom", CLEARVIEW_SAMPLE_DIR "/head", "--info"}, {"MESA_GL_VERSION_OVERRIDE=3.3"});
+    const auto r = test::runCli({"--dicom", CLEARVIEW_SAMPLE_DIR "/head", "--info"},
+                                {"MESA_GL_VERSION_OVERRIDE=3.3"});
     EXPECT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("\"dims\""), std::string::npos);
 }
@@ -111,7 +119,8 @@ TEST_F(GraphicsFailure, GpuMemoryRunsOut) {
     // Under a 3 GB address-space limit the layer images of a 6000x6000 frame cannot be allocated
     // (llvmpipe keeps GPU memory in ours).
     const auto r = test::runCli(renderArgs({"--size", "6000x6000"}), {}, "ulimit -v 3000000;");
-    if (r.status == 0) GTEST_SKIP() << "this GPU's memory lies outside the process: nothing ran out";
+    if (r.status == 0)
+        GTEST_SKIP() << "this GPU's memory lies outside the process: nothing ran out";
     expectGraphicsFailure(r, "memory");
 #endif
 }

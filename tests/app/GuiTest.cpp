@@ -16,21 +16,21 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <QAction>
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QDoubleSpinBox>
 #include <QFile>
+#include <QLabel>
 #include <QListWidget>
 #include <QMessageBox>
+#include <QPushButton>
+#include <QRegularExpression>
 #include <QTableWidget>
+#include <QTextBrowser>
 #include <QToolBar>
-#include <QDoubleSpinBox>
 #include <map>
 #include <optional>
-#include <QComboBox>
-#include <QLabel>
-#include <QAction>
-#include <QTextBrowser>
-#include <QRegularExpression>
-#include <QDialogButtonBox>
-#include <QPushButton>
 
 #include <filesystem>
 #include <fstream>
@@ -60,7 +60,8 @@ namespace {
 bool waitFor(const std::function<bool()>& done, int ms = 60000) {
     QElapsedTimer t;
     t.start();
-    while (!done() && t.elapsed() < ms) QTest::qWait(20);
+    while (!done() && t.elapsed() < ms)
+        QTest::qWait(20);
     return done();
 }
 
@@ -69,25 +70,28 @@ bool waitFor(const std::function<bool()>& done, int ms = 60000) {
 void drag(QWidget* w, Qt::MouseButton button, QPoint from, QPoint by) {
     QTest::mousePress(w, button, Qt::NoModifier, from);
     const QPointF to(from + by);
-    QMouseEvent move(QEvent::MouseMove, to, w->mapToGlobal(to), Qt::NoButton, button, Qt::NoModifier);
+    QMouseEvent move(QEvent::MouseMove, to, w->mapToGlobal(to), Qt::NoButton, button,
+                     Qt::NoModifier);
     QApplication::sendEvent(w, &move);
     QTest::mouseRelease(w, button, Qt::NoModifier, from + by);
 }
 
 class GuiTest : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         window = std::make_unique<MainWindow>();
         window->resize(900, 650);
         window->show();
         ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
         if (!window->viewport()->graphicsError().isEmpty())
-            GTEST_SKIP() << "no OpenGL 4.5 in the window: " << window->viewport()->graphicsError().toStdString();
+            GTEST_SKIP() << "no OpenGL 4.5 in the window: "
+                         << window->viewport()->graphicsError().toStdString();
     }
     void openHead() {
         QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
         window->openStudy(StudyRequest{});
-        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }))
+            << window->lastError().toStdString();
         ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
     }
     std::unique_ptr<MainWindow> window;
@@ -100,7 +104,8 @@ TEST_F(GuiTest, ShowsTheBundledSample) {
     // A picture of the head, not an empty background: many distinct colours in the middle.
     QSet<QRgb> colours;
     for (int y = img.height() / 4; y < 3 * img.height() / 4; y += 3)
-        for (int x = img.width() / 4; x < 3 * img.width() / 4; x += 3) colours.insert(img.pixel(x, y));
+        for (int x = img.width() / 4; x < 3 * img.width() / 4; x += 3)
+            colours.insert(img.pixel(x, y));
     EXPECT_GT(colours.size(), 200);
     EXPECT_NE(window->windowTitle().toStdString().find("STD BRAIN"), std::string::npos);
 }
@@ -110,11 +115,13 @@ TEST_F(GuiTest, StudyInformationShowsWhatInfoReports) {
     // The menu entry behind Ctrl+I (without a window manager Xvfb gives the window no key focus).
     QAction* info = nullptr;
     for (QAction* a : window->findChildren<QAction*>())
-        if (a->shortcut() == QKeySequence(Qt::CTRL | Qt::Key_I)) info = a;
+        if (a->shortcut() == QKeySequence(Qt::CTRL | Qt::Key_I))
+            info = a;
     ASSERT_TRUE(info);
     info->trigger();
     ASSERT_TRUE(waitFor([&] { return window->findChild<StudyInfoDialog*>() != nullptr; }, 5000));
-    const auto* text = window->findChild<StudyInfoDialog*>()->findChild<QTextBrowser*>("studyInformation");
+    const auto* text =
+        window->findChild<StudyInfoDialog*>()->findChild<QTextBrowser*>("studyInformation");
     ASSERT_TRUE(text);
     const QString shown = text->toPlainText();
     EXPECT_TRUE(shown.contains("512 × 512 × 28")) << shown.toStdString();
@@ -128,7 +135,8 @@ TEST_F(GuiTest, RulerMeasuresBetweenTwoSurfacePoints) {
     Viewport* v = window->viewport();
     v->setRulerMode(true);
     QSignalSpy measured(v, &Viewport::rulerMeasured);
-    const QPoint a(v->width() / 2 - 60, v->height() / 2), b(v->width() / 2 + 60, v->height() / 2 + 30);
+    const QPoint a(v->width() / 2 - 60, v->height() / 2),
+        b(v->width() / 2 + 60, v->height() / 2 + 30);
     QTest::mouseClick(v, Qt::LeftButton, {}, a);
     QTest::mouseClick(v, Qt::LeftButton, {}, b);
     ASSERT_EQ(measured.count(), 1);
@@ -151,7 +159,8 @@ TEST_F(GuiTest, RulerMeasuresBetweenTwoSurfacePoints) {
     bool yellow = false;
     for (int dy = -3; dy <= 3; ++dy)
         for (int dx = -3; dx <= 3; ++dx) {
-            const QColor c = shot.pixelColor(int((mid.x() + dx) * shot.devicePixelRatio()), int((mid.y() + dy) * shot.devicePixelRatio()));
+            const QColor c = shot.pixelColor(int((mid.x() + dx) * shot.devicePixelRatio()),
+                                             int((mid.y() + dy) * shot.devicePixelRatio()));
             yellow = yellow || (c.red() > 200 && c.green() > 180 && c.blue() < 80);
         }
     EXPECT_TRUE(yellow);
@@ -168,14 +177,17 @@ TEST_F(GuiTest, LinkedSliceViews) {
     EXPECT_EQ(std::string(axial->plane().edgeLetters()[0]), "R");
     // Clicking the axial view puts the 3D focus point there; the other two planes pass through it.
     const QPoint at(axial->width() / 2 + 20, axial->height() / 2 - 10);
-    const Vec3 expected = axial->plane().lpsAt(at.x() - 0.5, at.y() - 0.5);  // the point under the cursor
+    const Vec3 expected =
+        axial->plane().lpsAt(at.x() - 0.5, at.y() - 0.5);  // the point under the cursor
     QTest::mouseClick(axial, Qt::LeftButton, {}, at);
     const render::ViewSettings s = window->viewport()->settings();
     ASSERT_TRUE(s.hasFocusPoint);
     EXPECT_LT(length(s.focusPoint - expected), axial->plane().mmPerPixel);
     EXPECT_TRUE(window->viewport()->hotspotPinned());
-    EXPECT_NEAR(views[1]->plane().centre.y, s.focusPoint.y, 1e-6) << "the coronal plane through the point";
-    EXPECT_NEAR(views[2]->plane().centre.x, s.focusPoint.x, 1e-6) << "the sagittal plane through the point";
+    EXPECT_NEAR(views[1]->plane().centre.y, s.focusPoint.y, 1e-6)
+        << "the coronal plane through the point";
+    EXPECT_NEAR(views[2]->plane().centre.x, s.focusPoint.x, 1e-6)
+        << "the sagittal plane through the point";
     // Moving the hotspot in 3D moves the slices.
     render::ViewSettings moved = s;
     moved.focusPoint = s.focusPoint + Vec3{0, 0, 15};
@@ -203,13 +215,36 @@ TEST_F(GuiTest, KeyboardShortcutsForEverythingFrequent) {
     openHead();
     std::map<QString, QAction*> byKey;
     for (QAction* a : window->findChildren<QAction*>()) {
-        if (a->shortcut().isEmpty()) continue;
+        if (a->shortcut().isEmpty())
+            continue;
         const QString key = a->shortcut().toString();
         EXPECT_EQ(byKey.count(key), 0u) << "two actions share " << key.toStdString();
         byKey[key] = a;
     }
-    for (const char* key : {"Ctrl+O", "Ctrl+B", "Ctrl+I", "Ctrl+S", "Ctrl+E", "Ctrl+Shift+O", "Ctrl+Shift+S", "A", "P",
-                            "L", "R", "S", "I", "Home", "Ctrl++", "Ctrl+-", "M", "Space", "1", "2", "3", "4", "D", "Ctrl+Q"})
+    for (const char* key : {"Ctrl+O",
+                            "Ctrl+B",
+                            "Ctrl+I",
+                            "Ctrl+S",
+                            "Ctrl+E",
+                            "Ctrl+Shift+O",
+                            "Ctrl+Shift+S",
+                            "A",
+                            "P",
+                            "L",
+                            "R",
+                            "S",
+                            "I",
+                            "Home",
+                            "Ctrl++",
+                            "Ctrl+-",
+                            "M",
+                            "Space",
+                            "1",
+                            "2",
+                            "3",
+                            "4",
+                            "D",
+                            "Ctrl+Q"})
         EXPECT_EQ(byKey.count(key), 1u) << "no action for " << key;
     // A few of them do what they say.
     byKey["L"]->trigger();
@@ -244,7 +279,8 @@ TEST_F(GuiTest, LayerVisibilityAndTheHistogramSlider) {
     ASSERT_TRUE(histogram);
     EXPECT_LE(histogram->minimum(), -1000);
     const double x = histogram->xOf(500);
-    QTest::mouseClick(histogram, Qt::LeftButton, {}, QPoint(int(std::lround(x)), histogram->height() / 2));
+    QTest::mouseClick(histogram, Qt::LeftButton, {},
+                      QPoint(int(std::lround(x)), histogram->height() / 2));
     const double iso = window->viewport()->settings().layers[1].isoHu;
     EXPECT_NEAR(iso, 500, (histogram->maximum() - histogram->minimum()) / histogram->width() + 1);
     EXPECT_NEAR(window->layersPanel()->findChild<QDoubleSpinBox*>("isoValue")->value(), iso, 1e-9);
@@ -253,7 +289,8 @@ TEST_F(GuiTest, LayerVisibilityAndTheHistogramSlider) {
 TEST_F(GuiTest, PanLettersAndToolbar) {
     openHead();
     Viewport* v = window->viewport();
-    // The orientation letters over the 3D view: an R (yellow) at the left edge of the anterior view.
+    // The orientation letters over the 3D view: an R (yellow) at the left edge of the anterior
+    // view.
     const QImage shot = v->grabFramebuffer();
     int yellow = 0;
     for (int y = shot.height() / 2 - 12; y < shot.height() / 2 + 12; ++y)
@@ -265,12 +302,14 @@ TEST_F(GuiTest, PanLettersAndToolbar) {
     // Middle-drag pans: the orbit centre follows the mouse; Home resets it.
     const QPoint c(v->width() / 2, v->height() / 2);
     drag(v, Qt::MiddleButton, c, QPoint(40, 0));
-    EXPECT_LT(v->settings().camera.panRightMm, -5) << "dragging right moves the view centre to the left";
+    EXPECT_LT(v->settings().camera.panRightMm, -5)
+        << "dragging right moves the view centre to the left";
     const QImage panned = v->grabFramebuffer();
     EXPECT_NE(panned, shot);
     QAction* home = nullptr;
     for (QAction* a : window->findChildren<QAction*>())
-        if (a->shortcut() == QKeySequence(Qt::Key_Home)) home = a;
+        if (a->shortcut() == QKeySequence(Qt::Key_Home))
+            home = a;
     ASSERT_TRUE(home);
     home->trigger();
     EXPECT_EQ(v->settings().camera.panRightMm, 0);
@@ -292,7 +331,8 @@ TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
     ASSERT_TRUE(waitFor([&] { return length(v->settings().focusPoint - first) > 1; }));
     const QImage after = v->grabFramebuffer();
     EXPECT_NE(before, after);
-    EXPECT_EQ(v->passCounts().extraction, counts.extraction) << "moving the hotspot must not re-extract";
+    EXPECT_EQ(v->passCounts().extraction, counts.extraction)
+        << "moving the hotspot must not re-extract";
     EXPECT_GT(v->passCounts().composite, counts.composite);
 }
 
@@ -307,8 +347,10 @@ TEST_F(GuiTest, DragRotatesAndReextracts) {
     v->grabFramebuffer();
     EXPECT_GT(v->passCounts().extraction, extractions);
     // Progressive: half resolution while moving, full resolution once the camera has settled.
-    const QSize full(int(v->width() * v->devicePixelRatioF()), int(v->height() * v->devicePixelRatioF()));
-    EXPECT_EQ(v->lastRenderSize(), QSize(full.width() / 2, full.height() / 2));  // whole pixels, rounded down
+    const QSize full(int(v->width() * v->devicePixelRatioF()),
+                     int(v->height() * v->devicePixelRatioF()));
+    EXPECT_EQ(v->lastRenderSize(),
+              QSize(full.width() / 2, full.height() / 2));  // whole pixels, rounded down
     ASSERT_TRUE(waitFor([&] { return !v->isMovingCamera(); }, 5000));
     v->grabFramebuffer();
     EXPECT_EQ(v->lastRenderSize(), full);
@@ -323,7 +365,8 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     ASSERT_NE(list, nullptr);
     QListWidgetItem* liver = nullptr;
     for (int i = 0; i < list->count(); ++i)
-        if (list->item(i)->text().endsWith(" liver")) liver = list->item(i);
+        if (list->item(i)->text().endsWith(" liver"))
+            liver = list->item(i);
     ASSERT_NE(liver, nullptr);
     // Open the skin with a wide hotspot, so that what lies inside shows.
     render::ViewSettings open = window->viewport()->settings();
@@ -350,16 +393,25 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     bool nearest = false;
     for (int y = 2; y <= 6 && !nearest; ++y)
         for (int x = 2; x <= 6 && !nearest; ++x) {
-            QTest::mouseMove(window->viewport(), QPoint(window->viewport()->width() * x / 8, window->viewport()->height() * y / 8));
+            QTest::mouseMove(window->viewport(), QPoint(window->viewport()->width() * x / 8,
+                                                        window->viewport()->height() * y / 8));
             QTest::qWait(30);
-            for (const auto& args : cursor) nearest = nearest || args.at(0).toString().contains(QRegularExpression("nearest liver [0-9.]+ mm"));
+            for (const auto& args : cursor)
+                nearest = nearest || args.at(0).toString().contains(
+                                         QRegularExpression("nearest liver [0-9.]+ mm"));
         }
-    EXPECT_TRUE(nearest) << (cursor.isEmpty() ? std::string("no cursor text") : cursor.last().at(0).toString().toStdString());
+    EXPECT_TRUE(nearest) << (cursor.isEmpty() ? std::string("no cursor text")
+                                              : cursor.last().at(0).toString().toStdString());
     // Once the hotspot rests, the status bar gives the closest approach inside it, worked out on a
     // worker thread.
     auto* proximity = window->findChild<QLabel*>("hotspotProximity");
     ASSERT_TRUE(proximity);
-    EXPECT_TRUE(waitFor([&] { return proximity->text().contains(QRegularExpression("closest in hotspot: liver [0-9.]+ mm")); }, 20000))
+    EXPECT_TRUE(waitFor(
+        [&] {
+            return proximity->text().contains(
+                QRegularExpression("closest in hotspot: liver [0-9.]+ mm"));
+        },
+        20000))
         << proximity->text().toStdString();
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
     const QString stl = QString::fromStdString(test::outputDir()) + "/gui-liver.stl";
@@ -408,11 +460,14 @@ TEST_F(GuiTest, CropPanelCropsTheAnteriorOfTheHead) {
     crop->setChecked(false);
     EXPECT_FALSE(window->viewport()->settings().cropLps);
     render::ViewSettings s = window->viewport()->settings();
-    s.cropLps = render::CropBox{{grid.centerLps().x - 30, lo, grid.centerLps().z - 20}, {grid.centerLps().x + 30, hi, grid.centerLps().z + 20}};
+    s.cropLps = render::CropBox{{grid.centerLps().x - 30, lo, grid.centerLps().z - 20},
+                                {grid.centerLps().x + 30, hi, grid.centerLps().z + 20}};
     window->viewport()->setSettings(s);
     EXPECT_TRUE(crop->isChecked());
-    EXPECT_NEAR(panel->findChild<QDoubleSpinBox*>("cropXMax")->value(), grid.centerLps().x + 30, 0.051);
-    EXPECT_EQ(window->viewport()->settings().cropLps, s.cropLps) << "showing a crop does not change it";
+    EXPECT_NEAR(panel->findChild<QDoubleSpinBox*>("cropXMax")->value(), grid.centerLps().x + 30,
+                0.051);
+    EXPECT_EQ(window->viewport()->settings().cropLps, s.cropLps)
+        << "showing a crop does not change it";
 }
 
 // Cut in front of the hotspot, and a clip plane through the hotspot facing the view.
@@ -446,15 +501,18 @@ TEST_F(GuiTest, CropPanelCutsInFrontOfTheHotspotAndAddsClipPlanes) {
     ASSERT_EQ(v->settings().clipPlanes.size(), 1u);
     const render::ClipPlane plane = v->settings().clipPlanes.front();
     EXPECT_EQ(plane.point, s.focusPoint);
-    const Vec3 forward = render::makeCamera(s.camera, window->study()->volume.grid, v->width(), v->height()).forward;
+    const Vec3 forward =
+        render::makeCamera(s.camera, window->study()->volume.grid, v->width(), v->height()).forward;
     EXPECT_NEAR(length(plane.normal - forward), 0, 1e-9);
     ASSERT_EQ(list->count(), 1);
     EXPECT_TRUE(list->item(0)->text().contains("anterior")) << list->item(0)->text().toStdString();
     EXPECT_NE(v->grabFramebuffer(), before);
-    for (int i = 1; i < render::ViewSettings::kMaxClipPlanes; ++i) add->click();
+    for (int i = 1; i < render::ViewSettings::kMaxClipPlanes; ++i)
+        add->click();
     EXPECT_EQ(int(v->settings().clipPlanes.size()), render::ViewSettings::kMaxClipPlanes);
     EXPECT_FALSE(add->isEnabled()) << "no more planes than the shaders hold";
-    while (remove->isEnabled()) remove->click();
+    while (remove->isEnabled())
+        remove->click();
     EXPECT_TRUE(v->settings().clipPlanes.empty());
     EXPECT_EQ(list->count(), 0);
 }
@@ -493,44 +551,52 @@ TEST_F(GuiTest, ClosestApproachPinsTheHotspotAndDrawsTheDistance) {
     ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
     QAction* action = nullptr;
     for (QAction* a : window->findChildren<QAction*>())
-        if (a->shortcut() == QKeySequence(Qt::Key_C)) action = a;
+        if (a->shortcut() == QKeySequence(Qt::Key_C))
+            action = a;
     ASSERT_NE(action, nullptr);
     EXPECT_TRUE(action->text().contains("Closest")) << action->text().toStdString();
     Viewport* v = window->viewport();
     ASSERT_TRUE(window->showClosestApproach({"liver"}));
-    ASSERT_TRUE(waitFor([&] { return v->closestApproach().has_value(); }, 30000)) << window->lastError().toStdString();
+    ASSERT_TRUE(waitFor([&] { return v->closestApproach().has_value(); }, 30000))
+        << window->lastError().toStdString();
     const ClosestApproach c = *v->closestApproach();
     EXPECT_EQ(c.nameA, "liver");
     EXPECT_GT(c.distanceMm, 3.0);
     EXPECT_TRUE(v->hotspotPinned());
     EXPECT_EQ(v->settings().focusPoint, c.hotspotLps);
     EXPECT_EQ(c.hotspotLps, c.lpsB) << "on the skin";
-    EXPECT_TRUE(window->statusBar()->currentMessage().contains(QRegularExpression("Closest approach: liver to iso:-500 [0-9.]+ mm")))
+    EXPECT_TRUE(window->statusBar()->currentMessage().contains(
+        QRegularExpression("Closest approach: liver to iso:-500 [0-9.]+ mm")))
         << window->statusBar()->currentMessage().toStdString();
     // The line between the two points, in cyan, through the projection of their midpoint.
     const QImage shot = v->grabFramebuffer();
     shot.save(QString::fromStdString(test::outputDir()) + "/gui-closest.png");
-    const render::CameraFrame cam = render::makeCamera(v->settings().camera, window->study()->volume.grid, shot.width(), shot.height());
+    const render::CameraFrame cam = render::makeCamera(
+        v->settings().camera, window->study()->volume.grid, shot.width(), shot.height());
     const auto mid = cam.project((c.lpsA + c.lpsB) * 0.5, shot.width(), shot.height());
     ASSERT_TRUE(mid);
     bool cyan = false;
     for (int dy = -4; dy <= 4; ++dy)
         for (int dx = -4; dx <= 4; ++dx) {
             const int x = int((*mid)[0]) + dx, y = int((*mid)[1]) + dy;
-            if (x < 0 || y < 0 || x >= shot.width() || y >= shot.height()) continue;
+            if (x < 0 || y < 0 || x >= shot.width() || y >= shot.height())
+                continue;
             const QColor p = shot.pixelColor(x, y);
             cyan = cyan || (p.red() < 90 && p.green() > 170 && p.blue() > 200);
         }
     EXPECT_TRUE(cyan);
     // Two segments: the hotspot midway between them.
     ASSERT_TRUE(window->showClosestApproach({"kidney_right", "liver"}));
-    ASSERT_TRUE(waitFor([&] { return v->closestApproach() && v->closestApproach()->nameA == "kidney_right"; }, 30000))
+    ASSERT_TRUE(waitFor(
+        [&] { return v->closestApproach() && v->closestApproach()->nameA == "kidney_right"; },
+        30000))
         << window->lastError().toStdString();
     const ClosestApproach k = *v->closestApproach();
     EXPECT_EQ(k.nameB, "liver");
     EXPECT_LT(length(v->settings().focusPoint - (k.lpsA + k.lpsB) * 0.5), 1e-9);
     ASSERT_TRUE(window->showClosestApproach({"unicorn"}));
-    EXPECT_TRUE(waitFor([&] { return window->lastError().contains("unicorn"); }, 30000)) << window->lastError().toStdString();
+    EXPECT_TRUE(waitFor([&] { return window->lastError().contains("unicorn"); }, 30000))
+        << window->lastError().toStdString();
     EXPECT_EQ(v->settings().focusPoint, k.hotspotLps) << "the hotspot stays where it was";
 }
 
@@ -544,7 +610,8 @@ TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
     s.focusPoint = window->study()->volume.grid.centerLps();
     s.layers[0].shader = render::SurfaceShader::Gooch;
     v->setSettings(s);
-    for (SliceView* slice : window->sliceViews()) slice->setWindowLevel(1800, 400);  // bone
+    for (SliceView* slice : window->sliceViews())
+        slice->setWindowLevel(1800, 400);  // bone
     const QImage before = v->grabFramebuffer();
     const QString path = QString::fromStdString(test::outputDir()) + "/gui-session.json";
     ASSERT_TRUE(window->saveSession(path)) << window->lastError().toStdString();
@@ -565,7 +632,8 @@ TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
     EXPECT_EQ(other.viewport()->grabFramebuffer(), before) << "the same pixels";
     EXPECT_EQ(other.sliceViews()[0]->window(), 1800) << "the 2D views' window/level";
     EXPECT_EQ(other.sliceViews()[2]->level(), 400);
-    EXPECT_NEAR(other.sliceViews()[0]->plane().centre.z, s.focusPoint.z, 1e-6) << "the slices through the hotspot";
+    EXPECT_NEAR(other.sliceViews()[0]->plane().centre.z, s.focusPoint.z, 1e-6)
+        << "the slices through the hotspot";
     // The session the view came from is an input: no export replaces it, even when told to.
     auto contents = [&] {
         std::ifstream f(path.toStdString(), std::ios::binary);
@@ -576,7 +644,8 @@ TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
     EXPECT_FALSE(other.saveSession(path));
     EXPECT_NE(other.lastError().indexOf("session"), -1) << other.lastError().toStdString();
     EXPECT_EQ(contents(), kept) << "the session file is untouched";
-    for (QMessageBox* box : other.findChildren<QMessageBox*>()) box->close();
+    for (QMessageBox* box : other.findChildren<QMessageBox*>())
+        box->close();
 }
 
 TEST_F(GuiTest, ExportsAnImageLargerThanTheWindow) {
@@ -592,13 +661,15 @@ TEST_F(GuiTest, ExportsAnImageLargerThanTheWindow) {
     // The window keeps its own size and frames afterwards.
     EXPECT_TRUE(window->viewport()->hasRenderedVolume());
     // With annotations: opaque white letters at the edges of the transparent background.
-    const QString annotated = QString::fromStdString(test::outputDir()) + "/gui-export-annotated.png";
+    const QString annotated =
+        QString::fromStdString(test::outputDir()) + "/gui-export-annotated.png";
     QFile::remove(annotated);
     ASSERT_TRUE(window->exportImage(annotated, 1600, 1200, true, {true, true, false}));
     const render::RgbaImage a = app::readPng(annotated.toStdString());
     int white = 0;
     for (int y = 560; y < 640; ++y)
-        for (int x = 0; x < 60; ++x) white += a.at(x, y)[0] == 255 && a.at(x, y)[3] == 255;
+        for (int x = 0; x < 60; ++x)
+            white += a.at(x, y)[0] == 255 && a.at(x, y)[3] == 255;
     EXPECT_GT(white, 20) << "the R at the left edge";
 }
 
@@ -609,7 +680,8 @@ TEST_F(GuiTest, ExportsASecondaryCaptureIntoTheStudy) {
     ASSERT_TRUE(window->exportSecondaryCapture(path)) << window->lastError().toStdString();
     EXPECT_GT(QFile(path).size(), 100000);
     // Never into the DICOM input folder.
-    const QString inside = QString::fromStdString(window->study()->inputFolders.front()) + "/sc.dcm";
+    const QString inside =
+        QString::fromStdString(window->study()->inputFolders.front()) + "/sc.dcm";
     EXPECT_FALSE(window->exportSecondaryCapture(inside));
     EXPECT_FALSE(QFile::exists(inside));
     if (std::system("command -v dciodvfy >/dev/null 2>&1") == 0) {
@@ -647,7 +719,8 @@ TEST_F(GuiTest, PresetsFromDataFiles) {
     auto focusNames = [&] {
         std::vector<std::string> names;
         for (const auto& l : window->viewport()->settings().layers)
-            if (l.source == render::LayerSource::Segment) names.push_back(l.name);
+            if (l.source == render::LayerSource::Segment)
+                names.push_back(l.name);
         return names;
     };
     ASSERT_TRUE(window->applyPreset("organs")) << window->lastError().toStdString();
@@ -668,7 +741,8 @@ TEST_F(GuiTest, PresetsFromDataFiles) {
     ASSERT_TRUE(window->applyPreset("skin-bone"));
     ASSERT_TRUE(window->applyPreset(QString::fromStdString(path)));
     EXPECT_EQ(focusNames(), vessels);
-    EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); })) << "and it renders";
+    EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }))
+        << "and it renders";
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
 }
 
@@ -774,10 +848,12 @@ TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
     ASSERT_TRUE(browser);
     QTableWidget* table = browser->table();
     EXPECT_GE(table->rowCount(), 5);
-    const std::string wanted = "1.2.392.200103.20080913.113635.1.2009.6.22.21.43.10.23430.1";  // ct-3slice
+    const std::string wanted =
+        "1.2.392.200103.20080913.113635.1.2009.6.22.21.43.10.23430.1";  // ct-3slice
     int row = -1;
     for (int r = 0; r < table->rowCount(); ++r)
-        if (table->item(r, 5)->data(Qt::UserRole).toString().toStdString() == wanted) row = r;
+        if (table->item(r, 5)->data(Qt::UserRole).toString().toStdString() == wanted)
+            row = r;
     ASSERT_GE(row, 0) << "the 3-slice CT is listed";
     EXPECT_EQ(table->item(row, 6)->text(), "CT");
     EXPECT_EQ(table->item(row, 9)->text(), "3");
@@ -786,7 +862,8 @@ TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
     for (int r = 1; r < table->rowCount(); ++r)
         EXPECT_GE(table->item(r - 1, 9)->text().toInt(), table->item(r, 9)->text().toInt());
     for (int r = 0; r < table->rowCount(); ++r)
-        if (table->item(r, 5)->data(Qt::UserRole).toString().toStdString() == wanted) row = r;
+        if (table->item(r, 5)->data(Qt::UserRole).toString().toStdString() == wanted)
+            row = r;
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     ASSERT_TRUE(QTest::qWaitForWindowExposed(browser));
     table->scrollToItem(table->item(row, 5));
@@ -804,7 +881,8 @@ TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
     table = browser->table();
     int segRow = -1;
     for (int r = 0; r < table->rowCount(); ++r)
-        if (table->item(r, 5)->text() == "Liver Segmentation") segRow = r;
+        if (table->item(r, 5)->text() == "Liver Segmentation")
+            segRow = r;
     ASSERT_GE(segRow, 0);
     EXPECT_EQ(table->item(segRow, 6)->text(), "SEG");
     table->selectRow(segRow);
@@ -935,29 +1013,32 @@ TEST(BackgroundTask, NothingArrivesAfterTheTaskIsGone) {
 // window's. Each label-name file loads the whole abdomen sample: to keep the test under a minute,
 // only the first kLabelNameFiles of them (every group's, in order) are opened.
 class WindowCorpus : public test::hostile::Corpus {
-public:
+  public:
     explicit WindowCorpus(MainWindow* w) : window(w) {}
     MainWindow* window;
     const Study* head = nullptr;
     static constexpr int kLabelNameFiles = 6;
-    int dialogs = 0, opened = 0, refusedByWindow = 0, notTried = 0, sampledOut = 0, labelNameFiles = 0;
+    int dialogs = 0, opened = 0, refusedByWindow = 0, notTried = 0, sampledOut = 0,
+        labelNameFiles = 0;
     int meshFiles = 0, dicomSeries = 0;
 
     void reopenHead() {
         QSignalSpy loaded(window, &MainWindow::studyLoaded);
         window->openStudy(StudyRequest{});
-        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }))
+            << window->lastError().toStdString();
         ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
         head = window->study();
     }
 
-protected:
+  protected:
     using Files = std::map<std::string, std::pair<int, std::uintmax_t>>;
     Files listing() const {
         Files out;
         for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
             std::error_code ec;
-            const std::uintmax_t size = e.is_regular_file(ec) && !e.is_symlink(ec) ? e.file_size(ec) : 0;
+            const std::uintmax_t size =
+                e.is_regular_file(ec) && !e.is_symlink(ec) ? e.file_size(ec) : 0;
             out[e.path().string()] = {int(e.symlink_status(ec).type()), size};
         }
         return out;
@@ -970,13 +1051,17 @@ protected:
             --notTried;  // counted apart
             return std::nullopt;
         }
-        if (ext == ".tsv") return StudyRequest{"", "", "", "", p.string(), "abdomen"};
-        if (reader == test::hostile::Reader::Other && group == "label maps") reader = test::hostile::Reader::Labels;
-        if (reader == test::hostile::Reader::Other && ext != ".json" && ext != ".stl" && ext != ".obj" && ext != ".ply" &&
-            p.filename().string().size() < 255)
+        if (ext == ".tsv")
+            return StudyRequest{"", "", "", "", p.string(), "abdomen"};
+        if (reader == test::hostile::Reader::Other && group == "label maps")
+            reader = test::hostile::Reader::Labels;
+        if (reader == test::hostile::Reader::Other && ext != ".json" && ext != ".stl" &&
+            ext != ".obj" && ext != ".ply" && p.filename().string().size() < 255)
             reader = test::hostile::Reader::Volume;
-        if (reader == test::hostile::Reader::Volume) return StudyRequest{"", "", p.string(), "", "", ""};
-        if (reader == test::hostile::Reader::Labels) return StudyRequest{"", "", "", p.string(), "", "head"};
+        if (reader == test::hostile::Reader::Volume)
+            return StudyRequest{"", "", p.string(), "", "", ""};
+        if (reader == test::hostile::Reader::Labels)
+            return StudyRequest{"", "", "", p.string(), "", "head"};
         return std::nullopt;
     }
     // A dialog is showing the last error, which names `p` (a file by its name or folder, a folder
@@ -1004,13 +1089,16 @@ protected:
     // Opens `r`; true if it opened, false if it gave a dialog naming `p` and kept the head.
     bool open(const StudyRequest& r, const std::filesystem::path& p) {
         const Files before = listing();
-        QSignalSpy loaded(window, &MainWindow::studyLoaded), failed(window, &MainWindow::loadFailed);
+        QSignalSpy loaded(window, &MainWindow::studyLoaded),
+            failed(window, &MainWindow::loadFailed);
         window->openStudy(r);
-        EXPECT_TRUE(waitFor([&] { return loaded.count() + failed.count() > 0; }, 30000)) << p << ": no outcome";
+        EXPECT_TRUE(waitFor([&] { return loaded.count() + failed.count() > 0; }, 30000))
+            << p << ": no outcome";
         EXPECT_EQ(listing(), before) << p << ": something was written or removed beside the inputs";
         if (loaded.count() > 0) {
             ++opened;
-            EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); })) << p << " opens but does not render";
+            EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }))
+                << p << " opens but does not render";
             reopenHead();
             return true;
         }
@@ -1079,8 +1167,8 @@ protected:
     }
 
   protected:
-    void refused(test::hostile::Tally& t, const std::filesystem::path& p, const test::hostile::Call& call,
-                 const std::vector<std::string>&) override {
+    void refused(test::hostile::Tally& t, const std::filesystem::path& p,
+                 const test::hostile::Call& call, const std::vector<std::string>&) override {
         if (call.reader == test::hostile::Reader::Mesh && !call.budget) {
             EXPECT_FALSE(addMesh(p)) << p << ": the window added a mesh the reader refuses";
             ++t.refused;
@@ -1095,7 +1183,8 @@ protected:
         ++t.refused;
     }
     void accepted(test::hostile::Tally& t, const std::filesystem::path& p,
-                  const std::function<std::vector<std::string>()>&, const std::string& warning) override {
+                  const std::function<std::vector<std::string>()>&,
+                  const std::string& warning) override {
         const std::string ext = p.extension().string();
         const bool mesh = ext == ".obj" || ext == ".ply" || ext == ".stl";
         const auto r = request(t.group, p, test::hostile::Reader::Other);
@@ -1105,9 +1194,11 @@ protected:
         }
         if (mesh ? addMesh(p) : open(*r, p)) {
             ++t.accepted;
-            if (!warning.empty()) ++t.warned;
+            if (!warning.empty())
+                ++t.warned;
         } else {
-            EXPECT_TRUE(warning.empty()) << p << ": read with a warning by the reader, so the window must open it";
+            EXPECT_TRUE(warning.empty())
+                << p << ": read with a warning by the reader, so the window must open it";
             ++refusedByWindow;
         }
     }
@@ -1156,7 +1247,8 @@ TEST(GuiGraphics, ShaderThatDoesNotBuildShowsDialogNotABlackView) {
     ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
     qunsetenv("CLEARVIEW_SHADER_DIR");
     ASSERT_TRUE(waitFor([&] { return !window.viewport()->graphicsError().isEmpty(); }, 20000));
-    EXPECT_NE(window.viewport()->graphicsError().toStdString().find("composite.frag:"), std::string::npos)
+    EXPECT_NE(window.viewport()->graphicsError().toStdString().find("composite.frag:"),
+              std::string::npos)
         << window.viewport()->graphicsError().toStdString();
     const auto boxes = window.findChildren<QMessageBox*>();
     ASSERT_FALSE(boxes.empty()) << "a dialog tells the user";
@@ -1172,8 +1264,10 @@ int main(int argc, char** argv) {
     if (!std::getenv("DISPLAY") && !std::getenv("CLEARVIEW_IN_XVFB")) {
         setenv("CLEARVIEW_IN_XVFB", "1", 1);
         std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"),
-                                   const_cast<char*>("-s"), const_cast<char*>("-screen 0 1280x1024x24")};
-        for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
+                                   const_cast<char*>("-s"),
+                                   const_cast<char*>("-screen 0 1280x1024x24")};
+        for (int i = 0; i < argc; ++i)
+            args.push_back(argv[i]);
         args.push_back(nullptr);
         execvp("xvfb-run", args.data());
         std::perror("xvfb-run");

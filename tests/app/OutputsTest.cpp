@@ -1,11 +1,11 @@
 // The outputs of a run under stress (issue 17): killed with kill -9 while it writes each kind of
 // output, no partial output is visible and the next run is unaffected (its left-over temporaries
 // are recognised and removed); two runs writing the same file at once cannot both win.
-#include <gtest/gtest.h>
 #include <fcntl.h>
-#include <csignal>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <csignal>
 
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctk.h>
@@ -43,7 +43,8 @@ pid_t spawnCli(const std::vector<std::string>& args, const fs::path& err) {
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
     argv.reserve(all.size() + 1);
-    for (std::string& a : all) argv.push_back(a.data());
+    for (std::string& a : all)
+        argv.push_back(a.data());
     argv.push_back(nullptr);
     const std::string errPath = err.string();
     const pid_t pid = ::fork();
@@ -72,7 +73,8 @@ std::string slurp(const fs::path& p) {
 
 std::set<std::string> namesIn(const fs::path& d) {
     std::set<std::string> out;
-    for (const auto& e : fs::directory_iterator(d)) out.insert(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(d))
+        out.insert(e.path().filename().string());
     return out;
 }
 
@@ -82,10 +84,11 @@ bool stagedWithBytes(const fs::path& d, pid_t pid, const std::string& ext) {
     std::error_code ec;
     const std::string own = std::string(kPrefix) + std::to_string(pid) + "-";
     for (const auto& e : fs::directory_iterator(d, ec)) {
-        if (e.path().filename().string().rfind(own, 0) != 0) continue;
+        if (e.path().filename().string().rfind(own, 0) != 0)
+            continue;
         for (const auto& f : fs::directory_iterator(e.path(), ec))
-            if (f.path().filename().string().find(ext) != std::string::npos && f.is_regular_file(ec) &&
-                f.file_size(ec) > 0)
+            if (f.path().filename().string().find(ext) != std::string::npos &&
+                f.is_regular_file(ec) && f.file_size(ec) > 0)
                 return true;
     }
     return false;
@@ -118,7 +121,9 @@ struct KillCase {
     bool mayFinishFirst;  // the last output written: the commit may come before the kill
 };
 
-void PrintTo(const KillCase& c, std::ostream* os) { *os << c.kind; }
+void PrintTo(const KillCase& c, std::ostream* os) {
+    *os << c.kind;
+}
 
 class KillDuringWrite : public ::testing::TestWithParam<KillCase> {};
 
@@ -130,45 +135,53 @@ TEST_P(KillDuringWrite, LeavesNoPartialOutputAndTheNextRunIsUnaffected) {
     for (const auto& [option, name] : c.outputs) {
         targets.push_back(d / name);
         args.push_back(option);
-        args.push_back(option == "--export-stl" ? "liver=" + (d / name).string() : (d / name).string());
+        args.push_back(option == "--export-stl" ? "liver=" + (d / name).string()
+                                                : (d / name).string());
     }
-    const fs::path err = fs::path(test::outputDir()) / "outputs" / (std::string("kill-") + c.kind + ".err");
+    const fs::path err =
+        fs::path(test::outputDir()) / "outputs" / (std::string("kill-") + c.kind + ".err");
     const pid_t pid = spawnCli(args, err);
     const auto start = std::chrono::steady_clock::now();
     bool seen = false;
     while (!(seen = stagedWithBytes(d, pid, std::string(".") + c.kind)) &&
            std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
-        if (::waitpid(pid, nullptr, WNOHANG) == pid) break;  // ended before writing: see below
+        if (::waitpid(pid, nullptr, WNOHANG) == pid)
+            break;  // ended before writing: see below
         std::this_thread::sleep_for(std::chrono::microseconds(300));
     }
-    if (seen) ::kill(pid, SIGKILL);
+    if (seen)
+        ::kill(pid, SIGKILL);
     const int status = seen ? waitFor(pid) : 0;
     ASSERT_TRUE(seen) << "the run never wrote its " << c.kind << ": " << slurp(err);
     ASSERT_TRUE(WIFSIGNALED(status) || WIFEXITED(status));
 
     std::size_t visible = 0;
-    for (const fs::path& t : targets) visible += fs::exists(t);
+    for (const fs::path& t : targets)
+        visible += fs::exists(t);
     const bool killedBeforeCommit = visible == 0;
     RecordProperty("killed_before_commit", killedBeforeCommit ? "yes" : "no");
-    std::cout << "kill -9 while writing the " << c.kind << ": " << (killedBeforeCommit ? "before" : "after")
-              << " the commit\n";
+    std::cout << "kill -9 while writing the " << c.kind << ": "
+              << (killedBeforeCommit ? "before" : "after") << " the commit\n";
     if (!c.mayFinishFirst) {
         EXPECT_TRUE(killedBeforeCommit) << "killed while writing its " << c.kind;
     }
     if (!killedBeforeCommit) {
         // Only when the kill came after the commit: then every output is there, whole.
         EXPECT_EQ(visible, targets.size()) << "all or none";
-        for (const fs::path& t : targets) expectComplete(t);
+        for (const fs::path& t : targets)
+            expectComplete(t);
     } else {
         // The staging folder is left, recognisably named after the dead process.
         bool left = false;
-        for (const std::string& n : namesIn(d)) left |= n.rfind(kPrefix + std::to_string(pid) + "-", 0) == 0;
+        for (const std::string& n : namesIn(d))
+            left |= n.rfind(kPrefix + std::to_string(pid) + "-", 0) == 0;
         EXPECT_TRUE(left) << "a kill -9 cannot be cleaned up after; the next run does it";
     }
 
     // The next run, the same command (with --force only where the outputs exist now).
     std::vector<std::string> again = args;
-    if (!killedBeforeCommit) again.emplace_back("--force");
+    if (!killedBeforeCommit)
+        again.emplace_back("--force");
     const test::CliResult r = test::runCli(again);
     ASSERT_EQ(r.status, 0) << r.err;
     std::set<std::string> expected;
@@ -176,17 +189,27 @@ TEST_P(KillDuringWrite, LeavesNoPartialOutputAndTheNextRunIsUnaffected) {
         expected.insert(t.filename().string());
         expectComplete(t);
     }
-    EXPECT_EQ(namesIn(d), expected) << "the killed run's temporaries are gone, nothing else is there";
+    EXPECT_EQ(namesIn(d), expected)
+        << "the killed run's temporaries are gone, nothing else is there";
 }
 
 INSTANTIATE_TEST_SUITE_P(
     EveryOutputKind, KillDuringWrite,
     ::testing::Values(
         // Written first, then the image is rendered: the kill always comes before the commit.
-        KillCase{"stl", {"--sample", "abdomen", "--size", "400x300"}, {{"--export-stl", "k.stl"}, {"--out", "k.png"}}, false},
-        KillCase{"png", {"--size", "1200x900"}, {{"--out", "k.png"}, {"--dicom-sc", "k.dcm"}}, false},
-        KillCase{"dcm", {"--size", "1200x900"}, {{"--dicom-sc", "k.dcm"}, {"--save-session", "k.json"}}, true},
-        KillCase{"json", {"--size", "1200x900"}, {{"--out", "k.png"}, {"--dicom-sc", "k.dcm"}, {"--save-session", "k.json"}},
+        KillCase{"stl",
+                 {"--sample", "abdomen", "--size", "400x300"},
+                 {{"--export-stl", "k.stl"}, {"--out", "k.png"}},
+                 false},
+        KillCase{
+            "png", {"--size", "1200x900"}, {{"--out", "k.png"}, {"--dicom-sc", "k.dcm"}}, false},
+        KillCase{"dcm",
+                 {"--size", "1200x900"},
+                 {{"--dicom-sc", "k.dcm"}, {"--save-session", "k.json"}},
+                 true},
+        KillCase{"json",
+                 {"--size", "1200x900"},
+                 {{"--out", "k.png"}, {"--dicom-sc", "k.dcm"}, {"--save-session", "k.json"}},
                  true}),
     [](const ::testing::TestParamInfo<KillCase>& param) { return std::string(param.param.kind); });
 
@@ -198,9 +221,10 @@ TEST(Outputs, TwoRunsWritingOneFileCannotBothWin) {
         const fs::path shared = d / "shared.json";
         pid_t pids[2];
         for (int i = 0; i < 2; ++i)
-            pids[i] = spawnCli({"--size", "120x90", "--out", (d / ("own-" + std::to_string(i) + ".png")).string(),
-                                "--save-session", shared.string()},
-                               d.string() + "-err-" + std::to_string(i));
+            pids[i] = spawnCli(
+                {"--size", "120x90", "--out", (d / ("own-" + std::to_string(i) + ".png")).string(),
+                 "--save-session", shared.string()},
+                d.string() + "-err-" + std::to_string(i));
         int won = -1, lost = 0;
         for (int i = 0; i < 2; ++i) {
             const int status = waitFor(pids[i]);
@@ -211,13 +235,15 @@ TEST(Outputs, TwoRunsWritingOneFileCannotBothWin) {
             } else {
                 EXPECT_EQ(WEXITSTATUS(status), 3);
                 const std::string err = slurp(d.string() + "-err-" + std::to_string(i));
-                EXPECT_NE(err.find("shared.json: the file exists already"), std::string::npos) << err;
+                EXPECT_NE(err.find("shared.json: the file exists already"), std::string::npos)
+                    << err;
                 ++lost;
             }
         }
         ASSERT_NE(won, -1);
         EXPECT_EQ(lost, 1);
-        EXPECT_EQ(namesIn(d), (std::set<std::string>{"own-" + std::to_string(won) + ".png", "shared.json"}))
+        EXPECT_EQ(namesIn(d),
+                  (std::set<std::string>{"own-" + std::to_string(won) + ".png", "shared.json"}))
             << "the loser left nothing";
         expectComplete(shared);
     }
@@ -227,10 +253,13 @@ TEST(Outputs, TwoRunsWritingOneFileCannotBothWin) {
 TEST(Outputs, AnInterruptedRunRemovesItsTemporaries) {
     const fs::path d = freshDir("interrupt");
     const fs::path err = d.string() + ".err";
-    const pid_t pid = spawnCli({"--size", "1200x900", "--out", (d / "i.png").string(), "--dicom-sc", (d / "i.dcm").string()}, err);
+    const pid_t pid = spawnCli({"--size", "1200x900", "--out", (d / "i.png").string(), "--dicom-sc",
+                                (d / "i.dcm").string()},
+                               err);
     const auto start = std::chrono::steady_clock::now();
     bool seen = false;
-    while (!(seen = stagedWithBytes(d, pid, ".png")) && std::chrono::steady_clock::now() - start < std::chrono::seconds(120))
+    while (!(seen = stagedWithBytes(d, pid, ".png")) &&
+           std::chrono::steady_clock::now() - start < std::chrono::seconds(120))
         std::this_thread::sleep_for(std::chrono::microseconds(300));
     ASSERT_TRUE(seen) << slurp(err);
     ::kill(pid, SIGTERM);
@@ -244,7 +273,8 @@ TEST(Outputs, AnInterruptedRunRemovesItsTemporaries) {
         expectComplete(d / "i.png");
         expectComplete(d / "i.dcm");
     }
-    for (const std::string& n : left) EXPECT_NE(n.rfind(kPrefix, 0), 0u) << "no temporary left: " << n;
+    for (const std::string& n : left)
+        EXPECT_NE(n.rfind(kPrefix, 0), 0u) << "no temporary left: " << n;
 }
 
 }  // namespace

@@ -36,12 +36,17 @@ CliResult runCli(const std::vector<std::string>& args, const std::vector<std::st
     std::string cmd = shellPrefix.empty() ? "" : shellPrefix + " ";
     if (!environment.empty()) {
         cmd.append("env");
-        for (const auto& e : environment) cmd.append(" ").append(shellQuote(e));
+        for (const auto& e : environment)
+            cmd.append(" ").append(shellQuote(e));
         cmd.append(" ");
     }
     cmd.append(shellQuote(CLEARVIEW_RENDER_EXE));
-    for (const auto& a : args) cmd.append(" ").append(shellQuote(a));
-    cmd.append(" >").append(shellQuote(out.string())).append(" 2>").append(shellQuote(err.string()));
+    for (const auto& a : args)
+        cmd.append(" ").append(shellQuote(a));
+    cmd.append(" >")
+        .append(shellQuote(out.string()))
+        .append(" 2>")
+        .append(shellQuote(err.string()));
     cmd.append(" </dev/null");
     const auto start = std::chrono::steady_clock::now();
     const int raw = std::system(cmd.c_str());

@@ -17,7 +17,8 @@ std::string shellQuote(const std::string& s);
 
 // `environment` entries ("NAME=value") are set for this run only; `shellPrefix` runs before it in
 // the same shell (e.g. "ulimit -v 3000000;").
-CliResult runCli(const std::vector<std::string>& args, const std::vector<std::string>& environment = {},
+CliResult runCli(const std::vector<std::string>& args,
+                 const std::vector<std::string>& environment = {},
                  const std::string& shellPrefix = "");
 
 }  // namespace cv::test

@@ -57,14 +57,16 @@ std::string triple(double x, double y, double z) {
 
 Vec3 position(DcmDataset& ds) {
     Vec3 p;
-    for (int a = 0; a < 3; ++a) ds.findAndGetFloat64(DCM_ImagePositionPatient, p[a], unsigned(a));
+    for (int a = 0; a < 3; ++a)
+        ds.findAndGetFloat64(DCM_ImagePositionPatient, p[a], unsigned(a));
     return p;
 }
 
 class DicomHostile : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
-        dir = fs::path(test::outputDir()) / "dicom-hostile" / ::testing::UnitTest::GetInstance()->current_test_info()->name();
+        dir = fs::path(test::outputDir()) / "dicom-hostile" /
+              ::testing::UnitTest::GetInstance()->current_test_info()->name();
         fs::remove_all(dir);
         fs::create_directories(dir);
         quiet();
@@ -72,27 +74,36 @@ protected:
     static void quiet() { OFLog::configure(OFLogger::FATAL_LOG_LEVEL); }
 
     // The shared makers of hostile DICOM (tests/support/HostileDicom.h), in this fixture's folder.
-    fs::path copyOfSeries(const std::string& name, const std::string& shared = "ct/philips-phantom-5mm",
+    fs::path copyOfSeries(const std::string& name,
+                          const std::string& shared = "ct/philips-phantom-5mm",
                           std::size_t count = 0) {
         return test::dicom::copyOfSeries(dir / name, shared, count);
     }
-    static std::vector<fs::path> slices(const fs::path& folder) { return test::dicom::slicesOf(folder); }
-    static void modify(const fs::path& file, const std::function<void(DcmDataset&)>& change, const fs::path& to = {}) {
+    static std::vector<fs::path> slices(const fs::path& folder) {
+        return test::dicom::slicesOf(folder);
+    }
+    static void modify(const fs::path& file, const std::function<void(DcmDataset&)>& change,
+                       const fs::path& to = {}) {
         test::dicom::modify(file, change, to);
     }
     static void modifyAll(const fs::path& folder, const std::function<void(DcmDataset&)>& change) {
         test::dicom::modifyAll(folder, change);
     }
-    // The CLI's outcome on `args` (under `timeout`, so that a hang is a failure and not a stuck test).
-    test::CliResult cli(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
+    // The CLI's outcome on `args` (under `timeout`, so that a hang is a failure and not a stuck
+    // test).
+    test::CliResult cli(const std::vector<std::string>& args,
+                        const std::vector<std::string>& env = {}) {
         return test::runCli(args, env, "timeout 120");
     }
-    void expectRefused(const std::vector<std::string>& args, const std::vector<std::string>& fragments,
+    void expectRefused(const std::vector<std::string>& args,
+                       const std::vector<std::string>& fragments,
                        const std::vector<std::string>& env = {}) {
         const test::CliResult r = cli(args, env);
         EXPECT_EQ(r.status, 3) << r.err;
-        for (const std::string& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << "expected \"" << f << "\" in: " << r.err;
-        EXPECT_EQ(r.err.find(": not DICOM"), std::string::npos) << "no file called not DICOM: " << r.err;
+        for (const std::string& f : fragments)
+            EXPECT_NE(r.err.find(f), std::string::npos) << "expected \"" << f << "\" in: " << r.err;
+        EXPECT_EQ(r.err.find(": not DICOM"), std::string::npos)
+            << "no file called not DICOM: " << r.err;
         EXPECT_LT(r.seconds, 30) << "refused within seconds";
     }
     fs::path dir;
@@ -107,12 +118,15 @@ TEST_F(DicomHostile, Jpeg2000SlicesClaiming30000x30000AreRefusedBeforeDecoding) 
         ds.putAndInsertUint16(DCM_Columns, 30000);
     });
     const fs::path first = slices(d).front();
-    const std::vector<std::string> why = {first.string(), "the header says 30000x30000 pixels, but its compressed image",
-                                          "is 512x512"};
+    const std::vector<std::string> why = {
+        first.string(), "the header says 30000x30000 pixels, but its compressed image",
+        "is 512x512"};
     // Under a 3 GB address-space limit: a decoder that allocated what the header claims would fail.
-    const test::CliResult r = test::runCli({"--dicom", d.string(), "--info"}, {}, "ulimit -v 3000000; timeout 120");
+    const test::CliResult r =
+        test::runCli({"--dicom", d.string(), "--info"}, {}, "ulimit -v 3000000; timeout 120");
     EXPECT_EQ(r.status, 3) << r.err;
-    for (const std::string& f : why) EXPECT_NE(r.err.find(f), std::string::npos) << f << " in: " << r.err;
+    for (const std::string& f : why)
+        EXPECT_NE(r.err.find(f), std::string::npos) << f << " in: " << r.err;
     EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
     EXPECT_LT(r.seconds, 30);
     expectRefused({"--volume", first.string(), "--info"}, why);
@@ -121,12 +135,18 @@ TEST_F(DicomHostile, Jpeg2000SlicesClaiming30000x30000AreRefusedBeforeDecoding) 
 
 TEST_F(DicomHostile, RleAndJpegLsHeadersThatLieAreRefused) {
     const fs::path rle = dir / "rle.dcm";
-    modify(test::sharedData("syntax/emri_small_RLE.dcm"), [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Rows, 30000); }, rle);
-    expectRefused({"--volume", rle.string(), "--info"}, {"rle.dcm: its RLE data", "cannot hold 64x30000 pixels"});
+    modify(
+        test::sharedData("syntax/emri_small_RLE.dcm"),
+        [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Rows, 30000); }, rle);
+    expectRefused({"--volume", rle.string(), "--info"},
+                  {"rle.dcm: its RLE data", "cannot hold 64x30000 pixels"});
     const fs::path jls = dir / "jls.dcm";
-    modify(test::sharedData("syntax/dicomParser/encapsulated/single-frame/CT1_UNC.not_fragmented_bot_jpeg_ls.80.dcm"),
-           [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Columns, 20000); }, jls);
-    expectRefused({"--volume", jls.string(), "--info"}, {"jls.dcm: the header says 20000x512 pixels", "is 512x512"});
+    modify(
+        test::sharedData("syntax/dicomParser/encapsulated/single-frame/"
+                         "CT1_UNC.not_fragmented_bot_jpeg_ls.80.dcm"),
+        [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Columns, 20000); }, jls);
+    expectRefused({"--volume", jls.string(), "--info"},
+                  {"jls.dcm: the header says 20000x512 pixels", "is 512x512"});
 }
 
 TEST_F(DicomHostile, SeriesBeyondTwiceTheVolumeBudgetIsRefusedBeforeDecoding) {
@@ -138,7 +158,8 @@ TEST_F(DicomHostile, SeriesBeyondTwiceTheVolumeBudgetIsRefusedBeforeDecoding) {
         (void)io::readDicomSeries(folder, "", {}, nullptr, std::size_t(4) << 20);
         FAIL() << "beyond the budget";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("twice the volume budget"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("twice the volume budget"), std::string::npos)
+            << e.what();
     }
     EXPECT_NO_THROW(io::readDicomSeries(folder, "", {}, nullptr, std::size_t(8) << 20));
 }
@@ -151,10 +172,11 @@ TEST_F(DicomHostile, SeriesBeyondTheBudgetIsReducedWhileItIsRead) {
     const std::string folder = test::sharedData("ct/philips-phantom-5mm");
     const std::array<int, 3> factors{2, 3, 2};
     Grid asked;
-    const Volume whileRead = io::readDicomSeries(folder, "", {}, nullptr, std::size_t(4) << 20, [&](const Grid& g) {
-        asked = g;
-        return factors;
-    });
+    const Volume whileRead =
+        io::readDicomSeries(folder, "", {}, nullptr, std::size_t(4) << 20, [&](const Grid& g) {
+            asked = g;
+            return factors;
+        });
     const Volume whole = io::readDicomSeries(folder, "");
     EXPECT_TRUE(asked.sameAs(whole.grid)) << "the plan is asked with the series' own grid";
     const Volume after = seg::downsample(whole, factors);
@@ -164,9 +186,11 @@ TEST_F(DicomHostile, SeriesBeyondTheBudgetIsReducedWhileItIsRead) {
 
     // Rendering with --volume-budget 4 reads it so, says what was reduced, and makes the image.
     const fs::path png = dir / "reduced.png";
-    const test::CliResult r = cli({"--dicom", folder, "--volume-budget", "4", "--size", "64x64", "--out", png.string()});
+    const test::CliResult r =
+        cli({"--dicom", folder, "--volume-budget", "4", "--size", "64x64", "--out", png.string()});
     EXPECT_EQ(r.status, 0) << r.err;
-    EXPECT_NE(r.err.find("averaged over 2x2x1 voxel blocks (256x256x28 voxels"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("averaged over 2x2x1 voxel blocks (256x256x28 voxels"), std::string::npos)
+        << r.err;
     EXPECT_TRUE(fs::exists(png));
 }
 
@@ -185,15 +209,20 @@ TEST_F(DicomHostile, HugeFilesOfZerosAmongTheSlicesAreSkippedAtOnce) {
     const test::CliResult r = cli({"--dicom", d.string(), "--info"});
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_LT(r.seconds, 20) << "two 4 GB files are told apart without being parsed";
-    EXPECT_NE(r.err.find("2 file(s) that are not DICOM or are damaged were skipped"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("2 file(s) that are not DICOM or are damaged were skipped"),
+              std::string::npos)
+        << r.err;
     EXPECT_NE(r.err.find("zeros.dcm: not DICOM"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("dicm-then-zeros: damaged DICOM file (holds only zeros"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("dicm-then-zeros: damaged DICOM file (holds only zeros"),
+              std::string::npos)
+        << r.err;
     EXPECT_NE(r.out.find("\"slices\": 28"), std::string::npos) << r.out;
 
     // A slice followed by 3 GB of zeros is damaged: its series is refused, naming it, at once.
     const fs::path t = copyOfSeries("tail");
     fs::resize_file(t / "I100", std::uintmax_t(3) << 30);
-    expectRefused({"--dicom", t.string(), "--info"}, {(t / "I100").string() + ": damaged DICOM file", "GB of zeros"});
+    expectRefused({"--dicom", t.string(), "--info"},
+                  {(t / "I100").string() + ": damaged DICOM file", "GB of zeros"});
 }
 
 // A deflated data set (1.2.840.10008.1.2.1.99) of 1.5 GB of zeros in a 1.5 MB file: DCMTK would
@@ -214,7 +243,8 @@ TEST_F(DicomHostile, DeflateBombAmongTheSlicesIsSkipped) {
         bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }
     ASSERT_EQ(bytes.substr(128, 4), "DICM");
-    const uint32_t group = uint8_t(bytes[140]) | uint8_t(bytes[141]) << 8 | uint8_t(bytes[142]) << 16 | uint32_t(uint8_t(bytes[143])) << 24;
+    const uint32_t group = uint8_t(bytes[140]) | uint8_t(bytes[141]) << 8 |
+                           uint8_t(bytes[142]) << 16 | uint32_t(uint8_t(bytes[143])) << 24;
     bytes.resize(144 + group);
     z_stream z{};
     ASSERT_EQ(deflateInit2(&z, 1, Z_DEFLATED, -MAX_WBITS, 9, Z_RLE), Z_OK);
@@ -233,10 +263,14 @@ TEST_F(DicomHostile, DeflateBombAmongTheSlicesIsSkipped) {
     deflateEnd(&z);
     ASSERT_LT(bytes.size(), std::size_t(4) << 20);
     std::ofstream(bomb, std::ios::binary) << bytes;
-    const test::CliResult r = test::runCli({"--dicom", d.string(), "--info"}, {}, "ulimit -v 3000000; timeout 120");
+    const test::CliResult r =
+        test::runCli({"--dicom", d.string(), "--info"}, {}, "ulimit -v 3000000; timeout 120");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_LT(r.seconds, 20);
-    EXPECT_NE(r.err.find("bomb.dcm: damaged DICOM file (its deflated data set inflates to more than 1.0 GB"), std::string::npos)
+    EXPECT_NE(
+        r.err.find(
+            "bomb.dcm: damaged DICOM file (its deflated data set inflates to more than 1.0 GB"),
+        std::string::npos)
         << r.err;
     EXPECT_NE(r.out.find("\"slices\": 4"), std::string::npos) << r.out;
 }
@@ -249,8 +283,12 @@ TEST_F(DicomHostile, FifosAndDevicesInTheFolderAreNeverOpened) {
     const test::CliResult r = cli({"--dicom", d.string(), "--info"});
     ASSERT_EQ(r.status, 0) << "a blocking read ends in timeout's 124: " << r.err;
     EXPECT_LT(r.seconds, 20);
-    EXPECT_NE(r.err.find("pipe.dcm: a FIFO (named pipe), not a file: not read"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("3 file(s) that are not DICOM, are damaged or cannot be read were skipped"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("pipe.dcm: a FIFO (named pipe), not a file: not read"), std::string::npos)
+        << r.err;
+    EXPECT_NE(
+        r.err.find("3 file(s) that are not DICOM, are damaged or cannot be read were skipped"),
+        std::string::npos)
+        << r.err;
     EXPECT_NE(r.out.find("\"slices\": 28"), std::string::npos) << r.out;
 }
 
@@ -258,18 +296,30 @@ TEST_F(DicomHostile, FifosAndDevicesInTheFolderAreNeverOpened) {
 
 TEST_F(DicomHostile, OrientationThatIsNotTwoPerpendicularUnitVectorsIsRefused) {
     const fs::path nan = copyOfSeries("nan");
-    modify(nan / "I100", [](DcmDataset& ds) { ds.putAndInsertString(DCM_ImageOrientationPatient, "nan\\0\\0\\0\\1\\0"); });
-    expectRefused({"--dicom", nan.string(), "--info"}, {(nan / "I100").string() + ": Image Orientation (Patient)"});
+    modify(nan / "I100", [](DcmDataset& ds) {
+        ds.putAndInsertString(DCM_ImageOrientationPatient, "nan\\0\\0\\0\\1\\0");
+    });
+    expectRefused({"--dicom", nan.string(), "--info"},
+                  {(nan / "I100").string() + ": Image Orientation (Patient)"});
     const fs::path zeros = copyOfSeries("zeros");
-    modifyAll(zeros, [](DcmDataset& ds) { ds.putAndInsertString(DCM_ImageOrientationPatient, "0\\0\\0\\0\\0\\0"); });
-    expectRefused({"--dicom", zeros.string(), "--info"}, {"Image Orientation (Patient) \"0\\0\\0\\0\\0\\0\" is not two unit vectors"});
+    modifyAll(zeros, [](DcmDataset& ds) {
+        ds.putAndInsertString(DCM_ImageOrientationPatient, "0\\0\\0\\0\\0\\0");
+    });
+    expectRefused({"--dicom", zeros.string(), "--info"},
+                  {"Image Orientation (Patient) \"0\\0\\0\\0\\0\\0\" is not two unit vectors"});
     const fs::path skew = copyOfSeries("skew");
-    modifyAll(skew, [](DcmDataset& ds) { ds.putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0.5\\0.8660254\\0"); });
-    expectRefused({"--dicom", skew.string(), "--info"}, {"is not two perpendicular directions (60 degrees apart)"});
+    modifyAll(skew, [](DcmDataset& ds) {
+        ds.putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0.5\\0.8660254\\0");
+    });
+    expectRefused({"--dicom", skew.string(), "--info"},
+                  {"is not two perpendicular directions (60 degrees apart)"});
     // A series of one slice is held to the same rule.
     const fs::path one = copyOfSeries("one", "ct/philips-phantom-5mm", 1);
-    modifyAll(one, [](DcmDataset& ds) { ds.putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0\\0\\0"); });
-    expectRefused({"--dicom", one.string(), "--info"}, {slices(one).front().string() + ": Image Orientation (Patient)"});
+    modifyAll(one, [](DcmDataset& ds) {
+        ds.putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0\\0\\0");
+    });
+    expectRefused({"--dicom", one.string(), "--info"},
+                  {slices(one).front().string() + ": Image Orientation (Patient)"});
 }
 
 TEST_F(DicomHostile, SliceMovedSidewaysIsRefusedNotStacked) {
@@ -278,11 +328,16 @@ TEST_F(DicomHostile, SliceMovedSidewaysIsRefusedNotStacked) {
         const Vec3 p = position(ds);
         ds.putAndInsertString(DCM_ImagePositionPatient, triple(p.x + 100, p.y, p.z).c_str());
     });
-    expectRefused({"--dicom", d.string(), "--info"}, {(d / "I100").string() + " lies 100.0 mm off the line through the other slices"});
+    expectRefused({"--dicom", d.string(), "--info"},
+                  {(d / "I100").string() + " lies 100.0 mm off the line through the other slices"});
     const fs::path far = copyOfSeries("far");
-    modify(far / "I100", [](DcmDataset& ds) { ds.putAndInsertString(DCM_ImagePositionPatient, "1e308\\-1.85\\741.21"); });
-    expectRefused({"--dicom", far.string(), "--info"}, {(far / "I100").string() + ": Image Position (Patient)", "more than 100 m"});
-    // A fraction of a pixel off the line: read, each slice resampled where its tags put it, and said so.
+    modify(far / "I100", [](DcmDataset& ds) {
+        ds.putAndInsertString(DCM_ImagePositionPatient, "1e308\\-1.85\\741.21");
+    });
+    expectRefused({"--dicom", far.string(), "--info"},
+                  {(far / "I100").string() + ": Image Position (Patient)", "more than 100 m"});
+    // A fraction of a pixel off the line: read, each slice resampled where its tags put it, and
+    // said so.
     const fs::path nudged = copyOfSeries("nudged");
     modify(nudged / "I100", [](DcmDataset& ds) {
         const Vec3 p = position(ds);
@@ -296,7 +351,9 @@ TEST_F(DicomHostile, SliceMovedSidewaysIsRefusedNotStacked) {
 
 TEST_F(DicomHostile, AllSlicesAtOnePositionSayWhy) {
     const fs::path d = copyOfSeries("one-place");
-    modifyAll(d, [](DcmDataset& ds) { ds.putAndInsertString(DCM_ImagePositionPatient, "-115.5\\-1.85\\696.21"); });
+    modifyAll(d, [](DcmDataset& ds) {
+        ds.putAndInsertString(DCM_ImagePositionPatient, "-115.5\\-1.85\\696.21");
+    });
     const test::CliResult r = cli({"--dicom", d.string(), "--info"});
     EXPECT_EQ(r.status, 3);
     EXPECT_NE(r.err.find("all 28 slices lie at one position"), std::string::npos) << r.err;
@@ -306,7 +363,8 @@ TEST_F(DicomHostile, AllSlicesAtOnePositionSayWhy) {
 TEST_F(DicomHostile, SliceWithoutPositionAmongOthersIsRefused) {
     const fs::path d = copyOfSeries("no-position");
     modify(d / "I50", [](DcmDataset& ds) { ds.findAndDeleteElement(DCM_ImagePositionPatient); });
-    expectRefused({"--dicom", d.string(), "--info"}, {(d / "I50").string() + ": it has no Image Position (Patient)"});
+    expectRefused({"--dicom", d.string(), "--info"},
+                  {(d / "I50").string() + ": it has no Image Position (Patient)"});
 }
 
 // Bad anonymisers give two studies one Series Instance UID: kept apart (never merged into one
@@ -322,15 +380,21 @@ TEST_F(DicomHostile, TwoScansUnderOneSeriesUidAreKeptApartOrRefused) {
                 fs::copy_file(f, b / f.filename());  // a plain copy
                 continue;
             }
-            modify(f, [&](DcmDataset& ds) {
-                if (newStudy) {
-                    ds.putAndInsertString(DCM_StudyInstanceUID, study.c_str());
-                    ds.putAndInsertString(DCM_FrameOfReferenceUID, frame.c_str());
-                }
-                if (newInstances) ds.putAndInsertString(DCM_SOPInstanceUID, uid().c_str());
-                const Vec3 p = position(ds);
-                ds.putAndInsertString(DCM_ImagePositionPatient, triple(p.x + shift.x, p.y + shift.y, p.z + shift.z).c_str());
-            }, b / f.filename());
+            modify(
+                f,
+                [&](DcmDataset& ds) {
+                    if (newStudy) {
+                        ds.putAndInsertString(DCM_StudyInstanceUID, study.c_str());
+                        ds.putAndInsertString(DCM_FrameOfReferenceUID, frame.c_str());
+                    }
+                    if (newInstances)
+                        ds.putAndInsertString(DCM_SOPInstanceUID, uid().c_str());
+                    const Vec3 p = position(ds);
+                    ds.putAndInsertString(
+                        DCM_ImagePositionPatient,
+                        triple(p.x + shift.x, p.y + shift.y, p.z + shift.z).c_str());
+                },
+                b / f.filename());
         }
         return d;
     };
@@ -338,24 +402,29 @@ TEST_F(DicomHostile, TwoScansUnderOneSeriesUidAreKeptApartOrRefused) {
     const fs::path studies = secondScan("studies", true, true, {60, 0, 40});
     const test::CliResult r = cli({"--dicom", studies.string(), "--info"});
     ASSERT_EQ(r.status, 0) << r.err;
-    EXPECT_NE(r.err.find("is shared by 2 sets of files with different Study Instance UIDs"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("is shared by 2 sets of files with different Study Instance UIDs"),
+              std::string::npos)
+        << r.err;
     EXPECT_NE(r.out.find("\"slices\": 28"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find("tilt"), std::string::npos) << r.out;
     DcmFileFormat ff;
     ASSERT_TRUE(ff.loadFile((studies / "I100").c_str()).good());
     OFString series;
     ff.getDataset()->findAndGetOFString(DCM_SeriesInstanceUID, series);
-    expectRefused({"--dicom", studies.string(), "--series", series.c_str(), "--info"}, {"choose one by its number"});
+    expectRefused({"--dicom", studies.string(), "--series", series.c_str(), "--info"},
+                  {"choose one by its number"});
     const test::CliResult second = cli({"--dicom", studies.string(), "--series", "2", "--info"});
     EXPECT_EQ(second.status, 0) << second.err;
     EXPECT_NE(second.out.find("\"slices\": 28"), std::string::npos);
 
     // One study, one frame of reference, two stacks side by side and interleaved: refused.
     const fs::path beside = secondScan("beside", false, true, {30, 0, 2.5});
-    expectRefused({"--dicom", beside.string(), "--info"}, {"slices lie off the line through the others' positions"});
+    expectRefused({"--dicom", beside.string(), "--info"},
+                  {"slices lie off the line through the others' positions"});
     // Two stacks at the same places (other instances): which slice is which cannot be told.
     const fs::path twice = secondScan("twice", false, true, {0, 0, 0});
-    expectRefused({"--dicom", twice.string(), "--info"}, {"the series holds two stacks at the same places"});
+    expectRefused({"--dicom", twice.string(), "--info"},
+                  {"the series holds two stacks at the same places"});
     // The same instances twice (a folder copied into itself): read once, and said so.
     const fs::path copies = secondScan("copies", false, false, {0, 0, 0});
     const test::CliResult c = cli({"--dicom", copies.string(), "--info"});
@@ -370,7 +439,8 @@ std::size_t clippedCount(const Volume& v) {
     static const std::regex count(R"((\d+) voxel\(s\) hold values beyond the 16-bit range)");
     for (const std::string& w : v.warnings) {
         std::smatch m;
-        if (std::regex_search(w, m, count)) return std::stoul(m[1]);
+        if (std::regex_search(w, m, count))
+            return std::stoul(m[1]);
     }
     return 0;
 }
@@ -400,7 +470,8 @@ TEST_F(DicomHostile, UnsignedValuesAbove32767AreClippedAndCounted) {
     const fs::path d = copyOfSeries("uint16");
     modify(d / "I100", [](DcmDataset& ds) {
         std::vector<Uint16> pixels(std::size_t{512} * 512, 100);
-        for (std::size_t i = 0; i < 1000; ++i) pixels[i * 97] = 40000;
+        for (std::size_t i = 0; i < 1000; ++i)
+            pixels[i * 97] = 40000;
         ds.putAndInsertUint16(DCM_PixelRepresentation, 0);
         ds.putAndInsertUint16(DCM_BitsStored, 16);
         ds.putAndInsertUint16(DCM_HighBit, 15);
@@ -411,44 +482,59 @@ TEST_F(DicomHostile, UnsignedValuesAbove32767AreClippedAndCounted) {
     const Volume v = io::readDicomSeries(d.string(), "");
     EXPECT_EQ(clippedCount(v), 1000u);
     EXPECT_EQ(std::count(v.voxels.begin(), v.voxels.end(), int16_t(32767)), 1000);
-    EXPECT_EQ(std::count(v.voxels.begin(), v.voxels.end(), int16_t(40000 - 65536)), 0) << "no wrapped value";
+    EXPECT_EQ(std::count(v.voxels.begin(), v.voxels.end(), int16_t(40000 - 65536)), 0)
+        << "no wrapped value";
 }
 
-// ---- 5. DICOM Segmentations ----------------------------------------------------------------------
+// ---- 5. DICOM Segmentations
+// ----------------------------------------------------------------------
 
 DcmItem* frameGroup(DcmDataset& ds, unsigned long frame, const DcmTagKey& sequence) {
     DcmItem* perFrame = nullptr;
     DcmItem* inner = nullptr;
-    if (ds.findAndGetSequenceItem(DCM_PerFrameFunctionalGroupsSequence, perFrame, long(frame)).good() && perFrame)
+    if (ds.findAndGetSequenceItem(DCM_PerFrameFunctionalGroupsSequence, perFrame, long(frame))
+            .good() &&
+        perFrame)
         perFrame->findAndGetSequenceItem(sequence, inner, 0);
     return inner;
 }
 
 TEST_F(DicomHostile, SegmentationDeclaringAHugeGridIsRefusedBeforeAllocating) {
     const fs::path far = dir / "far.dcm";
-    modify(test::sharedData("seg/dcmqi/liver.dcm"), [](DcmDataset& ds) {
-        DcmItem* plane = frameGroup(ds, 0, DCM_PlanePositionSequence);
-        ASSERT_NE(plane, nullptr);
-        Vec3 p;
-        for (int a = 0; a < 3; ++a) plane->findAndGetFloat64(DCM_ImagePositionPatient, p[a], unsigned(a));
-        plane->putAndInsertString(DCM_ImagePositionPatient, triple(p.x, p.y, p.z - 20000).c_str());
-    }, far);
+    modify(
+        test::sharedData("seg/dcmqi/liver.dcm"),
+        [](DcmDataset& ds) {
+            DcmItem* plane = frameGroup(ds, 0, DCM_PlanePositionSequence);
+            ASSERT_NE(plane, nullptr);
+            Vec3 p;
+            for (int a = 0; a < 3; ++a)
+                plane->findAndGetFloat64(DCM_ImagePositionPatient, p[a], unsigned(a));
+            plane->putAndInsertString(DCM_ImagePositionPatient,
+                                      triple(p.x, p.y, p.z - 20000).c_str());
+        },
+        far);
     const auto start = std::chrono::steady_clock::now();
     try {
         (void)io::readLabelMap(far.string());
         FAIL() << "a grid 20 m long";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("far.dcm: the frames span"), std::string::npos) << e.what();
-        EXPECT_NE(std::string(e.what()).find("more than this program holds in memory"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("far.dcm: the frames span"), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("more than this program holds in memory"),
+                  std::string::npos)
+            << e.what();
     }
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5);
     const fs::path rows = dir / "rows.dcm";
-    modify(test::sharedData("seg/dcmqi/liver.dcm"), [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Rows, 30000); }, rows);
+    modify(
+        test::sharedData("seg/dcmqi/liver.dcm"),
+        [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Rows, 30000); }, rows);
     try {
         (void)io::readLabelMap(rows.string());
         FAIL() << "Rows that lie";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("rows.dcm: the pixel data holds"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("rows.dcm: the pixel data holds"), std::string::npos)
+            << e.what();
     }
 }
 
@@ -464,7 +550,8 @@ void makeFractional(DcmDataset& ds, Uint16 maximum) {
     ASSERT_TRUE(ds.findAndGetUint8Array(DCM_PixelData, packed, &length).good());
     const std::size_t pixels = std::size_t(rows) * columns * std::size_t(frames);
     std::vector<Uint8> bytes(pixels);
-    for (std::size_t p = 0; p < pixels; ++p) bytes[p] = (packed[p / 8] >> (p % 8)) & 1 ? Uint8(maximum ? maximum : 200) : 0;
+    for (std::size_t p = 0; p < pixels; ++p)
+        bytes[p] = (packed[p / 8] >> (p % 8)) & 1 ? Uint8(maximum ? maximum : 200) : 0;
     ds.putAndInsertString(DCM_SegmentationType, "FRACTIONAL");
     ds.putAndInsertString(DCM_SegmentationFractionalType, "PROBABILITY");
     ds.putAndInsertUint16(DCM_MaximumFractionalValue, maximum);
@@ -477,16 +564,23 @@ void makeFractional(DcmDataset& ds, Uint16 maximum) {
 TEST_F(DicomHostile, FractionalSegmentationWithMaximumZeroIsRefused) {
     const LabelMap binary = io::readLabelMap(test::sharedData("seg/dcmqi/liver.dcm"));
     const fs::path good = dir / "fractional.dcm", zero = dir / "max-zero.dcm";
-    modify(test::sharedData("seg/dcmqi/liver.dcm"), [](DcmDataset& ds) { makeFractional(ds, 255); }, good);
-    modify(test::sharedData("seg/dcmqi/liver.dcm"), [](DcmDataset& ds) { makeFractional(ds, 0); }, zero);
+    modify(
+        test::sharedData("seg/dcmqi/liver.dcm"), [](DcmDataset& ds) { makeFractional(ds, 255); },
+        good);
+    modify(
+        test::sharedData("seg/dcmqi/liver.dcm"), [](DcmDataset& ds) { makeFractional(ds, 0); },
+        zero);
     const LabelMap fractional = io::readLabelMap(good.string());
     EXPECT_EQ(fractional.labels, binary.labels) << "the fractional copy (maximum 255) is the liver";
     try {
         (void)io::readLabelMap(zero.string());
         FAIL() << "maximum 0 labelled every pixel";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("max-zero.dcm: a fractional segmentation whose Maximum Fractional Value is 0"),
-                  std::string::npos) << e.what();
+        EXPECT_NE(
+            std::string(e.what()).find(
+                "max-zero.dcm: a fractional segmentation whose Maximum Fractional Value is 0"),
+            std::string::npos)
+            << e.what();
     }
 }
 
@@ -515,14 +609,17 @@ TEST_F(DicomHostile, SegmentNumbersWithGapsKeepTheirNamesAndDuplicatesAreRefused
     ASSERT_EQ(original.segments.size(), 5u);
     const std::map<Uint16, Uint16> gaps = {{1, 2}, {2, 5}, {3, 6}, {4, 9}, {5, 40}};
     const fs::path gapped = dir / "gapped.dcm";
-    modify(shared, [&](DcmDataset& ds) { renumberSegments(ds, gaps); }, gapped);
+    modify(
+        shared, [&](DcmDataset& ds) { renumberSegments(ds, gaps); }, gapped);
     const LabelMap m = io::readLabelMap(gapped.string());
     ASSERT_EQ(m.segments.size(), 5u);
     for (const Segment& s : original.segments) {
         const int value = gaps.at(Uint16(s.value));
-        const auto it = std::find_if(m.segments.begin(), m.segments.end(), [&](const Segment& x) { return x.value == value; });
+        const auto it = std::find_if(m.segments.begin(), m.segments.end(),
+                                     [&](const Segment& x) { return x.value == value; });
         ASSERT_NE(it, m.segments.end()) << "segment number " << value;
-        EXPECT_EQ(it->name, s.name) << "segment " << s.value << " renumbered " << value << " keeps its name";
+        EXPECT_EQ(it->name, s.name)
+            << "segment " << s.value << " renumbered " << value << " keeps its name";
         std::vector<bool> a(65536, false), b(65536, false);
         a[std::size_t(s.value)] = true;
         b[std::size_t(value)] = true;
@@ -535,19 +632,29 @@ TEST_F(DicomHostile, SegmentNumbersWithGapsKeepTheirNamesAndDuplicatesAreRefused
         EXPECT_EQ(same, count) << s.name << ": its voxels carry its new number";
     }
     const fs::path twice = dir / "twice.dcm";
-    modify(shared, [&](DcmDataset& ds) { renumberSegments(ds, {{1, 1}, {2, 1}, {3, 3}, {4, 4}, {5, 5}}); }, twice);
+    modify(
+        shared,
+        [&](DcmDataset& ds) {
+            renumberSegments(ds, {{1, 1}, {2, 1}, {3, 3}, {4, 4}, {5, 5}});
+        },
+        twice);
     try {
         (void)io::readLabelMap(twice.string());
         FAIL() << "segment number 1 twice";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("twice.dcm: segment number 1 is defined twice"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("twice.dcm: segment number 1 is defined twice"),
+                  std::string::npos)
+            << e.what();
     }
 }
 
-// ---- 6. Messages that say what really happened -----------------------------------------------------
+// ---- 6. Messages that say what really happened
+// -----------------------------------------------------
 
 // Folders deeper than PATH_MAX are made and removed relative to their parents (openat and friends).
-int openDir(int parent, const std::string& name) { return ::openat(parent, name.c_str(), O_RDONLY | O_DIRECTORY); }
+int openDir(int parent, const std::string& name) {
+    return ::openat(parent, name.c_str(), O_RDONLY | O_DIRECTORY);
+}
 void removeTree(int parent, const std::string& name) {
     const int fd = openDir(parent, name);
     if (fd < 0) {
@@ -557,10 +664,12 @@ void removeTree(int parent, const std::string& name) {
     std::vector<std::string> names;
     if (DIR* d = ::fdopendir(::dup(fd))) {
         while (dirent* e = ::readdir(d))
-            if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") names.emplace_back(e->d_name);
+            if (std::string(e->d_name) != "." && std::string(e->d_name) != "..")
+                names.emplace_back(e->d_name);
         ::closedir(d);
     }
-    for (const std::string& n : names) removeTree(fd, n);
+    for (const std::string& n : names)
+        removeTree(fd, n);
     ::close(fd);
     ::unlinkat(parent, name.c_str(), AT_REMOVEDIR);
 }
@@ -581,7 +690,8 @@ TEST_F(DicomHostile, ValidSliceAtAPathLongerThanTheSystemOpensIsNotCalledNotDico
     const std::string name = "I100-" + std::string(4100 - folder.size(), 'x');
     {
         std::ifstream in(test::sharedData("ct/philips-phantom-5mm/I100"), std::ios::binary);
-        const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+        const std::string bytes{std::istreambuf_iterator<char>(in),
+                                std::istreambuf_iterator<char>()};
         const int out = ::openat(fd, name.c_str(), O_WRONLY | O_CREAT, 0644);
         ASSERT_GE(out, 0);
         ASSERT_EQ(::write(out, bytes.data(), bytes.size()), ssize_t(bytes.size()));
@@ -592,15 +702,19 @@ TEST_F(DicomHostile, ValidSliceAtAPathLongerThanTheSystemOpensIsNotCalledNotDico
     const test::CliResult r = cli({"--dicom", folder, "--info"});
     EXPECT_EQ(r.status, 3);
     EXPECT_NE(r.err.find(name.substr(0, 40)), std::string::npos) << "the file is named: " << r.err;
-    EXPECT_NE(r.err.find(": the path is 4106 characters long, more than this system opens"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(": the path is 4106 characters long, more than this system opens"),
+              std::string::npos)
+        << r.err;
     EXPECT_EQ(r.err.find(": not DICOM"), std::string::npos) << r.err;
     // The folder itself beyond the limit.
-    expectRefused({"--dicom", folder + "/" + segment, "--info"}, {"characters long, more than this system opens"});
+    expectRefused({"--dicom", folder + "/" + segment, "--info"},
+                  {"characters long, more than this system opens"});
     removeTree(AT_FDCWD, (dir / segment).string());
 }
 
 TEST_F(DicomHostile, UnreadableSliceIsNamedAsUnreadable) {
-    if (::geteuid() == 0) GTEST_SKIP() << "running as root: file permissions do not keep root out";
+    if (::geteuid() == 0)
+        GTEST_SKIP() << "running as root: file permissions do not keep root out";
     const fs::path d = copyOfSeries("locked");
     fs::permissions(d / "I100", fs::perms::none);
     const test::CliResult r = cli({"--dicom", d.string(), "--info"});
@@ -609,13 +723,16 @@ TEST_F(DicomHostile, UnreadableSliceIsNamedAsUnreadable) {
     fs::permissions(d / "I100", fs::perms::owner_all);
 }
 
-// ---- 7. Probes on the first and last slice planes of a tilt-resampled series ----------------------
+// ---- 7. Probes on the first and last slice planes of a tilt-resampled series
+// ----------------------
 
 TEST_F(DicomHostile, ProbesOnTheEndSlicePlanesOfATiltedSeriesAreInside) {
     app::StudyRequest request;
     request.dicomFolder = test::sharedData("ct/philips-phantom-tilt");
     const app::Study s = app::loadStudy(request);
-    ASSERT_TRUE(std::any_of(s.notices.begin(), s.notices.end(), [](const std::string& n) { return n.find("tilt") != std::string::npos; }));
+    ASSERT_TRUE(std::any_of(s.notices.begin(), s.notices.end(), [](const std::string& n) {
+        return n.find("tilt") != std::string::npos;
+    }));
     std::mt19937 rng(17);
     std::uniform_real_distribution<double> u(0, 511);
     int inside = 0, outside = 0;
@@ -625,33 +742,43 @@ TEST_F(DicomHostile, ProbesOnTheEndSlicePlanesOfATiltedSeriesAreInside) {
         ASSERT_TRUE(ff.loadFile(file.c_str()).good());
         DcmDataset& ds = *ff.getDataset();
         double o[6], sp[2];
-        for (unsigned i = 0; i < 6; ++i) ds.findAndGetFloat64(DCM_ImageOrientationPatient, o[i], i);
-        for (unsigned i = 0; i < 2; ++i) ds.findAndGetFloat64(DCM_PixelSpacing, sp[i], i);
+        for (unsigned i = 0; i < 6; ++i)
+            ds.findAndGetFloat64(DCM_ImageOrientationPatient, o[i], i);
+        for (unsigned i = 0; i < 2; ++i)
+            ds.findAndGetFloat64(DCM_PixelSpacing, sp[i], i);
         const Vec3 p0 = position(ds), r{o[0], o[1], o[2]}, c{o[3], o[4], o[5]}, n = cross(r, c);
         for (int k = 0; k < 100; ++k) {
-            const double i = k < 4 ? (k & 1) * 511.0 : u(rng), j = k < 4 ? (k >> 1) * 511.0 : u(rng);
+            const double i = k < 4 ? (k & 1) * 511.0 : u(rng),
+                         j = k < 4 ? (k >> 1) * 511.0 : u(rng);
             const Vec3 p = p0 + r * (i * sp[1]) + c * (j * sp[0]);
             inside += app::probeLps(s.volume, p).has_value();
-            outside += app::probeLps(s.volume, p + n * (file == s.volume.study.files.front() ? -1.0 : 1.0)).has_value();
+            outside +=
+                app::probeLps(s.volume, p + n * (file == s.volume.study.files.front() ? -1.0 : 1.0))
+                    .has_value();
         }
     }
     EXPECT_EQ(inside, 200) << "every point on the first or last slice plane is inside the volume";
     EXPECT_EQ(outside, 0) << "a millimetre beyond them is not";
 }
 
-// ---- 8. Secondary Captures of every shared series are valid DICOM ---------------------------------
+// ---- 8. Secondary Captures of every shared series are valid DICOM
+// ---------------------------------
 
 TEST_F(DicomHostile, SecondaryCaptureOfEverySharedSeriesPassesDciodvfy) {
-    if (std::system("command -v dciodvfy >/dev/null 2>&1") != 0) GTEST_SKIP() << "dciodvfy (dicom3tools) is not installed";
+    if (std::system("command -v dciodvfy >/dev/null 2>&1") != 0)
+        GTEST_SKIP() << "dciodvfy (dicom3tools) is not installed";
     std::vector<std::string> folders;
     for (const auto& e : fs::directory_iterator(test::sharedData("ct")))
-        if (e.is_directory()) folders.push_back(e.path().string());
+        if (e.is_directory())
+            folders.push_back(e.path().string());
     std::sort(folders.begin(), folders.end());
     folders.push_back(app::samplesFolder() + "/head");
     // Every single-file image of the transfer-syntax set, as a series of its own.
     for (const auto& e : fs::recursive_directory_iterator(test::sharedData("syntax"))) {
-        if (!e.is_regular_file() || e.path().extension() != ".dcm") continue;
-        const fs::path one = dir / ("syntax-" + std::to_string(folders.size()) + "-" + e.path().stem().string());
+        if (!e.is_regular_file() || e.path().extension() != ".dcm")
+            continue;
+        const fs::path one =
+            dir / ("syntax-" + std::to_string(folders.size()) + "-" + e.path().stem().string());
         fs::create_directories(one);
         fs::copy_file(e.path(), one / e.path().filename());
         folders.push_back(one.string());
@@ -659,16 +786,24 @@ TEST_F(DicomHostile, SecondaryCaptureOfEverySharedSeriesPassesDciodvfy) {
     int captured = 0;
     for (const std::string& folder : folders) {
         const fs::path sc = dir / ("sc-" + std::to_string(captured + 100) + ".dcm");
-        const test::CliResult r = cli({"--dicom", folder, "--size", "64x48", "--dicom-sc", sc.string()});
-        if (r.status == 3 && folder.find("/syntax-") != std::string::npos) continue;  // refused input (SyntaxTest)
+        const test::CliResult r =
+            cli({"--dicom", folder, "--size", "64x48", "--dicom-sc", sc.string()});
+        if (r.status == 3 && folder.find("/syntax-") != std::string::npos)
+            continue;  // refused input (SyntaxTest)
         ASSERT_EQ(r.status, 0) << folder << ": " << r.err;
         const std::string report = sc.string() + ".dciodvfy";
-        std::system(("dciodvfy " + test::shellQuote(sc.string()) + " >" + test::shellQuote(report) + " 2>&1").c_str());
+        std::system(("dciodvfy " + test::shellQuote(sc.string()) + " >" + test::shellQuote(report) +
+                     " 2>&1")
+                        .c_str());
         std::ifstream in(report);
-        for (std::string line; std::getline(in, line);) EXPECT_NE(line.rfind("Error", 0), 0u) << folder << ": " << line;
+        for (std::string line; std::getline(in, line);)
+            EXPECT_NE(line.rfind("Error", 0), 0u) << folder << ": " << line;
         if (folder.find("totalseg-abdomen-j2k") != std::string::npos) {
-            EXPECT_NE(r.err.find("carries no Study Instance UID, so the Secondary Capture was given a new one"),
-                      std::string::npos) << r.err;
+            EXPECT_NE(
+                r.err.find(
+                    "carries no Study Instance UID, so the Secondary Capture was given a new one"),
+                std::string::npos)
+                << r.err;
         }
         DcmFileFormat ff;
         ASSERT_TRUE(ff.loadFile(sc.c_str()).good());

@@ -19,9 +19,10 @@ namespace fs = std::filesystem;
 using test::hostile::Tally;
 
 class Hostile : public ::testing::Test, public test::hostile::Corpus {
-protected:
+  protected:
     void SetUp() override {
-        dir = fs::path(test::outputDir()) / "hostile-readers" / ::testing::UnitTest::GetInstance()->current_test_info()->name();
+        dir = fs::path(test::outputDir()) / "hostile-readers" /
+              ::testing::UnitTest::GetInstance()->current_test_info()->name();
         fs::remove_all(dir);
         fs::create_directories(dir);
     }
@@ -32,28 +33,37 @@ protected:
         const auto start = std::chrono::steady_clock::now();
         try {
             call.run();
-            ADD_FAILURE() << p.filename() << ": accepted, but should be refused (" << (words.empty() ? "" : words[0]) << ")";
+            ADD_FAILURE() << p.filename() << ": accepted, but should be refused ("
+                          << (words.empty() ? "" : words[0]) << ")";
         } catch (const InputError& e) {
             const std::string m = e.what();
-            if (std::getenv("CLEARVIEW_SHOW_MESSAGES")) std::printf("  %s\n", m.c_str());
-            EXPECT_NE(m.find(p.filename().string()), std::string::npos) << "the message should name the file: " << m;
-            for (const std::string& w : words) EXPECT_NE(m.find(w), std::string::npos) << "\"" << w << "\" missing in: " << m;
+            if (std::getenv("CLEARVIEW_SHOW_MESSAGES"))
+                std::printf("  %s\n", m.c_str());
+            EXPECT_NE(m.find(p.filename().string()), std::string::npos)
+                << "the message should name the file: " << m;
+            for (const std::string& w : words)
+                EXPECT_NE(m.find(w), std::string::npos) << "\"" << w << "\" missing in: " << m;
             ++t.refused;
         } catch (const std::exception& e) {
-            ADD_FAILURE() << p.filename() << ": refused with a " << typeid(e).name() << ", not an InputError: " << e.what();
+            ADD_FAILURE() << p.filename() << ": refused with a " << typeid(e).name()
+                          << ", not an InputError: " << e.what();
         }
         // Refused at once, never after reading for long (under a sanitizer too).
-        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0)
+        EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                  30.0)
             << p.filename() << " took too long";
     }
-    void accepted(Tally& t, const fs::path& p, const std::function<std::vector<std::string>()>& call,
+    void accepted(Tally& t, const fs::path& p,
+                  const std::function<std::vector<std::string>()>& call,
                   const std::string& warning = "") override {
         try {
             const std::vector<std::string> warnings = call();
             bool found = warning.empty();
-            for (const std::string& w : warnings) found = found || w.find(warning) != std::string::npos;
+            for (const std::string& w : warnings)
+                found = found || w.find(warning) != std::string::npos;
             EXPECT_TRUE(found) << p.filename() << ": no warning with \"" << warning << "\"";
-            if (!warning.empty() && found) ++t.warned;
+            if (!warning.empty() && found)
+                ++t.warned;
             ++t.accepted;
         } catch (const std::exception& e) {
             ADD_FAILURE() << p.filename() << ": refused, but should be accepted: " << e.what();
@@ -62,19 +72,29 @@ protected:
 };
 
 // ---- 1. meshes ----
-TEST_F(Hostile, Meshes) { meshes(); }
+TEST_F(Hostile, Meshes) {
+    meshes();
+}
 
 // ---- 2. one bounded reader: regular files only, data files only beside their header ----
-TEST_F(Hostile, FilesThatAreNotFilesOrLieElsewhere) { boundedReading(); }
+TEST_F(Hostile, FilesThatAreNotFilesOrLieElsewhere) {
+    boundedReading();
+}
 
 // ---- 3. sizes decided before allocating, against the volume budget ----
-TEST_F(Hostile, DecompressionBombsAndHugeGrids) { budget(); }
+TEST_F(Hostile, DecompressionBombsAndHugeGrids) {
+    budget();
+}
 
 // ---- 4. volume files that lie ----
-TEST_F(Hostile, VolumeFilesThatLie) { volumeFiles(); }
+TEST_F(Hostile, VolumeFilesThatLie) {
+    volumeFiles();
+}
 
 // ---- 5. label maps that are not label maps, and their names ----
-TEST_F(Hostile, LabelValuesAndNames) { labelMaps(); }
+TEST_F(Hostile, LabelValuesAndNames) {
+    labelMaps();
+}
 
 }  // namespace
 }  // namespace cv

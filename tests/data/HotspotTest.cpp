@@ -38,7 +38,8 @@ struct Frame {
 // lies behind shows through. Measured exactly, whatever the colours: the frame is drawn twice with
 // the focus and the background flat black and then flat white, and their difference at the
 // pixel is the context's transparency there.
-double clearedShare(const app::Study& study, const render::ViewSettings& s, int* positions = nullptr) {
+double clearedShare(const app::Study& study, const render::ViewSettings& s,
+                    int* positions = nullptr) {
     constexpr int kSize = 400;
     Frame f(study, s, kSize, kSize);
     auto flat = [&](render::ViewSettings v, float grey) {

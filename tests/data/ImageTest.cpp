@@ -27,13 +27,14 @@ TEST(ImageBaseline, HeadsqSkinAndBoneWithHotspot) {
     REQUIRE_GL();
     const Volume v = io::readVolumeFile(test::sharedData("volumes/headsq/quarter.nhdr"));
     render::ViewSettings s = render::skinBonePreset();
-    s.layers[0].isoHu = 500;   // headsq holds raw scanner values, not HU
+    s.layers[0].isoHu = 500;  // headsq holds raw scanner values, not HU
     s.layers[1].isoHu = 1150;
     s.camera.view = render::ViewDirection::Posterior;
     s.hasFocusPoint = true;
     s.focusPoint = v.grid.centerLps() + Vec3{0, 60, 0};
     s.radiusMm = 45;
-    const std::string failure = test::matchesBaseline(renderVolume(v, s, 256, 256), "headsq-skin-bone", 3, 0.005);
+    const std::string failure =
+        test::matchesBaseline(renderVolume(v, s, 256, 256), "headsq-skin-bone", 3, 0.005);
     EXPECT_TRUE(failure.empty()) << failure;
 }
 
@@ -44,13 +45,15 @@ TEST(ImageBaseline, HeadsqCurvatureDebugView) {
     s.layers[0].isoHu = 500;
     s.layers[1].isoHu = 1150;
     s.debugView = render::DebugView::Curvature;
-    const std::string failure = test::matchesBaseline(renderVolume(v, s, 200, 200), "headsq-curvature", 3, 0.005);
+    const std::string failure =
+        test::matchesBaseline(renderVolume(v, s, 200, 200), "headsq-curvature", 3, 0.005);
     EXPECT_TRUE(failure.empty()) << failure;
 }
 
 // A study rendered through the same path as the CLI and the window (segment names resolved,
 // layer data provided), with the hotspot on the focus hit under pixel (hx, hy).
-render::RgbaImage renderStudy(const app::Study& study, render::ViewSettings s, int w, int h, int hx, int hy) {
+render::RgbaImage renderStudy(const app::Study& study, render::ViewSettings s, int w, int h, int hx,
+                              int hy) {
     app::resolveSegmentLayers(s, study);
     render::Renderer r;
     r.setVolume(study.volume);
@@ -86,7 +89,8 @@ TEST(ImageBaseline, HeadSampleSkinBonePreset) {
     const app::Study study = app::loadStudy(app::StudyRequest{});
     render::ViewSettings s = render::skinBonePreset();
     s.radiusMm = 0.15 * study.volume.grid.diagonalMm();
-    const std::string failure = test::matchesBaseline(renderStudy(study, s, 320, 240, 160, 120), "head-skin-bone", 3, 0.005);
+    const std::string failure = test::matchesBaseline(renderStudy(study, s, 320, 240, 160, 120),
+                                                      "head-skin-bone", 3, 0.005);
     EXPECT_TRUE(failure.empty()) << failure;
 }
 
@@ -94,11 +98,13 @@ TEST(ImageBaseline, AbdomenOrgansAsFocus) {
     REQUIRE_GL();
     const app::Study study = app::loadStudy(app::StudyRequest{"", "", "", "", "", "abdomen"});
     render::ViewSettings s = render::skinBonePreset();
-    s.layers = {s.layers[0], layer("segment:liver", render::LayerRole::Focus), layer("segment:spleen", render::LayerRole::Focus),
+    s.layers = {s.layers[0], layer("segment:liver", render::LayerRole::Focus),
+                layer("segment:spleen", render::LayerRole::Focus),
                 layer("segment:kidney_left+kidney_right", render::LayerRole::Focus)};
     s.radiusMm = 120;
     s.contextWeight = 0.3;
-    const std::string failure = test::matchesBaseline(renderStudy(study, s, 320, 240, 110, 50), "abdomen-organs", 3, 0.005);
+    const std::string failure =
+        test::matchesBaseline(renderStudy(study, s, 320, 240, 110, 50), "abdomen-organs", 3, 0.005);
     EXPECT_TRUE(failure.empty()) << failure;
 }
 
@@ -110,7 +116,8 @@ TEST(ImageBaseline, AbdomenSoftTissueVolumeOverBone) {
     s.layers[1].isoHu = 200;
     s.radiusMm = 150;
     s.contextWeight = 0.5;
-    const std::string failure = test::matchesBaseline(renderStudy(study, s, 320, 240, 160, 140), "abdomen-volume-bone", 3, 0.005);
+    const std::string failure = test::matchesBaseline(renderStudy(study, s, 320, 240, 160, 140),
+                                                      "abdomen-volume-bone", 3, 0.005);
     EXPECT_TRUE(failure.empty()) << failure;
 }
 

@@ -10,10 +10,10 @@
 #include "io/DicomSeg.h"
 #include "io/MeshReader.h"
 #include "io/SurfaceExport.h"
-#include "segmentation/SmoothedIndicator.h"
 #include "io/VolumeReaders.h"
 #include "io/data/Error.h"
 #include "segmentation/LabelOps.h"
+#include "segmentation/SmoothedIndicator.h"
 #include "support/ImageCompare.h"
 
 namespace cv {
@@ -36,7 +36,8 @@ TEST(DicomGeometry, TotalSegAbdomenJpeg2000) {
     EXPECT_TRUE(v.warnings.empty());
     // Axial, patient-aligned: identity direction.
     for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(v.grid.direction.m[r][c], r == c ? 1 : 0, 1e-6);
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(v.grid.direction.m[r][c], r == c ? 1 : 0, 1e-6);
 }
 
 TEST(DicomGeometry, PhilipsPhantomHead) {
@@ -81,7 +82,8 @@ void expectSlicesInPlace(const std::string& folder, double interpolatedTolerance
             // The grid keeps the first slice's pixel lattice: there values are exact; elsewhere
             // a tilt shifts slices by fractions of a pixel and values are interpolated.
             const double tolerance = k == 0 ? 1.0 : interpolatedTolerance;
-            EXPECT_NEAR(hu, slice.at(i, j, 0), tolerance) << folder << " slice " << k << " pixel " << i << "," << j;
+            EXPECT_NEAR(hu, slice.at(i, j, 0), tolerance)
+                << folder << " slice " << k << " pixel " << i << "," << j;
         }
     }
 }
@@ -102,7 +104,9 @@ TEST(DicomGeometry, TiltedSeriesWithGapsBecomesOneCorrectVolume) {
     expectSlicesInPlace("ct/ge-head-tilt-gaps", 40);
 }
 
-TEST(DicomGeometry, TiltedPhantomKeepsEverySliceInPlace) { expectSlicesInPlace("ct/philips-phantom-tilt", 40); }
+TEST(DicomGeometry, TiltedPhantomKeepsEverySliceInPlace) {
+    expectSlicesInPlace("ct/philips-phantom-tilt", 40);
+}
 
 // Golden geometry of every set in ../shared/data/ct: what the tags give (pixel spacing, the first
 // slice's position, the tilt of the slice normal: cos 18.5 deg = 0.948324) and the notices a user
@@ -118,13 +122,39 @@ struct Golden {
 
 TEST(DicomGeometry, GoldenGeometryOfEveryCtSet) {
     const std::vector<Golden> sets = {
-        {"ct/ge-head-tilt-gaps", {512, 611, 135}, {0.488281, 0.488281, 1.075286}, {-125.0, -169.3823, 21.1745},
-         0.317305, 0.948324, 28, {"gantry tilt of 18.5 degrees", "slices missing between 19.4 to 110.4 mm",
-                                   "uneven slice distances (1.08 to 7.00 mm)"}},
-        {"ct/philips-phantom-5mm", {512, 512, 28}, {0.451172, 0.451172, 5.0}, {-115.5, -1.85, 696.21}, 0, 1, 28, {}},
-        {"ct/philips-phantom-tilt", {512, 600, 54}, {0.482422, 0.482422, 2.370809}, {-123.5, -55.9003, 755.8158},
-         0.317305, 0.948324, 54, {"gantry tilt of 18.5 degrees"}},
-        {"ct/totalseg-abdomen-j2k", {512, 512, 20}, {0.976562, 0.976562, 2.0}, {-249.5117, -437.5117, -804.5}, 0, 1, 20, {}},
+        {"ct/ge-head-tilt-gaps",
+         {512, 611, 135},
+         {0.488281, 0.488281, 1.075286},
+         {-125.0, -169.3823, 21.1745},
+         0.317305,
+         0.948324,
+         28,
+         {"gantry tilt of 18.5 degrees", "slices missing between 19.4 to 110.4 mm",
+          "uneven slice distances (1.08 to 7.00 mm)"}},
+        {"ct/philips-phantom-5mm",
+         {512, 512, 28},
+         {0.451172, 0.451172, 5.0},
+         {-115.5, -1.85, 696.21},
+         0,
+         1,
+         28,
+         {}},
+        {"ct/philips-phantom-tilt",
+         {512, 600, 54},
+         {0.482422, 0.482422, 2.370809},
+         {-123.5, -55.9003, 755.8158},
+         0.317305,
+         0.948324,
+         54,
+         {"gantry tilt of 18.5 degrees"}},
+        {"ct/totalseg-abdomen-j2k",
+         {512, 512, 20},
+         {0.976562, 0.976562, 2.0},
+         {-249.5117, -437.5117, -804.5},
+         0,
+         1,
+         20,
+         {}},
     };
     for (const Golden& g : sets) {
         SCOPED_TRACE(g.folder);
@@ -142,8 +172,9 @@ TEST(DicomGeometry, GoldenGeometryOfEveryCtSet) {
         EXPECT_EQ(v.study.slices, g.slices);
         EXPECT_EQ(v.warnings.size(), g.warnings.size());
         for (const std::string& w : g.warnings)
-            EXPECT_TRUE(std::any_of(v.warnings.begin(), v.warnings.end(),
-                                    [&](const std::string& x) { return x.find(w) != std::string::npos; }))
+            EXPECT_TRUE(
+                std::any_of(v.warnings.begin(), v.warnings.end(),
+                            [&](const std::string& x) { return x.find(w) != std::string::npos; }))
                 << "missing notice: " << w;
     }
     expectSlicesInPlace("ct/philips-phantom-5mm", 1.0);
@@ -216,7 +247,8 @@ std::vector<std::size_t> voxelsOf(const LabelMap& m, int value) {
     wanted[std::size_t(value)] = true;
     std::vector<std::size_t> out;
     for (std::size_t n = 0; n < m.labels.size(); ++n)
-        if (m.carries(n, wanted)) out.push_back(n);
+        if (m.carries(n, wanted))
+            out.push_back(n);
     return out;
 }
 
@@ -240,19 +272,23 @@ TEST(DicomSeg, OverlappingSegmentsStaySeparate) {
     EXPECT_FALSE(seg.moreLayers.empty()) << "overlaps need further layers";
     std::vector<std::vector<std::size_t>> truth;
     for (int f = 1; f <= 3; ++f) {
-        const LabelMap m = io::readLabelMap(sharedData("seg/dcmqi/partial_overlaps-" + std::to_string(f) + ".nrrd"));
+        const LabelMap m = io::readLabelMap(
+            sharedData("seg/dcmqi/partial_overlaps-" + std::to_string(f) + ".nrrd"));
         ASSERT_TRUE(seg.grid.sameAs(m.grid, 1e-3));
-        for (const Segment& s : m.segments) truth.push_back(voxelsOf(m, s.value));
+        for (const Segment& s : m.segments)
+            truth.push_back(voxelsOf(m, s.value));
     }
     std::vector<std::string> names;
     for (const Segment& s : seg.segments) {
         names.push_back(s.name);
         const auto mine = voxelsOf(seg, s.value);
         EXPECT_FALSE(mine.empty()) << s.name;
-        EXPECT_EQ(std::count(truth.begin(), truth.end(), mine), 1) << s.name << " matches no label of the NRRDs";
+        EXPECT_EQ(std::count(truth.begin(), truth.end(), mine), 1)
+            << s.name << " matches no label of the NRRDs";
     }
     std::sort(names.begin(), names.end());
-    EXPECT_EQ(names, (std::vector<std::string>{"DARK_BLUE", "GREEN", "LIGHT_BLUE", "ORANGE", "PURPLE"}));
+    EXPECT_EQ(names,
+              (std::vector<std::string>{"DARK_BLUE", "GREEN", "LIGHT_BLUE", "ORANGE", "PURPLE"}));
     // Colours from the recommended CIELab values: GREEN is green, ORANGE is orange.
     for (const Segment& s : seg.segments) {
         if (s.name == "GREEN") {
@@ -263,14 +299,16 @@ TEST(DicomSeg, OverlappingSegmentsStaySeparate) {
         }
     }
     // A segment on a single slice still has a surface to show.
-    for (const Segment& s : seg.segments) EXPECT_NO_THROW(seg::smoothedIndicator(seg, {s.value})) << s.name;
+    for (const Segment& s : seg.segments)
+        EXPECT_NO_THROW(seg::smoothedIndicator(seg, {s.value})) << s.name;
 }
 
 TEST(DicomSeg, FramesThatDoNotFillWholeBytes) {
     // 23 x 38 pixels are 874 bits a frame: frames start mid-byte in the packed pixel data.
     for (const std::string size : {"23x38x3", "24x38x3"}) {
         const LabelMap seg = io::readLabelMap(sharedData("seg/dcmqi/" + size + "/seg/label.seg"));
-        const LabelMap nrrd = io::readLabelMap(sharedData("seg/dcmqi/" + size + "/nrrd/label.nrrd"));
+        const LabelMap nrrd =
+            io::readLabelMap(sharedData("seg/dcmqi/" + size + "/nrrd/label.nrrd"));
         ASSERT_TRUE(seg.grid.sameAs(nrrd.grid, 1e-3)) << size;
         EXPECT_EQ(voxelsOf(seg, 1), voxelsOf(nrrd, 1)) << size;
     }
@@ -282,7 +320,8 @@ TEST(DicomSeg, TheReferencedSeriesIsFoundByUid) {
     r.labelsFile = sharedData("seg/dcmqi/liver.dcm");
     const app::Study s = app::loadStudy(r);
     EXPECT_EQ(s.volume.study.seriesUid, io::referencedSeriesUid(r.labelsFile));
-    EXPECT_EQ(s.volume.study.seriesUid, "1.2.392.200103.20080913.113635.1.2009.6.22.21.43.10.23430.1");
+    EXPECT_EQ(s.volume.study.seriesUid,
+              "1.2.392.200103.20080913.113635.1.2009.6.22.21.43.10.23430.1");
     ASSERT_TRUE(s.labels);
     EXPECT_TRUE(s.labels->grid.sameAs(s.volume.grid));
 }
@@ -292,8 +331,10 @@ TEST(DicomSeg, LabelMapSegmentationIsRefusedByName) {
         (void)io::readLabelMap(sharedData("seg/dcmqi/sparse-labelmap-noppv.dcm"));
         FAIL() << "not readable by this build";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("sparse-labelmap-noppv.dcm: a DICOM Label Map Segmentation"),
-                  std::string::npos) << e.what();
+        EXPECT_NE(
+            std::string(e.what()).find("sparse-labelmap-noppv.dcm: a DICOM Label Map Segmentation"),
+            std::string::npos)
+            << e.what();
     }
 }
 
@@ -302,7 +343,8 @@ TEST(LabelMaps, SlicerSegNrrdNamesColoursAndValues) {
     const std::string path = test::outputDir() + "/two-organs.seg.nrrd";
     {
         std::ofstream f(path, std::ios::binary);
-        f << "NRRD0004\ntype: unsigned char\ndimension: 3\nspace: left-posterior-superior\nsizes: 4 3 2\n"
+        f << "NRRD0004\ntype: unsigned char\ndimension: 3\nspace: left-posterior-superior\nsizes: "
+             "4 3 2\n"
              "space directions: (2,0,0) (0,2,0) (0,0,3)\nspace origin: (-10,20,30)\nencoding: raw\n"
              "Segment0_ID:=Segment_1\nSegment0_Name:=kidney tumour\nSegment0_Color:=1 0.5 0\n"
              "Segment0_LabelValue:=3\nSegment0_Layer:=0\n"
@@ -335,17 +377,20 @@ TEST(LabelMaps, SlicerSegNrrdWithOverlappingLayers) {
     const std::string path = test::outputDir() + "/layers.seg.nrrd";
     {
         std::ofstream f(path, std::ios::binary);
-        f << "NRRD0004\ntype: unsigned char\ndimension: 4\nspace: left-posterior-superior\nsizes: 2 4 3 2\n"
+        f << "NRRD0004\ntype: unsigned char\ndimension: 4\nspace: left-posterior-superior\nsizes: "
+             "2 4 3 2\n"
              "space directions: none (2,0,0) (0,2,0) (0,0,3)\nkinds: list domain domain domain\n"
              "space origin: (-10,20,30)\nencoding: raw\n"
-             "Segment0_Name:=tumour\nSegment0_LabelValue:=1\nSegment0_Layer:=0\nSegment0_Color:=1 0 0\n"
-             "Segment1_Name:=vessel\nSegment1_LabelValue:=1\nSegment1_Layer:=1\nSegment1_Color:=0 0 1\n"
+             "Segment0_Name:=tumour\nSegment0_LabelValue:=1\nSegment0_Layer:=0\nSegment0_Color:=1 "
+             "0 0\n"
+             "Segment1_Name:=vessel\nSegment1_LabelValue:=1\nSegment1_Layer:=1\nSegment1_Color:=0 "
+             "0 1\n"
              "Segment2_Name:=cyst\nSegment2_LabelValue:=2\nSegment2_Layer:=0\n\n";
         std::string voxels(48, '\0');  // (layer, i, j, k), layer fastest
         auto at = [&](int layer, int n) -> char& { return voxels[std::size_t(2 * n + layer)]; };
-        at(0, 4) = at(0, 5) = 1;   // tumour: voxels 4, 5
-        at(1, 5) = at(1, 6) = 1;   // vessel: voxels 5, 6
-        at(0, 23) = 2;             // cyst: the last voxel
+        at(0, 4) = at(0, 5) = 1;  // tumour: voxels 4, 5
+        at(1, 5) = at(1, 6) = 1;  // vessel: voxels 5, 6
+        at(0, 23) = 2;            // cyst: the last voxel
         f << voxels;
     }
     const LabelMap m = io::readLabelMap(path);
@@ -353,7 +398,8 @@ TEST(LabelMaps, SlicerSegNrrdWithOverlappingLayers) {
     EXPECT_EQ(m.moreLayers.size(), 1u);
     auto voxelsNamed = [&](const std::string& name) {
         for (const Segment& s : m.segments)
-            if (s.name == name) return voxelsOf(m, s.value);
+            if (s.name == name)
+                return voxelsOf(m, s.value);
         return std::vector<std::size_t>{};
     };
     EXPECT_EQ(voxelsNamed("tumour"), (std::vector<std::size_t>{4, 5}));
@@ -369,7 +415,8 @@ TEST(LabelMaps, SlicerSegNrrdWithOverlappingLayers) {
     finer.spacing = m.grid.spacing / 2.0;
     const LabelMap r = seg::resampleNearest(m, finer);
     ASSERT_EQ(r.moreLayers.size(), 1u);
-    for (const auto& st : seg::segmentStats(r)) EXPECT_GE(st.voxels, 4u) << st.value;
+    for (const auto& st : seg::segmentStats(r))
+        EXPECT_GE(st.voxels, 4u) << st.value;
 }
 
 TEST(Meshes, SegmentSurfaceToStlInLps) {
@@ -377,23 +424,29 @@ TEST(Meshes, SegmentSurfaceToStlInLps) {
     ASSERT_TRUE(s.labels.has_value());
     int liver = 0;
     for (const Segment& seg : s.labels->segments)
-        if (seg.name == "liver") liver = seg.value;
+        if (seg.name == "liver")
+            liver = seg.value;
     const std::string path = test::outputDir() + "/liver.stl";
     std::filesystem::remove(path);
-    const std::size_t triangles = io::writeSurfaceStl(path, seg::smoothedIndicator(*s.labels, {liver}), false);
+    const std::size_t triangles =
+        io::writeSurfaceStl(path, seg::smoothedIndicator(*s.labels, {liver}), false);
     EXPECT_GT(triangles, 5000u);
-    EXPECT_THROW(io::writeSurfaceStl(path, seg::smoothedIndicator(*s.labels, {liver}), false), OutputError);
+    EXPECT_THROW(io::writeSurfaceStl(path, seg::smoothedIndicator(*s.labels, {liver}), false),
+                 OutputError);
     const Mesh m = io::readMesh(path);
     EXPECT_EQ(m.triangles.size(), triangles);
     Vec3 mean;
-    for (const Vec3& v : m.vertices) mean = mean + v;
+    for (const Vec3& v : m.vertices)
+        mean = mean + v;
     mean = mean / double(m.vertices.size());
     const auto stats = seg::segmentStats(*s.labels);
-    const auto it = std::find_if(stats.begin(), stats.end(), [&](const seg::SegmentStats& st) { return st.value == liver; });
+    const auto it = std::find_if(stats.begin(), stats.end(),
+                                 [&](const seg::SegmentStats& st) { return st.value == liver; });
     ASSERT_NE(it, stats.end());
     EXPECT_LT(length(mean - it->centroidLps), 10.0) << "the surface surrounds the segment (LPS mm)";
     int outward = 0;
-    for (std::size_t i = 0; i < m.vertices.size(); ++i) outward += dot(m.normals[i], m.vertices[i] - it->centroidLps) > 0;
+    for (std::size_t i = 0; i < m.vertices.size(); ++i)
+        outward += dot(m.normals[i], m.vertices[i] - it->centroidLps) > 0;
     EXPECT_GT(outward, int(0.7 * m.vertices.size())) << "triangles wound with normals pointing out";
 }
 
@@ -402,7 +455,8 @@ TEST(Meshes, FootbonesPly) {
     EXPECT_EQ(m.vertices.size(), 2154u);
     EXPECT_EQ(m.triangles.size(), 4204u);
     ASSERT_EQ(m.normals.size(), m.vertices.size());
-    for (const Vec3& n : m.normals) ASSERT_NEAR(length(n), 1.0, 1e-6);
+    for (const Vec3& n : m.normals)
+        ASSERT_NEAR(length(n), 1.0, 1e-6);
     EXPECT_THROW(io::readMesh(sharedData("SOURCES.md")), InputError);
 }
 
@@ -411,10 +465,13 @@ TEST(LabelMaps, AbdomenNamesAndCentroids) {
     io::applyLabelNames(m, sharedData("labels/totalsegmentator-v2-total-names.tsv"));
     const Segment* liver = nullptr;
     for (const Segment& s : m.segments)
-        if (s.name == "liver") liver = &s;
+        if (s.name == "liver")
+            liver = &s;
     ASSERT_NE(liver, nullptr);
     const auto stats = seg::segmentStats(m);
-    const auto it = std::find_if(stats.begin(), stats.end(), [&](const seg::SegmentStats& s) { return s.value == liver->value; });
+    const auto it = std::find_if(stats.begin(), stats.end(), [&](const seg::SegmentStats& s) {
+        return s.value == liver->value;
+    });
     ASSERT_NE(it, stats.end());
     EXPECT_GT(it->voxels, 1000u);
     // The liver lies in the patient's right (LPS x < the body's centre).
@@ -440,8 +497,9 @@ TEST(Study, LabelsOnAnotherGridAreResampled) {
     const app::Study s = app::loadStudy(r);
     ASSERT_TRUE(s.labels.has_value());
     EXPECT_TRUE(s.labels->grid.sameAs(s.volume.grid));
-    EXPECT_TRUE(std::any_of(s.notices.begin(), s.notices.end(),
-                            [](const std::string& n) { return n.find("resampled") != std::string::npos; }));
+    EXPECT_TRUE(std::any_of(s.notices.begin(), s.notices.end(), [](const std::string& n) {
+        return n.find("resampled") != std::string::npos;
+    }));
 }
 
 TEST(Study, FlippedNiftiLabelsLandOnTheirOrgans) {
@@ -459,21 +517,26 @@ TEST(Study, FlippedNiftiLabelsLandOnTheirOrgans) {
     ASSERT_EQ(stored.size(), onCt.size());
     int compared = 0;
     for (std::size_t i = 0; i < stored.size(); ++i) {
-        if (stored[i].voxels < 1000) continue;
-        EXPECT_LT(length(stored[i].centroidLps - onCt[i].centroidLps), 1.0) << s.labels->segments[i].name;
+        if (stored[i].voxels < 1000)
+            continue;
+        EXPECT_LT(length(stored[i].centroidLps - onCt[i].centroidLps), 1.0)
+            << s.labels->segments[i].name;
         ++compared;
     }
     EXPECT_GE(compared, 4);
     const Segment* liver = nullptr;
     const Segment* spleen = nullptr;
     for (const Segment& seg : s.labels->segments) {
-        if (seg.name == "liver") liver = &seg;
-        if (seg.name == "spleen") spleen = &seg;
+        if (seg.name == "liver")
+            liver = &seg;
+        if (seg.name == "spleen")
+            spleen = &seg;
     }
     ASSERT_TRUE(liver && spleen);
     auto centroidOf = [&](int value) {
         for (const auto& st : onCt)
-            if (st.value == value) return st.centroidLps;
+            if (st.value == value)
+                return st.centroidLps;
         return Vec3{};
     };
     EXPECT_LT(centroidOf(liver->value).x, 0) << "the liver lies in the patient's right (LPS x < 0)";

@@ -43,21 +43,35 @@ const std::map<std::string, Expected>& expectations() {
         {"dicomParser/encapsulated/multi-frame/CT0012.explicit_little_endian.dcm", {{512, 512, 2}}},
         {"dicomParser/encapsulated/multi-frame/CT0012.fragmented_no_bot_jpeg_baseline.51.dcm",
          {{0, 0, 0}, "12-bit JPEG Extended"}},
-        {"dicomParser/encapsulated/multi-frame/CT0012.fragmented_no_bot_jpeg_lossless.57.dcm", {{512, 512, 2}}},
-        {"dicomParser/encapsulated/multi-frame/CT0012.fragmented_no_bot_jpeg_lossless.70.dcm", {{512, 512, 2}}},
-        {"dicomParser/encapsulated/multi-frame/CT0012.fragmented_no_bot_jpeg_ls.80.dcm", {{0, 0, 0}, "JPEG-LS Lossless"}},
-        {"dicomParser/encapsulated/multi-frame/CT0012.fragmented_no_bot_jpeg_ls.81.dcm", {{0, 0, 0}, "JPEG-LS"}},
-        {"dicomParser/encapsulated/multi-frame/CT0012.not_fragmented_bot_jpeg_ls.80.dcm", {{512, 512, 2}}},
+        {"dicomParser/encapsulated/multi-frame/CT0012.fragmented_no_bot_jpeg_lossless.57.dcm",
+         {{512, 512, 2}}},
+        {"dicomParser/encapsulated/multi-frame/CT0012.fragmented_no_bot_jpeg_lossless.70.dcm",
+         {{512, 512, 2}}},
+        {"dicomParser/encapsulated/multi-frame/CT0012.fragmented_no_bot_jpeg_ls.80.dcm",
+         {{0, 0, 0}, "JPEG-LS Lossless"}},
+        {"dicomParser/encapsulated/multi-frame/CT0012.fragmented_no_bot_jpeg_ls.81.dcm",
+         {{0, 0, 0}, "JPEG-LS"}},
+        {"dicomParser/encapsulated/multi-frame/CT0012.not_fragmented_bot_jpeg_ls.80.dcm",
+         {{512, 512, 2}}},
         {"dicomParser/encapsulated/multi-frame/CT0012.not_fragmented_bot_rle.dcm", {{512, 512, 2}}},
-        {"dicomParser/encapsulated/multi-frame/CT0012.not_fragmented_no_bot_jpeg_ls.80.dcm", {{512, 512, 2}}},
-        {"dicomParser/encapsulated/multi-frame/CT0012.not_fragmented_no_bot_rle.dcm", {{512, 512, 2}}},
-        {"dicomParser/encapsulated/multi-frame/IM00001.fragmented_no_bot_jpeg_baseline.50.dcm", {{0, 0, 0}, "colour"}},
-        {"dicomParser/encapsulated/multi-frame/IM00001.implicit_little_endian.dcm", {{0, 0, 0}, "colour"}},
-        {"dicomParser/encapsulated/single-frame/CT1_UNC.explicit_little_endian.dcm", {{512, 512, 1}}},
-        {"dicomParser/encapsulated/single-frame/CT1_UNC.fragmented_bot_jpeg_ls.80.dcm", {{512, 512, 1}}},
-        {"dicomParser/encapsulated/single-frame/CT1_UNC.fragmented_no_bot_jpeg_ls.80.dcm", {{512, 512, 1}}},
-        {"dicomParser/encapsulated/single-frame/CT1_UNC.not_fragmented_bot_jpeg_ls.80.dcm", {{512, 512, 1}}},
-        {"dicomParser/encapsulated/single-frame/CT1_UNC.not_fragmented_no_bot_jpeg_ls.80.dcm", {{512, 512, 1}}},
+        {"dicomParser/encapsulated/multi-frame/CT0012.not_fragmented_no_bot_jpeg_ls.80.dcm",
+         {{512, 512, 2}}},
+        {"dicomParser/encapsulated/multi-frame/CT0012.not_fragmented_no_bot_rle.dcm",
+         {{512, 512, 2}}},
+        {"dicomParser/encapsulated/multi-frame/IM00001.fragmented_no_bot_jpeg_baseline.50.dcm",
+         {{0, 0, 0}, "colour"}},
+        {"dicomParser/encapsulated/multi-frame/IM00001.implicit_little_endian.dcm",
+         {{0, 0, 0}, "colour"}},
+        {"dicomParser/encapsulated/single-frame/CT1_UNC.explicit_little_endian.dcm",
+         {{512, 512, 1}}},
+        {"dicomParser/encapsulated/single-frame/CT1_UNC.fragmented_bot_jpeg_ls.80.dcm",
+         {{512, 512, 1}}},
+        {"dicomParser/encapsulated/single-frame/CT1_UNC.fragmented_no_bot_jpeg_ls.80.dcm",
+         {{512, 512, 1}}},
+        {"dicomParser/encapsulated/single-frame/CT1_UNC.not_fragmented_bot_jpeg_ls.80.dcm",
+         {{512, 512, 1}}},
+        {"dicomParser/encapsulated/single-frame/CT1_UNC.not_fragmented_no_bot_jpeg_ls.80.dcm",
+         {{512, 512, 1}}},
     };
     return e;
 }
@@ -66,9 +80,11 @@ TEST(TransferSyntaxes, EveryFileHasItsWrittenDownOutcome) {
     const fs::path root = test::sharedData("syntax");
     int decoded = 0, refused = 0;
     for (const auto& entry : fs::recursive_directory_iterator(root)) {
-        if (!entry.is_regular_file()) continue;
+        if (!entry.is_regular_file())
+            continue;
         const std::string name = entry.path().filename().string();
-        if (name == "README.md" || name.rfind("LICENSE", 0) == 0) continue;
+        if (name == "README.md" || name.rfind("LICENSE", 0) == 0)
+            continue;
         const std::string rel = fs::relative(entry.path(), root).string();
         const auto it = expectations().find(rel);
         ASSERT_NE(it, expectations().end()) << rel << " has no written-down expectation";
@@ -92,11 +108,14 @@ TEST(TransferSyntaxes, EveryFileHasItsWrittenDownOutcome) {
 
 TEST(TransferSyntaxes, SameCtDecodesAlikeInEverySyntax) {
     // The CT1 slice stored uncompressed, big-endian, implicit VR and in four JPEG-LS variants.
-    const Volume ref = io::readVolumeFile(test::sharedData("syntax/dicomParser/CT1_UNC.explicit_little_endian.dcm"));
-    for (const char* other : {"syntax/dicomParser/CT1_UNC.explicit_big_endian.dcm",
-                              "syntax/dicomParser/CT1_UNC.implicit_little_endian.dcm",
-                              "syntax/dicomParser/encapsulated/single-frame/CT1_UNC.fragmented_bot_jpeg_ls.80.dcm",
-                              "syntax/dicomParser/encapsulated/single-frame/CT1_UNC.not_fragmented_no_bot_jpeg_ls.80.dcm"}) {
+    const Volume ref = io::readVolumeFile(
+        test::sharedData("syntax/dicomParser/CT1_UNC.explicit_little_endian.dcm"));
+    for (const char* other :
+         {"syntax/dicomParser/CT1_UNC.explicit_big_endian.dcm",
+          "syntax/dicomParser/CT1_UNC.implicit_little_endian.dcm",
+          "syntax/dicomParser/encapsulated/single-frame/CT1_UNC.fragmented_bot_jpeg_ls.80.dcm",
+          "syntax/dicomParser/encapsulated/single-frame/"
+          "CT1_UNC.not_fragmented_no_bot_jpeg_ls.80.dcm"}) {
         const Volume v = io::readVolumeFile(test::sharedData(other));
         EXPECT_EQ(v.voxels, ref.voxels) << other;
         EXPECT_NEAR(length(v.grid.origin - ref.grid.origin), 0, 1e-4) << other;

@@ -21,7 +21,8 @@ inline std::string writeInput(const uint8_t* data, std::size_t size, const char*
         return std::string(dir) + "/clearview-fuzz-" + std::to_string(getpid()) + suffix;
     }();
     if (FILE* f = std::fopen(path.c_str(), "wb")) {
-        if (size) std::fwrite(data, 1, size, f);
+        if (size)
+            std::fwrite(data, 1, size, f);
         std::fclose(f);
     }
     return path;

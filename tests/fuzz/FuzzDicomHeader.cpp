@@ -18,10 +18,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     }
     (void)cv::io::dicomTransferSyntax(file);
     const auto p = cv::io::readPlacement(file);
-    if (!p) return 0;
+    if (!p)
+        return 0;
     // Spacing from the fuzzed bytes' tail, so that distances of every size are tried.
     double spacing = 1;
-    if (size >= 8) std::memcpy(&spacing, data + size - 8, 8);
+    if (size >= 8)
+        std::memcpy(&spacing, data + size - 8, 8);
     std::vector<cv::io::SlicePlacement> slices;
     const cv::Vec3 n = cv::normalize(cv::cross(p->rowDirection, p->colDirection));
     for (int k : {2, 0, 1}) {

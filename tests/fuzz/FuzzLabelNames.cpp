@@ -14,11 +14,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);
     try {
         for (const auto& [value, name] : cv::io::parseLabelNames(text, "fuzz.tsv")) {
-            if (value < 1 || value > 65535 || name.empty() || !cv::io::validUtf8(name)) std::abort();
+            if (value < 1 || value > 65535 || name.empty() || !cv::io::validUtf8(name))
+                std::abort();
         }
     } catch (const cv::InputError&) {
     }
-    if (!cv::io::validUtf8(cv::io::sanitizedUtf8(text))) std::abort();
+    if (!cv::io::validUtf8(cv::io::sanitizedUtf8(text)))
+        std::abort();
     cv::io::LabelCheck check;
     const std::size_t n = size / 2;
     for (std::size_t i = 0; i < n; ++i) {
@@ -26,7 +28,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
         std::memcpy(&v, data + 2 * i, 2);
         const double value = (i % 7 == 3) ? v / 2.0 : double(v);
         const uint16_t l = check.take(value, i);
-        if (l != 0 && double(l) != value) std::abort();
+        if (l != 0 && double(l) != value)
+            std::abort();
     }
     try {
         check.finish("fuzz.nrrd", {n ? n : 1, 1, 1});

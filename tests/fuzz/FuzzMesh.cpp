@@ -13,13 +13,17 @@
 namespace {
 
 void check(const cv::io::PolygonMesh& m) {
-    if (m.offsets.empty() || m.offsets.front() != 0 || m.offsets.back() != m.indices.size()) std::abort();
+    if (m.offsets.empty() || m.offsets.front() != 0 || m.offsets.back() != m.indices.size())
+        std::abort();
     for (std::size_t p = 0; p + 1 < m.offsets.size(); ++p)
-        if (m.offsets[p + 1] < m.offsets[p] + 3) std::abort();  // every face has three corners or more
+        if (m.offsets[p + 1] < m.offsets[p] + 3)
+            std::abort();  // every face has three corners or more
     for (std::uint32_t i : m.indices)
-        if (i >= m.vertices.size()) std::abort();
+        if (i >= m.vertices.size())
+            std::abort();
     for (const cv::Vec3& v : m.vertices)
-        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) std::abort();
+        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+            std::abort();
 }
 
 }  // namespace

@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     cv::LabelMap one;
     one.grid.dims = {2, 2, 1};
     one.labels = {1, 2, 3, 4};
-    for (int v = 1; v <= 4; ++v) one.segments.push_back(cv::Segment{v, "label", cv::labelColor(v)});
+    for (int v = 1; v <= 4; ++v)
+        one.segments.push_back(cv::Segment{v, "label", cv::labelColor(v)});
     try {
         cv::io::applySlicerSegments(one, h.keyValues, "fuzz.seg.nrrd");
     } catch (const cv::InputError&) {

@@ -21,6 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
         p.rowSpacing = v[10];
         slices.push_back(p);
     }
-    if (!slices.empty()) cv::fuzz::assembleTinySeries(slices, 4, 3, 100);
+    if (!slices.empty())
+        cv::fuzz::assembleTinySeries(slices, 4, 3, 100);
     return 0;
 }

@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <string>
 
-#include "io/data/Error.h"
 #include "app/common/Resources.h"
 #include "app/common/TransferFunctions.h"
+#include "io/data/Error.h"
 
 // The presets are not needed here (they are embedded in the real build).
 namespace cv::embedded {
@@ -20,10 +20,11 @@ const Table& appResources() {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     try {
-        const cv::render::TransferFunction tf =
-            cv::app::parseTransferFunction(std::string(reinterpret_cast<const char*>(data), size), "fuzz.json");
+        const cv::render::TransferFunction tf = cv::app::parseTransferFunction(
+            std::string(reinterpret_cast<const char*>(data), size), "fuzz.json");
         for (float x : tf.table())
-            if (!(x >= 0 && x <= 1)) std::abort();
+            if (!(x >= 0 && x <= 1))
+                std::abort();
         (void)tf.at(std::nan(""));
     } catch (const cv::InputError&) {
     }

@@ -17,27 +17,32 @@ namespace {
 
 // Decodes small images from memory (every part pointed at the input itself).
 void decodeSmall(cv::io::VoxelData d, const std::shared_ptr<const std::string>& bytes) {
-    if (d.values() == 0 || d.values() > 65536 || d.dims[0] == 0 || d.dims[1] == 0 || d.dims[2] == 0) return;
+    if (d.values() == 0 || d.values() > 65536 || d.dims[0] == 0 || d.dims[1] == 0 || d.dims[2] == 0)
+        return;
     for (cv::io::VoxelPart& p : d.parts) {
-        if (!p.bytes) p.bytes = bytes;
+        if (!p.bytes)
+            p.bytes = bytes;
         p.file.clear();
     }
     std::vector<int16_t> out(d.values());
     cv::io::Int16Converter convert(out);
     std::size_t seen = 0;
     cv::io::decodeVoxels(d, "fuzz", [&](const double* v, std::size_t n, std::size_t first) {
-        if (first != seen || first + n > out.size()) std::abort();  // in order, never beyond the grid
+        if (first != seen || first + n > out.size())
+            std::abort();  // in order, never beyond the grid
         seen += n;
         convert(v, n, first);
     });
-    if (seen != out.size()) std::abort();
+    if (seen != out.size())
+        std::abort();
     (void)convert.finish("fuzz", d.dims);
 }
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
-    const auto bytes = std::make_shared<const std::string>(reinterpret_cast<const char*>(data), size);
+    const auto bytes =
+        std::make_shared<const std::string>(reinterpret_cast<const char*>(data), size);
     try {
         const cv::io::NiftiHeader h = cv::io::parseNiftiHeader(*bytes, "fuzz.nii", false);
         (void)cv::io::niftiPlacementDisagreementMm(h);
@@ -46,7 +51,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     }
     try {
         const cv::io::MetaImageHeader h = cv::io::parseMetaImageHeader(*bytes, "fuzz.mha");
-        if (h.local) decodeSmall(h.data, bytes);
+        if (h.local)
+            decodeSmall(h.data, bytes);
     } catch (const cv::InputError&) {
     }
     try {

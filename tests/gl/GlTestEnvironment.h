@@ -36,7 +36,8 @@ inline bool haveGl() {
 
 }  // namespace cv::test
 
-#define REQUIRE_GL()                                                                   \
-    do {                                                                               \
-        if (!::cv::test::haveGl()) GTEST_SKIP() << "no OpenGL 4.5: " << ::cv::test::glFailure(); \
+#define REQUIRE_GL()                                                      \
+    do {                                                                  \
+        if (!::cv::test::haveGl())                                        \
+            GTEST_SKIP() << "no OpenGL 4.5: " << ::cv::test::glFailure(); \
     } while (0)

@@ -11,9 +11,9 @@ namespace cv::test {
 
 struct BallPhantom {
     Volume volume;
-    Vec3 centre;                 // LPS mm
-    double outerRadius = 15;     // the -500 HU surface
-    double innerRadius = 8;      // the 350 HU surface
+    Vec3 centre;              // LPS mm
+    double outerRadius = 15;  // the -500 HU surface
+    double innerRadius = 8;   // the 350 HU surface
 };
 
 // HU falls linearly over 4 mm across each surface, so the iso-values sit exactly on the spheres:

@@ -10,13 +10,13 @@
 #include <cstdlib>
 
 #include "GlTestEnvironment.h"
-#include "app/common/TransferFunctions.h"
 #include "Phantom.h"
+#include "app/common/TransferFunctions.h"
 #include "io/data/MeshTopology.h"
+#include "reference/ReferenceRenderer.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
 #include "render/passes/LayerPlan.h"
-#include "reference/ReferenceRenderer.h"
 #include "segmentation/MeshIndicator.h"
 #include "segmentation/SmoothedIndicator.h"
 #include "support/ImageCompare.h"
@@ -37,7 +37,8 @@ Mesh sphereMesh(Vec3 centre, double radius, int rings = 12, int segments = 18) {
     const double pi = 3.14159265358979;
     vertex(0, 0);  // 0: the pole at +z, then rings 1 .. rings-1, then the pole at -z
     for (int r = 1; r < rings; ++r)
-        for (int s = 0; s < segments; ++s) vertex(pi * r / rings, 2 * pi * s / segments);
+        for (int s = 0; s < segments; ++s)
+            vertex(pi * r / rings, 2 * pi * s / segments);
     vertex(pi, 0);
     const uint32_t south = uint32_t(m.vertices.size() - 1);
     auto at = [&](int r, int s) { return uint32_t(1 + (r - 1) * segments + (s % segments)); };
@@ -79,7 +80,7 @@ render::Layer segmentFocus(render::SurfaceShader shader = render::SurfaceShader:
 }
 
 class ReferenceTest : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         REQUIRE_GL();
         phantom = makeBallPhantom();
@@ -112,7 +113,8 @@ protected:
     }
 
     // GL against reference: at most `allowed` of the pixels may differ by more than 2/255.
-    void expectMatch(const render::ViewSettings& s, const std::string& name, double allowed = 0.01) {
+    void expectMatch(const render::ViewSettings& s, const std::string& name,
+                     double allowed = 0.01) {
         renderer->setSettings(s);
         renderer->render(target->framebuffer());
         const render::RgbaImage gl = target->read();
@@ -124,16 +126,19 @@ protected:
         const render::RgbaImage cpu = render::reference::renderFrame(scene, s, kW, kH);
         const ImageDiff d = compareImages(gl, cpu, 2);
         int distinct = 0;  // the scene must show something, not an empty frame on both sides
-        for (std::size_t i = 0; i + 4 < cpu.pixels.size(); i += 4) distinct += cpu.pixels[i] != cpu.pixels[i + 4];
+        for (std::size_t i = 0; i + 4 < cpu.pixels.size(); i += 4)
+            distinct += cpu.pixels[i] != cpu.pixels[i + 4];
         EXPECT_GT(distinct, 50) << name << ": the reference frame is nearly uniform";
         const char* keep = std::getenv("CLEARVIEW_WRITE_COMPARISONS");  // to look at them
-        if (keep && std::string(keep) == "1") writeComparison(name, gl, cpu);
+        if (keep && std::string(keep) == "1")
+            writeComparison(name, gl, cpu);
         std::printf("%s: %.3f%% of pixels beyond 2/255, max difference %d\n", name.c_str(),
                     d.fractionOverTolerance * 100, d.maxChannelDiff);
         if (d.fractionOverTolerance > allowed) {
             writeComparison(name, gl, cpu);
-            ADD_FAILURE() << name << ": " << d.fractionOverTolerance * 100 << "% of pixels differ by more than 2/255 (max "
-                          << d.maxChannelDiff << "); images in " << outputDir();
+            ADD_FAILURE() << name << ": " << d.fractionOverTolerance * 100
+                          << "% of pixels differ by more than 2/255 (max " << d.maxChannelDiff
+                          << "); images in " << outputDir();
         }
     }
 
@@ -146,7 +151,9 @@ protected:
     std::unique_ptr<render::OffscreenTarget> target;
 };
 
-TEST_F(ReferenceTest, SkinAndBoneWithCurvatureImportance) { expectMatch(base(), "ref-skin-bone-curvature"); }
+TEST_F(ReferenceTest, SkinAndBoneWithCurvatureImportance) {
+    expectMatch(base(), "ref-skin-bone-curvature");
+}
 
 TEST_F(ReferenceTest, DistanceImportance) {
     render::ViewSettings s = base();
@@ -270,11 +277,14 @@ TEST(SegmentSurface, SmoothedIndicatorGivesSmoothNormals) {
     for (int y = 2; y < 100; y += 3)
         for (int x = 2; x < 120; x += 3) {
             const render::PixelProbe pr = r.probe(x, y);
-            if (!pr.layers[0].hit) continue;
+            if (!pr.layers[0].hit)
+                continue;
             const Vec3 radial = normalize(pr.layers[0].lps - c);
             // Grazing silhouettes aside (where a pixel straddles the rim), every normal is radial.
-            if (dot(radial, -r.camera().rayDirection(x + 0.5, y + 0.5, 120, 100)) < 0.3) continue;
-            worst = std::max(worst, std::acos(std::min(1.0, dot(pr.layers[0].normal, radial))) * 180 / 3.14159265);
+            if (dot(radial, -r.camera().rayDirection(x + 0.5, y + 0.5, 120, 100)) < 0.3)
+                continue;
+            worst = std::max(worst, std::acos(std::min(1.0, dot(pr.layers[0].normal, radial))) *
+                                        180 / 3.14159265);
             EXPECT_NEAR(length(pr.layers[0].lps - c), 11, 1.2);
             ++checked;
         }
@@ -320,7 +330,8 @@ TEST_F(ReferenceTest, ThickSlicesShadedFromTheBSpline) {
             for (int i = 0; i < thick.grid.dims[0]; ++i) {
                 const Vec3 p = thick.grid.indexToLps({double(i), double(j), double(k)});
                 const Vec3 src = phantom.volume.grid.lpsToIndex(p);
-                const int kk = std::clamp(int(std::lround(src.z)), 0, phantom.volume.grid.dims[2] - 1);
+                const int kk =
+                    std::clamp(int(std::lround(src.z)), 0, phantom.volume.grid.dims[2] - 1);
                 thick.voxels[thick.grid.linearIndex(i, j, k)] = phantom.volume.at(i, j, kk);
             }
     ASSERT_TRUE(thick.grid.hasThickSlices());
@@ -337,11 +348,12 @@ TEST_F(ReferenceTest, ThickSlicesShadedFromTheBSpline) {
         const render::RgbaImage gl = target->read();
         frames.push_back(gl);
         const ImageDiff d = compareImages(gl, render::reference::renderFrame(scene, s, kW, kH), 2);
-        std::printf("thick slices, smoothing %s: %.3f%% of pixels beyond 2/255\n", smooth ? "on" : "off",
-                    d.fractionOverTolerance * 100);
+        std::printf("thick slices, smoothing %s: %.3f%% of pixels beyond 2/255\n",
+                    smooth ? "on" : "off", d.fractionOverTolerance * 100);
         EXPECT_LT(d.fractionOverTolerance, 0.02) << (smooth ? "smoothed" : "as sampled");
     }
-    EXPECT_GT(compareImages(frames[0], frames[1], 2).fractionOverTolerance, 0.01) << "the smoothing must show";
+    EXPECT_GT(compareImages(frames[0], frames[1], 2).fractionOverTolerance, 0.01)
+        << "the smoothing must show";
 }
 
 TEST_F(ReferenceTest, AMeshFocusIsATargetOfDistanceImportance) {
@@ -360,12 +372,14 @@ TEST_F(ReferenceTest, AMeshFocusIsATargetOfDistanceImportance) {
     s.importance = render::ImportanceMode::Distance;
     s.distanceScaleMm = 12;
     renderer->setSettings(s);
-    EXPECT_FALSE(renderer->probe(kW / 2, kH / 2).normalDistanceMm) << "without its field a mesh is no target";
+    EXPECT_FALSE(renderer->probe(kW / 2, kH / 2).normalDistanceMm)
+        << "without its field a mesh is no target";
     renderer->setField(render::meshFieldKey(m), field);
     renderer->setSettings(s);
     const render::PixelProbe p = renderer->probe(kW / 2, kH / 2);
     ASSERT_TRUE(p.normalDistanceMm);
-    EXPECT_NEAR(*p.normalDistanceMm, 15 - std::sqrt(12.0), 0.8) << "the UV sphere's facets and a voxel";
+    EXPECT_NEAR(*p.normalDistanceMm, 15 - std::sqrt(12.0), 0.8)
+        << "the UV sphere's facets and a voxel";
     renderer->render(target->framebuffer());
     const render::RgbaImage gl = target->read();
     render::reference::Scene scene;
@@ -373,7 +387,8 @@ TEST_F(ReferenceTest, AMeshFocusIsATargetOfDistanceImportance) {
     scene.meshes[render::DataKey::mesh("sphere")] = &mesh;
     scene.fields[render::meshFieldKey(m)] = &field;
     const ImageDiff d = compareImages(gl, render::reference::renderFrame(scene, s, kW, kH), 2);
-    EXPECT_LT(d.fractionOverTolerance, 0.03) << "against the reference (rasterised mesh edges aside)";
+    EXPECT_LT(d.fractionOverTolerance, 0.03)
+        << "against the reference (rasterised mesh edges aside)";
 }
 
 TEST_F(ReferenceTest, CropBoxAndClipPlaneMakeCutFaces) {
@@ -420,7 +435,8 @@ TEST_F(ReferenceTest, TheVolumesOwnEdgeIsACutFace) {
     renderer->setSettings(s);
     const render::PixelProbe p = renderer->probe(kW / 2, kH / 2);
     ASSERT_TRUE(p.layers[0].hit && p.layers[1].hit);
-    EXPECT_TRUE(p.layers[0].onCut && p.layers[1].onCut) << "skin and bone both end at the scan's top face";
+    EXPECT_TRUE(p.layers[0].onCut && p.layers[1].onCut)
+        << "skin and bone both end at the scan's top face";
     EXPECT_NEAR(p.layers[0].lps.z, cut.grid.indexToLps({0, 0, 27}).z, 0.05);
     EXPECT_FALSE(p.normalDistanceMm);
     render::reference::Scene scene;
@@ -454,7 +470,8 @@ TEST_F(ReferenceTest, DistanceImportanceOverEveryFocusInAnyOrder) {
         renderer->setSettings(one);
         std::vector<std::optional<double>> out;
         for (int y = 0; y < kH; y += 3)
-            for (int x = 0; x < kW; x += 3) out.push_back(renderer->probe(x, y).normalDistanceMm);
+            for (int x = 0; x < kW; x += 3)
+                out.push_back(renderer->probe(x, y).normalDistanceMm);
         return out;
     };
     const auto both = distances(s.layers), boneOnly = distances({s.layers[0], s.layers[1]}),
@@ -476,7 +493,8 @@ TEST_F(ReferenceTest, DistanceImportanceOverEveryFocusInAnyOrder) {
 // Without a hotspot every layer is opaque: per pixel the nearest hit of the two layers must show,
 // whatever their kinds and whichever is the context.
 TEST_F(ReferenceTest, EveryKindOccludesByDepth) {
-    const Mesh small = sphereMesh(phantom.centre + Vec3{3, 0, -2}, 5), large = sphereMesh(phantom.centre, 12);
+    const Mesh small = sphereMesh(phantom.centre + Vec3{3, 0, -2}, 5),
+               large = sphereMesh(phantom.centre, 12);
     renderer->setMesh(render::DataKey::mesh("small"), small);
     renderer->setMesh(render::DataKey::mesh("large"), large);
     auto meshLayer = [](const char* key) {
@@ -518,15 +536,19 @@ TEST_F(ReferenceTest, EveryKindOccludesByDepth) {
         const render::RgbaImage both = frame({pr.context, pr.focus});
         std::vector<render::PixelProbe> probes;
         for (int y = 0; y < kH; ++y)
-            for (int x = 0; x < kW; ++x) probes.push_back(renderer->probe(x, y));
+            for (int x = 0; x < kW; ++x)
+                probes.push_back(renderer->probe(x, y));
         const render::RgbaImage contextAlone = frame({pr.context}), focusAlone = frame({pr.focus});
         int front = 0, behind = 0;
         for (int y = 0; y < kH; ++y)
             for (int x = 0; x < kW; ++x) {
                 const render::PixelProbe& p = probes[std::size_t(y * kW + x)];
-                if (!p.layers[0].hit || !p.layers[1].hit || std::abs(p.layers[0].t - p.layers[1].t) < 0.5) continue;
+                if (!p.layers[0].hit || !p.layers[1].hit ||
+                    std::abs(p.layers[0].t - p.layers[1].t) < 0.5)
+                    continue;
                 const bool contextNearer = p.layers[0].t < p.layers[1].t;
-                const uint8_t* expected = contextNearer ? contextAlone.at(x, y) : focusAlone.at(x, y);
+                const uint8_t* expected =
+                    contextNearer ? contextAlone.at(x, y) : focusAlone.at(x, y);
                 for (int c = 0; c < 3; ++c)
                     ASSERT_NEAR(both.at(x, y)[c], expected[c], 1)
                         << pr.what << ": pixel " << x << "," << y << " shows the farther layer";
@@ -536,7 +558,6 @@ TEST_F(ReferenceTest, EveryKindOccludesByDepth) {
     }
 }
 
-
 TEST_F(ReferenceTest, AClosedMeshOpenedByACutShowsItsCap) {
     // A closed sphere mesh cut through its centre by a plane facing the eye: the rays that meet
     // its inside come in through the cut, and see the cap there, a cut face in the CT's grey
@@ -545,7 +566,8 @@ TEST_F(ReferenceTest, AClosedMeshOpenedByACutShowsItsCap) {
     ASSERT_TRUE(io::isClosed(closed));
     EXPECT_EQ(io::outwardNormalSign(closed), 1);
     Mesh inward = closed;
-    for (Vec3& n : inward.normals) n = -n;
+    for (Vec3& n : inward.normals)
+        n = -n;
     EXPECT_EQ(io::outwardNormalSign(inward), -1) << "normals pointing in are turned out";
     Mesh open = closed;
     open.triangles.erase(open.triangles.begin() + 40, open.triangles.begin() + 60);
@@ -568,7 +590,8 @@ TEST_F(ReferenceTest, AClosedMeshOpenedByACutShowsItsCap) {
     const render::PixelProbe centre = renderer->probe(kW / 2, kH / 2);
     ASSERT_TRUE(centre.layers[0].hit);
     EXPECT_TRUE(centre.layers[0].onCut) << "the inside of the mesh is seen through its cap";
-    EXPECT_NEAR(dot(centre.layers[0].lps - phantom.centre, cam.forward), 0, 0.05) << "the cap lies on the plane";
+    EXPECT_NEAR(dot(centre.layers[0].lps - phantom.centre, cam.forward), 0, 0.05)
+        << "the cap lies on the plane";
     EXPECT_LT(length(centre.layers[0].lps - phantom.centre), 3);
 
     // GL and the reference agree (the fixture's mesh, which the reference is given, made the

@@ -26,7 +26,7 @@ render::ViewSettings phantomSettings() {
 }
 
 class RendererTest : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         REQUIRE_GL();
         phantom = makeBallPhantom();
@@ -54,7 +54,8 @@ TEST_F(RendererTest, AnteriorViewSeesAnteriorPole) {
     const double voxel = 1.2;
     const Vec3 anteriorPole = phantom.centre - Vec3{0, phantom.outerRadius, 0};
     EXPECT_LT(length(p.layers[0].lps - anteriorPole), 0.5 * voxel);
-    EXPECT_LT(length(p.layers[1].lps - (phantom.centre - Vec3{0, phantom.innerRadius, 0})), 0.5 * voxel);
+    EXPECT_LT(length(p.layers[1].lps - (phantom.centre - Vec3{0, phantom.innerRadius, 0})),
+              0.5 * voxel);
     EXPECT_GT(dot(p.layers[0].normal, Vec3{0, -1, 0}), 0.99) << "outward normal faces anterior";
 }
 
@@ -64,13 +65,16 @@ TEST_F(RendererTest, HitsLieOnTheTrueSpheres) {
         for (int x = 10; x < kW; x += 11) {
             const render::PixelProbe p = renderer->probe(x, y);
             if (p.layers[0].hit) {
-                EXPECT_NEAR(length(p.layers[0].lps - phantom.centre), phantom.outerRadius, 0.5) << x << "," << y;
+                EXPECT_NEAR(length(p.layers[0].lps - phantom.centre), phantom.outerRadius, 0.5)
+                    << x << "," << y;
                 // The outward normal of a sphere is radial.
-                EXPECT_GT(dot(p.layers[0].normal, normalize(p.layers[0].lps - phantom.centre)), 0.97);
+                EXPECT_GT(dot(p.layers[0].normal, normalize(p.layers[0].lps - phantom.centre)),
+                          0.97);
                 ++checked;
             }
             if (p.layers[1].hit) {
-                EXPECT_NEAR(length(p.layers[1].lps - phantom.centre), phantom.innerRadius, 0.5) << x << "," << y;
+                EXPECT_NEAR(length(p.layers[1].lps - phantom.centre), phantom.innerRadius, 0.5)
+                    << x << "," << y;
             }
         }
     EXPECT_GT(checked, 20);
@@ -85,7 +89,8 @@ TEST_F(RendererTest, ProximityEqualsTheGapBetweenSpheres) {
     ASSERT_TRUE(centre.normalDistanceMm && centre.viewDistanceMm);
     EXPECT_NEAR(*centre.normalDistanceMm, gap, 0.6);
     EXPECT_NEAR(*centre.viewDistanceMm, gap, 0.6);
-    // Off-centre the view ray runs obliquely, the normal radially: the normal distance stays the gap.
+    // Off-centre the view ray runs obliquely, the normal radially: the normal distance stays the
+    // gap.
     const render::PixelProbe off = renderer->probe(kW / 2 + 18, kH / 2 - 6);
     ASSERT_TRUE(off.normalDistanceMm.has_value());
     EXPECT_NEAR(*off.normalDistanceMm, gap, 0.6);
@@ -128,7 +133,8 @@ TEST_F(RendererTest, HotspotMovesRecompositeTheirFootprintAndMatchAWholeFrame) {
     s.hasFocusPoint = true;
     s.focusPoint = *renderer->focusHitAt(kW / 2, kH / 2);
     const render::RgbaImage first = draw(s);
-    for (const auto& [x, y, radius] : {std::tuple{kW / 2 + 12, kH / 2, 10.0}, {kW / 2 - 10, kH / 2 + 8, 14.0},
+    for (const auto& [x, y, radius] : {std::tuple{kW / 2 + 12, kH / 2, 10.0},
+                                       {kW / 2 - 10, kH / 2 + 8, 14.0},
                                        {kW / 2 - 6, kH / 2 - 9, 8.0}}) {
         const auto hit = renderer->focusHitAt(x, y);
         ASSERT_TRUE(hit.has_value());
@@ -147,7 +153,8 @@ TEST_F(RendererTest, HotspotMovesRecompositeTheirFootprintAndMatchAWholeFrame) {
     fresh.render(whole.framebuffer());
     const render::RgbaImage expected = whole.read();
     int differing = 0;
-    for (std::size_t i = 0; i < expected.pixels.size(); ++i) differing += expected.pixels[i] != kept.pixels[i];
+    for (std::size_t i = 0; i < expected.pixels.size(); ++i)
+        differing += expected.pixels[i] != kept.pixels[i];
     EXPECT_EQ(differing, 0) << "bytes that differ from a whole composite";
 }
 
@@ -192,14 +199,18 @@ TEST_F(RendererTest, FarPixelsIgnoreTheHotspot) {
     for (int y = 0; y < kH; y += 2)
         for (int x = 0; x < kW; x += 2) {
             const render::PixelProbe p = renderer->probe(x, y);
-            const bool same = std::equal(farImage.at(x, y), farImage.at(x, y) + 4, nearImage.at(x, y));
+            const bool same =
+                std::equal(farImage.at(x, y), farImage.at(x, y) + 4, nearImage.at(x, y));
             // The border ring straddles the sphere: at most half its width (plus a pixel of
             // antialiasing) beyond, on a slope of at most four times a pixel's footprint.
-            const double ringMm = p.layers[0].hit ? (0.5 * render::borderWidthPx(kH) + 0.5) * 4 *
-                                                        renderer->camera().mmPerPixelAt(p.layers[0].lps, kH)
-                                                  : 0;
-            if (!p.layers[0].hit || length(p.layers[0].lps - near.focusPoint) > near.radiusMm + ringMm) {
-                ASSERT_TRUE(same) << "pixel " << x << "," << y << " lies outside the sphere and its ring";
+            const double ringMm = p.layers[0].hit
+                                      ? (0.5 * render::borderWidthPx(kH) + 0.5) * 4 *
+                                            renderer->camera().mmPerPixelAt(p.layers[0].lps, kH)
+                                      : 0;
+            if (!p.layers[0].hit ||
+                length(p.layers[0].lps - near.focusPoint) > near.radiusMm + ringMm) {
+                ASSERT_TRUE(same) << "pixel " << x << "," << y
+                                  << " lies outside the sphere and its ring";
                 ++identical;
             } else if (length(p.layers[0].lps - near.focusPoint) < 0.5 * near.radiusMm && !same) {
                 ++changedInside;
@@ -221,7 +232,8 @@ TEST_F(RendererTest, ClearedContextShowsTheFocus) {
     // At the focus point alpha = 0: the pixel is exactly the focus layer's colour.
     const uint8_t* a = cleared.at(kW / 2, kH / 2);
     const uint8_t* b = bone.at(kW / 2, kH / 2);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], b[c], 1);
+    for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(a[c], b[c], 1);
 }
 
 TEST_F(RendererTest, EmptySpaceSkippingFindsTheSameSurfaces) {
@@ -254,7 +266,8 @@ TEST_F(RendererTest, TinyFieldsUploadWithTheirSkippingLevels) {
         tiny.grid.dims = dims;
         tiny.grid.origin = phantom.centre;
         tiny.voxels.assign(tiny.grid.voxelCount(), 32767);
-        EXPECT_NO_THROW(renderer->setField(render::DataKey::segment({9}), tiny)) << dims[0] << "x" << dims[1] << "x" << dims[2];
+        EXPECT_NO_THROW(renderer->setField(render::DataKey::segment({9}), tiny))
+            << dims[0] << "x" << dims[1] << "x" << dims[2];
     }
 }
 

@@ -74,18 +74,30 @@ TEST(ShaderConstants, TheShadersSeeTheCppValues) {
         "    else oResult = vec4(CV_IMPORTANCE_DISTANCE, CV_IMPORTANCE_VIEW_DISTANCE, 0, 0);";
     const render::LayerPlan plan = render::planLayers(render::skinBonePreset());
     const std::vector<float> v = runProgram(libs, main, 6, render::shaderDefines(plan));
-    const std::vector<float> expected = {
-        float(gl::kMaxLayers),      float(gl::kMaxFields),
-        float(gl::kMaxClipPlanes),  float(gl::kBrick),
-        float(gl::kCoarseLevel),    float(gl::kBrick << gl::kCoarseLevel),
-        float(gl::kSnorm16Max),     float(gl::kImagePositions),
-        float(gl::kImageNormals),   float(gl::kImageCurvature),
-        float(gl::kImageProximity), float(gl::kImageShaded),
-        float(render::LayerKind::Surface), float(render::LayerKind::Volume),
-        float(render::LayerKind::Mesh), float(render::SurfaceShader::Skin),
-        float(render::SurfaceShader::Bone), float(render::SurfaceShader::Diffuse),
-        float(render::SurfaceShader::Gooch), float(render::ImportanceMode::Curvature),
-        float(render::ImportanceMode::Distance), float(render::ImportanceMode::ViewDistance), 0, 0};
+    const std::vector<float> expected = {float(gl::kMaxLayers),
+                                         float(gl::kMaxFields),
+                                         float(gl::kMaxClipPlanes),
+                                         float(gl::kBrick),
+                                         float(gl::kCoarseLevel),
+                                         float(gl::kBrick << gl::kCoarseLevel),
+                                         float(gl::kSnorm16Max),
+                                         float(gl::kImagePositions),
+                                         float(gl::kImageNormals),
+                                         float(gl::kImageCurvature),
+                                         float(gl::kImageProximity),
+                                         float(gl::kImageShaded),
+                                         float(render::LayerKind::Surface),
+                                         float(render::LayerKind::Volume),
+                                         float(render::LayerKind::Mesh),
+                                         float(render::SurfaceShader::Skin),
+                                         float(render::SurfaceShader::Bone),
+                                         float(render::SurfaceShader::Diffuse),
+                                         float(render::SurfaceShader::Gooch),
+                                         float(render::ImportanceMode::Curvature),
+                                         float(render::ImportanceMode::Distance),
+                                         float(render::ImportanceMode::ViewDistance),
+                                         0,
+                                         0};
     ASSERT_EQ(v.size(), expected.size());
     for (std::size_t i = 0; i < v.size(); ++i)
         EXPECT_EQ(v[i], expected[i]) << "value " << i;

@@ -11,11 +11,11 @@
 
 #include "GlTestEnvironment.h"
 #include "io/data/Error.h"
+#include "reference/Shading.h"
 #include "render/Luts.h"
 #include "render/gl/GlObjects.h"
 #include "render/gl/ShaderProgram.h"
 #include "render/passes/Passes.h"
-#include "reference/Shading.h"
 
 namespace cv::test {
 namespace {
@@ -34,12 +34,14 @@ std::vector<float> runGlsl(const std::string& includes, const std::string& expre
                                          : "uniform sampler2D uA, uB, uC;\n") +
                              "uniform sampler2D uLutSkin, uLutBone;\n"
                              "out vec4 oResult;\nvoid main() {\n"
-                             "    ivec2 p = ivec2(gl_FragCoord.xy);\n"
-                             + (arrayInput ? "    vec4 A = texelFetch(uA, ivec3(p, 0), 0);\n"
-                                           : "    vec4 A = texelFetch(uA, p, 0);\n") +
+                             "    ivec2 p = ivec2(gl_FragCoord.xy);\n" +
+                             (arrayInput ? "    vec4 A = texelFetch(uA, ivec3(p, 0), 0);\n"
+                                         : "    vec4 A = texelFetch(uA, p, 0);\n") +
                              "    vec4 B = texelFetch(uB, p, 0), C = texelFetch(uC, p, 0);\n"
-                             "    oResult = " + expression + ";\n}\n";
-    const render::gl::ShaderProgram program("fullscreen.vert", render::gl::preprocessShaderText("twin.frag", text));
+                             "    oResult = " +
+                             expression + ";\n}\n";
+    const render::gl::ShaderProgram program("fullscreen.vert",
+                                            render::gl::preprocessShaderText("twin.frag", text));
     auto input = [](const std::vector<float>& data) {
         render::gl::Texture t = render::gl::createTexture(GL_TEXTURE_2D);
         glTextureStorage2D(t.id(), 1, GL_RGBA32F, kSize, kSize);
@@ -54,7 +56,8 @@ std::vector<float> runGlsl(const std::string& includes, const std::string& expre
         glTextureSubImage3D(ta.id(), 0, 0, 0, 0, kSize, kSize, 1, GL_RGBA, GL_FLOAT, a.data());
     }
     const auto& luts = render::defaultLuts();
-    const render::gl::Texture skin = render::uploadLut(luts.skin), bone = render::uploadLut(luts.bone);
+    const render::gl::Texture skin = render::uploadLut(luts.skin),
+                              bone = render::uploadLut(luts.bone);
     render::gl::Texture out = render::gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(out.id(), 1, GL_RGBA32F, kSize, kSize);
     render::gl::Framebuffer fbo = render::gl::createFramebuffer();
@@ -72,7 +75,8 @@ std::vector<float> runGlsl(const std::string& includes, const std::string& expre
     glBindVertexArray(vao.id());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     std::vector<float> result(std::size_t(kSize * kSize * 4));
-    glGetTextureImage(out.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(result.size() * sizeof(float)), result.data());
+    glGetTextureImage(out.id(), 0, GL_RGBA, GL_FLOAT, GLsizei(result.size() * sizeof(float)),
+                      result.data());
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     return result;
 }
@@ -88,7 +92,9 @@ void put(std::vector<float>& v, std::size_t i, Vec3 x, double w = 0) {
     v[4 * i + 2] = float(x.z);
     v[4 * i + 3] = float(w);
 }
-Vec3 get(const std::vector<float>& v, std::size_t i) { return {v[4 * i], v[4 * i + 1], v[4 * i + 2]}; }
+Vec3 get(const std::vector<float>& v, std::size_t i) {
+    return {v[4 * i], v[4 * i + 1], v[4 * i + 2]};
+}
 
 // Random shading configurations: N facing the viewer, V and L near it, as in deferred shading.
 struct ShadingCases {
@@ -98,7 +104,8 @@ struct ShadingCases {
         for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
             const Vec3 V = randomUnit(rng);
             Vec3 N = randomUnit(rng);
-            if (dot(N, V) < 0) N = -N;
+            if (dot(N, V) < 0)
+                N = -N;
             const Vec3 L = (i % 3 == 0) ? V : normalize(V + 0.5 * randomUnit(rng));
             put(n, i, N);
             put(v, i, V);
@@ -107,45 +114,56 @@ struct ShadingCases {
     }
 };
 
-void expectNear(const std::vector<float>& gl, std::size_t i, const Rgb& cpu, double tol, const char* what) {
+void expectNear(const std::vector<float>& gl, std::size_t i, const Rgb& cpu, double tol,
+                const char* what) {
     for (int c = 0; c < 3; ++c)
-        ASSERT_NEAR(gl[4 * i + std::size_t(c)], cpu[std::size_t(c)], tol) << what << " case " << i << " channel " << c;
+        ASSERT_NEAR(gl[4 * i + std::size_t(c)], cpu[std::size_t(c)], tol)
+            << what << " case " << i << " channel " << c;
 }
 
 TEST(ShaderTwin, SkinMatchesCpp) {
     REQUIRE_GL();
     const ShadingCases s;
-    const auto out = runGlsl("#include \"lib/shading.glsl\"\n", "vec4(shadeSkin(uLutSkin, A.xyz, B.xyz, C.xyz), 1)", s.n, s.v, s.l);
+    const auto out = runGlsl("#include \"lib/shading.glsl\"\n",
+                             "vec4(shadeSkin(uLutSkin, A.xyz, B.xyz, C.xyz), 1)", s.n, s.v, s.l);
     const auto& lut = render::defaultLuts().skin;
     for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i)
-        expectNear(out, i, render::reference::shadeSkin(lut, get(s.n, i), get(s.v, i), get(s.l, i)), 2.0 / 255, "skin");
+        expectNear(out, i, render::reference::shadeSkin(lut, get(s.n, i), get(s.v, i), get(s.l, i)),
+                   2.0 / 255, "skin");
 }
 
 TEST(ShaderTwin, BoneMatchesCpp) {
     REQUIRE_GL();
     const ShadingCases s;
-    const auto out = runGlsl("#include \"lib/shading.glsl\"\n", "vec4(shadeBone(uLutBone, A.xyz, B.xyz, C.xyz), 1)", s.n, s.v, s.l);
+    const auto out = runGlsl("#include \"lib/shading.glsl\"\n",
+                             "vec4(shadeBone(uLutBone, A.xyz, B.xyz, C.xyz), 1)", s.n, s.v, s.l);
     const auto& lut = render::defaultLuts().bone;
     for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i)
-        expectNear(out, i, render::reference::shadeBone(lut, get(s.n, i), get(s.v, i), get(s.l, i)), 2.0 / 255, "bone");
+        expectNear(out, i, render::reference::shadeBone(lut, get(s.n, i), get(s.v, i), get(s.l, i)),
+                   2.0 / 255, "bone");
 }
 
 TEST(ShaderTwin, DiffuseMatchesCpp) {
     REQUIRE_GL();
     const ShadingCases s;
-    const auto out = runGlsl("#include \"lib/shading.glsl\"\n",
-                             "vec4(shadeDiffuse(vec3(0.9, 0.6, 0.3), 0.2, A.xyz, C.xyz), 1)", s.n, s.v, s.l);
+    const auto out =
+        runGlsl("#include \"lib/shading.glsl\"\n",
+                "vec4(shadeDiffuse(vec3(0.9, 0.6, 0.3), 0.2, A.xyz, C.xyz), 1)", s.n, s.v, s.l);
     for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i)
-        expectNear(out, i, render::reference::shadeDiffuse({0.9, 0.6, 0.3}, 0.2, get(s.n, i), get(s.l, i)), 1e-4, "diffuse");
+        expectNear(out, i,
+                   render::reference::shadeDiffuse({0.9, 0.6, 0.3}, 0.2, get(s.n, i), get(s.l, i)),
+                   1e-4, "diffuse");
 }
 
 TEST(ShaderTwin, GoochMatchesCpp) {
     REQUIRE_GL();
     const ShadingCases s;
-    const auto out = runGlsl("#include \"lib/shading.glsl\"\n", "vec4(shadeGooch(vec3(0.8, 0.3, 0.3), A.xyz, C.xyz), 1)",
-                             s.n, s.v, s.l);
+    const auto out =
+        runGlsl("#include \"lib/shading.glsl\"\n",
+                "vec4(shadeGooch(vec3(0.8, 0.3, 0.3), A.xyz, C.xyz), 1)", s.n, s.v, s.l);
     for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i)
-        expectNear(out, i, render::reference::shadeGooch({0.8, 0.3, 0.3}, get(s.n, i), get(s.l, i)), 1e-4, "gooch");
+        expectNear(out, i, render::reference::shadeGooch({0.8, 0.3, 0.3}, get(s.n, i), get(s.l, i)),
+                   1e-4, "gooch");
 }
 
 // Positions P and C within 60 mm, radius s in [5, 45] mm, weight w in [0, 3], importance in [0, 2];
@@ -156,7 +174,8 @@ struct AlphaCases {
         std::mt19937 rng(11);
         std::uniform_real_distribution<double> u(0, 1);
         for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
-            put(p, i, randomUnit(rng) * (60 * u(rng)) + Vec3{100, -20, 700}, float(0.05 + 2 * u(rng)));
+            put(p, i, randomUnit(rng) * (60 * u(rng)) + Vec3{100, -20, 700},
+                float(0.05 + 2 * u(rng)));
             put(c, i, Vec3{100, -20, 700}, i % 2 ? 1.0f : 0.0f);
             params[4 * i] = float(5 + 40 * u(rng));  // s
             params[4 * i + 1] = float(3 * u(rng));   // w
@@ -172,16 +191,19 @@ constexpr double kRingWidthPx = 3;
 TEST(ShaderTwin, ContextAlphaMatchesCpp) {
     REQUIRE_GL();
     const AlphaCases a;
-    const auto out = runGlsl("#include \"lib/importance.glsl\"\n",
-                             "vec4(contextAlpha(hotspotDistance(A.xyz, B.xyz, normalize(vec3(0.3, -0.2, 1)), B.w > 0.5), "
-                             "C.x, C.y, C.z), borderScale(hotspotDistance(A.xyz, B.xyz, normalize(vec3(0.3, -0.2, 1)), "
-                             "B.w > 0.5), A.w, C.x, C.w, 3.0), 0, 1)",
-                             a.p, a.c, a.params);
+    const auto out = runGlsl(
+        "#include \"lib/importance.glsl\"\n",
+        "vec4(contextAlpha(hotspotDistance(A.xyz, B.xyz, normalize(vec3(0.3, -0.2, 1)), B.w > "
+        "0.5), "
+        "C.x, C.y, C.z), borderScale(hotspotDistance(A.xyz, B.xyz, normalize(vec3(0.3, -0.2, 1)), "
+        "B.w > 0.5), A.w, C.x, C.w, 3.0), 0, 1)",
+        a.p, a.c, a.params);
     int clearedInside = 0, opaqueOutside = 0, ring = 0, lensDiffers = 0;
     for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
         const Vec3 P = get(a.p, i), C = get(a.c, i);
         const bool lens = a.c[4 * i + 3] > 0.5f;
-        const double s = a.params[4 * i], w = a.params[4 * i + 1], I = a.params[4 * i + 2], b = a.params[4 * i + 3];
+        const double s = a.params[4 * i], w = a.params[4 * i + 1], I = a.params[4 * i + 2],
+                     b = a.params[4 * i + 3];
         const double perPx = a.p[4 * i + 3];
         const double dist = render::reference::hotspotDistance(P, C, kLensAxis, lens);
         const double alpha = render::reference::contextAlpha(dist, s, w, I);
@@ -191,7 +213,8 @@ TEST(ShaderTwin, ContextAlphaMatchesCpp) {
         if (lens) {
             // The lens measures across the view ray only: a point along the axis is at distance 0.
             ASSERT_LE(dist, length(P - C) + 1e-9);
-            if (length(P - C) - dist > 1) ++lensDiffers;
+            if (length(P - C) - dist > 1)
+                ++lensDiffers;
         }
         // The ring: dark within half its width of the edge, untouched a pixel beyond.
         const double px = std::abs(dist - s) / perPx;
@@ -226,7 +249,9 @@ std::vector<float> curvatureCase() {
             const double dx = x - 12.5, dy = y - 15.5;
             const bool hole = u(rng) < 0.05 && x >= 4;  // no holes near the edge under test
             const bool hit = dx * dx + dy * dy < 14 * 14 && !hole;
-            put(normals, i, hit ? normalize(Vec3{dx / 16, dy / 16, 1} + 0.05 * randomUnit(rng)) : Vec3{}, hit ? 1 : 0);
+            put(normals, i,
+                hit ? normalize(Vec3{dx / 16, dy / 16, 1} + 0.05 * randomUnit(rng)) : Vec3{},
+                hit ? 1 : 0);
         }
     return normals;
 }
@@ -237,44 +262,57 @@ TEST(ShaderTwin, CurvatureMatchesCpp) {
     auto inside = [](int x, int y) { return x >= 0 && y >= 0 && x < kSize && y < kSize; };
     auto anywhere = [](int, int) { return true; };  // the old rule: outside the image is a miss
     auto normalAt = [&](int x, int y, Vec3& n) {
-        if (!inside(x, y)) return false;
+        if (!inside(x, y))
+            return false;
         const std::size_t i = std::size_t(y * kSize + x);
         n = get(normals, i);
         return normals[4 * i + 3] > 0.5f;
     };
     for (const double scale : {0.5, 1.0, 2.0, 2.5}) {
-        const auto out = runGlsl("#include \"lib/curvature.glsl\"\n",
-                                 "vec4(umbrellaCurvature(uA, p, 0, " + std::to_string(scale) + "), 0, 0, 1)", normals,
-                                 unused, unused, true);
+        const auto out =
+            runGlsl("#include \"lib/curvature.glsl\"\n",
+                    "vec4(umbrellaCurvature(uA, p, 0, " + std::to_string(scale) + "), 0, 0, 1)",
+                    normals, unused, unused, true);
         double maxSilhouette = 0, maxEdge = 0;  // maxEdge: the old rule's excess at the edge
         std::vector<double> interior;
         for (int y = 0; y < kSize; ++y)
             for (int x = 0; x < kSize; ++x) {
-                const double k = render::reference::umbrellaCurvature(normalAt, inside, x, y, scale);
-                ASSERT_NEAR(out[4 * std::size_t(y * kSize + x)], k, 1e-4) << x << "," << y << " scale " << scale;
+                const double k =
+                    render::reference::umbrellaCurvature(normalAt, inside, x, y, scale);
+                ASSERT_NEAR(out[4 * std::size_t(y * kSize + x)], k, 1e-4)
+                    << x << "," << y << " scale " << scale;
                 Vec3 n;
-                if (!normalAt(x, y, n)) continue;
+                if (!normalAt(x, y, n))
+                    continue;
                 const double r = std::hypot(x - 12.5, y - 15.5);
-                if (r > 12.5 && x > 3) maxSilhouette = std::max(maxSilhouette, k);
+                if (r > 12.5 && x > 3)
+                    maxSilhouette = std::max(maxSilhouette, k);
                 if (x == 0 && std::abs(y - 15.5) < 4)  // on the disc, at the image's edge
-                    maxEdge = std::max(maxEdge, render::reference::umbrellaCurvature(normalAt, anywhere, x, y, scale) - k);
-                if (r < 6) interior.push_back(k);
+                    maxEdge = std::max(
+                        maxEdge,
+                        render::reference::umbrellaCurvature(normalAt, anywhere, x, y, scale) - k);
+                if (r < 6)
+                    interior.push_back(k);
             }
         std::sort(interior.begin(), interior.end());
         const double medianInterior = interior[interior.size() / 2];
         EXPECT_GT(maxSilhouette, 0.45) << "silhouettes must stand out, scale " << scale;
-        EXPECT_LT(medianInterior, 0.6 * std::max(scale, 1.0)) << "a smooth surface has low curvature, scale " << scale;
+        EXPECT_LT(medianInterior, 0.6 * std::max(scale, 1.0))
+            << "a smooth surface has low curvature, scale " << scale;
         // What the old rule would have added there: a silhouette along the image's edge.
-        EXPECT_GT(maxEdge, 0.9 * std::min(scale, 1.0)) << "the image's edge is no silhouette, scale " << scale;
+        EXPECT_GT(maxEdge, 0.9 * std::min(scale, 1.0))
+            << "the image's edge is no silhouette, scale " << scale;
     }
 }
 
 TEST(ShaderCompile, ErrorNamesOriginalFileAndLine) {
     REQUIRE_GL();
-    const std::string text = "#version 450 core\n#include \"lib/shading.glsl\"\nout vec4 o;\n"
-                             "void main() {\n    o = vec4(undefinedThing);\n}\n";
+    const std::string text =
+        "#version 450 core\n#include \"lib/shading.glsl\"\nout vec4 o;\n"
+        "void main() {\n    o = vec4(undefinedThing);\n}\n";
     try {
-        render::gl::ShaderProgram p("fullscreen.vert", render::gl::preprocessShaderText("broken.frag", text));
+        render::gl::ShaderProgram p("fullscreen.vert",
+                                    render::gl::preprocessShaderText("broken.frag", text));
         FAIL() << "a broken shader must not build";
     } catch (const GraphicsError& e) {
         EXPECT_NE(std::string(e.what()).find("broken.frag:5"), std::string::npos) << e.what();

@@ -7,20 +7,20 @@
 #include <vector>
 
 #include "io/data/MeshTopology.h"
+#include "io/data/Volume.h"
+#include "reference/Shading.h"
 #include "render/Camera.h"
 #include "render/Clipping.h"
 #include "render/ScreenScale.h"
 #include "render/TransferFunction.h"
 #include "render/passes/LayerPlan.h"
-#include "reference/Shading.h"
-#include "io/data/Volume.h"
 
 namespace cv::render::reference {
 
 namespace {
 
-// A field as the GPU samples it: trilinear between voxel centres, texel = value / kVoxelMax * scale,
-// clamped to the edge voxels (the CT) or 0 outside the grid (cropped indicators).
+// A field as the GPU samples it: trilinear between voxel centres, texel = value / kVoxelMax *
+// scale, clamped to the edge voxels (the CT) or 0 outside the grid (cropped indicators).
 struct Field {
     const Volume* v = nullptr;
     double scale = 1;
@@ -28,12 +28,16 @@ struct Field {
     Mat3 toIndex;  // LPS -> index (linear part)
 
     explicit Field(const Volume* volume, double s, bool zero)
-        : v(volume), scale(s), zeroOutside(zero), toIndex(inverse(volume->grid.indexToLpsMatrix())) {}
+        : v(volume),
+          scale(s),
+          zeroOutside(zero),
+          toIndex(inverse(volume->grid.indexToLpsMatrix())) {}
 
     Vec3 index(Vec3 lps) const { return toIndex * (lps - v->grid.origin); }
     double texel(int i, int j, int k) const {
         const auto& d = v->grid.dims;
-        if (zeroOutside && (i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2])) return 0;
+        if (zeroOutside && (i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2]))
+            return 0;
         i = std::clamp(i, 0, d[0] - 1);
         j = std::clamp(j, 0, d[1] - 1);
         k = std::clamp(k, 0, d[2] - 1);
@@ -45,7 +49,8 @@ struct Field {
         double r = 0;
         for (int n = 0; n < 8; ++n) {
             const int di = n & 1, dj = (n >> 1) & 1, dk = (n >> 2) & 1;
-            r += (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz) * texel(i0 + di, j0 + dj, k0 + dk);
+            r += (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz) *
+                 texel(i0 + di, j0 + dj, k0 + dk);
         }
         return r;
     }
@@ -54,14 +59,16 @@ struct Field {
     double bsplineAtIndex(Vec3 p) const {
         const int i0 = int(std::floor(p.x)), j0 = int(std::floor(p.y)), k0 = int(std::floor(p.z));
         auto weights = [](double a) {
-            return std::array<double, 4>{(1 - a) * (1 - a) * (1 - a) / 6, (4 - 6 * a * a + 3 * a * a * a) / 6,
-                                         (1 + 3 * a + 3 * a * a - 3 * a * a * a) / 6, a * a * a / 6};
+            return std::array<double, 4>{
+                (1 - a) * (1 - a) * (1 - a) / 6, (4 - 6 * a * a + 3 * a * a * a) / 6,
+                (1 + 3 * a + 3 * a * a - 3 * a * a * a) / 6, a * a * a / 6};
         };
         const auto wx = weights(p.x - i0), wy = weights(p.y - j0), wz = weights(p.z - k0);
         double r = 0;
         for (int c = 0; c < 4; ++c)
             for (int b = 0; b < 4; ++b)
-                for (int a = 0; a < 4; ++a) r += wx[a] * wy[b] * wz[c] * texel(i0 - 1 + a, j0 - 1 + b, k0 - 1 + c);
+                for (int a = 0; a < 4; ++a)
+                    r += wx[a] * wy[b] * wz[c] * texel(i0 - 1 + a, j0 - 1 + b, k0 - 1 + c);
         return r;
     }
     Vec3 normal(Vec3 lps, Vec3 V, bool smooth = false) const {
@@ -71,7 +78,8 @@ struct Field {
                      value(p + Vec3{0, 1, 0}) - value(p - Vec3{0, 1, 0}),
                      value(p + Vec3{0, 0, 1}) - value(p - Vec3{0, 0, 1})};
         const Vec3 grad = transpose(toIndex) * (0.5 * g);
-        if (length(grad) < 1e-9) return V;
+        if (length(grad) < 1e-9)
+            return V;
         const Vec3 N = -normalize(grad);
         return dot(N, V) < 0 ? -N : N;
     }
@@ -81,15 +89,18 @@ struct Hit {
     bool hit = false;
     Vec3 p;
     double t = -1;
-    Vec3 n;          // surfaces, meshes
-    bool cut = false;  // surfaces: on a cut face (where the crop, a clip plane or the CT's edge begins)
-    bool inside = false;  // meshes: the nearest hit kept is the inside of a closed mesh (a back face)
-    Rgb color{};     // volume layers: premultiplied
+    Vec3 n;  // surfaces, meshes
+    bool cut =
+        false;  // surfaces: on a cut face (where the crop, a clip plane or the CT's edge begins)
+    bool inside =
+        false;    // meshes: the nearest hit kept is the inside of a closed mesh (a back face)
+    Rgb color{};  // volume layers: premultiplied
     double alpha = 0;
 };
 
 // First t in [ta, tb] where the field reaches iso (the GL pass's march without skipping).
-std::optional<double> march(const Field& f, double iso, Vec3 eye, Vec3 dir, double ta, double tb, double stepVoxels) {
+std::optional<double> march(const Field& f, double iso, Vec3 eye, Vec3 dir, double ta, double tb,
+                            double stepVoxels) {
     const Vec3 d = f.toIndex * dir;
     const double dt = stepVoxels / std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
     double tPrev = ta, t = ta;
@@ -103,22 +114,26 @@ std::optional<double> march(const Field& f, double iso, Vec3 eye, Vec3 dir, doub
             }
             return b;
         }
-        if (t >= tb) return std::nullopt;
+        if (t >= tb)
+            return std::nullopt;
         tPrev = t;
         t = std::min(t + dt, tb);
         v = f.at(eye + t * dir);
     }
 }
 
-Hit integrate(const Field& ct, const TransferFunction& tf, Vec3 eye, Vec3 dir, double ta, double tb, double stepVoxels) {
+Hit integrate(const Field& ct, const TransferFunction& tf, Vec3 eye, Vec3 dir, double ta, double tb,
+              double stepVoxels) {
     const Vec3 d = ct.toIndex * dir;
     const double dt = stepVoxels / std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
     Hit h;
     double acc[4] = {0, 0, 0, 0};
     for (double t = ta; t < tb && acc[3] < 0.99; t += dt) {
         const auto c = tf.at(ct.at(eye + t * dir));
-        const double a = 1 - std::pow(1 - std::clamp(double(c[3]), 0.0, 0.999), std::min(dt, tb - t));
-        for (int k = 0; k < 3; ++k) acc[k] += (1 - acc[3]) * c[std::size_t(k)] * a;
+        const double a =
+            1 - std::pow(1 - std::clamp(double(c[3]), 0.0, 0.999), std::min(dt, tb - t));
+        for (int k = 0; k < 3; ++k)
+            acc[k] += (1 - acc[3]) * c[std::size_t(k)] * a;
         acc[3] += (1 - acc[3]) * a;
         if (!h.hit && acc[3] > 0.02) {
             h.hit = true;
@@ -141,20 +156,26 @@ Hit intersectMesh(const Mesh& m, int outward, Vec3 eye, Vec3 dir, Kept kept) {
         const Vec3 a = m.vertices[tri[0]], b = m.vertices[tri[1]], c = m.vertices[tri[2]];
         const Vec3 e1 = b - a, e2 = c - a, pv = cross(dir, e2);
         const double det = dot(e1, pv);
-        if (std::abs(det) < 1e-12) continue;
+        if (std::abs(det) < 1e-12)
+            continue;
         const Vec3 tv = eye - a;
         const double u = dot(tv, pv) / det;
-        if (u < 0 || u > 1) continue;
+        if (u < 0 || u > 1)
+            continue;
         const Vec3 qv = cross(tv, e1);
         const double w = dot(dir, qv) / det;
-        if (w < 0 || u + w > 1) continue;
+        if (w < 0 || u + w > 1)
+            continue;
         const double t = dot(e2, qv) / det;
-        if (t <= 0 || (best.hit && t >= best.t) || !kept(eye + t * dir)) continue;
+        if (t <= 0 || (best.hit && t >= best.t) || !kept(eye + t * dir))
+            continue;
         best.hit = true;
         best.t = t;
         best.p = eye + t * dir;
-        Vec3 n = normalize(m.normals[tri[0]] * (1 - u - w) + m.normals[tri[1]] * u + m.normals[tri[2]] * w);
-        if (length(n) == 0) n = -dir;
+        Vec3 n = normalize(m.normals[tri[0]] * (1 - u - w) + m.normals[tri[1]] * u +
+                           m.normals[tri[2]] * w);
+        if (length(n) == 0)
+            n = -dir;
         best.inside = outward != 0 && dot(double(outward) * n, -dir) < 0;
         best.n = dot(n, -dir) < 0 ? -n : n;
     }
@@ -177,19 +198,26 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             fieldOf[i] = fields.size();  // 0 is the CT
         }
         // A mesh focus given its field (seg::meshIndicator) is a target of distance importance.
-        if (l.source == LayerSource::Mesh && l.role == LayerRole::Focus && scene.fields.count(meshFieldKey(l))) {
+        if (l.source == LayerSource::Mesh && l.role == LayerRole::Focus &&
+            scene.fields.count(meshFieldKey(l))) {
             fields.emplace_back(scene.fields.at(meshFieldKey(l)), 1.0, true);
             fieldOf[i] = fields.size();
         }
-        if (l.source == LayerSource::Volume) tfs[i] = scene.transfers.at(l.transferFunction);
+        if (l.source == LayerSource::Volume)
+            tfs[i] = scene.transfers.at(l.transferFunction);
     }
-    auto fieldFor = [&](std::size_t i) -> const Field& { return fieldOf[i] == 0 ? ct : fields[fieldOf[i] - 1]; };
-    auto iso = [&](std::size_t i) { return s.layers[i].source == LayerSource::Iso ? s.layers[i].isoHu : 0.5; };
+    auto fieldFor = [&](std::size_t i) -> const Field& {
+        return fieldOf[i] == 0 ? ct : fields[fieldOf[i] - 1];
+    };
+    auto iso = [&](std::size_t i) {
+        return s.layers[i].source == LayerSource::Iso ? s.layers[i].isoHu : 0.5;
+    };
     // Proximity targets: ray-cast focus surfaces, and mesh foci with a field.
     auto target = [&](std::size_t i) {
         const Layer& l = s.layers[i];
-        return l.role == LayerRole::Focus && (l.source == LayerSource::Iso || l.source == LayerSource::Segment ||
-                                              (l.source == LayerSource::Mesh && fieldOf[i] > 0));
+        return l.role == LayerRole::Focus &&
+               (l.source == LayerSource::Iso || l.source == LayerSource::Segment ||
+                (l.source == LayerSource::Mesh && fieldOf[i] > 0));
     };
 
     const bool smoothCt = s.smoothThickSlices && scene.ct->grid.hasThickSlices();
@@ -197,9 +225,12 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     // Stage 1 per pixel.
     std::vector<int> outward(L, 0);  // closed meshes: the sign that turns their normals out
     for (std::size_t i = 0; i < L; ++i)
-        if (s.layers[i].source == LayerSource::Mesh) outward[i] = io::outwardNormalSign(*scene.meshes.at(s.layers[i].key()));
+        if (s.layers[i].source == LayerSource::Mesh)
+            outward[i] = io::outwardNormalSign(*scene.meshes.at(s.layers[i].key()));
     std::vector<Hit> hits(std::size_t(W) * H * L);
-    auto hitAt = [&](int x, int y, std::size_t i) -> Hit& { return hits[(std::size_t(y) * W + x) * L + i]; };
+    auto hitAt = [&](int x, int y, std::size_t i) -> Hit& {
+        return hits[(std::size_t(y) * W + x) * L + i];
+    };
     const Grid& g = scene.ct->grid;
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
@@ -210,11 +241,13 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             for (int a = 0; a < 3; ++a) {
                 const double dd = std::abs(d[a]) < 1e-12 ? 1e-12 : d[a];
                 double ta = (0 - o[a]) / dd, tb = (g.dims[a] - 1 - o[a]) / dd;
-                if (ta > tb) std::swap(ta, tb);
+                if (ta > tb)
+                    std::swap(ta, tb);
                 t0 = std::max(t0, ta);
                 t1 = std::min(t1, tb);
             }
-            // The entry face: the hull's, then the crop box's and the clip planes' (outward normals).
+            // The entry face: the hull's, then the crop box's and the clip planes' (outward
+            // normals).
             Vec3 entry = -dir;
             {
                 double tHull = 0;
@@ -234,7 +267,8 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 if (s.cropLps) {
                     for (int a = 0; a < 3; ++a) {
                         const double dd = std::abs(dir[a]) < 1e-12 ? 1e-12 : dir[a];
-                        const double ta = (s.cropLps->min[a] - cam.eye[a]) / dd, tb = (s.cropLps->max[a] - cam.eye[a]) / dd;
+                        const double ta = (s.cropLps->min[a] - cam.eye[a]) / dd,
+                                     tb = (s.cropLps->max[a] - cam.eye[a]) / dd;
                         if (std::min(ta, tb) > lo) {
                             lo = std::min(ta, tb);
                             face = Vec3{};
@@ -246,7 +280,8 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 for (const ClipPlane& c : activeClipPlanes(s, cam)) {
                     const double side = dot(c.normal, cam.eye - c.point), rate = dot(c.normal, dir);
                     if (std::abs(rate) < 1e-9) {
-                        if (side < 0) hi = -1;
+                        if (side < 0)
+                            hi = -1;
                     } else if (rate > 0) {
                         if (-side / rate > lo) {
                             lo = -side / rate;
@@ -275,24 +310,29 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                         h.cut = true;
                     }
                 }
-            if (t0 > t1) continue;
+            if (t0 > t1)
+                continue;
             const double spanStart = t0;
             double tStart = t0;
             int pendingVolume = -1;
             double volumeStart = 0;
             for (std::size_t i = 0; i < L; ++i) {
                 const Layer& l = s.layers[i];
-                if (l.role == LayerRole::Focus || l.source == LayerSource::Mesh) continue;
+                if (l.role == LayerRole::Focus || l.source == LayerSource::Mesh)
+                    continue;
                 if (l.source == LayerSource::Volume) {
                     pendingVolume = int(i);
                     volumeStart = tStart;
                     continue;
                 }
                 const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
-                if (!t) continue;
+                if (!t)
+                    continue;
                 hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t};
                 if (pendingVolume >= 0) {
-                    hitAt(x, y, std::size_t(pendingVolume)) = integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart, *t, s.stepVoxels);
+                    hitAt(x, y, std::size_t(pendingVolume)) =
+                        integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart,
+                                  *t, s.stepVoxels);
                     pendingVolume = -1;
                 }
                 tStart = *t;
@@ -300,39 +340,53 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             double nearestFocus = t1;
             for (std::size_t i = 0; i < L; ++i) {
                 const Layer& l = s.layers[i];
-                if (l.role != LayerRole::Focus || l.source == LayerSource::Mesh || l.source == LayerSource::Volume) continue;
+                if (l.role != LayerRole::Focus || l.source == LayerSource::Mesh ||
+                    l.source == LayerSource::Volume)
+                    continue;
                 const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
-                if (!t) continue;
+                if (!t)
+                    continue;
                 hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t};
                 nearestFocus = std::min(nearestFocus, *t);
             }
-            for (std::size_t i = 0; i < L; ++i)  // a volume focus: from the last context hit to the nearest focus surface
-                if (s.layers[i].role == LayerRole::Focus && s.layers[i].source == LayerSource::Volume)
-                    hitAt(x, y, i) = integrate(ct, *tfs[i], cam.eye, dir, tStart, nearestFocus, s.stepVoxels);
+            for (std::size_t i = 0; i < L;
+                 ++i)  // a volume focus: from the last context hit to the nearest focus surface
+                if (s.layers[i].role == LayerRole::Focus &&
+                    s.layers[i].source == LayerSource::Volume)
+                    hitAt(x, y, i) =
+                        integrate(ct, *tfs[i], cam.eye, dir, tStart, nearestFocus, s.stepVoxels);
             if (pendingVolume >= 0)
-                hitAt(x, y, std::size_t(pendingVolume)) = integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart, nearestFocus, s.stepVoxels);
+                hitAt(x, y, std::size_t(pendingVolume)) =
+                    integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart,
+                              nearestFocus, s.stepVoxels);
             for (std::size_t i = 0; i < L; ++i) {
                 Hit& h = hitAt(x, y, i);
-                if (h.hit && (s.layers[i].source == LayerSource::Iso || s.layers[i].source == LayerSource::Segment)) {
+                if (h.hit && (s.layers[i].source == LayerSource::Iso ||
+                              s.layers[i].source == LayerSource::Segment)) {
                     const Vec3 V = normalize(cam.eye - h.p);
                     h.cut = spanStart > 0 && std::abs(h.t - spanStart) < 1e-3;
                     const bool smooth = smoothCt && fieldOf[i] == 0 && !h.cut;
-                    h.n = h.cut ? (dot(entry, V) < 0 ? -entry : entry) : fieldFor(i).normal(h.p, V, smooth);
+                    h.n = h.cut ? (dot(entry, V) < 0 ? -entry : entry)
+                                : fieldFor(i).normal(h.p, V, smooth);
                 }
             }
         }
 
     // Curvature (or a volume layer's colour high-pass) and proximity.
     auto vecOf = [&](int x, int y, std::size_t i, Vec3& v) {
-        if (x < 0 || y < 0 || x >= W || y >= H) return false;
+        if (x < 0 || y < 0 || x >= W || y >= H)
+            return false;
         const Hit& h = hitAt(x, y, i);
-        if (!h.hit) return false;
-        v = s.layers[i].source == LayerSource::Volume ? Vec3{h.color[0], h.color[1], h.color[2]} : h.n;
+        if (!h.hit)
+            return false;
+        v = s.layers[i].source == LayerSource::Volume ? Vec3{h.color[0], h.color[1], h.color[2]}
+                                                      : h.n;
         return s.layers[i].source != LayerSource::Volume || h.alpha > 0;
     };
     int focusSurface = -1;
     for (std::size_t i = 0; i < L && focusSurface < 0; ++i)
-        if (target(i)) focusSurface = int(i);
+        if (target(i))
+            focusSurface = int(i);
 
     auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H; };
     double proximityStep = 1e30;  // half the finest voxel of the focus surfaces' fields
@@ -355,39 +409,50 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
         for (int x = 0; x < W; ++x) {
             int focus = -1;
             for (std::size_t i = 0; i < L; ++i)
-                if (s.layers[i].role == LayerRole::Focus && s.layers[i].source != LayerSource::Volume && hitAt(x, y, i).hit &&
+                if (s.layers[i].role == LayerRole::Focus &&
+                    s.layers[i].source != LayerSource::Volume && hitAt(x, y, i).hit &&
                     (focus < 0 || hitAt(x, y, i).t < hitAt(x, y, std::size_t(focus)).t))
                     focus = int(i);
             auto shade = [&](std::size_t i) {
                 const Hit& h = hitAt(x, y, i);
                 if (h.cut) {  // the CT's grey value half a voxel behind the face, unlit
                     const Vec3 inward = normalize(h.p - cam.eye);
-                    const double hu = ct.atIndex(ct.index(h.p) + 0.5 * normalize(ct.toIndex * inward));
-                    const double grey = saturate((hu - (s.cutLevel - 0.5 * std::max(s.cutWindow, 1.0))) /
-                                                 std::max(s.cutWindow, 1.0));
+                    const double hu =
+                        ct.atIndex(ct.index(h.p) + 0.5 * normalize(ct.toIndex * inward));
+                    const double grey =
+                        saturate((hu - (s.cutLevel - 0.5 * std::max(s.cutWindow, 1.0))) /
+                                 std::max(s.cutWindow, 1.0));
                     return Rgb{grey, grey, grey};
                 }
                 const Vec3 V = normalize(cam.eye - h.p), Lv = normalize(light - h.p);
                 const Layer& l = s.layers[i];
                 const Rgb albedo{l.color[0], l.color[1], l.color[2]};
                 switch (l.shader) {
-                    case SurfaceShader::Skin: return shadeSkin(luts.skin, h.n, V, Lv);
-                    case SurfaceShader::Bone: return shadeBone(luts.bone, h.n, V, Lv);
-                    case SurfaceShader::Diffuse: return shadeDiffuse(albedo, s.ambient, h.n, Lv);
-                    case SurfaceShader::Gooch: return shadeGooch(albedo, h.n, Lv);
+                    case SurfaceShader::Skin:
+                        return shadeSkin(luts.skin, h.n, V, Lv);
+                    case SurfaceShader::Bone:
+                        return shadeBone(luts.bone, h.n, V, Lv);
+                    case SurfaceShader::Diffuse:
+                        return shadeDiffuse(albedo, s.ambient, h.n, Lv);
+                    case SurfaceShader::Gooch:
+                        return shadeGooch(albedo, h.n, Lv);
                 }
                 return Rgb{};
             };
             const double bgA = s.transparentBackground ? 0 : 1;
-            double acc[4] = {s.background[0] * bgA, s.background[1] * bgA, s.background[2] * bgA, bgA};
+            double acc[4] = {s.background[0] * bgA, s.background[1] * bgA, s.background[2] * bgA,
+                             bgA};
             if (focus >= 0) {
                 const Rgb c = shade(std::size_t(focus));
                 acc[0] = c[0], acc[1] = c[1], acc[2] = c[2], acc[3] = 1;
             }
-            for (std::size_t i = 0; i < L; ++i)  // a volume focus over the focus surfaces, premultiplied
-                if (s.layers[i].role == LayerRole::Focus && s.layers[i].source == LayerSource::Volume && hitAt(x, y, i).hit) {
+            for (std::size_t i = 0; i < L;
+                 ++i)  // a volume focus over the focus surfaces, premultiplied
+                if (s.layers[i].role == LayerRole::Focus &&
+                    s.layers[i].source == LayerSource::Volume && hitAt(x, y, i).hit) {
                     const Hit& h = hitAt(x, y, i);
-                    for (int k = 0; k < 3; ++k) acc[k] = h.color[std::size_t(k)] + (1 - h.alpha) * acc[k];
+                    for (int k = 0; k < 3; ++k)
+                        acc[k] = h.color[std::size_t(k)] + (1 - h.alpha) * acc[k];
                     acc[3] = h.alpha + (1 - h.alpha) * acc[3];
                 }
             std::vector<std::size_t> contexts;
@@ -396,7 +461,9 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 if (s.layers[i].role == LayerRole::Context && hitAt(x, y, i).hit &&
                     (focus < 0 || hitAt(x, y, i).t <= hitAt(x, y, std::size_t(focus)).t))
                     contexts.push_back(i);
-            std::stable_sort(contexts.begin(), contexts.end(), [&](std::size_t a, std::size_t b) { return hitAt(x, y, a).t > hitAt(x, y, b).t; });
+            std::stable_sort(contexts.begin(), contexts.end(), [&](std::size_t a, std::size_t b) {
+                return hitAt(x, y, a).t > hitAt(x, y, b).t;
+            });
             for (std::size_t i : contexts) {
                 const Hit& h = hitAt(x, y, i);
                 const bool volumeLayer = s.layers[i].source == LayerSource::Volume;
@@ -404,24 +471,30 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 if (s.hasFocusPoint) {
                     double I = 0;
                     if (s.importance == ImportanceMode::Curvature || volumeLayer) {
-                        I = umbrellaCurvature([&](int qx, int qy, Vec3& n) { return vecOf(qx, qy, i, n); },
-                                              inside, x, y, curvatureScalePx(H));
+                        I = umbrellaCurvature(
+                            [&](int qx, int qy, Vec3& n) { return vecOf(qx, qy, i, n); }, inside, x,
+                            y, curvatureScalePx(H));
                     } else if (s.importance == ImportanceMode::Distance) {
                         std::optional<double> dn;
-                        if (focusSurface >= 0 && s.layers[i].source != LayerSource::Volume && !h.cut) {
-                            // Into the context along -N to the first point inside any focus surface,
-                            // within the CT and the cut.
+                        if (focusSurface >= 0 && s.layers[i].source != LayerSource::Volume &&
+                            !h.cut) {
+                            // Into the context along -N to the first point inside any focus
+                            // surface, within the CT and the cut.
                             auto inFocus = [&](Vec3 p) {
                                 for (std::size_t f = 0; f < L; ++f)
-                                    if (target(f) && fieldFor(f).at(p) >= iso(f)) return true;
+                                    if (target(f) && fieldFor(f).at(p) >= iso(f))
+                                        return true;
                                 return false;
                             };
                             double tPrev = 0;
-                            for (double t = proximityStep; t <= s.maxProximityMm + 0.5 * proximityStep; t += proximityStep) {
+                            for (double t = proximityStep;
+                                 t <= s.maxProximityMm + 0.5 * proximityStep; t += proximityStep) {
                                 const Vec3 q = h.p - t * h.n, idx = ct.index(q);
                                 bool outside = !insideCut(s, cam, q);
-                                for (int a = 0; a < 3; ++a) outside |= idx[a] < -0.5 || idx[a] > g.dims[a] - 0.5;
-                                if (outside) break;
+                                for (int a = 0; a < 3; ++a)
+                                    outside |= idx[a] < -0.5 || idx[a] > g.dims[a] - 0.5;
+                                if (outside)
+                                    break;
                                 if (inFocus(q)) {
                                     double a = tPrev, b = t;
                                     for (int n = 0; n < 6; ++n) {
@@ -436,7 +509,10 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                         }
                         I = h.cut ? 0 : dn ? *dn / s.distanceScaleMm : 1;
                     } else {
-                        I = h.cut ? 0 : focus < 0 ? 1 : std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) / s.distanceScaleMm;
+                        I = h.cut       ? 0
+                            : focus < 0 ? 1
+                                        : std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) /
+                                              s.distanceScaleMm;
                     }
                     const double dist = distanceOf(h.p);
                     alpha = contextAlpha(dist, s.radiusMm, s.contextWeight, I);
@@ -455,11 +531,14 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                     border = borderScale(dist, perPx, s.radiusMm, s.border, borderWidthPx(H));
                 }
                 if (volumeLayer) {
-                    for (int k = 0; k < 3; ++k) acc[k] = alpha * h.color[std::size_t(k)] * border + (1 - alpha * h.alpha) * acc[k];
+                    for (int k = 0; k < 3; ++k)
+                        acc[k] = alpha * h.color[std::size_t(k)] * border +
+                                 (1 - alpha * h.alpha) * acc[k];
                     acc[3] = alpha * h.alpha + (1 - alpha * h.alpha) * acc[3];
                 } else {
                     const Rgb c = shade(i);
-                    for (int k = 0; k < 3; ++k) acc[k] = alpha * c[std::size_t(k)] * border + (1 - alpha) * acc[k];
+                    for (int k = 0; k < 3; ++k)
+                        acc[k] = alpha * c[std::size_t(k)] * border + (1 - alpha) * acc[k];
                     acc[3] = alpha + (1 - alpha) * acc[3];
                 }
             }
@@ -467,7 +546,8 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             const int a8 = int(std::lround(std::clamp(acc[3], 0.0, 1.0) * 255));
             for (int k = 0; k < 3; ++k) {
                 const int c8 = int(std::lround(std::clamp(acc[k], 0.0, 1.0) * 255));
-                out[k] = uint8_t((a8 == 255 || a8 == 0) ? c8 : std::min(255L, std::lround(c8 * 255.0 / a8)));
+                out[k] = uint8_t(
+                    (a8 == 255 || a8 == 0) ? c8 : std::min(255L, std::lround(c8 * 255.0 / a8)));
             }
             out[3] = uint8_t(a8);
         }

@@ -9,8 +9,8 @@
 
 #include "io/data/Mesh.h"
 #include "io/data/Volume.h"
-#include "render/Luts.h"
 #include "render/DataKey.h"
+#include "render/Luts.h"
 #include "render/PngImage.h"
 #include "render/TransferFunction.h"
 #include "render/ViewSettings.h"

@@ -16,9 +16,15 @@ namespace cv::render::reference {
 
 using Rgb = std::array<double, 3>;
 
-inline double saturate(double x) { return std::clamp(x, 0.0, 1.0); }
-inline Rgb scale(Rgb c, double s) { return {c[0] * s, c[1] * s, c[2] * s}; }
-inline Rgb add(Rgb a, Rgb b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+inline double saturate(double x) {
+    return std::clamp(x, 0.0, 1.0);
+}
+inline Rgb scale(Rgb c, double s) {
+    return {c[0] * s, c[1] * s, c[2] * s};
+}
+inline Rgb add(Rgb a, Rgb b) {
+    return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
 
 inline Rgb shadeBone(const Lut& lut, Vec3 N, Vec3 V, Vec3 L) {
     const double A = 0.5 * dot(N, L) + 0.5;
@@ -43,7 +49,8 @@ inline Rgb shadeSkin(const Lut& lut, Vec3 N, Vec3 V, Vec3 L) {
     const Rgb diff = skinShadowShift(lut(A), A);
     const Rgb side = scale(lut(Cs), 1 - NV);
     const Rgb hi = lut(D);
-    return add(add(scale(diff, 0.8), scale(side, 0.25)), add(scale(hi, 0.15), Rgb{0.1 * Bp, 0.1 * Bp, 0.1 * Bp}));
+    return add(add(scale(diff, 0.8), scale(side, 0.25)),
+               add(scale(hi, 0.15), Rgb{0.1 * Bp, 0.1 * Bp, 0.1 * Bp}));
 }
 
 inline Rgb shadeDiffuse(Rgb albedo, double ambient, Vec3 N, Vec3 L) {
@@ -88,8 +95,10 @@ double umbrellaCurvature(NormalAt normalAt, Inside inside, int x, int y, double 
     const int o = std::max(1, int(std::lround(scalePx)));
     const Vec3 n = get(x, y);
     double k = 0;
-    for (const auto& [qx, qy] : {std::pair{x + o, y}, std::pair{x - o, y}, std::pair{x, y + o}, std::pair{x, y - o}})
-        if (inside(qx, qy)) k += length(n - get(qx, qy));
+    for (const auto& [qx, qy] :
+         {std::pair{x + o, y}, std::pair{x - o, y}, std::pair{x, y + o}, std::pair{x, y - o}})
+        if (inside(qx, qy))
+            k += length(n - get(qx, qy));
     return k * std::min(scalePx, 1.0);
 }
 

@@ -37,7 +37,8 @@ std::string bytesOf(const std::vector<T>& v, bool bigEndian = false) {
     for (T x : v) {
         char b[sizeof(T)];
         std::memcpy(b, &x, sizeof(T));
-        if (bigEndian) std::reverse(b, b + sizeof(T));
+        if (bigEndian)
+            std::reverse(b, b + sizeof(T));
         out.append(b, sizeof(T));
     }
     return out;
@@ -51,7 +52,8 @@ uint32_t crc32(const std::string& s) {
     uint32_t c = 0xffffffffu;
     for (unsigned char b : s) {
         c ^= b;
-        for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+        for (int k = 0; k < 8; ++k)
+            c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
     }
     return c ^ 0xffffffffu;
 }
@@ -107,18 +109,22 @@ struct Nifti {
         auto put = [&](std::size_t at, const std::string& b) { h.replace(at, b.size(), b); };
         const bool be = bigEndian;
         put(0, bytesOf(sizeofHdr, be));
-        for (int i = 0; i < 8; ++i) put(40 + 2 * std::size_t(i), bytesOf(dim[std::size_t(i)], be));
+        for (int i = 0; i < 8; ++i)
+            put(40 + 2 * std::size_t(i), bytesOf(dim[std::size_t(i)], be));
         put(70, bytesOf(datatype, be));
         put(72, bytesOf(bitpix, be));
-        for (int i = 0; i < 8; ++i) put(76 + 4 * std::size_t(i), bytesOf(pixdim[std::size_t(i)], be));
+        for (int i = 0; i < 8; ++i)
+            put(76 + 4 * std::size_t(i), bytesOf(pixdim[std::size_t(i)], be));
         put(108, bytesOf(voxOffset, be));
         put(112, bytesOf(slope, be));
         put(116, bytesOf(inter, be));
         h[123] = 2;  // millimetres
         put(252, bytesOf(qformCode, be));
         put(254, bytesOf(sformCode, be));
-        for (int i = 0; i < 6; ++i) put(256 + 4 * std::size_t(i), bytesOf(quatern[std::size_t(i)], be));
-        for (int i = 0; i < 12; ++i) put(280 + 4 * std::size_t(i), bytesOf(srow[std::size_t(i)], be));
+        for (int i = 0; i < 6; ++i)
+            put(256 + 4 * std::size_t(i), bytesOf(quatern[std::size_t(i)], be));
+        for (int i = 0; i < 12; ++i)
+            put(280 + 4 * std::size_t(i), bytesOf(srow[std::size_t(i)], be));
         put(344, magic);
         return h + data;
     }
@@ -126,14 +132,15 @@ struct Nifti {
 
 std::string int16s(std::size_t n, int16_t base = 0) {
     std::vector<int16_t> v(n);
-    for (std::size_t i = 0; i < n; ++i) v[i] = int16_t(base + int16_t(i % 100));
+    for (std::size_t i = 0; i < n; ++i)
+        v[i] = int16_t(base + int16_t(i % 100));
     return bytesOf(v);
 }
 
-std::string nrrd(const std::string& type, const std::string& sizes, const std::string& extra, const std::string& data,
-                 const std::string& encoding = "raw") {
-    return "NRRD0004\ntype: " + type + "\ndimension: 3\nsizes: " + sizes + "\nencoding: " + encoding +
-           "\nendian: little\n" + extra + "\n" + data;
+std::string nrrd(const std::string& type, const std::string& sizes, const std::string& extra,
+                 const std::string& data, const std::string& encoding = "raw") {
+    return "NRRD0004\ntype: " + type + "\ndimension: 3\nsizes: " + sizes +
+           "\nencoding: " + encoding + "\nendian: little\n" + extra + "\n" + data;
 }
 
 std::string mha(const std::string& fields, const std::string& dataFile = "LOCAL") {
@@ -143,20 +150,26 @@ std::string mha(const std::string& fields, const std::string& dataFile = "LOCAL"
 // A .vti with one point-data array: `arrayTag` holds its attributes and the text between the tags.
 std::string vti(const std::string& extent, const std::string& arrayAttrs, const std::string& inner,
                 const std::string& fileAttrs = "", const std::string& appended = "") {
-    std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" "
-                    "header_type=\"UInt64\"" + fileAttrs + ">\n  <ImageData WholeExtent=\"" + extent +
-                    "\" Origin=\"0 0 0\" Spacing=\"1 1 1\">\n    <Piece Extent=\"" + extent +
-                    "\">\n      <PointData Scalars=\"v\">\n        <DataArray Name=\"v\" " + arrayAttrs + ">" + inner +
-                    "</DataArray>\n      </PointData>\n    </Piece>\n  </ImageData>\n";
-    if (!appended.empty()) s += "  <AppendedData encoding=\"raw\">\n   _" + appended + "\n  </AppendedData>\n";
+    std::string s =
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" "
+        "byte_order=\"LittleEndian\" "
+        "header_type=\"UInt64\"" +
+        fileAttrs + ">\n  <ImageData WholeExtent=\"" + extent +
+        "\" Origin=\"0 0 0\" Spacing=\"1 1 1\">\n    <Piece Extent=\"" + extent +
+        "\">\n      <PointData Scalars=\"v\">\n        <DataArray Name=\"v\" " + arrayAttrs + ">" +
+        inner + "</DataArray>\n      </PointData>\n    </Piece>\n  </ImageData>\n";
+    if (!appended.empty())
+        s += "  <AppendedData encoding=\"raw\">\n   _" + appended + "\n  </AppendedData>\n";
     return s + "</VTKFile>\n";
 }
 
 }  // namespace
 
 Tally::~Tally() {
-    std::printf("[corpus] %s: %d inputs, %d refused as expected, %d accepted (%d with the expected warning)\n",
-                group.c_str(), refused + accepted, refused, accepted, warned);
+    std::printf(
+        "[corpus] %s: %d inputs, %d refused as expected, %d accepted (%d with the expected "
+        "warning)\n",
+        group.c_str(), refused + accepted, refused, accepted, warned);
 }
 
 fs::path Corpus::file(const std::string& name, const std::string& bytes) {
@@ -195,58 +208,88 @@ Call Corpus::mesh(const fs::path& p) {
 void Corpus::meshes() {
     Tally t{"meshes"};
     const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
-    auto obj = [&](const std::string& name, const std::string& faces) { return file(name, tri + faces); };
-    refused(t, obj("past-end.obj", "f 1 2 4\n"), mesh(dir / "past-end.obj"), {"vertex number 4", "beyond"});
+    auto obj = [&](const std::string& name, const std::string& faces) {
+        return file(name, tri + faces);
+    };
+    refused(t, obj("past-end.obj", "f 1 2 4\n"), mesh(dir / "past-end.obj"),
+            {"vertex number 4", "beyond"});
     refused(t, obj("zero.obj", "f 0 1 2\n"), mesh(dir / "zero.obj"), {"vertex number 0"});
-    refused(t, obj("negative.obj", "f -1 -2 -5\n"), mesh(dir / "negative.obj"), {"-5", "before the first vertex"});
-    refused(t, obj("index-1e20.obj", "f 1 2 1e20\n"), mesh(dir / "index-1e20.obj"), {"1e20", "not a vertex number"});
-    refused(t, obj("huge.obj", "f 1 2 99999999999999\n"), mesh(dir / "huge.obj"), {"99999999999999"});
-    refused(t, obj("slashes.obj", "f 1/1/1 2/2/2 9/9/9\n"), mesh(dir / "slashes.obj"), {"vertex number 9"});
+    refused(t, obj("negative.obj", "f -1 -2 -5\n"), mesh(dir / "negative.obj"),
+            {"-5", "before the first vertex"});
+    refused(t, obj("index-1e20.obj", "f 1 2 1e20\n"), mesh(dir / "index-1e20.obj"),
+            {"1e20", "not a vertex number"});
+    refused(t, obj("huge.obj", "f 1 2 99999999999999\n"), mesh(dir / "huge.obj"),
+            {"99999999999999"});
+    refused(t, obj("slashes.obj", "f 1/1/1 2/2/2 9/9/9\n"), mesh(dir / "slashes.obj"),
+            {"vertex number 9"});
     refused(t, obj("two-corners.obj", "f 1 2\n"), mesh(dir / "two-corners.obj"), {"2 corners"});
-    refused(t, file("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), mesh(dir / "nan.obj"), {"not a finite point"});
-    refused(t, file("inf.obj", "v 1e999 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), mesh(dir / "inf.obj"), {"not a finite point"});
+    refused(t, file("nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), mesh(dir / "nan.obj"),
+            {"not a finite point"});
+    refused(t, file("inf.obj", "v 1e999 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), mesh(dir / "inf.obj"),
+            {"not a finite point"});
     refused(t, file("no-faces.obj", tri), mesh(dir / "no-faces.obj"), {"no triangles"});
-    refused(t, file("binary.obj", std::string("\x7f" "ELF\x02\x01\x01", 7) + std::string(100, '\0')), mesh(dir / "binary.obj"),
-            {"not an OBJ file"});
+    refused(t,
+            file("binary.obj", std::string("\x7f"
+                                           "ELF\x02\x01\x01",
+                                           7) +
+                                   std::string(100, '\0')),
+            mesh(dir / "binary.obj"), {"not an OBJ file"});
     accepted(t, obj("relative.obj", "f -3 -2 -1\n"), [&] {
         EXPECT_EQ(io::readMesh((dir / "relative.obj").string()).triangles.size(), 1u);
         return std::vector<std::string>{};
     });
     accepted(t, file("forward.obj", "f 1 2 4 3\n" + tri + "v 1 1 0\n"), [&] {
-        EXPECT_EQ(io::readMesh((dir / "forward.obj").string()).triangles.size(), 2u) << "a quad is two triangles";
+        EXPECT_EQ(io::readMesh((dir / "forward.obj").string()).triangles.size(), 2u)
+            << "a quad is two triangles";
         return std::vector<std::string>{};
     });
 
-    const std::string plyHead = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                                "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
-    refused(t, file("past-end.ply", plyHead + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"), mesh(dir / "past-end.ply"),
-            {"vertex 3", "beyond"});
-    refused(t, file("negative.ply", plyHead + "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n"), mesh(dir / "negative.ply"),
-            {"vertex -1", "does not exist"});
-    refused(t, file("nan.ply", plyHead + "0 0 nan\n1 0 0\n0 1 0\n3 0 1 2\n"), mesh(dir / "nan.ply"), {"not a finite point"});
-    refused(t, file("no-body.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\n"
-                                   "property float y\nproperty float z\nelement face 12\n"
-                                   "property list uchar int vertex_indices\nend_header\n"),
+    const std::string plyHead =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty "
+        "float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    refused(t, file("past-end.ply", plyHead + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"),
+            mesh(dir / "past-end.ply"), {"vertex 3", "beyond"});
+    refused(t, file("negative.ply", plyHead + "0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n"),
+            mesh(dir / "negative.ply"), {"vertex -1", "does not exist"});
+    refused(t, file("nan.ply", plyHead + "0 0 nan\n1 0 0\n0 1 0\n3 0 1 2\n"), mesh(dir / "nan.ply"),
+            {"not a finite point"});
+    refused(t,
+            file("no-body.ply",
+                 "ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\n"
+                 "property float y\nproperty float z\nelement face 12\n"
+                 "property list uchar int vertex_indices\nend_header\n"),
             mesh(dir / "no-body.ply"), {"cut short"});
-    refused(t, file("no-end-header.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"), mesh(dir / "no-end-header.ply"),
-            {"end_header"});
-    refused(t, file("huge-count.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
-                                      "property float y\nproperty float z\nend_header\n" + std::string(36, '\0')),
-            mesh(dir / "huge-count.ply"), {"4000000000", "more than the file"});
+    refused(t, file("no-end-header.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"),
+            mesh(dir / "no-end-header.ply"), {"end_header"});
+    refused(
+        t,
+        file("huge-count.ply",
+             "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+             "property float y\nproperty float z\nend_header\n" +
+                 std::string(36, '\0')),
+        mesh(dir / "huge-count.ply"), {"4000000000", "more than the file"});
     {
         // A binary face list that claims 255 corners but has 3.
-        std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+        std::string b =
+            "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty "
+            "float y\n"
+            "property float z\nelement face 1\nproperty list uchar int "
+            "vertex_indices\nend_header\n";
         b += bytesOf(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0});
         b += char(255) + bytesOf(std::vector<int32_t>{0, 1, 2});
         refused(t, file("lying-count.ply", b), mesh(dir / "lying-count.ply"), {"cut short"});
-        std::string ok = b.substr(0, b.size() - 13) + char(3) + bytesOf(std::vector<int32_t>{0, 1, 2});
+        std::string ok =
+            b.substr(0, b.size() - 13) + char(3) + bytesOf(std::vector<int32_t>{0, 1, 2});
         accepted(t, file("binary.ply", ok), [&] {
             EXPECT_EQ(io::readMesh((dir / "binary.ply").string()).triangles.size(), 1u);
             return std::vector<std::string>{};
         });
-        std::string big = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
-                          "property double z\nelement face 1\nproperty list uchar uint vertex_indices\nend_header\n";
+        std::string big =
+            "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty "
+            "double y\n"
+            "property double z\nelement face 1\nproperty list uchar uint "
+            "vertex_indices\nend_header\n";
         big += bytesOf(std::vector<double>{0, 0, 0, 2, 0, 0, 0, 2, 0}, true);
         big += char(3) + bytesOf(std::vector<uint32_t>{0, 1, 2}, true);
         accepted(t, file("big-endian.ply", big), [&] {
@@ -263,10 +306,13 @@ void Corpus::meshes() {
         return s + std::string(2, '\0');
     };
     std::string stl = std::string(80, ' ') + bytesOf(uint32_t(10));
-    for (int i = 0; i < 3; ++i) stl += stlTriangle(float(i));
-    refused(t, file("truncated.stl", stl), mesh(dir / "truncated.stl"), {"10 triangles", "cut short"});
+    for (int i = 0; i < 3; ++i)
+        stl += stlTriangle(float(i));
+    refused(t, file("truncated.stl", stl), mesh(dir / "truncated.stl"),
+            {"10 triangles", "cut short"});
     {
-        std::string two = std::string(80, ' ') + bytesOf(uint32_t(2)) + stlTriangle(0) + stlTriangle(1);
+        std::string two =
+            std::string(80, ' ') + bytesOf(uint32_t(2)) + stlTriangle(0) + stlTriangle(1);
         accepted(t, file("binary.stl", two), [&] {
             const Mesh m = io::readMesh((dir / "binary.stl").string());
             EXPECT_EQ(m.triangles.size(), 2u);
@@ -274,12 +320,17 @@ void Corpus::meshes() {
             return std::vector<std::string>{};
         });
         std::string nan = std::string(80, ' ') + bytesOf(uint32_t(1)) + std::string(12, '\0') +
-                          bytesOf(std::vector<float>{std::nanf(""), 0, 0, 1, 0, 0, 0, 1, 0}) + std::string(2, '\0');
+                          bytesOf(std::vector<float>{std::nanf(""), 0, 0, 1, 0, 0, 0, 1, 0}) +
+                          std::string(2, '\0');
         refused(t, file("nan.stl", nan), mesh(dir / "nan.stl"), {"not a finite point"});
     }
-    const std::string facet = "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\n";
-    refused(t, file("text-cut.stl", "solid x\n" + facet + facet.substr(0, 50)), mesh(dir / "text-cut.stl"), {"cut short"});
-    refused(t, file("text-no-end.stl", "solid x\n" + facet), mesh(dir / "text-no-end.stl"), {"endsolid"});
+    const std::string facet =
+        "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 1 0 0\n  vertex 0 1 0\n "
+        "endloop\nendfacet\n";
+    refused(t, file("text-cut.stl", "solid x\n" + facet + facet.substr(0, 50)),
+            mesh(dir / "text-cut.stl"), {"cut short"});
+    refused(t, file("text-no-end.stl", "solid x\n" + facet), mesh(dir / "text-no-end.stl"),
+            {"endsolid"});
     refused(t, file("empty.stl", ""), mesh(dir / "empty.stl"), {"not an STL file"});
     accepted(t, file("text.stl", "solid x\n" + facet + "endsolid x\n"), [&] {
         EXPECT_EQ(io::readMesh((dir / "text.stl").string()).triangles.size(), 1u);
@@ -306,7 +357,9 @@ void Corpus::boundedReading() {
 
     LabelMap map;
     map.segments.push_back(Segment{1, "label 1", {}});
-    auto names = [&](const fs::path& p) { return [=]() mutable { io::applyLabelNames(map, p.string()); }; };
+    auto names = [&](const fs::path& p) {
+        return [=]() mutable { io::applyLabelNames(map, p.string()); };
+    };
     refused(t, fifo("pipe.tsv"), names(dir / "pipe.tsv"), {"named pipe"});
     refused(t, link("zero.tsv", "/dev/zero"), names(dir / "zero.tsv"), {"device"});
     {
@@ -319,45 +372,67 @@ void Corpus::boundedReading() {
     auto tf = [&](const fs::path& p) { return [=] { app::transferFunctionNamed(p.string()); }; };
     refused(t, fifo("tf.json"), tf(dir / "tf.json"), {"named pipe"});
     refused(t, link("tf-zero.json", "/dev/zero"), tf(dir / "tf-zero.json"), {"device"});
-    accepted(t, file("tf-own.json", "{\"name\": \"mine\", \"points\": [{\"hu\": 100, \"rgb\": [1, 0, 0], \"opacity\": 0.5}]}"),
+    accepted(t,
+             file("tf-own.json",
+                  "{\"name\": \"mine\", \"points\": [{\"hu\": 100, \"rgb\": [1, 0, 0], "
+                  "\"opacity\": 0.5}]}"),
              [&] {
                  EXPECT_EQ(app::transferFunctionNamed((dir / "tf-own.json").string()).name, "mine");
                  return std::vector<std::string>{};
              });
     {
         const std::string longName(5000, 'a');
-        auto text = [&](const fs::path& p) { return [=] { readWholeFile(p.string(), "a session", kMaxTextFileBytes); }; };
+        auto text = [&](const fs::path& p) {
+            return [=] { readWholeFile(p.string(), "a session", kMaxTextFileBytes); };
+        };
         refused(t, dir / longName, text(dir / longName), {"longer than the system allows"});
     }
 
     const std::string body = int16s(8);
     auto detached = [&](const std::string& name, const std::string& dataFile) {
-        return file(name, "NRRD0004\ntype: short\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nendian: little\ndata file: " +
-                              dataFile + "\n");
+        return file(name,
+                    "NRRD0004\ntype: short\ndimension: 3\nsizes: 2 2 2\nencoding: raw\nendian: "
+                    "little\ndata file: " +
+                        dataFile + "\n");
     };
-    refused(t, detached("dev-zero.nhdr", "/dev/zero"), volume(dir / "dev-zero.nhdr"), {"/dev/zero", "outside the header's folder"});
-    refused(t, detached("passwd.nhdr", "/etc/passwd"), volume(dir / "passwd.nhdr"), {"/etc/passwd", "outside"});
+    refused(t, detached("dev-zero.nhdr", "/dev/zero"), volume(dir / "dev-zero.nhdr"),
+            {"/dev/zero", "outside the header's folder"});
+    refused(t, detached("passwd.nhdr", "/etc/passwd"), volume(dir / "passwd.nhdr"),
+            {"/etc/passwd", "outside"});
     file("../outside.raw", body);
     refused(t, detached("escape.nhdr", "../outside.raw"), volume(dir / "escape.nhdr"), {"outside"});
     link("sneaky.raw", "/dev/zero");
-    refused(t, detached("sneaky.nhdr", "sneaky.raw"), volume(dir / "sneaky.nhdr"), {"sneaky.raw", "outside"});
+    refused(t, detached("sneaky.nhdr", "sneaky.raw"), volume(dir / "sneaky.nhdr"),
+            {"sneaky.raw", "outside"});
     fifo("pipe.raw");
-    refused(t, detached("pipe-data.nhdr", "pipe.raw"), volume(dir / "pipe-data.nhdr"), {"named pipe"});
-    refused(t, detached("absent.nhdr", "absent.raw"), volume(dir / "absent.nhdr"), {"absent.raw", "no such file"});
+    refused(t, detached("pipe-data.nhdr", "pipe.raw"), volume(dir / "pipe-data.nhdr"),
+            {"named pipe"});
+    refused(t, detached("absent.nhdr", "absent.raw"), volume(dir / "absent.nhdr"),
+            {"absent.raw", "no such file"});
     file("a.raw", int16s(4));
     file("c.raw", int16s(4));
-    refused(t, file("list.nhdr", "NRRD0004\ntype: short\ndimension: 3\nsizes: 2 2 3\nencoding: raw\nendian: little\n"
-                                 "data file: LIST\na.raw\nb.raw\nc.raw\n"),
-            volume(dir / "list.nhdr"), {"b.raw", "no such file"});
+    refused(
+        t,
+        file("list.nhdr",
+             "NRRD0004\ntype: short\ndimension: 3\nsizes: 2 2 3\nencoding: raw\nendian: little\n"
+             "data file: LIST\na.raw\nb.raw\nc.raw\n"),
+        volume(dir / "list.nhdr"), {"b.raw", "no such file"});
     file("sub/slices.raw", body);
-    accepted(t, detached("below.nhdr", "sub/slices.raw"), [&] { return io::readVolumeFile((dir / "below.nhdr").string()).warnings; });
+    accepted(t, detached("below.nhdr", "sub/slices.raw"),
+             [&] { return io::readVolumeFile((dir / "below.nhdr").string()).warnings; });
 
-    const std::string fields = "NDims = 3\nDimSize = 2 2 2\nElementType = MET_SHORT\nElementSpacing = 1 1 1\n";
-    refused(t, file("passwd.mhd", mha(fields, "/etc/passwd")), volume(dir / "passwd.mhd"), {"/etc/passwd", "outside"});
+    const std::string fields =
+        "NDims = 3\nDimSize = 2 2 2\nElementType = MET_SHORT\nElementSpacing = 1 1 1\n";
+    refused(t, file("passwd.mhd", mha(fields, "/etc/passwd")), volume(dir / "passwd.mhd"),
+            {"/etc/passwd", "outside"});
     refused(t, file("pipe.mhd", mha(fields, "pipe.raw")), volume(dir / "pipe.mhd"), {"named pipe"});
-    refused(t, file("many.mhd", mha("NDims = 3\nDimSize = 2 2 100000\nElementType = MET_SHORT\n", "slice%05d.raw 0 99999 1")),
+    refused(t,
+            file("many.mhd", mha("NDims = 3\nDimSize = 2 2 100000\nElementType = MET_SHORT\n",
+                                 "slice%05d.raw 0 99999 1")),
             volume(dir / "many.mhd"), {"100000 of its 100000 data files", "slice00000.raw"});
-    refused(t, file("missing-list.mhd", mha("NDims = 3\nDimSize = 2 2 2\nElementType = MET_SHORT\n", "LIST\na.raw\nnone.raw")),
+    refused(t,
+            file("missing-list.mhd", mha("NDims = 3\nDimSize = 2 2 2\nElementType = MET_SHORT\n",
+                                         "LIST\na.raw\nnone.raw")),
             volume(dir / "missing-list.mhd"), {"none.raw"});
     file("mhd.raw", body);
     accepted(t, file("detached.mhd", mha(fields, "mhd.raw")), [&] {
@@ -377,7 +452,8 @@ void Corpus::budget() {
         n.data = std::string(1 << 20, '\0');
         refused(t, file("bomb.nii.gz", gzipped(n.bytes())), volume(dir / "bomb.nii.gz"),
                 {"4000x4000x400", "more than twice the volume budget"});
-        refused(t, dir / "bomb.nii.gz", labels(dir / "bomb.nii.gz"), {"more than twice the volume budget"});
+        refused(t, dir / "bomb.nii.gz", labels(dir / "bomb.nii.gz"),
+                {"more than twice the volume budget"});
     }
     {
         // The header declares 8^3 voxels; the stream goes on for 8 MB: only 1 KB is decoded.
@@ -391,37 +467,55 @@ void Corpus::budget() {
             return v.warnings;
         });
     }
-    refused(t, file("bomb.vti", vti("0 3999 0 3999 0 399", "type=\"Int16\" format=\"appended\" offset=\"0\"", "",
-                                    " compressor=\"vtkZLibDataCompressor\"", std::string(64, '\0'))),
+    refused(t,
+            file("bomb.vti",
+                 vti("0 3999 0 3999 0 399", "type=\"Int16\" format=\"appended\" offset=\"0\"", "",
+                     " compressor=\"vtkZLibDataCompressor\"", std::string(64, '\0'))),
             volume(dir / "bomb.vti"), {"4000x4000x400", "volume budget"});
     {
         // A zlib block header claiming a block of 2^40 bytes.
-        std::string app = bytesOf(uint64_t(1)) + bytesOf(uint64_t(16)) + bytesOf(uint64_t(16)) + bytesOf(uint64_t(1) << 40);
-        refused(t, file("block.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"", "",
-                                         " compressor=\"vtkZLibDataCompressor\"", app + "xxxx")),
-                volume(dir / "block.vti"), {"beyond the end of the file"});
-        std::string many = bytesOf(uint64_t(1) << 50) + bytesOf(uint64_t(16)) + bytesOf(uint64_t(16));
-        refused(t, file("blocks.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"", "",
-                                          " compressor=\"vtkZLibDataCompressor\"", many)),
-                volume(dir / "blocks.vti"), {"compression header is damaged"});
-        std::string big = bytesOf(uint64_t(1)) + bytesOf(uint64_t(1) << 40) + bytesOf(uint64_t(0)) + bytesOf(uint64_t(10));
-        refused(t, file("inflates.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"", "",
-                                            " compressor=\"vtkZLibDataCompressor\"", big + std::string(10, 'x'))),
+        std::string app = bytesOf(uint64_t(1)) + bytesOf(uint64_t(16)) + bytesOf(uint64_t(16)) +
+                          bytesOf(uint64_t(1) << 40);
+        refused(
+            t,
+            file("block.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"",
+                                  "", " compressor=\"vtkZLibDataCompressor\"", app + "xxxx")),
+            volume(dir / "block.vti"), {"beyond the end of the file"});
+        std::string many =
+            bytesOf(uint64_t(1) << 50) + bytesOf(uint64_t(16)) + bytesOf(uint64_t(16));
+        refused(
+            t,
+            file("blocks.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"",
+                                   "", " compressor=\"vtkZLibDataCompressor\"", many)),
+            volume(dir / "blocks.vti"), {"compression header is damaged"});
+        std::string big = bytesOf(uint64_t(1)) + bytesOf(uint64_t(1) << 40) + bytesOf(uint64_t(0)) +
+                          bytesOf(uint64_t(10));
+        refused(t,
+                file("inflates.vti",
+                     vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"", "",
+                         " compressor=\"vtkZLibDataCompressor\"", big + std::string(10, 'x'))),
                 volume(dir / "inflates.vti"), {"far more than its extent declares"});
     }
-    refused(t, file("huge.nrrd", nrrd("short", "100000 100000 100", "", std::string(64, '\0'))), volume(dir / "huge.nrrd"),
-            {"100000x100000x100", "volume budget"});
-    refused(t, file("huge.mha", mha("NDims = 3\nDimSize = 50000 50000 50000\nElementType = MET_UCHAR\n") + "x"),
+    refused(t, file("huge.nrrd", nrrd("short", "100000 100000 100", "", std::string(64, '\0'))),
+            volume(dir / "huge.nrrd"), {"100000x100000x100", "volume budget"});
+    refused(t,
+            file("huge.mha",
+                 mha("NDims = 3\nDimSize = 50000 50000 50000\nElementType = MET_UCHAR\n") + "x"),
             volume(dir / "huge.mha"), {"50000x50000x50000", "volume budget"});
-    refused(t, file("layers.seg.nrrd", "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 200 1000 1000 100\nkinds: list domain domain domain\n"
-                                       "encoding: gzip\n\n" + gzipped("x")),
+    refused(t,
+            file("layers.seg.nrrd",
+                 "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 200 1000 1000 100\nkinds: list "
+                 "domain domain domain\n"
+                 "encoding: gzip\n\n" +
+                     gzipped("x")),
             labels(dir / "layers.seg.nrrd"), {"200 layers", "volume budget"});
     {
         // Extensions that niftilib would read whole: 1 GB of them in a small compressed file.
         Nifti n;
         n.voxOffset = 1e9;
         n.data = std::string(1 << 16, '\0');
-        refused(t, file("extensions.nii.gz", gzipped(n.bytes())), volume(dir / "extensions.nii.gz"), {"header extensions"});
+        refused(t, file("extensions.nii.gz", gzipped(n.bytes())), volume(dir / "extensions.nii.gz"),
+                {"header extensions"});
     }
     // The budget given is the one held to: 64^3 16-bit voxels (512 KB) need a budget of 256 KB.
     Nifti n;
@@ -443,17 +537,22 @@ void Corpus::volumeFiles() {
         Nifti n = good;
         n.dim = {3, 64, 64, 64, 1, 1, 1, 1};
         refused(t, nii("dims-lie.nii", n), volume(dir / "dims-lie.nii"), {"truncated", "64x64x64"});
-        refused(t, file("dims-lie.nii.gz", gzipped(n.bytes())), volume(dir / "dims-lie.nii.gz"), {"ends early"});
+        refused(t, file("dims-lie.nii.gz", gzipped(n.bytes())), volume(dir / "dims-lie.nii.gz"),
+                {"ends early"});
     }
     {
         Nifti n = good;
         n.voxOffset = 1e7;
-        refused(t, nii("offset.nii", n), volume(dir / "offset.nii"), {"vox_offset", "beyond the end of the file"});
-        refused(t, file("offset.nii.gz", gzipped(n.bytes())), volume(dir / "offset.nii.gz"), {"ends early"});
+        refused(t, nii("offset.nii", n), volume(dir / "offset.nii"),
+                {"vox_offset", "beyond the end of the file"});
+        refused(t, file("offset.nii.gz", gzipped(n.bytes())), volume(dir / "offset.nii.gz"),
+                {"ends early"});
         n.voxOffset = -4;
-        refused(t, nii("negative-offset.nii", n), volume(dir / "negative-offset.nii"), {"vox_offset"});
+        refused(t, nii("negative-offset.nii", n), volume(dir / "negative-offset.nii"),
+                {"vox_offset"});
     }
-    refused(t, file("cut.nii.gz", gzipped(good.bytes()).substr(0, 300)), volume(dir / "cut.nii.gz"), {"cut short"});
+    refused(t, file("cut.nii.gz", gzipped(good.bytes()).substr(0, 300)), volume(dir / "cut.nii.gz"),
+            {"cut short"});
     {
         Nifti n = good;
         n.dim = {4, 4, 4, 4, 5, 1, 1, 1};
@@ -464,14 +563,17 @@ void Corpus::volumeFiles() {
         refused(t, nii("7d.nii", n), volume(dir / "7d.nii"), {"7-D", "2 volumes"});
         n.dim = {4, 4, 4, 4, 1, 1, 1, 1};
         n.data = int16s(64);
-        accepted(t, nii("4d-one.nii", n), [&] { return io::readVolumeFile((dir / "4d-one.nii").string()).warnings; });
+        accepted(t, nii("4d-one.nii", n),
+                 [&] { return io::readVolumeFile((dir / "4d-one.nii").string()).warnings; });
     }
     {
         Nifti n = good;
         n.qformCode = 1;
         n.quatern = {0, 0, 0, 40, 0, 0};  // 40 mm beside the sform's placement
-        accepted(t, nii("sform-qform.nii", n), [&] { return io::readVolumeFile((dir / "sform-qform.nii").string()).warnings; },
-                 "the sform was used");
+        accepted(
+            t, nii("sform-qform.nii", n),
+            [&] { return io::readVolumeFile((dir / "sform-qform.nii").string()).warnings; },
+            "the sform was used");
         n.quatern = {0, 0, 0, 0.0001f, 0, 0};
         accepted(t, nii("sform-qform-agree.nii", n), [&] {
             auto w = io::readVolumeFile((dir / "sform-qform-agree.nii").string()).warnings;
@@ -482,7 +584,8 @@ void Corpus::volumeFiles() {
     for (float bad : {0.0f, std::nanf(""), -1.0f}) {
         Nifti n = good;
         n.pixdim[2] = bad;
-        const std::string name = "pixdim-" + std::to_string(int(std::isnan(bad) ? 99 : bad)) + ".nii";
+        const std::string name =
+            "pixdim-" + std::to_string(int(std::isnan(bad) ? 99 : bad)) + ".nii";
         refused(t, nii(name, n), volume(dir / name), {"pixdim[2]", "not a positive number"});
     }
     {
@@ -493,14 +596,18 @@ void Corpus::volumeFiles() {
         v[10] = std::nanf("");
         v[20] = std::numeric_limits<float>::infinity();
         n.data = bytesOf(v);
-        refused(t, nii("nan.nii", n), volume(dir / "nan.nii"), {"2 voxel values are not a number", "(2, 2, 0)"});
+        refused(t, nii("nan.nii", n), volume(dir / "nan.nii"),
+                {"2 voxel values are not a number", "(2, 2, 0)"});
         v[10] = v[20] = 1e6f;
         n.data = bytesOf(v);
-        accepted(t, nii("clipped.nii", n), [&] {
-            const Volume vol = io::readVolumeFile((dir / "clipped.nii").string());
-            EXPECT_EQ(vol.voxels[10], 32767);
-            return vol.warnings;
-        }, "2 voxel values beyond the 16-bit range");
+        accepted(
+            t, nii("clipped.nii", n),
+            [&] {
+                const Volume vol = io::readVolumeFile((dir / "clipped.nii").string());
+                EXPECT_EQ(vol.voxels[10], 32767);
+                return vol.warnings;
+            },
+            "2 voxel values beyond the 16-bit range");
     }
     {
         Nifti n = good;
@@ -527,13 +634,15 @@ void Corpus::volumeFiles() {
         Nifti n = good;
         n.bigEndian = true;
         std::vector<int16_t> v(64);
-        for (int i = 0; i < 64; ++i) v[std::size_t(i)] = int16_t(i * 10);
+        for (int i = 0; i < 64; ++i)
+            v[std::size_t(i)] = int16_t(i * 10);
         n.data = bytesOf(v, true);
         n.slope = 2;
         n.inter = -1000;
         accepted(t, nii("big-endian-scaled.nii", n), [&] {
             const Volume vol = io::readVolumeFile((dir / "big-endian-scaled.nii").string());
-            EXPECT_EQ(vol.voxels[5], 2 * 50 - 1000) << "scl_slope and scl_inter applied, bytes swapped";
+            EXPECT_EQ(vol.voxels[5], 2 * 50 - 1000)
+                << "scl_slope and scl_inter applied, bytes swapped";
             return vol.warnings;
         });
     }
@@ -543,98 +652,136 @@ void Corpus::volumeFiles() {
             volume(dir / "negative-spacing.mha"), {"spacing along y is -1 mm", "positive"});
     refused(t, file("zero-spacing.mha", mha(fields + "ElementSpacing = 0 1 1\n") + int16s(8)),
             volume(dir / "zero-spacing.mha"), {"spacing along x is 0 mm"});
-    refused(t, file("4d.mha", mha("NDims = 4\nDimSize = 2 2 2 3\nElementType = MET_SHORT\n") + int16s(24)),
-            volume(dir / "4d.mha"), {"3 volumes"});
-    refused(t, file("rgb.mha", mha(fields + "ElementNumberOfChannels = 3\n") + int16s(24)), volume(dir / "rgb.mha"),
-            {"3 values per voxel"});
+    refused(
+        t,
+        file("4d.mha", mha("NDims = 4\nDimSize = 2 2 2 3\nElementType = MET_SHORT\n") + int16s(24)),
+        volume(dir / "4d.mha"), {"3 volumes"});
+    refused(t, file("rgb.mha", mha(fields + "ElementNumberOfChannels = 3\n") + int16s(24)),
+            volume(dir / "rgb.mha"), {"3 values per voxel"});
     refused(t, file("cut.mha", mha(fields) + int16s(5)), volume(dir / "cut.mha"), {"truncated"});
-    refused(t, file("cut-z.mha", mha(fields + "CompressedData = True\n") + zlibbed(int16s(8)).substr(0, 12)),
+    refused(t,
+            file("cut-z.mha",
+                 mha(fields + "CompressedData = True\n") + zlibbed(int16s(8)).substr(0, 12)),
             volume(dir / "cut-z.mha"), {"ends early"});
-    refused(t, file("text.mha", mha(fields + "BinaryData = False\n") + "1 2 3 4 5 6 7 8\n"), volume(dir / "text.mha"),
-            {"as text"});
-    accepted(t, file("local.mha", mha(fields + "ElementSpacing = 0.5 0.5 2\nOffset = 10 20 30\n") + int16s(8, -5)), [&] {
-        const Volume v = io::readVolumeFile((dir / "local.mha").string());
-        EXPECT_EQ(v.voxels[7], 2);
-        EXPECT_DOUBLE_EQ(v.grid.spacing.z, 2.0);
-        EXPECT_DOUBLE_EQ(v.grid.origin.y, 20.0);
-        return v.warnings;
-    });
-    accepted(t, file("zlib.mha", mha(fields + "CompressedData = True\n") + zlibbed(int16s(8, 100))), [&] {
-        EXPECT_EQ(io::readVolumeFile((dir / "zlib.mha").string()).voxels[3], 103);
-        return std::vector<std::string>{};
-    });
+    refused(t, file("text.mha", mha(fields + "BinaryData = False\n") + "1 2 3 4 5 6 7 8\n"),
+            volume(dir / "text.mha"), {"as text"});
+    accepted(t,
+             file("local.mha",
+                  mha(fields + "ElementSpacing = 0.5 0.5 2\nOffset = 10 20 30\n") + int16s(8, -5)),
+             [&] {
+                 const Volume v = io::readVolumeFile((dir / "local.mha").string());
+                 EXPECT_EQ(v.voxels[7], 2);
+                 EXPECT_DOUBLE_EQ(v.grid.spacing.z, 2.0);
+                 EXPECT_DOUBLE_EQ(v.grid.origin.y, 20.0);
+                 return v.warnings;
+             });
+    accepted(t, file("zlib.mha", mha(fields + "CompressedData = True\n") + zlibbed(int16s(8, 100))),
+             [&] {
+                 EXPECT_EQ(io::readVolumeFile((dir / "zlib.mha").string()).voxels[3], 103);
+                 return std::vector<std::string>{};
+             });
 
-    const std::vector<float> floats{1, 2, std::nanf(""), 4, 5, 6, std::numeric_limits<float>::infinity(), 8};
-    auto appendedRaw = [](const std::string& data) { return bytesOf(uint64_t(data.size())) + data; };
-    refused(t, file("nan.vti", vti("0 1 0 1 0 1", "type=\"Float32\" format=\"appended\" offset=\"0\"", "", "",
-                                   appendedRaw(bytesOf(floats)))),
+    const std::vector<float> floats{
+        1, 2, std::nanf(""), 4, 5, 6, std::numeric_limits<float>::infinity(), 8};
+    auto appendedRaw = [](const std::string& data) {
+        return bytesOf(uint64_t(data.size())) + data;
+    };
+    refused(t,
+            file("nan.vti", vti("0 1 0 1 0 1", "type=\"Float32\" format=\"appended\" offset=\"0\"",
+                                "", "", appendedRaw(bytesOf(floats)))),
             volume(dir / "nan.vti"), {"2 voxel values are not a number"});
-    refused(t, file("rgb.vti", vti("0 1 0 1 0 1", "type=\"UInt8\" NumberOfComponents=\"3\" format=\"ascii\"",
-                                   "1 2 3 4 5 6")),
+    refused(t,
+            file("rgb.vti",
+                 vti("0 1 0 1 0 1", "type=\"UInt8\" NumberOfComponents=\"3\" format=\"ascii\"",
+                     "1 2 3 4 5 6")),
             volume(dir / "rgb.vti"), {"3 values per voxel"});
-    refused(t, file("short.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"", "", "",
-                                     appendedRaw(int16s(3)))),
+    refused(t,
+            file("short.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"",
+                                  "", "", appendedRaw(int16s(3)))),
             volume(dir / "short.vti"), {"hold 6 bytes"});
-    refused(t, file("few-values.vti", vti("0 1 0 1 0 3", "type=\"Int16\" format=\"ascii\"", "1 2 3 4 5 6 7 8")),
+    refused(t,
+            file("few-values.vti",
+                 vti("0 1 0 1 0 3", "type=\"Int16\" format=\"ascii\"", "1 2 3 4 5 6 7 8")),
             volume(dir / "few-values.vti"), {"ends early"});
-    refused(t, file("polydata.vti", "<VTKFile type=\"PolyData\"><PolyData></PolyData></VTKFile>"), volume(dir / "polydata.vti"),
-            {"not an image"});
-    accepted(t, file("ascii.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"ascii\"", " 1 2 3 4\n 5 6 7 -8 ")), [&] {
-        EXPECT_EQ(io::readVolumeFile((dir / "ascii.vti").string()).voxels[7], -8);
-        return std::vector<std::string>{};
-    });
+    refused(t, file("polydata.vti", "<VTKFile type=\"PolyData\"><PolyData></PolyData></VTKFile>"),
+            volume(dir / "polydata.vti"), {"not an image"});
+    accepted(t,
+             file("ascii.vti",
+                  vti("0 1 0 1 0 1", "type=\"Int16\" format=\"ascii\"", " 1 2 3 4\n 5 6 7 -8 ")),
+             [&] {
+                 EXPECT_EQ(io::readVolumeFile((dir / "ascii.vti").string()).voxels[7], -8);
+                 return std::vector<std::string>{};
+             });
     {
-        // Inline base64, header and data encoded together; the extent starting at 10 moves the origin.
+        // Inline base64, header and data encoded together; the extent starting at 10 moves the
+        // origin.
         const std::string raw = bytesOf(uint64_t(16)) + int16s(8, 40);
         static const char* k64 = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
         std::string b64;
         for (std::size_t i = 0; i < raw.size(); i += 3) {
-            const unsigned v = unsigned((unsigned char)raw[i]) << 16 | (i + 1 < raw.size() ? unsigned((unsigned char)raw[i + 1]) << 8 : 0) |
+            const unsigned v = unsigned((unsigned char)raw[i]) << 16 |
+                               (i + 1 < raw.size() ? unsigned((unsigned char)raw[i + 1]) << 8 : 0) |
                                (i + 2 < raw.size() ? unsigned((unsigned char)raw[i + 2]) : 0);
             b64 += k64[(v >> 18) & 63];
             b64 += k64[(v >> 12) & 63];
             b64 += i + 1 < raw.size() ? k64[(v >> 6) & 63] : '=';
             b64 += i + 2 < raw.size() ? k64[v & 63] : '=';
         }
-        accepted(t, file("binary.vti", vti("10 11 0 1 0 1", "type=\"Int16\" format=\"binary\"", b64)), [&] {
-            const Volume v = io::readVolumeFile((dir / "binary.vti").string());
-            EXPECT_EQ(v.voxels[2], 42);
-            EXPECT_DOUBLE_EQ(v.grid.origin.x, 10.0) << "VTK's origin is that of index 0";
-            return v.warnings;
-        });
+        accepted(t,
+                 file("binary.vti", vti("10 11 0 1 0 1", "type=\"Int16\" format=\"binary\"", b64)),
+                 [&] {
+                     const Volume v = io::readVolumeFile((dir / "binary.vti").string());
+                     EXPECT_EQ(v.voxels[2], 42);
+                     EXPECT_DOUBLE_EQ(v.grid.origin.x, 10.0) << "VTK's origin is that of index 0";
+                     return v.warnings;
+                 });
         // Compressed in two zlib blocks.
         const std::string data = int16s(8, 7);
         const std::string b1 = zlibbed(data.substr(0, 8)), b2 = zlibbed(data.substr(8));
-        const std::string app = bytesOf(uint64_t(2)) + bytesOf(uint64_t(8)) + bytesOf(uint64_t(8)) + bytesOf(uint64_t(b1.size())) +
-                                bytesOf(uint64_t(b2.size())) + b1 + b2;
-        accepted(t, file("zlib.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"", "",
-                                         " compressor=\"vtkZLibDataCompressor\"", app)),
-                 [&] {
-                     EXPECT_EQ(io::readVolumeFile((dir / "zlib.vti").string()).voxels[6], 13);
-                     return std::vector<std::string>{};
-                 });
+        const std::string app = bytesOf(uint64_t(2)) + bytesOf(uint64_t(8)) + bytesOf(uint64_t(8)) +
+                                bytesOf(uint64_t(b1.size())) + bytesOf(uint64_t(b2.size())) + b1 +
+                                b2;
+        accepted(
+            t,
+            file("zlib.vti", vti("0 1 0 1 0 1", "type=\"Int16\" format=\"appended\" offset=\"0\"",
+                                 "", " compressor=\"vtkZLibDataCompressor\"", app)),
+            [&] {
+                EXPECT_EQ(io::readVolumeFile((dir / "zlib.vti").string()).voxels[6], 13);
+                return std::vector<std::string>{};
+            });
     }
 
     std::vector<float> nanFloats(8, 1.0f);
     nanFloats[3] = std::nanf("");
-    refused(t, file("nan.nrrd", nrrd("float", "2 2 2", "", bytesOf(nanFloats))), volume(dir / "nan.nrrd"), {"not a number"});
-    refused(t, file("long-line.nrrd", nrrd("short", "2 2 2", "# " + std::string(70000, 'x') + "\n", int16s(8))),
+    refused(t, file("nan.nrrd", nrrd("float", "2 2 2", "", bytesOf(nanFloats))),
+            volume(dir / "nan.nrrd"), {"not a number"});
+    refused(t,
+            file("long-line.nrrd",
+                 nrrd("short", "2 2 2", "# " + std::string(70000, 'x') + "\n", int16s(8))),
             volume(dir / "long-line.nrrd"), {"line 7", "characters long"});
-    refused(t, file("cut.nrrd", nrrd("short", "8 8 8", "", gzipped(int16s(512)).substr(0, 200), "gzip")),
-            volume(dir / "cut.nrrd"), {"ends early"});
-    refused(t, file("cut-header.nrrd", nrrd("short", "2 2 2", "", "").substr(0, 40)), volume(dir / "cut-header.nrrd"),
-            {"malformed NRRD header line 4"});
+    refused(
+        t,
+        file("cut.nrrd", nrrd("short", "8 8 8", "", gzipped(int16s(512)).substr(0, 200), "gzip")),
+        volume(dir / "cut.nrrd"), {"ends early"});
+    refused(t, file("cut-header.nrrd", nrrd("short", "2 2 2", "", "").substr(0, 40)),
+            volume(dir / "cut-header.nrrd"), {"malformed NRRD header line 4"});
     accepted(t, file("gzip.nrrd", nrrd("short", "2 2 2", "", gzipped(int16s(8, 3)), "gzip")), [&] {
         EXPECT_EQ(io::readVolumeFile((dir / "gzip.nrrd").string()).voxels[7], 10);
         return std::vector<std::string>{};
     });
-    accepted(t, file("byte-skip.nrrd", nrrd("short", "2 2 2", "byte skip: -1\n", "junk" + int16s(8, 1))), [&] {
-        EXPECT_EQ(io::readVolumeFile((dir / "byte-skip.nrrd").string()).voxels[0], 1) << "the data end the file";
-        return std::vector<std::string>{};
-    });
-    accepted(t, file("big-values.nrrd", nrrd("int", "2 2 2", "", bytesOf(std::vector<int32_t>{1, 2, 3, 4, 5, 6, 7, 100000}))), [&] {
-        return io::readVolumeFile((dir / "big-values.nrrd").string()).warnings;
-    }, "1 voxel value beyond the 16-bit range");
+    accepted(
+        t, file("byte-skip.nrrd", nrrd("short", "2 2 2", "byte skip: -1\n", "junk" + int16s(8, 1))),
+        [&] {
+            EXPECT_EQ(io::readVolumeFile((dir / "byte-skip.nrrd").string()).voxels[0], 1)
+                << "the data end the file";
+            return std::vector<std::string>{};
+        });
+    accepted(
+        t,
+        file("big-values.nrrd",
+             nrrd("int", "2 2 2", "", bytesOf(std::vector<int32_t>{1, 2, 3, 4, 5, 6, 7, 100000}))),
+        [&] { return io::readVolumeFile((dir / "big-values.nrrd").string()).warnings; },
+        "1 voxel value beyond the 16-bit range");
 }
 
 // ---- 5. label maps that are not label maps, and their names ----
@@ -642,28 +789,39 @@ void Corpus::volumeFiles() {
 void Corpus::labelMaps() {
     Tally t{"label maps"};
     auto floats = [](const std::vector<float>& v) { return bytesOf(v); };
-    refused(t, file("nan.nrrd", nrrd("float", "2 2 2", "", floats({0, 1, 1, 0, 0, std::nanf(""), 0, 0}))), labels(dir / "nan.nrrd"),
-            {"voxel (1, 0, 1)", "NaN"});
-    refused(t, file("minus-one.nrrd", nrrd("short", "2 2 2", "", bytesOf(std::vector<int16_t>{0, 1, -1, 0, 0, 0, 0, 0}))),
+    refused(
+        t,
+        file("nan.nrrd", nrrd("float", "2 2 2", "", floats({0, 1, 1, 0, 0, std::nanf(""), 0, 0}))),
+        labels(dir / "nan.nrrd"), {"voxel (1, 0, 1)", "NaN"});
+    refused(t,
+            file("minus-one.nrrd", nrrd("short", "2 2 2", "",
+                                        bytesOf(std::vector<int16_t>{0, 1, -1, 0, 0, 0, 0, 0}))),
             labels(dir / "minus-one.nrrd"), {"holds -1", "negative"});
-    refused(t, file("fraction.nrrd", nrrd("float", "2 2 2", "", floats({0, 1, 1.5f, 0, 0, 0, 0, 0}))), labels(dir / "fraction.nrrd"),
-            {"holds 1.5", "not a whole number"});
-    refused(t, file("70000.nrrd", nrrd("int", "2 2 2", "", bytesOf(std::vector<int32_t>{0, 1, 70000, 0, 0, 0, 0, 0}))),
+    refused(t,
+            file("fraction.nrrd", nrrd("float", "2 2 2", "", floats({0, 1, 1.5f, 0, 0, 0, 0, 0}))),
+            labels(dir / "fraction.nrrd"), {"holds 1.5", "not a whole number"});
+    refused(t,
+            file("70000.nrrd", nrrd("int", "2 2 2", "",
+                                    bytesOf(std::vector<int32_t>{0, 1, 70000, 0, 0, 0, 0, 0}))),
             labels(dir / "70000.nrrd"), {"holds 70000", "beyond the largest label value 65535"});
     {
         // A CT: 40^3 voxels of HU from -1024 up.
         std::vector<int16_t> ct(std::size_t{40} * 40 * 40);
-        for (std::size_t i = 0; i < ct.size(); ++i) ct[i] = int16_t(-1024 + int(i % 3000));
-        refused(t, file("ct.nrrd", nrrd("short", "40 40 40", "", bytesOf(ct))), labels(dir / "ct.nrrd"),
-                {"looks like a CT", "-1024"});
+        for (std::size_t i = 0; i < ct.size(); ++i)
+            ct[i] = int16_t(-1024 + int(i % 3000));
+        refused(t, file("ct.nrrd", nrrd("short", "40 40 40", "", bytesOf(ct))),
+                labels(dir / "ct.nrrd"), {"looks like a CT", "-1024"});
         std::vector<uint16_t> ct16(ct.size());
-        for (std::size_t i = 0; i < ct.size(); ++i) ct16[i] = uint16_t(i % 3000);
-        refused(t, file("ct-unsigned.nrrd", nrrd("ushort", "40 40 40", "", bytesOf(ct16))), labels(dir / "ct-unsigned.nrrd"),
+        for (std::size_t i = 0; i < ct.size(); ++i)
+            ct16[i] = uint16_t(i % 3000);
+        refused(t, file("ct-unsigned.nrrd", nrrd("ushort", "40 40 40", "", bytesOf(ct16))),
+                labels(dir / "ct-unsigned.nrrd"),
                 {"looks like a CT", "more than 1000 different values"});
         Nifti n;
         n.dim = {3, 40, 40, 40, 1, 1, 1, 1};
         n.data = bytesOf(ct);
-        refused(t, file("ct.nii.gz", gzipped(n.bytes())), labels(dir / "ct.nii.gz"), {"looks like a CT"});
+        refused(t, file("ct.nii.gz", gzipped(n.bytes())), labels(dir / "ct.nii.gz"),
+                {"looks like a CT"});
     }
     {
         Nifti n;
@@ -672,7 +830,8 @@ void Corpus::labelMaps() {
         std::vector<float> v(64, 0.0f);
         v[9] = 2.25f;
         n.data = bytesOf(v);
-        refused(t, file("fraction.nii", n.bytes()), labels(dir / "fraction.nii"), {"2.25", "voxel (1, 2, 0)"});
+        refused(t, file("fraction.nii", n.bytes()), labels(dir / "fraction.nii"),
+                {"2.25", "voxel (1, 2, 0)"});
         v[9] = 3.0f;
         n.data = bytesOf(v);
         accepted(t, file("float-labels.nii", n.bytes()), [&] {
@@ -682,31 +841,45 @@ void Corpus::labelMaps() {
             return m.warnings;
         });
     }
-    refused(t, file("70000.mha", mha("NDims = 3\nDimSize = 2 2 2\nElementType = MET_INT\n") +
-                                     bytesOf(std::vector<int32_t>{0, 0, 0, 0, 0, 0, 0, 70000})),
+    refused(t,
+            file("70000.mha", mha("NDims = 3\nDimSize = 2 2 2\nElementType = MET_INT\n") +
+                                  bytesOf(std::vector<int32_t>{0, 0, 0, 0, 0, 0, 0, 70000})),
             labels(dir / "70000.mha"), {"70000", "voxel (1, 1, 1)"});
-    accepted(t, file("40000.mha", mha("NDims = 3\nDimSize = 2 2 2\nElementType = MET_INT\n") +
-                                      bytesOf(std::vector<int32_t>{0, 0, 0, 0, 0, 0, 7, 40000})),
+    accepted(t,
+             file("40000.mha", mha("NDims = 3\nDimSize = 2 2 2\nElementType = MET_INT\n") +
+                                   bytesOf(std::vector<int32_t>{0, 0, 0, 0, 0, 0, 7, 40000})),
              [&] {
                  const LabelMap m = io::readLabelMap((dir / "40000.mha").string());
                  EXPECT_EQ(m.labels[7], 40000) << "int32 labels are not truncated";
                  return m.warnings;
              });
-    refused(t, file("layers-as-volume.seg.nrrd", "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 3 2 2 2\n"
-                                                 "kinds: list domain domain domain\nencoding: raw\n\n" + std::string(24, '\1')),
+    refused(t,
+            file("layers-as-volume.seg.nrrd",
+                 "NRRD0004\ntype: uchar\ndimension: 4\nsizes: 3 2 2 2\n"
+                 "kinds: list domain domain domain\nencoding: raw\n\n" +
+                     std::string(24, '\1')),
             volume(dir / "layers-as-volume.seg.nrrd"), {"holds 3 volumes"});
-    refused(t, file("layer.seg.nrrd", "NRRD0004\ntype: short\ndimension: 4\nsizes: 2 2 2 1\nkinds: list domain domain domain\n"
-                                      "encoding: raw\nendian: little\n\n" + bytesOf(std::vector<int16_t>{0, 1, 0, 0, 0, 0, -3, 0})),
+    refused(t,
+            file("layer.seg.nrrd",
+                 "NRRD0004\ntype: short\ndimension: 4\nsizes: 2 2 2 1\nkinds: list domain domain "
+                 "domain\n"
+                 "encoding: raw\nendian: little\n\n" +
+                     bytesOf(std::vector<int16_t>{0, 1, 0, 0, 0, 0, -3, 0})),
             labels(dir / "layer.seg.nrrd"), {"holds -3", "layer 0"});
 
-    accepted(t, file("names.seg.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
-                                       "Segment0_Name:=Leber\xff\x01\nSegment0_LabelValue:=1\n\n" + std::string("\0\1\0\0\0\0\0\0", 8)),
+    accepted(t,
+             file("names.seg.nrrd",
+                  "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                  "Segment0_Name:=Leber\xff\x01\nSegment0_LabelValue:=1\n\n" +
+                      std::string("\0\1\0\0\0\0\0\0", 8)),
              [&] {
                  const LabelMap m = io::readLabelMap((dir / "names.seg.nrrd").string());
-                 EXPECT_EQ(m.segments.at(0).name, "Leber??") << "a name that is not UTF-8 is made readable, not dropped";
+                 EXPECT_EQ(m.segments.at(0).name, "Leber??")
+                     << "a name that is not UTF-8 is made readable, not dropped";
                  return m.warnings;
              });
-    const fs::path map = file("map.nrrd", nrrd("uchar", "2 2 2", "", std::string("\0\1\2\0\0\0\0\3", 8)));
+    const fs::path map =
+        file("map.nrrd", nrrd("uchar", "2 2 2", "", std::string("\0\1\2\0\0\0\0\3", 8)));
     auto names = [&](const std::string& name, const std::string& text) {
         const fs::path p = file(name, text);
         return std::pair{p, std::function<void()>([=] {
@@ -714,23 +887,31 @@ void Corpus::labelMaps() {
                              io::applyLabelNames(m, p.string());
                          })};
     };
-    for (const auto& [name, text, words] : std::vector<std::tuple<std::string, std::string, std::vector<std::string>>>{
+    for (const auto& [name, text, words] :
+         std::vector<std::tuple<std::string, std::string, std::vector<std::string>>>{
              {"beyond.tsv", "label\tname\n70000\tliver\n", {"line 2", "70000"}},
              {"negative.tsv", "1\tliver\n-2\tspleen\n", {"line 2", "-2"}},
              {"word.tsv", "1\tliver\nfour\tspleen\n", {"line 2", "not a whole number"}},
              {"fraction.tsv", "1.5\tliver\n", {"line 1", "not a whole number"}},
              {"empty-name.tsv", "1\t \n", {"line 1", "empty name"}},
-             {"latin1.tsv", "1\tR\xfc" "cken\n", {"line 1", "not UTF-8"}},
+             {"latin1.tsv",
+              "1\tR\xfc"
+              "cken\n",
+              {"line 1", "not UTF-8"}},
              {"control.tsv", "1\tli\x01ver\n", {"line 1", "control character"}},
              {"long.tsv", "1\t" + std::string(300, 'a') + "\n", {"line 1", "longer than 256"}},
              {"no-tab.tsv", "1\tliver\n2 spleen\n", {"line 2", "no tab"}},
-             {"twice.tsv", "1\tliver\n2\tspleen\n1\tkidney\n", {"line 3", "\"kidney\"", "\"liver\""}}}) {
+             {"twice.tsv",
+              "1\tliver\n2\tspleen\n1\tkidney\n",
+              {"line 3", "\"kidney\"", "\"liver\""}}}) {
         const auto [p, call] = names(name, text);
         refused(t, p, call, words);
     }
     {
-        const auto [p, call] = names("good.tsv", "\xEF\xBB\xBFlabel\tname\r\n# a comment\r\n0\tbackground\r\n1\tliver\tred\r\n"
-                                                 "2\tspleen\r\n3\tkidney\r\n3\tkidney\r\n\r\n");
+        const auto [p, call] =
+            names("good.tsv",
+                  "\xEF\xBB\xBFlabel\tname\r\n# a comment\r\n0\tbackground\r\n1\tliver\tred\r\n"
+                  "2\tspleen\r\n3\tkidney\r\n3\tkidney\r\n\r\n");
         accepted(t, p, [&, p = p] {
             LabelMap m = io::readLabelMap(map.string());
             io::applyLabelNames(m, p.string());

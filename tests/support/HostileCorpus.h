@@ -22,8 +22,8 @@ enum class Reader { Volume, Labels, Mesh, Other };
 // A reader called on one input: `run` throws if the input is refused.
 struct Call {
     template <typename F>
-        requires std::is_invocable_v<F&>
-    Call(F f) : run(std::move(f)) {}  // NOLINT(google-explicit-constructor): any other call, kind Other
+    requires std::is_invocable_v<F&> Call(F f)
+        : run(std::move(f)) {}  // NOLINT(google-explicit-constructor): any other call, kind Other
     Call(Reader r, std::filesystem::path p, std::size_t b, std::function<void()> f)
         : reader(r), path(std::move(p)), budget(b), run(std::move(f)) {}
     Reader reader = Reader::Other;
@@ -40,7 +40,7 @@ struct Tally {
 };
 
 class Corpus {
-public:
+  public:
     virtual ~Corpus() = default;
 
     // The groups: each makes its inputs in `dir` and hands each to refused() or accepted().
@@ -52,13 +52,14 @@ public:
 
     std::filesystem::path dir;  // the scratch folder, made and emptied by the caller
 
-protected:
+  protected:
     // `call` must throw InputError naming the file (its name) and holding every key word.
     virtual void refused(Tally& t, const std::filesystem::path& p, const Call& call,
                          const std::vector<std::string>& words) = 0;
     // `call` reads `p` (and checks what it read); one of its warnings holds `warning`.
     virtual void accepted(Tally& t, const std::filesystem::path& p,
-                          const std::function<std::vector<std::string>()>& call, const std::string& warning = "") = 0;
+                          const std::function<std::vector<std::string>()>& call,
+                          const std::string& warning = "") = 0;
 
     std::filesystem::path file(const std::string& name, const std::string& bytes);
     std::filesystem::path fifo(const std::string& name);

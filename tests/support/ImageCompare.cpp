@@ -9,7 +9,9 @@ namespace cv::test {
 
 namespace fs = std::filesystem;
 
-std::string sharedData(const std::string& relative) { return std::string(CLEARVIEW_SHARED_DATA) + "/" + relative; }
+std::string sharedData(const std::string& relative) {
+    return std::string(CLEARVIEW_SHARED_DATA) + "/" + relative;
+}
 
 std::string outputDir() {
     const fs::path dir = fs::path(CLEARVIEW_TEST_OUTPUT);
@@ -29,9 +31,11 @@ ImageDiff compareImages(const render::RgbaImage& a, const render::RgbaImage& b, 
     std::size_t over = 0;
     for (std::size_t i = 0; i < a.pixels.size(); i += 4) {
         int m = 0;
-        for (int c = 0; c < 4; ++c) m = std::max(m, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
+        for (int c = 0; c < 4; ++c)
+            m = std::max(m, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
         d.maxChannelDiff = std::max(d.maxChannelDiff, m);
-        if (m > tolerance) ++over;
+        if (m > tolerance)
+            ++over;
     }
     d.fractionOverTolerance = double(over) / double(std::max<std::size_t>(1, a.pixels.size() / 4));
     return d;
@@ -39,12 +43,15 @@ ImageDiff compareImages(const render::RgbaImage& a, const render::RgbaImage& b, 
 
 namespace {
 
-render::RgbaImage differenceImage(const render::RgbaImage& a, const render::RgbaImage& b, int tolerance) {
+render::RgbaImage differenceImage(const render::RgbaImage& a, const render::RgbaImage& b,
+                                  int tolerance) {
     render::RgbaImage diff = a;
-    if (a.width != b.width || a.height != b.height) return diff;
+    if (a.width != b.width || a.height != b.height)
+        return diff;
     for (std::size_t i = 0; i < diff.pixels.size(); i += 4) {
         int m = 0;
-        for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
+        for (int c = 0; c < 3; ++c)
+            m = std::max(m, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
         const uint8_t v = uint8_t(std::min(255, m * 4));
         diff.pixels[i] = v;
         diff.pixels[i + 1] = m > tolerance ? 0 : v;
@@ -56,7 +63,8 @@ render::RgbaImage differenceImage(const render::RgbaImage& a, const render::Rgba
 
 }  // namespace
 
-void writeComparison(const std::string& name, const render::RgbaImage& a, const render::RgbaImage& b) {
+void writeComparison(const std::string& name, const render::RgbaImage& a,
+                     const render::RgbaImage& b) {
     const fs::path dir = outputDir();
     app::writePng((dir / (name + ".gl.png")).string(), a);
     app::writePng((dir / (name + ".reference.png")).string(), b);
@@ -77,7 +85,8 @@ std::string matchesBaseline(const render::RgbaImage& image, const std::string& n
     }
     const render::RgbaImage expected = app::readPng(baseline.string());
     const ImageDiff d = compareImages(image, expected, tolerance);
-    if (d.fractionOverTolerance <= allowedFraction) return {};
+    if (d.fractionOverTolerance <= allowedFraction)
+        return {};
     app::writePng(candidate.string(), image);
     const render::RgbaImage diff = differenceImage(image, expected, tolerance);
     const fs::path diffPath = fs::path(outputDir()) / (name + ".diff.png");

@@ -24,7 +24,8 @@ std::string matchesBaseline(const render::RgbaImage& image, const std::string& n
                             double allowedFraction);
 
 // Writes <name>.gl.png, <name>.reference.png and <name>.diff.png into outputDir().
-void writeComparison(const std::string& name, const render::RgbaImage& a, const render::RgbaImage& b);
+void writeComparison(const std::string& name, const render::RgbaImage& a,
+                     const render::RgbaImage& b);
 
 std::string sharedData(const std::string& relative);  // ../shared/data/<relative>
 std::string outputDir();                              // the build's test output folder

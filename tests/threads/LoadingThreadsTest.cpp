@@ -15,8 +15,12 @@
 namespace cv {
 namespace {
 
-app::StudyRequest head() { return app::StudyRequest{}; }
-app::StudyRequest abdomen() { return app::StudyRequest{"", "", "", "", "", "abdomen"}; }
+app::StudyRequest head() {
+    return app::StudyRequest{};
+}
+app::StudyRequest abdomen() {
+    return app::StudyRequest{"", "", "", "", "", "abdomen"};
+}
 
 TEST(LoadingThreads, TwoStudiesAtOnceLoadAsTheyDoAlone) {
     const app::Study headAlone = app::loadStudy(head()), abdomenAlone = app::loadStudy(abdomen());
@@ -47,7 +51,8 @@ TEST(LoadingThreads, CancelFromAnotherThread) {
             cancelled = true;
         }
     });
-    while (!started) std::this_thread::yield();
+    while (!started)
+        std::this_thread::yield();
     stop = true;
     worker.join();
     EXPECT_TRUE(cancelled);
@@ -61,10 +66,15 @@ TEST(LoadingThreads, SegmentsPreparedInParallelFromOneMap) {
     std::vector<Volume> parallel(4);
     std::vector<std::thread> threads;
     for (std::size_t i = 0; i < 4; ++i)
-        threads.emplace_back([&, i] { parallel[i] = seg::smoothedIndicator(*s.labels, {s.labels->segments[i].value}); });
-    for (auto& t : threads) t.join();
+        threads.emplace_back([&, i] {
+            parallel[i] = seg::smoothedIndicator(*s.labels, {s.labels->segments[i].value});
+        });
+    for (auto& t : threads)
+        t.join();
     for (std::size_t i = 0; i < 4; ++i)
-        EXPECT_EQ(parallel[i].voxels, seg::smoothedIndicator(*s.labels, {s.labels->segments[i].value}).voxels) << i;
+        EXPECT_EQ(parallel[i].voxels,
+                  seg::smoothedIndicator(*s.labels, {s.labels->segments[i].value}).voxels)
+            << i;
 }
 
 }  // namespace

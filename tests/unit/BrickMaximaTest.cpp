@@ -17,24 +17,30 @@ Volume randomVolume(std::array<int, 3> dims, unsigned seed) {
     v.voxels.resize(v.grid.voxelCount());
     std::mt19937 rng(seed);
     std::uniform_int_distribution<int> hu(-1024, 3000);
-    for (int16_t& x : v.voxels) x = int16_t(hu(rng));
+    for (int16_t& x : v.voxels)
+        x = int16_t(hu(rng));
     return v;
 }
 
 TEST(BrickMaxima, EachBrickHoldsTheHighestVoxelOfItsCellAndApron) {
-    for (const auto& dims : {std::array<int, 3>{9, 7, 5}, std::array<int, 3>{16, 4, 13}, std::array<int, 3>{1, 3, 2}})
+    for (const auto& dims :
+         {std::array<int, 3>{9, 7, 5}, std::array<int, 3>{16, 4, 13}, std::array<int, 3>{1, 3, 2}})
         for (int brick : {2, 4, 8}) {
             const Volume v = randomVolume(dims, unsigned(dims[0] * 31 + brick));
             std::array<int, 3> b{};
             const std::vector<float> got = render::brickMaxima(v, brick, 32767.0, b);
-            for (int a = 0; a < 3; ++a) ASSERT_EQ(b[a], (dims[a] + brick - 1) / brick);
+            for (int a = 0; a < 3; ++a)
+                ASSERT_EQ(b[a], (dims[a] + brick - 1) / brick);
             for (int bk = 0; bk < b[2]; ++bk)
                 for (int bj = 0; bj < b[1]; ++bj)
                     for (int bi = 0; bi < b[0]; ++bi) {
                         int m = -32768;
-                        for (int k = std::max(bk * brick - 1, 0); k <= std::min(bk * brick + brick, dims[2] - 1); ++k)
-                            for (int j = std::max(bj * brick - 1, 0); j <= std::min(bj * brick + brick, dims[1] - 1); ++j)
-                                for (int i = std::max(bi * brick - 1, 0); i <= std::min(bi * brick + brick, dims[0] - 1); ++i)
+                        for (int k = std::max(bk * brick - 1, 0);
+                             k <= std::min(bk * brick + brick, dims[2] - 1); ++k)
+                            for (int j = std::max(bj * brick - 1, 0);
+                                 j <= std::min(bj * brick + brick, dims[1] - 1); ++j)
+                                for (int i = std::max(bi * brick - 1, 0);
+                                     i <= std::min(bi * brick + brick, dims[0] - 1); ++i)
                                     m = std::max(m, int(v.voxels[v.grid.linearIndex(i, j, k)]));
                         EXPECT_FLOAT_EQ(got[(std::size_t(bk) * b[1] + bj) * b[0] + bi], float(m))
                             << "brick " << bi << "," << bj << "," << bk << " of " << brick << "^3";
@@ -45,7 +51,8 @@ TEST(BrickMaxima, EachBrickHoldsTheHighestVoxelOfItsCellAndApron) {
 TEST(BrickMaxima, CoarserLevelsCoverTheCellsBelowWithGlMipSizes) {
     const std::array<int, 3> fine{5, 4, 1};
     std::vector<float> level(static_cast<std::size_t>(fine[0] * fine[1] * fine[2]));
-    for (std::size_t n = 0; n < level.size(); ++n) level[n] = float((n * 7) % 11);
+    for (std::size_t n = 0; n < level.size(); ++n)
+        level[n] = float((n * 7) % 11);
     std::array<int, 3> dims = fine;
     const std::vector<float> coarse = render::coarserMaxima(level, dims);
     EXPECT_EQ(dims, (std::array<int, 3>{2, 2, 1}));
@@ -53,10 +60,12 @@ TEST(BrickMaxima, CoarserLevelsCoverTheCellsBelowWithGlMipSizes) {
     for (int j = 0; j < fine[1]; ++j)
         for (int i = 0; i < fine[0]; ++i) {
             const int ci = std::min(i / 2, dims[0] - 1), cj = std::min(j / 2, dims[1] - 1);
-            EXPECT_GE(coarse[std::size_t(cj * dims[0] + ci)], level[std::size_t(j * fine[0] + i)]) << i << "," << j;
+            EXPECT_GE(coarse[std::size_t(cj * dims[0] + ci)], level[std::size_t(j * fine[0] + i)])
+                << i << "," << j;
         }
     // And each coarse cell is the highest of those, not more.
-    EXPECT_FLOAT_EQ(coarse[1], std::max({level[2], level[3], level[4], level[7], level[8], level[9]}));
+    EXPECT_FLOAT_EQ(coarse[1],
+                    std::max({level[2], level[3], level[4], level[7], level[8], level[9]}));
 }
 
 }  // namespace

@@ -104,7 +104,8 @@ TEST(ClosestApproach, OverlappingSegmentsAreZeroApart) {
     app::Study s = emptyStudy(g, 0);
     const Vec3 c = g.centerLps();
     addBall(s, 1, c - Vec3{6, 0, 0}, kRadius);
-    addBall(s, 2, c + Vec3{6, 0, 0}, kRadius);  // overwrites part of the first: they touch over a disc
+    addBall(s, 2, c + Vec3{6, 0, 0},
+            kRadius);  // overwrites part of the first: they touch over a disc
     const app::ClosestApproach r = app::closestApproach(s, {}, {"tumour", "vessel"});
     EXPECT_LT(r.distanceMm, 1.0);
     EXPECT_LT(std::abs(r.lpsA.x - c.x), 4.0);
@@ -125,7 +126,8 @@ SkinPhantom skinPhantom() {
     SkinPhantom p{emptyStudy(g, 40), 0, {}};
     for (int k = 0; k < g.dims[2]; ++k)
         for (int j = 0; j < 20; ++j)
-            for (int i = 0; i < g.dims[0]; ++i) p.study.volume.voxels[g.linearIndex(i, j, k)] = -1000;
+            for (int i = 0; i < g.dims[0]; ++i)
+                p.study.volume.voxels[g.linearIndex(i, j, k)] = -1000;
     p.skinY = 19 + 500.0 / 1040.0;  // where the CT crosses -500 HU between j = 19 and 20
     p.ball = {30.2, p.skinY + 12 + kRadius, 12};
     addBall(p.study, 1, p.ball, kRadius);
@@ -154,7 +156,8 @@ TEST(ClosestApproach, AirOpenOnlyToACutFaceIsNotSkin) {
     for (int k = 0; k < 25; ++k)
         for (int j = 0; j < g.dims[1]; ++j)
             for (int i = 0; i < g.dims[0]; ++i)
-                if (std::hypot(i - axis.x, j - axis.y) <= 4) p.study.volume.voxels[g.linearIndex(i, j, k)] = -1000;
+                if (std::hypot(i - axis.x, j - axis.y) <= 4)
+                    p.study.volume.voxels[g.linearIndex(i, j, k)] = -1000;
     const app::ClosestApproach c = app::closestApproach(p.study, skinAndTumour(), {"tumour"});
     EXPECT_NEAR(c.distanceMm, 12.0, 1.0);
     EXPECT_NEAR(c.lpsB.y, p.skinY, 0.01);

@@ -9,14 +9,14 @@
 #include <fstream>
 #include <functional>
 
+#include "../support/Messages.h"
 #include "app/common/OutputPolicy.h"
+#include "app/common/PngFile.h"
 #include "io/NrrdReader.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 #include "render/Luts.h"
-#include "app/common/PngFile.h"
 #include "render/gl/ShaderProgram.h"
-#include "../support/Messages.h"
 
 namespace cv {
 namespace {
@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 using test::messageOf;
 
 fs::path freshDir(const std::string& name) {
-    fs::path d = fs::temp_directory_path() / ("clearview-test-" + name + "-" + std::to_string(::getpid()));
+    fs::path d =
+        fs::temp_directory_path() / ("clearview-test-" + name + "-" + std::to_string(::getpid()));
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
@@ -51,11 +52,11 @@ std::size_t entries(const fs::path& d) {
     return std::size_t(std::distance(fs::directory_iterator(d), fs::directory_iterator()));
 }
 
-
 // A pid that no process has any more: a child that has exited and been reaped.
 pid_t deadPid() {
     const pid_t child = ::fork();
-    if (child == 0) ::_exit(0);
+    if (child == 0)
+        ::_exit(0);
     ::waitpid(child, nullptr, 0);
     return child;
 }
@@ -78,7 +79,8 @@ TEST(OutputFiles, NothingAppearsUnlessEveryOutputWasWritten) {
         OutputFiles out(false);
         const std::string a = out.stage((d / "a.png").string(), "--out");
         out.stage((d / "sub/b.json").string(), "--save-session");
-        out.write((d / "a.png").string(), [](const std::string& tmp) { std::ofstream(tmp) << "image"; });
+        out.write((d / "a.png").string(),
+                  [](const std::string& tmp) { std::ofstream(tmp) << "image"; });
         EXPECT_TRUE(fs::exists(a)) << "staged";
         EXPECT_FALSE(fs::exists(d / "a.png")) << "not visible before commit";
         // The second output fails: the run ends with an exception, no commit.
@@ -92,8 +94,10 @@ TEST(OutputFiles, NothingAppearsUnlessEveryOutputWasWritten) {
     out.stage((d / "a.png").string());
     out.stage((d / "sub/b.json").string());
     EXPECT_THROW(out.commit(), OutputError) << "an output that was never written";
-    out.write((d / "a.png").string(), [](const std::string& tmp) { std::ofstream(tmp) << "image"; });
-    out.write((d / "sub/b.json").string(), [](const std::string& tmp) { std::ofstream(tmp) << "{}"; });
+    out.write((d / "a.png").string(),
+              [](const std::string& tmp) { std::ofstream(tmp) << "image"; });
+    out.write((d / "sub/b.json").string(),
+              [](const std::string& tmp) { std::ofstream(tmp) << "{}"; });
     out.commit();
     EXPECT_EQ(slurp(d / "a.png"), "image");
     EXPECT_EQ(slurp(d / "sub/b.json"), "{}");
@@ -120,11 +124,13 @@ TEST(OutputFiles, AFileMadeMeanwhileByAnotherRunIsNotReplacedAndTheOthersAreTake
 TEST(OutputFiles, ReplacingKeepsThePermissionsAndTakesBackOnFailure) {
     const fs::path d = freshDir("replace");
     std::ofstream(d / "a.png") << "old a";
-    fs::permissions(d / "a.png", fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+    fs::permissions(d / "a.png",
+                    fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
     {
         OutputFiles out(true);
         out.stage((d / "a.png").string());
-        out.write((d / "a.png").string(), [](const std::string& tmp) { std::ofstream(tmp) << "new a"; });
+        out.write((d / "a.png").string(),
+                  [](const std::string& tmp) { std::ofstream(tmp) << "new a"; });
         out.commit();
     }
     EXPECT_EQ(slurp(d / "a.png"), "new a");
@@ -151,12 +157,13 @@ TEST(OutputFiles, NeverOntoANonRegularFileEvenWithOverwrite) {
     fs::create_directory(d / "folder");
     fs::create_symlink("/dev/null", d / "to-null");
     for (const std::string& target :
-         {std::string("/dev/null"), (d / "pipe").string(), (d / "folder").string(), (d / "to-null").string(),
-          (d / "folder/").string()}) {
+         {std::string("/dev/null"), (d / "pipe").string(), (d / "folder").string(),
+          (d / "to-null").string(), (d / "folder/").string()}) {
         OutputFiles out(true);
         const std::string m = messageOf([&] { out.stage(target); });
         EXPECT_NE(m.find(target), std::string::npos) << m;
-        EXPECT_TRUE(m.find("not a regular file") != std::string::npos || m.find("names a folder") != std::string::npos)
+        EXPECT_TRUE(m.find("not a regular file") != std::string::npos ||
+                    m.find("names a folder") != std::string::npos)
             << m;
     }
     struct stat st {};
@@ -173,11 +180,14 @@ TEST(OutputFiles, TwoOutputsNamingOneFileAreRefused) {
     std::ofstream(d / "x.png") << "keep";
     fs::create_symlink(d / "x.png", d / "link.png");
     fs::create_hard_link(d / "x.png", d / "hard.png");
-    for (const fs::path& second : {d / "x.png", d / "link.png", d / "hard.png", d / "." / "x.png"}) {
+    for (const fs::path& second :
+         {d / "x.png", d / "link.png", d / "hard.png", d / "." / "x.png"}) {
         OutputFiles out(true);
         out.stage((d / "x.png").string(), "--out");
         const std::string m = messageOf([&] { out.stage(second.string(), "--save-session"); });
-        EXPECT_NE(m.find("named by two outputs of this run (--out and --save-session)"), std::string::npos) << m;
+        EXPECT_NE(m.find("named by two outputs of this run (--out and --save-session)"),
+                  std::string::npos)
+            << m;
     }
     EXPECT_EQ(slurp(d / "x.png"), "keep");
     fs::remove_all(d);
@@ -191,17 +201,19 @@ TEST(OutputFiles, InputsAreProtectedByPathAndIdentity) {
     fs::create_hard_link(d / "mesh.ply", d / "mesh-alias.ply");
     fs::create_symlink(d / "ct.mha", d / "ct-link.mha");
     ProtectedPaths p;
-    p.files = {{(d / "ct.mha").string(), "the volume"}, {(d / "mesh.ply").string(), "the mesh file of a layer"}};
+    p.files = {{(d / "ct.mha").string(), "the volume"},
+               {(d / "mesh.ply").string(), "the mesh file of a layer"}};
     p.folders = {{(d / "dicom").string(), "the DICOM folder"}};
     struct Case {
         fs::path target;
         const char* says;
     };
-    for (const Case& c : {Case{d / "ct.mha", "is the volume of this run"}, Case{d / "ct-link.mha", "is the volume"},
-                          Case{d / "mesh-alias.ply", "is the mesh file of a layer"},
-                          Case{d / "dicom/out.png", "refusing to write into the DICOM folder"},
-                          Case{d / "dicom/sub/out.png", "refusing to write into the DICOM folder"},
-                          Case{d / "dicom/sub/../out.png", "refusing to write into the DICOM folder"}}) {
+    for (const Case& c :
+         {Case{d / "ct.mha", "is the volume of this run"}, Case{d / "ct-link.mha", "is the volume"},
+          Case{d / "mesh-alias.ply", "is the mesh file of a layer"},
+          Case{d / "dicom/out.png", "refusing to write into the DICOM folder"},
+          Case{d / "dicom/sub/out.png", "refusing to write into the DICOM folder"},
+          Case{d / "dicom/sub/../out.png", "refusing to write into the DICOM folder"}}) {
         const std::string m = messageOf([&] { checkOutputFile(c.target.string(), true, p); });
         EXPECT_NE(m.find(c.says), std::string::npos) << c.target << ": " << m;
     }
@@ -217,8 +229,10 @@ TEST(OutputFiles, InputsAreProtectedByPathAndIdentity) {
 
 TEST(OutputFiles, LeftoversOfAKilledRunAreRemovedAndThoseOfARunningOneKept) {
     const fs::path d = freshDir("leftovers");
-    const fs::path dead = d / (std::string(kTemporaryPrefix) + std::to_string(deadPid()) + "-AbC123");
-    const fs::path alive = d / (std::string(kTemporaryPrefix) + std::to_string(::getppid()) + "-XyZ789");
+    const fs::path dead =
+        d / (std::string(kTemporaryPrefix) + std::to_string(deadPid()) + "-AbC123");
+    const fs::path alive =
+        d / (std::string(kTemporaryPrefix) + std::to_string(::getppid()) + "-XyZ789");
     for (const fs::path& f : {dead, alive}) {
         fs::create_directory(f);
         std::ofstream(f / "0.png") << "partial";
@@ -238,15 +252,19 @@ TEST(OutputFiles, MessagesNameTheTargetNotItsTemporary) {
     OutputFiles out(false);
     const std::string tmp = out.stage((d / "view.png").string());
     const std::string m = messageOf([&] {
-        out.write((d / "view.png").string(), [](const std::string& t) { throw OutputError(t + ": writing failed (disk full)"); });
+        out.write((d / "view.png").string(), [](const std::string& t) {
+            throw OutputError(t + ": writing failed (disk full)");
+        });
     });
-    EXPECT_NE(m.find((d / "view.png").string() + ": writing failed (disk full)"), std::string::npos) << m;
+    EXPECT_NE(m.find((d / "view.png").string() + ": writing failed (disk full)"), std::string::npos)
+        << m;
     EXPECT_EQ(m.find(kTemporaryPrefix), std::string::npos) << m;
     fs::remove_all(d);
 }
 
 TEST(OutputFiles, AFolderOneMayNotWriteIntoIsRefusedNamingTheFile) {
-    if (::geteuid() == 0) GTEST_SKIP() << "running as root: permissions do not keep root out";
+    if (::geteuid() == 0)
+        GTEST_SKIP() << "running as root: permissions do not keep root out";
     const fs::path d = freshDir("readonly");
     fs::permissions(d, fs::perms::owner_read | fs::perms::owner_exec);
     OutputFiles out(false);
@@ -259,8 +277,9 @@ TEST(OutputFiles, AFolderOneMayNotWriteIntoIsRefusedNamingTheFile) {
 TEST(OutputPolicy, RunInputsProtectEveryFileReadButNotAVolumesFolder) {
     const fs::path d = freshDir("policy");
     fs::create_directories(d / "renders");
-    std::ofstream(d / "ct.mhd") << "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_SHORT\n"
-                                   "ElementDataFile = ct.raw\n";
+    std::ofstream(d / "ct.mhd")
+        << "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_SHORT\n"
+           "ElementDataFile = ct.raw\n";
     std::ofstream(d / "ct.raw") << std::string(16, '\0');
     std::ofstream(d / "names.tsv") << "1\tliver\n";
     std::ofstream(d / "tf.json") << "{}";
@@ -273,7 +292,8 @@ TEST(OutputPolicy, RunInputsProtectEveryFileReadButNotAVolumesFolder) {
     tf.source = render::LayerSource::Volume;
     tf.transferFunction = (d / "tf.json").string();
     v.layers.push_back(tf);
-    const ProtectedPaths p = app::runInputs(r, nullptr, v, {{(d / "s.json").string(), "the session file"}});
+    const ProtectedPaths p =
+        app::runInputs(r, nullptr, v, {{(d / "s.json").string(), "the session file"}});
     for (const char* n : {"ct.mhd", "ct.raw", "names.tsv", "tf.json", "s.json"})
         EXPECT_THROW(app::checkOutputPath((d / n).string(), p, true), OutputError) << n;
     EXPECT_NO_THROW(app::checkOutputPath((d / "a.png").string(), p, false));
@@ -282,19 +302,23 @@ TEST(OutputPolicy, RunInputsProtectEveryFileReadButNotAVolumesFolder) {
     // A DICOM folder is protected as a tree.
     app::StudyRequest dicom;
     dicom.dicomFolder = (d / "renders").string();
-    EXPECT_THROW(app::checkOutputPath((d / "renders/a.png").string(), app::runInputs(dicom, nullptr, v), true), OutputError);
+    EXPECT_THROW(app::checkOutputPath((d / "renders/a.png").string(),
+                                      app::runInputs(dicom, nullptr, v), true),
+                 OutputError);
     fs::remove_all(d);
 }
 
 TEST(OutputPolicy, DetachedHeadersNameTheirDataFiles) {
     const fs::path d = freshDir("datafiles");
     std::ofstream(d / "list.mhd") << "NDims = 3\nElementDataFile = LIST\ns1.raw\ns2.raw s3.raw\n";
-    std::ofstream(d / "pattern.nhdr") << "NRRD0004\ndimension: 3\ndata file: q.%03d 1 5 2\n\nignored: x\n";
+    std::ofstream(d / "pattern.nhdr")
+        << "NRRD0004\ndimension: 3\ndata file: q.%03d 1 5 2\n\nignored: x\n";
     std::ofstream(d / "fmt.nhdr") << "NRRD0004\ndata file: q.%s%n 1 3 1\n\n";
     std::ofstream(d / "attached.nrrd") << "NRRD0004\ndimension: 3\n\n";
     const auto names = [&](const char* f) {
         std::vector<std::string> out;
-        for (const std::string& p : app::volumeDataFiles((d / f).string())) out.push_back(fs::path(p).filename().string());
+        for (const std::string& p : app::volumeDataFiles((d / f).string()))
+            out.push_back(fs::path(p).filename().string());
         return out;
     };
     EXPECT_EQ(names("list.mhd"), (std::vector<std::string>{"s1.raw", "s2.raw", "s3.raw"}));
@@ -310,7 +334,8 @@ TEST(Png, RoundTripKeepsEveryByte) {
     render::RgbaImage img;
     img.width = 7;
     img.height = 5;
-    for (int i = 0; i < 7 * 5 * 4; ++i) img.pixels.push_back(uint8_t(i * 37));
+    for (int i = 0; i < 7 * 5 * 4; ++i)
+        img.pixels.push_back(uint8_t(i * 37));
     app::writePng((d / "t.png").string(), img);
     const render::RgbaImage back = app::readPng((d / "t.png").string());
     EXPECT_EQ(back.width, 7);
@@ -370,18 +395,24 @@ TEST(Nrrd, RejectsHostileHeaders) {
         "NRRD0004\ndimension: 3\nsizes: 4 4 4\ntype: short\nencoding: raw\nspacings: 1 nan 1\n\n",
         "P6 not a nrrd",
     };
-    for (const char* text : bad) EXPECT_THROW(io::parseNrrdHeader(text, "bad.nhdr"), InputError) << text;
+    for (const char* text : bad)
+        EXPECT_THROW(io::parseNrrdHeader(text, "bad.nhdr"), InputError) << text;
 }
 
 TEST(Nrrd, DataFilePatternsAreNeverFormatStrings) {
     // Found by fuzzing: "data file: quarter.%t ..." went to snprintf as a format string.
     for (const char* pattern : {"quarter.%t 1 3 1", "x%s 1 3 1", "x%d%d 1 3 1", "x%n 1 3 1"}) {
-        const std::string header = std::string("NRRD0004\ndimension: 3\nsizes: 2 2 3\ntype: short\nencoding: raw\n"
-                                               "data file: ") + pattern + "\n\n";
+        const std::string header =
+            std::string(
+                "NRRD0004\ndimension: 3\nsizes: 2 2 3\ntype: short\nencoding: raw\n"
+                "data file: ") +
+            pattern + "\n\n";
         EXPECT_THROW(io::parseNrrdHeader(header, "x.nhdr"), InputError) << pattern;
     }
     const io::NrrdHeader h = io::parseNrrdHeader(
-        "NRRD0004\ndimension: 3\nsizes: 2 2 3\ntype: short\nencoding: raw\ndata file: s%03d.raw 8 12 2\n\n", "x.nhdr");
+        "NRRD0004\ndimension: 3\nsizes: 2 2 3\ntype: short\nencoding: raw\ndata file: s%03d.raw 8 "
+        "12 2\n\n",
+        "x.nhdr");
     EXPECT_EQ(h.dataFiles, (std::vector<std::string>{"s008.raw", "s010.raw", "s012.raw"}));
 }
 

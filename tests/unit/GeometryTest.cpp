@@ -50,7 +50,8 @@ TEST(Sampling, TrilinearIsExactForLinearFunctions) {
     std::vector<int16_t> v(g.voxelCount());
     for (int k = 0; k < 6; ++k)
         for (int j = 0; j < 5; ++j)
-            for (int i = 0; i < 4; ++i) v[g.linearIndex(i, j, k)] = int16_t(10 * i - 20 * j + 30 * k);
+            for (int i = 0; i < 4; ++i)
+                v[g.linearIndex(i, j, k)] = int16_t(10 * i - 20 * j + 30 * k);
     double out = 0;
     ASSERT_TRUE(sampleTrilinear(g, v, {1.5, 2.25, 3.75}, out));
     EXPECT_NEAR(out, 15 - 45 + 112.5, 1e-9);
@@ -81,9 +82,12 @@ TEST(Camera, StandardViewsLookFromTheirSide) {
     Grid g;
     g.dims = {64, 64, 64};
     const std::pair<render::ViewDirection, Vec3> views[] = {
-        {render::ViewDirection::Anterior, {0, 1, 0}}, {render::ViewDirection::Posterior, {0, -1, 0}},
-        {render::ViewDirection::Left, {-1, 0, 0}},    {render::ViewDirection::Right, {1, 0, 0}},
-        {render::ViewDirection::Superior, {0, 0, -1}}, {render::ViewDirection::Inferior, {0, 0, 1}}};
+        {render::ViewDirection::Anterior, {0, 1, 0}},
+        {render::ViewDirection::Posterior, {0, -1, 0}},
+        {render::ViewDirection::Left, {-1, 0, 0}},
+        {render::ViewDirection::Right, {1, 0, 0}},
+        {render::ViewDirection::Superior, {0, 0, -1}},
+        {render::ViewDirection::Inferior, {0, 0, 1}}};
     for (const auto& [view, forward] : views) {
         render::CameraSettings s;
         s.view = view;

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
+#include "io/data/Error.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SignedDistance.h"
-#include "io/data/Error.h"
 
 namespace cv {
 namespace {
@@ -19,7 +19,8 @@ LabelMap boxMap() {
     // Label 3: the block i 2..4, j 1..2, k 0..1; label 7: the single voxel (9, 7, 5).
     for (int k = 0; k <= 1; ++k)
         for (int j = 1; j <= 2; ++j)
-            for (int i = 2; i <= 4; ++i) m.labels[m.grid.linearIndex(i, j, k)] = 3;
+            for (int i = 2; i <= 4; ++i)
+                m.labels[m.grid.linearIndex(i, j, k)] = 3;
     m.labels[m.grid.linearIndex(9, 7, 5)] = 7;
     m.segments = {{3, "three", {1, 2, 3}}, {7, "seven", {4, 5, 6}}};
     return m;
@@ -58,9 +59,11 @@ TEST(LabelOps, ResampleFollowsPhysicalPosition) {
         for (int j = 0; j < t.dims[1]; ++j)
             for (int i = 0; i < t.dims[0]; ++i) {
                 const Vec3 src = m.grid.lpsToIndex(t.indexToLps({double(i), double(j), double(k)}));
-                const long si = std::lround(src.x), sj = std::lround(src.y), sk = std::lround(src.z);
+                const long si = std::lround(src.x), sj = std::lround(src.y),
+                           sk = std::lround(src.z);
                 const bool inside = si >= 0 && sj >= 0 && sk >= 0 && si < 10 && sj < 8 && sk < 6;
-                const int expected = inside ? m.labels[m.grid.linearIndex(int(si), int(sj), int(sk))] : 0;
+                const int expected =
+                    inside ? m.labels[m.grid.linearIndex(int(si), int(sj), int(sk))] : 0;
                 ASSERT_EQ(r.labels[t.linearIndex(i, j, k)], expected) << i << "," << j << "," << k;
             }
     EXPECT_GT(seg::overlapVoxels(m, t), 0u);
@@ -87,10 +90,12 @@ TEST(SignedDistance, BallOnAnAnisotropicGrid) {
     for (int k = 0; k < 30; ++k)
         for (int j = 0; j < 50; ++j)
             for (int i = 0; i < 60; ++i)
-                if (length(m.grid.indexToLps({double(i), double(j), double(k)}) - centre) <= 12) m.labels[m.grid.linearIndex(i, j, k)] = 4;
+                if (length(m.grid.indexToLps({double(i), double(j), double(k)}) - centre) <= 12)
+                    m.labels[m.grid.linearIndex(i, j, k)] = 4;
     m.segments = {Segment{4, "ball", {255, 0, 0}}};
     const seg::SignedDistanceField f = seg::signedDistance(m, {4}, 15);
-    for (const Vec3 dir : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}, normalize(Vec3{1, -1, 0.5})})
+    for (const Vec3 dir :
+         {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}, normalize(Vec3{1, -1, 0.5})})
         for (double r : {0.0, 5.0, 11.0, 12.0, 13.0, 20.0, 26.0}) {
             const auto d = f.at(centre + dir * r);
             ASSERT_TRUE(d.has_value()) << r;

@@ -10,13 +10,13 @@
 #include <fstream>
 #include <functional>
 
+#include "../support/Messages.h"
 #include "app/cli/CliOptions.h"
 #include "app/common/Presets.h"
 #include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
 #include "render/Stages.h"
-#include "../support/Messages.h"
 
 #include <nlohmann/json.hpp>
 
@@ -113,14 +113,39 @@ TEST(Settings, NamesRoundTrip) {
     EXPECT_EQ(m, render::ImportanceMode::ViewDistance);
 }
 
-std::vector<std::string> args(std::initializer_list<const char*> a) { return {a.begin(), a.end()}; }
+std::vector<std::string> args(std::initializer_list<const char*> a) {
+    return {a.begin(), a.end()};
+}
 
 TEST(CliOptions, ParsesLayersHotspotAndView) {
-    const app::CliOptions o = app::parseCommandLine(
-        args({"--dicom", "/data/ct", "--context", "iso:-400,shader=diffuse,color=#ff8000", "--focus",
-              "iso:250", "--hotspot", "120,80", "--radius", "25", "--context-weight", "0.5",
-              "--importance", "distance", "--distance-scale", "8", "--border", "0.2", "--view",
-              "left", "--rotate", "30,-10", "--zoom", "1.5", "--size", "1024x768", "--out", "x.png"}));
+    const app::CliOptions o = app::parseCommandLine(args({"--dicom",
+                                                          "/data/ct",
+                                                          "--context",
+                                                          "iso:-400,shader=diffuse,color=#ff8000",
+                                                          "--focus",
+                                                          "iso:250",
+                                                          "--hotspot",
+                                                          "120,80",
+                                                          "--radius",
+                                                          "25",
+                                                          "--context-weight",
+                                                          "0.5",
+                                                          "--importance",
+                                                          "distance",
+                                                          "--distance-scale",
+                                                          "8",
+                                                          "--border",
+                                                          "0.2",
+                                                          "--view",
+                                                          "left",
+                                                          "--rotate",
+                                                          "30,-10",
+                                                          "--zoom",
+                                                          "1.5",
+                                                          "--size",
+                                                          "1024x768",
+                                                          "--out",
+                                                          "x.png"}));
     EXPECT_EQ(o.study.dicomFolder, "/data/ct");
     ASSERT_EQ(o.view.layers.size(), 2u);
     EXPECT_EQ(o.view.layers[0].isoHu, -400);
@@ -165,7 +190,8 @@ TEST(CliOptions, RejectsBadUsage) {
         args({"--hotspot", "1,2", "--hotspot-lps", "1,2,3", "--out", "x.png"}),
         args({}),
     };
-    for (const auto& a : bad) EXPECT_THROW(app::parseCommandLine(a), UsageError) << (a.empty() ? "(none)" : a[0]);
+    for (const auto& a : bad)
+        EXPECT_THROW(app::parseCommandLine(a), UsageError) << (a.empty() ? "(none)" : a[0]);
 }
 
 TEST(Session, JsonRoundTripKeepsEverySetting) {
@@ -216,7 +242,8 @@ TEST(Session, JsonRoundTripKeepsEverySetting) {
     v.lightAzimuthDeg = 20;
     v.lightElevationDeg = -10;
     v.smoothThickSlices = false;
-    const app::Session back = app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(s).dump()), "test");
+    const app::Session back =
+        app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(s).dump()), "test");
     EXPECT_EQ(back.view.hotspotShape, render::HotspotShape::Lens);
     EXPECT_FALSE(back.view.focusDepthMm);
     EXPECT_EQ(back.view.cropLps, v.cropLps);
@@ -232,21 +259,24 @@ TEST(Session, JsonRoundTripKeepsEverySetting) {
 
 TEST(Session, HugeNumbersAreRefusedNotConverted) {
     // Found by fuzzing: an integer field of 1e18 was converted to int (undefined behaviour).
-    for (const char* text : {R"({"version": 1e18})", R"({"version": 1, "size": [1e18, 2]})",
-                             R"({"version": 1, "layers": [{"segments": [1e18]}]})",
-                             R"({"version": 1, "layers": [{"color": [1e300, 0, 0]}]})", R"({"version": 1.5})"})
-        EXPECT_THROW(app::sessionFromJson(nlohmann::json::parse(text), "s.json"), InputError) << text;
+    for (const char* text :
+         {R"({"version": 1e18})", R"({"version": 1, "size": [1e18, 2]})",
+          R"({"version": 1, "layers": [{"segments": [1e18]}]})",
+          R"({"version": 1, "layers": [{"color": [1e300, 0, 0]}]})", R"({"version": 1.5})"})
+        EXPECT_THROW(app::sessionFromJson(nlohmann::json::parse(text), "s.json"), InputError)
+            << text;
 }
 
 TEST(CliOptions, InfoNeedsNoOutput) {
-    const app::CliOptions o = app::parseCommandLine(args({"--info", "--probe-lps", "1,2,3", "--probe-lps", "-4,5.5,6"}));
+    const app::CliOptions o =
+        app::parseCommandLine(args({"--info", "--probe-lps", "1,2,3", "--probe-lps", "-4,5.5,6"}));
     EXPECT_TRUE(o.info);
     ASSERT_EQ(o.probes.size(), 2u);
     EXPECT_EQ(o.probes[1].y, 5.5);
 }
 
-// ---- One range per setting (app/common/SettingsRanges.h), shared by the CLI, sessions and presets.
-
+// ---- One range per setting (app/common/SettingsRanges.h), shared by the CLI, sessions and
+// presets.
 
 TEST(SettingsRanges, EveryDefaultLiesInItsRange) {
     const auto& table = app::settingRanges();
@@ -254,7 +284,8 @@ TEST(SettingsRanges, EveryDefaultLiesInItsRange) {
         const app::SettingRange& r = table[i];
         EXPECT_EQ(std::size_t(r.setting), i) << "the table follows the enum";
         EXPECT_LE(r.min, r.max) << r.key;
-        EXPECT_TRUE(app::inRange(r.setting, r.defaultValue)) << r.key << " default " << r.defaultValue;
+        EXPECT_TRUE(app::inRange(r.setting, r.defaultValue))
+            << r.key << " default " << r.defaultValue;
         EXPECT_FALSE(r.key.empty() && r.option.empty()) << "named somewhere";
     }
     EXPECT_FALSE(app::inRange(app::Setting::Border, std::nan("")));
@@ -325,39 +356,66 @@ TEST(SettingsRanges, TheCliRefusesOutOfRangeValuesNamingTheOptionAndTheRange) {
         EXPECT_NE(m.find(says), std::string::npos) << given[0] << " " << given[1] << ": " << m;
     }
     // The edges themselves are allowed.
-    EXPECT_NO_THROW(app::parseCommandLine(args({"--context-weight", "0", "--border", "1", "--radius", "1000000",
-                                                "--zoom", "0.001", "--rotate", "-1000000,1000000", "--debug-layer",
-                                                "15", "--ambient", "0", "--step", "0.01", "--hotspot", "799,599",
-                                                "--out", "x.png"})));
+    EXPECT_NO_THROW(app::parseCommandLine(args({"--context-weight",
+                                                "0",
+                                                "--border",
+                                                "1",
+                                                "--radius",
+                                                "1000000",
+                                                "--zoom",
+                                                "0.001",
+                                                "--rotate",
+                                                "-1000000,1000000",
+                                                "--debug-layer",
+                                                "15",
+                                                "--ambient",
+                                                "0",
+                                                "--step",
+                                                "0.01",
+                                                "--hotspot",
+                                                "799,599",
+                                                "--out",
+                                                "x.png"})));
 }
 
 TEST(SettingsRanges, TheSessionReaderRefusesTheSameValuesNamingTheKey) {
     const std::pair<const char*, const char*> cases[] = {
-        {R"({"version": 1, "context_weight": -5})", "\"context_weight\" = -5 is out of range; allowed are values from 0"},
+        {R"({"version": 1, "context_weight": -5})",
+         "\"context_weight\" = -5 is out of range; allowed are values from 0"},
         {R"({"version": 1, "border": -3})", "\"border\" = -3 is out of range"},
         {R"({"version": 1, "border": 7})", "\"border\" = 7 is out of range"},
         {R"({"version": 1, "radius_mm": 1e308})", "\"radius_mm\" = 1e+308 is out of range"},
         {R"({"version": 1, "camera": {"zoom": 1e-9}})", "\"camera.zoom\" = 1e-09 is out of range"},
-        {R"({"version": 1, "camera": {"azimuth_deg": 1e300}})", "\"camera.azimuth_deg\" = 1e+300 is out of range"},
-        {R"({"version": 1, "layers": [{"iso_hu": 1e30}]})", "\"layers[].iso_hu\" = 1e+30 is out of range"},
+        {R"({"version": 1, "camera": {"azimuth_deg": 1e300}})",
+         "\"camera.azimuth_deg\" = 1e+300 is out of range"},
+        {R"({"version": 1, "layers": [{"iso_hu": 1e30}]})",
+         "\"layers[].iso_hu\" = 1e+30 is out of range"},
         {R"({"version": 1, "debug_layer": 99})", "\"debug_layer\" = 99 is out of range"},
         {R"({"version": 1, "ambient": 5})", "\"ambient\" = 5 is out of range"},
-        {R"({"version": 1, "hotspot_lps": [0, 1e300, 0]})", "\"hotspot_lps\" = 1e+300 is out of range"},
+        {R"({"version": 1, "hotspot_lps": [0, 1e300, 0]})",
+         "\"hotspot_lps\" = 1e+300 is out of range"},
         {R"({"version": 1, "size": [100000, 10]})", "\"size\" = 100000 is out of range"},
-        {R"({"version": 1, "camera": "front"})", "\"camera\" must be an object of settings {...}, not the text \"front\""},
+        {R"({"version": 1, "camera": "front"})",
+         "\"camera\" must be an object of settings {...}, not the text \"front\""},
         {R"({"version": 1, "slices": [400, 40]})", "\"slices\" must be an object"},
-        {R"({"version": 1, "radius_mm": "wide"})", "\"radius_mm\" must be a number, not the text \"wide\""},
+        {R"({"version": 1, "radius_mm": "wide"})",
+         "\"radius_mm\" must be a number, not the text \"wide\""},
         {R"({"version": 1, "transparent": "yes"})", "\"transparent\" must be true or false"},
-        {R"({"version": 1, "layers": [{"visible": 1}]})", "\"layers[].visible\" must be true or false"},
+        {R"({"version": 1, "layers": [{"visible": 1}]})",
+         "\"layers[].visible\" must be true or false"},
         {R"({"version": 1, "layers": [{"shader": 3}]})", "\"layers[].shader\" must be text"},
         {R"({"version": 1, "layers": {"role": "focus"}})", "\"layers\" is a list of layers"},
         {R"({"version": 1, "radius": 30})", "unknown key \"radius\""},
         {R"({"version": 1, "camera": {"fov": 30}})", "unknown key \"camera.fov\""},
-        {R"({"version": 1, "input": {"dicom": "/x", "patient": "DOE"}})", "unknown key \"input.patient\""},
-        {R"({"version": 1, "layers": [{"role": "focus", "opacity": 0.5}]})", "unknown key \"layers[].opacity\""},
-        {R"({"version": 1, "slices": {"window": 400, "gamma": 2}})", "unknown key \"slices.gamma\""},
+        {R"({"version": 1, "input": {"dicom": "/x", "patient": "DOE"}})",
+         "unknown key \"input.patient\""},
+        {R"({"version": 1, "layers": [{"role": "focus", "opacity": 0.5}]})",
+         "unknown key \"layers[].opacity\""},
+        {R"({"version": 1, "slices": {"window": 400, "gamma": 2}})",
+         "unknown key \"slices.gamma\""},
         {R"({"version": 1, "background": [0, 2, 0]})", "\"background\" = 2 is out of range"},
-        {R"({"version": 1, "focus_depth_mm": "deep"})", "\"focus_depth_mm\" must be a number (mm) or \"off\""},
+        {R"({"version": 1, "focus_depth_mm": "deep"})",
+         "\"focus_depth_mm\" must be a number (mm) or \"off\""},
     };
     for (const auto& [text, says] : cases) {
         const std::string& body = text;  // a lambda may not capture a structured binding
@@ -378,13 +436,26 @@ TEST(SettingsRanges, TheSessionReaderRefusesTheSameValuesNamingTheKey) {
 // Whatever the CLI accepts, a session written from it reads back, unchanged.
 TEST(SettingsRanges, EverySessionTheCliCanWriteReadsBack) {
     const std::vector<std::vector<std::string>> runs = {
-        args({"--context-weight", "0", "--border", "1", "--radius", "1000000", "--zoom", "0.001", "--rotate",
-              "-1000000,1000000", "--debug-layer", "15", "--ambient", "1", "--step", "4", "--distance-scale",
-              "0.001", "--size", "65536x1", "--hotspot-lps", "-1000000,1000000,0", "--light-offset",
-              "1000000,-1000000,0", "--context", "iso:-32768,color=#000000", "--focus", "iso:32767,color=#ffffff"}),
-        args({"--context-weight", "1000000", "--border", "0", "--radius", "0.001", "--zoom", "1000", "--ambient", "0",
-              "--step", "0.01", "--distance-scale", "1000000", "--size", "1x65536", "--debug-view", "normals",
-              "--importance", "view-distance", "--transparent", "--no-skip"}),
+        args({"--context-weight", "0",
+              "--border",         "1",
+              "--radius",         "1000000",
+              "--zoom",           "0.001",
+              "--rotate",         "-1000000,1000000",
+              "--debug-layer",    "15",
+              "--ambient",        "1",
+              "--step",           "4",
+              "--distance-scale", "0.001",
+              "--size",           "65536x1",
+              "--hotspot-lps",    "-1000000,1000000,0",
+              "--light-offset",   "1000000,-1000000,0",
+              "--context",        "iso:-32768,color=#000000",
+              "--focus",          "iso:32767,color=#ffffff"}),
+        args({"--context-weight", "1000000",  "--border",     "0",
+              "--radius",         "0.001",    "--zoom",       "1000",
+              "--ambient",        "0",        "--step",       "0.01",
+              "--distance-scale", "1000000",  "--size",       "1x65536",
+              "--debug-view",     "normals",  "--importance", "view-distance",
+              "--transparent",    "--no-skip"}),
     };
     for (std::vector<std::string> a : runs) {
         a.insert(a.end(), {"--out", "x.png"});
@@ -399,7 +470,8 @@ TEST(SettingsRanges, EverySessionTheCliCanWriteReadsBack) {
         s.width = o.width;
         s.height = o.height;
         app::Session back;
-        ASSERT_NO_THROW(back = app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(s).dump()), "saved.json"))
+        ASSERT_NO_THROW(back = app::sessionFromJson(
+                            nlohmann::json::parse(app::sessionToJson(s).dump()), "saved.json"))
             << a[1];
         EXPECT_EQ(render::invalidatedStages(back.view, s.view), render::kStageNone);
         EXPECT_EQ(back.view.layers, s.view.layers);
@@ -413,18 +485,23 @@ TEST(SettingsRanges, PresetsKeepTheirOwnKeysAndShareTheRanges) {
     // The bundled presets load (the segment ones then ask for a label map, not about their keys).
     EXPECT_NO_THROW(app::applyPreset("skin-bone", none, render::skinBonePreset()));
     for (const char* id : {"organs", "vessels"}) {
-        const std::string m = messageOf([&] { app::applyPreset(id, none, render::skinBonePreset()); });
+        const std::string m =
+            messageOf([&] { app::applyPreset(id, none, render::skinBonePreset()); });
         EXPECT_NE(m.find("no label map"), std::string::npos) << id << ": " << m;
     }
-    const fs::path d = fs::temp_directory_path() / ("clearview-presets-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("clearview-presets-" + std::to_string(::getpid()));
     fs::create_directories(d);
     std::ofstream(d / "weight.json") << R"({"version": 1, "name": "mine", "context_weight": -5})";
-    std::ofstream(d / "typo.json") << R"({"version": 1, "name": "mine", "focus_segment": ["liver"]})";
-    EXPECT_NE(messageOf([&] { app::applyPreset((d / "weight.json").string(), none, render::skinBonePreset()); })
-                  .find("\"context_weight\" = -5 is out of range"),
+    std::ofstream(d / "typo.json")
+        << R"({"version": 1, "name": "mine", "focus_segment": ["liver"]})";
+    EXPECT_NE(messageOf([&] {
+                  app::applyPreset((d / "weight.json").string(), none, render::skinBonePreset());
+              }).find("\"context_weight\" = -5 is out of range"),
               std::string::npos);
-    EXPECT_NE(messageOf([&] { app::applyPreset((d / "typo.json").string(), none, render::skinBonePreset()); })
-                  .find("unknown key \"focus_segment\""),
+    EXPECT_NE(messageOf([&] {
+                  app::applyPreset((d / "typo.json").string(), none, render::skinBonePreset());
+              }).find("unknown key \"focus_segment\""),
               std::string::npos);
     // What Save View as Preset writes, Load Preset reads.
     render::ViewSettings v = render::skinBonePreset();
@@ -440,7 +517,8 @@ TEST(SettingsRanges, PresetsKeepTheirOwnKeysAndShareTheRanges) {
     v.lightAzimuthDeg = 15;
     v.smoothThickSlices = false;
     app::savePreset((d / "saved.json").string(), "saved", v, true);
-    const render::ViewSettings back = app::applyPreset((d / "saved.json").string(), none, render::skinBonePreset());
+    const render::ViewSettings back =
+        app::applyPreset((d / "saved.json").string(), none, render::skinBonePreset());
     EXPECT_EQ(back.contextWeight, 0);
     EXPECT_EQ(back.border, 1);
     EXPECT_EQ(back.hotspotShape, render::HotspotShape::Lens);
@@ -459,17 +537,22 @@ TEST(SettingsRanges, PresetsKeepTheirOwnKeysAndShareTheRanges) {
 }
 
 TEST(Session, AFifoOrADeviceIsRefusedAtOnce) {
-    const fs::path d = fs::temp_directory_path() / ("clearview-session-fifo-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("clearview-session-fifo-" + std::to_string(::getpid()));
     fs::create_directories(d);
     ASSERT_EQ(::mkfifo((d / "s.json").c_str(), 0600), 0);
     // Nothing writes to the pipe: a blocking open would wait for ever.
     const std::string m = messageOf([&] { app::readSession((d / "s.json").string()); });
     EXPECT_NE(m.find("s.json (the session file): is a named pipe (FIFO)"), std::string::npos) << m;
-    EXPECT_NE(messageOf([] { app::readSession("/dev/zero"); }).find("/dev/zero (the session file): is a device"),
+    EXPECT_NE(messageOf([] {
+                  app::readSession("/dev/zero");
+              }).find("/dev/zero (the session file): is a device"),
               std::string::npos);
-    EXPECT_NE(messageOf([&] { app::readSession(d.string()); }).find("is a folder"), std::string::npos);
+    EXPECT_NE(messageOf([&] { app::readSession(d.string()); }).find("is a folder"),
+              std::string::npos);
     // A preset file likewise (Load Preset...).
-    const std::string p = messageOf([&] { app::applyPreset((d / "s.json").string(), app::Study{}, render::skinBonePreset()); });
+    const std::string p = messageOf(
+        [&] { app::applyPreset((d / "s.json").string(), app::Study{}, render::skinBonePreset()); });
     EXPECT_NE(p.find("s.json (the preset file): is a named pipe (FIFO)"), std::string::npos) << p;
     fs::remove_all(d);
 }
@@ -868,13 +951,15 @@ TEST(SessionVersion, AVersionOneFileFromBeforeLaterSettingsOpensAsItWasSaved) {
     // own normals. Such a file opens so; the same file as version 2 takes today's defaults.
     std::ifstream in(sessionsDir() / "session-v1.json");
     nlohmann::json old = nlohmann::json::parse(in);
-    for (const char* key : {"light_deg", "focus_depth_mm", "smooth_thick_slices"}) old.erase(key);
+    for (const char* key : {"light_deg", "focus_depth_mm", "smooth_thick_slices"})
+        old.erase(key);
     const render::ViewSettings migrated = app::sessionFromJson(old, "old.json").view;
     EXPECT_EQ(migrated.lightAzimuthDeg, 0);
     EXPECT_EQ(migrated.lightElevationDeg, 0);
     EXPECT_FALSE(migrated.focusDepthMm) << "the paper's rule";
     EXPECT_FALSE(migrated.smoothThickSlices);
-    EXPECT_EQ(migrated.radiusMm, app::readSession((sessionsDir() / "session-v1.json").string()).view.radiusMm)
+    EXPECT_EQ(migrated.radiusMm,
+              app::readSession((sessionsDir() / "session-v1.json").string()).view.radiusMm)
         << "the rest as written";
     old["version"] = 2;
     const render::ViewSettings current = app::sessionFromJson(old, "new.json").view;

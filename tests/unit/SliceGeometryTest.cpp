@@ -13,7 +13,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // HU as a linear function of LPS position: bilinear and linear interpolation reproduce it exactly.
-double linearHu(Vec3 p) { return 2.0 * p.x - 3.0 * p.y + 4.0 * p.z + 100; }
+double linearHu(Vec3 p) {
+    return 2.0 * p.x - 3.0 * p.y + 4.0 * p.z + 100;
+}
 
 struct Series {
     std::vector<io::SlicePlacement> slices;
@@ -37,7 +39,8 @@ Series tiltedSeries(double tiltDeg, const std::vector<double>& tableZ) {
         s.slices.push_back(p);
         for (int j = 0; j < s.rows; ++j)
             for (int i = 0; i < s.columns; ++i)
-                s.stack.push_back(int16_t(std::lround(linearHu(p.position + row * (i * 1.5) + col * (j * 1.25)))));
+                s.stack.push_back(int16_t(
+                    std::lround(linearHu(p.position + row * (i * 1.5) + col * (j * 1.25)))));
     }
     return s;
 }
@@ -86,7 +89,8 @@ TEST(SliceGeometry, GridFarBeyondTheSlicesIsRefused) {
     // Slices sliding 600 mm sideways over 6 mm: the unsheared grid would be mostly empty and many
     // times the data; refused with the reason rather than allocated.
     Series s = tiltedSeries(0, {0, 2, 4, 6});
-    for (std::size_t k = 0; k < s.slices.size(); ++k) s.slices[k].position.x += 200.0 * double(k);
+    for (std::size_t k = 0; k < s.slices.size(); ++k)
+        s.slices[k].position.x += 200.0 * double(k);
     try {
         (void)io::resampleSlices(s.slices, s.stack, s.columns, s.rows);
         FAIL() << "a grid 16 times the data must be refused";
@@ -128,12 +132,14 @@ TEST(SliceGeometry, ResampledTiltedUnevenSeriesKeepsValuesAtTheirLpsPoints) {
         for (int j = 0; j < v.grid.dims[1]; ++j)
             for (int i = 0; i < v.grid.dims[0]; ++i) {
                 const int16_t value = v.at(i, j, k);
-                if (value == -1024) continue;
+                if (value == -1024)
+                    continue;
                 const Vec3 p = v.grid.indexToLps({double(i), double(j), double(k)});
                 ASSERT_NEAR(value, linearHu(p), 1.01) << i << "," << j << "," << k;
                 ++checked;
             }
-    EXPECT_GT(checked, int(v.grid.voxelCount() / 2)) << v.grid.dims[0] << "x" << v.grid.dims[1] << "x" << v.grid.dims[2];
+    EXPECT_GT(checked, int(v.grid.voxelCount() / 2))
+        << v.grid.dims[0] << "x" << v.grid.dims[1] << "x" << v.grid.dims[2];
     // The whole scanned range is covered: first to last slice along the normal.
     const double first = dot(s.slices.front().position, n), last = dot(s.slices.back().position, n);
     EXPECT_NEAR(dot(v.grid.origin, n), first, 1e-9);
@@ -142,7 +148,8 @@ TEST(SliceGeometry, ResampledTiltedUnevenSeriesKeepsValuesAtTheirLpsPoints) {
 
 std::vector<std::string> names(std::size_t n) {
     std::vector<std::string> out;
-    for (std::size_t k = 0; k < n; ++k) out.push_back("S" + std::to_string(k));
+    for (std::size_t k = 0; k < n; ++k)
+        out.push_back("S" + std::to_string(k));
     return out;
 }
 
@@ -168,10 +175,12 @@ TEST(SeriesLayout, TheSliceOffTheLineIsNamed) {
         Series s = tiltedSeries(0, {0, 5, 10});
         s.slices[moved].position.x += 100;
         const std::string why = refusal(s);
-        EXPECT_EQ(why.rfind("S" + std::to_string(moved) + " lies 100.0 mm off the line", 0), 0u) << why;
+        EXPECT_EQ(why.rfind("S" + std::to_string(moved) + " lies 100.0 mm off the line", 0), 0u)
+            << why;
     }
     // In a tilted stack of 20, one slice 3 mm aside.
-    Series t = tiltedSeries(12, {0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36, 38});
+    Series t = tiltedSeries(
+        12, {0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36, 38});
     t.slices[7].position.x += 3;
     EXPECT_EQ(refusal(t).rfind("S7 lies 3.00 mm off the line", 0), 0u) << refusal(t);
     // Within half a millimetre: kept.
@@ -182,15 +191,18 @@ TEST(SeriesLayout, TheSliceOffTheLineIsNamed) {
 TEST(SeriesLayout, TwoScansAreNotOneVolume) {
     // Interleaved stacks 30 mm apart: half the slices are off any one line.
     Series s = tiltedSeries(0, {0, 2.5, 5, 7.5, 10, 12.5, 15, 17.5});
-    for (std::size_t k = 1; k < s.slices.size(); k += 2) s.slices[k].position.x += 30;
+    for (std::size_t k = 1; k < s.slices.size(); k += 2)
+        s.slices[k].position.x += 30;
     EXPECT_NE(refusal(s).find("4 of 8 slices lie off the line"), std::string::npos) << refusal(s);
     // Two stacks at the same places.
     const Series twice = tiltedSeries(0, {0, 0, 5, 5, 10, 10, 15, 15});
-    EXPECT_NE(refusal(twice).find("4 of the 4 slice positions hold more than one slice"), std::string::npos)
+    EXPECT_NE(refusal(twice).find("4 of the 4 slice positions hold more than one slice"),
+              std::string::npos)
         << refusal(twice);
     // One place only: not a volume, and said so (no "nan mm").
     const Series one = tiltedSeries(0, {3, 3, 3, 3});
-    EXPECT_NE(refusal(one).find("all 4 slices lie at one position"), std::string::npos) << refusal(one);
+    EXPECT_NE(refusal(one).find("all 4 slices lie at one position"), std::string::npos)
+        << refusal(one);
     // Two slices at one level but side by side.
     Series beside = tiltedSeries(0, {0, 5, 5, 10});
     beside.slices[2].position.y += 40;
@@ -202,7 +214,9 @@ TEST(SeriesLayout, OneDuplicateIsLeftOutWithANotice) {
     const io::SeriesLayout l = io::layoutSeries(s.slices, names(s.slices.size()), "folder");
     EXPECT_EQ(l.order.size(), 5u);
     ASSERT_EQ(l.notices.size(), 1u);
-    EXPECT_NE(l.notices[0].find("1 slice(s) at a position already taken were left out (S2)"), std::string::npos) << l.notices[0];
+    EXPECT_NE(l.notices[0].find("1 slice(s) at a position already taken were left out (S2)"),
+              std::string::npos)
+        << l.notices[0];
 }
 
 TEST(SeriesLayout, ResampledGridIsDecidedBeforeAllocating) {

@@ -44,7 +44,8 @@ TEST(SlicePlane, CoronalAndSagittal) {
 
 TEST(SlicePlane, PixelsAndPointsRoundTrip) {
     const Grid g = headGrid();
-    for (auto o : {SliceOrientation::Axial, SliceOrientation::Coronal, SliceOrientation::Sagittal}) {
+    for (auto o :
+         {SliceOrientation::Axial, SliceOrientation::Coronal, SliceOrientation::Sagittal}) {
         const SlicePlane p = makeSlicePlane(o, g.centerLps(), g, 320, 240);
         const Vec3 q = p.lpsAt(37.25, 101.5);
         const auto px = p.pixelOf(q);
@@ -76,7 +77,7 @@ TEST(Annotations, EdgeLettersFollowTheCamera) {
 }
 
 TEST(Annotations, ScaleBarIsARoundNumber) {
-    EXPECT_EQ(scaleBarMm(0.3, 800), 50);    // a fifth of 240 mm
+    EXPECT_EQ(scaleBarMm(0.3, 800), 50);  // a fifth of 240 mm
     EXPECT_EQ(scaleBarMm(1.0, 1000), 200);
     EXPECT_EQ(scaleBarMm(0.01, 500), 1);
 }

@@ -18,7 +18,8 @@ Grid gridOf(int x, int y, int z, Vec3 spacing) {
 
 TEST(VolumeFit, LargeCtWithinTheLimitsIsKept) {
     // 512 x 512 x 2000 at 16 bits is 1000 MiB: within GL's 2048 a side and a 2 GiB budget.
-    const VolumeFit fit = planVolumeFit(gridOf(512, 512, 2000, {0.7, 0.7, 0.5}), {2048, std::size_t(2) << 30});
+    const VolumeFit fit =
+        planVolumeFit(gridOf(512, 512, 2000, {0.7, 0.7, 0.5}), {2048, std::size_t(2) << 30});
     EXPECT_FALSE(fit.reduced());
     EXPECT_EQ(fit.dims, (std::array<int, 3>{512, 512, 2000}));
 }
@@ -34,9 +35,12 @@ TEST(VolumeFit, BudgetReducesTheFinestAxisFirst) {
     // j too (1 x 1 x 1 mm); with 32 MiB k, the longest of the three equally fine axes.
     const Grid g = gridOf(512, 512, 512, {0.5, 0.5, 1.0});
     EXPECT_FALSE(planVolumeFit(g, {2048, std::size_t(256) << 20}).reduced());
-    EXPECT_EQ(planVolumeFit(g, {2048, std::size_t(128) << 20}).factors, (std::array<int, 3>{2, 1, 1}));
-    EXPECT_EQ(planVolumeFit(g, {2048, std::size_t(64) << 20}).factors, (std::array<int, 3>{2, 2, 1}));
-    EXPECT_EQ(planVolumeFit(g, {2048, std::size_t(32) << 20}).factors, (std::array<int, 3>{2, 2, 2}));
+    EXPECT_EQ(planVolumeFit(g, {2048, std::size_t(128) << 20}).factors,
+              (std::array<int, 3>{2, 1, 1}));
+    EXPECT_EQ(planVolumeFit(g, {2048, std::size_t(64) << 20}).factors,
+              (std::array<int, 3>{2, 2, 1}));
+    EXPECT_EQ(planVolumeFit(g, {2048, std::size_t(32) << 20}).factors,
+              (std::array<int, 3>{2, 2, 2}));
 }
 
 TEST(VolumeFit, ImpossibleBudgetEndsAtOneVoxel) {
@@ -57,7 +61,8 @@ TEST(Downsample, EveryVoxelSitsWhereItsBlockWas) {
     for (int k = 0; k < 8; ++k)
         for (int j = 0; j < 9; ++j)
             for (int i = 0; i < 10; ++i)
-                v.voxels[v.grid.linearIndex(i, j, k)] = int16_t(std::lround(field(v.grid.indexToLps({double(i), double(j), double(k)}))));
+                v.voxels[v.grid.linearIndex(i, j, k)] = int16_t(
+                    std::lround(field(v.grid.indexToLps({double(i), double(j), double(k)}))));
     v.study.seriesUid = "1.2.3";
     const Volume r = downsample(v, {2, 3, 2});
     EXPECT_EQ(r.grid.dims, (std::array<int, 3>{5, 3, 4}));
@@ -68,7 +73,8 @@ TEST(Downsample, EveryVoxelSitsWhereItsBlockWas) {
     for (int k = 0; k < 4; ++k)
         for (int j = 0; j < 3; ++j)
             for (int i = 0; i < 5; ++i)
-                EXPECT_NEAR(r.at(i, j, k), field(r.grid.indexToLps({double(i), double(j), double(k)})), 1.0)
+                EXPECT_NEAR(r.at(i, j, k),
+                            field(r.grid.indexToLps({double(i), double(j), double(k)})), 1.0)
                     << i << "," << j << "," << k;
 }
 
