@@ -170,8 +170,8 @@ void MainWindow::buildMenus() {
     QAction* debug = view->addAction(
         "Cycle &Debug Texture (positions, normals, curvature, importance)", this, [this] {
             updateSettings([](render::ViewSettings& s) {
-                const int views = int(render::enumNames<render::DebugView>().size());
-                s.debugView = render::DebugView((int(s.debugView) + 1) % views);
+                const int debugViews = int(render::enumNames<render::DebugView>().size());
+                s.debugView = render::DebugView((int(s.debugView) + 1) % debugViews);
             });
             const std::string_view name = render::nameOf(viewport_->settings().debugView);
             statusBar()->showMessage(
