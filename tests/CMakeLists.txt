@@ -66,10 +66,12 @@ gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
 if(TARGET cv_gui)
     set(CMAKE_AUTOMOC ON)
-    add_executable(cv_gui_tests app/GuiTest.cpp support/HostileCorpus.cpp support/HostileDicom.cpp)
+    add_executable(cv_gui_tests app/GuiTest.cpp app/RunCli.cpp support/HostileCorpus.cpp support/HostileDicom.cpp)
     target_link_libraries(cv_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test DCMTK::dcmdata cv_warnings
                           GTest::gtest)
-    target_compile_definitions(cv_gui_tests PRIVATE CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders")
+    target_compile_definitions(cv_gui_tests PRIVATE CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders"
+                               CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
+    add_dependencies(cv_gui_tests clearview-render)
     # Without a DISPLAY the binary re-runs itself under xvfb-run (tests/app/GuiTest.cpp).
     find_program(XVFB_RUN xvfb-run REQUIRED)
     gtest_discover_tests(cv_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)

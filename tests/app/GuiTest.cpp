@@ -36,8 +36,10 @@
 #include <fstream>
 
 #include <QCheckBox>
+#include "app/RunCli.h"
 #include "app/common/PngFile.h"
 #include "app/common/Presets.h"
+#include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
 #include "app/gui/BackgroundTask.h"
 #include "app/gui/CropPanel.h"
@@ -45,6 +47,7 @@
 #include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/SeriesBrowser.h"
+#include "app/gui/SettingWidgets.h"
 #include "app/gui/SliceView.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
@@ -744,6 +747,66 @@ TEST_F(GuiTest, PresetsFromDataFiles) {
     EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }))
         << "and it renders";
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
+}
+
+TEST_F(GuiTest, EveryPanelSettingRoundTripsThroughTheSliderTheSessionAndTheCli) {
+    // The schema's rows that a panel shows with a slider, each with the slider that shows it: a
+    // row added to the schema with a panel reach and no slider here fails the walk.
+    const std::map<Setting, const char*> sliders = {
+        {Setting::RadiusMm, "radiusSlider"},
+        {Setting::ContextWeight, "weightSlider"},
+        {Setting::DistanceScaleMm, "distanceScaleSlider"},
+        {Setting::FocusDepthMm, "focusDepthSlider"},
+        {Setting::MaxProximityMm, "maxProximitySlider"},
+        {Setting::Border, "borderSlider"}};
+    openHead();
+    std::map<Setting, double> chosen;  // a tick a third of the way along each reach
+    for (const SettingRow& row : settingsSchema()) {
+        if (row.panel.step <= 0 || row.parts.empty())
+            continue;
+        const Setting id = row.parts.front().id;
+        ASSERT_TRUE(sliders.count(id))
+            << row.key << " has a panel reach but no slider in this walk";
+        auto* slider = window->findChild<QSlider*>(sliders.at(id));
+        ASSERT_TRUE(slider) << row.key;
+        const int tick = slider->minimum() + (slider->maximum() - slider->minimum()) / 3;
+        slider->setValue(tick);
+        chosen[id] = sliderValue(id, tick);
+        Session now;
+        now.view = window->viewport()->settings();
+        ASSERT_FALSE(row.get(now).numbers.empty()) << row.key;
+        EXPECT_DOUBLE_EQ(row.get(now).numbers.front(), chosen[id])
+            << row.key << ": the slider sets it";
+    }
+    ASSERT_EQ(chosen.size(), sliders.size()) << "every slider stands for a schema row";
+    // Saved by the window, read back by the CLI's reader, reopened by another window.
+    const QString path = QString::fromStdString(test::outputDir()) + "/gui-panel-walk.json";
+    QFile::remove(path);
+    ASSERT_TRUE(window->saveSession(path)) << window->lastError().toStdString();
+    const Session read = readSession(path.toStdString());
+    for (const SettingRow& row : settingsSchema()) {
+        if (row.panel.step <= 0 || row.parts.empty())
+            continue;
+        EXPECT_DOUBLE_EQ(row.get(read).numbers.front(), chosen.at(row.parts.front().id)) << row.key;
+    }
+    const test::CliResult cli =
+        test::runCli({"--session", path.toStdString(), "--size", "64x48", "--save-session",
+                      test::outputDir() + "/gui-panel-walk-cli.json", "--force"});
+    ASSERT_EQ(cli.status, 0) << cli.err;
+    const Session viaCli = readSession(test::outputDir() + "/gui-panel-walk-cli.json");
+    MainWindow other;
+    other.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&other));
+    QSignalSpy loaded(&other, &MainWindow::studyLoaded);
+    other.openSession(path);
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << other.lastError().toStdString();
+    for (const auto& [id, name] : sliders) {
+        const SettingRow& row = settingRow(id);
+        EXPECT_DOUBLE_EQ(row.get(viaCli).numbers.front(), chosen.at(id))
+            << row.key << " through the CLI";
+        EXPECT_EQ(other.findChild<QSlider*>(name)->value(), sliderPosition(id, chosen.at(id)))
+            << row.key << ": the reopened window's slider";
+    }
 }
 
 TEST_F(GuiTest, ControlsTakeTheSchemasRangesAndOneZoomReach) {
