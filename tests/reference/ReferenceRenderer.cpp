@@ -89,14 +89,21 @@ struct Hit {
     bool hit = false;
     Vec3 p;
     double t = -1;
-    Vec3 n;  // surfaces, meshes
-    bool cut =
-        false;  // surfaces: on a cut face (where the crop, a clip plane or the CT's edge begins)
-    bool inside =
-        false;    // meshes: the nearest hit kept is the inside of a closed mesh (a back face)
-    Rgb color{};  // volume layers: premultiplied
+    Vec3 n;               // surfaces, meshes
+    bool cut = false;     // surfaces: on a cut face (the crop, a clip plane or the CT's edge)
+    bool inside = false;  // meshes: the nearest hit kept is a closed mesh's inside (a back face)
+    Rgb color{};          // volume layers: premultiplied
     double alpha = 0;
 };
+
+// A ray-cast surface hit at p, t mm along the ray; its normal and cut are filled in later.
+Hit surfaceHit(Vec3 p, double t) {
+    Hit h;
+    h.hit = true;
+    h.p = p;
+    h.t = t;
+    return h;
+}
 
 // First t in [ta, tb] where the field reaches iso (the GL pass's march without skipping).
 std::optional<double> march(const Field& f, double iso, Vec3 eye, Vec3 dir, double ta, double tb,
@@ -328,7 +335,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
                 if (!t)
                     continue;
-                hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t};
+                hitAt(x, y, i) = surfaceHit(cam.eye + *t * dir, *t);
                 if (pendingVolume >= 0) {
                     hitAt(x, y, std::size_t(pendingVolume)) =
                         integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart,
@@ -346,7 +353,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
                 if (!t)
                     continue;
-                hitAt(x, y, i) = Hit{true, cam.eye + *t * dir, *t};
+                hitAt(x, y, i) = surfaceHit(cam.eye + *t * dir, *t);
                 nearestFocus = std::min(nearestFocus, *t);
             }
             for (std::size_t i = 0; i < L;
