@@ -91,7 +91,7 @@ class ReferenceTest : public ::testing::Test {
         renderer->setVolume(phantom.volume);
         renderer->setField(render::DataKey::segment({2}), indicator);
         renderer->setMesh(render::DataKey::mesh("sphere"), mesh);
-        for (const std::string& tf : {"ct-soft-tissue", "ct-bone"}) {
+        for (const std::string tf : {"ct-soft-tissue", "ct-bone"}) {
             transfers[tf] = app::transferPreset(tf);
             renderer->setTransferFunction(tf, transfers[tf]);
         }
