@@ -6,31 +6,80 @@
 
 #include "io/data/Error.h"
 #include "io/data/LabelMap.h"
+#include "io/data/MeshTopology.h"
 #include "segmentation/SmoothedIndicator.h"
 
 namespace cv::seg {
 
-Volume meshIndicator(const Mesh& mesh, double spacingMm) {
-    if (mesh.triangles.empty() || mesh.vertices.empty())
-        throw InputError("the mesh has no triangles to measure to");
-    Vec3 lo = mesh.vertices.front(), hi = lo;
-    for (const Vec3& v : mesh.vertices)
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], v[a]);
-            hi[a] = std::max(hi[a], v[a]);
+namespace {
+
+// The point of triangle abc closest to p (Ericson, Real-Time Collision Detection, 5.1.5: the
+// Voronoi region of p among the triangle's vertices, edges and face).
+Vec3 closestOnTriangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
+    const Vec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0)
+        return a;
+    const Vec3 bp = p - b;
+    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3)
+        return b;
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0)
+        return a + ab * (d1 / (d1 - d3));
+    const Vec3 cp = p - c;
+    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6)
+        return c;
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0)
+        return a + ac * (d2 / (d2 - d6));
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    const double denom = va + vb + vc;
+    if (std::abs(denom) < 1e-300)
+        return a;  // a degenerate triangle: its first vertex stands for it
+    return a + ab * (vb / denom) + ac * (vc / denom);
+}
+
+// An open mesh has no inside: a tent of one voxel about the surface, 1 on it falling to 0 one
+// voxel away (the unsigned distance to the nearest triangle), whose 0.5 level wraps the surface
+// half a voxel off it on both sides. Already smooth: no Gaussian on top.
+Volume shellField(const Mesh& mesh, const Grid& grid) {
+    const double h = grid.spacing.x;
+    const auto& d = grid.dims;
+    std::vector<double> nearest(grid.voxelCount(), h);
+    for (const auto& tri : mesh.triangles) {
+        const Vec3 &a = mesh.vertices[tri[0]], &b = mesh.vertices[tri[1]],
+                   &c = mesh.vertices[tri[2]];
+        int lo[3], hi[3];
+        for (int ax = 0; ax < 3; ++ax) {
+            const double mn = std::min({a[ax], b[ax], c[ax]}) - h,
+                         mx = std::max({a[ax], b[ax], c[ax]}) + h;
+            lo[ax] = std::max(0, int(std::floor((mn - grid.origin[ax]) / h)));
+            hi[ax] = std::min(d[ax] - 1, int(std::ceil((mx - grid.origin[ax]) / h)));
         }
-    constexpr int kMargin = 6, kMaxSide = 256;  // room for the smoothing's tails
-    double h = std::max(spacingMm, 0.1);
-    for (int a = 0; a < 3; ++a)
-        h = std::max(h, (hi[a] - lo[a]) / (kMaxSide - 2 * kMargin));
-    LabelMap map;
-    map.grid.spacing = {h, h, h};
-    map.grid.direction = Mat3::diagonal({1, 1, 1});
-    map.grid.origin = lo - Vec3{kMargin * h, kMargin * h, kMargin * h};
-    for (int a = 0; a < 3; ++a)
-        map.grid.dims[a] = int(std::ceil((hi[a] - lo[a]) / h)) + 2 * kMargin + 1;
+        for (int k = lo[2]; k <= hi[2]; ++k)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int i = lo[0]; i <= hi[0]; ++i) {
+                    const Vec3 p = grid.origin + Vec3{i * h, j * h, k * h};
+                    double& n = nearest[grid.linearIndex(i, j, k)];
+                    n = std::min(n, length(p - closestOnTriangle(p, a, b, c)));
+                }
+    }
+    Volume field;
+    field.grid = grid;
+    field.voxels.resize(nearest.size());
+    for (std::size_t v = 0; v < nearest.size(); ++v)
+        field.voxels[v] = int16_t(std::lround(kIndicatorOne * (1 - nearest[v] / h)));
+    return field;
+}
+
+// A closed mesh's inside: an odd number of crossings along +x.
+void fillInside(const Mesh& mesh, LabelMap& map) {
+    const double h = map.grid.spacing.x;
     const auto& d = map.grid.dims;
-    map.labels.assign(map.grid.voxelCount(), 0);
     // Each row along x at (y_j, z_k): the x of every triangle it crosses; inside between pairs.
     std::vector<std::vector<std::size_t>> byRow(std::size_t(d[1]) * std::size_t(d[2]));
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
@@ -79,6 +128,33 @@ Volume meshIndicator(const Mesh& mesh, double spacingMm) {
                     map.labels[map.grid.linearIndex(i, j, k)] = 1;
             }
         }
+}
+
+}  // namespace
+
+Volume meshIndicator(const Mesh& mesh, double spacingMm) {
+    if (mesh.triangles.empty() || mesh.vertices.empty())
+        throw InputError("the mesh has no triangles to measure to");
+    Vec3 lo = mesh.vertices.front(), hi = lo;
+    for (const Vec3& v : mesh.vertices)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], v[a]);
+            hi[a] = std::max(hi[a], v[a]);
+        }
+    constexpr int kMargin = 6, kMaxSide = 256;  // room for the smoothing's tails
+    double h = std::max(spacingMm, 0.1);
+    for (int a = 0; a < 3; ++a)
+        h = std::max(h, (hi[a] - lo[a]) / (kMaxSide - 2 * kMargin));
+    LabelMap map;
+    map.grid.spacing = {h, h, h};
+    map.grid.direction = Mat3::diagonal({1, 1, 1});
+    map.grid.origin = lo - Vec3{kMargin * h, kMargin * h, kMargin * h};
+    for (int a = 0; a < 3; ++a)
+        map.grid.dims[a] = int(std::ceil((hi[a] - lo[a]) / h)) + 2 * kMargin + 1;
+    if (!io::isClosed(mesh))
+        return shellField(mesh, map.grid);
+    map.labels.assign(map.grid.voxelCount(), 0);
+    fillInside(mesh, map);
     map.segments = {{1, "mesh", {255, 255, 255}}};
     return smoothedIndicator(map, {1});
 }

@@ -391,6 +391,54 @@ TEST_F(ReferenceTest, AMeshFocusIsATargetOfDistanceImportance) {
         << "against the reference (rasterised mesh edges aside)";
 }
 
+TEST_F(ReferenceTest, AnOpenMeshFocusIsMeasuredToItsSurface) {
+    // An open mesh has no inside. Its field is a shell about the surface: the sphere of 10 mm with
+    // a band of triangles missing keeps no voxel of its field beyond 1.5 mm of the sphere (an
+    // inside found by counting crossings would streak out of the hole to the field's edge).
+    const Vec3 c = phantom.centre;
+    Mesh open = sphereMesh(c, 10);
+    open.triangles.erase(open.triangles.begin() + 80, open.triangles.begin() + 110);
+    ASSERT_FALSE(io::isClosed(open));
+    const Volume shell = seg::meshIndicator(open, 1.0);
+    int onSurface = 0;
+    for (int k = 0; k < shell.grid.dims[2]; ++k)
+        for (int j = 0; j < shell.grid.dims[1]; ++j)
+            for (int i = 0; i < shell.grid.dims[0]; ++i) {
+                if (shell.at(i, j, k) < kVoxelMax / 2)
+                    continue;
+                const Vec3 p = shell.grid.indexToLps({double(i), double(j), double(k)});
+                ASSERT_NEAR(length(p - c), 10, 1.0) << "a shell voxel far from the surface";
+                ++onSurface;
+            }
+    EXPECT_GT(onSurface, 1000) << "the shell covers the sphere";
+
+    // A flat patch 10 mm behind the skin's anterior pole, as the focus: the distance figure from
+    // the skin straight back is 10 mm, within the field's voxel.
+    Mesh patch;
+    const double y = c.y - 5;
+    patch.vertices = {
+        {c.x - 8, y, c.z - 8}, {c.x + 8, y, c.z - 8}, {c.x + 8, y, c.z + 8}, {c.x - 8, y, c.z + 8}};
+    patch.normals.assign(4, Vec3{0, -1, 0});
+    patch.triangles = {{0, 1, 2}, {0, 2, 3}};
+    renderer->setMesh(render::DataKey::mesh("patch"), patch);
+    render::Layer m;
+    m.role = render::LayerRole::Focus;
+    m.source = render::LayerSource::Mesh;
+    m.meshPath = "patch";
+    render::ViewSettings s = base();
+    s.camera = {};
+    s.layers = {s.layers[0], m};
+    s.importance = render::ImportanceMode::Distance;
+    s.distanceScaleMm = 12;
+    renderer->setField(render::meshFieldKey(m), seg::meshIndicator(patch, 1.0));
+    renderer->setSettings(s);
+    const render::PixelProbe p = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(p.layers[0].hit);
+    ASSERT_LT(p.layers[0].lps.y, y - 5) << "the skin lies in front of the patch";
+    ASSERT_TRUE(p.normalDistanceMm);
+    EXPECT_NEAR(*p.normalDistanceMm, y - p.layers[0].lps.y, 0.75) << "half a voxel before the patch";
+}
+
 TEST_F(ReferenceTest, CropBoxAndClipPlaneMakeCutFaces) {
     // The anterior third of the phantom cropped away, and an oblique plane through it: the rays
     // meet the cut first. Distance importance, so the cut's proximity rule shows in the frame.
