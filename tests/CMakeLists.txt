@@ -83,4 +83,8 @@ if(TARGET cv_gui)
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window-hidpi.png
                      -DXVFB_RUN=${XVFB_RUN} -DSCALE=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)
     set_tests_properties(App.WindowIsSharpOnHiDpi PROPERTIES LABELS app)
+    # cmake --install into a temporary prefix and the Debian package, run from where they land.
+    add_test(NAME Install.PrefixAndDebianPackage
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
+    set_tests_properties(Install.PrefixAndDebianPackage PROPERTIES LABELS install TIMEOUT 600)
 endif()
