@@ -24,3 +24,8 @@ if(TARGET VTK::RenderingVolumeOpenGL2)
                           nlohmann_json::nlohmann_json)
     vtk_module_autoinit(TARGETS vtk-peer MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 endif()
+
+# Issue 16, item 5: a 512x512x3000 series rendered by the CLI, its peak memory against the budget.
+add_executable(clearview-large-bench large_bench.cpp)
+target_link_libraries(clearview-large-bench PRIVATE DCMTK::dcmdata nlohmann_json::nlohmann_json cv_warnings)
+target_compile_definitions(clearview-large-bench PRIVATE CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}")

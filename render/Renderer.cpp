@@ -159,6 +159,9 @@ struct Renderer::Impl {
     bool fullComposite = true;
     std::optional<PixelRect>
         hotspotRegion;  // what the hotspot changes since the last composite need
+    // While renderRegion runs: x, y (GL: from the bottom-left), w, h of the part of the
+    // width x height image the targets hold.
+    std::optional<std::array<int, 4>> region;
 
     LayerPlan planFor(const ViewSettings& s) const {
         return planLayers(
@@ -203,7 +206,15 @@ struct Renderer::Impl {
     void updateLayers(bool withProximity, bool withShading) {
         if (!volume)
             throw Error("no volume to render");
-        targets.allocate(width, height, int(settings.layers.size()));
+        if (region) {  // renderRegion: that part of the whole image, as the whole image has it
+            targets.allocate((*region)[2], (*region)[3], int(settings.layers.size()));
+            targets.originX = (*region)[0];
+            targets.originY = (*region)[1];
+            targets.imageWidth = width;
+            targets.imageHeight = height;
+        } else {
+            targets.allocate(width, height, int(settings.layers.size()));
+        }
         const CameraFrame cam = makeCamera(settings.camera, volume->grid(), width, height);
         const FieldSlots slots = fieldSlots();
         if (dirty & kStageExtraction) {
@@ -414,6 +425,46 @@ void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
 RgbaImage Renderer::renderImage() {
     OffscreenTarget target(impl_->width, impl_->height);
     render(target.framebuffer());
+    RgbaImage image = target.read();
+    if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+        throw GraphicsError("rendering the image failed (GL error " + std::to_string(err) + ")");
+    return image;
+}
+
+RgbaImage Renderer::renderRegion(int x, int y, int w, int h) {
+    Impl& d = *impl_;
+    if (x < 0 || y < 0 || w < 1 || h < 1 || x + w > d.width || y + h > d.height)
+        throw UsageError("region " + std::to_string(w) + "x" + std::to_string(h) + " at " +
+                         std::to_string(x) + "," + std::to_string(y) + " lies outside the " +
+                         std::to_string(d.width) + "x" + std::to_string(d.height) + " image");
+    const int glY = d.height - y - h;
+    if (x % 2 != 0 || glY % 2 != 0)
+        throw UsageError("a region starts on an even pixel column and GL row (2x2 pixel quads)");
+    if (!d.volume || d.settings.layers.empty()) {
+        OffscreenTarget target(w, h);
+        render(target.framebuffer(), w, h);
+        return target.read();
+    }
+    struct Restore {  // whatever happens, the next frame is the whole image again
+        Impl& d;
+        ~Restore() {
+            d.region.reset();
+            d.dirty = kStageAll;
+            d.fullComposite = true;
+        }
+    } restore{d};
+    gl::SavedGlState saved;
+    d.timings = {};
+    d.region = std::array<int, 4>{x, glY, w, h};
+    d.dirty = kStageAll;
+    d.updateLayers(d.needsProximity(), true);
+    OffscreenTarget target(w, h);
+    {
+        PassTimer timer(d.timing, d.timings.compositeMs);
+        d.composite.run(camera(), d.settings, d.plan, d.targets, target.framebuffer(),
+                        std::nullopt);
+        ++d.counts.composite;
+    }
     RgbaImage image = target.read();
     if (const GLenum err = glGetError(); err != GL_NO_ERROR)
         throw GraphicsError("rendering the image failed (GL error " + std::to_string(err) + ")");

@@ -102,6 +102,15 @@ class Renderer {
     // The frame at the viewport's size, offscreen, read back top row first with straight alpha
     // (exports at any size up to the GPU's texture limit). Throws GraphicsError.
     RgbaImage renderImage();
+    // Pixels [x, x + w) x [y, y + h) (origin top-left) of the image renderImage() makes at the
+    // viewport's size, as they are there: the same rays, curvature neighbours and border ring
+    // (screen scales of the whole image). Pixels whose screen-space neighbours lie outside the
+    // region differ (they look render::screenReachPx(height) pixels away, ScreenScale.h): a tiled
+    // export renders overlapping regions and keeps their inner parts. x and the GL row
+    // (height - y - h) must be even, so 2x2 pixel quads fall as in the whole image; otherwise, or
+    // outside the image, throws UsageError. Re-extracts the region; the next render() re-extracts
+    // the whole view. Throws GraphicsError.
+    RgbaImage renderRegion(int x, int y, int w, int h);
 
     // Focus layer hit under pixel (x, y), origin top-left; empty where the focus layer misses.
     // Re-extracts first if the layers are out of date. One texel is read back.

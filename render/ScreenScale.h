@@ -15,6 +15,13 @@ inline double curvatureScalePx(int rows) {
     return double(rows) / kReferenceRows;
 }
 
+// How far a pixel's value looks on screen: the curvature neighbours, round(curvatureScalePx) and
+// at least one pixel away (the border ring's slope stays within the pixel's 2x2 quad). A region
+// rendered by itself (Renderer::renderRegion) is exact this far inside its edges.
+inline int screenReachPx(int rows) {
+    return std::max(1, int(curvatureScalePx(rows) + 0.5));
+}
+
 // The focus border ring's width in pixels: two reference pixels, never under one.
 inline double borderWidthPx(int rows) {
     return std::max(1.0, 2.0 * rows / kReferenceRows);

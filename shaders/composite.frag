@@ -18,8 +18,6 @@
 #include "lib/layers.glsl"
 #include "lib/camera.glsl"
 
-in vec2 vUv;
-
 uniform usampler2DArray uShaded;
 uniform int uHasFocusPoint;
 uniform vec3 uFocusPoint;
@@ -107,7 +105,7 @@ void sortContext(int i) {  // insertion sort, farthest first
 
 void main() {
     gPixel = ivec2(gl_FragCoord.xy);
-    gDir = rayDirection(vUv);
+    gDir = rayDirection(imageUv());
     gAcc = uBackground;
     gAxis = normalize(uFocusPoint - uEye);
     CV_EACH_LAYER(fetchLayer)

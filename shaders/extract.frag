@@ -19,8 +19,6 @@
 #include "lib/layers.glsl"
 #include "lib/camera.glsl"
 
-in vec2 vUv;
-
 uniform float uStepVoxels;
 uniform int uSkipEmpty;
 layout(rgba32f, binding = CV_IMAGE_POSITIONS) uniform writeonly image2DArray uPositionsOut;
@@ -172,7 +170,7 @@ void volumeFocus(int i) {
 
 void main() {
     gEye = uEye;
-    gDir = rayDirection(vUv);
+    gDir = rayDirection(imageUv());
     gPixel = ivec2(gl_FragCoord.xy);
     CV_EACH_LAYER(clearLayer)
     RaySpan span = raySpan(gEye, gDir);

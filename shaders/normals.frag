@@ -17,8 +17,6 @@
 #include "lib/layers.glsl"
 #include "lib/camera.glsl"
 
-in vec2 vUv;
-
 uniform sampler2DArray uPositions;
 layout(rgba16f, binding = CV_IMAGE_NORMALS) uniform writeonly image2DArray uNormalsOut;
 
@@ -62,7 +60,7 @@ void smoothCtLayers() {
 
 void main() {
     gPixel = ivec2(gl_FragCoord.xy);
-    gDir = rayDirection(vUv);
+    gDir = rayDirection(imageUv());
     gSpan = raySpan(uEye, gDir);  // the extraction's very ray
     CV_EACH_LAYER(normalOf)
 #if CV_SMOOTH_CT

@@ -35,7 +35,7 @@ gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
 
 # data: readers and image baselines on ../shared/data.
 add_executable(cv_data_tests data/ReadersTest.cpp data/HostileReadersTest.cpp data/ImageTest.cpp data/SyntaxTest.cpp data/BodyMaskDataTest.cpp
-               data/HotspotTest.cpp support/HostileCorpus.cpp)
+               data/HotspotTest.cpp data/TiledExportTest.cpp support/HostileCorpus.cpp)
 target_link_libraries(cv_data_tests PRIVATE cv_appcommon cv_render cv_test_support cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_data_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 

@@ -1,11 +1,55 @@
 #include "app/common/Export.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "io/SecondaryCapture.h"
 #include "io/data/Error.h"
+#include "render/ScreenScale.h"
 
 namespace cv::app {
+
+std::vector<ExportTile> exportTiles(int width, int height, int tilePx) {
+    tilePx = std::max(2, tilePx & ~1);
+    // Even, so that every rendered region starts on an even column and GL row.
+    const int margin = (render::screenReachPx(height) + 3) & ~1;
+    std::vector<ExportTile> tiles;
+    for (int y = 0; y < height; y += tilePx)
+        for (int x = 0; x < width; x += tilePx) {
+            const int x1 = std::min(width, x + tilePx), y1 = std::min(height, y + tilePx);
+            const int rx = std::max(0, x - margin);
+            const int rx1 = std::min(width, x1 + margin);
+            const int ry = std::max(0, y - margin);
+            int ry1 = std::min(height, y1 + margin);
+            if ((height - ry1) % 2 != 0)
+                ++ry1;  // the GL row of the region's bottom edge even (a 2x2 quad's first)
+            tiles.push_back({{rx, ry, rx1 - rx, ry1 - ry}, {x, y, x1 - x, y1 - y}});
+        }
+    return tiles;
+}
+
+render::RgbaImage renderTiled(render::Renderer& renderer, int width, int height,
+                              const io::Progress& progress, int tilePx) {
+    const std::vector<ExportTile> tiles = exportTiles(width, height, tilePx);
+    render::RgbaImage image;
+    image.width = width;
+    image.height = height;
+    image.pixels.resize(std::size_t(width) * std::size_t(height) * 4);
+    for (std::size_t i = 0; i < tiles.size(); ++i) {
+        if (progress && !progress(double(i) / double(tiles.size())))
+            throw Cancelled();
+        renderer.setViewport(width, height);
+        const auto [rx, ry, rw, rh] = tiles[i].rendered;
+        const auto [kx, ky, kw, kh] = tiles[i].kept;
+        const render::RgbaImage part = renderer.renderRegion(rx, ry, rw, rh);
+        for (int y = 0; y < kh; ++y)
+            std::memcpy(image.at(kx, ky + y), part.at(kx - rx, ky - ry + y), std::size_t(kw) * 4);
+    }
+    if (progress && !progress(1.0))
+        throw Cancelled();
+    return image;
+}
 
 std::string exportSecondaryCapture(const std::string& path, const render::RgbaImage& image,
                                    const Study& study, const std::array<float, 3>& background,

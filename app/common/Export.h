@@ -1,5 +1,6 @@
-// Exports of a rendered frame into the patient's record: a DICOM Secondary Capture in the study
-// the frame was made from. Shared by the window and the CLI.
+// Exports of a rendered frame: images at any size made tile by tile (the memory of one tile,
+// progress and cancel between tiles), and the frame filed into the patient's record as a DICOM
+// Secondary Capture in the study it was made from. Shared by the window and the CLI.
 #pragma once
 
 #include <array>
@@ -7,8 +8,29 @@
 
 #include "app/common/PngFile.h"
 #include "app/common/Study.h"
+#include "io/DicomSeries.h"
+#include "render/Renderer.h"
 
 namespace cv::app {
+
+// The inner side of an export tile, pixels (even). Each tile is rendered with a margin of
+// render::screenReachPx(height) + 2 pixels that is then dropped, so the image equals the one
+// rendered whole.
+constexpr int kExportTilePx = 512;
+
+// The tiles of a width x height image, each {x, y, w, h} (pixels, origin top-left) as rendered
+// (with its margin, x and the GL row even: Renderer::renderRegion) and the part of it kept.
+struct ExportTile {
+    std::array<int, 4> rendered, kept;
+};
+std::vector<ExportTile> exportTiles(int width, int height, int tilePx = kExportTilePx);
+
+// The renderer's current settings at width x height pixels, tile by tile (sets its viewport).
+// `progress` is called before each tile with the fraction done; returning false cancels
+// (cv::Cancelled is thrown). It may let the caller's event loop run: the viewport is set again
+// before each tile. Throws GraphicsError.
+render::RgbaImage renderTiled(render::Renderer& renderer, int width, int height,
+                              const io::Progress& progress = {}, int tilePx = kExportTilePx);
 
 // The image (straight alpha) over `background` as RGB, filed into the study's DICOM study.
 // Throws InputError when the study was not read from DICOM, OutputError when writing fails.

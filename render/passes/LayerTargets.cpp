@@ -22,6 +22,9 @@ gl::Texture makeArray(GLenum format, int w, int h, int layers) {
 }  // namespace
 
 void LayerTargets::allocate(int w, int h, int layerCount) {
+    originX = originY = 0;
+    imageWidth = w;
+    imageHeight = h;
     if (w == width && h == height && layerCount == layers)
         return;
     GLint maxSize = 0;

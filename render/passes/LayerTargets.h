@@ -16,9 +16,14 @@ namespace cv::render {
 
 struct LayerTargets {
     int width = 0, height = 0, layers = 0;
+    // The whole image these targets are part of, and where they lie in it (GL pixels from its
+    // bottom-left): all of it, or a region (Renderer::renderRegion). Rays and screen-space scales
+    // (curvature neighbours, the border ring) go by the whole image.
+    int originX = 0, originY = 0, imageWidth = 0, imageHeight = 0;
     gl::Texture position, normal, curvature, proximity, shaded, depth;
 
-    // (Re)allocates for `layerCount` layers at w x h pixels. Throws GraphicsError.
+    // (Re)allocates for `layerCount` layers at w x h pixels, the whole image (a region's caller
+    // sets the origin and image size after). Throws GraphicsError.
     void allocate(int w, int h, int layerCount);
 };
 

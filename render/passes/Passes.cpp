@@ -62,12 +62,14 @@ void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& s, const Ca
         p.set("uClipPlanes", std::span<const gl::Vec4f>(halfSpaces));
 }
 
-void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c) {
+void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& c, const LayerTargets& t) {
     p.set("uEye", c.eye);
     p.set("uForward", c.forward);
     p.set("uRight", c.right);
     p.set("uUp", c.up);
     p.set("uTanHalf", gl::Vec2f{float(c.tanHalfX), float(c.tanHalfY)});
+    p.set("uPixelOffset", gl::Vec2f{float(t.originX), float(t.originY)});
+    p.set("uImageSize", gl::Vec2f{float(t.imageWidth), float(t.imageHeight)});
 }
 
 void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan) {
@@ -97,7 +99,7 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     bindImageForWriting(gl::kImagePositions, t.position.id(), GL_RGBA32F);
     bindImageForWriting(gl::kImageNormals, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
-    setCameraUniforms(p, camera);
+    setCameraUniforms(p, camera, t);
     setClipUniforms(p, s, camera);
     setLayerUniforms(p, plan);
     p.set("uStepVoxels", float(s.stepVoxels));
@@ -140,7 +142,7 @@ void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const
     bindFields(p, fields);
     setLayerUniforms(p, plan);
     bindInput(p, "uPositions", t.position, kFirstInputUnit);
-    setCameraUniforms(p, camera);
+    setCameraUniforms(p, camera, t);
     setClipUniforms(p, s, camera);
     drawForImageStores(p, t.width, t.height);
 }
@@ -149,7 +151,7 @@ void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
     const gl::ShaderProgram& p = program(shaderDefines(plan));
     bindImageForWriting(gl::kImageCurvature, t.curvature.id(), GL_R32F);
     bindInput(p, "uNormals", t.normal, kFirstInputUnit);
-    p.set("uScalePx", float(curvatureScalePx(t.height)));
+    p.set("uScalePx", float(curvatureScalePx(t.imageHeight)));
     drawForImageStores(p, t.width, t.height);
 }
 
@@ -217,7 +219,13 @@ void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes
     // Perspective projection of the ray-caster's camera: x_ndc = (d.r) / (z tanX), likewise y.
     const double zNear = 1.0, zFar = 1e5;
     const double a = (zFar + zNear) / (zFar - zNear), b = -2 * zFar * zNear / (zFar - zNear);
-    const Vec3 r = c.right / c.tanHalfX, u = c.up / c.tanHalfY, f = c.forward;
+    // A region of the image (LayerTargets' origin): its own NDC, x_t = x_ndc W / w + (W - 2 ox) / w
+    // - 1, likewise y.
+    const double sx = double(t.imageWidth) / t.width, sy = double(t.imageHeight) / t.height;
+    const double bx = double(t.imageWidth - 2 * t.originX) / t.width - 1,
+                 by = double(t.imageHeight - 2 * t.originY) / t.height - 1;
+    const Vec3 f = c.forward;
+    const Vec3 r = c.right * (sx / c.tanHalfX) + f * bx, u = c.up * (sy / c.tanHalfY) + f * by;
     // Rows of the 4x4 clip matrix acting on (P - eye).
     const Vec3 rows[4] = {r, u, f * a, f};
     const double offsets[4] = {-dot(r, c.eye), -dot(u, c.eye), -a * dot(f, c.eye) + b,
@@ -301,15 +309,15 @@ void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const 
     }
     const gl::ShaderProgram& p = program(defines(s, plan));
     bindInput(p, "uShaded", t.shaded, kFirstInputUnit);
-    setCameraUniforms(p, camera);
+    setCameraUniforms(p, camera, t);
     p.set("uHasFocusPoint", s.hasFocusPoint ? 1 : 0);
     p.set("uFocusPoint", s.focusPoint);
     p.set("uRadius", float(std::max(s.radiusMm, 1e-3)));
     p.set("uContextWeight", float(s.contextWeight));
     p.set("uBorder", float(s.border));
-    p.set("uBorderWidthPx", float(borderWidthPx(t.height)));
+    p.set("uBorderWidthPx", float(borderWidthPx(t.imageHeight)));
     p.set("uLens", s.hotspotShape == HotspotShape::Lens ? 1 : 0);
-    p.set("uPixelAngle", float(2 * camera.tanHalfY / std::max(t.height, 1)));
+    p.set("uPixelAngle", float(2 * camera.tanHalfY / std::max(t.imageHeight, 1)));
     setBackground(p, s);
     drawInto(p, framebuffer, t.width, t.height, region);
 }

@@ -29,7 +29,9 @@ namespace cv::render {
 // The fields of a plan's slots, in slot order (slot 0: the CT).
 using FieldSlots = std::vector<const VolumeTexture*>;
 
-void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& camera);
+// The camera, and where `targets` lie in the whole image (shaders/lib/camera.glsl).
+void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& camera,
+                       const LayerTargets& targets);
 // The crop box and the clip planes in force (render/Clipping.h; shaders/lib/clip.glsl).
 void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& settings,
                      const CameraFrame& camera);

@@ -1,0 +1,197 @@
+// Large-study benchmark (issue 16, item 5): a 512x512x3000 CT series (1.5 GB of voxels), written at
+// benchmark time from the Philips phantom's slices into the build folder and kept there, rendered
+// by `clearview-render --dicom DIR --out x.png` with the default volume budget and with a smaller
+// one. Each run is a child process; its peak memory (ru_maxrss of the child, the kernel's VmHWM)
+// is compared with the budget (target: at most 1.5x). The baseline is the same program rendering
+// the bundled head sample (512x512x28, 14 MB of voxels): GL, llvmpipe and the libraries.
+//   clearview-large-bench OUT.json SERIES_DIR CLEARVIEW_RENDER [SHARED_DATA]
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kSlices = 3000;
+constexpr double kSliceMm = 0.3;
+
+// 3000 slices 0.3 mm apart, slice k a copy of the phantom's slice k * 28 / 3000 (pixels and
+// tags) with its own position, instance number and UIDs: one regular series, the phantom
+// stretched along z. Written once; a "done" file marks a complete series.
+void writeSeries(const fs::path& dir, const std::string& shared) {
+    if (fs::exists(dir / "done"))
+        return;
+    fs::create_directories(dir);
+    std::vector<fs::path> sources;
+    for (const auto& e : fs::directory_iterator(shared + "/ct/philips-phantom-5mm"))
+        if (e.path().filename() != "DIRFILE")
+            sources.push_back(e.path());
+    std::sort(sources.begin(), sources.end());
+    std::vector<std::pair<double, fs::path>> byZ;  // the phantom's slices in position order
+    for (const fs::path& p : sources) {
+        DcmFileFormat ff;
+        if (ff.loadFile(p.c_str()).bad())
+            throw std::runtime_error("cannot read the phantom");
+        Float64 z = 0;
+        ff.getDataset()->findAndGetFloat64(DCM_ImagePositionPatient, z, 2);
+        byZ.emplace_back(z, p);
+    }
+    std::sort(byZ.begin(), byZ.end());
+    char series[100];
+    dcmGenerateUniqueIdentifier(series, SITE_SERIES_UID_ROOT);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::size_t loaded = byZ.size();
+    DcmFileFormat ff;
+    for (int k = 0; k < kSlices; ++k) {
+        const std::size_t source = std::size_t(k) * byZ.size() / kSlices;
+        if (source != loaded) {
+            if (ff.loadFile(byZ[source].second.c_str()).bad() || ff.loadAllDataIntoMemory().bad())
+                throw std::runtime_error("cannot read the phantom");
+            loaded = source;
+        }
+        DcmDataset* ds = ff.getDataset();
+        char sop[100];
+        dcmGenerateUniqueIdentifier(sop, SITE_INSTANCE_UID_ROOT);
+        ds->putAndInsertString(DCM_SeriesInstanceUID, series);
+        ds->putAndInsertString(DCM_SOPInstanceUID, sop);
+        const std::string z = std::to_string(kSliceMm * k);
+        ds->putAndInsertString(DCM_ImagePositionPatient, ("-115.5\\-1.85\\" + z).c_str());
+        ds->putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0\\1\\0");
+        ds->putAndInsertString(DCM_InstanceNumber, std::to_string(k + 1).c_str());
+        ds->putAndInsertString(DCM_SliceLocation, z.c_str());
+        ds->putAndInsertString(DCM_SliceThickness, "0.3");
+        ff.getMetaInfo()->putAndInsertString(DCM_MediaStorageSOPInstanceUID, sop);
+        char name[32];
+        std::snprintf(name, sizeof name, "IM%05d.dcm", k);
+        if (ff.saveFile((dir / name).c_str(), EXS_LittleEndianExplicit).bad())
+            throw std::runtime_error("cannot write " + (dir / name).string());
+    }
+    std::ofstream(dir / "done") << "ok\n";
+    std::printf("wrote the 512x512x%d series in %.0f s\n", kSlices,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+struct Run {
+    double seconds = 0;
+    double peakMb = 0;  // the child's ru_maxrss (VmHWM)
+    int status = -1;
+    std::string err;
+};
+
+// Runs the program with `args` as a child (stderr to a file) and takes its peak memory from wait4.
+Run runChild(const std::vector<std::string>& args, const fs::path& errFile) {
+    std::vector<char*> argv;
+    for (const std::string& a : args)
+        argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::fflush(stdout);  // the child's freopen must not print what this process buffered
+    const pid_t pid = fork();
+    if (pid == 0) {
+        if (!std::freopen(errFile.c_str(), "w", stderr) || !std::freopen("/dev/null", "w", stdout))
+            _exit(127);
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    int status = 0;
+    rusage usage{};
+    wait4(pid, &status, 0, &usage);
+    Run r;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.peakMb = usage.ru_maxrss / 1024.0;
+    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::ifstream in(errFile);
+    r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return r;
+}
+
+std::string noticeOf(const std::string& err) {
+    const auto at = err.find("shown averaged");
+    if (at == std::string::npos)
+        return "";
+    const auto begin = err.rfind('\n', at), end = err.find('\n', at);
+    return err.substr(begin == std::string::npos ? 0 : begin + 1,
+                      end == std::string::npos ? std::string::npos : end - begin - 1);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 4) {
+        std::fprintf(stderr, "usage: clearview-large-bench OUT.json SERIES_DIR CLEARVIEW_RENDER\n");
+        return 2;
+    }
+    const std::string out = argv[1];
+    const fs::path dir = argv[2];
+    const std::string exe = argv[3];
+    const std::string shared = argc > 4 ? argv[4] : CLEARVIEW_SHARED_DATA;
+    try {
+        writeSeries(dir, shared);
+        const fs::path work = fs::path(out).parent_path() / "bench-large-work";
+        fs::create_directories(work);
+        const std::string png = (work / "large.png").string();
+        const fs::path err = work / "stderr.txt";
+        const Run base = runChild({exe, "--sample", "head", "--out", png, "--force"}, err);
+        if (base.status != 0)
+            throw std::runtime_error("the baseline run failed: " + base.err);
+        const Run info = runChild({exe, "--dicom", dir.string(), "--info"}, err);
+        nlohmann::ordered_json runs = nlohmann::ordered_json::array();
+        std::printf("%-10s %10s %10s %12s %10s %14s\n", "budget MB", "wall s", "peak MB",
+                    "peak/budget", "target", "verdict");
+        bool allHold = true;
+        for (const int budgetMb : {0, 512}) {
+            std::vector<std::string> args{exe, "--dicom", dir.string(), "--out", png, "--force"};
+            if (budgetMb > 0) {
+                args.emplace_back("--volume-budget");
+                args.push_back(std::to_string(budgetMb));
+            }
+            const Run r = runChild(args, err);
+            if (r.status != 0)
+                throw std::runtime_error("rendering the series failed: " + r.err);
+            const double budget = budgetMb > 0 ? budgetMb : 2048;
+            const double ratio = r.peakMb / budget;
+            const bool holds = ratio <= 1.5;
+            allHold = allHold && holds;
+            std::printf("%-10.0f %10.1f %10.0f %12.2f %10s %14s\n", budget, r.seconds, r.peakMb,
+                        ratio, "<= 1.5", holds ? "holds" : "MISSED");
+            const std::string notice = noticeOf(r.err);
+            std::printf("  notice: %s\n", notice.empty() ? "(none)" : notice.c_str());
+            runs.push_back({{"budget_mb", budget},
+                            {"wall_s", r.seconds},
+                            {"peak_mb", r.peakMb},
+                            {"peak_over_budget", ratio},
+                            {"holds", holds},
+                            {"notice", notice}});
+        }
+        std::printf("read alone (--info, the volume as stored): %.1f s, peak %.0f MB\n",
+                    info.seconds, info.peakMb);
+        std::printf("baseline (the head sample, 14 MB of voxels): %.1f s, peak %.0f MB\n",
+                    base.seconds, base.peakMb);
+        const nlohmann::ordered_json report{{"dims", {512, 512, kSlices}},
+                                            {"volume_mb", 512.0 * 512 * kSlices * 2 / (1 << 20)},
+                                            {"read_s", info.seconds},
+                                            {"read_peak_mb", info.peakMb},
+                                            {"baseline_peak_mb", base.peakMb},
+                                            {"runs", runs},
+                                            {"holds", allHold}};
+        std::ofstream(out) << report.dump(2) << "\n";
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "clearview-large-bench: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
