@@ -21,7 +21,7 @@ target_link_libraries(cv_appcommon PUBLIC cv_io cv_seg cv_render cv_appresources
                       PRIVATE cv_warnings)
 target_compile_definitions(cv_appcommon PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")
 
-add_library(cv_cli STATIC cli/CliOptions.cpp)
+add_library(cv_cli STATIC cli/CliOptions.cpp cli/Batch.cpp)
 target_link_libraries(cv_cli PUBLIC cv_appcommon cv_render PRIVATE cv_warnings)
 
 add_executable(clearview-render cli/main.cpp)

@@ -64,6 +64,17 @@ target_compile_definitions(cv_dicom_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET
 add_dependencies(cv_dicom_tests clearview-render)
 gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
+# batch: clearview-render --batch as a department runs it (tests/batch/batch-test.sh): continue-on-error,
+# a crashing and a hanging job, bad lists; a batch killed part-way and resumed; the same list through
+# a single-node Slurm cluster (slurm-wlm + munge, started and stopped by the test) as a job array.
+foreach(mode IN ITEMS local resume slurm)
+    add_test(NAME Batch.${mode}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch/batch-test.sh ${mode} $<TARGET_FILE:clearview-render>
+                     ${CMAKE_SOURCE_DIR} ${CLEARVIEW_SHARED_DATA} ${CV_TEST_OUTPUT}/batch-${mode})
+    set_tests_properties(Batch.${mode} PROPERTIES LABELS "app;batch" SKIP_RETURN_CODE 77 TIMEOUT 300
+                         ENVIRONMENT "CLEARVIEW_SAMPLES=${CLEARVIEW_SAMPLE_DIR}")
+endforeach()
+
 if(TARGET cv_gui)
     set(CMAKE_AUTOMOC ON)
     add_executable(cv_gui_tests app/GuiTest.cpp app/RunCli.cpp support/HostileCorpus.cpp support/HostileDicom.cpp)

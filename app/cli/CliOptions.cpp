@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
+#include <tuple>
 
 #include "app/common/ClosestApproach.h"
 #include "app/common/ExitCodes.h"
@@ -57,6 +58,96 @@ std::string alternatives(std::span<const std::string_view> names) {
     for (std::string_view n : names)
         out += (out.empty() ? "" : "|") + std::string(n);
     return out;
+}
+
+// Options that name one study, one output or one study's report: each job of a batch has its own
+// input, output and session in the list, and the summary gives each job's time.
+const char* notInBatch(const std::string& option) {
+    static const std::vector<std::pair<std::vector<std::string>, const char*>> reasons = {
+        {{"--out"}, "each job's output is the list's second column"},
+        {{"--dicom", "--volume", "--sample"}, "each job's input is the list's first column"},
+        {{"--job-session"}, "each job's session is the list's third column"},
+        {{"--dicom-sc", "--save-session", "--export-stl"},
+         "it names one output file, and a batch writes one a job"},
+        {{"--info", "--probe-lps", "--measure"},
+         "it reports on one study: run it on that study alone"},
+        {{"--timing", "--frames", "--hotspot-frames"},
+         "it times one study: the batch summary gives each job's seconds"}};
+    for (const auto& [options, reason] : reasons)
+        if (std::find(options.begin(), options.end(), option) != options.end())
+            return reason;
+    return nullptr;
+}
+
+// --batch LIST.tsv [--batch-part K/N|slurm] [--job-timeout S] [--batch-parallel N] and the
+// options every job gets, which are checked here as one job's would be.
+CliOptions parseBatchCommandLine(const std::vector<std::string>& args) {
+    CliOptions o;
+    BatchOptions b;
+    std::vector<std::string> rest;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> const std::string& {
+            if (i + 1 >= args.size())
+                throw UsageError(a + " needs a value");
+            return args[++i];
+        };
+        if (a == "--help" || a == "-h") {
+            o.help = true;
+            return o;
+        }
+        if (a == "--batch") {
+            if (!b.listFile.empty())
+                throw UsageError("--batch: give one list file");
+            b.listFile = value();
+            if (b.listFile.empty())
+                throw UsageError("--batch: the list file's name is empty");
+        } else if (a == "--batch-part") {
+            const std::string& v = value();
+            if (v == "slurm") {
+                std::tie(b.part, b.parts) = slurmArrayPart();
+                continue;
+            }
+            const auto slash = v.find('/');
+            const std::string bad =
+                "--batch-part: expected K/N with 1 <= K <= N (e.g. 2/8) or "
+                "slurm, got \"" +
+                v + "\"";
+            if (slash == std::string::npos)
+                throw UsageError(bad);
+            char* end = nullptr;
+            const long k = std::strtol(v.substr(0, slash).c_str(), &end, 10);
+            if (slash == 0 || *end != '\0')
+                throw UsageError(bad);
+            const long n = std::strtol(v.substr(slash + 1).c_str(), &end, 10);
+            if (slash + 1 == v.size() || *end != '\0' || k < 1 || n < 1 || k > n || n > 1000000)
+                throw UsageError(bad);
+            b.part = int(k);
+            b.parts = int(n);
+        } else if (a == "--job-timeout") {
+            b.jobTimeoutSeconds = parseNumber(a, value());
+            if (!(b.jobTimeoutSeconds > 0 && b.jobTimeoutSeconds <= 7 * 86400))
+                throw UsageError("--job-timeout: seconds, more than 0 and at most a week");
+        } else if (a == "--batch-parallel") {
+            const double n = parseNumber(a, value());
+            if (!(n >= 1 && n <= 256) || n != std::floor(n))
+                throw UsageError("--batch-parallel: a whole number of jobs from 1 to 256");
+            b.parallel = int(n);
+        } else if (const char* reason = notInBatch(a)) {
+            throw UsageError(a + " makes no sense with --batch: " + reason);
+        } else {
+            b.force |= a == "--force";
+            rest.push_back(a);
+        }
+    }
+    // The options every job gets, checked once now as one job's (a bad one is a usage error of
+    // the batch, not a failure of every job).
+    std::vector<std::string> check = rest;
+    check.insert(check.end(), {"--out", "batch-check.png"});
+    parseCommandLine(check);
+    b.jobArgs = rest;
+    o.batch = b;
+    return o;
 }
 
 }  // namespace
@@ -115,11 +206,16 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bo
 }
 
 CliOptions parseCommandLine(const std::vector<std::string>& args) {
+    if (std::find(args.begin(), args.end(), "--batch") != args.end())
+        return parseBatchCommandLine(args);
     CliOptions o;
     // A session file gives the starting point; the options below override it.
-    for (std::size_t i = 0; i + 1 < args.size(); ++i)
+    for (std::size_t i = 0; i + 1 < args.size(); ++i) {
         if (args[i] == "--session")
             o.sessionIn = args[i + 1];
+        if (args[i] == "--job-session")
+            o.jobSession = args[i + 1];
+    }
     bool hotspotFromSession = false;
     if (!o.sessionIn.empty()) {
         const Session s = readSession(o.sessionIn);
@@ -163,8 +259,10 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         };
         if (a == "--help" || a == "-h")
             o.help = true;
-        else if (a == "--session")
+        else if (a == "--session" || a == "--job-session")
             value();  // read above
+        else if (a == "--batch-part" || a == "--job-timeout" || a == "--batch-parallel")
+            throw UsageError(a + " goes with --batch LIST.tsv");
         else if (a == "--save-session")
             o.sessionOut = value();
         else if (a == "--dicom") {
@@ -286,6 +384,30 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         o.view.layers = render::skinBonePreset().layers;
         o.layerColorGiven.assign(o.view.layers.size(), true);
     }
+    // A job's session of a batch: its settings override the command line's, but for the input,
+    // which is the list's. The study's other fields the session gives replace the command line's.
+    if (!o.jobSession.empty()) {
+        const Session s = readSession(o.jobSession);
+        if (!s.study.series.empty())
+            o.study.series = s.study.series;
+        if (!s.study.labelsFile.empty())
+            o.study.labelsFile = s.study.labelsFile;
+        if (!s.study.labelNames.empty())
+            o.study.labelNames = s.study.labelNames;
+        o.study.removeTable |= s.study.removeTable;
+        o.view = s.view;
+        o.width = s.width;
+        o.height = s.height;
+        o.radiusGiven = o.distanceScaleGiven = true;
+        o.defaultLayers = false;
+        o.layerColorGiven.assign(o.view.layers.size(), true);
+        if (s.view.hasFocusPoint) {
+            o.hotspotLps = s.view.focusPoint;
+            o.hotspotPixel.reset();
+            hotspotGiven.reset();
+            hotspotFromSession = true;
+        }
+    }
     // Output pixels lie in the image (a far-off number is refused, not converted).
     auto pixel = [&o](const char* option, const std::array<double, 2>& p) {
         if (!(p[0] >= -0.5 && p[0] < o.width - 0.5 && p[1] >= -0.5 && p[1] < o.height - 0.5))
@@ -339,6 +461,15 @@ Output:  --out FILE.png [--force] [--dicom-sc FILE.dcm]
 Surface: --export-stl SEGMENT=FILE.stl (a segment's smooth surface in LPS mm; repeatable)
 Session: --session FILE.json (every setting; options given here override it)
          --save-session FILE.json (every setting of this run, the hotspot as placed)
+Batch:   --batch LIST.tsv (one job a line: INPUT<TAB>OUT.png[<TAB>SESSION.json]; INPUT a DICOM
+         folder or a volume file; relative paths from the list's folder; the other options
+         apply to every job, a job's session overrides them; a job whose OUT.png exists is
+         skipped; one JSON summary {jobs, ok, skipped, failed: [{line, input, error}], ...})
+         [--batch-part K/N|slurm] (every N-th job from the K-th; slurm: this array task's part)
+         [--job-timeout S] (default 900: a job running longer is stopped and reported)
+         [--batch-parallel N] (jobs at once, default 1)  [--force] (render existing ones again)
+         --job-session FILE.json (one job's session, as --batch gives it: its settings override
+         the command line's, the input stays the command line's)
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]
          --measure X,Y ...
 Settings (unit, range, default; the same names and ranges as session files):

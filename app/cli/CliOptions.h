@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli/Batch.h"
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
@@ -42,6 +43,11 @@ struct CliOptions {
     std::string sessionIn;   // --session: every setting from this file, the command line overriding
     std::string sessionOut;  // --save-session
     std::size_t volumeBudgetBytes = 0;  // --volume-budget MB; 0: defaultVolumeBudgetBytes()
+
+    std::optional<BatchOptions> batch;  // --batch LIST.tsv: many studies (app/cli/Batch.h)
+    // --job-session FILE (what --batch gives a job's session): every setting of the file except
+    // the input, overriding the command line's, the input being the command line's.
+    std::string jobSession;
 };
 
 // Throws UsageError for bad usage, InputError for a session file that cannot be read.

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/cli/Batch.h"
 #include "app/cli/CliOptions.h"
 #include "app/common/Annotations.h"
 #include "app/common/ClosestApproach.h"
@@ -189,6 +190,8 @@ int run(const std::vector<std::string>& args) {
         std::cout << app::usageText();
         return app::kExitSuccess;
     }
+    if (o.batch)  // many studies, each job a child process of this program (app/cli/Batch.h)
+        return app::runBatch(*o.batch);
     // A context first when an image is to be made: the GPU's limits decide, before the volume
     // texture is allocated, whether the volume must be reduced.
     const bool rendering = !o.info && (!o.outPng.empty() || !o.dicomSc.empty() || o.timing ||

@@ -1,0 +1,425 @@
+#include "app/cli/Batch.h"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "app/common/ExitCodes.h"
+#include "io/data/Error.h"
+
+namespace cv::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+// The signal that asked the batch to stop (0: none).
+volatile std::sig_atomic_t gStopSignal = 0;
+
+void onStopSignal(int sig) {
+    gStopSignal = sig;
+}
+
+// A path as the file system names it: absolute, "..", "." and symbolic links of its existing part
+// resolved, so that two spellings of one file compare equal.
+std::string canonical(const fs::path& p) {
+    std::error_code ec;
+    const fs::path c = fs::weakly_canonical(p, ec);
+    return (ec ? p.lexically_normal() : c).string();
+}
+
+std::vector<std::string> splitTabs(const std::string& line) {
+    std::vector<std::string> fields;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t tab = line.find('\t', start);
+        fields.push_back(line.substr(start, tab - start));
+        if (tab == std::string::npos)
+            return fields;
+        start = tab + 1;
+    }
+}
+
+double seconds(const timeval& t) {
+    return double(t.tv_sec) + double(t.tv_usec) * 1e-6;
+}
+
+double milliRound(double s) {  // seconds to the millisecond, for the summary
+    return std::round(s * 1000) / 1000;
+}
+
+// Where the child's messages go: an anonymous file, read once the child has ended.
+int anonymousFile() {
+    const int fd = memfd_create("clearview-batch-job", MFD_CLOEXEC);
+    if (fd < 0)
+        throw OutputError(std::string("cannot make a file for a job's messages: ") +
+                          std::strerror(errno));
+    return fd;
+}
+
+std::string readAll(int fd) {
+    std::string text;
+    char buf[4096];
+    lseek(fd, 0, SEEK_SET);
+    for (ssize_t n; (n = read(fd, buf, sizeof buf)) > 0;)
+        text.append(buf, std::size_t(n));
+    return text;
+}
+
+// The message a failed job left: its last "clearview-render: ..." line (main()'s report of the
+// error), else its last line.
+std::string jobMessage(const std::string& err) {
+    std::istringstream in(err);
+    std::string line, last, reported;
+    const std::string prefix = "clearview-render: ";
+    while (std::getline(in, line)) {
+        if (!line.empty() && line.back() == '\r')
+            line.pop_back();
+        if (line.empty())
+            continue;
+        last = line;
+        if (line.rfind(prefix, 0) == 0)
+            reported = line.substr(prefix.size());
+    }
+    return reported.empty() ? last : reported;
+}
+
+std::string selfExecutable() {
+    std::error_code ec;
+    const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+    if (ec)
+        throw InputError("cannot find clearview-render's own executable (/proc/self/exe): " +
+                         ec.message());
+    return p.string();
+}
+
+struct Running {
+    BatchJob job;
+    pid_t pid = -1;
+    int errFd = -1;
+    Clock::time_point started;
+    bool timedOut = false;
+    std::optional<Clock::time_point> terminated;  // when SIGTERM was sent
+};
+
+// Starts one job: this executable with the batch's options, the job's input, output and session.
+Running startJob(const BatchJob& job, const BatchOptions& o, const std::string& self) {
+    std::vector<std::string> args{self};
+    args.insert(args.end(), o.jobArgs.begin(), o.jobArgs.end());
+    args.push_back(fs::is_directory(job.input) ? "--dicom" : "--volume");
+    args.push_back(job.input);
+    args.push_back("--out");
+    args.push_back(job.output);
+    if (!job.session.empty()) {
+        args.push_back("--job-session");
+        args.push_back(job.session);
+    }
+    std::vector<char*> argv;
+    for (std::string& a : args)
+        argv.push_back(a.data());
+    argv.push_back(nullptr);
+
+    Running r;
+    r.job = job;
+    r.errFd = anonymousFile();
+    const int devNull = open("/dev/null", O_RDWR | O_CLOEXEC);
+    const pid_t parent = getpid();
+    r.started = Clock::now();
+    r.pid = fork();
+    if (r.pid < 0) {
+        const int e = errno;
+        close(r.errFd);
+        close(devNull);
+        throw OutputError(std::string("cannot start a job: ") + std::strerror(e));
+    }
+    if (r.pid == 0) {
+        // Only async-signal-safe calls until exec. The job ends with the batch (SIGTERM: it
+        // removes its temporaries), even when the batch is killed outright.
+        prctl(PR_SET_PDEATHSIG, SIGTERM);
+        if (getppid() != parent)
+            _exit(127);
+        dup2(devNull, STDIN_FILENO);
+        dup2(devNull, STDOUT_FILENO);
+        dup2(r.errFd, STDERR_FILENO);
+        sigset_t none;
+        sigemptyset(&none);
+        sigprocmask(SIG_SETMASK, &none, nullptr);
+        execv(self.c_str(), argv.data());
+        const char msg[] = "clearview-render: cannot run the renderer for this job\n";
+        [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, msg, sizeof msg - 1);
+        _exit(127);
+    }
+    close(devNull);
+    return r;
+}
+
+std::string signalName(int sig) {
+    const char* d = strsignal(sig);
+    return "signal " + std::to_string(sig) + (d ? std::string(" (") + d + ")" : "");
+}
+
+}  // namespace
+
+std::vector<BatchJob> readBatchList(const std::string& listFile) {
+    struct stat st {};
+    if (stat(listFile.c_str(), &st) != 0)
+        throw InputError(listFile + ": no such batch list file");
+    if (!S_ISREG(st.st_mode))
+        throw InputError(listFile + ": the batch list is not a regular file");
+    if (st.st_size > (64 << 20))
+        throw InputError(listFile + ": the batch list is larger than 64 MB");
+    std::ifstream in(listFile, std::ios::binary);
+    if (!in)
+        throw InputError(listFile + ": the batch list cannot be read: " + std::strerror(errno));
+    const fs::path folder = fs::absolute(listFile).parent_path();
+    auto resolve = [&folder](const std::string& p) {
+        return (fs::path(p).is_absolute() ? fs::path(p) : folder / p).lexically_normal().string();
+    };
+    std::vector<BatchJob> jobs;
+    std::map<std::string, int> outputs;  // canonical output -> line
+    std::string line;
+    for (int number = 1; std::getline(in, line); ++number) {
+        if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0)
+            line.erase(0, 3);  // a byte-order mark
+        if (!line.empty() && line.back() == '\r')
+            line.pop_back();
+        const auto where = [&] { return listFile + " line " + std::to_string(number) + ": "; };
+        if (line.find_first_not_of(" \t") == std::string::npos || line[0] == '#')
+            continue;
+        const std::vector<std::string> f = splitTabs(line);
+        if (f.size() < 2 || f.size() > 3)
+            throw InputError(where() + "expected INPUT<TAB>OUT.png or INPUT<TAB>OUT.png<TAB>" +
+                             "SESSION.json (columns separated by tabs), found " +
+                             std::to_string(f.size()) + (f.size() == 1 ? " column" : " columns"));
+        for (std::size_t i = 0; i < f.size(); ++i)
+            if (f[i].empty())
+                throw InputError(where() + "column " + std::to_string(i + 1) + " is empty");
+        BatchJob job{number, resolve(f[0]), resolve(f[1]), f.size() > 2 ? resolve(f[2]) : ""};
+        const auto [it, isNew] = outputs.emplace(canonical(job.output), number);
+        if (!isNew)
+            throw InputError(where() + "the output " + job.output + " is also the output of line " +
+                             std::to_string(it->second));
+        jobs.push_back(std::move(job));
+    }
+    if (in.bad())
+        throw InputError(listFile + ": the batch list cannot be read: " + std::strerror(errno));
+    if (jobs.empty())
+        throw InputError(listFile + ": the batch list holds no jobs (INPUT<TAB>OUT.png a line)");
+    // No output may replace what a job reads: an input, a session, a file in a DICOM folder.
+    std::map<std::string, std::pair<int, std::string>> read;  // canonical path -> line, what
+    std::set<std::string> folders;
+    for (const BatchJob& j : jobs) {
+        const std::string input = canonical(j.input);
+        read.emplace(input, std::pair(j.line, "the input"));
+        if (fs::is_directory(j.input))
+            folders.insert(input);
+        if (!j.session.empty())
+            read.emplace(canonical(j.session), std::pair(j.line, "the session"));
+    }
+    for (const BatchJob& j : jobs) {
+        const std::string out = canonical(j.output);
+        const auto where =
+            listFile + " line " + std::to_string(j.line) + ": the output " + j.output;
+        if (const auto r = read.find(out); r != read.end())
+            throw InputError(where + " is " + r->second.second +
+                             (r->second.first == j.line
+                                  ? " of this line"
+                                  : " of line " + std::to_string(r->second.first)));
+        for (fs::path p = fs::path(out).parent_path(); !p.empty() && p != p.root_path();
+             p = p.parent_path())
+            if (folders.count(p.string()))
+                throw InputError(where + " lies inside the DICOM folder " + p.string() +
+                                 ", which is an input of the list");
+    }
+    return jobs;
+}
+
+std::vector<BatchJob> batchPart(const std::vector<BatchJob>& jobs, int part, int parts) {
+    std::vector<BatchJob> mine;
+    for (std::size_t i = std::size_t(part - 1); i < jobs.size(); i += std::size_t(parts))
+        mine.push_back(jobs[i]);
+    return mine;
+}
+
+std::pair<int, int> slurmArrayPart() {
+    auto number = [](const char* name, bool required) -> long {
+        const char* v = std::getenv(name);
+        if (!v || !*v) {
+            if (required)
+                throw UsageError(std::string("--batch-part slurm: ") + name +
+                                 " is not set (this is not a task of a Slurm job array)");
+            return -1;
+        }
+        char* end = nullptr;
+        const long n = std::strtol(v, &end, 10);
+        if (*end != '\0' || n < 0)
+            throw UsageError(std::string("--batch-part slurm: ") + name + "=\"" + v +
+                             "\" is not a task number");
+        return n;
+    };
+    const long id = number("SLURM_ARRAY_TASK_ID", true);
+    const long count = number("SLURM_ARRAY_TASK_COUNT", true);
+    const long min = std::max(number("SLURM_ARRAY_TASK_MIN", false), 0L);
+    const long step = std::max(number("SLURM_ARRAY_TASK_STEP", false), 1L);
+    const long part = (id - min) / step + 1;
+    if (count < 1 || part < 1 || part > count)
+        throw UsageError("--batch-part slurm: array task " + std::to_string(id) +
+                         " is not one of " + std::to_string(count) + " tasks from " +
+                         std::to_string(min));
+    return {int(part), int(count)};
+}
+
+int runBatch(const BatchOptions& o) {
+    const Clock::time_point start = Clock::now();
+    const std::vector<BatchJob> all = readBatchList(o.listFile);
+    const std::vector<BatchJob> jobs = batchPart(all, o.part, o.parts);
+    const std::string self = selfExecutable();
+    const std::string partName = std::to_string(o.part) + "/" + std::to_string(o.parts);
+
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP})
+        sigaction(sig, &sa, nullptr);
+
+    json failed = json::array(), rendered = json::array();
+    int ok = 0, skipped = 0;
+    double cpu = 0;
+    auto fail = [&](const BatchJob& j, const std::string& error) {
+        failed.push_back({{"line", j.line}, {"input", j.input}, {"error", error}});
+        std::cerr << "[" << partName << "] line " << j.line << ": FAILED: " << error << "\n";
+    };
+
+    std::vector<Running> running;
+    std::size_t next = 0;
+    bool forwarded = false;
+    const auto limit = std::chrono::duration<double>(o.jobTimeoutSeconds);
+    while (true) {
+        while (!gStopSignal && next < jobs.size() && int(running.size()) < o.parallel) {
+            const BatchJob& j = jobs[next++];
+            if (!o.force && fs::exists(j.output)) {
+                ++ok;
+                ++skipped;
+                std::cerr << "[" << partName << "] line " << j.line << ": " << j.output
+                          << " exists, skipped\n";
+                continue;
+            }
+            running.push_back(startJob(j, o, self));
+        }
+        if (running.empty())
+            break;
+        if (gStopSignal && !forwarded) {
+            for (Running& r : running) {
+                kill(r.pid, SIGTERM);
+                r.terminated = Clock::now();
+            }
+            forwarded = true;
+        }
+        const Clock::time_point now = Clock::now();
+        for (auto it = running.begin(); it != running.end();) {
+            int status = 0;
+            rusage ru{};
+            const pid_t done = wait4(it->pid, &status, WNOHANG, &ru);
+            if (done == 0) {
+                if (!it->terminated && now - it->started > limit) {
+                    it->timedOut = true;
+                    it->terminated = now;
+                    kill(it->pid, SIGTERM);
+                } else if (it->terminated && now - *it->terminated > std::chrono::seconds(10)) {
+                    kill(it->pid, SIGKILL);  // it did not end on SIGTERM
+                }
+                ++it;
+                continue;
+            }
+            const double wall = std::chrono::duration<double>(now - it->started).count();
+            const double jobCpu = done > 0 ? seconds(ru.ru_utime) + seconds(ru.ru_stime) : 0;
+            cpu += jobCpu;
+            const std::string err = readAll(it->errFd);
+            close(it->errFd);
+            const std::string message = jobMessage(err);
+            const BatchJob& j = it->job;
+            if (done < 0) {
+                fail(j, std::string("lost track of the job: ") + std::strerror(errno));
+            } else if (it->timedOut) {
+                std::ostringstream s;
+                s << "stopped after " << o.jobTimeoutSeconds << " s (--job-timeout)";
+                fail(j, s.str());
+            } else if (WIFSIGNALED(status)) {
+                fail(j, (gStopSignal ? "interrupted: " : "the renderer stopped on ") +
+                            signalName(WTERMSIG(status)) +
+                            (message.empty() ? "" : " after: " + message));
+            } else if (WEXITSTATUS(status) != 0) {
+                fail(j, message.empty() ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                        : message);
+            } else if (!fs::exists(j.output)) {
+                fail(j, "the renderer ended without writing " + j.output);
+            } else {
+                ++ok;
+                rendered.push_back({{"line", j.line},
+                                    {"output", j.output},
+                                    {"seconds", milliRound(wall)},
+                                    {"cpu_seconds", milliRound(jobCpu)}});
+                std::ostringstream s;
+                s.precision(3);
+                s << "[" << partName << "] line " << j.line << ": wrote " << j.output << " ("
+                  << wall << " s)\n";
+                std::cerr << s.str();
+            }
+            it = running.erase(it);
+        }
+        if (!running.empty())
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+
+    std::sort(failed.begin(), failed.end(),
+              [](const json& a, const json& b) { return a["line"] < b["line"]; });
+    std::sort(rendered.begin(), rendered.end(),
+              [](const json& a, const json& b) { return a["line"] < b["line"]; });
+    json summary;
+    summary["list"] = fs::absolute(o.listFile).lexically_normal().string();
+    summary["part"] = partName;
+    summary["jobs"] = jobs.size();
+    summary["ok"] = ok;
+    summary["skipped"] = skipped;
+    summary["failed"] = failed;
+    summary["rendered"] = rendered;
+    summary["seconds"] = milliRound(std::chrono::duration<double>(Clock::now() - start).count());
+    summary["cpu_seconds"] = milliRound(cpu);
+    if (gStopSignal) {
+        summary["interrupted"] = true;
+        summary["not_run"] = jobs.size() - std::size_t(ok) - failed.size();
+    }
+    std::cout << summary.dump(2) << std::endl;
+    if (gStopSignal) {
+        const int sig = gStopSignal;
+        signal(sig, SIG_DFL);
+        raise(sig);
+    }
+    return failed.empty() ? kExitSuccess : kExitInput;
+}
+
+}  // namespace cv::app
