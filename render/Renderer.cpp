@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "io/data/Error.h"
 #include "render/OffscreenTarget.h"
@@ -152,6 +154,11 @@ struct Renderer::Impl {
     bool timing = false;
     PassCounts counts;
     PassTimings timings;
+    SetupTimings setup;
+    void countSetup(const VolumeTexture& t) {
+        setup.uploadMs += t.uploadMs();
+        setup.brickMaximaMs += t.brickMaximaMs();
+    }
     // The composited frame, kept: a hotspot move re-composites only the pixels it can change
     // (hotspotFootprint) and the whole frame is copied out. fullComposite: it must be redone.
     std::unique_ptr<OffscreenTarget> frame;
@@ -219,6 +226,7 @@ struct Renderer::Impl {
         const FieldSlots slots = fieldSlots();
         if (dirty & kStageExtraction) {
             PassTimer timer(timing, timings.extractionMs);
+            newLayerImages();
             extraction.run(slots, cam, settings, plan, targets);
             normals.run(slots, cam, settings, plan, targets);
             mesh.run(meshes, cam, settings, plan, targets);
@@ -236,6 +244,7 @@ struct Renderer::Impl {
         }
         if (withProximity && (dirty & kStageProximity)) {
             PassTimer timer(timing, timings.proximityMs);
+            newLayerImages();
             proximity.run(slots, cam, settings, plan, targets);
             ++counts.proximity;
             dirty &= ~kStageProximity;
@@ -250,13 +259,54 @@ struct Renderer::Impl {
         }
     }
 
-    // One texel of layer `layer` of an array target, (x, y) with origin top-left.
+    // One texel of layer `layer` of an array target, (x, y) with origin top-left. Each read is
+    // a round trip through the driver (about a millisecond on llvmpipe), so after
+    // kTexelReadsBeforeCopy reads of the same layer images (a distance scale measured over 432
+    // pixels, a cursor moving over a still view) the whole target is read once and the rest are
+    // served from that copy until the images change.
     template <int N>
     std::array<float, N> readTexel(const gl::Texture& tex, int layer, int x, int y) {
         std::array<float, N> v{};
-        glGetTextureSubImage(tex.id(), 0, x, targets.height - 1 - y, layer, 1, 1, 1,
-                             N == 4 ? GL_RGBA : GL_RED, GL_FLOAT, sizeof v, v.data());
+        const int row = targets.height - 1 - y;
+        CpuCopy& copy = copies[tex.id()];
+        if (copy.generation != layerGeneration) {
+            copy.generation = layerGeneration;
+            copy.reads = 0;
+            copy.texels.clear();
+        }
+        const std::size_t floats = std::size_t(targets.width) * std::size_t(targets.height) *
+                                   std::size_t(std::max(targets.layers, 1)) * N;
+        if (copy.texels.empty() && ++copy.reads > kTexelReadsBeforeCopy &&
+            floats * sizeof(float) <= kMaxCopyBytes) {
+            copy.texels.resize(floats);
+            glGetTextureImage(tex.id(), 0, N == 4 ? GL_RGBA : GL_RED, GL_FLOAT,
+                              GLsizei(copy.texels.size() * sizeof(float)), copy.texels.data());
+        }
+        if (!copy.texels.empty()) {
+            const std::size_t at =
+                ((std::size_t(layer) * std::size_t(targets.height) + std::size_t(row)) *
+                     std::size_t(targets.width) +
+                 std::size_t(x)) *
+                N;
+            std::copy_n(&copy.texels[at], N, v.begin());
+            return v;
+        }
+        glGetTextureSubImage(tex.id(), 0, x, row, layer, 1, 1, 1, N == 4 ? GL_RGBA : GL_RED,
+                             GL_FLOAT, sizeof v, v.data());
         return v;
+    }
+    static constexpr int kTexelReadsBeforeCopy = 16;
+    static constexpr std::size_t kMaxCopyBytes = std::size_t{64} << 20;  // else texel by texel
+    struct CpuCopy {
+        std::uint64_t generation = ~std::uint64_t{0};
+        int reads = 0;
+        std::vector<float> texels;
+    };
+    std::map<GLuint, CpuCopy> copies;   // by texture name
+    std::uint64_t layerGeneration = 0;  // bumped whenever a pass rewrites the layer images
+    void newLayerImages() {
+        ++layerGeneration;
+        copies.clear();
     }
 };
 
@@ -274,6 +324,7 @@ Renderer::~Renderer() = default;
 
 void Renderer::setVolume(const Volume& volume) {
     impl_->volume = std::make_unique<VolumeTexture>(volume, gl::kSnorm16Max, false);
+    impl_->countSetup(*impl_->volume);
     impl_->fields.clear();
     impl_->meshes.clear();
     impl_->dirty = kStageAll;
@@ -281,6 +332,7 @@ void Renderer::setVolume(const Volume& volume) {
 
 void Renderer::setField(const DataKey& key, const Volume& indicator) {
     impl_->fields[key] = std::make_unique<VolumeTexture>(indicator, 1.0, true);
+    impl_->countSetup(*impl_->fields[key]);
     impl_->dirty = kStageAll;
     // A mesh focus's field arriving after its layer: the plan gives it a slot now.
     impl_->plan = impl_->planFor(impl_->settings);
@@ -577,6 +629,9 @@ void Renderer::setTimingEnabled(bool on) {
 }
 PassTimings Renderer::lastTimings() const {
     return impl_->timings;
+}
+SetupTimings Renderer::setupTimings() const {
+    return impl_->setup;
 }
 
 }  // namespace cv::render

@@ -37,6 +37,13 @@ struct PassTimings {
     }
 };
 
+// Wall-clock milliseconds spent putting data on the GPU since construction: voxels (the CT and
+// the segments' fields) copied into textures, and their brick maximum grids computed and
+// uploaded. Programs built are counted by gl::ProgramCache (render/gl/ProgramCache.h).
+struct SetupTimings {
+    double uploadMs = 0, brickMaximaMs = 0;
+};
+
 // What lies under one pixel: every layer's hit and the proximity distances a surgeon reads off.
 struct PixelProbe {
     struct LayerHit {
@@ -129,6 +136,7 @@ class Renderer {
     // Enables GL timer queries per pass (a small stall at the end of each frame).
     void setTimingEnabled(bool on);
     PassTimings lastTimings() const;
+    SetupTimings setupTimings() const;
 
   private:
     struct Impl;

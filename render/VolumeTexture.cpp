@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -89,6 +90,13 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
         throw InputError("volume voxel count does not match its grid");
     while (glGetError() != GL_NO_ERROR) {
     }
+    auto t0 = std::chrono::steady_clock::now();
+    auto lap = [&t0] {
+        const auto t = std::chrono::steady_clock::now();
+        const double ms = std::chrono::duration<double, std::milli>(t - t0).count();
+        t0 = t;
+        return ms;
+    };
     const gl::SavedPixelStore savedPixelStore;
     texture_ = gl::createTexture(GL_TEXTURE_3D);
     glTextureStorage3D(texture_.id(), 1, GL_R16_SNORM, d[0], d[1], d[2]);
@@ -102,6 +110,7 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
         glTextureParameteri(texture_.id(), w, wrap);
     const float zero[4] = {0, 0, 0, 0};
     glTextureParameterfv(texture_.id(), GL_TEXTURE_BORDER_COLOR, zero);
+    uploadMs_ = lap();
 
     // The brick maxima and, as mip levels, the maxima over 2x2x2 cells of the level below.
     std::array<int, 3> bricks{};
@@ -128,6 +137,7 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
     }
     glTextureParameteri(brickMax_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
     glTextureParameteri(brickMax_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    brickMaximaMs_ = lap();
     if (const GLenum err = glGetError(); err != GL_NO_ERROR)
         throw GraphicsError(err == GL_OUT_OF_MEMORY
                                 ? "the GPU has not enough memory for this volume"

@@ -25,6 +25,10 @@ class VolumeTexture {
     VolumeTexture(const Volume& volume, double scale, bool zeroOutside);
 
     const Grid& grid() const { return grid_; }
+    // Wall-clock milliseconds the constructor spent copying voxels to the GPU (allocation and
+    // upload) and computing the brick maximum grid (on the CPU, with its upload).
+    double uploadMs() const { return uploadMs_; }
+    double brickMaximaMs() const { return brickMaximaMs_; }
     // Binds field and bricks as slot `slot` of lib/fields.glsl (element `slot` of uFields,
     // uBricks and the other per-slot uniform arrays), on texture units gl::fieldUnit(slot) and
     // gl::brickUnit(slot).
@@ -35,6 +39,7 @@ class VolumeTexture {
     double scale_;
     gl::Texture texture_;
     gl::Texture brickMax_;
+    double uploadMs_ = 0, brickMaximaMs_ = 0;
 };
 
 // Highest value per brick of `brick`^3 voxels (times scale / gl::kSnorm16Max: field units), over

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -29,6 +30,7 @@
 #include "render/PngImage.h"
 #include "render/Renderer.h"
 #include "render/gl/HeadlessContext.h"
+#include "render/gl/ProgramCache.h"
 #include "segmentation/SignedDistance.h"
 
 namespace {
@@ -85,11 +87,28 @@ void placeHotspot(const app::CliOptions& o, render::Renderer& r, render::ViewSet
     }
 }
 
+// Wall-clock laps between the phases of the first image (--timing: "phases_ms").
+class PhaseClock {
+  public:
+    double lap() {
+        const auto t = std::chrono::steady_clock::now();
+        const double ms = std::chrono::duration<double, std::milli>(t - last_).count();
+        last_ = t;
+        return ms;
+    }
+
+  private:
+    std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
 json runTiming(const app::CliOptions& o, render::Renderer& r, const render::ViewSettings& base,
                GLuint fbo) {
     // One untimed frame first: the GL driver compiles its shader variants at first use.
+    PhaseClock firstFrame;
     r.setSettings(base);
     r.render(fbo);
+    glFinish();
+    const double firstFrameMs = firstFrame.lap();
     r.setTimingEnabled(true);
     std::vector<double> extract, composite;
     const int frames = std::max(o.frames, 1);
@@ -130,6 +149,7 @@ json runTiming(const app::CliOptions& o, render::Renderer& r, const render::View
     j["composite_ms"] = median(hotspot.empty() ? composite : hotspot);
     j["frames"] = frames;
     j["hotspot_frames"] = o.hotspotFrames;
+    j["first_frame_ms"] = firstFrameMs;
     return j;
 }
 
@@ -192,6 +212,7 @@ int run(const std::vector<std::string>& args) {
     }
     if (o.batch)  // many studies, each job a child process of this program (app/cli/Batch.h)
         return app::runBatch(*o.batch);
+    PhaseClock clock;
     // A context first when an image is to be made: the GPU's limits decide, before the volume
     // texture is allocated, whether the volume must be reduced.
     const bool rendering = !o.info && (!o.outPng.empty() || !o.dicomSc.empty() || o.timing ||
@@ -205,7 +226,9 @@ int run(const std::vector<std::string>& args) {
         limits.budgetBytes =
             o.volumeBudgetBytes ? o.volumeBudgetBytes : app::defaultVolumeBudgetBytes();
     }
+    const double glStartMs = clock.lap();
     const app::Study study = app::loadStudy(o.study, terminalProgress(), limits);
+    const double readMs = clock.lap();
     if (!study.seriesChoice.empty())
         std::cerr << study.seriesChoice << "\n";
     for (const std::string& n : study.notices)
@@ -271,10 +294,16 @@ int run(const std::vector<std::string>& args) {
     if (o.defaultLayers)
         app::fitIsoFocusToStudy(s, study.volume);  // the preset's bone, where this study has it
     app::resolveSegmentLayers(s, study, colorGiven);
+    double fitMs = clock.lap();
+    const render::gl::ProgramCacheStats programsBefore =
+        render::gl::ProgramCache::instance().stats();
     render::Renderer renderer;
+    const render::gl::ProgramCacheStats programsMade = render::gl::ProgramCache::instance().stats();
+    const double rendererMs = clock.lap();
     renderer.setVolume(study.volume);
     renderer.setViewport(o.width, o.height);
     app::provideLayerData(renderer, s, study);
+    fitMs += clock.lap();
     if (!o.radiusGiven)
         s.radiusMm = app::defaultRadiusMm(study.volume);
     if (!o.distanceScaleGiven && s.importance != render::ImportanceMode::Curvature) {
@@ -291,13 +320,19 @@ int run(const std::vector<std::string>& args) {
 
     render::OffscreenTarget target(o.width, o.height);
     json report;
-    if (o.timing)
+    double timingMs = 0;  // --timing's own frames, not part of the first image
+    if (o.timing) {
+        PhaseClock frames;
         report = runTiming(o, renderer, s, target.framebuffer());
+        timingMs = frames.lap() - report["first_frame_ms"].get<double>();
+    }
     if (o.timing && study.tableRemoval)
         report["remove_table_ms"] = study.tableRemoval->seconds * 1000;
     if (closest)
         report["closest"] = closestJson(*closest);
     renderer.render(target.framebuffer());
+    glFinish();  // the frame drawn, not only queued: its time is the first frame's
+    const double frameMs = clock.lap() - timingMs;
     if (!o.measures.empty()) {
         const auto fields = focusDistanceFields(s, study);
         report["measures"] = runMeasures(o, renderer, s, fields);
@@ -345,6 +380,36 @@ int run(const std::vector<std::string>& args) {
         wrote.push_back(o.sessionOut);
     }
     outputs.commit();
+    if (o.timing) {
+        // The first image phase by phase: read, fit (the preset to the study, segments' fields),
+        // upload, brick maxima, program building (from source or the cache, wherever it fell),
+        // first frame (the driver's own lazy shader work included), encode (read back + PNG).
+        const render::gl::ProgramCacheStats p = render::gl::ProgramCache::instance().stats();
+        const double ctorPrograms = programsMade.compileMs + programsMade.loadMs -
+                                    programsBefore.compileMs - programsBefore.loadMs;
+        const double framePrograms =
+            p.compileMs + p.loadMs - programsMade.compileMs - programsMade.loadMs;
+        const render::SetupTimings up = renderer.setupTimings();
+        json phases;
+        phases["gl_start"] = glStartMs + rendererMs - ctorPrograms;
+        phases["read"] = readMs;
+        phases["fit"] = std::max(fitMs - up.uploadMs - up.brickMaximaMs, 0.0);
+        phases["upload"] = up.uploadMs;
+        phases["brick_maxima"] = up.brickMaximaMs;
+        phases["compile"] =
+            p.compileMs + p.loadMs - programsBefore.compileMs - programsBefore.loadMs;
+        phases["first_frame"] = std::max(frameMs - framePrograms, 0.0);
+        phases["encode"] = clock.lap();
+        double total = 0;
+        for (const auto& [name, ms] : phases.items())
+            total += ms.get<double>();
+        phases["total"] = total;
+        report["phases_ms"] = phases;
+        report["programs"] = {{"compiled", p.compiled - programsBefore.compiled},
+                              {"from_cache", p.loaded - programsBefore.loaded},
+                              {"cache_rejected", p.rejected - programsBefore.rejected},
+                              {"cache_folder", render::gl::ProgramCache::instance().folder()}};
+    }
     for (const std::string& w : wrote)
         std::cerr << "wrote " << w << "\n";
     if (!report.is_null())

@@ -1,5 +1,6 @@
 #include "render/gl/ShaderProgram.h"
 
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -10,6 +11,7 @@
 
 #include "io/data/Error.h"
 #include "render/Embedded.h"
+#include "render/gl/ProgramCache.h"
 #include "render/gl/ShaderConstants.h"
 
 namespace cv::render::gl {
@@ -124,9 +126,21 @@ ShaderProgram::ShaderProgram(const std::string& vertexPath, const std::string& f
 
 ShaderProgram::ShaderProgram(const std::string& vertexPath, const PreprocessedSource& fragment) {
     const PreprocessedSource vertex = preprocessShader(vertexPath);
+    name_ = vertexPath + " + " + fragment.files.front();
+    declared_ = declaredUniforms(vertex.text);
+    declared_.merge(declaredUniforms(fragment.text));
+    // The whole program as the driver sees it: the key of its binary on disk (ProgramCache.h).
+    const std::string source =
+        "vertex\n" + vertex.text + std::string(1, '\0') + "fragment\n" + fragment.text;
+    ProgramCache& cache = ProgramCache::instance();
+    program_ = cache.load(source);
+    if (program_)
+        return;
+    const auto t0 = std::chrono::steady_clock::now();
     const ShaderHandle vs = compile(GL_VERTEX_SHADER, vertex);
     const ShaderHandle fs = compile(GL_FRAGMENT_SHADER, fragment);
     program_ = ProgramHandle(glCreateProgram());
+    glProgramParameteri(program_.id(), GL_PROGRAM_BINARY_RETRIEVABLE_HINT, GL_TRUE);
     glAttachShader(program_.id(), vs.id());
     glAttachShader(program_.id(), fs.id());
     glLinkProgram(program_.id());
@@ -143,9 +157,9 @@ ShaderProgram::ShaderProgram(const std::string& vertexPath, const PreprocessedSo
         throw GraphicsError("shaders " + vertexPath + " + " + fragment.files.front() +
                             " do not link:\n" + log);
     }
-    name_ = vertexPath + " + " + fragment.files.front();
-    declared_ = declaredUniforms(vertex.text);
-    declared_.merge(declaredUniforms(fragment.text));
+    cache.store(program_.id(), source);
+    cache.countCompiled(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
 }
 
 GLint ShaderProgram::location(const char* name) const {

@@ -1,6 +1,8 @@
 // GLSL programs built from the files in shaders/ (embedded at build time), with a tiny #include
 // step. Compile errors name the original file and line. Setting CLEARVIEW_SHADER_DIR to a source
 // tree's shaders/ folder reads the files from there instead (edit and reload while developing).
+// A program linked before, from the same sources under the same driver, is taken from the
+// program-binary cache on disk (ProgramCache.h) instead of being compiled again.
 #pragma once
 
 #include <array>

@@ -1,0 +1,259 @@
+// The program-binary cache (render/gl/ProgramCache.h): a second renderer of the same plan links
+// every program from the cache and draws the same pixels; corrupt, truncated, foreign-driver and
+// unlinkable entries are ignored (compiled from source, pixels unchanged, the entry rewritten); a
+// folder that cannot be written costs nothing but the cache. Each test points the cache at a
+// temporary folder of its own, never at the user's.
+#include <gtest/gtest.h>
+
+#include <epoxy/gl.h>
+
+#include <unistd.h>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "GlTestEnvironment.h"
+#include "Phantom.h"
+#include "render/OffscreenTarget.h"
+#include "render/Renderer.h"
+#include "render/gl/ProgramCache.h"
+
+namespace cv {
+namespace {
+
+namespace fs = std::filesystem;
+using render::gl::ProgramCache;
+using render::gl::ProgramCacheStats;
+
+constexpr int kW = 96, kH = 72;
+
+std::string readAll(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+void writeAll(const fs::path& p, const std::string& bytes) {
+    std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+class ProgramCacheTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        REQUIRE_GL();
+        GLint formats = 0;
+        glGetIntegerv(GL_NUM_PROGRAM_BINARY_FORMATS, &formats);
+        if (formats < 1)
+            GTEST_SKIP() << "the driver offers no program binary format (GL_NUM_PROGRAM_BINARY_"
+                            "FORMATS = 0; Mesa with its shader cache disabled)";
+        folder = fs::temp_directory_path() /
+                 ("cv-program-cache-" + std::to_string(::getpid()) + "-" +
+                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(folder);
+        previous = ProgramCache::instance().folder();
+        ProgramCache::instance().setFolder(folder.string());
+        phantom = test::makeBallPhantom();
+    }
+    void TearDown() override {
+        ProgramCache::instance().setFolder(previous);
+        std::error_code ec;
+        fs::remove_all(folder, ec);
+    }
+
+    // A whole frame of the phantom (skin and bone) by a renderer made now, and what building its
+    // programs did.
+    render::RgbaImage draw(ProgramCacheStats& stats) {
+        ProgramCache::instance().resetStats();
+        render::Renderer renderer;
+        renderer.setVolume(phantom.volume);
+        renderer.setViewport(kW, kH);
+        render::ViewSettings s = render::skinBonePreset();
+        s.layers[0].isoHu = -500;
+        s.layers[1].isoHu = 350;
+        s.hasFocusPoint = true;
+        s.focusPoint = phantom.centre;
+        s.radiusMm = 10;
+        renderer.setSettings(s);
+        render::RgbaImage image = renderer.renderImage();
+        stats = ProgramCache::instance().stats();
+        return image;
+    }
+
+    std::vector<fs::path> entries() const {
+        std::vector<fs::path> out;
+        for (const auto& e : fs::directory_iterator(folder))
+            if (e.path().extension() == ".glbin")
+                out.push_back(e.path());
+        return out;
+    }
+
+    // Fills the cache with a first renderer's programs; returns its image.
+    render::RgbaImage fill() {
+        ProgramCacheStats stats;
+        render::RgbaImage image = draw(stats);
+        EXPECT_GT(stats.compiled, 0);
+        EXPECT_EQ(stats.loaded, 0);
+        EXPECT_EQ(stats.stored, stats.compiled);
+        EXPECT_EQ(int(entries().size()), stats.stored);
+        return image;
+    }
+
+    // Damages every entry with `damage`, then expects a renderer to ignore them all, compile
+    // from source, draw `expected` and write the entries anew (a fourth renderer loads them).
+    template <typename Damage>
+    void expectIgnored(const render::RgbaImage& expected, Damage damage) {
+        const std::vector<fs::path> files = entries();
+        ASSERT_FALSE(files.empty());
+        for (const fs::path& f : files)
+            damage(f);
+        ProgramCacheStats stats;
+        const render::RgbaImage image = draw(stats);
+        EXPECT_EQ(stats.loaded, 0);
+        EXPECT_EQ(stats.rejected, int(files.size()));
+        EXPECT_EQ(stats.compiled, int(files.size()));
+        EXPECT_EQ(stats.stored, int(files.size()));
+        EXPECT_EQ(image.pixels, expected.pixels);
+        const render::RgbaImage again = draw(stats);
+        EXPECT_EQ(stats.compiled, 0);
+        EXPECT_EQ(stats.loaded, int(files.size()));
+        EXPECT_EQ(again.pixels, expected.pixels);
+    }
+
+    fs::path folder;
+    std::string previous;
+    test::BallPhantom phantom;
+};
+
+TEST_F(ProgramCacheTest, SecondRendererLinksEveryProgramFromTheCacheWithTheSamePixels) {
+    const render::RgbaImage first = fill();
+    ProgramCacheStats stats;
+    const render::RgbaImage second = draw(stats);
+    EXPECT_EQ(stats.compiled, 0) << "a second start of the same plan compiles nothing";
+    EXPECT_EQ(stats.loaded, int(entries().size()));
+    EXPECT_EQ(stats.rejected, 0);
+    EXPECT_EQ(stats.stored, 0);
+    ASSERT_EQ(second.pixels.size(), first.pixels.size());
+    EXPECT_EQ(second.pixels, first.pixels);
+    // The image is a real frame: the phantom covers the centre, the corners are background.
+    const uint8_t* c = first.at(kW / 2, kH / 2);
+    const uint8_t* corner = first.at(0, 0);
+    EXPECT_NE(std::vector<uint8_t>(c, c + 3), std::vector<uint8_t>(corner, corner + 3));
+}
+
+TEST_F(ProgramCacheTest, CorruptEntriesAreIgnored) {
+    const render::RgbaImage expected = fill();
+    expectIgnored(expected, [](const fs::path& f) {
+        std::string bytes = readAll(f);
+        bytes[bytes.size() - 7] = char(bytes[bytes.size() - 7] ^ 0x5a);  // inside the binary
+        writeAll(f, bytes);
+    });
+}
+
+TEST_F(ProgramCacheTest, TruncatedEntriesAreIgnored) {
+    const render::RgbaImage expected = fill();
+    expectIgnored(expected, [](const fs::path& f) {
+        const std::string bytes = readAll(f);
+        writeAll(f, bytes.substr(0, bytes.size() / 2));
+    });
+}
+
+TEST_F(ProgramCacheTest, EmptyAndGarbageFilesAreIgnored) {
+    const render::RgbaImage expected = fill();
+    int n = 0;
+    expectIgnored(expected, [&n](const fs::path& f) {
+        writeAll(f, ++n % 2 ? std::string() : std::string(4096, 'x'));
+    });
+}
+
+TEST_F(ProgramCacheTest, EntriesOfAnotherDriverAreIgnored) {
+    // Well-formed entries (valid header and checksum) that name another driver: as if the GPU,
+    // its driver or Mesa had been replaced since they were written.
+    const render::RgbaImage expected = fill();
+    expectIgnored(expected, [](const fs::path& f) {
+        const std::string bytes = readAll(f);
+        const std::string driver = render::gl::driverIdentity();
+        const std::size_t at = bytes.find(driver);
+        ASSERT_NE(at, std::string::npos);
+        // Header: magic(8) version(4) format(4) three lengths(24) checksum(8).
+        GLenum format = 0;
+        std::memcpy(&format, bytes.data() + 12, sizeof format);
+        std::uint64_t sourceBytes = 0;
+        std::memcpy(&sourceBytes, bytes.data() + 24, sizeof sourceBytes);
+        const std::string source = bytes.substr(at + driver.size(), sourceBytes);
+        const std::string binary = bytes.substr(at + driver.size() + sourceBytes);
+        writeAll(f, render::gl::encodeProgramEntry("Another Vendor\nAnother GPU\n4.6", source,
+                                                   format, binary));
+    });
+}
+
+TEST_F(ProgramCacheTest, BinariesTheDriverRefusesAreCompiledAndRewritten) {
+    // Header, driver, source and checksum all right, the binary itself garbage: glProgramBinary
+    // fails to link, and the program is compiled from source instead.
+    const render::RgbaImage expected = fill();
+    expectIgnored(expected, [](const fs::path& f) {
+        const std::string bytes = readAll(f);
+        const std::string driver = render::gl::driverIdentity();
+        const std::size_t at = bytes.find(driver);
+        ASSERT_NE(at, std::string::npos);
+        GLenum format = 0;
+        std::memcpy(&format, bytes.data() + 12, sizeof format);
+        std::uint64_t sourceBytes = 0;
+        std::memcpy(&sourceBytes, bytes.data() + 24, sizeof sourceBytes);
+        const std::string source = bytes.substr(at + driver.size(), sourceBytes);
+        writeAll(f,
+                 render::gl::encodeProgramEntry(driver, source, format, std::string(2000, '\x17')));
+    });
+}
+
+TEST_F(ProgramCacheTest, AFolderThatCannotBeWrittenCostsOnlyTheCache) {
+    // The cache folder's parent is a plain file: nothing can be created there, whoever runs it.
+    fs::create_directories(folder);
+    writeAll(folder / "plain-file", "not a folder\n");
+    ProgramCache::instance().setFolder((folder / "plain-file" / "programs").string());
+    ProgramCacheStats stats;
+    const render::RgbaImage first = draw(stats);
+    EXPECT_GT(stats.compiled, 0);
+    EXPECT_EQ(stats.stored, 0);
+    EXPECT_EQ(stats.loaded, 0);
+    const render::RgbaImage second = draw(stats);
+    EXPECT_GT(stats.compiled, 0);
+    EXPECT_EQ(stats.loaded, 0);
+    EXPECT_EQ(second.pixels, first.pixels);
+    // And with no cache at all, the same pixels again.
+    ProgramCache::instance().setFolder("");
+    const render::RgbaImage uncached = draw(stats);
+    EXPECT_EQ(stats.loaded + stats.stored, 0);
+    EXPECT_EQ(uncached.pixels, first.pixels);
+}
+
+TEST(ProgramCacheFolder, TheEnvironmentNamesTheFolderOrTurnsItOff) {
+    const char* saved = std::getenv("CLEARVIEW_PROGRAM_CACHE");
+    const std::string keep = saved ? saved : "";
+    ::setenv("CLEARVIEW_PROGRAM_CACHE", "/some/where", 1);
+    EXPECT_EQ(ProgramCache::folderFromEnvironment(), "/some/where");
+    ::setenv("CLEARVIEW_PROGRAM_CACHE", "off", 1);
+    EXPECT_EQ(ProgramCache::folderFromEnvironment(), "");
+    ::setenv("CLEARVIEW_PROGRAM_CACHE", "", 1);
+    EXPECT_EQ(ProgramCache::folderFromEnvironment(), "");
+    ::unsetenv("CLEARVIEW_PROGRAM_CACHE");
+    const char* xdg = std::getenv("XDG_CACHE_HOME");
+    const std::string keepXdg = xdg ? xdg : "";
+    ::setenv("XDG_CACHE_HOME", "/xdg/cache", 1);
+    EXPECT_EQ(ProgramCache::folderFromEnvironment(), "/xdg/cache/clearview/programs");
+    ::unsetenv("XDG_CACHE_HOME");
+    if (const char* home = std::getenv("HOME"); home && *home == '/') {
+        EXPECT_EQ(ProgramCache::folderFromEnvironment(),
+                  std::string(home) + "/.cache/clearview/programs");
+    }
+    if (xdg)
+        ::setenv("XDG_CACHE_HOME", keepXdg.c_str(), 1);
+    if (saved)
+        ::setenv("CLEARVIEW_PROGRAM_CACHE", keep.c_str(), 1);
+}
+
+}  // namespace
+}  // namespace cv
