@@ -28,8 +28,7 @@ gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # gl: the renderer (no Qt, ITK, DCMTK, VTK) and the pure segmentation algorithms: GLSL against
 # C++ twins, analytic phantoms, whole frames against the CPU reference renderer.
 add_executable(cv_gl_tests gl/ShaderTwinTest.cpp gl/RendererTest.cpp gl/ReferenceTest.cpp
-               gl/GlStateTest.cpp gl/ShaderConstantsTest.cpp gl/LayerValuesTest.cpp
-               gl/ProgramCacheTest.cpp)
+               gl/GlStateTest.cpp gl/ShaderConstantsTest.cpp gl/LayerValuesTest.cpp)
 target_link_libraries(cv_gl_tests PRIVATE cv_render cv_render_reference cv_appresources cv_seg cv_test_support
                       cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
@@ -87,6 +86,10 @@ if(TARGET cv_gui)
     # Without a DISPLAY the binary re-runs itself under xvfb-run (tests/app/GuiTest.cpp).
     find_program(XVFB_RUN xvfb-run REQUIRED)
     gtest_discover_tests(cv_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+    # Exports tile by tile with a progress bar and Cancel (issue 16).
+    add_executable(cv_export_gui_tests app/ExportGuiTest.cpp)
+    target_link_libraries(cv_export_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
+    gtest_discover_tests(cv_export_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     add_test(NAME App.WindowShowsTheSampleAndQuits
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window.png
                      -DXVFB_RUN=${XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "app/common/Export.h"
 #include "app/common/LayerData.h"
 #include "app/common/StudyDefaults.h"
 #include "app/gui/CursorReadout.h"
@@ -51,6 +52,7 @@ void Viewport::setStudy(std::shared_ptr<const Study> study) {
     closest_.reset();
     volumeDirty_ = true;
     renderedVolume_ = false;
+    preview_ = true;  // something on screen soon, the full frame right after
     update();
 }
 
@@ -91,7 +93,9 @@ void Viewport::resizeGL(int, int) {
 }
 
 bool Viewport::applySettings() {
-    const double scale = moving_ ? 0.5 : 1.0;  // progressive: fewer rays while the camera moves
+    // Progressive: fewer rays while the camera moves, and for a new study's first frame.
+    const bool reduced = moving_ || preview_;
+    const double scale = reduced ? 0.5 : 1.0;
     renderer_->setViewport(std::max(1, int(width() * devicePixelRatioF() * scale)),
                            std::max(1, int(height() * devicePixelRatioF() * scale)));
     try {
@@ -101,7 +105,7 @@ bool Viewport::applySettings() {
         std::erase_if(shown.layers, [](const render::Layer& l) { return !l.visible; });
         // A drag's reduced frames leave out the costly smooth normals of coarse CT; the settled
         // frame (extracted again at full resolution anyway) has them.
-        shown.smoothThickSlices = settings_.smoothThickSlices && !moving_;
+        shown.smoothThickSlices = settings_.smoothThickSlices && !reduced;
         if (study_) {
             prepareMissingSegments();
             // Segment layers still being prepared are left out of this frame.
@@ -158,7 +162,13 @@ void Viewport::paintGL() {
         const int w = int(width() * devicePixelRatioF()), h = int(height() * devicePixelRatioF());
         renderer_->render(defaultFramebufferObject(), w, h);
         lastRenderSize_ = QSize(renderer_->width(), renderer_->height());
-        renderedVolume_ = renderer_->hasVolume();
+        previewShown_ = preview_ && renderer_->hasVolume();
+        if (previewShown_) {
+            // Shown once this returns; the full frame is made at the next turn of the event loop.
+            preview_ = false;
+            QTimer::singleShot(0, this, [this] { update(); });
+        }
+        renderedVolume_ = renderer_->hasVolume() && !previewShown_;
         if (renderedVolume_ && measureDistanceScale_ && !moving_) {
             // The distance scale of a newly opened study, from its first full frame; the next
             // frame shows it (only the shading and compositing run again).
@@ -174,7 +184,7 @@ void Viewport::paintGL() {
                     setSettings(s);  // tells the panels
                 });
         }
-        if (renderedVolume_)
+        if (renderer_->hasVolume())
             drawOverlay();
         emit frameRendered();
     } catch (const std::exception& e) {
@@ -248,7 +258,8 @@ QPoint Viewport::toPixels(QPoint p) const {
     return {int(p.x() * dpr), int(p.y() * dpr)};
 }
 
-render::RgbaImage Viewport::renderImage(int w, int h, bool transparent) {
+render::RgbaImage Viewport::renderImage(int w, int h, bool transparent,
+                                        const std::function<bool(double)>& progress) {
     if (!renderer_ || !study_)
         throw Error("nothing is shown yet");
     makeCurrent();
@@ -264,7 +275,19 @@ render::RgbaImage Viewport::renderImage(int w, int h, bool transparent) {
     renderer_->setViewport(w, h);
     provideLayerData(*renderer_, s, *study_);
     renderer_->setSettings(s);
-    render::RgbaImage image = renderer_->renderImage();
+    // Between tiles the event loop may repaint the window with its own size and settings: this
+    // context is current again and the export's settings back before each tile.
+    render::RgbaImage image = renderTiled(*renderer_, w, h, [&](double fraction) {
+        if (progress) {
+            doneCurrent();
+            const bool goOn = progress(fraction);
+            makeCurrent();
+            if (!goOn)
+                return false;
+        }
+        renderer_->setSettings(s);
+        return true;
+    });
     renderer_->setSettings(settings_);
     return image;
 }

@@ -6,6 +6,7 @@
 #include <QOpenGLWidget>
 #include <QTimer>
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -35,8 +36,11 @@ class Viewport : public QOpenGLWidget {
     // Places the hotspot on the focus surface under a widget position (logical pixels).
     bool moveHotspotTo(QPoint widgetPos);
     // The current view rendered offscreen at width x height pixels (any size up to the GPU's
-    // texture limit), top row first, straight alpha. Throws cv::Error on failure.
-    render::RgbaImage renderImage(int width, int height, bool transparent);
+    // texture limit), top row first, straight alpha, tile by tile (app/common/Export.h):
+    // `progress` (the fraction done; false cancels, cv::Cancelled is thrown) may run the event
+    // loop between tiles. Throws cv::Error on failure.
+    render::RgbaImage renderImage(int width, int height, bool transparent,
+                                  const std::function<bool(double)>& progress = {});
     // Click to pin the hotspot where it is; click again to let it follow the mouse.
     bool hotspotPinned() const { return pinned_; }
     void setHotspotPinned(bool pinned) {
@@ -47,7 +51,10 @@ class Viewport : public QOpenGLWidget {
     void measureDistanceScaleOnNextFrame() { measureDistanceScale_ = true; }
     // How many passes of each kind have run (for tests and the status bar).
     render::PassCounts passCounts() const;
+    // A full-resolution frame of the study has been drawn (a newly opened study's first frame is
+    // a preview at half resolution, showsPreview(), drawn while the full one is made).
     bool hasRenderedVolume() const { return renderedVolume_; }
+    bool showsPreview() const { return previewShown_; }
     // While the camera moves, frames are extracted at half resolution; full resolution returns
     // kSettleMs after the last move.
     bool isMovingCamera() const { return moving_; }
@@ -123,6 +130,8 @@ class Viewport : public QOpenGLWidget {
     bool moving_ = false;
     bool pinned_ = false;
     bool measureDistanceScale_ = false;
+    bool preview_ = false;       // the next frame of a new study is the half-resolution preview
+    bool previewShown_ = false;  // the last frame drawn was that preview
     std::optional<QPoint> pressAt_;
     QTimer settle_;
     QSize lastRenderSize_;

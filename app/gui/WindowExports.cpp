@@ -1,11 +1,13 @@
-// What the window writes besides sessions: the view as PNG (any size, annotations burnt in if
-// asked) and as a DICOM Secondary Capture, a segment's surface as STL (on a worker thread); and
-// what none of them may replace (the run's inputs).
+// What the window writes besides sessions: the view as PNG (any size, tile by tile with a progress
+// bar and Cancel, annotations burnt in if asked) and as a DICOM Secondary Capture, a segment's
+// surface as STL (on a worker thread); and what none of them may replace (the run's inputs).
 #include <QCheckBox>
+#include <QCoreApplication>
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QFileDialog>
 #include <QFormLayout>
+#include <QProgressDialog>
 #include <QSpinBox>
 #include <QStatusBar>
 
@@ -38,16 +40,36 @@ bool MainWindow::exportImage(const QString& path, int width, int height, bool tr
         // The file dialog has already asked before replacing a file.
         const ProtectedPaths inputs = protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);
-        render::RgbaImage image = viewport_->renderImage(width, height, transparent);
+        // Tile by tile with a progress bar; Cancel stops between tiles and nothing is written (the
+        // file appears only once whole: writeOutput).
+        QProgressDialog progress(QString("Exporting the %1x%2 image...").arg(width).arg(height),
+                                 "Cancel", 0, 1000, this);
+        progress.setWindowTitle("Export image");
+        progress.setWindowModality(Qt::WindowModal);
+        progress.setMinimumDuration(0);
+        progress.setValue(0);
+        render::RgbaImage image =
+            viewport_->renderImage(width, height, transparent, [&progress](double fraction) {
+                progress.setValue(int(fraction * 950));  // writing the PNG: the last 5 %
+                QCoreApplication::processEvents();
+                return !progress.wasCanceled();
+            });
         if (study_ && (annotations.orientation || annotations.scaleBar || annotations.patientId)) {
             const render::ViewSettings& s = viewport_->settings();
             burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, width, height),
                             s, study_->volume, annotations);
         }
+        if (progress.wasCanceled())
+            throw Cancelled();
+        progress.setLabelText("Writing " + path + "...");
         writeOutput(path.toStdString(), inputs, true,
                     [&](const std::string& tmp) { app::writePng(tmp, image); });
+        progress.setValue(1000);
         statusBar()->showMessage("Saved " + path, 5000);
         return true;
+    } catch (const Cancelled&) {
+        statusBar()->showMessage("Export cancelled: nothing was written", 5000);
+        return false;
     } catch (const std::exception& e) {
         showError("Cannot export the image", QString::fromStdString(e.what()));
         return false;
