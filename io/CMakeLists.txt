@@ -22,3 +22,10 @@ target_include_directories(cv_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLU
 target_link_libraries(cv_io PRIVATE gdcmCommon ZLIB::ZLIB)
 # Register ITK's image IO factories (NIfTI, NRRD, GDCM, ...) in this library.
 include(${ITK_USE_FILE})
+
+# cv_net: DICOM networking with an archive (DCMTK's dcmnet) and the local study store (SQLite).
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+add_library(cv_net STATIC net/DicomNode.cpp net/DicomArchive.cpp net/StudyStore.cpp)
+target_link_libraries(cv_net PUBLIC cv_data PRIVATE cv_io cv_warnings DCMTK::dcmnet DCMTK::dcmdata
+                      SQLite::SQLite3 Threads::Threads)

@@ -1,0 +1,582 @@
+#include "io/net/DicomArchive.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+// clang-format off
+#include <dcmtk/config/osconfig.h>  // first of DCMTK's headers
+// clang-format on
+#include <dcmtk/dcmdata/dcdeftag.h>
+#include <dcmtk/dcmdata/dcfilefo.h>
+#include <dcmtk/dcmdata/dcuid.h>
+#include <dcmtk/dcmnet/diutil.h>
+#include <dcmtk/dcmnet/scp.h>
+#include <dcmtk/dcmnet/scu.h>
+
+#include "io/LibraryLogs.h"
+#include "io/data/Error.h"
+
+namespace cv::io::net {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string lower(std::string s) {
+    for (char& c : s)
+        c = char(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+
+// What a DCMTK condition means for the user, as the rest of a sentence naming the node.
+std::string describe(const OFCondition& c, int timeoutSeconds) {
+    const std::string seconds = std::to_string(timeoutSeconds) + " s";
+    if (c == DUL_ASSOCIATIONREJECTED)
+        return "refused the association (is its AE title right, and does it know ours?)";
+    if (c == DIMSE_NODATAAVAILABLE || c == DUL_READTIMEOUT)
+        return "stopped answering (nothing within " + seconds + ")";
+    if (c == DUL_PEERABORTEDASSOCIATION)
+        return "aborted the association";
+    if (c == DUL_NETWORKCLOSED)
+        return "closed the connection";
+    if (c == NET_EC_NoAcceptablePresentationContexts)
+        return "accepted none of the services we proposed";
+    const std::string t = lower(c.text());
+    if (t.find("refused") != std::string::npos)
+        return "is not listening (connection refused): is the archive running, and the port right?";
+    if (t.find("timed out") != std::string::npos || t.find("timeout") != std::string::npos)
+        return "did not answer within " + seconds;
+    if (t.find("name") != std::string::npos && t.find("resol") != std::string::npos)
+        return "cannot be found (unknown host name)";
+    return "failed: " + std::string(c.text());
+}
+
+void addSyntaxes(OFList<OFString>& list, std::initializer_list<const char*> uids) {
+    for (const char* u : uids)
+        list.push_back(u);
+}
+
+OFList<OFString> uncompressedSyntaxes() {
+    OFList<OFString> l;
+    addSyntaxes(l,
+                {UID_LittleEndianExplicitTransferSyntax, UID_LittleEndianImplicitTransferSyntax});
+    return l;
+}
+
+// What our storage SCP accepts from the archive: the files as stored, compressed or not.
+OFList<OFString> storedSyntaxes() {
+    OFList<OFString> l = uncompressedSyntaxes();
+    addSyntaxes(l, {UID_JPEGProcess14SV1TransferSyntax, UID_JPEGProcess14TransferSyntax,
+                    UID_JPEG2000LosslessOnlyTransferSyntax, UID_JPEG2000TransferSyntax,
+                    UID_JPEGLSLosslessTransferSyntax, UID_JPEGLSLossyTransferSyntax,
+                    UID_JPEGProcess1TransferSyntax, UID_JPEGProcess2_4TransferSyntax,
+                    UID_RLELosslessTransferSyntax, UID_DeflatedExplicitVRLittleEndianTransferSyntax,
+                    UID_BigEndianExplicitTransferSyntax});
+    return l;
+}
+
+std::string getString(DcmItem* item, const DcmTagKey& tag) {
+    OFString v;
+    if (item && item->findAndGetOFStringArray(tag, v).good())
+        return std::string(v.c_str());
+    return {};
+}
+
+// The instances of one retrieve, written one file each into the folder as they arrive (from the
+// C-GET association, or from the C-MOVE storage SCP's thread). An instance of another study or
+// series than the one asked for is refused, and remembered as the problem.
+class InstanceSink {
+  public:
+    InstanceSink(std::string folder, std::string studyUid, std::string seriesUid)
+        : folder_(std::move(folder)),
+          studyUid_(std::move(studyUid)),
+          seriesUid_(std::move(seriesUid)) {}
+
+    // Takes ownership of the dataset. Returns the C-STORE status to answer with.
+    Uint16 save(DcmDataset* dataset) {
+        std::unique_ptr<DcmFileFormat> file(new DcmFileFormat(dataset, OFFalse));
+        DcmDataset* ds = file->getDataset();
+        const std::string study = getString(ds, DCM_StudyInstanceUID);
+        const std::string series = getString(ds, DCM_SeriesInstanceUID);
+        const std::string sop = getString(ds, DCM_SOPInstanceUID);
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (sop.empty() || study != studyUid_ || (!seriesUid_.empty() && series != seriesUid_)) {
+            if (problem_.empty())
+                problem_ = "sent an instance of another study or series than the one asked for";
+            return STATUS_STORE_Error_DataSetDoesNotMatchSOPClass;
+        }
+        const std::string path =
+            (fs::path(folder_) / ("i" + std::to_string(files_.size() + 1) + ".dcm")).string();
+        const OFCondition c = file->saveFile(path.c_str(), EXS_Unknown);
+        bool ok = c.good();
+        if (ok) {  // on disk before the archive hears it arrived
+            const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+            ok = fd >= 0 && ::fsync(fd) == 0;
+            if (fd >= 0)
+                ::close(fd);
+        }
+        if (!ok) {
+            if (problem_.empty())
+                problem_ = "sent an instance we could not write to " + folder_ + " (" +
+                           std::string(c.good() ? "fsync failed" : c.text()) + ")";
+            return STATUS_STORE_Refused_OutOfResources;
+        }
+        files_.push_back(path);
+        return STATUS_Success;
+    }
+
+    std::vector<std::string> files() const {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return files_;
+    }
+    std::string problem() const {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return problem_;
+    }
+
+  private:
+    mutable std::mutex mutex_;
+    std::string folder_, studyUid_, seriesUid_;
+    std::vector<std::string> files_;
+    std::string problem_;
+};
+
+// DcmSCU whose C-GET sub-operations go into an InstanceSink.
+class Scu : public DcmSCU {
+  public:
+    InstanceSink* sink = nullptr;
+
+    OFCondition handleSTORERequest(const T_ASC_PresentationContextID /*presID*/,
+                                   DcmDataset* incoming, OFBool& /*continueSession*/,
+                                   Uint16& status) override {
+        if (!incoming || !sink) {
+            delete incoming;
+            status = STATUS_STORE_Error_CannotUnderstand;
+            return EC_Normal;
+        }
+        status = sink->save(incoming);
+        return EC_Normal;
+    }
+};
+
+// Our storage SCP for C-MOVE: accepts the archive's associations on the move port and writes
+// what it sends into the sink, until stop() (checked every second between associations).
+class MoveReceiver : public DcmSCP {
+  public:
+    explicit MoveReceiver(InstanceSink& sink) : sink_(sink) {}
+
+    void stop() { stop_ = true; }
+
+  protected:
+    OFCondition handleIncomingCommand(T_DIMSE_Message* message,
+                                      const DcmPresentationContextInfo& info) override {
+        if (message->CommandField != DIMSE_C_STORE_RQ)
+            return DcmSCP::handleIncomingCommand(message, info);
+        T_DIMSE_C_StoreRQ& request = message->msg.CStoreRQ;
+        DcmDataset* dataset = nullptr;
+        OFCondition c = receiveSTORERequest(request, info.presentationContextID, dataset);
+        if (c.bad()) {
+            delete dataset;
+            return c;
+        }
+        const Uint16 status = sink_.save(dataset);
+        return sendSTOREResponse(info.presentationContextID, request, status);
+    }
+    OFBool stopAfterConnectionTimeout() override { return stop_.load(); }
+    OFBool stopAfterCurrentAssociation() override { return stop_.load(); }
+
+  private:
+    InstanceSink& sink_;
+    std::atomic<bool> stop_{false};
+};
+
+// One association with the archive for the duration of a request; released (or, after a
+// failure, aborted) when it goes.
+class Association {
+  public:
+    Association(const DicomNode& node, const AssociationSettings& settings)
+        : node_(node), settings_(settings) {
+        quietDcmtk();
+        // A peer that closes the socket while we write must give an error, not end the program.
+        std::signal(SIGPIPE, SIG_IGN);
+        const Uint32 t = Uint32(settings.timeoutSeconds);
+        scu.setAETitle(settings.ourAet.c_str());
+        scu.setPeerAETitle(node.aet.c_str());
+        scu.setPeerHostName(node.host.c_str());
+        scu.setPeerPort(Uint16(node.port));
+        scu.setConnectionTimeout(Sint32(t));
+        scu.setACSETimeout(t);
+        scu.setDIMSEBlockingMode(DIMSE_NONBLOCKING);
+        scu.setDIMSETimeout(t);
+    }
+    Association(const Association&) = delete;
+    Association& operator=(const Association&) = delete;
+    ~Association() {
+        if (scu.isConnected())
+            scu.abortAssociation();
+    }
+
+    void open() {
+        OFCondition c = scu.initNetwork();
+        if (c.good())
+            c = scu.negotiateAssociation();
+        if (c.bad())
+            throw InputError("the archive " + node_.label() + " " +
+                             describe(c, settings_.timeoutSeconds));
+    }
+    void release() {
+        if (scu.isConnected())
+            scu.releaseAssociation();
+    }
+    // The accepted presentation context of `sopClass`, or an InputError saying what `what` is.
+    T_ASC_PresentationContextID context(const char* sopClass, const std::string& what) {
+        const T_ASC_PresentationContextID id = scu.findAnyPresentationContextID(sopClass, "");
+        if (id == 0)
+            throw InputError("the archive " + node_.label() + " does not offer " + what);
+        return id;
+    }
+    [[noreturn]] void fail(const std::string& during, const OFCondition& c) {
+        throw InputError("the archive " + node_.label() + " " +
+                         describe(c, settings_.timeoutSeconds) + " during " + during);
+    }
+
+    Scu scu;
+
+  private:
+    DicomNode node_;
+    AssociationSettings settings_;
+};
+
+template <class T>
+struct OwnedList {
+    OFList<T*> items;
+    ~OwnedList() {
+        for (T* p : items)
+            delete p;
+    }
+};
+
+bool isPending(Uint16 status) {
+    return status == 0xff00 || status == 0xff01;
+}
+
+// Query keys of the study level: keyword -> tag, and how the value is checked.
+const std::vector<std::pair<std::string, DcmTagKey>>& studyKeys() {
+    static const std::vector<std::pair<std::string, DcmTagKey>> keys = {
+        {"PatientID", DCM_PatientID},
+        {"PatientName", DCM_PatientName},
+        {"StudyDate", DCM_StudyDate},
+        {"AccessionNumber", DCM_AccessionNumber},
+        {"ModalitiesInStudy", DCM_ModalitiesInStudy},
+        {"StudyInstanceUID", DCM_StudyInstanceUID}};
+    return keys;
+}
+
+bool allDigits(const std::string& s) {
+    return !s.empty() &&
+           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+std::vector<std::string> splitBackslash(const std::string& s) {
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    while (start <= s.size() && !s.empty()) {
+        const auto end = s.find('\\', start);
+        out.push_back(s.substr(start, end == std::string::npos ? std::string::npos : end - start));
+        if (end == std::string::npos)
+            break;
+        start = end + 1;
+    }
+    return out;
+}
+
+std::string trimmed(std::string s) {
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
+        s.pop_back();
+    while (!s.empty() && s.front() == ' ')
+        s.erase(s.begin());
+    return s;
+}
+
+}  // namespace
+
+void checkFindKey(const std::string& key, const std::string& value) {
+    const auto& keys = studyKeys();
+    const bool known =
+        std::any_of(keys.begin(), keys.end(), [&](const auto& k) { return k.first == key; });
+    if (!known) {
+        std::string names;
+        for (const auto& k : keys)
+            names += (names.empty() ? "" : ", ") + k.first;
+        throw UsageError("--find: unknown key \"" + key + "\" (the keys: " + names + ")");
+    }
+    if (value.empty() || value.size() > 64 || value.find('\\') != std::string::npos)
+        throw UsageError("--find " + key + "=: a value of 1 to 64 characters without backslash");
+    if (key == "StudyDate") {
+        const auto dash = value.find('-');
+        const bool ok = dash == std::string::npos
+                            ? value.size() == 8 && allDigits(value)
+                            : dash == 8 && value.size() == 17 && allDigits(value.substr(0, 8)) &&
+                                  allDigits(value.substr(9));
+        if (!ok)
+            throw UsageError("--find StudyDate=" + value +
+                             ": expected YYYYMMDD or YYYYMMDD-YYYYMMDD");
+    }
+}
+
+DicomArchive::DicomArchive(DicomNode node, AssociationSettings settings)
+    : node_(std::move(node)), settings_(std::move(settings)) {}
+
+void DicomArchive::echo() const {
+    Association a(node_, settings_);
+    a.scu.addPresentationContext(UID_VerificationSOPClass, uncompressedSyntaxes());
+    a.open();
+    const OFCondition c =
+        a.scu.sendECHORequest(a.context(UID_VerificationSOPClass, "verification (C-ECHO)"));
+    if (c.bad())
+        a.fail("C-ECHO", c);
+    a.release();
+}
+
+std::vector<StudyInfo> DicomArchive::findStudies(const FindKeys& keys) const {
+    DcmDataset query;
+    query.putAndInsertOFStringArray(DCM_QueryRetrieveLevel, "STUDY");
+    for (const auto& [name, tag] : studyKeys())
+        query.putAndInsertOFStringArray(tag, "");
+    for (const DcmTagKey& tag : {DCM_StudyDescription, DCM_StudyTime})
+        query.putAndInsertOFStringArray(tag, "");
+    for (const auto& [key, value] : keys) {
+        checkFindKey(key, value);
+        for (const auto& [name, tag] : studyKeys())
+            if (name == key)
+                query.putAndInsertOFStringArray(tag, value.c_str());
+    }
+    std::vector<StudyInfo> studies;
+    {
+        Association a(node_, settings_);
+        a.scu.addPresentationContext(UID_FINDStudyRootQueryRetrieveInformationModel,
+                                     uncompressedSyntaxes());
+        a.open();
+        OwnedList<QRResponse> responses;
+        const OFCondition c = a.scu.sendFINDRequest(
+            a.context(UID_FINDStudyRootQueryRetrieveInformationModel, "searches (C-FIND)"), &query,
+            &responses.items);
+        if (c.bad())
+            a.fail("the study search (C-FIND)", c);
+        for (QRResponse* r : responses.items) {
+            if (!isPending(r->m_status) && r->m_status != STATUS_Success)
+                throw InputError("the archive " + node_.label() +
+                                 " refused the study search: " + DU_cfindStatusString(r->m_status));
+            if (!r->m_dataset || !isPending(r->m_status))
+                continue;
+            StudyInfo s;
+            s.studyUid = trimmed(getString(r->m_dataset, DCM_StudyInstanceUID));
+            s.patientId = trimmed(getString(r->m_dataset, DCM_PatientID));
+            s.patientName = trimmed(getString(r->m_dataset, DCM_PatientName));
+            s.studyDate = trimmed(getString(r->m_dataset, DCM_StudyDate));
+            s.accession = trimmed(getString(r->m_dataset, DCM_AccessionNumber));
+            s.description = trimmed(getString(r->m_dataset, DCM_StudyDescription));
+            for (const std::string& m :
+                 splitBackslash(getString(r->m_dataset, DCM_ModalitiesInStudy)))
+                if (!trimmed(m).empty())
+                    s.modalities.push_back(trimmed(m));
+            if (!s.studyUid.empty())
+                studies.push_back(std::move(s));
+        }
+        a.release();
+    }
+    for (StudyInfo& s : studies)
+        s.series = findSeries(s.studyUid);
+    return studies;
+}
+
+std::vector<SeriesInfo> DicomArchive::findSeries(const std::string& studyUid) const {
+    DcmDataset query;
+    query.putAndInsertOFStringArray(DCM_QueryRetrieveLevel, "SERIES");
+    query.putAndInsertOFStringArray(DCM_StudyInstanceUID, studyUid.c_str());
+    for (const DcmTagKey& tag : {DCM_SeriesInstanceUID, DCM_Modality, DCM_SeriesDescription,
+                                 DCM_SeriesNumber, DCM_NumberOfSeriesRelatedInstances})
+        query.putAndInsertOFStringArray(tag, "");
+    Association a(node_, settings_);
+    a.scu.addPresentationContext(UID_FINDStudyRootQueryRetrieveInformationModel,
+                                 uncompressedSyntaxes());
+    a.open();
+    OwnedList<QRResponse> responses;
+    const OFCondition c = a.scu.sendFINDRequest(
+        a.context(UID_FINDStudyRootQueryRetrieveInformationModel, "searches (C-FIND)"), &query,
+        &responses.items);
+    if (c.bad())
+        a.fail("the series search (C-FIND)", c);
+    std::vector<SeriesInfo> series;
+    for (QRResponse* r : responses.items) {
+        if (!isPending(r->m_status) && r->m_status != STATUS_Success)
+            throw InputError("the archive " + node_.label() +
+                             " refused the series search: " + DU_cfindStatusString(r->m_status));
+        if (!r->m_dataset || !isPending(r->m_status))
+            continue;
+        SeriesInfo s;
+        s.seriesUid = trimmed(getString(r->m_dataset, DCM_SeriesInstanceUID));
+        s.modality = trimmed(getString(r->m_dataset, DCM_Modality));
+        s.description = trimmed(getString(r->m_dataset, DCM_SeriesDescription));
+        const std::string number = trimmed(getString(r->m_dataset, DCM_SeriesNumber));
+        if (allDigits(number) && number.size() < 10)
+            s.number = std::stoi(number);
+        const std::string n = trimmed(getString(r->m_dataset, DCM_NumberOfSeriesRelatedInstances));
+        if (allDigits(n) && n.size() < 10)
+            s.instances = std::stoi(n);
+        if (!s.seriesUid.empty())
+            series.push_back(std::move(s));
+    }
+    a.release();
+    std::sort(series.begin(), series.end(), [](const SeriesInfo& x, const SeriesInfo& y) {
+        return x.number.value_or(1 << 30) < y.number.value_or(1 << 30);
+    });
+    return series;
+}
+
+Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string& seriesUid,
+                                 const std::string& folder) const {
+    const bool move = settings_.movePort > 0;
+    const char* model = move ? UID_MOVEStudyRootQueryRetrieveInformationModel
+                             : UID_GETStudyRootQueryRetrieveInformationModel;
+    const std::string method = move ? "C-MOVE" : "C-GET";
+    const std::string what = seriesUid.empty() ? "study " + studyUid : "series " + seriesUid;
+    DcmDataset query;
+    query.putAndInsertOFStringArray(DCM_QueryRetrieveLevel, seriesUid.empty() ? "STUDY" : "SERIES");
+    query.putAndInsertOFStringArray(DCM_StudyInstanceUID, studyUid.c_str());
+    if (!seriesUid.empty())
+        query.putAndInsertOFStringArray(DCM_SeriesInstanceUID, seriesUid.c_str());
+
+    InstanceSink sink(folder, studyUid, seriesUid);
+    const auto start = std::chrono::steady_clock::now();
+    Association a(node_, settings_);
+    a.scu.sink = &sink;
+    a.scu.addPresentationContext(model, uncompressedSyntaxes());
+    if (!move)  // the archive sends the instances back on this association, as our SCP role
+        for (int i = 0; i < numberOfDcmLongSCUStorageSOPClassUIDs; ++i)
+            a.scu.addPresentationContext(dcmLongSCUStorageSOPClassUIDs[i], uncompressedSyntaxes(),
+                                         ASC_SC_ROLE_SCP);
+
+    std::unique_ptr<MoveReceiver> receiver;
+    std::thread listener;
+    auto stopListening = [&] {
+        if (receiver)
+            receiver->stop();
+        if (listener.joinable())
+            listener.join();
+    };
+    if (move) {
+        receiver = std::make_unique<MoveReceiver>(sink);
+        receiver->setPort(Uint16(settings_.movePort));
+        receiver->setAETitle(settings_.ourAet.c_str());
+        receiver->setConnectionBlockingMode(DUL_NOBLOCK);
+        receiver->setConnectionTimeout(1);
+        receiver->setDIMSEBlockingMode(DIMSE_NONBLOCKING);
+        receiver->setDIMSETimeout(Uint32(settings_.timeoutSeconds));
+        receiver->setACSETimeout(Uint32(settings_.timeoutSeconds));
+        receiver->setHostLookupEnabled(OFFalse);
+        OFList<OFString> stored = storedSyntaxes();
+        receiver->addPresentationContext(UID_VerificationSOPClass, uncompressedSyntaxes());
+        for (int i = 0; i < numberOfDcmLongSCUStorageSOPClassUIDs; ++i)
+            receiver->addPresentationContext(dcmLongSCUStorageSOPClassUIDs[i], stored);
+        const OFCondition c = receiver->openListenPort();
+        if (c.bad())
+            throw InputError("cannot listen on port " + std::to_string(settings_.movePort) +
+                             " for the C-MOVE from " + node_.label() + " (" + c.text() +
+                             "): is another program using it?");
+        listener = std::thread([&receiver] { receiver->acceptAssociations(); });
+    }
+    OwnedList<RetrieveResponse> responses;
+    OFCondition c;
+    try {
+        a.open();
+        const T_ASC_PresentationContextID id =
+            a.context(model, move ? "retrieval by C-MOVE" : "retrieval by C-GET");
+        c = move ? a.scu.sendMOVERequest(id, settings_.ourAet.c_str(), &query, &responses.items)
+                 : a.scu.sendCGETRequest(id, &query, &responses.items);
+    } catch (...) {
+        stopListening();
+        throw;
+    }
+    stopListening();
+    const std::vector<std::string> files = sink.files();
+    const std::string prefix = "the archive " + node_.label() + " ";
+    const std::string sofar =
+        " (" + std::to_string(files.size()) + " instances had arrived; none was kept)";
+    if (c.bad())
+        throw InputError(prefix + describe(c, settings_.timeoutSeconds) + " during the " + method +
+                         " of " + what + sofar);
+    if (!sink.problem().empty())
+        throw InputError(prefix + sink.problem() + " during the " + method + " of " + what + sofar);
+    if (responses.items.empty())
+        throw InputError(prefix + "ended the " + method + " of " + what + " without an answer" +
+                         sofar);
+    const RetrieveResponse* last = responses.items.back();
+    if (last->m_status != STATUS_Success) {
+        std::string detail =
+            move ? DU_cmoveStatusString(last->m_status) : DU_cgetStatusString(last->m_status);
+        if (last->m_numberOfFailedSubops > 0)
+            detail += ", " + std::to_string(last->m_numberOfFailedSubops) + " instances failed";
+        if (move && last->m_numberOfFailedSubops > 0)
+            detail += "; does it list our AE title " + settings_.ourAet + " with port " +
+                      std::to_string(settings_.movePort) + "?";
+        throw InputError(prefix + "could not complete the " + method + " of " + what + " (" +
+                         detail + ")" + sofar);
+    }
+    if (files.empty())
+        throw InputError(prefix + "holds no " + what);
+    if (last->m_numberOfCompletedSubops != 0 && files.size() != last->m_numberOfCompletedSubops)
+        throw InputError(prefix + "announced " + std::to_string(last->m_numberOfCompletedSubops) +
+                         " instances of " + what + " but " + std::to_string(files.size()) +
+                         " arrived" + sofar);
+    a.release();
+    Retrieved r;
+    r.files = files;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.method = method;
+    return r;
+}
+
+std::string DicomArchive::store(const std::string& file) const {
+    quietDcmtk();
+    DcmFileFormat ff;
+    if (ff.loadFile(file.c_str()).bad())
+        throw InputError(file + ": not a DICOM file that can be sent");
+    DcmDataset* ds = ff.getDataset();
+    const std::string sopClass = getString(ds, DCM_SOPClassUID);
+    const std::string sop = getString(ds, DCM_SOPInstanceUID);
+    if (sopClass.empty() || sop.empty())
+        throw InputError(file + ": has no SOP Class or SOP Instance UID to send it with");
+    OFList<OFString> syntaxes;
+    const DcmXfer xfer(ds->getOriginalXfer());
+    if (xfer.getXfer() != EXS_Unknown)
+        syntaxes.push_back(xfer.getXferID());
+    for (const OFString& s : uncompressedSyntaxes())
+        if (std::find(syntaxes.begin(), syntaxes.end(), s) == syntaxes.end())
+            syntaxes.push_back(s);
+    Association a(node_, settings_);
+    a.scu.addPresentationContext(sopClass.c_str(), syntaxes);
+    a.open();
+    const T_ASC_PresentationContextID id = a.context(sopClass.c_str(), "storage of " + file);
+    Uint16 status = 0;
+    const OFCondition c = a.scu.sendSTORERequest(id, OFFilename(), ds, status);
+    if (c.bad())
+        a.fail("the C-STORE of " + file, c);
+    if (status != STATUS_Success && (status & 0xf000) != 0xb000)
+        throw InputError("the archive " + node_.label() + " refused to store " + file + " (" +
+                         DU_cstoreStatusString(status) + ")");
+    a.release();
+    return sop;
+}
+
+}  // namespace cv::io::net
