@@ -8,6 +8,7 @@
 # Task K of N renders every N-th job of the list from the K-th (`--batch-part slurm`); the list,
 # its studies, the outputs and the work folder must be on a file system every node sees. Tasks
 # skip jobs whose outputs exist, so submitting the same list again finishes what is left.
+# CLEARVIEW_SLURM_POLL: seconds between two looks at the queue while waiting (default 2).
 #   --tasks N     array tasks (default: the number of jobs, at most 100)
 #   --render EXE  clearview-render (default: $CLEARVIEW_RENDER, else build/release's, else PATH)
 #   --work DIR    the tasks' summaries (part-K.json), logs (part-K.log) and summary.json
@@ -88,13 +89,32 @@ rm -f "$work"/part-*.json "$work"/part-*.log "$work/summary.json"
 chmod +x "$work/task.sh"
 
 start="$(date +%s.%N)"
-set +e
-jobid="$(sbatch --parsable --wait --array="1-$tasks" --job-name=clearview-batch \
-    --output="$work/part-%a.json" --error="$work/part-%a.log" "${sbatch_args[@]}" "$work/task.sh")"
-set -e
+jobid="$(sbatch --parsable --array="1-$tasks" --job-name=clearview-batch \
+    --output="$work/part-%a.json" --error="$work/part-%a.log" "${sbatch_args[@]}" "$work/task.sh")" ||
+    { echo "slurm-batch.sh: sbatch did not submit the array" >&2; exit 3; }
 jobid="${jobid%%;*}"
+echo "slurm-batch.sh: job $jobid, $tasks tasks, $njobs jobs; work folder $work" >&2
+# Waiting: squeue every $poll s until no task is left (sbatch --wait checks ever more rarely, up
+# to every 10 s, which adds as much to a short batch). A controller that stops answering for
+# 2 minutes ends the wait; the tasks without a summary are then reported as failed.
+poll="${CLEARVIEW_SLURM_POLL:-2}"
+misses=0
+while :; do
+    if left="$(squeue -h -j "$jobid" -o %i 2>"$work/squeue.err")"; then
+        [ -n "$left" ] || break
+        misses=0
+    elif grep -q "Invalid job id" "$work/squeue.err"; then
+        break  # finished and already purged by the controller
+    else
+        misses=$((misses + 1))
+        if [ $((misses * ${poll%.*})) -ge 120 ] || [ "$misses" -ge 240 ]; then
+            echo "slurm-batch.sh: the Slurm controller stopped answering: $(cat "$work/squeue.err")" >&2
+            break
+        fi
+    fi
+    sleep "$poll"
+done
 end="$(date +%s.%N)"
-[ -n "$jobid" ] || { echo "slurm-batch.sh: sbatch did not submit the array" >&2; exit 3; }
 
 # Gather: each task's summary, or for a task without one, its jobs failed with its log's last line.
 parts=()

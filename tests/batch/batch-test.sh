@@ -262,7 +262,7 @@ if [ "$mode" = slurm ]; then
     t1="$(date +%s.%N)"
     expect "local: exit 3 (got $rc)" [ "$rc" = 3 ]
     check_summary "$work/local/summary.json" "local"
-    bash "$src/scripts/slurm-batch.sh" --tasks 2 --render "$render" --work "$work/slurm/work" \
+    CLEARVIEW_SLURM_POLL=0.25 bash "$src/scripts/slurm-batch.sh" --tasks 2 --render "$render" --work "$work/slurm/work" \
         "$work/slurm/list.tsv" --time=10 -- --size "$size" >"$work/slurm/summary.json" \
         2>"$work/slurm/progress.log"
     rc=$?
