@@ -98,6 +98,9 @@ if(TARGET cv_gui)
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window-hidpi.png
                      -DXVFB_RUN=${XVFB_RUN} -DSCALE=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)
     set_tests_properties(App.WindowIsSharpOnHiDpi PROPERTIES LABELS app)
+    # The window remembers its recent studies in the config folder: the tests' own.
+    set_tests_properties(App.WindowShowsTheSampleAndQuits App.WindowIsSharpOnHiDpi
+                         PROPERTIES ENVIRONMENT XDG_CONFIG_HOME=${CV_TEST_OUTPUT}/config)
     # cmake --install into a temporary prefix and the Debian package, run from where they land.
     add_test(NAME Install.PrefixAndDebianPackage
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})

@@ -4,7 +4,7 @@ set(CMAKE_AUTOMOC ON)
 # The window's widgets as a library, so the GUI tests drive the real widgets.
 add_library(cv_gui STATIC
     # The main window, spread by what each part does (MainWindow.h lists them).
-    MainWindow.cpp MainWindow.h WindowMenus.cpp WindowSessions.cpp WindowExports.cpp
+    MainWindow.cpp MainWindow.h WindowMenus.cpp WindowHelp.cpp WindowSessions.cpp WindowExports.cpp
     WindowClosestApproach.cpp
     StudyLoader.cpp StudyLoader.h BackgroundTask.h
     # The docks and dialogs.
@@ -17,6 +17,7 @@ add_library(cv_gui STATIC
     SegmentPreparer.cpp SegmentPreparer.h ProximityReadout.cpp ProximityReadout.h)
 target_link_libraries(cv_gui PUBLIC cv_appcommon cv_render Qt6::Widgets Qt6::OpenGLWidgets
                       Qt6::Concurrent PRIVATE cv_warnings)
+target_compile_definitions(cv_gui PRIVATE CLEARVIEW_VERSION="${PROJECT_VERSION}")
 
 add_executable(clearview main.cpp)
 target_link_libraries(clearview PRIVATE cv_gui cv_warnings)

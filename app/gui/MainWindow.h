@@ -6,6 +6,7 @@
 //   WindowSessions.cpp      sessions and presets
 //   WindowExports.cpp       image, Secondary Capture and surface exports; protected inputs
 //   WindowClosestApproach.cpp  the closest-approach tool
+//   WindowHelp.cpp          the Help menu and File > Open Recent
 // and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock.
 #pragma once
 
@@ -25,6 +26,7 @@
 #include "render/ViewSettings.h"
 
 class QLabel;
+class QMenu;
 
 namespace cv::app {
 
@@ -81,6 +83,10 @@ class MainWindow : public QMainWindow {
     bool isLoading() const;
     void cancelLoading();
 
+    // The studies opened last, newest first (File > Open Recent; kept across runs in
+    // $XDG_CONFIG_HOME/ClearView/recent-studies.json). Each study shown completely is added.
+    std::vector<StudyRequest> recentStudies() const;
+
     Viewport* viewport() const { return viewport_; }
     LayersPanel* layersPanel() const { return layers_; }
     CropPanel* cropPanel() const { return crop_; }
@@ -103,6 +109,9 @@ class MainWindow : public QMainWindow {
     };
 
     void buildMenus();
+    void buildRecentMenu(QMenu* file);
+    void buildHelpMenu();
+    void rememberStudy(const StudyRequest& request);
     void buildDocks();
     void showStudy(std::shared_ptr<Study> study, const StudyRequest& request);
     void syncControls(const render::ViewSettings& s);

@@ -53,6 +53,7 @@ void MainWindow::buildMenus() {
     samples->addAction("&Abdomen CT with organ labels", this, [this] {
         openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
     });
+    buildRecentMenu(file);
     file->addSeparator();
     QAction* openSess = file->addAction("Open Sessio&n...", this, [this] {
         const QString f =
@@ -132,7 +133,9 @@ void MainWindow::buildMenus() {
     QMenu* presets = view->addMenu("Pr&esets");
     for (const PresetInfo& p : builtInPresets()) {
         const QString id = QString::fromStdString(p.id);
-        presets->addAction(QString::fromStdString(p.name), this, [this, id] { applyPreset(id); });
+        // A menu text: a single & would mark a mnemonic ("Skin & Bone").
+        presets->addAction(QString::fromStdString(p.name).replace('&', "&&"), this,
+                           [this, id] { applyPreset(id); });
     }
     presets->addSeparator();
     presets->addAction("Load Preset...", this, [this] {
@@ -184,6 +187,8 @@ void MainWindow::buildMenus() {
         });
     });
     debugLayer->setShortcut(QKeySequence(Qt::SHIFT | Qt::Key_D));
+
+    buildHelpMenu();
 
     // The frequent ones once more, one click away.
     QToolBar* bar = addToolBar("Main");

@@ -9,6 +9,7 @@
 #include <QSurfaceFormat>
 #include <QTest>
 #include <QThread>
+#include <QTimer>
 #include <QWheelEvent>
 
 #include <unistd.h>
@@ -23,6 +24,7 @@
 #include <QFile>
 #include <QLabel>
 #include <QListWidget>
+#include <QMenu>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QRegularExpression>
@@ -212,6 +214,69 @@ TEST_F(GuiTest, LinkedSliceViews) {
             tinted += std::abs(c.red() - c.green()) > 20 || std::abs(c.green() - c.blue()) > 20;
         }
     EXPECT_GT(tinted, 50);
+}
+
+TEST_F(GuiTest, RecentStudiesAndTheHelpTable) {
+    // The config folder is the test's own (main() below): the list starts empty.
+    ASSERT_TRUE(window->recentStudies().empty());
+    openHead();
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    std::vector<StudyRequest> recent = window->recentStudies();
+    ASSERT_EQ(recent.size(), 2u);
+    EXPECT_EQ(recent[0].sample, "abdomen") << "newest first";
+    EXPECT_EQ(recent[1], StudyRequest{});
+    // Kept across windows (runs), and File > Open Recent opens an entry.
+    MainWindow other;
+    EXPECT_EQ(other.recentStudies().size(), 2u);
+    QMenu* menu = nullptr;
+    for (QMenu* m : window->findChildren<QMenu*>())
+        if (m->title() == "Open &Recent")
+            menu = m;
+    ASSERT_TRUE(menu);
+    emit menu->aboutToShow();
+    QStringList texts;
+    for (QAction* a : menu->actions())
+        texts << a->text();
+    ASSERT_GE(texts.size(), 2) << texts.join(" | ").toStdString();
+    EXPECT_EQ(texts[0], "&1 Sample: abdomen") << texts.join(" | ").toStdString();
+    EXPECT_EQ(texts[1], "&2 Sample: head");
+    loaded.clear();
+    menu->actions()[1]->trigger();
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    EXPECT_FALSE(window->study()->labels) << "the head again, without the abdomen's labels";
+    EXPECT_EQ(window->recentStudies()[0], StudyRequest{}) << "it moves to the top, once";
+    EXPECT_EQ(window->recentStudies().size(), 2u);
+
+    // Menu texts show a literal & where the name has one ("Skin & Bone", not "Skin _Bone").
+    bool skinBone = false;
+    for (QAction* a : window->findChildren<QAction*>())
+        skinBone |= a->text() == "Skin && Bone";
+    EXPECT_TRUE(skinBone);
+
+    // Help > Keyboard and Mouse (F1) lists every shortcut of the menus and the mouse gestures.
+    QAction* help = nullptr;
+    for (QAction* a : window->findChildren<QAction*>())
+        if (a->shortcut() == QKeySequence(QKeySequence::HelpContents))
+            help = a;
+    ASSERT_TRUE(help);
+    QStringList rows;
+    QTimer::singleShot(0, window.get(), [&] {
+        auto* table = window->findChild<QTableWidget*>("shortcutTable");
+        if (table) {
+            for (int r = 0; r < table->rowCount(); ++r)
+                rows << table->item(r, 0)->text() + " = " + table->item(r, 1)->text();
+            table->window()->close();
+        }
+    });
+    help->trigger();  // modal until the timer closes it
+    const QString all = rows.join("\n");
+    for (const char* row :
+         {"Ctrl+O = File > Open DICOM Folder...", "Space = View > Pin the Hotspot",
+          "1 = View > Slice Window/Level > ", "Ctrl+wheel = the hotspot's radius",
+          "F1 = Help > Keyboard and Mouse..."})
+        EXPECT_TRUE(all.contains(row)) << row << " in\n" << all.toStdString();
 }
 
 TEST_F(GuiTest, KeyboardShortcutsForEverythingFrequent) {
@@ -1337,10 +1402,17 @@ int main(int argc, char** argv) {
         return 1;
     }
     ::testing::InitGoogleTest(&argc, argv);
+    // The window keeps its recent studies in the config folder: the tests use one of their own.
+    char config[] = "/tmp/cv-gui-config-XXXXXX";
+    if (!mkdtemp(config))
+        return 1;
+    setenv("XDG_CONFIG_HOME", config, 1);
     QSurfaceFormat format;
     format.setVersion(4, 5);
     format.setProfile(QSurfaceFormat::CoreProfile);
     QSurfaceFormat::setDefaultFormat(format);
     QApplication app(argc, argv);
-    return RUN_ALL_TESTS();
+    const int status = RUN_ALL_TESTS();
+    std::filesystem::remove_all(config);
+    return status;
 }

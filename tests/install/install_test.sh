@@ -40,7 +40,7 @@ check_tree() {
         || fail "$what: --sample abdomen --info"
     grep -q '"labels"' "$work/$what-abd.json" || fail "$what: the abdomen sample has no labels"
     if command -v xvfb-run >/dev/null; then
-        env -u CLEARVIEW_SAMPLES xvfb-run -a -s "-screen 0 1280x900x24" \
+        env -u CLEARVIEW_SAMPLES XDG_CONFIG_HOME="$work/config" xvfb-run -a -s "-screen 0 1280x900x24" \
             "$root/bin/clearview" --screenshot "$work/$what-window.png" >/dev/null 2>&1 \
             || fail "$what: the window did not show the head sample"
         [ -s "$work/$what-window.png" ] || fail "$what: no window screenshot"
