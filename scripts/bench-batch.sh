@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The cost model of many studies (issue 16, item 4), measured on this machine:
-#   bash scripts/bench-batch.sh [BUILD_DIR]      (default build/release)
+#   bash scripts/bench-batch.sh [BUILD_DIR]      (default build/release; CLEARVIEW_RENDER=EXE
+#                                                 runs another clearview-render)
 # One batch of report images (800x600, the default preset) of the bundled samples (the head
 # DICOM series, the abdomen NIfTI) and a shared DICOM series, run one job at a time: each job's
 # wall and CPU time; the batch's own overhead per job (its wall minus its jobs'); a job's fixed
@@ -12,7 +13,7 @@ set -euo pipefail
 
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$(realpath "${1:-$root/build/release}")"
-render="$build/app/clearview-render"
+render="${CLEARVIEW_RENDER:-$build/app/clearview-render}"  # a copy, while others rebuild
 [ -x "$render" ] || { echo "bench-batch.sh: no $render (build clearview-render first)" >&2; exit 2; }
 command -v jq >/dev/null || { echo "bench-batch.sh: needs jq" >&2; exit 2; }
 shared="$root/../shared/data"
@@ -112,13 +113,15 @@ jq -n --slurpfile s "$work/serial/summary.json" --slurpfile p "$work/parallel/su
     studies_per_hour_per_core_serial: (3600 * $s.jobs / $s.seconds | round),
     studies_per_hour_per_core_by_cpu: (3600 / ([$s.rendered[].cpu_seconds] | median) | round),
     studies_per_hour_per_core_parallel: (3600 * $p.jobs / $p.seconds / $cores | round),
-    per_study: [$s.rendered[] | {output: (.output | split("/") | last), seconds, cpu_seconds}],
+    per_study: ($s.rendered | group_by(.input) | map({
+        study: (.[0].input | split("/") | .[-2:] | join("/")), jobs: length,
+        seconds: ([.[].seconds] | median | r3), cpu_seconds: ([.[].cpu_seconds] | median | r3)})),
     slurm: $slurm
   }' >"$build/bench-batch.json"
 
 jq -r '
   "Many studies (\(.jobs) jobs, \(.size), \(.cores) cores): one job at a time",
-  (.per_study[] | "  \(.output)   wall \(.seconds) s   cpu \(.cpu_seconds) s"),
+  (.per_study[] | "  \(.study) (\(.jobs) jobs, median)   wall \(.seconds) s   cpu \(.cpu_seconds) s"),
   "  job (median)                     wall \(.job_seconds) s   cpu \(.job_cpu_seconds) s",
   "  fixed cost of a job (16^3, 64x48) wall \(.fixed_job_seconds) s   cpu \(.fixed_job_cpu_seconds) s",
   "  the batch'"'"'s own overhead per job    \(.batch_overhead_per_job_seconds) s",

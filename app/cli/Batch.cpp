@@ -380,6 +380,7 @@ int runBatch(const BatchOptions& o) {
             } else {
                 ++ok;
                 rendered.push_back({{"line", j.line},
+                                    {"input", j.input},
                                     {"output", j.output},
                                     {"seconds", milliRound(wall)},
                                     {"cpu_seconds", milliRound(jobCpu)}});

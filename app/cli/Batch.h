@@ -44,11 +44,11 @@ struct BatchOptions {
 std::pair<int, int> slurmArrayPart();
 
 // Runs the jobs of the part, prints one JSON object on stdout:
-// {list, part, jobs, ok, skipped, failed: [{line, input, error}], rendered: [{line, output,
-// seconds, cpu_seconds}], seconds, cpu_seconds} (ok counts skipped jobs: their output is there),
-// progress on stderr. Returns 0 when every job succeeded, 3 when any failed. SIGINT, SIGTERM and
-// SIGHUP stop the running jobs (they leave no partial output) and end the batch with the signal
-// after printing the summary so far, with "interrupted": true.
+// {list, part, jobs, ok, skipped, failed: [{line, input, error}], rendered: [{line, input,
+// output, seconds, cpu_seconds}], seconds, cpu_seconds} (ok counts skipped jobs: their output is
+// there), progress on stderr. Returns 0 when every job succeeded, 3 when any failed. SIGINT,
+// SIGTERM and SIGHUP stop the running jobs (they leave no partial output) and end the batch with
+// the signal after printing the summary so far, with "interrupted": true.
 int runBatch(const BatchOptions& options);
 
 }  // namespace cv::app

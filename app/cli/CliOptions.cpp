@@ -65,7 +65,9 @@ std::string alternatives(std::span<const std::string_view> names) {
 const char* notInBatch(const std::string& option) {
     static const std::vector<std::pair<std::vector<std::string>, const char*>> reasons = {
         {{"--out"}, "each job's output is the list's second column"},
-        {{"--dicom", "--volume", "--sample"}, "each job's input is the list's first column"},
+        {{"--dicom", "--volume", "--sample", "--study"},
+         "each job's input is the list's first column"},
+        {{"--find"}, "it searches an archive: run it alone"},
         {{"--job-session"}, "each job's session is the list's third column"},
         {{"--dicom-sc", "--save-session", "--export-stl"},
          "it names one output file, and a batch writes one a job"},
