@@ -3,6 +3,7 @@
 #include <QComboBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QSignalBlocker>
 #include <QVBoxLayout>
 
 #include "app/common/SlicePlane.h"
@@ -34,12 +35,13 @@ SliceDock::SliceDock(QWidget* parent) : QWidget(parent) {
             for (SliceView* other : views_)
                 if (other != v)
                     other->setWindowLevel(w, l);
+            showInBox(w, l);
         });
     }
     layout->addLayout(views, 1);
     connect(wl, &QComboBox::currentIndexChanged, this, [this](int i) {
-        if (i < 0)
-            return;
+        if (i < 0 || std::size_t(i) >= windowLevelPresets().size())
+            return;  // the "Custom" entry: what a right-drag set, already shown
         const WindowLevel& p = windowLevelPresets()[std::size_t(i)];
         setWindowLevel(p.window, p.level);
     });
@@ -62,6 +64,24 @@ void SliceDock::setFocusPoint(const Vec3& lps) {
 void SliceDock::setWindowLevel(double window, double level) {
     for (SliceView* v : views_)
         v->setWindowLevel(window, level);
+    showInBox(window, level);
+}
+
+void SliceDock::showInBox(double window, double level) {
+    auto* box = findChild<QComboBox*>("windowLevel");
+    const QSignalBlocker quiet(box);  // showing the values, not choosing them
+    const auto& presets = windowLevelPresets();
+    for (std::size_t i = 0; i < presets.size(); ++i)
+        if (presets[i].window == window && presets[i].level == level) {
+            box->setCurrentIndex(int(i));
+            return;
+        }
+    const QString text = QString("Custom  %1/%2").arg(window, 0, 'f', 0).arg(level, 0, 'f', 0);
+    if (box->count() == int(presets.size()))
+        box->addItem(text);
+    else
+        box->setItemText(box->count() - 1, text);
+    box->setCurrentIndex(box->count() - 1);
 }
 
 void SliceDock::choosePreset(int i) {

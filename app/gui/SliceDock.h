@@ -22,6 +22,8 @@ class SliceDock : public QWidget {
     void setStudy(const std::shared_ptr<const Study>& study);
     // The planes pass through it (only a point that moved redraws them).
     void setFocusPoint(const Vec3& lps);
+    // Every view at this window/level, and the list above them showing it (a preset's name, or
+    // "Custom W/L" for values no preset has, as a right-drag leaves them).
     void setWindowLevel(double window, double level);
     // The i-th preset of windowLevelPresets(), as the list above the views chooses it.
     void choosePreset(int i);
@@ -34,6 +36,8 @@ class SliceDock : public QWidget {
     void focusPicked(const cv::Vec3& lps);
 
   private:
+    void showInBox(double window, double level);
+
     std::vector<SliceView*> views_;
     std::optional<Vec3> shownAt_;
 };

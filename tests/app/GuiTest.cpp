@@ -279,6 +279,24 @@ TEST_F(GuiTest, RecentStudiesAndTheHelpTable) {
         EXPECT_TRUE(all.contains(row)) << row << " in\n" << all.toStdString();
 }
 
+TEST_F(GuiTest, TheWindowLevelBoxFollowsARightDrag) {
+    openHead();
+    auto* box = window->findChild<QComboBox*>("windowLevel");
+    ASSERT_TRUE(box);
+    SliceView* axial = window->sliceViews().front();
+    const QString preset = box->currentText();
+    drag(axial, Qt::RightButton, {40, 40}, {25, -10});
+    EXPECT_EQ(
+        box->currentText(),
+        QString("Custom  %1/%2").arg(axial->window(), 0, 'f', 0).arg(axial->level(), 0, 'f', 0))
+        << "was " << preset.toStdString();
+    EXPECT_NE(box->currentText(), preset);
+    // Choosing a preset again sets it, and the box shows its name.
+    box->setCurrentIndex(1);
+    EXPECT_EQ(axial->window(), windowLevelPresets()[1].window);
+    EXPECT_TRUE(box->currentText().startsWith(windowLevelPresets()[1].name));
+}
+
 TEST_F(GuiTest, KeyboardShortcutsForEverythingFrequent) {
     openHead();
     std::map<QString, QAction*> byKey;
