@@ -372,6 +372,15 @@ int Renderer::maxVolumeTextureSize() {
     return int(size);
 }
 
+bool Renderer::texturesInMainMemory() {
+    const auto* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string renderer = name ? name : "";
+    for (const char* software : {"llvmpipe", "softpipe", "swrast", "SWR"})
+        if (renderer.find(software) != std::string::npos)
+            return true;
+    return false;
+}
+
 bool Renderer::hasVolume() const {
     return impl_->volume != nullptr;
 }

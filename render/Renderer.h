@@ -69,6 +69,9 @@ class Renderer {
 
     // GL_MAX_3D_TEXTURE_SIZE of the current context: the largest volume side setVolume takes.
     static int maxVolumeTextureSize();
+    // Whether the current context's GL keeps textures in main memory (a software renderer:
+    // Mesa's llvmpipe, softpipe, swrast): a volume texture then costs its bytes a second time.
+    static bool texturesInMainMemory();
 
     // Uploads a new volume (re-extracts); forgets the fields and meshes of the previous one.
     // Throws GraphicsError if it does not fit the GPU.

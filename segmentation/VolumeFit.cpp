@@ -26,7 +26,8 @@ VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits) {
         for (int a = 0; a < 3; ++a)
             fit.factors[a] = std::max(1, io::blockCount(grid.dims[a], limits.maxTextureSize));
     update();
-    while (limits.budgetBytes > 0 && textureBytes(fit.dims) > limits.budgetBytes) {
+    const std::size_t copies = limits.textureInMainMemory ? 2 : 1;
+    while (limits.budgetBytes > 0 && textureBytes(fit.dims) * copies > limits.budgetBytes) {
         int finest = -1;
         for (int a = 0; a < 3; ++a) {
             if (fit.dims[a] <= 1)
@@ -73,10 +74,15 @@ std::string fitNotice(const Grid& before, const VolumeFit& fit, const VolumeLimi
     if (overTexture)
         why = "the GPU's 3D texture limit of " + std::to_string(limits.maxTextureSize) +
               " voxels a side";
-    if (limits.budgetBytes > 0 && textureBytes(before.dims) > limits.budgetBytes) {
+    const std::size_t copies = limits.textureInMainMemory ? 2 : 1;
+    if (limits.budgetBytes > 0 && textureBytes(before.dims) * copies > limits.budgetBytes) {
         if (!why.empty())
             why += " and ";
         why += "the volume memory budget of " + std::to_string(limits.budgetBytes >> 20) + " MB";
+        if (limits.textureInMainMemory)
+            why +=
+                " (this GPU keeps the volume's texture in main memory: the volume and its "
+                "copy share the budget)";
     }
     std::snprintf(text, sizeof text,
                   "the volume (%dx%dx%d voxels of %.2f x %.2f x %.2f mm) is shown averaged over "

@@ -82,6 +82,7 @@ void Viewport::initializeGL() {
     try {
         renderer_ = std::make_unique<render::Renderer>();
         volumeLimits_.maxTextureSize = render::Renderer::maxVolumeTextureSize();
+        volumeLimits_.textureInMainMemory = render::Renderer::texturesInMainMemory();
     } catch (const std::exception& e) {
         graphicsError_ = QString::fromStdString(e.what());
         emit graphicsFailed(graphicsError_);

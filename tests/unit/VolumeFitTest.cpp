@@ -24,6 +24,23 @@ TEST(VolumeFit, LargeCtWithinTheLimitsIsKept) {
     EXPECT_EQ(fit.dims, (std::array<int, 3>{512, 512, 2000}));
 }
 
+TEST(VolumeFit, ATextureInMainMemorySharesTheBudgetWithTheVolume) {
+    // llvmpipe: the texture is a second copy in main memory. 512 x 512 x 2000 (1000 MiB) twice
+    // exceeds 1.5 GiB; once it does not.
+    const Grid g = gridOf(512, 512, 2000, {0.7, 0.7, 0.5});
+    const VolumeLimits once{2048, std::size_t(1536) << 20, false};
+    const VolumeLimits twice{2048, std::size_t(1536) << 20, true};
+    EXPECT_FALSE(planVolumeFit(g, once).reduced());
+    const VolumeFit fit = planVolumeFit(g, twice);
+    EXPECT_EQ(fit.factors, (std::array<int, 3>{1, 1, 2}));
+    EXPECT_LE(2 * std::size_t(fit.dims[0]) * fit.dims[1] * fit.dims[2] * 2, twice.budgetBytes);
+    EXPECT_NE(fitNotice(g, fit, twice).find("main memory"), std::string::npos);
+    EXPECT_EQ(fitNotice(g, planVolumeFit(g, {2048, std::size_t(512) << 20, false}),
+                        {2048, std::size_t(512) << 20, false})
+                  .find("main memory"),
+              std::string::npos);
+}
+
 TEST(VolumeFit, AxisBeyondTheTextureLimitIsHalved) {
     const VolumeFit fit = planVolumeFit(gridOf(512, 512, 3000, {0.7, 0.7, 0.5}), {2048, 0});
     EXPECT_EQ(fit.factors, (std::array<int, 3>{1, 1, 2}));
