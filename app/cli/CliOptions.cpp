@@ -11,6 +11,8 @@
 #include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
+#include "io/net/DicomArchive.h"
+#include "io/net/DicomNode.h"
 
 namespace cv::app {
 
@@ -150,6 +152,24 @@ CliOptions parseBatchCommandLine(const std::vector<std::string>& args) {
     b.jobArgs = rest;
     o.batch = b;
     return o;
+}
+
+// The archive options together (../shared/CLI.md, "Archives").
+void checkArchiveOptions(CliOptions& o) {
+    const ArchiveOptions& a = o.archive;
+    if ((!a.find.empty() || a.send) && a.pacs.empty())
+        throw UsageError(std::string(a.send ? "--send" : "--find") +
+                         " needs the archive: --pacs AET@HOST:PORT");
+    if (!a.find.empty() && !a.study.empty())
+        throw UsageError("give --find or --study, not both");
+    if (a.send && o.dicomSc.empty())
+        throw UsageError("--send stores the --dicom-sc file: give --dicom-sc FILE.dcm");
+    if (!a.study.empty() &&
+        (!o.study.dicomFolder.empty() || !o.study.volumeFile.empty() || !o.study.sample.empty()))
+        throw UsageError("--study is the input: give it or --dicom/--volume/--sample, not both");
+    o.archiveOnly = !a.study.empty() && !o.info && o.outPng.empty() && o.dicomSc.empty() &&
+                    !o.timing && o.measures.empty() && o.sessionOut.empty() &&
+                    o.stlExports.empty() && o.closest.empty();
 }
 
 }  // namespace
@@ -354,6 +374,39 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             if (!(mb >= 1 && mb <= 1 << 20) || mb != std::floor(mb))
                 throw UsageError("--volume-budget: whole megabytes, from 1 to 1048576");
             o.volumeBudgetBytes = std::size_t(mb) << 20;
+        } else if (a == "--pacs") {
+            o.archive.pacs = value();
+            io::net::parseDicomNode(o.archive.pacs);
+        } else if (a == "--aet") {
+            o.archive.association.ourAet = value();
+            io::net::checkAeTitle(o.archive.association.ourAet, a);
+        } else if (a == "--timeout" || a == "--move-port") {
+            const double v = number();
+            const bool timeout = a == "--timeout";
+            if (v != std::floor(v) || v < 1 || v > (timeout ? 3600 : 65535))
+                throw UsageError(a + (timeout ? ": whole seconds, from 1 to 3600"
+                                              : ": a port number, from 1 to 65535"));
+            (timeout ? o.archive.association.timeoutSeconds : o.archive.association.movePort) =
+                int(v);
+        } else if (a == "--find") {
+            const std::string& v = value();
+            const auto eq = v.find('=');
+            if (eq == std::string::npos || eq == 0)
+                throw UsageError("--find: expected KEY=VALUE, e.g. PatientID=12345");
+            io::net::checkFindKey(v.substr(0, eq), v.substr(eq + 1));
+            o.archive.find.emplace_back(v.substr(0, eq), v.substr(eq + 1));
+        } else if (a == "--study") {
+            o.archive.study = value();
+            if (o.archive.study.empty() || o.archive.study.size() > 64 ||
+                o.archive.study.find_first_not_of("0123456789.") != std::string::npos)
+                throw UsageError("--study: \"" + o.archive.study +
+                                 "\" is not a Study Instance UID (digits and dots)");
+        } else if (a == "--send")
+            o.archive.send = true;
+        else if (a == "--store") {
+            o.archive.store = value();
+            if (o.archive.store.empty())
+                throw UsageError("--store: the folder's name is empty");
         } else if (!rowsOfOption(a).empty()) {
             // Every other setting: parsed, ranged and set by its row (one or, --rotate, several).
             const std::string text =
@@ -429,8 +482,10 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     if (!o.closest.empty() && (o.hotspotPixel || (o.hotspotLps && !hotspotFromSession)))
         throw UsageError(
             "--closest places the hotspot itself: give it or --hotspot/--hotspot-lps, not both");
+    checkArchiveOptions(o);
     if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && !o.timing &&
-        o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() && o.closest.empty())
+        o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() && o.closest.empty() &&
+        o.archive.find.empty() && !o.archiveOnly)
         throw UsageError(
             "nothing to do: give --out FILE.png, --info, --timing, --measure, --closest or "
             "--save-session");
@@ -472,6 +527,14 @@ Batch:   --batch LIST.tsv (one job a line: INPUT<TAB>OUT.png[<TAB>SESSION.json];
          [--batch-parallel N] (jobs at once, default 1)  [--force] (render existing ones again)
          --job-session FILE.json (one job's session, as --batch gives it: its settings override
          the command line's, the input stays the command line's)
+Archive: --pacs AET@HOST:PORT [--aet AET] (ours, default CLEARVIEW) [--timeout S] (default 30)
+         --find KEY=VALUE (repeatable: PatientID, PatientName with * wildcards, StudyDate
+         YYYYMMDD[-YYYYMMDD], AccessionNumber, ModalitiesInStudy, StudyInstanceUID; prints
+         {"studies": [...]} with their series and exits)
+         --study UID [--series UID|N] (retrieve into the local study store, C-GET, or C-MOVE
+         with --move-port N; what the store holds is not fetched again; then open it)
+         --send (store the --dicom-sc file to the archive; "sent UID" on stderr)
+         --store DIR (default $CLEARVIEW_STORE, else $XDG_CACHE_HOME/clearview/studies)
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]
          --measure X,Y ...
 Settings (unit, range, default; the same names and ranges as session files):

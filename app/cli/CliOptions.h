@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "app/cli/Batch.h"
+#include "app/common/Archive.h"
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
@@ -44,6 +45,8 @@ struct CliOptions {
     std::string sessionOut;  // --save-session
     std::size_t volumeBudgetBytes = 0;  // --volume-budget MB; 0: defaultVolumeBudgetBytes()
 
+    ArchiveOptions archive;    // --pacs, --aet, --find, --study, --send, --store, ... (Archive.h)
+    bool archiveOnly = false;  // --study and nothing else: retrieve into the store, then stop
     std::optional<BatchOptions> batch;  // --batch LIST.tsv: many studies (app/cli/Batch.h)
     // --job-session FILE (what --batch gives a job's session): every setting of the file except
     // the input, overriding the command line's, the input being the command line's.

@@ -527,7 +527,7 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
             move ? DU_cmoveStatusString(last->m_status) : DU_cgetStatusString(last->m_status);
         if (last->m_numberOfFailedSubops > 0)
             detail += ", " + std::to_string(last->m_numberOfFailedSubops) + " instances failed";
-        if (move && last->m_numberOfFailedSubops > 0)
+        if (move && (last->m_numberOfFailedSubops > 0 || files.empty()))
             detail += "; does it list our AE title " + settings_.ourAet + " with port " +
                       std::to_string(settings_.movePort) + "?";
         throw InputError(prefix + "could not complete the " + method + " of " + what + " (" +

@@ -1,0 +1,111 @@
+#include "app/common/Archive.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <ostream>
+
+#include "io/data/Error.h"
+#include "io/net/StudyStore.h"
+
+namespace cv::app {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+io::net::DicomArchive archiveOf(const ArchiveOptions& o) {
+    if (o.pacs.empty())
+        throw UsageError("no archive: give --pacs AET@HOST:PORT");
+    return {io::net::parseDicomNode(o.pacs), o.association};
+}
+
+bool isNumber(const std::string& s) {
+    return !s.empty() && s.size() < 10 &&
+           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+std::string seconds(double s) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", s);
+    return buf;
+}
+
+}  // namespace
+
+std::string ArchiveOptions::storeRoot() const {
+    return store.empty() ? io::net::StudyStore::defaultRoot() : store;
+}
+
+json findStudiesJson(const ArchiveOptions& options) {
+    const std::vector<io::net::StudyInfo> studies = archiveOf(options).findStudies(options.find);
+    json list = json::array();
+    for (const io::net::StudyInfo& s : studies) {
+        json series = json::array();
+        for (const io::net::SeriesInfo& x : s.series)
+            series.push_back({{"series_uid", x.seriesUid},
+                              {"number", x.number ? json(*x.number) : json(nullptr)},
+                              {"modality", x.modality},
+                              {"description", x.description},
+                              {"instances", x.instances}});
+        list.push_back({{"study_uid", s.studyUid},
+                        {"patient_id", s.patientId},
+                        {"patient_name", s.patientName},
+                        {"study_date", s.studyDate},
+                        {"accession", s.accession},
+                        {"description", s.description},
+                        {"modalities", s.modalities},
+                        {"series", series}});
+    }
+    return {{"studies", list}};
+}
+
+std::string retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
+                              std::ostream& log) {
+    io::net::StudyStore store(options.storeRoot());
+    const std::string& study = options.study;
+    if (const auto folder = store.find(study)) {
+        log << "the store " << store.root() << " holds study " << study << ": nothing fetched\n";
+        return *folder;
+    }
+    const io::net::DicomArchive archive = archiveOf(options);
+    std::string seriesUid = series;
+    if (isNumber(series)) {  // a series number: its UID from the archive
+        seriesUid.clear();
+        std::string numbers;
+        for (const io::net::SeriesInfo& s : archive.findSeries(study)) {
+            if (s.number && std::to_string(*s.number) == series)
+                seriesUid = s.seriesUid;
+            if (s.number)
+                numbers += (numbers.empty() ? "" : ", ") + std::to_string(*s.number);
+        }
+        if (seriesUid.empty())
+            throw InputError("the archive " + archive.node().label() + " has no series " + series +
+                             " in study " + study +
+                             (numbers.empty() ? "" : " (its series: " + numbers + ")"));
+    }
+    if (const auto held = seriesUid.empty() ? std::nullopt : store.find(study, seriesUid)) {
+        log << "the store " << store.root() << " holds series " << seriesUid << " of study "
+            << study << ": nothing fetched\n";
+        return std::filesystem::path(*held).parent_path().string();  // the study's folder
+    }
+    const std::string staging = store.beginImport();
+    try {
+        const io::net::Retrieved r = archive.retrieve(study, seriesUid, staging);
+        const std::string folder = store.commitImport(staging, study, seriesUid);
+        log << "retrieved " << r.files.size() << " instances of "
+            << (seriesUid.empty() ? "study " + study : "series " + seriesUid) << " from "
+            << archive.node().label() << " over " << r.method << " in " << seconds(r.seconds)
+            << " s into the store " << store.root() << "\n";
+        return folder;
+    } catch (...) {
+        store.abandonImport(staging);
+        throw;
+    }
+}
+
+std::string sendToArchive(const ArchiveOptions& options, const std::string& file) {
+    return archiveOf(options).store(file);
+}
+
+}  // namespace cv::app
