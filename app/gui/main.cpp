@@ -4,18 +4,55 @@
 // With no argument it opens the bundled sample head CT; a folder of several series opens the
 // series browser (unless --series or --labels picks one). For tests and scripts:
 //   --screenshot FILE.png  saves the first frame that shows the study, then quits.
+//   --report-first-frame   says on stderr when the study's first frame (the low-resolution
+//                          preview) and its full frame reached the screen, in ms since launch.
 #include <QApplication>
 #include <QFileInfo>
 #include <QSurfaceFormat>
 #include <QTimer>
 
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "app/common/ExitCodes.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
+namespace {
+
+// Milliseconds from the process's start (/proc/self/stat, in clock ticks since boot) to now: what
+// the dynamic loader and static constructors took before main(). 0 where it cannot be read.
+double msBeforeMain() {
+    std::ifstream f("/proc/self/stat");
+    std::string line;
+    std::getline(f, line);
+    const std::size_t close = line.rfind(')');
+    if (close == std::string::npos)
+        return 0;
+    std::istringstream fields(line.substr(close + 2));  // from field 3, the state
+    std::string field;
+    for (int i = 3; i < 22 && fields >> field;)
+        ++i;
+    unsigned long long startTicks = 0;
+    if (!(fields >> startTicks))
+        return 0;
+    timespec now{};
+    clock_gettime(CLOCK_BOOTTIME, &now);
+    const double startMs = 1000.0 * double(startTicks) / double(sysconf(_SC_CLK_TCK));
+    return std::max(0.0, now.tv_sec * 1000.0 + now.tv_nsec / 1e6 - startMs);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+    const auto mainEntered = std::chrono::steady_clock::now();
+    const double beforeMainMs = msBeforeMain();
     QSurfaceFormat format;
     format.setVersion(4, 5);
     format.setProfile(QSurfaceFormat::CoreProfile);
@@ -28,6 +65,7 @@ int main(int argc, char** argv) {
 
     cv::app::StudyRequest request;
     QString screenshot, session;
+    bool reportFirstFrame = false;
     const QStringList args = QApplication::arguments();
     for (int i = 1; i < args.size(); ++i) {
         const QString& a = args[i];
@@ -50,6 +88,8 @@ int main(int argc, char** argv) {
             screenshot = QString::fromStdString(value());
         else if (a == "--session")
             session = QString::fromStdString(value());
+        else if (a == "--report-first-frame")
+            reportFirstFrame = true;
         else if (a.startsWith("--")) {
             std::cerr << "clearview: unknown option " << a.toStdString() << "\n";
             return cv::app::kExitUsage;
@@ -69,6 +109,28 @@ int main(int argc, char** argv) {
             QString::fromStdString(request.dicomFolder));  // several series: the browser
     else
         window.openStudy(request);
+
+    // When the frames reached the screen: after the widget's frame was composed and swapped.
+    bool firstShown = false, fullShown = false;
+    if (reportFirstFrame)
+        QObject::connect(window.viewport(), &QOpenGLWidget::frameSwapped, &window, [&] {
+            const cv::app::Viewport* v = window.viewport();
+            const double ms = beforeMainMs + std::chrono::duration<double, std::milli>(
+                                                 std::chrono::steady_clock::now() - mainEntered)
+                                                 .count();
+            const QSize px = v->lastRenderSize();
+            const std::string size = std::to_string(px.width()) + "x" + std::to_string(px.height());
+            if (!firstShown && (v->showsPreview() || v->hasRenderedVolume())) {
+                firstShown = true;
+                std::cerr << "clearview: first frame on screen after " << ms << " ms ("
+                          << (v->showsPreview() ? "preview " : "") << size << ")\n";
+            }
+            if (!fullShown && v->hasRenderedVolume()) {
+                fullShown = true;
+                std::cerr << "clearview: full frame on screen after " << ms << " ms (" << size
+                          << ")\n";
+            }
+        });
 
     // Both live until main returns, longer than every connection below.
     int status = 1;  // the screenshot not (yet) saved
