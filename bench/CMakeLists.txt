@@ -29,3 +29,7 @@ endif()
 add_executable(clearview-large-bench large_bench.cpp)
 target_link_libraries(clearview-large-bench PRIVATE DCMTK::dcmdata nlohmann_json::nlohmann_json cv_warnings)
 target_compile_definitions(clearview-large-bench PRIVATE CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}")
+
+# Issue 16, item 3: annotated exports at 2000x1500 and 4000x3000, tile by tile, phase by phase.
+add_executable(clearview-export-bench export_bench.cpp)
+target_link_libraries(clearview-export-bench PRIVATE cv_appcommon cv_render nlohmann_json::nlohmann_json cv_warnings)

@@ -1,0 +1,116 @@
+// Export benchmark (issue 16, item 3): an annotated export at 2000x1500 and at 4000x3000 of the
+// bundled samples (abdomen, head) with skin and bone and the hotspot at the image's centre, as
+// the window makes it (the study loaded and shown already): the frame rendered tile by tile
+// (app::renderTiled), annotations burnt in, the PNG encoded and written. Each phase is timed; the
+// same frame rendered whole (Renderer::renderImage) is timed beside it. Target: 4000x3000 in at
+// most 4x the time of 2000x1500.
+//   clearview-export-bench OUT.json OUT_DIR
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/common/Annotations.h"
+#include "app/common/Export.h"
+#include "app/common/LayerData.h"
+#include "app/common/PngFile.h"
+#include "app/common/Study.h"
+#include "app/common/StudyDefaults.h"
+#include "render/Renderer.h"
+#include "render/gl/HeadlessContext.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+struct Phases {
+    double renderMs = 0, annotateMs = 0, pngMs = 0, wholeMs = 0;
+    double totalMs() const { return renderMs + annotateMs + pngMs; }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const std::string out = argc > 1 ? argv[1] : "bench-exports.json";
+    const std::filesystem::path dir = argc > 2 ? argv[2] : ".";
+    try {
+        cv::render::gl::HeadlessContext context;
+        nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+        std::printf("%-8s %10s %10s %10s %10s %10s %12s\n", "sample", "size", "tiles ms",
+                    "annotate", "png ms", "export ms", "whole frame");
+        bool allHold = true;
+        std::vector<std::string> verdicts;
+        for (const std::string sample : {"abdomen", "head"}) {
+            const cv::app::Study study =
+                cv::app::loadStudy(cv::app::StudyRequest{"", "", "", "", "", sample});
+            cv::render::ViewSettings s = cv::render::skinBonePreset();
+            cv::app::fitIsoFocusToStudy(s, study.volume);
+            s.radiusMm = cv::app::defaultRadiusMm(study.volume);
+            cv::render::Renderer r;
+            r.setVolume(study.volume);
+            r.setViewport(800, 600);
+            cv::app::provideLayerData(r, s, study);
+            r.setSettings(s);
+            if (const auto hit = r.hotspotAt(400, 300)) {
+                s.hasFocusPoint = true;
+                s.focusPoint = *hit;
+            }
+            r.setSettings(s);
+            double ms[2] = {0, 0};
+            for (const auto& [w, h] : {std::pair{2000, 1500}, {4000, 3000}}) {
+                Phases p;
+                auto t0 = Clock::now();
+                cv::render::RgbaImage image = cv::app::renderTiled(r, w, h);
+                p.renderMs = msSince(t0);
+                t0 = Clock::now();
+                cv::app::burnAnnotations(image, r.camera(), s, study.volume, {true, true, false});
+                p.annotateMs = msSince(t0);
+                t0 = Clock::now();
+                const std::string png =
+                    (dir / ("export-" + sample + "-" + std::to_string(w) + ".png")).string();
+                cv::app::writePng(png, image);
+                p.pngMs = msSince(t0);
+                r.setViewport(w, h);
+                t0 = Clock::now();
+                (void)r.renderImage();  // the same frame rendered whole, for comparison
+                p.wholeMs = msSince(t0);
+                std::printf("%-8s %4dx%-5d %10.0f %10.0f %10.0f %10.0f %12.0f\n", sample.c_str(), w,
+                            h, p.renderMs, p.annotateMs, p.pngMs, p.totalMs(), p.wholeMs);
+                ms[w == 4000 ? 1 : 0] = p.totalMs();
+                rows.push_back({{"sample", sample},
+                                {"width", w},
+                                {"height", h},
+                                {"tiles_ms", p.renderMs},
+                                {"annotate_ms", p.annotateMs},
+                                {"png_ms", p.pngMs},
+                                {"export_ms", p.totalMs()},
+                                {"whole_frame_ms", p.wholeMs},
+                                {"file", png}});
+            }
+            const double ratio = ms[1] / ms[0];
+            const bool holds = ratio <= 4;
+            allHold = allHold && holds;
+            char line[160];
+            std::snprintf(line, sizeof line,
+                          "%s: 4000x3000 / 2000x1500 export time %.2f (target <= 4): %s",
+                          sample.c_str(), ratio, holds ? "holds" : "MISSED");
+            verdicts.emplace_back(line);
+            rows.back()["ratio_4000_over_2000"] = ratio;
+        }
+        for (const std::string& v : verdicts)
+            std::printf("%s\n", v.c_str());
+        const nlohmann::ordered_json report{{"exports", rows}, {"holds", allHold}};
+        std::ofstream(out) << report.dump(2) << "\n";
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "clearview-export-bench: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
