@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "io/data/Error.h"
+#include "segmentation/Parallel.h"
 
 namespace cv::seg {
 
@@ -107,6 +108,83 @@ IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted,
                     box.hi = {std::max(box.hi[0], i), std::max(box.hi[1], j),
                               std::max(box.hi[2], k)};
                 }
+    if (box.hi[0] < 0) {
+        std::string list;
+        for (int l : labels)
+            list += (list.empty() ? "" : ", ") + std::to_string(l);
+        throw InputError(map.sourcePath + ": no voxel carries label " + list);
+    }
+    return box;
+}
+
+LabelExtents labelExtents(const LabelMap& map) {
+    const Grid& g = map.grid;
+    const std::size_t voxels = g.voxelCount() * (1 + map.moreLayers.size());
+    const int threads = threadsFor(g.dims[2], voxels);
+    std::vector<LabelExtents> part(std::size_t(threads), LabelExtents(65536));
+    // Each thread its own slices and its own table; runs of one label along a row count once.
+    parallelFor(threads, voxels, [&](int t0, int t1) {
+        for (int t = t0; t < t1; ++t) {
+            LabelExtents& e = part[std::size_t(t)];
+            const int k0 = int(long(g.dims[2]) * t / threads);
+            const int k1 = int(long(g.dims[2]) * (t + 1) / threads);
+            auto scan = [&](const std::vector<uint16_t>& layer) {
+                for (int k = k0; k < k1; ++k)
+                    for (int j = 0; j < g.dims[1]; ++j) {
+                        const uint16_t* row = layer.data() + g.linearIndex(0, j, k);
+                        for (int i = 0; i < g.dims[0];) {
+                            const uint16_t l = row[i];
+                            int end = i + 1;
+                            while (end < g.dims[0] && row[end] == l)
+                                ++end;
+                            if (l != 0) {
+                                LabelExtent& x = e[l];
+                                x.voxels += std::size_t(end - i);
+                                x.box.lo = {std::min(x.box.lo[0], i), std::min(x.box.lo[1], j),
+                                            std::min(x.box.lo[2], k)};
+                                x.box.hi = {std::max(x.box.hi[0], end - 1),
+                                            std::max(x.box.hi[1], j), std::max(x.box.hi[2], k)};
+                            }
+                            i = end;
+                        }
+                    }
+            };
+            scan(map.labels);
+            for (const auto& layer : map.moreLayers)
+                scan(layer);
+        }
+    });
+    LabelExtents out = std::move(part[0]);
+    for (std::size_t t = 1; t < part.size(); ++t)
+        for (std::size_t l = 1; l < out.size(); ++l) {
+            const LabelExtent& x = part[t][l];
+            if (x.voxels == 0)
+                continue;
+            LabelExtent& y = out[l];
+            y.voxels += x.voxels;
+            for (int a = 0; a < 3; ++a) {
+                y.box.lo[std::size_t(a)] =
+                    std::min(y.box.lo[std::size_t(a)], x.box.lo[std::size_t(a)]);
+                y.box.hi[std::size_t(a)] =
+                    std::max(y.box.hi[std::size_t(a)], x.box.hi[std::size_t(a)]);
+            }
+        }
+    return out;
+}
+
+IndexBox segmentBounds(const LabelMap& map, const LabelExtents& extents,
+                       const std::vector<int>& labels) {
+    const Grid& g = map.grid;
+    IndexBox box{{g.dims[0], g.dims[1], g.dims[2]}, {-1, -1, -1}};
+    for (int l : labels) {
+        if (l <= 0 || l >= int(extents.size()) || extents[std::size_t(l)].voxels == 0)
+            continue;
+        const IndexBox& b = extents[std::size_t(l)].box;
+        for (std::size_t a = 0; a < 3; ++a) {
+            box.lo[a] = std::min(box.lo[a], b.lo[a]);
+            box.hi[a] = std::max(box.hi[a], b.hi[a]);
+        }
+    }
     if (box.hi[0] < 0) {
         std::string list;
         for (int l : labels)

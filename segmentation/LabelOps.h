@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "io/data/LabelMap.h"
@@ -31,6 +32,23 @@ struct IndexBox {
     std::array<int, 3> lo, hi;
 };
 IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted,
+                       const std::vector<int>& labels);
+
+// Per label value (the index; 0, the background, is left empty): how many voxels carry it in any
+// layer and their index box. One pass over the map on every core: the work all the segments of a
+// map share, done once for all of them.
+struct LabelExtent {
+    std::size_t voxels = 0;
+    IndexBox box{{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+                  std::numeric_limits<int>::max()},
+                 {-1, -1, -1}};
+};
+using LabelExtents = std::vector<LabelExtent>;  // 65536 entries
+LabelExtents labelExtents(const LabelMap& map);
+
+// The index box of `labels` from the map's extents: segmentBounds() without reading the voxels.
+// Throws InputError naming the map's file when none of them occurs.
+IndexBox segmentBounds(const LabelMap& map, const LabelExtents& extents,
                        const std::vector<int>& labels);
 
 // How many voxels of `target` the map covers (non-zero overlap in LPS).

@@ -6,6 +6,8 @@
 
 #include "io/data/Error.h"
 #include "segmentation/LabelOps.h"
+#include "segmentation/Parallel.h"
+#include "segmentation/SmoothedIndicator.h"
 
 namespace cv::seg {
 
@@ -61,36 +63,77 @@ void edt1d(std::vector<float>& f, int n, float s, std::vector<float>& d, std::ve
         f[std::size_t(q)] = d[std::size_t(q)];
 }
 
-// Squared distance (mm^2) from every voxel to the nearest voxel where `site` holds.
-std::vector<float> squaredDistance(const std::vector<bool>& site, const std::array<int, 3>& dims,
-                                   const Vec3& spacing) {
+// Squared distance (mm^2) from every voxel to the nearest voxel where `site` holds (site[i] != 0
+// equals `siteValue`). Lines are independent: each is worked by the same edt1d() whichever thread
+// takes it. Along y and z, lines are taken kBlock at a time (neighbours in x) so that reading and
+// writing them touches whole cache lines.
+std::vector<float> squaredDistance(const std::vector<uint8_t>& site, uint8_t siteValue,
+                                   const std::array<int, 3>& dims, const Vec3& spacing) {
+    constexpr int kBlock = 16;
     std::vector<float> f(site.size());
-    for (std::size_t i = 0; i < site.size(); ++i)
-        f[i] = site[i] ? 0.0f : kFar;
-    const int longest = std::max({dims[0], dims[1], dims[2]});
-    std::vector<float> line(static_cast<std::size_t>(longest)),
-        d(static_cast<std::size_t>(longest)), z(static_cast<std::size_t>(longest) + 1);
-    std::vector<int> v(static_cast<std::size_t>(longest));
+    const std::size_t nx = std::size_t(dims[0]), plane = nx * std::size_t(dims[1]);
+    parallelFor(dims[2], f.size(), [&](int k0, int k1) {
+        for (std::size_t i = std::size_t(k0) * plane; i < std::size_t(k1) * plane; ++i)
+            f[i] = site[i] == siteValue ? 0.0f : kFar;
+    });
     for (int axis = 0; axis < 3; ++axis) {
         const int n = dims[axis];
-        const std::size_t stride = axis == 0   ? 1
-                                   : axis == 1 ? std::size_t(dims[0])
-                                               : std::size_t(dims[0]) * dims[1];
-        const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-        for (int b = 0; b < dims[a2]; ++b)
-            for (int a = 0; a < dims[a1]; ++a) {
-                std::array<int, 3> idx{};
-                idx[axis] = 0;
-                idx[a1] = a;
-                idx[a2] = b;
-                const std::size_t base =
-                    (std::size_t(idx[2]) * dims[1] + idx[1]) * dims[0] + idx[0];
-                for (int i = 0; i < n; ++i)
-                    line[std::size_t(i)] = f[base + i * stride];
-                edt1d(line, n, float(spacing[axis]), d, v, z);
-                for (int i = 0; i < n; ++i)
-                    f[base + i * stride] = line[std::size_t(i)];
+        const std::size_t stride = axis == 0 ? 1 : axis == 1 ? nx : plane;
+        // Lines along `axis`: the outer loop runs over z (for x and y) or y (for z).
+        const int outer = axis == 2 ? dims[1] : dims[2];
+        parallelFor(outer, f.size() * 8, [&](int o0, int o1) {
+            std::vector<float> lines(std::size_t(kBlock) * std::size_t(n)),
+                d(static_cast<std::size_t>(n)), z(static_cast<std::size_t>(n) + 1),
+                line(static_cast<std::size_t>(n));
+            std::vector<int> v(static_cast<std::size_t>(n));
+            auto solve = [&](std::vector<float>& l) {
+                // A line all sites stays 0, one without any stays far: nothing to do.
+                bool zero = true;
+                for (int q = 0; q < n && zero; ++q)
+                    zero = l[std::size_t(q)] == 0.0f;
+                if (!zero)
+                    edt1d(l, n, float(spacing[axis]), d, v, z);
+                return !zero;
+            };
+            for (int o = o0; o < o1; ++o) {
+                if (axis == 0) {
+                    for (int j = 0; j < dims[1]; ++j) {
+                        float* p = f.data() + std::size_t(o) * plane + std::size_t(j) * nx;
+                        std::copy(p, p + n, line.begin());
+                        if (solve(line))
+                            std::copy(line.begin(), line.end(), p);
+                    }
+                    continue;
+                }
+                // Lines at x = i0..i0+kBlock-1 of row (axis 1: slice o; axis 2: row j = o).
+                const int width = dims[0];
+                for (int i0 = 0; i0 < width; i0 += kBlock) {
+                    const int m = std::min(kBlock, width - i0);
+                    const std::size_t base =
+                        (axis == 1 ? std::size_t(o) * plane : std::size_t(o) * nx) +
+                        std::size_t(i0);
+                    for (int q = 0; q < n; ++q) {
+                        const float* p = f.data() + base + std::size_t(q) * stride;
+                        for (int c = 0; c < m; ++c)
+                            lines[std::size_t(c) * std::size_t(n) + std::size_t(q)] = p[c];
+                    }
+                    bool changed[kBlock] = {};
+                    for (int c = 0; c < m; ++c) {
+                        float* l = lines.data() + std::size_t(c) * std::size_t(n);
+                        std::copy(l, l + n, line.begin());
+                        changed[c] = solve(line);
+                        if (changed[c])
+                            std::copy(line.begin(), line.end(), l);
+                    }
+                    for (int q = 0; q < n; ++q) {
+                        float* p = f.data() + base + std::size_t(q) * stride;
+                        for (int c = 0; c < m; ++c)
+                            if (changed[c])
+                                p[c] = lines[std::size_t(c) * std::size_t(n) + std::size_t(q)];
+                    }
+                }
             }
+        });
     }
     return f;
 }
@@ -124,9 +167,13 @@ std::optional<double> SignedDistanceField::at(Vec3 lps) const {
 
 SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels,
                                    double marginMm) {
+    return signedDistance(map, labelExtents(map), labels, marginMm);
+}
+
+SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& extents,
+                                   const std::vector<int>& labels, double marginMm) {
     const Grid& g = map.grid;
-    const std::vector<bool> wanted = labelSet(labels);
-    const IndexBox box = segmentBounds(map, wanted, labels);
+    const IndexBox box = segmentBounds(map, extents, labels);
     const std::array<int, 3>& lo = box.lo;
     const std::array<int, 3>& hi = box.hi;
     SignedDistanceField out;
@@ -141,27 +188,18 @@ SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& 
     out.grid.dims = dims;
     out.grid.origin = g.indexToLps({double(start[0]), double(start[1]), double(start[2])});
     const std::size_t count = out.grid.voxelCount();
-    std::vector<bool> inside(count, false), outside(count, true);
-    for (int k = 0; k < dims[2]; ++k)
-        for (int j = 0; j < dims[1]; ++j)
-            for (int i = 0; i < dims[0]; ++i) {
-                const int si = start[0] + i, sj = start[1] + j, sk = start[2] + k;
-                if (si < 0 || sj < 0 || sk < 0 || si >= g.dims[0] || sj >= g.dims[1] ||
-                    sk >= g.dims[2])
-                    continue;
-                const std::size_t t = out.grid.linearIndex(i, j, k);
-                if (map.carries(g.linearIndex(si, sj, sk), wanted)) {
-                    inside[t] = true;
-                    outside[t] = false;
-                }
-            }
-    const std::vector<float> toInside = squaredDistance(inside, dims, g.spacing);
-    const std::vector<float> toOutside = squaredDistance(outside, dims, g.spacing);
+    const std::vector<uint8_t> inside = cropIndicator(map, labels, start, dims);
+    const std::vector<float> toInside = squaredDistance(inside, 1, dims, g.spacing);
+    const std::vector<float> toOutside = squaredDistance(inside, 0, dims, g.spacing);
     // The surface lies halfway between an inside and an outside voxel centre.
     const float half = float(0.5 * std::min({g.spacing.x, g.spacing.y, g.spacing.z}));
     out.mm.resize(count);
-    for (std::size_t t = 0; t < count; ++t)
-        out.mm[t] = inside[t] ? -(std::sqrt(toOutside[t]) - half) : std::sqrt(toInside[t]) - half;
+    const std::size_t plane = std::size_t(dims[0]) * dims[1];
+    parallelFor(dims[2], count, [&](int k0, int k1) {
+        for (std::size_t t = std::size_t(k0) * plane; t < std::size_t(k1) * plane; ++t)
+            out.mm[t] =
+                inside[t] ? -(std::sqrt(toOutside[t]) - half) : std::sqrt(toInside[t]) - half;
+    });
     return out;
 }
 

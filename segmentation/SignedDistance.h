@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "io/data/LabelMap.h"
+#include "segmentation/LabelOps.h"
 
 namespace cv::seg {
 
@@ -24,5 +25,8 @@ struct SignedDistanceField {
 // Throws InputError when none of `labels` occurs in the map.
 SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels,
                                    double marginMm = 40);
+// The same from the map's labelExtents(), which several segments of one map share.
+SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& extents,
+                                   const std::vector<int>& labels, double marginMm = 40);
 
 }  // namespace cv::seg

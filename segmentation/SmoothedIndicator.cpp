@@ -7,48 +7,110 @@
 #include "io/data/Error.h"
 #include "io/data/Volume.h"
 #include "segmentation/LabelOps.h"
+#include "segmentation/Parallel.h"
 
 namespace cv::seg {
 
 namespace {
 
-// In-place 1D Gaussian along axis `axis` of a float field with dims d.
-void blurAxis(std::vector<float>& f, const std::array<int, 3>& d, int axis,
-              const std::vector<float>& kernel) {
-    const int r = int(kernel.size() / 2);
-    const int n = d[axis];
-    const std::size_t stride =
-        axis == 0 ? 1 : (axis == 1 ? std::size_t(d[0]) : std::size_t(d[0]) * d[1]);
-    std::vector<float> line(static_cast<std::size_t>(n));
-    const int outer1 = d[(axis + 1) % 3], outer2 = d[(axis + 2) % 3];
-    for (int b = 0; b < outer2; ++b)
-        for (int a = 0; a < outer1; ++a) {
-            int idx[3];
-            idx[axis] = 0;
-            idx[(axis + 1) % 3] = a;
-            idx[(axis + 2) % 3] = b;
-            const std::size_t base = (std::size_t(idx[2]) * d[1] + idx[1]) * d[0] + idx[0];
-            for (int i = 0; i < n; ++i)
-                line[std::size_t(i)] = f[base + i * stride];
-            for (int i = 0; i < n; ++i) {
-                float sum = 0;
-                for (int k = -r; k <= r; ++k) {
-                    const int j =
-                        std::clamp(i + k, 0, n - 1);  // outside the crop: same as the edge (0)
-                    sum += kernel[std::size_t(k + r)] * line[std::size_t(j)];
+// What each voxel of the map says: 1 where it carries any of the labels (in any layer), by value.
+std::vector<uint8_t> labelLookup(const std::vector<int>& labels) {
+    std::vector<uint8_t> lut(65536, 0);
+    for (int l : labels)
+        if (l > 0 && l < 65536)
+            lut[std::size_t(l)] = 1;
+    return lut;
+}
+
+}  // namespace
+
+std::vector<uint8_t> cropIndicator(const LabelMap& map, const std::vector<int>& labels,
+                                   const std::array<int, 3>& start,
+                                   const std::array<int, 3>& dims) {
+    const Grid& g = map.grid;
+    const std::vector<uint8_t> lut = labelLookup(labels);
+    std::vector<uint8_t> out(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], 0);
+    // The crop's columns inside the map: elsewhere it stays 0.
+    const int i0 = std::max(0, -start[0]), i1 = std::min(dims[0], g.dims[0] - start[0]);
+    parallelFor(dims[2], out.size() * (1 + map.moreLayers.size()), [&](int k0, int k1) {
+        for (int k = k0; k < k1; ++k) {
+            const int sk = start[2] + k;
+            if (sk < 0 || sk >= g.dims[2])
+                continue;
+            for (int j = 0; j < dims[1]; ++j) {
+                const int sj = start[1] + j;
+                if (sj < 0 || sj >= g.dims[1] || i0 >= i1)
+                    continue;
+                uint8_t* row = out.data() + (std::size_t(k) * dims[1] + j) * dims[0];
+                const std::size_t from = g.linearIndex(start[0] + i0, sj, sk);
+                const uint16_t* src = map.labels.data() + from;
+                for (int i = i0; i < i1; ++i)
+                    row[i] = lut[src[i - i0]];
+                for (const auto& layer : map.moreLayers) {
+                    const uint16_t* more = layer.data() + from;
+                    for (int i = i0; i < i1; ++i)
+                        row[i] = uint8_t(row[i] | lut[more[i - i0]]);
                 }
-                f[base + i * stride] = sum;
             }
         }
+    });
+    return out;
+}
+
+namespace {
+
+// A 1D Gaussian along axis `axis` of a float field with dims d, from `in` into `out` (distinct).
+// Past the ends the field is taken as its edge value. Each output voxel is the same sum in the
+// same order (taps from -r to r) whichever axis and however the work is split.
+void blurAxis(const std::vector<float>& in, std::vector<float>& out, const std::array<int, 3>& d,
+              int axis, const std::vector<float>& kernel) {
+    const int r = int(kernel.size() / 2);
+    const int n = d[axis];
+    const std::size_t nx = std::size_t(d[0]), plane = nx * std::size_t(d[1]);
+    parallelFor(d[2], in.size() * kernel.size(), [&](int k0, int k1) {
+        std::vector<float> acc(nx);
+        for (int k = k0; k < k1; ++k)
+            for (int j = 0; j < d[1]; ++j) {
+                float* o = out.data() + std::size_t(k) * plane + std::size_t(j) * nx;
+                if (axis == 0) {
+                    const float* line = in.data() + std::size_t(k) * plane + std::size_t(j) * nx;
+                    for (int i = 0; i < n; ++i) {
+                        float sum = 0;
+                        for (int t = -r; t <= r; ++t)
+                            sum += kernel[std::size_t(t + r)] *
+                                   line[std::size_t(std::clamp(i + t, 0, n - 1))];
+                        o[i] = sum;
+                    }
+                    continue;
+                }
+                // Along j or k: whole rows at a time, each voxel's taps in the same order.
+                const int at = axis == 1 ? j : k;
+                std::fill(acc.begin(), acc.end(), 0.0f);
+                for (int t = -r; t <= r; ++t) {
+                    const int q = std::clamp(at + t, 0, n - 1);
+                    const float* src =
+                        in.data() + (axis == 1 ? std::size_t(k) * plane + std::size_t(q) * nx
+                                               : std::size_t(q) * plane + std::size_t(j) * nx);
+                    const float w = kernel[std::size_t(t + r)];
+                    for (std::size_t i = 0; i < nx; ++i)
+                        acc[i] += w * src[i];
+                }
+                std::copy(acc.begin(), acc.end(), o);
+            }
+    });
 }
 
 }  // namespace
 
 Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, double sigma,
                          int margin) {
+    return smoothedIndicator(map, labelExtents(map), labels, sigma, margin);
+}
+
+Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
+                         const std::vector<int>& labels, double sigma, int margin) {
     const Grid& g = map.grid;
-    const std::vector<bool> wanted = labelSet(labels);
-    const IndexBox box = segmentBounds(map, wanted, labels);
+    const IndexBox box = segmentBounds(map, extents, labels);
     const std::array<int, 3>& lo = box.lo;
     const std::array<int, 3>& hi = box.hi;
     // The crop may extend past the map: the indicator is 0 there, and the surface stays closed.
@@ -57,17 +119,13 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, do
         start[a] = lo[a] - margin;
         dims[a] = hi[a] - lo[a] + 1 + 2 * margin;
     }
-    std::vector<float> f(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], 0.0f);
-    for (int k = 0; k < dims[2]; ++k)
-        for (int j = 0; j < dims[1]; ++j)
-            for (int i = 0; i < dims[0]; ++i) {
-                const int si = start[0] + i, sj = start[1] + j, sk = start[2] + k;
-                if (si < 0 || sj < 0 || sk < 0 || si >= g.dims[0] || sj >= g.dims[1] ||
-                    sk >= g.dims[2])
-                    continue;
-                if (map.carries(g.linearIndex(si, sj, sk), wanted))
-                    f[(std::size_t(k) * dims[1] + j) * dims[0] + i] = 1.0f;
-            }
+    const std::vector<uint8_t> inside = cropIndicator(map, labels, start, dims);
+    std::vector<float> f(inside.size()), scratch(inside.size());
+    parallelFor(dims[2], f.size(), [&](int k0, int k1) {
+        const std::size_t plane = std::size_t(dims[0]) * dims[1];
+        for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n)
+            f[n] = inside[n] ? 1.0f : 0.0f;
+    });
     // Along an axis where the segment is only a few voxels thick (a structure on one or two slices
     // of a thin study) the full sigma would blur it below 0.5 and its surface would vanish: there
     // the blur narrows to a quarter of the thickness, which keeps the centre above 0.95.
@@ -82,7 +140,8 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, do
             sum += kernel[std::size_t(k + r)] = float(std::exp(-0.5 * k * k / (s * s)));
         for (float& w : kernel)
             w /= sum;
-        blurAxis(f, dims, axis, kernel);
+        blurAxis(f, scratch, dims, axis, kernel);
+        f.swap(scratch);
     }
     Volume out;
     out.grid.dims = dims;
@@ -90,8 +149,12 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, do
     out.grid.direction = g.direction;
     out.grid.origin = g.indexToLps({double(start[0]), double(start[1]), double(start[2])});
     out.voxels.resize(f.size());
-    for (std::size_t i = 0; i < f.size(); ++i)
-        out.voxels[i] = int16_t(std::lround(std::clamp(f[i], 0.0f, 1.0f) * float(kIndicatorOne)));
+    parallelFor(dims[2], f.size(), [&](int k0, int k1) {
+        const std::size_t plane = std::size_t(dims[0]) * dims[1];
+        for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n)
+            out.voxels[n] =
+                int16_t(std::lround(std::clamp(f[n], 0.0f, 1.0f) * float(kIndicatorOne)));
+    });
     return out;
 }
 

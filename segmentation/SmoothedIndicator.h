@@ -3,10 +3,13 @@
 // iso-surface is smooth rather than voxel stairs and its gradient gives smooth normals.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "io/data/LabelMap.h"
 #include "io/data/Volume.h"
+#include "segmentation/LabelOps.h"
 
 namespace cv::seg {
 
@@ -17,5 +20,14 @@ namespace cv::seg {
 // Throws InputError when none of `labels` occurs in the map.
 Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels,
                          double sigmaVoxels = 1.0, int marginVoxels = 4);
+// The same from the map's labelExtents(), which several segments of one map share.
+Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
+                         const std::vector<int>& labels, double sigmaVoxels = 1.0,
+                         int marginVoxels = 4);
+
+// 1 where a voxel of the crop (the map's index box from `start`, `dims` voxels a side) carries any
+// of `labels` in any layer, else 0 (also past the map's edges); i fastest.
+std::vector<uint8_t> cropIndicator(const LabelMap& map, const std::vector<int>& labels,
+                                   const std::array<int, 3>& start, const std::array<int, 3>& dims);
 
 }  // namespace cv::seg

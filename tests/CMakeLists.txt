@@ -21,7 +21,7 @@ target_link_libraries(cv_render_reference PUBLIC cv_render PRIVATE cv_warnings)
 add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/LabelOpsTest.cpp unit/FilesTest.cpp
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
                unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp
-               unit/DataKeyTest.cpp unit/SegmentSurfaceTest.cpp)
+               unit/DataKeyTest.cpp unit/SegmentSurfaceTest.cpp unit/SegmentPrepTest.cpp)
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -91,6 +91,10 @@ if(TARGET cv_gui)
     add_executable(cv_export_gui_tests app/ExportGuiTest.cpp)
     target_link_libraries(cv_export_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
     gtest_discover_tests(cv_export_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+    # Segments shown one by one as their surfaces are ready (issue 16).
+    add_executable(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp)
+    target_link_libraries(cv_segment_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
+    gtest_discover_tests(cv_segment_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     add_test(NAME App.WindowShowsTheSampleAndQuits
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window.png
                      -DXVFB_RUN=${XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)

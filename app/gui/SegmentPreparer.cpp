@@ -1,26 +1,29 @@
 #include "app/gui/SegmentPreparer.h"
 
+#include <QMetaObject>
 #include <QStringList>
 
 #include <algorithm>
 
 #include "io/data/Error.h"
+#include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
 
 namespace cv::app {
 
 SegmentPreparer::SegmentPreparer(QObject* context, Handlers handlers)
-    : handlers_(std::move(handlers)),
-      task_(context, {.done = [this](Prepared&& p) { done(std::move(p)); },
-                      .failed =
-                          [this](const QString& error) {
-                              preparing_.clear();
-                              handlers_.finished({}, error);
-                          }}) {}
+    : context_(context),
+      handlers_(std::move(handlers)),
+      task_(context, {.done = [this](Prepared&& p) { runEnded(std::move(p.extents)); },
+                      .failed = [this](const QString& error) { failed(error); }}) {}
 
 void SegmentPreparer::setStudy(std::shared_ptr<const Study> study) {
     study_ = std::move(study);
     task_.abandon();
+    runToken_.reset();
+    extents_.reset();
+    queue_.clear();
+    running_.clear();
     preparing_.clear();
     ready_.clear();
     distances_.clear();
@@ -28,49 +31,114 @@ void SegmentPreparer::setStudy(std::shared_ptr<const Study> study) {
 
 void SegmentPreparer::prepare(const render::ViewSettings& s,
                               const std::function<bool(const render::DataKey&)>& has) {
-    if (task_.isRunning() || !study_)
-        return;  // what is still missing starts when it is done
-    std::vector<std::pair<render::DataKey, std::vector<int>>> missing;
-    QStringList names;
+    if (!study_)
+        return;
+    std::vector<Job> missing;
     for (const render::Layer& l : s.layers) {
-        if (l.source != render::LayerSource::Segment || has(l.key()))
-            continue;
-        if (std::any_of(missing.begin(), missing.end(),
-                        [&](const auto& m) { return m.first == l.key(); }))
-            continue;
-        missing.emplace_back(l.key(), l.segments);
-        names << QString::fromStdString(l.name);
+        if (l.source != render::LayerSource::Segment || has(l.key()) || preparing_.count(l.key()) ||
+            std::any_of(ready_.begin(), ready_.end(),
+                        [&](const auto& r) { return r.first == l.key(); }))
+            continue;  // there, on its way, or made and waiting to be uploaded
+        preparing_.insert(l.key());
+        missing.push_back({l.key(), l.segments, QString::fromStdString(l.name)});
     }
     if (missing.empty())
         return;
-    if (!study_->labels)
+    if (!study_->labels) {
+        for (const Job& j : missing)
+            preparing_.erase(j.key);
         throw InputError("segment layers need a label map (--labels FILE)");
-    for (const auto& m : missing)
-        preparing_.insert(m.first);
-    handlers_.started(names.join(", "));
-    task_.start([study = study_, missing] {  // the worker holds the study
+    }
+    for (Job& j : missing)
+        queue_.push_back(std::move(j));
+    if (!task_.isRunning())
+        startRun();
+    handlers_.started(pendingNames());
+}
+
+QString SegmentPreparer::pendingNames() const {
+    QStringList names;
+    for (const Job& j : running_)
+        names << j.name;
+    for (const Job& j : queue_)
+        names << j.name;
+    return names.join(", ");
+}
+
+void SegmentPreparer::startRun() {
+    if (queue_.empty())
+        return;
+    running_.assign(std::make_move_iterator(queue_.begin()), std::make_move_iterator(queue_.end()));
+    queue_.clear();
+    runToken_ = std::make_shared<const int>(0);
+    // The worker holds the study; the label boxes are made once (by the first run) and kept.
+    task_.start([this, context = context_, token = runToken_, study = study_, extents = extents_,
+                 jobs = running_](const TaskControl& control) {
         Prepared out;
-        for (const auto& [key, labels] : missing) {
+        out.extents =
+            extents ? extents
+                    : std::make_shared<const seg::LabelExtents>(seg::labelExtents(*study->labels));
+        for (const Job& job : jobs) {
+            if (control.stopRequested())
+                break;
+            auto r = std::make_shared<Result>();
+            r->key = job.key;
             try {
-                out.fields.emplace_back(key, seg::smoothedIndicator(*study->labels, labels));
-                out.distances.emplace_back(key, std::make_shared<const seg::SignedDistanceField>(
-                                                    seg::signedDistance(*study->labels, labels)));
+                r->field = seg::smoothedIndicator(*study->labels, *out.extents, job.labels);
+                r->distance = std::make_shared<const seg::SignedDistanceField>(
+                    seg::signedDistance(*study->labels, *out.extents, job.labels));
             } catch (const std::exception& e) {
-                out.failedKeys.push_back(key);
-                out.error = QString::fromStdString(e.what());
+                r->field.reset();
+                r->error = QString::fromStdString(e.what());
             }
+            // To the UI thread now, not at the end of the run; dropped there when the study
+            // changed meanwhile, and never run once the context is gone.
+            QMetaObject::invokeMethod(
+                context,
+                [this, token, r] {
+                    if (token == runToken_)
+                        deliver(std::move(*r));
+                },
+                Qt::QueuedConnection);
         }
         return out;
     });
 }
 
-void SegmentPreparer::done(Prepared&& p) {
+void SegmentPreparer::deliver(Result&& r) {
+    // All the state first, then the handlers (which may call prepare() again).
+    preparing_.erase(r.key);
+    std::erase_if(running_, [&](const Job& j) { return j.key == r.key; });
+    std::vector<render::DataKey> failedKeys;
+    if (r.field) {
+        ready_.emplace_back(r.key, std::move(*r.field));
+        distances_[r.key] = r.distance;
+    } else {
+        failedKeys.push_back(r.key);
+    }
+    handlers_.finished(failedKeys, r.error);
+    if (busy())
+        handlers_.started(pendingNames());
+}
+
+void SegmentPreparer::runEnded(std::shared_ptr<const seg::LabelExtents> extents) {
+    // Every result of the run was posted before its end and has been handed over; a layer it
+    // stopped before is made again when a frame next asks for it.
+    extents_ = std::move(extents);
+    for (const Job& j : running_)
+        preparing_.erase(j.key);
+    running_.clear();
+    startRun();  // the layers queued meanwhile
+}
+
+void SegmentPreparer::failed(const QString& error) {
+    // The run ended without its results (the label boxes could not be made): none of the layers
+    // it was making or that wait can be shown.
+    std::vector<render::DataKey> keys(preparing_.begin(), preparing_.end());
+    queue_.clear();
+    running_.clear();
     preparing_.clear();
-    for (auto& f : p.fields)
-        ready_.push_back(std::move(f));
-    for (auto& [key, field] : p.distances)
-        distances_[key] = field;
-    handlers_.finished(p.failedKeys, p.error);
+    handlers_.finished(keys, error);
 }
 
 }  // namespace cv::app

@@ -1,13 +1,18 @@
 // Segment layers' surfaces prepared on a worker thread: the smoothed indicator the renderer
 // extracts (keyed as the renderer keys it) and the signed distance to the surface (for the
-// readouts). Until a layer's surface is ready the frame leaves it out.
+// readouts). The worker makes the layers one after another, each handed over as soon as it is
+// ready, so that the frame shows the first segments while the others are still being made; until
+// a layer's surface is ready the frame leaves it out. What all the segments of a study share (one
+// pass over the label map for every label's box, seg::labelExtents) is made once per study.
 #pragma once
 
 #include <QObject>
 #include <QString>
 
+#include <deque>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -17,14 +22,17 @@
 #include "app/gui/BackgroundTask.h"
 #include "app/gui/CursorReadout.h"
 #include "render/ViewSettings.h"
+#include "segmentation/LabelOps.h"
 
 namespace cv::app {
 
 class SegmentPreparer {
   public:
     struct Handlers {
+        // Preparing begins, or goes on after a segment was handed over: the layers still to come.
         std::function<void(const QString& names)> started;
-        // Done, with the keys whose surfaces could not be made and why (empty when none).
+        // A segment layer is ready (its indicator waits in takeReady()), or could not be made:
+        // then failedKeys holds its key and `error` says why. busy() tells whether more follow.
         std::function<void(const std::vector<render::DataKey>& failedKeys, const QString& error)>
             finished;
     };
@@ -32,8 +40,8 @@ class SegmentPreparer {
 
     // Another study: what was made or is being made for the previous one is dropped.
     void setStudy(std::shared_ptr<const Study> study);
-    // Starts preparing the segment layers of s that `has` lacks (unless a preparation is running:
-    // the rest starts when it is done). Throws InputError when the study has no label map.
+    // Queues the segment layers of s that `has` lacks and that are not queued yet, and starts on
+    // them. Throws InputError when the study has no label map.
     void prepare(const render::ViewSettings& s,
                  const std::function<bool(const render::DataKey& key)>& has);
     bool busy() const { return !preparing_.empty(); }
@@ -44,18 +52,37 @@ class SegmentPreparer {
     const DistanceFields& distances() const { return distances_; }
 
   private:
-    struct Prepared {
-        std::vector<std::pair<render::DataKey, Volume>> fields;
-        std::vector<std::pair<render::DataKey, std::shared_ptr<const seg::SignedDistanceField>>>
-            distances;
-        std::vector<render::DataKey> failedKeys;
-        QString error;
+    struct Job {
+        render::DataKey key;
+        std::vector<int> labels;
+        QString name;
     };
-    void done(Prepared&& p);
+    // One segment's outcome, handed over from the worker as soon as it is made.
+    struct Result {
+        render::DataKey key;
+        std::optional<Volume> field;
+        std::shared_ptr<const seg::SignedDistanceField> distance;
+        QString error;  // when the field could not be made
+    };
+    // A run's end: the label boxes it made or used, for the next run.
+    struct Prepared {
+        std::shared_ptr<const seg::LabelExtents> extents;
+    };
+    void startRun();
+    void deliver(Result&& r);
+    void runEnded(std::shared_ptr<const seg::LabelExtents> extents);
+    void failed(const QString& error);
+    QString pendingNames() const;
 
+    QObject* context_;
     Handlers handlers_;
     std::shared_ptr<const Study> study_;
-    std::set<render::DataKey> preparing_;
+    std::shared_ptr<const seg::LabelExtents> extents_;  // of study_->labels, once made
+    std::deque<Job> queue_;                             // not started yet
+    std::vector<Job> running_;                          // on the worker, not handed over yet
+    std::set<render::DataKey> preparing_;               // queue_ and running_
+    // Results from a run that setStudy() abandoned carry another token and are dropped.
+    std::shared_ptr<const int> runToken_;
     std::vector<std::pair<render::DataKey, Volume>> ready_;
     DistanceFields distances_;
     BackgroundTask<Prepared> task_;

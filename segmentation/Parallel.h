@@ -1,0 +1,87 @@
+// A small parallel-for for the segmentation filters: [0, n) cut into one contiguous range per
+// thread, each range worked by its own std::thread (the last by the caller). Every item is
+// computed by the same code whatever the split, so the results do not depend on the number of
+// threads (tests/unit/SegmentPrepTest.cpp checks them bit for bit against one thread).
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
+#include <exception>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+namespace cv::seg {
+
+namespace detail {
+inline std::atomic<int>& threadOverride() {
+    static std::atomic<int> n{0};
+    return n;
+}
+// The least work (voxels) worth a thread of its own: below it, starting and joining the thread
+// (which waits for a core when the machine is busy) would cost more than the work saves.
+inline std::atomic<std::size_t>& grain() {
+    static std::atomic<std::size_t> n{std::size_t(1) << 17};
+    return n;
+}
+}  // namespace detail
+
+// The threads a filter uses: the hardware's cores, or what setFilterThreads() set.
+inline int filterThreads() {
+    const int set = detail::threadOverride().load();
+    if (set > 0)
+        return set;
+    return std::max(1, int(std::thread::hardware_concurrency()));
+}
+
+// For tests and benchmarks: 0 threads goes back to the hardware's cores; `grainVoxels` is the
+// least work given a thread (tests set 1 to split even tiny fields).
+inline void setFilterThreads(int n, std::size_t grainVoxels = std::size_t(1) << 17) {
+    detail::threadOverride().store(std::max(0, n));
+    detail::grain().store(std::max<std::size_t>(1, grainVoxels));
+}
+
+// How many threads parallelFor() gives n items of `voxels` work together.
+inline int threadsFor(int n, std::size_t voxels) {
+    const std::size_t worth = std::max<std::size_t>(1, voxels / detail::grain().load());
+    return int(
+        std::min<std::size_t>(std::size_t(std::max(1, std::min(filterThreads(), n))), worth));
+}
+
+// Calls f(begin, end) on disjoint ranges covering [0, n), concurrently when the work (`voxels`,
+// all items together) is worth it; rethrows the first exception a range threw once all have ended.
+template <typename F>
+void parallelFor(int n, std::size_t voxels, F&& f) {
+    const int threads = threadsFor(n, voxels);
+    if (threads <= 1) {
+        if (n > 0)
+            f(0, n);
+        return;
+    }
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
+    auto range = [&](int t) {
+        try {
+            f(int(long(n) * t / threads), int(long(n) * (t + 1) / threads));
+        } catch (...) {
+            errors[std::size_t(t)] = std::current_exception();
+        }
+    };
+    std::vector<std::thread> pool;
+    pool.reserve(std::size_t(threads - 1));
+    for (int t = 0; t + 1 < threads; ++t) {
+        try {
+            pool.emplace_back(range, t);
+        } catch (const std::system_error&) {
+            range(t);  // no thread to be had: this one works the range itself
+        }
+    }
+    range(threads - 1);
+    for (std::thread& th : pool)
+        th.join();
+    for (const std::exception_ptr& e : errors)
+        if (e)
+            std::rethrow_exception(e);
+}
+
+}  // namespace cv::seg

@@ -1,0 +1,123 @@
+// The window under Xvfb (as tests/app/GuiTest.cpp): ticking several segments at once shows each
+// one as soon as its surface is ready, not all of them when the last is.
+#include <gtest/gtest.h>
+
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QSurfaceFormat>
+#include <QTest>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <vector>
+
+#include "app/gui/MainWindow.h"
+#include "app/gui/Viewport.h"
+
+namespace cv::app {
+namespace {
+
+bool waitFor(const std::function<bool()>& done, int ms = 60000) {
+    QElapsedTimer t;
+    t.start();
+    while (!done() && t.elapsed() < ms)
+        QTest::qWait(20);
+    return done();
+}
+
+TEST(SegmentReadyGuiTest, EachOrganShowsWhenItsSurfaceIsReady) {
+    auto window = std::make_unique<MainWindow>();
+    window->resize(900, 650);
+    window->show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+    Viewport* v = window->viewport();
+    if (!v->graphicsError().isEmpty())
+        GTEST_SKIP() << "no OpenGL 4.5 in the window: " << v->graphicsError().toStdString();
+    window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(waitFor([&] { return window->study() && v->hasRenderedVolume(); }))
+        << window->lastError().toStdString();
+
+    // Each hand-over: whether more were still coming, when, and (for the first) the frame then.
+    struct Delivery {
+        bool moreToCome = false;
+        qint64 ms = 0;
+    };
+    std::vector<Delivery> deliveries;
+    QImage firstFrame;
+    QElapsedTimer clock;
+    QObject::connect(v, &Viewport::segmentsPrepared, window.get(), [&] {
+        deliveries.push_back({v->isPreparingSegments(), clock.elapsed()});
+        if (deliveries.size() == 1)
+            firstFrame = v->grabFramebuffer();  // drawn now, with what has arrived so far
+    });
+    clock.start();
+    ASSERT_TRUE(window->applyPreset("organs"));  // the seven abdominal organs as focus
+    // A wide hotspot without context in it, so that every organ shows through the skin.
+    render::ViewSettings open = v->settings();
+    open.hasFocusPoint = true;
+    open.focusPoint = window->study()->volume.grid.centerLps();
+    open.radiusMm = 400;
+    open.contextWeight = 0;
+    v->setSettings(open);
+    std::size_t segmentLayers = 0;
+    for (const render::Layer& l : v->settings().layers)
+        segmentLayers += l.source == render::LayerSource::Segment ? 1 : 0;
+    ASSERT_EQ(segmentLayers, 7u);
+    ASSERT_TRUE(v->isPreparingSegments());
+    const QImage none = v->grabFramebuffer();  // no hand-over yet: no organ drawn
+    ASSERT_TRUE(deliveries.empty());
+    ASSERT_TRUE(waitFor([&] { return !v->isPreparingSegments(); }));
+    const qint64 readyMs = clock.elapsed();
+    const QImage all = v->grabFramebuffer();
+    const qint64 shownMs = clock.elapsed();
+    std::cout << "organs: ";
+    for (const Delivery& d : deliveries)
+        std::cout << d.ms << " ";
+    std::cout << "ms handed over; all ready after " << readyMs << " ms, all drawn after " << shownMs
+              << " ms\n";
+
+    // One hand-over per organ, the first while the others were still being made, and its frame
+    // shows an organ (it differs from the frame before) but not all of them.
+    ASSERT_EQ(deliveries.size(), segmentLayers);
+    EXPECT_TRUE(deliveries.front().moreToCome);
+    EXPECT_FALSE(deliveries.back().moreToCome);
+    for (std::size_t i = 1; i < deliveries.size(); ++i)
+        EXPECT_LE(deliveries[i - 1].ms, deliveries[i].ms);
+    ASSERT_FALSE(firstFrame.isNull());
+    EXPECT_NE(firstFrame, none) << "the first organ is drawn as soon as it is ready";
+    EXPECT_NE(firstFrame, all) << "the others join it as they come";
+    EXPECT_NE(none, all);
+    EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
+    EXPECT_EQ(v->settings().layers.size(), 1 + segmentLayers) << "no organ was refused";
+}
+
+}  // namespace
+}  // namespace cv::app
+
+int main(int argc, char** argv) {
+    // Without a display, run again inside a private X server (Xvfb), as CI does.
+    if (!std::getenv("DISPLAY") && !std::getenv("CLEARVIEW_IN_XVFB")) {
+        setenv("CLEARVIEW_IN_XVFB", "1", 1);
+        std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"),
+                                   const_cast<char*>("-s"),
+                                   const_cast<char*>("-screen 0 1280x1024x24")};
+        for (int i = 0; i < argc; ++i)
+            args.push_back(argv[i]);
+        args.push_back(nullptr);
+        execvp("xvfb-run", args.data());
+        std::perror("xvfb-run");
+        return 1;
+    }
+    ::testing::InitGoogleTest(&argc, argv);
+    QSurfaceFormat format;
+    format.setVersion(4, 5);
+    format.setProfile(QSurfaceFormat::CoreProfile);
+    QSurfaceFormat::setDefaultFormat(format);
+    QApplication app(argc, argv);
+    return RUN_ALL_TESTS();
+}

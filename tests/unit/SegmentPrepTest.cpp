@@ -1,0 +1,261 @@
+// Segment preparation on several threads (segmentation/Parallel.h): the label boxes of one pass
+// over the map, the smoothed indicator and the signed distance field come out bit for bit as on
+// one thread, whatever the split, and agree with plain, direct computations.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "io/data/Error.h"
+#include "segmentation/LabelOps.h"
+#include "segmentation/Parallel.h"
+#include "segmentation/SignedDistance.h"
+#include "segmentation/SmoothedIndicator.h"
+
+namespace cv {
+namespace {
+
+// Organ-like blobs on an anisotropic grid: two ellipsoids, a slab cut by the map's edge, a thin
+// sheet on two slices, a single voxel, and an overlapping segment in a second layer.
+LabelMap organMap() {
+    LabelMap m;
+    m.grid.dims = {47, 38, 29};
+    m.grid.spacing = {0.8, 0.8, 2.5};
+    m.grid.origin = {-20, 3, 100};
+    m.sourcePath = "organs.nii.gz";
+    m.labels.assign(m.grid.voxelCount(), 0);
+    m.moreLayers.assign(1, std::vector<uint16_t>(m.grid.voxelCount(), 0));
+    auto inEllipsoid = [](int i, int j, int k, double ci, double cj, double ck, double ri,
+                          double rj, double rk) {
+        const double x = (i - ci) / ri, y = (j - cj) / rj, z = (k - ck) / rk;
+        return x * x + y * y + z * z <= 1;
+    };
+    for (int k = 0; k < m.grid.dims[2]; ++k)
+        for (int j = 0; j < m.grid.dims[1]; ++j)
+            for (int i = 0; i < m.grid.dims[0]; ++i) {
+                const std::size_t n = m.grid.linearIndex(i, j, k);
+                if (inEllipsoid(i, j, k, 15, 18, 14, 11, 9, 7))
+                    m.labels[n] = 5;
+                else if (inEllipsoid(i, j, k, 34, 12, 9, 6, 5, 4))
+                    m.labels[n] = 11;
+                else if (i >= 40 && j >= 25 && k >= 20)
+                    m.labels[n] = 300;  // runs into the map's corner
+                else if ((k == 3 || k == 4) && i >= 5 && i < 30 && j >= 30 && j < 34)
+                    m.labels[n] = 2;
+                if (inEllipsoid(i, j, k, 20, 20, 16, 6, 6, 3))
+                    m.moreLayers[0][n] = 9;  // overlaps label 5
+            }
+    m.labels[m.grid.linearIndex(2, 2, 27)] = 17;
+    m.segments = {{2, "sheet", {}},   {5, "liver", {}},   {9, "lesion", {}},
+                  {11, "kidney", {}}, {17, "single", {}}, {300, "corner", {}}};
+    return m;
+}
+
+const std::vector<std::vector<int>> kSegments = {{2}, {5}, {9}, {11}, {17}, {300}, {5, 9}, {2, 11}};
+
+struct Prepared {
+    seg::LabelExtents extents;
+    std::vector<Volume> indicators;
+    std::vector<seg::SignedDistanceField> distances;
+};
+
+Prepared prepareAll(const LabelMap& m) {
+    Prepared p;
+    p.extents = seg::labelExtents(m);
+    for (const auto& labels : kSegments) {
+        p.indicators.push_back(seg::smoothedIndicator(m, p.extents, labels));
+        p.distances.push_back(seg::signedDistance(m, p.extents, labels, 12));
+    }
+    return p;
+}
+
+class SegmentPrep : public ::testing::Test {
+  protected:
+    void TearDown() override { seg::setFilterThreads(0); }
+};
+
+TEST_F(SegmentPrep, ThreadsGiveTheSerialResultBitForBit) {
+    const LabelMap m = organMap();
+    seg::setFilterThreads(1);
+    const Prepared serial = prepareAll(m);
+    for (int threads : {2, 3, 7}) {
+        seg::setFilterThreads(threads, 1);  // split even these small fields
+        const Prepared p = prepareAll(m);
+        for (std::size_t l = 1; l < serial.extents.size(); ++l) {
+            ASSERT_EQ(p.extents[l].voxels, serial.extents[l].voxels) << l;
+            ASSERT_EQ(p.extents[l].box.lo, serial.extents[l].box.lo) << l;
+            ASSERT_EQ(p.extents[l].box.hi, serial.extents[l].box.hi) << l;
+        }
+        for (std::size_t s = 0; s < kSegments.size(); ++s) {
+            EXPECT_EQ(p.indicators[s].grid.dims, serial.indicators[s].grid.dims);
+            EXPECT_EQ(p.indicators[s].voxels, serial.indicators[s].voxels)
+                << threads << " threads, segment " << s;
+            const auto& a = p.distances[s].mm;
+            const auto& b = serial.distances[s].mm;
+            ASSERT_EQ(a.size(), b.size());
+            EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0)
+                << threads << " threads, segment " << s;
+        }
+    }
+}
+
+TEST_F(SegmentPrep, ExtentsAreTheCountsAndBoxesOfEachLabel) {
+    const LabelMap m = organMap();
+    seg::setFilterThreads(2, 1);
+    const seg::LabelExtents e = seg::labelExtents(m);
+    ASSERT_EQ(e.size(), 65536u);
+    const auto stats = seg::segmentStats(m);
+    for (const seg::SegmentStats& s : stats) {
+        EXPECT_EQ(e[std::size_t(s.value)].voxels, s.voxels) << s.value;
+        const seg::IndexBox direct = seg::segmentBounds(m, seg::labelSet({s.value}), {s.value});
+        EXPECT_EQ(e[std::size_t(s.value)].box.lo, direct.lo) << s.value;
+        EXPECT_EQ(e[std::size_t(s.value)].box.hi, direct.hi) << s.value;
+    }
+    EXPECT_EQ(e[300].box.hi, (std::array<int, 3>{46, 37, 28}));
+    EXPECT_EQ(e[17].voxels, 1u);
+    EXPECT_EQ(e[4].voxels, 0u);
+    // Several labels: the union of their boxes, as segmentBounds reads it from the voxels.
+    const seg::IndexBox both = seg::segmentBounds(m, e, {2, 11});
+    const seg::IndexBox direct = seg::segmentBounds(m, seg::labelSet({2, 11}), {2, 11});
+    EXPECT_EQ(both.lo, direct.lo);
+    EXPECT_EQ(both.hi, direct.hi);
+    EXPECT_THROW(seg::segmentBounds(m, e, {4, 70000}), InputError);
+    EXPECT_THROW(seg::smoothedIndicator(m, e, {4}), InputError);
+    EXPECT_THROW(seg::signedDistance(m, e, {4}), InputError);
+}
+
+TEST_F(SegmentPrep, SharedExtentsGiveWhatEachSegmentAloneGives) {
+    const LabelMap m = organMap();
+    const seg::LabelExtents e = seg::labelExtents(m);
+    for (const auto& labels : kSegments) {
+        EXPECT_EQ(seg::smoothedIndicator(m, e, labels).voxels,
+                  seg::smoothedIndicator(m, labels).voxels);
+        EXPECT_EQ(seg::signedDistance(m, e, labels).mm, seg::signedDistance(m, labels).mm);
+    }
+}
+
+// The indicator against a plain separable Gaussian worked voxel by voxel (taps -r..r in order,
+// clamped at the crop's edges), with sigma narrowed on thin axes as documented.
+TEST_F(SegmentPrep, IndicatorIsThePlainSeparableGaussian) {
+    const LabelMap m = organMap();
+    seg::setFilterThreads(2, 1);
+    for (const auto& labels : kSegments) {
+        const Volume got = seg::smoothedIndicator(m, labels, 1.0, 4);
+        const std::array<int, 3> d = got.grid.dims;
+        const seg::IndexBox box = seg::segmentBounds(m, seg::labelSet(labels), labels);
+        std::vector<float> f(got.voxels.size(), 0.0f);
+        const Vec3 startIndex = m.grid.lpsToIndex(got.grid.origin);
+        const std::array<int, 3> start{int(std::lround(startIndex.x)),
+                                       int(std::lround(startIndex.y)),
+                                       int(std::lround(startIndex.z))};
+        const std::vector<bool> wanted = seg::labelSet(labels);
+        for (int k = 0; k < d[2]; ++k)
+            for (int j = 0; j < d[1]; ++j)
+                for (int i = 0; i < d[0]; ++i) {
+                    const int si = start[0] + i, sj = start[1] + j, sk = start[2] + k;
+                    if (si >= 0 && sj >= 0 && sk >= 0 && si < m.grid.dims[0] &&
+                        sj < m.grid.dims[1] && sk < m.grid.dims[2] &&
+                        m.carries(m.grid.linearIndex(si, sj, sk), wanted))
+                        f[got.grid.linearIndex(i, j, k)] = 1;
+                }
+        for (int axis = 0; axis < 3; ++axis) {
+            const double s = std::min(1.0, (box.hi[axis] - box.lo[axis] + 1) / 4.0);
+            const int r = std::max(1, int(std::ceil(3 * s)));
+            std::vector<float> w(std::size_t(2 * r + 1));
+            float sum = 0;
+            for (int t = -r; t <= r; ++t)
+                sum += w[std::size_t(t + r)] = float(std::exp(-0.5 * t * t / (s * s)));
+            for (float& x : w)
+                x /= sum;
+            std::vector<float> g(f.size());
+            for (int k = 0; k < d[2]; ++k)
+                for (int j = 0; j < d[1]; ++j)
+                    for (int i = 0; i < d[0]; ++i) {
+                        std::array<int, 3> at{i, j, k};
+                        float acc = 0;
+                        for (int t = -r; t <= r; ++t) {
+                            std::array<int, 3> q = at;
+                            q[std::size_t(axis)] =
+                                std::clamp(at[std::size_t(axis)] + t, 0, d[std::size_t(axis)] - 1);
+                            acc +=
+                                w[std::size_t(t + r)] * f[got.grid.linearIndex(q[0], q[1], q[2])];
+                        }
+                        g[got.grid.linearIndex(i, j, k)] = acc;
+                    }
+            f.swap(g);
+        }
+        for (std::size_t n = 0; n < f.size(); ++n)
+            ASSERT_EQ(got.voxels[n], int16_t(std::lround(std::clamp(f[n], 0.0f, 1.0f) * 32767.0f)))
+                << "segment " << labels.front() << " voxel " << n;
+    }
+}
+
+// The distance field against the brute-force nearest voxel centre of the other kind.
+TEST_F(SegmentPrep, DistanceIsTheExactNearestVoxelCentre) {
+    const LabelMap m = organMap();
+    seg::setFilterThreads(2, 1);
+    for (const auto& labels : std::vector<std::vector<int>>{{11}, {2}, {5, 9}}) {
+        const seg::SignedDistanceField f = seg::signedDistance(m, labels, 6);
+        const std::array<int, 3> d = f.grid.dims;
+        const std::vector<bool> wanted = seg::labelSet(labels);
+        const Vec3 s0 = m.grid.lpsToIndex(f.grid.origin);
+        const std::array<int, 3> start{int(std::lround(s0.x)), int(std::lround(s0.y)),
+                                       int(std::lround(s0.z))};
+        std::vector<char> in(f.mm.size(), 0);
+        for (int k = 0; k < d[2]; ++k)
+            for (int j = 0; j < d[1]; ++j)
+                for (int i = 0; i < d[0]; ++i) {
+                    const int si = start[0] + i, sj = start[1] + j, sk = start[2] + k;
+                    in[f.grid.linearIndex(i, j, k)] =
+                        si >= 0 && sj >= 0 && sk >= 0 && si < m.grid.dims[0] &&
+                        sj < m.grid.dims[1] && sk < m.grid.dims[2] &&
+                        m.carries(m.grid.linearIndex(si, sj, sk), wanted);
+                }
+        const Vec3 sp = m.grid.spacing;
+        const double half = 0.5 * std::min({sp.x, sp.y, sp.z});
+        // Every 7th voxel, against every voxel of the other kind.
+        for (std::size_t n = 0; n < f.mm.size(); n += 7) {
+            const int i = int(n % std::size_t(d[0])),
+                      j = int(n / std::size_t(d[0]) % std::size_t(d[1])),
+                      k = int(n / (std::size_t(d[0]) * std::size_t(d[1])));
+            double best = std::numeric_limits<double>::infinity();
+            for (std::size_t q = 0; q < f.mm.size(); ++q) {
+                if (in[q] == in[n])
+                    continue;
+                const int qi = int(q % std::size_t(d[0])),
+                          qj = int(q / std::size_t(d[0]) % std::size_t(d[1])),
+                          qk = int(q / (std::size_t(d[0]) * std::size_t(d[1])));
+                const double dx = (qi - i) * sp.x, dy = (qj - j) * sp.y, dz = (qk - k) * sp.z;
+                best = std::min(best, dx * dx + dy * dy + dz * dz);
+            }
+            const double want = in[n] ? -(std::sqrt(best) - half) : std::sqrt(best) - half;
+            ASSERT_NEAR(f.mm[n], want, 1e-3) << "segment " << labels.front() << " voxel " << n;
+        }
+    }
+}
+
+TEST(SegmentPrepParallel, CoversEveryItemOnceAndPassesErrorsOn) {
+    seg::setFilterThreads(3, 1);
+    std::vector<int> hits(1000, 0);
+    seg::parallelFor(1000, 1000, [&](int a, int b) {
+        for (int i = a; i < b; ++i)
+            ++hits[std::size_t(i)];
+    });
+    EXPECT_TRUE(std::all_of(hits.begin(), hits.end(), [](int h) { return h == 1; }));
+    EXPECT_THROW(seg::parallelFor(10, 10,
+                                  [](int a, int) {
+                                      if (a > 0)
+                                          throw InputError("a range failed");
+                                  }),
+                 InputError);
+    // Small work stays on the calling thread.
+    seg::setFilterThreads(4);
+    EXPECT_EQ(seg::threadsFor(100, 1000), 1);
+    EXPECT_EQ(seg::threadsFor(100, std::size_t(1) << 30), 4);
+    seg::setFilterThreads(0);
+}
+
+}  // namespace
+}  // namespace cv
