@@ -86,7 +86,8 @@ if [ -z "$(cluster_missing)" ]; then
             cmp -s "$f" "$work/slurm/$(basename "$f")" || identical=false
         done
         slurm="$(jq --argjson identical "$identical" \
-            '{seconds, tasks, task_seconds, ok, jobs, identical_to_local: $identical}' \
+            '{seconds, tasks, task_seconds, ok, jobs, identical_to_local: $identical,
+              overhead_seconds: (.seconds - (.task_seconds | max) | . * 1000 | round / 1000)}' \
             "$work/slurm/summary.json" 2>/dev/null)" || slurm='null'
     else
         echo "bench-batch.sh: the Slurm cluster did not start (no Slurm figures):" >&2
@@ -128,7 +129,7 @@ jq -r '
   "  batch wall: one at a time \(.serial_seconds) s, \(.cores) at once \(.parallel_seconds) s",
   "Studies per hour per core: \(.studies_per_hour_per_core_serial) one at a time, \(.studies_per_hour_per_core_parallel) with \(.cores) at once, \(.studies_per_hour_per_core_by_cpu) by CPU time",
   (if .slurm == null then "Slurm: not measured (see above)" else
-   "Slurm array of \(.slurm.tasks) tasks: \(.slurm.seconds) s (tasks \(.slurm.task_seconds | map(tostring) | join(", ")) s) against \(.parallel_seconds) s locally with \(.cores) at once; images identical to local: \(.slurm.identical_to_local)" end),
+   "Slurm array of \(.slurm.tasks) tasks: \(.slurm.seconds) s (tasks \(.slurm.task_seconds | map(tostring) | join(", ")) s; Slurm'"'"'s own \(.slurm.overhead_seconds) s an array) against \(.parallel_seconds) s locally with \(.cores) at once; images identical to local: \(.slurm.identical_to_local)" end),
   "Checks:",
   "  the batch'"'"'s own overhead per job <= 0.05 s: \(if .batch_overhead_per_job_seconds <= 0.05 then "holds" else "MISSED" end) (\(.batch_overhead_per_job_seconds) s)",
   "  a job'"'"'s fixed cost <= 0.5 of a study'"'"'s wall: \(if .fixed_job_seconds <= 0.5 * .job_seconds then "holds" else "MISSED" end) (\(.fixed_job_seconds / .job_seconds * 100 | round) %)",
