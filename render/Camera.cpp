@@ -55,9 +55,11 @@ CameraFrame makeCamera(const CameraSettings& s, const Grid& grid, int width, int
     const Vec3 superior{0, 0, 1};
     f = rotate(f, superior, az);
     u = rotate(u, superior, az);
+    // A positive elevation raises the camera: it looks down on the patient (turning about the
+    // screen's right axis by -el tips the view direction downwards).
     const Vec3 r0 = normalize(cross(f, u));
-    f = rotate(f, r0, el);
-    u = rotate(u, r0, el);
+    f = rotate(f, r0, -el);
+    u = rotate(u, r0, -el);
 
     CameraFrame c;
     c.forward = normalize(f);

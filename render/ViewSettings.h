@@ -51,7 +51,7 @@ struct Layer {
 struct CameraSettings {
     ViewDirection view = ViewDirection::Anterior;  // patient upright, seen from that side
     double azimuthDeg = 0;                         // about the patient's superior axis
-    double elevationDeg = 0;                       // about the screen horizontal
+    double elevationDeg = 0;                       // about the screen horizontal; > 0: from above
     double zoom = 1;
     double panRightMm = 0, panUpMm = 0;  // the orbit centre moved in the screen plane
     bool operator==(const CameraSettings&) const = default;
@@ -74,9 +74,11 @@ struct ClipPlane {
 enum class DebugView { Off, Positions, Normals, Curvature, Importance };
 
 struct ViewSettings {
-    // The session format (app/common/Session.h). 2: every setting written, unknown keys refused.
-    // 1: files from the first releases, which lacked the keys of later settings.
-    static constexpr int kVersion = 2;
+    // The session format (app/common/Session.h). 3: a positive camera elevation raises the camera
+    // (older files meant the opposite; their elevation is negated on reading). 2: every setting
+    // written, unknown keys refused. 1: files from the first releases, which lacked the keys of
+    // later settings.
+    static constexpr int kVersion = 3;
     static constexpr int kMaxLayers = 16;  // shaders/lib/layers.glsl
 
     std::vector<Layer> layers;  // front to back

@@ -424,6 +424,8 @@ Session sessionFromJson(const json& j, const std::string& what,
         }
         if (version < 2)
             migrateFromVersion1(j, s.view);
+        if (version < 3)  // a positive elevation lowered the camera then; it raises it now
+            s.view.camera.elevationDeg = -s.view.camera.elevationDeg;
     } catch (const json::exception& e) {
         throw InputError(what + ": not a valid session (" + e.what() + ")");
     }

@@ -124,7 +124,8 @@ std::vector<SettingRow> makeSchema() {
          .unit = "degrees",
          .parts = {{S::AzimuthDeg, -kFar, kFar}},
          .metavar = "AZ,EL",
-         .help = "degrees about the patient's superior axis, then the screen horizontal",
+         .help = "degrees about the patient's superior axis, then the screen horizontal (EL > 0: "
+                 "the camera rises and looks down on the patient)",
          .fields = {F::CameraAzimuth},
          .optionPart = 0,
          .get = [](const Sn& s) { return one(s.view.camera.azimuthDeg); },

@@ -108,6 +108,21 @@ TEST(Camera, AzimuthTurnsAboutTheLongAxis) {
     EXPECT_NEAR(length(c.up - Vec3{0, 0, 1}), 0, 1e-12);
 }
 
+TEST(Camera, APositiveElevationLooksDownOnThePatient) {
+    // --rotate 0,30 from the front: the camera rises 30 degrees above the patient's front and
+    // looks down, its up still towards the head.
+    Grid g;
+    g.dims = {80, 60, 40};
+    g.spacing = {1, 1, 1};
+    render::CameraSettings s;
+    s.elevationDeg = 30;
+    const render::CameraFrame c = render::makeCamera(s, g, 400, 300);
+    EXPECT_NEAR(c.forward.z, -0.5, 1e-12) << "sin 30: downwards";
+    EXPECT_NEAR(c.forward.y, std::cos(30 * 3.14159265358979 / 180), 1e-12) << "still looks back";
+    EXPECT_GT(c.eye.z, g.centerLps().z) << "the eye above the centre";
+    EXPECT_GT(c.up.z, 0.8);
+}
+
 TEST(Camera, RayThroughProjectedPointHitsIt) {
     Grid g;
     g.dims = {80, 60, 40};

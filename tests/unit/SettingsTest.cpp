@@ -16,6 +16,7 @@
 #include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
+#include "render/Camera.h"
 #include "render/Stages.h"
 
 #include <nlohmann/json.hpp>
@@ -912,6 +913,25 @@ fs::path sessionsDir() {
     return fs::path(__FILE__).parent_path().parent_path() / "data" / "sessions";
 }
 
+TEST(SessionVersion, AVersionTwoElevationKeepsItsView) {
+    // Version 2 files turned the camera below the patient for a positive elevation; version 3
+    // raises it. An old file keeps its picture: its elevation is negated on reading, and the
+    // camera it gives looks down on the patient for the old negative value.
+    app::Session written;
+    written.view.camera.elevationDeg = -25;
+    nlohmann::json file = nlohmann::json::parse(app::sessionToJson(written).dump());
+    file["version"] = 2;
+    const app::Session read = app::sessionFromJson(file, "v2.json");
+    EXPECT_EQ(read.view.camera.elevationDeg, 25);
+    Grid g;
+    g.dims = {64, 64, 64};
+    g.spacing = {1, 1, 1};
+    EXPECT_LT(render::makeCamera(read.view.camera, g, 400, 300).forward.z, -0.4)
+        << "the camera looks down (towards inferior)";
+    file["version"] = app::Session::kVersion;
+    EXPECT_EQ(app::sessionFromJson(file, "v3.json").view.camera.elevationDeg, -25);
+}
+
 TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
     // Written by the session writer as it stood before the schema (commit 4a7dcef).
     const app::Session s = app::readSession((sessionsDir() / "session-v1.json").string());
@@ -927,6 +947,7 @@ TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
     EXPECT_FLOAT_EQ(v.layers[1].color[2], 0.3f);
     EXPECT_EQ(v.camera.view, render::ViewDirection::Left);
     EXPECT_EQ(v.camera.panUpMm, -6);
+    EXPECT_EQ(v.camera.elevationDeg, 3) << "-3 lowered the camera then: the same view now";
     EXPECT_EQ(v.focusPoint.z, 700.125);
     EXPECT_EQ(v.hotspotShape, render::HotspotShape::Lens);
     EXPECT_EQ(v.focusDepthMm, 25);
@@ -938,10 +959,12 @@ TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
     EXPECT_FALSE(v.smoothThickSlices);
     ASSERT_TRUE(v.cropLps);
     EXPECT_EQ(v.cropLps->max.y, 90.5);
-    // And this program writes it back the same, key for key, as the current version.
+    // And this program writes it back the same, key for key, as the current version (the
+    // elevation's sign turned).
     std::ifstream in(sessionsDir() / "session-v1.json");
     nlohmann::json file = nlohmann::json::parse(in);
     file["version"] = app::Session::kVersion;
+    file["camera"]["elevation_deg"] = 3.0;
     EXPECT_EQ(nlohmann::json::parse(app::sessionToJson(s).dump()), file);
 }
 
