@@ -201,6 +201,16 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
     meshTask_.abandon();
     pendingMesh_.reset();
     layers_->setStudy(nullptr);  // it points into the study being replaced
+    // The study shown, opened again (the series browser on a folder of one series, File > Open
+    // Recent): the user's view and layers stand, only the data is read anew.
+    const bool reopened = study_ && !pendingView_ &&
+                          loaded->volume.study.sourcePath == study_->volume.study.sourcePath &&
+                          loaded->volume.study.seriesUid == study_->volume.study.seriesUid &&
+                          request.labelsFile == current_.labelsFile &&
+                          bool(loaded->labels) == bool(study_->labels) &&
+                          request.removeTable == current_.removeTable;
+    if (reopened)
+        pendingView_ = viewport_->settings();
     study_ = std::move(loaded);
     current_ = request;
     const bool fresh = !pendingView_;
@@ -225,6 +235,8 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
     QString notes;
     for (const std::string& n : study_->notices)
         notes += QString::fromStdString(n) + "  ";
+    if (reopened)
+        notes = "Opened again: the view, layers and hotspot are kept.  " + notes;
     if (!notes.isEmpty())
         statusBar()->showMessage(notes, 15000);
     emit studyLoaded();

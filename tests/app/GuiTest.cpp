@@ -297,6 +297,30 @@ TEST_F(GuiTest, TheWindowLevelBoxFollowsARightDrag) {
     EXPECT_TRUE(box->currentText().startsWith(windowLevelPresets()[1].name));
 }
 
+TEST_F(GuiTest, OpeningTheShownStudyAgainKeepsTheView) {
+    // The series browser on the folder of the study shown (one series: it opens at once) reads
+    // the study again; the radius, the view and the layers the user set stay.
+    openHead();
+    render::ViewSettings s = window->viewport()->settings();
+    s.radiusMm = 23;
+    s.camera.azimuthDeg = 40;
+    s.layers.pop_back();
+    window->viewport()->setSettings(s);
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    window->browseFolder(QString::fromStdString(window->study()->volume.study.sourcePath));
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    EXPECT_EQ(window->viewport()->settings().radiusMm, 23);
+    EXPECT_EQ(window->viewport()->settings().camera.azimuthDeg, 40);
+    EXPECT_EQ(window->viewport()->settings().layers.size(), s.layers.size());
+    EXPECT_TRUE(window->statusBar()->currentMessage().startsWith("Opened again"));
+    // Another study starts from its own defaults.
+    loaded.clear();
+    window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    EXPECT_NE(window->viewport()->settings().radiusMm, 23);
+    EXPECT_EQ(window->viewport()->settings().camera.azimuthDeg, 0);
+}
+
 TEST_F(GuiTest, KeyboardShortcutsForEverythingFrequent) {
     openHead();
     std::map<QString, QAction*> byKey;
