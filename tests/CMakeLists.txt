@@ -65,6 +65,16 @@ target_compile_definitions(cv_dicom_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET
 add_dependencies(cv_dicom_tests clearview-render)
 gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
+# archive: clearview-render against its own Orthanc on loopback (issue 15). One process for the
+# whole binary: the fixture starts one Orthanc for every test and stops it at the end.
+add_executable(cv_archive_tests archive/ArchiveTest.cpp app/RunCli.cpp)
+target_link_libraries(cv_archive_tests PRIVATE cv_net cv_test_support nlohmann_json::nlohmann_json cv_warnings
+                      GTest::gtest_main)
+target_compile_definitions(cv_archive_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
+add_dependencies(cv_archive_tests clearview-render)
+add_test(NAME Archive.Orthanc COMMAND cv_archive_tests)
+set_tests_properties(Archive.Orthanc PROPERTIES LABELS "app;archive" TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
 # batch: clearview-render --batch as a department runs it (tests/batch/batch-test.sh): continue-on-error,
 # a crashing and a hanging job, bad lists; a batch killed part-way and resumed; the same list through
 # a single-node Slurm cluster (slurm-wlm + munge, started and stopped by the test) as a job array.

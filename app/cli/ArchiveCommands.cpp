@@ -15,7 +15,10 @@ bool runArchiveCommands(CliOptions& o) {
     }
     if (o.archive.study.empty())
         return false;
-    o.study.dicomFolder = retrieveIntoStore(o.archive, o.study.series, std::cerr);
+    const StoredStudy stored = retrieveIntoStore(o.archive, o.study.series, std::cerr);
+    o.study.dicomFolder = stored.folder;
+    if (!stored.series.empty())
+        o.study.series = stored.series;  // a Series Number of --study, as its UID
     return o.archiveOnly;
 }
 

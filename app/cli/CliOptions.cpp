@@ -531,8 +531,9 @@ Archive: --pacs AET@HOST:PORT [--aet AET] (ours, default CLEARVIEW) [--timeout S
          --find KEY=VALUE (repeatable: PatientID, PatientName with * wildcards, StudyDate
          YYYYMMDD[-YYYYMMDD], AccessionNumber, ModalitiesInStudy, StudyInstanceUID; prints
          {"studies": [...]} with their series and exits)
-         --study UID [--series UID|N] (retrieve into the local study store, C-GET, or C-MOVE
-         with --move-port N; what the store holds is not fetched again; then open it)
+         --study UID [--series UID|N] (N: the Series Number --find gives; retrieve into the
+         local study store over C-GET, or C-MOVE with --move-port N; what the store holds is
+         not fetched again; then open it as --dicom)
          --send (store the --dicom-sc file to the archive; "sent UID" on stderr)
          --store DIR (default $CLEARVIEW_STORE, else $XDG_CACHE_HOME/clearview/studies)
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]

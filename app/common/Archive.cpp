@@ -60,18 +60,24 @@ json findStudiesJson(const ArchiveOptions& options) {
     return {{"studies", list}};
 }
 
-std::string retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
+StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
                               std::ostream& log) {
     io::net::StudyStore store(options.storeRoot());
     const std::string& study = options.study;
+    const std::string held = "the store " + store.root() + " holds ";
+    // A Series Number: its UID from the store's index, else from the archive.
+    std::string seriesUid = series;
+    if (isNumber(series))
+        seriesUid = store.seriesWithNumber(study, std::stoll(series)).value_or("");
     if (const auto folder = store.find(study)) {
-        log << "the store " << store.root() << " holds study " << study << ": nothing fetched\n";
-        return *folder;
+        if (!series.empty() && seriesUid.empty())
+            throw InputError("study " + study + " in the store " + store.root() +
+                             " has no series " + series);
+        log << held << "study " << study << ": nothing fetched\n";
+        return {*folder, seriesUid};
     }
     const io::net::DicomArchive archive = archiveOf(options);
-    std::string seriesUid = series;
-    if (isNumber(series)) {  // a series number: its UID from the archive
-        seriesUid.clear();
+    if (isNumber(series) && seriesUid.empty()) {
         std::string numbers;
         for (const io::net::SeriesInfo& s : archive.findSeries(study)) {
             if (s.number && std::to_string(*s.number) == series)
@@ -84,10 +90,9 @@ std::string retrieveIntoStore(const ArchiveOptions& options, const std::string& 
                              " in study " + study +
                              (numbers.empty() ? "" : " (its series: " + numbers + ")"));
     }
-    if (const auto held = seriesUid.empty() ? std::nullopt : store.find(study, seriesUid)) {
-        log << "the store " << store.root() << " holds series " << seriesUid << " of study "
-            << study << ": nothing fetched\n";
-        return std::filesystem::path(*held).parent_path().string();  // the study's folder
+    if (const auto folder = seriesUid.empty() ? std::nullopt : store.find(study, seriesUid)) {
+        log << held << "series " << seriesUid << " of study " << study << ": nothing fetched\n";
+        return {std::filesystem::path(*folder).parent_path().string(), seriesUid};
     }
     const std::string staging = store.beginImport();
     try {
@@ -97,7 +102,7 @@ std::string retrieveIntoStore(const ArchiveOptions& options, const std::string& 
             << (seriesUid.empty() ? "study " + study : "series " + seriesUid) << " from "
             << archive.node().label() << " over " << r.method << " in " << seconds(r.seconds)
             << " s into the store " << store.root() << "\n";
-        return folder;
+        return {folder, seriesUid};
     } catch (...) {
         store.abandonImport(staging);
         throw;

@@ -29,10 +29,15 @@ struct ArchiveOptions {
 // modalities, series: [{series_uid, number, modality, description, instances}]}]}.
 nlohmann::ordered_json findStudiesJson(const ArchiveOptions& options);
 
-// --study: the study's folder in the store, retrieved first (the whole study, or with `series`, a
-// Series Instance UID or a series number, that series) unless the store holds it. Says on `log`
-// what was fetched, from where and how long it took, or that nothing was.
-std::string retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
+struct StoredStudy {
+    std::string folder;  // the study's folder in the store, to open as --dicom
+    std::string series;  // the series asked for as a Series Instance UID; empty: any
+};
+
+// --study: the study in the store, retrieved first (the whole study, or with `series`, a Series
+// Instance UID or a Series Number as --find gives it, that series) unless the store holds it.
+// Says on `log` what was fetched, from where and how long it took, or that nothing was.
+StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
                               std::ostream& log);
 
 // --send: C-STORE of the file; returns its SOP Instance UID.

@@ -245,7 +245,14 @@ class Association {
             throw InputError("the archive " + node_.label() + " does not offer " + what);
         return id;
     }
+    // After a network failure: the connection goes without an A-ABORT, whose delivery to a peer
+    // that stopped answering DCMTK would wait for.
+    void drop() {
+        if (scu.isConnected())
+            scu.closeAssociation(DCMSCU_PEER_ABORTED_ASSOCIATION);
+    }
     [[noreturn]] void fail(const std::string& during, const OFCondition& c) {
+        drop();
         throw InputError("the archive " + node_.label() + " " +
                          describe(c, settings_.timeoutSeconds) + " during " + during);
     }
@@ -513,9 +520,11 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
     const std::string prefix = "the archive " + node_.label() + " ";
     const std::string sofar =
         " (" + std::to_string(files.size()) + " instances had arrived; none was kept)";
-    if (c.bad())
+    if (c.bad()) {
+        a.drop();
         throw InputError(prefix + describe(c, settings_.timeoutSeconds) + " during the " + method +
                          " of " + what + sofar);
+    }
     if (!sink.problem().empty())
         throw InputError(prefix + sink.problem() + " during the " + method + " of " + what + sofar);
     if (responses.items.empty())

@@ -249,6 +249,16 @@ std::optional<std::string> StudyStore::find(const std::string& studyUid,
     return folder.string();
 }
 
+std::optional<std::string> StudyStore::seriesWithNumber(const std::string& studyUid,
+                                                        long long number) const {
+    Statement s(impl_->db, "SELECT series_uid FROM series WHERE study_uid = ? AND number = ?",
+                impl_->indexPath().string());
+    s.bind(1, studyUid).bind(2, std::optional<long long>(number));
+    if (!s.step())
+        return std::nullopt;
+    return s.text(0);
+}
+
 std::string StudyStore::beginImport() {
     const fs::path dir = fs::path(impl_->root) / "incoming" /
                          (std::to_string(::getpid()) + "-" + std::to_string(std::time(nullptr)) +

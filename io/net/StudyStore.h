@@ -38,6 +38,10 @@ class StudyStore {
     std::optional<std::string> find(const std::string& studyUid,
                                     const std::string& seriesUid = "") const;
 
+    // The UID of the series with that Series Number in a study the store indexes, if one has it.
+    std::optional<std::string> seriesWithNumber(const std::string& studyUid,
+                                                long long number) const;
+
     // A new empty folder inside the store for an import under way.
     std::string beginImport();
     // Removes an import's folder and what is in it (nothing was indexed).

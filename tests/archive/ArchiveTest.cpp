@@ -1,0 +1,554 @@
+// clearview-render against a real archive: Debian's Orthanc, started here on free loopback ports
+// with a configuration written at test time (its own storage, index and AE title; our AE title
+// listed with the C-MOVE port), the shared 28-slice Philips series uploaded through its REST API.
+// Finding, retrieving over C-GET and C-MOVE (the volume as --dicom on the folder gives it),
+// the local study store (nothing fetched twice, nothing half-stored, a killed import), sending
+// the Secondary Capture back into the study, and the failures: a stopped node, a node that does
+// not answer, a wrong AE title, a retrieve cut off part-way. Orthanc is stopped at the end, and
+// dies with this process if it dies first.
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "app/RunCli.h"
+#include "io/net/StudyStore.h"
+#include "support/ImageCompare.h"
+
+namespace cv::test {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kOrthanc = "/usr/sbin/Orthanc";
+constexpr const char* kArchiveAet = "CVTESTPACS";
+
+int freePort() {
+    const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = 0;
+    socklen_t len = sizeof a;
+    if (::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+        ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+        ::close(s);
+        return 0;
+    }
+    ::close(s);
+    return ntohs(a.sin_port);
+}
+
+struct HttpReply {
+    int status = 0;
+    std::string body;
+};
+
+// One HTTP/1.0 request to Orthanc on loopback (it closes the connection after the reply).
+HttpReply http(int port, const std::string& method, const std::string& path,
+               const std::string& body = "", const std::string& type = "application/json") {
+    HttpReply r;
+    const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = htons(uint16_t(port));
+    if (::connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+        ::close(s);
+        return r;
+    }
+    std::string request = method + " " + path + " HTTP/1.0\r\nHost: localhost\r\n" +
+                          "Content-Type: " + type +
+                          "\r\nContent-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
+    for (std::size_t sent = 0; sent < request.size();) {
+        const ssize_t n = ::send(s, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+        if (n <= 0)
+            break;
+        sent += std::size_t(n);
+    }
+    std::string reply;
+    char buf[65536];
+    for (ssize_t n; (n = ::recv(s, buf, sizeof buf, 0)) > 0;)
+        reply.append(buf, std::size_t(n));
+    ::close(s);
+    const auto space = reply.find(' ');
+    const auto end = reply.find("\r\n\r\n");
+    if (space == std::string::npos || end == std::string::npos)
+        return r;
+    r.status = std::atoi(reply.c_str() + space + 1);
+    r.body = reply.substr(end + 4);
+    return r;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+// A child process of clearview-render, stderr to a file, for the tests that interrupt one.
+struct Running {
+    pid_t pid = -1;
+    fs::path err;
+    // Waits up to `seconds`; returns the exit status (128 + signal), or -1 if still running.
+    int wait(double seconds) {
+        const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+        for (;;) {
+            int raw = 0;
+            if (::waitpid(pid, &raw, WNOHANG) == pid)
+                return WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+            if (Clock::now() > until)
+                return -1;
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+    }
+};
+
+Running spawnCli(const std::vector<std::string>& args, const fs::path& err) {
+    Running r;
+    r.err = err;
+    r.pid = ::fork();
+    if (r.pid == 0) {
+        const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        ::dup2(fd, 2);
+        const int null = ::open("/dev/null", O_RDWR);
+        ::dup2(null, 0);
+        ::dup2(null, 1);
+        std::vector<std::string> all = {CLEARVIEW_RENDER_EXE};
+        all.insert(all.end(), args.begin(), args.end());
+        std::vector<char*> argv;
+        for (std::string& a : all)
+            argv.push_back(a.data());
+        argv.push_back(nullptr);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    return r;
+}
+
+// Files written so far by imports under way in a store.
+int incomingFiles(const fs::path& store) {
+    int n = 0;
+    std::error_code ec;
+    for (const auto& d : fs::directory_iterator(store / "incoming", ec))
+        for (const auto& f : fs::directory_iterator(d.path(), ec))
+            n += f.is_regular_file() ? 1 : 0;
+    return n;
+}
+
+int filesUnder(const fs::path& dir) {
+    int n = 0;
+    std::error_code ec;
+    for (const auto& f : fs::recursive_directory_iterator(dir, ec))
+        n += f.is_regular_file() ? 1 : 0;
+    return n;
+}
+
+double stderrSeconds(const std::string& err) {  // "... over C-GET in 1.23 s ..."
+    std::smatch m;
+    return std::regex_search(err, m, std::regex(R"( in ([0-9.]+) s )")) ? std::stod(m[1]) : -1;
+}
+
+class ArchiveTest : public ::testing::Test {
+  protected:
+    static inline fs::path dir;
+    static inline pid_t orthanc = -1;
+    static inline int dicomPort = 0, httpPort = 0, movePort = 0;
+    static inline std::string studyUid, seriesUid, orthancStudy, startProblem;
+    static inline json folderInfo;
+    static inline double folderSeconds = 0;
+    static inline int storeCount = 0;
+    static inline bool notInstalled = false;
+
+    static std::string series() { return sharedData("ct/philips-phantom-5mm"); }
+
+    static void SetUpTestSuite() {
+        if (!fs::exists(kOrthanc)) {
+            notInstalled = true;
+            startProblem = std::string(kOrthanc) +
+                           " is not installed (Debian's orthanc: bash scripts/clearview.sh test)";
+            return;
+        }
+        dir = fs::temp_directory_path() / ("cv-archive-" + std::to_string(::getpid()));
+        fs::remove_all(dir);
+        fs::create_directories(dir / "orthanc-storage");
+        dicomPort = freePort();
+        httpPort = freePort();
+        movePort = freePort();
+        while (httpPort == dicomPort)
+            httpPort = freePort();
+        while (movePort == dicomPort || movePort == httpPort)
+            movePort = freePort();
+        const json config = {
+            {"Name", "ClearView test archive"},
+            {"StorageDirectory", (dir / "orthanc-storage").string()},
+            {"IndexDirectory", (dir / "orthanc-storage").string()},
+            {"DicomAet", kArchiveAet},
+            {"DicomPort", dicomPort},
+            {"HttpPort", httpPort},
+            {"RemoteAccessAllowed", false},
+            {"AuthenticationEnabled", false},
+            {"DicomCheckCalledAet", true},
+            {"Plugins", json::array()},
+            {"SaveJobs", false},
+            {"DicomModalities", {{"clearview", {"CLEARVIEW", "127.0.0.1", movePort}}}}};
+        std::ofstream(dir / "orthanc.json") << config.dump(2);
+        orthanc = ::fork();
+        if (orthanc == 0) {
+            ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlives the test
+            const int fd =
+                ::open((dir / "orthanc.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+            ::dup2(fd, 1);
+            ::dup2(fd, 2);
+            const std::string cfg = (dir / "orthanc.json").string();
+            ::execl(kOrthanc, kOrthanc, cfg.c_str(), static_cast<char*>(nullptr));
+            ::_exit(127);
+        }
+        const auto until = Clock::now() + std::chrono::seconds(30);
+        while (http(httpPort, "GET", "/system").status != 200) {
+            int raw = 0;
+            if (::waitpid(orthanc, &raw, WNOHANG) == orthanc || Clock::now() > until) {
+                startProblem = "Orthanc did not start: " + slurp(dir / "orthanc.log");
+                orthanc = -1;
+                return;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+        for (const auto& f : fs::directory_iterator(series())) {
+            const std::string bytes = slurp(f.path());
+            if (bytes.size() < 132 || bytes.compare(128, 4, "DICM") != 0 ||
+                bytes.substr(0, 512).find("1.2.840.10008.1.3.10") != std::string::npos)
+                continue;  // not an image: the folder's DIRFILE index (a DICOMDIR)
+            const HttpReply r = http(httpPort, "POST", "/instances", bytes, "application/dicom");
+            if (r.status != 200) {
+                startProblem = "Orthanc refused " + f.path().string() + ": " + r.body;
+                return;
+            }
+            orthancStudy = json::parse(r.body).value("ParentStudy", "");
+        }
+        const CliResult info = runCli({"--dicom", series(), "--info"});
+        folderSeconds = info.seconds;
+        if (info.status != 0) {
+            startProblem = "--info on the folder failed: " + info.err;
+            return;
+        }
+        folderInfo = json::parse(info.out);
+        studyUid = folderInfo["study_uid"];
+        seriesUid = folderInfo["series_uid"];
+    }
+
+    static void TearDownTestSuite() {
+        if (orthanc > 0) {
+            ::kill(orthanc, SIGCONT);
+            ::kill(orthanc, SIGTERM);
+            Running o{orthanc, {}};
+            if (o.wait(10) < 0) {
+                ::kill(orthanc, SIGKILL);
+                o.wait(5);
+            }
+            orthanc = -1;
+        }
+        if (!dir.empty())
+            fs::remove_all(dir);
+    }
+
+    void SetUp() override {
+        if (notInstalled)
+            GTEST_SKIP() << startProblem;
+        ASSERT_TRUE(startProblem.empty()) << startProblem;
+        ASSERT_GT(orthanc, 0);
+    }
+
+    std::string pacs() const {
+        return kArchiveAet + std::string("@127.0.0.1:") + std::to_string(dicomPort);
+    }
+    fs::path newStore() const { return dir / ("store-" + std::to_string(storeCount++)); }
+
+    // How many instances the archive holds of the study.
+    static std::size_t archiveInstances() {
+        return json::parse(http(httpPort, "GET", "/studies/" + orthancStudy + "/instances").body)
+            .size();
+    }
+
+    static void expectSameGeometry(const json& info) {
+        for (const char* key :
+             {"dims", "spacing", "origin", "direction", "slices", "series_uid", "study_uid"})
+            EXPECT_EQ(info[key], folderInfo[key]) << key;
+    }
+};
+
+TEST_F(ArchiveTest, FindListsTheStudyWithItsSeries) {
+    const CliResult r = runCli({"--pacs", pacs(), "--find", "PatientID=PLASTIC"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json j = json::parse(r.out);
+    ASSERT_EQ(j["studies"].size(), 1u) << r.out;
+    const json& s = j["studies"][0];
+    EXPECT_EQ(s["study_uid"], studyUid);
+    EXPECT_EQ(s["patient_id"], "PLASTIC");
+    EXPECT_EQ(s["study_date"], "20150206");
+    EXPECT_EQ(s["modalities"], json::array({"CT"}));
+    for (const char* key : {"patient_name", "accession", "description"})
+        EXPECT_TRUE(s[key].is_string()) << key;
+    bool found = false;
+    for (const json& x : s["series"])
+        if (x["series_uid"] == seriesUid) {
+            found = true;
+            EXPECT_EQ(x["number"], 201);
+            EXPECT_EQ(x["modality"], "CT");
+            EXPECT_EQ(x["description"], "STD BRAIN 5MM");
+            EXPECT_EQ(x["instances"], 28);
+        }
+    EXPECT_TRUE(found) << r.out;
+
+    // Wildcards, date ranges and keys that match nothing.
+    const std::vector<std::string> matching = {"PatientName=HE*", "StudyDate=20150101-20151231",
+                                               "StudyInstanceUID=" + studyUid,
+                                               "ModalitiesInStudy=CT"};
+    for (const std::string& key : matching) {
+        const CliResult w = runCli({"--pacs", pacs(), "--find", key});
+        ASSERT_EQ(w.status, 0) << key << ": " << w.err;
+        EXPECT_EQ(json::parse(w.out)["studies"].size(), 1u) << key;
+    }
+    for (const char* key : {"PatientID=NOBODY", "StudyDate=19990101"}) {
+        const CliResult w = runCli({"--pacs", pacs(), "--find", key});
+        ASSERT_EQ(w.status, 0) << key << ": " << w.err;
+        EXPECT_EQ(json::parse(w.out)["studies"].size(), 0u) << key;
+    }
+    const CliResult bad = runCli({"--pacs", pacs(), "--find", "Colour=red"});
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.err.find("PatientID"), std::string::npos) << bad.err;
+}
+
+TEST_F(ArchiveTest, RetrievesOverCGetAndCMoveAsTheFolderReads) {
+    const fs::path getStore = newStore(), moveStore = newStore();
+    const CliResult get =
+        runCli({"--pacs", pacs(), "--store", getStore.string(), "--study", studyUid, "--info"});
+    ASSERT_EQ(get.status, 0) << get.err;
+    EXPECT_NE(get.err.find("over C-GET"), std::string::npos) << get.err;
+    expectSameGeometry(json::parse(get.out));
+
+    const CliResult move = runCli({"--pacs", pacs(), "--store", moveStore.string(), "--study",
+                                   studyUid, "--move-port", std::to_string(movePort), "--info"});
+    ASSERT_EQ(move.status, 0) << move.err;
+    EXPECT_NE(move.err.find("over C-MOVE"), std::string::npos) << move.err;
+    expectSameGeometry(json::parse(move.out));
+
+    for (const fs::path& store : {getStore, moveStore}) {
+        io::net::StudyStore s(store.string());
+        const io::net::StoreCounts c = s.counts();
+        EXPECT_EQ(c.patients, 1);
+        EXPECT_EQ(c.studies, 1);
+        EXPECT_GE(c.series, 1);
+        EXPECT_EQ(std::size_t(c.files), archiveInstances());
+        for (const std::string& f : s.indexedFiles())
+            EXPECT_TRUE(fs::is_regular_file(f)) << f;
+        EXPECT_EQ(filesUnder(store / "incoming"), 0);
+    }
+
+    // What the store holds is not fetched again: the archive is not even asked (a node that is
+    // not there).
+    const CliResult again = runCli({"--pacs", "NOBODY@127.0.0.1:" + std::to_string(freePort()),
+                                    "--store", getStore.string(), "--study", studyUid, "--info"});
+    ASSERT_EQ(again.status, 0) << again.err;
+    EXPECT_NE(again.err.find("nothing fetched"), std::string::npos) << again.err;
+    expectSameGeometry(json::parse(again.out));
+
+    // The figures of the note (issue 15): the retrieve itself, and each run's wall time.
+    std::printf(
+        "retrieve of 28 slices (15 MB) on loopback: C-GET %.2f s (run %.2f s), C-MOVE "
+        "%.2f s (run %.2f s); --info on the folder %.2f s, from the store %.2f s\n",
+        stderrSeconds(get.err), get.seconds, stderrSeconds(move.err), move.seconds, folderSeconds,
+        again.seconds);
+    RecordProperty("cget_s", std::to_string(stderrSeconds(get.err)));
+    RecordProperty("cmove_s", std::to_string(stderrSeconds(move.err)));
+    RecordProperty("folder_info_s", std::to_string(folderSeconds));
+}
+
+TEST_F(ArchiveTest, OneSeriesByNumberThenTheWholeStudy) {
+    const fs::path store = newStore();
+    const CliResult one = runCli({"--pacs", pacs(), "--store", store.string(), "--study", studyUid,
+                                  "--series", "201", "--info"});
+    ASSERT_EQ(one.status, 0) << one.err;
+    EXPECT_NE(one.err.find("instances of series " + seriesUid), std::string::npos) << one.err;
+    expectSameGeometry(json::parse(one.out));
+    const CliResult held = runCli({"--pacs", pacs(), "--store", store.string(), "--study", studyUid,
+                                   "--series", seriesUid, "--info"});
+    ASSERT_EQ(held.status, 0) << held.err;
+    EXPECT_NE(held.err.find("nothing fetched"), std::string::npos) << held.err;
+    const CliResult missing =
+        runCli({"--pacs", pacs(), "--store", store.string(), "--study", studyUid, "--series", "7"});
+    EXPECT_EQ(missing.status, 3);
+    EXPECT_NE(missing.err.find("has no series 7"), std::string::npos) << missing.err;
+}
+
+TEST_F(ArchiveTest, SendPutsTheCaptureIntoTheStudy) {
+    const fs::path store = newStore();
+    const fs::path png = dir / "send.png", sc = dir / "send.dcm";
+    const CliResult r =
+        runCli({"--pacs", pacs(), "--store", store.string(), "--study", studyUid, "--out",
+                png.string(), "--dicom-sc", sc.string(), "--send", "--size", "160x120"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.err, m, std::regex(R"(sent ([0-9.]+))"))) << r.err;
+    const std::string sop = m[1];
+    const HttpReply found =
+        http(httpPort, "POST", "/tools/find",
+             json{{"Level", "Instance"}, {"Query", {{"SOPInstanceUID", sop}}}}.dump());
+    ASSERT_EQ(found.status, 200) << found.body;
+    const json ids = json::parse(found.body);
+    ASSERT_EQ(ids.size(), 1u) << "the archive does not hold " << sop;
+    const HttpReply parent =
+        http(httpPort, "GET", "/instances/" + ids[0].get<std::string>() + "/study");
+    EXPECT_EQ(json::parse(parent.body)["ID"], orthancStudy) << "not in the source study";
+    const HttpReply study = http(httpPort, "GET", "/studies/" + orthancStudy);
+    EXPECT_GE(json::parse(study.body)["Series"].size(), 2u) << "no new series in the study";
+
+    // --send without an archive to send to is bad usage.
+    const CliResult noPacs = runCli({"--dicom", series(), "--out", (dir / "x.png").string(),
+                                     "--dicom-sc", (dir / "x.dcm").string(), "--send"});
+    EXPECT_EQ(noPacs.status, 2) << noPacs.err;
+}
+
+TEST_F(ArchiveTest, AStoppedNodeFailsWithinTheTimeout) {
+    const std::string node = "CVTESTPACS@127.0.0.1:" + std::to_string(freePort());
+    const fs::path store = newStore();
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"--find", "PatientID=PLASTIC"},
+          std::vector<std::string>{"--study", studyUid, "--store", store.string(), "--info"}}) {
+        std::vector<std::string> all = {"--pacs", node, "--timeout", "3"};
+        all.insert(all.end(), args.begin(), args.end());
+        const CliResult r = runCli(all);
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_NE(r.err.find(node), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("not listening"), std::string::npos) << r.err;
+        EXPECT_LT(r.seconds, 4.0);
+    }
+    EXPECT_EQ(filesUnder(store), 1) << "only the empty index";  // index.sqlite
+
+    // A node that accepts the connection and never answers: the timeout, then the message.
+    const int s = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    ASSERT_EQ(::listen(s, 4), 0);
+    socklen_t len = sizeof a;
+    ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
+    const std::string silent = "SILENT@127.0.0.1:" + std::to_string(ntohs(a.sin_port));
+    const CliResult r = runCli({"--pacs", silent, "--timeout", "3", "--find", "PatientID=X"});
+    ::close(s);
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find(silent), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("stopped answering"), std::string::npos) << r.err;
+    EXPECT_GE(r.seconds, 2.5);
+    EXPECT_LT(r.seconds, 5.0);
+}
+
+TEST_F(ArchiveTest, AWrongAeTitleIsRefused) {
+    const std::string node = "NOTTHEPACS@127.0.0.1:" + std::to_string(dicomPort);
+    const CliResult r = runCli({"--pacs", node, "--timeout", "3", "--find", "PatientID=PLASTIC"});
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find(node), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("refused the association"), std::string::npos) << r.err;
+    const CliResult usage = runCli({"--pacs", "127.0.0.1:104", "--find", "PatientID=X"});
+    EXPECT_EQ(usage.status, 2) << usage.err;
+}
+
+// A retrieve the archive stops answering part-way (Orthanc stopped once instances arrive): exit 3
+// within the timeout, and nothing of it in the store.
+TEST_F(ArchiveTest, ARetrieveCutOffPartWayKeepsNothing) {
+    bool cut = false;
+    for (int attempt = 0; attempt < 3 && !cut; ++attempt) {
+        const fs::path store = newStore();
+        Running r = spawnCli(
+            {"--pacs", pacs(), "--store", store.string(), "--study", studyUid, "--timeout", "3"},
+            dir / "cut.err");
+        const auto until = Clock::now() + std::chrono::seconds(20);
+        while (incomingFiles(store) < 2 && r.wait(0) < 0 && Clock::now() < until)
+            std::this_thread::sleep_for(std::chrono::microseconds(500));
+        const bool stopped = incomingFiles(store) >= 2 && ::kill(orthanc, SIGSTOP) == 0;
+        const auto stopTime = Clock::now();
+        const int status = r.wait(15);
+        const double waited = std::chrono::duration<double>(Clock::now() - stopTime).count();
+        ::kill(orthanc, SIGCONT);
+        const std::string err = slurp(r.err);
+        if (status == 0)
+            continue;  // all 28 arrived before the stop: try again
+        ASSERT_TRUE(stopped) << err;
+        cut = true;
+        EXPECT_EQ(status, 3) << err;
+        EXPECT_NE(err.find(pacs()), std::string::npos) << err;
+        EXPECT_NE(err.find("stopped answering"), std::string::npos) << err;
+        EXPECT_NE(err.find("none was kept"), std::string::npos) << err;
+        EXPECT_LT(waited, 5.0);
+        io::net::StudyStore s(store.string());
+        EXPECT_EQ(s.counts().files, 0);
+        EXPECT_EQ(s.counts().studies, 0);
+        EXPECT_FALSE(s.find(studyUid));
+        EXPECT_EQ(filesUnder(store / "incoming"), 0);
+        EXPECT_EQ(filesUnder(store / "studies"), 0);
+    }
+    EXPECT_TRUE(cut) << "every retrieve finished before Orthanc could be stopped";
+    // Orthanc answers again afterwards.
+    const CliResult find = runCli({"--pacs", pacs(), "--find", "PatientID=PLASTIC"});
+    EXPECT_EQ(find.status, 0) << find.err;
+}
+
+// An import killed (SIGKILL) while the files arrive: the index names only files that are there,
+// the next run clears the abandoned import and retrieves the study whole.
+TEST_F(ArchiveTest, AKilledImportLeavesTheStoreConsistent) {
+    bool killed = false;
+    for (int attempt = 0; attempt < 3 && !killed; ++attempt) {
+        const fs::path store = newStore();
+        Running r = spawnCli({"--pacs", pacs(), "--store", store.string(), "--study", studyUid},
+                             dir / "kill.err");
+        const auto until = Clock::now() + std::chrono::seconds(20);
+        while (incomingFiles(store) < 5 && r.wait(0) < 0 && Clock::now() < until)
+            std::this_thread::sleep_for(std::chrono::microseconds(500));
+        ::kill(r.pid, SIGKILL);
+        const int status = r.wait(10);
+        if (status != 128 + SIGKILL)
+            continue;  // it had finished already: try again
+        killed = true;
+        EXPECT_GT(incomingFiles(store), 0) << "the kill came before any file arrived";
+        {
+            io::net::StudyStore s(store.string());  // clears the dead import's folder
+            EXPECT_EQ(filesUnder(store / "incoming"), 0);
+            for (const std::string& f : s.indexedFiles())
+                EXPECT_TRUE(fs::is_regular_file(f)) << f;
+            EXPECT_FALSE(s.find(studyUid));
+        }
+        const CliResult again =
+            runCli({"--pacs", pacs(), "--store", store.string(), "--study", studyUid, "--info"});
+        ASSERT_EQ(again.status, 0) << again.err;
+        const std::size_t instances = archiveInstances();  // 29 once the SC was sent
+        EXPECT_NE(again.err.find("retrieved " + std::to_string(instances) + " instances"),
+                  std::string::npos)
+            << again.err;
+        expectSameGeometry(json::parse(again.out));
+        io::net::StudyStore s(store.string());
+        EXPECT_EQ(std::size_t(s.counts().files), instances);
+        EXPECT_TRUE(s.find(studyUid));
+    }
+    EXPECT_TRUE(killed) << "every import finished before it could be killed";
+}
+
+}  // namespace
+}  // namespace cv::test
