@@ -124,6 +124,7 @@ class MainWindow : public QMainWindow {
     void saveImage();
     void exportSecondaryCaptureDialog();
     void exportSurfaceDialog();
+    int surfaceLayerToExport() const;  // the selected segment layer, or the first; -1: none
     void closestApproachDialog();
     void closestApproachFound(const ClosestApproach& c);
     bool showsMesh(const QString& path) const;  // a mesh layer of the view reads path

@@ -11,6 +11,8 @@
 #include <QSpinBox>
 #include <QStatusBar>
 
+#include <algorithm>
+
 #include "app/common/Export.h"
 #include "app/common/PngFile.h"
 #include "app/common/SegmentSurface.h"
@@ -22,6 +24,11 @@
 #include "render/Camera.h"
 
 namespace cv::app {
+
+namespace {
+const char* const kNoSegmentToExport =
+    "no segment layer to export: tick a segment in the Layers panel's list first";
+}  // namespace
 
 ProtectedPaths MainWindow::protectedInputs() const {
     return protectedInputs(viewport_->settings());
@@ -110,19 +117,27 @@ void MainWindow::saveImage() {
                     {annotate->isChecked(), annotate->isChecked(), patient->isChecked()});
 }
 
+int MainWindow::surfaceLayerToExport() const {
+    if (!study_ || !study_->labels)
+        return -1;
+    const auto& layers = viewport_->settings().layers;
+    const int selected = layers_->selectedLayer();
+    if (selected >= 0 && layers[std::size_t(selected)].source == render::LayerSource::Segment)
+        return selected;
+    for (int i = 0; i < int(layers.size()); ++i)
+        if (layers[std::size_t(i)].source == render::LayerSource::Segment)
+            return i;
+    return -1;
+}
+
 bool MainWindow::exportSurface(const QString& path) {
     const auto& layers = viewport_->settings().layers;
-    int chosen = layers_->selectedLayer();
-    if (chosen >= 0 && layers[std::size_t(chosen)].source != render::LayerSource::Segment)
-        chosen = -1;
-    for (int i = 0; i < int(layers.size()) && chosen < 0; ++i)
-        if (layers[std::size_t(i)].source == render::LayerSource::Segment)
-            chosen = i;
+    const int chosen = surfaceLayerToExport();
     try {
         if (isExportingSurface())
             throw Error("a surface is still being written; try again when it is saved");
-        if (!study_ || !study_->labels || chosen < 0)
-            throw Error("no segment layer to export: tick a segment in the list first");
+        if (chosen < 0)
+            throw Error(kNoSegmentToExport);
         checkOutputPath(path.toStdString(), protectedInputs(), true);
     } catch (const std::exception& e) {
         showError("Cannot export the surface", QString::fromStdString(e.what()));
@@ -143,8 +158,18 @@ bool MainWindow::exportSurface(const QString& path) {
 }
 
 void MainWindow::exportSurfaceDialog() {
-    const QString path =
-        QFileDialog::getSaveFileName(this, "Export segment surface", "segment.stl", "STL (*.stl)");
+    // Whether there is anything to export is said before a file name is asked for.
+    const int chosen = surfaceLayerToExport();
+    if (chosen < 0) {
+        showError("Cannot export the surface", kNoSegmentToExport);
+        return;
+    }
+    std::string name = viewport_->settings().layers[std::size_t(chosen)].name;
+    std::replace_if(
+        name.begin(), name.end(), [](char c) { return c == '/' || c == '+' || c == ' '; }, '_');
+    const QString path = QFileDialog::getSaveFileName(
+        this, "Export segment surface",
+        QString::fromStdString(name.empty() ? "segment" : name) + ".stl", "STL (*.stl)");
     if (!path.isEmpty())
         exportSurface(path);
 }

@@ -321,6 +321,31 @@ TEST_F(GuiTest, OpeningTheShownStudyAgainKeepsTheView) {
     EXPECT_EQ(window->viewport()->settings().camera.azimuthDeg, 0);
 }
 
+TEST_F(GuiTest, ExportSegmentSurfaceSaysThereIsNoneBeforeAskingForAFile) {
+    openHead();  // no label map: nothing to export
+    QAction* exportStl = nullptr;
+    for (QAction* a : window->findChildren<QAction*>())
+        if (a->text().startsWith("Export Segment Sur&face"))
+            exportStl = a;
+    ASSERT_TRUE(exportStl);
+    bool askedForAFile = false;
+    QTimer closer;  // a file dialog, should one open, is closed so that the test goes on
+    QObject::connect(&closer, &QTimer::timeout, [&] {
+        if (QWidget* modal = QApplication::activeModalWidget())
+            if (auto* dialog = qobject_cast<QDialog*>(modal);
+                dialog && modal->inherits("QFileDialog")) {
+                askedForAFile = true;
+                dialog->reject();
+            }
+    });
+    closer.start(100);
+    exportStl->trigger();
+    closer.stop();
+    EXPECT_FALSE(askedForAFile);
+    EXPECT_TRUE(window->lastError().contains("no segment layer to export"))
+        << window->lastError().toStdString();
+}
+
 TEST_F(GuiTest, KeyboardShortcutsForEverythingFrequent) {
     openHead();
     std::map<QString, QAction*> byKey;
