@@ -36,7 +36,7 @@ studies=("$root/resources/samples/head" "$root/resources/samples/abdomen/ct.nii.
 make_list() {  # make_list DIR
     mkdir -p "$1"
     local i=0 s
-    for round in 1 2; do
+    for _ in 1 2; do
         for s in "${studies[@]}"; do
             i=$((i + 1))
             printf '%s\tstudy-%02d.png\n' "$s" "$i"
