@@ -14,6 +14,13 @@ target_include_directories(clearview-load-bench SYSTEM PRIVATE ${ITK_INCLUDE_DIR
 target_link_libraries(clearview-load-bench PRIVATE cv_bench_volume ${ITK_LIBRARIES} DCMTK::dcmdata
                       nlohmann_json::nlohmann_json cv_warnings)
 
+# The first image phase by phase, cold and on a second start, and the window's start (issue 16):
+# clearview-render and clearview run as child processes (scripts/bench-first-image.sh).
+add_executable(clearview-first-image-bench first_image_bench.cpp)
+target_link_libraries(clearview-first-image-bench PRIVATE cv_bench_volume DCMTK::dcmdata
+                      nlohmann_json::nlohmann_json cv_warnings)
+add_dependencies(clearview-first-image-bench clearview-render)
+
 # The peer: VTK's GPU ray-caster (non-Qt modules only).
 find_package(VTK COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2 RenderingVolume
              RenderingVolumeOpenGL2 OPTIONAL_COMPONENTS RenderingUI)

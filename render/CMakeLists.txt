@@ -15,7 +15,7 @@ cv_embed(${CMAKE_CURRENT_BINARY_DIR}/EmbeddedResources.cpp resources ${CMAKE_SOU
 add_library(cv_render STATIC
     Camera.cpp Clipping.cpp DataKey.cpp Luts.cpp OffscreenTarget.cpp PngImage.cpp Renderer.cpp Stages.cpp
     ViewSettings.cpp TransferFunction.cpp VolumeTexture.cpp gl/HeadlessContext.cpp gl/ShaderProgram.cpp
-    gl/ProgramCache.cpp
+    gl/ProgramCache.cpp RendererStartup.cpp
     passes/FullscreenPass.cpp passes/LayerPlan.cpp passes/LayerTargets.cpp passes/Passes.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedShaders.cpp ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedResources.cpp)
 target_link_libraries(cv_render PUBLIC cv_data PkgConfig::EPOXY PRIVATE cv_warnings PNG::PNG)

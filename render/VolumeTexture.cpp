@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <future>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,10 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
         t0 = t;
         return ms;
     };
+    // The brick maxima are worked out on another core while the driver copies the voxels.
+    std::array<int, 3> bricks{};
+    std::future<std::vector<float>> maximaLater =
+        std::async(std::launch::async, [&] { return brickMaxima(volume, kBrick, scale, bricks); });
     const gl::SavedPixelStore savedPixelStore;
     texture_ = gl::createTexture(GL_TEXTURE_3D);
     glTextureStorage3D(texture_.id(), 1, GL_R16_SNORM, d[0], d[1], d[2]);
@@ -113,8 +118,7 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
     uploadMs_ = lap();
 
     // The brick maxima and, as mip levels, the maxima over 2x2x2 cells of the level below.
-    std::array<int, 3> bricks{};
-    std::vector<float> maxima = brickMaxima(volume, kBrick, scale, bricks);
+    std::vector<float> maxima = maximaLater.get();
     // GL gives a texture no more mip levels than its largest side has halvings: a small field (a
     // segment of a few voxels) gets empty bricks beyond its end along x, never sampled by a ray.
     if (const int least = 1 << kCoarseLevel; std::max({bricks[0], bricks[1], bricks[2]}) < least) {

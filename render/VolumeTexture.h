@@ -26,7 +26,8 @@ class VolumeTexture {
 
     const Grid& grid() const { return grid_; }
     // Wall-clock milliseconds the constructor spent copying voxels to the GPU (allocation and
-    // upload) and computing the brick maximum grid (on the CPU, with its upload).
+    // upload) and then on the brick maximum grid (computed on another thread during the upload:
+    // what remained of it, the coarse levels and their upload).
     double uploadMs() const { return uploadMs_; }
     double brickMaximaMs() const { return brickMaximaMs_; }
     // Binds field and bricks as slot `slot` of lib/fields.glsl (element `slot` of uFields,

@@ -29,7 +29,7 @@
 #include "render/OffscreenTarget.h"
 #include "render/PngImage.h"
 #include "render/Renderer.h"
-#include "render/gl/HeadlessContext.h"
+#include "render/RendererStartup.h"
 #include "render/gl/ProgramCache.h"
 #include "segmentation/SignedDistance.h"
 
@@ -217,13 +217,16 @@ int run(const std::vector<std::string>& args) {
     // texture is allocated, whether the volume must be reduced.
     const bool rendering = !o.info && (!o.outPng.empty() || !o.dicomSc.empty() || o.timing ||
                                        !o.measures.empty() || !o.sessionOut.empty());
-    std::optional<render::gl::HeadlessContext> context;
+    // The renderer itself (its programs) is made on a worker thread while the study is read.
+    std::optional<render::RendererStartup> startup;
+    const render::gl::ProgramCacheStats programsBefore =
+        render::gl::ProgramCache::instance().stats();
     // Without an image to make, nothing is reduced: --info reports the volume as stored.
     seg::VolumeLimits limits;
     if (rendering) {
-        context.emplace();
-        limits.maxTextureSize = render::Renderer::maxVolumeTextureSize();
-        limits.textureInMainMemory = render::Renderer::texturesInMainMemory();
+        startup.emplace();
+        limits.maxTextureSize = startup->maxVolumeTextureSize();
+        limits.textureInMainMemory = startup->texturesInMainMemory();
         limits.budgetBytes =
             o.volumeBudgetBytes ? o.volumeBudgetBytes : app::defaultVolumeBudgetBytes();
     }
@@ -296,11 +299,9 @@ int run(const std::vector<std::string>& args) {
         app::fitIsoFocusToStudy(s, study.volume);  // the preset's bone, where this study has it
     app::resolveSegmentLayers(s, study, colorGiven);
     double fitMs = clock.lap();
-    const render::gl::ProgramCacheStats programsBefore =
-        render::gl::ProgramCache::instance().stats();
-    render::Renderer renderer;
+    render::Renderer& renderer = startup->renderer();
     const render::gl::ProgramCacheStats programsMade = render::gl::ProgramCache::instance().stats();
-    const double rendererMs = clock.lap();
+    const double rendererMs = clock.lap();  // what the worker had left to do
     renderer.setVolume(study.volume);
     renderer.setViewport(o.width, o.height);
     app::provideLayerData(renderer, s, study);
@@ -382,29 +383,29 @@ int run(const std::vector<std::string>& args) {
     }
     outputs.commit();
     if (o.timing) {
-        // The first image phase by phase: read, fit (the preset to the study, segments' fields),
-        // upload, brick maxima, program building (from source or the cache, wherever it fell),
-        // first frame (the driver's own lazy shader work included), encode (read back + PNG).
+        // The first image phase by phase on the main thread's path: GL start (waiting for the
+        // context, then for the renderer made meanwhile), read, fit (the preset to the study,
+        // segments' fields), upload, brick maxima, program building (from source or the cache;
+        // compile_hidden of it on the worker, behind the read), first frame (the driver's lazy
+        // shader work included), encode (read back + PNG). total: the path's wall clock.
         const render::gl::ProgramCacheStats p = render::gl::ProgramCache::instance().stats();
-        const double ctorPrograms = programsMade.compileMs + programsMade.loadMs -
-                                    programsBefore.compileMs - programsBefore.loadMs;
+        const double hiddenPrograms = programsMade.compileMs + programsMade.loadMs -
+                                      programsBefore.compileMs - programsBefore.loadMs;
         const double framePrograms =
             p.compileMs + p.loadMs - programsMade.compileMs - programsMade.loadMs;
         const render::SetupTimings up = renderer.setupTimings();
         json phases;
-        phases["gl_start"] = glStartMs + rendererMs - ctorPrograms;
+        phases["gl_start"] = glStartMs + rendererMs;
         phases["read"] = readMs;
         phases["fit"] = std::max(fitMs - up.uploadMs - up.brickMaximaMs, 0.0);
+        const double encodeMs = clock.lap();
         phases["upload"] = up.uploadMs;
         phases["brick_maxima"] = up.brickMaximaMs;
-        phases["compile"] =
-            p.compileMs + p.loadMs - programsBefore.compileMs - programsBefore.loadMs;
+        phases["compile"] = hiddenPrograms + framePrograms;
+        phases["compile_hidden"] = hiddenPrograms;
         phases["first_frame"] = std::max(frameMs - framePrograms, 0.0);
-        phases["encode"] = clock.lap();
-        double total = 0;
-        for (const auto& [name, ms] : phases.items())
-            total += ms.get<double>();
-        phases["total"] = total;
+        phases["encode"] = encodeMs;
+        phases["total"] = glStartMs + readMs + fitMs + rendererMs + frameMs + encodeMs;
         report["phases_ms"] = phases;
         report["programs"] = {{"compiled", p.compiled - programsBefore.compiled},
                               {"from_cache", p.loaded - programsBefore.loaded},

@@ -1,0 +1,336 @@
+// First-image benchmark (issue 16, item 1): how long `clearview-render INPUT --out x.png` takes
+// beside reading the same study alone (`--info`), phase by phase, on a first start (the program
+// cache and Mesa's shader cache both empty) and on a second start of the same plan (both warm);
+// and how long the window takes from launch to its first frame on screen (the low-resolution
+// preview) and to the full frame. Every figure comes from child processes, as a user meets them.
+// Studies: the bundled samples (head, abdomen), the 512x512x141 series of the load benchmark and
+// a 512x512x600 CT, both written at benchmark time into the build folder from the Philips
+// phantom's slices. Prints a phase table and the ratios against the targets ("holds" /
+// "MISSED"), writes JSON.
+//   clearview-first-image-bench [OUT.json] [BUILD_DIR] [SHARED_DATA]
+// The window is measured only where a display exists (scripts/bench-first-image.sh runs this
+// under xvfb-run without one).
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <regex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "BenchVolume.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+using cv::bench::median;
+
+constexpr int kRepeats = 3;                 // medians of three where a figure is repeated
+constexpr double kTargetSecondStart = 1.3;  // first image / read alone, second start
+
+// `slices` slices 1 mm apart, each a copy of one of the phantom's 28 (pixels and tags) with its
+// own position, instance number and UIDs: one regular 512x512 series (as load_bench writes it).
+void writeSeries(const fs::path& dir, const std::string& shared, int slices) {
+    if (fs::exists(dir / "done"))
+        return;
+    fs::create_directories(dir);
+    std::vector<fs::path> sources;
+    for (const auto& e : fs::directory_iterator(shared + "/ct/philips-phantom-5mm"))
+        if (e.path().filename() != "DIRFILE")
+            sources.push_back(e.path());
+    std::sort(sources.begin(), sources.end());
+    if (sources.empty())
+        throw std::runtime_error("no phantom slices in " + shared + "/ct/philips-phantom-5mm");
+    char series[100];
+    dcmGenerateUniqueIdentifier(series, SITE_SERIES_UID_ROOT);
+    for (int k = 0; k < slices; ++k) {
+        DcmFileFormat ff;
+        if (ff.loadFile(sources[std::size_t(k) % sources.size()].c_str()).bad() ||
+            ff.loadAllDataIntoMemory().bad())
+            throw std::runtime_error("cannot read the phantom");
+        DcmDataset* ds = ff.getDataset();
+        char sop[100];
+        dcmGenerateUniqueIdentifier(sop, SITE_INSTANCE_UID_ROOT);
+        ds->putAndInsertString(DCM_SeriesInstanceUID, series);
+        ds->putAndInsertString(DCM_SOPInstanceUID, sop);
+        ds->putAndInsertString(DCM_ImagePositionPatient,
+                               ("-115.5\\-1.85\\" + std::to_string(600.0 + k)).c_str());
+        ds->putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0\\1\\0");
+        ds->putAndInsertString(DCM_InstanceNumber, std::to_string(k + 1).c_str());
+        ds->putAndInsertString(DCM_SliceLocation, std::to_string(600.0 + k).c_str());
+        ds->putAndInsertString(DCM_SliceThickness, "1");
+        ff.getMetaInfo()->putAndInsertString(DCM_MediaStorageSOPInstanceUID, sop);
+        char name[32];
+        std::snprintf(name, sizeof name, "IM%04d.dcm", k);
+        if (ff.saveFile((dir / name).c_str(), EXS_LittleEndianExplicit).bad())
+            throw std::runtime_error("cannot write " + (dir / name).string());
+    }
+    std::ofstream(dir / "done") << "ok\n";
+}
+
+std::string quote(const std::string& s) {
+    std::string out = "'";
+    for (const char c : s)
+        out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return out + "'";
+}
+
+struct Run {
+    double ms = 0;       // wall clock, launch to exit
+    std::string output;  // what the command wrote (stdout and/or stderr, as redirected)
+};
+
+// Runs `command` through the shell; throws when it fails.
+Run runCommand(const std::string& command) {
+    const auto t0 = std::chrono::steady_clock::now();
+    FILE* p = popen(command.c_str(), "r");
+    if (!p)
+        throw std::runtime_error("cannot run " + command);
+    Run r;
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, p)) > 0;)
+        r.output.append(buffer, n);
+    const int status = pclose(p);
+    r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (status != 0)
+        throw std::runtime_error("failed (status " + std::to_string(status) + "): " + command +
+                                 "\n" + r.output);
+    return r;
+}
+
+// The caches a run sees: the program-binary cache and Mesa's own shader cache.
+struct Caches {
+    fs::path programs, mesa;
+    void clear() const {
+        fs::remove_all(programs);
+        fs::remove_all(mesa);
+        fs::create_directories(programs);
+        fs::create_directories(mesa);
+    }
+    std::string env() const {
+        return "env CLEARVIEW_PROGRAM_CACHE=" + quote(programs.string()) +
+               " MESA_SHADER_CACHE_DIR=" + quote(mesa.string()) + " ";
+    }
+};
+
+struct Study {
+    std::string name;
+    std::vector<std::string> args;  // the input options
+};
+
+struct Start {
+    double wallMs = 0;  // `--out x.png` launch to exit (median where repeated)
+    json phases;        // --timing's phases_ms of a separate run in the same state
+    json programs;      // and its programs: compiled, from_cache
+};
+
+struct Result {
+    std::string study;
+    double readMs = 0;  // `--info` launch to exit, median
+    Start cold, second;
+};
+
+json timingJson(const std::string& output) {
+    const std::size_t open = output.find('{'), close = output.rfind('}');
+    if (open == std::string::npos || close == std::string::npos)
+        throw std::runtime_error("no --timing report in:\n" + output);
+    return json::parse(output.substr(open, close - open + 1));
+}
+
+std::string inputArgs(const Study& s) {
+    std::string out;
+    for (const std::string& a : s.args)
+        out += " " + quote(a);
+    return out;
+}
+
+Result measure(const Study& study, const std::string& exe, const Caches& caches,
+               const fs::path& work) {
+    Result r;
+    r.study = study.name;
+    const std::string input = inputArgs(study);
+    const std::string png = quote((work / (study.name + ".png")).string());
+    const std::string image = caches.env() + quote(exe) + input + " --out " + png + " --force";
+    const std::string timing = image + " --timing --frames 1 --hotspot-frames 0";
+    std::vector<double> reads;
+    for (int i = 0; i < kRepeats; ++i)
+        reads.push_back(runCommand(caches.env() + quote(exe) + input + " --info 2>&1").ms);
+    r.readMs = median(reads);
+    // First start: nothing cached, for the plain run and again for the timed one.
+    caches.clear();
+    r.cold.wallMs = runCommand(image + " 2>&1").ms;
+    caches.clear();
+    const json coldReport = timingJson(runCommand(timing + " 2>/dev/null").output);
+    r.cold.phases = coldReport["phases_ms"];
+    r.cold.programs = coldReport["programs"];
+    // Second start of the same plan: everything cached by the runs before.
+    std::vector<double> walls;
+    for (int i = 0; i < kRepeats; ++i)
+        walls.push_back(runCommand(image + " 2>&1").ms);
+    r.second.wallMs = median(walls);
+    const json secondReport = timingJson(runCommand(timing + " 2>/dev/null").output);
+    r.second.phases = secondReport["phases_ms"];
+    r.second.programs = secondReport["programs"];
+    return r;
+}
+
+struct WindowStart {
+    double previewMs = 0, fullMs = 0;  // launch to the frame on screen, median
+    std::string previewSize, fullSize;
+};
+
+// The window on the head sample: launch to the preview and to the full frame on screen, as it
+// reports them (--report-first-frame); --screenshot quits after the full frame.
+std::optional<WindowStart> measureWindow(const std::string& gui, const Caches& caches,
+                                         const fs::path& work) {
+    if (!std::getenv("DISPLAY") || !fs::exists(gui))
+        return std::nullopt;
+    const std::string command = caches.env() +
+                                "XDG_CONFIG_HOME=" + quote((work / "config").string()) + " " +
+                                quote(gui) + " --sample head --report-first-frame --screenshot " +
+                                quote((work / "window.png").string()) + " 2>&1 >/dev/null";
+    static const std::regex first(
+        R"(first frame on screen after ([0-9.]+) ms \((preview )?(\S+)\))");
+    static const std::regex full(R"(full frame on screen after ([0-9.]+) ms \((\S+)\))");
+    std::vector<double> previews, fulls;
+    WindowStart w;
+    runCommand(command);  // the caches as a second start finds them
+    for (int i = 0; i < kRepeats; ++i) {
+        const std::string out = runCommand(command).output;
+        std::smatch a, b;
+        if (!std::regex_search(out, a, first) || !std::regex_search(out, b, full))
+            throw std::runtime_error("the window reported no frames:\n" + out);
+        previews.push_back(std::stod(a[1].str()));
+        fulls.push_back(std::stod(b[1].str()));
+        w.previewSize = (a[2].matched ? "preview " : "") + a[3].str();
+        w.fullSize = b[2].str();
+    }
+    w.previewMs = median(previews);
+    w.fullMs = median(fulls);
+    return w;
+}
+
+const char* verdict(bool ok) {
+    return ok ? "holds" : "MISSED";
+}
+
+double phase(const json& phases, const char* name) {
+    return phases.contains(name) ? phases[name].get<double>() : 0.0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const std::string out = argc > 1 ? argv[1] : "bench-first-image.json";
+    const fs::path build = fs::absolute(argc > 2 ? argv[2] : "build/release");
+    const std::string shared = argc > 3 ? argv[3] : CLEARVIEW_SHARED_DATA;
+    try {
+        const std::string exe = (build / "app/clearview-render").string();
+        const std::string gui = (build / "app/gui/clearview").string();
+        if (!fs::exists(exe))
+            throw std::runtime_error(exe + " is not built");
+        const fs::path work = build / "bench-first-image";
+        fs::create_directories(work);
+        const Caches caches{work / "program-cache", work / "mesa-shader-cache"};
+        const fs::path series141 = build / "bench-series-512x512x141";
+        const fs::path series600 = build / "bench-series-512x512x600";
+        writeSeries(series141, shared, 141);
+        writeSeries(series600, shared, 600);
+        const std::vector<Study> studies = {
+            {"head", {"--sample", "head"}},
+            {"abdomen", {"--sample", "abdomen"}},
+            {"512x512x141", {"--dicom", series141.string()}},
+            {"512x512x600", {"--dicom", series600.string()}},
+        };
+        std::vector<Result> results;
+        for (const Study& s : studies) {
+            std::fprintf(stderr, "first image: %s...\n", s.name.c_str());
+            results.push_back(measure(s, exe, caches, work));
+        }
+        const std::optional<WindowStart> window = measureWindow(gui, caches, work);
+
+        // The phase table: each study's first start and second start, ms.
+        const char* names[] = {"read",    "fit",         "upload", "brick_maxima",
+                               "compile", "first_frame", "encode", "gl_start"};
+        std::printf(
+            "\nfirst image, phase by phase (ms; --timing of clearview-render --out x.png)\n");
+        std::printf("%-12s %-6s %7s %6s %7s %7s %8s %7s %7s %8s %7s | %7s %7s %7s %5s\n", "study",
+                    "start", "read", "fit", "upload", "bricks", "compile", "frame", "encode",
+                    "gl start", "total", "wall", "info", "ratio", "built");
+        json jr = json::array();
+        for (const Result& r : results) {
+            for (const auto& [label, st] : {std::pair{"first", &r.cold}, {"second", &r.second}}) {
+                std::printf("%-12s %-6s", r.study.c_str(), label);
+                for (const char* n : names)
+                    std::printf(std::string(n) == "gl_start" ? " %8.0f" : " %7.0f",
+                                phase(st->phases, n));
+                std::printf(" %7.0f | %7.0f %7.0f %7.2f %5d\n", phase(st->phases, "total"),
+                            st->wallMs, r.readMs, st->wallMs / r.readMs,
+                            st->programs.value("compiled", 0));
+            }
+            auto start = [&](const Start& st) {
+                return json{{"wall_ms", st.wallMs},
+                            {"ratio_to_read", st.wallMs / r.readMs},
+                            {"phases_ms", st.phases},
+                            {"programs", st.programs}};
+            };
+            jr.push_back({{"study", r.study},
+                          {"read_ms", r.readMs},
+                          {"first_start", start(r.cold)},
+                          {"second_start", start(r.second)}});
+        }
+        std::printf(
+            "(wall: launch to exit of the plain --out run, median of %d on the second "
+            "start; info: --info alone, median of %d; ratio = wall / info; built: "
+            "programs compiled from source)\n\n",
+            kRepeats, kRepeats);
+
+        bool allHold = true;
+        for (const Result& r : results) {
+            const double cold = r.cold.wallMs / r.readMs, second = r.second.wallMs / r.readMs;
+            const int compiled = r.second.programs.value("compiled", -1);
+            const bool ok = second <= kTargetSecondStart;
+            allHold = allHold && ok && compiled == 0;
+            std::printf(
+                "%-12s first image / read: first start %.2f, second start %.2f (target "
+                "<= %.1f): %s; second start compiles %d programs in %.0f ms "
+                "(target 0): %s\n",
+                r.study.c_str(), cold, second, kTargetSecondStart, verdict(ok), compiled,
+                phase(r.second.phases, "compile"), verdict(compiled == 0));
+        }
+        json report{{"studies", jr}, {"target_second_start_ratio", kTargetSecondStart}};
+        if (window) {
+            const bool ok = window->previewMs < window->fullMs;
+            std::printf(
+                "window (head sample, Xvfb): launch to first frame on screen %.0f ms (%s), "
+                "to the full frame %.0f ms (%s); a low-resolution frame first: %s\n",
+                window->previewMs, window->previewSize.c_str(), window->fullMs,
+                window->fullSize.c_str(), verdict(ok));
+            report["window"] = {{"launch_to_first_frame_ms", window->previewMs},
+                                {"first_frame", window->previewSize},
+                                {"launch_to_full_frame_ms", window->fullMs},
+                                {"full_frame", window->fullSize},
+                                {"preview_first", ok}};
+        } else {
+            std::printf("window: not measured (no DISPLAY, or %s not built)\n", gui.c_str());
+        }
+        report["all_hold"] = allHold;
+        std::ofstream(out) << report.dump(2) << "\n";
+        std::printf("wrote %s\n", out.c_str());
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "first-image bench: %s\n", e.what());
+        return 1;
+    }
+}
