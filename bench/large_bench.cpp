@@ -89,7 +89,7 @@ struct Run {
     double seconds = 0;
     double peakMb = 0;  // the child's ru_maxrss (VmHWM)
     int status = -1;
-    std::string err;
+    std::string err, out;
 };
 
 // Runs the program with `args` as a child (stderr to a file) and takes its peak memory from wait4.
@@ -102,7 +102,9 @@ Run runChild(const std::vector<std::string>& args, const fs::path& errFile) {
     std::fflush(stdout);  // the child's freopen must not print what this process buffered
     const pid_t pid = fork();
     if (pid == 0) {
-        if (!std::freopen(errFile.c_str(), "w", stderr) || !std::freopen("/dev/null", "w", stdout))
+        const std::string outFile = errFile.string() + ".out";
+        if (!std::freopen(errFile.c_str(), "w", stderr) ||
+            !std::freopen(outFile.c_str(), "w", stdout))
             _exit(127);
         execv(argv[0], argv.data());
         _exit(127);
@@ -116,6 +118,8 @@ Run runChild(const std::vector<std::string>& args, const fs::path& errFile) {
     r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     std::ifstream in(errFile);
     r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    std::ifstream out(errFile.string() + ".out");
+    r.out.assign(std::istreambuf_iterator<char>(out), std::istreambuf_iterator<char>());
     return r;
 }
 
@@ -154,7 +158,8 @@ int main(int argc, char** argv) {
                     "peak/budget", "target", "verdict");
         bool allHold = true;
         for (const int budgetMb : {0, 512}) {
-            std::vector<std::string> args{exe, "--dicom", dir.string(), "--out", png, "--force"};
+            std::vector<std::string> args{exe, "--dicom", dir.string(), "--out",
+                                          png, "--force", "--timing"};
             if (budgetMb > 0) {
                 args.emplace_back("--volume-budget");
                 args.push_back(std::to_string(budgetMb));
@@ -168,12 +173,25 @@ int main(int argc, char** argv) {
             allHold = allHold && holds;
             std::printf("%-10.0f %10.1f %10.0f %12.2f %10s %14s\n", budget, r.seconds, r.peakMb,
                         ratio, "<= 1.5", holds ? "holds" : "MISSED");
+            // The phases clearview-render reports (--timing): reading the series (and reducing it
+            // slab by slab) and uploading it.
+            double readMs = -1, uploadMs = -1;
+            try {
+                const auto timing = nlohmann::json::parse(r.out);
+                readMs = timing.at("phases_ms").value("read", -1.0);
+                uploadMs = timing.at("phases_ms").value("upload", -1.0);
+            } catch (const std::exception&) {
+            }
+            std::printf("  read %.1f s, upload %.1f s (clearview-render --timing)\n", readMs / 1e3,
+                        uploadMs / 1e3);
             const std::string notice = noticeOf(r.err);
             std::printf("  notice: %s\n", notice.empty() ? "(none)" : notice.c_str());
             runs.push_back({{"budget_mb", budget},
                             {"wall_s", r.seconds},
                             {"peak_mb", r.peakMb},
                             {"peak_over_budget", ratio},
+                            {"read_ms", readMs},
+                            {"upload_ms", uploadMs},
                             {"holds", holds},
                             {"notice", notice}});
         }

@@ -27,9 +27,13 @@ def verdict(ok): return "holds" if ok else "MISSED"
 for a in ex:
     if "ratio_4000_over_2000" in a:
         r = a["ratio_4000_over_2000"]
-        print(f"export 4000x3000 / 2000x1500 ({a['sample']}): {r:.2f} (target <= 4): {verdict(r <= 4)}")
-print(f"512x512x3000 CT: read {large['read_s']:.1f} s (--info), baseline process {large['baseline_peak_mb']:.0f} MB")
+        print(f"export 4000x3000 / 2000x1500 ({a['sample']}): {r:.2f}, CPU time "
+              f"{a['cpu_ratio_4000_over_2000']:.2f} (target <= 4): {verdict(r <= 4)}")
+print(f"512x512x3000 CT: read {large['read_s']:.1f} s (--info), "
+      f"baseline process {large['baseline_peak_mb']:.0f} MB")
 for run in large["runs"]:
-    print(f"512x512x3000 CT, budget {run['budget_mb']:.0f} MB: {run['wall_s']:.1f} s, peak {run['peak_mb']:.0f} MB"
-          f" = {run['peak_over_budget']:.2f} x the budget (target <= 1.5): {verdict(run['holds'])}")
+    print(f"512x512x3000 CT, budget {run['budget_mb']:.0f} MB: {run['wall_s']:.1f} s "
+          f"(read {run['read_ms'] / 1e3:.1f} s), "
+          f"peak {run['peak_mb']:.0f} MB = {run['peak_over_budget']:.2f} x the budget "
+          f"(target <= 1.5): {verdict(run['holds'])}")
 PY

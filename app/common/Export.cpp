@@ -10,8 +10,12 @@
 
 namespace cv::app {
 
+int exportTilePx(int width, int height) {
+    return std::max(kMinExportTilePx, ((std::max(width, height) + 3) / 4 + 1) & ~1);
+}
+
 std::vector<ExportTile> exportTiles(int width, int height, int tilePx) {
-    tilePx = std::max(2, tilePx & ~1);
+    tilePx = std::max(2, (tilePx > 0 ? tilePx : exportTilePx(width, height)) & ~1);
     // Even, so that every rendered region starts on an even column and GL row.
     const int margin = (render::screenReachPx(height) + 3) & ~1;
     std::vector<ExportTile> tiles;

@@ -13,24 +13,28 @@
 
 namespace cv::app {
 
-// The inner side of an export tile, pixels (even). Each tile is rendered with a margin of
+// The inner side of an export tile, pixels (even): about four tiles across and at least
+// kMinExportTilePx, so that the margins cost a larger image no more than a smaller one (about 3 %
+// at 2000x1500 and 4000x3000). Each tile is rendered with a margin of
 // render::screenReachPx(height) + 2 pixels that is then dropped, so the image equals the one
 // rendered whole.
-constexpr int kExportTilePx = 512;
+constexpr int kMinExportTilePx = 512;
+int exportTilePx(int width, int height);
 
 // The tiles of a width x height image, each {x, y, w, h} (pixels, origin top-left) as rendered
 // (with its margin, x and the GL row even: Renderer::renderRegion) and the part of it kept.
 struct ExportTile {
     std::array<int, 4> rendered, kept;
 };
-std::vector<ExportTile> exportTiles(int width, int height, int tilePx = kExportTilePx);
+// tilePx 0: exportTilePx(width, height).
+std::vector<ExportTile> exportTiles(int width, int height, int tilePx = 0);
 
 // The renderer's current settings at width x height pixels, tile by tile (sets its viewport).
 // `progress` is called before each tile with the fraction done; returning false cancels
 // (cv::Cancelled is thrown). It may let the caller's event loop run: the viewport is set again
 // before each tile. Throws GraphicsError.
 render::RgbaImage renderTiled(render::Renderer& renderer, int width, int height,
-                              const io::Progress& progress = {}, int tilePx = kExportTilePx);
+                              const io::Progress& progress = {}, int tilePx = 0);
 
 // The image (straight alpha) over `background` as RGB, filed into the study's DICOM study.
 // Throws InputError when the study was not read from DICOM, OutputError when writing fails.

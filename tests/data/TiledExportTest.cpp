@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <tuple>
 
 #include "../gl/GlTestEnvironment.h"
 #include "app/common/Export.h"
@@ -69,9 +70,17 @@ Scene abdomen() {
 }
 
 TEST(TiledExport, TilesCoverTheImageOnceWithEvenRegionStarts) {
-    for (const auto& [w, h] : {std::pair{1201, 901}, {4000, 3000}, {7, 5}, {512, 512}}) {
+    // Both 256-pixel tiles and the default (about four tiles across, at least 512 pixels).
+    EXPECT_EQ(app::exportTiles(2000, 1500).size(), 12u);
+    EXPECT_EQ(app::exportTiles(4000, 3000).size(), 12u);
+    for (const auto& [w, h, tile] : {std::tuple{1201, 901, 256},
+                                     {4000, 3000, 256},
+                                     {7, 5, 256},
+                                     {512, 512, 256},
+                                     {4000, 3000, 0},
+                                     {2001, 1501, 0}}) {
         std::vector<int> covered(std::size_t(w) * h, 0);
-        for (const app::ExportTile& t : app::exportTiles(w, h, 256)) {
+        for (const app::ExportTile& t : app::exportTiles(w, h, tile)) {
             const auto [rx, ry, rw, rh] = t.rendered;
             const auto [kx, ky, kw, kh] = t.kept;
             EXPECT_EQ(rx % 2, 0);
