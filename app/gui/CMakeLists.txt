@@ -11,6 +11,7 @@ add_library(cv_gui STATIC
     HotspotPanel.cpp HotspotPanel.h LayersPanel.cpp LayersPanel.h CropPanel.cpp CropPanel.h
     SliceDock.cpp SliceDock.h SliceView.cpp SliceView.h HistogramSlider.cpp HistogramSlider.h
     SeriesBrowser.cpp SeriesBrowser.h StudyInfo.cpp StudyInfo.h SettingWidgets.cpp SettingWidgets.h
+    StatusField.cpp StatusField.h
     # The 3D view: GL host, mouse, overlay, readouts and its two workers.
     Viewport.cpp Viewport.h ViewportInput.cpp CameraControl.cpp CameraControl.h RulerTool.h
     ViewportOverlay.cpp ViewportOverlay.h CursorReadout.cpp CursorReadout.h

@@ -12,6 +12,7 @@
 #include "app/gui/HotspotPanel.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/SliceDock.h"
+#include "app/gui/StatusField.h"
 #include "app/gui/StudyLoader.h"
 #include "app/gui/Viewport.h"
 #include "io/MeshReader.h"
@@ -71,8 +72,8 @@ MainWindow::MainWindow(QWidget* parent)
     });  // also undoes a refused tick
     connect(loader_, &StudyLoader::seriesListed, this, &MainWindow::seriesListed);
     connect(viewport_, &Viewport::settingsChanged, this, &MainWindow::syncControls);
-    connect(viewport_, &Viewport::cursorInfo, cursorLabel_, &QLabel::setText);
-    connect(viewport_, &Viewport::hotspotProximity, proximityLabel_, &QLabel::setText);
+    connect(viewport_, &Viewport::cursorInfo, cursorLabel_, &StatusField::setFullText);
+    connect(viewport_, &Viewport::hotspotProximity, proximityLabel_, &StatusField::setFullText);
     connect(viewport_, &Viewport::graphicsFailed, this,
             [this](const QString& m) { showError("Graphics failure", m); });
     connect(viewport_, &Viewport::settingsRefused, this, [this](const QString& m) {
@@ -162,11 +163,18 @@ void MainWindow::buildDocks() {
         });
     });
 
-    cursorLabel_ = new QLabel(this);
-    statusBar()->addWidget(cursorLabel_, 1);
-    proximityLabel_ = new QLabel(this);
-    proximityLabel_->setObjectName("hotspotProximity");
-    statusBar()->addPermanentWidget(proximityLabel_);
+    // Three fields side by side, each cut to its share of the bar (the whole text in its
+    // tooltip): the messages (saved, loading, notices: statusBar()->showMessage), what lies under
+    // the cursor, and the hotspot's closest approach. Qt would paint a message over the bar's
+    // ordinary widgets; here it goes into a field of its own, so none covers another.
+    auto* message = new StatusField("statusMessage", 200, this);
+    statusBar()->addPermanentWidget(message, 4);
+    connect(statusBar(), &QStatusBar::messageChanged, message, &StatusField::setFullText);
+    cursorLabel_ = new StatusField("cursorReadout", 160, this);
+    statusBar()->addPermanentWidget(cursorLabel_, 3);
+    proximityLabel_ = new StatusField("hotspotProximity", 120, this);
+    proximityLabel_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);  // as wide
+    statusBar()->addPermanentWidget(proximityLabel_);  // as its text, the others share the rest
     syncControls(viewport_->settings());
 }
 

@@ -36,6 +36,7 @@ class LayersPanel;
 class SeriesBrowser;
 class SliceDock;
 class SliceView;
+class StatusField;
 class StudyLoader;
 class Viewport;
 
@@ -134,8 +135,8 @@ class MainWindow : public QMainWindow {
     LayersPanel* layers_ = nullptr;
     CropPanel* crop_ = nullptr;
     SliceDock* slices_ = nullptr;
-    QLabel* cursorLabel_ = nullptr;
-    QLabel* proximityLabel_ = nullptr;
+    StatusField* cursorLabel_ = nullptr;     // what lies under the cursor
+    StatusField* proximityLabel_ = nullptr;  // the closest approach in the hotspot
     StudyLoader* loader_ = nullptr;
 
     std::shared_ptr<Study> study_;

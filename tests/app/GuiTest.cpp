@@ -51,6 +51,7 @@
 #include "app/gui/SeriesBrowser.h"
 #include "app/gui/SettingWidgets.h"
 #include "app/gui/SliceView.h"
+#include "app/gui/StatusField.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 #include "render/Camera.h"
@@ -344,6 +345,39 @@ TEST_F(GuiTest, ExportSegmentSurfaceSaysThereIsNoneBeforeAskingForAFile) {
     EXPECT_FALSE(askedForAFile);
     EXPECT_TRUE(window->lastError().contains("no segment layer to export"))
         << window->lastError().toStdString();
+}
+
+TEST_F(GuiTest, TheStatusBarKeepsItsFieldsApart) {
+    openHead();
+    auto* cursor = window->findChild<StatusField*>("cursorReadout");
+    auto* proximity = window->findChild<StatusField*>("hotspotProximity");
+    ASSERT_TRUE(cursor && proximity);
+    const QString longText =
+        QString("under the cursor: ") + QString("skin -500 HU at L 12.3 ").repeated(20);
+    emit window->viewport()->cursorInfo(longText);
+    emit window->viewport()->hotspotProximity("closest in hotspot: bone 4.2 mm");
+    window->statusBar()->showMessage("Saved /tmp/a-report-image-with-a-long-name.png", 5000);
+    QTest::qWait(50);
+    // A message does not hide or cover the readouts; the fields lie side by side within the bar.
+    auto* message = window->findChild<StatusField*>("statusMessage");
+    ASSERT_TRUE(message);
+    EXPECT_EQ(message->text(), "Saved /tmp/a-report-image-with-a-long-name.png");
+    EXPECT_FALSE(message->geometry().intersects(cursor->geometry()));
+    EXPECT_GE(message->width(), 200);
+    EXPECT_TRUE(cursor->isVisible());
+    EXPECT_TRUE(proximity->isVisible());
+    EXPECT_FALSE(cursor->geometry().intersects(proximity->geometry()));
+    EXPECT_LE(cursor->geometry().right(), window->statusBar()->width());
+    EXPECT_LE(proximity->geometry().right(), window->statusBar()->width());
+    EXPECT_GE(cursor->width(), 160);
+    // Too long for its field: drawn cut, the whole text kept and shown as the tooltip.
+    EXPECT_TRUE(cursor->isElided());
+    EXPECT_EQ(cursor->text(), longText);
+    EXPECT_EQ(cursor->toolTip(), longText);
+    EXPECT_FALSE(proximity->isElided());
+    EXPECT_TRUE(proximity->toolTip().isEmpty());
+    window->statusBar()->clearMessage();
+    EXPECT_TRUE(message->text().isEmpty()) << "a message gone leaves its field empty";
 }
 
 TEST_F(GuiTest, KeyboardShortcutsForEverythingFrequent) {
