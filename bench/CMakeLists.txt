@@ -40,3 +40,12 @@ target_compile_definitions(clearview-large-bench PRIVATE CLEARVIEW_SHARED_DATA="
 # Issue 16, item 3: annotated exports at 2000x1500 and 4000x3000, tile by tile, phase by phase.
 add_executable(clearview-export-bench export_bench.cpp)
 target_link_libraries(clearview-export-bench PRIVATE cv_appcommon cv_render nlohmann_json::nlohmann_json cv_warnings)
+
+# Segment preparation beside ITK's own filters on the same crops, and ten segments of a
+# 512x512x600 map beside one (issue 16; scripts/bench-segments.sh).
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKSmoothing ITKDistanceMap)
+add_executable(clearview-segment-bench segment_bench.cpp)
+target_include_directories(clearview-segment-bench SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(clearview-segment-bench PRIVATE cv_bench_volume cv_seg ${ITK_LIBRARIES}
+                      nlohmann_json::nlohmann_json cv_warnings)
+target_compile_definitions(clearview-segment-bench PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")

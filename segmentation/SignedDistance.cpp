@@ -57,7 +57,9 @@ void edt1d(std::vector<float>& f, int n, float s, std::vector<float>& d, std::ve
         while (z[std::size_t(k) + 1] < at(q))
             ++k;
         const int p = v[std::size_t(k)];
-        d[std::size_t(q)] = (at(q) - at(p)) * (at(q) - at(p)) + f[std::size_t(p)];
+        // From the whole number of voxels between them: the same on any crop of the line.
+        const float dq = float(q - p) * s;
+        d[std::size_t(q)] = dq * dq + f[std::size_t(p)];
     }
     for (int q = 0; q < n; ++q)
         f[std::size_t(q)] = d[std::size_t(q)];
@@ -88,20 +90,40 @@ std::vector<float> squaredDistance(const std::vector<uint8_t>& site, uint8_t sit
             std::vector<int> v(static_cast<std::size_t>(n));
             auto solve = [&](std::vector<float>& l) {
                 // A line all sites stays 0, one without any stays far: nothing to do.
-                bool zero = true;
-                for (int q = 0; q < n && zero; ++q)
-                    zero = l[std::size_t(q)] == 0.0f;
-                if (!zero)
-                    edt1d(l, n, float(spacing[axis]), d, v, z);
-                return !zero;
+                bool zero = true, far = true;
+                for (int q = 0; q < n && (zero || far); ++q) {
+                    zero = zero && l[std::size_t(q)] == 0.0f;
+                    far = far && l[std::size_t(q)] >= kFar;
+                }
+                if (zero || far)
+                    return false;
+                edt1d(l, n, float(spacing[axis]), d, v, z);
+                return true;
             };
             for (int o = o0; o < o1; ++o) {
                 if (axis == 0) {
+                    // Along x the sites are all 0: the nearest one in the row, from two sweeps,
+                    // is what edt1d() would give.
+                    const float sx = float(spacing.x);
                     for (int j = 0; j < dims[1]; ++j) {
                         float* p = f.data() + std::size_t(o) * plane + std::size_t(j) * nx;
-                        std::copy(p, p + n, line.begin());
-                        if (solve(line))
-                            std::copy(line.begin(), line.end(), p);
+                        int last = -1;
+                        for (int q = 0; q < n; ++q) {
+                            if (p[q] == 0.0f)
+                                last = q;
+                            line[std::size_t(q)] = last < 0 ? kFar : float(q - last) * sx;
+                        }
+                        if (last < 0)
+                            continue;  // no site in the row: all stay far
+                        int next = -1;
+                        for (int q = n - 1; q >= 0; --q) {
+                            if (p[q] == 0.0f)
+                                next = q;
+                            float dq = line[std::size_t(q)];
+                            if (next >= 0)
+                                dq = std::min(dq, float(next - q) * sx);
+                            p[q] = dq * dq;
+                        }
                     }
                     continue;
                 }
@@ -190,15 +212,40 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
     const std::size_t count = out.grid.voxelCount();
     const std::vector<uint8_t> inside = cropIndicator(map, labels, start, dims);
     const std::vector<float> toInside = squaredDistance(inside, 1, dims, g.spacing);
-    const std::vector<float> toOutside = squaredDistance(inside, 0, dims, g.spacing);
+    // Inside voxels lie in the segment's box, and the nearest outside voxel centre to one lies in
+    // the box grown by a voxel (its shell is all outside): the distance to outside is made there.
+    std::array<int, 3> in0{}, inDims{};
+    for (int a = 0; a < 3; ++a) {
+        in0[a] = std::max(0, lo[a] - 1 - start[a]);
+        inDims[a] = std::min(dims[a], hi[a] + 2 - start[a]) - in0[a];
+    }
+    std::vector<uint8_t> core(static_cast<std::size_t>(inDims[0]) * inDims[1] * inDims[2]);
+    for (int k = 0; k < inDims[2]; ++k)
+        for (int j = 0; j < inDims[1]; ++j)
+            std::copy_n(inside.begin() + long(out.grid.linearIndex(in0[0], in0[1] + j, in0[2] + k)),
+                        inDims[0],
+                        core.begin() + long((std::size_t(k) * inDims[1] + j) * inDims[0]));
+    const std::vector<float> toOutside = squaredDistance(core, 0, inDims, g.spacing);
     // The surface lies halfway between an inside and an outside voxel centre.
     const float half = float(0.5 * std::min({g.spacing.x, g.spacing.y, g.spacing.z}));
     out.mm.resize(count);
-    const std::size_t plane = std::size_t(dims[0]) * dims[1];
     parallelFor(dims[2], count, [&](int k0, int k1) {
-        for (std::size_t t = std::size_t(k0) * plane; t < std::size_t(k1) * plane; ++t)
-            out.mm[t] =
-                inside[t] ? -(std::sqrt(toOutside[t]) - half) : std::sqrt(toInside[t]) - half;
+        for (int k = k0; k < k1; ++k)
+            for (int j = 0; j < dims[1]; ++j) {
+                const std::size_t row = out.grid.linearIndex(0, j, k);
+                for (int i = 0; i < dims[0]; ++i) {
+                    const std::size_t t = row + std::size_t(i);
+                    if (!inside[t]) {
+                        out.mm[t] = std::sqrt(toInside[t]) - half;
+                        continue;
+                    }
+                    const std::size_t c =
+                        (std::size_t(k - in0[2]) * inDims[1] + std::size_t(j - in0[1])) *
+                            inDims[0] +
+                        std::size_t(i - in0[0]);
+                    out.mm[t] = -(std::sqrt(toOutside[c]) - half);
+                }
+            }
     });
     return out;
 }

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <optional>
 #include <sstream>
 
 #include "app/common/TransferFunctions.h"
 #include "io/MeshReader.h"
 #include "io/data/Error.h"
 #include "render/passes/LayerPlan.h"
+#include "segmentation/LabelOps.h"
 #include "segmentation/MeshIndicator.h"
 #include "segmentation/SmoothedIndicator.h"
 
@@ -78,12 +80,15 @@ render::Layer focusSegmentLayer(const Segment& s, render::SurfaceShader shader) 
 
 void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings,
                       const Study& study) {
+    std::optional<seg::LabelExtents> extents;  // every label's box: one pass for all the layers
     for (const render::Layer& l : settings.layers) {
         const render::DataKey key = l.key();
         if (l.source == render::LayerSource::Segment && !renderer.hasField(key)) {
             if (!study.labels)
                 throw InputError("segment layers need a label map (--labels FILE)");
-            renderer.setField(key, seg::smoothedIndicator(*study.labels, l.segments));
+            if (!extents)
+                extents = seg::labelExtents(*study.labels);
+            renderer.setField(key, seg::smoothedIndicator(*study.labels, *extents, l.segments));
         } else if (l.source == render::LayerSource::Volume &&
                    !renderer.hasTransferFunction(l.transferFunction)) {
             // Read once per renderer: later settings changes (a hotspot move) read nothing.
