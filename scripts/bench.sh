@@ -1,13 +1,24 @@
 #!/usr/bin/env bash
-# Benchmark: loading a 512x512x141 DICOM series beside a plain ITK series reader; ClearView's
-# camera and hotspot frames beside VTK's GPU ray-caster (isosurface mode) on the same volumes,
-# viewport and GL implementation, one after the other in one run.
+# Benchmark, in one run:
+#  1. loading a 512x512x141 DICOM series beside a plain ITK series reader; ClearView's camera and
+#     hotspot frames beside VTK's GPU ray-caster (isosurface mode) on the same volumes, viewport
+#     and GL implementation (the first round's three frame targets);
+#  2. the first image phase by phase, first and second start, and the window's first frame
+#     (scripts/bench-first-image.sh);
+#  3. segment preparation beside ITK's filters, ten segments beside one (bench-segments.sh);
+#  4. exports at 2000x1500 and 4000x3000, a 512x512x3000 CT's memory (bench-exports.sh);
+#  5. batches: studies per hour per core, locally and through Slurm (bench-batch.sh);
+# then every target's verdict once more, together.
 #   bash scripts/bench.sh [BUILD_DIR]      (default build/release; figures and ratios printed,
 #                                          JSON written to BUILD_DIR/bench-*.json)
-# Without a display the VTK peer runs under Xvfb (VTK draws into an X window).
+# Without a display the VTK peer and the window run under Xvfb.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+
+run_all() {
 [ -x "$build/bench/clearview-bench" ] || { cmake --preset release >/dev/null; cmake --build --preset release; }
 "$build/bench/clearview-load-bench" "$build/bench-load.json" "$build/bench-series-512x512x141"
 "$build/bench/clearview-bench" "$build/bench-clearview.json"
@@ -43,3 +54,20 @@ d = abs(a - b) / max(a, b)
 print(f"compositing 512^3 {a:.2f} ms, 64^3 {b:.2f} ms: differ by {100 * d:.0f} % (target < 20 %): {verdict(d < 0.2)}")
 PY
 fi
+
+for part in first-image segments exports batch; do
+    echo
+    echo "== scripts/bench-$part.sh"
+    bash "scripts/bench-$part.sh" "$build" || echo "bench-$part.sh failed: MISSED"
+done
+}
+run_all 2>&1 | tee "$log" || echo "a benchmark stopped early: MISSED" | tee -a "$log"  # verdicts: this run
+
+echo
+echo "== targets of this run"
+grep -E "holds|MISSED" "$log" | grep -v "^== " | sed 's/^ *//' | sort -u > "$log.verdicts" || true
+held=$(grep -c "holds" "$log.verdicts" || true)
+missed=$(grep -c "MISSED" "$log.verdicts" || true)
+cat "$log.verdicts"
+rm -f "$log.verdicts"
+echo "$held targets hold, $missed missed"
