@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -130,6 +131,13 @@ TEST(LargeStudy, ReducedWithANoticeAndWithinOneAndAHalfTimesTheBudget) {
     EXPECT_NE(tall.err.find("shown averaged over"), std::string::npos) << tall.err;
     EXPECT_NE(tall.err.find("volume memory budget of 24 MB"), std::string::npos) << tall.err;
     EXPECT_TRUE(fs::exists(png));
+    // The reduced grid the notice names: on llvmpipe it and its texture fit the budget together.
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(tall.err, m, std::regex(R"(blocks \((\d+)x(\d+)x(\d+) voxels)")))
+        << tall.err;
+    const double reducedMb = std::stod(m[1]) * std::stod(m[2]) * std::stod(m[3]) * 2 / (1 << 20);
+    const bool software = tall.err.find("main memory") != std::string::npos;
+    EXPECT_LE(reducedMb * (software ? 2 : 1), kBudgetMb) << tall.err;
     std::printf(
         "peak memory: baseline %.0f MB, 256x256x800 with a %.0f MB budget %.0f MB "
         "(%.2f x the budget above the baseline)\n",
