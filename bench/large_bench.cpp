@@ -127,9 +127,11 @@ std::string noticeOf(const std::string& err) {
     const auto at = err.find("shown averaged");
     if (at == std::string::npos)
         return "";
-    const auto begin = err.rfind('\n', at), end = err.find('\n', at);
-    return err.substr(begin == std::string::npos ? 0 : begin + 1,
-                      end == std::string::npos ? std::string::npos : end - begin - 1);
+    // The sentence from "the volume", without the "notice: " the program puts before it.
+    const auto begin = err.rfind("the volume", at), end = err.find('\n', at);
+    return err.substr(begin == std::string::npos ? at : begin,
+                      end == std::string::npos ? std::string::npos
+                                               : end - (begin == std::string::npos ? at : begin));
 }
 
 }  // namespace
