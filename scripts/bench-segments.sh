@@ -51,4 +51,9 @@ for st in r["large_sets"]:
     print(f"  10 segments ({st['set']}) / 1 ({st['one']}, the most voxels, alone with its own pass): "
           f"{st['ten_ms'] / 1000:.1f} s / {st['one_ms'] / 1000:.1f} s = {ratio:.2f} (target <= 2): "
           f"{verdict(ratio <= 2)}")
+    # Each field is made on its own crop, so ten cost at least the sum of their crops' work: the
+    # sum of the ten per-segment times over the largest one's bounds the ratio from below.
+    biggest = max(s["smooth_ms"] + s["distance_ms"] for s in st["segments"])
+    print(f"  (sum of the ten per-segment times / the costliest one: {total / biggest:.2f}, the least "
+          f"any per-crop method reaches; the shared pass is {r['large_extents_ms'] / st['ten_ms'] * 100:.1f} % of the ten)")
 PY

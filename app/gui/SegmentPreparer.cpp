@@ -78,21 +78,9 @@ void SegmentPreparer::startRun() {
         out.extents =
             extents ? extents
                     : std::make_shared<const seg::LabelExtents>(seg::labelExtents(*study->labels));
-        for (const Job& job : jobs) {
-            if (control.stopRequested())
-                break;
-            auto r = std::make_shared<Result>();
-            r->key = job.key;
-            try {
-                r->field = seg::smoothedIndicator(*study->labels, *out.extents, job.labels);
-                r->distance = std::make_shared<const seg::SignedDistanceField>(
-                    seg::signedDistance(*study->labels, *out.extents, job.labels));
-            } catch (const std::exception& e) {
-                r->field.reset();
-                r->error = QString::fromStdString(e.what());
-            }
-            // To the UI thread now, not at the end of the run; dropped there when the study
-            // changed meanwhile, and never run once the context is gone.
+        // To the UI thread at once, not at the end of the run; dropped there when the study
+        // changed meanwhile, and never run once the context is gone.
+        auto post = [&](std::shared_ptr<Result> r) {
             QMetaObject::invokeMethod(
                 context,
                 [this, token, r] {
@@ -100,6 +88,36 @@ void SegmentPreparer::startRun() {
                         deliver(std::move(*r));
                 },
                 Qt::QueuedConnection);
+        };
+        // First every indicator (what the frame shows), then the distance fields (the readouts).
+        std::vector<const Job*> made;
+        for (const Job& job : jobs) {
+            if (control.stopRequested())
+                return out;
+            auto r = std::make_shared<Result>();
+            r->key = job.key;
+            try {
+                r->field = seg::smoothedIndicator(*study->labels, *out.extents, job.labels);
+                made.push_back(&job);
+            } catch (const std::exception& e) {
+                r->error = QString::fromStdString(e.what());
+            }
+            post(r);
+        }
+        for (const Job* job : made) {
+            if (control.stopRequested())
+                return out;
+            auto r = std::make_shared<Result>();
+            r->key = job->key;
+            try {
+                r->distance = std::make_shared<const seg::SignedDistanceField>(
+                    seg::signedDistance(*study->labels, *out.extents, job->labels));
+            } catch (const std::exception&) {
+                // No readout for this segment; it is shown all the same.
+                r->distance = nullptr;
+            }
+            r->distanceOnly = true;
+            post(r);
         }
         return out;
     });
@@ -107,14 +125,23 @@ void SegmentPreparer::startRun() {
 
 void SegmentPreparer::deliver(Result&& r) {
     // All the state first, then the handlers (which may call prepare() again).
-    preparing_.erase(r.key);
-    std::erase_if(running_, [&](const Job& j) { return j.key == r.key; });
+    if (r.distanceOnly) {
+        // The last step of a layer: it is no longer being prepared.
+        if (r.distance)
+            distances_[r.key] = r.distance;
+        preparing_.erase(r.key);
+        std::erase_if(running_, [&](const Job& j) { return j.key == r.key; });
+        if (!busy())
+            handlers_.finished({}, {});  // every readout has its distances now
+        return;
+    }
     std::vector<render::DataKey> failedKeys;
     if (r.field) {
         ready_.emplace_back(r.key, std::move(*r.field));
-        distances_[r.key] = r.distance;
     } else {
         failedKeys.push_back(r.key);
+        preparing_.erase(r.key);
+        std::erase_if(running_, [&](const Job& j) { return j.key == r.key; });
     }
     handlers_.finished(failedKeys, r.error);
     if (busy())

@@ -1,9 +1,11 @@
 // Segment layers' surfaces prepared on a worker thread: the smoothed indicator the renderer
 // extracts (keyed as the renderer keys it) and the signed distance to the surface (for the
-// readouts). The worker makes the layers one after another, each handed over as soon as it is
-// ready, so that the frame shows the first segments while the others are still being made; until
-// a layer's surface is ready the frame leaves it out. What all the segments of a study share (one
-// pass over the label map for every label's box, seg::labelExtents) is made once per study.
+// readouts). The worker makes the layers' indicators one after another, each handed over as soon
+// as it is ready, so that the frame shows the first segments while the others are still being
+// made, and then their distance fields; until a layer's surface is ready the frame leaves it out,
+// and the layer counts as being prepared until its distance field is there too. What all the
+// segments of a study share (one pass over the label map for every label's box, seg::labelExtents)
+// is made once per study.
 #pragma once
 
 #include <QObject>
@@ -31,8 +33,9 @@ class SegmentPreparer {
     struct Handlers {
         // Preparing begins, or goes on after a segment was handed over: the layers still to come.
         std::function<void(const QString& names)> started;
-        // A segment layer is ready (its indicator waits in takeReady()), or could not be made:
-        // then failedKeys holds its key and `error` says why. busy() tells whether more follow.
+        // A segment layer's surface is ready (its indicator waits in takeReady()), or could not
+        // be made: then failedKeys holds its key and `error` says why; and once more, with no
+        // key, when the last distance field has come. busy() tells whether more follow.
         std::function<void(const std::vector<render::DataKey>& failedKeys, const QString& error)>
             finished;
     };
@@ -57,12 +60,14 @@ class SegmentPreparer {
         std::vector<int> labels;
         QString name;
     };
-    // One segment's outcome, handed over from the worker as soon as it is made.
+    // A step of one segment, handed over from the worker as soon as it is made: its indicator
+    // (or why it could not be made), later its distance field.
     struct Result {
         render::DataKey key;
         std::optional<Volume> field;
         std::shared_ptr<const seg::SignedDistanceField> distance;
         QString error;  // when the field could not be made
+        bool distanceOnly = false;
     };
     // A run's end: the label boxes it made or used, for the next run.
     struct Prepared {

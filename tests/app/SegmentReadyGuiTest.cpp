@@ -1,5 +1,6 @@
 // The window under Xvfb (as tests/app/GuiTest.cpp): ticking several segments at once shows each
-// one as soon as its surface is ready, not all of them when the last is.
+// one as soon as its surface is ready, not all of them when the last is (nor after the distance
+// fields, which come after the surfaces).
 #include <gtest/gtest.h>
 
 #include <QApplication>
@@ -81,9 +82,10 @@ TEST(SegmentReadyGuiTest, EachOrganShowsWhenItsSurfaceIsReady) {
     std::cout << "ms handed over; all ready after " << readyMs << " ms, all drawn after " << shownMs
               << " ms\n";
 
-    // One hand-over per organ, the first while the others were still being made, and its frame
+    // One hand-over per organ's surface, the first while the others were still being made, and
+    // one more when the last distance field (for the readouts) has come; the first one's frame
     // shows an organ (it differs from the frame before) but not all of them.
-    ASSERT_EQ(deliveries.size(), segmentLayers);
+    ASSERT_EQ(deliveries.size(), segmentLayers + 1);
     EXPECT_TRUE(deliveries.front().moreToCome);
     EXPECT_FALSE(deliveries.back().moreToCome);
     for (std::size_t i = 1; i < deliveries.size(); ++i)
