@@ -490,7 +490,10 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
         receiver->setConnectionTimeout(1);
         receiver->setDIMSEBlockingMode(DIMSE_NONBLOCKING);
         receiver->setDIMSETimeout(Uint32(settings_.timeoutSeconds));
-        receiver->setACSETimeout(Uint32(settings_.timeoutSeconds));
+        // Also how long DCMTK waits, after an A-ABORT of ours, for an archive that stopped
+        // answering to close the connection: short, so that a C-MOVE cut off part-way ends
+        // soon after the timeout.
+        receiver->setACSETimeout(Uint32(std::min(settings_.timeoutSeconds, 2)));
         receiver->setHostLookupEnabled(OFFalse);
         OFList<OFString> stored = storedSyntaxes();
         receiver->addPresentationContext(UID_VerificationSOPClass, uncompressedSyntaxes());

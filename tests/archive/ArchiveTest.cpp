@@ -474,38 +474,44 @@ TEST_F(ArchiveTest, AWrongAeTitleIsRefused) {
 // A retrieve the archive stops answering part-way (Orthanc stopped once instances arrive): exit 3
 // within the timeout, and nothing of it in the store.
 TEST_F(ArchiveTest, ARetrieveCutOffPartWayKeepsNothing) {
-    bool cut = false;
-    for (int attempt = 0; attempt < 3 && !cut; ++attempt) {
-        const fs::path store = newStore();
-        Running r = spawnCli(
-            {"--pacs", pacs(), "--store", store.string(), "--study", studyUid, "--timeout", "3"},
-            dir / "cut.err");
-        const auto until = Clock::now() + std::chrono::seconds(20);
-        while (incomingFiles(store) < 2 && r.wait(0) < 0 && Clock::now() < until)
-            std::this_thread::sleep_for(std::chrono::microseconds(500));
-        const bool stopped = incomingFiles(store) >= 2 && ::kill(orthanc, SIGSTOP) == 0;
-        const auto stopTime = Clock::now();
-        const int status = r.wait(15);
-        const double waited = std::chrono::duration<double>(Clock::now() - stopTime).count();
-        ::kill(orthanc, SIGCONT);
-        const std::string err = slurp(r.err);
-        if (status == 0)
-            continue;  // all 28 arrived before the stop: try again
-        ASSERT_TRUE(stopped) << err;
-        cut = true;
-        EXPECT_EQ(status, 3) << err;
-        EXPECT_NE(err.find(pacs()), std::string::npos) << err;
-        EXPECT_NE(err.find("stopped answering"), std::string::npos) << err;
-        EXPECT_NE(err.find("none was kept"), std::string::npos) << err;
-        EXPECT_LT(waited, 5.0);
-        io::net::StudyStore s(store.string());
-        EXPECT_EQ(s.counts().files, 0);
-        EXPECT_EQ(s.counts().studies, 0);
-        EXPECT_FALSE(s.find(studyUid));
-        EXPECT_EQ(filesUnder(store / "incoming"), 0);
-        EXPECT_EQ(filesUnder(store / "studies"), 0);
+    for (const bool move : {false, true}) {
+        SCOPED_TRACE(move ? "C-MOVE" : "C-GET");
+        bool cut = false;
+        for (int attempt = 0; attempt < 3 && !cut; ++attempt) {
+            const fs::path store = newStore();
+            std::vector<std::string> args = {"--pacs",  pacs(),   "--store",   store.string(),
+                                             "--study", studyUid, "--timeout", "3"};
+            if (move)
+                args.insert(args.end(), {"--move-port", std::to_string(movePort)});
+            Running r = spawnCli(args, dir / "cut.err");
+            const auto until = Clock::now() + std::chrono::seconds(20);
+            while (incomingFiles(store) < 2 && r.wait(0) < 0 && Clock::now() < until)
+                std::this_thread::sleep_for(std::chrono::microseconds(500));
+            const bool stopped = incomingFiles(store) >= 2 && ::kill(orthanc, SIGSTOP) == 0;
+            const auto stopTime = Clock::now();
+            const int status = r.wait(15);
+            const double waited = std::chrono::duration<double>(Clock::now() - stopTime).count();
+            ::kill(orthanc, SIGCONT);
+            const std::string err = slurp(r.err);
+            if (status == 0)
+                continue;  // every instance arrived before the stop: try again
+            ASSERT_TRUE(stopped) << err;
+            cut = true;
+            EXPECT_EQ(status, 3) << err;
+            EXPECT_NE(err.find(pacs()), std::string::npos) << err;
+            EXPECT_NE(err.find("stopped answering"), std::string::npos) << err;
+            EXPECT_NE(err.find("none was kept"), std::string::npos) << err;
+            // The timeout, and for C-MOVE our storage SCP's own wait for the stopped archive.
+            EXPECT_LT(waited, move ? 6.5 : 5.0);
+            io::net::StudyStore s(store.string());
+            EXPECT_EQ(s.counts().files, 0);
+            EXPECT_EQ(s.counts().studies, 0);
+            EXPECT_FALSE(s.find(studyUid));
+            EXPECT_EQ(filesUnder(store / "incoming"), 0);
+            EXPECT_EQ(filesUnder(store / "studies"), 0);
+        }
+        EXPECT_TRUE(cut) << "every retrieve finished before Orthanc could be stopped";
     }
-    EXPECT_TRUE(cut) << "every retrieve finished before Orthanc could be stopped";
     // Orthanc answers again afterwards.
     const CliResult find = runCli({"--pacs", pacs(), "--find", "PatientID=PLASTIC"});
     EXPECT_EQ(find.status, 0) << find.err;
