@@ -130,6 +130,7 @@ struct ViewSettings {
     int debugLayer = 0;
 
     int focusLayerIndex() const;  // the first focus layer, or -1
+    bool operator==(const ViewSettings&) const = default;
 };
 
 // The default for a CT without labels (SPEC.md section 4): skin context at -500 HU with the skin

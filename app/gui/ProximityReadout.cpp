@@ -34,6 +34,7 @@ ProximityReadout::ProximityReadout(QObject* context,
 void ProximityReadout::reset() {
     task_.abandon();
     exteriors_.clear();
+    report_({});  // what it said was of the study replaced
 }
 
 void ProximityReadout::start() {

@@ -50,6 +50,7 @@ void Viewport::setStudy(std::shared_ptr<const Study> study) {
     proximity_.reset();
     ruler_.clear();
     closest_.reset();
+    clearCursorReadout();
     volumeDirty_ = true;
     renderedVolume_ = false;
     preview_ = true;  // something on screen soon, the full frame right after
@@ -60,6 +61,10 @@ void Viewport::setSettings(const render::ViewSettings& s) {
     const bool hotspotChanged = s.focusPoint != settings_.focusPoint ||
                                 s.radiusMm != settings_.radiusMm || s.layers != settings_.layers ||
                                 s.hasFocusPoint != settings_.hasFocusPoint;
+    // What the cursor readout said belongs to the view it was read from: a rotation, a layer
+    // removed, a click in a slice view make it stale, and it goes until the mouse moves again.
+    if (!(s == settings_))
+        clearCursorReadout();
     settings_ = s;
     if (hotspotChanged)
         proximity_.changed();
@@ -314,6 +319,14 @@ bool Viewport::moveHotspotTo(QPoint widgetPos) {
     emit settingsChanged(settings_);
     update();
     return true;
+}
+
+void Viewport::clearCursorReadout() {
+    if (!cursorNote_.isEmpty()) {
+        cursorNote_.clear();
+        update();
+    }
+    emit cursorInfo(QString());
 }
 
 void Viewport::reportCursor(QPoint widgetPos) {

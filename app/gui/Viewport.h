@@ -135,6 +135,7 @@ class Viewport : public QOpenGLWidget {
     std::optional<QPoint> pressAt_;
     QTimer settle_;
     QSize lastRenderSize_;
+    void clearCursorReadout();  // the readout and the note beside the cursor, until it moves
     QString cursorNote_;
     QPoint cursorAt_;
     RulerTool ruler_;

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <QApplication>
+#include <QSignalBlocker>
 #include <QSignalSpy>
 #include <QSlider>
+#include <QStandardPaths>
 #include <QStatusBar>
 #include <QSurfaceFormat>
 #include <QTest>
@@ -218,7 +220,10 @@ TEST_F(GuiTest, LinkedSliceViews) {
 }
 
 TEST_F(GuiTest, RecentStudiesAndTheHelpTable) {
-    // The config folder is the test's own (main() below): the list starts empty.
+    // The config folder is the tests' own (main() below); earlier tests of this process may
+    // have filled the list: it starts empty here.
+    QFile::remove(QStandardPaths::writableLocation(QStandardPaths::GenericConfigLocation) +
+                  "/ClearView/recent-studies.json");
     ASSERT_TRUE(window->recentStudies().empty());
     openHead();
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
@@ -354,8 +359,11 @@ TEST_F(GuiTest, TheStatusBarKeepsItsFieldsApart) {
     ASSERT_TRUE(cursor && proximity);
     const QString longText =
         QString("under the cursor: ") + QString("skin -500 HU at L 12.3 ").repeated(20);
-    emit window->viewport()->cursorInfo(longText);
-    emit window->viewport()->hotspotProximity("closest in hotspot: bone 4.2 mm");
+    // Set directly, the viewport quiet: it clears its readouts whenever the view changes, and
+    // the first frames still settle it.
+    const QSignalBlocker quiet(window->viewport());
+    cursor->setFullText(longText);
+    proximity->setFullText("closest in hotspot: bone 4.2 mm");
     window->statusBar()->showMessage("Saved /tmp/a-report-image-with-a-long-name.png", 5000);
     QTest::qWait(50);
     // A message does not hide or cover the readouts; the fields lie side by side within the bar.
@@ -592,8 +600,21 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     EXPECT_TRUE(window->statusBar()->currentMessage().contains("triangles"))
         << window->statusBar()->currentMessage().toStdString();
     EXPECT_GT(QFile(stl).size(), 10000);
+    // The readouts belong to the view they were made from: with the liver gone, so are they.
+    auto* cursorField = window->findChild<StatusField*>("cursorReadout");
+    ASSERT_TRUE(cursorField);
+    EXPECT_FALSE(cursorField->text().isEmpty());
     liver->setCheckState(Qt::Unchecked);
     EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);
+    EXPECT_TRUE(cursorField->text().isEmpty()) << cursorField->text().toStdString();
+    EXPECT_TRUE(waitFor([&] { return !proximity->text().contains("liver"); }, 20000))
+        << proximity->text().toStdString();
+    // And another study takes every readout of this one away.
+    proximity->setText("closest in hotspot: liver 1.0 mm");
+    loaded.clear();
+    window->openStudy(StudyRequest{});
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    EXPECT_FALSE(proximity->text().contains("liver")) << proximity->text().toStdString();
 }
 
 // The Cropping panel: ticking Crop and moving the anterior limit 40 mm inward crops the view.
