@@ -3,8 +3,9 @@
 // the window makes it (the study loaded and shown already): the frame rendered tile by tile
 // (app::renderTiled), annotations burnt in, the PNG encoded and written. Each phase is timed; the
 // same frame rendered whole (Renderer::renderImage) is timed beside it (once). Medians of three
-// interleaved repetitions; the process's CPU time beside the wall time (other work on the machine
-// inflates the wall time). Target: 4000x3000 in at most 4x the time of 2000x1500.
+// interleaved repetitions; the process's CPU time beside the wall time (on a machine shared with
+// other work the wall time varies several-fold from run to run, the CPU time far less). Target:
+// 4000x3000 in at most 4x the time of 2000x1500.
 //   clearview-export-bench OUT.json OUT_DIR
 #include <sys/resource.h>
 
