@@ -19,6 +19,7 @@
 #include "app/common/InfoReport.h"
 #include "app/common/LayerData.h"
 #include "app/common/OutputPolicy.h"
+#include "app/common/MemoryPolicy.h"
 #include "app/common/Proximity.h"
 #include "app/common/SegmentSurface.h"
 #include "app/common/Session.h"
@@ -427,6 +428,7 @@ int main(int argc, char** argv) {
         return run(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const UsageError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
+    cv::app::reuseFreedMemory();       // app/common/MemoryPolicy.h: fewer page faults
         return cv::app::kExitUsage;
     } catch (const InputError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";

@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "app/common/ExitCodes.h"
+#include "app/common/MemoryPolicy.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
@@ -51,6 +52,7 @@ double msBeforeMain() {
 }  // namespace
 
 int main(int argc, char** argv) {
+    cv::app::reuseFreedMemory();  // app/common/MemoryPolicy.h: fewer page faults
     const auto mainEntered = std::chrono::steady_clock::now();
     const double beforeMainMs = msBeforeMain();
     QSurfaceFormat format;

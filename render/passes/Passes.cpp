@@ -136,8 +136,7 @@ void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const
                       const LayerPlan& plan, LayerTargets& t) {
     // Coarse CT: its iso-surfaces' normals from its B-spline approximation (compiled in only then).
     const bool smooth = s.smoothThickSlices && fields[0]->grid().hasThickSlices();
-    const gl::ShaderProgram& p =
-        program(shaderDefines(plan) + "#define CV_SMOOTH_CT " + (smooth ? "1" : "0") + "\n");
+    const gl::ShaderProgram& p = program(definesFor(plan, smooth));
     bindImageForWriting(gl::kImageNormals, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);
@@ -145,6 +144,14 @@ void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const
     setCameraUniforms(p, camera, t);
     setClipUniforms(p, s, camera);
     drawForImageStores(p, t.width, t.height);
+}
+
+std::string NormalsPass::definesFor(const LayerPlan& plan, bool smoothCt) {
+    return shaderDefines(plan) + "#define CV_SMOOTH_CT " + (smoothCt ? "1" : "0") + "\n";
+}
+
+std::string NormalsPass::defines(const ViewSettings&, const LayerPlan& plan) const {
+    return definesFor(plan, false);
 }
 
 void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {

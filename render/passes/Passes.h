@@ -56,6 +56,14 @@ class NormalsPass : public FullscreenPass {
     NormalsPass() : FullscreenPass("normals.frag") {}
     void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings,
              const LayerPlan& plan, LayerTargets& targets);
+
+  protected:
+    // What prepare() builds: the variant without smooth CT normals, the one run() takes for a
+    // CT of thin slices (a coarse CT's variant is built at its first frame).
+    std::string defines(const ViewSettings& settings, const LayerPlan& plan) const override;
+
+  private:
+    static std::string definesFor(const LayerPlan& plan, bool smoothCt);
 };
 
 class CurvaturePass : public FullscreenPass {
