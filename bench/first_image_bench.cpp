@@ -10,6 +10,8 @@
 //   clearview-first-image-bench [OUT.json] [BUILD_DIR] [SHARED_DATA]
 // The window is measured only where a display exists (scripts/bench-first-image.sh runs this
 // under xvfb-run without one).
+#include <sys/wait.h>
+
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctk.h>
 
@@ -24,6 +26,7 @@
 #include <regex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -91,8 +94,9 @@ struct Run {
     std::string output;  // what the command wrote (stdout and/or stderr, as redirected)
 };
 
-// Runs `command` through the shell; throws when it fails.
-Run runCommand(const std::string& command) {
+// Runs `command` through the shell; throws when it fails. Once more after a pause when the shell
+// could not execute the program (126: a build relinking it at that moment).
+Run runCommand(const std::string& command, int attempt = 0) {
     const auto t0 = std::chrono::steady_clock::now();
     FILE* p = popen(command.c_str(), "r");
     if (!p)
@@ -103,6 +107,10 @@ Run runCommand(const std::string& command) {
         r.output.append(buffer, n);
     const int status = pclose(p);
     r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (status != 0 && WIFEXITED(status) && WEXITSTATUS(status) == 126 && attempt < 2) {
+        std::this_thread::sleep_for(std::chrono::seconds(5));
+        return runCommand(command, attempt + 1);
+    }
     if (status != 0)
         throw std::runtime_error("failed (status " + std::to_string(status) + "): " + command +
                                  "\n" + r.output);
