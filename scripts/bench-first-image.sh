@@ -9,7 +9,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
-[ -x "$build/bench/clearview-first-image-bench" ] || { cmake --preset release >/dev/null; cmake --build --preset release; }
+if [ ! -x "$build/bench/clearview-first-image-bench" ]; then
+    cmake --preset release >/dev/null
+    cmake --build --preset release
+fi
 bench=("$build/bench/clearview-first-image-bench" "$build/bench-first-image.json" "$build")
 if [ -n "${DISPLAY:-}" ]; then "${bench[@]}"
 else xvfb-run -a -s "-screen 0 1920x1200x24" "${bench[@]}"; fi
