@@ -63,7 +63,7 @@ std::string describe(const OFCondition& c, int timeoutSeconds) {
 
 void addSyntaxes(OFList<OFString>& list, std::initializer_list<const char*> uids) {
     for (const char* u : uids)
-        list.push_back(u);
+        list.emplace_back(u);
 }
 
 OFList<OFString> uncompressedSyntaxes() {
@@ -566,13 +566,13 @@ std::string DicomArchive::store(const std::string& file) const {
         throw InputError(file + ": not a DICOM file that can be sent");
     DcmDataset* ds = ff.getDataset();
     const std::string sopClass = getString(ds, DCM_SOPClassUID);
-    const std::string sop = getString(ds, DCM_SOPInstanceUID);
+    std::string sop = getString(ds, DCM_SOPInstanceUID);
     if (sopClass.empty() || sop.empty())
         throw InputError(file + ": has no SOP Class or SOP Instance UID to send it with");
     OFList<OFString> syntaxes;
     const DcmXfer xfer(ds->getOriginalXfer());
     if (xfer.getXfer() != EXS_Unknown)
-        syntaxes.push_back(xfer.getXferID());
+        syntaxes.emplace_back(xfer.getXferID());
     for (const OFString& s : uncompressedSyntaxes())
         if (std::find(syntaxes.begin(), syntaxes.end(), s) == syntaxes.end())
             syntaxes.push_back(s);

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <utility>
 
 // clang-format off
 #include <dcmtk/config/osconfig.h>  // first of DCMTK's headers
@@ -89,7 +90,7 @@ void fsyncPath(const fs::path& p) {
 // One prepared statement, finalised when it goes.
 class Statement {
   public:
-    Statement(sqlite3* db, const char* sql, const std::string& where) : db_(db), where_(where) {
+    Statement(sqlite3* db, const char* sql, std::string where) : db_(db), where_(std::move(where)) {
         if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
             throw InputError(where_ + ": the store's index cannot be read (" + sqlite3_errmsg(db) +
                              ")");

@@ -134,6 +134,7 @@ Running spawnCli(const std::vector<std::string>& args, const fs::path& err) {
         std::vector<std::string> all = {CLEARVIEW_RENDER_EXE};
         all.insert(all.end(), args.begin(), args.end());
         std::vector<char*> argv;
+        argv.reserve(all.size() + 1);
         for (std::string& a : all)
             argv.push_back(a.data());
         argv.push_back(nullptr);
