@@ -17,7 +17,10 @@ SLICES=${2:-141}
 R=$BUILD/app/clearview-render
 SRC=../shared/data/ct/philips-phantom-5mm
 [ -x "$R" ] || { echo "bench-archive: build $R first" >&2; exit 2; }
-command -v Orthanc >/dev/null || [ -x /usr/sbin/Orthanc ] || { echo "bench-archive: Debian's orthanc is not installed" >&2; exit 2; }
+if [ ! -x /usr/sbin/Orthanc ]; then
+    echo "bench-archive: Debian's orthanc is not installed" >&2
+    exit 2
+fi
 for tool in dcmodify dcmdump getscu curl; do
     command -v $tool >/dev/null || { echo "bench-archive: $tool is missing" >&2; exit 2; }
 done
@@ -34,7 +37,9 @@ trap cleanup EXIT
 uid() { echo "2.25.$(od -An -N8 -tu8 /dev/urandom | tr -d ' ')$((RANDOM % 9 + 1))"; }
 STUDY=$(uid); SERIES=$(uid)
 mkdir -p "$T/series"
-mapfile -t FILES < <(for f in "$SRC"/*; do [ "$(basename "$f")" = DIRFILE ] || echo "$f"; done | sort)
+mapfile -t FILES < <(for f in "$SRC"/*; do
+    [ "$(basename "$f")" = DIRFILE ] || echo "$f"
+done | sort)
 IPP=$(dcmdump +P ImagePositionPatient "${FILES[0]}" | sed 's/.*\[\(.*\)\].*/\1/')
 X=${IPP%%\\*}; REST=${IPP#*\\}; Y=${REST%%\\*}; Z=${REST#*\\}
 for ((i = 0; i < SLICES; i++)); do
@@ -58,7 +63,10 @@ cat >"$T/orthanc.json" <<EOF
 EOF
 /usr/sbin/Orthanc "$T/orthanc.json" >"$T/orthanc.log" 2>&1 &
 ORTHANC_PID=$!
-for _ in $(seq 200); do curl -sf "http://127.0.0.1:$HTTP/system" >/dev/null && break; sleep 0.05; done
+for _ in $(seq 200); do
+    curl -sf "http://127.0.0.1:$HTTP/system" >/dev/null && break
+    sleep 0.05
+done
 for f in "$T"/series/*.dcm; do
     curl -sf -X POST --data-binary @"$f" "http://127.0.0.1:$HTTP/instances" >/dev/null
 done
@@ -69,7 +77,8 @@ elapsed() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b - a }'; }
 retrieved() { sed -n 's/.* in \([0-9.]*\) s .*/\1/p' "$1" | head -1; }
 
 t0=$(now); "$R" --dicom "$T/series" --info >/dev/null 2>&1; FOLDER=$(elapsed "$t0" "$(now)")
-t0=$(now); "$R" --pacs "$PACS" --store "$T/store-get" --study "$STUDY" --info >/dev/null 2>"$T/get.err"
+t0=$(now)
+"$R" --pacs "$PACS" --store "$T/store-get" --study "$STUDY" --info >/dev/null 2>"$T/get.err"
 GET_RUN=$(elapsed "$t0" "$(now)"); GET=$(retrieved "$T/get.err")
 t0=$(now); "$R" --pacs "$PACS" --store "$T/store-move" --study "$STUDY" --move-port "$MOVE" --info \
     >/dev/null 2>"$T/move.err"
@@ -92,7 +101,8 @@ printf '%-44s %8s\n' "--study again, from the store (--info)" "$STORE"
 printf '%-44s %8s\n' "DCMTK getscu, same archive" "$GETSCU"
 echo "C-GET / getscu = $RATIO (target <= 1.5): $VERDICT"
 cat >"$BUILD/bench-archive.json" <<EOF
-{"slices": $SLICES, "megabytes": $MB, "folder_info_s": $FOLDER, "cget_s": $GET, "cget_run_s": $GET_RUN,
- "cmove_s": $MOVE_S, "cmove_run_s": $MOVE_RUN, "store_info_s": $STORE, "getscu_s": $GETSCU,
+{"slices": $SLICES, "megabytes": $MB, "folder_info_s": $FOLDER, "cget_s": $GET,
+ "cget_run_s": $GET_RUN, "cmove_s": $MOVE_S, "cmove_run_s": $MOVE_RUN, "store_info_s": $STORE,
+ "getscu_s": $GETSCU,
  "cget_over_getscu": $RATIO, "target": 1.5, "verdict": "$VERDICT"}
 EOF

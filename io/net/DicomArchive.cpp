@@ -518,6 +518,8 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
         stopListening();
         throw;
     }
+    // The retrieve's time ends with the archive's last answer, before our SCP's shutdown.
+    const auto done = std::chrono::steady_clock::now();
     stopListening();
     const std::vector<std::string> files = sink.files();
     const std::string prefix = "the archive " + node_.label() + " ";
@@ -554,7 +556,7 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
     a.release();
     Retrieved r;
     r.files = files;
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.seconds = std::chrono::duration<double>(done - start).count();
     r.method = method;
     return r;
 }
