@@ -18,8 +18,8 @@
 #include "app/common/Export.h"
 #include "app/common/InfoReport.h"
 #include "app/common/LayerData.h"
-#include "app/common/OutputPolicy.h"
 #include "app/common/MemoryPolicy.h"
+#include "app/common/OutputPolicy.h"
 #include "app/common/Proximity.h"
 #include "app/common/SegmentSurface.h"
 #include "app/common/Session.h"
@@ -395,11 +395,11 @@ int run(const std::vector<std::string>& args) {
         const double framePrograms =
             p.compileMs + p.loadMs - programsMade.compileMs - programsMade.loadMs;
         const render::SetupTimings up = renderer.setupTimings();
+        const double encodeMs = clock.lap();
         json phases;
         phases["gl_start"] = glStartMs + rendererMs;
         phases["read"] = readMs;
         phases["fit"] = std::max(fitMs - up.uploadMs - up.brickMaximaMs, 0.0);
-        const double encodeMs = clock.lap();
         phases["upload"] = up.uploadMs;
         phases["brick_maxima"] = up.brickMaximaMs;
         phases["compile"] = hiddenPrograms + framePrograms;
@@ -423,12 +423,12 @@ int run(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    cv::app::reuseFreedMemory();       // app/common/MemoryPolicy.h: fewer page faults
     cv::removeTemporariesOnSignals();  // an interrupted run leaves no temporary behind
     try {
         return run(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const UsageError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
-    cv::app::reuseFreedMemory();       // app/common/MemoryPolicy.h: fewer page faults
         return cv::app::kExitUsage;
     } catch (const InputError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
