@@ -28,7 +28,8 @@ gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 # gl: the renderer (no Qt, ITK, DCMTK, VTK) and the pure segmentation algorithms: GLSL against
 # C++ twins, analytic phantoms, whole frames against the CPU reference renderer.
 add_executable(cv_gl_tests gl/ShaderTwinTest.cpp gl/RendererTest.cpp gl/ReferenceTest.cpp
-               gl/GlStateTest.cpp gl/ShaderConstantsTest.cpp gl/LayerValuesTest.cpp)
+               gl/GlStateTest.cpp gl/ShaderConstantsTest.cpp gl/LayerValuesTest.cpp
+               gl/ProgramCacheTest.cpp)
 target_link_libraries(cv_gl_tests PRIVATE cv_render cv_render_reference cv_appresources cv_seg cv_test_support
                       cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
