@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/cli/ArchiveCommands.h"
 #include "app/cli/Batch.h"
 #include "app/cli/CliOptions.h"
 #include "app/common/Annotations.h"
@@ -206,7 +207,10 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
 }
 
 int run(const std::vector<std::string>& args) {
-    const app::CliOptions o = app::parseCommandLine(args);
+    app::CliOptions parsed = app::parseCommandLine(args);
+    if (app::runArchiveCommands(parsed))  // --find, --study (app/cli/ArchiveCommands.h)
+        return app::kExitSuccess;
+    const app::CliOptions& o = parsed;
     if (o.help) {
         std::cout << app::usageText();
         return app::kExitSuccess;
@@ -415,6 +419,7 @@ int run(const std::vector<std::string>& args) {
     }
     for (const std::string& w : wrote)
         std::cerr << "wrote " << w << "\n";
+    app::sendArchiveCapture(o);  // --send: the Secondary Capture to the archive
     if (!report.is_null())
         std::cout << report.dump(2) << "\n";
     return app::kExitSuccess;
