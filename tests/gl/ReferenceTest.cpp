@@ -436,7 +436,8 @@ TEST_F(ReferenceTest, AnOpenMeshFocusIsMeasuredToItsSurface) {
     ASSERT_TRUE(p.layers[0].hit);
     ASSERT_LT(p.layers[0].lps.y, y - 5) << "the skin lies in front of the patch";
     ASSERT_TRUE(p.normalDistanceMm);
-    EXPECT_NEAR(*p.normalDistanceMm, y - p.layers[0].lps.y, 0.75) << "half a voxel before the patch";
+    EXPECT_NEAR(*p.normalDistanceMm, y - p.layers[0].lps.y, 0.75)
+        << "half a voxel before the patch";
 }
 
 TEST_F(ReferenceTest, CropBoxAndClipPlaneMakeCutFaces) {
