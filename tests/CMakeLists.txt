@@ -93,21 +93,21 @@ endforeach()
 
 if(TARGET cv_gui)
     set(CMAKE_AUTOMOC ON)
-    add_executable(cv_gui_tests app/GuiTest.cpp app/RunCli.cpp support/HostileCorpus.cpp support/HostileDicom.cpp)
+    add_executable(cv_gui_tests app/GuiTest.cpp app/GuiTestMain.cpp app/RunCli.cpp support/HostileCorpus.cpp support/HostileDicom.cpp)
     target_link_libraries(cv_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test DCMTK::dcmdata cv_warnings
                           GTest::gtest)
     target_compile_definitions(cv_gui_tests PRIVATE CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders"
                                CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
     add_dependencies(cv_gui_tests clearview-render)
-    # Without a DISPLAY the binary re-runs itself under xvfb-run (tests/app/GuiTest.cpp).
+    # Without a DISPLAY the binaries re-run themselves under xvfb-run (tests/app/GuiTestMain.cpp).
     find_program(XVFB_RUN xvfb-run REQUIRED)
     gtest_discover_tests(cv_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     # Exports tile by tile with a progress bar and Cancel (issue 16).
-    add_executable(cv_export_gui_tests app/ExportGuiTest.cpp)
+    add_executable(cv_export_gui_tests app/ExportGuiTest.cpp app/GuiTestMain.cpp)
     target_link_libraries(cv_export_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
     gtest_discover_tests(cv_export_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     # Segments shown one by one as their surfaces are ready (issue 16).
-    add_executable(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp)
+    add_executable(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp app/GuiTestMain.cpp)
     target_link_libraries(cv_segment_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
     gtest_discover_tests(cv_segment_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     add_test(NAME App.WindowShowsTheSampleAndQuits

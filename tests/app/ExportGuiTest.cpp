@@ -4,36 +4,23 @@
 
 #include <QApplication>
 #include <QDir>
-#include <QElapsedTimer>
 #include <QFile>
 #include <QProgressDialog>
-#include <QSurfaceFormat>
 #include <QTest>
 #include <QTimer>
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <vector>
 
+#include "GuiTestMain.h"
 #include "app/common/PngFile.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
 namespace cv::app {
 namespace {
-
-bool waitFor(const std::function<bool()>& done, int ms = 60000) {
-    QElapsedTimer t;
-    t.start();
-    while (!done() && t.elapsed() < ms)
-        QTest::qWait(20);
-    return done();
-}
 
 class ExportGuiTest : public ::testing::Test {
   protected:
@@ -109,32 +96,3 @@ TEST_F(ExportGuiTest, CancelLeavesNoFile) {
 
 }  // namespace
 }  // namespace cv::app
-
-int main(int argc, char** argv) {
-    // Without a display, run again inside a private X server (Xvfb), as CI does.
-    if (!std::getenv("DISPLAY") && !std::getenv("CLEARVIEW_IN_XVFB")) {
-        setenv("CLEARVIEW_IN_XVFB", "1", 1);
-        std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"),
-                                   const_cast<char*>("-s"),
-                                   const_cast<char*>("-screen 0 1280x1024x24")};
-        for (int i = 0; i < argc; ++i)
-            args.push_back(argv[i]);
-        args.push_back(nullptr);
-        execvp("xvfb-run", args.data());
-        std::perror("xvfb-run");
-        return 1;
-    }
-    ::testing::InitGoogleTest(&argc, argv);
-    char config[] = "/tmp/cv-export-gui-config-XXXXXX";
-    if (!mkdtemp(config))
-        return 1;
-    setenv("XDG_CONFIG_HOME", config, 1);
-    QSurfaceFormat format;
-    format.setVersion(4, 5);
-    format.setProfile(QSurfaceFormat::CoreProfile);
-    QSurfaceFormat::setDefaultFormat(format);
-    QApplication app(argc, argv);
-    const int status = RUN_ALL_TESTS();
-    std::filesystem::remove_all(config);
-    return status;
-}

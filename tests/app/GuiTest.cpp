@@ -40,6 +40,7 @@
 #include <fstream>
 
 #include <QCheckBox>
+#include "GuiTestMain.h"
 #include "app/RunCli.h"
 #include "app/common/PngFile.h"
 #include "app/common/Presets.h"
@@ -64,14 +65,6 @@
 
 namespace cv::app {
 namespace {
-
-bool waitFor(const std::function<bool()>& done, int ms = 60000) {
-    QElapsedTimer t;
-    t.start();
-    while (!done() && t.elapsed() < ms)
-        QTest::qWait(20);
-    return done();
-}
 
 // Press `button` at `from`, move by `by` with it held (QTest's mouseMove carries no buttons),
 // release there.
@@ -1508,33 +1501,3 @@ TEST(GuiGraphics, ShaderThatDoesNotBuildShowsDialogNotABlackView) {
 
 }  // namespace
 }  // namespace cv::app
-
-int main(int argc, char** argv) {
-    // Without a display, run again inside a private X server (Xvfb), as CI does.
-    if (!std::getenv("DISPLAY") && !std::getenv("CLEARVIEW_IN_XVFB")) {
-        setenv("CLEARVIEW_IN_XVFB", "1", 1);
-        std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"),
-                                   const_cast<char*>("-s"),
-                                   const_cast<char*>("-screen 0 1280x1024x24")};
-        for (int i = 0; i < argc; ++i)
-            args.push_back(argv[i]);
-        args.push_back(nullptr);
-        execvp("xvfb-run", args.data());
-        std::perror("xvfb-run");
-        return 1;
-    }
-    ::testing::InitGoogleTest(&argc, argv);
-    // The window keeps its recent studies in the config folder: the tests use one of their own.
-    char config[] = "/tmp/cv-gui-config-XXXXXX";
-    if (!mkdtemp(config))
-        return 1;
-    setenv("XDG_CONFIG_HOME", config, 1);
-    QSurfaceFormat format;
-    format.setVersion(4, 5);
-    format.setProfile(QSurfaceFormat::CoreProfile);
-    QSurfaceFormat::setDefaultFormat(format);
-    QApplication app(argc, argv);
-    const int status = RUN_ALL_TESTS();
-    std::filesystem::remove_all(config);
-    return status;
-}
