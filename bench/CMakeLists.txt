@@ -2,22 +2,24 @@
 add_library(cv_bench_volume STATIC BenchVolume.cpp)
 target_link_libraries(cv_bench_volume PUBLIC cv_io PRIVATE cv_warnings)
 target_compile_definitions(cv_bench_volume PUBLIC CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}")
+find_package(DCMTK REQUIRED CONFIG)
+add_library(cv_bench_series STATIC BenchSeries.cpp)
+target_link_libraries(cv_bench_series PUBLIC DCMTK::dcmdata PRIVATE cv_warnings)
 
 add_executable(clearview-bench clearview_bench.cpp)
 target_link_libraries(clearview-bench PRIVATE cv_bench_volume cv_render cv_seg nlohmann_json::nlohmann_json cv_warnings)
 
 # Loading a DICOM series against a plain ITK series reader (ITK and DCMTK directly, as the peer).
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM)
-find_package(DCMTK REQUIRED CONFIG)
 add_executable(clearview-load-bench load_bench.cpp)
 target_include_directories(clearview-load-bench SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
-target_link_libraries(clearview-load-bench PRIVATE cv_bench_volume ${ITK_LIBRARIES} DCMTK::dcmdata
+target_link_libraries(clearview-load-bench PRIVATE cv_bench_volume cv_bench_series ${ITK_LIBRARIES}
                       nlohmann_json::nlohmann_json cv_warnings)
 
 # The first image phase by phase, cold and on a second start, and the window's start (issue 16):
 # clearview-render and clearview run as child processes (scripts/bench-first-image.sh).
 add_executable(clearview-first-image-bench first_image_bench.cpp)
-target_link_libraries(clearview-first-image-bench PRIVATE cv_bench_volume DCMTK::dcmdata
+target_link_libraries(clearview-first-image-bench PRIVATE cv_bench_volume cv_bench_series
                       nlohmann_json::nlohmann_json cv_warnings)
 add_dependencies(clearview-first-image-bench clearview-render)
 
@@ -34,7 +36,7 @@ endif()
 
 # Issue 16, item 5: a 512x512x3000 series rendered by the CLI, its peak memory against the budget.
 add_executable(clearview-large-bench large_bench.cpp)
-target_link_libraries(clearview-large-bench PRIVATE DCMTK::dcmdata nlohmann_json::nlohmann_json cv_warnings)
+target_link_libraries(clearview-large-bench PRIVATE cv_bench_series nlohmann_json::nlohmann_json cv_warnings)
 target_compile_definitions(clearview-large-bench PRIVATE CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}")
 
 # Issue 16, item 3: annotated exports at 2000x1500 and 4000x3000, tile by tile, phase by phase.

@@ -12,9 +12,6 @@
 // under xvfb-run without one).
 #include <sys/wait.h>
 
-#include <dcmtk/config/osconfig.h>
-#include <dcmtk/dcmdata/dctk.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -31,6 +28,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "BenchSeries.h"
 #include "BenchVolume.h"
 
 namespace {
@@ -41,46 +39,6 @@ using cv::bench::median;
 
 constexpr int kRepeats = 3;                 // medians of three where a figure is repeated
 constexpr double kTargetSecondStart = 1.3;  // first image / read alone, second start
-
-// `slices` slices 1 mm apart, each a copy of one of the phantom's 28 (pixels and tags) with its
-// own position, instance number and UIDs: one regular 512x512 series (as load_bench writes it).
-void writeSeries(const fs::path& dir, const std::string& shared, int slices) {
-    if (fs::exists(dir / "done"))
-        return;
-    fs::create_directories(dir);
-    std::vector<fs::path> sources;
-    for (const auto& e : fs::directory_iterator(shared + "/ct/philips-phantom-5mm"))
-        if (e.path().filename() != "DIRFILE")
-            sources.push_back(e.path());
-    std::sort(sources.begin(), sources.end());
-    if (sources.empty())
-        throw std::runtime_error("no phantom slices in " + shared + "/ct/philips-phantom-5mm");
-    char series[100];
-    dcmGenerateUniqueIdentifier(series, SITE_SERIES_UID_ROOT);
-    for (int k = 0; k < slices; ++k) {
-        DcmFileFormat ff;
-        if (ff.loadFile(sources[std::size_t(k) % sources.size()].c_str()).bad() ||
-            ff.loadAllDataIntoMemory().bad())
-            throw std::runtime_error("cannot read the phantom");
-        DcmDataset* ds = ff.getDataset();
-        char sop[100];
-        dcmGenerateUniqueIdentifier(sop, SITE_INSTANCE_UID_ROOT);
-        ds->putAndInsertString(DCM_SeriesInstanceUID, series);
-        ds->putAndInsertString(DCM_SOPInstanceUID, sop);
-        ds->putAndInsertString(DCM_ImagePositionPatient,
-                               ("-115.5\\-1.85\\" + std::to_string(600.0 + k)).c_str());
-        ds->putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0\\1\\0");
-        ds->putAndInsertString(DCM_InstanceNumber, std::to_string(k + 1).c_str());
-        ds->putAndInsertString(DCM_SliceLocation, std::to_string(600.0 + k).c_str());
-        ds->putAndInsertString(DCM_SliceThickness, "1");
-        ff.getMetaInfo()->putAndInsertString(DCM_MediaStorageSOPInstanceUID, sop);
-        char name[32];
-        std::snprintf(name, sizeof name, "IM%04d.dcm", k);
-        if (ff.saveFile((dir / name).c_str(), EXS_LittleEndianExplicit).bad())
-            throw std::runtime_error("cannot write " + (dir / name).string());
-    }
-    std::ofstream(dir / "done") << "ok\n";
-}
 
 std::string quote(const std::string& s) {
     std::string out = "'";
@@ -253,8 +211,8 @@ int main(int argc, char** argv) {
         const Caches caches{work / "program-cache", work / "mesa-shader-cache"};
         const fs::path series141 = build / "bench-series-512x512x141";
         const fs::path series600 = build / "bench-series-512x512x600";
-        writeSeries(series141, shared, 141);
-        writeSeries(series600, shared, 600);
+        cv::bench::writePhantomSeries(series141, shared, {141});
+        cv::bench::writePhantomSeries(series600, shared, {600});
         const std::vector<Study> studies = {
             {"head", {"--sample", "head"}},
             {"abdomen", {"--sample", "abdomen"}},

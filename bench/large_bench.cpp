@@ -9,9 +9,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <dcmtk/config/osconfig.h>
-#include <dcmtk/dcmdata/dctk.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -22,68 +19,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "BenchSeries.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 constexpr int kSlices = 3000;
 constexpr double kSliceMm = 0.3;
-
-// 3000 slices 0.3 mm apart, slice k a copy of the phantom's slice k * 28 / 3000 (pixels and
-// tags) with its own position, instance number and UIDs: one regular series, the phantom
-// stretched along z. Written once; a "done" file marks a complete series.
-void writeSeries(const fs::path& dir, const std::string& shared) {
-    if (fs::exists(dir / "done"))
-        return;
-    fs::create_directories(dir);
-    std::vector<fs::path> sources;
-    for (const auto& e : fs::directory_iterator(shared + "/ct/philips-phantom-5mm"))
-        if (e.path().filename() != "DIRFILE")
-            sources.push_back(e.path());
-    std::sort(sources.begin(), sources.end());
-    std::vector<std::pair<double, fs::path>> byZ;  // the phantom's slices in position order
-    for (const fs::path& p : sources) {
-        DcmFileFormat ff;
-        if (ff.loadFile(p.c_str()).bad())
-            throw std::runtime_error("cannot read the phantom");
-        Float64 z = 0;
-        ff.getDataset()->findAndGetFloat64(DCM_ImagePositionPatient, z, 2);
-        byZ.emplace_back(z, p);
-    }
-    std::sort(byZ.begin(), byZ.end());
-    char series[100];
-    dcmGenerateUniqueIdentifier(series, SITE_SERIES_UID_ROOT);
-    const auto t0 = std::chrono::steady_clock::now();
-    std::size_t loaded = byZ.size();
-    DcmFileFormat ff;
-    for (int k = 0; k < kSlices; ++k) {
-        const std::size_t source = std::size_t(k) * byZ.size() / kSlices;
-        if (source != loaded) {
-            if (ff.loadFile(byZ[source].second.c_str()).bad() || ff.loadAllDataIntoMemory().bad())
-                throw std::runtime_error("cannot read the phantom");
-            loaded = source;
-        }
-        DcmDataset* ds = ff.getDataset();
-        char sop[100];
-        dcmGenerateUniqueIdentifier(sop, SITE_INSTANCE_UID_ROOT);
-        ds->putAndInsertString(DCM_SeriesInstanceUID, series);
-        ds->putAndInsertString(DCM_SOPInstanceUID, sop);
-        const std::string z = std::to_string(kSliceMm * k);
-        ds->putAndInsertString(DCM_ImagePositionPatient, ("-115.5\\-1.85\\" + z).c_str());
-        ds->putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0\\1\\0");
-        ds->putAndInsertString(DCM_InstanceNumber, std::to_string(k + 1).c_str());
-        ds->putAndInsertString(DCM_SliceLocation, z.c_str());
-        ds->putAndInsertString(DCM_SliceThickness, "0.3");
-        ff.getMetaInfo()->putAndInsertString(DCM_MediaStorageSOPInstanceUID, sop);
-        char name[32];
-        std::snprintf(name, sizeof name, "IM%05d.dcm", k);
-        if (ff.saveFile((dir / name).c_str(), EXS_LittleEndianExplicit).bad())
-            throw std::runtime_error("cannot write " + (dir / name).string());
-    }
-    std::ofstream(dir / "done") << "ok\n";
-    std::printf("wrote the 512x512x%d series in %.0f s\n", kSlices,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-}
 
 struct Run {
     double seconds = 0;
@@ -146,7 +89,11 @@ int main(int argc, char** argv) {
     const std::string exe = argv[3];
     const std::string shared = argc > 4 ? argv[4] : CLEARVIEW_SHARED_DATA;
     try {
-        writeSeries(dir, shared);
+        const auto t0 = std::chrono::steady_clock::now();
+        if (cv::bench::writePhantomSeries(dir, shared, {kSlices, kSliceMm, 0, true}))
+            std::printf(
+                "wrote the 512x512x%d series in %.0f s\n", kSlices,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         const fs::path work = fs::path(out).parent_path() / "bench-large-work";
         fs::create_directories(work);
         const std::string png = (work / "large.png").string();

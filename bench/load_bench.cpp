@@ -13,9 +13,6 @@
 #include <itkImage.h>
 #include <itkImageSeriesReader.h>
 
-#include <dcmtk/config/osconfig.h>
-#include <dcmtk/dcmdata/dctk.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "BenchSeries.h"
 #include "BenchVolume.h"
 #include "io/VolumeReaders.h"
 
@@ -33,44 +31,6 @@ namespace fs = std::filesystem;
 using cv::bench::median;
 
 constexpr int kSlices = 141;
-
-// 141 slices 1 mm apart, each a copy of one of the phantom's 28 (pixels and tags), with its own
-// position, instance number and UIDs: one regular series.
-void writeSeries(const fs::path& dir, const std::string& shared) {
-    if (fs::exists(dir / "done"))
-        return;
-    fs::create_directories(dir);
-    std::vector<fs::path> sources;
-    for (const auto& e : fs::directory_iterator(shared + "/ct/philips-phantom-5mm"))
-        if (e.path().filename() != "DIRFILE")
-            sources.push_back(e.path());
-    std::sort(sources.begin(), sources.end());
-    char series[100];
-    dcmGenerateUniqueIdentifier(series, SITE_SERIES_UID_ROOT);
-    for (int k = 0; k < kSlices; ++k) {
-        DcmFileFormat ff;
-        if (ff.loadFile(sources[std::size_t(k) % sources.size()].c_str()).bad() ||
-            ff.loadAllDataIntoMemory().bad())
-            throw std::runtime_error("cannot read the phantom");
-        DcmDataset* ds = ff.getDataset();
-        char sop[100];
-        dcmGenerateUniqueIdentifier(sop, SITE_INSTANCE_UID_ROOT);
-        ds->putAndInsertString(DCM_SeriesInstanceUID, series);
-        ds->putAndInsertString(DCM_SOPInstanceUID, sop);
-        ds->putAndInsertString(DCM_ImagePositionPatient,
-                               ("-115.5\\-1.85\\" + std::to_string(600.0 + k)).c_str());
-        ds->putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0\\1\\0");
-        ds->putAndInsertString(DCM_InstanceNumber, std::to_string(k + 1).c_str());
-        ds->putAndInsertString(DCM_SliceLocation, std::to_string(600.0 + k).c_str());
-        ds->putAndInsertString(DCM_SliceThickness, "1");
-        ff.getMetaInfo()->putAndInsertString(DCM_MediaStorageSOPInstanceUID, sop);
-        char name[32];
-        std::snprintf(name, sizeof name, "IM%04d.dcm", k);
-        if (ff.saveFile((dir / name).c_str(), EXS_LittleEndianExplicit).bad())
-            throw std::runtime_error("cannot write");
-    }
-    std::ofstream(dir / "done") << "ok\n";
-}
 
 struct Run {
     double ms = 0;
@@ -120,7 +80,7 @@ int main(int argc, char** argv) {
     const fs::path dir = argc > 2 ? argv[2] : "bench-series-512x512x141";
     const std::string shared = argc > 3 ? argv[3] : CLEARVIEW_SHARED_DATA;
     try {
-        writeSeries(dir, shared);
+        cv::bench::writePhantomSeries(dir, shared, {kSlices});
         auto ours = [&] {
             const cv::Volume v = cv::io::readDicomSeries(dir.string(), "");
             if (v.grid.dims[2] != kSlices)
