@@ -11,8 +11,8 @@ namespace cv::bench {
 
 struct PhantomSeries {
     int slices = 141;
-    double sliceMm = 1;    // spacing and thickness
-    double firstZ = 600;   // the first slice's z in mm
+    double sliceMm = 1;   // spacing and thickness
+    double firstZ = 600;  // the first slice's z in mm
     // false: slice k copies the phantom's slice k mod 28 (the phantom repeated);
     // true: slice k copies slice k * 28 / slices (the phantom stretched along z).
     bool stretch = false;

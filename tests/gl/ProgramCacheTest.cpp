@@ -41,6 +41,30 @@ void writeAll(const fs::path& p, const std::string& bytes) {
     std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes;
 }
 
+// An entry of this driver taken apart. Header: magic(8) version(4) format(4) three lengths(24)
+// checksum(8), then the driver, the source and the binary.
+struct Entry {
+    bool valid = false;  // the file names this driver
+    GLenum format = 0;
+    std::string source, binary;
+};
+
+Entry readEntry(const fs::path& p) {
+    const std::string bytes = readAll(p);
+    const std::string driver = render::gl::driverIdentity();
+    const std::size_t at = bytes.find(driver);
+    Entry e;
+    if (bytes.size() < 48 || at == std::string::npos)
+        return e;
+    std::uint64_t sourceBytes = 0;
+    std::memcpy(&e.format, bytes.data() + 12, sizeof e.format);
+    std::memcpy(&sourceBytes, bytes.data() + 24, sizeof sourceBytes);
+    e.source = bytes.substr(at + driver.size(), sourceBytes);
+    e.binary = bytes.substr(at + driver.size() + sourceBytes);
+    e.valid = true;
+    return e;
+}
+
 class ProgramCacheTest : public ::testing::Test {
   protected:
     void SetUp() override {
@@ -174,19 +198,10 @@ TEST_F(ProgramCacheTest, EntriesOfAnotherDriverAreIgnored) {
     // its driver or Mesa had been replaced since they were written.
     const render::RgbaImage expected = fill();
     expectIgnored(expected, [](const fs::path& f) {
-        const std::string bytes = readAll(f);
-        const std::string driver = render::gl::driverIdentity();
-        const std::size_t at = bytes.find(driver);
-        ASSERT_NE(at, std::string::npos);
-        // Header: magic(8) version(4) format(4) three lengths(24) checksum(8).
-        GLenum format = 0;
-        std::memcpy(&format, bytes.data() + 12, sizeof format);
-        std::uint64_t sourceBytes = 0;
-        std::memcpy(&sourceBytes, bytes.data() + 24, sizeof sourceBytes);
-        const std::string source = bytes.substr(at + driver.size(), sourceBytes);
-        const std::string binary = bytes.substr(at + driver.size() + sourceBytes);
-        writeAll(f, render::gl::encodeProgramEntry("Another Vendor\nAnother GPU\n4.6", source,
-                                                   format, binary));
+        const Entry e = readEntry(f);
+        ASSERT_TRUE(e.valid);
+        writeAll(f, render::gl::encodeProgramEntry("Another Vendor\nAnother GPU\n4.6", e.source,
+                                                   e.format, e.binary));
     });
 }
 
@@ -195,17 +210,10 @@ TEST_F(ProgramCacheTest, BinariesTheDriverRefusesAreCompiledAndRewritten) {
     // fails to link, and the program is compiled from source instead.
     const render::RgbaImage expected = fill();
     expectIgnored(expected, [](const fs::path& f) {
-        const std::string bytes = readAll(f);
-        const std::string driver = render::gl::driverIdentity();
-        const std::size_t at = bytes.find(driver);
-        ASSERT_NE(at, std::string::npos);
-        GLenum format = 0;
-        std::memcpy(&format, bytes.data() + 12, sizeof format);
-        std::uint64_t sourceBytes = 0;
-        std::memcpy(&sourceBytes, bytes.data() + 24, sizeof sourceBytes);
-        const std::string source = bytes.substr(at + driver.size(), sourceBytes);
-        writeAll(f,
-                 render::gl::encodeProgramEntry(driver, source, format, std::string(2000, '\x17')));
+        const Entry e = readEntry(f);
+        ASSERT_TRUE(e.valid);
+        writeAll(f, render::gl::encodeProgramEntry(render::gl::driverIdentity(), e.source, e.format,
+                                                   std::string(2000, '\x17')));
     });
 }
 
