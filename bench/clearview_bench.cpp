@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -42,6 +43,42 @@ double peakRssMb() {
     rusage u{};
     getrusage(RUSAGE_SELF, &u);
     return u.ru_maxrss / 1024.0;
+}
+
+// Compositing against the volume's size: the 512^3 CT and its 64^3 copy at 800x600 with 2 layers,
+// the same focus point (where the 512^3's surface is hit at the centre), radius and hotspot path,
+// so that the sphere covers the same pixels in both; the two renderers' moves interleaved, so
+// that a change of the machine's load falls on both. Returns the median composite times in ms.
+std::pair<double, double> compositingBySize(const Volume& large, const Volume& small) {
+    constexpr int kW = 800, kH = 600;
+    render::OffscreenTarget target(kW, kH);
+    render::Renderer a, b;
+    a.setVolume(large);
+    b.setVolume(small);
+    render::ViewSettings s = layers(2);
+    s.radiusMm = 0.15 * large.grid.diagonalMm();
+    a.setViewport(kW, kH);
+    a.setSettings(s);
+    if (const auto hit = a.focusHitAt(kW / 2, kH / 2)) {
+        s.hasFocusPoint = true;
+        s.focusPoint = *hit;
+    }
+    b.setViewport(kW, kH);
+    for (render::Renderer* r : {&a, &b}) {
+        r->setSettings(s);
+        r->render(target.framebuffer());
+        r->setTimingEnabled(true);
+    }
+    std::vector<double> ta, tb;
+    for (int m = 0; m < 30; ++m) {
+        s.focusPoint = s.focusPoint + Vec3{0.5, 0, 0.5};
+        for (auto [r, times] : {std::pair{&a, &ta}, std::pair{&b, &tb}}) {
+            r->setSettings(s);
+            r->render(target.framebuffer());
+            times->push_back(r->lastTimings().compositeMs);
+        }
+    }
+    return {median(ta), median(tb)};
 }
 
 }  // namespace
@@ -132,17 +169,10 @@ int main(int argc, char** argv) {
                                       {"curvature_ms", median(curvature)}});
                 }
         }
-        // Compositing against the volume's size, same viewport and layers.
-        auto hotspotOf = [&](const char* volume, int w, int layers) {
-            for (const auto& f : report)
-                if (f["volume"] == volume && f["width"] == w && f["layers"] == layers)
-                    return f["hotspot_ms"].get<double>();
-            return 0.0;
-        };
-        const double h512 = hotspotOf("512^3", 800, 2), h64 = hotspotOf("64^3", 800, 2);
+        const auto [h512, h64] = compositingBySize(cube, small);
         std::printf(
-            "compositing at 800x600, 2 layers: 512^3 %.2f ms, 64^3 %.2f ms: they differ by %.0f %% "
-            "(target < 20 %%)\n",
+            "compositing at 800x600, 2 layers, the same focus point and hotspot path: 512^3 %.2f "
+            "ms, 64^3 %.2f ms: they differ by %.0f %% (target < 20 %%)\n",
             h512, h64, 100 * std::abs(h512 - h64) / std::max(h512, h64));
 
         // A large study: 512 x 512 x 2000 (1000 MB of 16-bit voxels), within the GPU's limits and

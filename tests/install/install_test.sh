@@ -2,6 +2,8 @@
 # The installed program, outside the source and build trees: `cmake --install` into a temporary
 # prefix and the Debian package CPack makes, each unpacked and run from where it landed.
 #   install_test.sh BUILD_DIR
+# Run as root, and with no clearview package installed already, it also installs the package into
+# /usr with dpkg, runs it from there and removes it again.
 # Fails (exit 1) naming what is missing or wrong.
 set -euo pipefail
 build=$(cd "$1" && pwd)
@@ -63,3 +65,16 @@ done
 dpkg-deb -x "$deb" "$work/root"
 check_tree "$work/root/usr" package
 echo "package: $(basename "$deb"), $(du -k "$deb" | cut -f1) KiB, Depends: $depends"
+
+# For real, into /usr: only as root, and never over a clearview package the machine already has.
+if [ "$(id -u)" -eq 0 ] && ! dpkg-query -W -f='${Status}' clearview 2>/dev/null | grep -q " installed"; then
+    trap 'dpkg -r clearview >/dev/null 2>&1 || true; rm -rf "$work"' EXIT
+    dpkg -i "$deb" >"$work/dpkg.log" 2>&1 \
+        || { cat "$work/dpkg.log" >&2; fail "dpkg -i $(basename "$deb") did not install it"; }
+    check_tree /usr system
+    dpkg -r clearview >"$work/dpkg.log" 2>&1 || { cat "$work/dpkg.log" >&2; fail "dpkg -r clearview"; }
+    [ ! -e /usr/bin/clearview-render ] || fail "dpkg -r clearview left /usr/bin/clearview-render"
+    echo "system: installed into /usr with dpkg, both programs ran from there, removed again"
+else
+    echo "system: not installed into /usr (that needs root and no clearview package installed)"
+fi
