@@ -1,7 +1,8 @@
 // ClearView's benchmark: camera-move frames (every pass) and hotspot-move frames (compositing only,
 // of the pixels the hotspot's sphere covers; and for comparison compositing every pixel) at
 // 800x600 and 1600x1200 with 2 and 3 layers, on a 512^3 CT, the same CT at
-// 64^3 (compositing must not depend on the volume) and the GE head series; then a 512x512x2000 CT
+// 64^3 and the GE head series; compositing the same sphere on the 512^3 and the 64^3 side by side
+// (it must not depend on the volume); then a 512x512x2000 CT
 // uploaded and rendered. Series loading is bench/load_bench.cpp. Prints a table and writes JSON
 // (argv[1], default bench-clearview.json). Figures are medians.
 #include <sys/resource.h>
