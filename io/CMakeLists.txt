@@ -26,6 +26,6 @@ include(${ITK_USE_FILE})
 # cv_net: DICOM networking with an archive (DCMTK's dcmnet) and the local study store (SQLite).
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
-add_library(cv_net STATIC net/DicomNode.cpp net/DicomArchive.cpp net/StudyStore.cpp)
+add_library(cv_net STATIC net/Archive.cpp net/DicomNode.cpp net/DicomArchive.cpp net/StudyStore.cpp)
 target_link_libraries(cv_net PUBLIC cv_data PRIVATE cv_io cv_warnings DCMTK::dcmnet DCMTK::dcmdata
                       SQLite::SQLite3 Threads::Threads)

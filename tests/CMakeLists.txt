@@ -68,7 +68,7 @@ gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
 # archive: clearview-render against its own Orthanc on loopback (issue 15). One process for the
 # whole binary: the fixture starts one Orthanc for every test and stops it at the end.
-add_executable(cv_archive_tests archive/ArchiveTest.cpp app/RunCli.cpp)
+add_executable(cv_archive_tests archive/ArchiveTest.cpp app/RunCli.cpp support/Orthanc.cpp)
 target_link_libraries(cv_archive_tests PRIVATE cv_net cv_test_support nlohmann_json::nlohmann_json cv_warnings
                       GTest::gtest_main)
 target_compile_definitions(cv_archive_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")

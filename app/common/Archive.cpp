@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include "io/data/Error.h"
+#include "io/net/DicomArchive.h"
 #include "io/net/StudyStore.h"
 
 namespace cv::app {
@@ -13,12 +14,6 @@ namespace cv::app {
 namespace {
 
 using json = nlohmann::ordered_json;
-
-io::net::DicomArchive archiveOf(const ArchiveOptions& o) {
-    if (o.pacs.empty())
-        throw UsageError("no archive: give --pacs AET@HOST:PORT");
-    return {io::net::parseDicomNode(o.pacs), o.association};
-}
 
 bool isNumber(const std::string& s) {
     return !s.empty() && s.size() < 10 &&
@@ -37,8 +32,20 @@ std::string ArchiveOptions::storeRoot() const {
     return store.empty() ? io::net::StudyStore::defaultRoot() : store;
 }
 
+std::unique_ptr<io::net::Archive> openArchive(const ArchiveOptions& o) {
+    if (!o.pacs.empty() && !o.dicomweb.empty())
+        throw UsageError("give --pacs or --dicomweb, not both");
+    if (!o.pacs.empty())
+        return std::make_unique<io::net::DicomArchive>(io::net::parseDicomNode(o.pacs),
+                                                       o.association);
+    throw UsageError("no archive: give --pacs AET@HOST:PORT or --dicomweb URL");
+}
+
 json findStudiesJson(const ArchiveOptions& options) {
-    const std::vector<io::net::StudyInfo> studies = archiveOf(options).findStudies(options.find);
+    return studiesJson(openArchive(options)->findStudies(options.find));
+}
+
+json studiesJson(const std::vector<io::net::StudyInfo>& studies) {
     json list = json::array();
     for (const io::net::StudyInfo& s : studies) {
         json series = json::array();
@@ -61,7 +68,7 @@ json findStudiesJson(const ArchiveOptions& options) {
 }
 
 StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
-                              std::ostream& log) {
+                              std::ostream& log, const io::net::Progress& progress) {
     io::net::StudyStore store(options.storeRoot());
     const std::string& study = options.study;
     const std::string held = "the store " + store.root() + " holds ";
@@ -76,17 +83,17 @@ StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& 
         log << held << "study " << study << ": nothing fetched\n";
         return {*folder, seriesUid};
     }
-    const io::net::DicomArchive archive = archiveOf(options);
+    const std::unique_ptr<io::net::Archive> archive = openArchive(options);
     if (isNumber(series) && seriesUid.empty()) {
         std::string numbers;
-        for (const io::net::SeriesInfo& s : archive.findSeries(study)) {
+        for (const io::net::SeriesInfo& s : archive->findSeries(study)) {
             if (s.number && std::to_string(*s.number) == series)
                 seriesUid = s.seriesUid;
             if (s.number)
                 numbers += (numbers.empty() ? "" : ", ") + std::to_string(*s.number);
         }
         if (seriesUid.empty())
-            throw InputError("the archive " + archive.node().label() + " has no series " + series +
+            throw InputError("the archive " + archive->label() + " has no series " + series +
                              " in study " + study +
                              (numbers.empty() ? "" : " (its series: " + numbers + ")"));
     }
@@ -96,11 +103,11 @@ StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& 
     }
     const std::string staging = store.beginImport();
     try {
-        const io::net::Retrieved r = archive.retrieve(study, seriesUid, staging);
+        const io::net::Retrieved r = archive->retrieve(study, seriesUid, staging, progress);
         const std::string folder = store.commitImport(staging, study, seriesUid);
         log << "retrieved " << r.files.size() << " instances of "
             << (seriesUid.empty() ? "study " + study : "series " + seriesUid) << " from "
-            << archive.node().label() << " over " << r.method << " in " << seconds(r.seconds)
+            << archive->label() << " over " << r.method << " in " << seconds(r.seconds)
             << " s into the store " << store.root() << "\n";
         return {folder, seriesUid};
     } catch (...) {
@@ -110,7 +117,7 @@ StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& 
 }
 
 std::string sendToArchive(const ArchiveOptions& options, const std::string& file) {
-    return archiveOf(options).store(file);
+    return openArchive(options)->store(file);
 }
 
 }  // namespace cv::app

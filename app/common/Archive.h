@@ -1,21 +1,25 @@
-// A DICOM archive as the window and the CLI use it (../shared/CLI.md, "Archives"): searching it,
-// retrieving a study into the local study store unless the store holds it, and sending a
-// Secondary Capture back. Errors: InputError naming the node (io/net/DicomArchive.h).
+// An archive as the window and the CLI use it (../shared/CLI.md, "Archives"), a DICOM node
+// (--pacs) or a DICOMweb service (--dicomweb): searching it, retrieving a study into the local
+// study store unless the store holds it, and sending a Secondary Capture back. Errors:
+// InputError naming the node or the URL (io/net/Archive.h).
 #pragma once
 
 #include <iosfwd>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "io/net/DicomArchive.h"
+#include "io/net/Archive.h"
 #include "io/net/DicomNode.h"
 
 namespace cv::app {
 
 struct ArchiveOptions {
     std::string pacs;                          // --pacs AET@HOST:PORT
-    io::net::AssociationSettings association;  // --aet, --timeout, --move-port
+    std::string dicomweb;                      // --dicomweb URL (the service root)
+    io::net::AssociationSettings association;  // --aet, --timeout (both kinds), --move-port
     io::net::FindKeys find;                    // --find KEY=VALUE...
     std::string study;                         // --study UID
     bool send = false;                         // --send
@@ -24,10 +28,15 @@ struct ArchiveOptions {
     std::string storeRoot() const;
 };
 
+// The archive the options name (--pacs or --dicomweb). Throws UsageError for neither or both.
+std::unique_ptr<io::net::Archive> openArchive(const ArchiveOptions& options);
+
 // --find: the archive's studies matching the keys, each with its series, as CLI.md's JSON
 // {"studies": [{study_uid, patient_id, patient_name, study_date, accession, description,
 // modalities, series: [{series_uid, number, modality, description, instances}]}]}.
 nlohmann::ordered_json findStudiesJson(const ArchiveOptions& options);
+// The same JSON from a list of studies.
+nlohmann::ordered_json studiesJson(const std::vector<io::net::StudyInfo>& studies);
 
 struct StoredStudy {
     std::string folder;  // the study's folder in the store, to open as --dicom
@@ -37,10 +46,12 @@ struct StoredStudy {
 // --study: the study in the store, retrieved first (the whole study, or with `series`, a Series
 // Instance UID or a Series Number as --find gives it, that series) unless the store holds it.
 // Says on `log` what was fetched, from where and how long it took, or that nothing was.
+// `progress` hears of each instance retrieved (io/net/Archive.h); when it returns false the
+// retrieve stops, nothing is stored, and Cancelled is thrown.
 StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
-                              std::ostream& log);
+                              std::ostream& log, const io::net::Progress& progress = {});
 
-// --send: C-STORE of the file; returns its SOP Instance UID.
+// --send: C-STORE (DICOMweb: STOW-RS) of the file; returns its SOP Instance UID.
 std::string sendToArchive(const ArchiveOptions& options, const std::string& file);
 
 }  // namespace cv::app

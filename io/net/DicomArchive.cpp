@@ -85,6 +85,10 @@ OFList<OFString> storedSyntaxes() {
     return l;
 }
 
+bool isPending(Uint16 status) {
+    return status == 0xff00 || status == 0xff01;
+}
+
 std::string getString(DcmItem* item, const DcmTagKey& tag) {
     OFString v;
     if (item && item->findAndGetOFStringArray(tag, v).good())
@@ -151,13 +155,18 @@ class InstanceSink {
     std::string problem_;
 };
 
-// DcmSCU whose C-GET sub-operations go into an InstanceSink.
+// DcmSCU whose C-GET sub-operations go into an InstanceSink, telling `progress` of each instance
+// written (C-MOVE: of each pending response, the instances having arrived on our storage SCP)
+// with the count the archive's pending responses announce. When `progress` says stop, the
+// session ends (C-MOVE: after a C-CANCEL) and `cancelled` is set.
 class Scu : public DcmSCU {
   public:
     InstanceSink* sink = nullptr;
+    const Progress* progress = nullptr;
+    bool cancelled = false;
 
     OFCondition handleSTORERequest(const T_ASC_PresentationContextID /*presID*/,
-                                   DcmDataset* incoming, OFBool& /*continueSession*/,
+                                   DcmDataset* incoming, OFBool& continueSession,
                                    Uint16& status) override {
         if (!incoming || !sink) {
             delete incoming;
@@ -165,7 +174,48 @@ class Scu : public DcmSCU {
             return EC_Normal;
         }
         status = sink->save(incoming);
+        if (status == STATUS_Success && !tell())
+            continueSession = OFFalse;
         return EC_Normal;
+    }
+    OFCondition handleCGETResponse(const T_ASC_PresentationContextID presID,
+                                   RetrieveResponse* response, OFBool& continueSession) override {
+        count(response);
+        const OFCondition c = DcmSCU::handleCGETResponse(presID, response, continueSession);
+        if (cancelled)
+            continueSession = OFFalse;
+        return c;
+    }
+    OFCondition handleMOVEResponse(const T_ASC_PresentationContextID presID,
+                                   RetrieveResponse* response, OFBool& waitForNext) override {
+        count(response);
+        const OFCondition c = DcmSCU::handleMOVEResponse(presID, response, waitForNext);
+        if (!waitForNext) {  // the last answer: what arrived, nothing left to cancel
+            if (progress && *progress && sink && !cancelled)
+                (*progress)(int(sink->files().size()), expected_);
+        } else if (!tell()) {
+            sendCANCELRequest(presID);
+            waitForNext = OFFalse;
+        }
+        return c;
+    }
+
+  private:
+    int expected_ = 0;
+    void count(const RetrieveResponse* r) {
+        if (!r)
+            return;
+        const int n = int(r->m_numberOfRemainingSubops + r->m_numberOfCompletedSubops +
+                          r->m_numberOfFailedSubops + r->m_numberOfWarningSubops);
+        if (isPending(r->m_status) || n > 0)
+            expected_ = n;
+    }
+    // False when the user cancelled.
+    bool tell() {
+        if (!cancelled && progress && *progress && sink &&
+            !(*progress)(int(sink->files().size()), expected_))
+            cancelled = true;
+        return !cancelled;
     }
 };
 
@@ -273,10 +323,6 @@ struct OwnedList {
     }
 };
 
-bool isPending(Uint16 status) {
-    return status == 0xff00 || status == 0xff01;
-}
-
 // Query keys of the study level: keyword -> tag, and how the value is checked.
 const std::vector<std::pair<std::string, DcmTagKey>>& studyKeys() {
     static const std::vector<std::pair<std::string, DcmTagKey>> keys = {
@@ -316,30 +362,6 @@ std::string trimmed(std::string s) {
 }
 
 }  // namespace
-
-void checkFindKey(const std::string& key, const std::string& value) {
-    const auto& keys = studyKeys();
-    const bool known =
-        std::any_of(keys.begin(), keys.end(), [&](const auto& k) { return k.first == key; });
-    if (!known) {
-        std::string names;
-        for (const auto& k : keys)
-            names += (names.empty() ? "" : ", ") + k.first;
-        throw UsageError("--find: unknown key \"" + key + "\" (the keys: " + names + ")");
-    }
-    if (value.empty() || value.size() > 64 || value.find('\\') != std::string::npos)
-        throw UsageError("--find " + key + "=: a value of 1 to 64 characters without backslash");
-    if (key == "StudyDate") {
-        const auto dash = value.find('-');
-        const bool ok = dash == std::string::npos
-                            ? value.size() == 8 && allDigits(value)
-                            : dash == 8 && value.size() == 17 && allDigits(value.substr(0, 8)) &&
-                                  allDigits(value.substr(9));
-        if (!ok)
-            throw UsageError("--find StudyDate=" + value +
-                             ": expected YYYYMMDD or YYYYMMDD-YYYYMMDD");
-    }
-}
 
 DicomArchive::DicomArchive(DicomNode node, AssociationSettings settings)
     : node_(std::move(node)), settings_(std::move(settings)) {}
@@ -452,7 +474,7 @@ std::vector<SeriesInfo> DicomArchive::findSeries(const std::string& studyUid) co
 }
 
 Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string& seriesUid,
-                                 const std::string& folder) const {
+                                 const std::string& folder, const Progress& progress) const {
     const bool move = settings_.movePort > 0;
     const char* model = move ? UID_MOVEStudyRootQueryRetrieveInformationModel
                              : UID_GETStudyRootQueryRetrieveInformationModel;
@@ -468,6 +490,7 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
     const auto start = std::chrono::steady_clock::now();
     Association a(node_, settings_);
     a.scu.sink = &sink;
+    a.scu.progress = &progress;
     a.scu.addPresentationContext(model, uncompressedSyntaxes());
     if (!move)  // the archive sends the instances back on this association, as our SCP role
         for (int i = 0; i < numberOfDcmLongSCUStorageSOPClassUIDs; ++i)
@@ -520,6 +543,11 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
     }
     // The retrieve's time ends with the archive's last answer, before our SCP's shutdown.
     const auto done = std::chrono::steady_clock::now();
+    if (a.scu.cancelled) {  // the archive stops on the abort; our SCP's association ends with it
+        a.scu.abortAssociation();
+        stopListening();
+        throw Cancelled();
+    }
     stopListening();
     const std::vector<std::string> files = sink.files();
     const std::string prefix = "the archive " + node_.label() + " ";

@@ -5,66 +5,41 @@
 // that stopped part-way. No DCMTK type leaves this header.
 #pragma once
 
-#include <functional>
-#include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
+#include "io/net/Archive.h"
 #include "io/net/DicomNode.h"
 
 namespace cv::io::net {
 
-struct SeriesInfo {
-    std::string seriesUid, modality, description;
-    std::optional<int> number;  // Series Number, when the archive gives one
-    int instances = 0;          // Number of Series Related Instances
-};
-
-struct StudyInfo {
-    std::string studyUid, patientId, patientName, studyDate, accession, description;
-    std::vector<std::string> modalities;  // Modalities in Study
-    std::vector<SeriesInfo> series;
-};
-
-// Matching keys of a study-level C-FIND, DICOM attribute keywords and values: PatientID,
-// PatientName (with * wildcards), StudyDate (YYYYMMDD or YYYYMMDD-YYYYMMDD), AccessionNumber,
-// ModalitiesInStudy, StudyInstanceUID.
-using FindKeys = std::vector<std::pair<std::string, std::string>>;
-// Throws UsageError unless `key` is one of the keys above and `value` fits it.
-void checkFindKey(const std::string& key, const std::string& value);
-
-// What a retrieve put into the folder it was given.
-struct Retrieved {
-    std::vector<std::string> files;  // one DICOM file an instance, each written and fsync'ed
-    double seconds = 0;              // from the association's start to the last instance
-    std::string method;              // "C-GET" or "C-MOVE"
-};
-
-class DicomArchive {
+class DicomArchive : public Archive {
   public:
     DicomArchive(DicomNode node, AssociationSettings settings);
 
     const DicomNode& node() const { return node_; }
     const AssociationSettings& settings() const { return settings_; }
 
+    std::string label() const override { return node_.label(); }
     // C-ECHO. Throws InputError when the node does not answer it.
-    void echo() const;
+    void echo() const override;
     // Study-level C-FIND, then a series-level one per study found.
-    std::vector<StudyInfo> findStudies(const FindKeys& keys) const;
-    std::vector<SeriesInfo> findSeries(const std::string& studyUid) const;
+    std::vector<StudyInfo> findStudies(const FindKeys& keys) const override;
+    std::vector<SeriesInfo> findSeries(const std::string& studyUid) const override;
 
     // C-GET (settings.movePort == 0) or C-MOVE to our storage SCP on that port of the study, or
     // of one series of it when seriesUid is not empty, into `folder` (which must exist). Returns
     // only when every instance the archive announced arrived, was written and belongs to that
     // study; otherwise throws InputError (the files already written are left for the caller,
-    // who owns the folder, to remove).
+    // who owns the folder, to remove). `progress` hears of each instance written, with the count
+    // the archive's pending responses announce; when it returns false the C-GET association is
+    // aborted (C-MOVE: a C-CANCEL is sent, then the association aborted) and Cancelled thrown.
     Retrieved retrieve(const std::string& studyUid, const std::string& seriesUid,
-                       const std::string& folder) const;
+                       const std::string& folder, const Progress& progress = {}) const override;
 
     // C-STORE of one DICOM file. Returns its SOP Instance UID; throws InputError when the
     // archive refuses it.
-    std::string store(const std::string& file) const;
+    std::string store(const std::string& file) const override;
 
   private:
     DicomNode node_;

@@ -20,6 +20,7 @@
 // clang-format on
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
+#include <dcmtk/dcmdata/dcmetinf.h>
 
 #include "io/LibraryLogs.h"
 #include "io/data/Error.h"
@@ -57,7 +58,7 @@ CREATE TABLE IF NOT EXISTS files (
 
 std::string tag(DcmItem* item, const DcmTagKey& key) {
     OFString v;
-    if (item->findAndGetOFStringArray(key, v).good()) {
+    if (item && item->findAndGetOFStringArray(key, v).good()) {
         std::string s(v.c_str());
         while (!s.empty() && s.back() == ' ')
             s.pop_back();
@@ -122,14 +123,18 @@ class Statement {
     }
     void run() {
         step();
-        sqlite3_reset(stmt_);
-        sqlite3_clear_bindings(stmt_);
+        reset();
     }
     std::string text(int col) const {
         const auto* t = sqlite3_column_text(stmt_, col);
         return t ? reinterpret_cast<const char*>(t) : "";
     }
     long long integer(int col) const { return sqlite3_column_int64(stmt_, col); }
+    bool isNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
+    void reset() {
+        sqlite3_reset(stmt_);
+        sqlite3_clear_bindings(stmt_);
+    }
 
   private:
     sqlite3* db_;
@@ -405,6 +410,128 @@ std::string StudyStore::commitImport(const std::string& staging, const std::stri
     }
     abandonImport(staging);
     return studyDir.string();
+}
+
+std::vector<StoredStudyEntry> StudyStore::studies() const {
+    const std::string where = impl_->indexPath().string();
+    const fs::path root(impl_->root);
+    Statement studies(impl_->db,
+                      "SELECT study_uid, patient_id, patient_name, study_date, description, "
+                      "complete FROM studies JOIN patients USING (patient_key) "
+                      "ORDER BY patient_name, patient_id, study_date, study_uid",
+                      where);
+    Statement series(impl_->db,
+                     "SELECT series_uid, number, modality, description FROM series "
+                     "WHERE study_uid = ? ORDER BY number IS NULL, number, series_uid",
+                     where);
+    Statement files(impl_->db, "SELECT path FROM files WHERE series_uid = ?", where);
+    std::vector<StoredStudyEntry> out;
+    while (studies.step()) {
+        StoredStudyEntry e;
+        e.studyUid = studies.text(0);
+        e.patientId = studies.text(1);
+        e.patientName = studies.text(2);
+        e.studyDate = studies.text(3);
+        e.description = studies.text(4);
+        e.folder = (root / "studies" / e.studyUid).string();
+        e.whole = studies.integer(5) != 0;
+        series.bind(1, e.studyUid);
+        while (series.step()) {
+            StoredSeries x;
+            x.seriesUid = series.text(0);
+            if (!series.isNull(1))
+                x.number = int(series.integer(1));
+            x.modality = series.text(2);
+            x.description = series.text(3);
+            x.folder = (fs::path(e.folder) / x.seriesUid).string();
+            files.bind(1, x.seriesUid);
+            bool present = true;
+            while (files.step()) {
+                ++x.files;
+                present = present && fs::exists(root / files.text(0));
+            }
+            files.reset();
+            if (present && x.files > 0)
+                e.series.push_back(std::move(x));
+            else
+                e.whole = false;
+        }
+        series.reset();
+        if (!e.series.empty())
+            out.push_back(std::move(e));
+    }
+    return out;
+}
+
+ImportResult StudyStore::importFolder(const std::string& folder, const Progress& progress) {
+    quietDcmtk();
+    const fs::path source = fs::absolute(folder).lexically_normal();
+    std::error_code ec;
+    if (!fs::is_directory(source, ec))
+        throw InputError(folder + ": not a folder to import from");
+    // The instances, study by study (headers only: the pixels are copied, not decoded).
+    ImportResult result;
+    std::map<std::string, std::vector<fs::path>> byStudy;
+    const fs::path store(impl_->root);
+    fs::recursive_directory_iterator it(source, fs::directory_options::skip_permission_denied, ec);
+    if (ec)
+        throw InputError(folder + ": cannot be read (" + ec.message() + ")");
+    for (; it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (ec)
+            throw InputError(folder + ": cannot be read (" + ec.message() + ")");
+        const fs::path p = it->path();
+        if (it->is_directory(ec) && p == store) {  // the store inside the folder: not itself
+            it.disable_recursion_pending();
+            continue;
+        }
+        if (!it->is_regular_file(ec))
+            continue;
+        DcmFileFormat ff;
+        std::string study, sop, sopClass;
+        if (ff.loadFileUntilTag(p.c_str(), EXS_Unknown, EGL_noChange, DCM_MaxReadLength,
+                                ERM_autoDetect, DCM_PixelData)
+                .good()) {
+            study = tag(ff.getDataset(), DCM_StudyInstanceUID);
+            sop = tag(ff.getDataset(), DCM_SOPInstanceUID);
+            sopClass = tag(ff.getMetaInfo(), DCM_MediaStorageSOPClassUID);
+        }
+        // A DICOMDIR (Media Storage Directory) or anything else without an instance's UIDs.
+        if (!fileSafeUid(study) || !fileSafeUid(sop) || sopClass == "1.2.840.10008.1.3.10") {
+            ++result.skipped;
+            continue;
+        }
+        byStudy[study].push_back(p);
+    }
+    int total = 0;
+    for (const auto& [study, paths] : byStudy)
+        total += int(paths.size());
+    if (total == 0)
+        throw InputError(folder + ": holds no DICOM instance to import (" +
+                         std::to_string(result.skipped) + " other files)");
+    int done = 0;
+    for (const auto& [study, paths] : byStudy) {
+        const std::string staging = beginImport();
+        try {
+            int n = 0;
+            for (const fs::path& p : paths) {
+                const fs::path copy = fs::path(staging) / ("i" + std::to_string(++n) + ".dcm");
+                if (!fs::copy_file(p, copy, ec))
+                    throw OutputError(copy.string() + ": " + p.string() +
+                                      " cannot be copied into the study store (" + ec.message() +
+                                      ")");
+                fsyncPath(copy);
+                ++done;
+                if (progress && !progress(done, total))
+                    throw Cancelled();
+            }
+            result.studyFolders.push_back(commitImport(staging, study, ""));
+            result.instances += int(paths.size());
+        } catch (...) {
+            abandonImport(staging);
+            throw;
+        }
+    }
+    return result;
 }
 
 StoreCounts StudyStore::counts() const {

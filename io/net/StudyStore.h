@@ -1,6 +1,6 @@
-// The local study store: studies retrieved from an archive, copied into one folder and indexed in
-// an SQLite database of patients, studies, series and files (DIR/index.sqlite; the files under
-// DIR/studies/STUDY_UID/SERIES_UID/SOP_UID.dcm).
+// The local study store: studies retrieved from an archive or imported from folders, copied into
+// one folder and indexed in an SQLite database of patients, studies, series and files
+// (DIR/index.sqlite; the files under DIR/studies/STUDY_UID/SERIES_UID/SOP_UID.dcm).
 //
 // It survives a crash at any moment: an import writes into a folder of its own under
 // DIR/incoming (removed by the next store opened after the crash), every file is checked, fsync'ed
@@ -13,10 +13,34 @@
 #include <string>
 #include <vector>
 
+#include "io/net/Archive.h"
+
 namespace cv::io::net {
 
 struct StoreCounts {
     int patients = 0, studies = 0, series = 0, files = 0;
+};
+
+struct StoredSeries {
+    std::string seriesUid, modality, description;
+    std::string folder;         // DIR/studies/STUDY_UID/SERIES_UID
+    std::optional<int> number;  // Series Number
+    int files = 0;
+};
+
+struct StoredStudyEntry {
+    std::string studyUid, patientId, patientName, studyDate, description;
+    std::string folder;  // DIR/studies/STUDY_UID, to open as --dicom
+    bool whole = false;  // the whole study was retrieved (or imported), not only some series
+    std::vector<StoredSeries> series;  // by Series Number
+};
+
+// What importFolder() copied into the store.
+struct ImportResult {
+    std::vector<std::string> studyFolders;  // one a study, in the store
+    int instances = 0;                      // DICOM instances copied
+    int skipped = 0;  // files that are not DICOM instances (a DICOMDIR, an instance without the
+                      // Study and SOP Instance UIDs the store files it by)
 };
 
 class StudyStore {
@@ -52,6 +76,19 @@ class StudyStore {
     // InputError (a foreign or unreadable file: nothing is indexed) or OutputError.
     std::string commitImport(const std::string& staging, const std::string& studyUid,
                              const std::string& seriesUid);
+
+    // Everything the index holds whose files are all present, by patient name and study date; a
+    // series with a file gone is left out (and with it the study's `whole`).
+    std::vector<StoredStudyEntry> studies() const;
+
+    // Copies every DICOM instance under `folder` (recursively; other files skipped and counted)
+    // into the store, study by study, crash-safe like a retrieve (a staging folder of its own,
+    // each file checked and fsync'ed, one transaction a study); the user's folder is only read.
+    // Each study imported counts as held whole. `progress` hears of each instance copied, of
+    // all the folder's instances. Throws InputError when the folder cannot be read or holds no
+    // DICOM instance, OutputError when the store cannot be written, Cancelled when `progress`
+    // said so (the studies committed before stay, the one under way is abandoned).
+    ImportResult importFolder(const std::string& folder, const Progress& progress = {});
 
     StoreCounts counts() const;
     // Every file the index names (absolute paths).

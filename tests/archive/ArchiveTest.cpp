@@ -1,15 +1,15 @@
-// clearview-render against a real archive: Debian's Orthanc, started here on free loopback ports
-// with a configuration written at test time (its own storage, index and AE title; our AE title
-// listed with the C-MOVE port), the shared 28-slice Philips series uploaded through its REST API.
+// clearview-render against a real archive: Debian's Orthanc (tests/support/Orthanc.h), started
+// here on free loopback ports with a configuration written at test time (its own storage, index
+// and AE title; our AE title listed with the C-MOVE port; the DICOMweb plugin), the shared
+// 28-slice Philips series uploaded through its REST API.
 // Finding, retrieving over C-GET and C-MOVE (the volume as --dicom on the folder gives it),
 // the local study store (nothing fetched twice, nothing half-stored, a killed import), sending
 // the Secondary Capture back into the study, and the failures: a stopped node, a node that does
-// not answer, a wrong AE title, a retrieve cut off part-way. Orthanc is stopped at the end, and
-// dies with this process if it dies first.
+// not answer, a wrong AE title, a retrieve cut off part-way; the library's progress and cancel.
+// Orthanc is stopped at the end, and dies with this process if it dies first.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -28,8 +28,11 @@
 #include <nlohmann/json.hpp>
 
 #include "app/RunCli.h"
+#include "io/data/Error.h"
+#include "io/net/DicomArchive.h"
 #include "io/net/StudyStore.h"
 #include "support/ImageCompare.h"
+#include "support/Orthanc.h"
 
 namespace cv::test {
 namespace {
@@ -37,71 +40,6 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-constexpr const char* kOrthanc = "/usr/sbin/Orthanc";
-constexpr const char* kArchiveAet = "CVTESTPACS";
-
-int freePort() {
-    const int s = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = 0;
-    socklen_t len = sizeof a;
-    if (::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
-        ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-        ::close(s);
-        return 0;
-    }
-    ::close(s);
-    return ntohs(a.sin_port);
-}
-
-struct HttpReply {
-    int status = 0;
-    std::string body;
-};
-
-// One HTTP/1.0 request to Orthanc on loopback (it closes the connection after the reply).
-HttpReply http(int port, const std::string& method, const std::string& path,
-               const std::string& body = "", const std::string& type = "application/json") {
-    HttpReply r;
-    const int s = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = htons(uint16_t(port));
-    if (::connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-        ::close(s);
-        return r;
-    }
-    std::string request = method + " " + path + " HTTP/1.0\r\nHost: localhost\r\n" +
-                          "Content-Type: " + type +
-                          "\r\nContent-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
-    for (std::size_t sent = 0; sent < request.size();) {
-        const ssize_t n = ::send(s, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
-        if (n <= 0)
-            break;
-        sent += std::size_t(n);
-    }
-    std::string reply;
-    char buf[65536];
-    for (ssize_t n; (n = ::recv(s, buf, sizeof buf, 0)) > 0;)
-        reply.append(buf, std::size_t(n));
-    ::close(s);
-    const auto space = reply.find(' ');
-    const auto end = reply.find("\r\n\r\n");
-    if (space == std::string::npos || end == std::string::npos)
-        return r;
-    r.status = std::atoi(reply.c_str() + space + 1);
-    r.body = reply.substr(end + 4);
-    return r;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
 
 // A child process of clearview-render, stderr to a file, for the tests that interrupt one.
 struct Running {
@@ -170,79 +108,32 @@ double stderrSeconds(const std::string& err) {  // "... over C-GET in 1.23 s ...
 class ArchiveTest : public ::testing::Test {
   protected:
     static inline fs::path dir;
-    static inline pid_t orthanc = -1;
-    static inline int dicomPort = 0, httpPort = 0, movePort = 0;
+    static inline std::unique_ptr<Orthanc> archive;
     static inline std::string studyUid, seriesUid, orthancStudy, startProblem;
     static inline json folderInfo;
     static inline double folderSeconds = 0;
     static inline int storeCount = 0;
-    static inline bool notInstalled = false;
 
     static std::string series() { return sharedData("ct/philips-phantom-5mm"); }
 
     static void SetUpTestSuite() {
-        if (!fs::exists(kOrthanc)) {
-            notInstalled = true;
-            startProblem = std::string(kOrthanc) +
-                           " is not installed (Debian's orthanc: bash scripts/clearview.sh test)";
-            return;
-        }
         dir = fs::temp_directory_path() / ("cv-archive-" + std::to_string(::getpid()));
         fs::remove_all(dir);
-        fs::create_directories(dir / "orthanc-storage");
-        dicomPort = freePort();
-        httpPort = freePort();
-        movePort = freePort();
-        while (httpPort == dicomPort)
-            httpPort = freePort();
-        while (movePort == dicomPort || movePort == httpPort)
-            movePort = freePort();
-        const json config = {
-            {"Name", "ClearView test archive"},
-            {"StorageDirectory", (dir / "orthanc-storage").string()},
-            {"IndexDirectory", (dir / "orthanc-storage").string()},
-            {"DicomAet", kArchiveAet},
-            {"DicomPort", dicomPort},
-            {"HttpPort", httpPort},
-            {"RemoteAccessAllowed", false},
-            {"AuthenticationEnabled", false},
-            {"DicomCheckCalledAet", true},
-            {"Plugins", json::array()},
-            {"SaveJobs", false},
-            {"DicomModalities", {{"clearview", {"CLEARVIEW", "127.0.0.1", movePort}}}}};
-        std::ofstream(dir / "orthanc.json") << config.dump(2);
-        orthanc = ::fork();
-        if (orthanc == 0) {
-            ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlives the test
-            const int fd =
-                ::open((dir / "orthanc.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-            ::dup2(fd, 1);
-            ::dup2(fd, 2);
-            const std::string cfg = (dir / "orthanc.json").string();
-            ::execl(kOrthanc, kOrthanc, cfg.c_str(), static_cast<char*>(nullptr));
-            ::_exit(127);
-        }
-        const auto until = Clock::now() + std::chrono::seconds(30);
-        while (http(httpPort, "GET", "/system").status != 200) {
-            int raw = 0;
-            if (::waitpid(orthanc, &raw, WNOHANG) == orthanc || Clock::now() > until) {
-                startProblem = "Orthanc did not start: " + slurp(dir / "orthanc.log");
-                orthanc = -1;
-                return;
-            }
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
+        fs::create_directories(dir);
+        archive = std::make_unique<Orthanc>((dir / "orthanc").string());
+        if (!archive->skipReason().empty() || !archive->problem().empty())
+            return;
         for (const auto& f : fs::directory_iterator(series())) {
             const std::string bytes = slurp(f.path());
             if (bytes.size() < 132 || bytes.compare(128, 4, "DICM") != 0 ||
                 bytes.substr(0, 512).find("1.2.840.10008.1.3.10") != std::string::npos)
                 continue;  // not an image: the folder's DIRFILE index (a DICOMDIR)
-            const HttpReply r = http(httpPort, "POST", "/instances", bytes, "application/dicom");
-            if (r.status != 200) {
-                startProblem = "Orthanc refused " + f.path().string() + ": " + r.body;
+            try {
+                orthancStudy = archive->upload(f.path());
+            } catch (const std::exception& e) {
+                startProblem = e.what();
                 return;
             }
-            orthancStudy = json::parse(r.body).value("ParentStudy", "");
         }
         const CliResult info = runCli({"--dicom", series(), "--info"});
         folderSeconds = info.seconds;
@@ -256,37 +147,24 @@ class ArchiveTest : public ::testing::Test {
     }
 
     static void TearDownTestSuite() {
-        if (orthanc > 0) {
-            ::kill(orthanc, SIGCONT);
-            ::kill(orthanc, SIGTERM);
-            Running o{orthanc, {}};
-            if (o.wait(10) < 0) {
-                ::kill(orthanc, SIGKILL);
-                o.wait(5);
-            }
-            orthanc = -1;
-        }
+        archive.reset();  // stops Orthanc
         if (!dir.empty())
             fs::remove_all(dir);
     }
 
     void SetUp() override {
-        if (notInstalled)
-            GTEST_SKIP() << startProblem;
+        if (!archive->skipReason().empty())
+            GTEST_SKIP() << archive->skipReason();
+        ASSERT_TRUE(archive->problem().empty()) << archive->problem();
         ASSERT_TRUE(startProblem.empty()) << startProblem;
-        ASSERT_GT(orthanc, 0);
+        ASSERT_TRUE(archive->running());
     }
 
-    std::string pacs() const {
-        return kArchiveAet + std::string("@127.0.0.1:") + std::to_string(dicomPort);
-    }
+    static std::string pacs() { return archive->dicomNode(); }
     fs::path newStore() const { return dir / ("store-" + std::to_string(storeCount++)); }
 
     // How many instances the archive holds of the study.
-    static std::size_t archiveInstances() {
-        return json::parse(http(httpPort, "GET", "/studies/" + orthancStudy + "/instances").body)
-            .size();
-    }
+    static std::size_t archiveInstances() { return archive->instancesOfStudy(studyUid); }
 
     static void expectSameGeometry(const json& info) {
         for (const char* key :
@@ -345,8 +223,9 @@ TEST_F(ArchiveTest, RetrievesOverCGetAndCMoveAsTheFolderReads) {
     EXPECT_NE(get.err.find("over C-GET"), std::string::npos) << get.err;
     expectSameGeometry(json::parse(get.out));
 
-    const CliResult move = runCli({"--pacs", pacs(), "--store", moveStore.string(), "--study",
-                                   studyUid, "--move-port", std::to_string(movePort), "--info"});
+    const CliResult move =
+        runCli({"--pacs", pacs(), "--store", moveStore.string(), "--study", studyUid, "--move-port",
+                std::to_string(archive->movePort()), "--info"});
     ASSERT_EQ(move.status, 0) << move.err;
     EXPECT_NE(move.err.find("over C-MOVE"), std::string::npos) << move.err;
     expectSameGeometry(json::parse(move.out));
@@ -410,15 +289,15 @@ TEST_F(ArchiveTest, SendPutsTheCaptureIntoTheStudy) {
     ASSERT_TRUE(std::regex_search(r.err, m, std::regex(R"(sent ([0-9.]+))"))) << r.err;
     const std::string sop = m[1];
     const HttpReply found =
-        http(httpPort, "POST", "/tools/find",
+        http(archive->httpPort(), "POST", "/tools/find",
              json{{"Level", "Instance"}, {"Query", {{"SOPInstanceUID", sop}}}}.dump());
     ASSERT_EQ(found.status, 200) << found.body;
     const json ids = json::parse(found.body);
     ASSERT_EQ(ids.size(), 1u) << "the archive does not hold " << sop;
     const HttpReply parent =
-        http(httpPort, "GET", "/instances/" + ids[0].get<std::string>() + "/study");
+        http(archive->httpPort(), "GET", "/instances/" + ids[0].get<std::string>() + "/study");
     EXPECT_EQ(json::parse(parent.body)["ID"], orthancStudy) << "not in the source study";
-    const HttpReply study = http(httpPort, "GET", "/studies/" + orthancStudy);
+    const HttpReply study = http(archive->httpPort(), "GET", "/studies/" + orthancStudy);
     EXPECT_GE(json::parse(study.body)["Series"].size(), 2u) << "no new series in the study";
 
     // --send without an archive to send to is bad usage.
@@ -463,13 +342,60 @@ TEST_F(ArchiveTest, AStoppedNodeFailsWithinTheTimeout) {
 }
 
 TEST_F(ArchiveTest, AWrongAeTitleIsRefused) {
-    const std::string node = "NOTTHEPACS@127.0.0.1:" + std::to_string(dicomPort);
+    const std::string node = "NOTTHEPACS@127.0.0.1:" + std::to_string(archive->dicomPort());
     const CliResult r = runCli({"--pacs", node, "--timeout", "3", "--find", "PatientID=PLASTIC"});
     EXPECT_EQ(r.status, 3) << r.err;
     EXPECT_NE(r.err.find(node), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("refused the association"), std::string::npos) << r.err;
     const CliResult usage = runCli({"--pacs", "127.0.0.1:104", "--find", "PatientID=X"});
     EXPECT_EQ(usage.status, 2) << usage.err;
+}
+
+// Progress of a retrieve through the library (as the window's Archive dialog uses it): each
+// instance written is told, with the count the archive announces; returning false stops the
+// retrieve with Cancelled, the archive still answering afterwards.
+TEST_F(ArchiveTest, ProgressIsToldOfEachInstanceAndCancelStops) {
+    for (const bool move : {false, true}) {
+        SCOPED_TRACE(move ? "C-MOVE" : "C-GET");
+        io::net::AssociationSettings settings;
+        settings.timeoutSeconds = 10;
+        settings.movePort = move ? archive->movePort() : 0;
+        const io::net::DicomArchive node(io::net::parseDicomNode(pacs()), settings);
+        const int total = int(archiveInstances());
+        const fs::path all = dir / (move ? "progress-move" : "progress-get");
+        fs::create_directories(all);
+        std::vector<std::pair<int, int>> calls;
+        const io::net::Retrieved r = node.retrieve(studyUid, "", all.string(), [&](int d, int e) {
+            calls.emplace_back(d, e);
+            return true;
+        });
+        EXPECT_EQ(int(r.files.size()), total);
+        ASSERT_FALSE(calls.empty());
+        EXPECT_EQ(calls.back().first, total);
+        EXPECT_EQ(calls.back().second, total);
+        for (std::size_t i = 1; i < calls.size(); ++i) {
+            EXPECT_GE(calls[i].first, calls[i - 1].first);
+            EXPECT_TRUE(calls[i].second == 0 || calls[i].second == total) << calls[i].second;
+        }
+        if (!move) {  // C-GET: once an instance, on the association that brings it
+            EXPECT_EQ(int(calls.size()), total);
+        }
+
+        const fs::path some = dir / (move ? "cancel-move" : "cancel-get");
+        fs::create_directories(some);
+        int told = 0;
+        const auto start = Clock::now();
+        EXPECT_THROW(node.retrieve(studyUid, "", some.string(),
+                                   [&](int done, int) {
+                                       ++told;
+                                       return done < 3;
+                                   }),
+                     Cancelled);
+        EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 5.0);
+        EXPECT_GE(told, 1);
+        EXPECT_LT(filesUnder(some), total) << "the cancel did not stop the retrieve";
+        EXPECT_NO_THROW(node.echo()) << "the archive does not answer after the cancel";
+    }
 }
 
 // A retrieve the archive stops answering part-way (Orthanc stopped once instances arrive): exit 3
@@ -483,16 +409,18 @@ TEST_F(ArchiveTest, ARetrieveCutOffPartWayKeepsNothing) {
             std::vector<std::string> args = {"--pacs",  pacs(),   "--store",   store.string(),
                                              "--study", studyUid, "--timeout", "3"};
             if (move)
-                args.insert(args.end(), {"--move-port", std::to_string(movePort)});
+                args.insert(args.end(), {"--move-port", std::to_string(archive->movePort())});
             Running r = spawnCli(args, dir / "cut.err");
             const auto until = Clock::now() + std::chrono::seconds(20);
             while (incomingFiles(store) < 2 && r.wait(0) < 0 && Clock::now() < until)
                 std::this_thread::sleep_for(std::chrono::microseconds(500));
-            const bool stopped = incomingFiles(store) >= 2 && ::kill(orthanc, SIGSTOP) == 0;
+            const bool stopped = incomingFiles(store) >= 2;
+            if (stopped)
+                archive->pause();
             const auto stopTime = Clock::now();
             const int status = r.wait(15);
             const double waited = std::chrono::duration<double>(Clock::now() - stopTime).count();
-            ::kill(orthanc, SIGCONT);
+            archive->resume();
             const std::string err = slurp(r.err);
             if (status == 0)
                 continue;  // every instance arrived before the stop: try again

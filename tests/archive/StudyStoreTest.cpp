@@ -1,7 +1,16 @@
 // The local study store without an archive: imports checked before anything moves, the index
-// naming only files that are there, abandoned imports cleared; and the AET@HOST:PORT parser.
+// naming only files that are there, abandoned imports cleared, folders imported (the user's
+// folder unchanged, a cancelled or killed import leaving the index clean); and the AET@HOST:PORT
+// parser.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -104,6 +113,144 @@ TEST_F(StudyStoreTest, AnAbandonedImportIsClearedOnOpening) {
     }
     io::net::StudyStore again(root.string());
     EXPECT_TRUE(fs::exists(mine));
+}
+
+// Every file under a folder with its size and modification time: what "unchanged" is checked by.
+std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> listing(const fs::path& dir) {
+    std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> out;
+    for (const auto& f : fs::recursive_directory_iterator(dir))
+        if (f.is_regular_file())
+            out[f.path().string()] = {f.file_size(), f.last_write_time()};
+    return out;
+}
+
+int filesUnder(const fs::path& dir) {
+    int n = 0;
+    std::error_code ec;
+    for (const auto& f : fs::recursive_directory_iterator(dir, ec))
+        n += f.is_regular_file() ? 1 : 0;
+    return n;
+}
+
+TEST_F(StudyStoreTest, AFolderIsImportedStudyByStudyAndLeftAsItWas) {
+    const fs::path ct = sharedData("ct");
+    const auto before = listing(ct);
+    io::net::StudyStore store(root.string());
+    std::vector<std::pair<int, int>> calls;
+    const io::net::ImportResult r = store.importFolder(ct.string(), [&](int done, int expected) {
+        calls.emplace_back(done, expected);
+        return true;
+    });
+    EXPECT_EQ(listing(ct), before) << "the user's folder was written to";
+    // 28 + 54 + 28 images; the two DIRFILE indexes, the licence and the 20 anonymised
+    // TotalSegmentator slices without Study or SOP Instance UIDs (nothing to index them by) not.
+    EXPECT_EQ(r.instances, 110);
+    EXPECT_EQ(r.skipped, 23);
+    ASSERT_EQ(calls.size(), 110u);
+    for (std::size_t i = 0; i < calls.size(); ++i)
+        EXPECT_EQ(calls[i], std::make_pair(int(i) + 1, 110));
+    const io::net::StoreCounts c = store.counts();
+    EXPECT_EQ(c.files, 110);
+    EXPECT_EQ(c.series, 3);
+    EXPECT_EQ(int(r.studyFolders.size()), c.studies);
+    EXPECT_EQ(filesUnder(root / "incoming"), 0);
+
+    const std::vector<io::net::StoredStudyEntry> studies = store.studies();
+    ASSERT_EQ(int(studies.size()), c.studies);
+    bool phantom = false;
+    for (const io::net::StoredStudyEntry& e : studies) {
+        EXPECT_TRUE(e.whole) << e.studyUid;
+        EXPECT_TRUE(store.find(e.studyUid)) << e.studyUid;
+        EXPECT_EQ(e.folder, (root / "studies" / e.studyUid).string());
+        if (e.studyUid != kStudy)
+            continue;
+        phantom = true;
+        EXPECT_EQ(e.patientId, "PLASTIC");
+        EXPECT_EQ(e.studyDate, "20150206");
+        for (const io::net::StoredSeries& x : e.series) {
+            EXPECT_EQ(filesUnder(x.folder), x.files) << x.folder;
+            if (x.seriesUid == kSeries) {
+                EXPECT_EQ(x.number.value_or(0), 201);
+                EXPECT_EQ(x.files, 28);
+                EXPECT_EQ(x.modality, "CT");
+            }
+        }
+    }
+    EXPECT_TRUE(phantom) << "the Philips phantom's study is not listed";
+
+    // A file gone from the store: its series is no longer listed, and the study not whole.
+    fs::remove(fs::path(store.find(kStudy, kSeries).value()) /
+               fs::directory_iterator(*store.find(kStudy, kSeries))->path().filename());
+    for (const io::net::StoredStudyEntry& e : store.studies())
+        if (e.studyUid == kStudy) {
+            EXPECT_FALSE(e.whole);
+            for (const io::net::StoredSeries& x : e.series)
+                EXPECT_NE(x.seriesUid, kSeries);
+        }
+
+    EXPECT_THROW(store.importFolder(sharedData("labels")), InputError) << "no DICOM there";
+    EXPECT_THROW(store.importFolder((root / "no-such-folder").string()), InputError);
+}
+
+TEST_F(StudyStoreTest, ACancelledImportIndexesNothingOfThatStudy) {
+    io::net::StudyStore store(root.string());
+    EXPECT_THROW(store.importFolder(sharedData("ct/philips-phantom-5mm"),
+                                    [](int done, int) { return done < 5; }),
+                 Cancelled);
+    EXPECT_EQ(store.counts().files, 0);
+    EXPECT_EQ(store.counts().studies, 0);
+    EXPECT_TRUE(store.studies().empty());
+    EXPECT_EQ(filesUnder(root / "incoming"), 0);
+    EXPECT_EQ(filesUnder(root / "studies"), 0);
+}
+
+// An import killed (SIGKILL) while it copies: the next store opened clears its folder, the index
+// names nothing of it, and the folder imports whole afterwards.
+TEST_F(StudyStoreTest, AKilledImportLeavesTheIndexClean) {
+    const std::string folder = sharedData("ct/philips-phantom-tilt");
+    { io::net::StudyStore create(root.string()); }
+    const pid_t child = ::fork();
+    if (child == 0) {
+        try {
+            io::net::StudyStore store(root.string());
+            store.importFolder(folder, [](int, int) {
+                std::this_thread::sleep_for(std::chrono::milliseconds(30));
+                return true;
+            });
+        } catch (...) {
+        }
+        ::_exit(0);
+    }
+    ASSERT_GT(child, 0);
+    auto staged = [&] {
+        int n = 0;
+        std::error_code ec;
+        for (const auto& d : fs::directory_iterator(root / "incoming", ec))
+            n += filesUnder(d.path());
+        return n;
+    };
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (staged() < 10 && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    const int copied = staged();
+    ::kill(child, SIGKILL);
+    int raw = 0;
+    ::waitpid(child, &raw, 0);
+    ASSERT_TRUE(WIFSIGNALED(raw)) << "the import finished before it could be killed";
+    EXPECT_GE(copied, 10);
+    EXPECT_GT(filesUnder(root / "incoming"), 0) << "the killed import left no folder";
+    {
+        io::net::StudyStore store(root.string());  // clears the dead import's folder
+        EXPECT_EQ(filesUnder(root / "incoming"), 0);
+        EXPECT_EQ(store.counts().files, 0);
+        EXPECT_TRUE(store.studies().empty());
+        EXPECT_EQ(filesUnder(root / "studies"), 0);
+        const io::net::ImportResult r = store.importFolder(folder);
+        EXPECT_EQ(r.instances, 54);
+        EXPECT_EQ(store.counts().files, 54);
+        for (const std::string& f : store.indexedFiles())
+            EXPECT_TRUE(fs::is_regular_file(f)) << f;
+    }
 }
 
 TEST(DicomNode, ParsesAetHostPortAndRefusesTheRest) {

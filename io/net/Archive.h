@@ -1,0 +1,73 @@
+// An archive the window and the CLI search, retrieve from and store to: a DICOM node over DIMSE
+// (io/net/DicomArchive.h) or a DICOMweb service (io/net/DicomWebArchive.h). The same study model
+// and the same errors for both: every failure throws InputError naming the archive (its label())
+// and what happened, within the timeout it was opened with; a retrieve that stops part-way
+// throws, and what it had written is the caller's to abandon (StudyStore).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cv::io::net {
+
+struct SeriesInfo {
+    std::string seriesUid, modality, description;
+    std::optional<int> number;  // Series Number, when the archive gives one
+    int instances = 0;          // Number of Series Related Instances
+};
+
+struct StudyInfo {
+    std::string studyUid, patientId, patientName, studyDate, accession, description;
+    std::vector<std::string> modalities;  // Modalities in Study
+    std::vector<SeriesInfo> series;
+};
+
+// Matching keys of a study search, DICOM attribute keywords and values: PatientID, PatientName
+// (with * wildcards), StudyDate (YYYYMMDD or YYYYMMDD-YYYYMMDD), AccessionNumber,
+// ModalitiesInStudy, StudyInstanceUID.
+using FindKeys = std::vector<std::pair<std::string, std::string>>;
+// The keywords above, in that order.
+const std::vector<std::string>& findKeyNames();
+// Throws UsageError unless `key` is one of the keys above and `value` fits it.
+void checkFindKey(const std::string& key, const std::string& value);
+
+// What a retrieve put into the folder it was given.
+struct Retrieved {
+    std::vector<std::string> files;  // one DICOM file an instance, each written and fsync'ed
+    double seconds = 0;              // from the request's start to the last instance
+    std::string method;              // "C-GET", "C-MOVE" or "WADO-RS"
+};
+
+// Progress of a retrieve or an import: called after each instance is safely on disk, with the
+// number received so far and the number expected (0 when the archive has not said), on the
+// thread that called retrieve() or importFolder(). Returning false cancels: the operation stops
+// as soon as it can and throws cv::Cancelled; nothing is indexed and the staging folder is the
+// caller's to abandon.
+using Progress = std::function<bool(int done, int expected)>;
+
+class Archive {  // DicomArchive (DIMSE) and DicomWebArchive (QIDO-RS/WADO-RS/STOW-RS)
+  public:
+    virtual ~Archive() = default;
+    // How messages name it: "ORTHANC@127.0.0.1:4242", or the service's URL.
+    virtual std::string label() const = 0;
+    // C-ECHO; DICOMweb: a QIDO-RS the service must answer. Throws InputError when it does not.
+    virtual void echo() const = 0;
+    // The studies matching the keys, each with its series.
+    virtual std::vector<StudyInfo> findStudies(const FindKeys& keys) const = 0;
+    // The series of one study, by Series Number.
+    virtual std::vector<SeriesInfo> findSeries(const std::string& studyUid) const = 0;
+    // The study, or one series of it when seriesUid is not empty, into `folder` (which must
+    // exist), one file an instance. Returns only when every instance arrived, was written and
+    // belongs to that study (and series); otherwise throws InputError (or Cancelled, when
+    // `progress` said so), the files already written left for the caller to remove.
+    virtual Retrieved retrieve(const std::string& studyUid, const std::string& seriesUid,
+                               const std::string& folder, const Progress& progress = {}) const = 0;
+    // Stores one DICOM file. Returns its SOP Instance UID; throws InputError when the archive
+    // refuses it.
+    virtual std::string store(const std::string& file) const = 0;
+};
+
+}  // namespace cv::io::net
