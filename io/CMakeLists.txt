@@ -23,9 +23,12 @@ target_link_libraries(cv_io PRIVATE gdcmCommon ZLIB::ZLIB)
 # Register ITK's image IO factories (NIfTI, NRRD, GDCM, ...) in this library.
 include(${ITK_USE_FILE})
 
-# cv_net: DICOM networking with an archive (DCMTK's dcmnet) and the local study store (SQLite).
+# cv_net: DICOM networking with an archive (DCMTK's dcmnet), DICOMweb (libcurl) and the local
+# study store (SQLite).
 find_package(SQLite3 REQUIRED)
+find_package(CURL REQUIRED)
 find_package(Threads REQUIRED)
-add_library(cv_net STATIC net/Archive.cpp net/DicomNode.cpp net/DicomArchive.cpp net/StudyStore.cpp)
+add_library(cv_net STATIC net/Archive.cpp net/DicomNode.cpp net/DicomArchive.cpp net/StudyStore.cpp
+            net/DicomWebArchive.cpp net/Multipart.cpp)
 target_link_libraries(cv_net PUBLIC cv_data PRIVATE cv_io cv_warnings DCMTK::dcmnet DCMTK::dcmdata
-                      SQLite::SQLite3 Threads::Threads)
+                      SQLite::SQLite3 Threads::Threads CURL::libcurl nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(cmake ninja-build g++ pkg-config
+          libcurl4-openssl-dev
           qt6-base-dev libqt6opengl6-dev libvtk9-dev libinsighttoolkit5-dev libgdcm-dev libdcmtk-dev
           libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0 libpng-dev
           zlib1g-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev

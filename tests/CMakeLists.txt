@@ -76,7 +76,7 @@ add_dependencies(cv_archive_tests clearview-render)
 add_test(NAME Archive.Orthanc COMMAND cv_archive_tests)
 set_tests_properties(Archive.Orthanc PROPERTIES LABELS "app;archive" TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 # The local study store and the node parser, without an archive.
-add_executable(cv_store_tests archive/StudyStoreTest.cpp)
+add_executable(cv_store_tests archive/StudyStoreTest.cpp archive/MultipartTest.cpp)
 target_link_libraries(cv_store_tests PRIVATE cv_net cv_test_support cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_store_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

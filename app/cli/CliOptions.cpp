@@ -13,6 +13,7 @@
 #include "io/data/Error.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomNode.h"
+#include "io/net/DicomWebArchive.h"
 
 namespace cv::app {
 
@@ -157,9 +158,13 @@ CliOptions parseBatchCommandLine(const std::vector<std::string>& args) {
 // The archive options together (../shared/CLI.md, "Archives").
 void checkArchiveOptions(CliOptions& o) {
     const ArchiveOptions& a = o.archive;
-    if ((!a.find.empty() || a.send) && a.pacs.empty())
+    if ((!a.find.empty() || a.send) && a.pacs.empty() && a.dicomweb.empty())
         throw UsageError(std::string(a.send ? "--send" : "--find") +
-                         " needs the archive: --pacs AET@HOST:PORT");
+                         " needs the archive: --pacs AET@HOST:PORT or --dicomweb URL");
+    if (!a.pacs.empty() && !a.dicomweb.empty())
+        throw UsageError("give --pacs or --dicomweb, not both");
+    if (!a.dicomweb.empty() && a.association.movePort != 0)
+        throw UsageError("--move-port is for C-MOVE from a --pacs node, not --dicomweb");
     if (!a.find.empty() && !a.study.empty())
         throw UsageError("give --find or --study, not both");
     if (a.send && o.dicomSc.empty())
@@ -377,6 +382,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         } else if (a == "--pacs") {
             o.archive.pacs = value();
             io::net::parseDicomNode(o.archive.pacs);
+        } else if (a == "--dicomweb") {
+            o.archive.dicomweb = io::net::checkDicomWebUrl(value(), a);
         } else if (a == "--aet") {
             o.archive.association.ourAet = value();
             io::net::checkAeTitle(o.archive.association.ourAet, a);
@@ -528,12 +535,14 @@ Batch:   --batch LIST.tsv (one job a line: INPUT<TAB>OUT.png[<TAB>SESSION.json];
          --job-session FILE.json (one job's session, as --batch gives it: its settings override
          the command line's, the input stays the command line's)
 Archive: --pacs AET@HOST:PORT [--aet AET] (ours, default CLEARVIEW) [--timeout S] (default 30)
+         or --dicomweb URL (a DICOMweb service root, http:// or https://: QIDO-RS to find,
+         WADO-RS to retrieve, STOW-RS to store; --timeout as above)
          --find KEY=VALUE (repeatable: PatientID, PatientName with * wildcards, StudyDate
          YYYYMMDD[-YYYYMMDD], AccessionNumber, ModalitiesInStudy, StudyInstanceUID; prints
          {"studies": [...]} with their series and exits)
          --study UID [--series UID|N] (N: the Series Number --find gives; retrieve into the
-         local study store over C-GET, or C-MOVE with --move-port N; what the store holds is
-         not fetched again; then open it as --dicom)
+         local study store over C-GET, C-MOVE with --move-port N, or WADO-RS from --dicomweb;
+         what the store holds is not fetched again; then open it as --dicom)
          --send (store the --dicom-sc file to the archive; "sent UID" on stderr)
          --store DIR (default $CLEARVIEW_STORE, else $XDG_CACHE_HOME/clearview/studies)
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]

@@ -7,6 +7,7 @@
 
 #include "io/data/Error.h"
 #include "io/net/DicomArchive.h"
+#include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
 
 namespace cv::app {
@@ -38,6 +39,8 @@ std::unique_ptr<io::net::Archive> openArchive(const ArchiveOptions& o) {
     if (!o.pacs.empty())
         return std::make_unique<io::net::DicomArchive>(io::net::parseDicomNode(o.pacs),
                                                        o.association);
+    if (!o.dicomweb.empty())
+        return std::make_unique<io::net::DicomWebArchive>(o.dicomweb, o.association.timeoutSeconds);
     throw UsageError("no archive: give --pacs AET@HOST:PORT or --dicomweb URL");
 }
 

@@ -10,10 +10,12 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -30,6 +32,7 @@
 #include "app/RunCli.h"
 #include "io/data/Error.h"
 #include "io/net/DicomArchive.h"
+#include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
@@ -483,6 +486,418 @@ TEST_F(ArchiveTest, AKilledImportLeavesTheStoreConsistent) {
         EXPECT_TRUE(s.find(studyUid));
     }
     EXPECT_TRUE(killed) << "every import finished before it could be killed";
+}
+
+// --- DICOMweb: the same archive through its DICOMweb plugin ------------------------------------
+
+// A listening socket on loopback; closed when it goes.
+struct Listener {
+    int fd = -1, port = 0;
+    Listener() {
+        fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        socklen_t len = sizeof a;
+        if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && ::listen(fd, 8) == 0 &&
+            ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
+            port = ntohs(a.sin_port);
+    }
+    ~Listener() { ::close(fd); }
+    Listener(const Listener&) = delete;
+    Listener& operator=(const Listener&) = delete;
+};
+
+// A tiny loopback HTTP proxy in front of Orthanc that passes each answer's first `limit` bytes,
+// then cuts the connection (or, `stall`, sends nothing more and keeps it open): a WADO-RS answer
+// that stops part-way. Answers shorter than the limit (QIDO-RS) pass whole.
+class CuttingProxy {
+  public:
+    CuttingProxy(int target, std::size_t limit, bool stall)
+        : target_(target), limit_(limit), stall_(stall), thread_([this] { run(); }) {}
+    ~CuttingProxy() {
+        stop_ = true;
+        thread_.join();
+    }
+    CuttingProxy(const CuttingProxy&) = delete;
+    CuttingProxy& operator=(const CuttingProxy&) = delete;
+    int port() const { return listener_.port; }
+    int cuts() const { return cuts_; }
+
+  private:
+    void run() {
+        while (!stop_) {
+            pollfd p{listener_.fd, POLLIN, 0};
+            if (::poll(&p, 1, 50) <= 0)
+                continue;
+            const int client = ::accept4(listener_.fd, nullptr, nullptr, SOCK_CLOEXEC);
+            if (client >= 0) {
+                relay(client);
+                ::close(client);
+            }
+        }
+    }
+    void relay(int client) {
+        const int server = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        a.sin_port = htons(uint16_t(target_));
+        if (::connect(server, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+            ::close(server);
+            return;
+        }
+        std::size_t passed = 0;
+        bool stalled = false;
+        char buf[65536];
+        while (!stop_) {
+            pollfd p[2] = {{client, POLLIN, 0}, {server, short(stalled ? 0 : POLLIN), 0}};
+            if (::poll(p, 2, 50) <= 0)
+                continue;
+            if (p[0].revents) {
+                const ssize_t n = ::recv(client, buf, sizeof buf, 0);
+                if (n <= 0 || ::send(server, buf, std::size_t(n), MSG_NOSIGNAL) != n)
+                    break;
+            }
+            if (!stalled && p[1].revents) {
+                const ssize_t n = ::recv(server, buf, sizeof buf, 0);
+                if (n <= 0)
+                    break;
+                const std::size_t pass = std::min(std::size_t(n), limit_ - passed);
+                if (::send(client, buf, pass, MSG_NOSIGNAL) != ssize_t(pass))
+                    break;
+                passed += pass;
+                if (passed >= limit_) {
+                    ++cuts_;
+                    if (!stall_)
+                        break;
+                    stalled = true;  // nothing more, the connection left open
+                }
+            }
+        }
+        ::close(server);
+    }
+
+    Listener listener_;
+    int target_;
+    std::size_t limit_;
+    bool stall_;
+    std::atomic<bool> stop_{false};
+    std::atomic<int> cuts_{0};
+    std::thread thread_;
+};
+
+// A loopback HTTP server that answers every request (read whole) with the same reply.
+class CannedServer {
+  public:
+    explicit CannedServer(std::string reply)
+        : reply_(std::move(reply)), thread_([this] { run(); }) {}
+    ~CannedServer() {
+        stop_ = true;
+        thread_.join();
+    }
+    CannedServer(const CannedServer&) = delete;
+    CannedServer& operator=(const CannedServer&) = delete;
+    std::string url() const {
+        return "http://127.0.0.1:" + std::to_string(listener_.port) + "/dicom-web";
+    }
+
+  private:
+    void run() {
+        while (!stop_) {
+            pollfd p{listener_.fd, POLLIN, 0};
+            if (::poll(&p, 1, 50) <= 0)
+                continue;
+            const int c = ::accept4(listener_.fd, nullptr, nullptr, SOCK_CLOEXEC);
+            if (c < 0)
+                continue;
+            std::string request;
+            char buf[65536];
+            std::size_t need = std::string::npos;
+            while (request.size() < need) {
+                pollfd q{c, POLLIN, 0};
+                if (::poll(&q, 1, 2000) <= 0)
+                    break;
+                const ssize_t n = ::recv(c, buf, sizeof buf, 0);
+                if (n <= 0)
+                    break;
+                request.append(buf, std::size_t(n));
+                const auto end = request.find("\r\n\r\n");
+                if (end != std::string::npos && need == std::string::npos) {
+                    std::smatch m;
+                    const std::string head = request.substr(0, end);
+                    need = end + 4 +
+                           (std::regex_search(
+                                head, m, std::regex("content-length: *([0-9]+)", std::regex::icase))
+                                ? std::stoul(m[1])
+                                : 0);
+                }
+            }
+            ::send(c, reply_.data(), reply_.size(), MSG_NOSIGNAL);
+            ::close(c);
+        }
+    }
+
+    Listener listener_;
+    std::string reply_;
+    std::atomic<bool> stop_{false};
+    std::thread thread_;
+};
+
+std::string dicomJsonReply(int status, const std::string& reason, const std::string& body) {
+    return "HTTP/1.1 " + std::to_string(status) + " " + reason +
+           "\r\nContent-Type: application/dicom+json\r\nContent-Length: " +
+           std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+}
+
+TEST_F(ArchiveTest, DicomWebFindsWhatCFindFinds) {
+    const std::string web = archive->dicomWebUrl();
+    const CliResult w = runCli({"--dicomweb", web, "--find", "PatientID=PLASTIC"});
+    ASSERT_EQ(w.status, 0) << w.err;
+    const CliResult d = runCli({"--pacs", pacs(), "--find", "PatientID=PLASTIC"});
+    ASSERT_EQ(d.status, 0) << d.err;
+    const json j = json::parse(w.out);
+    EXPECT_EQ(j, json::parse(d.out)) << "QIDO-RS:\n" << w.out << "\nC-FIND:\n" << d.out;
+    ASSERT_EQ(j["studies"].size(), 1u) << w.out;
+    EXPECT_EQ(j["studies"][0]["study_uid"], studyUid);
+    EXPECT_EQ(j["studies"][0]["patient_id"], "PLASTIC");
+    bool found = false;
+    for (const json& x : j["studies"][0]["series"])
+        if (x["series_uid"] == seriesUid) {
+            found = true;
+            EXPECT_EQ(x["number"], 201);
+            EXPECT_EQ(x["instances"], 28);
+            EXPECT_EQ(x["description"], "STD BRAIN 5MM");
+        }
+    EXPECT_TRUE(found) << w.out;
+    for (const std::string& key :
+         {std::string("PatientName=HE*"), std::string("StudyDate=20150101-20151231"),
+          "StudyInstanceUID=" + studyUid, std::string("ModalitiesInStudy=CT")}) {
+        const CliResult r = runCli({"--dicomweb", web, "--find", key});
+        ASSERT_EQ(r.status, 0) << key << ": " << r.err;
+        EXPECT_EQ(json::parse(r.out)["studies"].size(), 1u) << key;
+    }
+    for (const char* key : {"PatientID=NOBODY", "StudyDate=19990101", "PatientName=XY*"}) {
+        const CliResult r = runCli({"--dicomweb", web, "--find", key});
+        ASSERT_EQ(r.status, 0) << key << ": " << r.err;
+        EXPECT_EQ(json::parse(r.out)["studies"].size(), 0u) << key;
+    }
+    EXPECT_NO_THROW(io::net::DicomWebArchive(web).echo());
+}
+
+TEST_F(ArchiveTest, DicomWebRetrievesAsTheFolderReads) {
+    const std::string web = archive->dicomWebUrl();
+    const fs::path store = newStore();
+    const CliResult r =
+        runCli({"--dicomweb", web, "--store", store.string(), "--study", studyUid, "--info"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("from " + web + " over WADO-RS"), std::string::npos) << r.err;
+    expectSameGeometry(json::parse(r.out));
+    {
+        io::net::StudyStore s(store.string());
+        EXPECT_EQ(std::size_t(s.counts().files), archiveInstances());
+        EXPECT_EQ(s.counts().studies, 1);
+        for (const std::string& f : s.indexedFiles())
+            EXPECT_TRUE(fs::is_regular_file(f)) << f;
+        EXPECT_EQ(filesUnder(store / "incoming"), 0);
+    }
+    // Held: not fetched again, the service not even asked (a URL where nothing listens).
+    const CliResult again =
+        runCli({"--dicomweb", "http://127.0.0.1:" + std::to_string(freePort()) + "/dicom-web",
+                "--store", store.string(), "--study", studyUid, "--info"});
+    ASSERT_EQ(again.status, 0) << again.err;
+    EXPECT_NE(again.err.find("nothing fetched"), std::string::npos) << again.err;
+    expectSameGeometry(json::parse(again.out));
+
+    // One series by its number.
+    const fs::path one = newStore();
+    const CliResult series = runCli({"--dicomweb", web, "--store", one.string(), "--study",
+                                     studyUid, "--series", "201", "--info"});
+    ASSERT_EQ(series.status, 0) << series.err;
+    EXPECT_NE(series.err.find("28 instances of series " + seriesUid), std::string::npos)
+        << series.err;
+    expectSameGeometry(json::parse(series.out));
+    const CliResult missing =
+        runCli({"--dicomweb", web, "--store", one.string(), "--study", studyUid, "--series", "7"});
+    EXPECT_EQ(missing.status, 3);
+    EXPECT_NE(missing.err.find("has no series 7"), std::string::npos) << missing.err;
+    const CliResult noStudy =
+        runCli({"--dicomweb", web, "--store", newStore().string(), "--study", "1.2.3.4"});
+    EXPECT_EQ(noStudy.status, 3);
+    EXPECT_NE(noStudy.err.find("holds no study 1.2.3.4"), std::string::npos) << noStudy.err;
+    std::printf("retrieve of 28 slices over WADO-RS on loopback: %.2f s (run %.2f s)\n",
+                stderrSeconds(r.err), r.seconds);
+    RecordProperty("wado_rs_s", std::to_string(stderrSeconds(r.err)));
+}
+
+TEST_F(ArchiveTest, DicomWebSendStoresTheCaptureInTheStudy) {
+    const fs::path png = dir / "web-send.png", sc = dir / "web-send.dcm";
+    const CliResult r = runCli({"--dicomweb", archive->dicomWebUrl(), "--store",
+                                newStore().string(), "--study", studyUid, "--out", png.string(),
+                                "--dicom-sc", sc.string(), "--send", "--size", "160x120"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.err, m, std::regex(R"(sent ([0-9.]+))"))) << r.err;
+    const std::string sop = m[1];
+    const HttpReply found =
+        http(archive->httpPort(), "POST", "/tools/find",
+             json{{"Level", "Instance"}, {"Query", {{"SOPInstanceUID", sop}}}}.dump());
+    ASSERT_EQ(found.status, 200) << found.body;
+    const json ids = json::parse(found.body);
+    ASSERT_EQ(ids.size(), 1u) << "the archive does not hold " << sop;
+    const HttpReply parent =
+        http(archive->httpPort(), "GET", "/instances/" + ids[0].get<std::string>() + "/study");
+    EXPECT_EQ(json::parse(parent.body)["ID"], orthancStudy) << "not in the source study";
+    // Sending the same file again is no failure (the archive keeps one copy).
+    EXPECT_EQ(io::net::DicomWebArchive(archive->dicomWebUrl()).store(sc.string()), sop);
+}
+
+TEST_F(ArchiveTest, DicomWebFailuresNameTheUrlWithinTheTimeout) {
+    const fs::path store = newStore();
+    // Nothing listening.
+    const std::string stopped = "http://127.0.0.1:" + std::to_string(freePort()) + "/dicom-web";
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"--find", "PatientID=PLASTIC"},
+          std::vector<std::string>{"--study", studyUid, "--store", store.string(), "--info"}}) {
+        std::vector<std::string> all = {"--dicomweb", stopped, "--timeout", "3"};
+        all.insert(all.end(), args.begin(), args.end());
+        const CliResult r = runCli(all);
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_NE(r.err.find(stopped), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("not listening"), std::string::npos) << r.err;
+        EXPECT_LT(r.seconds, 4.0);
+    }
+    EXPECT_EQ(filesUnder(store), 1) << "only the empty index";
+    // A wrong URL: Orthanc answers 404.
+    const std::string wrong = "http://127.0.0.1:" + std::to_string(archive->httpPort()) + "/dicom";
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"--find", "PatientID=PLASTIC"},
+          std::vector<std::string>{"--study", studyUid, "--store", store.string()}}) {
+        std::vector<std::string> all = {"--dicomweb", wrong, "--timeout", "3"};
+        all.insert(all.end(), args.begin(), args.end());
+        const CliResult r = runCli(all);
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_NE(r.err.find(wrong), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("404"), std::string::npos) << r.err;
+    }
+    EXPECT_THROW(io::net::DicomWebArchive(wrong).echo(), InputError);
+    // A service that takes the connection and never answers.
+    {
+        const Listener silent;
+        const std::string url = "http://127.0.0.1:" + std::to_string(silent.port) + "/dicom-web";
+        const CliResult r = runCli({"--dicomweb", url, "--timeout", "3", "--find", "PatientID=X"});
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_NE(r.err.find(url), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("stopped answering"), std::string::npos) << r.err;
+        EXPECT_GE(r.seconds, 2.5);
+        EXPECT_LT(r.seconds, 5.0);
+    }
+    EXPECT_EQ(filesUnder(store), 1) << "only the empty index";
+    // Bad usage.
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"--dicomweb", "ftp://host/dicom-web", "--find", "PatientID=X"},
+          std::vector<std::string>{"--dicomweb", "http://:80/x", "--find", "PatientID=X"},
+          std::vector<std::string>{"--dicomweb", "http://h:99999/x", "--find", "PatientID=X"},
+          std::vector<std::string>{"--dicomweb", archive->dicomWebUrl(), "--pacs", pacs(), "--find",
+                                   "PatientID=X"},
+          std::vector<std::string>{"--dicomweb", archive->dicomWebUrl(), "--move-port", "4000",
+                                   "--study", studyUid}}) {
+        const CliResult r = runCli(args);
+        EXPECT_EQ(r.status, 2) << args[1] << ": " << r.err;
+    }
+}
+
+// A WADO-RS answer cut off part-way (the proxy closes the connection after 3 MB of the 15) or
+// that stops (the proxy sends nothing more): exit 3 naming the URL, nothing in the store.
+TEST_F(ArchiveTest, DicomWebRetrieveCutOffPartWayKeepsNothing) {
+    for (const bool stall : {false, true}) {
+        SCOPED_TRACE(stall ? "stalled" : "cut");
+        const CuttingProxy proxy(archive->httpPort(), std::size_t(3) << 20, stall);
+        const std::string url = "http://127.0.0.1:" + std::to_string(proxy.port()) + "/dicom-web";
+        const fs::path store = newStore();
+        const CliResult r = runCli(
+            {"--dicomweb", url, "--store", store.string(), "--study", studyUid, "--timeout", "3"});
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_EQ(proxy.cuts(), 1);
+        EXPECT_NE(r.err.find(url), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(stall ? "stopped answering" : "ended part-way"), std::string::npos)
+            << r.err;
+        EXPECT_NE(r.err.find("none was kept"), std::string::npos) << r.err;
+        EXPECT_LT(r.seconds, 6.0);
+        std::printf("%s", r.err.c_str());  // the message, for the log
+        io::net::StudyStore s(store.string());
+        EXPECT_EQ(s.counts().files, 0);
+        EXPECT_EQ(s.counts().studies, 0);
+        EXPECT_FALSE(s.find(studyUid));
+        EXPECT_EQ(filesUnder(store / "incoming"), 0);
+        EXPECT_EQ(filesUnder(store / "studies"), 0);
+    }
+}
+
+TEST_F(ArchiveTest, DicomWebProgressIsToldOfEachInstanceAndCancelStops) {
+    const io::net::DicomWebArchive web(archive->dicomWebUrl(), 10);
+    EXPECT_EQ(web.label(), archive->dicomWebUrl());
+    const int total = int(archiveInstances());
+    const fs::path all = dir / "web-progress";
+    fs::create_directories(all);
+    std::vector<std::pair<int, int>> calls;
+    const io::net::Retrieved r = web.retrieve(studyUid, "", all.string(), [&](int d, int e) {
+        calls.emplace_back(d, e);
+        return true;
+    });
+    EXPECT_EQ(r.method, "WADO-RS");
+    EXPECT_EQ(int(r.files.size()), total);
+    ASSERT_EQ(int(calls.size()), total);
+    for (int i = 0; i < total; ++i)
+        EXPECT_EQ(calls[std::size_t(i)], std::make_pair(i + 1, total));
+
+    const fs::path some = dir / "web-cancel";
+    fs::create_directories(some);
+    EXPECT_THROW(
+        web.retrieve(studyUid, seriesUid, some.string(), [](int done, int) { return done < 3; }),
+        Cancelled);
+    EXPECT_EQ(filesUnder(some), 3);
+    EXPECT_NO_THROW(web.echo());
+}
+
+// STOW-RS answers that refuse the file or do not confirm it (a canned service on loopback).
+TEST_F(ArchiveTest, DicomWebStoreRefusalIsAnInputError) {
+    const std::string file = (fs::path(series()) / "I10").string();
+    {
+        const CannedServer refuses(dicomJsonReply(
+            409, "Conflict",
+            R"({"00081198": {"vr": "SQ", "Value": [{"00081150": {"vr": "UI", "Value": ["1.2"]},)"
+            R"("00081155": {"vr": "UI", "Value": ["1.2.3"]},)"
+            R"("00081197": {"vr": "US", "Value": [42752]}}]}})"));
+        try {
+            io::net::DicomWebArchive(refuses.url(), 3).store(file);
+            ADD_FAILURE() << "no error";
+        } catch (const InputError& e) {
+            const std::string m = e.what();
+            EXPECT_NE(m.find(refuses.url()), std::string::npos) << m;
+            EXPECT_NE(m.find("refused to store"), std::string::npos) << m;
+            EXPECT_NE(m.find("0xA700"), std::string::npos) << m;
+        }
+    }
+    {
+        const CannedServer silent(dicomJsonReply(200, "OK", R"({"00081199": {"vr": "SQ"}})"));
+        try {
+            io::net::DicomWebArchive(silent.url(), 3).store(file);
+            ADD_FAILURE() << "no error";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("did not confirm"), std::string::npos) << e.what();
+        }
+    }
+    {
+        const CannedServer html(
+            "HTTP/1.1 200 OK\r\nContent-Type: text/html\r\nContent-Length: "
+            "5\r\nConnection: close\r\n\r\nhello");
+        EXPECT_THROW(io::net::DicomWebArchive(html.url(), 3).echo(), InputError);
+        const fs::path folder = dir / "web-html";
+        fs::create_directories(folder);
+        EXPECT_THROW(io::net::DicomWebArchive(html.url(), 3).retrieve(studyUid, "", folder),
+                     InputError);
+    }
 }
 
 }  // namespace
