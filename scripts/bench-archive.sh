@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
-# Retrieve time of a CT study from a DICOM archive over C-GET and C-MOVE, against reading the same
-# study from a folder (issue 15). Starts its own Orthanc on loopback (ports and storage of its
-# own, stopped at the end), makes an N-slice series from the shared Philips phantom (its 28
-# slices repeated along z, each instance with UIDs of its own), uploads it over REST, then times
+# Retrieve time of a CT study from an archive over C-GET, C-MOVE and WADO-RS (DICOMweb), against
+# reading the same study from a folder (issue 15). Starts its own Orthanc on loopback (ports and
+# storage of its own, its DICOMweb plugin, stopped at the end), makes an N-slice series from the
+# shared Philips phantom (its 28 slices repeated along z, each instance with UIDs of its own),
+# uploads it over REST, then times
 #   folder   clearview-render --dicom FOLDER --info
 #   C-GET    clearview-render --pacs ... --study UID --info          (a fresh store each run)
 #   C-MOVE   clearview-render --pacs ... --study UID --move-port N --info
+#   WADO-RS  clearview-render --dicomweb URL --study UID --info  (Orthanc's DICOMweb plugin)
 #   getscu   DCMTK's own C-GET client on the same archive (the archive's share of the time)
+#   curl     the same WADO-RS GET by curl into /dev/null (the service's share over DICOMweb)
 # and prints a table; the target: our C-GET retrieve within 1.5x of getscu's.
 #   bash scripts/bench-archive.sh [BUILD_DIR] [SLICES]     (defaults: build/release 141)
 # Writes BUILD_DIR/bench-archive.json.
@@ -17,8 +20,8 @@ SLICES=${2:-141}
 R=$BUILD/app/clearview-render
 SRC=../shared/data/ct/philips-phantom-5mm
 [ -x "$R" ] || { echo "bench-archive: build $R first" >&2; exit 2; }
-if [ ! -x /usr/sbin/Orthanc ]; then
-    echo "bench-archive: Debian's orthanc is not installed" >&2
+if [ ! -x /usr/sbin/Orthanc ] || [ ! -f /usr/share/orthanc/plugins/libOrthancDicomWeb.so ]; then
+    echo "bench-archive: Debian's orthanc and orthanc-dicomweb are not installed" >&2
     exit 2
 fi
 for tool in dcmodify dcmdump getscu curl; do
@@ -58,7 +61,9 @@ mkdir -p "$T/orthanc"
 cat >"$T/orthanc.json" <<EOF
 { "Name": "bench", "StorageDirectory": "$T/orthanc", "IndexDirectory": "$T/orthanc",
   "DicomAet": "BENCHPACS", "DicomPort": $DICOM, "HttpPort": $HTTP, "RemoteAccessAllowed": false,
-  "AuthenticationEnabled": false, "Plugins": [], "SaveJobs": false,
+  "AuthenticationEnabled": false, "SaveJobs": false,
+  "Plugins": ["/usr/share/orthanc/plugins/libOrthancDicomWeb.so"],
+  "DicomWeb": { "Enable": true, "Root": "/dicom-web/" },
   "DicomModalities": { "clearview": ["CLEARVIEW", "127.0.0.1", $MOVE] } }
 EOF
 /usr/sbin/Orthanc "$T/orthanc.json" >"$T/orthanc.log" 2>&1 &
@@ -71,6 +76,7 @@ for f in "$T"/series/*.dcm; do
     curl -sf -X POST --data-binary @"$f" "http://127.0.0.1:$HTTP/instances" >/dev/null
 done
 PACS=BENCHPACS@127.0.0.1:$DICOM
+WEB=http://127.0.0.1:$HTTP/dicom-web
 
 now() { date +%s.%N; }
 elapsed() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b - a }'; }
@@ -85,6 +91,17 @@ t0=$(now); "$R" --pacs "$PACS" --store "$T/store-move" --study "$STUDY" --move-p
 MOVE_RUN=$(elapsed "$t0" "$(now)"); MOVE_S=$(retrieved "$T/move.err")
 t0=$(now); "$R" --pacs "$PACS" --store "$T/store-get" --study "$STUDY" --info >/dev/null 2>&1
 STORE=$(elapsed "$t0" "$(now)")
+t0=$(now); "$R" --dicomweb "$WEB" --store "$T/store-web" --study "$STUDY" --info \
+    >/dev/null 2>"$T/web.err"
+WADO_RUN=$(elapsed "$t0" "$(now)"); WADO=$(retrieved "$T/web.err")
+if ! grep -q "over WADO-RS" "$T/web.err"; then
+    echo "bench-archive: the WADO-RS retrieve failed: $(cat "$T/web.err")" >&2
+    exit 3
+fi
+t0=$(now)
+curl -sf -o /dev/null -H 'Accept: multipart/related; type="application/dicom"; transfer-syntax=*' \
+    "$WEB/studies/$STUDY"
+CURL_S=$(elapsed "$t0" "$(now)")
 mkdir -p "$T/getscu"
 t0=$(now)
 getscu -aet CLEARVIEW -aec BENCHPACS -k QueryRetrieveLevel=STUDY -k StudyInstanceUID="$STUDY" \
@@ -97,12 +114,15 @@ printf '%-44s %8s\n' "archive retrieve, $SLICES slices ($MB MB), loopback" secon
 printf '%-44s %8s\n' "--info on the folder (read)" "$FOLDER"
 printf '%-44s %8s\n' "C-GET retrieve (run with --info: $GET_RUN)" "$GET"
 printf '%-44s %8s\n' "C-MOVE retrieve (run with --info: $MOVE_RUN)" "$MOVE_S"
+printf '%-44s %8s\n' "WADO-RS retrieve (run with --info: $WADO_RUN)" "$WADO"
 printf '%-44s %8s\n' "--study again, from the store (--info)" "$STORE"
 printf '%-44s %8s\n' "DCMTK getscu, same archive" "$GETSCU"
+printf '%-44s %8s\n' "curl WADO-RS GET to /dev/null, same archive" "$CURL_S"
 echo "C-GET / getscu = $RATIO (target <= 1.5): $VERDICT"
+echo "WADO-RS / curl = $(awk -v a="$WADO" -v b="$CURL_S" 'BEGIN { printf "%.2f", a / b }')"
 cat >"$BUILD/bench-archive.json" <<EOF
 {"slices": $SLICES, "megabytes": $MB, "folder_info_s": $FOLDER, "cget_s": $GET,
- "cget_run_s": $GET_RUN, "cmove_s": $MOVE_S, "cmove_run_s": $MOVE_RUN, "store_info_s": $STORE,
- "getscu_s": $GETSCU,
+ "cget_run_s": $GET_RUN, "cmove_s": $MOVE_S, "cmove_run_s": $MOVE_RUN, "wado_rs_s": $WADO,
+ "wado_rs_run_s": $WADO_RUN, "store_info_s": $STORE, "getscu_s": $GETSCU, "curl_wado_s": $CURL_S,
  "cget_over_getscu": $RATIO, "target": 1.5, "verdict": "$VERDICT"}
 EOF
