@@ -68,7 +68,7 @@ gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
 # archive: clearview-render against its own Orthanc on loopback (issue 15). One process for the
 # whole binary: the fixture starts one Orthanc for every test and stops it at the end.
-add_executable(cv_archive_tests archive/ArchiveTest.cpp app/RunCli.cpp)
+add_executable(cv_archive_tests archive/ArchiveTest.cpp app/RunCli.cpp support/Orthanc.cpp)
 target_link_libraries(cv_archive_tests PRIVATE cv_net cv_test_support nlohmann_json::nlohmann_json cv_warnings
                       GTest::gtest_main)
 target_compile_definitions(cv_archive_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
@@ -76,7 +76,7 @@ add_dependencies(cv_archive_tests clearview-render)
 add_test(NAME Archive.Orthanc COMMAND cv_archive_tests)
 set_tests_properties(Archive.Orthanc PROPERTIES LABELS "app;archive" TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 # The local study store and the node parser, without an archive.
-add_executable(cv_store_tests archive/StudyStoreTest.cpp)
+add_executable(cv_store_tests archive/StudyStoreTest.cpp archive/MultipartTest.cpp)
 target_link_libraries(cv_store_tests PRIVATE cv_net cv_test_support cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_store_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

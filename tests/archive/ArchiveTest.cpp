@@ -1,19 +1,21 @@
-// clearview-render against a real archive: Debian's Orthanc, started here on free loopback ports
-// with a configuration written at test time (its own storage, index and AE title; our AE title
-// listed with the C-MOVE port), the shared 28-slice Philips series uploaded through its REST API.
+// clearview-render against a real archive: Debian's Orthanc (tests/support/Orthanc.h), started
+// here on free loopback ports with a configuration written at test time (its own storage, index
+// and AE title; our AE title listed with the C-MOVE port; the DICOMweb plugin), the shared
+// 28-slice Philips series uploaded through its REST API.
 // Finding, retrieving over C-GET and C-MOVE (the volume as --dicom on the folder gives it),
 // the local study store (nothing fetched twice, nothing half-stored, a killed import), sending
 // the Secondary Capture back into the study, and the failures: a stopped node, a node that does
-// not answer, a wrong AE title, a retrieve cut off part-way. Orthanc is stopped at the end, and
-// dies with this process if it dies first.
+// not answer, a wrong AE title, a retrieve cut off part-way; the library's progress and cancel.
+// Orthanc is stopped at the end, and dies with this process if it dies first.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
-#include <sys/prctl.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -28,8 +30,12 @@
 #include <nlohmann/json.hpp>
 
 #include "app/RunCli.h"
+#include "io/data/Error.h"
+#include "io/net/DicomArchive.h"
+#include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
 #include "support/ImageCompare.h"
+#include "support/Orthanc.h"
 
 namespace cv::test {
 namespace {
@@ -37,71 +43,6 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-constexpr const char* kOrthanc = "/usr/sbin/Orthanc";
-constexpr const char* kArchiveAet = "CVTESTPACS";
-
-int freePort() {
-    const int s = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = 0;
-    socklen_t len = sizeof a;
-    if (::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
-        ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-        ::close(s);
-        return 0;
-    }
-    ::close(s);
-    return ntohs(a.sin_port);
-}
-
-struct HttpReply {
-    int status = 0;
-    std::string body;
-};
-
-// One HTTP/1.0 request to Orthanc on loopback (it closes the connection after the reply).
-HttpReply http(int port, const std::string& method, const std::string& path,
-               const std::string& body = "", const std::string& type = "application/json") {
-    HttpReply r;
-    const int s = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = htons(uint16_t(port));
-    if (::connect(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-        ::close(s);
-        return r;
-    }
-    std::string request = method + " " + path + " HTTP/1.0\r\nHost: localhost\r\n" +
-                          "Content-Type: " + type +
-                          "\r\nContent-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
-    for (std::size_t sent = 0; sent < request.size();) {
-        const ssize_t n = ::send(s, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
-        if (n <= 0)
-            break;
-        sent += std::size_t(n);
-    }
-    std::string reply;
-    char buf[65536];
-    for (ssize_t n; (n = ::recv(s, buf, sizeof buf, 0)) > 0;)
-        reply.append(buf, std::size_t(n));
-    ::close(s);
-    const auto space = reply.find(' ');
-    const auto end = reply.find("\r\n\r\n");
-    if (space == std::string::npos || end == std::string::npos)
-        return r;
-    r.status = std::atoi(reply.c_str() + space + 1);
-    r.body = reply.substr(end + 4);
-    return r;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
 
 // A child process of clearview-render, stderr to a file, for the tests that interrupt one.
 struct Running {
@@ -170,79 +111,32 @@ double stderrSeconds(const std::string& err) {  // "... over C-GET in 1.23 s ...
 class ArchiveTest : public ::testing::Test {
   protected:
     static inline fs::path dir;
-    static inline pid_t orthanc = -1;
-    static inline int dicomPort = 0, httpPort = 0, movePort = 0;
+    static inline std::unique_ptr<Orthanc> archive;
     static inline std::string studyUid, seriesUid, orthancStudy, startProblem;
     static inline json folderInfo;
     static inline double folderSeconds = 0;
     static inline int storeCount = 0;
-    static inline bool notInstalled = false;
 
     static std::string series() { return sharedData("ct/philips-phantom-5mm"); }
 
     static void SetUpTestSuite() {
-        if (!fs::exists(kOrthanc)) {
-            notInstalled = true;
-            startProblem = std::string(kOrthanc) +
-                           " is not installed (Debian's orthanc: bash scripts/clearview.sh test)";
-            return;
-        }
         dir = fs::temp_directory_path() / ("cv-archive-" + std::to_string(::getpid()));
         fs::remove_all(dir);
-        fs::create_directories(dir / "orthanc-storage");
-        dicomPort = freePort();
-        httpPort = freePort();
-        movePort = freePort();
-        while (httpPort == dicomPort)
-            httpPort = freePort();
-        while (movePort == dicomPort || movePort == httpPort)
-            movePort = freePort();
-        const json config = {
-            {"Name", "ClearView test archive"},
-            {"StorageDirectory", (dir / "orthanc-storage").string()},
-            {"IndexDirectory", (dir / "orthanc-storage").string()},
-            {"DicomAet", kArchiveAet},
-            {"DicomPort", dicomPort},
-            {"HttpPort", httpPort},
-            {"RemoteAccessAllowed", false},
-            {"AuthenticationEnabled", false},
-            {"DicomCheckCalledAet", true},
-            {"Plugins", json::array()},
-            {"SaveJobs", false},
-            {"DicomModalities", {{"clearview", {"CLEARVIEW", "127.0.0.1", movePort}}}}};
-        std::ofstream(dir / "orthanc.json") << config.dump(2);
-        orthanc = ::fork();
-        if (orthanc == 0) {
-            ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlives the test
-            const int fd =
-                ::open((dir / "orthanc.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-            ::dup2(fd, 1);
-            ::dup2(fd, 2);
-            const std::string cfg = (dir / "orthanc.json").string();
-            ::execl(kOrthanc, kOrthanc, cfg.c_str(), static_cast<char*>(nullptr));
-            ::_exit(127);
-        }
-        const auto until = Clock::now() + std::chrono::seconds(30);
-        while (http(httpPort, "GET", "/system").status != 200) {
-            int raw = 0;
-            if (::waitpid(orthanc, &raw, WNOHANG) == orthanc || Clock::now() > until) {
-                startProblem = "Orthanc did not start: " + slurp(dir / "orthanc.log");
-                orthanc = -1;
-                return;
-            }
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
+        fs::create_directories(dir);
+        archive = std::make_unique<Orthanc>((dir / "orthanc").string());
+        if (!archive->skipReason().empty() || !archive->problem().empty())
+            return;
         for (const auto& f : fs::directory_iterator(series())) {
             const std::string bytes = slurp(f.path());
             if (bytes.size() < 132 || bytes.compare(128, 4, "DICM") != 0 ||
                 bytes.substr(0, 512).find("1.2.840.10008.1.3.10") != std::string::npos)
                 continue;  // not an image: the folder's DIRFILE index (a DICOMDIR)
-            const HttpReply r = http(httpPort, "POST", "/instances", bytes, "application/dicom");
-            if (r.status != 200) {
-                startProblem = "Orthanc refused " + f.path().string() + ": " + r.body;
+            try {
+                orthancStudy = archive->upload(f.path());
+            } catch (const std::exception& e) {
+                startProblem = e.what();
                 return;
             }
-            orthancStudy = json::parse(r.body).value("ParentStudy", "");
         }
         const CliResult info = runCli({"--dicom", series(), "--info"});
         folderSeconds = info.seconds;
@@ -256,37 +150,24 @@ class ArchiveTest : public ::testing::Test {
     }
 
     static void TearDownTestSuite() {
-        if (orthanc > 0) {
-            ::kill(orthanc, SIGCONT);
-            ::kill(orthanc, SIGTERM);
-            Running o{orthanc, {}};
-            if (o.wait(10) < 0) {
-                ::kill(orthanc, SIGKILL);
-                o.wait(5);
-            }
-            orthanc = -1;
-        }
+        archive.reset();  // stops Orthanc
         if (!dir.empty())
             fs::remove_all(dir);
     }
 
     void SetUp() override {
-        if (notInstalled)
-            GTEST_SKIP() << startProblem;
+        if (!archive->skipReason().empty())
+            GTEST_SKIP() << archive->skipReason();
+        ASSERT_TRUE(archive->problem().empty()) << archive->problem();
         ASSERT_TRUE(startProblem.empty()) << startProblem;
-        ASSERT_GT(orthanc, 0);
+        ASSERT_TRUE(archive->running());
     }
 
-    std::string pacs() const {
-        return kArchiveAet + std::string("@127.0.0.1:") + std::to_string(dicomPort);
-    }
+    static std::string pacs() { return archive->dicomNode(); }
     fs::path newStore() const { return dir / ("store-" + std::to_string(storeCount++)); }
 
     // How many instances the archive holds of the study.
-    static std::size_t archiveInstances() {
-        return json::parse(http(httpPort, "GET", "/studies/" + orthancStudy + "/instances").body)
-            .size();
-    }
+    static std::size_t archiveInstances() { return archive->instancesOfStudy(studyUid); }
 
     static void expectSameGeometry(const json& info) {
         for (const char* key :
@@ -345,8 +226,9 @@ TEST_F(ArchiveTest, RetrievesOverCGetAndCMoveAsTheFolderReads) {
     EXPECT_NE(get.err.find("over C-GET"), std::string::npos) << get.err;
     expectSameGeometry(json::parse(get.out));
 
-    const CliResult move = runCli({"--pacs", pacs(), "--store", moveStore.string(), "--study",
-                                   studyUid, "--move-port", std::to_string(movePort), "--info"});
+    const CliResult move =
+        runCli({"--pacs", pacs(), "--store", moveStore.string(), "--study", studyUid, "--move-port",
+                std::to_string(archive->movePort()), "--info"});
     ASSERT_EQ(move.status, 0) << move.err;
     EXPECT_NE(move.err.find("over C-MOVE"), std::string::npos) << move.err;
     expectSameGeometry(json::parse(move.out));
@@ -410,15 +292,15 @@ TEST_F(ArchiveTest, SendPutsTheCaptureIntoTheStudy) {
     ASSERT_TRUE(std::regex_search(r.err, m, std::regex(R"(sent ([0-9.]+))"))) << r.err;
     const std::string sop = m[1];
     const HttpReply found =
-        http(httpPort, "POST", "/tools/find",
+        http(archive->httpPort(), "POST", "/tools/find",
              json{{"Level", "Instance"}, {"Query", {{"SOPInstanceUID", sop}}}}.dump());
     ASSERT_EQ(found.status, 200) << found.body;
     const json ids = json::parse(found.body);
     ASSERT_EQ(ids.size(), 1u) << "the archive does not hold " << sop;
     const HttpReply parent =
-        http(httpPort, "GET", "/instances/" + ids[0].get<std::string>() + "/study");
+        http(archive->httpPort(), "GET", "/instances/" + ids[0].get<std::string>() + "/study");
     EXPECT_EQ(json::parse(parent.body)["ID"], orthancStudy) << "not in the source study";
-    const HttpReply study = http(httpPort, "GET", "/studies/" + orthancStudy);
+    const HttpReply study = http(archive->httpPort(), "GET", "/studies/" + orthancStudy);
     EXPECT_GE(json::parse(study.body)["Series"].size(), 2u) << "no new series in the study";
 
     // --send without an archive to send to is bad usage.
@@ -463,13 +345,60 @@ TEST_F(ArchiveTest, AStoppedNodeFailsWithinTheTimeout) {
 }
 
 TEST_F(ArchiveTest, AWrongAeTitleIsRefused) {
-    const std::string node = "NOTTHEPACS@127.0.0.1:" + std::to_string(dicomPort);
+    const std::string node = "NOTTHEPACS@127.0.0.1:" + std::to_string(archive->dicomPort());
     const CliResult r = runCli({"--pacs", node, "--timeout", "3", "--find", "PatientID=PLASTIC"});
     EXPECT_EQ(r.status, 3) << r.err;
     EXPECT_NE(r.err.find(node), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("refused the association"), std::string::npos) << r.err;
     const CliResult usage = runCli({"--pacs", "127.0.0.1:104", "--find", "PatientID=X"});
     EXPECT_EQ(usage.status, 2) << usage.err;
+}
+
+// Progress of a retrieve through the library (as the window's Archive dialog uses it): each
+// instance written is told, with the count the archive announces; returning false stops the
+// retrieve with Cancelled, the archive still answering afterwards.
+TEST_F(ArchiveTest, ProgressIsToldOfEachInstanceAndCancelStops) {
+    for (const bool move : {false, true}) {
+        SCOPED_TRACE(move ? "C-MOVE" : "C-GET");
+        io::net::AssociationSettings settings;
+        settings.timeoutSeconds = 10;
+        settings.movePort = move ? archive->movePort() : 0;
+        const io::net::DicomArchive node(io::net::parseDicomNode(pacs()), settings);
+        const int total = int(archiveInstances());
+        const fs::path all = dir / (move ? "progress-move" : "progress-get");
+        fs::create_directories(all);
+        std::vector<std::pair<int, int>> calls;
+        const io::net::Retrieved r = node.retrieve(studyUid, "", all.string(), [&](int d, int e) {
+            calls.emplace_back(d, e);
+            return true;
+        });
+        EXPECT_EQ(int(r.files.size()), total);
+        ASSERT_FALSE(calls.empty());
+        EXPECT_EQ(calls.back().first, total);
+        EXPECT_EQ(calls.back().second, total);
+        for (std::size_t i = 1; i < calls.size(); ++i) {
+            EXPECT_GE(calls[i].first, calls[i - 1].first);
+            EXPECT_TRUE(calls[i].second == 0 || calls[i].second == total) << calls[i].second;
+        }
+        if (!move) {  // C-GET: once an instance, on the association that brings it
+            EXPECT_EQ(int(calls.size()), total);
+        }
+
+        const fs::path some = dir / (move ? "cancel-move" : "cancel-get");
+        fs::create_directories(some);
+        int told = 0;
+        const auto start = Clock::now();
+        EXPECT_THROW(node.retrieve(studyUid, "", some.string(),
+                                   [&](int done, int) {
+                                       ++told;
+                                       return done < 3;
+                                   }),
+                     Cancelled);
+        EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 5.0);
+        EXPECT_GE(told, 1);
+        EXPECT_LT(filesUnder(some), total) << "the cancel did not stop the retrieve";
+        EXPECT_NO_THROW(node.echo()) << "the archive does not answer after the cancel";
+    }
 }
 
 // A retrieve the archive stops answering part-way (Orthanc stopped once instances arrive): exit 3
@@ -483,16 +412,18 @@ TEST_F(ArchiveTest, ARetrieveCutOffPartWayKeepsNothing) {
             std::vector<std::string> args = {"--pacs",  pacs(),   "--store",   store.string(),
                                              "--study", studyUid, "--timeout", "3"};
             if (move)
-                args.insert(args.end(), {"--move-port", std::to_string(movePort)});
+                args.insert(args.end(), {"--move-port", std::to_string(archive->movePort())});
             Running r = spawnCli(args, dir / "cut.err");
             const auto until = Clock::now() + std::chrono::seconds(20);
             while (incomingFiles(store) < 2 && r.wait(0) < 0 && Clock::now() < until)
                 std::this_thread::sleep_for(std::chrono::microseconds(500));
-            const bool stopped = incomingFiles(store) >= 2 && ::kill(orthanc, SIGSTOP) == 0;
+            const bool stopped = incomingFiles(store) >= 2;
+            if (stopped)
+                archive->pause();
             const auto stopTime = Clock::now();
             const int status = r.wait(15);
             const double waited = std::chrono::duration<double>(Clock::now() - stopTime).count();
-            ::kill(orthanc, SIGCONT);
+            archive->resume();
             const std::string err = slurp(r.err);
             if (status == 0)
                 continue;  // every instance arrived before the stop: try again
@@ -555,6 +486,418 @@ TEST_F(ArchiveTest, AKilledImportLeavesTheStoreConsistent) {
         EXPECT_TRUE(s.find(studyUid));
     }
     EXPECT_TRUE(killed) << "every import finished before it could be killed";
+}
+
+// --- DICOMweb: the same archive through its DICOMweb plugin ------------------------------------
+
+// A listening socket on loopback; closed when it goes.
+struct Listener {
+    int fd = -1, port = 0;
+    Listener() {
+        fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        socklen_t len = sizeof a;
+        if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && ::listen(fd, 8) == 0 &&
+            ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
+            port = ntohs(a.sin_port);
+    }
+    ~Listener() { ::close(fd); }
+    Listener(const Listener&) = delete;
+    Listener& operator=(const Listener&) = delete;
+};
+
+// A tiny loopback HTTP proxy in front of Orthanc that passes each answer's first `limit` bytes,
+// then cuts the connection (or, `stall`, sends nothing more and keeps it open): a WADO-RS answer
+// that stops part-way. Answers shorter than the limit (QIDO-RS) pass whole.
+class CuttingProxy {
+  public:
+    CuttingProxy(int target, std::size_t limit, bool stall)
+        : target_(target), limit_(limit), stall_(stall), thread_([this] { run(); }) {}
+    ~CuttingProxy() {
+        stop_ = true;
+        thread_.join();
+    }
+    CuttingProxy(const CuttingProxy&) = delete;
+    CuttingProxy& operator=(const CuttingProxy&) = delete;
+    int port() const { return listener_.port; }
+    int cuts() const { return cuts_; }
+
+  private:
+    void run() {
+        while (!stop_) {
+            pollfd p{listener_.fd, POLLIN, 0};
+            if (::poll(&p, 1, 50) <= 0)
+                continue;
+            const int client = ::accept4(listener_.fd, nullptr, nullptr, SOCK_CLOEXEC);
+            if (client >= 0) {
+                relay(client);
+                ::close(client);
+            }
+        }
+    }
+    void relay(int client) {
+        const int server = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        a.sin_port = htons(uint16_t(target_));
+        if (::connect(server, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+            ::close(server);
+            return;
+        }
+        std::size_t passed = 0;
+        bool stalled = false;
+        char buf[65536];
+        while (!stop_) {
+            pollfd p[2] = {{client, POLLIN, 0}, {server, short(stalled ? 0 : POLLIN), 0}};
+            if (::poll(p, 2, 50) <= 0)
+                continue;
+            if (p[0].revents) {
+                const ssize_t n = ::recv(client, buf, sizeof buf, 0);
+                if (n <= 0 || ::send(server, buf, std::size_t(n), MSG_NOSIGNAL) != n)
+                    break;
+            }
+            if (!stalled && p[1].revents) {
+                const ssize_t n = ::recv(server, buf, sizeof buf, 0);
+                if (n <= 0)
+                    break;
+                const std::size_t pass = std::min(std::size_t(n), limit_ - passed);
+                if (::send(client, buf, pass, MSG_NOSIGNAL) != ssize_t(pass))
+                    break;
+                passed += pass;
+                if (passed >= limit_) {
+                    ++cuts_;
+                    if (!stall_)
+                        break;
+                    stalled = true;  // nothing more, the connection left open
+                }
+            }
+        }
+        ::close(server);
+    }
+
+    Listener listener_;
+    int target_;
+    std::size_t limit_;
+    bool stall_;
+    std::atomic<bool> stop_{false};
+    std::atomic<int> cuts_{0};
+    std::thread thread_;
+};
+
+// A loopback HTTP server that answers every request (read whole) with the same reply.
+class CannedServer {
+  public:
+    explicit CannedServer(std::string reply)
+        : reply_(std::move(reply)), thread_([this] { run(); }) {}
+    ~CannedServer() {
+        stop_ = true;
+        thread_.join();
+    }
+    CannedServer(const CannedServer&) = delete;
+    CannedServer& operator=(const CannedServer&) = delete;
+    std::string url() const {
+        return "http://127.0.0.1:" + std::to_string(listener_.port) + "/dicom-web";
+    }
+
+  private:
+    void run() {
+        while (!stop_) {
+            pollfd p{listener_.fd, POLLIN, 0};
+            if (::poll(&p, 1, 50) <= 0)
+                continue;
+            const int c = ::accept4(listener_.fd, nullptr, nullptr, SOCK_CLOEXEC);
+            if (c < 0)
+                continue;
+            std::string request;
+            char buf[65536];
+            std::size_t need = std::string::npos;
+            while (request.size() < need) {
+                pollfd q{c, POLLIN, 0};
+                if (::poll(&q, 1, 2000) <= 0)
+                    break;
+                const ssize_t n = ::recv(c, buf, sizeof buf, 0);
+                if (n <= 0)
+                    break;
+                request.append(buf, std::size_t(n));
+                const auto end = request.find("\r\n\r\n");
+                if (end != std::string::npos && need == std::string::npos) {
+                    std::smatch m;
+                    const std::string head = request.substr(0, end);
+                    need = end + 4 +
+                           (std::regex_search(
+                                head, m, std::regex("content-length: *([0-9]+)", std::regex::icase))
+                                ? std::stoul(m[1])
+                                : 0);
+                }
+            }
+            ::send(c, reply_.data(), reply_.size(), MSG_NOSIGNAL);
+            ::close(c);
+        }
+    }
+
+    Listener listener_;
+    std::string reply_;
+    std::atomic<bool> stop_{false};
+    std::thread thread_;
+};
+
+std::string dicomJsonReply(int status, const std::string& reason, const std::string& body) {
+    return "HTTP/1.1 " + std::to_string(status) + " " + reason +
+           "\r\nContent-Type: application/dicom+json\r\nContent-Length: " +
+           std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+}
+
+TEST_F(ArchiveTest, DicomWebFindsWhatCFindFinds) {
+    const std::string web = archive->dicomWebUrl();
+    const CliResult w = runCli({"--dicomweb", web, "--find", "PatientID=PLASTIC"});
+    ASSERT_EQ(w.status, 0) << w.err;
+    const CliResult d = runCli({"--pacs", pacs(), "--find", "PatientID=PLASTIC"});
+    ASSERT_EQ(d.status, 0) << d.err;
+    const json j = json::parse(w.out);
+    EXPECT_EQ(j, json::parse(d.out)) << "QIDO-RS:\n" << w.out << "\nC-FIND:\n" << d.out;
+    ASSERT_EQ(j["studies"].size(), 1u) << w.out;
+    EXPECT_EQ(j["studies"][0]["study_uid"], studyUid);
+    EXPECT_EQ(j["studies"][0]["patient_id"], "PLASTIC");
+    bool found = false;
+    for (const json& x : j["studies"][0]["series"])
+        if (x["series_uid"] == seriesUid) {
+            found = true;
+            EXPECT_EQ(x["number"], 201);
+            EXPECT_EQ(x["instances"], 28);
+            EXPECT_EQ(x["description"], "STD BRAIN 5MM");
+        }
+    EXPECT_TRUE(found) << w.out;
+    for (const std::string& key :
+         {std::string("PatientName=HE*"), std::string("StudyDate=20150101-20151231"),
+          "StudyInstanceUID=" + studyUid, std::string("ModalitiesInStudy=CT")}) {
+        const CliResult r = runCli({"--dicomweb", web, "--find", key});
+        ASSERT_EQ(r.status, 0) << key << ": " << r.err;
+        EXPECT_EQ(json::parse(r.out)["studies"].size(), 1u) << key;
+    }
+    for (const char* key : {"PatientID=NOBODY", "StudyDate=19990101", "PatientName=XY*"}) {
+        const CliResult r = runCli({"--dicomweb", web, "--find", key});
+        ASSERT_EQ(r.status, 0) << key << ": " << r.err;
+        EXPECT_EQ(json::parse(r.out)["studies"].size(), 0u) << key;
+    }
+    EXPECT_NO_THROW(io::net::DicomWebArchive(web).echo());
+}
+
+TEST_F(ArchiveTest, DicomWebRetrievesAsTheFolderReads) {
+    const std::string web = archive->dicomWebUrl();
+    const fs::path store = newStore();
+    const CliResult r =
+        runCli({"--dicomweb", web, "--store", store.string(), "--study", studyUid, "--info"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("from " + web + " over WADO-RS"), std::string::npos) << r.err;
+    expectSameGeometry(json::parse(r.out));
+    {
+        io::net::StudyStore s(store.string());
+        EXPECT_EQ(std::size_t(s.counts().files), archiveInstances());
+        EXPECT_EQ(s.counts().studies, 1);
+        for (const std::string& f : s.indexedFiles())
+            EXPECT_TRUE(fs::is_regular_file(f)) << f;
+        EXPECT_EQ(filesUnder(store / "incoming"), 0);
+    }
+    // Held: not fetched again, the service not even asked (a URL where nothing listens).
+    const CliResult again =
+        runCli({"--dicomweb", "http://127.0.0.1:" + std::to_string(freePort()) + "/dicom-web",
+                "--store", store.string(), "--study", studyUid, "--info"});
+    ASSERT_EQ(again.status, 0) << again.err;
+    EXPECT_NE(again.err.find("nothing fetched"), std::string::npos) << again.err;
+    expectSameGeometry(json::parse(again.out));
+
+    // One series by its number.
+    const fs::path one = newStore();
+    const CliResult series = runCli({"--dicomweb", web, "--store", one.string(), "--study",
+                                     studyUid, "--series", "201", "--info"});
+    ASSERT_EQ(series.status, 0) << series.err;
+    EXPECT_NE(series.err.find("28 instances of series " + seriesUid), std::string::npos)
+        << series.err;
+    expectSameGeometry(json::parse(series.out));
+    const CliResult missing =
+        runCli({"--dicomweb", web, "--store", one.string(), "--study", studyUid, "--series", "7"});
+    EXPECT_EQ(missing.status, 3);
+    EXPECT_NE(missing.err.find("has no series 7"), std::string::npos) << missing.err;
+    const CliResult noStudy =
+        runCli({"--dicomweb", web, "--store", newStore().string(), "--study", "1.2.3.4"});
+    EXPECT_EQ(noStudy.status, 3);
+    EXPECT_NE(noStudy.err.find("holds no study 1.2.3.4"), std::string::npos) << noStudy.err;
+    std::printf("retrieve of 28 slices over WADO-RS on loopback: %.2f s (run %.2f s)\n",
+                stderrSeconds(r.err), r.seconds);
+    RecordProperty("wado_rs_s", std::to_string(stderrSeconds(r.err)));
+}
+
+TEST_F(ArchiveTest, DicomWebSendStoresTheCaptureInTheStudy) {
+    const fs::path png = dir / "web-send.png", sc = dir / "web-send.dcm";
+    const CliResult r = runCli({"--dicomweb", archive->dicomWebUrl(), "--store",
+                                newStore().string(), "--study", studyUid, "--out", png.string(),
+                                "--dicom-sc", sc.string(), "--send", "--size", "160x120"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(r.err, m, std::regex(R"(sent ([0-9.]+))"))) << r.err;
+    const std::string sop = m[1];
+    const HttpReply found =
+        http(archive->httpPort(), "POST", "/tools/find",
+             json{{"Level", "Instance"}, {"Query", {{"SOPInstanceUID", sop}}}}.dump());
+    ASSERT_EQ(found.status, 200) << found.body;
+    const json ids = json::parse(found.body);
+    ASSERT_EQ(ids.size(), 1u) << "the archive does not hold " << sop;
+    const HttpReply parent =
+        http(archive->httpPort(), "GET", "/instances/" + ids[0].get<std::string>() + "/study");
+    EXPECT_EQ(json::parse(parent.body)["ID"], orthancStudy) << "not in the source study";
+    // Sending the same file again is no failure (the archive keeps one copy).
+    EXPECT_EQ(io::net::DicomWebArchive(archive->dicomWebUrl()).store(sc.string()), sop);
+}
+
+TEST_F(ArchiveTest, DicomWebFailuresNameTheUrlWithinTheTimeout) {
+    const fs::path store = newStore();
+    // Nothing listening.
+    const std::string stopped = "http://127.0.0.1:" + std::to_string(freePort()) + "/dicom-web";
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"--find", "PatientID=PLASTIC"},
+          std::vector<std::string>{"--study", studyUid, "--store", store.string(), "--info"}}) {
+        std::vector<std::string> all = {"--dicomweb", stopped, "--timeout", "3"};
+        all.insert(all.end(), args.begin(), args.end());
+        const CliResult r = runCli(all);
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_NE(r.err.find(stopped), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("not listening"), std::string::npos) << r.err;
+        EXPECT_LT(r.seconds, 4.0);
+    }
+    EXPECT_EQ(filesUnder(store), 1) << "only the empty index";
+    // A wrong URL: Orthanc answers 404.
+    const std::string wrong = "http://127.0.0.1:" + std::to_string(archive->httpPort()) + "/dicom";
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"--find", "PatientID=PLASTIC"},
+          std::vector<std::string>{"--study", studyUid, "--store", store.string()}}) {
+        std::vector<std::string> all = {"--dicomweb", wrong, "--timeout", "3"};
+        all.insert(all.end(), args.begin(), args.end());
+        const CliResult r = runCli(all);
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_NE(r.err.find(wrong), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("404"), std::string::npos) << r.err;
+    }
+    EXPECT_THROW(io::net::DicomWebArchive(wrong).echo(), InputError);
+    // A service that takes the connection and never answers.
+    {
+        const Listener silent;
+        const std::string url = "http://127.0.0.1:" + std::to_string(silent.port) + "/dicom-web";
+        const CliResult r = runCli({"--dicomweb", url, "--timeout", "3", "--find", "PatientID=X"});
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_NE(r.err.find(url), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("stopped answering"), std::string::npos) << r.err;
+        EXPECT_GE(r.seconds, 2.5);
+        EXPECT_LT(r.seconds, 5.0);
+    }
+    EXPECT_EQ(filesUnder(store), 1) << "only the empty index";
+    // Bad usage.
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"--dicomweb", "ftp://host/dicom-web", "--find", "PatientID=X"},
+          std::vector<std::string>{"--dicomweb", "http://:80/x", "--find", "PatientID=X"},
+          std::vector<std::string>{"--dicomweb", "http://h:99999/x", "--find", "PatientID=X"},
+          std::vector<std::string>{"--dicomweb", archive->dicomWebUrl(), "--pacs", pacs(), "--find",
+                                   "PatientID=X"},
+          std::vector<std::string>{"--dicomweb", archive->dicomWebUrl(), "--move-port", "4000",
+                                   "--study", studyUid}}) {
+        const CliResult r = runCli(args);
+        EXPECT_EQ(r.status, 2) << args[1] << ": " << r.err;
+    }
+}
+
+// A WADO-RS answer cut off part-way (the proxy closes the connection after 3 MB of the 15) or
+// that stops (the proxy sends nothing more): exit 3 naming the URL, nothing in the store.
+TEST_F(ArchiveTest, DicomWebRetrieveCutOffPartWayKeepsNothing) {
+    for (const bool stall : {false, true}) {
+        SCOPED_TRACE(stall ? "stalled" : "cut");
+        const CuttingProxy proxy(archive->httpPort(), std::size_t(3) << 20, stall);
+        const std::string url = "http://127.0.0.1:" + std::to_string(proxy.port()) + "/dicom-web";
+        const fs::path store = newStore();
+        const CliResult r = runCli(
+            {"--dicomweb", url, "--store", store.string(), "--study", studyUid, "--timeout", "3"});
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_EQ(proxy.cuts(), 1);
+        EXPECT_NE(r.err.find(url), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(stall ? "stopped answering" : "ended part-way"), std::string::npos)
+            << r.err;
+        EXPECT_NE(r.err.find("none was kept"), std::string::npos) << r.err;
+        EXPECT_LT(r.seconds, 6.0);
+        std::printf("%s", r.err.c_str());  // the message, for the log
+        io::net::StudyStore s(store.string());
+        EXPECT_EQ(s.counts().files, 0);
+        EXPECT_EQ(s.counts().studies, 0);
+        EXPECT_FALSE(s.find(studyUid));
+        EXPECT_EQ(filesUnder(store / "incoming"), 0);
+        EXPECT_EQ(filesUnder(store / "studies"), 0);
+    }
+}
+
+TEST_F(ArchiveTest, DicomWebProgressIsToldOfEachInstanceAndCancelStops) {
+    const io::net::DicomWebArchive web(archive->dicomWebUrl(), 10);
+    EXPECT_EQ(web.label(), archive->dicomWebUrl());
+    const int total = int(archiveInstances());
+    const fs::path all = dir / "web-progress";
+    fs::create_directories(all);
+    std::vector<std::pair<int, int>> calls;
+    const io::net::Retrieved r = web.retrieve(studyUid, "", all.string(), [&](int d, int e) {
+        calls.emplace_back(d, e);
+        return true;
+    });
+    EXPECT_EQ(r.method, "WADO-RS");
+    EXPECT_EQ(int(r.files.size()), total);
+    ASSERT_EQ(int(calls.size()), total);
+    for (int i = 0; i < total; ++i)
+        EXPECT_EQ(calls[std::size_t(i)], std::make_pair(i + 1, total));
+
+    const fs::path some = dir / "web-cancel";
+    fs::create_directories(some);
+    EXPECT_THROW(
+        web.retrieve(studyUid, seriesUid, some.string(), [](int done, int) { return done < 3; }),
+        Cancelled);
+    EXPECT_EQ(filesUnder(some), 3);
+    EXPECT_NO_THROW(web.echo());
+}
+
+// STOW-RS answers that refuse the file or do not confirm it (a canned service on loopback).
+TEST_F(ArchiveTest, DicomWebStoreRefusalIsAnInputError) {
+    const std::string file = (fs::path(series()) / "I10").string();
+    {
+        const CannedServer refuses(dicomJsonReply(
+            409, "Conflict",
+            R"({"00081198": {"vr": "SQ", "Value": [{"00081150": {"vr": "UI", "Value": ["1.2"]},)"
+            R"("00081155": {"vr": "UI", "Value": ["1.2.3"]},)"
+            R"("00081197": {"vr": "US", "Value": [42752]}}]}})"));
+        try {
+            io::net::DicomWebArchive(refuses.url(), 3).store(file);
+            ADD_FAILURE() << "no error";
+        } catch (const InputError& e) {
+            const std::string m = e.what();
+            EXPECT_NE(m.find(refuses.url()), std::string::npos) << m;
+            EXPECT_NE(m.find("refused to store"), std::string::npos) << m;
+            EXPECT_NE(m.find("0xA700"), std::string::npos) << m;
+        }
+    }
+    {
+        const CannedServer silent(dicomJsonReply(200, "OK", R"({"00081199": {"vr": "SQ"}})"));
+        try {
+            io::net::DicomWebArchive(silent.url(), 3).store(file);
+            ADD_FAILURE() << "no error";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("did not confirm"), std::string::npos) << e.what();
+        }
+    }
+    {
+        const CannedServer html(
+            "HTTP/1.1 200 OK\r\nContent-Type: text/html\r\nContent-Length: "
+            "5\r\nConnection: close\r\n\r\nhello");
+        EXPECT_THROW(io::net::DicomWebArchive(html.url(), 3).echo(), InputError);
+        const fs::path folder = dir / "web-html";
+        fs::create_directories(folder);
+        EXPECT_THROW(io::net::DicomWebArchive(html.url(), 3).retrieve(studyUid, "", folder),
+                     InputError);
+    }
 }
 
 }  // namespace
