@@ -12,13 +12,20 @@ add_library(cv_appresources STATIC common/TransferFunctions.cpp common/PngFile.c
 target_link_libraries(cv_appresources PUBLIC cv_render PRIVATE cv_warnings nlohmann_json::nlohmann_json
                       PNG::PNG)
 
+# Annotations' font (FreeType) and orbit movies (FFmpeg's libraries): Debian's libfreetype-dev,
+# libavcodec-dev, libavformat-dev, libswscale-dev.
+find_package(Freetype REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CV_FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+
 # Shared by the window and the CLI: opening studies, the --info report, output rules.
 add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/OutputPolicy.cpp
             common/LayerData.cpp common/Session.cpp common/Export.cpp common/Presets.cpp common/Proximity.cpp
             common/SlicePlane.cpp common/Annotations.cpp common/SettingsRanges.cpp common/ClosestApproach.cpp
-            common/StudyDefaults.cpp common/SegmentSurface.cpp common/Archive.cpp)
+            common/StudyDefaults.cpp common/SegmentSurface.cpp common/Archive.cpp
+            common/TextFont.cpp common/Movie.cpp)
 target_link_libraries(cv_appcommon PUBLIC cv_io cv_net cv_seg cv_render cv_appresources nlohmann_json::nlohmann_json
-                      PRIVATE cv_warnings)
+                      PRIVATE cv_warnings Freetype::Freetype PkgConfig::CV_FFMPEG)
 target_compile_definitions(cv_appcommon PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")
 
 add_library(cv_cli STATIC cli/CliOptions.cpp cli/Batch.cpp cli/ArchiveCommands.cpp)

@@ -28,7 +28,27 @@ std::string newUid() {
     return dcmGenerateUniqueIdentifier(uid, SITE_INSTANCE_UID_ROOT);
 }
 
+std::string tagText(DcmDataset* ds, const DcmTagKey& key) {
+    OFString v;
+    if (ds->findAndGetOFStringArray(key, v).bad())
+        return {};
+    std::string s = v.c_str();
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
+        s.pop_back();
+    return s;
+}
+
 }  // namespace
+
+SeriesHeader readSeriesHeader(const std::string& sourceFile) {
+    DcmFileFormat file;
+    DicomProbe probe;
+    if (loadDicomFile(file, sourceFile, 1024, ERM_autoDetect, &probe).bad())
+        return {};
+    DcmDataset* ds = file.getDataset();
+    return {tagText(ds, DCM_SeriesNumber), tagText(ds, DCM_StudyTime),
+            tagText(ds, DCM_InstitutionName), tagText(ds, DCM_BodyPartExamined)};
+}
 
 std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image,
                                   const std::string& sourceFile,

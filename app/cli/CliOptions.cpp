@@ -8,6 +8,7 @@
 
 #include "app/common/ClosestApproach.h"
 #include "app/common/ExitCodes.h"
+#include "app/common/Movie.h"
 #include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
@@ -71,7 +72,7 @@ const char* notInBatch(const std::string& option) {
          "each job's input is the list's first column"},
         {{"--find"}, "it searches an archive: run it alone"},
         {{"--job-session"}, "each job's session is the list's third column"},
-        {{"--dicom-sc", "--save-session", "--export-stl"},
+        {{"--dicom-sc", "--save-session", "--export-stl", "--movie"},
          "it names one output file, and a batch writes one a job"},
         {{"--info", "--probe-lps", "--measure"},
          "it reports on one study: run it on that study alone"},
@@ -355,7 +356,18 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.annotate = true;
         else if (a == "--annotate-patient")
             o.annotate = o.annotatePatient = true;
-        else if (a == "--info")
+        else if (a == "--annotate-header")
+            o.annotate = o.annotateHeader = true;
+        else if (a == "--movie") {
+            o.movie = value();
+            const std::string ext =
+                o.movie.size() >= 4 ? o.movie.substr(o.movie.size() - 4) : std::string();
+            if (ext != ".mp4" && ext != ".MP4")
+                throw UsageError(
+                    "--movie: the movie is written as H.264 in MP4: give FILE.mp4, "
+                    "not \"" +
+                    o.movie + "\"");
+        } else if (a == "--info")
             o.info = true;
         else if (a == "--probe-lps") {
             const auto v = parseNumbers(a, value(), 3);
@@ -425,6 +437,13 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     }
     if (o.frames < 0 || o.hotspotFrames < 0)
         throw UsageError("--frames and --hotspot-frames count from 0");
+    if (!o.movie.empty()) {
+        try {
+            checkMovieRequest(o.width, o.height, o.frames ? o.frames : kDefaultMovieFrames);
+        } catch (const UsageError& e) {
+            throw UsageError(std::string("--movie: ") + e.what());
+        }
+    }
     if (!layers.empty() || presetGiven)
         o.defaultLayers = false;
     if (!layers.empty()) {
@@ -483,12 +502,12 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         throw UsageError(
             "--closest places the hotspot itself: give it or --hotspot/--hotspot-lps, not both");
     checkArchiveOptions(o);
-    if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && !o.timing &&
-        o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() && o.closest.empty() &&
-        o.archive.find.empty() && !o.archiveOnly)
+    if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && o.movie.empty() &&
+        !o.timing && o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() &&
+        o.closest.empty() && o.archive.find.empty() && !o.archiveOnly)
         throw UsageError(
-            "nothing to do: give --out FILE.png, --info, --timing, --measure, --closest or "
-            "--save-session");
+            "nothing to do: give --out FILE.png, --movie FILE.mp4, --info, --timing, --measure, "
+            "--closest or --save-session");
     return o;
 }
 
@@ -514,7 +533,13 @@ Memory:  --volume-budget MB (GPU memory for the volume, default 2048: a larger o
          averaged over voxel blocks, with a notice; so is one beyond the GPU's 3D texture limit)
 Output:  --out FILE.png [--force] [--dicom-sc FILE.dcm]
          [--annotate] (orientation letters, scale bar at the hotspot's depth)
-         [--annotate-patient] (also the patient ID: patient data, only when asked)
+         [--annotate-patient] (also the patient's name and ID: patient data, only when asked)
+         [--annotate-header] (also a header block: modality, study date, series, the layers,
+         the hotspot's radius, the cut faces' window/level; implies --annotate)
+Movie:   --movie FILE.mp4 [--frames N] (H.264 at 24 frames a second, default 72 frames: one
+         turn of the camera about the patient's superior axis from the view asked, the hotspot
+         staying at its point in the patient; frame i at azimuth + 360 i/N degrees, so that it
+         loops; --annotate* burns the annotations into every frame; even width and height)
 Surface: --export-stl SEGMENT=FILE.stl (a segment's smooth surface in LPS mm; repeatable)
 Session: --session FILE.json (every setting; options given here override it)
          --save-session FILE.json (every setting of this run, the hotspot as placed)

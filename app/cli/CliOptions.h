@@ -34,6 +34,8 @@ struct CliOptions {
     bool force = false;                                           // replace an existing output file
     bool annotate = false;         // --annotate: orientation letters and a scale bar burnt in
     bool annotatePatient = false;  // --annotate-patient: also the patient ID (patient data)
+    bool annotateHeader = false;   // --annotate-header: also the header block (study, layers)
+    std::string movie;             // --movie FILE.mp4: the orbit, --frames N frames
 
     bool info = false;
     std::vector<Vec3> probes;  // --probe-lps

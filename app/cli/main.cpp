@@ -20,6 +20,7 @@
 #include "app/common/InfoReport.h"
 #include "app/common/LayerData.h"
 #include "app/common/MemoryPolicy.h"
+#include "app/common/Movie.h"
 #include "app/common/OutputPolicy.h"
 #include "app/common/Proximity.h"
 #include "app/common/SegmentSurface.h"
@@ -220,8 +221,9 @@ int run(const std::vector<std::string>& args) {
     PhaseClock clock;
     // A context first when an image is to be made: the GPU's limits decide, before the volume
     // texture is allocated, whether the volume must be reduced.
-    const bool rendering = !o.info && (!o.outPng.empty() || !o.dicomSc.empty() || o.timing ||
-                                       !o.measures.empty() || !o.sessionOut.empty());
+    const bool rendering =
+        !o.info && (!o.outPng.empty() || !o.dicomSc.empty() || !o.movie.empty() || o.timing ||
+                    !o.measures.empty() || !o.sessionOut.empty());
     // The renderer itself (its programs) is made on a worker thread while the study is read.
     std::optional<render::RendererStartup> startup;
     const render::gl::ProgramCacheStats programsBefore =
@@ -258,6 +260,8 @@ int run(const std::vector<std::string>& args) {
             outputs.stage(o.outPng, "--out");
         if (!o.dicomSc.empty())
             outputs.stage(o.dicomSc, "--dicom-sc");
+        if (!o.movie.empty())
+            outputs.stage(o.movie, "--movie");
         if (!o.sessionOut.empty())
             outputs.stage(o.sessionOut, "--save-session");
     }
@@ -361,7 +365,7 @@ int run(const std::vector<std::string>& args) {
             throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
         if (o.annotate)
             app::burnAnnotations(image, renderer.camera(), s, study.volume,
-                                 {true, true, o.annotatePatient});
+                                 {true, true, o.annotatePatient, o.annotateHeader});
         if (!o.outPng.empty()) {
             outputs.write(o.outPng, [&](const std::string& tmp) { app::writePng(tmp, image); });
             wrote.push_back(o.outPng);
@@ -375,6 +379,35 @@ int run(const std::vector<std::string>& args) {
             });
             wrote.push_back(o.dicomSc);
         }
+    }
+    if (!o.movie.empty()) {
+        // The orbit from the final image's view, the hotspot where it was placed.
+        const int frames = o.frames ? o.frames : app::kDefaultMovieFrames;
+        const bool tty = isatty(STDERR_FILENO);
+        outputs.write(o.movie, [&](const std::string& tmp) {
+            app::writeOrbitMovie(
+                tmp, o.width, o.height, frames, s, study.volume,
+                {o.annotate, o.annotate, o.annotatePatient, o.annotateHeader},
+                [&](const render::ViewSettings& frame) {
+                    renderer.setSettings(frame);
+                    renderer.render(target.framebuffer());
+                    render::RgbaImage image = target.read();
+                    if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+                        throw GraphicsError("rendering the movie failed (GL error " +
+                                            std::to_string(err) + ")");
+                    return image;
+                },
+                [&, last = -1](double f) mutable {
+                    const int done = int(std::lround(f * frames));
+                    if (tty && done != last)
+                        std::fprintf(stderr, "\rmovie frame %d/%d%s", done, frames,
+                                     done >= frames ? "\n" : "");
+                    last = done;
+                    return true;
+                });
+        });
+        renderer.setSettings(s);
+        wrote.push_back(o.movie + " (" + std::to_string(frames) + " frames)");
     }
     if (!o.sessionOut.empty()) {
         app::Session session;

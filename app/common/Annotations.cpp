@@ -1,115 +1,19 @@
 #include "app/common/Annotations.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "app/common/TextFont.h"
+#include "io/SecondaryCapture.h"
 
 namespace cv::app {
 
 namespace {
 
-// 5 x 7 glyphs, one byte a row, bit 4 the leftmost column.
-struct Glyph {
-    char c;
-    uint8_t rows[7];
-};
-constexpr Glyph kFont[] = {
-    {'A', {0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}},
-    {'B', {0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E}},
-    {'C', {0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E}},
-    {'D', {0x1E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x1E}},
-    {'E', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F}},
-    {'F', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10}},
-    {'G', {0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F}},
-    {'H', {0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}},
-    {'I', {0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E}},
-    {'J', {0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C}},
-    {'K', {0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11}},
-    {'L', {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F}},
-    {'M', {0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11}},
-    {'N', {0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11}},
-    {'O', {0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}},
-    {'P', {0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10}},
-    {'Q', {0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D}},
-    {'R', {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11}},
-    {'S', {0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E}},
-    {'T', {0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}},
-    {'U', {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}},
-    {'V', {0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04}},
-    {'W', {0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A}},
-    {'X', {0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11}},
-    {'Y', {0x11, 0x11, 0x0A, 0x04, 0x04, 0x04, 0x04}},
-    {'Z', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F}},
-    {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}},
-    {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
-    {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}},
-    {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
-    {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}},
-    {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
-    {'6', {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}},
-    {'7', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08}},
-    {'8', {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}},
-    {'9', {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}},
-    {'m', {0x00, 0x00, 0x1A, 0x15, 0x15, 0x15, 0x15}},
-    {'.', {0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C}},
-    {'-', {0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00}},
-    {'_', {0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x1F}},
-    {':', {0x00, 0x0C, 0x0C, 0x00, 0x0C, 0x0C, 0x00}},
-    {'/', {0x01, 0x01, 0x02, 0x04, 0x08, 0x10, 0x10}},
-    {' ', {0, 0, 0, 0, 0, 0, 0}},
-};
-
-const Glyph* glyph(char c) {
-    if (c != 'm')
-        c = char(std::toupper(static_cast<unsigned char>(c)));
-    for (const Glyph& g : kFont)
-        if (g.c == c)
-            return &g;
-    return nullptr;  // drawn as a space
-}
-
-void setPixel(render::RgbaImage& im, int x, int y, uint8_t r, uint8_t g, uint8_t b) {
-    if (x < 0 || y < 0 || x >= im.width || y >= im.height)
-        return;
-    uint8_t* p = im.at(x, y);
-    p[0] = r;
-    p[1] = g;
-    p[2] = b;
-    p[3] = 255;
-}
-
-void fillRect(render::RgbaImage& im, int x0, int y0, int w, int h, uint8_t v) {
-    for (int y = y0; y < y0 + h; ++y)
-        for (int x = x0; x < x0 + w; ++x)
-            setPixel(im, x, y, v, v, v);
-}
-
-// Text with its top-left corner at (x, y), `scale` image pixels per font pixel, white on black.
-int textWidth(const std::string& s, int scale) {
-    return int(s.size()) * 6 * scale - scale;
-}
-
-void drawText(render::RgbaImage& im, const std::string& s, int x, int y, int scale) {
-    for (int pass = 0; pass < 2; ++pass)  // an outline first, then the white glyphs
-        for (std::size_t i = 0; i < s.size(); ++i) {
-            const Glyph* g = glyph(s[i]);
-            if (!g)
-                continue;
-            const int gx = x + int(i) * 6 * scale;
-            for (int row = 0; row < 7; ++row)
-                for (int col = 0; col < 5; ++col) {
-                    if (!(g->rows[row] & (0x10 >> col)))
-                        continue;
-                    if (pass == 0)
-                        fillRect(im, gx + col * scale - scale / 2 - 1,
-                                 y + row * scale - scale / 2 - 1, scale * 2 + 2, scale * 2 + 2, 0);
-                    else
-                        fillRect(im, gx + col * scale, y + row * scale, scale, scale, 255);
-                }
-        }
-}
+constexpr std::array<uint8_t, 3> kWhite{255, 255, 255}, kBlack{0, 0, 0};
 
 std::string letterOf(Vec3 d) {
     int axis = 0;
@@ -119,6 +23,87 @@ std::string letterOf(Vec3 d) {
     static const char* positive[] = {"L", "P", "S"};
     static const char* negative[] = {"R", "A", "I"};
     return d[axis] >= 0 ? positive[axis] : negative[axis];
+}
+
+std::string number(double v) {
+    char s[32];
+    std::snprintf(s, sizeof s, "%g", std::abs(v) < 1e-9 ? 0.0 : v);
+    return s;
+}
+
+// DICOM's PN "Family^Given^Middle^Prefix^Suffix" as a person reads it: "Family, Given Middle".
+std::string personName(const std::string& pn) {
+    std::vector<std::string> parts;
+    std::stringstream ss(pn.substr(0, pn.find('=')));  // the alphabetic group only
+    for (std::string p; std::getline(ss, p, '^');)
+        parts.push_back(p);
+    if (parts.size() <= 1)
+        return pn;
+    std::string out = parts[0], given;
+    for (std::size_t i = 1; i < std::min<std::size_t>(parts.size(), 3); ++i)
+        if (!parts[i].empty())
+            given += (given.empty() ? "" : " ") + parts[i];
+    return given.empty() ? out : out + ", " + given;
+}
+
+std::string dicomDate(const std::string& d) {  // YYYYMMDD -> YYYY-MM-DD
+    if (d.size() == 8 && std::all_of(d.begin(), d.end(), ::isdigit))
+        return d.substr(0, 4) + "-" + d.substr(4, 2) + "-" + d.substr(6, 2);
+    return d;
+}
+
+std::string dicomTime(const std::string& t) {  // HHMMSS.frac -> HH:MM
+    if (t.size() >= 4 && std::all_of(t.begin(), t.begin() + 4, ::isdigit))
+        return t.substr(0, 2) + ":" + t.substr(2, 2);
+    return t;
+}
+
+std::string describeLayer(const render::Layer& l) {
+    std::string s;
+    switch (l.source) {
+        case render::LayerSource::Iso:
+            s = "iso " + number(l.isoHu) + " HU";
+            break;
+        case render::LayerSource::Segment:
+            if (!l.name.empty())
+                s = l.name;
+            else {
+                s = "segment";
+                for (int v : l.segments)
+                    s += " " + std::to_string(v);
+            }
+            break;
+        case render::LayerSource::Volume:
+            return "volume (" + l.transferFunction + ")";
+        case render::LayerSource::Mesh:
+            s = "mesh " + std::filesystem::path(l.meshPath).filename().string();
+            break;
+    }
+    return s + " (" + std::string(render::toString(l.shader)) + ")";
+}
+
+// Words of `line` in lines no wider than `maxWidth` pixels; continuation lines indented.
+std::vector<std::string> wrap(TextFont& font, const std::string& line, int px, int maxWidth) {
+    std::vector<std::string> out;
+    std::string current;
+    std::stringstream ss(line);
+    for (std::string word; ss >> word;) {
+        const std::string tried = current.empty() ? word : current + " " + word;
+        if (!current.empty() && font.measure(tried, px).width > maxWidth) {
+            out.push_back(current);
+            current = "    " + word;
+        } else {
+            current = tried;
+        }
+    }
+    if (!current.empty())
+        out.push_back(current);
+    return out;
+}
+
+void solidRect(render::RgbaImage& im, int x, int y, int w, int h, int outline) {
+    shadeRect(im, x - outline, y - outline, w + 2 * outline, h + 2 * outline, kBlack, 0.85);
+    shadeRect(im, x, y, w, h, kWhite, 1.0);
 }
 
 }  // namespace
@@ -137,41 +122,128 @@ double scaleBarMm(double mmPerPixel, int imageWidth) {
     return best;
 }
 
+std::string scaleBarLabel(double mm, bool atHotspot) {
+    return number(mm) + " mm " + (atHotspot ? "at the hotspot's depth" : "at the volume's centre");
+}
+
+AnnotationSizes annotationSizes(int height) {
+    return {std::max(16, int(std::lround(height / 22.0))),
+            std::max(12, int(std::lround(height / 50.0))), std::max(4, height / 60)};
+}
+
+std::vector<std::string> headerLines(const render::ViewSettings& view, const Volume& volume,
+                                     const AnnotationOptions& o) {
+    const StudyInfo& st = volume.study;
+    std::vector<std::string> lines;
+    if (o.patientId && (!st.patientName.empty() || !st.patientId.empty())) {
+        std::string p = "Patient: ";
+        if (!st.patientName.empty())
+            p += personName(st.patientName);
+        if (!st.patientId.empty())
+            p += (st.patientName.empty() ? "ID " : "  ID ") + st.patientId;
+        lines.push_back(p);
+    }
+    if (!o.header)
+        return lines;
+    const io::SeriesHeader sh =
+        st.files.empty() ? io::SeriesHeader{} : io::readSeriesHeader(st.files.front());
+    std::string study = st.modality.empty() ? std::string() : st.modality;
+    if (!st.studyDate.empty())
+        study += (study.empty() ? "" : "  ") + dicomDate(st.studyDate);
+    if (!sh.studyTime.empty())
+        study += " " + dicomTime(sh.studyTime);
+    if (!st.studyDescription.empty())
+        study += (study.empty() ? "Study: " : "  Study: ") + st.studyDescription;
+    if (!study.empty())
+        lines.push_back(study);
+    if (!st.files.empty()) {
+        std::string series = "Series";
+        if (!sh.seriesNumber.empty())
+            series += " " + sh.seriesNumber;
+        if (!st.seriesDescription.empty())
+            series += ": " + st.seriesDescription;
+        series += "  (" + std::to_string(st.slices) + " slices)";
+        lines.push_back(series);
+    } else if (!st.sourcePath.empty()) {
+        lines.push_back("Volume: " + std::filesystem::path(st.sourcePath).filename().string());
+    }
+    for (render::LayerRole role : {render::LayerRole::Context, render::LayerRole::Focus}) {
+        std::string names;
+        for (const render::Layer& l : view.layers)
+            if (l.visible && l.role == role)
+                names += (names.empty() ? "" : "; ") + describeLayer(l);
+        if (!names.empty())
+            lines.push_back((role == render::LayerRole::Context ? "Context: " : "Focus: ") + names);
+    }
+    if (view.hasFocusPoint)
+        lines.push_back("Hotspot: radius " + number(std::round(view.radiusMm * 10) / 10) + " mm, " +
+                        std::string(render::toString(view.hotspotShape)) + ", " +
+                        std::string(render::toString(view.importance)) + " importance");
+    else
+        lines.push_back("Hotspot: none (the context is opaque)");
+    lines.push_back("Window/level " + number(view.cutWindow) + "/" + number(view.cutLevel) +
+                    " HU (cut faces)");
+    return lines;
+}
+
 void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera,
                      const render::ViewSettings& view, const Volume& volume,
                      const AnnotationOptions& o) {
-    const int scale = std::max(1, std::min(im.width, im.height) / 250);
-    const int margin = 4 * scale, lineH = 7 * scale;
+    if (!o.any() || im.width < 1 || im.height < 1)
+        return;
+    TextFont font;
+    const AnnotationSizes z = annotationSizes(im.height);
+    const int letterOutline = std::max(1, z.letterPx / 14);
+    const int textOutline = std::max(1, z.textPx / 12);
+    const int m = z.marginPx;
     if (o.orientation) {
         const auto l = edgeLetters(camera);
-        drawText(im, l[0], margin, (im.height - lineH) / 2, scale);
-        drawText(im, l[1], im.width - margin - textWidth(l[1], scale), (im.height - lineH) / 2,
-                 scale);
-        drawText(im, l[2], (im.width - textWidth(l[2], scale)) / 2, margin, scale);
-        drawText(im, l[3], (im.width - textWidth(l[3], scale)) / 2, im.height - margin - lineH,
-                 scale);
+        const int cap = int(std::lround(z.letterPx * 0.73));  // DejaVu's capital height
+        const int midBaseline = (im.height + cap) / 2;
+        font.draw(im, l[0], m, midBaseline, z.letterPx, kWhite, letterOutline);
+        font.draw(im, l[1], im.width - m - font.measure(l[1], z.letterPx).width, midBaseline,
+                  z.letterPx, kWhite, letterOutline);
+        font.draw(im, l[2], (im.width - font.measure(l[2], z.letterPx).width) / 2, m + cap,
+                  z.letterPx, kWhite, letterOutline);
+        font.draw(im, l[3], (im.width - font.measure(l[3], z.letterPx).width) / 2, im.height - m,
+                  z.letterPx, kWhite, letterOutline);
     }
     if (o.scaleBar) {
-        // True at the hotspot's depth, else at the volume's centre.
-        const double mmPerPixel = camera.mmPerPixelAt(
-            view.hasFocusPoint ? view.focusPoint : volume.grid.centerLps(), im.height);
+        const bool atHotspot = view.hasFocusPoint;
+        const double mmPerPixel =
+            camera.mmPerPixelAt(atHotspot ? view.focusPoint : volume.grid.centerLps(), im.height);
         if (mmPerPixel > 0) {
             const double mm = scaleBarMm(mmPerPixel, im.width);
             const int length = int(std::lround(mm / mmPerPixel));
-            const int y = im.height - margin - lineH - 3 * scale;
-            fillRect(im, margin - 1, y - 1, length + 2, scale + 2, 0);
-            fillRect(im, margin, y, length, scale, 255);
-            for (int end : {margin, margin + length - scale}) {  // end ticks
-                fillRect(im, end - 1, y - 2 * scale - 1, scale + 2, 3 * scale + 2, 0);
-                fillRect(im, end, y - 2 * scale, scale, 3 * scale, 255);
-            }
-            char label[32];
-            std::snprintf(label, sizeof label, "%g mm", mm);
-            drawText(im, label, margin, y + 2 * scale, scale);
+            const int thick = std::max(2, z.textPx / 6), tick = std::max(6, z.textPx / 2);
+            const int x = m;
+            const int y = im.height - m - thick;
+            solidRect(im, x, y, length, thick, textOutline);
+            solidRect(im, x, y - tick + thick, thick, tick, textOutline);
+            solidRect(im, x + length - thick, y - tick + thick, thick, tick, textOutline);
+            font.draw(im, scaleBarLabel(mm, atHotspot), x, y - tick - textOutline - thick, z.textPx,
+                      kWhite, textOutline);
         }
     }
-    if (o.patientId && !volume.study.patientId.empty())
-        drawText(im, "ID " + volume.study.patientId, margin, margin, scale);
+    const std::vector<std::string> header = headerLines(view, volume, o);
+    if (!header.empty()) {
+        // Left of the top edge's letter, on a darkened panel so that it reads over bright skin.
+        const int maxWidth = std::max(z.textPx * 10, int(im.width * 0.45) - 2 * m);
+        std::vector<std::string> lines;
+        for (const std::string& h : header)
+            for (std::string& w : wrap(font, h, z.textPx, maxWidth))
+                lines.push_back(std::move(w));
+        const TextFont::Extent e = font.measure("Ag", z.textPx);
+        const int lineH = int(std::lround((e.ascent + e.descent) * 1.1));
+        int width = 0;
+        for (const std::string& l : lines)
+            width = std::max(width, font.measure(l, z.textPx).width);
+        const int pad = std::max(3, z.textPx / 3);
+        shadeRect(im, m, m, width + 2 * pad, int(lines.size()) * lineH + 2 * pad, kBlack, 0.55);
+        for (std::size_t i = 0; i < lines.size(); ++i)
+            font.draw(im, lines[i], m + pad, m + pad + int(i) * lineH + e.ascent, z.textPx, kWhite,
+                      std::max(1, textOutline / 2));
+    }
 }
 
 }  // namespace cv::app

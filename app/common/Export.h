@@ -4,7 +4,9 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "app/common/PngFile.h"
 #include "app/common/Study.h"
@@ -35,6 +37,10 @@ std::vector<ExportTile> exportTiles(int width, int height, int tilePx = 0);
 // before each tile. Throws GraphicsError.
 render::RgbaImage renderTiled(render::Renderer& renderer, int width, int height,
                               const io::Progress& progress = {}, int tilePx = 0);
+
+// The image (straight alpha) over `background` (0..1) as RGB, 3 bytes a pixel, top row first.
+std::vector<uint8_t> flattenOverBackground(const render::RgbaImage& image,
+                                           const std::array<float, 3>& background);
 
 // The image (straight alpha) over `background` as RGB, filed into the study's DICOM study.
 // Throws InputError when the study was not read from DICOM, OutputError when writing fails.

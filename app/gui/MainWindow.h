@@ -61,8 +61,14 @@ class MainWindow : public QMainWindow {
     // dialog on failure.
     bool exportImage(const QString& path, int width, int height, bool transparent,
                      const AnnotationOptions& annotations = {false, false, false});
-    // The view as a DICOM Secondary Capture filed into the source study; false with a dialog.
-    bool exportSecondaryCapture(const QString& path);
+    // The view as a DICOM Secondary Capture filed into the source study, width x height pixels
+    // (0: the view's own size), annotations burnt in as asked; false with a dialog.
+    bool exportSecondaryCapture(const QString& path, int width = 0, int height = 0,
+                                const AnnotationOptions& annotations = {false, false, false});
+    // The orbit movie of the view (app/common/Movie.h) as MP4, with a progress bar and Cancel
+    // (nothing is written when cancelled); false with a dialog on failure or when cancelled.
+    bool exportMovie(const QString& path, int frames, int width, int height,
+                     const AnnotationOptions& annotations = {false, false, false});
     // Starts writing the selected (or else the first) segment layer's surface as STL in LPS mm
     // on a worker thread (the status bar says when it is saved; a dialog if it fails). False,
     // with a dialog, when there is nothing to export or the path is refused.
@@ -124,6 +130,7 @@ class MainWindow : public QMainWindow {
     void showError(const QString& title, const QString& message);
     void saveImage();
     void exportSecondaryCaptureDialog();
+    void exportMovieDialog();
     void exportSurfaceDialog();
     int surfaceLayerToExport() const;  // the selected segment layer, or the first; -1: none
     void closestApproachDialog();

@@ -265,7 +265,8 @@ QPoint Viewport::toPixels(QPoint p) const {
 }
 
 render::RgbaImage Viewport::renderImage(int w, int h, bool transparent,
-                                        const std::function<bool(double)>& progress) {
+                                        const std::function<bool(double)>& progress,
+                                        const render::ViewSettings* view) {
     if (!renderer_ || !study_)
         throw Error("nothing is shown yet");
     makeCurrent();
@@ -276,7 +277,7 @@ render::RgbaImage Viewport::renderImage(int w, int h, bool transparent,
             v->update();
         }
     } restore{this};
-    render::ViewSettings s = settings_;
+    render::ViewSettings s = view ? *view : settings_;
     s.transparentBackground = transparent;
     renderer_->setViewport(w, h);
     provideLayerData(*renderer_, s, *study_);

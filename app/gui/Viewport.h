@@ -38,9 +38,11 @@ class Viewport : public QOpenGLWidget {
     // The current view rendered offscreen at width x height pixels (any size up to the GPU's
     // texture limit), top row first, straight alpha, tile by tile (app/common/Export.h):
     // `progress` (the fraction done; false cancels, cv::Cancelled is thrown) may run the event
-    // loop between tiles. Throws cv::Error on failure.
+    // loop between tiles. `view`: other settings than the shown ones (a movie's frame). Throws
+    // cv::Error on failure.
     render::RgbaImage renderImage(int width, int height, bool transparent,
-                                  const std::function<bool(double)>& progress = {});
+                                  const std::function<bool(double)>& progress = {},
+                                  const render::ViewSettings* view = nullptr);
     // Click to pin the hotspot where it is; click again to let it follow the mouse.
     bool hotspotPinned() const { return pinned_; }
     void setHotspotPinned(bool pinned) {

@@ -1,19 +1,23 @@
-// What the window writes besides sessions: the view as PNG (any size, tile by tile with a progress
-// bar and Cancel, annotations burnt in if asked) and as a DICOM Secondary Capture, a segment's
-// surface as STL (on a worker thread); and what none of them may replace (the run's inputs).
+// What the window writes besides sessions: the view as PNG and as a DICOM Secondary Capture (any
+// size, tile by tile with a progress bar and Cancel, annotations and a header burnt in if asked),
+// an orbit movie (MP4), a segment's surface as STL (on a worker thread); and what none of them may
+// replace (the run's inputs).
 #include <QCheckBox>
 #include <QCoreApplication>
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QFileDialog>
 #include <QFormLayout>
+#include <QMessageBox>
 #include <QProgressDialog>
 #include <QSpinBox>
 #include <QStatusBar>
 
 #include <algorithm>
+#include <optional>
 
 #include "app/common/Export.h"
+#include "app/common/Movie.h"
 #include "app/common/PngFile.h"
 #include "app/common/SegmentSurface.h"
 #include "app/gui/LayersPanel.h"
@@ -28,6 +32,100 @@ namespace cv::app {
 namespace {
 const char* const kNoSegmentToExport =
     "no segment layer to export: tick a segment in the Layers panel's list first";
+
+// What the export dialogs ask: the size, and what is burnt in.
+struct ExportChoice {
+    int width = 0, height = 0, frames = 0;
+    bool transparent = false;
+    AnnotationOptions annotations;
+};
+
+// The export dialog (Image, Secondary Capture, Movie): size (any, above the window's too),
+// annotations, and for images the background, for movies the number of frames. Empty when the
+// user cancels.
+std::optional<ExportChoice> askExport(QWidget* parent, const QString& title, int width, int height,
+                                      bool withTransparent, bool withFrames) {
+    QDialog dialog(parent);
+    dialog.setObjectName("exportDialog");
+    dialog.setWindowTitle(title);
+    auto* form = new QFormLayout(&dialog);
+    auto* w = new QSpinBox(&dialog);
+    auto* h = new QSpinBox(&dialog);
+    rangeFromTable(w, Setting::Width);
+    rangeFromTable(h, Setting::Height);
+    if (withFrames) {  // H.264 in 4:2:0: even sides
+        w->setSingleStep(2);
+        h->setSingleStep(2);
+        width &= ~1;
+        height &= ~1;
+    }
+    w->setValue(width);
+    h->setValue(height);
+    form->addRow("Width", w);
+    form->addRow("Height", h);
+    QSpinBox* frames = nullptr;
+    if (withFrames) {
+        frames = new QSpinBox(&dialog);
+        frames->setRange(1, kMaxMovieFrames);
+        frames->setValue(kDefaultMovieFrames);
+        frames->setToolTip(QString("One turn about the patient's superior axis at %1 frames a "
+                                   "second, the hotspot staying where it is")
+                               .arg(kMovieFps));
+        form->addRow("Frames (one turn)", frames);
+    }
+    QCheckBox* transparent = nullptr;
+    if (withTransparent) {
+        transparent = new QCheckBox("Transparent background", &dialog);
+        form->addRow(transparent);
+    }
+    auto* annotate = new QCheckBox("Burn in orientation letters and a scale bar", &dialog);
+    annotate->setChecked(true);
+    auto* header = new QCheckBox(
+        "Header: modality, study date, series, layers, hotspot radius, window/level", &dialog);
+    auto* patient =
+        new QCheckBox("Patient name and ID (patient data)", &dialog);  // off unless asked
+    form->addRow(annotate);
+    form->addRow(header);
+    form->addRow(patient);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+    form->addRow(buttons);
+    QObject::connect(buttons, &QDialogButtonBox::accepted, &dialog, [&] {
+        if (withFrames && (w->value() % 2 || h->value() % 2)) {
+            QMessageBox::warning(&dialog, title, "A movie's width and height must be even.");
+            return;
+        }
+        dialog.accept();
+    });
+    QObject::connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    if (dialog.exec() != QDialog::Accepted)
+        return std::nullopt;
+    ExportChoice c;
+    c.width = w->value();
+    c.height = h->value();
+    c.frames = frames ? frames->value() : 0;
+    c.transparent = transparent && transparent->isChecked();
+    c.annotations = {annotate->isChecked(), annotate->isChecked(), patient->isChecked(),
+                     header->isChecked()};
+    return c;
+}
+
+// A progress dialog for an export; Cancel is read between tiles and frames.
+struct ExportProgress {
+    QProgressDialog dialog;
+    ExportProgress(QWidget* parent, const QString& label, const QString& title)
+        : dialog(label, "Cancel", 0, 1000, parent) {
+        dialog.setWindowTitle(title);
+        dialog.setWindowModality(Qt::WindowModal);
+        dialog.setMinimumDuration(0);
+        dialog.setValue(0);
+    }
+    // `fraction` of the work up to `upTo` (of 1000) done; false once the user has cancelled.
+    bool operator()(double fraction, int upTo = 950) {
+        dialog.setValue(int(fraction * upTo));
+        QCoreApplication::processEvents();
+        return !dialog.wasCanceled();
+    }
+};
 }  // namespace
 
 ProtectedPaths MainWindow::protectedInputs() const {
@@ -49,19 +147,13 @@ bool MainWindow::exportImage(const QString& path, int width, int height, bool tr
         checkOutputPath(path.toStdString(), inputs, true);
         // Tile by tile with a progress bar; Cancel stops between tiles and nothing is written (the
         // file appears only once whole: writeOutput).
-        QProgressDialog progress(QString("Exporting the %1x%2 image...").arg(width).arg(height),
-                                 "Cancel", 0, 1000, this);
-        progress.setWindowTitle("Export image");
-        progress.setWindowModality(Qt::WindowModal);
-        progress.setMinimumDuration(0);
-        progress.setValue(0);
-        render::RgbaImage image =
-            viewport_->renderImage(width, height, transparent, [&progress](double fraction) {
-                progress.setValue(int(fraction * 950));  // writing the PNG: the last 5 %
-                QCoreApplication::processEvents();
-                return !progress.wasCanceled();
-            });
-        if (study_ && (annotations.orientation || annotations.scaleBar || annotations.patientId)) {
+        ExportProgress bar(this, QString("Exporting the %1x%2 image...").arg(width).arg(height),
+                           "Export image");
+        QProgressDialog& progress = bar.dialog;
+        // Writing the PNG: the last 5 %. The whole image is annotated once, after its tiles.
+        render::RgbaImage image = viewport_->renderImage(
+            width, height, transparent, [&bar](double fraction) { return bar(fraction); });
+        if (study_ && annotations.any()) {
             const render::ViewSettings& s = viewport_->settings();
             burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, width, height),
                             s, study_->volume, annotations);
@@ -84,37 +176,16 @@ bool MainWindow::exportImage(const QString& path, int width, int height, bool tr
 }
 
 void MainWindow::saveImage() {
-    // Size (any, above the window's too) and background, then where.
-    QDialog dialog(this);
-    dialog.setWindowTitle("Export image");
-    auto* form = new QFormLayout(&dialog);
-    auto* w = new QSpinBox(&dialog);
-    auto* h = new QSpinBox(&dialog);
-    rangeFromTable(w, Setting::Width);
-    rangeFromTable(h, Setting::Height);
-    w->setValue(int(viewport_->width() * viewport_->devicePixelRatioF()) * 2);
-    h->setValue(int(viewport_->height() * viewport_->devicePixelRatioF()) * 2);
-    auto* transparent = new QCheckBox("Transparent background", &dialog);
-    auto* annotate = new QCheckBox("Burn in orientation letters and a scale bar", &dialog);
-    annotate->setChecked(true);
-    auto* patient =
-        new QCheckBox("Burn in the patient ID", &dialog);  // patient data: off unless asked
-    form->addRow("Width", w);
-    form->addRow("Height", h);
-    form->addRow(transparent);
-    form->addRow(annotate);
-    form->addRow(patient);
-    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
-    form->addRow(buttons);
-    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
-    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
-    if (dialog.exec() != QDialog::Accepted)
+    // Size (any, above the window's too), background and annotations, then where.
+    const auto c = askExport(
+        this, "Export image", int(viewport_->width() * viewport_->devicePixelRatioF()) * 2,
+        int(viewport_->height() * viewport_->devicePixelRatioF()) * 2, true, false);
+    if (!c)
         return;
     const QString path =
         QFileDialog::getSaveFileName(this, "Export image", "clearview.png", "PNG (*.png)");
     if (!path.isEmpty())
-        exportImage(path, w->value(), h->value(), transparent->isChecked(),
-                    {annotate->isChecked(), annotate->isChecked(), patient->isChecked()});
+        exportImage(path, c->width, c->height, c->transparent, c->annotations);
 }
 
 int MainWindow::surfaceLayerToExport() const {
@@ -177,29 +248,111 @@ void MainWindow::exportSurfaceDialog() {
 void MainWindow::exportSecondaryCaptureDialog() {
     if (!study_)
         return;
+    if (study_->volume.study.files.empty()) {  // said before any size or file name is asked
+        showError("Cannot export the Secondary Capture",
+                  "a Secondary Capture is filed into the source study: open a DICOM series to "
+                  "export one");
+        return;
+    }
+    const auto c =
+        askExport(this, "Export DICOM Secondary Capture",
+                  int(viewport_->width() * viewport_->devicePixelRatioF()),
+                  int(viewport_->height() * viewport_->devicePixelRatioF()), false, false);
+    if (!c)
+        return;
     const QString path = QFileDialog::getSaveFileName(this, "Export DICOM Secondary Capture",
                                                       "clearview.dcm", "DICOM (*.dcm)");
     if (!path.isEmpty())
-        exportSecondaryCapture(path);
+        exportSecondaryCapture(path, c->width, c->height, c->annotations);
 }
 
-bool MainWindow::exportSecondaryCapture(const QString& path) {
+bool MainWindow::exportSecondaryCapture(const QString& path, int width, int height,
+                                        const AnnotationOptions& annotations) {
     if (!study_)
         return false;
     try {
         const ProtectedPaths inputs = protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
-        const int w = int(viewport_->width() * viewport_->devicePixelRatioF());
-        const int h = int(viewport_->height() * viewport_->devicePixelRatioF());
-        const render::RgbaImage image = viewport_->renderImage(w, h, false);
+        const int w = width > 0 ? width : int(viewport_->width() * viewport_->devicePixelRatioF());
+        const int h =
+            height > 0 ? height : int(viewport_->height() * viewport_->devicePixelRatioF());
+        ExportProgress bar(this, QString("Exporting the %1x%2 Secondary Capture...").arg(w).arg(h),
+                           "Export DICOM Secondary Capture");
+        render::RgbaImage image =
+            viewport_->renderImage(w, h, false, [&bar](double fraction) { return bar(fraction); });
+        const render::ViewSettings& s = viewport_->settings();
+        if (annotations.any())
+            burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, w, h), s,
+                            study_->volume, annotations);
+        if (bar.dialog.wasCanceled())
+            throw Cancelled();
+        std::string notice;
         writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
-            app::exportSecondaryCapture(tmp, image, *study_, viewport_->settings().background,
-                                        true);
+            notice = app::exportSecondaryCapture(tmp, image, *study_, s.background, true);
         });
-        statusBar()->showMessage("Saved " + path, 5000);
+        bar.dialog.setValue(1000);
+        statusBar()->showMessage(
+            "Saved " + path + (notice.empty() ? QString() : ": " + QString::fromStdString(notice)),
+            notice.empty() ? 5000 : 15000);
         return true;
+    } catch (const Cancelled&) {
+        statusBar()->showMessage("Export cancelled: nothing was written", 5000);
+        return false;
     } catch (const std::exception& e) {
         showError("Cannot export the Secondary Capture", QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
+void MainWindow::exportMovieDialog() {
+    if (!study_)
+        return;
+    const auto c =
+        askExport(this, "Export movie", int(viewport_->width() * viewport_->devicePixelRatioF()),
+                  int(viewport_->height() * viewport_->devicePixelRatioF()), false, true);
+    if (!c)
+        return;
+    const QString path =
+        QFileDialog::getSaveFileName(this, "Export movie", "clearview.mp4", "MP4 movie (*.mp4)");
+    if (!path.isEmpty())
+        exportMovie(path, c->frames, c->width, c->height, c->annotations);
+}
+
+bool MainWindow::exportMovie(const QString& path, int frames, int width, int height,
+                             const AnnotationOptions& annotations) {
+    if (!study_)
+        return false;
+    try {
+        checkMovieRequest(width, height, frames);
+        const ProtectedPaths inputs = protectedInputs();
+        checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
+        ExportProgress bar(
+            this,
+            QString("Exporting the %1-frame %2x%3 movie...").arg(frames).arg(width).arg(height),
+            "Export movie");
+        const render::ViewSettings view = viewport_->settings();
+        int frame = 0;
+        // Into a temporary that becomes the file only when whole: Cancel leaves nothing.
+        writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
+            writeOrbitMovie(
+                tmp, width, height, frames, view, study_->volume, annotations,
+                [&](const render::ViewSettings& s) {
+                    render::RgbaImage image = viewport_->renderImage(
+                        width, height, false,
+                        [&](double f) { return bar((frame + f) / frames, 990); }, &s);
+                    ++frame;
+                    return image;
+                },
+                [&](double fraction) { return bar(fraction, 990); });
+        });
+        bar.dialog.setValue(1000);
+        statusBar()->showMessage("Saved " + path, 5000);
+        return true;
+    } catch (const Cancelled&) {
+        statusBar()->showMessage("Export cancelled: nothing was written", 5000);
+        return false;
+    } catch (const std::exception& e) {
+        showError("Cannot export the movie", QString::fromStdString(e.what()));
         return false;
     }
 }

@@ -75,6 +75,7 @@ void MainWindow::buildMenus() {
     file->addAction("Export DICOM Secondary &Capture...", this,
                     &MainWindow::exportSecondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+    file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
