@@ -16,7 +16,7 @@ target_link_libraries(cv_appresources PUBLIC cv_render PRIVATE cv_warnings nlohm
 # libavcodec-dev, libavformat-dev, libswscale-dev.
 find_package(Freetype REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(CV_FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+pkg_check_modules(CV_FFMPEG REQUIRED IMPORTED_TARGET GLOBAL libavformat libavcodec libswscale libavutil)
 
 # Shared by the window and the CLI: opening studies, the --info report, output rules.
 add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/OutputPolicy.cpp

@@ -58,6 +58,14 @@ target_compile_definitions(cv_cli_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_F
 add_dependencies(cv_cli_tests clearview-render)
 gtest_discover_tests(cv_cli_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
 
+# Report images (issue 14): annotations, header, Secondary Captures of every shared series, movies.
+add_executable(cv_report_tests app/ReportImageTest.cpp app/RunCli.cpp support/MovieRead.cpp)
+target_link_libraries(cv_report_tests PRIVATE cv_appcommon cv_test_support nlohmann_json::nlohmann_json
+                      DCMTK::dcmdata PkgConfig::CV_FFMPEG cv_warnings GTest::gtest_main)
+target_compile_definitions(cv_report_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
+add_dependencies(cv_report_tests clearview-render)
+gtest_discover_tests(cv_report_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
+
 # Hostile DICOM made at test time from the shared series (issue 17), through the library and the CLI.
 add_executable(cv_dicom_tests data/DicomHostileTest.cpp app/RunCli.cpp support/HostileDicom.cpp
                app/LargeStudyMemoryTest.cpp)
@@ -106,6 +114,11 @@ if(TARGET cv_gui)
     add_executable(cv_export_gui_tests app/ExportGuiTest.cpp app/GuiTestMain.cpp)
     target_link_libraries(cv_export_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
     gtest_discover_tests(cv_export_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+    # Report exports from the window: Secondary Capture at any size, movies, Cancel (issue 14).
+    add_executable(cv_report_gui_tests app/ReportGuiTest.cpp app/GuiTestMain.cpp support/MovieRead.cpp)
+    target_link_libraries(cv_report_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test DCMTK::dcmdata
+                          PkgConfig::CV_FFMPEG cv_warnings GTest::gtest)
+    gtest_discover_tests(cv_report_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     # Segments shown one by one as their surfaces are ready (issue 16).
     add_executable(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp app/GuiTestMain.cpp)
     target_link_libraries(cv_segment_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)

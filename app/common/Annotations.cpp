@@ -135,34 +135,40 @@ std::vector<std::string> headerLines(const render::ViewSettings& view, const Vol
                                      const AnnotationOptions& o) {
     const StudyInfo& st = volume.study;
     std::vector<std::string> lines;
+    const std::string dot = " \u00b7 ";  // a middle dot between fields
     if (o.patientId && (!st.patientName.empty() || !st.patientId.empty())) {
         std::string p = "Patient: ";
         if (!st.patientName.empty())
             p += personName(st.patientName);
         if (!st.patientId.empty())
-            p += (st.patientName.empty() ? "ID " : "  ID ") + st.patientId;
+            p += (st.patientName.empty() ? "ID " : dot + "ID ") + st.patientId;
         lines.push_back(p);
     }
     if (!o.header)
         return lines;
     const io::SeriesHeader sh =
         st.files.empty() ? io::SeriesHeader{} : io::readSeriesHeader(st.files.front());
-    std::string study = st.modality.empty() ? std::string() : st.modality;
+    std::vector<std::string> study;
+    if (!st.modality.empty())
+        study.push_back(st.modality);
     if (!st.studyDate.empty())
-        study += (study.empty() ? "" : "  ") + dicomDate(st.studyDate);
-    if (!sh.studyTime.empty())
-        study += " " + dicomTime(sh.studyTime);
+        study.push_back(dicomDate(st.studyDate) +
+                        (sh.studyTime.empty() ? "" : " " + dicomTime(sh.studyTime)));
     if (!st.studyDescription.empty())
-        study += (study.empty() ? "Study: " : "  Study: ") + st.studyDescription;
-    if (!study.empty())
-        lines.push_back(study);
+        study.push_back("Study: " + st.studyDescription);
+    if (!study.empty()) {
+        std::string line = study[0];
+        for (std::size_t i = 1; i < study.size(); ++i)
+            line += dot + study[i];
+        lines.push_back(line);
+    }
     if (!st.files.empty()) {
         std::string series = "Series";
         if (!sh.seriesNumber.empty())
             series += " " + sh.seriesNumber;
         if (!st.seriesDescription.empty())
             series += ": " + st.seriesDescription;
-        series += "  (" + std::to_string(st.slices) + " slices)";
+        series += dot + std::to_string(st.slices) + " slices";
         lines.push_back(series);
     } else if (!st.sourcePath.empty()) {
         lines.push_back("Volume: " + std::filesystem::path(st.sourcePath).filename().string());

@@ -77,6 +77,7 @@ struct MovieWriter::State {
             if (r == AVERROR(EAGAIN) || r == AVERROR_EOF)
                 return;
             check(r, "the H.264 encoder failed");
+            packet->duration = 1;  // one frame: else the last frame has none, the movie is short
             av_packet_rescale_ts(packet, codec->time_base, stream->time_base);
             packet->stream_index = stream->index;
             check(av_interleaved_write_frame(format, packet), "cannot write the movie");
@@ -89,6 +90,7 @@ MovieWriter::MovieWriter(const std::string& path, int width, int height, int fps
     State& st = *state_;
     st.path = path;
     checkMovieRequest(width, height, 1);
+    av_log_set_level(AV_LOG_ERROR);  // not x264's statistics on every run's stderr
     // The container by name, not by the file's extension: the caller writes to a temporary.
     st.check(avformat_alloc_output_context2(&st.format, nullptr, "mp4", path.c_str()),
              "cannot make an MP4 file");

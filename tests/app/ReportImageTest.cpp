@@ -1,0 +1,374 @@
+// Report images (issue 14, item 4): annotations drawn with a real font (antialiased, scaled to the
+// image), the header block's text, the scale bar's label; DICOM Secondary Captures of every shared
+// series at a chosen size with the annotations, valid by dciodvfy; orbit movies read back frame by
+// frame against stills at the same angles, and no file from a movie that did not finish.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <thread>
+
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+
+#include "app/RunCli.h"
+#include "app/common/Annotations.h"
+#include "app/common/Movie.h"
+#include "app/common/PngFile.h"
+#include "app/common/Study.h"
+#include "render/Camera.h"
+#include "support/ImageCompare.h"
+#include "support/MovieRead.h"
+
+namespace cv {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using test::runCli;
+
+fs::path scratch(const std::string& name) {
+    const fs::path d = fs::path(test::outputDir()) / "report-scratch";
+    fs::create_directories(d);
+    fs::remove_all(d / name);
+    return d / name;
+}
+
+render::RgbaImage uniform(int w, int h, uint8_t grey) {
+    render::RgbaImage im;
+    im.width = w;
+    im.height = h;
+    im.pixels.assign(std::size_t(w) * std::size_t(h) * 4, grey);
+    for (std::size_t i = 3; i < im.pixels.size(); i += 4)
+        im.pixels[i] = 255;
+    return im;
+}
+
+// A 200 mm cube of a CT with the study fields a header shows (no DICOM files behind it).
+Volume phantom() {
+    Volume v;
+    v.grid.dims = {200, 200, 200};
+    v.study.modality = "CT";
+    v.study.studyDate = "20190304";
+    v.study.studyDescription = "ABDOMEN";
+    v.study.patientName = "Doe^Jane";
+    v.study.patientId = "X123";
+    v.study.sourcePath = "/data/phantom.nrrd";
+    return v;
+}
+
+render::ViewSettings view() {
+    render::ViewSettings s = render::skinBonePreset();
+    s.hasFocusPoint = true;
+    s.focusPoint = {100, 100, 100};
+    s.radiusMm = 40;
+    return s;
+}
+
+render::RgbaImage annotated(int w, int h, uint8_t grey, const app::AnnotationOptions& o,
+                            const render::ViewSettings& s = view()) {
+    const Volume v = phantom();
+    render::RgbaImage im = uniform(w, h, grey);
+    app::burnAnnotations(im, render::makeCamera(s.camera, v.grid, w, h), s, v, o);
+    return im;
+}
+
+// The height in pixels of what is brighter than `level` in the box {x0, y0, x1, y1}.
+int inkHeight(const render::RgbaImage& im, int x0, int y0, int x1, int y1, int level = 160) {
+    int top = y1, bottom = y0 - 1;
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x)
+            if (im.at(x, y)[0] > level) {
+                top = std::min(top, y);
+                bottom = std::max(bottom, y);
+            }
+    return bottom - top + 1;
+}
+
+TEST(ReportImage, LettersAreAntialiased) {
+    // On mid grey: a bitmap font gives three values (outline, grey, white); a rasterised one
+    // blends its edges into many.
+    const render::RgbaImage im = annotated(800, 600, 128, {true, false, false, false});
+    std::set<int> levels;
+    for (int y = 250; y < 350; ++y)
+        for (int x = 0; x < 80; ++x)  // the left edge's "R"
+            levels.insert(im.at(x, y)[0]);
+    EXPECT_GE(levels.size(), 30u) << "grey levels at the glyph's edges";
+    EXPECT_TRUE(levels.count(255)) << "the letter itself is white";
+}
+
+TEST(ReportImage, GlyphsScaleWithTheImage) {
+    const app::AnnotationOptions letters{true, false, false, false};
+    const render::RgbaImage small = annotated(800, 600, 0, letters);
+    const render::RgbaImage large = annotated(4000, 3000, 0, letters);
+    // The top edge's letter ("S" in an anterior view), in the top middle of the image.
+    const int hs = inkHeight(small, 340, 0, 460, 100);
+    const int hl = inkHeight(large, 1700, 0, 2300, 500);
+    EXPECT_GE(hs, 16) << "legible at 800x600";
+    EXPECT_NEAR(double(hl) / hs, 5.0, 0.3) << hs << " and " << hl << " pixels high";
+    EXPECT_NEAR(app::annotationSizes(3000).letterPx / double(app::annotationSizes(600).letterPx), 5,
+                0.05);
+}
+
+TEST(ReportImage, AnnotationsMatchTheirBaseline) {
+    const render::RgbaImage im = annotated(800, 600, 70, {true, true, true, true});
+    const std::string diff = test::matchesBaseline(im, "annotations-header-800x600", 8, 0.002);
+    EXPECT_TRUE(diff.empty()) << diff;
+}
+
+TEST(ReportImage, ScaleBarSaysWhereItHolds) {
+    EXPECT_EQ(app::scaleBarLabel(50, true), "50 mm at the hotspot's depth");
+    EXPECT_EQ(app::scaleBarLabel(20, false), "20 mm at the volume's centre");
+    // The label is drawn: with and without a hotspot the bottom left differs.
+    render::ViewSettings none = view();
+    none.hasFocusPoint = false;
+    const render::RgbaImage a = annotated(800, 600, 0, {false, true, false, false});
+    const render::RgbaImage b = annotated(800, 600, 0, {false, true, false, false}, none);
+    int differing = 0;
+    for (int y = 520; y < 600; ++y)
+        for (int x = 0; x < 400; ++x)
+            differing += a.at(x, y)[0] != b.at(x, y)[0];
+    EXPECT_GT(differing, 100);
+}
+
+TEST(ReportImage, HeaderOfTheGeHead) {
+    app::StudyRequest r;
+    r.dicomFolder = test::sharedData("ct/ge-head-tilt-gaps");
+    const app::Study study = app::loadStudy(r);
+    DcmFileFormat f;
+    ASSERT_TRUE(f.loadFile(study.volume.study.files.front().c_str()).good());
+    OFString number, date, id;
+    f.getDataset()->findAndGetOFString(DCM_SeriesNumber, number);
+    f.getDataset()->findAndGetOFString(DCM_StudyDate, date);
+    f.getDataset()->findAndGetOFString(DCM_PatientID, id);
+    ASSERT_FALSE(id.empty());
+    render::ViewSettings s = view();
+    s.radiusMm = 60;
+    const auto lines = app::headerLines(s, study.volume, {true, true, false, true});
+    std::string all;
+    for (const std::string& l : lines)
+        all += l + "\n";
+    EXPECT_EQ(lines.front().rfind("CT", 0), 0u) << all;
+    if (date.size() == 8) {
+        EXPECT_NE(all.find(std::string(date.c_str()).substr(0, 4) + "-"), std::string::npos) << all;
+    }
+    EXPECT_NE(all.find("Series " + std::string(number.c_str())), std::string::npos) << all;
+    EXPECT_NE(all.find("28 slices"), std::string::npos) << all;
+    EXPECT_NE(all.find("Context: iso -500 HU (skin)"), std::string::npos) << all;
+    EXPECT_NE(all.find("Focus: iso 300 HU (bone)"), std::string::npos) << all;
+    EXPECT_NE(all.find("radius 60 mm"), std::string::npos) << all;
+    EXPECT_NE(all.find("Window/level 400/40 HU"), std::string::npos) << all;
+    EXPECT_EQ(all.find(id.c_str()), std::string::npos) << "no patient data unless asked";
+    const auto withPatient = app::headerLines(s, study.volume, {true, true, true, true});
+    EXPECT_EQ(withPatient.front().rfind("Patient:", 0), 0u);
+    EXPECT_NE(withPatient.front().find(id.c_str()), std::string::npos);
+    // The patient alone, without the header: one line.
+    EXPECT_EQ(app::headerLines(s, study.volume, {true, true, true, false}).size(), 1u);
+}
+
+TEST(ReportImage, MissingFontIsAClearError) {
+    setenv("CLEARVIEW_FONT", "/no/such/font.ttf", 1);
+    render::RgbaImage im = uniform(64, 48, 0);
+    const Volume v = phantom();
+    const render::ViewSettings s = view();
+    try {
+        app::burnAnnotations(im, render::makeCamera(s.camera, v.grid, 64, 48), s, v, {});
+        ADD_FAILURE() << "no error without the font";
+    } catch (const std::exception& e) {
+        EXPECT_NE(std::string(e.what()).find("/no/such/font.ttf"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("fonts-dejavu-core"), std::string::npos) << e.what();
+    }
+    unsetenv("CLEARVIEW_FONT");
+}
+
+// ---- Secondary Captures of every shared series, annotated, at a chosen size
+
+std::string tag(DcmFileFormat& f, const DcmTagKey& k) {
+    OFString v;
+    f.getDataset()->findAndGetOFStringArray(k, v);
+    return v.c_str();
+}
+
+TEST(ReportImage, AnnotatedSecondaryCaptureOfEverySharedSeriesPassesDciodvfy) {
+    if (std::system("command -v dciodvfy >/dev/null 2>&1") != 0)
+        GTEST_SKIP() << "dciodvfy (dicom3tools) is not installed";
+    std::vector<std::string> folders;
+    for (const auto& e : fs::directory_iterator(test::sharedData("ct")))
+        if (e.is_directory())
+            folders.push_back(e.path().string());
+    std::sort(folders.begin(), folders.end());
+    folders.push_back(app::samplesFolder() + "/head");
+    for (const auto& e : fs::recursive_directory_iterator(test::sharedData("syntax"))) {
+        if (!e.is_regular_file() || e.path().extension() != ".dcm")
+            continue;  // each single-file image a series of its own
+        const fs::path one = scratch("syntax-" + e.path().stem().string());
+        fs::remove_all(one);
+        fs::create_directories(one);
+        fs::copy_file(e.path(), one / e.path().filename());
+        folders.push_back(one.string());
+    }
+    int captured = 0;
+    for (const std::string& folder : folders) {
+        const fs::path sc = scratch("sc-" + std::to_string(captured) + ".dcm");
+        const test::CliResult r =
+            runCli({"--dicom", folder, "--size", "360x270", "--annotate-header",
+                    "--annotate-patient", "--dicom-sc", sc.string()});
+        if (r.status == 3 && folder.find("/syntax-") != std::string::npos)
+            continue;  // a syntax the reader refuses (tests/data/SyntaxTest.cpp)
+        ASSERT_EQ(r.status, 0) << folder << ": " << r.err;
+        const std::string report = sc.string() + ".dciodvfy";
+        std::system(("dciodvfy " + test::shellQuote(sc.string()) + " >" + test::shellQuote(report) +
+                     " 2>&1")
+                        .c_str());
+        std::ifstream in(report);
+        int lines = 0;
+        for (std::string line; std::getline(in, line); ++lines)
+            EXPECT_NE(line.rfind("Error", 0), 0u) << folder << ": " << line;
+        EXPECT_GT(lines, 0) << "dciodvfy said nothing about " << sc;
+        DcmFileFormat capture, source;
+        ASSERT_TRUE(capture.loadFile(sc.c_str()).good());
+        EXPECT_EQ(tag(capture, DCM_Rows), "270") << folder;
+        EXPECT_EQ(tag(capture, DCM_Columns), "360") << folder;
+        // The source's patient and study, where it has them.
+        std::string first;
+        for (const auto& e : fs::recursive_directory_iterator(folder))
+            if (e.is_regular_file() && source.loadFile(e.path().c_str()).good() &&
+                !tag(source, DCM_Modality).empty()) {
+                first = e.path().string();
+                break;
+            }
+        ASSERT_FALSE(first.empty()) << folder;
+        EXPECT_EQ(tag(capture, DCM_PatientID), tag(source, DCM_PatientID)) << folder;
+        EXPECT_EQ(tag(capture, DCM_PatientName), tag(source, DCM_PatientName)) << folder;
+        EXPECT_EQ(tag(capture, DCM_StudyDate), tag(source, DCM_StudyDate)) << folder;
+        if (!tag(source, DCM_StudyInstanceUID).empty()) {
+            EXPECT_EQ(tag(capture, DCM_StudyInstanceUID), tag(source, DCM_StudyInstanceUID))
+                << folder;
+        } else {
+            EXPECT_NE(r.err.find("carries no Study Instance UID, so the Secondary Capture was "
+                                 "given a new one"),
+                      std::string::npos)
+                << folder << ": " << r.err;
+        }
+        EXPECT_FALSE(tag(capture, DCM_StudyInstanceUID).empty()) << folder;
+        if (folder.find("totalseg-abdomen-j2k") != std::string::npos) {
+            EXPECT_TRUE(tag(source, DCM_StudyInstanceUID).empty())
+                << "the shared series without a Study Instance UID";
+        }
+        ++captured;
+    }
+    EXPECT_GE(captured, 15) << "the CT series, the bundled head and most single-file syntaxes";
+}
+
+TEST(ReportImage, SecondaryCaptureCarriesTheHeader) {
+    const fs::path plain = scratch("plain.dcm"), header = scratch("header.dcm");
+    ASSERT_EQ(runCli({"--size", "400x300", "--dicom-sc", plain.string()}).status, 0);
+    ASSERT_EQ(
+        runCli({"--size", "400x300", "--dicom-sc", header.string(), "--annotate-header"}).status,
+        0);
+    DcmFileFormat a, b;
+    ASSERT_TRUE(a.loadFile(plain.c_str()).good());
+    ASSERT_TRUE(b.loadFile(header.c_str()).good());
+    const Uint8 *pa = nullptr, *pb = nullptr;
+    unsigned long na = 0, nb = 0;
+    ASSERT_TRUE(a.getDataset()->findAndGetUint8Array(DCM_PixelData, pa, &na).good());
+    ASSERT_TRUE(b.getDataset()->findAndGetUint8Array(DCM_PixelData, pb, &nb).good());
+    ASSERT_EQ(na, nb);
+    // The header's panel in the top left darkens the background there, and its text is white.
+    int white = 0, changed = 0;
+    for (int y = 4; y < 100; ++y)
+        for (int x = 4; x < 160; ++x) {
+            const std::size_t i = (std::size_t(y) * 400 + std::size_t(x)) * 3;
+            changed += pa[i] != pb[i];
+            white += pb[i] > 230 && pb[i + 1] > 230 && pb[i + 2] > 230;
+        }
+    EXPECT_GT(changed, 3000);
+    EXPECT_GT(white, 150) << "the header's letters";
+}
+
+// ---- Orbit movies
+
+// The bundled head's centre in LPS mm, where the hotspot of a movie and its stills stays.
+std::string headCentre() {
+    const test::CliResult r = runCli({"--info"});
+    const json j = json::parse(r.out);
+    const auto d = j["dims"], sp = j["spacing"], o = j["origin"], m = j["direction"];
+    std::string out;
+    for (int a = 0; a < 3; ++a) {
+        double v = o[a].get<double>();
+        for (int b = 0; b < 3; ++b)
+            v += m[3 * a + b].get<double>() * sp[b].get<double>() * (d[b].get<double>() - 1) / 2;
+        out += (a ? "," : "") + std::to_string(v);
+    }
+    return out;
+}
+
+TEST(ReportImage, MovieFramesAreTheStillsAtTheirAngles) {
+    const fs::path movie = scratch("orbit.mp4"), first = scratch("first.png"),
+                   last = scratch("last.png");
+    const std::string centre = headCentre();
+    const std::vector<std::string> common{"--size", "192x144",  "--hotspot-lps",
+                                          centre,   "--radius", "50"};
+    auto with = [&](std::vector<std::string> more) {
+        more.insert(more.begin(), common.begin(), common.end());
+        return more;
+    };
+    const test::CliResult r =
+        runCli(with({"--movie", movie.string(), "--frames", "6", "--out", first.string()}));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("orbit.mp4 (6 frames)"), std::string::npos) << r.err;
+    ASSERT_EQ(runCli(with({"--rotate", "300,0", "--out", last.string()})).status, 0);
+    const test::MovieContents m = test::readMovie(movie.string());
+    EXPECT_EQ(m.codec, "h264");
+    EXPECT_EQ(m.frames, 6);
+    EXPECT_EQ(m.width, 192);
+    EXPECT_EQ(m.height, 144);
+    EXPECT_NEAR(m.fps, app::kMovieFps, 1e-6);
+    const render::RgbaImage a = app::readPng(first.string()), b = app::readPng(last.string());
+    // H.264 at CRF 15: within a few levels but for edges.
+    const test::ImageDiff dFirst = test::compareImages(m.first, a, 40);
+    const test::ImageDiff dLast = test::compareImages(m.last, b, 40);
+    EXPECT_LT(dFirst.fractionOverTolerance, 0.02) << "max " << dFirst.maxChannelDiff;
+    EXPECT_LT(dLast.fractionOverTolerance, 0.02) << "max " << dLast.maxChannelDiff;
+    // And the comparison tells angles apart.
+    EXPECT_GT(test::compareImages(m.last, a, 40).fractionOverTolerance, 0.05);
+    if (dFirst.fractionOverTolerance >= 0.02 || dLast.fractionOverTolerance >= 0.02) {
+        test::writeComparison("movie-first", m.first, a);
+        test::writeComparison("movie-last", m.last, b);
+    }
+}
+
+TEST(ReportImage, MovieRefusesWhatItCannotWrite) {
+    const fs::path odd = scratch("odd.mp4"), gif = scratch("orbit.gif");
+    const test::CliResult r = runCli({"--size", "191x144", "--movie", odd.string()});
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("even"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(odd));
+    EXPECT_EQ(runCli({"--movie", gif.string()}).status, 2);
+    EXPECT_EQ(runCli({"--movie", odd.string(), "--frames", "100000"}).status, 2);
+    EXPECT_FALSE(fs::exists(gif));
+}
+
+TEST(ReportImage, InterruptedMovieLeavesNoFile) {
+    const fs::path movie = scratch("interrupted.mp4");
+    const fs::path folder = movie.parent_path();
+    // Stopped part-way through its frames (SIGTERM, as a cancelled job is).
+    const test::CliResult r =
+        runCli({"--size", "320x240", "--movie", movie.string(), "--frames", "2000"}, {},
+               "timeout -s TERM 8");
+    EXPECT_NE(r.status, 0) << "the movie should not have finished in 8 s";
+    EXPECT_FALSE(fs::exists(movie));
+    for (const auto& e : fs::directory_iterator(folder))
+        EXPECT_NE(e.path().filename().string().rfind(".clearview-tmp-", 0), 0u)
+            << "a temporary was left: " << e.path();
+}
+
+}  // namespace
+}  // namespace cv
