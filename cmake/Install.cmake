@@ -53,7 +53,8 @@ set(CPACK_GENERATOR DEB)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-# Mesa's drivers are loaded at run time (EGL, llvmpipe), not linked: dpkg-shlibdeps cannot see them.
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "libegl-mesa0, libgl1-mesa-dri, libglx-mesa0")
+# Mesa's drivers are loaded at run time (EGL, llvmpipe), not linked: dpkg-shlibdeps cannot see them;
+# nor the annotations' font (app/common/TextFont.h).
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libegl-mesa0, libgl1-mesa-dri, libglx-mesa0, fonts-dejavu-core")
 set(CPACK_STRIP_FILES ON)
 include(CPack)
