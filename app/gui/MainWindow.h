@@ -7,10 +7,12 @@
 //   WindowExports.cpp       image, Secondary Capture and surface exports; protected inputs
 //   WindowClosestApproach.cpp  the closest-approach tool
 //   WindowHelp.cpp          the Help menu and File > Open Recent
+//   WindowArchive.cpp       File > Archive..., the study store, sending the Secondary Capture
 // and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock.
 #pragma once
 
 #include <QMainWindow>
+#include <QPointer>
 
 #include <functional>
 #include <memory>
@@ -30,6 +32,9 @@ class QMenu;
 
 namespace cv::app {
 
+class ArchiveDialog;
+class ArchiveSender;
+class StoreImporter;
 class CropPanel;
 class HotspotPanel;
 class LayersPanel;
@@ -84,6 +89,21 @@ class MainWindow : public QMainWindow {
     bool isLoading() const;
     void cancelLoading();
 
+    // Archives (WindowArchive.cpp). File > Archive...: the dialog, made once and kept (a retrieve
+    // goes on while it is closed); a retrieved study opens as a folder would.
+    ArchiveDialog* showArchiveDialog();
+    // File > Study Store...: the series browser on the local study store alone.
+    SeriesBrowser* showStudyStore();
+    SeriesBrowser* storeBrowser() const;
+    // File > Import Folder into Store...: the folder's studies copied into the store (the folder
+    // is only read), with a progress dialog and Cancel; then the store is shown.
+    void importFolderIntoStore(const QString& folder);
+    StoreImporter* storeImporter() const { return importer_; }
+    // The Secondary Capture as exportSecondaryCapture writes it, then (nodeName not empty) sent
+    // to that archive of File > Archive... on a worker thread (archiveSender() says how it went).
+    bool exportAndSendSecondaryCapture(const QString& path, const QString& nodeName);
+    ArchiveSender* archiveSender();
+
     // The studies opened last, newest first (File > Open Recent; kept across runs in
     // $XDG_CONFIG_HOME/ClearView/recent-studies.json). Each study shown completely is added.
     std::vector<StudyRequest> recentStudies() const;
@@ -111,6 +131,11 @@ class MainWindow : public QMainWindow {
 
     void buildMenus();
     void buildRecentMenu(QMenu* file);
+    void buildArchiveMenu(QMenu* file);
+    // Which archive to send the Secondary Capture to: "" none, nullopt cancelled.
+    std::optional<QString> askArchiveToSend();
+    bool sendToArchive(const QString& file, const QString& nodeName);
+    void sendLastCaptureDialog();
     void buildHelpMenu();
     void rememberStudy(const StudyRequest& request);
     void buildDocks();
@@ -150,6 +175,12 @@ class MainWindow : public QMainWindow {
     BackgroundTask<SurfaceExport> surfaceTask_;
     BackgroundTask<ClosestApproach> closestTask_;
     BackgroundTask<QString> meshTask_;  // the mesh file read, to add as a layer
+    ArchiveDialog* archive_ = nullptr;
+    StoreImporter* importer_ = nullptr;
+    ArchiveSender* sender_ = nullptr;
+    QPointer<SeriesBrowser> storeBrowser_;
+    QString lastCapture_;  // the Secondary Capture written last
+    QString lastSendTo_;   // the archive it was last sent to
 };
 
 }  // namespace cv::app

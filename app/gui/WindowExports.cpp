@@ -177,10 +177,13 @@ void MainWindow::exportSurfaceDialog() {
 void MainWindow::exportSecondaryCaptureDialog() {
     if (!study_)
         return;
+    const std::optional<QString> sendTo = askArchiveToSend();  // only asked when there are archives
+    if (!sendTo)
+        return;
     const QString path = QFileDialog::getSaveFileName(this, "Export DICOM Secondary Capture",
                                                       "clearview.dcm", "DICOM (*.dcm)");
     if (!path.isEmpty())
-        exportSecondaryCapture(path);
+        exportAndSendSecondaryCapture(path, *sendTo);
 }
 
 bool MainWindow::exportSecondaryCapture(const QString& path) {
@@ -197,6 +200,7 @@ bool MainWindow::exportSecondaryCapture(const QString& path) {
                                         true);
         });
         statusBar()->showMessage("Saved " + path, 5000);
+        lastCapture_ = path;  // File > Send Last Capture to Archive
         return true;
     } catch (const std::exception& e) {
         showError("Cannot export the Secondary Capture", QString::fromStdString(e.what()));

@@ -32,6 +32,7 @@ void MainWindow::buildMenus() {
         browseFolder(QString::fromStdString(current_.dicomFolder));
     });
     browse->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_B));
+    buildArchiveMenu(file);
     QAction* info = file->addAction("Study &Information...", this, [this] {
         if (!study_)
             return;
@@ -75,6 +76,7 @@ void MainWindow::buildMenus() {
     file->addAction("Export DICOM Secondary &Capture...", this,
                     &MainWindow::exportSecondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+    file->addAction("Send &Last Capture to Archive...", this, &MainWindow::sendLastCaptureDialog);
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
