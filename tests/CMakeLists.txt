@@ -106,6 +106,11 @@ if(TARGET cv_gui)
     add_executable(cv_export_gui_tests app/ExportGuiTest.cpp app/GuiTestMain.cpp)
     target_link_libraries(cv_export_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
     gtest_discover_tests(cv_export_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+
+    # The window's archive dialog against its own Orthanc on loopback (issue 15).
+    add_executable(cv_archive_gui_tests app/ArchiveGuiTest.cpp app/GuiTestMain.cpp support/Orthanc.cpp)
+    target_link_libraries(cv_archive_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings GTest::gtest)
+    gtest_discover_tests(cv_archive_gui_tests PROPERTIES LABELS "app;archive" TIMEOUT 300 DISCOVERY_TIMEOUT 120)
     # Segments shown one by one as their surfaces are ready (issue 16).
     add_executable(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp app/GuiTestMain.cpp)
     target_link_libraries(cv_segment_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)

@@ -1,0 +1,411 @@
+// The window's archive (issue 15) under Xvfb, against Debian's Orthanc on loopback
+// (tests/support/Orthanc.h) holding the shared 28-slice Philips series: File > Archive...'s node
+// editor, Echo, a search shown as patient > study > series, Retrieve into the study store with a
+// progress bar (the study opens with the geometry the folder gives), the Secondary Capture sent
+// back into that study (checked through Orthanc's REST API), Cancel mid-retrieve storing nothing,
+// and a stopped archive giving a dialog that names it. Without Orthanc: the nodes file, the
+// store's import and the series browser listing the store.
+//
+// CLEARVIEW_SHOTS=DIR saves screenshots of the dialog, the progress bar and the store there.
+#include <gtest/gtest.h>
+
+#include <QApplication>
+#include <QDialogButtonBox>
+#include <QFile>
+#include <QLabel>
+#include <QLineEdit>
+#include <QListWidget>
+#include <QMessageBox>
+#include <QProgressBar>
+#include <QProgressDialog>
+#include <QPushButton>
+#include <QSemaphore>
+#include <QSignalSpy>
+#include <QSpinBox>
+#include <QTabWidget>
+#include <QTableWidget>
+#include <QTest>
+#include <QTreeWidget>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include "GuiTestMain.h"
+#include "app/gui/ArchiveDialog.h"
+#include "app/gui/ArchiveNodes.h"
+#include "app/gui/MainWindow.h"
+#include "app/gui/SeriesBrowser.h"
+#include "app/gui/Viewport.h"
+#include "io/net/StudyStore.h"
+#include "support/ImageCompare.h"
+#include "support/Orthanc.h"
+
+namespace cv::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string philips() {
+    return test::sharedData("ct/philips-phantom-5mm");
+}
+
+void shot(QWidget* w, const char* name) {
+    if (const char* dir = std::getenv("CLEARVIEW_SHOTS"))
+        w->grab().save(QString("%1/%2.png").arg(dir, name));
+}
+
+int filesUnder(const fs::path& dir) {
+    int n = 0;
+    std::error_code ec;
+    for (const auto& f : fs::recursive_directory_iterator(dir, ec))
+        n += f.is_regular_file() ? 1 : 0;
+    return n;
+}
+
+// The visible message box that is a child of `parent`, if any.
+QMessageBox* messageBox(QWidget* parent) {
+    for (QMessageBox* b : parent->findChildren<QMessageBox*>())
+        if (b->isVisible())
+            return b;
+    return nullptr;
+}
+
+class ArchiveGuiTest : public ::testing::Test {
+  protected:
+    // One Orthanc for the program; each test runs in a process of its own (gtest_discover_tests).
+    static inline std::unique_ptr<test::Orthanc> orthanc;
+    static inline fs::path dir;
+    static inline Study folder;  // the series as loading the folder gives it
+
+    static void SetUpTestSuite() {
+        dir = fs::temp_directory_path() / ("cv-archive-gui-" + std::to_string(::getpid()));
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+        folder = loadStudy(StudyRequest{philips(), "", "", "", "", ""});
+    }
+    static void TearDownTestSuite() {
+        orthanc.reset();
+        fs::remove_all(dir);
+    }
+
+    void SetUp() override {
+        store = dir / ("store-" + std::to_string(count++));
+        setenv("CLEARVIEW_STORE", store.c_str(), 1);
+        QFile::remove(archiveNodesFile());
+    }
+    void TearDown() override {
+        window.reset();
+        QFile::remove(archiveNodesFile());
+    }
+
+    // Starts Orthanc with the series (once); false (the test skipped or failed) when it cannot.
+    bool startOrthanc() {
+        if (!orthanc) {
+            orthanc = std::make_unique<test::Orthanc>((dir / "orthanc").string());
+            if (orthanc->skipReason().empty() && orthanc->problem().empty())
+                for (const auto& f : fs::directory_iterator(philips())) {
+                    const std::string bytes = test::slurp(f.path().string());
+                    if (bytes.substr(0, 512).find("1.2.840.10008.1.3.10") == std::string::npos)
+                        orthanc->upload(f.path().string());  // not the folder's DICOMDIR
+                }
+        }
+        return orthanc->skipReason().empty() && orthanc->problem().empty();
+    }
+
+    ArchiveNode node() const {
+        ArchiveNode n;
+        n.name = "Test PACS";
+        n.aet = orthanc->aet();
+        n.host = "127.0.0.1";
+        n.port = orthanc->dicomPort();
+        n.timeoutSeconds = 10;
+        return n;
+    }
+
+    ArchiveDialog* openDialog() {
+        window = std::make_unique<MainWindow>();
+        window->resize(1000, 700);
+        window->show();
+        EXPECT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+        ArchiveDialog* d = window->showArchiveDialog();
+        EXPECT_TRUE(QTest::qWaitForWindowExposed(d));
+        return d;
+    }
+
+    // Search by Patient ID; the number of studies found (-1: failed).
+    static int search(ArchiveDialog* d, const QString& patientId) {
+        QSignalSpy searched(d, &ArchiveDialog::searched);
+        d->patientId->setText(patientId);
+        QTest::mouseClick(d->searchButton, Qt::LeftButton);
+        if (!waitFor([&] { return searched.count() > 0; }, 30000))
+            return -2;
+        return searched.front().front().toInt();
+    }
+
+    static QTreeWidgetItem* studyItem(ArchiveDialog* d) {
+        QTreeWidget* t = d->results;
+        if (t->topLevelItemCount() != 1 || t->topLevelItem(0)->childCount() != 1)
+            return nullptr;
+        return t->topLevelItem(0)->child(0);
+    }
+
+    fs::path store;
+    static inline int count = 0;
+    std::unique_ptr<MainWindow> window;
+};
+
+TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
+    if (!startOrthanc()) {
+        if (!orthanc->skipReason().empty())
+            GTEST_SKIP() << orthanc->skipReason();
+        FAIL() << orthanc->problem();
+    }
+    ArchiveDialog* d = openDialog();
+
+    // The node, as a user enters it; a wrong AE title is refused with the reason, the dialog open.
+    QTest::mouseClick(d->addButton, Qt::LeftButton);
+    NodeEditor* e = nullptr;
+    ASSERT_TRUE(waitFor([&] { return (e = d->findChild<NodeEditor*>()) && e->isVisible(); }));
+    e->name->setText("Test PACS");
+    e->aet->setText("BAD\\AET");
+    e->host->setText("127.0.0.1");
+    e->port->setValue(orthanc->dicomPort());
+    e->timeout->setValue(10);
+    QPushButton* ok = e->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
+    QTest::mouseClick(ok, Qt::LeftButton);
+    EXPECT_TRUE(e->isVisible());
+    EXPECT_TRUE(e->problem->text().contains("is no AE title")) << e->problem->text().toStdString();
+    e->aet->setText(QString::fromStdString(orthanc->aet()));
+    QTest::mouseClick(ok, Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&] { return d->nodes().size() == 1; }, 5000));
+    const ArchiveNodeList kept = loadArchiveNodes();  // kept for the next run
+    ASSERT_EQ(kept.nodes.size(), 1u) << kept.problem.toStdString();
+    EXPECT_EQ(kept.nodes[0].address(), orthanc->dicomNode());
+    EXPECT_TRUE(kept.problem.isEmpty());
+
+    // Echo.
+    QSignalSpy echoed(d, &ArchiveDialog::echoed);
+    QTest::mouseClick(d->echoButton, Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&] { return echoed.count() > 0; }, 30000));
+    EXPECT_TRUE(echoed.front().front().toBool()) << d->status->text().toStdString();
+    EXPECT_TRUE(d->echoResult->text().contains("answered"));
+
+    // Search: patient > study > series, with dates, descriptions and counts.
+    EXPECT_EQ(search(d, "NOBODY"), 0);
+    EXPECT_EQ(d->results->topLevelItemCount(), 0);
+    ASSERT_EQ(search(d, "PLASTIC"), 1) << d->status->text().toStdString();
+    QTreeWidgetItem* study = studyItem(d);
+    ASSERT_NE(study, nullptr);
+    EXPECT_EQ(d->results->topLevelItem(0)->text(1), "PLASTIC");
+    EXPECT_EQ(study->text(2), "2015-02-06");
+    EXPECT_EQ(study->text(4), "CT");
+    EXPECT_EQ(study->text(6), "");  // not in the store
+    QTreeWidgetItem* series = nullptr;
+    for (int i = 0; i < study->childCount(); ++i)
+        if (study->child(i)->toolTip(0).toStdString() == folder.volume.study.seriesUid)
+            series = study->child(i);
+    ASSERT_NE(series, nullptr);
+    EXPECT_EQ(series->text(1), "201");
+    EXPECT_EQ(series->text(3), "STD BRAIN 5MM");
+    EXPECT_EQ(series->text(5), "28");
+    shot(d, "archive-dialog-results");
+
+    // Retrieve the study: the progress bar counts the instances, the study opens.
+    std::vector<int> values;
+    QObject::connect(d->progress, &QProgressBar::valueChanged, d, [&](int v) { values.push_back(v); });
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    d->results->setCurrentItem(study);
+    EXPECT_EQ(d->retrieveButton->text(), "&Retrieve");
+    QTest::mouseClick(d->retrieveButton, Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 || messageBox(d) || messageBox(window.get()); }))
+        << d->status->text().toStdString() << window->lastError().toStdString();
+    ASSERT_EQ(loaded.count(), 1) << window->lastError().toStdString();
+    const Grid& got = window->study()->volume.grid;
+    const Grid& want = folder.volume.grid;
+    EXPECT_EQ(got.dims, want.dims);
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_NEAR(got.spacing[a], want.spacing[a], 1e-6);
+        EXPECT_NEAR(got.origin[a], want.origin[a], 1e-6);
+    }
+    EXPECT_EQ(window->study()->volume.study.studyUid, folder.volume.study.studyUid);
+    EXPECT_EQ(window->study()->volume.voxels, folder.volume.voxels);
+    EXPECT_TRUE(fs::path(window->study()->volume.study.sourcePath).string().rfind(store.string(), 0) == 0)
+        << window->study()->volume.study.sourcePath;
+    EXPECT_GE(values.size(), 2u);
+    EXPECT_EQ(d->progress->value(), 28);
+    EXPECT_TRUE(d->status->text().contains("retrieved 28 instances")) << d->status->text().toStdString();
+    EXPECT_EQ(study->text(6), "in store");
+    EXPECT_EQ(series->text(6), "in store");
+    EXPECT_EQ(io::net::StudyStore(store.string()).counts().files, 28);
+
+    // Again: opened from the store, nothing fetched.
+    EXPECT_EQ(d->retrieveButton->text(), "&Open from Store");
+    QTest::mouseClick(d->retrieveButton, Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 1; })) << window->lastError().toStdString();
+    EXPECT_TRUE(d->status->text().contains("nothing fetched")) << d->status->text().toStdString();
+
+    // The Secondary Capture, sent back into the same study.
+    if (!window->viewport()->graphicsError().isEmpty())
+        GTEST_SKIP() << "no OpenGL 4.5 for the Secondary Capture: "
+                     << window->viewport()->graphicsError().toStdString();
+    ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    const std::size_t before = orthanc->instancesOfStudy(folder.volume.study.studyUid);
+    EXPECT_EQ(before, 28u);
+    QSignalSpy sent(window->archiveSender(), &ArchiveSender::sent);
+    const QString sc = QString::fromStdString((dir / "capture.dcm").string());
+    ASSERT_TRUE(window->exportAndSendSecondaryCapture(sc, "Test PACS"))
+        << window->lastError().toStdString();
+    ASSERT_TRUE(waitFor([&] { return sent.count() > 0; }, 30000)) << window->lastError().toStdString();
+    const std::string uid = sent.front().front().toString().toStdString();
+    EXPECT_FALSE(uid.empty());
+    EXPECT_EQ(orthanc->instancesOfStudy(folder.volume.study.studyUid), before + 1);
+    const std::string id = orthanc->studyId(folder.volume.study.studyUid);
+    const test::HttpReply r =
+        test::http(orthanc->httpPort(), "GET", "/studies/" + id + "/instances?expand");
+    EXPECT_NE(r.body.find(uid), std::string::npos) << uid;
+}
+
+TEST_F(ArchiveGuiTest, CancelMidRetrieveLeavesTheStoreWithoutTheStudy) {
+    if (!startOrthanc()) {
+        if (!orthanc->skipReason().empty())
+            GTEST_SKIP() << orthanc->skipReason();
+        FAIL() << orthanc->problem();
+    }
+    saveArchiveNodes({node()});
+    ArchiveDialog* d = openDialog();
+    ASSERT_EQ(search(d, "PLASTIC"), 1) << d->status->text().toStdString();
+    d->results->setCurrentItem(studyItem(d));
+
+    // The worker is held after its first instance until Cancel has been pressed, so that the
+    // retrieve cannot finish first.
+    QSemaphore gate;
+    std::atomic<bool> held{false};
+    QObject::connect(
+        d, &ArchiveDialog::instanceStored, d,
+        [&](int done, int) {
+            if (done == 1) {
+                held = true;
+                gate.tryAcquire(1, 30000);
+            }
+        },
+        Qt::DirectConnection);
+    QSignalSpy ended(d, &ArchiveDialog::retrieveEnded);
+    QTest::mouseClick(d->retrieveButton, Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&] { return held.load(); }, 30000)) << d->status->text().toStdString();
+    ASSERT_TRUE(waitFor([&] { return d->progress->value() == 1; }, 5000));
+    EXPECT_TRUE(d->cancelButton->isEnabled());
+    // (28, and the Secondary Capture when the first test ran in this process and sent it.)
+    const QString ofAll =
+        QString("1 of %1").arg(orthanc->instancesOfStudy(folder.volume.study.studyUid));
+    EXPECT_TRUE(d->status->text().contains(ofAll)) << d->status->text().toStdString();
+    shot(d, "archive-dialog-progress");
+    QTest::mouseClick(d->cancelButton, Qt::LeftButton);
+    gate.release();
+    ASSERT_TRUE(waitFor([&] { return ended.count() > 0; }, 30000));
+    EXPECT_FALSE(ended.front().front().toBool());
+    EXPECT_TRUE(d->status->text().contains("nothing was stored")) << d->status->text().toStdString();
+    EXPECT_EQ(messageBox(d), nullptr);
+    const io::net::StudyStore s(store.string());
+    EXPECT_FALSE(s.find(folder.volume.study.studyUid));
+    EXPECT_EQ(s.counts().files, 0);
+    EXPECT_EQ(filesUnder(store / "studies"), 0);
+    EXPECT_EQ(filesUnder(store / "incoming"), 0);
+    EXPECT_EQ(window->study(), nullptr);
+    EXPECT_EQ(studyItem(d)->text(6), "");
+}
+
+TEST_F(ArchiveGuiTest, AStoppedArchiveGivesADialogNamingIt) {
+    if (!startOrthanc()) {
+        if (!orthanc->skipReason().empty())
+            GTEST_SKIP() << orthanc->skipReason();
+        FAIL() << orthanc->problem();
+    }
+    saveArchiveNodes({node()});
+    orthanc->stop();
+    ArchiveDialog* d = openDialog();
+    for (QPushButton* button : {d->echoButton, d->searchButton}) {
+        QTest::mouseClick(button, Qt::LeftButton);
+        QMessageBox* box = nullptr;
+        ASSERT_TRUE(waitFor([&] { return (box = messageBox(d)) != nullptr; }, 30000))
+            << button->text().toStdString();
+        EXPECT_TRUE(box->text().contains(QString::fromStdString(orthanc->dicomNode())))
+            << box->text().toStdString();
+        EXPECT_TRUE(box->text().contains("Test PACS")) << box->text().toStdString();
+        box->close();
+        ASSERT_TRUE(waitFor([&] { return !d->isBusy() && messageBox(d) == nullptr; }));
+        EXPECT_TRUE(button->isEnabled());
+    }
+    EXPECT_EQ(d->results->topLevelItemCount(), 0);
+}
+
+TEST_F(ArchiveGuiTest, ABadNodesFileIsADialogNamingIt) {
+    QFile f(archiveNodesFile());
+    fs::create_directories(fs::path(archiveNodesFile().toStdString()).parent_path());
+    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+    f.write(R"({"nodes": [{"name": "Good", "kind": "dicom", "aet": "PACS", "host": "10.0.0.5",
+                "port": 104}, {"name": "Bad", "kind": "dicom", "aet": "PACS", "host": "h",
+                "port": 70000}, {"name": "Web", "kind": "dicomweb", "url": "ftp://x"}]})");
+    f.close();
+    ArchiveDialog* d = openDialog();
+    QMessageBox* box = nullptr;
+    ASSERT_TRUE(waitFor([&] { return (box = messageBox(d)) != nullptr; }, 5000));
+    EXPECT_TRUE(box->text().contains(archiveNodesFile())) << box->text().toStdString();
+    EXPECT_TRUE(box->text().contains("node 2 (Bad)")) << box->text().toStdString();
+    EXPECT_TRUE(box->text().contains("node 3 (Web)")) << box->text().toStdString();
+    ASSERT_EQ(d->nodes().size(), 1u);
+    EXPECT_EQ(d->nodes()[0].name, "Good");
+
+    f.open(QIODevice::WriteOnly);
+    f.write("{\"nodes\": [");
+    f.close();
+    const ArchiveNodeList broken = loadArchiveNodes();
+    EXPECT_TRUE(broken.nodes.empty());
+    EXPECT_TRUE(broken.problem.contains("not JSON")) << broken.problem.toStdString();
+}
+
+TEST_F(ArchiveGuiTest, ImportFolderIntoStoreAndTheSeriesBrowserListsIt) {
+    window = std::make_unique<MainWindow>();
+    window->show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+    const int folderFiles = filesUnder(philips());
+    window->importFolderIntoStore(QString::fromStdString(philips()));
+    ASSERT_NE(window->storeImporter(), nullptr);
+    ASSERT_TRUE(waitFor([&] { return window->storeBrowser() && window->storeBrowser()->isVisible(); }))
+        << window->lastError().toStdString();
+    EXPECT_EQ(filesUnder(philips()), folderFiles);  // only read
+    SeriesBrowser* b = window->storeBrowser();
+    QTableWidget* t = b->storeTable();
+    ASSERT_EQ(t->rowCount(), 1);
+    EXPECT_EQ(t->item(0, 1)->text(), "PLASTIC");
+    EXPECT_EQ(t->item(0, 4)->text(), "201");
+    EXPECT_EQ(t->item(0, 5)->text(), "STD BRAIN 5MM");
+    EXPECT_EQ(t->item(0, 7)->text(), "28");
+    EXPECT_EQ(t->item(0, 8)->text(), "whole study");
+    shot(b, "series-browser-store");
+
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    t->selectRow(0);
+    b->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Open)->click();
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    EXPECT_EQ(window->study()->volume.grid.dims, folder.volume.grid.dims);
+    EXPECT_EQ(window->study()->volume.voxels, folder.volume.voxels);
+
+    // Imported again: nothing twice.
+    window->importFolderIntoStore(QString::fromStdString(philips()));
+    ASSERT_TRUE(waitFor([&] { return !window->storeImporter()->isRunning(); }));
+    EXPECT_EQ(io::net::StudyStore(store.string()).counts().files, 28);
+
+    // A folder's own series browser lists the store beside the folder.
+    const SeriesBrowser both(QString::fromStdString(philips()), io::scanDicomFolder(philips()),
+                             nullptr, store.string());
+    EXPECT_EQ(both.tabs()->count(), 2);
+    EXPECT_EQ(both.storeTable()->rowCount(), 1);
+    EXPECT_EQ(both.table()->rowCount(), 1);
+}
+
+}  // namespace
+}  // namespace cv::app
