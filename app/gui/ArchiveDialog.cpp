@@ -215,11 +215,13 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
                      },
                  .failed =
                      [this](const QString& error) {
+                         resetProgress();
                          fail("Cannot retrieve the study", error + "\nNothing was stored.");
                          emit retrieveEnded(false);
                      },
                  .cancelled =
                      [this] {
+                         resetProgress();
                          setIdle("Retrieve cancelled: nothing was stored");
                          emit retrieveEnded(false);
                      }}) {
@@ -317,6 +319,7 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
     progress->setRange(0, 1);
     progress->setValue(0);
     progress->setFormat("%v of %m instances");
+    progress->setTextVisible(false);  // until a retrieve counts
     status = new QLabel(this);
     status->setObjectName("archiveStatus");
     status->setWordWrap(true);
@@ -390,6 +393,12 @@ ArchiveDialog::~ArchiveDialog() {
     // A retrieve under way stops at its next instance and stores nothing.
     retrieveTask_.abandon();
     retrieveTask_.waitForFinished();
+}
+
+void ArchiveDialog::resetProgress() {
+    progress->setRange(0, 1);
+    progress->setValue(0);
+    progress->setTextVisible(false);
 }
 
 bool ArchiveDialog::isBusy() const {
@@ -627,8 +636,9 @@ void ArchiveDialog::retrieve() {
     searchedInstances_ = results->currentItem()->text(Instances).toInt();
     setBusy("Retrieving from " + node->label() + "...");
     cancelButton->setEnabled(true);
-    progress->setRange(0, 0);  // busy until the archive says how many
+    progress->setRange(0, 0);  // busy until the first instance
     progress->setValue(0);
+    progress->setTextVisible(true);
     retrieveTask_.start(
         [this, n = *node, study = c->first, series = c->second, store = store_](
             const TaskControl& control) {

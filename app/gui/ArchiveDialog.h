@@ -119,6 +119,7 @@ class ArchiveDialog : public QDialog {
     void showNodes(int select);
     void showResults(const Found& found);
     void markStored();
+    void resetProgress();
     void setBusy(const QString& what);
     void setIdle(const QString& what);
     void fail(const QString& title, const QString& error);

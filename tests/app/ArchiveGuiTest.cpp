@@ -175,6 +175,7 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     e->host->setText("127.0.0.1");
     e->port->setValue(orthanc->dicomPort());
     e->timeout->setValue(10);
+    shot(e, "node-editor");
     QPushButton* ok = e->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
     QTest::mouseClick(ok, Qt::LeftButton);
     EXPECT_TRUE(e->isVisible());
@@ -241,6 +242,8 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     EXPECT_EQ(study->text(6), "in store");
     EXPECT_EQ(series->text(6), "in store");
     EXPECT_EQ(io::net::StudyStore(store.string()).counts().files, 28);
+    shot(d, "archive-dialog-in-store");
+    shot(window.get(), "window-retrieved-study");
 
     // Again: opened from the store, nothing fetched.
     EXPECT_EQ(d->retrieveButton->text(), "&Open from Store");
@@ -307,6 +310,7 @@ TEST_F(ArchiveGuiTest, CancelMidRetrieveLeavesTheStoreWithoutTheStudy) {
     gate.release();
     ASSERT_TRUE(waitFor([&] { return ended.count() > 0; }, 30000));
     EXPECT_FALSE(ended.front().front().toBool());
+    EXPECT_FALSE(d->progress->isTextVisible());
     EXPECT_TRUE(d->status->text().contains("nothing was stored")) << d->status->text().toStdString();
     EXPECT_EQ(messageBox(d), nullptr);
     const io::net::StudyStore s(store.string());
