@@ -110,7 +110,13 @@ if(TARGET cv_gui)
     # The window's archive dialog against its own Orthanc on loopback (issue 15).
     add_executable(cv_archive_gui_tests app/ArchiveGuiTest.cpp app/GuiTestMain.cpp support/Orthanc.cpp)
     target_link_libraries(cv_archive_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings GTest::gtest)
-    gtest_discover_tests(cv_archive_gui_tests PROPERTIES LABELS "app;archive" TIMEOUT 300 DISCOVERY_TIMEOUT 120)
+    gtest_discover_tests(cv_archive_gui_tests PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 120)
+    # Two labels: CMake 3.25's PROPERTIES splits a list, so they are set once the tests are known.
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cv_archive_gui_labels.cmake
+         "set_tests_properties(\${cv_archive_gui_tests_TESTS} PROPERTIES LABELS \"app;archive\")\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+                 ${CMAKE_CURRENT_BINARY_DIR}/cv_archive_gui_labels.cmake)
+
     # Segments shown one by one as their surfaces are ready (issue 16).
     add_executable(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp app/GuiTestMain.cpp)
     target_link_libraries(cv_segment_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
