@@ -14,6 +14,7 @@
 
 #include "io/data/Error.h"
 #include "io/net/DicomNode.h"
+#include "io/net/DicomWebArchive.h"
 
 namespace cv::app {
 
@@ -21,19 +22,6 @@ namespace {
 
 const char* kindName(ArchiveNode::Kind k) {
     return k == ArchiveNode::Kind::Dicom ? "dicom" : "dicomweb";
-}
-
-void checkUrl(const std::string& url) {
-    const auto scheme = url.find("://");
-    const std::string s = scheme == std::string::npos ? "" : url.substr(0, scheme);
-    bool clean = !url.empty();
-    for (char c : url)
-        clean &= c > 0x20 && c < 0x7f;
-    if ((s != "http" && s != "https") || !clean || url.size() <= scheme + 3 ||
-        url[scheme + 3] == '/')
-        throw UsageError("URL: expected http://HOST[:PORT]/PATH (e.g. "
-                         "http://127.0.0.1:8042/dicom-web), got \"" +
-                         url + "\"");
 }
 
 std::string text(const QJsonObject& o, const char* key) {
@@ -60,7 +48,7 @@ ArchiveOptions ArchiveNode::options(const std::string& store) const {
         o.association.ourAet = ourAet;
         o.association.movePort = movePort;
     } else {
-        o.dicomweb = url;
+        o.dicomweb = io::net::checkDicomWebUrl(url, "URL");
     }
     o.association.timeoutSeconds = timeoutSeconds;
     o.store = store;
@@ -76,7 +64,7 @@ void checkArchiveNode(const ArchiveNode& n) {
     if (n.timeoutSeconds < 1 || n.timeoutSeconds > 3600)
         throw UsageError("Timeout: whole seconds, from 1 to 3600");
     if (n.kind == ArchiveNode::Kind::DicomWeb) {
-        checkUrl(n.url);
+        io::net::checkDicomWebUrl(n.url, "URL");
         return;
     }
     if (n.host.empty() || n.host.find_first_of(" @") != std::string::npos)

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <QApplication>
+#include <QComboBox>
 #include <QDialogButtonBox>
 #include <QFile>
 #include <QLabel>
@@ -270,6 +271,70 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     const test::HttpReply r =
         test::http(orthanc->httpPort(), "GET", "/studies/" + id + "/instances?expand");
     EXPECT_NE(r.body.find(uid), std::string::npos) << uid;
+}
+
+TEST_F(ArchiveGuiTest, ADicomWebServiceFindsRetrievesASeriesAndStoresTheCapture) {
+    if (!startOrthanc()) {
+        if (!orthanc->skipReason().empty())
+            GTEST_SKIP() << orthanc->skipReason();
+        FAIL() << orthanc->problem();
+    }
+    ArchiveDialog* d = openDialog();
+    QTest::mouseClick(d->addButton, Qt::LeftButton);
+    NodeEditor* e = nullptr;
+    ASSERT_TRUE(waitFor([&] { return (e = d->findChild<NodeEditor*>()) && e->isVisible(); }));
+    e->name->setText("Test DICOMweb");
+    e->kind->setCurrentIndex(1);
+    EXPECT_FALSE(e->host->isVisible());  // what DICOM asks for is not asked
+    EXPECT_TRUE(e->url->isVisible());
+    QPushButton* ok = e->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
+    e->url->setText("ftp://127.0.0.1/dicom-web");
+    QTest::mouseClick(ok, Qt::LeftButton);
+    EXPECT_TRUE(e->isVisible());
+    EXPECT_TRUE(e->problem->text().startsWith("URL")) << e->problem->text().toStdString();
+    e->url->setText(QString::fromStdString(orthanc->dicomWebUrl()));
+    QTest::mouseClick(ok, Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&] { return d->nodes().size() == 1; }, 5000));
+    EXPECT_EQ(loadArchiveNodes().nodes.at(0).url, orthanc->dicomWebUrl());
+
+    QSignalSpy echoed(d, &ArchiveDialog::echoed);
+    QTest::mouseClick(d->echoButton, Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&] { return echoed.count() > 0; }, 30000));
+    EXPECT_TRUE(echoed.front().front().toBool()) << d->status->text().toStdString();
+
+    ASSERT_EQ(search(d, "PLASTIC"), 1) << d->status->text().toStdString();
+    QTreeWidgetItem* study = studyItem(d);
+    ASSERT_NE(study, nullptr);
+    QTreeWidgetItem* series = nullptr;
+    for (int i = 0; i < study->childCount(); ++i)
+        if (study->child(i)->toolTip(0).toStdString() == folder.volume.study.seriesUid)
+            series = study->child(i);
+    ASSERT_NE(series, nullptr);
+    EXPECT_EQ(series->text(5), "28");
+
+    // One series: WADO-RS into the store, opened as that series of the study.
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    d->results->setCurrentItem(series);
+    QTest::mouseClick(d->retrieveButton, Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 || messageBox(d); }))
+        << d->status->text().toStdString();
+    ASSERT_EQ(loaded.count(), 1) << window->lastError().toStdString();
+    EXPECT_TRUE(d->status->text().contains("WADO-RS")) << d->status->text().toStdString();
+    EXPECT_EQ(window->study()->volume.grid.dims, folder.volume.grid.dims);
+    EXPECT_EQ(window->study()->volume.voxels, folder.volume.voxels);
+    EXPECT_EQ(window->study()->volume.study.seriesUid, folder.volume.study.seriesUid);
+    EXPECT_EQ(series->text(6), "in store");
+    EXPECT_EQ(study->text(6), "");  // the series, not the whole study
+
+    if (!window->viewport()->graphicsError().isEmpty())
+        GTEST_SKIP() << "no OpenGL 4.5 for the Secondary Capture";
+    ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    const std::size_t before = orthanc->instancesOfStudy(folder.volume.study.studyUid);
+    QSignalSpy sent(window->archiveSender(), &ArchiveSender::sent);
+    const QString sc = QString::fromStdString((dir / "capture-web.dcm").string());
+    ASSERT_TRUE(window->exportAndSendSecondaryCapture(sc, "Test DICOMweb"));
+    ASSERT_TRUE(waitFor([&] { return sent.count() > 0; }, 30000)) << window->lastError().toStdString();
+    EXPECT_EQ(orthanc->instancesOfStudy(folder.volume.study.studyUid), before + 1);
 }
 
 TEST_F(ArchiveGuiTest, CancelMidRetrieveLeavesTheStoreWithoutTheStudy) {
