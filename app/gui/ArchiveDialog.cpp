@@ -72,8 +72,8 @@ NodeEditor::NodeEditor(const ArchiveNode& n, std::vector<std::string> takenNames
     name->setPlaceholderText("e.g. Radiology PACS");
     kind = new QComboBox(this);
     kind->setObjectName("nodeKind");
-    kind->addItems({"DICOM (C-FIND, C-GET/C-MOVE, C-STORE)",
-                    "DICOMweb (QIDO-RS, WADO-RS, STOW-RS)"});
+    kind->addItems(
+        {"DICOM (C-FIND, C-GET/C-MOVE, C-STORE)", "DICOMweb (QIDO-RS, WADO-RS, STOW-RS)"});
     kind->setCurrentIndex(n.kind == ArchiveNode::Kind::Dicom ? 0 : 1);
     aet = new QLineEdit(q(n.aet), this);
     aet->setObjectName("nodeAet");
@@ -133,9 +133,9 @@ NodeEditor::NodeEditor(const ArchiveNode& n, std::vector<std::string> takenNames
 void NodeEditor::showKind() {
     auto* form = static_cast<QFormLayout*>(layout());
     const bool dicom = kind->currentIndex() == 0;
-    for (QWidget* w : {static_cast<QWidget*>(aet), static_cast<QWidget*>(host),
-                       static_cast<QWidget*>(port), static_cast<QWidget*>(ourAet),
-                       static_cast<QWidget*>(retrieveWith)})
+    for (QWidget* w :
+         {static_cast<QWidget*>(aet), static_cast<QWidget*>(host), static_cast<QWidget*>(port),
+          static_cast<QWidget*>(ourAet), static_cast<QWidget*>(retrieveWith)})
         form->setRowVisible(w, dicom);
     form->setRowVisible(movePort, dicom && retrieveWith->currentIndex() == 1);
     form->setRowVisible(url, !dicom);
@@ -205,26 +205,26 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
                                fail("Cannot search the archive", error);
                                emit searched(-1);
                            }}),
-      retrieveTask_(
-          this, {.done =
-                     [this](Fetched&& f) {
-                         markStored();
-                         setIdle(q(f.log).trimmed());
-                         emit retrieveEnded(true);
-                         emit studyRetrieved(q(f.stored.folder), q(f.stored.series));
-                     },
-                 .failed =
-                     [this](const QString& error) {
-                         resetProgress();
-                         fail("Cannot retrieve the study", error + "\nNothing was stored.");
-                         emit retrieveEnded(false);
-                     },
-                 .cancelled =
-                     [this] {
-                         resetProgress();
-                         setIdle("Retrieve cancelled: nothing was stored");
-                         emit retrieveEnded(false);
-                     }}) {
+      retrieveTask_(this, {.done =
+                               [this](Fetched&& f) {
+                                   markStored();
+                                   setIdle(q(f.log).trimmed());
+                                   emit retrieveEnded(true);
+                                   emit studyRetrieved(q(f.stored.folder), q(f.stored.series));
+                               },
+                           .failed =
+                               [this](const QString& error) {
+                                   resetProgress();
+                                   fail("Cannot retrieve the study",
+                                        error + "\nNothing was stored.");
+                                   emit retrieveEnded(false);
+                               },
+                           .cancelled =
+                               [this] {
+                                   resetProgress();
+                                   setIdle("Retrieve cancelled: nothing was stored");
+                                   emit retrieveEnded(false);
+                               }}) {
     setWindowTitle("Archive");
     setObjectName("archiveDialog");
 
@@ -304,14 +304,14 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
     // The results, the retrieve.
     results = new QTreeWidget(this);
     results->setObjectName("archiveResults");
-    results->setHeaderLabels(
-        {"Patient / study / series", "ID / No.", "Date", "Description", "Modality", "Instances",
-         "Store"});
+    results->setHeaderLabels({"Patient / study / series", "ID / No.", "Date", "Description",
+                              "Modality", "Instances", "Store"});
     results->setSelectionMode(QAbstractItemView::SingleSelection);
     results->setAlternatingRowColors(true);
     retrieveButton = new QPushButton("&Retrieve", this);
-    retrieveButton->setToolTip("Fetches the chosen study or series into the local study store and "
-                               "opens it (what the store holds opens at once)");
+    retrieveButton->setToolTip(
+        "Fetches the chosen study or series into the local study store and "
+        "opens it (what the store holds opens at once)");
     cancelButton = new QPushButton("Cance&l retrieve", this);
     cancelButton->setEnabled(false);
     progress = new QProgressBar(this);
@@ -514,8 +514,8 @@ void ArchiveDialog::search() {
     add("AccessionNumber", accession->text());
     add("ModalitiesInStudy", modality->currentText().toUpper());
     if (dateRange->isChecked())
-        add("StudyDate", dateFrom->date().toString("yyyyMMdd") + "-" +
-                             dateTo->date().toString("yyyyMMdd"));
+        add("StudyDate",
+            dateFrom->date().toString("yyyyMMdd") + "-" + dateTo->date().toString("yyyyMMdd"));
     try {
         for (const auto& [key, value] : keys)
             io::net::checkFindKey(key, value);
@@ -639,21 +639,20 @@ void ArchiveDialog::retrieve() {
     progress->setRange(0, 0);  // busy until the first instance
     progress->setValue(0);
     progress->setTextVisible(true);
-    retrieveTask_.start(
-        [this, n = *node, study = c->first, series = c->second, store = store_](
-            const TaskControl& control) {
-            ArchiveOptions o = n.options(store);
-            o.study = study;
-            std::ostringstream log;
-            const io::net::Progress onInstance = [this, control](int done, int expected) {
-                emit instanceStored(done, expected);  // queued to the UI thread
-                return !control.stopRequested();
-            };
-            StoredStudy stored = retrieveIntoStore(o, series, log, onInstance);
-            if (control.stopRequested())  // Cancel pressed after the last instance: it stands,
-                log << "(Cancel came after the last instance: the study is stored)\n";
-            return Fetched{n, std::move(stored), log.str()};
-        });
+    retrieveTask_.start([this, n = *node, study = c->first, series = c->second,
+                         store = store_](const TaskControl& control) {
+        ArchiveOptions o = n.options(store);
+        o.study = study;
+        std::ostringstream log;
+        const io::net::Progress onInstance = [this, control](int done, int expected) {
+            emit instanceStored(done, expected);  // queued to the UI thread
+            return !control.stopRequested();
+        };
+        StoredStudy stored = retrieveIntoStore(o, series, log, onInstance);
+        if (control.stopRequested())  // Cancel pressed after the last instance: it stands,
+            log << "(Cancel came after the last instance: the study is stored)\n";
+        return Fetched{n, std::move(stored), log.str()};
+    });
 }
 
 void ArchiveDialog::cancelRetrieve() {
@@ -670,42 +669,43 @@ StoreImporter::StoreImporter(QWidget* window, const std::string& store)
     : QObject(window),
       window_(window),
       store_(store.empty() ? io::net::StudyStore::defaultRoot() : store),
-      task_(this, {.done =
-                       [this](io::net::ImportResult&& r) {
-                           if (dialog_)
-                               dialog_->deleteLater();
-                           QString summary =
-                               QString("Copied %1 instance%2 of %3 stud%4 from %5 into the "
-                                       "study store %6")
-                                   .arg(r.instances)
-                                   .arg(r.instances == 1 ? "" : "s")
-                                   .arg(r.studyFolders.size())
-                                   .arg(r.studyFolders.size() == 1 ? "y" : "ies")
-                                   .arg(folder_, q(store_));
-                           if (r.skipped > 0)
-                               summary += QString(" (%1 file%2 that are no DICOM instances "
-                                                  "skipped)")
-                                              .arg(r.skipped)
-                                              .arg(r.skipped == 1 ? "" : "s");
-                           emit imported(summary);
-                       },
-                   .failed =
-                       [this](const QString& error) {
-                           if (dialog_)
-                               dialog_->deleteLater();
-                           auto* box = new QMessageBox(
-                               QMessageBox::Critical, "Cannot import the folder",
-                               error, QMessageBox::Ok, window_);
-                           box->setAttribute(Qt::WA_DeleteOnClose);
-                           box->open();
-                           emit importFailed(error);
-                       },
-                   .cancelled =
-                       [this] {
-                           if (dialog_)
-                               dialog_->deleteLater();
-                           emit importCancelled();
-                       }}) {}
+      task_(this,
+            {.done =
+                 [this](io::net::ImportResult&& r) {
+                     if (dialog_)
+                         dialog_->deleteLater();
+                     QString summary = QString(
+                                           "Copied %1 instance%2 of %3 stud%4 from %5 into the "
+                                           "study store %6")
+                                           .arg(r.instances)
+                                           .arg(r.instances == 1 ? "" : "s")
+                                           .arg(r.studyFolders.size())
+                                           .arg(r.studyFolders.size() == 1 ? "y" : "ies")
+                                           .arg(folder_, q(store_));
+                     if (r.skipped > 0)
+                         summary += QString(
+                                        " (%1 file%2 that are no DICOM instances "
+                                        "skipped)")
+                                        .arg(r.skipped)
+                                        .arg(r.skipped == 1 ? "" : "s");
+                     emit imported(summary);
+                 },
+             .failed =
+                 [this](const QString& error) {
+                     if (dialog_)
+                         dialog_->deleteLater();
+                     auto* box = new QMessageBox(QMessageBox::Critical, "Cannot import the folder",
+                                                 error, QMessageBox::Ok, window_);
+                     box->setAttribute(Qt::WA_DeleteOnClose);
+                     box->open();
+                     emit importFailed(error);
+                 },
+             .cancelled =
+                 [this] {
+                     if (dialog_)
+                         dialog_->deleteLater();
+                     emit importCancelled();
+                 }}) {}
 
 void StoreImporter::start(const QString& folder) {
     if (task_.isRunning())
@@ -764,8 +764,8 @@ ArchiveSender::ArchiveSender(QWidget* window)
                            if (auto* w = qobject_cast<QMainWindow*>(window_))
                                w->statusBar()->clearMessage();
                            auto* box = new QMessageBox(QMessageBox::Critical,
-                                                       "Cannot send the Secondary Capture",
-                                                       message, QMessageBox::Ok, window_);
+                                                       "Cannot send the Secondary Capture", message,
+                                                       QMessageBox::Ok, window_);
                            box->setAttribute(Qt::WA_DeleteOnClose);
                            box->open();
                            emit sendFailed(message);

@@ -136,8 +136,7 @@ ArchiveNodeList loadArchiveNodes(const QString& file) {
             continue;
         }
         if (!names.insert(n.name).second) {
-            problems << where + ": a second node named \"" + QString::fromStdString(n.name) +
-                            "\"";
+            problems << where + ": a second node named \"" + QString::fromStdString(n.name) + "\"";
             continue;
         }
         out.nodes.push_back(n);

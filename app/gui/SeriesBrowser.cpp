@@ -170,15 +170,14 @@ void SeriesBrowser::listStore(const std::string& store) {
             ++studies;
             for (const io::net::StoredSeries& e : study.series) {
                 storeTable_->insertRow(row);
-                const QStringList cells = {personName(study.patientName),
-                                           QString::fromStdString(study.patientId),
-                                           dicomDate(study.studyDate),
-                                           QString::fromStdString(study.description)};
+                const QStringList cells = {
+                    personName(study.patientName), QString::fromStdString(study.patientId),
+                    dicomDate(study.studyDate), QString::fromStdString(study.description)};
                 for (int c = 0; c < cells.size(); ++c)
                     storeTable_->setItem(row, c, new QTableWidgetItem(cells[c]));
-                storeTable_->setItem(row, 4,
-                                     numberItem(e.number.value_or(0),
-                                                e.number ? QString::number(*e.number) : ""));
+                storeTable_->setItem(
+                    row, 4,
+                    numberItem(e.number.value_or(0), e.number ? QString::number(*e.number) : ""));
                 auto* description = new QTableWidgetItem(QString::fromStdString(e.description));
                 description->setData(Qt::UserRole, QString::fromStdString(e.seriesUid));
                 description->setData(Qt::UserRole + 1, QString::fromStdString(study.folder));

@@ -27,8 +27,8 @@ class SeriesBrowser : public QDialog {
     // The study store alone.
     explicit SeriesBrowser(QWidget* parent, const std::string& store = "");
 
-    QTableWidget* table() const { return table_; }             // the folder's series
-    QTableWidget* storeTable() const { return storeTable_; }   // the store's series
+    QTableWidget* table() const { return table_; }            // the folder's series
+    QTableWidget* storeTable() const { return storeTable_; }  // the store's series
     QTabWidget* tabs() const { return tabs_; }
     // The Series Instance UID of the selected row ("" for a series without one: then its number).
     QString selectedSeries() const;

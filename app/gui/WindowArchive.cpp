@@ -38,8 +38,8 @@ ArchiveDialog* MainWindow::showArchiveDialog() {
                     if (series.isEmpty())
                         browseFolder(folder);
                     else
-                        openStudy(StudyRequest{folder.toStdString(), series.toStdString(), "",
-                                               "", "", ""});
+                        openStudy(StudyRequest{folder.toStdString(), series.toStdString(), "", "",
+                                               "", ""});
                 });
     }
     archive_->show();
@@ -55,8 +55,7 @@ SeriesBrowser* MainWindow::showStudyStore() {
     storeBrowser_->setAttribute(Qt::WA_DeleteOnClose);
     connect(storeBrowser_, &SeriesBrowser::seriesChosen, this,
             [this](const QString& folder, const QString& series) {
-                openStudy(
-                    StudyRequest{folder.toStdString(), series.toStdString(), "", "", "", ""});
+                openStudy(StudyRequest{folder.toStdString(), series.toStdString(), "", "", "", ""});
             });
     storeBrowser_->open();
     return storeBrowser_;
@@ -76,9 +75,10 @@ void MainWindow::importFolderIntoStore(const QString& folder) {
         connect(importer_, &StoreImporter::importFailed, this,
                 [this](const QString& error) { lastError_ = error; });
         connect(importer_, &StoreImporter::importCancelled, this, [this] {
-            statusBar()->showMessage("Import cancelled: the studies copied whole before stay in "
-                                     "the store, the one under way was not stored",
-                                     10000);
+            statusBar()->showMessage(
+                "Import cancelled: the studies copied whole before stay in "
+                "the store, the one under way was not stored",
+                10000);
         });
     }
     importer_->start(folder);
@@ -154,10 +154,9 @@ void MainWindow::sendLastCaptureDialog() {
     for (const ArchiveNode& n : list.nodes)
         names << QString::fromStdString(n.name);
     bool ok = false;
-    const QString name = QInputDialog::getItem(this, "Send to archive",
-                                               "Send " + lastCapture_ + " to", names,
-                                               std::max(0, int(names.indexOf(lastSendTo_))),
-                                               false, &ok);
+    const QString name =
+        QInputDialog::getItem(this, "Send to archive", "Send " + lastCapture_ + " to", names,
+                              std::max(0, int(names.indexOf(lastSendTo_))), false, &ok);
     if (!ok)
         return;
     lastSendTo_ = name;

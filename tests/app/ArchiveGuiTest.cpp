@@ -218,13 +218,16 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
 
     // Retrieve the study: the progress bar counts the instances, the study opens.
     std::vector<int> values;
-    QObject::connect(d->progress, &QProgressBar::valueChanged, d, [&](int v) { values.push_back(v); });
+    QObject::connect(d->progress, &QProgressBar::valueChanged, d,
+                     [&](int v) { values.push_back(v); });
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     d->results->setCurrentItem(study);
     EXPECT_EQ(d->retrieveButton->text(), "&Retrieve");
     QTest::mouseClick(d->retrieveButton, Qt::LeftButton);
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 || messageBox(d) || messageBox(window.get()); }))
-        << d->status->text().toStdString() << window->lastError().toStdString();
+    ASSERT_TRUE(waitFor([&] {
+        return loaded.count() > 0 || messageBox(d) || messageBox(window.get());
+    })) << d->status->text().toStdString()
+        << window->lastError().toStdString();
     ASSERT_EQ(loaded.count(), 1) << window->lastError().toStdString();
     const Grid& got = window->study()->volume.grid;
     const Grid& want = folder.volume.grid;
@@ -235,11 +238,13 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     }
     EXPECT_EQ(window->study()->volume.study.studyUid, folder.volume.study.studyUid);
     EXPECT_EQ(window->study()->volume.voxels, folder.volume.voxels);
-    EXPECT_TRUE(fs::path(window->study()->volume.study.sourcePath).string().rfind(store.string(), 0) == 0)
+    EXPECT_TRUE(
+        fs::path(window->study()->volume.study.sourcePath).string().rfind(store.string(), 0) == 0)
         << window->study()->volume.study.sourcePath;
     EXPECT_GE(values.size(), 2u);
     EXPECT_EQ(d->progress->value(), 28);
-    EXPECT_TRUE(d->status->text().contains("retrieved 28 instances")) << d->status->text().toStdString();
+    EXPECT_TRUE(d->status->text().contains("retrieved 28 instances"))
+        << d->status->text().toStdString();
     EXPECT_EQ(study->text(6), "in store");
     EXPECT_EQ(series->text(6), "in store");
     EXPECT_EQ(io::net::StudyStore(store.string()).counts().files, 28);
@@ -263,7 +268,8 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     const QString sc = QString::fromStdString((dir / "capture.dcm").string());
     ASSERT_TRUE(window->exportAndSendSecondaryCapture(sc, "Test PACS"))
         << window->lastError().toStdString();
-    ASSERT_TRUE(waitFor([&] { return sent.count() > 0; }, 30000)) << window->lastError().toStdString();
+    ASSERT_TRUE(waitFor([&] { return sent.count() > 0; }, 30000))
+        << window->lastError().toStdString();
     const std::string uid = sent.front().front().toString().toStdString();
     EXPECT_FALSE(uid.empty());
     EXPECT_EQ(orthanc->instancesOfStudy(folder.volume.study.studyUid), before + 1);
@@ -333,7 +339,8 @@ TEST_F(ArchiveGuiTest, ADicomWebServiceFindsRetrievesASeriesAndStoresTheCapture)
     QSignalSpy sent(window->archiveSender(), &ArchiveSender::sent);
     const QString sc = QString::fromStdString((dir / "capture-web.dcm").string());
     ASSERT_TRUE(window->exportAndSendSecondaryCapture(sc, "Test DICOMweb"));
-    ASSERT_TRUE(waitFor([&] { return sent.count() > 0; }, 30000)) << window->lastError().toStdString();
+    ASSERT_TRUE(waitFor([&] { return sent.count() > 0; }, 30000))
+        << window->lastError().toStdString();
     EXPECT_EQ(orthanc->instancesOfStudy(folder.volume.study.studyUid), before + 1);
 }
 
@@ -376,7 +383,8 @@ TEST_F(ArchiveGuiTest, CancelMidRetrieveLeavesTheStoreWithoutTheStudy) {
     ASSERT_TRUE(waitFor([&] { return ended.count() > 0; }, 30000));
     EXPECT_FALSE(ended.front().front().toBool());
     EXPECT_FALSE(d->progress->isTextVisible());
-    EXPECT_TRUE(d->status->text().contains("nothing was stored")) << d->status->text().toStdString();
+    EXPECT_TRUE(d->status->text().contains("nothing was stored"))
+        << d->status->text().toStdString();
     EXPECT_EQ(messageBox(d), nullptr);
     const io::net::StudyStore s(store.string());
     EXPECT_FALSE(s.find(folder.volume.study.studyUid));
@@ -443,8 +451,9 @@ TEST_F(ArchiveGuiTest, ImportFolderIntoStoreAndTheSeriesBrowserListsIt) {
     const int folderFiles = filesUnder(philips());
     window->importFolderIntoStore(QString::fromStdString(philips()));
     ASSERT_NE(window->storeImporter(), nullptr);
-    ASSERT_TRUE(waitFor([&] { return window->storeBrowser() && window->storeBrowser()->isVisible(); }))
-        << window->lastError().toStdString();
+    ASSERT_TRUE(waitFor([&] {
+        return window->storeBrowser() && window->storeBrowser()->isVisible();
+    })) << window->lastError().toStdString();
     EXPECT_EQ(filesUnder(philips()), folderFiles);  // only read
     SeriesBrowser* b = window->storeBrowser();
     QTableWidget* t = b->storeTable();
