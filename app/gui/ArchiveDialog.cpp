@@ -26,6 +26,7 @@
 #include <map>
 #include <sstream>
 
+#include "app/gui/SeriesBrowser.h"
 #include "io/data/Error.h"
 #include "io/net/Archive.h"
 
@@ -35,18 +36,6 @@ namespace {
 
 QString q(const std::string& s) {
     return QString::fromStdString(s);
-}
-
-QString dicomDate(const std::string& d) {
-    if (d.size() != 8)
-        return q(d);
-    return q(d.substr(0, 4) + "-" + d.substr(4, 2) + "-" + d.substr(6, 2));
-}
-
-QString personName(const std::string& pn) {
-    QString s = q(pn);
-    s.replace('^', ' ');
-    return s.simplified();
 }
 
 enum Column { What, Id, Date, Description, Modality, Instances, Held };
@@ -541,7 +530,7 @@ void ArchiveDialog::showResults(const Found& found) {
         QTreeWidgetItem*& patient = patients[{s.patientId, s.patientName}];
         if (!patient) {
             patient = new QTreeWidgetItem(results);
-            const QString name = personName(s.patientName);
+            const QString name = personNameText(s.patientName);
             patient->setText(What, name.isEmpty() ? "(no name)" : name);
             patient->setText(Id, q(s.patientId));
             patient->setExpanded(true);
@@ -555,7 +544,7 @@ void ArchiveDialog::showResults(const Found& found) {
             instances += x.instances;
         study->setText(What, s.description.empty() ? "Study" : q(s.description));
         study->setText(Id, s.accession.empty() ? QString() : "Acc. " + q(s.accession));
-        study->setText(Date, dicomDate(s.studyDate));
+        study->setText(Date, dicomDateText(s.studyDate));
         study->setText(Description, q(s.description));
         study->setText(Modality, modalities.join("/"));
         study->setText(Instances, QString::number(instances));

@@ -36,18 +36,6 @@ QTableWidgetItem* numberItem(double v, const QString& text) {
     return new NumberItem(v, text);
 }
 
-QString dicomDate(const std::string& d) {
-    if (d.size() != 8)
-        return QString::fromStdString(d);
-    return QString::fromStdString(d.substr(0, 4) + "-" + d.substr(4, 2) + "-" + d.substr(6, 2));
-}
-
-QString personName(const std::string& pn) {
-    QString s = QString::fromStdString(pn);
-    s.replace('^', ' ');
-    return s.simplified();
-}
-
 QTableWidget* newTable(const QStringList& headers, QWidget* parent) {
     auto* table = new QTableWidget(0, int(headers.size()), parent);
     table->setHorizontalHeaderLabels(headers);
@@ -64,6 +52,18 @@ constexpr int kSeriesColumn = 5;
 
 }  // namespace
 
+QString dicomDateText(const std::string& d) {
+    if (d.size() != 8)
+        return QString::fromStdString(d);
+    return QString::fromStdString(d.substr(0, 4) + "-" + d.substr(4, 2) + "-" + d.substr(6, 2));
+}
+
+QString personNameText(const std::string& pn) {
+    QString s = QString::fromStdString(pn);
+    s.replace('^', ' ');
+    return s.simplified();
+}
+
 SeriesBrowser::SeriesBrowser(const QString& folder, const io::FolderScan& scan, QWidget* parent,
                              const std::string& store)
     : QDialog(parent), folder_(folder) {
@@ -79,8 +79,8 @@ SeriesBrowser::SeriesBrowser(const QString& folder, const io::FolderScan& scan, 
         if (e.images)
             ++number;  // the same numbering as the CLI's --series N
         table_->insertRow(row);
-        const QStringList cells = {personName(e.patientName), QString::fromStdString(e.patientId),
-                                   dicomDate(e.studyDate),
+        const QStringList cells = {personNameText(e.patientName),
+                                   QString::fromStdString(e.patientId), dicomDateText(e.studyDate),
                                    QString::fromStdString(e.studyDescription)};
         for (int c = 0; c < cells.size(); ++c)
             table_->setItem(row, c, new QTableWidgetItem(cells[c]));
@@ -171,8 +171,8 @@ void SeriesBrowser::listStore(const std::string& store) {
             for (const io::net::StoredSeries& e : study.series) {
                 storeTable_->insertRow(row);
                 const QStringList cells = {
-                    personName(study.patientName), QString::fromStdString(study.patientId),
-                    dicomDate(study.studyDate), QString::fromStdString(study.description)};
+                    personNameText(study.patientName), QString::fromStdString(study.patientId),
+                    dicomDateText(study.studyDate), QString::fromStdString(study.description)};
                 for (int c = 0; c < cells.size(); ++c)
                     storeTable_->setItem(row, c, new QTableWidgetItem(cells[c]));
                 storeTable_->setItem(

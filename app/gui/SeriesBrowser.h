@@ -18,6 +18,11 @@ class QTableWidget;
 
 namespace cv::app {
 
+// How the window shows DICOM values: a DA as 2015-02-06 (others as they are), a PN with spaces
+// for its ^ separators.
+QString dicomDateText(const std::string& da);
+QString personNameText(const std::string& pn);
+
 class SeriesBrowser : public QDialog {
     Q_OBJECT
   public:

@@ -75,6 +75,16 @@ QMessageBox* messageBox(QWidget* parent) {
     return nullptr;
 }
 
+// Skips the test when Orthanc is not installed, fails it when it does not start.
+#define ORTHANC_OR_SKIP()                              \
+    do {                                               \
+        if (!startOrthanc()) {                         \
+            if (!orthanc->skipReason().empty())        \
+                GTEST_SKIP() << orthanc->skipReason(); \
+            FAIL() << orthanc->problem();              \
+        }                                              \
+    } while (false)
+
 class ArchiveGuiTest : public ::testing::Test {
   protected:
     // One Orthanc for the program; each test runs in a process of its own (gtest_discover_tests).
@@ -154,35 +164,64 @@ class ArchiveGuiTest : public ::testing::Test {
         return t->topLevelItem(0)->child(0);
     }
 
+    // Add... in the dialog: the node editor, once it shows.
+    static NodeEditor* addNode(ArchiveDialog* d) {
+        QTest::mouseClick(d->addButton, Qt::LeftButton);
+        NodeEditor* e = nullptr;
+        waitFor([&] { return (e = d->findChild<NodeEditor*>()) && e->isVisible(); });
+        return e;
+    }
+    static void pressOk(NodeEditor* e) {
+        QTest::mouseClick(e->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok),
+                          Qt::LeftButton);
+    }
+    // Echo: whether the archive answered.
+    static bool echo(ArchiveDialog* d) {
+        QSignalSpy echoed(d, &ArchiveDialog::echoed);
+        QTest::mouseClick(d->echoButton, Qt::LeftButton);
+        return waitFor([&] { return echoed.count() > 0; }, 30000) &&
+               echoed.front().front().toBool();
+    }
+    // The shared series among the study's.
+    static QTreeWidgetItem* seriesItem(QTreeWidgetItem* study) {
+        for (int i = 0; i < study->childCount(); ++i)
+            if (study->child(i)->toolTip(0).toStdString() == folder.volume.study.seriesUid)
+                return study->child(i);
+        return nullptr;
+    }
+    // The view exported as a Secondary Capture and sent to the node; its SOP Instance UID.
+    std::string sendCapture(const char* file, const QString& node) {
+        QSignalSpy sent(window->archiveSender(), &ArchiveSender::sent);
+        const QString sc = QString::fromStdString((dir / file).string());
+        if (!window->exportAndSendSecondaryCapture(sc, node) ||
+            !waitFor([&] { return sent.count() > 0; }, 30000))
+            return {};
+        return sent.front().front().toString().toStdString();
+    }
+
     fs::path store;
     static inline int count = 0;
     std::unique_ptr<MainWindow> window;
 };
 
 TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
-    if (!startOrthanc()) {
-        if (!orthanc->skipReason().empty())
-            GTEST_SKIP() << orthanc->skipReason();
-        FAIL() << orthanc->problem();
-    }
+    ORTHANC_OR_SKIP();
     ArchiveDialog* d = openDialog();
 
     // The node, as a user enters it; a wrong AE title is refused with the reason, the dialog open.
-    QTest::mouseClick(d->addButton, Qt::LeftButton);
-    NodeEditor* e = nullptr;
-    ASSERT_TRUE(waitFor([&] { return (e = d->findChild<NodeEditor*>()) && e->isVisible(); }));
+    NodeEditor* e = addNode(d);
+    ASSERT_NE(e, nullptr);
     e->name->setText("Test PACS");
     e->aet->setText("BAD\\AET");
     e->host->setText("127.0.0.1");
     e->port->setValue(orthanc->dicomPort());
     e->timeout->setValue(10);
     shot(e, "node-editor");
-    QPushButton* ok = e->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
-    QTest::mouseClick(ok, Qt::LeftButton);
+    pressOk(e);
     EXPECT_TRUE(e->isVisible());
     EXPECT_TRUE(e->problem->text().contains("is no AE title")) << e->problem->text().toStdString();
     e->aet->setText(QString::fromStdString(orthanc->aet()));
-    QTest::mouseClick(ok, Qt::LeftButton);
+    pressOk(e);
     ASSERT_TRUE(waitFor([&] { return d->nodes().size() == 1; }, 5000));
     const ArchiveNodeList kept = loadArchiveNodes();  // kept for the next run
     ASSERT_EQ(kept.nodes.size(), 1u) << kept.problem.toStdString();
@@ -190,10 +229,7 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     EXPECT_TRUE(kept.problem.isEmpty());
 
     // Echo.
-    QSignalSpy echoed(d, &ArchiveDialog::echoed);
-    QTest::mouseClick(d->echoButton, Qt::LeftButton);
-    ASSERT_TRUE(waitFor([&] { return echoed.count() > 0; }, 30000));
-    EXPECT_TRUE(echoed.front().front().toBool()) << d->status->text().toStdString();
+    EXPECT_TRUE(echo(d)) << d->status->text().toStdString();
     EXPECT_TRUE(d->echoResult->text().contains("answered"));
 
     // Search: patient > study > series, with dates, descriptions and counts.
@@ -206,10 +242,7 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     EXPECT_EQ(study->text(2), "2015-02-06");
     EXPECT_EQ(study->text(4), "CT");
     EXPECT_EQ(study->text(6), "");  // not in the store
-    QTreeWidgetItem* series = nullptr;
-    for (int i = 0; i < study->childCount(); ++i)
-        if (study->child(i)->toolTip(0).toStdString() == folder.volume.study.seriesUid)
-            series = study->child(i);
+    QTreeWidgetItem* series = seriesItem(study);
     ASSERT_NE(series, nullptr);
     EXPECT_EQ(series->text(1), "201");
     EXPECT_EQ(series->text(3), "STD BRAIN 5MM");
@@ -264,14 +297,8 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
     const std::size_t before = orthanc->instancesOfStudy(folder.volume.study.studyUid);
     EXPECT_EQ(before, 28u);
-    QSignalSpy sent(window->archiveSender(), &ArchiveSender::sent);
-    const QString sc = QString::fromStdString((dir / "capture.dcm").string());
-    ASSERT_TRUE(window->exportAndSendSecondaryCapture(sc, "Test PACS"))
-        << window->lastError().toStdString();
-    ASSERT_TRUE(waitFor([&] { return sent.count() > 0; }, 30000))
-        << window->lastError().toStdString();
-    const std::string uid = sent.front().front().toString().toStdString();
-    EXPECT_FALSE(uid.empty());
+    const std::string uid = sendCapture("capture.dcm", "Test PACS");
+    ASSERT_FALSE(uid.empty()) << window->lastError().toStdString();
     EXPECT_EQ(orthanc->instancesOfStudy(folder.volume.study.studyUid), before + 1);
     const std::string id = orthanc->studyId(folder.volume.study.studyUid);
     const test::HttpReply r =
@@ -280,41 +307,29 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
 }
 
 TEST_F(ArchiveGuiTest, ADicomWebServiceFindsRetrievesASeriesAndStoresTheCapture) {
-    if (!startOrthanc()) {
-        if (!orthanc->skipReason().empty())
-            GTEST_SKIP() << orthanc->skipReason();
-        FAIL() << orthanc->problem();
-    }
+    ORTHANC_OR_SKIP();
     ArchiveDialog* d = openDialog();
-    QTest::mouseClick(d->addButton, Qt::LeftButton);
-    NodeEditor* e = nullptr;
-    ASSERT_TRUE(waitFor([&] { return (e = d->findChild<NodeEditor*>()) && e->isVisible(); }));
+    NodeEditor* e = addNode(d);
+    ASSERT_NE(e, nullptr);
     e->name->setText("Test DICOMweb");
     e->kind->setCurrentIndex(1);
     EXPECT_FALSE(e->host->isVisible());  // what DICOM asks for is not asked
     EXPECT_TRUE(e->url->isVisible());
-    QPushButton* ok = e->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok);
     e->url->setText("ftp://127.0.0.1/dicom-web");
-    QTest::mouseClick(ok, Qt::LeftButton);
+    pressOk(e);
     EXPECT_TRUE(e->isVisible());
     EXPECT_TRUE(e->problem->text().startsWith("URL")) << e->problem->text().toStdString();
     e->url->setText(QString::fromStdString(orthanc->dicomWebUrl()));
-    QTest::mouseClick(ok, Qt::LeftButton);
+    pressOk(e);
     ASSERT_TRUE(waitFor([&] { return d->nodes().size() == 1; }, 5000));
     EXPECT_EQ(loadArchiveNodes().nodes.at(0).url, orthanc->dicomWebUrl());
 
-    QSignalSpy echoed(d, &ArchiveDialog::echoed);
-    QTest::mouseClick(d->echoButton, Qt::LeftButton);
-    ASSERT_TRUE(waitFor([&] { return echoed.count() > 0; }, 30000));
-    EXPECT_TRUE(echoed.front().front().toBool()) << d->status->text().toStdString();
+    EXPECT_TRUE(echo(d)) << d->status->text().toStdString();
 
     ASSERT_EQ(search(d, "PLASTIC"), 1) << d->status->text().toStdString();
     QTreeWidgetItem* study = studyItem(d);
     ASSERT_NE(study, nullptr);
-    QTreeWidgetItem* series = nullptr;
-    for (int i = 0; i < study->childCount(); ++i)
-        if (study->child(i)->toolTip(0).toStdString() == folder.volume.study.seriesUid)
-            series = study->child(i);
+    QTreeWidgetItem* series = seriesItem(study);
     ASSERT_NE(series, nullptr);
     EXPECT_EQ(series->text(5), "28");
 
@@ -336,20 +351,13 @@ TEST_F(ArchiveGuiTest, ADicomWebServiceFindsRetrievesASeriesAndStoresTheCapture)
         GTEST_SKIP() << "no OpenGL 4.5 for the Secondary Capture";
     ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
     const std::size_t before = orthanc->instancesOfStudy(folder.volume.study.studyUid);
-    QSignalSpy sent(window->archiveSender(), &ArchiveSender::sent);
-    const QString sc = QString::fromStdString((dir / "capture-web.dcm").string());
-    ASSERT_TRUE(window->exportAndSendSecondaryCapture(sc, "Test DICOMweb"));
-    ASSERT_TRUE(waitFor([&] { return sent.count() > 0; }, 30000))
+    ASSERT_FALSE(sendCapture("capture-web.dcm", "Test DICOMweb").empty())
         << window->lastError().toStdString();
     EXPECT_EQ(orthanc->instancesOfStudy(folder.volume.study.studyUid), before + 1);
 }
 
 TEST_F(ArchiveGuiTest, CancelMidRetrieveLeavesTheStoreWithoutTheStudy) {
-    if (!startOrthanc()) {
-        if (!orthanc->skipReason().empty())
-            GTEST_SKIP() << orthanc->skipReason();
-        FAIL() << orthanc->problem();
-    }
+    ORTHANC_OR_SKIP();
     saveArchiveNodes({node()});
     ArchiveDialog* d = openDialog();
     ASSERT_EQ(search(d, "PLASTIC"), 1) << d->status->text().toStdString();
@@ -396,11 +404,7 @@ TEST_F(ArchiveGuiTest, CancelMidRetrieveLeavesTheStoreWithoutTheStudy) {
 }
 
 TEST_F(ArchiveGuiTest, AStoppedArchiveGivesADialogNamingIt) {
-    if (!startOrthanc()) {
-        if (!orthanc->skipReason().empty())
-            GTEST_SKIP() << orthanc->skipReason();
-        FAIL() << orthanc->problem();
-    }
+    ORTHANC_OR_SKIP();
     saveArchiveNodes({node()});
     orthanc->stop();
     ArchiveDialog* d = openDialog();
