@@ -416,6 +416,8 @@ TEST_F(ArchiveGuiTest, AStoppedArchiveGivesADialogNamingIt) {
         EXPECT_TRUE(box->text().contains(QString::fromStdString(orthanc->dicomNode())))
             << box->text().toStdString();
         EXPECT_TRUE(box->text().contains("Test PACS")) << box->text().toStdString();
+        if (button == d->echoButton)
+            shot(box, "archive-stopped-echo-error");
         box->close();
         ASSERT_TRUE(waitFor([&] { return !d->isBusy() && messageBox(d) == nullptr; }));
         EXPECT_TRUE(button->isEnabled());
@@ -482,9 +484,11 @@ TEST_F(ArchiveGuiTest, ImportFolderIntoStoreAndTheSeriesBrowserListsIt) {
     EXPECT_EQ(io::net::StudyStore(store.string()).counts().files, 28);
 
     // A folder's own series browser lists the store beside the folder.
-    const SeriesBrowser both(QString::fromStdString(philips()), io::scanDicomFolder(philips()),
+    SeriesBrowser both(QString::fromStdString(philips()), io::scanDicomFolder(philips()),
                              nullptr, store.string());
     EXPECT_EQ(both.tabs()->count(), 2);
+    both.tabs()->setCurrentIndex(1);
+    shot(&both, "series-browser-folder-and-store");
     EXPECT_EQ(both.storeTable()->rowCount(), 1);
     EXPECT_EQ(both.table()->rowCount(), 1);
 }
