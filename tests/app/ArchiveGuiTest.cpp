@@ -484,8 +484,8 @@ TEST_F(ArchiveGuiTest, ImportFolderIntoStoreAndTheSeriesBrowserListsIt) {
     EXPECT_EQ(io::net::StudyStore(store.string()).counts().files, 28);
 
     // A folder's own series browser lists the store beside the folder.
-    SeriesBrowser both(QString::fromStdString(philips()), io::scanDicomFolder(philips()),
-                             nullptr, store.string());
+    SeriesBrowser both(QString::fromStdString(philips()), io::scanDicomFolder(philips()), nullptr,
+                       store.string());
     EXPECT_EQ(both.tabs()->count(), 2);
     both.tabs()->setCurrentIndex(1);
     shot(&both, "series-browser-folder-and-store");
