@@ -260,10 +260,13 @@ void MainWindow::exportSecondaryCaptureDialog() {
                   int(viewport_->height() * viewport_->devicePixelRatioF()), false, false);
     if (!c)
         return;
+    const std::optional<QString> sendTo = askArchiveToSend();  // only asked when there are archives
+    if (!sendTo)
+        return;
     const QString path = QFileDialog::getSaveFileName(this, "Export DICOM Secondary Capture",
                                                       "clearview.dcm", "DICOM (*.dcm)");
     if (!path.isEmpty())
-        exportSecondaryCapture(path, c->width, c->height, c->annotations);
+        exportAndSendSecondaryCapture(path, *sendTo, c->width, c->height, c->annotations);
 }
 
 bool MainWindow::exportSecondaryCapture(const QString& path, int width, int height,
@@ -294,6 +297,7 @@ bool MainWindow::exportSecondaryCapture(const QString& path, int width, int heig
         statusBar()->showMessage(
             "Saved " + path + (notice.empty() ? QString() : ": " + QString::fromStdString(notice)),
             notice.empty() ? 5000 : 15000);
+        lastCapture_ = path;  // File > Send Last Capture to Archive
         return true;
     } catch (const Cancelled&) {
         statusBar()->showMessage("Export cancelled: nothing was written", 5000);

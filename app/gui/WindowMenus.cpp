@@ -32,6 +32,7 @@ void MainWindow::buildMenus() {
         browseFolder(QString::fromStdString(current_.dicomFolder));
     });
     browse->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_B));
+    buildArchiveMenu(file);
     QAction* info = file->addAction("Study &Information...", this, [this] {
         if (!study_)
             return;
@@ -76,6 +77,7 @@ void MainWindow::buildMenus() {
                     &MainWindow::exportSecondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
     file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
+    file->addAction("Send &Last Capture to Archive...", this, &MainWindow::sendLastCaptureDialog);
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
