@@ -567,10 +567,15 @@ Retrieved DicomWebArchive::retrieve(const std::string& studyUid, const std::stri
     };
     Request request(url_, timeoutSeconds_);
     try {
-        const Answer a = request.send(
+        // The instances as stored; a service that cannot send them so (406) sends its default,
+        // Explicit VR Little Endian.
+        Answer a = request.send(
             url, during,
             {"Accept: multipart/related; type=\"application/dicom\"; transfer-syntax=*"}, nullptr,
             body);
+        if (a.status == 406)
+            a = request.send(url, during, {"Accept: multipart/related; type=\"application/dicom\""},
+                             nullptr, body);
         if (a.status == 404)
             throw InputError(prefix + "holds no " + what + " to retrieve (404 to GET " + url + ")");
         request.expectOk(a, during);

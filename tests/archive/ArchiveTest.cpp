@@ -834,6 +834,40 @@ TEST_F(ArchiveTest, DicomWebRetrieveCutOffPartWayKeepsNothing) {
     }
 }
 
+// A WADO-RS retrieve killed (SIGKILL) part-way (held there by a proxy that stops passing the
+// answer after 3 MB): the next store opened clears its folder, the index names nothing of it, and
+// the study is retrieved whole afterwards.
+TEST_F(ArchiveTest, DicomWebKilledRetrieveLeavesTheStoreConsistent) {
+    const fs::path store = newStore();
+    {
+        const CuttingProxy proxy(archive->httpPort(), std::size_t(3) << 20, true);
+        Running r = spawnCli(
+            {"--dicomweb", "http://127.0.0.1:" + std::to_string(proxy.port()) + "/dicom-web",
+             "--store", store.string(), "--study", studyUid, "--timeout", "30"},
+            dir / "web-kill.err");
+        const auto until = Clock::now() + std::chrono::seconds(20);
+        while (proxy.cuts() == 0 && r.wait(0) < 0 && Clock::now() < until)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last bytes written
+        ASSERT_GT(incomingFiles(store), 0) << slurp(r.err);
+        ::kill(r.pid, SIGKILL);
+        ASSERT_EQ(r.wait(10), 128 + SIGKILL) << slurp(r.err);
+    }
+    {
+        io::net::StudyStore s(store.string());  // clears the dead retrieve's folder
+        EXPECT_EQ(filesUnder(store / "incoming"), 0);
+        EXPECT_EQ(s.counts().files, 0);
+        EXPECT_FALSE(s.find(studyUid));
+    }
+    const CliResult again = runCli({"--dicomweb", archive->dicomWebUrl(), "--store", store.string(),
+                                    "--study", studyUid, "--info"});
+    ASSERT_EQ(again.status, 0) << again.err;
+    EXPECT_NE(again.err.find("retrieved " + std::to_string(archiveInstances()) + " instances"),
+              std::string::npos)
+        << again.err;
+    expectSameGeometry(json::parse(again.out));
+}
+
 TEST_F(ArchiveTest, DicomWebProgressIsToldOfEachInstanceAndCancelStops) {
     const io::net::DicomWebArchive web(archive->dicomWebUrl(), 10);
     EXPECT_EQ(web.label(), archive->dicomWebUrl());
