@@ -230,6 +230,8 @@ class MoveReceiver : public DcmSCP {
   protected:
     OFCondition handleIncomingCommand(T_DIMSE_Message* message,
                                       const DcmPresentationContextInfo& info) override {
+        if (stop_)  // a retrieve cancelled or failed: the archive's association is aborted
+            return DIMSE_ILLEGALASSOCIATION;
         if (message->CommandField != DIMSE_C_STORE_RQ)
             return DcmSCP::handleIncomingCommand(message, info);
         T_DIMSE_C_StoreRQ& request = message->msg.CStoreRQ;

@@ -394,7 +394,10 @@ TEST_F(ArchiveTest, ProgressIsToldOfEachInstanceAndCancelStops) {
                                        return done < 3;
                                    }),
                      Cancelled);
-        EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 5.0);
+        const double cancelled = std::chrono::duration<double>(Clock::now() - start).count();
+        EXPECT_LT(cancelled, 5.0);
+        std::printf("%s cancelled after 3 of %d instances: %d files, %.2f s\n",
+                    move ? "C-MOVE" : "C-GET", total, filesUnder(some), cancelled);
         EXPECT_GE(told, 1);
         EXPECT_LT(filesUnder(some), total) << "the cancel did not stop the retrieve";
         EXPECT_NO_THROW(node.echo()) << "the archive does not answer after the cancel";
