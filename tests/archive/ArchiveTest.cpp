@@ -164,10 +164,59 @@ class ArchiveTest : public ::testing::Test {
     }
 
     static std::string pacs() { return archive->dicomNode(); }
-    fs::path newStore() const { return dir / ("store-" + std::to_string(storeCount++)); }
+    static fs::path newStore() { return dir / ("store-" + std::to_string(storeCount++)); }
 
     // How many instances the archive holds of the study.
     static std::size_t archiveInstances() { return archive->instancesOfStudy(studyUid); }
+
+    // --study from the archive the arguments name, --dicom-sc NAME.dcm --send: the capture's SOP
+    // Instance UID, once Orthanc holds it in the source study.
+    static std::string sendCapture(const std::vector<std::string>& archiveArgs,
+                                   const std::string& name) {
+        std::vector<std::string> args = archiveArgs;
+        args.insert(args.end(), {"--store", newStore().string(), "--study", studyUid, "--out",
+                                 (dir / (name + ".png")).string(), "--dicom-sc",
+                                 (dir / (name + ".dcm")).string(), "--send", "--size", "160x120"});
+        const CliResult r = runCli(args);
+        EXPECT_EQ(r.status, 0) << r.err;
+        std::smatch m;
+        if (!std::regex_search(r.err, m, std::regex(R"(sent ([0-9.]+))"))) {
+            ADD_FAILURE() << "no \"sent UID\": " << r.err;
+            return {};
+        }
+        const std::string sop = m[1];
+        const HttpReply found =
+            http(archive->httpPort(), "POST", "/tools/find",
+                 json{{"Level", "Instance"}, {"Query", {{"SOPInstanceUID", sop}}}}.dump());
+        EXPECT_EQ(found.status, 200) << found.body;
+        const json ids = json::parse(found.body, nullptr, false);
+        if (!ids.is_array() || ids.size() != 1) {
+            ADD_FAILURE() << "the archive does not hold " << sop;
+            return sop;
+        }
+        const HttpReply parent =
+            http(archive->httpPort(), "GET", "/instances/" + ids[0].get<std::string>() + "/study");
+        EXPECT_EQ(json::parse(parent.body)["ID"], orthancStudy) << "not in the source study";
+        return sop;
+    }
+
+    // --find, and --study into `store`, of an archive that fails (--timeout 3): exit 3 within
+    // `seconds`, the message naming `name` and saying `what`.
+    static void expectBothFail(const std::vector<std::string>& archiveArgs, const std::string& name,
+                               const std::string& what, const fs::path& store, double seconds) {
+        for (const std::vector<std::string>& args :
+             {std::vector<std::string>{"--find", "PatientID=PLASTIC"},
+              std::vector<std::string>{"--study", studyUid, "--store", store.string(), "--info"}}) {
+            std::vector<std::string> all = archiveArgs;
+            all.insert(all.end(), {"--timeout", "3"});
+            all.insert(all.end(), args.begin(), args.end());
+            const CliResult r = runCli(all);
+            EXPECT_EQ(r.status, 3) << args[0] << ": " << r.err;
+            EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+            EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+            EXPECT_LT(r.seconds, seconds);
+        }
+    }
 
     static void expectSameGeometry(const json& info) {
         for (const char* key :
@@ -282,24 +331,7 @@ TEST_F(ArchiveTest, OneSeriesByNumberThenTheWholeStudy) {
 }
 
 TEST_F(ArchiveTest, SendPutsTheCaptureIntoTheStudy) {
-    const fs::path store = newStore();
-    const fs::path png = dir / "send.png", sc = dir / "send.dcm";
-    const CliResult r =
-        runCli({"--pacs", pacs(), "--store", store.string(), "--study", studyUid, "--out",
-                png.string(), "--dicom-sc", sc.string(), "--send", "--size", "160x120"});
-    ASSERT_EQ(r.status, 0) << r.err;
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(r.err, m, std::regex(R"(sent ([0-9.]+))"))) << r.err;
-    const std::string sop = m[1];
-    const HttpReply found =
-        http(archive->httpPort(), "POST", "/tools/find",
-             json{{"Level", "Instance"}, {"Query", {{"SOPInstanceUID", sop}}}}.dump());
-    ASSERT_EQ(found.status, 200) << found.body;
-    const json ids = json::parse(found.body);
-    ASSERT_EQ(ids.size(), 1u) << "the archive does not hold " << sop;
-    const HttpReply parent =
-        http(archive->httpPort(), "GET", "/instances/" + ids[0].get<std::string>() + "/study");
-    EXPECT_EQ(json::parse(parent.body)["ID"], orthancStudy) << "not in the source study";
+    sendCapture({"--pacs", pacs()}, "send");
     const HttpReply study = http(archive->httpPort(), "GET", "/studies/" + orthancStudy);
     EXPECT_GE(json::parse(study.body)["Series"].size(), 2u) << "no new series in the study";
 
@@ -312,17 +344,7 @@ TEST_F(ArchiveTest, SendPutsTheCaptureIntoTheStudy) {
 TEST_F(ArchiveTest, AStoppedNodeFailsWithinTheTimeout) {
     const std::string node = "CVTESTPACS@127.0.0.1:" + std::to_string(freePort());
     const fs::path store = newStore();
-    for (const std::vector<std::string>& args :
-         {std::vector<std::string>{"--find", "PatientID=PLASTIC"},
-          std::vector<std::string>{"--study", studyUid, "--store", store.string(), "--info"}}) {
-        std::vector<std::string> all = {"--pacs", node, "--timeout", "3"};
-        all.insert(all.end(), args.begin(), args.end());
-        const CliResult r = runCli(all);
-        EXPECT_EQ(r.status, 3) << r.err;
-        EXPECT_NE(r.err.find(node), std::string::npos) << r.err;
-        EXPECT_NE(r.err.find("not listening"), std::string::npos) << r.err;
-        EXPECT_LT(r.seconds, 4.0);
-    }
+    expectBothFail({"--pacs", node}, node, "not listening", store, 4.0);
     EXPECT_EQ(filesUnder(store), 1) << "only the empty index";  // index.sqlite
 
     // A node that accepts the connection and never answers: the timeout, then the message.
@@ -511,36 +533,61 @@ struct Listener {
     Listener& operator=(const Listener&) = delete;
 };
 
+// A server on loopback that takes its connections one at a time on a thread of its own. The
+// subclass starts it once constructed and stops it in its destructor.
+class LoopbackServer {
+  public:
+    virtual ~LoopbackServer() = default;
+    LoopbackServer() = default;
+    LoopbackServer(const LoopbackServer&) = delete;
+    LoopbackServer& operator=(const LoopbackServer&) = delete;
+    int port() const { return listener_.port; }
+    std::string url() const { return "http://127.0.0.1:" + std::to_string(port()) + "/dicom-web"; }
+
+  protected:
+    void start() {
+        thread_ = std::thread([this] {
+            while (!stop_) {
+                pollfd p{listener_.fd, POLLIN, 0};
+                if (::poll(&p, 1, 50) <= 0)
+                    continue;
+                const int client = ::accept4(listener_.fd, nullptr, nullptr, SOCK_CLOEXEC);
+                if (client >= 0) {
+                    serve(client);
+                    ::close(client);
+                }
+            }
+        });
+    }
+    void stop() {
+        stop_ = true;
+        if (thread_.joinable())
+            thread_.join();
+    }
+    bool stopping() const { return stop_; }
+    // One connection (closed afterwards); returns soon once stopping().
+    virtual void serve(int client) = 0;
+
+  private:
+    Listener listener_;
+    std::atomic<bool> stop_{false};
+    std::thread thread_;
+};
+
 // A tiny loopback HTTP proxy in front of Orthanc that passes each answer's first `limit` bytes,
 // then cuts the connection (or, `stall`, sends nothing more and keeps it open): a WADO-RS answer
 // that stops part-way. Answers shorter than the limit (QIDO-RS) pass whole.
-class CuttingProxy {
+class CuttingProxy : public LoopbackServer {
   public:
     CuttingProxy(int target, std::size_t limit, bool stall)
-        : target_(target), limit_(limit), stall_(stall), thread_([this] { run(); }) {}
-    ~CuttingProxy() {
-        stop_ = true;
-        thread_.join();
+        : target_(target), limit_(limit), stall_(stall) {
+        start();
     }
-    CuttingProxy(const CuttingProxy&) = delete;
-    CuttingProxy& operator=(const CuttingProxy&) = delete;
-    int port() const { return listener_.port; }
+    ~CuttingProxy() override { stop(); }
     int cuts() const { return cuts_; }
 
   private:
-    void run() {
-        while (!stop_) {
-            pollfd p{listener_.fd, POLLIN, 0};
-            if (::poll(&p, 1, 50) <= 0)
-                continue;
-            const int client = ::accept4(listener_.fd, nullptr, nullptr, SOCK_CLOEXEC);
-            if (client >= 0) {
-                relay(client);
-                ::close(client);
-            }
-        }
-    }
-    void relay(int client) {
+    void serve(int client) override {
         const int server = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
         sockaddr_in a{};
         a.sin_family = AF_INET;
@@ -553,7 +600,7 @@ class CuttingProxy {
         std::size_t passed = 0;
         bool stalled = false;
         char buf[65536];
-        while (!stop_) {
+        while (!stopping()) {
             pollfd p[2] = {{client, POLLIN, 0}, {server, short(stalled ? 0 : POLLIN), 0}};
             if (::poll(p, 2, 50) <= 0)
                 continue;
@@ -581,70 +628,43 @@ class CuttingProxy {
         ::close(server);
     }
 
-    Listener listener_;
     int target_;
     std::size_t limit_;
     bool stall_;
-    std::atomic<bool> stop_{false};
     std::atomic<int> cuts_{0};
-    std::thread thread_;
 };
 
 // A loopback HTTP server that answers every request (read whole) with the same reply.
-class CannedServer {
+class CannedServer : public LoopbackServer {
   public:
-    explicit CannedServer(std::string reply)
-        : reply_(std::move(reply)), thread_([this] { run(); }) {}
-    ~CannedServer() {
-        stop_ = true;
-        thread_.join();
-    }
-    CannedServer(const CannedServer&) = delete;
-    CannedServer& operator=(const CannedServer&) = delete;
-    std::string url() const {
-        return "http://127.0.0.1:" + std::to_string(listener_.port) + "/dicom-web";
-    }
+    explicit CannedServer(std::string reply) : reply_(std::move(reply)) { start(); }
+    ~CannedServer() override { stop(); }
 
   private:
-    void run() {
-        while (!stop_) {
-            pollfd p{listener_.fd, POLLIN, 0};
-            if (::poll(&p, 1, 50) <= 0)
-                continue;
-            const int c = ::accept4(listener_.fd, nullptr, nullptr, SOCK_CLOEXEC);
-            if (c < 0)
-                continue;
-            std::string request;
-            char buf[65536];
-            std::size_t need = std::string::npos;
-            while (request.size() < need) {
-                pollfd q{c, POLLIN, 0};
-                if (::poll(&q, 1, 2000) <= 0)
-                    break;
-                const ssize_t n = ::recv(c, buf, sizeof buf, 0);
-                if (n <= 0)
-                    break;
-                request.append(buf, std::size_t(n));
-                const auto end = request.find("\r\n\r\n");
-                if (end != std::string::npos && need == std::string::npos) {
-                    std::smatch m;
-                    const std::string head = request.substr(0, end);
-                    need = end + 4 +
-                           (std::regex_search(
-                                head, m, std::regex("content-length: *([0-9]+)", std::regex::icase))
-                                ? std::stoul(m[1])
-                                : 0);
-                }
+    void serve(int c) override {
+        std::string request;
+        char buf[65536];
+        std::size_t need = std::string::npos;
+        while (request.size() < need && !stopping()) {
+            pollfd q{c, POLLIN, 0};
+            if (::poll(&q, 1, 2000) <= 0)
+                break;
+            const ssize_t n = ::recv(c, buf, sizeof buf, 0);
+            if (n <= 0)
+                break;
+            request.append(buf, std::size_t(n));
+            const auto end = request.find("\r\n\r\n");
+            if (end != std::string::npos && need == std::string::npos) {
+                std::smatch m;
+                const std::string head = request.substr(0, end);
+                const std::regex length("content-length: *([0-9]+)", std::regex::icase);
+                need = end + 4 + (std::regex_search(head, m, length) ? std::stoul(m[1]) : 0);
             }
-            ::send(c, reply_.data(), reply_.size(), MSG_NOSIGNAL);
-            ::close(c);
         }
+        ::send(c, reply_.data(), reply_.size(), MSG_NOSIGNAL);
     }
 
-    Listener listener_;
     std::string reply_;
-    std::atomic<bool> stop_{false};
-    std::thread thread_;
 };
 
 std::string dicomJsonReply(int status, const std::string& reason, const std::string& body) {
@@ -734,23 +754,9 @@ TEST_F(ArchiveTest, DicomWebRetrievesAsTheFolderReads) {
 }
 
 TEST_F(ArchiveTest, DicomWebSendStoresTheCaptureInTheStudy) {
-    const fs::path png = dir / "web-send.png", sc = dir / "web-send.dcm";
-    const CliResult r = runCli({"--dicomweb", archive->dicomWebUrl(), "--store",
-                                newStore().string(), "--study", studyUid, "--out", png.string(),
-                                "--dicom-sc", sc.string(), "--send", "--size", "160x120"});
-    ASSERT_EQ(r.status, 0) << r.err;
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(r.err, m, std::regex(R"(sent ([0-9.]+))"))) << r.err;
-    const std::string sop = m[1];
-    const HttpReply found =
-        http(archive->httpPort(), "POST", "/tools/find",
-             json{{"Level", "Instance"}, {"Query", {{"SOPInstanceUID", sop}}}}.dump());
-    ASSERT_EQ(found.status, 200) << found.body;
-    const json ids = json::parse(found.body);
-    ASSERT_EQ(ids.size(), 1u) << "the archive does not hold " << sop;
-    const HttpReply parent =
-        http(archive->httpPort(), "GET", "/instances/" + ids[0].get<std::string>() + "/study");
-    EXPECT_EQ(json::parse(parent.body)["ID"], orthancStudy) << "not in the source study";
+    const std::string sop = sendCapture({"--dicomweb", archive->dicomWebUrl()}, "web-send");
+    ASSERT_FALSE(sop.empty());
+    const fs::path sc = dir / "web-send.dcm";
     // Sending the same file again is no failure (the archive keeps one copy).
     EXPECT_EQ(io::net::DicomWebArchive(archive->dicomWebUrl()).store(sc.string()), sop);
 }
@@ -759,30 +765,11 @@ TEST_F(ArchiveTest, DicomWebFailuresNameTheUrlWithinTheTimeout) {
     const fs::path store = newStore();
     // Nothing listening.
     const std::string stopped = "http://127.0.0.1:" + std::to_string(freePort()) + "/dicom-web";
-    for (const std::vector<std::string>& args :
-         {std::vector<std::string>{"--find", "PatientID=PLASTIC"},
-          std::vector<std::string>{"--study", studyUid, "--store", store.string(), "--info"}}) {
-        std::vector<std::string> all = {"--dicomweb", stopped, "--timeout", "3"};
-        all.insert(all.end(), args.begin(), args.end());
-        const CliResult r = runCli(all);
-        EXPECT_EQ(r.status, 3) << r.err;
-        EXPECT_NE(r.err.find(stopped), std::string::npos) << r.err;
-        EXPECT_NE(r.err.find("not listening"), std::string::npos) << r.err;
-        EXPECT_LT(r.seconds, 4.0);
-    }
+    expectBothFail({"--dicomweb", stopped}, stopped, "not listening", store, 4.0);
     EXPECT_EQ(filesUnder(store), 1) << "only the empty index";
     // A wrong URL: Orthanc answers 404.
     const std::string wrong = "http://127.0.0.1:" + std::to_string(archive->httpPort()) + "/dicom";
-    for (const std::vector<std::string>& args :
-         {std::vector<std::string>{"--find", "PatientID=PLASTIC"},
-          std::vector<std::string>{"--study", studyUid, "--store", store.string()}}) {
-        std::vector<std::string> all = {"--dicomweb", wrong, "--timeout", "3"};
-        all.insert(all.end(), args.begin(), args.end());
-        const CliResult r = runCli(all);
-        EXPECT_EQ(r.status, 3) << r.err;
-        EXPECT_NE(r.err.find(wrong), std::string::npos) << r.err;
-        EXPECT_NE(r.err.find("404"), std::string::npos) << r.err;
-    }
+    expectBothFail({"--dicomweb", wrong}, wrong, "404 Not Found", store, 4.0);
     EXPECT_THROW(io::net::DicomWebArchive(wrong).echo(), InputError);
     // A service that takes the connection and never answers.
     {
@@ -816,7 +803,7 @@ TEST_F(ArchiveTest, DicomWebRetrieveCutOffPartWayKeepsNothing) {
     for (const bool stall : {false, true}) {
         SCOPED_TRACE(stall ? "stalled" : "cut");
         const CuttingProxy proxy(archive->httpPort(), std::size_t(3) << 20, stall);
-        const std::string url = "http://127.0.0.1:" + std::to_string(proxy.port()) + "/dicom-web";
+        const std::string url = proxy.url();
         const fs::path store = newStore();
         const CliResult r = runCli(
             {"--dicomweb", url, "--store", store.string(), "--study", studyUid, "--timeout", "3"});
@@ -844,10 +831,9 @@ TEST_F(ArchiveTest, DicomWebKilledRetrieveLeavesTheStoreConsistent) {
     const fs::path store = newStore();
     {
         const CuttingProxy proxy(archive->httpPort(), std::size_t(3) << 20, true);
-        Running r = spawnCli(
-            {"--dicomweb", "http://127.0.0.1:" + std::to_string(proxy.port()) + "/dicom-web",
-             "--store", store.string(), "--study", studyUid, "--timeout", "30"},
-            dir / "web-kill.err");
+        Running r = spawnCli({"--dicomweb", proxy.url(), "--store", store.string(), "--study",
+                              studyUid, "--timeout", "30"},
+                             dir / "web-kill.err");
         const auto until = Clock::now() + std::chrono::seconds(20);
         while (proxy.cuts() == 0 && r.wait(0) < 0 && Clock::now() < until)
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
