@@ -910,7 +910,7 @@ TEST(Schema, TheWindowsZoomLimitsAreOneRangeWithinTheRows) {
 // ---- Versions.
 
 fs::path sessionsDir() {
-    return fs::path(__FILE__).parent_path().parent_path() / "data" / "sessions";
+    return fs::path(CLEARVIEW_TEST_DATA) / "sessions";
 }
 
 TEST(SessionVersion, AVersionTwoElevationKeepsItsView) {
