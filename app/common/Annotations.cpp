@@ -221,7 +221,7 @@ void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera,
         if (mmPerPixel > 0) {
             const double mm = scaleBarMm(mmPerPixel, im.width);
             const int length = int(std::lround(mm / mmPerPixel));
-            const int thick = std::max(2, z.textPx / 6), tick = std::max(6, z.textPx / 2);
+            const int thick = std::max(2, z.textPx / 6), tick = std::max(7, z.textPx * 3 / 4);
             const int x = m;
             const int y = im.height - m - thick;
             solidRect(im, x, y, length, thick, textOutline);
