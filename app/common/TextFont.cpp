@@ -54,6 +54,28 @@ void blend(uint8_t* p, std::array<uint8_t, 3> color, double a) {
     p[3] = uint8_t(std::lround(255 * (a + under * (1 - a))));
 }
 
+// Loads each glyph of `text` (FreeType `flags`), kerned, and calls each(slot, pen) with the pen's
+// position before it (26.6 pixels); returns the advance of the whole string (26.6).
+template <class Each>
+long layOut(FT_Face f, const std::string& text, FT_Int32 flags, const Each& each) {
+    long pen = 0;
+    FT_UInt previous = 0;
+    for (char32_t cp : codePoints(text)) {
+        const FT_UInt index = FT_Get_Char_Index(f, cp);
+        if (previous && index && FT_HAS_KERNING(f)) {
+            FT_Vector k;
+            FT_Get_Kerning(f, previous, index, FT_KERNING_DEFAULT, &k);
+            pen += k.x;
+        }
+        previous = index;
+        if (FT_Load_Glyph(f, index, flags) != 0)
+            continue;
+        each(f->glyph, pen);
+        pen += f->glyph->advance.x;
+    }
+    return pen;
+}
+
 }  // namespace
 
 std::string annotationFontPath() {
@@ -97,19 +119,7 @@ TextFont::Extent TextFont::measure(const std::string& text, int pixelHeight) {
     Extent e;
     e.ascent = int(f->size->metrics.ascender >> 6);
     e.descent = int(-(f->size->metrics.descender >> 6));
-    long pen = 0;  // 26.6
-    FT_UInt previous = 0;
-    for (char32_t cp : codePoints(text)) {
-        const FT_UInt index = FT_Get_Char_Index(f, cp);
-        if (previous && index && FT_HAS_KERNING(f)) {
-            FT_Vector k;
-            FT_Get_Kerning(f, previous, index, FT_KERNING_DEFAULT, &k);
-            pen += k.x;
-        }
-        if (FT_Load_Glyph(f, index, FT_LOAD_DEFAULT) == 0)
-            pen += f->glyph->advance.x;
-        previous = index;
-    }
+    const long pen = layOut(f, text, FT_LOAD_DEFAULT, [](FT_GlyphSlot, long) {});
     e.width = int((pen + 63) >> 6);
     return e;
 }
@@ -123,19 +133,7 @@ void TextFont::draw(render::RgbaImage& im, const std::string& text, int x, int b
     const int pad = std::max(outlinePx, 0) + 2;
     const int bw = e.width + 2 * pad + pixelHeight / 4, bh = e.ascent + e.descent + 2 * pad;
     std::vector<float> cover(std::size_t(bw) * std::size_t(bh), 0.0f);
-    long pen = 0;
-    FT_UInt previous = 0;
-    for (char32_t cp : codePoints(text)) {
-        const FT_UInt index = FT_Get_Char_Index(f, cp);
-        if (previous && index && FT_HAS_KERNING(f)) {
-            FT_Vector k;
-            FT_Get_Kerning(f, previous, index, FT_KERNING_DEFAULT, &k);
-            pen += k.x;
-        }
-        previous = index;
-        if (FT_Load_Glyph(f, index, FT_LOAD_RENDER) != 0)
-            continue;
-        const FT_GlyphSlot g = f->glyph;
+    layOut(f, text, FT_LOAD_RENDER, [&](FT_GlyphSlot g, long pen) {
         const FT_Bitmap& b = g->bitmap;
         const int ox = pad + int(pen >> 6) + g->bitmap_left, oy = pad + e.ascent - g->bitmap_top;
         for (unsigned r = 0; r < b.rows; ++r)
@@ -146,8 +144,7 @@ void TextFont::draw(render::RgbaImage& im, const std::string& text, int x, int b
                 float& v = cover[std::size_t(by) * std::size_t(bw) + std::size_t(bx)];
                 v = std::max(v, b.buffer[r * unsigned(std::abs(b.pitch)) + c] / 255.0f);
             }
-        pen += g->advance.x;
-    }
+    });
     const int x0 = x - pad, y0 = baseline - e.ascent - pad;
     auto paint = [&](const std::vector<float>& a, std::array<uint8_t, 3> rgb) {
         for (int by = 0; by < bh; ++by)

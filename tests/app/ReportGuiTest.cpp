@@ -23,6 +23,7 @@
 #include <memory>
 #include <vector>
 
+#include "ExportWindowTest.h"
 #include "GuiTestMain.h"
 #include "app/common/Annotations.h"
 #include "app/common/PngFile.h"
@@ -35,45 +36,7 @@
 namespace cv::app {
 namespace {
 
-class ReportGuiTest : public ::testing::Test {
-  protected:
-    void SetUp() override {
-        window = std::make_unique<MainWindow>();
-        window->resize(900, 650);
-        window->show();
-        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
-        if (!window->viewport()->graphicsError().isEmpty())
-            GTEST_SKIP() << "no OpenGL 4.5 in the window: "
-                         << window->viewport()->graphicsError().toStdString();
-        window->openStudy(StudyRequest{"", "", "", "", "", "head"});
-        ASSERT_TRUE(waitFor([&] {
-            return window->study() && window->viewport()->hasRenderedVolume();
-        })) << window->lastError().toStdString();
-        dir = QDir::tempPath() + "/cv-report-gui-" + QString::number(getpid());
-        QDir().mkpath(dir);
-    }
-    void TearDown() override { std::filesystem::remove_all(dir.toStdString()); }
-
-    void watch(int cancelAt) {
-        auto* timer = new QTimer(window.get());
-        timer->setInterval(5);
-        QObject::connect(timer, &QTimer::timeout, window.get(), [this, cancelAt, timer] {
-            for (QProgressDialog* p : window->findChildren<QProgressDialog*>()) {
-                if (p->isVisible() && (values.empty() || values.back() != p->value()))
-                    values.push_back(p->value());
-                if (cancelAt > 0 && int(values.size()) >= cancelAt) {
-                    p->cancel();
-                    timer->stop();
-                }
-            }
-        });
-        timer->start();
-    }
-
-    std::unique_ptr<MainWindow> window;
-    QString dir;
-    std::vector<int> values;
-};
+class ReportGuiTest : public ExportWindowTest {};
 
 TEST_F(ReportGuiTest, SecondaryCaptureAtAChosenSizeWithTheHeader) {
     const QString sc = dir + "/report.dcm", png = dir + "/plain.png";

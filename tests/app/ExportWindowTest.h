@@ -1,0 +1,66 @@
+// The window under Xvfb with the bundled head shown, for the tests of its exports
+// (tests/app/ExportGuiTest.cpp, ReportGuiTest.cpp): a scratch folder, and a watch on the export's
+// progress dialog that records the values it shows and can press Cancel.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <QDir>
+#include <QProgressDialog>
+#include <QTest>
+#include <QTimer>
+
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "GuiTestMain.h"
+#include "app/gui/MainWindow.h"
+#include "app/gui/Viewport.h"
+
+namespace cv::app {
+
+class ExportWindowTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        window = std::make_unique<MainWindow>();
+        window->resize(900, 650);
+        window->show();
+        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+        if (!window->viewport()->graphicsError().isEmpty())
+            GTEST_SKIP() << "no OpenGL 4.5 in the window: "
+                         << window->viewport()->graphicsError().toStdString();
+        window->openStudy(StudyRequest{"", "", "", "", "", "head"});
+        ASSERT_TRUE(waitFor([&] {
+            return window->study() && window->viewport()->hasRenderedVolume();
+        })) << window->lastError().toStdString();
+        dir = QDir::tempPath() + "/cv-export-gui-" + QString::number(getpid());
+        QDir().mkpath(dir);
+    }
+    void TearDown() override { std::filesystem::remove_all(dir.toStdString()); }
+
+    // Watches the progress dialog while an export runs: the values it shows, and (when
+    // `cancelAt` > 0) presses Cancel once it has shown that many values.
+    void watch(int cancelAt) {
+        auto* timer = new QTimer(window.get());
+        timer->setInterval(5);
+        QObject::connect(timer, &QTimer::timeout, window.get(), [this, cancelAt, timer] {
+            for (QProgressDialog* p : window->findChildren<QProgressDialog*>()) {
+                if (p->isVisible() && (values.empty() || values.back() != p->value()))
+                    values.push_back(p->value());
+                if (cancelAt > 0 && int(values.size()) >= cancelAt) {
+                    p->cancel();
+                    timer->stop();
+                }
+            }
+        });
+        timer->start();
+    }
+
+    std::unique_ptr<MainWindow> window;
+    QString dir;
+    std::vector<int> values;
+};
+
+}  // namespace cv::app
