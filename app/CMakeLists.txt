@@ -16,7 +16,8 @@ target_link_libraries(cv_appresources PUBLIC cv_render PRIVATE cv_warnings nlohm
 add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/OutputPolicy.cpp
             common/LayerData.cpp common/Session.cpp common/Export.cpp common/Presets.cpp common/Proximity.cpp
             common/SlicePlane.cpp common/Annotations.cpp common/SettingsRanges.cpp common/ClosestApproach.cpp
-            common/StudyDefaults.cpp common/SegmentSurface.cpp common/Archive.cpp)
+            common/StudyDefaults.cpp common/SegmentSurface.cpp common/Archive.cpp
+            common/Measurement.cpp)
 target_link_libraries(cv_appcommon PUBLIC cv_io cv_net cv_seg cv_render cv_appresources nlohmann_json::nlohmann_json
                       PRIVATE cv_warnings)
 target_compile_definitions(cv_appcommon PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")

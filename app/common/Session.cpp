@@ -370,6 +370,73 @@ void migrateFromVersion1(const json& j, render::ViewSettings& v) {
         v.smoothThickSlices = false;
 }
 
+// ---- "slice_views": layout, overlay and measurements (not in the settings schema: the CLI has
+// no options for them, but reads and writes them back with the session).
+
+ojson sliceViewsJson(const SliceViewState& v) {
+    ojson list = ojson::array();
+    for (const Measurement& m : v.measurements)
+        list.push_back(measurementToJson(m));
+    return {{"layout", layoutName(v.layout)},
+            {"single_view", orientationName(v.single)},
+            {"overlay_opacity", v.overlayOpacity},
+            {"overlay_outline", v.overlayOutline},
+            {"measurements", list}};
+}
+
+void readSliceViews(const json& j, SliceViewState& out, const std::string& what) {
+    const json* s = section(j, "slice_views", what);
+    if (!s)
+        return;
+    onlyKeys(*s, {"layout", "single_view", "overlay_opacity", "overlay_outline", "measurements"},
+             what, "slice_views.");
+    auto name = [&](const char* key) -> std::optional<std::string> {
+        if (!s->contains(key))
+            return std::nullopt;
+        if (!s->at(key).is_string())
+            throw InputError(what + ": \"slice_views." + key + "\" must be text, not " +
+                             describe(s->at(key)));
+        return s->at(key).get<std::string>();
+    };
+    if (const auto l = name("layout")) {
+        const auto layout = layoutNamed(*l);
+        if (!layout)
+            throw InputError(what + ": \"slice_views.layout\" has the unknown value \"" + *l +
+                             "\" (expected 3d-and-slices, 2x2 or single)");
+        out.layout = *layout;
+    }
+    if (const auto v = name("single_view")) {
+        const auto o = orientationNamed(*v);
+        if (!o)
+            throw InputError(what + ": \"slice_views.single_view\" has the unknown value \"" + *v +
+                             "\" (expected axial, coronal, sagittal or oblique)");
+        out.single = *o;
+    }
+    if (s->contains("overlay_opacity")) {
+        const double o = numberIn(s->at("overlay_opacity"), "slice_views.overlay_opacity", what);
+        if (!(o >= 0 && o <= 1))
+            throw InputError(what + ": \"slice_views.overlay_opacity\" = " + formatNumber(o) +
+                             " is outside 0 to 1");
+        out.overlayOpacity = o;
+    }
+    if (s->contains("overlay_outline")) {
+        const json& v = s->at("overlay_outline");
+        if (!v.is_boolean())
+            throw InputError(what + ": \"slice_views.overlay_outline\" must be true or false, not " +
+                             describe(v));
+        out.overlayOutline = v.get<bool>();
+    }
+    if (s->contains("measurements")) {
+        const json& list = s->at("measurements");
+        if (!list.is_array() || list.size() > 10000)
+            throw InputError(what + ": \"slice_views.measurements\" must be a list of at most "
+                                    "10000 measurements");
+        out.measurements.clear();
+        for (const json& m : list)
+            out.measurements.push_back(measurementFromJson(m, what));
+    }
+}
+
 }  // namespace
 
 ojson sessionToJson(const Session& s) {
@@ -390,6 +457,8 @@ ojson sessionToJson(const Session& s) {
         else
             j[std::string(r.key)] = encode(r, r.get(s));
     }
+    if (!(s.sliceViews == SliceViewState{}))
+        j["slice_views"] = sliceViewsJson(s.sliceViews);
     return j;
 }
 
@@ -405,10 +474,12 @@ Session sessionFromJson(const json& j, const std::string& what,
         const int version = versionOf(j, what);
         std::vector<std::string> topKeys = keysOf(settingsSchema(), "");
         topKeys.insert(topKeys.end(), extraKeys.begin(), extraKeys.end());
+        topKeys.push_back("slice_views");
         onlyKeys(j, topKeys, what, "");
         readInput(j, s.study, what);
         readLayers(j, s.view.layers, what);
         readClipPlanes(j, s.view.clipPlanes, what);
+        readSliceViews(j, s.sliceViews, what);
         for (const std::string& name : keysOf(settingsSchema(), ""))  // "camera", "slices"
             if (!keysOf(settingsSchema(), name).empty())
                 if (const json* sec = section(j, name, what))

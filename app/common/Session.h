@@ -10,10 +10,23 @@
 #include <string>
 #include <vector>
 
+#include "app/common/Measurement.h"
+#include "app/common/SlicePlane.h"
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
 namespace cv::app {
+
+// The slice views beyond their window/level: the layout, the label overlay and the measurements
+// (session key "slice_views"; written only when it differs from a fresh view's).
+struct SliceViewState {
+    SliceLayout layout = SliceLayout::ThreeDAndSlices;
+    SliceOrientation single = SliceOrientation::Axial;  // the view the Single layout shows
+    double overlayOpacity = 0.4;                         // the label colours' share, 0 to 1
+    bool overlayOutline = false;                         // only the segments' borders
+    std::vector<Measurement> measurements;
+    bool operator==(const SliceViewState&) const = default;
+};
 
 struct Session {
     // The format of a session file: render::ViewSettings::kVersion. A file of a newer version
@@ -24,6 +37,7 @@ struct Session {
     int width = 800, height = 600;
     // The 2D slice views: window and level in HU (their planes pass through the hotspot).
     double sliceWindow = 400, sliceLevel = 40;
+    SliceViewState sliceViews;
 };
 
 nlohmann::ordered_json sessionToJson(const Session& session);

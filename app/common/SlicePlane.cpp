@@ -1,5 +1,8 @@
 #include "app/common/SlicePlane.h"
 
+#include "app/common/Annotations.h"
+#include "render/Camera.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -16,7 +19,31 @@ std::array<double, 2> SlicePlane::pixelOf(Vec3 lps) const {
             dot(d, down) / mmPerPixel + height / 2.0 - 0.5};
 }
 
-std::array<const char*, 4> SlicePlane::edgeLetters() const {
+namespace {
+
+// Centre and scale for a plane whose axes are set: the volume's LPS bounding box fits, its
+// centre in-plane, the plane through `centre` along the normal.
+void fitToVolume(SlicePlane& p, Vec3 centre, const Grid& grid) {
+    Vec3 lo{1e30, 1e30, 1e30}, hi{-1e30, -1e30, -1e30};
+    double loR = 1e30, hiR = -1e30, loD = 1e30, hiD = -1e30;
+    for (const Vec3& c : grid.cornersLps()) {
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], c[a]);
+            hi[a] = std::max(hi[a], c[a]);
+        }
+        loR = std::min(loR, dot(c, p.right));
+        hiR = std::max(hiR, dot(c, p.right));
+        loD = std::min(loD, dot(c, p.down));
+        hiD = std::max(hiD, dot(c, p.down));
+    }
+    const Vec3 mid = (lo + hi) * 0.5;
+    p.mmPerPixel = std::max({(hiR - loR) / p.width, (hiD - loD) / p.height, 1e-3}) * 1.05;
+    p.centre = mid + p.normal * dot(centre - mid, p.normal);
+}
+
+}  // namespace
+
+std::array<std::string, 4> SlicePlane::edgeLetters() const {
     switch (orientation) {
         case SliceOrientation::Axial:
             return {"R", "L", "A", "P"};
@@ -24,8 +51,40 @@ std::array<const char*, 4> SlicePlane::edgeLetters() const {
             return {"R", "L", "S", "I"};
         case SliceOrientation::Sagittal:
             return {"A", "P", "S", "I"};
+        case SliceOrientation::Oblique:
+        {  // the letters of the 3D view it is seen from (app/common/Annotations.h)
+            render::CameraFrame seen;
+            seen.right = right;
+            seen.up = -down;
+            return app::edgeLetters(seen);
+        }
     }
     return {"", "", "", ""};
+}
+
+const char* orientationName(SliceOrientation o) {
+    static const char* names[] = {"axial", "coronal", "sagittal", "oblique"};
+    return names[int(o)];
+}
+
+std::optional<SliceOrientation> orientationNamed(std::string_view name) {
+    for (SliceOrientation o : {SliceOrientation::Axial, SliceOrientation::Coronal,
+                               SliceOrientation::Sagittal, SliceOrientation::Oblique})
+        if (name == orientationName(o))
+            return o;
+    return std::nullopt;
+}
+
+const char* layoutName(SliceLayout l) {
+    static const char* names[] = {"3d-and-slices", "2x2", "single"};
+    return names[int(l)];
+}
+
+std::optional<SliceLayout> layoutNamed(std::string_view name) {
+    for (SliceLayout l : {SliceLayout::ThreeDAndSlices, SliceLayout::TwoByTwo, SliceLayout::Single})
+        if (name == layoutName(l))
+            return l;
+    return std::nullopt;
 }
 
 SlicePlane makeSlicePlane(SliceOrientation o, Vec3 centre, const Grid& grid, int width,
@@ -48,24 +107,63 @@ SlicePlane makeSlicePlane(SliceOrientation o, Vec3 centre, const Grid& grid, int
             p.normal = {0, 1, 0};
             break;
         case SliceOrientation::Sagittal:
+        case SliceOrientation::Oblique:  // without a camera: as the sagittal
             p.right = {0, 1, 0};
             p.down = {0, 0, -1};
             p.normal = {1, 0, 0};
             break;
     }
-    // The volume's LPS bounding box: its centre in-plane, the plane through `centre` along the
-    // normal.
-    Vec3 lo{1e30, 1e30, 1e30}, hi{-1e30, -1e30, -1e30};
-    for (const Vec3& c : grid.cornersLps())
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], c[a]);
-            hi[a] = std::max(hi[a], c[a]);
-        }
-    const Vec3 mid = (lo + hi) * 0.5, extent = hi - lo;
-    const double ex = std::abs(dot(extent, p.right)), ey = std::abs(dot(extent, p.down));
-    p.mmPerPixel = std::max({ex / p.width, ey / p.height, 1e-3}) * 1.05;
-    p.centre = mid + p.normal * dot(centre - mid, p.normal);
+    fitToVolume(p, centre, grid);
     return p;
+}
+
+SlicePlane makeObliquePlane(Vec3 centre, Vec3 normal, Vec3 right, Vec3 down, const Grid& grid,
+                            int width, int height) {
+    SlicePlane p;
+    p.orientation = SliceOrientation::Oblique;
+    p.width = std::max(1, width);
+    p.height = std::max(1, height);
+    p.normal = normal;
+    p.right = right;
+    p.down = down;
+    fitToVolume(p, centre, grid);
+    return p;
+}
+
+SlicePlane zoomedPlane(SlicePlane p, double zoom, double panRightMm, double panDownMm) {
+    p.mmPerPixel /= std::max(zoom, 1e-6);
+    p.centre = p.centre + p.right * panRightMm + p.down * panDownMm;
+    return p;
+}
+
+SliceIndex sliceIndexOf(const SlicePlane& p, const Grid& grid) {
+    SliceIndex s;
+    for (int a = 0; a < 3; ++a)
+        if (std::abs(std::abs(dot(grid.direction.column(a), p.normal)) - 1) < 1e-4) {
+            s.axis = a;
+            s.count = grid.dims[a];
+            const double at = grid.lpsToIndex(p.centre)[a];
+            s.index = std::clamp(int(std::lround(at)), 0, std::max(0, s.count - 1));
+        }
+    return s;
+}
+
+SlicePlane snappedToSlice(SlicePlane p, const Grid& grid) {
+    const SliceIndex s = sliceIndexOf(p, grid);
+    if (s.axis < 0)
+        return p;
+    Vec3 idx = grid.lpsToIndex(p.centre);
+    idx[s.axis] = s.index;
+    p.centre = p.centre + p.normal * dot(grid.indexToLps(idx) - p.centre, p.normal);
+    return p;
+}
+
+double sliceStepMm(const Grid& grid, Vec3 normal) {
+    const Mat3 toIndex = inverse(grid.indexToLpsMatrix());
+    for (int a = 0; a < 3; ++a)
+        if (std::abs(std::abs(dot(grid.direction.column(a), normal)) - 1) < 1e-4)
+            return grid.spacing[a];
+    return 1.0 / std::max(1e-9, length(toIndex * normal));
 }
 
 const std::array<WindowLevel, 4>& windowLevelPresets() {

@@ -55,7 +55,8 @@ MainWindow::MainWindow(QWidget* parent)
                            }}) {
     setWindowTitle("ClearView");
     viewport_ = new Viewport(this);
-    setCentralWidget(viewport_);
+    slices_ = new SliceDock(viewport_, this);  // the 3D view among the slice views
+    setCentralWidget(slices_);
     buildMenus();
     buildDocks();
     loader_ = new StudyLoader(this, [this] { return viewport_->volumeLimits(); });
@@ -63,10 +64,14 @@ MainWindow::MainWindow(QWidget* parent)
     connect(loader_, &StudyLoader::failed, this,
             [this](const QString& title, const QString& message) {
                 pendingView_.reset();
+                slices_->dropPendingState();
                 showError(title, message);
                 emit loadFailed(lastError_);
             });
-    connect(loader_, &StudyLoader::loadCancelled, this, [this] { pendingView_.reset(); });
+    connect(loader_, &StudyLoader::loadCancelled, this, [this] {
+        pendingView_.reset();
+        slices_->dropPendingState();
+    });
     connect(loader_, &StudyLoader::loadEnded, this, [this] {
         crop_->setStudy(study_.get(), current_.removeTable);
     });  // also undoes a refused tick
@@ -149,11 +154,6 @@ void MainWindow::buildDocks() {
         openStudy(request);
     });
 
-    auto* slicesDock = new QDockWidget("Slices", this);
-    slicesDock->setObjectName("slicesDock");
-    slices_ = new SliceDock(slicesDock);
-    slicesDock->setWidget(slices_);
-    addDockWidget(Qt::BottomDockWidgetArea, slicesDock);
     connect(slices_, &SliceDock::focusPicked, this, [this](const Vec3& lps) {
         // The 3D hotspot goes there and stays (pinned) until the user moves it again.
         viewport_->setHotspotPinned(true);
@@ -175,6 +175,7 @@ void MainWindow::buildDocks() {
     proximityLabel_ = new StatusField("hotspotProximity", 120, this);
     proximityLabel_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);  // as wide
     statusBar()->addPermanentWidget(proximityLabel_);  // as its text, the others share the rest
+    buildMeasurementDock();
     syncControls(viewport_->settings());
 }
 
@@ -183,6 +184,7 @@ void MainWindow::syncControls(const render::ViewSettings& s) {
     crop_->setSettings(s);
     if (s.hasFocusPoint)
         slices_->setFocusPoint(s.focusPoint);  // the slices follow the 3D focus point
+    slices_->setCamera(s.camera);              // the oblique slice lies across the view
 }
 
 void MainWindow::updateSettings(const std::function<void(render::ViewSettings&)>& change) {

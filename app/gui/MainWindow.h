@@ -7,6 +7,7 @@
 //   WindowExports.cpp       image, Secondary Capture and surface exports; protected inputs
 //   WindowClosestApproach.cpp  the closest-approach tool
 //   WindowHelp.cpp          the Help menu and File > Open Recent
+//   WindowSliceViews.cpp    the slice views' layouts, tools and exports
 // and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock.
 #pragma once
 
@@ -83,6 +84,11 @@ class MainWindow : public QMainWindow {
     bool showClosestApproach(const std::vector<std::string>& segments);
     bool isLoading() const;
     void cancelLoading();
+    // The slice view (the current one when null) as PNG with its measurements drawn, and when
+    // there are measurements their CSV beside it (name.csv); false with a dialog.
+    bool exportSliceView(const QString& path, SliceView* view = nullptr);
+    // The measurements of the slice views with their figures as CSV; false with a dialog.
+    bool exportMeasurements(const QString& path);
 
     // The studies opened last, newest first (File > Open Recent; kept across runs in
     // $XDG_CONFIG_HOME/ClearView/recent-studies.json). Each study shown completely is added.
@@ -91,7 +97,8 @@ class MainWindow : public QMainWindow {
     Viewport* viewport() const { return viewport_; }
     LayersPanel* layersPanel() const { return layers_; }
     CropPanel* cropPanel() const { return crop_; }
-    const std::vector<SliceView*>& sliceViews() const;
+    const std::vector<SliceView*>& sliceViews() const;  // axial, coronal, sagittal, oblique
+    SliceDock* sliceDock() const { return slices_; }
     const Study* study() const { return study_.get(); }
     QString lastError() const { return lastError_; }
 
@@ -112,6 +119,9 @@ class MainWindow : public QMainWindow {
     void buildMenus();
     void buildRecentMenu(QMenu* file);
     void buildHelpMenu();
+    void buildSliceMenu(QMenu* view);  // WindowSliceViews.cpp
+    void buildMeasurementDock();
+    void exportSliceViewDialog();
     void rememberStudy(const StudyRequest& request);
     void buildDocks();
     void showStudy(std::shared_ptr<Study> study, const StudyRequest& request);

@@ -1,36 +1,122 @@
 #include "app/gui/SliceDock.h"
 
+#include <QAction>
+#include <QActionGroup>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QHBoxLayout>
+#include <QHeaderView>
 #include <QLabel>
+#include <QPushButton>
 #include <QSignalBlocker>
+#include <QSlider>
+#include <QSplitter>
+#include <QTableWidget>
+#include <QToolButton>
 #include <QVBoxLayout>
 
 #include "app/common/SlicePlane.h"
-#include "app/gui/SliceView.h"
+#include "app/gui/MeasurementStore.h"
+#include "render/Camera.h"
 
 namespace cv::app {
 
-SliceDock::SliceDock(QWidget* parent) : QWidget(parent) {
+namespace {
+
+// The layout box's entries: the two layouts of several views, then one view alone.
+constexpr int kSingleEntries = 2;
+
+int layoutEntry(SliceLayout l, SliceOrientation single) {
+    if (l == SliceLayout::ThreeDAndSlices)
+        return 0;
+    if (l == SliceLayout::TwoByTwo)
+        return 1;
+    return kSingleEntries + int(single);
+}
+
+}  // namespace
+
+SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
+    : QWidget(parent), threeD_(threeD), store_(new MeasurementStore(this)) {
     auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(0, 0, 0, 0);
+    layout->setSpacing(2);
     auto* row = new QHBoxLayout;
+    row->setContentsMargins(4, 2, 4, 0);
+    auto* lay = new QComboBox(this);
+    lay->setObjectName("sliceLayout");
+    lay->addItems({"3D + three slices", "2x2 slices (with oblique)", "Axial alone", "Coronal alone",
+                   "Sagittal alone", "Oblique alone"});
+    lay->setToolTip("The layout of the views (View > Layout)");
+    row->addWidget(lay);
     auto* wl = new QComboBox(this);
     wl->setObjectName("windowLevel");
     for (const WindowLevel& p : windowLevelPresets())
         wl->addItem(QString("%1  %2/%3").arg(p.name).arg(p.window).arg(p.level));
-    row->addWidget(new QLabel("Window/level (HU):", this));
+    row->addWidget(new QLabel("W/L (HU):", this));
     row->addWidget(wl);
-    row->addWidget(new QLabel(
-        "click: set the focus point · wheel: next slice · right-drag: window/level", this));
+    row->addWidget(new QLabel("Labels:", this));
+    auto* opacity = new QSlider(Qt::Horizontal, this);
+    opacity->setObjectName("overlayOpacity");
+    opacity->setRange(0, 100);
+    opacity->setValue(int(overlayOpacity_ * 100));
+    opacity->setFixedWidth(90);
+    opacity->setToolTip("The label overlay's opacity in the slice views");
+    row->addWidget(opacity);
+    auto* outline = new QCheckBox("Outline", this);
+    outline->setObjectName("overlayOutline");
+    outline->setToolTip("Only the segments' borders");
+    row->addWidget(outline);
+
+    auto* tools = new QActionGroup(this);
+    const std::pair<const char*, SliceTool> toolNames[] = {
+        {"&Navigate (click sets the focus point)", SliceTool::Navigate},
+        {"&Length (drag)", SliceTool::Length},
+        {"&Angle (click three points)", SliceTool::Angle},
+        {"&Ellipse ROI (drag corner to corner)", SliceTool::Ellipse},
+        {"&Polygon ROI (click points, double-click to close)", SliceTool::Polygon}};
+    const char* shortText[] = {"Navigate", "Length", "Angle", "Ellipse", "Polygon"};
+    for (int i = 0; i < 5; ++i) {
+        const SliceTool t = toolNames[i].second;
+        auto* a = new QAction(toolNames[i].first, this);
+        a->setCheckable(true);
+        a->setChecked(i == 0);
+        a->setShortcut(QKeySequence(Qt::Key_F2 + i));
+        a->setIconText(shortText[i]);
+        a->setObjectName(QString("sliceTool%1").arg(shortText[i]));
+        tools->addAction(a);
+        connect(a, &QAction::triggered, this, [this, t] { setTool(t); });
+        toolActions_.push_back(a);
+        auto* b = new QToolButton(this);
+        b->setDefaultAction(a);
+        b->setToolButtonStyle(Qt::ToolButtonTextOnly);
+        row->addWidget(b);
+    }
     row->addStretch();
     layout->addLayout(row);
-    auto* views = new QHBoxLayout;
-    for (SliceOrientation o :
-         {SliceOrientation::Axial, SliceOrientation::Coronal, SliceOrientation::Sagittal}) {
+
+    outer_ = new QSplitter(Qt::Vertical, this);
+    outer_->setObjectName("sliceSplitter");
+    top_ = new QSplitter(Qt::Horizontal, outer_);
+    bottom_ = new QSplitter(Qt::Horizontal, outer_);
+    for (QSplitter* s : {outer_, top_, bottom_})
+        s->setChildrenCollapsible(false);
+    top_->addWidget(threeD_);
+    for (SliceOrientation o : {SliceOrientation::Axial, SliceOrientation::Coronal,
+                               SliceOrientation::Sagittal, SliceOrientation::Oblique}) {
         auto* v = new SliceView(o, this);
         views_.push_back(v);
-        views->addWidget(v);
-        connect(v, &SliceView::focusPicked, this, &SliceDock::focusPicked);
+        bottom_->addWidget(v);
+        v->setMeasurements(store_);
+        v->setOverlay(overlayOpacity_, overlayOutline_);
+        connect(v, &SliceView::focusPicked, this, [this, v](const Vec3& lps) {
+            current_ = v;
+            emit focusPicked(lps);
+        });
+        connect(v, &SliceView::cursorText, this, [this, v](const QString& t) {
+            current_ = v;
+            emit cursorText(t);
+        });
         connect(v, &SliceView::windowLevelChanged, this, [this, v](double w, double l) {
             for (SliceView* other : views_)
                 if (other != v)
@@ -38,19 +124,146 @@ SliceDock::SliceDock(QWidget* parent) : QWidget(parent) {
             showInBox(w, l);
         });
     }
-    layout->addLayout(views, 1);
+    current_ = views_.front();
+    layout->addWidget(outer_, 1);
+
+    // The measurements' list, for a dock of the window.
+    list_ = new QWidget;
+    list_->setObjectName("measurementList");
+    auto* listLayout = new QVBoxLayout(list_);
+    table_ = new QTableWidget(0, 4, list_);
+    table_->setObjectName("measurementTable");
+    table_->setHorizontalHeaderLabels({"#", "Measurement", "Slice", "Figures"});
+    table_->verticalHeader()->hide();
+    table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    table_->setSelectionBehavior(QAbstractItemView::SelectRows);
+    table_->setSelectionMode(QAbstractItemView::SingleSelection);
+    table_->horizontalHeader()->setStretchLastSection(true);
+    listLayout->addWidget(table_);
+    auto* buttons = new QHBoxLayout;
+    auto* remove = new QPushButton("Delete", list_);
+    auto* removeAll = new QPushButton("Delete All", list_);
+    auto* exportCsv = new QPushButton("Export CSV...", list_);
+    exportCsv->setObjectName("exportMeasurements");
+    buttons->addWidget(remove);
+    buttons->addWidget(removeAll);
+    buttons->addStretch();
+    buttons->addWidget(exportCsv);
+    listLayout->addLayout(buttons);
+    connect(remove, &QPushButton::clicked, this, [this] { store_->remove(store_->selected()); });
+    connect(removeAll, &QPushButton::clicked, this, [this] { store_->setAll({}); });
+    connect(exportCsv, &QPushButton::clicked, this, &SliceDock::exportMeasurementsRequested);
+    connect(store_, &MeasurementStore::changed, this, &SliceDock::fillList);
+    connect(table_, &QTableWidget::itemSelectionChanged, this, [this] {
+        const auto rows = table_->selectionModel()->selectedRows();
+        if (rows.isEmpty())
+            return;
+        const int i = rows.front().row();
+        if (i == store_->selected())
+            return;
+        store_->select(i);
+        // The slices go to the measurement's plane.
+        const Measurement& m = store_->list()[std::size_t(i)];
+        if (!m.points.empty()) {
+            setFocusPoint(m.points[0]);
+            emit focusPicked(m.points[0]);
+        }
+    });
+
     connect(wl, &QComboBox::currentIndexChanged, this, [this](int i) {
         if (i < 0 || std::size_t(i) >= windowLevelPresets().size())
             return;  // the "Custom" entry: what a right-drag set, already shown
         const WindowLevel& p = windowLevelPresets()[std::size_t(i)];
         setWindowLevel(p.window, p.level);
     });
+    connect(lay, &QComboBox::currentIndexChanged, this, [this](int i) {
+        if (i == 0)
+            setSliceLayout(SliceLayout::ThreeDAndSlices, single_);
+        else if (i == 1)
+            setSliceLayout(SliceLayout::TwoByTwo, single_);
+        else if (i >= kSingleEntries)
+            setSliceLayout(SliceLayout::Single, SliceOrientation(i - kSingleEntries));
+    });
+    connect(opacity, &QSlider::valueChanged, this,
+            [this](int v) { setOverlay(v / 100.0, overlayOutline_); });
+    connect(outline, &QCheckBox::toggled, this,
+            [this](bool on) { setOverlay(overlayOpacity_, on); });
+    setSliceLayout(SliceLayout::ThreeDAndSlices);
+}
+
+void SliceDock::setSliceLayout(SliceLayout layout, SliceOrientation single) {
+    layout_ = layout;
+    single_ = single;
+    // The 3D view stays first in the top splitter whatever the layout (a GL widget is not moved
+    // between parents); the slice views move to where the layout wants them.
+    std::vector<SliceView*> top, bottom;
+    const std::vector<SliceView*>& v = views_;
+    switch (layout) {
+        case SliceLayout::ThreeDAndSlices:
+            bottom = {v[0], v[1], v[2]};
+            break;
+        case SliceLayout::TwoByTwo:
+            top = {v[0], v[1]};
+            bottom = {v[2], v[3]};
+            break;
+        case SliceLayout::Single:
+            top = {view(single)};
+            break;
+    }
+    for (std::size_t i = 0; i < top.size(); ++i)
+        top_->insertWidget(int(i) + 1, top[i]);
+    for (std::size_t i = 0; i < bottom.size(); ++i)
+        bottom_->insertWidget(int(i), bottom[i]);
+    for (SliceView* s : views_) {
+        const bool shown = std::find(top.begin(), top.end(), s) != top.end() ||
+                           std::find(bottom.begin(), bottom.end(), s) != bottom.end();
+        s->setVisible(shown);
+    }
+    threeD_->setVisible(layout == SliceLayout::ThreeDAndSlices);
+    bottom_->setVisible(!bottom.empty());
+    // Sizes: the 3D view over a strip of a third; otherwise equal shares.
+    const int h = std::max(outer_->height(), 400), w = std::max(outer_->width(), 600);
+    if (layout == SliceLayout::ThreeDAndSlices)
+        outer_->setSizes({h * 2 / 3, h / 3});
+    else
+        outer_->setSizes({h / 2, h / 2});
+    auto share = [w](QSplitter* s) {
+        QList<int> sizes;
+        int shown = 0;
+        for (int i = 0; i < s->count(); ++i)
+            shown += s->widget(i)->isVisibleTo(s) ? 1 : 0;
+        for (int i = 0; i < s->count(); ++i)
+            sizes << (s->widget(i)->isVisibleTo(s) ? w / std::max(1, shown) : 0);
+        s->setSizes(sizes);
+    };
+    share(top_);
+    share(bottom_);
+    if (auto* box = findChild<QComboBox*>("sliceLayout")) {
+        const QSignalBlocker quiet(box);
+        box->setCurrentIndex(layoutEntry(layout, single));
+    }
+    if (!views_.empty() && !current_->isVisibleTo(this))
+        for (SliceView* s : views_)
+            if (s->isVisibleTo(this)) {
+                current_ = s;
+                break;
+            }
 }
 
 void SliceDock::setStudy(const std::shared_ptr<const Study>& study) {
+    const bool sameSeries = study && study_ &&
+                            study->volume.study.sourcePath == study_->volume.study.sourcePath &&
+                            study->volume.study.seriesUid == study_->volume.study.seriesUid;
+    study_ = study;
     shownAt_.reset();
     for (SliceView* v : views_)
         v->setStudy(study);
+    if (camera_)
+        setCamera(*camera_);
+    if (pending_)
+        setState(*std::exchange(pending_, std::nullopt));
+    else if (!sameSeries)
+        store_->setAll({});
 }
 
 void SliceDock::setFocusPoint(const Vec3& lps) {
@@ -61,10 +274,87 @@ void SliceDock::setFocusPoint(const Vec3& lps) {
         v->setFocusPoint(lps);
 }
 
+void SliceDock::setCamera(const render::CameraSettings& camera) {
+    camera_ = camera;
+    if (!study_)
+        return;
+    const render::CameraFrame c = render::makeCamera(camera, study_->volume.grid, 100, 100);
+    view(SliceOrientation::Oblique)->setObliqueAxes(c.forward, c.right, -c.up);
+}
+
 void SliceDock::setWindowLevel(double window, double level) {
     for (SliceView* v : views_)
         v->setWindowLevel(window, level);
     showInBox(window, level);
+}
+
+void SliceDock::setOverlay(double opacity, bool outline) {
+    overlayOpacity_ = std::clamp(opacity, 0.0, 1.0);
+    overlayOutline_ = outline;
+    for (SliceView* v : views_)
+        v->setOverlay(overlayOpacity_, overlayOutline_);
+    if (auto* s = findChild<QSlider*>("overlayOpacity")) {
+        const QSignalBlocker quiet(s);
+        s->setValue(int(std::lround(overlayOpacity_ * 100)));
+    }
+    if (auto* c = findChild<QCheckBox*>("overlayOutline")) {
+        const QSignalBlocker quiet(c);
+        c->setChecked(overlayOutline_);
+    }
+}
+
+void SliceDock::setTool(SliceTool tool) {
+    for (SliceView* v : views_)
+        v->setTool(tool);
+    toolActions_[std::size_t(tool)]->setChecked(true);
+}
+
+void SliceDock::resetZoomPan() {
+    for (SliceView* v : views_)
+        v->resetZoomPan();
+}
+
+SliceViewState SliceDock::state() const {
+    SliceViewState s;
+    s.layout = layout_;
+    s.single = single_;
+    s.overlayOpacity = overlayOpacity_;
+    s.overlayOutline = overlayOutline_;
+    s.measurements = store_->list();
+    return s;
+}
+
+void SliceDock::setState(const SliceViewState& s) {
+    setSliceLayout(s.layout, s.single);
+    setOverlay(s.overlayOpacity, s.overlayOutline);
+    store_->setAll(s.measurements);
+}
+
+void SliceDock::fillList() {
+    const QSignalBlocker quiet(table_);
+    const auto& list = store_->list();
+    table_->setRowCount(int(list.size()));
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        const Measurement& m = list[i];
+        SlicePlane p;
+        p.normal = m.normal;
+        p.centre = m.points.empty() ? Vec3{} : m.points[0];
+        QString slice = orientationName(m.view);
+        if (study_ && m.view != SliceOrientation::Oblique) {
+            const SliceIndex s = sliceIndexOf(p, study_->volume.grid);
+            if (s.axis >= 0)
+                slice += QString(" %1/%2").arg(s.index + 1).arg(s.count);
+        }
+        const QString figures =
+            study_ ? QString::fromStdString(figuresText(m, study_->volume)) : QString();
+        const QString cells[] = {QString::number(i + 1), kindName(m.kind), slice, figures};
+        for (int c = 0; c < 4; ++c)
+            table_->setItem(int(i), c, new QTableWidgetItem(cells[c]));
+    }
+    table_->resizeColumnsToContents();
+    table_->clearSelection();
+    if (store_->selected() >= 0)
+        table_->selectRow(store_->selected());
 }
 
 void SliceDock::showInBox(double window, double level) {

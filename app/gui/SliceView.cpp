@@ -1,26 +1,67 @@
 #include "app/gui/SliceView.h"
 
+#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPainter>
+#include <QPainterPath>
 #include <QWheelEvent>
 
 #include <algorithm>
 #include <cmath>
 
 #include "app/common/SettingsRanges.h"
+#include "app/gui/MeasurementStore.h"
 
 namespace cv::app {
 
+namespace {
+
+constexpr double kSliceZoomMin = 0.25, kSliceZoomMax = 40;
+constexpr double kHandlePx = 6;  // how near a handle the mouse must be to take it
+
+const char* viewTitle(SliceOrientation o) {
+    static const char* names[] = {"Axial", "Coronal", "Sagittal", "Oblique"};
+    return names[int(o)];
+}
+
+double distanceToSegment(QPointF p, QPointF a, QPointF b) {
+    const QPointF ab = b - a;
+    const double len2 = QPointF::dotProduct(ab, ab);
+    const double t = len2 > 0 ? std::clamp(QPointF::dotProduct(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+    const QPointF d = p - (a + ab * t);
+    return std::hypot(d.x(), d.y());
+}
+
+// Text on a dark box, legible over any part of the image.
+void drawLabel(QPainter& painter, QPointF at, const QString& text, QColor colour) {
+    const QFontMetrics fm = painter.fontMetrics();
+    const QRectF box(at.x(), at.y(), fm.horizontalAdvance(text) + 6, fm.height() + 2);
+    painter.fillRect(box, QColor(0, 0, 0, 170));
+    painter.setPen(colour);
+    painter.drawText(box, Qt::AlignCenter, text);
+}
+
+// The point moved onto the plane of m (along its normal through its first point).
+Vec3 ontoPlane(const Measurement& m, Vec3 p) {
+    return m.points.empty() ? p : p - m.normal * dot(p - m.points[0], m.normal);
+}
+
+}  // namespace
+
 SliceView::SliceView(SliceOrientation orientation, QWidget* parent)
     : QWidget(parent), orientation_(orientation) {
-    setMinimumSize(160, 160);
+    setObjectName(QString("slice-%1").arg(orientationName(orientation)));
+    setMinimumSize(120, 120);
     setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
-    setMouseTracking(false);
+    setMouseTracking(true);  // the readout under the cursor
+    setFocusPolicy(Qt::ClickFocus);
 }
 
 void SliceView::setStudy(std::shared_ptr<const Study> study) {
     study_ = std::move(study);
     segmentOf_.clear();
+    edit_.reset();
+    cursor_.reset();
     if (study_) {
         focus_ = study_->volume.grid.centerLps();
         hasFocus_ = true;
@@ -40,6 +81,16 @@ void SliceView::setFocusPoint(Vec3 lps) {
     rebuild();
 }
 
+void SliceView::setObliqueAxes(Vec3 normal, Vec3 right, Vec3 down) {
+    if (normal == obliqueNormal_ && right == obliqueRight_ && down == obliqueDown_)
+        return;
+    obliqueNormal_ = normal;
+    obliqueRight_ = right;
+    obliqueDown_ = down;
+    if (orientation_ == SliceOrientation::Oblique)
+        rebuild();
+}
+
 void SliceView::setWindowLevel(double window, double level) {
     // Within the ranges a session keeps (app/common/SettingsRanges.h), so a saved view reopens.
     const SettingRange& w = settingRange(Setting::SliceWindow);
@@ -49,12 +100,107 @@ void SliceView::setWindowLevel(double window, double level) {
     rebuild();
 }
 
+void SliceView::setOverlay(double opacity, bool outline) {
+    overlayOpacity_ = std::clamp(opacity, 0.0, 1.0);
+    overlayOutline_ = outline;
+    rebuild();
+}
+
+void SliceView::setMeasurements(MeasurementStore* store) {
+    store_ = store;
+    connect(store_, &MeasurementStore::changed, this, qOverload<>(&QWidget::update));
+}
+
+void SliceView::setTool(SliceTool tool) {
+    tool_ = tool;
+    edit_.reset();
+    setCursor(tool == SliceTool::Navigate ? Qt::ArrowCursor : Qt::CrossCursor);
+    update();
+}
+
+void SliceView::setZoomPan(double zoom, double panRightMm, double panDownMm) {
+    zoom_ = std::clamp(zoom, kSliceZoomMin, kSliceZoomMax);
+    panRightMm_ = panRightMm;
+    panDownMm_ = panDownMm;
+    rebuild();
+    emit zoomPanChanged();
+}
+
+void SliceView::zoomAbout(QPointF pixel, double factor) {
+    const Vec3 before = lpsAtMouse(pixel);
+    zoom_ = std::clamp(zoom_ * factor, kSliceZoomMin, kSliceZoomMax);
+    const Vec3 after = lpsAtMouse(pixel);  // at the new zoom, the old pan
+    const SlicePlane p = plane();
+    setZoomPan(zoom_, panRightMm_ + dot(before - after, p.right),
+               panDownMm_ + dot(before - after, p.down));
+}
+
 SlicePlane SliceView::plane() const {
     const Grid g = study_ ? study_->volume.grid : Grid{};
-    return makeSlicePlane(orientation_, focus_, g, width(), height());
+    const SlicePlane fitted =
+        orientation_ == SliceOrientation::Oblique
+            ? makeObliquePlane(focus_, obliqueNormal_, obliqueRight_, obliqueDown_, g, width(),
+                               height())
+            : makeSlicePlane(orientation_, focus_, g, width(), height());
+    const SlicePlane p = zoomedPlane(fitted, zoom_, panRightMm_, panDownMm_);
+    return study_ ? snappedToSlice(p, g) : p;
+}
+
+Vec3 SliceView::lpsAtMouse(QPointF pos) const {
+    return plane().lpsAt(pos.x() - 0.5, pos.y() - 0.5);  // lpsAt takes pixel indices
+}
+
+QPointF SliceView::pixelOf(const SlicePlane& p, Vec3 lps) const {
+    const auto c = p.pixelOf(lps);
+    return {c[0] + 0.5, c[1] + 0.5};
+}
+
+SliceReadout SliceView::readoutAt(QPointF pos) const {
+    SliceReadout r;
+    if (!study_)
+        return r;
+    const Grid& g = study_->volume.grid;
+    const SlicePlane p = plane();
+    r.lps = p.lpsAt(pos.x() - 0.5, pos.y() - 0.5);
+    r.slice = sliceIndexOf(p, g);
+    const Vec3 idx = g.lpsToIndex(r.lps);
+    r.inside = true;
+    for (int a = 0; a < 3; ++a) {
+        r.voxel[std::size_t(a)] = int(std::lround(idx[a]));
+        r.inside = r.inside && r.voxel[std::size_t(a)] >= 0 && r.voxel[std::size_t(a)] < g.dims[a];
+    }
+    if (r.inside)
+        r.hu = study_->volume.at(r.voxel[0], r.voxel[1], r.voxel[2]);
+    return r;
+}
+
+QString SliceView::readoutText(const SliceReadout& r) const {
+    const QString lps =
+        QString("LPS %1, %2, %3 mm").arg(r.lps.x, 0, 'f', 1).arg(r.lps.y, 0, 'f', 1).arg(r.lps.z, 0, 'f', 1);
+    const QString slice = r.slice.axis >= 0
+                              ? QString("slice %1/%2").arg(r.slice.index + 1).arg(r.slice.count)
+                              : QString("oblique");
+    const bool ct = !study_ || study_->volume.study.modality.empty() ||
+                    study_->volume.study.modality == "CT";
+    if (!r.inside)
+        return QString("%1: outside the volume  %2").arg(viewTitle(orientation_), lps);
+    return QString("%1: %2 %3  %4  voxel %5, %6, %7  %8")
+        .arg(viewTitle(orientation_))
+        .arg(ct ? "HU" : "value")
+        .arg(r.hu)
+        .arg(lps)
+        .arg(r.voxel[0])
+        .arg(r.voxel[1])
+        .arg(r.voxel[2])
+        .arg(slice);
 }
 
 void SliceView::rebuild() {
+    if (!isVisible()) {  // drawn when shown: hidden views of other layouts cost nothing
+        dirty_ = true;
+        return;
+    }
+    dirty_ = false;
     image_ = QImage();
     if (!study_ || width() < 2 || height() < 2) {
         update();
@@ -62,44 +208,128 @@ void SliceView::rebuild() {
     }
     // In physical pixels (sharp on HiDPI screens); the same region as plane() in logical ones.
     const double dpr = devicePixelRatioF();
-    const SlicePlane p = makeSlicePlane(orientation_, focus_, study_->volume.grid,
-                                        int(width() * dpr), int(height() * dpr));
+    const Grid& grid = study_->volume.grid;
+    const int w = int(width() * dpr), h = int(height() * dpr);
+    const SlicePlane fitted =
+        orientation_ == SliceOrientation::Oblique
+            ? makeObliquePlane(focus_, obliqueNormal_, obliqueRight_, obliqueDown_, grid, w, h)
+            : makeSlicePlane(orientation_, focus_, grid, w, h);
+    const SlicePlane p = snappedToSlice(zoomedPlane(fitted, zoom_, panRightMm_, panDownMm_), grid);
     const Volume& v = study_->volume;
     const LabelMap* labels = study_->labels ? &*study_->labels : nullptr;
     image_ = QImage(p.width, p.height, QImage::Format_RGB32);
     image_.setDevicePixelRatio(dpr);
-    const Mat3 toIndex = inverse(v.grid.indexToLpsMatrix());
+    std::vector<int> labelAt(labels ? std::size_t(w) * std::size_t(h) : 0, 0);
+    const Mat3 toIndex = inverse(grid.indexToLpsMatrix());
     const Vec3 di = toIndex * (p.right * p.mmPerPixel);
     for (int y = 0; y < p.height; ++y) {
         QRgb* row = reinterpret_cast<QRgb*>(image_.scanLine(y));
-        Vec3 idx = toIndex * (p.lpsAt(0, y) - v.grid.origin);
+        Vec3 idx = toIndex * (p.lpsAt(0, y) - grid.origin);
         for (int x = 0; x < p.width; ++x, idx = idx + di) {
             double hu = 0;
-            if (!sampleTrilinear(v.grid, v.voxels, idx, hu)) {
+            if (!sampleTrilinear(grid, v.voxels, idx, hu)) {
                 row[x] = qRgb(0, 0, 0);
                 continue;
             }
             const int g = windowed(hu, window_, level_);
-            int r = g, gg = g, b = g;
-            if (labels) {
-                const long i = std::lround(idx.x), j = std::lround(idx.y), k = std::lround(idx.z);
-                if (i >= 0 && j >= 0 && k >= 0 && i < v.grid.dims[0] && j < v.grid.dims[1] &&
-                    k < v.grid.dims[2]) {
-                    const std::size_t n = v.grid.linearIndex(int(i), int(j), int(k));
-                    int value = labels->labels[n];
-                    for (std::size_t l = 0; value == 0 && l < labels->moreLayers.size(); ++l)
-                        value = labels->moreLayers[l][n];
-                    if (const Segment* s = segmentOf_[std::size_t(value)]) {  // 40 % label colour
-                        r = int(0.6 * r + 0.4 * s->color[0]);
-                        gg = int(0.6 * gg + 0.4 * s->color[1]);
-                        b = int(0.6 * b + 0.4 * s->color[2]);
-                    }
+            row[x] = qRgb(g, g, g);
+            if (!labels)
+                continue;
+            const long i = std::lround(idx.x), j = std::lround(idx.y), k = std::lround(idx.z);
+            if (i < 0 || j < 0 || k < 0 || i >= grid.dims[0] || j >= grid.dims[1] ||
+                k >= grid.dims[2])
+                continue;
+            const std::size_t n = grid.linearIndex(int(i), int(j), int(k));
+            int value = labels->labels[n];
+            for (std::size_t l = 0; value == 0 && l < labels->moreLayers.size(); ++l)
+                value = labels->moreLayers[l][n];
+            labelAt[std::size_t(y) * std::size_t(w) + std::size_t(x)] = value;
+        }
+    }
+    if (labels && overlayOpacity_ > 0) {
+        // The label colours over the grey: every labelled pixel, or (outline) only those with a
+        // differently labelled neighbour, at the opacity chosen.
+        const double a = overlayOpacity_;
+        for (int y = 0; y < h; ++y) {
+            QRgb* row = reinterpret_cast<QRgb*>(image_.scanLine(y));
+            for (int x = 0; x < w; ++x) {
+                const int value = labelAt[std::size_t(y) * std::size_t(w) + std::size_t(x)];
+                const Segment* s = segmentOf_[std::size_t(value)];
+                if (!s)
+                    continue;
+                if (overlayOutline_) {
+                    auto other = [&](int xx, int yy) {
+                        return xx >= 0 && yy >= 0 && xx < w && yy < h &&
+                               labelAt[std::size_t(yy) * std::size_t(w) + std::size_t(xx)] != value;
+                    };
+                    if (!other(x - 1, y) && !other(x + 1, y) && !other(x, y - 1) &&
+                        !other(x, y + 1))
+                        continue;
                 }
+                const QRgb c = row[x];
+                row[x] = qRgb(int((1 - a) * qRed(c) + a * s->color[0]),
+                              int((1 - a) * qGreen(c) + a * s->color[1]),
+                              int((1 - a) * qBlue(c) + a * s->color[2]));
             }
-            row[x] = qRgb(r, gg, b);
         }
     }
     update();
+}
+
+void SliceView::drawMeasurement(QPainter& painter, const SlicePlane& p, const Measurement& m,
+                                bool selected) const {
+    const QColor colour = selected ? QColor(0, 230, 255) : QColor(255, 210, 0);
+    painter.setPen(QPen(colour, selected ? 2 : 1.5));
+    painter.setBrush(Qt::NoBrush);
+    std::vector<QPointF> px;
+    for (const Vec3& q : m.points)
+        px.push_back(pixelOf(p, q));
+    QPointF labelAt = px.empty() ? QPointF() : px[0];
+    switch (m.kind) {
+        case MeasurementKind::Length:
+            if (px.size() == 2) {
+                painter.drawLine(px[0], px[1]);
+                labelAt = (px[0] + px[1]) / 2 + QPointF(8, 4);
+            }
+            break;
+        case MeasurementKind::Angle:
+            for (std::size_t i = 1; i < px.size(); ++i)
+                painter.drawLine(px[i - 1], px[i]);
+            if (px.size() >= 2)
+                labelAt = px[1] + QPointF(10, 6);
+            break;
+        case MeasurementKind::Ellipse:
+            if (px.size() == 3) {
+                const QPointF a = px[1] - px[0], b = px[2] - px[0];
+                painter.save();
+                painter.translate(px[0]);
+                painter.rotate(std::atan2(a.y(), a.x()) * 180 / M_PI);
+                painter.drawEllipse(QPointF(0, 0), std::hypot(a.x(), a.y()),
+                                    std::hypot(b.x(), b.y()));
+                painter.restore();
+                labelAt = px[0] + QPointF(-std::abs(a.x()) - std::abs(b.x()),
+                                          std::abs(a.y()) + std::abs(b.y()) + 4);
+            }
+            break;
+        case MeasurementKind::Polygon: {
+            QPolygonF poly;
+            for (const QPointF& q : px)
+                poly << q;
+            painter.drawPolygon(poly);
+            const QRectF box = poly.boundingRect();
+            labelAt = QPointF(box.left(), box.bottom() + 4);
+            break;
+        }
+    }
+    for (const QPointF& q : px)  // the handles
+        painter.fillRect(QRectF(q.x() - 2.5, q.y() - 2.5, 5, 5), colour);
+    if (study_ && m.points.size() >= (m.kind == MeasurementKind::Length ? 2u : 3u)) {
+        const QString text = QString::fromStdString(figuresText(m, study_->volume));
+        const int room = painter.fontMetrics().horizontalAdvance(text) + 8;
+        labelAt.setX(std::clamp(labelAt.x(), 2.0, std::max(2.0, width() - room - 2.0)));
+        labelAt.setY(std::clamp(labelAt.y(), 2.0, height() - painter.fontMetrics().height() - 4.0));
+        drawLabel(painter, labelAt, text, colour);
+    }
 }
 
 void SliceView::paintEvent(QPaintEvent*) {
@@ -111,68 +341,359 @@ void SliceView::paintEvent(QPaintEvent*) {
     const SlicePlane p = plane();
     if (hasFocus_) {  // the crosshair at the focus point
         const auto c = p.pixelOf(focus_);
-        painter.setPen(QPen(QColor(80, 220, 80, 200), 1));
+        painter.setPen(QPen(QColor(80, 220, 80, 160), 1));
         painter.drawLine(QPointF(0, c[1] + 0.5), QPointF(width(), c[1] + 0.5));
         painter.drawLine(QPointF(c[0] + 0.5, 0), QPointF(c[0] + 0.5, height()));
     }
+    painter.setRenderHint(QPainter::Antialiasing);
+    if (store_ && study_) {
+        const auto& list = store_->list();
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            if (edit_ && edit_->index == int(i))
+                continue;  // drawn as it is being moved, below
+            if (liesOn(list[i], p, study_->volume.grid))
+                drawMeasurement(painter, p, list[i], int(i) == store_->selected());
+        }
+    }
+    if (edit_)
+        drawMeasurement(painter, p, edit_->m, true);
+    painter.setRenderHint(QPainter::Antialiasing, false);
     painter.setPen(QColor(255, 220, 0));
     QFont f = painter.font();
     f.setBold(true);
     painter.setFont(f);
     const auto letters = p.edgeLetters();
     const int m = 6, fh = painter.fontMetrics().height();
-    painter.drawText(QRect(m, 0, 40, height()), Qt::AlignLeft | Qt::AlignVCenter, letters[0]);
+    painter.drawText(QRect(m, 0, 40, height()), Qt::AlignLeft | Qt::AlignVCenter,
+                     QString::fromStdString(letters[0]));
     painter.drawText(QRect(width() - 40 - m, 0, 40, height()), Qt::AlignRight | Qt::AlignVCenter,
-                     letters[1]);
-    painter.drawText(QRect(0, m, width(), fh), Qt::AlignHCenter | Qt::AlignTop, letters[2]);
+                     QString::fromStdString(letters[1]));
+    painter.drawText(QRect(0, m, width(), fh), Qt::AlignHCenter | Qt::AlignTop,
+                     QString::fromStdString(letters[2]));
     painter.drawText(QRect(0, height() - fh - m, width(), fh), Qt::AlignHCenter | Qt::AlignBottom,
-                     letters[3]);
-    static const char* names[] = {"Axial", "Coronal", "Sagittal"};
-    painter.setPen(QColor(200, 200, 200));
-    painter.drawText(QRect(m, m, width(), fh), Qt::AlignLeft | Qt::AlignTop,
-                     QString("%1  W %2 L %3")
-                         .arg(names[int(orientation_)])
-                         .arg(window_, 0, 'f', 0)
-                         .arg(level_, 0, 'f', 0));
+                     QString::fromStdString(letters[3]));
+    f.setBold(false);
+    painter.setFont(f);
+    const SliceIndex s = study_ ? sliceIndexOf(p, study_->volume.grid) : SliceIndex{};
+    QString title = viewTitle(orientation_);
+    if (s.axis >= 0)
+        title += QString("  %1/%2").arg(s.index + 1).arg(s.count);
+    title += QString("  W %1 L %2").arg(window_, 0, 'f', 0).arg(level_, 0, 'f', 0);
+    if (std::abs(zoom_ - 1) > 1e-9)
+        title += QString("  %1x").arg(zoom_, 0, 'f', 2);
+    painter.setPen(QColor(220, 220, 220));
+    painter.drawText(QRect(m, m, width() - 2 * m, fh), Qt::AlignLeft | Qt::AlignTop, title);
+    if (cursor_) {  // the readout under the cursor, bottom left
+        const SliceReadout& r = *cursor_;
+        QStringList lines;
+        if (r.inside) {
+            lines << QString("%1 %2").arg(study_->volume.study.modality.empty() ||
+                                                  study_->volume.study.modality == "CT"
+                                              ? "HU"
+                                              : "Value")
+                                     .arg(r.hu)
+                  << QString("voxel %1, %2, %3").arg(r.voxel[0]).arg(r.voxel[1]).arg(r.voxel[2]);
+        }
+        lines << QString("LPS %1, %2, %3 mm")
+                     .arg(r.lps.x, 0, 'f', 1)
+                     .arg(r.lps.y, 0, 'f', 1)
+                     .arg(r.lps.z, 0, 'f', 1);
+        int y = height() - m - fh * int(lines.size());
+        for (const QString& line : lines) {
+            painter.setPen(QColor(0, 0, 0));
+            painter.drawText(QPoint(m + 1, y + fh - 3), line);
+            painter.setPen(QColor(140, 230, 255));
+            painter.drawText(QPoint(m, y + fh - 4), line);
+            y += fh;
+        }
+    }
 }
 
 void SliceView::resizeEvent(QResizeEvent*) {
     rebuild();
 }
 
-void SliceView::mousePressEvent(QMouseEvent* e) {
-    if (!study_)
+void SliceView::showEvent(QShowEvent*) {
+    if (dirty_)
+        rebuild();
+}
+
+std::optional<std::pair<int, int>> SliceView::hit(QPointF pos) const {
+    if (!store_ || !study_)
+        return std::nullopt;
+    const SlicePlane p = plane();
+    const auto& list = store_->list();
+    // Handles first (of the selected one before the others), then bodies.
+    for (int pass = 0; pass < 2; ++pass)
+        for (int i = int(list.size()) - 1; i >= 0; --i) {
+            const Measurement& m = list[std::size_t(i)];
+            if (!liesOn(m, p, study_->volume.grid))
+                continue;
+            std::vector<QPointF> px;
+            for (const Vec3& q : m.points)
+                px.push_back(pixelOf(p, q));
+            if (pass == 0) {
+                for (std::size_t k = 0; k < px.size(); ++k)
+                    if (std::hypot(px[k].x() - pos.x(), px[k].y() - pos.y()) <= kHandlePx)
+                        return std::pair{i, int(k)};
+                continue;
+            }
+            bool on = false;
+            if (m.kind == MeasurementKind::Length || m.kind == MeasurementKind::Angle) {
+                for (std::size_t k = 1; k < px.size(); ++k)
+                    on = on || distanceToSegment(pos, px[k - 1], px[k]) <= kHandlePx;
+            } else {
+                on = roiContains(m, lpsAtMouse(pos));
+            }
+            if (on)
+                return std::pair{i, -1};
+        }
+    return std::nullopt;
+}
+
+Measurement SliceView::newMeasurement(MeasurementKind kind, Vec3 at) const {
+    Measurement m;
+    m.kind = kind;
+    m.view = orientation_;
+    m.normal = plane().normal;
+    m.points = {at, at};
+    if (kind == MeasurementKind::Ellipse)
+        m.points.push_back(at);
+    return m;
+}
+
+void SliceView::dragEdit(Vec3 lps) {
+    Edit& e = *edit_;
+    Measurement& m = e.m;
+    const Vec3 at = ontoPlane(m, lps);
+    if (e.index >= 0) {  // moving a stored one
+        if (e.point < 0 || (m.kind == MeasurementKind::Ellipse && e.point == 0)) {
+            const Vec3 d = at - ontoPlane(m, e.grabbedAt);
+            for (std::size_t k = 0; k < m.points.size(); ++k)
+                m.points[k] = e.start.points[k] + d;
+        } else if (m.kind == MeasurementKind::Ellipse) {
+            // One semi-axis follows the mouse; the other keeps its length, perpendicular to it.
+            const std::size_t moved = std::size_t(e.point), kept = 3 - moved;
+            const Vec3 c = m.points[0], axis = at - c;
+            if (length(axis) < 1e-6)
+                return;
+            const Vec3 old = e.start.points[kept] - c;
+            Vec3 perp = normalize(cross(m.normal, axis));
+            if (dot(perp, old) < 0)
+                perp = -perp;
+            m.points[moved] = at;
+            m.points[kept] = c + perp * length(old);
+        } else {
+            m.points[std::size_t(e.point)] = at;
+        }
+        if (store_)
+            store_->replace(e.index, m);
         return;
-    if (e->button() == Qt::LeftButton) {
+    }
+    if (m.kind == MeasurementKind::Ellipse) {  // a new one: drawn corner to corner
         const SlicePlane p = plane();
-        const Vec3 lps = p.lpsAt(e->position().x() - 0.5, e->position().y() - 0.5);
-        setFocusPoint(lps);
-        emit focusPicked(lps);
-    } else if (e->button() == Qt::RightButton) {
-        dragFrom_ = e->position().toPoint();
-        dragWindow_ = window_;
-        dragLevel_ = level_;
+        const Vec3 d = at - e.grabbedAt;
+        const Vec3 c = e.grabbedAt + d * 0.5;
+        m.points = {c, c + p.right * (dot(d, p.right) / 2), c + p.down * (dot(d, p.down) / 2)};
+    } else {
+        m.points.back() = at;
     }
 }
 
-void SliceView::mouseMoveEvent(QMouseEvent* e) {
-    if (!(e->buttons() & Qt::RightButton))
+void SliceView::finishEdit() {
+    if (!edit_)
         return;
-    const QPoint d = e->position().toPoint() - dragFrom_;
-    setWindowLevel(dragWindow_ + 4.0 * d.x(), dragLevel_ - 2.0 * d.y());
-    emit windowLevelChanged(window_, level_);
+    Edit e = *std::exchange(edit_, std::nullopt);
+    if (e.index >= 0 || !store_) {
+        update();
+        return;
+    }
+    Measurement& m = e.m;
+    const double mm = plane().mmPerPixel;
+    bool ok = true;
+    if (m.kind == MeasurementKind::Length)
+        ok = lengthMm(m) >= 2 * mm;
+    else if (m.kind == MeasurementKind::Ellipse)
+        ok = length(m.points[1] - m.points[0]) >= 1.5 * mm &&
+             length(m.points[2] - m.points[0]) >= 1.5 * mm;
+    else if (m.kind == MeasurementKind::Angle)
+        ok = m.points.size() == 3;
+    else if (m.kind == MeasurementKind::Polygon) {
+        m.points.pop_back();  // the point that followed the mouse
+        ok = m.points.size() >= 3 && areaMm2(m) > mm * mm;
+    }
+    if (ok)
+        store_->add(m);
+    update();
 }
 
-void SliceView::wheelEvent(QWheelEvent* e) {
+void SliceView::mousePressEvent(QMouseEvent* e) {
+    if (!study_)
+        return;
+    const QPointF pos = e->position();
+    if (e->button() == Qt::MiddleButton ||
+        (e->button() == Qt::LeftButton && (e->modifiers() & Qt::ShiftModifier))) {
+        panning_ = true;
+        dragFrom_ = pos.toPoint();
+        return;
+    }
+    if (e->button() == Qt::RightButton) {
+        dragFrom_ = pos.toPoint();
+        dragWindow_ = window_;
+        dragLevel_ = level_;
+        return;
+    }
+    if (e->button() != Qt::LeftButton)
+        return;
+    const Vec3 lps = lpsAtMouse(pos);
+    // An angle or polygon being placed: this click fixes its point.
+    if (edit_ && edit_->index < 0 &&
+        (edit_->m.kind == MeasurementKind::Angle || edit_->m.kind == MeasurementKind::Polygon)) {
+        Measurement& m = edit_->m;
+        const QPointF first = pixelOf(plane(), m.points.front());
+        if (m.kind == MeasurementKind::Polygon && m.points.size() >= 4 &&
+            std::hypot(first.x() - pos.x(), first.y() - pos.y()) <= kHandlePx) {
+            finishEdit();  // back at its first point: closed
+            return;
+        }
+        m.points.back() = ontoPlane(m, lps);
+        if (m.kind == MeasurementKind::Angle && m.points.size() == 3) {
+            finishEdit();
+            return;
+        }
+        m.points.push_back(m.points.back());
+        update();
+        return;
+    }
+    if (const auto h = hit(pos)) {
+        store_->select(h->first);
+        const Measurement& m = store_->list()[std::size_t(h->first)];
+        edit_ = Edit{m, h->first, h->second, lps, m};
+        update();
+        return;
+    }
+    if (store_)
+        store_->select(-1);
+    switch (tool_) {
+        case SliceTool::Navigate:
+            setFocusPoint(lps);
+            emit focusPicked(lps);
+            break;
+        case SliceTool::Length:
+            edit_ = Edit{newMeasurement(MeasurementKind::Length, lps), -1, -1, lps, {}};
+            break;
+        case SliceTool::Angle:
+            edit_ = Edit{newMeasurement(MeasurementKind::Angle, lps), -1, -1, lps, {}};
+            break;
+        case SliceTool::Ellipse:
+            edit_ = Edit{newMeasurement(MeasurementKind::Ellipse, lps), -1, -1, lps, {}};
+            break;
+        case SliceTool::Polygon:
+            edit_ = Edit{newMeasurement(MeasurementKind::Polygon, lps), -1, -1, lps, {}};
+            break;
+    }
+    update();
+}
+
+void SliceView::mouseMoveEvent(QMouseEvent* e) {
+    if (!study_)
+        return;
+    const QPointF pos = e->position();
+    if (panning_) {
+        const QPoint d = pos.toPoint() - dragFrom_;
+        dragFrom_ = pos.toPoint();
+        const double mm = plane().mmPerPixel;  // the content follows the mouse
+        setZoomPan(zoom_, panRightMm_ - d.x() * mm, panDownMm_ - d.y() * mm);
+    } else if (e->buttons() & Qt::RightButton) {
+        const QPoint d = pos.toPoint() - dragFrom_;
+        setWindowLevel(dragWindow_ + 4.0 * d.x(), dragLevel_ - 2.0 * d.y());
+        emit windowLevelChanged(window_, level_);
+    } else if (edit_) {
+        dragEdit(lpsAtMouse(pos));
+    }
+    cursor_ = readoutAt(pos);
+    emit cursorText(readoutText(*cursor_));
+    update();
+}
+
+void SliceView::mouseReleaseEvent(QMouseEvent* e) {
+    if (e->button() == Qt::MiddleButton || (e->button() == Qt::LeftButton && panning_)) {
+        panning_ = false;
+        return;
+    }
+    if (e->button() != Qt::LeftButton || !edit_)
+        return;
+    if (edit_->index >= 0 || edit_->m.kind == MeasurementKind::Length ||
+        edit_->m.kind == MeasurementKind::Ellipse)
+        finishEdit();  // a drag ends with the button; angles and polygons go by clicks
+}
+
+void SliceView::mouseDoubleClickEvent(QMouseEvent* e) {
+    if (e->button() != Qt::LeftButton)
+        return;
+    if (edit_ && edit_->index < 0 && edit_->m.kind == MeasurementKind::Polygon) {
+        // The press before it placed a point at the same place: that one ends the polygon.
+        edit_->m.points.pop_back();
+        edit_->m.points.push_back(edit_->m.points.back());
+        finishEdit();
+        return;
+    }
+    if (!edit_)
+        resetZoomPan();
+}
+
+void SliceView::stepSlices(int steps) {
     if (!study_)
         return;
     const SlicePlane p = plane();
-    // One step: the voxel spacing along the normal.
-    const Mat3 toIndex = inverse(study_->volume.grid.indexToLpsMatrix());
-    const double step = 1.0 / std::max(1e-6, length(toIndex * p.normal));
-    const Vec3 moved = focus_ + p.normal * (e->angleDelta().y() > 0 ? step : -step);
+    const Vec3 moved = focus_ + p.normal * (steps * sliceStepMm(study_->volume.grid, p.normal));
     setFocusPoint(moved);
     emit focusPicked(moved);
+}
+
+void SliceView::wheelEvent(QWheelEvent* e) {
+    if (!study_ || e->angleDelta().y() == 0)
+        return;
+    if (e->modifiers() & Qt::ControlModifier)
+        zoomAbout(e->position(), std::pow(1.2, e->angleDelta().y() / 120.0));
+    else
+        stepSlices(e->angleDelta().y() > 0 ? 1 : -1);
+}
+
+void SliceView::keyPressEvent(QKeyEvent* e) {
+    switch (e->key()) {
+        case Qt::Key_Up:
+        case Qt::Key_PageUp:
+            stepSlices(1);
+            return;
+        case Qt::Key_Down:
+        case Qt::Key_PageDown:
+            stepSlices(-1);
+            return;
+        case Qt::Key_Delete:
+        case Qt::Key_Backspace:
+            if (store_ && store_->selected() >= 0) {
+                edit_.reset();
+                store_->remove(store_->selected());
+            }
+            return;
+        case Qt::Key_Escape:
+            edit_.reset();
+            update();
+            return;
+        case Qt::Key_Return:
+        case Qt::Key_Enter:
+            if (edit_ && edit_->index < 0 && edit_->m.kind == MeasurementKind::Polygon)
+                finishEdit();
+            return;
+        default:
+            QWidget::keyPressEvent(e);
+    }
+}
+
+void SliceView::leaveEvent(QEvent*) {
+    cursor_.reset();
+    update();
 }
 
 }  // namespace cv::app

@@ -1,19 +1,43 @@
-// One 2D slice view (axial, coronal or sagittal) through the 3D focus point: the CT in a window
-// and level, the label map as a translucent overlay, a crosshair at the focus point and the
-// orientation letters at the edges. Left click sets the focus point there; the wheel steps the
-// plane along its normal; right-drag changes window (horizontal) and level (vertical).
+// One 2D slice view (axial, coronal, sagittal, or oblique across the 3D view) through the 3D
+// focus point: the CT in a window and level, the label map as an overlay (translucent, or only
+// the segments' borders), a crosshair at the focus point, the orientation letters at the edges,
+// the slice number and zoom in a corner, the readout under the cursor (HU of the voxel there,
+// LPS mm, voxel index) in another, and the measurements drawn on this plane with their figures.
+//
+// Mouse, as Slicer and Horos users expect it: left click sets the focus point (or places a
+// measurement's points when a measuring tool is on; dragging a measurement or its handles moves
+// them); wheel or Up/Down, Page Up/Page Down: the next slice; Ctrl+wheel: zoom about the cursor;
+// middle drag or Shift+left drag: pan; right drag: window (horizontal) and level (vertical);
+// double click: zoom and pan reset (or a polygon closed); Delete: the selected measurement.
 #pragma once
 
 #include <QImage>
 #include <QWidget>
 
+#include <array>
 #include <memory>
+#include <optional>
 #include <vector>
 
+#include "app/common/Measurement.h"
 #include "app/common/SlicePlane.h"
 #include "app/common/Study.h"
 
 namespace cv::app {
+
+class MeasurementStore;
+
+// What a left click does in a slice view.
+enum class SliceTool { Navigate, Length, Angle, Ellipse, Polygon };
+
+// What lies under a point of a slice view.
+struct SliceReadout {
+    bool inside = false;  // within the volume
+    Vec3 lps;             // LPS mm of the point on the plane
+    std::array<int, 3> voxel{0, 0, 0};  // the voxel whose centre is nearest (i, j, k from 0)
+    int hu = 0;                          // that voxel's own value (HU for CT), not the display's
+    SliceIndex slice;                    // the slice shown (axis -1: oblique)
+};
 
 class SliceView : public QWidget {
     Q_OBJECT
@@ -22,35 +46,95 @@ class SliceView : public QWidget {
 
     void setStudy(std::shared_ptr<const Study> study);
     void setFocusPoint(Vec3 lps);  // the plane passes through it; the crosshair marks it
+    // The oblique view's plane: unit normal and screen axes (LPS), the 3D camera's.
+    void setObliqueAxes(Vec3 normal, Vec3 right, Vec3 down);
     void setWindowLevel(double window, double level);
+    // The label overlay: the label colours' share (0 to 1); outline: only the segments' borders.
+    void setOverlay(double opacity, bool outline);
+    void setMeasurements(MeasurementStore* store);
+    void setTool(SliceTool tool);
+    SliceTool tool() const { return tool_; }
+
+    // Zoom (1: the volume fits the view) and pan (mm along the plane's right and down).
+    void setZoomPan(double zoom, double panRightMm, double panDownMm);
+    // Zoom times factor, the point under `pixel` (widget coordinates) staying where it is.
+    void zoomAbout(QPointF pixel, double factor);
+    void resetZoomPan() { setZoomPan(1, 0, 0); }
+    double zoom() const { return zoom_; }
+    double panRightMm() const { return panRightMm_; }
+    double panDownMm() const { return panDownMm_; }
+
+    SliceOrientation orientation() const { return orientation_; }
     double window() const { return window_; }
     double level() const { return level_; }
+    // In widget pixels: what is shown, zoomed, panned and on the nearest slice.
     SlicePlane plane() const;
+    // The point under a widget position (mouse coordinates, not pixel indices).
+    Vec3 lpsAtMouse(QPointF pos) const;
+    SliceReadout readoutAt(QPointF pos) const;
+    // "HU 45  LPS -12.3, 40.1, 100.0 mm  voxel 250, 200, 12  slice 13/20".
+    QString readoutText(const SliceReadout& r) const;
     const QImage& image() const { return image_; }  // the last slice drawn (for tests)
 
   signals:
     void focusPicked(const cv::Vec3& lps);
     void windowLevelChanged(double window, double level);
+    void cursorText(const QString& text);  // the readout under the cursor, for the status bar
+    void zoomPanChanged();
 
   protected:
     void paintEvent(QPaintEvent*) override;
     void resizeEvent(QResizeEvent*) override;
+    void showEvent(QShowEvent*) override;
     void mousePressEvent(QMouseEvent* e) override;
     void mouseMoveEvent(QMouseEvent* e) override;
+    void mouseReleaseEvent(QMouseEvent* e) override;
+    void mouseDoubleClickEvent(QMouseEvent* e) override;
     void wheelEvent(QWheelEvent* e) override;
+    void keyPressEvent(QKeyEvent* e) override;
+    void leaveEvent(QEvent*) override;
 
   private:
+    // A measurement under construction, or one being moved.
+    struct Edit {
+        Measurement m;
+        int index = -1;     // the stored one being moved; -1 for a new one
+        int point = -1;     // its point being dragged; -1: the whole of it
+        Vec3 grabbedAt;     // where a whole-measurement drag started (LPS)
+        Measurement start;  // as it was when the drag started
+    };
+
     void rebuild();
+    void stepSlices(int steps);
+    void drawMeasurement(QPainter& painter, const SlicePlane& p, const Measurement& m,
+                         bool selected) const;
+    QPointF pixelOf(const SlicePlane& p, Vec3 lps) const;
+    // The stored measurement (and point, -1 for its body) within a few pixels of pos on this
+    // plane; nullopt when none.
+    std::optional<std::pair<int, int>> hit(QPointF pos) const;
+    Measurement newMeasurement(MeasurementKind kind, Vec3 at) const;
+    void finishEdit();
+    void dragEdit(Vec3 lps);
 
     SliceOrientation orientation_;
     std::shared_ptr<const Study> study_;
     std::vector<const Segment*> segmentOf_;  // by label value, from the study's segment table
     Vec3 focus_;
     bool hasFocus_ = false;
+    Vec3 obliqueNormal_{0, 1, 0}, obliqueRight_{1, 0, 0}, obliqueDown_{0, 0, -1};
     double window_ = 400, level_ = 40;
+    double overlayOpacity_ = 0.4;
+    bool overlayOutline_ = false;
+    double zoom_ = 1, panRightMm_ = 0, panDownMm_ = 0;
+    MeasurementStore* store_ = nullptr;
+    SliceTool tool_ = SliceTool::Navigate;
+    std::optional<Edit> edit_;
+    bool dirty_ = true;  // the image is out of date (rebuilt when shown)
     QImage image_;
     QPoint dragFrom_;
     double dragWindow_ = 0, dragLevel_ = 0;
+    bool panning_ = false;
+    std::optional<SliceReadout> cursor_;
 };
 
 }  // namespace cv::app

@@ -163,7 +163,16 @@ void MainWindow::buildHelpMenu() {
             {"Ctrl+wheel", "the hotspot's radius"},
             {"Click in a slice view", "puts the focus point there (the 3D hotspot follows)"},
             {"Right drag in a slice view", "window (left-right) and level (up-down)"},
-            {"Wheel in a slice view", "the next or previous slice"}};
+            {"Wheel, Up/Down, Page Up/Page Down in a slice view", "the next or previous slice"},
+            {"Ctrl+wheel in a slice view", "zooms about the cursor"},
+            {"Middle drag, Shift+left drag in a slice view", "pans"},
+            {"Double click in a slice view", "resets its zoom and pan (closes a polygon ROI)"},
+            {"Mouse over a slice view",
+             "HU of the voxel there, LPS mm, voxel index and slice number (its corner and the "
+             "status bar)"},
+            {"Drag a measurement or its handles", "moves it or its point (the figures follow)"},
+            {"Delete in a slice view", "deletes the selected measurement"},
+            {"Esc, Enter in a slice view", "drops, or closes, the polygon being drawn"}};
         for (const auto& [what, does] : mouse) {
             const int row = table->rowCount();
             table->insertRow(row);

@@ -76,6 +76,8 @@ void MainWindow::buildMenus() {
                     &MainWindow::exportSecondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
+    file->addAction("Export Slice &View (PNG, measurements as CSV)...", this,
+                    &MainWindow::exportSliceViewDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
@@ -129,6 +131,7 @@ void MainWindow::buildMenus() {
                       [this, i] { slices_->choosePreset(int(i)); })
             ->setShortcut(QKeySequence(QChar('1' + int(i))));
     }
+    buildSliceMenu(view);
     view->addSeparator();
     QMenu* presets = view->addMenu("Pr&esets");
     for (const PresetInfo& p : builtInPresets()) {

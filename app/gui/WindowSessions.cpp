@@ -17,6 +17,7 @@ void MainWindow::openSession(const QString& path) {
         openedSession_ = path.toStdString();  // never written over by an export of this view
         pendingView_ = s.view;
         slices_->setWindowLevel(s.sliceWindow, s.sliceLevel);
+        slices_->setPendingState(s.sliceViews);  // its measurements belong to its study
         openStudy(s.study);
     } catch (const std::exception& e) {
         showError("Cannot open the session", QString::fromStdString(e.what()));
@@ -32,6 +33,7 @@ bool MainWindow::saveSession(const QString& path) {
     s.height = int(viewport_->height() * viewport_->devicePixelRatioF());
     s.sliceWindow = slices_->window();
     s.sliceLevel = slices_->level();
+    s.sliceViews = slices_->state();
     try {
         // The file dialog has already asked before replacing a file.
         writeOutput(path.toStdString(), protectedInputs(s.view), true,

@@ -172,7 +172,7 @@ TEST_F(GuiTest, LinkedSliceViews) {
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
     ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
     const auto& views = window->sliceViews();
-    ASSERT_EQ(views.size(), 3u);
+    ASSERT_EQ(views.size(), 4u);  // axial, coronal, sagittal, oblique
     SliceView* axial = views[0];
     ASSERT_FALSE(axial->image().isNull());
     EXPECT_EQ(std::string(axial->plane().edgeLetters()[0]), "R");
@@ -185,15 +185,17 @@ TEST_F(GuiTest, LinkedSliceViews) {
     ASSERT_TRUE(s.hasFocusPoint);
     EXPECT_LT(length(s.focusPoint - expected), axial->plane().mmPerPixel);
     EXPECT_TRUE(window->viewport()->hotspotPinned());
-    EXPECT_NEAR(views[1]->plane().centre.y, s.focusPoint.y, 1e-6)
+    // Through the point: on the slice nearest it (within half a voxel).
+    const Vec3 sp = window->study()->volume.grid.spacing;
+    EXPECT_NEAR(views[1]->plane().centre.y, s.focusPoint.y, sp.y / 2 + 1e-6)
         << "the coronal plane through the point";
-    EXPECT_NEAR(views[2]->plane().centre.x, s.focusPoint.x, 1e-6)
+    EXPECT_NEAR(views[2]->plane().centre.x, s.focusPoint.x, sp.x / 2 + 1e-6)
         << "the sagittal plane through the point";
     // Moving the hotspot in 3D moves the slices.
     render::ViewSettings moved = s;
     moved.focusPoint = s.focusPoint + Vec3{0, 0, 15};
     window->viewport()->setSettings(moved);
-    EXPECT_NEAR(axial->plane().centre.z, moved.focusPoint.z, 1e-6);
+    EXPECT_NEAR(axial->plane().centre.z, moved.focusPoint.z, sp.z / 2 + 1e-6);
     // Window/level presets change the picture: bone 1800/400 darkens soft tissue.
     auto* wl = window->findChild<QComboBox*>("windowLevel");
     ASSERT_TRUE(wl);
@@ -815,8 +817,9 @@ TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
     EXPECT_EQ(other.viewport()->grabFramebuffer(), before) << "the same pixels";
     EXPECT_EQ(other.sliceViews()[0]->window(), 1800) << "the 2D views' window/level";
     EXPECT_EQ(other.sliceViews()[2]->level(), 400);
-    EXPECT_NEAR(other.sliceViews()[0]->plane().centre.z, s.focusPoint.z, 1e-6)
-        << "the slices through the hotspot";
+    EXPECT_NEAR(other.sliceViews()[0]->plane().centre.z, s.focusPoint.z,
+                window->study()->volume.grid.spacing.z / 2 + 1e-6)
+        << "the slices through the hotspot (on the slice nearest it)";
     // The session the view came from is an input: no export replaces it, even when told to.
     auto contents = [&] {
         std::ifstream f(path.toStdString(), std::ios::binary);
