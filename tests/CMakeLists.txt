@@ -110,6 +110,13 @@ if(TARGET cv_gui)
     add_executable(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp app/GuiTestMain.cpp)
     target_link_libraries(cv_segment_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
     gtest_discover_tests(cv_segment_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+    # The slice views for reading (issue 14); the CT read here with ITK itself, apart from io/.
+    find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI)
+    add_executable(cv_slice_views_gui_tests app/SliceViewsGuiTest.cpp app/GuiTestMain.cpp)
+    target_include_directories(cv_slice_views_gui_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+    target_link_libraries(cv_slice_views_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings
+                          GTest::gtest ${ITK_LIBRARIES})
+    gtest_discover_tests(cv_slice_views_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     add_test(NAME App.WindowShowsTheSampleAndQuits
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window.png
                      -DXVFB_RUN=${XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)

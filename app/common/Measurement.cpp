@@ -270,7 +270,7 @@ std::string measurementsCsv(const std::vector<Measurement>& list, const Volume& 
         SlicePlane p;
         p.normal = m.normal;
         p.centre = m.points.empty() ? Vec3{} : m.points[0];
-        const SliceIndex s = sliceIndexOf(p, volume.grid);
+        const SliceIndex s = sliceIndexOf(p, volume.grid, kSliceNumberTiltDeg);
         out << i + 1 << ',' << kindName(m.kind) << ',' << orientationName(m.view) << ',';
         if (s.axis >= 0 && m.view != SliceOrientation::Oblique)
             out << s.index + 1;

@@ -136,15 +136,20 @@ SlicePlane zoomedPlane(SlicePlane p, double zoom, double panRightMm, double panD
     return p;
 }
 
-SliceIndex sliceIndexOf(const SlicePlane& p, const Grid& grid) {
+SliceIndex sliceIndexOf(const SlicePlane& p, const Grid& grid, double maxTiltDeg) {
     SliceIndex s;
-    for (int a = 0; a < 3; ++a)
-        if (std::abs(std::abs(dot(grid.direction.column(a), p.normal)) - 1) < 1e-4) {
-            s.axis = a;
-            s.count = grid.dims[a];
-            const double at = grid.lpsToIndex(p.centre)[a];
-            s.index = std::clamp(int(std::lround(at)), 0, std::max(0, s.count - 1));
-        }
+    const double minCos = std::cos(maxTiltDeg * 3.14159265358979323846 / 180);
+    double best = 0;
+    for (int a = 0; a < 3; ++a) {
+        const double c = std::abs(dot(grid.direction.column(a), p.normal));
+        if (c < std::min(minCos, 1 - 1e-8) || c <= best)
+            continue;
+        best = c;
+        s.axis = a;
+        s.count = grid.dims[a];
+        const double at = grid.lpsToIndex(p.centre)[a];
+        s.index = std::clamp(int(std::lround(at)), 0, std::max(0, s.count - 1));
+    }
     return s;
 }
 

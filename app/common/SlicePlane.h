@@ -55,15 +55,20 @@ SlicePlane makeObliquePlane(Vec3 centre, Vec3 normal, Vec3 right, Vec3 down, con
 // plane's right and down): what a slice view shows at its zoom and pan.
 SlicePlane zoomedPlane(SlicePlane p, double zoom, double panRightMm, double panDownMm);
 
-// The slice a plane shows: when its normal runs along a voxel axis (within 1e-4), that axis, the
-// nearest slice index (0-based) to the plane and the number of slices; axis -1 otherwise.
+// The slice a plane shows: the voxel axis its normal runs along within maxTiltDeg (the nearest
+// one), the nearest slice index (0-based) to the plane's centre along it and the number of
+// slices; axis -1 when no axis is that near. The axial, coronal and sagittal views number their
+// slices within kSliceNumberTiltDeg (a gantry-tilted series resampled along its slice normal
+// still has slice numbers), the oblique view only when it lies on a slice.
 struct SliceIndex {
     int axis = -1;
     int index = 0, count = 0;
 };
-SliceIndex sliceIndexOf(const SlicePlane& p, const Grid& grid);
+inline constexpr double kSliceNumberTiltDeg = 30, kOnSliceTiltDeg = 0.01;
+SliceIndex sliceIndexOf(const SlicePlane& p, const Grid& grid,
+                        double maxTiltDeg = kOnSliceTiltDeg);
 // The plane moved along its normal onto the nearest slice's voxel centres (when it runs along a
-// voxel axis; as it is otherwise), so a view shows the slice's own voxels, not a blend of two.
+// voxel axis within kOnSliceTiltDeg; as it is otherwise), so a view shows the slice's own voxels, not a blend of two.
 SlicePlane snappedToSlice(SlicePlane p, const Grid& grid);
 // The distance in mm between neighbouring slices along the unit `normal`: the spacing of the
 // voxel axis it runs along, and in general 1 / |d index / d mm| along it.

@@ -12,6 +12,7 @@
 #include <QSlider>
 #include <QSplitter>
 #include <QTableWidget>
+#include <QTimer>
 #include <QToolButton>
 #include <QVBoxLayout>
 
@@ -220,10 +221,28 @@ void SliceDock::setSliceLayout(SliceLayout layout, SliceOrientation single) {
         s->setVisible(shown);
     }
     threeD_->setVisible(layout == SliceLayout::ThreeDAndSlices);
+    top_->setVisible(true);  // a splitter whose widgets were all hidden hides itself
     bottom_->setVisible(!bottom.empty());
-    // Sizes: the 3D view over a strip of a third; otherwise equal shares.
+    applySizes();
+    // Once more when the splitters have taken in the widgets moved and shown (they do so on
+    // posted events, and would keep a row that was empty at zero height).
+    QTimer::singleShot(0, this, &SliceDock::applySizes);
+    if (auto* box = findChild<QComboBox*>("sliceLayout")) {
+        const QSignalBlocker quiet(box);
+        box->setCurrentIndex(layoutEntry(layout, single));
+    }
+    if (!views_.empty() && !current_->isVisibleTo(this))
+        for (SliceView* s : views_)
+            if (s->isVisibleTo(this)) {
+                current_ = s;
+                break;
+            }
+}
+
+void SliceDock::applySizes() {
+    // The 3D view over a strip of a third; otherwise equal shares.
     const int h = std::max(outer_->height(), 400), w = std::max(outer_->width(), 600);
-    if (layout == SliceLayout::ThreeDAndSlices)
+    if (layout_ == SliceLayout::ThreeDAndSlices)
         outer_->setSizes({h * 2 / 3, h / 3});
     else
         outer_->setSizes({h / 2, h / 2});
@@ -238,16 +257,6 @@ void SliceDock::setSliceLayout(SliceLayout layout, SliceOrientation single) {
     };
     share(top_);
     share(bottom_);
-    if (auto* box = findChild<QComboBox*>("sliceLayout")) {
-        const QSignalBlocker quiet(box);
-        box->setCurrentIndex(layoutEntry(layout, single));
-    }
-    if (!views_.empty() && !current_->isVisibleTo(this))
-        for (SliceView* s : views_)
-            if (s->isVisibleTo(this)) {
-                current_ = s;
-                break;
-            }
 }
 
 void SliceDock::setStudy(const std::shared_ptr<const Study>& study) {
@@ -341,7 +350,7 @@ void SliceDock::fillList() {
         p.centre = m.points.empty() ? Vec3{} : m.points[0];
         QString slice = orientationName(m.view);
         if (study_ && m.view != SliceOrientation::Oblique) {
-            const SliceIndex s = sliceIndexOf(p, study_->volume.grid);
+            const SliceIndex s = sliceIndexOf(p, study_->volume.grid, kSliceNumberTiltDeg);
             if (s.axis >= 0)
                 slice += QString(" %1/%2").arg(s.index + 1).arg(s.count);
         }

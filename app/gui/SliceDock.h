@@ -81,6 +81,7 @@ class SliceDock : public QWidget {
 
   private:
     void showInBox(double window, double level);
+    void applySizes();
     void fillList();
 
     QWidget* threeD_;

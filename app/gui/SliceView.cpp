@@ -155,6 +155,10 @@ QPointF SliceView::pixelOf(const SlicePlane& p, Vec3 lps) const {
     return {c[0] + 0.5, c[1] + 0.5};
 }
 
+double SliceView::sliceTilt() const {
+    return orientation_ == SliceOrientation::Oblique ? kOnSliceTiltDeg : kSliceNumberTiltDeg;
+}
+
 SliceReadout SliceView::readoutAt(QPointF pos) const {
     SliceReadout r;
     if (!study_)
@@ -162,7 +166,7 @@ SliceReadout SliceView::readoutAt(QPointF pos) const {
     const Grid& g = study_->volume.grid;
     const SlicePlane p = plane();
     r.lps = p.lpsAt(pos.x() - 0.5, pos.y() - 0.5);
-    r.slice = sliceIndexOf(p, g);
+    r.slice = sliceIndexOf(p, g, sliceTilt());
     const Vec3 idx = g.lpsToIndex(r.lps);
     r.inside = true;
     for (int a = 0; a < 3; ++a) {
@@ -171,6 +175,8 @@ SliceReadout SliceView::readoutAt(QPointF pos) const {
     }
     if (r.inside)
         r.hu = study_->volume.at(r.voxel[0], r.voxel[1], r.voxel[2]);
+    if (r.inside && r.slice.axis >= 0)  // on a tilted grid the slice under the cursor
+        r.slice.index = r.voxel[std::size_t(r.slice.axis)];
     return r;
 }
 
@@ -374,7 +380,7 @@ void SliceView::paintEvent(QPaintEvent*) {
                      QString::fromStdString(letters[3]));
     f.setBold(false);
     painter.setFont(f);
-    const SliceIndex s = study_ ? sliceIndexOf(p, study_->volume.grid) : SliceIndex{};
+    const SliceIndex s = study_ ? sliceIndexOf(p, study_->volume.grid, sliceTilt()) : SliceIndex{};
     QString title = viewTitle(orientation_);
     if (s.axis >= 0)
         title += QString("  %1/%2").arg(s.index + 1).arg(s.count);

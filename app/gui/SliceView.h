@@ -105,6 +105,7 @@ class SliceView : public QWidget {
     };
 
     void rebuild();
+    double sliceTilt() const;  // how far off a voxel axis its slices are still numbered
     void stepSlices(int steps);
     void drawMeasurement(QPainter& painter, const SlicePlane& p, const Measurement& m,
                          bool selected) const;

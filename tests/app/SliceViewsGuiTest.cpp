@@ -1,0 +1,520 @@
+// The slice views for reading (issue 14) in the real window under Xvfb: layouts and splitters,
+// zoom and pan to the pixel, the HU under the cursor against the file read here with ITK, a
+// length, an angle, ellipse and polygon ROIs against counts done here voxel by voxel, all kept in
+// a session that reopens them, and the oblique slice through the focus point. Each test saves
+// what the window shows in the build's test output (slices-*.png).
+#include <gtest/gtest.h>
+
+#include <itkImage.h>
+#include <itkImageFileReader.h>
+#include <itkNiftiImageIO.h>
+
+#include <QAction>
+#include <QApplication>
+#include <QLabel>
+#include <QMouseEvent>
+#include <QSplitter>
+#include <QTableWidget>
+#include <QTest>
+#include <QWheelEvent>
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "GuiTestMain.h"
+#include "app/common/Session.h"
+#include "app/gui/MainWindow.h"
+#include "app/gui/MeasurementStore.h"
+#include "app/gui/SliceDock.h"
+#include "app/gui/SliceView.h"
+#include "app/gui/Viewport.h"
+#include "render/Camera.h"
+#include "support/ImageCompare.h"
+
+namespace cv::app {
+namespace {
+
+using CtImage = itk::Image<float, 3>;
+
+const std::string kAbdomenCt = std::string(CLEARVIEW_SAMPLE_DIR) + "/abdomen/ct.nii.gz";
+
+// The abdomen sample's CT as ITK reads it, without ClearView's readers.
+CtImage::Pointer readCt() {
+    auto reader = itk::ImageFileReader<CtImage>::New();
+    reader->SetImageIO(itk::NiftiImageIO::New());
+    reader->SetFileName(kAbdomenCt);
+    reader->Update();
+    return reader->GetOutput();
+}
+
+Vec3 lpsOf(const CtImage* image, itk::Index<3> idx) {
+    CtImage::PointType p;
+    image->TransformIndexToPhysicalPoint(idx, p);
+    return {p[0], p[1], p[2]};
+}
+
+// The voxel nearest an LPS point (ITK's rounding), false outside.
+bool voxelAt(const CtImage* image, Vec3 lps, itk::Index<3>& idx) {
+    CtImage::PointType p;
+    p[0] = lps.x;
+    p[1] = lps.y;
+    p[2] = lps.z;
+    return image->TransformPhysicalPointToIndex(p, idx);
+}
+
+void mouse(QWidget* w, QEvent::Type type, QPointF at, Qt::MouseButton button,
+           Qt::MouseButtons held, Qt::KeyboardModifiers mods = Qt::NoModifier) {
+    QMouseEvent e(type, at, w->mapToGlobal(at), button, held, mods);
+    QApplication::sendEvent(w, &e);
+}
+
+void dragBy(QWidget* w, Qt::MouseButton button, QPointF from, QPointF to,
+            Qt::KeyboardModifiers mods = Qt::NoModifier) {
+    mouse(w, QEvent::MouseButtonPress, from, button, button, mods);
+    mouse(w, QEvent::MouseMove, (from + to) / 2, Qt::NoButton, button, mods);
+    mouse(w, QEvent::MouseMove, to, Qt::NoButton, button, mods);
+    mouse(w, QEvent::MouseButtonRelease, to, button, Qt::NoButton, mods);
+}
+
+void click(QWidget* w, QPointF at) {
+    mouse(w, QEvent::MouseButtonPress, at, Qt::LeftButton, Qt::LeftButton);
+    mouse(w, QEvent::MouseButtonRelease, at, Qt::LeftButton, Qt::NoButton);
+}
+
+void wheel(QWidget* w, QPointF at, int delta, Qt::KeyboardModifiers mods) {
+    QWheelEvent e(at, w->mapToGlobal(at), QPoint(), QPoint(0, delta), Qt::NoButton, mods,
+                  Qt::NoScrollPhase, false);
+    QApplication::sendEvent(w, &e);
+}
+
+// Where a widget's mouse position must be for the view to take `lps` (the inverse of
+// SliceView::lpsAtMouse, pixel centres at +0.5).
+QPointF mouseAt(const SliceView* v, Vec3 lps) {
+    const auto p = v->plane().pixelOf(lps);
+    return {p[0] + 0.5, p[1] + 0.5};
+}
+
+class SliceViewsGuiTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        window = std::make_unique<MainWindow>();
+        window->resize(1600, 1200);
+        window->show();
+        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+    }
+
+    void open(const StudyRequest& r, MainWindow* w = nullptr) {
+        w = w ? w : window.get();
+        int loaded = 0;
+        QObject::connect(w, &MainWindow::studyLoaded, w, [&] { ++loaded; });
+        w->openStudy(r);
+        ASSERT_TRUE(waitFor([&] { return loaded > 0; })) << w->lastError().toStdString();
+        QTest::qWait(50);
+    }
+    void openAbdomen() { open(StudyRequest{"", "", "", "", "", "abdomen"}); }
+
+    // The View > Layout entry with this shortcut, as a user picks it.
+    void layoutByShortcut(int key) {
+        for (QAction* a : window->findChildren<QAction*>())
+            if (a->shortcut() == QKeySequence(Qt::CTRL | key)) {
+                a->trigger();
+                QTest::qWait(60);  // the splitters lay the views out
+                return;
+            }
+        ADD_FAILURE() << "no action has the shortcut Ctrl+" << char(key);
+    }
+    void tool(SliceTool t) {
+        QAction* a = window->sliceDock()->toolActions()[std::size_t(t)];
+        ASSERT_FALSE(a->shortcut().isEmpty());
+        a->trigger();
+    }
+    void shot(const std::string& name) {
+        QTest::qWait(30);
+        window->grab().save(QString::fromStdString(test::outputDir() + "/slices-" + name + ".png"));
+    }
+    SliceView* view(SliceOrientation o) const { return window->sliceDock()->view(o); }
+    const std::vector<Measurement>& measurements() const {
+        return window->sliceDock()->measurements()->list();
+    }
+
+    std::unique_ptr<MainWindow> window;
+};
+
+TEST_F(SliceViewsGuiTest, LayoutsSwitchAndEachViewResizes) {
+    openAbdomen();
+    SliceDock* dock = window->sliceDock();
+    QWidget* threeD = window->viewport();
+    SliceView *ax = view(SliceOrientation::Axial), *cor = view(SliceOrientation::Coronal),
+              *sag = view(SliceOrientation::Sagittal), *obl = view(SliceOrientation::Oblique);
+    // 3D + three slices: the 3D view above a strip of three.
+    EXPECT_TRUE(threeD->isVisible());
+    EXPECT_TRUE(ax->isVisible() && cor->isVisible() && sag->isVisible());
+    EXPECT_FALSE(obl->isVisible());
+    EXPECT_GT(threeD->height(), ax->height());
+    EXPECT_EQ(ax->mapTo(dock, QPoint()).y(), sag->mapTo(dock, QPoint()).y());
+    const QSize strip = ax->size();
+    shot("abdomen-3d-and-slices");
+
+    layoutByShortcut(Qt::Key_2);  // 2x2
+    EXPECT_EQ(dock->sliceLayout(), SliceLayout::TwoByTwo);
+    EXPECT_FALSE(threeD->isVisible());
+    EXPECT_TRUE(ax->isVisible() && cor->isVisible() && sag->isVisible() && obl->isVisible());
+    EXPECT_EQ(ax->mapTo(dock, QPoint()).y(), cor->mapTo(dock, QPoint()).y());
+    EXPECT_GT(sag->mapTo(dock, QPoint()).y(), ax->mapTo(dock, QPoint()).y() + ax->height() / 2);
+    EXPECT_GT(ax->width() * ax->height(), 2 * strip.width() * strip.height())
+        << "the 2x2 views are larger than the strip's";
+    EXPECT_FALSE(ax->image().isNull()) << "drawn once shown";
+    EXPECT_FALSE(obl->image().isNull());
+    shot("abdomen-2x2");
+
+    // Each view resizable: the splitter between the rows dragged 80 px up.
+    auto* rows = dock->findChild<QSplitter*>("sliceSplitter");
+    ASSERT_TRUE(rows);
+    const int h0 = ax->height();
+    QWidget* handle = rows->handle(1);
+    const QPoint mid(handle->width() / 2, handle->height() / 2);
+    QTest::mousePress(handle, Qt::LeftButton, {}, mid);
+    mouse(handle, QEvent::MouseMove, mid - QPoint(0, 80), Qt::NoButton, Qt::LeftButton);
+    QTest::mouseRelease(handle, Qt::LeftButton, {}, mid - QPoint(0, 80));
+    QTest::qWait(30);
+    EXPECT_NEAR(ax->height(), h0 - 80, 3) << "the top row gave 80 px to the bottom one";
+
+    layoutByShortcut(Qt::Key_3);  // one large axial slice
+    EXPECT_EQ(dock->sliceLayout(), SliceLayout::Single);
+    EXPECT_TRUE(ax->isVisible());
+    EXPECT_FALSE(cor->isVisible() || sag->isVisible() || obl->isVisible() || threeD->isVisible());
+    EXPECT_GT(ax->width(), dock->width() * 95 / 100);
+    EXPECT_GT(ax->height(), dock->height() * 85 / 100);
+    shot("abdomen-single-axial");
+    layoutByShortcut(Qt::Key_5);
+    EXPECT_TRUE(sag->isVisible());
+    EXPECT_FALSE(ax->isVisible());
+    EXPECT_EQ(dock->singleView(), SliceOrientation::Sagittal);
+    layoutByShortcut(Qt::Key_1);
+    EXPECT_TRUE(threeD->isVisible() && ax->isVisible());
+    EXPECT_NEAR(ax->height(), strip.height(), 3) << "back to the strip";
+}
+
+TEST_F(SliceViewsGuiTest, ZoomAndPanMoveTheMappingExactly) {
+    openAbdomen();
+    layoutByShortcut(Qt::Key_3);
+    SliceView* v = view(SliceOrientation::Axial);
+    const Grid& g = window->study()->volume.grid;
+    const double mm = v->plane().mmPerPixel;  // at zoom 1
+    const QPointF p(v->width() / 2 + 37, v->height() / 2 - 21);
+    const Vec3 atP = v->lpsAtMouse(p);
+
+    wheel(v, p, 120, Qt::ControlModifier);  // one notch of Ctrl+wheel: 1.2 times
+    EXPECT_DOUBLE_EQ(v->zoom(), 1.2);
+    EXPECT_LT(length(v->lpsAtMouse(p) - atP), 1e-9) << "the point under the cursor stays";
+    // 60 px to the right lies 60 x mm / 1.2 further to the patient's left (+x), 45 px down
+    // as far posterior (+y): the voxel nearest there is what the readout gives.
+    const Vec3 expected = atP + Vec3{60 * mm / 1.2, 45 * mm / 1.2, 0};
+    const SliceReadout r = v->readoutAt(p + QPointF(60, 45));
+    const Vec3 idx = g.lpsToIndex(expected);
+    EXPECT_EQ(r.voxel[0], std::lround(idx.x));
+    EXPECT_EQ(r.voxel[1], std::lround(idx.y));
+    EXPECT_EQ(r.voxel[2], std::lround(idx.z));
+    EXPECT_LT(length(r.lps - expected), 1e-9);
+    // Plain wheel steps slices, not zoom.
+    const int slice = r.slice.index;
+    wheel(v, p, 120, Qt::NoModifier);
+    EXPECT_DOUBLE_EQ(v->zoom(), 1.2);
+    EXPECT_EQ(v->readoutAt(p).slice.index, slice + 1);
+    wheel(v, p, -120, Qt::NoModifier);
+    EXPECT_EQ(v->readoutAt(p).slice.index, slice);
+    wheel(v, p, 120 * 5, Qt::ControlModifier);
+    shot("abdomen-zoomed");
+
+    // Middle drag: the point under the mouse moves with it.
+    const Vec3 grabbed = v->lpsAtMouse(p);
+    dragBy(v, Qt::MiddleButton, p, p + QPointF(30, 12));
+    EXPECT_LT(length(v->lpsAtMouse(p + QPointF(30, 12)) - grabbed), 1e-9);
+    // Shift+left drag too, and it does not move the focus point.
+    const Vec3 focus = window->viewport()->settings().focusPoint;
+    const Vec3 grabbed2 = v->lpsAtMouse(p);
+    dragBy(v, Qt::LeftButton, p, p + QPointF(-50, 20), Qt::ShiftModifier);
+    EXPECT_LT(length(v->lpsAtMouse(p + QPointF(-50, 20)) - grabbed2), 1e-9);
+    EXPECT_EQ(window->viewport()->settings().focusPoint, focus);
+    shot("abdomen-zoomed-panned");
+    // Double click: back to the whole slice.
+    mouse(v, QEvent::MouseButtonDblClick, p, Qt::LeftButton, Qt::LeftButton);
+    EXPECT_EQ(v->zoom(), 1);
+    EXPECT_EQ(v->panRightMm(), 0);
+    EXPECT_NEAR(v->plane().mmPerPixel, mm, 1e-12);
+}
+
+TEST_F(SliceViewsGuiTest, TheHuUnderTheCursorIsTheFilesValue) {
+    openAbdomen();
+    layoutByShortcut(Qt::Key_3);
+    SliceView* v = view(SliceOrientation::Axial);
+    const CtImage::Pointer ct = readCt();
+    auto* status = window->findChild<QLabel*>("cursorReadout");
+    ASSERT_TRUE(status);
+    int inside = 0, bone = 0, air = 0;
+    for (int gy = 1; gy < 12; ++gy)
+        for (int gx = 1; gx < 12; ++gx) {
+            const QPointF at(v->width() * gx / 12.0 + 0.3, v->height() * gy / 12.0 + 0.7);
+            mouse(v, QEvent::MouseMove, at, Qt::NoButton, Qt::NoButton);
+            const SliceReadout r = v->readoutAt(at);
+            itk::Index<3> idx;
+            const bool in = voxelAt(ct.GetPointer(), r.lps, idx);
+            ASSERT_EQ(r.inside, in) << "at " << at.x() << ", " << at.y();
+            if (!in)
+                continue;
+            ++inside;
+            const float hu = ct->GetPixel(idx);
+            EXPECT_EQ(r.hu, std::lround(hu));
+            EXPECT_EQ(r.voxel[0], idx[0]);
+            EXPECT_EQ(r.voxel[1], idx[1]);
+            EXPECT_EQ(r.voxel[2], idx[2]);
+            bone += hu > 300;  // white in the soft-tissue window, yet read as it is
+            air += hu < -900;  // black
+            const QString text = status->text();
+            EXPECT_TRUE(text.contains(QString("HU %1 ").arg(std::lround(hu)))) << text.toStdString();
+            EXPECT_TRUE(text.contains(QString("slice %1/%2")
+                                          .arg(idx[2] + 1)
+                                          .arg(ct->GetLargestPossibleRegion().GetSize()[2])))
+                << text.toStdString();
+        }
+    EXPECT_GT(inside, 60);
+    EXPECT_GT(bone, 0);
+    EXPECT_GT(air, 0);
+}
+
+TEST_F(SliceViewsGuiTest, ALengthAndAnAngleOverKnownVoxels) {
+    openAbdomen();
+    layoutByShortcut(Qt::Key_3);
+    SliceView* v = view(SliceOrientation::Axial);
+    const CtImage::Pointer ct = readCt();
+    const long k = v->readoutAt({10, 10}).slice.index;
+    const itk::Index<3> a{{20, 50, k}}, b{{100, 50, k}};
+    const Vec3 la = lpsOf(ct, a), lb = lpsOf(ct, b);
+    const double spacing = ct->GetSpacing()[0];
+
+    tool(SliceTool::Length);
+    dragBy(v, Qt::LeftButton, mouseAt(v, la), mouseAt(v, lb));
+    ASSERT_EQ(measurements().size(), 1u);
+    EXPECT_EQ(measurements()[0].kind, MeasurementKind::Length);
+    EXPECT_NEAR(lengthMm(measurements()[0]), length(lb - la), spacing) << "within a voxel";
+    EXPECT_NEAR(lengthMm(measurements()[0]), 80 * spacing, spacing);
+
+    tool(SliceTool::Angle);  // a right angle, its vertex at voxel (90, 30)
+    const Vec3 e1 = lpsOf(ct, itk::Index<3>{{30, 30, k}}), e2 = lpsOf(ct, itk::Index<3>{{90, 80, k}});
+    const Vec3 vertex = lpsOf(ct, itk::Index<3>{{90, 30, k}});
+    click(v, mouseAt(v, e1));
+    click(v, mouseAt(v, vertex));
+    click(v, mouseAt(v, e2));
+    ASSERT_EQ(measurements().size(), 2u);
+    const Vec3 u = e1 - vertex, w = e2 - vertex;
+    const double expected = std::acos(dot(u, w) / (length(u) * length(w))) * 180 / M_PI;
+    EXPECT_NEAR(angleDeg(measurements()[1]), expected, 0.5);
+    EXPECT_NEAR(angleDeg(measurements()[1]), 90, 0.5);
+    // Listed with their figures.
+    auto* table = window->findChild<QTableWidget*>("measurementTable");
+    ASSERT_TRUE(table);
+    ASSERT_EQ(table->rowCount(), 2);
+    EXPECT_EQ(table->item(0, 3)->text().toStdString(), figuresText(measurements()[0], window->study()->volume));
+    EXPECT_TRUE(table->item(1, 3)->text().endsWith(QChar(0xb0)));
+    // Moved by its handle: the far end dragged 20 voxels further, the length follows.
+    tool(SliceTool::Navigate);
+    const Vec3 further = lpsOf(ct, itk::Index<3>{{120, 50, k}});
+    dragBy(v, Qt::LeftButton, mouseAt(v, lb), mouseAt(v, further));
+    EXPECT_NEAR(lengthMm(measurements()[0]), 100 * spacing, spacing);
+    // Selected and deleted with the Delete key.
+    EXPECT_EQ(window->sliceDock()->measurements()->selected(), 0);
+    v->setFocus();
+    QTest::keyClick(v, Qt::Key_Delete);
+    ASSERT_EQ(measurements().size(), 1u);
+    EXPECT_EQ(measurements()[0].kind, MeasurementKind::Angle);
+}
+
+TEST_F(SliceViewsGuiTest, RoiFiguresAgainstAVoxelCount) {
+    openAbdomen();
+    layoutByShortcut(Qt::Key_3);
+    SliceView* v = view(SliceOrientation::Axial);
+    const CtImage::Pointer ct = readCt();
+    const double mm = v->plane().mmPerPixel;
+    const QPointF c1(v->width() / 2 - 200, v->height() / 2 - 120);
+    const QPointF c2(v->width() / 2 + 100, v->height() / 2 + 80);
+    tool(SliceTool::Ellipse);
+    dragBy(v, Qt::LeftButton, c1, c2);
+    ASSERT_EQ(measurements().size(), 1u);
+    const Measurement e = measurements()[0];
+    ASSERT_EQ(e.kind, MeasurementKind::Ellipse);
+    const Vec3 centre = e.points[0], a = e.points[1] - centre, b = e.points[2] - centre;
+    EXPECT_NEAR(length(a), (c2.x() - c1.x()) / 2 * mm, 1e-6) << "half the drag across";
+    EXPECT_NEAR(length(b), (c2.y() - c1.y()) / 2 * mm, 1e-6) << "half the drag down";
+
+    // Here: every voxel of the slice through the centre, its centre inside the ellipse or not.
+    itk::Index<3> ci;
+    ASSERT_TRUE(voxelAt(ct, centre, ci));
+    const auto size = ct->GetLargestPossibleRegion().GetSize();
+    std::size_t n = 0;
+    double sum = 0, sum2 = 0;
+    for (long j = 0; j < long(size[1]); ++j)
+        for (long i = 0; i < long(size[0]); ++i) {
+            const itk::Index<3> idx{{i, j, ci[2]}};
+            const Vec3 d = lpsOf(ct, idx) - centre;
+            const double x = dot(d, a) / dot(a, a), y = dot(d, b) / dot(b, b);
+            if (x * x + y * y > 1 + 1e-9)
+                continue;
+            const double hu = ct->GetPixel(idx);
+            ++n;
+            sum += hu;
+            sum2 += hu * hu;
+        }
+    const RoiStats s = roiStats(e, window->study()->volume);
+    ASSERT_GT(n, 100u);
+    EXPECT_EQ(s.voxels, n);
+    EXPECT_NEAR(s.meanHu, sum / n, 1e-6);
+    EXPECT_NEAR(s.sdHu, std::sqrt(sum2 / n - (sum / n) * (sum / n)), 1e-6);
+    EXPECT_NEAR(s.areaMm2, M_PI * length(a) * length(b), 1e-6);
+    EXPECT_NEAR(s.voxelAreaMm2, s.areaMm2, s.areaMm2 * 0.05) << "the voxels cover the shape";
+
+    // A polygon ROI: a rectangle of four clicks, closed by a double click on the last.
+    tool(SliceTool::Polygon);
+    const QPointF q0(v->width() / 2 + 150, v->height() / 2 - 30), q2 = q0 + QPointF(160, 120);
+    click(v, q0);
+    click(v, QPointF(q2.x(), q0.y()));
+    click(v, q2);
+    mouse(v, QEvent::MouseButtonPress, QPointF(q0.x(), q2.y()), Qt::LeftButton, Qt::LeftButton);
+    mouse(v, QEvent::MouseButtonRelease, QPointF(q0.x(), q2.y()), Qt::LeftButton, Qt::NoButton);
+    mouse(v, QEvent::MouseButtonDblClick, QPointF(q0.x(), q2.y()), Qt::LeftButton, Qt::LeftButton);
+    ASSERT_EQ(measurements().size(), 2u);
+    const Measurement poly = measurements()[1];
+    ASSERT_EQ(poly.points.size(), 4u);
+    // Its voxels: those whose centres lie between the corners' x and y (an axial rectangle).
+    const Vec3 lo = v->lpsAtMouse(q0), hi = v->lpsAtMouse(q2);
+    std::size_t inRect = 0;
+    for (long j = 0; j < long(size[1]); ++j)
+        for (long i = 0; i < long(size[0]); ++i) {
+            const Vec3 p = lpsOf(ct, itk::Index<3>{{i, j, ci[2]}});
+            inRect += p.x > std::min(lo.x, hi.x) && p.x < std::max(lo.x, hi.x) &&
+                      p.y > std::min(lo.y, hi.y) && p.y < std::max(lo.y, hi.y);
+        }
+    EXPECT_EQ(roiStats(poly, window->study()->volume).voxels, inRect);
+    EXPECT_GT(inRect, 100u);
+    EXPECT_NEAR(areaMm2(poly), 160 * mm * 120 * mm, 1e-6);
+    // Drawn with their figures: the view shows the ROIs' text (yellow or the selected cyan).
+    shot("abdomen-roi");
+}
+
+TEST_F(SliceViewsGuiTest, MeasurementsSurviveTheSession) {
+    openAbdomen();
+    layoutByShortcut(Qt::Key_2);
+    SliceView* ax = view(SliceOrientation::Axial);
+    SliceView* cor = view(SliceOrientation::Coronal);
+    tool(SliceTool::Length);
+    dragBy(ax, Qt::LeftButton, QPointF(80, 90), QPointF(260, 170));
+    dragBy(cor, Qt::LeftButton, QPointF(100, 60), QPointF(120, 220));
+    tool(SliceTool::Ellipse);
+    dragBy(ax, Qt::LeftButton, QPointF(200, 200), QPointF(280, 260));
+    tool(SliceTool::Angle);
+    for (QPointF p : {QPointF(150, 150), QPointF(190, 110), QPointF(240, 150)})
+        click(cor, p);
+    ASSERT_EQ(measurements().size(), 4u);
+    window->sliceDock()->setOverlay(0.7, true);
+    shot("abdomen-2x2-measurements");
+    const std::vector<Measurement> saved = measurements();
+    const QString path = QString::fromStdString(test::outputDir()) + "/slices-session.json";
+    ASSERT_TRUE(window->saveSession(path)) << window->lastError().toStdString();
+    // The slice view with its measurements exported, their figures beside it.
+    const QString png = QString::fromStdString(test::outputDir()) + "/slices-export.png";
+    ASSERT_TRUE(window->exportSliceView(png, ax)) << window->lastError().toStdString();
+    EXPECT_EQ(QImage(png).size(), ax->size());
+    std::ifstream csv(test::outputDir() + "/slices-export.csv");
+    std::stringstream rows;
+    rows << csv.rdbuf();
+    const std::string text = rows.str();
+    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 5) << text;
+    EXPECT_NE(text.find("ellipse,axial"), std::string::npos) << text;
+    // The CLI's reading of the file (the same code) has them as well.
+    EXPECT_EQ(readSession(path.toStdString()).sliceViews.measurements, saved);
+
+    MainWindow other;
+    other.resize(window->size());
+    other.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&other));
+    int loaded = 0;
+    QObject::connect(&other, &MainWindow::studyLoaded, &other, [&] { ++loaded; });
+    other.openSession(path);
+    ASSERT_TRUE(waitFor([&] { return loaded > 0; })) << other.lastError().toStdString();
+    QTest::qWait(50);
+    SliceDock* dock = other.sliceDock();
+    EXPECT_EQ(dock->measurements()->list(), saved) << "the same points, planes and kinds";
+    EXPECT_EQ(dock->sliceLayout(), SliceLayout::TwoByTwo);
+    EXPECT_EQ(dock->state().overlayOpacity, 0.7);
+    EXPECT_TRUE(dock->state().overlayOutline);
+    for (std::size_t i = 0; i < saved.size(); ++i)
+        EXPECT_EQ(figuresText(dock->measurements()->list()[i], other.study()->volume),
+                  figuresText(saved[i], window->study()->volume));
+    // Shown where they were drawn: the axial view holds the first length on its plane.
+    EXPECT_TRUE(liesOn(saved[0], dock->view(SliceOrientation::Axial)->plane(), other.study()->volume.grid));
+    // Another study starts without them.
+    open(StudyRequest{"", "", "", "", "", "head"}, &other);
+    EXPECT_TRUE(dock->measurements()->list().empty());
+}
+
+TEST_F(SliceViewsGuiTest, TheObliqueSlicePassesThroughTheFocusPoint) {
+    openAbdomen();
+    layoutByShortcut(Qt::Key_2);
+    SliceView* obl = view(SliceOrientation::Oblique);
+    const Grid& g = window->study()->volume.grid;
+    render::ViewSettings s = window->viewport()->settings();
+    s.camera.azimuthDeg = 35;
+    s.camera.elevationDeg = 20;
+    s.hasFocusPoint = true;
+    s.focusPoint = g.centerLps() + Vec3{12, -7, 9};
+    window->viewport()->setSettings(s);
+    auto check = [&](const render::ViewSettings& now) {
+        const SlicePlane p = obl->plane();
+        const render::CameraFrame cam = render::makeCamera(now.camera, g, 100, 100);
+        EXPECT_NEAR(dot(p.normal, cam.forward), 1, 1e-9) << "across the direction of view";
+        EXPECT_NEAR(dot(p.right, cam.right), 1, 1e-9);
+        EXPECT_NEAR(dot(now.focusPoint - p.centre, p.normal), 0, 1e-9) << "through the focus";
+        const SliceReadout r = obl->readoutAt(mouseAt(obl, now.focusPoint));
+        EXPECT_LT(length(r.lps - now.focusPoint), 1e-9);
+        EXPECT_EQ(r.slice.axis, -1);
+        EXPECT_TRUE(obl->readoutText(r).contains("oblique"));
+    };
+    check(s);
+    shot("abdomen-oblique");
+    const QImage before = obl->image();
+    s.camera.azimuthDeg = 80;  // the camera turns: the plane follows
+    window->viewport()->setSettings(s);
+    check(s);
+    EXPECT_NE(obl->image(), before);
+    // A click in the axial view moves the focus point: the oblique plane goes through it.
+    click(view(SliceOrientation::Axial), QPointF(150, 140));
+    const render::ViewSettings clicked = window->viewport()->settings();
+    EXPECT_GT(length(clicked.focusPoint - s.focusPoint), 1);
+    check(clicked);
+}
+
+TEST_F(SliceViewsGuiTest, TheGeHeadReadsInEveryLayout) {
+    open(StudyRequest{std::string(CLEARVIEW_SHARED_DATA) + "/ct/ge-head-tilt-gaps", "", "", "", "",
+                      ""});
+    const Grid& g = window->study()->volume.grid;
+    SliceView* ax = view(SliceOrientation::Axial);
+    EXPECT_EQ(ax->readoutAt({ax->width() / 2.0, ax->height() / 2.0}).slice.count, g.dims[2]);
+    shot("gehead-3d-and-slices");
+    layoutByShortcut(Qt::Key_2);
+    window->sliceDock()->choosePreset(3);  // brain 80/40
+    tool(SliceTool::Length);
+    const QPointF c(ax->width() / 2.0, ax->height() / 2.0);
+    dragBy(ax, Qt::LeftButton, c - QPointF(120, 0), c + QPointF(120, 0));
+    ASSERT_EQ(measurements().size(), 1u);
+    EXPECT_NEAR(lengthMm(measurements()[0]), 240 * ax->plane().mmPerPixel, 1e-6);
+    shot("gehead-2x2-length");
+    layoutByShortcut(Qt::Key_4);  // one large coronal
+    SliceView* cor = view(SliceOrientation::Coronal);
+    wheel(cor, QPointF(cor->width() / 2.0, cor->height() / 2.0), 240, Qt::ControlModifier);
+    EXPECT_NEAR(cor->zoom(), 1.44, 1e-12);
+    shot("gehead-coronal-zoomed");
+}
+
+}  // namespace
+}  // namespace cv::app
