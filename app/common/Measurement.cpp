@@ -217,7 +217,8 @@ Measurement measurementFromJson(const nlohmann::json& j, const std::string& what
         Vec3 out;
         for (int a = 0; a < 3; ++a) {
             const nlohmann::json& x = v[std::size_t(a)];
-            if (!x.is_number() || !std::isfinite(x.get<double>()) || std::abs(x.get<double>()) > 1e6)
+            if (!x.is_number() || !std::isfinite(x.get<double>()) ||
+                std::abs(x.get<double>()) > 1e6)
                 throw InputError(at + ": \"" + key + "\" must be three numbers within 1e6 mm");
             out[a] = x.get<double>();
         }
@@ -283,8 +284,8 @@ std::string measurementsCsv(const std::vector<Measurement>& list, const Volume& 
         out << ',';
         if (m.isRoi()) {
             const RoiStats r = roiStats(m, volume);
-            out << fixed(r.meanHu, 2) << ',' << fixed(r.sdHu, 2) << ',' << fixed(r.minHu, 0)
-                << ',' << fixed(r.maxHu, 0) << ',' << fixed(r.areaMm2, 2) << ',' << r.voxels;
+            out << fixed(r.meanHu, 2) << ',' << fixed(r.sdHu, 2) << ',' << fixed(r.minHu, 0) << ','
+                << fixed(r.maxHu, 0) << ',' << fixed(r.areaMm2, 2) << ',' << r.voxels;
         } else {
             out << ",,,,,";
         }

@@ -28,17 +28,19 @@ struct Measurement {
     // first). Polygon: its vertices in order (three or more), closed from the last to the first.
     std::vector<Vec3> points;
 
-    bool isRoi() const { return kind == MeasurementKind::Ellipse || kind == MeasurementKind::Polygon; }
+    bool isRoi() const {
+        return kind == MeasurementKind::Ellipse || kind == MeasurementKind::Polygon;
+    }
     bool operator==(const Measurement&) const = default;
 };
 
 // The figures of a ROI over the voxels inside it.
 struct RoiStats {
-    std::size_t voxels = 0;           // how many voxel centres lie inside
-    double meanHu = 0, sdHu = 0;      // SD over those voxels (population: divided by their number)
-    double minHu = 0, maxHu = 0;      // of the voxels' own values (no interpolation)
-    double areaMm2 = 0;               // the shape's area on its plane (ellipse pi a b, polygon's)
-    double voxelAreaMm2 = 0;          // the voxels' share of it: count x voxel volume / slice step
+    std::size_t voxels = 0;       // how many voxel centres lie inside
+    double meanHu = 0, sdHu = 0;  // SD over those voxels (population: divided by their number)
+    double minHu = 0, maxHu = 0;  // of the voxels' own values (no interpolation)
+    double areaMm2 = 0;           // the shape's area on its plane (ellipse pi a b, polygon's)
+    double voxelAreaMm2 = 0;      // the voxels' share of it: count x voxel volume / slice step
 };
 
 // Which voxels a ROI takes (the exact rule): those whose centre c lies in the slab of one slice

@@ -422,15 +422,17 @@ void readSliceViews(const json& j, SliceViewState& out, const std::string& what)
     if (s->contains("overlay_outline")) {
         const json& v = s->at("overlay_outline");
         if (!v.is_boolean())
-            throw InputError(what + ": \"slice_views.overlay_outline\" must be true or false, not " +
+            throw InputError(what +
+                             ": \"slice_views.overlay_outline\" must be true or false, not " +
                              describe(v));
         out.overlayOutline = v.get<bool>();
     }
     if (s->contains("measurements")) {
         const json& list = s->at("measurements");
         if (!list.is_array() || list.size() > 10000)
-            throw InputError(what + ": \"slice_views.measurements\" must be a list of at most "
-                                    "10000 measurements");
+            throw InputError(what +
+                             ": \"slice_views.measurements\" must be a list of at most "
+                             "10000 measurements");
         out.measurements.clear();
         for (const json& m : list)
             out.measurements.push_back(measurementFromJson(m, what));

@@ -22,8 +22,8 @@ namespace cv::app {
 struct SliceViewState {
     SliceLayout layout = SliceLayout::ThreeDAndSlices;
     SliceOrientation single = SliceOrientation::Axial;  // the view the Single layout shows
-    double overlayOpacity = 0.4;                         // the label colours' share, 0 to 1
-    bool overlayOutline = false;                         // only the segments' borders
+    double overlayOpacity = 0.4;                        // the label colours' share, 0 to 1
+    bool overlayOutline = false;                        // only the segments' borders
     std::vector<Measurement> measurements;
     bool operator==(const SliceViewState&) const = default;
 };

@@ -896,8 +896,9 @@ std::string formatValue(const SettingRow& row, const SettingValue& v) {
 }
 
 SettingValue defaultValue(const SettingRow& row) {
+    static const Session fresh;  // one, not a temporary: GCC 12 -O3 warns falsely about that
     if (row.get)
-        return row.get(Session{});
+        return row.get(fresh);
     if (row.getLayer)
         return row.getLayer(render::Layer{});
     return {};

@@ -51,8 +51,8 @@ std::array<std::string, 4> SlicePlane::edgeLetters() const {
             return {"R", "L", "S", "I"};
         case SliceOrientation::Sagittal:
             return {"A", "P", "S", "I"};
-        case SliceOrientation::Oblique:
-        {  // the letters of the 3D view it is seen from (app/common/Annotations.h)
+        case SliceOrientation::Oblique: {  // the letters of the 3D view it is seen from
+                                           // (app/common/Annotations.h)
             render::CameraFrame seen;
             seen.right = right;
             seen.up = -down;

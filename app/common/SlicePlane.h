@@ -65,10 +65,10 @@ struct SliceIndex {
     int index = 0, count = 0;
 };
 inline constexpr double kSliceNumberTiltDeg = 30, kOnSliceTiltDeg = 0.01;
-SliceIndex sliceIndexOf(const SlicePlane& p, const Grid& grid,
-                        double maxTiltDeg = kOnSliceTiltDeg);
+SliceIndex sliceIndexOf(const SlicePlane& p, const Grid& grid, double maxTiltDeg = kOnSliceTiltDeg);
 // The plane moved along its normal onto the nearest slice's voxel centres (when it runs along a
-// voxel axis within kOnSliceTiltDeg; as it is otherwise), so a view shows the slice's own voxels, not a blend of two.
+// voxel axis within kOnSliceTiltDeg; as it is otherwise), so a view shows the slice's own voxels,
+// not a blend of two.
 SlicePlane snappedToSlice(SlicePlane p, const Grid& grid);
 // The distance in mm between neighbouring slices along the unit `normal`: the spacing of the
 // voxel axis it runs along, and in general 1 / |d index / d mm| along it.

@@ -137,11 +137,10 @@ void SliceView::zoomAbout(QPointF pixel, double factor) {
 
 SlicePlane SliceView::plane() const {
     const Grid g = study_ ? study_->volume.grid : Grid{};
-    const SlicePlane fitted =
-        orientation_ == SliceOrientation::Oblique
-            ? makeObliquePlane(focus_, obliqueNormal_, obliqueRight_, obliqueDown_, g, width(),
-                               height())
-            : makeSlicePlane(orientation_, focus_, g, width(), height());
+    const SlicePlane fitted = orientation_ == SliceOrientation::Oblique
+                                  ? makeObliquePlane(focus_, obliqueNormal_, obliqueRight_,
+                                                     obliqueDown_, g, width(), height())
+                                  : makeSlicePlane(orientation_, focus_, g, width(), height());
     const SlicePlane p = zoomedPlane(fitted, zoom_, panRightMm_, panDownMm_);
     return study_ ? snappedToSlice(p, g) : p;
 }
@@ -181,13 +180,15 @@ SliceReadout SliceView::readoutAt(QPointF pos) const {
 }
 
 QString SliceView::readoutText(const SliceReadout& r) const {
-    const QString lps =
-        QString("LPS %1, %2, %3 mm").arg(r.lps.x, 0, 'f', 1).arg(r.lps.y, 0, 'f', 1).arg(r.lps.z, 0, 'f', 1);
+    const QString lps = QString("LPS %1, %2, %3 mm")
+                            .arg(r.lps.x, 0, 'f', 1)
+                            .arg(r.lps.y, 0, 'f', 1)
+                            .arg(r.lps.z, 0, 'f', 1);
     const QString slice = r.slice.axis >= 0
                               ? QString("slice %1/%2").arg(r.slice.index + 1).arg(r.slice.count)
                               : QString("oblique");
-    const bool ct = !study_ || study_->volume.study.modality.empty() ||
-                    study_->volume.study.modality == "CT";
+    const bool ct =
+        !study_ || study_->volume.study.modality.empty() || study_->volume.study.modality == "CT";
     if (!r.inside)
         return QString("%1: outside the volume  %2").arg(viewTitle(orientation_), lps);
     return QString("%1: %2 %3  %4  voxel %5, %6, %7  %8")
@@ -393,11 +394,12 @@ void SliceView::paintEvent(QPaintEvent*) {
         const SliceReadout& r = *cursor_;
         QStringList lines;
         if (r.inside) {
-            lines << QString("%1 %2").arg(study_->volume.study.modality.empty() ||
-                                                  study_->volume.study.modality == "CT"
-                                              ? "HU"
-                                              : "Value")
-                                     .arg(r.hu)
+            lines << QString("%1 %2")
+                         .arg(study_->volume.study.modality.empty() ||
+                                      study_->volume.study.modality == "CT"
+                                  ? "HU"
+                                  : "Value")
+                         .arg(r.hu)
                   << QString("voxel %1, %2, %3").arg(r.voxel[0]).arg(r.voxel[1]).arg(r.voxel[2]);
         }
         lines << QString("LPS %1, %2, %3 mm")

@@ -32,11 +32,11 @@ enum class SliceTool { Navigate, Length, Angle, Ellipse, Polygon };
 
 // What lies under a point of a slice view.
 struct SliceReadout {
-    bool inside = false;  // within the volume
-    Vec3 lps;             // LPS mm of the point on the plane
+    bool inside = false;                // within the volume
+    Vec3 lps;                           // LPS mm of the point on the plane
     std::array<int, 3> voxel{0, 0, 0};  // the voxel whose centre is nearest (i, j, k from 0)
-    int hu = 0;                          // that voxel's own value (HU for CT), not the display's
-    SliceIndex slice;                    // the slice shown (axis -1: oblique)
+    int hu = 0;                         // that voxel's own value (HU for CT), not the display's
+    SliceIndex slice;                   // the slice shown (axis -1: oblique)
 };
 
 class SliceView : public QWidget {

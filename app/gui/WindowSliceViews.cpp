@@ -102,8 +102,7 @@ bool MainWindow::exportSliceView(const QString& path, SliceView* view) {
             writeOutput(csvPath.toStdString(), inputs, true,
                         [&](const std::string& tmp) { writeFileAtomic(tmp, csv, true); });
         }
-        statusBar()->showMessage("Saved " + path + (withCsv ? " and " + csvPath : QString()),
-                                 5000);
+        statusBar()->showMessage("Saved " + path + (withCsv ? " and " + csvPath : QString()), 5000);
         return true;
     } catch (const std::exception& e) {
         showError("Cannot export the slice view", QString::fromStdString(e.what()));
@@ -112,8 +111,8 @@ bool MainWindow::exportSliceView(const QString& path, SliceView* view) {
 }
 
 void MainWindow::exportSliceViewDialog() {
-    const QString f = QFileDialog::getSaveFileName(this, "Export slice view", "slice.png",
-                                                   "PNG (*.png)");
+    const QString f =
+        QFileDialog::getSaveFileName(this, "Export slice view", "slice.png", "PNG (*.png)");
     if (!f.isEmpty())
         exportSliceView(f);
 }

@@ -64,8 +64,8 @@ bool voxelAt(const CtImage* image, Vec3 lps, itk::Index<3>& idx) {
     return image->TransformPhysicalPointToIndex(p, idx);
 }
 
-void mouse(QWidget* w, QEvent::Type type, QPointF at, Qt::MouseButton button,
-           Qt::MouseButtons held, Qt::KeyboardModifiers mods = Qt::NoModifier) {
+void mouse(QWidget* w, QEvent::Type type, QPointF at, Qt::MouseButton button, Qt::MouseButtons held,
+           Qt::KeyboardModifiers mods = Qt::NoModifier) {
     QMouseEvent e(type, at, w->mapToGlobal(at), button, held, mods);
     QApplication::sendEvent(w, &e);
 }
@@ -273,7 +273,8 @@ TEST_F(SliceViewsGuiTest, TheHuUnderTheCursorIsTheFilesValue) {
             bone += hu > 300;  // white in the soft-tissue window, yet read as it is
             air += hu < -900;  // black
             const QString text = status->text();
-            EXPECT_TRUE(text.contains(QString("HU %1 ").arg(std::lround(hu)))) << text.toStdString();
+            EXPECT_TRUE(text.contains(QString("HU %1 ").arg(std::lround(hu))))
+                << text.toStdString();
             EXPECT_TRUE(text.contains(QString("slice %1/%2")
                                           .arg(idx[2] + 1)
                                           .arg(ct->GetLargestPossibleRegion().GetSize()[2])))
@@ -302,7 +303,8 @@ TEST_F(SliceViewsGuiTest, ALengthAndAnAngleOverKnownVoxels) {
     EXPECT_NEAR(lengthMm(measurements()[0]), 80 * spacing, spacing);
 
     tool(SliceTool::Angle);  // a right angle, its vertex at voxel (90, 30)
-    const Vec3 e1 = lpsOf(ct, itk::Index<3>{{30, 30, k}}), e2 = lpsOf(ct, itk::Index<3>{{90, 80, k}});
+    const Vec3 e1 = lpsOf(ct, itk::Index<3>{{30, 30, k}}),
+               e2 = lpsOf(ct, itk::Index<3>{{90, 80, k}});
     const Vec3 vertex = lpsOf(ct, itk::Index<3>{{90, 30, k}});
     click(v, mouseAt(v, e1));
     click(v, mouseAt(v, vertex));
@@ -316,7 +318,8 @@ TEST_F(SliceViewsGuiTest, ALengthAndAnAngleOverKnownVoxels) {
     auto* table = window->findChild<QTableWidget*>("measurementTable");
     ASSERT_TRUE(table);
     ASSERT_EQ(table->rowCount(), 2);
-    EXPECT_EQ(table->item(0, 3)->text().toStdString(), figuresText(measurements()[0], window->study()->volume));
+    EXPECT_EQ(table->item(0, 3)->text().toStdString(),
+              figuresText(measurements()[0], window->study()->volume));
     EXPECT_TRUE(table->item(1, 3)->text().endsWith(QChar(0xb0)));
     // Moved by its handle: the far end dragged 20 voxels further, the length follows.
     tool(SliceTool::Navigate);
@@ -452,7 +455,8 @@ TEST_F(SliceViewsGuiTest, MeasurementsSurviveTheSession) {
         EXPECT_EQ(figuresText(dock->measurements()->list()[i], other.study()->volume),
                   figuresText(saved[i], window->study()->volume));
     // Shown where they were drawn: the axial view holds the first length on its plane.
-    EXPECT_TRUE(liesOn(saved[0], dock->view(SliceOrientation::Axial)->plane(), other.study()->volume.grid));
+    EXPECT_TRUE(
+        liesOn(saved[0], dock->view(SliceOrientation::Axial)->plane(), other.study()->volume.grid));
     // Another study starts without them.
     open(StudyRequest{"", "", "", "", "", "head"}, &other);
     EXPECT_TRUE(dock->measurements()->list().empty());

@@ -134,7 +134,8 @@ TEST(Measurement, JsonRoundTripAndRefusals) {
     const Volume v = rampVolume();
     Measurement m = axialEllipse(v, {10, 10, 2}, 3.0, 2.4);
     m.view = SliceOrientation::Axial;
-    const Measurement back = measurementFromJson(nlohmann::json::parse(measurementToJson(m).dump()), "s.json");
+    const Measurement back =
+        measurementFromJson(nlohmann::json::parse(measurementToJson(m).dump()), "s.json");
     EXPECT_EQ(back, m);
     nlohmann::json bad = measurementToJson(m);
     bad["points"].erase(0);
