@@ -37,7 +37,7 @@ struct Session {
     int width = 800, height = 600;
     // The 2D slice views: window and level in HU (their planes pass through the hotspot).
     double sliceWindow = 400, sliceLevel = 40;
-    SliceViewState sliceViews;
+    SliceViewState sliceViews{};  // layout, overlay, measurements
 };
 
 nlohmann::ordered_json sessionToJson(const Session& session);

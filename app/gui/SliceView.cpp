@@ -431,8 +431,9 @@ std::optional<std::pair<int, int>> SliceView::hit(QPointF pos) const {
         return std::nullopt;
     const SlicePlane p = plane();
     const auto& list = store_->list();
-    // Handles first (of the selected one before the others), then bodies.
-    for (int pass = 0; pass < 2; ++pass)
+    // Handles first, then (with Navigate, so that a tool can draw over another measurement)
+    // bodies.
+    for (int pass = 0; pass < (tool_ == SliceTool::Navigate ? 2 : 1); ++pass)
         for (int i = int(list.size()) - 1; i >= 0; --i) {
             const Measurement& m = list[std::size_t(i)];
             if (!liesOn(m, p, study_->volume.grid))

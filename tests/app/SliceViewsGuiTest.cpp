@@ -10,9 +10,11 @@
 #include <itkNiftiImageIO.h>
 
 #include <QAction>
+#include <QCheckBox>
 #include <QApplication>
 #include <QLabel>
 #include <QMouseEvent>
+#include <QSlider>
 #include <QSplitter>
 #include <QTableWidget>
 #include <QTest>
@@ -195,6 +197,38 @@ TEST_F(SliceViewsGuiTest, LayoutsSwitchAndEachViewResizes) {
     layoutByShortcut(Qt::Key_1);
     EXPECT_TRUE(threeD->isVisible() && ax->isVisible());
     EXPECT_NEAR(ax->height(), strip.height(), 3) << "back to the strip";
+}
+
+// Pixels carrying a label's tint (the grey of the CT has r = g = b).
+int tinted(const QImage& im) {
+    int n = 0;
+    for (int y = 0; y < im.height(); ++y)
+        for (int x = 0; x < im.width(); ++x) {
+            const QColor c = im.pixelColor(x, y);
+            n += std::abs(c.red() - c.green()) > 8 || std::abs(c.green() - c.blue()) > 8;
+        }
+    return n;
+}
+
+TEST_F(SliceViewsGuiTest, LabelOverlayOpacityAndOutline) {
+    openAbdomen();
+    layoutByShortcut(Qt::Key_3);
+    SliceView* v = view(SliceOrientation::Axial);
+    auto* opacity = window->findChild<QSlider*>("overlayOpacity");
+    auto* outline = window->findChild<QCheckBox*>("overlayOutline");
+    ASSERT_TRUE(opacity && outline);
+    const int filled = tinted(v->image());
+    EXPECT_GT(filled, 10000) << "the organs tinted at the default 40 %";
+    opacity->setValue(0);
+    EXPECT_EQ(tinted(v->image()), 0) << "no overlay at 0 %";
+    opacity->setValue(100);
+    outline->setChecked(true);
+    const int borders = tinted(v->image());
+    EXPECT_GT(borders, 500);
+    EXPECT_LT(borders, filled / 3) << "only the segments' borders";
+    EXPECT_EQ(window->sliceDock()->state().overlayOpacity, 1.0);
+    EXPECT_TRUE(window->sliceDock()->state().overlayOutline);
+    shot("abdomen-outline");
 }
 
 TEST_F(SliceViewsGuiTest, ZoomAndPanMoveTheMappingExactly) {
