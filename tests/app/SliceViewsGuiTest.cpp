@@ -10,8 +10,8 @@
 #include <itkNiftiImageIO.h>
 
 #include <QAction>
-#include <QCheckBox>
 #include <QApplication>
+#include <QCheckBox>
 #include <QLabel>
 #include <QMouseEvent>
 #include <QSlider>
