@@ -79,6 +79,8 @@ void MainWindow::buildMenus() {
     file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
     file->addAction("Send &Last Capture to Archive...", this, &MainWindow::sendLastCaptureDialog);
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
+    file->addAction("Export Slice &View (PNG, measurements as CSV)...", this,
+                    &MainWindow::exportSliceViewDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
@@ -132,6 +134,7 @@ void MainWindow::buildMenus() {
                       [this, i] { slices_->choosePreset(int(i)); })
             ->setShortcut(QKeySequence(QChar('1' + int(i))));
     }
+    buildSliceMenu(view);
     view->addSeparator();
     QMenu* presets = view->addMenu("Pr&esets");
     for (const PresetInfo& p : builtInPresets()) {
