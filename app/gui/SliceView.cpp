@@ -32,13 +32,18 @@ double distanceToSegment(QPointF p, QPointF a, QPointF b) {
     return std::hypot(d.x(), d.y());
 }
 
+// The size of a label's box for text of one or more lines.
+QSizeF labelSize(const QFontMetrics& fm, const QString& text) {
+    const QRect r = fm.boundingRect(QRect(0, 0, 10000, 10000), Qt::AlignLeft | Qt::AlignTop, text);
+    return {r.width() + 6.0, r.height() + 2.0};
+}
+
 // Text on a dark box, legible over any part of the image.
 void drawLabel(QPainter& painter, QPointF at, const QString& text, QColor colour) {
-    const QFontMetrics fm = painter.fontMetrics();
-    const QRectF box(at.x(), at.y(), fm.horizontalAdvance(text) + 6, fm.height() + 2);
+    const QRectF box(at, labelSize(painter.fontMetrics(), text));
     painter.fillRect(box, QColor(0, 0, 0, 170));
     painter.setPen(colour);
-    painter.drawText(box, Qt::AlignCenter, text);
+    painter.drawText(box.adjusted(3, 1, -3, -1), Qt::AlignLeft | Qt::AlignVCenter, text);
 }
 
 // The point moved onto the plane of m (along its normal through its first point).
@@ -331,10 +336,12 @@ void SliceView::drawMeasurement(QPainter& painter, const SlicePlane& p, const Me
     for (const QPointF& q : px)  // the handles
         painter.fillRect(QRectF(q.x() - 2.5, q.y() - 2.5, 5, 5), colour);
     if (study_ && m.points.size() >= (m.kind == MeasurementKind::Length ? 2u : 3u)) {
-        const QString text = QString::fromStdString(figuresText(m, study_->volume));
-        const int room = painter.fontMetrics().horizontalAdvance(text) + 8;
-        labelAt.setX(std::clamp(labelAt.x(), 2.0, std::max(2.0, width() - room - 2.0)));
-        labelAt.setY(std::clamp(labelAt.y(), 2.0, height() - painter.fontMetrics().height() - 4.0));
+        // A ROI's figures on two lines (mean and SD; min, max and area), to fit small views.
+        const QString text =
+            QString::fromStdString(figuresText(m, study_->volume)).replace("  min", "\nmin");
+        const QSizeF room = labelSize(painter.fontMetrics(), text);
+        labelAt.setX(std::clamp(labelAt.x(), 2.0, std::max(2.0, width() - room.width() - 2.0)));
+        labelAt.setY(std::clamp(labelAt.y(), 2.0, std::max(2.0, height() - room.height() - 2.0)));
         drawLabel(painter, labelAt, text, colour);
     }
 }

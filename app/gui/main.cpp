@@ -62,13 +62,17 @@ int main(int argc, char** argv) {
     format.setSamples(0);
     QSurfaceFormat::setDefaultFormat(format);
 
+    // The arguments as given: QApplication takes out those it knows, "--session" among them (X11
+    // session management), which is ClearView's own option here.
+    QStringList args;
+    for (int i = 0; i < argc; ++i)
+        args << QString::fromLocal8Bit(argv[i]);
     QApplication app(argc, argv);
     QApplication::setApplicationName("ClearView");
 
     cv::app::StudyRequest request;
     QString screenshot, session;
     bool reportFirstFrame = false;
-    const QStringList args = QApplication::arguments();
     for (int i = 1; i < args.size(); ++i) {
         const QString& a = args[i];
         auto value = [&]() -> std::string {
