@@ -21,7 +21,7 @@ void MainWindow::buildArchiveMenu(QMenu* file) {
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_A));
     file->addAction("Study Stor&e...", this, [this] { showStudyStore(); })
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_B));
-    file->addAction("I&mport Folder into Store...", this, [this] {
+    file->addAction("Import Folder into S&tore...", this, [this] {
         const QString dir =
             QFileDialog::getExistingDirectory(this, "Import a DICOM folder into the study store");
         if (!dir.isEmpty())

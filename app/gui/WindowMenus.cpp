@@ -47,7 +47,7 @@ void MainWindow::buildMenus() {
         if (!f.isEmpty())
             openStudy(StudyRequest{"", "", f.toStdString(), "", "", ""});
     });
-    QMenu* samples = file->addMenu("Open &Sample");
+    QMenu* samples = file->addMenu("Open Sam&ple");
     samples->addAction("&Head CT (skull phantom)", this, [this] {
         openStudy(StudyRequest{"", "", "", "", "", "head"});
     });
@@ -71,7 +71,7 @@ void MainWindow::buildMenus() {
     });
     saveSess->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
     file->addSeparator();
-    QAction* save = file->addAction("Export &Image...", this, &MainWindow::saveImage);
+    QAction* save = file->addAction("Export Ima&ge...", this, &MainWindow::saveImage);
     save->setShortcut(QKeySequence::Save);
     file->addAction("Export DICOM Secondary &Capture...", this,
                     &MainWindow::exportSecondaryCaptureDialog)
@@ -79,7 +79,7 @@ void MainWindow::buildMenus() {
     file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
     file->addAction("Send &Last Capture to Archive...", this, &MainWindow::sendLastCaptureDialog);
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
-    file->addAction("Export Slice &View (PNG, measurements as CSV)...", this,
+    file->addAction("Export Slice Vie&w (PNG, measurements as CSV)...", this,
                     &MainWindow::exportSliceViewDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
@@ -103,11 +103,11 @@ void MainWindow::buildMenus() {
         });
         a->setShortcut(QKeySequence(QChar(keys[i])));
     }
-    QAction* reset = view->addAction("Rese&t View", this, [this] {
+    QAction* reset = view->addAction("Reset &View", this, [this] {
         updateSettings([](render::ViewSettings& s) { s.camera = render::CameraSettings{}; });
     });
     reset->setShortcut(QKeySequence(Qt::Key_Home));
-    view->addAction("Zoom &In", this,
+    view->addAction("Zoo&m In", this,
                     [this] {
                         updateSettings([](render::ViewSettings& s) {
                             s.camera.zoom = zoomedBy(s.camera.zoom, 1.25);
@@ -121,7 +121,7 @@ void MainWindow::buildMenus() {
                         });
                     })
         ->setShortcut(QKeySequence::ZoomOut);
-    QAction* pin = view->addAction("&Pin the Hotspot", this, [this] {
+    QAction* pin = view->addAction("Pin the &Hotspot", this, [this] {
         viewport_->setHotspotPinned(!viewport_->hotspotPinned());
         statusBar()->showMessage(
             viewport_->hotspotPinned() ? "Hotspot pinned" : "Hotspot follows the mouse", 3000);
@@ -166,7 +166,7 @@ void MainWindow::buildMenus() {
         }
     });
     view->addSeparator();
-    QAction* ruler = view->addAction("&Ruler (click two surface points)", this,
+    QAction* ruler = view->addAction("R&uler (click two surface points)", this,
                                      [this](bool on) { viewport_->setRulerMode(on); });
     ruler->setCheckable(true);
     ruler->setShortcut(QKeySequence(Qt::Key_M));

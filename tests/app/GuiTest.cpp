@@ -1021,7 +1021,7 @@ TEST_F(GuiTest, ControlsTakeTheSchemasRangesAndOneZoomReach) {
     // The View menu and the wheel stop at the same zoom, kZoomMin and kZoomMax.
     QAction *in = nullptr, *out = nullptr;
     for (QAction* a : window->findChildren<QAction*>()) {
-        if (a->text() == "Zoom &In")
+        if (a->text() == "Zoo&m In")
             in = a;
         if (a->text() == "Zoom &Out")
             out = a;
