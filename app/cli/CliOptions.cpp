@@ -247,6 +247,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     bool hotspotFromSession = false;
     if (!o.sessionIn.empty()) {
         const Session s = readSession(o.sessionIn);
+        o.sessionRead = s;
         o.study = s.study;
         o.view = s.view;
         o.width = s.width;
@@ -469,6 +470,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     // which is the list's. The study's other fields the session gives replace the command line's.
     if (!o.jobSession.empty()) {
         const Session s = readSession(o.jobSession);
+        o.sessionRead = s;
         if (!s.study.series.empty())
             o.study.series = s.study.series;
         if (!s.study.labelsFile.empty())

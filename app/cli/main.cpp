@@ -410,7 +410,7 @@ int run(const std::vector<std::string>& args) {
         wrote.push_back(o.movie + " (" + std::to_string(frames) + " frames)");
     }
     if (!o.sessionOut.empty()) {
-        app::Session session;
+        app::Session session = o.sessionRead;  // the slice views as the session read had them
         session.study = o.study;
         session.view = s;  // the hotspot as placed, so the session reproduces these pixels
         session.width = o.width;

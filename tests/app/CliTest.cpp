@@ -380,6 +380,35 @@ TEST(Cli, SessionRoundTripGivesIdenticalPixels) {
     EXPECT_FALSE(j["hotspot_lps"].is_null());
 }
 
+// What a session holds for the window's slice views (window/level, layout, overlay,
+// measurements) is not the CLI's to change: --save-session after --session keeps it as it was.
+TEST(Cli, SavedSessionKeepsTheSliceViewsOfTheSessionRead) {
+    const fs::path base = scratch("slice-base.json"), in = scratch("slice-in.json"),
+                   out = scratch("slice-out.json");
+    ASSERT_EQ(runCli({"--sample", "abdomen", "--size", "120x90", "--out",
+                      scratch("slice-base.png").string(), "--save-session", base.string()})
+                  .status,
+              0);
+    json j = json::parse(std::ifstream(base));
+    j["slices"] = {{"window", 1500.0}, {"level", -600.0}};
+    j["slice_views"] = json::parse(R"({"layout": "2x2", "single_view": "axial",
+        "overlay_opacity": 0.25, "overlay_outline": true,
+        "measurements": [{"kind": "length", "view": "axial", "normal": [0, 0, 1],
+                          "points": [[-40, -180, 262.5], [-10, -180, 262.5]]}]})");
+    std::ofstream(in) << j.dump(2);
+    const Result r = runCli({"--session", in.string(), "--radius", "50", "--out",
+                             scratch("slice-in.png").string(), "--save-session", out.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json saved = json::parse(std::ifstream(out));
+    EXPECT_EQ(saved["radius_mm"], 50.0) << "the command line's own setting is saved";
+    EXPECT_EQ(saved["slices"], j["slices"]);
+    EXPECT_EQ(saved["slice_views"]["layout"], "2x2");
+    EXPECT_EQ(saved["slice_views"]["overlay_opacity"], 0.25);
+    ASSERT_EQ(saved["slice_views"]["measurements"].size(), 1u);
+    EXPECT_EQ(saved["slice_views"]["measurements"][0]["points"],
+              j["slice_views"]["measurements"][0]["points"]);
+}
+
 TEST(Cli, BrokenSessionFilesAreRefused) {
     const std::pair<const char*, const char*> cases[] = {
         {"truncated.json", "{\"version\": 1, \"layers\": [{\"role\": \"cont"},
