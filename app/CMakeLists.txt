@@ -3,8 +3,10 @@
 # The app's embedded resources and its small file formats (transfer functions, PNG images): all
 # the GL tests and the test support need of the app (no ITK, DCMTK or VTK).
 include(${CMAKE_SOURCE_DIR}/cmake/Embed.cmake)
+find_package(ZLIB REQUIRED)
 set(CV_APP_RESOURCE_FILES transfer-functions/ct-soft-tissue.json transfer-functions/ct-bone.json
-    transfer-functions/ct-angio.json presets/skin-bone.json presets/organs.json presets/vessels.json)
+    transfer-functions/ct-angio.json presets/skin-bone.json presets/organs.json presets/vessels.json
+    segment-colors/anatomy-colors.tsv)
 cv_embed(${CMAKE_CURRENT_BINARY_DIR}/EmbeddedAppResources.cpp appResources
          ${CMAKE_SOURCE_DIR}/resources "${CV_APP_RESOURCE_FILES}" app/common/Resources.h)
 add_library(cv_appresources STATIC common/TransferFunctions.cpp common/PngFile.cpp
@@ -16,9 +18,10 @@ target_link_libraries(cv_appresources PUBLIC cv_render PRIVATE cv_warnings nlohm
 add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/OutputPolicy.cpp
             common/LayerData.cpp common/Session.cpp common/Export.cpp common/Presets.cpp common/Proximity.cpp
             common/SlicePlane.cpp common/Annotations.cpp common/SettingsRanges.cpp common/ClosestApproach.cpp
-            common/StudyDefaults.cpp common/SegmentSurface.cpp common/Archive.cpp)
+            common/StudyDefaults.cpp common/SegmentSurface.cpp common/Archive.cpp
+            common/SegmentColors.cpp common/SegmentSidecar.cpp)
 target_link_libraries(cv_appcommon PUBLIC cv_io cv_net cv_seg cv_render cv_appresources nlohmann_json::nlohmann_json
-                      PRIVATE cv_warnings)
+                      PRIVATE cv_warnings ZLIB::ZLIB)
 target_compile_definitions(cv_appcommon PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")
 
 add_library(cv_cli STATIC cli/CliOptions.cpp cli/Batch.cpp cli/ArchiveCommands.cpp)

@@ -24,6 +24,9 @@ install(FILES ${CLEARVIEW_SAMPLE_DIR}/head/LICENSE DESTINATION ${CMAKE_INSTALL_D
         RENAME LICENSE-sample-head)
 install(FILES ${CLEARVIEW_SAMPLE_DIR}/abdomen/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clearview
         RENAME LICENSE-sample-abdomen)
+# The anatomical colour table embedded in the binaries (app/common/SegmentColors.h).
+install(FILES ${CMAKE_SOURCE_DIR}/resources/segment-colors/LICENSE-SlicerTotalSegmentator
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clearview RENAME LICENSE-segment-colors)
 
 set(CV_MANPAGE ${CMAKE_BINARY_DIR}/clearview-render.1)
 add_custom_command(OUTPUT ${CV_MANPAGE}

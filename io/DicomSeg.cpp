@@ -357,8 +357,10 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
         Segment entry;
         entry.value = int(s);
         entry.name = info.name.empty() ? "segment " + std::to_string(s) : info.name;
-        if (info.color)
+        if (info.color) {
             entry.color = *info.color;
+            entry.colorGiven = true;
+        }
         m.segments.push_back(entry);
 
         std::vector<std::pair<int, std::vector<uint8_t>>>

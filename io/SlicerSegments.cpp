@@ -66,8 +66,10 @@ void applySlicerSegments(LabelMap& m, const std::map<std::string, std::string>& 
             if (s.value != d.labelValue)
                 continue;
             s.name = d.name;
-            if (d.color)
+            if (d.color) {
                 s.color = *d.color;
+                s.colorGiven = true;
+            }
         }
     }
 }
@@ -88,7 +90,8 @@ LabelMap slicerLayeredMap(NrrdLabelLayers&& in, const std::string& path) {
         if (!idOf.emplace(std::pair{d.layer, d.labelValue}, int(n) + 1).second)
             throw InputError(path + ": two segments share label value " +
                              std::to_string(d.labelValue) + " in layer " + std::to_string(d.layer));
-        m.segments.push_back(Segment{int(n) + 1, d.name, d.color.value_or(labelColor(int(n) + 1))});
+        m.segments.push_back(Segment{int(n) + 1, d.name, d.color.value_or(labelColor(int(n) + 1)),
+                                     d.color.has_value()});
     }
     std::vector<bool> used(m.segments.size() + 1, false);
     for (std::size_t l = 0; l < in.layers.size(); ++l) {

@@ -50,7 +50,7 @@ using L = Layer;
 using C = CameraSettings;
 using F = ViewField;
 
-const std::array<FieldStages, 41> kFields{{
+const std::array<FieldStages, 42> kFields{{
     {F::CameraView, "camera.view", kExtract, differCamera<&C::view>},
     {F::CameraAzimuth, "camera.azimuthDeg", kExtract, differCamera<&C::azimuthDeg>},
     {F::CameraElevation, "camera.elevationDeg", kExtract, differCamera<&C::elevationDeg>},
@@ -95,6 +95,7 @@ const std::array<FieldStages, 41> kFields{{
     {F::LayerShader, "layers[].shader", kShade, differLayers<&L::shader>},
     {F::LayerColor, "layers[].color", kShade, differLayers<&L::color>},
     {F::LayerVisible, "layers[].visible", kShade, differLayers<&L::visible>},
+    {F::LayerOpacity, "layers[].opacity", kComposite, differLayers<&L::opacity>},
 }};
 
 }  // namespace

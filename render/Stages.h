@@ -66,6 +66,7 @@ enum class ViewField {
     LayerShader,
     LayerColor,
     LayerVisible,
+    LayerOpacity,
 };
 
 struct FieldStages {

@@ -39,6 +39,9 @@ struct Layer {
     SurfaceShader shader = SurfaceShader::Skin;
     std::array<float, 3> color{0.9f, 0.75f, 0.65f};  // albedo for the diffuse and Gooch shaders
     bool visible = true;  // hidden layers stay in the list (and the session) but are not drawn
+    // 0..1: a surface's colour is blended over what lies behind it by this much (a focus segment
+    // at 0.5 shows the vessels inside it); a context layer's hotspot alpha is scaled by it.
+    float opacity = 1.0f;
     bool operator==(const Layer&) const = default;
 
     // The key of the data this layer samples or draws: the CT itself (iso and volume layers), its
@@ -74,11 +77,12 @@ struct ClipPlane {
 enum class DebugView { Off, Positions, Normals, Curvature, Importance };
 
 struct ViewSettings {
-    // The session format (app/common/Session.h). 3: a positive camera elevation raises the camera
+    // The session format (app/common/Session.h). 4: the segments' names, colours and opacities
+    // (input.segments) and each layer's opacity. 3: a positive camera elevation raises the camera
     // (older files meant the opposite; their elevation is negated on reading). 2: every setting
     // written, unknown keys refused. 1: files from the first releases, which lacked the keys of
     // later settings.
-    static constexpr int kVersion = 3;
+    static constexpr int kVersion = 4;
     static constexpr int kMaxLayers = 16;  // shaders/lib/layers.glsl
 
     std::vector<Layer> layers;  // front to back

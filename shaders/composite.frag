@@ -3,7 +3,9 @@
 // In:  uShaded layer i (shade.frag: t, colour, importance I); the camera (a hit's position is
 //      eye + t ray); the focus point uFocusPoint (LPS mm), radius uRadius (mm), context weight,
 //      border strength and ring width (pixels), the hotspot's shape (sphere or lens), background.
-// Out: oColor, premultiplied RGBA: background, then the nearest focus surface hit (opaque), a
+// Out: oColor, premultiplied RGBA: background, then the focus surface hits from farthest to
+//      nearest, each over what lies behind it by its layer's opacity uOpacity (1: the nearest
+//      hides the rest, as the paper draws the focus), a
 //      volume focus over it (premultiplied, it ends at that surface), then every
 //      context hit in front of it from farthest to nearest with alpha = saturate(max(dist/s, w I))
 //      (dist: to C, or to the view ray through C for the lens); a volume layer's own alpha is
@@ -28,6 +30,7 @@ uniform float uBorderWidthPx;
 uniform int uLens;
 uniform float uPixelAngle;  // mm one pixel spans per mm of depth
 uniform vec4 uBackground;
+uniform float uOpacity[kMaxLayers];  // each layer's opacity, 0..1
 
 layout(location = 0) out vec4 oColor;
 
@@ -54,12 +57,32 @@ void hotspotDistanceOf(int i) {
     gDistPerPx[i] = min(perPx, 4.0 * abs(t) * uPixelAngle);
 }
 
+int gFocusOrder[kMaxLayers];
+float gFocusDepth[kMaxLayers];
+int gFocusHits = 0;
+
+// The focus surface hits, farthest first (of two at the same depth the earlier layer comes last,
+// so that it shows, as the nearest did before), and the nearest one's t.
 void nearestFocus(int i) {
     if (kLayerIsFocus[i] == 0 || kLayerKind[i] == kKindVolume) return;
     float t = layerT(i);
-    if (t >= 0.0 && (gFocusT < 0.0 || t < gFocusT)) {
-        gFocusT = t;
-        gAcc = vec4(layerColor(i).rgb, 1.0);
+    if (t < 0.0) return;
+    if (gFocusT < 0.0 || t < gFocusT) gFocusT = t;
+    int k = gFocusHits++;
+    while (k > 0 && gFocusDepth[k - 1] <= t) {
+        gFocusOrder[k] = gFocusOrder[k - 1];
+        gFocusDepth[k] = gFocusDepth[k - 1];
+        --k;
+    }
+    gFocusOrder[k] = i;
+    gFocusDepth[k] = t;
+}
+
+void blendFocus() {
+    for (int k = 0; k < gFocusHits; ++k) {
+        int i = gFocusOrder[k];
+        float a = uOpacity[i];
+        gAcc = a * vec4(layerColor(i).rgb, 1.0) + (1.0 - a) * gAcc;
     }
 }
 
@@ -82,6 +105,7 @@ void blendContext(int i) {
         alpha = contextAlpha(gDist[i], uRadius, uContextWeight, uintBitsToFloat(gTexel[i].w));
         border = borderScale(gDist[i], gDistPerPx[i], uRadius, uBorder, uBorderWidthPx);
     }
+    alpha *= uOpacity[i];
     gAcc = alpha * vec4(c.rgb * border, c.a) + (1.0 - alpha * c.a) * gAcc;
 }
 
@@ -111,6 +135,7 @@ void main() {
     CV_EACH_LAYER(fetchLayer)
     CV_EACH_LAYER(hotspotDistanceOf)
     CV_EACH_LAYER(nearestFocus)
+    blendFocus();
     CV_EACH_LAYER(volumeFocusOver)
 #if CV_HAS_MESH_LAYERS
     CV_EACH_LAYER(sortContext)

@@ -36,7 +36,7 @@ gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
 
 # data: readers and image baselines on ../shared/data.
 add_executable(cv_data_tests data/ReadersTest.cpp data/HostileReadersTest.cpp data/ImageTest.cpp data/SyntaxTest.cpp data/BodyMaskDataTest.cpp
-               data/HotspotTest.cpp data/TiledExportTest.cpp support/HostileCorpus.cpp)
+               data/HotspotTest.cpp data/TiledExportTest.cpp data/SegmentColorsTest.cpp support/HostileCorpus.cpp)
 target_link_libraries(cv_data_tests PRIVATE cv_appcommon cv_render cv_test_support cv_warnings GTest::gtest_main)
 gtest_discover_tests(cv_data_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
@@ -110,6 +110,11 @@ if(TARGET cv_gui)
     add_executable(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp app/GuiTestMain.cpp)
     target_link_libraries(cv_segment_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
     gtest_discover_tests(cv_segment_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+    # Segmentations opened in the window, the segment list, undo/redo (issue 14).
+    add_executable(cv_segment_list_gui_tests app/SegmentListGuiTest.cpp app/GuiTestMain.cpp)
+    target_link_libraries(cv_segment_list_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings
+                          GTest::gtest)
+    gtest_discover_tests(cv_segment_list_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     add_test(NAME App.WindowShowsTheSampleAndQuits
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window.png
                      -DXVFB_RUN=${XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)

@@ -217,11 +217,17 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bo
             layer.color = parseColor(value);
             if (colorGiven)
                 *colorGiven = true;
+        } else if (key == "opacity") {
+            char* end = nullptr;
+            const double a = std::strtod(value.c_str(), &end);
+            if (value.empty() || *end != '\0' || !(a >= 0 && a <= 1))
+                throw UsageError("opacity=" + value + ": expected a number from 0 to 1");
+            layer.opacity = float(a);
         } else if (key == "tf" && layer.source == render::LayerSource::Volume) {
             layer.transferFunction = value;
         } else {
             throw UsageError("layer option \"" + parts[i] +
-                             "\": expected shader=..., color=#rrggbb or, for volume, tf=...");
+                             "\": expected shader=..., color=#rrggbb, opacity=0..1 or, for volume, tf=...");
         }
     }
     return layer;
@@ -502,7 +508,7 @@ Input:   --dicom DIR [--series UID|N] | --volume FILE | --sample head|abdomen
 Layers:  --context SPEC --focus SPEC, front to back; SPEC: iso:HU | segment:NAME|LABEL[+...] |
          volume[,tf=ct-soft-tissue|ct-bone|ct-angio|FILE.json] | mesh:FILE.stl|obj|ply
          [,shader=)") +
-        alternatives(render::enumNames<render::SurfaceShader>()) + R"(][,color=#rrggbb]
+        alternatives(render::enumNames<render::SurfaceShader>()) + R"(][,color=#rrggbb][,opacity=0..1]
          --preset skin-bone            (default: skin -500 HU context, bone 300 HU focus)
 Hotspot: --hotspot X,Y (the focus hit under that output pixel, origin top-left)
          --closest SEGMENT[,SEGMENT] (where SEGMENT comes closest to the first iso or segment

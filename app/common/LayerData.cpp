@@ -75,6 +75,7 @@ render::Layer focusSegmentLayer(const Segment& s, render::SurfaceShader shader) 
     l.name = s.name;
     l.shader = shader;
     l.color = {s.color[0] / 255.0f, s.color[1] / 255.0f, s.color[2] / 255.0f};
+    l.opacity = s.opacity;
     return l;
 }
 

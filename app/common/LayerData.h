@@ -18,7 +18,7 @@ namespace cv::app {
 void resolveSegmentLayers(render::ViewSettings& settings, const Study& study,
                           const std::vector<bool>& keepColor = {});
 
-// A focus layer showing one segment of the label table in its own colour.
+// A focus layer showing one segment of the label table in its own colour and opacity.
 render::Layer focusSegmentLayer(const Segment& segment, render::SurfaceShader shader);
 
 // Gives the renderer the fields, meshes and transfer functions the layers need that it does not

@@ -8,6 +8,7 @@
 
 namespace cv::embedded {
 
-const Table& appResources();  // presets/*.json, transfer-functions/*.json
+// presets/*.json, transfer-functions/*.json, segment-colors/anatomy-colors.tsv
+const Table& appResources();
 
 }  // namespace cv::embedded

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 #include "app/common/SettingsRanges.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/BoundedFile.h"
+#include "io/LabelValues.h"
 #include "io/data/Error.h"
 
 namespace cv::app {
@@ -235,14 +237,92 @@ Vec3 vecFrom(const json& j, Setting s, const std::string& what, std::string_view
 
 // ---- The Custom rows: input, layers, clip_planes.
 
-const std::vector<std::string> kInputKeys = {"dicom",       "series", "volume",      "labels",
-                                             "label_names", "sample", "remove_table"};
+const std::vector<std::string> kInputKeys = {"dicom",  "series",       "volume",  "labels",
+                                             "label_names", "sample", "remove_table", "segments"};
+
+// input.segments: the label map's segments as the user named and coloured them, one object each.
+ojson segmentsJson(const std::vector<Segment>& segments) {
+    ojson list = ojson::array();
+    for (const Segment& s : segments) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "#%02x%02x%02x", s.color[0], s.color[1], s.color[2]);
+        list.push_back({{"label", s.value},
+                        {"name", s.name},
+                        {"color", hex},
+                        {"opacity", double(s.opacity)}});
+    }
+    return list;
+}
+
+std::vector<Segment> readSegments(const json& list, const std::string& what) {
+    const std::string key = "input.segments";
+    if (!list.is_array())
+        throw InputError(what + ": \"" + key +
+                         "\" is a list of {\"label\", \"name\", \"color\", \"opacity\"}");
+    if (list.size() > 65535)
+        throw InputError(what + ": \"" + key + "\" lists more than 65535 segments");
+    std::vector<Segment> out;
+    for (const json& o : list) {
+        if (!o.is_object())
+            throw InputError(what + ": each of \"" + key + "\" is an object {\"label\": N, ...}");
+        onlyKeys(o, {"label", "name", "color", "opacity"}, what, key + "[].");
+        Segment s;
+        if (!o.contains("label"))
+            throw InputError(what + ": a segment of \"" + key + "\" needs its \"label\"");
+        const double v = numberIn(o.at("label"), key + "[].label", what);
+        if (!(v >= 1 && v <= 65535 && v == std::floor(v)))
+            throw InputError(what + ": \"" + key + "[].label\" = " + formatNumber(v) +
+                             " is no label value (whole numbers from 1 to 65535)");
+        s.value = int(v);
+        if (o.contains("name")) {
+            const json& n = o.at("name");
+            if (!n.is_string() || n.get<std::string>().empty() ||
+                n.get<std::string>().size() > 256 || !io::validUtf8(n.get<std::string>()))
+                throw InputError(what + ": \"" + key + "[].name\" of label " +
+                                 std::to_string(s.value) +
+                                 " must be text of 1 to 256 bytes (UTF-8), not " + describe(n));
+            s.name = io::sanitizedUtf8(n.get<std::string>());
+        } else {
+            s.name = "label " + std::to_string(s.value);
+        }
+        if (o.contains("color")) {
+            const json& c = o.at("color");
+            std::vector<double> rgb;
+            if (c.is_string()) {
+                rgb = parseHexColor(c.get<std::string>(), what, key + "[].color");
+            } else {
+                if (!c.is_array() || c.size() != 3)
+                    throw InputError(what + ": \"" + key +
+                                     "[].color\" must be \"#rrggbb\" or [r, g, b] in 0..1");
+                for (const json& x : c) {
+                    const double d = numberIn(x, key + "[].color", what);
+                    if (!(d >= 0 && d <= 1))
+                        throw InputError(what + ": \"" + key + "[].color\" has " +
+                                         formatNumber(d) + " (expected 0 to 1)");
+                    rgb.push_back(d);
+                }
+            }
+            for (std::size_t k = 0; k < 3; ++k)
+                s.color[k] = uint8_t(std::lround(rgb[k] * 255));
+            s.colorGiven = true;
+        }
+        if (o.contains("opacity")) {
+            const double a = numberIn(o.at("opacity"), key + "[].opacity", what);
+            if (!(a >= 0 && a <= 1))
+                throw InputError(what + ": \"" + key + "[].opacity\" = " + formatNumber(a) +
+                                 " is out of range (0 to 1)");
+            s.opacity = float(a);
+        }
+        out.push_back(s);
+    }
+    return out;
+}
 
 ojson inputJson(const StudyRequest& in) {
     return {{"dicom", in.dicomFolder},       {"series", in.series},
             {"volume", in.volumeFile},       {"labels", in.labelsFile},
             {"label_names", in.labelNames},  {"sample", in.sample},
-            {"remove_table", in.removeTable}};
+            {"remove_table", in.removeTable}, {"segments", segmentsJson(in.segments)}};
 }
 
 void readInput(const json& j, StudyRequest& in, const std::string& what) {
@@ -271,6 +351,8 @@ void readInput(const json& j, StudyRequest& in, const std::string& what) {
                              describe(v));
         in.removeTable = v.get<bool>();
     }
+    if (s->contains("segments"))
+        in.segments = readSegments(s->at("segments"), what);
 }
 
 ojson layersJson(const std::vector<render::Layer>& layers) {

@@ -574,6 +574,14 @@ std::vector<SettingRow> makeLayerSchema() {
          .fields = {F::LayerVisible},
          .getLayer = [](const L& l) { return flagOf(l.visible); },
          .setLayer = [](L& l, const V& v) { l.visible = v.on; }},
+        {.key = "layers[].opacity",
+         .option = "opacity",
+         .label = "Opacity",
+         .type = T::Number,
+         .parts = {kColor},
+         .fields = {F::LayerOpacity},
+         .getLayer = [](const L& l) { return one(double(l.opacity)); },
+         .setLayer = [](L& l, const V& v) { l.opacity = float(v.numbers[0]); }},
     };
 }
 

@@ -1,6 +1,9 @@
 #include "app/common/Study.h"
 
+#include "app/common/SegmentColors.h"
+
 #include <unistd.h>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -67,6 +70,50 @@ seg::BodyRemoval removeTable(Study& study) {
     return removal;
 }
 
+std::string describeGrid(const Grid& g) {
+    auto mm = [](double v) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.4g", v);
+        return std::string(b);
+    };
+    auto point = [&](Vec3 p) { return "(" + mm(p.x) + ", " + mm(p.y) + ", " + mm(p.z) + ")"; };
+    const Vec3 last = g.indexToLps({g.dims[0] - 1.0, g.dims[1] - 1.0, g.dims[2] - 1.0});
+    return std::to_string(g.dims[0]) + " x " + std::to_string(g.dims[1]) + " x " +
+           std::to_string(g.dims[2]) + " voxels of " + mm(g.spacing.x) + " x " + mm(g.spacing.y) +
+           " x " + mm(g.spacing.z) + " mm from " + point(g.origin) + " to " + point(last) +
+           " mm LPS";
+}
+
+StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& r,
+                            const io::Progress& progress, std::size_t budgetBytes) {
+    StudyLabels out;
+    LabelMap map = io::readLabelMap(r.labelsFile, progress, budgetBytes);
+    if (map.segments.empty())
+        throw InputError(r.labelsFile + ": the label map holds no labels (every voxel is 0)");
+    if (!r.labelNames.empty())
+        io::applyLabelNames(map, r.labelNames);
+    applyDefaultColors(map);
+    applySegmentStyles(map, r.segments);
+    if (map.grid.sameAs(volume.grid)) {
+        out.onVolume = map;
+        out.onVolume.grid = volume.grid;
+    } else {
+        if (seg::overlapVoxels(map, volume.grid) == 0)
+            throw InputError(r.labelsFile +
+                             ": the label map does not overlap the volume at all (the label map: " +
+                             describeGrid(map.grid) + "; the volume: " +
+                             describeGrid(volume.grid) + ")");
+        out.onVolume = seg::resampleNearest(map, volume.grid);
+        out.notices.push_back(r.labelsFile +
+                              ": label map resampled onto the volume's grid "
+                              "(nearest label by patient position)");
+    }
+    for (const std::string& w : map.warnings)
+        out.notices.push_back(w);
+    out.asStored = std::move(map);
+    return out;
+}
+
 Study loadStudy(const StudyRequest& request, const io::Progress& progress,
                 const seg::VolumeLimits& limits) {
     const StudyRequest r = resolveSample(request);
@@ -120,26 +167,10 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress,
     }
 
     if (withLabels) {
-        LabelMap map = io::readLabelMap(r.labelsFile, part(split, 1.0), limits.budgetBytes);
-        if (map.segments.empty())
-            throw InputError(r.labelsFile + ": the label map holds no labels (every voxel is 0)");
-        if (!r.labelNames.empty())
-            io::applyLabelNames(map, r.labelNames);
-        if (map.grid.sameAs(s.volume.grid)) {
-            map.grid = s.volume.grid;
-            s.labels = map;
-        } else {
-            if (seg::overlapVoxels(map, s.volume.grid) == 0)
-                throw InputError(r.labelsFile +
-                                 ": the label map does not overlap the volume at all");
-            s.labels = seg::resampleNearest(map, s.volume.grid);
-            s.notices.push_back(r.labelsFile +
-                                ": label map resampled onto the volume's grid "
-                                "(nearest label by patient position)");
-        }
-        for (const std::string& w : map.warnings)
-            s.notices.push_back(w);
-        s.labelsAsStored = std::move(map);
+        StudyLabels labels = readStudyLabels(s.volume, r, part(split, 1.0), limits.budgetBytes);
+        s.labels = std::move(labels.onVolume);
+        s.labelsAsStored = std::move(labels.asStored);
+        s.notices.insert(s.notices.end(), labels.notices.begin(), labels.notices.end());
     }
     return s;
 }

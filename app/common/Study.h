@@ -23,6 +23,9 @@ struct StudyRequest {
     std::string sample;       // --sample head|abdomen; used when nothing else is given
     bool removeTable =
         false;  // --remove-table: what is not connected to the body goes (removeTable())
+    // The user's names, colours and opacities of the label map's segments (a session's
+    // "input.segments"), put over the file's and the default colours (app/common/SegmentColors.h).
+    std::vector<Segment> segments = {};
 
     bool operator==(const StudyRequest&) const = default;
 };
@@ -57,6 +60,22 @@ std::size_t defaultVolumeBudgetBytes();
 // voxels at or above -500 HU ...") in notices, and returns it. Running it twice removes nothing
 // more.
 seg::BodyRemoval removeTable(Study& study);
+
+// A label map read for a volume: on the volume's grid, and as stored.
+struct StudyLabels {
+    LabelMap onVolume;  // resampled onto the volume's grid where the grids differ
+    LabelMap asStored;
+    std::vector<std::string> notices;  // the resampling, the reader's warnings
+};
+// Reads request.labelsFile (names from request.labelNames, then the default colours, then
+// request.segments) for `volume`, as --labels does: taken as it is on the same grid, resampled by
+// patient position onto the volume's grid otherwise. Throws InputError naming the file when it
+// holds no labels, or when it does not overlap the volume at all (saying how the two grids differ),
+// or Cancelled.
+StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& request,
+                            const io::Progress& progress = {}, std::size_t budgetBytes = 0);
+// "122 x 101 x 112 voxels of 3 x 3 x 3 mm from (x, y, z) to (x, y, z) mm LPS": a grid in words.
+std::string describeGrid(const Grid& grid);
 
 // Loads everything or throws (InputError, Cancelled): never a half-loaded study. A volume beyond
 // `limits` (the GPU's, when it is to be rendered) is reduced with a notice, before its texture is

@@ -5,13 +5,13 @@ set(CMAKE_AUTOMOC ON)
 add_library(cv_gui STATIC
     # The main window, spread by what each part does (MainWindow.h lists them).
     MainWindow.cpp MainWindow.h WindowMenus.cpp WindowHelp.cpp WindowSessions.cpp WindowExports.cpp
-    WindowClosestApproach.cpp
+    WindowClosestApproach.cpp WindowSegments.cpp UndoHistory.cpp UndoHistory.h
     StudyLoader.cpp StudyLoader.h BackgroundTask.h
     # The docks and dialogs.
     HotspotPanel.cpp HotspotPanel.h LayersPanel.cpp LayersPanel.h CropPanel.cpp CropPanel.h
     SliceDock.cpp SliceDock.h SliceView.cpp SliceView.h HistogramSlider.cpp HistogramSlider.h
     SeriesBrowser.cpp SeriesBrowser.h StudyInfo.cpp StudyInfo.h SettingWidgets.cpp SettingWidgets.h
-    StatusField.cpp StatusField.h
+    StatusField.cpp StatusField.h SegmentList.cpp SegmentList.h
     # The 3D view: GL host, mouse, overlay, readouts and its two workers.
     Viewport.cpp Viewport.h ViewportInput.cpp CameraControl.cpp CameraControl.h RulerTool.h
     ViewportOverlay.cpp ViewportOverlay.h CursorReadout.cpp CursorReadout.h

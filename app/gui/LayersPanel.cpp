@@ -18,6 +18,7 @@
 #include "app/common/LayerData.h"
 #include "app/common/TransferFunctions.h"
 #include "app/gui/HistogramSlider.h"
+#include "app/gui/SegmentList.h"
 #include "app/gui/SettingWidgets.h"
 
 namespace cv::app {
@@ -194,21 +195,31 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
         emit layersChanged(layers_);  // the list stays as it is; the frame leaves the layer out
     });
 
-    layout->addWidget(new QLabel("Segments (tick to show as focus)", this));
-    segments_ = new QListWidget(this);
-    segments_->setObjectName("segmentList");
-    layout->addWidget(segments_, 1);
+    segmentList_ = new SegmentList(this);
+    segmentList_->setObjectName("segmentList");
+    layout->addWidget(segmentList_, 1);
     keepBone_ = new QCheckBox("Keep the iso-surface focus with segments", this);
     keepBone_->setObjectName("keepIsoFocus");
     keepBone_->setToolTip(
         "Unticked, a ticked segment replaces the bone iso-surface as the focus "
         "(they would overlap where the segment is a bone)");
     layout->addWidget(keepBone_);
-    connect(segments_, &QListWidget::itemChanged, this, [this](QListWidgetItem* item) {
+    // A segment's colour and opacity are those of the layers that show it alone.
+    connect(segmentList_, &SegmentList::styleChanged, this, [this](const Segment& s) {
+        bool changed = false;
+        for (render::Layer& l : layers_)
+            if (l.source == render::LayerSource::Segment && l.segments == std::vector<int>{s.value}) {
+                l.color = {s.color[0] / 255.0f, s.color[1] / 255.0f, s.color[2] / 255.0f};
+                l.opacity = s.opacity;
+                changed = true;
+            }
+        if (changed)
+            commit();
+    });
+    connect(segmentList_, &SegmentList::toggled, this, [this](int value, bool on) {
         if (syncing_)
             return;
-        const int value = item->data(Qt::UserRole).toInt();
-        if (item->checkState() == Qt::Checked) {
+        if (on) {
             addSegmentLayer(value);
         } else {
             layers_.erase(std::remove_if(layers_.begin(), layers_.end(),
@@ -246,28 +257,18 @@ void LayersPanel::setStudy(const Study* study) {
     study_ = study;
     histogram_->setVolume(study ? &study->volume : nullptr);
     syncing_ = true;
-    segments_->clear();
-    if (study && study->labels) {
-        for (const Segment& s : study->labels->segments) {
-            auto* item = new QListWidgetItem(
-                QString("%1  %2").arg(s.value).arg(QString::fromStdString(s.name)), segments_);
-            item->setData(Qt::UserRole, s.value);
-            item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
-            item->setCheckState(Qt::Unchecked);
-            QPixmap swatch(12, 12);
-            swatch.fill(QColor(s.color[0], s.color[1], s.color[2]));
-            item->setIcon(QIcon(swatch));
-        }
-    }
+    const LabelMap* map = !study ? nullptr
+                          : study->labelsAsStored ? &*study->labelsAsStored
+                          : study->labels         ? &*study->labels
+                                                  : nullptr;
+    segmentList_->setLabelMap(map);
     syncing_ = false;
     syncSegmentChecks();
 }
 
 void LayersPanel::addSegmentLayer(int value) {
-    if (!study_ || !study_->labels)
-        return;
-    const Segment* s = study_->labels->find(value);
-    if (!s)
+    const Segment* s = segmentList_->segment(value);
+    if (!study_ || !study_->labels || !s)
         return;
     layers_.push_back(focusSegmentLayer(*s, render::SurfaceShader::Diffuse));
     // A segment replaces the iso-surface focus (the 300 HU bone), unless the user keeps it.
@@ -343,16 +344,11 @@ void LayersPanel::commit() {
 
 void LayersPanel::syncSegmentChecks() {
     syncing_ = true;
-    for (int i = 0; i < segments_->count(); ++i) {
-        QListWidgetItem* item = segments_->item(i);
-        const int value = item->data(Qt::UserRole).toInt();
-        const bool shown =
-            std::any_of(layers_.begin(), layers_.end(), [value](const render::Layer& l) {
-                return l.source == render::LayerSource::Segment &&
-                       l.segments == std::vector<int>{value};
-            });
-        item->setCheckState(shown ? Qt::Checked : Qt::Unchecked);
-    }
+    std::vector<int> shown;
+    for (const render::Layer& l : layers_)
+        if (l.source == render::LayerSource::Segment && l.segments.size() == 1)
+            shown.push_back(l.segments.front());
+    segmentList_->setShown(shown);
     syncing_ = false;
 }
 

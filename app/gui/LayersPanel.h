@@ -1,7 +1,8 @@
 // The Layers panel: the context and focus layers front to back (add iso, segment, volume or mesh
 // layers; remove; reorder; show or hide (the tick); role, shader, iso-value (with the volume's
-// histogram), transfer function and colour of the selected one), and the label map's segments with
-// check boxes that add a segment as a focus layer.
+// histogram), transfer function and colour of the selected one), and the label map's segments
+// (app/gui/SegmentList.h: ticking one adds it as a focus layer; its colour and opacity are those of
+// the layers that show it alone).
 #pragma once
 
 #include <QWidget>
@@ -18,6 +19,7 @@ class QPushButton;
 namespace cv::app {
 
 class HistogramSlider;
+class SegmentList;
 
 class LayersPanel : public QWidget {
     Q_OBJECT
@@ -36,6 +38,8 @@ class LayersPanel : public QWidget {
     void addSegmentLayer(int value);
     // The layer "Mesh file..." adds for a mesh file: a focus, drawn in the Gooch shader.
     static render::Layer meshLayer(const std::string& path);
+    // The segment list (the window puts it in a dock of its own).
+    SegmentList* segmentList() const { return segmentList_; }
 
   signals:
     void layersChanged(const std::vector<cv::render::Layer>& layers);
@@ -60,7 +64,7 @@ class LayersPanel : public QWidget {
     HistogramSlider* histogram_ = nullptr;
     QComboBox* transfer_ = nullptr;
     QPushButton* color_ = nullptr;
-    QListWidget* segments_ = nullptr;
+    SegmentList* segmentList_ = nullptr;
     QCheckBox* keepBone_ = nullptr;
     bool hiddenBySegments_ = false;  // the iso focus was hidden when a segment was ticked
 };

@@ -14,6 +14,7 @@
 #include "app/gui/SliceDock.h"
 #include "app/gui/StatusField.h"
 #include "app/gui/StudyLoader.h"
+#include "app/gui/UndoHistory.h"
 #include "app/gui/Viewport.h"
 #include "io/MeshReader.h"
 
@@ -52,12 +53,23 @@ MainWindow::MainWindow(QWidget* parent)
                            [this](const QString& error) {
                                showError("Cannot add the mesh", error);
                                emit meshFailed(error);
-                           }}) {
+                           }}),
+      segmentationTask_(this, {.done =
+                                   [this](SegmentationRead&& r) {
+                                       segmentationRead(std::move(r.labels), r.path, r.names);
+                                   },
+                               .failed =
+                                   [this](const QString& error) {
+                                       statusBar()->clearMessage();
+                                       showError("Cannot open the segmentation", error);
+                                       emit loadFailed(lastError_);
+                                   }}) {
     setWindowTitle("ClearView");
     viewport_ = new Viewport(this);
     setCentralWidget(viewport_);
     buildMenus();
     buildDocks();
+    buildSegmentDock();
     loader_ = new StudyLoader(this, [this] { return viewport_->volumeLimits(); });
     connect(loader_, &StudyLoader::loaded, this, &MainWindow::showStudy);
     connect(loader_, &StudyLoader::failed, this,
@@ -207,6 +219,7 @@ void MainWindow::cancelLoading() {
 void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& request) {
     closestTask_.abandon();  // worked out on the study being replaced
     meshTask_.abandon();
+    segmentationTask_.abandon();
     pendingMesh_.reset();
     layers_->setStudy(nullptr);  // it points into the study being replaced
     // The study shown, opened again (the series browser on a folder of one series, File > Open
@@ -247,6 +260,7 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
         notes = "Opened again: the view, layers and hotspot are kept.  " + notes;
     if (!notes.isEmpty())
         statusBar()->showMessage(notes, 15000);
+    history_->reset();  // a new study, a new history
     emit studyLoaded();
 }
 

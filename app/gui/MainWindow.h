@@ -7,6 +7,8 @@
 //   WindowExports.cpp       image, Secondary Capture and surface exports; protected inputs
 //   WindowClosestApproach.cpp  the closest-approach tool
 //   WindowHelp.cpp          the Help menu and File > Open Recent
+//   WindowSegments.cpp      File > Open Segmentation, the segment list's dock, segment names and
+//                           colours saved for Slicer, Edit > Undo/Redo
 // and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock.
 #pragma once
 
@@ -38,6 +40,7 @@ class SliceDock;
 class SliceView;
 class StatusField;
 class StudyLoader;
+class UndoHistory;
 class Viewport;
 
 class MainWindow : public QMainWindow {
@@ -83,6 +86,18 @@ class MainWindow : public QMainWindow {
     bool showClosestApproach(const std::vector<std::string>& segments);
     bool isLoading() const;
     void cancelLoading();
+    // Opens a label map (NIfTI, NRRD, Slicer .seg.nrrd, MetaImage) or a DICOM Segmentation for the
+    // study shown, names from `namesTsv` where given, read on a worker thread and placed as --labels
+    // places it (resampled where the grids differ). It replaces the segmentation shown once it is
+    // read whole (segment layers its segments lack are removed, said in the status bar):
+    // segmentationOpened; one that cannot be read or does not overlap the study gives a dialog
+    // naming the file and what differs, and the segmentation shown stays (loadFailed).
+    void openSegmentation(const QString& path, const QString& namesTsv = {});
+    bool isOpeningSegmentation() const { return segmentationTask_.isRunning(); }
+    // Writes the label map with the segments' names and colours as a Slicer .seg.nrrd (never over
+    // an input); false with a dialog.
+    bool saveSegmentNames(const QString& path);
+    UndoHistory* undoHistory() const { return history_; }
 
     // The studies opened last, newest first (File > Open Recent; kept across runs in
     // $XDG_CONFIG_HOME/ClearView/recent-studies.json). Each study shown completely is added.
@@ -101,6 +116,7 @@ class MainWindow : public QMainWindow {
     void loadFailed(const QString& message);
     void meshAdded();
     void meshFailed(const QString& message);
+    void segmentationOpened();
 
   private:
     // The outcome of a background surface export.
@@ -129,6 +145,10 @@ class MainWindow : public QMainWindow {
     void closestApproachDialog();
     void closestApproachFound(const ClosestApproach& c);
     bool showsMesh(const QString& path) const;  // a mesh layer of the view reads path
+    void buildSegmentDock();
+    void buildEditMenu();
+    void addSegmentationActions(QMenu* file);
+    void segmentationRead(StudyLabels&& labels, const QString& path, const QString& namesTsv);
 
     Viewport* viewport_ = nullptr;
     HotspotPanel* hotspot_ = nullptr;
@@ -150,6 +170,12 @@ class MainWindow : public QMainWindow {
     BackgroundTask<SurfaceExport> surfaceTask_;
     BackgroundTask<ClosestApproach> closestTask_;
     BackgroundTask<QString> meshTask_;  // the mesh file read, to add as a layer
+    struct SegmentationRead {
+        StudyLabels labels;
+        QString path, names;
+    };
+    BackgroundTask<SegmentationRead> segmentationTask_;  // File > Open Segmentation
+    UndoHistory* history_ = nullptr;
 };
 
 }  // namespace cv::app

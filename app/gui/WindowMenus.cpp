@@ -46,6 +46,7 @@ void MainWindow::buildMenus() {
         if (!f.isEmpty())
             openStudy(StudyRequest{"", "", f.toStdString(), "", "", ""});
     });
+    addSegmentationActions(file);
     QMenu* samples = file->addMenu("Open &Sample");
     samples->addAction("&Head CT (skull phantom)", this, [this] {
         openStudy(StudyRequest{"", "", "", "", "", "head"});
@@ -80,6 +81,7 @@ void MainWindow::buildMenus() {
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
 
+    buildEditMenu();
     QMenu* view = menuBar()->addMenu("&View");
     const std::pair<const char*, render::ViewDirection> views[] = {
         {"&Anterior", render::ViewDirection::Anterior},

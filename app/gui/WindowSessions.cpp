@@ -6,6 +6,7 @@
 #include "app/common/Session.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"
+#include "app/gui/SegmentList.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/Viewport.h"
 
@@ -32,6 +33,8 @@ bool MainWindow::saveSession(const QString& path) {
     s.height = int(viewport_->height() * viewport_->devicePixelRatioF());
     s.sliceWindow = slices_->window();
     s.sliceLevel = slices_->level();
+    if (study_ && study_->labels)
+        s.study.segments = layers_->segmentList()->segments();  // as the user named and coloured them
     try {
         // The file dialog has already asked before replacing a file.
         writeOutput(path.toStdString(), protectedInputs(s.view), true,

@@ -325,6 +325,11 @@ void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const 
     p.set("uBorderWidthPx", float(borderWidthPx(t.imageHeight)));
     p.set("uLens", s.hotspotShape == HotspotShape::Lens ? 1 : 0);
     p.set("uPixelAngle", float(2 * camera.tanHalfY / std::max(t.imageHeight, 1)));
+    std::vector<float> opacity;
+    for (const Layer& l : s.layers)
+        opacity.push_back(std::clamp(l.opacity, 0.0f, 1.0f));
+    if (!opacity.empty())
+        p.set("uOpacity", std::span<const float>(opacity));
     setBackground(p, s);
     drawInto(p, framebuffer, t.width, t.height, region);
 }

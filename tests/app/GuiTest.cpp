@@ -51,6 +51,7 @@
 #include "app/gui/HistogramSlider.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"
+#include "app/gui/SegmentList.h"
 #include "app/gui/SeriesBrowser.h"
 #include "app/gui/SettingWidgets.h"
 #include "app/gui/SliceView.h"
@@ -531,13 +532,13 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
     ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
     ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
-    auto* list = window->findChild<QListWidget*>("segmentList");
+    auto* list = window->findChild<SegmentList*>("segmentList");
     ASSERT_NE(list, nullptr);
-    QListWidgetItem* liver = nullptr;
-    for (int i = 0; i < list->count(); ++i)
-        if (list->item(i)->text().endsWith(" liver"))
-            liver = list->item(i);
-    ASSERT_NE(liver, nullptr);
+    QModelIndex liver;
+    for (int i = 0; i < list->model()->rowCount(); ++i)
+        if (list->model()->index(i, SegmentTableModel::Name).data().toString() == "liver")
+            liver = list->model()->index(i, SegmentTableModel::Shown);
+    ASSERT_TRUE(liver.isValid());
     // Open the skin with a wide hotspot, so that what lies inside shows.
     render::ViewSettings open = window->viewport()->settings();
     open.hasFocusPoint = true;
@@ -546,7 +547,7 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     open.contextWeight = 0;
     window->viewport()->setSettings(open);
     const QImage before = window->viewport()->grabFramebuffer();
-    liver->setCheckState(Qt::Checked);
+    list->model()->setData(liver, Qt::Checked, Qt::CheckStateRole);
     // The liver's surface is prepared on a worker thread; the window stays interactive meanwhile.
     EXPECT_TRUE(window->viewport()->isPreparingSegments());
     ASSERT_TRUE(waitFor([&] { return !window->viewport()->isPreparingSegments(); }));
@@ -597,7 +598,7 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     auto* cursorField = window->findChild<StatusField*>("cursorReadout");
     ASSERT_TRUE(cursorField);
     EXPECT_FALSE(cursorField->text().isEmpty());
-    liver->setCheckState(Qt::Unchecked);
+    list->model()->setData(liver, Qt::Unchecked, Qt::CheckStateRole);
     EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);
     EXPECT_TRUE(cursorField->text().isEmpty()) << cursorField->text().toStdString();
     EXPECT_TRUE(waitFor([&] { return !proximity->text().contains("liver"); }, 20000))

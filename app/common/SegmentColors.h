@@ -1,0 +1,36 @@
+// The default colours of segments whose file gives none, shared by the window and the CLI: a
+// structure the anatomical colour table knows by name (resources/segment-colors/anatomy-colors.tsv,
+// the recommended display colours of 3D Slicer's TotalSegmentator terminology, Apache-2.0) takes
+// its colour; every other one a colour chosen to differ from those of the segments it touches.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/data/LabelMap.h"
+
+namespace cv::app {
+
+// The table's colour for a structure name ("liver", "Kidney left", "left_kidney", "rib_left_3"),
+// compared without case, with spaces, '-' and '_' alike and the side ("left", "right") in any
+// place; a sided name the table lacks takes the colour of the structure without its side. Empty
+// for a name the table does not know ("label 7").
+std::optional<std::array<uint8_t, 3>> anatomicalColor(const std::string& name);
+
+// Which segment values touch which (share a face between voxels of the map's first layer): for
+// each segment of map.segments, in that order, the indices of the segments it touches.
+std::vector<std::vector<std::size_t>> touchingSegments(const LabelMap& map);
+
+// Gives every segment without a colour of its own (Segment::colorGiven false) its default: the
+// table's by name, else one of a palette of distinct hues, the one farthest from the colours of the
+// segments it touches (and of its neighbours in label order). Colours the file gave stay.
+void applyDefaultColors(LabelMap& map);
+
+// The user's names, colours and opacities (a session's "input.segments") put onto the segments of
+// the same label value; values the map lacks are ignored.
+void applySegmentStyles(LabelMap& map, const std::vector<Segment>& styles);
+
+}  // namespace cv::app
