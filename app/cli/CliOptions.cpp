@@ -226,8 +226,9 @@ render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role, bo
         } else if (key == "tf" && layer.source == render::LayerSource::Volume) {
             layer.transferFunction = value;
         } else {
-            throw UsageError("layer option \"" + parts[i] +
-                             "\": expected shader=..., color=#rrggbb, opacity=0..1 or, for volume, tf=...");
+            throw UsageError(
+                "layer option \"" + parts[i] +
+                "\": expected shader=..., color=#rrggbb, opacity=0..1 or, for volume, tf=...");
         }
     }
     return layer;
@@ -508,7 +509,8 @@ Input:   --dicom DIR [--series UID|N] | --volume FILE | --sample head|abdomen
 Layers:  --context SPEC --focus SPEC, front to back; SPEC: iso:HU | segment:NAME|LABEL[+...] |
          volume[,tf=ct-soft-tissue|ct-bone|ct-angio|FILE.json] | mesh:FILE.stl|obj|ply
          [,shader=)") +
-        alternatives(render::enumNames<render::SurfaceShader>()) + R"(][,color=#rrggbb][,opacity=0..1]
+        alternatives(render::enumNames<render::SurfaceShader>()) +
+        R"(][,color=#rrggbb][,opacity=0..1]
          --preset skin-bone            (default: skin -500 HU context, bone 300 HU focus)
 Hotspot: --hotspot X,Y (the focus hit under that output pixel, origin top-left)
          --closest SEGMENT[,SEGMENT] (where SEGMENT comes closest to the first iso or segment

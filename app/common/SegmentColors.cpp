@@ -41,7 +41,8 @@ std::string joined(const std::vector<std::string>& w) {
 const std::map<std::string, Rgb>& table() {
     static const std::map<std::string, Rgb> t = [] {
         std::map<std::string, Rgb> out;
-        const embedded::File* f = embedded::appResources().find("segment-colors/anatomy-colors.tsv");
+        const embedded::File* f =
+            embedded::appResources().find("segment-colors/anatomy-colors.tsv");
         if (!f)
             return out;
         std::istringstream in{std::string(f->text())};
@@ -137,7 +138,8 @@ std::vector<std::vector<std::size_t>> touchingSegments(const LabelMap& map) {
             return;
         const int ia = index[a], ib = index[b];
         if (ia >= 0 && ib >= 0)
-            touch[std::size_t(ia) * n + std::size_t(ib)] = touch[std::size_t(ib) * n + std::size_t(ia)] = true;
+            touch[std::size_t(ia) * n + std::size_t(ib)] =
+                touch[std::size_t(ib) * n + std::size_t(ia)] = true;
     };
     const std::vector<uint16_t>& l = map.labels;
     for (std::size_t k = 0; k < nz; ++k)

@@ -53,7 +53,8 @@ void writeSegNrrd(const std::string& path, const LabelMap& map,
     }
     const Mat3 m = g.indexToLpsMatrix();
     for (int axis = 0; axis < 3; ++axis) {
-        const Vec3 d = m * Vec3{axis == 0 ? 1.0 : 0.0, axis == 1 ? 1.0 : 0.0, axis == 2 ? 1.0 : 0.0};
+        const Vec3 d =
+            m * Vec3{axis == 0 ? 1.0 : 0.0, axis == 1 ? 1.0 : 0.0, axis == 2 ? 1.0 : 0.0};
         h << " (" << number(d.x) << "," << number(d.y) << "," << number(d.z) << ")";
     }
     h << "\nkinds: " << (layers == 1 ? "" : "list ") << "domain domain domain\n"

@@ -6,9 +6,9 @@
 #include <cstdio>
 
 #include "app/common/SettingsRanges.h"
+#include "io/LabelValues.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/BoundedFile.h"
-#include "io/LabelValues.h"
 #include "io/data/Error.h"
 
 namespace cv::app {
@@ -237,7 +237,7 @@ Vec3 vecFrom(const json& j, Setting s, const std::string& what, std::string_view
 
 // ---- The Custom rows: input, layers, clip_planes.
 
-const std::vector<std::string> kInputKeys = {"dicom",  "series",       "volume",  "labels",
+const std::vector<std::string> kInputKeys = {"dicom",       "series", "volume",       "labels",
                                              "label_names", "sample", "remove_table", "segments"};
 
 // input.segments: the label map's segments as the user named and coloured them, one object each.
@@ -246,10 +246,8 @@ ojson segmentsJson(const std::vector<Segment>& segments) {
     for (const Segment& s : segments) {
         char hex[8];
         std::snprintf(hex, sizeof hex, "#%02x%02x%02x", s.color[0], s.color[1], s.color[2]);
-        list.push_back({{"label", s.value},
-                        {"name", s.name},
-                        {"color", hex},
-                        {"opacity", double(s.opacity)}});
+        list.push_back(
+            {{"label", s.value}, {"name", s.name}, {"color", hex}, {"opacity", double(s.opacity)}});
     }
     return list;
 }
@@ -297,8 +295,8 @@ std::vector<Segment> readSegments(const json& list, const std::string& what) {
                 for (const json& x : c) {
                     const double d = numberIn(x, key + "[].color", what);
                     if (!(d >= 0 && d <= 1))
-                        throw InputError(what + ": \"" + key + "[].color\" has " +
-                                         formatNumber(d) + " (expected 0 to 1)");
+                        throw InputError(what + ": \"" + key + "[].color\" has " + formatNumber(d) +
+                                         " (expected 0 to 1)");
                     rgb.push_back(d);
                 }
             }
@@ -319,9 +317,9 @@ std::vector<Segment> readSegments(const json& list, const std::string& what) {
 }
 
 ojson inputJson(const StudyRequest& in) {
-    return {{"dicom", in.dicomFolder},       {"series", in.series},
-            {"volume", in.volumeFile},       {"labels", in.labelsFile},
-            {"label_names", in.labelNames},  {"sample", in.sample},
+    return {{"dicom", in.dicomFolder},        {"series", in.series},
+            {"volume", in.volumeFile},        {"labels", in.labelsFile},
+            {"label_names", in.labelNames},   {"sample", in.sample},
             {"remove_table", in.removeTable}, {"segments", segmentsJson(in.segments)}};
 }
 

@@ -101,8 +101,8 @@ StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& r,
         if (seg::overlapVoxels(map, volume.grid) == 0)
             throw InputError(r.labelsFile +
                              ": the label map does not overlap the volume at all (the label map: " +
-                             describeGrid(map.grid) + "; the volume: " +
-                             describeGrid(volume.grid) + ")");
+                             describeGrid(map.grid) + "; the volume: " + describeGrid(volume.grid) +
+                             ")");
         out.onVolume = seg::resampleNearest(map, volume.grid);
         out.notices.push_back(r.labelsFile +
                               ": label map resampled onto the volume's grid "

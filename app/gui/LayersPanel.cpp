@@ -208,7 +208,8 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
     connect(segmentList_, &SegmentList::styleChanged, this, [this](const Segment& s) {
         bool changed = false;
         for (render::Layer& l : layers_)
-            if (l.source == render::LayerSource::Segment && l.segments == std::vector<int>{s.value}) {
+            if (l.source == render::LayerSource::Segment &&
+                l.segments == std::vector<int>{s.value}) {
                 l.color = {s.color[0] / 255.0f, s.color[1] / 255.0f, s.color[2] / 255.0f};
                 l.opacity = s.opacity;
                 changed = true;
@@ -257,7 +258,7 @@ void LayersPanel::setStudy(const Study* study) {
     study_ = study;
     histogram_->setVolume(study ? &study->volume : nullptr);
     syncing_ = true;
-    const LabelMap* map = !study ? nullptr
+    const LabelMap* map = !study                  ? nullptr
                           : study->labelsAsStored ? &*study->labelsAsStored
                           : study->labels         ? &*study->labels
                                                   : nullptr;

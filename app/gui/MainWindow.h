@@ -87,9 +87,9 @@ class MainWindow : public QMainWindow {
     bool isLoading() const;
     void cancelLoading();
     // Opens a label map (NIfTI, NRRD, Slicer .seg.nrrd, MetaImage) or a DICOM Segmentation for the
-    // study shown, names from `namesTsv` where given, read on a worker thread and placed as --labels
-    // places it (resampled where the grids differ). It replaces the segmentation shown once it is
-    // read whole (segment layers its segments lack are removed, said in the status bar):
+    // study shown, names from `namesTsv` where given, read on a worker thread and placed as
+    // --labels places it (resampled where the grids differ). It replaces the segmentation shown
+    // once it is read whole (segment layers its segments lack are removed, said in the status bar):
     // segmentationOpened; one that cannot be read or does not overlap the study gives a dialog
     // naming the file and what differs, and the segmentation shown stays (loadFailed).
     void openSegmentation(const QString& path, const QString& namesTsv = {});

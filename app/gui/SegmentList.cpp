@@ -240,9 +240,10 @@ SegmentList::SegmentList(QWidget* parent) : QWidget(parent) {
     table_->verticalHeader()->hide();
     table_->verticalHeader()->setDefaultSectionSize(table_->fontMetrics().height() + 6);
     table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    table_->horizontalHeader()->setSectionResizeMode(SegmentTableModel::Name,
-                                                     QHeaderView::Stretch);
+    table_->horizontalHeader()->setSectionResizeMode(SegmentTableModel::Name, QHeaderView::Stretch);
     table_->setMinimumHeight(240);
+    // Wide enough for every column beside names of TotalSegmentator's length.
+    table_->setMinimumWidth(560);
     layout->addWidget(table_, 1);
 
     auto* row = new QHBoxLayout;
@@ -270,9 +271,8 @@ SegmentList::SegmentList(QWidget* parent) : QWidget(parent) {
     connect(model_, &SegmentTableModel::toggled, this, &SegmentList::toggled);
     connect(table_, &QTableView::doubleClicked, this, [this](const QModelIndex& i) {
         if (i.column() == SegmentTableModel::Colour)
-            chooseColor({filter_->mapToSource(i).siblingAtColumn(SegmentTableModel::Label)
-                             .data()
-                             .toInt()});
+            chooseColor(
+                {filter_->mapToSource(i).siblingAtColumn(SegmentTableModel::Label).data().toInt()});
     });
     connect(table_->selectionModel(), &QItemSelectionModel::selectionChanged, this,
             &SegmentList::showSelection);
@@ -355,8 +355,8 @@ void SegmentList::showSelection() {
 void SegmentList::chooseColor(const std::vector<int>& values) {
     if (values.empty() || !segment(values.front()))
         return;
-    const QColor c = QColorDialog::getColor(toQColor(segment(values.front())->color), this,
-                                            "Segment colour");
+    const QColor c =
+        QColorDialog::getColor(toQColor(segment(values.front())->color), this, "Segment colour");
     if (!c.isValid())
         return;
     for (int v : values)

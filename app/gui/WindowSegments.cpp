@@ -97,9 +97,9 @@ void MainWindow::addSegmentationActions(QMenu* file) {
             showError("Save Segment Names and Colours", "The study shown has no segmentation.");
             return;
         }
-        const QString f = QFileDialog::getSaveFileName(this, "Save segment names and colours",
-                                                       "segments.seg.nrrd",
-                                                       "Slicer segmentations (*.seg.nrrd)");
+        const QString f =
+            QFileDialog::getSaveFileName(this, "Save segment names and colours",
+                                         "segments.seg.nrrd", "Slicer segmentations (*.seg.nrrd)");
         if (!f.isEmpty())
             saveSegmentNames(f);
     });
@@ -116,15 +116,15 @@ void MainWindow::openSegmentation(const QString& path, const QString& namesTsv) 
     request.labelNames = namesTsv.toStdString();
     request.segments.clear();
     statusBar()->showMessage("Reading " + path + "...");
-    segmentationTask_.start(
-        [study = std::shared_ptr<const Study>(study_), request, path,
-         namesTsv](const TaskControl& control) {
-            const auto stop = control.stopFlag();
-            return SegmentationRead{
-                readStudyLabels(study->volume, request, [stop](double) { return !stop->load(); },
-                                defaultVolumeBudgetBytes()),
-                path, namesTsv};
-        });
+    segmentationTask_.start([study = std::shared_ptr<const Study>(study_), request, path,
+                             namesTsv](const TaskControl& control) {
+        const auto stop = control.stopFlag();
+        return SegmentationRead{
+            readStudyLabels(
+                study->volume, request, [stop](double) { return !stop->load(); },
+                defaultVolumeBudgetBytes()),
+            path, namesTsv};
+    });
 }
 
 void MainWindow::segmentationRead(StudyLabels&& labels, const QString& path,
@@ -136,8 +136,7 @@ void MainWindow::segmentationRead(StudyLabels&& labels, const QString& path,
     auto next = std::make_shared<Study>(*study_);
     const std::string old = current_.labelsFile;
     if (!old.empty())
-        std::erase_if(next->notices,
-                      [&](const std::string& n) { return n.rfind(old, 0) == 0; });
+        std::erase_if(next->notices, [&](const std::string& n) { return n.rfind(old, 0) == 0; });
     next->labels = std::move(labels.onVolume);
     next->labelsAsStored = std::move(labels.asStored);
     next->notices.insert(next->notices.end(), labels.notices.begin(), labels.notices.end());

@@ -34,7 +34,8 @@ bool MainWindow::saveSession(const QString& path) {
     s.sliceWindow = slices_->window();
     s.sliceLevel = slices_->level();
     if (study_ && study_->labels)
-        s.study.segments = layers_->segmentList()->segments();  // as the user named and coloured them
+        s.study.segments =
+            layers_->segmentList()->segments();  // as the user named and coloured them
     try {
         // The file dialog has already asked before replacing a file.
         writeOutput(path.toStdString(), protectedInputs(s.view), true,

@@ -15,8 +15,9 @@ struct Segment {
     int value = 0;
     std::string name;
     std::array<uint8_t, 3> color{255, 255, 255};
-    bool colorGiven = false;  // the file gave this colour (else a default, app/common/SegmentColors.h)
-    float opacity = 1.0f;     // how opaque its surface is drawn, 0..1 (the user's; files give none)
+    bool colorGiven =
+        false;             // the file gave this colour (else a default, app/common/SegmentColors.h)
+    float opacity = 1.0f;  // how opaque its surface is drawn, 0..1 (the user's; files give none)
     bool operator==(const Segment&) const = default;
 };
 

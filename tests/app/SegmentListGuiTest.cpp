@@ -93,8 +93,7 @@ class SegmentListGuiTest : public ::testing::Test {
 
     void openCtAlone() {
         QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
-        window->openStudy(
-            StudyRequest{"", "", test::sharedData(kCt), "", "", "", false, {}});
+        window->openStudy(StudyRequest{"", "", test::sharedData(kCt), "", "", "", false, {}});
         ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }))
             << window->lastError().toStdString();
     }
@@ -106,7 +105,8 @@ class SegmentListGuiTest : public ::testing::Test {
         QSignalSpy opened(window.get(), &MainWindow::segmentationOpened);
         window->openSegmentation(QString::fromStdString(test::sharedData(map)),
                                  QString::fromStdString(test::sharedData(names)));
-        ASSERT_TRUE(waitFor([&] { return opened.count() > 0; })) << window->lastError().toStdString();
+        ASSERT_TRUE(waitFor([&] { return opened.count() > 0; }))
+            << window->lastError().toStdString();
         ASSERT_TRUE(waitFor([&] { return v->hasRenderedVolume(); }));
     }
 
@@ -153,7 +153,8 @@ TEST_F(SegmentListGuiTest, OpenedFromTheMenuTheListShowsEverySegmentWithItsVolum
         const double ml = double(truth.voxels.at(value)) * truth.voxelMl;
         EXPECT_NEAR(cell(SegmentTableModel::Volume, SegmentTableModel::kSortRole).toDouble(), ml,
                     1e-9 * ml);
-        EXPECT_NEAR(cell(SegmentTableModel::Volume).toString().toDouble(), ml, ml < 10 ? 0.005 : 0.05)
+        EXPECT_NEAR(cell(SegmentTableModel::Volume).toString().toDouble(), ml,
+                    ml < 10 ? 0.005 : 0.05)
             << truth.names.at(value);
     }
     // The list is tall enough for many rows at once, not four.
@@ -168,6 +169,12 @@ TEST_F(SegmentListGuiTest, OpenedFromTheMenuTheListShowsEverySegmentWithItsVolum
     ASSERT_NE(liver, nullptr);
     EXPECT_EQ(liver->color, (std::array<uint8_t, 3>{221, 130, 101}));
     EXPECT_EQ(liver->color, *anatomicalColor("liver"));
+    if (const char* shots = std::getenv("CV_SEGMENT_SHOTS")) {  // to look at (issue 14)
+        window->grab().save(QString(shots) + "/segment-list-117.png");
+        QTest::keyClicks(list->searchBox(), "vertebrae");
+        QTest::qWait(100);
+        window->grab().save(QString(shots) + "/segment-list-search.png");
+    }
 }
 
 TEST_F(SegmentListGuiTest, SearchKeepsTheMatchingRowsAndSortingByVolumeOrdersThem) {
@@ -217,16 +224,18 @@ TEST_F(SegmentListGuiTest, ASegmentsColourAndOpacityReachTheRenderedPixels) {
     openCtAlone();
     openFromMenu(kMap, kNames);
     openWideHotspot();
-    const int liver = list->model()->rows()[std::size_t([&] {
-                          for (int r = 0; r < list->model()->rowCount(); ++r)
-                              if (list->model()->rows()[std::size_t(r)].segment.name == "liver")
-                                  return r;
-                          return 0;
-                      }())]
+    const int liver = list->model()
+                          ->rows()[std::size_t([&] {
+                              for (int r = 0; r < list->model()->rowCount(); ++r)
+                                  if (list->model()->rows()[std::size_t(r)].segment.name == "liver")
+                                      return r;
+                              return 0;
+                          }())]
                           .segment.value;
     ASSERT_EQ(list->segment(liver)->name, "liver");
-    list->model()->setData(list->model()->index(list->model()->rowOf(liver), SegmentTableModel::Shown),
-                           Qt::Checked, Qt::CheckStateRole);
+    list->model()->setData(
+        list->model()->index(list->model()->rowOf(liver), SegmentTableModel::Shown), Qt::Checked,
+        Qt::CheckStateRole);
     ASSERT_TRUE(waitFor([&] { return !v->isPreparingSegments(); }));
     // Blue pixels: the liver's default colour is a warm brown, the skin and bone have none.
     auto bluish = [](const QImage& frame) {
@@ -317,6 +326,8 @@ TEST_F(SegmentListGuiTest, SavedNamesAndColoursReadBackAndASecondMapReplacesTheF
     // Never over an input: the label map opened is refused.
     EXPECT_FALSE(window->saveSegmentNames(
         QString::fromStdString(window->study()->labelsAsStored->sourcePath)));
+    EXPECT_TRUE(window->lastError().contains("refusing to write over it"))
+        << window->lastError().toStdString();
 
     // A map of the liver alone replaces the one shown: the spleen's layer goes, the liver's stays
     // (in its colour from the new map), the list and the readouts belong to the new map.
@@ -331,6 +342,7 @@ TEST_F(SegmentListGuiTest, SavedNamesAndColoursReadBackAndASecondMapReplacesTheF
         writeSegNrrd(liverOnly, m, {s});
     }
     QSignalSpy opened(window.get(), &MainWindow::segmentationOpened);
+    QSignalSpy refused(v, &Viewport::settingsRefused);
     window->openSegmentation(QString::fromStdString(liverOnly));
     ASSERT_TRUE(waitFor([&] { return opened.count() > 0; })) << window->lastError().toStdString();
     ASSERT_TRUE(waitFor([&] { return v->hasRenderedVolume() && !v->isPreparingSegments(); }));
@@ -344,7 +356,7 @@ TEST_F(SegmentListGuiTest, SavedNamesAndColoursReadBackAndASecondMapReplacesTheF
     EXPECT_EQ(segmentLayers[0].segments, std::vector<int>{liver});
     EXPECT_NEAR(segmentLayers[0].color[0], 200 / 255.0f, 1e-6);
     EXPECT_EQ(window->layersPanel()->layers(), v->settings().layers);
-    EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
+    EXPECT_EQ(refused.count(), 0) << window->lastError().toStdString();
     const QImage frame = v->grabFramebuffer();
     int red = 0;
     for (int y = 0; y < frame.height(); ++y)

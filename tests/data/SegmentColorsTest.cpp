@@ -89,9 +89,9 @@ TEST(SegmentColorsTest, ASessionKeepsTheSegmentsAndTheCliDrawsWithThem) {
 
     auto refused = [](const std::string& segments) {
         try {
-            sessionFromJson(nlohmann::json::parse(R"({"version": 4, "input": {"segments": )" +
-                                                  segments + "}}"),
-                            "s.json");
+            sessionFromJson(
+                nlohmann::json::parse(R"({"version": 4, "input": {"segments": )" + segments + "}}"),
+                "s.json");
         } catch (const InputError& e) {
             return std::string(e.what());
         }
