@@ -5,14 +5,15 @@ set(CMAKE_AUTOMOC ON)
 add_library(cv_gui STATIC
     # The main window, spread by what each part does (MainWindow.h lists them).
     MainWindow.cpp MainWindow.h WindowMenus.cpp WindowHelp.cpp WindowSessions.cpp WindowExports.cpp
-    WindowClosestApproach.cpp WindowArchive.cpp WindowSliceViews.cpp
+    WindowClosestApproach.cpp WindowArchive.cpp WindowSliceViews.cpp WindowSegments.cpp
+    UndoHistory.cpp UndoHistory.h
     StudyLoader.cpp StudyLoader.h BackgroundTask.h
     # The docks and dialogs.
     HotspotPanel.cpp HotspotPanel.h LayersPanel.cpp LayersPanel.h CropPanel.cpp CropPanel.h
     SliceDock.cpp SliceDock.h SliceView.cpp SliceView.h MeasurementStore.h
     HistogramSlider.cpp HistogramSlider.h
     SeriesBrowser.cpp SeriesBrowser.h StudyInfo.cpp StudyInfo.h SettingWidgets.cpp SettingWidgets.h
-    StatusField.cpp StatusField.h
+    StatusField.cpp StatusField.h SegmentList.cpp SegmentList.h
     ArchiveDialog.cpp ArchiveDialog.h ArchiveNodes.cpp ArchiveNodes.h
     # The 3D view: GL host, mouse, overlay, readouts and its two workers.
     Viewport.cpp Viewport.h ViewportInput.cpp CameraControl.cpp CameraControl.h RulerTool.h
