@@ -72,7 +72,7 @@ void MainWindow::buildMenus() {
     });
     saveSess->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
     file->addSeparator();
-    QAction* save = file->addAction("Export Ima&ge...", this, &MainWindow::saveImage);
+    QAction* save = file->addAction("E&xport Image...", this, &MainWindow::saveImage);
     save->setShortcut(QKeySequence::Save);
     file->addAction("Export DICOM Secondary &Capture...", this,
                     &MainWindow::exportSecondaryCaptureDialog)

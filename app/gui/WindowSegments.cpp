@@ -92,7 +92,7 @@ void MainWindow::addSegmentationActions(QMenu* file) {
                 QFileInfo(f).absolutePath(), "Label names (*.tsv *.txt);;All files (*)");
         openSegmentation(f, names);
     });
-    file->addAction("Save Segment &Names and Colours...", this, [this] {
+    file->addAction("Save Segment Names and Colo&urs...", this, [this] {
         if (!study_ || !study_->labelsAsStored) {
             showError("Save Segment Names and Colours", "The study shown has no segmentation.");
             return;

@@ -288,9 +288,11 @@ TEST_F(SliceViewsGuiTest, TheHuUnderTheCursorIsTheFilesValue) {
     auto* status = window->findChild<QLabel*>("cursorReadout");
     ASSERT_TRUE(status);
     int inside = 0, bone = 0, air = 0;
-    for (int gy = 1; gy < 12; ++gy)
-        for (int gx = 1; gx < 12; ++gx) {
-            const QPointF at(v->width() * gx / 12.0 + 0.3, v->height() * gy / 12.0 + 0.7);
+    // A 23 x 23 grid over the view: fine enough to land on bone and air whatever room the docks
+    // leave the view.
+    for (int gy = 1; gy < 24; ++gy)
+        for (int gx = 1; gx < 24; ++gx) {
+            const QPointF at(v->width() * gx / 24.0 + 0.3, v->height() * gy / 24.0 + 0.7);
             mouse(v, QEvent::MouseMove, at, Qt::NoButton, Qt::NoButton);
             const SliceReadout r = v->readoutAt(at);
             itk::Index<3> idx;
