@@ -259,6 +259,11 @@ void SliceDock::applySizes() {
     share(bottom_);
 }
 
+void SliceDock::setSegmentStyles(const std::vector<Segment>& segments) {
+    for (SliceView* v : views_)
+        v->setSegmentStyles(segments);
+}
+
 void SliceDock::setStudy(const std::shared_ptr<const Study>& study) {
     const bool sameSeries = study && study_ &&
                             study->volume.study.sourcePath == study_->volume.study.sourcePath &&

@@ -35,6 +35,8 @@ class SliceDock : public QWidget {
     // Measurements stay when the same series is shown again; another study starts without them
     // (unless a session's state is pending: setPendingState).
     void setStudy(const std::shared_ptr<const Study>& study);
+    // Every view's label overlay in the segment list's colours and opacities.
+    void setSegmentStyles(const std::vector<Segment>& segments);
     // The planes pass through it (only a point that moved redraws them).
     void setFocusPoint(const Vec3& lps);
     // The oblique view's plane: across the 3D camera's direction of view (`grid` is the study's).

@@ -64,19 +64,21 @@ SliceView::SliceView(SliceOrientation orientation, QWidget* parent)
 
 void SliceView::setStudy(std::shared_ptr<const Study> study) {
     study_ = std::move(study);
-    segmentOf_.clear();
     edit_.reset();
     cursor_.reset();
     if (study_) {
         focus_ = study_->volume.grid.centerLps();
         hasFocus_ = true;
-        if (study_->labels) {
-            segmentOf_.assign(65536, nullptr);
-            for (const Segment& s : study_->labels->segments)
-                if (s.value > 0 && s.value < 65536)
-                    segmentOf_[std::size_t(s.value)] = &s;
-        }
     }
+    setSegmentStyles(study_ && study_->labels ? study_->labels->segments : std::vector<Segment>{});
+}
+
+void SliceView::setSegmentStyles(const std::vector<Segment>& segments) {
+    segments_ = segments;
+    segmentOf_.assign(segments_.empty() ? 0 : 65536, nullptr);
+    for (const Segment& s : segments_)
+        if (s.value > 0 && s.value < 65536)
+            segmentOf_[std::size_t(s.value)] = &s;
     rebuild();
 }
 
@@ -258,7 +260,7 @@ void SliceView::rebuild() {
             labelAt[std::size_t(y) * std::size_t(w) + std::size_t(x)] = value;
         }
     }
-    if (labels && overlayOpacity_ > 0) {
+    if (labels && overlayOpacity_ > 0 && !segmentOf_.empty()) {
         // The label colours over the grey: every labelled pixel, or (outline) only those with a
         // differently labelled neighbour, at the opacity chosen.
         const double a = overlayOpacity_;
@@ -279,9 +281,10 @@ void SliceView::rebuild() {
                         continue;
                 }
                 const QRgb c = row[x];
-                row[x] = qRgb(int((1 - a) * qRed(c) + a * s->color[0]),
-                              int((1 - a) * qGreen(c) + a * s->color[1]),
-                              int((1 - a) * qBlue(c) + a * s->color[2]));
+                const double t = a * s->opacity;  // the overlay's opacity and the segment's own
+                row[x] = qRgb(int((1 - t) * qRed(c) + t * s->color[0]),
+                              int((1 - t) * qGreen(c) + t * s->color[1]),
+                              int((1 - t) * qBlue(c) + t * s->color[2]));
             }
         }
     }

@@ -45,6 +45,9 @@ class SliceView : public QWidget {
     SliceView(SliceOrientation orientation, QWidget* parent = nullptr);
 
     void setStudy(std::shared_ptr<const Study> study);
+    // The label overlay's colours and opacities as the segment list has them now (a study's own
+    // until then).
+    void setSegmentStyles(const std::vector<Segment>& segments);
     void setFocusPoint(Vec3 lps);  // the plane passes through it; the crosshair marks it
     // The oblique view's plane: unit normal and screen axes (LPS), the 3D camera's.
     void setObliqueAxes(Vec3 normal, Vec3 right, Vec3 down);
@@ -119,7 +122,8 @@ class SliceView : public QWidget {
 
     SliceOrientation orientation_;
     std::shared_ptr<const Study> study_;
-    std::vector<const Segment*> segmentOf_;  // by label value, from the study's segment table
+    std::vector<Segment> segments_;          // the overlay's colours and opacities
+    std::vector<const Segment*> segmentOf_;  // by label value, into segments_
     Vec3 focus_;
     bool hasFocus_ = false;
     Vec3 obliqueNormal_{0, 1, 0}, obliqueRight_{1, 0, 0}, obliqueDown_{0, 0, -1};

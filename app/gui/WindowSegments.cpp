@@ -31,6 +31,7 @@ void MainWindow::buildSegmentDock() {
     SegmentList* list = layers_->segmentList();
     connect(list, &SegmentList::styleChanged, this, [this, list] {
         current_.segments = list->segments();  // a reload (remove table) keeps them
+        slices_->setSegmentStyles(current_.segments);
         history_->noteChange();
     });
     // Window/level set in the slice views (a right-drag, the preset list) is a step of the history.
@@ -55,6 +56,7 @@ void MainWindow::buildEditMenu() {
         [this](const ViewState& s) {
             layers_->segmentList()->setSegments(s.segments);
             current_.segments = s.segments;
+            slices_->setSegmentStyles(s.segments);
             viewport_->setHotspotPinned(s.hotspotPinned);
             viewport_->setSettings(s.view);
             layers_->setLayers(s.view.layers);

@@ -30,6 +30,8 @@
 #include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/SegmentList.h"
+#include "app/gui/SliceDock.h"
+#include "app/gui/SliceView.h"
 #include "app/gui/UndoHistory.h"
 #include "app/gui/Viewport.h"
 #include "io/VolumeReaders.h"
@@ -264,6 +266,31 @@ TEST_F(SegmentListGuiTest, ASegmentsColourAndOpacityReachTheRenderedPixels) {
     const int halfBlue = bluish(half);
     EXPECT_GT(halfBlue, 0);
     EXPECT_LT(halfBlue, after);
+    // The slice views' label overlay takes the colours too: the axial slice through the liver's
+    // centre is blue where the liver is, and no longer once the liver is red.
+    const LabelMap& map = *window->study()->labels;
+    Vec3 sum{0, 0, 0};
+    double count = 0;
+    for (int k = 0; k < map.grid.dims[2]; ++k)
+        for (int j = 0; j < map.grid.dims[1]; ++j)
+            for (int i = 0; i < map.grid.dims[0]; ++i)
+                if (map.labels[map.grid.linearIndex(i, j, k)] == liver) {
+                    sum = sum + Vec3{double(i), double(j), double(k)};
+                    ++count;
+                }
+    ASSERT_GT(count, 0);
+    const Vec3 centre = map.grid.indexToLps(sum * (1 / count));
+    SliceView* axial = window->sliceDock()->view(SliceOrientation::Axial);
+    auto throughLiver = [&] {  // a style change moves the slices back to the hotspot
+        window->sliceDock()->setFocusPoint(centre);
+        return bluish(axial->image());
+    };
+    list->setSegmentOpacity(liver, 1.0f);
+    const int blueSlice = throughLiver();
+    list->setSegmentColor(liver, {230, 40, 20});
+    const int redSlice = throughLiver();
+    EXPECT_GT(blueSlice, redSlice + 200) << "the overlay shows the segment's colour";
+    list->setSegmentColor(liver, {20, 60, 255});
     if (const char* shots = std::getenv("CV_SEGMENT_SHOTS")) {
         list->setSegmentOpacity(liver, 1.0f);
         v->grabFramebuffer();
