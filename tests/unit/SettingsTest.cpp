@@ -965,6 +965,10 @@ TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
     nlohmann::json file = nlohmann::json::parse(in);
     file["version"] = app::Session::kVersion;
     file["camera"]["elevation_deg"] = 3.0;
+    // Keys of later versions, at what a version-1 file means: no segment styles, opaque layers.
+    file["input"]["segments"] = nlohmann::json::array();
+    for (nlohmann::json& layer : file["layers"])
+        layer["opacity"] = 1.0;
     EXPECT_EQ(nlohmann::json::parse(app::sessionToJson(s).dump()), file);
 }
 
