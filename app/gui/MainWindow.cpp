@@ -1,8 +1,10 @@
 #include "app/gui/MainWindow.h"
 
 #include <QDockWidget>
+#include <QGuiApplication>
 #include <QLabel>
 #include <QMessageBox>
+#include <QScreen>
 #include <QStatusBar>
 
 #include <algorithm>
@@ -114,7 +116,11 @@ MainWindow::MainWindow(QWidget* parent)
         statusBar()->showMessage("Preparing the surface of " + names + "...");
     });
     connect(viewport_, &Viewport::segmentsPrepared, this, [this] { statusBar()->clearMessage(); });
-    resize(1200, 800);
+    // 1400 x 900 where the screen has room, else what it has (a laptop's 1366 x 768).
+    QSize size(1400, 900);
+    if (const QScreen* screen = QGuiApplication::primaryScreen())
+        size = size.boundedTo(screen->availableGeometry().size());
+    resize(size);
 }
 
 MainWindow::~MainWindow() {

@@ -242,8 +242,8 @@ SegmentList::SegmentList(QWidget* parent) : QWidget(parent) {
     table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
     table_->horizontalHeader()->setSectionResizeMode(SegmentTableModel::Name, QHeaderView::Stretch);
     table_->setMinimumHeight(240);
-    // Wide enough for every column beside names of TotalSegmentator's length.
-    table_->setMinimumWidth(560);
+    // No minimum width: on a laptop's screen the dock is narrowed (names elide, the table
+    // scrolls sideways) rather than pushing the window past the screen's edge.
     layout->addWidget(table_, 1);
 
     auto* row = new QHBoxLayout;

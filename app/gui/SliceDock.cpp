@@ -13,7 +13,7 @@
 #include <QSplitter>
 #include <QTableWidget>
 #include <QTimer>
-#include <QToolButton>
+#include <QToolBar>
 #include <QVBoxLayout>
 
 #include "app/common/SlicePlane.h"
@@ -42,8 +42,12 @@ SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     layout->setSpacing(2);
-    auto* row = new QHBoxLayout;
-    row->setContentsMargins(4, 2, 4, 0);
+    // A tool bar: where the window is narrow, what does not fit goes behind its ">>" button
+    // instead of widening the window past the screen.
+    auto* row = new QToolBar(this);
+    row->setObjectName("sliceToolBar");
+    row->setToolButtonStyle(Qt::ToolButtonTextOnly);
+    row->setIconSize(QSize(1, 1));
     auto* lay = new QComboBox(this);
     lay->setObjectName("sliceLayout");
     lay->addItems({"3D + three slices", "2x2 slices (with oblique)", "Axial alone", "Coronal alone",
@@ -54,9 +58,9 @@ SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
     wl->setObjectName("windowLevel");
     for (const WindowLevel& p : windowLevelPresets())
         wl->addItem(QString("%1  %2/%3").arg(p.name).arg(p.window).arg(p.level));
-    row->addWidget(new QLabel("W/L (HU):", this));
+    row->addWidget(new QLabel(" W/L (HU): ", this));
     row->addWidget(wl);
-    row->addWidget(new QLabel("Labels:", this));
+    row->addWidget(new QLabel(" Labels: ", this));
     auto* opacity = new QSlider(Qt::Horizontal, this);
     opacity->setObjectName("overlayOpacity");
     opacity->setRange(0, 100);
@@ -88,13 +92,9 @@ SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
         tools->addAction(a);
         connect(a, &QAction::triggered, this, [this, t] { setTool(t); });
         toolActions_.push_back(a);
-        auto* b = new QToolButton(this);
-        b->setDefaultAction(a);
-        b->setToolButtonStyle(Qt::ToolButtonTextOnly);
-        row->addWidget(b);
+        row->addAction(a);
     }
-    row->addStretch();
-    layout->addLayout(row);
+    layout->addWidget(row);
 
     outer_ = new QSplitter(Qt::Vertical, this);
     outer_->setObjectName("sliceSplitter");

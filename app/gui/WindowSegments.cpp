@@ -28,6 +28,11 @@ void MainWindow::buildSegmentDock() {
     dock->setObjectName("segmentsDock");
     dock->setWidget(layers_->segmentList());  // taken from the Layers panel, with its logic there
     addDockWidget(Qt::LeftDockWidgetArea, dock);
+    resizeDocks({dock}, {400}, Qt::Horizontal);  // names, label, voxels and ml in view
+    if (auto* measurements = findChild<QDockWidget*>("measurementsDock")) {
+        splitDockWidget(dock, measurements, Qt::Vertical);  // the measurements under the list
+        resizeDocks({dock, measurements}, {440, 180}, Qt::Vertical);
+    }
     SegmentList* list = layers_->segmentList();
     connect(list, &SegmentList::styleChanged, this, [this, list] {
         current_.segments = list->segments();  // a reload (remove table) keeps them

@@ -51,7 +51,8 @@ void MainWindow::buildMeasurementDock() {
     auto* dock = new QDockWidget("Measurements", this);
     dock->setObjectName("measurementsDock");
     dock->setWidget(slices_->measurementList());
-    addDockWidget(Qt::RightDockWidgetArea, dock);
+    // Under the segment list: the right-hand column is already as tall as a laptop's screen.
+    addDockWidget(Qt::LeftDockWidgetArea, dock);  // buildSegmentDock puts the segments above
     connect(slices_, &SliceDock::exportMeasurementsRequested, this, [this] {
         const QString f = QFileDialog::getSaveFileName(this, "Export measurements",
                                                        "measurements.csv", "CSV (*.csv)");

@@ -1,13 +1,14 @@
 # Starts the real clearview window on the bundled sample under Xvfb, saves its first frame and
 # quits; the test fails unless the window exits 0 and the image shows more than a background.
-# With -DSCALE=2 it runs the window twice, at QT_SCALE_FACTOR 1 and 2 (HiDPI): the frame must then
+# With -DSCALE=2 it runs the window twice, at QT_SCALE_FACTOR 1 and 2 (HiDPI; the screen leaves the
+# window its full 1400x900 at both): the frame must then
 # have twice the pixels along each side (the renderer works in physical pixels).
 #   cmake -DAPP=... -DOUT=... -DXVFB_RUN=... [-DSCALE=2] -P WindowScreenshot.cmake
 
 function(screenshot out scale)
     file(REMOVE "${out}")
     execute_process(COMMAND ${CMAKE_COMMAND} -E env QT_SCALE_FACTOR=${scale}
-                            ${XVFB_RUN} -a -s "-screen 0 2600x2000x24" ${APP} --screenshot ${out}
+                            ${XVFB_RUN} -a -s "-screen 0 3000x2000x24" ${APP} --screenshot ${out}
                     RESULT_VARIABLE rc TIMEOUT 180)
     if(NOT rc EQUAL 0)
         message(FATAL_ERROR "clearview (scale ${scale}) exited with ${rc}")
