@@ -227,6 +227,29 @@ TEST_F(ReferenceTest, ThreeChainedContextsAndTwoFocusLayers) {
     expectMatch(s, "ref-chain");
 }
 
+// Layer opacity: two focus surfaces, one inside the other, the outer half opaque (the inner
+// shows through it), under a context at 0.6 of its hotspot alpha.
+TEST_F(ReferenceTest, HalfOpaqueFocusSurfacesOverOneAnother) {
+    render::ViewSettings s = base();
+    render::Layer skin = s.layers[0], outer = s.layers[1], inner = segmentFocus();
+    skin.opacity = 0.6f;
+    outer.isoHu = 100;
+    outer.shader = render::SurfaceShader::Gooch;
+    outer.color = {0.2f, 0.4f, 0.9f};
+    outer.opacity = 0.5f;
+    s.layers = {skin, outer, inner};
+    s.radiusMm = 16;
+    expectMatch(s, "ref-opacity");
+    // And the opacity matters: the same scene opaque is another image.
+    renderer->setSettings(s);
+    renderer->render(target->framebuffer());
+    const render::RgbaImage half = target->read();
+    s.layers[1].opacity = 1;
+    renderer->setSettings(s);
+    renderer->render(target->framebuffer());
+    EXPECT_GT(compareImages(half, target->read(), 2).fractionOverTolerance, 0.01);
+}
+
 TEST_F(ReferenceTest, TwelveLayersInOnePass) {
     // More layers than a fragment shader has render targets: ten chained contexts (every 100 HU
     // from -900 to 0), a segment and the bone as focus.

@@ -449,9 +449,24 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             const double bgA = s.transparentBackground ? 0 : 1;
             double acc[4] = {s.background[0] * bgA, s.background[1] * bgA, s.background[2] * bgA,
                              bgA};
-            if (focus >= 0) {
-                const Rgb c = shade(std::size_t(focus));
-                acc[0] = c[0], acc[1] = c[1], acc[2] = c[2], acc[3] = 1;
+            // The focus surface hits from farthest to nearest, each over what lies behind it by
+            // its layer's opacity (at 1 the nearest hides the rest); of two at one depth the
+            // earlier layer comes last, so that it shows.
+            std::vector<std::size_t> focusHits;
+            for (std::size_t i = 0; i < L; ++i)
+                if (s.layers[i].role == LayerRole::Focus &&
+                    s.layers[i].source != LayerSource::Volume && hitAt(x, y, i).hit)
+                    focusHits.push_back(i);
+            std::sort(focusHits.begin(), focusHits.end(), [&](std::size_t a, std::size_t b) {
+                const double ta = hitAt(x, y, a).t, tb = hitAt(x, y, b).t;
+                return ta != tb ? ta > tb : a > b;
+            });
+            for (std::size_t i : focusHits) {
+                const Rgb c = shade(i);
+                const double o = s.layers[i].opacity;
+                for (int k = 0; k < 3; ++k)
+                    acc[k] = o * c[std::size_t(k)] + (1 - o) * acc[k];
+                acc[3] = o + (1 - o) * acc[3];
             }
             for (std::size_t i = 0; i < L;
                  ++i)  // a volume focus over the focus surfaces, premultiplied
@@ -537,6 +552,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                     const double perPx = std::min(std::hypot(dx, dy), 4 * h.t * pixelAngle);
                     border = borderScale(dist, perPx, s.radiusMm, s.border, borderWidthPx(H));
                 }
+                alpha *= s.layers[i].opacity;
                 if (volumeLayer) {
                     for (int k = 0; k < 3; ++k)
                         acc[k] = alpha * h.color[std::size_t(k)] * border +
