@@ -182,6 +182,7 @@ class MainWindow : public QMainWindow {
     ProtectedPaths protectedInputs(const render::ViewSettings& view) const;
     void updateSettings(const std::function<void(render::ViewSettings&)>& change);
     void showError(const QString& title, const QString& message);
+    bool runExport(const QString& failureTitle, const std::function<bool()>& work);
     void saveImage();
     void exportSecondaryCaptureDialog();
     void exportMovieDialog();

@@ -139,9 +139,23 @@ ProtectedPaths MainWindow::protectedInputs(const render::ViewSettings& view) con
     return runInputs(current_, study_.get(), view, more);
 }
 
+// Runs an export to its end: Cancel says in the status bar that nothing was written, a failure
+// gives a dialog with that title; false then.
+bool MainWindow::runExport(const QString& failureTitle, const std::function<bool()>& work) {
+    try {
+        return work();
+    } catch (const Cancelled&) {
+        statusBar()->showMessage("Export cancelled: nothing was written", 5000);
+        return false;
+    } catch (const std::exception& e) {
+        showError(failureTitle, QString::fromStdString(e.what()));
+        return false;
+    }
+}
+
 bool MainWindow::exportImage(const QString& path, int width, int height, bool transparent,
                              const AnnotationOptions& annotations) {
-    try {
+    return runExport("Cannot export the image", [&] {
         // The file dialog has already asked before replacing a file.
         const ProtectedPaths inputs = protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);
@@ -166,13 +180,7 @@ bool MainWindow::exportImage(const QString& path, int width, int height, bool tr
         progress.setValue(1000);
         statusBar()->showMessage("Saved " + path, 5000);
         return true;
-    } catch (const Cancelled&) {
-        statusBar()->showMessage("Export cancelled: nothing was written", 5000);
-        return false;
-    } catch (const std::exception& e) {
-        showError("Cannot export the image", QString::fromStdString(e.what()));
-        return false;
-    }
+    });
 }
 
 void MainWindow::saveImage() {
@@ -273,7 +281,7 @@ bool MainWindow::exportSecondaryCapture(const QString& path, int width, int heig
                                         const AnnotationOptions& annotations) {
     if (!study_)
         return false;
-    try {
+    return runExport("Cannot export the Secondary Capture", [&] {
         const ProtectedPaths inputs = protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
         const int w = width > 0 ? width : int(viewport_->width() * viewport_->devicePixelRatioF());
@@ -299,13 +307,7 @@ bool MainWindow::exportSecondaryCapture(const QString& path, int width, int heig
             notice.empty() ? 5000 : 15000);
         lastCapture_ = path;  // File > Send Last Capture to Archive
         return true;
-    } catch (const Cancelled&) {
-        statusBar()->showMessage("Export cancelled: nothing was written", 5000);
-        return false;
-    } catch (const std::exception& e) {
-        showError("Cannot export the Secondary Capture", QString::fromStdString(e.what()));
-        return false;
-    }
+    });
 }
 
 void MainWindow::exportMovieDialog() {
@@ -326,7 +328,7 @@ bool MainWindow::exportMovie(const QString& path, int frames, int width, int hei
                              const AnnotationOptions& annotations) {
     if (!study_)
         return false;
-    try {
+    return runExport("Cannot export the movie", [&] {
         checkMovieRequest(width, height, frames);
         const ProtectedPaths inputs = protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
@@ -352,13 +354,7 @@ bool MainWindow::exportMovie(const QString& path, int frames, int width, int hei
         bar.dialog.setValue(1000);
         statusBar()->showMessage("Saved " + path, 5000);
         return true;
-    } catch (const Cancelled&) {
-        statusBar()->showMessage("Export cancelled: nothing was written", 5000);
-        return false;
-    } catch (const std::exception& e) {
-        showError("Cannot export the movie", QString::fromStdString(e.what()));
-        return false;
-    }
+    });
 }
 
 }  // namespace cv::app
