@@ -1,5 +1,6 @@
 # cv_data: our own plain data types (Volume, LabelMap, Grid, errors) with no third-party include.
-add_library(cv_data STATIC data/AtomicFile.cpp data/BlockAverage.cpp data/BoundedFile.cpp data/MeshTopology.cpp)
+add_library(cv_data STATIC data/AtomicFile.cpp data/BlockAverage.cpp data/BoundedFile.cpp data/FreshMemory.cpp
+            data/MeshTopology.cpp)
 target_include_directories(cv_data PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(cv_data PRIVATE cv_warnings)
 

@@ -19,6 +19,7 @@
 #include "io/VoxelData.h"
 #include "io/data/BlockAverage.h"
 #include "io/data/Error.h"
+#include "io/data/FreshMemory.h"
 #include "io/data/Volume.h"
 
 namespace cv::io {
@@ -278,15 +279,16 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
                              "x" + std::to_string(v.grid.dims[1]) +
                              " pixels where its header says " + std::to_string(first.columns) +
                              "x" + std::to_string(first.rows));
-        v.voxels.resize(v.grid.voxelCount());
+        v.voxels = freshVector<int16_t>(v.grid.voxelCount());
         clipping.store(img->GetBufferPointer(), v.voxels.size(), v.voxels.data(), files.front());
     } else {
         // Without a reduction the slab is the whole stack; with one, factors[2] slices, averaged
         // into one plane of the reduced volume each time it is full.
         const Grid target = reducing ? blockAveragedGrid(stackGrid, factors) : Grid{};
-        std::vector<int16_t> slab(plane * (reducing ? std::size_t(factors[2]) : files.size()));
+        std::vector<int16_t> slab =
+            freshVector<int16_t>(plane * (reducing ? std::size_t(factors[2]) : files.size()));
         if (reducing)
-            v.voxels.resize(target.voxelCount());
+            v.voxels = freshVector<int16_t>(target.voxelCount());
         for (std::size_t k = 0; k < files.size(); ++k) {
             if (reading && !reading(double(k) / double(files.size())))
                 throw Cancelled();

@@ -11,6 +11,7 @@
 #include "io/LabelValues.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
+#include "io/data/FreshMemory.h"
 
 namespace cv::io {
 
@@ -421,7 +422,7 @@ Volume readNrrd(const std::string& path, std::size_t budgetBytes,
     checkVoxelParts(data, path);
     Volume v;
     v.grid = nrrdGrid(h);
-    v.voxels.resize(data.values());
+    v.voxels = freshVector<int16_t>(data.values());
     Int16Converter convert(v.voxels);
     decodeVoxels(data, path, std::ref(convert), progress);
     if (const std::string clipped = convert.finish(path, data.dims); !clipped.empty())
@@ -441,7 +442,9 @@ NrrdLabelLayers readNrrdLabelLayers(const std::string& path, std::size_t budgetB
     out.grid = nrrdGrid(h);
     out.header = h;
     const std::size_t layers = std::size_t(h.layers), count = out.grid.voxelCount();
-    out.layers.assign(layers, std::vector<uint16_t>(count, 0));
+    out.layers.resize(layers);
+    for (std::vector<uint16_t>& layer : out.layers)
+        layer = freshVector<uint16_t>(count);
     LabelCheck check;
     decodeVoxels(
         data, path,

@@ -36,6 +36,7 @@
 #include "io/VoxelData.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
+#include "io/data/FreshMemory.h"
 
 namespace cv::io {
 
@@ -373,7 +374,7 @@ Volume readVolumeFile(const std::string& path, const Progress& progress, std::si
         validateGrid(source->grid, path);
         Volume v;
         v.grid = source->grid;
-        v.voxels.resize(v.grid.voxelCount());
+        v.voxels = freshVector<int16_t>(v.grid.voxelCount());
         Int16Converter convert(v.voxels);
         decodeVoxels(source->data, path, std::ref(convert), progress);
         v.warnings = source->notices;
@@ -399,7 +400,7 @@ Volume readVolumeFile(const std::string& path, const Progress& progress, std::si
     Volume v;
     v.grid = gridOf(img);
     validateGrid(v.grid, path);
-    v.voxels.resize(v.grid.voxelCount());
+    v.voxels = freshVector<int16_t>(v.grid.voxelCount());
     Int16Converter convert(v.voxels);
     std::vector<double> chunk;
     const float* data = img->GetBufferPointer();
@@ -442,7 +443,7 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
         validateGrid(source->grid, path);
         m.grid = source->grid;
         m.warnings = source->notices;
-        m.labels.resize(m.grid.voxelCount());
+        m.labels = freshVector<uint16_t>(m.grid.voxelCount());
         decodeVoxels(
             source->data, path,
             [&](const double* values, std::size_t n, std::size_t first) {
@@ -458,7 +459,7 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
         const itk::Image<float, 3>::Pointer img = readItkImage(path, progress, budgetBytes);
         m.grid = gridOf(img);
         validateGrid(m.grid, path);
-        m.labels.resize(m.grid.voxelCount());
+        m.labels = freshVector<uint16_t>(m.grid.voxelCount());
         const float* data = img->GetBufferPointer();
         for (std::size_t n = 0; n < m.labels.size(); ++n)
             m.labels[n] = check.take(data[n], n);

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "io/data/Error.h"
+#include "io/data/FreshMemory.h"
 #include "segmentation/Parallel.h"
 
 namespace cv::seg {
@@ -74,8 +75,10 @@ LabelMap resampleNearest(const LabelMap& map, const Grid& target) {
     out.segments = map.segments;
     out.sourcePath = map.sourcePath;
     out.warnings = map.warnings;
-    out.labels.assign(target.voxelCount(), 0);
-    out.moreLayers.assign(map.moreLayers.size(), std::vector<uint16_t>(target.voxelCount(), 0));
+    out.labels = io::freshVector<uint16_t>(target.voxelCount());
+    out.moreLayers.resize(map.moreLayers.size());
+    for (std::vector<uint16_t>& layer : out.moreLayers)
+        layer = io::freshVector<uint16_t>(target.voxelCount());
     forEachMapped(map.grid, target, [&](std::size_t t, long s) {
         if (s < 0)
             return;

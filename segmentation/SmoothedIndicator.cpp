@@ -5,6 +5,7 @@
 #include <string>
 
 #include "io/data/Error.h"
+#include "io/data/FreshMemory.h"
 #include "io/data/Volume.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/Parallel.h"
@@ -29,7 +30,8 @@ std::vector<uint8_t> cropIndicator(const LabelMap& map, const std::vector<int>& 
                                    const std::array<int, 3>& dims) {
     const Grid& g = map.grid;
     const std::vector<uint8_t> lut = labelLookup(labels);
-    std::vector<uint8_t> out(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], 0);
+    std::vector<uint8_t> out =
+        io::freshVector<uint8_t>(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
     // The crop's columns inside the map: elsewhere it stays 0.
     const int i0 = std::max(0, -start[0]), i1 = std::min(dims[0], g.dims[0] - start[0]);
     parallelFor(dims[2], out.size() * (1 + map.moreLayers.size()), [&](int k0, int k1) {
@@ -120,7 +122,8 @@ Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
         dims[a] = hi[a] - lo[a] + 1 + 2 * margin;
     }
     const std::vector<uint8_t> inside = cropIndicator(map, labels, start, dims);
-    std::vector<float> f(inside.size()), scratch(inside.size());
+    std::vector<float> f = io::freshVector<float>(inside.size()),
+                       scratch = io::freshVector<float>(inside.size());
     parallelFor(dims[2], f.size(), [&](int k0, int k1) {
         const std::size_t plane = std::size_t(dims[0]) * dims[1];
         for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n)
@@ -148,7 +151,7 @@ Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
     out.grid.spacing = g.spacing;
     out.grid.direction = g.direction;
     out.grid.origin = g.indexToLps({double(start[0]), double(start[1]), double(start[2])});
-    out.voxels.resize(f.size());
+    out.voxels = io::freshVector<int16_t>(f.size());
     parallelFor(dims[2], f.size(), [&](int k0, int k1) {
         const std::size_t plane = std::size_t(dims[0]) * dims[1];
         for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n)
