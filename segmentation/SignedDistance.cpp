@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "io/data/Error.h"
+#include "io/data/FreshMemory.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/Parallel.h"
 #include "segmentation/SmoothedIndicator.h"
@@ -72,7 +73,7 @@ void edt1d(std::vector<float>& f, int n, float s, std::vector<float>& d, std::ve
 std::vector<float> squaredDistance(const std::vector<uint8_t>& site, uint8_t siteValue,
                                    const std::array<int, 3>& dims, const Vec3& spacing) {
     constexpr int kBlock = 16;
-    std::vector<float> f(site.size());
+    std::vector<float> f = io::freshVector<float>(site.size());
     const std::size_t nx = std::size_t(dims[0]), plane = nx * std::size_t(dims[1]);
     parallelFor(dims[2], f.size(), [&](int k0, int k1) {
         for (std::size_t i = std::size_t(k0) * plane; i < std::size_t(k1) * plane; ++i)
@@ -187,6 +188,18 @@ std::optional<double> SignedDistanceField::at(Vec3 lps) const {
     return r;
 }
 
+FieldCrop distanceFieldCrop(const Grid& map, const IndexBox& box, double marginMm) {
+    FieldCrop c;
+    for (int a = 0; a < 3; ++a) {
+        const int m = int(std::ceil(marginMm / map.spacing[a]));
+        // Past the map's edges every voxel is outside: one of them gives the edge as a surface
+        // (and the same values as a crop over the whole margin), more give nothing.
+        c.start[a] = std::max(box.lo[a] - m, -1);
+        c.dims[a] = std::min(box.hi[a] + m, map.dims[a]) - c.start[a] + 1;
+    }
+    return c;
+}
+
 SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels,
                                    double marginMm) {
     return signedDistance(map, labelExtents(map), labels, marginMm);
@@ -200,18 +213,14 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
     const std::array<int, 3>& hi = box.hi;
     SignedDistanceField out;
     out.marginMm = marginMm;
-    std::array<int, 3> start{}, dims{};
-    for (int a = 0; a < 3; ++a) {
-        const int m = int(std::ceil(marginMm / g.spacing[a]));
-        start[a] = lo[a] - m;
-        dims[a] = hi[a] - lo[a] + 1 + 2 * m;
-    }
+    const auto [start, dims] = distanceFieldCrop(g, box, marginMm);
     out.grid = g;
     out.grid.dims = dims;
     out.grid.origin = g.indexToLps({double(start[0]), double(start[1]), double(start[2])});
     const std::size_t count = out.grid.voxelCount();
     const std::vector<uint8_t> inside = cropIndicator(map, labels, start, dims);
-    const std::vector<float> toInside = squaredDistance(inside, 1, dims, g.spacing);
+    // Squared mm to the nearest inside voxel; turned into the field's values in place below.
+    std::vector<float> mm = squaredDistance(inside, 1, dims, g.spacing);
     // Inside voxels lie in the segment's box, and the nearest outside voxel centre to one lies in
     // the box grown by a voxel (its shell is all outside): the distance to outside is made there.
     std::array<int, 3> in0{}, inDims{};
@@ -219,7 +228,8 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
         in0[a] = std::max(0, lo[a] - 1 - start[a]);
         inDims[a] = std::min(dims[a], hi[a] + 2 - start[a]) - in0[a];
     }
-    std::vector<uint8_t> core(static_cast<std::size_t>(inDims[0]) * inDims[1] * inDims[2]);
+    std::vector<uint8_t> core =
+        io::freshVector<uint8_t>(static_cast<std::size_t>(inDims[0]) * inDims[1] * inDims[2]);
     for (int k = 0; k < inDims[2]; ++k)
         for (int j = 0; j < inDims[1]; ++j)
             std::copy_n(inside.begin() + long(out.grid.linearIndex(in0[0], in0[1] + j, in0[2] + k)),
@@ -228,7 +238,6 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
     const std::vector<float> toOutside = squaredDistance(core, 0, inDims, g.spacing);
     // The surface lies halfway between an inside and an outside voxel centre.
     const float half = float(0.5 * std::min({g.spacing.x, g.spacing.y, g.spacing.z}));
-    out.mm.resize(count);
     parallelFor(dims[2], count, [&](int k0, int k1) {
         for (int k = k0; k < k1; ++k)
             for (int j = 0; j < dims[1]; ++j) {
@@ -236,17 +245,18 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
                 for (int i = 0; i < dims[0]; ++i) {
                     const std::size_t t = row + std::size_t(i);
                     if (!inside[t]) {
-                        out.mm[t] = std::sqrt(toInside[t]) - half;
+                        mm[t] = std::sqrt(mm[t]) - half;
                         continue;
                     }
                     const std::size_t c =
                         (std::size_t(k - in0[2]) * inDims[1] + std::size_t(j - in0[1])) *
                             inDims[0] +
                         std::size_t(i - in0[0]);
-                    out.mm[t] = -(std::sqrt(toOutside[c]) - half);
+                    mm[t] = -(std::sqrt(toOutside[c]) - half);
                 }
             }
     });
+    out.mm = std::move(mm);
     return out;
 }
 

@@ -1,10 +1,13 @@
 // The signed distance to a segment's surface, in mm, for proximity queries ("how close is the
 // tumour to the vessel"): negative inside, positive outside, on the segment's bounding box grown
-// by a margin (farther points report "beyond the margin"). Exact Euclidean distance transform
-// (Felzenszwalb and Huttenlocher's lower envelope, one axis at a time, anisotropic spacing) between
-// voxel centres; the surface is taken halfway between inside and outside voxels.
+// by a margin (farther points report "beyond the margin") and kept within the map (one voxel past
+// its edges: no anatomy lies beyond, and that ring makes the map's edge a surface). Exact Euclidean
+// distance transform (Felzenszwalb and Huttenlocher's lower envelope, one axis at a time,
+// anisotropic spacing) between voxel centres; the surface is taken halfway between inside and
+// outside voxels.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -21,6 +24,13 @@ struct SignedDistanceField {
     // segment).
     std::optional<double> at(Vec3 lps) const;
 };
+
+// Where a field over `box` (map voxel indices) with `marginMm` lies on the map's index grid: the
+// box grown by the margin, clipped to one voxel past the map's edges.
+struct FieldCrop {
+    std::array<int, 3> start, dims;
+};
+FieldCrop distanceFieldCrop(const Grid& map, const IndexBox& box, double marginMm);
 
 // Throws InputError when none of `labels` occurs in the map.
 SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& labels,
