@@ -144,6 +144,8 @@ struct Renderer::Impl {
     CompositePass composite;
     LayerTargets targets;
     std::unique_ptr<VolumeTexture> volume;
+    gl::Texture reserved;  // reserveVolume(): the next volume's storage, made in advance
+    std::array<int, 3> reservedDims{};
     std::map<DataKey, std::unique_ptr<VolumeTexture>> fields;
     std::map<DataKey, std::unique_ptr<MeshBuffers>> meshes;
     std::map<std::string, TransferFunction> transfers;  // by Layer::transferFunction
@@ -323,11 +325,20 @@ Renderer::Renderer(const Luts& luts) {
 Renderer::~Renderer() = default;
 
 void Renderer::setVolume(const Volume& volume) {
-    impl_->volume = std::make_unique<VolumeTexture>(volume, gl::kSnorm16Max, false);
+    gl::Texture storage = std::move(impl_->reserved);
+    if (impl_->reservedDims != volume.grid.dims)
+        storage.reset();  // before the new texture is made: never both in memory
+    impl_->volume =
+        std::make_unique<VolumeTexture>(volume, gl::kSnorm16Max, false, std::move(storage));
     impl_->countSetup(*impl_->volume);
     impl_->fields.clear();
     impl_->meshes.clear();
     impl_->dirty = kStageAll;
+}
+
+void Renderer::reserveVolume(const std::array<int, 3>& dims) {
+    impl_->reserved = VolumeTexture::makeStorage(dims);
+    impl_->reservedDims = dims;
 }
 
 void Renderer::setField(const DataKey& key, const Volume& indicator) {

@@ -76,6 +76,12 @@ class Renderer {
     // Uploads a new volume (re-extracts); forgets the fields and meshes of the previous one.
     // Throws GraphicsError if it does not fit the GPU.
     void setVolume(const Volume& volume);
+    // Allocates now the GPU storage of a volume of dims[0] x dims[1] x dims[2] voxels, which the
+    // next setVolume() of a volume of those dims fills; one of other dims discards it. A software
+    // GL zeroes the memory of a new texture, page by page: seconds for a large CT, which a caller
+    // can spend on another thread while the volume is still being read (RendererStartup). Dims
+    // beyond the GPU's limits, or memory it has not, reserve nothing (setVolume then says why).
+    void reserveVolume(const std::array<int, 3>& dims);
     // A segment layer's smoothed indicator (int16, 0..32767 for 0..1, on its own cropped grid in
     // LPS) under its Layer::key(), or a mesh focus's field under meshFieldKey (LayerPlan.h).
     void setField(const DataKey& key, const Volume& indicator);

@@ -55,9 +55,22 @@ void RendererStartup::work() {
         t0 = std::chrono::steady_clock::now();
         auto renderer = std::make_unique<Renderer>();
         glFinish();
-        const std::lock_guard lock(mutex_);
-        renderer_ = std::move(renderer);
-        rendererMs_ = msSince(t0);
+        {
+            const std::lock_guard lock(mutex_);
+            renderer_ = std::move(renderer);
+            rendererMs_ = msSince(t0);
+        }
+        // Then the volume's texture, when its size comes before the renderer is asked for.
+        std::unique_lock lock(mutex_);
+        changed_.wait(lock, [this] { return reserve_ || handedOver_; });
+        if (reserve_) {
+            const std::array<int, 3> dims = *reserve_;
+            lock.unlock();
+            t0 = std::chrono::steady_clock::now();
+            renderer_->reserveVolume(dims);
+            glFinish();
+            reserveMs_ = msSince(t0);
+        }
     } catch (...) {
         const std::lock_guard lock(mutex_);
         error_ = std::current_exception();
@@ -68,8 +81,23 @@ void RendererStartup::work() {
 }
 
 void RendererStartup::join() {
+    {
+        const std::lock_guard lock(mutex_);
+        handedOver_ = true;
+    }
+    changed_.notify_all();
     if (worker_.joinable())
         worker_.join();
+}
+
+void RendererStartup::reserveVolume(const std::array<int, 3>& dims) {
+    {
+        const std::lock_guard lock(mutex_);
+        if (handedOver_ || reserve_)
+            return;
+        reserve_ = dims;
+    }
+    changed_.notify_all();
 }
 
 void RendererStartup::waitForContext() {

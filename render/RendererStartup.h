@@ -2,13 +2,16 @@
 // (clearview-render reads the study meanwhile): making the renderer (its passes, LUTs and the
 // programs of the default layers, from the program cache or from source) then costs the first
 // image nothing. The context is current on the worker until the renderer is made, then on the
-// thread that calls renderer(). The GPU's limits are known as soon as the context exists.
+// thread that calls renderer(). The GPU's limits are known as soon as the context exists. Told the
+// volume's size while it is still being read, the worker also allocates its texture meanwhile.
 #pragma once
 
+#include <array>
 #include <condition_variable>
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "render/Renderer.h"
@@ -29,6 +32,10 @@ class RendererStartup {
     // waiting for it to exist. Throw what making the context threw (GraphicsError).
     int maxVolumeTextureSize();
     bool texturesInMainMemory();
+    // From any thread, once: the volume to come has dims[0] x dims[1] x dims[2] voxels. The worker
+    // reserves its texture (Renderer::reserveVolume) once the renderer is made, while the caller
+    // goes on reading; a call after renderer() is ignored.
+    void reserveVolume(const std::array<int, 3>& dims);
     // Waits for the worker, makes the context current on this thread and returns the renderer.
     // Throws what the worker threw (GraphicsError).
     Renderer& renderer();
@@ -38,6 +45,8 @@ class RendererStartup {
     double contextMs() const { return contextMs_; }
     double rendererMs() const { return rendererMs_; }
     double waitedMs() const { return waitedMs_; }
+    // The worker reserving the volume's texture, 0 when nothing was reserved.
+    double reserveMs() const { return reserveMs_; }
 
   private:
     void work();
@@ -52,8 +61,10 @@ class RendererStartup {
     void waitForContext();
     std::unique_ptr<gl::HeadlessContext> context_;
     std::unique_ptr<Renderer> renderer_;
-    bool current_ = false;  // the context current on the caller's thread
-    double contextMs_ = 0, rendererMs_ = 0, waitedMs_ = 0;
+    bool current_ = false;                       // the context current on the caller's thread
+    std::optional<std::array<int, 3>> reserve_;  // asked for by reserveVolume()
+    bool handedOver_ = false;                    // renderer() called (or the destructor): no more
+    double contextMs_ = 0, rendererMs_ = 0, waitedMs_ = 0, reserveMs_ = 0;
     std::thread worker_;
 };
 

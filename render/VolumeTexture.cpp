@@ -5,6 +5,7 @@
 #include <chrono>
 #include <future>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "io/data/Error.h"
@@ -24,27 +25,40 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
     auto window = [&](int b, int axis) {
         return std::pair{std::max(b * brick - 1, 0), std::min(b * brick + brick, d[axis] - 1)};
     };
-    // Slice by slice along x and y (the x maxima of one slice at a time), then along z.
-    std::vector<int16_t> alongX(bx * std::size_t(d[1]));
+    // Slice by slice along x and y (the x maxima of one slice at a time), the slices shared out
+    // among the cores; then along z.
     std::vector<int16_t> alongY(bx * by * std::size_t(d[2]), -32768);
-    for (int k = 0; k < d[2]; ++k) {
-        for (int j = 0; j < d[1]; ++j) {
-            const int16_t* row = &v.voxels[v.grid.linearIndex(0, j, k)];
-            for (int bi = 0; bi < bricks[0]; ++bi) {
-                const auto [i0, i1] = window(bi, 0);
-                alongX[std::size_t(j) * bx + bi] = *std::max_element(row + i0, row + i1 + 1);
+    auto slices = [&](int kBegin, int kEnd) {
+        std::vector<int16_t> alongX(bx * std::size_t(d[1]));
+        for (int k = kBegin; k < kEnd; ++k) {
+            for (int j = 0; j < d[1]; ++j) {
+                const int16_t* row = &v.voxels[v.grid.linearIndex(0, j, k)];
+                for (int bi = 0; bi < bricks[0]; ++bi) {
+                    const auto [i0, i1] = window(bi, 0);
+                    alongX[std::size_t(j) * bx + bi] = *std::max_element(row + i0, row + i1 + 1);
+                }
+            }
+            for (int bj = 0; bj < bricks[1]; ++bj) {
+                const auto [j0, j1] = window(bj, 1);
+                int16_t* out = &alongY[(std::size_t(k) * by + bj) * bx];
+                for (int j = j0; j <= j1; ++j) {
+                    const int16_t* in = &alongX[std::size_t(j) * bx];
+                    for (std::size_t bi = 0; bi < bx; ++bi)
+                        out[bi] = std::max(out[bi], in[bi]);
+                }
             }
         }
-        for (int bj = 0; bj < bricks[1]; ++bj) {
-            const auto [j0, j1] = window(bj, 1);
-            int16_t* out = &alongY[(std::size_t(k) * by + bj) * bx];
-            for (int j = j0; j <= j1; ++j) {
-                const int16_t* in = &alongX[std::size_t(j) * bx];
-                for (std::size_t bi = 0; bi < bx; ++bi)
-                    out[bi] = std::max(out[bi], in[bi]);
-            }
-        }
-    }
+    };
+    // A thread per 16 Mi voxels at most: a small field is not worth starting one.
+    const int parts = int(std::clamp<std::size_t>(
+        v.voxels.size() >> 24, 1, std::max(1u, std::thread::hardware_concurrency())));
+    std::vector<std::future<void>> others;
+    for (int p = 1; p < parts; ++p)
+        others.push_back(
+            std::async(std::launch::async, slices, d[2] * p / parts, d[2] * (p + 1) / parts));
+    slices(0, d[2] / parts);
+    for (std::future<void>& f : others)
+        f.get();
     std::vector<float> out(bx * by * bz);
     std::vector<int16_t> m(bx * by);
     for (int bk = 0; bk < bricks[2]; ++bk) {
@@ -78,7 +92,23 @@ std::vector<float> coarserMaxima(const std::vector<float>& fine, std::array<int,
     return out;
 }
 
-VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutside)
+gl::Texture VolumeTexture::makeStorage(const std::array<int, 3>& dims) {
+    GLint maxSize = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
+    if (std::max({dims[0], dims[1], dims[2]}) > maxSize ||
+        std::min({dims[0], dims[1], dims[2]}) < 1)
+        return {};
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    gl::Texture t = gl::createTexture(GL_TEXTURE_3D);
+    glTextureStorage3D(t.id(), 1, GL_R16_SNORM, dims[0], dims[1], dims[2]);
+    if (glGetError() != GL_NO_ERROR)
+        return {};
+    return t;
+}
+
+VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutside,
+                             gl::Texture storage)
     : grid_(volume.grid), scale_(scale) {
     GLint maxSize = 0;
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
@@ -103,8 +133,11 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
     std::future<std::vector<float>> maximaLater =
         std::async(std::launch::async, [&] { return brickMaxima(volume, kBrick, scale, bricks); });
     const gl::SavedPixelStore savedPixelStore;
-    texture_ = gl::createTexture(GL_TEXTURE_3D);
-    glTextureStorage3D(texture_.id(), 1, GL_R16_SNORM, d[0], d[1], d[2]);
+    texture_ = std::move(storage);
+    if (!texture_)
+        texture_ = makeStorage(d);
+    if (!texture_)
+        throw GraphicsError("the GPU has not enough memory for this volume");
     glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
     glTextureSubImage3D(texture_.id(), 0, 0, 0, 0, d[0], d[1], d[2], GL_RED, GL_SHORT,
                         volume.voxels.data());

@@ -21,8 +21,12 @@ class VolumeTexture {
 
     // `scale` turns texels into field units (gl::kSnorm16Max for HU). With zeroOutside, samples
     // outside the grid read 0 (cropped indicators); otherwise the edge voxels continue (the CT).
+    // `storage`: the field's texture made in advance by makeStorage() for the grid's dims, or none.
     // Throws GraphicsError when the grid exceeds GL_MAX_3D_TEXTURE_SIZE or GPU memory.
-    VolumeTexture(const Volume& volume, double scale, bool zeroOutside);
+    VolumeTexture(const Volume& volume, double scale, bool zeroOutside, gl::Texture storage = {});
+    // The immutable storage of a field of `dims` voxels, allocated, not filled; none when the dims
+    // exceed GL_MAX_3D_TEXTURE_SIZE or the GPU has not the memory.
+    static gl::Texture makeStorage(const std::array<int, 3>& dims);
 
     const Grid& grid() const { return grid_; }
     // Wall-clock milliseconds the constructor spent copying voxels to the GPU (allocation and

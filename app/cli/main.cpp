@@ -238,7 +238,12 @@ int run(const std::vector<std::string>& args) {
             o.volumeBudgetBytes ? o.volumeBudgetBytes : app::defaultVolumeBudgetBytes();
     }
     const double glStartMs = clock.lap();
-    const app::Study study = app::loadStudy(o.study, terminalProgress(), limits);
+    // The volume's texture is allocated on the renderer's thread while its voxels are decoded.
+    const app::Study study =
+        app::loadStudy(o.study, terminalProgress(), limits, [&](const app::VolumeDims& dims) {
+            if (startup)
+                startup->reserveVolume(dims);
+        });
     const double readMs = clock.lap();
     if (!study.seriesChoice.empty())
         std::cerr << study.seriesChoice << "\n";
@@ -423,7 +428,8 @@ int run(const std::vector<std::string>& args) {
     if (o.timing) {
         // The first image phase by phase on the main thread's path: GL start (waiting for the
         // context, then for the renderer made meanwhile), read, fit (the preset to the study,
-        // segments' fields), upload, brick maxima, program building (from source or the cache;
+        // segments' fields), upload (upload_hidden: the texture's allocation on the worker,
+        // behind the read), brick maxima, program building (from source or the cache;
         // compile_hidden of it on the worker, behind the read), first frame (the driver's lazy
         // shader work included), encode (read back + PNG). total: the path's wall clock.
         const render::gl::ProgramCacheStats p = render::gl::ProgramCache::instance().stats();
@@ -438,6 +444,7 @@ int run(const std::vector<std::string>& args) {
         phases["read"] = readMs;
         phases["fit"] = std::max(fitMs - up.uploadMs - up.brickMaximaMs, 0.0);
         phases["upload"] = up.uploadMs;
+        phases["upload_hidden"] = startup->reserveMs();
         phases["brick_maxima"] = up.brickMaximaMs;
         phases["compile"] = hiddenPrograms + framePrograms;
         phases["compile_hidden"] = hiddenPrograms;

@@ -2,6 +2,8 @@
 // loaded result. Shared by the window and the CLI so both open data the same way.
 #pragma once
 
+#include <array>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -81,8 +83,12 @@ std::string describeGrid(const Grid& grid);
 // `limits` (the GPU's, when it is to be rendered) is reduced with a notice, before its texture is
 // allocated; label maps are then resampled onto the reduced grid, while labelsAsStored keeps them
 // at full resolution. With request.removeTable, removeTable() runs on the volume as read (before
-// any reduction).
+// any reduction). `expectVolume` is told, from the loading thread, the volume's dims as soon as
+// its headers give them, before its voxels are decoded (a regular DICOM stack read within limits;
+// nothing for the other inputs), so that its texture can be allocated meanwhile.
+using VolumeDims = std::array<int, 3>;
 Study loadStudy(const StudyRequest& request, const io::Progress& progress = {},
-                const seg::VolumeLimits& limits = {});
+                const seg::VolumeLimits& limits = {},
+                const std::function<void(const VolumeDims&)>& expectVolume = {});
 
 }  // namespace cv::app

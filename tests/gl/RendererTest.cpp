@@ -271,6 +271,27 @@ TEST_F(RendererTest, TinyFieldsUploadWithTheirSkippingLevels) {
     }
 }
 
+TEST_F(RendererTest, ReservedVolumeStorageDrawsTheSamePixels) {
+    // The storage allocated in advance (while the volume is read) is filled by setVolume: the same
+    // pixels as a texture made there. A reservation of other dims, or beyond the GPU's limits, is
+    // discarded and changes nothing.
+    const render::RgbaImage plain = draw(phantomSettings());
+    const std::array<int, 3> dims = phantom.volume.grid.dims;
+    Volume air = phantom.volume;
+    std::fill(air.voxels.begin(), air.voxels.end(), int16_t(-1000));
+    for (const std::array<int, 3>& reserved :
+         {dims, std::array<int, 3>{dims[0], dims[1], dims[2] + 1},
+          std::array<int, 3>{render::Renderer::maxVolumeTextureSize() + 1, 4, 4}}) {
+        renderer->setVolume(air);  // another volume in between
+        renderer->reserveVolume(reserved);
+        renderer->setVolume(phantom.volume);
+        const render::RgbaImage again = draw(phantomSettings());
+        EXPECT_EQ(again.pixels, plain.pixels)
+            << "reserved " << reserved[0] << "x" << reserved[1] << "x" << reserved[2];
+    }
+    EXPECT_EQ(glGetError(), GLenum(GL_NO_ERROR));
+}
+
 TEST_F(RendererTest, TransparentBackgroundHasZeroAlpha) {
     render::ViewSettings s = phantomSettings();
     s.transparentBackground = true;
