@@ -1,17 +1,19 @@
 // Segment preparation benchmark (issue 16): per segment, our smoothed indicator and signed
 // distance field beside ITK's own filters on the same crop in one run (DiscreteGaussianImageFilter
 // with our per-axis variance, in voxels; SignedMaurerDistanceMapImageFilter with the spacing, on
-// the crop grown by the same 40 mm), alternating, several times, both on every core; the STL
-// surface of each (flying edges and writing, io::writeSurfaceStl). Then ten segments of a
-// 512x512x600 label map (the abdomen sample's map resampled by nearest label, made here) prepared
-// as the window prepares them (one pass for every label's box, then indicator and distance per
-// segment) beside the largest of the ten prepared alone from the map (its own pass included).
+// our field's crop: the box grown by the same 40 mm within the map), alternating, several times,
+// both on every core; the STL surface of each (flying edges and writing, io::writeSurfaceStl). Then
+// ten segments of a 512x512x600 label map (the abdomen sample's map resampled by nearest label,
+// made here) prepared as the window prepares them (one pass for every label's box, then indicator
+// and distance per segment) beside the largest of the ten prepared alone from the map (its own pass
+// included).
 //   clearview-segment-bench [OUT.json] [SAMPLES_DIR]
 #include <itkDiscreteGaussianImageFilter.h>
 #include <itkImage.h>
 #include <itkMultiThreaderBase.h>
 #include <itkSignedMaurerDistanceMapImageFilter.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -61,14 +63,9 @@ Crop indicatorCrop(const cv::seg::IndexBox& b, int margin) {
     }
     return c;
 }
-Crop distanceCrop(const cv::seg::IndexBox& b, const cv::Vec3& spacing, double marginMm) {
-    Crop c;
-    for (int a = 0; a < 3; ++a) {
-        const int m = int(std::ceil(marginMm / spacing[a]));
-        c.start[a] = b.lo[a] - m;
-        c.dims[a] = b.hi[a] - b.lo[a] + 1 + 2 * m;
-    }
-    return c;
+Crop distanceCrop(const cv::Grid& map, const cv::seg::IndexBox& b, double marginMm) {
+    const cv::seg::FieldCrop f = cv::seg::distanceFieldCrop(map, b, marginMm);
+    return {f.start, f.dims};
 }
 
 template <typename T>
@@ -133,7 +130,7 @@ nlohmann::json compareSegment(const cv::LabelMap& map, const cv::seg::LabelExten
     const std::vector<int> labels{value};
     const cv::seg::IndexBox box = cv::seg::segmentBounds(map, extents, labels);
     const Crop smoothCrop = indicatorCrop(box, 4);
-    const Crop distCrop = distanceCrop(box, map.grid.spacing, 40);
+    const Crop distCrop = distanceCrop(map.grid, box, 40);
     const std::vector<uint8_t> smoothMask =
         cv::seg::cropIndicator(map, labels, smoothCrop.start, smoothCrop.dims);
     const std::vector<uint8_t> distMask =
@@ -248,11 +245,16 @@ int main(int argc, char** argv) {
             const cv::Segment* one = *std::max_element(
                 set->begin(), set->end(),
                 [&](const cv::Segment* a, const cv::Segment* b) { return voxels(a) < voxels(b); });
-            const double oneMs = timeMs([&] {
-                const cv::seg::LabelExtents e = cv::seg::labelExtents(large);
-                (void)cv::seg::smoothedIndicator(large, e, {one->value});
-                (void)cv::seg::signedDistance(large, e, {one->value});
-            });
+            // Timed before the ten and again after them, and the quicker taken: the first
+            // large fields of a process also pay for the kernel's first huge pages.
+            auto prepareOne = [&] {
+                return timeMs([&] {
+                    const cv::seg::LabelExtents e = cv::seg::labelExtents(large);
+                    (void)cv::seg::smoothedIndicator(large, e, {one->value});
+                    (void)cv::seg::signedDistance(large, e, {one->value});
+                });
+            };
+            const double oneBefore = prepareOne();
             // All ten as the window prepares them: one pass, then each segment.
             nlohmann::json each = nlohmann::json::array();
             const auto start = Clock::now();
@@ -268,6 +270,7 @@ int main(int argc, char** argv) {
                                 {"distance_ms", dist}});
             }
             const double tenMs = msSince(start);
+            const double oneMs = std::min(oneBefore, prepareOne());
             sets.push_back({{"set", setName},
                             {"segments", each},
                             {"one", one->name},
