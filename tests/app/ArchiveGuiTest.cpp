@@ -42,6 +42,7 @@
 #include "app/gui/SeriesBrowser.h"
 #include "app/gui/Viewport.h"
 #include "io/net/StudyStore.h"
+#include "support/Files.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
 
@@ -59,13 +60,7 @@ void shot(QWidget* w, const char* name) {
         w->grab().save(QString("%1/%2.png").arg(dir, name));
 }
 
-int filesUnder(const fs::path& dir) {
-    int n = 0;
-    std::error_code ec;
-    for (const auto& f : fs::recursive_directory_iterator(dir, ec))
-        n += f.is_regular_file() ? 1 : 0;
-    return n;
-}
+using test::filesUnder;
 
 // The visible message box that is a child of `parent`, if any.
 QMessageBox* messageBox(QWidget* parent) {

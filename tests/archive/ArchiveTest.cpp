@@ -34,6 +34,7 @@
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
+#include "support/Files.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
 
@@ -92,14 +93,6 @@ int incomingFiles(const fs::path& store) {
     for (const auto& d : fs::directory_iterator(store / "incoming", ec))
         for (const auto& f : fs::directory_iterator(d.path(), ec))
             n += f.is_regular_file() ? 1 : 0;
-    return n;
-}
-
-int filesUnder(const fs::path& dir) {
-    int n = 0;
-    std::error_code ec;
-    for (const auto& f : fs::recursive_directory_iterator(dir, ec))
-        n += f.is_regular_file() ? 1 : 0;
     return n;
 }
 

@@ -18,6 +18,7 @@
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomNode.h"
 #include "io/net/StudyStore.h"
+#include "support/Files.h"
 #include "support/ImageCompare.h"
 
 namespace cv::test {
@@ -122,14 +123,6 @@ std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> listing(con
         if (f.is_regular_file())
             out[f.path().string()] = {f.file_size(), f.last_write_time()};
     return out;
-}
-
-int filesUnder(const fs::path& dir) {
-    int n = 0;
-    std::error_code ec;
-    for (const auto& f : fs::recursive_directory_iterator(dir, ec))
-        n += f.is_regular_file() ? 1 : 0;
-    return n;
 }
 
 TEST_F(StudyStoreTest, AFolderIsImportedStudyByStudyAndLeftAsItWas) {
