@@ -1,7 +1,7 @@
-// A small parallel-for for the segmentation filters: [0, n) cut into one contiguous range per
-// thread, each range worked by its own std::thread (the last by the caller). Every item is
-// computed by the same code whatever the split, so the results do not depend on the number of
-// threads (tests/unit/SegmentPrepTest.cpp checks them bit for bit against one thread).
+// A small parallel-for for the segmentation filters: [0, n) cut into contiguous ranges, a few per
+// thread, worked by std::threads (one of them the caller) taking the next range as they finish.
+// Every item is computed by the same code whatever the split, so the results do not depend on the
+// number of threads (tests/unit/SegmentPrepTest.cpp checks them bit for bit against one thread).
 #pragma once
 
 #include <algorithm>
@@ -51,6 +51,9 @@ inline int threadsFor(int n, std::size_t voxels) {
 
 // Calls f(begin, end) on disjoint ranges covering [0, n), concurrently when the work (`voxels`,
 // all items together) is worth it; rethrows the first exception a range threw once all have ended.
+// The ranges are handed out a few per thread, each to the next thread free: where items differ
+// in cost (lines of a distance transform that meet the segment and lines that do not), no thread
+// waits long for the others.
 template <typename F>
 void parallelFor(int n, std::size_t voxels, F&& f) {
     const int threads = threadsFor(n, voxels);
@@ -59,24 +62,29 @@ void parallelFor(int n, std::size_t voxels, F&& f) {
             f(0, n);
         return;
     }
+    constexpr int kRangesPerThread = 8;
+    const int ranges = std::min(n, threads * kRangesPerThread);
+    std::atomic<int> next{0};
     std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
-    auto range = [&](int t) {
+    auto work = [&](int t) {
         try {
-            f(int(long(n) * t / threads), int(long(n) * (t + 1) / threads));
+            for (int r; (r = next.fetch_add(1)) < ranges;)
+                f(int(long(n) * r / ranges), int(long(n) * (r + 1) / ranges));
         } catch (...) {
             errors[std::size_t(t)] = std::current_exception();
+            next.store(ranges);  // the others stop after their current range
         }
     };
     std::vector<std::thread> pool;
     pool.reserve(std::size_t(threads - 1));
     for (int t = 0; t + 1 < threads; ++t) {
         try {
-            pool.emplace_back(range, t);
+            pool.emplace_back(work, t);
         } catch (const std::system_error&) {
-            range(t);  // no thread to be had: this one works the range itself
+            break;  // no thread to be had: the ranges go to the threads there are
         }
     }
-    range(threads - 1);
+    work(threads - 1);
     for (std::thread& th : pool)
         th.join();
     for (const std::exception_ptr& e : errors)
