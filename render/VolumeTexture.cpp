@@ -13,7 +13,7 @@
 
 namespace cv::render {
 
-// Separable: the window maximum along x of every row, then along y, then along z, so each voxel
+// Separable: the window maximum along y of every column, then along x, then along z, so each voxel
 // is read about (brick + 2) / brick times (a pass per brick with its apron reads (6/4)^3 = 3.4).
 std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
                                std::array<int, 3>& bricks) {
@@ -25,29 +25,28 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
     auto window = [&](int b, int axis) {
         return std::pair{std::max(b * brick - 1, 0), std::min(b * brick + brick, d[axis] - 1)};
     };
-    // Slice by slice along x and y (the x maxima of one slice at a time), the slices shared out
-    // among the cores; then along z.
+    // Slice by slice, the slices shared out among the cores: for each row of bricks, the maximum
+    // over its window of rows (whole rows at a time, which the compiler vectorises), then over
+    // each brick's window along x; then along z.
     std::vector<int16_t> alongY(bx * by * std::size_t(d[2]), -32768);
     auto slices = [&](int kBegin, int kEnd) {
-        std::vector<int16_t> alongX(bx * std::size_t(d[1]));
-        for (int k = kBegin; k < kEnd; ++k) {
-            for (int j = 0; j < d[1]; ++j) {
-                const int16_t* row = &v.voxels[v.grid.linearIndex(0, j, k)];
-                for (int bi = 0; bi < bricks[0]; ++bi) {
-                    const auto [i0, i1] = window(bi, 0);
-                    alongX[std::size_t(j) * bx + bi] = *std::max_element(row + i0, row + i1 + 1);
-                }
-            }
+        std::vector<int16_t> rowMax(static_cast<std::size_t>(d[0]));
+        for (int k = kBegin; k < kEnd; ++k)
             for (int bj = 0; bj < bricks[1]; ++bj) {
                 const auto [j0, j1] = window(bj, 1);
+                const int16_t* first = &v.voxels[v.grid.linearIndex(0, j0, k)];
+                std::copy(first, first + d[0], rowMax.begin());
+                for (int j = j0 + 1; j <= j1; ++j) {
+                    const int16_t* row = &v.voxels[v.grid.linearIndex(0, j, k)];
+                    for (int i = 0; i < d[0]; ++i)
+                        rowMax[std::size_t(i)] = std::max(rowMax[std::size_t(i)], row[i]);
+                }
                 int16_t* out = &alongY[(std::size_t(k) * by + bj) * bx];
-                for (int j = j0; j <= j1; ++j) {
-                    const int16_t* in = &alongX[std::size_t(j) * bx];
-                    for (std::size_t bi = 0; bi < bx; ++bi)
-                        out[bi] = std::max(out[bi], in[bi]);
+                for (int bi = 0; bi < bricks[0]; ++bi) {
+                    const auto [i0, i1] = window(bi, 0);
+                    out[bi] = *std::max_element(rowMax.begin() + i0, rowMax.begin() + i1 + 1);
                 }
             }
-        }
     };
     // A thread per 16 Mi voxels at most: a small field is not worth starting one.
     const int parts = int(std::clamp<std::size_t>(
