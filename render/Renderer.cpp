@@ -341,6 +341,10 @@ void Renderer::reserveVolume(const std::array<int, 3>& dims) {
     impl_->reservedDims = dims;
 }
 
+void Renderer::prepareLayerImages(int layerCount) {
+    impl_->targets.allocate(impl_->width, impl_->height, layerCount);
+}
+
 void Renderer::setField(const DataKey& key, const Volume& indicator) {
     impl_->fields[key] = std::make_unique<VolumeTexture>(indicator, 1.0, true);
     impl_->countSetup(*impl_->fields[key]);

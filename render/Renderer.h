@@ -82,6 +82,10 @@ class Renderer {
     // can spend on another thread while the volume is still being read (RendererStartup). Dims
     // beyond the GPU's limits, or memory it has not, reserve nothing (setVolume then says why).
     void reserveVolume(const std::array<int, 3>& dims);
+    // Allocates now the per-layer images of the viewport for `layerCount` layers, which the first
+    // frame would otherwise make (zeroed page by page by a software GL: 0.1 s at 800x600). Throws
+    // GraphicsError where a frame of that size would.
+    void prepareLayerImages(int layerCount);
     // A segment layer's smoothed indicator (int16, 0..32767 for 0..1, on its own cropped grid in
     // LPS) under its Layer::key(), or a mesh focus's field under meshFieldKey (LayerPlan.h).
     void setField(const DataKey& key, const Volume& indicator);

@@ -22,7 +22,9 @@ void releaseCurrentContext() {
 
 }  // namespace
 
-RendererStartup::RendererStartup() : worker_([this] { work(); }) {}
+RendererStartup::RendererStartup() : RendererStartup(Frame{}) {}
+
+RendererStartup::RendererStartup(const Frame& frame) : frame_(frame), worker_([this] { work(); }) {}
 
 RendererStartup::~RendererStartup() {
     join();
@@ -54,6 +56,14 @@ void RendererStartup::work() {
         changed_.notify_all();
         t0 = std::chrono::steady_clock::now();
         auto renderer = std::make_unique<Renderer>();
+        if (frame_.width > 0 && frame_.height > 0) {
+            renderer->setViewport(frame_.width, frame_.height);
+            try {
+                renderer->prepareLayerImages(frame_.layers);
+            } catch (const GraphicsError&) {
+                // Too large for this GPU: the first frame says so, as it would have.
+            }
+        }
         glFinish();
         {
             const std::lock_guard lock(mutex_);

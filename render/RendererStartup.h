@@ -3,7 +3,8 @@
 // programs of the default layers, from the program cache or from source) then costs the first
 // image nothing. The context is current on the worker until the renderer is made, then on the
 // thread that calls renderer(). The GPU's limits are known as soon as the context exists. Told the
-// volume's size while it is still being read, the worker also allocates its texture meanwhile.
+// first frame's size and the volume's dims while the volume is still being read, the worker also
+// allocates the frame's layer images and the volume's texture meanwhile.
 #pragma once
 
 #include <array>
@@ -21,8 +22,13 @@ namespace cv::render {
 
 class RendererStartup {
   public:
+    // The first frame's size, when known: the worker allocates its layer images too.
+    struct Frame {
+        int width = 0, height = 0, layers = 0;
+    };
     // Starts the worker at once.
     RendererStartup();
+    explicit RendererStartup(const Frame& frame);
     // Waits for the worker; the renderer goes before its context, on the calling thread.
     ~RendererStartup();
     RendererStartup(const RendererStartup&) = delete;
@@ -61,7 +67,8 @@ class RendererStartup {
     void waitForContext();
     std::unique_ptr<gl::HeadlessContext> context_;
     std::unique_ptr<Renderer> renderer_;
-    bool current_ = false;                       // the context current on the caller's thread
+    bool current_ = false;  // the context current on the caller's thread
+    Frame frame_;
     std::optional<std::array<int, 3>> reserve_;  // asked for by reserveVolume()
     bool handedOver_ = false;                    // renderer() called (or the destructor): no more
     double contextMs_ = 0, rendererMs_ = 0, waitedMs_ = 0, reserveMs_ = 0;

@@ -229,21 +229,23 @@ int run(const std::vector<std::string>& args) {
     const render::gl::ProgramCacheStats programsBefore =
         render::gl::ProgramCache::instance().stats();
     // Without an image to make, nothing is reduced: --info reports the volume as stored.
-    seg::VolumeLimits limits;
+    app::VolumeTarget fitTo;
     if (rendering) {
-        startup.emplace();
-        limits.maxTextureSize = startup->maxVolumeTextureSize();
-        limits.textureInMainMemory = startup->texturesInMainMemory();
-        limits.budgetBytes =
+        // The layers a frame draws (a session's hidden ones are not): their images are made on
+        // the worker too.
+        const auto layers = std::count_if(o.view.layers.begin(), o.view.layers.end(),
+                                          [](const render::Layer& l) { return l.visible; });
+        startup.emplace(render::RendererStartup::Frame{o.width, o.height, int(layers)});
+        fitTo.limits.maxTextureSize = startup->maxVolumeTextureSize();
+        fitTo.limits.textureInMainMemory = startup->texturesInMainMemory();
+        fitTo.limits.budgetBytes =
             o.volumeBudgetBytes ? o.volumeBudgetBytes : app::defaultVolumeBudgetBytes();
+        // The volume's texture is allocated on the worker while the voxels are decoded. (Reading
+        // before the context exists was slower: the two threads' page faults and mappings contend.)
+        fitTo.expectVolume = [&](const app::VolumeDims& dims) { startup->reserveVolume(dims); };
     }
     const double glStartMs = clock.lap();
-    // The volume's texture is allocated on the renderer's thread while its voxels are decoded.
-    const app::Study study =
-        app::loadStudy(o.study, terminalProgress(), limits, [&](const app::VolumeDims& dims) {
-            if (startup)
-                startup->reserveVolume(dims);
-        });
+    const app::Study study = app::loadStudy(o.study, terminalProgress(), fitTo);
     const double readMs = clock.lap();
     if (!study.seriesChoice.empty())
         std::cerr << study.seriesChoice << "\n";

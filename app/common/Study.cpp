@@ -115,9 +115,9 @@ StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& r,
 }
 
 Study loadStudy(const StudyRequest& request, const io::Progress& progress,
-                const seg::VolumeLimits& limits,
-                const std::function<void(const VolumeDims&)>& expectVolume) {
+                const VolumeTarget& target) {
     const StudyRequest r = resolveSample(request);
+    const seg::VolumeLimits& limits = target.limits;
     if (!r.dicomFolder.empty() && !r.volumeFile.empty())
         throw UsageError("give either --dicom or --volume, not both");
     Study s;
@@ -150,8 +150,8 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress,
                 const seg::VolumeFit fit = seg::planVolumeFit(full, limits);
                 if (fit.reduced())
                     s.notices.push_back(seg::fitNotice(full, fit, limits));
-                if (expectVolume)
-                    expectVolume(fit.reduced() ? fit.dims : full.dims);
+                if (target.expectVolume)
+                    target.expectVolume(fit.reduced() ? fit.dims : full.dims);
                 return fit.factors;
             };
         s.volume = io::readDicomSeries(r.dicomFolder, series, part(0, split), &s.seriesChoice,

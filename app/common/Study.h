@@ -79,16 +79,23 @@ StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& request,
 // "122 x 101 x 112 voxels of 3 x 3 x 3 mm from (x, y, z) to (x, y, z) mm LPS": a grid in words.
 std::string describeGrid(const Grid& grid);
 
-// Loads everything or throws (InputError, Cancelled): never a half-loaded study. A volume beyond
-// `limits` (the GPU's, when it is to be rendered) is reduced with a notice, before its texture is
-// allocated; label maps are then resampled onto the reduced grid, while labelsAsStored keeps them
-// at full resolution. With request.removeTable, removeTable() runs on the volume as read (before
-// any reduction). `expectVolume` is told, from the loading thread, the volume's dims as soon as
-// its headers give them, before its voxels are decoded (a regular DICOM stack read within limits;
-// nothing for the other inputs), so that its texture can be allocated meanwhile.
+// What showing the study asks of its loading: the limits its volume must fit, and who wants to
+// know the volume's size early.
 using VolumeDims = std::array<int, 3>;
+struct VolumeTarget {
+    seg::VolumeLimits limits;  // all zero: nothing is reduced (--info: the volume as stored)
+    // Told, from the loading thread, the volume's dims as soon as its headers give them, before
+    // its voxels are decoded (a regular DICOM stack; nothing for the other inputs), so that its
+    // texture can be allocated meanwhile.
+    std::function<void(const VolumeDims&)> expectVolume;
+};
+
+// Loads everything or throws (InputError, Cancelled): never a half-loaded study. A volume beyond
+// the target's limits (the GPU's, when it is to be rendered) is reduced with a notice, before its
+// texture is allocated; label maps are then resampled onto the reduced grid, while labelsAsStored
+// keeps them at full resolution. With request.removeTable, removeTable() runs on the volume as
+// read (before any reduction).
 Study loadStudy(const StudyRequest& request, const io::Progress& progress = {},
-                const seg::VolumeLimits& limits = {},
-                const std::function<void(const VolumeDims&)>& expectVolume = {});
+                const VolumeTarget& target = {});
 
 }  // namespace cv::app

@@ -101,7 +101,8 @@ void StudyLoader::open(const StudyRequest& request) {
     startProgress("Loading...");
     pending_ = request;
     load_.start([request, limits = limits_(), bar = QPointer(bar_)](const TaskControl& control) {
-        return std::make_shared<Study>(loadStudy(request, progressOn(bar, control), limits));
+        return std::make_shared<Study>(
+            loadStudy(request, progressOn(bar, control), VolumeTarget{limits, {}}));
     });
 }
 
