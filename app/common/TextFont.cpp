@@ -156,24 +156,35 @@ void TextFont::draw(render::RgbaImage& im, const std::string& text, int x, int b
             }
     };
     if (outlinePx > 0) {
-        std::vector<float> halo(cover.size(), 0.0f);
+        // Each covered pixel spreads its coverage over a soft disc (the rim's weight falls off
+        // within a pixel), the halo keeping the largest: the disc's weights are worked out once,
+        // and the empty pixels around the glyphs spread nothing.
+        const int side = 2 * outlinePx + 1;
         const double r = outlinePx + 0.5;
-        for (int by = 0; by < bh; ++by)
-            for (int bx = 0; bx < bw; ++bx) {
-                float m = 0;
-                for (int dy = -outlinePx; dy <= outlinePx; ++dy)
-                    for (int dx = -outlinePx; dx <= outlinePx; ++dx) {
-                        const int sx = bx + dx, sy = by + dy;
-                        if (sx < 0 || sy < 0 || sx >= bw || sy >= bh)
-                            continue;
-                        // A soft disc: the rim's weight falls off within a pixel.
-                        const double w = std::clamp(r - std::hypot(dx, dy), 0.0, 1.0);
-                        m = std::max(
-                            m,
-                            float(w) * cover[std::size_t(sy) * std::size_t(bw) + std::size_t(sx)]);
-                    }
-                halo[std::size_t(by) * std::size_t(bw) + std::size_t(bx)] = m * 0.85f;
+        std::vector<float> disc(std::size_t(side) * std::size_t(side));
+        for (int dy = -outlinePx; dy <= outlinePx; ++dy)
+            for (int dx = -outlinePx; dx <= outlinePx; ++dx)
+                disc[std::size_t(dy + outlinePx) * std::size_t(side) +
+                     std::size_t(dx + outlinePx)] =
+                    float(std::clamp(r - std::hypot(dx, dy), 0.0, 1.0));
+        std::vector<float> halo(cover.size(), 0.0f);
+        for (int sy = 0; sy < bh; ++sy)
+            for (int sx = 0; sx < bw; ++sx) {
+                const float c = cover[std::size_t(sy) * std::size_t(bw) + std::size_t(sx)];
+                if (c <= 0)
+                    continue;
+                for (int dy = std::max(-outlinePx, -sy); dy <= std::min(outlinePx, bh - 1 - sy);
+                     ++dy) {
+                    const float* w = &disc[std::size_t(dy + outlinePx) * std::size_t(side) +
+                                           std::size_t(outlinePx)];
+                    float* h = &halo[std::size_t(sy + dy) * std::size_t(bw) + std::size_t(sx)];
+                    for (int dx = std::max(-outlinePx, -sx); dx <= std::min(outlinePx, bw - 1 - sx);
+                         ++dx)
+                        h[dx] = std::max(h[dx], w[dx] * c);
+                }
             }
+        for (float& h : halo)
+            h *= 0.85f;
         paint(halo, {0, 0, 0});
     }
     paint(cover, color);
