@@ -193,7 +193,7 @@ FieldCrop distanceFieldCrop(const Grid& map, const IndexBox& box, double marginM
     for (int a = 0; a < 3; ++a) {
         const int m = int(std::ceil(marginMm / map.spacing[a]));
         // Past the map's edges every voxel is outside: one of them gives the edge as a surface
-        // (and the same values as a crop over the whole margin), more give nothing.
+        // (and the values of a crop over the whole margin, to float rounding), more give nothing.
         c.start[a] = std::max(box.lo[a] - m, -1);
         c.dims[a] = std::min(box.hi[a] + m, map.dims[a]) - c.start[a] + 1;
     }

@@ -236,6 +236,55 @@ TEST_F(SegmentPrep, DistanceIsTheExactNearestVoxelCentre) {
     }
 }
 
+// A field stops one voxel past the map's edges; its values are those of the field over the whole
+// margin, which the same map padded with background gives (two segments run into its corners),
+// to float rounding (between sites at the same distance, a line's envelope may keep either).
+TEST_F(SegmentPrep, DistanceFieldStopsPastTheMapWithTheSameValues) {
+    LabelMap m = organMap();
+    for (int k = 0; k < 3; ++k)  // and a block in the map's first corner
+        for (int j = 0; j < 4; ++j)
+            for (int i = 0; i < 5; ++i)
+                m.labels[m.grid.linearIndex(i, j, k)] = 400;
+    m.segments.push_back({400, "first corner", {}});
+    constexpr int kPad = 30;  // more than 40 mm / 2.5 mm and 40 mm / 0.8 mm in each direction
+    LabelMap padded = m;
+    padded.grid.dims = {m.grid.dims[0] + 2 * kPad + 40, m.grid.dims[1] + 2 * kPad + 40,
+                        m.grid.dims[2] + 2 * kPad};
+    padded.grid.origin = m.grid.indexToLps({-kPad - 20.0, -kPad - 20.0, -double(kPad)});
+    padded.labels.assign(padded.grid.voxelCount(), 0);
+    padded.moreLayers.assign(1, std::vector<uint16_t>(padded.grid.voxelCount(), 0));
+    const std::array<int, 3> shift{kPad + 20, kPad + 20, kPad};
+    for (int k = 0; k < m.grid.dims[2]; ++k)
+        for (int j = 0; j < m.grid.dims[1]; ++j)
+            for (int i = 0; i < m.grid.dims[0]; ++i) {
+                const std::size_t from = m.grid.linearIndex(i, j, k),
+                                  to = padded.grid.linearIndex(i + shift[0], j + shift[1],
+                                                               k + shift[2]);
+                padded.labels[to] = m.labels[from];
+                padded.moreLayers[0][to] = m.moreLayers[0][from];
+            }
+    for (const auto& labels : std::vector<std::vector<int>>{{300}, {400}, {5, 9}, {17}}) {
+        const seg::SignedDistanceField f = seg::signedDistance(m, labels, 40);
+        const seg::SignedDistanceField whole = seg::signedDistance(padded, labels, 40);
+        const Vec3 s0 = m.grid.lpsToIndex(f.grid.origin);
+        for (int a = 0; a < 3; ++a) {
+            EXPECT_GE(s0[a], -1 - 1e-9) << "axis " << a;
+            EXPECT_LE(s0[a] + f.grid.dims[a] - 1, m.grid.dims[a] + 1e-9) << "axis " << a;
+            EXPECT_LT(f.grid.dims[a], whole.grid.dims[a]) << "axis " << a << ": not clipped";
+        }
+        const Vec3 w0 = whole.grid.lpsToIndex(f.grid.origin);
+        const std::array<int, 3> at{int(std::lround(w0.x)), int(std::lround(w0.y)),
+                                    int(std::lround(w0.z))};
+        for (int k = 0; k < f.grid.dims[2]; ++k)
+            for (int j = 0; j < f.grid.dims[1]; ++j)
+                for (int i = 0; i < f.grid.dims[0]; ++i)
+                    ASSERT_NEAR(f.mm[f.grid.linearIndex(i, j, k)],
+                                whole.mm[whole.grid.linearIndex(i + at[0], j + at[1], k + at[2])],
+                                1e-4)
+                        << "segment " << labels.front() << " voxel " << i << "," << j << "," << k;
+    }
+}
+
 TEST(SegmentPrepParallel, CoversEveryItemOnceAndPassesErrorsOn) {
     seg::setFilterThreads(3, 1);
     std::vector<int> hits(1000, 0);
