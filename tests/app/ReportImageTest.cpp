@@ -357,8 +357,11 @@ TEST(ReportImage, MovieRefusesWhatItCannotWrite) {
 }
 
 TEST(ReportImage, InterruptedMovieLeavesNoFile) {
-    const fs::path movie = scratch("interrupted.mp4");
-    const fs::path folder = movie.parent_path();
+    // A folder of its own: the other report tests, run beside this one, write (and stage
+    // temporaries) in the scratch folder.
+    const fs::path folder = scratch("interrupted");
+    fs::create_directories(folder);
+    const fs::path movie = folder / "interrupted.mp4";
     // Stopped part-way through its frames (SIGTERM, as a cancelled job is).
     const test::CliResult r =
         runCli({"--size", "320x240", "--movie", movie.string(), "--frames", "2000"}, {},
