@@ -60,11 +60,13 @@ void resolveSegmentLayers(render::ViewSettings& settings, const Study& study,
             l.segments.push_back(findSegment(*study.labels, part));
         std::sort(l.segments.begin(), l.segments.end());
         l.segments.erase(std::unique(l.segments.begin(), l.segments.end()), l.segments.end());
-        if (i >= keepColor.size() || !keepColor[i]) {
-            const auto& c = study.labels->find(l.segments.front())->color;
-            l.color = {c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f};
-        }
+        if (i >= keepColor.size() || !keepColor[i])
+            l.color = layerColor(*study.labels->find(l.segments.front()));
     }
+}
+
+std::array<float, 3> layerColor(const Segment& s) {
+    return {s.color[0] / 255.0f, s.color[1] / 255.0f, s.color[2] / 255.0f};
 }
 
 render::Layer focusSegmentLayer(const Segment& s, render::SurfaceShader shader) {
@@ -74,7 +76,7 @@ render::Layer focusSegmentLayer(const Segment& s, render::SurfaceShader shader) 
     l.segments = {s.value};
     l.name = s.name;
     l.shader = shader;
-    l.color = {s.color[0] / 255.0f, s.color[1] / 255.0f, s.color[2] / 255.0f};
+    l.color = layerColor(s);
     l.opacity = s.opacity;
     return l;
 }

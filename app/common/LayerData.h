@@ -3,6 +3,7 @@
 // window and the CLI.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "app/common/Study.h"
@@ -17,6 +18,9 @@ namespace cv::app {
 // map does not have, or segment layers without a label map.
 void resolveSegmentLayers(render::ViewSettings& settings, const Study& study,
                           const std::vector<bool>& keepColor = {});
+
+// A segment's colour as a layer draws it (RGB 0..1).
+std::array<float, 3> layerColor(const Segment& segment);
 
 // A focus layer showing one segment of the label table in its own colour and opacity.
 render::Layer focusSegmentLayer(const Segment& segment, render::SurfaceShader shader);

@@ -210,7 +210,7 @@ LayersPanel::LayersPanel(QWidget* parent) : QWidget(parent) {
         for (render::Layer& l : layers_)
             if (l.source == render::LayerSource::Segment &&
                 l.segments == std::vector<int>{s.value}) {
-                l.color = {s.color[0] / 255.0f, s.color[1] / 255.0f, s.color[2] / 255.0f};
+                l.color = layerColor(s);
                 l.opacity = s.opacity;
                 changed = true;
             }
