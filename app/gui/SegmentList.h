@@ -44,7 +44,7 @@ class SegmentTableModel : public QAbstractTableModel {
     int rowOf(int value) const;  // -1: none
     // Which segments are ticked (shown as focus layers); does not emit toggled.
     void setShown(const std::vector<int>& values);
-    // Sets a segment's colour and opacity (does not emit styleChanged).
+    // Sets a segment's colour and opacity (SegmentList says what changed).
     void setStyle(int value, const std::array<uint8_t, 3>& color, float opacity);
 
     int rowCount(const QModelIndex& parent = {}) const override;
@@ -56,7 +56,6 @@ class SegmentTableModel : public QAbstractTableModel {
 
   signals:
     void toggled(int value, bool shown);
-    void styleChanged(const cv::Segment& segment);
 
   private:
     std::vector<SegmentRow> rows_;
