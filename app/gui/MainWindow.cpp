@@ -58,7 +58,7 @@ MainWindow::MainWindow(QWidget* parent)
                            }}),
       segmentationTask_(this, {.done =
                                    [this](SegmentationRead&& r) {
-                                       segmentationRead(std::move(r.labels), r.path, r.names);
+                                       segmentationRead(std::move(r.labels), r.request);
                                    },
                                .failed =
                                    [this](const QString& error) {

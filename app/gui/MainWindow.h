@@ -194,7 +194,7 @@ class MainWindow : public QMainWindow {
     void buildSegmentDock();
     void buildEditMenu();
     void addSegmentationActions(QMenu* file);
-    void segmentationRead(StudyLabels&& labels, const QString& path, const QString& namesTsv);
+    void segmentationRead(StudyLabels&& labels, const StudyRequest& request);
 
     Viewport* viewport_ = nullptr;
     HotspotPanel* hotspot_ = nullptr;
@@ -224,7 +224,7 @@ class MainWindow : public QMainWindow {
     QString lastSendTo_;   // the archive it was last sent to
     struct SegmentationRead {
         StudyLabels labels;
-        QString path, names;
+        StudyRequest request;  // the study shown with the segmentation read
     };
     BackgroundTask<SegmentationRead> segmentationTask_;  // File > Open Segmentation
     UndoHistory* history_ = nullptr;

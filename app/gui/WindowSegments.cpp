@@ -123,19 +123,18 @@ void MainWindow::openSegmentation(const QString& path, const QString& namesTsv) 
     request.labelNames = namesTsv.toStdString();
     request.segments.clear();
     statusBar()->showMessage("Reading " + path + "...");
-    segmentationTask_.start([study = std::shared_ptr<const Study>(study_), request, path,
-                             namesTsv](const TaskControl& control) {
-        const auto stop = control.stopFlag();
-        return SegmentationRead{
-            readStudyLabels(
-                study->volume, request, [stop](double) { return !stop->load(); },
-                defaultVolumeBudgetBytes()),
-            path, namesTsv};
-    });
+    segmentationTask_.start(
+        [study = std::shared_ptr<const Study>(study_), request](const TaskControl& control) {
+            const auto stop = control.stopFlag();
+            return SegmentationRead{
+                readStudyLabels(
+                    study->volume, request, [stop](double) { return !stop->load(); },
+                    defaultVolumeBudgetBytes()),
+                request};
+        });
 }
 
-void MainWindow::segmentationRead(StudyLabels&& labels, const QString& path,
-                                  const QString& namesTsv) {
+void MainWindow::segmentationRead(StudyLabels&& labels, const StudyRequest& request) {
     statusBar()->clearMessage();
     if (!study_)
         return;
@@ -147,10 +146,6 @@ void MainWindow::segmentationRead(StudyLabels&& labels, const QString& path,
     next->labels = std::move(labels.onVolume);
     next->labelsAsStored = std::move(labels.asStored);
     next->notices.insert(next->notices.end(), labels.notices.begin(), labels.notices.end());
-    StudyRequest request = current_;
-    request.labelsFile = path.toStdString();
-    request.labelNames = namesTsv.toStdString();
-    request.segments.clear();
 
     // The view stays; segment layers follow their segments by name, those the new map lacks go.
     render::ViewSettings view = viewport_->settings();
@@ -183,7 +178,7 @@ void MainWindow::segmentationRead(StudyLabels&& labels, const QString& path,
     pendingView_ = view;
     showStudy(std::move(next), request);
     QString note = QString("Segmentation %1: %2 segments")
-                       .arg(QFileInfo(path).fileName())
+                       .arg(QFileInfo(QString::fromStdString(request.labelsFile)).fileName())
                        .arg(study_->labels->segments.size());
     if (!removed.isEmpty())
         note += "; layers of segments it lacks removed: " + removed.join(", ");
