@@ -542,12 +542,8 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
             liver = list->model()->index(i, SegmentTableModel::Shown);
     ASSERT_TRUE(liver.isValid());
     // Open the skin with a wide hotspot, so that what lies inside shows.
-    render::ViewSettings open = window->viewport()->settings();
-    open.hasFocusPoint = true;
-    open.focusPoint = window->study()->volume.grid.centerLps();
-    open.radiusMm = 400;
-    open.contextWeight = 0;
-    window->viewport()->setSettings(open);
+    window->viewport()->setSettings(
+        wideOpenHotspot(window->viewport()->settings(), window->study()->volume));
     const QImage before = window->viewport()->grabFramebuffer();
     list->model()->setData(liver, Qt::Checked, Qt::CheckStateRole);
     // The liver's surface is prepared on a worker thread; the window stays interactive meanwhile.

@@ -121,12 +121,15 @@ class SegmentListGuiTest : public ::testing::Test {
     }
 
     void openWideHotspot() {
-        render::ViewSettings open = v->settings();
-        open.hasFocusPoint = true;
-        open.focusPoint = window->study()->volume.grid.centerLps();
-        open.radiusMm = 400;
-        open.contextWeight = 0;
-        v->setSettings(open);
+        v->setSettings(wideOpenHotspot(v->settings(), window->study()->volume));
+    }
+
+    // The label value of the list's segment named `name`; 0 when there is none.
+    int valueNamed(const std::string& name) const {
+        for (const Segment& s : list->segments())
+            if (s.name == name)
+                return s.value;
+        return 0;
     }
 
     std::unique_ptr<MainWindow> window;
@@ -226,14 +229,8 @@ TEST_F(SegmentListGuiTest, ASegmentsColourAndOpacityReachTheRenderedPixels) {
     openCtAlone();
     openFromMenu(kMap, kNames);
     openWideHotspot();
-    const int liver = list->model()
-                          ->rows()[std::size_t([&] {
-                              for (int r = 0; r < list->model()->rowCount(); ++r)
-                                  if (list->model()->rows()[std::size_t(r)].segment.name == "liver")
-                                      return r;
-                              return 0;
-                          }())]
-                          .segment.value;
+    const int liver = valueNamed("liver");
+    ASSERT_NE(list->segment(liver), nullptr);
     ASSERT_EQ(list->segment(liver)->name, "liver");
     list->model()->setData(
         list->model()->index(list->model()->rowOf(liver), SegmentTableModel::Shown), Qt::Checked,
@@ -439,12 +436,8 @@ TEST_F(SegmentListGuiTest, UndoAndRedoRestoreTheCameraALayerAndASegmentsColourEx
     iso->setValue(650);
     ASSERT_EQ(v->settings().layers[1].isoHu, 650);
     history->settle();
-    const int liver = [&] {
-        for (const Segment& s : list->segments())
-            if (s.name == "liver")
-                return s.value;
-        return 0;
-    }();
+    const int liver = valueNamed("liver");
+    ASSERT_NE(list->segment(liver), nullptr);
     const std::array<uint8_t, 3> liverColour = list->segment(liver)->color;
     list->setSegmentColor(liver, {0, 200, 0});
     history->settle();

@@ -47,12 +47,7 @@ TEST(SegmentReadyGuiTest, EachOrganShowsWhenItsSurfaceIsReady) {
     clock.start();
     ASSERT_TRUE(window->applyPreset("organs"));  // the seven abdominal organs as focus
     // A wide hotspot without context in it, so that every organ shows through the skin.
-    render::ViewSettings open = v->settings();
-    open.hasFocusPoint = true;
-    open.focusPoint = window->study()->volume.grid.centerLps();
-    open.radiusMm = 400;
-    open.contextWeight = 0;
-    v->setSettings(open);
+    v->setSettings(wideOpenHotspot(v->settings(), window->study()->volume));
     std::size_t segmentLayers = 0;
     for (const render::Layer& l : v->settings().layers)
         segmentLayers += l.source == render::LayerSource::Segment ? 1 : 0;
