@@ -82,6 +82,32 @@ TEST(Cli, OrgansAsFocusShowTheirLabelColours) {
     EXPECT_GT(coloured, 500);
 }
 
+// opacity= in a layer spec: taken into the layer (the session says so, the pixels change) and
+// refused outside 0..1.
+TEST(Cli, LayerOpacityIsTakenAndChecked) {
+    const fs::path opaque = scratch("liver-opaque.png"), half = scratch("liver-half.png"),
+                   session = scratch("liver-half.json");
+    ASSERT_EQ(runCli({"--sample", "abdomen", "--focus", "segment:liver", "--size", "160x120",
+                      "--radius", "300", "--out", opaque.string()})
+                  .status,
+              0);
+    const Result r =
+        runCli({"--sample", "abdomen", "--focus", "segment:liver,opacity=0.3", "--size", "160x120",
+                "--radius", "300", "--out", half.string(), "--save-session", session.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json saved = json::parse(std::ifstream(session));
+    EXPECT_NEAR(saved["layers"].back()["opacity"].get<double>(), 0.3, 1e-6);
+    EXPECT_GT(test::compareImages(app::readPng(opaque.string()), app::readPng(half.string()), 2)
+                  .fractionOverTolerance,
+              0.001);
+    for (const char* bad : {"segment:liver,opacity=2", "segment:liver,opacity=-0.1",
+                            "segment:liver,opacity=half", "segment:liver,opacity="}) {
+        const Result refused = runCli({"--sample", "abdomen", "--focus", bad, "--out", "x.png"});
+        EXPECT_EQ(refused.status, 2) << bad;
+        EXPECT_NE(refused.err.find("opacity="), std::string::npos) << refused.err;
+    }
+}
+
 TEST(Cli, VolumeAndMeshLayers) {
     const Result v = runCli({"--context", "volume,tf=ct-bone", "--focus", "iso:300", "--size",
                              "160x120", "--out", scratch("volume.png").string()});
