@@ -14,21 +14,34 @@ int exportTilePx(int width, int height) {
     return std::max(kMinExportTilePx, ((std::max(width, height) + 3) / 4 + 1) & ~1);
 }
 
+namespace {
+
+// The rendered span along one axis of `size` pixels, `span` long, about [at - margin, end + margin)
+// and shifted inward where that leaves the image. `span` is such that `size - span` is even: a
+// region flush with the far edge then starts on an even pixel too.
+int spanLength(int size, int tilePx, int margin) {
+    int span = std::min(size, tilePx + 2 * margin);
+    if ((size - span) % 2 != 0)
+        ++span;
+    return std::min(size, span);
+}
+
+}  // namespace
+
 std::vector<ExportTile> exportTiles(int width, int height, int tilePx) {
     tilePx = std::max(2, (tilePx > 0 ? tilePx : exportTilePx(width, height)) & ~1);
     // Even, so that every rendered region starts on an even column and GL row.
     const int margin = (render::screenReachPx(height) + 3) & ~1;
+    // Every region the same size: the renderer keeps its layer images from tile to tile instead
+    // of making new ones for each (a fresh 100 MB costs about 0.2 s on llvmpipe).
+    const int rw = spanLength(width, tilePx, margin), rh = spanLength(height, tilePx, margin);
     std::vector<ExportTile> tiles;
     for (int y = 0; y < height; y += tilePx)
         for (int x = 0; x < width; x += tilePx) {
             const int x1 = std::min(width, x + tilePx), y1 = std::min(height, y + tilePx);
-            const int rx = std::max(0, x - margin);
-            const int rx1 = std::min(width, x1 + margin);
-            const int ry = std::max(0, y - margin);
-            int ry1 = std::min(height, y1 + margin);
-            if ((height - ry1) % 2 != 0)
-                ++ry1;  // the GL row of the region's bottom edge even (a 2x2 quad's first)
-            tiles.push_back({{rx, ry, rx1 - rx, ry1 - ry}, {x, y, x1 - x, y1 - y}});
+            const int rx = std::clamp(x - margin, 0, width - rw);
+            const int ry = std::clamp(y - margin, 0, height - rh);
+            tiles.push_back({{rx, ry, rw, rh}, {x, y, x1 - x, y1 - y}});
         }
     return tiles;
 }

@@ -16,10 +16,11 @@
 namespace cv::app {
 
 // The inner side of an export tile, pixels (even): about four tiles across and at least
-// kMinExportTilePx, so that the margins cost a larger image no more than a smaller one (about 3 %
-// at 2000x1500 and 4000x3000). Each tile is rendered with a margin of
+// kMinExportTilePx, so that the margins cost a larger image no more than a smaller one (about 7 %
+// at 2000x1500, 5 % at 4000x3000). Each tile is rendered with a margin of
 // render::screenReachPx(height) + 2 pixels that is then dropped, so the image equals the one
-// rendered whole.
+// rendered whole. All the rendered regions of an image are the same size (those at its edges
+// shifted inward), so the renderer's layer images are made once for all the tiles.
 constexpr int kMinExportTilePx = 512;
 int exportTilePx(int width, int height);
 

@@ -80,8 +80,12 @@ TEST(TiledExport, TilesCoverTheImageOnceWithEvenRegionStarts) {
                                      {4000, 3000, 0},
                                      {2001, 1501, 0}}) {
         std::vector<int> covered(std::size_t(w) * h, 0);
-        for (const app::ExportTile& t : app::exportTiles(w, h, tile)) {
+        const std::vector<app::ExportTile> tiles = app::exportTiles(w, h, tile);
+        for (const app::ExportTile& t : tiles) {
             const auto [rx, ry, rw, rh] = t.rendered;
+            // One size for all: the layer images are made once.
+            EXPECT_EQ(rw, tiles.front().rendered[2]);
+            EXPECT_EQ(rh, tiles.front().rendered[3]);
             const auto [kx, ky, kw, kh] = t.kept;
             EXPECT_EQ(rx % 2, 0);
             EXPECT_EQ((h - ry - rh) % 2, 0) << "GL row of the region's bottom edge";
