@@ -5,8 +5,8 @@
 // both on every core; the STL surface of each (flying edges and writing, io::writeSurfaceStl). Then
 // ten segments of a 512x512x600 label map (the abdomen sample's map resampled by nearest label,
 // made here) prepared as the window prepares them (one pass for every label's box, then indicator
-// and distance per segment) beside the largest of the ten prepared alone from the map (its own pass
-// included).
+// and distance per segment, one seg::Scratch for all ten) beside the largest of the ten prepared
+// alone from the map (its own pass and Scratch included).
 //   clearview-segment-bench [OUT.json] [SAMPLES_DIR]
 #include <itkDiscreteGaussianImageFilter.h>
 #include <itkImage.h>
@@ -250,8 +250,9 @@ int main(int argc, char** argv) {
             auto prepareOne = [&] {
                 return timeMs([&] {
                     const cv::seg::LabelExtents e = cv::seg::labelExtents(large);
-                    (void)cv::seg::smoothedIndicator(large, e, {one->value});
-                    (void)cv::seg::signedDistance(large, e, {one->value});
+                    cv::seg::Scratch scratch;
+                    (void)cv::seg::smoothedIndicator(large, e, {one->value}, scratch);
+                    (void)cv::seg::signedDistance(large, e, {one->value}, scratch);
                 });
             };
             const double oneBefore = prepareOne();
@@ -259,11 +260,12 @@ int main(int argc, char** argv) {
             nlohmann::json each = nlohmann::json::array();
             const auto start = Clock::now();
             const cv::seg::LabelExtents e = cv::seg::labelExtents(large);
+            cv::seg::Scratch scratch;
             for (const cv::Segment* s : *set) {
-                const double smooth =
-                    timeMs([&] { (void)cv::seg::smoothedIndicator(large, e, {s->value}); });
+                const double smooth = timeMs(
+                    [&] { (void)cv::seg::smoothedIndicator(large, e, {s->value}, scratch); });
                 const double dist =
-                    timeMs([&] { (void)cv::seg::signedDistance(large, e, {s->value}); });
+                    timeMs([&] { (void)cv::seg::signedDistance(large, e, {s->value}, scratch); });
                 each.push_back({{"segment", s->name},
                                 {"voxels", voxels(s)},
                                 {"smooth_ms", smooth},

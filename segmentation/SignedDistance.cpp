@@ -67,13 +67,12 @@ void edt1d(std::vector<float>& f, int n, float s, std::vector<float>& d, std::ve
 }
 
 // Squared distance (mm^2) from every voxel to the nearest voxel where `site` holds (site[i] != 0
-// equals `siteValue`). Lines are independent: each is worked by the same edt1d() whichever thread
-// takes it. Along y and z, lines are taken kBlock at a time (neighbours in x) so that reading and
-// writing them touches whole cache lines.
-std::vector<float> squaredDistance(const std::vector<uint8_t>& site, uint8_t siteValue,
-                                   const std::array<int, 3>& dims, const Vec3& spacing) {
+// equals `siteValue`), into `f` (as many values as `site`, all written). Lines are independent:
+// each is worked by the same edt1d() whichever thread takes it. Along y and z, lines are taken
+// kBlock at a time (neighbours in x) so that reading and writing them touches whole cache lines.
+void squaredDistance(const std::vector<uint8_t>& site, uint8_t siteValue,
+                     const std::array<int, 3>& dims, const Vec3& spacing, std::vector<float>& f) {
     constexpr int kBlock = 16;
-    std::vector<float> f = io::freshVector<float>(site.size());
     const std::size_t nx = std::size_t(dims[0]), plane = nx * std::size_t(dims[1]);
     parallelFor(dims[2], f.size(), [&](int k0, int k1) {
         for (std::size_t i = std::size_t(k0) * plane; i < std::size_t(k1) * plane; ++i)
@@ -158,7 +157,6 @@ std::vector<float> squaredDistance(const std::vector<uint8_t>& site, uint8_t sit
             }
         });
     }
-    return f;
 }
 
 }  // namespace
@@ -207,6 +205,13 @@ SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& 
 
 SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& extents,
                                    const std::vector<int>& labels, double marginMm) {
+    Scratch scratch;
+    return signedDistance(map, extents, labels, scratch, marginMm);
+}
+
+SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& extents,
+                                   const std::vector<int>& labels, Scratch& scratch,
+                                   double marginMm) {
     const Grid& g = map.grid;
     const IndexBox box = segmentBounds(map, extents, labels);
     const std::array<int, 3>& lo = box.lo;
@@ -218,9 +223,11 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
     out.grid.dims = dims;
     out.grid.origin = g.indexToLps({double(start[0]), double(start[1]), double(start[2])});
     const std::size_t count = out.grid.voxelCount();
-    const std::vector<uint8_t> inside = cropIndicator(map, labels, start, dims);
+    std::vector<uint8_t>& inside = scratch.zeros(0, count);
+    cropIndicator(map, labels, start, dims, inside);
     // Squared mm to the nearest inside voxel; turned into the field's values in place below.
-    std::vector<float> mm = squaredDistance(inside, 1, dims, g.spacing);
+    std::vector<float> mm = io::freshVector<float>(count);
+    squaredDistance(inside, 1, dims, g.spacing, mm);
     // Inside voxels lie in the segment's box, and the nearest outside voxel centre to one lies in
     // the box grown by a voxel (its shell is all outside): the distance to outside is made there.
     std::array<int, 3> in0{}, inDims{};
@@ -228,14 +235,15 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
         in0[a] = std::max(0, lo[a] - 1 - start[a]);
         inDims[a] = std::min(dims[a], hi[a] + 2 - start[a]) - in0[a];
     }
-    std::vector<uint8_t> core =
-        io::freshVector<uint8_t>(static_cast<std::size_t>(inDims[0]) * inDims[1] * inDims[2]);
+    std::vector<uint8_t>& core =
+        scratch.zeros(1, static_cast<std::size_t>(inDims[0]) * inDims[1] * inDims[2]);
     for (int k = 0; k < inDims[2]; ++k)
         for (int j = 0; j < inDims[1]; ++j)
             std::copy_n(inside.begin() + long(out.grid.linearIndex(in0[0], in0[1] + j, in0[2] + k)),
                         inDims[0],
                         core.begin() + long((std::size_t(k) * inDims[1] + j) * inDims[0]));
-    const std::vector<float> toOutside = squaredDistance(core, 0, inDims, g.spacing);
+    std::vector<float>& toOutside = scratch.floats(0, core.size());
+    squaredDistance(core, 0, inDims, g.spacing, toOutside);
     // The surface lies halfway between an inside and an outside voxel centre.
     const float half = float(0.5 * std::min({g.spacing.x, g.spacing.y, g.spacing.z}));
     parallelFor(dims[2], count, [&](int k0, int k1) {

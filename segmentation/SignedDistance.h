@@ -13,6 +13,7 @@
 
 #include "io/data/LabelMap.h"
 #include "segmentation/LabelOps.h"
+#include "segmentation/Scratch.h"
 
 namespace cv::seg {
 
@@ -38,5 +39,9 @@ SignedDistanceField signedDistance(const LabelMap& map, const std::vector<int>& 
 // The same from the map's labelExtents(), which several segments of one map share.
 SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& extents,
                                    const std::vector<int>& labels, double marginMm = 40);
+// The same with `scratch`'s buffers for the intermediate ones (several segments in turn).
+SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& extents,
+                                   const std::vector<int>& labels, Scratch& scratch,
+                                   double marginMm = 40);
 
 }  // namespace cv::seg

@@ -28,10 +28,17 @@ std::vector<uint8_t> labelLookup(const std::vector<int>& labels) {
 std::vector<uint8_t> cropIndicator(const LabelMap& map, const std::vector<int>& labels,
                                    const std::array<int, 3>& start,
                                    const std::array<int, 3>& dims) {
-    const Grid& g = map.grid;
-    const std::vector<uint8_t> lut = labelLookup(labels);
     std::vector<uint8_t> out =
         io::freshVector<uint8_t>(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
+    cropIndicator(map, labels, start, dims, out);
+    return out;
+}
+
+void cropIndicator(const LabelMap& map, const std::vector<int>& labels,
+                   const std::array<int, 3>& start, const std::array<int, 3>& dims,
+                   std::vector<uint8_t>& out) {
+    const Grid& g = map.grid;
+    const std::vector<uint8_t> lut = labelLookup(labels);
     // The crop's columns inside the map: elsewhere it stays 0.
     const int i0 = std::max(0, -start[0]), i1 = std::min(dims[0], g.dims[0] - start[0]);
     parallelFor(dims[2], out.size() * (1 + map.moreLayers.size()), [&](int k0, int k1) {
@@ -56,7 +63,6 @@ std::vector<uint8_t> cropIndicator(const LabelMap& map, const std::vector<int>& 
             }
         }
     });
-    return out;
 }
 
 namespace {
@@ -111,6 +117,13 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, do
 
 Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
                          const std::vector<int>& labels, double sigma, int margin) {
+    Scratch scratch;
+    return smoothedIndicator(map, extents, labels, scratch, sigma, margin);
+}
+
+Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
+                         const std::vector<int>& labels, Scratch& scratch, double sigma,
+                         int margin) {
     const Grid& g = map.grid;
     const IndexBox box = segmentBounds(map, extents, labels);
     const std::array<int, 3>& lo = box.lo;
@@ -121,9 +134,12 @@ Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
         start[a] = lo[a] - margin;
         dims[a] = hi[a] - lo[a] + 1 + 2 * margin;
     }
-    const std::vector<uint8_t> inside = cropIndicator(map, labels, start, dims);
-    std::vector<float> f = io::freshVector<float>(inside.size()),
-                       scratch = io::freshVector<float>(inside.size());
+    const std::size_t count = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+    std::vector<uint8_t>& inside = scratch.zeros(0, count);
+    cropIndicator(map, labels, start, dims, inside);
+    // Two fields the blur passes between them (f holds the latest).
+    std::vector<float>& f = scratch.floats(0, count);
+    std::vector<float>& other = scratch.floats(1, count);
     parallelFor(dims[2], f.size(), [&](int k0, int k1) {
         const std::size_t plane = std::size_t(dims[0]) * dims[1];
         for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n)
@@ -143,8 +159,8 @@ Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
             sum += kernel[std::size_t(k + r)] = float(std::exp(-0.5 * k * k / (s * s)));
         for (float& w : kernel)
             w /= sum;
-        blurAxis(f, scratch, dims, axis, kernel);
-        f.swap(scratch);
+        blurAxis(f, other, dims, axis, kernel);
+        f.swap(other);
     }
     Volume out;
     out.grid.dims = dims;

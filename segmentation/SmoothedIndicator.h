@@ -10,6 +10,7 @@
 #include "io/data/LabelMap.h"
 #include "io/data/Volume.h"
 #include "segmentation/LabelOps.h"
+#include "segmentation/Scratch.h"
 
 namespace cv::seg {
 
@@ -24,10 +25,18 @@ Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels,
 Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
                          const std::vector<int>& labels, double sigmaVoxels = 1.0,
                          int marginVoxels = 4);
+// The same with `scratch`'s buffers for the intermediate fields (several segments in turn).
+Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
+                         const std::vector<int>& labels, Scratch& scratch, double sigmaVoxels = 1.0,
+                         int marginVoxels = 4);
 
 // 1 where a voxel of the crop (the map's index box from `start`, `dims` voxels a side) carries any
 // of `labels` in any layer, else 0 (also past the map's edges); i fastest.
 std::vector<uint8_t> cropIndicator(const LabelMap& map, const std::vector<int>& labels,
                                    const std::array<int, 3>& start, const std::array<int, 3>& dims);
+// The same into `out`, which holds the crop's voxel count of zeros.
+void cropIndicator(const LabelMap& map, const std::vector<int>& labels,
+                   const std::array<int, 3>& start, const std::array<int, 3>& dims,
+                   std::vector<uint8_t>& out);
 
 }  // namespace cv::seg

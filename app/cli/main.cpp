@@ -160,10 +160,17 @@ json runTiming(const app::CliOptions& o, render::Renderer& r, const render::View
 std::vector<std::pair<std::string, seg::SignedDistanceField>> focusDistanceFields(
     const render::ViewSettings& s, const app::Study& study) {
     std::vector<std::pair<std::string, seg::SignedDistanceField>> fields;
+    if (!study.labels)
+        return fields;
+    std::optional<seg::LabelExtents> extents;  // one pass over the map for all of them
+    seg::Scratch scratch;
     for (const render::Layer& l : s.layers)
-        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment &&
-            study.labels)
-            fields.emplace_back(l.name, seg::signedDistance(*study.labels, l.segments));
+        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment) {
+            if (!extents)
+                extents = seg::labelExtents(*study.labels);
+            fields.emplace_back(l.name,
+                                seg::signedDistance(*study.labels, *extents, l.segments, scratch));
+        }
     return fields;
 }
 

@@ -84,6 +84,7 @@ render::Layer focusSegmentLayer(const Segment& s, render::SurfaceShader shader) 
 void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings,
                       const Study& study) {
     std::optional<seg::LabelExtents> extents;  // every label's box: one pass for all the layers
+    seg::Scratch scratch;                      // and one set of intermediate buffers
     for (const render::Layer& l : settings.layers) {
         const render::DataKey key = l.key();
         if (l.source == render::LayerSource::Segment && !renderer.hasField(key)) {
@@ -91,7 +92,8 @@ void provideLayerData(render::Renderer& renderer, const render::ViewSettings& se
                 throw InputError("segment layers need a label map (--labels FILE)");
             if (!extents)
                 extents = seg::labelExtents(*study.labels);
-            renderer.setField(key, seg::smoothedIndicator(*study.labels, *extents, l.segments));
+            renderer.setField(key,
+                              seg::smoothedIndicator(*study.labels, *extents, l.segments, scratch));
         } else if (l.source == render::LayerSource::Volume &&
                    !renderer.hasTransferFunction(l.transferFunction)) {
             // Read once per renderer: later settings changes (a hotspot move) read nothing.

@@ -89,7 +89,9 @@ void SegmentPreparer::startRun() {
                 },
                 Qt::QueuedConnection);
         };
-        // First every indicator (what the frame shows), then the distance fields (the readouts).
+        // First every indicator (what the frame shows), then the distance fields (the readouts);
+        // each segment's intermediate buffers kept for the next.
+        seg::Scratch scratch;
         std::vector<const Job*> made;
         for (const Job& job : jobs) {
             if (control.stopRequested())
@@ -97,7 +99,8 @@ void SegmentPreparer::startRun() {
             auto r = std::make_shared<Result>();
             r->key = job.key;
             try {
-                r->field = seg::smoothedIndicator(*study->labels, *out.extents, job.labels);
+                r->field =
+                    seg::smoothedIndicator(*study->labels, *out.extents, job.labels, scratch);
                 made.push_back(&job);
             } catch (const std::exception& e) {
                 r->error = QString::fromStdString(e.what());
@@ -111,7 +114,7 @@ void SegmentPreparer::startRun() {
             r->key = job->key;
             try {
                 r->distance = std::make_shared<const seg::SignedDistanceField>(
-                    seg::signedDistance(*study->labels, *out.extents, job->labels));
+                    seg::signedDistance(*study->labels, *out.extents, job->labels, scratch));
             } catch (const std::exception&) {
                 // No readout for this segment; it is shown all the same.
                 r->distance = nullptr;

@@ -136,6 +136,30 @@ TEST_F(SegmentPrep, SharedExtentsGiveWhatEachSegmentAloneGives) {
     }
 }
 
+TEST_F(SegmentPrep, OneScratchForManySegmentsGivesWhatEachAloneGives) {
+    const LabelMap m = organMap();
+    const seg::LabelExtents e = seg::labelExtents(m);
+    seg::Scratch scratch;
+    // Whatever earlier work left in the float buffers must never show: NaN there first (it would
+    // make the comparisons below fail wherever it leaked).
+    for (int slot : {0, 1}) {
+        std::vector<float>& junk = scratch.floats(slot, 200000);
+        std::fill(junk.begin(), junk.end(), std::numeric_limits<float>::quiet_NaN());
+    }
+    // Forward and back: each segment after larger and after smaller ones.
+    std::vector<std::vector<int>> order = kSegments;
+    order.insert(order.end(), kSegments.rbegin(), kSegments.rend());
+    for (const auto& labels : order) {
+        const Volume withScratch = seg::smoothedIndicator(m, e, labels, scratch);
+        const Volume alone = seg::smoothedIndicator(m, e, labels);
+        EXPECT_EQ(withScratch.grid.dims, alone.grid.dims);
+        EXPECT_EQ(withScratch.voxels, alone.voxels) << labels.front();
+        const seg::SignedDistanceField d = seg::signedDistance(m, e, labels, scratch, 12);
+        EXPECT_EQ(d.grid.dims, seg::signedDistance(m, e, labels, 12).grid.dims);
+        EXPECT_EQ(d.mm, seg::signedDistance(m, e, labels, 12).mm) << labels.front();
+    }
+}
+
 // The indicator against a plain separable Gaussian worked voxel by voxel (taps -r..r in order,
 // clamped at the crop's edges), with sigma narrowed on thin axes as documented.
 TEST_F(SegmentPrep, IndicatorIsThePlainSeparableGaussian) {
