@@ -345,11 +345,13 @@ int run(const std::vector<std::string>& args) {
 
     render::OffscreenTarget target(o.width, o.height);
     json report;
-    double timingMs = 0;  // --timing's own frames, not part of the first image
+    // --timing: the image's frame is the pick and the timing's first, untimed frame (what a plain
+    // run draws). Its timed frames move the camera, so the frame below draws the view once more.
+    std::optional<double> timedFrameMs;
     if (o.timing) {
-        PhaseClock frames;
+        const double pickMs = clock.lap();
         report = runTiming(o, renderer, s, target.framebuffer());
-        timingMs = frames.lap() - report["first_frame_ms"].get<double>();
+        timedFrameMs = pickMs + report["first_frame_ms"].get<double>();
     }
     if (o.timing && study.tableRemoval)
         report["remove_table_ms"] = study.tableRemoval->seconds * 1000;
@@ -357,7 +359,8 @@ int run(const std::vector<std::string>& args) {
         report["closest"] = closestJson(*closest);
     renderer.render(target.framebuffer());
     glFinish();  // the frame drawn, not only queued: its time is the first frame's
-    const double frameMs = clock.lap() - timingMs;
+    const double drawMs = clock.lap();  // with --timing: its frames and the view drawn again
+    const double frameMs = timedFrameMs.value_or(drawMs);
     if (!o.measures.empty()) {
         const auto fields = focusDistanceFields(s, study);
         report["measures"] = runMeasures(o, renderer, s, fields);
