@@ -21,7 +21,7 @@
 namespace cv::seg {
 
 class Scratch {
-public:
+  public:
     // Float buffer `slot` (0 or 1) of `count` values, for a caller that writes all of them: what it
     // held before is left there. Its memory is kept when it has room, else made fresh.
     std::vector<float>& floats(int slot, std::size_t count) {
@@ -42,7 +42,7 @@ public:
         return v;
     }
 
-private:
+  private:
     template <typename T>
     static void renew(std::vector<T>& v, std::size_t count, const T& value) {
         std::vector<T>().swap(v);  // the old memory back before the new is made
