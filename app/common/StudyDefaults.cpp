@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -11,12 +12,31 @@ double defaultRadiusMm(const Volume& volume) {
     return std::clamp(std::round(0.15 * volume.grid.diagonalMm()), 20.0, 60.0);
 }
 
+namespace {
+
+// Voxels of at least `hu`. Counted a block at a time into a 32-bit sum, which the compiler turns
+// into vector compares; std::count_if's 64-bit count stays scalar (43 ms against 13 ms over the
+// 157 M voxels of a 512x512x600 CT, on the way to its first image).
+std::size_t countAtLeast(const std::vector<int16_t>& v, int16_t hu) {
+    constexpr std::size_t kBlock = 4096;
+    std::size_t n = 0;
+    for (std::size_t at = 0; at < v.size(); at += kBlock) {
+        const std::size_t end = std::min(v.size(), at + kBlock);
+        std::uint32_t inBlock = 0;
+        for (std::size_t i = at; i < end; ++i)
+            inBlock += v[i] >= hu ? 1u : 0u;
+        n += inBlock;
+    }
+    return n;
+}
+
+}  // namespace
+
 double defaultBoneIsoHu(const Volume& volume) {
     const std::vector<int16_t>& v = volume.voxels;
     if (v.empty())
         return 300;
-    const std::size_t bone =
-        std::size_t(std::count_if(v.begin(), v.end(), [](int16_t x) { return x >= 300; }));
+    const std::size_t bone = countAtLeast(v, 300);
     if (bone * 2000 >= v.size())
         return 300;
     // The 99.5th percentile by a histogram of the int16 range (no copy of the voxels).
