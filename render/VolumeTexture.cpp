@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "io/data/Error.h"
+#include "io/data/FreshMemory.h"
 #include "render/gl/GlState.h"
 
 namespace cv::render {
@@ -28,7 +29,9 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
     // Slice by slice, the slices shared out among the cores: for each row of bricks, the maximum
     // over its window of rows (whole rows at a time, which the compiler vectorises), then over
     // each brick's window along x; then along z.
-    std::vector<int16_t> alongY(bx * by * std::size_t(d[2]), -32768);
+    // Fresh memory of tens of MB (huge pages advised: page by page, first touching it cost more
+    // than the maxima themselves, 90 ms against 23 ms on 512x512x600 voxels).
+    std::vector<int16_t> alongY = io::freshVector<int16_t>(bx * by * std::size_t(d[2]), -32768);
     auto slices = [&](int kBegin, int kEnd) {
         std::vector<int16_t> rowMax(static_cast<std::size_t>(d[0]));
         for (int k = kBegin; k < kEnd; ++k)
@@ -58,7 +61,7 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
     slices(0, d[2] / parts);
     for (std::future<void>& f : others)
         f.get();
-    std::vector<float> out(bx * by * bz);
+    std::vector<float> out = io::freshVector<float>(bx * by * bz);
     std::vector<int16_t> m(bx * by);
     for (int bk = 0; bk < bricks[2]; ++bk) {
         const auto [k0, k1] = window(bk, 2);
