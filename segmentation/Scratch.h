@@ -1,14 +1,14 @@
 // Working memory that the preparation of several segments in turn shares (the window's preparer,
 // the CLI's layers, the benchmark): the intermediate buffers of one segment (cropped indicators,
 // the blur's two fields, the distance to the outside) are kept for the next instead of being made
-// anew. A fresh buffer costs a page fault per page at its first write, and on a virtual machine a
-// fault costs microseconds; where the kernel has no huge page at hand (after many large buffers
-// came and went) a segment's fresh buffers took longer than its arithmetic. The results
-// (smoothedIndicator's volume, signedDistance's field) never live here: they are made fresh.
+// anew. A fresh buffer costs a page fault per page at its first write, and on a virtual machine
+// memory freed a while before is slow to touch again: the same liver's smoothing took 160 ms right
+// after another segment's and 270-560 ms after other work. The results (smoothedIndicator's
+// volume, signedDistance's field) never live here: they are made fresh.
 //
-// While a Scratch lives it holds the largest buffers asked of it so far: at most one smoothing
-// crop's indicator and two float fields (the box of the largest segment grown by a few voxels), and
-// one distance crop's two indicators. One Scratch per thread; a function given none uses its own.
+// While a Scratch lives it holds the largest buffers asked of it so far: two float fields (the
+// largest segment's box grown by a few voxels) and two byte indicators (one distance crop: the box
+// grown by the readout margin). One Scratch per thread; a function given none uses its own.
 #pragma once
 
 #include <array>
