@@ -29,8 +29,8 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
     // Slice by slice, the slices shared out among the cores: for each row of bricks, the maximum
     // over its window of rows (whole rows at a time, which the compiler vectorises), then over
     // each brick's window along x; then along z.
-    // Fresh memory of tens of MB (huge pages advised: page by page, first touching it cost more
-    // than the maxima themselves, 90 ms against 23 ms on 512x512x600 voxels).
+    // Fresh memory of tens of MB, huge pages advised: page by page, first touching it cost more
+    // than the maxima themselves (a repeated call on 512x512x600 voxels: 87 ms, and 33 ms so).
     std::vector<int16_t> alongY = io::freshVector<int16_t>(bx * by * std::size_t(d[2]), -32768);
     auto slices = [&](int kBegin, int kEnd) {
         std::vector<int16_t> rowMax(static_cast<std::size_t>(d[0]));
