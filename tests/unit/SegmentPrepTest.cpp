@@ -155,8 +155,9 @@ TEST_F(SegmentPrep, OneScratchForManySegmentsGivesWhatEachAloneGives) {
         EXPECT_EQ(withScratch.grid.dims, alone.grid.dims);
         EXPECT_EQ(withScratch.voxels, alone.voxels) << labels.front();
         const seg::SignedDistanceField d = seg::signedDistance(m, e, labels, scratch, 12);
-        EXPECT_EQ(d.grid.dims, seg::signedDistance(m, e, labels, 12).grid.dims);
-        EXPECT_EQ(d.mm, seg::signedDistance(m, e, labels, 12).mm) << labels.front();
+        const seg::SignedDistanceField dAlone = seg::signedDistance(m, e, labels, 12);
+        EXPECT_EQ(d.grid.dims, dAlone.grid.dims);
+        EXPECT_EQ(d.mm, dAlone.mm) << labels.front();
     }
 }
 
