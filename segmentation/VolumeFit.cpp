@@ -51,9 +51,7 @@ VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits) {
 
 Volume downsample(const Volume& volume, std::array<int, 3> factors) {
     const Grid& g = volume.grid;
-    Volume out;
-    out.study = volume.study;
-    out.warnings = volume.warnings;
+    Volume out = volume.describedLike();
     out.grid = io::blockAveragedGrid(g, factors);
     out.voxels.assign(out.grid.voxelCount(), 0);
     const std::size_t plane = std::size_t(g.dims[0]) * std::size_t(g.dims[1]);

@@ -30,13 +30,46 @@ struct StudyInfo {
     std::vector<std::string> files;  // DICOM files, sorted along the slice normal
 };
 
+// A stretch of a DICOM series along its slice normal that no slice covers, wider than twice the
+// series' usual slice distance (io/SliceGeometry.h, surveySlices): no data there, never invented
+// (docs/RENDERING.md, "No data"). Positions are mm along the grid's k direction, dot(LPS, n) with
+// n the unit third column of Grid::direction, as the notices print them.
+struct SliceGap {
+    double fromMm = 0, toMm = 0;  // the last slice before the stretch, the first after it
+    bool filled = false;          // --fill-gaps: interpolated between the two, and said so
+};
+
 struct Volume {
     Grid grid;
     std::vector<int16_t> voxels;  // i fastest, then j, then k
     StudyInfo study;
     std::vector<std::string> warnings;  // notices a user should read (resampling, skipped files)
+    // What was reconstructed rather than read, one short line each for the image's header and a
+    // Secondary Capture's Derivation Description ("gantry tilt of 18.5 degrees corrected").
+    std::vector<std::string> reconstructions;
+    std::vector<SliceGap> gaps;  // sorted along the slice normal
+    // False where the file gave no orientation (NIfTI qform and sform codes 0, an NRRD without a
+    // space, a .vti without Direction) and the axes were assumed to be L, P, S: no orientation
+    // letters are drawn then, and the header says "orientation unknown".
+    bool orientationKnown = true;
+    // False where the values are not Hounsfield units (an 8-bit or unrescaled CT-like volume:
+    // segmentation/ValueScale.h); they print without "HU" then.
+    bool valuesAreHu = true;
 
     int16_t at(int i, int j, int k) const { return voxels[grid.linearIndex(i, j, k)]; }
+
+    // A volume of the same study on another grid (reduced, resampled): everything but the grid
+    // and the voxels carried over.
+    Volume describedLike() const {
+        Volume v;
+        v.study = study;
+        v.warnings = warnings;
+        v.reconstructions = reconstructions;
+        v.gaps = gaps;
+        v.orientationKnown = orientationKnown;
+        v.valuesAreHu = valuesAreHu;
+        return v;
+    }
 };
 
 // Trilinear value at continuous index p (voxel units); false outside the voxel-centre hull. A
