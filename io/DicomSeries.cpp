@@ -136,7 +136,7 @@ std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::stri
 
 Volume readDicomSeries(const std::string& folder, const std::string& selector,
                        const Progress& progress, std::string* choiceOut, std::size_t budgetBytes,
-                       const ReductionPlan& reduce) {
+                       const ReductionPlan& reduce, bool fillGaps) {
     quietLibraries();
     const std::size_t budget = volumeBudgetOrDefault(budgetBytes);
     // Scanning the folder takes the first tenth of the progress bar, reading the slices the rest.
@@ -216,7 +216,7 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
         for (const std::string& n : layout.notices)
             notices.push_back(folder + ": " + n);
         try {
-            survey = surveySlices(placements);
+            survey = surveySlices(placements, fillGaps);
             resample = !survey.regular;
             // The resampled grid is decided (and refused) before the slices are decoded.
             if (resample)
@@ -307,17 +307,22 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
         }
         if (reducing) {
             v.grid = target;
+            v.reconstructions.push_back(reductionLine(target, factors));
         } else if (!resample) {
             v.grid = stackGrid;
             v.voxels = std::move(slab);
         } else {
             const int16_t outside = *std::min_element(slab.begin(), slab.end());
-            Volume resampled = resampleSlices(placements, slab, first.columns, first.rows, outside);
+            Volume resampled = resampleSlices(placements, slab, first.columns, first.rows, outside,
+                                              std::size_t(1) << 31, survey.gaps);
             v.grid = resampled.grid;
             v.voxels = std::move(resampled.voxels);
+            v.gaps = std::move(resampled.gaps);
         }
         for (const std::string& n : survey.notices)
             notices.push_back(n);
+        v.reconstructions.insert(v.reconstructions.begin(), survey.reconstructions.begin(),
+                                 survey.reconstructions.end());
         validateGrid(v.grid, folder);
     }
     if (reading && !reading(1.0))

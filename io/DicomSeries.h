@@ -43,8 +43,11 @@ using ReductionPlan = std::function<std::array<int, 3>(const Grid& full)>;
 // reduce is averaged slab by slab while it is decoded, so only the reduced volume is ever held:
 // such a series may be far larger than the budget. A stack that must be resampled (tilted or
 // uneven slices) and a multi-frame file are decoded whole, and reduced afterwards by the caller.
+// Stretches between slices wider than twice the usual slice distance are no data
+// (Volume::gaps; io/SliceGeometry.h), or with `fillGaps` interpolated and said so.
 Volume readDicomSeries(const std::string& folder, const std::string& selector,
                        const Progress& progress = {}, std::string* choice = nullptr,
-                       std::size_t budgetBytes = 0, const ReductionPlan& reduce = {});
+                       std::size_t budgetBytes = 0, const ReductionPlan& reduce = {},
+                       bool fillGaps = false);
 
 }  // namespace cv::io

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "io/data/Error.h"
+#include "io/data/NoData.h"
 #include "io/data/Volume.h"
 
 namespace cv::io {
@@ -207,7 +208,7 @@ SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices,
     return out;
 }
 
-SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
+SliceSurvey surveySlices(const std::vector<SlicePlacement>& s, bool fillGaps) {
     SliceSurvey v;
     if (s.size() < 2)
         return v;
@@ -229,6 +230,7 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
         v.regular = false;
         v.notices.push_back("gantry tilt of " + mm(v.tiltDegrees) +
                             " degrees: resampled onto an unsheared grid along the slice normal");
+        v.reconstructions.push_back("gantry tilt of " + mm(v.tiltDegrees) + " degrees corrected");
     }
     // Positions off the straight line from the first slice to the last (within layoutSeries'
     // tolerance): above a tenth of a pixel each slice is resampled where its tags put it.
@@ -245,31 +247,79 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s) {
         v.notices.push_back(
             "slice positions up to " + mm(offLine) +
             " mm off a straight line: resampled so that every slice lies where its tags put it");
+        v.reconstructions.push_back("slices resampled to where their positions put them");
     }
-    // Runs of consecutive wide gaps are reported as one stretch.
-    std::vector<std::string> missing;
+    // Between two slices, a stretch wider than twice the usual distance holds no data
+    // (docs/RENDERING.md, "No data"): it is left empty, unless asked to be interpolated. Narrower
+    // wide stretches are interpolated with a notice, runs of them reported as one.
+    std::vector<std::string> interpolated, empty, filled;
     for (std::size_t k = 0; k < gaps.size(); ++k) {
         if (gaps[k] <= 1.5 * v.medianDistance)
             continue;
+        auto stretch = [&](std::size_t first, std::size_t last) {
+            return mm(dot(s[first].position, n)) + " and " + mm(dot(s[last + 1].position, n)) +
+                   " mm";
+        };
+        if (gaps[k] > kNoDataFactor * v.medianDistance) {
+            SliceGap gap;
+            gap.fromMm = dot(s[k].position, n);
+            gap.toMm = dot(s[k + 1].position, n);
+            gap.filled = fillGaps;
+            v.gaps.push_back(gap);
+            (fillGaps ? filled : empty).push_back(stretch(k, k));
+            v.regular = false;  // the grid has planes of no data, or interpolated ones
+            continue;
+        }
         std::size_t end = k;
-        while (end + 1 < gaps.size() && gaps[end + 1] > 1.5 * v.medianDistance)
+        while (end + 1 < gaps.size() && gaps[end + 1] > 1.5 * v.medianDistance &&
+               gaps[end + 1] <= kNoDataFactor * v.medianDistance)
             ++end;
-        missing.push_back(mm(dot(s[k].position, n)) + " to " + mm(dot(s[end + 1].position, n)) +
-                          " mm");
+        interpolated.push_back(stretch(k, end));
         k = end;
     }
-    if (!missing.empty()) {
+    if (!fillGaps && int(v.gaps.size()) > kMaxNoDataSlabs)
+        throw InputError(std::to_string(v.gaps.size()) +
+                         " stretches of the series hold no slices (between " + empty.front() +
+                         ", ...): ClearView shows at most " + std::to_string(kMaxNoDataSlabs) +
+                         " as no data; --fill-gaps interpolates them instead");
+    auto listed = [](const std::vector<std::string>& stretches) {
         std::string list;
-        for (std::size_t i = 0; i < missing.size(); ++i)
-            list += (i ? ", " : "") + missing[i];
-        v.notices.push_back("slices missing between " + list +
-                            " along the slice normal: interpolated");
-    }
-    if (v.coarsestDistance > v.finestDistance * 1.01 + 1e-3) {
+        for (std::size_t i = 0; i < stretches.size(); ++i)
+            list += (i ? (i + 1 == stretches.size() ? " and between " : ", between ") : "") +
+                    stretches[i];
+        return list;
+    };
+    if (!empty.empty())
+        v.notices.push_back("no slices between " + listed(empty) +
+                            " along the slice normal: no data there, not interpolated "
+                            "(--fill-gaps interpolates)");
+    if (!filled.empty())
+        v.notices.push_back("no slices between " + listed(filled) +
+                            " along the slice normal: interpolated as asked (--fill-gaps); what "
+                            "is shown there is not in the data");
+    // Slices farther apart than usual, yet within twice the usual distance, are slices of the
+    // series (a coarser part, or one slice missing): interpolated between, and said so.
+    if (!interpolated.empty())
+        v.notices.push_back("slices farther apart than the usual " + mm(v.medianDistance) +
+                            " mm between " + listed(interpolated) +
+                            " along the slice normal: interpolated between them");
+    for (const SliceGap& g : v.gaps)
+        v.reconstructions.push_back((g.filled ? "interpolated between " : "no data between ") +
+                                    mm(g.fromMm) + " and " + mm(g.toMm) + " mm");
+    // Uneven apart from the stretches of no data: those are left empty on a grid of the slices'
+    // own distance, so a series with slices taken out of it is read as it was, not resampled.
+    double coarsest = v.finestDistance;
+    for (const double d : gaps)
+        if (d <= kNoDataFactor * v.medianDistance || fillGaps)
+            coarsest = std::max(coarsest, d);
+    if (coarsest > v.finestDistance * 1.01 + 1e-3) {
         v.regular = false;
         v.notices.push_back("uneven slice distances (" + mm(v.finestDistance) + " to " +
-                            mm(v.coarsestDistance) + " mm): resampled onto a regular grid of " +
+                            mm(coarsest) + " mm): resampled onto a regular grid of " +
                             mm(v.gridDistance) + " mm");
+        v.reconstructions.push_back("resampled onto a regular grid of " + mm(v.gridDistance) +
+                                    " mm (slice distances " + mm(v.finestDistance) + " to " +
+                                    mm(coarsest) + " mm)");
     }
     return v;
 }
@@ -327,7 +377,8 @@ Grid resampledGrid(const std::vector<SlicePlacement>& s, int columns, int rows,
 }
 
 Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<int16_t>& stack,
-                      int columns, int rows, int16_t outside, std::size_t maxVoxels) {
+                      int columns, int rows, int16_t outside, std::size_t maxVoxels,
+                      const std::vector<SliceGap>& gaps) {
     const SlicePlacement& f = s.front();
     const Vec3 r = normalize(f.rowDirection), c = normalize(f.colDirection), n = sliceNormal(f);
     Volume v;
@@ -363,14 +414,33 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
               (1 - fu) * fw * pixel(k, u0, w1) + fu * fw * pixel(k, u1, w1);
         return true;
     };
+    v.gaps = gaps;
+    // Within a pixel's width of a slice's plane the plane is the slice's own, whatever rounding
+    // the positions carry: a series with slices taken out keeps its values exactly.
+    const double onSlice = 1e-4 * dz;
     std::size_t k0 = 0;
     for (int kk = 0; kk < g.dims[2]; ++kk) {
         const double zz = z.front() + kk * dz;
-        while (k0 + 2 < s.size() && z[k0 + 1] < zz - 1e-9)
+        while (k0 + 2 < s.size() && z[k0 + 1] < zz - onSlice)
             ++k0;
         const std::size_t k1 = std::min(k0 + 1, s.size() - 1);
         const double span = z[k1] - z[k0];
-        const double t = span > 0 ? std::clamp((zz - z[k0]) / span, 0.0, 1.0) : 0.0;
+        double t = span > 0 ? std::clamp((zz - z[k0]) / span, 0.0, 1.0) : 0.0;
+        if (std::abs(zz - z[k0]) <= onSlice)
+            t = 0;
+        else if (std::abs(zz - z[k1]) <= onSlice)
+            t = 1;
+        // A plane strictly inside a stretch of no data is left without data (`outside`).
+        bool noData = false;
+        for (SliceGap& gap : v.gaps)
+            if (!gap.filled && t > 0 && t < 1 && std::abs(z[k0] - gap.fromMm) < onSlice &&
+                std::abs(z[k1] - gap.toMm) < onSlice) {
+                gap.firstPlane = gap.firstPlane > gap.lastPlane ? kk : gap.firstPlane;
+                gap.lastPlane = kk;
+                noData = true;
+            }
+        if (noData)
+            continue;
         for (int j = 0; j < g.dims[1]; ++j)
             for (int i = 0; i < g.dims[0]; ++i) {
                 const double pa = a0 + i * sx, pb = b0 + j * sy;

@@ -26,8 +26,16 @@ struct SliceSurvey {
     // The distance a resampled grid aims at: the finest slice distance, but no finer than a quarter
     // of the median (two slices 0.01 mm apart must not turn a CT into 30000 planes).
     double gridDistance = 0;
+    // Stretches between two slices wider than kNoDataFactor times the median distance: no data
+    // (or, with fillGaps, interpolated and said so).
+    std::vector<SliceGap> gaps;
     std::vector<std::string> notices;
+    std::vector<std::string> reconstructions;  // short lines for the header (Volume's)
 };
+
+// A stretch between two slices holds no data where it is wider than twice the series' usual
+// (median) slice distance.
+constexpr double kNoDataFactor = 2.0;
 
 // Sorts slice indices by position along the common normal (row x col). Throws InputError naming
 // the folder (and, when `names` are given, the slice's file) if a placement is not valid (numbers,
@@ -50,7 +58,8 @@ struct SeriesLayout {
 SeriesLayout layoutSeries(const std::vector<SlicePlacement>& slices,
                           const std::vector<std::string>& names, const std::string& what);
 
-SliceSurvey surveySlices(const std::vector<SlicePlacement>& sorted);
+// With fillGaps, stretches of no data are interpolated instead (and said so).
+SliceSurvey surveySlices(const std::vector<SlicePlacement>& sorted, bool fillGaps = false);
 
 // The regular grid the slices (sorted along the normal) are resampled onto: along the slice normal
 // at (at most) the survey's grid distance, covering every slice's extent. Decided before anything
@@ -62,9 +71,11 @@ Grid resampledGrid(const std::vector<SlicePlacement>& sorted, int columns, int r
 
 // The slices' pixels (stack: slice k's rows x columns, column index fastest) resampled onto
 // resampledGrid(): linear between slices, bilinear within a slice; `outside` where no slice
-// reaches.
+// reaches, and on the planes strictly inside an unfilled one of `gaps` (surveySlices'), whose
+// plane ranges the result's gaps give.
 Volume resampleSlices(const std::vector<SlicePlacement>& sorted, const std::vector<int16_t>& stack,
                       int columns, int rows, int16_t outside = -1024,
-                      std::size_t maxVoxels = std::size_t(1) << 31);
+                      std::size_t maxVoxels = std::size_t(1) << 31,
+                      const std::vector<SliceGap>& gaps = {});
 
 }  // namespace cv::io

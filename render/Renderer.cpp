@@ -172,13 +172,17 @@ struct Renderer::Impl {
     // width x height image the targets hold.
     std::optional<std::array<int, 4>> region;
 
+    std::vector<NoDataSlab> noData;  // the volume's (io/data/NoData.h)
+
     LayerPlan planFor(const ViewSettings& s) const {
-        return planLayers(
+        LayerPlan plan = planLayers(
             s, [this](const DataKey& key) { return fields.count(key) > 0; },
             [this](const std::string& name) -> const TransferFunction* {
                 const auto it = transfers.find(name);
                 return it == transfers.end() ? nullptr : &it->second;
             });
+        plan.noData = noData;
+        return plan;
     }
 
     std::optional<PixelRect> footprint(const ViewSettings& s) const {
@@ -325,6 +329,11 @@ Renderer::Renderer(const Luts& luts) {
 Renderer::~Renderer() = default;
 
 void Renderer::setVolume(const Volume& volume) {
+    std::vector<NoDataSlab> noData = noDataSlabs(volume);
+    if (int(noData.size()) > kMaxNoDataSlabs)
+        throw UsageError("the volume has " + std::to_string(noData.size()) +
+                         " stretches of no data; the renderer shows at most " +
+                         std::to_string(kMaxNoDataSlabs));
     gl::Texture storage = std::move(impl_->reserved);
     if (impl_->reservedDims != volume.grid.dims)
         storage.reset();  // before the new texture is made: never both in memory
@@ -333,6 +342,8 @@ void Renderer::setVolume(const Volume& volume) {
     impl_->countSetup(*impl_->volume);
     impl_->fields.clear();
     impl_->meshes.clear();
+    impl_->noData = std::move(noData);
+    impl_->plan.noData = impl_->noData;
     impl_->dirty = kStageAll;
 }
 

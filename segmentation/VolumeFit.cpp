@@ -53,6 +53,14 @@ Volume downsample(const Volume& volume, std::array<int, 3> factors) {
     const Grid& g = volume.grid;
     Volume out = volume.describedLike();
     out.grid = io::blockAveragedGrid(g, factors);
+    // A reduced plane that averaged a plane of no data holds none either.
+    for (SliceGap& gap : out.gaps)
+        if (gap.firstPlane <= gap.lastPlane) {
+            gap.firstPlane /= factors[2];
+            gap.lastPlane /= factors[2];
+        }
+    if (factors != std::array<int, 3>{1, 1, 1})
+        out.reconstructions.push_back(io::reductionLine(out.grid, factors));
     out.voxels.assign(out.grid.voxelCount(), 0);
     const std::size_t plane = std::size_t(g.dims[0]) * std::size_t(g.dims[1]);
     for (int k = 0; k < out.grid.dims[2]; ++k) {

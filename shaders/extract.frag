@@ -9,8 +9,9 @@
 // integrates from there to the nearest focus surface. A surface is the first
 // sample at or above its iso-value, refined by bisection; cells whose maximum lies below the
 // iso-value are jumped over. A volume layer integrates from its start up to the next surface hit.
-// Rays run only where the crop box and the clip planes keep the CT (lib/span.glsl): a surface
-// met where that begins is a cut face (the normals pass marks it).
+// Rays run only where the crop box and the clip planes keep the CT, and not through slabs of no
+// data (lib/span.glsl): a surface met where that begins, or beyond no data, is a cut face (the
+// normals pass marks it).
 #version 450 core
 
 #include "lib/fields.glsl"
@@ -30,6 +31,26 @@ uniform float uTransferRows;
 
 vec3 gEye;
 vec3 gDir;
+RaySpan gRay;  // this pixel's ray: its span and its crossings of no data (lib/span.glsl)
+
+#if CV_NO_DATA_SLABS > 0
+// A step of the march from prev (everything up to it below the iso-value) to next, kept out of the
+// slabs of no data: a step that reaches one samples its near side first, and then goes on from its
+// far side, where the first sample at or above the iso-value is a hit on a cut face.
+void avoidNoData(inout float prev, inout float next) {
+    for (int k = 0; k < CV_NO_DATA_SLABS; ++k) {
+        vec2 slab = gRay.noData[k];
+        if (slab.x < slab.y && slab.y > prev && slab.x < next) {
+            if (prev < slab.x) {
+                next = min(next, slab.x);
+            } else {
+                prev = slab.y;
+                next = slab.y;
+            }
+        }
+    }
+}
+#endif
 
 // First t in [ta, tb] where field f reaches iso; -1 if none.
 // Shaped for SIMD lanes (a GPU's, or llvmpipe's, which runs both sides of every branch with lanes
@@ -53,6 +74,9 @@ float marchSurface(int f, float iso, float ta, float tb) {
 
     float tPrev = ta;  // last point known to lie below iso
     float t = ta;
+#if CV_NO_DATA_SLABS > 0
+    avoidNoData(tPrev, t);
+#endif
     float v = texture(uFields[f], oTex + t * dTex).r * uFieldScale[f];
     bool found = false;
     for (int guard = 0; guard < 100000; ++guard) {
@@ -78,6 +102,10 @@ float marchSurface(int f, float iso, float ta, float tb) {
                 }
             }
         }
+#if CV_NO_DATA_SLABS > 0
+        avoidNoData(prev, next);
+        if (prev >= tb) break;
+#endif
         tPrev = prev;
         t = next;
         v = texture(uFields[f], oTex + t * dTex).r * uFieldScale[f];
@@ -102,6 +130,9 @@ vec4 integrateVolume(int i, float ta, float tb, out float tFirst) {
     vec4 acc = vec4(0.0);
     tFirst = -1.0;
     for (float t = ta; t < tb && acc.a < 0.99; t += dt) {
+#if CV_NO_DATA_SLABS > 0
+        if (inNoData(gEye + t * gDir)) continue;  // nothing known there: no matter
+#endif
         float hu = fieldAtIndex(0, o + t * d);
         float x = (hu - uTransferRange.x) / (uTransferRange.y - uTransferRange.x);
         vec4 c = texture(uTransfer, vec2(clamp(x, 0.0, 1.0), row));
@@ -173,8 +204,8 @@ void main() {
     gDir = rayDirection(imageUv());
     gPixel = ivec2(gl_FragCoord.xy);
     CV_EACH_LAYER(clearLayer)
-    RaySpan span = raySpan(gEye, gDir);
-    gSpan = vec2(span.t0, span.t1);
+    gRay = raySpan(gEye, gDir);
+    gSpan = vec2(gRay.t0, gRay.t1);
     if (gSpan.x > gSpan.y) return;
     gStart = gSpan.x;
     gNearestFocus = gSpan.y;

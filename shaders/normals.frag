@@ -24,7 +24,10 @@ ivec2 gPixel;
 vec3 gDir;
 RaySpan gSpan;
 
-vec4 cutNormal(vec3 V) { return vec4(dot(gSpan.entry, V) < 0.0 ? -gSpan.entry : gSpan.entry, 2.0); }
+vec4 cutNormal(float t, vec3 V) {
+    vec3 n = cutFaceNormal(gSpan, t);
+    return vec4(dot(n, V) < 0.0 ? -n : n, 2.0);
+}
 
 void normalOf(int i) {
     if (kLayerKind[i] != kKindSurface) return;
@@ -36,7 +39,7 @@ void normalOf(int i) {
     if (isHit(pos)) {
         int f = kLayerField[i];
         vec3 V = normalize(uEye - pos.xyz);
-        n = onCutFace(gSpan, pos.w) ? cutNormal(V) : vec4(surfaceNormal(f, lpsToFieldIndex(f, pos.xyz), V, false), 1.0);
+        n = onCutFace(gSpan, pos.w) ? cutNormal(pos.w, V) : vec4(surfaceNormal(f, lpsToFieldIndex(f, pos.xyz), V, false), 1.0);
     }
     imageStore(uNormalsOut, ivec3(gPixel, i), n);
 }
@@ -51,7 +54,7 @@ void smoothCtLayers() {
         vec4 n = vec4(0.0);
         if (isHit(pos)) {
             vec3 V = normalize(uEye - pos.xyz);
-            n = onCutFace(gSpan, pos.w) ? cutNormal(V) : vec4(surfaceNormal(0, lpsToFieldIndex(0, pos.xyz), V, true), 1.0);
+            n = onCutFace(gSpan, pos.w) ? cutNormal(pos.w, V) : vec4(surfaceNormal(0, lpsToFieldIndex(0, pos.xyz), V, true), 1.0);
         }
         imageStore(uNormalsOut, ivec3(gPixel, i), n);
     }

@@ -2,15 +2,22 @@
 
 #include <algorithm>
 
+#include "io/data/NoData.h"
 #include "segmentation/LabelOps.h"
 
 namespace cv::app {
 
-std::optional<double> probeLps(const Volume& volume, Vec3 lps) {
+VolumeProbe probeVolume(const Volume& volume, Vec3 lps) {
     double v = 0;
     if (!sampleTrilinear(volume.grid, volume.voxels, volume.grid.lpsToIndex(lps), v))
-        return std::nullopt;
-    return v;
+        return {std::nullopt, "outside the volume"};
+    if (inNoData(noDataSlabs(volume), lps))
+        return {std::nullopt, "no data"};
+    return {v, {}};
+}
+
+std::optional<double> probeLps(const Volume& volume, Vec3 lps) {
+    return probeVolume(volume, lps).value;
 }
 
 nlohmann::ordered_json infoReport(const Study& s, const std::vector<Vec3>& probes) {
@@ -34,6 +41,16 @@ nlohmann::ordered_json infoReport(const Study& s, const std::vector<Vec3>& probe
     j["min"] = v.voxels.empty() ? 0 : int(*lo);
     j["max"] = v.voxels.empty() ? 0 : int(*hi);
     j["warnings"] = s.notices;
+    // Along the slice normal, as the notices print them: no data, and (--fill-gaps) interpolated.
+    json gaps = json::array(), filled = json::array();
+    for (const SliceGap& gap : v.gaps)
+        (gap.filled ? filled : gaps).push_back({gap.fromMm, gap.toMm});
+    j["gaps_mm"] = gaps;
+    if (!filled.empty())
+        j["interpolated_mm"] = filled;
+    j["orientation_known"] = v.orientationKnown;
+    j["values"] = showsHounsfield(v) ? "HU" : "not HU";
+    j["reconstructions"] = v.reconstructions;
     if (s.labelsAsStored) {
         json labels = json::array();
         const auto stats = seg::segmentStats(*s.labelsAsStored);
@@ -50,9 +67,12 @@ nlohmann::ordered_json infoReport(const Study& s, const std::vector<Vec3>& probe
     if (!probes.empty()) {
         json list = json::array();
         for (const Vec3& p : probes) {
-            const auto value = probeLps(v, p);
-            list.push_back(
-                {{"lps", {p.x, p.y, p.z}}, {"value", value ? json(*value) : json(nullptr)}});
+            const VolumeProbe probe = probeVolume(v, p);
+            json entry = {{"lps", {p.x, p.y, p.z}},
+                          {"value", probe.value ? json(*probe.value) : json(nullptr)}};
+            if (!probe.value)
+                entry["reason"] = probe.reason;
+            list.push_back(entry);
         }
         j["probes"] = list;
     }

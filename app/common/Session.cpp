@@ -237,8 +237,9 @@ Vec3 vecFrom(const json& j, Setting s, const std::string& what, std::string_view
 
 // ---- The Custom rows: input, layers, clip_planes.
 
-const std::vector<std::string> kInputKeys = {"dicom",       "series", "volume",       "labels",
-                                             "label_names", "sample", "remove_table", "segments"};
+const std::vector<std::string> kInputKeys = {"dicom",        "series",      "volume",
+                                             "labels",       "label_names", "sample",
+                                             "remove_table", "fill_gaps",   "segments"};
 
 // input.segments: the label map's segments as the user named and coloured them, one object each.
 ojson segmentsJson(const std::vector<Segment>& segments) {
@@ -317,10 +318,15 @@ std::vector<Segment> readSegments(const json& list, const std::string& what) {
 }
 
 ojson inputJson(const StudyRequest& in) {
-    return {{"dicom", in.dicomFolder},        {"series", in.series},
-            {"volume", in.volumeFile},        {"labels", in.labelsFile},
-            {"label_names", in.labelNames},   {"sample", in.sample},
-            {"remove_table", in.removeTable}, {"segments", segmentsJson(in.segments)}};
+    return {{"dicom", in.dicomFolder},
+            {"series", in.series},
+            {"volume", in.volumeFile},
+            {"labels", in.labelsFile},
+            {"label_names", in.labelNames},
+            {"sample", in.sample},
+            {"remove_table", in.removeTable},
+            {"fill_gaps", in.fillGaps},
+            {"segments", segmentsJson(in.segments)}};
 }
 
 void readInput(const json& j, StudyRequest& in, const std::string& what) {
@@ -342,12 +348,15 @@ void readInput(const json& j, StudyRequest& in, const std::string& what) {
     in.labelsFile = text("labels");
     in.labelNames = text("label_names");
     in.sample = text("sample");
-    if (s->contains("remove_table")) {
-        const json& v = s->at("remove_table");
+    for (const auto& [key, flag] :
+         {std::pair{"remove_table", &in.removeTable}, std::pair{"fill_gaps", &in.fillGaps}}) {
+        if (!s->contains(key))
+            continue;
+        const json& v = s->at(key);
         if (!v.is_boolean())
-            throw InputError(what + ": \"input.remove_table\" must be true or false, not " +
+            throw InputError(what + ": \"input." + key + "\" must be true or false, not " +
                              describe(v));
-        in.removeTable = v.get<bool>();
+        *flag = v.get<bool>();
     }
     if (s->contains("segments"))
         in.segments = readSegments(s->at("segments"), what);

@@ -203,13 +203,27 @@ CropPanel::CropPanel(QWidget* parent) : QWidget(parent) {
         if (!syncing_)
             emit removeTableRequested(on);
     });
+    fillGaps_ = new QCheckBox("Interpolate across missing slices", this);
+    fillGaps_->setObjectName("fillGaps");
+    fillGaps_->setToolTip(
+        "Stretches of the series without slices are shown as no data; ticked, the study is "
+        "reloaded with them interpolated between the slices on either side (said in the header "
+        "and in exports)");
+    layout->addWidget(fillGaps_);
+    connect(fillGaps_, &QCheckBox::toggled, this, [this](bool on) {
+        if (!syncing_)
+            emit fillGapsRequested(on);
+    });
     layout->addStretch();
-    setStudy(nullptr, false);
+    setStudy(nullptr, false, false);
 }
 
-void CropPanel::setStudy(const Study* study, bool removeTable) {
+void CropPanel::setStudy(const Study* study, bool removeTable, bool fillGaps) {
     syncing_ = true;
     removeTable_->setChecked(removeTable);
+    fillGaps_->setChecked(fillGaps);
+    // Only a series with stretches without slices has anything to interpolate.
+    fillGaps_->setEnabled(study && !study->volume.gaps.empty());
     if (study) {
         grid_ = study->volume.grid;
         render::CropBox b{{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}};

@@ -26,9 +26,9 @@ class CropPanel : public QWidget {
     explicit CropPanel(QWidget* parent = nullptr);
 
     // The study whose extent ranges the limits (null: the panel is disabled); the limits start
-    // at the whole volume. removeTable: whether it was loaded with the table removed. Does not
-    // emit.
-    void setStudy(const Study* study, bool removeTable);
+    // at the whole volume. removeTable, fillGaps: whether it was loaded with the table removed,
+    // with its stretches without slices interpolated. Does not emit.
+    void setStudy(const Study* study, bool removeTable, bool fillGaps);
     // Shows these settings (does not emit).
     void setSettings(const render::ViewSettings& s);
 
@@ -40,6 +40,8 @@ class CropPanel : public QWidget {
     void settingsEdited(const std::function<void(cv::render::ViewSettings&)>& change);
     // The user ticked or unticked "Remove table": the study is to be reloaded with it.
     void removeTableRequested(bool on);
+    // The user ticked or unticked "Interpolate across missing slices": likewise reloaded.
+    void fillGapsRequested(bool on);
 
   private:
     void emitCrop();
@@ -60,6 +62,7 @@ class CropPanel : public QWidget {
     QDoubleSpinBox* cutWindow_ = nullptr;
     QDoubleSpinBox* cutLevel_ = nullptr;
     QCheckBox* removeTable_ = nullptr;
+    QCheckBox* fillGaps_ = nullptr;
 };
 
 }  // namespace cv::app

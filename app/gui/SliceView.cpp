@@ -11,6 +11,7 @@
 
 #include "app/common/SettingsRanges.h"
 #include "app/gui/MeasurementStore.h"
+#include "io/data/NoData.h"
 
 namespace cv::app {
 
@@ -179,7 +180,8 @@ SliceReadout SliceView::readoutAt(QPointF pos) const {
         r.voxel[std::size_t(a)] = int(std::lround(idx[a]));
         r.inside = r.inside && r.voxel[std::size_t(a)] >= 0 && r.voxel[std::size_t(a)] < g.dims[a];
     }
-    if (r.inside)
+    r.noData = r.inside && inNoData(noDataSlabs(study_->volume), r.lps);
+    if (r.inside && !r.noData)
         r.hu = study_->volume.at(r.voxel[0], r.voxel[1], r.voxel[2]);
     if (r.inside && r.slice.axis >= 0)  // on a tilted grid the slice under the cursor
         r.slice.index = r.voxel[std::size_t(r.slice.axis)];
@@ -194,10 +196,11 @@ QString SliceView::readoutText(const SliceReadout& r) const {
     const QString slice = r.slice.axis >= 0
                               ? QString("slice %1/%2").arg(r.slice.index + 1).arg(r.slice.count)
                               : QString("oblique");
-    const bool ct =
-        !study_ || study_->volume.study.modality.empty() || study_->volume.study.modality == "CT";
+    const bool ct = !study_ || showsHounsfield(study_->volume);
     if (!r.inside)
         return QString("%1: outside the volume  %2").arg(viewTitle(orientation_), lps);
+    if (r.noData)
+        return QString("%1: no data (no slices here)  %2").arg(viewTitle(orientation_), lps);
     return QString("%1: %2 %3  %4  voxel %5, %6, %7  %8")
         .arg(viewTitle(orientation_))
         .arg(ct ? "HU" : "value")
@@ -216,6 +219,7 @@ void SliceView::rebuild() {
     }
     dirty_ = false;
     image_ = QImage();
+    noDataRect_ = QRectF();
     if (!study_ || width() < 2 || height() < 2) {
         update();
         return;
@@ -236,6 +240,9 @@ void SliceView::rebuild() {
     std::vector<int> labelAt(labels ? std::size_t(w) * std::size_t(h) : 0, 0);
     const Mat3 toIndex = inverse(grid.indexToLpsMatrix());
     const Vec3 di = toIndex * (p.right * p.mmPerPixel);
+    // Stretches without slices are hatched, never interpolated (docs/RENDERING.md, "No data").
+    const std::vector<NoDataSlab> noData = noDataSlabs(v);
+    int noX0 = p.width, noY0 = p.height, noX1 = -1, noY1 = -1;
     for (int y = 0; y < p.height; ++y) {
         QRgb* row = reinterpret_cast<QRgb*>(image_.scanLine(y));
         Vec3 idx = toIndex * (p.lpsAt(0, y) - grid.origin);
@@ -243,6 +250,15 @@ void SliceView::rebuild() {
             double hu = 0;
             if (!sampleTrilinear(grid, v.voxels, idx, hu)) {
                 row[x] = qRgb(0, 0, 0);
+                continue;
+            }
+            if (!noData.empty() && inNoData(noData, p.lpsAt(x, y))) {
+                const int stripe = ((x + y) / std::max(int(6 * dpr), 1)) % 2;
+                row[x] = stripe ? qRgb(58, 44, 44) : qRgb(30, 24, 24);
+                noX0 = std::min(noX0, x);
+                noY0 = std::min(noY0, y);
+                noX1 = std::max(noX1, x);
+                noY1 = std::max(noY1, y);
                 continue;
             }
             const int g = windowed(hu, window_, level_);
@@ -260,6 +276,9 @@ void SliceView::rebuild() {
             labelAt[std::size_t(y) * std::size_t(w) + std::size_t(x)] = value;
         }
     }
+    if (noX1 >= noX0)
+        noDataRect_ =
+            QRectF(noX0 / dpr, noY0 / dpr, (noX1 - noX0 + 1) / dpr, (noY1 - noY0 + 1) / dpr);
     if (labels && overlayOpacity_ > 0 && !segmentOf_.empty()) {
         // The label colours over the grey: every labelled pixel, or (outline) only those with a
         // differently labelled neighbour, at the opacity chosen.
@@ -379,16 +398,24 @@ void SliceView::paintEvent(QPaintEvent*) {
     QFont f = painter.font();
     f.setBold(true);
     painter.setFont(f);
-    const auto letters = p.edgeLetters();
     const int m = 6, fh = painter.fontMetrics().height();
-    painter.drawText(QRect(m, 0, 40, height()), Qt::AlignLeft | Qt::AlignVCenter,
-                     QString::fromStdString(letters[0]));
-    painter.drawText(QRect(width() - 40 - m, 0, 40, height()), Qt::AlignRight | Qt::AlignVCenter,
-                     QString::fromStdString(letters[1]));
-    painter.drawText(QRect(0, m, width(), fh), Qt::AlignHCenter | Qt::AlignTop,
-                     QString::fromStdString(letters[2]));
-    painter.drawText(QRect(0, height() - fh - m, width(), fh), Qt::AlignHCenter | Qt::AlignBottom,
-                     QString::fromStdString(letters[3]));
+    // Orientation letters only where the file said how the patient lies.
+    if (!study_ || study_->volume.orientationKnown) {
+        const auto letters = p.edgeLetters();
+        painter.drawText(QRect(m, 0, 40, height()), Qt::AlignLeft | Qt::AlignVCenter,
+                         QString::fromStdString(letters[0]));
+        painter.drawText(QRect(width() - 40 - m, 0, 40, height()),
+                         Qt::AlignRight | Qt::AlignVCenter, QString::fromStdString(letters[1]));
+        painter.drawText(QRect(0, m, width(), fh), Qt::AlignHCenter | Qt::AlignTop,
+                         QString::fromStdString(letters[2]));
+        painter.drawText(QRect(0, height() - fh - m, width(), fh),
+                         Qt::AlignHCenter | Qt::AlignBottom, QString::fromStdString(letters[3]));
+    }
+    if (!noDataRect_.isEmpty()) {  // the hatched stretch says what it is
+        painter.setPen(QColor(255, 170, 150));
+        painter.drawText(noDataRect_, Qt::AlignCenter | Qt::TextWordWrap, "no data");
+        painter.setPen(QColor(255, 220, 0));
+    }
     f.setBold(false);
     painter.setFont(f);
     const SliceIndex s = study_ ? sliceIndexOf(p, study_->volume.grid, sliceTilt()) : SliceIndex{};
@@ -403,14 +430,12 @@ void SliceView::paintEvent(QPaintEvent*) {
     if (cursor_) {  // the readout under the cursor, bottom left
         const SliceReadout& r = *cursor_;
         QStringList lines;
-        if (r.inside) {
-            lines << QString("%1 %2")
-                         .arg(study_->volume.study.modality.empty() ||
-                                      study_->volume.study.modality == "CT"
-                                  ? "HU"
-                                  : "Value")
-                         .arg(r.hu)
-                  << QString("voxel %1, %2, %3").arg(r.voxel[0]).arg(r.voxel[1]).arg(r.voxel[2]);
+        if (r.inside && r.noData) {
+            lines << QString("no data (no slices here)");
+        } else if (r.inside) {
+            lines
+                << QString("%1 %2").arg(showsHounsfield(study_->volume) ? "HU" : "Value").arg(r.hu)
+                << QString("voxel %1, %2, %3").arg(r.voxel[0]).arg(r.voxel[1]).arg(r.voxel[2]);
         }
         lines << QString("LPS %1, %2, %3 mm")
                      .arg(r.lps.x, 0, 'f', 1)

@@ -36,7 +36,8 @@ struct SliceReadout {
     Vec3 lps;                           // LPS mm of the point on the plane
     std::array<int, 3> voxel{0, 0, 0};  // the voxel whose centre is nearest (i, j, k from 0)
     int hu = 0;                         // that voxel's own value (HU for CT), not the display's
-    SliceIndex slice;                   // the slice shown (axis -1: oblique)
+    bool noData = false;  // in a stretch of the series without slices (io/data/NoData.h)
+    SliceIndex slice;     // the slice shown (axis -1: oblique)
 };
 
 class SliceView : public QWidget {
@@ -136,6 +137,8 @@ class SliceView : public QWidget {
     std::optional<Edit> edit_;
     bool dirty_ = true;  // the image is out of date (rebuilt when shown)
     QImage image_;
+    // Where image_ shows no data (hatched), in logical pixels; empty where it shows none.
+    QRectF noDataRect_;
     QPoint dragFrom_;
     double dragWindow_ = 0, dragLevel_ = 0;
     bool panning_ = false;

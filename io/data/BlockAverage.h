@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "io/data/Grid.h"
 
@@ -26,5 +27,14 @@ Grid blockAveragedGrid(const Grid& grid, const std::array<int, 3>& factors);
 // each output voxel the rounded mean of the voxels of its block.
 void averageSlab(const int16_t* slab, int planes, int columns, int rows,
                  const std::array<int, 3>& factors, int16_t* out);
+
+// "reduced to 256 x 256 x 300 voxels (averaged 2 x 2 x 2)": the reconstruction line of a
+// Volume reduced onto `reduced`.
+inline std::string reductionLine(const Grid& reduced, const std::array<int, 3>& factors) {
+    auto n = [](int v) { return std::to_string(v); };
+    return "reduced to " + n(reduced.dims[0]) + " x " + n(reduced.dims[1]) + " x " +
+           n(reduced.dims[2]) + " voxels (averaged " + n(factors[0]) + " x " + n(factors[1]) +
+           " x " + n(factors[2]) + ")";
+}
 
 }  // namespace cv::io

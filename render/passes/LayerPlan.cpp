@@ -97,6 +97,7 @@ std::string shaderDefines(const LayerPlan& plan) {
            "#define CV_FOCUS_SURFACE " + std::to_string(std::max(plan.focusSurface, 0)) + "\n" +
            "#define CV_HAS_FOCUS_SURFACE " + (plan.focusSurface >= 0 ? "1" : "0") + "\n" +
            "#define CV_HAS_MESH_LAYERS " + (meshes ? "1" : "0") + "\n" +
+           "#define CV_NO_DATA_SLABS " + std::to_string(plan.noData.size()) + "\n" +
            "#define CV_EACH_LAYER(F)" + forward + "\n" + "#define CV_EACH_LAYER_BACKWARDS(F)" +
            backward + "\n";
 }

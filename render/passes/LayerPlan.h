@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "io/data/NoData.h"
 #include "render/DataKey.h"
 #include "render/TransferFunction.h"
 #include "render/ViewSettings.h"
@@ -32,6 +33,9 @@ struct LayerPlan {
     std::vector<TransferFunction> transfers;        // one per volume layer
     int focusSurface =
         -1;  // the first focus surface layer (a proximity target: surfaces, meshes with a field)
+    // Where the CT holds no data (io/data/NoData.h), which every ray-cast layer leaves out as a
+    // cut; the renderer gives them from its volume. Their number is compiled in.
+    std::vector<NoDataSlab> noData;
 };
 
 // The key of a mesh focus layer's field (seg::meshIndicator), by which distance importance

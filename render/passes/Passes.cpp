@@ -45,7 +45,19 @@ gl::Texture uploadLut(const Lut& lut) {
     return t;
 }
 
-void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& s, const CameraFrame& camera) {
+void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& s, const CameraFrame& camera,
+                     const std::vector<NoDataSlab>& noData) {
+    if (!noData.empty()) {
+        std::vector<gl::Vec4f> slabs;
+        std::vector<float> to;
+        for (const NoDataSlab& n : noData) {
+            slabs.push_back(
+                {float(n.normal.x), float(n.normal.y), float(n.normal.z), float(n.fromMm)});
+            to.push_back(float(n.toMm));
+        }
+        p.set("uNoData", std::span<const gl::Vec4f>(slabs));
+        p.set("uNoDataTo", std::span<const float>(to));
+    }
     p.set("uCropOn", s.cropLps ? 1 : 0);
     if (s.cropLps) {
         p.set("uCropMin", s.cropLps->min);
@@ -100,7 +112,7 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     bindImageForWriting(gl::kImageNormals, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
     setCameraUniforms(p, camera, t);
-    setClipUniforms(p, s, camera);
+    setClipUniforms(p, s, camera, plan.noData);
     setLayerUniforms(p, plan);
     p.set("uStepVoxels", float(s.stepVoxels));
     p.set("uSkipEmpty", s.emptySpaceSkipping ? 1 : 0);
@@ -142,7 +154,7 @@ void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const
     setLayerUniforms(p, plan);
     bindInput(p, "uPositions", t.position, kFirstInputUnit);
     setCameraUniforms(p, camera, t);
-    setClipUniforms(p, s, camera);
+    setClipUniforms(p, s, camera, plan.noData);
     drawForImageStores(p, t.width, t.height);
 }
 
@@ -168,7 +180,7 @@ void ProximityPass::run(const FieldSlots& fields, const CameraFrame& camera, con
     bindImageForWriting(gl::kImageProximity, t.proximity.id(), GL_R32F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);
-    setClipUniforms(p, s, camera);
+    setClipUniforms(p, s, camera, plan.noData);
     bindInput(p, "uPositions", t.position, kFirstInputUnit);
     bindInput(p, "uNormals", t.normal, kFirstInputUnit + 1);
     p.set("uMaxDistance", plan.focusSurface >= 0 ? float(s.maxProximityMm) : 0.0f);

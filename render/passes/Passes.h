@@ -32,9 +32,10 @@ using FieldSlots = std::vector<const VolumeTexture*>;
 // The camera, and where `targets` lie in the whole image (shaders/lib/camera.glsl).
 void setCameraUniforms(const gl::ShaderProgram& p, const CameraFrame& camera,
                        const LayerTargets& targets);
-// The crop box and the clip planes in force (render/Clipping.h; shaders/lib/clip.glsl).
+// The crop box and the clip planes in force (render/Clipping.h; shaders/lib/clip.glsl), and the
+// slabs of no data of programs compiled with them (LayerPlan::noData).
 void setClipUniforms(const gl::ShaderProgram& p, const ViewSettings& settings,
-                     const CameraFrame& camera);
+                     const CameraFrame& camera, const std::vector<NoDataSlab>& noData = {});
 // A 256x1 RGB8 texture of a LUT, linearly filtered (the twin of Lut's lookup).
 gl::Texture uploadLut(const Lut& lut);
 // The layers' iso-values (the rest of the plan is compiled in).

@@ -4,17 +4,39 @@
 
 const int kMaxClipPlanes = CV_MAX_CLIP_PLANES;  // render/gl/ShaderConstants.h
 
+// Where the CT holds no data (io/data/NoData.h: a stretch of the series no slice covers): every
+// ray-cast layer leaves it out as a cut. CV_NO_DATA_SLABS comes with the layer plan
+// (render/passes/LayerPlan.cpp); programs without it (meshes) are not cut there.
+#ifndef CV_NO_DATA_SLABS
+#define CV_NO_DATA_SLABS 0
+#endif
+#if CV_NO_DATA_SLABS > 0
+uniform vec4 uNoData[CV_NO_DATA_SLABS];  // (n, from): no data where from < dot(n, P) < to
+uniform float uNoDataTo[CV_NO_DATA_SLABS];
+
+bool inNoData(vec3 P) {
+    for (int k = 0; k < CV_NO_DATA_SLABS; ++k) {
+        float z = dot(uNoData[k].xyz, P);
+        if (z > uNoData[k].w && z < uNoDataTo[k]) return true;
+    }
+    return false;
+}
+#endif
+
 uniform int uCropOn;
 uniform vec3 uCropMin;
 uniform vec3 uCropMax;
 uniform int uClipPlaneCount;
 uniform vec4 uClipPlanes[kMaxClipPlanes];  // (n, w): the half-space dot(n, P) + w >= 0 is kept
 
-// Whether P (LPS mm) lies in what the crop box and the clip planes keep.
+// Whether P (LPS mm) lies in what the crop box and the clip planes keep, and holds data.
 bool insideCut(vec3 P) {
     if (uCropOn != 0 && (any(lessThan(P, uCropMin)) || any(greaterThan(P, uCropMax)))) return false;
     for (int k = 0; k < uClipPlaneCount; ++k)
         if (dot(uClipPlanes[k].xyz, P) + uClipPlanes[k].w < 0.0) return false;
+#if CV_NO_DATA_SLABS > 0
+    if (inNoData(P)) return false;
+#endif
     return true;
 }
 

@@ -5,6 +5,11 @@
 struct RaySpan {
     float t0, t1;  // mm along the ray; empty where t0 > t1
     vec3 entry;    // outward normal (LPS, unit) of the face the ray enters by
+#if CV_NO_DATA_SLABS > 0
+    // Where the ray crosses each slab of no data (lib/clip.glsl): (enter, leave) in mm, enter >
+    // leave where it does not. The far side of each is a cut face.
+    vec2 noData[CV_NO_DATA_SLABS];
+#endif
 };
 
 RaySpan raySpan(vec3 eye, vec3 dir) {
@@ -26,8 +31,37 @@ RaySpan raySpan(vec3 eye, vec3 dir) {
             s.entry = normalize(uFieldGradToLps[0] * n);  // a plane's normal maps as a gradient
         }
     cutSpan(eye, dir, s.t0, s.t1, s.entry);
+#if CV_NO_DATA_SLABS > 0
+    for (int k = 0; k < CV_NO_DATA_SLABS; ++k) {
+        vec3 n = uNoData[k].xyz;
+        float z0 = dot(n, eye), rate = dot(n, dir);
+        if (abs(rate) < 1e-9) {
+            bool within = z0 > uNoData[k].w && z0 < uNoDataTo[k];
+            s.noData[k] = within ? vec2(-1e30, 1e30) : vec2(1.0, -1.0);
+        } else {
+            float ta = (uNoData[k].w - z0) / rate, tb = (uNoDataTo[k] - z0) / rate;
+            s.noData[k] = vec2(min(ta, tb), max(ta, tb));
+        }
+    }
+#endif
     return s;
 }
 
-// Whether a hit at t (mm) of the ray lies on a cut face: where the span begins, the eye outside.
-bool onCutFace(RaySpan s, float t) { return s.t0 > 0.0 && abs(t - s.t0) < 1e-3; }
+// Whether a hit at t (mm) of the ray lies on a cut face: where the span begins, the eye outside,
+// or where the ray leaves a slab of no data.
+bool onCutFace(RaySpan s, float t) {
+#if CV_NO_DATA_SLABS > 0
+    for (int k = 0; k < CV_NO_DATA_SLABS; ++k)
+        if (s.noData[k].x < s.noData[k].y && abs(t - s.noData[k].y) < 1e-3) return true;
+#endif
+    return s.t0 > 0.0 && abs(t - s.t0) < 1e-3;
+}
+
+// The outward normal (LPS, unit) of the cut face a hit at t lies on (onCutFace).
+vec3 cutFaceNormal(RaySpan s, float t) {
+#if CV_NO_DATA_SLABS > 0
+    for (int k = 0; k < CV_NO_DATA_SLABS; ++k)
+        if (s.noData[k].x < s.noData[k].y && abs(t - s.noData[k].y) < 1e-3) return uNoData[k].xyz;
+#endif
+    return s.entry;
+}

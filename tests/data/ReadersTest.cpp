@@ -63,7 +63,7 @@ TEST(DicomGeometry, TiltedUnevenSeriesIsFlagged) {
     };
     EXPECT_TRUE(has("uneven slice distances")) << "never silently mis-spaced";
     EXPECT_TRUE(has("tilt of 18.5"));
-    EXPECT_TRUE(has("slices missing between"));
+    EXPECT_TRUE(has("slices farther apart than the usual 4.00 mm between 19.4 and 110.4 mm"));
 }
 
 // ONE volume over the whole scanned range, each slice's pixels at the LPS points its tags give.
@@ -129,7 +129,8 @@ TEST(DicomGeometry, GoldenGeometryOfEveryCtSet) {
          0.317305,
          0.948324,
          28,
-         {"gantry tilt of 18.5 degrees", "slices missing between 19.4 to 110.4 mm",
+         {"gantry tilt of 18.5 degrees",
+          "slices farther apart than the usual 4.00 mm between 19.4 and 110.4 mm",
           "uneven slice distances (1.08 to 7.00 mm)"}},
         {"ct/philips-phantom-5mm",
          {512, 512, 28},

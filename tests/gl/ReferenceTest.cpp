@@ -519,6 +519,62 @@ TEST_F(ReferenceTest, TheVolumesOwnEdgeIsACutFace) {
     EXPECT_LT(d.fractionOverTolerance, 0.01) << "cut faces against the reference";
 }
 
+TEST_F(ReferenceTest, NoDataIsLeftOutAndBothItsSidesAreCutFaces) {
+    // Eight planes through the ball's middle hold no data (a stretch of a series without slices):
+    // nothing may be drawn there, and what the rays meet beyond it is a cut, not skin or bone.
+    Volume gapped = phantom.volume;
+    const Grid& g = gapped.grid;
+    const std::size_t plane = std::size_t(g.dims[0]) * std::size_t(g.dims[1]);
+    std::fill(gapped.voxels.begin() + std::ptrdiff_t(20 * plane),
+              gapped.voxels.begin() + std::ptrdiff_t(28 * plane), int16_t(-1024));
+    SliceGap gap;
+    gap.fromMm = g.indexToLps({0, 0, 19}).z;
+    gap.toMm = g.indexToLps({0, 0, 28}).z;
+    gap.firstPlane = 20;
+    gap.lastPlane = 27;
+    gapped.gaps = {gap};
+    renderer->setVolume(gapped);
+    render::reference::Scene scene;
+    scene.ct = &gapped;
+    auto matches = [&](const render::ViewSettings& s, const char* name) {
+        renderer->setSettings(s);
+        renderer->render(target->framebuffer());
+        const render::RgbaImage gl = target->read();
+        const render::RgbaImage cpu = render::reference::renderFrame(scene, s, kW, kH);
+        const ImageDiff d = compareImages(gl, cpu, 2);
+        if (d.fractionOverTolerance > 0.01)
+            writeComparison(name, gl, cpu);
+        EXPECT_LT(d.fractionOverTolerance, 0.01) << name << " against the reference";
+    };
+    // From the side, level: the centre ray runs inside the stretch and meets nothing.
+    render::ViewSettings side = base();
+    side.camera = {};
+    side.camera.view = render::ViewDirection::Left;
+    side.camera.zoom = 1.8;
+    side.hasFocusPoint = false;
+    renderer->setSettings(side);
+    const render::PixelProbe level = renderer->probe(kW / 2, kH / 2);
+    EXPECT_FALSE(level.layers[0].hit || level.layers[1].hit) << "no anatomy where no data is";
+    matches(side, "ref-no-data-side");
+    // From above at 10 degrees, distance importance: the centre ray crosses the stretch inside
+    // the ball and meets the lower part's top, a cut face with no proximity figure.
+    render::ViewSettings above = base();
+    above.importance = render::ImportanceMode::Distance;
+    above.distanceScaleMm = 12;
+    renderer->setSettings(above);
+    const render::PixelProbe p = renderer->probe(kW / 2, kH / 2);
+    ASSERT_TRUE(p.layers[0].hit);
+    EXPECT_TRUE(p.layers[0].onCut) << "the far side of no data is a cut face";
+    EXPECT_NEAR(p.layers[0].lps.z, gap.fromMm, 0.05);
+    EXPECT_FALSE(p.normalDistanceMm);
+    matches(above, "ref-no-data-above");
+    // Without the stretch the same pixel meets the ball's skin itself.
+    renderer->setVolume(phantom.volume);
+    renderer->setSettings(above);
+    const render::PixelProbe whole = renderer->probe(kW / 2, kH / 2);
+    EXPECT_FALSE(whole.layers[0].onCut);
+}
+
 TEST_F(ReferenceTest, DistanceImportanceOverEveryFocusInAnyOrder) {
     // Two focus surfaces, the segment ball and the bone: the distance is to the nearer, whichever
     // comes first in the list.

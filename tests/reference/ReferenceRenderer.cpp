@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "io/data/MeshTopology.h"
+#include "io/data/NoData.h"
 #include "io/data/Volume.h"
 #include "reference/Shading.h"
 #include "render/Camera.h"
@@ -105,12 +106,47 @@ Hit surfaceHit(Vec3 p, double t) {
     return h;
 }
 
-// First t in [ta, tb] where the field reaches iso (the GL pass's march without skipping).
+// Where one ray crosses the slabs of no data: (enter, leave) in mm, enter > leave where it does
+// not cross one.
+using RaySlabs = std::vector<std::pair<double, double>>;
+
+RaySlabs raySlabs(const std::vector<NoDataSlab>& slabs, Vec3 eye, Vec3 dir) {
+    RaySlabs out;
+    for (const NoDataSlab& s : slabs) {
+        const double z0 = dot(s.normal, eye), rate = dot(s.normal, dir);
+        if (std::abs(rate) < 1e-9) {
+            const bool within = z0 > s.fromMm && z0 < s.toMm;
+            out.emplace_back(within ? -1e30 : 1.0, within ? 1e30 : -1.0);
+        } else {
+            const double a = (s.fromMm - z0) / rate, b = (s.toMm - z0) / rate;
+            out.emplace_back(std::min(a, b), std::max(a, b));
+        }
+    }
+    return out;
+}
+
+// A step of a march from prev (below the iso-value up to there) to next: a step that reaches a
+// slab of no data samples its near side first, then goes on from its far side.
+void avoidNoData(const RaySlabs& slabs, double& prev, double& next) {
+    for (const auto& [enter, leave] : slabs)
+        if (enter < leave && leave > prev && enter < next) {
+            if (prev < enter) {
+                next = std::min(next, enter);
+            } else {
+                prev = leave;
+                next = leave;
+            }
+        }
+}
+
+// First t in [ta, tb] where the field reaches iso (the GL pass's march without skipping), never
+// sampling no data.
 std::optional<double> march(const Field& f, double iso, Vec3 eye, Vec3 dir, double ta, double tb,
-                            double stepVoxels) {
+                            double stepVoxels, const RaySlabs& noData) {
     const Vec3 d = f.toIndex * dir;
     const double dt = stepVoxels / std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
     double tPrev = ta, t = ta;
+    avoidNoData(noData, tPrev, t);
     double v = f.at(eye + t * dir);
     while (true) {
         if (v >= iso) {
@@ -123,19 +159,25 @@ std::optional<double> march(const Field& f, double iso, Vec3 eye, Vec3 dir, doub
         }
         if (t >= tb)
             return std::nullopt;
-        tPrev = t;
-        t = std::min(t + dt, tb);
+        double prev = t, next = std::min(t + dt, tb);
+        avoidNoData(noData, prev, next);
+        if (prev >= tb)
+            return std::nullopt;
+        tPrev = prev;
+        t = next;
         v = f.at(eye + t * dir);
     }
 }
 
 Hit integrate(const Field& ct, const TransferFunction& tf, Vec3 eye, Vec3 dir, double ta, double tb,
-              double stepVoxels) {
+              double stepVoxels, const std::vector<NoDataSlab>& noData) {
     const Vec3 d = ct.toIndex * dir;
     const double dt = stepVoxels / std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
     Hit h;
     double acc[4] = {0, 0, 0, 0};
     for (double t = ta; t < tb && acc[3] < 0.99; t += dt) {
+        if (inNoData(noData, eye + t * dir))
+            continue;
         const auto c = tf.at(ct.at(eye + t * dir));
         const double a =
             1 - std::pow(1 - std::clamp(double(c[3]), 0.0, 0.999), std::min(dt, tb - t));
@@ -228,6 +270,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     };
 
     const bool smoothCt = s.smoothThickSlices && scene.ct->grid.hasThickSlices();
+    const std::vector<NoDataSlab> noData = noDataSlabs(*scene.ct);
 
     // Stage 1 per pixel.
     std::vector<int> outward(L, 0);  // closed meshes: the sign that turns their normals out
@@ -320,6 +363,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
             if (t0 > t1)
                 continue;
             const double spanStart = t0;
+            const RaySlabs onRay = raySlabs(noData, cam.eye, dir);
             double tStart = t0;
             int pendingVolume = -1;
             double volumeStart = 0;
@@ -332,14 +376,15 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                     volumeStart = tStart;
                     continue;
                 }
-                const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
+                const auto t =
+                    march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels, onRay);
                 if (!t)
                     continue;
                 hitAt(x, y, i) = surfaceHit(cam.eye + *t * dir, *t);
                 if (pendingVolume >= 0) {
                     hitAt(x, y, std::size_t(pendingVolume)) =
                         integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart,
-                                  *t, s.stepVoxels);
+                                  *t, s.stepVoxels, noData);
                     pendingVolume = -1;
                 }
                 tStart = *t;
@@ -350,7 +395,8 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 if (l.role != LayerRole::Focus || l.source == LayerSource::Mesh ||
                     l.source == LayerSource::Volume)
                     continue;
-                const auto t = march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels);
+                const auto t =
+                    march(fieldFor(i), iso(i), cam.eye, dir, tStart, t1, s.stepVoxels, onRay);
                 if (!t)
                     continue;
                 hitAt(x, y, i) = surfaceHit(cam.eye + *t * dir, *t);
@@ -360,20 +406,27 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                  ++i)  // a volume focus: from the last context hit to the nearest focus surface
                 if (s.layers[i].role == LayerRole::Focus &&
                     s.layers[i].source == LayerSource::Volume)
-                    hitAt(x, y, i) =
-                        integrate(ct, *tfs[i], cam.eye, dir, tStart, nearestFocus, s.stepVoxels);
+                    hitAt(x, y, i) = integrate(ct, *tfs[i], cam.eye, dir, tStart, nearestFocus,
+                                               s.stepVoxels, noData);
             if (pendingVolume >= 0)
                 hitAt(x, y, std::size_t(pendingVolume)) =
                     integrate(ct, *tfs[std::size_t(pendingVolume)], cam.eye, dir, volumeStart,
-                              nearestFocus, s.stepVoxels);
+                              nearestFocus, s.stepVoxels, noData);
             for (std::size_t i = 0; i < L; ++i) {
                 Hit& h = hitAt(x, y, i);
                 if (h.hit && (s.layers[i].source == LayerSource::Iso ||
                               s.layers[i].source == LayerSource::Segment)) {
                     const Vec3 V = normalize(cam.eye - h.p);
                     h.cut = spanStart > 0 && std::abs(h.t - spanStart) < 1e-3;
+                    Vec3 face = entry;  // a slab of no data's far side is a cut face too
+                    for (std::size_t k = 0; k < onRay.size(); ++k)
+                        if (onRay[k].first < onRay[k].second &&
+                            std::abs(h.t - onRay[k].second) < 1e-3) {
+                            h.cut = true;
+                            face = noData[k].normal;
+                        }
                     const bool smooth = smoothCt && fieldOf[i] == 0 && !h.cut;
-                    h.n = h.cut ? (dot(entry, V) < 0 ? -entry : entry)
+                    h.n = h.cut ? (dot(face, V) < 0 ? -face : face)
                                 : fieldFor(i).normal(h.p, V, smooth);
                 }
             }
@@ -512,7 +565,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                             for (double t = proximityStep;
                                  t <= s.maxProximityMm + 0.5 * proximityStep; t += proximityStep) {
                                 const Vec3 q = h.p - t * h.n, idx = ct.index(q);
-                                bool outside = !insideCut(s, cam, q);
+                                bool outside = !insideCut(s, cam, q) || inNoData(noData, q);
                                 for (int a = 0; a < 3; ++a)
                                     outside |= idx[a] < -0.5 || idx[a] > g.dims[a] - 0.5;
                                 if (outside)

@@ -2,10 +2,12 @@
 // unevenly spaced series onto a regular grid that keeps every value at its LPS point.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "io/SliceGeometry.h"
 #include "io/data/Error.h"
+#include "io/data/NoData.h"
 
 namespace cv {
 namespace {
@@ -112,9 +114,68 @@ TEST(SliceGeometry, TiltAndGapsAreNamed) {
     const io::SliceSurvey v = io::surveySlices(s.slices);
     EXPECT_FALSE(v.regular);
     EXPECT_NEAR(v.tiltDegrees, 12, 1e-6);
-    ASSERT_GE(v.notices.size(), 3u);
+    ASSERT_EQ(v.notices.size(), 2u);
     EXPECT_NE(v.notices[0].find("tilt of 12.0 degrees"), std::string::npos) << v.notices[0];
-    EXPECT_NE(v.notices[1].find("missing"), std::string::npos) << v.notices[1];
+    // 8 mm between slices 2 mm apart: no data, not interpolated. Apart from that stretch the
+    // slices are even: no "uneven" resampling notice.
+    EXPECT_NE(v.notices[1].find("no slices between"), std::string::npos) << v.notices[1];
+    EXPECT_NE(v.notices[1].find("not interpolated"), std::string::npos) << v.notices[1];
+    ASSERT_EQ(v.gaps.size(), 1u);
+    const double c = std::cos(12 * kPi / 180);  // table z to mm along the slice normal
+    EXPECT_NEAR(v.gaps[0].toMm - v.gaps[0].fromMm, 8 * c, 1e-9);
+}
+
+TEST(SliceGeometry, AStretchTwiceTheUsualDistanceIsNoDataNarrowerIsInterpolated) {
+    // 3.5 mm where 2 is usual: slices of the series, interpolated with a notice; no gap.
+    const io::SliceSurvey near =
+        io::surveySlices(tiltedSeries(0, {0, 2, 4, 7.5, 9.5, 11.5}).slices);
+    EXPECT_TRUE(near.gaps.empty());
+    ASSERT_FALSE(near.notices.empty());
+    EXPECT_NE(near.notices[0].find("farther apart than the usual 2.00 mm between 4.00 and 7.50"),
+              std::string::npos)
+        << near.notices[0];
+    // 4 mm is twice the usual: still slices; 4.2 mm is not.
+    EXPECT_TRUE(io::surveySlices(tiltedSeries(0, {0, 2, 4, 8, 10, 12}).slices).gaps.empty());
+    const Series s = tiltedSeries(0, {0, 2, 4, 8.2, 10.2, 12.2});
+    const io::SliceSurvey wide = io::surveySlices(s.slices);
+    ASSERT_EQ(wide.gaps.size(), 1u);
+    EXPECT_NEAR(wide.gaps[0].fromMm, 4, 1e-9);
+    EXPECT_NEAR(wide.gaps[0].toMm, 8.2, 1e-9);
+    auto lists = [](const std::vector<std::string>& lines, const std::string& line) {
+        return std::find(lines.begin(), lines.end(), line) != lines.end();
+    };
+    EXPECT_TRUE(lists(wide.reconstructions, "no data between 4.00 and 8.20 mm"));
+    // Resampled: the planes strictly inside the stretch hold no data, the rest the slices'.
+    const Volume v = io::resampleSlices(s.slices, s.stack, s.columns, s.rows, -1024,
+                                        std::size_t(1) << 31, wide.gaps);
+    ASSERT_EQ(v.gaps.size(), 1u);
+    for (int k = 0; k < v.grid.dims[2]; ++k) {
+        const double z = dot(v.grid.indexToLps({0, 0, double(k)}), Vec3{0, 0, 1});
+        const bool inside = z > 4 + 1e-6 && z < 8.2 - 1e-6;
+        EXPECT_EQ(inside, k >= v.gaps[0].firstPlane && k <= v.gaps[0].lastPlane) << k;
+        if (inside)
+            EXPECT_EQ(v.at(1, 1, k), -1024) << "plane " << k << " invented";
+        else
+            EXPECT_NEAR(v.at(1, 1, k), linearHu(v.grid.indexToLps({1, 1, double(k)})), 1.01);
+    }
+    // Asked to, the stretch is interpolated and said so.
+    const io::SliceSurvey filled = io::surveySlices(s.slices, true);
+    ASSERT_EQ(filled.gaps.size(), 1u);
+    EXPECT_TRUE(filled.gaps[0].filled);
+    EXPECT_TRUE(lists(filled.reconstructions, "interpolated between 4.00 and 8.20 mm"));
+    const Volume f = io::resampleSlices(s.slices, s.stack, s.columns, s.rows, -1024,
+                                        std::size_t(1) << 31, filled.gaps);
+    for (int k = 0; k < f.grid.dims[2]; ++k)
+        EXPECT_NEAR(f.at(1, 1, k), linearHu(f.grid.indexToLps({1, 1, double(k)})), 1.01);
+}
+
+TEST(SliceGeometry, MoreStretchesOfNoDataThanTheRendererShowsAreRefused) {
+    std::vector<double> z{0};
+    for (int g = 0; g <= kMaxNoDataSlabs; ++g)
+        for (double step : {10.0, 1.0, 1.0, 1.0})  // one 10 mm stretch among 1 mm slices
+            z.push_back(z.back() + step);
+    EXPECT_THROW(io::surveySlices(tiltedSeries(0, z).slices), InputError);
+    EXPECT_NO_THROW(io::surveySlices(tiltedSeries(0, z).slices, true));
 }
 
 TEST(SliceGeometry, ResampledTiltedUnevenSeriesKeepsValuesAtTheirLpsPoints) {
