@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
             const cv::app::Study study =
                 cv::app::loadStudy(cv::app::StudyRequest{"", "", "", "", "", sample});
             cv::render::ViewSettings s = cv::render::skinBonePreset();
-            cv::app::fitIsoFocusToStudy(s, study.volume);
+            cv::app::fitDefaultLayersToStudy(s, study.volume);
             s.radiusMm = cv::app::defaultRadiusMm(study.volume);
             cv::render::Renderer r;
             r.setVolume(study.volume);

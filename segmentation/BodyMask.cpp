@@ -737,18 +737,23 @@ BodyRemoval removeOutsideBody(Volume& ct, const BodyMaskOptions& o) {
     }
     r.removedFraction = r.tissueVoxels ? double(r.removedTissue) / double(r.tissueVoxels) : 0.0;
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const std::string hu = std::to_string(int(std::lround(o.thresholdHu)));
+    // In the volume's own values where they are not HU (segmentation/ValueScale.h).
+    const std::string unit = showsHounsfield(ct) ? " HU" : "";
+    const std::string hu = std::to_string(int(std::lround(o.thresholdHu))) + unit;
     if (r.tissueVoxels == 0)
-        r.notice = "table removal: nothing removed, no voxel is at or above " + hu + " HU";
+        r.notice = "table removal: nothing removed, no voxel is at or above " + hu;
     else if (r.removedTissue == 0)
         r.notice = "table removal: nothing removed, all " + std::to_string(r.tissueVoxels) +
-                   " voxels at or above " + hu + " HU are connected to the body";
+                   " voxels at or above " + hu + " are connected to the body";
     else
         r.notice = "table removal: removed " + percent(r.removedFraction) +
-                   " % of the voxels at or above " + hu + " HU (" +
-                   std::to_string(r.removedTissue) + " of " + std::to_string(r.tissueVoxels) +
+                   " % of the voxels at or above " + hu + " (" + std::to_string(r.removedTissue) +
+                   " of " + std::to_string(r.tissueVoxels) +
                    ") as not connected to the body (table, holder, cables); set to " +
-                   std::to_string(r.air) + " HU";
+                   std::to_string(r.air) + unit;
+    r.reconstruction = r.removedTissue == 0
+                           ? "table removal: nothing removed"
+                           : "table removed (" + percent(r.removedFraction) + " % of the tissue)";
     return r;
 }
 

@@ -73,8 +73,9 @@ struct BodyRemoval {
     double removedFraction = 0;     // removedTissue / tissueVoxels (0 without tissue)
     double thresholdHu = -500;
     std::int16_t air = -1024;
-    double seconds = 0;  // wall time of finding and removing
-    std::string notice;  // what the user reads, e.g. "removed 3.2 % of ..."
+    double seconds = 0;          // wall time of finding and removing
+    std::string notice;          // what the user reads, e.g. "removed 3.2 % of ..."
+    std::string reconstruction;  // the line for the image's header: "table removed (3.2 % ...)"
 };
 
 // Removes what is not connected to the body from `ct` (in memory), returning what was removed.

@@ -11,6 +11,7 @@
 #include "app/common/Resources.h"
 #include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
+#include "app/common/StudyDefaults.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
@@ -76,6 +77,12 @@ render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study
             r.set(target, r.get(parsed));
     }
     render::ViewSettings v = target.view;
+    // A built-in preset's skin and bone are the defaults: at this study's levels (fitted where its
+    // values are not HU). A file of one's own keeps the levels it was saved with.
+    const auto builtIn = builtInPresets();
+    if (std::any_of(builtIn.begin(), builtIn.end(),
+                    [&](const PresetInfo& p) { return p.id == idOrPath; }))
+        fitDefaultLayersToStudy(v, study.volume);
 
     const bool wantsSegments =
         j.contains("focus_segments") || j.contains("focus_segments_containing");

@@ -10,7 +10,9 @@
 #include "io/DicomSeg.h"
 #include "io/VoxelData.h"
 #include "io/data/Error.h"
+#include "io/data/NoData.h"
 #include "segmentation/LabelOps.h"
+#include "segmentation/ValueScale.h"
 
 #ifndef CLEARVIEW_SAMPLE_DIR
 #define CLEARVIEW_SAMPLE_DIR "resources/samples"
@@ -19,6 +21,32 @@
 namespace cv::app {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// Labels on the volume's grid where the volume has no data (planes of a gap) go: a segment is
+// not shown where the CT it was drawn on has nothing. Returns how many voxels were cleared.
+std::size_t clearNoData(LabelMap& labels, const Volume& volume) {
+    std::vector<std::vector<uint16_t>*> layers{&labels.labels};
+    for (std::vector<uint16_t>& more : labels.moreLayers)
+        layers.push_back(&more);
+    const std::size_t plane = std::size_t(labels.grid.dims[0]) * std::size_t(labels.grid.dims[1]);
+    std::size_t cleared = 0;
+    for (const SliceGap& gap : volume.gaps) {
+        if (gap.filled)
+            continue;
+        for (std::vector<uint16_t>* layer : layers)
+            for (std::size_t i = std::size_t(std::max(gap.firstPlane, 0)) * plane;
+                 i < std::size_t(std::max(gap.lastPlane + 1, 0)) * plane && i < layer->size(); ++i)
+                if ((*layer)[i] != 0) {
+                    (*layer)[i] = 0;
+                    ++cleared;
+                }
+    }
+    return cleared;
+}
+
+}  // namespace
 
 std::string samplesFolder() {
     if (const char* env = std::getenv("CLEARVIEW_SAMPLES"); env && *env)
@@ -64,8 +92,13 @@ std::size_t defaultVolumeBudgetBytes() {
 }
 
 seg::BodyRemoval removeTable(Study& study) {
-    seg::BodyRemoval removal = seg::removeOutsideBody(study.volume);
+    seg::BodyMaskOptions options;
+    // -500 HU: the skin's level, fitted where the values are not HU.
+    if (!study.volume.values.hounsfield)
+        options.thresholdHu = study.volume.values.skinValue;
+    seg::BodyRemoval removal = seg::removeOutsideBody(study.volume, options);
     study.notices.push_back(removal.notice);
+    study.volume.reconstructions.push_back(removal.reconstruction);
     study.tableRemoval = removal;
     return removal;
 }
@@ -155,13 +188,19 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress,
                 return fit.factors;
             };
         s.volume = io::readDicomSeries(r.dicomFolder, series, part(0, split), &s.seriesChoice,
-                                       limits.budgetBytes, reduce);
+                                       limits.budgetBytes, reduce, r.fillGaps);
         s.inputFolders.push_back(r.dicomFolder);
     } else {
         s.volume = io::readVolumeFile(r.volumeFile, part(0, split), limits.budgetBytes);
     }
     for (const std::string& w : s.volume.warnings)
         s.notices.push_back(w);
+    s.volume.values = seg::fitValueScale(s.volume);
+    if (!s.volume.values.hounsfield &&
+        (s.volume.study.modality.empty() || s.volume.study.modality == "CT"))
+        s.notices.push_back(seg::valueScaleNotice(s.volume.values));
+    if (!s.volume.orientationKnown)
+        s.volume.reconstructions.push_back("orientation unknown");
     if (r.removeTable)
         removeTable(s);
     if (const seg::VolumeFit fit = seg::planVolumeFit(s.volume.grid, limits); fit.reduced()) {
@@ -173,6 +212,10 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress,
         StudyLabels labels = readStudyLabels(s.volume, r, part(split, 1.0), limits.budgetBytes);
         s.labels = std::move(labels.onVolume);
         s.labelsAsStored = std::move(labels.asStored);
+        if (const std::size_t cleared = clearNoData(*s.labels, s.volume); cleared > 0)
+            s.notices.push_back(r.labelsFile + ": " + std::to_string(cleared) +
+                                " labelled voxel(s) lie where the CT has no data (no slices): "
+                                "they are not shown");
         s.notices.insert(s.notices.end(), labels.notices.begin(), labels.notices.end());
     }
     return s;

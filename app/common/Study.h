@@ -25,6 +25,9 @@ struct StudyRequest {
     std::string sample;       // --sample head|abdomen; used when nothing else is given
     bool removeTable =
         false;  // --remove-table: what is not connected to the body goes (removeTable())
+    // --fill-gaps: stretches of a DICOM series without slices are interpolated (and said so)
+    // instead of shown as no data (Volume::gaps).
+    bool fillGaps = false;
     // The user's names, colours and opacities of the label map's segments (a session's
     // "input.segments"), put over the file's and the default colours (app/common/SegmentColors.h).
     std::vector<Segment> segments = {};

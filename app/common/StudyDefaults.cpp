@@ -32,13 +32,20 @@ std::size_t countAtLeast(const std::vector<int16_t>& v, int16_t hu) {
 
 }  // namespace
 
-double defaultBoneIsoHu(const Volume& volume) {
+double defaultSkinIso(const Volume& volume) {
+    return volume.values.hounsfield ? -500 : std::round(volume.values.skinValue);
+}
+
+double defaultBoneIso(const Volume& volume) {
     const std::vector<int16_t>& v = volume.voxels;
+    const ValueScale& scale = volume.values;
     if (v.empty())
-        return 300;
-    const std::size_t bone = countAtLeast(v, 300);
+        return scale.fromHu(200);
+    const double boneFrom = std::ceil(scale.fromHu(300));
+    const std::size_t bone =
+        boneFrom > kVoxelMax ? 0 : countAtLeast(v, int16_t(std::max(boneFrom, double(kVoxelMin))));
     if (bone * 2000 >= v.size())
-        return 300;
+        return std::round(scale.fromHu(200));
     // The 99.5th percentile by a histogram of the int16 range (no copy of the voxels).
     std::vector<std::size_t> histogram(65536, 0);
     for (const int16_t x : v)
@@ -50,20 +57,29 @@ double defaultBoneIsoHu(const Volume& volume) {
         if (seen >= target)
             return double(int(i) - 32768);
     }
-    return 300;
+    return std::round(scale.fromHu(200));
 }
 
-void fitIsoFocusToStudy(render::ViewSettings& view, const Volume& volume) {
-    std::optional<double> iso;  // the histogram once, and only when there is such a layer
-    for (render::Layer& l : view.layers)
-        if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso) {
-            if (!iso)
-                iso = defaultBoneIsoHu(volume);
-            l.isoHu = *iso;
+void fitDefaultLayersToStudy(render::ViewSettings& view, const Volume& volume,
+                             const std::vector<bool>& isDefault) {
+    std::optional<double> bone;  // the histogram once, and only when there is such a layer
+    for (std::size_t i = 0; i < view.layers.size(); ++i) {
+        render::Layer& l = view.layers[i];
+        if (l.source != render::LayerSource::Iso || (i < isDefault.size() && !isDefault[i]))
+            continue;
+        if (l.role == render::LayerRole::Focus) {
+            if (!bone)
+                bone = defaultBoneIso(volume);
+            l.isoHu = *bone;
+        } else {
+            l.isoHu = defaultSkinIso(volume);
         }
+    }
 }
 
 double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm) {
+    const render::ViewSettings& s = renderer.settings();
+    const bool alongNormal = s.importance != render::ImportanceMode::ViewDistance;
     std::vector<double> depths;
     const int w = renderer.width(), h = renderer.height();
     constexpr int kColumns = 24, kRows = 18;
@@ -71,13 +87,15 @@ double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm) {
         for (int c = 0; c < kColumns; ++c) {
             const int x = (2 * c + 1) * w / (2 * kColumns), y = (2 * r + 1) * h / (2 * kRows);
             const render::PixelProbe p = renderer.probe(x, y);
-            if (p.viewDistanceMm && *p.viewDistanceMm > 0)
-                depths.push_back(*p.viewDistanceMm);
+            const std::optional<double>& d = alongNormal ? p.normalDistanceMm : p.viewDistanceMm;
+            if (d && *d > 0)
+                depths.push_back(*d);
         }
     if (depths.empty())
         return fallbackMm;
-    std::nth_element(depths.begin(), depths.begin() + long(depths.size() / 2), depths.end());
-    return std::clamp(std::round(depths[depths.size() / 2]), 5.0, 50.0);
+    const auto at = depths.begin() + long(depths.size() * 9 / 10);
+    std::nth_element(depths.begin(), at, depths.end());
+    return std::clamp(std::round(1.25 * *at), 5.0, std::max(5.0, std::round(s.maxProximityMm)));
 }
 
 }  // namespace cv::app

@@ -25,11 +25,11 @@ namespace cv::app {
 
 namespace {
 
-QString describe(const render::Layer& l) {
+QString describe(const render::Layer& l, bool hounsfield) {
     QString what;
     switch (l.source) {
         case render::LayerSource::Iso:
-            what = QString("iso %1 HU").arg(l.isoHu);
+            what = QString("iso %1%2").arg(l.isoHu).arg(hounsfield ? " HU" : "");
             break;
         case render::LayerSource::Segment:
             what = QString("segment %1").arg(QString::fromStdString(l.name));
@@ -272,7 +272,7 @@ void LayersPanel::addSegmentLayer(int value) {
     if (!study_ || !study_->labels || !s)
         return;
     layers_.push_back(focusSegmentLayer(*s, render::SurfaceShader::Diffuse));
-    // A segment replaces the iso-surface focus (the 300 HU bone), unless the user keeps it.
+    // A segment replaces the iso-surface focus (the 200 HU bone), unless the user keeps it.
     if (!keepBone_->isChecked())
         for (render::Layer& l : layers_)
             if (l.role == render::LayerRole::Focus && l.source == render::LayerSource::Iso &&
@@ -293,7 +293,8 @@ void LayersPanel::rebuildList() {
     const int row = list_->currentRow();
     list_->clear();
     for (const render::Layer& l : layers_) {
-        auto* item = new QListWidgetItem(describe(l), list_);
+        auto* item =
+            new QListWidgetItem(describe(l, !study_ || showsHounsfield(study_->volume)), list_);
         item->setFlags(item->flags() | Qt::ItemIsUserCheckable);  // ticked: shown
         item->setCheckState(l.visible ? Qt::Checked : Qt::Unchecked);
         QPixmap swatch(12, 12);

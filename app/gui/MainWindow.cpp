@@ -87,7 +87,7 @@ MainWindow::MainWindow(QWidget* parent)
         slices_->dropPendingState();
     });
     connect(loader_, &StudyLoader::loadEnded, this, [this] {
-        crop_->setStudy(study_.get(), current_.removeTable);
+        crop_->setStudy(study_.get(), current_.removeTable, current_.fillGaps);
     });  // also undoes a refused tick
     connect(loader_, &StudyLoader::seriesListed, this, &MainWindow::seriesListed);
     connect(viewport_, &Viewport::settingsChanged, this, &MainWindow::syncControls);
@@ -171,6 +171,14 @@ void MainWindow::buildDocks() {
         pendingView_ = viewport_->settings();  // reloaded with the view as the user left it
         openStudy(request);
     });
+    connect(crop_, &CropPanel::fillGapsRequested, this, [this](bool on) {
+        if (!study_ || current_.fillGaps == on)
+            return;
+        StudyRequest request = current_;
+        request.fillGaps = on;
+        pendingView_ = viewport_->settings();
+        openStudy(request);
+    });
 
     connect(slices_, &SliceDock::focusPicked, this, [this](const Vec3& lps) {
         // The 3D hotspot goes there and stays (pinned) until the user moves it again.
@@ -232,12 +240,12 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
     layers_->setStudy(nullptr);  // it points into the study being replaced
     // The study shown, opened again (the series browser on a folder of one series, File > Open
     // Recent): the user's view and layers stand, only the data is read anew.
-    const bool reopened = study_ && !pendingView_ &&
-                          loaded->volume.study.sourcePath == study_->volume.study.sourcePath &&
-                          loaded->volume.study.seriesUid == study_->volume.study.seriesUid &&
-                          request.labelsFile == current_.labelsFile &&
-                          bool(loaded->labels) == bool(study_->labels) &&
-                          request.removeTable == current_.removeTable;
+    const bool reopened =
+        study_ && !pendingView_ &&
+        loaded->volume.study.sourcePath == study_->volume.study.sourcePath &&
+        loaded->volume.study.seriesUid == study_->volume.study.seriesUid &&
+        request.labelsFile == current_.labelsFile && bool(loaded->labels) == bool(study_->labels) &&
+        request.removeTable == current_.removeTable && request.fillGaps == current_.fillGaps;
     if (reopened)
         pendingView_ = viewport_->settings();
     study_ = std::move(loaded);
@@ -246,7 +254,7 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
     render::ViewSettings s = render::skinBonePreset();
     if (fresh) {  // else the view asked for (a session, a reload) stands as it is
         s.radiusMm = defaultRadiusMm(study_->volume);
-        fitIsoFocusToStudy(s, study_->volume);
+        fitDefaultLayersToStudy(s, study_->volume);
     } else {
         s = *std::exchange(pendingView_, std::nullopt);
     }

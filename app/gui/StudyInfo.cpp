@@ -46,10 +46,29 @@ QString studyInformationHtml(const Study& study) {
     html += row("Values", QString("%1 to %2%3")
                               .arg(info["min"].get<int>())
                               .arg(info["max"].get<int>())
-                              .arg(s.modality == "CT" ? " HU" : ""));
+                              .arg(showsHounsfield(study.volume)    ? " HU"
+                                   : study.volume.values.hounsfield ? ""
+                                                                    : " (not Hounsfield units)"));
+    html += row("Orientation", study.volume.orientationKnown
+                                   ? QString("as the file gives it")
+                                   : QString("unknown: the file gives none (L, P, S assumed; "
+                                             "no orientation letters)"));
+    QStringList gaps;
+    for (const auto& g : info["gaps_mm"])
+        gaps << QString("%1 to %2 mm")
+                    .arg(g[0].get<double>(), 0, 'f', 1)
+                    .arg(g[1].get<double>(), 0, 'f', 1);
+    if (!gaps.isEmpty())
+        html += row("No data (no slices)", gaps.join(", "));
     html += row("Series UID", QString::fromStdString(info["series_uid"].get<std::string>()));
     html += row("Study UID", QString::fromStdString(info["study_uid"].get<std::string>()));
     html += "</table>";
+    if (!info["reconstructions"].empty()) {
+        html += "<h4>Reconstructed, not as read</h4><ul>";
+        for (const auto& r : info["reconstructions"])
+            html += "<li>" + QString::fromStdString(r.get<std::string>()).toHtmlEscaped() + "</li>";
+        html += "</ul>";
+    }
     if (!info["warnings"].empty()) {
         html += "<h4>Notices</h4><ul>";
         for (const auto& w : info["warnings"])

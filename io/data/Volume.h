@@ -37,6 +37,20 @@ struct StudyInfo {
 struct SliceGap {
     double fromMm = 0, toMm = 0;  // the last slice before the stretch, the first after it
     bool filled = false;          // --fill-gaps: interpolated between the two, and said so
+    // The grid planes (k, inclusive) that hold no data: each lies strictly inside the stretch, or
+    // (on a reduced grid) averaged a plane that did. Empty (first > last) when filled.
+    int firstPlane = 1, lastPlane = 0;
+};
+
+// A volume's values against Hounsfield units: for a CT in HU the identity; otherwise the linear
+// map its histogram's landmarks give (segmentation/ValueScale.h), and where its skin lies.
+struct ValueScale {
+    bool hounsfield = true;
+    double huAtZero = 0, huPerValue = 1;        // HU = huAtZero + huPerValue * value
+    double skinValue = -500;                    // the skin's level in the volume's values
+    double airValue = -1000, tissueValue = 40;  // the landmarks found (for the notice)
+    double fromHu(double hu) const { return hounsfield ? hu : (hu - huAtZero) / huPerValue; }
+    double toHu(double value) const { return hounsfield ? value : huAtZero + huPerValue * value; }
 };
 
 struct Volume {
@@ -52,9 +66,10 @@ struct Volume {
     // space, a .vti without Direction) and the axes were assumed to be L, P, S: no orientation
     // letters are drawn then, and the header says "orientation unknown".
     bool orientationKnown = true;
-    // False where the values are not Hounsfield units (an 8-bit or unrescaled CT-like volume:
-    // segmentation/ValueScale.h); they print without "HU" then.
-    bool valuesAreHu = true;
+    // Whether the values are Hounsfield units, and if not, where air and soft tissue lie in them
+    // (an 8-bit or unrescaled CT-like volume: segmentation/ValueScale.h); they print without "HU"
+    // then.
+    ValueScale values;
 
     int16_t at(int i, int j, int k) const { return voxels[grid.linearIndex(i, j, k)]; }
 
@@ -67,10 +82,16 @@ struct Volume {
         v.reconstructions = reconstructions;
         v.gaps = gaps;
         v.orientationKnown = orientationKnown;
-        v.valuesAreHu = valuesAreHu;
+        v.values = values;
         return v;
     }
 };
+
+// Whether the volume's values are Hounsfield units, to be printed as "HU": a CT (or a file that
+// names no modality) whose values were found to be HU.
+inline bool showsHounsfield(const Volume& v) {
+    return v.values.hounsfield && (v.study.modality.empty() || v.study.modality == "CT");
+}
 
 // Trilinear value at continuous index p (voxel units); false outside the voxel-centre hull. A
 // point on the hull's faces is inside, within 1e-3 voxel: DICOM's decimal tags (orientations to

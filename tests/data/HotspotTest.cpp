@@ -104,7 +104,7 @@ TEST(HotspotOnRealBodies, FollowsTheCursorWithTheDefaults) {
         b.request.removeTable = true;  // the table and the head holder are no context to clear
         const app::Study study = app::loadStudy(b.request);
         render::ViewSettings s = render::skinBonePreset();
-        s.layers[1].isoHu = app::defaultBoneIsoHu(study.volume);
+        s.layers[1].isoHu = app::defaultBoneIso(study.volume);
         s.radiusMm = 40;
         s.camera.view = b.view;
         int positions = 0;
