@@ -52,7 +52,7 @@ SeriesHeader readSeriesHeader(const std::string& sourceFile) {
 
 std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image,
                                   const std::string& sourceFile,
-                                  const std::string& seriesDescription, bool overwrite) {
+                                  const CaptureDescription& description, bool overwrite) {
     namespace fs = std::filesystem;
     if (!overwrite && fs::exists(path))
         throw OutputError(path + ": the file exists already (use --force to replace it)");
@@ -99,11 +99,16 @@ std::string writeSecondaryCapture(const std::string& path, const CaptureImage& i
     ds->putAndInsertString(DCM_SOPInstanceUID, sop.c_str());
     ds->putAndInsertString(DCM_SeriesInstanceUID, newUid().c_str());
     ds->putAndInsertString(DCM_Modality, "OT");
-    ds->putAndInsertString(DCM_SeriesNumber, "9001");
-    ds->putAndInsertString(DCM_SeriesDescription, seriesDescription.c_str());
+    ds->putAndInsertString(DCM_SeriesNumber, std::to_string(description.seriesNumber).c_str());
+    ds->putAndInsertString(DCM_SeriesDescription,
+                           description.seriesDescription.substr(0, 64).c_str());
     ds->putAndInsertString(DCM_InstanceNumber, "1");
     ds->putAndInsertString(DCM_ConversionType, "WSD");
     ds->putAndInsertString(DCM_ImageType, "DERIVED\\SECONDARY");
+    if (!description.derivationDescription.empty())
+        ds->putAndInsertString(DCM_DerivationDescription,
+                               description.derivationDescription.substr(0, 1024).c_str());
+    ds->putAndInsertString(DCM_BurnedInAnnotation, description.burnedInAnnotation ? "YES" : "NO");
     ds->putAndInsertString(DCM_ContentDate, date);
     ds->putAndInsertString(DCM_ContentTime, time);
     ds->putAndInsertString(DCM_PatientOrientation, "");

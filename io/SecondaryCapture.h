@@ -25,8 +25,18 @@ struct SeriesHeader {
 };
 SeriesHeader readSeriesHeader(const std::string& sourceFile);
 
+// What the capture says of itself.
+struct CaptureDescription {
+    std::string seriesDescription = "ClearView";  // the view (LO: at most 64 characters kept)
+    // Every reconstruction the image shows (ST: at most 1024 characters kept), e.g. "gantry tilt
+    // of 18.5 degrees corrected; no data between 19.4 and 110.4 mm".
+    std::string derivationDescription;
+    int seriesNumber = 9001;  // one series of one image per export, numbered apart in the study
+    bool burnedInAnnotation = false;  // patient data drawn into the pixels
+};
+
 std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image,
                                   const std::string& sourceFile,
-                                  const std::string& seriesDescription, bool overwrite);
+                                  const CaptureDescription& description, bool overwrite);
 
 }  // namespace cv::io

@@ -58,11 +58,11 @@ std::string dicomTime(const std::string& t) {  // HHMMSS.frac -> HH:MM
     return t;
 }
 
-std::string describeLayer(const render::Layer& l) {
+std::string describeLayer(const render::Layer& l, const std::string& unit) {
     std::string s;
     switch (l.source) {
         case render::LayerSource::Iso:
-            s = "iso " + number(l.isoHu) + " HU";
+            s = "iso " + number(l.isoHu) + unit;
             break;
         case render::LayerSource::Segment:
             if (!l.name.empty())
@@ -131,6 +131,27 @@ AnnotationSizes annotationSizes(int height) {
             std::max(12, int(std::lround(height / 50.0))), std::max(4, height / 60)};
 }
 
+std::vector<std::string> reconstructionLines(const render::ViewSettings& view,
+                                             const Volume& volume) {
+    std::vector<std::string> lines = volume.reconstructions;
+    if (!volume.values.hounsfield &&
+        (volume.study.modality.empty() || volume.study.modality == "CT"))
+        lines.push_back("values are not Hounsfield units: levels fitted to them");
+    auto mm = [](double v) { return number(std::round(v * 10) / 10); };
+    if (view.cropLps) {
+        const render::CropBox& b = *view.cropLps;
+        lines.push_back("cropped to x " + mm(b.min.x) + ".." + mm(b.max.x) + ", y " + mm(b.min.y) +
+                        ".." + mm(b.max.y) + ", z " + mm(b.min.z) + ".." + mm(b.max.z) +
+                        " mm (LPS)");
+    }
+    if (!view.clipPlanes.empty())
+        lines.push_back("cut by " + std::to_string(view.clipPlanes.size()) + " clip plane" +
+                        (view.clipPlanes.size() > 1 ? "s" : ""));
+    if (view.clipAtHotspot && view.hasFocusPoint)
+        lines.push_back("cut away in front of the hotspot");
+    return lines;
+}
+
 std::vector<std::string> headerLines(const render::ViewSettings& view, const Volume& volume,
                                      const AnnotationOptions& o) {
     const StudyInfo& st = volume.study;
@@ -173,11 +194,18 @@ std::vector<std::string> headerLines(const render::ViewSettings& view, const Vol
     } else if (!st.sourcePath.empty()) {
         lines.push_back("Volume: " + std::filesystem::path(st.sourcePath).filename().string());
     }
+    const std::string unit = showsHounsfield(volume) ? " HU" : "";
+    std::string seen = std::string("View: ") + render::toString(view.camera.view);
+    if (std::abs(view.camera.azimuthDeg) > 0.05 || std::abs(view.camera.elevationDeg) > 0.05)
+        seen += ", turned " + number(std::round(view.camera.azimuthDeg * 10) / 10) +
+                "\u00b0 about S, " + number(std::round(view.camera.elevationDeg * 10) / 10) +
+                "\u00b0 up";
+    lines.push_back(seen);
     for (render::LayerRole role : {render::LayerRole::Context, render::LayerRole::Focus}) {
         std::string names;
         for (const render::Layer& l : view.layers)
             if (l.visible && l.role == role)
-                names += (names.empty() ? "" : "; ") + describeLayer(l);
+                names += (names.empty() ? "" : "; ") + describeLayer(l, unit);
         if (!names.empty())
             lines.push_back((role == render::LayerRole::Context ? "Context: " : "Focus: ") + names);
     }
@@ -187,8 +215,11 @@ std::vector<std::string> headerLines(const render::ViewSettings& view, const Vol
                         std::string(render::toString(view.importance)) + " importance");
     else
         lines.push_back("Hotspot: none (the context is opaque)");
-    lines.push_back("Window/level " + number(view.cutWindow) + "/" + number(view.cutLevel) +
-                    " HU (cut faces)");
+    lines.push_back("Window/level " + number(view.cutWindow) + "/" + number(view.cutLevel) + unit +
+                    " (cut faces)");
+    // What was assumed or reconstructed rather than read: never left for the reader to guess.
+    for (const std::string& r : reconstructionLines(view, volume))
+        lines.push_back(r);
     return lines;
 }
 
@@ -202,7 +233,7 @@ void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera,
     const int letterOutline = std::max(1, z.letterPx / 14);
     const int textOutline = std::max(1, z.textPx / 12);
     const int m = z.marginPx;
-    if (o.orientation) {
+    if (o.orientation && volume.orientationKnown) {  // never letters the file did not give
         const auto l = edgeLetters(camera);
         const int cap = int(std::lround(z.letterPx * 0.73));  // DejaVu's capital height
         const int midBaseline = (im.height + cap) / 2;

@@ -1,10 +1,11 @@
 // Burnt-in annotations for exported images (PNG, DICOM Secondary Capture, movie frames): the
 // patient directions at the image edges (A/P/L/R/S/I, from the study's direction cosines through
-// the camera), a scale bar in mm labelled with the depth it holds at (the hotspot's, else the
-// volume centre's: the rendering is a perspective one), on request a header block (study date,
-// series, modality, the cut faces' window/level, the layers, the hotspot) and only when asked the
-// patient's name and ID. Drawn with DejaVu Sans through FreeType (app/common/TextFont.h),
-// antialiased, sized to the image's height, white over a dark outline; the CLI links no Qt.
+// the camera; none where the file gave no orientation), a scale bar in mm labelled with the depth
+// it holds at (the hotspot's, else the volume centre's: the rendering is a perspective one), on
+// request a header block (study date, series, modality, the cut faces' window/level, the layers,
+// the hotspot) and only when asked the patient's name and ID. Drawn with DejaVu Sans through
+// FreeType (app/common/TextFont.h), antialiased, sized to the image's height, white over a dark
+// outline; the CLI links no Qt.
 #pragma once
 
 #include <array>
@@ -48,10 +49,19 @@ AnnotationSizes annotationSizes(int height);
 
 // The header block's lines, top to bottom: the patient's name and ID when options.patientId,
 // and with options.header the study (modality, date and time, description), the series (number,
-// description, slices), the layers front to back, the hotspot (radius, shape, importance) and the
-// window/level of cut faces. Lines the study has nothing for are left out.
+// description, slices), the view direction, the layers front to back, the hotspot (radius, shape,
+// importance), the window/level of cut faces and reconstructionLines(). Lines the study has
+// nothing for are left out.
 std::vector<std::string> headerLines(const render::ViewSettings& view, const Volume& volume,
                                      const AnnotationOptions& options);
+
+// What the picture shows that was assumed or reconstructed rather than read, one line each: the
+// volume's reconstructions (tilt corrected, resampled, a stretch of no data or interpolated, the
+// budget's reduction, table removal, an unknown orientation), values that are not HU, and the
+// view's crop box, clip planes and cut at the hotspot. The header block ends with them, and a
+// Secondary Capture's Derivation Description lists them.
+std::vector<std::string> reconstructionLines(const render::ViewSettings& view,
+                                             const Volume& volume);
 
 // Draws onto `image` (RGBA, top row first), the whole image once, taken by `camera` with `view`
 // of `volume`. Throws OutputError when the annotation font cannot be read.

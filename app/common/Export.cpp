@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "app/common/CaptureSeries.h"
 #include "io/SecondaryCapture.h"
 #include "io/data/Error.h"
 #include "render/ScreenScale.h"
@@ -81,17 +82,33 @@ std::vector<uint8_t> flattenOverBackground(const render::RgbaImage& image,
     return rgb;
 }
 
+std::string captureSeriesDescription(const render::ViewSettings& view) {
+    const bool turned =
+        std::abs(view.camera.azimuthDeg) > 0.05 || std::abs(view.camera.elevationDeg) > 0.05;
+    return std::string("ClearView 3D ") + render::toString(view.camera.view) +
+           (turned ? " turned" : "") + " - research, not for diagnosis";
+}
+
 std::string exportSecondaryCapture(const std::string& path, const render::RgbaImage& image,
-                                   const Study& study, const std::array<float, 3>& background,
-                                   bool overwrite) {
+                                   const Study& study, const render::ViewSettings& view,
+                                   const AnnotationOptions& annotations, bool overwrite) {
     if (study.volume.study.files.empty())
         throw InputError(
             "a Secondary Capture is filed into the source study: open a DICOM series to export "
             "one");
     const io::CaptureImage capture{image.width, image.height,
-                                   flattenOverBackground(image, background)};
-    return io::writeSecondaryCapture(path, capture, study.volume.study.files.front(), "ClearView",
-                                     overwrite);
+                                   flattenOverBackground(image, view.background)};
+    io::CaptureDescription d;
+    d.seriesDescription = captureSeriesDescription(view);
+    std::string derivation =
+        "ClearView focus+context rendering of series " + study.volume.study.seriesUid;
+    for (const std::string& line : reconstructionLines(view, study.volume))
+        derivation += "; " + line;
+    d.derivationDescription = derivation;
+    d.burnedInAnnotation = annotations.patientId && (!study.volume.study.patientName.empty() ||
+                                                     !study.volume.study.patientId.empty());
+    d.seriesNumber = nextCaptureSeriesNumber(study.volume.study.studyUid);
+    return io::writeSecondaryCapture(path, capture, study.volume.study.files.front(), d, overwrite);
 }
 
 }  // namespace cv::app

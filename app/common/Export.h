@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "app/common/Annotations.h"
 #include "app/common/PngFile.h"
 #include "app/common/Study.h"
 #include "io/DicomSeries.h"
@@ -43,11 +44,17 @@ render::RgbaImage renderTiled(render::Renderer& renderer, int width, int height,
 std::vector<uint8_t> flattenOverBackground(const render::RgbaImage& image,
                                            const std::array<float, 3>& background);
 
-// The image (straight alpha) over `background` as RGB, filed into the study's DICOM study.
-// Throws InputError when the study was not read from DICOM, OutputError when writing fails.
-// Returns a notice for the user, empty when none (io::writeSecondaryCapture: a new study UID).
+// The image (straight alpha) over the view's background as RGB, filed into the study's DICOM
+// study as a series of its own (app/common/CaptureSeries.h), its Series Description naming the
+// view, its Derivation Description every reconstruction (reconstructionLines, Annotations.h),
+// Burned In Annotation YES where `annotations` drew patient data. Throws InputError when the study
+// was not read from DICOM, OutputError when writing fails. Returns a notice for the user, empty
+// when none (io::writeSecondaryCapture: a new study UID).
 std::string exportSecondaryCapture(const std::string& path, const render::RgbaImage& image,
-                                   const Study& study, const std::array<float, 3>& background,
-                                   bool overwrite);
+                                   const Study& study, const render::ViewSettings& view,
+                                   const AnnotationOptions& annotations, bool overwrite);
+
+// "ClearView 3D anterior - research, not for diagnosis": a capture's Series Description.
+std::string captureSeriesDescription(const render::ViewSettings& view);
 
 }  // namespace cv::app

@@ -248,6 +248,7 @@ void Viewport::drawOverlay() {
     c.camera = render::makeCamera(settings_.camera, renderer_->grid(), c.width, c.height);
     c.devicePixelRatio = devicePixelRatioF();
     c.rect = rect();
+    c.orientationKnown = !study_ || study_->volume.orientationKnown;
     c.hotspotShown = settings_.hasFocusPoint;
     c.pinned = pinned_;
     c.cursorNote = cursorNote_;

@@ -33,12 +33,16 @@ void paintOverlay(QPainter& painter, const OverlayContent& c) {
     bold.setBold(true);
     painter.setFont(bold);
     painter.setPen(QColor(255, 220, 0));
-    const auto letters = edgeLetters(c.camera);
     const QRect r = c.rect.adjusted(6, 4, -6, -4);
-    painter.drawText(r, Qt::AlignLeft | Qt::AlignVCenter, QString::fromStdString(letters[0]));
-    painter.drawText(r, Qt::AlignRight | Qt::AlignVCenter, QString::fromStdString(letters[1]));
-    painter.drawText(r, Qt::AlignHCenter | Qt::AlignTop, QString::fromStdString(letters[2]));
-    painter.drawText(r, Qt::AlignHCenter | Qt::AlignBottom, QString::fromStdString(letters[3]));
+    if (c.orientationKnown) {
+        const auto letters = edgeLetters(c.camera);
+        painter.drawText(r, Qt::AlignLeft | Qt::AlignVCenter, QString::fromStdString(letters[0]));
+        painter.drawText(r, Qt::AlignRight | Qt::AlignVCenter, QString::fromStdString(letters[1]));
+        painter.drawText(r, Qt::AlignHCenter | Qt::AlignTop, QString::fromStdString(letters[2]));
+        painter.drawText(r, Qt::AlignHCenter | Qt::AlignBottom, QString::fromStdString(letters[3]));
+    } else {
+        painter.drawText(r, Qt::AlignHCenter | Qt::AlignTop, "orientation unknown");
+    }
     // Bottom left: whether the hotspot follows the cursor or stays where it was pinned.
     if (c.hotspotShown) {
         const QString state =

@@ -21,7 +21,8 @@ struct OverlayContent {
     render::CameraFrame camera;  // for the frame's physical size below
     int width = 0, height = 0;   // physical pixels
     double devicePixelRatio = 1;
-    QRect rect;  // the widget, logical pixels
+    QRect rect;                    // the widget, logical pixels
+    bool orientationKnown = true;  // else no letters: the file did not say how the patient lies
     bool hotspotShown = false;
     bool pinned = false;
     QString cursorNote;  // beside the cursor; empty for none

@@ -299,7 +299,7 @@ bool MainWindow::exportSecondaryCapture(const QString& path, int width, int heig
             throw Cancelled();
         std::string notice;
         writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
-            notice = app::exportSecondaryCapture(tmp, image, *study_, s.background, true);
+            notice = app::exportSecondaryCapture(tmp, image, *study_, s, annotations, true);
         });
         bar.dialog.setValue(1000);
         statusBar()->showMessage(
