@@ -56,7 +56,7 @@ ViewSettings skinBonePreset() {
     skin.color = {0.9f, 0.75f, 0.65f};
     Layer bone;
     bone.role = LayerRole::Focus;
-    bone.isoHu = 300;
+    bone.isoHu = 200;
     bone.shader = SurfaceShader::Bone;
     bone.color = {0.95f, 0.92f, 0.82f};
     s.layers = {skin, bone};

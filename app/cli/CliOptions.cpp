@@ -261,7 +261,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         o.height = s.height;
         o.radiusGiven = true;
         o.distanceScaleGiven = true;
-        o.defaultLayers = false;
+        o.layerIsDefault.assign(o.view.layers.size(), false);
         if (s.view.hasFocusPoint) {
             o.hotspotLps = s.view.focusPoint;
             hotspotFromSession = true;
@@ -315,6 +315,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.study.labelNames = value();
         else if (a == "--remove-table")
             o.study.removeTable = true;
+        else if (a == "--fill-gaps")
+            o.study.fillGaps = true;
         else if (a == "--sample") {
             newInput();
             o.study.sample = value();
@@ -459,19 +461,37 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             throw UsageError(std::string("--movie: ") + e.what());
         }
     }
-    if (!layers.empty() || presetGiven)
-        o.defaultLayers = false;
     if (!layers.empty()) {
         if (presetGiven)
             throw UsageError("--preset cannot be combined with --context/--focus");
+        // A lone --focus keeps the preset's context (the skin), a lone --context its focus (the
+        // bone): one layer given never silently drops the other.
+        const std::vector<render::Layer> preset = render::skinBonePreset().layers;
+        std::vector<bool> isDefault(layers.size(), false);
+        auto has = [&](render::LayerRole role) {
+            return std::any_of(layers.begin(), layers.end(),
+                               [&](const render::Layer& l) { return l.role == role; });
+        };
+        if (!has(render::LayerRole::Context)) {
+            layers.insert(layers.begin(), preset[0]);
+            layerColorGiven.insert(layerColorGiven.begin(), true);
+            isDefault.insert(isDefault.begin(), true);
+        }
+        if (!has(render::LayerRole::Focus)) {
+            layers.push_back(preset[1]);
+            layerColorGiven.push_back(true);
+            isDefault.push_back(true);
+        }
         if (int(layers.size()) > render::ViewSettings::kMaxLayers)
             throw UsageError("at most " + std::to_string(render::ViewSettings::kMaxLayers) +
                              " layers");
         o.view.layers = layers;
         o.layerColorGiven = layerColorGiven;
+        o.layerIsDefault = isDefault;
     } else if (presetGiven) {
         o.view.layers = render::skinBonePreset().layers;
         o.layerColorGiven.assign(o.view.layers.size(), true);
+        o.layerIsDefault.assign(o.view.layers.size(), true);
     }
     // A job's session of a batch: its settings override the command line's, but for the input,
     // which is the list's. The study's other fields the session gives replace the command line's.
@@ -485,11 +505,12 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         if (!s.study.labelNames.empty())
             o.study.labelNames = s.study.labelNames;
         o.study.removeTable |= s.study.removeTable;
+        o.study.fillGaps |= s.study.fillGaps;
         o.view = s.view;
         o.width = s.width;
         o.height = s.height;
         o.radiusGiven = o.distanceScaleGiven = true;
-        o.defaultLayers = false;
+        o.layerIsDefault.assign(o.view.layers.size(), false);
         o.layerColorGiven.assign(o.view.layers.size(), true);
         if (s.view.hasFocusPoint) {
             o.hotspotLps = s.view.focusPoint;
@@ -534,12 +555,17 @@ const std::string& usageText() {
 Input:   --dicom DIR [--series UID|N] | --volume FILE | --sample head|abdomen
          [--labels FILE] [--label-names FILE]        (default: the bundled sample "head")
          [--remove-table] (what is not connected to the body, e.g. the CT table, becomes air)
-Layers:  --context SPEC --focus SPEC, front to back; SPEC: iso:HU | segment:NAME|LABEL[+...] |
+         [--fill-gaps] (stretches of a series without slices, wider than twice its slice
+         distance, are interpolated instead of shown as no data; said in the header)
+Layers:  --context SPEC --focus SPEC, front to back (a lone --focus keeps the default skin
+         context, a lone --context the default bone focus); SPEC: iso:HU |
+         segment:NAME|LABEL[+...] |
          volume[,tf=ct-soft-tissue|ct-bone|ct-angio|FILE.json] | mesh:FILE.stl|obj|ply
          [,shader=)") +
         alternatives(render::enumNames<render::SurfaceShader>()) +
         R"(][,color=#rrggbb][,opacity=0..1]
-         --preset skin-bone            (default: skin -500 HU context, bone 300 HU focus)
+         --preset skin-bone            (default: skin -500 HU context, bone 200 HU focus;
+         fitted to the histogram where the values are not Hounsfield units)
 Hotspot: --hotspot X,Y (the focus hit under that output pixel, origin top-left)
          --closest SEGMENT[,SEGMENT] (where SEGMENT comes closest to the first iso or segment
          context surface, or to the second SEGMENT; the hotspot goes on that context surface,

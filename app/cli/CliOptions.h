@@ -23,8 +23,11 @@ struct CliOptions {
     Session sessionRead;
     bool radiusGiven = false;
     bool distanceScaleGiven =
-        false;                  // else measured on the first frame (app/common/StudyDefaults.h)
-    bool defaultLayers = true;  // the skin-bone preset by default: its bone iso fits the study
+        false;  // else measured on the first frame (app/common/StudyDefaults.h)
+    // Per layer of view.layers: the preset's, not the user's (the skin-bone preset by default, and
+    // the context or focus a lone --focus or --context leaves): its iso-value fits the study
+    // (app/common/StudyDefaults.h: fitDefaultLayersToStudy).
+    std::vector<bool> layerIsDefault = std::vector<bool>(2, true);
 
     std::optional<std::array<int, 2>> hotspotPixel;  // origin top-left
     std::optional<Vec3> hotspotLps;

@@ -311,15 +311,17 @@ int run(const std::vector<std::string>& args) {
 
     render::ViewSettings s = o.view;
     // Layers a session keeps hidden are not drawn (their colour flags go with them).
-    std::vector<bool> colorGiven = o.layerColorGiven;
+    std::vector<bool> colorGiven = o.layerColorGiven, isDefault = o.layerIsDefault;
     for (std::size_t i = s.layers.size(); i-- > 0;)
         if (!s.layers[i].visible) {
             s.layers.erase(s.layers.begin() + long(i));
-            if (i < colorGiven.size())
-                colorGiven.erase(colorGiven.begin() + long(i));
+            for (std::vector<bool>* flags : {&colorGiven, &isDefault})
+                if (i < flags->size())
+                    flags->erase(flags->begin() + long(i));
         }
-    if (o.defaultLayers)
-        app::fitIsoFocusToStudy(s, study.volume);  // the preset's bone, where this study has it
+    isDefault.resize(s.layers.size(), false);
+    // The preset's skin and bone where this study has them (its values fitted where not HU).
+    app::fitDefaultLayersToStudy(s, study.volume, isDefault);
     app::resolveSegmentLayers(s, study, colorGiven);
     double fitMs = clock.lap();
     render::Renderer& renderer = startup->renderer();
@@ -380,9 +382,11 @@ int run(const std::vector<std::string>& args) {
         render::RgbaImage image = target.read();
         if (const GLenum err = glGetError(); err != GL_NO_ERROR)
             throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
+        const app::AnnotationOptions annotations =
+            o.annotate ? app::AnnotationOptions{true, true, o.annotatePatient, o.annotateHeader}
+                       : app::AnnotationOptions{false, false, false, false};
         if (o.annotate)
-            app::burnAnnotations(image, renderer.camera(), s, study.volume,
-                                 {true, true, o.annotatePatient, o.annotateHeader});
+            app::burnAnnotations(image, renderer.camera(), s, study.volume, annotations);
         if (!o.outPng.empty()) {
             outputs.write(o.outPng, [&](const std::string& tmp) { app::writePng(tmp, image); });
             wrote.push_back(o.outPng);
@@ -390,7 +394,7 @@ int run(const std::vector<std::string>& args) {
         if (!o.dicomSc.empty()) {
             outputs.write(o.dicomSc, [&](const std::string& tmp) {
                 const std::string note =
-                    app::exportSecondaryCapture(tmp, image, study, s.background, true);
+                    app::exportSecondaryCapture(tmp, image, study, s, annotations, true);
                 if (!note.empty())
                     std::cerr << "notice: " << o.dicomSc << ": " << note << "\n";
             });
