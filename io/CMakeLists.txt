@@ -14,13 +14,14 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry
 find_package(ZLIB REQUIRED)
 add_library(cv_io STATIC VolumeReaders.cpp ItkGrid.cpp NrrdReader.cpp MeshReader.cpp VoxelData.cpp ImageHeaders.cpp LabelValues.cpp MeshFormats.cpp SliceGeometry.cpp SecondaryCapture.cpp
             SurfaceExport.cpp DicomSeg.cpp DicomHeaders.cpp SlicerSegments.cpp DicomScan.cpp LibraryLogs.cpp
-            DicomProbe.cpp DicomSeries.cpp)
+            DicomProbe.cpp DicomSeries.cpp DicomVerify.cpp)
 target_link_libraries(cv_io PUBLIC cv_data PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod
+                      DCMTK::dcmjpeg DCMTK::dcmjpls
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOGeometry VTK::IOPLY
                       VTK::FiltersCore VTK::FiltersGeneral VTK::IOGeometry)
 find_package(GDCM REQUIRED)
 target_include_directories(cv_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIRS})
-target_link_libraries(cv_io PRIVATE gdcmCommon ZLIB::ZLIB)
+target_link_libraries(cv_io PRIVATE gdcmCommon gdcmMSFF ZLIB::ZLIB)
 # Register ITK's image IO factories (NIfTI, NRRD, GDCM, ...) in this library.
 include(${ITK_USE_FILE})
 
@@ -32,4 +33,4 @@ find_package(Threads REQUIRED)
 add_library(cv_net STATIC net/Archive.cpp net/DicomNode.cpp net/DicomArchive.cpp net/StudyStore.cpp
             net/DicomWebArchive.cpp net/Multipart.cpp)
 target_link_libraries(cv_net PUBLIC cv_data PRIVATE cv_io cv_warnings DCMTK::dcmnet DCMTK::dcmdata
-                      SQLite::SQLite3 Threads::Threads CURL::libcurl nlohmann_json::nlohmann_json)
+                      SQLite::SQLite3 Threads::Threads CURL::libcurl nlohmann_json::nlohmann_json ZLIB::ZLIB)

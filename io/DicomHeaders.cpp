@@ -105,16 +105,20 @@ StreamSize jpegSize(const std::vector<uint8_t>& b) {
     return s;
 }
 
+}  // namespace
+
 bool startsCodeStream(const std::vector<uint8_t>& b) {
     static const uint8_t jp2[] = {0, 0, 0, 0x0C, 0x6A, 0x50, 0x20, 0x20};
     return (b.size() >= 2 && b[0] == 0xFF && (b[1] == 0x4F || b[1] == 0xD8)) ||
            (b.size() >= 8 && std::equal(jp2, jp2 + 8, b.begin()));
 }
 
-// Compressed pixel data: every frame's code stream must declare Rows x Columns (Debian's GDCM
-// asserts, or allocates what the header claims, when they differ); RLE must be able to hold them.
-void checkEncapsulated(DcmDataset& ds, DcmElement* pixels, const PixelModule& m, unsigned bits,
-                       const std::string& file) {
+// Debian's GDCM asserts, or allocates what the header claims, when a code stream's size differs
+// from Rows x Columns: this runs before any decoder sees the frames.
+void checkEncapsulatedPixels(DcmDataset& ds, const PixelModule& m, unsigned bits, unsigned samples,
+                             const std::string& file) {
+    DcmElement* pixels = nullptr;
+    ds.findAndGetElement(DCM_PixelData, pixels);
     auto* pd = dynamic_cast<DcmPixelData*>(pixels);
     if (!pd)
         return;
@@ -155,10 +159,13 @@ void checkEncapsulated(DcmDataset& ds, DcmElement* pixels, const PixelModule& m,
                                           ? uint32_t(head[0]) | uint32_t(head[1]) << 8 |
                                                 uint32_t(head[2]) << 16 | uint32_t(head[3]) << 24
                                           : 0;
-            if (segments != bits / 8)
+            // One segment a byte of each sample; packed 1-bit frames have no such rule.
+            if (bits % 8 == 0 && segments != samples * bits / 8)
                 throw InputError(file + ": its RLE data declares " + std::to_string(segments) +
-                                 " segments where " + std::to_string(bits) + "-bit pixels need " +
-                                 std::to_string(bits / 8) + ": damaged");
+                                 " segments where " +
+                                 (samples > 1 ? std::to_string(samples) + " samples of " : "") +
+                                 std::to_string(bits) + "-bit pixels need " +
+                                 std::to_string(samples * bits / 8) + ": damaged");
         }
         if (!j2k && !jpeg)
             continue;
@@ -178,16 +185,13 @@ void checkEncapsulated(DcmDataset& ds, DcmElement* pixels, const PixelModule& m,
                              ": the file is damaged or its header was edited");
     }
     // A run of RLE stores at most 128 bytes in 2.
-    const int bytesPerSample = bits / 8;
-    if (rle && double(m.rows) * m.columns * bytesPerSample * m.frames >
+    if (rle && double(m.rows) * m.columns * samples * (bits / 8) * m.frames >
                    64.0 * double(total) + 64.0 * m.frames)
         throw InputError(file + ": its RLE data (" + std::to_string(total) +
                          " bytes) cannot hold " + std::to_string(m.columns) + "x" +
                          std::to_string(m.rows) + " pixels in " + std::to_string(m.frames) +
                          " frame(s): the header claims more than the file holds");
 }
-
-}  // namespace
 
 std::string dicomTransferSyntax(const std::string& file) {
     quietDcmtk();
@@ -255,7 +259,7 @@ PixelModule checkSlice(DcmDataset& dataset, const std::string& file, std::size_t
                              std::to_string(m.columns) + " pixels of " + std::to_string(bits) +
                              " bits need " + std::to_string(expected));
     } else {
-        checkEncapsulated(*ds, pixels, m, bits, file);
+        checkEncapsulatedPixels(*ds, m, bits, samples, file);
     }
     return m;
 }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "io/SliceGeometry.h"
 
@@ -38,6 +39,16 @@ PixelModule checkSlice(DcmDataset& dataset, const std::string& file,
 PixelModule checkSliceFile(
     const std::string& file,
     std::size_t maxDecodedBytes = kDefaultMaxDecodedBytes);  // also refuses a damaged file
+
+// The compressed-pixel part of checkSlice() for any image (colour, 1-bit): refuses (InputError
+// naming `file`) pixel data without a fragment, a JPEG, JPEG-LS or JPEG 2000 code stream of
+// another size than Columns x Rows, RLE data whose segments do not fit `samples` x `bits` or that
+// cannot hold the frames. Nothing for native pixel data.
+void checkEncapsulatedPixels(DcmDataset& dataset, const PixelModule& m, unsigned bits,
+                             unsigned samples, const std::string& file);
+// Whether a fragment begins a JPEG, JPEG-LS or JPEG 2000 code stream (or a JP2 file): `head` is
+// its first bytes.
+bool startsCodeStream(const std::vector<uint8_t>& head);
 
 // The geometry tags of one slice: Image Position and Orientation (Patient), Pixel Spacing.
 struct PlacementTags {

@@ -167,11 +167,12 @@ class Walker {
         uint8_t start[8] = {};
         if (in_.read(pos, 8, start) && (start[0] | start[1] | start[2] | start[3]) != 0)
             explicit_ = isVr(start + 4, kAllVrs);
-        if (!dataset(pos)) {
-            out.seriesUid = seriesUid_;
-            return damaged(out, failure_);
-        }
+        const bool whole = dataset(pos);
         out.seriesUid = seriesUid_;
+        out.studyUid = studyUid_;
+        out.sopUid = sopUid_;
+        if (!whole)
+            return damaged(out, failure_);
         return dicom(out);
     }
 
@@ -417,12 +418,17 @@ class Walker {
                 header = 8;
             }
             pos += header;
-            if (top && tag == 0x0020000E && length <= 64) {
+            std::string* uid = !top || length > 64 ? nullptr
+                               : tag == 0x0020000E ? &seriesUid_
+                               : tag == 0x0020000D ? &studyUid_
+                               : tag == 0x00080018 ? &sopUid_
+                                                   : nullptr;
+            if (uid) {
                 std::string v(std::size_t(length), '\0');
                 if (in_.read(pos, std::size_t(length), reinterpret_cast<uint8_t*>(v.data()))) {
                     while (!v.empty() && (v.back() == '\0' || v.back() == ' '))
                         v.pop_back();
-                    seriesUid_ = v;
+                    *uid = v;
                 }
             }
             if (length == kUndefined) {
@@ -445,7 +451,7 @@ class Walker {
     Reader& in_;
     bool explicit_ = true, bigEndian_ = false;
     uint64_t elements_ = 0;
-    std::string seriesUid_, failure_;
+    std::string seriesUid_, studyUid_, sopUid_, failure_;
 };
 
 }  // namespace

@@ -22,7 +22,8 @@ struct DicomProbe {
     Kind kind = Kind::NotDicom;
     std::string reason;     // for all kinds but Dicom: what a user reads, without the file name
     std::string seriesUid;  // Series Instance UID, when it was seen before any damage
-    uint64_t bytes = 0;     // the file's size
+    std::string studyUid, sopUid;  // Study and SOP Instance UIDs, likewise
+    uint64_t bytes = 0;            // the file's size
     bool ok() const { return kind == Kind::Dicom; }
 };
 
