@@ -50,6 +50,7 @@ gtest_discover_tests(cv_thread_tests PROPERTIES LABELS threads DISCOVERY_TIMEOUT
 
 # app: the CLI as a program, and the window's real widgets under Xvfb.
 find_package(DCMTK REQUIRED CONFIG)
+find_package(SQLite3 REQUIRED)
 add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFailureTest.cpp app/RunCli.cpp app/OutputsTest.cpp
                app/ClosestCliTest.cpp app/SegmentStlCliTest.cpp)
 target_link_libraries(cv_cli_tests PRIVATE cv_test_support cv_appcommon nlohmann_json::nlohmann_json DCMTK::dcmdata cv_warnings
@@ -86,8 +87,9 @@ add_dependencies(cv_archive_tests clearview-render)
 add_test(NAME Archive.Orthanc COMMAND cv_archive_tests)
 set_tests_properties(Archive.Orthanc PROPERTIES LABELS "app;archive" TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 # The local study store and the node parser, without an archive.
-add_executable(cv_store_tests archive/StudyStoreTest.cpp archive/MultipartTest.cpp)
-target_link_libraries(cv_store_tests PRIVATE cv_net cv_test_support cv_warnings GTest::gtest_main)
+add_executable(cv_store_tests archive/StudyStoreTest.cpp archive/MultipartTest.cpp support/HostileDicom.cpp)
+target_link_libraries(cv_store_tests PRIVATE cv_net cv_io cv_test_support DCMTK::dcmdata SQLite::SQLite3 cv_warnings
+                      GTest::gtest_main)
 gtest_discover_tests(cv_store_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # batch: clearview-render --batch as a department runs it (tests/batch/batch-test.sh): continue-on-error,

@@ -107,12 +107,14 @@ StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& 
     const std::string staging = store.beginImport();
     try {
         const io::net::Retrieved r = archive->retrieve(study, seriesUid, staging, progress);
-        const std::string folder = store.commitImport(staging, study, seriesUid);
-        log << "retrieved " << r.files.size() << " instances of "
+        // What was stored, not what arrived: an instance sent twice is stored once.
+        const io::net::CommittedImport stored =
+            store.commitImport(staging, study, seriesUid, "the archive " + archive->label());
+        log << "retrieved " << stored.instances << " instances of "
             << (seriesUid.empty() ? "study " + study : "series " + seriesUid) << " from "
             << archive->label() << " over " << r.method << " in " << seconds(r.seconds)
             << " s into the store " << store.root() << "\n";
-        return {folder, seriesUid};
+        return {stored.folder, seriesUid};
     } catch (...) {
         store.abandonImport(staging);
         throw;

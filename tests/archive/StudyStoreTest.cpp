@@ -1,24 +1,38 @@
-// The local study store without an archive: imports checked before anything moves, the index
-// naming only files that are there, abandoned imports cleared, folders imported (the user's
-// folder unchanged, a cancelled or killed import leaving the index clean); and the AET@HOST:PORT
-// parser.
+// The local study store without an archive: imports checked whole before anything moves (cut,
+// garbled and mis-sized instances of every compression refused, naming the source and the UID),
+// the index naming only files that are there and unchanged, abandoned imports cleared, folders
+// imported (the user's folder unchanged, a cancelled or killed import leaving the index clean),
+// UID clashes across studies refused naming both, nothing written outside the store through a
+// planted symbolic link, a damaged index named with the command that remakes it, --store-check's
+// and --store-rebuild's library side; and the AET@HOST:PORT parser.
+#include <sqlite3.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dcpixseq.h>
+#include <dcmtk/dcmdata/dcpxitem.h>
+#include <dcmtk/dcmdata/dctk.h>
 
 #include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <thread>
 
 #include <gtest/gtest.h>
 
+#include "io/DicomProbe.h"
+#include "io/DicomVerify.h"
 #include "io/data/Error.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomNode.h"
 #include "io/net/StudyStore.h"
 #include "support/Files.h"
+#include "support/HostileDicom.h"
 #include "support/ImageCompare.h"
 
 namespace cv::test {
@@ -29,26 +43,260 @@ namespace fs = std::filesystem;
 // The Philips phantom's study and series (../shared/data/ct/philips-phantom-5mm).
 constexpr const char* kStudy = "1.3.46.670589.33.1.27492712521914879309.27169771283235650014";
 constexpr const char* kSeries = "1.3.46.670589.33.1.6002432791750815306.26862469513794233732";
+constexpr const char* kSource = "the archive TEST@127.0.0.1:1";
+
+// What `f` says, or the exception's message it threw.
+template <class F>
+std::string messageOf(F&& f) {
+    try {
+        f();
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return "(no exception)";
+}
+
+bool contains(const std::string& s, const std::string& part) {
+    return s.find(part) != std::string::npos;
+}
+
+// PRAGMA integrity_check of a store's index.
+std::string integrity(const fs::path& root) {
+    sqlite3* db = nullptr;
+    std::string verdict;
+    if (sqlite3_open_v2((root / "index.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr) ==
+        SQLITE_OK) {
+        sqlite3_stmt* s = nullptr;
+        if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &s, nullptr) == SQLITE_OK)
+            while (sqlite3_step(s) == SQLITE_ROW)
+                verdict += reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
+        else
+            verdict = sqlite3_errmsg(db);
+        sqlite3_finalize(s);
+    }
+    sqlite3_close(db);
+    return verdict;
+}
+
+void writeBytes(const fs::path& file, const std::string& bytes) {
+    std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+std::string readBytes(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Random bytes, the same size as the file they replace.
+void garble(const fs::path& file) {
+    std::string bytes(fs::file_size(file), '\0');
+    std::mt19937 random(7);
+    for (char& c : bytes)
+        c = char(random());
+    writeBytes(file, bytes);
+}
+
+// The last fragment of compressed pixel data (where a code stream ends) edited, its DICOM lengths
+// made to fit; or, with `drop`, removed.
+void editFragment(DcmDataset& ds, const std::function<void(std::vector<Uint8>&)>& edit,
+                  bool drop = false) {
+    DcmElement* e = nullptr;
+    ASSERT_TRUE(ds.findAndGetElement(DCM_PixelData, e).good());
+    auto* pd = static_cast<DcmPixelData*>(e);
+    E_TransferSyntax xfer = EXS_Unknown;
+    const DcmRepresentationParameter* param = nullptr;
+    pd->getOriginalRepresentationKey(xfer, param);
+    DcmPixelSequence* seq = nullptr;
+    ASSERT_TRUE(pd->getEncapsulatedRepresentation(xfer, param, seq).good());
+    if (drop) {
+        DcmPixelItem* last = nullptr;
+        ASSERT_TRUE(seq->remove(last, seq->card() - 1).good());
+        delete last;
+        return;
+    }
+    DcmPixelItem* item = nullptr;
+    ASSERT_TRUE(seq->getItem(item, seq->card() - 1).good());
+    Uint8* data = nullptr;
+    item->getUint8Array(data);
+    std::vector<Uint8> bytes(data, data + item->getLength());
+    edit(bytes);
+    if (bytes.size() % 2)
+        bytes.push_back(0);
+    item->putUint8Array(bytes.data(), Uint32(bytes.size()));
+}
+
+io::InstanceHeader headerOf(const fs::path& file) {
+    return io::readInstanceHeader(file.string());
+}
+
+// --- io/DicomVerify.h -------------------------------------------------------------------------
+
+// Every instance of the shared data passes, whatever its compression (JPEG, JPEG-LS, RLE, JPEG
+// 2000, multi-frame, 1-bit segmentations, big-endian, deflated).
+TEST(DicomVerify, EveryWholeSharedInstancePasses) {
+    int checked = 0;
+    std::vector<std::string> refused;
+    for (const auto& f : fs::recursive_directory_iterator(sharedData(""))) {
+        if (!f.is_regular_file() || !io::probeDicomFile(f.path().string()).ok())
+            continue;
+        const std::string m = messageOf([&] {
+            io::verifyDicomInstance(f.path().string(),
+                                    [&](const io::InstanceHeader&) { return f.path().string(); });
+        });
+        ++checked;
+        if (m != "(no exception)")
+            refused.push_back(m);
+    }
+    EXPECT_GT(checked, 150);
+    EXPECT_TRUE(refused.empty()) << refused.size() << " refused, the first: " << refused.front();
+}
+
+struct Damage {
+    std::string name, shared;
+    std::function<void(const fs::path&)> apply;
+    std::vector<std::string> words;  // each in the refusal
+};
+
+// Damage wherever it lies is refused, named by the caller's name and with what is wrong: a file
+// cut short anywhere (also exactly before its pixel data), a header that claims more pixels than
+// it holds, code streams cut or garbled with their DICOM lengths made to fit, a frame missing.
+TEST(DicomVerify, DamageIsFoundWhereverItLies) {
+    const fs::path dir = fs::path(outputDir()) / "verify-damage";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    using dicom::modify;
+    auto cutTo = [](double fraction) {
+        return [fraction](const fs::path& f) {
+            fs::resize_file(f, std::uintmax_t(double(fs::file_size(f)) * fraction));
+        };
+    };
+    auto cutStream = [](double fraction) {
+        return [fraction](const fs::path& f) {
+            modify(f, [&](DcmDataset& ds) {
+                editFragment(ds, [&](std::vector<Uint8>& b) {
+                    b.resize(std::size_t(double(b.size()) * fraction));
+                });
+            });
+        };
+    };
+    // Its markers garbled (garbage inside JPEG 2000's coded data decodes, as noise: no decoder
+    // can tell it, and no DICOM checksum exists).
+    auto garbleStream = [](const fs::path& f) {
+        modify(f, [&](DcmDataset& ds) {
+            editFragment(ds, [&](std::vector<Uint8>& b) {
+                std::mt19937 random(3);
+                for (std::size_t i = 100; i < 400; ++i)
+                    b[i] = Uint8(random());
+            });
+        });
+    };
+    const std::string phantom = "ct/philips-phantom-5mm";
+    const std::vector<Damage> damages = {
+        {"cut in its pixels", phantom, cutTo(0.6), {"damaged DICOM file", "cut short"}},
+        {"cut in its header", phantom, cutTo(0.01), {"damaged DICOM file"}},
+        {"cut before its pixels",
+         phantom,
+         [](const fs::path& f) {
+             const std::string bytes = readBytes(f);
+             const std::size_t at = bytes.rfind(std::string("\xE0\x7F\x10\x00", 4));
+             ASSERT_NE(at, std::string::npos);
+             fs::resize_file(f, at);
+         },
+         {"without pixel data"}},
+        {"more rows than pixels",
+         phantom,
+         [](const fs::path& f) {
+             modify(f, [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Rows, 600); });
+         },
+         {"pixel data holds 524288 bytes", "512x600 pixels", "need 614400"}},
+        {"garbage", phantom, garble, {"not DICOM"}},
+        {"J2K cut", "syntax/693_J2KR.dcm", cutStream(0.5), {"end marker", "cut short"}},
+        {"J2K garbled", "syntax/693_J2KR.dcm", garbleStream, {"does not decode"}},
+        {"J2K of another size",
+         "syntax/693_J2KR.dcm",
+         [](const fs::path& f) {
+             modify(f, [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Columns, 256); });
+         },
+         {"header says 256x512", "is 512x512"}},
+        {"JPEG lossless cut", "syntax/JPEG-LL.dcm", cutStream(0.5), {"end marker", "cut short"}},
+        {"JPEG lossless garbled", "syntax/JPEG-LL.dcm", garbleStream, {"does not decode"}},
+        {"JPEG-LS cut", "syntax/emri_small_jpeg_ls_lossless.dcm", cutStream(0.5), {"end marker"}},
+        {"RLE cut", "syntax/emri_small_RLE.dcm", cutStream(0.3), {"RLE"}},
+        {"a frame missing",
+         "syntax/emri_small_RLE.dcm",
+         [](const fs::path& f) { modify(f, [](DcmDataset& ds) { editFragment(ds, {}, true); }); },
+         {"9 fragment(s) for 10 frame(s)"}},
+    };
+    for (const Damage& d : damages) {
+        SCOPED_TRACE(d.name);
+        const fs::path source = sharedData(d.shared);
+        const fs::path file = dir / (d.name + ".dcm");
+        fs::copy_file(
+            fs::is_directory(source)
+                ? dicom::slicesOf(dicom::copyOfSeries(dir / "series", d.shared, 1)).front()
+                : source,
+            file, fs::copy_options::overwrite_existing);
+        fs::permissions(file, fs::perms::owner_write, fs::perm_options::add);
+        ASSERT_NO_THROW(io::verifyDicomInstance(file.string(),
+                                                [](const io::InstanceHeader&) { return "whole"; }));
+        d.apply(file);
+        const std::string m = messageOf([&] {
+            io::verifyDicomInstance(file.string(), [](const io::InstanceHeader& h) {
+                return "NAMED (" + h.sopUid + ")";
+            });
+        });
+        EXPECT_EQ(m.rfind("NAMED (", 0), 0u) << m;
+        for (const std::string& w : d.words)
+            EXPECT_TRUE(contains(m, w)) << "\"" << w << "\" not in: " << m;
+    }
+}
+
+TEST(DicomVerify, UidsAreDigitsAndDotsWithoutEmptyComponents) {
+    for (const char* good : {"1", "1.2.840.10008.1.2", "0.0", "1.02.3"})
+        EXPECT_TRUE(io::isDicomUid(good)) << good;
+    for (const char* bad : {"", ".", "..", "1..2", ".1", "1.", "1.2/3", "../x", "1.2.3a", "1 2"})
+        EXPECT_FALSE(io::isDicomUid(bad)) << bad;
+    EXPECT_TRUE(io::isDicomUid(std::string(64, '1')));
+    EXPECT_FALSE(io::isDicomUid(std::string(65, '1')));
+}
+
+// --- the store --------------------------------------------------------------------------------
 
 class StudyStoreTest : public ::testing::Test {
   protected:
-    fs::path root;
+    fs::path root, outside, work;
     void SetUp() override {
-        root = fs::path(outputDir()) /
-               ("store-" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-        fs::remove_all(root);
+        const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+        root = fs::path(outputDir()) / ("store-" + name);
+        outside = fs::path(outputDir()) / ("store-" + name + "-outside");
+        work = fs::path(outputDir()) / ("store-" + name + "-work");
+        for (const fs::path& p : {root, outside, work}) {
+            fs::remove_all(p);
+        }
+        fs::create_directories(outside);
+        fs::create_directories(work);
     }
-    // The first n image files of a shared series, copied into the import's folder.
+    // The first n image files of a shared series (by name), copied into the import's folder.
     static void stage(const std::string& series, const std::string& staging, int n) {
-        for (const auto& f : fs::directory_iterator(sharedData(series))) {
+        for (const fs::path& f : dicom::slicesOf(sharedData(series))) {
             if (n == 0)
                 break;
-            if (f.path().filename() == "DIRFILE")
+            if (f.filename() == "DIRFILE" || f.filename().string().rfind("LICENSE", 0) == 0)
                 continue;
-            fs::copy_file(f.path(), fs::path(staging) / f.path().filename());
+            const fs::path to = fs::path(staging) / f.filename();
+            fs::copy_file(f, to);
+            fs::permissions(to, fs::perms::owner_write, fs::perm_options::add);
             --n;
         }
+    }
+    static void stageFiles(const fs::path& folder, const std::string& staging) {
+        for (const fs::path& f : dicom::slicesOf(folder))
+            fs::copy_file(f, fs::path(staging) / f.filename());
+    }
+    // Nothing was written outside the store, and its index holds together.
+    void expectSound() const {
+        EXPECT_EQ(filesUnder(outside), 0) << "written outside the store";
+        EXPECT_EQ(integrity(root), "ok");
     }
 };
 
@@ -57,31 +305,36 @@ TEST_F(StudyStoreTest, AnImportIsIndexedAndFound) {
     EXPECT_FALSE(store.find(kStudy));
     const std::string staging = store.beginImport();
     stage("ct/philips-phantom-5mm", staging, 3);
-    const std::string folder = store.commitImport(staging, kStudy, "");
-    EXPECT_EQ(folder, (root / "studies" / kStudy).string());
+    const io::net::CommittedImport c = store.commitImport(staging, kStudy, "", kSource);
+    EXPECT_EQ(c.folder, (root / "studies" / kStudy).string());
+    EXPECT_EQ(c.instances, 3);
     EXPECT_FALSE(fs::exists(staging));
-    const io::net::StoreCounts c = store.counts();
-    EXPECT_EQ(c.patients, 1);
-    EXPECT_EQ(c.studies, 1);
-    EXPECT_EQ(c.series, 1);
-    EXPECT_EQ(c.files, 3);
+    const io::net::StoreCounts n = store.counts();
+    EXPECT_EQ(n.patients, 1);
+    EXPECT_EQ(n.studies, 1);
+    EXPECT_EQ(n.series, 1);
+    EXPECT_EQ(n.files, 3);
     EXPECT_TRUE(store.find(kStudy));
     EXPECT_TRUE(store.find(kStudy, kSeries));
     EXPECT_EQ(store.seriesWithNumber(kStudy, 201).value_or(""), kSeries);
     EXPECT_FALSE(store.seriesWithNumber(kStudy, 7));
     for (const std::string& f : store.indexedFiles())
         EXPECT_TRUE(fs::is_regular_file(f)) << f;
+    const io::net::StoreCheck check = io::net::StudyStore::check(root.string());
+    EXPECT_TRUE(check.ok()) << (check.problems.empty() ? check.index : check.problems[0].problem);
+    EXPECT_EQ(check.verified, 3);
 
     // A file gone behind the store's back: the study is no longer held (it will be fetched).
     fs::remove(store.indexedFiles().front());
     EXPECT_FALSE(store.find(kStudy));
+    expectSound();
 }
 
 TEST_F(StudyStoreTest, OneSeriesIsNotTheWholeStudy) {
     io::net::StudyStore store(root.string());
     const std::string staging = store.beginImport();
     stage("ct/philips-phantom-5mm", staging, 2);
-    store.commitImport(staging, kStudy, kSeries);
+    store.commitImport(staging, kStudy, kSeries, kSource);
     EXPECT_TRUE(store.find(kStudy, kSeries));
     EXPECT_FALSE(store.find(kStudy)) << "a series import does not make the study whole";
 }
@@ -91,7 +344,10 @@ TEST_F(StudyStoreTest, AForeignFileIndexesNothingAndMovesNothing) {
     const std::string staging = store.beginImport();
     stage("ct/philips-phantom-5mm", staging, 2);
     stage("ct/ge-head-tilt-gaps", staging, 1);  // another study
-    EXPECT_THROW(store.commitImport(staging, kStudy, ""), InputError);
+    const std::string m = messageOf([&] { store.commitImport(staging, kStudy, "", kSource); });
+    EXPECT_TRUE(contains(m, kSource)) << m;
+    EXPECT_TRUE(contains(m, "belongs to study")) << m;
+    EXPECT_FALSE(contains(m, "incoming")) << "a temporary path in: " << m;
     EXPECT_EQ(store.counts().files, 0);
     EXPECT_FALSE(fs::exists(root / "studies" / kStudy));
     store.abandonImport(staging);
@@ -99,8 +355,298 @@ TEST_F(StudyStoreTest, AForeignFileIndexesNothingAndMovesNothing) {
 
     const std::string notDicom = store.beginImport();
     std::ofstream(fs::path(notDicom) / "x.dcm") << "not DICOM";
-    EXPECT_THROW(store.commitImport(notDicom, kStudy, ""), InputError);
+    EXPECT_THROW(store.commitImport(notDicom, kStudy, "", kSource), InputError);
     EXPECT_EQ(store.counts().files, 0);
+}
+
+// A retrieve whose instance arrived cut short stores nothing of the study, says which instance
+// from which archive, and the study is stored whole when it comes again.
+TEST_F(StudyStoreTest, ATruncatedInstanceIsNotStoredAndTheStudyStoresAfter) {
+    io::net::StudyStore store(root.string());
+    const std::string staging = store.beginImport();
+    stage("ct/philips-phantom-5mm", staging, 5);
+    const fs::path cut = dicom::slicesOf(staging)[2];
+    const std::string sop = headerOf(cut).sopUid;
+    ASSERT_FALSE(sop.empty());
+    fs::resize_file(cut, fs::file_size(cut) - 1000);
+    const std::string m = messageOf([&] { store.commitImport(staging, kStudy, "", kSource); });
+    for (const std::string& w : {std::string(kSource), sop, std::string(kStudy),
+                                 std::string("cut short"), std::string("nothing of study")})
+        EXPECT_TRUE(contains(m, w)) << "\"" << w << "\" not in: " << m;
+    EXPECT_FALSE(contains(m, "incoming")) << "a temporary path in: " << m;
+    store.abandonImport(staging);
+    EXPECT_EQ(store.counts().files, 0);
+    EXPECT_EQ(store.counts().studies, 0);
+    EXPECT_EQ(filesUnder(root / "studies"), 0);
+    EXPECT_EQ(filesUnder(root / "incoming"), 0);
+    expectSound();
+
+    const std::string again = store.beginImport();
+    stage("ct/philips-phantom-5mm", again, 5);
+    EXPECT_EQ(store.commitImport(again, kStudy, "", kSource).instances, 5);
+    EXPECT_TRUE(store.find(kStudy));
+    expectSound();
+}
+
+// Held files that change behind the store's back (garbage in place, deleted, cut, a symbolic
+// link to a copy outside) are not held: the study is fetched (here: imported) again and then held
+// whole; a file only touched (its times changed, its bytes not) stays held.
+TEST_F(StudyStoreTest, AFileThatChangesIsNoLongerHeldAndComesAgain) {
+    const fs::path folder = dicom::copyOfSeries(work / "phantom", "ct/philips-phantom-5mm", 6);
+    io::net::StudyStore store(root.string());
+    ASSERT_EQ(store.importFolder(folder.string()).instances, 6);
+    const std::vector<std::pair<std::string, std::function<void(const fs::path&)>>> damages = {
+        {"garbage in place", garble},
+        {"deleted", [](const fs::path& f) { fs::remove(f); }},
+        {"cut short", [](const fs::path& f) { fs::resize_file(f, fs::file_size(f) / 2); }},
+        {"one byte changed",
+         [](const fs::path& f) {
+             std::string b = readBytes(f);
+             b[b.size() - 10] ^= 1;
+             writeBytes(f, b);
+         }},
+        {"a link to a copy outside",
+         [&](const fs::path& f) {
+             fs::copy_file(f, outside / "copy.dcm");
+             fs::remove(f);
+             fs::create_symlink(outside / "copy.dcm", f);
+         }},
+    };
+    for (const auto& [name, damage] : damages) {
+        SCOPED_TRACE(name);
+        const fs::path victim = store.indexedFiles()[3];
+        damage(victim);
+        EXPECT_FALSE(store.find(kStudy)) << "held with a damaged file";
+        EXPECT_FALSE(store.find(kStudy, kSeries));
+        for (const io::net::StoredStudyEntry& e : store.studies())
+            EXPECT_TRUE(e.series.empty()) << "a series listed with a damaged file";
+        const io::net::StoreCheck check = io::net::StudyStore::check(root.string());
+        ASSERT_EQ(check.problems.size(), 1u);
+        EXPECT_EQ(check.problems[0].path, victim.lexically_relative(root).string());
+        EXPECT_EQ(check.problems[0].studyUid, kStudy);
+        EXPECT_EQ(check.verified, 5);
+        EXPECT_EQ(check.index, "ok");
+
+        const io::net::ImportResult r = store.importFolder(folder.string());  // fetched again
+        EXPECT_EQ(r.instances, 6);
+        EXPECT_TRUE(store.find(kStudy));
+        EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(victim)));
+        EXPECT_TRUE(io::net::StudyStore::check(root.string()).ok());
+        EXPECT_EQ(store.counts().files, 6);
+        fs::remove_all(outside);
+        fs::create_directories(outside);
+        expectSound();
+    }
+    // Touched, and copied back byte for byte: the same content, still held.
+    const fs::path f = store.indexedFiles()[1];
+    fs::last_write_time(f, fs::last_write_time(f) - std::chrono::hours(5));
+    const std::string bytes = readBytes(f);
+    fs::remove(f);
+    writeBytes(f, bytes);
+    EXPECT_TRUE(store.find(kStudy));
+}
+
+TEST_F(StudyStoreTest, ADamagedIndexSaysSoAndIsRebuiltFromTheFiles) {
+    const fs::path folder = dicom::copyOfSeries(work / "phantom", "ct/philips-phantom-5mm", 4);
+    {
+        io::net::StudyStore store(root.string());
+        store.importFolder(folder.string());
+    }
+    // Rebuilt while the old index reads: the study stays whole.
+    io::net::StoreRebuild r = io::net::StudyStore::rebuild(root.string());
+    EXPECT_EQ(r.counts.files, 4);
+    EXPECT_TRUE(r.left.empty());
+    EXPECT_TRUE(io::net::StudyStore(root.string()).find(kStudy));
+    expectSound();
+
+    writeBytes(root / "index.sqlite", std::string(8192, 'x'));
+    const std::string m = messageOf([&] { io::net::StudyStore store(root.string()); });
+    for (const std::string& w : {(root / "index.sqlite").string(), std::string("damaged"),
+                                 std::string("file is not a database"),
+                                 "clearview-render --store-rebuild --store " + root.string()})
+        EXPECT_TRUE(contains(m, w)) << "\"" << w << "\" not in: " << m;
+    EXPECT_THROW(io::net::StudyStore store(root.string()), InputError);
+    const io::net::StoreCheck check = io::net::StudyStore::check(root.string());
+    EXPECT_FALSE(check.ok());
+    EXPECT_EQ(check.index.rfind("damaged", 0), 0u) << check.index;
+    ASSERT_FALSE(check.problems.empty());
+    EXPECT_EQ(check.problems[0].path, "index.sqlite");
+    EXPECT_TRUE(contains(check.problems[0].problem, "--store-rebuild"))
+        << check.problems[0].problem;
+
+    // A damaged file and a planted link among the good ones: left out, removed, nothing outside.
+    const fs::path seriesDir = root / "studies" / kStudy / kSeries;
+    writeBytes(seriesDir / "1.2.3.dcm", "half an instance");
+    fs::create_symlink(outside, seriesDir / "1.2.4.dcm");
+    writeBytes(outside / "keep.txt", "the user's");
+    r = io::net::StudyStore::rebuild(root.string());
+    EXPECT_EQ(r.counts.files, 4);
+    EXPECT_EQ(r.counts.series, 1);
+    ASSERT_EQ(r.left.size(), 2u);
+    EXPECT_EQ(r.left[0].path, "studies/" + std::string(kStudy) + "/" + kSeries + "/1.2.3.dcm");
+    EXPECT_TRUE(contains(r.left[0].problem, "not DICOM")) << r.left[0].problem;
+    EXPECT_TRUE(contains(r.left[1].problem, "symbolic link")) << r.left[1].problem;
+    EXPECT_FALSE(fs::exists(fs::symlink_status(seriesDir / "1.2.4.dcm")));
+    EXPECT_FALSE(fs::exists(seriesDir / "1.2.3.dcm"));
+    EXPECT_EQ(readBytes(outside / "keep.txt"), "the user's");
+    fs::remove(outside / "keep.txt");
+    EXPECT_FALSE(fs::exists(root / "index.rebuild.sqlite"));
+    expectSound();
+    io::net::StudyStore store(root.string());
+    EXPECT_TRUE(store.find(kStudy, kSeries));
+    EXPECT_FALSE(store.find(kStudy)) << "whole, though the old index could not say so";
+    EXPECT_TRUE(io::net::StudyStore::check(root.string()).ok());
+    EXPECT_THROW(io::net::StudyStore::check((root / "nothing-here").string()), InputError);
+}
+
+// A symbolic link planted anywhere inside the store sends no write outside it: the commit is
+// refused naming it, nothing is indexed, and the study stores once the link is gone.
+TEST_F(StudyStoreTest, ASymbolicLinkInsideTheStoreSendsNothingOutside) {
+    {
+        io::net::StudyStore store(root.string());
+        for (const fs::path& planted :
+             {root / "studies" / kStudy, root / "studies" / kStudy / kSeries}) {
+            SCOPED_TRACE(planted.string());
+            fs::create_directories(planted.parent_path());
+            fs::create_symlink(outside, planted);
+            const std::string staging = store.beginImport();
+            stage("ct/philips-phantom-5mm", staging, 2);
+            const std::string m =
+                messageOf([&] { store.commitImport(staging, kStudy, "", kSource); });
+            EXPECT_TRUE(contains(m, "symbolic link")) << m;
+            EXPECT_TRUE(contains(m, planted.lexically_relative(root).string())) << m;
+            EXPECT_TRUE(contains(m, "nothing of study")) << m;
+            store.abandonImport(staging);
+            EXPECT_EQ(store.counts().files, 0);
+            expectSound();
+            fs::remove(planted);
+        }
+        const std::string staging = store.beginImport();
+        stage("ct/philips-phantom-5mm", staging, 2);
+        EXPECT_EQ(store.commitImport(staging, kStudy, "", kSource).instances, 2);
+        EXPECT_TRUE(store.find(kStudy));
+    }
+    // The store's own folders as links: refused on opening, nothing followed.
+    for (const char* own : {"studies", "incoming"}) {
+        SCOPED_TRACE(own);
+        const fs::path moved = root.string() + "-" + own;
+        fs::rename(root / own, moved);
+        fs::create_symlink(outside, root / own);
+        const std::string m = messageOf([&] { io::net::StudyStore store(root.string()); });
+        EXPECT_TRUE(contains(m, "symbolic link")) << m;
+        fs::remove(root / own);
+        fs::rename(moved, root / own);
+        expectSound();
+    }
+    // A dead import's folder that is a link: the link goes, not what it points to.
+    writeBytes(outside / "keep.dcm", "the user's");
+    fs::create_symlink(outside, root / "incoming" / "999999999-1-0");
+    { io::net::StudyStore store(root.string()); }
+    EXPECT_FALSE(fs::exists(fs::symlink_status(root / "incoming" / "999999999-1-0")));
+    EXPECT_EQ(readBytes(outside / "keep.dcm"), "the user's");
+}
+
+// One Series or SOP Instance UID in two studies: refused naming both, nothing of the second
+// stored, the first untouched.
+TEST_F(StudyStoreTest, AUidReusedByAnotherStudyIsRefusedNamingBoth) {
+    io::net::StudyStore store(root.string());
+    std::string staging = store.beginImport();
+    stage("ct/philips-phantom-5mm", staging, 3);
+    store.commitImport(staging, kStudy, "", kSource);
+    const std::string other = "1.2.826.0.1.3680043.9.7777.1";
+
+    // The series UID again, in another study (the instances' own UIDs new).
+    const fs::path sameSeries =
+        dicom::copyOfSeries(work / "same-series", "ct/philips-phantom-5mm", 3);
+    int n = 0;
+    for (const fs::path& f : dicom::slicesOf(sameSeries))
+        dicom::modify(f, [&](DcmDataset& ds) {
+            ds.putAndInsertString(DCM_StudyInstanceUID, other.c_str());
+            ds.putAndInsertString(DCM_SOPInstanceUID,
+                                  (other + ".5." + std::to_string(++n)).c_str());
+        });
+    // The instances' UIDs again, in another study and series.
+    const fs::path sameSop = dicom::copyOfSeries(work / "same-sop", "ct/philips-phantom-5mm", 3);
+    dicom::modifyAll(sameSop, [&](DcmDataset& ds) {
+        ds.putAndInsertString(DCM_StudyInstanceUID, other.c_str());
+        ds.putAndInsertString(DCM_SeriesInstanceUID, (other + ".2").c_str());
+    });
+    for (const auto& [folder, words] :
+         {std::pair{sameSeries, std::vector<std::string>{kSeries, "one Series Instance UID"}},
+          std::pair{sameSop, std::vector<std::string>{other + ".2", "one SOP Instance UID"}}}) {
+        SCOPED_TRACE(folder.string());
+        staging = store.beginImport();
+        stageFiles(folder, staging);
+        const std::string m = messageOf([&] { store.commitImport(staging, other, "", kSource); });
+        for (const std::string& w : words)
+            EXPECT_TRUE(contains(m, w)) << "\"" << w << "\" not in: " << m;
+        EXPECT_TRUE(contains(m, kStudy)) << m;
+        EXPECT_TRUE(contains(m, other)) << m;
+        EXPECT_TRUE(contains(m, kSource)) << m;
+        store.abandonImport(staging);
+        EXPECT_EQ(store.counts().files, 3);
+        EXPECT_EQ(store.counts().studies, 1);
+        EXPECT_FALSE(fs::exists(root / "studies" / other));
+        EXPECT_TRUE(store.find(kStudy));
+        EXPECT_FALSE(store.find(other));
+        expectSound();
+    }
+    // The same folder imported: the clash refused the same way, the message naming the file.
+    const std::string m = messageOf([&] { store.importFolder(sameSop.string()); });
+    EXPECT_TRUE(contains(m, sameSop.string() + "/I")) << "the user's file not named: " << m;
+    EXPECT_TRUE(contains(m, kStudy)) << m;
+    EXPECT_EQ(store.counts().files, 3);
+}
+
+// One SOP Instance UID twice in one retrieve: with the same bytes it is stored (and counted) once,
+// with other content the retrieve is refused.
+TEST_F(StudyStoreTest, ADuplicateInstanceIsStoredOnceAndOneWithOtherContentRefused) {
+    io::net::StudyStore store(root.string());
+    std::string staging = store.beginImport();
+    stage("ct/philips-phantom-5mm", staging, 3);
+    const fs::path first = dicom::slicesOf(staging).front();
+    const std::string sop = headerOf(first).sopUid;
+    dicom::modify(
+        first, [](DcmDataset& ds) { ds.putAndInsertString(DCM_ImageComments, "other"); },
+        fs::path(staging) / "zz-other.dcm");
+    std::string m = messageOf([&] { store.commitImport(staging, kStudy, "", kSource); });
+    for (const std::string& w :
+         {sop, std::string(kSource), std::string("came twice with different content")})
+        EXPECT_TRUE(contains(m, w)) << "\"" << w << "\" not in: " << m;
+    store.abandonImport(staging);
+    EXPECT_EQ(store.counts().files, 0);
+    expectSound();
+
+    staging = store.beginImport();
+    stage("ct/philips-phantom-5mm", staging, 3);
+    fs::copy_file(dicom::slicesOf(staging).front(), fs::path(staging) / "zz-again.dcm");
+    const io::net::CommittedImport c = store.commitImport(staging, kStudy, "", kSource);
+    EXPECT_EQ(c.instances, 3);
+    EXPECT_EQ(store.counts().files, 3);
+    EXPECT_EQ(filesUnder(root / "studies"), 3);
+    expectSound();
+}
+
+// A UID becomes a path only when it is a DICOM UID: "..", slashes and empty components never do.
+TEST_F(StudyStoreTest, AUidThatIsNotADicomUidNeverBecomesAPath) {
+    io::net::StudyStore store(root.string());
+    for (const char* bad : {"..", "1..2", "../../outside", "1.2/3"}) {
+        const std::string staging = store.beginImport();
+        stage("ct/philips-phantom-5mm", staging, 1);
+        EXPECT_THROW(store.commitImport(staging, bad, "", kSource), InputError) << bad;
+        EXPECT_FALSE(store.find(bad));
+        store.abandonImport(staging);
+    }
+    const std::string staging = store.beginImport();
+    stage("ct/philips-phantom-5mm", staging, 2);
+    dicom::modify(dicom::slicesOf(staging).front(), [&](DcmDataset& ds) {
+        ds.putAndInsertString(DCM_SOPInstanceUID, "../../../outside/x");
+    });
+    const std::string m = messageOf([&] { store.commitImport(staging, kStudy, "", kSource); });
+    EXPECT_TRUE(contains(m, "not a DICOM UID")) << m;
+    store.abandonImport(staging);
+    EXPECT_EQ(filesUnder(root / "studies"), 0);
+    expectSound();
 }
 
 TEST_F(StudyStoreTest, AnAbandonedImportIsClearedOnOpening) {
@@ -185,6 +731,36 @@ TEST_F(StudyStoreTest, AFolderIsImportedStudyByStudyAndLeftAsItWas) {
     EXPECT_THROW(store.importFolder((root / "no-such-folder").string()), InputError);
 }
 
+// A damaged instance in a folder is never imported, nor is its study: the message names the
+// user's file. Once the file is whole again the folder imports.
+TEST_F(StudyStoreTest, AFolderWithADamagedInstanceImportsNothingOfItsStudy) {
+    const fs::path folder = dicom::copyOfSeries(work / "phantom", "ct/philips-phantom-5mm", 5);
+    const fs::path victim = dicom::slicesOf(folder)[2];
+    const std::string whole = readBytes(victim);
+    io::net::StudyStore store(root.string());
+    // Cut short: found while the folder is read, before anything is copied.
+    fs::resize_file(victim, whole.size() - 2000);
+    std::string m = messageOf([&] { store.importFolder(folder.string()); });
+    EXPECT_TRUE(contains(m, victim.string())) << m;
+    EXPECT_TRUE(contains(m, "cut short")) << m;
+    EXPECT_TRUE(contains(m, "nothing was imported")) << m;
+    EXPECT_EQ(store.counts().files, 0);
+    // A header claiming more pixels than the file holds: found when the copy is read whole.
+    writeBytes(victim, whole);
+    dicom::modify(victim, [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Columns, 700); });
+    m = messageOf([&] { store.importFolder(folder.string()); });
+    EXPECT_TRUE(contains(m, victim.string())) << m;
+    EXPECT_TRUE(contains(m, "pixel data holds")) << m;
+    EXPECT_FALSE(contains(m, "incoming")) << "a temporary path in: " << m;
+    EXPECT_EQ(store.counts().files, 0);
+    EXPECT_EQ(filesUnder(root / "studies"), 0);
+    EXPECT_EQ(filesUnder(root / "incoming"), 0);
+    expectSound();
+    writeBytes(victim, whole);
+    EXPECT_EQ(store.importFolder(folder.string()).instances, 5);
+    EXPECT_TRUE(store.find(kStudy));
+}
+
 TEST_F(StudyStoreTest, ACancelledImportIndexesNothingOfThatStudy) {
     io::net::StudyStore store(root.string());
     EXPECT_THROW(store.importFolder(sharedData("ct/philips-phantom-5mm"),
@@ -244,6 +820,7 @@ TEST_F(StudyStoreTest, AKilledImportLeavesTheIndexClean) {
         for (const std::string& f : store.indexedFiles())
             EXPECT_TRUE(fs::is_regular_file(f)) << f;
     }
+    EXPECT_EQ(integrity(root), "ok");
 }
 
 TEST(DicomNode, ParsesAetHostPortAndRefusesTheRest) {
