@@ -3,12 +3,74 @@
 #include <iostream>
 
 #include "app/common/Archive.h"
+#include "io/data/Error.h"
+#include "io/net/StudyStore.h"
 
 namespace cv::app {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json problemsJson(const std::vector<io::net::StoreProblem>& problems) {
+    json list = json::array();
+    auto uid = [](const std::string& u) { return u.empty() ? json(nullptr) : json(u); };
+    for (const io::net::StoreProblem& p : problems)
+        list.push_back({{"path", p.path},
+                        {"study_uid", uid(p.studyUid)},
+                        {"series_uid", uid(p.seriesUid)},
+                        {"sop_uid", uid(p.sopUid)},
+                        {"problem", p.problem}});
+    return list;
+}
+
+json countsJson(const std::string& root, const io::net::StoreCounts& c) {
+    return {{"store", root},
+            {"patients", c.patients},
+            {"studies", c.studies},
+            {"series", c.series},
+            {"files", c.files}};
+}
+
+// --store-check: the report on stdout; exit 3 (InputError) when it lists a problem.
+void checkStore(const std::string& root) {
+    const io::net::StoreCheck c = io::net::StudyStore::check(root);
+    json report = countsJson(c.root, c.counts);
+    report["index"] = c.index;
+    report["verified"] = c.verified;
+    report["problems"] = problemsJson(c.problems);
+    std::cout << report.dump(2) << "\n";
+    if (c.ok())
+        return;
+    if (c.index != "ok")  // the first problem says how to remake it
+        throw InputError("the study store " + c.root + ": " + c.problems.front().problem);
+    throw InputError("the study store " + c.root + ": " + std::to_string(c.problems.size()) +
+                     " problem(s), the first " + c.problems.front().path + ": " +
+                     c.problems.front().problem + " (all of them on stdout)");
+}
+
+void rebuildStore(const std::string& root) {
+    const io::net::StoreRebuild r = io::net::StudyStore::rebuild(root);
+    json report = countsJson(r.root, r.counts);
+    report["removed"] = problemsJson(r.left);
+    std::cout << report.dump(2) << "\n";
+    std::cerr << "rebuilt the index of the study store " << r.root << ": " << r.counts.studies
+              << " studies, " << r.counts.series << " series, " << r.counts.files << " files"
+              << (r.left.empty() ? std::string()
+                                 : "; " + std::to_string(r.left.size()) +
+                                       " could not be indexed and were removed (listed on stdout)")
+              << "\n";
+}
+
+}  // namespace
 
 bool runArchiveCommands(CliOptions& o) {
     if (o.help)
         return false;
+    if (o.storeCheck || o.storeRebuild) {
+        (o.storeCheck ? checkStore : rebuildStore)(o.archive.storeRoot());
+        return true;
+    }
     if (!o.archive.find.empty()) {
         std::cout << findStudiesJson(o.archive).dump(2) << "\n";
         return true;

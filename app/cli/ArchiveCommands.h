@@ -1,14 +1,17 @@
 // The archive options of clearview-render (../shared/CLI.md, "Archives") on top of a run:
 // --find prints the archive's studies and ends the run, --study retrieves into the local study
-// store and opens the study from there as --dicom would, --send stores the Secondary Capture.
+// store and opens the study from there as --dicom would, --send stores the Secondary Capture;
+// --store-check and --store-rebuild report on the study store (docs/CLI.md, "The study store").
 #pragma once
 
 #include "app/cli/CliOptions.h"
 
 namespace cv::app {
 
-// Before the study is loaded. Returns true when the run is over (--find printed its JSON, or
-// --study only retrieved, nothing else being asked); with --study points o.study at the store.
+// Before the study is loaded. Returns true when the run is over (--find, --store-check or
+// --store-rebuild printed its JSON, or --study only retrieved, nothing else being asked); with
+// --study points o.study at the store. Throws InputError (exit 3) when --store-check finds a
+// problem, after its report.
 bool runArchiveCommands(CliOptions& o);
 
 // After every output is in place: with --send, the --dicom-sc file to the archive ("sent UID" on

@@ -72,6 +72,7 @@ const char* notInBatch(const std::string& option) {
         {{"--dicom", "--volume", "--sample", "--study"},
          "each job's input is the list's first column"},
         {{"--find"}, "it searches an archive: run it alone"},
+        {{"--store-check", "--store-rebuild"}, "it works on the study store: run it alone"},
         {{"--job-session"}, "each job's session is the list's third column"},
         {{"--dicom-sc", "--save-session", "--export-stl", "--movie"},
          "it names one output file, and a batch writes one a job"},
@@ -173,6 +174,15 @@ void checkArchiveOptions(CliOptions& o) {
     if (!a.study.empty() &&
         (!o.study.dicomFolder.empty() || !o.study.volumeFile.empty() || !o.study.sample.empty()))
         throw UsageError("--study is the input: give it or --dicom/--volume/--sample, not both");
+    if (o.storeCheck && o.storeRebuild)
+        throw UsageError("give --store-check or --store-rebuild, not both");
+    if ((o.storeCheck || o.storeRebuild) &&
+        (!a.study.empty() || !a.find.empty() || a.send || !o.study.dicomFolder.empty() ||
+         !o.study.volumeFile.empty() || !o.study.sample.empty() || o.info || !o.outPng.empty() ||
+         !o.dicomSc.empty() || !o.movie.empty() || o.timing || !o.measures.empty() ||
+         !o.sessionOut.empty() || !o.stlExports.empty() || !o.closest.empty()))
+        throw UsageError(std::string(o.storeCheck ? "--store-check" : "--store-rebuild") +
+                         " works on the study store alone: give it with --store DIR only");
     o.archiveOnly = !a.study.empty() && !o.info && o.outPng.empty() && o.dicomSc.empty() &&
                     !o.timing && o.measures.empty() && o.sessionOut.empty() &&
                     o.stlExports.empty() && o.closest.empty();
@@ -430,6 +440,10 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
                                  "\" is not a Study Instance UID (digits and dots)");
         } else if (a == "--send")
             o.archive.send = true;
+        else if (a == "--store-check")
+            o.storeCheck = true;
+        else if (a == "--store-rebuild")
+            o.storeRebuild = true;
         else if (a == "--store") {
             o.archive.store = value();
             if (o.archive.store.empty())
@@ -520,7 +534,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     checkArchiveOptions(o);
     if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && o.movie.empty() &&
         !o.timing && o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() &&
-        o.closest.empty() && o.archive.find.empty() && !o.archiveOnly)
+        o.closest.empty() && o.archive.find.empty() && !o.archiveOnly && !o.storeCheck &&
+        !o.storeRebuild)
         throw UsageError(
             "nothing to do: give --out FILE.png, --movie FILE.mp4, --info, --timing, --measure, "
             "--closest or --save-session");
@@ -580,6 +595,10 @@ Archive: --pacs AET@HOST:PORT [--aet AET] (ours, default CLEARVIEW) [--timeout S
          what the store holds is not fetched again; then open it as --dicom)
          --send (store the --dicom-sc file to the archive; "sent UID" on stderr)
          --store DIR (default $CLEARVIEW_STORE, else $XDG_CACHE_HOME/clearview/studies)
+         --store-check (every stored file read whole against the index: a JSON report on
+         stdout, exit 3 when anything is wrong)
+         --store-rebuild (remake the index from the stored files; what cannot be indexed is
+         removed and listed in the JSON on stdout)
 Reports: --info [--probe-lps X,Y,Z]...  --timing [--frames N] [--hotspot-frames M]
          --measure X,Y ...
 Settings (unit, range, default; the same names and ranges as session files):

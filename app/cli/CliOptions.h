@@ -57,6 +57,10 @@ struct CliOptions {
     // --job-session FILE (what --batch gives a job's session): every setting of the file except
     // the input, overriding the command line's, the input being the command line's.
     std::string jobSession;
+
+    // The study store alone (docs/CLI.md, "The study store"), at --store DIR or the default.
+    bool storeCheck = false;    // --store-check: its files read against its index
+    bool storeRebuild = false;  // --store-rebuild: its index remade from its files
 };
 
 // Throws UsageError for bad usage, InputError for a session file that cannot be read.
