@@ -86,6 +86,16 @@ target_compile_definitions(cv_archive_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARG
 add_dependencies(cv_archive_tests clearview-render)
 add_test(NAME Archive.Orthanc COMMAND cv_archive_tests)
 set_tests_properties(Archive.Orthanc PROPERTIES LABELS "app;archive" TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+# Damaged study stores through the CLI, against its own Orthanc (--store-check, --store-rebuild,
+# fetched again): one process, one Orthanc, as above.
+add_executable(cv_store_damage_tests archive/StoreDamageTest.cpp app/RunCli.cpp support/Orthanc.cpp)
+target_link_libraries(cv_store_damage_tests PRIVATE cv_test_support nlohmann_json::nlohmann_json SQLite::SQLite3
+                      cv_warnings GTest::gtest_main)
+target_compile_definitions(cv_store_damage_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
+add_dependencies(cv_store_damage_tests clearview-render)
+add_test(NAME Archive.StoreDamage COMMAND cv_store_damage_tests)
+set_tests_properties(Archive.StoreDamage PROPERTIES LABELS "app;archive" TIMEOUT 300
+                     SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 # The local study store and the node parser, without an archive.
 add_executable(cv_store_tests archive/StudyStoreTest.cpp archive/MultipartTest.cpp support/HostileDicom.cpp)
 target_link_libraries(cv_store_tests PRIVATE cv_net cv_io cv_test_support DCMTK::dcmdata SQLite::SQLite3 cv_warnings

@@ -66,6 +66,7 @@ CREATE TABLE IF NOT EXISTS files (
 )";
 
 constexpr const char* kIndex = "index.sqlite";
+constexpr int kBusyMs = 30000;  // how long to wait for another ClearView importing into the store
 constexpr const char* kNewIndex = "index.rebuild.sqlite";  // --store-rebuild's, until renamed
 
 // A file descriptor, closed when it goes.
@@ -320,7 +321,7 @@ sqlite3* openIndex(const std::string& root, const char* name, int flags) {
         sqlite3_close(db);
         throw OutputError(path + ": the study store's index cannot be opened (" + m + ")");
     }
-    sqlite3_busy_timeout(db, 30000);  // another ClearView importing into the same store
+    sqlite3_busy_timeout(db, kBusyMs);
     return db;
 }
 
@@ -398,6 +399,17 @@ std::string fileProblem(int root, const FileRow& r, Content& now, bool readAll =
     return {};
 }
 
+StoreCounts countsOf(sqlite3* db, const std::string& root) {
+    StoreCounts c;
+    Statement s(db,
+                "SELECT (SELECT count(*) FROM patients), (SELECT count(*) FROM studies), "
+                "(SELECT count(*) FROM series), (SELECT count(*) FROM files)",
+                root);
+    if (s.step())
+        c = {int(s.integer(0)), int(s.integer(1)), int(s.integer(2)), int(s.integer(3))};
+    return c;
+}
+
 std::atomic<int> importCounter{0};
 
 // One verified file of an import, before it moves into place.
@@ -405,6 +417,83 @@ struct Instance {
     std::string staged;  // its name in the staging folder
     InstanceHeader header;
     Content content;
+};
+
+// The rows of stored instances, as commitImport() and rebuild() write them: a patient, study and
+// series row made or brought up to date by each instance, its file row made or replaced.
+class IndexRows {
+  public:
+    IndexRows(sqlite3* db, const std::string& root)
+        : db_(db),
+          root_(root),
+          patient_(db,
+                   "INSERT INTO patients (patient_id, patient_name) VALUES (?, ?) "
+                   "ON CONFLICT (patient_id, patient_name) DO NOTHING",
+                   root),
+          key_(db, "SELECT patient_key FROM patients WHERE patient_id = ? AND patient_name = ?",
+               root),
+          study_(db,
+                 "INSERT INTO studies (study_uid, patient_key, study_date, accession, "
+                 "description, complete) VALUES (?, ?, ?, ?, ?, ?) "
+                 "ON CONFLICT (study_uid) DO UPDATE SET patient_key = excluded.patient_key, "
+                 "study_date = excluded.study_date, accession = excluded.accession, "
+                 "description = excluded.description, "
+                 "complete = max(complete, excluded.complete)",
+                 root),
+          series_(db,
+                  "INSERT INTO series (series_uid, study_uid, number, modality, description) "
+                  "VALUES (?, ?, ?, ?, ?) ON CONFLICT (series_uid) DO UPDATE SET "
+                  "number = excluded.number, modality = excluded.modality, "
+                  "description = excluded.description",
+                  root),
+          file_(db,
+                "INSERT INTO files (sop_uid, series_uid, path, size, crc, inode, mtime_ns, "
+                "ctime_ns) VALUES (?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (sop_uid) DO UPDATE "
+                "SET path = excluded.path, size = excluded.size, crc = excluded.crc, "
+                "inode = excluded.inode, mtime_ns = excluded.mtime_ns, "
+                "ctime_ns = excluded.ctime_ns",
+                root) {}
+
+    // The study as `h` describes it (held whole when `whole`, or already so).
+    void study(const InstanceHeader& h, bool whole) {
+        patient_.bind(1, h.patientId).bind(2, h.patientName).run();
+        key_.bind(1, h.patientId).bind(2, h.patientName);
+        if (!key_.step())
+            indexFailure(db_, root_, "written");
+        const long long patientKey = key_.integer(0);
+        key_.reset();
+        study_.bind(1, h.studyUid)
+            .bind(2, patientKey)
+            .bind(3, h.studyDate)
+            .bind(4, h.accession)
+            .bind(5, h.studyDescription)
+            .bind(6, whole ? 1LL : 0LL)
+            .run();
+    }
+    void series(const InstanceHeader& h) {
+        series_.bind(1, h.seriesUid)
+            .bind(2, h.studyUid)
+            .bind(3, h.seriesNumber)
+            .bind(4, h.modality)
+            .bind(5, h.seriesDescription)
+            .run();
+    }
+    void file(const InstanceHeader& h, const Content& c) {
+        file_.bind(1, h.sopUid)
+            .bind(2, h.seriesUid)
+            .bind(3, fileRelative(h.studyUid, h.seriesUid, h.sopUid))
+            .bind(4, c.size)
+            .bind(5, c.crc)
+            .bind(6, c.inode)
+            .bind(7, c.mtimeNs)
+            .bind(8, c.ctimeNs)
+            .run();
+    }
+
+  private:
+    sqlite3* db_;
+    std::string root_;
+    Statement patient_, key_, study_, series_, file_;
 };
 
 }  // namespace
@@ -428,6 +517,8 @@ struct StudyStore::Impl {
             if (r.inode != now.inode || r.mtimeNs != now.mtimeNs || r.ctimeNs != now.ctimeNs)
                 moved.emplace_back(r.sop, now);
         }
+        // Without waiting for another ClearView's import: this is only a shortcut for next time.
+        sqlite3_busy_timeout(db, 0);
         for (const auto& [sop, c] : moved) {
             Statement u(db,
                         "UPDATE files SET inode = ?, mtime_ns = ?, ctime_ns = ? WHERE sop_uid = ?",
@@ -436,9 +527,10 @@ struct StudyStore::Impl {
             try {
                 u.run();
             } catch (const Error&) {
-                // A store opened read-only elsewhere: the file is read again next time.
+                break;  // the index busy: the files are read whole again next time
             }
         }
+        sqlite3_busy_timeout(db, kBusyMs);
         return n > 0;
     }
 
@@ -600,8 +692,7 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
         const std::string sop = h.sopUid.empty() ? "" : "instance " + h.sopUid;
         if (user != userFiles.end())
             return user->second + (sop.empty() ? "" : " (" + sop + ")");
-        return source + ": " +
-               (sop.empty() ? "a file sent for study " + studyUid : sop + " of study " + studyUid);
+        return source + ": " + (sop.empty() ? "a file" : sop) + " sent for study " + studyUid;
     };
     std::vector<Instance> instances;
     std::map<std::string, std::size_t> bySop;
@@ -685,6 +776,24 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
             sopOwner.reset();
         }
 
+        // Rows of this study (or series) that did not come again and whose files are not held:
+        // left, they would keep it from being held ever again.
+        std::vector<FileRow> stale;
+        {
+            Statement rows(
+                db,
+                (std::string(kFileColumns) + "WHERE study_uid = ? AND (? = '' OR series_uid = ?)")
+                    .c_str(),
+                root);
+            rows.bind(1, studyUid).bind(2, seriesUid).bind(3, seriesUid);
+            while (rows.step()) {
+                FileRow r = fileRow(rows);
+                Content now;
+                if (!bySop.count(r.sop) && !fileProblem(rootFd.get(), r, now).empty())
+                    stale.push_back(std::move(r));
+            }
+        }
+
         // The files, each in place and on disk, then the rows naming them.
         const std::string moving = " (nothing of study " + studyUid + " was indexed)";
         const Fd studyFd = folderAt(studiesFd.get(), studyUid, "studies/" + studyUid, nothing);
@@ -721,68 +830,23 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
         fsyncFd(studyFd.get(), flushing);
         fsyncFd(studiesFd.get(), flushing);
 
-        const InstanceHeader& first = instances.front().header;
-        Statement patient(db,
-                          "INSERT INTO patients (patient_id, patient_name) VALUES (?, ?) "
-                          "ON CONFLICT (patient_id, patient_name) DO NOTHING",
-                          root);
-        patient.bind(1, first.patientId).bind(2, first.patientName).run();
-        Statement key(
-            db, "SELECT patient_key FROM patients WHERE patient_id = ? AND patient_name = ?", root);
-        key.bind(1, first.patientId).bind(2, first.patientName);
-        if (!key.step())
-            indexFailure(db, root, "written");
-        const long long patientKey = key.integer(0);
-        Statement study(db,
-                        "INSERT INTO studies (study_uid, patient_key, study_date, accession, "
-                        "description, complete) VALUES (?, ?, ?, ?, ?, ?) "
-                        "ON CONFLICT (study_uid) DO UPDATE SET patient_key = excluded.patient_key, "
-                        "study_date = excluded.study_date, accession = excluded.accession, "
-                        "description = excluded.description, "
-                        "complete = max(complete, excluded.complete)",
-                        root);
-        study.bind(1, studyUid)
-            .bind(2, patientKey)
-            .bind(3, first.studyDate)
-            .bind(4, first.accession)
-            .bind(5, first.studyDescription)
-            .bind(6, seriesUid.empty() ? 1LL : 0LL)
-            .run();
-        Statement series(db,
-                         "INSERT INTO series (series_uid, study_uid, number, modality, "
-                         "description) VALUES (?, ?, ?, ?, ?) ON CONFLICT (series_uid) DO UPDATE "
-                         "SET number = excluded.number, modality = excluded.modality, "
-                         "description = excluded.description",
-                         root);
-        Statement file(db,
-                       "INSERT INTO files (sop_uid, series_uid, path, size, crc, inode, mtime_ns, "
-                       "ctime_ns) VALUES (?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT (sop_uid) DO UPDATE "
-                       "SET path = excluded.path, size = excluded.size, crc = excluded.crc, "
-                       "inode = excluded.inode, mtime_ns = excluded.mtime_ns, "
-                       "ctime_ns = excluded.ctime_ns",
-                       root);
+        IndexRows rows(db, root);
+        rows.study(instances.front().header, seriesUid.empty());
         std::set<std::string> seriesDone;
         for (const Instance& in : instances) {
-            const InstanceHeader& h = in.header;
-            if (seriesDone.insert(h.seriesUid).second)
-                series.bind(1, h.seriesUid)
-                    .bind(2, studyUid)
-                    .bind(3, h.seriesNumber)
-                    .bind(4, h.modality)
-                    .bind(5, h.seriesDescription)
-                    .run();
-            const Content& c = in.content;
-            file.bind(1, h.sopUid)
-                .bind(2, h.seriesUid)
-                .bind(3, fileRelative(studyUid, h.seriesUid, h.sopUid))
-                .bind(4, c.size)
-                .bind(5, c.crc)
-                .bind(6, c.inode)
-                .bind(7, c.mtimeNs)
-                .bind(8, c.ctimeNs)
-                .run();
+            if (seriesDone.insert(in.header.seriesUid).second)
+                rows.series(in.header);
+            rows.file(in.header, in.content);
         }
+        Statement drop(db, "DELETE FROM files WHERE sop_uid = ?", root);
+        for (const FileRow& r : stale)
+            drop.bind(1, r.sop).run();
         exec(db, root, "COMMIT");
+        for (const FileRow& r : stale)  // a link goes, never what it points to
+            if (r.path == fileRelative(r.study, r.series, r.sop))
+                if (const Fd parent =
+                        openInside(rootFd.get(), fs::path(r.path).parent_path(), true))
+                    ::unlinkat(parent.get(), (r.sop + ".dcm").c_str(), 0);
     } catch (...) {
         sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
         throw;
@@ -936,18 +1000,7 @@ ImportResult StudyStore::importFolder(const std::string& folder, const Progress&
 }
 
 StoreCounts StudyStore::counts() const {
-    StoreCounts c;
-    Statement s(impl_->db,
-                "SELECT (SELECT count(*) FROM patients), (SELECT count(*) FROM studies), "
-                "(SELECT count(*) FROM series), (SELECT count(*) FROM files)",
-                impl_->root);
-    if (s.step()) {
-        c.patients = int(s.integer(0));
-        c.studies = int(s.integer(1));
-        c.series = int(s.integer(2));
-        c.files = int(s.integer(3));
-    }
-    return c;
+    return countsOf(impl_->db, impl_->root);
 }
 
 std::vector<std::string> StudyStore::indexedFiles() const {
@@ -1078,13 +1131,7 @@ StoreCheck StudyStore::check(const std::string& rootIn) {
             if (verdict != "ok") {
                 out.index = "damaged (" + verdict + ")";
             } else {
-                Statement c(db,
-                            "SELECT (SELECT count(*) FROM patients), (SELECT count(*) FROM "
-                            "studies), (SELECT count(*) FROM series), (SELECT count(*) FROM files)",
-                            root);
-                if (c.step())
-                    out.counts = {int(c.integer(0)), int(c.integer(1)), int(c.integer(2)),
-                                  int(c.integer(3))};
+                out.counts = countsOf(db, root);
                 Statement files(db, (std::string(kFileColumns) + "ORDER BY path").c_str(), root);
                 while (files.step()) {
                     const FileRow r = fileRow(files);
@@ -1190,26 +1237,7 @@ StoreRebuild StudyStore::rebuild(const std::string& rootIn) {
     std::vector<std::string> remove;  // inside the store: what could not be indexed
     {                                 // the statements finalised before the index closes
         exec(db, root, "BEGIN");
-        Statement patient(db,
-                          "INSERT INTO patients (patient_id, patient_name) VALUES (?, ?) "
-                          "ON CONFLICT (patient_id, patient_name) DO NOTHING",
-                          root);
-        Statement key(
-            db, "SELECT patient_key FROM patients WHERE patient_id = ? AND patient_name = ?", root);
-        Statement studyRow(db,
-                           "INSERT INTO studies (study_uid, patient_key, study_date, accession, "
-                           "description) VALUES (?, ?, ?, ?, ?) ON CONFLICT (study_uid) DO NOTHING",
-                           root);
-        Statement seriesRow(
-            db,
-            "INSERT INTO series (series_uid, study_uid, number, modality, description) "
-            "VALUES (?, ?, ?, ?, ?) ON CONFLICT (series_uid) DO NOTHING",
-            root);
-        Statement fileInsert(
-            db,
-            "INSERT INTO files (sop_uid, series_uid, path, size, crc, inode, mtime_ns, "
-            "ctime_ns) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-            root);
+        IndexRows rows(db, root);
         std::map<std::string, std::string> seriesStudy, sopPath;
         std::map<std::string, std::set<std::string>> nowHeld;  // study -> its SOP Instance UIDs
         auto leave = [&](const std::string& rel, const std::string& study,
@@ -1249,33 +1277,9 @@ StoreRebuild StudyStore::rebuild(const std::string& rootIn) {
                     if (!fd || !contentOf(fd.get(), c))
                         return leave(rel, studyUid, seriesUid, sop,
                                      "cannot be read (" + why(errno) + ")");
-                    patient.bind(1, h.patientId).bind(2, h.patientName).run();
-                    key.bind(1, h.patientId).bind(2, h.patientName);
-                    if (!key.step())
-                        indexFailure(db, root, "written");
-                    const long long patientKey = key.integer(0);
-                    key.reset();
-                    studyRow.bind(1, studyUid)
-                        .bind(2, patientKey)
-                        .bind(3, h.studyDate)
-                        .bind(4, h.accession)
-                        .bind(5, h.studyDescription)
-                        .run();
-                    seriesRow.bind(1, seriesUid)
-                        .bind(2, studyUid)
-                        .bind(3, h.seriesNumber)
-                        .bind(4, h.modality)
-                        .bind(5, h.seriesDescription)
-                        .run();
-                    fileInsert.bind(1, sop)
-                        .bind(2, seriesUid)
-                        .bind(3, rel)
-                        .bind(4, c.size)
-                        .bind(5, c.crc)
-                        .bind(6, c.inode)
-                        .bind(7, c.mtimeNs)
-                        .bind(8, c.ctimeNs)
-                        .run();
+                    rows.study(h, false);
+                    rows.series(h);
+                    rows.file(h, c);
                     seriesStudy[seriesUid] = studyUid;
                     sopPath[sop] = rel;
                     nowHeld[studyUid].insert(sop);
@@ -1292,14 +1296,7 @@ StoreRebuild StudyStore::rebuild(const std::string& rootIn) {
                 std::includes(now->second.begin(), now->second.end(), sops.begin(), sops.end()))
                 complete.bind(1, studyUid).run();
         }
-        Statement c(db,
-                    "SELECT (SELECT count(*) FROM patients), (SELECT count(*) FROM studies), "
-                    "(SELECT count(*) FROM series), (SELECT count(*) FROM files)",
-                    root);
-        if (c.step())
-            out.counts = {int(c.integer(0)), int(c.integer(1)), int(c.integer(2)),
-                          int(c.integer(3))};
-        c.reset();
+        out.counts = countsOf(db, root);
         exec(db, root, "COMMIT");
     }
     if (sqlite3_close(db) != SQLITE_OK)

@@ -5,7 +5,6 @@
 // UID clashes across studies refused naming both, nothing written outside the store through a
 // planted symbolic link, a damaged index named with the command that remakes it, --store-check's
 // and --store-rebuild's library side; and the AET@HOST:PORT parser.
-#include <sqlite3.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -34,6 +33,7 @@
 #include "support/Files.h"
 #include "support/HostileDicom.h"
 #include "support/ImageCompare.h"
+#include "support/StoreIndex.h"
 
 namespace cv::test {
 namespace {
@@ -58,42 +58,6 @@ std::string messageOf(F&& f) {
 
 bool contains(const std::string& s, const std::string& part) {
     return s.find(part) != std::string::npos;
-}
-
-// PRAGMA integrity_check of a store's index.
-std::string integrity(const fs::path& root) {
-    sqlite3* db = nullptr;
-    std::string verdict;
-    if (sqlite3_open_v2((root / "index.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr) ==
-        SQLITE_OK) {
-        sqlite3_stmt* s = nullptr;
-        if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &s, nullptr) == SQLITE_OK)
-            while (sqlite3_step(s) == SQLITE_ROW)
-                verdict += reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
-        else
-            verdict = sqlite3_errmsg(db);
-        sqlite3_finalize(s);
-    }
-    sqlite3_close(db);
-    return verdict;
-}
-
-void writeBytes(const fs::path& file, const std::string& bytes) {
-    std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
-}
-
-std::string readBytes(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-// Random bytes, the same size as the file they replace.
-void garble(const fs::path& file) {
-    std::string bytes(fs::file_size(file), '\0');
-    std::mt19937 random(7);
-    for (char& c : bytes)
-        c = char(random());
-    writeBytes(file, bytes);
 }
 
 // The last fragment of compressed pixel data (where a code stream ends) edited, its DICOM lengths
@@ -149,6 +113,18 @@ TEST(DicomVerify, EveryWholeSharedInstancePasses) {
     }
     EXPECT_GT(checked, 150);
     EXPECT_TRUE(refused.empty()) << refused.size() << " refused, the first: " << refused.front();
+    // What verifying costs a retrieve, per instance: native slices are read, JPEG 2000 decoded.
+    for (const char* series : {"ct/philips-phantom-5mm", "ct/totalseg-abdomen-j2k"}) {
+        const std::vector<fs::path> files = dicom::slicesOf(sharedData(series));
+        const auto start = std::chrono::steady_clock::now();
+        for (const fs::path& f : files)
+            if (f.filename() != "DIRFILE")
+                io::verifyDicomInstance(f.string(), [](const io::InstanceHeader&) { return ""; });
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                .count();
+        std::printf("verified %s: %.1f ms an instance\n", series, ms / double(files.size()));
+    }
 }
 
 struct Damage {
@@ -209,7 +185,7 @@ TEST(DicomVerify, DamageIsFoundWhereverItLies) {
              modify(f, [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Rows, 600); });
          },
          {"pixel data holds 524288 bytes", "512x600 pixels", "need 614400"}},
-        {"garbage", phantom, garble, {"not DICOM"}},
+        {"garbage", phantom, garbleFile, {"not DICOM"}},
         {"J2K cut", "syntax/693_J2KR.dcm", cutStream(0.5), {"end marker", "cut short"}},
         {"J2K garbled", "syntax/693_J2KR.dcm", garbleStream, {"does not decode"}},
         {"J2K of another size",
@@ -296,7 +272,7 @@ class StudyStoreTest : public ::testing::Test {
     // Nothing was written outside the store, and its index holds together.
     void expectSound() const {
         EXPECT_EQ(filesUnder(outside), 0) << "written outside the store";
-        EXPECT_EQ(integrity(root), "ok");
+        EXPECT_EQ(indexIntegrity(root), "ok");
     }
 };
 
@@ -396,7 +372,7 @@ TEST_F(StudyStoreTest, AFileThatChangesIsNoLongerHeldAndComesAgain) {
     io::net::StudyStore store(root.string());
     ASSERT_EQ(store.importFolder(folder.string()).instances, 6);
     const std::vector<std::pair<std::string, std::function<void(const fs::path&)>>> damages = {
-        {"garbage in place", garble},
+        {"garbage in place", garbleFile},
         {"deleted", [](const fs::path& f) { fs::remove(f); }},
         {"cut short", [](const fs::path& f) { fs::resize_file(f, fs::file_size(f) / 2); }},
         {"one byte changed",
@@ -406,11 +382,7 @@ TEST_F(StudyStoreTest, AFileThatChangesIsNoLongerHeldAndComesAgain) {
              writeBytes(f, b);
          }},
         {"a link to a copy outside",
-         [&](const fs::path& f) {
-             fs::copy_file(f, outside / "copy.dcm");
-             fs::remove(f);
-             fs::create_symlink(outside / "copy.dcm", f);
-         }},
+         [&](const fs::path& f) { replaceByLink(f, outside / "copy.dcm"); }},
     };
     for (const auto& [name, damage] : damages) {
         SCOPED_TRACE(name);
@@ -437,6 +409,20 @@ TEST_F(StudyStoreTest, AFileThatChangesIsNoLongerHeldAndComesAgain) {
         fs::create_directories(outside);
         expectSound();
     }
+    // An instance damaged here that does not come again (the archive has it no more): its row
+    // and file go, the study is held with what came.
+    const fs::path gone = store.indexedFiles()[2];
+    garbleFile(gone);
+    const std::string goneSop = gone.stem().string();
+    for (const fs::path& f : dicom::slicesOf(folder))
+        if (headerOf(f).sopUid == goneSop)
+            fs::remove(f);
+    EXPECT_EQ(store.importFolder(folder.string()).instances, 5);
+    EXPECT_TRUE(store.find(kStudy));
+    EXPECT_EQ(store.counts().files, 5);
+    EXPECT_FALSE(fs::exists(gone));
+    EXPECT_TRUE(io::net::StudyStore::check(root.string()).ok());
+
     // Touched, and copied back byte for byte: the same content, still held.
     const fs::path f = store.indexedFiles()[1];
     fs::last_write_time(f, fs::last_write_time(f) - std::chrono::hours(5));
@@ -538,6 +524,15 @@ TEST_F(StudyStoreTest, ASymbolicLinkInsideTheStoreSendsNothingOutside) {
         fs::rename(moved, root / own);
         expectSound();
     }
+    // The index itself a link: not opened through it.
+    fs::rename(root / "index.sqlite", root.string() + "-index");
+    writeBytes(outside / "index.sqlite", "the user's");
+    fs::create_symlink(outside / "index.sqlite", root / "index.sqlite");
+    EXPECT_THROW(io::net::StudyStore store(root.string()), OutputError);
+    EXPECT_EQ(readBytes(outside / "index.sqlite"), "the user's");
+    fs::remove(outside / "index.sqlite");
+    fs::remove(root / "index.sqlite");
+    fs::rename(root.string() + "-index", root / "index.sqlite");
     // A dead import's folder that is a link: the link goes, not what it points to.
     writeBytes(outside / "keep.dcm", "the user's");
     fs::create_symlink(outside, root / "incoming" / "999999999-1-0");
@@ -646,6 +641,56 @@ TEST_F(StudyStoreTest, AUidThatIsNotADicomUidNeverBecomesAPath) {
     EXPECT_TRUE(contains(m, "not a DICOM UID")) << m;
     store.abandonImport(staging);
     EXPECT_EQ(filesUnder(root / "studies"), 0);
+    expectSound();
+}
+
+// An index written before files had a size and a digest: its files are not held (fetched again)
+// until --store-rebuild has read them.
+TEST_F(StudyStoreTest, AnEarlierIndexHoldsNothingUntilRebuilt) {
+    const fs::path seriesDir = root / "studies" / kStudy / kSeries;
+    fs::create_directories(seriesDir);
+    fs::create_directories(root / "incoming");
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((root / "index.sqlite").c_str(), &db), SQLITE_OK);
+    std::string sql =
+        "CREATE TABLE patients (patient_key INTEGER PRIMARY KEY, patient_id TEXT NOT NULL, "
+        "patient_name TEXT NOT NULL, UNIQUE (patient_id, patient_name));"
+        "CREATE TABLE studies (study_uid TEXT PRIMARY KEY, patient_key INTEGER NOT NULL, "
+        "study_date TEXT NOT NULL, accession TEXT NOT NULL, description TEXT NOT NULL, "
+        "complete INTEGER NOT NULL DEFAULT 0);"
+        "CREATE TABLE series (series_uid TEXT PRIMARY KEY, study_uid TEXT NOT NULL, number "
+        "INTEGER, modality TEXT NOT NULL, description TEXT NOT NULL);"
+        "CREATE TABLE files (sop_uid TEXT PRIMARY KEY, series_uid TEXT NOT NULL, path TEXT NOT "
+        "NULL);"
+        "INSERT INTO patients VALUES (1, 'PLASTIC', '');"
+        "INSERT INTO studies VALUES ('" +
+        std::string(kStudy) + "', 1, '', '', '', 1);" + "INSERT INTO series VALUES ('" + kSeries +
+        "', '" + kStudy + "', 201, 'CT', '');";
+    for (const fs::path& f :
+         dicom::slicesOf(dicom::copyOfSeries(work / "phantom", "ct/philips-phantom-5mm", 3))) {
+        const std::string sop = headerOf(f).sopUid;
+        fs::copy_file(f, seriesDir / (sop + ".dcm"));
+        sql += "INSERT INTO files VALUES ('" + sop + "', '" + kSeries + "', 'studies/" + kStudy +
+               "/" + kSeries + "/" + sop + ".dcm');";
+    }
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+    {
+        io::net::StudyStore store(root.string());
+        EXPECT_EQ(store.counts().files, 3);
+        EXPECT_FALSE(store.find(kStudy)) << "held without a digest to check it by";
+        EXPECT_FALSE(store.find(kStudy, kSeries));
+    }
+    const io::net::StoreCheck check = io::net::StudyStore::check(root.string());
+    ASSERT_EQ(check.problems.size(), 3u);
+    EXPECT_TRUE(contains(check.problems[0].problem, "earlier version"))
+        << check.problems[0].problem;
+    const io::net::StoreRebuild r = io::net::StudyStore::rebuild(root.string());
+    EXPECT_EQ(r.counts.files, 3);
+    EXPECT_TRUE(r.left.empty());
+    io::net::StudyStore store(root.string());
+    EXPECT_TRUE(store.find(kStudy)) << "whole as the earlier index said, every file indexed again";
+    EXPECT_TRUE(io::net::StudyStore::check(root.string()).ok());
     expectSound();
 }
 
@@ -820,7 +865,7 @@ TEST_F(StudyStoreTest, AKilledImportLeavesTheIndexClean) {
         for (const std::string& f : store.indexedFiles())
             EXPECT_TRUE(fs::is_regular_file(f)) << f;
     }
-    EXPECT_EQ(integrity(root), "ok");
+    EXPECT_EQ(indexIntegrity(root), "ok");
 }
 
 TEST(DicomNode, ParsesAetHostPortAndRefusesTheRest) {
