@@ -1199,6 +1199,15 @@ StoreRebuild StudyStore::rebuild(const std::string& rootIn) {
     // The old index, while it still reads: which studies it held whole, and a lock that another
     // ClearView committing into the store waits on until the new index is in place.
     sqlite3* old = nullptr;
+    struct OldIndex {
+        sqlite3*& db;
+        ~OldIndex() {
+            if (db) {
+                sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+                sqlite3_close(db);
+            }
+        }
+    } oldIndex{old};
     std::map<std::string, std::set<std::string>> wasWhole;  // study -> its SOP Instance UIDs
     try {
         struct stat st {};
@@ -1212,18 +1221,12 @@ StoreRebuild StudyStore::rebuild(const std::string& rootIn) {
             while (whole.step())
                 wasWhole[whole.text(0)].insert(whole.text(1));
         }
-    } catch (const Error&) {
+    } catch (const InputError&) {
         wasWhole.clear();  // damaged: every study counts as some series only
+    } catch (const OutputError& e) {
+        throw OutputError(std::string(e.what()) +
+                          ": it is not remade while another ClearView uses it; try again");
     }
-    struct OldIndex {
-        sqlite3*& db;
-        ~OldIndex() {
-            if (db) {
-                sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
-                sqlite3_close(db);
-            }
-        }
-    } oldIndex{old};
 
     const std::string fresh = kNewIndex;
     for (const std::string& leftover : {fresh, fresh + "-journal", fresh + "-wal", fresh + "-shm"})

@@ -485,6 +485,44 @@ TEST_F(StudyStoreTest, ADamagedIndexSaysSoAndIsRebuiltFromTheFiles) {
     EXPECT_THROW(io::net::StudyStore::check((root / "nothing-here").string()), InputError);
 }
 
+// A rebuild killed (SIGKILL) at any moment leaves the store as it was, or remade whole: the old
+// index is replaced only by a complete new one; what a killed rebuild left goes with the next.
+TEST_F(StudyStoreTest, AKilledRebuildLeavesTheOldIndexOrTheNewOne) {
+    {
+        io::net::StudyStore store(root.string());
+        ASSERT_EQ(store.importFolder(sharedData("ct")).instances, 110);
+    }
+    int killed = 0;
+    for (int delayMs = 0; delayMs < 120; delayMs += 6) {
+        const pid_t child = ::fork();
+        if (child == 0) {
+            try {
+                io::net::StudyStore::rebuild(root.string());
+            } catch (...) {
+            }
+            ::_exit(0);
+        }
+        ASSERT_GT(child, 0);
+        std::this_thread::sleep_for(std::chrono::milliseconds(delayMs));
+        ::kill(child, SIGKILL);
+        int raw = 0;
+        ::waitpid(child, &raw, 0);
+        killed += WIFSIGNALED(raw) ? 1 : 0;
+        SCOPED_TRACE("killed after " + std::to_string(delayMs) + " ms");
+        ASSERT_EQ(indexIntegrity(root), "ok");
+        io::net::StudyStore store(root.string());
+        EXPECT_EQ(store.counts().files, 110);
+        EXPECT_EQ(store.counts().studies, 3);
+        EXPECT_TRUE(store.find(kStudy));
+    }
+    EXPECT_GE(killed, 3) << "every rebuild finished before it could be killed";
+    writeBytes(root / "index.rebuild.sqlite-journal", "a killed rebuild's");
+    EXPECT_EQ(io::net::StudyStore::rebuild(root.string()).counts.files, 110);
+    EXPECT_FALSE(fs::exists(root / "index.rebuild.sqlite"));
+    EXPECT_FALSE(fs::exists(root / "index.rebuild.sqlite-journal"));
+    EXPECT_TRUE(io::net::StudyStore::check(root.string()).ok());
+}
+
 // A symbolic link planted anywhere inside the store sends no write outside it: the commit is
 // refused naming it, nothing is indexed, and the study stores once the link is gone.
 TEST_F(StudyStoreTest, ASymbolicLinkInsideTheStoreSendsNothingOutside) {
