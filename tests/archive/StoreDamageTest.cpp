@@ -16,8 +16,8 @@
 #include "app/RunCli.h"
 #include "support/Files.h"
 #include "support/ImageCompare.h"
-#include "support/StoreIndex.h"
 #include "support/Orthanc.h"
+#include "support/StoreIndex.h"
 
 namespace cv::test {
 namespace {
@@ -84,8 +84,8 @@ class StoreDamageTest : public ::testing::Test {
     }
 
     CliResult retrieve() const {
-        return runCli({"--pacs", archive->dicomNode(), "--store", store.string(), "--study",
-                       kStudy, "--timeout", "20"});
+        return runCli({"--pacs", archive->dicomNode(), "--store", store.string(), "--study", kStudy,
+                       "--timeout", "20"});
     }
     // --study fetches all 28 instances into the store.
     void expectFetched() const {
