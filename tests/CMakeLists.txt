@@ -78,13 +78,23 @@ gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
 # archive: clearview-render against its own Orthanc on loopback (issue 15). One process for the
 # whole binary: the fixture starts one Orthanc for every test and stops it at the end.
-add_executable(cv_archive_tests archive/ArchiveTest.cpp app/RunCli.cpp support/Orthanc.cpp)
+add_executable(cv_archive_tests archive/ArchiveTest.cpp app/RunCli.cpp support/Orthanc.cpp
+               support/HostileServer.cpp)
 target_link_libraries(cv_archive_tests PRIVATE cv_net cv_test_support nlohmann_json::nlohmann_json cv_warnings
                       GTest::gtest_main)
 target_compile_definitions(cv_archive_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
 add_dependencies(cv_archive_tests clearview-render)
 add_test(NAME Archive.Orthanc COMMAND cv_archive_tests)
 set_tests_properties(Archive.Orthanc PROPERTIES LABELS "app;archive" TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+# Archives that misbehave: a hostile DICOMweb service and a silent DIMSE peer started by the test.
+add_executable(cv_hostile_archive_tests archive/HostileArchiveTest.cpp app/RunCli.cpp
+               support/Orthanc.cpp support/HostileServer.cpp)
+target_link_libraries(cv_hostile_archive_tests PRIVATE cv_net cv_test_support nlohmann_json::nlohmann_json
+                      cv_warnings GTest::gtest_main)
+target_compile_definitions(cv_hostile_archive_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
+add_dependencies(cv_hostile_archive_tests clearview-render)
+add_test(NAME Archive.Hostile COMMAND cv_hostile_archive_tests)
+set_tests_properties(Archive.Hostile PROPERTIES LABELS "app;archive" TIMEOUT 300)
 # The local study store and the node parser, without an archive.
 add_executable(cv_store_tests archive/StudyStoreTest.cpp archive/MultipartTest.cpp)
 target_link_libraries(cv_store_tests PRIVATE cv_net cv_test_support cv_warnings GTest::gtest_main)
@@ -122,7 +132,8 @@ if(TARGET cv_gui)
                           PkgConfig::CV_FFMPEG cv_warnings GTest::gtest)
     gtest_discover_tests(cv_report_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     # The window's archive dialog against its own Orthanc on loopback (issue 15).
-    add_executable(cv_archive_gui_tests app/ArchiveGuiTest.cpp app/GuiTestMain.cpp support/Orthanc.cpp)
+    add_executable(cv_archive_gui_tests app/ArchiveGuiTest.cpp app/GuiTestMain.cpp support/Orthanc.cpp
+                   support/HostileServer.cpp)
     target_link_libraries(cv_archive_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings GTest::gtest)
     gtest_discover_tests(cv_archive_gui_tests PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 120)
     # Two labels: CMake 3.25's PROPERTIES splits a list, so they are set once the tests are known.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <sstream>
 #include <tuple>
@@ -415,6 +416,21 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
                                               : ": a port number, from 1 to 65535"));
             (timeout ? o.archive.association.timeoutSeconds : o.archive.association.movePort) =
                 int(v);
+        } else if (a == "--limit" || a == "--max-instance-mb" || a == "--max-transfer-mb") {
+            // docs/CLI.md, Archives: the most studies --find lists; the largest instance and
+            // the most one retrieve's answer may bring.
+            const double v = number();
+            const bool limit = a == "--limit";
+            const double most = limit ? 100000 : 1 << 22;
+            if (v != std::floor(v) || v < 1 || v > most)
+                throw UsageError(a + (limit ? ": a whole number of studies, from 1 to 100000"
+                                            : ": whole megabytes, from 1 to 4194304"));
+            if (limit)
+                o.archive.limit = int(v);
+            else
+                (a == "--max-instance-mb" ? o.archive.association.maxInstanceBytes
+                                          : o.archive.association.maxTransferBytes) =
+                    std::uint64_t(v) << 20;
         } else if (a == "--find") {
             const std::string& v = value();
             const auto eq = v.find('=');
@@ -424,10 +440,10 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.archive.find.emplace_back(v.substr(0, eq), v.substr(eq + 1));
         } else if (a == "--study") {
             o.archive.study = value();
-            if (o.archive.study.empty() || o.archive.study.size() > 64 ||
-                o.archive.study.find_first_not_of("0123456789.") != std::string::npos)
-                throw UsageError("--study: \"" + o.archive.study +
-                                 "\" is not a Study Instance UID (digits and dots)");
+            if (!io::net::isDicomUid(o.archive.study))
+                throw UsageError("--study: \"" + io::net::remoteText(o.archive.study, 80) +
+                                 "\" is not a Study Instance UID (digits in components one dot "
+                                 "apart, at most 64 characters)");
         } else if (a == "--send")
             o.archive.send = true;
         else if (a == "--store") {
@@ -569,12 +585,16 @@ Batch:   --batch LIST.tsv (one job a line: INPUT<TAB>OUT.png[<TAB>SESSION.json];
          [--batch-parallel N] (jobs at once, default 1)  [--force] (render existing ones again)
          --job-session FILE.json (one job's session, as --batch gives it: its settings override
          the command line's, the input stays the command line's)
-Archive: --pacs AET@HOST:PORT [--aet AET] (ours, default CLEARVIEW) [--timeout S] (default 30)
+Archive: --pacs AET@HOST:PORT [--aet AET] (ours, default CLEARVIEW) [--timeout S] (default 30:
+         the longest wait for the archive; an HTTP answer may take S plus 1 s a 16 KB)
          or --dicomweb URL (a DICOMweb service root, http:// or https://: QIDO-RS to find,
          WADO-RS to retrieve, STOW-RS to store; --timeout as above)
+         [--max-instance-mb MB] (default 1024: the largest instance taken)
+         [--max-transfer-mb MB] (default 16384: the most one retrieve may bring)
          --find KEY=VALUE (repeatable: PatientID, PatientName with * wildcards, StudyDate
          YYYYMMDD[-YYYYMMDD], AccessionNumber, ModalitiesInStudy, StudyInstanceUID; prints
-         {"studies": [...]} with their series and exits)
+         {"studies": [...], "limit", "more"} with their series and exits)
+         [--limit N] (default 100: the most studies --find lists)
          --study UID [--series UID|N] (N: the Series Number --find gives; retrieve into the
          local study store over C-GET, C-MOVE with --move-port N, or WADO-RS from --dicomweb;
          what the store holds is not fetched again; then open it as --dicom)

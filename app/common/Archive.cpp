@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <ostream>
 
@@ -40,17 +41,18 @@ std::unique_ptr<io::net::Archive> openArchive(const ArchiveOptions& o) {
         return std::make_unique<io::net::DicomArchive>(io::net::parseDicomNode(o.pacs),
                                                        o.association);
     if (!o.dicomweb.empty())
-        return std::make_unique<io::net::DicomWebArchive>(o.dicomweb, o.association.timeoutSeconds);
+        return std::make_unique<io::net::DicomWebArchive>(o.dicomweb, o.association);
     throw UsageError("no archive: give --pacs AET@HOST:PORT or --dicomweb URL");
 }
 
 json findStudiesJson(const ArchiveOptions& options) {
-    return studiesJson(openArchive(options)->findStudies(options.find));
+    return studiesJson(openArchive(options)->findStudies(options.find, options.limit),
+                       options.limit);
 }
 
-json studiesJson(const std::vector<io::net::StudyInfo>& studies) {
+json studiesJson(const io::net::FindResult& found, int limit) {
     json list = json::array();
-    for (const io::net::StudyInfo& s : studies) {
+    for (const io::net::StudyInfo& s : found.studies) {
         json series = json::array();
         for (const io::net::SeriesInfo& x : s.series)
             series.push_back({{"series_uid", x.seriesUid},
@@ -58,27 +60,34 @@ json studiesJson(const std::vector<io::net::StudyInfo>& studies) {
                               {"modality", x.modality},
                               {"description", x.description},
                               {"instances", x.instances}});
-        list.push_back({{"study_uid", s.studyUid},
-                        {"patient_id", s.patientId},
-                        {"patient_name", s.patientName},
-                        {"study_date", s.studyDate},
-                        {"accession", s.accession},
-                        {"description", s.description},
-                        {"modalities", s.modalities},
-                        {"series", series}});
+        json study = {{"study_uid", s.studyUid},       {"patient_id", s.patientId},
+                      {"patient_name", s.patientName}, {"study_date", s.studyDate},
+                      {"accession", s.accession},      {"description", s.description},
+                      {"modalities", s.modalities},    {"series", series}};
+        if (!s.seriesProblem.empty())
+            study["series_error"] = s.seriesProblem;
+        list.push_back(std::move(study));
     }
-    return {{"studies", list}};
+    return {{"studies", list}, {"limit", limit}, {"more", found.more}};
 }
 
 StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
                               std::ostream& log, const io::net::Progress& progress) {
-    io::net::StudyStore store(options.storeRoot());
     const std::string& study = options.study;
+    if (!io::net::isDicomUid(study))
+        throw UsageError("--study: \"" + io::net::remoteText(study, 80) +
+                         "\" is not a Study Instance UID (digits in components of one dot "
+                         "apart, at most 64 characters)");
+    if (!series.empty() && !isNumber(series) && !io::net::isDicomUid(series))
+        throw UsageError("--series: \"" + io::net::remoteText(series, 80) +
+                         "\" is neither a Series Number nor a Series Instance UID");
+    io::net::StudyStore store(options.storeRoot());
     const std::string held = "the store " + store.root() + " holds ";
     // A Series Number: its UID from the store's index, else from the archive.
     std::string seriesUid = series;
     if (isNumber(series))
-        seriesUid = store.seriesWithNumber(study, std::stoll(series)).value_or("");
+        seriesUid =
+            store.seriesWithNumber(study, std::strtoll(series.c_str(), nullptr, 10)).value_or("");
     if (const auto folder = store.find(study)) {
         if (!series.empty() && seriesUid.empty())
             throw InputError("study " + study + " in the store " + store.root() +

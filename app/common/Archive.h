@@ -17,13 +17,15 @@
 namespace cv::app {
 
 struct ArchiveOptions {
-    std::string pacs;                          // --pacs AET@HOST:PORT
-    std::string dicomweb;                      // --dicomweb URL (the service root)
-    io::net::AssociationSettings association;  // --aet, --timeout (both kinds), --move-port
-    io::net::FindKeys find;                    // --find KEY=VALUE...
-    std::string study;                         // --study UID
-    bool send = false;                         // --send
-    std::string store;                         // --store DIR; empty: StudyStore::defaultRoot()
+    std::string pacs;      // --pacs AET@HOST:PORT
+    std::string dicomweb;  // --dicomweb URL (the service root)
+    // --aet, --timeout, --max-instance-mb, --max-transfer-mb (both kinds), --move-port
+    io::net::AssociationSettings association;
+    io::net::FindKeys find;                  // --find KEY=VALUE...
+    int limit = io::net::kDefaultFindLimit;  // --limit N: the most studies --find lists
+    std::string study;                       // --study UID
+    bool send = false;                       // --send
+    std::string store;                       // --store DIR; empty: StudyStore::defaultRoot()
 
     std::string storeRoot() const;
 };
@@ -31,12 +33,14 @@ struct ArchiveOptions {
 // The archive the options name (--pacs or --dicomweb). Throws UsageError for neither or both.
 std::unique_ptr<io::net::Archive> openArchive(const ArchiveOptions& options);
 
-// --find: the archive's studies matching the keys, each with its series, as CLI.md's JSON
-// {"studies": [{study_uid, patient_id, patient_name, study_date, accession, description,
-// modalities, series: [{series_uid, number, modality, description, instances}]}]}.
+// --find: the archive's studies matching the keys (at most --limit), each with its series, as
+// CLI.md's JSON {"studies": [{study_uid, patient_id, patient_name, study_date, accession,
+// description, modalities, series: [{series_uid, number, modality, description, instances}]
+// [, series_error]}], limit, more}: `series_error` (only on a study whose series search failed)
+// says why its series are not listed; `more` that the archive holds more matches than `limit`.
 nlohmann::ordered_json findStudiesJson(const ArchiveOptions& options);
-// The same JSON from a list of studies.
-nlohmann::ordered_json studiesJson(const std::vector<io::net::StudyInfo>& studies);
+// The same JSON from a search's result.
+nlohmann::ordered_json studiesJson(const io::net::FindResult& found, int limit);
 
 struct StoredStudy {
     std::string folder;  // the study's folder in the store, to open as --dicom
@@ -45,6 +49,7 @@ struct StoredStudy {
 
 // --study: the study in the store, retrieved first (the whole study, or with `series`, a Series
 // Instance UID or a Series Number as --find gives it, that series) unless the store holds it.
+// A study or series that is no UID (io::net::isDicomUid) is a UsageError, before any request.
 // Says on `log` what was fetched, from where and how long it took, or that nothing was.
 // `progress` hears of each instance retrieved (io/net/Archive.h); when it returns false the
 // retrieve stops, nothing is stored, and Cancelled is thrown.

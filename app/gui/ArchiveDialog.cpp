@@ -29,6 +29,7 @@
 #include "app/gui/SeriesBrowser.h"
 #include "io/data/Error.h"
 #include "io/net/Archive.h"
+#include "io/net/DicomWebArchive.h"
 
 namespace cv::app {
 
@@ -43,12 +44,32 @@ enum Role { StudyRole = Qt::UserRole, SeriesRole };
 
 // The message of a failure, the archive named first unless it already is.
 QString naming(const ArchiveNode& node, const QString& error) {
-    if (error.contains(q(node.address())))
+    if (error.contains(q(io::net::maskedUrl(node.address()))))
         return q(node.name) + ": " + error;
-    return node.label() + ": " + error;
+    return nodeLabel(node) + ": " + error;
+}
+
+// Every label under `w` shows its text as it is: an archive's or a node's text is data, and an
+// <img> in it must not make Qt load a file (docs/CLI.md, Archives).
+void plainLabels(QWidget* w) {
+    for (QLabel* l : w->findChildren<QLabel*>())
+        l->setTextFormat(Qt::PlainText);
 }
 
 }  // namespace
+
+QString nodeLabel(const ArchiveNode& node) {
+    return q(node.name + " (" + io::net::maskedUrl(node.address()) + ")");
+}
+
+QMessageBox* showPlainError(QWidget* parent, const QString& title, const QString& message) {
+    auto* box = new QMessageBox(QMessageBox::Critical, title, message, QMessageBox::Ok, parent);
+    box->setTextFormat(Qt::PlainText);
+    plainLabels(box);
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->open();  // window-modal, does not block the event loop
+    return box;
+}
 
 // ---------------------------------------------------------------------------------------------
 
@@ -116,6 +137,7 @@ NodeEditor::NodeEditor(const ArchiveNode& n, std::vector<std::string> takenNames
     connect(kind, &QComboBox::currentIndexChanged, this, &NodeEditor::showKind);
     connect(retrieveWith, &QComboBox::currentIndexChanged, this, &NodeEditor::showKind);
     showKind();
+    plainLabels(this);
     setMinimumWidth(460);
 }
 
@@ -168,7 +190,7 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
       echoTask_(this, {.done =
                            [this](ArchiveNode&& n) {
                                setIdle({});
-                               echoResult->setText(n.label() + " answered the echo");
+                               echoResult->setText(nodeLabel(n) + " answered the echo");
                                echoResult->setStyleSheet("color: #006000");
                                emit echoed(true);
                            },
@@ -182,11 +204,26 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
       findTask_(this, {.done =
                            [this](Found&& found) {
                                showResults(found);
-                               const int n = int(found.studies.size());
-                               setIdle(QString("%1 stud%2 on %3")
-                                           .arg(n)
-                                           .arg(n == 1 ? "y" : "ies")
-                                           .arg(q(found.node.name)));
+                               const int n = int(found.result.studies.size());
+                               int unlisted = 0;
+                               for (const io::net::StudyInfo& s : found.result.studies)
+                                   unlisted += s.seriesProblem.empty() ? 0 : 1;
+                               QString text = QString("%1 stud%2 on %3")
+                                                  .arg(n)
+                                                  .arg(n == 1 ? "y" : "ies")
+                                                  .arg(q(found.node.name));
+                               if (found.result.more)
+                                   text += QString(
+                                               " (more match: only the first %1 are listed; "
+                                               "narrow the search)")
+                                               .arg(io::net::kDefaultFindLimit);
+                               if (unlisted > 0)
+                                   text += QString(
+                                               "; the series of %1 stud%2 could not be "
+                                               "listed (see the study's row)")
+                                               .arg(unlisted)
+                                               .arg(unlisted == 1 ? "y" : "ies");
+                               setIdle(text);
                                emit searched(n);
                            },
                        .failed =
@@ -374,6 +411,7 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
         },
         Qt::QueuedConnection);
 
+    plainLabels(this);
     loadNodes();
     resize(900, 720);
 }
@@ -415,7 +453,7 @@ void ArchiveDialog::saveNodes() {
 void ArchiveDialog::showNodes(int select) {
     nodeList_->clear();
     for (const ArchiveNode& n : nodes_)
-        nodeList_->addItem(n.label());
+        nodeList_->addItem(nodeLabel(n));
     if (!nodes_.empty())
         nodeList_->setCurrentRow(std::clamp(select, 0, int(nodes_.size()) - 1));
     const bool any = !nodes_.empty();
@@ -470,9 +508,7 @@ void ArchiveDialog::setIdle(const QString& what) {
 void ArchiveDialog::fail(const QString& title, const QString& error) {
     const QString message = busyNode_ ? naming(*busyNode_, error) : error;
     setIdle(message);
-    auto* box = new QMessageBox(QMessageBox::Critical, title, message, QMessageBox::Ok, this);
-    box->setAttribute(Qt::WA_DeleteOnClose);
-    box->open();  // window-modal, does not block the event loop
+    showPlainError(this, title, message);
 }
 
 void ArchiveDialog::echo() {
@@ -480,7 +516,7 @@ void ArchiveDialog::echo() {
     if (!node || isBusy())
         return;
     busyNode_ = node;
-    echoResult->setText("Asking " + node->label() + "...");
+    echoResult->setText("Asking " + nodeLabel(*node) + "...");
     echoResult->setStyleSheet({});
     setBusy({});
     echoTask_.start([n = *node, store = store_] {
@@ -515,9 +551,10 @@ void ArchiveDialog::search() {
         return;
     }
     busyNode_ = node;
-    setBusy("Searching " + node->label() + "...");
+    setBusy("Searching " + nodeLabel(*node) + "...");
     findTask_.start([n = *node, keys, store = store_] {
-        Found found{n, openArchive(n.options(store))->findStudies(keys)};
+        Found found{n,
+                    openArchive(n.options(store))->findStudies(keys, io::net::kDefaultFindLimit)};
         return found;
     });
 }
@@ -526,7 +563,7 @@ void ArchiveDialog::showResults(const Found& found) {
     results->clear();
     foundOn_ = found.node.name;
     std::map<std::pair<std::string, std::string>, QTreeWidgetItem*> patients;
-    for (const io::net::StudyInfo& s : found.studies) {
+    for (const io::net::StudyInfo& s : found.result.studies) {
         QTreeWidgetItem*& patient = patients[{s.patientId, s.patientName}];
         if (!patient) {
             patient = new QTreeWidgetItem(results);
@@ -551,6 +588,11 @@ void ArchiveDialog::showResults(const Found& found) {
         study->setToolTip(What, q(s.studyUid));
         study->setData(What, StudyRole, q(s.studyUid));
         study->setExpanded(true);
+        if (!s.seriesProblem.empty()) {  // the study is there; why its series are not
+            auto* problem = new QTreeWidgetItem(study);
+            problem->setText(What, "Series not listed: " + q(s.seriesProblem));
+            problem->setFlags(Qt::ItemIsEnabled);
+        }
         for (const io::net::SeriesInfo& x : s.series) {
             auto* series = new QTreeWidgetItem(study);
             series->setText(What, x.description.empty() ? "Series" : q(x.description));
@@ -623,7 +665,7 @@ void ArchiveDialog::retrieve() {
     }
     busyNode_ = node;
     searchedInstances_ = results->currentItem()->text(Instances).toInt();
-    setBusy("Retrieving from " + node->label() + "...");
+    setBusy("Retrieving from " + nodeLabel(*node) + "...");
     cancelButton->setEnabled(true);
     progress->setRange(0, 0);  // busy until the first instance
     progress->setValue(0);
@@ -658,43 +700,40 @@ StoreImporter::StoreImporter(QWidget* window, const std::string& store)
     : QObject(window),
       window_(window),
       store_(store.empty() ? io::net::StudyStore::defaultRoot() : store),
-      task_(this,
-            {.done =
-                 [this](io::net::ImportResult&& r) {
-                     if (dialog_)
-                         dialog_->deleteLater();
-                     QString summary = QString(
-                                           "Copied %1 instance%2 of %3 stud%4 from %5 into the "
-                                           "study store %6")
-                                           .arg(r.instances)
-                                           .arg(r.instances == 1 ? "" : "s")
-                                           .arg(r.studyFolders.size())
-                                           .arg(r.studyFolders.size() == 1 ? "y" : "ies")
-                                           .arg(folder_, q(store_));
-                     if (r.skipped > 0)
-                         summary += QString(
-                                        " (%1 file%2 that are no DICOM instances "
-                                        "skipped)")
-                                        .arg(r.skipped)
-                                        .arg(r.skipped == 1 ? "" : "s");
-                     emit imported(summary);
-                 },
-             .failed =
-                 [this](const QString& error) {
-                     if (dialog_)
-                         dialog_->deleteLater();
-                     auto* box = new QMessageBox(QMessageBox::Critical, "Cannot import the folder",
-                                                 error, QMessageBox::Ok, window_);
-                     box->setAttribute(Qt::WA_DeleteOnClose);
-                     box->open();
-                     emit importFailed(error);
-                 },
-             .cancelled =
-                 [this] {
-                     if (dialog_)
-                         dialog_->deleteLater();
-                     emit importCancelled();
-                 }}) {}
+      task_(this, {.done =
+                       [this](io::net::ImportResult&& r) {
+                           if (dialog_)
+                               dialog_->deleteLater();
+                           QString summary =
+                               QString(
+                                   "Copied %1 instance%2 of %3 stud%4 from %5 into the "
+                                   "study store %6")
+                                   .arg(r.instances)
+                                   .arg(r.instances == 1 ? "" : "s")
+                                   .arg(r.studyFolders.size())
+                                   .arg(r.studyFolders.size() == 1 ? "y" : "ies")
+                                   .arg(folder_, q(store_));
+                           if (r.skipped > 0)
+                               summary += QString(
+                                              " (%1 file%2 that are no DICOM instances "
+                                              "skipped)")
+                                              .arg(r.skipped)
+                                              .arg(r.skipped == 1 ? "" : "s");
+                           emit imported(summary);
+                       },
+                   .failed =
+                       [this](const QString& error) {
+                           if (dialog_)
+                               dialog_->deleteLater();
+                           showPlainError(window_, "Cannot import the folder", error);
+                           emit importFailed(error);
+                       },
+                   .cancelled =
+                       [this] {
+                           if (dialog_)
+                               dialog_->deleteLater();
+                           emit importCancelled();
+                       }}) {}
 
 void StoreImporter::start(const QString& folder) {
     if (task_.isRunning())
@@ -752,11 +791,7 @@ ArchiveSender::ArchiveSender(QWidget* window)
                                " is saved; File > Send Last Capture to Archive tries again)";
                            if (auto* w = qobject_cast<QMainWindow*>(window_))
                                w->statusBar()->clearMessage();
-                           auto* box = new QMessageBox(QMessageBox::Critical,
-                                                       "Cannot send the Secondary Capture", message,
-                                                       QMessageBox::Ok, window_);
-                           box->setAttribute(Qt::WA_DeleteOnClose);
-                           box->open();
+                           showPlainError(window_, "Cannot send the Secondary Capture", message);
                            emit sendFailed(message);
                        }}) {}
 
@@ -764,7 +799,7 @@ void ArchiveSender::send(const QString& file, const ArchiveNode& node) {
     node_ = node;
     file_ = file;
     if (auto* w = qobject_cast<QMainWindow*>(window_))
-        w->statusBar()->showMessage("Sending " + file + " to " + node.label() + "...");
+        w->statusBar()->showMessage("Sending " + file + " to " + nodeLabel(node) + "...");
     task_.start([file, node] {
         const std::string uid = sendToArchive(node.options(), file.toStdString());
         return Sent{file, q(uid), node};

@@ -11,6 +11,9 @@
 //
 // StoreImporter: File > Import Folder into Store..., a folder's studies copied into the store
 // (the folder is only read) on a worker thread, with a progress dialog and Cancel.
+//
+// What an archive sends, and the nodes' names and addresses, are shown as plain text
+// (Qt::PlainText) in every label and message box here, and a URL's credentials masked.
 #pragma once
 
 #include <QDialog>
@@ -29,6 +32,7 @@
 #include "io/net/StudyStore.h"
 
 class QCheckBox;
+class QMessageBox;
 class QComboBox;
 class QDateEdit;
 class QLabel;
@@ -41,6 +45,12 @@ class QTreeWidget;
 class QTreeWidgetItem;
 
 namespace cv::app {
+
+// "Radiology PACS (ORTHANC@10.0.0.5:104)", a DICOMweb URL's credentials masked: how the views
+// name a node.
+QString nodeLabel(const ArchiveNode& node);
+// A window-modal error box over `parent` whose text is plain text, deleted when closed.
+QMessageBox* showPlainError(QWidget* parent, const QString& title, const QString& message);
 
 // Add or edit one archive: its name, DICOM (AE title, host, port, our AE title, C-GET or C-MOVE
 // to a port of ours) or DICOMweb (URL), and the timeout. OK is refused, with the reason shown,
@@ -105,7 +115,7 @@ class ArchiveDialog : public QDialog {
   private:
     struct Found {
         ArchiveNode node;
-        std::vector<io::net::StudyInfo> studies;
+        io::net::FindResult result;
     };
     struct Fetched {
         ArchiveNode node;

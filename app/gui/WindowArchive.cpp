@@ -1,6 +1,7 @@
-// The window and the archives (issue 15): File > Archive... (ArchiveDialog), File > Study Store...
-// (the series browser on the local study store), File > Import Folder into Store...
-// (StoreImporter), and the Secondary Capture sent to an archive (ArchiveSender).
+// The window and the archives: File > Archive... (ArchiveDialog), File > Study Store... (the
+// series browser on the local study store), File > Import Folder into Store... (StoreImporter),
+// and the Secondary Capture sent to an archive (ArchiveSender). Node names and addresses are
+// shown as plain text, credentials masked (ArchiveDialog.h).
 #include <QComboBox>
 #include <QDialog>
 #include <QDialogButtonBox>
@@ -103,7 +104,7 @@ std::optional<QString> MainWindow::askArchiveToSend() {
     auto* to = new QComboBox(&dialog);
     to->addItem("Do not send (save the file only)");
     for (const ArchiveNode& n : list.nodes)
-        to->addItem("Send to " + n.label(), QString::fromStdString(n.name));
+        to->addItem("Send to " + nodeLabel(n), QString::fromStdString(n.name));
     const int last = to->findData(lastSendTo_);
     to->setCurrentIndex(last > 0 ? last : 0);
     form->addRow("After saving", to);
@@ -124,9 +125,9 @@ bool MainWindow::sendToArchive(const QString& file, const QString& nodeName) {
             archiveSender()->send(file, n);
             return true;
         }
-    showError("Cannot send the Secondary Capture",
-              QString("No archive is called \"%1\" (File > Archive... lists them)%2")
-                  .arg(nodeName, list.problem.isEmpty() ? "" : "\n" + list.problem));
+    lastError_ = QString("No archive is called \"%1\" (File > Archive... lists them)%2")
+                     .arg(nodeName, list.problem.isEmpty() ? "" : "\n" + list.problem);
+    showPlainError(this, "Cannot send the Secondary Capture", lastError_);
     return false;
 }
 
@@ -147,9 +148,9 @@ void MainWindow::sendLastCaptureDialog() {
     }
     const ArchiveNodeList list = loadArchiveNodes();
     if (list.nodes.empty()) {
-        showError("Cannot send the Secondary Capture",
-                  "No archive is configured: add one in File > Archive..." +
-                      (list.problem.isEmpty() ? QString() : "\n" + list.problem));
+        lastError_ = "No archive is configured: add one in File > Archive..." +
+                     (list.problem.isEmpty() ? QString() : "\n" + list.problem);
+        showPlainError(this, "Cannot send the Secondary Capture", lastError_);
         return;
     }
     QStringList names;

@@ -3,8 +3,14 @@
 // and the same errors for both: every failure throws InputError naming the archive (its label())
 // and what happened, within the timeout it was opened with; a retrieve that stops part-way
 // throws, and what it had written is the caller's to abandon (StudyStore).
+//
+// What an archive sends is data, never markup or terminal control (docs/CLI.md, Archives): its
+// UIDs are checked against the DICOM UID syntax before they become paths or URLs, its text values
+// lose their control characters, and its messages are cleaned and cut short (remoteText) before
+// they join ours.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -23,7 +29,19 @@ struct StudyInfo {
     std::string studyUid, patientId, patientName, studyDate, accession, description;
     std::vector<std::string> modalities;  // Modalities in Study
     std::vector<SeriesInfo> series;
+    // Why `series` is empty although the study may have some: its series search failed, or the
+    // find ran out of time before it (empty: the series are those the archive listed).
+    std::string seriesProblem;
 };
+
+// A study search: at most the limit asked for, each study with its series.
+struct FindResult {
+    std::vector<StudyInfo> studies;
+    bool more = false;  // the archive holds more matching studies than the limit
+};
+
+// The most studies a find lists unless told otherwise (--limit).
+constexpr int kDefaultFindLimit = 100;
 
 // Matching keys of a study search, DICOM attribute keywords and values: PatientID, PatientName
 // (with * wildcards), StudyDate (YYYYMMDD or YYYYMMDD-YYYYMMDD), AccessionNumber,
@@ -33,6 +51,19 @@ using FindKeys = std::vector<std::pair<std::string, std::string>>;
 const std::vector<std::string>& findKeyNames();
 // Throws UsageError unless `key` is one of the keys above and `value` fits it.
 void checkFindKey(const std::string& key, const std::string& value);
+
+// Whether `uid` has the DICOM UID syntax (PS3.5 9.1): 1 to 64 characters, digits in components
+// separated by single dots, none empty. Leading zeros are let through: archives in use send
+// them, and they are harmless in a path or a URL.
+bool isDicomUid(const std::string& uid);
+
+// Text an archive sent (an error message, a header, a value), fit to join one of our messages:
+// valid UTF-8 (other bytes become U+FFFD), no control characters (C0, DEL, C1; tab and line
+// breaks become spaces) and no bidirectional overrides, at most `maxBytes` (then "..." and the
+// length it had).
+std::string remoteText(const std::string& text, std::size_t maxBytes = 300);
+// The same without the length cap: a value of the study model (a name, a description).
+std::string remoteValue(const std::string& text);
 
 // What a retrieve put into the folder it was given.
 struct Retrieved {
@@ -55,18 +86,21 @@ class Archive {  // DicomArchive (DIMSE) and DicomWebArchive (QIDO-RS/WADO-RS/ST
     virtual std::string label() const = 0;
     // C-ECHO; DICOMweb: a QIDO-RS the service must answer. Throws InputError when it does not.
     virtual void echo() const = 0;
-    // The studies matching the keys, each with its series.
-    virtual std::vector<StudyInfo> findStudies(const FindKeys& keys) const = 0;
+    // The studies matching the keys (at most `limit`, 1 or more), each with its series. A series
+    // search that fails is that study's seriesProblem, the others listed; the series searches
+    // together take at most the timeout, the studies left when it is over marked so.
+    virtual FindResult findStudies(const FindKeys& keys, int limit = kDefaultFindLimit) const = 0;
     // The series of one study, by Series Number.
     virtual std::vector<SeriesInfo> findSeries(const std::string& studyUid) const = 0;
     // The study, or one series of it when seriesUid is not empty, into `folder` (which must
-    // exist), one file an instance. Returns only when every instance arrived, was written and
-    // belongs to that study (and series); otherwise throws InputError (or Cancelled, when
-    // `progress` said so), the files already written left for the caller to remove.
+    // exist), one file an instance. The UIDs must be DICOM UIDs (isDicomUid; else InputError).
+    // Returns only when every instance arrived, was written and belongs to that study (and series);
+    // otherwise throws InputError (or Cancelled, when `progress` said so), the files already
+    // written left for the caller to remove.
     virtual Retrieved retrieve(const std::string& studyUid, const std::string& seriesUid,
                                const std::string& folder, const Progress& progress = {}) const = 0;
-    // Stores one DICOM file. Returns its SOP Instance UID; throws InputError when the archive
-    // refuses it.
+    // Stores one DICOM file. Returns its SOP Instance UID once the archive confirmed it; throws
+    // InputError when the archive refuses it.
     virtual std::string store(const std::string& file) const = 0;
 };
 

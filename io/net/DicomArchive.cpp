@@ -7,10 +7,14 @@
 #include <atomic>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <csignal>
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 // clang-format off
@@ -19,6 +23,7 @@
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
 #include <dcmtk/dcmdata/dcuid.h>
+#include <dcmtk/dcmnet/dcmtrans.h>
 #include <dcmtk/dcmnet/diutil.h>
 #include <dcmtk/dcmnet/scp.h>
 #include <dcmtk/dcmnet/scu.h>
@@ -31,6 +36,7 @@ namespace cv::io::net {
 namespace {
 
 namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
 
 std::string lower(std::string s) {
     for (char& c : s)
@@ -38,12 +44,16 @@ std::string lower(std::string s) {
     return s;
 }
 
-// What a DCMTK condition means for the user, as the rest of a sentence naming the node.
-std::string describe(const OFCondition& c, int timeoutSeconds) {
+// What a DCMTK condition means for the user, as the rest of a sentence naming the node. `silent`:
+// the node had sent nothing for the timeout when it came (a socket timed out, which DCMTK reports
+// as a closed connection).
+std::string describe(const OFCondition& c, int timeoutSeconds, bool silent = false) {
     const std::string seconds = std::to_string(timeoutSeconds) + " s";
     if (c == DUL_ASSOCIATIONREJECTED)
         return "refused the association (is its AE title right, and does it know ours?)";
-    if (c == DIMSE_NODATAAVAILABLE || c == DUL_READTIMEOUT)
+    if (c == DIMSE_NODATAAVAILABLE || c == DUL_READTIMEOUT ||
+        (silent && (c == DUL_NETWORKCLOSED || c == DIMSE_READPDVFAILED || c == DIMSE_SENDFAILED ||
+                    c == DUL_PEERABORTEDASSOCIATION)))
         return "stopped answering (nothing within " + seconds + ")";
     if (c == DUL_PEERABORTEDASSOCIATION)
         return "aborted the association";
@@ -58,7 +68,7 @@ std::string describe(const OFCondition& c, int timeoutSeconds) {
         return "did not answer within " + seconds;
     if (t.find("name") != std::string::npos && t.find("resol") != std::string::npos)
         return "cannot be found (unknown host name)";
-    return "failed: " + std::string(c.text());
+    return "failed: " + remoteText(c.text());
 }
 
 void addSyntaxes(OFList<OFString>& list, std::initializer_list<const char*> uids) {
@@ -92,19 +102,25 @@ bool isPending(Uint16 status) {
 std::string getString(DcmItem* item, const DcmTagKey& tag) {
     OFString v;
     if (item && item->findAndGetOFStringArray(tag, v).good())
-        return std::string(v.c_str());
+        return std::string(v.c_str(), v.length());
     return {};
 }
 
 // The instances of one retrieve, written one file each into the folder as they arrive (from the
-// C-GET association, or from the C-MOVE storage SCP's thread). An instance of another study or
-// series than the one asked for is refused, and remembered as the problem.
+// C-GET association, or from the C-MOVE storage SCP's thread), each at most maxInstanceBytes and
+// together at most maxTransferBytes. An instance of another study or series than the one asked
+// for, or past a limit, is refused, and remembered as the problem (a sentence naming the
+// archive, or the store; never the staging folder).
 class InstanceSink {
   public:
-    InstanceSink(std::string folder, std::string studyUid, std::string seriesUid)
+    InstanceSink(std::string folder, std::string studyUid, std::string seriesUid,
+                 const AssociationSettings& settings, std::string archive)
         : folder_(std::move(folder)),
           studyUid_(std::move(studyUid)),
-          seriesUid_(std::move(seriesUid)) {}
+          seriesUid_(std::move(seriesUid)),
+          archive_(std::move(archive)),
+          maxInstance_(settings.maxInstanceBytes),
+          maxTransfer_(settings.maxTransferBytes) {}
 
     // Takes ownership of the dataset. Returns the C-STORE status to answer with.
     Uint16 save(DcmDataset* dataset) {
@@ -114,11 +130,13 @@ class InstanceSink {
         const std::string series = getString(ds, DCM_SeriesInstanceUID);
         const std::string sop = getString(ds, DCM_SOPInstanceUID);
         std::lock_guard<std::mutex> lock(mutex_);
-        if (sop.empty() || study != studyUid_ || (!seriesUid_.empty() && series != seriesUid_)) {
-            if (problem_.empty())
-                problem_ = "sent an instance of another study or series than the one asked for";
-            return STATUS_STORE_Error_DataSetDoesNotMatchSOPClass;
-        }
+        const std::string sent = "the archive " + archive_ + " sent an instance";
+        if (sop.empty() || study != studyUid_ || (!seriesUid_.empty() && series != seriesUid_))
+            return refuse(sent + " of another study or series than the one asked for",
+                          STATUS_STORE_Error_DataSetDoesNotMatchSOPClass);
+        if (!isDicomUid(sop) || !isDicomUid(series))
+            return refuse(sent + " whose SOP Instance or Series Instance UID is no UID",
+                          STATUS_STORE_Error_DataSetDoesNotMatchSOPClass);
         const std::string path =
             (fs::path(folder_) / ("i" + std::to_string(files_.size() + 1) + ".dcm")).string();
         const OFCondition c = file->saveFile(path.c_str(), EXS_Unknown);
@@ -129,11 +147,25 @@ class InstanceSink {
             if (fd >= 0)
                 ::close(fd);
         }
-        if (!ok) {
-            if (problem_.empty())
-                problem_ = "sent an instance we could not write to " + folder_ + " (" +
-                           std::string(c.good() ? "fsync failed" : c.text()) + ")";
-            return STATUS_STORE_Refused_OutOfResources;
+        if (!ok)
+            return refuse("the study store cannot take instance " +
+                              std::to_string(files_.size() + 1) + " from the archive " + archive_ +
+                              " (" + (c.good() ? "fsync failed" : std::string(c.text())) + ")",
+                          STATUS_STORE_Refused_OutOfResources);
+        std::error_code ec;
+        const std::uint64_t size = fs::file_size(path, ec);
+        if (size > maxInstance_) {
+            fs::remove(path, ec);
+            return refuse(sent + " larger than " + std::to_string(maxInstance_ >> 20) +
+                              " MB (--max-instance-mb)",
+                          STATUS_STORE_Refused_OutOfResources);
+        }
+        if ((total_ += size) > maxTransfer_) {
+            fs::remove(path, ec);
+            return refuse("the archive " + archive_ + " sent more than the " +
+                              std::to_string(maxTransfer_ >> 20) +
+                              " MB a retrieve may bring (--max-transfer-mb)",
+                          STATUS_STORE_Refused_OutOfResources);
         }
         files_.push_back(path);
         return STATUS_Success;
@@ -149,8 +181,15 @@ class InstanceSink {
     }
 
   private:
+    Uint16 refuse(const std::string& problem, Uint16 status) {
+        if (problem_.empty())
+            problem_ = problem;
+        return status;
+    }
+
     mutable std::mutex mutex_;
-    std::string folder_, studyUid_, seriesUid_;
+    std::string folder_, studyUid_, seriesUid_, archive_;
+    std::uint64_t maxInstance_, maxTransfer_, total_ = 0;
     std::vector<std::string> files_;
     std::string problem_;
 };
@@ -158,16 +197,22 @@ class InstanceSink {
 // DcmSCU whose C-GET sub-operations go into an InstanceSink, telling `progress` of each instance
 // written (C-MOVE: of each pending response, the instances having arrived on our storage SCP)
 // with the count the archive's pending responses announce. When `progress` says stop, the
-// session ends (C-MOVE: after a C-CANCEL) and `cancelled` is set.
+// session ends (C-MOVE: after a C-CANCEL) and `cancelled` is set. A C-FIND stops (a C-CANCEL)
+// once it has had one match more than `findLimit` (0: no limit), and sets `more`. `heard` is
+// when the archive last sent a message.
 class Scu : public DcmSCU {
   public:
     InstanceSink* sink = nullptr;
     const Progress* progress = nullptr;
     bool cancelled = false;
+    int findLimit = 0;
+    bool more = false;
+    Clock::time_point heard = Clock::now();
 
     OFCondition handleSTORERequest(const T_ASC_PresentationContextID /*presID*/,
                                    DcmDataset* incoming, OFBool& continueSession,
                                    Uint16& status) override {
+        heard = Clock::now();
         if (!incoming || !sink) {
             delete incoming;
             status = STATUS_STORE_Error_CannotUnderstand;
@@ -180,6 +225,7 @@ class Scu : public DcmSCU {
     }
     OFCondition handleCGETResponse(const T_ASC_PresentationContextID presID,
                                    RetrieveResponse* response, OFBool& continueSession) override {
+        heard = Clock::now();
         count(response);
         const OFCondition c = DcmSCU::handleCGETResponse(presID, response, continueSession);
         if (cancelled)
@@ -188,6 +234,7 @@ class Scu : public DcmSCU {
     }
     OFCondition handleMOVEResponse(const T_ASC_PresentationContextID presID,
                                    RetrieveResponse* response, OFBool& waitForNext) override {
+        heard = Clock::now();
         count(response);
         const OFCondition c = DcmSCU::handleMOVEResponse(presID, response, waitForNext);
         if (!waitForNext) {  // the last answer: what arrived, nothing left to cancel
@@ -199,9 +246,20 @@ class Scu : public DcmSCU {
         }
         return c;
     }
+    OFCondition handleFINDResponse(const T_ASC_PresentationContextID presID, QRResponse* response,
+                                   OFBool& waitForNext) override {
+        heard = Clock::now();
+        const OFCondition c = DcmSCU::handleFINDResponse(presID, response, waitForNext);
+        if (findLimit > 0 && response && isPending(response->m_status) && ++found_ > findLimit) {
+            more = true;
+            sendCANCELRequest(presID);
+            waitForNext = OFFalse;
+        }
+        return c;
+    }
 
   private:
-    int expected_ = 0;
+    int expected_ = 0, found_ = 0;
     void count(const RetrieveResponse* r) {
         if (!r)
             return;
@@ -252,6 +310,14 @@ class MoveReceiver : public DcmSCP {
     std::atomic<bool> stop_{false};
 };
 
+// Every wait of DCMTK's from the timeout: the connection, the association's negotiation (ACSE),
+// each DIMSE message, and the sockets themselves (DCMTK's process-wide default of 60 s would
+// otherwise win over a peer that stops mid-message).
+void useTimeout(int seconds) {
+    dcmSocketReceiveTimeout.set(Sint32(seconds));
+    dcmSocketSendTimeout.set(Sint32(seconds));
+}
+
 // One association with the archive for the duration of a request; released (or, after a
 // failure, aborted) when it goes.
 class Association {
@@ -262,6 +328,7 @@ class Association {
         // A peer that closes the socket while we write must give an error, not end the program.
         std::signal(SIGPIPE, SIG_IGN);
         const Uint32 t = Uint32(settings.timeoutSeconds);
+        useTimeout(settings.timeoutSeconds);
         scu.setAETitle(settings.ourAet.c_str());
         scu.setPeerAETitle(node.aet.c_str());
         scu.setPeerHostName(node.host.c_str());
@@ -279,12 +346,14 @@ class Association {
     }
 
     void open() {
+        scu.heard = Clock::now();
         OFCondition c = scu.initNetwork();
         if (c.good())
             c = scu.negotiateAssociation();
         if (c.bad())
             throw InputError("the archive " + node_.label() + " " +
-                             describe(c, settings_.timeoutSeconds));
+                             describe(c, settings_.timeoutSeconds, silent()));
+        scu.heard = Clock::now();
     }
     void release() {
         if (scu.isConnected())
@@ -303,10 +372,16 @@ class Association {
         if (scu.isConnected())
             scu.closeAssociation(DCMSCU_PEER_ABORTED_ASSOCIATION);
     }
+    // Whether the archive has sent nothing for (about) the timeout.
+    bool silent() const {
+        return Clock::now() - scu.heard >=
+               std::chrono::seconds(settings_.timeoutSeconds) - std::chrono::milliseconds(1500);
+    }
     [[noreturn]] void fail(const std::string& during, const OFCondition& c) {
+        const bool quiet = silent();
         drop();
         throw InputError("the archive " + node_.label() + " " +
-                         describe(c, settings_.timeoutSeconds) + " during " + during);
+                         describe(c, settings_.timeoutSeconds, quiet) + " during " + during);
     }
 
     Scu scu;
@@ -337,11 +412,6 @@ const std::vector<std::pair<std::string, DcmTagKey>>& studyKeys() {
     return keys;
 }
 
-bool allDigits(const std::string& s) {
-    return !s.empty() &&
-           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
-}
-
 std::vector<std::string> splitBackslash(const std::string& s) {
     std::vector<std::string> out;
     std::size_t start = 0;
@@ -363,6 +433,94 @@ std::string trimmed(std::string s) {
     return s;
 }
 
+// The values of one C-FIND match, checked as DicomWebArchive checks DICOM JSON: UIDs against the
+// UID syntax, text values at most 1 KB and without control characters, numbers whole. A value
+// that is not so is refused, naming the match (`where`) and the attribute.
+class Match {
+  public:
+    Match(DcmDataset* ds, std::string where) : ds_(ds), where_(std::move(where)) {
+        // The archive's character set to UTF-8, where DCMTK can (else the bytes as they are,
+        // what is not UTF-8 shown as U+FFFD).
+        if (ds_ && ds_->tagExistsWithValue(DCM_SpecificCharacterSet))
+            ds_->convertToUTF8();
+    }
+    std::string uid(const DcmTagKey& tag, const char* name) const {
+        const std::string v = trimmed(getString(ds_, tag));
+        if (!v.empty() && !isDicomUid(v))
+            bad(name, "is \"" + remoteText(v, 80) + "\", not a UID");
+        return v;
+    }
+    std::string text(const DcmTagKey& tag, const char* name) const {
+        const std::string v = getString(ds_, tag);
+        if (v.size() > 1024)
+            bad(name, "is " + std::to_string(v.size()) + " bytes long (at most 1024)");
+        return remoteValue(trimmed(v));
+    }
+    std::optional<int> number(const DcmTagKey& tag, const char* name) const {
+        const std::string v = trimmed(getString(ds_, tag));
+        if (v.empty())
+            return std::nullopt;
+        if (v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos)
+            bad(name, "is \"" + remoteText(v, 40) + "\", not a whole number");
+        return int(std::strtol(v.c_str(), nullptr, 10));
+    }
+
+  private:
+    [[noreturn]] void bad(const char* name, const std::string& problem) const {
+        throw InputError(where_ + " whose " + name + " " + problem);
+    }
+    DcmDataset* ds_;
+    std::string where_;
+};
+
+// The series of one study over an open association (a Study Root C-FIND context accepted),
+// by Series Number.
+std::vector<SeriesInfo> seriesOn(Association& a, const std::string& label,
+                                 const std::string& studyUid) {
+    if (!isDicomUid(studyUid))
+        throw InputError("the archive " + label + ": \"" + remoteText(studyUid, 80) +
+                         "\" is no Study Instance UID to search the series of");
+    DcmDataset query;
+    query.putAndInsertOFStringArray(DCM_QueryRetrieveLevel, "SERIES");
+    query.putAndInsertOFStringArray(DCM_StudyInstanceUID, studyUid.c_str());
+    for (const DcmTagKey& tag : {DCM_SeriesInstanceUID, DCM_Modality, DCM_SeriesDescription,
+                                 DCM_SeriesNumber, DCM_NumberOfSeriesRelatedInstances})
+        query.putAndInsertOFStringArray(tag, "");
+    OwnedList<QRResponse> responses;
+    const std::string what = "the series search (C-FIND) of study " + studyUid;
+    a.scu.heard = Clock::now();
+    const OFCondition c = a.scu.sendFINDRequest(
+        a.context(UID_FINDStudyRootQueryRetrieveInformationModel, "searches (C-FIND)"), &query,
+        &responses.items);
+    if (c.bad())
+        a.fail(what, c);
+    std::vector<SeriesInfo> series;
+    int n = 0;
+    for (QRResponse* r : responses.items) {
+        if (!isPending(r->m_status) && r->m_status != STATUS_Success)
+            throw InputError("the archive " + label + " refused " + what + ": " +
+                             DU_cfindStatusString(r->m_status));
+        if (!r->m_dataset || !isPending(r->m_status))
+            continue;
+        const Match m(r->m_dataset, "the archive " + label + " answered " + what + " with series " +
+                                        std::to_string(++n));
+        SeriesInfo s;
+        s.seriesUid = m.uid(DCM_SeriesInstanceUID, "Series Instance UID");
+        s.modality = m.text(DCM_Modality, "Modality");
+        s.description = m.text(DCM_SeriesDescription, "Series Description");
+        s.number = m.number(DCM_SeriesNumber, "Series Number");
+        s.instances =
+            m.number(DCM_NumberOfSeriesRelatedInstances, "Number of Series Related Instances")
+                .value_or(0);
+        if (!s.seriesUid.empty())
+            series.push_back(std::move(s));
+    }
+    std::sort(series.begin(), series.end(), [](const SeriesInfo& x, const SeriesInfo& y) {
+        return x.number.value_or(1 << 30) < y.number.value_or(1 << 30);
+    });
+    return series;
+}
+
 }  // namespace
 
 DicomArchive::DicomArchive(DicomNode node, AssociationSettings settings)
@@ -379,7 +537,8 @@ void DicomArchive::echo() const {
     a.release();
 }
 
-std::vector<StudyInfo> DicomArchive::findStudies(const FindKeys& keys) const {
+FindResult DicomArchive::findStudies(const FindKeys& keys, int limit) const {
+    limit = std::max(limit, 1);
     DcmDataset query;
     query.putAndInsertOFStringArray(DCM_QueryRetrieveLevel, "STUDY");
     for (const auto& [name, tag] : studyKeys())
@@ -392,11 +551,13 @@ std::vector<StudyInfo> DicomArchive::findStudies(const FindKeys& keys) const {
             if (name == key)
                 query.putAndInsertOFStringArray(tag, value.c_str());
     }
-    std::vector<StudyInfo> studies;
+    const std::string label = node_.label();
+    FindResult found;
     {
         Association a(node_, settings_);
         a.scu.addPresentationContext(UID_FINDStudyRootQueryRetrieveInformationModel,
                                      uncompressedSyntaxes());
+        a.scu.findLimit = limit;
         a.open();
         OwnedList<QRResponse> responses;
         const OFCondition c = a.scu.sendFINDRequest(
@@ -404,74 +565,78 @@ std::vector<StudyInfo> DicomArchive::findStudies(const FindKeys& keys) const {
             &responses.items);
         if (c.bad())
             a.fail("the study search (C-FIND)", c);
+        int n = 0;
         for (QRResponse* r : responses.items) {
-            if (!isPending(r->m_status) && r->m_status != STATUS_Success)
-                throw InputError("the archive " + node_.label() +
+            if (!isPending(r->m_status) && r->m_status != STATUS_Success &&
+                r->m_status != STATUS_FIND_Cancel_MatchingTerminatedDueToCancelRequest)
+                throw InputError("the archive " + label +
                                  " refused the study search: " + DU_cfindStatusString(r->m_status));
-            if (!r->m_dataset || !isPending(r->m_status))
+            if (!r->m_dataset || !isPending(r->m_status) || n == limit)
                 continue;
+            const Match m(r->m_dataset, "the archive " + label +
+                                            " answered the study search (C-FIND) with study " +
+                                            std::to_string(++n));
             StudyInfo s;
-            s.studyUid = trimmed(getString(r->m_dataset, DCM_StudyInstanceUID));
-            s.patientId = trimmed(getString(r->m_dataset, DCM_PatientID));
-            s.patientName = trimmed(getString(r->m_dataset, DCM_PatientName));
-            s.studyDate = trimmed(getString(r->m_dataset, DCM_StudyDate));
-            s.accession = trimmed(getString(r->m_dataset, DCM_AccessionNumber));
-            s.description = trimmed(getString(r->m_dataset, DCM_StudyDescription));
-            for (const std::string& m :
-                 splitBackslash(getString(r->m_dataset, DCM_ModalitiesInStudy)))
-                if (!trimmed(m).empty())
-                    s.modalities.push_back(trimmed(m));
+            s.studyUid = m.uid(DCM_StudyInstanceUID, "Study Instance UID");
+            s.patientId = m.text(DCM_PatientID, "Patient ID");
+            s.patientName = m.text(DCM_PatientName, "Patient's Name");
+            s.studyDate = m.text(DCM_StudyDate, "Study Date");
+            s.accession = m.text(DCM_AccessionNumber, "Accession Number");
+            s.description = m.text(DCM_StudyDescription, "Study Description");
+            for (const std::string& x :
+                 splitBackslash(m.text(DCM_ModalitiesInStudy, "Modalities in Study")))
+                if (!trimmed(x).empty())
+                    s.modalities.push_back(trimmed(x));
             if (!s.studyUid.empty())
-                studies.push_back(std::move(s));
+                found.studies.push_back(std::move(s));
         }
-        a.release();
+        found.more = a.scu.more;
+        if (a.scu.more)  // cancelled: the archive's last answer is not waited for
+            a.drop();
+        else
+            a.release();
     }
-    for (StudyInfo& s : studies)
-        s.series = findSeries(s.studyUid);
-    return studies;
+    // The series searches on one association, together within the timeout; a failing one is
+    // its study's problem (a broken association is opened again for the next).
+    const auto deadline = Clock::now() + std::chrono::seconds(settings_.timeoutSeconds);
+    std::unique_ptr<Association> a;
+    for (StudyInfo& s : found.studies) {
+        const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
+        if (left <= 0) {
+            s.seriesProblem =
+                "its series were not searched: the find's series searches took "
+                "their " +
+                std::to_string(settings_.timeoutSeconds) + " s (--timeout)";
+            continue;
+        }
+        AssociationSettings now = settings_;
+        now.timeoutSeconds = std::max(1, int(std::ceil(left)));
+        try {
+            if (!a || !a->scu.isConnected()) {
+                a = std::make_unique<Association>(node_, now);
+                a->scu.addPresentationContext(UID_FINDStudyRootQueryRetrieveInformationModel,
+                                              uncompressedSyntaxes());
+                a->open();
+            } else {
+                a->scu.setDIMSETimeout(Uint32(now.timeoutSeconds));
+            }
+            s.series = seriesOn(*a, label, s.studyUid);
+        } catch (const InputError& e) {
+            s.seriesProblem = e.what();
+        }
+    }
+    if (a)
+        a->release();
+    return found;
 }
 
 std::vector<SeriesInfo> DicomArchive::findSeries(const std::string& studyUid) const {
-    DcmDataset query;
-    query.putAndInsertOFStringArray(DCM_QueryRetrieveLevel, "SERIES");
-    query.putAndInsertOFStringArray(DCM_StudyInstanceUID, studyUid.c_str());
-    for (const DcmTagKey& tag : {DCM_SeriesInstanceUID, DCM_Modality, DCM_SeriesDescription,
-                                 DCM_SeriesNumber, DCM_NumberOfSeriesRelatedInstances})
-        query.putAndInsertOFStringArray(tag, "");
     Association a(node_, settings_);
     a.scu.addPresentationContext(UID_FINDStudyRootQueryRetrieveInformationModel,
                                  uncompressedSyntaxes());
     a.open();
-    OwnedList<QRResponse> responses;
-    const OFCondition c = a.scu.sendFINDRequest(
-        a.context(UID_FINDStudyRootQueryRetrieveInformationModel, "searches (C-FIND)"), &query,
-        &responses.items);
-    if (c.bad())
-        a.fail("the series search (C-FIND)", c);
-    std::vector<SeriesInfo> series;
-    for (QRResponse* r : responses.items) {
-        if (!isPending(r->m_status) && r->m_status != STATUS_Success)
-            throw InputError("the archive " + node_.label() +
-                             " refused the series search: " + DU_cfindStatusString(r->m_status));
-        if (!r->m_dataset || !isPending(r->m_status))
-            continue;
-        SeriesInfo s;
-        s.seriesUid = trimmed(getString(r->m_dataset, DCM_SeriesInstanceUID));
-        s.modality = trimmed(getString(r->m_dataset, DCM_Modality));
-        s.description = trimmed(getString(r->m_dataset, DCM_SeriesDescription));
-        const std::string number = trimmed(getString(r->m_dataset, DCM_SeriesNumber));
-        if (allDigits(number) && number.size() < 10)
-            s.number = std::stoi(number);
-        const std::string n = trimmed(getString(r->m_dataset, DCM_NumberOfSeriesRelatedInstances));
-        if (allDigits(n) && n.size() < 10)
-            s.instances = std::stoi(n);
-        if (!s.seriesUid.empty())
-            series.push_back(std::move(s));
-    }
+    std::vector<SeriesInfo> series = seriesOn(a, node_.label(), studyUid);
     a.release();
-    std::sort(series.begin(), series.end(), [](const SeriesInfo& x, const SeriesInfo& y) {
-        return x.number.value_or(1 << 30) < y.number.value_or(1 << 30);
-    });
     return series;
 }
 
@@ -481,6 +646,11 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
     const char* model = move ? UID_MOVEStudyRootQueryRetrieveInformationModel
                              : UID_GETStudyRootQueryRetrieveInformationModel;
     const std::string method = move ? "C-MOVE" : "C-GET";
+    const std::string prefix = "the archive " + node_.label() + " ";
+    for (const std::string* uid : {&studyUid, &seriesUid})
+        if ((uid == &studyUid || !uid->empty()) && !isDicomUid(*uid))
+            throw InputError(prefix + "cannot be asked for \"" + remoteText(*uid, 80) +
+                             "\": it is no DICOM UID");
     const std::string what = seriesUid.empty() ? "study " + studyUid : "series " + seriesUid;
     DcmDataset query;
     query.putAndInsertOFStringArray(DCM_QueryRetrieveLevel, seriesUid.empty() ? "STUDY" : "SERIES");
@@ -488,7 +658,7 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
     if (!seriesUid.empty())
         query.putAndInsertOFStringArray(DCM_SeriesInstanceUID, seriesUid.c_str());
 
-    InstanceSink sink(folder, studyUid, seriesUid);
+    InstanceSink sink(folder, studyUid, seriesUid, settings_, node_.label());
     const auto start = std::chrono::steady_clock::now();
     Association a(node_, settings_);
     a.scu.sink = &sink;
@@ -537,6 +707,7 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
         a.open();
         const T_ASC_PresentationContextID id =
             a.context(model, move ? "retrieval by C-MOVE" : "retrieval by C-GET");
+        a.scu.heard = Clock::now();
         c = move ? a.scu.sendMOVERequest(id, settings_.ourAet.c_str(), &query, &responses.items)
                  : a.scu.sendCGETRequest(id, &query, &responses.items);
     } catch (...) {
@@ -550,18 +721,28 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
         stopListening();
         throw Cancelled();
     }
+    const bool silent = a.silent();
     stopListening();
     const std::vector<std::string> files = sink.files();
-    const std::string prefix = "the archive " + node_.label() + " ";
     const std::string sofar =
         " (" + std::to_string(files.size()) + " instances had arrived; none was kept)";
+    if (!sink.problem().empty()) {
+        a.drop();
+        throw InputError(sink.problem() + " during the " + method + " of " + what + sofar);
+    }
+    // What an archive that does not know our AE title as a C-MOVE destination does (Orthanc
+    // aborts, others answer "Move Destination unknown"), said with what to configure there.
+    const std::string destination =
+        "; does the archive know our AE title " + settings_.ourAet +
+        " as a C-MOVE destination? It must be configured there with this host and port " +
+        std::to_string(settings_.movePort);
     if (c.bad()) {
         a.drop();
-        throw InputError(prefix + describe(c, settings_.timeoutSeconds) + " during the " + method +
-                         " of " + what + sofar);
+        throw InputError(
+            prefix + describe(c, settings_.timeoutSeconds, silent) + " during the " + method +
+            " of " + what + sofar +
+            (move && files.empty() && c == DUL_PEERABORTEDASSOCIATION ? destination : ""));
     }
-    if (!sink.problem().empty())
-        throw InputError(prefix + sink.problem() + " during the " + method + " of " + what + sofar);
     if (responses.items.empty())
         throw InputError(prefix + "ended the " + method + " of " + what + " without an answer" +
                          sofar);
@@ -572,8 +753,7 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
         if (last->m_numberOfFailedSubops > 0)
             detail += ", " + std::to_string(last->m_numberOfFailedSubops) + " instances failed";
         if (move && (last->m_numberOfFailedSubops > 0 || files.empty()))
-            detail += "; does it list our AE title " + settings_.ourAet + " with port " +
-                      std::to_string(settings_.movePort) + "?";
+            detail += destination;
         throw InputError(prefix + "could not complete the " + method + " of " + what + " (" +
                          detail + ")" + sofar);
     }

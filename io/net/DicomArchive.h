@@ -2,7 +2,9 @@
 // Study Root), C-GET or C-MOVE (our own storage SCP listening on a port) and C-STORE.
 // Every failure throws InputError naming the node (AET@HOST:PORT) and what happened: the
 // association refused, the node not listening or not answering within the timeout, a retrieve
-// that stopped part-way. No DCMTK type leaves this header.
+// that stopped part-way. Every wait of DCMTK's (the connection, ACSE, DIMSE and its sockets)
+// comes from the timeout, so a node that stops, even mid-message, fails within it and a second
+// or two. No DCMTK type leaves this header.
 #pragma once
 
 #include <string>
@@ -23,8 +25,9 @@ class DicomArchive : public Archive {
     std::string label() const override { return node_.label(); }
     // C-ECHO. Throws InputError when the node does not answer it.
     void echo() const override;
-    // Study-level C-FIND, then a series-level one per study found.
-    std::vector<StudyInfo> findStudies(const FindKeys& keys) const override;
+    // Study-level C-FIND (cancelled once it has one match more than `limit`), then a
+    // series-level one per study found, on one association, together within the timeout.
+    FindResult findStudies(const FindKeys& keys, int limit = kDefaultFindLimit) const override;
     std::vector<SeriesInfo> findSeries(const std::string& studyUid) const override;
 
     // C-GET (settings.movePort == 0) or C-MOVE to our storage SCP on that port of the study, or

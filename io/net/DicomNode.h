@@ -1,6 +1,7 @@
 // A DICOM node (an archive, a PACS) as the user names it: AET@HOST:PORT, and how we talk to it.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace cv::io::net {
@@ -14,13 +15,20 @@ struct DicomNode {
     std::string label() const { return aet + "@" + host + ":" + std::to_string(port); }
 };
 
-// How we associate: our own AE title, and the longest we wait for the connection and for each
-// message of the archive (seconds).
+// The defaults of --max-instance-mb and --max-transfer-mb (docs/CLI.md, Archives).
+constexpr std::uint64_t kDefaultMaxInstanceMb = 1024;
+constexpr std::uint64_t kDefaultMaxTransferMb = 16384;
+
+// How we talk to an archive, either kind (DicomArchive, DicomWebArchive): our own AE title, the
+// longest we wait for the connection and for each answer (seconds; an HTTP answer must also keep
+// a least rate once this has passed), and the most an archive may send.
 struct AssociationSettings {
     std::string ourAet = "CLEARVIEW";
     int timeoutSeconds = 30;
     // C-MOVE instead of C-GET: our storage SCP listens on this port (0: C-GET).
     int movePort = 0;
+    std::uint64_t maxInstanceBytes = kDefaultMaxInstanceMb << 20;  // one instance
+    std::uint64_t maxTransferBytes = kDefaultMaxTransferMb << 20;  // one retrieve's answer(s)
 };
 
 // "AET@HOST:PORT" -> node. Throws UsageError naming `option` for anything else (an AE title of

@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -37,6 +38,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
 
 std::string lower(std::string s) {
     for (char& c : s)
@@ -44,8 +46,22 @@ std::string lower(std::string s) {
     return s;
 }
 
-// QIDO-RS answers are lists of studies or series: more than this is not one.
-constexpr std::size_t kMaxJsonAnswer = std::size_t(256) << 20;
+std::string megabytes(std::uint64_t bytes) {
+    return std::to_string(bytes >> 20) + " MB";
+}
+
+// A search answer (QIDO-RS) is a list of studies or series, a STOW-RS answer a list of
+// instances: more than these is no such list, and parsing it would cost many times its size
+// (docs/CLI.md, Archives).
+constexpr std::uint64_t kMaxJsonAnswer = std::uint64_t(64) << 20;
+constexpr int kMaxJsonDepth = 32;
+constexpr std::size_t kMaxJsonValues = 2'000'000;
+// An error answer's message: what is past this is not read.
+constexpr std::size_t kMaxErrorBody = 64 * 1024;
+// An answer's headers together.
+constexpr std::size_t kMaxHeaderBytes = 256 * 1024;
+// A text value of the study model (VRs LO and PN hold 64 characters).
+constexpr std::size_t kMaxValueBytes = 1024;
 
 // What a failed transfer means for the user, as the rest of a sentence naming the service.
 std::string describe(CURLcode code, long osErrno, const std::string& detail, int timeoutSeconds) {
@@ -56,7 +72,7 @@ std::string describe(CURLcode code, long osErrno, const std::string& detail, int
             if (osErrno == ECONNREFUSED || d.find("refused") != std::string::npos)
                 return "is not listening (connection refused): is the service running, and the "
                        "URL right?";
-            return "cannot be reached (" + detail + ")";
+            return "cannot be reached (" + remoteText(detail) + ")";
         case CURLE_OPERATION_TIMEDOUT:
             if (d.find("connect") != std::string::npos || d.find("resolv") != std::string::npos)
                 return "did not answer within " + seconds + " (no connection)";
@@ -68,8 +84,12 @@ std::string describe(CURLcode code, long osErrno, const std::string& detail, int
         case CURLE_SEND_ERROR:
         case CURLE_PARTIAL_FILE:
             return "closed the connection";
+        case CURLE_TOO_MANY_REDIRECTS:
+            return "redirected the request more than 5 times";
+        case CURLE_UNSUPPORTED_PROTOCOL:
+            return "redirected the request to a URL that is not http(s) (not followed)";
         default:
-            return "failed: " + (detail.empty() ? std::string(curl_easy_strerror(code)) : detail);
+            return "failed: " + remoteText(detail.empty() ? curl_easy_strerror(code) : detail);
     }
 }
 
@@ -78,13 +98,65 @@ void globalInit() {
     std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
 }
 
+// A decimal header value (Content-Length); nullopt for anything else or past 2^63.
+std::optional<std::uint64_t> decimal(const std::string& s) {
+    if (s.empty() || s.size() > 18 || s.find_first_not_of("0123456789") != std::string::npos)
+        return std::nullopt;
+    std::uint64_t v = 0;
+    for (char c : s)
+        v = v * 10 + std::uint64_t(c - '0');
+    return v;
+}
+
 // The HTTP answer to one request.
 struct Answer {
     long status = 0;
-    std::string reason, contentType;
+    std::string reason, contentType, contentEncoding;
     std::string body;  // collected when the request has no body handler, or for an error status
     bool ok() const { return status >= 200 && status < 300; }
+    bool encoded() const {
+        const std::string e = lower(contentEncoding);
+        return !e.empty() && e != "identity";
+    }
 };
+
+// How long one request may take and how much it may bring.
+struct Bounds {
+    int timeoutSeconds = 30;
+    std::uint64_t maxBytes = kMaxJsonAnswer;  // its answer's body
+    std::string cap;  // what sets maxBytes, for the message: "--max-transfer-mb 16384"
+    // Several requests together (the series searches of a find): none goes past this.
+    std::optional<Clock::time_point> deadline;
+    std::string deadlineWhy;  // "the time the find's series searches have (30 s)"
+};
+
+// The parts of an absolute http(s) URL, or of `location` resolved against it.
+struct UrlParts {
+    bool ok = false;
+    std::string url, scheme, host;
+};
+
+UrlParts urlParts(const std::string& base, const std::string& location = "") {
+    const std::unique_ptr<CURLU, void (*)(CURLU*)> u(curl_url(), curl_url_cleanup);
+    UrlParts p;
+    if (!u || curl_url_set(u.get(), CURLUPART_URL, base.c_str(), 0) != CURLUE_OK)
+        return p;
+    if (!location.empty() && curl_url_set(u.get(), CURLUPART_URL, location.c_str(), 0) != CURLUE_OK)
+        return p;
+    const auto get = [&](CURLUPart part, std::string& into) {
+        char* v = nullptr;
+        if (curl_url_get(u.get(), part, &v, 0) != CURLUE_OK)
+            return false;
+        into = v;
+        curl_free(v);
+        return true;
+    };
+    p.ok =
+        get(CURLUPART_URL, p.url) && get(CURLUPART_SCHEME, p.scheme) && get(CURLUPART_HOST, p.host);
+    p.scheme = lower(p.scheme);
+    p.host = lower(p.host);
+    return p;
+}
 
 // One request of this service. `onBody` (when given) has the bytes of a 2xx answer as they
 // arrive; what it throws ends the transfer and is thrown again by send().
@@ -92,41 +164,51 @@ class Request {
   public:
     using Body = std::function<void(const Answer&, const char*, std::size_t)>;
 
-    Request(std::string service, int timeoutSeconds)
-        : service_(std::move(service)), timeout_(timeoutSeconds) {}
+    // `root` the service's URL, `label` as messages name it (masked).
+    Request(std::string root, std::string label, Bounds bounds)
+        : root_(std::move(root)), label_(std::move(label)), bounds_(std::move(bounds)) {}
 
-    Answer send(const std::string& url, const std::string& what,
+    // `path` below the service's root ("/studies?..."); `what` the request for messages.
+    Answer send(const std::string& path, const std::string& what,
                 const std::vector<std::string>& headers, const std::string* post = nullptr,
                 const Body& onBody = {}) {
         globalInit();
         const std::unique_ptr<CURL, void (*)(CURL*)> curl(curl_easy_init(), curl_easy_cleanup);
         if (!curl)
-            throw InputError("the archive " + service_ + ": cannot start a request (curl)");
+            throw InputError("the archive " + label_ + ": cannot start a request (curl)");
         curl_slist* list = nullptr;
         for (const std::string& h : headers)
             list = curl_slist_append(list, h.c_str());
         list = curl_slist_append(list, "Expect:");  // no 100-continue round trip
         const std::unique_ptr<curl_slist, void (*)(curl_slist*)> owned(list, curl_slist_free_all);
         char error[CURL_ERROR_SIZE] = {0};
+        const std::string url = root_ + path;
         answer_ = {};
         onBody_ = &onBody;
         failure_ = nullptr;
+        what_ = what;
+        current_ = url;
+        bodyBytes_ = headerBytes_ = 0;
+        errorCut_ = false;
+        stop_ = Stop::None;
         CURL* c = curl.get();
+        const bool https = lower(url.substr(0, 8)) == "https://";
         curl_easy_setopt(c, CURLOPT_URL, url.c_str());
         curl_easy_setopt(c, CURLOPT_NOSIGNAL, 1L);
-        curl_easy_setopt(c, CURLOPT_PROTOCOLS_STR, "http,https");
-        curl_easy_setopt(c, CURLOPT_REDIR_PROTOCOLS_STR, "http,https");
-        curl_easy_setopt(c, CURLOPT_FOLLOWLOCATION, 1L);
+        curl_easy_setopt(c, CURLOPT_PROTOCOLS_STR, https ? "https" : "http,https");
+        // Redirects: onHeader refuses those to another host; never to a weaker scheme. A POST
+        // is not redirected (its 3xx is an error answer).
+        curl_easy_setopt(c, CURLOPT_REDIR_PROTOCOLS_STR, https ? "https" : "http,https");
+        curl_easy_setopt(c, CURLOPT_FOLLOWLOCATION, post ? 0L : 1L);
         curl_easy_setopt(c, CURLOPT_MAXREDIRS, 5L);
-        curl_easy_setopt(c, CURLOPT_CONNECTTIMEOUT, long(timeout_));
-        // A service that stops sending (or taking) bytes for the timeout fails (onProgress:
-        // libcurl's own low-speed limit averages over seconds past, and fires late).
+        curl_easy_setopt(c, CURLOPT_CONNECTTIMEOUT, long(bounds_.timeoutSeconds));
+        // The stall, the least rate and the deadline (onProgress: libcurl's own low-speed limit
+        // averages over seconds past, and fires late).
         curl_easy_setopt(c, CURLOPT_NOPROGRESS, 0L);
         curl_easy_setopt(c, CURLOPT_XFERINFOFUNCTION, &Request::onProgress);
         curl_easy_setopt(c, CURLOPT_XFERINFODATA, this);
-        lastMove_ = std::chrono::steady_clock::now();
-        lastDown_ = lastUp_ = 0;
-        stalled_ = false;
+        start_ = lastMove_ = Clock::now();
+        moved_ = 0;
         curl_easy_setopt(c, CURLOPT_USERAGENT, "ClearView");
         curl_easy_setopt(c, CURLOPT_HTTPHEADER, list);
         curl_easy_setopt(c, CURLOPT_ERRORBUFFER, error);
@@ -142,23 +224,42 @@ class Request {
         const CURLcode code = curl_easy_perform(c);
         if (failure_)
             std::rethrow_exception(failure_);
-        if (stalled_) {
-            curl_off_t connected = 0;
-            curl_easy_getinfo(c, CURLINFO_CONNECT_TIME_T, &connected);
-            const std::string seconds = std::to_string(timeout_) + " s";
-            throw InputError("the archive " + service_ + " " +
-                             (connected == 0
-                                  ? "did not answer within " + seconds + " (no connection)"
-                                  : "stopped answering (nothing within " + seconds + ")") +
-                             " during " + what);
+        const std::string at = "the archive " + label_ + " ";
+        const std::string seconds = std::to_string(bounds_.timeoutSeconds) + " s";
+        const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+        switch (stop_) {
+            case Stop::Stalled: {
+                curl_off_t connected = 0;
+                curl_easy_getinfo(c, CURLINFO_CONNECT_TIME_T, &connected);
+                throw InputError(at +
+                                 (connected == 0
+                                      ? "did not answer within " + seconds + " (no connection)"
+                                      : "stopped answering (nothing within " + seconds + ")") +
+                                 " during " + what);
+            }
+            case Stop::Slow: {
+                char rate[160];
+                std::snprintf(rate, sizeof rate,
+                              "answered too slowly (%llu bytes in %.1f s; an answer may take the "
+                              "timeout, %d s, and 1 s more for every %d KB)",
+                              static_cast<unsigned long long>(moved_), elapsed,
+                              bounds_.timeoutSeconds, int(kMinBytesPerSecond / 1024));
+                throw InputError(at + rate + " during " + what);
+            }
+            case Stop::Deadline:
+                throw InputError(at + "did not finish within " + bounds_.deadlineWhy + " during " +
+                                 what);
+            case Stop::None:
+                break;
         }
-        if (code != CURLE_OK) {
+        if (code != CURLE_OK && !errorCut_) {
             long osErrno = 0;
             curl_easy_getinfo(c, CURLINFO_OS_ERRNO, &osErrno);
-            throw InputError("the archive " + service_ + " " +
-                             describe(code, osErrno, error, timeout_) + " during " + what);
+            throw InputError(at + describe(code, osErrno, error, bounds_.timeoutSeconds) +
+                             " during " + what);
         }
-        curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &answer_.status);
+        if (!errorCut_)
+            curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &answer_.status);
         return answer_;
     }
 
@@ -166,85 +267,157 @@ class Request {
     void expectOk(const Answer& a, const std::string& what) const {
         if (a.ok())
             return;
-        std::string text = a.body.substr(0, 300);
-        if (const json j = json::parse(a.body, nullptr, false); j.is_object()) {
-            if (j.contains("Message") && j["Message"].is_string())  // Orthanc's error object
-                text = j["Message"].get<std::string>();
-            else if (j.contains("message") && j["message"].is_string())
-                text = j["message"].get<std::string>();
+        std::string text;
+        if (a.encoded()) {
+            text = "(a message in Content-Encoding " + remoteText(a.contentEncoding, 40) + ")";
+        } else if (a.body.compare(0, 2, "\x1f\x8b") == 0) {
+            text = "(a gzip-compressed message)";
+        } else {
+            text = a.body;
+            const json j =
+                a.body.size() < kMaxErrorBody ? json::parse(a.body, nullptr, false) : json();
+            if (j.is_object()) {
+                if (j.contains("Message") && j["Message"].is_string())  // Orthanc's error object
+                    text = j["Message"].get<std::string>();
+                else if (j.contains("message") && j["message"].is_string())
+                    text = j["message"].get<std::string>();
+            }
+            text = remoteText(text);
         }
-        std::replace_if(
-            text.begin(), text.end(), [](char ch) { return ch == '\n' || ch == '\r'; }, ' ');
-        throw InputError("the archive " + service_ + " answered " + std::to_string(a.status) +
-                         (a.reason.empty() ? "" : " " + a.reason) + " to " + what +
+        const std::string reason = remoteText(a.reason, 60);
+        throw InputError("the archive " + label_ + " answered " + std::to_string(a.status) +
+                         (reason.empty() ? "" : " " + reason) + " to " + what +
                          (a.status == 404 ? " (is the URL the service's root?)" : "") +
-                         (text.find_first_not_of(" \t") == std::string::npos ? "" : ": " + text));
+                         (text.empty() ? "" : ": " + text));
     }
 
   private:
-    static std::size_t onHeader(char* data, std::size_t size, std::size_t n, void* self) {
-        auto* r = static_cast<Request*>(self);
-        std::string line(data, size * n);
+    enum class Stop { None, Stalled, Slow, Deadline };
+
+    // What a header of the answer, or the body, must end the transfer with.
+    [[noreturn]] void refuse(const std::string& problem) const {
+        throw InputError("the archive " + label_ + " " + problem + " during " + what_);
+    }
+
+    void header(std::string line) {
+        headerBytes_ += line.size();
+        if (headerBytes_ > kMaxHeaderBytes)
+            refuse("sent more than " + std::to_string(kMaxHeaderBytes >> 10) + " KB of headers");
         while (!line.empty() && (line.back() == '\n' || line.back() == '\r'))
             line.pop_back();
         if (line.compare(0, 5, "HTTP/") == 0) {  // a status line: a new answer (after 1xx, 3xx)
-            r->answer_ = {};
+            answer_ = {};
+            bodyBytes_ = 0;
             const auto sp = line.find(' ');
             if (sp != std::string::npos) {
-                r->answer_.status = std::strtol(line.c_str() + sp + 1, nullptr, 10);
+                answer_.status = std::strtol(line.c_str() + sp + 1, nullptr, 10);
                 const auto sp2 = line.find(' ', sp + 1);
                 if (sp2 != std::string::npos)
-                    r->answer_.reason = line.substr(sp2 + 1);
+                    answer_.reason = line.substr(sp2 + 1);
             }
-        } else if (lower(line.substr(0, 13)) == "content-type:") {
-            const auto v = line.find_first_not_of(" \t", 13);
-            r->answer_.contentType = v == std::string::npos ? "" : line.substr(v);
+            return;
         }
-        return size * n;
+        const auto colon = line.find(':');
+        if (colon == std::string::npos)
+            return;
+        const std::string name = lower(line.substr(0, colon));
+        const auto v = line.find_first_not_of(" \t", colon + 1);
+        const std::string value = v == std::string::npos ? "" : line.substr(v);
+        if (name == "content-type") {
+            answer_.contentType = value;
+        } else if (name == "content-encoding") {
+            answer_.contentEncoding = value;
+        } else if (name == "content-length" && answer_.ok()) {
+            const auto n = decimal(value);
+            if (n && *n > bounds_.maxBytes)
+                refuse("announced an answer of " + megabytes(*n) + ", more than the " +
+                       megabytes(bounds_.maxBytes) + " it may be" + capNote());
+        } else if (name == "location" && answer_.status >= 300 && answer_.status < 400 &&
+                   !value.empty()) {
+            const std::string problem = redirectProblem(current_, value);
+            const UrlParts to = urlParts(current_, value);
+            if (!problem.empty())
+                refuse("redirected to " + remoteText(maskedUrl(to.ok ? to.url : value), 200) +
+                       ", " + problem + ": not followed");
+            current_ = to.url;  // where libcurl goes next
+        }
     }
 
-    static int onProgress(void* self, curl_off_t, curl_off_t down, curl_off_t, curl_off_t up) {
-        auto* r = static_cast<Request*>(self);
-        const auto now = std::chrono::steady_clock::now();
-        if (down != r->lastDown_ || up != r->lastUp_) {
-            r->lastDown_ = down;
-            r->lastUp_ = up;
-            r->lastMove_ = now;
-        } else if (now - r->lastMove_ > std::chrono::seconds(r->timeout_)) {
-            r->stalled_ = true;
-            return 1;  // ends the transfer
-        }
-        return 0;
-    }
+    std::string capNote() const { return bounds_.cap.empty() ? "" : " (" + bounds_.cap + ")"; }
 
-    static std::size_t onWrite(char* data, std::size_t size, std::size_t n, void* self) {
+    static std::size_t onHeader(char* data, std::size_t size, std::size_t n, void* self) {
         auto* r = static_cast<Request*>(self);
-        const std::size_t bytes = size * n;
         try {
-            if (r->answer_.ok() && r->onBody_ && *r->onBody_) {
-                (*r->onBody_)(r->answer_, data, bytes);
-            } else {
-                if (r->answer_.body.size() + bytes > kMaxJsonAnswer)
-                    throw InputError("the archive " + r->service_ +
-                                     " sent an answer of more than " +
-                                     std::to_string(kMaxJsonAnswer >> 20) + " MB");
-                r->answer_.body.append(data, bytes);
-            }
-            return bytes;
+            r->header(std::string(data, size * n));
+            return size * n;
         } catch (...) {
             r->failure_ = std::current_exception();
             return 0;  // ends the transfer
         }
     }
 
-    std::string service_;
-    int timeout_;
+    static int onProgress(void* self, curl_off_t, curl_off_t down, curl_off_t, curl_off_t up) {
+        auto* r = static_cast<Request*>(self);
+        const auto now = Clock::now();
+        const std::uint64_t moved = std::uint64_t(down + up) + r->headerBytes_;
+        if (moved != r->moved_) {
+            r->moved_ = moved;
+            r->lastMove_ = now;
+        }
+        const double timeout = r->bounds_.timeoutSeconds;
+        const double elapsed = std::chrono::duration<double>(now - r->start_).count();
+        if (r->bounds_.deadline && now > *r->bounds_.deadline)
+            r->stop_ = Stop::Deadline;
+        else if (std::chrono::duration<double>(now - r->lastMove_).count() > timeout)
+            r->stop_ = Stop::Stalled;
+        else if (elapsed > timeout + double(moved) / kMinBytesPerSecond)
+            r->stop_ = Stop::Slow;
+        return r->stop_ == Stop::None ? 0 : 1;  // non-zero ends the transfer
+    }
+
+    void body(const char* data, std::size_t bytes) {
+        bodyBytes_ += bytes;
+        if (!answer_.ok()) {  // an error's message: its start is enough
+            const std::size_t take = std::min(bytes, kMaxErrorBody - answer_.body.size());
+            answer_.body.append(data, take);
+            if (answer_.body.size() >= kMaxErrorBody)
+                errorCut_ = true;
+            return;
+        }
+        if (bodyBytes_ > bounds_.maxBytes)
+            refuse("sent more than the " + megabytes(bounds_.maxBytes) + " its answer may be" +
+                   capNote());
+        if (answer_.encoded())
+            refuse("sent its answer in Content-Encoding \"" +
+                   remoteText(answer_.contentEncoding, 40) +
+                   "\", which was not asked for (the answer is not read)");
+        if (*onBody_)
+            (*onBody_)(answer_, data, bytes);
+        else
+            answer_.body.append(data, bytes);
+    }
+
+    static std::size_t onWrite(char* data, std::size_t size, std::size_t n, void* self) {
+        auto* r = static_cast<Request*>(self);
+        try {
+            r->body(data, size * n);
+            return r->errorCut_ ? 0 : size * n;  // 0 ends the transfer
+        } catch (...) {
+            r->failure_ = std::current_exception();
+            return 0;
+        }
+    }
+
+    std::string root_, label_;
+    Bounds bounds_;
     Answer answer_;
     const Body* onBody_ = nullptr;
     std::exception_ptr failure_;
-    std::chrono::steady_clock::time_point lastMove_;
-    curl_off_t lastDown_ = 0, lastUp_ = 0;
-    bool stalled_ = false;
+    std::string what_, current_;
+    std::uint64_t bodyBytes_ = 0, headerBytes_ = 0, moved_ = 0;
+    bool errorCut_ = false;
+    Stop stop_ = Stop::None;
+    Clock::time_point start_, lastMove_;
 };
 
 std::string escape(const std::string& s) {
@@ -263,43 +436,195 @@ std::string escape(const std::string& s) {
     return out;
 }
 
-// DICOM JSON (PS3.18 F.2): the first value of an attribute as text.
-std::string text(const json& ds, const char* tag) {
-    const auto it = ds.find(tag);
-    if (it == ds.end() || !it->is_object())
-        return {};
-    const auto v = it->find("Value");
-    if (v == it->end() || !v->is_array() || v->empty())
-        return {};
-    const json& first = (*v)[0];
-    if (first.is_string())
-        return first.get<std::string>();
-    if (first.is_number_integer())
-        return std::to_string(first.get<long long>());
-    if (first.is_number())
-        return std::to_string(first.get<double>());
-    if (first.is_object() && first.contains("Alphabetic") && first["Alphabetic"].is_string())
-        return first["Alphabetic"].get<std::string>();
+// Why `text` is no JSON an answer of ours may be, before it is parsed: nested deeper than
+// kMaxJsonDepth, or more than kMaxJsonValues values (nlohmann's tree costs about 50 bytes a
+// value: 16 MB of "[" would take over a GB). Empty when it may be parsed.
+std::string jsonShapeProblem(const std::string& text) {
+    int depth = 0;
+    std::size_t values = 0;
+    bool inString = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (inString) {
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                inString = false;
+            continue;
+        }
+        switch (c) {
+            case '"':
+                inString = true;
+                break;
+            case '[':
+            case '{':
+                if (++depth > kMaxJsonDepth)
+                    return "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels";
+                ++values;
+                break;
+            case ']':
+            case '}':
+                --depth;
+                break;
+            case ',':
+                if (++values > kMaxJsonValues)
+                    return "JSON of more than " + std::to_string(kMaxJsonValues) + " values";
+                break;
+            default:
+                break;
+        }
+    }
     return {};
 }
 
-std::vector<std::string> texts(const json& ds, const char* tag) {
-    std::vector<std::string> out;
-    const auto it = ds.find(tag);
-    if (it == ds.end() || !it->is_object() || !it->contains("Value") || !(*it)["Value"].is_array())
-        return out;
-    for (const json& v : (*it)["Value"])
-        if (v.is_string() && !v.get<std::string>().empty())
-            out.push_back(v.get<std::string>());
-    return out;
+// The JSON of an answer (null for an empty one); InputError for one that is no JSON or too
+// deep or large to parse.
+json parseAnswer(const std::string& label, const std::string& what, const std::string& body) {
+    if (body.find_first_not_of(" \t\r\n") == std::string::npos)
+        return nullptr;
+    const std::string problem = jsonShapeProblem(body);
+    if (!problem.empty())
+        throw InputError("the archive " + label + " answered " + what + " with " + problem +
+                         " (not read)");
+    json j = json::parse(body, nullptr, false);
+    if (j.is_discarded())
+        throw InputError("the archive " + label + " answered " + what +
+                         " with something else than JSON: is it a DICOMweb service?");
+    return j;
 }
 
-std::optional<int> integer(const json& ds, const char* tag) {
-    const std::string t = text(ds, tag);
-    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
-        return std::nullopt;
-    return std::stoi(t);
+const char* jsonType(const json& j) {
+    if (j.is_string())
+        return "text";
+    if (j.is_number())
+        return "a number";
+    if (j.is_boolean())
+        return "true or false";
+    if (j.is_object())
+        return "an object";
+    if (j.is_array())
+        return "a list";
+    return "null";
 }
+
+// The attributes of one DICOM JSON data set (PS3.18 F.2), each read as the type its VR has in
+// DICOM JSON (F.2.3): a value of another type is refused, naming the item and the attribute.
+class Attributes {
+  public:
+    // `where`: "the archive URL answered the study search (...) with study 3"
+    Attributes(const json& ds, std::string where) : ds_(ds), where_(std::move(where)) {
+        if (!ds.is_object())
+            throw InputError(where_ + ", which is " + jsonType(ds) + ", not a data set");
+    }
+
+    // A UI value, checked against the DICOM UID syntax; empty when absent.
+    std::string uid(const char* tag, const char* name) const {
+        const json* v = first(tag, name);
+        if (!v)
+            return {};
+        if (!v->is_string())
+            bad(tag, name, std::string("is ") + jsonType(*v) + ", not text");
+        const std::string& s = v->get_ref<const std::string&>();
+        if (!isDicomUid(s))
+            bad(tag, name, "is \"" + remoteText(s, 80) + "\", not a UID");
+        return s;
+    }
+    // A text value (AE, CS, DA, LO, SH, ...), its control characters removed.
+    std::string text(const char* tag, const char* name) const {
+        const json* v = first(tag, name);
+        return v ? checkedText(*v, tag, name) : std::string();
+    }
+    // Every text value of a multi-valued attribute (Modalities in Study).
+    std::vector<std::string> texts(const char* tag, const char* name) const {
+        std::vector<std::string> out;
+        const json* list = values(tag, name);
+        if (!list)
+            return out;
+        for (const json& v : *list)
+            if (!v.is_null())
+                if (std::string t = checkedText(v, tag, name); !t.empty())
+                    out.push_back(std::move(t));
+        return out;
+    }
+    // A PN value: an object whose Alphabetic group is the name.
+    std::string person(const char* tag, const char* name) const {
+        const json* v = first(tag, name);
+        if (!v)
+            return {};
+        if (!v->is_object())
+            bad(tag, name, std::string("is ") + jsonType(*v) + ", not a person name object");
+        const auto a = v->find("Alphabetic");
+        return a == v->end() || a->is_null() ? std::string() : checkedText(*a, tag, name);
+    }
+    // An IS, US or UL value from 0 to `max`: a JSON number, or the text of one (IS as some
+    // services send it).
+    std::optional<long> integer(const char* tag, const char* name, long max) const {
+        const json* v = first(tag, name);
+        if (!v)
+            return std::nullopt;
+        if (v->is_number_unsigned() || v->is_number_integer()) {
+            if (v->is_number_integer() && v->get<long long>() < 0)
+                bad(tag, name, "is " + v->dump() + ", below 0");
+            if (v->get<unsigned long long>() > static_cast<unsigned long long>(max))
+                bad(tag, name, "is " + v->dump() + ", above " + std::to_string(max));
+            return long(v->get<unsigned long long>());
+        }
+        if (v->is_string()) {
+            std::string t = v->get<std::string>();
+            t.erase(0, t.find_first_not_of(' '));
+            t.erase(t.find_last_not_of(' ') + 1);
+            if (t.empty())
+                return std::nullopt;
+            if (t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos ||
+                std::strtol(t.c_str(), nullptr, 10) > max)
+                bad(tag, name,
+                    "is \"" + remoteText(t, 40) + "\", not a whole number to " +
+                        std::to_string(max));
+            return std::strtol(t.c_str(), nullptr, 10);
+        }
+        bad(tag, name,
+            std::string("is ") + (v->is_number() ? v->dump() : jsonType(*v)) +
+                ", not a whole number");
+    }
+
+  private:
+    [[noreturn]] void bad(const char* tag, const char* name, const std::string& problem) const {
+        const std::string t = tag;
+        throw InputError(where_ + " whose " + name + " (" + t.substr(0, 4) + "," + t.substr(4) +
+                         ") " + problem);
+    }
+    // The attribute's Value list; nullptr when it has none.
+    const json* values(const char* tag, const char* name) const {
+        const auto it = ds_.find(tag);
+        if (it == ds_.end() || it->is_null())
+            return nullptr;
+        if (!it->is_object())
+            bad(tag, name, std::string("is ") + jsonType(*it) + ", not an attribute object");
+        const auto v = it->find("Value");
+        if (v == it->end() || v->is_null())
+            return nullptr;
+        if (!v->is_array())
+            bad(tag, name, std::string("has a Value that is ") + jsonType(*v) + ", not a list");
+        return v->empty() ? nullptr : &*v;
+    }
+    const json* first(const char* tag, const char* name) const {
+        const json* list = values(tag, name);
+        return list && !(*list)[0].is_null() ? &(*list)[0] : nullptr;
+    }
+    std::string checkedText(const json& v, const char* tag, const char* name) const {
+        if (!v.is_string())
+            bad(tag, name, std::string("is ") + jsonType(v) + ", not text");
+        const std::string& s = v.get_ref<const std::string&>();
+        if (s.size() > kMaxValueBytes)
+            bad(tag, name,
+                "is " + std::to_string(s.size()) + " bytes long (at most " +
+                    std::to_string(kMaxValueBytes) + ")");
+        return remoteValue(s);
+    }
+
+    const json& ds_;
+    std::string where_;
+};
 
 std::string dcmString(DcmItem* item, const DcmTagKey& tag) {
     OFString v;
@@ -312,22 +637,22 @@ std::string dcmString(DcmItem* item, const DcmTagKey& tag) {
     return {};
 }
 
-void fsyncFile(int fd, const std::string& path) {
-    if (::fsync(fd) != 0)
-        throw OutputError(path + ": cannot be flushed to disk (" + std::strerror(errno) + ")");
-}
-
-// The study's (or series') instances from a WADO-RS answer into files of their own.
+// The study's (or series') instances from a WADO-RS answer into files of their own, each at
+// most `maxBytes`, no more of them than the `expected` the search announced (when it did).
+// Messages name the archive, the UID asked for and the part, never the staging file.
 class InstanceWriter {
   public:
     InstanceWriter(std::string folder, std::string studyUid, std::string seriesUid,
-                   std::string service, const Progress& progress, int expected)
+                   std::string service, const Progress& progress, int expected,
+                   std::uint64_t maxBytes)
         : folder_(std::move(folder)),
           studyUid_(std::move(studyUid)),
           seriesUid_(std::move(seriesUid)),
           service_(std::move(service)),
+          prefix_("the archive " + service_ + " "),
           progress_(progress),
-          expected_(expected) {}
+          expected_(expected),
+          maxBytes_(maxBytes) {}
     ~InstanceWriter() {
         if (fd_ >= 0)
             ::close(fd_);
@@ -336,30 +661,40 @@ class InstanceWriter {
     InstanceWriter& operator=(const InstanceWriter&) = delete;
 
     void begin(const PartHeaders& headers) {
+        if (expected_ > 0 && int(files_.size()) >= expected_)
+            throw InputError(prefix_ + "sent more instances than the " + std::to_string(expected_) +
+                             " its series search announced");
         if (const auto it = headers.find("content-type"); it != headers.end()) {
             const std::string type = contentTypeParameter(it->second, "");
             if (type != "application/dicom")
-                throw InputError("the archive " + service_ + " sent a part of type \"" + type +
-                                 "\", not application/dicom");
+                throw InputError(prefix_ + "sent a part (" + part() + ") of type \"" +
+                                 remoteText(type, 80) + "\", not application/dicom");
         }
         path_ = (fs::path(folder_) / ("w" + std::to_string(files_.size() + 1) + ".dcm")).string();
         fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
         if (fd_ < 0)
-            throw OutputError(path_ + ": cannot be written (" + std::strerror(errno) + ")");
+            cannotWrite();
+        bytes_ = 0;
     }
     void data(const char* bytes, std::size_t n) {
+        bytes_ += n;
+        if (bytes_ > maxBytes_)
+            throw InputError(prefix_ + "sent an instance (" + part() + ") larger than " +
+                             megabytes(maxBytes_) + " (--max-instance-mb " +
+                             std::to_string(maxBytes_ >> 20) + ")");
         while (n > 0) {
             const ssize_t w = ::write(fd_, bytes, n);
             if (w < 0 && errno == EINTR)
                 continue;
             if (w <= 0)
-                throw OutputError(path_ + ": cannot be written (" + std::strerror(errno) + ")");
+                cannotWrite();
             bytes += w;
             n -= std::size_t(w);
         }
     }
     void end() {
-        fsyncFile(fd_, path_);
+        if (::fsync(fd_) != 0)
+            cannotWrite();
         ::close(fd_);
         fd_ = -1;
         quietDcmtk();
@@ -367,13 +702,17 @@ class InstanceWriter {
         if (ff.loadFileUntilTag(path_.c_str(), EXS_Unknown, EGL_noChange, DCM_MaxReadLength,
                                 ERM_autoDetect, DCM_PixelData)
                 .bad())
-            throw InputError("the archive " + service_ + " sent a part that is not DICOM");
+            throw InputError(prefix_ + "sent a part (" + part() + ") that is not DICOM");
         DcmDataset* ds = ff.getDataset();
-        if (dcmString(ds, DCM_SOPInstanceUID).empty() ||
-            dcmString(ds, DCM_StudyInstanceUID) != studyUid_ ||
-            (!seriesUid_.empty() && dcmString(ds, DCM_SeriesInstanceUID) != seriesUid_))
-            throw InputError("the archive " + service_ +
-                             " sent an instance of another study or series than the one asked for");
+        const std::string sop = dcmString(ds, DCM_SOPInstanceUID);
+        const std::string series = dcmString(ds, DCM_SeriesInstanceUID);
+        if (dcmString(ds, DCM_StudyInstanceUID) != studyUid_ ||
+            (!seriesUid_.empty() && series != seriesUid_))
+            throw InputError(prefix_ + "sent an instance (" + part() +
+                             ") of another study or series than the one asked for");
+        if (!isDicomUid(sop) || !isDicomUid(series))
+            throw InputError(prefix_ + "sent an instance (" + part() +
+                             ") whose SOP Instance or Series Instance UID is no UID");
         files_.push_back(path_);
         if (progress_ && !progress_(int(files_.size()), expected_))
             throw Cancelled();
@@ -381,9 +720,19 @@ class InstanceWriter {
     const std::vector<std::string>& files() const { return files_; }
 
   private:
-    std::string folder_, studyUid_, seriesUid_, service_;
+    std::string part() const {
+        return "part " + std::to_string(files_.size() + 1) + " of " +
+               (seriesUid_.empty() ? "study " + studyUid_ : "series " + seriesUid_);
+    }
+    [[noreturn]] void cannotWrite() const {
+        throw OutputError("the study store cannot take " + part() + " from the archive " +
+                          service_ + " (" + std::strerror(errno) + ")");
+    }
+
+    std::string folder_, studyUid_, seriesUid_, service_, prefix_;
     const Progress& progress_;
     int expected_;
+    std::uint64_t maxBytes_, bytes_ = 0;
     std::vector<std::string> files_;
     std::string path_;
     int fd_ = -1;
@@ -391,15 +740,46 @@ class InstanceWriter {
 
 const char* kDicomJson = "Accept: application/dicom+json";
 
+// The service root's scheme length (7 or 8), 0 when it is no http(s) URL.
+std::size_t schemeLength(const std::string& url) {
+    const std::string l = lower(url.substr(0, 8));
+    return l.compare(0, 7, "http://") == 0 ? 7 : l == "https://" ? 8 : 0;
+}
+
 }  // namespace
 
+std::string maskedUrl(const std::string& url) {
+    const auto scheme = url.find("://");
+    if (scheme == std::string::npos)
+        return url;
+    const std::size_t start = scheme + 3;
+    const std::size_t end = std::min(url.find_first_of("/?#", start), url.size());
+    const std::size_t at = url.rfind('@', end - 1);
+    if (at == std::string::npos || at < start || end == start)
+        return url;
+    const std::string userinfo = url.substr(start, at - start);
+    const auto colon = userinfo.find(':');
+    const std::string shown =
+        colon == std::string::npos ? "***" : userinfo.substr(0, colon) + ":***";
+    return url.substr(0, start) + shown + url.substr(at);
+}
+
+std::string redirectProblem(const std::string& from, const std::string& location) {
+    const UrlParts a = urlParts(from), b = urlParts(from, location);
+    if (!a.ok || !b.ok || (b.scheme != "http" && b.scheme != "https"))
+        return "not an http(s) URL";
+    if (a.scheme == "https" && b.scheme == "http")
+        return "from https to http";
+    if (a.host != b.host)
+        return "to another host than " + a.host;
+    return {};
+}
+
 std::string checkDicomWebUrl(const std::string& url, const std::string& option) {
-    const std::string l = lower(url);
-    const std::size_t scheme = l.compare(0, 7, "http://") == 0    ? 7
-                               : l.compare(0, 8, "https://") == 0 ? 8
-                                                                  : 0;
+    const std::size_t scheme = schemeLength(url);
     const auto bad = [&](const std::string& why) {
-        return UsageError(option + ": \"" + url + "\" is not a DICOMweb service's URL (" + why +
+        return UsageError(option + ": \"" + remoteText(maskedUrl(url), 200) +
+                          "\" is not a DICOMweb service's URL (" + why +
                           "), e.g. http://pacs.example.org:8042/dicom-web");
     };
     if (scheme == 0)
@@ -419,10 +799,8 @@ std::string checkDicomWebUrl(const std::string& url, const std::string& option) 
     if (host.empty())
         throw bad("no host");
     if (colon != std::string::npos && !(bracket && hostPort.back() == ']')) {
-        const std::string port = hostPort.substr(colon + 1);
-        if (port.empty() || port.size() > 5 ||
-            port.find_first_not_of("0123456789") != std::string::npos || std::stoi(port) < 1 ||
-            std::stoi(port) > 65535)
+        const auto port = decimal(hostPort.substr(colon + 1));
+        if (!port || *port < 1 || *port > 65535)
             throw bad("the port must be 1 to 65535");
     }
     std::string out = url;
@@ -432,87 +810,65 @@ std::string checkDicomWebUrl(const std::string& url, const std::string& option) 
 }
 
 DicomWebArchive::DicomWebArchive(const std::string& url, int timeoutSeconds)
-    : url_(checkDicomWebUrl(url)), timeoutSeconds_(timeoutSeconds) {}
+    : DicomWebArchive(url, [timeoutSeconds] {
+          AssociationSettings s;
+          s.timeoutSeconds = timeoutSeconds;
+          return s;
+      }()) {}
 
-void DicomWebArchive::echo() const {
-    const std::string url = url_ + "/studies?limit=1";
-    const std::string what = "a search (QIDO-RS GET " + url + ")";
-    Request r(url_, timeoutSeconds_);
-    const Answer a = r.send(url, what, {kDicomJson});
-    r.expectOk(a, what);
-    if (a.status != 204 && !json::parse(a.body, nullptr, false).is_array())
-        throw InputError("the archive " + url_ + " answered " + what +
-                         " with something else than DICOM JSON: is it a DICOMweb service?");
-}
+DicomWebArchive::DicomWebArchive(const std::string& url, const AssociationSettings& settings)
+    : url_(checkDicomWebUrl(url)), label_(maskedUrl(url_)), settings_(settings) {}
 
 namespace {
 
+// The bounds of a search (QIDO-RS) or a store (STOW-RS) answer.
+Bounds jsonBounds(const AssociationSettings& s) {
+    Bounds b;
+    b.timeoutSeconds = s.timeoutSeconds;
+    b.maxBytes = std::min(kMaxJsonAnswer, s.maxTransferBytes);
+    return b;
+}
+
 // The DICOM JSON list of a QIDO-RS answer.
-json qido(const std::string& service, int timeout, const std::string& url,
-          const std::string& what) {
-    Request r(service, timeout);
-    const Answer a = r.send(url, what, {kDicomJson});
+json qido(const std::string& root, const std::string& label, const Bounds& bounds,
+          const std::string& path, const std::string& what) {
+    Request r(root, label, bounds);
+    const Answer a = r.send(path, what, {kDicomJson});
     r.expectOk(a, what);
-    if (a.status == 204 || a.body.find_first_not_of(" \t\r\n") == std::string::npos)
+    if (a.status == 204)
         return json::array();
-    json j = json::parse(a.body, nullptr, false);
+    json j = parseAnswer(label, what, a.body);
+    if (j.is_null())
+        return json::array();
     if (!j.is_array())
-        throw InputError("the archive " + service + " answered " + what +
+        throw InputError("the archive " + label + " answered " + what +
                          " with something else than a DICOM JSON list: is it a DICOMweb service?");
     return j;
 }
 
-}  // namespace
-
-std::vector<StudyInfo> DicomWebArchive::findStudies(const FindKeys& keys) const {
-    std::string query;
-    for (const auto& [key, value] : keys) {
-        checkFindKey(key, value);
-        // The keyword as QIDO-RS takes it, with the same wildcards and ranges as C-FIND.
-        query += (query.empty() ? "?" : "&") + key + "=" + escape(value);
-    }
-    // Study Description, Modalities in Study, Accession Number: not all in QIDO's default set.
-    query += std::string(query.empty() ? "?" : "&") +
-             "includefield=00081030&includefield=00080061&includefield=00080050";
-    const std::string url = url_ + "/studies" + query;
-    const json list =
-        qido(url_, timeoutSeconds_, url, "the study search (QIDO-RS GET " + url + ")");
-    std::vector<StudyInfo> studies;
-    for (const json& ds : list) {
-        if (!ds.is_object())
-            continue;
-        StudyInfo s;
-        s.studyUid = text(ds, "0020000D");
-        s.patientId = text(ds, "00100020");
-        s.patientName = text(ds, "00100010");
-        s.studyDate = text(ds, "00080020");
-        s.accession = text(ds, "00080050");
-        s.description = text(ds, "00081030");
-        s.modalities = texts(ds, "00080061");
-        if (!s.studyUid.empty())
-            studies.push_back(std::move(s));
-    }
-    for (StudyInfo& s : studies)
-        s.series = findSeries(s.studyUid);
-    return studies;
-}
-
-std::vector<SeriesInfo> DicomWebArchive::findSeries(const std::string& studyUid) const {
-    const std::string url = url_ + "/studies/" + escape(studyUid) +
-                            "/series?includefield=0008103E&includefield=00200011"
-                            "&includefield=00201209";
-    const json list =
-        qido(url_, timeoutSeconds_, url, "the series search (QIDO-RS GET " + url + ")");
+// The series of a study from a QIDO-RS answer, by Series Number.
+std::vector<SeriesInfo> seriesOf(const std::string& root, const std::string& label,
+                                 const Bounds& bounds, const std::string& studyUid) {
+    if (!isDicomUid(studyUid))
+        throw InputError("the archive " + label + ": \"" + remoteText(studyUid, 80) +
+                         "\" is no Study Instance UID to search the series of");
+    const std::string path = "/studies/" + studyUid +
+                             "/series?includefield=0008103E&includefield=00200011"
+                             "&includefield=00201209";
+    const std::string what = "the series search (QIDO-RS GET " + label + path + ")";
+    const json list = qido(root, label, bounds, path, what);
     std::vector<SeriesInfo> series;
-    for (const json& ds : list) {
-        if (!ds.is_object())
-            continue;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        const Attributes ds(list[i], "the archive " + label + " answered " + what +
+                                         " with series " + std::to_string(i + 1));
         SeriesInfo s;
-        s.seriesUid = text(ds, "0020000E");
-        s.modality = text(ds, "00080060");
-        s.description = text(ds, "0008103E");
-        s.number = integer(ds, "00200011");
-        s.instances = integer(ds, "00201209").value_or(0);
+        s.seriesUid = ds.uid("0020000E", "Series Instance UID");
+        s.modality = ds.text("00080060", "Modality");
+        s.description = ds.text("0008103E", "Series Description");
+        if (const auto n = ds.integer("00200011", "Series Number", 999'999'999))
+            s.number = int(*n);
+        s.instances = int(
+            ds.integer("00201209", "Number of Series Related Instances", 999'999'999).value_or(0));
         if (!s.seriesUid.empty())
             series.push_back(std::move(s));
     }
@@ -522,11 +878,85 @@ std::vector<SeriesInfo> DicomWebArchive::findSeries(const std::string& studyUid)
     return series;
 }
 
+}  // namespace
+
+void DicomWebArchive::echo() const {
+    const std::string path = "/studies?limit=1";
+    const std::string what = "a search (QIDO-RS GET " + label_ + path + ")";
+    qido(url_, label_, jsonBounds(settings_), path, what);
+}
+
+FindResult DicomWebArchive::findStudies(const FindKeys& keys, int limit) const {
+    limit = std::max(limit, 1);
+    std::string query;
+    for (const auto& [key, value] : keys) {
+        checkFindKey(key, value);
+        // The keyword as QIDO-RS takes it, with the same wildcards and ranges as C-FIND.
+        query += (query.empty() ? "?" : "&") + key + "=" + escape(value);
+    }
+    // Study Description, Modalities in Study, Accession Number: not all in QIDO's default set.
+    // One study more than the limit says whether there are more.
+    query += std::string(query.empty() ? "?" : "&") +
+             "includefield=00081030&includefield=00080061&includefield=00080050&limit=" +
+             std::to_string(limit + 1);
+    const std::string path = "/studies" + query;
+    const std::string what = "the study search (QIDO-RS GET " + label_ + path + ")";
+    const json list = qido(url_, label_, jsonBounds(settings_), path, what);
+    FindResult found;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        const Attributes ds(list[i], "the archive " + label_ + " answered " + what +
+                                         " with study " + std::to_string(i + 1));
+        StudyInfo s;
+        s.studyUid = ds.uid("0020000D", "Study Instance UID");
+        s.patientId = ds.text("00100020", "Patient ID");
+        s.patientName = ds.person("00100010", "Patient's Name");
+        s.studyDate = ds.text("00080020", "Study Date");
+        s.accession = ds.text("00080050", "Accession Number");
+        s.description = ds.text("00081030", "Study Description");
+        s.modalities = ds.texts("00080061", "Modalities in Study");
+        if (s.studyUid.empty())
+            continue;
+        if (int(found.studies.size()) == limit) {
+            found.more = true;  // a service that ignores limit= sends them all: read, not kept
+            continue;
+        }
+        found.studies.push_back(std::move(s));
+    }
+    // The series searches together within the timeout; a failing one is its study's problem.
+    Bounds series = jsonBounds(settings_);
+    series.deadline = Clock::now() + std::chrono::seconds(settings_.timeoutSeconds);
+    series.deadlineWhy = "the " + std::to_string(settings_.timeoutSeconds) +
+                         " s (--timeout) the series searches of a find have together";
+    for (StudyInfo& s : found.studies) {
+        if (Clock::now() >= *series.deadline) {
+            s.seriesProblem =
+                "its series were not searched: the find's series searches took "
+                "their " +
+                std::to_string(settings_.timeoutSeconds) + " s (--timeout)";
+            continue;
+        }
+        try {
+            s.series = seriesOf(url_, label_, series, s.studyUid);
+        } catch (const InputError& e) {
+            s.seriesProblem = e.what();
+        }
+    }
+    return found;
+}
+
+std::vector<SeriesInfo> DicomWebArchive::findSeries(const std::string& studyUid) const {
+    return seriesOf(url_, label_, jsonBounds(settings_), studyUid);
+}
+
 Retrieved DicomWebArchive::retrieve(const std::string& studyUid, const std::string& seriesUid,
                                     const std::string& folder, const Progress& progress) const {
+    const std::string prefix = "the archive " + label_ + " ";
+    for (const std::string* uid : {&studyUid, &seriesUid})
+        if ((uid == &studyUid || !uid->empty()) && !isDicomUid(*uid))
+            throw InputError(prefix + "cannot be asked for \"" + remoteText(*uid, 80) +
+                             "\": it is no DICOM UID");
     const std::string what = seriesUid.empty() ? "study " + studyUid : "series " + seriesUid;
-    const std::string prefix = "the archive " + url_ + " ";
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     // The count to expect, from the series search.
     int expected = 0;
     bool found = false;
@@ -539,25 +969,28 @@ Retrieved DicomWebArchive::retrieve(const std::string& studyUid, const std::stri
         throw InputError(prefix + "holds no " + what +
                          (seriesUid.empty() ? "" : " in study " + studyUid));
 
-    std::string url = url_ + "/studies/" + escape(studyUid);
+    std::string path = "/studies/" + studyUid;
     if (!seriesUid.empty())
-        url += "/series/" + escape(seriesUid);
-    const std::string during = "the WADO-RS retrieve of " + what + " (GET " + url + ")";
-    InstanceWriter writer(folder, studyUid, seriesUid, url_, progress, expected);
+        path += "/series/" + seriesUid;
+    const std::string during = "the WADO-RS retrieve of " + what + " (GET " + label_ + path + ")";
+    InstanceWriter writer(folder, studyUid, seriesUid, label_, progress, expected,
+                          settings_.maxInstanceBytes);
     std::unique_ptr<MultipartParser> parser;
+    bool gzipped = false;
     const Request::Body body = [&](const Answer& a, const char* bytes, std::size_t n) {
         if (!parser) {  // the first bytes: the answer's type says how it is cut into parts
+            gzipped = n >= 2 && bytes[0] == '\x1f' && bytes[1] == '\x8b';
             const std::string type = contentTypeParameter(a.contentType, "");
             const std::string boundary = contentTypeParameter(a.contentType, "boundary");
             if (type != "multipart/related" || boundary.empty())
-                throw InputError(prefix + "answered with \"" + a.contentType +
+                throw InputError(prefix + "answered with \"" + remoteText(a.contentType, 120) +
                                  "\", not multipart/related with a boundary");
             parser = std::make_unique<MultipartParser>(
                 boundary,
                 MultipartParser::Handler{[&](const PartHeaders& h) { writer.begin(h); },
                                          [&](const char* d, std::size_t k) { writer.data(d, k); },
                                          [&] { writer.end(); }},
-                "the archive " + url_);
+                "the archive " + label_);
         }
         parser->feed(bytes, n);
     };
@@ -565,22 +998,31 @@ Retrieved DicomWebArchive::retrieve(const std::string& studyUid, const std::stri
         return " (" + std::to_string(writer.files().size()) +
                " instances had arrived; none was kept)";
     };
-    Request request(url_, timeoutSeconds_);
+    Bounds bounds;
+    bounds.timeoutSeconds = settings_.timeoutSeconds;
+    bounds.maxBytes = settings_.maxTransferBytes;
+    bounds.cap = "--max-transfer-mb " + std::to_string(settings_.maxTransferBytes >> 20);
+    Request request(url_, label_, bounds);
     try {
         // The instances as stored; a service that cannot send them so (406) sends its default,
         // Explicit VR Little Endian.
         Answer a = request.send(
-            url, during,
+            path, during,
             {"Accept: multipart/related; type=\"application/dicom\"; transfer-syntax=*"}, nullptr,
             body);
         if (a.status == 406)
-            a = request.send(url, during, {"Accept: multipart/related; type=\"application/dicom\""},
-                             nullptr, body);
+            a = request.send(path, during,
+                             {"Accept: multipart/related; type=\"application/dicom\""}, nullptr,
+                             body);
         if (a.status == 404)
-            throw InputError(prefix + "holds no " + what + " to retrieve (404 to GET " + url + ")");
+            throw InputError(prefix + "holds no " + what + " to retrieve (404 to GET " + label_ +
+                             path + ")");
         request.expectOk(a, during);
         if (!parser)
             throw InputError(prefix + "answered " + during + " with an empty body");
+        if (gzipped && parser->parts() == 0 && !parser->closed())
+            throw InputError(prefix + "sent a gzip-compressed answer, which was not asked for " +
+                             "(no Content-Encoding said so)");
         parser->finish();
     } catch (const InputError& e) {
         std::string m = e.what();
@@ -596,7 +1038,7 @@ Retrieved DicomWebArchive::retrieve(const std::string& studyUid, const std::stri
                          what + " but " + std::to_string(files.size()) + " arrived" + sofar());
     Retrieved r;
     r.files = files;
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     r.method = "WADO-RS";
     return r;
 }
@@ -627,16 +1069,16 @@ std::string DicomWebArchive::store(const std::string& file) const {
     } while (bytes.find(boundary) != std::string::npos);
     const std::string post = "--" + boundary + "\r\nContent-Type: application/dicom\r\n\r\n" +
                              bytes + "\r\n--" + boundary + "--\r\n";
-    const std::string url = url_ + "/studies";
-    const std::string what = "the STOW-RS of " + file + " (POST " + url + ")";
-    Request r(url_, timeoutSeconds_);
-    const Answer a = r.send(url, what,
+    const std::string what = "the STOW-RS of " + file + " (POST " + label_ + "/studies)";
+    Request r(url_, label_, jsonBounds(settings_));
+    const Answer a = r.send("/studies", what,
                             {kDicomJson,
                              "Content-Type: multipart/related; type=\"application/dicom\"; "
                              "boundary=" +
                                  boundary},
                             &post);
-    const json j = json::parse(a.body, nullptr, false);
+    // An error answer need not be JSON (its first 64 KB were read); a refusal's list is.
+    json j = a.ok() ? parseAnswer(label_, what, a.body) : json::parse(a.body, nullptr, false);
     // PS3.18 10.5.3: Failed SOP Sequence (0008,1198), Referenced SOP Sequence (0008,1199).
     const auto items = [&](const char* tag) {
         if (j.is_object() && j.contains(tag) && j[tag].is_object() && j[tag].contains("Value") &&
@@ -644,24 +1086,29 @@ std::string DicomWebArchive::store(const std::string& file) const {
             return j[tag]["Value"];
         return json::array();
     };
+    const std::string answered = "the archive " + label_ + " answered " + what + " with ";
     for (const json& failed : items("00081198")) {
-        const std::string reason = failed.is_object() ? text(failed, "00081197") : "";
-        std::string hex;
-        if (!reason.empty() && reason.find_first_not_of("0123456789") == std::string::npos) {
-            char buf[16];
-            std::snprintf(buf, sizeof buf, "0x%04X", unsigned(std::stoul(reason)));
-            hex = buf;
+        std::string reason;
+        try {
+            if (const auto code = Attributes(failed, answered + "a failed instance")
+                                      .integer("00081197", "Failure Reason", 0xffff)) {
+                char hex[16];
+                std::snprintf(hex, sizeof hex, "0x%04lX", static_cast<unsigned long>(*code));
+                reason = std::string(", failure reason ") + hex;
+            }
+        } catch (const InputError& e) {  // refused all the same; why, it does not say well
+            reason = "; " + std::string(e.what()).substr(answered.size());
         }
-        throw InputError("the archive " + url_ + " refused to store " + file + " (HTTP " +
-                         std::to_string(a.status) + (hex.empty() ? "" : ", failure reason " + hex) +
-                         ")");
+        throw InputError("the archive " + label_ + " refused to store " + file + " (HTTP " +
+                         std::to_string(a.status) + reason + ")");
     }
     r.expectOk(a, what);
     bool stored = false;
     for (const json& ref : items("00081199"))
-        stored = stored || (ref.is_object() && text(ref, "00081155") == sop);
+        stored = stored || Attributes(ref, answered + "a stored instance")
+                                   .uid("00081155", "Referenced SOP Instance UID") == sop;
     if (!stored)
-        throw InputError("the archive " + url_ + " did not confirm storing " + file + " (" + sop +
+        throw InputError("the archive " + label_ + " did not confirm storing " + file + " (" + sop +
                          " is not in its answer to " + what + ")");
     return sop;
 }

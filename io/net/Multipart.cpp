@@ -1,9 +1,11 @@
 #include "io/net/Multipart.h"
 
 #include <cctype>
+#include <cstdlib>
 #include <utility>
 
 #include "io/data/Error.h"
+#include "io/net/Archive.h"
 
 namespace cv::io::net {
 
@@ -23,6 +25,9 @@ std::string trim(const std::string& s) {
 }
 
 constexpr std::size_t kMaxHeaders = 64 * 1024;
+// Text before the first boundary and after the last: a body of parts has little (RFC 2046 5.1.1
+// allows it, nobody sends much).
+constexpr std::size_t kMaxOutside = 1 << 20;
 
 }  // namespace
 
@@ -89,7 +94,7 @@ void MultipartParser::parseHeaders(const std::string& block) {
         }
         const auto colon = line.find(':');
         if (colon == std::string::npos || colon == 0)
-            fail("a part's header line \"" + line.substr(0, 60) + "\" has no name");
+            fail("a part's header line \"" + remoteText(line, 60) + "\" has no name");
         last = lower(trim(line.substr(0, colon)));
         headers[last] = trim(line.substr(colon + 1));
     }
@@ -97,8 +102,8 @@ void MultipartParser::parseHeaders(const std::string& block) {
     if (const auto it = headers.find("content-length"); it != headers.end()) {
         const std::string& v = it->second;
         if (v.empty() || v.size() > 15 || v.find_first_not_of("0123456789") != std::string::npos)
-            fail("a part's Content-Length \"" + v + "\" is not a number");
-        partLength_ = std::stoll(v);
+            fail("a part's Content-Length \"" + remoteText(v, 40) + "\" is not a number");
+        partLength_ = std::strtoll(v.c_str(), nullptr, 10);
     }
     ++parts_;
     partBytes_ = 0;
@@ -113,8 +118,12 @@ void MultipartParser::feed(const char* bytes, std::size_t n) {
             case State::Preamble: {
                 const auto at = buffer_.find(delimiter_);
                 if (at == std::string::npos) {  // keep what could be a delimiter's start
-                    if (buffer_.size() >= delimiter_.size())
+                    if (buffer_.size() >= delimiter_.size()) {
+                        outside_ += buffer_.size() - (delimiter_.size() - 1);
                         buffer_.erase(0, buffer_.size() - (delimiter_.size() - 1));
+                    }
+                    if (outside_ > kMaxOutside)
+                        fail("no boundary within its first MB");
                     return;
                 }
                 buffer_.erase(0, at + delimiter_.size());
@@ -126,6 +135,7 @@ void MultipartParser::feed(const char* bytes, std::size_t n) {
                     return;
                 if (buffer_.compare(0, 2, "--") == 0) {  // the close delimiter
                     state_ = State::Epilogue;
+                    outside_ = buffer_.size() - 2;
                     buffer_.clear();
                     return;
                 }
@@ -187,7 +197,10 @@ void MultipartParser::feed(const char* bytes, std::size_t n) {
                 break;
             }
             case State::Epilogue:
+                outside_ += buffer_.size();
                 buffer_.clear();
+                if (outside_ > kMaxOutside)
+                    fail("more than a MB after its closing boundary");
                 return;
         }
     }

@@ -1,7 +1,8 @@
 // A multipart/related body (RFC 2046, RFC 2387) parsed as it arrives, part by part, as a WADO-RS
 // retrieve answers: the boundary from the Content-Type, each part's headers, each part's bytes
 // handed on in pieces (never the whole body in memory), the delimiters found wherever the reads
-// split them. Malformed bodies throw InputError naming `source` (the URL).
+// split them. Malformed bodies throw InputError naming `source` (the URL); what the body says
+// joins the message cleaned (remoteText). The preamble and the epilogue take at most a MB each.
 #pragma once
 
 #include <cstddef>
@@ -50,6 +51,7 @@ class MultipartParser {
     std::string buffer_;  // bytes not yet handed on (at most a delimiter's length in Body)
     int parts_ = 0;
     std::size_t partBytes_ = 0;
+    std::size_t outside_ = 0;    // bytes of the preamble and the epilogue
     long long partLength_ = -1;  // the part's Content-Length, -1 without one
 };
 

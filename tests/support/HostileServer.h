@@ -1,0 +1,138 @@
+// A loopback HTTP server whose answers a test writes, byte by byte if it likes: the hostile
+// DICOMweb service of the archive tests (endless parts, trickles, deep JSON, markup and terminal
+// codes in errors, redirects, wrong-typed values, gzip bodies, thousands of studies). Each
+// connection is served on a thread of its own, one request, then closed; every request is
+// logged. Also a DIMSE peer that accepts an association's connection and goes silent part-way
+// through the answer, and the few DICOM JSON pieces the tests build answers from.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace cv::test {
+
+struct HttpRequest {
+    std::string method, target;  // "GET", "/dicom-web/studies?limit=101"
+    std::string headers;         // the header lines as sent, lower-cased names kept as sent
+    std::string body;
+    // The value of a header (name in any case); empty when absent.
+    std::string header(const std::string& name) const;
+};
+
+// The connection, for a handler: what it sends goes out at once.
+class Responder {
+  public:
+    Responder(int fd, const std::atomic<bool>& stopping) : fd_(fd), stopping_(stopping) {}
+    // False once the client has gone or the server is stopping.
+    bool send(const std::string& bytes);
+    // One byte every `seconds`, until done or the client went.
+    bool trickle(const std::string& bytes, double seconds);
+    // Waits `seconds` (less if the server stops); false when it stops.
+    bool pause(double seconds);
+    bool stopping() const { return stopping_; }
+    std::size_t sent() const { return sent_; }
+
+  private:
+    int fd_;
+    const std::atomic<bool>& stopping_;
+    std::size_t sent_ = 0;
+};
+
+class HostileServer {
+  public:
+    using Handler = std::function<void(const HttpRequest&, Responder&)>;
+
+    // Listens on `address` (a loopback address: 127.0.0.1, 127.0.0.2, ...) at a free port.
+    explicit HostileServer(Handler handler, const std::string& address = "127.0.0.1");
+    ~HostileServer();
+    HostileServer(const HostileServer&) = delete;
+    HostileServer& operator=(const HostileServer&) = delete;
+
+    int port() const { return port_; }
+    // "http://ADDRESS:PORT/dicom-web" (with "USER@" or "USER:PASS@" from `credentials`).
+    std::string url(const std::string& credentials = "") const;
+    // The request targets so far, in order.
+    std::vector<std::string> targets() const;
+    std::vector<HttpRequest> requests() const;
+    // The most bytes one answer has sent.
+    std::size_t mostSent() const { return mostSent_; }
+
+  private:
+    void serve(int fd);
+
+    Handler handler_;
+    std::string address_;
+    int listener_ = -1, port_ = 0;
+    std::atomic<bool> stop_{false};
+    std::thread acceptor_;
+    mutable std::mutex mutex_;
+    std::vector<std::thread> connections_;
+    std::vector<HttpRequest> requests_;
+    std::atomic<std::size_t> mostSent_{0};
+};
+
+// An HTTP/1.1 answer with Content-Length and Connection: close.
+std::string httpAnswer(int status, const std::string& reason, const std::string& type,
+                       const std::string& body, const std::string& moreHeaders = "");
+// The same with Content-Type application/dicom+json.
+std::string dicomJsonAnswer(const std::string& json, int status = 200,
+                            const std::string& reason = "OK");
+
+// DICOM JSON: one attribute {"vr": VR, "Value": [value]} with `value` as JSON text ("\"1.2\"",
+// "123", "{\"Alphabetic\": \"DOE^J\"}").
+std::string attribute(const std::string& tag, const std::string& vr, const std::string& value);
+// A study of a QIDO-RS answer: its UID, patient ID and name, then `more` attributes (JSON,
+// comma-separated, may be empty).
+std::string studyItem(const std::string& uid, const std::string& patientId = "P1",
+                      const std::string& more = "");
+// A series of a QIDO-RS answer: its UID, number and instance count (-1: the attribute left out).
+std::string seriesItem(const std::string& uid, int number = 1, int instances = 1);
+
+// A TCP peer on 127.0.0.1 that takes a DIMSE association's connection, reads the A-ASSOCIATE-RQ
+// and answers with the first `bytes` bytes of an A-ASSOCIATE-AC (header and part of its body),
+// then sends nothing more and keeps the connection open: an archive that goes silent
+// mid-association.
+class SilentDicomPeer {
+  public:
+    explicit SilentDicomPeer(std::size_t bytes = 16);
+    ~SilentDicomPeer();
+    SilentDicomPeer(const SilentDicomPeer&) = delete;
+    SilentDicomPeer& operator=(const SilentDicomPeer&) = delete;
+    int port() const { return port_; }
+    int connections() const { return connections_; }
+
+  private:
+    std::size_t bytes_;
+    int listener_ = -1, port_ = 0;
+    std::atomic<bool> stop_{false};
+    std::atomic<int> connections_{0};
+    std::thread thread_;
+};
+
+// A loopback TCP proxy in front of a DICOM port that passes both directions whole until the
+// archive's `pdus`-th P-DATA-TF PDU, of which it passes the header and half the body, then
+// nothing more from the archive (what the client sends still reaches it): an archive that stops
+// mid-message.
+class StallingDimseProxy {
+  public:
+    StallingDimseProxy(int target, int pdus);
+    ~StallingDimseProxy();
+    StallingDimseProxy(const StallingDimseProxy&) = delete;
+    StallingDimseProxy& operator=(const StallingDimseProxy&) = delete;
+    int port() const { return port_; }
+    int stalls() const { return stalls_; }
+
+  private:
+    void serve(int client);
+    int target_, pdus_;
+    int listener_ = -1, port_ = 0;
+    std::atomic<bool> stop_{false};
+    std::atomic<int> stalls_{0};
+    std::thread thread_;
+};
+
+}  // namespace cv::test
