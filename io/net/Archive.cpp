@@ -79,13 +79,13 @@ std::string clean(const std::string& text, std::size_t maxBytes, bool message, b
     std::size_t i = 0;
     while (i < text.size()) {
         long cp = nextCodePoint(text, i);
-        if (cp == '\t' || cp == '\n' || cp == '\r' || cp == 0x0b || cp == 0x0c) {
+        if (cp < 0) {
+            cp = 0xfffd;
+        } else if (cp == '\t' || cp == '\n' || cp == '\r' || cp == 0x0b || cp == 0x0c) {
             cp = ' ';
         } else if (cp < 0x20 || cp == 0x7f || (cp >= 0x80 && cp < 0xa0) ||
                    (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069)) {
             continue;  // a terminal's or a layout's control, not text
-        } else if (cp < 0) {
-            cp = 0xfffd;
         }
         if (message && cp == ' ' && (out.empty() || out.back() == ' '))
             continue;

@@ -49,19 +49,22 @@ std::string lower(std::string s) {
 // as a closed connection).
 std::string describe(const OFCondition& c, int timeoutSeconds, bool silent = false) {
     const std::string seconds = std::to_string(timeoutSeconds) + " s";
+    // DCMTK wraps the network's condition in DIMSE's ("Failed to receive message", "Read PDV
+    // failed", "DUL network closed"): the whole chain is in its text.
+    const std::string t = lower(c.text());
+    const bool closed = c == DUL_NETWORKCLOSED || t.find("network closed") != std::string::npos;
     if (c == DUL_ASSOCIATIONREJECTED)
         return "refused the association (is its AE title right, and does it know ours?)";
     if (c == DIMSE_NODATAAVAILABLE || c == DUL_READTIMEOUT ||
-        (silent && (c == DUL_NETWORKCLOSED || c == DIMSE_READPDVFAILED || c == DIMSE_SENDFAILED ||
-                    c == DUL_PEERABORTEDASSOCIATION)))
+        (silent && (closed || c == DIMSE_READPDVFAILED || c == DIMSE_RECEIVEFAILED ||
+                    c == DIMSE_SENDFAILED || c == DUL_PEERABORTEDASSOCIATION)))
         return "stopped answering (nothing within " + seconds + ")";
     if (c == DUL_PEERABORTEDASSOCIATION)
         return "aborted the association";
-    if (c == DUL_NETWORKCLOSED)
+    if (closed)
         return "closed the connection";
     if (c == NET_EC_NoAcceptablePresentationContexts)
         return "accepted none of the services we proposed";
-    const std::string t = lower(c.text());
     if (t.find("refused") != std::string::npos)
         return "is not listening (connection refused): is the archive running, and the port right?";
     if (t.find("timed out") != std::string::npos || t.find("timeout") != std::string::npos)
@@ -743,9 +746,17 @@ Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string&
             " of " + what + sofar +
             (move && files.empty() && c == DUL_PEERABORTEDASSOCIATION ? destination : ""));
     }
-    if (responses.items.empty())
-        throw InputError(prefix + "ended the " + method + " of " + what + " without an answer" +
-                         sofar);
+    // DCMTK ends a C-GET whose instance stopped arriving part-way without an error: no final
+    // answer came, and the archive had been silent for the timeout.
+    if (responses.items.empty() || isPending(responses.items.back()->m_status)) {
+        a.drop();
+        throw InputError(prefix +
+                         (silent ? "stopped answering (nothing within " +
+                                       std::to_string(settings_.timeoutSeconds) + " s)"
+                                 : std::string("ended")) +
+                         " during the " + method + " of " + what +
+                         (silent ? "" : " without its final answer") + sofar);
+    }
     const RetrieveResponse* last = responses.items.back();
     if (last->m_status != STATUS_Success) {
         std::string detail =

@@ -137,6 +137,8 @@ void MultipartParser::feed(const char* bytes, std::size_t n) {
                     state_ = State::Epilogue;
                     outside_ = buffer_.size() - 2;
                     buffer_.clear();
+                    if (outside_ > kMaxOutside)
+                        fail("more than a MB after its closing boundary");
                     return;
                 }
                 // Transport padding (spaces, tabs), then the line's end.

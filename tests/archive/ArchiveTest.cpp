@@ -35,6 +35,7 @@
 #include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
 #include "support/Files.h"
+#include "support/HostileServer.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
 
@@ -367,6 +368,56 @@ TEST_F(ArchiveTest, AWrongAeTitleIsRefused) {
     EXPECT_NE(r.err.find("refused the association"), std::string::npos) << r.err;
     const CliResult usage = runCli({"--pacs", "127.0.0.1:104", "--find", "PatientID=X"});
     EXPECT_EQ(usage.status, 2) << usage.err;
+}
+
+// The archive stops mid-message (a proxy passes half of one of its PDUs, then nothing): the
+// search, the retrieve and the echo end within the timeout and 2 s, "stopped answering", and
+// nothing is stored.
+TEST_F(ArchiveTest, AnArchiveStallingMidMessageEndsWithinTheTimeout) {
+    struct Case {
+        const char* name;
+        int pdu;  // the archive's P-DATA-TF cut in half
+        std::vector<std::string> args;
+    };
+    const fs::path store = newStore();
+    const std::vector<Case> cases = {
+        {"C-FIND", 1, {"--find", "PatientID=PLASTIC"}},
+        {"C-GET", 8, {"--study", studyUid, "--store", store.string()}}};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const StallingDimseProxy proxy(archive->dicomPort(), c.pdu);
+        const std::string node = archive->aet() + "@127.0.0.1:" + std::to_string(proxy.port());
+        std::vector<std::string> args = {"--pacs", node, "--timeout", "3"};
+        args.insert(args.end(), c.args.begin(), c.args.end());
+        const CliResult r = runCli(args);
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_EQ(proxy.stalls(), 1) << r.err;
+        EXPECT_NE(r.err.find(node), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("stopped answering"), std::string::npos) << r.err;
+        EXPECT_LT(r.seconds, 3 + 2.0) << r.err;
+        std::printf("%s stalled mid-PDU: %.2f s: %s", c.name, r.seconds, r.err.c_str());
+    }
+    io::net::StudyStore s(store.string());
+    EXPECT_EQ(s.counts().files, 0);
+    EXPECT_EQ(filesUnder(store / "incoming"), 0);
+    EXPECT_EQ(filesUnder(store / "studies"), 0);
+}
+
+// A C-MOVE to an AE title the archive does not know: exit 3, saying what to configure there.
+TEST_F(ArchiveTest, ACMoveToAnUnknownAeTitleSaysWhatToConfigure) {
+    const fs::path store = newStore();
+    const CliResult r =
+        runCli({"--pacs", pacs(), "--aet", "UNKNOWNAE", "--move-port", std::to_string(freePort()),
+                "--store", store.string(), "--study", studyUid, "--timeout", "3"});
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find(pacs()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("does the archive know our AE title UNKNOWNAE as a C-MOVE destination"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.err.find("sent "), std::string::npos) << r.err;
+    std::printf("%s", r.err.c_str());
+    io::net::StudyStore s(store.string());
+    EXPECT_EQ(s.counts().files, 0);
 }
 
 // Progress of a retrieve through the library (as the window's Archive dialog uses it): each

@@ -1,13 +1,16 @@
 // The multipart/related parser of WADO-RS answers (io/net/Multipart.h) on tricky bodies: the
 // boundary split across reads at every byte, a quoted boundary, preamble and epilogue, CRLF and
 // near-delimiters inside the data, parts without headers, transport padding; and the bodies it
-// must refuse: cut off, without a boundary, a part longer or shorter than its Content-Length.
+// must refuse: cut off, without a boundary, a part longer or shorter than its Content-Length,
+// a preamble or an epilogue without end. And what an archive's text becomes in our messages
+// (io/net/Archive.h: remoteText, isDicomUid).
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "io/data/Error.h"
+#include "io/net/Archive.h"
 #include "io/net/Multipart.h"
 
 namespace cv::test {
@@ -128,6 +131,52 @@ TEST(Multipart, BadBodiesAreRefused) {
     EXPECT_THROW(parse(kBoundary, "--b0undary-42\r\nno colon here\r\n\r\nx\r\n--b0undary-42--"),
                  InputError);
     EXPECT_THROW(parse(std::string(71, 'x'), b), InputError) << "a boundary over 70 characters";
+    // A preamble, or an epilogue, that does not end: refused after a MB, in any pieces.
+    const std::string endless(std::size_t(3) << 20, 'p');
+    EXPECT_THROW(parse(kBoundary, endless), InputError);
+    EXPECT_THROW(parse(kBoundary, endless, std::vector<std::size_t>(64, 65536)), InputError);
+    EXPECT_THROW(parse(kBoundary, "--b0undary-42\r\n\r\nx\r\n--b0undary-42--" + endless),
+                 InputError);
+    EXPECT_NO_THROW(parse(kBoundary, std::string(1000, 'p') + "\r\n" + b));
+}
+
+TEST(RemoteText, ControlCodesGoAndLongTextIsCut) {
+    using io::net::remoteText;
+    // A window title, a clear screen, OSC 52 (the clipboard), a C1 CSI, DEL, a right-to-left
+    // override: none reaches a message; tabs and line breaks become one space.
+    EXPECT_EQ(remoteText("a\x1b]0;title\x07"
+                         "b\x1b[2Jc\x1b]52;c;eA==\x07\xc2\x9b"
+                         "31md\x7f\xe2\x80\xae"
+                         "e\t\r\n f"),
+              "a]0;titleb[2Jc]52;c;eA==31mde f");
+    EXPECT_EQ(remoteText("<img src=\"x.png\">"), "<img src=\"x.png\">") << "text stays text";
+    EXPECT_EQ(remoteText("M\xc3\xbcller \xe6\x97\xa5"), "M\xc3\xbcller \xe6\x97\xa5");
+    // Bytes that are no UTF-8 (a lone continuation, an overlong '/', a surrogate, a cut
+    // sequence) become U+FFFD, one a byte.
+    const std::string bad = "\xef\xbf\xbd";
+    EXPECT_EQ(remoteText("a\x80"
+                         "b\xc0\xaf"
+                         "c\xed\xa0\x80"
+                         "d\xe6\x97"),
+              "a" + bad + "b" + bad + bad + "c" + bad + bad + bad + "d" + bad + bad);
+    const std::string huge(50 << 20, 'A');
+    const std::string cut = remoteText(huge);
+    EXPECT_LT(cut.size(), 350u);
+    EXPECT_NE(cut.find("(52428800 bytes in all)"), std::string::npos) << cut;
+    // A value keeps its spaces; it only loses its control characters.
+    EXPECT_EQ(io::net::remoteValue("DOE^JANE  \x1b[5m"), "DOE^JANE  [5m");
+}
+
+TEST(RemoteText, UidsHaveTheUidSyntax) {
+    using io::net::isDicomUid;
+    for (const char* good : {"1.2.840.10008.1.2.1", "0", "1.2.03", "2.25.1234567890123456789"})
+        EXPECT_TRUE(isDicomUid(good)) << good;
+    for (const std::string& bad :
+         {std::string(), std::string(".."), std::string("../../x"), std::string("1..2"),
+          std::string(".1"), std::string("1."), std::string("1.2.a"), std::string("1.2/3"),
+          std::string("1.2 3"), std::string(65, '1')})
+        EXPECT_FALSE(isDicomUid(bad)) << bad;
+    EXPECT_TRUE(isDicomUid(std::string(64, '1')));
 }
 
 }  // namespace
