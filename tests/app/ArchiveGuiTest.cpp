@@ -4,7 +4,9 @@
 // progress bar (the study opens with the geometry the folder gives), the Secondary Capture sent
 // back into that study (checked through Orthanc's REST API), Cancel mid-retrieve storing nothing,
 // and a stopped archive giving a dialog that names it. Without Orthanc: the nodes file, the
-// store's import and the series browser listing the store.
+// store's import and the series browser listing the store; a hostile DICOMweb service
+// (tests/support/HostileServer.h) whose error messages and values carry markup: every string
+// the dialog shows is plain text, no file is loaded for an <img>, the URL's password is masked.
 //
 // CLEARVIEW_SHOTS=DIR saves screenshots of the dialog, the progress bar and the store there.
 #include <gtest/gtest.h>
@@ -13,6 +15,7 @@
 #include <QComboBox>
 #include <QDialogButtonBox>
 #include <QFile>
+#include <QImage>
 #include <QLabel>
 #include <QLineEdit>
 #include <QListWidget>
@@ -28,6 +31,7 @@
 #include <QTest>
 #include <QTreeWidget>
 
+#include <sys/inotify.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -43,6 +47,7 @@
 #include "app/gui/Viewport.h"
 #include "io/net/StudyStore.h"
 #include "support/Files.h"
+#include "support/HostileServer.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
 
@@ -418,6 +423,86 @@ TEST_F(ArchiveGuiTest, AStoppedArchiveGivesADialogNamingIt) {
         EXPECT_TRUE(button->isEnabled());
     }
     EXPECT_EQ(d->results->topLevelItemCount(), 0);
+}
+
+// Every label under `w` (its message boxes included) shows plain text; the first that does not.
+std::string richLabel(QWidget* w) {
+    for (QLabel* l : w->findChildren<QLabel*>())
+        if (!l->text().isEmpty() && l->textFormat() != Qt::PlainText)
+            return l->objectName().toStdString() + ": " + l->text().toStdString();
+    return {};
+}
+
+// A hostile DICOMweb service whose errors and values are HTML (an <img> of a local PNG, watched
+// with inotify), and a node whose name is HTML and whose URL has a password: the node list, the
+// echo's and the search's message boxes, the status and the results show it all as text, mask
+// the password, and nothing opens the PNG.
+TEST_F(ArchiveGuiTest, ArchiveTextIsShownAsPlainTextAndLoadsNoFile) {
+    const fs::path png = dir / "probe.png";
+    QImage(8, 8, QImage::Format_RGB32).save(QString::fromStdString(png.string()));
+    const std::string img = "<img src=\"" + png.string() + "\"> <b>bold</b>";
+    std::atomic<bool> answer{false};
+    const test::HostileServer web([&](const test::HttpRequest& r, test::Responder& out) {
+        if (!answer) {
+            out.send(test::httpAnswer(400, "Bad Request", "application/json",
+                                      "{\"Message\": \"" + test::jsonEscaped(img) + "\"}"));
+        } else if (r.target.find("/series?") != std::string::npos) {
+            out.send(test::dicomJsonAnswer("[" + test::seriesItem("1.2.3.4", 1, 1) + "]"));
+        } else {
+            out.send(test::dicomJsonAnswer(
+                "[" +
+                test::studyItem(
+                    "1.2.3", "P1",
+                    test::attribute("00081030", "LO", "\"" + test::jsonEscaped(img) + "\"")) +
+                "]"));
+        }
+    });
+    const int watch = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+    ASSERT_GE(watch, 0);
+    ASSERT_GE(::inotify_add_watch(watch, png.c_str(), IN_OPEN | IN_ACCESS), 0);
+
+    ArchiveNode n;
+    n.name = "<b>Hostile</b> <img src=\"" + png.string() + "\">";
+    n.kind = ArchiveNode::Kind::DicomWeb;
+    n.url = web.url("alice:s3cret");
+    n.timeoutSeconds = 5;
+    saveArchiveNodes({n});
+    ArchiveDialog* d = openDialog();
+    ASSERT_EQ(d->nodeList()->count(), 1);
+    const QString listed = d->nodeList()->item(0)->text();
+    EXPECT_TRUE(listed.contains("alice:***@")) << listed.toStdString();
+    EXPECT_FALSE(listed.contains("s3cret")) << listed.toStdString();
+    EXPECT_TRUE(listed.startsWith("<b>Hostile</b>")) << listed.toStdString();
+
+    for (QPushButton* button : {d->echoButton, d->searchButton}) {
+        SCOPED_TRACE(button->text().toStdString());
+        QTest::mouseClick(button, Qt::LeftButton);
+        QMessageBox* box = nullptr;
+        ASSERT_TRUE(waitFor([&] { return (box = messageBox(d)) != nullptr; }, 30000));
+        ASSERT_TRUE(waitFor([&] { return !d->isBusy(); }));
+        EXPECT_EQ(box->textFormat(), Qt::PlainText);
+        EXPECT_TRUE(box->text().contains(QString::fromStdString(img))) << box->text().toStdString();
+        EXPECT_TRUE(box->text().contains("alice:***@")) << box->text().toStdString();
+        for (QWidget* w : {static_cast<QWidget*>(d), static_cast<QWidget*>(box)}) {
+            EXPECT_EQ(richLabel(w), "");
+            const QString all = box->text() + d->status->text() + d->echoResult->text();
+            EXPECT_FALSE(all.contains("s3cret")) << all.toStdString();
+        }
+        shot(box, "archive-hostile-error");
+        box->close();
+        ASSERT_TRUE(waitFor([&] { return messageBox(d) == nullptr; }));
+    }
+    answer = true;
+    ASSERT_EQ(search(d, "P*"), 1) << d->status->text().toStdString();
+    QTreeWidgetItem* study = studyItem(d);
+    ASSERT_NE(study, nullptr);
+    EXPECT_EQ(study->text(3), QString::fromStdString(img));
+    EXPECT_EQ(richLabel(d), "");
+    EXPECT_TRUE(d->status->text().contains("1 study")) << d->status->text().toStdString();
+    QTest::qWait(300);  // anything Qt would load, loaded
+    char events[4096];
+    EXPECT_LE(::read(watch, events, sizeof events), 0) << "the <img> made Qt open " << png;
+    ::close(watch);
 }
 
 TEST_F(ArchiveGuiTest, ABadNodesFileIsADialogNamingIt) {

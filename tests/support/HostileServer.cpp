@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 
 namespace cv::test {
@@ -227,6 +228,23 @@ std::string httpAnswer(int status, const std::string& reason, const std::string&
 
 std::string dicomJsonAnswer(const std::string& json, int status, const std::string& reason) {
     return httpAnswer(status, reason, "application/dicom+json", json);
+}
+
+std::string jsonEscaped(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (static_cast<unsigned char>(c) < 0x20) {
+            char u[8];
+            std::snprintf(u, sizeof u, "\\u%04x", unsigned(c));
+            out += u;
+        } else {
+            out += c;
+        }
+    }
+    return out;
 }
 
 std::string attribute(const std::string& tag, const std::string& vr, const std::string& value) {

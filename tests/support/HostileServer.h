@@ -82,6 +82,9 @@ std::string httpAnswer(int status, const std::string& reason, const std::string&
 std::string dicomJsonAnswer(const std::string& json, int status = 200,
                             const std::string& reason = "OK");
 
+// `text` escaped to go between the quotes of a JSON string.
+std::string jsonEscaped(const std::string& text);
+
 // DICOM JSON: one attribute {"vr": VR, "Value": [value]} with `value` as JSON text ("\"1.2\"",
 // "123", "{\"Alphabetic\": \"DOE^J\"}").
 std::string attribute(const std::string& tag, const std::string& vr, const std::string& value);
