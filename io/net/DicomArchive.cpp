@@ -375,10 +375,10 @@ class Association {
         if (scu.isConnected())
             scu.closeAssociation(DCMSCU_PEER_ABORTED_ASSOCIATION);
     }
-    // Whether the archive has sent nothing for (about) the timeout.
+    // Whether the archive has sent nothing for (most of) the timeout.
     bool silent() const {
         return Clock::now() - scu.heard >=
-               std::chrono::seconds(settings_.timeoutSeconds) - std::chrono::milliseconds(1500);
+               std::chrono::milliseconds(750 * std::int64_t(settings_.timeoutSeconds));
     }
     [[noreturn]] void fail(const std::string& during, const OFCondition& c) {
         const bool quiet = silent();

@@ -282,7 +282,11 @@ class Request {
                 else if (j.contains("message") && j["message"].is_string())
                     text = j["message"].get<std::string>();
             }
-            text = remoteText(text);
+            // Its first 64 KB were read (onWrite): what the rest held is not known.
+            text = a.body.size() < kMaxErrorBody
+                       ? remoteText(text)
+                       : remoteText(text.substr(0, 280), 400) +
+                             "... (a message longer than 64 KB, the rest not read)";
         }
         const std::string reason = remoteText(a.reason, 60);
         throw InputError("the archive " + label_ + " answered " + std::to_string(a.status) +

@@ -967,5 +967,46 @@ TEST_F(ArchiveTest, DicomWebStoreRefusalIsAnInputError) {
     }
 }
 
+// Run last: a second study in the archive (one file of the shared GE head). --find lists at
+// most --limit studies over C-FIND (cancelled once one more came) and QIDO-RS, and says there
+// are more; over C-FIND a series search that stops answering is its study's series_error, the
+// studies still listed.
+TEST_F(ArchiveTest, ZFindListsAtMostTheLimitAndReportsAFailingSeriesSearch) {
+    ASSERT_NO_THROW(archive->upload(sharedData("ct/ge-head-tilt-gaps") + "/01.dcm"));
+    for (const std::vector<std::string>& node :
+         {std::vector<std::string>{"--pacs", pacs()},
+          std::vector<std::string>{"--dicomweb", archive->dicomWebUrl()}}) {
+        SCOPED_TRACE(node[0]);
+        std::vector<std::string> args = node;
+        args.insert(args.end(), {"--find", "PatientID=*", "--limit", "1"});
+        const CliResult one = runCli(args);
+        ASSERT_EQ(one.status, 0) << one.err;
+        const json j = json::parse(one.out);
+        EXPECT_EQ(j["studies"].size(), 1u) << one.out;
+        EXPECT_EQ(j["more"], true) << one.out;
+        EXPECT_GE(j["studies"][0]["series"].size(), 1u) << one.out;
+        EXPECT_NE(one.err.find("more studies match than the 1 listed"), std::string::npos)
+            << one.err;
+        args.back() = "2";
+        const CliResult two = runCli(args);
+        ASSERT_EQ(two.status, 0) << two.err;
+        EXPECT_EQ(json::parse(two.out)["studies"].size(), 2u) << two.out;
+        EXPECT_EQ(json::parse(two.out)["more"], false) << two.out;
+    }
+    // The second association (the series searches) stalls in the archive's first answer.
+    const StallingDimseProxy proxy(archive->dicomPort(), 1, 2);
+    const std::string node = archive->aet() + "@127.0.0.1:" + std::to_string(proxy.port());
+    const CliResult r = runCli({"--pacs", node, "--find", "PatientID=*", "--timeout", "3"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(proxy.stalls(), 1);
+    const json j = json::parse(r.out);
+    ASSERT_EQ(j["studies"].size(), 2u) << r.out;
+    const std::string first = j["studies"][0].value("series_error", "");
+    EXPECT_NE(first.find(node + " stopped answering"), std::string::npos) << r.out;
+    EXPECT_TRUE(j["studies"][1].contains("series_error")) << r.out;  // the time was spent
+    EXPECT_LT(r.seconds, 3 + 3 + 2.0);
+    std::printf("a stalled series search over C-FIND: %.2f s\n%s", r.seconds, r.err.c_str());
+}
+
 }  // namespace
 }  // namespace cv::test

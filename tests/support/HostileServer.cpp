@@ -305,15 +305,17 @@ SilentDicomPeer::~SilentDicomPeer() {
         ::close(listener_);
 }
 
-StallingDimseProxy::StallingDimseProxy(int target, int pdus) : target_(target), pdus_(pdus) {
+StallingDimseProxy::StallingDimseProxy(int target, int pdus, int connection)
+    : target_(target), pdus_(pdus), connection_(connection) {
     listener_ = listenOn("127.0.0.1", port_);
     thread_ = std::thread([this] {
+        int n = 0;
         while (!stop_) {
             if (!ready(listener_, POLLIN, 50))
                 continue;
             const int fd = ::accept4(listener_, nullptr, nullptr, SOCK_CLOEXEC);
             if (fd >= 0) {
-                serve(fd);
+                serve(fd, ++n == connection_);
                 ::close(fd);
             }
         }
@@ -328,7 +330,7 @@ StallingDimseProxy::~StallingDimseProxy() {
         ::close(listener_);
 }
 
-void StallingDimseProxy::serve(int client) {
+void StallingDimseProxy::serve(int client, bool stall) {
     const int server = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
     sockaddr_in a{};
     a.sin_family = AF_INET;
@@ -365,7 +367,7 @@ void StallingDimseProxy::serve(int client) {
                 return std::size_t(static_cast<unsigned char>(pending[std::size_t(i)]));
             };
             const std::size_t length = (b(2) << 24) | (b(3) << 16) | (b(4) << 8) | b(5);
-            if (pending[0] == '\x04' && ++pdata == pdus_) {
+            if (stall && pending[0] == '\x04' && ++pdata == pdus_) {
                 const std::size_t part = 6 + length / 2;
                 const std::size_t give = std::min(part, pending.size());
                 sendAll(client, pending.data(), give, stop_);
@@ -374,7 +376,7 @@ void StallingDimseProxy::serve(int client) {
                 break;
             }
             if (pending.size() < 6 + length) {
-                if (pending[0] == '\x04')
+                if (stall && pending[0] == '\x04')
                     --pdata;  // counted again once whole
                 break;
             }

@@ -116,13 +116,13 @@ class SilentDicomPeer {
     std::thread thread_;
 };
 
-// A loopback TCP proxy in front of a DICOM port that passes both directions whole until the
-// archive's `pdus`-th P-DATA-TF PDU, of which it passes the header and half the body, then
-// nothing more from the archive (what the client sends still reaches it): an archive that stops
-// mid-message.
+// A loopback TCP proxy in front of a DICOM port that passes both directions whole, except on its
+// `connection`-th connection (one at a time, from 1): there, the archive's `pdus`-th P-DATA-TF
+// PDU goes only as its header and half its body, then nothing more from the archive (what the
+// client sends still reaches it): an archive that stops mid-message.
 class StallingDimseProxy {
   public:
-    StallingDimseProxy(int target, int pdus);
+    StallingDimseProxy(int target, int pdus, int connection = 1);
     ~StallingDimseProxy();
     StallingDimseProxy(const StallingDimseProxy&) = delete;
     StallingDimseProxy& operator=(const StallingDimseProxy&) = delete;
@@ -130,8 +130,8 @@ class StallingDimseProxy {
     int stalls() const { return stalls_; }
 
   private:
-    void serve(int client);
-    int target_, pdus_;
+    void serve(int client, bool stall);
+    int target_, pdus_, connection_;
     int listener_ = -1, port_ = 0;
     std::atomic<bool> stop_{false};
     std::atomic<int> stalls_{0};
