@@ -577,70 +577,27 @@ struct Listener {
     Listener& operator=(const Listener&) = delete;
 };
 
-// A server on loopback that takes its connections one at a time on a thread of its own. The
-// subclass starts it once constructed and stops it in its destructor.
-class LoopbackServer {
-  public:
-    virtual ~LoopbackServer() = default;
-    LoopbackServer() = default;
-    LoopbackServer(const LoopbackServer&) = delete;
-    LoopbackServer& operator=(const LoopbackServer&) = delete;
-    int port() const { return listener_.port; }
-    std::string url() const { return "http://127.0.0.1:" + std::to_string(port()) + "/dicom-web"; }
-
-  protected:
-    void start() {
-        thread_ = std::thread([this] {
-            while (!stop_) {
-                pollfd p{listener_.fd, POLLIN, 0};
-                if (::poll(&p, 1, 50) <= 0)
-                    continue;
-                const int client = ::accept4(listener_.fd, nullptr, nullptr, SOCK_CLOEXEC);
-                if (client >= 0) {
-                    serve(client);
-                    ::close(client);
-                }
-            }
-        });
-    }
-    void stop() {
-        stop_ = true;
-        if (thread_.joinable())
-            thread_.join();
-    }
-    bool stopping() const { return stop_; }
-    // One connection (closed afterwards); returns soon once stopping().
-    virtual void serve(int client) = 0;
-
-  private:
-    Listener listener_;
-    std::atomic<bool> stop_{false};
-    std::thread thread_;
-};
-
 // A tiny loopback HTTP proxy in front of Orthanc that passes each answer's first `limit` bytes,
 // then cuts the connection (or, `stall`, sends nothing more and keeps it open): a WADO-RS answer
 // that stops part-way. Answers shorter than the limit (QIDO-RS) pass whole.
-class CuttingProxy : public LoopbackServer {
+class CuttingProxy : public LoopbackPeer {
   public:
     CuttingProxy(int target, std::size_t limit, bool stall)
         : target_(target), limit_(limit), stall_(stall) {
-        start();
+        start([this](int client) {
+            serve(client);
+            return true;
+        });
     }
-    ~CuttingProxy() override { stop(); }
+    ~CuttingProxy() { stop(); }
     int cuts() const { return cuts_; }
+    std::string url() const { return "http://127.0.0.1:" + std::to_string(port()) + "/dicom-web"; }
 
   private:
-    void serve(int client) override {
-        const int server = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-        sockaddr_in a{};
-        a.sin_family = AF_INET;
-        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-        a.sin_port = htons(uint16_t(target_));
-        if (::connect(server, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-            ::close(server);
+    void serve(int client) {
+        const int server = connectLoopback(target_);
+        if (server < 0)
             return;
-        }
         std::size_t passed = 0;
         bool stalled = false;
         char buf[65536];
@@ -679,36 +636,9 @@ class CuttingProxy : public LoopbackServer {
 };
 
 // A loopback HTTP server that answers every request (read whole) with the same reply.
-class CannedServer : public LoopbackServer {
-  public:
-    explicit CannedServer(std::string reply) : reply_(std::move(reply)) { start(); }
-    ~CannedServer() override { stop(); }
-
-  private:
-    void serve(int c) override {
-        std::string request;
-        char buf[65536];
-        std::size_t need = std::string::npos;
-        while (request.size() < need && !stopping()) {
-            pollfd q{c, POLLIN, 0};
-            if (::poll(&q, 1, 2000) <= 0)
-                break;
-            const ssize_t n = ::recv(c, buf, sizeof buf, 0);
-            if (n <= 0)
-                break;
-            request.append(buf, std::size_t(n));
-            const auto end = request.find("\r\n\r\n");
-            if (end != std::string::npos && need == std::string::npos) {
-                std::smatch m;
-                const std::string head = request.substr(0, end);
-                const std::regex length("content-length: *([0-9]+)", std::regex::icase);
-                need = end + 4 + (std::regex_search(head, m, length) ? std::stoul(m[1]) : 0);
-            }
-        }
-        ::send(c, reply_.data(), reply_.size(), MSG_NOSIGNAL);
-    }
-
-    std::string reply_;
+struct CannedServer : HostileServer {
+    explicit CannedServer(const std::string& reply)
+        : HostileServer([reply](const HttpRequest&, Responder& out) { out.send(reply); }) {}
 };
 
 std::string dicomJsonReply(int status, const std::string& reason, const std::string& body) {

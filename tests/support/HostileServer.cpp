@@ -103,6 +103,49 @@ bool readRequest(int fd, HttpRequest& r, const std::atomic<bool>& stop) {
 
 }  // namespace
 
+LoopbackPeer::LoopbackPeer(const std::string& address) {
+    listener_ = listenOn(address, port_);
+}
+
+LoopbackPeer::~LoopbackPeer() {
+    stop();
+    if (listener_ >= 0)
+        ::close(listener_);
+}
+
+void LoopbackPeer::start(std::function<bool(int fd)> onConnection) {
+    if (listener_ < 0)
+        return;
+    thread_ = std::thread([this, onConnection = std::move(onConnection)] {
+        while (!stop_) {
+            if (!ready(listener_, POLLIN, 50))
+                continue;
+            const int fd = ::accept4(listener_, nullptr, nullptr, SOCK_CLOEXEC);
+            if (fd >= 0 && onConnection(fd))
+                ::close(fd);
+        }
+    });
+}
+
+void LoopbackPeer::stop() {
+    stop_ = true;
+    if (thread_.joinable())
+        thread_.join();
+}
+
+int connectLoopback(int port) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    a.sin_port = htons(uint16_t(port));
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+        ::close(fd);
+        return -1;
+    }
+    return fd;
+}
+
 std::string HttpRequest::header(const std::string& name) const {
     const std::string want = lower(name) + ":";
     std::size_t start = 0;
@@ -152,27 +195,16 @@ bool Responder::pause(double seconds) {
 }
 
 HostileServer::HostileServer(Handler handler, const std::string& address)
-    : handler_(std::move(handler)), address_(address) {
-    listener_ = listenOn(address, port_);
-    if (listener_ < 0)
-        return;
-    acceptor_ = std::thread([this] {
-        while (!stop_) {
-            if (!ready(listener_, POLLIN, 50))
-                continue;
-            const int fd = ::accept4(listener_, nullptr, nullptr, SOCK_CLOEXEC);
-            if (fd < 0)
-                continue;
-            std::lock_guard<std::mutex> lock(mutex_);
-            connections_.emplace_back([this, fd] { serve(fd); });
-        }
+    : LoopbackPeer(address), handler_(std::move(handler)), address_(address) {
+    start([this](int fd) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        connections_.emplace_back([this, fd] { serve(fd); });
+        return false;  // serve() closes it
     });
 }
 
 HostileServer::~HostileServer() {
-    stop_ = true;
-    if (acceptor_.joinable())
-        acceptor_.join();
+    stop();
     std::vector<std::thread> all;
     {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -180,18 +212,16 @@ HostileServer::~HostileServer() {
     }
     for (std::thread& t : all)
         t.join();
-    if (listener_ >= 0)
-        ::close(listener_);
 }
 
 void HostileServer::serve(int fd) {
     HttpRequest r;
-    if (readRequest(fd, r, stop_)) {
+    if (readRequest(fd, r, stopFlag())) {
         {
             std::lock_guard<std::mutex> lock(mutex_);
             requests_.push_back(r);
         }
-        Responder out(fd, stop_);
+        Responder out(fd, stopFlag());
         handler_(r, out);
         std::size_t most = mostSent_;
         while (out.sent() > most && !mostSent_.compare_exchange_weak(most, out.sent())) {
@@ -203,7 +233,7 @@ void HostileServer::serve(int fd) {
 
 std::string HostileServer::url(const std::string& credentials) const {
     return "http://" + (credentials.empty() ? "" : credentials + "@") + address_ + ":" +
-           std::to_string(port_) + "/dicom-web";
+           std::to_string(port()) + "/dicom-web";
 }
 
 std::vector<std::string> HostileServer::targets() const {
@@ -271,88 +301,56 @@ std::string seriesItem(const std::string& uid, int number, int instances) {
 // ---------------------------------------------------------------------------------------------
 
 SilentDicomPeer::SilentDicomPeer(std::size_t bytes) : bytes_(bytes) {
-    listener_ = listenOn("127.0.0.1", port_);
-    thread_ = std::thread([this] {
-        std::vector<int> open;
-        while (!stop_) {
-            if (!ready(listener_, POLLIN, 50))
-                continue;
-            const int fd = ::accept4(listener_, nullptr, nullptr, SOCK_CLOEXEC);
-            if (fd < 0)
-                continue;
-            ++connections_;
-            open.push_back(fd);
-            // The A-ASSOCIATE-RQ (whatever came within a second), then the start of an
-            // A-ASSOCIATE-AC: PDU type 2, a body of 200 bytes announced, `bytes_` sent in all.
-            char buf[4096];
-            if (ready(fd, POLLIN, 1000))
-                (void)!::recv(fd, buf, sizeof buf, 0);
-            std::string ac = {'\x02', '\x00', '\x00', '\x00', '\x00', '\xc8', '\x00', '\x01'};
-            ac.resize(std::max<std::size_t>(bytes_, 6), '\0');
-            ac.resize(bytes_);
-            (void)!::send(fd, ac.data(), ac.size(), MSG_NOSIGNAL);
-        }
-        for (int fd : open)
-            ::close(fd);
+    start([this](int fd) {
+        open_.push_back(fd);
+        ++connections_;
+        // The A-ASSOCIATE-RQ (whatever came within a second), then the start of an
+        // A-ASSOCIATE-AC: PDU type 2, a body of 200 bytes announced, `bytes_` sent in all.
+        char buf[4096];
+        if (ready(fd, POLLIN, 1000))
+            (void)!::recv(fd, buf, sizeof buf, 0);
+        std::string ac = {'\x02', '\x00', '\x00', '\x00', '\x00', '\xc8', '\x00', '\x01'};
+        ac.resize(bytes_, '\0');
+        (void)!::send(fd, ac.data(), ac.size(), MSG_NOSIGNAL);
+        return false;
     });
 }
 
 SilentDicomPeer::~SilentDicomPeer() {
-    stop_ = true;
-    if (thread_.joinable())
-        thread_.join();
-    if (listener_ >= 0)
-        ::close(listener_);
+    stop();
+    for (int fd : open_)
+        ::close(fd);
 }
 
 StallingDimseProxy::StallingDimseProxy(int target, int pdus, int connection)
     : target_(target), pdus_(pdus), connection_(connection) {
-    listener_ = listenOn("127.0.0.1", port_);
-    thread_ = std::thread([this] {
-        int n = 0;
-        while (!stop_) {
-            if (!ready(listener_, POLLIN, 50))
-                continue;
-            const int fd = ::accept4(listener_, nullptr, nullptr, SOCK_CLOEXEC);
-            if (fd >= 0) {
-                serve(fd, ++n == connection_);
-                ::close(fd);
-            }
-        }
+    start([this](int fd) {
+        serve(fd, ++connections_ == connection_);
+        return true;
     });
 }
 
 StallingDimseProxy::~StallingDimseProxy() {
-    stop_ = true;
-    if (thread_.joinable())
-        thread_.join();
-    if (listener_ >= 0)
-        ::close(listener_);
+    stop();
 }
 
 void StallingDimseProxy::serve(int client, bool stall) {
-    const int server = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = htons(uint16_t(target_));
-    if (::connect(server, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-        ::close(server);
+    const int server = connectLoopback(target_);
+    if (server < 0)
         return;
-    }
     // The archive's bytes, PDU by PDU: `left` bytes of the current PDU still to pass on, `cut`
     // the byte count after which nothing more goes (once the chosen PDU began).
     std::string pending;
     int pdata = 0;
     bool stalled = false;
     char buf[65536];
-    while (!stop_) {
+    while (!stopping()) {
         pollfd p[2] = {{client, POLLIN, 0}, {server, short(stalled ? 0 : POLLIN), 0}};
         if (::poll(p, 2, 50) <= 0)
             continue;
         if (p[0].revents) {
             const ssize_t n = ::recv(client, buf, sizeof buf, 0);
-            if (n <= 0 || !sendAll(server, buf, std::size_t(n), stop_))
+            if (n <= 0 || !sendAll(server, buf, std::size_t(n), stopFlag()))
                 break;
         }
         if (stalled || !p[1].revents)
@@ -370,7 +368,7 @@ void StallingDimseProxy::serve(int client, bool stall) {
             if (stall && pending[0] == '\x04' && ++pdata == pdus_) {
                 const std::size_t part = 6 + length / 2;
                 const std::size_t give = std::min(part, pending.size());
-                sendAll(client, pending.data(), give, stop_);
+                sendAll(client, pending.data(), give, stopFlag());
                 stalled = true;
                 ++stalls_;
                 break;
@@ -380,7 +378,7 @@ void StallingDimseProxy::serve(int client, bool stall) {
                     --pdata;  // counted again once whole
                 break;
             }
-            if (!sendAll(client, pending.data(), 6 + length, stop_))
+            if (!sendAll(client, pending.data(), 6 + length, stopFlag()))
                 break;
             pending.erase(0, 6 + length);
         }

@@ -23,6 +23,33 @@ struct HttpRequest {
     std::string header(const std::string& name) const;
 };
 
+// A listening socket on a loopback address (127.0.0.1, 127.0.0.2, ...) at a free port, and the
+// thread that takes its connections one at a time and hands each to `onConnection`, which
+// returns whether the connection is to be closed now (false: it keeps it). The subclass starts
+// it once constructed and calls stop() first in its destructor.
+class LoopbackPeer {
+  public:
+    LoopbackPeer(const LoopbackPeer&) = delete;
+    LoopbackPeer& operator=(const LoopbackPeer&) = delete;
+    int port() const { return port_; }  // 0 when nothing could listen there
+
+  protected:
+    explicit LoopbackPeer(const std::string& address = "127.0.0.1");
+    ~LoopbackPeer();
+    void start(std::function<bool(int fd)> onConnection);
+    void stop();
+    bool stopping() const { return stop_; }
+    const std::atomic<bool>& stopFlag() const { return stop_; }
+
+  private:
+    int listener_ = -1, port_ = 0;
+    std::atomic<bool> stop_{false};
+    std::thread thread_;
+};
+
+// A TCP connection to 127.0.0.1:port; -1 when none could be made.
+int connectLoopback(int port);
+
 // The connection, for a handler: what it sends goes out at once.
 class Responder {
   public:
@@ -42,17 +69,13 @@ class Responder {
     std::size_t sent_ = 0;
 };
 
-class HostileServer {
+class HostileServer : public LoopbackPeer {
   public:
     using Handler = std::function<void(const HttpRequest&, Responder&)>;
 
     // Listens on `address` (a loopback address: 127.0.0.1, 127.0.0.2, ...) at a free port.
     explicit HostileServer(Handler handler, const std::string& address = "127.0.0.1");
     ~HostileServer();
-    HostileServer(const HostileServer&) = delete;
-    HostileServer& operator=(const HostileServer&) = delete;
-
-    int port() const { return port_; }
     // "http://ADDRESS:PORT/dicom-web" (with "USER@" or "USER:PASS@" from `credentials`).
     std::string url(const std::string& credentials = "") const;
     // The request targets so far, in order.
@@ -66,9 +89,6 @@ class HostileServer {
 
     Handler handler_;
     std::string address_;
-    int listener_ = -1, port_ = 0;
-    std::atomic<bool> stop_{false};
-    std::thread acceptor_;
     mutable std::mutex mutex_;
     std::vector<std::thread> connections_;
     std::vector<HttpRequest> requests_;
@@ -99,43 +119,32 @@ std::string seriesItem(const std::string& uid, int number = 1, int instances = 1
 // and answers with the first `bytes` bytes of an A-ASSOCIATE-AC (header and part of its body),
 // then sends nothing more and keeps the connection open: an archive that goes silent
 // mid-association.
-class SilentDicomPeer {
+class SilentDicomPeer : public LoopbackPeer {
   public:
     explicit SilentDicomPeer(std::size_t bytes = 16);
     ~SilentDicomPeer();
-    SilentDicomPeer(const SilentDicomPeer&) = delete;
-    SilentDicomPeer& operator=(const SilentDicomPeer&) = delete;
-    int port() const { return port_; }
     int connections() const { return connections_; }
 
   private:
     std::size_t bytes_;
-    int listener_ = -1, port_ = 0;
-    std::atomic<bool> stop_{false};
+    std::vector<int> open_;  // kept open, silent, until the peer goes
     std::atomic<int> connections_{0};
-    std::thread thread_;
 };
 
 // A loopback TCP proxy in front of a DICOM port that passes both directions whole, except on its
 // `connection`-th connection (one at a time, from 1): there, the archive's `pdus`-th P-DATA-TF
 // PDU goes only as its header and half its body, then nothing more from the archive (what the
 // client sends still reaches it): an archive that stops mid-message.
-class StallingDimseProxy {
+class StallingDimseProxy : public LoopbackPeer {
   public:
     StallingDimseProxy(int target, int pdus, int connection = 1);
     ~StallingDimseProxy();
-    StallingDimseProxy(const StallingDimseProxy&) = delete;
-    StallingDimseProxy& operator=(const StallingDimseProxy&) = delete;
-    int port() const { return port_; }
     int stalls() const { return stalls_; }
 
   private:
     void serve(int client, bool stall);
-    int target_, pdus_, connection_;
-    int listener_ = -1, port_ = 0;
-    std::atomic<bool> stop_{false};
+    int target_, pdus_, connection_, connections_ = 0;
     std::atomic<int> stalls_{0};
-    std::thread thread_;
 };
 
 }  // namespace cv::test
