@@ -6,6 +6,8 @@
 // for --find's limit, a failing series search, a refused STOW-RS. Each asserts the exit status,
 // the message naming the archive (its credentials masked), the time it took, and that nothing was
 // stored. The instances served are the shared 28-slice Philips series.
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -49,6 +51,31 @@ std::string part(const std::string& bytes) {
 }
 std::string closing() {
     return "--" + std::string(kBoundary) + "--\r\n";
+}
+
+// clearview-render with `args` (its output dropped): its peak resident memory in KB, and its
+// exit status through `status`.
+long peakMemoryKb(const std::vector<std::string>& args, int& status) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        const int null = ::open("/dev/null", O_RDWR);
+        for (int fd : {0, 1, 2})
+            ::dup2(null, fd);
+        std::vector<std::string> all = {CLEARVIEW_RENDER_EXE};
+        all.insert(all.end(), args.begin(), args.end());
+        std::vector<char*> argv;
+        for (std::string& a : all)
+            argv.push_back(a.data());
+        argv.push_back(nullptr);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    int raw = 0;
+    rusage usage{};
+    if (pid < 0 || ::wait4(pid, &raw, 0, &usage) != pid)
+        return -1;
+    status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    return usage.ru_maxrss;
 }
 
 // What the service does for each kind of request; unset ones answer as a good service would.
@@ -225,16 +252,12 @@ TEST_F(HostileArchiveTest, DeepOrHugeJsonIsRefusedBeforeParsing) {
         const HostileServer web(service({.studies = [&deep](const HttpRequest&, Responder& out) {
             out.send(dicomJsonAnswer(deep));
         }}));
-        const fs::path rss = dir / "deep.rss";
-        const CliResult r = runCli({"--dicomweb", web.url(), "--find", "PatientID=P*"}, {},
-                                   "/usr/bin/time -f %M -o " + shellQuote(rss.string()));
+        const CliResult r = find(web.url());
         expectRefused(r, web.url(), "nested deeper than 32 levels", 10);
-        // GNU time's last line (before it, "Command exited with non-zero status 3").
-        std::string report = slurp(rss.string());
-        while (!report.empty() && report.back() == '\n')
-            report.pop_back();
-        const long kb = std::strtol(report.substr(report.rfind('\n') + 1).c_str(), nullptr, 10);
+        int status = -1;
+        const long kb = peakMemoryKb({"--dicomweb", web.url(), "--find", "PatientID=P*"}, status);
         std::printf("  16 MB of [: peak memory %ld MB\n", kb >> 10);
+        EXPECT_EQ(status, 3);
         EXPECT_GT(kb, 0);
         EXPECT_LT(kb, 400 << 10) << "the answer was parsed";
     }
