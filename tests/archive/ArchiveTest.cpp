@@ -35,6 +35,7 @@
 #include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
 #include "support/Files.h"
+#include "support/HostileServer.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
 
@@ -369,6 +370,56 @@ TEST_F(ArchiveTest, AWrongAeTitleIsRefused) {
     EXPECT_EQ(usage.status, 2) << usage.err;
 }
 
+// The archive stops mid-message (a proxy passes half of one of its PDUs, then nothing): the
+// search, the retrieve and the echo end within the timeout and 2 s, "stopped answering", and
+// nothing is stored.
+TEST_F(ArchiveTest, AnArchiveStallingMidMessageEndsWithinTheTimeout) {
+    struct Case {
+        const char* name;
+        int pdu;  // the archive's P-DATA-TF cut in half
+        std::vector<std::string> args;
+    };
+    const fs::path store = newStore();
+    const std::vector<Case> cases = {
+        {"C-FIND", 1, {"--find", "PatientID=PLASTIC"}},
+        {"C-GET", 8, {"--study", studyUid, "--store", store.string()}}};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const StallingDimseProxy proxy(archive->dicomPort(), c.pdu);
+        const std::string node = archive->aet() + "@127.0.0.1:" + std::to_string(proxy.port());
+        std::vector<std::string> args = {"--pacs", node, "--timeout", "3"};
+        args.insert(args.end(), c.args.begin(), c.args.end());
+        const CliResult r = runCli(args);
+        EXPECT_EQ(r.status, 3) << r.err;
+        EXPECT_EQ(proxy.stalls(), 1) << r.err;
+        EXPECT_NE(r.err.find(node), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("stopped answering"), std::string::npos) << r.err;
+        EXPECT_LT(r.seconds, 3 + 2.0) << r.err;
+        std::printf("%s stalled mid-PDU: %.2f s: %s", c.name, r.seconds, r.err.c_str());
+    }
+    io::net::StudyStore s(store.string());
+    EXPECT_EQ(s.counts().files, 0);
+    EXPECT_EQ(filesUnder(store / "incoming"), 0);
+    EXPECT_EQ(filesUnder(store / "studies"), 0);
+}
+
+// A C-MOVE to an AE title the archive does not know: exit 3, saying what to configure there.
+TEST_F(ArchiveTest, ACMoveToAnUnknownAeTitleSaysWhatToConfigure) {
+    const fs::path store = newStore();
+    const CliResult r =
+        runCli({"--pacs", pacs(), "--aet", "UNKNOWNAE", "--move-port", std::to_string(freePort()),
+                "--store", store.string(), "--study", studyUid, "--timeout", "3"});
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find(pacs()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("does the archive know our AE title UNKNOWNAE as a C-MOVE destination"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.err.find("sent "), std::string::npos) << r.err;
+    std::printf("%s", r.err.c_str());
+    io::net::StudyStore s(store.string());
+    EXPECT_EQ(s.counts().files, 0);
+}
+
 // Progress of a retrieve through the library (as the window's Archive dialog uses it): each
 // instance written is told, with the count the archive announces; returning false stops the
 // retrieve with Cancelled, the archive still answering afterwards.
@@ -526,70 +577,27 @@ struct Listener {
     Listener& operator=(const Listener&) = delete;
 };
 
-// A server on loopback that takes its connections one at a time on a thread of its own. The
-// subclass starts it once constructed and stops it in its destructor.
-class LoopbackServer {
-  public:
-    virtual ~LoopbackServer() = default;
-    LoopbackServer() = default;
-    LoopbackServer(const LoopbackServer&) = delete;
-    LoopbackServer& operator=(const LoopbackServer&) = delete;
-    int port() const { return listener_.port; }
-    std::string url() const { return "http://127.0.0.1:" + std::to_string(port()) + "/dicom-web"; }
-
-  protected:
-    void start() {
-        thread_ = std::thread([this] {
-            while (!stop_) {
-                pollfd p{listener_.fd, POLLIN, 0};
-                if (::poll(&p, 1, 50) <= 0)
-                    continue;
-                const int client = ::accept4(listener_.fd, nullptr, nullptr, SOCK_CLOEXEC);
-                if (client >= 0) {
-                    serve(client);
-                    ::close(client);
-                }
-            }
-        });
-    }
-    void stop() {
-        stop_ = true;
-        if (thread_.joinable())
-            thread_.join();
-    }
-    bool stopping() const { return stop_; }
-    // One connection (closed afterwards); returns soon once stopping().
-    virtual void serve(int client) = 0;
-
-  private:
-    Listener listener_;
-    std::atomic<bool> stop_{false};
-    std::thread thread_;
-};
-
 // A tiny loopback HTTP proxy in front of Orthanc that passes each answer's first `limit` bytes,
 // then cuts the connection (or, `stall`, sends nothing more and keeps it open): a WADO-RS answer
 // that stops part-way. Answers shorter than the limit (QIDO-RS) pass whole.
-class CuttingProxy : public LoopbackServer {
+class CuttingProxy : public LoopbackPeer {
   public:
     CuttingProxy(int target, std::size_t limit, bool stall)
         : target_(target), limit_(limit), stall_(stall) {
-        start();
+        start([this](int client) {
+            serve(client);
+            return true;
+        });
     }
-    ~CuttingProxy() override { stop(); }
+    ~CuttingProxy() { stop(); }
     int cuts() const { return cuts_; }
+    std::string url() const { return "http://127.0.0.1:" + std::to_string(port()) + "/dicom-web"; }
 
   private:
-    void serve(int client) override {
-        const int server = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-        sockaddr_in a{};
-        a.sin_family = AF_INET;
-        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-        a.sin_port = htons(uint16_t(target_));
-        if (::connect(server, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-            ::close(server);
+    void serve(int client) {
+        const int server = connectLoopback(target_);
+        if (server < 0)
             return;
-        }
         std::size_t passed = 0;
         bool stalled = false;
         char buf[65536];
@@ -628,36 +636,9 @@ class CuttingProxy : public LoopbackServer {
 };
 
 // A loopback HTTP server that answers every request (read whole) with the same reply.
-class CannedServer : public LoopbackServer {
-  public:
-    explicit CannedServer(std::string reply) : reply_(std::move(reply)) { start(); }
-    ~CannedServer() override { stop(); }
-
-  private:
-    void serve(int c) override {
-        std::string request;
-        char buf[65536];
-        std::size_t need = std::string::npos;
-        while (request.size() < need && !stopping()) {
-            pollfd q{c, POLLIN, 0};
-            if (::poll(&q, 1, 2000) <= 0)
-                break;
-            const ssize_t n = ::recv(c, buf, sizeof buf, 0);
-            if (n <= 0)
-                break;
-            request.append(buf, std::size_t(n));
-            const auto end = request.find("\r\n\r\n");
-            if (end != std::string::npos && need == std::string::npos) {
-                std::smatch m;
-                const std::string head = request.substr(0, end);
-                const std::regex length("content-length: *([0-9]+)", std::regex::icase);
-                need = end + 4 + (std::regex_search(head, m, length) ? std::stoul(m[1]) : 0);
-            }
-        }
-        ::send(c, reply_.data(), reply_.size(), MSG_NOSIGNAL);
-    }
-
-    std::string reply_;
+struct CannedServer : HostileServer {
+    explicit CannedServer(const std::string& reply)
+        : HostileServer([reply](const HttpRequest&, Responder& out) { out.send(reply); }) {}
 };
 
 std::string dicomJsonReply(int status, const std::string& reason, const std::string& body) {
@@ -914,6 +895,47 @@ TEST_F(ArchiveTest, DicomWebStoreRefusalIsAnInputError) {
         EXPECT_THROW(io::net::DicomWebArchive(html.url(), 3).retrieve(studyUid, "", folder),
                      InputError);
     }
+}
+
+// Run last: a second study in the archive (one file of the shared GE head). --find lists at
+// most --limit studies over C-FIND (cancelled once one more came) and QIDO-RS, and says there
+// are more; over C-FIND a series search that stops answering is its study's series_error, the
+// studies still listed.
+TEST_F(ArchiveTest, ZFindListsAtMostTheLimitAndReportsAFailingSeriesSearch) {
+    ASSERT_NO_THROW(archive->upload(sharedData("ct/ge-head-tilt-gaps") + "/01.dcm"));
+    for (const std::vector<std::string>& node :
+         {std::vector<std::string>{"--pacs", pacs()},
+          std::vector<std::string>{"--dicomweb", archive->dicomWebUrl()}}) {
+        SCOPED_TRACE(node[0]);
+        std::vector<std::string> args = node;
+        args.insert(args.end(), {"--find", "PatientID=*", "--limit", "1"});
+        const CliResult one = runCli(args);
+        ASSERT_EQ(one.status, 0) << one.err;
+        const json j = json::parse(one.out);
+        EXPECT_EQ(j["studies"].size(), 1u) << one.out;
+        EXPECT_EQ(j["more"], true) << one.out;
+        EXPECT_GE(j["studies"][0]["series"].size(), 1u) << one.out;
+        EXPECT_NE(one.err.find("more studies match than the 1 listed"), std::string::npos)
+            << one.err;
+        args.back() = "2";
+        const CliResult two = runCli(args);
+        ASSERT_EQ(two.status, 0) << two.err;
+        EXPECT_EQ(json::parse(two.out)["studies"].size(), 2u) << two.out;
+        EXPECT_EQ(json::parse(two.out)["more"], false) << two.out;
+    }
+    // The second association (the series searches) stalls in the archive's first answer.
+    const StallingDimseProxy proxy(archive->dicomPort(), 1, 2);
+    const std::string node = archive->aet() + "@127.0.0.1:" + std::to_string(proxy.port());
+    const CliResult r = runCli({"--pacs", node, "--find", "PatientID=*", "--timeout", "3"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(proxy.stalls(), 1);
+    const json j = json::parse(r.out);
+    ASSERT_EQ(j["studies"].size(), 2u) << r.out;
+    const std::string first = j["studies"][0].value("series_error", "");
+    EXPECT_NE(first.find(node + " stopped answering"), std::string::npos) << r.out;
+    EXPECT_TRUE(j["studies"][1].contains("series_error")) << r.out;  // the time was spent
+    EXPECT_LT(r.seconds, 3 + 3 + 2.0);
+    std::printf("a stalled series search over C-FIND: %.2f s\n%s", r.seconds, r.err.c_str());
 }
 
 }  // namespace
