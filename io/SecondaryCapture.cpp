@@ -11,6 +11,7 @@
 #include <filesystem>
 
 #include "io/DicomFile.h"
+#include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
@@ -124,21 +125,14 @@ std::string writeSecondaryCapture(const std::string& path, const CaptureImage& i
     ds->putAndInsertUint8Array(DCM_PixelData, image.rgb.data(),
                                static_cast<unsigned long>(image.rgb.size()));
 
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    const std::string tmp =
-        (dir / ("." + target.filename().string() + "." + std::to_string(::getpid()) + ".tmp"))
-            .string();
-    const OFCondition saved = capture.saveFile(tmp.c_str(), EXS_LittleEndianExplicit);
-    if (saved.bad()) {
-        std::remove(tmp.c_str());
-        throw OutputError(path + ": cannot write the Secondary Capture (" + saved.text() + ")");
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        const std::string why = std::strerror(errno);
-        std::remove(tmp.c_str());
-        throw OutputError(path + ": cannot move the finished file into place (" + why + ")");
-    }
+    // DCMTK writes through stdio and does not report a full disk: the file is made in memory and
+    // written by writeFileAtomic, whose message gives the system's reason.
+    const std::string bytes = bytesWrittenBy(path, [&](const std::string& memory) {
+        const OFCondition saved = capture.saveFile(memory.c_str(), EXS_LittleEndianExplicit);
+        if (saved.bad())
+            throw OutputError(path + ": cannot write the Secondary Capture (" + saved.text() + ")");
+    });
+    writeFileAtomic(path, bytes, overwrite);
     return notice;
 }
 

@@ -1,5 +1,6 @@
 #include "io/SurfaceExport.h"
 
+#include <vtkErrorCode.h>
 #include <vtkFlyingEdges3D.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
@@ -10,12 +11,9 @@
 #include <vtkSTLWriter.h>
 #include <vtkShortArray.h>
 
-#include <unistd.h>
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
 
+#include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
 #include "io/data/Volume.h"
 
@@ -57,26 +55,18 @@ std::size_t writeSurfaceStl(const std::string& path, const Volume& indicator, bo
         reverse->Update();
         out = reverse->GetOutput();
     }
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    if (!fs::is_directory(dir))
-        throw OutputError(path + ": the folder " + dir.string() + " does not exist");
-    const std::string tmp =
-        (dir / ("." + target.filename().string() + "." + std::to_string(::getpid()) + ".tmp"))
-            .string();
-    vtkNew<vtkSTLWriter> writer;
-    writer->SetInputData(out);
-    writer->SetFileName(tmp.c_str());
-    writer->SetFileTypeToBinary();
-    if (writer->Write() != 1 || writer->GetErrorCode() != 0) {
-        std::remove(tmp.c_str());
-        throw OutputError(path + ": cannot write the STL file");
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        const std::string why = std::strerror(errno);
-        std::remove(tmp.c_str());
-        throw OutputError(path + ": cannot move the finished file into place (" + why + ")");
-    }
+    // VTK writes through stdio and does not report a full disk: the file is made in memory and
+    // written by writeFileAtomic, whose message gives the system's reason.
+    const std::string bytes = bytesWrittenBy(path, [&](const std::string& memory) {
+        vtkNew<vtkSTLWriter> writer;
+        writer->SetInputData(out);
+        writer->SetFileName(memory.c_str());
+        writer->SetFileTypeToBinary();
+        if (writer->Write() != 1 || writer->GetErrorCode() != 0)
+            throw OutputError(path + ": cannot write the STL file (" +
+                              vtkErrorCode::GetStringFromErrorCode(writer->GetErrorCode()) + ")");
+    });
+    writeFileAtomic(path, bytes, overwrite);
     return std::size_t(out->GetNumberOfPolys());
 }
 

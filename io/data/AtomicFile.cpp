@@ -6,6 +6,10 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <sys/mman.h>
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -13,6 +17,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <set>
 
 #include "io/data/Error.h"
 
@@ -136,6 +142,31 @@ class CommitGuard {
                 onSignal(sig);
     }
 };
+
+// ---- Unnamed temporaries (O_TMPFILE): their /proc/self/fd paths, so that writeFileAtomic knows
+// a path stage() returned.
+
+std::mutex gUnnamedMutex;
+std::set<std::string> gUnnamed;
+
+std::string procPath(int fd) {
+    return "/proc/self/fd/" + std::to_string(fd);
+}
+
+bool isUnnamedTemporary(const std::string& path) {
+    const std::lock_guard<std::mutex> lock(gUnnamedMutex);
+    return gUnnamed.count(path) > 0;
+}
+
+// An unnamed file in `folder`, open for writing, or -1 where the file system (or a missing /proc,
+// through which writers open it and commit() names it) does not allow one: then the caller uses
+// a named temporary, and a failure to create one says why.
+int unnamedFile(const std::string& folder) {
+    static const bool proc = ::access("/proc/self/fd", X_OK) == 0;
+    if (!proc)
+        return -1;
+    return ::open(folder.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+}
 
 // ---- Targets
 
@@ -287,6 +318,17 @@ bool insideOwnStagingFolder(const std::string& path) {
     return folder.rfind(own, 0) == 0;
 }
 
+// The bytes straight into a temporary of this process (truncated first). /proc/self/fd/N is a
+// link by nature: O_NOFOLLOW only for a named one.
+void writeTemporary(const std::string& path, std::string_view bytes) {
+    const int flags =
+        O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | (isUnnamedTemporary(path) ? 0 : O_NOFOLLOW);
+    const int fd = ::open(path.c_str(), flags, 0666);
+    if (fd < 0)
+        throw OutputError(path + ": cannot create the file (" + why(errno) + ")");
+    writeAll(fd, bytes, path);
+}
+
 bool unsupported(int e) {
     return e == EINVAL || e == ENOSYS || e == EOPNOTSUPP || e == EPERM;
 }
@@ -320,7 +362,6 @@ std::vector<std::string> OutputFiles::targets() const {
 std::string OutputFiles::stagingFolder(const std::string& folder, const std::string& target) {
     if (const auto it = staging_.find(folder); it != staging_.end())
         return it->second;
-    removeStaleTemporaries(folder);
     std::string tmpl =
         folder + "/" + std::string(kTemporaryPrefix) + std::to_string(::getpid()) + "-XXXXXX";
     if (!::mkdtemp(tmpl.data()))
@@ -349,19 +390,31 @@ std::string OutputFiles::stage(const std::string& target, const std::string& wha
     o.dev = t.st.st_dev;
     o.ino = t.st.st_ino;
     o.mode = t.exists ? (t.st.st_mode & 0777) : (0666 & ~currentUmask());
-    // A short name whatever the target's length; the extension kept for writers that look at it.
-    std::string ext = fs::path(t.path).extension().string();
-    if (ext.size() > 16)
-        ext.clear();
-    o.staged = stagingFolder(t.folder, target) + "/" + std::to_string(outputs_.size()) + ext;
+    if (std::find(swept_.begin(), swept_.end(), t.folder) == swept_.end()) {
+        removeStaleTemporaries(t.folder);
+        swept_.push_back(t.folder);
+    }
+    o.fd = unnamedFile(t.folder);
+    if (o.fd >= 0) {
+        o.staged = procPath(o.fd);
+        const std::lock_guard<std::mutex> lock(gUnnamedMutex);
+        gUnnamed.insert(o.staged);
+    } else {
+        // A short name whatever the target's length; the extension kept for writers that look
+        // at it.
+        std::string ext = fs::path(t.path).extension().string();
+        if (ext.size() > 16)
+            ext.clear();
+        o.staged = stagingFolder(t.folder, target) + "/" + std::to_string(outputs_.size()) + ext;
+    }
     outputs_.push_back(o);
     return o.staged;
 }
 
 void OutputFiles::write(const std::string& target,
                         const std::function<void(const std::string&)>& writer) {
-    const Output* found = nullptr;
-    for (const Output& o : outputs_)
+    Output* found = nullptr;
+    for (Output& o : outputs_)
         if (o.target == target)
             found = &o;
     if (!found)
@@ -374,7 +427,9 @@ void OutputFiles::write(const std::string& target,
         return message;
     };
     try {
+        found->written = false;
         writer(staged);
+        found->written = true;
     } catch (const InputError& e) {
         throw InputError(named(e.what()));
     } catch (const OutputError& e) {
@@ -397,14 +452,18 @@ void OutputFiles::commit() {
     std::vector<struct stat> staged(outputs_.size());
     for (std::size_t i = 0; i < outputs_.size(); ++i) {
         Output& o = outputs_[i];
-        const int fd = ::open(o.staged.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+        if (!o.written)
+            throw OutputError(o.target + ": the output was not written");
+        const int fd =
+            o.fd >= 0 ? o.fd : ::open(o.staged.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
         if (fd < 0)
             throw OutputError(o.target + ": the output was not written");
         const bool ok = ::fstat(fd, &staged[i]) == 0 && S_ISREG(staged[i].st_mode);
         const int synced = ok ? ::fsync(fd) : 0;
         const int syncError = errno;
         ::fchmod(fd, o.mode);
-        ::close(fd);
+        if (fd != o.fd)
+            ::close(fd);
         if (!ok)
             throw OutputError(o.target + ": the output was not written as a file");
         if (synced != 0 && syncError != EINVAL)
@@ -471,7 +530,19 @@ void OutputFiles::commit() {
     CommitGuard guard;
     try {
         for (std::size_t i = 0; i < outputs_.size(); ++i) {
-            const Output& o = outputs_[i];
+            Output& o = outputs_[i];
+            if (o.fd >= 0 && o.staged == procPath(o.fd)) {
+                // An unnamed file gets its name by an exclusive link; to replace a file it is
+                // given a name in a staging folder first, and then goes the way of named ones.
+                if (::linkat(AT_FDCWD, o.staged.c_str(), AT_FDCWD, o.resolved.c_str(),
+                             AT_SYMLINK_FOLLOW) == 0) {
+                    placed.push_back({i, How::Created, {}});
+                    continue;
+                }
+                if (errno == EEXIST && !overwrite_)
+                    throw exists(o);
+                nameUnnamed(o, i);
+            }
             if (::renameat2(AT_FDCWD, o.staged.c_str(), AT_FDCWD, o.resolved.c_str(),
                             RENAME_NOREPLACE) == 0) {
                 placed.push_back({i, How::Created, {}});
@@ -535,7 +606,25 @@ void OutputFiles::commit() {
     discard();
 }
 
+void OutputFiles::nameUnnamed(Output& o, std::size_t index) {
+    const std::string folder = fs::path(o.resolved).parent_path().string();
+    const std::string named = stagingFolder(folder, o.target) + "/" + std::to_string(index);
+    if (::linkat(AT_FDCWD, o.staged.c_str(), AT_FDCWD, named.c_str(), AT_SYMLINK_FOLLOW) != 0)
+        throw OutputError(o.target + ": cannot move the finished file into place (" + why(errno) +
+                          ")");
+    o.staged = named;
+}
+
 void OutputFiles::discard() noexcept {
+    for (Output& o : outputs_)
+        if (o.fd >= 0) {
+            {
+                const std::lock_guard<std::mutex> lock(gUnnamedMutex);
+                gUnnamed.erase(procPath(o.fd));
+            }
+            ::close(o.fd);  // an unnamed file not linked into place is gone with it
+            o.fd = -1;
+        }
     for (int slot : slots_)
         unregisterFolder(slot);
     slots_.clear();
@@ -551,24 +640,52 @@ void checkOutputFile(const std::string& target, bool overwrite, const ProtectedP
 }
 
 void writeFileAtomic(const std::string& path, std::string_view bytes, bool overwrite) {
-    if (insideOwnStagingFolder(path)) {
-        const int fd =
-            ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0666);
-        if (fd < 0)
-            throw OutputError(path + ": cannot create the file (" + why(errno) + ")");
-        writeAll(fd, bytes, path);
+    if (insideOwnStagingFolder(path) || isUnnamedTemporary(path)) {
+        writeTemporary(path, bytes);
         return;
     }
     OutputFiles out(overwrite);
     out.stage(path);
-    out.write(path, [&](const std::string& tmp) {
-        const int fd =
-            ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
-        if (fd < 0)
-            throw OutputError(tmp + ": cannot create the file (" + why(errno) + ")");
-        writeAll(fd, bytes, tmp);
-    });
+    out.write(path, [&](const std::string& tmp) { writeTemporary(tmp, bytes); });
     out.commit();
+}
+
+std::string bytesWrittenBy(const std::string& target,
+                           const std::function<void(const std::string& path)>& writer) {
+    const int fd = ::memfd_create("clearview-output", MFD_CLOEXEC);
+    if (fd < 0)
+        throw OutputError(target + ": no memory for the file (" + why(errno) + ")");
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    struct stat st {};
+    try {
+        writer(procPath(fd));
+    } catch (const Cancelled&) {
+        throw;
+    } catch (const std::exception&) {
+        // A file size limit (ulimit -f) holds for a file in memory too, and the library's message
+        // does not say so: it is the reason, as the file itself would have failed with it.
+        rlimit limit{};
+        if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
+            ::fstat(fd, &st) == 0 && rlim_t(st.st_size) >= limit.rlim_cur)
+            throw OutputError(target + ": writing failed (" + why(EFBIG) + ")");
+        throw;
+    }
+    if (::fstat(fd, &st) != 0)
+        throw OutputError(target + ": the file made in memory cannot be read (" + why(errno) + ")");
+    std::string bytes(std::size_t(st.st_size), '\0');
+    for (std::size_t got = 0; got < bytes.size();) {
+        const ssize_t n = ::pread(fd, bytes.data() + got, bytes.size() - got, off_t(got));
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            throw OutputError(target + ": the file made in memory cannot be read (" +
+                              why(n < 0 ? errno : EIO) + ")");
+        got += std::size_t(n);
+    }
+    return bytes;
 }
 
 int removeStaleTemporaries(const std::string& folder) {

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -70,6 +71,62 @@ TEST(AtomicFile, ALegalNameOf254CharactersWorks) {
     EXPECT_EQ(slurp(d / name), "png bytes");
     EXPECT_EQ(entries(d), 1u);
     fs::remove_all(d);
+}
+
+TEST(OutputFiles, AnUnnamedTemporaryHasNoNameUntilTheCommit) {
+    const fs::path d = freshDir("unnamed");
+    {
+        OutputFiles out(false);
+        const std::string tmp = out.stage((d / "a.png").string());
+        if (tmp.rfind("/proc/self/fd/", 0) != 0)
+            GTEST_SKIP() << "the file system of " << d << " has no unnamed files (O_TMPFILE)";
+        out.write((d / "a.png").string(),
+                  [](const std::string& t) { std::ofstream(t) << "image"; });
+        EXPECT_EQ(entries(d), 0u)
+            << "written, and nothing named in the folder (kill -9 leaves none)";
+        out.commit();
+    }
+    EXPECT_EQ(slurp(d / "a.png"), "image");
+    EXPECT_EQ(entries(d), 1u);
+    {
+        // Replacing: named in a staging folder for the exchange only, which goes with it.
+        OutputFiles out(true);
+        out.stage((d / "a.png").string());
+        out.write((d / "a.png").string(),
+                  [](const std::string& t) { std::ofstream(t) << "newer"; });
+        EXPECT_EQ(entries(d), 1u);
+        out.commit();
+    }
+    EXPECT_EQ(slurp(d / "a.png"), "newer");
+    EXPECT_EQ(entries(d), 1u);
+    {
+        // Dropped: nothing is left; a writer that writes through writeFileAtomic writes straight.
+        OutputFiles out(false);
+        out.stage((d / "b.json").string());
+        out.write((d / "b.json").string(), [](const std::string& t) { writeFileAtomic(t, "{}"); });
+    }
+    EXPECT_EQ(entries(d), 1u);
+    OutputFiles out(false);
+    out.stage((d / "b.json").string());
+    out.write((d / "b.json").string(), [](const std::string& t) { writeFileAtomic(t, "{}"); });
+    out.commit();
+    EXPECT_EQ(slurp(d / "b.json"), "{}");
+    EXPECT_EQ(entries(d), 2u);
+    fs::remove_all(d);
+}
+
+TEST(AtomicFile, BytesWrittenByAStdioWriterAreWhatItWrote) {
+    const std::string bytes = bytesWrittenBy("x.stl", [](const std::string& path) {
+        std::FILE* f = std::fopen(path.c_str(), "wb");
+        ASSERT_TRUE(f);
+        std::fputs("solid? no: binary", f);
+        std::fclose(f);
+    });
+    EXPECT_EQ(bytes, "solid? no: binary");
+    const std::string m = messageOf([] {
+        bytesWrittenBy("x.stl", [](const std::string&) { throw OutputError("x.stl: refused"); });
+    });
+    EXPECT_EQ(m, "x.stl: refused");
 }
 
 TEST(OutputFiles, NothingAppearsUnlessEveryOutputWasWritten) {
