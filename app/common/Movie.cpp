@@ -49,12 +49,14 @@ struct MovieWriter::State {
     SwsContext* scale = nullptr;
     AVFrame* frame = nullptr;
     AVPacket* packet = nullptr;
-    bool headerWritten = false, finished = false;
+    bool finishing = false;  // finish() was called: it runs av_write_trailer, once
+    bool finished = false;   // and it succeeded
     int64_t next = 0;
 
+    // A movie not finished is dropped (it was written to a temporary), so no trailer is written
+    // here: after a failed av_write_trailer (a full disk) a second one crashes in the muxer.
+    // avformat_free_context releases what the muxer holds.
     ~State() {
-        if (headerWritten && !finished)
-            av_write_trailer(format);  // a readable file, though the caller drops it
         if (format && format->pb)
             avio_closep(&format->pb);
         avformat_free_context(format);
@@ -64,9 +66,19 @@ struct MovieWriter::State {
         av_packet_free(&packet);
     }
 
+    // A failed call's reason. The file's own write error (ENOSPC, EFBIG) is kept by the I/O
+    // context, and is the reason where there is one.
     void check(int code, const char* what) const {
         if (code < 0)
-            throw OutputError(path + ": " + what + " (" + avError(code) + ")");
+            throw OutputError(path + ": " + what + " (" + avError(ioError(code)) + ")");
+    }
+    int ioError(int otherwise = 0) const {
+        return format && format->pb && format->pb->error < 0 ? format->pb->error : otherwise;
+    }
+    // Writes may fail unseen by the muxer (buffered): the I/O context says so.
+    void checkWritten(const char* what) const {
+        if (const int e = ioError())
+            throw OutputError(path + ": " + what + " (" + avError(e) + ")");
     }
 
     // Sends `f` (nullptr: flush) and writes every packet the encoder has ready.
@@ -81,6 +93,7 @@ struct MovieWriter::State {
             av_packet_rescale_ts(packet, codec->time_base, stream->time_base);
             packet->stream_index = stream->index;
             check(av_interleaved_write_frame(format, packet), "cannot write the movie");
+            checkWritten("cannot write the movie");
         }
     }
 };
@@ -132,7 +145,6 @@ MovieWriter::MovieWriter(const std::string& path, int width, int height, int fps
     const int header = avformat_write_header(st.format, &options);
     av_dict_free(&options);
     st.check(header, "cannot write the movie's header");
-    st.headerWritten = true;
     st.frame = av_frame_alloc();
     st.packet = av_packet_alloc();
     if (!st.frame || !st.packet)
@@ -168,10 +180,15 @@ void MovieWriter::finish() {
     State& st = *state_;
     if (st.finished)
         return;
+    if (st.finishing)
+        throw OutputError(st.path + ": the movie could not be finished");
+    st.finishing = true;
     st.encode(nullptr);
     st.check(av_write_trailer(st.format), "cannot finish the movie");
-    st.finished = true;
+    avio_flush(st.format->pb);
+    st.checkWritten("cannot write the movie");
     st.check(avio_closep(&st.format->pb), "cannot close the movie file");
+    st.finished = true;
 }
 
 void writeOrbitMovie(
