@@ -1,8 +1,12 @@
-// The outputs of a run under stress (issue 17): killed with kill -9 while it writes each kind of
-// output, no partial output is visible and the next run is unaffected (its left-over temporaries
-// are recognised and removed); two runs writing the same file at once cannot both win.
+// The outputs of a run under stress: killed with kill -9 while it writes each kind of output, no
+// partial output is visible and the next run is unaffected (unnamed temporaries leave nothing;
+// named ones are recognised and removed); two runs writing the same file at once cannot both win;
+// a full disk (a small tmpfs, as root) and a file size limit fail each kind of output with exit 3
+// and the system's reason, leaving nothing.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/mount.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <csignal>
@@ -78,10 +82,33 @@ std::set<std::string> namesIn(const fs::path& d) {
     return out;
 }
 
-// A staged file of the kind (its name contains `ext`) with bytes in it, in a staging folder of
-// process `pid` in `d`.
-bool stagedWithBytes(const fs::path& d, pid_t pid, const std::string& ext) {
+// The unnamed temporaries (O_TMPFILE) process `pid` holds open in `d` that have bytes in them:
+// /proc/PID/fd/N reads "D/#INODE (deleted)" for them (one file may be open twice: counted once).
+std::size_t unnamedWithBytes(const fs::path& d, pid_t pid) {
     std::error_code ec;
+    std::set<ino_t> files;
+    const std::string prefix = d.string() + "/#";
+    for (const auto& e : fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
+        const std::string target = fs::read_symlink(e.path(), ec).string();
+        struct stat st {};
+        if (!ec && target.rfind(prefix, 0) == 0 && target.find(" (deleted)") != std::string::npos &&
+            ::stat(e.path().c_str(), &st) == 0 && st.st_size > 0)
+            files.insert(st.st_ino);
+    }
+    return files.size();
+}
+
+// The output of the kind being written by process `pid` in `d`: a staged file of the kind (its
+// name contains `ext`) with bytes in it in a staging folder of the process, or, with unnamed
+// temporaries, more than `writtenBefore` of them with bytes (the outputs are written in turn).
+bool stagedWithBytes(const fs::path& d, pid_t pid, const std::string& ext,
+                     std::size_t writtenBefore = 0, bool* unnamed = nullptr) {
+    std::error_code ec;
+    if (unnamedWithBytes(d, pid) > writtenBefore) {
+        if (unnamed)
+            *unnamed = true;
+        return true;
+    }
     const std::string own = std::string(kPrefix) + std::to_string(pid) + "-";
     for (const auto& e : fs::directory_iterator(d, ec)) {
         if (e.path().filename().string().rfind(own, 0) != 0)
@@ -114,6 +141,15 @@ void expectComplete(const fs::path& p) {
     }
 }
 
+// The order in which clearview-render writes its outputs (app/cli/main.cpp).
+std::size_t writeRank(const std::string& option) {
+    const char* order[] = {"--export-stl", "--out", "--dicom-sc", "--movie", "--save-session"};
+    for (std::size_t i = 0; i < std::size(order); ++i)
+        if (option == order[i])
+            return i;
+    return std::size(order);
+}
+
 struct KillCase {
     const char* kind;                // the output being written when the kill comes
     std::vector<std::string> input;  // input and view options
@@ -140,10 +176,18 @@ TEST_P(KillDuringWrite, LeavesNoPartialOutputAndTheNextRunIsUnaffected) {
     }
     const fs::path err =
         fs::path(test::outputDir()) / "outputs" / (std::string("kill-") + c.kind + ".err");
+    // With unnamed temporaries: how many outputs are written before the kind's.
+    std::size_t before = 0;
+    std::size_t rank = 0;
+    for (const auto& [option, name] : c.outputs)
+        if (fs::path(name).extension() == std::string(".") + c.kind)
+            rank = writeRank(option);
+    for (const auto& [option, name] : c.outputs)
+        before += writeRank(option) < rank;
     const pid_t pid = spawnCli(args, err);
     const auto start = std::chrono::steady_clock::now();
-    bool seen = false;
-    while (!(seen = stagedWithBytes(d, pid, std::string(".") + c.kind)) &&
+    bool seen = false, unnamed = false;
+    while (!(seen = stagedWithBytes(d, pid, std::string(".") + c.kind, before, &unnamed)) &&
            std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
         if (::waitpid(pid, nullptr, WNOHANG) == pid)
             break;  // ended before writing: see below
@@ -170,6 +214,9 @@ TEST_P(KillDuringWrite, LeavesNoPartialOutputAndTheNextRunIsUnaffected) {
         EXPECT_EQ(visible, targets.size()) << "all or none";
         for (const fs::path& t : targets)
             expectComplete(t);
+    } else if (unnamed) {
+        // Unnamed temporaries (O_TMPFILE) go with the process: nothing at all is left.
+        EXPECT_TRUE(namesIn(d).empty()) << "kill -9 left " << namesIn(d).size() << " file(s)";
     } else {
         // The staging folder is left, recognisably named after the dead process.
         bool left = false;
@@ -177,6 +224,7 @@ TEST_P(KillDuringWrite, LeavesNoPartialOutputAndTheNextRunIsUnaffected) {
             left |= n.rfind(kPrefix + std::to_string(pid) + "-", 0) == 0;
         EXPECT_TRUE(left) << "a kill -9 cannot be cleaned up after; the next run does it";
     }
+    RecordProperty("temporaries", unnamed ? "unnamed (O_TMPFILE)" : "named staging folder");
 
     // The next run, the same command (with --force only where the outputs exist now).
     std::vector<std::string> again = args;
@@ -276,6 +324,108 @@ TEST(Outputs, AnInterruptedRunRemovesItsTemporaries) {
     for (const std::string& n : left)
         EXPECT_NE(n.rfind(kPrefix, 0), 0u) << "no temporary left: " << n;
 }
+
+// ---- A full disk, a file size limit: each kind of output fails with exit 3 and the system's
+// reason, and leaves nothing (no partial output, no temporary).
+
+struct FullCase {
+    const char* name;
+    std::vector<std::string> args;  // "@" stands for the output folder
+    std::string output;             // the file name that must be named in the message
+    int freeKb;                     // left free on the 512 KB tmpfs
+    int sizeLimitKb;                // ulimit -f for the size-limit run
+};
+
+void PrintTo(const FullCase& c, std::ostream* os) {
+    *os << c.name;
+}
+
+std::vector<std::string> withFolder(const std::vector<std::string>& args, const fs::path& d) {
+    std::vector<std::string> out;
+    for (const std::string& a : args) {
+        const std::size_t at = a.find('@');
+        out.push_back(at == std::string::npos ? a
+                                              : a.substr(0, at) + d.string() + a.substr(at + 1));
+    }
+    return out;
+}
+
+class FullDisk : public ::testing::TestWithParam<FullCase> {};
+
+// A tmpfs of 512 KB of the test's own, filled up to `freeKb`; unmounted at the end.
+class SmallTmpfs {
+  public:
+    explicit SmallTmpfs(const fs::path& d) : d_(d) {
+        mounted_ = ::mount("tmpfs", d.c_str(), "tmpfs", 0, "size=512k,mode=0755") == 0;
+        if (!mounted_)
+            error_ = std::strerror(errno);
+    }
+    ~SmallTmpfs() {
+        if (mounted_)
+            ::umount2(d_.c_str(), MNT_DETACH);
+    }
+    bool mounted() const { return mounted_; }
+    const std::string& error() const { return error_; }
+    // Writes "filler" until only `freeKb` are left (or the tmpfs is full).
+    void fill(int freeKb) const {
+        const int fd = ::open((d_ / "filler").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        const std::string block(4096, 'f');
+        const long blocks = (512 - freeKb) / 4;
+        for (long i = 0; i<blocks&& ::write(fd, block.data(), block.size())> 0; ++i) {
+        }
+        ::close(fd);
+    }
+
+  private:
+    fs::path d_;
+    bool mounted_ = false;
+    std::string error_;
+};
+
+TEST_P(FullDisk, FailsWithTheSystemsReasonAndLeavesNothing) {
+    const FullCase& c = GetParam();
+    if (::geteuid() != 0)
+        GTEST_SKIP() << "a full disk needs a small tmpfs, which only root may mount";
+    const fs::path d = freshDir(std::string("full-") + c.name);
+    const SmallTmpfs tmpfs(d);
+    if (!tmpfs.mounted())
+        GTEST_SKIP() << "cannot mount a tmpfs here (" << tmpfs.error() << ")";
+    tmpfs.fill(c.freeKb);
+    const test::CliResult r = test::runCli(withFolder(c.args, d));
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find((d / c.output).string() + ": "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+    EXPECT_EQ(namesIn(d), std::set<std::string>{"filler"}) << "no partial output, no temporary";
+}
+
+TEST_P(FullDisk, AFileSizeLimitFailsWithTheSystemsReasonAndLeavesNothing) {
+    const FullCase& c = GetParam();
+    const fs::path d = freshDir(std::string("size-limit-") + c.name);
+    const test::CliResult r =
+        test::runCli(withFolder(c.args, d), {}, "ulimit -f " + std::to_string(c.sizeLimitKb) + ";");
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find((d / c.output).string() + ": "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+    EXPECT_TRUE(namesIn(d).empty()) << "no partial output, no temporary";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryOutputKind, FullDisk,
+    ::testing::Values(
+        FullCase{"png", {"--size", "400x300", "--out", "@/f.png"}, "f.png", 0, 4},
+        FullCase{"dicom_sc", {"--size", "400x300", "--dicom-sc", "@/f.dcm"}, "f.dcm", 0, 4},
+        FullCase{"stl", {"--sample", "abdomen", "--export-stl", "liver=@/f.stl"}, "f.stl", 0, 64},
+        FullCase{"session", {"--size", "400x300", "--save-session", "@/f.json"}, "f.json", 0, 1},
+        FullCase{
+            "movie", {"--size", "320x240", "--frames", "12", "--movie", "@/f.mp4"}, "f.mp4", 0, 1},
+        // Room for the header and the frames, none for the index: av_write_trailer fails (it
+        // once ran a second time from the destructor, and crashed).
+        FullCase{"movie_trailer",
+                 {"--size", "320x240", "--frames", "12", "--movie", "@/f.mp4"},
+                 "f.mp4",
+                 16,
+                 24}),
+    [](const ::testing::TestParamInfo<FullCase>& param) { return std::string(param.param.name); });
 
 }  // namespace
 }  // namespace cv
