@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -27,6 +28,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/common/ExitCodes.h"
+#include "app/common/OutputPolicy.h"
+#include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
 
 namespace cv::app {
@@ -50,6 +53,44 @@ std::string canonical(const fs::path& p) {
     std::error_code ec;
     const fs::path c = fs::weakly_canonical(p, ec);
     return (ec ? p.lexically_normal() : c).string();
+}
+
+// The status of `path` (symbolic links followed): 0, or the errno that stat gave.
+int statusOf(const std::string& path, struct stat& st) {
+    return ::stat(path.c_str(), &st) == 0 ? 0 : errno;
+}
+
+// stat's "there is no such file" (the job says so itself when it runs), as against a path that
+// cannot be checked at all.
+bool missing(int err) {
+    return err == ENOENT || err == ENOTDIR;
+}
+
+// A path of a line that cannot be checked: the job's problem.
+std::string uncheckable(const std::string& what, const std::string& path, int err) {
+    return what + " " + path + " cannot be checked (" + std::strerror(err) + ")";
+}
+
+// What an existing output that is no regular file is, in words.
+std::string kindOf(mode_t mode) {
+    if (S_ISDIR(mode))
+        return "a folder";
+    if (S_ISCHR(mode) || S_ISBLK(mode))
+        return "a device";
+    if (S_ISFIFO(mode))
+        return "a named pipe (FIFO)";
+    if (S_ISSOCK(mode))
+        return "a socket";
+    return "not a regular file";
+}
+
+// A regular file at `path` now (the output of a finished job; a folder or device is none).
+bool regularFile(const std::string& path, struct stat* st = nullptr) {
+    struct stat s {};
+    const bool regular = ::stat(path.c_str(), &s) == 0 && S_ISREG(s.st_mode);
+    if (st)
+        *st = s;
+    return regular;
 }
 
 std::vector<std::string> splitTabs(const std::string& line) {
@@ -119,6 +160,8 @@ std::string selfExecutable() {
 
 struct Running {
     BatchJob job;
+    bool outputExisted = false;  // and then its identity, to tell a new file from the old one
+    struct stat before {};
     pid_t pid = -1;
     int errFd = -1;
     Clock::time_point started;
@@ -130,7 +173,8 @@ struct Running {
 Running startJob(const BatchJob& job, const BatchOptions& o, const std::string& self) {
     std::vector<std::string> args{self};
     args.insert(args.end(), o.jobArgs.begin(), o.jobArgs.end());
-    args.push_back(fs::is_directory(job.input) ? "--dicom" : "--volume");
+    std::error_code ec;
+    args.push_back(fs::is_directory(job.input, ec) ? "--dicom" : "--volume");
     args.push_back(job.input);
     args.push_back("--out");
     args.push_back(job.output);
@@ -145,6 +189,7 @@ Running startJob(const BatchJob& job, const BatchOptions& o, const std::string& 
 
     Running r;
     r.job = job;
+    r.outputExisted = ::stat(job.output.c_str(), &r.before) == 0;
     r.errFd = anonymousFile();
     const int devNull = open("/dev/null", O_RDWR | O_CLOEXEC);
     const pid_t parent = getpid();
@@ -177,6 +222,17 @@ Running startJob(const BatchJob& job, const BatchOptions& o, const std::string& 
     return r;
 }
 
+// The job's output was placed while it ran: a regular file that was not there before (or another
+// file than the one that was: outputs are replaced whole, by a new file).
+bool outputPlaced(const Running& r) {
+    struct stat now {};
+    if (!regularFile(r.job.output, &now))
+        return false;
+    return !r.outputExisted || now.st_dev != r.before.st_dev || now.st_ino != r.before.st_ino ||
+           now.st_mtim.tv_sec != r.before.st_mtim.tv_sec ||
+           now.st_mtim.tv_nsec != r.before.st_mtim.tv_nsec;
+}
+
 std::string signalName(int sig) {
     const char* d = strsignal(sig);
     return "signal " + std::to_string(sig) + (d ? std::string(" (") + d + ")" : "");
@@ -186,21 +242,35 @@ std::string signalName(int sig) {
 
 std::vector<BatchJob> readBatchList(const std::string& listFile) {
     struct stat st {};
-    if (stat(listFile.c_str(), &st) != 0)
-        throw InputError(listFile + ": no such batch list file");
+    if (const int err = statusOf(listFile, st); err != 0)
+        throw InputError(listFile + (missing(err)
+                                         ? std::string(": no such batch list file")
+                                         : std::string(": the batch list cannot be read (") +
+                                               std::strerror(err) + ")"));
     if (!S_ISREG(st.st_mode))
         throw InputError(listFile + ": the batch list is not a regular file");
-    if (st.st_size > (64 << 20))
+    constexpr std::uint64_t kMaxListBytes = std::uint64_t(64) << 20;
+    if (std::uint64_t(st.st_size) > kMaxListBytes)
         throw InputError(listFile + ": the batch list is larger than 64 MB");
-    std::ifstream in(listFile, std::ios::binary);
-    if (!in)
-        throw InputError(listFile + ": the batch list cannot be read: " + std::strerror(errno));
+    // Read through BoundedFile: what is opened is checked again (never a pipe swapped in).
+    std::istringstream in(readWholeFile(listFile, "the batch list", kMaxListBytes));
     const fs::path folder = fs::absolute(listFile).parent_path();
     auto resolve = [&folder](const std::string& p) {
         return (fs::path(p).is_absolute() ? fs::path(p) : folder / p).lexically_normal().string();
     };
     std::vector<BatchJob> jobs;
     std::map<std::string, int> outputs;  // canonical output -> line
+    std::set<std::string> folders;       // canonical DICOM folders of the list
+    // What the batch reads, which no output may be: by canonical path and by identity.
+    std::map<std::string, std::pair<int, std::string>> read;  // path -> line, what
+    std::map<std::pair<dev_t, ino_t>, std::pair<int, std::string>> readIds;
+    auto reads = [&](const std::string& path, int line, const std::string& what) {
+        read.emplace(canonical(path), std::pair(line, what));
+        struct stat rs {};
+        if (::stat(path.c_str(), &rs) == 0 && S_ISREG(rs.st_mode))
+            readIds.emplace(std::pair(rs.st_dev, rs.st_ino), std::pair(line, what));
+    };
+    reads(listFile, 0, "the batch list");
     std::string line;
     for (int number = 1; std::getline(in, line); ++number) {
         if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0)
@@ -218,37 +288,58 @@ std::vector<BatchJob> readBatchList(const std::string& listFile) {
         for (std::size_t i = 0; i < f.size(); ++i)
             if (f[i].empty())
                 throw InputError(where() + "column " + std::to_string(i + 1) + " is empty");
-        BatchJob job{number, resolve(f[0]), resolve(f[1]), f.size() > 2 ? resolve(f[2]) : ""};
+        BatchJob job{number, resolve(f[0]), resolve(f[1]), f.size() > 2 ? resolve(f[2]) : "", ""};
         const auto [it, isNew] = outputs.emplace(canonical(job.output), number);
         if (!isNew)
             throw InputError(where() + "the output " + job.output + " is also the output of line " +
                              std::to_string(it->second));
+        // An output that exists must be a file a PNG may replace: a device or a folder is refused
+        // now, not "skipped" as done.
+        struct stat os {};
+        const int outErr = statusOf(job.output, os);
+        if (outErr == 0 && !S_ISREG(os.st_mode))
+            throw InputError(where() + "the output " + job.output + " is " + kindOf(os.st_mode) +
+                             ", not a file an image may be written to");
+        struct stat is {};
+        const int inErr = statusOf(job.input, is);
+        if (inErr == 0 && S_ISDIR(is.st_mode))
+            folders.insert(canonical(job.input));
+        reads(job.input, number, "the input");
+        if (inErr == 0 && S_ISREG(is.st_mode))
+            for (const std::string& data : volumeDataFiles(job.input))
+                reads(data, number, "a data file of the input");
+        if (!job.session.empty())
+            reads(job.session, number, "the session");
+        // A path that cannot be checked fails its own job, not the list.
+        struct stat ss {};
+        const int sessionErr = job.session.empty() ? 0 : statusOf(job.session, ss);
+        if (!missing(inErr) && inErr != 0)
+            job.problem = uncheckable("the input", job.input, inErr);
+        else if (!missing(outErr) && outErr != 0)
+            job.problem = uncheckable("the output", job.output, outErr);
+        else if (!missing(sessionErr) && sessionErr != 0)
+            job.problem = uncheckable("the session", job.session, sessionErr);
         jobs.push_back(std::move(job));
     }
-    if (in.bad())
-        throw InputError(listFile + ": the batch list cannot be read: " + std::strerror(errno));
     if (jobs.empty())
         throw InputError(listFile + ": the batch list holds no jobs (INPUT<TAB>OUT.png a line)");
-    // No output may replace what a job reads: an input, a session, a file in a DICOM folder.
-    std::map<std::string, std::pair<int, std::string>> read;  // canonical path -> line, what
-    std::set<std::string> folders;
-    for (const BatchJob& j : jobs) {
-        const std::string input = canonical(j.input);
-        read.emplace(input, std::pair(j.line, "the input"));
-        if (fs::is_directory(j.input))
-            folders.insert(input);
-        if (!j.session.empty())
-            read.emplace(canonical(j.session), std::pair(j.line, "the session"));
-    }
+    // No output may replace what the batch reads, even with --force.
     for (const BatchJob& j : jobs) {
         const std::string out = canonical(j.output);
         const auto where =
             listFile + " line " + std::to_string(j.line) + ": the output " + j.output;
+        const auto refuse = [&](const std::pair<int, std::string>& r) {
+            return InputError(where + " is " + r.second +
+                              (r.first == 0        ? " itself"
+                               : r.first == j.line ? " of this line"
+                                                   : " of line " + std::to_string(r.first)));
+        };
         if (const auto r = read.find(out); r != read.end())
-            throw InputError(where + " is " + r->second.second +
-                             (r->second.first == j.line
-                                  ? " of this line"
-                                  : " of line " + std::to_string(r->second.first)));
+            throw refuse(r->second);
+        struct stat os {};
+        if (regularFile(j.output, &os))
+            if (const auto r = readIds.find({os.st_dev, os.st_ino}); r != readIds.end())
+                throw refuse(r->second);
         for (fs::path p = fs::path(out).parent_path(); !p.empty() && p != p.root_path();
              p = p.parent_path())
             if (folders.count(p.string()))
@@ -321,7 +412,11 @@ int runBatch(const BatchOptions& o) {
     while (true) {
         while (!gStopSignal && next < jobs.size() && int(running.size()) < o.parallel) {
             const BatchJob& j = jobs[next++];
-            if (!o.force && fs::exists(j.output)) {
+            if (!j.problem.empty()) {
+                fail(j, j.problem);
+                continue;
+            }
+            if (!o.force && regularFile(j.output)) {
                 ++ok;
                 ++skipped;
                 std::cerr << "[" << partName << "] line " << j.line << ": " << j.output
@@ -362,20 +457,24 @@ int runBatch(const BatchOptions& o) {
             close(it->errFd);
             const std::string message = jobMessage(err);
             const BatchJob& j = it->job;
+            // Stopped by a signal (the batch's end, its time limit) after its image was placed:
+            // the job is done, as a run started again would find it.
+            const bool placed =
+                done > 0 && (WIFSIGNALED(status) || it->timedOut) && outputPlaced(*it);
             if (done < 0) {
                 fail(j, std::string("lost track of the job: ") + std::strerror(errno));
-            } else if (it->timedOut) {
+            } else if (it->timedOut && !placed) {
                 std::ostringstream s;
                 s << "stopped after " << o.jobTimeoutSeconds << " s (--job-timeout)";
                 fail(j, s.str());
-            } else if (WIFSIGNALED(status)) {
+            } else if (WIFSIGNALED(status) && !placed) {
                 fail(j, (gStopSignal ? "interrupted: " : "the renderer stopped on ") +
                             signalName(WTERMSIG(status)) +
                             (message.empty() ? "" : " after: " + message));
-            } else if (WEXITSTATUS(status) != 0) {
+            } else if (!placed && WEXITSTATUS(status) != 0) {
                 fail(j, message.empty() ? "exit status " + std::to_string(WEXITSTATUS(status))
                                         : message);
-            } else if (!fs::exists(j.output)) {
+            } else if (!regularFile(j.output)) {
                 fail(j, "the renderer ended without writing " + j.output);
             } else {
                 ++ok;
@@ -387,7 +486,7 @@ int runBatch(const BatchOptions& o) {
                 std::ostringstream s;
                 s.precision(3);
                 s << "[" << partName << "] line " << j.line << ": wrote " << j.output << " ("
-                  << wall << " s)\n";
+                  << wall << " s" << (placed ? "; stopped after it was placed" : "") << ")\n";
                 std::cerr << s.str();
             }
             it = running.erase(it);

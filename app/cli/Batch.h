@@ -18,12 +18,19 @@ struct BatchJob {
     std::string input;    // a DICOM folder (--dicom) or a volume file (--volume)
     std::string output;   // the PNG
     std::string session;  // optional: its settings override the command line's for this job
+    // Why the job cannot run, found when the list was read: a path of the line that cannot be
+    // checked (a name too long, a loop of symbolic links, a folder one may not search). The job
+    // fails alone with it; the others run.
+    std::string problem;
 };
 
 // Reads LIST.tsv: `INPUT<TAB>OUT.png[<TAB>SESSION.json]` a line; empty lines and lines starting
 // with '#' are skipped. Throws InputError naming the file and line for a list that cannot be read,
-// a line without two or three non-empty columns, an output named twice, or an output that is an
-// input of the list (a job's input or session, or inside a DICOM folder of the list).
+// a line without two or three non-empty columns, an output named twice, an output that exists and
+// is no regular file (a device such as /dev/full or /dev/null, a folder, a pipe), or an output
+// that is read by the batch (the list itself, a job's input or session, a data file a volume
+// header names, or a file inside a DICOM folder of the list; by path and by identity, so a link
+// counts). A path that cannot be checked is no reason to refuse the list: its job gets a problem.
 std::vector<BatchJob> readBatchList(const std::string& listFile);
 
 // The jobs of part `part` of `parts` (1-based): every parts-th job of the list, starting with
@@ -48,7 +55,9 @@ std::pair<int, int> slurmArrayPart();
 // output, seconds, cpu_seconds}], seconds, cpu_seconds} (ok counts skipped jobs: their output is
 // there), progress on stderr. Returns 0 when every job succeeded, 3 when any failed. SIGINT,
 // SIGTERM and SIGHUP stop the running jobs (they leave no partial output) and end the batch with
-// the signal after printing the summary so far, with "interrupted": true.
+// the signal after printing the summary so far, with "interrupted": true. The summary says what
+// is on disk: a job stopped (by the batch's end or its time limit) after its image was placed is
+// rendered, as a run started again would find it.
 int runBatch(const BatchOptions& options);
 
 }  // namespace cv::app

@@ -146,14 +146,15 @@ if [ "$mode" = local ]; then
     # Bad lists: exit 3 with the file and line named, before any job runs.
     b="$work/bad"
     mkdir -p "$b"
-    bad_list() {  # bad_list NAME EXPECTED_MESSAGE_PART CONTENT
+    bad_list() {  # bad_list NAME EXPECTED_MESSAGE_PART CONTENT [OPTION...]
         printf '%b' "$3" >"$b/$1.tsv"
-        local err
-        err="$(cd / && "$render" --batch "$b/$1.tsv" --size "$size" 2>&1 >/dev/null)"
+        local err name="$1" says="$2"
+        shift 3
+        err="$(cd / && "$render" --batch "$b/$name.tsv" --size "$size" "$@" 2>&1 >/dev/null)"
         local r=$?
-        expect "$1: exit 3 (got $r: $err)" [ "$r" = 3 ]
-        expect "$1: the message names the file ($err)" grep -qF "$b/$1.tsv" <<<"$err"
-        expect "$1: the message says \"$2\" ($err)" grep -qF -- "$2" <<<"$err"
+        expect "$name: exit 3 (got $r: $err)" [ "$r" = 3 ]
+        expect "$name: the message names the file ($err)" grep -qF "$b/$name.tsv" <<<"$err"
+        expect "$name: the message says \"$says\" ($err)" grep -qF -- "$says" <<<"$err"
     }
     head="$src/resources/samples/head"
     bad_list empty "holds no jobs" ""
@@ -168,9 +169,75 @@ if [ "$mode" = local ]; then
     bad_list into-dicom "lies inside the DICOM folder" "$head\t$head/out.png\n"
     bad_list no-jobs "holds no jobs" "# nothing\n\n"
     expect "bad lists: nothing rendered" [ ! -e "$b/ok.png" -a ! -e "$b/same.png" ]
+    # Outputs that are devices or folders are refused when the list is read, --force or not;
+    # the list and the inputs are never outputs, even with --force (by path, link or hard link).
+    bad_list full-device "line 1: the output /dev/full is a device" "$head\t/dev/full\n"
+    bad_list null-device "line 2: the output /dev/null is a device" \
+        "$head\tok.png\n$head\t/dev/null\n" --force
+    mkdir -p "$b/existing-folder"
+    bad_list folder-output "line 1: the output $b/existing-folder is a folder" \
+        "$head\texisting-folder\n" --force
+    bad_list list-itself "line 1: the output $b/list-itself.tsv is the batch list itself" \
+        "$head\tlist-itself.tsv\n" --force
+    expect "the list is left as it was" grep -qF "list-itself.tsv" "$b/list-itself.tsv"
+    echo "not a volume" >"$b/input.nii.gz"
+    ln -f "$b/input.nii.gz" "$b/hard-link.png"
+    ln -sf input.nii.gz "$b/sym-link.png"
+    bad_list input-hard-link "line 1: the output $b/hard-link.png is the input of this line" \
+        "input.nii.gz\thard-link.png\n" --force
+    bad_list input-sym-link "line 2: the output $b/sym-link.png is the input of line 1" \
+        "input.nii.gz\tok.png\n$head\tsym-link.png\n" --force
+    bad_list same-as-input-forced "line 2: the output $b/x.nii.gz is the input of line 1" \
+        "x.nii.gz\ty.png\n$head\tx.nii.gz\n" --force
+    expect "the input is left as it was" grep -qx "not a volume" "$b/input.nii.gz"
+    expect "bad lists: nothing rendered, even with --force" [ ! -e "$b/ok.png" ]
     mkfifo "$b/fifo.tsv"
     err="$(timeout 10 "$render" --batch "$b/fifo.tsv" 2>&1)"
     expect "a pipe as the list: exit 3, not waited on ($err)" grep -qF "not a regular file" <<<"$err"
+
+    # A line whose path cannot be checked (a name too long, a loop of symbolic links) fails
+    # alone, its reason in the summary; the lines after it run.
+    h="$work/hostile"
+    mkdir -p "$h"
+    long="$(printf 'n%.0s' {1..300})"
+    ln -sfn loop-b "$h/loop-a"
+    ln -sfn loop-a "$h/loop-b"
+    printf '%s\t%s\n' "$head" ok1.png "$h/$long/ct.nii.gz" long-input.png "$head" "$long.png" \
+        "$h/loop-a" loop-input.png "$head" loop-a/out.png "$head" ok2.png >"$h/list.tsv"
+    (cd / && "$render" --batch "$h/list.tsv" --size "$size" >"$h/summary.json" 2>"$h/progress.log")
+    rc=$?
+    expect "uncheckable paths: exit 3 (got $rc: $(tail -n 2 "$h/progress.log"))" [ "$rc" = 3 ]
+    expect "uncheckable paths: 6 jobs, 2 ok" [ "$(field '"\(.jobs) \(.ok)"' "$h/summary.json")" = "6 2" ]
+    expect "uncheckable paths: lines 2 to 5 failed" \
+        [ "$(field '[.failed[].line] | tostring' "$h/summary.json")" = "[2,3,4,5]" ]
+    for n in 2 3; do
+        expect "line $n: the reason is the name's length" \
+            grep -q "File name too long" <<<"$(field ".failed[] | select(.line == $n) | .error" "$h/summary.json")"
+    done
+    for n in 4 5; do
+        expect "line $n: the reason is the loop" \
+            grep -q "symbolic links" <<<"$(field ".failed[] | select(.line == $n) | .error" "$h/summary.json")"
+    done
+    expect "uncheckable paths: the other lines rendered" [ -s "$h/ok1.png" -a -s "$h/ok2.png" ]
+    # A folder one may not search (as root, permissions keep nobody out: then as user nobody).
+    p="$work/permission"
+    mkdir -p "$p/locked/inside"
+    chmod 777 "$p"
+    printf '%s\t%s\n' "$p/locked/inside" locked-input.png "$head" locked/out.png "$head" ok.png \
+        >"$p/list.tsv"
+    chmod 000 "$p/locked"
+    as_user=()
+    [ "$(id -u)" != 0 ] || as_user=(setpriv --reuid=65534 --regid=65534 --clear-groups)
+    (cd / && HOME="$p" XDG_CACHE_HOME="$p/cache" "${as_user[@]}" "$render" --batch "$p/list.tsv" \
+        --size "$size" >"$p/summary.json" 2>"$p/progress.log")
+    rc=$?
+    chmod 755 "$p/locked"
+    expect "no permission: exit 3 (got $rc: $(tail -n 2 "$p/progress.log"))" [ "$rc" = 3 ]
+    expect "no permission: lines 1 and 2 failed" \
+        [ "$(field '[.failed[].line] | tostring' "$p/summary.json")" = "[1,2]" ]
+    expect "no permission: the reason is given" \
+        grep -q "Permission denied" <<<"$(field '.failed[0].error' "$p/summary.json")"
+    expect "no permission: the last line rendered" [ -s "$p/ok.png" ]
 
     # Options that name one study or one output are usage errors with --batch.
     for opt in "--out x.png" "--info" "--dicom $head" "--timing" "--save-session s.json" \
@@ -230,6 +297,24 @@ if [ "$mode" = resume ]; then
     expect "resumed: a.png and c.png (one study) identical" cmp -s "$d/a.png" "$d/c.png"
     expect "resumed: b.png and d.png (one study) identical" cmp -s "$d/b.png" "$d/d.png"
 
+    # The summary says what is on disk: a line is rendered exactly when its image is there.
+    on_disk_is_rendered() {  # on_disk_is_rendered WHAT DIR LETTERS...
+        local what="$1" dir="$2" n=0 o
+        shift 2
+        for o in "$@"; do
+            n=$((n + 1))
+            local rendered failed
+            rendered="$(field "[.rendered[] | select(.line == $n)] | length" "$dir/summary.json")"
+            failed="$(field "[.failed[] | select(.line == $n)] | length" "$dir/summary.json")"
+            if [ -e "$dir/$o.png" ]; then
+                expect "$what: $o.png is there, and line $n rendered (not failed: $failed)" \
+                    [ "$rendered" = 1 -a "$failed" = 0 ]
+            else
+                expect "$what: no $o.png, and line $n not rendered" [ "$rendered" = 0 ]
+            fi
+        done
+    }
+
     # SIGTERM (Ctrl-C, scancel): the batch stops its job and prints what it did.
     rm -f "$d"/[abcd].png
     start_and_stop TERM
@@ -237,6 +322,30 @@ if [ "$mode" = resume ]; then
     expect "terminated: summary says interrupted" [ "$(field .interrupted "$d/summary.json")" = true ]
     expect "terminated: not every job run" [ "$(field .not_run "$d/summary.json")" -ge 1 ]
     expect "terminated: no temporaries left" no_temporaries "$d"
+    on_disk_is_rendered terminated "$d" a c b d
+
+    # SIGTERM the moment a job's image appears: the job may still be running (ending its
+    # renderer), and is stopped with the batch; its image is there, so it is rendered.
+    t="$work/term"
+    mkdir -p "$t"
+    printf '%s\t%s\n' "$src/resources/samples/head" a.png "$src/resources/samples/head" b.png \
+        >"$t/list.tsv"
+    stopped_after=0
+    for round in 1 2 3; do
+        rm -f "$t"/[ab].png
+        "$render" --batch "$t/list.tsv" --size "$size" >"$t/summary.json" 2>"$t/progress.log" &
+        batch=$!
+        for ((i = 0; i < 12000; i++)); do
+            [ ! -e "$t/a.png" ] || break
+            sleep 0.005
+        done
+        kill -TERM "$batch"
+        wait "$batch"
+        ! grep -q "line 1: wrote .*stopped after" "$t/progress.log" ||
+            stopped_after=$((stopped_after + 1))
+        on_disk_is_rendered "SIGTERM as the image appears (round $round)" "$t" a b
+    done
+    echo "SIGTERM as the image appeared: $stopped_after of 3 rounds stopped the job after its image"
     finish
 fi
 
