@@ -1,17 +1,14 @@
 #include "app/gui/ArchiveNodes.h"
 
-#include <QDir>
-#include <QFile>
-#include <QFileInfo>
 #include <QJsonArray>
-#include <QJsonDocument>
 #include <QJsonObject>
-#include <QSaveFile>
 #include <QStandardPaths>
 
+#include <algorithm>
 #include <cctype>
 #include <set>
 
+#include "app/gui/ConfigFile.h"
 #include "io/data/Error.h"
 #include "io/net/DicomNode.h"
 #include "io/net/DicomWebArchive.h"
@@ -27,6 +24,15 @@ const char* kindName(ArchiveNode::Kind k) {
 std::string text(const QJsonObject& o, const char* key) {
     return o.value(key).toString().toStdString();
 }
+
+bool hasControlCharacter(const std::string& s) {
+    for (char c : s)
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+            return true;
+    return false;
+}
+
+constexpr std::size_t kMaxNodeNameBytes = 200;
 
 }  // namespace
 
@@ -61,14 +67,23 @@ void checkArchiveNode(const ArchiveNode& n) {
         named |= !std::isspace(static_cast<unsigned char>(c));
     if (!named)
         throw UsageError("Name: give the archive a name");
+    if (hasControlCharacter(n.name))
+        throw UsageError("Name: \"" + printable(n.name) + "\" holds a control character");
+    if (n.name.size() > kMaxNodeNameBytes)
+        throw UsageError("Name: at most " + std::to_string(kMaxNodeNameBytes) +
+                         " characters, not " + std::to_string(n.name.size()));
     if (n.timeoutSeconds < 1 || n.timeoutSeconds > 3600)
         throw UsageError("Timeout: whole seconds, from 1 to 3600");
     if (n.kind == ArchiveNode::Kind::DicomWeb) {
         io::net::checkDicomWebUrl(n.url, "URL");
         return;
     }
-    if (n.host.empty() || n.host.find_first_of(" @") != std::string::npos)
-        throw UsageError("Host: a host name or address, e.g. 127.0.0.1, got \"" + n.host + "\"");
+    // A host is printed in every message and log line, and given to the resolver: no control
+    // characters (a terminal's escape codes), no spaces, at most a DNS name's 253 characters.
+    if (n.host.empty() || n.host.size() > 253 || hasControlCharacter(n.host) ||
+        n.host.find_first_of(" @/") != std::string::npos)
+        throw UsageError("Host: a host name or address, e.g. 127.0.0.1, got \"" +
+                         printable(n.host) + "\"");
     io::net::parseDicomNode(n.address(), "AE title, host and port");
     io::net::checkAeTitle(n.ourAet, "Our AE title");
     if (n.movePort < 0 || n.movePort > 65535)
@@ -82,32 +97,25 @@ QString archiveNodesFile() {
 
 ArchiveNodeList loadArchiveNodes(const QString& file) {
     ArchiveNodeList out;
-    QFile f(file);
-    if (!f.exists())
-        return out;
-    if (!f.open(QIODevice::ReadOnly)) {
-        out.problem = file + ": cannot be read (" + f.errorString() + ")";
+    const ConfigJson config = readConfigJson(file, "the list of archives");
+    if (!config.problem.isEmpty()) {
+        out.problem = config.problem;
         return out;
     }
-    QJsonParseError error;
-    const QJsonDocument doc = QJsonDocument::fromJson(f.readAll(), &error);
-    if (doc.isNull()) {
-        out.problem = QString("%1: not JSON (%2 at byte %3)")
-                          .arg(file, error.errorString())
-                          .arg(error.offset);
+    if (!config.exists)
+        return out;
+    if (!config.object.value("nodes").isArray()) {
+        out.problem = printable(file) + ": expected {\"nodes\": [...]}";
         return out;
     }
-    if (!doc.isObject() || !doc.object().value("nodes").isArray()) {
-        out.problem = file + ": expected {\"nodes\": [...]}";
-        return out;
-    }
-    const QJsonArray list = doc.object().value("nodes").toArray();
+    const QJsonArray list = config.object.value("nodes").toArray();
     std::set<std::string> names;
-    QStringList problems;
-    for (qsizetype i = 0; i < list.size(); ++i) {
-        const QString where = QString("%1: node %2").arg(file).arg(i + 1);
+    ProblemList problems;
+    const qsizetype read = std::min<qsizetype>(list.size(), kMaxArchiveNodes);
+    for (qsizetype i = 0; i < read; ++i) {
+        const QString where = QString("node %1").arg(i + 1);
         if (!list[i].isObject()) {
-            problems << where + ": not an object";
+            problems.add(where + ": not an object");
             continue;
         }
         const QJsonObject o = list[i].toObject();
@@ -117,8 +125,8 @@ ArchiveNodeList loadArchiveNodes(const QString& file) {
         if (kind == "dicomweb")
             n.kind = ArchiveNode::Kind::DicomWeb;
         else if (kind != "dicom") {
-            problems << where + ": kind \"" + QString::fromStdString(kind) +
-                            "\" is neither dicom nor dicomweb";
+            problems.add(where + ": kind \"" + QString::fromStdString(kind) +
+                         "\" is neither dicom nor dicomweb");
             continue;
         }
         n.aet = text(o, "aet");
@@ -131,17 +139,29 @@ ArchiveNodeList loadArchiveNodes(const QString& file) {
         try {
             checkArchiveNode(n);
         } catch (const std::exception& e) {
-            problems << where + " (" + QString::fromStdString(n.name) +
-                            "): " + QString::fromStdString(e.what());
+            problems.add(where + " (" + QString::fromStdString(printable(n.name, 60)) +
+                         "): " + QString::fromStdString(e.what()));
             continue;
         }
         if (!names.insert(n.name).second) {
-            problems << where + ": a second node named \"" + QString::fromStdString(n.name) + "\"";
+            problems.add(where + ": a second node named \"" + QString::fromStdString(n.name) +
+                         "\"");
             continue;
         }
         out.nodes.push_back(n);
     }
-    out.problem = problems.join("\n");
+    const qsizetype unread = list.size() - read;
+    if (problems.count() > 0 || unread > 0) {
+        const qsizetype bad = problems.count() + unread;
+        out.problem = QString("%1 of the %2 archives in %3 were not read")
+                          .arg(bad)
+                          .arg(list.size())
+                          .arg(printable(file));
+        if (unread > 0)
+            out.problem += QString(" (only the first %1 are read)").arg(kMaxArchiveNodes);
+        if (problems.count() > 0)
+            out.problem += ":\n" + problems.text();
+    }
     return out;
 }
 
@@ -162,13 +182,7 @@ void saveArchiveNodes(const std::vector<ArchiveNode>& nodes, const QString& file
         }
         list.append(o);
     }
-    QDir().mkpath(QFileInfo(file).path());
-    QSaveFile f(file);  // written whole or not at all
-    if (!f.open(QIODevice::WriteOnly) ||
-        f.write(QJsonDocument(QJsonObject{{"version", 1}, {"nodes", list}}).toJson()) < 0 ||
-        !f.commit())
-        throw OutputError(file.toStdString() + ": cannot be written (" +
-                          f.errorString().toStdString() + ")");
+    writeConfigJson(file, QJsonObject{{"version", 1}, {"nodes", list}});
 }
 
 }  // namespace cv::app

@@ -36,21 +36,28 @@ struct ArchiveNode {
     ArchiveOptions options(const std::string& store = "") const;
 };
 
-// Throws UsageError naming the field and the problem unless the node is one the CLI would take.
+// Throws UsageError naming the field and the problem unless the node is one the CLI would take
+// (and its name and host hold no control character).
 void checkArchiveNode(const ArchiveNode& node);
 
 // $XDG_CONFIG_HOME/ClearView/archive-nodes.json.
 QString archiveNodesFile();
 
+// A list holds at most this many archives; more are not read (and said so).
+inline constexpr int kMaxArchiveNodes = 1000;
+
 struct ArchiveNodeList {
     std::vector<ArchiveNode> nodes;
-    // Empty, or why the file (or a node in it) was not taken: the file named, what is wrong. The
-    // nodes that were fine are kept.
+    // Empty, or why the file (or nodes in it) were not taken, for one dialog of a few lines: the
+    // file named, what is wrong with it, or how many nodes were not taken and why for the first
+    // few (app/gui/ConfigFile.h). The nodes that were fine are kept.
     QString problem;
 };
-// The nodes in the file; none (no problem) when there is no file yet.
+// The nodes in the file (a regular file of at most 1 MB: app/gui/ConfigFile.h); none (no problem)
+// when there is no file yet.
 ArchiveNodeList loadArchiveNodes(const QString& file = archiveNodesFile());
-// Writes them (the whole file or nothing); throws OutputError naming the file.
+// Writes them (the whole file or nothing, never onto a pipe or a device); throws OutputError
+// naming the file and the reason.
 void saveArchiveNodes(const std::vector<ArchiveNode>& nodes,
                       const QString& file = archiveNodesFile());
 

@@ -14,11 +14,11 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QRegularExpression>
-#include <QSaveFile>
 #include <QStandardPaths>
 #include <QTableWidget>
 #include <QVBoxLayout>
 
+#include "app/gui/ConfigFile.h"
 #include "app/gui/MainWindow.h"
 
 namespace cv::app {
@@ -52,6 +52,19 @@ StudyRequest fromJson(const QJsonObject& o) {
     r.sample = o["sample"].toString().toStdString();
     r.removeTable = o["remove_table"].toBool();
     return r;
+}
+
+// Why an entry of the list is no study ("" when it is one): an object of strings (and a flag).
+QString notAStudy(const QJsonValue& v) {
+    if (!v.isObject())
+        return "not an object";
+    const QJsonObject o = v.toObject();
+    for (const char* key : {"dicom", "series", "volume", "labels", "label_names", "sample"})
+        if (o.contains(key) && !o.value(key).isString())
+            return QString("\"%1\" is not text").arg(key);
+    if (o.contains("remove_table") && !o.value("remove_table").isBool())
+        return "\"remove_table\" is not true or false";
+    return {};
 }
 
 // What the menu shows for a study: the folder's or file's name, with its labels' file.
@@ -91,23 +104,53 @@ void addShortcutRows(QTableWidget* table, QMenu* menu, const QString& path) {
     }
 }
 
-}  // namespace
+struct RecentList {
+    std::vector<StudyRequest> studies;  // the first kMaxRecent good entries
+    QString problem;                    // for one dialog: the file, or its bad entries
+};
 
-std::vector<StudyRequest> MainWindow::recentStudies() const {
-    std::vector<StudyRequest> out;
-    QFile f(recentFile());
-    if (!f.open(QIODevice::ReadOnly))
-        return out;  // none yet
-    // A damaged list is no reason to fail: it is only a convenience, and is rewritten whole.
-    const QJsonArray list = QJsonDocument::fromJson(f.readAll()).object()["studies"].toArray();
-    for (const QJsonValue& v : list)
-        if (v.isObject() && out.size() < std::size_t(kMaxRecent))
-            out.push_back(fromJson(v.toObject()));
+// The list as kept. A list that cannot be read, or entries that are no study, are said (the
+// first few of them); the good entries are kept.
+RecentList readRecent() {
+    RecentList out;
+    const ConfigJson config = readConfigJson(recentFile(), "the list of recent studies");
+    if (!config.problem.isEmpty()) {
+        out.problem = config.problem;
+        return out;
+    }
+    const QJsonValue studies = config.object.value("studies");
+    if (!config.exists || studies.isUndefined())
+        return out;
+    if (!studies.isArray()) {
+        out.problem = printable(recentFile()) + ": \"studies\" is not a list";
+        return out;
+    }
+    const QJsonArray list = studies.toArray();
+    ProblemList problems;
+    for (qsizetype i = 0; i < list.size(); ++i) {
+        const QString why = notAStudy(list[i]);
+        if (!why.isEmpty())
+            problems.add(QString("entry %1: %2").arg(i + 1).arg(why));
+        else if (out.studies.size() < std::size_t(kMaxRecent))
+            out.studies.push_back(fromJson(list[i].toObject()));
+    }
+    if (problems.count() > 0)
+        out.problem = QString("%1 of the %2 entries in %3 are no study, and were left out:\n%4")
+                          .arg(problems.count())
+                          .arg(list.size())
+                          .arg(printable(recentFile()), problems.text());
     return out;
 }
 
+}  // namespace
+
+std::vector<StudyRequest> MainWindow::recentStudies() const {
+    return readRecent().studies;
+}
+
 void MainWindow::rememberStudy(const StudyRequest& request) {
-    std::vector<StudyRequest> list = recentStudies();
+    RecentList recent = readRecent();
+    std::vector<StudyRequest>& list = recent.studies;
     std::erase(list, request);
     list.insert(list.begin(), request);
     if (list.size() > std::size_t(kMaxRecent))
@@ -115,11 +158,22 @@ void MainWindow::rememberStudy(const StudyRequest& request) {
     QJsonArray array;
     for (const StudyRequest& r : list)
         array.append(toJson(r));
-    QDir().mkpath(QFileInfo(recentFile()).path());
-    QSaveFile f(recentFile());  // written whole or not at all
-    if (f.open(QIODevice::WriteOnly)) {
-        f.write(QJsonDocument(QJsonObject{{"version", 1}, {"studies", array}}).toJson());
-        f.commit();
+    QString problem = recent.problem;
+    try {
+        writeConfigJson(recentFile(), QJsonObject{{"version", 1}, {"studies", array}});
+        if (!problem.isEmpty())
+            problem += "\nA new list was written in its place.";
+    } catch (const std::exception& e) {
+        problem += (problem.isEmpty() ? "" : "\n") +
+                   printable(QString::fromStdString(e.what()), 400) +
+                   "\nFile > Open Recent keeps no list until it can be written.";
+    }
+    // Said once a run for each problem: the list is only a convenience, not worth a dialog on
+    // every study opened.
+    static QStringList told;
+    if (!problem.isEmpty() && !told.contains(problem)) {
+        told << problem;
+        showError("The list of recent studies", problem);
     }
 }
 
