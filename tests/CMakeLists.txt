@@ -103,7 +103,7 @@ endforeach()
 
 if(TARGET cv_gui)
     set(CMAKE_AUTOMOC ON)
-    add_executable(cv_gui_tests app/GuiTest.cpp app/MenuGuiTest.cpp app/GuiTestMain.cpp app/RunCli.cpp support/HostileCorpus.cpp support/HostileDicom.cpp)
+    add_executable(cv_gui_tests app/GuiTest.cpp app/MenuGuiTest.cpp app/WindowFilesGuiTest.cpp app/GuiTestMain.cpp app/RunCli.cpp support/HostileCorpus.cpp support/HostileDicom.cpp)
     target_link_libraries(cv_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test DCMTK::dcmdata cv_warnings
                           GTest::gtest)
     target_compile_definitions(cv_gui_tests PRIVATE CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders"
