@@ -29,6 +29,7 @@
 
 #include "app/common/ExitCodes.h"
 #include "app/common/OutputPolicy.h"
+#include "io/data/AtomicFile.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
 
@@ -69,19 +70,6 @@ bool missing(int err) {
 // A path of a line that cannot be checked: the job's problem.
 std::string uncheckable(const std::string& what, const std::string& path, int err) {
     return what + " " + path + " cannot be checked (" + std::strerror(err) + ")";
-}
-
-// What an existing output that is no regular file is, in words.
-std::string kindOf(mode_t mode) {
-    if (S_ISDIR(mode))
-        return "a folder";
-    if (S_ISCHR(mode) || S_ISBLK(mode))
-        return "a device";
-    if (S_ISFIFO(mode))
-        return "a named pipe (FIFO)";
-    if (S_ISSOCK(mode))
-        return "a socket";
-    return "not a regular file";
 }
 
 // A regular file at `path` now (the output of a finished job; a folder or device is none).
@@ -298,7 +286,7 @@ std::vector<BatchJob> readBatchList(const std::string& listFile) {
         struct stat os {};
         const int outErr = statusOf(job.output, os);
         if (outErr == 0 && !S_ISREG(os.st_mode))
-            throw InputError(where() + "the output " + job.output + " is " + kindOf(os.st_mode) +
+            throw InputError(where() + "the output " + job.output + " is " + fileKind(os.st_mode) +
                              ", not a file an image may be written to");
         struct stat is {};
         const int inErr = statusOf(job.input, is);

@@ -32,21 +32,6 @@ std::string why(int error) {
     return std::strerror(error);
 }
 
-// What a non-regular file is, in words.
-std::string kindOf(mode_t mode) {
-    if (S_ISDIR(mode))
-        return "a folder";
-    if (S_ISCHR(mode) || S_ISBLK(mode))
-        return "a device";
-    if (S_ISFIFO(mode))
-        return "a named pipe (FIFO)";
-    if (S_ISSOCK(mode))
-        return "a socket";
-    if (S_ISLNK(mode))
-        return "a symbolic link";
-    return "not a regular file";
-}
-
 // ---- Staging folders known to the signal handler (fixed slots: no allocation in the handler).
 
 constexpr int kSlots = 64;
@@ -285,7 +270,7 @@ void checkProtected(const std::string& target, const std::string& path, const st
 Target checkTarget(const std::string& target, bool overwrite, const ResolvedProtection& p) {
     Target t = resolve(target);
     if (t.exists && !S_ISREG(t.st.st_mode))
-        throw OutputError(target + ": is " + kindOf(t.st.st_mode) +
+        throw OutputError(target + ": is " + fileKind(t.st.st_mode) +
                           ", not a regular file; refusing to write onto it");
     checkProtected(target, t.path, t.exists ? &t.st : nullptr, p);
     if (t.exists && !overwrite)
@@ -515,7 +500,7 @@ void OutputFiles::commit() {
         struct stat old {};
         if (::lstat(o.resolved.c_str(), &old) == 0) {
             if (!S_ISREG(old.st_mode))
-                throw OutputError(o.target + ": is " + kindOf(old.st_mode) +
+                throw OutputError(o.target + ": is " + fileKind(old.st_mode) +
                                   ", not a regular file; refusing to write onto it");
             checkProtected(o.target, o.resolved, &old, protect);
         }
@@ -559,7 +544,7 @@ void OutputFiles::commit() {
                     placed.push_back({i, How::Exchanged, {}});
                     struct stat old {};
                     if (::lstat(o.staged.c_str(), &old) != 0 || !S_ISREG(old.st_mode))
-                        throw OutputError(o.target + ": is " + kindOf(old.st_mode) +
+                        throw OutputError(o.target + ": is " + fileKind(old.st_mode) +
                                           ", not a regular file; refusing to write onto it");
                     checkProtected(o.target, "", &old, protect);
                     continue;
@@ -634,6 +619,20 @@ void OutputFiles::discard() noexcept {
 }
 
 // ---- Free functions
+
+std::string fileKind(mode_t mode) {
+    if (S_ISDIR(mode))
+        return "a folder";
+    if (S_ISCHR(mode) || S_ISBLK(mode))
+        return "a device";
+    if (S_ISFIFO(mode))
+        return "a named pipe (FIFO)";
+    if (S_ISSOCK(mode))
+        return "a socket";
+    if (S_ISLNK(mode))
+        return "a symbolic link";
+    return "not a regular file";
+}
 
 void checkOutputFile(const std::string& target, bool overwrite, const ProtectedPaths& protect) {
     checkTarget(target, overwrite, resolveProtection(protect));

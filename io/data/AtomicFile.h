@@ -94,6 +94,10 @@ class OutputFiles {
     bool committed_ = false;
 };
 
+// What a file that is not a regular one is, in words ("a device", "a folder", "a named pipe
+// (FIFO)"), for messages; `mode` as stat gives it.
+std::string fileKind(mode_t mode);
+
 // The checks stage() makes, without staging anything: to refuse an output before long work.
 void checkOutputFile(const std::string& target, bool overwrite, const ProtectedPaths& protect = {});
 
