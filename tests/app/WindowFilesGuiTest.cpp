@@ -92,6 +92,10 @@ std::string nameOf(Hostile h) {
     return "";
 }
 
+void PrintTo(Hostile h, std::ostream* os) {
+    *os << nameOf(h);
+}
+
 // The message boxes on screen.
 QList<QMessageBox*> shownBoxes() {
     QList<QMessageBox*> boxes;
