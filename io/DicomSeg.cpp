@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -19,6 +20,7 @@
 
 #include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
+#include "io/VoxelData.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
@@ -110,27 +112,33 @@ std::string referencedSeriesUid(const std::string& path) {
     return {};
 }
 
-LabelMap readDicomSegmentation(const std::string& path, std::size_t maxBytes) {
+LabelMap readDicomSegmentation(const std::string& path, std::size_t budgetBytes) {
     quietDcmtk();
-    DcmFileFormat ff;
-    DicomProbe probe;
-    const OFCondition loaded = loadDicomFile(ff, path, DCM_MaxReadLength, ERM_autoDetect, &probe);
-    if (loaded.bad())
-        throw InputError(fileError(path, loadFailure(probe, loaded)));
-    return readDicomSegmentation(*ff.getDataset(), path, maxBytes);
+    return readingFile(path, [&] {
+        DcmFileFormat ff;
+        DicomProbe probe;
+        const OFCondition loaded =
+            loadDicomFile(ff, path, DCM_MaxReadLength, ERM_autoDetect, &probe);
+        if (loaded.bad())
+            throw InputError(fileError(path, loadFailure(probe, loaded)));
+        return readDicomSegmentation(*ff.getDataset(), path, budgetBytes);
+    });
 }
 
 namespace {
 
-LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::size_t maxBytes);
+LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::size_t budgetBytes);
 
 }  // namespace
 
-LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path, std::size_t maxBytes) {
+LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path,
+                               std::size_t budgetBytes) {
     try {
-        return readSegmentation(dataset, path, maxBytes);
+        return readSegmentation(dataset, path, budgetBytes);
     } catch (const InputError&) {
         throw;
+    } catch (const std::bad_alloc&) {
+        throw;  // not damage: readingFile() says how much memory was needed
     } catch (const std::exception& e) {  // DCMTK's own exceptions on damaged objects
         throw InputError(
             fileError(path, std::string("damaged DICOM Segmentation (") + e.what() + ")"));
@@ -180,7 +188,7 @@ std::map<Uint16, SegmentInfo> segmentsOf(DcmDataset& ds, const std::string& path
     return out;
 }
 
-LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::size_t maxBytes) {
+LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::size_t budgetBytes) {
     DcmDataset* ds = &dataset;
     OFString sop, type;
     ds->findAndGetOFString(DCM_SOPClassUID, sop);
@@ -218,10 +226,18 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
         throw InputError(fileError(
             path, "the segmentation holds no frames (Rows, Columns or Number of Frames is 0)"));
     const double framePixels = double(rows) * columns;
-    if (framePixels * declaredFrames / 8 > double(maxBytes))
-        throw InputError(fileError(path, std::to_string(columns) + "x" + std::to_string(rows) +
-                                             " pixels in " + framesText.c_str() +
-                                             " frames are more than this program holds in memory"));
+    // dcmseg's copy of the frames (packed bits, or a byte a pixel) and our masks of them, a byte a
+    // pixel.
+    const double frameBytes = binaryType ? 1.0 / 8 + 1 : 2.0;
+    try {
+        checkReadAllowance(path, {double(columns), double(rows), declaredFrames}, 1, frameBytes,
+                           budgetBytes);
+    } catch (const InputError& e) {
+        throw InputError(
+            fileError(path, std::string(framesText.c_str()) + " frames of " +
+                                std::to_string(columns) + "x" + std::to_string(rows) +
+                                " pixels: " + std::string(e.what()).substr(path.size() + 2)));
+    }
     DcmElement* pixels = nullptr;
     if (ds->findAndGetElement(DCM_PixelData, pixels).bad() || !pixels)
         throw InputError(fileError(path, "the segmentation holds no pixel data"));
@@ -323,15 +339,23 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
             dz = 1;
     }
     const double slicesD = std::round((planes.back() - planes.front()) / dz) + 1;
-    // The label grid is decided here, before it is allocated: 16-bit labels within the limit.
-    if (!(slicesD <= 100000) || slicesD * rows * columns * sizeof(uint16_t) > double(maxBytes))
-        throw InputError(
-            fileError(path, "the frames span " + std::to_string(planes.back() - planes.front()) +
-                                " mm at " + std::to_string(dz) + " mm between slices: a grid of " +
-                                std::to_string(columns) + "x" + std::to_string(rows) + "x" +
-                                std::to_string(std::llround(std::min(slicesD, 1e15))) +
-                                " voxels, more than this program holds in memory (" +
-                                std::to_string(maxBytes >> 20) + " MB)"));
+    // The label grid is decided here, before it is allocated: 16-bit labels, beside the frames,
+    // within the budget.
+    const double heldFrames = framePixels * double(frames) * frameBytes;
+    auto allowLayers = [&](double layers) {
+        char span[96];
+        std::snprintf(span, sizeof span, "the frames span %.1f mm at %.4g mm between slices: ",
+                      planes.back() - planes.front(), dz);
+        if (!(slicesD <= 100000))
+            throw InputError(fileError(path, span + std::string("more than 100000 slices")));
+        try {
+            checkReadAllowance(path, {double(columns), double(rows), slicesD}, layers,
+                               sizeof(uint16_t), budgetBytes, heldFrames);
+        } catch (const InputError& e) {
+            throw InputError(fileError(path, span + std::string(e.what()).substr(path.size() + 2)));
+        }
+    };
+    allowLayers(1);
 
     LabelMap m;
     m.sourcePath = path;
@@ -384,13 +408,10 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
         };
         std::vector<uint16_t>* target = &m.labels;
         for (std::size_t l = 0; !fits(*target); ++l) {
-            if (l == m.moreLayers.size() &&
-                double(l + 2) * double(m.grid.voxelCount()) * sizeof(uint16_t) > double(maxBytes))
-                throw InputError(fileError(path, "its segments overlap in more layers (" +
-                                                     std::to_string(l + 2) +
-                                                     ") than this program holds in memory"));
-            if (l == m.moreLayers.size())
+            if (l == m.moreLayers.size()) {
+                allowLayers(double(l + 2));  // its segments overlap in one more layer
                 m.moreLayers.emplace_back(m.grid.voxelCount(), 0);
+            }
             target = &m.moreLayers[l];
         }
         for (const auto& [k, mask] : masks)

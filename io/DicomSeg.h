@@ -25,13 +25,13 @@ std::string referencedSeriesUid(const std::string& path);
 // Throws InputError naming the file and the problem (not a SEG, an unsupported type, frames that
 // do not form a grid, pixel data shorter than the header claims, a fractional SEG whose maximum
 // is 0, a segment number defined twice, a frame of an undefined segment, ...). Segment numbers are
-// the label values (gaps kept), each with its own name. The label grid (and overlap layers) are
-// sized against `maxBytes` before anything is allocated.
-LabelMap readDicomSegmentation(const std::string& path,
-                               std::size_t maxBytes = kDefaultMaxDecodedBytes);
+// the label values (gaps kept), each with its own name. The frames, the label grid and its overlap
+// layers are sized against the volume budget (`budgetBytes`, 0 for the default: io/VoxelData.h,
+// checkReadAllowance) before anything is allocated; a failed allocation is "not enough memory".
+LabelMap readDicomSegmentation(const std::string& path, std::size_t budgetBytes = 0);
 // The same from a parsed dataset (the fuzzer's way in); `path` names it in messages.
 LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path,
-                               std::size_t maxBytes = kDefaultMaxDecodedBytes);
+                               std::size_t budgetBytes = 0);
 
 // DICOM's CIELab (each of L*, a*, b* scaled to 0..65535; D65) as 8-bit sRGB.
 std::array<uint8_t, 3> dicomLabToRgb(uint16_t L, uint16_t a, uint16_t b);

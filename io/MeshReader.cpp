@@ -15,12 +15,15 @@
 #include <filesystem>
 
 #include "io/MeshFormats.h"
+#include "io/VoxelData.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
 
 namespace cv::io {
 
-Mesh readMesh(const std::string& path) {
+namespace {
+
+Mesh readMeshFile(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return char(std::tolower(c)); });
@@ -96,6 +99,12 @@ Mesh readMesh(const std::string& path) {
     if (m.triangles.empty())
         throw InputError(path + ": the file holds no triangles");
     return m;
+}
+
+}  // namespace
+
+Mesh readMesh(const std::string& path) {
+    return readingFile(path, [&] { return readMeshFile(path); });
 }
 
 }  // namespace cv::io

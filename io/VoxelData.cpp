@@ -85,6 +85,26 @@ std::string voxelIndexText(std::size_t n, const std::array<std::size_t, 3>& dims
            std::to_string(n / nx / ny) + ")";
 }
 
+namespace {
+
+thread_local std::uint64_t allowedBytes = 0;
+
+}  // namespace
+
+std::uint64_t allowedReadBytes(bool reset) {
+    if (reset)
+        allowedBytes = 0;
+    return allowedBytes;
+}
+
+std::string notEnoughMemory(const std::string& path, std::uint64_t neededBytes) {
+    return "not enough memory to read " + path +
+           (neededBytes > 0
+                ? " (" + std::to_string((neededBytes + (std::uint64_t(1) << 20) - 1) >> 20) +
+                      " MB needed)"
+                : "");
+}
+
 void checkReadAllowance(const std::string& path, const std::array<double, 3>& dims, double layers,
                         double bytesPerValue, std::size_t budgetBytes, double extraBytes) {
     auto text = [](double v) {
@@ -113,6 +133,7 @@ void checkReadAllowance(const std::string& path, const std::array<double, 3>& di
     for (int a = 0; a < 3; ++a)
         if (dims[a] > 2147483647.0)
             throw InputError(path + ": the image is " + size + ", too long along one axis");
+    allowedBytes = std::max(allowedBytes, std::uint64_t(need));
 }
 
 namespace {
@@ -303,7 +324,50 @@ void decodeRaw(PartReader& in, Assembler& a) {
     }
 }
 
-void decodeCompressed(PartReader& in, Assembler& a, const std::string& path, std::uint64_t skip) {
+// Counts the voxel bytes compressed data yield, up to what the header declares, keeping none of
+// them, and whether every value is the first one: checkVoxelParts() learns whether a stream is
+// whole, and not one value repeated, before the image is allocated.
+class ByteCounter {
+  public:
+    ByteCounter(std::uint64_t declared, std::size_t bytesPerValue)
+        : left_(declared), bpv_(bytesPerValue) {}
+    bool done() const { return left_ == 0; }
+    std::uint64_t left() const { return left_; }
+    bool constant() const { return constant_; }
+    std::size_t feed(const unsigned char* p, std::size_t n) {
+        const std::size_t used = std::size_t(std::min<std::uint64_t>(n, left_));
+        for (std::size_t k = 0; k < used && constant_;) {
+            if (seen_ < bpv_) {
+                first_[seen_++] = p[k++];
+                continue;
+            }
+            // Compared a run at a time against the first value repeated.
+            if (pattern_.empty())
+                for (std::size_t r = 0; r < (std::size_t(1) << 16); ++r)
+                    pattern_.push_back(first_[r % bpv_]);
+            const std::size_t phase = std::size_t(seen_ % bpv_);
+            const std::size_t run = std::min(used - k, pattern_.size() - bpv_);
+            constant_ = std::memcmp(p + k, pattern_.data() + phase, run) == 0;
+            k += run;
+            seen_ += run;
+        }
+        left_ -= used;
+        return used;
+    }
+
+  private:
+    std::uint64_t left_, seen_ = 0;
+    std::size_t bpv_;
+    unsigned char first_[8] = {};
+    std::vector<unsigned char> pattern_;
+    bool constant_ = true;
+};
+
+// Inflates one part into `a` (an Assembler or a ByteCounter), never past what `a` still takes nor
+// past the part's own inflated length; `number` and `parts` name the part in messages.
+template <typename Sink>
+void decodeCompressed(PartReader& in, Sink& a, const VoxelPart& part, const std::string& path,
+                      std::size_t number, std::size_t parts) {
     z_stream z{};
     if (inflateInit2(&z, 15 + 32) != Z_OK)
         throw InputError(path + ": cannot start decompressing the voxel data");
@@ -312,8 +376,10 @@ void decodeCompressed(PartReader& in, Assembler& a, const std::string& path, std
         ~End() { inflateEnd(z); }
     } end{&z};
     std::vector<unsigned char> input(1 << 18), output(1 << 20);
+    std::uint64_t skip = part.skipDecoded, yielded = 0;
+    const std::uint64_t limit = part.inflatedLength;
     bool streamEnded = false;
-    while (!a.done()) {
+    while (!a.done() && (limit == 0 || yielded < limit)) {
         if (z.avail_in == 0) {
             if (in.left() == 0)
                 break;
@@ -333,7 +399,11 @@ void decodeCompressed(PartReader& in, Assembler& a, const std::string& path, std
         const std::size_t produced = output.size() - z.avail_out;
         const std::size_t dropped = std::size_t(std::min<std::uint64_t>(skip, produced));
         skip -= dropped;
-        a.feed(output.data() + dropped, produced - dropped);
+        std::size_t give = produced - dropped;
+        if (limit > 0)
+            give = std::size_t(std::min<std::uint64_t>(give, limit - yielded));
+        a.feed(output.data() + dropped, give);
+        yielded += give;
         if (rc == Z_STREAM_END) {
             streamEnded = true;
             continue;
@@ -344,6 +414,11 @@ void decodeCompressed(PartReader& in, Assembler& a, const std::string& path, std
             throw InputError(path + ": the compressed voxel data is damaged (" +
                              (z.msg ? z.msg : "zlib error " + std::to_string(rc)) + ")");
     }
+    if (limit > 0 && yielded < limit && !a.done())
+        throw InputError(path + ": the voxel data ends early: compressed block " +
+                         std::to_string(number) + " of " + std::to_string(parts) + " inflates to " +
+                         std::to_string(yielded) + " bytes, its header says " +
+                         std::to_string(limit));
 }
 
 void decodeText(PartReader& in, Assembler& a, const std::string& path) {
@@ -380,21 +455,73 @@ void decodeText(PartReader& in, Assembler& a, const std::string& path) {
 
 }  // namespace
 
+namespace {
+
+// The voxel bytes the compressed parts inflate to, counted up to what the header declares.
+ByteCounter inflatedBytes(const VoxelData& d, const std::string& path) {
+    ByteCounter counter(d.bytes(), std::size_t(bytesOf(d.type)));
+    for (std::size_t n = 0; n < d.parts.size() && !counter.done(); ++n) {
+        PartReader in(d.parts[n], 0);
+        decodeCompressed(in, counter, d.parts[n], path, n + 1, d.parts.size());
+    }
+    return counter;
+}
+
+// Whether the compressed data can yield what the header declares, decided before the image is
+// allocated (io/VoxelData.h, checkVoxelParts).
+void checkCompressedSize(const VoxelData& d, const std::string& path, std::uint64_t stored) {
+    std::uint64_t skipped = 0;
+    for (const VoxelPart& p : d.parts)
+        skipped += p.skipDecoded;
+    const std::uint64_t declaredBytes = d.bytes() + skipped;
+    // A few bytes of every stream are its own headers.
+    const double most = kMaxInflateRatio * double(stored) + 1024.0 * double(d.parts.size());
+    if (double(declaredBytes) > most)
+        throw InputError(path + ": the voxel data ends early: the header declares " + declared(d) +
+                         (skipped > 0 ? " after " + std::to_string(skipped) + " bytes of header"
+                                      : std::string()) +
+                         ", but its " + std::to_string(stored) +
+                         " bytes of compressed data can inflate to at most " +
+                         std::to_string(std::uint64_t(most)) + " bytes (zlib packs at most " +
+                         std::to_string(int(kMaxInflateRatio)) +
+                         " bytes into one): the file is cut short or its header lies");
+    if (d.bytes() < kCheckedInflateBytes ||
+        double(declaredBytes) <= kCheckedInflateRatio * double(stored))
+        return;
+    const ByteCounter inflated = inflatedBytes(d, path);
+    if (!inflated.done())
+        throw InputError(path + ": the voxel data ends early: the header declares " + declared(d) +
+                         ", the compressed data holds " +
+                         std::to_string(d.bytes() - inflated.left()) + " bytes of it");
+    // A stream of one value packs as tightly as zlib can: large images of it are bombs, and never
+    // pictures.
+    if (inflated.constant())
+        throw InputError(path + ": all " + std::to_string(d.values()) + " values of its " +
+                         voxelSize(d.dims) +
+                         " are one and the same: the image is empty; there is nothing to show");
+}
+
+}  // namespace
+
 void checkVoxelParts(const VoxelData& d, const std::string& path, bool sizes) {
     if (d.parts.empty())
         throw InputError(path + ": the header names no voxel data");
-    std::uint64_t raw = 0;
-    bool allRaw = true;
+    std::uint64_t raw = 0, compressed = 0;
+    bool allRaw = true, allCompressed = true;
     std::size_t missing = 0;
     std::string firstMissing, firstProblem;
+    // The stored bytes of a part that holds `size` bytes from its start.
+    auto storedIn = [](const VoxelPart& p, std::uint64_t size) {
+        const std::uint64_t from = std::min(p.offset, size);
+        return p.length ? std::min(p.length, size - from) : size - from;
+    };
     for (const VoxelPart& p : d.parts) {
+        const bool isRaw = p.encoding == VoxelPart::Encoding::Raw;
+        const bool isCompressed = p.encoding == VoxelPart::Encoding::Compressed;
+        allRaw = allRaw && isRaw;
+        allCompressed = allCompressed && isCompressed;
         if (p.bytes) {
-            if (p.encoding != VoxelPart::Encoding::Raw)
-                allRaw = false;
-            else
-                raw += std::min<std::uint64_t>(
-                    p.length ? p.length : p.bytes->size(),
-                    p.bytes->size() - std::min<std::uint64_t>(p.offset, p.bytes->size()));
+            (isRaw ? raw : compressed) += storedIn(p, p.bytes->size());
             continue;
         }
         std::uint64_t size = 0;
@@ -415,12 +542,7 @@ void checkVoxelParts(const VoxelData& d, const std::string& path, bool sizes) {
                 continue;
             }
         }
-        if (p.encoding != VoxelPart::Encoding::Raw) {
-            allRaw = false;
-            continue;
-        }
-        const std::uint64_t from = std::min(p.offset, size);
-        raw += p.length ? std::min(p.length, size - from) : size - from;
+        (isRaw ? raw : compressed) += storedIn(p, size);
     }
     if (missing > 0)
         throw InputError(missing == 1
@@ -431,6 +553,8 @@ void checkVoxelParts(const VoxelData& d, const std::string& path, bool sizes) {
     if (sizes && allRaw && raw < d.bytes())
         throw InputError(path + ": the voxel data is truncated: the header declares " +
                          declared(d) + ", the data holds " + std::to_string(raw) + " bytes");
+    if (sizes && allCompressed)
+        checkCompressedSize(d, path, compressed);
 }
 
 void decodeVoxels(const VoxelData& d, const std::string& path, const VoxelSink& sink,
@@ -445,7 +569,8 @@ void decodeVoxels(const VoxelData& d, const std::string& path, const VoxelSink& 
                 decodeRaw(in, a);
                 break;
             case VoxelPart::Encoding::Compressed:
-                decodeCompressed(in, a, path, part.skipDecoded);
+                decodeCompressed(in, a, part, path, std::size_t(&part - d.parts.data()) + 1,
+                                 d.parts.size());
                 break;
             case VoxelPart::Encoding::Text:
                 decodeText(in, a, path);

@@ -12,8 +12,11 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
+
+#include "io/data/Error.h"
 
 namespace cv::io {
 
@@ -31,6 +34,9 @@ struct VoxelPart {
     std::uint64_t length = 0;                  // stored bytes of the part; 0: to the end
     bool fromEnd = false;                      // raw: the voxels are the part's last bytes
     std::uint64_t skipDecoded = 0;             // compressed: decoded bytes before the voxels
+    // Compressed: the bytes this part inflates to where its header says (a VTK block), 0 where
+    // only the whole is declared. A part never yields more, and one that yields less is refused.
+    std::uint64_t inflatedLength = 0;
     Encoding encoding = Encoding::Raw;
 };
 
@@ -55,18 +61,34 @@ std::size_t volumeBudgetOrDefault(std::size_t budgetBytes);
 // Refuses, naming the file and its size, an image whose reading would hold more than twice the
 // volume budget at once: `bytesPerValue` bytes for each of the dims x layers values, plus
 // `extraBytes`. Call it with the header's sizes before allocating anything. Dimensions of 0 or
-// products that overflow are refused too. Throws InputError.
+// products that overflow are refused too. Throws InputError. What it allowed is what a read that
+// then runs out of memory reports (readingFile below).
 void checkReadAllowance(const std::string& path, const std::array<double, 3>& dims, double layers,
                         double bytesPerValue, std::size_t budgetBytes, double extraBytes = 0);
+
+// Runs `read`, the reading of one file, so that a failed allocation anywhere in it (the budget
+// allowed more than the machine has, a library's own buffers) comes out as the InputError "not
+// enough memory to read FILE (N MB needed)", N what checkReadAllowance() allowed during it, never
+// as a bare std::bad_alloc.
+template <typename Read>
+auto readingFile(const std::string& path, Read&& read) -> decltype(read());
 
 // "512x512x300 voxels"
 std::string voxelSize(const std::array<std::size_t, 3>& dims);
 
 // Checks that every file part can be read (a regular file, beside the header: the caller resolves
-// the names; missing ones are counted) and, with `sizes`, that uncompressed parts hold the bytes
-// the header declares; refuses otherwise, naming `path` (the header) and the part. Throws
-// InputError.
+// the names; missing ones are counted) and, with `sizes`, that the data hold what the header
+// declares, before anything the size of the image is allocated; refuses otherwise, naming `path`
+// (the header) and the part. Uncompressed parts: their bytes. Compressed parts: zlib packs at most
+// kMaxInflateRatio bytes into one, so data that would have to inflate more are refused at once;
+// data that must inflate more than kCheckedInflateRatio times to a large image (a stream of
+// zeros, a bomb cut short) are inflated once without being kept, up to the declared size, and
+// refused if they end before it or hold one value throughout (nothing to show). Every compressed
+// part with an inflated length of its own must yield it. Throws InputError.
 void checkVoxelParts(const VoxelData& data, const std::string& path, bool sizes = true);
+inline constexpr double kMaxInflateRatio = 1032;  // deflate's limit: 258 bytes in 2 bits
+inline constexpr double kCheckedInflateRatio = 10;
+inline constexpr std::uint64_t kCheckedInflateBytes = std::uint64_t(32) << 20;
 
 // Decodes every value in order (layer fastest, then i, j, k), calling sink(values, n, first) with
 // chunks of values as doubles (the scaling applied), `first` the index of values[0]. progress
@@ -97,5 +119,22 @@ std::string decompressedHead(const std::string& path, std::size_t n);
 
 // "(12, 3, 40)": the voxel of linear index n on a grid of `dims`.
 std::string voxelIndexText(std::size_t n, const std::array<std::size_t, 3>& dims);
+
+// ---- readingFile ----
+
+// The most checkReadAllowance() allowed on this thread since the last `reset` (0: nothing yet).
+std::uint64_t allowedReadBytes(bool reset = false);
+// "not enough memory to read FILE (N MB needed)"; without the figure when `neededBytes` is 0.
+std::string notEnoughMemory(const std::string& path, std::uint64_t neededBytes);
+
+template <typename Read>
+auto readingFile(const std::string& path, Read&& read) -> decltype(read()) {
+    allowedReadBytes(true);
+    try {
+        return read();
+    } catch (const std::bad_alloc&) {
+        throw InputError(notEnoughMemory(path, allowedReadBytes()));
+    }
+}
 
 }  // namespace cv::io
