@@ -81,6 +81,12 @@ NiftiPlacement toLps(int code, const Mat3& ras, Vec3 rasOffset) {
 
 }  // namespace
 
+std::string orientationUnknown(const std::string& path, const std::string& why) {
+    return "orientation unknown: assumed the file's axes run to the patient's left, posterior and "
+           "superior (LPS); orientation letters are not drawn (" +
+           path + ": " + why + ")";
+}
+
 NiftiHeader parseNiftiHeader(const std::string& bytes, const std::string& path, bool compressed) {
     if (bytes.size() < 4)
         throw InputError(path + ": not a NIfTI file (it is shorter than a NIfTI header)");
@@ -402,6 +408,8 @@ MetaImageHeader parseMetaImageHeader(const std::string& text, const std::string&
             h.spacing[std::size_t(a)] = v[std::size_t(a)];
         }
     }
+    if (const auto* m = field({"TransformMatrix", "Rotation", "Orientation"}))
+        h.oriented = !m->empty();
     if (const auto* ch = field({"ElementNumberOfChannels"}); ch && trim(*ch) != "1")
         throw InputError(path + ": the MetaImage holds " + shown(*ch) +
                          " values per voxel (colour or vector data); "
@@ -703,6 +711,7 @@ VtiHeader parseVtiHeader(const std::string& xml, const std::string& path) {
                                  ": the VTK image's Origin or Spacing does not hold 3 numbers");
             h.origin = {o[0], o[1], o[2]};
             h.spacing = {s[0], s[1], s[2]};
+            h.directionGiven = tag.attributes.count("Direction") > 0;
             if (const std::string dir = attribute(tag, "Direction"); !dir.empty()) {
                 const std::vector<double> m = numbersIn(dir);
                 if (m.size() != 9)
@@ -1023,6 +1032,7 @@ VoxelData vtiVoxelData(const VtiHeader& h, const std::string& path, std::uint64_
         p.offset = at;
         p.length = c;
         p.encoding = VoxelPart::Encoding::Compressed;
+        p.inflatedLength = b + 1 < blocks || lastSize == 0 ? blockSize : lastSize;
         d.parts.push_back(p);
         at += c;
     }

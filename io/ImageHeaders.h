@@ -15,6 +15,14 @@
 
 namespace cv::io {
 
+// ---- Orientation ---------------------------------------------------------------------------
+
+// The notice for a file that places its voxels in no patient frame (`why`: "its NIfTI qform and
+// sform codes are both 0"), read with its axes taken as L, P, S (Volume::orientationKnown):
+// "orientation unknown: assumed the file's axes run to the patient's left, posterior and superior
+// (LPS); orientation letters are not drawn (PATH: WHY)".
+std::string orientationUnknown(const std::string& path, const std::string& why);
+
 // ---- NIfTI-1 -------------------------------------------------------------------------------
 
 inline constexpr std::size_t kNiftiHeaderBytes = 348;
@@ -51,6 +59,7 @@ struct MetaImageHeader {
     bool local = false;  // ElementDataFile = LOCAL: the data follow the header in this file
     std::uint64_t headerBytes = 0;  // where LOCAL data start
     std::array<double, 3> spacing{1, 1, 1};
+    bool oriented = false;  // a TransformMatrix (or its synonyms Rotation, Orientation) is given
 };
 
 // `text`: the start of the file, at least up to the ElementDataFile line (and its list of files).
@@ -75,6 +84,8 @@ struct VtiHeader {
     bool bigEndian = false;
     bool header64 = false;    // header_type UInt64 (else UInt32)
     bool compressed = false;  // vtkZLibDataCompressor
+    bool directionGiven =
+        false;  // the ImageData has a Direction (VTK 9); else its axes are x, y, z
     std::array<std::size_t, 3> dims() const {
         return {std::size_t(wholeExtent[1] - wholeExtent[0] + 1),
                 std::size_t(wholeExtent[3] - wholeExtent[2] + 1),

@@ -1,13 +1,16 @@
 #include "io/NrrdReader.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
+#include "io/ImageHeaders.h"
 #include "io/LabelValues.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
@@ -27,6 +30,38 @@ int NrrdHeader::bytesPerVoxel() const {
     if (type == "double")
         return 8;
     return 0;
+}
+
+bool NrrdHeader::oriented() const {
+    static const char* kPatientSpaces[] = {"right-anterior-superior",
+                                           "RAS",
+                                           "left-anterior-superior",
+                                           "LAS",
+                                           "left-posterior-superior",
+                                           "LPS",
+                                           "right-anterior-superior-time",
+                                           "RAST",
+                                           "left-anterior-superior-time",
+                                           "LAST",
+                                           "left-posterior-superior-time",
+                                           "LPST",
+                                           "scanner-xyz",
+                                           "scanner-xyz-time"};
+    return spaceDirections && std::find(std::begin(kPatientSpaces), std::end(kPatientSpaces),
+                                        space) != std::end(kPatientSpaces);
+}
+
+std::string nrrdOrientationNotice(const NrrdHeader& h, const std::string& path) {
+    if (h.oriented())
+        return {};
+    std::string why;
+    if (h.space.empty())
+        why = "the NRRD header names no patient space (no \"space\" field)";
+    else if (!h.spaceDirections)
+        why = "the NRRD header gives no \"space directions\"";
+    else
+        why = "the NRRD space \"" + h.space.substr(0, 40) + "\" is not a patient space";
+    return orientationUnknown(path, why);
 }
 
 namespace {
@@ -191,6 +226,7 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             for (int a = 0; a < 3; ++a)
                 h.spacing[a] = v[a];
         } else if (key == "space directions") {
+            h.spaceDirections = true;
             const std::string spatial =
                 value.rfind("none", 0) == 0 ? value.substr(4) : value;  // list axis
             const auto v = numbersIn(spatial);
@@ -214,8 +250,10 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
                 throw InputError(path + ": NRRD space origin needs 3 numbers");
             h.origin = {v[0], v[1], v[2]};
         } else if (key == "space") {
-            h.rasSpace = value == "right-anterior-superior" || value == "RAS" ||
-                         value == "scanner-xyz" || value == "3D-right-handed";
+            h.space = value;
+            h.rasSpace = value.rfind("right-anterior-superior", 0) == 0 ||
+                         value.rfind("RAS", 0) == 0 || value.rfind("scanner-xyz", 0) == 0 ||
+                         value == "3D-right-handed";
         } else if (key == "endian") {
             h.bigEndian = value == "big";
         } else if (key == "encoding") {
@@ -367,13 +405,20 @@ Grid nrrdGrid(const NrrdHeader& h) {
     g.spacing = h.spacing;
     g.origin = h.origin;
     g.direction = h.direction;
-    if (h.rasSpace) {  // RAS -> LPS: negate x and y of origin and directions
-        g.origin.x = -g.origin.x;
-        g.origin.y = -g.origin.y;
-        for (int c = 0; c < 3; ++c) {
-            g.direction.m[0][c] = -g.direction.m[0][c];
-            g.direction.m[1][c] = -g.direction.m[1][c];
-        }
+    if (!h.oriented()) {
+        g.direction = Mat3::identity();
+        return g;
+    }
+    // RAS -> LPS: x and y of the origin and directions negated; LAS -> LPS: y.
+    const bool las =
+        h.space.rfind("left-anterior-superior", 0) == 0 || h.space.rfind("LAS", 0) == 0;
+    for (int r = 0; r < 2; ++r) {
+        if (!(h.rasSpace || (las && r == 1)))
+            continue;
+        g.origin[r] = -g.origin[r];
+        for (int c = 0; c < 3; ++c)
+            g.direction.m[std::size_t(r)][std::size_t(c)] =
+                -g.direction.m[std::size_t(r)][std::size_t(c)];
     }
     return g;
 }
@@ -410,8 +455,10 @@ VoxelData nrrdVoxelData(const NrrdHeader& h, const std::string& path) {
     return d;
 }
 
-Volume readNrrd(const std::string& path, std::size_t budgetBytes,
-                const std::function<bool(double)>& progress) {
+namespace {
+
+Volume readNrrdVolume(const std::string& path, std::size_t budgetBytes,
+                      const std::function<bool(double)>& progress) {
     const NrrdHeader h = checkNrrdGeometry(path);
     if (h.layers != 1)
         throw InputError(path + ": holds " + std::to_string(h.layers) +
@@ -422,6 +469,10 @@ Volume readNrrd(const std::string& path, std::size_t budgetBytes,
     checkVoxelParts(data, path);
     Volume v;
     v.grid = nrrdGrid(h);
+    if (const std::string notice = nrrdOrientationNotice(h, path); !notice.empty()) {
+        v.orientationKnown = false;
+        v.warnings.push_back(notice);
+    }
     v.voxels = freshVector<int16_t>(data.values());
     Int16Converter convert(v.voxels);
     decodeVoxels(data, path, std::ref(convert), progress);
@@ -431,8 +482,8 @@ Volume readNrrd(const std::string& path, std::size_t budgetBytes,
     return v;
 }
 
-NrrdLabelLayers readNrrdLabelLayers(const std::string& path, std::size_t budgetBytes,
-                                    const std::function<bool(double)>& progress) {
+NrrdLabelLayers readNrrdLayers(const std::string& path, std::size_t budgetBytes,
+                               const std::function<bool(double)>& progress) {
     const NrrdHeader h = checkNrrdGeometry(path);
     const VoxelData data = nrrdVoxelData(h, path);
     checkReadAllowance(path, {double(h.sizes[0]), double(h.sizes[1]), double(h.sizes[2])},
@@ -459,6 +510,18 @@ NrrdLabelLayers readNrrdLabelLayers(const std::string& path, std::size_t budgetB
         progress);
     check.finish(path, data.dims, layers);
     return out;
+}
+
+}  // namespace
+
+Volume readNrrd(const std::string& path, std::size_t budgetBytes,
+                const std::function<bool(double)>& progress) {
+    return readingFile(path, [&] { return readNrrdVolume(path, budgetBytes, progress); });
+}
+
+NrrdLabelLayers readNrrdLabelLayers(const std::string& path, std::size_t budgetBytes,
+                                    const std::function<bool(double)>& progress) {
+    return readingFile(path, [&] { return readNrrdLayers(path, budgetBytes, progress); });
 }
 
 }  // namespace cv::io

@@ -25,7 +25,12 @@ struct NrrdHeader {
     Vec3 spacing{1, 1, 1};
     Vec3 origin{0, 0, 0};
     Mat3 direction;
-    bool rasSpace = false;               // "space: right-anterior-superior" / RAS
+    bool rasSpace = false;         // "space: right-anterior-superior" / RAS
+    std::string space;             // the "space" field as written, empty when absent
+    bool spaceDirections = false;  // a "space directions" field gives the axes
+    // Whether the header places its axes in the patient: a patient space (RAS, LAS, LPS, the
+    // scanner's, with or without time) and space directions. Else they are taken as L, P, S.
+    bool oriented() const;
     std::vector<std::string> dataFiles;  // empty: data follows the header in the same file
     std::size_t headerBytes = 0;         // where attached data starts
     long long byteSkip = 0;  // bytes skipped before the data (-1: the data end the file)
@@ -46,8 +51,12 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path,
 // Throws InputError.
 NrrdHeader checkNrrdGeometry(const std::string& path);
 
-// The header's grid in LPS (RAS headers converted).
+// The header's grid in LPS (RAS headers converted; the identity direction where the header is not
+// oriented()).
 Grid nrrdGrid(const NrrdHeader& h);
+
+// The notice for a header that is not oriented() (io/ImageHeaders.h, orientationUnknown), or "".
+std::string nrrdOrientationNotice(const NrrdHeader& h, const std::string& path);
 
 // Where the header's voxels lie (data files resolved beside `path`, line and byte skips), for
 // io/VoxelData.h. Throws InputError for encodings other than raw and gzip.

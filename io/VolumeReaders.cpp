@@ -141,6 +141,8 @@ itk::Image<float, 3>::Pointer readItkImage(const std::string& path, const Progre
                            8 + 2, budgetBytes);  // stored (up to 8 bytes), floats, our 16-bit copy
         validateGrid(g, path);
         reader->Update();
+    } catch (const itk::MemoryAllocationError&) {
+        throw InputError(notEnoughMemory(path, allowedReadBytes()));
     } catch (const itk::ExceptionObject& e) {
         if (observer->cancelled)
             throw Cancelled();
@@ -195,6 +197,14 @@ struct ImageSource {
     VoxelData data;
     std::vector<std::string> notices;
     NrrdHeader nrrd;  // for NRRD files (Slicer's segment fields)
+    bool orientationKnown = true;
+
+    // The file places its voxels in no patient frame: its axes are taken as L, P, S, and said so.
+    void orientationUnknownBecause(const std::string& notice) {
+        grid.direction = Mat3::identity();
+        orientationKnown = false;
+        notices.push_back(notice);
+    }
 };
 
 void expectSameDims(const Grid& itk, const VoxelData& ours, const std::string& path) {
@@ -219,6 +229,8 @@ ImageSource niftiSource(const std::string& path, std::size_t bytesPerValue,
     const auto& d = s.data.dims;
     checkReadAllowance(path, {double(d[0]), double(d[1]), double(d[2])}, 1, double(bytesPerValue),
                        budgetBytes);
+    if (gz)
+        checkVoxelParts(s.data, path);  // a stream that cannot be whole, before allocating
     if (!gz) {
         const std::uint64_t start = s.data.parts.front().offset;
         if (start >= file.size())
@@ -235,6 +247,11 @@ ImageSource niftiSource(const std::string& path, std::size_t bytesPerValue,
     auto io = itk::NiftiImageIO::New();
     s.grid = itkGeometry(io, path);
     expectSameDims(s.grid, s.data, path);
+    // Codes 0 are NIfTI's "method 1": voxel coordinates in no frame (ITK places them with the
+    // identity, at 0).
+    if (h.qform.code <= 0 && h.sform.code <= 0)
+        s.orientationUnknownBecause(
+            orientationUnknown(path, "its NIfTI qform_code and sform_code are both 0"));
     if (const double apart = niftiPlacementDisagreementMm(h); apart > 1.0) {
         // Which of the two ITK took: the nearer to its grid.
         auto distance = [&](const NiftiPlacement& p) {
@@ -273,6 +290,9 @@ ImageSource metaImageSource(const std::string& path, std::size_t bytesPerValue,
     auto io = itk::MetaImageIO::New();
     s.grid = itkGeometry(io, path);
     expectSameDims(s.grid, s.data, path);
+    if (!h.oriented)
+        s.orientationUnknownBecause(
+            orientationUnknown(path, "the MetaImage header gives no TransformMatrix"));
     return s;
 }
 
@@ -287,18 +307,21 @@ ImageSource nrrdSource(const std::string& path, std::size_t bytesPerValue,
     checkVoxelParts(s.data, path);
     if (s.nrrd.layers > 1) {
         s.grid = nrrdGrid(s.nrrd);
-        return s;
+    } else {
+        // ITK's geometry where its NrrdIO takes the header; ours where it refuses one that is
+        // common.
+        try {
+            auto io = itk::NrrdImageIO::New();
+            s.grid = itkGeometry(io, path);
+            expectSameDims(s.grid, s.data, path);
+        } catch (const InputError&) {
+            s.grid = nrrdGrid(s.nrrd);
+            s.notices.push_back(
+                path + ": read by ClearView's own NRRD reader (ITK's NrrdIO refused the header)");
+        }
     }
-    // ITK's geometry where its NrrdIO takes the header; ours where it refuses one that is common.
-    try {
-        auto io = itk::NrrdImageIO::New();
-        s.grid = itkGeometry(io, path);
-        expectSameDims(s.grid, s.data, path);
-    } catch (const InputError&) {
-        s.grid = nrrdGrid(s.nrrd);
-        s.notices.push_back(
-            path + ": read by ClearView's own NRRD reader (ITK's NrrdIO refused the header)");
-    }
+    if (const std::string notice = nrrdOrientationNotice(s.nrrd, path); !notice.empty())
+        s.orientationUnknownBecause(notice);
     return s;
 }
 
@@ -328,6 +351,7 @@ ImageSource vtiSource(const std::string& path, std::size_t bytesPerValue, std::s
             whole && xml.size() == file.size() ? std::move(xml) : file.readAll());
     ImageSource s;
     s.data = vtiVoxelData(h, path, file.size(), bytes);
+    checkVoxelParts(s.data, path);  // compressed blocks that cannot be whole, before allocating
     Grid& g = s.grid;
     for (int a = 0; a < 3; ++a)
         g.dims[a] = int(dims[std::size_t(a)]);
@@ -337,6 +361,8 @@ ImageSource vtiSource(const std::string& path, std::size_t bytesPerValue, std::s
     g.origin = h.origin + g.direction * Mat3::diagonal(h.spacing) *
                               Vec3{double(h.wholeExtent[0]), double(h.wholeExtent[2]),
                                    double(h.wholeExtent[4])};
+    if (!h.directionGiven)
+        s.orientationUnknownBecause(orientationUnknown(path, "the VTK image gives no Direction"));
     return s;
 }
 
@@ -362,10 +388,21 @@ std::optional<ImageSource> imageSource(const std::string& path, std::size_t byte
     return std::nullopt;
 }
 
-}  // namespace
+// A file ITK reads whole (a single DICOM file, a NRRD in an encoding our decoder lacks): the notice
+// when it gives no orientation, else "". A DICOM image without Image Orientation (Patient),
+// anywhere in it (an enhanced file keeps it in its functional groups), is placed by GDCM with the
+// identity.
+std::string itkOrientationNotice(const std::string& path) {
+    if (kindOf(path) == Kind::Nrrd)
+        return nrrdOrientationNotice(checkNrrdGeometry(path), path);
+    DcmFileFormat ff;
+    if (loadDicomFile(ff, path, 1024).good() &&
+        !ff.getDataset()->tagExistsWithValue(DCM_ImageOrientationPatient, OFTrue))
+        return orientationUnknown(path, "the DICOM image has no Image Orientation (Patient)");
+    return {};
+}
 
-Volume readVolumeFile(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
-    quietLibraries();
+Volume readVolume(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
     checkInputFile(path, "");
     if (std::optional<ImageSource> source = imageSource(path, sizeof(int16_t), budgetBytes)) {
         if (source->data.layers != 1)
@@ -378,6 +415,7 @@ Volume readVolumeFile(const std::string& path, const Progress& progress, std::si
         Int16Converter convert(v.voxels);
         decodeVoxels(source->data, path, std::ref(convert), progress);
         v.warnings = source->notices;
+        v.orientationKnown = source->orientationKnown;
         if (const std::string clipped = convert.finish(path, source->data.dims); !clipped.empty())
             v.warnings.push_back(clipped);
         v.study.sourcePath = path;
@@ -399,6 +437,11 @@ Volume readVolumeFile(const std::string& path, const Progress& progress, std::si
     }
     Volume v;
     v.grid = gridOf(img);
+    if (const std::string notice = itkOrientationNotice(path); !notice.empty()) {
+        v.grid.direction = Mat3::identity();
+        v.orientationKnown = false;
+        v.warnings.push_back(notice);
+    }
     validateGrid(v.grid, path);
     v.voxels = freshVector<int16_t>(v.grid.voxelCount());
     Int16Converter convert(v.voxels);
@@ -416,19 +459,22 @@ Volume readVolumeFile(const std::string& path, const Progress& progress, std::si
     return v;
 }
 
-LabelMap readLabelMap(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
-    quietLibraries();
+LabelMap readLabels(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
     checkInputFile(path, "the label map");
     if (isDicomSegmentation(path)) {
         if (progress && !progress(0))
             throw Cancelled();
-        return readDicomSegmentation(path);
+        return readDicomSegmentation(path, budgetBytes);
     }
     if (kindOf(path) == Kind::Nrrd) {
         const NrrdHeader nrrd = checkNrrdGeometry(path);
         if (nrrd.layers > 1) {
             LabelMap m = slicerLayeredMap(readNrrdLabelLayers(path, budgetBytes, progress), path);
             validateGrid(m.grid, path);
+            if (const std::string notice = nrrdOrientationNotice(nrrd, path); !notice.empty()) {
+                m.orientationKnown = false;
+                m.warnings.insert(m.warnings.begin(), notice);
+            }
             return m;
         }
     }
@@ -443,6 +489,7 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
         validateGrid(source->grid, path);
         m.grid = source->grid;
         m.warnings = source->notices;
+        m.orientationKnown = source->orientationKnown;
         m.labels = freshVector<uint16_t>(m.grid.voxelCount());
         decodeVoxels(
             source->data, path,
@@ -458,6 +505,11 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
     } else {
         const itk::Image<float, 3>::Pointer img = readItkImage(path, progress, budgetBytes);
         m.grid = gridOf(img);
+        if (const std::string notice = itkOrientationNotice(path); !notice.empty()) {
+            m.grid.direction = Mat3::identity();
+            m.orientationKnown = false;
+            m.warnings.push_back(notice);
+        }
         validateGrid(m.grid, path);
         m.labels = freshVector<uint16_t>(m.grid.voxelCount());
         const float* data = img->GetBufferPointer();
@@ -478,6 +530,18 @@ LabelMap readLabelMap(const std::string& path, const Progress& progress, std::si
                 Segment{value, "label " + std::to_string(value), labelColor(value)});
     applySlicerSegments(m, keyValues, path);
     return m;
+}
+
+}  // namespace
+
+Volume readVolumeFile(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
+    quietLibraries();
+    return readingFile(path, [&] { return readVolume(path, progress, budgetBytes); });
+}
+
+LabelMap readLabelMap(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
+    quietLibraries();
+    return readingFile(path, [&] { return readLabels(path, progress, budgetBytes); });
 }
 
 void applyLabelNames(LabelMap& labels, const std::string& tsvPath) {

@@ -23,9 +23,15 @@ using Progress = std::function<bool(double fraction)>;
 // a single DICOM file. Only regular files are read (io/data/BoundedFile.h); the header is checked
 // by our own parser (io/ImageHeaders.h) and the image's size against twice the volume budget
 // (`budgetBytes`, 0 for the default: io/VoxelData.h) before anything is allocated; the voxels are
-// decoded by io/VoxelData.h (never zero-filled: data that end early are refused). NaN or infinite
+// decoded by io/VoxelData.h (never zero-filled: data that end early are refused, compressed data
+// that cannot hold what the header declares before anything is allocated). NaN or infinite
 // voxels are refused; values beyond 16 bits are clipped with a warning, as is a NIfTI whose sform
-// and qform disagree. Throws InputError naming the file, or Cancelled.
+// and qform disagree. A file that gives no orientation (NIfTI qform and sform codes 0, a NRRD
+// without a patient space or space directions, a MetaImage without TransformMatrix, a .vti
+// without Direction, a DICOM image without Image Orientation) is read with its axes taken as L, P,
+// S: Volume::orientationKnown is false and a warning starting "orientation unknown: assumed"
+// (io/ImageHeaders.h, orientationUnknown) says so. Throws InputError naming the file (also "not
+// enough memory to read FILE (N MB needed)"), or Cancelled.
 Volume readVolumeFile(const std::string& path, const Progress& progress = {},
                       std::size_t budgetBytes = 0);
 
@@ -33,7 +39,7 @@ Volume readVolumeFile(const std::string& path, const Progress& progress = {},
 // read as readVolumeFile() reads volumes; every value must be a label value (io/LabelValues.h:
 // NaN, negative, fractional or larger values, and CTs given as label maps, are refused naming the
 // value). Segments are named "label N" until names are applied (a SEG and a Slicer .seg.nrrd
-// carry their own).
+// carry their own: io/SlicerSegments.h). LabelMap::orientationKnown as for volumes.
 LabelMap readLabelMap(const std::string& path, const Progress& progress = {},
                       std::size_t budgetBytes = 0);
 

@@ -59,6 +59,9 @@ struct LabelMap {
     std::vector<Segment> segments;  // the values present (or declared), ascending
     std::string sourcePath;
     std::vector<std::string> warnings;
+    // False where the file gave no orientation (as Volume::orientationKnown): its axes were
+    // assumed to be L, P, S, and a warning says so.
+    bool orientationKnown = true;
 
     // Whether voxel n carries any of the `wanted` values (indexed by label value), in any layer.
     bool carries(std::size_t n, const std::vector<bool>& wanted) const {
