@@ -371,7 +371,19 @@ class PlyReader {
 
 PolygonMesh parseStl(const std::string& b, const std::string& path) {
     const std::size_t first = b.find_first_not_of(" \t\r\n");
-    const bool startsSolid = first != std::string::npos && b.compare(first, 5, "solid") == 0;
+    // Binary STL headers often start with "solid" too (CAD exporters write the part's name there):
+    // after the 80-byte header, text holds no NUL or other control bytes, binary data nearly always
+    // does (the triangle count's high bytes, the attribute bytes).
+    const bool textual = [&] {
+        for (std::size_t k = 80; k < std::min<std::size_t>(b.size(), 80 + 4096); ++k) {
+            const auto c = static_cast<unsigned char>(b[k]);
+            if (c < 32 && c != '\n' && c != '\r' && c != '\t' && c != '\f' && c != '\v')
+                return false;
+        }
+        return true;
+    }();
+    const bool startsSolid =
+        first != std::string::npos && b.compare(first, 5, "solid") == 0 && textual;
     if (b.size() >= 84) {
         const auto* p = reinterpret_cast<const unsigned char*>(b.data());
         const std::uint64_t count = std::uint64_t(p[80]) | std::uint64_t(p[81]) << 8 |

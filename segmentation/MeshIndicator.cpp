@@ -146,6 +146,7 @@ Volume meshIndicator(const Mesh& mesh, double spacingMm) {
     for (int a = 0; a < 3; ++a)
         h = std::max(h, (hi[a] - lo[a]) / (kMaxSide - 2 * kMargin));
     LabelMap map;
+    map.sourcePath = mesh.sourcePath;  // messages name the mesh's file
     map.grid.spacing = {h, h, h};
     map.grid.direction = Mat3::diagonal({1, 1, 1});
     map.grid.origin = lo - Vec3{kMargin * h, kMargin * h, kMargin * h};
