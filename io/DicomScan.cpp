@@ -3,9 +3,15 @@
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctk.h>
 
+#include <dirent.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <climits>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <tuple>
@@ -33,19 +39,122 @@ bool hidden(const fs::path& p) {
     return !name.empty() && name[0] == '.';
 }
 
+// ---- subfolders too deep to open by path ----
+
+// A folder however long its path: `base` (a folder the system opens) by path, the rest of `path`
+// below it a component at a time relative to the one before, never through a symbolic link (the
+// scan follows none either). -1 when it cannot be opened.
+int openBelow(const fs::path& base, const fs::path& path) {
+    int fd = ::open(base.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    for (const fs::path& part : path.lexically_relative(base)) {
+        if (fd < 0)
+            return -1;
+        if (part.empty() || part == ".")
+            continue;
+        const int next =
+            ::openat(fd, part.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        ::close(fd);
+        fd = next;
+    }
+    return fd;
+}
+
+// Whether the regular file `name` in folder `dir` starts as DICOM does: "DICM" after the 128-byte
+// preamble. Never opens anything but a regular file, never blocks.
+bool startsAsDicom(int dir, const char* name) {
+    const int fd = ::openat(dir, name, O_RDONLY | O_NONBLOCK | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0)
+        return false;
+    struct stat st {};
+    char head[132];
+    const bool dicom = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+                       ::pread(fd, head, sizeof head, 0) == ssize_t(sizeof head) &&
+                       std::memcmp(head + 128, "DICM", 4) == 0;
+    ::close(fd);
+    return dicom;
+}
+
+// Counts the DICOM files under folder `dir` (at `where`, `level` levels below the scanned folder)
+// into `out`, visiting at most `budget` entries and 512 levels further down.
+void lookInto(int dir, const std::string& where, int level, int levelsLeft, TooDeep& out,
+              long& budget) {
+    DIR* d = ::fdopendir(::dup(dir));
+    if (!d)
+        return;
+    std::vector<std::string> folders;
+    int dicom = 0;
+    while (dirent* e = ::readdir(d)) {
+        if (--budget < 0)
+            break;
+        const std::string name = e->d_name;
+        if (name.empty() || name[0] == '.')  // ".", "..", hidden, as the scan skips them
+            continue;
+        unsigned char type = e->d_type;
+        if (type == DT_UNKNOWN) {
+            struct stat st {};
+            if (::fstatat(dir, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0)
+                continue;
+            type = S_ISDIR(st.st_mode) ? DT_DIR : S_ISREG(st.st_mode) ? DT_REG : DT_UNKNOWN;
+        }
+        if (type == DT_DIR)
+            folders.push_back(name);
+        else if (type == DT_REG && startsAsDicom(dir, name.c_str()))
+            ++dicom;
+    }
+    ::closedir(d);
+    if (dicom > 0) {
+        out.dicomFiles += dicom;
+        if (out.firstDicomFolder.empty()) {
+            out.firstDicomFolder = where;
+            out.firstDicomDepth = level;
+        }
+    }
+    if (levelsLeft <= 0)
+        return;
+    for (const std::string& name : folders) {
+        if (budget < 0)
+            return;
+        const int sub =
+            ::openat(dir, name.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        if (sub < 0)
+            continue;
+        lookInto(sub, where + "/" + name, level + 1, levelsLeft - 1, out, budget);
+        ::close(sub);
+    }
+}
+
 }  // namespace
 
 std::string FolderScan::notice(const std::string& folder) const {
-    if (skippedFiles == 0)
+    std::string deep;
+    if (tooDeep.folders > 0) {
+        const std::string searched = "the search went " + std::to_string(tooDeep.depth) +
+                                     " levels down, to paths of " + std::to_string(PATH_MAX - 1) +
+                                     " characters, the longest this system opens";
+        deep = tooDeep.dicomFiles > 0
+                   ? std::to_string(tooDeep.dicomFiles) +
+                         " DICOM file(s) lie in subfolders too deep to be read (" + searched +
+                         "); some lie " + std::to_string(tooDeep.firstDicomDepth) +
+                         " levels down, in " + tooDeep.firstDicomFolder +
+                         ". Move that folder to a shorter path and open it there"
+                   : std::to_string(tooDeep.folders) + " subfolder(s) lie too deep to be read (" +
+                         searched + "); no DICOM file was found in them";
+    }
+    const int others = skippedFiles - tooDeep.folders;
+    std::string rest;
+    if (others > 0) {
+        std::string examples;
+        for (const std::string& e : skippedExamples)
+            examples += (examples.empty() ? "" : "; ") + e;
+        rest = std::to_string(others) +
+               (unreadableFiles > tooDeep.folders
+                    ? " file(s) that are not DICOM, are damaged or cannot be read were skipped ("
+                    : " file(s) that are not DICOM or are damaged were skipped (") +
+               examples + (int(skippedExamples.size()) < others ? "; ..." : "") + ")";
+    }
+    if (deep.empty() && rest.empty())
         return {};
-    std::string examples;
-    for (const std::string& e : skippedExamples)
-        examples += (examples.empty() ? "" : "; ") + e;
-    return folder + ": " + std::to_string(skippedFiles) +
-           (unreadableFiles > 0
-                ? " file(s) that are not DICOM, are damaged or cannot be read were skipped ("
-                : " file(s) that are not DICOM or are damaged were skipped (") +
-           examples + (int(skippedExamples.size()) < skippedFiles ? "; ..." : "") + ")";
+    return folder + ": " + deep + (!deep.empty() && !rest.empty() ? "; besides, " : "") + rest;
 }
 
 FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(double)>& progress) {
@@ -59,6 +168,7 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
     if (!fs::is_directory(status))
         throw InputError(folder + ": not a folder");
 
+    FolderScan scan;
     std::vector<fs::path> files, tooLong;
     for (auto it = fs::recursive_directory_iterator(
              folder, fs::directory_options::skip_permission_denied, ec);
@@ -75,6 +185,7 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
             if (it->is_directory(typeError)) {
                 it.disable_recursion_pending();
                 tooLong.push_back(it->path());
+                scan.tooDeep.depth = std::max(scan.tooDeep.depth, it.depth());
                 continue;
             }
         }
@@ -91,7 +202,6 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
                          ")");
     std::sort(files.begin(), files.end());
 
-    FolderScan scan;
     // Series by (series UID, study UID, frame of reference): one UID that two studies share stays
     // two series.
     std::map<std::tuple<std::string, std::string, std::string>, std::size_t> byKey;
@@ -104,20 +214,32 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         scan.unreadableFiles += unreadable ? 1 : 0;
         // Files that could not be read come first among the examples: they may be slices.
         const std::string example = p.filename().string() + ": " + why;
+        // (Subfolders too deep to open are counted as unreadable, but said apart: notice().)
         if (unreadable)
             scan.skippedExamples.insert(
-                scan.skippedExamples.begin() + std::min(scan.unreadableFiles - 1, 3), example);
+                scan.skippedExamples.begin() +
+                    std::min<std::ptrdiff_t>(
+                        {std::ptrdiff_t(scan.unreadableFiles - scan.tooDeep.folders - 1), 3,
+                         std::ptrdiff_t(scan.skippedExamples.size())}),
+                example);
         else
             scan.skippedExamples.push_back(example);
         if (scan.skippedExamples.size() > 3)
             scan.skippedExamples.resize(3);
     };
-    for (const fs::path& p : tooLong)
-        skip(p,
-             "a folder at a path of " + std::to_string(p.native().size()) +
-                 " characters, more than this system opens (" + std::to_string(PATH_MAX - 1) +
-                 "): its files were not read",
-             true);
+    // Counted as skipped (unreadable), and said where DICOM files lie there: notice().
+    long budget = 200000;
+    for (const fs::path& p : tooLong) {
+        ++scan.skippedFiles;
+        ++scan.unreadableFiles;
+        ++scan.tooDeep.folders;
+        if (const int fd = openBelow(folder, p); fd >= 0) {
+            const fs::path below = p.lexically_relative(folder);
+            lookInto(fd, p.string(), int(std::distance(below.begin(), below.end())), 512,
+                     scan.tooDeep, budget);
+            ::close(fd);
+        }
+    }
     for (std::size_t n = 0; n < files.size(); ++n) {
         if (progress && n % 16 == 0 && !progress(double(n) / double(files.size())))
             throw Cancelled();

@@ -5,7 +5,8 @@
 // index files, grouping the rest by patient, study and series (a series UID that several studies
 // or frames of reference share is split by them) with the metadata a series browser shows. Only
 // files DCMTK parses cleanly ever reach GDCM's decoder (Debian's GDCM aborts on some damaged
-// files).
+// files). Subfolders at paths longer than the system opens are not searched, but looked into to
+// say how many DICOM files lie there and where (FolderScan::tooDeep).
 #pragma once
 
 #include <functional>
@@ -38,6 +39,17 @@ struct SeriesEntry {
     int sharedUid = 1;  // how many series here carry this series' UID (more than 1: split)
 };
 
+// Subfolders at paths longer than the system opens (PATH_MAX): their files cannot be read by path,
+// so they are not searched for series; they are looked into (relative to their parents) only to
+// say how many DICOM files lie there, and where.
+struct TooDeep {
+    int folders = 0;               // such subfolders (each counted among the skipped files)
+    int depth = 0;                 // how many levels below the folder the search went
+    int dicomFiles = 0;            // files in them that start as DICOM ("DICM" after the preamble)
+    std::string firstDicomFolder;  // the first folder holding any (its whole path)
+    int firstDicomDepth = 0;       // its level below the folder
+};
+
 struct FolderScan {
     std::vector<SeriesEntry> series;  // by patient, study (date), series number
     int dicomFiles = 0;
@@ -45,7 +57,9 @@ struct FolderScan {
     int unreadableFiles = 0;  // of those: unreadable, FIFOs, devices (never opened)
     std::vector<std::string> skippedExamples;  // the first few, with the reason
     int dicomdirs = 0;                         // DICOMDIR index files seen (not images themselves)
-    // "" when nothing was skipped; else how many files were skipped and examples.
+    TooDeep tooDeep;
+    // "" when nothing was skipped; else how many files were skipped and examples, and first where
+    // DICOM files lie too deep to be read (how deep the search went, and where they are).
     std::string notice(const std::string& folder) const;
 };
 
