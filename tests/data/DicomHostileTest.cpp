@@ -31,7 +31,10 @@
 #include "app/common/Study.h"
 #include "io/DicomSeg.h"
 #include "io/DicomSeries.h"
+#include "io/ImageHeaders.h"
+#include "io/MeshReader.h"
 #include "io/VolumeReaders.h"
+#include "io/VoxelData.h"
 #include "io/data/Error.h"
 #include "segmentation/VolumeFit.h"
 #include "support/HostileDicom.h"
@@ -525,7 +528,7 @@ TEST_F(DicomHostile, SegmentationDeclaringAHugeGridIsRefusedBeforeAllocating) {
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("far.dcm: the frames span"), std::string::npos)
             << e.what();
-        EXPECT_NE(std::string(e.what()).find("more than this program holds in memory"),
+        EXPECT_NE(std::string(e.what()).find("more than twice the volume budget"),
                   std::string::npos)
             << e.what();
     }
@@ -539,6 +542,50 @@ TEST_F(DicomHostile, SegmentationDeclaringAHugeGridIsRefusedBeforeAllocating) {
         FAIL() << "Rows that lie";
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("rows.dcm: the pixel data holds"), std::string::npos)
+            << e.what();
+    }
+}
+
+TEST_F(DicomHostile, SegmentationGridBeyondTheMemoryIsSaidSoAndBeyondTheBudgetRefusedFirst) {
+    // The liver's first frame moved 6800 slices away: a grid of 512x512x6803 16-bit labels
+    // (3.6 GB), within twice the default budget but not within a 3 GB address space.
+    const LabelMap liver = io::readLabelMap(test::sharedData("seg/dcmqi/liver.dcm"));
+    const double dz = liver.grid.spacing.z;
+    const fs::path far = dir / "far.dcm";
+    modify(
+        test::sharedData("seg/dcmqi/liver.dcm"),
+        [&](DcmDataset& ds) {
+            DcmItem* plane = frameGroup(ds, 0, DCM_PlanePositionSequence);
+            ASSERT_NE(plane, nullptr);
+            Vec3 p;
+            for (int a = 0; a < 3; ++a)
+                plane->findAndGetFloat64(DCM_ImagePositionPatient, p[a], unsigned(a));
+            const Vec3 n = liver.grid.direction * Vec3{0, 0, 1};
+            const Vec3 q = p - n * (6800 * dz);
+            plane->putAndInsertString(DCM_ImagePositionPatient, triple(q.x, q.y, q.z).c_str());
+        },
+        far);
+    const std::string ct = test::sharedData("seg/dcmqi/ct-3slice");
+    const test::CliResult r = test::runCli({"--dicom", ct, "--labels", far.string(), "--info"}, {},
+                                           "ulimit -v 3000000; timeout 120");
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find("not enough memory to read " + far.string() + " ("), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find(" MB needed)"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("damaged"), std::string::npos) << "not damage: " << r.err;
+    // Against a budget of 1 GB it is refused from its header, before anything is allocated.
+    expectRefused({"--dicom", ct, "--labels", far.string(), "--info"},
+                  {far.string() + ": the frames span 6802.0 mm at 1 mm between slices: the "
+                                  "image is 512x512x6803 voxels",
+                   "more than twice the volume budget of 1.0 GB"},
+                  {"CLEARVIEW_VOLUME_BUDGET_MB=1024"});
+    try {
+        (void)io::readLabelMap(far.string(), {}, std::size_t(1) << 30);
+        FAIL() << "a grid beyond the budget";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("twice the volume budget of 1.0 GB"),
+                  std::string::npos)
             << e.what();
     }
 }
@@ -653,6 +700,98 @@ TEST_F(DicomHostile, SegmentNumbersWithGapsKeepTheirNamesAndDuplicatesAreRefused
     }
 }
 
+// ---- 5b. Volume files and meshes through the CLI: memory and binary STL headers
+// ----------------------------------------------
+
+TEST_F(DicomHostile, VolumeBeyondTheMemoryIsSaidSoNotABareBadAlloc) {
+    // The small abdomen CT's NIfTI header declaring 1024x1024x1200 16-bit voxels (2.4 GB) over a
+    // sparse file that holds them: within twice the default budget, beyond a 2 GB address space.
+    const std::string header = io::decompressedHead(
+        test::sharedData("labels/totalseg-small-ct.nii.gz"), io::kNiftiHeaderBytes);
+    ASSERT_EQ(header.size(), io::kNiftiHeaderBytes);
+    std::string h = header + std::string(4, '\0');
+    const int16_t dims[4] = {3, 1024, 1024, 1200};
+    std::memcpy(h.data() + 40, dims, sizeof dims);
+    const fs::path big = dir / "big.nii";
+    std::ofstream(big, std::ios::binary) << h;
+    fs::resize_file(big, h.size() + std::uintmax_t(1024) * 1024 * 1200 * 2);
+    const test::CliResult r =
+        test::runCli({"--volume", big.string(), "--info"}, {}, "ulimit -v 2000000; timeout 120");
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find("not enough memory to read " + big.string() + " (2400 MB needed)"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+    EXPECT_LT(r.seconds, 30);
+    expectRefused({"--volume", big.string(), "--info"},
+                  {big.string(), "1024x1024x1200", "more than twice the volume budget of 1.0 GB"},
+                  {"CLEARVIEW_VOLUME_BUDGET_MB=1024"});
+}
+
+TEST_F(DicomHostile, CompressedVolumeClaimingMoreThanItHoldsIsRefusedUnderAMemoryLimit) {
+    // The 8-bit chest claiming 100 times its slices: 1.7 GB of voxels from 1.5 MB, refused from
+    // its data before anything is allocated, under a 1 GB address space.
+    const std::string chest = [] {
+        std::ifstream in(test::sharedData("volumes/lidc-chest-8bit.mha"), std::ios::binary);
+        return std::string{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    }();
+    std::string lying = chest;
+    const std::size_t at = lying.find("DimSize = 256 256 133");
+    ASSERT_NE(at, std::string::npos);
+    lying.replace(at, 21, "DimSize = 256 256 13300");
+    const fs::path p = dir / "chest-100x.mha";
+    std::ofstream(p, std::ios::binary) << lying;
+    const test::CliResult r =
+        test::runCli({"--volume", p.string(), "--info"}, {}, "ulimit -v 1000000; timeout 120");
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find(p.string() + ": the voxel data ends early: the header declares "
+                                      "256x256x13300 voxels"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.err.find("not enough memory"), std::string::npos) << r.err;
+}
+
+// The foot bones (shared PLY, in decimetres) in millimetres inside the head sample, as a binary
+// STL whose 80-byte header starts with "solid" (CAD exporters write the part's name there).
+std::string footAsSolidBinaryStl() {
+    const Mesh foot = io::readMesh(test::sharedData("meshes/footbones.ply"));
+    std::string stl = "solid footbones";
+    stl.resize(80, ' ');
+    const auto count = uint32_t(foot.triangles.size());
+    stl.append(reinterpret_cast<const char*>(&count), 4);
+    for (const auto& tri : foot.triangles) {
+        stl.append(12, '\0');
+        for (uint32_t i : tri) {
+            const Vec3 v = foot.vertices[i];
+            const float xyz[3] = {float(v.x * 10), float(v.y * 10 + 100), float(v.z * 10 + 760)};
+            stl.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+        }
+        stl.append(2, '\0');
+    }
+    return stl;
+}
+
+TEST_F(DicomHostile, BinaryStlWithASolidHeaderIsAFocusAndACutOneIsNamed) {
+    const std::string stl = footAsSolidBinaryStl();
+    const fs::path foot = dir / "foot.stl", cut = dir / "foot-cut.stl";
+    std::ofstream(foot, std::ios::binary) << stl;
+    std::ofstream(cut, std::ios::binary) << stl.substr(0, stl.size() - 30);
+    const fs::path png = dir / "foot.png";
+    const test::CliResult r =
+        cli({"--sample", "head", "--focus", "mesh:" + foot.string(), "--importance", "distance",
+             "--size", "160x120", "--out", png.string()});
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(fs::exists(png));
+    EXPECT_EQ(r.err.find("no voxel carries"), std::string::npos) << r.err;
+    const test::CliResult refused = cli({"--sample", "head", "--focus", "mesh:" + cut.string(),
+                                         "--size", "160x120", "--out", (dir / "cut.png").string()});
+    EXPECT_EQ(refused.status, 3) << refused.err;
+    EXPECT_NE(refused.err.find(cut.string() + ": the binary STL file declares 4204 triangles"),
+              std::string::npos)
+        << refused.err;
+    EXPECT_FALSE(fs::exists(dir / "cut.png"));
+}
+
 // ---- 6. Messages that say what really happened
 // -----------------------------------------------------
 
@@ -715,6 +854,62 @@ TEST_F(DicomHostile, ValidSliceAtAPathLongerThanTheSystemOpensIsNotCalledNotDico
     expectRefused({"--dicom", folder + "/" + segment, "--info"},
                   {"characters long, more than this system opens"});
     removeTree(AT_FDCWD, (dir / segment).string());
+}
+
+TEST_F(DicomHostile, SeriesInSubfoldersTooDeepToOpenAreFoundAndSaidWhere) {
+    // The head phantom's slices 45 levels down, at a path of about 4600 characters: deeper than
+    // the system opens by path (4095), made relative to their parents.
+    const std::string segment(100, 'd');
+    int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::mkdirat(fd, "study", 0755), 0);
+    int next = openDir(fd, "study");
+    ::close(fd);
+    fd = next;
+    std::string folder = (dir / "study").string();
+    for (int level = 0; level < 45; ++level) {
+        ASSERT_EQ(::mkdirat(fd, segment.c_str(), 0755), 0);
+        next = openDir(fd, segment);
+        ::close(fd);
+        fd = next;
+        folder += "/" + segment;
+    }
+    ASSERT_GT(folder.size(), 4096u);
+    int copied = 0;
+    for (const fs::path& slice : slices(test::sharedData("ct/philips-phantom-5mm"))) {
+        std::ifstream in(slice, std::ios::binary);
+        const std::string bytes{std::istreambuf_iterator<char>(in),
+                                std::istreambuf_iterator<char>()};
+        const int out = ::openat(fd, slice.filename().c_str(), O_WRONLY | O_CREAT, 0644);
+        ASSERT_GE(out, 0);
+        ASSERT_EQ(::write(out, bytes.data(), bytes.size()), ssize_t(bytes.size()));
+        ::close(out);
+        ++copied;
+    }
+    ::close(fd);
+    const std::string study = (dir / "study").string();
+    const test::CliResult r = cli({"--dicom", study, "--info"});
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find(study + ": no DICOM image series found in this folder (" +
+                         std::to_string(copied) +
+                         " DICOM file(s) lie in subfolders too deep to be read (the search went "),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("levels down, to paths of 4095 characters, the longest this system "
+                         "opens); some lie 45 levels down, in " +
+                         folder + ". Move that folder to a shorter path"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.err.find("not DICOM"), std::string::npos) << r.err;
+    // Beside a series the system can open, the deep one is a notice.
+    copyOfSeries("study/shallow", "ct/philips-phantom-5mm");
+    const test::CliResult shallow = cli({"--dicom", study, "--info"});
+    EXPECT_EQ(shallow.status, 0) << shallow.err;
+    EXPECT_NE(shallow.err.find("notice: " + study + ": " + std::to_string(copied) +
+                               " DICOM file(s) lie in subfolders too deep to be read"),
+              std::string::npos)
+        << shallow.err;
+    removeTree(AT_FDCWD, study);
 }
 
 TEST_F(DicomHostile, UnreadableSliceIsNamedAsUnreadable) {

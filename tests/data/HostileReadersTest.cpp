@@ -1,12 +1,15 @@
 // The readers on the hostile corpus (tests/support/HostileCorpus.h): each input refused with an
-// InputError whose message names the file and says what is wrong (key words), or accepted (with
-// the warning it must carry). Each group prints its tally.
+// InputError whose message names the file and says what is wrong (key words), within seconds and
+// before anything large is allocated (the peak resident memory of the test rises by less than
+// 64 MB), or accepted (with the warning it must carry). Each group prints its tally.
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <sstream>
 
 #include "io/data/Error.h"
 #include "support/HostileCorpus.h"
@@ -17,6 +20,27 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::hostile::Tally;
+
+// The peak resident memory (VmHWM) of this process, in bytes; -1 where it cannot be read.
+long long peakResidentBytes() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmHWM:", 0) == 0)
+            return std::atoll(line.c_str() + 6) * 1024;
+    return -1;
+}
+
+// Starts the peak over from the present resident memory (Linux: clear_refs 5); false where the
+// system does not allow it.
+bool restartPeak() {
+    std::ofstream clear("/proc/self/clear_refs");
+    clear << "5";
+    clear.flush();
+    return bool(clear) && peakResidentBytes() >= 0;
+}
+
+constexpr long long kMostRefusalMemory = 64ll << 20;
 
 class Hostile : public ::testing::Test, public test::hostile::Corpus {
   protected:
@@ -30,6 +54,8 @@ class Hostile : public ::testing::Test, public test::hostile::Corpus {
     // The call must throw InputError naming the file (its name) and holding every key word.
     void refused(Tally& t, const fs::path& p, const test::hostile::Call& call,
                  const std::vector<std::string>& words) override {
+        const bool measured = restartPeak();
+        const long long before = measured ? peakResidentBytes() : 0;
         const auto start = std::chrono::steady_clock::now();
         try {
             call.run();
@@ -48,10 +74,16 @@ class Hostile : public ::testing::Test, public test::hostile::Corpus {
             ADD_FAILURE() << p.filename() << ": refused with a " << typeid(e).name()
                           << ", not an InputError: " << e.what();
         }
-        // Refused at once, never after reading for long (under a sanitizer too).
+        // Refused at once, never after reading for long (under a sanitizer too), and before the
+        // image it claims is allocated.
         EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                   30.0)
             << p.filename() << " took too long";
+        if (measured) {
+            EXPECT_LT(peakResidentBytes() - before, kMostRefusalMemory)
+                << p.filename() << ": refused only after taking "
+                << (peakResidentBytes() - before) / (1 << 20) << " MB";
+        }
     }
     void accepted(Tally& t, const fs::path& p,
                   const std::function<std::vector<std::string>()>& call,
@@ -94,6 +126,28 @@ TEST_F(Hostile, VolumeFilesThatLie) {
 // ---- 5. label maps that are not label maps, and their names ----
 TEST_F(Hostile, LabelValuesAndNames) {
     labelMaps();
+}
+
+// ---- 6. bombs made from the shared data, refused before the image is allocated ----
+TEST_F(Hostile, BombsFromRealDataAreRefusedBeforeAllocating) {
+    if (!restartPeak())
+        std::printf("[corpus] the peak memory cannot be restarted here: not measured\n");
+    bombs();
+}
+
+// ---- 7. Slicer segment fields that disagree with the voxels ----
+TEST_F(Hostile, SegmentFieldsThatDisagreeWithTheVoxelsAreSaid) {
+    segmentFields();
+}
+
+// ---- 8. files without an orientation ----
+TEST_F(Hostile, FilesWithoutOrientationSayItExactlyWhenTheyHaveNone) {
+    orientation();
+}
+
+// ---- 9. binary STL whose header starts with "solid" ----
+TEST_F(Hostile, BinaryStlWithASolidHeaderIsReadAsBinary) {
+    solidBinaryStl();
 }
 
 }  // namespace

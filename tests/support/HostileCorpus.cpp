@@ -14,14 +14,19 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <tuple>
 
 #include "app/common/TransferFunctions.h"
 #include "io/LabelValues.h"
 #include "io/MeshReader.h"
 #include "io/VolumeReaders.h"
+#include "io/VoxelData.h"
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
+#include "support/ImageCompare.h"
+
+#include <zlib.h>
 
 namespace cv::test::hostile {
 
@@ -161,6 +166,76 @@ std::string vti(const std::string& extent, const std::string& arrayAttrs, const 
     if (!appended.empty())
         s += "  <AppendedData encoding=\"raw\">\n   _" + appended + "\n  </AppendedData>\n";
     return s + "</VTKFile>\n";
+}
+
+// ---- real compression, and the shared data as bytes ----
+
+// `data` then `zeros` zero bytes through zlib's deflate at its best (gzip framing, or zlib's), the
+// zeros fed a megabyte at a time.
+std::string compressed(const std::string& data, bool gzip, std::size_t zeros = 0) {
+    z_stream z{};
+    EXPECT_EQ(deflateInit2(&z, 9, Z_DEFLATED, gzip ? 31 : 15, 9, Z_DEFAULT_STRATEGY), Z_OK);
+    std::string out;
+    std::vector<unsigned char> buffer(1 << 20);
+    auto pump = [&](const char* p, std::size_t n, int flush) {
+        z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(p));
+        z.avail_in = uInt(n);
+        do {
+            z.next_out = buffer.data();
+            z.avail_out = uInt(buffer.size());
+            deflate(&z, flush);
+            out.append(reinterpret_cast<const char*>(buffer.data()), buffer.size() - z.avail_out);
+        } while (z.avail_out == 0);
+    };
+    pump(data.data(), data.size(), Z_NO_FLUSH);
+    const std::string zero(1 << 20, '\0');
+    for (std::size_t left = zeros; left > 0;) {
+        const std::size_t n = std::min(left, zero.size());
+        pump(zero.data(), n, Z_NO_FLUSH);
+        left -= n;
+    }
+    pump(nullptr, 0, Z_FINISH);
+    deflateEnd(&z);
+    return out;
+}
+
+std::string sharedBytes(const std::string& relative) {
+    std::ifstream in(test::sharedData(relative), std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A shared .nii.gz decompressed (header and voxels).
+std::string sharedNifti(const std::string& relative) {
+    return io::decompressedHead(test::sharedData(relative), std::size_t(256) << 20);
+}
+
+template <typename T>
+void put(std::string& b, std::size_t at, T v) {
+    std::memcpy(b.data() + at, &v, sizeof v);
+}
+
+// `text` with its first `from` replaced by `to` (the test fails when there is none).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << "\"" << from << "\" is not in the shared file";
+    if (at != std::string::npos)
+        text.replace(at, from.size(), to);
+    return text;
+}
+
+// A MetaImage header's line for `key` taken out.
+std::string withoutLine(const std::string& text, const std::string& key) {
+    const std::size_t at = text.find(key);
+    EXPECT_NE(at, std::string::npos) << key << " is not in the shared file";
+    if (at == std::string::npos)
+        return text;
+    return text.substr(0, at) + text.substr(text.find('\n', at) + 1);
+}
+
+bool saysOrientationUnknown(const std::vector<std::string>& warnings) {
+    return std::any_of(warnings.begin(), warnings.end(), [](const std::string& w) {
+        return w.rfind("orientation unknown: assumed ", 0) == 0;
+    });
 }
 
 }  // namespace
@@ -920,6 +995,434 @@ void Corpus::labelMaps() {
             return m.warnings;
         });
     }
+}
+
+// ---- 6. bombs: headers that claim far more than their data hold, refused before allocating ----
+
+void Corpus::bombs() {
+    Tally t{"bombs"};
+    // The small abdomen's label map (TotalSegmentator) claiming 800 times its 30 slices: 296 MB
+    // (591 MB as labels) from 35 KB of compressed data, which cannot hold more than 36 MB.
+    const std::string seg = sharedNifti("labels/totalseg-small-seg.nii.gz");
+    {
+        std::string b = seg;
+        put<int16_t>(b, 46, 24000);  // dim[3]
+        const fs::path p = file("labels-800x.nii.gz", compressed(b, true));
+        refused(t, p, labels(p), {"122x101x24000", "ends early", "can inflate to at most"});
+        refused(t, p, volume(p), {"ends early", "can inflate to at most"});
+    }
+    // Its CT claiming 400 times its slices (296 MB of 16-bit voxels), over its own voxels and 64 MB
+    // of zeros: 550 KB of compressed data that could hold as much, but end at 65 MB.
+    {
+        std::string b = sharedNifti("labels/totalseg-small-ct.nii.gz");
+        put<int16_t>(b, 46, 12000);
+        const fs::path p = file("ct-400x.nii.gz", compressed(b, true, std::size_t(64) << 20));
+        refused(t, p, volume(p), {"122x101x12000", "ends early", "the compressed data holds"});
+    }
+    // A whole stream of zeros, 1024x1024x64 bytes in the label map's header: 65 KB for 67 MB, an
+    // image of one value with nothing to show.
+    {
+        std::string b = seg.substr(0, 352);
+        put<float>(b, 108, 352.0f);  // vox_offset: no extensions
+        put<int16_t>(b, 42, 1024);
+        put<int16_t>(b, 44, 1024);
+        put<int16_t>(b, 46, 64);
+        const fs::path p = file("zeros.nii.gz", compressed(b, true, std::size_t(64) << 20));
+        refused(t, p, volume(p), {"are one and the same", "nothing to show"});
+        refused(t, p, labels(p), {"are one and the same"});
+    }
+    // The 8-bit chest (MetaImage, zlib) claiming 100 times its slices: 871 MB from 1.5 MB.
+    {
+        const fs::path p =
+            file("chest-100x.mha", replaced(sharedBytes("volumes/lidc-chest-8bit.mha"),
+                                            "DimSize = 256 256 133", "DimSize = 256 256 13300"));
+        refused(t, p, volume(p), {"256x256x13300", "ends early", "the compressed data holds"});
+    }
+    // The engine (VTK, zlib blocks) claiming 16 times its slices: its block header says 8 MB.
+    {
+        const std::string engine = sharedBytes("volumes/engine.vti");
+        const std::string extent = "0 255 0 255 0 127";
+        const fs::path p = file(
+            "engine-16x.vti",
+            replaced(replaced(engine, extent, "0 255 0 255 0 2047"), extent, "0 255 0 255 0 2047"));
+        refused(t, p, volume(p), {"256x256x2048", "inflate to 8388608 bytes"});
+    }
+    // 64 zlib blocks of 1 MB of zeros each (1 KB compressed) for 1024x1024x64 bytes; then one
+    // block that inflates to half its size.
+    {
+        const std::size_t mb = std::size_t(1) << 20;
+        const std::string block = compressed("", false, mb), half = compressed("", false, mb / 2);
+        auto blocks = [&](std::size_t shortOne) {
+            std::string head =
+                bytesOf(uint64_t(64)) + bytesOf(uint64_t(mb)) + bytesOf(uint64_t(mb));
+            std::string data;
+            for (std::size_t b = 0; b < 64; ++b) {
+                const std::string& z = b == shortOne ? half : block;
+                head += bytesOf(uint64_t(z.size()));
+                data += z;
+            }
+            return vti("0 1023 0 1023 0 63", "type=\"UInt8\" format=\"appended\" offset=\"0\"", "",
+                       " compressor=\"vtkZLibDataCompressor\"", head + data);
+        };
+        const fs::path zeros = file("zero-blocks.vti", blocks(64));
+        refused(t, zeros, volume(zeros), {"are one and the same", "nothing to show"});
+        const fs::path cut = file("short-block.vti", blocks(9));
+        refused(t, cut, volume(cut),
+                {"compressed block 10 of 64 inflates to 524288 bytes, its header says 1048576"});
+    }
+    // The tooth (NRRD) gzip-compressed, claiming 50 times its slices: 78 MB from 1 MB.
+    {
+        const std::string tooth = sharedBytes("volumes/tooth.nrrd");
+        const std::size_t voxels = std::size_t(103) * 94 * 161;
+        const std::string header = replaced(replaced(tooth.substr(0, tooth.size() - voxels),
+                                                     "sizes: 103 94 161", "sizes: 103 94 8050"),
+                                            "encoding: raw", "encoding: gzip");
+        const fs::path p =
+            file("tooth-50x.nrrd", header + compressed(tooth.substr(tooth.size() - voxels), true));
+        refused(t, p, volume(p), {"103x94x8050", "ends early", "the compressed data holds"});
+    }
+    // A Slicer segmentation of two layers over the dcmqi liver's grid, claiming 1000 times its 3
+    // slices: 3.1 GB of labels from a few KB.
+    {
+        const LabelMap liver = io::readLabelMap(test::sharedData("seg/dcmqi/liver_seg.nrrd"));
+        std::vector<uint16_t> two;
+        for (uint16_t v : liver.labels) {
+            two.push_back(v);
+            two.push_back(uint16_t(v ? 2 : 0));
+        }
+        const fs::path p =
+            file("layers-1000x.seg.nrrd",
+                 "NRRD0004\ntype: ushort\ndimension: 4\nsizes: 2 512 512 3000\n"
+                 "kinds: list domain domain domain\nspace: left-posterior-superior\n"
+                 "space directions: none (0.81,0,0) (0,0.81,0) (0,0,1)\nencoding: gzip\n"
+                 "endian: little\n\n" +
+                     compressed(bytesOf(two), true));
+        refused(t, p, labels(p), {"512x512x3000", "ends early", "can inflate to at most"});
+    }
+    // The control: the chest as shared.
+    accepted(t, test::sharedData("volumes/lidc-chest-8bit.mha"), [&] {
+        const Volume v = io::readVolumeFile(test::sharedData("volumes/lidc-chest-8bit.mha"));
+        EXPECT_EQ(v.grid.dims, (std::array<int, 3>{256, 256, 133}));
+        return v.warnings;
+    });
+}
+
+// ---- 7. Slicer segment fields that disagree with the voxels ----
+
+void Corpus::segmentFields() {
+    Tally t{"segment fields"};
+    // The small abdomen's label map as a .seg.nrrd, with the segment fields given.
+    const LabelMap small = io::readLabelMap(test::sharedData("labels/totalseg-small-seg.nii.gz"));
+    ASSERT_GE(small.segments.size(), 5u);
+    const std::string voxels = bytesOf(small.labels);
+    auto seg = [&](const std::string& name, const std::string& fields) {
+        return file(name,
+                    "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 122 101 30\n"
+                    "space: left-posterior-superior\n"
+                    "space directions: (3,0,0) (0,3,0) (0,0,3)\nencoding: raw\nendian: little\n" +
+                        fields + "\n" + voxels);
+    };
+    auto field = [](int n, const std::string& name, int value) {
+        const std::string k = "Segment" + std::to_string(n) + "_";
+        return k + "Name:=" + name + "\n" + k + "LabelValue:=" + std::to_string(value) + "\n";
+    };
+    std::string every;  // each value present, named "structure V", Segment0 onwards
+    for (std::size_t k = 0; k < small.segments.size(); ++k)
+        every += field(int(k), "structure " + std::to_string(small.segments[k].value),
+                       small.segments[k].value);
+    const int v0 = small.segments[0].value, v1 = small.segments[1].value;
+    bool gaps = false;
+    for (std::size_t k = 1; k < small.segments.size(); ++k)
+        gaps = gaps || small.segments[k].value != small.segments[k - 1].value + 1;
+
+    // Every value named, its numbering with gaps (TotalSegmentator's classes): nothing to say.
+    {
+        const fs::path p = seg("consistent.seg.nrrd", every);
+        accepted(t, p, [&] {
+            EXPECT_TRUE(gaps) << "the shared map's values have gaps";
+            const LabelMap m = io::readLabelMap(p.string());
+            EXPECT_EQ(m.segments.size(), small.segments.size());
+            for (const Segment& s : m.segments)
+                EXPECT_EQ(s.name, "structure " + std::to_string(s.value));
+            EXPECT_TRUE(m.warnings.empty()) << m.warnings.front();
+            return m.warnings;
+        });
+    }
+    refused(t, seg("same-name.seg.nrrd", field(0, "liver", v0) + field(1, "Liver", v1)),
+            labels(dir / "same-name.seg.nrrd"),
+            {"two segments have the same name",
+             "\"liver\" (Segment0, label value " + std::to_string(v0) + ")",
+             "\"Liver\" (Segment1, label value " + std::to_string(v1) + ")"});
+    refused(
+        t,
+        seg("same-name-spaces.seg.nrrd", field(0, "kidney left", v0) + field(1, "Kidney_Left", v1)),
+        labels(dir / "same-name-spaces.seg.nrrd"), {"two segments have the same name"});
+    refused(t, seg("same-value.seg.nrrd", field(0, "liver", v0) + field(1, "spleen", v0)),
+            labels(dir / "same-value.seg.nrrd"),
+            {"two segments share label value " + std::to_string(v0), "\"liver\"", "\"spleen\""});
+    {
+        std::string some;
+        for (std::size_t k = 0; k + 2 < small.segments.size(); ++k)
+            some += field(int(k), "structure " + std::to_string(small.segments[k].value),
+                          small.segments[k].value);
+        const std::string last = std::to_string(small.segments.back().value);
+        const fs::path p = seg("undeclared.seg.nrrd", some);
+        accepted(
+            t, p,
+            [&] {
+                const LabelMap m = io::readLabelMap(p.string());
+                EXPECT_EQ(m.segments.back().name, "label " + last);
+                return m.warnings;
+            },
+            "and " + last + " are carried by voxels but named by no segment of the file");
+    }
+    {
+        const fs::path p =
+            seg("empty-segment.seg.nrrd", every + field(int(small.segments.size()), "tumour", 999));
+        accepted(
+            t, p, [&] { return io::readLabelMap(p.string()).warnings; },
+            "segment \"tumour\" (Segment" + std::to_string(small.segments.size()) +
+                ", label value 999) has no voxels; it is left out of the segment list");
+    }
+    {
+        // Segment2's fields gone: those after it were dropped without a word before.
+        std::string gapped;
+        for (std::size_t k = 0; k < small.segments.size(); ++k)
+            if (k != 2)
+                gapped += field(int(k), "structure " + std::to_string(small.segments[k].value),
+                                small.segments[k].value);
+        const fs::path p = seg("index-gap.seg.nrrd", gapped);
+        accepted(
+            t, p,
+            [&] {
+                const LabelMap m = io::readLabelMap(p.string());
+                EXPECT_EQ(m.segments.back().name,
+                          "structure " + std::to_string(small.segments.back().value))
+                    << "the segments after the gap are read";
+                return m.warnings;
+            },
+            "its segment fields skip Segment2");
+    }
+    // Two layers (the map twice, so every segment overlaps its copy).
+    {
+        std::vector<uint16_t> two;
+        for (uint16_t v : small.labels) {
+            two.push_back(v);
+            two.push_back(v);
+        }
+        auto layered = [&](const std::string& name, const std::string& fields) {
+            return file(name,
+                        "NRRD0004\ntype: ushort\ndimension: 4\nsizes: 2 122 101 30\n"
+                        "kinds: list domain domain domain\nspace: left-posterior-superior\n"
+                        "space directions: none (3,0,0) (0,3,0) (0,0,3)\nencoding: raw\n"
+                        "endian: little\n" +
+                            fields + "\n" + bytesOf(two));
+        };
+        auto inLayer = [](int n, int layer) {
+            return "Segment" + std::to_string(n) + "_Layer:=" + std::to_string(layer) + "\n";
+        };
+        const fs::path twice =
+            layered("layers-same-name.seg.nrrd",
+                    field(0, "liver", v0) + inLayer(0, 0) + field(1, "liver", v0) + inLayer(1, 1));
+        refused(t, twice, labels(twice),
+                {"two segments have the same name", "\"liver\" (Segment0, label value ",
+                 "\"liver\" (Segment1, label value " + std::to_string(v0) + ", layer 1)"});
+        const fs::path half =
+            layered("layers-undeclared.seg.nrrd", field(0, "liver", v0) + inLayer(0, 0));
+        accepted(
+            t, half, [&] { return io::readLabelMap(half.string()).warnings; },
+            "carried by voxels but named by no segment of the file");
+    }
+}
+
+// ---- 8. files that give no orientation ----
+
+void Corpus::orientation() {
+    Tally t{"orientation"};
+    const std::string unknown =
+        "orientation unknown: assumed the file's axes run to the patient's "
+        "left, posterior and superior (LPS); orientation letters are not drawn";
+    // Read `p` as a volume, or a label map, that must (or must not) say its orientation is unknown.
+    auto volumeSays = [&](const fs::path& p, bool says) {
+        return [=] {
+            const Volume v = io::readVolumeFile(p.string());
+            EXPECT_EQ(v.orientationKnown, !says) << p.filename();
+            EXPECT_EQ(saysOrientationUnknown(v.warnings), says) << p.filename();
+            if (says) {
+                EXPECT_TRUE(v.grid.direction.m == Mat3::identity().m) << "taken as L, P, S";
+            }
+            return v.warnings;
+        };
+    };
+    auto labelsSay = [&](const fs::path& p, bool says) {
+        return [=] {
+            const LabelMap m = io::readLabelMap(p.string());
+            EXPECT_EQ(m.orientationKnown, !says) << p.filename();
+            EXPECT_EQ(saysOrientationUnknown(m.warnings), says) << p.filename();
+            return m.warnings;
+        };
+    };
+
+    // The 8-bit chest: its TransformMatrix, none, and the identity written out.
+    const std::string chest = sharedBytes("volumes/lidc-chest-8bit.mha");
+    accepted(t, test::sharedData("volumes/lidc-chest-8bit.mha"),
+             volumeSays(test::sharedData("volumes/lidc-chest-8bit.mha"), false));
+    const fs::path bare = file("chest-no-matrix.mha", withoutLine(chest, "TransformMatrix ="));
+    accepted(t, bare, volumeSays(bare, true),
+             unknown + " (" + bare.string() + ": the MetaImage header gives no TransformMatrix)");
+    {
+        const std::size_t at = chest.find("TransformMatrix =");
+        const std::string identity = chest.substr(0, at) + "TransformMatrix = 1 0 0 0 1 0 0 0 1\n" +
+                                     chest.substr(chest.find('\n', at) + 1);
+        const fs::path p = file("chest-identity.mha", identity);
+        accepted(t, p, volumeSays(p, false));
+    }
+    // The chest as NIfTI: qform and sform codes 0; sform code 1; qform code 1 alone.
+    {
+        const Volume v = io::readVolumeFile(test::sharedData("volumes/lidc-chest-8bit.mha"));
+        Nifti n;
+        n.dim = {
+            3, int16_t(v.grid.dims[0]), int16_t(v.grid.dims[1]), int16_t(v.grid.dims[2]), 1, 1, 1,
+            1};
+        n.pixdim = {
+            1, float(v.grid.spacing.x), float(v.grid.spacing.y), float(v.grid.spacing.z), 1, 1, 1,
+            1};
+        n.data = bytesOf(v.voxels);
+        const Mat3 m = v.grid.indexToLpsMatrix();
+        for (int r = 0; r < 3; ++r) {
+            const double ras = r < 2 ? -1 : 1;  // NIfTI's world is RAS
+            for (int c = 0; c < 3; ++c)
+                n.srow[std::size_t(4 * r + c)] = float(ras * m.m[std::size_t(r)][std::size_t(c)]);
+            n.srow[std::size_t(4 * r + 3)] = float(ras * v.grid.origin[r]);
+        }
+        n.qformCode = 0;
+        n.sformCode = 0;
+        const fs::path codes0 = file("chest-codes-0.nii", n.bytes());
+        accepted(
+            t, codes0, volumeSays(codes0, true),
+            unknown + " (" + codes0.string() + ": its NIfTI qform_code and sform_code are both 0)");
+        n.sformCode = 1;
+        const fs::path sform = file("chest-sform-1.nii", n.bytes());
+        accepted(t, sform, [&] {
+            const std::vector<std::string> w = volumeSays(sform, false)();
+            const Volume placed = io::readVolumeFile(sform.string());
+            EXPECT_TRUE(placed.grid.sameAs(v.grid, 1e-3)) << "the sform places it as the MetaImage";
+            return w;
+        });
+        n.sformCode = 0;
+        n.qformCode = 1;
+        const fs::path qform = file("chest-qform-1.nii.gz", gzipped(n.bytes()));
+        accepted(t, qform, volumeSays(qform, false));
+    }
+    // The small abdomen's label map: as shared (sform code 2), codes 0, sform code 1.
+    {
+        std::string seg = sharedNifti("labels/totalseg-small-seg.nii.gz");
+        accepted(t, test::sharedData("labels/totalseg-small-seg.nii.gz"),
+                 labelsSay(test::sharedData("labels/totalseg-small-seg.nii.gz"), false));
+        put<int16_t>(seg, 252, 0);
+        put<int16_t>(seg, 254, 0);
+        const fs::path codes0 = file("labels-codes-0.nii.gz", compressed(seg, true));
+        accepted(t, codes0, labelsSay(codes0, true), "orientation unknown: assumed");
+        put<int16_t>(seg, 254, 1);
+        const fs::path sform = file("labels-sform-1.nii.gz", compressed(seg, true));
+        accepted(t, sform, labelsSay(sform, false));
+    }
+    // The tooth (NRRD, LPS with space directions): as shared, without its space, without its
+    // directions.
+    {
+        const std::string tooth = sharedBytes("volumes/tooth.nrrd");
+        accepted(t, test::sharedData("volumes/tooth.nrrd"),
+                 volumeSays(test::sharedData("volumes/tooth.nrrd"), false));
+        const fs::path noSpace = file("tooth-no-space.nrrd", withoutLine(tooth, "space: "));
+        accepted(t, noSpace, volumeSays(noSpace, true),
+                 "(" + noSpace.string() + ": the NRRD header names no patient space");
+        const fs::path noDirections = file(
+            "tooth-no-directions.nrrd",
+            replaced(
+                replaced(tooth, "space directions: (1,0,0) (0,1,0) (0,0,1)\n", "spacings: 1 1 1\n"),
+                "space origin: (0,0,0)\n", ""));
+        accepted(t, noDirections, volumeSays(noDirections, true),
+                 "(" + noDirections.string() + ": the NRRD header gives no \"space directions\")");
+        // headsq's quarter.nhdr names a space that is not the patient's ("3D-left-handed").
+        const fs::path headsq = test::sharedData("volumes/headsq/quarter.nhdr");
+        accepted(t, headsq, volumeSays(headsq, true), "orientation unknown: assumed");
+    }
+    // The dcmqi liver label map (NRRD, gzip) without its space.
+    {
+        const fs::path p = file("liver-no-space.nrrd",
+                                withoutLine(sharedBytes("seg/dcmqi/liver_seg.nrrd"), "space: "));
+        accepted(t, p, labelsSay(p, true), "orientation unknown: assumed");
+        accepted(t, test::sharedData("seg/dcmqi/liver_seg.nrrd"),
+                 labelsSay(test::sharedData("seg/dcmqi/liver_seg.nrrd"), false));
+    }
+    // The engine (.vti) has no Direction; with one written out it is placed.
+    {
+        const fs::path engine = test::sharedData("volumes/engine.vti");
+        accepted(t, engine, volumeSays(engine, true),
+                 "(" + engine.string() + ": the VTK image gives no Direction)");
+        const fs::path p = file("engine-direction.vti",
+                                replaced(sharedBytes("volumes/engine.vti"), "Spacing=\"1 1 1\"",
+                                         "Spacing=\"1 1 1\" Direction=\"1 0 0 0 1 0 0 0 1\""));
+        accepted(t, p, volumeSays(p, false));
+    }
+}
+
+// ---- 9. binary STL files whose 80-byte header starts with "solid" ----
+
+void Corpus::solidBinaryStl() {
+    Tally t{"solid binary STL"};
+    // The foot bones (PLY) as a binary STL whose header starts with "solid", as CAD exporters
+    // write them.
+    const Mesh foot = io::readMesh(test::sharedData("meshes/footbones.ply"));
+    std::string stl = std::string("solid footbones, exported as binary").append(44, ' ') + ' ';
+    stl.resize(80, ' ');
+    stl += bytesOf(uint32_t(foot.triangles.size()));
+    for (const auto& tri : foot.triangles) {
+        stl += std::string(12, '\0');
+        for (uint32_t i : tri) {
+            const Vec3 v = foot.vertices[i];
+            stl += bytesOf(std::vector<float>{float(v.x), float(v.y), float(v.z)});
+        }
+        stl += std::string(2, '\0');
+    }
+    ASSERT_EQ(stl.size(), 84 + 50 * foot.triangles.size());
+    // STL has no shared vertices: corners at one position are merged again on reading.
+    std::set<std::array<float, 3>> corners;
+    for (const auto& tri : foot.triangles)
+        for (uint32_t i : tri)
+            corners.insert(
+                {float(foot.vertices[i].x), float(foot.vertices[i].y), float(foot.vertices[i].z)});
+    auto sameAsFoot = [&](const fs::path& p) {
+        return [=, &foot, &corners] {
+            const Mesh m = io::readMesh(p.string());
+            EXPECT_EQ(m.triangles.size(), foot.triangles.size()) << p.filename();
+            EXPECT_EQ(m.vertices.size(), corners.size()) << p.filename();
+            return std::vector<std::string>{};
+        };
+    };
+    const fs::path binary = file("foot-solid-header.stl", stl);
+    accepted(t, binary, sameAsFoot(binary));
+    const fs::path padded = file("foot-solid-header-padded.stl", stl + std::string(2, '\0'));
+    accepted(t, padded, sameAsFoot(padded));
+    const fs::path cut = file("foot-solid-header-cut.stl", stl.substr(0, stl.size() - 30));
+    refused(t, cut, mesh(cut),
+            {"the binary STL file declares " + std::to_string(foot.triangles.size()) + " triangles",
+             "cut short"});
+    // The same mesh as a text STL.
+    std::string text = "solid footbones\n";
+    for (const auto& tri : foot.triangles) {
+        text += "facet normal 0 0 0\n outer loop\n";
+        for (uint32_t i : tri) {
+            char line[128];
+            std::snprintf(line, sizeof line, "  vertex %.9g %.9g %.9g\n", foot.vertices[i].x,
+                          foot.vertices[i].y, foot.vertices[i].z);
+            text += line;
+        }
+        text += " endloop\nendfacet\n";
+    }
+    text += "endsolid footbones\n";
+    const fs::path ascii = file("foot-text.stl", text);
+    accepted(t, ascii, sameAsFoot(ascii));
 }
 
 }  // namespace cv::test::hostile

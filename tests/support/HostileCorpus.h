@@ -49,6 +49,14 @@ class Corpus {
     void budget();
     void volumeFiles();
     void labelMaps();
+    // Made from the shared data (../shared/data), read in place: decompression bombs and headers
+    // that claim far more than their data (refused before the image is allocated), Slicer segment
+    // fields that disagree with the voxels, files without an orientation, and binary STL files
+    // whose header starts with "solid".
+    void bombs();
+    void segmentFields();
+    void orientation();
+    void solidBinaryStl();
 
     std::filesystem::path dir;  // the scratch folder, made and emptied by the caller
 
