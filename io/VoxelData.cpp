@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 
 #include "io/data/BoundedFile.h"
 #include "io/data/Error.h"
@@ -363,11 +364,18 @@ class ByteCounter {
     bool constant_ = true;
 };
 
+// Compressed and inflated bytes in passing: one pair for all the parts of an image (a VTK image
+// may have thousands of blocks).
+struct InflateBuffers {
+    std::vector<unsigned char> input, output;
+    InflateBuffers() : input(1 << 18), output(1 << 20) {}
+};
+
 // Inflates one part into `a` (an Assembler or a ByteCounter), never past what `a` still takes nor
 // past the part's own inflated length; `number` and `parts` name the part in messages.
 template <typename Sink>
 void decodeCompressed(PartReader& in, Sink& a, const VoxelPart& part, const std::string& path,
-                      std::size_t number, std::size_t parts) {
+                      std::size_t number, std::size_t parts, InflateBuffers& buffers) {
     z_stream z{};
     if (inflateInit2(&z, 15 + 32) != Z_OK)
         throw InputError(path + ": cannot start decompressing the voxel data");
@@ -375,7 +383,7 @@ void decodeCompressed(PartReader& in, Sink& a, const VoxelPart& part, const std:
         z_stream* z;
         ~End() { inflateEnd(z); }
     } end{&z};
-    std::vector<unsigned char> input(1 << 18), output(1 << 20);
+    std::vector<unsigned char>&input = buffers.input, &output = buffers.output;
     std::uint64_t skip = part.skipDecoded, yielded = 0;
     const std::uint64_t limit = part.inflatedLength;
     bool streamEnded = false;
@@ -460,9 +468,10 @@ namespace {
 // The voxel bytes the compressed parts inflate to, counted up to what the header declares.
 ByteCounter inflatedBytes(const VoxelData& d, const std::string& path) {
     ByteCounter counter(d.bytes(), std::size_t(bytesOf(d.type)));
+    InflateBuffers buffers;
     for (std::size_t n = 0; n < d.parts.size() && !counter.done(); ++n) {
         PartReader in(d.parts[n], 0);
-        decodeCompressed(in, counter, d.parts[n], path, n + 1, d.parts.size());
+        decodeCompressed(in, counter, d.parts[n], path, n + 1, d.parts.size(), buffers);
     }
     return counter;
 }
@@ -560,6 +569,7 @@ void checkVoxelParts(const VoxelData& d, const std::string& path, bool sizes) {
 void decodeVoxels(const VoxelData& d, const std::string& path, const VoxelSink& sink,
                   const std::function<bool(double)>& progress) {
     Assembler a(d, sink, progress);
+    std::optional<InflateBuffers> buffers;  // for compressed parts only
     for (const VoxelPart& part : d.parts) {
         if (a.done())
             break;
@@ -569,8 +579,10 @@ void decodeVoxels(const VoxelData& d, const std::string& path, const VoxelSink& 
                 decodeRaw(in, a);
                 break;
             case VoxelPart::Encoding::Compressed:
+                if (!buffers)
+                    buffers.emplace();
                 decodeCompressed(in, a, part, path, std::size_t(&part - d.parts.data()) + 1,
-                                 d.parts.size());
+                                 d.parts.size(), *buffers);
                 break;
             case VoxelPart::Encoding::Text:
                 decodeText(in, a, path);

@@ -16,13 +16,13 @@ build() {  # name sources... (only the TARGETS asked for, when given)
     if [ -n "${TARGETS:-}" ] && [[ " $TARGETS " != *" ${name#fuzz-} "* ]]; then return 0; fi
     clang++ "${flags[@]}" "$@" -o "$out/$name" -lz "${dcmtk[@]}"
 }
-build fuzz-nrrd tests/fuzz/FuzzNrrdHeader.cpp io/NrrdReader.cpp io/ImageHeaders.cpp io/VoxelData.cpp io/LabelValues.cpp io/data/BoundedFile.cpp io/data/AtomicFile.cpp
+build fuzz-nrrd tests/fuzz/FuzzNrrdHeader.cpp io/NrrdReader.cpp io/ImageHeaders.cpp io/VoxelData.cpp io/LabelValues.cpp io/data/BoundedFile.cpp io/data/AtomicFile.cpp io/data/FreshMemory.cpp
 build fuzz-session tests/fuzz/FuzzSession.cpp app/common/Session.cpp app/common/SettingsRanges.cpp render/ViewSettings.cpp \
     io/data/AtomicFile.cpp io/data/BoundedFile.cpp
 build fuzz-slices tests/fuzz/FuzzSliceGeometry.cpp io/SliceGeometry.cpp
 build fuzz-dicom-header tests/fuzz/FuzzDicomHeader.cpp io/DicomHeaders.cpp io/DicomProbe.cpp io/SliceGeometry.cpp io/LibraryLogs.cpp
 build fuzz-dicom-seg tests/fuzz/FuzzDicomSeg.cpp io/DicomSeg.cpp io/DicomProbe.cpp io/LibraryLogs.cpp io/VoxelData.cpp io/data/BoundedFile.cpp
-build fuzz-seg-nrrd tests/fuzz/FuzzSegNrrd.cpp io/NrrdReader.cpp io/ImageHeaders.cpp io/SlicerSegments.cpp io/VoxelData.cpp io/LabelValues.cpp io/data/BoundedFile.cpp io/data/AtomicFile.cpp
+build fuzz-seg-nrrd tests/fuzz/FuzzSegNrrd.cpp io/NrrdReader.cpp io/ImageHeaders.cpp io/SlicerSegments.cpp io/VoxelData.cpp io/LabelValues.cpp io/data/BoundedFile.cpp io/data/AtomicFile.cpp io/data/FreshMemory.cpp
 build fuzz-mesh tests/fuzz/FuzzMesh.cpp io/MeshFormats.cpp
 build fuzz-volume-headers tests/fuzz/FuzzVolumeHeaders.cpp io/ImageHeaders.cpp io/VoxelData.cpp io/data/BoundedFile.cpp
 build fuzz-label-names tests/fuzz/FuzzLabelNames.cpp io/LabelValues.cpp io/VoxelData.cpp io/data/BoundedFile.cpp
