@@ -6,9 +6,10 @@
 // after another segment's and 270-560 ms after other work. The results (smoothedIndicator's
 // volume, signedDistance's field) never live here: they are made fresh.
 //
-// While a Scratch lives it holds the largest buffers asked of it so far: two float fields (the
-// largest segment's box grown by a few voxels) and two byte indicators (one distance crop: the box
-// grown by the readout margin). One Scratch per thread; a function given none uses its own.
+// While a Scratch lives it holds the largest buffers asked of it so far: four float fields (the
+// largest segment's box grown by a few voxels: the blur's two, and the surface level's sums and
+// weights) and two byte indicators (one distance crop: the box grown by the readout margin). One
+// Scratch per thread; a function given none uses its own.
 #pragma once
 
 #include <array>
@@ -22,7 +23,7 @@ namespace cv::seg {
 
 class Scratch {
   public:
-    // Float buffer `slot` (0 or 1) of `count` values, for a caller that writes all of them: what it
+    // Float buffer `slot` (0 to 3) of `count` values, for a caller that writes all of them: what it
     // held before is left there. Its memory is kept when it has room, else made fresh.
     std::vector<float>& floats(int slot, std::size_t count) {
         std::vector<float>& v = floats_[std::size_t(slot)];
@@ -48,7 +49,7 @@ class Scratch {
         std::vector<T>().swap(v);  // the old memory back before the new is made
         v = io::freshVector<T>(count, value);
     }
-    std::array<std::vector<float>, 2> floats_;
+    std::array<std::vector<float>, 4> floats_;
     std::array<std::vector<uint8_t>, 2> bytes_;
 };
 

@@ -108,6 +108,232 @@ void blurAxis(const std::vector<float>& in, std::vector<float>& out, const std::
     });
 }
 
+// The Gaussian's taps for a standard deviation of s voxels, out to 3 s, summing to 1.
+std::vector<float> gaussianKernel(double s) {
+    const int r = std::max(1, int(std::ceil(3 * s)));
+    std::vector<float> kernel(std::size_t(2 * r + 1));
+    float sum = 0;
+    for (int k = -r; k <= r; ++k)
+        sum += kernel[std::size_t(k + r)] = float(std::exp(-0.5 * k * k / (s * s)));
+    for (float& w : kernel)
+        w /= sum;
+    return kernel;
+}
+
+// The blurred field's surface is moved onto the label's own boundary (docs/rendering-segments.md,
+// "Surface level"). A Gaussian's 0.5 level cuts every convex bend short by about sigma^2 times the
+// curvature: on 3 mm voxels a vessel of 3 mm loses half its volume, a thin gland more. The level
+// at which the blurred field crosses the label's boundary is read off where the boundary is known:
+// on every edge between an inside and an outside voxel centre, the level whose surface passes
+// through the edge's midpoint (where the voxels' faces meet). Those levels are smoothed along the
+// surface (a normalised Gaussian, twice the blur's width, so that the voxels' stairs do not come
+// back), and every value is then raised to the power that takes its level to 0.5: the result is
+// still 0 outside, 1 inside and smooth, its 0.5 surface hugs the label's faces at every scale, a
+// thin vessel keeps its width and a large organ its volume.
+constexpr float kLowestLevel = 0.01f, kHighestLevel = 0.99f;
+
+// The exponent g for which a^g + b^g = 1, a > b in (0, 1): the power that puts the 0.5 crossing
+// of the trilinear field midway between two voxels holding a and b. The left side falls and is
+// convex in g: Newton's steps from any start come to rest on the root from below.
+double midpointExponent(double a, double b) {
+    const double lo = std::log(0.5) / std::log(double(kLowestLevel)),
+                 hi = std::log(0.5) / std::log(double(kHighestLevel));
+    const double la = std::log(a), lb = std::log(b);
+    auto phi = [&](double g) { return std::exp(g * la) + std::exp(g * lb) - 1; };
+    if (phi(lo) <= 0)
+        return lo;
+    if (phi(hi) >= 0)
+        return hi;
+    double g = std::clamp(std::log(0.5) / std::log(0.5 * (a + b)), lo, hi);
+    for (int n = 0; n < 40; ++n) {
+        const double ea = std::exp(g * la), eb = std::exp(g * lb);
+        const double step = (ea + eb - 1) / (ea * la + eb * lb);
+        const double next = std::clamp(g - step, lo, hi);
+        if (std::abs(next - g) <= 1e-7 * g)
+            return next;
+        g = next;
+    }
+    return g;
+}
+
+// The level (0..1 of the blurred field) at which its surface crosses the edge from the inside
+// voxel (value a) to the outside one (b) at the midpoint.
+float edgeLevel(float a, float b) {
+    const double lo = 1e-6, hi = 1 - 1e-6;
+    const double ca = std::clamp(double(a), lo, hi), cb = std::clamp(double(b), lo, hi);
+    if (!(ca > cb))  // the blur never makes an inside voxel the lower one, save on float ties
+        return std::clamp(0.5f * (a + b), kLowestLevel, kHighestLevel);
+    return float(std::exp(std::log(0.5) / midpointExponent(ca, cb)));
+}
+
+// Moves the 0.5 surface of the blurred indicator `f` (dims `d`, the crop's label voxels `inside`)
+// onto the label's boundary, in place; `sigma`: the blur's width per axis in voxels.
+void levelToLabel(std::vector<float>& f, const std::vector<uint8_t>& inside,
+                  const std::array<int, 3>& d, const std::array<double, 3>& sigma,
+                  Scratch& scratch) {
+    const std::size_t count = f.size();
+    const std::size_t nx = std::size_t(d[0]), plane = nx * std::size_t(d[1]);
+    std::vector<float>& sums = scratch.floats(2, count);
+    std::vector<float>& weights = scratch.floats(3, count);
+    // Per voxel, the levels of the boundary edges it ends (each edge counted at both its ends):
+    // every voxel's sum is its own, whatever the threads.
+    parallelFor(d[2], count * 6, [&](int k0, int k1) {
+        for (int k = k0; k < k1; ++k)
+            for (int j = 0; j < d[1]; ++j)
+                for (int i = 0; i < d[0]; ++i) {
+                    const std::size_t n = std::size_t(k) * plane + std::size_t(j) * nx + i;
+                    float sum = 0, weight = 0;
+                    const int at[3] = {i, j, k};
+                    const std::size_t step[3] = {1, nx, plane};
+                    for (int a = 0; a < 3; ++a)
+                        for (int side : {-1, 1}) {
+                            const int q = at[a] + side;
+                            if (q < 0 || q >= d[a])
+                                continue;
+                            const std::size_t m = side < 0 ? n - step[a] : n + step[a];
+                            if (inside[n] == inside[m])
+                                continue;
+                            sum += inside[n] ? edgeLevel(f[n], f[m]) : edgeLevel(f[m], f[n]);
+                            weight += 1;
+                        }
+                    sums[n] = sum;
+                    weights[n] = weight;
+                }
+    });
+    double allSums = 0, allWeights = 0;
+    for (std::size_t n = 0; n < count; ++n) {
+        allSums += sums[n];
+        allWeights += weights[n];
+    }
+    if (allWeights == 0)
+        return;  // no boundary inside the crop: nothing to level
+    const float meanLevel = float(allSums / allWeights);
+    std::vector<float>& other = scratch.floats(1, count);
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!(sigma[std::size_t(axis)] > 0))
+            continue;
+        const std::vector<float> kernel = gaussianKernel(2 * sigma[std::size_t(axis)]);
+        blurAxis(sums, other, d, axis, kernel);
+        sums.swap(other);
+        blurAxis(weights, other, d, axis, kernel);
+        weights.swap(other);
+    }
+    // Far from every boundary edge the weights fade and the segment's mean level takes over:
+    // there the field is near 0 or 1, on the same side of any level.
+    constexpr float kFade = 1e-4f;
+    const float log05 = std::log(0.5f);
+    parallelFor(d[2], count, [&](int k0, int k1) {
+        for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n) {
+            const float v = f[n];
+            if (!(v > 0) || !(v < 1))
+                continue;
+            const float level = std::clamp((sums[n] + kFade * meanLevel) / (weights[n] + kFade),
+                                           kLowestLevel, kHighestLevel);
+            f[n] = std::exp(std::log(v) * (log05 / std::log(level)));
+        }
+    });
+}
+
+// What is left is a small shortfall where the label is rough or a voxel or two thin (its corners
+// stand out of any smooth surface through its faces' midpoints): the whole segment's level is
+// then set so that the trilinear field's region at or above it holds the label's voxel count.
+// The region is counted cell by cell (the cubes between eight voxel centres): a cell wholly above
+// the level is one voxel's volume, one the surface crosses the share of 4 x 4 x 4 points of it
+// above the level.
+constexpr float kLowestVolumeLevel = 0.25f, kHighestVolumeLevel = 0.75f;
+
+struct CellsAbove {
+    double always = 0;  // cells whose every corner is at or above the highest level sought
+    std::vector<std::vector<std::array<float, 8>>> crossed;  // per slice, those that may cross
+};
+
+CellsAbove cellsAbove(const std::vector<float>& u, const std::array<int, 3>& d) {
+    CellsAbove c;
+    if (d[0] < 2 || d[1] < 2 || d[2] < 2)
+        return c;
+    const std::size_t nx = std::size_t(d[0]), plane = nx * std::size_t(d[1]);
+    c.crossed.resize(std::size_t(d[2] - 1));
+    std::vector<double> always(std::size_t(d[2] - 1), 0.0);
+    parallelFor(d[2] - 1, u.size(), [&](int k0, int k1) {
+        for (int k = k0; k < k1; ++k)
+            for (int j = 0; j + 1 < d[1]; ++j)
+                for (int i = 0; i + 1 < d[0]; ++i) {
+                    const std::size_t n = std::size_t(k) * plane + std::size_t(j) * nx + i;
+                    std::array<float, 8> v;
+                    for (int q = 0; q < 8; ++q)
+                        v[std::size_t(q)] =
+                            u[n + ((q & 1) ? 1 : 0) + ((q & 2) ? nx : 0) + ((q & 4) ? plane : 0)];
+                    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+                    if (*lo >= kHighestVolumeLevel)
+                        always[std::size_t(k)] += 1;
+                    else if (*hi >= kLowestVolumeLevel)
+                        c.crossed[std::size_t(k)].push_back(v);
+                }
+    });
+    for (const double a : always)  // in order: the same sum whatever the threads
+        c.always += a;
+    return c;
+}
+
+// The cells' volume (in voxels) at or above `level`.
+double volumeAbove(const CellsAbove& c, float level) {
+    std::vector<double> part(c.crossed.size(), 0.0);
+    parallelFor(int(c.crossed.size()), c.crossed.size() * 64, [&](int k0, int k1) {
+        for (int k = k0; k < k1; ++k)
+            for (const std::array<float, 8>& v : c.crossed[std::size_t(k)]) {
+                const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+                if (*lo >= level) {
+                    part[std::size_t(k)] += 1;
+                    continue;
+                }
+                if (*hi < level)
+                    continue;
+                int above = 0;
+                for (int z = 0; z < 4; ++z) {
+                    const float w = (z + 0.5f) / 4;
+                    float e[4];  // along z, at the four (x, y) corners
+                    for (int q = 0; q < 4; ++q)
+                        e[q] = v[std::size_t(q)] + w * (v[std::size_t(q + 4)] - v[std::size_t(q)]);
+                    for (int y = 0; y < 4; ++y) {
+                        const float t = (y + 0.5f) / 4;
+                        const float a = e[0] + t * (e[2] - e[0]), b = e[1] + t * (e[3] - e[1]);
+                        for (int x = 0; x < 4; ++x)
+                            above += a + ((x + 0.5f) / 4) * (b - a) >= level;
+                    }
+                }
+                part[std::size_t(k)] += above / 64.0;
+            }
+    });
+    double sum = c.always;
+    for (const double p : part)
+        sum += p;
+    return sum;
+}
+
+// Sets the level of the whole field `u` so that its region at or above 0.5 holds `voxels` voxels.
+void matchVolume(std::vector<float>& u, const std::array<int, 3>& d, double voxels) {
+    const CellsAbove cells = cellsAbove(u, d);
+    float lo = kLowestVolumeLevel, hi = kHighestVolumeLevel;
+    if (volumeAbove(cells, lo) <= voxels)
+        hi = lo;
+    else if (volumeAbove(cells, hi) >= voxels)
+        lo = hi;
+    for (int n = 0; n < 16 && hi - lo > 1e-5f; ++n) {
+        const float mid = 0.5f * (lo + hi);
+        (volumeAbove(cells, mid) > voxels ? lo : hi) = mid;
+    }
+    const float level = 0.5f * (lo + hi);
+    if (level == 0.5f)
+        return;
+    const float power = std::log(0.5f) / std::log(level);
+    parallelFor(d[2], u.size(), [&](int k0, int k1) {
+        const std::size_t plane = std::size_t(d[0]) * std::size_t(d[1]);
+        for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n)
+            if (u[n] > 0 && u[n] < 1)
+                u[n] = std::pow(u[n], power);
+    });
+}
+
 }  // namespace
 
 Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels, double sigma,
@@ -148,20 +374,17 @@ Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
     // Along an axis where the segment is only a few voxels thick (a structure on one or two slices
     // of a thin study) the full sigma would blur it below 0.5 and its surface would vanish: there
     // the blur narrows to a quarter of the thickness, which keeps the centre above 0.95.
+    std::array<double, 3> widths{};
     for (int axis = 0; axis < 3; ++axis) {
         const double s = std::min(sigma, (hi[axis] - lo[axis] + 1) / 4.0);
         if (!(s > 0))
             continue;
-        const int r = std::max(1, int(std::ceil(3 * s)));
-        std::vector<float> kernel(std::size_t(2 * r + 1));
-        float sum = 0;
-        for (int k = -r; k <= r; ++k)
-            sum += kernel[std::size_t(k + r)] = float(std::exp(-0.5 * k * k / (s * s)));
-        for (float& w : kernel)
-            w /= sum;
-        blurAxis(f, other, dims, axis, kernel);
+        widths[std::size_t(axis)] = s;
+        blurAxis(f, other, dims, axis, gaussianKernel(s));
         f.swap(other);
     }
+    levelToLabel(f, inside, dims, widths, scratch);
+    matchVolume(f, dims, double(std::count(inside.begin(), inside.end(), uint8_t(1))));
     Volume out;
     out.grid.dims = dims;
     out.grid.spacing = g.spacing;

@@ -1,6 +1,11 @@
 // The smooth surface of a segment (SPEC.md section 2): the indicator of a set of labels (1 inside,
 // 0 outside), cropped to their bounding box with a margin and Gaussian-smoothed, so that its 0.5
-// iso-surface is smooth rather than voxel stairs and its gradient gives smooth normals.
+// iso-surface is smooth rather than voxel stairs and its gradient gives smooth normals. The
+// smoothed values are then levelled to the label (docs/rendering-segments.md, "Surface level"):
+// each is raised to a power, varying smoothly through the crop, that puts the 0.5 surface through
+// the label's own faces (the midpoints between inside and outside voxel centres), so that the
+// surface encloses the label's volume and thin structures keep their width. Everyone who shows,
+// exports or measures a segment surface takes it at 0.5 of this field.
 #pragma once
 
 #include <array>
@@ -17,7 +22,7 @@ namespace cv::seg {
 // The indicator as int16 0..32767 (for 0..1) on the cropped grid (same orientation and spacing as
 // the map, LPS). sigmaVoxels: the Gaussian's standard deviation along each axis, in voxels; along
 // an axis where the segment spans fewer than 4 * sigmaVoxels voxels, a quarter of its span (so that
-// a segment on a single slice keeps its surface).
+// a segment on a single slice keeps its surface). The levels are smoothed over twice that width.
 // Throws InputError when none of `labels` occurs in the map.
 Volume smoothedIndicator(const LabelMap& map, const std::vector<int>& labels,
                          double sigmaVoxels = 1.0, int marginVoxels = 4);

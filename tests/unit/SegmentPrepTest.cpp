@@ -162,10 +162,13 @@ TEST_F(SegmentPrep, OneScratchForManySegmentsGivesWhatEachAloneGives) {
 }
 
 // The indicator against a plain separable Gaussian worked voxel by voxel (taps -r..r in order,
-// clamped at the crop's edges), with sigma narrowed on thin axes as documented.
-TEST_F(SegmentPrep, IndicatorIsThePlainSeparableGaussian) {
+// clamped at the crop's edges), with sigma narrowed on thin axes as documented, then levelled:
+// each value raised to a power (0 and 1 stay), the level it takes to 0.5 changing slowly from
+// voxel to voxel.
+TEST_F(SegmentPrep, IndicatorIsThePlainSeparableGaussianLevelled) {
     const LabelMap m = organMap();
     seg::setFilterThreads(2, 1);
+    int compared = 0;  // pairs of neighbours whose levels were compared
     for (const auto& labels : kSegments) {
         const Volume got = seg::smoothedIndicator(m, labels, 1.0, 4);
         const std::array<int, 3> d = got.grid.dims;
@@ -211,10 +214,33 @@ TEST_F(SegmentPrep, IndicatorIsThePlainSeparableGaussian) {
                     }
             f.swap(g);
         }
-        for (std::size_t n = 0; n < f.size(); ++n)
-            ASSERT_EQ(got.voxels[n], int16_t(std::lround(std::clamp(f[n], 0.0f, 1.0f) * 32767.0f)))
-                << "segment " << labels.front() << " voxel " << n;
+        // The level at each voxel: the value of the plain Gaussian that became 0.5 there.
+        std::vector<double> level(f.size(), -1);
+        for (std::size_t n = 0; n < f.size(); ++n) {
+            const double plain = std::clamp(double(f[n]), 0.0, 1.0), u = got.voxels[n] / 32767.0;
+            if (plain == 0 || plain == 1) {
+                ASSERT_EQ(u, plain) << "segment " << labels.front() << " voxel " << n;
+                continue;
+            }
+            if (plain < 0.02 || plain > 0.98 || u < 0.02 || u > 0.98)
+                continue;  // too near 0 or 1 for the int16 to tell the power
+            level[n] = std::exp(std::log(0.5) * std::log(plain) / std::log(u));
+            ASSERT_GT(level[n], 0.009) << "segment " << labels.front() << " voxel " << n;
+            ASSERT_LT(level[n], 0.991) << "segment " << labels.front() << " voxel " << n;
+        }
+        for (int k = 0; k < d[2]; ++k)
+            for (int j = 0; j < d[1]; ++j)
+                for (int i = 0; i + 1 < d[0]; ++i) {
+                    const double a = level[got.grid.linearIndex(i, j, k)],
+                                 b = level[got.grid.linearIndex(i + 1, j, k)];
+                    if (a < 0 || b < 0)
+                        continue;
+                    ++compared;
+                    ASSERT_LT(std::abs(a - b), 0.12)
+                        << "segment " << labels.front() << " at " << i << "," << j << "," << k;
+                }
     }
+    EXPECT_GT(compared, 1000);
 }
 
 // The distance field against the brute-force nearest voxel centre of the other kind.

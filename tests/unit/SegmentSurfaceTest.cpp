@@ -134,6 +134,64 @@ TEST(SegmentStl, EveryCallerGetsTheSameFile) {
     fs::remove_all(a.parent_path());
 }
 
+// A straight tube of `diameter` mm along an oblique axis, voxelised on 1 mm voxels (a voxel is
+// labelled where its centre lies within the radius of the axis), 60 mm long.
+struct Tube {
+    app::Study study;
+    Vec3 from, axis;  // a point of the axis, its unit direction
+    double lengthMm = 60;
+};
+
+Tube tube(double diameter) {
+    Tube t;
+    t.axis = normalize(Vec3{1, 0.45, 0.3});
+    LabelMap map;
+    map.grid.dims = {70, 44, 38};
+    map.grid.origin = {0, 0, 0};
+    t.from = Vec3{5.3, 8.1, 9.7};
+    map.labels.assign(map.grid.voxelCount(), 0);
+    for (int k = 0; k < map.grid.dims[2]; ++k)
+        for (int j = 0; j < map.grid.dims[1]; ++j)
+            for (int i = 0; i < map.grid.dims[0]; ++i) {
+                const Vec3 p = map.grid.indexToLps({double(i), double(j), double(k)}) - t.from;
+                const double along = dot(p, t.axis);
+                if (along >= 0 && along <= t.lengthMm && length(p - t.axis * along) <= diameter / 2)
+                    map.labels[map.grid.linearIndex(i, j, k)] = 1;
+            }
+    map.segments = {Segment{1, "vessel", {200, 60, 60}}};
+    map.sourcePath = "tube.nrrd";
+    t.study.volume.grid = map.grid;
+    t.study.volume.voxels.assign(map.grid.voxelCount(), 0);
+    t.study.labels = map;
+    return t;
+}
+
+// Thin vessels keep their width: the exported surface of tubes of 3, 5 and 8 mm lies at their
+// radius (the mean distance of its vertices from the axis, away from the ends) within 0.3 mm.
+TEST(SegmentStl, TubesKeepTheirRadius) {
+    for (const double diameter : {3.0, 5.0, 8.0}) {
+        const Tube t = tube(diameter);
+        const fs::path stl = scratch("tube.stl");
+        app::writeSegmentStl(stl.string(), t.study, {1});
+        const Mesh mesh = io::readMesh(stl.string());
+        double sum = 0;
+        int n = 0;
+        for (const Vec3& v : mesh.vertices) {
+            const Vec3 p = v - t.from;
+            const double along = dot(p, t.axis);
+            if (std::abs(along - t.lengthMm / 2) > t.lengthMm / 4)
+                continue;
+            sum += length(p - t.axis * along);
+            ++n;
+        }
+        ASSERT_GT(n, 50);
+        const double fitted = sum / n;
+        std::printf("tube of %.0f mm: fitted radius %.3f mm (%d vertices)\n", diameter, fitted, n);
+        EXPECT_NEAR(fitted, diameter / 2, 0.3) << diameter << " mm";
+        fs::remove_all(stl.parent_path());
+    }
+}
+
 TEST(SegmentStl, RefusesWithoutALabelMapOrTheSegment) {
     app::Study none = sphereStudy();
     none.labels.reset();
