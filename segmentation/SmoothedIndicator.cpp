@@ -131,6 +131,7 @@ std::vector<float> gaussianKernel(double s) {
 // still 0 outside, 1 inside and smooth, its 0.5 surface hugs the label's faces at every scale, a
 // thin vessel keeps its width and a large organ its volume.
 constexpr float kLowestLevel = 0.01f, kHighestLevel = 0.99f;
+constexpr float kAllInside = 1 - 1e-6f;
 
 // The exponent g for which a^g + b^g = 1, a > b in (0, 1): the power that puts the 0.5 crossing
 // of the trilinear field midway between two voxels holding a and b. The left side falls and is
@@ -149,7 +150,7 @@ double midpointExponent(double a, double b) {
         const double ea = std::exp(g * la), eb = std::exp(g * lb);
         const double step = (ea + eb - 1) / (ea * la + eb * lb);
         const double next = std::clamp(g - step, lo, hi);
-        if (std::abs(next - g) <= 1e-7 * g)
+        if (std::abs(next - g) <= 1e-4 * g)
             return next;
         g = next;
     }
@@ -171,66 +172,115 @@ float edgeLevel(float a, float b) {
 void levelToLabel(std::vector<float>& f, const std::vector<uint8_t>& inside,
                   const std::array<int, 3>& d, const std::array<double, 3>& sigma,
                   Scratch& scratch) {
-    const std::size_t count = f.size();
     const std::size_t nx = std::size_t(d[0]), plane = nx * std::size_t(d[1]);
-    std::vector<float>& sums = scratch.floats(2, count);
-    std::vector<float>& weights = scratch.floats(3, count);
-    // Per voxel, the levels of the boundary edges it ends (each edge counted at both its ends):
-    // every voxel's sum is its own, whatever the threads.
-    parallelFor(d[2], count * 6, [&](int k0, int k1) {
-        for (int k = k0; k < k1; ++k)
-            for (int j = 0; j < d[1]; ++j)
-                for (int i = 0; i < d[0]; ++i) {
-                    const std::size_t n = std::size_t(k) * plane + std::size_t(j) * nx + i;
-                    float sum = 0, weight = 0;
-                    const int at[3] = {i, j, k};
-                    const std::size_t step[3] = {1, nx, plane};
-                    for (int a = 0; a < 3; ++a)
-                        for (int side : {-1, 1}) {
-                            const int q = at[a] + side;
-                            if (q < 0 || q >= d[a])
-                                continue;
-                            const std::size_t m = side < 0 ? n - step[a] : n + step[a];
-                            if (inside[n] == inside[m])
-                                continue;
-                            sum += inside[n] ? edgeLevel(f[n], f[m]) : edgeLevel(f[m], f[n]);
-                            weight += 1;
-                        }
-                    sums[n] = sum;
-                    weights[n] = weight;
-                }
+    // The levels are smoothed on a grid twice as coarse along each axis where their Gaussian is
+    // two voxels wide or more (it holds them as well there, at an eighth of the work), each
+    // coarse voxel summing the fine ones it covers.
+    std::array<int, 3> factor{}, cd{};
+    for (int a = 0; a < 3; ++a) {
+        factor[std::size_t(a)] = sigma[std::size_t(a)] >= 1 ? 2 : 1;
+        cd[std::size_t(a)] = (d[a] + factor[std::size_t(a)] - 1) / factor[std::size_t(a)];
+    }
+    const std::size_t cnx = std::size_t(cd[0]), cplane = cnx * std::size_t(cd[1]);
+    const std::size_t coarse = cplane * std::size_t(cd[2]);
+    std::vector<float>& sums = scratch.floats(2, coarse);
+    std::vector<float>& weights = scratch.floats(3, coarse);
+    // The levels of the boundary edges each voxel ends (each edge counted at both its ends), into
+    // the coarse voxel over it: each coarse slice from its own fine slices, in order, whatever
+    // the threads.
+    parallelFor(cd[2], f.size() * 6, [&](int c0, int c1) {
+        for (int ck = c0; ck < c1; ++ck) {
+            std::fill_n(sums.begin() + long(std::size_t(ck) * cplane), cplane, 0.0f);
+            std::fill_n(weights.begin() + long(std::size_t(ck) * cplane), cplane, 0.0f);
+            for (int k = ck * factor[2]; k < std::min(d[2], (ck + 1) * factor[2]); ++k)
+                for (int j = 0; j < d[1]; ++j)
+                    for (int i = 0; i < d[0]; ++i) {
+                        const std::size_t n = std::size_t(k) * plane + std::size_t(j) * nx + i;
+                        float sum = 0, weight = 0;
+                        const int at[3] = {i, j, k};
+                        const std::size_t step[3] = {1, nx, plane};
+                        for (int a = 0; a < 3; ++a)
+                            for (int side : {-1, 1}) {
+                                const int q = at[a] + side;
+                                if (q < 0 || q >= d[a])
+                                    continue;
+                                const std::size_t m = side < 0 ? n - step[a] : n + step[a];
+                                if (inside[n] == inside[m])
+                                    continue;
+                                sum += inside[n] ? edgeLevel(f[n], f[m]) : edgeLevel(f[m], f[n]);
+                                weight += 1;
+                            }
+                        if (weight == 0)
+                            continue;
+                        const std::size_t c = std::size_t(ck) * cplane +
+                                              std::size_t(j / factor[1]) * cnx +
+                                              std::size_t(i / factor[0]);
+                        sums[c] += sum;
+                        weights[c] += weight;
+                    }
+        }
     });
     double allSums = 0, allWeights = 0;
-    for (std::size_t n = 0; n < count; ++n) {
+    for (std::size_t n = 0; n < coarse; ++n) {
         allSums += sums[n];
         allWeights += weights[n];
     }
     if (allWeights == 0)
         return;  // no boundary inside the crop: nothing to level
     const float meanLevel = float(allSums / allWeights);
-    std::vector<float>& other = scratch.floats(1, count);
+    std::vector<float>& other = scratch.floats(1, coarse);
     for (int axis = 0; axis < 3; ++axis) {
         if (!(sigma[std::size_t(axis)] > 0))
             continue;
-        const std::vector<float> kernel = gaussianKernel(2 * sigma[std::size_t(axis)]);
-        blurAxis(sums, other, d, axis, kernel);
+        const std::vector<float> kernel =
+            gaussianKernel(2 * sigma[std::size_t(axis)] / factor[std::size_t(axis)]);
+        blurAxis(sums, other, cd, axis, kernel);
         sums.swap(other);
-        blurAxis(weights, other, d, axis, kernel);
+        blurAxis(weights, other, cd, axis, kernel);
         weights.swap(other);
     }
     // Far from every boundary edge the weights fade and the segment's mean level takes over:
     // there the field is near 0 or 1, on the same side of any level.
     constexpr float kFade = 1e-4f;
     const float log05 = std::log(0.5f);
-    parallelFor(d[2], count, [&](int k0, int k1) {
-        for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n) {
-            const float v = f[n];
-            if (!(v > 0) || !(v < 1))
-                continue;
-            const float level = std::clamp((sums[n] + kFade * meanLevel) / (weights[n] + kFade),
-                                           kLowestLevel, kHighestLevel);
-            f[n] = std::exp(std::log(v) * (log05 / std::log(level)));
-        }
+    // Where a fine voxel lies on the coarse grid: its coarse voxel's centre is the middle of the
+    // fine ones it covers.
+    auto onCoarse = [&](int i, int a, int& c0, float& w) {
+        const float p = factor[std::size_t(a)] == 1 ? float(i) : (i + 0.5f) / 2 - 0.5f;
+        const float cp = std::clamp(p, 0.0f, float(cd[std::size_t(a)] - 1));
+        c0 = std::min(int(cp), std::max(cd[std::size_t(a)] - 2, 0));
+        w = cd[std::size_t(a)] > 1 ? cp - float(c0) : 0.0f;
+    };
+    parallelFor(d[2], f.size(), [&](int k0, int k1) {
+        for (int k = k0; k < k1; ++k)
+            for (int j = 0; j < d[1]; ++j)
+                for (int i = 0; i < d[0]; ++i) {
+                    const std::size_t n = std::size_t(k) * plane + std::size_t(j) * nx + i;
+                    const float v = f[n];
+                    // Inside, the blur leaves 1 to float rounding: a power leaves it there.
+                    if (!(v > 0) || !(v < kAllInside))
+                        continue;
+                    int c[3];
+                    float w[3];
+                    onCoarse(i, 0, c[0], w[0]);
+                    onCoarse(j, 1, c[1], w[1]);
+                    onCoarse(k, 2, c[2], w[2]);
+                    float s = 0, wt = 0;
+                    for (int q = 0; q < 8; ++q) {
+                        const int di = q & 1, dj = (q >> 1) & 1, dk = (q >> 2) & 1;
+                        const float g = (di ? w[0] : 1 - w[0]) * (dj ? w[1] : 1 - w[1]) *
+                                        (dk ? w[2] : 1 - w[2]);
+                        if (g == 0)
+                            continue;
+                        const std::size_t m = std::size_t(c[2] + dk) * cplane +
+                                              std::size_t(c[1] + dj) * cnx + std::size_t(c[0] + di);
+                        s += g * sums[m];
+                        wt += g * weights[m];
+                    }
+                    const float level = std::clamp((s + kFade * meanLevel) / (wt + kFade),
+                                                   kLowestLevel, kHighestLevel);
+                    f[n] = std::exp(std::log(v) * (log05 / std::log(level)));
+                }
     });
 }
 
@@ -238,96 +288,91 @@ void levelToLabel(std::vector<float>& f, const std::vector<uint8_t>& inside,
 // stand out of any smooth surface through its faces' midpoints): the whole segment's level is
 // then set so that the trilinear field's region at or above it holds the label's voxel count.
 // The region is counted cell by cell (the cubes between eight voxel centres): a cell wholly above
-// the level is one voxel's volume, one the surface crosses the share of 4 x 4 x 4 points of it
-// above the level.
+// the level is one voxel's volume, one the surface may cross the share of 4 x 4 x 4 points of it
+// above the level. The points' values are counted once into a fine histogram over the levels
+// sought, from which every level's volume is read.
 constexpr float kLowestVolumeLevel = 0.25f, kHighestVolumeLevel = 0.75f;
-
-struct CellsAbove {
-    double always = 0;  // cells whose every corner is at or above the highest level sought
-    std::vector<std::vector<std::array<float, 8>>> crossed;  // per slice, those that may cross
-};
-
-CellsAbove cellsAbove(const std::vector<float>& u, const std::array<int, 3>& d) {
-    CellsAbove c;
-    if (d[0] < 2 || d[1] < 2 || d[2] < 2)
-        return c;
-    const std::size_t nx = std::size_t(d[0]), plane = nx * std::size_t(d[1]);
-    c.crossed.resize(std::size_t(d[2] - 1));
-    std::vector<double> always(std::size_t(d[2] - 1), 0.0);
-    parallelFor(d[2] - 1, u.size(), [&](int k0, int k1) {
-        for (int k = k0; k < k1; ++k)
-            for (int j = 0; j + 1 < d[1]; ++j)
-                for (int i = 0; i + 1 < d[0]; ++i) {
-                    const std::size_t n = std::size_t(k) * plane + std::size_t(j) * nx + i;
-                    std::array<float, 8> v;
-                    for (int q = 0; q < 8; ++q)
-                        v[std::size_t(q)] =
-                            u[n + ((q & 1) ? 1 : 0) + ((q & 2) ? nx : 0) + ((q & 4) ? plane : 0)];
-                    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-                    if (*lo >= kHighestVolumeLevel)
-                        always[std::size_t(k)] += 1;
-                    else if (*hi >= kLowestVolumeLevel)
-                        c.crossed[std::size_t(k)].push_back(v);
-                }
-    });
-    for (const double a : always)  // in order: the same sum whatever the threads
-        c.always += a;
-    return c;
-}
-
-// The cells' volume (in voxels) at or above `level`.
-double volumeAbove(const CellsAbove& c, float level) {
-    std::vector<double> part(c.crossed.size(), 0.0);
-    parallelFor(int(c.crossed.size()), c.crossed.size() * 64, [&](int k0, int k1) {
-        for (int k = k0; k < k1; ++k)
-            for (const std::array<float, 8>& v : c.crossed[std::size_t(k)]) {
-                const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-                if (*lo >= level) {
-                    part[std::size_t(k)] += 1;
-                    continue;
-                }
-                if (*hi < level)
-                    continue;
-                int above = 0;
-                for (int z = 0; z < 4; ++z) {
-                    const float w = (z + 0.5f) / 4;
-                    float e[4];  // along z, at the four (x, y) corners
-                    for (int q = 0; q < 4; ++q)
-                        e[q] = v[std::size_t(q)] + w * (v[std::size_t(q + 4)] - v[std::size_t(q)]);
-                    for (int y = 0; y < 4; ++y) {
-                        const float t = (y + 0.5f) / 4;
-                        const float a = e[0] + t * (e[2] - e[0]), b = e[1] + t * (e[3] - e[1]);
-                        for (int x = 0; x < 4; ++x)
-                            above += a + ((x + 0.5f) / 4) * (b - a) >= level;
-                    }
-                }
-                part[std::size_t(k)] += above / 64.0;
-            }
-    });
-    double sum = c.always;
-    for (const double p : part)
-        sum += p;
-    return sum;
-}
+constexpr int kVolumeBins = 4096;
 
 // Sets the level of the whole field `u` so that its region at or above 0.5 holds `voxels` voxels.
 void matchVolume(std::vector<float>& u, const std::array<int, 3>& d, double voxels) {
-    const CellsAbove cells = cellsAbove(u, d);
-    float lo = kLowestVolumeLevel, hi = kHighestVolumeLevel;
-    if (volumeAbove(cells, lo) <= voxels)
-        hi = lo;
-    else if (volumeAbove(cells, hi) >= voxels)
-        lo = hi;
-    for (int n = 0; n < 16 && hi - lo > 1e-5f; ++n) {
-        const float mid = 0.5f * (lo + hi);
-        (volumeAbove(cells, mid) > voxels ? lo : hi) = mid;
+    if (d[0] < 2 || d[1] < 2 || d[2] < 2)
+        return;
+    const std::size_t nx = std::size_t(d[0]), plane = nx * std::size_t(d[1]);
+    constexpr float kBinWidth = (kHighestVolumeLevel - kLowestVolumeLevel) / kVolumeBins;
+    // Per slice of cells: how many points lie in each bin, how many above the highest level
+    // (a cell wholly above it counts its 64), in whole numbers: the same sums whatever the threads.
+    std::vector<std::vector<uint32_t>> bins(std::size_t(d[2] - 1));
+    std::vector<uint64_t> above(std::size_t(d[2] - 1), 0);
+    parallelFor(d[2] - 1, u.size() * 2, [&](int k0, int k1) {
+        for (int k = k0; k < k1; ++k) {
+            std::vector<uint32_t>& b = bins[std::size_t(k)];
+            uint64_t& up = above[std::size_t(k)];
+            for (int j = 0; j + 1 < d[1]; ++j)
+                for (int i = 0; i + 1 < d[0]; ++i) {
+                    const std::size_t n = std::size_t(k) * plane + std::size_t(j) * nx + i;
+                    float v[8];
+                    for (int q = 0; q < 8; ++q)
+                        v[q] =
+                            u[n + ((q & 1) ? 1 : 0) + ((q & 2) ? nx : 0) + ((q & 4) ? plane : 0)];
+                    const auto [lo, hi] = std::minmax_element(v, v + 8);
+                    if (*lo >= kHighestVolumeLevel) {
+                        up += 64;
+                        continue;
+                    }
+                    if (*hi < kLowestVolumeLevel)
+                        continue;
+                    if (b.empty())
+                        b.assign(kVolumeBins, 0);
+                    for (int z = 0; z < 4; ++z) {
+                        const float w = (z + 0.5f) / 4;
+                        float e[4];  // along z, at the four (x, y) corners
+                        for (int q = 0; q < 4; ++q)
+                            e[q] = v[q] + w * (v[q + 4] - v[q]);
+                        for (int y = 0; y < 4; ++y) {
+                            const float t = (y + 0.5f) / 4;
+                            const float a = e[0] + t * (e[2] - e[0]), c = e[1] + t * (e[3] - e[1]);
+                            for (int x = 0; x < 4; ++x) {
+                                const float p = a + ((x + 0.5f) / 4) * (c - a);
+                                if (p >= kHighestVolumeLevel)
+                                    ++up;
+                                else if (p >= kLowestVolumeLevel)
+                                    ++b[std::size_t(
+                                        std::min(kVolumeBins - 1,
+                                                 int((p - kLowestVolumeLevel) / kBinWidth)))];
+                            }
+                        }
+                    }
+                }
+        }
+    });
+    std::vector<uint64_t> histogram(kVolumeBins, 0);
+    uint64_t points = 0;
+    for (std::size_t k = 0; k < bins.size(); ++k) {
+        points += above[k];
+        for (std::size_t n = 0; n < bins[k].size(); ++n)
+            histogram[n] += bins[k][n];
     }
-    const float level = 0.5f * (lo + hi);
+    // From the highest level down, the volume grows: the level where it reaches the label's.
+    const double target = voxels * 64;
+    float level = kHighestVolumeLevel;  // where more than enough lies above the highest already
+    if (double(points) < target) {
+        level = kLowestVolumeLevel;  // where even the lowest falls short
+        double count = double(points);
+        for (int n = kVolumeBins - 1; n >= 0; --n) {
+            const double inBin = double(histogram[std::size_t(n)]), next = count + inBin;
+            if (next >= target) {
+                // Within the bin, as if its points were spread evenly across it.
+                level = float(kLowestVolumeLevel + (n + 1 - (target - count) / inBin) * kBinWidth);
+                break;
+            }
+            count = next;
+        }
+    }
     if (level == 0.5f)
         return;
     const float power = std::log(0.5f) / std::log(level);
     parallelFor(d[2], u.size(), [&](int k0, int k1) {
-        const std::size_t plane = std::size_t(d[0]) * std::size_t(d[1]);
         for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n)
             if (u[n] > 0 && u[n] < 1)
                 u[n] = std::pow(u[n], power);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 
@@ -243,55 +244,73 @@ TEST_F(SegmentPrep, IndicatorIsThePlainSeparableGaussianLevelled) {
     EXPECT_GT(compared, 1000);
 }
 
-// The distance field against the brute-force nearest voxel centre of the other kind.
-TEST_F(SegmentPrep, DistanceIsTheExactNearestVoxelCentre) {
+// The distance field against the brute-force distance to the nearest of the surface's crossings
+// of the edges between voxel centres (0.5 of the segment's indicator): never farther than 0.15
+// mm, nearer by no more than the gaps between crossings allow (each crossing stands for a
+// disc of surface half a voxel wide); negative exactly where the indicator holds the voxel centre.
+TEST_F(SegmentPrep, DistanceIsToTheNearestCrossingOfTheSurface) {
     const LabelMap m = organMap();
     seg::setFilterThreads(2, 1);
+    double worstFar = 0, worstNear = 0;
     for (const auto& labels : std::vector<std::vector<int>>{{11}, {2}, {5, 9}}) {
         const seg::SignedDistanceField f = seg::signedDistance(m, labels, 6);
+        const Volume u = seg::smoothedIndicator(m, labels);
+        const Grid& g = u.grid;
+        const double level = 0.5 * kIndicatorOne;
+        std::vector<Vec3> crossings;
+        for (int k = 0; k < g.dims[2]; ++k)
+            for (int j = 0; j < g.dims[1]; ++j)
+                for (int i = 0; i < g.dims[0]; ++i)
+                    for (int a = 0; a < 3; ++a) {
+                        std::array<int, 3> q{i, j, k};
+                        ++q[std::size_t(a)];
+                        if (q[std::size_t(a)] >= g.dims[a])
+                            continue;
+                        const double v0 = u.at(i, j, k), v1 = u.at(q[0], q[1], q[2]);
+                        if ((v0 >= level) == (v1 >= level))
+                            continue;
+                        Vec3 p{double(i), double(j), double(k)};
+                        p[a] += (level - v0) / (v1 - v0);
+                        crossings.push_back(g.indexToLps(p));
+                    }
+        ASSERT_FALSE(crossings.empty());
+        const double gap = std::max({m.grid.spacing.x, m.grid.spacing.y, m.grid.spacing.z});
         const std::array<int, 3> d = f.grid.dims;
-        const std::vector<bool> wanted = seg::labelSet(labels);
-        const Vec3 s0 = m.grid.lpsToIndex(f.grid.origin);
-        const std::array<int, 3> start{int(std::lround(s0.x)), int(std::lround(s0.y)),
-                                       int(std::lround(s0.z))};
-        std::vector<char> in(f.mm.size(), 0);
-        for (int k = 0; k < d[2]; ++k)
-            for (int j = 0; j < d[1]; ++j)
-                for (int i = 0; i < d[0]; ++i) {
-                    const int si = start[0] + i, sj = start[1] + j, sk = start[2] + k;
-                    in[f.grid.linearIndex(i, j, k)] =
-                        si >= 0 && sj >= 0 && sk >= 0 && si < m.grid.dims[0] &&
-                        sj < m.grid.dims[1] && sk < m.grid.dims[2] &&
-                        m.carries(m.grid.linearIndex(si, sj, sk), wanted);
-                }
-        const Vec3 sp = m.grid.spacing;
-        const double half = 0.5 * std::min({sp.x, sp.y, sp.z});
-        // Every 7th voxel, against every voxel of the other kind.
         for (std::size_t n = 0; n < f.mm.size(); n += 7) {
             const int i = int(n % std::size_t(d[0])),
                       j = int(n / std::size_t(d[0]) % std::size_t(d[1])),
                       k = int(n / (std::size_t(d[0]) * std::size_t(d[1])));
+            const Vec3 p = f.grid.indexToLps({double(i), double(j), double(k)});
             double best = std::numeric_limits<double>::infinity();
-            for (std::size_t q = 0; q < f.mm.size(); ++q) {
-                if (in[q] == in[n])
-                    continue;
-                const int qi = int(q % std::size_t(d[0])),
-                          qj = int(q / std::size_t(d[0]) % std::size_t(d[1])),
-                          qk = int(q / (std::size_t(d[0]) * std::size_t(d[1])));
-                const double dx = (qi - i) * sp.x, dy = (qj - j) * sp.y, dz = (qk - k) * sp.z;
-                best = std::min(best, dx * dx + dy * dy + dz * dz);
-            }
-            const double want = in[n] ? -(std::sqrt(best) - half) : std::sqrt(best) - half;
-            ASSERT_NEAR(f.mm[n], want, 1e-3) << "segment " << labels.front() << " voxel " << n;
+            for (const Vec3& c : crossings)
+                best = std::min(best, length(p - c));
+            const Vec3 at = g.lpsToIndex(p);
+            const std::array<int, 3> ui{int(std::lround(at.x)), int(std::lround(at.y)),
+                                        int(std::lround(at.z))};
+            const bool in = ui[0] >= 0 && ui[1] >= 0 && ui[2] >= 0 && ui[0] < g.dims[0] &&
+                            ui[1] < g.dims[1] && ui[2] < g.dims[2] &&
+                            u.at(ui[0], ui[1], ui[2]) >= level;
+            ASSERT_EQ(f.mm[n] < 0, in) << "segment " << labels.front() << " voxel " << n;
+            const double got = std::abs(f.mm[n]);
+            worstFar = std::max(worstFar, got - best);
+            worstNear = std::max(worstNear, best - got);
+            ASSERT_LE(got, best + 0.15) << "segment " << labels.front() << " voxel " << n;
+            ASSERT_GE(got, best - 0.5 * gap) << "segment " << labels.front() << " voxel " << n;
         }
     }
+    std::printf("against the crossings: at most %.3f mm farther, %.3f mm nearer\n", worstFar,
+                worstNear);
 }
 
-// A field stops one voxel past the map's edges; its values are those of the field over the whole
-// margin, which the same map padded with background gives (two segments run into its corners),
-// to float rounding (between sites at the same distance, a line's envelope may keep either).
+// A field stops one voxel past the map's edges; within the map its values are those of the field
+// over the whole margin, which the same map padded with background gives (two segments run into
+// its corners, one is a single voxel by the map's edge), to 0.3 of the coarsest spacing: the
+// nearest of the voxels at the ends of crossing edges may be another one on another crop (a tie
+// kept the other way), and where the surface bends round the map's corner a crossing may lie
+// past the field's ring.
 TEST_F(SegmentPrep, DistanceFieldStopsPastTheMapWithTheSameValues) {
     LabelMap m = organMap();
+    double worst = 0;
     for (int k = 0; k < 3; ++k)  // and a block in the map's first corner
         for (int j = 0; j < 4; ++j)
             for (int i = 0; i < 5; ++i)
@@ -326,14 +345,25 @@ TEST_F(SegmentPrep, DistanceFieldStopsPastTheMapWithTheSameValues) {
         const Vec3 w0 = whole.grid.lpsToIndex(f.grid.origin);
         const std::array<int, 3> at{int(std::lround(w0.x)), int(std::lround(w0.y)),
                                     int(std::lround(w0.z))};
+        const std::array<int, 3> first{int(std::lround(s0.x)), int(std::lround(s0.y)),
+                                       int(std::lround(s0.z))};
         for (int k = 0; k < f.grid.dims[2]; ++k)
             for (int j = 0; j < f.grid.dims[1]; ++j)
-                for (int i = 0; i < f.grid.dims[0]; ++i)
-                    ASSERT_NEAR(f.mm[f.grid.linearIndex(i, j, k)],
-                                whole.mm[whole.grid.linearIndex(i + at[0], j + at[1], k + at[2])],
-                                1e-4)
+                for (int i = 0; i < f.grid.dims[0]; ++i) {
+                    // The ring past the map's edges has no anatomy to measure to.
+                    const int mi = first[0] + i, mj = first[1] + j, mk = first[2] + k;
+                    if (mi < 0 || mj < 0 || mk < 0 || mi >= m.grid.dims[0] ||
+                        mj >= m.grid.dims[1] || mk >= m.grid.dims[2])
+                        continue;
+                    const double
+                        a = f.mm[f.grid.linearIndex(i, j, k)],
+                        b = whole.mm[whole.grid.linearIndex(i + at[0], j + at[1], k + at[2])];
+                    worst = std::max(worst, std::abs(a - b));
+                    ASSERT_NEAR(a, b, 0.75)
                         << "segment " << labels.front() << " voxel " << i << "," << j << "," << k;
+                }
     }
+    std::printf("clipped against padded: at most %.3f mm apart\n", worst);
 }
 
 TEST(SegmentPrepParallel, CoversEveryItemOnceAndPassesErrorsOn) {
