@@ -54,7 +54,9 @@ json vec(Vec3 v) {
 }
 
 json closestJson(const app::ClosestApproach& c) {
-    return {{"distance_mm", c.distanceMm}, {"lps_a", vec(c.lpsA)}, {"lps_b", vec(c.lpsB)}};
+    return {{"distance_mm", app::roundedDistanceMm(c.distanceMm, c.stepMm)},
+            {"lps_a", vec(c.lpsA)},
+            {"lps_b", vec(c.lpsB)}};
 }
 
 io::Progress terminalProgress() {
@@ -176,8 +178,13 @@ std::vector<std::pair<std::string, seg::SignedDistanceField>> focusDistanceField
 
 json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::ViewSettings& s,
                  const std::vector<std::pair<std::string, seg::SignedDistanceField>>& fields) {
-    // Exact distances to the focus segments' surfaces (signed distance fields), from the first
-    // context hit: how close the structure is in any direction, not only along the normal or view.
+    // Distances to the focus segments' surfaces from the first context hit, the one every
+    // proximity figure gives (app/common/Proximity.h): how close the structure is in any
+    // direction, not only along the normal or view. Every figure as fine as the voxels allow.
+    const double step = app::distanceStepMm(r.grid());
+    auto mm = [step](const std::optional<double>& d) {
+        return d ? json(app::roundedDistanceMm(*d, step)) : json(nullptr);
+    };
     json list = json::array();
     for (const auto& px : o.measures) {
         const render::PixelProbe p = r.probe(px[0], px[1]);
@@ -189,7 +196,8 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
             if (p.layers[i].onCut)
                 break;  // a cut face is no surface of the patient: no figure
             for (const auto& [name, f] : fields)
-                if (const auto d = f.at(p.layers[i].lps); d && (!nearest || *d < *nearest)) {
+                if (const auto d = app::distanceToSegment(f, p.layers[i].lps);
+                    d && (!nearest || *d < *nearest)) {
                     nearest = *d;
                     nearestName = name;
                 }
@@ -203,13 +211,12 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
                               {"hit_lps", p.layers[i].hit ? vec(p.layers[i].lps) : json(nullptr)},
                               {"on_cut", p.layers[i].hit && p.layers[i].onCut}});
         }
-        list.push_back(
-            {{"pixel", {px[0], px[1]}},
-             {"layers", layers},
-             {"normal_distance_mm", p.normalDistanceMm ? json(*p.normalDistanceMm) : json(nullptr)},
-             {"view_distance_mm", p.viewDistanceMm ? json(*p.viewDistanceMm) : json(nullptr)},
-             {"nearest_focus_mm", nearest ? json(*nearest) : json(nullptr)},
-             {"nearest_focus", nearest ? json(nearestName) : json(nullptr)}});
+        list.push_back({{"pixel", {px[0], px[1]}},
+                        {"layers", layers},
+                        {"normal_distance_mm", mm(p.normalDistanceMm)},
+                        {"view_distance_mm", mm(p.viewDistanceMm)},
+                        {"nearest_focus_mm", mm(nearest)},
+                        {"nearest_focus", nearest ? json(nearestName) : json(nullptr)}});
     }
     return list;
 }
@@ -371,7 +378,9 @@ int run(const std::vector<std::string>& args) {
             refs.emplace_back(name, &f);
         if (const auto c = app::closestFocusInHotspot(study, s, refs))
             report["hotspot_closest"] = {
-                {"mm", c->mm}, {"context_lps", vec(c->contextLps)}, {"focus", c->focus}};
+                {"mm", app::roundedDistanceMm(c->mm, app::distanceStepMm(study.volume.grid))},
+                {"context_lps", vec(c->contextLps)},
+                {"focus", c->focus}};
         else
             report["hotspot_closest"] = nullptr;
     }

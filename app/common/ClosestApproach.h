@@ -3,7 +3,8 @@
 // and a point on each surface. The surfaces are those the renderer shows: a segment's is the 0.5
 // level of its smoothed indicator, an iso-surface's the level of the CT where it faces the air
 // around the body. Faces where the scan ends (the outermost voxel layer of the volume) are cuts,
-// not surfaces of the patient, and never count.
+// not surfaces of the patient, and never count. The distance is the one every proximity readout
+// gives (app/common/Proximity.h, surfaceGap), over the whole scan: none of them reads less.
 #pragma once
 
 #include <string>
@@ -16,8 +17,9 @@
 namespace cv::app {
 
 struct ClosestApproach {
-    double distanceMm = 0;  // 0 where the two overlap
-    Vec3 lpsA;              // on the first segment's surface
+    double distanceMm = 0;  // 0 where the two overlap; unrounded
+    double stepMm = 0.1;    // how finely it is known (distanceStepMm): print with distanceText
+    Vec3 lpsA;              // on the first segment's surface (its foot, distanceMm from lpsB)
     Vec3 lpsB;              // on the context surface (one segment) or on the second segment
     // Where the hotspot goes: lpsB with one segment (the context clears right where it comes
     // closest, the segment lies distanceMm beneath); the midpoint of the two with two segments.
@@ -34,9 +36,9 @@ std::vector<std::string> parseClosestSegments(const std::string& text);
 // and mesh contexts are passed over). With two: between them. Throws UsageError without a context
 // surface to measure to, InputError without a label map, for a name the map does not have, or
 // when no surface point of one of them lies inside the scan (off its cut faces). `cache`
-// (optional) supplies and keeps the exterior masks.
+// (optional) supplies and keeps the exterior masks and indicators.
 ClosestApproach closestApproach(const Study& study, const render::ViewSettings& settings,
                                 const std::vector<std::string>& segments,
-                                ExteriorCache* cache = nullptr);
+                                ProximityCache* cache = nullptr);
 
 }  // namespace cv::app

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <functional>
+#include <limits>
 
-#include "segmentation/LabelOps.h"
+#include "app/common/LayerData.h"
+#include "io/data/Error.h"
+#include "segmentation/SmoothedIndicator.h"
 
 namespace cv::app {
 
@@ -83,95 +87,209 @@ std::vector<bool> exteriorBelow(const Volume& volume, double iso) {
     return outside;
 }
 
-std::optional<HotspotProximity> closestFocusInHotspot(
-    const Study& study, const render::ViewSettings& s,
-    const std::vector<std::pair<std::string, const seg::SignedDistanceField*>>& focusFields,
-    ExteriorCache* cache) {
-    if (!s.hasFocusPoint || focusFields.empty() || !(s.radiusMm > 0))
-        return std::nullopt;
-    const Grid& g = study.volume.grid;
-    // The index box around the sphere.
-    std::array<int, 3> lo{g.dims[0], g.dims[1], g.dims[2]}, hi{-1, -1, -1};
-    for (int n = 0; n < 8; ++n) {
-        const Vec3 corner = s.focusPoint + Vec3{(n & 1) ? s.radiusMm : -s.radiusMm,
-                                                (n & 2) ? s.radiusMm : -s.radiusMm,
-                                                (n & 4) ? s.radiusMm : -s.radiusMm};
-        const Vec3 p = g.lpsToIndex(corner);
+const render::Layer* contextSurfaceLayer(const render::ViewSettings& settings) {
+    for (const render::Layer& l : settings.layers)
+        if (l.visible && l.role == render::LayerRole::Context &&
+            (l.source == render::LayerSource::Iso || l.source == render::LayerSource::Segment))
+            return &l;
+    return nullptr;
+}
+
+MeasuredSurface segmentSurface(const Study& study, const std::string& name,
+                               const std::vector<int>& labels, ProximityCache& cache) {
+    if (!study.labels)
+        throw InputError("segment \"" + name + "\" needs a label map (--labels FILE)");
+    MeasuredSurface s;
+    s.name = name;
+    s.level = 0.5 * kIndicatorOne;
+    std::shared_ptr<const Volume>& field = cache.indicators[labels];
+    if (!field)
+        field = std::make_shared<const Volume>(seg::smoothedIndicator(*study.labels, labels));
+    s.field = field;
+    return s;
+}
+
+MeasuredSurface layerSurface(const Study& study, const render::Layer& layer,
+                             ProximityCache& cache) {
+    if (layer.source == render::LayerSource::Segment) {
+        std::vector<int> labels = layer.segments;
+        if (labels.empty()) {
+            render::ViewSettings one;
+            one.layers = {layer};
+            resolveSegmentLayers(one, study);
+            labels = one.layers[0].segments;
+        }
+        return segmentSurface(study, layer.spec(), labels, cache);
+    }
+    MeasuredSurface s;
+    s.name = layer.spec();
+    // The study outlives every figure made from it: the CT is lent, not shared.
+    s.field = std::shared_ptr<const Volume>(std::shared_ptr<const Volume>(), &study.volume);
+    s.level = layer.isoHu;
+    std::shared_ptr<const std::vector<bool>>& mask = cache.exteriors[layer.isoHu];
+    if (!mask)
+        mask = std::make_shared<const std::vector<bool>>(exteriorBelow(study.volume, layer.isoHu));
+    s.exterior = mask;
+    return s;
+}
+
+std::vector<Vec3> surfacePoints(const MeasuredSurface& s, const Grid& scan,
+                                const std::optional<std::pair<Vec3, Vec3>>& box) {
+    const Grid& g = s.field->grid;
+    const std::vector<int16_t>& v = s.field->voxels;
+    std::array<int, 3> lo{0, 0, 0}, hi{g.dims[0] - 1, g.dims[1] - 1, g.dims[2] - 1};
+    if (box) {
+        std::array<int, 3> blo{g.dims[0], g.dims[1], g.dims[2]}, bhi{-1, -1, -1};
+        for (int n = 0; n < 8; ++n) {
+            const Vec3 corner{(n & 1) ? box->second.x : box->first.x,
+                              (n & 2) ? box->second.y : box->first.y,
+                              (n & 4) ? box->second.z : box->first.z};
+            const Vec3 p = g.lpsToIndex(corner);
+            for (int a = 0; a < 3; ++a) {
+                blo[std::size_t(a)] = std::min(blo[std::size_t(a)], int(std::floor(p[a])));
+                bhi[std::size_t(a)] = std::max(bhi[std::size_t(a)], int(std::ceil(p[a])));
+            }
+        }
         for (int a = 0; a < 3; ++a) {
-            lo[a] = std::min(lo[a], int(std::floor(p[a])));
-            hi[a] = std::max(hi[a], int(std::ceil(p[a])));
+            lo[std::size_t(a)] = std::max(lo[std::size_t(a)], blo[std::size_t(a)]);
+            hi[std::size_t(a)] = std::min(hi[std::size_t(a)], bhi[std::size_t(a)]);
         }
     }
-    for (int a = 0; a < 3; ++a) {
-        lo[a] = std::max(lo[a], 0);
-        hi[a] = std::min(hi[a], g.dims[a] - 1);
-        if (lo[a] > hi[a])
-            return std::nullopt;
-    }
-    // Context surfaces: each as an "inside" test on voxels. An iso-surface counts where it faces
-    // the air outside the body (what the context shows: the skin, not the lungs' walls behind it).
-    std::vector<std::function<bool(std::size_t)>> inside;
-    ExteriorCache local;
-    ExteriorCache& masks = cache ? *cache : local;
-    for (const render::Layer& l : s.layers) {
-        if (l.role != render::LayerRole::Context)
-            continue;
-        if (l.source == render::LayerSource::Iso) {
-            auto& mask = masks[l.isoHu];
-            if (!mask)
-                mask =
-                    std::make_shared<const std::vector<bool>>(exteriorBelow(study.volume, l.isoHu));
-            std::shared_ptr<const std::vector<bool>> outside = mask;
-            inside.emplace_back([outside](std::size_t n) { return !(*outside)[n]; });
-        } else if (l.source == render::LayerSource::Segment && study.labels) {
-            std::vector<bool> wanted = seg::labelSet(l.segments);
-            inside.emplace_back(
-                [&study, wanted](std::size_t n) { return study.labels->carries(n, wanted); });
-        }
-    }
-    if (inside.empty())
-        return std::nullopt;
-    std::optional<HotspotProximity> best;
-    const double r2 = s.radiusMm * s.radiusMm;
+    std::vector<Vec3> out;
+    for (int a = 0; a < 3; ++a)
+        if (lo[std::size_t(a)] > hi[std::size_t(a)])
+            return out;
+    // Off the scan's outermost voxel layer, to a rounding of the grids' decimals.
+    const Mat3 toScan = inverse(scan.indexToLpsMatrix());
+    auto insideScan = [&](const Vec3& lps) {
+        const Vec3 p = toScan * (lps - scan.origin);
+        for (int a = 0; a < 3; ++a)
+            if (!(p[a] >= 1 - 1e-6 && p[a] <= scan.dims[a] - 2 + 1e-6))
+                return false;
+        return true;
+    };
+    const std::size_t step[3] = {1, std::size_t(g.dims[0]),
+                                 std::size_t(g.dims[0]) * std::size_t(g.dims[1])};
     for (int k = lo[2]; k <= hi[2]; ++k)
         for (int j = lo[1]; j <= hi[1]; ++j)
             for (int i = lo[0]; i <= hi[0]; ++i) {
-                const Vec3 p = g.indexToLps({double(i), double(j), double(k)});
-                const Vec3 d = p - s.focusPoint;
-                if (dot(d, d) > r2)
-                    continue;
+                const int at[3] = {i, j, k};
                 const std::size_t n = g.linearIndex(i, j, k);
-                bool surface = false;
-                for (const auto& in : inside) {
-                    if (!in(n))
+                const double v0 = v[n];
+                for (int a = 0; a < 3; ++a) {
+                    if (at[a] + 1 > hi[std::size_t(a)])
                         continue;
-                    // On the boundary: a face neighbour lies outside.
-                    const int nb[6][3] = {{-1, 0, 0}, {1, 0, 0},  {0, -1, 0},
-                                          {0, 1, 0},  {0, 0, -1}, {0, 0, 1}};
-                    for (const auto& o : nb) {
-                        const int a = i + o[0], b = j + o[1], c = k + o[2];
-                        if (a < 0 || b < 0 || c < 0 || a >= g.dims[0] || b >= g.dims[1] ||
-                            c >= g.dims[2])
-                            continue;
-                        if (!in(g.linearIndex(a, b, c))) {
-                            surface = true;
-                            break;
-                        }
-                    }
-                    if (surface)
-                        break;
-                }
-                if (!surface)
-                    continue;
-                for (const auto& [name, field] : focusFields) {
-                    const auto dist = field->at(p);
-                    if (!dist || *dist < 0)
-                        continue;  // a context voxel inside the focus is not a gap
-                    if (!best || *dist < best->mm)
-                        best = HotspotProximity{*dist, p, name};
+                    const std::size_t m = n + step[a];
+                    const double v1 = v[m];
+                    if ((v0 >= s.level) == (v1 >= s.level))
+                        continue;
+                    if (s.exterior && !(*s.exterior)[v0 < s.level ? n : m])
+                        continue;
+                    Vec3 p{double(i), double(j), double(k)};
+                    p[a] += (s.level - v0) / (v1 - v0);
+                    const Vec3 lps = g.indexToLps(p);
+                    if (insideScan(lps))
+                        out.push_back(lps);
                 }
             }
+    return out;
+}
+
+std::optional<double> distanceToSegment(const seg::SignedDistanceField& segment, const Vec3& lps) {
+    const std::optional<double> d = segment.at(lps);
+    if (!d)
+        return std::nullopt;
+    return std::max(0.0, *d);
+}
+
+std::optional<SurfaceGap> surfaceGap(const seg::SignedDistanceField& segment,
+                                     const std::vector<Vec3>& points) {
+    std::optional<SurfaceGap> best;
+    Vec3 touchSum;
+    std::size_t touching = 0;
+    for (const Vec3& p : points) {
+        const std::optional<double> d = segment.at(p);
+        if (!d)
+            continue;
+        if (*d <= 0) {
+            touchSum = touchSum + p;
+            ++touching;
+        }
+        if (!best || *d < best->mm)
+            best = SurfaceGap{*d, p, p};
+    }
+    if (!best)
+        return best;
+    if (touching > 0) {
+        // They touch or overlap: the point where, of those of the other surface that lie on or
+        // in the segment, nearest the middle of them all.
+        const Vec3 middle = touchSum / double(touching);
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const Vec3& p : points)
+            if (const std::optional<double> d = segment.at(p);
+                d && *d <= 0 && length(p - middle) < nearest) {
+                nearest = length(p - middle);
+                best = SurfaceGap{0, p, p};
+            }
+        return best;
+    }
+    // The foot: down the field's gradient (central differences a voxel wide), the distance away.
+    const Grid& g = segment.grid;
+    const double h = std::min({g.spacing.x, g.spacing.y, g.spacing.z});
+    Vec3 gradient;
+    for (int a = 0; a < 3; ++a) {
+        Vec3 e;
+        e[a] = h;
+        const auto plus = segment.at(best->onOther + e), minus = segment.at(best->onOther - e);
+        if (!plus || !minus)
+            return best;  // at the field's edge: no direction to give
+        gradient[a] = (*plus - *minus) / (2 * h);
+    }
+    if (length(gradient) > 0.1)
+        best->onSegment = best->onOther - normalize(gradient) * best->mm;
     return best;
+}
+
+std::optional<HotspotProximity> closestFocusInHotspot(
+    const Study& study, const render::ViewSettings& s,
+    const std::vector<std::pair<std::string, const seg::SignedDistanceField*>>& focusFields,
+    ProximityCache* cache) {
+    if (!s.hasFocusPoint || focusFields.empty() || !(s.radiusMm > 0))
+        return std::nullopt;
+    const render::Layer* context = contextSurfaceLayer(s);
+    if (!context || (context->source == render::LayerSource::Segment && !study.labels))
+        return std::nullopt;
+    ProximityCache local;
+    const MeasuredSurface surface = layerSurface(study, *context, cache ? *cache : local);
+    const Vec3 r{s.radiusMm, s.radiusMm, s.radiusMm};
+    std::vector<Vec3> points =
+        surfacePoints(surface, study.volume.grid, std::pair{s.focusPoint - r, s.focusPoint + r});
+    std::erase_if(points, [&](const Vec3& p) { return length(p - s.focusPoint) > s.radiusMm; });
+    std::optional<HotspotProximity> best;
+    for (const auto& [name, field] : focusFields)
+        if (const auto gap = surfaceGap(*field, points); gap && (!best || gap->mm < best->mm))
+            best = HotspotProximity{gap->mm, gap->onOther, name};
+    return best;
+}
+
+double distanceStepMm(const Grid& grid) {
+    const double half = 0.5 * std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+    double step = 0.1;
+    for (const double s : {0.2, 0.5, 1.0, 2.0, 5.0})
+        if (s <= half + 1e-9)
+            step = s;
+    return step;
+}
+
+double roundedDistanceMm(double mm, double stepMm) {
+    const double r = std::round(mm / stepMm) * stepMm;
+    return r == 0 ? 0.0 : r;  // never "-0"
+}
+
+std::string distanceText(double mm, double stepMm) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.*f mm", stepMm < 1 ? 1 : 0, roundedDistanceMm(mm, stepMm));
+    return text;
 }
 
 }  // namespace cv::app

@@ -2,12 +2,16 @@
 
 #include <cmath>
 
+#include "app/common/Proximity.h"
+
 namespace cv::app {
 
 CursorReadout describeProbe(const render::PixelProbe& probe,
                             const std::vector<render::Layer>& shown, const Volume& ct,
                             const DistanceFields& distances) {
     CursorReadout out;
+    const double step = distanceStepMm(ct.grid);
+    auto mm = [step](double d) { return QString::fromStdString(distanceText(d, step)); };
     for (std::size_t i = 0; i < probe.layers.size() && i < shown.size(); ++i) {
         if (!probe.layers[i].hit)
             continue;
@@ -20,16 +24,16 @@ CursorReadout describeProbe(const render::PixelProbe& probe,
                        .arg(p.y, 0, 'f', 1)
                        .arg(p.z, 0, 'f', 1)
                        .arg(inside ? QString(", %1 HU").arg(std::lround(hu)) : QString());
-        // From a context surface: the exact distance to each focus segment, in any direction.
+        // From a context surface: the distance to each focus segment in any direction, the one
+        // every proximity figure gives (app/common/Proximity.h).
         if (shown[i].role == render::LayerRole::Context)
             for (const render::Layer& l : shown) {
                 const auto it = distances.find(l.key());
                 if (l.role != render::LayerRole::Focus || it == distances.end())
                     continue;
-                if (const auto d = it->second->at(p)) {
-                    const QString figure = QString("nearest %1 %2 mm")
-                                               .arg(QString::fromStdString(l.name))
-                                               .arg(*d, 0, 'f', 1);
+                if (const auto d = distanceToSegment(*it->second, p)) {
+                    const QString figure =
+                        QString("nearest %1 %2").arg(QString::fromStdString(l.name), mm(*d));
                     out.text += "   " + figure;
                     if (out.note.isEmpty())
                         out.note = figure;
@@ -38,12 +42,12 @@ CursorReadout describeProbe(const render::PixelProbe& probe,
         break;
     }
     if (probe.normalDistanceMm)
-        out.text += QString("   focus %1 mm beneath (along the normal)")
-                        .arg(*probe.normalDistanceMm, 0, 'f', 1);
+        out.text +=
+            QString("   focus %1 beneath (along the normal)").arg(mm(*probe.normalDistanceMm));
     if (probe.viewDistanceMm)
-        out.text += QString("   %1 mm behind along the view").arg(*probe.viewDistanceMm, 0, 'f', 1);
+        out.text += QString("   %1 behind along the view").arg(mm(*probe.viewDistanceMm));
     if (out.note.isEmpty() && probe.normalDistanceMm)
-        out.note = QString("%1 mm to the focus").arg(*probe.normalDistanceMm, 0, 'f', 1);
+        out.note = QString("%1 to the focus").arg(mm(*probe.normalDistanceMm));
     return out;
 }
 

@@ -1,6 +1,7 @@
 // The readout under the cursor: which surface the ray meets first (focus or context), where in
 // LPS mm, the HU there, and from a context surface the distance to each focus segment; plus the
-// short note drawn beside the cursor. Worked out from the renderer's probe of one pixel.
+// short note drawn beside the cursor. Worked out from the renderer's probe of one pixel; distances
+// printed as fine as the CT's voxels allow (app/common/Proximity.h, distanceText).
 #pragma once
 
 #include <QString>

@@ -17,10 +17,11 @@ ProximityReadout::ProximityReadout(QObject* context,
       report_(std::move(report)),
       task_(context, {.done =
                           [this](Result&& r) {
-                              exteriors_ = std::move(r.exteriors);
-                              report_(r.closest ? QString("closest in hotspot: %1 %2 mm")
-                                                      .arg(QString::fromStdString(r.closest->focus))
-                                                      .arg(r.closest->mm, 0, 'f', 1)
+                              cache_ = std::move(r.cache);
+                              report_(r.closest ? QString("closest in hotspot: %1 %2")
+                                                      .arg(QString::fromStdString(r.closest->focus),
+                                                           QString::fromStdString(distanceText(
+                                                               r.closest->mm, r.stepMm)))
                                                 : QString());
                               if (settings_().focusPoint != at_)
                                   rest_.start();  // it moved meanwhile
@@ -33,7 +34,7 @@ ProximityReadout::ProximityReadout(QObject* context,
 
 void ProximityReadout::reset() {
     task_.abandon();
-    exteriors_.clear();
+    cache_ = {};
     report_({});  // what it said was of the study replaced
 }
 
@@ -57,14 +58,15 @@ void ProximityReadout::start() {
         return;
     }
     at_ = s.focusPoint;
-    task_.start([study, s, fields, cache = exteriors_]() mutable {
+    task_.start([study, s, fields, cache = cache_]() mutable {
         Result r;
+        r.stepMm = distanceStepMm(study->volume.grid);
         std::vector<std::pair<std::string, const seg::SignedDistanceField*>> refs;
         refs.reserve(fields.size());
         for (const auto& [name, f] : fields)
             refs.emplace_back(name, f.get());
         r.closest = closestFocusInHotspot(*study, s, refs, &cache);
-        r.exteriors = std::move(cache);
+        r.cache = std::move(cache);
         return r;
     });
 }

@@ -35,7 +35,8 @@ class ProximityReadout {
   private:
     struct Result {
         std::optional<HotspotProximity> closest;
-        ExteriorCache exteriors;
+        double stepMm = 0.1;  // how finely it is printed (distanceStepMm)
+        ProximityCache cache;
     };
     void start();
 
@@ -44,7 +45,7 @@ class ProximityReadout {
     std::function<const DistanceFields&()> distances_;
     std::function<void(const QString&)> report_;
     QTimer rest_;
-    ExteriorCache exteriors_;
+    ProximityCache cache_;
     Vec3 at_;
     BackgroundTask<Result> task_;
 };

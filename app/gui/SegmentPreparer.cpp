@@ -92,7 +92,8 @@ void SegmentPreparer::startRun() {
         // First every indicator (what the frame shows), then the distance fields (the readouts);
         // each segment's intermediate buffers kept for the next.
         seg::Scratch scratch;
-        std::vector<const Job*> made;
+        // Each indicator is kept for its distance field, the distance to its own surface.
+        std::vector<std::pair<const Job*, Volume>> made;
         for (const Job& job : jobs) {
             if (control.stopRequested())
                 return out;
@@ -101,20 +102,20 @@ void SegmentPreparer::startRun() {
             try {
                 r->field =
                     seg::smoothedIndicator(*study->labels, *out.extents, job.labels, scratch);
-                made.push_back(&job);
+                made.emplace_back(&job, *r->field);
             } catch (const std::exception& e) {
                 r->error = QString::fromStdString(e.what());
             }
             post(r);
         }
-        for (const Job* job : made) {
+        for (const auto& [job, indicator] : made) {
             if (control.stopRequested())
                 return out;
             auto r = std::make_shared<Result>();
             r->key = job->key;
             try {
-                r->distance = std::make_shared<const seg::SignedDistanceField>(
-                    seg::signedDistance(*study->labels, *out.extents, job->labels, scratch));
+                r->distance = std::make_shared<const seg::SignedDistanceField>(seg::signedDistance(
+                    *study->labels, *out.extents, job->labels, indicator, scratch));
             } catch (const std::exception&) {
                 // No readout for this segment; it is shown all the same.
                 r->distance = nullptr;

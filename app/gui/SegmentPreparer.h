@@ -1,11 +1,11 @@
 // Segment layers' surfaces prepared on a worker thread: the smoothed indicator the renderer
-// extracts (keyed as the renderer keys it) and the signed distance to the surface (for the
-// readouts). The worker makes the layers' indicators one after another, each handed over as soon
-// as it is ready, so that the frame shows the first segments while the others are still being
-// made, and then their distance fields; until a layer's surface is ready the frame leaves it out,
-// and the layer counts as being prepared until its distance field is there too. What all the
-// segments of a study share (one pass over the label map for every label's box, seg::labelExtents)
-// is made once per study.
+// extracts (keyed as the renderer keys it) and the signed distance to that same surface (for the
+// readouts: app/common/Proximity.h). The worker makes the layers' indicators one after another,
+// each handed over as soon as it is ready, so that the frame shows the first segments while the
+// others are still being made, and then their distance fields; until a layer's surface is ready the
+// frame leaves it out, and the layer counts as being prepared until its distance field is there
+// too. What all the segments of a study share (one pass over the label map for every label's box,
+// seg::labelExtents) is made once per study.
 #pragma once
 
 #include <QObject>

@@ -255,6 +255,7 @@ void Viewport::drawOverlay() {
     if (closest_ && settings_.hasFocusPoint && settings_.focusPoint == closest_->hotspotLps)
         c.closest = closest_;
     c.ruler = ruler_.points();
+    c.distanceStepMm = distanceStepMm(renderer_->grid());
     QPainter painter(this);
     paintOverlay(painter, c);
 }

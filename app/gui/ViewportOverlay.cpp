@@ -60,10 +60,11 @@ void paintOverlay(QPainter& painter, const OverlayContent& c) {
             painter.drawLine(*a, *b);
             painter.drawEllipse(*a, 4, 4);
             painter.drawEllipse(*b, 4, 4);
-            const QString text = QString("%1 to %2: %3 mm")
+            const QString text = QString("%1 to %2: %3")
                                      .arg(QString::fromStdString(c.closest->nameA),
-                                          QString::fromStdString(c.closest->nameB))
-                                     .arg(c.closest->distanceMm, 0, 'f', 1);
+                                          QString::fromStdString(c.closest->nameB),
+                                          QString::fromStdString(distanceText(c.closest->distanceMm,
+                                                                              c.closest->stepMm)));
             shadowed(painter, (*a + *b) / 2 + QPointF(10, -10), text, cyan);
         }
     }
@@ -79,7 +80,8 @@ void paintOverlay(QPainter& painter, const OverlayContent& c) {
         painter.drawEllipse(e, 4, 4);
     if (ends.size() == 2) {
         painter.drawLine(ends[0], ends[1]);
-        const QString text = QString("%1 mm").arg(length(c.ruler[1] - c.ruler[0]), 0, 'f', 1);
+        const QString text =
+            QString::fromStdString(distanceText(length(c.ruler[1] - c.ruler[0]), c.distanceStepMm));
         shadowed(painter, (ends[0] + ends[1]) / 2 + QPointF(8, -8), text, yellow);
     }
 }

@@ -28,6 +28,7 @@ struct OverlayContent {
     QPoint cursorAt;
     std::optional<ClosestApproach> closest;  // only while the hotspot stays where it put it
     std::vector<Vec3> ruler;                 // the ruler's ends, LPS mm
+    double distanceStepMm = 0.1;             // how finely lengths print (distanceStepMm)
 };
 
 void paintOverlay(QPainter& painter, const OverlayContent& c);

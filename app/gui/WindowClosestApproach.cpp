@@ -35,10 +35,10 @@ void MainWindow::closestApproachFound(const ClosestApproach& c) {
             .arg(p.z, 0, 'f', 1);
     };
     statusBar()->showMessage(
-        QString("Closest approach: %1 to %2 %3 mm (%4 and %5); the hotspot is pinned there")
-            .arg(QString::fromStdString(c.nameA), QString::fromStdString(c.nameB))
-            .arg(c.distanceMm, 0, 'f', 1)
-            .arg(at(c.lpsA), at(c.lpsB)),
+        QString("Closest approach: %1 to %2 %3 (%4 and %5); the hotspot is pinned there")
+            .arg(QString::fromStdString(c.nameA), QString::fromStdString(c.nameB),
+                 QString::fromStdString(distanceText(c.distanceMm, c.stepMm)), at(c.lpsA),
+                 at(c.lpsB)),
         60000);
 }
 

@@ -173,7 +173,8 @@ void MainWindow::buildMenus() {
     ruler->setCheckable(true);
     ruler->setShortcut(QKeySequence(Qt::Key_M));
     connect(viewport_, &Viewport::rulerMeasured, this, [this](double mm) {
-        statusBar()->showMessage(QString("Ruler: %1 mm").arg(mm, 0, 'f', 1), 20000);
+        const double step = study_ ? distanceStepMm(study_->volume.grid) : 0.1;
+        statusBar()->showMessage("Ruler: " + QString::fromStdString(distanceText(mm, step)), 20000);
     });
     view->addAction("&Closest Approach (a segment to the skin or to another segment)...", this,
                     &MainWindow::closestApproachDialog)

@@ -8,9 +8,13 @@
 #include <filesystem>
 
 #include "app/RunCli.h"
+#include "app/common/ClosestApproach.h"
+#include "app/common/LayerData.h"
 #include "app/common/PngFile.h"
+#include "app/common/Proximity.h"
 #include "app/common/Study.h"
 #include "render/Camera.h"
+#include "segmentation/SignedDistance.h"
 #include "support/ImageCompare.h"
 
 namespace cv {
@@ -70,13 +74,16 @@ bool insideTheScan(const Vec3& p) {
     return true;
 }
 
+// The distance as printed: rounded to whole mm on the sample's 3 mm voxels, the points that far
+// apart before the rounding.
 void expectShape(const json& closest) {
     ASSERT_TRUE(closest.is_object()) << closest;
     ASSERT_TRUE(closest["distance_mm"].is_number());
     ASSERT_TRUE(closest["lps_a"].is_array() && closest["lps_a"].size() == 3);
     ASSERT_TRUE(closest["lps_b"].is_array() && closest["lps_b"].size() == 3);
-    EXPECT_NEAR(length(lps(closest["lps_a"]) - lps(closest["lps_b"])),
-                closest["distance_mm"].get<double>(), 1e-6);
+    const double mm = closest["distance_mm"].get<double>();
+    EXPECT_EQ(mm, std::round(mm)) << "whole mm on 3 mm voxels";
+    EXPECT_NEAR(length(lps(closest["lps_a"]) - lps(closest["lps_b"])), mm, 0.5 + 1e-9);
 }
 
 TEST(ClosestCli, LiverToTheSkinOnTheAbdomen) {
@@ -142,6 +149,108 @@ TEST(ClosestCli, KidneyToLiverWithoutAnImage) {
     EXPECT_GE(report["closest"]["distance_mm"].get<double>(), 0.0);
     EXPECT_LT(report["closest"]["distance_mm"].get<double>(), 30.0)
         << "the right kidney lies against the liver";
+}
+
+render::ViewSettings skinAndLiver() {
+    render::ViewSettings s;
+    render::Layer skin, liver;
+    skin.role = render::LayerRole::Context;
+    skin.isoHu = -500;
+    liver.role = render::LayerRole::Focus;
+    liver.source = render::LayerSource::Segment;
+    liver.name = "liver";
+    s.layers = {skin, liver};
+    app::resolveSegmentLayers(s, abdomen());
+    return s;
+}
+
+// The least distance between any point of one surface and any point of the other, tried pair by
+// pair.
+double bruteForce(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double best2 = 1e30;
+    for (const Vec3& p : a)
+        for (const Vec3& q : b) {
+            const Vec3 d = p - q;
+            best2 = std::min(best2, dot(d, d));
+        }
+    return std::sqrt(best2);
+}
+
+// The one distance (a segment's signed distance field over the other surface's points) against
+// every pair of points of the two surfaces, on the abdomen's 3 mm voxels: within half a voxel.
+TEST(ClosestCli, TheDistanceIsTheBruteForceOneWithinHalfAVoxel) {
+    const app::Study& study = abdomen();
+    const render::ViewSettings s = skinAndLiver();
+    app::ProximityCache cache;
+    const Grid& g = study.volume.grid;
+    const std::vector<Vec3> liver =
+        app::surfacePoints(app::segmentSurface(study, "liver", s.layers[1].segments, cache), g);
+    const std::vector<Vec3> skin =
+        app::surfacePoints(app::layerSurface(study, s.layers[0], cache), g);
+    const app::ClosestApproach c = app::closestApproach(study, s, {"liver"}, &cache);
+    const double brute = bruteForce(liver, skin);
+    std::printf("liver to iso:-500: %.2f mm, brute force over %zu x %zu points %.2f mm\n",
+                c.distanceMm, liver.size(), skin.size(), brute);
+    EXPECT_NEAR(c.distanceMm, brute, 1.5);
+
+    render::Layer kidney;
+    kidney.source = render::LayerSource::Segment;
+    kidney.name = "kidney_right";
+    render::ViewSettings one;
+    one.layers = {kidney};
+    app::resolveSegmentLayers(one, study);
+    const std::vector<Vec3> kidneyPoints = app::surfacePoints(
+        app::segmentSurface(study, "kidney_right", one.layers[0].segments, cache), g);
+    const app::ClosestApproach k =
+        app::closestApproach(study, s, {"kidney_right", "liver"}, &cache);
+    const double bruteK = bruteForce(kidneyPoints, liver);
+    std::printf("kidney_right to liver: %.2f mm, brute force %.2f mm\n", k.distanceMm, bruteK);
+    EXPECT_NEAR(k.distanceMm, bruteK, 1.5);
+}
+
+// Inside the hotspot the skin never reads closer to the liver than the closest approach over the
+// whole scan, wherever the hotspot is and however large; where it holds the closest point, it
+// reads the same. The readouts' field is the window's and --measure's (the default reach).
+TEST(ClosestCli, TheHotspotNeverReadsBelowTheWholeScan) {
+    const app::Study& study = abdomen();
+    render::ViewSettings s = skinAndLiver();
+    app::ProximityCache cache;
+    const app::ClosestApproach whole = app::closestApproach(study, s, {"liver"}, &cache);
+    const seg::SignedDistanceField field = seg::signedDistance(*study.labels, s.layers[1].segments);
+    const std::vector<std::pair<std::string, const seg::SignedDistanceField*>> fields = {
+        {"liver", &field}};
+    const std::vector<Vec3> skin =
+        app::surfacePoints(app::layerSurface(study, s.layers[0], cache), study.volume.grid);
+    const double step = app::distanceStepMm(study.volume.grid);
+    EXPECT_EQ(step, 1.0) << "whole mm on 3 mm voxels";
+    int placed = 0, read = 0, same = 0;
+    for (std::size_t i = 0; i < skin.size(); i += skin.size() / 150 + 1)
+        for (const double radius : {15.0, 30.0, 60.0}) {
+            s.hasFocusPoint = true;
+            s.focusPoint = skin[i];
+            s.radiusMm = radius;
+            ++placed;
+            const auto hot = app::closestFocusInHotspot(study, s, fields, &cache);
+            if (!hot)
+                continue;
+            ++read;
+            EXPECT_GE(hot->mm, whole.distanceMm) << "at " << i << ", radius " << radius;
+            EXPECT_GE(app::roundedDistanceMm(hot->mm, step),
+                      app::roundedDistanceMm(whole.distanceMm, step));
+        }
+    // Around the closest point itself.
+    for (const double radius : {5.0, 20.0, 80.0}) {
+        s.focusPoint = whole.lpsB;
+        s.radiusMm = radius;
+        const auto hot = app::closestFocusInHotspot(study, s, fields, &cache);
+        ASSERT_TRUE(hot);
+        EXPECT_DOUBLE_EQ(hot->mm, whole.distanceMm) << radius;
+        same += hot->mm == whole.distanceMm;
+    }
+    std::printf("%d hotspots, %d with a figure; closest approach %s\n", placed, read,
+                app::distanceText(whole.distanceMm, step).c_str());
+    EXPECT_GT(read, 50);
+    EXPECT_EQ(same, 3);
 }
 
 TEST(ClosestCli, RefusesWhatItCannotMeasure) {

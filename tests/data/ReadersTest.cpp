@@ -435,15 +435,22 @@ TEST(Meshes, SegmentSurfaceToStlInLps) {
                  OutputError);
     const Mesh m = io::readMesh(path);
     EXPECT_EQ(m.triangles.size(), triangles);
-    Vec3 mean;
-    for (const Vec3& v : m.vertices)
-        mean = mean + v;
-    mean = mean / double(m.vertices.size());
+    // The centroid of what the closed surface encloses (tetrahedra from the origin to each
+    // triangle), against that of the segment's voxels.
+    Vec3 moment;
+    double volume = 0;
+    for (const auto& t : m.triangles) {
+        const Vec3 &a = m.vertices[t[0]], &b = m.vertices[t[1]], &c = m.vertices[t[2]];
+        const double v = dot(a, cross(b, c)) / 6;
+        volume += v;
+        moment = moment + (a + b + c) * (v / 4);
+    }
+    const Vec3 mean = moment / volume;
     const auto stats = seg::segmentStats(*s.labels);
     const auto it = std::find_if(stats.begin(), stats.end(),
                                  [&](const seg::SegmentStats& st) { return st.value == liver; });
     ASSERT_NE(it, stats.end());
-    EXPECT_LT(length(mean - it->centroidLps), 10.0) << "the surface surrounds the segment (LPS mm)";
+    EXPECT_LT(length(mean - it->centroidLps), 1.0) << "the surface encloses the segment (LPS mm)";
     int outward = 0;
     for (std::size_t i = 0; i < m.vertices.size(); ++i)
         outward += dot(m.normals[i], m.vertices[i] - it->centroidLps) > 0;

@@ -107,8 +107,13 @@ TEST(ClosestApproach, OverlappingSegmentsAreZeroApart) {
     addBall(s, 2, c + Vec3{6, 0, 0},
             kRadius);  // overwrites part of the first: they touch over a disc
     const app::ClosestApproach r = app::closestApproach(s, {}, {"tumour", "vessel"});
-    EXPECT_LT(r.distanceMm, 1.0);
-    EXPECT_LT(std::abs(r.lpsA.x - c.x), 4.0);
+    EXPECT_EQ(r.distanceMm, 0);
+    // Where they meet: on the vessel's cap that bounds the tumour (x from c.x - 4 to c.x), at the
+    // middle of it.
+    EXPECT_GT(r.lpsA.x, c.x - 4 - 1.0);
+    EXPECT_LT(r.lpsA.x, c.x + 1.0);
+    EXPECT_LT(std::hypot(r.lpsA.y - c.y, r.lpsA.z - c.z), 2.0);
+    EXPECT_EQ(r.lpsA, r.lpsB);
 }
 
 // Air above y = skin, soft tissue (40 HU) below, down to the scan's end at j = dims - 1 and on
@@ -189,6 +194,31 @@ TEST(ClosestApproach, RefusesWhatItCannotMeasure) {
     EXPECT_THROW(app::closestApproach(noLabels, skinAndTumour(), {"tumour"}), InputError);
     EXPECT_THROW(app::closestApproach(p.study, skinAndTumour(), {"tumour", "vessel"}), InputError)
         << "no voxel is labelled vessel";
+}
+
+// Distances print as finely as the voxels allow: half the coarsest spacing, rounded down to 0.1,
+// 0.2, 0.5, 1, 2 or 5 mm.
+TEST(ClosestApproach, DistancesPrintAsFinelyAsTheVoxelsAllow) {
+    Grid g;
+    g.spacing = {3, 3, 3};
+    EXPECT_EQ(app::distanceStepMm(g), 1.0);
+    EXPECT_EQ(app::distanceText(20.57, 1.0), "21 mm");
+    EXPECT_EQ(app::distanceText(19.49, 1.0), "19 mm");
+    g.spacing = {1, 1, 1};
+    EXPECT_EQ(app::distanceStepMm(g), 0.5);
+    EXPECT_EQ(app::distanceText(17.6, 0.5), "17.5 mm");
+    EXPECT_EQ(app::distanceText(17.8, 0.5), "18.0 mm");
+    g.spacing = {0.7, 0.7, 2.5};
+    EXPECT_EQ(app::distanceStepMm(g), 1.0) << "the thick slices decide";
+    g.spacing = {0.5, 0.5, 0.5};
+    EXPECT_EQ(app::distanceStepMm(g), 0.2);
+    EXPECT_EQ(app::distanceText(3.33, 0.2), "3.4 mm");
+    g.spacing = {0.1, 0.1, 0.1};
+    EXPECT_EQ(app::distanceStepMm(g), 0.1);
+    g.spacing = {12, 12, 12};
+    EXPECT_EQ(app::distanceStepMm(g), 5.0);
+    EXPECT_EQ(app::distanceText(-0.2, 1.0), "0 mm") << "never -0";
+    EXPECT_EQ(app::roundedDistanceMm(20.57, 1.0), 21.0);
 }
 
 TEST(ClosestApproach, ParsesOneOrTwoNames) {
