@@ -1,6 +1,7 @@
 // A segment's surface as an STL file, the one way the window and the CLI (--export-stl) make it:
-// the label map's indicator of the segment's values, Gaussian-smoothed (seg::smoothedIndicator),
-// contoured at 0.5 (io::writeSurfaceStl), in LPS mm.
+// the label map's indicator of the segment's values, Gaussian-smoothed and levelled to the label
+// (seg::smoothedIndicator: the surface encloses the label's volume, thin vessels keep their
+// width), contoured at 0.5 (io::writeSurfaceStl), in LPS mm.
 //
 // The grid is the label map's own, as stored (Study::labelsAsStored), not the label map resampled
 // onto the CT (Study::labels, what the renderer samples). The segmentation was drawn on its own
