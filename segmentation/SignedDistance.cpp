@@ -377,9 +377,9 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
     // half an edge from its voxel, and across a slope the centres stand at every height): within
     // two voxels of the surface (the band, where it matters most), each voxel then takes the
     // crossings its face neighbours found where they lie nearer, four times over, what one voxel
-    // gained spreading to the next. Farther out, also those its nearest site and that site's face
-    // neighbours found so: from afar the surface is seen at a narrow angle and a few crossings
-    // about the nearest site stand for it.
+    // gained spreading to the next. Farther out, also the one its nearest site found so, and
+    // within four voxels those the site's face neighbours found: from afar the surface is seen at
+    // a narrow angle and the crossings of the nearest site stand for it.
     const float radius = float(0.5 * std::max({sp.x, sp.y, sp.z}));
     const float near2 = float(4 * std::max({sp.x * sp.x, sp.y * sp.y, sp.z * sp.z}));
     std::vector<int32_t> nearest = io::freshVector<int32_t>(count, -1);  // a crossing per voxel
@@ -447,20 +447,21 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
         for (std::size_t b = 0; b < band.size(); ++b)
             nearest[band[b]] = next[b];
     }
+    const float around2 = 4 * near2;  // four voxels
     parallelFor(dims[2], count * 2, [&](int k0, int k1) {
         for (std::size_t t = std::size_t(k0) * plane; t < std::size_t(k1) * plane; ++t) {
             float best = kFar;
-            if (site[t] >= 0) {
+            if (nearest[t] >= 0) {  // in the band: its own choice
+                best = distanceTo(nearest[t], t);
+            } else if (site[t] >= 0) {
                 int32_t which = -1;
-                if (nearest[t] >= 0) {  // in the band: its own choice
-                    best = distanceTo(nearest[t], t);
-                } else {
-                    siteCrossings(t, best, which);
-                    const std::size_t b = ends[std::size_t(site[t])].first;
+                siteCrossings(t, best, which);
+                const std::size_t b = ends[std::size_t(site[t])].first;
+                if (nearest[b] >= 0)
+                    best = std::min(best, distanceTo(nearest[b], t));
+                if (mm[t] <= around2) {
                     const int at[3] = {int(b % nx), int(b / nx % std::size_t(dims[1])),
                                        int(b / plane)};
-                    if (nearest[b] >= 0)
-                        best = std::min(best, distanceTo(nearest[b], t));
                     for (int s6 = 0; s6 < 6; ++s6) {
                         const int a = s6 / 2, q = at[a] + ((s6 & 1) ? 1 : -1);
                         if (q < 0 || q >= dims[a])

@@ -168,9 +168,11 @@ float edgeLevel(float a, float b) {
 }
 
 // Moves the 0.5 surface of the blurred indicator `f` (dims `d`, the crop's label voxels `inside`)
-// onto the label's boundary, in place; `sigma`: the blur's width per axis in voxels.
+// onto the label's boundary, in place; `sigma`: the blur's width per axis in voxels. The boundary
+// edges end in the voxels from `from` to `to` (the label's box grown by one).
 void levelToLabel(std::vector<float>& f, const std::vector<uint8_t>& inside,
-                  const std::array<int, 3>& d, const std::array<double, 3>& sigma,
+                  const std::array<int, 3>& d, const std::array<int, 3>& from,
+                  const std::array<int, 3>& to, const std::array<double, 3>& sigma,
                   Scratch& scratch) {
     const std::size_t nx = std::size_t(d[0]), plane = nx * std::size_t(d[1]);
     // The levels are smoothed on a grid twice as coarse along each axis where their Gaussian is
@@ -192,9 +194,10 @@ void levelToLabel(std::vector<float>& f, const std::vector<uint8_t>& inside,
         for (int ck = c0; ck < c1; ++ck) {
             std::fill_n(sums.begin() + long(std::size_t(ck) * cplane), cplane, 0.0f);
             std::fill_n(weights.begin() + long(std::size_t(ck) * cplane), cplane, 0.0f);
-            for (int k = ck * factor[2]; k < std::min(d[2], (ck + 1) * factor[2]); ++k)
-                for (int j = 0; j < d[1]; ++j)
-                    for (int i = 0; i < d[0]; ++i) {
+            for (int k = std::max(ck * factor[2], from[2]);
+                 k < std::min(to[2] + 1, (ck + 1) * factor[2]); ++k)
+                for (int j = from[1]; j <= to[1]; ++j)
+                    for (int i = from[0]; i <= to[0]; ++i) {
                         const std::size_t n = std::size_t(k) * plane + std::size_t(j) * nx + i;
                         float sum = 0, weight = 0;
                         const int at[3] = {i, j, k};
@@ -428,7 +431,12 @@ Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
         blurAxis(f, other, dims, axis, gaussianKernel(s));
         f.swap(other);
     }
-    levelToLabel(f, inside, dims, widths, scratch);
+    std::array<int, 3> from, to;
+    for (int a = 0; a < 3; ++a) {
+        from[std::size_t(a)] = std::max(0, margin - 1);
+        to[std::size_t(a)] = std::min(dims[a] - 1, dims[a] - margin);
+    }
+    levelToLabel(f, inside, dims, from, to, widths, scratch);
     matchVolume(f, dims, double(std::count(inside.begin(), inside.end(), uint8_t(1))));
     Volume out;
     out.grid.dims = dims;
