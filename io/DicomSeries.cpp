@@ -134,9 +134,28 @@ std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::stri
     return best;
 }
 
+namespace {
+
+Volume readSeries(const std::string& folder, const std::string& selector, const Progress& progress,
+                  std::string* choiceOut, std::size_t budgetBytes, const ReductionPlan& reduce,
+                  bool fillGaps);
+
+}  // namespace
+
 Volume readDicomSeries(const std::string& folder, const std::string& selector,
                        const Progress& progress, std::string* choiceOut, std::size_t budgetBytes,
                        const ReductionPlan& reduce, bool fillGaps) {
+    // A failed allocation anywhere in the read says how much was needed, never a bare bad_alloc.
+    return readingFile(folder, [&] {
+        return readSeries(folder, selector, progress, choiceOut, budgetBytes, reduce, fillGaps);
+    });
+}
+
+namespace {
+
+Volume readSeries(const std::string& folder, const std::string& selector, const Progress& progress,
+                  std::string* choiceOut, std::size_t budgetBytes, const ReductionPlan& reduce,
+                  bool fillGaps) {
     quietLibraries();
     const std::size_t budget = volumeBudgetOrDefault(budgetBytes);
     // Scanning the folder takes the first tenth of the progress bar, reading the slices the rest.
@@ -355,5 +374,7 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
     v.study.files = files;
     return v;
 }
+
+}  // namespace
 
 }  // namespace cv::io

@@ -6,9 +6,9 @@
 
 namespace cv::app {
 
-CursorReadout describeProbe(const render::PixelProbe& probe,
-                            const std::vector<render::Layer>& shown, const Volume& ct,
-                            const DistanceFields& distances) {
+CursorReadout describeProbe(const render::PixelProbe& probe, const render::ViewSettings& view,
+                            const Volume& ct, const DistanceFields& distances) {
+    const std::vector<render::Layer>& shown = view.layers;
     CursorReadout out;
     const double step = distanceStepMm(ct.grid);
     auto mm = [step](double d) { return QString::fromStdString(distanceText(d, step)); };
@@ -23,7 +23,9 @@ CursorReadout describeProbe(const render::PixelProbe& probe,
                        .arg(p.x, 0, 'f', 1)
                        .arg(p.y, 0, 'f', 1)
                        .arg(p.z, 0, 'f', 1)
-                       .arg(inside ? QString(", %1 HU").arg(std::lround(hu)) : QString());
+                       .arg(inside ? QString(showsHounsfield(ct) ? ", %1 HU" : ", value %1")
+                                         .arg(std::lround(hu))
+                                   : QString());
         // From a context surface: the distance to each focus segment in any direction, the one
         // every proximity figure gives (app/common/Proximity.h).
         if (shown[i].role == render::LayerRole::Context)
@@ -44,6 +46,11 @@ CursorReadout describeProbe(const render::PixelProbe& probe,
     if (probe.normalDistanceMm)
         out.text +=
             QString("   focus %1 beneath (along the normal)").arg(mm(*probe.normalDistanceMm));
+    // Distance importance clears the context only where the focus lies within the scale.
+    if (view.importance == render::ImportanceMode::Distance && probe.normalDistanceMm &&
+        *probe.normalDistanceMm > view.distanceScaleMm)
+        out.text += QString("   beyond the distance scale of %1: the context stays shut here")
+                        .arg(mm(view.distanceScaleMm));
     if (probe.viewDistanceMm)
         out.text += QString("   %1 behind along the view").arg(mm(*probe.viewDistanceMm));
     if (out.note.isEmpty() && probe.normalDistanceMm)

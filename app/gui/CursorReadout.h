@@ -26,9 +26,10 @@ struct CursorReadout {
         note;  // beside the cursor: the first focus segment's distance, else the normal distance
 };
 
-// shown: the layers of the probed frame (in the probe's order).
-CursorReadout describeProbe(const render::PixelProbe& probe,
-                            const std::vector<render::Layer>& shown, const Volume& ct,
-                            const DistanceFields& distances);
+// shown: the settings of the probed frame (its layers in the probe's order). Under distance
+// importance a focus deeper than the distance scale is said to be beyond it: the context stays
+// shut there.
+CursorReadout describeProbe(const render::PixelProbe& probe, const render::ViewSettings& shown,
+                            const Volume& ct, const DistanceFields& distances);
 
 }  // namespace cv::app

@@ -345,7 +345,7 @@ void Viewport::reportCursor(QPoint widgetPos) {
     doneCurrent();
     // The probe's layers are the frame's (some may be preparing).
     const CursorReadout r =
-        describeProbe(probe, renderer_->settings().layers, study_->volume, segments_.distances());
+        describeProbe(probe, renderer_->settings(), study_->volume, segments_.distances());
     if (r.note != cursorNote_ || cursorAt_ != widgetPos) {
         cursorNote_ = r.note;
         cursorAt_ = widgetPos;

@@ -9,6 +9,7 @@
 
 #include "../gl/GlTestEnvironment.h"
 #include "app/common/LayerData.h"
+#include "app/common/PngFile.h"
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
 #include "render/OffscreenTarget.h"
@@ -212,6 +213,75 @@ TEST(ThickSlices, TheBellyOfTheAbdomenLosesItsTerraces) {
     const double smooth = bellyCurvature(true), raw = bellyCurvature(false);
     std::printf("mean curvature of the belly: %.1f smoothed, %.1f as sampled\n", smooth, raw);
     EXPECT_LT(smooth, 0.7 * raw) << "the slices' terraces must leave the curvature";
+}
+
+TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
+    // The abdomen sample's liver as the focus under distance importance, every other setting its
+    // default and the distance scale measured as on a first frame: over the liver the hotspot
+    // shows it. (The earlier scale, 36 mm for a liver 50-85 mm under the skin, left the skin
+    // shut.)
+    REQUIRE_GL();
+    app::StudyRequest request;
+    request.sample = "abdomen";
+    const app::Study study = app::loadStudy(request);
+    render::ViewSettings s = render::skinBonePreset();
+    s.layers.resize(1);  // the skin
+    render::Layer liver;
+    liver.role = render::LayerRole::Focus;
+    liver.source = render::LayerSource::Segment;
+    liver.name = "liver";
+    s.layers.push_back(liver);
+    app::resolveSegmentLayers(s, study);
+    app::fitDefaultLayersToStudy(s, study.volume, {true, false});
+    s.importance = render::ImportanceMode::Distance;
+    s.radiusMm = app::defaultRadiusMm(study.volume);
+    constexpr int kW = 800, kH = 600;
+    Frame f(study, s, kW, kH);
+    app::provideLayerData(f.renderer, s, study);
+    f.renderer.setSettings(s);
+    s.distanceScaleMm = app::measuredDistanceScaleMm(f.renderer, s.distanceScaleMm);
+    std::printf("measured distance scale %.0f mm\n", s.distanceScaleMm);
+    // The cursor over the liver's middle: the median of the pixels that see it.
+    std::vector<int> xs, ys;
+    f.renderer.setSettings(s);
+    for (int y = 10; y < kH; y += 20)
+        for (int x = 10; x < kW; x += 20)
+            if (f.renderer.probe(x, y).layers[1].hit) {
+                xs.push_back(x);
+                ys.push_back(y);
+            }
+    ASSERT_GT(xs.size(), 20u) << "the liver is seen";
+    std::nth_element(xs.begin(), xs.begin() + long(xs.size() / 2), xs.end());
+    std::nth_element(ys.begin(), ys.begin() + long(ys.size() / 2), ys.end());
+    const int cx = xs[xs.size() / 2], cy = ys[ys.size() / 2];
+    const auto c = f.renderer.hotspotAt(cx, cy);
+    ASSERT_TRUE(c);
+    render::ViewSettings without = s;
+    without.hasFocusPoint = false;
+    render::ViewSettings with = s;
+    with.hasFocusPoint = true;
+    with.focusPoint = *c;
+    const render::RgbaImage shut = f.draw(without), open = f.draw(with);
+    // The mean change over the hotspot's centre: a disc of a third of its radius on screen.
+    const double r = with.radiusMm / f.renderer.camera().mmPerPixelAt(*c, kH) / 3;
+    double sum = 0;
+    int n = 0;
+    for (int y = int(cy - r); y <= int(cy + r); ++y)
+        for (int x = int(cx - r); x <= int(cx + r); ++x)
+            if (x >= 0 && y >= 0 && x < kW && y < kH && (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) {
+                for (int k = 0; k < 3; ++k)
+                    sum += std::abs(int(open.at(x, y)[k]) - int(shut.at(x, y)[k]));
+                n += 3;
+            }
+    ASSERT_GT(n, 0);
+    const double mean = sum / n;
+    std::printf("hotspot centre over the liver changes by %.1f/255 on average\n", mean);
+    EXPECT_GE(mean, 25.0);
+    const char* keep = std::getenv("CLEARVIEW_WRITE_COMPARISONS");
+    if (keep && std::string(keep) == "1") {
+        app::writePng(test::outputDir() + "/distance-liver-with.png", open);
+        app::writePng(test::outputDir() + "/distance-liver-without.png", shut);
+    }
 }
 
 }  // namespace
