@@ -80,6 +80,76 @@ Rgb fromHsv(double hueDeg, double s, double v) {
             uint8_t(std::lround((rgb[2] + m) * 255))};
 }
 
+// sRGB (D65) to CIE L*a*b* and back.
+double toLinear(double c) {
+    c /= 255;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+double fromLinear(double c) {
+    c = std::clamp(c, 0.0, 1.0);
+    return 255 * (c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055);
+}
+constexpr double kWhite[3] = {0.95047, 1.0, 1.08883};
+
+}  // namespace
+
+std::array<double, 3> rgbToLab(const std::array<uint8_t, 3>& rgb) {
+    const double r = toLinear(rgb[0]), g = toLinear(rgb[1]), b = toLinear(rgb[2]);
+    const double xyz[3] = {0.4124 * r + 0.3576 * g + 0.1805 * b,
+                           0.2126 * r + 0.7152 * g + 0.0722 * b,
+                           0.0193 * r + 0.1192 * g + 0.9505 * b};
+    double f[3];
+    for (int i = 0; i < 3; ++i) {
+        const double t = xyz[i] / kWhite[i];
+        f[i] = t > 216.0 / 24389 ? std::cbrt(t) : (24389.0 / 27 * t + 16) / 116;
+    }
+    return {116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])};
+}
+
+std::array<uint8_t, 3> labToRgb(const std::array<double, 3>& lab) {
+    const double fy = (lab[0] + 16) / 116, fx = fy + lab[1] / 500, fz = fy - lab[2] / 200;
+    auto inverse = [](double f) {
+        return f * f * f > 216.0 / 24389 ? f * f * f : (116 * f - 16) * 27 / 24389;
+    };
+    const double x = inverse(fx) * kWhite[0], y = inverse(fy) * kWhite[1],
+                 z = inverse(fz) * kWhite[2];
+    const double r = 3.2406 * x - 1.5372 * y - 0.4986 * z,
+                 g = -0.9689 * x + 1.8758 * y + 0.0415 * z,
+                 b = 0.0557 * x - 0.2040 * y + 1.0570 * z;
+    return {uint8_t(std::lround(fromLinear(r))), uint8_t(std::lround(fromLinear(g))),
+            uint8_t(std::lround(fromLinear(b)))};
+}
+
+double colorDifference(const std::array<uint8_t, 3>& a, const std::array<uint8_t, 3>& b) {
+    const auto p = rgbToLab(a), q = rgbToLab(b);
+    return std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
+}
+
+std::array<uint8_t, 3> apartFromSkin(const std::array<uint8_t, 3>& color) {
+    if (colorDifference(color, kSkinReference) >= kMinSkinContrast)
+        return color;
+    // Darker in the same hue first (a liver stays a liver, only deeper), then more saturated.
+    std::array<double, 3> lab = rgbToLab(color);
+    const std::array<double, 3> skin = rgbToLab(kSkinReference);
+    for (int step = 0; step < 200; ++step) {
+        const std::array<uint8_t, 3> rgb = labToRgb(lab);
+        if (colorDifference(rgb, kSkinReference) >= kMinSkinContrast)
+            return rgb;
+        if (lab[0] > 30) {
+            lab[0] -= 1;
+        } else {
+            const double chroma = std::max(std::hypot(lab[1], lab[2]), 1.0);
+            const double da = lab[1] - skin[1], db = lab[2] - skin[2];
+            const double away = std::max(std::hypot(da, db), 1.0);
+            lab[1] += 2 * (std::abs(chroma) > 1 ? da / away : 1);
+            lab[2] += 2 * (std::abs(chroma) > 1 ? db / away : 0);
+        }
+    }
+    return labToRgb(lab);
+}
+
+namespace {
+
 // 24 hues in two shades: the candidates for segments the table does not name.
 const std::vector<Rgb>& palette() {
     static const std::vector<Rgb> p = [] {
@@ -170,7 +240,7 @@ void applyDefaultColors(LabelMap& map) {
         if (s.colorGiven) {
             done[i] = true;
         } else if (const auto c = anatomicalColor(s.name)) {
-            s.color = *c;
+            s.color = apartFromSkin(*c);
             done[i] = true;
         } else {
             anyLeft = true;

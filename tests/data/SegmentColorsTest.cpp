@@ -2,6 +2,8 @@
 // in a session (input.segments), and what the CLI makes of them (loadStudy, resolveSegmentLayers).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <set>
 
 #include "app/common/LayerData.h"
@@ -33,13 +35,27 @@ TEST(SegmentColorsTest, NamedSegmentsTakeTheTablesColoursOthersDifferFromTheirNe
     LabelMap named = io::readLabelMap(test::sharedData("labels/totalseg-abdomen-seg.nii.gz"));
     io::applyLabelNames(named, test::sharedData("labels/totalsegmentator-v2-total-names.tsv"));
     applyDefaultColors(named);
-    std::size_t fromTable = 0;
+    // The table's colour, kept apart from the skin's: the liver (221 130 101, 19 from the skin)
+    // deepens, what already stands apart keeps its colour.
+    std::size_t fromTable = 0, deepened = 0;
     for (const Segment& s : named.segments)
         if (const auto c = anatomicalColor(s.name)) {
-            EXPECT_EQ(s.color, *c) << s.name;
+            EXPECT_EQ(s.color, apartFromSkin(*c)) << s.name;
+            EXPECT_GE(colorDifference(s.color, kSkinReference), kMinSkinContrast - 1) << s.name;
             ++fromTable;
+            deepened += s.color != *c;
+            if (colorDifference(*c, kSkinReference) >= kMinSkinContrast)
+                EXPECT_EQ(s.color, *c) << s.name;
         }
     EXPECT_GT(fromTable, named.segments.size() * 9 / 10);
+    EXPECT_GT(deepened, 0u);
+    const Segment* liver = nullptr;
+    for (const Segment& s : named.segments)
+        liver = s.name == "liver" ? &s : liver;
+    ASSERT_TRUE(liver);
+    const auto lab = rgbToLab(liver->color), table = rgbToLab({221, 130, 101});
+    EXPECT_LT(lab[0], table[0]) << "darker";
+    EXPECT_NEAR(std::atan2(lab[2], lab[1]), std::atan2(table[2], table[1]), 0.15) << "same hue";
 
     // Without names: no two segments that touch, nor two in label order, share a colour.
     LabelMap bare = io::readLabelMap(test::sharedData("labels/totalseg-abdomen-seg.nii.gz"));
