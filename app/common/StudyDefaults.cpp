@@ -95,7 +95,7 @@ double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm) {
         return fallbackMm;
     const auto at = depths.begin() + long(depths.size() * 9 / 10);
     std::nth_element(depths.begin(), at, depths.end());
-    return std::clamp(std::round(1.25 * *at), 5.0, std::max(5.0, std::round(s.maxProximityMm)));
+    return std::clamp(std::round(2.0 * *at), 5.0, std::max(5.0, std::round(s.maxProximityMm)));
 }
 
 }  // namespace cv::app

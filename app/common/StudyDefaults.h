@@ -31,7 +31,7 @@ void fitDefaultLayersToStudy(render::ViewSettings& view, const Volume& volume,
 // The distance scale (mm) measured on the first frame: the depth from the first context hit to
 // the nearest focus surface as the importance reads it (along the view for view distance, else
 // along -N, as distance importance does), over a 24x18 grid of the renderer's pixels where both
-// exist. The scale covers those depths (1.25 times their 90th percentile, whole mm within 5 mm
+// exist. The scale covers those depths (twice their 90th percentile, whole mm within 5 mm
 // and the proximity reach), so that the focus shows through the context above it (I = depth /
 // scale below 1); `fallbackMm` where no pixel has a depth. The renderer keeps its settings.
 double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm);

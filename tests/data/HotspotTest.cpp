@@ -230,14 +230,17 @@ TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
     liver.role = render::LayerRole::Focus;
     liver.source = render::LayerSource::Segment;
     liver.name = "liver";
+    liver.shader = render::SurfaceShader::Diffuse;  // as --focus segment:liver draws it
     s.layers.push_back(liver);
-    app::resolveSegmentLayers(s, study);
+    app::resolveSegmentLayers(s, study, {true, false});  // the liver takes its label's colour
     app::fitDefaultLayersToStudy(s, study.volume, {true, false});
     s.importance = render::ImportanceMode::Distance;
     s.radiusMm = app::defaultRadiusMm(study.volume);
     constexpr int kW = 800, kH = 600;
-    Frame f(study, s, kW, kH);
-    app::provideLayerData(f.renderer, s, study);
+    render::ViewSettings skinOnly = s;
+    skinOnly.layers.resize(1);
+    Frame f(study, skinOnly, kW, kH);
+    app::provideLayerData(f.renderer, s, study);  // the liver's surface, before it is shown
     f.renderer.setSettings(s);
     s.distanceScaleMm = app::measuredDistanceScaleMm(f.renderer, s.distanceScaleMm);
     std::printf("measured distance scale %.0f mm\n", s.distanceScaleMm);
@@ -268,7 +271,8 @@ TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
     int n = 0;
     for (int y = int(cy - r); y <= int(cy + r); ++y)
         for (int x = int(cx - r); x <= int(cx + r); ++x)
-            if (x >= 0 && y >= 0 && x < kW && y < kH && (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) {
+            if (x >= 0 && y >= 0 && x < kW && y < kH &&
+                (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) {
                 for (int k = 0; k < 3; ++k)
                     sum += std::abs(int(open.at(x, y)[k]) - int(shut.at(x, y)[k]));
                 n += 3;
