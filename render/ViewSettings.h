@@ -77,12 +77,13 @@ struct ClipPlane {
 enum class DebugView { Off, Positions, Normals, Curvature, Importance };
 
 struct ViewSettings {
-    // The session format (app/common/Session.h). 4: the segments' names, colours and opacities
-    // (input.segments) and each layer's opacity. 3: a positive camera elevation raises the camera
-    // (older files meant the opposite; their elevation is negated on reading). 2: every setting
-    // written, unknown keys refused. 1: files from the first releases, which lacked the keys of
-    // later settings.
-    static constexpr int kVersion = 4;
+    // The session format (app/common/Session.h). 5: input.fill_gaps (stretches of a series
+    // without slices interpolated, docs/CLI.md "Honest pictures"). 4: the segments' names, colours
+    // and opacities (input.segments) and each layer's opacity. 3: a positive camera elevation
+    // raises the camera (older files meant the opposite; their elevation is negated on reading). 2:
+    // every setting written, unknown keys refused. 1: files from the first releases, which lacked
+    // the keys of later settings.
+    static constexpr int kVersion = 5;
     static constexpr int kMaxLayers = 16;  // shaders/lib/layers.glsl
 
     std::vector<Layer> layers;  // front to back

@@ -53,8 +53,11 @@ json vec(Vec3 v) {
     return {v.x, v.y, v.z};
 }
 
+// Distances in the JSON keep their full value (scripts compute with them) and say how finely
+// they are known: precision_mm, the step the window prints them in (app/common/Proximity.h).
 json closestJson(const app::ClosestApproach& c) {
-    return {{"distance_mm", app::roundedDistanceMm(c.distanceMm, c.stepMm)},
+    return {{"distance_mm", c.distanceMm},
+            {"precision_mm", c.stepMm},
             {"lps_a", vec(c.lpsA)},
             {"lps_b", vec(c.lpsB)}};
 }
@@ -182,9 +185,7 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
     // proximity figure gives (app/common/Proximity.h): how close the structure is in any
     // direction, not only along the normal or view. Every figure as fine as the voxels allow.
     const double step = app::distanceStepMm(r.grid());
-    auto mm = [step](const std::optional<double>& d) {
-        return d ? json(app::roundedDistanceMm(*d, step)) : json(nullptr);
-    };
+    auto mm = [](const std::optional<double>& d) { return d ? json(*d) : json(nullptr); };
     json list = json::array();
     for (const auto& px : o.measures) {
         const render::PixelProbe p = r.probe(px[0], px[1]);
@@ -216,7 +217,8 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
                         {"normal_distance_mm", mm(p.normalDistanceMm)},
                         {"view_distance_mm", mm(p.viewDistanceMm)},
                         {"nearest_focus_mm", mm(nearest)},
-                        {"nearest_focus", nearest ? json(nearestName) : json(nullptr)}});
+                        {"nearest_focus", nearest ? json(nearestName) : json(nullptr)},
+                        {"precision_mm", step}});
     }
     return list;
 }
@@ -379,10 +381,10 @@ int run(const std::vector<std::string>& args) {
         for (const auto& [name, f] : fields)
             refs.emplace_back(name, &f);
         if (const auto c = app::closestFocusInHotspot(study, s, refs))
-            report["hotspot_closest"] = {
-                {"mm", app::roundedDistanceMm(c->mm, app::distanceStepMm(study.volume.grid))},
-                {"context_lps", vec(c->contextLps)},
-                {"focus", c->focus}};
+            report["hotspot_closest"] = {{"mm", c->mm},
+                                         {"precision_mm", app::distanceStepMm(study.volume.grid)},
+                                         {"context_lps", vec(c->contextLps)},
+                                         {"focus", c->focus}};
         else
             report["hotspot_closest"] = nullptr;
     }

@@ -69,9 +69,12 @@ TEST(Cli, OrgansAsFocusShowTheirLabelColours) {
         runCli({"--sample", "abdomen", "--focus", "segment:liver", "--focus", "segment:3", "--size",
                 "200x150", "--measure", "70,30", "--out", out.string()});
     ASSERT_EQ(r.status, 0) << r.err;
+    // Two lone --focus layers keep the default context, the skin, in front of them.
     const json m = json::parse(r.out)["measures"][0];
-    EXPECT_EQ(m["layers"][0]["spec"], "segment:liver");
-    EXPECT_EQ(m["layers"][1]["spec"], "segment:3");
+    EXPECT_EQ(m["layers"][0]["spec"], "iso:-500");
+    EXPECT_EQ(m["layers"][0]["role"], "context");
+    EXPECT_EQ(m["layers"][1]["spec"], "segment:liver");
+    EXPECT_EQ(m["layers"][2]["spec"], "segment:3");
     const render::RgbaImage img = app::readPng(out.string());
     int coloured = 0;  // organ pixels are saturated label colours, not the grey background
     for (int y = 0; y < 150; ++y)
@@ -537,6 +540,7 @@ TEST(Cli, MeasureGivesHitsAndDistances) {
     EXPECT_FALSE(m[0]["layers"][0]["hit_lps"].is_null());
     EXPECT_GT(m[0]["view_distance_mm"].get<double>(), 0);
     EXPECT_GT(m[0]["normal_distance_mm"].get<double>(), 0);
+    EXPECT_GT(m[0]["precision_mm"].get<double>(), 0);
     EXPECT_TRUE(m[1]["layers"][0]["hit_lps"].is_null());
     EXPECT_TRUE(m[1]["normal_distance_mm"].is_null());
 }

@@ -74,16 +74,16 @@ bool insideTheScan(const Vec3& p) {
     return true;
 }
 
-// The distance as printed: rounded to whole mm on the sample's 3 mm voxels, the points that far
-// apart before the rounding.
+// The distance in full, known to whole mm on the sample's 3 mm voxels (precision_mm, the step
+// the window prints it in), the points that far apart.
 void expectShape(const json& closest) {
     ASSERT_TRUE(closest.is_object()) << closest;
     ASSERT_TRUE(closest["distance_mm"].is_number());
     ASSERT_TRUE(closest["lps_a"].is_array() && closest["lps_a"].size() == 3);
     ASSERT_TRUE(closest["lps_b"].is_array() && closest["lps_b"].size() == 3);
+    EXPECT_EQ(closest["precision_mm"], 1.0) << "whole mm on 3 mm voxels";
     const double mm = closest["distance_mm"].get<double>();
-    EXPECT_EQ(mm, std::round(mm)) << "whole mm on 3 mm voxels";
-    EXPECT_NEAR(length(lps(closest["lps_a"]) - lps(closest["lps_b"])), mm, 0.5 + 1e-9);
+    EXPECT_NEAR(length(lps(closest["lps_a"]) - lps(closest["lps_b"])), mm, 1e-3);
 }
 
 TEST(ClosestCli, LiverToTheSkinOnTheAbdomen) {

@@ -162,9 +162,13 @@ TEST(ReportImage, HeaderOfTheGeHead) {
     EXPECT_NE(all.find("Series " + std::string(number.c_str())), std::string::npos) << all;
     EXPECT_NE(all.find("28 slices"), std::string::npos) << all;
     EXPECT_NE(all.find("Context: iso -500 HU (skin)"), std::string::npos) << all;
-    EXPECT_NE(all.find("Focus: iso 300 HU (bone)"), std::string::npos) << all;
+    EXPECT_NE(all.find("Focus: iso 200 HU (bone)"), std::string::npos) << all;
     EXPECT_NE(all.find("radius 60 mm"), std::string::npos) << all;
     EXPECT_NE(all.find("Window/level 400/40 HU"), std::string::npos) << all;
+    // The view it shows and what the picture reconstructs, one line each, at the end.
+    EXPECT_NE(all.find("View: anterior"), std::string::npos) << all;
+    EXPECT_NE(all.find("\ngantry tilt of 18.5 degrees corrected\n"), std::string::npos) << all;
+    EXPECT_NE(all.find("\nresampled onto a regular grid of 1.08 mm"), std::string::npos) << all;
     EXPECT_EQ(all.find(id.c_str()), std::string::npos) << "no patient data unless asked";
     const auto withPatient = app::headerLines(s, study.volume, {true, true, true, true});
     EXPECT_EQ(withPatient.front().rfind("Patient:", 0), 0u);

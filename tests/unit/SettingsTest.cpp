@@ -85,6 +85,8 @@ TEST(Stages, NoChangeNoWork) {
     EXPECT_EQ(render::invalidatedStages(a, a), render::kStageNone);
 }
 
+// SPEC.md section 4, but for the bone: 200 HU, where a real sternum's thin cortex closes
+// (docs/RENDERING.md, 10.1).
 TEST(Settings, SkinBonePresetMatchesSpec) {
     const ViewSettings s = render::skinBonePreset();
     ASSERT_EQ(s.layers.size(), 2u);
@@ -92,7 +94,7 @@ TEST(Settings, SkinBonePresetMatchesSpec) {
     EXPECT_EQ(s.layers[0].isoHu, -500);
     EXPECT_EQ(s.layers[0].shader, render::SurfaceShader::Skin);
     EXPECT_EQ(s.layers[1].role, render::LayerRole::Focus);
-    EXPECT_EQ(s.layers[1].isoHu, 300);
+    EXPECT_EQ(s.layers[1].isoHu, 200);
     EXPECT_EQ(s.layers[1].shader, render::SurfaceShader::Bone);
     EXPECT_EQ(s.importance, render::ImportanceMode::Curvature);
     EXPECT_EQ(s.camera.view, render::ViewDirection::Anterior);
@@ -967,6 +969,7 @@ TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
     file["camera"]["elevation_deg"] = 3.0;
     // Keys of later versions, at what a version-1 file means: no segment styles, opaque layers.
     file["input"]["segments"] = nlohmann::json::array();
+    file["input"]["fill_gaps"] = false;  // 5: stretches without slices stay no data
     for (nlohmann::json& layer : file["layers"])
         layer["opacity"] = 1.0;
     EXPECT_EQ(nlohmann::json::parse(app::sessionToJson(s).dump()), file);
