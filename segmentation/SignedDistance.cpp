@@ -6,6 +6,7 @@
 
 #include "io/data/Error.h"
 #include "io/data/FreshMemory.h"
+#include "segmentation/DistanceTransform.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/Parallel.h"
 #include "segmentation/SmoothedIndicator.h"
@@ -66,10 +67,11 @@ void edt1d(std::vector<float>& f, int n, float s, std::vector<float>& d, std::ve
         f[std::size_t(q)] = d[std::size_t(q)];
 }
 
-// Squared distance (mm^2) from every voxel to the nearest voxel where `site` holds (site[i] != 0
-// equals `siteValue`), into `f` (as many values as `site`, all written). Lines are independent:
-// each is worked by the same edt1d() whichever thread takes it. Along y and z, lines are taken
-// kBlock at a time (neighbours in x) so that reading and writing them touches whole cache lines.
+}  // namespace
+
+// Lines are independent: each is worked by the same edt1d() whichever thread takes it. Along y
+// and z, lines are taken kBlock at a time (neighbours in x) so that reading and writing them
+// touches whole cache lines.
 void squaredDistance(const std::vector<uint8_t>& site, uint8_t siteValue,
                      const std::array<int, 3>& dims, const Vec3& spacing, std::vector<float>& f) {
     constexpr int kBlock = 16;
@@ -158,8 +160,6 @@ void squaredDistance(const std::vector<uint8_t>& site, uint8_t siteValue,
         });
     }
 }
-
-}  // namespace
 
 std::optional<double> SignedDistanceField::at(Vec3 lps) const {
     const Vec3 p = grid.lpsToIndex(lps);
