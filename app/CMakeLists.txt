@@ -6,7 +6,7 @@ include(${CMAKE_SOURCE_DIR}/cmake/Embed.cmake)
 find_package(ZLIB REQUIRED)
 set(CV_APP_RESOURCE_FILES transfer-functions/ct-soft-tissue.json transfer-functions/ct-bone.json
     transfer-functions/ct-angio.json presets/skin-bone.json presets/organs.json presets/vessels.json
-    segment-colors/anatomy-colors.tsv)
+    segment-colors/anatomy-colors.tsv segment-colors/anatomy-codes.tsv)
 cv_embed(${CMAKE_CURRENT_BINARY_DIR}/EmbeddedAppResources.cpp appResources
          ${CMAKE_SOURCE_DIR}/resources "${CV_APP_RESOURCE_FILES}" app/common/Resources.h)
 add_library(cv_appresources STATIC common/TransferFunctions.cpp common/PngFile.cpp
@@ -26,7 +26,7 @@ add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/Ou
             common/SlicePlane.cpp common/Annotations.cpp common/SettingsRanges.cpp common/ClosestApproach.cpp
             common/StudyDefaults.cpp common/SegmentSurface.cpp common/Archive.cpp
             common/TextFont.cpp common/Movie.cpp common/Measurement.cpp common/SegmentColors.cpp
-            common/SegmentSidecar.cpp)
+            common/SegmentSidecar.cpp common/MadeSegments.cpp common/SegmentExport.cpp)
 target_link_libraries(cv_appcommon PUBLIC cv_io cv_net cv_seg cv_render cv_appresources nlohmann_json::nlohmann_json
                       PRIVATE cv_warnings Freetype::Freetype PkgConfig::CV_FFMPEG ZLIB::ZLIB)
 target_compile_definitions(cv_appcommon PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")

@@ -51,3 +51,9 @@ target_include_directories(clearview-segment-bench SYSTEM PRIVATE ${ITK_INCLUDE_
 target_link_libraries(clearview-segment-bench PRIVATE cv_bench_volume cv_seg ${ITK_LIBRARIES}
                       nlohmann_json::nlohmann_json cv_warnings)
 target_compile_definitions(clearview-segment-bench PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")
+
+# The Segment Editor's core on a 512x512x600 CT: a threshold preview, growing from a seed, undo
+# and its memory (issue 27; scripts/bench-segment-editing.sh).
+add_executable(clearview-segment-edit-bench segment_edit_bench.cpp)
+target_link_libraries(clearview-segment-edit-bench PRIVATE cv_bench_volume cv_seg nlohmann_json::nlohmann_json
+                      cv_warnings)

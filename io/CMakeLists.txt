@@ -14,7 +14,7 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry
 find_package(ZLIB REQUIRED)
 add_library(cv_io STATIC VolumeReaders.cpp ItkGrid.cpp NrrdReader.cpp MeshReader.cpp VoxelData.cpp ImageHeaders.cpp LabelValues.cpp MeshFormats.cpp SliceGeometry.cpp SecondaryCapture.cpp
             SurfaceExport.cpp DicomSeg.cpp DicomHeaders.cpp SlicerSegments.cpp DicomScan.cpp LibraryLogs.cpp
-            DicomProbe.cpp DicomSeries.cpp DicomVerify.cpp)
+            DicomProbe.cpp DicomSeries.cpp DicomVerify.cpp DicomSegWriter.cpp)
 target_link_libraries(cv_io PUBLIC cv_data PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod
                       DCMTK::dcmjpeg DCMTK::dcmjpls
                       VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOGeometry VTK::IOPLY

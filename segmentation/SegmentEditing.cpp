@@ -538,17 +538,28 @@ std::optional<std::array<int, 3>> voxelAt(const Grid& g, Vec3 lps) {
 }
 
 BitMask keepConnected(const BitMask& m, const std::array<int, 3>& seed, Connectivity c) {
-    if (!m.contains(seed) || !m.get(seed[0], seed[1], seed[2]))
-        throw InputError("the seed voxel (" + std::to_string(seed[0]) + ", " +
-                         std::to_string(seed[1]) + ", " + std::to_string(seed[2]) +
-                         ") is not part of the segment");
+    return keepConnected(m, std::vector<std::array<int, 3>>{seed}, c);
+}
+
+BitMask keepConnected(const BitMask& m, const std::vector<std::array<int, 3>>& seeds,
+                      Connectivity c) {
+    for (const auto& seed : seeds)
+        if (!m.contains(seed) || !m.get(seed[0], seed[1], seed[2]))
+            throw InputError("the seed voxel (" + std::to_string(seed[0]) + ", " +
+                             std::to_string(seed[1]) + ", " + std::to_string(seed[2]) +
+                             ") is not part of the segment");
     const Components comp = labelComponents(m, c);
-    const std::size_t r = std::size_t(seed[1]) + std::size_t(seed[2]) * std::size_t(m.dims()[1]);
-    uint32_t root = 0;
-    for (std::size_t n = comp.runs.rowStart[r]; n < comp.runs.rowStart[r + 1]; ++n)
-        if (comp.runs.begin[n] <= seed[0] && seed[0] < comp.runs.end[n])
-            root = comp.root[n];
-    return maskOfComponents(m, comp, [root](uint32_t x) { return x == root; });
+    std::vector<uint32_t> roots;
+    for (const auto& seed : seeds) {
+        const std::size_t r =
+            std::size_t(seed[1]) + std::size_t(seed[2]) * std::size_t(m.dims()[1]);
+        for (std::size_t n = comp.runs.rowStart[r]; n < comp.runs.rowStart[r + 1]; ++n)
+            if (comp.runs.begin[n] <= seed[0] && seed[0] < comp.runs.end[n])
+                roots.push_back(comp.root[n]);
+    }
+    return maskOfComponents(m, comp, [&roots](uint32_t x) {
+        return std::find(roots.begin(), roots.end(), x) != roots.end();
+    });
 }
 
 BitMask keepLargestIsland(const BitMask& m, Connectivity c) {

@@ -56,6 +56,9 @@ std::optional<std::array<int, 3>> voxelAt(const Grid& grid, Vec3 lps);
 // The part of `mask` connected to `seed` (a set voxel; InputError otherwise).
 BitMask keepConnected(const BitMask& mask, const std::array<int, 3>& seed,
                       Connectivity c = Connectivity::Full);
+// The parts connected to any of `seeds` (grow from several seeds at once).
+BitMask keepConnected(const BitMask& mask, const std::vector<std::array<int, 3>>& seeds,
+                      Connectivity c = Connectivity::Full);
 // The largest island (ties: the first in index order); empty for an empty mask.
 BitMask keepLargestIsland(const BitMask& mask, Connectivity c = Connectivity::Full);
 // Removes the islands of less than `minMl` mL.

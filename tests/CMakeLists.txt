@@ -71,7 +71,8 @@ gtest_discover_tests(cv_report_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
 
 # Hostile DICOM made at test time from the shared series (issue 17), through the library and the CLI.
 add_executable(cv_dicom_tests data/DicomHostileTest.cpp app/RunCli.cpp support/HostileDicom.cpp
-               app/LargeStudyMemoryTest.cpp data/HonestPicturesTest.cpp support/SeriesWriter.cpp)
+               app/LargeStudyMemoryTest.cpp data/HonestPicturesTest.cpp support/SeriesWriter.cpp
+               app/MadeSegmentsCliTest.cpp)
 target_link_libraries(cv_dicom_tests PRIVATE cv_appcommon cv_test_support DCMTK::dcmdata cv_warnings GTest::gtest_main)
 target_compile_definitions(cv_dicom_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
 add_dependencies(cv_dicom_tests clearview-render)

@@ -97,10 +97,13 @@ bool runArchiveCommands(CliOptions& o) {
 }
 
 void sendArchiveCapture(const CliOptions& o) {
-    if (!o.archive.send || o.dicomSc.empty())
+    if (!o.archive.send)
         return;
-    const std::string uid = sendToArchive(o.archive, o.dicomSc);  // "sent" only once it is
-    std::cerr << "sent " << uid << "\n";
+    for (const std::string& file : {o.dicomSc, o.exportSeg})
+        if (!file.empty()) {
+            const std::string uid = sendToArchive(o.archive, file);  // "sent" only once it is
+            std::cerr << "sent " << uid << "\n";
+        }
 }
 
 }  // namespace cv::app

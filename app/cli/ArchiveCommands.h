@@ -1,6 +1,7 @@
 // The archive options of clearview-render (../shared/CLI.md, "Archives") on top of a run:
 // --find prints the archive's studies and ends the run, --study retrieves into the local study
-// store and opens the study from there as --dicom would, --send stores the Secondary Capture;
+// store and opens the study from there as --dicom would, --send stores the Secondary Capture and
+// the DICOM Segmentation;
 // --store-check and --store-rebuild report on the study store (docs/CLI.md, "The study store").
 #pragma once
 
@@ -14,8 +15,8 @@ namespace cv::app {
 // problem, after its report.
 bool runArchiveCommands(CliOptions& o);
 
-// After every output is in place: with --send, the --dicom-sc file to the archive ("sent UID" on
-// stderr). Throws InputError (exit 3) when the archive refuses it.
+// After every output is in place: with --send, the --dicom-sc and --export-seg files to the
+// archive ("sent UID" on stderr, each). Throws InputError (exit 3) when the archive refuses one.
 void sendArchiveCapture(const CliOptions& o);
 
 }  // namespace cv::app

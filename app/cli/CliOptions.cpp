@@ -9,6 +9,7 @@
 
 #include "app/common/ClosestApproach.h"
 #include "app/common/ExitCodes.h"
+#include "app/common/MadeSegments.h"
 #include "app/common/Movie.h"
 #include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
@@ -75,7 +76,8 @@ const char* notInBatch(const std::string& option) {
         {{"--find"}, "it searches an archive: run it alone"},
         {{"--store-check", "--store-rebuild"}, "it works on the study store: run it alone"},
         {{"--job-session"}, "each job's session is the list's third column"},
-        {{"--dicom-sc", "--save-session", "--export-stl", "--movie"},
+        {{"--dicom-sc", "--save-session", "--export-stl", "--movie", "--save-segments",
+          "--export-seg"},
          "it names one output file, and a batch writes one a job"},
         {{"--info", "--probe-lps", "--measure"},
          "it reports on one study: run it on that study alone"},
@@ -170,8 +172,10 @@ void checkArchiveOptions(CliOptions& o) {
         throw UsageError("--move-port is for C-MOVE from a --pacs node, not --dicomweb");
     if (!a.find.empty() && !a.study.empty())
         throw UsageError("give --find or --study, not both");
-    if (a.send && o.dicomSc.empty())
-        throw UsageError("--send stores the --dicom-sc file: give --dicom-sc FILE.dcm");
+    if (a.send && o.dicomSc.empty() && o.exportSeg.empty())
+        throw UsageError(
+            "--send stores the --dicom-sc or --export-seg file: give --dicom-sc FILE.dcm or "
+            "--export-seg FILE.dcm");
     if (!a.study.empty() &&
         (!o.study.dicomFolder.empty() || !o.study.volumeFile.empty() || !o.study.sample.empty()))
         throw UsageError("--study is the input: give it or --dicom/--volume/--sample, not both");
@@ -181,12 +185,14 @@ void checkArchiveOptions(CliOptions& o) {
         (!a.study.empty() || !a.find.empty() || a.send || !o.study.dicomFolder.empty() ||
          !o.study.volumeFile.empty() || !o.study.sample.empty() || o.info || !o.outPng.empty() ||
          !o.dicomSc.empty() || !o.movie.empty() || o.timing || !o.measures.empty() ||
-         !o.sessionOut.empty() || !o.stlExports.empty() || !o.closest.empty()))
+         !o.sessionOut.empty() || !o.stlExports.empty() || !o.closest.empty() ||
+         !o.saveSegments.empty() || !o.exportSeg.empty()))
         throw UsageError(std::string(o.storeCheck ? "--store-check" : "--store-rebuild") +
                          " works on the study store alone: give it with --store DIR only");
     o.archiveOnly = !a.study.empty() && !o.info && o.outPng.empty() && o.dicomSc.empty() &&
                     !o.timing && o.measures.empty() && o.sessionOut.empty() &&
-                    o.stlExports.empty() && o.closest.empty();
+                    o.stlExports.empty() && o.closest.empty() && o.saveSegments.empty() &&
+                    o.exportSeg.empty();
 }
 
 }  // namespace
@@ -376,7 +382,21 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             if (eq == std::string::npos || eq == 0 || eq + 1 == v.size())
                 throw UsageError("--export-stl: expected SEGMENT=FILE.stl, e.g. liver=liver.stl");
             o.stlExports.emplace_back(v.substr(0, eq), v.substr(eq + 1));
-        } else if (a == "--force")
+        } else if (a == "--segment-add") {
+            // docs/CLI.md, Making segments: parsed now (a bad rule is bad usage), made on the
+            // volume's grid when the study is loaded (app/common/MadeSegments.h).
+            const std::string& recipe = value();
+            const std::string name = parseSegmentRecipe(recipe).name;
+            for (const std::string& earlier : o.study.segmentRecipes)
+                if (parseSegmentRecipe(earlier).name == name)
+                    throw UsageError("--segment-add " + recipe + ": a segment named \"" + name +
+                                     "\" is added twice");
+            o.study.segmentRecipes.push_back(recipe);
+        } else if (a == "--save-segments")
+            o.saveSegments = value();
+        else if (a == "--export-seg")
+            o.exportSeg = value();
+        else if (a == "--force")
             o.force = true;
         else if (a == "--annotate")
             o.annotate = true;
@@ -572,10 +592,10 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && o.movie.empty() &&
         !o.timing && o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() &&
         o.closest.empty() && o.archive.find.empty() && !o.archiveOnly && !o.storeCheck &&
-        !o.storeRebuild)
+        !o.storeRebuild && o.saveSegments.empty() && o.exportSeg.empty())
         throw UsageError(
             "nothing to do: give --out FILE.png, --movie FILE.mp4, --info, --timing, --measure, "
-            "--closest or --save-session");
+            "--closest, --save-session, --save-segments or --export-seg");
     return o;
 }
 
@@ -615,6 +635,15 @@ Movie:   --movie FILE.mp4 [--frames N] (H.264 at 24 frames a second, default 72 
          staying at its point in the patient; frame i at azimuth + 360 i/N degrees, so that it
          loops; --annotate* burns the annotations into every frame; even width and height)
 Surface: --export-stl SEGMENT=FILE.stl (a segment's smooth surface in LPS mm; repeatable)
+Segments: --segment-add NAME:RULE[:RULE...] (repeatable, in order: a new segment on the
+         volume's grid, usable at once as segment:NAME; rules threshold=LO..HI (HU, or the
+         volume's own values), seed=X,Y,Z (LPS mm: keep the part connected to it),
+         islands=seeded|largest|all|Vml, margin=MM (negative shrinks), fill-holes,
+         plus=SEGMENT, minus=SEGMENT, within=SEGMENT, hollow=MM, median=MM, opening=MM,
+         closing=MM, color=#rrggbb; e.g. aorta:threshold=150..600:seed=2,-20,-110)
+         --save-segments FILE.seg.nrrd (every segment, names and colours, for 3D Slicer)
+         --export-seg FILE.dcm (every segment as a DICOM Segmentation in the source study,
+         referencing its slices; with --send also to the archive)
 Session: --session FILE.json (every setting; options given here override it)
          --save-session FILE.json (every setting of this run, the hotspot as placed)
 Batch:   --batch LIST.tsv (one job a line: INPUT<TAB>OUT.png[<TAB>SESSION.json]; INPUT a DICOM
@@ -639,7 +668,8 @@ Archive: --pacs AET@HOST:PORT [--aet AET] (ours, default CLEARVIEW) [--timeout S
          --study UID [--series UID|N] (N: the Series Number --find gives; retrieve into the
          local study store over C-GET, C-MOVE with --move-port N, or WADO-RS from --dicomweb;
          what the store holds is not fetched again; then open it as --dicom)
-         --send (store the --dicom-sc file to the archive; "sent UID" on stderr)
+         --send (store the --dicom-sc and --export-seg files to the archive; "sent UID" on
+         stderr)
          --store DIR (default $CLEARVIEW_STORE, else $XDG_CACHE_HOME/clearview/studies)
          --store-check (every stored file read whole against the index: a JSON report on
          stdout, exit 3 when anything is wrong)

@@ -38,7 +38,10 @@ struct CliOptions {
     std::string outPng;
     std::string dicomSc;  // --dicom-sc: also a DICOM Secondary Capture of the image
     std::vector<std::pair<std::string, std::string>> stlExports;  // --export-stl SEGMENT=FILE.stl
-    bool force = false;                                           // replace an existing output file
+    // --save-segments FILE.seg.nrrd, --export-seg FILE.dcm: every segment (from --labels and
+    // --segment-add, which goes into study.segmentRecipes) as a Slicer segmentation, as DICOM-SEG.
+    std::string saveSegments, exportSeg;
+    bool force = false;            // replace an existing output file
     bool annotate = false;         // --annotate: orientation letters and a scale bar burnt in
     bool annotatePatient = false;  // --annotate-patient: also the patient ID (patient data)
     bool annotateHeader = false;   // --annotate-header: also the header block (study, layers)

@@ -23,6 +23,7 @@
 #include "app/common/Movie.h"
 #include "app/common/OutputPolicy.h"
 #include "app/common/Proximity.h"
+#include "app/common/SegmentExport.h"
 #include "app/common/SegmentSurface.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
@@ -281,7 +282,25 @@ int run(const std::vector<std::string>& args) {
     }
     for (const auto& [segment, file] : o.stlExports)
         outputs.stage(file, "--export-stl");
+    if (!o.saveSegments.empty())
+        outputs.stage(o.saveSegments, "--save-segments");
+    if (!o.exportSeg.empty())
+        outputs.stage(o.exportSeg, "--export-seg");
     std::vector<std::string> wrote;  // said once every output is in place
+    // Every segment, those made by --segment-add with them (app/common/SegmentExport.h).
+    if (!o.saveSegments.empty()) {
+        outputs.write(o.saveSegments,
+                      [&](const std::string& tmp) { app::saveStudySegments(tmp, study); });
+        wrote.push_back(o.saveSegments);
+    }
+    if (!o.exportSeg.empty()) {
+        outputs.write(o.exportSeg, [&](const std::string& tmp) {
+            const std::string note = app::exportStudySegmentation(tmp, study);
+            if (!note.empty())
+                std::cerr << "notice: " << o.exportSeg << ": " << note << "\n";
+        });
+        wrote.push_back(o.exportSeg);
+    }
     for (const auto& [segment, file] : o.stlExports) {
         // The segment's surface on the label map's own grid (app/common/SegmentSurface.h).
         render::ViewSettings one;
@@ -306,6 +325,7 @@ int run(const std::vector<std::string>& args) {
         outputs.commit();
         for (const std::string& w : wrote)
             std::cerr << "wrote " << w << "\n";
+        app::sendArchiveCapture(o);  // --send: the DICOM Segmentation to the archive
         return app::kExitSuccess;
     }
 
@@ -475,7 +495,7 @@ int run(const std::vector<std::string>& args) {
     }
     for (const std::string& w : wrote)
         std::cerr << "wrote " << w << "\n";
-    app::sendArchiveCapture(o);  // --send: the Secondary Capture to the archive
+    app::sendArchiveCapture(o);  // --send: the Secondary Capture and DICOM-SEG to the archive
     if (!report.is_null())
         std::cout << report.dump(2) << "\n";
     return app::kExitSuccess;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "io/data/NoData.h"
+#include "segmentation/BitMask.h"
 #include "segmentation/LabelOps.h"
 
 namespace cv::app {
@@ -51,17 +52,29 @@ nlohmann::ordered_json infoReport(const Study& s, const std::vector<Vec3>& probe
     j["orientation_known"] = v.orientationKnown;
     j["values"] = showsHounsfield(v) ? "HU" : "not HU";
     j["reconstructions"] = v.reconstructions;
-    if (s.labelsAsStored) {
+    if (s.labelsAsStored || s.labels) {
+        // As stored; segments made on the volume's grid (app/common/MadeSegments.h) that the map
+        // as stored lacks (it lies on another grid, or there was none) on the volume's grid.
         json labels = json::array();
-        const auto stats = seg::segmentStats(*s.labelsAsStored);
-        for (std::size_t i = 0; i < stats.size(); ++i) {
-            labels.push_back(
-                {{"value", stats[i].value},
-                 {"name", s.labelsAsStored->segments[i].name},
-                 {"voxels", stats[i].voxels},
-                 {"centroid_lps",
-                  {stats[i].centroidLps.x, stats[i].centroidLps.y, stats[i].centroidLps.z}}});
-        }
+        auto add = [&](const LabelMap& map, bool onlyMissing) {
+            const auto stats = seg::segmentStats(map);
+            const double ml = seg::voxelMl(map.grid);
+            for (std::size_t i = 0; i < stats.size(); ++i) {
+                if (onlyMissing && s.labelsAsStored && s.labelsAsStored->find(stats[i].value))
+                    continue;
+                labels.push_back(
+                    {{"value", stats[i].value},
+                     {"name", map.segments[i].name},
+                     {"voxels", stats[i].voxels},
+                     {"volume_ml", double(stats[i].voxels) * ml},
+                     {"centroid_lps",
+                      {stats[i].centroidLps.x, stats[i].centroidLps.y, stats[i].centroidLps.z}}});
+            }
+        };
+        if (s.labelsAsStored)
+            add(*s.labelsAsStored, false);
+        if (s.labels && !s.made.empty())
+            add(*s.labels, true);
         j["labels"] = labels;
     }
     if (!probes.empty()) {

@@ -25,6 +25,8 @@ std::string normalizedName(const std::string& s) {
     return out;
 }
 
+}  // namespace
+
 int findSegment(const LabelMap& map, const std::string& part) {
     char* end = nullptr;
     const long v = std::strtol(part.c_str(), &end, 10);
@@ -42,8 +44,6 @@ int findSegment(const LabelMap& map, const std::string& part) {
     throw InputError(map.sourcePath + ": no segment named \"" + part + "\" (there are: " + names +
                      (map.segments.size() > 12 ? ", ..." : "") + ")");
 }
-
-}  // namespace
 
 void resolveSegmentLayers(render::ViewSettings& settings, const Study& study,
                           const std::vector<bool>& keepColor) {

@@ -19,6 +19,11 @@ namespace cv::app {
 void resolveSegmentLayers(render::ViewSettings& settings, const Study& study,
                           const std::vector<bool>& keepColor = {});
 
+// The label value of a segment named by its name (compared without case, with spaces, '-' and '_'
+// alike) or by its label value, as segment:NAME names it. Throws InputError naming the map's
+// file and listing some of its segments.
+int findSegment(const LabelMap& map, const std::string& nameOrValue);
+
 // A segment's colour as a layer draws it (RGB 0..1).
 std::array<float, 3> layerColor(const Segment& segment);
 

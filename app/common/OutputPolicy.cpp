@@ -162,6 +162,7 @@ ProtectedPaths runInputs(const StudyRequest& request, const Study* study,
     for (const std::string& f : volumeDataFiles(r.labelsFile))
         file(f, "a data file of the label map");
     file(r.labelNames, "the label-names file");
+    file(r.madeSegmentsFile, "the session's made segments");
     if (!r.dicomFolder.empty())
         p.folders.push_back({r.dicomFolder, "the DICOM folder"});
     if (study) {

@@ -8,7 +8,8 @@
 
 namespace cv::embedded {
 
-// presets/*.json, transfer-functions/*.json, segment-colors/anatomy-colors.tsv
+// presets/*.json, transfer-functions/*.json, segment-colors/anatomy-colors.tsv and
+// segment-colors/anatomy-codes.tsv
 const Table& appResources();
 
 }  // namespace cv::embedded

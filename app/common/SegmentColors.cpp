@@ -95,13 +95,13 @@ const std::vector<Rgb>& palette() {
 
 }  // namespace
 
-std::optional<Rgb> anatomicalColor(const std::string& name) {
+std::optional<std::string> anatomicalName(const std::string& name) {
     std::vector<std::string> w = words(name);
     if (w.empty())
         return std::nullopt;
     const auto& t = table();
     if (const auto it = t.find(joined(w)); it != t.end())
-        return it->second;
+        return it->first;
     // The side moved to where TotalSegmentator puts it ("left kidney" -> "kidney_left"), then
     // the structure without its side.
     std::vector<std::string> rest;
@@ -117,10 +117,21 @@ std::optional<Rgb> anatomicalColor(const std::string& name) {
     std::vector<std::string> sided = rest;
     sided.push_back(side);
     if (const auto it = t.find(joined(sided)); it != t.end())
-        return it->second;
+        return it->first;
     if (const auto it = t.find(joined(rest)); it != t.end())
-        return it->second;
+        return it->first;
     return std::nullopt;
+}
+
+std::string structureKey(const std::string& name) {
+    return joined(words(name));
+}
+
+std::optional<Rgb> anatomicalColor(const std::string& name) {
+    const std::optional<std::string> known = anatomicalName(name);
+    if (!known)
+        return std::nullopt;
+    return table().at(*known);
 }
 
 std::vector<std::vector<std::size_t>> touchingSegments(const LabelMap& map) {

@@ -19,6 +19,12 @@ namespace cv::app {
 // place; a sided name the table lacks takes the colour of the structure without its side. Empty
 // for a name the table does not know ("label 7").
 std::optional<std::array<uint8_t, 3>> anatomicalColor(const std::string& name);
+// The table's name of the structure a name matches as above ("Kidney left" -> "kidney_left"),
+// empty where the table does not know it.
+std::optional<std::string> anatomicalName(const std::string& name);
+// A name as the table writes names: lower case, words joined by '_' ("Kidney left" ->
+// "kidney_left").
+std::string structureKey(const std::string& name);
 
 // Which segment values touch which (share a face between voxels of the map's first layer): for
 // each segment of map.segments, in that order, the indices of the segments it touches.

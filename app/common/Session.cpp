@@ -1,5 +1,7 @@
 #include "app/common/Session.h"
 
+#include "app/common/MadeSegments.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -237,9 +239,9 @@ Vec3 vecFrom(const json& j, Setting s, const std::string& what, std::string_view
 
 // ---- The Custom rows: input, layers, clip_planes.
 
-const std::vector<std::string> kInputKeys = {"dicom",        "series",      "volume",
-                                             "labels",       "label_names", "sample",
-                                             "remove_table", "fill_gaps",   "segments"};
+const std::vector<std::string> kInputKeys = {
+    "dicom",        "series",    "volume",   "labels",        "label_names",       "sample",
+    "remove_table", "fill_gaps", "segments", "made_segments", "made_segments_file"};
 
 // input.segments: the label map's segments as the user named and coloured them, one object each.
 ojson segmentsJson(const std::vector<Segment>& segments) {
@@ -318,15 +320,21 @@ std::vector<Segment> readSegments(const json& list, const std::string& what) {
 }
 
 ojson inputJson(const StudyRequest& in) {
-    return {{"dicom", in.dicomFolder},
-            {"series", in.series},
-            {"volume", in.volumeFile},
-            {"labels", in.labelsFile},
-            {"label_names", in.labelNames},
-            {"sample", in.sample},
-            {"remove_table", in.removeTable},
-            {"fill_gaps", in.fillGaps},
-            {"segments", segmentsJson(in.segments)}};
+    ojson j = {{"dicom", in.dicomFolder},
+               {"series", in.series},
+               {"volume", in.volumeFile},
+               {"labels", in.labelsFile},
+               {"label_names", in.labelNames},
+               {"sample", in.sample},
+               {"remove_table", in.removeTable},
+               {"fill_gaps", in.fillGaps},
+               {"segments", segmentsJson(in.segments)}};
+    // Made segments only where there are some: a session without them reads as before.
+    if (!in.segmentRecipes.empty())
+        j["made_segments"] = in.segmentRecipes;
+    if (!in.madeSegmentsFile.empty())
+        j["made_segments_file"] = in.madeSegmentsFile;
+    return j;
 }
 
 void readInput(const json& j, StudyRequest& in, const std::string& what) {
@@ -360,6 +368,30 @@ void readInput(const json& j, StudyRequest& in, const std::string& what) {
     }
     if (s->contains("segments"))
         in.segments = readSegments(s->at("segments"), what);
+    in.madeSegmentsFile = text("made_segments_file");
+    // input.made_segments: the recipes of --segment-add (app/common/MadeSegments.h), replayed in
+    // order when the study opens.
+    if (s->contains("made_segments")) {
+        const json& list = s->at("made_segments");
+        if (!list.is_array() || list.size() > 1000)
+            throw InputError(what +
+                             ": \"input.made_segments\" is a list of at most 1000 recipes "
+                             "NAME:RULE[:RULE...]");
+        in.segmentRecipes.clear();
+        for (const json& r : list) {
+            if (!r.is_string())
+                throw InputError(what +
+                                 ": each of \"input.made_segments\" is a recipe "
+                                 "NAME:RULE[:RULE...], not " +
+                                 describe(r));
+            try {
+                parseSegmentRecipe(r.get<std::string>());
+            } catch (const UsageError& e) {
+                throw InputError(what + ": \"input.made_segments\": " + e.what());
+            }
+            in.segmentRecipes.push_back(r.get<std::string>());
+        }
+    }
 }
 
 ojson layersJson(const std::vector<render::Layer>& layers) {

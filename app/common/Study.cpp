@@ -1,5 +1,6 @@
 #include "app/common/Study.h"
 
+#include "app/common/MadeSegments.h"
 #include "app/common/SegmentColors.h"
 
 #include <unistd.h>
@@ -218,6 +219,7 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress,
                                 "they are not shown");
         s.notices.insert(s.notices.end(), labels.notices.begin(), labels.notices.end());
     }
+    applyMadeSegments(s, r);
     return s;
 }
 

@@ -31,8 +31,20 @@ struct StudyRequest {
     // The user's names, colours and opacities of the label map's segments (a session's
     // "input.segments"), put over the file's and the default colours (app/common/SegmentColors.h).
     std::vector<Segment> segments = {};
+    // --segment-add NAME:RULE[:RULE...]: segments made on the volume's grid by rules, in order
+    // (app/common/MadeSegments.h), after the label map's and madeSegmentsFile's.
+    std::vector<std::string> segmentRecipes = {};
+    // Made segments kept as voxels (a .seg.nrrd beside a session: those edited by hand, which no
+    // rule replays), added as made segments.
+    std::string madeSegmentsFile = {};
 
     bool operator==(const StudyRequest&) const = default;
+};
+
+// A segment made on the volume's grid (by rules or by hand), held in Study::labels.
+struct MadeSegment {
+    int value = 0;       // its label value
+    std::string recipe;  // NAME:RULE:... that made it; empty when made or edited by hand
 };
 
 struct Study {
@@ -45,6 +57,9 @@ struct Study {
     // one by one (app/common/OutputPolicy.h: runInputs), a volume file's folder is not.
     std::vector<std::string> inputFolders;
     std::optional<seg::BodyRemoval> tableRemoval;  // what removeTable() took, when it ran
+    // The segments made on the volume's grid, in the order they were made (MadeSegments.h): in
+    // `labels`, and in `labelsAsStored` where that lies on the same grid.
+    std::vector<MadeSegment> made;
 };
 
 // The folder of the bundled samples: $CLEARVIEW_SAMPLES, else next to the executable
@@ -97,7 +112,8 @@ struct VolumeTarget {
 // the target's limits (the GPU's, when it is to be rendered) is reduced with a notice, before its
 // texture is allocated; label maps are then resampled onto the reduced grid, while labelsAsStored
 // keeps them at full resolution. With request.removeTable, removeTable() runs on the volume as
-// read (before any reduction).
+// read (before any reduction). Then the made segments (request.madeSegmentsFile, then
+// request.segmentRecipes) are made on the volume's grid (app/common/MadeSegments.h).
 Study loadStudy(const StudyRequest& request, const io::Progress& progress = {},
                 const VolumeTarget& target = {});
 
