@@ -1,6 +1,6 @@
 // The exact Euclidean distance transform that the distance fields and the Segment Editor's
 // margins share (Felzenszwalb and Huttenlocher's lower envelope, one axis at a time, anisotropic
-// spacing, every core), implemented in segmentation/SignedDistance.cpp.
+// spacing, every core): segmentation/SignedDistance.cpp's, here for sites given as a mask.
 #pragma once
 
 #include <array>

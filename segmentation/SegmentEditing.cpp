@@ -299,8 +299,8 @@ std::vector<uint8_t> boxSites(const BitMask& m, const Box& b) {
 }
 
 // The segment's surface lies halfway between its voxels and the others, taken as half the finest
-// spacing, as the signed distance fields take it (segmentation/SignedDistance.h): a voxel is
-// within `mm` of the surface when its centre is within mm + half of the nearest voxel across it.
+// spacing: a voxel is within `mm` of the surface when its centre is within mm + half of the
+// nearest voxel across it.
 double halfVoxel(const Grid& g) {
     return 0.5 * std::min({g.spacing.x, g.spacing.y, g.spacing.z});
 }
@@ -351,7 +351,7 @@ BitMask shrink(const BitMask& m, double mm, bool edgeOutside) {
         return m;
     const Grid& g = m.grid();
     // The nearest outside voxel to an inside one lies in the box grown by a voxel, whose shell is
-    // all outside (segmentation/SignedDistance.cpp makes the same argument).
+    // all outside: clamped into that box, any farther one comes nearer.
     Box b;
     for (int a = 0; a < 3; ++a) {
         b.start[a] = std::max(bounds->lo[a] - 1, edgeOutside ? -1 : 0);

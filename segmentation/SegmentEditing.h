@@ -7,11 +7,9 @@
 // Units: values are the volume's own (Volume::voxels: HU for a CT, the file's values where
 // Volume::values says they are not HU); lengths are mm, points LPS mm, voxels (i, j, k) indices
 // of the grid. Distances are exact Euclidean mm between voxel centres (the grid's spacing on
-// each axis, segmentation/DistanceTransform.h), never voxel steps; a segment's surface lies
-// halfway between its voxels and the others (half the finest spacing from the voxel centres, as
-// the signed distance fields of segmentation/SignedDistance.h take it), so that a margin agrees
-// with the proximity figures: grown by 2 mm, a segment takes every voxel whose signed distance
-// to it is at most 2 mm.
+// each axis, segmentation/DistanceTransform.h), never voxel steps; a binary segment's surface
+// lies halfway between its voxels and the others, taken as half the finest spacing from the
+// voxel centres.
 //
 // Connectivity: voxels of a segment are connected through faces, edges and corners (26
 // neighbours) unless an operation is told Faces (6 neighbours); the background, where an

@@ -1,6 +1,7 @@
 // The readout under the cursor: which surface the ray meets first (focus or context), where in
 // LPS mm, the HU there, and from a context surface the distance to each focus segment; plus the
-// short note drawn beside the cursor. Worked out from the renderer's probe of one pixel.
+// short note drawn beside the cursor. Worked out from the renderer's probe of one pixel; distances
+// printed as fine as the CT's voxels allow (app/common/Proximity.h, distanceText).
 #pragma once
 
 #include <QString>
@@ -25,9 +26,10 @@ struct CursorReadout {
         note;  // beside the cursor: the first focus segment's distance, else the normal distance
 };
 
-// shown: the layers of the probed frame (in the probe's order).
-CursorReadout describeProbe(const render::PixelProbe& probe,
-                            const std::vector<render::Layer>& shown, const Volume& ct,
-                            const DistanceFields& distances);
+// shown: the settings of the probed frame (its layers in the probe's order). Under distance
+// importance a focus deeper than the distance scale is said to be beyond it: the context stays
+// shut there.
+CursorReadout describeProbe(const render::PixelProbe& probe, const render::ViewSettings& shown,
+                            const Volume& ct, const DistanceFields& distances);
 
 }  // namespace cv::app
