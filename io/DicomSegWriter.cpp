@@ -211,6 +211,10 @@ std::string writeDicomSegmentation(const std::string& path, const LabelMap& map,
     // The series as a whole: every source slice, in the Referenced Series Sequence.
     OFString seriesUid;
     first.findAndGetOFString(DCM_SeriesInstanceUID, seriesUid);
+    if (seriesUid.empty())
+        throw InputError(slices.front().path +
+                         ": the source series carries no Series Instance UID (anonymised data?): a "
+                         "DICOM Segmentation references the series it was made on");
     auto* referenced = new IODSeriesAndInstanceReferenceMacro::ReferencedSeriesItem;
     seg->getCommonInstanceReference().getReferencedSeriesItems().push_back(referenced);
     check(referenced->setSeriesInstanceUID(seriesUid), path, "the source's Series Instance UID");
@@ -220,8 +224,8 @@ std::string writeDicomSegmentation(const std::string& path, const LabelMap& map,
         s.file->getDataset()->findAndGetOFString(DCM_SOPInstanceUID, sop);
         if (sopClass.empty() || sop.empty())
             throw InputError(s.path +
-                             ": the source slice has no SOP Class or Instance UID to "
-                             "reference");
+                             ": the source slice carries no SOP Class or Instance UID (anonymised "
+                             "data?): a DICOM Segmentation references each slice it was made on");
         auto* item = new SOPInstanceReferenceMacro;
         referenced->getReferencedInstanceItems().push_back(item);
         check(item->setReferencedSOPClassUID(sopClass), path, "a referenced slice");

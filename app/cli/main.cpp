@@ -266,7 +266,9 @@ int run(const std::vector<std::string>& args) {
         std::cerr << study.seriesChoice << "\n";
     for (const std::string& n : study.notices)
         std::cerr << "notice: " << n << "\n";
-    if (o.info) {
+    // --info with --save-segments or --export-seg writes those too, and reports once they are.
+    const bool segmentFiles = !o.saveSegments.empty() || !o.exportSeg.empty();
+    if (o.info && !segmentFiles) {
         std::cout << app::infoReport(study, o.probes).dump(2) << "\n";
         return app::kExitSuccess;
     }
@@ -333,6 +335,8 @@ int run(const std::vector<std::string>& args) {
         for (const std::string& w : wrote)
             std::cerr << "wrote " << w << "\n";
         app::sendArchiveCapture(o);  // --send: the DICOM Segmentation to the archive
+        if (o.info)
+            std::cout << app::infoReport(study, o.probes).dump(2) << "\n";
         return app::kExitSuccess;
     }
 

@@ -2,7 +2,9 @@
 
 #include <zlib.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include "io/data/Error.h"
@@ -85,14 +87,22 @@ void writeSegNrrd(const std::string& path, const LabelMap& map,
     }
     h << "\n";
 
+    // A failure says the system's reason (docs/CLI.md, "Outputs").
+    std::string reason = "No space left on device";
+    auto failed = [&reason] {
+        if (errno != 0)
+            reason = std::strerror(errno);
+        return false;
+    };
+    errno = 0;
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f)
-        throw OutputError(path + ": cannot be written");
+        throw OutputError(path + ": cannot be written (" + std::strerror(errno) + ")");
     const std::string header = h.str();
-    bool ok = std::fwrite(header.data(), 1, header.size(), f) == header.size();
-    std::fclose(f);
+    bool ok = std::fwrite(header.data(), 1, header.size(), f) == header.size() || failed();
+    ok = (std::fclose(f) == 0 || failed()) && ok;
     gzFile z = ok ? gzopen(path.c_str(), "ab6") : nullptr;
-    ok = z != nullptr;
+    ok = ok && (z != nullptr || failed());
     // Voxel by voxel, the layer axis fastest (little-endian unsigned short).
     const std::size_t count = g.voxelCount();
     std::vector<unsigned char> chunk;
@@ -105,12 +115,12 @@ void writeSegNrrd(const std::string& path, const LabelMap& map,
                 chunk.push_back(uint8_t(v & 0xff));
                 chunk.push_back(uint8_t(v >> 8));
             }
-        ok = gzwrite(z, chunk.data(), unsigned(chunk.size())) == int(chunk.size());
+        ok = gzwrite(z, chunk.data(), unsigned(chunk.size())) == int(chunk.size()) || failed();
     }
     if (z && gzclose(z) != Z_OK)
-        ok = false;
+        ok = failed();
     if (!ok)
-        throw OutputError(path + ": could not be written completely (disk full?)");
+        throw OutputError(path + ": could not be written completely (" + reason + ")");
 }
 
 }  // namespace cv::app

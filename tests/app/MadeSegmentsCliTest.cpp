@@ -25,7 +25,10 @@
 #include <nlohmann/json.hpp>
 
 #include "app/RunCli.h"
+#include "app/common/MadeSegments.h"
+#include "app/common/Session.h"
 #include "io/VolumeReaders.h"
+#include "segmentation/SegmentEditing.h"
 #include "support/ImageCompare.h"
 #include "support/SeriesWriter.h"
 
@@ -369,6 +372,45 @@ TEST(MadeSegmentsCli, SessionReplaysTheSameVoxels) {
     const auto direct = voxelsByName(infoOf({"--sample", "abdomen", "--segment-add", kAorta}));
     const auto replayed = voxelsByName(infoOf({"--session", session}));
     EXPECT_EQ(replayed.at("grown"), direct.at("grown"));
+}
+
+// A made segment edited by hand (a brush dab, as the window's Segment Editor paints it) is no
+// recipe any more: a session keeps its voxels in SESSION.segments.seg.nrrd beside it, and opening
+// the session makes it again, voxel for voxel.
+TEST(MadeSegmentsCli, HandMadeSegmentsKeptBesideTheSessionOpenAgain) {
+    const fs::path d = outDir("by-hand");
+    app::StudyRequest request;
+    request.sample = "abdomen";
+    request.segmentRecipes = {kAorta};
+    app::Study study = app::loadStudy(request);
+    ASSERT_EQ(study.made.size(), 1u);
+    const int value = study.made[0].value;
+    seg::BitMask mask = app::studySegmentMask(study, value);
+    const std::size_t grown = mask.count();
+    seg::paintBrush(mask, {{16, -161.3, 390}, 12, std::nullopt}, false);
+    ASSERT_GT(mask.count(), grown);
+    app::setMadeSegmentVoxels(study, value, mask);
+    EXPECT_TRUE(study.made[0].recipe.empty());
+    EXPECT_EQ(app::studySegmentMask(study, "grown"), mask);
+
+    const std::string sessionPath = (d / "case.json").string();
+    const std::string kept = app::madeSegmentsFileFor(sessionPath);
+    EXPECT_EQ(fs::path(kept).filename(), "case.segments.seg.nrrd");
+    app::writeMadeSegments(kept, study);
+    app::Session session;
+    session.study.sample = "abdomen";
+    session.study.madeSegmentsFile = kept;
+    app::writeSession(sessionPath, session, true);
+
+    const app::Study again = app::loadStudy(app::readSession(sessionPath).study);
+    ASSERT_EQ(again.made.size(), 1u);
+    EXPECT_TRUE(again.made[0].recipe.empty());
+    EXPECT_EQ(app::studySegmentMask(again, "grown"), mask);
+    EXPECT_EQ(voxelsByName(infoOf({"--session", sessionPath}))["grown"], mask.count());
+    // The kept file is an input of the session: nothing writes over it.
+    const test::CliResult r =
+        test::runCli({"--session", sessionPath, "--save-segments", kept, "--force"});
+    EXPECT_EQ(r.status, 3) << r.err;
 }
 
 }  // namespace

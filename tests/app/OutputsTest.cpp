@@ -416,6 +416,16 @@ INSTANTIATE_TEST_SUITE_P(
         FullCase{"dicom_sc", {"--size", "400x300", "--dicom-sc", "@/f.dcm"}, "f.dcm", 0, 4},
         FullCase{"stl", {"--sample", "abdomen", "--export-stl", "liver=@/f.stl"}, "f.stl", 0, 64},
         FullCase{"session", {"--size", "400x300", "--save-session", "@/f.json"}, "f.json", 0, 1},
+        FullCase{"segments",
+                 {"--sample", "abdomen", "--save-segments", "@/f.seg.nrrd"},
+                 "f.seg.nrrd",
+                 0,
+                 4},
+        FullCase{"dicom_seg",
+                 {"--segment-add", "bone:threshold=300..3000", "--export-seg", "@/f.dcm"},
+                 "f.dcm",
+                 0,
+                 64},
         FullCase{
             "movie", {"--size", "320x240", "--frames", "12", "--movie", "@/f.mp4"}, "f.mp4", 0, 1},
         // Room for the header and the frames, none for the index: av_write_trailer fails (it

@@ -173,9 +173,15 @@ class ArchiveTest : public ::testing::Test {
                                  (dir / (name + ".dcm")).string(), "--send", "--size", "160x120"});
         const CliResult r = runCli(args);
         EXPECT_EQ(r.status, 0) << r.err;
+        return sentIntoSourceStudy(r.err);
+    }
+
+    // The SOP Instance UID of "sent UID" on a run's stderr, once Orthanc holds it in the source
+    // study.
+    static std::string sentIntoSourceStudy(const std::string& err) {
         std::smatch m;
-        if (!std::regex_search(r.err, m, std::regex(R"(sent ([0-9.]+))"))) {
-            ADD_FAILURE() << "no \"sent UID\": " << r.err;
+        if (!std::regex_search(err, m, std::regex(R"(sent ([0-9.]+))"))) {
+            ADD_FAILURE() << "no \"sent UID\": " << err;
             return {};
         }
         const std::string sop = m[1];
@@ -333,6 +339,23 @@ TEST_F(ArchiveTest, SendPutsTheCaptureIntoTheStudy) {
     const CliResult noPacs = runCli({"--dicom", series(), "--out", (dir / "x.png").string(),
                                      "--dicom-sc", (dir / "x.dcm").string(), "--send"});
     EXPECT_EQ(noPacs.status, 2) << noPacs.err;
+}
+
+// --segment-add and --export-seg with --send (docs/CLI.md, "Making segments"): the DICOM
+// Segmentation goes into the source study, over C-STORE and STOW-RS alike.
+TEST_F(ArchiveTest, SendPutsTheSegmentationIntoTheStudy) {
+    for (const std::vector<std::string>& to :
+         {std::vector<std::string>{"--pacs", pacs()},
+          std::vector<std::string>{"--dicomweb", archive->dicomWebUrl()}}) {
+        std::vector<std::string> args = to;
+        const std::string seg = (dir / ("bone-" + std::to_string(storeCount++) + ".dcm")).string();
+        args.insert(args.end(),
+                    {"--dicom", series(), "--segment-add",
+                     "bone:threshold=300..3000:islands=largest", "--export-seg", seg, "--send"});
+        const CliResult r = runCli(args);
+        ASSERT_EQ(r.status, 0) << r.err;
+        EXPECT_FALSE(sentIntoSourceStudy(r.err).empty()) << to[0];
+    }
 }
 
 TEST_F(ArchiveTest, AStoppedNodeFailsWithinTheTimeout) {
