@@ -272,6 +272,16 @@ struct Box {
     std::size_t count() const { return std::size_t(dims[0]) * dims[1] * dims[2]; }
 };
 
+// A mask's box grown by r voxels along each axis, within the grid.
+Box grownWithin(const IndexBox& bounds, const Grid& g, const std::array<int, 3>& r) {
+    Box b;
+    for (int a = 0; a < 3; ++a) {
+        b.start[a] = std::max(bounds.lo[a] - r[std::size_t(a)], 0);
+        b.dims[a] = std::min(bounds.hi[a] + r[std::size_t(a)], g.dims[a] - 1) - b.start[a] + 1;
+    }
+    return b;
+}
+
 // Within each of the box's voxels: 1 where the mask is set (0 for voxels outside the grid).
 std::vector<uint8_t> boxSites(const BitMask& m, const Box& b) {
     std::vector<uint8_t> site = io::freshVector<uint8_t>(b.count(), 0);
@@ -317,12 +327,10 @@ BitMask grow(const BitMask& m, double mm) {
         return m;
     const Grid& g = m.grid();
     const double reach = mm + halfVoxel(g);
-    Box b;
-    for (int a = 0; a < 3; ++a) {
-        const int r = int(std::floor(reach / g.spacing[a] + 1e-6));
-        b.start[a] = std::max(bounds->lo[a] - r, 0);
-        b.dims[a] = std::min(bounds->hi[a] + r, g.dims[a] - 1) - b.start[a] + 1;
-    }
+    std::array<int, 3> r{};
+    for (int a = 0; a < 3; ++a)
+        r[std::size_t(a)] = int(std::floor(reach / g.spacing[a] + 1e-6));
+    const Box b = grownWithin(*bounds, g, r);
     const std::vector<uint8_t> site = boxSites(m, b);
     std::vector<float> d2 = io::freshVector<float>(b.count());
     squaredDistance(site, 1, b.dims, g.spacing, d2);
@@ -650,11 +658,7 @@ BitMask median(const BitMask& m, const std::array<int, 3>& h) {
     if (!bounds)
         return m;
     const Grid& g = m.grid();
-    Box b;
-    for (int a = 0; a < 3; ++a) {
-        b.start[a] = std::max(bounds->lo[a] - h[a], 0);
-        b.dims[a] = std::min(bounds->hi[a] + h[a], g.dims[a] - 1) - b.start[a] + 1;
-    }
+    const Box b = grownWithin(*bounds, g, h);
     // Counts along i first, from the whole rows (voxels left of the box count too).
     std::vector<uint32_t> count = io::freshVector<uint32_t>(b.count());
     parallelFor(b.dims[2], b.count(), [&](int z0, int z1) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
@@ -11,6 +10,7 @@
 #include "app/common/LayerData.h"
 #include "app/common/SegmentColors.h"
 #include "app/common/SegmentSidecar.h"
+#include "app/common/SettingsRanges.h"
 #include "io/VolumeReaders.h"
 #include "io/data/Error.h"
 #include "segmentation/LabelOps.h"
@@ -18,12 +18,6 @@
 namespace cv::app {
 
 namespace {
-
-std::string num(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.6g", v);
-    return b;
-}
 
 std::optional<double> numberIn(const std::string& text) {
     char* end = nullptr;
@@ -145,8 +139,9 @@ std::string extentText(const Grid& g) {
             lo[a] = std::min(lo[a], c[a]);
             hi[a] = std::max(hi[a], c[a]);
         }
-    return "L " + num(lo.x) + " to " + num(hi.x) + ", P " + num(lo.y) + " to " + num(hi.y) +
-           ", S " + num(lo.z) + " to " + num(hi.z) + " mm";
+    return "L " + formatNumber(lo.x) + " to " + formatNumber(hi.x) + ", P " + formatNumber(lo.y) +
+           " to " + formatNumber(hi.y) + ", S " + formatNumber(lo.z) + " to " + formatNumber(hi.z) +
+           " mm";
 }
 
 // The layers of a label map, first one first.
@@ -492,7 +487,7 @@ void applyMadeSegments(Study& study, const StudyRequest& request) {
         const seg::MaskStats stats = seg::maskStats(mask);
         study.notices.push_back("segment \"" + recipe.name + "\" made (label " +
                                 std::to_string(value) + "): " + std::to_string(stats.voxels) +
-                                " voxels, " + num(stats.volumeMl) + " mL");
+                                " voxels, " + formatNumber(stats.volumeMl) + " mL");
     }
 }
 
