@@ -115,8 +115,9 @@ const Volume& chestBytes() {
     return v;
 }
 
-fs::path chestSeries() {
-    const fs::path dir = fs::path(test::outputDir()) / "made-segments" / "chest-series";
+// One series per test: ctest may run tests side by side.
+fs::path chestSeries(const std::string& name) {
+    const fs::path dir = fs::path(test::outputDir()) / "made-segments" / name;
     const fs::path done = dir.string() + ".written";
     if (!fs::exists(done)) {
         fs::remove_all(dir);
@@ -222,7 +223,7 @@ SeriesFacts readSeriesFacts(const fs::path& dir) {
 
 TEST(MadeSegmentsCli, ChestBoneInTheFilesOwnValues) {
     // Bytes 150..255 are 200..1040 HU of the DICOM chest below: the same voxels.
-    const SeriesFacts facts = readSeriesFacts(chestSeries());
+    const SeriesFacts facts = readSeriesFacts(chestSeries("chest-series-a"));
     ASSERT_GT(facts.largestBone, 5000u);
     const json info = infoOf({"--volume", test::sharedData("volumes/lidc-chest-8bit.mha"),
                               "--segment-add", "bone:threshold=150..255:islands=largest"});
@@ -237,7 +238,7 @@ TEST(MadeSegmentsCli, ChestBoneInTheFilesOwnValues) {
 }
 
 TEST(MadeSegmentsCli, ChestBoneAsDicomSegInTheStudyReadsBackWithTheSameVoxels) {
-    const fs::path series = chestSeries();
+    const fs::path series = chestSeries("chest-series-b");
     const SeriesFacts facts = readSeriesFacts(series);
     const fs::path d = outDir("chest");
     const std::string seg = (d / "bone-seg.dcm").string(), nrrd = (d / "bone.seg.nrrd").string(),
