@@ -108,12 +108,13 @@ void invert(BitMask& a) {
 
 std::optional<IndexBox> maskBounds(const BitMask& m) {
     const auto& d = m.dims();
-    IndexBox box{{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
-                  std::numeric_limits<int>::max()},
-                 {-1, -1, -1}};
+    const IndexBox none{{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+                         std::numeric_limits<int>::max()},
+                        {-1, -1, -1}};
+    IndexBox box = none;
     std::mutex lock;
     parallelFor(d[2], m.words().size() * 64, [&](int k0, int k1) {
-        IndexBox b = box;
+        IndexBox b = none;
         for (int k = k0; k < k1; ++k)
             for (int j = 0; j < d[1]; ++j) {
                 const uint64_t* r = m.row(j, k);
