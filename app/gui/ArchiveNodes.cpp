@@ -42,8 +42,8 @@ std::string ArchiveNode::address() const {
     return io::net::DicomNode{aet, host, port}.label();
 }
 
-QString ArchiveNode::label() const {
-    return QString::fromStdString(name + " (" + address() + ")");
+QString ArchiveNode::label() const {  // shown: never a password
+    return QString::fromStdString(name + " (" + io::net::maskedUrl(address()) + ")");
 }
 
 ArchiveOptions ArchiveNode::options(const std::string& store) const {

@@ -299,6 +299,7 @@ bool MainWindow::showsMesh(const QString& path) const {
 void MainWindow::showError(const QString& title, const QString& message) {
     lastError_ = message;
     auto* box = new QMessageBox(QMessageBox::Critical, title, message, QMessageBox::Ok, this);
+    box->setTextFormat(Qt::PlainText);  // messages carry file and archive text: never markup
     box->setAttribute(Qt::WA_DeleteOnClose);
     box->open();  // window-modal, does not block the event loop
 }

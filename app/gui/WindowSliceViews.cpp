@@ -2,6 +2,7 @@
 // File > Export Slice View (the view as PNG with its measurements drawn, their CSV beside it) and
 // the measurements' CSV alone.
 #include <QAction>
+#include <QBuffer>
 #include <QDockWidget>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -93,9 +94,14 @@ bool MainWindow::exportSliceView(const QString& path, SliceView* view) {
         const bool withCsv = !slices_->measurements()->list().empty();
         if (withCsv)
             checkOutputPath(csvPath.toStdString(), inputs, true);
+        // Encoded in memory, written by writeFileAtomic: a failure gives the system's reason.
+        QByteArray png;
+        QBuffer buffer(&png);
+        buffer.open(QIODevice::WriteOnly);
+        if (!image.save(&buffer, "PNG"))
+            throw Error(path.toStdString() + ": the slice view could not be encoded as PNG");
         writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
-            if (!image.save(QString::fromStdString(tmp), "PNG"))
-                throw Error(path.toStdString() + ": the PNG could not be written");
+            writeFileAtomic(tmp, std::string_view(png.constData(), std::size_t(png.size())), true);
         });
         if (withCsv) {
             const std::string csv =
