@@ -77,11 +77,11 @@ std::vector<Peak> peaksOf(const Histogram& h, int w, int from, int to, double sa
     return peaks;
 }
 
-// Whether the end value `at` holds more than 0.5 % of the samples and ten times its three
+// Whether the end value `at` holds more than 0.5 % of `samples` and ten times its three
 // neighbours together: values clipped to it (a window's floor or ceiling).
-bool clippedAt(const Histogram& h, int at, int inward) {
+bool clippedAt(const Histogram& h, int at, int inward, double samples) {
     const double neighbours = h.at(at + inward) + h.at(at + 2 * inward) + h.at(at + 3 * inward);
-    return h.at(at) > 0.005 * h.total && h.at(at) > 10 * neighbours;
+    return h.at(at) > 0.005 * samples && h.at(at) > 10 * neighbours;
 }
 
 // Whether the voxels at `floor` lie only about the slices' edges, none near their centres: the
@@ -126,14 +126,15 @@ ValueScale fitValueScale(const Volume& volume) {
     scale.hounsfield = false;
     // A floor (air, and often lung and fat, clipped to the lowest value: a window) holds more than
     // 5 % of the voxels; a ceiling (bone clipped to the highest) is left out of the peaks.
-    const bool clipped = clippedAt(h, h.min, 1) && h.at(h.min) > 0.05 * h.total;
+    const bool clipped = clippedAt(h, h.min, 1, double(h.total)) && h.at(h.min) > 0.05 * h.total;
     const bool padding = clipped && floorIsPadding(volume, int16_t(h.min));
     const bool floor = clipped && !padding;
-    const bool ceiling = clippedAt(h, h.max, -1);
+    // Padding outside the field of view is no value of the patient: left out like a floor (and a
+    // ceiling is weighed against the voxels above the floor: a body in much air has few at it).
+    const double samples = clipped ? h.total - h.at(h.min) : h.total;
+    const bool ceiling = clippedAt(h, h.max, -1, samples);
     const int top = ceiling ? h.max : h.percentile(0.995);
     const int w = std::max(1, int(std::lround(0.01 * (top - h.min))));
-    // Padding outside the field of view is no value of the patient: left out like a floor.
-    const double samples = clipped ? h.total - h.at(h.min) : h.total;
     std::vector<Peak> peaks = peaksOf(h, w, clipped ? h.min + (padding ? 2 * w : 0) : h.min - 1,
                                       top - (ceiling ? 2 * w : 0), samples);
     if (!floor && peaks.empty()) {  // nothing to fit: the range itself
@@ -142,18 +143,30 @@ ValueScale fitValueScale(const Volume& volume) {
     } else {
         scale.airValue = floor ? h.min : peaks.front().value;
         std::erase_if(peaks, [&](const Peak& p) { return p.value <= scale.airValue + 2 * w; });
-        double heaviest = 0;
+        const Peak* heaviest = nullptr;
         for (const Peak& p : peaks)
-            heaviest = std::max(heaviest, p.mass);
-        // Soft tissue: the highest peak of some weight (bone has a tail, not a peak).
+            heaviest = !heaviest || p.mass > heaviest->mass ? &p : heaviest;
+        // Soft tissue: the highest peak of some weight (bone has a tail, not a peak) not far above
+        // the heaviest: fat (-100 HU) and soft tissue (40 HU) lie 16 % of the way from air to fat
+        // apart, contrast-filled blood and dense bone far more.
         const Peak* tissue = nullptr;
         for (const Peak& p : peaks)
-            if (p.mass >= 0.05 * heaviest)
+            if (p.mass >= 0.05 * heaviest->mass &&
+                p.value <= heaviest->value + 0.3 * (heaviest->value - scale.airValue))
                 tissue = &p;
         scale.tissueValue = tissue ? tissue->value : std::max(top, int(scale.airValue) + 1);
     }
-    scale.huPerValue = 1040.0 / (scale.tissueValue - scale.airValue);
-    scale.huAtZero = -1000 - scale.huPerValue * scale.airValue;
+    if (floor && ceiling && scale.tissueValue < top) {
+        // A window clipped at both ends: its floor is no air (fat, lung and air lie there alike),
+        // so the scale runs from soft tissue (40 HU) to the ceiling, taken as 1000 HU (dense
+        // bone). The LIDC chest's ribs are whole from 40 to 65 and broken above 100; this puts
+        // 200 HU at 60.
+        scale.huPerValue = 960.0 / (top - scale.tissueValue);
+        scale.huAtZero = 40 - scale.huPerValue * scale.tissueValue;
+    } else {
+        scale.huPerValue = 1040.0 / (scale.tissueValue - scale.airValue);
+        scale.huAtZero = -1000 - scale.huPerValue * scale.airValue;
+    }
     // The skin: midway from air to the first tissue above it (fat, where there is fat), as -500 HU
     // lies between air and fat. Above a real air peak that tissue lies at least halfway to soft
     // tissue (fat at -100 HU lies 87 % of the way; lung, noise about the body far lower); above a
@@ -164,7 +177,8 @@ ValueScale fitValueScale(const Volume& volume) {
     for (const Peak& p : peaks)
         if (p.value > from && p.value <= scale.tissueValue && !first)
             first = &p;
-    scale.skinValue = first ? 0.5 * (scale.airValue + first->value) : scale.fromHu(-500);
+    scale.skinValue = first ? 0.5 * (scale.airValue + first->value)
+                            : std::max(scale.fromHu(-500), scale.airValue + 1.0);
     return scale;
 }
 

@@ -12,15 +12,18 @@
 //    peak, or its lowest value where that one value holds more than 5 % of the voxels (a floor:
 //    a window clipped below, air and lung and often fat at its floor; but where no voxel near
 //    the slices' centres holds it, the padding outside the field of view, left out); and soft
-//    tissue, its
-//    highest peak above air below the bone tail (peaks of under 5 % of the heaviest's weight left
-//    out, and a clipped ceiling);
-//  - values map to HU linearly through air (-1000) and soft tissue (40 HU): the bone at 200 HU;
+//    tissue, the highest peak above air below the bone tail that lies not far above the heaviest
+//    peak (peaks of under 5 % of the heaviest's weight left out, and a clipped ceiling; fat and
+//    soft tissue lie close, contrast-filled blood and dense bone far above);
+//  - values map to HU linearly through air (-1000) and soft tissue (40 HU); a window clipped at
+//    both ends (a floor and a ceiling: its floor holds fat, lung and air alike, so it is no air)
+//    maps through soft tissue (40 HU) and the ceiling, taken as 1000 HU; the bone at 200 HU;
 //  - the skin lies midway from air to the first peak above it (fat where there is fat; above a
 //    real air peak only a peak at least halfway to soft tissue counts, not lung or noise), as
 //    -500 HU lies between air and fat; without such a peak, at -500 HU.
 // Measured: bytes of (HU + 1024) / 8 of the abdomen sample give air 4 (-992 HU) and soft tissue
-// 132 (32 HU); the LIDC chest (bytes of a window: floor at 0) skin 10, bone 149.
+// 132 (32 HU); the LIDC chest (bytes of a window: floor at 0, ceiling at 255) skin 10, soft
+// tissue 19, bone 60, where its ribs are whole (they break up from about 100).
 #pragma once
 
 #include <string>
