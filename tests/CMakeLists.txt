@@ -186,3 +186,10 @@ if(TARGET cv_gui)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
     set_tests_properties(Install.PrefixAndDebianPackage PROPERTIES LABELS install TIMEOUT 600)
 endif()
+
+# The layers (docs/ARCHITECTURE.md): every include of its own layer, one below or a library the
+# layer links; and the check itself fails on a planted upward include.
+add_test(NAME Layering.Includes COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-layers.sh)
+add_test(NAME Layering.CatchesAnUpwardInclude
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/layering-catches.sh)
+set_tests_properties(Layering.Includes Layering.CatchesAnUpwardInclude PROPERTIES LABELS unit)
