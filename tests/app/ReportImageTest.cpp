@@ -297,6 +297,53 @@ TEST(ReportImage, SecondaryCaptureCarriesTheHeader) {
     EXPECT_GT(white, 150) << "the header's letters";
 }
 
+TEST(ReportImage, EachCaptureIsASeriesOfItsOwnThatSaysWhatItShows) {
+    // Numbers kept in a state folder of the test's own: 9001, then 9002 in the same study.
+    const fs::path state = scratch("capture-state");
+    fs::remove_all(state);
+    const std::vector<std::string> env{"XDG_STATE_HOME=" + state.string()};
+    const std::string head = test::sharedData("ct/ge-head-tilt-gaps");
+    const fs::path first = scratch("sc-first.dcm"), second = scratch("sc-second.dcm"),
+                   named = scratch("sc-named.dcm");
+    ASSERT_EQ(
+        runCli({"--dicom", head, "--size", "200x150", "--dicom-sc", first.string(), "--force"}, env)
+            .status,
+        0);
+    ASSERT_EQ(runCli({"--dicom", head, "--size", "200x150", "--view", "left", "--dicom-sc",
+                      second.string(), "--force", "--annotate"},
+                     env)
+                  .status,
+              0);
+    ASSERT_EQ(runCli({"--dicom", head, "--size", "200x150", "--dicom-sc", named.string(), "--force",
+                      "--annotate-patient"},
+                     env)
+                  .status,
+              0);
+    DcmFileFormat a, b, c;
+    ASSERT_TRUE(a.loadFile(first.c_str()).good());
+    ASSERT_TRUE(b.loadFile(second.c_str()).good());
+    ASSERT_TRUE(c.loadFile(named.c_str()).good());
+    EXPECT_EQ(tag(a, DCM_SeriesNumber), "9001");
+    EXPECT_EQ(tag(b, DCM_SeriesNumber), "9002");
+    EXPECT_EQ(tag(c, DCM_SeriesNumber), "9003");
+    EXPECT_NE(tag(a, DCM_SeriesInstanceUID), tag(b, DCM_SeriesInstanceUID));
+    EXPECT_EQ(tag(a, DCM_StudyInstanceUID), tag(b, DCM_StudyInstanceUID));
+    EXPECT_EQ(tag(a, DCM_ImageType), "DERIVED\\SECONDARY");
+    EXPECT_NE(tag(a, DCM_SeriesDescription).find("anterior"), std::string::npos);
+    EXPECT_NE(tag(b, DCM_SeriesDescription).find("left"), std::string::npos);
+    EXPECT_NE(tag(a, DCM_SeriesDescription).find("not for diagnosis"), std::string::npos);
+    // Every reconstruction the picture shows: the GE head's tilt and its resampling.
+    const std::string derivation = tag(a, DCM_DerivationDescription);
+    EXPECT_NE(derivation.find("gantry tilt of 18.5 degrees corrected"), std::string::npos)
+        << derivation;
+    EXPECT_NE(derivation.find("resampled onto a regular grid"), std::string::npos) << derivation;
+    // Patient data drawn in only where asked, and then said.
+    EXPECT_EQ(tag(a, DCM_BurnedInAnnotation), "NO");
+    EXPECT_EQ(tag(b, DCM_BurnedInAnnotation), "NO")
+        << "letters and a scale bar are no patient data";
+    EXPECT_EQ(tag(c, DCM_BurnedInAnnotation), "YES");
+}
+
 // ---- Orbit movies
 
 // The bundled head's centre in LPS mm, where the hotspot of a movie and its stills stays.

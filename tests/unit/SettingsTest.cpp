@@ -177,6 +177,30 @@ TEST(CliOptions, DefaultsToTheSkinBonePreset) {
     EXPECT_TRUE(o.study.dicomFolder.empty());
 }
 
+// A lone --focus keeps the default context (the skin), a lone --context the default focus (the
+// bone), each still marked default so the study's fitted levels replace its iso-value.
+TEST(CliOptions, ALoneLayerKeepsTheOtherDefault) {
+    const auto preset = render::skinBonePreset().layers;
+    const app::CliOptions focus =
+        app::parseCommandLine(args({"--focus", "segment:liver", "--out", "x.png"}));
+    ASSERT_EQ(focus.view.layers.size(), 2u);
+    EXPECT_EQ(focus.view.layers[0], preset[0]);
+    EXPECT_EQ(focus.view.layers[1].spec(), "segment:liver");
+    EXPECT_EQ(focus.layerIsDefault, (std::vector<bool>{true, false}));
+
+    const app::CliOptions context =
+        app::parseCommandLine(args({"--context", "iso:-300", "--out", "x.png"}));
+    ASSERT_EQ(context.view.layers.size(), 2u);
+    EXPECT_EQ(context.view.layers[0].spec(), "iso:-300");
+    EXPECT_EQ(context.view.layers[1], preset[1]);
+    EXPECT_EQ(context.layerIsDefault, (std::vector<bool>{false, true}));
+
+    const app::CliOptions both = app::parseCommandLine(
+        args({"--context", "iso:-300", "--focus", "iso:250", "--out", "x.png"}));
+    EXPECT_EQ(both.view.layers.size(), 2u);
+    EXPECT_EQ(both.layerIsDefault, (std::vector<bool>{false, false}));
+}
+
 TEST(CliOptions, RejectsBadUsage) {
     const std::vector<std::vector<std::string>> bad = {
         args({"--out"}),
