@@ -18,7 +18,8 @@ add_library(cv_gui STATIC
     # The 3D view: GL host, mouse, overlay, readouts and its two workers.
     Viewport.cpp Viewport.h ViewportInput.cpp CameraControl.cpp CameraControl.h RulerTool.h
     ViewportOverlay.cpp ViewportOverlay.h CursorReadout.cpp CursorReadout.h
-    SegmentPreparer.cpp SegmentPreparer.h ProximityReadout.cpp ProximityReadout.h)
+    SegmentPreparer.cpp SegmentPreparer.h ProximityReadout.cpp ProximityReadout.h
+    ViewportEditing.cpp)
 target_link_libraries(cv_gui PUBLIC cv_appcommon cv_render Qt6::Widgets Qt6::OpenGLWidgets
                       Qt6::Concurrent PRIVATE cv_warnings)
 target_compile_definitions(cv_gui PRIVATE CLEARVIEW_VERSION="${PROJECT_VERSION}")

@@ -262,7 +262,9 @@ void LayersPanel::setStudy(const Study* study) {
                           : study->labelsAsStored ? &*study->labelsAsStored
                           : study->labels         ? &*study->labels
                                                   : nullptr;
-    segmentList_->setLabelMap(map);
+    // Segments made on the volume's grid (app/common/MadeSegments.h) are only in `labels` where the
+    // map as stored lies on another grid.
+    segmentList_->setLabelMap(map, study && study->labels ? &*study->labels : nullptr);
     syncing_ = false;
     syncSegmentChecks();
 }

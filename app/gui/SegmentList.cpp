@@ -37,12 +37,24 @@ QString volumeText(double ml) {
 
 }  // namespace
 
-std::vector<SegmentRow> segmentRows(const LabelMap& map) {
-    const std::vector<seg::SegmentStats> stats = seg::segmentStats(map);
-    const double voxelMl = map.grid.spacing.x * map.grid.spacing.y * map.grid.spacing.z / 1000.0;
-    std::vector<SegmentRow> rows;
-    for (std::size_t i = 0; i < map.segments.size(); ++i)
-        rows.push_back({map.segments[i], stats[i].voxels, double(stats[i].voxels) * voxelMl});
+std::vector<SegmentRow> segmentRows(const LabelMap& map, const LabelMap* onVolume) {
+    auto rowsOf = [](const LabelMap& m) {
+        const std::vector<seg::SegmentStats> stats = seg::segmentStats(m);
+        const double voxelMl = m.grid.spacing.x * m.grid.spacing.y * m.grid.spacing.z / 1000.0;
+        std::vector<SegmentRow> rows;
+        for (std::size_t i = 0; i < m.segments.size(); ++i)
+            rows.push_back({m.segments[i], stats[i].voxels, double(stats[i].voxels) * voxelMl});
+        return rows;
+    };
+    std::vector<SegmentRow> rows = rowsOf(map);
+    if (onVolume && onVolume != &map) {
+        for (SegmentRow& r : rowsOf(*onVolume))
+            if (!map.find(r.segment.value))
+                rows.push_back(std::move(r));
+        std::sort(rows.begin(), rows.end(), [](const SegmentRow& a, const SegmentRow& b) {
+            return a.segment.value < b.segment.value;
+        });
+    }
     return rows;
 }
 
@@ -286,8 +298,8 @@ SegmentList::SegmentList(QWidget* parent) : QWidget(parent) {
     showSelection();
 }
 
-void SegmentList::setLabelMap(const LabelMap* asStored) {
-    model_->setRows(asStored ? segmentRows(*asStored) : std::vector<SegmentRow>{});
+void SegmentList::setLabelMap(const LabelMap* asStored, const LabelMap* onVolume) {
+    model_->setRows(asStored ? segmentRows(*asStored, onVolume) : std::vector<SegmentRow>{});
     showSelection();
 }
 

@@ -29,8 +29,10 @@ struct SegmentRow {
     double ml = 0;  // voxels x the volume of one voxel (mm^3) / 1000
 };
 
-// The rows of a label map: each segment's voxels counted on the map as stored (every layer).
-std::vector<SegmentRow> segmentRows(const LabelMap& asStored);
+// The rows of a label map: each segment's voxels counted on the map as stored (every layer);
+// with `onVolume` (the map on the volume's grid, where it differs), also the segments only that
+// one holds (made in ClearView on the volume's grid), counted there; in label order.
+std::vector<SegmentRow> segmentRows(const LabelMap& asStored, const LabelMap* onVolume = nullptr);
 
 class SegmentTableModel : public QAbstractTableModel {
     Q_OBJECT
@@ -81,8 +83,9 @@ class SegmentList : public QWidget {
   public:
     explicit SegmentList(QWidget* parent = nullptr);
 
-    // The label map's segments (null: none); every row unticked.
-    void setLabelMap(const LabelMap* asStored);
+    // The label map's segments (null: none), and those only `onVolume` holds (segmentRows);
+    // every row unticked.
+    void setLabelMap(const LabelMap* asStored, const LabelMap* onVolume = nullptr);
     // The segments' names, colours and opacities as shown now, in label order.
     std::vector<Segment> segments() const;
     // Puts these names, colours and opacities back (an undo; does not emit).

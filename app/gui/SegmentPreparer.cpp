@@ -27,6 +27,42 @@ void SegmentPreparer::setStudy(std::shared_ptr<const Study> study) {
     preparing_.clear();
     ready_.clear();
     distances_.clear();
+    edits_.clear();
+    madeFrom_.clear();
+}
+
+long SegmentPreparer::editsOf(const render::DataKey& key) const {
+    long n = 0;
+    for (int v : key.segments)
+        if (const auto it = edits_.find(v); it != edits_.end())
+            n += it->second;
+    return n;
+}
+
+void SegmentPreparer::setStudySegments(std::shared_ptr<const Study> study,
+                                       const std::vector<int>& changed) {
+    study_ = std::move(study);
+    extents_.reset();  // the edited labels' boxes moved
+    for (int v : changed)
+        ++edits_[v];
+    auto touched = [&](const render::DataKey& key) {
+        return std::any_of(key.segments.begin(), key.segments.end(), [&](int v) {
+            return std::find(changed.begin(), changed.end(), v) != changed.end();
+        });
+    };
+    // A run under way reads the labels as they were: it is dropped, and the next prepare() queues
+    // what it was making again (the jobs still queued are made from the new labels).
+    if (task_.isRunning()) {
+        task_.abandon();
+        runToken_.reset();
+        for (const Job& j : running_)
+            preparing_.erase(j.key);
+        running_.clear();
+    }
+    std::erase_if(ready_, [&](const auto& r) { return touched(r.first); });
+    std::erase_if(distances_, [&](const auto& d) { return touched(d.first); });
+    if (!queue_.empty())
+        startRun();
 }
 
 void SegmentPreparer::prepare(const render::ViewSettings& s,
@@ -35,7 +71,13 @@ void SegmentPreparer::prepare(const render::ViewSettings& s,
         return;
     std::vector<Job> missing;
     for (const render::Layer& l : s.layers) {
-        if (l.source != render::LayerSource::Segment || has(l.key()) || preparing_.count(l.key()) ||
+        if (l.source != render::LayerSource::Segment)
+            continue;
+        // A surface the renderer has is stale when its labels were edited since it was made.
+        const auto made = madeFrom_.find(l.key());
+        const bool current =
+            has(l.key()) && (made == madeFrom_.end() ? 0 : made->second) == editsOf(l.key());
+        if (current || preparing_.count(l.key()) ||
             std::any_of(ready_.begin(), ready_.end(),
                         [&](const auto& r) { return r.first == l.key(); }))
             continue;  // there, on its way, or made and waiting to be uploaded
@@ -70,6 +112,8 @@ void SegmentPreparer::startRun() {
         return;
     running_.assign(std::make_move_iterator(queue_.begin()), std::make_move_iterator(queue_.end()));
     queue_.clear();
+    for (Job& j : running_)
+        j.edits = editsOf(j.key);  // made from the labels as they are now
     runToken_ = std::make_shared<const int>(0);
     // The worker holds the study; the label boxes are made once (by the first run) and kept.
     task_.start([this, context = context_, token = runToken_, study = study_, extents = extents_,
@@ -141,6 +185,9 @@ void SegmentPreparer::deliver(Result&& r) {
     }
     std::vector<render::DataKey> failedKeys;
     if (r.field) {
+        for (const Job& j : running_)
+            if (j.key == r.key)
+                madeFrom_[r.key] = j.edits;
         ready_.emplace_back(r.key, std::move(*r.field));
     } else {
         failedKeys.push_back(r.key);

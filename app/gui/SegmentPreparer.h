@@ -13,6 +13,7 @@
 
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -43,6 +44,10 @@ class SegmentPreparer {
 
     // Another study: what was made or is being made for the previous one is dropped.
     void setStudy(std::shared_ptr<const Study> study);
+    // The same study with the segments `changed` (label values) edited: every layer showing any
+    // of them is made again at the next prepare() though the renderer has its surface (shown
+    // until the new one is ready); the others and their distance fields stay.
+    void setStudySegments(std::shared_ptr<const Study> study, const std::vector<int>& changed);
     // Queues the segment layers of s that `has` lacks and that are not queued yet, and starts on
     // them. Throws InputError when the study has no label map.
     void prepare(const render::ViewSettings& s,
@@ -59,6 +64,7 @@ class SegmentPreparer {
         render::DataKey key;
         std::vector<int> labels;
         QString name;
+        long edits = 0;  // editsOf(key) when the run that makes it started
     };
     // A step of one segment, handed over from the worker as soon as it is made: its indicator
     // (or why it could not be made), later its distance field.
@@ -78,6 +84,8 @@ class SegmentPreparer {
     void runEnded(std::shared_ptr<const seg::LabelExtents> extents);
     void failed(const QString& error);
     QString pendingNames() const;
+    // How often the key's labels were edited in this study (setStudySegments).
+    long editsOf(const render::DataKey& key) const;
 
     QObject* context_;
     Handlers handlers_;
@@ -90,6 +98,8 @@ class SegmentPreparer {
     std::shared_ptr<const int> runToken_;
     std::vector<std::pair<render::DataKey, Volume>> ready_;
     DistanceFields distances_;
+    std::map<int, long> edits_;                 // label value -> times edited
+    std::map<render::DataKey, long> madeFrom_;  // editsOf(key) of the surface handed over
     BackgroundTask<Prepared> task_;
 };
 

@@ -264,6 +264,27 @@ void SliceDock::setSegmentStyles(const std::vector<Segment>& segments) {
         v->setSegmentStyles(segments);
 }
 
+void SliceDock::setStudySegments(const std::shared_ptr<const Study>& study) {
+    study_ = study;
+    for (SliceView* v : views_)
+        v->setStudySegments(study);
+}
+
+void SliceDock::setSliceInput(SliceInput* input) {
+    for (SliceView* v : views_)
+        v->setInput(input);
+}
+
+void SliceDock::setMaskOverlay(const SliceMaskOverlay& overlay) {
+    for (SliceView* v : views_)
+        v->setMaskOverlay(overlay);
+}
+
+void SliceDock::refreshMaskOverlay() {
+    for (SliceView* v : views_)
+        v->refreshMaskOverlay();
+}
+
 void SliceDock::setStudy(const std::shared_ptr<const Study>& study) {
     const bool sameSeries = study && study_ &&
                             study->volume.study.sourcePath == study_->volume.study.sourcePath &&

@@ -37,6 +37,12 @@ class SliceDock : public QWidget {
     void setStudy(const std::shared_ptr<const Study>& study);
     // Every view's label overlay in the segment list's colours and opacities.
     void setSegmentStyles(const std::vector<Segment>& segments);
+    // The same study with other segments (the Segment Editor's): planes, tools, measurements stay.
+    void setStudySegments(const std::shared_ptr<const Study>& study);
+    // The Segment Editor's input and mask in every view (SliceView::setInput, setMaskOverlay).
+    void setSliceInput(SliceInput* input);
+    void setMaskOverlay(const SliceMaskOverlay& overlay);
+    void refreshMaskOverlay();
     // The planes pass through it (only a point that moved redraws them).
     void setFocusPoint(const Vec3& lps);
     // The oblique view's plane: across the 3D camera's direction of view (`grid` is the study's).

@@ -74,6 +74,21 @@ void SliceView::setStudy(std::shared_ptr<const Study> study) {
     setSegmentStyles(study_ && study_->labels ? study_->labels->segments : std::vector<Segment>{});
 }
 
+void SliceView::setStudySegments(std::shared_ptr<const Study> study) {
+    study_ = std::move(study);
+    rebuild();
+}
+
+void SliceView::setInput(SliceInput* input) {
+    input_ = input;
+    update();
+}
+
+void SliceView::setMaskOverlay(const SliceMaskOverlay& overlay) {
+    maskOverlay_ = overlay;
+    rebuild();
+}
+
 void SliceView::setSegmentStyles(const std::vector<Segment>& segments) {
     segments_ = segments;
     segmentOf_.assign(segments_.empty() ? 0 : 65536, nullptr);
@@ -238,6 +253,9 @@ void SliceView::rebuild() {
     image_ = QImage(p.width, p.height, QImage::Format_RGB32);
     image_.setDevicePixelRatio(dpr);
     std::vector<int> labelAt(labels ? std::size_t(w) * std::size_t(h) : 0, 0);
+    const seg::BitMask* mask =
+        maskOverlay_.mask && maskOverlay_.mask->dims() == grid.dims ? maskOverlay_.mask : nullptr;
+    std::vector<uint8_t> maskAt(mask ? std::size_t(w) * std::size_t(h) : 0, 0);
     const Mat3 toIndex = inverse(grid.indexToLpsMatrix());
     const Vec3 di = toIndex * (p.right * p.mmPerPixel);
     // Stretches without slices are hatched, never interpolated (docs/RENDERING.md, "No data").
@@ -263,17 +281,24 @@ void SliceView::rebuild() {
             }
             const int g = windowed(hu, window_, level_);
             row[x] = qRgb(g, g, g);
-            if (!labels)
+            if (!labels && !mask)
                 continue;
             const long i = std::lround(idx.x), j = std::lround(idx.y), k = std::lround(idx.z);
             if (i < 0 || j < 0 || k < 0 || i >= grid.dims[0] || j >= grid.dims[1] ||
                 k >= grid.dims[2])
                 continue;
+            const std::size_t at = std::size_t(y) * std::size_t(w) + std::size_t(x);
+            if (mask)
+                maskAt[at] = mask->get(int(i), int(j), int(k)) ? 1 : 0;
+            if (!labels)
+                continue;
             const std::size_t n = grid.linearIndex(int(i), int(j), int(k));
-            int value = labels->labels[n];
+            // The segment the mask overlay stands for is drawn by the mask alone.
+            const int hidden = mask ? maskOverlay_.replacesLabel : 0;
+            int value = labels->labels[n] == hidden ? 0 : labels->labels[n];
             for (std::size_t l = 0; value == 0 && l < labels->moreLayers.size(); ++l)
-                value = labels->moreLayers[l][n];
-            labelAt[std::size_t(y) * std::size_t(w) + std::size_t(x)] = value;
+                value = labels->moreLayers[l][n] == hidden ? 0 : labels->moreLayers[l][n];
+            labelAt[at] = value;
         }
     }
     if (noX1 >= noX0)
@@ -304,6 +329,29 @@ void SliceView::rebuild() {
                 row[x] = qRgb(int((1 - t) * qRed(c) + t * s->color[0]),
                               int((1 - t) * qGreen(c) + t * s->color[1]),
                               int((1 - t) * qBlue(c) + t * s->color[2]));
+            }
+        }
+    }
+    if (mask) {
+        // The editor's mask whatever the label overlay's opacity: filled at half, its border
+        // solid, so that the voxels a tool changes are seen.
+        const std::array<uint8_t, 3>& colour = maskOverlay_.color;
+        for (int y = 0; y < h; ++y) {
+            QRgb* row = reinterpret_cast<QRgb*>(image_.scanLine(y));
+            for (int x = 0; x < w; ++x) {
+                if (!maskAt[std::size_t(y) * std::size_t(w) + std::size_t(x)])
+                    continue;
+                auto out = [&](int xx, int yy) {
+                    return xx < 0 || yy < 0 || xx >= w || yy >= h ||
+                           !maskAt[std::size_t(yy) * std::size_t(w) + std::size_t(xx)];
+                };
+                const bool border =
+                    out(x - 1, y) || out(x + 1, y) || out(x, y - 1) || out(x, y + 1);
+                const double t = border ? 0.9 : 0.45;
+                const QRgb c = row[x];
+                row[x] = qRgb(int((1 - t) * qRed(c) + t * colour[0]),
+                              int((1 - t) * qGreen(c) + t * colour[1]),
+                              int((1 - t) * qBlue(c) + t * colour[2]));
             }
         }
     }
@@ -393,6 +441,8 @@ void SliceView::paintEvent(QPaintEvent*) {
     }
     if (edit_)
         drawMeasurement(painter, p, edit_->m, true);
+    if (input_)
+        input_->slicePaint(*this, painter);
     painter.setRenderHint(QPainter::Antialiasing, false);
     painter.setPen(QColor(255, 220, 0));
     QFont f = painter.font();
@@ -589,6 +639,10 @@ void SliceView::mousePressEvent(QMouseEvent* e) {
     }
     if (e->button() != Qt::LeftButton)
         return;
+    if (input_ && input_->slicePress(*this, pos)) {
+        update();
+        return;
+    }
     const Vec3 lps = lpsAtMouse(pos);
     // An angle or polygon being placed: this click fixes its point.
     if (edit_ && edit_->index < 0 &&
@@ -652,6 +706,8 @@ void SliceView::mouseMoveEvent(QMouseEvent* e) {
         const QPoint d = pos.toPoint() - dragFrom_;
         setWindowLevel(dragWindow_ + 4.0 * d.x(), dragLevel_ - 2.0 * d.y());
         emit windowLevelChanged(window_, level_);
+    } else if (input_ && input_->sliceMove(*this, pos, e->buttons() & Qt::LeftButton)) {
+        // the editor's stroke
     } else if (edit_) {
         dragEdit(lpsAtMouse(pos));
     }
@@ -665,6 +721,10 @@ void SliceView::mouseReleaseEvent(QMouseEvent* e) {
         panning_ = false;
         return;
     }
+    if (e->button() == Qt::LeftButton && input_ && input_->sliceRelease(*this, e->position())) {
+        update();
+        return;
+    }
     if (e->button() != Qt::LeftButton || !edit_)
         return;
     if (edit_->index >= 0 || edit_->m.kind == MeasurementKind::Length ||
@@ -675,6 +735,8 @@ void SliceView::mouseReleaseEvent(QMouseEvent* e) {
 void SliceView::mouseDoubleClickEvent(QMouseEvent* e) {
     if (e->button() != Qt::LeftButton)
         return;
+    if (input_ && !(e->modifiers() & Qt::ShiftModifier) && input_->slicePress(*this, e->position()))
+        return;  // a second dab or seed, not a zoom reset
     if (edit_ && edit_->index < 0 && edit_->m.kind == MeasurementKind::Polygon) {
         // The press before it placed a point at the same place: that one ends the polygon.
         edit_->m.points.pop_back();
@@ -736,6 +798,8 @@ void SliceView::keyPressEvent(QKeyEvent* e) {
 }
 
 void SliceView::leaveEvent(QEvent*) {
+    if (input_)
+        input_->sliceLeave(*this);
     cursor_.reset();
     update();
 }

@@ -22,10 +22,36 @@
 #include "app/common/Measurement.h"
 #include "app/common/SlicePlane.h"
 #include "app/common/Study.h"
+#include "segmentation/BitMask.h"
+
+class QPainter;
 
 namespace cv::app {
 
 class MeasurementStore;
+class SliceView;
+
+// An editing tool's hold on the left button and its drawing over the slice (the Segment Editor's
+// brush, seeds and scissors: app/gui/SegmentEditorInput.h). While one is set it sees the left
+// button first (Shift+left still pans); returning false leaves the event to the view.
+class SliceInput {
+  public:
+    virtual ~SliceInput() = default;
+    virtual bool slicePress(SliceView& view, QPointF pos) = 0;
+    // `held`: the left button is down.
+    virtual bool sliceMove(SliceView& view, QPointF pos, bool held) = 0;
+    virtual bool sliceRelease(SliceView& view, QPointF pos) = 0;
+    virtual void slicePaint(const SliceView& view, QPainter& painter) const = 0;
+    virtual void sliceLeave(SliceView& view) = 0;  // the cursor left the view
+};
+
+// A mask drawn over the slice in place of one segment's label colours: the segment being edited,
+// or what a tool would make of it (a preview).
+struct SliceMaskOverlay {
+    const seg::BitMask* mask = nullptr;  // on the volume's grid; the caller keeps it alive
+    std::array<uint8_t, 3> color{255, 255, 0};
+    int replacesLabel = 0;  // that label's own colours are not drawn (0: none)
+};
 
 // What a left click does in a slice view.
 enum class SliceTool { Navigate, Length, Angle, Ellipse, Polygon };
@@ -58,6 +84,13 @@ class SliceView : public QWidget {
     void setMeasurements(MeasurementStore* store);
     void setTool(SliceTool tool);
     SliceTool tool() const { return tool_; }
+    // The Segment Editor's hooks: its input (null: none) and its mask over the slice.
+    void setInput(SliceInput* input);
+    void setMaskOverlay(const SliceMaskOverlay& overlay);
+    // The overlay's mask changed in place: drawn again.
+    void refreshMaskOverlay() { rebuild(); }
+    // The same study with other segments (made or edited): the plane and the tools stay.
+    void setStudySegments(std::shared_ptr<const Study> study);
 
     // Zoom (1: the volume fits the view) and pan (mm along the plane's right and down).
     void setZoomPan(double zoom, double panRightMm, double panDownMm);
@@ -134,6 +167,8 @@ class SliceView : public QWidget {
     double zoom_ = 1, panRightMm_ = 0, panDownMm_ = 0;
     MeasurementStore* store_ = nullptr;
     SliceTool tool_ = SliceTool::Navigate;
+    SliceInput* input_ = nullptr;
+    SliceMaskOverlay maskOverlay_;
     std::optional<Edit> edit_;
     bool dirty_ = true;  // the image is out of date (rebuilt when shown)
     QImage image_;

@@ -23,6 +23,26 @@ class UndoHistory::Step : public QUndoCommand {
     bool first_ = true;
 };
 
+class UndoHistory::OtherStep : public QUndoCommand {
+  public:
+    OtherStep(UndoHistory* history, const QString& text, std::function<void()> undo,
+              std::function<void()> redo)
+        : history_(history), undo_(std::move(undo)), redo_(std::move(redo)) {
+        setText(text);
+    }
+    void undo() override { history_->run(undo_); }
+    void redo() override {
+        if (std::exchange(first_, false))
+            return;  // pushed once done
+        history_->run(redo_);
+    }
+
+  private:
+    UndoHistory* history_;
+    std::function<void()> undo_, redo_;
+    bool first_ = true;
+};
+
 UndoHistory::UndoHistory(Capture capture, Restore restore, QObject* parent)
     : QObject(parent), capture_(std::move(capture)), restore_(std::move(restore)) {
     timer_.setSingleShot(true);
@@ -75,6 +95,23 @@ void UndoHistory::redo() {
     settle();  // a change made after an undo drops the steps undone (QUndoStack::push)
     if (stack_.canRedo())
         stack_.redo();
+}
+
+void UndoHistory::pushStep(const QString& text, std::function<void()> undo,
+                           std::function<void()> redo) {
+    timer_.stop();
+    stack_.push(new OtherStep(this, text, std::move(undo), std::move(redo)));
+    last_ = capture_();  // the segment list as the step left it: no view change
+    emit changed();
+}
+
+void UndoHistory::run(const std::function<void()>& change) {
+    restoring_ = true;
+    change();
+    restoring_ = false;
+    timer_.stop();
+    last_ = capture_();
+    emit changed();
 }
 
 void UndoHistory::apply(const ViewState& s) {

@@ -2,7 +2,8 @@
 // layers (added, removed, edited), the segments' colours and opacities, the slices' window/level.
 // Each step is a snapshot of that state (a few kB: settings, not data); a burst of changes (a
 // drag, a spin box held down) becomes one step once the state has rested kSettleMs. A new study
-// starts a new history.
+// starts a new history. Steps made elsewhere join the same history in the order they were made:
+// the Segment Editor's strokes (app/gui/SegmentEditor.h), which keep their voxels themselves.
 #pragma once
 
 #include <QObject>
@@ -41,6 +42,11 @@ class UndoHistory : public QObject {
     void settle();
     void undo();
     void redo();
+    // A step made elsewhere, already done: `undo` and `redo` revert and repeat it. Call settle()
+    // before making the change, so that a view change still resting is a step of its own before
+    // it; what the step changes in the captured state (the segment list) is part of it, no view
+    // step.
+    void pushStep(const QString& text, std::function<void()> undo, std::function<void()> redo);
     bool canUndo() const { return stack_.canUndo(); }
     bool canRedo() const { return stack_.canRedo(); }
     QUndoStack* stack() { return &stack_; }
@@ -53,7 +59,9 @@ class UndoHistory : public QObject {
 
   private:
     class Step;
+    class OtherStep;
     void apply(const ViewState& s);
+    void run(const std::function<void()>& change);
 
     Capture capture_;
     Restore restore_;

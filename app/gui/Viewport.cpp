@@ -109,6 +109,7 @@ bool Viewport::applySettings() {
             renderer_->setField(key, field);
         render::ViewSettings shown = settings_;
         std::erase_if(shown.layers, [](const render::Layer& l) { return !l.visible; });
+        addPreviewSurface(shown);  // the Segment Editor's preview (ViewportEditing.cpp)
         // A drag's reduced frames leave out the costly smooth normals of coarse CT; the settled
         // frame (extracted again at full resolution anyway) has them.
         shown.smoothThickSlices = settings_.smoothThickSlices && !reduced;
@@ -259,6 +260,8 @@ void Viewport::drawOverlay() {
     c.distanceStepMm = distanceStepMm(renderer_->grid());
     QPainter painter(this);
     paintOverlay(painter, c);
+    if (editInput_)
+        editInput_->viewPaint(*this, painter);
 }
 
 QPoint Viewport::toPixels(QPoint p) const {

@@ -20,7 +20,30 @@
 #include "render/Renderer.h"
 #include "render/ViewSettings.h"
 
+class QPainter;
+
 namespace cv::app {
+
+class Viewport;
+
+// An editing tool's hold on the left button and its drawing over the 3D view (the Segment
+// Editor's sphere brush, seeds and scissors: app/gui/SegmentEditorInput.h). While one is set it
+// sees the left button first; returning false leaves the event to the view (orbit, pin).
+class ViewportInput {
+  public:
+    virtual ~ViewportInput() = default;
+    virtual bool viewPress(Viewport& view, QPoint pos, Qt::KeyboardModifiers modifiers) = 0;
+    virtual bool viewMove(Viewport& view, QPoint pos, bool held) = 0;
+    virtual bool viewRelease(Viewport& view, QPoint pos) = 0;
+    virtual void viewPaint(const Viewport& view, QPainter& painter) const = 0;
+};
+
+// The ray the 3D view shows under a widget position: from the eye, LPS mm.
+struct ViewRay {
+    Vec3 eye;
+    Vec3 direction;  // unit
+    Vec3 forward;    // the camera's, unit
+};
 
 class Viewport : public QOpenGLWidget {
     Q_OBJECT
@@ -78,6 +101,21 @@ class Viewport : public QOpenGLWidget {
     // What a volume must fit to be shown here (known once the GL context exists).
     seg::VolumeLimits volumeLimits() const { return volumeLimits_; }
 
+    // The Segment Editor's hooks (app/gui/ViewportEditing.cpp). Its input (null: none).
+    void setEditInput(ViewportInput* input);
+    // The nearest surface under a widget position, LPS mm (GL context made current here).
+    std::optional<Vec3> surfaceAt(QPoint widgetPos);
+    // Empty before the study's first frame.
+    std::optional<ViewRay> viewRay(QPointF widgetPos) const;
+    // The same study with these segments changed (made or edited): their surfaces and distance
+    // fields are made again on the worker thread (the old ones shown meanwhile); the CT stays.
+    void setStudySegments(std::shared_ptr<const Study> study, const std::vector<int>& changed);
+    // A surface drawn in the frame beyond the settings' layers (what a tool would make), from its
+    // smoothed indicator (seg::smoothedIndicator's form); null: none. Never part of the settings.
+    void setPreviewSurface(const render::Layer& layer, std::shared_ptr<const Volume> field);
+    void clearPreviewSurface();
+    bool showsPreviewSurface() const { return bool(previewLayer_); }
+
   signals:
     void settingsChanged(const cv::render::ViewSettings& settings);
     // Under the cursor: the LPS point on the nearest surface and the HU there; empty off the data.
@@ -113,8 +151,6 @@ class Viewport : public QOpenGLWidget {
     // Starts smoothing the segment layers' indicators that the renderer lacks, off the UI thread.
     void prepareMissingSegments();
     void onSegmentsPrepared(const std::vector<render::DataKey>& failedKeys, const QString& error);
-    // The nearest surface under a widget position, LPS mm (GL context made current here).
-    std::optional<Vec3> surfaceAt(QPoint widgetPos);
     void addRulerPoint(QPoint widgetPos);
     // Over the frame: orientation letters, the distance beside the cursor, the ruler.
     void drawOverlay();
@@ -144,6 +180,10 @@ class Viewport : public QOpenGLWidget {
     std::optional<ClosestApproach> closest_;
     SegmentPreparer segments_;
     ProximityReadout proximity_;
+    ViewportInput* editInput_ = nullptr;
+    std::optional<render::Layer> previewLayer_;
+    std::shared_ptr<const Volume> previewField_;  // to upload at the next frame
+    void addPreviewSurface(render::ViewSettings& shown);
 };
 
 }  // namespace cv::app

@@ -1,5 +1,6 @@
 // The viewport's mouse: a click pins or releases the hotspot (or, with the ruler on, puts one of
-// its ends); a drag orbits or pans; the wheel zooms, Ctrl+wheel changes the focus radius
+// its ends; with a Segment Editor tool on, the left button is the tool's: ViewportInput); a drag
+// orbits or pans; the wheel zooms, Ctrl+wheel changes the focus radius
 // (app/gui/CameraControl.h); a move without buttons moves the hotspot and the cursor readout.
 #include <QMouseEvent>
 #include <QWheelEvent>
@@ -11,6 +12,9 @@
 namespace cv::app {
 
 void Viewport::mousePressEvent(QMouseEvent* e) {
+    if (e->button() == Qt::LeftButton && editInput_ &&
+        editInput_->viewPress(*this, e->position().toPoint(), e->modifiers()))
+        return;  // a Segment Editor tool's stroke, seed or cut
     if (e->button() == Qt::LeftButton || e->button() == Qt::MiddleButton) {
         dragStart_ = e->position().toPoint();
         pressAt_ = dragStart_;
@@ -26,6 +30,12 @@ void Viewport::mouseReleaseEvent(QMouseEvent* e) {
     }
     if (e->button() != Qt::LeftButton)
         return;
+    if (editInput_ && editInput_->viewRelease(*this, e->position().toPoint())) {
+        pressAt_.reset();
+        dragStart_.reset();
+        update();
+        return;
+    }
     // A click without a drag pins the hotspot there, or releases it (with the ruler on: puts an
     // end).
     if (pressAt_ && (e->position().toPoint() - *pressAt_).manhattanLength() < 3) {
@@ -44,6 +54,10 @@ void Viewport::mouseReleaseEvent(QMouseEvent* e) {
 
 void Viewport::mouseMoveEvent(QMouseEvent* e) {
     const QPoint pos = e->position().toPoint();
+    if (editInput_ && editInput_->viewMove(*this, pos, e->buttons() & Qt::LeftButton)) {
+        update();
+        return;
+    }
     if (dragStart_ && (e->buttons() & (Qt::LeftButton | Qt::MiddleButton)) &&
         (pos - *dragStart_).manhattanLength() >= 3) {
         const QPoint d = pos - *dragStart_;

@@ -76,7 +76,16 @@ void MainWindow::buildEditMenu() {
     redo->setObjectName("redoAction");
     redo->setShortcuts({QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z), QKeySequence::Redo});
     edit->setToolTipsVisible(true);
-    undo->setToolTip("Undo the last change of the view, the layers or the segments' colours");
+    undo->setToolTip(
+        "Undo the last change of the view, the layers, the segments' colours or a Segment Editor "
+        "step");
+    // "Undo Paint", "Redo Threshold": the step the action reverts or repeats.
+    connect(history_->stack(), &QUndoStack::undoTextChanged, undo, [undo](const QString& t) {
+        undo->setText(t.isEmpty() ? QString("&Undo") : "&Undo " + QString(t).replace('&', "&&"));
+    });
+    connect(history_->stack(), &QUndoStack::redoTextChanged, redo, [redo](const QString& t) {
+        redo->setText(t.isEmpty() ? QString("&Redo") : "&Redo " + QString(t).replace('&', "&&"));
+    });
 }
 
 void MainWindow::addSegmentationActions(QMenu* file) {
