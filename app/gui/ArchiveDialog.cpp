@@ -786,18 +786,22 @@ ArchiveSender::ArchiveSender(QWidget* window)
                        },
                    .failed =
                        [this](const QString& error) {
-                           const QString message =
-                               (node_ ? naming(*node_, error) : error) + "\n(" + file_ +
-                               " is saved; File > Send Last Capture to Archive tries again)";
+                           const QString again =
+                               what_ == "the Secondary Capture"
+                                   ? "File > Send Last Capture to Archive tries again"
+                                   : "exporting it again sends it again";
+                           const QString message = (node_ ? naming(*node_, error) : error) + "\n(" +
+                                                   file_ + " is saved; " + again + ")";
                            if (auto* w = qobject_cast<QMainWindow*>(window_))
                                w->statusBar()->clearMessage();
-                           showPlainError(window_, "Cannot send the Secondary Capture", message);
+                           showPlainError(window_, "Cannot send " + what_, message);
                            emit sendFailed(message);
                        }}) {}
 
-void ArchiveSender::send(const QString& file, const ArchiveNode& node) {
+void ArchiveSender::send(const QString& file, const ArchiveNode& node, const QString& what) {
     node_ = node;
     file_ = file;
+    what_ = what;
     if (auto* w = qobject_cast<QMainWindow*>(window_))
         w->statusBar()->showMessage("Sending " + file + " to " + nodeLabel(node) + "...");
     task_.start([file, node] {

@@ -179,7 +179,9 @@ class ArchiveSender : public QObject {
     Q_OBJECT
   public:
     explicit ArchiveSender(QWidget* window);
-    void send(const QString& file, const ArchiveNode& node);
+    // `what` names the file in messages: "the Secondary Capture", "the segmentation".
+    void send(const QString& file, const ArchiveNode& node,
+              const QString& what = "the Secondary Capture");
     bool isSending() const { return task_.isRunning(); }
 
   signals:
@@ -193,7 +195,7 @@ class ArchiveSender : public QObject {
     };
     QWidget* window_;
     std::optional<ArchiveNode> node_;
-    QString file_;
+    QString file_, what_;
     BackgroundTask<Sent> task_;
 };
 

@@ -6,7 +6,7 @@ add_library(cv_gui STATIC
     # The main window, spread by what each part does (MainWindow.h lists them).
     MainWindow.cpp MainWindow.h WindowMenus.cpp WindowHelp.cpp WindowSessions.cpp WindowExports.cpp
     WindowClosestApproach.cpp WindowArchive.cpp WindowSliceViews.cpp WindowSegments.cpp
-    UndoHistory.cpp UndoHistory.h
+    WindowSegmentEditor.cpp UndoHistory.cpp UndoHistory.h
     StudyLoader.cpp StudyLoader.h BackgroundTask.h
     # The docks and dialogs.
     HotspotPanel.cpp HotspotPanel.h LayersPanel.cpp LayersPanel.h CropPanel.cpp CropPanel.h
@@ -19,7 +19,10 @@ add_library(cv_gui STATIC
     Viewport.cpp Viewport.h ViewportInput.cpp CameraControl.cpp CameraControl.h RulerTool.h
     ViewportOverlay.cpp ViewportOverlay.h CursorReadout.cpp CursorReadout.h
     SegmentPreparer.cpp SegmentPreparer.h ProximityReadout.cpp ProximityReadout.h
-    ViewportEditing.cpp)
+    ViewportEditing.cpp
+    # The Segment Editor: the dock, its edits, the mouse in the views, the 3D preview.
+    SegmentEditor.cpp SegmentEditor.h SegmentEditorTools.cpp SegmentEditorInput.cpp
+    SegmentEditorInput.h SegmentEditorPreview.cpp SegmentEditorPreview.h)
 target_link_libraries(cv_gui PUBLIC cv_appcommon cv_render Qt6::Widgets Qt6::OpenGLWidgets
                       Qt6::Concurrent PRIVATE cv_warnings)
 target_compile_definitions(cv_gui PRIVATE CLEARVIEW_VERSION="${PROJECT_VERSION}")

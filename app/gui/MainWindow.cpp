@@ -9,10 +9,12 @@
 
 #include <algorithm>
 
+#include "app/common/LayerData.h"
 #include "app/common/StudyDefaults.h"
 #include "app/gui/CropPanel.h"
 #include "app/gui/HotspotPanel.h"
 #include "app/gui/LayersPanel.h"
+#include "app/gui/SegmentEditor.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/StatusField.h"
 #include "app/gui/StudyLoader.h"
@@ -73,6 +75,7 @@ MainWindow::MainWindow(QWidget* parent)
     buildMenus();
     buildDocks();
     buildSegmentDock();
+    buildSegmentEditor();
     loader_ = new StudyLoader(this, [this] { return viewport_->volumeLimits(); });
     connect(loader_, &StudyLoader::loaded, this, &MainWindow::showStudy);
     connect(loader_, &StudyLoader::failed, this,
@@ -126,6 +129,8 @@ MainWindow::MainWindow(QWidget* parent)
 MainWindow::~MainWindow() {
     cancelLoading();
     surfaceTask_.waitForFinished();  // a surface being written is finished, not cut off
+    // The Segment Editor goes before the views it hands its mouse input to.
+    delete std::exchange(editor_, nullptr);
 }
 
 SeriesBrowser* MainWindow::seriesBrowser() const {
@@ -250,6 +255,10 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
         pendingView_ = viewport_->settings();
     study_ = std::move(loaded);
     current_ = request;
+    // A study retrieved from an archive: its exports go back there unless the user says otherwise.
+    studyFrom_ = !retrieved_.first.empty() && request.dicomFolder.rfind(retrieved_.first, 0) == 0
+                     ? retrieved_.second
+                     : QString();
     const bool fresh = !pendingView_;
     render::ViewSettings s = render::skinBonePreset();
     if (fresh) {  // else the view asked for (a session, a reload) stands as it is
@@ -257,6 +266,20 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
         fitDefaultLayersToStudy(s, study_->volume);
     } else {
         s = *std::exchange(pendingView_, std::nullopt);
+        // Segment layers follow their segments by name: a session's made segments may take other
+        // label values when made again.
+        for (render::Layer& l : s.layers) {
+            if (l.source != render::LayerSource::Segment || l.name.empty() || !study_->labels)
+                continue;
+            render::ViewSettings one;
+            one.layers = {l};
+            try {
+                resolveSegmentLayers(one, *study_, {true});
+                l.segments = one.layers.front().segments;
+            } catch (const std::exception&) {
+                // kept as it is: the frame says what it lacks
+            }
+        }
     }
     viewport_->setStudy(study_);
     slices_->setStudy(study_);
@@ -277,6 +300,7 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
     if (!notes.isEmpty())
         statusBar()->showMessage(notes, 15000);
     history_->reset();  // a new study, a new history
+    editor_->studyShown();
     emit studyLoaded();
 }
 

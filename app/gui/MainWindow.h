@@ -11,6 +11,8 @@
 //   WindowSliceViews.cpp    the slice views' layouts, tools and exports
 //   WindowSegments.cpp      File > Open Segmentation, the segment list's dock, segment names and
 //                           colours saved for Slicer, Edit > Undo/Redo
+//   WindowSegmentEditor.cpp the Segment Editor's dock, segments changed in the study shown,
+//                           File > Export Segmentation as DICOM-SEG
 // and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock.
 #pragma once
 
@@ -41,6 +43,7 @@ class StoreImporter;
 class CropPanel;
 class HotspotPanel;
 class LayersPanel;
+class SegmentEditor;
 class SeriesBrowser;
 class SliceDock;
 class SliceView;
@@ -133,6 +136,17 @@ class MainWindow : public QMainWindow {
     // an input); false with a dialog.
     bool saveSegmentNames(const QString& path);
     UndoHistory* undoHistory() const { return history_; }
+    SegmentEditor* segmentEditor() const { return editor_; }
+    // The Segment Editor's change of the study's segments: made on a copy of the study shown
+    // (what `change` throws leaves the study as it was), which is then shown, the segments
+    // `changed` (label values) made again in the 3D view and counted again in the Segments dock;
+    // segmentsChanged once done.
+    void changeSegments(const std::function<void(Study&)>& change, const std::vector<int>& changed);
+    // Every segment of the study (its label map's and those made here, in the Segments dock's
+    // names and colours) as a DICOM Segmentation filed into the source study, then (nodeName not
+    // empty) sent to that archive of File > Archive... (archiveSender() says how it went). False
+    // with a dialog.
+    bool exportSegmentation(const QString& path, const QString& nodeName = {});
 
     // The studies opened last, newest first (File > Open Recent; kept across runs in
     // $XDG_CONFIG_HOME/ClearView/recent-studies.json). Each study shown completely is added.
@@ -153,6 +167,7 @@ class MainWindow : public QMainWindow {
     void meshAdded();
     void meshFailed(const QString& message);
     void segmentationOpened();
+    void segmentsChanged();  // changeSegments() is done
 
   private:
     // The outcome of a background surface export.
@@ -164,9 +179,13 @@ class MainWindow : public QMainWindow {
     void buildMenus();
     void buildRecentMenu(QMenu* file);
     void buildArchiveMenu(QMenu* file);
-    // Which archive to send the Secondary Capture to: "" none, nullopt cancelled.
-    std::optional<QString> askArchiveToSend();
-    bool sendToArchive(const QString& file, const QString& nodeName);
+    // Which archive to send an export to (`preferred` chosen first, else the last one): "" none,
+    // nullopt cancelled.
+    std::optional<QString> askArchiveToSend(const QString& title = "Export DICOM Secondary Capture",
+                                            const QString& preferred = {});
+    // `what` names the file in messages ("the Secondary Capture").
+    bool sendToArchive(const QString& file, const QString& nodeName,
+                       const QString& what = "the Secondary Capture");
     void sendLastCaptureDialog();
     void buildHelpMenu();
     void buildSliceMenu(QMenu* view);  // WindowSliceViews.cpp
@@ -192,6 +211,8 @@ class MainWindow : public QMainWindow {
     void closestApproachFound(const ClosestApproach& c);
     bool showsMesh(const QString& path) const;  // a mesh layer of the view reads path
     void buildSegmentDock();
+    void buildSegmentEditor();  // WindowSegmentEditor.cpp
+    void exportSegmentationDialog();
     void buildEditMenu();
     void addSegmentationActions(QMenu* file);
     void segmentationRead(StudyLabels&& labels, const StudyRequest& request);
@@ -228,6 +249,12 @@ class MainWindow : public QMainWindow {
     };
     BackgroundTask<SegmentationRead> segmentationTask_;  // File > Open Segmentation
     UndoHistory* history_ = nullptr;
+    SegmentEditor* editor_ = nullptr;
+    QString lastSegmentation_;  // the DICOM-SEG exported last
+    // The archive the study shown was retrieved from (File > Archive...), to send its exports
+    // back to; empty when it came from elsewhere.
+    QString studyFrom_;
+    std::pair<std::string, QString> retrieved_;  // the folder retrieved last, and from where
 };
 
 }  // namespace cv::app

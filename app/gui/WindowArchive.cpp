@@ -35,6 +35,9 @@ ArchiveDialog* MainWindow::showArchiveDialog() {
         archive_ = new ArchiveDialog(this);
         connect(archive_, &ArchiveDialog::studyRetrieved, this,
                 [this](const QString& folder, const QString& series) {
+                    // Exports of this study go back to where it came from by default.
+                    if (const std::optional<ArchiveNode> from = archive_->selectedNode())
+                        retrieved_ = {folder.toStdString(), QString::fromStdString(from->name)};
                     // As a folder open: a study of several series shows the series browser.
                     if (series.isEmpty())
                         browseFolder(folder);
@@ -94,18 +97,20 @@ ArchiveSender* MainWindow::archiveSender() {
     return sender_;
 }
 
-std::optional<QString> MainWindow::askArchiveToSend() {
+std::optional<QString> MainWindow::askArchiveToSend(const QString& title,
+                                                    const QString& preferred) {
     const ArchiveNodeList list = loadArchiveNodes();
     if (list.nodes.empty())
         return QString();  // nothing configured: File > Archive... adds archives
     QDialog dialog(this);
-    dialog.setWindowTitle("Export DICOM Secondary Capture");
+    dialog.setWindowTitle(title);
     auto* form = new QFormLayout(&dialog);
     auto* to = new QComboBox(&dialog);
     to->addItem("Do not send (save the file only)");
     for (const ArchiveNode& n : list.nodes)
         to->addItem("Send to " + nodeLabel(n), QString::fromStdString(n.name));
-    const int last = to->findData(lastSendTo_);
+    const int first = preferred.isEmpty() ? -1 : to->findData(preferred);
+    const int last = first > 0 ? first : to->findData(lastSendTo_);
     to->setCurrentIndex(last > 0 ? last : 0);
     form->addRow("After saving", to);
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
@@ -118,16 +123,16 @@ std::optional<QString> MainWindow::askArchiveToSend() {
     return lastSendTo_;
 }
 
-bool MainWindow::sendToArchive(const QString& file, const QString& nodeName) {
+bool MainWindow::sendToArchive(const QString& file, const QString& nodeName, const QString& what) {
     const ArchiveNodeList list = loadArchiveNodes();
     for (const ArchiveNode& n : list.nodes)
         if (QString::fromStdString(n.name) == nodeName) {
-            archiveSender()->send(file, n);
+            archiveSender()->send(file, n, what);
             return true;
         }
     lastError_ = QString("No archive is called \"%1\" (File > Archive... lists them)%2")
                      .arg(nodeName, list.problem.isEmpty() ? "" : "\n" + list.problem);
-    showPlainError(this, "Cannot send the Secondary Capture", lastError_);
+    showPlainError(this, "Cannot send " + what, lastError_);
     return false;
 }
 

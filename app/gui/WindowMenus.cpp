@@ -77,6 +77,8 @@ void MainWindow::buildMenus() {
     file->addAction("Export DICOM Secondary &Capture...", this,
                     &MainWindow::exportSecondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+    file->addAction("Export Segmentation as DICOM-SE&G...", this,
+                    &MainWindow::exportSegmentationDialog);
     file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
     file->addAction("Send &Last Capture to Archive...", this, &MainWindow::sendLastCaptureDialog);
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);

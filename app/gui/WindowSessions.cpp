@@ -1,7 +1,9 @@
-// Sessions (a study and its view in one file, opened and saved) and presets (a view's layers and
-// settings applied to the study shown).
+// Sessions (a study and its view in one file, opened and saved, with the segments made in the
+// window beside it) and presets (a view's layers and settings applied to the study shown).
 #include <QStatusBar>
 
+#include "app/common/MadeSegments.h"
+#include "app/common/OutputPolicy.h"
 #include "app/common/Presets.h"
 #include "app/common/Session.h"
 #include "app/gui/LayersPanel.h"
@@ -39,9 +41,22 @@ bool MainWindow::saveSession(const QString& path) {
         s.study.segments =
             layers_->segmentList()->segments();  // as the user named and coloured them
     try {
-        // The file dialog has already asked before replacing a file.
-        writeOutput(path.toStdString(), protectedInputs(s.view), true,
-                    [&](const std::string& tmp) { writeSession(tmp, s, true); });
+        // The file dialog has already asked before replacing a file. Segments made here go into
+        // a .seg.nrrd beside the session (never over an input), which the session names instead
+        // of the recipes that made some of them (the file holds those too); both files appear
+        // together or neither.
+        OutputFiles out(true, protectedInputs(s.view));
+        std::string made;
+        if (study_ && !study_->made.empty()) {
+            made = madeSegmentsFileFor(path.toStdString());
+            s.study.madeSegmentsFile = made;
+            s.study.segmentRecipes.clear();
+            out.stage(made, "the session's made segments");
+            out.write(made, [&](const std::string& tmp) { writeMadeSegments(tmp, *study_); });
+        }
+        out.stage(path.toStdString(), "the session");
+        out.write(path.toStdString(), [&](const std::string& tmp) { writeSession(tmp, s, true); });
+        out.commit();
         statusBar()->showMessage("Saved " + path, 5000);
         return true;
     } catch (const std::exception& e) {
