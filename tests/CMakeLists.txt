@@ -166,9 +166,14 @@ if(TARGET cv_gui)
                           GTest::gtest ${ITK_LIBRARIES})
     gtest_discover_tests(cv_slice_views_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     # Segmentations opened in the window, the segment list, undo/redo (issue 14).
-    add_executable(cv_segment_list_gui_tests app/SegmentListGuiTest.cpp app/GuiTestMain.cpp)
-    target_link_libraries(cv_segment_list_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings
-                          GTest::gtest)
+    # The Segment Editor dock, against the CLI's --segment-add.
+    add_executable(cv_segment_list_gui_tests app/SegmentListGuiTest.cpp app/SegmentEditorGuiTest.cpp
+                   app/GuiTestMain.cpp app/RunCli.cpp support/SeriesWriter.cpp)
+    target_link_libraries(cv_segment_list_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test
+                          nlohmann_json::nlohmann_json DCMTK::dcmdata cv_warnings GTest::gtest)
+    target_compile_definitions(cv_segment_list_gui_tests PRIVATE
+                               CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
+    add_dependencies(cv_segment_list_gui_tests clearview-render)
     gtest_discover_tests(cv_segment_list_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
     add_test(NAME App.WindowShowsTheSampleAndQuits
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window.png

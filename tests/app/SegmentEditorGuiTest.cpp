@@ -1,0 +1,310 @@
+// The Segment Editor dock under Xvfb (docs/SEGMENT-EDITOR.md), driven as a user drives it: its
+// buttons and boxes, and real mouse events in the slice views.
+//  - A real adult chest (../shared/data/volumes/lidc-chest-8bit.mha) written at test time as a
+//    DICOM CT series (HU = 8 x byte - 1000): threshold 200..3000 HU then "keep the largest island"
+//    in the dock holds exactly the voxels the CLI's --segment-add makes with the same rules; Edit >
+//    Undo and Redo step through them; the Segments dock counts them; shown as the focus with
+//    distance importance; exported as DICOM-SEG it reads back with the same voxels; a session
+//    keeps it beside itself and opens it again.
+//  - The abdomen sample: a paint stroke dragged in the axial view, a scissors shape cutting part
+//    of it, each undone.
+#include <gtest/gtest.h>
+
+#include <QAction>
+#include <QApplication>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QLabel>
+#include <QLineEdit>
+#include <QMouseEvent>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QToolButton>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "GuiTestMain.h"
+#include "app/RunCli.h"
+#include "app/common/LayerData.h"
+#include "app/common/MadeSegments.h"
+#include "app/gui/LayersPanel.h"
+#include "app/gui/MainWindow.h"
+#include "app/gui/SegmentEditor.h"
+#include "app/gui/SegmentList.h"
+#include "app/gui/SliceDock.h"
+#include "app/gui/SliceView.h"
+#include "app/gui/Viewport.h"
+#include "io/VolumeReaders.h"
+#include "support/ImageCompare.h"
+#include "support/SeriesWriter.h"
+
+namespace cv::app {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Tool = SegmentEditor::Tool;
+
+fs::path outDir(const std::string& name) {
+    const fs::path d = fs::path(test::outputDir()) / "segment-editor" / name;
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+// The chest as a DICOM series: byte b -> 8 b - 1000 HU.
+fs::path chestSeries() {
+    const fs::path dir = fs::path(test::outputDir()) / "segment-editor" / "chest-series";
+    const fs::path done = dir.string() + ".written";
+    if (!fs::exists(done)) {
+        fs::remove_all(dir);
+        test::SeriesOptions o;
+        o.slope = 8;
+        o.intercept = -1000;
+        test::writeCtSeries(io::readVolumeFile(test::sharedData("volumes/lidc-chest-8bit.mha")),
+                            dir, o);
+        std::ofstream(done) << "1\n";
+    }
+    return dir;
+}
+
+// Label name -> voxels, as the CLI's --info counts them.
+std::map<std::string, std::size_t> cliVoxels(std::vector<std::string> args) {
+    args.push_back("--info");
+    const test::CliResult r = test::runCli(args);
+    EXPECT_EQ(r.status, 0) << r.err;
+    std::map<std::string, std::size_t> out;
+    if (r.status != 0)
+        return out;
+    for (const json& l : json::parse(r.out).value("labels", json::array()))
+        out[l["name"].get<std::string>()] = l["voxels"].get<std::size_t>();
+    return out;
+}
+
+void mouse(QWidget* w, QEvent::Type type, QPointF at, Qt::MouseButton button,
+           Qt::MouseButtons held) {
+    QMouseEvent e(type, at, w->mapToGlobal(at), button, held, Qt::NoModifier);
+    QApplication::sendEvent(w, &e);
+}
+
+// A left drag through these points, with the moves in between as a mouse sends them.
+void drag(QWidget* w, const std::vector<QPointF>& points) {
+    mouse(w, QEvent::MouseButtonPress, points.front(), Qt::LeftButton, Qt::LeftButton);
+    for (std::size_t i = 1; i < points.size(); ++i)
+        for (int s = 1; s <= 8; ++s)
+            mouse(w, QEvent::MouseMove, points[i - 1] + (points[i] - points[i - 1]) * (s / 8.0),
+                  Qt::NoButton, Qt::LeftButton);
+    mouse(w, QEvent::MouseButtonRelease, points.back(), Qt::LeftButton, Qt::NoButton);
+    QTest::qWait(20);
+}
+
+class SegmentEditorGuiTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        QCoreApplication::setAttribute(Qt::AA_DontUseNativeDialogs);
+        window = std::make_unique<MainWindow>();
+        window->resize(1400, 950);
+        window->show();
+        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+        v = window->viewport();
+        if (!v->graphicsError().isEmpty())
+            GTEST_SKIP() << "no OpenGL 4.5 in the window: " << v->graphicsError().toStdString();
+        editor = window->segmentEditor();
+        ASSERT_NE(editor, nullptr);
+        list = window->layersPanel()->segmentList();
+        // Its tab chosen, as a user does.
+        window->findChild<QWidget*>("segmentEditorDock")->raise();
+    }
+
+    void open(const StudyRequest& request) {
+        QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+        window->openStudy(request);
+        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }))
+            << window->lastError().toStdString();
+    }
+
+    void newSegment(const QString& name) {
+        editor->nameEdit->clear();
+        QTest::keyClicks(editor->nameEdit, name);
+        QTest::mouseClick(editor->newButton, Qt::LeftButton);
+        ASSERT_TRUE(editor->hasSegment()) << editor->message().toStdString();
+    }
+
+    void chooseTool(Tool t) {
+        QTest::mouseClick(editor->toolButtons.at(t), Qt::LeftButton);
+        ASSERT_EQ(editor->tool(), t);
+    }
+
+    void apply() {
+        ASSERT_TRUE(editor->applyButton->isEnabled());
+        QTest::mouseClick(editor->applyButton, Qt::LeftButton);
+    }
+
+    std::size_t voxels() const { return editor->mask().count(); }
+
+    // The Segments dock's voxel count of this label (0: no row).
+    std::size_t listVoxels(int value) const {
+        for (int r = 0; r < list->model()->rowCount(); ++r)
+            if (list->model()->index(r, SegmentTableModel::Label).data().toInt() == value)
+                return list->model()
+                    ->index(r, SegmentTableModel::Voxels)
+                    .data(SegmentTableModel::kSortRole)
+                    .toULongLong();
+        return 0;
+    }
+
+    void undo() { window->findChild<QAction*>("undoAction")->trigger(); }
+    void redo() { window->findChild<QAction*>("redoAction")->trigger(); }
+
+    void shot(const std::string& name) {
+        if (const char* dir = std::getenv("CV_SEGMENT_SHOTS")) {
+            QTest::qWait(200);
+            window->grab().save(QString(dir) + "/" + QString::fromStdString(name) + ".png");
+        }
+    }
+
+    std::unique_ptr<MainWindow> window;
+    Viewport* v = nullptr;
+    SegmentEditor* editor = nullptr;
+    SegmentList* list = nullptr;
+};
+
+TEST_F(SegmentEditorGuiTest, ThresholdAndIslandsAsTheCliUndoExportAndSession) {
+    const fs::path series = chestSeries();
+    StudyRequest chest;
+    chest.dicomFolder = series.string();
+    open(chest);
+    newSegment("bone");
+
+    chooseTool(Tool::Threshold);
+    editor->thresholdLoBox->setValue(200);
+    editor->thresholdHiBox->setValue(3000);  // the chest's values end below: the box stops there
+    EXPECT_EQ(editor->thresholdLo->value(), 200) << "the slider follows the box";
+    ASSERT_NE(editor->shownMask(), &editor->mask()) << "the threshold is previewed";
+    const std::size_t previewed = editor->shownMask()->count();
+    EXPECT_GT(previewed, 10000u);
+    EXPECT_LT(editor->lastPreviewMs(), 1000.0);
+    apply();
+    const std::size_t thresholded = voxels();
+    EXPECT_EQ(thresholded, previewed) << "Apply makes what the preview showed";
+    const int value = editor->segmentValue();
+    ASSERT_GT(value, 0) << editor->message().toStdString();
+    ASSERT_TRUE(waitFor([&] { return listVoxels(value) == thresholded; }))
+        << "the Segments dock counts the new segment";
+
+    chooseTool(Tool::Islands);
+    editor->islandMode->setCurrentIndex(int(SegmentEditor::IslandMode::Largest));
+    apply();
+    const std::size_t largest = voxels();
+    EXPECT_LT(largest, thresholded);
+    EXPECT_EQ(listVoxels(value), largest);
+
+    // The CLI with the same rules: the same voxels.
+    const auto cli = cliVoxels(
+        {"--dicom", series.string(), "--segment-add", "bone:threshold=200..3000:islands=largest"});
+    EXPECT_EQ(cli.at("bone"), largest);
+
+    // Edit > Undo takes the islands step back, Redo puts it again.
+    undo();
+    EXPECT_EQ(voxels(), thresholded);
+    EXPECT_EQ(listVoxels(value), thresholded);
+    EXPECT_LT(editor->lastUndoMs(), 2000.0);
+    std::cout << "chest bone: threshold " << thresholded << " voxels, largest island " << largest
+              << "; preview " << editor->lastPreviewMs() << " ms, undo " << editor->lastUndoMs()
+              << " ms\n";
+    redo();
+    EXPECT_EQ(voxels(), largest);
+    EXPECT_EQ(listVoxels(value), largest);
+
+    // Shown as the focus with distance importance, at once.
+    QTest::mouseClick(editor->showFocusButton, Qt::LeftButton);
+    const render::ViewSettings s = v->settings();
+    EXPECT_EQ(s.importance, render::ImportanceMode::Distance);
+    EXPECT_TRUE(std::any_of(s.layers.begin(), s.layers.end(), [&](const render::Layer& l) {
+        return l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment &&
+               l.segments == std::vector<int>{value} && l.visible;
+    }));
+    ASSERT_TRUE(waitFor([&] { return v->hasRenderedVolume(); }));
+    shot("editor-chest-bone");
+
+    // DICOM-SEG: read back through our reader with the same voxels.
+    const fs::path d = outDir("chest");
+    const std::string seg = (d / "bone-seg.dcm").string();
+    ASSERT_TRUE(window->exportSegmentation(QString::fromStdString(seg)))
+        << window->lastError().toStdString();
+    EXPECT_EQ(cliVoxels({"--dicom", series.string(), "--labels", seg})["bone"], largest);
+
+    // A session keeps it beside itself (never in the series' folder) and opens it again.
+    const std::string session = (d / "bone-session.json").string();
+    ASSERT_TRUE(window->saveSession(QString::fromStdString(session)));
+    const std::string kept = madeSegmentsFileFor(session);
+    EXPECT_TRUE(fs::is_regular_file(kept)) << kept;
+    EXPECT_EQ(fs::path(kept).parent_path(), d);
+    for (const auto& e : fs::directory_iterator(series))
+        EXPECT_EQ(e.path().extension(), ".dcm") << "nothing written into the input";
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    window->openSession(QString::fromStdString(session));
+    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }))
+        << window->lastError().toStdString();
+    EXPECT_EQ(studySegmentMask(*window->study(), "bone").count(), largest);
+    const int reopened = findSegment(*window->study()->labels, "bone");
+    EXPECT_EQ(listVoxels(reopened), largest);
+    ASSERT_GT(editor->segmentBox->findData(reopened), -1) << "editable again";
+}
+
+TEST_F(SegmentEditorGuiTest, PaintStrokeAndScissorsWithTheMouseEachUndone) {
+    StudyRequest abdomen;
+    abdomen.sample = "abdomen";
+    open(abdomen);
+    newSegment("blob");
+    chooseTool(Tool::Paint);
+    editor->brushRadius->setValue(10);
+    SliceView* axial = window->sliceDock()->view(SliceOrientation::Axial);
+    ASSERT_TRUE(axial->isVisible());
+    const QPointF mid(axial->width() / 2.0, axial->height() / 2.0);
+    const double mmPerPx = axial->plane().mmPerPixel;
+    const double along = 60 / mmPerPx;  // a 60 mm stroke across
+    drag(axial, {mid - QPointF(along / 2, 0), mid + QPointF(along / 2, 0)});
+    const int value = editor->segmentValue();
+    ASSERT_GT(value, 0) << editor->message().toStdString();
+    const std::size_t painted = voxels();
+    // A disc of 10 mm swept 60 mm on one slice: 2 x 10 x 60 + pi 10^2 mm^2.
+    const Grid& g = window->study()->volume.grid;
+    const double expected = (2 * 10 * 60 + M_PI * 100) / (g.spacing.x * g.spacing.y);
+    std::cout << "paint stroke: " << painted << " voxels, " << expected << " expected\n";
+    EXPECT_NEAR(double(painted), expected, 0.15 * expected);
+    EXPECT_EQ(listVoxels(value), painted);
+    shot("editor-paint");
+
+    // Scissors: a box over the stroke's right half, erased along the view.
+    chooseTool(Tool::Scissors);
+    editor->scissorsMode->setCurrentIndex(int(SegmentEditor::ScissorsMode::EraseInside));
+    const double h = 20 / mmPerPx;
+    drag(axial, {mid + QPointF(0, -h), mid + QPointF(along, -h), mid + QPointF(along, h),
+                 mid + QPointF(0, h)});
+    const std::size_t cut = voxels();
+    EXPECT_LT(cut, painted * 7 / 10) << editor->message().toStdString();
+    EXPECT_GT(cut, painted * 3 / 10);
+    EXPECT_EQ(listVoxels(value), cut);
+
+    undo();
+    EXPECT_EQ(voxels(), painted);
+    // A view change resting between the steps (the hotspot, the distance scale) is a step of
+    // its own on the way back.
+    for (int i = 0; i < 3 && voxels() != 0; ++i)
+        undo();
+    EXPECT_EQ(voxels(), 0u);
+    for (int i = 0; i < 3 && voxels() != painted; ++i)
+        redo();
+    EXPECT_EQ(voxels(), painted);
+    EXPECT_EQ(listVoxels(value), painted);
+}
+
+}  // namespace
+}  // namespace cv::app
