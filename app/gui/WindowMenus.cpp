@@ -77,7 +77,8 @@ void MainWindow::buildMenus() {
     file->addAction("Export DICOM Secondary &Capture...", this,
                     &MainWindow::exportSecondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
-    file->addAction("Export Segmentation as DICOM-SE&G...", this,
+    // No Alt letter: every one of its letters belongs to another File entry already.
+    file->addAction("Export Segmentation as DICOM-SEG...", this,
                     &MainWindow::exportSegmentationDialog);
     file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
     file->addAction("Send &Last Capture to Archive...", this, &MainWindow::sendLastCaptureDialog);

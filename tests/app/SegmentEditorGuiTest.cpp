@@ -306,5 +306,90 @@ TEST_F(SegmentEditorGuiTest, PaintStrokeAndScissorsWithTheMouseEachUndone) {
     EXPECT_EQ(listVoxels(value), painted);
 }
 
+// The abdomen's aorta as the CLI's test makes it (tests/app/MadeSegmentsCliTest.cpp: blood at 15 to
+// 100 HU outside the organs and vessels beside it, a 3 mm opening, the part connected to a seed at
+// the aorta's centre on slice 90, a 3 mm closing), made here with the dock: Threshold with the
+// masking "outside these segments", Smooth (opening), Islands "keep the one clicked" with a click
+// in the axial view, the masking off, Smooth (closing). The same voxels as the CLI, and Dice >= 0.8
+// against TotalSegmentator's aorta. Grow's seeds are clicked too: one in the aorta previews a
+// region, one in the air is refused with a message.
+TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator) {
+    StudyRequest abdomen;
+    abdomen.sample = "abdomen";
+    open(abdomen);
+    const Vec3 seed{16, -161.3, 364.3};
+    window->sliceDock()->setFocusPoint(seed);
+    SliceView* axial = window->sliceDock()->view(SliceOrientation::Axial);
+    QTest::qWait(50);
+    auto at = [&](Vec3 lps) {
+        const auto p = axial->plane().pixelOf(lps);
+        return QPointF(p[0] + 0.5, p[1] + 0.5);
+    };
+    newSegment("grown");
+
+    // Grow: a seed clicked in the aorta previews, one in the air outside the range is refused.
+    chooseTool(Tool::Grow);
+    editor->growLo->setValue(15);
+    editor->growHi->setValue(100);
+    QTest::mouseClick(axial, Qt::LeftButton, {}, at(seed).toPoint());
+    ASSERT_EQ(editor->seeds().size(), 1u) << editor->message().toStdString();
+    ASSERT_NE(editor->shownMask(), &editor->mask()) << "previewed";
+    EXPECT_GT(editor->shownMask()->count(), 1000u);
+    // The slice's corner voxel: air.
+    const Grid& g = window->study()->volume.grid;
+    const auto k = seg::voxelAt(g, seed);
+    ASSERT_TRUE(k);
+    ASSERT_LT(window->study()->volume.at(2, 2, (*k)[2]), 15);
+    QTest::mouseClick(axial, Qt::LeftButton, {},
+                      at(g.indexToLps({2, 2, double((*k)[2])})).toPoint());
+    EXPECT_EQ(editor->seeds().size(), 1u);
+    EXPECT_TRUE(editor->messageIsError());
+    EXPECT_TRUE(editor->message().contains("outside the range")) << editor->message().toStdString();
+    QTest::mouseClick(editor->clearSeedsButton, Qt::LeftButton);
+    EXPECT_TRUE(editor->seeds().empty());
+
+    editor->maskMode->setCurrentIndex(int(SegmentEditor::MaskMode::Outside));
+    editor->maskSegments->setText(
+        "liver+spleen+stomach+inferior_vena_cava+portal_vein_and_splenic_vein+iliopsoas_left+"
+        "iliopsoas_right+iliac_vena_left+iliac_vena_right+iliac_artery_left+iliac_artery_right");
+    chooseTool(Tool::Threshold);
+    editor->thresholdLoBox->setValue(15);
+    editor->thresholdHiBox->setValue(100);
+    apply();
+    ASSERT_GT(editor->segmentValue(), 0) << editor->message().toStdString();
+    chooseTool(Tool::Smooth);
+    editor->smoothKind->setCurrentIndex(int(seg::Smoothing::Opening));
+    editor->smoothMm->setValue(3);
+    apply();
+    chooseTool(Tool::Islands);
+    editor->islandMode->setCurrentIndex(int(SegmentEditor::IslandMode::Clicked));
+    const std::size_t opened = voxels();
+    QTest::mouseClick(axial, Qt::LeftButton, {}, at(seed).toPoint());
+    ASSERT_LT(voxels(), opened) << editor->message().toStdString();
+    editor->maskMode->setCurrentIndex(int(SegmentEditor::MaskMode::Everywhere));
+    chooseTool(Tool::Smooth);
+    editor->smoothKind->setCurrentIndex(int(seg::Smoothing::Closing));
+    apply();
+    const std::size_t made = voxels();
+
+    const auto cli = cliVoxels(
+        {"--sample", "abdomen", "--segment-add",
+         "grown:threshold=15..100:minus=liver+spleen+stomach+inferior_vena_cava+"
+         "portal_vein_and_splenic_vein+iliopsoas_left+iliopsoas_right+iliac_vena_left+"
+         "iliac_vena_right+iliac_artery_left+iliac_artery_right:opening=3:seed=16,-161.3,364.3:"
+         "closing=3"});
+    EXPECT_EQ(made, cli.at("grown"));
+    seg::BitMask both = studySegmentMask(*window->study(), "aorta");
+    const std::size_t aorta = both.count();
+    seg::intersect(both, editor->mask());
+    const double dice = 2.0 * double(both.count()) / double(aorta + made);
+    EXPECT_GE(dice, 0.8);
+    std::cout << "aorta in the dock: " << made << " voxels, Dice " << dice
+              << " against TotalSegmentator's (15..100 HU)\n";
+    QTest::mouseClick(editor->showFocusButton, Qt::LeftButton);
+    ASSERT_TRUE(waitFor([&] { return v->hasRenderedVolume(); }));
+    shot("editor-aorta");
+}
+
 }  // namespace
 }  // namespace cv::app
