@@ -127,6 +127,9 @@ class SegmentEditorGuiTest : public ::testing::Test {
         window->openStudy(request);
         ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }))
             << window->lastError().toStdString();
+        // The distance scale measured on the first frame lands a turn later, as a view change of
+        // its own: before the first edit, as a user's first click comes later than that.
+        QTest::qWait(300);
     }
 
     void newSegment(const QString& name) {
@@ -295,13 +298,10 @@ TEST_F(SegmentEditorGuiTest, PaintStrokeAndScissorsWithTheMouseEachUndone) {
 
     undo();
     EXPECT_EQ(voxels(), painted);
-    // A view change resting between the steps (the hotspot, the distance scale) is a step of
-    // its own on the way back.
-    for (int i = 0; i < 3 && voxels() != 0; ++i)
-        undo();
+    undo();  // the stroke that made it
     EXPECT_EQ(voxels(), 0u);
-    for (int i = 0; i < 3 && voxels() != painted; ++i)
-        redo();
+    EXPECT_EQ(listVoxels(value), 0u);
+    redo();
     EXPECT_EQ(voxels(), painted);
     EXPECT_EQ(listVoxels(value), painted);
 }
@@ -389,6 +389,49 @@ TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator)
     QTest::mouseClick(editor->showFocusButton, Qt::LeftButton);
     ASSERT_TRUE(waitFor([&] { return v->hasRenderedVolume(); }));
     shot("editor-aorta");
+}
+
+// In the 3D view: a click with Paint puts a sphere of the brush's radius on the surface under the
+// cursor (the abdomen's skin, seen from the front); a scissors shape dragged over the view's right
+// half erases the part of it seen there, along the camera's rays; undone.
+TEST_F(SegmentEditorGuiTest, SphereBrushAndScissorsInThe3DView) {
+    StudyRequest abdomen;
+    abdomen.sample = "abdomen";
+    open(abdomen);
+    newSegment("ball");
+    chooseTool(Tool::Paint);
+    editor->brushRadius->setValue(15);
+    const QPoint c(v->width() / 2, v->height() / 2);
+    const std::optional<Vec3> hit = v->surfaceAt(c);
+    ASSERT_TRUE(hit) << "the skin under the view's centre";
+    mouse(v, QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
+    mouse(v, QEvent::MouseButtonRelease, c, Qt::LeftButton, Qt::NoButton);
+    ASSERT_GT(editor->segmentValue(), 0) << editor->message().toStdString();
+    const std::size_t ball = voxels();
+    const Grid& g = window->study()->volume.grid;
+    const double expected =
+        4.0 / 3.0 * M_PI * 15 * 15 * 15 / (g.spacing.x * g.spacing.y * g.spacing.z);
+    EXPECT_NEAR(double(ball), expected, 0.1 * expected);
+    EXPECT_LT(length(seg::maskStats(editor->mask()).centroidLps - *hit), 2.0);
+
+    chooseTool(Tool::Scissors);
+    editor->scissorsMode->setCurrentIndex(int(SegmentEditor::ScissorsMode::EraseInside));
+    drag(v, {QPointF(c) + QPointF(0, -250), QPointF(c) + QPointF(400, -250),
+             QPointF(c) + QPointF(400, 250), QPointF(c) + QPointF(0, 250)});
+    const std::size_t cut = voxels();
+    EXPECT_GT(cut, ball * 4 / 10) << editor->message().toStdString();
+    EXPECT_LT(cut, ball * 6 / 10);
+    // What is left lies to the screen's left of the ray through the centre.
+    const std::optional<ViewRay> mid = v->viewRay(QPointF(c)),
+                                 right = v->viewRay(QPointF(c) + QPointF(20, 0));
+    ASSERT_TRUE(mid && right);
+    EXPECT_LT(
+        dot(seg::maskStats(editor->mask()).centroidLps - *hit, right->direction - mid->direction),
+        0);
+    std::cout << "3D: sphere " << ball << " voxels (" << expected << " expected), " << cut
+              << " after the cut\n";
+    undo();
+    EXPECT_EQ(voxels(), ball);
 }
 
 }  // namespace
