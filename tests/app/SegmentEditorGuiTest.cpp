@@ -36,6 +36,7 @@
 #include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/SegmentEditor.h"
+#include "app/gui/SegmentEditorPreview.h"
 #include "app/gui/SegmentList.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/SliceView.h"
@@ -193,6 +194,11 @@ TEST_F(SegmentEditorGuiTest, ThresholdAndIslandsAsTheCliUndoExportAndSession) {
     const std::size_t previewed = editor->shownMask()->count();
     EXPECT_GT(previewed, 10000u);
     EXPECT_LT(editor->lastPreviewMs(), 1000.0);
+    // ... and in 3D, as a surface beyond the layers (made on a worker thread).
+    ASSERT_TRUE(waitFor(
+        [&] { return editor->surfacePreview()->made() > 0 && !editor->surfacePreview()->busy(); }));
+    EXPECT_TRUE(v->showsPreviewSurface());
+    shot("editor-chest-threshold-preview");
     apply();
     const std::size_t thresholded = voxels();
     EXPECT_EQ(thresholded, previewed) << "Apply makes what the preview showed";
@@ -233,7 +239,7 @@ TEST_F(SegmentEditorGuiTest, ThresholdAndIslandsAsTheCliUndoExportAndSession) {
         return l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment &&
                l.segments == std::vector<int>{value} && l.visible;
     }));
-    ASSERT_TRUE(waitFor([&] { return v->hasRenderedVolume(); }));
+    ASSERT_TRUE(waitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); }));
     shot("editor-chest-bone");
 
     // DICOM-SEG: read back through our reader with the same voxels.
@@ -387,7 +393,9 @@ TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator)
     std::cout << "aorta in the dock: " << made << " voxels, Dice " << dice
               << " against TotalSegmentator's (15..100 HU)\n";
     QTest::mouseClick(editor->showFocusButton, Qt::LeftButton);
-    ASSERT_TRUE(waitFor([&] { return v->hasRenderedVolume(); }));
+    EXPECT_EQ(v->settings().importance, render::ImportanceMode::Distance);
+    v->setSettings(wideOpenHotspot(v->settings(), window->study()->volume));
+    ASSERT_TRUE(waitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); }));
     shot("editor-aorta");
 }
 
