@@ -1,8 +1,9 @@
 // The window's archive (issue 15) under Xvfb, against Debian's Orthanc on loopback
 // (tests/support/Orthanc.h) holding the shared 28-slice Philips series: File > Archive...'s node
 // editor, Echo, a search shown as patient > study > series, Retrieve into the study store with a
-// progress bar (the study opens with the geometry the folder gives), the Secondary Capture sent
-// back into that study (checked through Orthanc's REST API), Cancel mid-retrieve storing nothing,
+// progress bar (the study opens with the geometry the folder gives), the Secondary Capture and a
+// Segment Editor segment as DICOM-SEG sent back into that study (checked through Orthanc's REST
+// API), Cancel mid-retrieve storing nothing,
 // and a stopped archive giving a dialog that names it. Without Orthanc: the nodes file, the
 // store's import and the series browser listing the store; a hostile DICOMweb service
 // (tests/support/HostileServer.h) whose error messages and values carry markup: every string
@@ -29,6 +30,7 @@
 #include <QTabWidget>
 #include <QTableWidget>
 #include <QTest>
+#include <QToolButton>
 #include <QTreeWidget>
 
 #include <sys/inotify.h>
@@ -43,6 +45,7 @@
 #include "app/gui/ArchiveDialog.h"
 #include "app/gui/ArchiveNodes.h"
 #include "app/gui/MainWindow.h"
+#include "app/gui/SegmentEditor.h"
 #include "app/gui/SeriesBrowser.h"
 #include "app/gui/Viewport.h"
 #include "io/net/StudyStore.h"
@@ -304,6 +307,26 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     const test::HttpReply r =
         test::http(orthanc->httpPort(), "GET", "/studies/" + id + "/instances?expand");
     EXPECT_NE(r.body.find(uid), std::string::npos) << uid;
+
+    // A segment made in the Segment Editor, sent into the same study as a DICOM Segmentation.
+    window->findChild<QWidget*>("segmentEditorDock")->raise();
+    SegmentEditor* editor = window->segmentEditor();
+    editor->nameEdit->setText("dense");
+    QTest::mouseClick(editor->newButton, Qt::LeftButton);
+    QTest::mouseClick(editor->toolButtons.at(SegmentEditor::Tool::Threshold), Qt::LeftButton);
+    editor->thresholdLoBox->setValue(200);
+    QTest::mouseClick(editor->applyButton, Qt::LeftButton);
+    ASSERT_GT(editor->segmentValue(), 0) << editor->message().toStdString();
+    QSignalSpy sentSeg(window->archiveSender(), &ArchiveSender::sent);
+    ASSERT_TRUE(window->exportSegmentation(
+        QString::fromStdString((dir / "segmentation.dcm").string()), "Test PACS"))
+        << window->lastError().toStdString();
+    ASSERT_TRUE(waitFor([&] { return sentSeg.count() > 0; }, 30000))
+        << window->lastError().toStdString();
+    EXPECT_EQ(orthanc->instancesOfStudy(folder.volume.study.studyUid), before + 2);
+    const test::HttpReply listed =
+        test::http(orthanc->httpPort(), "GET", "/studies/" + id + "/series?expand");
+    EXPECT_NE(listed.body.find("\"SEG\""), std::string::npos) << listed.body;
 }
 
 TEST_F(ArchiveGuiTest, ADicomWebServiceFindsRetrievesASeriesAndStoresTheCapture) {
@@ -381,7 +404,8 @@ TEST_F(ArchiveGuiTest, CancelMidRetrieveLeavesTheStoreWithoutTheStudy) {
     ASSERT_TRUE(waitFor([&] { return held.load(); }, 30000)) << d->status->text().toStdString();
     ASSERT_TRUE(waitFor([&] { return d->progress->value() == 1; }, 5000));
     EXPECT_TRUE(d->cancelButton->isEnabled());
-    // (28, and the Secondary Capture when the first test ran in this process and sent it.)
+    // (28, and the Secondary Capture and the Segmentation when the first test ran in this
+    // process and sent them.)
     const QString ofAll =
         QString("1 of %1").arg(orthanc->instancesOfStudy(folder.volume.study.studyUid));
     EXPECT_TRUE(d->status->text().contains(ofAll)) << d->status->text().toStdString();
