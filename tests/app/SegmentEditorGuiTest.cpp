@@ -7,7 +7,9 @@
 //    distance importance; exported as DICOM-SEG it reads back with the same voxels; a session
 //    keeps it beside itself and opens it again.
 //  - The abdomen sample: a paint stroke dragged in the axial view, a scissors shape cutting part
-//    of it, each undone.
+//    of it, each undone; its aorta made with the dock's tools (a click keeping the island) as the
+//    CLI makes it; a sphere brushed on the 3D view's skin, cut by scissors over the 3D view, then
+//    margin, hollow, fill holes and logical add.
 #include <gtest/gtest.h>
 
 #include <QAction>
@@ -284,7 +286,7 @@ TEST_F(SegmentEditorGuiTest, PaintStrokeAndScissorsWithTheMouseEachUndone) {
     ASSERT_GT(value, 0) << editor->message().toStdString();
     const std::size_t painted = voxels();
     // A disc of 10 mm swept 60 mm on one slice: 2 x 10 x 60 + pi 10^2 mm^2.
-    const Grid& g = window->study()->volume.grid;
+    const Grid g = window->study()->volume.grid;  // the study is replaced by each edit
     const double expected = (2 * 10 * 60 + M_PI * 100) / (g.spacing.x * g.spacing.y);
     std::cout << "paint stroke: " << painted << " voxels, " << expected << " expected\n";
     EXPECT_NEAR(double(painted), expected, 0.15 * expected);
@@ -342,7 +344,7 @@ TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator)
     ASSERT_NE(editor->shownMask(), &editor->mask()) << "previewed";
     EXPECT_GT(editor->shownMask()->count(), 1000u);
     // The slice's corner voxel: air.
-    const Grid& g = window->study()->volume.grid;
+    const Grid g = window->study()->volume.grid;  // the study is replaced by each edit
     const auto k = seg::voxelAt(g, seed);
     ASSERT_TRUE(k);
     ASSERT_LT(window->study()->volume.at(2, 2, (*k)[2]), 15);
@@ -401,7 +403,8 @@ TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator)
 
 // In the 3D view: a click with Paint puts a sphere of the brush's radius on the surface under the
 // cursor (the abdomen's skin, seen from the front); a scissors shape dragged over the view's right
-// half erases the part of it seen there, along the camera's rays; undone.
+// half erases the part of it seen there, along the camera's rays; undone. Then Margin, Hollow,
+// Fill holes and Logical (add) on the whole segment.
 TEST_F(SegmentEditorGuiTest, SphereBrushAndScissorsInThe3DView) {
     StudyRequest abdomen;
     abdomen.sample = "abdomen";
@@ -416,7 +419,7 @@ TEST_F(SegmentEditorGuiTest, SphereBrushAndScissorsInThe3DView) {
     mouse(v, QEvent::MouseButtonRelease, c, Qt::LeftButton, Qt::NoButton);
     ASSERT_GT(editor->segmentValue(), 0) << editor->message().toStdString();
     const std::size_t ball = voxels();
-    const Grid& g = window->study()->volume.grid;
+    const Grid g = window->study()->volume.grid;  // the study is replaced by each edit
     const double expected =
         4.0 / 3.0 * M_PI * 15 * 15 * 15 / (g.spacing.x * g.spacing.y * g.spacing.z);
     EXPECT_NEAR(double(ball), expected, 0.1 * expected);
@@ -440,6 +443,34 @@ TEST_F(SegmentEditorGuiTest, SphereBrushAndScissorsInThe3DView) {
               << " after the cut\n";
     undo();
     EXPECT_EQ(voxels(), ball);
+
+    // The tools on the whole segment: a 3 mm margin, a 2 mm shell, its cavity filled again (the
+    // same voxels as before the shell), the liver added.
+    chooseTool(Tool::Margin);
+    editor->marginMm->setValue(3);
+    const std::size_t byCore = seg::margin(editor->mask(), 3).count();
+    apply();
+    const std::size_t grown = voxels();
+    EXPECT_EQ(grown, byCore) << "the core's rule, as --segment-add's margin=3";
+    EXPECT_GT(grown, ball * 3 / 2);
+    chooseTool(Tool::Hollow);
+    editor->hollowMm->setValue(2);
+    editor->hollowSide->setCurrentIndex(int(seg::ShellSide::Inside));
+    apply();
+    EXPECT_LT(voxels(), grown * 8 / 10);
+    EXPECT_GT(voxels(), 0u);
+    chooseTool(Tool::FillHoles);
+    apply();
+    EXPECT_EQ(voxels(), grown);
+    chooseTool(Tool::Logical);
+    editor->logicalOperation->setCurrentIndex(0);  // Add
+    editor->logicalSegment->setCurrentIndex(editor->logicalSegment->findText("liver"));
+    seg::BitMask both = editor->mask();
+    seg::unite(both, studySegmentMask(*window->study(), "liver"));
+    apply();
+    EXPECT_EQ(voxels(), both.count());
+    undo();
+    EXPECT_EQ(voxels(), grown);
 }
 
 }  // namespace
