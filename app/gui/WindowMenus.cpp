@@ -77,6 +77,9 @@ void MainWindow::buildMenus() {
     file->addAction("Export DICOM Secondary &Capture...", this,
                     &MainWindow::exportSecondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
+    // No Alt letter: every one of its letters belongs to another File entry already.
+    file->addAction("Export Segmentation as DICOM-SEG...", this,
+                    &MainWindow::exportSegmentationDialog);
     file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
     file->addAction("Send &Last Capture to Archive...", this, &MainWindow::sendLastCaptureDialog);
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
