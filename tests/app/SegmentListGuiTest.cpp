@@ -166,14 +166,16 @@ TEST_F(SegmentListGuiTest, OpenedFromTheMenuTheListShowsEverySegmentWithItsVolum
     QTableView* table = list->view();
     EXPECT_GE(table->rowAt(table->viewport()->height() - 2), 15)
         << "rows visible: " << table->rowAt(table->viewport()->height() - 2);
-    // Default colours from the anatomical table by name: the liver as Slicer's terminology has it.
+    // Default colours from the anatomical table by name: the liver as Slicer's terminology has it
+    // (221 130 101), deepened to stand apart from the skin's colour (app/common/SegmentColors.h).
     const Segment* liver = nullptr;
     for (const auto& [value, name] : truth.names)
         if (name == "liver")
             liver = list->segment(value);
     ASSERT_NE(liver, nullptr);
-    EXPECT_EQ(liver->color, (std::array<uint8_t, 3>{221, 130, 101}));
-    EXPECT_EQ(liver->color, *anatomicalColor("liver"));
+    EXPECT_EQ(*anatomicalColor("liver"), (std::array<uint8_t, 3>{221, 130, 101}));
+    EXPECT_EQ(liver->color, apartFromSkin(*anatomicalColor("liver")));
+    EXPECT_GE(colorDifference(liver->color, kSkinReference), kMinSkinContrast - 1);
     if (const char* shots = std::getenv("CV_SEGMENT_SHOTS")) {  // to look at (issue 14)
         window->grab().save(QString(shots) + "/segment-list-117.png");
         QTest::keyClicks(list->searchBox(), "vertebrae");
