@@ -10,6 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(CLEARVIEW_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(CLEARVIEW_BUILD_TESTS "Build the tests" ON)
 option(CLEARVIEW_BUILD_APP "Build the Qt window" ON)
+option(CLEARVIEW_FUZZ "Build the libFuzzer targets (clang only; cmake --preset fuzz)" OFF)
 
 add_library(cv_warnings INTERFACE)
 # -Wno-restrict: GCC 12 reports a false -Wrestrict inside libstdc++ for "literal" + std::string at

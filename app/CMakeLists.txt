@@ -1,7 +1,8 @@
 
 
-# The app's embedded resources and its small file formats (transfer functions, PNG images): all
-# the GL tests and the test support need of the app (no ITK, DCMTK or VTK).
+# The app's embedded resources, its small file formats (transfer functions, PNG images) and what
+# it tells render at start (RenderSetup.h): all the GL tests and the test support need of the app (no ITK,
+# DCMTK or VTK).
 include(${CMAKE_SOURCE_DIR}/cmake/Embed.cmake)
 find_package(ZLIB REQUIRED)
 set(CV_APP_RESOURCE_FILES transfer-functions/ct-soft-tissue.json transfer-functions/ct-bone.json
@@ -10,7 +11,7 @@ set(CV_APP_RESOURCE_FILES transfer-functions/ct-soft-tissue.json transfer-functi
 cv_embed(${CMAKE_CURRENT_BINARY_DIR}/EmbeddedAppResources.cpp appResources
          ${CMAKE_SOURCE_DIR}/resources "${CV_APP_RESOURCE_FILES}" app/common/Resources.h)
 add_library(cv_appresources STATIC common/TransferFunctions.cpp common/PngFile.cpp
-            ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedAppResources.cpp)
+            common/RenderSetup.cpp ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedAppResources.cpp)
 target_link_libraries(cv_appresources PUBLIC cv_render PRIVATE cv_warnings nlohmann_json::nlohmann_json
                       PNG::PNG)
 

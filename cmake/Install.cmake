@@ -4,7 +4,7 @@
 #                                   the programs: app/common/Study.cpp samplesFolder())
 #   share/applications/clearview.desktop, share/icons/hicolor/128x128/apps/clearview.png
 #   share/man/man1/clearview-render.1 (made from the program's --help), clearview.1
-#   share/doc/clearview/            README and the licences of what is bundled
+#   share/doc/clearview/            README, LICENSE and the licences of what is bundled
 # Shaders, presets and transfer functions are built into the programs; nothing else is read.
 include(GNUInstallDirs)
 
@@ -19,7 +19,8 @@ if(TARGET clearview)
             DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 endif()
 install(DIRECTORY ${CLEARVIEW_SAMPLE_DIR}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/clearview/samples)
-install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clearview)
+install(FILES ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/LICENSE
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clearview)
 install(FILES ${CLEARVIEW_SAMPLE_DIR}/head/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clearview
         RENAME LICENSE-sample-head)
 install(FILES ${CLEARVIEW_SAMPLE_DIR}/abdomen/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clearview

@@ -4,12 +4,14 @@ add_library(cv_data STATIC data/AtomicFile.cpp data/BlockAverage.cpp data/Bounde
 target_include_directories(cv_data PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(cv_data PRIVATE cv_warnings)
 
-# cv_io: readers on top of ITK (DICOM via GDCM, NIfTI, NRRD, MetaImage), DCMTK and VTK (.vti).
+# cv_io: readers on top of ITK (DICOM via GDCM, NIfTI, NRRD, MetaImage: each reader chosen by
+# name in VolumeReaders.cpp, no format probing), DCMTK, and VTK for surfaces only (iso-surfaces,
+# normals and the STL writer: MeshReader.cpp, SurfaceExport.cpp). .vti, STL, OBJ and PLY files are
+# read by our own parsers (ImageHeaders.cpp, MeshFormats.cpp).
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM ITKIONIFTI ITKIONRRD
-             ITKIOMeta ITKIOVTK ITKImageIntensity)
+             ITKIOMeta)
 find_package(DCMTK REQUIRED CONFIG)
-find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOGeometry IOPLY FiltersCore
-             FiltersGeneral)
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore IOGeometry)
 
 find_package(ZLIB REQUIRED)
 add_library(cv_io STATIC VolumeReaders.cpp ItkGrid.cpp NrrdReader.cpp MeshReader.cpp VoxelData.cpp ImageHeaders.cpp LabelValues.cpp MeshFormats.cpp SliceGeometry.cpp SecondaryCapture.cpp
@@ -17,8 +19,7 @@ add_library(cv_io STATIC VolumeReaders.cpp ItkGrid.cpp NrrdReader.cpp MeshReader
             DicomProbe.cpp DicomSeries.cpp DicomVerify.cpp)
 target_link_libraries(cv_io PUBLIC cv_data PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod
                       DCMTK::dcmjpeg DCMTK::dcmjpls
-                      VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOGeometry VTK::IOPLY
-                      VTK::FiltersCore VTK::FiltersGeneral VTK::IOGeometry)
+                      VTK::CommonCore VTK::CommonDataModel VTK::FiltersCore VTK::IOGeometry)
 find_package(GDCM REQUIRED)
 target_include_directories(cv_io SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIRS})
 target_link_libraries(cv_io PRIVATE gdcmCommon gdcmMSFF ZLIB::ZLIB)

@@ -13,7 +13,7 @@ cv_embed(${CMAKE_CURRENT_BINARY_DIR}/EmbeddedResources.cpp resources ${CMAKE_SOU
 
 # The CPU reference renderer (the tests' oracle) is not here: tests/reference, test-only.
 add_library(cv_render STATIC
-    Camera.cpp Clipping.cpp DataKey.cpp Luts.cpp OffscreenTarget.cpp PngImage.cpp Renderer.cpp Stages.cpp
+    Camera.cpp Clipping.cpp DataKey.cpp Diagnostics.cpp Luts.cpp OffscreenTarget.cpp PngImage.cpp Renderer.cpp Stages.cpp
     ViewSettings.cpp TransferFunction.cpp VolumeTexture.cpp gl/HeadlessContext.cpp gl/ShaderProgram.cpp
     gl/ProgramCache.cpp RendererStartup.cpp
     passes/FullscreenPass.cpp passes/LayerPlan.cpp passes/LayerTargets.cpp passes/Passes.cpp

@@ -12,7 +12,7 @@ PACKAGES=(cmake ninja-build g++ pkg-config
           libcurl4-openssl-dev
           qt6-base-dev libqt6opengl6-dev libvtk9-dev libinsighttoolkit5-dev libgdcm-dev libdcmtk-dev
           libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglx-mesa0 libpng-dev
-          zlib1g-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
+          zlib1g-dev nlohmann-json3-dev libgtest-dev
           xvfb xauth imagemagick dicom3tools clang-format-14 clang-tidy-14 dpkg-dev
           libsqlite3-dev orthanc orthanc-dicomweb slurm-wlm munge jq procps iproute2
           libfreetype-dev fonts-dejavu-core libavcodec-dev libavformat-dev libswscale-dev

@@ -1,16 +1,46 @@
 find_package(GTest REQUIRED)
 find_package(Qt6 REQUIRED COMPONENTS Test)
+find_package(DCMTK REQUIRED CONFIG)
+find_package(SQLite3 REQUIRED)
 include(GoogleTest)
 
+# Test support, each file compiled once (docs/TESTING.md, "Support libraries").
 set(CV_TEST_OUTPUT ${CMAKE_BINARY_DIR}/test-output)
-add_library(cv_test_support STATIC support/ImageCompare.cpp)
+# cv_test_support: where the tests read and write (the shared data, with the skip when it is
+# absent; the output folder), image comparison against baselines. Render and the app's small file
+# formats only, so the GL tests stay free of ITK, DCMTK and VTK.
+add_library(cv_test_support STATIC support/Paths.cpp support/ImageCompare.cpp)
 target_include_directories(cv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cv_test_support PUBLIC cv_render cv_appresources PRIVATE cv_warnings)
+target_link_libraries(cv_test_support PUBLIC cv_render cv_appresources GTest::gtest PRIVATE cv_warnings)
 target_compile_definitions(cv_test_support PUBLIC
     CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}"
     CLEARVIEW_TEST_OUTPUT="${CV_TEST_OUTPUT}"
     CLEARVIEW_BASELINES="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
-    CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")
+    CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}"
+    CLEARVIEW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    CLEARVIEW_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/data/fuzz-regressions"
+    CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders")
+# cv_test_main: main() of the test programs without a window, render set up as the programs do.
+add_library(cv_test_main STATIC support/TestMain.cpp)
+target_link_libraries(cv_test_main PUBLIC cv_appresources GTest::gtest PRIVATE cv_warnings)
+# cv_test_support_app: clearview-render run as a user runs it, hostile inputs made at test time
+# (readers' corpus, DICOM, series written), DICOM checks (dciodvfy, every shared series), the
+# peers the tests start (Orthanc, hostile servers) and movies read back.
+add_library(cv_test_support_app STATIC support/RunCli.cpp support/HostileCorpus.cpp
+            support/HostileDicom.cpp support/SeriesWriter.cpp support/DicomChecks.cpp
+            support/Orthanc.cpp support/HostileServer.cpp support/MovieRead.cpp)
+target_link_libraries(cv_test_support_app PUBLIC cv_test_support cv_appcommon nlohmann_json::nlohmann_json
+                      DCMTK::dcmdata PRIVATE PkgConfig::CV_FFMPEG cv_warnings)
+target_compile_definitions(cv_test_support_app PUBLIC CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
+add_dependencies(cv_test_support_app clearview-render)
+
+# The permission tests skip as root (root reads and writes past any permission), and CI runs as
+# root: each is run again as `nobody` (support/as-non-root.sh, setpriv), where it must pass.
+function(cv_add_non_root_test name program cases labels)
+    add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/as-non-root.sh
+             $<TARGET_FILE:${program}> ${cases})
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}" SKIP_RETURN_CODE 77 TIMEOUT 120)
+endfunction()
 
 # The CPU reference renderer, the oracle of the GL tests: test-only, nothing shipped links it.
 add_library(cv_render_reference STATIC reference/ReferenceRenderer.cpp)
@@ -22,10 +52,11 @@ add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/La
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
                unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp
                unit/DataKeyTest.cpp unit/SegmentSurfaceTest.cpp unit/SegmentPrepTest.cpp unit/MeasurementTest.cpp
-               unit/StudyDefaultsTest.cpp)
-target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_warnings GTest::gtest_main)
-target_compile_definitions(cv_unit_tests PRIVATE CLEARVIEW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+               unit/StudyDefaultsTest.cpp unit/RenderSetupTest.cpp)
+target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_test_support cv_warnings cv_test_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+cv_add_non_root_test(Permissions.OutputFolder cv_unit_tests
+                     OutputFiles.AFolderOneMayNotWriteIntoIsRefusedNamingTheFile unit)
 
 # gl: the renderer (no Qt, ITK, DCMTK, VTK) and the pure segmentation algorithms: GLSL against
 # C++ twins, analytic phantoms, whole frames against the CPU reference renderer.
@@ -33,83 +64,62 @@ add_executable(cv_gl_tests gl/ShaderTwinTest.cpp gl/RendererTest.cpp gl/Referenc
                gl/GlStateTest.cpp gl/ShaderConstantsTest.cpp gl/LayerValuesTest.cpp
                gl/ProgramCacheTest.cpp)
 target_link_libraries(cv_gl_tests PRIVATE cv_render cv_render_reference cv_appresources cv_seg cv_test_support
-                      cv_warnings GTest::gtest_main)
+                      cv_warnings cv_test_main)
 gtest_discover_tests(cv_gl_tests PROPERTIES LABELS gl DISCOVERY_TIMEOUT 60)
 
 # data: readers and image baselines on ../shared/data.
 add_executable(cv_data_tests data/ReadersTest.cpp data/HostileReadersTest.cpp data/ImageTest.cpp data/SyntaxTest.cpp data/BodyMaskDataTest.cpp
-               data/HotspotTest.cpp data/TiledExportTest.cpp data/SegmentColorsTest.cpp support/HostileCorpus.cpp)
-target_link_libraries(cv_data_tests PRIVATE cv_appcommon cv_render cv_test_support cv_warnings GTest::gtest_main)
+               data/HotspotTest.cpp data/TiledExportTest.cpp data/SegmentColorsTest.cpp)
+target_link_libraries(cv_data_tests PRIVATE cv_test_support_app cv_warnings cv_test_main)
 gtest_discover_tests(cv_data_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 
 # threads: loading, cancelling and segment preparation from several threads (ThreadSanitizer:
 # scripts/tsan.sh).
 add_executable(cv_thread_tests threads/LoadingThreadsTest.cpp)
-target_link_libraries(cv_thread_tests PRIVATE cv_appcommon cv_seg cv_test_support cv_warnings GTest::gtest_main)
+target_link_libraries(cv_thread_tests PRIVATE cv_appcommon cv_seg cv_test_support cv_warnings cv_test_main)
 gtest_discover_tests(cv_thread_tests PROPERTIES LABELS threads DISCOVERY_TIMEOUT 60)
 
 # app: the CLI as a program, and the window's real widgets under Xvfb.
-find_package(DCMTK REQUIRED CONFIG)
-find_package(SQLite3 REQUIRED)
-add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFailureTest.cpp app/RunCli.cpp app/OutputsTest.cpp
+add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFailureTest.cpp app/OutputsTest.cpp
                app/ClosestCliTest.cpp app/SegmentStlCliTest.cpp)
-target_link_libraries(cv_cli_tests PRIVATE cv_test_support cv_appcommon nlohmann_json::nlohmann_json DCMTK::dcmdata cv_warnings
-                      GTest::gtest_main)
-target_compile_definitions(cv_cli_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>"
-                           CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders"
-                           CLEARVIEW_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/data/fuzz-regressions")
-add_dependencies(cv_cli_tests clearview-render)
+target_link_libraries(cv_cli_tests PRIVATE cv_test_support_app cv_warnings cv_test_main)
 gtest_discover_tests(cv_cli_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
+cv_add_non_root_test(Permissions.UnreadableVolume cv_cli_tests BadInput.UnreadableFile app)
 
-# Report images (issue 14): annotations, header, Secondary Captures of every shared series, movies.
-add_executable(cv_report_tests app/ReportImageTest.cpp app/RunCli.cpp support/MovieRead.cpp)
-target_link_libraries(cv_report_tests PRIVATE cv_appcommon cv_test_support nlohmann_json::nlohmann_json
-                      DCMTK::dcmdata PkgConfig::CV_FFMPEG cv_warnings GTest::gtest_main)
-target_compile_definitions(cv_report_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
-add_dependencies(cv_report_tests clearview-render)
+# Report images: annotations, header, Secondary Captures of every shared series, movies.
+add_executable(cv_report_tests app/ReportImageTest.cpp)
+target_link_libraries(cv_report_tests PRIVATE cv_test_support_app cv_warnings cv_test_main)
 gtest_discover_tests(cv_report_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
 
-# Hostile DICOM made at test time from the shared series (issue 17), through the library and the CLI.
-add_executable(cv_dicom_tests data/DicomHostileTest.cpp app/RunCli.cpp support/HostileDicom.cpp
-               app/LargeStudyMemoryTest.cpp data/HonestPicturesTest.cpp support/SeriesWriter.cpp)
-target_link_libraries(cv_dicom_tests PRIVATE cv_appcommon cv_test_support DCMTK::dcmdata cv_warnings GTest::gtest_main)
-target_compile_definitions(cv_dicom_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
-add_dependencies(cv_dicom_tests clearview-render)
+# Hostile DICOM made at test time from the shared series, through the library and the CLI.
+add_executable(cv_dicom_tests data/DicomHostileTest.cpp app/LargeStudyMemoryTest.cpp data/HonestPicturesTest.cpp)
+target_link_libraries(cv_dicom_tests PRIVATE cv_test_support_app cv_warnings cv_test_main)
 gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
+cv_add_non_root_test(Permissions.UnreadableSlice cv_dicom_tests
+                     DicomHostile.UnreadableSliceIsNamedAsUnreadable data)
 
-# archive: clearview-render against its own Orthanc on loopback (issue 15). One process for the
-# whole binary: the fixture starts one Orthanc for every test and stops it at the end.
-add_executable(cv_archive_tests archive/ArchiveTest.cpp app/RunCli.cpp support/Orthanc.cpp
-               support/HostileServer.cpp)
-target_link_libraries(cv_archive_tests PRIVATE cv_net cv_test_support nlohmann_json::nlohmann_json cv_warnings
-                      GTest::gtest_main)
-target_compile_definitions(cv_archive_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
-add_dependencies(cv_archive_tests clearview-render)
+# archive: clearview-render against its own Orthanc on loopback. One process for the whole
+# binary: the fixture starts one Orthanc for every test and stops it at the end.
+add_executable(cv_archive_tests archive/ArchiveTest.cpp)
+target_link_libraries(cv_archive_tests PRIVATE cv_net cv_test_support_app cv_warnings cv_test_main)
 add_test(NAME Archive.Orthanc COMMAND cv_archive_tests)
 set_tests_properties(Archive.Orthanc PROPERTIES LABELS "app;archive" TIMEOUT 300 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 # Damaged study stores through the CLI, against its own Orthanc (--store-check, --store-rebuild,
 # fetched again): one process, one Orthanc, as above.
-add_executable(cv_store_damage_tests archive/StoreDamageTest.cpp app/RunCli.cpp support/Orthanc.cpp)
-target_link_libraries(cv_store_damage_tests PRIVATE cv_test_support nlohmann_json::nlohmann_json SQLite::SQLite3
-                      cv_warnings GTest::gtest_main)
-target_compile_definitions(cv_store_damage_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
-add_dependencies(cv_store_damage_tests clearview-render)
+add_executable(cv_store_damage_tests archive/StoreDamageTest.cpp)
+target_link_libraries(cv_store_damage_tests PRIVATE cv_test_support_app SQLite::SQLite3 cv_warnings cv_test_main)
 add_test(NAME Archive.StoreDamage COMMAND cv_store_damage_tests)
 set_tests_properties(Archive.StoreDamage PROPERTIES LABELS "app;archive" TIMEOUT 300
                      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 # Archives that misbehave: a hostile DICOMweb service and a silent DIMSE peer started by the test.
-add_executable(cv_hostile_archive_tests archive/HostileArchiveTest.cpp app/RunCli.cpp
-               support/Orthanc.cpp support/HostileServer.cpp)
-target_link_libraries(cv_hostile_archive_tests PRIVATE cv_net cv_test_support nlohmann_json::nlohmann_json
-                      cv_warnings GTest::gtest_main)
-target_compile_definitions(cv_hostile_archive_tests PRIVATE CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
-add_dependencies(cv_hostile_archive_tests clearview-render)
+add_executable(cv_hostile_archive_tests archive/HostileArchiveTest.cpp)
+target_link_libraries(cv_hostile_archive_tests PRIVATE cv_net cv_test_support_app cv_warnings cv_test_main)
 add_test(NAME Archive.Hostile COMMAND cv_hostile_archive_tests)
 set_tests_properties(Archive.Hostile PROPERTIES LABELS "app;archive" TIMEOUT 300)
 # The local study store and the node parser, without an archive.
-add_executable(cv_store_tests archive/StudyStoreTest.cpp archive/MultipartTest.cpp support/HostileDicom.cpp)
-target_link_libraries(cv_store_tests PRIVATE cv_net cv_io cv_test_support DCMTK::dcmdata SQLite::SQLite3 cv_warnings
-                      GTest::gtest_main)
+add_executable(cv_store_tests archive/StudyStoreTest.cpp archive/MultipartTest.cpp)
+target_link_libraries(cv_store_tests PRIVATE cv_net cv_io cv_test_support_app SQLite::SQLite3 cv_warnings
+                      cv_test_main)
 gtest_discover_tests(cv_store_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 # batch: clearview-render --batch as a department runs it (tests/batch/batch-test.sh): continue-on-error,
@@ -125,50 +135,41 @@ endforeach()
 
 if(TARGET cv_gui)
     set(CMAKE_AUTOMOC ON)
-    add_executable(cv_gui_tests app/GuiTest.cpp app/MenuGuiTest.cpp app/WindowFilesGuiTest.cpp app/GuiTestMain.cpp app/RunCli.cpp support/HostileCorpus.cpp support/HostileDicom.cpp)
-    target_link_libraries(cv_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test DCMTK::dcmdata cv_warnings
-                          GTest::gtest)
-    target_compile_definitions(cv_gui_tests PRIVATE CLEARVIEW_SHADER_SOURCE_DIR="${CMAKE_SOURCE_DIR}/shaders"
-                               CLEARVIEW_RENDER_EXE="$<TARGET_FILE:clearview-render>")
-    add_dependencies(cv_gui_tests clearview-render)
-    # Without a DISPLAY the binaries re-run themselves under xvfb-run (tests/app/GuiTestMain.cpp).
+    # Without a DISPLAY the binaries re-run themselves under xvfb-run (tests/app/GuiTestMain.cpp,
+    # their main(), in cv_test_support_gui).
     find_program(XVFB_RUN xvfb-run REQUIRED)
-    gtest_discover_tests(cv_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
-    # Exports tile by tile with a progress bar and Cancel (issue 16).
-    add_executable(cv_export_gui_tests app/ExportGuiTest.cpp app/GuiTestMain.cpp)
-    target_link_libraries(cv_export_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
-    gtest_discover_tests(cv_export_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
-    # Report exports from the window: Secondary Capture at any size, movies, Cancel (issue 14).
-    add_executable(cv_report_gui_tests app/ReportGuiTest.cpp app/GuiTestMain.cpp support/MovieRead.cpp)
-    target_link_libraries(cv_report_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test DCMTK::dcmdata
-                          PkgConfig::CV_FFMPEG cv_warnings GTest::gtest)
-    gtest_discover_tests(cv_report_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
-    # The window's archive dialog against its own Orthanc on loopback (issue 15).
-    add_executable(cv_archive_gui_tests app/ArchiveGuiTest.cpp app/GuiTestMain.cpp support/Orthanc.cpp
-                   support/HostileServer.cpp)
-    target_link_libraries(cv_archive_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings GTest::gtest)
+    add_library(cv_test_support_gui STATIC app/GuiTestMain.cpp)
+    target_link_libraries(cv_test_support_gui PUBLIC cv_gui cv_test_support_app Qt6::Test GTest::gtest
+                          PRIVATE cv_warnings)
+    # cv_gui_test(NAME SOURCES...): one window test program, its tests labelled app.
+    function(cv_gui_test name)
+        add_executable(${name} ${ARGN})
+        target_link_libraries(${name} PRIVATE cv_test_support_gui cv_warnings)
+        gtest_discover_tests(${name} PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+    endfunction()
+    cv_gui_test(cv_gui_tests app/GuiTest.cpp app/MenuGuiTest.cpp app/WindowFilesGuiTest.cpp)
+    # Exports tile by tile with a progress bar and Cancel.
+    cv_gui_test(cv_export_gui_tests app/ExportGuiTest.cpp)
+    # Report exports from the window: Secondary Capture at any size, movies, Cancel.
+    cv_gui_test(cv_report_gui_tests app/ReportGuiTest.cpp)
+    # The window's archive dialog against its own Orthanc on loopback.
+    add_executable(cv_archive_gui_tests app/ArchiveGuiTest.cpp)
+    target_link_libraries(cv_archive_gui_tests PRIVATE cv_test_support_gui cv_warnings)
     gtest_discover_tests(cv_archive_gui_tests PROPERTIES TIMEOUT 300 DISCOVERY_TIMEOUT 120)
     # Two labels: CMake 3.25's PROPERTIES splits a list, so they are set once the tests are known.
     file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cv_archive_gui_labels.cmake
          "set_tests_properties(\${cv_archive_gui_tests_TESTS} PROPERTIES LABELS \"app;archive\")\n")
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
                  ${CMAKE_CURRENT_BINARY_DIR}/cv_archive_gui_labels.cmake)
-    # Segments shown one by one as their surfaces are ready (issue 16).
-    add_executable(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp app/GuiTestMain.cpp)
-    target_link_libraries(cv_segment_gui_tests PRIVATE cv_gui Qt6::Test cv_warnings GTest::gtest)
-    gtest_discover_tests(cv_segment_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
-    # The slice views for reading (issue 14); the CT read here with ITK itself, apart from io/.
+    # Segments shown one by one as their surfaces are ready.
+    cv_gui_test(cv_segment_gui_tests app/SegmentReadyGuiTest.cpp)
+    # The slice views for reading; the CT read here with ITK itself, apart from io/.
     find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI)
-    add_executable(cv_slice_views_gui_tests app/SliceViewsGuiTest.cpp app/GuiTestMain.cpp)
+    cv_gui_test(cv_slice_views_gui_tests app/SliceViewsGuiTest.cpp)
     target_include_directories(cv_slice_views_gui_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
-    target_link_libraries(cv_slice_views_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings
-                          GTest::gtest ${ITK_LIBRARIES})
-    gtest_discover_tests(cv_slice_views_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
-    # Segmentations opened in the window, the segment list, undo/redo (issue 14).
-    add_executable(cv_segment_list_gui_tests app/SegmentListGuiTest.cpp app/GuiTestMain.cpp)
-    target_link_libraries(cv_segment_list_gui_tests PRIVATE cv_gui cv_test_support Qt6::Test cv_warnings
-                          GTest::gtest)
-    gtest_discover_tests(cv_segment_list_gui_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 120)
+    target_link_libraries(cv_slice_views_gui_tests PRIVATE ${ITK_LIBRARIES})
+    # Segmentations opened in the window, the segment list, undo/redo.
+    cv_gui_test(cv_segment_list_gui_tests app/SegmentListGuiTest.cpp)
     add_test(NAME App.WindowShowsTheSampleAndQuits
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window.png
                      -DXVFB_RUN=${XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)
@@ -177,6 +178,9 @@ if(TARGET cv_gui)
              COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:clearview> -DOUT=${CV_TEST_OUTPUT}/window-hidpi.png
                      -DXVFB_RUN=${XVFB_RUN} -DSCALE=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/WindowScreenshot.cmake)
     set_tests_properties(App.WindowIsSharpOnHiDpi PROPERTIES LABELS app)
+    add_test(NAME App.HelpAndUsageErrorsNeedNoDisplay
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/help-test.sh $<TARGET_FILE:clearview>)
+    set_tests_properties(App.HelpAndUsageErrorsNeedNoDisplay PROPERTIES LABELS app TIMEOUT 60)
     # The window remembers its recent studies in the config folder: the tests' own.
     set_tests_properties(App.WindowShowsTheSampleAndQuits App.WindowIsSharpOnHiDpi
                          PROPERTIES ENVIRONMENT XDG_CONFIG_HOME=${CV_TEST_OUTPUT}/config)
@@ -185,3 +189,5 @@ if(TARGET cv_gui)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR})
     set_tests_properties(Install.PrefixAndDebianPackage PROPERTIES LABELS install TIMEOUT 600)
 endif()
+
+add_subdirectory(fuzz)

@@ -23,6 +23,7 @@
 #include "app/common/Movie.h"
 #include "app/common/OutputPolicy.h"
 #include "app/common/Proximity.h"
+#include "app/common/RenderSetup.h"
 #include "app/common/SegmentSurface.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
@@ -495,6 +496,7 @@ int run(const std::vector<std::string>& args) {
 int main(int argc, char** argv) {
     cv::app::reuseFreedMemory();       // app/common/MemoryPolicy.h: fewer page faults
     cv::removeTemporariesOnSignals();  // an interrupted run leaves no temporary behind
+    cv::app::setUpRender();            // the program cache folder, render's diagnostics on stderr
     try {
         return run(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const UsageError& e) {

@@ -25,3 +25,4 @@ target_compile_definitions(cv_gui PRIVATE CLEARVIEW_VERSION="${PROJECT_VERSION}"
 
 add_executable(clearview main.cpp)
 target_link_libraries(clearview PRIVATE cv_gui cv_warnings)
+target_compile_definitions(clearview PRIVATE CLEARVIEW_VERSION="${PROJECT_VERSION}")

@@ -253,8 +253,10 @@ void MainWindow::buildHelpMenu() {
             "<b>ClearView</b> " CLEARVIEW_VERSION
             "<p>Focus+context views of CT studies after Kr&uuml;ger, Schneider and Westermann, "
             "<i>ClearView: An Interactive Context Preserving Hotspot Visualization Technique</i>, "
-            "IEEE Visualization 2006.</p><p>Not for diagnosis on its own: check every measurement "
-            "against the slices.</p>");
+            "IEEE Visualization 2006.</p><p><b>For research and teaching. ClearView is not a "
+            "medical device and is not for diagnosis</b>: check every measurement against the "
+            "slices.</p><p>ClearView's code is under the BSD 3-Clause licence (LICENSE); the "
+            "bundled samples keep their own licences.</p>");
     });
 }
 

@@ -1,4 +1,5 @@
-// clearview: the ClearView desktop application.
+// clearview: the ClearView desktop application (`clearview --help` lists the options; the manual
+// page is resources/desktop/clearview.1).
 //   clearview [FOLDER|FILE] [--labels FILE] [--label-names FILE] [--sample head|abdomen]
 //             [--series UID|N] [--session FILE.json]
 // With no argument it opens the bundled sample head CT; a folder of several series opens the
@@ -6,7 +7,10 @@
 //   --screenshot FILE.png  saves the first frame that shows the study, then quits.
 //   --report-first-frame   says on stderr when the study's first frame (the low-resolution
 //                          preview) and its full frame reached the screen, in ms since launch.
+// The command line is read before the window system is opened, so --help and a usage error need
+// no display.
 #include <QApplication>
+#include <QCommandLineParser>
 #include <QFileInfo>
 #include <QSurfaceFormat>
 #include <QTimer>
@@ -22,6 +26,7 @@
 
 #include "app/common/ExitCodes.h"
 #include "app/common/MemoryPolicy.h"
+#include "app/common/RenderSetup.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
@@ -67,50 +72,69 @@ int main(int argc, char** argv) {
     QStringList args;
     for (int i = 0; i < argc; ++i)
         args << QString::fromLocal8Bit(argv[i]);
-    QApplication app(argc, argv);
-    QApplication::setApplicationName("ClearView");
+    QCommandLineParser parser;
+    parser.setApplicationDescription(
+        "ClearView: focus+context views of CT studies (Krüger, Schneider and Westermann, IEEE "
+        "Visualization 2006).\nFor research and teaching; not a medical device; not for "
+        "diagnosis.\nWithout FOLDER|FILE the bundled head sample opens.");
+    const QCommandLineOption help = parser.addHelpOption();
+    const QCommandLineOption version = parser.addVersionOption();
+    const QCommandLineOption labels("labels", "a label map over the study's grid", "FILE");
+    const QCommandLineOption labelNames("label-names", "the label map's names (TSV)", "FILE");
+    const QCommandLineOption sample("sample", "a bundled sample: head or abdomen", "NAME");
+    const QCommandLineOption series("series", "the series of the folder to open: its UID or number",
+                                    "UID|N");
+    const QCommandLineOption session("session", "a session saved by the window or the CLI", "FILE");
+    const QCommandLineOption screenshot(
+        "screenshot", "saves the first frame that shows the study as a PNG, then quits", "FILE");
+    const QCommandLineOption reportFirstFrame(
+        "report-first-frame",
+        "says on stderr when the first frame and the full frame reached the screen");
+    parser.addOptions({labels, labelNames, sample, series, session, screenshot, reportFirstFrame});
+    parser.addPositionalArgument("FOLDER|FILE",
+                                 "a DICOM folder (several series open the series browser) or a "
+                                 "volume file (NIfTI, NRRD, MetaImage, VTK image)",
+                                 "[FOLDER|FILE]");
+    if (!parser.parse(args)) {
+        std::cerr << "clearview: " << parser.errorText().toStdString()
+                  << " (clearview --help lists the options)\n";
+        return cv::app::kExitUsage;
+    }
+    if (parser.isSet(help) || parser.optionNames().contains("help-all")) {
+        // Read before the application object exists, whose name the usage line would take.
+        std::cout << parser.helpText().replace("<executable_name>", "clearview").toStdString();
+        return cv::app::kExitSuccess;
+    }
+    if (parser.isSet(version)) {
+        std::cout << "clearview " CLEARVIEW_VERSION "\n";
+        return cv::app::kExitSuccess;
+    }
 
     cv::app::StudyRequest request;
-    QString screenshot, session;
-    bool reportFirstFrame = false;
-    for (int i = 1; i < args.size(); ++i) {
-        const QString& a = args[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= args.size()) {
-                std::cerr << "clearview: " << a.toStdString() << " needs a value\n";
-                std::exit(cv::app::kExitUsage);
-            }
-            return args[++i].toStdString();
-        };
-        if (a == "--labels")
-            request.labelsFile = value();
-        else if (a == "--label-names")
-            request.labelNames = value();
-        else if (a == "--sample")
-            request.sample = value();
-        else if (a == "--series")
-            request.series = value();
-        else if (a == "--screenshot")
-            screenshot = QString::fromStdString(value());
-        else if (a == "--session")
-            session = QString::fromStdString(value());
-        else if (a == "--report-first-frame")
-            reportFirstFrame = true;
-        else if (a.startsWith("--")) {
-            std::cerr << "clearview: unknown option " << a.toStdString() << "\n";
-            return cv::app::kExitUsage;
-        } else if (QFileInfo(a).isDir())
+    request.labelsFile = parser.value(labels).toStdString();
+    request.labelNames = parser.value(labelNames).toStdString();
+    request.sample = parser.value(sample).toStdString();
+    request.series = parser.value(series).toStdString();
+    for (const QString& a : parser.positionalArguments()) {
+        if (QFileInfo(a).isDir())
             request.dicomFolder = a.toStdString();
         else
             request.volumeFile = a.toStdString();
     }
+    const QString screenshotFile = parser.value(screenshot), sessionFile = parser.value(session);
+    const bool reportFrames = parser.isSet(reportFirstFrame);
+
+    cv::app::setUpRender();
+    QApplication app(argc, argv);
+    QApplication::setApplicationName("ClearView");
+    QApplication::setApplicationVersion(CLEARVIEW_VERSION);
 
     cv::app::MainWindow window;
     window.show();
-    if (!session.isEmpty())
-        window.openSession(session);
+    if (!sessionFile.isEmpty())
+        window.openSession(sessionFile);
     else if (!request.dicomFolder.empty() && request.series.empty() && request.labelsFile.empty() &&
-             screenshot.isEmpty())
+             screenshotFile.isEmpty())
         window.browseFolder(
             QString::fromStdString(request.dicomFolder));  // several series: the browser
     else
@@ -118,7 +142,7 @@ int main(int argc, char** argv) {
 
     // When the frames reached the screen: after the widget's frame was composed and swapped.
     bool firstShown = false, fullShown = false;
-    if (reportFirstFrame)
+    if (reportFrames)
         QObject::connect(window.viewport(), &QOpenGLWidget::frameSwapped, &window, [&] {
             const cv::app::Viewport* v = window.viewport();
             const double ms = beforeMainMs + std::chrono::duration<double, std::milli>(
@@ -141,7 +165,7 @@ int main(int argc, char** argv) {
     // Both live until main returns, longer than every connection below.
     int status = 1;  // the screenshot not (yet) saved
     bool shotTaken = false;
-    if (!screenshot.isEmpty()) {
+    if (!screenshotFile.isEmpty()) {
         QObject::connect(&window, &cv::app::MainWindow::loadFailed, [&](const QString& m) {
             std::cerr << "clearview: " << m.toStdString() << "\n";
             status = cv::app::kExitInput;
@@ -153,7 +177,7 @@ int main(int argc, char** argv) {
                 return;
             shotTaken = true;
             QTimer::singleShot(0, &window, [&] {
-                if (window.viewport()->grabFramebuffer().save(screenshot))
+                if (window.viewport()->grabFramebuffer().save(screenshotFile))
                     status = cv::app::kExitSuccess;
                 app.exit(status);
             });

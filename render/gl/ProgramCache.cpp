@@ -3,15 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <system_error>
 #include <vector>
 
 #include "io/data/AtomicFile.h"
+#include "io/data/BoundedFile.h"
+#include "io/data/Error.h"
 
 namespace cv::render::gl {
 
@@ -114,20 +113,6 @@ std::string driverIdentity() {
     return glString(GL_VENDOR) + "\n" + glString(GL_RENDERER) + "\n" + glString(GL_VERSION);
 }
 
-std::string ProgramCache::folderFromEnvironment() {
-    if (const char* env = std::getenv("CLEARVIEW_PROGRAM_CACHE")) {
-        const std::string_view v = env;
-        return v.empty() || v == "off" ? std::string() : std::string(v);
-    }
-    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg == '/')
-        return std::string(xdg) + "/clearview/programs";
-    if (const char* home = std::getenv("HOME"); home && *home == '/')
-        return std::string(home) + "/.cache/clearview/programs";
-    return {};
-}
-
-ProgramCache::ProgramCache() : folder_(folderFromEnvironment()) {}
-
 ProgramCache& ProgramCache::instance() {
     static ProgramCache cache;
     return cache;
@@ -167,17 +152,21 @@ ProgramHandle ProgramCache::load(std::string_view source) {
         ++stats_.rejected;
         return ProgramHandle();
     };
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
-    if (!in)
+    std::error_code ec;
+    if (!fs::exists(fs::symlink_status(path, ec)))
         return {};  // no entry: nothing to reject
-    // The size of the file opened (another process may rename a new entry over the path).
-    const std::streamoff end = in.tellg();
-    if (end < std::streamoff(sizeof(Header)) || std::uint64_t(end) > kMaxEntryBytes)
+    // A regular file within the size limit, or no entry (io/data/BoundedFile.h): a named pipe or
+    // a device planted under the entry's name is never waited on. The bytes are those of the file
+    // opened, whatever another process renames over the path meanwhile.
+    std::string bytes;
+    try {
+        InputFile in(path, "the program cache entry", kMaxEntryBytes);
+        bytes = in.readAll();
+    } catch (const InputError&) {
         return reject();
-    const std::uint64_t size = std::uint64_t(end);
-    in.seekg(0);
-    std::string bytes(std::size_t(size), '\0');
-    if (!in.read(bytes.data(), std::streamsize(size)))
+    }
+    const std::uint64_t size = bytes.size();
+    if (size < sizeof(Header))
         return reject();
     Header h{};
     std::memcpy(&h, bytes.data(), sizeof h);
@@ -232,6 +221,12 @@ void ProgramCache::store(GLuint program, std::string_view source) {
     try {
         std::error_code ec;
         fs::create_directories(folder, ec);
+        // An entry that is no regular file (a pipe, a device or a link planted under its name) is
+        // no entry of ours: it goes, and the entry is written in its place (writeFileAtomic never
+        // writes onto such a file).
+        if (const fs::file_status st = fs::symlink_status(path, ec);
+            fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st))
+            fs::remove(path, ec);
         writeFileAtomic(path, bytes, true);
         prune(folder.string());
     } catch (const std::exception&) {

@@ -7,11 +7,13 @@
 // the entry written anew. Entries are written atomically (a temporary renamed into place,
 // io/data/AtomicFile.h), so processes sharing the folder never read half an entry.
 //
-// The folder: $CLEARVIEW_PROGRAM_CACHE when set (empty or "off": no cache), else
-// $XDG_CACHE_HOME/clearview/programs, else $HOME/.cache/clearview/programs. Without a folder, or
-// one that cannot be written, or a driver that offers no binary format (Mesa with its own shader
-// cache disabled), programs are compiled from source as before: the cache never makes a build
-// fail.
+// The folder is the application's to choose (render reads no environment): it calls setFolder()
+// before the first program is built (app/common/RenderSetup.h says where the programs keep it);
+// until then there is no cache. Entries are read as the inputs are (io/data/BoundedFile.h):
+// only a regular file of at most kMaxEntryBytes, opened without waiting, so a named pipe or a
+// device planted in the folder is an entry ignored, never a hang. Without a folder, or one that
+// cannot be written, or a driver that offers no binary format (Mesa with its own shader cache
+// disabled), programs are compiled from source as before: the cache never makes a build fail.
 #pragma once
 
 #include <epoxy/gl.h>
@@ -37,12 +39,11 @@ struct ProgramCacheStats {
 
 class ProgramCache {
   public:
-    // The process's cache, its folder taken from the environment on first use.
+    // The process's cache; no folder until the application sets one.
     static ProgramCache& instance();
-    // The folder the environment names (see above); empty: no cache.
-    static std::string folderFromEnvironment();
 
-    // Points the cache at `folder` (tests use a temporary one); empty disables it.
+    // Points the cache at `folder` (the application's choice; tests use a temporary one); empty
+    // disables it.
     void setFolder(std::string folder);
     std::string folder() const;
 
@@ -62,7 +63,7 @@ class ProgramCache {
     void resetStats();
 
   private:
-    ProgramCache();
+    ProgramCache() = default;
     mutable std::mutex mutex_;
     std::string folder_;
     bool writable_ = true;  // false after a failed write: no further attempts

@@ -4,12 +4,12 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
-#include <iostream>
 #include <iterator>
 #include <regex>
 #include <sstream>
 
 #include "io/data/Error.h"
+#include "render/Diagnostics.h"
 #include "render/Embedded.h"
 #include "render/gl/ProgramCache.h"
 #include "render/gl/ShaderConstants.h"
@@ -176,7 +176,7 @@ GLint ShaderProgram::location(const char* name) const {
     const std::string message =
         "shaders " + name_ + " have no uniform \"" + std::string(name) + "\"";
 #ifdef NDEBUG
-    std::cerr << "ClearView: " << message << " (the value is not set)\n";
+    diagnostic(message + " (the value is not set)");
 #else
     throw GraphicsError(message);
 #endif

@@ -96,7 +96,8 @@ class ArchiveGuiTest : public ::testing::Test {
         dir = fs::temp_directory_path() / ("cv-archive-gui-" + std::to_string(::getpid()));
         fs::remove_all(dir);
         fs::create_directories(dir);
-        folder = loadStudy(StudyRequest{philips(), "", "", "", "", ""});
+        if (test::haveSharedData())
+            folder = loadStudy(StudyRequest{philips(), "", "", "", "", ""});
     }
     static void TearDownTestSuite() {
         orthanc.reset();
@@ -104,6 +105,7 @@ class ArchiveGuiTest : public ::testing::Test {
     }
 
     void SetUp() override {
+        REQUIRE_SHARED_DATA();
         store = dir / ("store-" + std::to_string(count++));
         setenv("CLEARVIEW_STORE", store.c_str(), 1);
         QFile::remove(archiveNodesFile());
@@ -152,7 +154,7 @@ class ArchiveGuiTest : public ::testing::Test {
         QSignalSpy searched(d, &ArchiveDialog::searched);
         d->patientId->setText(patientId);
         QTest::mouseClick(d->searchButton, Qt::LeftButton);
-        if (!waitFor([&] { return searched.count() > 0; }, 30000))
+        if (!QTest::qWaitFor([&] { return searched.count() > 0; }, 30000))
             return -2;
         return searched.front().front().toInt();
     }
@@ -168,7 +170,9 @@ class ArchiveGuiTest : public ::testing::Test {
     static NodeEditor* addNode(ArchiveDialog* d) {
         QTest::mouseClick(d->addButton, Qt::LeftButton);
         NodeEditor* e = nullptr;
-        waitFor([&] { return (e = d->findChild<NodeEditor*>()) && e->isVisible(); });
+        if (!QTest::qWaitFor([&] { return (e = d->findChild<NodeEditor*>()) && e->isVisible(); },
+                             kWaitMs))
+            return nullptr;
         return e;
     }
     static void pressOk(NodeEditor* e) {
@@ -179,7 +183,7 @@ class ArchiveGuiTest : public ::testing::Test {
     static bool echo(ArchiveDialog* d) {
         QSignalSpy echoed(d, &ArchiveDialog::echoed);
         QTest::mouseClick(d->echoButton, Qt::LeftButton);
-        return waitFor([&] { return echoed.count() > 0; }, 30000) &&
+        return QTest::qWaitFor([&] { return echoed.count() > 0; }, 30000) &&
                echoed.front().front().toBool();
     }
     // The shared series among the study's.
@@ -194,7 +198,7 @@ class ArchiveGuiTest : public ::testing::Test {
         QSignalSpy sent(window->archiveSender(), &ArchiveSender::sent);
         const QString sc = QString::fromStdString((dir / file).string());
         if (!window->exportAndSendSecondaryCapture(sc, node) ||
-            !waitFor([&] { return sent.count() > 0; }, 30000))
+            !QTest::qWaitFor([&] { return sent.count() > 0; }, 30000))
             return {};
         return sent.front().front().toString().toStdString();
     }
@@ -222,7 +226,7 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     EXPECT_TRUE(e->problem->text().contains("is no AE title")) << e->problem->text().toStdString();
     e->aet->setText(QString::fromStdString(orthanc->aet()));
     pressOk(e);
-    ASSERT_TRUE(waitFor([&] { return d->nodes().size() == 1; }, 5000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return d->nodes().size() == 1; }, 5000));
     const ArchiveNodeList kept = loadArchiveNodes();  // kept for the next run
     ASSERT_EQ(kept.nodes.size(), 1u) << kept.problem.toStdString();
     EXPECT_EQ(kept.nodes[0].address(), orthanc->dicomNode());
@@ -257,10 +261,9 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     d->results->setCurrentItem(study);
     EXPECT_EQ(d->retrieveButton->text(), "&Retrieve");
     QTest::mouseClick(d->retrieveButton, Qt::LeftButton);
-    ASSERT_TRUE(waitFor([&] {
-        return loaded.count() > 0 || messageBox(d) || messageBox(window.get());
-    })) << d->status->text().toStdString()
-        << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor(
+        [&] { return loaded.count() > 0 || messageBox(d) || messageBox(window.get()); }, kWaitMs))
+        << d->status->text().toStdString() << window->lastError().toStdString();
     ASSERT_EQ(loaded.count(), 1) << window->lastError().toStdString();
     const Grid& got = window->study()->volume.grid;
     const Grid& want = folder.volume.grid;
@@ -287,14 +290,15 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     // Again: opened from the store, nothing fetched.
     EXPECT_EQ(d->retrieveButton->text(), "&Open from Store");
     QTest::mouseClick(d->retrieveButton, Qt::LeftButton);
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 1; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 1; }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_TRUE(d->status->text().contains("nothing fetched")) << d->status->text().toStdString();
 
     // The Secondary Capture, sent back into the same study.
     if (!window->viewport()->graphicsError().isEmpty())
         GTEST_SKIP() << "no OpenGL 4.5 for the Secondary Capture: "
                      << window->viewport()->graphicsError().toStdString();
-    ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return window->viewport()->hasRenderedVolume(); }, kWaitMs));
     const std::size_t before = orthanc->instancesOfStudy(folder.volume.study.studyUid);
     EXPECT_EQ(before, 28u);
     const std::string uid = sendCapture("capture.dcm", "Test PACS");
@@ -321,7 +325,7 @@ TEST_F(ArchiveGuiTest, ADicomWebServiceFindsRetrievesASeriesAndStoresTheCapture)
     EXPECT_TRUE(e->problem->text().startsWith("URL")) << e->problem->text().toStdString();
     e->url->setText(QString::fromStdString(orthanc->dicomWebUrl()));
     pressOk(e);
-    ASSERT_TRUE(waitFor([&] { return d->nodes().size() == 1; }, 5000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return d->nodes().size() == 1; }, 5000));
     EXPECT_EQ(loadArchiveNodes().nodes.at(0).url, orthanc->dicomWebUrl());
 
     EXPECT_TRUE(echo(d)) << d->status->text().toStdString();
@@ -337,7 +341,7 @@ TEST_F(ArchiveGuiTest, ADicomWebServiceFindsRetrievesASeriesAndStoresTheCapture)
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     d->results->setCurrentItem(series);
     QTest::mouseClick(d->retrieveButton, Qt::LeftButton);
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 || messageBox(d); }))
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0 || messageBox(d); }, kWaitMs))
         << d->status->text().toStdString();
     ASSERT_EQ(loaded.count(), 1) << window->lastError().toStdString();
     EXPECT_TRUE(d->status->text().contains("WADO-RS")) << d->status->text().toStdString();
@@ -349,7 +353,7 @@ TEST_F(ArchiveGuiTest, ADicomWebServiceFindsRetrievesASeriesAndStoresTheCapture)
 
     if (!window->viewport()->graphicsError().isEmpty())
         GTEST_SKIP() << "no OpenGL 4.5 for the Secondary Capture";
-    ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return window->viewport()->hasRenderedVolume(); }, kWaitMs));
     const std::size_t before = orthanc->instancesOfStudy(folder.volume.study.studyUid);
     ASSERT_FALSE(sendCapture("capture-web.dcm", "Test DICOMweb").empty())
         << window->lastError().toStdString();
@@ -378,8 +382,9 @@ TEST_F(ArchiveGuiTest, CancelMidRetrieveLeavesTheStoreWithoutTheStudy) {
         Qt::DirectConnection);
     QSignalSpy ended(d, &ArchiveDialog::retrieveEnded);
     QTest::mouseClick(d->retrieveButton, Qt::LeftButton);
-    ASSERT_TRUE(waitFor([&] { return held.load(); }, 30000)) << d->status->text().toStdString();
-    ASSERT_TRUE(waitFor([&] { return d->progress->value() == 1; }, 5000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return held.load(); }, 30000))
+        << d->status->text().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return d->progress->value() == 1; }, 5000));
     EXPECT_TRUE(d->cancelButton->isEnabled());
     // (28, and the Secondary Capture when the first test ran in this process and sent it.)
     const QString ofAll =
@@ -388,7 +393,7 @@ TEST_F(ArchiveGuiTest, CancelMidRetrieveLeavesTheStoreWithoutTheStudy) {
     shot(d, "archive-dialog-progress");
     QTest::mouseClick(d->cancelButton, Qt::LeftButton);
     gate.release();
-    ASSERT_TRUE(waitFor([&] { return ended.count() > 0; }, 30000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return ended.count() > 0; }, 30000));
     EXPECT_FALSE(ended.front().front().toBool());
     EXPECT_FALSE(d->progress->isTextVisible());
     EXPECT_TRUE(d->status->text().contains("nothing was stored"))
@@ -411,7 +416,7 @@ TEST_F(ArchiveGuiTest, AStoppedArchiveGivesADialogNamingIt) {
     for (QPushButton* button : {d->echoButton, d->searchButton}) {
         QTest::mouseClick(button, Qt::LeftButton);
         QMessageBox* box = nullptr;
-        ASSERT_TRUE(waitFor([&] { return (box = messageBox(d)) != nullptr; }, 30000))
+        ASSERT_TRUE(QTest::qWaitFor([&] { return (box = messageBox(d)) != nullptr; }, 30000))
             << button->text().toStdString();
         EXPECT_TRUE(box->text().contains(QString::fromStdString(orthanc->dicomNode())))
             << box->text().toStdString();
@@ -419,7 +424,8 @@ TEST_F(ArchiveGuiTest, AStoppedArchiveGivesADialogNamingIt) {
         if (button == d->echoButton)
             shot(box, "archive-stopped-echo-error");
         box->close();
-        ASSERT_TRUE(waitFor([&] { return !d->isBusy() && messageBox(d) == nullptr; }));
+        ASSERT_TRUE(
+            QTest::qWaitFor([&] { return !d->isBusy() && messageBox(d) == nullptr; }, kWaitMs));
         EXPECT_TRUE(button->isEnabled());
     }
     EXPECT_EQ(d->results->topLevelItemCount(), 0);
@@ -478,8 +484,8 @@ TEST_F(ArchiveGuiTest, ArchiveTextIsShownAsPlainTextAndLoadsNoFile) {
         SCOPED_TRACE(button->text().toStdString());
         QTest::mouseClick(button, Qt::LeftButton);
         QMessageBox* box = nullptr;
-        ASSERT_TRUE(waitFor([&] { return (box = messageBox(d)) != nullptr; }, 30000));
-        ASSERT_TRUE(waitFor([&] { return !d->isBusy(); }));
+        ASSERT_TRUE(QTest::qWaitFor([&] { return (box = messageBox(d)) != nullptr; }, 30000));
+        ASSERT_TRUE(QTest::qWaitFor([&] { return !d->isBusy(); }, kWaitMs));
         EXPECT_EQ(box->textFormat(), Qt::PlainText);
         EXPECT_TRUE(box->text().contains(QString::fromStdString(img))) << box->text().toStdString();
         EXPECT_TRUE(box->text().contains("alice:***@")) << box->text().toStdString();
@@ -490,7 +496,7 @@ TEST_F(ArchiveGuiTest, ArchiveTextIsShownAsPlainTextAndLoadsNoFile) {
         }
         shot(box, "archive-hostile-error");
         box->close();
-        ASSERT_TRUE(waitFor([&] { return messageBox(d) == nullptr; }));
+        ASSERT_TRUE(QTest::qWaitFor([&] { return messageBox(d) == nullptr; }, kWaitMs));
     }
     answer = true;
     ASSERT_EQ(search(d, "P*"), 1) << d->status->text().toStdString();
@@ -515,7 +521,7 @@ TEST_F(ArchiveGuiTest, ABadNodesFileIsADialogNamingIt) {
     f.close();
     ArchiveDialog* d = openDialog();
     QMessageBox* box = nullptr;
-    ASSERT_TRUE(waitFor([&] { return (box = messageBox(d)) != nullptr; }, 5000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return (box = messageBox(d)) != nullptr; }, 5000));
     EXPECT_TRUE(box->text().contains(archiveNodesFile())) << box->text().toStdString();
     EXPECT_TRUE(box->text().contains("node 2 (Bad)")) << box->text().toStdString();
     EXPECT_TRUE(box->text().contains("node 3 (Web)")) << box->text().toStdString();
@@ -537,9 +543,9 @@ TEST_F(ArchiveGuiTest, ImportFolderIntoStoreAndTheSeriesBrowserListsIt) {
     const int folderFiles = filesUnder(philips());
     window->importFolderIntoStore(QString::fromStdString(philips()));
     ASSERT_NE(window->storeImporter(), nullptr);
-    ASSERT_TRUE(waitFor([&] {
-        return window->storeBrowser() && window->storeBrowser()->isVisible();
-    })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor(
+        [&] { return window->storeBrowser() && window->storeBrowser()->isVisible(); }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_EQ(filesUnder(philips()), folderFiles);  // only read
     SeriesBrowser* b = window->storeBrowser();
     QTableWidget* t = b->storeTable();
@@ -554,13 +560,14 @@ TEST_F(ArchiveGuiTest, ImportFolderIntoStoreAndTheSeriesBrowserListsIt) {
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     t->selectRow(0);
     b->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Open)->click();
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_EQ(window->study()->volume.grid.dims, folder.volume.grid.dims);
     EXPECT_EQ(window->study()->volume.voxels, folder.volume.voxels);
 
     // Imported again: nothing twice.
     window->importFolderIntoStore(QString::fromStdString(philips()));
-    ASSERT_TRUE(waitFor([&] { return !window->storeImporter()->isRunning(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !window->storeImporter()->isRunning(); }, kWaitMs));
     EXPECT_EQ(io::net::StudyStore(store.string()).counts().files, 28);
 
     // A folder's own series browser lists the store beside the folder.

@@ -13,9 +13,9 @@
 #include <random>
 #include <set>
 
-#include "app/RunCli.h"
 #include "app/common/PngFile.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 
 namespace cv {
 namespace {
@@ -83,6 +83,7 @@ TEST_F(BadInput, ZeroByteAndRandomFilesNamedDcm) {
 }
 
 TEST_F(BadInput, SliceTruncatedInItsPixelData) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("truncated");
     const fs::path victim = d / "I140";
     fs::resize_file(victim, fs::file_size(victim) / 2);
@@ -93,6 +94,7 @@ TEST_F(BadInput, SliceTruncatedInItsPixelData) {
 // Debian's GDCM aborts or DCMTK throws; they must be refused, naming the file, whichever way they
 // arrive (GDCM only ever sees files DCMTK has parsed cleanly).
 TEST_F(BadInput, FilesThatAbortGdcmOrMakeDcmtkThrow) {
+    REQUIRE_SHARED_DATA();
     int files = 0;
     for (const auto& e : fs::directory_iterator(CLEARVIEW_FUZZ_REGRESSIONS)) {
         if (e.path().extension() != ".dcm")
@@ -124,6 +126,7 @@ TEST_F(BadInput, FilesThatAbortGdcmOrMakeDcmtkThrow) {
 // Patient data stays out of the console, the PNG and the session (issue 7): a series whose patient
 // is "DOE^JANE", ID "PID-4711-SECRET", rendered with every report the CLI prints.
 TEST_F(BadInput, NoPatientDataInConsoleOrImageFiles) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("patient");
     for (const auto& e : fs::directory_iterator(d))
         modify(e.path(), [](DcmDataset& ds) {
@@ -150,6 +153,7 @@ TEST_F(BadInput, NoPatientDataInConsoleOrImageFiles) {
 }
 
 TEST_F(BadInput, MatrixSizesDifferWithinASeries) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("sizes");
     modify(d / "I100", [](DcmDataset& ds) {
         ds.putAndInsertUint16(DCM_Rows, 256);
@@ -160,6 +164,7 @@ TEST_F(BadInput, MatrixSizesDifferWithinASeries) {
 }
 
 TEST_F(BadInput, NegativePixelSpacingInDicom) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("spacing");
     modify(d / "I50",
            [](DcmDataset& ds) { ds.putAndInsertString(DCM_PixelSpacing, "-0.45\\0.45"); });
@@ -167,6 +172,7 @@ TEST_F(BadInput, NegativePixelSpacingInDicom) {
 }
 
 TEST_F(BadInput, PixelModuleContradictsItsData) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("rows");
     modify(d / "I100", [](DcmDataset& ds) { ds.putAndInsertUint16(DCM_Rows, 2048); });
     expectRefused({"--dicom", d.string()},
@@ -332,6 +338,7 @@ TEST_F(BadInput, TwoOutputsNamingOneFileAreRefused) {
 }
 
 TEST_F(BadInput, NoOutputReplacesAnInputOfTheRun) {
+    REQUIRE_SHARED_DATA();
     const std::string abdomen = std::string(CLEARVIEW_SAMPLE_DIR) + "/abdomen/";
     for (const char* f : {"ct.nii.gz", "labels.nii.gz", "label-names.tsv"})
         fs::copy_file(abdomen + f, dir / f);

@@ -12,11 +12,12 @@
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctk.h>
 
-#include "app/RunCli.h"
 #include "app/common/PngFile.h"
 #include "app/common/Session.h"
 #include "render/Camera.h"
+#include "support/DicomChecks.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 
 namespace cv {
 namespace {
@@ -109,6 +110,7 @@ TEST(Cli, LayerOpacityIsTakenAndChecked) {
 }
 
 TEST(Cli, VolumeAndMeshLayers) {
+    REQUIRE_SHARED_DATA();
     const Result v = runCli({"--context", "volume,tf=ct-bone", "--focus", "iso:300", "--size",
                              "160x120", "--out", scratch("volume.png").string()});
     EXPECT_EQ(v.status, 0) << v.err;
@@ -486,14 +488,9 @@ TEST(Cli, DicomSecondaryCaptureInTheSourceStudy) {
         for (int c = 0; c < 3; ++c)
             ASSERT_EQ(pixels[3 * i + c], img.pixels[std::size_t(4 * i + c)]) << i;
     // dciodvfy (Debian's dicom3tools) finds no error in it, where the tool is installed.
-    if (std::system("command -v dciodvfy >/dev/null 2>&1") == 0) {
-        const std::string report = dcm.string() + ".dciodvfy";
-        std::system(("dciodvfy " + test::shellQuote(dcm.string()) + " >" +
-                     test::shellQuote(report) + " 2>&1")
-                        .c_str());
-        std::ifstream f(report);
-        const std::string text{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-        EXPECT_EQ(text.find("Error"), std::string::npos) << text;
+    if (test::haveDciodvfy()) {
+        const test::DciodvfyReport report = test::dciodvfy(dcm.string());
+        EXPECT_TRUE(report.errors.empty()) << report.text;
     }
     // The capture files into a DICOM study: other inputs are refused.
     EXPECT_EQ(runCli({"--sample", "abdomen", "--dicom-sc", scratch("nope.dcm").string()}).status,
@@ -555,6 +552,7 @@ TEST(Cli, LargerThanAnyScreenAndTransparent) {
 }
 
 TEST(Cli, RemoveTableShowsTheBackAndIsKeptInTheSession) {
+    REQUIRE_SHARED_DATA();
     // The 3 mm abdomen from behind: the table's rails hide its flanks. With --remove-table the
     // notice says how much went, the pixels change where the rails were (the outer thirds) and
     // hardly in the middle, where the back was visible all along; a session keeps the setting.

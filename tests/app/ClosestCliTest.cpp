@@ -7,7 +7,6 @@
 #include <cmath>
 #include <filesystem>
 
-#include "app/RunCli.h"
 #include "app/common/ClosestApproach.h"
 #include "app/common/LayerData.h"
 #include "app/common/PngFile.h"
@@ -16,6 +15,7 @@
 #include "render/Camera.h"
 #include "segmentation/SignedDistance.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 
 namespace cv {
 namespace {

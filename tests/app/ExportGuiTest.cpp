@@ -50,7 +50,7 @@ TEST_F(ExportGuiTest, CancelLeavesNoFile) {
     ASSERT_GE(values.size(), 3u);
     EXPECT_LT(values.back(), 950) << "cancelled while the tiles were rendered";
     // The window goes on drawing its own view, and a later export works.
-    EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    EXPECT_TRUE(QTest::qWaitFor([&] { return window->viewport()->hasRenderedVolume(); }, kWaitMs));
     EXPECT_TRUE(window->exportImage(path, 400, 300, false));
     EXPECT_TRUE(QFile::exists(path));
 }

@@ -32,9 +32,9 @@ class ExportWindowTest : public ::testing::Test {
             GTEST_SKIP() << "no OpenGL 4.5 in the window: "
                          << window->viewport()->graphicsError().toStdString();
         window->openStudy(StudyRequest{"", "", "", "", "", "head"});
-        ASSERT_TRUE(waitFor([&] {
-            return window->study() && window->viewport()->hasRenderedVolume();
-        })) << window->lastError().toStdString();
+        ASSERT_TRUE(QTest::qWaitFor(
+            [&] { return window->study() && window->viewport()->hasRenderedVolume(); }, kWaitMs))
+            << window->lastError().toStdString();
         dir = QDir::tempPath() + "/cv-export-gui-" + QString::number(getpid());
         QDir().mkpath(dir);
     }

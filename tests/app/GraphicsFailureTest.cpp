@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "app/RunCli.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 
 namespace cv {
 namespace {

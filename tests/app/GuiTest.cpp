@@ -41,7 +41,6 @@
 
 #include <QCheckBox>
 #include "GuiTestMain.h"
-#include "app/RunCli.h"
 #include "app/common/PngFile.h"
 #include "app/common/Presets.h"
 #include "app/common/Session.h"
@@ -60,9 +59,11 @@
 #include "app/gui/Viewport.h"
 #include "render/Camera.h"
 #include "render/Stages.h"
+#include "support/DicomChecks.h"
 #include "support/HostileCorpus.h"
 #include "support/HostileDicom.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 
 namespace cv::app {
 namespace {
@@ -92,9 +93,10 @@ class GuiTest : public ::testing::Test {
     void openHead() {
         QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
         window->openStudy(StudyRequest{});
-        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }))
+        ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
             << window->lastError().toStdString();
-        ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+        ASSERT_TRUE(
+            QTest::qWaitFor([&] { return window->viewport()->hasRenderedVolume(); }, kWaitMs));
     }
     std::unique_ptr<MainWindow> window;
 };
@@ -121,7 +123,8 @@ TEST_F(GuiTest, StudyInformationShowsWhatInfoReports) {
             info = a;
     ASSERT_TRUE(info);
     info->trigger();
-    ASSERT_TRUE(waitFor([&] { return window->findChild<StudyInfoDialog*>() != nullptr; }, 5000));
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return window->findChild<StudyInfoDialog*>() != nullptr; }, 5000));
     const auto* text =
         window->findChild<StudyInfoDialog*>()->findChild<QTextBrowser*>("studyInformation");
     ASSERT_TRUE(text);
@@ -171,7 +174,8 @@ TEST_F(GuiTest, RulerMeasuresBetweenTwoSurfacePoints) {
 TEST_F(GuiTest, LinkedSliceViews) {
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     const auto& views = window->sliceViews();
     ASSERT_EQ(views.size(), 4u);  // axial, coronal, sagittal, oblique
     SliceView* axial = views[0];
@@ -224,7 +228,8 @@ TEST_F(GuiTest, RecentStudiesAndTheHelpTable) {
     openHead();
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     std::vector<StudyRequest> recent = window->recentStudies();
     ASSERT_EQ(recent.size(), 2u);
     EXPECT_EQ(recent[0].sample, "abdomen") << "newest first";
@@ -246,7 +251,8 @@ TEST_F(GuiTest, RecentStudiesAndTheHelpTable) {
     EXPECT_EQ(texts[1], "&2 Sample: head");
     loaded.clear();
     menu->actions()[1]->trigger();
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_FALSE(window->study()->labels) << "the head again, without the abdomen's labels";
     EXPECT_EQ(window->recentStudies()[0], StudyRequest{}) << "it moves to the top, once";
     EXPECT_EQ(window->recentStudies().size(), 2u);
@@ -310,7 +316,8 @@ TEST_F(GuiTest, OpeningTheShownStudyAgainKeepsTheView) {
     window->viewport()->setSettings(s);
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     window->browseFolder(QString::fromStdString(window->study()->volume.study.sourcePath));
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_EQ(window->viewport()->settings().radiusMm, 23);
     EXPECT_EQ(window->viewport()->settings().camera.azimuthDeg, 40);
     EXPECT_EQ(window->viewport()->settings().layers.size(), s.layers.size());
@@ -318,7 +325,8 @@ TEST_F(GuiTest, OpeningTheShownStudyAgainKeepsTheView) {
     // Another study starts from its own defaults.
     loaded.clear();
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_NE(window->viewport()->settings().radiusMm, 23);
     EXPECT_EQ(window->viewport()->settings().camera.azimuthDeg, 0);
 }
@@ -496,12 +504,13 @@ TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
     Viewport* v = window->viewport();
     const QPoint centre(v->width() / 2, v->height() / 2);
     QTest::mouseMove(v, centre);
-    ASSERT_TRUE(waitFor([&] { return v->settings().hasFocusPoint; }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return v->settings().hasFocusPoint; }, kWaitMs));
     const Vec3 first = v->settings().focusPoint;
     const QImage before = v->grabFramebuffer();
     const render::PassCounts counts = v->passCounts();
     QTest::mouseMove(v, centre + QPoint(40, -30));
-    ASSERT_TRUE(waitFor([&] { return length(v->settings().focusPoint - first) > 1; }));
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return length(v->settings().focusPoint - first) > 1; }, kWaitMs));
     const QImage after = v->grabFramebuffer();
     EXPECT_NE(before, after);
     EXPECT_EQ(v->passCounts().extraction, counts.extraction)
@@ -524,7 +533,7 @@ TEST_F(GuiTest, DragRotatesAndReextracts) {
                      int(v->height() * v->devicePixelRatioF()));
     EXPECT_EQ(v->lastRenderSize(),
               QSize(full.width() / 2, full.height() / 2));  // whole pixels, rounded down
-    ASSERT_TRUE(waitFor([&] { return !v->isMovingCamera(); }, 5000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isMovingCamera(); }, 5000));
     v->grabFramebuffer();
     EXPECT_EQ(v->lastRenderSize(), full);
 }
@@ -532,8 +541,9 @@ TEST_F(GuiTest, DragRotatesAndReextracts) {
 TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
-    ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return window->viewport()->hasRenderedVolume(); }, kWaitMs));
     auto* list = window->findChild<SegmentList*>("segmentList");
     ASSERT_NE(list, nullptr);
     QModelIndex liver;
@@ -548,7 +558,8 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     list->model()->setData(liver, Qt::Checked, Qt::CheckStateRole);
     // The liver's surface is prepared on a worker thread; the window stays interactive meanwhile.
     EXPECT_TRUE(window->viewport()->isPreparingSegments());
-    ASSERT_TRUE(waitFor([&] { return !window->viewport()->isPreparingSegments(); }));
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return !window->viewport()->isPreparingSegments(); }, kWaitMs));
     const auto& layers = window->viewport()->settings().layers;
     ASSERT_EQ(layers.size(), 3u);
     EXPECT_EQ(layers.back().source, render::LayerSource::Segment);
@@ -575,7 +586,7 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     // worker thread.
     auto* proximity = window->findChild<QLabel*>("hotspotProximity");
     ASSERT_TRUE(proximity);
-    EXPECT_TRUE(waitFor(
+    EXPECT_TRUE(QTest::qWaitFor(
         [&] {
             return proximity->text().contains(
                 QRegularExpression("closest in hotspot: liver [0-9.]+ mm"));
@@ -587,7 +598,7 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     QFile::remove(stl);
     EXPECT_TRUE(window->exportSurface(stl)) << window->lastError().toStdString();
     EXPECT_TRUE(window->isExportingSurface()) << "the surface is written on a worker thread";
-    EXPECT_TRUE(waitFor([&] { return !window->isExportingSurface(); }, 30000));
+    EXPECT_TRUE(QTest::qWaitFor([&] { return !window->isExportingSurface(); }, 30000));
     QTest::qWait(50);  // the finished signal reaches the window
     EXPECT_TRUE(window->statusBar()->currentMessage().contains("triangles"))
         << window->statusBar()->currentMessage().toStdString();
@@ -599,13 +610,14 @@ TEST_F(GuiTest, TickingASegmentAddsItAsFocus) {
     list->model()->setData(liver, Qt::Unchecked, Qt::CheckStateRole);
     EXPECT_EQ(window->viewport()->settings().layers.size(), 2u);
     EXPECT_TRUE(cursorField->text().isEmpty()) << cursorField->text().toStdString();
-    EXPECT_TRUE(waitFor([&] { return !proximity->text().contains("liver"); }, 20000))
+    EXPECT_TRUE(QTest::qWaitFor([&] { return !proximity->text().contains("liver"); }, 20000))
         << proximity->text().toStdString();
     // And another study takes every readout of this one away.
     proximity->setText("closest in hotspot: liver 1.0 mm");
     loaded.clear();
     window->openStudy(StudyRequest{});
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_FALSE(proximity->text().contains("liver")) << proximity->text().toStdString();
 }
 
@@ -711,7 +723,8 @@ TEST_F(GuiTest, CropPanelRemoveTableReloadsTheStudyKeepingTheView) {
     EXPECT_FALSE(window->study()->tableRemoval);
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     table->setChecked(true);
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     ASSERT_TRUE(window->study()->tableRemoval);
     EXPECT_EQ(window->viewport()->settings().radiusMm, 77);
     EXPECT_EQ(window->viewport()->settings().camera.view, render::ViewDirection::Left);
@@ -719,7 +732,8 @@ TEST_F(GuiTest, CropPanelRemoveTableReloadsTheStudyKeepingTheView) {
         << window->statusBar()->currentMessage().toStdString();
     EXPECT_TRUE(table->isChecked());
     table->setChecked(false);
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 1; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 1; }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_FALSE(window->study()->tableRemoval);
     EXPECT_EQ(window->viewport()->settings().radiusMm, 77);
 }
@@ -729,8 +743,9 @@ TEST_F(GuiTest, CropPanelRemoveTableReloadsTheStudyKeepingTheView) {
 TEST_F(GuiTest, ClosestApproachPinsTheHotspotAndDrawsTheDistance) {
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
-    ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return window->viewport()->hasRenderedVolume(); }, kWaitMs));
     QAction* action = nullptr;
     for (QAction* a : window->findChildren<QAction*>())
         if (a->shortcut() == QKeySequence(Qt::Key_C))
@@ -739,7 +754,7 @@ TEST_F(GuiTest, ClosestApproachPinsTheHotspotAndDrawsTheDistance) {
     EXPECT_TRUE(action->text().contains("Closest")) << action->text().toStdString();
     Viewport* v = window->viewport();
     ASSERT_TRUE(window->showClosestApproach({"liver"}));
-    ASSERT_TRUE(waitFor([&] { return v->closestApproach().has_value(); }, 30000))
+    ASSERT_TRUE(QTest::qWaitFor([&] { return v->closestApproach().has_value(); }, 30000))
         << window->lastError().toStdString();
     const ClosestApproach c = *v->closestApproach();
     EXPECT_EQ(c.nameA, "liver");
@@ -769,7 +784,7 @@ TEST_F(GuiTest, ClosestApproachPinsTheHotspotAndDrawsTheDistance) {
     EXPECT_TRUE(cyan);
     // Two segments: the hotspot midway between them.
     ASSERT_TRUE(window->showClosestApproach({"kidney_right", "liver"}));
-    ASSERT_TRUE(waitFor(
+    ASSERT_TRUE(QTest::qWaitFor(
         [&] { return v->closestApproach() && v->closestApproach()->nameA == "kidney_right"; },
         30000))
         << window->lastError().toStdString();
@@ -777,7 +792,7 @@ TEST_F(GuiTest, ClosestApproachPinsTheHotspotAndDrawsTheDistance) {
     EXPECT_EQ(k.nameB, "liver");
     EXPECT_LT(length(v->settings().focusPoint - (k.lpsA + k.lpsB) * 0.5), 1e-9);
     ASSERT_TRUE(window->showClosestApproach({"unicorn"}));
-    EXPECT_TRUE(waitFor([&] { return window->lastError().contains("unicorn"); }, 30000))
+    EXPECT_TRUE(QTest::qWaitFor([&] { return window->lastError().contains("unicorn"); }, 30000))
         << window->lastError().toStdString();
     EXPECT_EQ(v->settings().focusPoint, k.hotspotLps) << "the hotspot stays where it was";
 }
@@ -805,11 +820,12 @@ TEST_F(GuiTest, SessionRoundTripRestoresTheView) {
     other.viewport()->resize(v->size());
     QSignalSpy loaded(&other, &MainWindow::studyLoaded);
     other.openSession(path);
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << other.lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << other.lastError().toStdString();
     EXPECT_EQ(other.viewport()->settings().camera.azimuthDeg, 35);
     EXPECT_EQ(other.viewport()->settings().radiusMm, 31);
     EXPECT_EQ(render::invalidatedStages(other.viewport()->settings(), s), render::kStageNone);
-    ASSERT_TRUE(waitFor([&] { return other.viewport()->hasRenderedVolume(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return other.viewport()->hasRenderedVolume(); }, kWaitMs));
     ASSERT_EQ(other.viewport()->size(), v->size());
     EXPECT_EQ(other.viewport()->grabFramebuffer(), before) << "the same pixels";
     EXPECT_EQ(other.sliceViews()[0]->window(), 1800) << "the 2D views' window/level";
@@ -867,13 +883,9 @@ TEST_F(GuiTest, ExportsASecondaryCaptureIntoTheStudy) {
         QString::fromStdString(window->study()->inputFolders.front()) + "/sc.dcm";
     EXPECT_FALSE(window->exportSecondaryCapture(inside));
     EXPECT_FALSE(QFile::exists(inside));
-    if (std::system("command -v dciodvfy >/dev/null 2>&1") == 0) {
-        const std::string report = test::outputDir() + "/gui-sc.dciodvfy";
-        std::system(("dciodvfy '" + path.toStdString() + "' >'" + report + "' 2>&1").c_str());
-        QFile f(QString::fromStdString(report));
-        ASSERT_TRUE(f.open(QIODevice::ReadOnly));
-        const QString text = f.readAll();
-        EXPECT_FALSE(text.contains("Error")) << text.toStdString();
+    if (test::haveDciodvfy()) {
+        const test::DciodvfyReport report = test::dciodvfy(path.toStdString());
+        EXPECT_TRUE(report.errors.empty()) << report.text;
     }
 }
 
@@ -882,7 +894,7 @@ TEST_F(GuiTest, ClickPinsTheHotspot) {
     Viewport* v = window->viewport();
     const QPoint c(v->width() / 2, v->height() / 2);
     QTest::mouseMove(v, c);
-    ASSERT_TRUE(waitFor([&] { return v->settings().hasFocusPoint; }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return v->settings().hasFocusPoint; }, kWaitMs));
     QTest::mouseClick(v, Qt::LeftButton, Qt::NoModifier, c);
     EXPECT_TRUE(v->hotspotPinned());
     const Vec3 pinned = v->settings().focusPoint;
@@ -892,13 +904,14 @@ TEST_F(GuiTest, ClickPinsTheHotspot) {
     QTest::mouseClick(v, Qt::LeftButton, Qt::NoModifier, c + QPoint(50, 20));
     EXPECT_FALSE(v->hotspotPinned());
     QTest::mouseMove(v, c + QPoint(-40, 10));
-    ASSERT_TRUE(waitFor([&] { return length(v->settings().focusPoint - pinned) > 1; }));
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return length(v->settings().focusPoint - pinned) > 1; }, kWaitMs));
 }
 
 TEST_F(GuiTest, PresetsFromDataFiles) {
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs));
     auto focusNames = [&] {
         std::vector<std::string> names;
         for (const auto& l : window->viewport()->settings().layers)
@@ -924,7 +937,7 @@ TEST_F(GuiTest, PresetsFromDataFiles) {
     ASSERT_TRUE(window->applyPreset("skin-bone"));
     ASSERT_TRUE(window->applyPreset(QString::fromStdString(path)));
     EXPECT_EQ(focusNames(), vessels);
-    EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }))
+    EXPECT_TRUE(QTest::qWaitFor([&] { return window->viewport()->hasRenderedVolume(); }, kWaitMs))
         << "and it renders";
     EXPECT_TRUE(window->lastError().isEmpty()) << window->lastError().toStdString();
 }
@@ -979,7 +992,8 @@ TEST_F(GuiTest, EveryPanelSettingRoundTripsThroughTheSliderTheSessionAndTheCli) 
     ASSERT_TRUE(QTest::qWaitForWindowExposed(&other));
     QSignalSpy loaded(&other, &MainWindow::studyLoaded);
     other.openSession(path);
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << other.lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << other.lastError().toStdString();
     for (const auto& [id, name] : sliders) {
         const SettingRow& row = settingRow(id);
         EXPECT_DOUBLE_EQ(row.get(viaCli).numbers.front(), chosen.at(id))
@@ -1059,7 +1073,8 @@ TEST_F(GuiTest, MeshFileAddsAFocusLayerShownInTheView) {
     QSignalSpy added(window.get(), &MainWindow::meshAdded),
         failed(window.get(), &MainWindow::meshFailed);
     window->addMeshLayer(QString::fromStdString(path.string()));
-    ASSERT_TRUE(waitFor([&] { return added.count() + failed.count() > 0; })) << "no outcome";
+    ASSERT_TRUE(QTest::qWaitFor([&] { return added.count() + failed.count() > 0; }, kWaitMs))
+        << "no outcome";
     ASSERT_EQ(added.count(), 1) << window->lastError().toStdString();
     const auto& layers = window->viewport()->settings().layers;
     ASSERT_EQ(layers.size(), before + 1);
@@ -1075,18 +1090,20 @@ TEST_F(GuiTest, BadFolderShowsDialogAndKeepsTheStudy) {
     const Study* shown = window->study();
     QSignalSpy failed(window.get(), &MainWindow::loadFailed);
     window->openStudy(StudyRequest{"/no/such/dicom", "", "", "", "", ""});
-    ASSERT_TRUE(waitFor([&] { return failed.count() > 0; }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return failed.count() > 0; }, kWaitMs));
     EXPECT_NE(window->lastError().toStdString().find("/no/such/dicom"), std::string::npos);
     EXPECT_EQ(window->study(), shown);
     EXPECT_TRUE(window->viewport()->hasRenderedVolume());
 }
 
 TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
+    REQUIRE_SHARED_DATA();
     // seg/dcmqi holds nine series (CTs, SEGs); the browser lists the image series with their
     // metadata, sorted as asked, and a double-click opens the one chosen.
     QSignalSpy listed(window.get(), &MainWindow::seriesListed);
     window->browseFolder(QString::fromStdString(test::sharedData("seg/dcmqi")));
-    ASSERT_TRUE(waitFor([&] { return listed.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return listed.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     SeriesBrowser* browser = window->seriesBrowser();
     ASSERT_TRUE(browser);
     QTableWidget* table = browser->table();
@@ -1113,13 +1130,14 @@ TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
     const QRect cell = table->visualItemRect(table->item(row, 5));
     QTest::mouseClick(table->viewport(), Qt::LeftButton, {}, cell.center());
     QTest::mouseDClick(table->viewport(), Qt::LeftButton, {}, cell.center());
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_EQ(window->study()->volume.study.seriesUid, wanted);
     EXPECT_EQ(window->study()->volume.grid.dims[2], 3);
 
     // A segmentation's row opens the series it references, with its segments.
     window->browseFolder(QString::fromStdString(test::sharedData("seg/dcmqi")));
-    ASSERT_TRUE(waitFor([&] { return listed.count() > 1; }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return listed.count() > 1; }, kWaitMs));
     browser = window->seriesBrowser();
     table = browser->table();
     int segRow = -1;
@@ -1132,7 +1150,8 @@ TEST_F(GuiTest, SeriesBrowserListsTheFolderAndOpensTheChosenSeries) {
     QMetaObject::invokeMethod(browser, [browser] {
         browser->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Open)->click();
     });
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 1; })) << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 1; }, kWaitMs))
+        << window->lastError().toStdString();
     EXPECT_EQ(window->study()->volume.study.seriesUid, wanted);
     ASSERT_TRUE(window->study()->labels);
     EXPECT_EQ(window->study()->labels->segments.at(0).name, "Liver");
@@ -1166,7 +1185,7 @@ TEST(BackgroundTask, AResultOfAnEarlierRunIsDroppedAndTheLatestDelivered) {
     });
     const std::uint64_t second = task.start([] { return 2; });
     EXPECT_NE(first, second);
-    ASSERT_TRUE(waitFor([&] { return d.total() > 0; }, 10000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return d.total() > 0; }, 10000));
     release = true;
     task.waitForFinished();
     QTest::qWait(100);  // the first run's outcome has had every chance to arrive
@@ -1205,9 +1224,9 @@ TEST(BackgroundTask, CancelStopsTheWorkerAndSaysSo) {
             QThread::msleep(5);
         }
     });
-    ASSERT_TRUE(waitFor([&] { return polls.load() > 2; }, 10000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return polls.load() > 2; }, 10000));
     task.cancel();
-    ASSERT_TRUE(waitFor([&] { return d.total() > 0; }, 10000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return d.total() > 0; }, 10000));
     EXPECT_EQ(d.cancelled, 1);
     EXPECT_TRUE(d.values.empty());
     EXPECT_TRUE(d.errors.empty());
@@ -1218,13 +1237,13 @@ TEST(BackgroundTask, AnErrorArrivesAsItsMessage) {
     Delivered d;
     BackgroundTask<int> task(&context, collect(d));
     task.start([]() -> int { throw InputError("/data/ct.nii: the header says 4 dimensions"); });
-    ASSERT_TRUE(waitFor([&] { return d.total() > 0; }, 10000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return d.total() > 0; }, 10000));
     ASSERT_EQ(d.errors.size(), 1);
     EXPECT_EQ(d.errors.front(), "/data/ct.nii: the header says 4 dimensions");
     EXPECT_TRUE(d.values.empty());
     // The task runs again after a failure.
     task.start([] { return 5; });
-    ASSERT_TRUE(waitFor([&] { return d.total() > 1; }, 10000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return d.total() > 1; }, 10000));
     EXPECT_EQ(d.values, std::vector<int>{5});
 }
 
@@ -1268,9 +1287,10 @@ class WindowCorpus : public test::hostile::Corpus {
     void reopenHead() {
         QSignalSpy loaded(window, &MainWindow::studyLoaded);
         window->openStudy(StudyRequest{});
-        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0; }))
+        ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
             << window->lastError().toStdString();
-        ASSERT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }));
+        ASSERT_TRUE(
+            QTest::qWaitFor([&] { return window->viewport()->hasRenderedVolume(); }, kWaitMs));
         head = window->study();
     }
 
@@ -1335,12 +1355,13 @@ class WindowCorpus : public test::hostile::Corpus {
         QSignalSpy loaded(window, &MainWindow::studyLoaded),
             failed(window, &MainWindow::loadFailed);
         window->openStudy(r);
-        EXPECT_TRUE(waitFor([&] { return loaded.count() + failed.count() > 0; }, 30000))
+        EXPECT_TRUE(QTest::qWaitFor([&] { return loaded.count() + failed.count() > 0; }, 30000))
             << p << ": no outcome";
         EXPECT_EQ(listing(), before) << p << ": something was written or removed beside the inputs";
         if (loaded.count() > 0) {
             ++opened;
-            EXPECT_TRUE(waitFor([&] { return window->viewport()->hasRenderedVolume(); }))
+            EXPECT_TRUE(
+                QTest::qWaitFor([&] { return window->viewport()->hasRenderedVolume(); }, kWaitMs))
                 << p << " opens but does not render";
             reopenHead();
             return true;
@@ -1355,7 +1376,7 @@ class WindowCorpus : public test::hostile::Corpus {
         const render::ViewSettings shown = window->viewport()->settings();
         QSignalSpy added(window, &MainWindow::meshAdded), failed(window, &MainWindow::meshFailed);
         window->addMeshLayer(QString::fromStdString(p.string()));
-        EXPECT_TRUE(waitFor([&] { return added.count() + failed.count() > 0; }, 30000))
+        EXPECT_TRUE(QTest::qWaitFor([&] { return added.count() + failed.count() > 0; }, 30000))
             << p << ": no outcome";
         EXPECT_EQ(listing(), before) << p << ": something was written or removed beside the inputs";
         ++meshFiles;
@@ -1390,7 +1411,7 @@ class WindowCorpus : public test::hostile::Corpus {
             QSignalSpy loaded(window, &MainWindow::studyLoaded),
                 failed(window, &MainWindow::loadFailed), listed(window, &MainWindow::seriesListed);
             window->browseFolder(QString::fromStdString(h.folder.string()));
-            EXPECT_TRUE(waitFor(
+            EXPECT_TRUE(QTest::qWaitFor(
                 [&] { return loaded.count() + failed.count() + listed.count() > 0; }, 60000))
                 << h.folder << ": no outcome";
             EXPECT_EQ(listing(), before)
@@ -1489,7 +1510,8 @@ TEST(GuiGraphics, ShaderThatDoesNotBuildShowsDialogNotABlackView) {
     window.show();
     ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
     qunsetenv("CLEARVIEW_SHADER_DIR");
-    ASSERT_TRUE(waitFor([&] { return !window.viewport()->graphicsError().isEmpty(); }, 20000));
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return !window.viewport()->graphicsError().isEmpty(); }, 20000));
     EXPECT_NE(window.viewport()->graphicsError().toStdString().find("composite.frag:"),
               std::string::npos)
         << window.viewport()->graphicsError().toStdString();

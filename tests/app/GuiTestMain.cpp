@@ -1,6 +1,7 @@
 // main() of the window's test programs: without a display it runs itself again inside a private X
 // server (xvfb-run), as CI does; the window's config folder (its recent studies) is one of the
-// test process's own, removed at the end; GL 4.5 core, as the window asks for.
+// test process's own, removed at the end; render set up and GL 4.5 core asked for, as the window's
+// own main() does.
 #include <gtest/gtest.h>
 
 #include <QApplication>
@@ -12,6 +13,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <vector>
+
+#include "app/common/RenderSetup.h"
 
 int main(int argc, char** argv) {
     if (!std::getenv("DISPLAY") && !std::getenv("CLEARVIEW_IN_XVFB")) {
@@ -26,6 +29,7 @@ int main(int argc, char** argv) {
         std::perror("xvfb-run");
         return 1;
     }
+    cv::app::setUpRender();
     ::testing::InitGoogleTest(&argc, argv);
     char config[] = "/tmp/cv-gui-config-XXXXXX";
     if (!mkdtemp(config))

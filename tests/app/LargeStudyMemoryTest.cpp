@@ -111,6 +111,7 @@ ChildRun render(const std::vector<std::string>& args, const fs::path& errFile) {
 }
 
 TEST(LargeStudy, ReducedWithANoticeAndWithinOneAndAHalfTimesTheBudget) {
+    REQUIRE_SHARED_DATA();
     const fs::path dir = fs::temp_directory_path() / ("cv-large-study-" + std::to_string(getpid()));
     writeSeries(dir / "tall", 800);
     writeSeries(dir / "short", 4);

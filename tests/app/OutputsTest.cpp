@@ -24,9 +24,9 @@
 #include <set>
 #include <thread>
 
-#include "app/RunCli.h"
 #include "app/common/PngFile.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 
 namespace cv {
 namespace {

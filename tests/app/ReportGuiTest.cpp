@@ -30,6 +30,7 @@
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 #include "render/Camera.h"
+#include "support/DicomChecks.h"
 #include "support/ImageCompare.h"
 #include "support/MovieRead.h"
 
@@ -50,12 +51,9 @@ TEST_F(ReportGuiTest, SecondaryCaptureAtAChosenSizeWithTheHeader) {
     f.getDataset()->findAndGetUint16(DCM_Columns, columns);
     EXPECT_EQ(rows, 750);
     EXPECT_EQ(columns, 1000);
-    if (std::system("command -v dciodvfy >/dev/null 2>&1") == 0) {
-        const std::string report = dir.toStdString() + "/report.dciodvfy";
-        std::system(("dciodvfy '" + sc.toStdString() + "' >'" + report + "' 2>&1").c_str());
-        std::ifstream in(report);
-        for (std::string line; std::getline(in, line);)
-            EXPECT_NE(line.rfind("Error", 0), 0u) << line;
+    if (test::haveDciodvfy()) {
+        const test::DciodvfyReport report = test::dciodvfy(sc.toStdString());
+        EXPECT_TRUE(report.errors.empty()) << report.text;
     }
     // The same view exported plain (2 x 2 tiles), annotated here once over the whole image:
     // the capture's pixels, so the export annotates the whole image once, not tile by tile.

@@ -18,14 +18,15 @@
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/dcmdata/dctk.h>
 
-#include "app/RunCli.h"
 #include "app/common/Annotations.h"
 #include "app/common/Movie.h"
 #include "app/common/PngFile.h"
 #include "app/common/Study.h"
 #include "render/Camera.h"
+#include "support/DicomChecks.h"
 #include "support/ImageCompare.h"
 #include "support/MovieRead.h"
+#include "support/RunCli.h"
 
 namespace cv {
 namespace {
@@ -139,6 +140,7 @@ TEST(ReportImage, ScaleBarSaysWhereItHolds) {
 }
 
 TEST(ReportImage, HeaderOfTheGeHead) {
+    REQUIRE_SHARED_DATA();
     app::StudyRequest r;
     r.dicomFolder = test::sharedData("ct/ge-head-tilt-gaps");
     const app::Study study = app::loadStudy(r);
@@ -197,41 +199,10 @@ std::string tag(DcmFileFormat& f, const DcmTagKey& k) {
 }
 
 TEST(ReportImage, AnnotatedSecondaryCaptureOfEverySharedSeriesPassesDciodvfy) {
-    if (std::system("command -v dciodvfy >/dev/null 2>&1") != 0)
+    REQUIRE_SHARED_DATA();
+    if (!test::haveDciodvfy())
         GTEST_SKIP() << "dciodvfy (dicom3tools) is not installed";
-    std::vector<std::string> folders;
-    for (const auto& e : fs::directory_iterator(test::sharedData("ct")))
-        if (e.is_directory())
-            folders.push_back(e.path().string());
-    std::sort(folders.begin(), folders.end());
-    folders.push_back(app::samplesFolder() + "/head");
-    for (const auto& e : fs::recursive_directory_iterator(test::sharedData("syntax"))) {
-        if (!e.is_regular_file() || e.path().extension() != ".dcm")
-            continue;  // each single-file image a series of its own
-        const fs::path one = scratch("syntax-" + e.path().stem().string());
-        fs::remove_all(one);
-        fs::create_directories(one);
-        fs::copy_file(e.path(), one / e.path().filename());
-        folders.push_back(one.string());
-    }
-    int captured = 0;
-    for (const std::string& folder : folders) {
-        const fs::path sc = scratch("sc-" + std::to_string(captured) + ".dcm");
-        const test::CliResult r =
-            runCli({"--dicom", folder, "--size", "360x270", "--annotate-header",
-                    "--annotate-patient", "--dicom-sc", sc.string()});
-        if (r.status == 3 && folder.find("/syntax-") != std::string::npos)
-            continue;  // a syntax the reader refuses (tests/data/SyntaxTest.cpp)
-        ASSERT_EQ(r.status, 0) << folder << ": " << r.err;
-        const std::string report = sc.string() + ".dciodvfy";
-        std::system(("dciodvfy " + test::shellQuote(sc.string()) + " >" + test::shellQuote(report) +
-                     " 2>&1")
-                        .c_str());
-        std::ifstream in(report);
-        int lines = 0;
-        for (std::string line; std::getline(in, line); ++lines)
-            EXPECT_NE(line.rfind("Error", 0), 0u) << folder << ": " << line;
-        EXPECT_GT(lines, 0) << "dciodvfy said nothing about " << sc;
+    const auto check = [](const std::string& folder, const fs::path& sc, const test::CliResult& r) {
         DcmFileFormat capture, source;
         ASSERT_TRUE(capture.loadFile(sc.c_str()).good());
         EXPECT_EQ(tag(capture, DCM_Rows), "270") << folder;
@@ -262,8 +233,10 @@ TEST(ReportImage, AnnotatedSecondaryCaptureOfEverySharedSeriesPassesDciodvfy) {
             EXPECT_TRUE(tag(source, DCM_StudyInstanceUID).empty())
                 << "the shared series without a Study Instance UID";
         }
-        ++captured;
-    }
+    };
+    const int captured = test::captureEverySharedSeries(
+        scratch("every-series"), {"--size", "360x270", "--annotate-header", "--annotate-patient"},
+        check);
     EXPECT_GE(captured, 15) << "the CT series, the bundled head and most single-file syntaxes";
 }
 

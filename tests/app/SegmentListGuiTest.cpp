@@ -81,6 +81,7 @@ Truth truthOf(const std::string& mapPath, const std::string& namesPath) {
 class SegmentListGuiTest : public ::testing::Test {
   protected:
     void SetUp() override {
+        REQUIRE_SHARED_DATA();  // every case opens the shared abdomen and its label maps
         QCoreApplication::setAttribute(Qt::AA_DontUseNativeDialogs);
         window = std::make_unique<MainWindow>();
         window->resize(1300, 900);
@@ -96,7 +97,8 @@ class SegmentListGuiTest : public ::testing::Test {
     void openCtAlone() {
         QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
         window->openStudy(StudyRequest{"", "", test::sharedData(kCt), "", "", "", false, {}});
-        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }))
+        ASSERT_TRUE(
+            QTest::qWaitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }, kWaitMs))
             << window->lastError().toStdString();
     }
 
@@ -107,9 +109,9 @@ class SegmentListGuiTest : public ::testing::Test {
         QSignalSpy opened(window.get(), &MainWindow::segmentationOpened);
         window->openSegmentation(QString::fromStdString(test::sharedData(map)),
                                  QString::fromStdString(test::sharedData(names)));
-        ASSERT_TRUE(waitFor([&] { return opened.count() > 0; }))
+        ASSERT_TRUE(QTest::qWaitFor([&] { return opened.count() > 0; }, kWaitMs))
             << window->lastError().toStdString();
-        ASSERT_TRUE(waitFor([&] { return v->hasRenderedVolume(); }));
+        ASSERT_TRUE(QTest::qWaitFor([&] { return v->hasRenderedVolume(); }, kWaitMs));
     }
 
     // The segment list's rows as shown (filtered and sorted), column `c`, role `role`.
@@ -235,7 +237,7 @@ TEST_F(SegmentListGuiTest, ASegmentsColourAndOpacityReachTheRenderedPixels) {
     list->model()->setData(
         list->model()->index(list->model()->rowOf(liver), SegmentTableModel::Shown), Qt::Checked,
         Qt::CheckStateRole);
-    ASSERT_TRUE(waitFor([&] { return !v->isPreparingSegments(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isPreparingSegments(); }, kWaitMs));
     // Blue pixels: the liver's default colour is a warm brown, the skin and bone have none.
     auto bluish = [](const QImage& frame) {
         int n = 0;
@@ -304,7 +306,7 @@ TEST_F(SegmentListGuiTest, ALabelMapOfAnotherGridIsRefusedAndTheOldOneStays) {
     const int rows = list->model()->rowCount();
     QSignalSpy failed(window.get(), &MainWindow::loadFailed);
     window->openSegmentation(QString::fromStdString(test::sharedData(kForeignMap)));
-    ASSERT_TRUE(waitFor([&] { return failed.count() > 0; }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return failed.count() > 0; }, kWaitMs));
     const QString error = window->lastError();
     EXPECT_TRUE(error.contains("liver_seg.nrrd")) << error.toStdString();
     EXPECT_TRUE(error.contains("does not overlap")) << error.toStdString();
@@ -322,13 +324,14 @@ TEST_F(SegmentListGuiTest, ALabelMapOfAnotherGridIsRefusedAndTheOldOneStays) {
 TEST_F(SegmentListGuiTest, SavedNamesAndColoursReadBackAndASecondMapReplacesTheFirst) {
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }));
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }, kWaitMs));
     openWideHotspot();
     const int spleen = 1, liver = 5;
     ASSERT_EQ(list->segment(liver)->name, "liver");
     window->layersPanel()->addSegmentLayer(liver);
     window->layersPanel()->addSegmentLayer(spleen);
-    ASSERT_TRUE(waitFor([&] { return !v->isPreparingSegments(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isPreparingSegments(); }, kWaitMs));
     list->setSegmentColor(liver, {10, 20, 250});
 
     // File > Save Segment Names and Colours: a Slicer segmentation that reads back as it was.
@@ -368,8 +371,10 @@ TEST_F(SegmentListGuiTest, SavedNamesAndColoursReadBackAndASecondMapReplacesTheF
     QSignalSpy opened(window.get(), &MainWindow::segmentationOpened);
     QSignalSpy refused(v, &Viewport::settingsRefused);
     window->openSegmentation(QString::fromStdString(liverOnly));
-    ASSERT_TRUE(waitFor([&] { return opened.count() > 0; })) << window->lastError().toStdString();
-    ASSERT_TRUE(waitFor([&] { return v->hasRenderedVolume() && !v->isPreparingSegments(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return opened.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return v->hasRenderedVolume() && !v->isPreparingSegments(); },
+                                kWaitMs));
     EXPECT_EQ(list->model()->rowCount(), 1);
     EXPECT_EQ(window->study()->labels->segments.size(), 1u);
     std::vector<render::Layer> segmentLayers;
@@ -415,7 +420,7 @@ TEST_F(SegmentListGuiTest, UndoAndRedoRestoreTheCameraALayerAndASegmentsColourEx
     QTest::mouseRelease(v, Qt::LeftButton, {}, mid + QPoint(96, 32));
     ASSERT_NE(v->settings().camera, left.camera) << "the drag turned the camera";
     const render::CameraSettings turned = v->settings().camera;
-    ASSERT_TRUE(waitFor([&] { return history->stack()->count() == 2; }, 5000))
+    ASSERT_TRUE(QTest::qWaitFor([&] { return history->stack()->count() == 2; }, 5000))
         << "a drag is one step: " << history->stack()->count();
     undo->trigger();
     EXPECT_EQ(v->settings().camera, left.camera);

@@ -28,7 +28,7 @@ TEST(SegmentReadyGuiTest, EachOrganShowsWhenItsSurfaceIsReady) {
     if (!v->graphicsError().isEmpty())
         GTEST_SKIP() << "no OpenGL 4.5 in the window: " << v->graphicsError().toStdString();
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
-    ASSERT_TRUE(waitFor([&] { return window->study() && v->hasRenderedVolume(); }))
+    ASSERT_TRUE(QTest::qWaitFor([&] { return window->study() && v->hasRenderedVolume(); }, kWaitMs))
         << window->lastError().toStdString();
 
     // Each hand-over: whether more were still coming, when, and (for the first) the frame then.
@@ -55,7 +55,7 @@ TEST(SegmentReadyGuiTest, EachOrganShowsWhenItsSurfaceIsReady) {
     ASSERT_TRUE(v->isPreparingSegments());
     const QImage none = v->grabFramebuffer();  // no hand-over yet: no organ drawn
     ASSERT_TRUE(deliveries.empty());
-    ASSERT_TRUE(waitFor([&] { return !v->isPreparingSegments(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isPreparingSegments(); }, kWaitMs));
     const qint64 readyMs = clock.elapsed();
     const QImage all = v->grabFramebuffer();
     const qint64 shownMs = clock.elapsed();

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <iterator>
 
-#include "app/RunCli.h"
 #include "app/common/LayerData.h"
 #include "app/common/SegmentSurface.h"
 #include "app/common/Study.h"
@@ -17,6 +16,7 @@
 #include "io/data/MeshTopology.h"
 #include "segmentation/LabelOps.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 
 namespace cv {
 namespace {

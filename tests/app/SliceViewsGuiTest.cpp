@@ -112,7 +112,8 @@ class SliceViewsGuiTest : public ::testing::Test {
         int loaded = 0;
         QObject::connect(w, &MainWindow::studyLoaded, w, [&] { ++loaded; });
         w->openStudy(r);
-        ASSERT_TRUE(waitFor([&] { return loaded > 0; })) << w->lastError().toStdString();
+        ASSERT_TRUE(QTest::qWaitFor([&] { return loaded > 0; }, kWaitMs))
+            << w->lastError().toStdString();
         QTest::qWait(50);
     }
     void openAbdomen() { open(StudyRequest{"", "", "", "", "", "abdomen"}); }
@@ -480,7 +481,8 @@ TEST_F(SliceViewsGuiTest, MeasurementsSurviveTheSession) {
     int loaded = 0;
     QObject::connect(&other, &MainWindow::studyLoaded, &other, [&] { ++loaded; });
     other.openSession(path);
-    ASSERT_TRUE(waitFor([&] { return loaded > 0; })) << other.lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded > 0; }, kWaitMs))
+        << other.lastError().toStdString();
     QTest::qWait(50);
     SliceDock* dock = other.sliceDock();
     EXPECT_EQ(dock->measurements()->list(), saved) << "the same points, planes and kinds";
@@ -535,8 +537,8 @@ TEST_F(SliceViewsGuiTest, TheObliqueSlicePassesThroughTheFocusPoint) {
 }
 
 TEST_F(SliceViewsGuiTest, TheGeHeadReadsInEveryLayout) {
-    open(StudyRequest{std::string(CLEARVIEW_SHARED_DATA) + "/ct/ge-head-tilt-gaps", "", "", "", "",
-                      ""});
+    REQUIRE_SHARED_DATA();
+    open(StudyRequest{test::sharedData("ct/ge-head-tilt-gaps"), "", "", "", "", ""});
     const Grid& g = window->study()->volume.grid;
     SliceView* ax = view(SliceOrientation::Axial);
     EXPECT_EQ(ax->readoutAt({ax->width() / 2.0, ax->height() / 2.0}).slice.count, g.dims[2]);

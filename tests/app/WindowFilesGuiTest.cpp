@@ -152,7 +152,8 @@ TEST_P(WindowFiles, RecentStudiesGiveOneDialogAndTheStudyOpens) {
     clock.start();
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     window->openStudy(StudyRequest{});  // the first study loaded reads the list
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && !shownBoxes().isEmpty(); }, 30000))
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return loaded.count() > 0 && !shownBoxes().isEmpty(); }, 30000))
         << window->lastError().toStdString();
     const double seconds = clock.elapsed() / 1000.0;
     RecordProperty("seconds", std::to_string(seconds));
@@ -187,7 +188,7 @@ TEST_P(WindowFiles, ArchiveNodesGiveOneDialog) {
     QElapsedTimer clock;
     clock.start();
     window->showArchiveDialog();
-    ASSERT_TRUE(waitFor([&] { return !shownBoxes().isEmpty(); }, 10000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !shownBoxes().isEmpty(); }, 10000));
     EXPECT_LT(clock.elapsed(), 5000);
     QTest::qWait(200);
     expectOneBoxOnScreenSaying(says(h));
@@ -239,7 +240,7 @@ TEST(WindowFilesNodes, AHundredThousandBadNodesGiveOneShortDialogAtOnce) {
     ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
     clock.restart();
     window.showArchiveDialog();
-    ASSERT_TRUE(waitFor([&] { return !shownBoxes().isEmpty(); }, 10000));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !shownBoxes().isEmpty(); }, 10000));
     EXPECT_LT(clock.elapsed(), 5000) << "the dialog within seconds, the window never frozen";
     QTest::qWait(200);
     expectOneBoxOnScreenSaying("were not read");

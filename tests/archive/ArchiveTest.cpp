@@ -29,7 +29,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "app/RunCli.h"
 #include "io/data/Error.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomWebArchive.h"
@@ -38,6 +37,7 @@
 #include "support/HostileServer.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
+#include "support/RunCli.h"
 
 namespace cv::test {
 namespace {
@@ -114,6 +114,8 @@ class ArchiveTest : public ::testing::Test {
     static std::string series() { return sharedData("ct/philips-phantom-5mm"); }
 
     static void SetUpTestSuite() {
+        if (!haveSharedData())
+            return;  // every test skips (SetUp)
         dir = fs::temp_directory_path() / ("cv-archive-" + std::to_string(::getpid()));
         fs::remove_all(dir);
         fs::create_directories(dir);
@@ -150,6 +152,7 @@ class ArchiveTest : public ::testing::Test {
     }
 
     void SetUp() override {
+        REQUIRE_SHARED_DATA();
         if (!archive->skipReason().empty())
             GTEST_SKIP() << archive->skipReason();
         ASSERT_TRUE(archive->problem().empty()) << archive->problem();

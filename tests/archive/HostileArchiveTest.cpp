@@ -22,7 +22,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "app/RunCli.h"
 #include "io/data/Error.h"
 #include "io/net/Archive.h"
 #include "io/net/DicomWebArchive.h"
@@ -31,6 +30,7 @@
 #include "support/HostileServer.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
+#include "support/RunCli.h"
 
 namespace cv::test {
 namespace {
@@ -91,6 +91,8 @@ class HostileArchiveTest : public ::testing::Test {
     static inline int stores = 0;
 
     static void SetUpTestSuite() {
+        if (!haveSharedData())
+            return;  // every test skips (SetUp)
         dir = fs::temp_directory_path() / ("cv-hostile-" + std::to_string(::getpid()));
         fs::remove_all(dir);
         fs::create_directories(dir);
@@ -111,9 +113,15 @@ class HostileArchiveTest : public ::testing::Test {
         studyUid = j["study_uid"];
         seriesUid = j["series_uid"];
     }
-    static void TearDownTestSuite() { fs::remove_all(dir); }
+    static void TearDownTestSuite() {
+        if (!dir.empty())
+            fs::remove_all(dir);
+    }
 
-    void SetUp() override { ASSERT_EQ(instances.size(), 28u) << "the shared series"; }
+    void SetUp() override {
+        REQUIRE_SHARED_DATA();
+        ASSERT_EQ(instances.size(), 28u) << "the shared series";
+    }
 
     static fs::path newStore() { return dir / ("store-" + std::to_string(stores++)); }
 

@@ -13,10 +13,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "app/RunCli.h"
 #include "support/Files.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
+#include "support/RunCli.h"
 #include "support/StoreIndex.h"
 
 namespace cv::test {
@@ -51,6 +51,8 @@ class StoreDamageTest : public ::testing::Test {
     fs::path store, outside;
 
     static void SetUpTestSuite() {
+        if (!haveSharedData())
+            return;  // every test skips (SetUp)
         dir = fs::temp_directory_path() / ("cv-store-damage-" + std::to_string(::getpid()));
         fs::remove_all(dir);
         fs::create_directories(dir);
@@ -74,6 +76,7 @@ class StoreDamageTest : public ::testing::Test {
             fs::remove_all(dir);
     }
     void SetUp() override {
+        REQUIRE_SHARED_DATA();
         if (!archive->skipReason().empty())
             GTEST_SKIP() << archive->skipReason();
         ASSERT_TRUE(archive->problem().empty()) << archive->problem();

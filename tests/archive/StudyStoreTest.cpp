@@ -98,6 +98,7 @@ io::InstanceHeader headerOf(const fs::path& file) {
 // Every instance of the shared data passes, whatever its compression (JPEG, JPEG-LS, RLE, JPEG
 // 2000, multi-frame, 1-bit segmentations, big-endian, deflated).
 TEST(DicomVerify, EveryWholeSharedInstancePasses) {
+    REQUIRE_SHARED_DATA();
     int checked = 0;
     std::vector<std::string> refused;
     for (const auto& f : fs::recursive_directory_iterator(sharedData(""))) {
@@ -137,6 +138,7 @@ struct Damage {
 // cut short anywhere (also exactly before its pixel data), a header that claims more pixels than
 // it holds, code streams cut or garbled with their DICOM lengths made to fit, a frame missing.
 TEST(DicomVerify, DamageIsFoundWhereverItLies) {
+    REQUIRE_SHARED_DATA();
     const fs::path dir = fs::path(outputDir()) / "verify-damage";
     fs::remove_all(dir);
     fs::create_directories(dir);
@@ -277,6 +279,7 @@ class StudyStoreTest : public ::testing::Test {
 };
 
 TEST_F(StudyStoreTest, AnImportIsIndexedAndFound) {
+    REQUIRE_SHARED_DATA();
     io::net::StudyStore store(root.string());
     EXPECT_FALSE(store.find(kStudy));
     const std::string staging = store.beginImport();
@@ -307,6 +310,7 @@ TEST_F(StudyStoreTest, AnImportIsIndexedAndFound) {
 }
 
 TEST_F(StudyStoreTest, OneSeriesIsNotTheWholeStudy) {
+    REQUIRE_SHARED_DATA();
     io::net::StudyStore store(root.string());
     const std::string staging = store.beginImport();
     stage("ct/philips-phantom-5mm", staging, 2);
@@ -316,6 +320,7 @@ TEST_F(StudyStoreTest, OneSeriesIsNotTheWholeStudy) {
 }
 
 TEST_F(StudyStoreTest, AForeignFileIndexesNothingAndMovesNothing) {
+    REQUIRE_SHARED_DATA();
     io::net::StudyStore store(root.string());
     const std::string staging = store.beginImport();
     stage("ct/philips-phantom-5mm", staging, 2);
@@ -338,6 +343,7 @@ TEST_F(StudyStoreTest, AForeignFileIndexesNothingAndMovesNothing) {
 // A retrieve whose instance arrived cut short stores nothing of the study, says which instance
 // from which archive, and the study is stored whole when it comes again.
 TEST_F(StudyStoreTest, ATruncatedInstanceIsNotStoredAndTheStudyStoresAfter) {
+    REQUIRE_SHARED_DATA();
     io::net::StudyStore store(root.string());
     const std::string staging = store.beginImport();
     stage("ct/philips-phantom-5mm", staging, 5);
@@ -368,6 +374,7 @@ TEST_F(StudyStoreTest, ATruncatedInstanceIsNotStoredAndTheStudyStoresAfter) {
 // link to a copy outside) are not held: the study is fetched (here: imported) again and then held
 // whole; a file only touched (its times changed, its bytes not) stays held.
 TEST_F(StudyStoreTest, AFileThatChangesIsNoLongerHeldAndComesAgain) {
+    REQUIRE_SHARED_DATA();
     const fs::path folder = dicom::copyOfSeries(work / "phantom", "ct/philips-phantom-5mm", 6);
     io::net::StudyStore store(root.string());
     ASSERT_EQ(store.importFolder(folder.string()).instances, 6);
@@ -433,6 +440,7 @@ TEST_F(StudyStoreTest, AFileThatChangesIsNoLongerHeldAndComesAgain) {
 }
 
 TEST_F(StudyStoreTest, ADamagedIndexSaysSoAndIsRebuiltFromTheFiles) {
+    REQUIRE_SHARED_DATA();
     const fs::path folder = dicom::copyOfSeries(work / "phantom", "ct/philips-phantom-5mm", 4);
     {
         io::net::StudyStore store(root.string());
@@ -488,6 +496,7 @@ TEST_F(StudyStoreTest, ADamagedIndexSaysSoAndIsRebuiltFromTheFiles) {
 // A rebuild killed (SIGKILL) at any moment leaves the store as it was, or remade whole: the old
 // index is replaced only by a complete new one; what a killed rebuild left goes with the next.
 TEST_F(StudyStoreTest, AKilledRebuildLeavesTheOldIndexOrTheNewOne) {
+    REQUIRE_SHARED_DATA();
     {
         io::net::StudyStore store(root.string());
         ASSERT_EQ(store.importFolder(sharedData("ct")).instances, 110);
@@ -526,6 +535,7 @@ TEST_F(StudyStoreTest, AKilledRebuildLeavesTheOldIndexOrTheNewOne) {
 // A symbolic link planted anywhere inside the store sends no write outside it: the commit is
 // refused naming it, nothing is indexed, and the study stores once the link is gone.
 TEST_F(StudyStoreTest, ASymbolicLinkInsideTheStoreSendsNothingOutside) {
+    REQUIRE_SHARED_DATA();
     {
         io::net::StudyStore store(root.string());
         for (const fs::path& planted :
@@ -582,6 +592,7 @@ TEST_F(StudyStoreTest, ASymbolicLinkInsideTheStoreSendsNothingOutside) {
 // One Series or SOP Instance UID in two studies: refused naming both, nothing of the second
 // stored, the first untouched.
 TEST_F(StudyStoreTest, AUidReusedByAnotherStudyIsRefusedNamingBoth) {
+    REQUIRE_SHARED_DATA();
     io::net::StudyStore store(root.string());
     std::string staging = store.beginImport();
     stage("ct/philips-phantom-5mm", staging, 3);
@@ -634,6 +645,7 @@ TEST_F(StudyStoreTest, AUidReusedByAnotherStudyIsRefusedNamingBoth) {
 // One SOP Instance UID twice in one retrieve: with the same bytes it is stored (and counted) once,
 // with other content the retrieve is refused.
 TEST_F(StudyStoreTest, ADuplicateInstanceIsStoredOnceAndOneWithOtherContentRefused) {
+    REQUIRE_SHARED_DATA();
     io::net::StudyStore store(root.string());
     std::string staging = store.beginImport();
     stage("ct/philips-phantom-5mm", staging, 3);
@@ -662,6 +674,7 @@ TEST_F(StudyStoreTest, ADuplicateInstanceIsStoredOnceAndOneWithOtherContentRefus
 
 // A UID becomes a path only when it is a DICOM UID: "..", slashes and empty components never do.
 TEST_F(StudyStoreTest, AUidThatIsNotADicomUidNeverBecomesAPath) {
+    REQUIRE_SHARED_DATA();
     io::net::StudyStore store(root.string());
     for (const char* bad : {"..", "1..2", "../../outside", "1.2/3"}) {
         const std::string staging = store.beginImport();
@@ -685,6 +698,7 @@ TEST_F(StudyStoreTest, AUidThatIsNotADicomUidNeverBecomesAPath) {
 // An index written before files had a size and a digest: its files are not held (fetched again)
 // until --store-rebuild has read them.
 TEST_F(StudyStoreTest, AnEarlierIndexHoldsNothingUntilRebuilt) {
+    REQUIRE_SHARED_DATA();
     const fs::path seriesDir = root / "studies" / kStudy / kSeries;
     fs::create_directories(seriesDir);
     fs::create_directories(root / "incoming");
@@ -755,6 +769,7 @@ std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> listing(con
 }
 
 TEST_F(StudyStoreTest, AFolderIsImportedStudyByStudyAndLeftAsItWas) {
+    REQUIRE_SHARED_DATA();
     const fs::path ct = sharedData("ct");
     const auto before = listing(ct);
     io::net::StudyStore store(root.string());
@@ -817,6 +832,7 @@ TEST_F(StudyStoreTest, AFolderIsImportedStudyByStudyAndLeftAsItWas) {
 // A damaged instance in a folder is never imported, nor is its study: the message names the
 // user's file. Once the file is whole again the folder imports.
 TEST_F(StudyStoreTest, AFolderWithADamagedInstanceImportsNothingOfItsStudy) {
+    REQUIRE_SHARED_DATA();
     const fs::path folder = dicom::copyOfSeries(work / "phantom", "ct/philips-phantom-5mm", 5);
     const fs::path victim = dicom::slicesOf(folder)[2];
     const std::string whole = readBytes(victim);
@@ -845,6 +861,7 @@ TEST_F(StudyStoreTest, AFolderWithADamagedInstanceImportsNothingOfItsStudy) {
 }
 
 TEST_F(StudyStoreTest, ACancelledImportIndexesNothingOfThatStudy) {
+    REQUIRE_SHARED_DATA();
     io::net::StudyStore store(root.string());
     EXPECT_THROW(store.importFolder(sharedData("ct/philips-phantom-5mm"),
                                     [](int done, int) { return done < 5; }),
@@ -859,6 +876,7 @@ TEST_F(StudyStoreTest, ACancelledImportIndexesNothingOfThatStudy) {
 // An import killed (SIGKILL) while it copies: the next store opened clears its folder, the index
 // names nothing of it, and the folder imports whole afterwards.
 TEST_F(StudyStoreTest, AKilledImportLeavesTheIndexClean) {
+    REQUIRE_SHARED_DATA();
     const std::string folder = sharedData("ct/philips-phantom-tilt");
     { io::net::StudyStore create(root.string()); }
     const pid_t child = ::fork();

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# clearview-render --batch as a department runs it (../shared/CLI.md, "Many studies"):
+# clearview-render --batch as a department runs it (docs/CLI.md, "Many studies"):
 #   batch-test.sh local  RENDER SOURCE_DIR SHARED_DATA WORK   continue-on-error, a crash and a hang
 #                                                             of one job, bad lists, usage, parts
 #   batch-test.sh resume ...   a batch killed part-way and started again finishes what is left
 #   batch-test.sh slurm  ...   the same list locally and as a Slurm job array on a single-node
 #                              cluster started here (tests/batch/slurm-cluster.sh): the same PNGs
 # Exit 0 when every check held, 1 otherwise, 77 (skipped, with the reason) only where munge or
-# Slurm cannot run here at all.
+# Slurm cannot run here at all, or the shared data is absent.
 set -uo pipefail
 
 mode="$1" render="$2" src="$3" shared="$4" work="$5"
@@ -37,7 +37,11 @@ finish() {
 
 rm -rf "$work"
 mkdir -p "$work"
-[ -d "$shared/ct/philips-phantom-5mm" ] || { echo "no shared data at $shared" >&2; exit 1; }
+# Without the shared data (docs/TESTING.md, "Data") the batch is not run: skipped, saying why.
+if [ ! -f "$shared/SOURCES.md" ]; then
+    echo "skipped: the shared data is absent ($shared/SOURCES.md not found)"
+    exit 77
+fi
 # A session of its own for one job: another view and size, which override the command line's.
 "$render" --sample head --view left --size 160x120 --out "$work/session.png" \
     --save-session "$work/left.json" 2>/dev/null || { echo "cannot make the session" >&2; exit 1; }

@@ -46,6 +46,7 @@ std::pair<double, double> extent(const Grid& g, int a) {
 }
 
 TEST(BodyMaskData, AbdomenLosesItsTableBehindTheBack) {
+    REQUIRE_SHARED_DATA();
     // The 3 mm TotalSegmentator abdomen lies on a table seen in its posterior slices: 7331 of its
     // 884964 voxels at or above -500 HU (0.83 %) go, all of them in the posterior 40 mm of its
     // field of view.
@@ -76,6 +77,7 @@ TEST(BodyMaskData, AbdomenLosesItsTableBehindTheBack) {
 }
 
 TEST(BodyMaskData, TiltedHeadLosesTheHolderWallsAgainstItsEars) {
+    REQUIRE_SHARED_DATA();
     // The GE head rests in a holder whose walls touch the ears: without the opening nothing comes
     // off (89 voxels); with it the walls go, 304687 of 13334362 voxels (2.3 %), all of them in the
     // outer quarters left and right; the head within 60 mm of its mid-plane loses nothing.

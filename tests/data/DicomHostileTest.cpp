@@ -26,7 +26,6 @@
 #include <random>
 #include <regex>
 
-#include "app/RunCli.h"
 #include "app/common/InfoReport.h"
 #include "app/common/Study.h"
 #include "io/DicomSeg.h"
@@ -37,8 +36,10 @@
 #include "io/VoxelData.h"
 #include "io/data/Error.h"
 #include "segmentation/VolumeFit.h"
+#include "support/DicomChecks.h"
 #include "support/HostileDicom.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 
 #include <zlib.h>
 
@@ -115,6 +116,7 @@ class DicomHostile : public ::testing::Test {
 // ---- 1. Compressed slices whose Rows and Columns lie; the volume budget -----------------------
 
 TEST_F(DicomHostile, Jpeg2000SlicesClaiming30000x30000AreRefusedBeforeDecoding) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("j2k", "ct/totalseg-abdomen-j2k", 2);
     modifyAll(d, [](DcmDataset& ds) {
         ds.putAndInsertUint16(DCM_Rows, 30000);
@@ -137,6 +139,7 @@ TEST_F(DicomHostile, Jpeg2000SlicesClaiming30000x30000AreRefusedBeforeDecoding) 
 }
 
 TEST_F(DicomHostile, RleAndJpegLsHeadersThatLieAreRefused) {
+    REQUIRE_SHARED_DATA();
     const fs::path rle = dir / "rle.dcm";
     modify(
         test::sharedData("syntax/emri_small_RLE.dcm"),
@@ -153,6 +156,7 @@ TEST_F(DicomHostile, RleAndJpegLsHeadersThatLieAreRefused) {
 }
 
 TEST_F(DicomHostile, SeriesBeyondTwiceTheVolumeBudgetIsRefusedBeforeDecoding) {
+    REQUIRE_SHARED_DATA();
     // 28 slices of 512x512: 14 MB of 16-bit voxels, against a 4 MB budget (8 MB held at most).
     const std::string folder = test::sharedData("ct/philips-phantom-5mm");
     expectRefused({"--dicom", folder, "--info"}, {folder, "more than twice the volume budget"},
@@ -168,6 +172,7 @@ TEST_F(DicomHostile, SeriesBeyondTwiceTheVolumeBudgetIsRefusedBeforeDecoding) {
 }
 
 TEST_F(DicomHostile, SeriesBeyondTheBudgetIsReducedWhileItIsRead) {
+    REQUIRE_SHARED_DATA();
     // The same 14 MB series against a 4 MB budget, this time with a reduction asked for (as
     // rendering and --volume-budget do): averaged slab by slab as the slices are decoded, so it is
     // never held whole (held whole it would be refused, above). The voxels are exactly those of
@@ -205,6 +210,7 @@ TEST_F(DicomHostile, SeriesBeyondTheBudgetIsReducedWhileItIsRead) {
 // ---- 2. Files that used to hang the folder scan ------------------------------------------------
 
 TEST_F(DicomHostile, HugeFilesOfZerosAmongTheSlicesAreSkippedAtOnce) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("zeros");
     // Sparse: 4 GB each on paper, nothing on disk.
     std::ofstream(d / "zeros.dcm").close();
@@ -236,6 +242,7 @@ TEST_F(DicomHostile, HugeFilesOfZerosAmongTheSlicesAreSkippedAtOnce) {
 // A deflated data set (1.2.840.10008.1.2.1.99) of 1.5 GB of zeros in a 1.5 MB file: DCMTK would
 // inflate and hold all of it while scanning the folder.
 TEST_F(DicomHostile, DeflateBombAmongTheSlicesIsSkipped) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("deflate", "ct/philips-phantom-5mm", 4);
     const fs::path bomb = d / "bomb.dcm";
     {
@@ -284,6 +291,7 @@ TEST_F(DicomHostile, DeflateBombAmongTheSlicesIsSkipped) {
 }
 
 TEST_F(DicomHostile, FifosAndDevicesInTheFolderAreNeverOpened) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("fifo");
     ASSERT_EQ(::mkfifo((d / "pipe.dcm").c_str(), 0644), 0);
     fs::create_symlink("/dev/zero", d / "zero.dcm");
@@ -303,6 +311,7 @@ TEST_F(DicomHostile, FifosAndDevicesInTheFolderAreNeverOpened) {
 // ---- 3. Geometry: one validator for every series -----------------------------------------------
 
 TEST_F(DicomHostile, OrientationThatIsNotTwoPerpendicularUnitVectorsIsRefused) {
+    REQUIRE_SHARED_DATA();
     const fs::path nan = copyOfSeries("nan");
     modify(nan / "I100", [](DcmDataset& ds) {
         ds.putAndInsertString(DCM_ImageOrientationPatient, "nan\\0\\0\\0\\1\\0");
@@ -331,6 +340,7 @@ TEST_F(DicomHostile, OrientationThatIsNotTwoPerpendicularUnitVectorsIsRefused) {
 }
 
 TEST_F(DicomHostile, SliceMovedSidewaysIsRefusedNotStacked) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("sideways");
     modify(d / "I100", [](DcmDataset& ds) {
         const Vec3 p = position(ds);
@@ -358,6 +368,7 @@ TEST_F(DicomHostile, SliceMovedSidewaysIsRefusedNotStacked) {
 }
 
 TEST_F(DicomHostile, AllSlicesAtOnePositionSayWhy) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("one-place");
     modifyAll(d, [](DcmDataset& ds) {
         ds.putAndInsertString(DCM_ImagePositionPatient, "-115.5\\-1.85\\696.21");
@@ -369,6 +380,7 @@ TEST_F(DicomHostile, AllSlicesAtOnePositionSayWhy) {
 }
 
 TEST_F(DicomHostile, SliceWithoutPositionAmongOthersIsRefused) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("no-position");
     modify(d / "I50", [](DcmDataset& ds) { ds.findAndDeleteElement(DCM_ImagePositionPatient); });
     expectRefused({"--dicom", d.string(), "--info"},
@@ -378,6 +390,7 @@ TEST_F(DicomHostile, SliceWithoutPositionAmongOthersIsRefused) {
 // Bad anonymisers give two studies one Series Instance UID: kept apart (never merged into one
 // volume with a fake gantry tilt), or refused where they cannot be told apart.
 TEST_F(DicomHostile, TwoScansUnderOneSeriesUidAreKeptApartOrRefused) {
+    REQUIRE_SHARED_DATA();
     auto secondScan = [&](const std::string& name, bool newStudy, bool newInstances, Vec3 shift) {
         fs::path d = copyOfSeries(name);
         const fs::path b = d / "b";
@@ -454,6 +467,7 @@ std::size_t clippedCount(const Volume& v) {
 }
 
 TEST_F(DicomHostile, RescaleSlopeOf1000IsClippedAndCountedNotWrapped) {
+    REQUIRE_SHARED_DATA();
     const Volume before = io::readDicomSeries(test::sharedData("ct/philips-phantom-5mm"), "");
     const fs::path d = copyOfSeries("slope");
     modifyAll(d, [](DcmDataset& ds) { ds.putAndInsertString(DCM_RescaleSlope, "1000"); });
@@ -475,6 +489,7 @@ TEST_F(DicomHostile, RescaleSlopeOf1000IsClippedAndCountedNotWrapped) {
 }
 
 TEST_F(DicomHostile, UnsignedValuesAbove32767AreClippedAndCounted) {
+    REQUIRE_SHARED_DATA();
     const fs::path d = copyOfSeries("uint16");
     modify(d / "I100", [](DcmDataset& ds) {
         std::vector<Uint16> pixels(std::size_t{512} * 512, 100);
@@ -508,6 +523,7 @@ DcmItem* frameGroup(DcmDataset& ds, unsigned long frame, const DcmTagKey& sequen
 }
 
 TEST_F(DicomHostile, SegmentationDeclaringAHugeGridIsRefusedBeforeAllocating) {
+    REQUIRE_SHARED_DATA();
     const fs::path far = dir / "far.dcm";
     modify(
         test::sharedData("seg/dcmqi/liver.dcm"),
@@ -547,6 +563,7 @@ TEST_F(DicomHostile, SegmentationDeclaringAHugeGridIsRefusedBeforeAllocating) {
 }
 
 TEST_F(DicomHostile, SegmentationGridBeyondTheMemoryIsSaidSoAndBeyondTheBudgetRefusedFirst) {
+    REQUIRE_SHARED_DATA();
     // The liver's first frame moved 6800 slices away: a grid of 512x512x6803 16-bit labels
     // (3.6 GB), within twice the default budget but not within a 3 GB address space.
     const LabelMap liver = io::readLabelMap(test::sharedData("seg/dcmqi/liver.dcm"));
@@ -614,6 +631,7 @@ void makeFractional(DcmDataset& ds, Uint16 maximum) {
 }
 
 TEST_F(DicomHostile, FractionalSegmentationWithMaximumZeroIsRefused) {
+    REQUIRE_SHARED_DATA();
     const LabelMap binary = io::readLabelMap(test::sharedData("seg/dcmqi/liver.dcm"));
     const fs::path good = dir / "fractional.dcm", zero = dir / "max-zero.dcm";
     modify(
@@ -656,6 +674,7 @@ void renumberSegments(DcmDataset& ds, const std::map<Uint16, Uint16>& to) {
 }
 
 TEST_F(DicomHostile, SegmentNumbersWithGapsKeepTheirNamesAndDuplicatesAreRefused) {
+    REQUIRE_SHARED_DATA();
     const std::string shared = test::sharedData("seg/dcmqi/partial_overlaps.dcm");
     const LabelMap original = io::readLabelMap(shared);
     ASSERT_EQ(original.segments.size(), 5u);
@@ -704,6 +723,7 @@ TEST_F(DicomHostile, SegmentNumbersWithGapsKeepTheirNamesAndDuplicatesAreRefused
 // ----------------------------------------------
 
 TEST_F(DicomHostile, VolumeBeyondTheMemoryIsSaidSoNotABareBadAlloc) {
+    REQUIRE_SHARED_DATA();
     // The small abdomen CT's NIfTI header declaring 1024x1024x1200 16-bit voxels (2.4 GB) over a
     // sparse file that holds them: within twice the default budget, beyond a 2 GB address space.
     const std::string header = io::decompressedHead(
@@ -729,6 +749,7 @@ TEST_F(DicomHostile, VolumeBeyondTheMemoryIsSaidSoNotABareBadAlloc) {
 }
 
 TEST_F(DicomHostile, CompressedVolumeClaimingMoreThanItHoldsIsRefusedUnderAMemoryLimit) {
+    REQUIRE_SHARED_DATA();
     // The 8-bit chest claiming 100 times its slices: 1.7 GB of voxels from 1.5 MB, refused from
     // its data before anything is allocated, under a 1 GB address space.
     const std::string chest = [] {
@@ -772,6 +793,7 @@ std::string footAsSolidBinaryStl() {
 }
 
 TEST_F(DicomHostile, BinaryStlWithASolidHeaderIsAFocusAndACutOneIsNamed) {
+    REQUIRE_SHARED_DATA();
     const std::string stl = footAsSolidBinaryStl();
     const fs::path foot = dir / "foot.stl", cut = dir / "foot-cut.stl";
     std::ofstream(foot, std::ios::binary) << stl;
@@ -857,6 +879,7 @@ TEST_F(DicomHostile, ValidSliceAtAPathLongerThanTheSystemOpensIsNotCalledNotDico
 }
 
 TEST_F(DicomHostile, SeriesInSubfoldersTooDeepToOpenAreFoundAndSaidWhere) {
+    REQUIRE_SHARED_DATA();
     // The head phantom's slices 45 levels down, at a path of about 4600 characters: deeper than
     // the system opens by path (4095), made relative to their parents.
     const std::string segment(100, 'd');
@@ -927,6 +950,7 @@ TEST_F(DicomHostile, UnreadableSliceIsNamedAsUnreadable) {
 // ----------------------
 
 TEST_F(DicomHostile, ProbesOnTheEndSlicePlanesOfATiltedSeriesAreInside) {
+    REQUIRE_SHARED_DATA();
     app::StudyRequest request;
     request.dicomFolder = test::sharedData("ct/philips-phantom-tilt");
     const app::Study s = app::loadStudy(request);
@@ -965,53 +989,24 @@ TEST_F(DicomHostile, ProbesOnTheEndSlicePlanesOfATiltedSeriesAreInside) {
 // ---------------------------------
 
 TEST_F(DicomHostile, SecondaryCaptureOfEverySharedSeriesPassesDciodvfy) {
-    if (std::system("command -v dciodvfy >/dev/null 2>&1") != 0)
+    REQUIRE_SHARED_DATA();
+    if (!test::haveDciodvfy())
         GTEST_SKIP() << "dciodvfy (dicom3tools) is not installed";
-    std::vector<std::string> folders;
-    for (const auto& e : fs::directory_iterator(test::sharedData("ct")))
-        if (e.is_directory())
-            folders.push_back(e.path().string());
-    std::sort(folders.begin(), folders.end());
-    folders.push_back(app::samplesFolder() + "/head");
-    // Every single-file image of the transfer-syntax set, as a series of its own.
-    for (const auto& e : fs::recursive_directory_iterator(test::sharedData("syntax"))) {
-        if (!e.is_regular_file() || e.path().extension() != ".dcm")
-            continue;
-        const fs::path one =
-            dir / ("syntax-" + std::to_string(folders.size()) + "-" + e.path().stem().string());
-        fs::create_directories(one);
-        fs::copy_file(e.path(), one / e.path().filename());
-        folders.push_back(one.string());
-    }
-    int captured = 0;
-    for (const std::string& folder : folders) {
-        const fs::path sc = dir / ("sc-" + std::to_string(captured + 100) + ".dcm");
-        const test::CliResult r =
-            cli({"--dicom", folder, "--size", "64x48", "--dicom-sc", sc.string()});
-        if (r.status == 3 && folder.find("/syntax-") != std::string::npos)
-            continue;  // refused input (SyntaxTest)
-        ASSERT_EQ(r.status, 0) << folder << ": " << r.err;
-        const std::string report = sc.string() + ".dciodvfy";
-        std::system(("dciodvfy " + test::shellQuote(sc.string()) + " >" + test::shellQuote(report) +
-                     " 2>&1")
-                        .c_str());
-        std::ifstream in(report);
-        for (std::string line; std::getline(in, line);)
-            EXPECT_NE(line.rfind("Error", 0), 0u) << folder << ": " << line;
-        if (folder.find("totalseg-abdomen-j2k") != std::string::npos) {
-            EXPECT_NE(
-                r.err.find(
-                    "carries no Study Instance UID, so the Secondary Capture was given a new one"),
-                std::string::npos)
-                << r.err;
-        }
-        DcmFileFormat ff;
-        ASSERT_TRUE(ff.loadFile(sc.c_str()).good());
-        OFString study;
-        ff.getDataset()->findAndGetOFString(DCM_StudyInstanceUID, study);
-        EXPECT_FALSE(study.empty()) << folder;
-        ++captured;
-    }
+    const int captured = test::captureEverySharedSeries(
+        dir, {"--size", "64x48"},
+        [](const std::string& folder, const fs::path& sc, const test::CliResult& r) {
+            if (folder.find("totalseg-abdomen-j2k") != std::string::npos) {
+                EXPECT_NE(r.err.find("carries no Study Instance UID, so the Secondary Capture "
+                                     "was given a new one"),
+                          std::string::npos)
+                    << r.err;
+            }
+            DcmFileFormat ff;
+            ASSERT_TRUE(ff.loadFile(sc.c_str()).good());
+            OFString study;
+            ff.getDataset()->findAndGetOFString(DCM_StudyInstanceUID, study);
+            EXPECT_FALSE(study.empty()) << folder;
+        });
     EXPECT_GE(captured, 20) << "the CT sets, the bundled head and most single-file syntaxes";
 }
 

@@ -15,11 +15,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/RunCli.h"
 #include "app/common/Study.h"
 #include "io/DicomSeries.h"
 #include "io/VolumeReaders.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
 namespace cv {
@@ -86,6 +86,7 @@ std::string point(Vec3 p) {
 }
 
 TEST(HonestPictures, SlicesTakenOutAreNoDataAndTheKeptOnesExact) {
+    REQUIRE_SHARED_DATA();
     const Volume& bytes = chestBytes();
     const Grid& g = bytes.grid;
     const fs::path whole = chestSeries("chest-whole", {});
@@ -142,6 +143,7 @@ TEST(HonestPictures, SlicesTakenOutAreNoDataAndTheKeptOnesExact) {
 }
 
 TEST(HonestPictures, NoDataIsDrawnAsNothingAndItsFarSideAsACut) {
+    REQUIRE_SHARED_DATA();
     const fs::path gapped = chestSeries("chest-gap", takenOut());
     const std::string out = test::outputDir() + "/honest-chest-gap-";
     // From the side, level, the centre ray runs inside the stretch: no surface there. With
@@ -209,6 +211,7 @@ std::array<Vec3, 2> centreHits(const std::vector<std::string>& input) {
 }
 
 TEST(HonestPictures, BytesOfHuAreNotHuAndTheirLevelsLandWhereTheHuOnesDo) {
+    REQUIRE_SHARED_DATA();
     struct Case {
         const char* name;
         std::vector<std::string> input;  // the study in HU
@@ -238,6 +241,7 @@ TEST(HonestPictures, BytesOfHuAreNotHuAndTheirLevelsLandWhereTheHuOnesDo) {
 }
 
 TEST(HonestPictures, TheLidcChestIsNotHuAndShowsItsSkinOverItsBones) {
+    REQUIRE_SHARED_DATA();
     const std::string bytes = test::sharedData(kChestFile);
     const json info = runJson({"--volume", bytes, "--info"});
     EXPECT_TRUE(anyWarning(info, "values are not Hounsfield units"));
@@ -255,6 +259,7 @@ TEST(HonestPictures, TheLidcChestIsNotHuAndShowsItsSkinOverItsBones) {
 }
 
 TEST(HonestPictures, TheGeHeadsCoarseStretchIsSlicesAndFourTakenOutAreNot) {
+    REQUIRE_SHARED_DATA();
     // Between 19.4 and 110.4 mm the GE head has 14 slices 7 mm thick and 7 mm apart (4 mm
     // elsewhere): every millimetre is covered by a slice, and the rule (wider than twice the
     // usual 4 mm) says so. Interpolated, and said so; no gap.

@@ -130,6 +130,7 @@ TEST_F(Hostile, LabelValuesAndNames) {
 
 // ---- 6. bombs made from the shared data, refused before the image is allocated ----
 TEST_F(Hostile, BombsFromRealDataAreRefusedBeforeAllocating) {
+    REQUIRE_SHARED_DATA();
     if (!restartPeak())
         std::printf("[corpus] the peak memory cannot be restarted here: not measured\n");
     bombs();
@@ -137,16 +138,19 @@ TEST_F(Hostile, BombsFromRealDataAreRefusedBeforeAllocating) {
 
 // ---- 7. Slicer segment fields that disagree with the voxels ----
 TEST_F(Hostile, SegmentFieldsThatDisagreeWithTheVoxelsAreSaid) {
+    REQUIRE_SHARED_DATA();
     segmentFields();
 }
 
 // ---- 8. files without an orientation ----
 TEST_F(Hostile, FilesWithoutOrientationSayItExactlyWhenTheyHaveNone) {
+    REQUIRE_SHARED_DATA();
     orientation();
 }
 
 // ---- 9. binary STL whose header starts with "solid" ----
 TEST_F(Hostile, BinaryStlWithASolidHeaderIsReadAsBinary) {
+    REQUIRE_SHARED_DATA();
     solidBinaryStl();
 }
 

@@ -87,6 +87,7 @@ struct Body {
 };
 
 TEST(HotspotOnRealBodies, FollowsTheCursorWithTheDefaults) {
+    REQUIRE_SHARED_DATA();
     REQUIRE_GL();
     app::StudyRequest abdomen, slab, head;
     abdomen.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
@@ -187,6 +188,7 @@ TEST(ResolutionIndependence, CurvatureKeepsTheSameContextAtEverySize) {
 }
 
 TEST(ThickSlices, TheBellyOfTheAbdomenLosesItsTerraces) {
+    REQUIRE_SHARED_DATA();
     // The 3 mm abdomen sample from the front: the mean curvature over the flat belly (the debug
     // view's grey level, 0..255) with the B-spline surface and with the voxels as they are.
     REQUIRE_GL();
@@ -216,6 +218,7 @@ TEST(ThickSlices, TheBellyOfTheAbdomenLosesItsTerraces) {
 }
 
 TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
+    REQUIRE_SHARED_DATA();
     // The abdomen sample's liver as the focus under distance importance, every other setting its
     // default and the distance scale measured as on a first frame: over the liver the hotspot
     // shows it. (The earlier scale, 36 mm for a liver 50-85 mm under the skin, left the skin
@@ -268,7 +271,8 @@ TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
     int n = 0;
     for (int y = int(cy - r); y <= int(cy + r); ++y)
         for (int x = int(cx - r); x <= int(cx + r); ++x)
-            if (x >= 0 && y >= 0 && x < kW && y < kH && (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) {
+            if (x >= 0 && y >= 0 && x < kW && y < kH &&
+                (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) {
                 for (int k = 0; k < 3; ++k)
                     sum += std::abs(int(open.at(x, y)[k]) - int(shut.at(x, y)[k]));
                 n += 3;

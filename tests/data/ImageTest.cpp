@@ -24,6 +24,7 @@ render::RgbaImage renderVolume(const Volume& v, const render::ViewSettings& s, i
 }
 
 TEST(ImageBaseline, HeadsqSkinAndBoneWithHotspot) {
+    REQUIRE_SHARED_DATA();
     REQUIRE_GL();
     const Volume v = io::readVolumeFile(test::sharedData("volumes/headsq/quarter.nhdr"));
     render::ViewSettings s = render::skinBonePreset();
@@ -39,6 +40,7 @@ TEST(ImageBaseline, HeadsqSkinAndBoneWithHotspot) {
 }
 
 TEST(ImageBaseline, HeadsqCurvatureDebugView) {
+    REQUIRE_SHARED_DATA();
     REQUIRE_GL();
     const Volume v = io::readVolumeFile(test::sharedData("volumes/headsq/quarter.nhdr"));
     render::ViewSettings s = render::skinBonePreset();
@@ -85,6 +87,7 @@ render::Layer layer(const std::string& spec, render::LayerRole role) {
 }
 
 TEST(ImageBaseline, HeadSampleSkinBonePreset) {
+    REQUIRE_SHARED_DATA();
     REQUIRE_GL();
     const app::Study study = app::loadStudy(app::StudyRequest{});
     render::ViewSettings s = render::skinBonePreset();

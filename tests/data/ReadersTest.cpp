@@ -22,6 +22,7 @@ namespace {
 using test::sharedData;
 
 TEST(DicomGeometry, TotalSegAbdomenJpeg2000) {
+    REQUIRE_SHARED_DATA();
     std::string choice;
     const Volume v = io::readDicomSeries(sharedData("ct/totalseg-abdomen-j2k"), "", {}, &choice);
     EXPECT_EQ(v.grid.dims, (std::array<int, 3>{512, 512, 20}));
@@ -41,6 +42,7 @@ TEST(DicomGeometry, TotalSegAbdomenJpeg2000) {
 }
 
 TEST(DicomGeometry, PhilipsPhantomHead) {
+    REQUIRE_SHARED_DATA();
     const Volume v = io::readDicomSeries(sharedData("ct/philips-phantom-5mm"), "");
     EXPECT_EQ(v.grid.dims, (std::array<int, 3>{512, 512, 28}));
     EXPECT_NEAR(v.grid.spacing.x, 0.451171875, 1e-6);
@@ -55,6 +57,7 @@ TEST(DicomGeometry, PhilipsPhantomHead) {
 }
 
 TEST(DicomGeometry, TiltedUnevenSeriesIsFlagged) {
+    REQUIRE_SHARED_DATA();
     const Volume v = io::readDicomSeries(sharedData("ct/ge-head-tilt-gaps"), "");
     EXPECT_EQ(v.study.slices, 28);
     const auto has = [&](const char* text) {
@@ -89,6 +92,7 @@ void expectSlicesInPlace(const std::string& folder, double interpolatedTolerance
 }
 
 TEST(DicomGeometry, TiltedSeriesWithGapsBecomesOneCorrectVolume) {
+    REQUIRE_SHARED_DATA();
     const Volume v = io::readDicomSeries(sharedData("ct/ge-head-tilt-gaps"), "");
     // The scanned range, slice positions (S) 5.8 to 157.8 mm, lies inside the one volume.
     double zMin = 1e9, zMax = -1e9;
@@ -105,6 +109,7 @@ TEST(DicomGeometry, TiltedSeriesWithGapsBecomesOneCorrectVolume) {
 }
 
 TEST(DicomGeometry, TiltedPhantomKeepsEverySliceInPlace) {
+    REQUIRE_SHARED_DATA();
     expectSlicesInPlace("ct/philips-phantom-tilt", 40);
 }
 
@@ -121,6 +126,7 @@ struct Golden {
 };
 
 TEST(DicomGeometry, GoldenGeometryOfEveryCtSet) {
+    REQUIRE_SHARED_DATA();
     const std::vector<Golden> sets = {
         {"ct/ge-head-tilt-gaps",
          {512, 611, 135},
@@ -183,6 +189,7 @@ TEST(DicomGeometry, GoldenGeometryOfEveryCtSet) {
 }
 
 TEST(DicomGeometry, EnhancedMultiFrameCtTakesItsPerFramePositions) {
+    REQUIRE_SHARED_DATA();
     // syntax/eCT_Supplemental.dcm: two frames at S = -159 and -149 mm (Plane Position in the
     // per-frame functional groups), rows along -L (Plane Orientation), 0.388672 mm pixels.
     const Volume v = io::readVolumeFile(sharedData("syntax/eCT_Supplemental.dcm"));
@@ -197,6 +204,7 @@ TEST(DicomGeometry, EnhancedMultiFrameCtTakesItsPerFramePositions) {
 }
 
 TEST(DicomSeries, FolderWithoutDicomIsAnError) {
+    REQUIRE_SHARED_DATA();
     try {
         io::readDicomSeries(sharedData("volumes/headsq"), "");
         FAIL();
@@ -206,11 +214,13 @@ TEST(DicomSeries, FolderWithoutDicomIsAnError) {
 }
 
 TEST(DicomSeries, UnknownSeriesSelectorIsAnError) {
+    REQUIRE_SHARED_DATA();
     EXPECT_THROW(io::readDicomSeries(sharedData("ct/philips-phantom-5mm"), "7"), InputError);
     EXPECT_NO_THROW(io::readDicomSeries(sharedData("ct/philips-phantom-5mm"), "1"));
 }
 
 TEST(VolumeFiles, HeadsqNrrdWithNumberedSlices) {
+    REQUIRE_SHARED_DATA();
     const Volume v = io::readVolumeFile(sharedData("volumes/headsq/quarter.nhdr"));
     EXPECT_EQ(v.grid.dims, (std::array<int, 3>{64, 64, 93}));
     EXPECT_NEAR(v.grid.spacing.x, 3.2, 1e-9);
@@ -221,6 +231,7 @@ TEST(VolumeFiles, HeadsqNrrdWithNumberedSlices) {
 }
 
 TEST(VolumeFiles, NiftiAndVtiAndNrrd) {
+    REQUIRE_SHARED_DATA();
     const Volume ct = io::readVolumeFile(sharedData("labels/totalseg-abdomen-ct.nii.gz"));
     EXPECT_EQ(ct.grid.dims, (std::array<int, 3>{122, 101, 112}));
     EXPECT_NEAR(ct.grid.spacing.z, 3.0, 1e-4);
@@ -254,6 +265,7 @@ std::vector<std::size_t> voxelsOf(const LabelMap& m, int value) {
 }
 
 TEST(DicomSeg, LiverEqualsTheLabelMapItWasMadeFrom) {
+    REQUIRE_SHARED_DATA();
     const LabelMap seg = io::readLabelMap(sharedData("seg/dcmqi/liver.dcm"));
     const LabelMap nrrd = io::readLabelMap(sharedData("seg/dcmqi/liver_seg.nrrd"));
     ASSERT_TRUE(seg.grid.sameAs(nrrd.grid, 1e-3)) << "same grid in LPS";
@@ -266,6 +278,7 @@ TEST(DicomSeg, LiverEqualsTheLabelMapItWasMadeFrom) {
 }
 
 TEST(DicomSeg, OverlappingSegmentsStaySeparate) {
+    REQUIRE_SHARED_DATA();
     // partial_overlaps.dcm holds 5 segments, some overlapping; partial_overlaps-1..3.nrrd are the
     // label maps they came from. Each segment must equal exactly one label of one of those maps.
     const LabelMap seg = io::readLabelMap(sharedData("seg/dcmqi/partial_overlaps.dcm"));
@@ -305,6 +318,7 @@ TEST(DicomSeg, OverlappingSegmentsStaySeparate) {
 }
 
 TEST(DicomSeg, FramesThatDoNotFillWholeBytes) {
+    REQUIRE_SHARED_DATA();
     // 23 x 38 pixels are 874 bits a frame: frames start mid-byte in the packed pixel data.
     for (const std::string size : {"23x38x3", "24x38x3"}) {
         const LabelMap seg = io::readLabelMap(sharedData("seg/dcmqi/" + size + "/seg/label.seg"));
@@ -316,6 +330,7 @@ TEST(DicomSeg, FramesThatDoNotFillWholeBytes) {
 }
 
 TEST(DicomSeg, TheReferencedSeriesIsFoundByUid) {
+    REQUIRE_SHARED_DATA();
     // Only the SEG is given: its folder holds nine series; the one it references is taken.
     app::StudyRequest r;
     r.labelsFile = sharedData("seg/dcmqi/liver.dcm");
@@ -328,6 +343,7 @@ TEST(DicomSeg, TheReferencedSeriesIsFoundByUid) {
 }
 
 TEST(DicomSeg, LabelMapSegmentationIsRefusedByName) {
+    REQUIRE_SHARED_DATA();
     try {
         (void)io::readLabelMap(sharedData("seg/dcmqi/sparse-labelmap-noppv.dcm"));
         FAIL() << "not readable by this build";
@@ -459,6 +475,7 @@ TEST(Meshes, SegmentSurfaceToStlInLps) {
 }
 
 TEST(Meshes, FootbonesPly) {
+    REQUIRE_SHARED_DATA();
     const Mesh m = io::readMesh(sharedData("meshes/footbones.ply"));
     EXPECT_EQ(m.vertices.size(), 2154u);
     EXPECT_EQ(m.triangles.size(), 4204u);
@@ -469,6 +486,7 @@ TEST(Meshes, FootbonesPly) {
 }
 
 TEST(LabelMaps, AbdomenNamesAndCentroids) {
+    REQUIRE_SHARED_DATA();
     LabelMap m = io::readLabelMap(sharedData("labels/totalseg-abdomen-seg.nii.gz"));
     io::applyLabelNames(m, sharedData("labels/totalsegmentator-v2-total-names.tsv"));
     const Segment* liver = nullptr;
@@ -499,6 +517,7 @@ TEST(Study, AbdomenSampleLoadsWithLabelsOnTheCtGrid) {
 }
 
 TEST(Study, LabelsOnAnotherGridAreResampled) {
+    REQUIRE_SHARED_DATA();
     app::StudyRequest r;
     r.volumeFile = sharedData("labels/totalseg-abdomen-ct.nii.gz");
     r.labelsFile = sharedData("labels/totalseg-small-seg.nii.gz");
@@ -511,6 +530,7 @@ TEST(Study, LabelsOnAnotherGridAreResampled) {
 }
 
 TEST(Study, FlippedNiftiLabelsLandOnTheirOrgans) {
+    REQUIRE_SHARED_DATA();
     // The label map stores its rows flipped against the DICOM series; its affine says so. After
     // resampling onto the CT grid every organ's LPS centroid must be where ITK puts it in the
     // NIfTI itself, and the liver must lie in the patient's right.

@@ -30,6 +30,7 @@ TEST(SegmentColorsTest, TheTableNamesStructuresAsSlicersTerminologyColoursThem) 
 }
 
 TEST(SegmentColorsTest, NamedSegmentsTakeTheTablesColoursOthersDifferFromTheirNeighbours) {
+    REQUIRE_SHARED_DATA();
     LabelMap named = io::readLabelMap(test::sharedData("labels/totalseg-abdomen-seg.nii.gz"));
     io::applyLabelNames(named, test::sharedData("labels/totalsegmentator-v2-total-names.tsv"));
     applyDefaultColors(named);

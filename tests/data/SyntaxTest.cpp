@@ -77,6 +77,7 @@ const std::map<std::string, Expected>& expectations() {
 }
 
 TEST(TransferSyntaxes, EveryFileHasItsWrittenDownOutcome) {
+    REQUIRE_SHARED_DATA();
     const fs::path root = test::sharedData("syntax");
     int decoded = 0, refused = 0;
     for (const auto& entry : fs::recursive_directory_iterator(root)) {
@@ -107,6 +108,7 @@ TEST(TransferSyntaxes, EveryFileHasItsWrittenDownOutcome) {
 }
 
 TEST(TransferSyntaxes, SameCtDecodesAlikeInEverySyntax) {
+    REQUIRE_SHARED_DATA();
     // The CT1 slice stored uncompressed, big-endian, implicit VR and in four JPEG-LS variants.
     const Volume ref = io::readVolumeFile(
         test::sharedData("syntax/dicomParser/CT1_UNC.explicit_little_endian.dcm"));

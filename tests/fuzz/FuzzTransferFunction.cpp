@@ -10,13 +10,16 @@
 #include "app/common/TransferFunctions.h"
 #include "io/data/Error.h"
 
-// The presets are not needed here (they are embedded in the real build).
+#ifdef CLEARVIEW_FUZZ_STANDALONE
+// The libFuzzer build compiles the parser without the app's embedded files (tests/fuzz/
+// CMakeLists.txt); the replay links the real ones.
 namespace cv::embedded {
 const Table& appResources() {
     static const Table none{nullptr, 0};
     return none;
 }
 }  // namespace cv::embedded
+#endif
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     try {

@@ -1,13 +1,15 @@
 // The program-binary cache (render/gl/ProgramCache.h): a second renderer of the same plan links
 // every program from the cache and draws the same pixels; corrupt, truncated, foreign-driver and
-// unlinkable entries are ignored (compiled from source, pixels unchanged, the entry rewritten); a
-// folder that cannot be written costs nothing but the cache. Each test points the cache at a
-// temporary folder of its own, never at the user's.
+// unlinkable entries, and pipes or devices in their place, are ignored (compiled from source,
+// pixels unchanged, the entry rewritten); a folder that cannot be written costs nothing but the
+// cache. Each test points the cache at a temporary folder of its own, never at the user's.
 #include <gtest/gtest.h>
 
 #include <epoxy/gl.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
+
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -193,6 +195,20 @@ TEST_F(ProgramCacheTest, EmptyAndGarbageFilesAreIgnored) {
     });
 }
 
+TEST_F(ProgramCacheTest, PipesAndDevicesPlantedAsEntriesAreIgnoredWithoutWaiting) {
+    // A named pipe with no writer would block a plain open() forever, /dev/zero would never end:
+    // the cache reads regular files only, so each is an entry ignored and written anew.
+    const render::RgbaImage expected = fill();
+    int n = 0;
+    expectIgnored(expected, [&n](const fs::path& f) {
+        fs::remove(f);
+        if (++n % 2)
+            ASSERT_EQ(::mkfifo(f.c_str(), 0600), 0) << f;
+        else
+            fs::create_symlink("/dev/zero", f);
+    });
+}
+
 TEST_F(ProgramCacheTest, EntriesOfAnotherDriverAreIgnored) {
     // Well-formed entries (valid header and checksum) that name another driver: as if the GPU,
     // its driver or Mesa had been replaced since they were written.
@@ -236,31 +252,6 @@ TEST_F(ProgramCacheTest, AFolderThatCannotBeWrittenCostsOnlyTheCache) {
     const render::RgbaImage uncached = draw(stats);
     EXPECT_EQ(stats.loaded + stats.stored, 0);
     EXPECT_EQ(uncached.pixels, first.pixels);
-}
-
-TEST(ProgramCacheFolder, TheEnvironmentNamesTheFolderOrTurnsItOff) {
-    const char* saved = std::getenv("CLEARVIEW_PROGRAM_CACHE");
-    const std::string keep = saved ? saved : "";
-    ::setenv("CLEARVIEW_PROGRAM_CACHE", "/some/where", 1);
-    EXPECT_EQ(ProgramCache::folderFromEnvironment(), "/some/where");
-    ::setenv("CLEARVIEW_PROGRAM_CACHE", "off", 1);
-    EXPECT_EQ(ProgramCache::folderFromEnvironment(), "");
-    ::setenv("CLEARVIEW_PROGRAM_CACHE", "", 1);
-    EXPECT_EQ(ProgramCache::folderFromEnvironment(), "");
-    ::unsetenv("CLEARVIEW_PROGRAM_CACHE");
-    const char* xdg = std::getenv("XDG_CACHE_HOME");
-    const std::string keepXdg = xdg ? xdg : "";
-    ::setenv("XDG_CACHE_HOME", "/xdg/cache", 1);
-    EXPECT_EQ(ProgramCache::folderFromEnvironment(), "/xdg/cache/clearview/programs");
-    ::unsetenv("XDG_CACHE_HOME");
-    if (const char* home = std::getenv("HOME"); home && *home == '/') {
-        EXPECT_EQ(ProgramCache::folderFromEnvironment(),
-                  std::string(home) + "/.cache/clearview/programs");
-    }
-    if (xdg)
-        ::setenv("XDG_CACHE_HOME", keepXdg.c_str(), 1);
-    if (saved)
-        ::setenv("CLEARVIEW_PROGRAM_CACHE", keep.c_str(), 1);
 }
 
 }  // namespace

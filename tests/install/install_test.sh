@@ -20,7 +20,8 @@ check_tree() {
              share/clearview/samples/head/LICENSE share/clearview/samples/abdomen/ct.nii.gz \
              share/clearview/samples/abdomen/LICENSE share/applications/clearview.desktop \
              share/icons/hicolor/128x128/apps/clearview.png share/man/man1/clearview-render.1 \
-             share/man/man1/clearview.1 share/doc/clearview/LICENSE-sample-head; do
+             share/man/man1/clearview.1 share/doc/clearview/LICENSE-sample-head \
+             share/doc/clearview/LICENSE; do
         [ -e "$root/$f" ] || fail "$what: $f is not installed"
     done
     if command -v desktop-file-validate >/dev/null; then

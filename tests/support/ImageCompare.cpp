@@ -9,16 +9,6 @@ namespace cv::test {
 
 namespace fs = std::filesystem;
 
-std::string sharedData(const std::string& relative) {
-    return std::string(CLEARVIEW_SHARED_DATA) + "/" + relative;
-}
-
-std::string outputDir() {
-    const fs::path dir = fs::path(CLEARVIEW_TEST_OUTPUT);
-    fs::create_directories(dir);
-    return dir.string();
-}
-
 ImageDiff compareImages(const render::RgbaImage& a, const render::RgbaImage& b, int tolerance) {
     ImageDiff d;
     d.width = a.width;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "app/common/PngFile.h"
+#include "support/Paths.h"
 
 namespace cv::test {
 
@@ -26,8 +27,5 @@ std::string matchesBaseline(const render::RgbaImage& image, const std::string& n
 // Writes <name>.gl.png, <name>.reference.png and <name>.diff.png into outputDir().
 void writeComparison(const std::string& name, const render::RgbaImage& a,
                      const render::RgbaImage& b);
-
-std::string sharedData(const std::string& relative);  // ../shared/data/<relative>
-std::string outputDir();                              // the build's test output folder
 
 }  // namespace cv::test

@@ -36,6 +36,7 @@ TEST(LoadingThreads, TwoStudiesAtOnceLoadAsTheyDoAlone) {
 }
 
 TEST(LoadingThreads, CancelFromAnotherThread) {
+    REQUIRE_SHARED_DATA();
     // The GE series (tilt and gaps, resampled) on a worker; the "UI" thread asks it to stop as soon
     // as it has started. It must end with Cancelled, and a later load must work.
     app::StudyRequest ge;

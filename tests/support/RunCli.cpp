@@ -1,4 +1,4 @@
-#include "app/RunCli.h"
+#include "support/RunCli.h"
 
 #include <sys/wait.h>
 #include <unistd.h>

@@ -1,0 +1,22 @@
+#include "render/Diagnostics.h"
+
+#include <atomic>
+
+namespace cv::render {
+
+namespace {
+
+std::atomic<DiagnosticSink> sink{nullptr};
+
+}  // namespace
+
+void setDiagnosticSink(DiagnosticSink s) {
+    sink.store(s);
+}
+
+void diagnostic(std::string_view message) {
+    if (const DiagnosticSink s = sink.load())
+        s(message);
+}
+
+}  // namespace cv::render
