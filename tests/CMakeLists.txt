@@ -52,7 +52,7 @@ add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/La
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
                unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp
                unit/DataKeyTest.cpp unit/SegmentSurfaceTest.cpp unit/SegmentPrepTest.cpp unit/MeasurementTest.cpp
-               unit/StudyDefaultsTest.cpp unit/RenderSetupTest.cpp)
+               unit/StudyDefaultsTest.cpp unit/RenderSetupTest.cpp unit/SegmentEditingTest.cpp)
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_test_support cv_warnings cv_test_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 cv_add_non_root_test(Permissions.OutputFolder cv_unit_tests
@@ -91,8 +91,10 @@ add_executable(cv_report_tests app/ReportImageTest.cpp)
 target_link_libraries(cv_report_tests PRIVATE cv_test_support_app cv_warnings cv_test_main)
 gtest_discover_tests(cv_report_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
 
-# Hostile DICOM made at test time from the shared series, through the library and the CLI.
-add_executable(cv_dicom_tests data/DicomHostileTest.cpp app/LargeStudyMemoryTest.cpp data/HonestPicturesTest.cpp)
+# Hostile DICOM made at test time from the shared series, through the library and the CLI; made
+# segments written and read back.
+add_executable(cv_dicom_tests data/DicomHostileTest.cpp app/LargeStudyMemoryTest.cpp data/HonestPicturesTest.cpp
+               app/MadeSegmentsCliTest.cpp)
 target_link_libraries(cv_dicom_tests PRIVATE cv_test_support_app cv_warnings cv_test_main)
 gtest_discover_tests(cv_dicom_tests PROPERTIES LABELS data DISCOVERY_TIMEOUT 60)
 cv_add_non_root_test(Permissions.UnreadableSlice cv_dicom_tests

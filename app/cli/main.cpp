@@ -24,6 +24,7 @@
 #include "app/common/OutputPolicy.h"
 #include "app/common/Proximity.h"
 #include "app/common/RenderSetup.h"
+#include "app/common/SegmentExport.h"
 #include "app/common/SegmentSurface.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
@@ -54,8 +55,11 @@ json vec(Vec3 v) {
     return {v.x, v.y, v.z};
 }
 
+// Distances in the JSON keep their full value (scripts compute with them) and say how finely
+// they are known: precision_mm, the step the window prints them in (app/common/Proximity.h).
 json closestJson(const app::ClosestApproach& c) {
-    return {{"distance_mm", app::roundedDistanceMm(c.distanceMm, c.stepMm)},
+    return {{"distance_mm", c.distanceMm},
+            {"precision_mm", c.stepMm},
             {"lps_a", vec(c.lpsA)},
             {"lps_b", vec(c.lpsB)}};
 }
@@ -183,9 +187,7 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
     // proximity figure gives (app/common/Proximity.h): how close the structure is in any
     // direction, not only along the normal or view. Every figure as fine as the voxels allow.
     const double step = app::distanceStepMm(r.grid());
-    auto mm = [step](const std::optional<double>& d) {
-        return d ? json(app::roundedDistanceMm(*d, step)) : json(nullptr);
-    };
+    auto mm = [](const std::optional<double>& d) { return d ? json(*d) : json(nullptr); };
     json list = json::array();
     for (const auto& px : o.measures) {
         const render::PixelProbe p = r.probe(px[0], px[1]);
@@ -217,7 +219,8 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
                         {"normal_distance_mm", mm(p.normalDistanceMm)},
                         {"view_distance_mm", mm(p.viewDistanceMm)},
                         {"nearest_focus_mm", mm(nearest)},
-                        {"nearest_focus", nearest ? json(nearestName) : json(nullptr)}});
+                        {"nearest_focus", nearest ? json(nearestName) : json(nullptr)},
+                        {"precision_mm", step}});
     }
     return list;
 }
@@ -266,7 +269,9 @@ int run(const std::vector<std::string>& args) {
         std::cerr << study.seriesChoice << "\n";
     for (const std::string& n : study.notices)
         std::cerr << "notice: " << n << "\n";
-    if (o.info) {
+    // --info with --save-segments or --export-seg writes those too, and reports once they are.
+    const bool segmentFiles = !o.saveSegments.empty() || !o.exportSeg.empty();
+    if (o.info && !segmentFiles) {
         std::cout << app::infoReport(study, o.probes).dump(2) << "\n";
         return app::kExitSuccess;
     }
@@ -289,7 +294,25 @@ int run(const std::vector<std::string>& args) {
     }
     for (const auto& [segment, file] : o.stlExports)
         outputs.stage(file, "--export-stl");
+    if (!o.saveSegments.empty())
+        outputs.stage(o.saveSegments, "--save-segments");
+    if (!o.exportSeg.empty())
+        outputs.stage(o.exportSeg, "--export-seg");
     std::vector<std::string> wrote;  // said once every output is in place
+    // Every segment, those made by --segment-add with them (app/common/SegmentExport.h).
+    if (!o.saveSegments.empty()) {
+        outputs.write(o.saveSegments,
+                      [&](const std::string& tmp) { app::saveStudySegments(tmp, study); });
+        wrote.push_back(o.saveSegments);
+    }
+    if (!o.exportSeg.empty()) {
+        outputs.write(o.exportSeg, [&](const std::string& tmp) {
+            const std::string note = app::exportStudySegmentation(tmp, study);
+            if (!note.empty())
+                std::cerr << "notice: " << o.exportSeg << ": " << note << "\n";
+        });
+        wrote.push_back(o.exportSeg);
+    }
     for (const auto& [segment, file] : o.stlExports) {
         // The segment's surface on the label map's own grid (app/common/SegmentSurface.h).
         render::ViewSettings one;
@@ -314,6 +337,9 @@ int run(const std::vector<std::string>& args) {
         outputs.commit();
         for (const std::string& w : wrote)
             std::cerr << "wrote " << w << "\n";
+        app::sendArchiveCapture(o);  // --send: the DICOM Segmentation to the archive
+        if (o.info)
+            std::cout << app::infoReport(study, o.probes).dump(2) << "\n";
         return app::kExitSuccess;
     }
 
@@ -380,10 +406,10 @@ int run(const std::vector<std::string>& args) {
         for (const auto& [name, f] : fields)
             refs.emplace_back(name, &f);
         if (const auto c = app::closestFocusInHotspot(study, s, refs))
-            report["hotspot_closest"] = {
-                {"mm", app::roundedDistanceMm(c->mm, app::distanceStepMm(study.volume.grid))},
-                {"context_lps", vec(c->contextLps)},
-                {"focus", c->focus}};
+            report["hotspot_closest"] = {{"mm", c->mm},
+                                         {"precision_mm", app::distanceStepMm(study.volume.grid)},
+                                         {"context_lps", vec(c->contextLps)},
+                                         {"focus", c->focus}};
         else
             report["hotspot_closest"] = nullptr;
     }
@@ -485,7 +511,7 @@ int run(const std::vector<std::string>& args) {
     }
     for (const std::string& w : wrote)
         std::cerr << "wrote " << w << "\n";
-    app::sendArchiveCapture(o);  // --send: the Secondary Capture to the archive
+    app::sendArchiveCapture(o);  // --send: the Secondary Capture and DICOM-SEG to the archive
     if (!report.is_null())
         std::cout << report.dump(2) << "\n";
     return app::kExitSuccess;
