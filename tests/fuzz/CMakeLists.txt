@@ -35,11 +35,16 @@ if(CLEARVIEW_FUZZ)
         ${CMAKE_SOURCE_DIR}/io/data/AtomicFile.cpp ${CMAKE_SOURCE_DIR}/io/data/FreshMemory.cpp
         ${CMAKE_SOURCE_DIR}/app/common/Session.cpp ${CMAKE_SOURCE_DIR}/app/common/SettingsRanges.cpp
         ${CMAKE_SOURCE_DIR}/app/common/TransferFunctions.cpp
+        ${CMAKE_SOURCE_DIR}/app/common/SegmentRecipe.cpp ${CMAKE_SOURCE_DIR}/app/common/Measurement.cpp
+        ${CMAKE_SOURCE_DIR}/app/common/SlicePlane.cpp
         ${CMAKE_SOURCE_DIR}/render/ViewSettings.cpp ${CMAKE_SOURCE_DIR}/render/TransferFunction.cpp)
     target_include_directories(cv_fuzz_sources PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests)
     target_compile_options(cv_fuzz_sources PUBLIC ${CV_FUZZ_FLAGS} PRIVATE -fsanitize=fuzzer-no-link)
     target_compile_definitions(cv_fuzz_sources PUBLIC CLEARVIEW_FUZZ_STANDALONE)
-    target_link_options(cv_fuzz_sources PUBLIC -fsanitize=address,undefined)
+    # Each program keeps the functions it reaches: the files above also hold functions that call
+    # into the readers and fonts, which these programs never reach and do not link.
+    target_compile_options(cv_fuzz_sources PUBLIC -ffunction-sections -fdata-sections)
+    target_link_options(cv_fuzz_sources PUBLIC -fsanitize=address,undefined -Wl,--gc-sections)
     target_link_libraries(cv_fuzz_sources PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB
                           DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod DCMTK::dcmdata)
     add_custom_target(cv_fuzz_targets)
@@ -65,7 +70,8 @@ function(cv_fuzz_target name source max_len)
         target_compile_options(fuzz-${name} PRIVATE -fsanitize=fuzzer)
         target_link_options(fuzz-${name} PRIVATE -fsanitize=fuzzer)
         add_dependencies(cv_fuzz_targets fuzz-${name})
-        set(list "max_len=${max_len}\noptions=${F_OPTIONS}\n")
+        list(JOIN F_OPTIONS " " options)
+        set(list "max_len=${max_len}\noptions=${options}\n")
         foreach(p IN LISTS F_SEEDS)
             string(APPEND list "seed=${p}\n")
         endforeach()
