@@ -16,7 +16,7 @@ target_include_directories(clearview-load-bench SYSTEM PRIVATE ${ITK_INCLUDE_DIR
 target_link_libraries(clearview-load-bench PRIVATE cv_bench_volume cv_bench_series ${ITK_LIBRARIES}
                       nlohmann_json::nlohmann_json cv_warnings)
 
-# The first image phase by phase, cold and on a second start, and the window's start (issue 16):
+# The first image phase by phase, cold and on a second start, and the window's start:
 # clearview-render and clearview run as child processes (scripts/bench-first-image.sh).
 add_executable(clearview-first-image-bench first_image_bench.cpp)
 target_link_libraries(clearview-first-image-bench PRIVATE cv_bench_volume cv_bench_series
@@ -34,17 +34,17 @@ if(TARGET VTK::RenderingVolumeOpenGL2)
     vtk_module_autoinit(TARGETS vtk-peer MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 endif()
 
-# Issue 16, item 5: a 512x512x3000 series rendered by the CLI, its peak memory against the budget.
+# A 512x512x3000 series rendered by the CLI, its peak memory against the budget.
 add_executable(clearview-large-bench large_bench.cpp)
 target_link_libraries(clearview-large-bench PRIVATE cv_bench_series nlohmann_json::nlohmann_json cv_warnings)
 target_compile_definitions(clearview-large-bench PRIVATE CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}")
 
-# Issue 16, item 3: annotated exports at 2000x1500 and 4000x3000, tile by tile, phase by phase.
+# Annotated exports at 2000x1500 and 4000x3000, tile by tile, phase by phase.
 add_executable(clearview-export-bench export_bench.cpp)
 target_link_libraries(clearview-export-bench PRIVATE cv_appcommon cv_render nlohmann_json::nlohmann_json cv_warnings)
 
 # Segment preparation beside ITK's own filters on the same crops, and ten segments of a
-# 512x512x600 map beside one (issue 16; scripts/bench-segments.sh).
+# 512x512x600 map beside one (scripts/bench-segments.sh).
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKSmoothing ITKDistanceMap)
 add_executable(clearview-segment-bench segment_bench.cpp)
 target_include_directories(clearview-segment-bench SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
@@ -53,7 +53,7 @@ target_link_libraries(clearview-segment-bench PRIVATE cv_bench_volume cv_seg ${I
 target_compile_definitions(clearview-segment-bench PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")
 
 # The Segment Editor's core on a 512x512x600 CT: a threshold preview, growing from a seed, undo
-# and its memory (issue 27; scripts/bench-segment-editing.sh).
+# and its memory (scripts/bench-segment-editing.sh).
 add_executable(clearview-segment-edit-bench segment_edit_bench.cpp)
 target_link_libraries(clearview-segment-edit-bench PRIVATE cv_bench_volume cv_seg nlohmann_json::nlohmann_json
                       cv_warnings)

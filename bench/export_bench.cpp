@@ -1,6 +1,6 @@
-// Export benchmark (issue 16, item 3): an annotated export at 2000x1500 and at 4000x3000 of the
-// bundled samples (abdomen, head) with skin and bone and the hotspot at the image's centre, as
-// the window makes it (the study loaded and shown already): the frame rendered tile by tile
+// Export benchmark (docs/TESTING.md, Benchmarks): an annotated export at 2000x1500 and at 4000x3000
+// of the bundled samples (abdomen, head) with skin and bone and the hotspot at the image's centre,
+// as the window makes it (the study loaded and shown already): the frame rendered tile by tile
 // (app::renderTiled), annotations burnt in, the PNG encoded and written. Each phase is timed; the
 // same frame rendered whole (Renderer::renderImage) is timed beside it (once). Medians of three
 // interleaved repetitions; the process's CPU time beside the wall time (on a machine shared with

@@ -1,11 +1,11 @@
-// First-image benchmark (issue 16, item 1): how long `clearview-render INPUT --out x.png` takes
-// beside reading the same study alone (`--info`), phase by phase, on a first start (the program
-// cache and Mesa's shader cache both empty) and on a second start of the same plan (both warm);
-// and how long the window takes from launch to its first frame on screen (the low-resolution
-// preview) and to the full frame. Every figure comes from child processes, as a user meets them.
-// Studies: the bundled samples (head, abdomen), the 512x512x141 series of the load benchmark and
-// a 512x512x600 CT, both written at benchmark time into the build folder from the Philips
-// phantom's slices. Prints a phase table and the ratios against the targets ("holds" /
+// First-image benchmark (docs/TESTING.md, Benchmarks): how long `clearview-render INPUT --out
+// x.png` takes beside reading the same study alone (`--info`), phase by phase, on a first start
+// (the program cache and Mesa's shader cache both empty) and on a second start of the same plan
+// (both warm); and how long the window takes from launch to its first frame on screen (the
+// low-resolution preview) and to the full frame. Every figure comes from child processes, as a user
+// meets them. Studies: the bundled samples (head, abdomen), the 512x512x141 series of the load
+// benchmark and a 512x512x600 CT, both written at benchmark time into the build folder from the
+// Philips phantom's slices. Prints a phase table and the ratios against the targets ("holds" /
 // "MISSED"), writes JSON.
 //   clearview-first-image-bench [OUT.json] [BUILD_DIR] [SHARED_DATA]
 // The window is measured only where a display exists (scripts/bench-first-image.sh runs this

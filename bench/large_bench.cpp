@@ -1,9 +1,9 @@
-// Large-study benchmark (issue 16, item 5): a 512x512x3000 CT series (1.5 GB of voxels), written at
-// benchmark time from the Philips phantom's slices into the build folder and kept there, rendered
-// by `clearview-render --dicom DIR --out x.png` with the default volume budget and with a smaller
-// one. Each run is a child process; its peak memory (ru_maxrss of the child, the kernel's VmHWM)
-// is compared with the budget (target: at most 1.5x). The baseline is the same program rendering
-// the bundled head sample (512x512x28, 14 MB of voxels): GL, llvmpipe and the libraries.
+// Large-study benchmark (docs/TESTING.md, Benchmarks): a 512x512x3000 CT series (1.5 GB of voxels),
+// written at benchmark time from the Philips phantom's slices into the build folder and kept there,
+// rendered by `clearview-render --dicom DIR --out x.png` with the default volume budget and with a
+// smaller one. Each run is a child process; its peak memory (ru_maxrss of the child, the kernel's
+// VmHWM) is compared with the budget (target: at most 1.5x). The baseline is the same program
+// rendering the bundled head sample (512x512x28, 14 MB of voxels): GL, llvmpipe and the libraries.
 //   clearview-large-bench OUT.json SERIES_DIR CLEARVIEW_RENDER [SHARED_DATA]
 #include <sys/resource.h>
 #include <sys/wait.h>

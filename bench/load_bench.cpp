@@ -1,8 +1,9 @@
-// Load benchmark (issue 3): a 512x512x141 CT series, written at benchmark time from the Philips
-// phantom's slices, read (a) by ClearView (folder scan through DCMTK, header checks, slice
-// geometry, GDCM decoding) and (b) by a plain ITK ImageSeriesReader over the same files, each in
-// its own child process, alternating, several times. Prints median wall times, their ratio
-// (target at most 1.5) and our peak memory over the volume's bytes (target at most 4); writes JSON.
+// Load benchmark (docs/TESTING.md, Benchmarks): a 512x512x141 CT series, written at benchmark time
+// from the Philips phantom's slices, read (a) by ClearView (folder scan through DCMTK, header
+// checks, slice geometry, GDCM decoding) and (b) by a plain ITK ImageSeriesReader over the same
+// files, each in its own child process, alternating, several times. Prints median wall times, their
+// ratio (target at most 1.5) and our peak memory over the volume's bytes (target at most 4); writes
+// JSON.
 //   clearview-load-bench [OUT.json] [SERIES_DIR] [SHARED_DATA]
 #include <sys/resource.h>
 #include <sys/wait.h>

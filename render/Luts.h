@@ -1,5 +1,5 @@
-// The skin and bone lookup tables of SPEC.md section 3, shipped as 256x1 PNG images in resources/
-// and embedded in cv_render at build time: built-in data of the skin and bone shaders.
+// The skin and bone lookup tables (docs/RENDERING.md, 1.6), shipped as 256x1 PNG images in
+// resources/ and embedded in cv_render at build time: built-in data of the skin and bone shaders.
 #pragma once
 
 #include <algorithm>

@@ -3,7 +3,7 @@
 // Camera, viewport and layer definitions -> extraction (and everything after it); shaders,
 // colours, light, importance, distance scale -> shading (and compositing); hotspot, radius,
 // weight, border, background -> compositing alone. The app's settings schema
-// (app/common/SettingsSchema.h) names each of its rows' field here.
+// (app/common/SettingsRanges.h) names each of its rows' field here.
 #pragma once
 
 #include <span>

@@ -138,10 +138,10 @@ struct ViewSettings {
     bool operator==(const ViewSettings&) const = default;
 };
 
-// The default for a CT without labels (SPEC.md section 4): skin context at -500 HU with the skin
-// shader, bone focus at 200 HU with the bone shader (SPEC.md's 300 HU leaves a real sternum's
-// and skull's thin cortex open: docs/RENDERING.md, "Defaults"), curvature importance, anterior
-// view.
+// The default for a CT without labels (docs/RENDERING.md, 10.1): skin context at -500 HU with the
+// skin shader, bone focus at 200 HU with the bone shader (the contract's 300 HU leaves a real
+// sternum's and skull's thin cortex open: docs/RENDERING.md, "Defaults"), curvature importance,
+// anterior view.
 ViewSettings skinBonePreset();
 
 // One name table per enum, used by every parser and writer: the CLI, session and preset files,

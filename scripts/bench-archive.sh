@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Retrieve time of a CT study from an archive over C-GET, C-MOVE and WADO-RS (DICOMweb), against
-# reading the same study from a folder (issue 15). Starts its own Orthanc on loopback (ports and
+# reading the same study from a folder. Starts its own Orthanc on loopback (ports and
 # storage of its own, its DICOMweb plugin, stopped at the end), makes an N-slice series from the
 # shared Philips phantom (its 28 slices repeated along z, each instance with UIDs of its own),
 # uploads it over REST, then times

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The cost model of many studies (issue 16, item 4), measured on this machine:
+# The cost model of many studies, measured on this machine:
 #   bash scripts/bench-batch.sh [BUILD_DIR]      (default build/release; CLEARVIEW_RENDER=EXE
 #                                                 runs another clearview-render)
 # One batch of report images (800x600, the default preset) of the bundled samples (the head

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Benchmarks of issue 16, items 3 and 5:
+# Benchmarks of exports and of a large study (docs/TESTING.md, Benchmarks):
 #  - exports: annotated 2000x1500 and 4000x3000 images of the bundled samples, tile by tile as the
 #    window makes them (phases: tiles, annotations, PNG), and the same frame rendered whole;
 #    target 4000x3000 in at most 4x the time of 2000x1500;
@@ -14,9 +14,9 @@ for t in clearview-export-bench clearview-large-bench; do
     [ -x "$build/bench/$t" ] || cmake --build "$build" --target "$t" clearview-render
 done
 mkdir -p "$build/bench-exports"
-echo "== exports (issue 16, item 3) =="
+echo "== exports =="
 "$build/bench/clearview-export-bench" "$build/bench-exports.json" "$build/bench-exports"
-echo "== a 512x512x3000 CT (issue 16, item 5) =="
+echo "== a 512x512x3000 CT =="
 "$build/bench/clearview-large-bench" "$build/bench-large.json" \
     "$build/bench-series-512x512x3000" "$build/app/clearview-render"
 python3 - "$build/bench-exports.json" "$build/bench-large.json" <<'PY'

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# First-image budget (issue 16, item 1): clearview-render --out x.png beside --info alone, phase
+# First-image budget (docs/TESTING.md, Benchmarks): clearview-render --out x.png beside --info alone, phase
 # by phase (read, fit, upload, brick maxima, program compilation, first frame, encode), on a first
 # start (program and Mesa shader caches empty) and a second start of the same plan, for the
 # bundled samples, a 512x512x141 and a 512x512x600 series written at benchmark time; and the

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Benchmark: segment preparation (issue 16). Per segment of the abdomen sample's Organs preset, our
+# Benchmark: segment preparation. Per segment of the abdomen sample's Organs preset, our
 # smoothed indicator and signed distance field beside ITK's DiscreteGaussianImageFilter and
 # SignedMaurerDistanceMapImageFilter on the same crop, in one run, both on every core; the STL
 # surface of each. Then ten segments of a 512x512x600 label map (made at benchmark time) beside

@@ -37,7 +37,7 @@ for f in ours:
     ratio = f"{f['camera_ms'] / v:8.3f}" if v else "       -"
     print(f"{f['volume']:10} {f['width']:>4}x{f['height']:<5} {f['layers']:>6} {f['camera_ms']:10.1f} "
           f"{f['hotspot_ms']:9.2f} {v or 0:10.1f} {ratio} {f['hotspot_ms'] / f['camera_ms']:8.3f}")
-# The three targets of issue 6, on the 512^3 CT at 800x600 with skin context + bone focus.
+# The first round's three frame targets, on the 512^3 CT at 800x600 with skin context + bone focus.
 main = next(f for f in ours if f["volume"] == "512^3" and f["width"] == 800 and f["layers"] == 2)
 peer = vtk.get(("512^3", 800, 2))
 def verdict(ok): return "holds" if ok else "MISSED"

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes resources/luts/skin.png and bone.png: the 256x1 lookup tables of SPEC.md section 3.
+"""Writes resources/luts/skin.png and bone.png: the 256x1 lookup tables of docs/RENDERING.md, 1.6.
 
 skin: dark red-brown through flesh to near white; bone: dark brown through ivory to white.
 Piecewise-linear through the control colours below; run once, the PNGs are committed.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Submits `clearview-render --batch LIST.tsv` as a Slurm job array, waits for it and gathers the
-# tasks' summaries into one, in the form of a single batch's (../shared/CLI.md, "Many studies"):
+# tasks' summaries into one, in the form of a single batch's (docs/CLI.md, Many studies):
 #
 #   scripts/slurm-batch.sh [--tasks N] [--render EXE] [--work DIR] LIST.tsv [SBATCH_ARG...]
 #                          [-- RENDER_OPTION...]

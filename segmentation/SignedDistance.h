@@ -7,7 +7,7 @@
 // nearest voxel at the end of such an edge (an exact Euclidean distance transform, Felzenszwalb
 // and Huttenlocher's lower envelope, one axis at a time, anisotropic spacing, carrying which site
 // is nearest), each crossing standing for a disc of surface across its normal
-// (docs/rendering-segments.md, "Distance").
+// (docs/RENDERING.md, 9.3).
 #pragma once
 
 #include <array>

@@ -1,7 +1,7 @@
-// The smooth surface of a segment (SPEC.md section 2): the indicator of a set of labels (1 inside,
-// 0 outside), cropped to their bounding box with a margin and Gaussian-smoothed, so that its 0.5
-// iso-surface is smooth rather than voxel stairs and its gradient gives smooth normals. The
-// smoothed values are then levelled to the label (docs/rendering-segments.md, "Surface level"):
+// The smooth surface of a segment (docs/RENDERING.md, 9.1): the indicator of a set of labels (1
+// inside, 0 outside), cropped to their bounding box with a margin and Gaussian-smoothed, so that
+// its 0.5 iso-surface is smooth rather than voxel stairs and its gradient gives smooth normals. The
+// smoothed values are then levelled to the label (docs/RENDERING.md, 9.1):
 // each is raised to a power, varying smoothly through the crop, that puts the 0.5 surface through
 // the label's own faces (the midpoints between inside and outside voxel centres), so that the
 // surface encloses the label's volume and thin structures keep their width. Everyone who shows,

@@ -5,7 +5,7 @@
 //      for volume layers also uColorsOut layer i: the accumulated premultiplied RGBA. Written as
 //      image stores, so any number of layers fits one pass.
 // Context layers are chained front to back: each starts at the latest context hit before it
-// (SPEC.md section 2). Every focus layer starts at the last context hit; a volume focus
+// (docs/RENDERING.md, 3.3). Every focus layer starts at the last context hit; a volume focus
 // integrates from there to the nearest focus surface. A surface is the first
 // sample at or above its iso-value, refined by bisection; cells whose maximum lies below the
 // iso-value are jumped over. A volume layer integrates from its start up to the next surface hit.

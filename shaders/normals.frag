@@ -1,5 +1,5 @@
 // Stage 1, normals: per surface layer, the outward normal at its stored hit from central
-// differences in that layer's field (SPEC.md section 2).
+// differences in that layer's field (docs/RENDERING.md, 4.1).
 // In:  uPositions (array layer per layer: LPS mm, t; t < 0 on a miss), the fields, the camera,
 //      the crop box and clip planes.
 // Out: uNormalsOut layer i = (unit normal in LPS facing the eye, 1) on a hit, 0 on a miss, for

@@ -7,7 +7,7 @@
 //      level (HU) that cut faces show it at.
 // Out: uShadedOut layer i = (t as float bits, colour rg and ba as two half pairs, importance I as
 //      float bits): the shaded surface colour with alpha 1, or a volume layer's premultiplied
-//      colour; I of SPEC.md section 2 (1 where undefined). t < 0 where layer i has no hit.
+//      colour; I of docs/RENDERING.md, 6.4 (1 where undefined). t < 0 where layer i has no hit.
 //      A cut face (normal w = 2) shows the CT's grey value just behind it, unlit; it measures no
 //      distance to a focus, so its distance importances are 0 (the hotspot clears it).
 #version 450 core

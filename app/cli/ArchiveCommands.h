@@ -1,4 +1,4 @@
-// The archive options of clearview-render (../shared/CLI.md, "Archives") on top of a run:
+// The archive options of clearview-render (docs/CLI.md, Archives) on top of a run:
 // --find prints the archive's studies and ends the run, --study retrieves into the local study
 // store and opens the study from there as --dicom would, --send stores the Secondary Capture and
 // the DICOM Segmentation;

@@ -1,5 +1,5 @@
-// clearview-render --batch LIST.tsv: many studies, one job a line (../shared/CLI.md, "Many
-// studies"). Each job runs as a child process of the same executable under a time limit, so a job
+// clearview-render --batch LIST.tsv: many studies, one job a line (docs/CLI.md, Many
+// studies). Each job runs as a child process of the same executable under a time limit, so a job
 // that fails, crashes or hangs is reported and the others go on; a job whose output exists is
 // skipped (outputs appear only complete: io/data/AtomicFile.h), so a run interrupted and started
 // again does only what is left. A part K/N of the list (a Slurm job array's task) renders every

@@ -160,7 +160,7 @@ CliOptions parseBatchCommandLine(const std::vector<std::string>& args) {
     return o;
 }
 
-// The archive options together (../shared/CLI.md, "Archives").
+// The archive options together (docs/CLI.md, Archives).
 void checkArchiveOptions(CliOptions& o) {
     const ArchiveOptions& a = o.archive;
     if ((!a.find.empty() || a.send) && a.pacs.empty() && a.dicomweb.empty())

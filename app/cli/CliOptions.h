@@ -1,4 +1,4 @@
-// The clearview-render command line (../shared/CLI.md) parsed into our settings struct plus what
+// The clearview-render command line (docs/CLI.md) parsed into our settings struct plus what
 // only the CLI needs. Throws cv::UsageError with a message naming the option.
 #pragma once
 

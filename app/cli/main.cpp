@@ -1,4 +1,4 @@
-// clearview-render: the ClearView renderer without a window (../shared/CLI.md).
+// clearview-render: the ClearView renderer without a window (docs/CLI.md).
 #include <unistd.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// An archive as the window and the CLI use it (../shared/CLI.md, "Archives"), a DICOM node
+// An archive as the window and the CLI use it (docs/CLI.md, Archives), a DICOM node
 // (--pacs) or a DICOMweb service (--dicomweb): searching it, retrieving a study into the local
 // study store unless the store holds it, and sending a Secondary Capture back. Errors:
 // InputError naming the node or the URL (io/net/Archive.h).
@@ -34,7 +34,7 @@ struct ArchiveOptions {
 std::unique_ptr<io::net::Archive> openArchive(const ArchiveOptions& options);
 
 // --find: the archive's studies matching the keys (at most --limit), each with its series, as
-// CLI.md's JSON {"studies": [{study_uid, patient_id, patient_name, study_date, accession,
+// docs/CLI.md's JSON {"studies": [{study_uid, patient_id, patient_name, study_date, accession,
 // description, modalities, series: [{series_uid, number, modality, description, instances}]
 // [, series_error]}], limit, more}: `series_error` (only on a study whose series search failed)
 // says why its series are not listed; `more` that the archive holds more matches than `limit`.

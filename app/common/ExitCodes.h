@@ -1,5 +1,5 @@
-// The exit status of ClearView's programs (../shared/CLI.md): one set of names for the CLI's
-// main and the window's main.
+// The exit status of ClearView's programs (docs/CLI.md, Exit status): one set of names for the
+// CLI's main and the window's main.
 #pragma once
 
 namespace cv::app {

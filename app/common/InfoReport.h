@@ -1,4 +1,4 @@
-// The --info report of ../shared/CLI.md as JSON: geometry, metadata, value range, warnings,
+// The --info report as JSON (docs/CLI.md, Diagnostics): geometry, metadata, value range, warnings,
 // labels with centroids, and HU probes at LPS points. Patient name and ID are never included.
 #pragma once
 

@@ -1,6 +1,6 @@
 // Proximity planning: how close does a segment come to another surface (the skin from which a
 // surgeon reaches it, or a second segment)? One answer for every figure the programs give
-// (docs/rendering-segments.md, "Distance"): the closest approach over the whole scan, the closest
+// (docs/RENDERING.md, 9.3): the closest approach over the whole scan, the closest
 // inside the hotspot, the readout under the cursor and --measure. A segment's distance is its
 // signed distance field (seg::signedDistance); the other surface is the set of points where its
 // field crosses its level on the edges between voxel centres (exactly on the trilinear surface the

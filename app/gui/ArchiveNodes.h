@@ -1,7 +1,7 @@
 // The archives the window knows (File > Archive...): DICOM nodes (their AE title, host and port,
 // our AE title, C-GET or C-MOVE to a port of ours, a timeout) and DICOMweb services (a URL), kept
 // in $XDG_CONFIG_HOME/ClearView/archive-nodes.json. Checked with the CLI's rules (--pacs, --aet,
-// --timeout, --move-port, --dicomweb: ../shared/CLI.md), so a node the window takes is one the
+// --timeout, --move-port, --dicomweb: docs/CLI.md, Archives), so a node the window takes is one the
 // CLI takes too.
 #pragma once
 

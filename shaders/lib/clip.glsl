@@ -1,4 +1,4 @@
-// Cropping (SPEC.md section 2, "On real bodies"): the crop box and the clip planes, LPS mm.
+// Cropping (docs/RENDERING.md, 2.2): the crop box and the clip planes, LPS mm.
 // What the uniforms hold: render/Clipping.h's activeClipPlanes, the hotspot's plane included, as
 // render/passes/Passes.cpp's setClipUniforms sets them.
 

@@ -1,4 +1,4 @@
-// Image-space curvature (umbrella operator) of SPEC.md section 2:
+// Image-space curvature (umbrella operator; docs/RENDERING.md, 4.3):
 // kappa(p) = sum over the 4 neighbours q of |N(p) - N(q)|, with N(q) = 0 where q has no hit, so
 // kappa is large along silhouettes. For a volume layer the same operator over its accumulated
 // colour is the image-space high-pass that serves as its importance.

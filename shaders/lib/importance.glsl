@@ -1,4 +1,4 @@
-// Context opacity and the focus border of SPEC.md section 2.
+// Context opacity and the focus border (docs/RENDERING.md, 7.2 and 7.3).
 // P: context position (LPS mm), C: focus point (LPS mm), s: focus radius (mm), w: context weight,
 // I: importance (curvature, normal distance / delta, or view distance / delta; 1 where undefined).
 // C++ twin: tests/reference/Shading.h.

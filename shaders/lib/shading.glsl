@@ -1,4 +1,4 @@
-// Deferred shading functions of SPEC.md section 3. Pure functions of unit vectors in LPS:
+// Deferred shading functions (docs/RENDERING.md, 6). Pure functions of unit vectors in LPS:
 // N outward normal, V surface->eye, L surface->light. LUTs are 256-entry RGB tables over [0,1].
 // C++ twin: tests/reference/Shading.h (tests compare the two).
 

@@ -1,4 +1,4 @@
-// The window's archive (issue 15) under Xvfb, against Debian's Orthanc on loopback
+// The window's archive (docs/CLI.md, Archives) under Xvfb, against Debian's Orthanc on loopback
 // (tests/support/Orthanc.h) holding the shared 28-slice Philips series: File > Archive...'s node
 // editor, Echo, a search shown as patient > study > series, Retrieve into the study store with a
 // progress bar (the study opens with the geometry the folder gives), the Secondary Capture sent

@@ -123,7 +123,7 @@ TEST_F(BadInput, FilesThatAbortGdcmOrMakeDcmtkThrow) {
     EXPECT_NE(r.out.find("\"slices\": 28"), std::string::npos) << r.out;
 }
 
-// Patient data stays out of the console, the PNG and the session (issue 7): a series whose patient
+// Patient data stays out of the console, the PNG and the session: a series whose patient
 // is "DOE^JANE", ID "PID-4711-SECRET", rendered with every report the CLI prints.
 TEST_F(BadInput, NoPatientDataInConsoleOrImageFiles) {
     REQUIRE_SHARED_DATA();
@@ -262,8 +262,9 @@ TEST_F(BadInput, UnreadableFile) {
     expectRefused({"--volume", (dir / "locked.nrrd").string()}, "locked.nrrd");
 }
 
-// ---- Outputs (issue 17): every output of a run appears together or not at all, never over an
-// input of the run, never onto a device, pipe or folder; a volume file's folder stays writable.
+// ---- Outputs (docs/CLI.md, View, cropping and output): every output of a run appears together or
+// not at all, never over an input of the run, never onto a device, pipe or folder; a volume file's
+// folder stays writable.
 
 std::set<std::string> namesIn(const fs::path& d) {
     std::set<std::string> out;

@@ -1,4 +1,4 @@
-// clearview-render run as a user runs it: exit statuses, messages, outputs (../shared/CLI.md).
+// clearview-render run as a user runs it: exit statuses, messages, outputs (docs/CLI.md).
 #include <gtest/gtest.h>
 #include <unistd.h>
 

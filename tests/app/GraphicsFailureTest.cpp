@@ -1,7 +1,7 @@
-// GL failures are honest (issue 7): no GL 4.5, a shader that does not compile, a missing shader,
-// an image beyond the GPU's limits, GPU memory running out. Each ends with exit status 4, a message
-// saying what failed (shader errors name the original file and line) and no output file: never a
-// black image reported as success.
+// GL failures are honest (docs/CLI.md, Exit status): no GL 4.5, a shader that does not compile, a
+// missing shader, an image beyond the GPU's limits, GPU memory running out. Each ends with exit
+// status 4, a message saying what failed (shader errors name the original file and line) and no
+// output file: never a black image reported as success.
 #include <gtest/gtest.h>
 
 #include <filesystem>

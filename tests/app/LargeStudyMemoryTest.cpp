@@ -1,4 +1,4 @@
-// A study beyond the volume budget (issue 16, item 5): a 256x256x800 DICOM series (100 MiB of
+// A study beyond the volume budget (docs/CLI.md, Input): a 256x256x800 DICOM series (100 MiB of
 // voxels) made at test time from the phantom's slices, rendered by clearview-render with
 // --volume-budget 24: it is reduced with a notice that says so, and the process's peak memory
 // (VmHWM, the child's ru_maxrss) stays within 1.5x the budget above a baseline: the same program

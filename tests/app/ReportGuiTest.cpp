@@ -1,4 +1,4 @@
-// The window's report exports under Xvfb (issue 14, item 4): a DICOM Secondary Capture at a chosen
+// The window's report exports under Xvfb: a DICOM Secondary Capture at a chosen
 // size with the annotations and header, annotated once over the whole tiled image; an orbit movie
 // from File > Export Movie's code path, and its Cancel leaving no file; the export dialog.
 #include <gtest/gtest.h>

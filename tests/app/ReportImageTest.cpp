@@ -1,7 +1,8 @@
-// Report images (issue 14, item 4): annotations drawn with a real font (antialiased, scaled to the
-// image), the header block's text, the scale bar's label; DICOM Secondary Captures of every shared
-// series at a chosen size with the annotations, valid by dciodvfy; orbit movies read back frame by
-// frame against stills at the same angles, and no file from a movie that did not finish.
+// Report images (docs/CLI.md, View, cropping and output): annotations drawn with a real font
+// (antialiased, scaled to the image), the header block's text, the scale bar's label; DICOM
+// Secondary Captures of every shared series at a chosen size with the annotations, valid by
+// dciodvfy; orbit movies read back frame by frame against stills at the same angles, and no file
+// from a movie that did not finish.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

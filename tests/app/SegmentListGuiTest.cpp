@@ -176,7 +176,7 @@ TEST_F(SegmentListGuiTest, OpenedFromTheMenuTheListShowsEverySegmentWithItsVolum
     ASSERT_NE(liver, nullptr);
     EXPECT_EQ(liver->color, (std::array<uint8_t, 3>{221, 130, 101}));
     EXPECT_EQ(liver->color, *anatomicalColor("liver"));
-    if (const char* shots = std::getenv("CV_SEGMENT_SHOTS")) {  // to look at (issue 14)
+    if (const char* shots = std::getenv("CV_SEGMENT_SHOTS")) {  // pictures to look at
         window->grab().save(QString(shots) + "/segment-list-117.png");
         QTest::keyClicks(list->searchBox(), "vertebrae");
         QTest::qWait(100);

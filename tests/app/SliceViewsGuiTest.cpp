@@ -1,4 +1,4 @@
-// The slice views for reading (issue 14) in the real window under Xvfb: layouts and splitters,
+// The slice views for reading in the real window under Xvfb: layouts and splitters,
 // zoom and pan to the pixel, the HU under the cursor against the file read here with ITK, a
 // length, an angle, ellipse and polygon ROIs against counts done here voxel by voxel, all kept in
 // a session that reopens them, and the oblique slice through the focus point. Each test saves

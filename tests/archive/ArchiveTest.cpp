@@ -305,7 +305,8 @@ TEST_F(ArchiveTest, RetrievesOverCGetAndCMoveAsTheFolderReads) {
     EXPECT_NE(again.err.find("nothing fetched"), std::string::npos) << again.err;
     expectSameGeometry(json::parse(again.out));
 
-    // The figures of the note (issue 15): the retrieve itself, and each run's wall time.
+    // The figures printed (docs/TESTING.md, Benchmarks): the retrieve itself, and each run's wall
+    // time.
     std::printf(
         "retrieve of 28 slices (15 MB) on loopback: C-GET %.2f s (run %.2f s), C-MOVE "
         "%.2f s (run %.2f s); --info on the folder %.2f s, from the store %.2f s\n",

@@ -1,4 +1,4 @@
-// Hostile DICOM input (issue 17: groups 2, 3, 9, 11, 12 and the Secondary Capture note), each case
+// Hostile DICOM input (docs/CLI.md, Input; docs/TESTING.md, Hostile inputs), each case
 // made at test time from the shared series by editing tags with DCMTK, or written as a small file,
 // with the outcome the contract asks for: refused with exit status 3 and a message naming the file
 // and the real problem, within seconds and before anything large is decoded or allocated; or read,

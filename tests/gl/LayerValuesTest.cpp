@@ -1,6 +1,6 @@
-// The renderer takes what layers need as values the application gives it (issue 13): a volume
-// layer's transfer function, fields and meshes under typed keys. It reads no file itself, and a
-// changed table re-renders while the same one does not.
+// The renderer takes what layers need as values the application gives it (docs/ARCHITECTURE.md): a
+// volume layer's transfer function, fields and meshes under typed keys. It reads no file itself,
+// and a changed table re-renders while the same one does not.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -1,7 +1,8 @@
 // A CPU reference of the whole ClearView frame (extraction, normals, curvature, proximity,
-// compositing), written from SPEC.md independently of the GL passes, for whole-frame comparison
-// on tiny volumes in the tests. Slow by design: double precision, no skipping, one ray at a time.
-// Test-only (the cv_render_reference target, tests/CMakeLists.txt): nothing shipped links it.
+// compositing), written from docs/RENDERING.md independently of the GL passes, for whole-frame
+// comparison on tiny volumes in the tests. Slow by design: double precision, no skipping, one ray
+// at a time. Test-only (the cv_render_reference target, tests/CMakeLists.txt): nothing shipped
+// links it.
 #pragma once
 
 #include <map>

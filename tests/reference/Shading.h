@@ -1,5 +1,5 @@
 // C++ twins of the GLSL shading, importance and curvature functions (shaders/lib/*.glsl), formula
-// for formula (SPEC.md sections 2 and 3). Tests evaluate the GLSL on float targets and compare.
+// for formula (docs/RENDERING.md, 6 and 7). Tests evaluate the GLSL on float targets and compare.
 // Vectors are unit vectors in LPS: N outward normal, V surface->eye, L surface->light.
 #pragma once
 

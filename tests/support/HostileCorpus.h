@@ -1,10 +1,10 @@
-// The corpus of hostile and careless inputs for every reader that is not DICOM (issue 17), made
-// at test time in a scratch folder: meshes whose faces point past their vertices, named pipes and
-// devices where files belong, headers naming data files elsewhere, decompression bombs, volume
-// files that lie about their size or geometry, and label maps that are not label maps. Each input
-// is made with its expected outcome and handed to the Corpus's refused() or accepted(): the
-// readers' test (tests/data/HostileReadersTest.cpp) calls the readers there, the window's test
-// (tests/app/GuiTest.cpp) opens the same inputs through the window's own open paths.
+// The corpus of hostile and careless inputs for every reader that is not DICOM (docs/TESTING.md,
+// Hostile inputs), made at test time in a scratch folder: meshes whose faces point past their
+// vertices, named pipes and devices where files belong, headers naming data files elsewhere,
+// decompression bombs, volume files that lie about their size or geometry, and label maps that are
+// not label maps. Each input is made with its expected outcome and handed to the Corpus's refused()
+// or accepted(): the readers' test (tests/data/HostileReadersTest.cpp) calls the readers there, the
+// window's test (tests/app/GuiTest.cpp) opens the same inputs through the window's own open paths.
 #pragma once
 
 #include <cstddef>

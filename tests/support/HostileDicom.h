@@ -1,5 +1,5 @@
 // Hostile DICOM series made at test time from the shared series by editing tags with DCMTK
-// (issue 17, groups 2 and 9): orientations that are no pair of perpendicular unit vectors,
+// (docs/TESTING.md, Hostile inputs): orientations that are no pair of perpendicular unit vectors,
 // slices off the line or without a position, all slices in one place, compressed slices whose
 // Rows and Columns lie. Each comes with the words its refusal must hold. The window's test
 // (tests/app/GuiTest.cpp) opens them through the window's own folder path.

@@ -1,7 +1,7 @@
-// Debian's Orthanc as the archive of a test (issue 15): started on free loopback ports (DICOM and
-// HTTP) with a configuration written at test time (its own storage and index under the folder
-// given, its own AE title, our AE title listed with a C-MOVE port), with the DICOMweb plugin
-// enabled at /dicom-web/. Stopped when it goes, and dying with the test process if that dies
+// Debian's Orthanc as the archive of a test (docs/TESTING.md, Servers): started on free loopback
+// ports (DICOM and HTTP) with a configuration written at test time (its own storage and index under
+// the folder given, its own AE title, our AE title listed with a C-MOVE port), with the DICOMweb
+// plugin enabled at /dicom-web/. Stopped when it goes, and dying with the test process if that dies
 // first. Also the loopback HTTP client the tests talk to its REST API with.
 #pragma once
 

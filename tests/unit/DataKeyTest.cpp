@@ -1,4 +1,4 @@
-// render::DataKey: the typed key of a layer's data (issue 13), its order and its text.
+// render::DataKey: the typed key of a layer's data, its order and its text.
 #include <gtest/gtest.h>
 
 #include <map>

@@ -1,4 +1,4 @@
-// app::writeSegmentStl, the one STL export of the window and the CLI (issue 13): a label-map
+// app::writeSegmentStl, the one STL export of the window and the CLI: a label-map
 // sphere of known radius on its own fine grid, with a coarser CT beside it. The exported surface
 // lies on the true sphere (the label map's own grid); the same segment resampled onto the CT's
 // grid, as the window's export once took it, lies measurably off.

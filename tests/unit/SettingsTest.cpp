@@ -85,7 +85,7 @@ TEST(Stages, NoChangeNoWork) {
     EXPECT_EQ(render::invalidatedStages(a, a), render::kStageNone);
 }
 
-// SPEC.md section 4, but for the bone: 200 HU, where a real sternum's thin cortex closes
+// The contract, but for the bone: 200 HU, where a real sternum's thin cortex closes
 // (docs/RENDERING.md, 10.1).
 TEST(Settings, SkinBonePresetMatchesSpec) {
     const ViewSettings s = render::skinBonePreset();
