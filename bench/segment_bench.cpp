@@ -1,12 +1,13 @@
-// Segment preparation benchmark (issue 16): per segment, our smoothed indicator and signed
-// distance field beside ITK's own filters on the same crop in one run (DiscreteGaussianImageFilter
-// with our per-axis variance, in voxels; SignedMaurerDistanceMapImageFilter with the spacing, on
-// our field's crop: the box grown by the same 40 mm within the map), alternating, several times,
-// both on every core; the STL surface of each (flying edges and writing, io::writeSurfaceStl). Then
-// ten segments of a 512x512x600 label map (the abdomen sample's map resampled by nearest label,
-// made here) prepared as the window prepares them (one pass for every label's box, then indicator
-// and distance per segment, one seg::Scratch for all ten) beside the largest of the ten prepared
-// alone from the map (its own pass and Scratch included).
+// Segment preparation benchmark (docs/TESTING.md, Benchmarks): per segment, our smoothed indicator
+// and signed distance field beside ITK's own filters on the same crop in one run
+// (DiscreteGaussianImageFilter with our per-axis variance, in voxels;
+// SignedMaurerDistanceMapImageFilter with the spacing, on our field's crop: the box grown by the
+// same 40 mm within the map), alternating, several times, both on every core; the STL surface of
+// each (flying edges and writing, io::writeSurfaceStl). Then ten segments of a 512x512x600 label
+// map (the abdomen sample's map resampled by nearest label, made here) prepared as the window
+// prepares them (one pass for every label's box, then indicator and distance per segment, one
+// seg::Scratch for all ten) beside the largest of the ten prepared alone from the map (its own pass
+// and Scratch included).
 //   clearview-segment-bench [OUT.json] [SAMPLES_DIR]
 #include <itkDiscreteGaussianImageFilter.h>
 #include <itkImage.h>
@@ -30,8 +31,8 @@
 #include "BenchVolume.h"
 #include "io/SurfaceExport.h"
 #include "io/VolumeReaders.h"
+#include "io/data/Parallel.h"
 #include "segmentation/LabelOps.h"
-#include "segmentation/Parallel.h"
 #include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
 
@@ -179,7 +180,7 @@ int main(int argc, char** argv) {
     try {
         const std::string out = argc > 1 ? argv[1] : "bench-segments.json";
         const fs::path samples = argc > 2 ? fs::path(argv[2]) : fs::path(CLEARVIEW_SAMPLE_DIR);
-        const int cores = cv::seg::filterThreads();
+        const int cores = cv::workerThreads();
         itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(cores);
         std::cerr << "segment bench: " << cores << " threads for ours and for ITK\n";
         cv::LabelMap map = cv::io::readLabelMap((samples / "abdomen/labels.nii.gz").string());

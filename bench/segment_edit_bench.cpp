@@ -21,8 +21,8 @@
 #include <nlohmann/json.hpp>
 
 #include "BenchVolume.h"
+#include "io/data/Parallel.h"
 #include "segmentation/EditHistory.h"
-#include "segmentation/Parallel.h"
 #include "segmentation/SegmentEditing.h"
 
 namespace {
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
     r["grid"] = {g.dims[0], g.dims[1], g.dims[2]};
     r["spacing_mm"] = {g.spacing.x, g.spacing.y, g.spacing.z};
     r["voxels"] = g.voxelCount();
-    r["threads"] = seg::filterThreads();
+    r["threads"] = cv::workerThreads();
     r["volume_made_ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
     // Threshold preview: the slider's ranges one after another, into one mask.

@@ -10,6 +10,7 @@
 
 #include "io/data/Error.h"
 #include "io/data/FreshMemory.h"
+#include "io/data/Parallel.h"
 #include "render/gl/GlState.h"
 
 namespace cv::render {
@@ -51,16 +52,10 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
                 }
             }
     };
-    // A thread per 16 Mi voxels at most: a small field is not worth starting one.
-    const int parts = int(std::clamp<std::size_t>(
-        v.voxels.size() >> 24, 1, std::max(1u, std::thread::hardware_concurrency())));
-    std::vector<std::future<void>> others;
-    for (int p = 1; p < parts; ++p)
-        others.push_back(
-            std::async(std::launch::async, slices, d[2] * p / parts, d[2] * (p + 1) / parts));
-    slices(0, d[2] / parts);
-    for (std::future<void>& f : others)
-        f.get();
+    // A thread per 16 Mi voxels at most: a small field is not worth starting one (a maximum per
+    // voxel is far less work than the filters' voxels, which threadsFor() weighs).
+    const int parts = int(std::clamp<std::size_t>(v.voxels.size() >> 24, 1, workerThreads()));
+    parallelRanges(d[2], parts, [&](int k0, int k1, int) { slices(k0, k1); });
     std::vector<float> out = io::freshVector<float>(bx * by * bz);
     std::vector<int16_t> m(bx * by);
     for (int bk = 0; bk < bricks[2]; ++bk) {

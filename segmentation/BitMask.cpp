@@ -8,7 +8,7 @@
 
 #include "io/data/Error.h"
 #include "io/data/FreshMemory.h"
-#include "segmentation/Parallel.h"
+#include "io/data/Parallel.h"
 
 namespace cv::seg {
 

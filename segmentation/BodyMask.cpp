@@ -1,4 +1,5 @@
 #include "segmentation/BodyMask.h"
+#include "io/data/Parallel.h"
 #include "io/data/Volume.h"
 
 #include <algorithm>
@@ -15,34 +16,18 @@ namespace cv::seg {
 
 namespace {
 
-// fn(item, worker) for item 0..count-1 on up to `threads` threads (worker 0..threads-1), items
-// handed out one at a time. Returns the number of workers used.
+// fn(item, worker) for item 0..count-1 on up to `threads` threads (worker 0..threads-1, for the
+// scratch memory of each), through the one parallel-for (io/data/Parallel.h).
 template <typename Fn>
-int parallelFor(int count, int threads, Fn&& fn) {
-    threads = std::max(1, std::min(threads, count));
-    if (threads == 1) {
-        for (int n = 0; n < count; ++n)
-            fn(n, 0);
-        return 1;
-    }
-    std::atomic<int> next{0};
-    auto work = [&](int worker) {
-        for (int n = next++; n < count; n = next++)
+void forEachItem(int count, int threads, Fn&& fn) {
+    parallelRanges(count, threads, [&fn](int begin, int end, int worker) {
+        for (int n = begin; n < end; ++n)
             fn(n, worker);
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t)
-        pool.emplace_back(work, t);
-    work(0);
-    for (std::thread& t : pool)
-        t.join();
-    return threads;
+    });
 }
 
 int threadCount(const BodyMaskOptions& o) {
-    if (o.threads > 0)
-        return o.threads;
-    return int(std::max(1u, std::thread::hardware_concurrency()));
+    return o.threads > 0 ? o.threads : workerThreads();
 }
 
 // The grid axis whose direction is closest to the patient's head-feet (LPS z) axis.
@@ -253,7 +238,7 @@ RunComponents runComponents(const SliceLayout& L, int threads, bool withDepth, I
     c.rowStart.resize(std::size_t(L.slices));
     std::vector<std::vector<std::uint8_t>> bins(static_cast<std::size_t>(threads)),
         depths(static_cast<std::size_t>(threads));
-    parallelFor(L.slices, threads, [&](int t, int worker) {
+    forEachItem(L.slices, threads, [&](int t, int worker) {
         std::vector<std::uint8_t>& bin = bins[std::size_t(worker)];
         std::vector<std::uint8_t>& depth = depths[std::size_t(worker)];
         bin.resize(L.pixels());
@@ -341,7 +326,7 @@ void addMargin(std::vector<std::uint8_t>& m, const Grid& g, int w, int threads) 
     std::vector<std::vector<std::uint8_t>> accs(static_cast<std::size_t>(threads));
     std::vector<const std::uint8_t*> windows(std::size_t(threads) * std::size_t(2 * w + 1));
     // Along i: each row copied with w zeros either side; the window is that copy shifted.
-    parallelFor(nz, threads, [&](int k, int worker) {
+    forEachItem(nz, threads, [&](int k, int worker) {
         std::vector<std::uint8_t>& tmp = scratch[std::size_t(worker)];
         std::vector<std::uint8_t>& acc = accs[std::size_t(worker)];
         tmp.assign(sx + 2 * std::size_t(w), 0);
@@ -356,7 +341,7 @@ void addMargin(std::vector<std::uint8_t>& m, const Grid& g, int w, int threads) 
         }
     });
     // Along j: each slice copied; the window is the copy's rows j - w .. j + w.
-    parallelFor(nz, threads, [&](int k, int worker) {
+    forEachItem(nz, threads, [&](int k, int worker) {
         std::vector<std::uint8_t>& tmp = scratch[std::size_t(worker)];
         std::vector<std::uint8_t>& acc = accs[std::size_t(worker)];
         std::uint8_t* slice = m.data() + std::size_t(k) * sy;
@@ -376,7 +361,7 @@ void addMargin(std::vector<std::uint8_t>& m, const Grid& g, int w, int threads) 
     const int bandRows =
         std::max(1, std::min(ny, int((std::size_t(1) << 16) / std::max<std::size_t>(sx, 1))));
     const int bands = (ny + bandRows - 1) / bandRows;
-    parallelFor(bands, threads, [&](int band, int worker) {
+    forEachItem(bands, threads, [&](int band, int worker) {
         const int j0 = band * bandRows, j1 = std::min(ny, j0 + bandRows);
         const std::size_t n = std::size_t(j1 - j0) * sx, offset = std::size_t(j0) * sx;
         std::vector<std::uint8_t>& ring = scratch[std::size_t(worker)];
@@ -447,7 +432,7 @@ BodyMask findBody(const Volume& ct, const BodyMaskOptions& o) {
             std::vector<std::int16_t> column, near;
         };
         std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
-        parallelFor(L.slices, threads, [&](int t, int worker) {
+        forEachItem(L.slices, threads, [&](int t, int worker) {
             Scratch& s = scratch[std::size_t(worker)];
             const std::size_t nu = std::size_t(L.nu);
             s.in.resize(L.pixels());
@@ -518,7 +503,7 @@ BodyMask findBody(const Volume& ct, const BodyMaskOptions& o) {
                 ++out.keptCandidates;
             }
         std::fill(m.begin(), m.end(), std::uint8_t(kOutsideBody));
-        parallelFor(L.slices, threads,
+        forEachItem(L.slices, threads,
                     [&](int t, int) { labelRuns(L, c, keep, t, kBody, m.data()); });
     }
 
@@ -529,7 +514,7 @@ BodyMask findBody(const Volume& ct, const BodyMaskOptions& o) {
             std::vector<std::int16_t> column, near;
         };
         std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
-        parallelFor(L.slices, threads, [&](int t, int worker) {
+        forEachItem(L.slices, threads, [&](int t, int worker) {
             Scratch& s = scratch[std::size_t(worker)];
             const std::size_t nu = std::size_t(L.nu);
             s.label.resize(L.pixels());
@@ -573,7 +558,7 @@ BodyMask findBody(const Volume& ct, const BodyMaskOptions& o) {
             });
         // Per run: how many of its voxels have a face neighbour in the body.
         std::vector<std::uint32_t> contact(c.count(), 0);
-        parallelFor(L.slices, threads, [&](int t, int) {
+        forEachItem(L.slices, threads, [&](int t, int) {
             for (std::size_t n = 0; n < c.runs[std::size_t(t)].size(); ++n) {
                 const Run& r = c.runs[std::size_t(t)][n];
                 auto body = [&](int tt, int p, int q) {
@@ -600,7 +585,7 @@ BodyMask findBody(const Volume& ct, const BodyMaskOptions& o) {
         for (std::size_t id = 0; id < c.count(); ++id)
             if (back[id] && std::size_t(c.root[id]) == id)
                 ++out.returnedParts;
-        parallelFor(L.slices, threads,
+        forEachItem(L.slices, threads,
                     [&](int t, int) { labelRuns(L, c, back, t, kBody, m.data()); });
     }
 
@@ -616,7 +601,7 @@ BodyMask findBody(const Volume& ct, const BodyMaskOptions& o) {
             Forest forest;
         };
         std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
-        parallelFor(L.slices, threads, [&](int t, int worker) {
+        forEachItem(L.slices, threads, [&](int t, int worker) {
             Scratch& s = scratch[std::size_t(worker)];
             s.image.resize(L.pixels());  // 1 where not body
             L.gather(t, m.data(), s.image.data(),
@@ -662,7 +647,7 @@ BodyMask findBody(const Volume& ct, const BodyMaskOptions& o) {
     addMargin(m, g, o.marginVoxels, threads);
 
     std::vector<std::array<std::size_t, 3>> counts(std::size_t(threads), {0, 0, 0});
-    parallelFor(g.dims[2], threads, [&](int k, int worker) {
+    forEachItem(g.dims[2], threads, [&](int k, int worker) {
         std::size_t t = 0, body = 0, outside = 0;  // in registers: a store to c might alias m
         const std::size_t nx = std::size_t(g.dims[0]);
         for (int j = 0; j < g.dims[1]; ++j) {
@@ -706,7 +691,7 @@ BodyRemoval removeOutsideBody(Volume& ct, const BodyMaskOptions& o) {
     const std::size_t plane = std::size_t(ct.grid.dims[0]) * std::size_t(ct.grid.dims[1]);
     std::vector<std::array<std::size_t, 2>> counts(std::size_t(threads), {0, 0});
     if (mask.labels.size() == ct.voxels.size())
-        parallelFor(ct.grid.dims[2], threads, [&](int k, int worker) {
+        forEachItem(ct.grid.dims[2], threads, [&](int k, int worker) {
             std::size_t removed = 0, changed = 0;
             const std::int16_t air = r.air,
                                from16 = std::int16_t(std::clamp(tissueFrom, kVoxelMin, kVoxelMax));

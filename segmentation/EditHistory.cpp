@@ -6,7 +6,7 @@
 #include <mutex>
 
 #include "io/data/Error.h"
-#include "segmentation/Parallel.h"
+#include "io/data/Parallel.h"
 
 namespace cv::seg {
 

@@ -15,8 +15,8 @@
 
 #include "io/data/Error.h"
 #include "io/data/FreshMemory.h"
+#include "io/data/Parallel.h"
 #include "segmentation/DistanceTransform.h"
-#include "segmentation/Parallel.h"
 
 namespace cv::seg {
 

@@ -1,7 +1,7 @@
 // The Segment Editor's rules: one implementation of each, pure algorithms on our types, shared by
 // the window's Segment Editor and the CLI's --segment-add (app/common/MadeSegments.h), so that a
 // session replays the same voxels. Every operation works on a BitMask on the CT's grid
-// (segmentation/BitMask.h) and uses every core (segmentation/Parallel.h); the result does not
+// (segmentation/BitMask.h) and uses every core (io/data/Parallel.h); the result does not
 // depend on the number of threads.
 //
 // Units: values are the volume's own (Volume::voxels: HU for a CT, the file's values where

@@ -7,9 +7,9 @@
 
 #include "io/data/Error.h"
 #include "io/data/FreshMemory.h"
+#include "io/data/Parallel.h"
 #include "segmentation/DistanceTransform.h"
 #include "segmentation/LabelOps.h"
-#include "segmentation/Parallel.h"
 #include "segmentation/SmoothedIndicator.h"
 
 namespace cv::seg {

@@ -6,9 +6,9 @@
 
 #include "io/data/Error.h"
 #include "io/data/FreshMemory.h"
+#include "io/data/Parallel.h"
 #include "io/data/Volume.h"
 #include "segmentation/LabelOps.h"
-#include "segmentation/Parallel.h"
 
 namespace cv::seg {
 
@@ -120,8 +120,8 @@ std::vector<float> gaussianKernel(double s) {
     return kernel;
 }
 
-// The blurred field's surface is moved onto the label's own boundary (docs/rendering-segments.md,
-// "Surface level"). A Gaussian's 0.5 level cuts every convex bend short by about sigma^2 times the
+// The blurred field's surface is moved onto the label's own boundary (docs/RENDERING.md,
+// 9.1). A Gaussian's 0.5 level cuts every convex bend short by about sigma^2 times the
 // curvature: on 3 mm voxels a vessel of 3 mm loses half its volume, a thin gland more. The level
 // at which the blurred field crosses the label's boundary is read off where the boundary is known:
 // on every edge between an inside and an outside voxel centre, the level whose surface passes

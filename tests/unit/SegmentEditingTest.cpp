@@ -10,9 +10,9 @@
 #include <random>
 
 #include "io/data/Error.h"
+#include "io/data/Parallel.h"
 #include "segmentation/BitMask.h"
 #include "segmentation/EditHistory.h"
-#include "segmentation/Parallel.h"
 #include "segmentation/SegmentEditing.h"
 
 namespace cv::seg {
@@ -126,8 +126,8 @@ std::array<int, 3> seedAt(const Grid& g, Vec3 lps) {
 // Every test runs on one thread and on two with the smallest grain (every loop split).
 class SegmentEditing : public ::testing::TestWithParam<int> {
   protected:
-    void SetUp() override { seg::setFilterThreads(GetParam(), GetParam() > 1 ? 1 : 1 << 17); }
-    void TearDown() override { seg::setFilterThreads(0); }
+    void SetUp() override { setWorkerThreads(GetParam(), GetParam() > 1 ? 1 : 1 << 17); }
+    void TearDown() override { setWorkerThreads(0); }
 };
 
 TEST_P(SegmentEditing, ThresholdMatchesEveryVoxelAndRowTails) {

@@ -1,17 +1,19 @@
-// Segment preparation on several threads (segmentation/Parallel.h): the label boxes of one pass
+// Segment preparation on several threads (io/data/Parallel.h): the label boxes of one pass
 // over the map, the smoothed indicator and the signed distance field come out bit for bit as on
 // one thread, whatever the split, and agree with plain, direct computations.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <new>
 
 #include "io/data/Error.h"
+#include "io/data/Parallel.h"
 #include "segmentation/LabelOps.h"
-#include "segmentation/Parallel.h"
 #include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
 
@@ -74,15 +76,15 @@ Prepared prepareAll(const LabelMap& m) {
 
 class SegmentPrep : public ::testing::Test {
   protected:
-    void TearDown() override { seg::setFilterThreads(0); }
+    void TearDown() override { setWorkerThreads(0); }
 };
 
 TEST_F(SegmentPrep, ThreadsGiveTheSerialResultBitForBit) {
     const LabelMap m = organMap();
-    seg::setFilterThreads(1);
+    setWorkerThreads(1);
     const Prepared serial = prepareAll(m);
     for (int threads : {2, 3, 7}) {
-        seg::setFilterThreads(threads, 1);  // split even these small fields
+        setWorkerThreads(threads, 1);  // split even these small fields
         const Prepared p = prepareAll(m);
         for (std::size_t l = 1; l < serial.extents.size(); ++l) {
             ASSERT_EQ(p.extents[l].voxels, serial.extents[l].voxels) << l;
@@ -104,7 +106,7 @@ TEST_F(SegmentPrep, ThreadsGiveTheSerialResultBitForBit) {
 
 TEST_F(SegmentPrep, ExtentsAreTheCountsAndBoxesOfEachLabel) {
     const LabelMap m = organMap();
-    seg::setFilterThreads(2, 1);
+    setWorkerThreads(2, 1);
     const seg::LabelExtents e = seg::labelExtents(m);
     ASSERT_EQ(e.size(), 65536u);
     const auto stats = seg::segmentStats(m);
@@ -168,7 +170,7 @@ TEST_F(SegmentPrep, OneScratchForManySegmentsGivesWhatEachAloneGives) {
 // voxel to voxel.
 TEST_F(SegmentPrep, IndicatorIsThePlainSeparableGaussianLevelled) {
     const LabelMap m = organMap();
-    seg::setFilterThreads(2, 1);
+    setWorkerThreads(2, 1);
     int compared = 0;  // pairs of neighbours whose levels were compared
     for (const auto& labels : kSegments) {
         const Volume got = seg::smoothedIndicator(m, labels, 1.0, 4);
@@ -250,7 +252,7 @@ TEST_F(SegmentPrep, IndicatorIsThePlainSeparableGaussianLevelled) {
 // disc of surface half a voxel wide); negative exactly where the indicator holds the voxel centre.
 TEST_F(SegmentPrep, DistanceIsToTheNearestCrossingOfTheSurface) {
     const LabelMap m = organMap();
-    seg::setFilterThreads(2, 1);
+    setWorkerThreads(2, 1);
     double worstFar = 0, worstNear = 0;
     for (const auto& labels : std::vector<std::vector<int>>{{11}, {2}, {5, 9}}) {
         const seg::SignedDistanceField f = seg::signedDistance(m, labels, 6);
@@ -367,24 +369,52 @@ TEST_F(SegmentPrep, DistanceFieldStopsPastTheMapWithTheSameValues) {
 }
 
 TEST(SegmentPrepParallel, CoversEveryItemOnceAndPassesErrorsOn) {
-    seg::setFilterThreads(3, 1);
+    setWorkerThreads(3, 1);
     std::vector<int> hits(1000, 0);
-    seg::parallelFor(1000, 1000, [&](int a, int b) {
+    parallelFor(1000, 1000, [&](int a, int b) {
         for (int i = a; i < b; ++i)
             ++hits[std::size_t(i)];
     });
     EXPECT_TRUE(std::all_of(hits.begin(), hits.end(), [](int h) { return h == 1; }));
-    EXPECT_THROW(seg::parallelFor(10, 10,
-                                  [](int a, int) {
-                                      if (a > 0)
-                                          throw InputError("a range failed");
-                                  }),
+    EXPECT_THROW(parallelFor(10, 10,
+                             [](int a, int) {
+                                 if (a > 0)
+                                     throw InputError("a range failed");
+                             }),
                  InputError);
     // Small work stays on the calling thread.
-    seg::setFilterThreads(4);
-    EXPECT_EQ(seg::threadsFor(100, 1000), 1);
-    EXPECT_EQ(seg::threadsFor(100, std::size_t(1) << 30), 4);
-    seg::setFilterThreads(0);
+    setWorkerThreads(4);
+    EXPECT_EQ(threadsFor(100, 1000), 1);
+    EXPECT_EQ(threadsFor(100, std::size_t(1) << 30), 4);
+    setWorkerThreads(0);
+}
+
+// The form with a worker index (the body mask's scratch per thread): every worker index lies
+// within the threads asked for, each item is worked once, and a bad_alloc in a worker reaches
+// the caller instead of ending the process.
+TEST(SegmentPrepParallel, WorkersAreNumberedAndTheirBadAllocReachesTheCaller) {
+    constexpr int kThreads = 4;
+    std::vector<std::atomic<int>> hits(500);
+    std::vector<std::atomic<int>> perWorker(kThreads);
+    parallelRanges(500, kThreads, [&](int a, int b, int worker) {
+        ASSERT_GE(worker, 0);
+        ASSERT_LT(worker, kThreads);
+        perWorker[std::size_t(worker)] += b - a;
+        for (int i = a; i < b; ++i)
+            ++hits[std::size_t(i)];
+    });
+    EXPECT_TRUE(
+        std::all_of(hits.begin(), hits.end(), [](const std::atomic<int>& h) { return h == 1; }));
+    int total = 0;
+    for (const std::atomic<int>& n : perWorker)
+        total += n;
+    EXPECT_EQ(total, 500);
+    EXPECT_THROW(parallelRanges(64, kThreads,
+                                [](int a, int, int) {
+                                    if (a >= 32)
+                                        throw std::bad_alloc();
+                                }),
+                 std::bad_alloc);
 }
 
 }  // namespace
