@@ -42,9 +42,12 @@ if(CLEARVIEW_FUZZ)
     target_compile_options(cv_fuzz_sources PUBLIC ${CV_FUZZ_FLAGS} PRIVATE -fsanitize=fuzzer-no-link)
     target_compile_definitions(cv_fuzz_sources PUBLIC CLEARVIEW_FUZZ_STANDALONE)
     # Each program keeps the functions it reaches: the files above also hold functions that call
-    # into the readers and fonts, which these programs never reach and do not link.
+    # into the readers and fonts, which these programs never reach and do not link. The coverage
+    # tables (__sancov_*, found through __start_/__stop_ symbols) would otherwise keep every
+    # function: -z start-stop-gc lets them go with their function (GNU ld 2.37 and later).
     target_compile_options(cv_fuzz_sources PUBLIC -ffunction-sections -fdata-sections)
-    target_link_options(cv_fuzz_sources PUBLIC -fsanitize=address,undefined -Wl,--gc-sections)
+    target_link_options(cv_fuzz_sources PUBLIC -fsanitize=address,undefined -Wl,--gc-sections
+                        -Wl,-z,start-stop-gc)
     target_link_libraries(cv_fuzz_sources PUBLIC nlohmann_json::nlohmann_json ZLIB::ZLIB
                           DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod DCMTK::dcmdata)
     add_custom_target(cv_fuzz_targets)
