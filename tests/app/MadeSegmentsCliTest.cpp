@@ -24,12 +24,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "support/RunCli.h"
 #include "app/common/MadeSegments.h"
 #include "app/common/Session.h"
 #include "io/VolumeReaders.h"
 #include "segmentation/SegmentEditing.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
 namespace cv {
