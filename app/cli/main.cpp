@@ -1,4 +1,4 @@
-// clearview-render: the ClearView renderer without a window (../shared/CLI.md).
+// clearview-render: the ClearView renderer without a window (docs/CLI.md).
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,6 +23,7 @@
 #include "app/common/Movie.h"
 #include "app/common/OutputPolicy.h"
 #include "app/common/Proximity.h"
+#include "app/common/RenderSetup.h"
 #include "app/common/SegmentExport.h"
 #include "app/common/SegmentSurface.h"
 #include "app/common/Session.h"
@@ -521,6 +522,7 @@ int run(const std::vector<std::string>& args) {
 int main(int argc, char** argv) {
     cv::app::reuseFreedMemory();       // app/common/MemoryPolicy.h: fewer page faults
     cv::removeTemporariesOnSignals();  // an interrupted run leaves no temporary behind
+    cv::app::setUpRender();            // the program cache folder, render's diagnostics on stderr
     try {
         return run(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const UsageError& e) {

@@ -32,7 +32,7 @@
 #include <nlohmann/json.hpp>
 
 #include "GuiTestMain.h"
-#include "app/RunCli.h"
+#include "support/RunCli.h"
 #include "app/common/LayerData.h"
 #include "app/common/MadeSegments.h"
 #include "app/gui/LayersPanel.h"
