@@ -8,9 +8,16 @@
 #include <dcmtk/dcmdata/dctk.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
+#include <functional>
 #include <limits>
+#include <map>
+#include <mutex>
+#include <system_error>
+#include <thread>
 
 #include "io/DicomFile.h"
 #include "io/ItkGrid.h"
@@ -53,6 +60,13 @@ FloatImage::Pointer decode(const std::string& file) {
 struct Clipping {
     std::size_t voxels = 0;
     double lowest = 0, highest = 0;
+    void add(const Clipping& o) {
+        if (o.voxels == 0)
+            return;
+        lowest = voxels == 0 ? o.lowest : std::min(lowest, o.lowest);
+        highest = voxels == 0 ? o.highest : std::max(highest, o.highest);
+        voxels += o.voxels;
+    }
     void store(const float* from, std::size_t n, int16_t* to, const std::string& file) {
         for (std::size_t i = 0; i < n; ++i) {
             const float x = from[i];
@@ -63,10 +77,67 @@ struct Clipping {
                 highest = voxels == 0 ? x : std::max(highest, double(x));
                 ++voxels;
             }
-            to[i] = int16_t(std::lround(std::clamp(x, float(kVoxelMin), float(kVoxelMax))));
+            // std::lround's rounding (halves away from zero) without its library call: the
+            // fraction of a clamped value is exact in float.
+            const float c = std::clamp(x, float(kVoxelMin), float(kVoxelMax));
+            const int whole = int(c);
+            const float fraction = c - float(whole);
+            to[i] = int16_t(whole + (fraction >= 0.5f) - (fraction <= -0.5f));
         }
     }
 };
+
+// The threads that read a series' files: every core, the caller's thread among them.
+unsigned fileThreads() {
+    return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// job(k) for every k in [0, n), the files handed out one at a time to fileThreads() threads, the
+// caller's among them, each with its own decoder objects. Only the caller's thread reports
+// `progress` (the fraction of files done; it may touch the caller's state), between its files;
+// a false from it stops the others after their file and throws Cancelled. Where files fail, the
+// first of them in order is reported, as one thread reading them in order would: once file k has
+// failed, only the files before k are still read.
+void forEachFile(std::size_t n, const Progress& progress,
+                 const std::function<void(std::size_t)>& job) {
+    std::atomic<std::size_t> next{0}, done{0}, limit{n};
+    std::atomic<bool> cancelled{false};
+    std::mutex failuresMutex;
+    std::map<std::size_t, std::exception_ptr> failures;
+    auto work = [&](bool caller) {
+        for (std::size_t k; !cancelled && (k = next.fetch_add(1)) < n;) {
+            if (k >= limit)
+                continue;
+            try {
+                job(k);
+            } catch (...) {
+                const std::lock_guard<std::mutex> lock(failuresMutex);
+                failures.emplace(k, std::current_exception());
+                std::size_t l = limit.load();
+                while (k < l && !limit.compare_exchange_weak(l, k)) {
+                }
+            }
+            ++done;
+            if (caller && progress && !progress(double(done) / double(n)))
+                cancelled = true;
+        }
+    };
+    std::vector<std::thread> others;
+    for (unsigned t = 1; t < fileThreads() && t < n; ++t) {
+        try {
+            others.emplace_back(work, false);
+        } catch (const std::system_error&) {
+            break;  // no thread to be had: the files go to the threads there are
+        }
+    }
+    work(true);
+    for (std::thread& t : others)
+        t.join();
+    if (!failures.empty())
+        std::rethrow_exception(failures.begin()->second);
+    if (cancelled)
+        throw Cancelled();
+}
 
 }  // namespace
 
@@ -195,9 +266,12 @@ Volume readSeries(const std::string& folder, const std::string& selector, const 
 
     // Every slice's file must be whole, its pixel module consistent with the others', and the
     // whole series within the budget: decided from the headers, before any decoder allocates.
+    std::vector<PixelModule> modules(files.size());
+    forEachFile(files.size(), {},
+                [&](std::size_t k) { modules[k] = checkSliceFile(files[k], 2 * budget); });
     PixelModule first;
     for (std::size_t k = 0; k < files.size(); ++k) {
-        const PixelModule m = checkSliceFile(files[k], 2 * budget);
+        const PixelModule& m = modules[k];
         if (k == 0)
             first = m;
         else if (m.rows != first.rows || m.columns != first.columns)
@@ -216,10 +290,13 @@ Volume readSeries(const std::string& folder, const std::string& selector, const 
     SliceSurvey survey;
     double resampledVoxels = 0;
     if (files.size() > 1) {
-        for (const std::string& f : files) {
-            const PlacementTags t = readPlacementTags(f);
+        std::vector<PlacementTags> tags(files.size());
+        forEachFile(files.size(), {},
+                    [&](std::size_t k) { tags[k] = readPlacementTags(files[k]); });
+        for (std::size_t k = 0; k < files.size(); ++k) {
+            const PlacementTags& t = tags[k];
             if (!t.placement)
-                throw InputError(f + ": " + t.problem +
+                throw InputError(files[k] + ": " + t.problem +
                                  (t.absent ? ": the slice cannot be placed in the patient" : ""));
             placements.push_back(*t.placement);
         }
@@ -273,14 +350,17 @@ Volume readSeries(const std::string& folder, const std::string& selector, const 
         checkReadAllowance(
             folder, {double(reduced.dims[0]), double(reduced.dims[1]), double(reduced.dims[2])}, 1,
             sizeof(int16_t), budget,
-            double(plane) * factors[2] * sizeof(int16_t) + double(first.decodedBytes()) * 2);
+            double(plane) * factors[2] * sizeof(int16_t) +
+                double(first.decodedBytes()) * 2 * fileThreads());
     } else {
-        // Held at once: the int16 stack, a resampled grid, and one file decoded as floats.
+        // Held at once: the int16 stack, a resampled grid, and a file decoded as floats per
+        // thread.
         checkReadAllowance(
             folder,
             {double(first.columns), double(first.rows), double(files.size()) * first.frames}, 1,
             sizeof(int16_t), budget,
-            resampledVoxels * sizeof(int16_t) + double(first.decodedBytes()) * 2);
+            resampledVoxels * sizeof(int16_t) +
+                double(first.decodedBytes()) * 2 * (files.size() > 1 ? fileThreads() : 1));
     }
 
     // Decoding, slice by slice, into the volume: real values, clipped (and counted) to int16.
@@ -308,22 +388,37 @@ Volume readSeries(const std::string& folder, const std::string& selector, const 
             freshVector<int16_t>(plane * (reducing ? std::size_t(factors[2]) : files.size()));
         if (reducing)
             v.voxels = freshVector<int16_t>(target.voxelCount());
-        for (std::size_t k = 0; k < files.size(); ++k) {
-            if (reading && !reading(double(k) / double(files.size())))
-                throw Cancelled();
-            const FloatImage::Pointer img = decode(files[k]);
-            const auto size = img->GetLargestPossibleRegion().GetSize();
-            if (size[0] != first.columns || size[1] != first.rows || size[2] != 1)
-                throw InputError(files[k] + ": decoded as " + std::to_string(size[0]) + "x" +
-                                 std::to_string(size[1]) + "x" + std::to_string(size[2]) +
-                                 " pixels where its header says " + std::to_string(first.columns) +
-                                 "x" + std::to_string(first.rows));
-            const std::size_t inSlab = reducing ? k % std::size_t(factors[2]) : k;
-            clipping.store(img->GetBufferPointer(), plane, slab.data() + inSlab * plane, files[k]);
-            if (reducing && (inSlab + 1 == std::size_t(factors[2]) || k + 1 == files.size()))
-                averageSlab(slab.data(), int(inSlab + 1), first.columns, first.rows, factors,
-                            &v.voxels[target.linearIndex(0, 0, int(k / std::size_t(factors[2])))]);
+        // The slab's files decoded on every core (forEachFile), each into its own plane; a
+        // clipping count per file, added up in order.
+        const std::size_t slabFiles = reducing ? std::size_t(factors[2]) : files.size();
+        std::vector<Clipping> clipped(files.size());
+        for (std::size_t k0 = 0; k0 < files.size(); k0 += slabFiles) {
+            const std::size_t count = std::min(slabFiles, files.size() - k0);
+            forEachFile(
+                count,
+                [&](double f) {
+                    return !reading ||
+                           reading((double(k0) + f * double(count)) / double(files.size()));
+                },
+                [&](std::size_t n) {
+                    const std::size_t k = k0 + n;
+                    const FloatImage::Pointer img = decode(files[k]);
+                    const auto size = img->GetLargestPossibleRegion().GetSize();
+                    if (size[0] != first.columns || size[1] != first.rows || size[2] != 1)
+                        throw InputError(
+                            files[k] + ": decoded as " + std::to_string(size[0]) + "x" +
+                            std::to_string(size[1]) + "x" + std::to_string(size[2]) +
+                            " pixels where its header says " + std::to_string(first.columns) + "x" +
+                            std::to_string(first.rows));
+                    clipped[k].store(img->GetBufferPointer(), plane, slab.data() + n * plane,
+                                     files[k]);
+                });
+            if (reducing)
+                averageSlab(slab.data(), int(count), first.columns, first.rows, factors,
+                            &v.voxels[target.linearIndex(0, 0, int(k0 / slabFiles))]);
         }
+        for (const Clipping& c : clipped)
+            clipping.add(c);
         if (reducing) {
             v.grid = target;
             v.reconstructions.push_back(reductionLine(target, factors));
