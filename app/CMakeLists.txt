@@ -26,7 +26,7 @@ add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/Ou
             common/SlicePlane.cpp common/Annotations.cpp common/SettingsRanges.cpp common/ClosestApproach.cpp
             common/StudyDefaults.cpp common/SegmentSurface.cpp common/Archive.cpp
             common/TextFont.cpp common/Movie.cpp common/Measurement.cpp common/SegmentColors.cpp
-            common/SegmentSidecar.cpp)
+            common/SegmentSidecar.cpp common/MovingResolution.cpp)
 target_link_libraries(cv_appcommon PUBLIC cv_io cv_net cv_seg cv_render cv_appresources nlohmann_json::nlohmann_json
                       PRIVATE cv_warnings Freetype::Freetype PkgConfig::CV_FFMPEG ZLIB::ZLIB)
 target_compile_definitions(cv_appcommon PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")

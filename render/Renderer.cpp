@@ -509,6 +509,10 @@ void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
         outputWidth == d.width && outputHeight == d.height ? GL_NEAREST : GL_LINEAR);
 }
 
+void Renderer::finish() {
+    glFinish();
+}
+
 RgbaImage Renderer::renderImage() {
     OffscreenTarget target(impl_->width, impl_->height);
     render(target.framebuffer());

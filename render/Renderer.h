@@ -119,6 +119,10 @@ class Renderer {
     // the viewport (a reduced resolution while the camera moves) the frame is scaled up linearly.
     void render(unsigned framebuffer, int outputWidth, int outputHeight);
 
+    // Waits until the GL has drawn everything asked of it (glFinish): a frame's time, not the
+    // time to queue its commands.
+    static void finish();
+
     // The frame at the viewport's size, offscreen, read back top row first with straight alpha
     // (exports at any size up to the GPU's texture limit). Throws GraphicsError.
     RgbaImage renderImage();

@@ -22,7 +22,7 @@ add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/La
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
                unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp
                unit/DataKeyTest.cpp unit/SegmentSurfaceTest.cpp unit/SegmentPrepTest.cpp unit/MeasurementTest.cpp
-               unit/StudyDefaultsTest.cpp)
+               unit/StudyDefaultsTest.cpp unit/MovingResolutionTest.cpp)
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_warnings GTest::gtest_main)
 target_compile_definitions(cv_unit_tests PRIVATE CLEARVIEW_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -38,6 +38,8 @@ struct Session {
     // The 2D slice views: window and level in HU (their planes pass through the hotspot).
     double sliceWindow = 400, sliceLevel = 40;
     SliceViewState sliceViews{};  // layout, overlay, measurements
+    // The window's frame rate while the camera moves (app/common/MovingResolution.h).
+    double targetFps = 15;
 };
 
 nlohmann::ordered_json sessionToJson(const Session& session);

@@ -53,6 +53,7 @@ enum class Setting {
     Height,
     SliceWindow,
     SliceLevel,
+    TargetFps,
     Frames,
     HotspotFrames,
 };

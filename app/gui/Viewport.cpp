@@ -1,11 +1,13 @@
 #include "app/gui/Viewport.h"
 
+#include <QElapsedTimer>
 #include <QPainter>
 
 #include <algorithm>
 
 #include "app/common/Export.h"
 #include "app/common/LayerData.h"
+#include "app/common/SettingsRanges.h"
 #include "app/common/StudyDefaults.h"
 #include "app/gui/CursorReadout.h"
 #include "app/gui/ViewportOverlay.h"
@@ -54,6 +56,7 @@ void Viewport::setStudy(std::shared_ptr<const Study> study) {
     volumeDirty_ = true;
     renderedVolume_ = false;
     preview_ = true;  // something on screen soon, the full frame right after
+    movingResolution_.reset();
     update();
 }
 
@@ -99,9 +102,10 @@ void Viewport::resizeGL(int, int) {
 }
 
 bool Viewport::applySettings() {
-    // Progressive: fewer rays while the camera moves, and for a new study's first frame.
+    // Progressive: fewer rays while the camera moves (as many as hold the frame rate), and for a
+    // new study's first frame.
     const bool reduced = moving_ || preview_;
-    const double scale = reduced ? 0.5 : 1.0;
+    const double scale = moving_ ? movingResolution_.scale() : preview_ ? 0.5 : 1.0;
     renderer_->setViewport(std::max(1, int(width() * devicePixelRatioF() * scale)),
                            std::max(1, int(height() * devicePixelRatioF() * scale)));
     try {
@@ -112,6 +116,9 @@ bool Viewport::applySettings() {
         // A drag's reduced frames leave out the costly smooth normals of coarse CT; the settled
         // frame (extracted again at full resolution anyway) has them.
         shown.smoothThickSlices = settings_.smoothThickSlices && !reduced;
+        if (moving_)
+            shown.stepVoxels = std::min(settings_.stepVoxels * movingResolution_.stepFactor(),
+                                        settingRange(Setting::StepVoxels).max);
         if (study_) {
             prepareMissingSegments();
             // Segment layers still being prepared are left out of this frame.
@@ -164,9 +171,17 @@ void Viewport::paintGL() {
             renderer_->setVolume(study_->volume);
             volumeDirty_ = false;
         }
+        QElapsedTimer clock;
+        clock.start();
         applySettings();
         const int w = int(width() * devicePixelRatioF()), h = int(height() * devicePixelRatioF());
+        const int extractions = renderer_->passCounts().extraction;
         renderer_->render(defaultFramebufferObject(), w, h);
+        render::Renderer::finish();  // the frame's time, not the time to queue it
+        lastFrameMs_ = double(clock.nsecsElapsed()) * 1e-6;
+        // A moving camera's frame that cast its rays again tells what the next one may cost.
+        if (moving_ && renderer_->passCounts().extraction > extractions)
+            movingResolution_.measured(lastFrameMs_);
         lastRenderSize_ = QSize(renderer_->width(), renderer_->height());
         previewShown_ = preview_ && renderer_->hasVolume();
         if (previewShown_) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "app/common/ClosestApproach.h"
+#include "app/common/MovingResolution.h"
 #include "app/common/Study.h"
 #include "app/gui/ProximityReadout.h"
 #include "app/gui/RulerTool.h"
@@ -57,11 +58,20 @@ class Viewport : public QOpenGLWidget {
     // a preview at half resolution, showsPreview(), drawn while the full one is made).
     bool hasRenderedVolume() const { return renderedVolume_; }
     bool showsPreview() const { return previewShown_; }
-    // While the camera moves, frames are extracted at half resolution; full resolution returns
-    // kSettleMs after the last move.
+    // While the camera moves, frames are extracted at the resolution (and step) that holds the
+    // target frame rate (app/common/MovingResolution.h); full resolution returns
+    // kSettleMs after the last move, or at once when the button is released.
     bool isMovingCamera() const { return moving_; }
     QSize lastRenderSize() const { return lastRenderSize_; }
     static constexpr int kSettleMs = 200;
+    // The frame rate a moving camera is held at (the session's "target_fps").
+    void setTargetFps(double fps) { movingResolution_.setTargetFps(fps); }
+    double targetFps() const { return 1000.0 / movingResolution_.targetMs(); }
+    // The scale and step factor the next frame of a moving camera is rendered at, and how long
+    // the last frame took to render (ms, the window's copy included).
+    double movingScale() const { return movingResolution_.scale(); }
+    double movingStepFactor() const { return movingResolution_.stepFactor(); }
+    double lastFrameMs() const { return lastFrameMs_; }
     QString graphicsError() const { return graphicsError_; }
     // The ruler: while on, clicks put its two ends on the nearest surface under the cursor (a third
     // click starts a new one); the line and its length in mm are drawn over the view.
@@ -137,6 +147,8 @@ class Viewport : public QOpenGLWidget {
     std::optional<QPoint> pressAt_;
     QTimer settle_;
     QSize lastRenderSize_;
+    MovingResolution movingResolution_;
+    double lastFrameMs_ = 0;
     void clearCursorReadout();  // the readout and the note beside the cursor, until it moves
     QString cursorNote_;
     QPoint cursorAt_;

@@ -20,12 +20,16 @@ void Viewport::mousePressEvent(QMouseEvent* e) {
 
 void Viewport::mouseReleaseEvent(QMouseEvent* e) {
     if (e->button() == Qt::MiddleButton) {  // the end of a pan
+        if (moving_)
+            settle_.start(0);
         pressAt_.reset();
         dragStart_.reset();
         return;
     }
     if (e->button() != Qt::LeftButton)
         return;
+    if (moving_)
+        settle_.start(0);  // the full-resolution frame at once, not kSettleMs later
     // A click without a drag pins the hotspot there, or releases it (with the ruler on: puts an
     // end).
     if (pressAt_ && (e->position().toPoint() - *pressAt_).manhattanLength() < 3) {
@@ -60,7 +64,7 @@ void Viewport::mouseMoveEvent(QMouseEvent* e) {
             s.camera = orbited(dragCamera_, d);
         }
         moving_ = true;
-        settle_.start();
+        settle_.start(kSettleMs);
         setSettings(s);
         return;
     }
@@ -79,7 +83,7 @@ void Viewport::wheelEvent(QWheelEvent* e) {
     } else {
         s.camera.zoom = wheelZoom(s.camera.zoom, steps);
         moving_ = true;
-        settle_.start();
+        settle_.start(kSettleMs);
     }
     setSettings(s);
 }

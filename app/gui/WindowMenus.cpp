@@ -2,6 +2,7 @@
 // the hotspot, slice window/level, presets, ruler, closest approach, debug textures).
 #include <QAction>
 #include <QFileDialog>
+#include <QInputDialog>
 #include <QMenuBar>
 #include <QStatusBar>
 #include <QToolBar>
@@ -10,6 +11,7 @@
 #include "app/common/SlicePlane.h"
 #include "app/gui/CameraControl.h"
 #include "app/gui/MainWindow.h"
+#include "app/gui/SettingWidgets.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
@@ -129,6 +131,16 @@ void MainWindow::buildMenus() {
             viewport_->hotspotPinned() ? "Hotspot pinned" : "Hotspot follows the mouse", 3000);
     });
     pin->setShortcut(QKeySequence(Qt::Key_Space));
+    view->addAction("&Frame Rate While Moving...", this, [this] {
+        // The session's "target_fps": a drag renders fewer rays to hold it (Viewport.h).
+        const SettingRange& r = settingRange(Setting::TargetFps);
+        bool ok = false;
+        const double fps = QInputDialog::getDouble(this, "Frame Rate While Moving",
+                                                   panelLabel(Setting::TargetFps) + ":",
+                                                   viewport_->targetFps(), r.min, r.max, 0, &ok);
+        if (ok)
+            viewport_->setTargetFps(fps);
+    });
     QMenu* wl = view->addMenu("Slice &Window/Level");
     for (std::size_t i = 0; i < windowLevelPresets().size(); ++i) {
         const WindowLevel& p = windowLevelPresets()[i];

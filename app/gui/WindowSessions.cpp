@@ -18,6 +18,7 @@ void MainWindow::openSession(const QString& path) {
         openedSession_ = path.toStdString();  // never written over by an export of this view
         pendingView_ = s.view;
         slices_->setWindowLevel(s.sliceWindow, s.sliceLevel);
+        viewport_->setTargetFps(s.targetFps);
         slices_->setPendingState(s.sliceViews);  // its measurements belong to its study
         openStudy(s.study);
     } catch (const std::exception& e) {
@@ -35,6 +36,7 @@ bool MainWindow::saveSession(const QString& path) {
     s.sliceWindow = slices_->window();
     s.sliceLevel = slices_->level();
     s.sliceViews = slices_->state();
+    s.targetFps = viewport_->targetFps();
     if (study_ && study_->labels)
         s.study.segments =
             layers_->segmentList()->segments();  // as the user named and coloured them

@@ -519,12 +519,23 @@ TEST_F(GuiTest, DragRotatesAndReextracts) {
     EXPECT_TRUE(v->isMovingCamera());
     v->grabFramebuffer();
     EXPECT_GT(v->passCounts().extraction, extractions);
-    // Progressive: half resolution while moving, full resolution once the camera has settled.
+    // Progressive: a move's first frame at half resolution (its cost not measured yet), full
+    // resolution as soon as the button is released (app/common/MovingResolution.h).
     const QSize full(int(v->width() * v->devicePixelRatioF()),
                      int(v->height() * v->devicePixelRatioF()));
     EXPECT_EQ(v->lastRenderSize(),
-              QSize(full.width() / 2, full.height() / 2));  // whole pixels, rounded down
-    ASSERT_TRUE(waitFor([&] { return !v->isMovingCamera(); }, 5000));
+              QSize(int(full.width() * MovingResolution::kFirstScale),
+                    int(full.height() * MovingResolution::kFirstScale)));  // rounded down
+    EXPECT_GT(v->lastFrameMs(), 0);
+    // The next frame's scale follows from the one measured: within its bounds, and smaller where
+    // this frame missed the target's time.
+    EXPECT_GE(v->movingScale(), MovingResolution::kMinScale);
+    EXPECT_LE(v->movingScale(), 1.0);
+    if (v->lastFrameMs() > MovingResolution::kPlannedShare * 1000.0 / v->targetFps()) {
+        EXPECT_LT(v->movingScale(), MovingResolution::kFirstScale);
+    }
+    ASSERT_TRUE(waitFor([&] { return !v->isMovingCamera(); }, 500))
+        << "the full-resolution frame follows the release within half a second";
     v->grabFramebuffer();
     EXPECT_EQ(v->lastRenderSize(), full);
 }

@@ -969,6 +969,7 @@ TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
     file["input"]["segments"] = nlohmann::json::array();
     for (nlohmann::json& layer : file["layers"])
         layer["opacity"] = 1.0;
+    file["target_fps"] = 15.0;  // the window's frame rate while moving
     EXPECT_EQ(nlohmann::json::parse(app::sessionToJson(s).dump()), file);
 }
 

@@ -1,0 +1,38 @@
+// What the window's frames are rendered at while the camera moves, to hold a frame rate (the
+// session's "target_fps", app/common/SettingsRanges.h): chosen from the measured time of the
+// frames before (app/gui/Viewport.cpp measures them).
+#pragma once
+
+#include <algorithm>
+
+namespace cv::app {
+
+// The share of the window's pixels along each side, and a factor on the ray-march step. A frame's
+// cost grows with its pixels: from each measured frame the next one's scale is chosen for the
+// target's time (with a margin), from kMinScale to 1; only at kMinScale and still too slow does
+// the step grow, to at most kMaxStepFactor. A hotspot move, which composites only, and the settled
+// frame after a move are always at full resolution and step.
+class MovingResolution {
+  public:
+    static constexpr double kFirstScale = 0.5;  // before any frame of a move was measured
+    static constexpr double kMinScale = 0.1, kMaxStepFactor = 2.0;
+    // The share of the target's time a frame is planned for: room for what a frame costs besides
+    // its rays (the copy to the window, the overlay, the event loop).
+    static constexpr double kPlannedShare = 0.8;
+
+    void setTargetFps(double fps) { targetMs_ = 1000.0 / std::max(fps, 0.1); }
+    double targetMs() const { return targetMs_; }
+    double scale() const { return scale_; }
+    double stepFactor() const { return step_; }
+    // A frame of the moving camera took `ms` at scale() and stepFactor(): choose the next.
+    void measured(double ms);
+    // A new study: its cost is not known yet. (A move starts from the scale the last one ended
+    // with: the same view of the same volume costs the same.)
+    void reset();
+
+  private:
+    double targetMs_ = 1000.0 / 15;
+    double scale_ = kFirstScale, step_ = 1.0;
+};
+
+}  // namespace cv::app
