@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <utility>
 #include <vector>
@@ -106,13 +107,20 @@ int main(int argc, char** argv) {
 
         std::printf("%-18s %-10s %6s %12s %12s %8s\n", "volume", "size", "layers", "camera ms",
                     "hotspot ms", "ratio");
+        // CLEARVIEW_BENCH_QUICK=1: the 512^3 at 800x600 with 2 layers alone (profiling).
+        const bool quick = std::getenv("CLEARVIEW_BENCH_QUICK") != nullptr;
         for (const auto& [name, volume] : {std::pair<const char*, const Volume*>{"512^3", &cube},
                                            {"64^3", &small},
                                            {"ge-head", &ge}}) {
+            if (quick && volume != &cube)
+                continue;
             render::Renderer r;
+            r.setProxiesEnabled(std::getenv("CLEARVIEW_BENCH_NO_PROXIES") == nullptr);
             r.setVolume(*volume);
             for (const auto& [w, h] : {std::pair{800, 600}, std::pair{1600, 1200}})
                 for (int n : {2, 3}) {
+                    if (quick && (w != 800 || n != 2))
+                        continue;
                     render::OffscreenTarget target(w, h);
                     r.setViewport(w, h);
                     render::ViewSettings s = layers(n);
@@ -170,6 +178,8 @@ int main(int argc, char** argv) {
                                       {"curvature_ms", median(curvature)}});
                 }
         }
+        if (quick)
+            return 0;
         const auto [h512, h64] = compositingBySize(cube, small);
         std::printf(
             "compositing at 800x600, 2 layers, the same focus point and hotspot path: 512^3 %.2f "

@@ -135,6 +135,7 @@ void requireGl45() {
 struct Renderer::Impl {
     explicit Impl(const Luts& luts) : shade(luts) {}
 
+    ProxyPass proxies;
     ExtractionPass extraction;
     NormalsPass normals;
     MeshPass mesh;
@@ -154,6 +155,7 @@ struct Renderer::Impl {
     int width = 800, height = 600;
     unsigned dirty = kStageAll;
     bool timing = false;
+    bool proxiesEnabled = true;
     PassCounts counts;
     PassTimings timings;
     SetupTimings setup;
@@ -233,7 +235,12 @@ struct Renderer::Impl {
         if (dirty & kStageExtraction) {
             PassTimer timer(timing, timings.extractionMs);
             newLayerImages();
-            extraction.run(slots, cam, settings, plan, targets);
+            std::optional<ProxyPass::Depths> depths;
+            if (proxiesEnabled && ProxyPass::applies(slots, cam, settings, plan)) {
+                depths = proxies.run(slots, cam, plan, targets);
+                ++counts.proxy;
+            }
+            extraction.run(slots, cam, settings, plan, targets, depths);
             normals.run(slots, cam, settings, plan, targets);
             mesh.run(meshes, cam, settings, plan, targets);
             ++counts.extraction;
@@ -662,6 +669,11 @@ CameraFrame Renderer::camera() const {
 
 const PassCounts& Renderer::passCounts() const {
     return impl_->counts;
+}
+void Renderer::setProxiesEnabled(bool on) {
+    if (on != impl_->proxiesEnabled)
+        impl_->dirty = kStageAll;
+    impl_->proxiesEnabled = on;
 }
 void Renderer::setTimingEnabled(bool on) {
     impl_->timing = on;

@@ -23,7 +23,7 @@ namespace cv::render {
 
 // How many times each pass has run since construction (tests count them).
 struct PassCounts {
-    int extraction = 0, normals = 0, mesh = 0, curvature = 0, proximity = 0, shading = 0,
+    int proxy = 0, extraction = 0, normals = 0, mesh = 0, curvature = 0, proximity = 0, shading = 0,
         composite = 0;
 };
 
@@ -147,6 +147,10 @@ class Renderer {
     std::optional<Vec3> hotspotAt(int x, int y);
     // Everything under pixel (x, y), origin top-left (runs the proximity pass if needed).
     PixelProbe probe(int x, int y);
+
+    // Occupancy proxies (docs/RENDERING.md, 3.2): on by default. The layers' hits are the same
+    // bits either way (tests/gl/RendererTest.cpp); off is for comparing and measuring.
+    void setProxiesEnabled(bool on);
 
     CameraFrame camera() const;
     const PassCounts& passCounts() const;

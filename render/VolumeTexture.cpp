@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <future>
 #include <string>
@@ -13,6 +14,15 @@
 #include "render/gl/GlState.h"
 
 namespace cv::render {
+
+namespace {
+
+std::uint64_t nextSerial() {
+    static std::atomic<std::uint64_t> next{1};
+    return next++;
+}
+
+}  // namespace
 
 // Separable: the window maximum along y of every column, then along x, then along z, so each voxel
 // is read about (brick + 2) / brick times (a pass per brick with its apron reads (6/4)^3 = 3.4).
@@ -111,7 +121,7 @@ gl::Texture VolumeTexture::makeStorage(const std::array<int, 3>& dims) {
 
 VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutside,
                              gl::Texture storage)
-    : grid_(volume.grid), scale_(scale) {
+    : grid_(volume.grid), scale_(scale), serial_(nextSerial()) {
     GLint maxSize = 0;
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
     const auto& d = grid_.dims;
@@ -174,6 +184,8 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
         glTextureSubImage3D(brickMax_.id(), level, 0, 0, 0, bricks[0], bricks[1], bricks[2], GL_RED,
                             GL_FLOAT, maxima.data());
     }
+    coarseMaxima_ = std::move(maxima);
+    coarseDims_ = bricks;
     glTextureParameteri(brickMax_.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
     glTextureParameteri(brickMax_.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     brickMaximaMs_ = lap();

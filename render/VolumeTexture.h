@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "io/data/Volume.h"
@@ -38,12 +39,21 @@ class VolumeTexture {
     // uBricks and the other per-slot uniform arrays), on texture units gl::fieldUnit(slot) and
     // gl::brickUnit(slot).
     void bind(const gl::ShaderProgram& program, int slot) const;
+    // The coarse cells' maxima (level kCoarseLevel of the brick grid, field units), kept in main
+    // memory for the occupancy proxies (render/passes/Proxy.h), x fastest, and their grid's size.
+    const std::vector<float>& coarseMaxima() const { return coarseMaxima_; }
+    const std::array<int, 3>& coarseDims() const { return coarseDims_; }
+    // Different for every texture made (what is derived from one may be kept by it).
+    std::uint64_t serial() const { return serial_; }
 
   private:
     Grid grid_;
     double scale_;
     gl::Texture texture_;
     gl::Texture brickMax_;
+    std::vector<float> coarseMaxima_;
+    std::array<int, 3> coarseDims_{};
+    std::uint64_t serial_;
     double uploadMs_ = 0, brickMaximaMs_ = 0;
 };
 

@@ -33,6 +33,26 @@ vec3 gEye;
 vec3 gDir;
 RaySpan gRay;  // this pixel's ray: its span and its crossings of no data (lib/span.glsl)
 
+#if CV_PROXY
+// Per surface layer i, the depths of the nearest face by which this pixel's ray enters the coarse
+// cells where its field may reach its iso-value (array layer 2i) and of the farthest by which it
+// leaves them (2i + 1), drawn with near and far planes uProxyNearFar (render/passes/Passes.h,
+// ProxyPass).
+uniform sampler2DArray uProxy;
+uniform vec2 uProxyNearFar;
+
+// mm along this pixel's ray of a depth of the proxies' projection.
+float proxyT(float depth) {
+    float n = uProxyNearFar.x, f = uProxyNearFar.y;
+    float zView = (-2.0 * f * n / (f - n)) / ((2.0 * depth - 1.0) - (f + n) / (f - n));
+    return zView / dot(gDir, uForward);
+}
+
+// How far a proxy's distance may lie from the face's true crossing: the depth buffer's precision
+// (it falls with the square of the depth over the near plane's) and the rounding of the rest.
+float proxyMargin(float t) { return 0.02 + 1e-5 * t + 3e-7 * t * t / uProxyNearFar.x; }
+#endif
+
 #if CV_NO_DATA_SLABS > 0
 // A step of the march from prev (everything up to it below the iso-value) to next, kept out of the
 // slabs of no data: a step that reaches one samples its near side first, and then goes on from its
@@ -52,13 +72,15 @@ void avoidNoData(inout float prev, inout float next) {
 }
 #endif
 
-// First t in [ta, tb] where field f reaches iso; -1 if none.
+// First t in [ta, tb] where field f reaches iso; -1 if none. With CV_PROXY, `proxy` is the layer's
+// occupancy proxy, and the march does only the part of its work that can find the surface: the
+// same samples from the first one that can (the comment below says why).
 // Shaped for SIMD lanes (a GPU's, or llvmpipe's, which runs both sides of every branch with lanes
 // masked): each step takes exactly one sample, after a jump over an empty cell (a coarse one when
 // it is empty, else a brick) or a step of dt alike, so no lane's sample is wasted; the march only
 // brackets the crossing and the bisection runs once, after the loop (inside it, its six samples
 // cost every lane six samples a step: measured 3x slower).
-float marchSurface(int f, float iso, float ta, float tb) {
+float marchSurface(int f, float iso, float ta, float tb, vec2 proxy) {
     vec3 o = lpsToFieldIndex(f, gEye);
     vec3 d = lpsDirToFieldIndex(f, gDir);
     float dt = uStepVoxels / max(max(abs(d.x), abs(d.y)), abs(d.z));
@@ -76,6 +98,39 @@ float marchSurface(int f, float iso, float ta, float tb) {
     float t = ta;
 #if CV_NO_DATA_SLABS > 0
     avoidNoData(tPrev, t);
+#endif
+#if CV_PROXY
+    // No occupied cell on the ray: no sample reaches iso. Beyond the farthest exit none can: the
+    // march may end there (its samples before are the same; docs/RENDERING.md, 3.2).
+    if (proxy.x >= CV_PROXY_NONE) return -1.0;
+    tb = min(tb, -proxy.y + proxyMargin(-proxy.y));
+    // The coarse cell just before the nearest entry. Where it is empty and the ray crosses it for
+    // longer than a step past where the march could first sample it, every sample the march
+    // takes in it jumps to its exit: the march's state after it is known without taking them.
+    // Before the cell the ray meets no occupied one, so no sample there reaches iso.
+    float tq = proxy.x - proxyMargin(proxy.x);
+    if (uSkipEmpty != 0 && tq > ta) {
+        ivec3 coarse = ivec3(floor(oCoarse + tq * dCoarse));
+        if (texelFetch(uBricks[f], clamp(coarse, ivec3(0), lastCoarse), kCoarseLevel).r < iso) {
+            vec3 cell = vec3(coarse);
+            vec3 tOut = ((cell + forward) * kCoarse - 0.5 - o) * invD;
+            vec3 tIn = ((cell + (1.0 - forward)) * kCoarse - 0.5 - o) * invD;
+            float tExit = min(min(tOut.x, tOut.y), tOut.z);
+            float tEnter = max(max(tIn.x, tIn.y), tIn.z);
+            bool known = tEnter < tq && max(ta, tEnter) + dt + 3e-3 < tExit;
+#if CV_NO_DATA_SLABS > 0
+            for (int k = 0; k < CV_NO_DATA_SLABS; ++k) {  // no slab the march would step around
+                vec2 slab = gRay.noData[k];
+                known = known && (slab.x >= slab.y || slab.y <= ta || slab.x >= tExit + 2e-3);
+            }
+#endif
+            if (known) {
+                if (tExit >= tb) return -1.0;  // empty up to the end
+                tPrev = tExit;
+                t = min(tExit + 1e-3, tb);
+            }
+        }
+    }
 #endif
     float v = texture(uFields[f], oTex + t * dTex).r * uFieldScale[f];
     bool found = false;
@@ -159,6 +214,16 @@ int gPendingVolume = -1;  // a volume layer waiting for the next surface
 float gVolumeStart;
 float gNearestFocus;
 
+vec2 layerProxy(int i) {
+#if CV_PROXY
+    float entry = texelFetch(uProxy, ivec3(gPixel, 2 * i), 0).r;
+    float exit = texelFetch(uProxy, ivec3(gPixel, 2 * i + 1), 0).r;
+    return vec2(entry < 1.0 ? proxyT(entry) : CV_PROXY_NONE, exit > 0.0 ? -proxyT(exit) : CV_PROXY_NONE);
+#else
+    return vec2(0.0);
+#endif
+}
+
 void clearLayer(int i) {
     if (kLayerKind[i] == kKindMesh) return;
     imageStore(uPositionsOut, ivec3(gPixel, i), vec4(0.0, 0.0, 0.0, -1.0));
@@ -173,7 +238,7 @@ void contextLayer(int i) {
         gVolumeStart = gStart;
         return;
     }
-    float t = marchSurface(kLayerField[i], uLayerIso[i], gStart, gSpan.y);
+    float t = marchSurface(kLayerField[i], uLayerIso[i], gStart, gSpan.y, layerProxy(i));
     if (t < 0.0) return;
     imageStore(uPositionsOut, ivec3(gPixel, i), vec4(gEye + t * gDir, t));
     if (gPendingVolume >= 0) {
@@ -186,7 +251,7 @@ void contextLayer(int i) {
 // Focus layers, each from the last context hit.
 void focusLayer(int i) {
     if (kLayerIsFocus[i] == 0 || kLayerKind[i] != kKindSurface) return;
-    float t = marchSurface(kLayerField[i], uLayerIso[i], gStart, gSpan.y);
+    float t = marchSurface(kLayerField[i], uLayerIso[i], gStart, gSpan.y, layerProxy(i));
     if (t < 0.0) return;
     imageStore(uPositionsOut, ivec3(gPixel, i), vec4(gEye + t * gDir, t));
     gNearestFocus = min(gNearestFocus, t);

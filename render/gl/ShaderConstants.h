@@ -65,6 +65,9 @@ inline std::string shaderConstantDefines() {
     return line("CV_MAX_LAYERS", i(kMaxLayers)) + line("CV_MAX_FIELDS", i(kMaxFields)) +
            line("CV_MAX_CLIP_PLANES", i(kMaxClipPlanes)) + line("CV_BRICK", i(kBrick)) +
            line("CV_COARSE_LEVEL", i(kCoarseLevel)) +
+           // An occupancy proxy's distance where no face of occupied cells lies on the ray
+           // (shaders/extract.frag; render/passes/Passes.h, ProxyPass): beyond any in mm.
+           line("CV_PROXY_NONE", "1e30") +
            line("CV_SNORM16_MAX", std::to_string(int(kSnorm16Max)) + ".0") +
            line("CV_IMAGE_POSITIONS", i(kImagePositions)) +
            line("CV_IMAGE_NORMALS", i(kImageNormals)) +

@@ -41,6 +41,7 @@ void LayerTargets::allocate(int w, int h, int layerCount) {
     curvature = makeArray(GL_R32F, w, h, n);
     proximity = makeArray(GL_R32F, w, h, n);
     shaded = makeArray(GL_RGBA32UI, w, h, n);
+    proxy = makeArray(GL_DEPTH_COMPONENT32F, w, h, 2 * n);
     depth = gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(depth.id(), 1, GL_DEPTH_COMPONENT32F, w, h);
     if (glGetError() == GL_OUT_OF_MEMORY) {

@@ -7,6 +7,9 @@
 //   proximity  R32F     mm from a context hit to the focus surface along -N, -1 where none
 //   shaded     RGBA32UI what compositing reads, one texel per layer (shaders/shade.frag): t, the
 //                       shaded colour as two half pairs, the importance I
+//   proxy      DEPTH32F two array layers per settings layer, a surface layer's occupancy proxy
+//                       (Passes.h, ProxyPass): the depth of the nearest entry into its occupied
+//                       coarse cells (2i) and of the farthest exit (2i + 1)
 //   depth      a depth buffer for rasterised mesh layers
 #pragma once
 
@@ -20,7 +23,7 @@ struct LayerTargets {
     // bottom-left): all of it, or a region (Renderer::renderRegion). Rays and screen-space scales
     // (curvature neighbours, the border ring) go by the whole image.
     int originX = 0, originY = 0, imageWidth = 0, imageHeight = 0;
-    gl::Texture position, normal, curvature, proximity, shaded, depth;
+    gl::Texture position, normal, curvature, proximity, shaded, proxy, depth;
 
     // (Re)allocates for `layerCount` layers at w x h pixels, the whole image (a region's caller
     // sets the origin and image size after). Throws GraphicsError.

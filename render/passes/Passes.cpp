@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
+#include <tuple>
 
 #include "io/data/Error.h"
 #include "io/data/MeshTopology.h"
@@ -98,11 +100,215 @@ void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields) {
         fields[std::size_t(slot) < fields.size() ? std::size_t(slot) : 0]->bind(p, slot);
 }
 
+gl::Mat4f viewProjection(const CameraFrame& c, const LayerTargets& t, double zNear, double zFar) {
+    // Perspective projection of the ray-caster's camera: x_ndc = (d.r) / (z tanX), likewise y.
+    const double a = (zFar + zNear) / (zFar - zNear), b = -2 * zFar * zNear / (zFar - zNear);
+    // A region of the image (LayerTargets' origin): its own NDC, x_t = x_ndc W / w + (W - 2 ox) / w
+    // - 1, likewise y.
+    const double sx = double(t.imageWidth) / t.width, sy = double(t.imageHeight) / t.height;
+    const double bx = double(t.imageWidth - 2 * t.originX) / t.width - 1,
+                 by = double(t.imageHeight - 2 * t.originY) / t.height - 1;
+    const Vec3 f = c.forward;
+    const Vec3 r = c.right * (sx / c.tanHalfX) + f * bx, u = c.up * (sy / c.tanHalfY) + f * by;
+    // Rows of the 4x4 clip matrix acting on (P - eye).
+    const Vec3 rows[4] = {r, u, f * a, f};
+    const double offsets[4] = {-dot(r, c.eye), -dot(u, c.eye), -a * dot(f, c.eye) + b,
+                               -dot(f, c.eye)};
+    gl::Mat4f m;
+    for (std::size_t row = 0; row < 4; ++row) {  // column-major: column c at 4c + row
+        m.columnMajor[row] = float(rows[row].x);
+        m.columnMajor[4 + row] = float(rows[row].y);
+        m.columnMajor[8 + row] = float(rows[row].z);
+        m.columnMajor[12 + row] = float(offsets[row]);
+    }
+    return m;
+}
+
+namespace {
+
+// The eye in a field's index space.
+Vec3 eyeInIndex(const Grid& g, const CameraFrame& camera) {
+    return inverse(g.indexToLpsMatrix()) * (camera.eye - g.origin);
+}
+
+// The corners of a field's cells as the proxies draw them: [-0.5, dims - 0.5] widened by a voxel.
+std::array<Vec3, 8> proxyCorners(const Grid& g) {
+    std::array<Vec3, 8> c;
+    for (int n = 0; n < 8; ++n)
+        c[std::size_t(n)] =
+            g.indexToLps({(n & 1) ? g.dims[0] + 0.5 : -1.5, (n & 2) ? g.dims[1] + 0.5 : -1.5,
+                          (n & 4) ? g.dims[2] + 0.5 : -1.5});
+    return c;
+}
+
+}  // namespace
+
+ProxyPass::ProxyPass() : program_("proxy.vert", "proxy.frag"), fbo_(gl::createFramebuffer()) {}
+
+bool ProxyPass::applies(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
+                        const LayerPlan& plan) {
+    if (!s.emptySpaceSkipping)
+        return false;
+    bool any = false;
+    for (const LayerPlan::Entry& e : plan.layers) {
+        if (e.kind != LayerKind::Surface)
+            continue;
+        any = true;
+        // The eye against the field's cells widened by the voxel the faces are moved out and two
+        // millimetres: no face lies at or behind the eye, none before the near plane.
+        const Grid& g = fields[std::size_t(e.field)]->grid();
+        const Vec3 o = eyeInIndex(g, camera);
+        bool outside = false;
+        for (int a = 0; a < 3; ++a) {
+            const double gap = 1.5 + 2.0 / std::max(g.spacing[a], 1e-6);
+            outside = outside || o[a] < -gap || o[a] > g.dims[a] - 1 + gap;
+        }
+        if (!outside)
+            return false;
+    }
+    return any;
+}
+
+const ProxyPass::Faces& ProxyPass::faces(const VolumeTexture& field, float iso) {
+    const auto key = std::pair{field.serial(), iso};
+    if (const auto it = faces_.find(key); it != faces_.end())
+        return it->second;
+    if (faces_.size() >= 32)
+        faces_.clear();  // fields and iso-values of the past
+    const std::vector<float>& maxima = field.coarseMaxima();
+    const std::array<int, 3> cells = field.coarseDims();
+    const Grid& g = field.grid();
+    const double side = double(gl::kBrick << gl::kCoarseLevel);
+    auto occupied = [&](std::array<int, 3> c) {
+        for (int a = 0; a < 3; ++a)
+            if (c[std::size_t(a)] < 0 || c[std::size_t(a)] >= cells[std::size_t(a)])
+                return false;
+        return maxima[(std::size_t(c[2]) * std::size_t(cells[1]) + std::size_t(c[1])) *
+                          std::size_t(cells[0]) +
+                      std::size_t(c[0])] >= iso;
+    };
+    // Cell c spans [side c - 0.5, side (c + 1) - 0.5) in index space (shaders/extract.frag),
+    // the last one on to the grid's end (the march clamps beyond it); no sample outside
+    // [-0.5, dims - 0.5] reaches an iso-value, so the cells are cut to that, then widened by a
+    // voxel: a ray that meets a cell meets its widened faces, whatever the rasteriser rounds.
+    auto bound = [&](int a, int c, bool upper) {
+        double v = upper ? (c + 1 == cells[std::size_t(a)] ? g.dims[std::size_t(a)] - 0.5
+                                                           : side * (c + 1) - 0.5)
+                         : side * c - 0.5;
+        v = std::clamp(v, -0.5, g.dims[std::size_t(a)] - 0.5);
+        return upper ? v + 1.0 : v - 1.0;
+    };
+    // The faces grouped by the plane they lie in, each group by axis and way out, then by the
+    // plane's place: which faces a ray enters by is then a range of groups (run()).
+    std::map<std::tuple<int, int, double>, std::vector<float>> byPlane;
+    for (int k = 0; k < cells[2]; ++k)
+        for (int j = 0; j < cells[1]; ++j)
+            for (int i = 0; i < cells[0]; ++i) {
+                const std::array<int, 3> c{i, j, k};
+                if (!occupied(c))
+                    continue;
+                for (int axis = 0; axis < 3; ++axis)
+                    for (int way : {-1, 1}) {
+                        std::array<int, 3> n = c;
+                        n[std::size_t(axis)] += way;
+                        if (occupied(n))
+                            continue;  // inside: no ray enters or leaves there
+                        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+                        const double plane = bound(axis, c[std::size_t(axis)], way > 0);
+                        const double u0 = bound(u, c[std::size_t(u)], false),
+                                     u1 = bound(u, c[std::size_t(u)], true),
+                                     v0 = bound(v, c[std::size_t(v)], false),
+                                     v1 = bound(v, c[std::size_t(v)], true);
+                        const double corners[6][2] = {{u0, v0}, {u1, v0}, {u1, v1},
+                                                      {u0, v0}, {u1, v1}, {u0, v1}};
+                        std::vector<float>& out = byPlane[{axis, way, plane}];
+                        for (const auto& uv : corners) {
+                            Vec3 idx;
+                            idx[axis] = plane;
+                            idx[u] = uv[0];
+                            idx[v] = uv[1];
+                            const Vec3 p = g.indexToLps(idx);
+                            for (double x : {p.x, p.y, p.z})
+                                out.push_back(float(x));
+                        }
+                    }
+            }
+    Faces& f = faces_[key];
+    std::vector<float> vertices;
+    for (const auto& [group, positions] : byPlane) {
+        f.groups.push_back({std::get<0>(group), std::get<1>(group), std::get<2>(group),
+                            GLint(vertices.size() / 3), GLsizei(positions.size() / 3)});
+        vertices.insert(vertices.end(), positions.begin(), positions.end());
+    }
+    if (vertices.empty())
+        return f;
+    f.vertices = gl::createBuffer(GLsizeiptr(vertices.size() * sizeof(float)), vertices.data());
+    f.vao = gl::createVertexArray();
+    glVertexArrayVertexBuffer(f.vao.id(), 0, f.vertices.id(), 0, 3 * sizeof(float));
+    glEnableVertexArrayAttrib(f.vao.id(), 0);
+    glVertexArrayAttribFormat(f.vao.id(), 0, 3, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(f.vao.id(), 0, 0);
+    return f;
+}
+
+ProxyPass::Depths ProxyPass::run(const FieldSlots& fields, const CameraFrame& camera,
+                                 const LayerPlan& plan, LayerTargets& t) {
+    // Near and far planes about the surface layers' fields (their corners' depths bound every
+    // face's): the depth buffer's precision is spent on them.
+    double lo = 1e30, hi = 0;
+    for (const LayerPlan::Entry& e : plan.layers)
+        if (e.kind == LayerKind::Surface)
+            for (const Vec3& c : proxyCorners(fields[std::size_t(e.field)]->grid())) {
+                const double z = dot(c - camera.eye, camera.forward);
+                lo = std::min(lo, z);
+                hi = std::max(hi, z);
+            }
+    Depths depths;
+    depths.nearMm = std::max(1.0, 0.99 * lo - 1.0);
+    depths.farMm = std::max(depths.nearMm + 1.0, 1.01 * hi + 1.0);
+    program_.set("uViewProjection", viewProjection(camera, t, depths.nearMm, depths.farMm));
+    program_.use();
+    gl::setDrawState(true);
+    glDepthMask(GL_TRUE);
+    for (int i = 0; i < int(plan.layers.size()); ++i) {
+        const LayerPlan::Entry& e = plan.layers[std::size_t(i)];
+        if (e.kind != LayerKind::Surface)
+            continue;
+        const Faces& f = faces(*fields[std::size_t(e.field)], e.iso);
+        const Vec3 o = eyeInIndex(fields[std::size_t(e.field)]->grid(), camera);
+        // Layer 2i: the nearest face a ray enters occupied cells by (the eye on its outer side),
+        // layer 2i + 1: the farthest it leaves them by. A perspective camera's rays all cross a
+        // plane the same way: the side of the eye decides.
+        for (int exit = 0; exit < 2; ++exit) {
+            glNamedFramebufferTextureLayer(fbo_.id(), GL_DEPTH_ATTACHMENT, t.proxy.id(), 0,
+                                           2 * i + exit);
+            glNamedFramebufferDrawBuffer(fbo_.id(), GL_NONE);
+            glClearNamedFramebufferfv(fbo_.id(), GL_DEPTH, 0, exit ? &kFarthest : &kNearest);
+            glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_.id());
+            glViewport(0, 0, t.width, t.height);
+            glDepthFunc(exit ? GL_GREATER : GL_LESS);
+            if (f.groups.empty())
+                continue;
+            glBindVertexArray(f.vao.id());
+            for (const Faces::Group& g : f.groups) {
+                const bool eyeOutside = g.way * (o[g.axis] - g.plane) > 0;
+                if (eyeOutside != (exit == 0))
+                    continue;
+                glDrawArrays(GL_TRIANGLES, g.first, g.count);
+            }
+        }
+    }
+    glDepthFunc(GL_LESS);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    return depths;
+}
+
 ExtractionPass::ExtractionPass() : FullscreenPass("extract.frag") {}
 
 void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
-                         const LayerPlan& plan, LayerTargets& t) {
-    const gl::ShaderProgram& p = program(defines(s, plan));
+                         const LayerPlan& plan, LayerTargets& t,
+                         const std::optional<ProxyPass::Depths>& proxies) {
+    const gl::ShaderProgram& p = program(definesFor(plan, proxies.has_value()));
     std::vector<int> rowOf;
     for (const LayerPlan::Entry& e : plan.layers)
         rowOf.push_back(std::max(e.transferRow, 0));
@@ -135,6 +341,10 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
     glTextureParameteri(transfer_.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTextureParameteri(transfer_.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     bindInput(p, "uTransfer", transfer_, kFirstInputUnit);
+    if (proxies) {
+        bindInput(p, "uProxy", t.proxy, kFirstInputUnit + 1);
+        p.set("uProxyNearFar", gl::Vec2f{float(proxies->nearMm), float(proxies->farMm)});
+    }
     // Column centres: the first and last column sit at kHuMin and kHuMax.
     const double halfColumn = 0.5 * (TransferFunction::kHuMax - TransferFunction::kHuMin) /
                               (TransferFunction::kColumns - 1);
@@ -142,6 +352,14 @@ void ExtractionPass::run(const FieldSlots& fields, const CameraFrame& camera, co
                                       float(TransferFunction::kHuMax + halfColumn)});
     p.set("uTransferRows", float(rows));
     drawForImageStores(p, t.width, t.height);
+}
+
+std::string ExtractionPass::definesFor(const LayerPlan& plan, bool proxies) {
+    return shaderDefines(plan) + "#define CV_PROXY " + (proxies ? "1" : "0") + "\n";
+}
+
+std::string ExtractionPass::defines(const ViewSettings&, const LayerPlan& plan) const {
+    return definesFor(plan, true);
 }
 
 void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
@@ -235,28 +453,7 @@ void MeshPass::run(const std::map<DataKey, std::unique_ptr<MeshBuffers>>& meshes
                    const CameraFrame& c, const ViewSettings& s, const LayerPlan& plan,
                    LayerTargets& t) {
     setClipUniforms(program_, s, c);
-    // Perspective projection of the ray-caster's camera: x_ndc = (d.r) / (z tanX), likewise y.
-    const double zNear = 1.0, zFar = 1e5;
-    const double a = (zFar + zNear) / (zFar - zNear), b = -2 * zFar * zNear / (zFar - zNear);
-    // A region of the image (LayerTargets' origin): its own NDC, x_t = x_ndc W / w + (W - 2 ox) / w
-    // - 1, likewise y.
-    const double sx = double(t.imageWidth) / t.width, sy = double(t.imageHeight) / t.height;
-    const double bx = double(t.imageWidth - 2 * t.originX) / t.width - 1,
-                 by = double(t.imageHeight - 2 * t.originY) / t.height - 1;
-    const Vec3 f = c.forward;
-    const Vec3 r = c.right * (sx / c.tanHalfX) + f * bx, u = c.up * (sy / c.tanHalfY) + f * by;
-    // Rows of the 4x4 clip matrix acting on (P - eye).
-    const Vec3 rows[4] = {r, u, f * a, f};
-    const double offsets[4] = {-dot(r, c.eye), -dot(u, c.eye), -a * dot(f, c.eye) + b,
-                               -dot(f, c.eye)};
-    gl::Mat4f m;
-    for (std::size_t row = 0; row < 4; ++row) {  // column-major: column c at 4c + row
-        m.columnMajor[row] = float(rows[row].x);
-        m.columnMajor[4 + row] = float(rows[row].y);
-        m.columnMajor[8 + row] = float(rows[row].z);
-        m.columnMajor[12 + row] = float(offsets[row]);
-    }
-    program_.set("uViewProjection", m);
+    program_.set("uViewProjection", viewProjection(c, t, 1.0, 1e5));
     program_.set("uEye", c.eye);
     // The clears below honour the scissor test and the depth mask too: the state first.
     gl::setDrawState(true);

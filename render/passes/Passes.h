@@ -2,9 +2,11 @@
 // that are named textures of LayerTargets:
 // Image-space passes write their results with image stores (through the image units of
 // render/gl/ShaderConstants.h), so any number of layers fits one pass.
-//   ExtractionPass: fields + camera + layers + cuts -> position (all ray-cast layers), normal
-//   (volume colour) MeshPass:       meshes + camera -> position, normal (mesh layers) NormalsPass:
-//   fields + position + cuts -> normal (surface layers; w = 2 on a cut face) CurvaturePass:  normal
+//   ProxyPass: fields' coarse maxima + camera + layers -> proxy (surface layers)
+//   ExtractionPass: fields + camera + layers + cuts (+ proxy) -> position (all ray-cast layers),
+//   normal (volume colour) MeshPass:       meshes + camera -> position, normal (mesh layers)
+//   NormalsPass: fields + position + cuts -> normal (surface layers; w = 2 on a cut face)
+//   CurvaturePass:  normal
 //   -> curvature ProximityPass:  fields + position + normal -> proximity ShadePass:      position +
 //   normal + curvature + proximity + shading settings -> shaded CompositePass:  shaded + hotspot ->
 //   a framebuffer (the renderer's kept frame), or one
@@ -13,8 +15,10 @@
 // state it draws with (gl::setDrawState); the Renderer's gl::SavedGlState puts back the caller's.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "io/data/Mesh.h"
 #include "render/Camera.h"
@@ -42,13 +46,67 @@ gl::Texture uploadLut(const Lut& lut);
 void setLayerUniforms(const gl::ShaderProgram& p, const LayerPlan& plan);
 void bindFields(const gl::ShaderProgram& p, const FieldSlots& fields);
 
+// The projection of the ray-caster's camera onto `targets` (LPS -> clip space) with near and far
+// planes (mm along the view), for what is rasterised into them (meshes, occupancy proxies).
+gl::Mat4f viewProjection(const CameraFrame& camera, const LayerTargets& targets, double zNear,
+                         double zFar);
+
+// Occupancy proxies (docs/RENDERING.md, 3.2): for every ray-cast surface layer, the faces that
+// part the coarse cells of its field that may reach its iso-value (their maximum does) from those
+// that cannot, widened by a voxel, rasterised depth only into targets.proxy: per pixel the depth of
+// the nearest face a ray enters such cells by (layer 2i) and of the farthest it leaves them by
+// (layer 2i + 1). The extraction's march takes only the samples that can meet the surface. The
+// faces of a field and iso-value are made once and kept, grouped by their plane.
+class ProxyPass {
+  public:
+    // The depth range the proxies were drawn with: depth d (0..1) lies d_ndc = 2d - 1 of a
+    // perspective projection from nearMm to farMm (viewProjection).
+    struct Depths {
+        double nearMm = 1, farMm = 1e5;
+    };
+    ProxyPass();
+    // Whether proxies hold for this camera: the eye two millimetres or more outside every
+    // surface layer's field (a face at or behind the eye is not rasterised), empty-space skipping
+    // on.
+    static bool applies(const FieldSlots& fields, const CameraFrame& camera,
+                        const ViewSettings& settings, const LayerPlan& plan);
+    Depths run(const FieldSlots& fields, const CameraFrame& camera, const LayerPlan& plan,
+               LayerTargets& targets);
+
+  private:
+    struct Faces {
+        struct Group {
+            int axis, way;  // the faces' axis in index space, +1 or -1 from occupied to empty
+            double plane;   // their coordinate on it
+            GLint first;
+            GLsizei count;  // vertices
+        };
+        std::vector<Group> groups;
+        gl::Buffer vertices;
+        gl::VertexArray vao;
+    };
+    const Faces& faces(const VolumeTexture& field, float iso);
+    static constexpr float kNearest = 1.0f, kFarthest = 0.0f;  // the clears: no face
+
+    gl::ShaderProgram program_;
+    gl::Framebuffer fbo_;
+    std::map<std::pair<std::uint64_t, float>, Faces> faces_;  // by field serial and iso-value
+};
+
 class ExtractionPass : public FullscreenPass {
   public:
     ExtractionPass();
+    // With `proxies`, targets.proxy holds the layers' occupancy proxies (ProxyPass) drawn so.
     void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings,
-             const LayerPlan& plan, LayerTargets& targets);
+             const LayerPlan& plan, LayerTargets& targets,
+             const std::optional<ProxyPass::Depths>& proxies = std::nullopt);
+
+  protected:
+    // What prepare() builds: the variant that reads proxies (a camera outside the volume's).
+    std::string defines(const ViewSettings& settings, const LayerPlan& plan) const override;
 
   private:
+    static std::string definesFor(const LayerPlan& plan, bool proxies);
     gl::Texture transfer_;
 };
 

@@ -257,6 +257,87 @@ TEST_F(RendererTest, EmptySpaceSkippingFindsTheSameSurfaces) {
     EXPECT_LT(length(a.layers[0].lps - b.layers[0].lps), 0.05);
 }
 
+// A body in air large enough for many coarse cells: a soft-tissue ellipsoid off the grid's centre
+// with two bone balls in it, on an anisotropic grid, and a stretch of slices without data.
+Volume proxyPhantom(bool withGap) {
+    Volume v;
+    Grid& g = v.grid;
+    g.dims = {150, 130, 120};
+    g.spacing = {0.8, 0.9, 1.1};
+    g.origin = {-40.0, 20.0, 300.0};
+    v.voxels.resize(g.voxelCount());
+    const Vec3 body = g.indexToLps({70, 60, 62}), boneA = g.indexToLps({55, 52, 50}),
+               boneB = g.indexToLps({95, 70, 75});
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i) {
+                const Vec3 p = g.indexToLps({double(i), double(j), double(k)});
+                const Vec3 q = p - body;
+                const double r = std::sqrt(q.x * q.x / 2500 + q.y * q.y / 1600 + q.z * q.z / 2000);
+                double hu = r < 1 ? 40 + 30 * std::sin(0.3 * p.x) * std::cos(0.2 * p.z) : -1000;
+                if (length(p - boneA) < 12 || length(p - boneB) < 8)
+                    hu = 900;
+                v.voxels[g.linearIndex(i, j, k)] = int16_t(std::lround(hu));
+            }
+    if (withGap)
+        v.gaps.push_back({0, 0, false, 60, 63});  // planes 60..63 hold no data, not filled
+    v.study.modality = "CT";
+    return v;
+}
+
+TEST_F(RendererTest, OccupancyProxiesLeaveEveryHitTheSameBits) {
+    // The march started and ended by the occupancy proxies takes the same samples from the first
+    // one that can meet a surface: every layer's hit is the same float, every pixel the same.
+    constexpr int w = 96, h = 72;
+    for (bool gap : {false, true}) {
+        render::Renderer r;
+        r.setVolume(proxyPhantom(gap));
+        r.setViewport(w, h);
+        render::OffscreenTarget out(w, h);
+        render::ViewSettings s = render::skinBonePreset();
+        s.layers[1].isoHu = 500;
+        struct View {
+            double azimuth, elevation, zoom;
+            bool crop;
+        };
+        for (const View& view : {View{0, 0, 1, false}, View{37, 21, 1.7, false},
+                                 View{-120, -35, 2.5, false}, View{200, 60, 0.6, true}}) {
+            s.camera.azimuthDeg = view.azimuth;
+            s.camera.elevationDeg = view.elevation;
+            s.camera.zoom = view.zoom;
+            s.cropLps.reset();
+            if (view.crop) {
+                const Grid& g = r.grid();
+                s.cropLps =
+                    render::CropBox{g.indexToLps({20, 10, 10}), g.indexToLps({120, 110, 90})};
+            }
+            std::vector<render::PixelProbe> probes[2];
+            render::RgbaImage images[2];
+            for (int on : {0, 1}) {
+                r.setProxiesEnabled(on == 1);
+                r.setSettings(s);
+                const int proxyRuns = r.passCounts().proxy;
+                r.render(out.framebuffer());
+                EXPECT_EQ(r.passCounts().proxy, proxyRuns + on) << "the eye lies outside the CT";
+                images[on] = out.read();
+                for (int y = 0; y < h; ++y)
+                    for (int x = 0; x < w; ++x)
+                        probes[on].push_back(r.probe(x, y));
+            }
+            int hits = 0, differing = 0;
+            for (std::size_t n = 0; n < probes[0].size(); ++n)
+                for (std::size_t l = 0; l < s.layers.size(); ++l) {
+                    const auto &a = probes[0][n].layers[l], &b = probes[1][n].layers[l];
+                    hits += a.hit ? 1 : 0;
+                    differing += (a.hit != b.hit || a.t != b.t || !(a.lps == b.lps)) ? 1 : 0;
+                }
+            EXPECT_GT(hits, 300) << "the view must see the body";
+            EXPECT_EQ(differing, 0) << "azimuth " << view.azimuth << (gap ? ", with a gap" : "");
+            EXPECT_EQ(images[0].pixels, images[1].pixels) << "azimuth " << view.azimuth;
+        }
+    }
+}
+
 TEST_F(RendererTest, TinyFieldsUploadWithTheirSkippingLevels) {
     // A segment of a few voxels has a cropped indicator smaller than one coarse cell: its brick
     // grid must still carry every skipping level (GL refuses more mip levels than a size has).
