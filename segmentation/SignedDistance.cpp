@@ -7,6 +7,7 @@
 
 #include "io/data/Error.h"
 #include "io/data/FreshMemory.h"
+#include "segmentation/DistanceTransform.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/Parallel.h"
 #include "segmentation/SmoothedIndicator.h"
@@ -477,6 +478,18 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
     });
     out.mm = std::move(mm);
     return out;
+}
+
+void squaredDistance(const std::vector<uint8_t>& sites, uint8_t siteValue,
+                     const std::array<int, 3>& dims, const Vec3& spacing, std::vector<float>& f) {
+    std::vector<int32_t> site = io::freshVector<int32_t>(sites.size());
+    parallelFor(dims[2], sites.size(), [&](int k0, int k1) {
+        const std::size_t plane = std::size_t(dims[0]) * std::size_t(dims[1]);
+        for (std::size_t i = std::size_t(k0) * plane; i < std::size_t(k1) * plane; ++i)
+            site[i] = sites[i] == siteValue ? 0 : -1;
+    });
+    f.resize(sites.size());
+    nearestSites(dims, spacing, f, site);
 }
 
 }  // namespace cv::seg
