@@ -44,8 +44,9 @@ TEST(SegmentColorsTest, NamedSegmentsTakeTheTablesColoursOthersDifferFromTheirNe
             EXPECT_GE(colorDifference(s.color, kSkinReference), kMinSkinContrast - 1) << s.name;
             ++fromTable;
             deepened += s.color != *c;
-            if (colorDifference(*c, kSkinReference) >= kMinSkinContrast)
+            if (colorDifference(*c, kSkinReference) >= kMinSkinContrast) {
                 EXPECT_EQ(s.color, *c) << s.name;
+            }
         }
     EXPECT_GT(fromTable, named.segments.size() * 9 / 10);
     EXPECT_GT(deepened, 0u);
