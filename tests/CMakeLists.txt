@@ -52,7 +52,8 @@ add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/La
                unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
                unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp
                unit/DataKeyTest.cpp unit/SegmentSurfaceTest.cpp unit/SegmentPrepTest.cpp unit/MeasurementTest.cpp
-               unit/StudyDefaultsTest.cpp unit/RenderSetupTest.cpp unit/SegmentEditingTest.cpp)
+               unit/StudyDefaultsTest.cpp unit/RenderSetupTest.cpp unit/SegmentEditingTest.cpp
+               unit/MovingResolutionTest.cpp)
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_test_support cv_warnings cv_test_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 cv_add_non_root_test(Permissions.OutputFolder cv_unit_tests

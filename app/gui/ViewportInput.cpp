@@ -24,12 +24,16 @@ void Viewport::mousePressEvent(QMouseEvent* e) {
 
 void Viewport::mouseReleaseEvent(QMouseEvent* e) {
     if (e->button() == Qt::MiddleButton) {  // the end of a pan
+        if (moving_)
+            settle_.start(0);
         pressAt_.reset();
         dragStart_.reset();
         return;
     }
     if (e->button() != Qt::LeftButton)
         return;
+    if (moving_)
+        settle_.start(0);  // the full-resolution frame at once, not kSettleMs later
     if (editInput_ && editInput_->viewRelease(*this, e->position().toPoint())) {
         pressAt_.reset();
         dragStart_.reset();
@@ -74,7 +78,7 @@ void Viewport::mouseMoveEvent(QMouseEvent* e) {
             s.camera = orbited(dragCamera_, d);
         }
         moving_ = true;
-        settle_.start();
+        settle_.start(kSettleMs);
         setSettings(s);
         return;
     }
@@ -93,7 +97,7 @@ void Viewport::wheelEvent(QWheelEvent* e) {
     } else {
         s.camera.zoom = wheelZoom(s.camera.zoom, steps);
         moving_ = true;
-        settle_.start();
+        settle_.start(kSettleMs);
     }
     setSettings(s);
 }
