@@ -32,7 +32,6 @@
 #include <nlohmann/json.hpp>
 
 #include "GuiTestMain.h"
-#include "support/RunCli.h"
 #include "app/common/LayerData.h"
 #include "app/common/MadeSegments.h"
 #include "app/gui/LayersPanel.h"
@@ -45,6 +44,7 @@
 #include "app/gui/Viewport.h"
 #include "io/VolumeReaders.h"
 #include "support/ImageCompare.h"
+#include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
 namespace cv::app {
