@@ -325,7 +325,7 @@ TEST_F(ArchiveGuiTest, FindRetrieveOpenAndSendTheCaptureBackIntoTheStudy) {
     ASSERT_TRUE(window->exportSegmentation(
         QString::fromStdString((dir / "segmentation.dcm").string()), "Test PACS"))
         << window->lastError().toStdString();
-    ASSERT_TRUE(waitFor([&] { return sentSeg.count() > 0; }, 30000))
+    ASSERT_TRUE(QTest::qWaitFor([&] { return sentSeg.count() > 0; }, 30000))
         << window->lastError().toStdString();
     EXPECT_EQ(orthanc->instancesOfStudy(folder.volume.study.studyUid), before + 2);
     const test::HttpReply listed =

@@ -128,7 +128,8 @@ class SegmentEditorGuiTest : public ::testing::Test {
     void open(const StudyRequest& request) {
         QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
         window->openStudy(request);
-        ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }))
+        ASSERT_TRUE(
+            QTest::qWaitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }, kWaitMs))
             << window->lastError().toStdString();
         // The distance scale measured on the first frame lands a turn later, as a view change of
         // its own: before the first edit, as a user's first click comes later than that.
@@ -197,8 +198,9 @@ TEST_F(SegmentEditorGuiTest, ThresholdAndIslandsAsTheCliUndoExportAndSession) {
     EXPECT_GT(previewed, 10000u);
     EXPECT_LT(editor->lastPreviewMs(), 1000.0);
     // ... and in 3D, as a surface beyond the layers (made on a worker thread).
-    ASSERT_TRUE(waitFor(
-        [&] { return editor->surfacePreview()->made() > 0 && !editor->surfacePreview()->busy(); }));
+    ASSERT_TRUE(QTest::qWaitFor(
+        [&] { return editor->surfacePreview()->made() > 0 && !editor->surfacePreview()->busy(); },
+        kWaitMs));
     EXPECT_TRUE(v->showsPreviewSurface());
     shot("editor-chest-threshold-preview");
     apply();
@@ -206,7 +208,7 @@ TEST_F(SegmentEditorGuiTest, ThresholdAndIslandsAsTheCliUndoExportAndSession) {
     EXPECT_EQ(thresholded, previewed) << "Apply makes what the preview showed";
     const int value = editor->segmentValue();
     ASSERT_GT(value, 0) << editor->message().toStdString();
-    ASSERT_TRUE(waitFor([&] { return listVoxels(value) == thresholded; }))
+    ASSERT_TRUE(QTest::qWaitFor([&] { return listVoxels(value) == thresholded; }, kWaitMs))
         << "the Segments dock counts the new segment";
 
     chooseTool(Tool::Islands);
@@ -241,7 +243,8 @@ TEST_F(SegmentEditorGuiTest, ThresholdAndIslandsAsTheCliUndoExportAndSession) {
         return l.role == render::LayerRole::Focus && l.source == render::LayerSource::Segment &&
                l.segments == std::vector<int>{value} && l.visible;
     }));
-    ASSERT_TRUE(waitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); },
+                                kWaitMs));
     shot("editor-chest-bone");
 
     // DICOM-SEG: read back through our reader with the same voxels.
@@ -261,7 +264,8 @@ TEST_F(SegmentEditorGuiTest, ThresholdAndIslandsAsTheCliUndoExportAndSession) {
         EXPECT_EQ(e.path().extension(), ".dcm") << "nothing written into the input";
     QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
     window->openSession(QString::fromStdString(session));
-    ASSERT_TRUE(waitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }))
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return loaded.count() > 0 && v->hasRenderedVolume(); }, kWaitMs))
         << window->lastError().toStdString();
     EXPECT_EQ(studySegmentMask(*window->study(), "bone").count(), largest);
     const int reopened = findSegment(*window->study()->labels, "bone");
@@ -397,7 +401,8 @@ TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator)
     QTest::mouseClick(editor->showFocusButton, Qt::LeftButton);
     EXPECT_EQ(v->settings().importance, render::ImportanceMode::Distance);
     v->setSettings(wideOpenHotspot(v->settings(), window->study()->volume));
-    ASSERT_TRUE(waitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); },
+                                kWaitMs));
     shot("editor-aorta");
 }
 
