@@ -14,6 +14,7 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QLabel>
@@ -23,6 +24,7 @@
 #include <QSignalSpy>
 #include <QToolButton>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -105,6 +107,58 @@ void drag(QWidget* w, const std::vector<QPointF>& points) {
                   Qt::NoButton, Qt::LeftButton);
     mouse(w, QEvent::MouseButtonRelease, points.back(), Qt::LeftButton, Qt::NoButton);
     QTest::qWait(20);
+}
+
+// Where a slice view shows this point (mouse coordinates).
+QPointF pixelAt(const SliceView* view, Vec3 lps) {
+    const auto p = view->plane().pixelOf(lps);
+    return QPointF(p[0] + 0.5, p[1] + 0.5);
+}
+
+// The scissors shape these corners make in a slice view, as the core takes it: the straight
+// drags between them add only points on its sides.
+seg::ScissorsShape sliceShape(const SliceView* view, const std::vector<QPointF>& corners) {
+    seg::ScissorsShape shape;
+    for (const QPointF& p : corners)
+        shape.polygonLps.push_back(view->lpsAtMouse(p));
+    shape.direction = view->plane().normal;
+    return shape;
+}
+
+// A voxel centre at least `mm` inside `m`: of those, the one nearest their centroid (LPS mm).
+Vec3 deepInside(const seg::BitMask& m, double mm) {
+    const seg::BitMask inner = seg::margin(m, -mm);
+    EXPECT_TRUE(inner.any()) << "nothing lies " << mm << " mm inside";
+    const Vec3 c = seg::maskStats(inner).centroidLps;
+    const Grid& g = m.grid();
+    Vec3 best = c;
+    double nearest = 1e300;
+    for (int k = 0; k < g.dims[2]; ++k)
+        for (int j = 0; j < g.dims[1]; ++j)
+            for (int i = 0; i < g.dims[0]; ++i)
+                if (inner.get(i, j, k)) {
+                    const Vec3 p = g.indexToLps({double(i), double(j), double(k)});
+                    if (length(p - c) < nearest) {
+                        nearest = length(p - c);
+                        best = p;
+                    }
+                }
+    return best;
+}
+
+// The median of the volume's values over a mask.
+int medianValue(const Volume& volume, const seg::BitMask& m) {
+    std::vector<int16_t> values;
+    const auto& d = m.dims();
+    for (int k = 0; k < d[2]; ++k)
+        for (int j = 0; j < d[1]; ++j)
+            for (int i = 0; i < d[0]; ++i)
+                if (m.get(i, j, k))
+                    values.push_back(volume.at(i, j, k));
+    if (values.empty())
+        return 0;
+    std::nth_element(values.begin(), values.begin() + long(values.size() / 2), values.end());
+    return values[values.size() / 2];
 }
 
 class SegmentEditorGuiTest : public ::testing::Test {
@@ -357,6 +411,22 @@ TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator)
     EXPECT_EQ(editor->seeds().size(), 1u);
     EXPECT_TRUE(editor->messageIsError());
     EXPECT_TRUE(editor->message().contains("outside the range")) << editor->message().toStdString();
+    // Applied, it makes what the preview showed: the core's grow from the seed clicked.
+    const std::size_t previewed = editor->shownMask()->count();
+    const auto seedVoxel = seg::voxelAt(g, axial->lpsAtMouse(at(seed).toPoint()));
+    ASSERT_TRUE(seedVoxel);
+    const std::size_t byCore =
+        seg::keepConnected(seg::threshold(window->study()->volume, {15, 100}), *seedVoxel).count();
+    apply();
+    EXPECT_EQ(voxels(), previewed) << editor->message().toStdString();
+    EXPECT_EQ(voxels(), byCore);
+    EXPECT_TRUE(editor->seeds().empty()) << "the seeds go with the grow they made";
+    std::cout << "grow 15..100 HU from the aorta: " << voxels() << " voxels (the core " << byCore
+              << ")\n";
+    undo();
+    EXPECT_EQ(voxels(), 0u);
+    QTest::mouseClick(axial, Qt::LeftButton, {}, at(seed).toPoint());
+    ASSERT_EQ(editor->seeds().size(), 1u) << editor->message().toStdString();
     QTest::mouseClick(editor->clearSeedsButton, Qt::LeftButton);
     EXPECT_TRUE(editor->seeds().empty());
 
@@ -476,6 +546,190 @@ TEST_F(SegmentEditorGuiTest, SphereBrushAndScissorsInThe3DView) {
     EXPECT_EQ(voxels(), both.count());
     undo();
     EXPECT_EQ(voxels(), grown);
+}
+
+// A tumour-like blob deep in TotalSegmentator's liver, made with the mouse in the axial view: a
+// 15 mm sphere brush clicked; Erase, a 8 mm disc clicked through its middle; Smooth (median
+// 2 mm); a 4 mm ball painted 30 mm beside it and Islands "remove those under 1 mL"; shown as the
+// focus with distance importance; Scissors "erase outside" a box over its left half and "fill
+// inside" a box beside it, along the view. Each step holds the core's voxels for the same rule
+// (segmentation/SegmentEditing.h) and is undone.
+TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsTheCore) {
+    StudyRequest abdomen;
+    abdomen.sample = "abdomen";
+    open(abdomen);
+    const seg::BitMask liver = studySegmentMask(*window->study(), "liver");
+    ASSERT_TRUE(liver.any());
+    const Vec3 centre = deepInside(liver, 20);
+    window->sliceDock()->setFocusPoint(centre);
+    SliceView* axial = window->sliceDock()->view(SliceOrientation::Axial);
+    QTest::qWait(50);
+    const QPointF c = pixelAt(axial, centre);
+    const Grid g = window->study()->volume.grid;  // the study is replaced by each edit
+    const double voxelMm3 = g.spacing.x * g.spacing.y * g.spacing.z;
+    newSegment("tumour");
+
+    chooseTool(Tool::Paint);
+    editor->brushRadius->setValue(15);
+    editor->sphereBrush->setChecked(true);
+    drag(axial, {c});
+    ASSERT_GT(editor->segmentValue(), 0) << editor->message().toStdString();
+    const seg::BitMask ball = seg::brushRegion(g, {axial->lpsAtMouse(c), 15, std::nullopt});
+    EXPECT_EQ(editor->mask(), ball);
+    const double sphere = 4.0 / 3.0 * M_PI * 15 * 15 * 15 / voxelMm3;
+    EXPECT_NEAR(double(ball.count()), sphere, 0.1 * sphere);
+    EXPECT_EQ(listVoxels(editor->segmentValue()), ball.count());
+
+    // Erase: a disc in the slice's plane, one voxel thick.
+    chooseTool(Tool::Erase);
+    editor->brushRadius->setValue(8);
+    editor->sphereBrush->setChecked(false);
+    drag(axial, {c});
+    seg::BitMask erased = ball;
+    seg::erase(erased, seg::brushRegion(g, {axial->lpsAtMouse(c), 8, axial->plane().normal}));
+    EXPECT_EQ(editor->mask(), erased) << editor->message().toStdString();
+    const double disc = M_PI * 8 * 8 / (g.spacing.x * g.spacing.y);
+    EXPECT_NEAR(double(ball.count() - erased.count()), disc, 0.15 * disc);
+    undo();
+    EXPECT_EQ(editor->mask(), ball);
+    redo();
+    EXPECT_EQ(editor->mask(), erased);
+
+    chooseTool(Tool::Smooth);
+    editor->smoothKind->setCurrentIndex(int(seg::Smoothing::Median));
+    editor->smoothMm->setValue(2);
+    const seg::BitMask median = seg::smooth(erased, seg::Smoothing::Median, 2);
+    ASSERT_NE(median, erased) << "a median that changes nothing tests nothing";
+    apply();
+    EXPECT_EQ(editor->mask(), median) << editor->message().toStdString();
+    undo();
+    EXPECT_EQ(editor->mask(), erased);
+    redo();
+    EXPECT_EQ(editor->mask(), median);
+
+    // A 4 mm ball (0.27 mL) beside it, then the islands under 1 mL removed: the tumour stays.
+    chooseTool(Tool::Paint);
+    editor->brushRadius->setValue(4);
+    editor->sphereBrush->setChecked(true);
+    drag(axial, {c + QPointF(30 / axial->plane().mmPerPixel, 0)});
+    const seg::BitMask withIsland = editor->mask();
+    EXPECT_GT(withIsland.count(), median.count());
+    chooseTool(Tool::Islands);
+    editor->islandMode->setCurrentIndex(int(SegmentEditor::IslandMode::Small));
+    EXPECT_TRUE(editor->islandMinMl->isEnabled());
+    editor->islandMinMl->setValue(1);
+    apply();
+    EXPECT_EQ(editor->mask(), seg::removeSmallIslands(withIsland, 1));
+    EXPECT_EQ(editor->mask(), median);
+    undo();
+    EXPECT_EQ(editor->mask(), withIsland);
+    redo();
+    EXPECT_EQ(editor->mask(), median);
+    const double ml = double(median.count()) * voxelMm3 / 1000;
+    std::cout << "tumour: sphere " << ball.count() << " voxels (" << sphere << " expected), "
+              << erased.count() << " after the disc erased, " << median.count()
+              << " after the median (" << ml << " mL); spacing " << g.spacing.x << " x "
+              << g.spacing.y << " x " << g.spacing.z << " mm\n";
+
+    QTest::mouseClick(editor->showFocusButton, Qt::LeftButton);
+    EXPECT_EQ(v->settings().importance, render::ImportanceMode::Distance);
+    v->setSettings(wideOpenHotspot(v->settings(), window->study()->volume));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); },
+                                kWaitMs));
+    shot("editor-liver-tumour");
+
+    // Scissors. Sides of 48 px: each of the drag's moves is 6 px, so every corner is a point of
+    // the shape (points under 3 px apart are dropped); the boxes' sides miss the voxel centres.
+    chooseTool(Tool::Scissors);
+    editor->scissorsMode->setCurrentIndex(int(SegmentEditor::ScissorsMode::EraseOutside));
+    const double s = 48;
+    const QPointF left = c + QPointF(0.37, 0.29);
+    const std::vector<QPointF> half = {left + QPointF(-s, -s), left + QPointF(0, -s),
+                                       left + QPointF(0, s), left + QPointF(-s, s)};
+    drag(axial, half);
+    seg::BitMask kept = median;
+    seg::intersect(kept, seg::scissorsRegion(g, sliceShape(axial, half)));
+    EXPECT_EQ(editor->mask(), kept) << editor->message().toStdString();
+    EXPECT_GT(kept.count(), median.count() * 3 / 10);
+    EXPECT_LT(kept.count(), median.count() * 7 / 10);
+    undo();
+    EXPECT_EQ(editor->mask(), median);
+
+    editor->scissorsMode->setCurrentIndex(int(SegmentEditor::ScissorsMode::FillInside));
+    const QPointF away = c + QPointF(1.5 * s + 0.37, 0.29);
+    const std::vector<QPointF> box = {away + QPointF(-s / 2, -s / 2), away + QPointF(s / 2, -s / 2),
+                                      away + QPointF(s / 2, s / 2), away + QPointF(-s / 2, s / 2)};
+    drag(axial, box);
+    const seg::BitMask prism = seg::scissorsRegion(g, sliceShape(axial, box));
+    seg::BitMask filled = median;
+    seg::unite(filled, prism);
+    EXPECT_EQ(editor->mask(), filled) << editor->message().toStdString();
+    // The box's area on every slice along the view.
+    const double sideMm = s * axial->plane().mmPerPixel;
+    const double column = sideMm * sideMm / (g.spacing.x * g.spacing.y) * g.dims[2];
+    EXPECT_NEAR(double(prism.count()), column, 0.05 * column);
+    std::cout << "scissors: " << kept.count() << " kept outside the half box, a prism of "
+              << prism.count() << " voxels filled (" << column << " expected)\n";
+    undo();
+    EXPECT_EQ(editor->mask(), median);
+    EXPECT_EQ(listVoxels(editor->segmentValue()), median.count());
+}
+
+// Masking (docs/SEGMENT-EDITOR.md): a 20 mm sphere brushed on the liver's edge with "inside the
+// segments: liver" sets only its voxels in the liver; with "within" a value range too, only those
+// of them within it. Each as the core's masking (seg::EditMask) makes it, and undone.
+TEST_F(SegmentEditorGuiTest, MaskingInsideTheLiverAndAValueRangeAsTheCore) {
+    StudyRequest abdomen;
+    abdomen.sample = "abdomen";
+    open(abdomen);
+    const seg::BitMask liver = studySegmentMask(*window->study(), "liver");
+    ASSERT_TRUE(liver.any());
+    const Grid g = window->study()->volume.grid;
+    const auto deep = seg::voxelAt(g, deepInside(liver, 20));
+    ASSERT_TRUE(deep);
+    std::array<int, 3> e = *deep;  // along i to the liver's edge
+    while (e[0] + 1 < g.dims[0] && liver.get(e[0] + 1, e[1], e[2]))
+        ++e[0];
+    const Vec3 edge = g.indexToLps({double(e[0]), double(e[1]), double(e[2])});
+    window->sliceDock()->setFocusPoint(edge);
+    SliceView* axial = window->sliceDock()->view(SliceOrientation::Axial);
+    QTest::qWait(50);
+    const QPointF at = pixelAt(axial, edge);
+    newSegment("masked");
+    editor->maskMode->setCurrentIndex(int(SegmentEditor::MaskMode::Inside));
+    editor->maskSegments->setText("liver");
+    chooseTool(Tool::Paint);
+    editor->brushRadius->setValue(20);
+    editor->sphereBrush->setChecked(true);
+    drag(axial, {at});
+    ASSERT_GT(editor->segmentValue(), 0) << editor->message().toStdString();
+    const seg::BitMask region = seg::brushRegion(g, {axial->lpsAtMouse(at), 20, std::nullopt});
+    seg::BitMask inLiver = region;
+    seg::intersect(inLiver, liver);
+    EXPECT_EQ(editor->mask(), inLiver);
+    EXPECT_GT(inLiver.count(), region.count() / 5);
+    EXPECT_LT(inLiver.count(), region.count() * 4 / 5);
+    undo();
+    EXPECT_EQ(voxels(), 0u);
+
+    // The range from the median of those voxels up: about half of them.
+    const Volume& volume = window->study()->volume;
+    const int lo = medianValue(volume, inLiver);
+    editor->maskRange->setChecked(true);
+    editor->maskLo->setValue(lo);
+    editor->maskHi->setValue(editor->maskHi->maximum());
+    ASSERT_EQ(editor->maskLo->value(), lo);
+    drag(axial, {at});
+    seg::BitMask inRange = inLiver;
+    seg::intersect(inRange,
+                   seg::threshold(window->study()->volume, {double(lo), editor->maskHi->value()}));
+    EXPECT_EQ(editor->mask(), inRange) << editor->message().toStdString();
+    EXPECT_GT(inRange.count(), inLiver.count() * 3 / 10);
+    EXPECT_LT(inRange.count(), inLiver.count() * 8 / 10);
+    std::cout << "masking: sphere " << region.count() << " voxels, " << inLiver.count()
+              << " in the liver, " << inRange.count() << " of them at " << lo << " HU and up\n";
+    undo();
+    EXPECT_EQ(voxels(), 0u);
 }
 
 }  // namespace
