@@ -470,7 +470,10 @@ TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator)
               << " against TotalSegmentator's (15..100 HU)\n";
     QTest::mouseClick(editor->showFocusButton, Qt::LeftButton);
     EXPECT_EQ(v->settings().importance, render::ImportanceMode::Distance);
-    v->setSettings(wideOpenHotspot(v->settings(), window->study()->volume));
+    // The whole abdomen in the hotspot, about the seed: the slices show the aorta there.
+    render::ViewSettings wide = wideOpenHotspot(v->settings(), window->study()->volume);
+    wide.focusPoint = seed;
+    v->setSettings(wide);
     ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); },
                                 kWaitMs));
     shot("editor-aorta");
@@ -633,10 +636,27 @@ TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsT
 
     QTest::mouseClick(editor->showFocusButton, Qt::LeftButton);
     EXPECT_EQ(v->settings().importance, render::ImportanceMode::Distance);
-    v->setSettings(wideOpenHotspot(v->settings(), window->study()->volume));
+    EXPECT_TRUE(std::any_of(
+        v->settings().layers.begin(), v->settings().layers.end(), [&](const render::Layer& l) {
+            return l.role == render::LayerRole::Focus &&
+                   l.segments == std::vector<int>{editor->segmentValue()} && l.visible;
+        }));
+    render::ViewSettings wide = wideOpenHotspot(v->settings(), window->study()->volume);
+    wide.focusPoint = centre;  // the slices through the tumour
+    v->setSettings(wide);
     ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); },
                                 kWaitMs));
     shot("editor-liver-tumour");
+
+    // Margin -3 mm: the core's shrink.
+    chooseTool(Tool::Margin);
+    editor->marginMm->setValue(-3);
+    const seg::BitMask shrunk = seg::margin(median, -3);
+    apply();
+    EXPECT_EQ(editor->mask(), shrunk) << editor->message().toStdString();
+    EXPECT_LT(shrunk.count(), median.count());
+    undo();
+    EXPECT_EQ(editor->mask(), median);
 
     // Scissors. Sides of 48 px: each of the drag's moves is 6 px, so every corner is a point of
     // the shape (points under 3 px apart are dropped); the boxes' sides miss the voxel centres.
@@ -677,7 +697,8 @@ TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsT
 
 // Masking (docs/SEGMENT-EDITOR.md): a 20 mm sphere brushed on the liver's edge with "inside the
 // segments: liver" sets only its voxels in the liver; with "within" a value range too, only those
-// of them within it. Each as the core's masking (seg::EditMask) makes it, and undone.
+// of them within it. Each as the core's masking (seg::EditMask) makes it, and undone. Between
+// them, the whole sphere with Logical subtract and intersect of the liver.
 TEST_F(SegmentEditorGuiTest, MaskingInsideTheLiverAndAValueRangeAsTheCore) {
     StudyRequest abdomen;
     abdomen.sample = "abdomen";
@@ -711,6 +732,32 @@ TEST_F(SegmentEditorGuiTest, MaskingInsideTheLiverAndAValueRangeAsTheCore) {
     EXPECT_LT(inLiver.count(), region.count() * 4 / 5);
     undo();
     EXPECT_EQ(voxels(), 0u);
+
+    // Everywhere, the whole sphere; Logical subtract and intersect with the liver, each undone.
+    editor->maskMode->setCurrentIndex(int(SegmentEditor::MaskMode::Everywhere));
+    drag(axial, {at});
+    EXPECT_EQ(editor->mask(), region);
+    chooseTool(Tool::Logical);
+    const int liverRow = editor->logicalSegment->findText("liver");
+    ASSERT_GE(liverRow, 0);
+    editor->logicalSegment->setCurrentIndex(liverRow);
+    editor->logicalOperation->setCurrentIndex(1);  // Subtract
+    apply();
+    seg::BitMask outside = region;
+    seg::subtract(outside, liver);
+    EXPECT_EQ(editor->mask(), outside) << editor->message().toStdString();
+    EXPECT_EQ(outside.count() + inLiver.count(), region.count());
+    undo();
+    EXPECT_EQ(editor->mask(), region);
+    editor->logicalOperation->setCurrentIndex(2);  // Intersect
+    apply();
+    EXPECT_EQ(editor->mask(), inLiver) << editor->message().toStdString();
+    undo();
+    EXPECT_EQ(editor->mask(), region);
+    undo();
+    EXPECT_EQ(voxels(), 0u);
+    chooseTool(Tool::Paint);
+    editor->maskMode->setCurrentIndex(int(SegmentEditor::MaskMode::Inside));
 
     // The range from the median of those voxels up: about half of them.
     const Volume& volume = window->study()->volume;
