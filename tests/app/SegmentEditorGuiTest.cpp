@@ -10,6 +10,10 @@
 //    of it, each undone; its aorta made with the dock's tools (a click keeping the island) as the
 //    CLI makes it; a sphere brushed on the 3D view's skin, cut by scissors over the 3D view, then
 //    margin, hollow, fill holes and logical add.
+//  - The abdomen's liver: a tumour-like blob (a sphere brush) erased, smoothed (median), an
+//    island under 1 mL removed, shown as the focus, cut by scissors (erase outside, fill inside),
+//    shrunk by a margin; the masking inside the liver and within a value range; logical subtract
+//    and intersect. Each step the core's voxels for the same rule, each undone.
 #include <gtest/gtest.h>
 
 #include <QAction>
@@ -481,8 +485,9 @@ TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator)
 
 // In the 3D view: a click with Paint puts a sphere of the brush's radius on the surface under the
 // cursor (the abdomen's skin, seen from the front); a scissors shape dragged over the view's right
-// half erases the part of it seen there, along the camera's rays; undone. Then Margin, Hollow,
-// Fill holes and Logical (add) on the whole segment.
+// half erases the part of it seen there, along the camera's rays; undone. Erase's sphere clicked
+// at the centre, as the core erases it; undone. Then Margin, Hollow, Fill holes and Logical (add)
+// on the whole segment.
 TEST_F(SegmentEditorGuiTest, SphereBrushAndScissorsInThe3DView) {
     StudyRequest abdomen;
     abdomen.sample = "abdomen";
@@ -519,6 +524,22 @@ TEST_F(SegmentEditorGuiTest, SphereBrushAndScissorsInThe3DView) {
         0);
     std::cout << "3D: sphere " << ball << " voxels (" << expected << " expected), " << cut
               << " after the cut\n";
+    undo();
+    EXPECT_EQ(voxels(), ball);
+
+    // Erase: a 6 mm sphere where the view's centre meets a surface now, as the core erases it.
+    chooseTool(Tool::Erase);
+    editor->brushRadius->setValue(6);
+    const std::optional<Vec3> under = v->surfaceAt(c);
+    ASSERT_TRUE(under);
+    mouse(v, QEvent::MouseButtonPress, c, Qt::LeftButton, Qt::LeftButton);
+    mouse(v, QEvent::MouseButtonRelease, c, Qt::LeftButton, Qt::NoButton);
+    const seg::BitMask erased = editor->mask();
+    seg::BitMask erasedByCore = seg::brushRegion(g, {*hit, 15, std::nullopt});
+    seg::erase(erasedByCore, seg::brushRegion(g, {*under, 6, std::nullopt}));
+    EXPECT_EQ(erased, erasedByCore) << editor->message().toStdString();
+    EXPECT_LT(erased.count(), ball) << "the surface under the centre lies within the sphere";
+    std::cout << "3D erase: " << ball - erased.count() << " voxels of the sphere erased\n";
     undo();
     EXPECT_EQ(voxels(), ball);
 
