@@ -14,6 +14,8 @@
 //    island under 1 mL removed, shown as the focus, cut by scissors (erase outside, fill inside),
 //    shrunk by a margin; the masking inside the liver and within a value range; logical subtract
 //    and intersect. Each step the core's voxels for the same rule, each undone.
+//  - The chest's bone sent by STOW-RS to a DICOMweb archive the test starts (Orthanc on
+//    loopback): it lands in the chest's study as a SEG series.
 #include <gtest/gtest.h>
 
 #include <QAction>
@@ -21,6 +23,7 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
+#include <QFile>
 #include <QLabel>
 #include <QLineEdit>
 #include <QMouseEvent>
@@ -40,6 +43,8 @@
 #include "GuiTestMain.h"
 #include "app/common/LayerData.h"
 #include "app/common/MadeSegments.h"
+#include "app/gui/ArchiveDialog.h"
+#include "app/gui/ArchiveNodes.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/SegmentEditor.h"
@@ -50,6 +55,7 @@
 #include "app/gui/Viewport.h"
 #include "io/VolumeReaders.h"
 #include "support/ImageCompare.h"
+#include "support/Orthanc.h"
 #include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
@@ -798,6 +804,51 @@ TEST_F(SegmentEditorGuiTest, MaskingInsideTheLiverAndAValueRangeAsTheCore) {
               << " in the liver, " << inRange.count() << " of them at " << lo << " HU and up\n";
     undo();
     EXPECT_EQ(voxels(), 0u);
+}
+
+// A segment made in the dock, exported as DICOM-SEG and sent to a DICOMweb archive (STOW-RS):
+// Orthanc, started here on loopback, holds it in the chest's study as a SEG series.
+TEST_F(SegmentEditorGuiTest, ExportedSegmentationSentByStowRs) {
+    const fs::path d = outDir("stow");
+    test::Orthanc orthanc((d / "orthanc").string());
+    if (!orthanc.skipReason().empty())
+        GTEST_SKIP() << orthanc.skipReason();
+    ASSERT_TRUE(orthanc.problem().empty()) << orthanc.problem();
+    ArchiveNode web;
+    web.name = "Test DICOMweb";
+    web.kind = ArchiveNode::Kind::DicomWeb;
+    web.url = orthanc.dicomWebUrl();
+    web.timeoutSeconds = 10;
+    saveArchiveNodes({web});
+
+    StudyRequest chest;
+    chest.dicomFolder = chestSeries().string();
+    open(chest);
+    newSegment("bone");
+    chooseTool(Tool::Threshold);
+    editor->thresholdLoBox->setValue(200);
+    editor->thresholdHiBox->setValue(3000);
+    apply();
+    ASSERT_GT(editor->segmentValue(), 0) << editor->message().toStdString();
+    const std::string studyUid = window->study()->volume.study.studyUid;
+    EXPECT_EQ(orthanc.instancesOfStudy(studyUid), 0u);
+
+    QSignalSpy sent(window->archiveSender(), &ArchiveSender::sent);
+    QSignalSpy failed(window->archiveSender(), &ArchiveSender::sendFailed);
+    ASSERT_TRUE(window->exportSegmentation(QString::fromStdString((d / "bone-seg.dcm").string()),
+                                           "Test DICOMweb"))
+        << window->lastError().toStdString();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return sent.count() + failed.count() > 0; }, 30000));
+    ASSERT_EQ(failed.count(), 0) << failed.front().front().toString().toStdString();
+    EXPECT_EQ(orthanc.instancesOfStudy(studyUid), 1u);
+    const test::HttpReply series = test::http(
+        orthanc.httpPort(), "GET", "/studies/" + orthanc.studyId(studyUid) + "/series?expand");
+    EXPECT_NE(series.body.find("\"SEG\""), std::string::npos) << series.body;
+    const test::HttpReply instances = test::http(
+        orthanc.httpPort(), "GET", "/studies/" + orthanc.studyId(studyUid) + "/instances?expand");
+    EXPECT_NE(instances.body.find(sent.front().front().toString().toStdString()), std::string::npos)
+        << "the instance sent is the one stored";
+    QFile::remove(archiveNodesFile());
 }
 
 }  // namespace
