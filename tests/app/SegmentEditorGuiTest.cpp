@@ -668,6 +668,9 @@ TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsT
             return l.role == render::LayerRole::Focus &&
                    l.segments == std::vector<int>{editor->segmentValue()} && l.visible;
         }));
+    ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isPreparingSegments() && v->hasRenderedVolume(); },
+                                kWaitMs));
+    shot("editor-liver-tumour-as-shown");  // the hotspot as Show as focus leaves it
     render::ViewSettings wide = wideOpenHotspot(v->settings(), window->study()->volume);
     wide.focusPoint = centre;  // the slices through the tumour
     v->setSettings(wide);
