@@ -87,7 +87,9 @@ double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm) {
         for (int c = 0; c < kColumns; ++c) {
             const int x = (2 * c + 1) * w / (2 * kColumns), y = (2 * r + 1) * h / (2 * kRows);
             const render::PixelProbe p = renderer.probe(x, y);
-            const std::optional<double>& d = alongNormal ? p.normalDistanceMm : p.viewDistanceMm;
+            // The depth distance importance reads: along -N, else along the view (6.4).
+            const std::optional<double>& d =
+                alongNormal && p.normalDistanceMm ? p.normalDistanceMm : p.viewDistanceMm;
             if (d && *d > 0)
                 depths.push_back(*d);
         }
@@ -95,7 +97,8 @@ double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm) {
         return fallbackMm;
     const auto at = depths.begin() + long(depths.size() * 9 / 10);
     std::nth_element(depths.begin(), at, depths.end());
-    return std::clamp(std::round(2.0 * *at), 5.0, std::max(5.0, std::round(s.maxProximityMm)));
+    // Up to twice the proximity reach: a depth read along the view may lie beyond it.
+    return std::clamp(std::round(2.0 * *at), 5.0, std::max(5.0, std::round(2 * s.maxProximityMm)));
 }
 
 }  // namespace cv::app

@@ -162,6 +162,42 @@ TEST_F(ReferenceTest, DistanceImportance) {
     expectMatch(s, "ref-distance");
 }
 
+// Where the march along -N meets no focus within its reach (here a reach shorter than the gap
+// from the skin to the bone), distance importance reads the focus seen along the view (6.4).
+TEST_F(ReferenceTest, DistanceImportanceWithoutAFocusAlongTheNormalReadsTheView) {
+    render::ViewSettings s = base();
+    s.importance = render::ImportanceMode::Distance;
+    s.distanceScaleMm = 40;
+    s.maxProximityMm = 1;
+    s.border = 0;  // no ring: only the clearing tells the frames apart
+    expectMatch(s, "ref-distance-along-the-view");
+    // The march finds nothing there, and the bone lies behind the skin along the view.
+    renderer->setSettings(s);
+    const render::PixelProbe centre = renderer->probe(kW / 2, kH / 2);
+    EXPECT_FALSE(centre.normalDistanceMm);
+    ASSERT_TRUE(centre.viewDistanceMm) << "the bone lies behind the skin at the centre";
+    EXPECT_GT(*centre.viewDistanceMm, 1.0);
+    // So the hotspot clears over the bone: pixels differ from the same view without a hotspot
+    // (with I = 1 where the march found nothing, the two frames were the same).
+    renderer->render(target->framebuffer());
+    const render::RgbaImage with = target->read();
+    render::ViewSettings without = s;
+    without.hasFocusPoint = false;
+    renderer->setSettings(without);
+    renderer->render(target->framebuffer());
+    const render::RgbaImage shut = target->read();
+    int cleared = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            for (int c = 0; c < 3; ++c)
+                if (std::abs(int(with.at(x, y)[c]) - int(shut.at(x, y)[c])) > 20) {
+                    ++cleared;
+                    break;
+                }
+    EXPECT_GT(cleared, 30) << "the hotspot clears the skin over the bone seen along the view, "
+                           << *centre.viewDistanceMm << " mm behind the skin at the centre";
+}
+
 TEST_F(ReferenceTest, ViewDistanceImportance) {
     render::ViewSettings s = base();
     s.importance = render::ImportanceMode::ViewDistance;

@@ -582,7 +582,12 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                                 tPrev = t;
                             }
                         }
-                        I = h.cut ? 0 : dn ? *dn / s.distanceScaleMm : 1;
+                        // Without a focus along -N, the one this pixel sees along the view.
+                        I = h.cut        ? 0
+                            : dn         ? *dn / s.distanceScaleMm
+                            : focus >= 0 ? std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) /
+                                               s.distanceScaleMm
+                                         : 1;
                     } else {
                         I = h.cut       ? 0
                             : focus < 0 ? 1
