@@ -1,7 +1,7 @@
 // The patient's body found in a CT, so that what is not connected to it (the table, a head holder,
 // cables, blankets) can be removed before rendering. Pure algorithm on our Volume: no I/O, no GL.
 //
-// The rule (chosen by measurement on the 3 mm abdomen and the tilted head of ../shared/data and
+// The rule (chosen by measurement on the 3 mm abdomen and the tilted GE head of the shared data and
 // on phantoms, tests/unit/BodyMaskTest.cpp, tests/data/BodyMaskDataTest.cpp):
 //  1. Tissue is every voxel at or above thresholdHu (-500 HU: skin, fat, muscle, bone; not air,
 //     lung, foam mattresses).

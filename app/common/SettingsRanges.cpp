@@ -239,7 +239,7 @@ std::vector<SettingRow> makeSchema() {
          .type = T::Number,
          .parts = {{S::ContextWeight, 0, 1e6}},
          .metavar = "W",
-         .help = "the context's weight w (SPEC.md section 2)",
+         .help = "how much of the context its importance keeps inside the hotspot (w)",
          .fields = {F::ContextWeight},
          .preset = P::Always,
          .panel = {0, 4, 0.01},

@@ -1,16 +1,17 @@
-// The passes of the ClearView pipeline (SPEC.md section 2), each with declared inputs and outputs
-// that are named textures of LayerTargets:
-// Image-space passes write their results with image stores (through the image units of
-// render/gl/ShaderConstants.h), so any number of layers fits one pass.
-//   ProxyPass: fields' coarse maxima + camera + layers -> proxy (surface layers)
-//   ExtractionPass: fields + camera + layers + cuts (+ proxy) -> position (all ray-cast layers),
-//   normal (volume colour) MeshPass:       meshes + camera -> position, normal (mesh layers)
-//   NormalsPass: fields + position + cuts -> normal (surface layers; w = 2 on a cut face)
-//   CurvaturePass:  normal
-//   -> curvature ProximityPass:  fields + position + normal -> proximity ShadePass:      position +
-//   normal + curvature + proximity + shading settings -> shaded CompositePass:  shaded + hotspot ->
-//   a framebuffer (the renderer's kept frame), or one
-//                   layer's intermediate images there (the debug views)
+// The passes of the ClearView pipeline (docs/RENDERING.md, sections 3-7), each with declared
+// inputs and outputs that are named textures of LayerTargets. Image-space passes write their
+// results with image stores (through the image units of render/gl/ShaderConstants.h), so any
+// number of layers fits one pass.
+//  - ProxyPass: fields' coarse maxima + camera + layers -> proxy (surface layers)
+//  - ExtractionPass: fields + camera + layers + cuts (+ proxy) -> position (all ray-cast layers),
+//    normal (volume colour)
+//  - MeshPass: meshes + camera -> position, normal (mesh layers)
+//  - NormalsPass: fields + position + cuts -> normal (surface layers; w = 2 on a cut face)
+//  - CurvaturePass: normal -> curvature
+//  - ProximityPass: fields + position + normal -> proximity
+//  - ShadePass: position + normal + curvature + proximity + shading settings -> shaded
+//  - CompositePass: shaded + hotspot -> a framebuffer (the renderer's kept frame), or one layer's
+//    intermediate images there (the debug views)
 // Each compiles its program for the layer plan (LayerPlan.h: shaderDefines), and sets the GL
 // state it draws with (gl::setDrawState); the Renderer's gl::SavedGlState puts back the caller's.
 #pragma once
