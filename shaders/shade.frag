@@ -55,8 +55,8 @@ float importanceOf(int i, bool cut) {
         float dn = texelFetch(uProximity, ivec3(gPixel, i), 0).r;
         if (dn >= 0.0) return dn / uDistanceScale;
         // No focus along -N within reach (a convex belly's normal runs past an organ beside it):
-        // the focus this pixel sees, along the view (docs/RENDERING.md, 6.4).
-        return gFocusT < 0.0 ? 1.0 : abs(gFocusT - gPosition[i].w) / uDistanceScale;
+        // the focus this pixel sees, along the view, as view distance reads it (docs/RENDERING.md,
+        // 6.4).
     }
     return gFocusT < 0.0 ? 1.0 : abs(gFocusT - gPosition[i].w) / uDistanceScale;
 }

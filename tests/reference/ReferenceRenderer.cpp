@@ -544,6 +544,13 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                 const bool volumeLayer = s.layers[i].source == LayerSource::Volume;
                 double alpha = 1, border = 1;
                 if (s.hasFocusPoint) {
+                    // View distance's importance, and distance's where the march meets no focus.
+                    auto alongTheView = [&]() -> double {
+                        return h.cut       ? 0
+                               : focus < 0 ? 1
+                                           : std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) /
+                                                 s.distanceScaleMm;
+                    };
                     double I = 0;
                     if (s.importance == ImportanceMode::Curvature || volumeLayer) {
                         I = umbrellaCurvature(
@@ -583,16 +590,9 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
                             }
                         }
                         // Without a focus along -N, the one this pixel sees along the view.
-                        I = h.cut        ? 0
-                            : dn         ? *dn / s.distanceScaleMm
-                            : focus >= 0 ? std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) /
-                                               s.distanceScaleMm
-                                         : 1;
+                        I = h.cut ? 0 : dn ? *dn / s.distanceScaleMm : alongTheView();
                     } else {
-                        I = h.cut       ? 0
-                            : focus < 0 ? 1
-                                        : std::abs(hitAt(x, y, std::size_t(focus)).t - h.t) /
-                                              s.distanceScaleMm;
+                        I = alongTheView();
                     }
                     const double dist = distanceOf(h.p);
                     alpha = contextAlpha(dist, s.radiusMm, s.contextWeight, I);
