@@ -200,6 +200,12 @@ class SegmentEditorGuiTest : public ::testing::Test {
         QTest::qWait(300);
     }
 
+    void openAbdomen() {
+        StudyRequest abdomen;
+        abdomen.sample = "abdomen";
+        open(abdomen);
+    }
+
     void newSegment(const QString& name) {
         editor->nameEdit->clear();
         QTest::keyClicks(editor->nameEdit, name);
@@ -338,9 +344,7 @@ TEST_F(SegmentEditorGuiTest, ThresholdAndIslandsAsTheCliUndoExportAndSession) {
 }
 
 TEST_F(SegmentEditorGuiTest, PaintStrokeAndScissorsWithTheMouseEachUndone) {
-    StudyRequest abdomen;
-    abdomen.sample = "abdomen";
-    open(abdomen);
+    openAbdomen();
     newSegment("blob");
     chooseTool(Tool::Paint);
     editor->brushRadius->setValue(10);
@@ -390,9 +394,7 @@ TEST_F(SegmentEditorGuiTest, PaintStrokeAndScissorsWithTheMouseEachUndone) {
 // against TotalSegmentator's aorta. Grow's seeds are clicked too: one in the aorta previews a
 // region, one in the air is refused with a message.
 TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator) {
-    StudyRequest abdomen;
-    abdomen.sample = "abdomen";
-    open(abdomen);
+    openAbdomen();
     const Vec3 seed{16, -161.3, 364.3};
     window->sliceDock()->setFocusPoint(seed);
     SliceView* axial = window->sliceDock()->view(SliceOrientation::Axial);
@@ -495,9 +497,7 @@ TEST_F(SegmentEditorGuiTest, AortaMadeInTheDockMatchesTheCliAndTotalSegmentator)
 // at the centre, as the core erases it; undone. Then Margin, Hollow, Fill holes and Logical (add)
 // on the whole segment.
 TEST_F(SegmentEditorGuiTest, SphereBrushAndScissorsInThe3DView) {
-    StudyRequest abdomen;
-    abdomen.sample = "abdomen";
-    open(abdomen);
+    openAbdomen();
     newSegment("ball");
     chooseTool(Tool::Paint);
     editor->brushRadius->setValue(15);
@@ -585,9 +585,7 @@ TEST_F(SegmentEditorGuiTest, SphereBrushAndScissorsInThe3DView) {
 // inside" a box beside it, along the view. Each step holds the core's voxels for the same rule
 // (segmentation/SegmentEditing.h) and is undone.
 TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsTheCore) {
-    StudyRequest abdomen;
-    abdomen.sample = "abdomen";
-    open(abdomen);
+    openAbdomen();
     const seg::BitMask liver = studySegmentMask(*window->study(), "liver");
     ASSERT_TRUE(liver.any());
     const Vec3 centre = deepInside(liver, 20);
@@ -730,9 +728,7 @@ TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsT
 // of them within it. Each as the core's masking (seg::EditMask) makes it, and undone. Between
 // them, the whole sphere with Logical subtract and intersect of the liver.
 TEST_F(SegmentEditorGuiTest, MaskingInsideTheLiverAndAValueRangeAsTheCore) {
-    StudyRequest abdomen;
-    abdomen.sample = "abdomen";
-    open(abdomen);
+    openAbdomen();
     const seg::BitMask liver = studySegmentMask(*window->study(), "liver");
     ASSERT_TRUE(liver.any());
     const Grid g = window->study()->volume.grid;
