@@ -10,17 +10,13 @@
 #include <utility>
 #include <vector>
 
+#include "core/Text.h"
+
 namespace clearview::bench {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string number(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
-}
 
 // The phantom's slices in the order of their z positions.
 std::vector<fs::path> phantomSlices(const std::string& sharedData) {
@@ -70,14 +66,14 @@ bool writePhantomSeries(const fs::path& dir, const std::string& sharedData,
         DcmDataset* ds = ff.getDataset();
         char sop[100];
         dcmGenerateUniqueIdentifier(sop, SITE_INSTANCE_UID_ROOT);
-        const std::string z = number(plan.firstZ + plan.sliceMm * k);
+        const std::string z = formatNumber(plan.firstZ + plan.sliceMm * k);
         ds->putAndInsertString(DCM_SeriesInstanceUID, series);
         ds->putAndInsertString(DCM_SOPInstanceUID, sop);
         ds->putAndInsertString(DCM_ImagePositionPatient, ("-115.5\\-1.85\\" + z).c_str());
         ds->putAndInsertString(DCM_ImageOrientationPatient, "1\\0\\0\\0\\1\\0");
         ds->putAndInsertString(DCM_InstanceNumber, std::to_string(k + 1).c_str());
         ds->putAndInsertString(DCM_SliceLocation, z.c_str());
-        ds->putAndInsertString(DCM_SliceThickness, number(plan.sliceMm).c_str());
+        ds->putAndInsertString(DCM_SliceThickness, formatNumber(plan.sliceMm).c_str());
         ff.getMetaInfo()->putAndInsertString(DCM_MediaStorageSOPInstanceUID, sop);
         char name[32];
         std::snprintf(name, sizeof name, "IM%05d.dcm", k);

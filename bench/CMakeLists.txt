@@ -4,10 +4,10 @@ target_link_libraries(cv_bench_volume PUBLIC cv_io PRIVATE cv_warnings)
 target_compile_definitions(cv_bench_volume PUBLIC CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}")
 find_package(DCMTK REQUIRED CONFIG)
 add_library(cv_bench_series STATIC BenchSeries.cpp)
-target_link_libraries(cv_bench_series PUBLIC DCMTK::dcmdata PRIVATE cv_warnings)
+target_link_libraries(cv_bench_series PUBLIC DCMTK::dcmdata PRIVATE cv_core cv_warnings)
 
 add_executable(clearview-bench clearview_bench.cpp)
-target_link_libraries(clearview-bench PRIVATE cv_bench_volume cv_render cv_seg nlohmann_json::nlohmann_json cv_warnings)
+target_link_libraries(clearview-bench PRIVATE cv_bench_volume cv_appcommon cv_render cv_seg nlohmann_json::nlohmann_json cv_warnings)
 
 # Loading a DICOM series against a plain ITK series reader (ITK and DCMTK directly, as the peer).
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIOGDCM)

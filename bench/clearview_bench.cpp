@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "BenchVolume.h"
+#include "app/common/Presets.h"
 #include "io/VolumeReaders.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
@@ -31,7 +32,7 @@ using namespace clearview;
 using bench::median;
 
 render::ViewSettings layers(int count) {
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     if (count == 3) {
         render::Layer mid = s.layers[0];
         mid.isoHu = -100;

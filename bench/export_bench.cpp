@@ -23,6 +23,7 @@
 #include "app/common/Export.h"
 #include "app/common/LayerData.h"
 #include "app/common/PngFile.h"
+#include "app/common/Presets.h"
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
 #include "render/Renderer.h"
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
         for (const std::string sample : {"abdomen", "head"}) {
             const clearview::app::Study study =
                 clearview::app::loadStudy(clearview::app::StudyRequest{"", "", "", "", "", sample});
-            clearview::render::ViewSettings s = clearview::render::skinBonePreset();
+            clearview::render::ViewSettings s = clearview::app::skinBonePreset();
             clearview::app::fitDefaultLayersToStudy(s, study.volume);
             s.radiusMm = clearview::app::defaultRadiusMm(study.volume);
             clearview::render::Renderer r;

@@ -318,14 +318,6 @@ bool unsupported(int e) {
     return e == EINVAL || e == ENOSYS || e == EOPNOTSUPP || e == EPERM;
 }
 
-void syncFolder(const std::string& folder) {
-    const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd >= 0) {
-        ::fsync(fd);
-        ::close(fd);
-    }
-}
-
 }  // namespace
 
 // ---- OutputFiles
@@ -587,7 +579,7 @@ void OutputFiles::commit() {
     }
     committed_ = true;
     for (const auto& [folder, stagingPath] : staging_)
-        syncFolder(folder);
+        syncToDisk(folder);
     discard();
 }
 
@@ -717,6 +709,17 @@ int removeStaleTemporaries(const std::string& folder) {
     for (const std::string& p : stale)
         removed += removeStagingFolder(p);
     return removed;
+}
+
+bool syncToDisk(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return false;
+    const bool ok = ::fsync(fd) == 0;
+    const int error = errno;
+    ::close(fd);
+    errno = error;
+    return ok;
 }
 
 void removeTemporariesOnSignals() {

@@ -98,6 +98,10 @@ class OutputFiles {
 // (FIFO)"), for messages; `mode` as stat gives it.
 std::string fileKind(mode_t mode);
 
+// Flushes a file (or a folder's entries) that is already written to the disk; false, with errno
+// set, where it cannot be opened or flushed.
+bool syncToDisk(const std::string& path);
+
 // The checks stage() makes, without staging anything: to refuse an output before long work.
 void checkOutputFile(const std::string& target, bool overwrite, const ProtectedPaths& protect = {});
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-namespace clearview::io {
+namespace clearview {
 
 Grid blockAveragedGrid(const Grid& grid, const std::array<int, 3>& factors) {
     Grid out = grid;
@@ -42,4 +42,4 @@ void averageSlab(const int16_t* slab, int planes, int columns, int rows,
     }
 }
 
-}  // namespace clearview::io
+}  // namespace clearview

@@ -9,7 +9,7 @@
 
 #include "core/Grid.h"
 
-namespace clearview::io {
+namespace clearview {
 
 // How many blocks of `factor` voxels cover `size` voxels (a last, partial block included).
 inline int blockCount(int size, int factor) {
@@ -37,4 +37,4 @@ inline std::string reductionLine(const Grid& reduced, const std::array<int, 3>& 
            " x " + n(factors[2]) + ")";
 }
 
-}  // namespace clearview::io
+}  // namespace clearview

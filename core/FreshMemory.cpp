@@ -6,7 +6,7 @@
 #include <sys/mman.h>
 #endif
 
-namespace clearview::io {
+namespace clearview {
 
 void adviseHugePages(void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
@@ -24,4 +24,4 @@ void adviseHugePages(void* data, std::size_t bytes) {
 #endif
 }
 
-}  // namespace clearview::io
+}  // namespace clearview

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <unordered_map>
 
-namespace clearview::io {
+namespace clearview {
 
 bool isClosed(const Mesh& mesh) {
     if (mesh.triangles.empty())
@@ -41,4 +41,4 @@ int outwardNormalSign(const Mesh& mesh) {
     return (volume > 0) == (agreement > 0) ? 1 : -1;
 }
 
-}  // namespace clearview::io
+}  // namespace clearview

@@ -6,7 +6,7 @@
 
 #include "core/Mesh.h"
 
-namespace clearview::io {
+namespace clearview {
 
 // Whether every edge of the mesh is shared by exactly two of its triangles (no border, no fin).
 bool isClosed(const Mesh& mesh);
@@ -17,4 +17,4 @@ bool isClosed(const Mesh& mesh);
 // how the vertex normals agree with it.
 int outwardNormalSign(const Mesh& mesh);
 
-}  // namespace clearview::io
+}  // namespace clearview

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <vector>
 
+#include "io/DicomText.h"
+#include "core/Text.h"
 #include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
 #include "core/Error.h"
@@ -25,18 +27,9 @@ std::string megabytes(std::size_t bytes) {
     return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MB";
 }
 
-std::string number(double v) {
-    std::ostringstream o;
-    o.precision(6);
-    o << v;
-    return o.str();
-}
-
+// A value as a message quotes it: at most 60 characters.
 std::string tagText(DcmDataset& ds, const DcmTagKey& key) {
-    OFString s;
-    if (ds.findAndGetOFStringArray(key, s).bad())
-        return {};
-    std::string t = s.c_str();
+    const std::string t = dicomString(&ds, key);
     return t.size() > 60 ? t.substr(0, 60) + "..." : t;
 }
 
@@ -223,7 +216,7 @@ PixelModule checkSlice(DcmDataset& dataset, const std::string& file, std::size_t
     Float64 spacing = 1;
     for (unsigned i = 0; i < 2; ++i)
         if (ds->findAndGetFloat64(DCM_PixelSpacing, spacing, i).good() && !(spacing > 0))
-            throw InputError(file + ": pixel spacing " + number(spacing) + " mm is not positive");
+            throw InputError(file + ": pixel spacing " + formatNumber(spacing) + " mm is not positive");
     DcmElement* pixels = nullptr;
     if (ds->findAndGetElement(DCM_PixelData, pixels).bad() || !pixels)
         throw InputError(file + ": the file holds no pixel data");
@@ -305,15 +298,15 @@ PlacementTags placementTagsOf(DcmDataset& dataset) {
     // Written with a few decimals, the directions are unit vectors to about 1e-6; 1% is generous.
     if (std::abs(lr - 1) > 0.01 || std::abs(lc - 1) > 0.01) {
         t.problem = "Image Orientation (Patient) \"" + tagText(*ds, DCM_ImageOrientationPatient) +
-                    "\" is not two unit vectors (their lengths are " + number(lr) + " and " +
-                    number(lc) + ")";
+                    "\" is not two unit vectors (their lengths are " + formatNumber(lr) + " and " +
+                    formatNumber(lc) + ")";
         return t;
     }
     const double cosine = dot(row, col) / (lr * lc);
     if (std::abs(cosine) > 0.01) {
         t.problem = "Image Orientation (Patient) \"" + tagText(*ds, DCM_ImageOrientationPatient) +
                     "\" is not two perpendicular directions (" +
-                    number(std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / 3.14159265358979) +
+                    formatNumber(std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / 3.14159265358979) +
                     " degrees apart)";
         return t;
     }

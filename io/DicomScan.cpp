@@ -16,6 +16,7 @@
 #include <map>
 #include <tuple>
 
+#include "io/DicomText.h"
 #include "io/DicomFile.h"
 #include "io/DicomProbe.h"
 #include "io/LibraryLogs.h"
@@ -26,13 +27,6 @@ namespace clearview::io {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string text(DcmDataset* ds, const DcmTagKey& key) {
-    OFString s;
-    if (ds && ds->findAndGetOFStringArray(key, s).good())
-        return s.c_str();
-    return {};
-}
 
 bool hidden(const fs::path& p) {
     const std::string name = p.filename().string();
@@ -157,7 +151,7 @@ std::string FolderScan::notice(const std::string& folder) const {
     return folder + ": " + deep + (!deep.empty() && !rest.empty() ? "; besides, " : "") + rest;
 }
 
-FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(double)>& progress) {
+FolderScan scanDicomFolder(const std::string& folder, const Progress& progress) {
     quietDcmtk();
     std::error_code ec;
     const fs::file_status status = fs::status(folder, ec);
@@ -269,7 +263,7 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         const OFCondition c = loadProbedDicomFile(ff, p.string(), 1024);
         DcmDataset* ds = ff.getDataset();
         if (c.bad()) {
-            const std::string uid = text(ds, DCM_SeriesInstanceUID);
+            const std::string uid = dicomString(ds, DCM_SeriesInstanceUID);
             if (uid.empty())
                 skip(p, std::string("damaged DICOM file (") + c.text() + ")");
             else
@@ -284,9 +278,9 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         }
         // Anonymised exports may blank the Series Instance UID: such files form one series per
         // folder.
-        const std::string uid = text(ds, DCM_SeriesInstanceUID);
-        const std::string study = text(ds, DCM_StudyInstanceUID),
-                          frame = text(ds, DCM_FrameOfReferenceUID);
+        const std::string uid = dicomString(ds, DCM_SeriesInstanceUID);
+        const std::string study = dicomString(ds, DCM_StudyInstanceUID),
+                          frame = dicomString(ds, DCM_FrameOfReferenceUID);
         ++scan.dicomFiles;
         auto [it, fresh] = byKey.emplace(
             std::tuple{uid.empty() ? "folder:" + p.parent_path().string() : uid, study, frame},
@@ -294,17 +288,17 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         if (fresh) {
             SeriesEntry e;
             e.uid = uid;
-            e.modality = text(ds, DCM_Modality);
-            e.description = text(ds, DCM_SeriesDescription);
-            e.seriesNumber = text(ds, DCM_SeriesNumber);
-            e.patientName = text(ds, DCM_PatientName);
-            e.patientId = text(ds, DCM_PatientID);
+            e.modality = dicomString(ds, DCM_Modality);
+            e.description = dicomString(ds, DCM_SeriesDescription);
+            e.seriesNumber = dicomString(ds, DCM_SeriesNumber);
+            e.patientName = dicomString(ds, DCM_PatientName);
+            e.patientId = dicomString(ds, DCM_PatientID);
             e.studyUid = study;
             e.frameOfReferenceUid = frame;
-            e.studyDate = text(ds, DCM_StudyDate);
-            e.studyDescription = text(ds, DCM_StudyDescription);
-            e.bodyPart = text(ds, DCM_BodyPartExamined);
-            e.kernel = text(ds, DCM_ConvolutionKernel);
+            e.studyDate = dicomString(ds, DCM_StudyDate);
+            e.studyDescription = dicomString(ds, DCM_StudyDescription);
+            e.bodyPart = dicomString(ds, DCM_BodyPartExamined);
+            e.kernel = dicomString(ds, DCM_ConvolutionKernel);
             Float64 thickness = 0;
             if (ds->findAndGetFloat64(DCM_SliceThickness, thickness).good() && thickness > 0)
                 e.sliceThicknessMm = thickness;
@@ -319,9 +313,9 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
         }
         // The same instance twice (a folder copied into itself, an export beside its source): read
         // once. Anonymisers that give every file one SOP Instance UID are told apart by position.
-        const std::string instance = text(ds, DCM_SOPInstanceUID);
+        const std::string instance = dicomString(ds, DCM_SOPInstanceUID);
         const std::string where =
-            text(ds, DCM_ImagePositionPatient) + "|" + text(ds, DCM_InstanceNumber);
+            dicomString(ds, DCM_ImagePositionPatient) + "|" + dicomString(ds, DCM_InstanceNumber);
         if (!instance.empty()) {
             auto [known, added] = instances[it->second].emplace(instance, where);
             if (!added && known->second == where) {

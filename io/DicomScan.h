@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "core/Progress.h"
+
 namespace clearview::io {
 
 struct SeriesEntry {
@@ -63,9 +65,7 @@ struct FolderScan {
     std::string notice(const std::string& folder) const;
 };
 
-// Throws InputError if the folder is missing. Progress: called with the fraction of files read;
-// returning false cancels (clearview::Cancelled).
-FolderScan scanDicomFolder(const std::string& folder,
-                           const std::function<bool(double)>& progress = {});
+// Throws InputError if the folder is missing. `progress`: the fraction of files read.
+FolderScan scanDicomFolder(const std::string& folder, const Progress& progress = {});
 
 }  // namespace clearview::io

@@ -19,6 +19,7 @@
 #include <system_error>
 #include <thread>
 
+#include "io/DicomText.h"
 #include "io/DicomFile.h"
 #include "io/ItkGrid.h"
 #include "io/LibraryLogs.h"
@@ -34,13 +35,6 @@ namespace clearview::io {
 namespace {
 
 using FloatImage = itk::Image<float, 3>;
-
-std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
-    OFString s;
-    if (ds && ds->findAndGetOFStringArray(key, s).good())
-        return s.c_str();
-    return {};
-}
 
 // One file's pixels as real numbers (GDCM applies the rescale slope and intercept).
 FloatImage::Pointer decode(const std::string& file) {
@@ -455,14 +449,14 @@ Volume readSeries(const std::string& folder, const std::string& selector, const 
     DcmFileFormat ff;
     if (loadDicomFile(ff, files.front(), 1024).good()) {
         DcmDataset* ds = ff.getDataset();
-        v.study.modality = tagString(ds, DCM_Modality);
-        v.study.seriesUid = tagString(ds, DCM_SeriesInstanceUID);
-        v.study.studyUid = tagString(ds, DCM_StudyInstanceUID);
-        v.study.seriesDescription = tagString(ds, DCM_SeriesDescription);
-        v.study.studyDescription = tagString(ds, DCM_StudyDescription);
-        v.study.studyDate = tagString(ds, DCM_StudyDate);
-        v.study.patientName = tagString(ds, DCM_PatientName);
-        v.study.patientId = tagString(ds, DCM_PatientID);
+        v.study.modality = dicomString(ds, DCM_Modality);
+        v.study.seriesUid = dicomString(ds, DCM_SeriesInstanceUID);
+        v.study.studyUid = dicomString(ds, DCM_StudyInstanceUID);
+        v.study.seriesDescription = dicomString(ds, DCM_SeriesDescription);
+        v.study.studyDescription = dicomString(ds, DCM_StudyDescription);
+        v.study.studyDate = dicomString(ds, DCM_StudyDate);
+        v.study.patientName = dicomString(ds, DCM_PatientName);
+        v.study.patientId = dicomString(ds, DCM_PatientID);
     }
     v.study.slices = int(files.size());
     v.study.sourcePath = folder;

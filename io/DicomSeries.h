@@ -12,14 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "core/Progress.h"
 #include "io/DicomHeaders.h"
 #include "io/DicomScan.h"
 #include "core/Volume.h"
 
 namespace clearview::io {
 
-// Called with the fraction done (0..1); returning false cancels (clearview::Cancelled is thrown).
-using Progress = std::function<bool(double fraction)>;
 
 // Every DICOM image series under `folder` (io/DicomScan.h), in a stable order. Throws InputError if
 // the folder is missing or holds no image series.

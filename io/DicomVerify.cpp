@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "io/DicomText.h"
 #include "io/DicomFile.h"
 #include "io/DicomHeaders.h"
 #include "io/LibraryLogs.h"
@@ -27,38 +28,27 @@ namespace clearview::io {
 
 namespace {
 
-std::string text(DcmItem* item, const DcmTagKey& key) {
-    OFString v;
-    if (item && item->findAndGetOFStringArray(key, v).good()) {
-        std::string s(v.c_str());
-        while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
-            s.pop_back();
-        return s;
-    }
-    return {};
-}
-
 InstanceHeader headerOf(DcmFileFormat& ff) {
     DcmDataset* ds = ff.getDataset();
     InstanceHeader h;
-    h.studyUid = text(ds, DCM_StudyInstanceUID);
-    h.seriesUid = text(ds, DCM_SeriesInstanceUID);
-    h.sopUid = text(ds, DCM_SOPInstanceUID);
-    h.sopClassUid = text(ds, DCM_SOPClassUID);
-    h.patientId = text(ds, DCM_PatientID);
-    h.patientName = text(ds, DCM_PatientName);
-    h.studyDate = text(ds, DCM_StudyDate);
-    h.accession = text(ds, DCM_AccessionNumber);
-    h.studyDescription = text(ds, DCM_StudyDescription);
-    h.modality = text(ds, DCM_Modality);
-    h.seriesDescription = text(ds, DCM_SeriesDescription);
-    const std::string number = text(ds, DCM_SeriesNumber);
+    h.studyUid = dicomString(ds, DCM_StudyInstanceUID);
+    h.seriesUid = dicomString(ds, DCM_SeriesInstanceUID);
+    h.sopUid = dicomString(ds, DCM_SOPInstanceUID);
+    h.sopClassUid = dicomString(ds, DCM_SOPClassUID);
+    h.patientId = dicomString(ds, DCM_PatientID);
+    h.patientName = dicomString(ds, DCM_PatientName);
+    h.studyDate = dicomString(ds, DCM_StudyDate);
+    h.accession = dicomString(ds, DCM_AccessionNumber);
+    h.studyDescription = dicomString(ds, DCM_StudyDescription);
+    h.modality = dicomString(ds, DCM_Modality);
+    h.seriesDescription = dicomString(ds, DCM_SeriesDescription);
+    const std::string number = dicomString(ds, DCM_SeriesNumber);
     char* end = nullptr;
     const long long n = std::strtoll(number.c_str(), &end, 10);
     if (!number.empty() && *end == '\0')
         h.seriesNumber = n;
     h.directory =
-        text(ff.getMetaInfo(), DCM_MediaStorageSOPClassUID) == UID_MediaStorageDirectoryStorage;
+        dicomString(ff.getMetaInfo(), DCM_MediaStorageSOPClassUID) == UID_MediaStorageDirectoryStorage;
     return h;
 }
 

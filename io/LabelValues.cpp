@@ -5,18 +5,13 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "core/Text.h"
 #include "io/VoxelData.h"
 #include "core/Error.h"
 
 namespace clearview::io {
 
 namespace {
-
-std::string number(double v) {
-    char s[40];
-    std::snprintf(s, sizeof s, "%.10g", v);
-    return s;
-}
 
 const char* kWhatALabelIs =
     "a label map holds whole numbers from 0 to 65535 (0 for the background)";
@@ -71,18 +66,18 @@ void LabelCheck::finish(const std::string& path, const std::array<std::size_t, 3
             path + ": holds " +
             (different > kMaxDistinctLabels ? "more than " + std::to_string(kMaxDistinctLabels)
                                             : std::to_string(different)) +
-            " different values, from " + number(lowest_) + " to " + number(highest_) +
+            " different values, from " + formatNumber(lowest_, 10) + " to " + formatNumber(highest_, 10) +
             ": this looks like a CT or other image, not a label map; " + kWhatALabelIs);
     if (negative_.count > 0)
-        throw InputError(path + ": " + where(negative_) + " holds " + number(negative_.value) +
+        throw InputError(path + ": " + where(negative_) + " holds " + formatNumber(negative_.value, 10) +
                          ", a negative value" + more(negative_, "negative values") + "; " +
                          kWhatALabelIs);
     if (fractional_.count > 0)
-        throw InputError(path + ": " + where(fractional_) + " holds " + number(fractional_.value) +
+        throw InputError(path + ": " + where(fractional_) + " holds " + formatNumber(fractional_.value, 10) +
                          ", not a whole number" + more(fractional_, "fractions") + "; " +
                          kWhatALabelIs);
     if (tooLarge_.count > 0)
-        throw InputError(path + ": " + where(tooLarge_) + " holds " + number(tooLarge_.value) +
+        throw InputError(path + ": " + where(tooLarge_) + " holds " + formatNumber(tooLarge_.value, 10) +
                          ", beyond the largest label value 65535" + more(tooLarge_, "such values") +
                          "; " + kWhatALabelIs);
 }

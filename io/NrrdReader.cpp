@@ -10,6 +10,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "core/Text.h"
 #include "io/ImageHeaders.h"
 #include "io/LabelValues.h"
 #include "core/BoundedFile.h"
@@ -66,12 +67,6 @@ std::string nrrdOrientationNotice(const NrrdHeader& h, const std::string& path) 
 
 namespace {
 
-std::string trim(const std::string& s) {
-    const auto a = s.find_first_not_of(" \t\r");
-    const auto b = s.find_last_not_of(" \t\r");
-    return a == std::string::npos ? "" : s.substr(a, b - a + 1);
-}
-
 std::string canonicalType(const std::string& t) {
     static const std::pair<const char*, const char*> names[] = {
         {"signed char", "int8"}, {"int8", "int8"},           {"int8_t", "int8"},
@@ -89,20 +84,13 @@ std::string canonicalType(const std::string& t) {
     return {};
 }
 
-std::vector<double> numbersIn(const std::string& s) {
-    std::vector<double> out;
+// The numbers of a NRRD field, its vectors "(1,0,0)" read as plain numbers.
+std::vector<double> nrrdNumbers(const std::string& s) {
     std::string cleaned = s;
     for (char& c : cleaned)
         if (c == '(' || c == ')' || c == ',')
             c = ' ';
-    std::istringstream in(cleaned);
-    std::string tok;
-    while (in >> tok) {
-        char* end = nullptr;
-        const double v = std::strtod(tok.c_str(), &end);
-        out.push_back(*end == '\0' ? v : std::nan(""));
-    }
-    return out;
+    return numbersIn(cleaned);
 }
 
 // The name of numbered data file i from a pattern such as "quarter.%d" or "slice%03d.raw". The
@@ -196,7 +184,7 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
                 throw InputError(path + ": NRRD voxel type \"" + value.substr(0, 40) +
                                  "\" is not supported");
         } else if (key == "sizes") {
-            auto v = numbersIn(value);
+            auto v = nrrdNumbers(value);
             if (v.size() != 3 && v.size() != 4)
                 throw InputError(path + ": only 3-dimensional NRRD volumes are supported");
             sizeCount = int(v.size());
@@ -218,7 +206,7 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             std::istringstream k(value);
             k >> firstKind;
         } else if (key == "spacings") {
-            auto v = numbersIn(value);
+            auto v = nrrdNumbers(value);
             if (v.size() == 4)
                 v.erase(v.begin());  // the list axis has no spacing
             if (v.size() != 3)
@@ -229,7 +217,7 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
             h.spaceDirections = true;
             const std::string spatial =
                 value.rfind("none", 0) == 0 ? value.substr(4) : value;  // list axis
-            const auto v = numbersIn(spatial);
+            const auto v = nrrdNumbers(spatial);
             if (v.size() != 9)
                 throw InputError(path + ": NRRD space directions need three 3-vectors");
             for (int a = 0; a < 3; ++a) {
@@ -244,7 +232,7 @@ NrrdHeader parseNrrdHeader(const std::string& text, const std::string& path, boo
                     h.direction.m[r][a] = u[r];
             }
         } else if (key == "space origin") {
-            const auto v = numbersIn(value);
+            const auto v = nrrdNumbers(value);
             if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) ||
                 !std::isfinite(v[2]))
                 throw InputError(path + ": NRRD space origin needs 3 numbers");

@@ -10,6 +10,7 @@
 #include <ctime>
 #include <filesystem>
 
+#include "io/DicomText.h"
 #include "io/DicomFile.h"
 #include "core/AtomicFile.h"
 #include "core/Error.h"
@@ -29,16 +30,6 @@ std::string newUid() {
     return dcmGenerateUniqueIdentifier(uid, SITE_INSTANCE_UID_ROOT);
 }
 
-std::string tagText(DcmDataset* ds, const DcmTagKey& key) {
-    OFString v;
-    if (ds->findAndGetOFStringArray(key, v).bad())
-        return {};
-    std::string s = v.c_str();
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
-        s.pop_back();
-    return s;
-}
-
 }  // namespace
 
 SeriesHeader readSeriesHeader(const std::string& sourceFile) {
@@ -47,8 +38,8 @@ SeriesHeader readSeriesHeader(const std::string& sourceFile) {
     if (loadDicomFile(file, sourceFile, 1024, ERM_autoDetect, &probe).bad())
         return {};
     DcmDataset* ds = file.getDataset();
-    return {tagText(ds, DCM_SeriesNumber), tagText(ds, DCM_StudyTime),
-            tagText(ds, DCM_InstitutionName), tagText(ds, DCM_BodyPartExamined)};
+    return {dicomString(ds, DCM_SeriesNumber), dicomString(ds, DCM_StudyTime),
+            dicomString(ds, DCM_InstitutionName), dicomString(ds, DCM_BodyPartExamined)};
 }
 
 std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image,

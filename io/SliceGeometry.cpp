@@ -7,6 +7,7 @@
 
 #include "core/Error.h"
 #include "core/NoData.h"
+#include "core/Text.h"
 #include "core/Volume.h"
 
 namespace clearview::io {
@@ -20,11 +21,7 @@ Vec3 sliceNormal(const SlicePlacement& s) {
 }
 
 std::string mm(double v) {
-    std::ostringstream o;
-    o.setf(std::ios::fixed);
-    o.precision(v < 10 ? 2 : 1);
-    o << v;
-    return o.str();
+    return formatFixed(v, v < 10 ? 2 : 1);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/Progress.h"
 #include "io/DicomScan.h"
 #include "io/DicomSeries.h"
 #include "core/LabelMap.h"
@@ -14,8 +15,6 @@
 
 namespace clearview::io {
 
-// Called with the fraction done (0..1); returning false cancels (clearview::Cancelled is thrown).
-using Progress = std::function<bool(double fraction)>;
 
 // DICOM series (listDicomSeries, chooseSeries, readDicomSeries): io/DicomSeries.h.
 

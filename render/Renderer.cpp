@@ -150,7 +150,7 @@ struct Renderer::Impl {
     std::map<DataKey, std::unique_ptr<VolumeTexture>> fields;
     std::map<DataKey, std::unique_ptr<MeshBuffers>> meshes;
     std::map<std::string, TransferFunction> transfers;  // by Layer::transferFunction
-    ViewSettings settings = skinBonePreset();
+    ViewSettings settings;  // no layer: nothing drawn until the application sets its view
     LayerPlan plan = planLayers(settings);
     int width = 800, height = 600;
     unsigned dirty = kStageAll;
@@ -427,7 +427,8 @@ void Renderer::setSettings(const ViewSettings& s) {
     LayerPlan plan = impl_->planFor(s);  // values only: no file is read here
     for (const Layer& l : s.layers) {
         if (l.source == LayerSource::Segment && !hasField(l.key()))
-            throw UsageError("segment layer \"" + l.spec() + "\" has no prepared surface");
+            throw UsageError("segment layer \"" + (l.name.empty() ? l.key().text() : l.name) +
+                             "\" has no prepared surface");
         if (l.source == LayerSource::Mesh && !hasMesh(l.key()))
             throw UsageError("mesh layer \"" + l.meshPath + "\" has not been loaded");
     }

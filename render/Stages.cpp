@@ -50,7 +50,8 @@ using L = Layer;
 using C = CameraSettings;
 using F = ViewField;
 
-const std::array<FieldStages, 42> kFields{{
+// One row per ViewField, in the enum's order (stagesOf() indexes by it).
+const auto kFields = std::to_array<FieldStages>({
     {F::CameraView, "camera.view", kExtract, differCamera<&C::view>},
     {F::CameraAzimuth, "camera.azimuthDeg", kExtract, differCamera<&C::azimuthDeg>},
     {F::CameraElevation, "camera.elevationDeg", kExtract, differCamera<&C::elevationDeg>},
@@ -96,7 +97,9 @@ const std::array<FieldStages, 42> kFields{{
     {F::LayerColor, "layers[].color", kShade, differLayers<&L::color>},
     {F::LayerVisible, "layers[].visible", kShade, differLayers<&L::visible>},
     {F::LayerOpacity, "layers[].opacity", kComposite, differLayers<&L::opacity>},
-}};
+});
+static_assert(kFields.size() == std::size_t(F::LayerOpacity) + 1,
+              "a row for every ViewField: a new field needs its row here");
 
 }  // namespace
 

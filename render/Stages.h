@@ -23,7 +23,8 @@ enum Stage : unsigned {
         kStageComposite | kStageShade | kStageProximity | kStageCurvature | kStageExtraction,
 };
 
-// Every field of ViewSettings and of Layer that a view can change.
+// Every field of ViewSettings and of Layer that a view can change (a new one goes last, or the
+// table in Stages.cpp follows the new order; LayerOpacity is the last).
 enum class ViewField {
     CameraView,
     CameraAzimuth,

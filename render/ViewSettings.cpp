@@ -15,52 +15,11 @@ DataKey Layer::key() const {
     }
 }
 
-std::string Layer::spec() const {
-    switch (source) {
-        case LayerSource::Iso: {
-            std::string v = std::to_string(isoHu);
-            v.erase(v.find_last_not_of('0') + 1);
-            if (!v.empty() && v.back() == '.')
-                v.pop_back();
-            return "iso:" + v;
-        }
-        case LayerSource::Segment:
-            if (name.empty()) {
-                std::string values;
-                for (std::size_t i = 0; i < segments.size(); ++i)
-                    values += (i ? "+" : "") + std::to_string(segments[i]);
-                return "segment:" + values;
-            }
-            return "segment:" + name;
-        case LayerSource::Volume:
-            return "volume";
-        case LayerSource::Mesh:
-            return "mesh:" + meshPath;
-    }
-    return "";
-}
-
 int ViewSettings::focusLayerIndex() const {
     for (std::size_t i = 0; i < layers.size(); ++i)
         if (layers[i].role == LayerRole::Focus)
             return int(i);
     return -1;
-}
-
-ViewSettings skinBonePreset() {
-    ViewSettings s;
-    Layer skin;
-    skin.role = LayerRole::Context;
-    skin.isoHu = -500;
-    skin.shader = SurfaceShader::Skin;
-    skin.color = {0.9f, 0.75f, 0.65f};
-    Layer bone;
-    bone.role = LayerRole::Focus;
-    bone.isoHu = 200;
-    bone.shader = SurfaceShader::Bone;
-    bone.color = {0.95f, 0.92f, 0.82f};
-    s.layers = {skin, bone};
-    return s;
 }
 
 namespace {

@@ -47,8 +47,6 @@ struct Layer {
     // The key of the data this layer samples or draws: the CT itself (iso and volume layers), its
     // segments' field, its mesh. The application provides fields and meshes under these keys.
     DataKey key() const;
-    // "iso:-500", "segment:liver", "volume", "mesh:/x.ply": the CLI's spelling.
-    std::string spec() const;
 };
 
 struct CameraSettings {
@@ -77,13 +75,6 @@ struct ClipPlane {
 enum class DebugView { Off, Positions, Normals, Curvature, Importance };
 
 struct ViewSettings {
-    // The session format (app/common/Session.h). 5: input.fill_gaps (stretches of a series
-    // without slices interpolated, docs/CLI.md "Honest pictures"). 4: the segments' names, colours
-    // and opacities (input.segments) and each layer's opacity. 3: a positive camera elevation
-    // raises the camera (older files meant the opposite; their elevation is negated on reading). 2:
-    // every setting written, unknown keys refused. 1: files from the first releases, which lacked
-    // the keys of later settings.
-    static constexpr int kVersion = 5;
     static constexpr int kMaxLayers = 16;  // shaders/lib/layers.glsl
 
     std::vector<Layer> layers;  // front to back
@@ -137,12 +128,6 @@ struct ViewSettings {
     int focusLayerIndex() const;  // the first focus layer, or -1
     bool operator==(const ViewSettings&) const = default;
 };
-
-// The default for a CT without labels (docs/RENDERING.md, 10.1): skin context at -500 HU with the
-// skin shader, bone focus at 200 HU with the bone shader (the contract's 300 HU leaves a real
-// sternum's and skull's thin cortex open: docs/RENDERING.md, "Defaults"), curvature importance,
-// anterior view.
-ViewSettings skinBonePreset();
 
 // One name table per enum, used by every parser and writer: the CLI, session and preset files,
 // the window's menus and messages. The names are in the order of the enum.

@@ -16,17 +16,12 @@
 #include "core/Error.h"
 #include "core/FreshMemory.h"
 #include "core/Parallel.h"
+#include "core/Text.h"
 #include "segmentation/DistanceTransform.h"
 
 namespace clearview::seg {
 
 namespace {
-
-std::string mmText(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return b;
-}
 
 // Bits [s, e) of a row set (or cleared).
 void setBits(uint64_t* row, int s, int e) {
@@ -395,7 +390,7 @@ BitMask shrink(const BitMask& m, double mm, bool edgeOutside) {
 
 void checkMm(double mm, const char* what) {
     if (!std::isfinite(mm) || std::abs(mm) > 1000)
-        throw InputError(std::string(what) + " of " + mmText(mm) + " mm: expected at most 1000 mm");
+        throw InputError(std::string(what) + " of " + formatNumber(mm, 4) + " mm: expected at most 1000 mm");
 }
 
 // ---- Geometry of grid rows: voxel centres of row (j, k) are origin + i * step (LPS mm).
@@ -428,7 +423,7 @@ template <typename F>
 void forBrushSpans(const Grid& g, const Brush& brush, F&& f) {
     const double r = brush.radiusMm;
     if (!(r > 0) || !std::isfinite(r) || r > 1000)
-        throw InputError("a brush of radius " + mmText(r) +
+        throw InputError("a brush of radius " + formatNumber(r, 4) +
                          " mm: expected more than 0 and at most 1000 mm");
     const Mat3 toIndex = inverse(g.indexToLpsMatrix());
     const Vec3 c = g.lpsToIndex(brush.centerLps);
@@ -581,7 +576,7 @@ BitMask keepLargestIsland(const BitMask& m, Connectivity c) {
 
 BitMask removeSmallIslands(const BitMask& m, double minMl, Connectivity c) {
     if (!(minMl >= 0) || !std::isfinite(minMl))
-        throw InputError("islands of less than " + mmText(minMl) +
+        throw InputError("islands of less than " + formatNumber(minMl, 4) +
                          " mL: expected a volume of 0 mL or more");
     const Components comp = labelComponents(m, c);
     const std::vector<std::size_t> voxels = componentVoxels(comp);
@@ -619,7 +614,7 @@ BitMask margin(const BitMask& m, double mm) {
 BitMask hollow(const BitMask& m, double thicknessMm, ShellSide side) {
     checkMm(thicknessMm, "a shell");
     if (!(thicknessMm > 0))
-        throw InputError("a shell of " + mmText(thicknessMm) + " mm: expected more than 0 mm");
+        throw InputError("a shell of " + formatNumber(thicknessMm, 4) + " mm: expected more than 0 mm");
     BitMask outer = side == ShellSide::Inside    ? m
                     : side == ShellSide::Outside ? grow(m, thicknessMm)
                                                  : grow(m, thicknessMm / 2);
@@ -735,7 +730,7 @@ BitMask median(const BitMask& m, const std::array<int, 3>& h) {
 BitMask smooth(const BitMask& m, Smoothing kind, double mm) {
     checkMm(mm, "smoothing");
     if (!(mm > 0))
-        throw InputError("smoothing by " + mmText(mm) + " mm: expected more than 0 mm");
+        throw InputError("smoothing by " + formatNumber(mm, 4) + " mm: expected more than 0 mm");
     switch (kind) {
         case Smoothing::Median: {
             std::array<int, 3> h{};

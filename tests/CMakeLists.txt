@@ -9,7 +9,7 @@ set(CV_TEST_OUTPUT ${CMAKE_BINARY_DIR}/test-output)
 # cv_test_support: where the tests read and write (the shared data, with the skip when it is
 # absent; the output folder), image comparison against baselines. Render and the app's small file
 # formats only, so the GL tests stay free of ITK, DCMTK and VTK.
-add_library(cv_test_support STATIC support/Paths.cpp support/ImageCompare.cpp)
+add_library(cv_test_support STATIC support/Paths.cpp support/ImageCompare.cpp support/Fixtures.cpp)
 target_include_directories(cv_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cv_test_support PUBLIC cv_render cv_appresources GTest::gtest PRIVATE cv_warnings)
 target_compile_definitions(cv_test_support PUBLIC
@@ -47,13 +47,19 @@ add_library(cv_render_reference STATIC reference/ReferenceRenderer.cpp)
 target_include_directories(cv_render_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cv_render_reference PUBLIC cv_render PRIVATE cv_warnings)
 
-# unit: pure logic, no GL, no data sets.
-add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/LabelOpsTest.cpp unit/FilesTest.cpp
-               unit/SliceGeometryTest.cpp unit/VolumeFitTest.cpp
-               unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp
-               unit/DataKeyTest.cpp unit/SegmentSurfaceTest.cpp unit/SegmentPrepTest.cpp unit/MeasurementTest.cpp
-               unit/StudyDefaultsTest.cpp unit/RenderSetupTest.cpp unit/SegmentEditingTest.cpp
-               unit/MovingResolutionTest.cpp)
+# unit: pure logic, no GL, no data sets. The base layers' own tests (core and segmentation,
+# linking nothing else) are an executable of their own, which CI also builds and runs under
+# AddressSanitizer and UBSan (scripts/ci-checks.sh).
+add_executable(cv_base_tests unit/CoreTest.cpp unit/LabelOpsTest.cpp unit/VolumeFitTest.cpp
+               unit/SegmentPrepTest.cpp unit/SegmentEditingTest.cpp)
+target_link_libraries(cv_base_tests PRIVATE cv_seg cv_core cv_warnings GTest::gtest_main)
+gtest_discover_tests(cv_base_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+add_executable(cv_unit_tests unit/GeometryTest.cpp unit/SettingsTest.cpp unit/FilesTest.cpp
+               unit/SliceGeometryTest.cpp unit/SlicePlaneTest.cpp unit/BrickMaximaTest.cpp
+               unit/ClosestApproachTest.cpp unit/BodyMaskTest.cpp unit/DataKeyTest.cpp
+               unit/SegmentSurfaceTest.cpp unit/MeasurementTest.cpp unit/StudyDefaultsTest.cpp
+               unit/RenderSetupTest.cpp unit/MovingResolutionTest.cpp)
 target_link_libraries(cv_unit_tests PRIVATE cv_cli cv_seg cv_render cv_test_support cv_warnings cv_test_main)
 gtest_discover_tests(cv_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 cv_add_non_root_test(Permissions.OutputFolder cv_unit_tests

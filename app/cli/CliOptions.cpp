@@ -11,9 +11,11 @@
 #include "app/common/ExitCodes.h"
 #include "app/common/MadeSegments.h"
 #include "app/common/Movie.h"
+#include "app/common/Presets.h"
 #include "app/common/Session.h"
 #include "app/common/SettingsSchema.h"
 #include "core/Error.h"
+#include "core/Text.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomNode.h"
 #include "io/net/DicomWebArchive.h"
@@ -516,7 +518,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             throw UsageError("--preset cannot be combined with --context/--focus");
         // A lone --focus keeps the preset's context (the skin), a lone --context its focus (the
         // bone): one layer given never silently drops the other.
-        const std::vector<render::Layer> preset = render::skinBonePreset().layers;
+        const std::vector<render::Layer> preset = skinBonePreset().layers;
         std::vector<bool> isDefault(layers.size(), false);
         auto has = [&](render::LayerRole role) {
             return std::any_of(layers.begin(), layers.end(),
@@ -539,7 +541,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         o.layerColorGiven = layerColorGiven;
         o.layerIsDefault = isDefault;
     } else if (presetGiven) {
-        o.view.layers = render::skinBonePreset().layers;
+        o.view.layers = skinBonePreset().layers;
         o.layerColorGiven.assign(o.view.layers.size(), true);
         o.layerIsDefault.assign(o.view.layers.size(), true);
     }

@@ -8,6 +8,7 @@
 
 #include "app/cli/Batch.h"
 #include "app/common/Archive.h"
+#include "app/common/Presets.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
@@ -16,7 +17,7 @@ namespace clearview::app {
 
 struct CliOptions {
     StudyRequest study;
-    render::ViewSettings view = render::skinBonePreset();
+    render::ViewSettings view = skinBonePreset();
     std::vector<bool> layerColorGiven;  // per layer: color= was given (else segments take theirs)
     // The --session (or the batch job's session) read whole: what it holds beyond the rendering
     // (the slice views' window/level, layout and measurements) goes into --save-session as it was.

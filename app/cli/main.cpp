@@ -22,6 +22,7 @@
 #include "app/common/MemoryPolicy.h"
 #include "app/common/Movie.h"
 #include "app/common/OutputPolicy.h"
+#include "app/common/Presets.h"
 #include "app/common/Proximity.h"
 #include "app/common/RenderSetup.h"
 #include "app/common/SegmentExport.h"
@@ -64,7 +65,7 @@ json closestJson(const app::ClosestApproach& c) {
             {"lps_b", vec(c.lpsB)}};
 }
 
-io::Progress terminalProgress() {
+Progress terminalProgress() {
     if (!isatty(STDERR_FILENO))
         return {};
     return [last = -1](double f) mutable {
@@ -210,7 +211,7 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
         for (std::size_t i = 0; i < p.layers.size(); ++i) {
             const render::Layer& l = s.layers[i];
             layers.push_back({{"role", render::toString(l.role)},
-                              {"spec", l.spec()},
+                              {"spec", app::layerSpec(l)},
                               {"hit_lps", p.layers[i].hit ? vec(p.layers[i].lps) : json(nullptr)},
                               {"on_cut", p.layers[i].hit && p.layers[i].onCut}});
         }

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "app/common/TextFont.h"
+#include "core/Text.h"
 #include "io/SecondaryCapture.h"
 
 namespace clearview::app {
@@ -25,10 +26,9 @@ std::string letterOf(Vec3 d) {
     return d[axis] >= 0 ? positive[axis] : negative[axis];
 }
 
+// Rounding noise of a projection (1e-17 mm) is written as 0.
 std::string number(double v) {
-    char s[32];
-    std::snprintf(s, sizeof s, "%g", std::abs(v) < 1e-9 ? 0.0 : v);
-    return s;
+    return formatNumber(std::abs(v) < 1e-9 ? 0.0 : v);
 }
 
 // DICOM's PN "Family^Given^Middle^Prefix^Suffix" as a person reads it: "Family, Given Middle".

@@ -72,7 +72,7 @@ json studiesJson(const io::net::FindResult& found, int limit) {
 }
 
 StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
-                              std::ostream& log, const io::net::Progress& progress) {
+                              std::ostream& log, const io::net::InstanceProgress& progress) {
     const std::string& study = options.study;
     if (!io::net::isDicomUid(study))
         throw UsageError("--study: \"" + io::net::remoteText(study, 80) +

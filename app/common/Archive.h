@@ -54,7 +54,7 @@ struct StoredStudy {
 // `progress` hears of each instance retrieved (io/net/Archive.h); when it returns false the
 // retrieve stops, nothing is stored, and Cancelled is thrown.
 StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& series,
-                              std::ostream& log, const io::net::Progress& progress = {});
+                              std::ostream& log, const io::net::InstanceProgress& progress = {});
 
 // --send: C-STORE (DICOMweb: STOW-RS) of the file; returns its SOP Instance UID.
 std::string sendToArchive(const ArchiveOptions& options, const std::string& file);

@@ -48,7 +48,7 @@ std::vector<ExportTile> exportTiles(int width, int height, int tilePx) {
 }
 
 render::RgbaImage renderTiled(render::Renderer& renderer, int width, int height,
-                              const io::Progress& progress, int tilePx) {
+                              const Progress& progress, int tilePx) {
     const std::vector<ExportTile> tiles = exportTiles(width, height, tilePx);
     render::RgbaImage image;
     image.width = width;

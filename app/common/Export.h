@@ -38,7 +38,7 @@ std::vector<ExportTile> exportTiles(int width, int height, int tilePx = 0);
 // (clearview::Cancelled is thrown). It may let the caller's event loop run: the viewport is set again
 // before each tile. Throws GraphicsError.
 render::RgbaImage renderTiled(render::Renderer& renderer, int width, int height,
-                              const io::Progress& progress = {}, int tilePx = 0);
+                              const Progress& progress = {}, int tilePx = 0);
 
 // The image (straight alpha) over `background` (0..1) as RGB, 3 bytes a pixel, top row first.
 std::vector<uint8_t> flattenOverBackground(const render::RgbaImage& image,

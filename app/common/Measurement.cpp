@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/Error.h"
+#include "core/Text.h"
 
 namespace clearview::app {
 
@@ -18,14 +19,6 @@ void planeAxes(Vec3 n, Vec3& u, Vec3& v) {
     const Vec3 e = std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
     u = normalize(cross(n, e));
     v = cross(n, u);
-}
-
-std::string fixed(double v, int decimals) {
-    std::ostringstream s;
-    s.setf(std::ios::fixed);
-    s.precision(decimals);
-    s << v;
-    return s.str();
 }
 
 std::size_t pointsNeeded(MeasurementKind k) {
@@ -173,15 +166,15 @@ bool liesOn(const Measurement& m, const SlicePlane& plane, const Grid& grid) {
 std::string figuresText(const Measurement& m, const Volume& volume) {
     switch (m.kind) {
         case MeasurementKind::Length:
-            return fixed(lengthMm(m), 1) + " mm";
+            return formatFixed(lengthMm(m), 1) + " mm";
         case MeasurementKind::Angle:
-            return fixed(angleDeg(m), 1) + "\u00b0";
+            return formatFixed(angleDeg(m), 1) + "\u00b0";
         case MeasurementKind::Ellipse:
         case MeasurementKind::Polygon: {
             const RoiStats s = roiStats(m, volume);
-            return "mean " + fixed(s.meanHu, 1) + " HU  SD " + fixed(s.sdHu, 1) + "  min " +
-                   fixed(s.minHu, 0) + "  max " + fixed(s.maxHu, 0) + "  area " +
-                   fixed(s.areaMm2, 0) + " mm\u00b2 (" + std::to_string(s.voxels) + " voxels)";
+            return "mean " + formatFixed(s.meanHu, 1) + " HU  SD " + formatFixed(s.sdHu, 1) + "  min " +
+                   formatFixed(s.minHu, 0) + "  max " + formatFixed(s.maxHu, 0) + "  area " +
+                   formatFixed(s.areaMm2, 0) + " mm\u00b2 (" + std::to_string(s.voxels) + " voxels)";
         }
     }
     return "";
@@ -277,22 +270,22 @@ std::string measurementsCsv(const std::vector<Measurement>& list, const Volume& 
             out << s.index + 1;
         out << ',';
         if (m.kind == MeasurementKind::Length)
-            out << fixed(lengthMm(m), 2);
+            out << formatFixed(lengthMm(m), 2);
         out << ',';
         if (m.kind == MeasurementKind::Angle)
-            out << fixed(angleDeg(m), 2);
+            out << formatFixed(angleDeg(m), 2);
         out << ',';
         if (m.isRoi()) {
             const RoiStats r = roiStats(m, volume);
-            out << fixed(r.meanHu, 2) << ',' << fixed(r.sdHu, 2) << ',' << fixed(r.minHu, 0) << ','
-                << fixed(r.maxHu, 0) << ',' << fixed(r.areaMm2, 2) << ',' << r.voxels;
+            out << formatFixed(r.meanHu, 2) << ',' << formatFixed(r.sdHu, 2) << ',' << formatFixed(r.minHu, 0) << ','
+                << formatFixed(r.maxHu, 0) << ',' << formatFixed(r.areaMm2, 2) << ',' << r.voxels;
         } else {
             out << ",,,,,";
         }
         out << ",\"";
         for (std::size_t k = 0; k < m.points.size(); ++k)
-            out << (k ? "; " : "") << fixed(m.points[k].x, 2) << ' ' << fixed(m.points[k].y, 2)
-                << ' ' << fixed(m.points[k].z, 2);
+            out << (k ? "; " : "") << formatFixed(m.points[k].x, 2) << ' ' << formatFixed(m.points[k].y, 2)
+                << ' ' << formatFixed(m.points[k].z, 2);
         out << "\"\n";
     }
     return out.str();

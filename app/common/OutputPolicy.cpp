@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/Error.h"
+#include "core/Text.h"
 
 namespace clearview::app {
 
@@ -40,15 +41,6 @@ std::string headOf(const std::string& path, std::size_t limit) {
     }
     ::close(fd);
     return text;
-}
-
-std::string trim(std::string s) {
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back())))
-        s.pop_back();
-    std::size_t b = 0;
-    while (b < s.size() && std::isspace(static_cast<unsigned char>(s[b])))
-        ++b;
-    return s.substr(b);
 }
 
 // "slice%03d.raw 1 93 1" -> the names, with only %d, %Nd and %0Nd understood (a header's

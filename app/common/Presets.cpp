@@ -15,18 +15,13 @@
 #include "core/AtomicFile.h"
 #include "core/BoundedFile.h"
 #include "core/Error.h"
+#include "core/Text.h"
 
 namespace clearview::app {
 
 using json = nlohmann::json;
 
 namespace {
-
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return s;
-}
 
 json loadPresetJson(const std::string& idOrPath) {
     std::string text;
@@ -157,6 +152,42 @@ void savePreset(const std::string& path, const std::string& name, const render::
         if (r.preset != PresetUse::No)
             j[std::string(r.key)] = all.at(std::string(r.key));
     writeFileAtomic(path, j.dump(2) + "\n", overwrite);
+}
+
+render::ViewSettings skinBonePreset() {
+    render::ViewSettings s;
+    render::Layer skin;
+    skin.role = render::LayerRole::Context;
+    skin.isoHu = -500;
+    skin.shader = render::SurfaceShader::Skin;
+    skin.color = {0.9f, 0.75f, 0.65f};
+    render::Layer bone;
+    bone.role = render::LayerRole::Focus;
+    bone.isoHu = 200;
+    bone.shader = render::SurfaceShader::Bone;
+    bone.color = {0.95f, 0.92f, 0.82f};
+    s.layers = {skin, bone};
+    return s;
+}
+
+std::string layerSpec(const render::Layer& layer) {
+    switch (layer.source) {
+        case render::LayerSource::Iso:
+            return "iso:" + formatNumber(layer.isoHu, 7);
+        case render::LayerSource::Segment:
+            if (layer.name.empty()) {
+                std::string values;
+                for (std::size_t i = 0; i < layer.segments.size(); ++i)
+                    values += (i ? "+" : "") + std::to_string(layer.segments[i]);
+                return "segment:" + values;
+            }
+            return "segment:" + layer.name;
+        case render::LayerSource::Volume:
+            return "volume";
+        case render::LayerSource::Mesh:
+            return "mesh:" + layer.meshPath;
+    }
+    return "";
 }
 
 }  // namespace clearview::app

@@ -18,6 +18,16 @@ struct PresetInfo {
 
 std::vector<PresetInfo> builtInPresets();
 
+// The default for a CT without labels (docs/RENDERING.md, 10.1): skin context at -500 HU with the
+// skin shader, bone focus at 200 HU with the bone shader (the contract's 300 HU leaves a real
+// sternum's and skull's thin cortex open: docs/RENDERING.md, "Defaults"), curvature importance,
+// anterior view.
+render::ViewSettings skinBonePreset();
+
+// "iso:-500", "segment:liver", "volume", "mesh:/x.ply": a layer as the command line spells it
+// (read back by the CLI's parseLayerSpec, app/cli/CliOptions.h).
+std::string layerSpec(const render::Layer& layer);
+
 // The view `current` with the preset applied: its layers and compositing settings; the camera and
 // hotspot stay. Focus segments come from the ticked ones in `current` where the preset says so
 // ("use_ticked_segments"), else from the label map by the preset's names; "focus_as_one_layer"

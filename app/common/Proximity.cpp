@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "app/common/LayerData.h"
+#include "app/common/Presets.h"
 #include "core/Error.h"
 #include "segmentation/SmoothedIndicator.h"
 
@@ -119,10 +120,10 @@ MeasuredSurface layerSurface(const Study& study, const render::Layer& layer,
             resolveSegmentLayers(one, study);
             labels = one.layers[0].segments;
         }
-        return segmentSurface(study, layer.spec(), labels, cache);
+        return segmentSurface(study, layerSpec(layer), labels, cache);
     }
     MeasuredSurface s;
-    s.name = layer.spec();
+    s.name = layerSpec(layer);
     // The study outlives every figure made from it: the CT is lent, not shared.
     s.field = std::shared_ptr<const Volume>(std::shared_ptr<const Volume>(), &study.volume);
     s.level = layer.isoHu;

@@ -6,6 +6,7 @@
 
 #include "render/Diagnostics.h"
 #include "render/gl/ProgramCache.h"
+#include "render/gl/ShaderProgram.h"
 
 namespace clearview::app {
 
@@ -24,6 +25,8 @@ std::string programCacheFolder() {
 
 void setUpRender() {
     render::gl::ProgramCache::instance().setFolder(programCacheFolder());
+    const char* shaders = std::getenv("CLEARVIEW_SHADER_DIR");
+    render::gl::setShaderFolder(shaders ? shaders : "");
     render::setDiagnosticSink(
         [](std::string_view message) { std::cerr << "ClearView: " << message << "\n"; });
 }

@@ -1,6 +1,7 @@
 #include "app/common/Session.h"
 
 #include "app/common/MadeSegments.h"
+#include "core/Text.h"
 
 #include <algorithm>
 #include <cctype>

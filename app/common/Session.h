@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "app/common/Presets.h"
 #include "app/common/Measurement.h"
 #include "app/common/SlicePlane.h"
 #include "app/common/Study.h"
@@ -29,11 +30,15 @@ struct SliceViewState {
 };
 
 struct Session {
-    // The format of a session file: render::ViewSettings::kVersion. A file of a newer version
-    // is refused; version 1 is the only layout so far (settings added since are optional keys).
-    static constexpr int kVersion = render::ViewSettings::kVersion;
+    // The format of a session file; a file of a newer version is refused. 5: input.fill_gaps
+    // (stretches of a series without slices interpolated, docs/CLI.md "Honest pictures"). 4: the
+    // segments' names, colours and opacities (input.segments) and each layer's opacity. 3: a
+    // positive camera elevation raises the camera (older files meant the opposite; their elevation
+    // is negated on reading). 2: every setting written, unknown keys refused. 1: files from the
+    // first releases, which lacked the keys of later settings.
+    static constexpr int kVersion = 5;
     StudyRequest study;
-    render::ViewSettings view = render::skinBonePreset();
+    render::ViewSettings view = skinBonePreset();
     int width = 800, height = 600;
     // The 2D slice views: window and level in HU (their planes pass through the hotspot).
     double sliceWindow = 400, sliceLevel = 40;

@@ -9,6 +9,7 @@
 
 #include "app/common/Session.h"
 #include "core/Error.h"
+#include "core/Text.h"
 #include "core/Volume.h"
 #include "render/ViewSettings.h"
 
@@ -728,14 +729,6 @@ const SettingRange& settingRange(Setting s) {
 bool inRange(Setting s, double v) {
     const SettingRange& r = settingRange(s);
     return std::isfinite(v) && v >= r.min && v <= r.max && (!r.whole || v == std::floor(v));
-}
-
-std::string formatNumber(double v) {
-    if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e15)
-        return std::to_string((long long)v);
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.6g", v);
-    return buffer;
 }
 
 std::string allowedRange(Setting s) {

@@ -77,8 +77,6 @@ const SettingRange& settingRange(Setting s);
 bool inRange(Setting s, double v);
 // "0 to 1", "0.001 to 1000000 mm", "whole numbers from 0 to 15".
 std::string allowedRange(Setting s);
-// A number as a message shows it: 1e+300, 0.25, 7.
-std::string formatNumber(double v);
 
 // On the command line: returns v, or throws UsageError naming `option` (default: the setting's
 // own) and the allowed range.

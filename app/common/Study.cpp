@@ -119,7 +119,7 @@ std::string describeGrid(const Grid& g) {
 }
 
 StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& r,
-                            const io::Progress& progress, std::size_t budgetBytes) {
+                            const Progress& progress, std::size_t budgetBytes) {
     StudyLabels out;
     LabelMap map = io::readLabelMap(r.labelsFile, progress, budgetBytes);
     if (map.segments.empty())
@@ -148,7 +148,7 @@ StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& r,
     return out;
 }
 
-Study loadStudy(const StudyRequest& request, const io::Progress& progress,
+Study loadStudy(const StudyRequest& request, const Progress& progress,
                 const VolumeTarget& target) {
     const StudyRequest r = resolveSample(request);
     const seg::VolumeLimits& limits = target.limits;
@@ -157,7 +157,7 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress,
     Study s;
     const bool withLabels = !r.labelsFile.empty();
     // Volume reading is most of the work; labels take the rest of the progress bar.
-    auto part = [&](double from, double to) -> io::Progress {
+    auto part = [&](double from, double to) -> Progress {
         if (!progress)
             return {};
         return [=](double f) { return progress(from + (to - from) * f); };

@@ -93,7 +93,7 @@ struct StudyLabels {
 // holds no labels, or when it does not overlap the volume at all (saying how the two grids differ),
 // or Cancelled.
 StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& request,
-                            const io::Progress& progress = {}, std::size_t budgetBytes = 0);
+                            const Progress& progress = {}, std::size_t budgetBytes = 0);
 // "122 x 101 x 112 voxels of 3 x 3 x 3 mm from (x, y, z) to (x, y, z) mm LPS": a grid in words.
 std::string describeGrid(const Grid& grid);
 
@@ -114,7 +114,7 @@ struct VolumeTarget {
 // keeps them at full resolution. With request.removeTable, removeTable() runs on the volume as
 // read (before any reduction). Then the made segments (request.madeSegmentsFile, then
 // request.segmentRecipes) are made on the volume's grid (app/common/MadeSegments.h).
-Study loadStudy(const StudyRequest& request, const io::Progress& progress = {},
+Study loadStudy(const StudyRequest& request, const Progress& progress = {},
                 const VolumeTarget& target = {});
 
 }  // namespace clearview::app

@@ -26,6 +26,8 @@
 #include <map>
 #include <sstream>
 
+#include "app/gui/NodeEditor.h"
+#include "app/gui/PlainText.h"
 #include "app/gui/SeriesBrowser.h"
 #include "core/Error.h"
 #include "io/net/Archive.h"
@@ -42,147 +44,7 @@ QString q(const std::string& s) {
 enum Column { What, Id, Date, Description, Modality, Instances, Held };
 enum Role { StudyRole = Qt::UserRole, SeriesRole };
 
-// The message of a failure, the archive named first unless it already is.
-QString naming(const ArchiveNode& node, const QString& error) {
-    if (error.contains(q(io::net::maskedUrl(node.address()))))
-        return q(node.name) + ": " + error;
-    return nodeLabel(node) + ": " + error;
-}
-
-// Every label under `w` shows its text as it is: an archive's or a node's text is data, and an
-// <img> in it must not make Qt load a file (docs/CLI.md, Archives).
-void plainLabels(QWidget* w) {
-    for (QLabel* l : w->findChildren<QLabel*>())
-        l->setTextFormat(Qt::PlainText);
-}
-
 }  // namespace
-
-QString nodeLabel(const ArchiveNode& node) {
-    return q(node.name + " (" + io::net::maskedUrl(node.address()) + ")");
-}
-
-QMessageBox* showPlainError(QWidget* parent, const QString& title, const QString& message) {
-    auto* box = new QMessageBox(QMessageBox::Critical, title, message, QMessageBox::Ok, parent);
-    box->setTextFormat(Qt::PlainText);
-    plainLabels(box);
-    box->setAttribute(Qt::WA_DeleteOnClose);
-    box->open();  // window-modal, does not block the event loop
-    return box;
-}
-
-// ---------------------------------------------------------------------------------------------
-
-NodeEditor::NodeEditor(const ArchiveNode& n, std::vector<std::string> takenNames, QWidget* parent)
-    : QDialog(parent), taken_(std::move(takenNames)) {
-    setWindowTitle(n.name.empty() ? "Add archive" : "Edit archive " + q(n.name));
-    auto* form = new QFormLayout(this);
-    name = new QLineEdit(q(n.name), this);
-    name->setObjectName("nodeName");
-    name->setPlaceholderText("e.g. Radiology PACS");
-    kind = new QComboBox(this);
-    kind->setObjectName("nodeKind");
-    kind->addItems(
-        {"DICOM (C-FIND, C-GET/C-MOVE, C-STORE)", "DICOMweb (QIDO-RS, WADO-RS, STOW-RS)"});
-    kind->setCurrentIndex(n.kind == ArchiveNode::Kind::Dicom ? 0 : 1);
-    aet = new QLineEdit(q(n.aet), this);
-    aet->setObjectName("nodeAet");
-    aet->setMaxLength(16);
-    aet->setPlaceholderText("the archive's AE title, e.g. ORTHANC");
-    host = new QLineEdit(q(n.host), this);
-    host->setObjectName("nodeHost");
-    host->setPlaceholderText("e.g. pacs.hospital.org or 10.0.0.5");
-    port = new QSpinBox(this);
-    port->setObjectName("nodePort");
-    port->setRange(1, 65535);
-    port->setValue(std::clamp(n.port, 1, 65535));
-    ourAet = new QLineEdit(q(n.ourAet), this);
-    ourAet->setObjectName("nodeOurAet");
-    ourAet->setMaxLength(16);
-    retrieveWith = new QComboBox(this);
-    retrieveWith->setObjectName("nodeRetrieveWith");
-    retrieveWith->addItems({"C-GET", "C-MOVE to our port"});
-    retrieveWith->setCurrentIndex(n.movePort > 0 ? 1 : 0);
-    movePort = new QSpinBox(this);
-    movePort->setObjectName("nodeMovePort");
-    movePort->setRange(1, 65535);
-    movePort->setValue(n.movePort > 0 ? n.movePort : 11112);
-    url = new QLineEdit(q(n.url), this);
-    url->setObjectName("nodeUrl");
-    url->setPlaceholderText("http://pacs.hospital.org:8042/dicom-web");
-    timeout = new QSpinBox(this);
-    timeout->setObjectName("nodeTimeout");
-    timeout->setRange(1, 3600);
-    timeout->setSuffix(" s");
-    timeout->setValue(std::clamp(n.timeoutSeconds, 1, 3600));
-    problem = new QLabel(this);
-    problem->setObjectName("nodeProblem");
-    problem->setStyleSheet("color: #b00000");
-    problem->setWordWrap(true);
-    form->addRow("&Name", name);
-    form->addRow("&Kind", kind);
-    form->addRow("Archive &AE title", aet);
-    form->addRow("&Host", host);
-    form->addRow("&Port", port);
-    form->addRow("&Our AE title", ourAet);
-    form->addRow("&Retrieve with", retrieveWith);
-    form->addRow("C-&MOVE port", movePort);
-    form->addRow("&URL", url);
-    form->addRow("&Timeout", timeout);
-    form->addRow(problem);
-    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
-    form->addRow(buttons);
-    connect(buttons, &QDialogButtonBox::accepted, this, &NodeEditor::accept);
-    connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
-    connect(kind, &QComboBox::currentIndexChanged, this, &NodeEditor::showKind);
-    connect(retrieveWith, &QComboBox::currentIndexChanged, this, &NodeEditor::showKind);
-    showKind();
-    plainLabels(this);
-    setMinimumWidth(460);
-}
-
-void NodeEditor::showKind() {
-    auto* form = static_cast<QFormLayout*>(layout());
-    const bool dicom = kind->currentIndex() == 0;
-    for (QWidget* w :
-         {static_cast<QWidget*>(aet), static_cast<QWidget*>(host), static_cast<QWidget*>(port),
-          static_cast<QWidget*>(ourAet), static_cast<QWidget*>(retrieveWith)})
-        form->setRowVisible(w, dicom);
-    form->setRowVisible(movePort, dicom && retrieveWith->currentIndex() == 1);
-    form->setRowVisible(url, !dicom);
-}
-
-ArchiveNode NodeEditor::node() const {
-    ArchiveNode n;
-    n.name = name->text().trimmed().toStdString();
-    n.kind = kind->currentIndex() == 0 ? ArchiveNode::Kind::Dicom : ArchiveNode::Kind::DicomWeb;
-    if (n.kind == ArchiveNode::Kind::Dicom) {
-        n.aet = aet->text().toStdString();
-        n.host = host->text().trimmed().toStdString();
-        n.port = port->value();
-        n.ourAet = ourAet->text().toStdString();
-        n.movePort = retrieveWith->currentIndex() == 1 ? movePort->value() : 0;
-    } else {
-        n.url = url->text().trimmed().toStdString();
-    }
-    n.timeoutSeconds = timeout->value();
-    return n;
-}
-
-void NodeEditor::accept() {
-    const ArchiveNode n = node();
-    try {
-        checkArchiveNode(n);
-        if (std::find(taken_.begin(), taken_.end(), n.name) != taken_.end())
-            throw UsageError("Name: another archive is called \"" + n.name + "\"");
-    } catch (const std::exception& e) {
-        problem->setText(q(e.what()));
-        return;
-    }
-    QDialog::accept();
-}
-
-// ---------------------------------------------------------------------------------------------
 
 ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
     : QDialog(parent),
@@ -254,7 +116,30 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
     setWindowTitle("Archive");
     setObjectName("archiveDialog");
 
-    // The archives.
+    auto* close = new QDialogButtonBox(QDialogButtonBox::Close, this);
+    auto* layout = new QVBoxLayout(this);
+    layout->addWidget(buildArchivesBox());
+    layout->addWidget(buildSearchBox());
+    layout->addWidget(buildResults(), 1);
+    layout->addLayout(buildRetrieveRow());
+    layout->addWidget(status);
+    layout->addWidget(close);
+    connect(close, &QDialogButtonBox::rejected, this, &QDialog::reject);
+    connectControls();
+
+    plainLabels(this);
+    loadNodes();
+    resize(900, 720);
+}
+
+ArchiveDialog::~ArchiveDialog() {
+    // A retrieve under way stops at its next instance and stores nothing.
+    retrieveTask_.abandon();
+    retrieveTask_.waitForFinished();
+}
+
+// The archives, with Add, Edit, Remove and Echo.
+QWidget* ArchiveDialog::buildArchivesBox() {
     auto* nodesBox = new QGroupBox("Arc&hives", this);
     nodeList_ = new QListWidget(nodesBox);
     nodeList_->setObjectName("archiveNodes");
@@ -278,7 +163,11 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
     nodesLayout->addLayout(nodesRow);
     nodesLayout->addWidget(echoResult);
 
-    // The search.
+    return nodesBox;
+}
+
+// Patient ID and name, study dates, modality, accession number.
+QWidget* ArchiveDialog::buildSearchBox() {
     auto* searchBox = new QGroupBox("Search", this);
     patientId = new QLineEdit(searchBox);
     patientId->setObjectName("findPatientId");
@@ -327,13 +216,22 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
     grid->addWidget(accession, 2, 3);
     grid->addWidget(searchButton, 2, 5);
 
-    // The results, the retrieve.
+    return searchBox;
+}
+
+// Patient > study > series, as the search found them.
+QWidget* ArchiveDialog::buildResults() {
     results = new QTreeWidget(this);
     results->setObjectName("archiveResults");
     results->setHeaderLabels({"Patient / study / series", "ID / No.", "Date", "Description",
                               "Modality", "Instances", "Store"});
     results->setSelectionMode(QAbstractItemView::SingleSelection);
     results->setAlternatingRowColors(true);
+    return results;
+}
+
+// Retrieve, its progress, Cancel, and the status line below them.
+QLayout* ArchiveDialog::buildRetrieveRow() {
     retrieveButton = new QPushButton("&Retrieve", this);
     retrieveButton->setToolTip(
         "Fetches the chosen study or series into the local study store and "
@@ -349,20 +247,15 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
     status = new QLabel(this);
     status->setObjectName("archiveStatus");
     status->setWordWrap(true);
-    auto* close = new QDialogButtonBox(QDialogButtonBox::Close, this);
     auto* retrieveRow = new QHBoxLayout;
     retrieveRow->addWidget(retrieveButton);
     retrieveRow->addWidget(progress, 1);
     retrieveRow->addWidget(cancelButton);
 
-    auto* layout = new QVBoxLayout(this);
-    layout->addWidget(nodesBox);
-    layout->addWidget(searchBox);
-    layout->addWidget(results, 1);
-    layout->addLayout(retrieveRow);
-    layout->addWidget(status);
-    layout->addWidget(close);
+    return retrieveRow;
+}
 
+void ArchiveDialog::connectControls() {
     connect(addButton, &QPushButton::clicked, this, [this] { editNode(-1); });
     connect(editButton, &QPushButton::clicked, this, [this] { editNode(nodeList_->currentRow()); });
     connect(nodeList_, &QListWidget::itemDoubleClicked, this,
@@ -383,7 +276,6 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
     connect(retrieveButton, &QPushButton::clicked, this, &ArchiveDialog::retrieve);
     connect(results, &QTreeWidget::itemDoubleClicked, this, &ArchiveDialog::retrieve);
     connect(cancelButton, &QPushButton::clicked, this, &ArchiveDialog::cancelRetrieve);
-    connect(close, &QDialogButtonBox::rejected, this, &QDialog::reject);
     connect(results, &QTreeWidget::currentItemChanged, this, [this] {
         const auto c = chosen();
         bool held = false;
@@ -410,16 +302,6 @@ ArchiveDialog::ArchiveDialog(QWidget* parent, const std::string& store)
                                 .arg(std::max(expected, done) == 1 ? "" : "s"));
         },
         Qt::QueuedConnection);
-
-    plainLabels(this);
-    loadNodes();
-    resize(900, 720);
-}
-
-ArchiveDialog::~ArchiveDialog() {
-    // A retrieve under way stops at its next instance and stores nothing.
-    retrieveTask_.abandon();
-    retrieveTask_.waitForFinished();
 }
 
 void ArchiveDialog::resetProgress() {
@@ -506,7 +388,7 @@ void ArchiveDialog::setIdle(const QString& what) {
 }
 
 void ArchiveDialog::fail(const QString& title, const QString& error) {
-    const QString message = busyNode_ ? naming(*busyNode_, error) : error;
+    const QString message = busyNode_ ? namingNode(*busyNode_, error) : error;
     setIdle(message);
     showPlainError(this, title, message);
 }
@@ -675,7 +557,7 @@ void ArchiveDialog::retrieve() {
         ArchiveOptions o = n.options(store);
         o.study = study;
         std::ostringstream log;
-        const io::net::Progress onInstance = [this, control](int done, int expected) {
+        const io::net::InstanceProgress onInstance = [this, control](int done, int expected) {
             emit instanceStored(done, expected);  // queued to the UI thread
             return !control.stopRequested();
         };
@@ -692,122 +574,6 @@ void ArchiveDialog::cancelRetrieve() {
     retrieveTask_.cancel();
     cancelButton->setEnabled(false);
     status->setText("Cancelling: the instances received so far are being removed...");
-}
-
-// ---------------------------------------------------------------------------------------------
-
-StoreImporter::StoreImporter(QWidget* window, const std::string& store)
-    : QObject(window),
-      window_(window),
-      store_(store.empty() ? io::net::StudyStore::defaultRoot() : store),
-      task_(this, {.done =
-                       [this](io::net::ImportResult&& r) {
-                           if (dialog_)
-                               dialog_->deleteLater();
-                           QString summary =
-                               QString(
-                                   "Copied %1 instance%2 of %3 stud%4 from %5 into the "
-                                   "study store %6")
-                                   .arg(r.instances)
-                                   .arg(r.instances == 1 ? "" : "s")
-                                   .arg(r.studyFolders.size())
-                                   .arg(r.studyFolders.size() == 1 ? "y" : "ies")
-                                   .arg(folder_, q(store_));
-                           if (r.skipped > 0)
-                               summary += QString(
-                                              " (%1 file%2 that are no DICOM instances "
-                                              "skipped)")
-                                              .arg(r.skipped)
-                                              .arg(r.skipped == 1 ? "" : "s");
-                           emit imported(summary);
-                       },
-                   .failed =
-                       [this](const QString& error) {
-                           if (dialog_)
-                               dialog_->deleteLater();
-                           showPlainError(window_, "Cannot import the folder", error);
-                           emit importFailed(error);
-                       },
-                   .cancelled =
-                       [this] {
-                           if (dialog_)
-                               dialog_->deleteLater();
-                           emit importCancelled();
-                       }}) {}
-
-void StoreImporter::start(const QString& folder) {
-    if (task_.isRunning())
-        return;
-    folder_ = folder;
-    dialog_ = new QProgressDialog("Copying " + folder + " into the study store...", "Cancel", 0, 0,
-                                  window_);
-    dialog_->setWindowTitle("Import folder into store");
-    dialog_->setWindowModality(Qt::WindowModal);
-    dialog_->setMinimumDuration(0);
-    dialog_->setAutoClose(false);
-    dialog_->setAutoReset(false);
-    dialog_->setValue(0);
-    const QPointer<QProgressDialog> dialog = dialog_;
-    connect(dialog_, &QProgressDialog::canceled, this, [this] {
-        task_.cancel();
-        if (dialog_)
-            dialog_->setLabelText("Cancelling: the study under way is being removed...");
-    });
-    task_.start([folder, store = store_, dialog](const TaskControl& control) {
-        io::net::StudyStore s(store);
-        return s.importFolder(folder.toStdString(), [dialog, control](int done, int expected) {
-            QMetaObject::invokeMethod(
-                dialog,
-                [dialog, done, expected] {
-                    if (!dialog)
-                        return;
-                    dialog->setMaximum(std::max(expected, done));
-                    dialog->setValue(done);
-                },
-                Qt::QueuedConnection);
-            return !control.stopRequested();
-        });
-    });
-}
-
-// ---------------------------------------------------------------------------------------------
-
-ArchiveSender::ArchiveSender(QWidget* window)
-    : QObject(window),
-      window_(window),
-      task_(this, {.done =
-                       [this](Sent&& s) {
-                           if (auto* w = qobject_cast<QMainWindow*>(window_))
-                               w->statusBar()->showMessage(
-                                   QString("Sent %1 to %2: stored as SOP Instance UID %3")
-                                       .arg(s.file, q(s.node.name), s.sopUid),
-                                   20000);
-                           emit sent(s.sopUid);
-                       },
-                   .failed =
-                       [this](const QString& error) {
-                           const QString again =
-                               what_ == "the Secondary Capture"
-                                   ? "File > Send Last Capture to Archive tries again"
-                                   : "exporting it again sends it again";
-                           const QString message = (node_ ? naming(*node_, error) : error) + "\n(" +
-                                                   file_ + " is saved; " + again + ")";
-                           if (auto* w = qobject_cast<QMainWindow*>(window_))
-                               w->statusBar()->clearMessage();
-                           showPlainError(window_, "Cannot send " + what_, message);
-                           emit sendFailed(message);
-                       }}) {}
-
-void ArchiveSender::send(const QString& file, const ArchiveNode& node, const QString& what) {
-    node_ = node;
-    file_ = file;
-    what_ = what;
-    if (auto* w = qobject_cast<QMainWindow*>(window_))
-        w->statusBar()->showMessage("Sending " + file + " to " + nodeLabel(node) + "...");
-    task_.start([file, node] {
-        const std::string uid = sendToArchive(node.options(), file.toStdString());
-        return Sent{file, q(uid), node};
-    });
 }
 
 }  // namespace clearview::app

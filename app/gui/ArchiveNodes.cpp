@@ -12,6 +12,7 @@
 #include "core/Error.h"
 #include "io/net/DicomNode.h"
 #include "io/net/DicomWebArchive.h"
+#include "io/net/DicomWebArchive.h"
 
 namespace clearview::app {
 
@@ -183,6 +184,16 @@ void saveArchiveNodes(const std::vector<ArchiveNode>& nodes, const QString& file
         list.append(o);
     }
     writeConfigJson(file, QJsonObject{{"version", 1}, {"nodes", list}});
+}
+
+QString nodeLabel(const ArchiveNode& node) {
+    return QString::fromStdString(node.name + " (" + io::net::maskedUrl(node.address()) + ")");
+}
+
+QString namingNode(const ArchiveNode& node, const QString& error) {
+    if (error.contains(QString::fromStdString(io::net::maskedUrl(node.address()))))
+        return QString::fromStdString(node.name) + ": " + error;
+    return nodeLabel(node) + ": " + error;
 }
 
 }  // namespace clearview::app

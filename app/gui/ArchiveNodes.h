@@ -61,4 +61,10 @@ ArchiveNodeList loadArchiveNodes(const QString& file = archiveNodesFile());
 void saveArchiveNodes(const std::vector<ArchiveNode>& nodes,
                       const QString& file = archiveNodesFile());
 
+// "Radiology PACS (ORTHANC@10.0.0.5:104)", a DICOMweb URL's credentials masked: how the views
+// name a node.
+QString nodeLabel(const ArchiveNode& node);
+// The message of a failure, the archive named first unless the message already names it.
+QString namingNode(const ArchiveNode& node, const QString& error);
+
 }  // namespace clearview::app

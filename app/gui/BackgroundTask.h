@@ -28,7 +28,7 @@ namespace clearview::app {
 class TaskControl {
   public:
     bool stopRequested() const { return stop_->load(); }
-    // For io::Progress: true while the run may go on.
+    // For a Progress (core/Progress.h): true while the run may go on.
     std::shared_ptr<const std::atomic<bool>> stopFlag() const { return stop_; }
 
   private:

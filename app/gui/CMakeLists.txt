@@ -14,7 +14,8 @@ add_library(cv_gui STATIC
     HistogramSlider.cpp HistogramSlider.h
     SeriesBrowser.cpp SeriesBrowser.h StudyInfo.cpp StudyInfo.h SettingWidgets.cpp SettingWidgets.h
     StatusField.cpp StatusField.h SegmentList.cpp SegmentList.h
-    ArchiveDialog.cpp ArchiveDialog.h ArchiveNodes.cpp ArchiveNodes.h ConfigFile.cpp ConfigFile.h
+    ArchiveDialog.cpp ArchiveDialog.h ArchiveNodes.cpp ArchiveNodes.h ArchiveTransfers.cpp
+    ArchiveTransfers.h NodeEditor.cpp NodeEditor.h PlainText.cpp PlainText.h ConfigFile.cpp ConfigFile.h
     # The 3D view: GL host, mouse, overlay, readouts and its two workers.
     Viewport.cpp Viewport.h ViewportInput.cpp CameraControl.cpp CameraControl.h RulerTool.h
     ViewportOverlay.cpp ViewportOverlay.h CursorReadout.cpp CursorReadout.h

@@ -10,10 +10,12 @@
 #include <algorithm>
 
 #include "app/common/LayerData.h"
+#include "app/common/Presets.h"
 #include "app/common/StudyDefaults.h"
 #include "app/gui/CropPanel.h"
 #include "app/gui/HotspotPanel.h"
 #include "app/gui/LayersPanel.h"
+#include "app/gui/PlainText.h"
 #include "app/gui/SegmentEditor.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/StatusField.h"
@@ -260,7 +262,7 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
                      ? retrieved_.second
                      : QString();
     const bool fresh = !pendingView_;
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = skinBonePreset();
     if (fresh) {  // else the view asked for (a session, a reload) stands as it is
         s.radiusMm = defaultRadiusMm(study_->volume);
         fitDefaultLayersToStudy(s, study_->volume);
@@ -322,10 +324,7 @@ bool MainWindow::showsMesh(const QString& path) const {
 
 void MainWindow::showError(const QString& title, const QString& message) {
     lastError_ = message;
-    auto* box = new QMessageBox(QMessageBox::Critical, title, message, QMessageBox::Ok, this);
-    box->setTextFormat(Qt::PlainText);  // messages carry file and archive text: never markup
-    box->setAttribute(Qt::WA_DeleteOnClose);
-    box->open();  // window-modal, does not block the event loop
+    showPlainError(this, title, message);  // messages carry file and archive text: never markup
 }
 
 }  // namespace clearview::app

@@ -13,6 +13,7 @@
 
 #include "app/common/ClosestApproach.h"
 #include "app/common/MovingResolution.h"
+#include "app/common/Presets.h"
 #include "app/common/Study.h"
 #include "app/gui/ProximityReadout.h"
 #include "app/gui/RulerTool.h"
@@ -169,7 +170,7 @@ class Viewport : public QOpenGLWidget {
     std::shared_ptr<const Study> study_;
     bool volumeDirty_ = false;
     bool renderedVolume_ = false;
-    render::ViewSettings settings_ = render::skinBonePreset();
+    render::ViewSettings settings_ = skinBonePreset();
     render::ViewSettings accepted_ = settings_;  // the last settings the renderer took
     std::optional<QPoint> dragStart_;
     render::CameraSettings dragCamera_;

@@ -12,6 +12,9 @@
 #include <QStatusBar>
 
 #include "app/gui/ArchiveDialog.h"
+#include "app/gui/ArchiveTransfers.h"
+#include "app/gui/NodeEditor.h"
+#include "app/gui/PlainText.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/SeriesBrowser.h"
 

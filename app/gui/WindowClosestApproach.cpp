@@ -7,6 +7,7 @@
 #include <QStatusBar>
 
 #include "app/gui/MainWindow.h"
+#include "app/common/Presets.h"
 #include "app/gui/Viewport.h"
 
 namespace clearview::app {
@@ -58,7 +59,7 @@ void MainWindow::closestApproachDialog() {
     for (const render::Layer& l : s.layers)
         if (l.visible && l.role == render::LayerRole::Context &&
             (l.source == render::LayerSource::Iso || l.source == render::LayerSource::Segment)) {
-            to->addItem(QString("the context surface (%1)").arg(QString::fromStdString(l.spec())),
+            to->addItem(QString("the context surface (%1)").arg(QString::fromStdString(layerSpec(l))),
                         QString());
             break;
         }

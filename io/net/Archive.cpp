@@ -102,15 +102,10 @@ std::string clean(const std::string& text, std::size_t maxBytes, bool message, b
 
 }  // namespace
 
-bool isDicomUid(const std::string& uid) {
-    if (uid.empty() || uid.size() > 64 || uid.front() == '.' || uid.back() == '.')
-        return false;
-    for (std::size_t i = 0; i < uid.size(); ++i) {
-        const char c = uid[i];
-        if (c == '.' ? uid[i + 1] == '.' : c < '0' || c > '9')
-            return false;
-    }
-    return true;
+void sortBySeriesNumber(std::vector<SeriesInfo>& series) {
+    std::stable_sort(series.begin(), series.end(), [](const SeriesInfo& x, const SeriesInfo& y) {
+        return x.number.value_or(1 << 30) < y.number.value_or(1 << 30);
+    });
 }
 
 std::string remoteText(const std::string& text, std::size_t maxBytes) {

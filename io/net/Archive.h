@@ -17,6 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include "io/DicomVerify.h"
+
 namespace clearview::io::net {
 
 struct SeriesInfo {
@@ -24,6 +26,10 @@ struct SeriesInfo {
     std::optional<int> number;  // Series Number, when the archive gives one
     int instances = 0;          // Number of Series Related Instances
 };
+
+// The series in the order of their Series Numbers, those without one last (a stable sort: the
+// archive's order among equals).
+void sortBySeriesNumber(std::vector<SeriesInfo>& series);
 
 struct StudyInfo {
     std::string studyUid, patientId, patientName, studyDate, accession, description;
@@ -52,10 +58,9 @@ const std::vector<std::string>& findKeyNames();
 // Throws UsageError unless `key` is one of the keys above and `value` fits it.
 void checkFindKey(const std::string& key, const std::string& value);
 
-// Whether `uid` has the DICOM UID syntax (PS3.5 9.1): 1 to 64 characters, digits in components
-// separated by single dots, none empty. Leading zeros are let through: archives in use send
-// them, and they are harmless in a path or a URL.
-bool isDicomUid(const std::string& uid);
+// Whether a UID an archive sent has the DICOM UID syntax: io/DicomVerify.h, the one rule for the
+// files we read and the archives we ask alike.
+using io::isDicomUid;
 
 // Text an archive sent (an error message, a header, a value), fit to join one of our messages:
 // valid UTF-8 (other bytes become U+FFFD), no control characters (C0, DEL, C1; tab and line
@@ -72,12 +77,12 @@ struct Retrieved {
     std::string method;              // "C-GET", "C-MOVE" or "WADO-RS"
 };
 
-// Progress of a retrieve or an import: called after each instance is safely on disk, with the
+// The progress of a retrieve or an import: called after each instance is safely on disk, with the
 // number received so far and the number expected (0 when the archive has not said), on the
 // thread that called retrieve() or importFolder(). Returning false cancels: the operation stops
 // as soon as it can and throws clearview::Cancelled; nothing is indexed and the staging folder is the
 // caller's to abandon.
-using Progress = std::function<bool(int done, int expected)>;
+using InstanceProgress = std::function<bool(int done, int expected)>;
 
 class Archive {  // DicomArchive (DIMSE) and DicomWebArchive (QIDO-RS/WADO-RS/STOW-RS)
   public:
@@ -98,7 +103,7 @@ class Archive {  // DicomArchive (DIMSE) and DicomWebArchive (QIDO-RS/WADO-RS/ST
     // otherwise throws InputError (or Cancelled, when `progress` said so), the files already
     // written left for the caller to remove.
     virtual Retrieved retrieve(const std::string& studyUid, const std::string& seriesUid,
-                               const std::string& folder, const Progress& progress = {}) const = 0;
+                               const std::string& folder, const InstanceProgress& progress = {}) const = 0;
     // Stores one DICOM file. Returns its SOP Instance UID once the archive confirmed it; throws
     // InputError when the archive refuses it.
     virtual std::string store(const std::string& file) const = 0;

@@ -28,6 +28,9 @@
 #include <dcmtk/dcmnet/scp.h>
 #include <dcmtk/dcmnet/scu.h>
 
+#include "io/DicomText.h"
+#include "core/AtomicFile.h"
+#include "core/Text.h"
 #include "io/LibraryLogs.h"
 #include "core/Error.h"
 
@@ -35,14 +38,11 @@ namespace clearview::io::net {
 
 namespace {
 
+// DICOM pads values to an even length with a space (UIDs with a NUL).
+constexpr std::string_view kDicomPadding{" \0", 2};
+
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-std::string lower(std::string s) {
-    for (char& c : s)
-        c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
 
 // What a DCMTK condition means for the user, as the rest of a sentence naming the node. `silent`:
 // the node had sent nothing for the timeout when it came (a socket timed out, which DCMTK reports
@@ -102,13 +102,6 @@ bool isPending(Uint16 status) {
     return status == 0xff00 || status == 0xff01;
 }
 
-std::string getString(DcmItem* item, const DcmTagKey& tag) {
-    OFString v;
-    if (item && item->findAndGetOFStringArray(tag, v).good())
-        return std::string(v.c_str(), v.length());
-    return {};
-}
-
 // The instances of one retrieve, written one file each into the folder as they arrive (from the
 // C-GET association, or from the C-MOVE storage SCP's thread), each at most maxInstanceBytes and
 // together at most maxTransferBytes. An instance of another study or series than the one asked
@@ -129,9 +122,9 @@ class InstanceSink {
     Uint16 save(DcmDataset* dataset) {
         std::unique_ptr<DcmFileFormat> file(new DcmFileFormat(dataset, OFFalse));
         DcmDataset* ds = file->getDataset();
-        const std::string study = getString(ds, DCM_StudyInstanceUID);
-        const std::string series = getString(ds, DCM_SeriesInstanceUID);
-        const std::string sop = getString(ds, DCM_SOPInstanceUID);
+        const std::string study = dicomString(ds, DCM_StudyInstanceUID);
+        const std::string series = dicomString(ds, DCM_SeriesInstanceUID);
+        const std::string sop = dicomString(ds, DCM_SOPInstanceUID);
         std::lock_guard<std::mutex> lock(mutex_);
         const std::string sent = "the archive " + archive_ + " sent an instance";
         if (sop.empty() || study != studyUid_ || (!seriesUid_.empty() && series != seriesUid_))
@@ -144,12 +137,8 @@ class InstanceSink {
             (fs::path(folder_) / ("i" + std::to_string(files_.size() + 1) + ".dcm")).string();
         const OFCondition c = file->saveFile(path.c_str(), EXS_Unknown);
         bool ok = c.good();
-        if (ok) {  // on disk before the archive hears it arrived
-            const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-            ok = fd >= 0 && ::fsync(fd) == 0;
-            if (fd >= 0)
-                ::close(fd);
-        }
+        if (ok)  // on disk before the archive hears it arrived
+            ok = syncToDisk(path);
         if (!ok)
             return refuse("the study store cannot take instance " +
                               std::to_string(files_.size() + 1) + " from the archive " + archive_ +
@@ -206,7 +195,7 @@ class InstanceSink {
 class Scu : public DcmSCU {
   public:
     InstanceSink* sink = nullptr;
-    const Progress* progress = nullptr;
+    const InstanceProgress* progress = nullptr;
     bool cancelled = false;
     int findLimit = 0;
     bool more = false;
@@ -428,14 +417,6 @@ std::vector<std::string> splitBackslash(const std::string& s) {
     return out;
 }
 
-std::string trimmed(std::string s) {
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
-        s.pop_back();
-    while (!s.empty() && s.front() == ' ')
-        s.erase(s.begin());
-    return s;
-}
-
 // The values of one C-FIND match, checked as DicomWebArchive checks DICOM JSON: UIDs against the
 // UID syntax, text values at most 1 KB and without control characters, numbers whole. A value
 // that is not so is refused, naming the match (`where`) and the attribute.
@@ -448,19 +429,19 @@ class Match {
             ds_->convertToUTF8();
     }
     std::string uid(const DcmTagKey& tag, const char* name) const {
-        const std::string v = trimmed(getString(ds_, tag));
+        const std::string v = trim(dicomString(ds_, tag), kDicomPadding);
         if (!v.empty() && !isDicomUid(v))
             bad(name, "is \"" + remoteText(v, 80) + "\", not a UID");
         return v;
     }
     std::string text(const DcmTagKey& tag, const char* name) const {
-        const std::string v = getString(ds_, tag);
+        const std::string v = dicomString(ds_, tag);
         if (v.size() > 1024)
             bad(name, "is " + std::to_string(v.size()) + " bytes long (at most 1024)");
-        return remoteValue(trimmed(v));
+        return remoteValue(trim(v, kDicomPadding));
     }
     std::optional<int> number(const DcmTagKey& tag, const char* name) const {
-        const std::string v = trimmed(getString(ds_, tag));
+        const std::string v = trim(dicomString(ds_, tag), kDicomPadding);
         if (v.empty())
             return std::nullopt;
         if (v.size() > 9 || v.find_first_not_of("0123456789") != std::string::npos)
@@ -475,6 +456,31 @@ class Match {
     DcmDataset* ds_;
     std::string where_;
 };
+
+// The matches of one C-FIND (Study Root) over the open association, their data sets owned by
+// `responses`: each pending answer's, once the archive's last status says it finished (or, with
+// `limited`, that it stopped at our C-CANCEL after the limit). `what` names the search.
+std::vector<DcmDataset*> findMatches(Association& a, DcmDataset& query, const std::string& what,
+                                     const std::string& label, bool limited,
+                                     OwnedList<QRResponse>& responses) {
+    a.scu.heard = Clock::now();
+    const OFCondition c = a.scu.sendFINDRequest(
+        a.context(UID_FINDStudyRootQueryRetrieveInformationModel, "searches (C-FIND)"), &query,
+        &responses.items);
+    if (c.bad())
+        a.fail(what, c);
+    std::vector<DcmDataset*> matches;
+    for (QRResponse* r : responses.items) {
+        const bool cancelled =
+            limited && r->m_status == STATUS_FIND_Cancel_MatchingTerminatedDueToCancelRequest;
+        if (!isPending(r->m_status) && r->m_status != STATUS_Success && !cancelled)
+            throw InputError("the archive " + label + " refused " + what + ": " +
+                             DU_cfindStatusString(r->m_status));
+        if (r->m_dataset && isPending(r->m_status))
+            matches.push_back(r->m_dataset);
+    }
+    return matches;
+}
 
 // The series of one study over an open association (a Study Root C-FIND context accepted),
 // by Series Number.
@@ -491,22 +497,11 @@ std::vector<SeriesInfo> seriesOn(Association& a, const std::string& label,
         query.putAndInsertOFStringArray(tag, "");
     OwnedList<QRResponse> responses;
     const std::string what = "the series search (C-FIND) of study " + studyUid;
-    a.scu.heard = Clock::now();
-    const OFCondition c = a.scu.sendFINDRequest(
-        a.context(UID_FINDStudyRootQueryRetrieveInformationModel, "searches (C-FIND)"), &query,
-        &responses.items);
-    if (c.bad())
-        a.fail(what, c);
     std::vector<SeriesInfo> series;
     int n = 0;
-    for (QRResponse* r : responses.items) {
-        if (!isPending(r->m_status) && r->m_status != STATUS_Success)
-            throw InputError("the archive " + label + " refused " + what + ": " +
-                             DU_cfindStatusString(r->m_status));
-        if (!r->m_dataset || !isPending(r->m_status))
-            continue;
-        const Match m(r->m_dataset, "the archive " + label + " answered " + what + " with series " +
-                                        std::to_string(++n));
+    for (DcmDataset* match : findMatches(a, query, what, label, false, responses)) {
+        const Match m(match, "the archive " + label + " answered " + what + " with series " +
+                                 std::to_string(++n));
         SeriesInfo s;
         s.seriesUid = m.uid(DCM_SeriesInstanceUID, "Series Instance UID");
         s.modality = m.text(DCM_Modality, "Modality");
@@ -518,9 +513,7 @@ std::vector<SeriesInfo> seriesOn(Association& a, const std::string& label,
         if (!s.seriesUid.empty())
             series.push_back(std::move(s));
     }
-    std::sort(series.begin(), series.end(), [](const SeriesInfo& x, const SeriesInfo& y) {
-        return x.number.value_or(1 << 30) < y.number.value_or(1 << 30);
-    });
+    sortBySeriesNumber(series);
     return series;
 }
 
@@ -563,22 +556,14 @@ FindResult DicomArchive::findStudies(const FindKeys& keys, int limit) const {
         a.scu.findLimit = limit;
         a.open();
         OwnedList<QRResponse> responses;
-        const OFCondition c = a.scu.sendFINDRequest(
-            a.context(UID_FINDStudyRootQueryRetrieveInformationModel, "searches (C-FIND)"), &query,
-            &responses.items);
-        if (c.bad())
-            a.fail("the study search (C-FIND)", c);
         int n = 0;
-        for (QRResponse* r : responses.items) {
-            if (!isPending(r->m_status) && r->m_status != STATUS_Success &&
-                r->m_status != STATUS_FIND_Cancel_MatchingTerminatedDueToCancelRequest)
-                throw InputError("the archive " + label +
-                                 " refused the study search: " + DU_cfindStatusString(r->m_status));
-            if (!r->m_dataset || !isPending(r->m_status) || n == limit)
-                continue;
-            const Match m(r->m_dataset, "the archive " + label +
-                                            " answered the study search (C-FIND) with study " +
-                                            std::to_string(++n));
+        for (DcmDataset* match :
+             findMatches(a, query, "the study search (C-FIND)", label, true, responses)) {
+            if (n == limit)
+                break;
+            const Match m(match, "the archive " + label +
+                                     " answered the study search (C-FIND) with study " +
+                                     std::to_string(++n));
             StudyInfo s;
             s.studyUid = m.uid(DCM_StudyInstanceUID, "Study Instance UID");
             s.patientId = m.text(DCM_PatientID, "Patient ID");
@@ -588,8 +573,8 @@ FindResult DicomArchive::findStudies(const FindKeys& keys, int limit) const {
             s.description = m.text(DCM_StudyDescription, "Study Description");
             for (const std::string& x :
                  splitBackslash(m.text(DCM_ModalitiesInStudy, "Modalities in Study")))
-                if (!trimmed(x).empty())
-                    s.modalities.push_back(trimmed(x));
+                if (!trim(x, kDicomPadding).empty())
+                    s.modalities.push_back(trim(x, kDicomPadding));
             if (!s.studyUid.empty())
                 found.studies.push_back(std::move(s));
         }
@@ -644,7 +629,7 @@ std::vector<SeriesInfo> DicomArchive::findSeries(const std::string& studyUid) co
 }
 
 Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string& seriesUid,
-                                 const std::string& folder, const Progress& progress) const {
+                                 const std::string& folder, const InstanceProgress& progress) const {
     const bool move = settings_.movePort > 0;
     const char* model = move ? UID_MOVEStudyRootQueryRetrieveInformationModel
                              : UID_GETStudyRootQueryRetrieveInformationModel;
@@ -788,8 +773,8 @@ std::string DicomArchive::store(const std::string& file) const {
     if (ff.loadFile(file.c_str()).bad())
         throw InputError(file + ": not a DICOM file that can be sent");
     DcmDataset* ds = ff.getDataset();
-    const std::string sopClass = getString(ds, DCM_SOPClassUID);
-    std::string sop = getString(ds, DCM_SOPInstanceUID);
+    const std::string sopClass = dicomString(ds, DCM_SOPClassUID);
+    std::string sop = dicomString(ds, DCM_SOPInstanceUID);
     if (sopClass.empty() || sop.empty())
         throw InputError(file + ": has no SOP Class or SOP Instance UID to send it with");
     OFList<OFString> syntaxes;

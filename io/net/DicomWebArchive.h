@@ -19,25 +19,12 @@
 
 #include "io/net/Archive.h"
 #include "io/net/DicomNode.h"
+#include "io/net/Urls.h"
 
 namespace clearview::io::net {
 
 // The least rate of an answer once the timeout has passed, bytes a second.
 constexpr double kMinBytesPerSecond = 16 * 1024;
-
-// A DICOMweb service root as the user gives it: http:// or https://, a host, then an optional
-// port and path; returned without a trailing slash. Throws UsageError naming `option` otherwise
-// (the URL in it with its credentials masked).
-std::string checkDicomWebUrl(const std::string& url, const std::string& option = "--dicomweb");
-
-// The URL as messages, logs and views show it: a password in it (http://user:pass@host) as
-// "***", and credentials without a user name ("http://token@host") too.
-std::string maskedUrl(const std::string& url);
-
-// Why a redirect from `from` to `location` (absolute or relative to `from`) is not followed: to
-// another host, from https to http, or to something that is no http(s) URL. Empty when it may
-// be followed.
-std::string redirectProblem(const std::string& from, const std::string& location);
 
 class DicomWebArchive : public Archive {
   public:
@@ -63,7 +50,7 @@ class DicomWebArchive : public Archive {
     // more), each of that study (and series); `progress` hears of each written. Cancelling
     // aborts the transfer.
     Retrieved retrieve(const std::string& studyUid, const std::string& seriesUid,
-                       const std::string& folder, const Progress& progress = {}) const override;
+                       const std::string& folder, const InstanceProgress& progress = {}) const override;
     // STOW-RS of the file to /studies. Returns its SOP Instance UID; throws InputError when the
     // service lists it as failed, or does not list it as stored.
     std::string store(const std::string& file) const override;

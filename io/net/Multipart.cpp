@@ -5,24 +5,12 @@
 #include <utility>
 
 #include "core/Error.h"
+#include "core/Text.h"
 #include "io/net/Archive.h"
 
 namespace clearview::io::net {
 
 namespace {
-
-std::string lower(std::string s) {
-    for (char& c : s)
-        c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
-std::string trim(const std::string& s) {
-    const auto first = s.find_first_not_of(" \t");
-    if (first == std::string::npos)
-        return {};
-    return s.substr(first, s.find_last_not_of(" \t") - first + 1);
-}
 
 constexpr std::size_t kMaxHeaders = 64 * 1024;
 // Text before the first boundary and after the last: a body of parts has little (RFC 2046 5.1.1

@@ -902,7 +902,7 @@ std::vector<StoredStudyEntry> StudyStore::studies() const {
     return out;
 }
 
-ImportResult StudyStore::importFolder(const std::string& folder, const Progress& progress) {
+ImportResult StudyStore::importFolder(const std::string& folder, const InstanceProgress& progress) {
     const fs::path source = fs::absolute(folder).lexically_normal();
     std::error_code ec;
     if (!fs::is_directory(source, ec))

@@ -129,7 +129,7 @@ class StudyStore {
     // DICOM instance, or holds a damaged one (naming it: its study is not imported, nor any
     // after it), OutputError when the store cannot be written, Cancelled when `progress` said so
     // (the studies committed before stay, the one under way is abandoned).
-    ImportResult importFolder(const std::string& folder, const Progress& progress = {});
+    ImportResult importFolder(const std::string& folder, const InstanceProgress& progress = {});
 
     StoreCounts counts() const;
     // Every file the index names (absolute paths).

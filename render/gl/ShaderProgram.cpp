@@ -1,10 +1,10 @@
 #include "render/gl/ShaderProgram.h"
 
 #include <chrono>
-#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <mutex>
 #include <regex>
 #include <sstream>
 
@@ -18,11 +18,19 @@ namespace clearview::render::gl {
 
 namespace {
 
+std::mutex folderMutex;
+std::string shaderFolder;  // setShaderFolder()
+
 std::string readShaderFile(const std::string& path) {
-    if (const char* dir = std::getenv("CLEARVIEW_SHADER_DIR"); dir && *dir) {
-        std::ifstream f(std::string(dir) + "/" + path);
+    std::string folder;
+    {
+        std::lock_guard<std::mutex> lock(folderMutex);
+        folder = shaderFolder;
+    }
+    if (!folder.empty()) {
+        std::ifstream f(folder + "/" + path);
         if (!f)
-            throw GraphicsError("shader " + path + " not found in CLEARVIEW_SHADER_DIR=" + dir);
+            throw GraphicsError("shader " + path + " not found in the shader folder " + folder);
         return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
     }
     const embedded::File* f = embedded::shaders().find(path);
@@ -32,6 +40,11 @@ std::string readShaderFile(const std::string& path) {
 }
 
 }  // namespace
+
+void setShaderFolder(const std::string& folder) {
+    std::lock_guard<std::mutex> lock(folderMutex);
+    shaderFolder = folder;
+}
 
 PreprocessedSource preprocessShader(const std::string& path, const std::string& defines) {
     return preprocessShaderText(path, readShaderFile(path), defines);

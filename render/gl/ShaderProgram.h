@@ -1,6 +1,7 @@
 // GLSL programs built from the files in shaders/ (embedded at build time), with a tiny #include
-// step. Compile errors name the original file and line. Setting CLEARVIEW_SHADER_DIR to a source
-// tree's shaders/ folder reads the files from there instead (edit and reload while developing).
+// step. Compile errors name the original file and line. The application may point render at a
+// source tree's shaders/ folder to read the files from there instead (edit and reload while
+// developing: CLEARVIEW_SHADER_DIR, app/common/RenderSetup.h).
 // A program linked before, from the same sources under the same driver, is taken from the
 // program-binary cache on disk (ProgramCache.h) instead of being compiled again.
 #pragma once
@@ -17,6 +18,9 @@
 #include "render/gl/GlObjects.h"
 
 namespace clearview::render::gl {
+
+// The folder the GLSL files are read from; empty (the default): the copies embedded at build time.
+void setShaderFolder(const std::string& folder);
 
 // Shader source with includes resolved and #line directives that map back to `files`.
 struct PreprocessedSource {

@@ -43,6 +43,8 @@
 
 #include "GuiTestMain.h"
 #include "app/gui/ArchiveDialog.h"
+#include "app/gui/ArchiveTransfers.h"
+#include "app/gui/NodeEditor.h"
 #include "app/gui/ArchiveNodes.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/SegmentEditor.h"

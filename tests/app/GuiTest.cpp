@@ -43,6 +43,7 @@
 #include "GuiTestMain.h"
 #include "app/common/PngFile.h"
 #include "app/common/Presets.h"
+#include "app/common/RenderSetup.h"
 #include "app/common/Session.h"
 #include "app/common/SettingsSchema.h"
 #include "app/gui/BackgroundTask.h"
@@ -1516,11 +1517,13 @@ TEST(GuiGraphics, ShaderThatDoesNotBuildShowsDialogNotABlackView) {
         f << "this is not GLSL;\n";
     }
     qputenv("CLEARVIEW_SHADER_DIR", QByteArray::fromStdString(copy.string()));
+    setUpRender();  // as the program does at start: the shaders from that folder
     MainWindow window;
     window.resize(600, 400);
     window.show();
     ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
     qunsetenv("CLEARVIEW_SHADER_DIR");
+    setUpRender();
     ASSERT_TRUE(
         QTest::qWaitFor([&] { return !window.viewport()->graphicsError().isEmpty(); }, 20000));
     EXPECT_NE(window.viewport()->graphicsError().toStdString().find("composite.frag:"),

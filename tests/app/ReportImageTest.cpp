@@ -22,6 +22,7 @@
 #include "app/common/Annotations.h"
 #include "app/common/Movie.h"
 #include "app/common/PngFile.h"
+#include "app/common/Presets.h"
 #include "app/common/Study.h"
 #include "render/Camera.h"
 #include "support/DicomChecks.h"
@@ -67,7 +68,7 @@ Volume phantom() {
 }
 
 render::ViewSettings view() {
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.hasFocusPoint = true;
     s.focusPoint = {100, 100, 100};
     s.radiusMm = 40;

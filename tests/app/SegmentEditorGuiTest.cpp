@@ -44,6 +44,8 @@
 #include "app/common/LayerData.h"
 #include "app/common/MadeSegments.h"
 #include "app/gui/ArchiveDialog.h"
+#include "app/gui/ArchiveTransfers.h"
+#include "app/gui/NodeEditor.h"
 #include "app/gui/ArchiveNodes.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"

@@ -30,7 +30,7 @@
 #include "app/common/Study.h"
 #include "io/DicomSeg.h"
 #include "io/DicomSeries.h"
-#include "io/ImageHeaders.h"
+#include "io/NiftiHeader.h"
 #include "io/MeshReader.h"
 #include "io/VolumeReaders.h"
 #include "io/VoxelData.h"

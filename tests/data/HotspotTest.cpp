@@ -10,6 +10,7 @@
 #include "../gl/GlTestEnvironment.h"
 #include "app/common/LayerData.h"
 #include "app/common/PngFile.h"
+#include "app/common/Presets.h"
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
 #include "render/OffscreenTarget.h"
@@ -105,7 +106,7 @@ TEST(HotspotOnRealBodies, FollowsTheCursorWithTheDefaults) {
     for (Body b : bodies) {
         b.request.removeTable = true;  // the table and the head holder are no context to clear
         const app::Study study = app::loadStudy(b.request);
-        render::ViewSettings s = render::skinBonePreset();
+        render::ViewSettings s = app::skinBonePreset();
         s.layers[1].isoHu = app::defaultBoneIso(study.volume);
         s.radiusMm = 40;
         s.camera.view = b.view;
@@ -157,7 +158,7 @@ TEST(ResolutionIndependence, CurvatureKeepsTheSameContextAtEverySize) {
     app::StudyRequest head;
     head.sample = "head";
     const app::Study study = app::loadStudy(app::resolveSample(head));
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.hasFocusPoint = true;
     s.radiusMm = 45;
     {
@@ -195,7 +196,7 @@ TEST(ThickSlices, TheBellyOfTheAbdomenLosesItsTerraces) {
     app::StudyRequest abdomen;
     abdomen.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
     const app::Study study = app::loadStudy(abdomen);
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.debugView = render::DebugView::Curvature;
     auto bellyCurvature = [&](bool smooth) {
         s.smoothThickSlices = smooth;
@@ -227,7 +228,7 @@ TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
     app::StudyRequest request;
     request.sample = "abdomen";
     const app::Study study = app::loadStudy(request);
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.layers.resize(1);  // the skin
     render::Layer liver;
     liver.role = render::LayerRole::Focus;

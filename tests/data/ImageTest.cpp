@@ -4,6 +4,7 @@
 
 #include "../gl/GlTestEnvironment.h"
 #include "app/common/LayerData.h"
+#include "app/common/Presets.h"
 #include "app/common/Study.h"
 #include "io/VolumeReaders.h"
 #include "render/OffscreenTarget.h"
@@ -27,7 +28,7 @@ TEST(ImageBaseline, HeadsqSkinAndBoneWithHotspot) {
     REQUIRE_SHARED_DATA();
     REQUIRE_GL();
     const Volume v = io::readVolumeFile(test::sharedData("volumes/headsq/quarter.nhdr"));
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.layers[0].isoHu = 500;  // headsq holds raw scanner values, not HU
     s.layers[1].isoHu = 1150;
     s.camera.view = render::ViewDirection::Posterior;
@@ -43,7 +44,7 @@ TEST(ImageBaseline, HeadsqCurvatureDebugView) {
     REQUIRE_SHARED_DATA();
     REQUIRE_GL();
     const Volume v = io::readVolumeFile(test::sharedData("volumes/headsq/quarter.nhdr"));
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.layers[0].isoHu = 500;
     s.layers[1].isoHu = 1150;
     s.debugView = render::DebugView::Curvature;
@@ -90,7 +91,7 @@ TEST(ImageBaseline, HeadSampleSkinBonePreset) {
     REQUIRE_SHARED_DATA();
     REQUIRE_GL();
     const app::Study study = app::loadStudy(app::StudyRequest{});
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.radiusMm = 0.15 * study.volume.grid.diagonalMm();
     const std::string failure = test::matchesBaseline(renderStudy(study, s, 320, 240, 160, 120),
                                                       "head-skin-bone", 3, 0.005);
@@ -100,7 +101,7 @@ TEST(ImageBaseline, HeadSampleSkinBonePreset) {
 TEST(ImageBaseline, AbdomenOrgansAsFocus) {
     REQUIRE_GL();
     const app::Study study = app::loadStudy(app::StudyRequest{"", "", "", "", "", "abdomen"});
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.layers = {s.layers[0], layer("segment:liver", render::LayerRole::Focus),
                 layer("segment:spleen", render::LayerRole::Focus),
                 layer("segment:kidney_left+kidney_right", render::LayerRole::Focus)};
@@ -114,7 +115,7 @@ TEST(ImageBaseline, AbdomenOrgansAsFocus) {
 TEST(ImageBaseline, AbdomenSoftTissueVolumeOverBone) {
     REQUIRE_GL();
     const app::Study study = app::loadStudy(app::StudyRequest{"", "", "", "", "", "abdomen"});
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.layers = {layer("volume:ct-soft-tissue", render::LayerRole::Context), s.layers[1]};
     s.layers[1].isoHu = 200;
     s.radiusMm = 150;

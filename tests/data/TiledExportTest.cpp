@@ -10,6 +10,7 @@
 #include "app/common/Export.h"
 #include "app/common/LayerData.h"
 #include "app/common/PngFile.h"
+#include "app/common/Presets.h"
 #include "app/common/Study.h"
 #include "core/Error.h"
 #include "render/OffscreenTarget.h"
@@ -63,7 +64,7 @@ std::pair<long, int> difference(const render::RgbaImage& a, const render::RgbaIm
 
 Scene abdomen() {
     Scene scene{app::loadStudy(app::StudyRequest{"", "", "", "", "", "abdomen"}),
-                render::skinBonePreset()};
+                app::skinBonePreset()};
     scene.view.radiusMm = 60;
     scene.view.border = 1;  // a strong ring: its slope comes from 2x2 quads across tile seams
     return scene;

@@ -26,12 +26,13 @@ if(CLEARVIEW_FUZZ)
     find_package(DCMTK REQUIRED CONFIG)
     find_package(ZLIB REQUIRED)
     add_library(cv_fuzz_sources STATIC
-        ${CMAKE_SOURCE_DIR}/io/NrrdReader.cpp ${CMAKE_SOURCE_DIR}/io/ImageHeaders.cpp
+        ${CMAKE_SOURCE_DIR}/io/NrrdReader.cpp ${CMAKE_SOURCE_DIR}/io/ImageHeaders.cpp ${CMAKE_SOURCE_DIR}/io/NiftiHeader.cpp
+        ${CMAKE_SOURCE_DIR}/io/MetaImageHeader.cpp ${CMAKE_SOURCE_DIR}/io/VtiHeader.cpp ${CMAKE_SOURCE_DIR}/io/Base64.cpp
         ${CMAKE_SOURCE_DIR}/io/VoxelData.cpp ${CMAKE_SOURCE_DIR}/io/LabelValues.cpp
         ${CMAKE_SOURCE_DIR}/io/SliceGeometry.cpp ${CMAKE_SOURCE_DIR}/io/DicomHeaders.cpp
-        ${CMAKE_SOURCE_DIR}/io/DicomProbe.cpp ${CMAKE_SOURCE_DIR}/io/LibraryLogs.cpp
+        ${CMAKE_SOURCE_DIR}/io/DicomProbe.cpp ${CMAKE_SOURCE_DIR}/io/LibraryLogs.cpp ${CMAKE_SOURCE_DIR}/io/DicomText.cpp
         ${CMAKE_SOURCE_DIR}/io/DicomSeg.cpp ${CMAKE_SOURCE_DIR}/io/SlicerSegments.cpp
-        ${CMAKE_SOURCE_DIR}/io/MeshFormats.cpp ${CMAKE_SOURCE_DIR}/core/BoundedFile.cpp
+        ${CMAKE_SOURCE_DIR}/io/MeshFormats.cpp ${CMAKE_SOURCE_DIR}/core/BoundedFile.cpp ${CMAKE_SOURCE_DIR}/core/Text.cpp
         ${CMAKE_SOURCE_DIR}/core/AtomicFile.cpp ${CMAKE_SOURCE_DIR}/core/FreshMemory.cpp
         ${CMAKE_SOURCE_DIR}/app/common/Session.cpp ${CMAKE_SOURCE_DIR}/app/common/SettingsSchema.cpp
         ${CMAKE_SOURCE_DIR}/app/common/TransferFunctions.cpp

@@ -1,4 +1,4 @@
-// libFuzzer target: our NIfTI-1, MetaImage and VTK XML image header parsers (io/ImageHeaders.h)
+// libFuzzer target: our NIfTI-1, MetaImage and VTK XML image header parsers (io/NiftiHeader.h, io/MetaImageHeader.h, io/VtiHeader.h)
 // and, for images of at most 65536 values, the voxel decoder (io/VoxelData.h) on the input's own
 // bytes: raw, zlib/gzip and base64 data, block headers, data that end early. Any input must
 // parse and decode, or throw clearview::InputError.
@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "io/ImageHeaders.h"
+#include "io/MetaImageHeader.h"
+#include "io/NiftiHeader.h"
+#include "io/VtiHeader.h"
 #include "io/VoxelData.h"
 #include "core/Error.h"
 

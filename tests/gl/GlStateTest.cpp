@@ -18,6 +18,7 @@
 #include "render/gl/GlObjects.h"
 #include "render/gl/ShaderConstants.h"
 #include "render/gl/ShaderProgram.h"
+#include "support/Fixtures.h"
 
 namespace clearview::test {
 namespace {
@@ -222,7 +223,7 @@ class RendererGlState : public ::testing::Test {
     // Every pass: a volume context over a CT skin, the CT's bone and a mesh as focus, distance
     // importance (the proximity pass), a crop box and a clip plane, the hotspot.
     render::ViewSettings everything() const {
-        render::ViewSettings s = render::skinBonePreset();
+        render::ViewSettings s = test::skinAndBone();
         s.layers[1].isoHu = 350;
         render::Layer volume;
         volume.source = render::LayerSource::Volume;

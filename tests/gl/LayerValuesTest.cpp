@@ -12,6 +12,7 @@
 #include "core/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
+#include "support/Fixtures.h"
 #include "support/ImageCompare.h"
 #include "support/Messages.h"
 
@@ -33,7 +34,7 @@ class LayerValuesTest : public ::testing::Test {
 
     // A volume context over the phantom's inner sphere, through the transfer function `tf`.
     render::ViewSettings volumeOver(const std::string& tf) const {
-        render::ViewSettings s = render::skinBonePreset();
+        render::ViewSettings s = test::skinAndBone();
         s.layers[0].source = render::LayerSource::Volume;
         s.layers[0].transferFunction = tf;
         s.layers[1].isoHu = 350;

@@ -24,6 +24,7 @@
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
 #include "render/gl/ProgramCache.h"
+#include "support/Fixtures.h"
 
 namespace clearview {
 namespace {
@@ -97,7 +98,7 @@ class ProgramCacheTest : public ::testing::Test {
         render::Renderer renderer;
         renderer.setVolume(phantom.volume);
         renderer.setViewport(kW, kH);
-        render::ViewSettings s = render::skinBonePreset();
+        render::ViewSettings s = test::skinAndBone();
         s.layers[0].isoHu = -500;
         s.layers[1].isoHu = 350;
         s.hasFocusPoint = true;

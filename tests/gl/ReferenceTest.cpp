@@ -19,6 +19,7 @@
 #include "render/passes/LayerPlan.h"
 #include "segmentation/MeshIndicator.h"
 #include "segmentation/SmoothedIndicator.h"
+#include "support/Fixtures.h"
 #include "support/ImageCompare.h"
 
 namespace clearview::test {
@@ -100,7 +101,7 @@ class ReferenceTest : public ::testing::Test {
     }
 
     render::ViewSettings base() const {
-        render::ViewSettings s = render::skinBonePreset();
+        render::ViewSettings s = test::skinAndBone();
         s.layers[1].isoHu = 350;
         s.emptySpaceSkipping = false;  // the reference marches every step
         s.camera.azimuthDeg = 25;

@@ -12,6 +12,7 @@
 #include "render/Renderer.h"
 #include "render/ScreenScale.h"
 #include "render/Stages.h"
+#include "support/Fixtures.h"
 
 namespace clearview::test {
 namespace {
@@ -19,7 +20,7 @@ namespace {
 constexpr int kW = 160, kH = 120;
 
 render::ViewSettings phantomSettings() {
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = test::skinAndBone();
     s.layers[1].isoHu = 350;  // the inner sphere of the phantom
     s.radiusMm = 10;
     return s;
@@ -294,7 +295,7 @@ TEST_F(RendererTest, OccupancyProxiesLeaveEveryHitTheSameBits) {
         r.setVolume(proxyPhantom(gap));
         r.setViewport(w, h);
         render::OffscreenTarget out(w, h);
-        render::ViewSettings s = render::skinBonePreset();
+        render::ViewSettings s = test::skinAndBone();
         s.layers[1].isoHu = 500;
         struct View {
             double azimuth, elevation, zoom;

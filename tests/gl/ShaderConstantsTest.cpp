@@ -21,6 +21,7 @@
 #include "render/gl/ShaderConstants.h"
 #include "render/gl/ShaderProgram.h"
 #include "render/passes/LayerPlan.h"
+#include "support/Fixtures.h"
 
 namespace clearview::test {
 namespace {
@@ -72,7 +73,7 @@ TEST(ShaderConstants, TheShadersSeeTheCppValues) {
         "    else if (p.x == 4) oResult = vec4(CV_SHADER_BONE, CV_SHADER_DIFFUSE, CV_SHADER_GOOCH, "
         "CV_IMPORTANCE_CURVATURE);\n"
         "    else oResult = vec4(CV_IMPORTANCE_DISTANCE, CV_IMPORTANCE_VIEW_DISTANCE, 0, 0);";
-    const render::LayerPlan plan = render::planLayers(render::skinBonePreset());
+    const render::LayerPlan plan = render::planLayers(test::skinAndBone());
     const std::vector<float> v = runProgram(libs, main, 6, render::shaderDefines(plan));
     const std::vector<float> expected = {float(gl::kMaxLayers),
                                          float(gl::kMaxFields),
@@ -111,7 +112,7 @@ TEST(ShaderConstants, TheShadersSeeTheCppValues) {
 
 TEST(ShaderConstants, ThePassesWriteThroughTheCppImageUnits) {
     REQUIRE_GL();
-    const std::string plan = render::shaderDefines(render::planLayers(render::skinBonePreset()));
+    const std::string plan = render::shaderDefines(render::planLayers(test::skinAndBone()));
     struct Image {
         const char* shader;
         std::string defines;
@@ -326,7 +327,7 @@ TEST(ShaderProgram, NoPassSetsAUniformItsShadersLack) {
         r.setTransferFunction(tf.name, tf);
         r.setViewport(64, 48);
         render::OffscreenTarget target(64, 48);
-        render::ViewSettings s = render::skinBonePreset();
+        render::ViewSettings s = test::skinAndBone();
         render::Layer volume, mesh;
         volume.source = render::LayerSource::Volume;
         volume.transferFunction = tf.name;

@@ -6,7 +6,7 @@ set -euo pipefail
 src=$(cd "$(dirname "$0")/../.." && pwd)
 copy=$(mktemp -d)
 trap 'rm -rf "$copy"' EXIT
-cp -r "$src/io" "$src/segmentation" "$src/render" "$src/app" "$copy/"
+cp -r "$src/core" "$src/io" "$src/segmentation" "$src/render" "$src/app" "$copy/"
 bash "$src/scripts/check-layers.sh" "$copy" >/dev/null
 echo '#include "app/common/Session.h"' >> "$copy/render/Camera.h"
 if out=$(bash "$src/scripts/check-layers.sh" "$copy"); then

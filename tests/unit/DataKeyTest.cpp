@@ -4,6 +4,7 @@
 #include <map>
 
 #include "core/Error.h"
+#include "app/common/Presets.h"
 #include "render/DataKey.h"
 #include "render/ViewSettings.h"
 
@@ -52,9 +53,9 @@ TEST(DataKey, SpecOfAnUnnamedSegmentLayerListsItsValues) {
     render::Layer l;
     l.source = render::LayerSource::Segment;
     l.segments = {3, 5};
-    EXPECT_EQ(l.spec(), "segment:3+5");
+    EXPECT_EQ(app::layerSpec(l), "segment:3+5");
     l.name = "liver";
-    EXPECT_EQ(l.spec(), "segment:liver");
+    EXPECT_EQ(app::layerSpec(l), "segment:liver");
 }
 
 }  // namespace

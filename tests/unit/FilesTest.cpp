@@ -13,6 +13,7 @@
 #include "../support/Messages.h"
 #include "app/common/OutputPolicy.h"
 #include "app/common/PngFile.h"
+#include "app/common/Presets.h"
 #include "io/NrrdReader.h"
 #include "core/AtomicFile.h"
 #include "core/Error.h"
@@ -344,7 +345,7 @@ TEST(OutputPolicy, RunInputsProtectEveryFileReadButNotAVolumesFolder) {
     app::StudyRequest r;
     r.volumeFile = (d / "ct.mhd").string();
     r.labelNames = (d / "names.tsv").string();
-    render::ViewSettings v = render::skinBonePreset();
+    render::ViewSettings v = app::skinBonePreset();
     render::Layer tf;
     tf.source = render::LayerSource::Volume;
     tf.transferFunction = (d / "tf.json").string();

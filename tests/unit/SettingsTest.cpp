@@ -16,6 +16,7 @@
 #include "app/common/Session.h"
 #include "app/common/SettingsSchema.h"
 #include "core/Error.h"
+#include "core/Text.h"
 #include "render/Camera.h"
 #include "render/Stages.h"
 
@@ -29,7 +30,7 @@ namespace fs = std::filesystem;
 using test::messageOf;
 
 TEST(Stages, HotspotRadiusWeightBorderAreCompositeOnly) {
-    const ViewSettings a = render::skinBonePreset();
+    const ViewSettings a = app::skinBonePreset();
     ViewSettings b = a;
     b.hasFocusPoint = true;
     b.focusPoint = {1, 2, 3};
@@ -43,7 +44,7 @@ TEST(Stages, HotspotRadiusWeightBorderAreCompositeOnly) {
 }
 
 TEST(Stages, ShadersLightAndImportanceReshadeWithoutReextracting) {
-    const ViewSettings a = render::skinBonePreset();
+    const ViewSettings a = app::skinBonePreset();
     const unsigned shade = render::kStageShade | render::kStageComposite;
     ViewSettings b = a;
     b.layers[0].shader = render::SurfaceShader::Diffuse;
@@ -65,7 +66,7 @@ TEST(Stages, ShadersLightAndImportanceReshadeWithoutReextracting) {
 }
 
 TEST(Stages, CameraAndLayerDefinitionsReextract) {
-    const ViewSettings a = render::skinBonePreset();
+    const ViewSettings a = app::skinBonePreset();
     ViewSettings b = a;
     b.camera.zoom = 2;
     EXPECT_EQ(render::invalidatedStages(a, b), render::kStageAll);
@@ -81,14 +82,14 @@ TEST(Stages, CameraAndLayerDefinitionsReextract) {
 }
 
 TEST(Stages, NoChangeNoWork) {
-    const ViewSettings a = render::skinBonePreset();
+    const ViewSettings a = app::skinBonePreset();
     EXPECT_EQ(render::invalidatedStages(a, a), render::kStageNone);
 }
 
 // The contract, but for the bone: 200 HU, where a real sternum's thin cortex closes
 // (docs/RENDERING.md, 10.1).
 TEST(Settings, SkinBonePresetMatchesSpec) {
-    const ViewSettings s = render::skinBonePreset();
+    const ViewSettings s = app::skinBonePreset();
     ASSERT_EQ(s.layers.size(), 2u);
     EXPECT_EQ(s.layers[0].role, render::LayerRole::Context);
     EXPECT_EQ(s.layers[0].isoHu, -500);
@@ -171,7 +172,7 @@ TEST(CliOptions, ParsesLayersHotspotAndView) {
 
 TEST(CliOptions, DefaultsToTheSkinBonePreset) {
     const app::CliOptions o = app::parseCommandLine(args({"--out", "x.png"}));
-    EXPECT_EQ(o.view.layers, render::skinBonePreset().layers);
+    EXPECT_EQ(o.view.layers, app::skinBonePreset().layers);
     EXPECT_EQ(o.width, 800);
     EXPECT_EQ(o.height, 600);
     EXPECT_TRUE(o.study.dicomFolder.empty());
@@ -180,18 +181,18 @@ TEST(CliOptions, DefaultsToTheSkinBonePreset) {
 // A lone --focus keeps the default context (the skin), a lone --context the default focus (the
 // bone), each still marked default so the study's fitted levels replace its iso-value.
 TEST(CliOptions, ALoneLayerKeepsTheOtherDefault) {
-    const auto preset = render::skinBonePreset().layers;
+    const auto preset = app::skinBonePreset().layers;
     const app::CliOptions focus =
         app::parseCommandLine(args({"--focus", "segment:liver", "--out", "x.png"}));
     ASSERT_EQ(focus.view.layers.size(), 2u);
     EXPECT_EQ(focus.view.layers[0], preset[0]);
-    EXPECT_EQ(focus.view.layers[1].spec(), "segment:liver");
+    EXPECT_EQ(app::layerSpec(focus.view.layers[1]), "segment:liver");
     EXPECT_EQ(focus.layerIsDefault, (std::vector<bool>{true, false}));
 
     const app::CliOptions context =
         app::parseCommandLine(args({"--context", "iso:-300", "--out", "x.png"}));
     ASSERT_EQ(context.view.layers.size(), 2u);
-    EXPECT_EQ(context.view.layers[0].spec(), "iso:-300");
+    EXPECT_EQ(app::layerSpec(context.view.layers[0]), "iso:-300");
     EXPECT_EQ(context.view.layers[1], preset[1]);
     EXPECT_EQ(context.layerIsDefault, (std::vector<bool>{false, true}));
 
@@ -319,8 +320,8 @@ TEST(SettingsSchema, EveryDefaultLiesInItsRange) {
     EXPECT_FALSE(app::inRange(app::Setting::DebugLayer, 1.5)) << "whole numbers only";
     EXPECT_EQ(app::allowedRange(app::Setting::Border), "values from 0 to 1");
     EXPECT_EQ(app::allowedRange(app::Setting::DebugLayer), "whole numbers from 0 to 15");
-    EXPECT_EQ(app::formatNumber(1e300), "1e+300");
-    EXPECT_EQ(app::formatNumber(-5), "-5");
+    EXPECT_EQ(formatNumber(1e300), "1e+300");
+    EXPECT_EQ(formatNumber(-5), "-5");
 }
 
 TEST(SettingsSchema, TheCliRefusesOutOfRangeValuesNamingTheOptionAndTheRange) {
@@ -510,10 +511,10 @@ TEST(SettingsSchema, EverySessionTheCliCanWriteReadsBack) {
 TEST(SettingsSchema, PresetsKeepTheirOwnKeysAndShareTheRanges) {
     const app::Study none;
     // The bundled presets load (the segment ones then ask for a label map, not about their keys).
-    EXPECT_NO_THROW(app::applyPreset("skin-bone", none, render::skinBonePreset()));
+    EXPECT_NO_THROW(app::applyPreset("skin-bone", none, app::skinBonePreset()));
     for (const char* id : {"organs", "vessels"}) {
         const std::string m =
-            messageOf([&] { app::applyPreset(id, none, render::skinBonePreset()); });
+            messageOf([&] { app::applyPreset(id, none, app::skinBonePreset()); });
         EXPECT_NE(m.find("no label map"), std::string::npos) << id << ": " << m;
     }
     const fs::path d =
@@ -523,15 +524,15 @@ TEST(SettingsSchema, PresetsKeepTheirOwnKeysAndShareTheRanges) {
     std::ofstream(d / "typo.json")
         << R"({"version": 1, "name": "mine", "focus_segment": ["liver"]})";
     EXPECT_NE(messageOf([&] {
-                  app::applyPreset((d / "weight.json").string(), none, render::skinBonePreset());
+                  app::applyPreset((d / "weight.json").string(), none, app::skinBonePreset());
               }).find("\"context_weight\" = -5 is out of range"),
               std::string::npos);
     EXPECT_NE(messageOf([&] {
-                  app::applyPreset((d / "typo.json").string(), none, render::skinBonePreset());
+                  app::applyPreset((d / "typo.json").string(), none, app::skinBonePreset());
               }).find("unknown key \"focus_segment\""),
               std::string::npos);
     // What Save View as Preset writes, Load Preset reads.
-    render::ViewSettings v = render::skinBonePreset();
+    render::ViewSettings v = app::skinBonePreset();
     v.contextWeight = 0;
     v.border = 1;
     v.hotspotShape = render::HotspotShape::Lens;
@@ -545,7 +546,7 @@ TEST(SettingsSchema, PresetsKeepTheirOwnKeysAndShareTheRanges) {
     v.smoothThickSlices = false;
     app::savePreset((d / "saved.json").string(), "saved", v, true);
     const render::ViewSettings back =
-        app::applyPreset((d / "saved.json").string(), none, render::skinBonePreset());
+        app::applyPreset((d / "saved.json").string(), none, app::skinBonePreset());
     EXPECT_EQ(back.contextWeight, 0);
     EXPECT_EQ(back.border, 1);
     EXPECT_EQ(back.hotspotShape, render::HotspotShape::Lens);
@@ -557,7 +558,7 @@ TEST(SettingsSchema, PresetsKeepTheirOwnKeysAndShareTheRanges) {
     EXPECT_EQ(back.lightAzimuthDeg, 15);
     EXPECT_FALSE(back.smoothThickSlices);
     // A preset that names none of them leaves the current view's own.
-    render::ViewSettings cropped = render::skinBonePreset();
+    render::ViewSettings cropped = app::skinBonePreset();
     cropped.cropLps = v.cropLps;
     EXPECT_EQ(app::applyPreset("skin-bone", none, cropped).cropLps, v.cropLps);
     fs::remove_all(d);
@@ -579,7 +580,7 @@ TEST(Session, AFifoOrADeviceIsRefusedAtOnce) {
               std::string::npos);
     // A preset file likewise (Load Preset...).
     const std::string p = messageOf(
-        [&] { app::applyPreset((d / "s.json").string(), app::Study{}, render::skinBonePreset()); });
+        [&] { app::applyPreset((d / "s.json").string(), app::Study{}, app::skinBonePreset()); });
     EXPECT_NE(p.find("s.json (the preset file): is a named pipe (FIFO)"), std::string::npos) << p;
     fs::remove_all(d);
 }
@@ -699,7 +700,7 @@ TEST(Schema, EverySettingRoundTripsThroughTheCliASessionAndAPreset) {
             const std::string path = (d / "walk.json").string();
             app::savePreset(path, "walk", changed.view, true);
             app::Session applied;
-            applied.view = app::applyPreset(path, app::Study{}, render::skinBonePreset());
+            applied.view = app::applyPreset(path, app::Study{}, app::skinBonePreset());
             EXPECT_EQ(r.get(applied), v) << "through a preset";
         }
 
@@ -729,7 +730,7 @@ TEST(Schema, EveryLayerSettingRoundTripsThroughASessionAndAPreset) {
         EXPECT_EQ(r.getLayer(back.view.layers[0]), v);
         app::savePreset((d / "walk.json").string(), "walk", changed.view, true);
         const render::ViewSettings applied =
-            app::applyPreset((d / "walk.json").string(), app::Study{}, render::skinBonePreset());
+            app::applyPreset((d / "walk.json").string(), app::Study{}, app::skinBonePreset());
         EXPECT_EQ(r.getLayer(applied.layers.at(0)), v) << "through a preset";
         EXPECT_EQ(render::invalidatedStages(app::Session{}.view, changed.view), stagesOfRow(r));
     }
@@ -836,7 +837,7 @@ TEST(Schema, UnknownKeysAreRefusedNamingTheKeyAndTheFile) {
         EXPECT_EQ(m.rfind(path + ": ", 0), 0u) << m;
         EXPECT_NE(m.find(says), std::string::npos) << m;
         const std::string p =
-            messageOf([&] { app::applyPreset(path, app::Study{}, render::skinBonePreset()); });
+            messageOf([&] { app::applyPreset(path, app::Study{}, app::skinBonePreset()); });
         EXPECT_EQ(p.rfind(path + ": ", 0), 0u) << p;
         EXPECT_NE(p.find(says), std::string::npos) << p;
     }
@@ -874,7 +875,7 @@ TEST(Schema, EveryViewFieldHasItsStageAndARow) {
         EXPECT_TRUE(named) << fields[i].name << ": no row of the settings schema changes it";
     }
     // The one rule beyond the rows: with the cut at the hotspot, moving it re-extracts.
-    render::ViewSettings a = render::skinBonePreset(), b = a;
+    render::ViewSettings a = app::skinBonePreset(), b = a;
     a.clipAtHotspot = b.clipAtHotspot = true;
     b.hasFocusPoint = true;
     EXPECT_EQ(render::invalidatedStages(a, b), render::kStageAll);
@@ -1026,7 +1027,6 @@ TEST(SessionVersion, AVersionOneFileFromBeforeLaterSettingsOpensAsItWasSaved) {
 }
 
 TEST(SessionVersion, ANewerOrAMissingVersionIsRefusedSayingSo) {
-    EXPECT_EQ(app::Session::kVersion, render::ViewSettings::kVersion);
     const std::string newer =
         messageOfSession(nlohmann::json{{"version", app::Session::kVersion + 1}});
     EXPECT_NE(

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "app/common/StudyDefaults.h"
+#include "app/common/Presets.h"
 #include "render/ViewSettings.h"
 
 namespace clearview {
@@ -43,7 +44,7 @@ TEST(StudyDefaults, LevelsFollowValuesThatAreNotHu) {
     EXPECT_EQ(app::defaultSkinIso(v), 66);
     // 300 HU is 165.5 here: the five voxels at 2000 are bone, so bone goes at 200 HU, 153.
     EXPECT_EQ(app::defaultBoneIso(v), 153);
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.layers[1].isoHu = 250;  // the user's: kept
     app::fitDefaultLayersToStudy(s, v, {true, false});
     EXPECT_EQ(s.layers[0].isoHu, 66);
