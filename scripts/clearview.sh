@@ -3,7 +3,8 @@
 #   bash scripts/clearview.sh demo   install what is missing, build, open the bundled head CT
 #                                    (the window with a display, else a ClearView PNG)
 #   bash scripts/clearview.sh test   install what is missing, check the C++ layout
-#                                    (scripts/format.sh --check), build, run the whole test suite
+#                                    (scripts/format.sh --check), build, run the whole test suite,
+#                                    then the sanitizer and tidy checks (scripts/ci-checks.sh)
 # With CI=true the build treats warnings as errors.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,10 +32,13 @@ install_missing() {
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+# build PRESET [TARGET...]: the whole tree, or only the targets named (the demo builds the two
+# programs it runs, not the test suite).
 build() {
     local preset=$1
+    shift
     cmake --preset "$preset" >/dev/null
-    cmake --build --preset "$preset" -j "$(nproc)"
+    cmake --build --preset "$preset" -j "$(nproc)" ${1:+--target "$@"}
 }
 
 preset=release
@@ -43,7 +47,7 @@ preset=release
 case "${1:-}" in
     demo)
         install_missing
-        build "$preset"
+        build "$preset" clearview clearview-render
         bin="build/$preset/app"
         if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
             exec "$bin/gui/clearview"
@@ -57,6 +61,7 @@ case "${1:-}" in
         bash scripts/format.sh --check
         build "$preset"
         ctest --preset "$preset"
+        bash scripts/ci-checks.sh
         ;;
     *)
         echo "usage: bash scripts/clearview.sh demo|test" >&2

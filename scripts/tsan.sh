@@ -13,5 +13,5 @@ TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/th
     build/tsan/tests/cv_thread_tests
 # The Segment Editor's rules on two threads, every loop split (tests/unit/SegmentEditingTest.cpp).
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-    build/tsan/tests/cv_unit_tests --gtest_filter='Threads/SegmentEditing.*/1'
+    build/tsan/tests/cv_base_tests --gtest_filter='Threads/SegmentEditing.*/1'
 echo "tsan: no data race in the loading tests and the Segment Editor's rules"

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The checks CI runs after the test suite (docs/TESTING.md, "CI"), sized for its 2 cores:
+#   1. the base layers' tests (cv_base_tests: core and segmentation, our own loops over voxels)
+#      built with AddressSanitizer and UBSan, and run;
+#   2. clang-tidy (.clang-tidy, every finding an error) over the base layers' sources, core/
+#      and segmentation/, as the tidy preset compiles them.
+# The whole tree goes through tidy with `cmake --preset tidy && cmake --build --preset tidy`, and
+# every test under the sanitizers with the asan preset; both take too long for CI's budget.
+#   bash scripts/ci-checks.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=$(nproc)
+
+start=$(date +%s)
+cmake --preset asan -DCLEARVIEW_BUILD_BENCH=OFF >/dev/null
+cmake --build --preset asan -j "$jobs" --target cv_base_tests
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    build/asan/tests/cv_base_tests --gtest_brief=1
+echo "ci-checks: the base tests under ASan and UBSan passed ($(($(date +%s) - start)) s)"
+
+start=$(date +%s)
+cmake --preset tidy -DCLEARVIEW_BUILD_BENCH=OFF >/dev/null
+cmake --build --preset tidy -j "$jobs" --target cv_core cv_seg
+echo "ci-checks: clang-tidy found nothing in core/ and segmentation/ ($(($(date +%s) - start)) s)"
