@@ -58,6 +58,39 @@ std::array<float, 3> parseColor(const std::string& text) {
     return c;
 }
 
+// --slice ORIENTATION[:INDEX|:X,Y,Z] (docs/CLI.md, "Slices for reports").
+CliOptions::SliceRequest parseSliceSpec(const std::string& text) {
+    const std::string expected =
+        "--slice: expected axial|coronal|sagittal|oblique, then :INDEX (a slice number from 0) "
+        "or :X,Y,Z (an LPS point in mm), e.g. axial:57; got \"" +
+        text + "\"";
+    CliOptions::SliceRequest r;
+    r.text = text;
+    const auto colon = text.find(':');
+    const auto o = orientationNamed(text.substr(0, colon));
+    if (!o)
+        throw UsageError(expected);
+    r.orientation = *o;
+    if (colon == std::string::npos)
+        return r;
+    const std::string at = text.substr(colon + 1);
+    if (at.find(',') != std::string::npos) {
+        const auto v = parseNumbers("--slice", at, 3);
+        r.lps = Vec3{v[0], v[1], v[2]};
+        return r;
+    }
+    char* end = nullptr;
+    const long k = std::strtol(at.c_str(), &end, 10);
+    if (at.empty() || *end != '\0' || k < 0 || k > 1000000)
+        throw UsageError(expected);
+    if (r.orientation == SliceOrientation::Oblique)
+        throw UsageError("--slice " + text +
+                         ": the oblique plane has no slice numbers; give oblique:X,Y,Z (an LPS "
+                         "point) or oblique alone (through the hotspot)");
+    r.index = int(k);
+    return r;
+}
+
 // "skin|bone|diffuse|gooch"
 std::string alternatives(std::span<const std::string_view> names) {
     std::string out;
@@ -296,6 +329,9 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     bool presetGiven = false;
     std::optional<std::array<double, 2>> hotspotGiven;  // pixels, checked against the final size
     std::vector<std::array<double, 2>> measuresGiven;
+    std::optional<double> slabMm;
+    std::optional<SlabMode> slabMode;
+    std::optional<std::array<double, 2>> windowGiven;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
         auto value = [&]() -> const std::string& {
@@ -328,7 +364,33 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.study.volumeFile = value();
         } else if (a == "--labels")
             o.study.labelsFile = value();
-        else if (a == "--label-names")
+        else if (a == "--slice")
+            o.slice = parseSliceSpec(value());
+        else if (a == "--slab") {
+            const double mm = number();
+            if (!(mm >= 0 && mm <= kMaxSlabMm))
+                throw UsageError(
+                    "--slab: the slab's thickness in mm, from 0 (the slice alone) to " +
+                    formatNumber(kMaxSlabMm));
+            slabMm = mm;
+        } else if (a == "--slab-mode") {
+            const std::string& v = value();
+            slabMode = slabModeNamed(v);
+            if (!slabMode)
+                throw UsageError("--slab-mode: \"" + v +
+                                 "\" is no slab mode (expected mip, minip or mean)");
+        } else if (a == "--window") {
+            const auto v = parseNumbers(a, value(), 2);
+            const SettingRange& w = settingRange(Setting::SliceWindow);
+            const SettingRange& l = settingRange(Setting::SliceLevel);
+            if (!(v[0] >= w.min && v[0] <= w.max))
+                throw UsageError("--window: the width W of W,L (HU) from " + formatNumber(w.min) +
+                                 " to " + formatNumber(w.max) + ", got " + formatNumber(v[0]));
+            if (!(v[1] >= l.min && v[1] <= l.max))
+                throw UsageError("--window: the level L of W,L (HU) from " + formatNumber(l.min) +
+                                 " to " + formatNumber(l.max) + ", got " + formatNumber(v[1]));
+            windowGiven = std::array<double, 2>{v[0], v[1]};
+        } else if (a == "--label-names")
             o.study.labelNames = value();
         else if (a == "--remove-table")
             o.study.removeTable = true;
@@ -499,6 +561,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.view = s.view;
             o.width = s.width;
             o.height = s.height;
+            o.sizeGiven |= a == "--size";
         } else
             throw UsageError("unknown option \"" + a + "\" (see --help)");
     }
@@ -588,6 +651,37 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     if (!o.closest.empty() && (o.hotspotPixel || (o.hotspotLps && !hotspotFromSession)))
         throw UsageError(
             "--closest places the hotspot itself: give it or --hotspot/--hotspot-lps, not both");
+    // The slice's settings: the session's where the command line gives none.
+    o.slab = o.sessionRead.sliceViews.slab;
+    o.sliceWindow = o.sessionRead.sliceWindow;
+    o.sliceLevel = o.sessionRead.sliceLevel;
+    if (slabMm)
+        o.slab.thicknessMm = *slabMm;
+    if (slabMode)
+        o.slab.mode = *slabMode;
+    if (windowGiven) {
+        o.sliceWindow = (*windowGiven)[0];
+        o.sliceLevel = (*windowGiven)[1];
+    }
+    if (!o.slice && (slabMm || slabMode || windowGiven))
+        throw UsageError(std::string(slabMm     ? "--slab"
+                                     : slabMode ? "--slab-mode"
+                                                : "--window") +
+                         " is for a slice image: give --slice too, e.g. --slice axial:57");
+    if (o.slice) {
+        if (o.outPng.empty() && o.dicomSc.empty())
+            throw UsageError("--slice " + o.slice->text +
+                             ": give --out FILE.png or --dicom-sc FILE.dcm");
+        for (const auto& [given, option] :
+             {std::pair{!o.movie.empty(), "--movie"}, std::pair{o.timing, "--timing"},
+              std::pair{!o.measures.empty(), "--measure"},
+              std::pair{!o.closest.empty(), "--closest"}, std::pair{o.info, "--info"},
+              std::pair{!o.sessionOut.empty(), "--save-session"},
+              std::pair{o.annotateHeader, "--annotate-header"}})
+            if (given)
+                throw UsageError(std::string(option) +
+                                 " is for the 3D image: --slice makes a slice image instead");
+    }
     checkArchiveOptions(o);
     if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && o.movie.empty() &&
         !o.timing && o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() &&
@@ -630,6 +724,14 @@ Output:  --out FILE.png [--force] [--dicom-sc FILE.dcm]
          [--annotate-patient] (also the patient's name and ID: patient data, only when asked)
          [--annotate-header] (also a header block: modality, study date, series, the layers,
          the hotspot's radius, the cut faces' window/level; implies --annotate)
+Slice:   --slice axial|coronal|sagittal|oblique[:INDEX|:X,Y,Z] (instead of the 3D image, one
+         slice view as the window draws it, radiological convention: by slice index from 0, or
+         through an LPS point, else through --hotspot-lps or the volume's centre; oblique faces
+         the camera; one pixel a voxel unless --size; with --labels the segments over it,
+         --annotate the letters, --dicom-sc a Secondary Capture)
+         [--slab MM] (a thick slab about it, 0 to 500, default 0: the voxel slices within
+         +-MM/2) [--slab-mode mip|minip|mean] (default mip)
+         [--window W,L] (HU, default the session's, else 400,40)
 Movie:   --movie FILE.mp4 [--frames N] (H.264 at 24 frames a second, default 72 frames: one
          turn of the camera about the patient's superior axis from the view asked, the hotspot
          staying at its point in the patient; frame i at azimuth + 360 i/N degrees, so that it

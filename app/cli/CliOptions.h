@@ -9,6 +9,7 @@
 #include "app/cli/Batch.h"
 #include "app/common/Archive.h"
 #include "app/common/Session.h"
+#include "app/common/SlicePlane.h"
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
@@ -35,6 +36,19 @@ struct CliOptions {
         closest;  // --closest SEGMENT[,SEGMENT]: the hotspot where they come closest
 
     int width = 800, height = 600;
+    bool sizeGiven = false;  // --size on the command line (else a --slice image is voxel-sized)
+
+    // --slice ORIENTATION[:INDEX|:X,Y,Z]: one slice view instead of the 3D image (docs/CLI.md,
+    // "Slices for reports"), with --slab MM --slab-mode MODE and --window W,L.
+    struct SliceRequest {
+        SliceOrientation orientation = SliceOrientation::Axial;
+        std::optional<int> index;  // the slice number from 0
+        std::optional<Vec3> lps;   // the plane passes through this point
+        std::string text;          // as given, for messages
+    };
+    std::optional<SliceRequest> slice;
+    Slab slab;                                  // the session's, or --slab and --slab-mode
+    double sliceWindow = 400, sliceLevel = 40;  // the session's, or --window
     std::string outPng;
     std::string dicomSc;  // --dicom-sc: also a DICOM Secondary Capture of the image
     std::vector<std::pair<std::string, std::string>> stlExports;  // --export-stl SEGMENT=FILE.stl

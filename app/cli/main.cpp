@@ -27,10 +27,13 @@
 #include "app/common/SegmentExport.h"
 #include "app/common/SegmentSurface.h"
 #include "app/common/Session.h"
+#include "app/common/SettingsRanges.h"
+#include "app/common/SliceImage.h"
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
 #include "io/data/AtomicFile.h"
 #include "io/data/Error.h"
+#include "render/Camera.h"
 #include "render/OffscreenTarget.h"
 #include "render/PngImage.h"
 #include "render/Renderer.h"
@@ -225,6 +228,100 @@ json runMeasures(const app::CliOptions& o, render::Renderer& r, const render::Vi
     return list;
 }
 
+// --slice: the plane asked for (docs/CLI.md, "Slices for reports"), on the slice's voxels where
+// it runs along a voxel axis. Throws InputError when the study has no such slice or point.
+app::SlicePlane requestedSlicePlane(const app::CliOptions& o, const Volume& volume) {
+    const app::CliOptions::SliceRequest& r = *o.slice;
+    const Grid& grid = volume.grid;
+    // Without an index or a point: through the hotspot (--hotspot-lps, or the session's), else
+    // through the volume's centre.
+    const Vec3 through = r.lps ? *r.lps : o.hotspotLps ? *o.hotspotLps : grid.centerLps();
+    app::SlicePlane axes;
+    if (r.orientation == app::SliceOrientation::Oblique) {
+        // Facing the camera, as the window's oblique view faces the 3D view's.
+        const render::CameraFrame c = render::makeCamera(o.view.camera, grid, 100, 100);
+        axes = app::makeObliquePlane(through, c.forward, c.right, -c.up, grid, 1, 1);
+    } else {
+        axes = app::makeSlicePlane(r.orientation, through, grid, 1, 1);
+    }
+    app::SlicePlane p =
+        o.sizeGiven ? (r.orientation == app::SliceOrientation::Oblique
+                           ? app::makeObliquePlane(through, axes.normal, axes.right, axes.down,
+                                                   grid, o.width, o.height)
+                           : app::makeSlicePlane(r.orientation, through, grid, o.width, o.height))
+                    : app::voxelSizedPlane(axes, through, grid);
+    const std::string what = "--slice " + r.text;
+    if (r.index) {
+        const app::SliceIndex s = app::sliceIndexOf(p, grid, app::kSliceNumberTiltDeg);
+        if (s.axis < 0)
+            throw InputError(what + ": the volume's slices lie more than " +
+                             std::to_string(int(app::kSliceNumberTiltDeg)) + " degrees off the " +
+                             app::orientationName(r.orientation) +
+                             " plane, so it has no slice numbers there: give an LPS point");
+        if (*r.index >= s.count)
+            throw InputError(what + ": the volume has " + std::to_string(s.count) + " " +
+                             app::orientationName(r.orientation) + " slices (0 to " +
+                             std::to_string(s.count - 1) + ")");
+        Vec3 idx = grid.lpsToIndex(p.centre);
+        idx[s.axis] = *r.index;
+        p.centre = p.centre + p.normal * dot(grid.indexToLps(idx) - p.centre, p.normal);
+    } else {
+        double lo = 1e30, hi = -1e30;
+        for (const Vec3& c : grid.cornersLps()) {
+            lo = std::min(lo, dot(c, p.normal));
+            hi = std::max(hi, dot(c, p.normal));
+        }
+        const double at = dot(through, p.normal), tol = 1e-3;
+        if (at < lo - tol || at > hi + tol)
+            throw InputError(what + ": the point lies outside the volume (its " +
+                             app::orientationName(r.orientation) + " planes run from " +
+                             app::formatNumber(std::round(lo * 10) / 10) + " to " +
+                             app::formatNumber(std::round(hi * 10) / 10) + " mm along the normal)");
+    }
+    return app::snappedToSlice(p, grid);
+}
+
+// --slice: the slice view's image as the window draws it (app/common/SliceImage.h), the segments
+// over it with --labels, the orientation letters with --annotate; `described` says what it shows
+// ("axial 58/112, MIP 20 mm, W 400 L 40").
+render::RgbaImage sliceImage(const app::CliOptions& o, const app::Study& study,
+                             std::string& described) {
+    const Volume& volume = study.volume;
+    const app::SlicePlane p = requestedSlicePlane(o, volume);
+    const app::SliceSamples samples = app::sampleSlice(volume, p, o.slab);
+    render::RgbaImage image = app::sliceGreyImage(samples, o.sliceWindow, o.sliceLevel);
+    if (study.labels) {
+        const app::SliceViewState& views = o.sessionRead.sliceViews;
+        std::vector<int> labelAt = app::sliceLabelValues(*study.labels, p);
+        for (std::size_t i = 0; i < labelAt.size(); ++i)
+            if (samples.kind[i] != app::SliceSample::Data)
+                labelAt[i] = 0;  // no colour over no data or outside
+        app::overlaySegments(image, labelAt, study.labels->segments, views.overlayOpacity,
+                             views.overlayOutline);
+    }
+    if (o.annotate) {
+        render::CameraFrame seen;  // the letters of the plane as seen (app/common/Annotations.h)
+        seen.right = p.right;
+        seen.up = -p.down;
+        app::burnAnnotations(image, seen, o.view, volume, {true, false, o.annotatePatient, false});
+    }
+    const app::SliceIndex s = app::sliceIndexOf(p, volume.grid, app::kSliceNumberTiltDeg);
+    described = app::orientationName(o.slice->orientation);
+    if (s.axis >= 0 && o.slice->orientation != app::SliceOrientation::Oblique)
+        described += " " + std::to_string(s.index + 1) + "/" + std::to_string(s.count);
+    else
+        described += " through " + app::formatNumber(std::round(p.centre.x * 10) / 10) + "," +
+                     app::formatNumber(std::round(p.centre.y * 10) / 10) + "," +
+                     app::formatNumber(std::round(p.centre.z * 10) / 10) + " mm";
+    if (o.slab.thick()) {
+        const std::size_t n = app::slabOffsetsMm(p, volume.grid, o.slab).size();
+        described += ", " + app::slabText(o.slab) + " (" + std::to_string(n) + " samples)";
+    }
+    described +=
+        ", W " + app::formatNumber(o.sliceWindow) + " L " + app::formatNumber(o.sliceLevel);
+    return image;
+}
+
 int run(const std::vector<std::string>& args) {
     app::CliOptions parsed = app::parseCommandLine(args);
     if (app::runArchiveCommands(parsed))  // --find, --study (app/cli/ArchiveCommands.h)
@@ -239,9 +336,11 @@ int run(const std::vector<std::string>& args) {
     PhaseClock clock;
     // A context first when an image is to be made: the GPU's limits decide, before the volume
     // texture is allocated, whether the volume must be reduced.
-    const bool rendering =
-        !o.info && (!o.outPng.empty() || !o.dicomSc.empty() || !o.movie.empty() || o.timing ||
-                    !o.measures.empty() || !o.sessionOut.empty());
+    // --slice: a slice image, without GL.
+    const bool slicing = o.slice.has_value();
+    const bool rendering = !o.info && !slicing &&
+                           (!o.outPng.empty() || !o.dicomSc.empty() || !o.movie.empty() ||
+                            o.timing || !o.measures.empty() || !o.sessionOut.empty());
     // The renderer itself (its programs) is made on a worker thread while the study is read.
     std::optional<render::RendererStartup> startup;
     const render::gl::ProgramCacheStats programsBefore =
@@ -277,16 +376,18 @@ int run(const std::vector<std::string>& args) {
     }
     // Every output of the run is staged and checked now, before the work, and made visible
     // together at the end, only when all of them were written (app/common/OutputPolicy.h).
-    if (rendering && !o.dicomSc.empty() && study.volume.study.files.empty())
+    if ((rendering || slicing) && !o.dicomSc.empty() && study.volume.study.files.empty())
         throw InputError(
             "--dicom-sc files the image into the source study: the input must be a DICOM series");
     OutputFiles outputs(
         o.force, app::runInputs(o.study, &study, o.view, {{o.sessionIn, "the session file"}}));
-    if (rendering) {
+    if (rendering || slicing) {
         if (!o.outPng.empty())
             outputs.stage(o.outPng, "--out");
         if (!o.dicomSc.empty())
             outputs.stage(o.dicomSc, "--dicom-sc");
+    }
+    if (rendering) {
         if (!o.movie.empty())
             outputs.stage(o.movie, "--movie");
         if (!o.sessionOut.empty())
@@ -333,6 +434,25 @@ int run(const std::vector<std::string>& args) {
                           : std::optional(app::closestApproach(study, o.view, o.closest));
     if (closest && !rendering)
         std::cout << json{{"closest", closestJson(*closest)}}.dump(2) << "\n";
+    if (slicing) {
+        // Made before any output is written: a slice the study does not have writes nothing.
+        std::string described;
+        const render::RgbaImage image = sliceImage(o, study, described);
+        std::cerr << "slice: " << described << "\n";
+        if (!o.outPng.empty()) {
+            outputs.write(o.outPng, [&](const std::string& tmp) { app::writePng(tmp, image); });
+            wrote.push_back(o.outPng);
+        }
+        if (!o.dicomSc.empty()) {
+            outputs.write(o.dicomSc, [&](const std::string& tmp) {
+                const std::string note =
+                    app::exportSliceCapture(tmp, image, study, described, o.annotatePatient, true);
+                if (!note.empty())
+                    std::cerr << "notice: " << o.dicomSc << ": " << note << "\n";
+            });
+            wrote.push_back(o.dicomSc);
+        }
+    }
     if (!rendering) {
         outputs.commit();
         for (const std::string& w : wrote)

@@ -89,15 +89,30 @@ std::string captureSeriesDescription(const render::ViewSettings& view) {
            (turned ? " turned" : "") + " - research, not for diagnosis";
 }
 
-std::string exportSecondaryCapture(const std::string& path, const render::RgbaImage& image,
-                                   const Study& study, const render::ViewSettings& view,
-                                   const AnnotationOptions& annotations, bool overwrite) {
+namespace {
+
+// The image over `background` filed into the study as its own series (described by d, whose
+// series number is set here).
+std::string fileCapture(const std::string& path, const render::RgbaImage& image,
+                        const std::array<float, 3>& background, const Study& study,
+                        io::CaptureDescription d, bool patientDataBurnt, bool overwrite) {
     if (study.volume.study.files.empty())
         throw InputError(
             "a Secondary Capture is filed into the source study: open a DICOM series to export "
             "one");
     const io::CaptureImage capture{image.width, image.height,
-                                   flattenOverBackground(image, view.background)};
+                                   flattenOverBackground(image, background)};
+    d.burnedInAnnotation = patientDataBurnt && (!study.volume.study.patientName.empty() ||
+                                                !study.volume.study.patientId.empty());
+    d.seriesNumber = nextCaptureSeriesNumber(study.volume.study.studyUid);
+    return io::writeSecondaryCapture(path, capture, study.volume.study.files.front(), d, overwrite);
+}
+
+}  // namespace
+
+std::string exportSecondaryCapture(const std::string& path, const render::RgbaImage& image,
+                                   const Study& study, const render::ViewSettings& view,
+                                   const AnnotationOptions& annotations, bool overwrite) {
     io::CaptureDescription d;
     d.seriesDescription = captureSeriesDescription(view);
     std::string derivation =
@@ -105,10 +120,24 @@ std::string exportSecondaryCapture(const std::string& path, const render::RgbaIm
     for (const std::string& line : reconstructionLines(view, study.volume))
         derivation += "; " + line;
     d.derivationDescription = derivation;
-    d.burnedInAnnotation = annotations.patientId && (!study.volume.study.patientName.empty() ||
-                                                     !study.volume.study.patientId.empty());
-    d.seriesNumber = nextCaptureSeriesNumber(study.volume.study.studyUid);
-    return io::writeSecondaryCapture(path, capture, study.volume.study.files.front(), d, overwrite);
+    return fileCapture(path, image, view.background, study, d, annotations.patientId, overwrite);
+}
+
+std::string exportSliceCapture(const std::string& path, const render::RgbaImage& image,
+                               const Study& study, const std::string& slice, bool patientDataBurnt,
+                               bool overwrite) {
+    io::CaptureDescription d;
+    d.seriesDescription = "ClearView " + slice + " - research, not for diagnosis";
+    std::string derivation =
+        "ClearView slice (" + slice + ") of series " + study.volume.study.seriesUid;
+    // The volume's own reconstructions; a slice has no crop, clip or hotspot of the 3D view.
+    render::ViewSettings plain;
+    plain.layers.clear();
+    plain.hasFocusPoint = false;
+    for (const std::string& line : reconstructionLines(plain, study.volume))
+        derivation += "; " + line;
+    d.derivationDescription = derivation;
+    return fileCapture(path, image, {0, 0, 0}, study, d, patientDataBurnt, overwrite);
 }
 
 }  // namespace cv::app

@@ -54,6 +54,14 @@ std::string exportSecondaryCapture(const std::string& path, const render::RgbaIm
                                    const Study& study, const render::ViewSettings& view,
                                    const AnnotationOptions& annotations, bool overwrite);
 
+// A slice view's image (clearview-render --slice, opaque) filed the same way, described as the
+// slice it shows: `slice` names it ("axial 58/112, MIP 20 mm, W 400 L 40") in the Series
+// Description ("ClearView axial ... - research, not for diagnosis") and the Derivation
+// Description, which lists the volume's reconstructions too.
+std::string exportSliceCapture(const std::string& path, const render::RgbaImage& image,
+                               const Study& study, const std::string& slice, bool patientDataBurnt,
+                               bool overwrite);
+
 // "ClearView 3D anterior - research, not for diagnosis": a capture's Series Description.
 std::string captureSeriesDescription(const render::ViewSettings& view);
 

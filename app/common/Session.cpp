@@ -502,6 +502,8 @@ ojson sliceViewsJson(const SliceViewState& v) {
             {"single_view", orientationName(v.single)},
             {"overlay_opacity", v.overlayOpacity},
             {"overlay_outline", v.overlayOutline},
+            {"slab_mm", v.slab.thicknessMm},
+            {"slab_mode", slabModeName(v.slab.mode)},
             {"measurements", list}};
 }
 
@@ -509,7 +511,9 @@ void readSliceViews(const json& j, SliceViewState& out, const std::string& what)
     const json* s = section(j, "slice_views", what);
     if (!s)
         return;
-    onlyKeys(*s, {"layout", "single_view", "overlay_opacity", "overlay_outline", "measurements"},
+    onlyKeys(*s,
+             {"layout", "single_view", "overlay_opacity", "overlay_outline", "slab_mm", "slab_mode",
+              "measurements"},
              what, "slice_views.");
     auto name = [&](const char* key) -> std::optional<std::string> {
         if (!s->contains(key))
@@ -547,6 +551,21 @@ void readSliceViews(const json& j, SliceViewState& out, const std::string& what)
                              ": \"slice_views.overlay_outline\" must be true or false, not " +
                              describe(v));
         out.overlayOutline = v.get<bool>();
+    }
+    // The slab came later: a session without it shows the slices alone.
+    if (s->contains("slab_mm")) {
+        const double mm = numberIn(s->at("slab_mm"), "slice_views.slab_mm", what);
+        if (!(mm >= 0 && mm <= kMaxSlabMm))
+            throw InputError(what + ": \"slice_views.slab_mm\" = " + formatNumber(mm) +
+                             " is outside 0 to " + formatNumber(kMaxSlabMm));
+        out.slab.thicknessMm = mm;
+    }
+    if (const auto m = name("slab_mode")) {
+        const auto mode = slabModeNamed(*m);
+        if (!mode)
+            throw InputError(what + ": \"slice_views.slab_mode\" has the unknown value \"" + *m +
+                             "\" (expected mip, minip or mean)");
+        out.slab.mode = *mode;
     }
     if (s->contains("measurements")) {
         const json& list = s->at("measurements");

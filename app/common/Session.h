@@ -17,13 +17,15 @@
 
 namespace cv::app {
 
-// The slice views beyond their window/level: the layout, the label overlay and the measurements
+// The slice views beyond their window/level: the layout, the label overlay, the slab and the
+// measurements
 // (session key "slice_views"; written only when it differs from a fresh view's).
 struct SliceViewState {
     SliceLayout layout = SliceLayout::ThreeDAndSlices;
     SliceOrientation single = SliceOrientation::Axial;  // the view the Single layout shows
     double overlayOpacity = 0.4;                        // the label colours' share, 0 to 1
     bool overlayOutline = false;                        // only the segments' borders
+    Slab slab;  // every slice view's thick slab (0 mm: the slice alone)
     std::vector<Measurement> measurements;
     bool operator==(const SliceViewState&) const = default;
 };

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace cv::app {
 
@@ -130,6 +131,29 @@ SlicePlane makeObliquePlane(Vec3 centre, Vec3 normal, Vec3 right, Vec3 down, con
     return p;
 }
 
+SlicePlane voxelSizedPlane(const SlicePlane& axes, Vec3 centre, const Grid& grid, int maxSidePx) {
+    SlicePlane p = axes;
+    double loR = 1e30, hiR = -1e30, loD = 1e30, hiD = -1e30;
+    for (const Vec3& c : grid.cornersLps()) {
+        loR = std::min(loR, dot(c, p.right));
+        hiR = std::max(hiR, dot(c, p.right));
+        loD = std::min(loD, dot(c, p.down));
+        hiD = std::max(hiD, dot(c, p.down));
+    }
+    double mm = std::max(std::min(sliceStepMm(grid, p.right), sliceStepMm(grid, p.down)), 1e-3);
+    const double side = std::max(hiR - loR, hiD - loD);
+    if (side / mm + 1 > maxSidePx)
+        mm = side / (maxSidePx - 1);
+    p.mmPerPixel = mm;
+    p.width = std::max(1, int(std::lround((hiR - loR) / mm)) + 1);
+    p.height = std::max(1, int(std::lround((hiD - loD) / mm)) + 1);
+    // The first pixel's centre on the lowest corner along right and down (the axes are
+    // orthonormal: a point is the sum of its three components).
+    p.centre = p.right * (loR + (p.width - 1) * mm / 2) + p.down * (loD + (p.height - 1) * mm / 2) +
+               p.normal * dot(centre, p.normal);
+    return p;
+}
+
 SlicePlane zoomedPlane(SlicePlane p, double zoom, double panRightMm, double panDownMm) {
     p.mmPerPixel /= std::max(zoom, 1e-6);
     p.centre = p.centre + p.right * panRightMm + p.down * panDownMm;
@@ -169,6 +193,31 @@ double sliceStepMm(const Grid& grid, Vec3 normal) {
         if (std::abs(std::abs(dot(grid.direction.column(a), normal)) - 1) < 1e-4)
             return grid.spacing[a];
     return 1.0 / std::max(1e-9, length(toIndex * normal));
+}
+
+const char* slabModeName(SlabMode m) {
+    static const char* names[] = {"mip", "minip", "mean"};
+    return names[int(m)];
+}
+
+std::optional<SlabMode> slabModeNamed(std::string_view name) {
+    for (SlabMode m : {SlabMode::Mip, SlabMode::MinIp, SlabMode::Mean})
+        if (name == slabModeName(m))
+            return m;
+    return std::nullopt;
+}
+
+const char* slabModeTitle(SlabMode m) {
+    static const char* titles[] = {"MIP", "MinIP", "Mean"};
+    return titles[int(m)];
+}
+
+std::string slabText(const Slab& slab) {
+    if (!slab.thick())
+        return {};
+    char mm[32];
+    std::snprintf(mm, sizeof mm, "%g", std::round(slab.thicknessMm * 10) / 10);
+    return std::string(slabModeTitle(slab.mode)) + " " + mm + " mm";
 }
 
 const std::array<WindowLevel, 4>& windowLevelPresets() {

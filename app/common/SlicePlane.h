@@ -51,6 +51,14 @@ SlicePlane makeSlicePlane(SliceOrientation orientation, Vec3 centre, const Grid&
 SlicePlane makeObliquePlane(Vec3 centre, Vec3 normal, Vec3 right, Vec3 down, const Grid& grid,
                             int width, int height);
 
+// The plane `axes` (as made above: its orientation, normal, right and down) through `centre`
+// with one pixel for each voxel: square pixels as wide as the finer voxel spacing along right and
+// down, the volume's voxel centres from the first pixel's centre to the last's (at most
+// maxSidePx a side, the pixels widened to fit). On an axial plane of an unrotated grid pixel
+// (x, y) is voxel (i, j) of the slice.
+SlicePlane voxelSizedPlane(const SlicePlane& axes, Vec3 centre, const Grid& grid,
+                           int maxSidePx = 8192);
+
 // Zoom (> 1 enlarges) about the view's centre, then the shown region moved by pan (mm along the
 // plane's right and down): what a slice view shows at its zoom and pan.
 SlicePlane zoomedPlane(SlicePlane p, double zoom, double panRightMm, double panDownMm);
@@ -73,6 +81,27 @@ SlicePlane snappedToSlice(SlicePlane p, const Grid& grid);
 // The distance in mm between neighbouring slices along the unit `normal`: the spacing of the
 // voxel axis it runs along, and in general 1 / |d index / d mm| along it.
 double sliceStepMm(const Grid& grid, Vec3 normal);
+
+// How a slab's samples along the normal make one value: their maximum (MIP), minimum (MinIP) or
+// mean.
+enum class SlabMode { Mip, MinIp, Mean };
+// "mip", "minip", "mean" (as the CLI and sessions name them); nullopt for another text.
+const char* slabModeName(SlabMode m);
+std::optional<SlabMode> slabModeNamed(std::string_view name);
+// "MIP", "MinIP", "Mean" (as the views' headers say it).
+const char* slabModeTitle(SlabMode m);
+
+// A thick slab about the plane: thicknessMm 0 is the plane alone.
+struct Slab {
+    double thicknessMm = 0;
+    SlabMode mode = SlabMode::Mip;
+    bool thick() const { return thicknessMm > 0; }
+    bool operator==(const Slab&) const = default;
+};
+// The thickest slab a view or the CLI takes, in mm.
+inline constexpr double kMaxSlabMm = 500;
+// "MIP 20 mm"; empty for the plane alone.
+std::string slabText(const Slab& slab);
 
 // Window/level presets in HU: soft tissue 400/40, bone 1800/400, lung 1500/-600, brain 80/40.
 struct WindowLevel {
