@@ -445,8 +445,11 @@ int run(const std::vector<std::string>& args) {
         }
         if (!o.dicomSc.empty()) {
             outputs.write(o.dicomSc, [&](const std::string& tmp) {
-                const std::string note =
-                    app::exportSliceCapture(tmp, image, study, described, o.annotatePatient, true);
+                const std::string view =
+                    std::string(app::orientationName(o.slice->orientation)) +
+                    (o.slab.thick() ? " " + app::slabText(o.slab) : std::string());
+                const std::string note = app::exportSliceCapture(tmp, image, study, view, described,
+                                                                 o.annotatePatient, true);
                 if (!note.empty())
                     std::cerr << "notice: " << o.dicomSc << ": " << note << "\n";
             });

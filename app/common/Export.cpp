@@ -124,10 +124,10 @@ std::string exportSecondaryCapture(const std::string& path, const render::RgbaIm
 }
 
 std::string exportSliceCapture(const std::string& path, const render::RgbaImage& image,
-                               const Study& study, const std::string& slice, bool patientDataBurnt,
-                               bool overwrite) {
+                               const Study& study, const std::string& view,
+                               const std::string& slice, bool patientDataBurnt, bool overwrite) {
     io::CaptureDescription d;
-    d.seriesDescription = "ClearView " + slice + " - research, not for diagnosis";
+    d.seriesDescription = "ClearView " + view + " - research, not for diagnosis";
     std::string derivation =
         "ClearView slice (" + slice + ") of series " + study.volume.study.seriesUid;
     // The volume's own reconstructions; a slice has no crop, clip or hotspot of the 3D view.

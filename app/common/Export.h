@@ -55,12 +55,13 @@ std::string exportSecondaryCapture(const std::string& path, const render::RgbaIm
                                    const AnnotationOptions& annotations, bool overwrite);
 
 // A slice view's image (clearview-render --slice, opaque) filed the same way, described as the
-// slice it shows: `slice` names it ("axial 58/112, MIP 20 mm, W 400 L 40") in the Series
-// Description ("ClearView axial ... - research, not for diagnosis") and the Derivation
-// Description, which lists the volume's reconstructions too.
+// slice it shows: `view` in the Series Description ("ClearView axial MIP 20 mm - research, not
+// for diagnosis", within the 64 characters the tag holds), `slice` in full ("axial 58/112, MIP
+// 20 mm (7 samples), W 400 L 40") in the Derivation Description with the volume's
+// reconstructions.
 std::string exportSliceCapture(const std::string& path, const render::RgbaImage& image,
-                               const Study& study, const std::string& slice, bool patientDataBurnt,
-                               bool overwrite);
+                               const Study& study, const std::string& view,
+                               const std::string& slice, bool patientDataBurnt, bool overwrite);
 
 // "ClearView 3D anterior - research, not for diagnosis": a capture's Series Description.
 std::string captureSeriesDescription(const render::ViewSettings& view);

@@ -4,6 +4,7 @@
 #include <QActionGroup>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDoubleSpinBox>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
@@ -15,6 +16,9 @@
 #include <QTimer>
 #include <QToolBar>
 #include <QVBoxLayout>
+
+#include <algorithm>
+#include <cmath>
 
 #include "app/common/SlicePlane.h"
 #include "app/gui/MeasurementStore.h"
@@ -72,6 +76,47 @@ SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
     outline->setObjectName("overlayOutline");
     outline->setToolTip("Only the segments' borders");
     row->addWidget(outline);
+
+    // The thick slab of every slice view, the oblique one too (app/common/SliceImage.h).
+    row->addWidget(new QLabel(" Slab: ", this));
+    auto* slabMm = new QDoubleSpinBox(this);
+    slabMm->setObjectName("slabThickness");
+    slabMm->setRange(0, kMaxSlabMm);
+    slabMm->setDecimals(1);
+    slabMm->setSingleStep(1);
+    slabMm->setSuffix(" mm");
+    slabMm->setSpecialValueText("off");
+    slabMm->setToolTip("Thick slab about each slice, mm (off: the slice alone)");
+    row->addWidget(slabMm);
+    auto* slabMode = new QComboBox(this);
+    slabMode->setObjectName("slabMode");
+    for (SlabMode m : {SlabMode::Mip, SlabMode::MinIp, SlabMode::Mean})
+        slabMode->addItem(slabModeTitle(m));
+    slabMode->setToolTip("How the slab's slices make one: maximum (MIP), minimum (MinIP) or mean");
+    row->addWidget(slabMode);
+
+    // Cine through the current view's slices.
+    auto* cine = new QPushButton("Cine", this);
+    cine->setObjectName("cinePlay");
+    cine->setCheckable(true);
+    cine->setToolTip("Play through the slices of the view clicked last");
+    row->addWidget(cine);
+    auto* fps = new QDoubleSpinBox(this);
+    fps->setObjectName("cineFps");
+    fps->setRange(1, 30);
+    fps->setDecimals(0);
+    fps->setValue(cineFps_);
+    fps->setSuffix(" fps");
+    fps->setToolTip("Cine frames (slices) a second");
+    row->addWidget(fps);
+    cine_ = new QTimer(this);
+    cine_->setInterval(int(std::lround(1000 / cineFps_)));
+    connect(cine_, &QTimer::timeout, this, [this] {
+        if (current_ && current_->isVisible())
+            current_->advanceSlice();
+    });
+    connect(cine, &QPushButton::toggled, this, [this](bool on) { setCine(on); });
+    connect(fps, &QDoubleSpinBox::valueChanged, this, [this](double f) { setCineFps(f); });
 
     auto* tools = new QActionGroup(this);
     const std::pair<const char*, SliceTool> toolNames[] = {
@@ -189,7 +234,53 @@ SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
             [this](int v) { setOverlay(v / 100.0, overlayOutline_); });
     connect(outline, &QCheckBox::toggled, this,
             [this](bool on) { setOverlay(overlayOpacity_, on); });
+    connect(slabMm, &QDoubleSpinBox::valueChanged, this, [this](double mm) {
+        setSlab({mm, slab_.mode});
+    });
+    connect(slabMode, &QComboBox::currentIndexChanged, this, [this](int i) {
+        if (i >= 0)
+            setSlab({slab_.thicknessMm, SlabMode(i)});
+    });
     setSliceLayout(SliceLayout::ThreeDAndSlices);
+}
+
+void SliceDock::setCine(bool on) {
+    if (on && !cine_->isActive())
+        cine_->start();
+    else if (!on)
+        cine_->stop();
+    if (auto* b = findChild<QPushButton*>("cinePlay")) {
+        const QSignalBlocker quiet(b);
+        b->setChecked(on);
+        b->setText(on ? "Stop" : "Cine");
+    }
+}
+
+bool SliceDock::cineRunning() const {
+    return cine_->isActive();
+}
+
+void SliceDock::setCineFps(double fps) {
+    cineFps_ = std::clamp(fps, 1.0, 30.0);
+    cine_->setInterval(int(std::lround(1000 / cineFps_)));
+    if (auto* s = findChild<QDoubleSpinBox*>("cineFps")) {
+        const QSignalBlocker quiet(s);
+        s->setValue(cineFps_);
+    }
+}
+
+void SliceDock::setSlab(const Slab& slab) {
+    slab_ = Slab{std::clamp(slab.thicknessMm, 0.0, kMaxSlabMm), slab.mode};
+    for (SliceView* v : views_)
+        v->setSlab(slab_);
+    if (auto* s = findChild<QDoubleSpinBox*>("slabThickness")) {
+        const QSignalBlocker quiet(s);
+        s->setValue(slab_.thicknessMm);
+    }
+    if (auto* m = findChild<QComboBox*>("slabMode")) {
+        const QSignalBlocker quiet(m);
+        m->setCurrentIndex(int(slab_.mode));
+    }
 }
 
 void SliceDock::setSliceLayout(SliceLayout layout, SliceOrientation single) {
@@ -291,6 +382,8 @@ void SliceDock::setStudy(const std::shared_ptr<const Study>& study) {
                             study->volume.study.seriesUid == study_->volume.study.seriesUid;
     study_ = study;
     shownAt_.reset();
+    if (!sameSeries)
+        setCine(false);  // another study starts still
     for (SliceView* v : views_)
         v->setStudy(study);
     if (camera_)
@@ -355,6 +448,7 @@ SliceViewState SliceDock::state() const {
     s.single = single_;
     s.overlayOpacity = overlayOpacity_;
     s.overlayOutline = overlayOutline_;
+    s.slab = slab_;
     s.measurements = store_->list();
     return s;
 }
@@ -362,6 +456,7 @@ SliceViewState SliceDock::state() const {
 void SliceDock::setState(const SliceViewState& s) {
     setSliceLayout(s.layout, s.single);
     setOverlay(s.overlayOpacity, s.overlayOutline);
+    setSlab(s.slab);
     store_->setAll(s.measurements);
 }
 

@@ -2,8 +2,9 @@
 // slice views through the 3D focus point in one of the layouts (the 3D view over the three
 // slices; the four slices two by two; one slice alone), each view resizable by its splitters.
 // Above them: the window/level shared by the slices (a preset list, or right-drag in any of
-// them), the label overlay's opacity and outline mode, and the measuring tools. The measurements
-// (MeasurementStore) are listed by measurementList().
+// them), the label overlay's opacity and outline mode, the thick slab (thickness and mode), and
+// the measuring tools, cine (play through the slices). The measurements (MeasurementStore) are
+// listed by measurementList().
 #pragma once
 
 #include <QWidget>
@@ -21,6 +22,7 @@ class QAction;
 class QActionGroup;
 class QSplitter;
 class QTableWidget;
+class QTimer;
 
 namespace cv::app {
 
@@ -60,8 +62,19 @@ class SliceDock : public QWidget {
     SliceLayout sliceLayout() const { return layout_; }
     SliceOrientation singleView() const { return single_; }
     void setOverlay(double opacity, bool outline);
+    // Every view's thick slab (MIP, MinIP or mean; 0 mm: the slices alone), the controls above
+    // them showing it.
+    void setSlab(const Slab& slab);
+    const Slab& slab() const { return slab_; }
     void setTool(SliceTool tool);
     void resetZoomPan();
+    // Cine: the current view (currentView()) plays through its slices at fps frames a second
+    // (1 to 30), from the last back to the first, until stopped; the controls above the views
+    // show it.
+    void setCine(bool on);
+    bool cineRunning() const;
+    void setCineFps(double fps);
+    double cineFps() const { return cineFps_; }
 
     // The layout, overlay and measurements as a session keeps them, and back.
     SliceViewState state() const;
@@ -102,6 +115,9 @@ class SliceDock : public QWidget {
     SliceOrientation single_ = SliceOrientation::Axial;
     double overlayOpacity_ = 0.4;
     bool overlayOutline_ = false;
+    Slab slab_;
+    QTimer* cine_ = nullptr;
+    double cineFps_ = 8;
     MeasurementStore* store_ = nullptr;
     QTableWidget* table_ = nullptr;
     QWidget* list_ = nullptr;

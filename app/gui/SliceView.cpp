@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "app/common/SettingsRanges.h"
+#include "app/common/SliceImage.h"
 #include "app/gui/MeasurementStore.h"
 #include "io/data/NoData.h"
 
@@ -91,10 +92,6 @@ void SliceView::setMaskOverlay(const SliceMaskOverlay& overlay) {
 
 void SliceView::setSegmentStyles(const std::vector<Segment>& segments) {
     segments_ = segments;
-    segmentOf_.assign(segments_.empty() ? 0 : 65536, nullptr);
-    for (const Segment& s : segments_)
-        if (s.value > 0 && s.value < 65536)
-            segmentOf_[std::size_t(s.value)] = &s;
     rebuild();
 }
 
@@ -120,6 +117,14 @@ void SliceView::setWindowLevel(double window, double level) {
     const SettingRange& l = settingRange(Setting::SliceLevel);
     window_ = std::clamp(window, w.min, w.max);
     level_ = std::clamp(level, l.min, l.max);
+    rebuild();
+}
+
+void SliceView::setSlab(const Slab& slab) {
+    const Slab s{std::clamp(slab.thicknessMm, 0.0, kMaxSlabMm), slab.mode};
+    if (s == slab_)
+        return;
+    slab_ = s;
     rebuild();
 }
 
@@ -227,6 +232,20 @@ QString SliceView::readoutText(const SliceReadout& r) const {
         .arg(slice);
 }
 
+QString SliceView::headerText() const {
+    const SliceIndex s =
+        study_ ? sliceIndexOf(plane(), study_->volume.grid, sliceTilt()) : SliceIndex{};
+    QString title = viewTitle(orientation_);
+    if (s.axis >= 0)
+        title += QString("  %1/%2").arg(s.index + 1).arg(s.count);
+    if (slab_.thick())
+        title += "  " + QString::fromStdString(slabText(slab_));
+    title += QString("  W %1 L %2").arg(window_, 0, 'f', 0).arg(level_, 0, 'f', 0);
+    if (std::abs(zoom_ - 1) > 1e-9)
+        title += QString("  %1x").arg(zoom_, 0, 'f', 2);
+    return title;
+}
+
 void SliceView::rebuild() {
     if (!isVisible()) {  // drawn when shown: hidden views of other layouts cost nothing
         dirty_ = true;
@@ -248,89 +267,48 @@ void SliceView::rebuild() {
             ? makeObliquePlane(focus_, obliqueNormal_, obliqueRight_, obliqueDown_, grid, w, h)
             : makeSlicePlane(orientation_, focus_, grid, w, h);
     const SlicePlane p = snappedToSlice(zoomedPlane(fitted, zoom_, panRightMm_, panDownMm_), grid);
-    const Volume& v = study_->volume;
     const LabelMap* labels = study_->labels ? &*study_->labels : nullptr;
-    image_ = QImage(p.width, p.height, QImage::Format_RGB32);
-    image_.setDevicePixelRatio(dpr);
-    std::vector<int> labelAt(labels ? std::size_t(w) * std::size_t(h) : 0, 0);
     const seg::BitMask* mask =
         maskOverlay_.mask && maskOverlay_.mask->dims() == grid.dims ? maskOverlay_.mask : nullptr;
-    std::vector<uint8_t> maskAt(mask ? std::size_t(w) * std::size_t(h) : 0, 0);
-    const Mat3 toIndex = inverse(grid.indexToLpsMatrix());
-    const Vec3 di = toIndex * (p.right * p.mmPerPixel);
-    // Stretches without slices are hatched, never interpolated (docs/RENDERING.md, "No data").
-    const std::vector<NoDataSlab> noData = noDataSlabs(v);
-    int noX0 = p.width, noY0 = p.height, noX1 = -1, noY1 = -1;
-    for (int y = 0; y < p.height; ++y) {
+    // The reslicing is the CLI's too (app/common/SliceImage.h): the same pixels in both.
+    const SliceSamples samples = sampleSlice(study_->volume, p, slab_);
+    render::RgbaImage rgba = sliceGreyImage(samples, window_, level_, std::max(int(6 * dpr), 1));
+    if (samples.noDataX1 >= samples.noDataX0)
+        noDataRect_ = QRectF(samples.noDataX0 / dpr, samples.noDataY0 / dpr,
+                             (samples.noDataX1 - samples.noDataX0 + 1) / dpr,
+                             (samples.noDataY1 - samples.noDataY0 + 1) / dpr);
+    if (labels && overlayOpacity_ > 0 && !segments_.empty()) {
+        // The segment the mask overlay stands for is drawn by the mask alone.
+        std::vector<int> labelAt =
+            sliceLabelValues(*labels, p, mask ? maskOverlay_.replacesLabel : 0);
+        for (std::size_t i = 0; i < labelAt.size(); ++i)
+            if (samples.kind[i] != SliceSample::Data)
+                labelAt[i] = 0;  // no colour over no data or outside
+        overlaySegments(rgba, labelAt, segments_, overlayOpacity_, overlayOutline_);
+    }
+    image_ = QImage(p.width, p.height, QImage::Format_RGB32);
+    image_.setDevicePixelRatio(dpr);
+    for (int y = 0; y < h; ++y) {
         QRgb* row = reinterpret_cast<QRgb*>(image_.scanLine(y));
-        Vec3 idx = toIndex * (p.lpsAt(0, y) - grid.origin);
-        for (int x = 0; x < p.width; ++x, idx = idx + di) {
-            double hu = 0;
-            if (!sampleTrilinear(grid, v.voxels, idx, hu)) {
-                row[x] = qRgb(0, 0, 0);
-                continue;
-            }
-            if (!noData.empty() && inNoData(noData, p.lpsAt(x, y))) {
-                const int stripe = ((x + y) / std::max(int(6 * dpr), 1)) % 2;
-                row[x] = stripe ? qRgb(58, 44, 44) : qRgb(30, 24, 24);
-                noX0 = std::min(noX0, x);
-                noY0 = std::min(noY0, y);
-                noX1 = std::max(noX1, x);
-                noY1 = std::max(noY1, y);
-                continue;
-            }
-            const int g = windowed(hu, window_, level_);
-            row[x] = qRgb(g, g, g);
-            if (!labels && !mask)
-                continue;
-            const long i = std::lround(idx.x), j = std::lround(idx.y), k = std::lround(idx.z);
-            if (i < 0 || j < 0 || k < 0 || i >= grid.dims[0] || j >= grid.dims[1] ||
-                k >= grid.dims[2])
-                continue;
-            const std::size_t at = std::size_t(y) * std::size_t(w) + std::size_t(x);
-            if (mask)
-                maskAt[at] = mask->get(int(i), int(j), int(k)) ? 1 : 0;
-            if (!labels)
-                continue;
-            const std::size_t n = grid.linearIndex(int(i), int(j), int(k));
-            // The segment the mask overlay stands for is drawn by the mask alone.
-            const int hidden = mask ? maskOverlay_.replacesLabel : 0;
-            int value = labels->labels[n] == hidden ? 0 : labels->labels[n];
-            for (std::size_t l = 0; value == 0 && l < labels->moreLayers.size(); ++l)
-                value = labels->moreLayers[l][n] == hidden ? 0 : labels->moreLayers[l][n];
-            labelAt[at] = value;
+        for (int x = 0; x < w; ++x) {
+            const uint8_t* c = rgba.at(x, y);
+            row[x] = qRgb(c[0], c[1], c[2]);
         }
     }
-    if (noX1 >= noX0)
-        noDataRect_ =
-            QRectF(noX0 / dpr, noY0 / dpr, (noX1 - noX0 + 1) / dpr, (noY1 - noY0 + 1) / dpr);
-    if (labels && overlayOpacity_ > 0 && !segmentOf_.empty()) {
-        // The label colours over the grey: every labelled pixel, or (outline) only those with a
-        // differently labelled neighbour, at the opacity chosen.
-        const double a = overlayOpacity_;
-        for (int y = 0; y < h; ++y) {
-            QRgb* row = reinterpret_cast<QRgb*>(image_.scanLine(y));
+    std::vector<uint8_t> maskAt(mask ? std::size_t(w) * std::size_t(h) : 0, 0);
+    if (mask) {
+        const Mat3 toIndex = inverse(grid.indexToLpsMatrix());
+        for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
-                const int value = labelAt[std::size_t(y) * std::size_t(w) + std::size_t(x)];
-                const Segment* s = segmentOf_[std::size_t(value)];
-                if (!s)
+                const std::size_t at = std::size_t(y) * std::size_t(w) + std::size_t(x);
+                if (samples.kind[at] != SliceSample::Data)
                     continue;
-                if (overlayOutline_) {
-                    auto other = [&](int xx, int yy) {
-                        return xx >= 0 && yy >= 0 && xx < w && yy < h &&
-                               labelAt[std::size_t(yy) * std::size_t(w) + std::size_t(xx)] != value;
-                    };
-                    if (!other(x - 1, y) && !other(x + 1, y) && !other(x, y - 1) &&
-                        !other(x, y + 1))
-                        continue;
-                }
-                const QRgb c = row[x];
-                const double t = a * s->opacity;  // the overlay's opacity and the segment's own
-                row[x] = qRgb(int((1 - t) * qRed(c) + t * s->color[0]),
-                              int((1 - t) * qGreen(c) + t * s->color[1]),
-                              int((1 - t) * qBlue(c) + t * s->color[2]));
+                const Vec3 idx = toIndex * (p.lpsAt(x, y) - grid.origin);
+                const long i = std::lround(idx.x), j = std::lround(idx.y), k = std::lround(idx.z);
+                if (i >= 0 && j >= 0 && k >= 0 && i < grid.dims[0] && j < grid.dims[1] &&
+                    k < grid.dims[2])
+                    maskAt[at] = mask->get(int(i), int(j), int(k)) ? 1 : 0;
             }
-        }
     }
     if (mask) {
         // The editor's mask whatever the label overlay's opacity: filled at half, its border
@@ -468,15 +446,8 @@ void SliceView::paintEvent(QPaintEvent*) {
     }
     f.setBold(false);
     painter.setFont(f);
-    const SliceIndex s = study_ ? sliceIndexOf(p, study_->volume.grid, sliceTilt()) : SliceIndex{};
-    QString title = viewTitle(orientation_);
-    if (s.axis >= 0)
-        title += QString("  %1/%2").arg(s.index + 1).arg(s.count);
-    title += QString("  W %1 L %2").arg(window_, 0, 'f', 0).arg(level_, 0, 'f', 0);
-    if (std::abs(zoom_ - 1) > 1e-9)
-        title += QString("  %1x").arg(zoom_, 0, 'f', 2);
     painter.setPen(QColor(220, 220, 220));
-    painter.drawText(QRect(m, m, width() - 2 * m, fh), Qt::AlignLeft | Qt::AlignTop, title);
+    painter.drawText(QRect(m, m, width() - 2 * m, fh), Qt::AlignLeft | Qt::AlignTop, headerText());
     if (cursor_) {  // the readout under the cursor, bottom left
         const SliceReadout& r = *cursor_;
         QStringList lines;
@@ -753,6 +724,24 @@ void SliceView::stepSlices(int steps) {
         return;
     const SlicePlane p = plane();
     const Vec3 moved = focus_ + p.normal * (steps * sliceStepMm(study_->volume.grid, p.normal));
+    setFocusPoint(moved);
+    emit focusPicked(moved);
+}
+
+void SliceView::advanceSlice() {
+    if (!study_)
+        return;
+    const SlicePlane p = plane();
+    const double step = sliceStepMm(study_->volume.grid, p.normal);
+    double first = 1e30, last = -1e30;
+    for (const Vec3& c : study_->volume.grid.cornersLps()) {
+        first = std::min(first, dot(c, p.normal));
+        last = std::max(last, dot(c, p.normal));
+    }
+    const double at = dot(p.centre, p.normal);
+    // Past the last slice: the first again.
+    const double to = at + step > last + step / 2 ? first : at + step;
+    const Vec3 moved = focus_ + p.normal * (to - dot(focus_, p.normal));
     setFocusPoint(moved);
     emit focusPicked(moved);
 }

@@ -1,8 +1,9 @@
 // One 2D slice view (axial, coronal, sagittal, or oblique across the 3D view) through the 3D
-// focus point: the CT in a window and level, the label map as an overlay (translucent, or only
-// the segments' borders), a crosshair at the focus point, the orientation letters at the edges,
-// the slice number and zoom in a corner, the readout under the cursor (HU of the voxel there,
-// LPS mm, voxel index) in another, and the measurements drawn on this plane with their figures.
+// focus point: the CT in a window and level (thin, or a thick slab's MIP, MinIP or mean), the
+// label map as an overlay (translucent, or only the segments' borders), a crosshair at the focus
+// point, the orientation letters at the edges, the slice number, slab and zoom in a corner, the
+// readout under the cursor (HU of the voxel there, LPS mm, voxel index) in another, and the
+// measurements drawn on this plane with their figures.
 //
 // Mouse, as Slicer and Horos users expect it: left click sets the focus point (or places a
 // measurement's points when a measuring tool is on; dragging a measurement or its handles moves
@@ -79,6 +80,10 @@ class SliceView : public QWidget {
     // The oblique view's plane: unit normal and screen axes (LPS), the 3D camera's.
     void setObliqueAxes(Vec3 normal, Vec3 right, Vec3 down);
     void setWindowLevel(double window, double level);
+    // A thick slab about the plane (MIP, MinIP or mean; 0 mm: the plane alone), up to
+    // kMaxSlabMm; the header says it ("MIP 20 mm").
+    void setSlab(const Slab& slab);
+    const Slab& slab() const { return slab_; }
     // The label overlay: the label colours' share (0 to 1); outline: only the segments' borders.
     void setOverlay(double opacity, bool outline);
     void setMeasurements(MeasurementStore* store);
@@ -104,6 +109,9 @@ class SliceView : public QWidget {
     SliceOrientation orientation() const { return orientation_; }
     double window() const { return window_; }
     double level() const { return level_; }
+    // One slice on along the normal, from the last slice back to the first (cine); the 3D focus
+    // point follows.
+    void advanceSlice();
     // In widget pixels: what is shown, zoomed, panned and on the nearest slice.
     SlicePlane plane() const;
     // The point under a widget position (mouse coordinates, not pixel indices).
@@ -112,6 +120,8 @@ class SliceView : public QWidget {
     // "HU 45  LPS -12.3, 40.1, 100.0 mm  voxel 250, 200, 12  slice 13/20".
     QString readoutText(const SliceReadout& r) const;
     const QImage& image() const { return image_; }  // the last slice drawn (for tests)
+    // The header at the top left: "Axial  58/112  MIP 20 mm  W 400 L 40  2.00x".
+    QString headerText() const;
 
   signals:
     void focusPicked(const cv::Vec3& lps);
@@ -156,8 +166,8 @@ class SliceView : public QWidget {
 
     SliceOrientation orientation_;
     std::shared_ptr<const Study> study_;
-    std::vector<Segment> segments_;          // the overlay's colours and opacities
-    std::vector<const Segment*> segmentOf_;  // by label value, into segments_
+    std::vector<Segment> segments_;  // the overlay's colours and opacities
+    Slab slab_;
     Vec3 focus_;
     bool hasFocus_ = false;
     Vec3 obliqueNormal_{0, 1, 0}, obliqueRight_{1, 0, 0}, obliqueDown_{0, 0, -1};

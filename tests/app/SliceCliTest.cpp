@@ -14,6 +14,9 @@
 #include <string>
 #include <vector>
 
+#include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dctk.h>
+
 #include "app/common/PngFile.h"
 #include "support/Paths.h"
 #include "support/RunCli.h"
@@ -188,6 +191,47 @@ TEST(SliceCli, TheSameSliceThroughAnLpsPoint) {
     EXPECT_NE(r.err.find("axial 58/112, MIP 20 mm (7 samples)"), std::string::npos) << r.err;
     const render::RgbaImage a = app::readPng(byIndex.string()), b = app::readPng(byPoint.string());
     EXPECT_EQ(a.pixels, b.pixels);
+}
+
+// The slice as a Secondary Capture of the DICOM head, described as the slice it is (not as a 3D
+// view), its pixels the PNG's; a volume file has no study to file it in: refused before any work.
+TEST(SliceCli, ASliceSecondaryCaptureSaysWhatItShows) {
+    const fs::path png = scratch("sc.png"), dcm = scratch("sc.dcm");
+    const test::CliResult r =
+        test::runCli({"--sample", "head", "--slice", "coronal", "--slab", "10", "--slab-mode",
+                      "mean", "--out", png.string(), "--dicom-sc", dcm.string()});
+    ASSERT_EQ(r.status, 0) << r.err;
+    DcmFileFormat sc;
+    ASSERT_TRUE(sc.loadFile(dcm.c_str()).good());
+    auto tag = [&](const DcmTagKey& k) {
+        OFString v;
+        sc.getDataset()->findAndGetOFStringArray(k, v);
+        return std::string(v.c_str());
+    };
+    EXPECT_EQ(tag(DCM_SOPClassUID), UID_SecondaryCaptureImageStorage);
+    const std::string series = tag(DCM_SeriesDescription);
+    EXPECT_EQ(series, "ClearView coronal Mean 10 mm - research, not for diagnosis");
+    EXPECT_NE(tag(DCM_DerivationDescription).find("ClearView slice (coronal"), std::string::npos)
+        << tag(DCM_DerivationDescription);
+    const render::RgbaImage img = app::readPng(png.string());
+    EXPECT_EQ(tag(DCM_Columns), std::to_string(img.width));
+    EXPECT_EQ(tag(DCM_Rows), std::to_string(img.height));
+    const Uint8* pixels = nullptr;
+    unsigned long count = 0;
+    ASSERT_TRUE(sc.getDataset()->findAndGetUint8Array(DCM_PixelData, pixels, &count).good());
+    ASSERT_EQ(count, std::size_t(img.width) * img.height * 3);
+    for (int i = 0; i < img.width * img.height; i += 37)
+        for (int c = 0; c < 3; ++c)
+            ASSERT_EQ(pixels[3 * i + c], img.pixels[std::size_t(4 * i + c)]) << i;
+
+    const fs::path none = scratch("none.dcm"), nonePng = scratch("none.png");
+    const test::CliResult refused =
+        test::runCli({"--volume", abdomen(), "--slice", "axial:57", "--out", nonePng.string(),
+                      "--dicom-sc", none.string()});
+    EXPECT_EQ(refused.status, 3);
+    EXPECT_NE(refused.err.find("--dicom-sc"), std::string::npos) << refused.err;
+    EXPECT_FALSE(fs::exists(none));
+    EXPECT_FALSE(fs::exists(nonePng));
 }
 
 TEST(SliceCli, BadSlabOptionsAreRefusedNamingTheOptionAndWriteNothing) {

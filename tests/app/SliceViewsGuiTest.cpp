@@ -12,8 +12,12 @@
 #include <QAction>
 #include <QApplication>
 #include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QElapsedTimer>
 #include <QLabel>
 #include <QMouseEvent>
+#include <QPushButton>
 #include <QSlider>
 #include <QSplitter>
 #include <QTableWidget>
@@ -27,6 +31,7 @@
 
 #include "GuiTestMain.h"
 #include "app/common/Session.h"
+#include "app/common/SliceImage.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/MeasurementStore.h"
 #include "app/gui/SliceDock.h"
@@ -556,6 +561,112 @@ TEST_F(SliceViewsGuiTest, TheGeHeadReadsInEveryLayout) {
     wheel(cor, QPointF(cor->width() / 2.0, cor->height() / 2.0), 240, Qt::ControlModifier);
     EXPECT_NEAR(cor->zoom(), 1.44, 1e-12);
     shot("gehead-coronal-zoomed");
+}
+
+// A 20 mm MIP set with the controls above the views, as a reader sets it: the axial view shows
+// what the common reslicer (the CLI's --slice) makes of the view's plane, pixel for pixel, with
+// the bright vessels and bone of the slices about it; its header says so, and the session keeps it.
+TEST_F(SliceViewsGuiTest, ASlabMipInTheAxialViewIsTheCommonReslicersMip) {
+    openAbdomen();
+    layoutByShortcut(Qt::Key_3);  // the axial view alone, large
+    SliceView* ax = view(SliceOrientation::Axial);
+    ASSERT_EQ(ax->devicePixelRatioF(), 1.0) << "the view's pixels are the plane's";
+    window->findChild<QSlider*>("overlayOpacity")->setValue(0);  // the grey alone
+    const QImage thin = ax->image().copy();
+    auto* mm = window->findChild<QDoubleSpinBox*>("slabThickness");
+    auto* mode = window->findChild<QComboBox*>("slabMode");
+    ASSERT_TRUE(mm && mode);
+    mode->setCurrentIndex(mode->findText("MIP"));
+    mm->setValue(20);
+    EXPECT_EQ(ax->slab(), (Slab{20, SlabMode::Mip}));
+    EXPECT_EQ(view(SliceOrientation::Oblique)->slab(), (Slab{20, SlabMode::Mip}))
+        << "every view, the oblique one too";
+    EXPECT_TRUE(ax->headerText().contains("MIP 20 mm")) << ax->headerText().toStdString();
+    const SlicePlane p = ax->plane();
+    const SliceSamples samples = sampleSlice(window->study()->volume, p, Slab{20, SlabMode::Mip});
+    const render::RgbaImage expected = sliceGreyImage(samples, ax->window(), ax->level());
+    const QImage& shown = ax->image();
+    ASSERT_EQ(shown.width(), expected.width);
+    ASSERT_EQ(shown.height(), expected.height);
+    int off = 0, brighter = 0;
+    for (int y = 0; y < shown.height(); ++y)
+        for (int x = 0; x < shown.width(); ++x) {
+            const QRgb c = shown.pixel(x, y);
+            off += std::abs(qRed(c) - expected.at(x, y)[0]) > 1;
+            brighter += qRed(c) > qRed(thin.pixel(x, y)) + 10;
+        }
+    EXPECT_EQ(off, 0) << "the view's MIP is the common reslicer's";
+    EXPECT_GT(brighter, 2000) << "the slab shows more than the slice";
+    shot("abdomen-axial-mip-20mm");
+    // MinIP darkens where the MIP brightened; back to off, the slice alone again.
+    mode->setCurrentIndex(mode->findText("MinIP"));
+    EXPECT_EQ(ax->slab().mode, SlabMode::MinIp);
+    EXPECT_TRUE(ax->headerText().contains("MinIP 20 mm"));
+    mode->setCurrentIndex(mode->findText("MIP"));
+    // The session keeps it, and a session without it (older) shows the slices alone.
+    const SliceViewState state = window->sliceDock()->state();
+    EXPECT_EQ(state.slab, (Slab{20, SlabMode::Mip}));
+    Session s;
+    s.sliceViews = state;
+    const Session back = sessionFromJson(sessionToJson(s), "the session");
+    EXPECT_EQ(back.sliceViews.slab, (Slab{20, SlabMode::Mip}));
+    nlohmann::json old = sessionToJson(s);
+    old["slice_views"].erase("slab_mm");
+    old["slice_views"].erase("slab_mode");
+    EXPECT_EQ(sessionFromJson(old, "an older session").sliceViews.slab, Slab{});
+    mm->setValue(0);
+    EXPECT_FALSE(ax->slab().thick());
+    EXPECT_EQ(ax->image(), thin) << "off: the slice alone again";
+    SliceViewState mean = state;
+    mean.slab = {12.5, SlabMode::Mean};
+    window->sliceDock()->setState(mean);
+    EXPECT_EQ(mm->value(), 12.5) << "the controls show the state set";
+    EXPECT_EQ(mode->currentText(), "Mean");
+    EXPECT_EQ(ax->slab(), (Slab{12.5, SlabMode::Mean}));
+}
+
+// Cine: the button and the frame rate above the views play the view clicked last through its
+// slices, the 3D focus point with it, from the last slice back to the first, until stopped.
+TEST_F(SliceViewsGuiTest, CinePlaysThroughTheSlicesAtItsFrameRate) {
+    openAbdomen();
+    SliceDock* dock = window->sliceDock();
+    SliceView* ax = view(SliceOrientation::Axial);
+    click(ax, QPointF(ax->width() / 2.0, ax->height() / 2.0));  // the view cine plays
+    QTest::qWait(30);
+    auto* play = window->findChild<QPushButton*>("cinePlay");
+    auto* fps = window->findChild<QDoubleSpinBox*>("cineFps");
+    ASSERT_TRUE(play && fps);
+    auto slice = [&] { return ax->readoutAt({ax->width() / 2.0, ax->height() / 2.0}).slice; };
+    const SliceIndex start = slice();
+    ASSERT_GE(start.axis, 0);
+    ASSERT_LT(start.index + 12, start.count);
+    fps->setValue(10);
+    EXPECT_EQ(dock->cineFps(), 10);
+    QElapsedTimer clock;
+    clock.start();
+    play->click();
+    EXPECT_TRUE(dock->cineRunning());
+    EXPECT_EQ(play->text(), "Stop");
+    // Each frame redraws the slices and the 3D view (slower under a loaded llvmpipe than 10 fps).
+    EXPECT_TRUE(QTest::qWaitFor([&] { return slice().index - start.index >= 4; }, 10000))
+        << "it advances";
+    play->click();
+    const qint64 ms = clock.elapsed();
+    EXPECT_FALSE(dock->cineRunning());
+    const int moved = slice().index - start.index;
+    EXPECT_GE(ms, (moved - 1) * 100)
+        << "never faster than its frame rate: " << moved << " slices in " << ms << " ms";
+    EXPECT_NEAR(
+        dot(window->viewport()->settings().focusPoint - ax->plane().centre, ax->plane().normal), 0,
+        1e-6)
+        << "the 3D focus point follows";
+    QTest::qWait(200);
+    EXPECT_EQ(slice().index - start.index, moved) << "stopped";
+    // From the last slice the next frame is the first.
+    while (slice().index < start.count - 1)
+        ax->advanceSlice();
+    ax->advanceSlice();
+    EXPECT_EQ(slice().index, 0);
 }
 
 }  // namespace

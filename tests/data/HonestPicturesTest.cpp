@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/common/PngFile.h"
 #include "app/common/Study.h"
 #include "io/DicomSeries.h"
 #include "io/VolumeReaders.h"
@@ -184,6 +185,40 @@ TEST(HonestPictures, NoDataIsDrawnAsNothingAndItsFarSideAsACut) {
         ++cuts;
     }
     EXPECT_GE(cuts, 3) << above.dump();
+}
+
+// A thick slab (--slice with --slab, the window's reslicer) that reaches into the stretch without
+// slices is no data, hatched, not a projection of the slices on either side of it; one that stays
+// among the kept slices is theirs.
+TEST(HonestPictures, ASlabReachingIntoMissingSlicesIsNoData) {
+    REQUIRE_SHARED_DATA();
+    const fs::path gapped = chestSeries("chest-gap", takenOut());
+    const Grid& g = chestBytes().grid;
+    // Three kept slices from the stretch, through the middle of the slice.
+    const Vec3 at = g.indexToLps({(g.dims[0] - 1) / 2.0, (g.dims[1] - 1) / 2.0, kFirstOut - 3.0});
+    auto hatchedShare = [&](double slabMm) {
+        const fs::path out = fs::path(test::outputDir()) / "honest-chest-gap-slab.png";
+        fs::remove(out);
+        const test::CliResult r =
+            test::runCli({"--dicom", gapped.string(), "--slice", "axial:" + point(at), "--slab",
+                          std::to_string(slabMm), "--window", "255,128", "--out", out.string()});
+        EXPECT_EQ(r.status, 0) << r.err;
+        if (r.status != 0)
+            return -1.0;
+        const render::RgbaImage im = app::readPng(out.string());
+        int hatched = 0;
+        for (int y = 0; y < im.height; ++y)
+            for (int x = 0; x < im.width; ++x) {
+                const uint8_t* p = im.at(x, y);
+                hatched += (p[0] == 58 && p[1] == 44 && p[2] == 44) ||
+                           (p[0] == 30 && p[1] == 24 && p[2] == 24);
+            }
+        return double(hatched) / (im.width * im.height);
+    };
+    const double s = g.spacing.z;
+    EXPECT_EQ(hatchedShare(0), 0) << "a kept slice is data";
+    EXPECT_EQ(hatchedShare(2 * s), 0) << "+-1 slice: all kept";
+    EXPECT_EQ(hatchedShare(8 * s), 1) << "+-4 slices reach two missing ones: no data throughout";
 }
 
 // The same study with its HU stored as bytes of (HU + 1024) / 8, no rescale, as a DICOM series.
