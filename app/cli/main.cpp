@@ -266,11 +266,7 @@ app::SlicePlane requestedSlicePlane(const app::CliOptions& o, const Volume& volu
         idx[s.axis] = *r.index;
         p.centre = p.centre + p.normal * dot(grid.indexToLps(idx) - p.centre, p.normal);
     } else {
-        double lo = 1e30, hi = -1e30;
-        for (const Vec3& c : grid.cornersLps()) {
-            lo = std::min(lo, dot(c, p.normal));
-            hi = std::max(hi, dot(c, p.normal));
-        }
+        const auto [lo, hi] = app::extentAlong(grid, p.normal);
         const double at = dot(through, p.normal), tol = 1e-3;
         if (at < lo - tol || at > hi + tol)
             throw InputError(what + ": the point lies outside the volume (its " +

@@ -131,15 +131,19 @@ SlicePlane makeObliquePlane(Vec3 centre, Vec3 normal, Vec3 right, Vec3 down, con
     return p;
 }
 
+std::array<double, 2> extentAlong(const Grid& grid, Vec3 unit) {
+    std::array<double, 2> e{1e30, -1e30};
+    for (const Vec3& c : grid.cornersLps()) {
+        e[0] = std::min(e[0], dot(c, unit));
+        e[1] = std::max(e[1], dot(c, unit));
+    }
+    return e;
+}
+
 SlicePlane voxelSizedPlane(const SlicePlane& axes, Vec3 centre, const Grid& grid, int maxSidePx) {
     SlicePlane p = axes;
-    double loR = 1e30, hiR = -1e30, loD = 1e30, hiD = -1e30;
-    for (const Vec3& c : grid.cornersLps()) {
-        loR = std::min(loR, dot(c, p.right));
-        hiR = std::max(hiR, dot(c, p.right));
-        loD = std::min(loD, dot(c, p.down));
-        hiD = std::max(hiD, dot(c, p.down));
-    }
+    const auto [loR, hiR] = extentAlong(grid, p.right);
+    const auto [loD, hiD] = extentAlong(grid, p.down);
     double mm = std::max(std::min(sliceStepMm(grid, p.right), sliceStepMm(grid, p.down)), 1e-3);
     const double side = std::max(hiR - loR, hiD - loD);
     if (side / mm + 1 > maxSidePx)

@@ -51,6 +51,10 @@ SlicePlane makeSlicePlane(SliceOrientation orientation, Vec3 centre, const Grid&
 SlicePlane makeObliquePlane(Vec3 centre, Vec3 normal, Vec3 right, Vec3 down, const Grid& grid,
                             int width, int height);
 
+// The lowest and highest dot(P, unit) over the volume's voxel centres (its corners): how far the
+// volume reaches along a direction, in mm.
+std::array<double, 2> extentAlong(const Grid& grid, Vec3 unit);
+
 // The plane `axes` (as made above: its orientation, normal, right and down) through `centre`
 // with one pixel for each voxel: square pixels as wide as the finer voxel spacing along right and
 // down, the volume's voxel centres from the first pixel's centre to the last's (at most

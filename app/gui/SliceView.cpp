@@ -733,11 +733,7 @@ void SliceView::advanceSlice() {
         return;
     const SlicePlane p = plane();
     const double step = sliceStepMm(study_->volume.grid, p.normal);
-    double first = 1e30, last = -1e30;
-    for (const Vec3& c : study_->volume.grid.cornersLps()) {
-        first = std::min(first, dot(c, p.normal));
-        last = std::max(last, dot(c, p.normal));
-    }
+    const auto [first, last] = extentAlong(study_->volume.grid, p.normal);
     const double at = dot(p.centre, p.normal);
     // Past the last slice: the first again.
     const double to = at + step > last + step / 2 ? first : at + step;
