@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -191,6 +192,21 @@ TEST(SliceCli, TheSameSliceThroughAnLpsPoint) {
     EXPECT_NE(r.err.find("axial 58/112, MIP 20 mm (7 samples)"), std::string::npos) << r.err;
     const render::RgbaImage a = app::readPng(byIndex.string()), b = app::readPng(byPoint.string());
     EXPECT_EQ(a.pixels, b.pixels);
+}
+
+// A session's slab and window (the window's slice views) are --slice's unless given.
+TEST(SliceCli, TheSessionsSlabAndWindowAreTheSlices) {
+    REQUIRE_SHARED_DATA();
+    const fs::path session = scratch("slab-session.json");
+    std::ofstream(session) << R"({"version": 1, "slices": {"window": 500, "level": 100},
+        "slice_views": {"slab_mm": 20, "slab_mode": "minip"}})";
+    const render::RgbaImage given =
+        runSlice({"--slab", "20", "--slab-mode", "minip", "--window", "500,100"}, "given.png");
+    const render::RgbaImage fromSession = runSlice({"--session", session.string()}, "session.png");
+    EXPECT_EQ(given.pixels, fromSession.pixels);
+    const render::RgbaImage overridden =
+        runSlice({"--session", session.string(), "--slab", "0"}, "overridden.png");
+    EXPECT_NE(overridden.pixels, fromSession.pixels) << "the command line overrides the session";
 }
 
 // The slice as a Secondary Capture of the DICOM head, described as the slice it is (not as a 3D
