@@ -6,10 +6,10 @@
 
 #include "app/common/CaptureSeries.h"
 #include "io/SecondaryCapture.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/ScreenScale.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 int exportTilePx(int width, int height) {
     return std::max(kMinExportTilePx, ((std::max(width, height) + 3) / 4 + 1) & ~1);
@@ -140,4 +140,4 @@ std::string exportSliceCapture(const std::string& path, const render::RgbaImage&
     return fileCapture(path, image, {0, 0, 0}, study, d, patientDataBurnt, overwrite);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

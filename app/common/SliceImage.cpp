@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/data/NoData.h"
+#include "core/NoData.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 std::vector<double> slabOffsetsMm(const SlicePlane& plane, const Grid& grid, const Slab& slab) {
     if (!slab.thick())
@@ -160,4 +160,4 @@ void overlaySegments(render::RgbaImage& im, const std::vector<int>& labelAt,
         }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

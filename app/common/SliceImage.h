@@ -12,11 +12,11 @@
 #include <vector>
 
 #include "app/common/SlicePlane.h"
-#include "io/data/LabelMap.h"
-#include "io/data/Volume.h"
+#include "core/LabelMap.h"
+#include "core/Volume.h"
 #include "render/PngImage.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // Where along the plane's normal (mm from the plane) a slab takes its samples: every
 // sliceStepMm() from the plane out to half the thickness, both ways. On a plane that lies on a
@@ -38,7 +38,7 @@ struct SliceSamples {
 // The volume sampled trilinearly at each pixel centre of `plane` (and, for a slab, at each of
 // slabOffsetsMm() along its normal, the samples combined by the slab's mode). A pixel none of
 // whose samples lies in the volume is Outside; one with any sample in a stretch without slices
-// (io/data/NoData.h) is NoData: a slab across missing slices is not made up from the slices that
+// (core/NoData.h) is NoData: a slab across missing slices is not made up from the slices that
 // are there (docs/RENDERING.md, "No data").
 SliceSamples sampleSlice(const Volume& volume, const SlicePlane& plane, const Slab& slab);
 
@@ -58,4 +58,4 @@ std::vector<int> sliceLabelValues(const LabelMap& labels, const SlicePlane& plan
 void overlaySegments(render::RgbaImage& image, const std::vector<int>& labelAt,
                      const std::vector<Segment>& segments, double opacity, bool outline);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -22,7 +22,7 @@
 #include "support/Paths.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -285,4 +285,4 @@ TEST(SliceCli, BadSlabOptionsAreRefusedNamingTheOptionAndWriteNothing) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

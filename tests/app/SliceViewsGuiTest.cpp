@@ -40,7 +40,7 @@
 #include "render/Camera.h"
 #include "support/ImageCompare.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 using CtImage = itk::Image<float, 3>;
@@ -670,4 +670,4 @@ TEST_F(SliceViewsGuiTest, CinePlaysThroughTheSlicesAtItsFrameRate) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -23,7 +23,7 @@
 #include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -341,4 +341,4 @@ TEST(HonestPictures, TheGeHeadsCoarseStretchIsSlicesAndFourTakenOutAreNot) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview
