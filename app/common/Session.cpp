@@ -498,19 +498,94 @@ ojson sliceViewsJson(const SliceViewState& v) {
     ojson list = ojson::array();
     for (const Measurement& m : v.measurements)
         list.push_back(measurementToJson(m));
-    return {{"layout", layoutName(v.layout)},
-            {"single_view", orientationName(v.single)},
-            {"overlay_opacity", v.overlayOpacity},
-            {"overlay_outline", v.overlayOutline},
-            {"measurements", list}};
+    ojson out = {{"layout", layoutName(v.layout)},
+                 {"single_view", orientationName(v.single)},
+                 {"overlay_opacity", v.overlayOpacity},
+                 {"overlay_outline", v.overlayOutline},
+                 {"measurements", list}};
+    if (!v.rowSizes.empty() || !v.topSizes.empty() || !v.bottomSizes.empty())
+        out["splitter_sizes"] = {
+            {"rows", v.rowSizes}, {"top", v.topSizes}, {"bottom", v.bottomSizes}};
+    if (!(v.zoom == std::array<SliceZoom, 4>{})) {
+        ojson zoom = ojson::object();
+        for (int i = 0; i < 4; ++i) {
+            const SliceZoom& z = v.zoom[std::size_t(i)];
+            zoom[orientationName(SliceOrientation(i))] = {{"zoom", z.zoom},
+                                                          {"pan_mm", {z.panRightMm, z.panDownMm}}};
+        }
+        out["zoom"] = zoom;
+    }
+    return out;
+}
+
+// "slice_views.splitter_sizes": {"rows": [...], "top": [...], "bottom": [...]}, whole pixels.
+void readSplitterSizes(const json& j, SliceViewState& out, const std::string& what) {
+    const json* s = section(j, "splitter_sizes", what);
+    if (!s)
+        return;
+    onlyKeys(*s, {"rows", "top", "bottom"}, what, "slice_views.splitter_sizes.");
+    const std::pair<const char*, std::vector<int>*> lists[] = {
+        {"rows", &out.rowSizes}, {"top", &out.topSizes}, {"bottom", &out.bottomSizes}};
+    for (const auto& [key, sizes] : lists) {
+        if (!s->contains(key))
+            continue;
+        const std::string name = std::string("slice_views.splitter_sizes.") + key;
+        const json& list = s->at(key);
+        if (!list.is_array() || list.size() > 8)
+            throw InputError(what + ": \"" + name + "\" must be a list of at most 8 sizes, not " +
+                             describe(list));
+        sizes->clear();
+        for (const json& n : list) {
+            const double px = numberIn(n, name, what, "a list of whole pixels");
+            if (!(px >= 0 && px <= 100000 && px == std::floor(px)))
+                throw InputError(what + ": \"" + name + "\" has " + formatNumber(px) +
+                                 ", not a whole number of pixels from 0 to 100000");
+            sizes->push_back(int(px));
+        }
+    }
+}
+
+// "slice_views.zoom": {"axial": {"zoom": 2, "pan_mm": [right, down]}, ...}.
+void readSliceZoom(const json& j, SliceViewState& out, const std::string& what) {
+    const json* s = section(j, "zoom", what);
+    if (!s)
+        return;
+    onlyKeys(*s, {"axial", "coronal", "sagittal", "oblique"}, what, "slice_views.zoom.");
+    for (auto it = s->begin(); it != s->end(); ++it) {
+        const std::string prefix = "slice_views.zoom." + it.key();
+        const json* v = section(*s, it.key(), what);
+        onlyKeys(*v, {"zoom", "pan_mm"}, what, prefix + ".");
+        SliceZoom& z = out.zoom[std::size_t(*orientationNamed(it.key()))];
+        if (v->contains("zoom")) {
+            z.zoom = numberIn(v->at("zoom"), prefix + ".zoom", what);
+            if (!(z.zoom >= kSliceZoomMin && z.zoom <= kSliceZoomMax))
+                throw InputError(what + ": \"" + prefix + ".zoom\" = " + formatNumber(z.zoom) +
+                                 " is outside " + formatNumber(kSliceZoomMin) + " to " +
+                                 formatNumber(kSliceZoomMax));
+        }
+        if (v->contains("pan_mm")) {
+            const json& pan = v->at("pan_mm");
+            if (!pan.is_array() || pan.size() != 2)
+                throw InputError(what + ": \"" + prefix +
+                                 ".pan_mm\" must be [right, down] in mm, not " + describe(pan));
+            z.panRightMm = numberIn(pan[0], prefix + ".pan_mm", what);
+            z.panDownMm = numberIn(pan[1], prefix + ".pan_mm", what);
+            if (!(std::abs(z.panRightMm) <= 1e5 && std::abs(z.panDownMm) <= 1e5))
+                throw InputError(what + ": \"" + prefix + ".pan_mm\" is beyond 100 m");
+        }
+    }
 }
 
 void readSliceViews(const json& j, SliceViewState& out, const std::string& what) {
     const json* s = section(j, "slice_views", what);
     if (!s)
         return;
-    onlyKeys(*s, {"layout", "single_view", "overlay_opacity", "overlay_outline", "measurements"},
+    onlyKeys(*s,
+             {"layout", "single_view", "overlay_opacity", "overlay_outline", "measurements",
+              "splitter_sizes", "zoom"},
              what, "slice_views.");
+    readSplitterSizes(*s, out, what);
+    readSliceZoom(*s, out, what);
     auto name = [&](const char* key) -> std::optional<std::string> {
         if (!s->contains(key))
             return std::nullopt;
@@ -523,7 +598,7 @@ void readSliceViews(const json& j, SliceViewState& out, const std::string& what)
         const auto layout = layoutNamed(*l);
         if (!layout)
             throw InputError(what + ": \"slice_views.layout\" has the unknown value \"" + *l +
-                             "\" (expected 3d-and-slices, 2x2 or single)");
+                             "\" (expected 3d-and-slices, 2x2, single, 3d or 1x3)");
         out.layout = *layout;
     }
     if (const auto v = name("single_view")) {

@@ -17,14 +17,25 @@
 
 namespace cv::app {
 
-// The slice views beyond their window/level: the layout, the label overlay and the measurements
-// (session key "slice_views"; written only when it differs from a fresh view's).
+// One slice view's zoom (1: the volume fits) and pan (mm along the plane's right and down).
+struct SliceZoom {
+    double zoom = 1, panRightMm = 0, panDownMm = 0;
+    bool operator==(const SliceZoom&) const = default;
+};
+
+// The slice views beyond their window/level: the layout, the splitters, each view's zoom, the
+// label overlay and the measurements (session key "slice_views"; written only when it differs
+// from a fresh view's; docs/CLI.md, "Sessions").
 struct SliceViewState {
     SliceLayout layout = SliceLayout::ThreeDAndSlices;
     SliceOrientation single = SliceOrientation::Axial;  // the view the Single layout shows
     double overlayOpacity = 0.4;                        // the label colours' share, 0 to 1
     bool overlayOutline = false;                        // only the segments' borders
     std::vector<Measurement> measurements;
+    // The splitters' sizes in pixels as the reader left them: the rows shown, then the views
+    // shown in the top and in the bottom row, in order. Empty: the layout's own shares.
+    std::vector<int> rowSizes, topSizes, bottomSizes;
+    std::array<SliceZoom, 4> zoom{};  // axial, coronal, sagittal, oblique
     bool operator==(const SliceViewState&) const = default;
 };
 

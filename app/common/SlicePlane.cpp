@@ -76,12 +76,13 @@ std::optional<SliceOrientation> orientationNamed(std::string_view name) {
 }
 
 const char* layoutName(SliceLayout l) {
-    static const char* names[] = {"3d-and-slices", "2x2", "single"};
+    static const char* names[] = {"3d-and-slices", "2x2", "single", "3d", "1x3"};
     return names[int(l)];
 }
 
 std::optional<SliceLayout> layoutNamed(std::string_view name) {
-    for (SliceLayout l : {SliceLayout::ThreeDAndSlices, SliceLayout::TwoByTwo, SliceLayout::Single})
+    for (SliceLayout l : {SliceLayout::ThreeDAndSlices, SliceLayout::TwoByTwo, SliceLayout::Single,
+                          SliceLayout::ThreeDAlone, SliceLayout::OneByThree})
         if (name == layoutName(l))
             return l;
     return std::nullopt;

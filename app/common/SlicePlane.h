@@ -21,9 +21,10 @@ const char* orientationName(SliceOrientation o);
 std::optional<SliceOrientation> orientationNamed(std::string_view name);
 
 // How the window lays out the 3D view and the slice views: the 3D view over the axial, coronal
-// and sagittal views; axial, coronal, sagittal and oblique two by two; one slice view alone.
-enum class SliceLayout { ThreeDAndSlices, TwoByTwo, Single };
-// "3d-and-slices", "2x2", "single" (as sessions name them); nullopt for another text.
+// and sagittal views; axial, coronal, sagittal and oblique two by two; one slice view alone; the
+// 3D view alone; axial, coronal and sagittal side by side (one row of three).
+enum class SliceLayout { ThreeDAndSlices, TwoByTwo, Single, ThreeDAlone, OneByThree };
+// "3d-and-slices", "2x2", "single", "3d", "1x3" (as sessions name them); nullopt for another text.
 const char* layoutName(SliceLayout l);
 std::optional<SliceLayout> layoutNamed(std::string_view name);
 
@@ -54,6 +55,8 @@ SlicePlane makeObliquePlane(Vec3 centre, Vec3 normal, Vec3 right, Vec3 down, con
 // Zoom (> 1 enlarges) about the view's centre, then the shown region moved by pan (mm along the
 // plane's right and down): what a slice view shows at its zoom and pan.
 SlicePlane zoomedPlane(SlicePlane p, double zoom, double panRightMm, double panDownMm);
+// The zooms a slice view takes (and a session keeps).
+inline constexpr double kSliceZoomMin = 0.25, kSliceZoomMax = 40;
 
 // The slice a plane shows: the voxel axis its normal runs along within maxTiltDeg (the nearest
 // one), the nearest slice index (0-based) to the plane's centre along it and the number of

@@ -24,15 +24,40 @@ namespace cv::app {
 
 namespace {
 
-// The layout box's entries: the two layouts of several views, then one view alone.
-constexpr int kSingleEntries = 2;
+// The layout box's entries: the layouts of several views (and the 3D view alone), then one slice
+// view alone.
+constexpr SliceLayout kLayoutEntries[] = {SliceLayout::ThreeDAndSlices, SliceLayout::TwoByTwo,
+                                          SliceLayout::OneByThree, SliceLayout::ThreeDAlone};
+constexpr int kSingleEntries = 4;
 
 int layoutEntry(SliceLayout l, SliceOrientation single) {
-    if (l == SliceLayout::ThreeDAndSlices)
-        return 0;
-    if (l == SliceLayout::TwoByTwo)
-        return 1;
+    for (int i = 0; i < kSingleEntries; ++i)
+        if (kLayoutEntries[i] == l)
+            return i;
     return kSingleEntries + int(single);
+}
+
+// The sizes of the views a splitter shows, in order: what a session keeps (the hidden ones and
+// their order depend on the layouts shown before).
+std::vector<int> shownSizes(const QSplitter* s) {
+    std::vector<int> sizes;
+    const QList<int> all = s->sizes();
+    for (int i = 0; i < s->count(); ++i)
+        if (s->widget(i)->isVisibleTo(s))
+            sizes.push_back(all[i]);
+    return sizes;
+}
+
+void setShownSizes(QSplitter* s, const std::vector<int>& shown) {
+    if (shown.empty())
+        return;
+    QList<int> sizes;
+    std::size_t next = 0;
+    for (int i = 0; i < s->count(); ++i) {
+        const bool visible = s->widget(i)->isVisibleTo(s) && next < shown.size();
+        sizes << (visible ? shown[next++] : 0);
+    }
+    s->setSizes(sizes);
 }
 
 }  // namespace
@@ -50,8 +75,8 @@ SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
     row->setIconSize(QSize(1, 1));
     auto* lay = new QComboBox(this);
     lay->setObjectName("sliceLayout");
-    lay->addItems({"3D + three slices", "2x2 slices (with oblique)", "Axial alone", "Coronal alone",
-                   "Sagittal alone", "Oblique alone"});
+    lay->addItems({"3D + three slices", "2x2 slices (with oblique)", "Three slices (1x3)",
+                   "3D alone", "Axial alone", "Coronal alone", "Sagittal alone", "Oblique alone"});
     lay->setToolTip("The layout of the views (View > Layout)");
     row->addWidget(lay);
     auto* wl = new QComboBox(this);
@@ -178,10 +203,8 @@ SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
         setWindowLevel(p.window, p.level);
     });
     connect(lay, &QComboBox::currentIndexChanged, this, [this](int i) {
-        if (i == 0)
-            setSliceLayout(SliceLayout::ThreeDAndSlices, single_);
-        else if (i == 1)
-            setSliceLayout(SliceLayout::TwoByTwo, single_);
+        if (i >= 0 && i < kSingleEntries)
+            setSliceLayout(kLayoutEntries[i], single_);
         else if (i >= kSingleEntries)
             setSliceLayout(SliceLayout::Single, SliceOrientation(i - kSingleEntries));
     });
@@ -210,6 +233,11 @@ void SliceDock::setSliceLayout(SliceLayout layout, SliceOrientation single) {
         case SliceLayout::Single:
             top = {view(single)};
             break;
+        case SliceLayout::OneByThree:
+            top = {v[0], v[1], v[2]};
+            break;
+        case SliceLayout::ThreeDAlone:
+            break;
     }
     for (std::size_t i = 0; i < top.size(); ++i)
         top_->insertWidget(int(i) + 1, top[i]);
@@ -220,13 +248,19 @@ void SliceDock::setSliceLayout(SliceLayout layout, SliceOrientation single) {
                            std::find(bottom.begin(), bottom.end(), s) != bottom.end();
         s->setVisible(shown);
     }
-    threeD_->setVisible(layout == SliceLayout::ThreeDAndSlices);
+    threeD_->setVisible(layout == SliceLayout::ThreeDAndSlices ||
+                        layout == SliceLayout::ThreeDAlone);
     top_->setVisible(true);  // a splitter whose widgets were all hidden hides itself
     bottom_->setVisible(!bottom.empty());
     applySizes();
     // Once more when the splitters have taken in the widgets moved and shown (they do so on
-    // posted events, and would keep a row that was empty at zero height).
-    QTimer::singleShot(0, this, &SliceDock::applySizes);
+    // posted events, and would keep a row that was empty at zero height); sizes from a session
+    // are used by that one and then let go.
+    QTimer::singleShot(0, this, [this] {
+        applySizes();
+        restoredSizes_ = false;
+        savedSizes_ = {};
+    });
     if (auto* box = findChild<QComboBox*>("sliceLayout")) {
         const QSignalBlocker quiet(box);
         box->setCurrentIndex(layoutEntry(layout, single));
@@ -240,6 +274,12 @@ void SliceDock::setSliceLayout(SliceLayout layout, SliceOrientation single) {
 }
 
 void SliceDock::applySizes() {
+    if (restoredSizes_) {  // as a session left them
+        setShownSizes(outer_, savedSizes_.rowSizes);
+        setShownSizes(top_, savedSizes_.topSizes);
+        setShownSizes(bottom_, savedSizes_.bottomSizes);
+        return;
+    }
     // The 3D view over a strip of a third; otherwise equal shares.
     const int h = std::max(outer_->height(), 400), w = std::max(outer_->width(), 600);
     if (layout_ == SliceLayout::ThreeDAndSlices)
@@ -356,11 +396,29 @@ SliceViewState SliceDock::state() const {
     s.overlayOpacity = overlayOpacity_;
     s.overlayOutline = overlayOutline_;
     s.measurements = store_->list();
+    if (restoredSizes_) {  // not laid out yet: what the session asked for
+        s.rowSizes = savedSizes_.rowSizes;
+        s.topSizes = savedSizes_.topSizes;
+        s.bottomSizes = savedSizes_.bottomSizes;
+    } else {
+        s.rowSizes = shownSizes(outer_);
+        s.topSizes = shownSizes(top_);
+        s.bottomSizes = shownSizes(bottom_);
+    }
+    for (std::size_t i = 0; i < views_.size(); ++i)
+        s.zoom[i] = {views_[i]->zoom(), views_[i]->panRightMm(), views_[i]->panDownMm()};
     return s;
 }
 
 void SliceDock::setState(const SliceViewState& s) {
     setSliceLayout(s.layout, s.single);
+    // The splitters take the session's sizes (on the pass setSliceLayout posted, once the views
+    // moved are laid out); a session without them keeps the layout's shares.
+    savedSizes_ = s;
+    restoredSizes_ = !s.rowSizes.empty() || !s.topSizes.empty() || !s.bottomSizes.empty();
+    applySizes();
+    for (std::size_t i = 0; i < views_.size(); ++i)
+        views_[i]->setZoomPan(s.zoom[i].zoom, s.zoom[i].panRightMm, s.zoom[i].panDownMm);
     setOverlay(s.overlayOpacity, s.overlayOutline);
     store_->setAll(s.measurements);
 }
@@ -374,14 +432,23 @@ void SliceDock::fillList() {
         SlicePlane p;
         p.normal = m.normal;
         p.centre = m.points.empty() ? Vec3{} : m.points[0];
-        QString slice = orientationName(m.view);
-        if (study_ && m.view != SliceOrientation::Oblique) {
+        QString slice = m.in3D ? QString("3D view") : QString(orientationName(m.view));
+        if (study_ && m.view != SliceOrientation::Oblique && !m.in3D) {
             const SliceIndex s = sliceIndexOf(p, study_->volume.grid, kSliceNumberTiltDeg);
             if (s.axis >= 0)
                 slice += QString(" %1/%2").arg(s.index + 1).arg(s.count);
         }
-        const QString figures =
+        QString figures =
             study_ ? QString::fromStdString(figuresText(m, study_->volume)) : QString();
+        if (m.in3D && m.points.size() == 2) {  // on no slice: where its ends lie
+            auto lps = [](const Vec3& q) {
+                return QString("%1, %2, %3")
+                    .arg(q.x, 0, 'f', 1)
+                    .arg(q.y, 0, 'f', 1)
+                    .arg(q.z, 0, 'f', 1);
+            };
+            figures += QString("  LPS %1 to %2 mm").arg(lps(m.points[0]), lps(m.points[1]));
+        }
         const QString cells[] = {QString::number(i + 1), kindName(m.kind), slice, figures};
         for (int c = 0; c < 4; ++c)
             table_->setItem(int(i), c, new QTableWidgetItem(cells[c]));

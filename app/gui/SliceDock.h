@@ -1,6 +1,7 @@
 // The reading area, the window's centre: the 3D view and the axial, coronal, sagittal and oblique
 // slice views through the 3D focus point in one of the layouts (the 3D view over the three
-// slices; the four slices two by two; one slice alone), each view resizable by its splitters.
+// slices; the four slices two by two; the three slices in a row; the 3D view alone; one slice
+// alone), each view resizable by its splitters.
 // Above them: the window/level shared by the slices (a preset list, or right-drag in any of
 // them), the label overlay's opacity and outline mode, and the measuring tools. The measurements
 // (MeasurementStore) are listed by measurementList().
@@ -110,6 +111,9 @@ class SliceDock : public QWidget {
     std::optional<SliceViewState> pending_;
     std::optional<Vec3> shownAt_;
     std::optional<render::CameraSettings> camera_;
+    // The splitter sizes of a session (savedSizes_'s sizes), until the layout has taken them.
+    bool restoredSizes_ = false;
+    SliceViewState savedSizes_;
 };
 
 }  // namespace cv::app

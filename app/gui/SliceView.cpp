@@ -17,7 +17,6 @@ namespace cv::app {
 
 namespace {
 
-constexpr double kSliceZoomMin = 0.25, kSliceZoomMax = 40;
 constexpr double kHandlePx = 6;  // how near a handle the mouse must be to take it
 
 const char* viewTitle(SliceOrientation o) {
@@ -444,62 +443,155 @@ void SliceView::paintEvent(QPaintEvent*) {
     if (input_)
         input_->slicePaint(*this, painter);
     painter.setRenderHint(QPainter::Antialiasing, false);
-    painter.setPen(QColor(255, 220, 0));
-    QFont f = painter.font();
-    f.setBold(true);
-    painter.setFont(f);
-    const int m = 6, fh = painter.fontMetrics().height();
-    // Orientation letters only where the file said how the patient lies.
-    if (!study_ || study_->volume.orientationKnown) {
-        const auto letters = p.edgeLetters();
-        painter.drawText(QRect(m, 0, 40, height()), Qt::AlignLeft | Qt::AlignVCenter,
-                         QString::fromStdString(letters[0]));
-        painter.drawText(QRect(width() - 40 - m, 0, 40, height()),
-                         Qt::AlignRight | Qt::AlignVCenter, QString::fromStdString(letters[1]));
-        painter.drawText(QRect(0, m, width(), fh), Qt::AlignHCenter | Qt::AlignTop,
-                         QString::fromStdString(letters[2]));
-        painter.drawText(QRect(0, height() - fh - m, width(), fh),
-                         Qt::AlignHCenter | Qt::AlignBottom, QString::fromStdString(letters[3]));
-    }
-    if (!noDataRect_.isEmpty()) {  // the hatched stretch says what it is
-        painter.setPen(QColor(255, 170, 150));
-        painter.drawText(noDataRect_, Qt::AlignCenter | Qt::TextWordWrap, "no data");
-        painter.setPen(QColor(255, 220, 0));
-    }
-    f.setBold(false);
-    painter.setFont(f);
-    const SliceIndex s = study_ ? sliceIndexOf(p, study_->volume.grid, sliceTilt()) : SliceIndex{};
+    for (const SliceText& t : overlayTexts())
+        drawOutlined(painter, t);
+}
+
+QString SliceView::headerText() const {
+    const SliceIndex s =
+        study_ ? sliceIndexOf(plane(), study_->volume.grid, sliceTilt()) : SliceIndex{};
     QString title = viewTitle(orientation_);
     if (s.axis >= 0)
         title += QString("  %1/%2").arg(s.index + 1).arg(s.count);
     title += QString("  W %1 L %2").arg(window_, 0, 'f', 0).arg(level_, 0, 'f', 0);
     if (std::abs(zoom_ - 1) > 1e-9)
         title += QString("  %1x").arg(zoom_, 0, 'f', 2);
-    painter.setPen(QColor(220, 220, 220));
-    painter.drawText(QRect(m, m, width() - 2 * m, fh), Qt::AlignLeft | Qt::AlignTop, title);
-    if (cursor_) {  // the readout under the cursor, bottom left
-        const SliceReadout& r = *cursor_;
-        QStringList lines;
-        if (r.inside && r.noData) {
-            lines << QString("no data (no slices here)");
-        } else if (r.inside) {
-            lines
-                << QString("%1 %2").arg(showsHounsfield(study_->volume) ? "HU" : "Value").arg(r.hu)
-                << QString("voxel %1, %2, %3").arg(r.voxel[0]).arg(r.voxel[1]).arg(r.voxel[2]);
-        }
-        lines << QString("LPS %1, %2, %3 mm")
-                     .arg(r.lps.x, 0, 'f', 1)
-                     .arg(r.lps.y, 0, 'f', 1)
-                     .arg(r.lps.z, 0, 'f', 1);
-        int y = height() - m - fh * int(lines.size());
-        for (const QString& line : lines) {
-            painter.setPen(QColor(0, 0, 0));
-            painter.drawText(QPoint(m + 1, y + fh - 3), line);
-            painter.setPen(QColor(140, 230, 255));
-            painter.drawText(QPoint(m, y + fh - 4), line);
-            y += fh;
-        }
+    return title;
+}
+
+QStringList SliceView::readoutLines() const {
+    QStringList lines;
+    if (!cursor_ || !study_)
+        return lines;
+    const SliceReadout& r = *cursor_;
+    if (r.inside && r.noData) {
+        lines << QString("no data (no slices here)");
+    } else if (r.inside) {
+        lines << QString("%1 %2").arg(showsHounsfield(study_->volume) ? "HU" : "Value").arg(r.hu)
+              << QString("voxel %1, %2, %3").arg(r.voxel[0]).arg(r.voxel[1]).arg(r.voxel[2]);
     }
+    lines << QString("LPS %1, %2, %3 mm")
+                 .arg(r.lps.x, 0, 'f', 1)
+                 .arg(r.lps.y, 0, 'f', 1)
+                 .arg(r.lps.z, 0, 'f', 1);
+    return lines;
+}
+
+std::vector<SliceView::SliceText> SliceView::overlayTexts() const {
+    std::vector<SliceText> placed;
+    if (image_.isNull())
+        return placed;
+    QFont plain = font(), bold = font();
+    plain.setBold(false);
+    bold.setBold(true);
+    const QRectF view = rect();
+    const double m = 6;
+    // Each text is fixed where it belongs unless it would cover one placed before it; then it
+    // moves (down from the top, up from the bottom) past what it would cover, and a text that
+    // then leaves the view is not drawn: texts never cover one another, whatever the view's size.
+    auto place = [&](SliceText t, double step) {
+        const QFontMetricsF fm(t.font);
+        const QStringList lines = t.text.split('\n');
+        double w = 0;
+        for (const QString& line : lines)
+            w = std::max(w, fm.horizontalAdvance(line));
+        const QSizeF size(w + 2 * kOutlinePx, lines.size() * fm.height() + 2 * kOutlinePx);
+        QPointF at = t.rect.topLeft();
+        if (t.align & Qt::AlignHCenter)
+            at.setX(t.rect.center().x() - size.width() / 2);
+        else if (t.align & Qt::AlignRight)
+            at.setX(t.rect.right() - size.width());
+        if (t.align & Qt::AlignVCenter)
+            at.setY(t.rect.center().y() - size.height() / 2);
+        else if (t.align & Qt::AlignBottom)
+            at.setY(t.rect.bottom() - size.height());
+        t.rect = QRectF(at, size);
+        for (int tries = 0; tries < 16; ++tries) {
+            const auto covered =
+                std::find_if(placed.begin(), placed.end(), [&](const SliceText& o) {
+                    return o.rect.adjusted(-2, -2, 2, 2).intersects(t.rect);
+                });
+            if (covered == placed.end())
+                break;
+            t.rect.moveTop(step > 0 ? covered->rect.bottom() + 3
+                                    : covered->rect.top() - 3 - t.rect.height());
+        }
+        const bool clear = std::none_of(placed.begin(), placed.end(), [&](const SliceText& o) {
+            return o.rect.intersects(t.rect);
+        });
+        if (clear && view.contains(t.rect))
+            placed.push_back(t);
+    };
+    // Orientation letters only where the file said how the patient lies.
+    if (!study_ || study_->volume.orientationKnown) {
+        const auto letters = plane().edgeLetters();
+        const QColor yellow(255, 220, 0);
+        const double w = view.width(), h = view.height();
+        place({QRectF(m, 0, w / 2, h), QString::fromStdString(letters[0]), yellow, bold,
+               Qt::AlignLeft | Qt::AlignVCenter},
+              1);
+        place({QRectF(w / 2, 0, w / 2 - m, h), QString::fromStdString(letters[1]), yellow, bold,
+               Qt::AlignRight | Qt::AlignVCenter},
+              1);
+        place({QRectF(0, m, w, 0), QString::fromStdString(letters[2]), yellow, bold,
+               Qt::AlignHCenter | Qt::AlignTop},
+              1);
+        place({QRectF(0, 0, w, h - m), QString::fromStdString(letters[3]), yellow, bold,
+               Qt::AlignHCenter | Qt::AlignBottom},
+              -1);
+    }
+    const double room = view.width() - 2 * m - 2 * kOutlinePx;
+    const QFontMetricsF fm(plain);
+    // A header too wide for the view goes on two lines (the view and slice; window, level and
+    // zoom) before anything of it is cut.
+    QString header = headerText();
+    if (fm.horizontalAdvance(header) > room)
+        header.replace("  W ", "\nW ");
+    QStringList headerLines = header.split('\n');
+    for (QString& line : headerLines)
+        line = fm.elidedText(line, Qt::ElideRight, room);
+    place({QRectF(m, m, 0, 0), headerLines.join('\n'), QColor(235, 235, 235), plain,
+           Qt::AlignLeft | Qt::AlignTop},
+          1);
+    QStringList lines = readoutLines();
+    for (QString& line : lines)
+        line = fm.elidedText(line, Qt::ElideRight, room);
+    if (!lines.isEmpty())
+        place({QRectF(m, 0, 0, view.height() - m), lines.join('\n'), QColor(140, 230, 255), plain,
+               Qt::AlignLeft | Qt::AlignBottom},
+              -1);
+    if (!noDataRect_.isEmpty())  // the hatched stretch says what it is
+        place({noDataRect_, "no data", QColor(255, 170, 150), plain, Qt::AlignCenter}, 1);
+    return placed;
+}
+
+std::vector<QRectF> SliceView::textRects() const {
+    std::vector<QRectF> rects;
+    for (const SliceText& t : overlayTexts())
+        rects.push_back(t.rect);
+    return rects;
+}
+
+void SliceView::drawOutlined(QPainter& painter, const SliceText& t) const {
+    // A dark outline round every glyph: legible on a bright lung field as on air.
+    const QFontMetricsF fm(t.font);
+    QPainterPath path;
+    double y = t.rect.top() + kOutlinePx + fm.ascent();
+    for (const QString& line : t.text.split('\n')) {
+        double x = t.rect.left() + kOutlinePx;
+        if (t.align & Qt::AlignHCenter)
+            x = t.rect.center().x() - fm.horizontalAdvance(line) / 2;
+        else if (t.align & Qt::AlignRight)
+            x = t.rect.right() - kOutlinePx - fm.horizontalAdvance(line);
+        path.addText(QPointF(x, y), t.font, line);
+        y += fm.height();
+    }
+    painter.save();
+    painter.setRenderHint(QPainter::Antialiasing);
+    painter.strokePath(path, QPen(QColor(0, 0, 0, 220), 2 * kOutlinePx, Qt::SolidLine, Qt::RoundCap,
+                                  Qt::RoundJoin));
+    painter.fillPath(path, t.colour);
+    painter.restore();
 }
 
 void SliceView::resizeEvent(QResizeEvent*) {

@@ -11,6 +11,7 @@
 // double click: zoom and pan reset (or a polygon closed); Delete: the selected measurement.
 #pragma once
 
+#include <QFont>
 #include <QImage>
 #include <QWidget>
 
@@ -112,6 +113,9 @@ class SliceView : public QWidget {
     // "HU 45  LPS -12.3, 40.1, 100.0 mm  voxel 250, 200, 12  slice 13/20".
     QString readoutText(const SliceReadout& r) const;
     const QImage& image() const { return image_; }  // the last slice drawn (for tests)
+    // Where the orientation letters, the header, the readout under the cursor and the no-data
+    // note are painted now (widget pixels), as paintEvent places them; they never intersect.
+    std::vector<QRectF> textRects() const;
 
   signals:
     void focusPicked(const cv::Vec3& lps);
@@ -140,6 +144,20 @@ class SliceView : public QWidget {
         Vec3 grabbedAt;     // where a whole-measurement drag started (LPS)
         Measurement start;  // as it was when the drag started
     };
+
+    // A text over the slice: its box (with the outline), lines, colour, font and alignment.
+    struct SliceText {
+        QRectF rect;
+        QString text;
+        QColor colour;
+        QFont font;
+        Qt::Alignment align;
+    };
+    static constexpr double kOutlinePx = 1.5;  // the dark outline round the overlay's glyphs
+    std::vector<SliceText> overlayTexts() const;
+    void drawOutlined(QPainter& painter, const SliceText& t) const;
+    QString headerText() const;  // "Axial  57/120  W 400 L 40  2.00x"
+    QStringList readoutLines() const;
 
     void rebuild();
     double sliceTilt() const;  // how far off a voxel axis its slices are still numbered

@@ -26,21 +26,24 @@ void MainWindow::buildSliceMenu(QMenu* view) {
         const char* name;
         SliceLayout layout;
         SliceOrientation single;
+        int key;  // Ctrl+key
     };
+    // The keys of the first six stay as they were before the 3D-alone and 1x3 layouts came.
     const Entry entries[] = {
-        {"&3D + Three Slices", SliceLayout::ThreeDAndSlices, SliceOrientation::Axial},
+        {"&3D + Three Slices", SliceLayout::ThreeDAndSlices, SliceOrientation::Axial, Qt::Key_1},
         {"&2x2 Slices (axial, coronal, sagittal, oblique)", SliceLayout::TwoByTwo,
-         SliceOrientation::Axial},
-        {"One Large &Axial Slice", SliceLayout::Single, SliceOrientation::Axial},
-        {"One Large &Coronal Slice", SliceLayout::Single, SliceOrientation::Coronal},
-        {"One Large &Sagittal Slice", SliceLayout::Single, SliceOrientation::Sagittal},
+         SliceOrientation::Axial, Qt::Key_2},
+        {"Three Slices in a &Row (1x3)", SliceLayout::OneByThree, SliceOrientation::Axial,
+         Qt::Key_8},
+        {"3D &View Alone", SliceLayout::ThreeDAlone, SliceOrientation::Axial, Qt::Key_7},
+        {"One Large &Axial Slice", SliceLayout::Single, SliceOrientation::Axial, Qt::Key_3},
+        {"One Large &Coronal Slice", SliceLayout::Single, SliceOrientation::Coronal, Qt::Key_4},
+        {"One Large &Sagittal Slice", SliceLayout::Single, SliceOrientation::Sagittal, Qt::Key_5},
         {"One Large &Oblique Slice (across the 3D view)", SliceLayout::Single,
-         SliceOrientation::Oblique}};
-    for (int i = 0; i < 6; ++i) {
-        const Entry e = entries[i];
+         SliceOrientation::Oblique, Qt::Key_6}};
+    for (const Entry& e : entries)
         layout->addAction(e.name, this, [this, e] { slices_->setSliceLayout(e.layout, e.single); })
-            ->setShortcut(QKeySequence(Qt::CTRL | (Qt::Key_1 + i)));
-    }
+            ->setShortcut(QKeySequence(Qt::CTRL | e.key));
     QMenu* tools = view->addMenu("Slice &Tools");
     for (QAction* a : slices_->toolActions())
         tools->addAction(a);
