@@ -162,7 +162,7 @@ RoiStats roiStats(const Measurement& roi, const Volume& volume) {
 }
 
 bool liesOn(const Measurement& m, const SlicePlane& plane, const Grid& grid) {
-    if (m.points.empty() || std::abs(std::abs(dot(m.normal, plane.normal)) - 1) > 1e-6)
+    if (m.in3D || m.points.empty() || std::abs(std::abs(dot(m.normal, plane.normal)) - 1) > 1e-6)
         return false;
     const double h = sliceStepMm(grid, plane.normal);
     return std::all_of(m.points.begin(), m.points.end(), [&](const Vec3& p) {
@@ -187,12 +187,28 @@ std::string figuresText(const Measurement& m, const Volume& volume) {
     return "";
 }
 
+Measurement rulerMeasurement(Vec3 a, Vec3 b) {
+    Measurement m;
+    m.kind = MeasurementKind::Length;
+    m.in3D = true;
+    m.points = {a, b};
+    return m;
+}
+
+namespace {
+
+const char* viewName(const Measurement& m) {
+    return m.in3D ? "3d" : orientationName(m.view);
+}
+
+}  // namespace
+
 nlohmann::ordered_json measurementToJson(const Measurement& m) {
     nlohmann::ordered_json points = nlohmann::ordered_json::array();
     for (const Vec3& p : m.points)
         points.push_back({p.x, p.y, p.z});
     return {{"kind", kindName(m.kind)},
-            {"view", orientationName(m.view)},
+            {"view", viewName(m)},
             {"normal", {m.normal.x, m.normal.y, m.normal.z}},
             {"points", points}};
 }
@@ -237,10 +253,14 @@ Measurement measurementFromJson(const nlohmann::json& j, const std::string& what
                          "\" (expected length, angle, ellipse or polygon)");
     const std::string view = text("view");
     const auto o = orientationNamed(view);
-    if (!o)
+    if (!o && view != "3d")
         throw InputError(at + " has the unknown view \"" + view +
-                         "\" (expected axial, coronal, sagittal or oblique)");
-    m.view = *o;
+                         "\" (expected axial, coronal, sagittal, oblique or 3d)");
+    m.in3D = !o;
+    m.view = o.value_or(SliceOrientation::Axial);
+    if (m.in3D && m.kind != MeasurementKind::Length)
+        throw InputError(at + " in the 3d view must be a length (the 3D view's ruler), not " +
+                         kind);
     if (!j.contains("normal"))
         throw InputError(at + " needs its plane's \"normal\"");
     const Vec3 n = vec(j.at("normal"), "normal");
@@ -272,8 +292,8 @@ std::string measurementsCsv(const std::vector<Measurement>& list, const Volume& 
         p.normal = m.normal;
         p.centre = m.points.empty() ? Vec3{} : m.points[0];
         const SliceIndex s = sliceIndexOf(p, volume.grid, kSliceNumberTiltDeg);
-        out << i + 1 << ',' << kindName(m.kind) << ',' << orientationName(m.view) << ',';
-        if (s.axis >= 0 && m.view != SliceOrientation::Oblique)
+        out << i + 1 << ',' << kindName(m.kind) << ',' << viewName(m) << ',';
+        if (s.axis >= 0 && m.view != SliceOrientation::Oblique && !m.in3D)
             out << s.index + 1;
         out << ',';
         if (m.kind == MeasurementKind::Length)

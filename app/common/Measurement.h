@@ -27,6 +27,9 @@ struct Measurement {
     // Ellipse: the centre, the end of one semi-axis, the end of the other (perpendicular to the
     // first). Polygon: its vertices in order (three or more), closed from the last to the first.
     std::vector<Vec3> points;
+    // A length placed on surfaces in the 3D view (its ruler), on no slice: `view` and `normal`
+    // mean nothing for it, and sessions and CSV name its view "3d".
+    bool in3D = false;
 
     bool isRoi() const {
         return kind == MeasurementKind::Ellipse || kind == MeasurementKind::Polygon;
@@ -57,22 +60,26 @@ double angleDeg(const Measurement& m);  // Angle: at the vertex, 0 to 180
 double areaMm2(const Measurement& m);   // Ellipse, Polygon: the shape's area
 
 // Whether the measurement lies on `plane`: the same normal (either sign) and its points within
-// half a slice step of the plane.
+// half a slice step of the plane (never for one of the 3D view).
 bool liesOn(const Measurement& m, const SlicePlane& plane, const Grid& grid);
 
 // The figures as a view shows them: "42.3 mm", "118.5°", "mean 45.2 HU  SD 12.1  min 3
 // max 88  area 1234 mm² (1290 voxels)".
 std::string figuresText(const Measurement& m, const Volume& volume);
 
-// Sessions: {"kind", "view", "normal": [x, y, z], "points": [[x, y, z], ...]}. Reading checks
+// The 3D ruler's length between its ends a and b (LPS mm on surfaces) as a measurement.
+Measurement rulerMeasurement(Vec3 a, Vec3 b);
+
+// Sessions: {"kind", "view", "normal": [x, y, z], "points": [[x, y, z], ...]} (view "3d": the 3D
+// ruler, a length only, its normal ignored). Reading checks
 // kind and view names, point counts (2, 3, 3, at least 3) and numbers; throws InputError naming
 // `what` and the problem.
 nlohmann::ordered_json measurementToJson(const Measurement& m);
 Measurement measurementFromJson(const nlohmann::json& j, const std::string& what);
 
-// One row per measurement with its figures: index, kind, view, slice (1-based, empty when
-// oblique), length_mm, angle_deg, mean_hu, sd_hu, min_hu, max_hu, area_mm2, voxels, points (LPS
-// mm, "x y z; x y z").
+// One row per measurement with its figures: index, kind, view ("3d" for the 3D ruler), slice
+// (1-based, empty when oblique or 3D), length_mm, angle_deg, mean_hu, sd_hu, min_hu, max_hu,
+// area_mm2, voxels, points (LPS mm, "x y z; x y z").
 std::string measurementsCsv(const std::vector<Measurement>& list, const Volume& volume);
 
 }  // namespace cv::app

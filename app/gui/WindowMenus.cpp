@@ -11,6 +11,7 @@
 #include "app/common/SlicePlane.h"
 #include "app/gui/CameraControl.h"
 #include "app/gui/MainWindow.h"
+#include "app/gui/MeasurementStore.h"
 #include "app/gui/SettingWidgets.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/StudyInfo.h"
@@ -190,6 +191,10 @@ void MainWindow::buildMenus() {
     connect(viewport_, &Viewport::rulerMeasured, this, [this](double mm) {
         const double step = study_ ? distanceStepMm(study_->volume.grid) : 0.1;
         statusBar()->showMessage("Ruler: " + QString::fromStdString(distanceText(mm, step)), 20000);
+        // Listed with the slice views' measurements, and in their CSV.
+        const std::vector<Vec3>& ends = viewport_->rulerPoints();
+        if (ends.size() == 2)
+            slices_->measurements()->add(rulerMeasurement(ends[0], ends[1]));
     });
     view->addAction("&Closest Approach (a segment to the skin or to another segment)...", this,
                     &MainWindow::closestApproachDialog)
