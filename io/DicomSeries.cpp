@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <system_error>
 #include <thread>
 
@@ -40,6 +41,16 @@ std::string tagString(DcmDataset* ds, const DcmTagKey& key) {
     if (ds && ds->findAndGetOFStringArray(key, s).good())
         return s.c_str();
     return {};
+}
+
+// A decimal or integer string's value (DS, IS); nullopt when it is empty or not a number.
+std::optional<double> tagNumber(DcmDataset* ds, const DcmTagKey& key) {
+    const std::string s = tagString(ds, key);
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || end == s.c_str() || !std::isfinite(v))
+        return std::nullopt;
+    return v;
 }
 
 // One file's pixels as real numbers (GDCM applies the rescale slope and intercept).
@@ -137,6 +148,29 @@ void forEachFile(std::size_t n, const Progress& progress,
         std::rethrow_exception(failures.begin()->second);
     if (cancelled)
         throw Cancelled();
+}
+
+// Slice Thickness and X-Ray Tube Current as every file of the series gives them (they can differ
+// from slice to slice: the Study Information lists each value).
+void acquisitionValues(const std::vector<std::string>& files, StudyInfo& study) {
+    std::vector<std::optional<double>> thickness(files.size()), current(files.size());
+    forEachFile(files.size(), {}, [&](std::size_t k) {
+        DcmFileFormat ff;
+        if (!loadDicomFile(ff, files[k], 1024).good())
+            return;
+        thickness[k] = tagNumber(ff.getDataset(), DCM_SliceThickness);
+        current[k] = tagNumber(ff.getDataset(), DCM_XRayTubeCurrent);
+    });
+    auto distinct = [](const std::vector<std::optional<double>>& values) {
+        std::vector<double> out;
+        for (const auto& v : values)
+            if (v && std::find(out.begin(), out.end(), *v) == out.end())
+                out.push_back(*v);
+        std::sort(out.begin(), out.end());
+        return out;
+    };
+    study.sliceThicknessesMm = distinct(thickness);
+    study.tubeCurrentsMa = distinct(current);
 }
 
 }  // namespace
@@ -463,7 +497,12 @@ Volume readSeries(const std::string& folder, const std::string& selector, const 
         v.study.studyDate = tagString(ds, DCM_StudyDate);
         v.study.patientName = tagString(ds, DCM_PatientName);
         v.study.patientId = tagString(ds, DCM_PatientID);
+        v.study.seriesNumber = tagString(ds, DCM_SeriesNumber);
+        v.study.kernel = tagString(ds, DCM_ConvolutionKernel);
+        v.study.kvp = tagString(ds, DCM_KVP);
+        v.study.patientPosition = tagString(ds, DCM_PatientPosition);
     }
+    acquisitionValues(files, v.study);
     v.study.slices = int(files.size());
     v.study.sourcePath = folder;
     v.study.files = files;

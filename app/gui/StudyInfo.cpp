@@ -35,8 +35,46 @@ QString studyInformationHtml(const Study& study) {
     html += row("Study",
                 QString::fromStdString(s.studyDescription +
                                        (s.studyDate.empty() ? "" : "  (" + s.studyDate + ")")));
-    html += row("Series", QString::fromStdString(s.seriesDescription));
+    const bool dicom = !s.modality.empty();  // a volume file says none of the acquisition
+    if (dicom) {
+        const QString number = s.seriesNumber.empty() ? QString("(no number in the file)")
+                                                      : QString::fromStdString(s.seriesNumber);
+        html += row("Series", s.seriesDescription.empty()
+                                  ? number + "  (no description in the file)"
+                                  : number + "  " + QString::fromStdString(s.seriesDescription));
+    } else {
+        html += row("Series", "none: a volume file, not a DICOM series");
+    }
     html += row("Modality", QString::fromStdString(info["modality"].get<std::string>()));
+    if (dicom) {
+        const QString absent = "not given in the file";
+        auto text = [&](const std::string& v) {
+            return v.empty() ? absent : QString::fromStdString(v);
+        };
+        // Values that differ between the slices are each listed (tube current modulation; a
+        // series of mixed thicknesses).
+        auto values = [&](const std::vector<double>& v, const QString& unit, int decimals) {
+            if (v.empty())
+                return absent;
+            if (v.size() == 1)
+                return QString::number(v[0], 'f', decimals) + unit;
+            if (v.size() <= 4) {
+                QStringList parts;
+                for (double x : v)
+                    parts << QString::number(x, 'f', decimals);
+                return parts.join(", ") + unit + " (differs between slices)";
+            }
+            return QString("%1 to %2%3 (differs between slices)")
+                .arg(v.front(), 0, 'f', decimals)
+                .arg(v.back(), 0, 'f', decimals)
+                .arg(unit);
+        };
+        html += row("Slice thickness", values(s.sliceThicknessesMm, " mm", 2));
+        html += row("Kernel (Convolution Kernel)", text(s.kernel));
+        html += row("kVp", text(s.kvp));
+        html += row("mA (X-Ray Tube Current)", values(s.tubeCurrentsMa, " mA", 0));
+        html += row("Patient position", text(s.patientPosition));
+    }
     html += row("Source", QString::fromStdString(s.sourcePath));
     html += row("Voxels", numbers(info["dims"], 0, " × "));
     html += row("Spacing (mm)", numbers(info["spacing"], 4, " × "));

@@ -24,7 +24,15 @@ struct StudyInfo {
     std::string modality;  // "CT", "MR", ... ; empty for non-DICOM volumes
     std::string seriesUid, studyUid;
     std::string seriesDescription, studyDescription, studyDate;
+    std::string seriesNumber;
     std::string patientName, patientId;  // never printed by default (patient data)
+    // How the series was acquired, as its first file gives it (empty: the file does not say).
+    std::string kernel;           // Convolution Kernel
+    std::string kvp;              // KVP
+    std::string patientPosition;  // Patient Position ("HFS")
+    // Slice Thickness and X-Ray Tube Current over the series' files: each value they hold,
+    // ascending (empty: none gives it). Tube current varies where the scanner modulated it.
+    std::vector<double> sliceThicknessesMm, tubeCurrentsMa;
     int slices = 0;                  // DICOM files the volume was built from (0 for other files)
     std::string sourcePath;          // the folder or file it was read from
     std::vector<std::string> files;  // DICOM files, sorted along the slice normal
