@@ -194,18 +194,22 @@ void MainWindow::buildDocks() {
         });
     });
 
-    // Three fields side by side, each cut to its share of the bar (the whole text in its
-    // tooltip): the messages (saved, loading, notices: statusBar()->showMessage), what lies under
-    // the cursor, and the hotspot's closest approach. Qt would paint a message over the bar's
-    // ordinary widgets; here it goes into a field of its own, so none covers another.
+    // Three fields side by side: the messages (saved, loading, notices:
+    // statusBar()->showMessage), what lies under the cursor, and the hotspot's closest approach.
+    // Each is as wide as its text, the messages' taking what is left, so that the texts stay
+    // whole wherever they fit together (at 1366 pixels and up); only beyond that is one cut, its
+    // whole text in its tooltip. Qt would paint a message over the bar's ordinary widgets; here
+    // it goes into a field of its own, so none covers another.
     auto* message = new StatusField("statusMessage", 200, this);
-    statusBar()->addPermanentWidget(message, 4);
+    message->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
+    statusBar()->addPermanentWidget(message, 1);
     connect(statusBar(), &QStatusBar::messageChanged, message, &StatusField::setFullText);
     cursorLabel_ = new StatusField("cursorReadout", 160, this);
-    statusBar()->addPermanentWidget(cursorLabel_, 3);
+    cursorLabel_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
+    statusBar()->addPermanentWidget(cursorLabel_);
     proximityLabel_ = new StatusField("hotspotProximity", 120, this);
-    proximityLabel_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);  // as wide
-    statusBar()->addPermanentWidget(proximityLabel_);  // as its text, the others share the rest
+    proximityLabel_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
+    statusBar()->addPermanentWidget(proximityLabel_);
     buildMeasurementDock();
     syncControls(viewport_->settings());
 }
