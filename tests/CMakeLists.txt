@@ -171,6 +171,9 @@ if(TARGET cv_gui)
     cv_gui_test(cv_slice_views_gui_tests app/SliceViewsGuiTest.cpp)
     target_include_directories(cv_slice_views_gui_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
     target_link_libraries(cv_slice_views_gui_tests PRIVATE ${ITK_LIBRARIES})
+    # The reading room: layouts kept in sessions, the slice views' texts, the 3D ruler among the
+    # measurements, Study Information on the GE head, the status bar at 1366x768.
+    cv_gui_test(cv_reading_room_gui_tests app/ReadingRoomGuiTest.cpp)
     # Segmentations opened in the window, the segment list, undo/redo; the Segment Editor dock
     # against the CLI's --segment-add.
     cv_gui_test(cv_segment_list_gui_tests app/SegmentListGuiTest.cpp app/SegmentEditorGuiTest.cpp)
