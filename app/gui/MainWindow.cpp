@@ -208,7 +208,8 @@ void MainWindow::buildDocks() {
     cursorLabel_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
     statusBar()->addPermanentWidget(cursorLabel_);
     proximityLabel_ = new StatusField("hotspotProximity", 120, this);
-    proximityLabel_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
+    // A short figure, never cut: where the bar is short of room the readouts give way instead.
+    proximityLabel_->setSizePolicy(QSizePolicy::Minimum, QSizePolicy::Preferred);
     statusBar()->addPermanentWidget(proximityLabel_);
     buildMeasurementDock();
     syncControls(viewport_->settings());
