@@ -20,7 +20,7 @@
 #include "app/gui/MeasurementStore.h"
 #include "render/Camera.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -488,4 +488,4 @@ double SliceDock::level() const {
     return views_.front()->level();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -23,7 +23,7 @@ class QActionGroup;
 class QSplitter;
 class QTableWidget;
 
-namespace cv::app {
+namespace clearview::app {
 
 class MeasurementStore;
 
@@ -84,7 +84,7 @@ class SliceDock : public QWidget {
 
   signals:
     // A click in a slice: the 3D focus point goes there.
-    void focusPicked(const cv::Vec3& lps);
+    void focusPicked(const clearview::Vec3& lps);
     void cursorText(const QString& text);  // the readout under the cursor in a slice view
     void exportMeasurementsRequested();    // the list's Export button
 
@@ -116,4 +116,4 @@ class SliceDock : public QWidget {
     SliceViewState savedSizes_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -17,7 +17,7 @@
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 void MainWindow::buildMenus() {
     QMenu* file = menuBar()->addMenu("&File");
@@ -230,4 +230,4 @@ void MainWindow::buildMenus() {
         bar->addAction(a);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -29,10 +29,10 @@
 #include "app/gui/StatusField.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "support/Paths.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 void hover(QWidget* w, QPointF at) {
@@ -445,4 +445,4 @@ TEST_F(ReadingRoomGuiTest, ALungWindowOnTheChestWithOutlinedText) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app
