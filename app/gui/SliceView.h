@@ -12,6 +12,7 @@
 // double click: zoom and pan reset (or a polygon closed); Delete: the selected measurement.
 #pragma once
 
+#include <QFont>
 #include <QImage>
 #include <QWidget>
 
@@ -122,6 +123,9 @@ class SliceView : public QWidget {
     const QImage& image() const { return image_; }  // the last slice drawn (for tests)
     // The header at the top left: "Axial  58/112  MIP 20 mm  W 400 L 40  2.00x".
     QString headerText() const;
+    // Where the orientation letters, the header, the readout under the cursor and the no-data
+    // note are painted now (widget pixels), as paintEvent places them; they never intersect.
+    std::vector<QRectF> textRects() const;
 
   signals:
     void focusPicked(const clearview::Vec3& lps);
@@ -150,6 +154,19 @@ class SliceView : public QWidget {
         Vec3 grabbedAt;     // where a whole-measurement drag started (LPS)
         Measurement start;  // as it was when the drag started
     };
+
+    // A text over the slice: its box (with the outline), lines, colour, font and alignment.
+    struct SliceText {
+        QRectF rect;
+        QString text;
+        QColor colour;
+        QFont font;
+        Qt::Alignment align;
+    };
+    static constexpr double kOutlinePx = 1.5;  // the dark outline round the overlay's glyphs
+    std::vector<SliceText> overlayTexts() const;
+    void drawOutlined(QPainter& painter, const SliceText& t) const;
+    QStringList readoutLines() const;
 
     void rebuild();
     double sliceTilt() const;  // how far off a voxel axis its slices are still numbered
