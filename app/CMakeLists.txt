@@ -7,7 +7,8 @@ include(${CMAKE_SOURCE_DIR}/cmake/Embed.cmake)
 find_package(ZLIB REQUIRED)
 set(CV_APP_RESOURCE_FILES transfer-functions/ct-soft-tissue.json transfer-functions/ct-bone.json
     transfer-functions/ct-angio.json presets/skin-bone.json presets/organs.json presets/vessels.json
-    segment-colors/anatomy-colors.tsv segment-colors/anatomy-codes.tsv)
+    segment-colors/anatomy-colors.tsv segment-colors/anatomy-codes.tsv
+    segment-colors/totalsegmentator-total.tsv)
 cv_embed(${CMAKE_CURRENT_BINARY_DIR}/EmbeddedAppResources.cpp appResources
          ${CMAKE_SOURCE_DIR}/resources "${CV_APP_RESOURCE_FILES}" app/common/Resources.h)
 add_library(cv_appresources STATIC common/TransferFunctions.cpp common/PngFile.cpp

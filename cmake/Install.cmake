@@ -28,6 +28,8 @@ install(FILES ${CLEARVIEW_SAMPLE_DIR}/abdomen/LICENSE DESTINATION ${CMAKE_INSTAL
 # The anatomical colour table embedded in the binaries (app/common/SegmentColors.h).
 install(FILES ${CMAKE_SOURCE_DIR}/resources/segment-colors/LICENSE-SlicerTotalSegmentator
         DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clearview RENAME LICENSE-segment-colors)
+install(FILES ${CMAKE_SOURCE_DIR}/resources/segment-colors/LICENSE-TotalSegmentator
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/clearview)
 
 set(CV_MANPAGE ${CMAKE_BINARY_DIR}/clearview-render.1)
 add_custom_command(OUTPUT ${CV_MANPAGE}

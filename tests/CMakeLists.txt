@@ -82,7 +82,7 @@ gtest_discover_tests(cv_thread_tests PROPERTIES LABELS threads DISCOVERY_TIMEOUT
 
 # app: the CLI as a program, and the window's real widgets under Xvfb.
 add_executable(cv_cli_tests app/CliTest.cpp app/BadInputTest.cpp app/GraphicsFailureTest.cpp app/OutputsTest.cpp
-               app/ClosestCliTest.cpp app/SegmentStlCliTest.cpp)
+               app/ClosestCliTest.cpp app/SegmentStlCliTest.cpp app/CliParityTest.cpp)
 target_link_libraries(cv_cli_tests PRIVATE cv_test_support_app cv_warnings cv_test_main)
 gtest_discover_tests(cv_cli_tests PROPERTIES LABELS app DISCOVERY_TIMEOUT 60)
 cv_add_non_root_test(Permissions.UnreadableVolume cv_cli_tests BadInput.UnreadableFile app)

@@ -11,6 +11,7 @@
 #include "app/common/ExitCodes.h"
 #include "app/common/MadeSegments.h"
 #include "app/common/Movie.h"
+#include "app/common/Presets.h"
 #include "app/common/Session.h"
 #include "app/common/SettingsRanges.h"
 #include "io/data/Error.h"
@@ -64,6 +65,38 @@ std::string alternatives(std::span<const std::string_view> names) {
     for (std::string_view n : names)
         out += (out.empty() ? "" : "|") + std::string(n);
     return out;
+}
+
+// "skin-bone, organs, vessels"
+std::string presetNames(const std::vector<PresetInfo>& presets) {
+    std::string out;
+    for (const PresetInfo& p : presets)
+        out += (out.empty() ? "" : ", ") + p.id;
+    return out;
+}
+
+// docs/CLI.md, "Options the input cannot take": refused before anything is read or rendered,
+// naming the option, as bad input (the same exit status as when the study shows it).
+void refuseWhatTheInputCannotTake(const CliOptions& o) {
+    if (o.batch)
+        return;  // each job's input is the list's, checked by its own run
+    const bool volumeFile = !o.study.volumeFile.empty() || o.study.sample == "abdomen";
+    if (!volumeFile)
+        return;
+    const std::string input = !o.study.volumeFile.empty()
+                                  ? "the volume file " + o.study.volumeFile
+                                  : "the sample \"abdomen\" (a volume file)";
+    auto refuse = [&](const std::string& option, const std::string& why) {
+        throw InputError(option + " " + why + ": the input, " + input + ", is no DICOM series");
+    };
+    if (!o.dicomSc.empty())
+        refuse("--dicom-sc", "files the image into the source study");
+    if (!o.exportSeg.empty())
+        refuse("--export-seg", "files the segments into the source study");
+    if (!o.study.series.empty())
+        refuse("--series", "picks a series of a DICOM folder");
+    if (o.study.fillGaps)
+        refuse("--fill-gaps", "interpolates missing slices of a DICOM series");
 }
 
 // Options that name one study, one output or one study's report: each job of a batch has its own
@@ -344,9 +377,15 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
                 &colorGiven));
             layerColorGiven.push_back(colorGiven);
         } else if (a == "--preset") {
-            if (value() != "skin-bone")
-                throw UsageError("--preset: the preset is skin-bone");
+            const std::string& id = value();
+            const auto builtIn = builtInPresets();
+            const bool known = std::any_of(builtIn.begin(), builtIn.end(),
+                                           [&](const PresetInfo& p) { return p.id == id; });
+            if (!known && (id.size() < 5 || id.substr(id.size() - 5) != ".json"))
+                throw UsageError("--preset: \"" + id + "\" is no preset (there are: " +
+                                 presetNames(builtIn) + ", or a preset FILE.json)");
             presetGiven = true;
+            o.preset = id == "skin-bone" ? std::string() : id;
         } else if (a == "--hotspot") {
             const auto v = parseNumbers(a, value(), 2);
             hotspotGiven = std::array<double, 2>{v[0], v[1]};
@@ -493,6 +532,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             Session s{o.study, o.view, o.width, o.height};
             for (const auto& [row, v] : parseOptionValues(a, text)) {
                 row->set(s, v);
+                o.settingsGiven.emplace_back(row->key);
                 o.radiusGiven |= row->key == "radius_mm";
                 o.distanceScaleGiven |= row->key == "distance_scale_mm";
             }
@@ -589,6 +629,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
         throw UsageError(
             "--closest places the hotspot itself: give it or --hotspot/--hotspot-lps, not both");
     checkArchiveOptions(o);
+    refuseWhatTheInputCannotTake(o);
     if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && o.movie.empty() &&
         !o.timing && o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() &&
         o.closest.empty() && o.archive.find.empty() && !o.archiveOnly && !o.storeCheck &&
@@ -615,8 +656,10 @@ Layers:  --context SPEC --focus SPEC, front to back (a lone --focus keeps the de
          [,shader=)") +
         alternatives(render::enumNames<render::SurfaceShader>()) +
         R"(][,color=#rrggbb][,opacity=0..1]
-         --preset skin-bone            (default: skin -500 HU context, bone 200 HU focus;
-         fitted to the histogram where the values are not Hounsfield units)
+         --preset skin-bone|organs|vessels|FILE.json (the window's View > Presets; default
+         skin-bone: skin -500 HU context, bone 200 HU focus, fitted to the histogram where the
+         values are not Hounsfield units; organs: the abdominal organs the label map names,
+         vessels: its vessels as one red surface; the settings given here stand over it)
 Hotspot: --hotspot X,Y (the focus hit under that output pixel, origin top-left)
          --closest SEGMENT[,SEGMENT] (where SEGMENT comes closest to the first iso or segment
          context surface, or to the second SEGMENT; the hotspot goes on that context surface,

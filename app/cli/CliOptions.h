@@ -28,6 +28,10 @@ struct CliOptions {
     // the context or focus a lone --focus or --context leaves): its iso-value fits the study
     // (app/common/StudyDefaults.h: fitDefaultLayersToStudy).
     std::vector<bool> layerIsDefault = std::vector<bool>(2, true);
+    // --preset ID|FILE.json other than skin-bone: applied once the study is read (its segments
+    // decide the focus, app/common/Presets.h); the settings the command line gives stand over it.
+    std::string preset;
+    std::vector<std::string> settingsGiven;  // the schema keys the command line set
 
     std::optional<std::array<int, 2>> hotspotPixel;  // origin top-left
     std::optional<Vec3> hotspotLps;

@@ -22,11 +22,13 @@
 #include "app/common/MemoryPolicy.h"
 #include "app/common/Movie.h"
 #include "app/common/OutputPolicy.h"
+#include "app/common/Presets.h"
 #include "app/common/Proximity.h"
 #include "app/common/RenderSetup.h"
 #include "app/common/SegmentExport.h"
 #include "app/common/SegmentSurface.h"
 #include "app/common/Session.h"
+#include "app/common/SettingsRanges.h"
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
 #include "io/data/AtomicFile.h"
@@ -344,8 +346,21 @@ int run(const std::vector<std::string>& args) {
     }
 
     render::ViewSettings s = o.view;
-    // Layers a session keeps hidden are not drawn (their colour flags go with them).
     std::vector<bool> colorGiven = o.layerColorGiven, isDefault = o.layerIsDefault;
+    if (!o.preset.empty()) {
+        // The preset picks its focus from this study's segments; what the command line set stands.
+        app::Session given{o.study, s, o.width, o.height};
+        app::Session preset = given;
+        preset.view = app::applyPreset(o.preset, study, s);
+        for (const app::SettingRow& r : app::settingsSchema())
+            if (r.get && std::find(o.settingsGiven.begin(), o.settingsGiven.end(), r.key) !=
+                             o.settingsGiven.end())
+                r.set(preset, r.get(given));
+        s = preset.view;
+        colorGiven.assign(s.layers.size(), true);  // the preset's colours, fitted already
+        isDefault.assign(s.layers.size(), false);
+    }
+    // Layers a session keeps hidden are not drawn (their colour flags go with them).
     for (std::size_t i = s.layers.size(); i-- > 0;)
         if (!s.layers[i].visible) {
             s.layers.erase(s.layers.begin() + long(i));
@@ -367,7 +382,8 @@ int run(const std::vector<std::string>& args) {
     fitMs += clock.lap();
     if (!o.radiusGiven)
         s.radiusMm = app::defaultRadiusMm(study.volume);
-    if (!o.distanceScaleGiven && s.importance != render::ImportanceMode::Curvature) {
+    if (!o.distanceScaleGiven && o.preset.empty() &&
+        s.importance != render::ImportanceMode::Curvature) {
         renderer.setSettings(s);
         s.distanceScaleMm = app::measuredDistanceScaleMm(renderer, s.distanceScaleMm);
     }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "app/common/Resources.h"
+#include "io/LabelValues.h"
 
 namespace cv::app {
 
@@ -241,6 +242,64 @@ std::vector<std::vector<std::size_t>> touchingSegments(const LabelMap& map) {
             if (touch[a * n + b])
                 out[a].push_back(b);
     return out;
+}
+
+std::string nameTotalSegmentatorClasses(LabelMap& map) {
+    constexpr int kClasses = 117;
+    if (!map.orientationKnown || map.segments.size() < 3)
+        return {};  // the placement the rule reads needs the patient's sides
+    for (const Segment& s : map.segments)
+        if (s.value < 1 || s.value > kClasses || s.name != "label " + std::to_string(s.value))
+            return {};
+    const embedded::File* f =
+        embedded::appResources().find("segment-colors/totalsegmentator-total.tsv");
+    const std::map<int, std::string> names =
+        io::parseLabelNames(std::string(f->text()), "totalsegmentator-total.tsv");
+    // Each class's centroid in LPS mm, from one pass over the map's first layer.
+    std::vector<std::array<double, 4>> sums(kClasses + 1, {0, 0, 0, 0});
+    const auto& d = map.grid.dims;
+    std::size_t n = 0;
+    for (int k = 0; k < d[2]; ++k)
+        for (int j = 0; j < d[1]; ++j)
+            for (int i = 0; i < d[0]; ++i, ++n)
+                if (const uint16_t v = map.labels[n]; v > 0 && v <= kClasses)
+                    sums[v] = {sums[v][0] + i, sums[v][1] + j, sums[v][2] + k, sums[v][3] + 1};
+    std::map<std::string, Vec3> centre;
+    for (int v = 1; v <= kClasses; ++v)
+        if (sums[std::size_t(v)][3] > 0) {
+            const auto& c = sums[std::size_t(v)];
+            centre[names.at(v)] = map.grid.indexToLps({c[0] / c[3], c[1] / c[3], c[2] / c[3]});
+        }
+    // The checks that apply: a side's pair (LPS x grows to the patient's left), the liver right
+    // of the spleen, each vertebra above the one below it (labels 26..50 run from S1 up to C1).
+    int checks = 0, held = 0;
+    auto check = [&](const std::string& a, const std::string& b, auto holds) {
+        const auto ia = centre.find(a), ib = centre.find(b);
+        if (ia == centre.end() || ib == centre.end())
+            return;
+        ++checks;
+        held += holds(ia->second, ib->second) ? 1 : 0;
+    };
+    auto leftOf = [](Vec3 a, Vec3 b) { return a.x > b.x; };
+    for (const auto& [value, name] : names)
+        if (const auto at = name.find("_left"); at != std::string::npos) {
+            std::string right = name;
+            right.replace(at, 5, "_right");
+            check(name, right, leftOf);
+        }
+    check("spleen", "liver", leftOf);
+    for (int v = 26; v < 50; ++v)
+        check(names.at(v + 1), names.at(v), [](Vec3 a, Vec3 b) { return a.z > b.z; });
+    if (checks < 2 || held < checks)
+        return {};
+    for (Segment& s : map.segments)
+        s.name = names.at(s.value);
+    return map.sourcePath + ": no label names given; its values (1 to " +
+           std::to_string(map.segments.back().value) +
+           ") and placement match the TotalSegmentator classes (" + std::to_string(checks) +
+           " of " + std::to_string(checks) +
+           " left/right and above/below checks hold), so they are named after them "
+           "(--label-names FILE names them otherwise)";
 }
 
 void applyDefaultColors(LabelMap& map) {

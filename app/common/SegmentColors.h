@@ -44,6 +44,12 @@ inline constexpr double kMinSkinContrast = 35;
 // hue made darker (down to L* 30), then more saturated away from the skin's, until it does.
 std::array<uint8_t, 3> apartFromSkin(const std::array<uint8_t, 3>& color);
 
+// A map whose file names no segment ("label N" each) and whose values and placement match
+// TotalSegmentator v2's 117 classes (resources/segment-colors/totalsegmentator-total.tsv; the rule
+// in docs/CLI.md, "TotalSegmentator label maps") takes their names: the notice to show, naming the
+// file and what the rule found. Empty, and the map unchanged, where it does not match.
+std::string nameTotalSegmentatorClasses(LabelMap& map);
+
 // Gives every segment without a colour of its own (Segment::colorGiven false) its default: the
 // table's by name (apartFromSkin), else one of a palette of distinct hues, the one farthest from
 // the colours of the segments it touches (and of its neighbours in label order). Colours the file

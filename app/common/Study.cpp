@@ -126,6 +126,8 @@ StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& r,
         throw InputError(r.labelsFile + ": the label map holds no labels (every voxel is 0)");
     if (!r.labelNames.empty())
         io::applyLabelNames(map, r.labelNames);
+    else if (const std::string named = nameTotalSegmentatorClasses(map); !named.empty())
+        out.notices.push_back(named);
     applyDefaultColors(map);
     applySegmentStyles(map, r.segments);
     if (map.grid.sameAs(volume.grid)) {
