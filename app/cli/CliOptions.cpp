@@ -80,6 +80,11 @@ std::string presetNames(const std::vector<PresetInfo>& presets) {
 void refuseWhatTheInputCannotTake(const CliOptions& o) {
     if (o.batch)
         return;  // each job's input is the list's, checked by its own run
+    if (o.annotateLegend && o.study.labelsFile.empty() && o.study.segmentRecipes.empty() &&
+        o.study.sample != "abdomen")
+        throw InputError(
+            "--annotate-legend lists the focus segments: the input has no label map "
+            "(--labels FILE) and no --segment-add");
     const bool volumeFile = !o.study.volumeFile.empty() || o.study.sample == "abdomen";
     if (!volumeFile)
         return;
@@ -327,6 +332,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     std::vector<render::Layer> layers;
     std::vector<bool> layerColorGiven;
     bool presetGiven = false;
+    bool movieHotspotGiven = false;
     std::optional<std::array<double, 2>> hotspotGiven;  // pixels, checked against the final size
     std::vector<std::array<double, 2>> measuresGiven;
     for (std::size_t i = 0; i < args.size(); ++i) {
@@ -443,7 +449,19 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.annotate = o.annotatePatient = true;
         else if (a == "--annotate-header")
             o.annotate = o.annotateHeader = true;
-        else if (a == "--movie") {
+        else if (a == "--annotate-legend")
+            o.annotate = o.annotateLegend = true;
+        else if (a == "--movie-hotspot") {
+            const std::string& mode = value();
+            if (mode != "fixed" && mode != "follow")
+                throw UsageError(
+                    "--movie-hotspot: fixed (the hotspot stays at its point in the "
+                    "patient) or follow (on the focus under the image's centre), "
+                    "not \"" +
+                    mode + "\"");
+            o.movieFollow = mode == "follow";
+            movieHotspotGiven = true;
+        } else if (a == "--movie") {
             o.movie = value();
             const std::string ext =
                 o.movie.size() >= 4 ? o.movie.substr(o.movie.size() - 4) : std::string();
@@ -544,6 +562,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     }
     if (o.frames < 0 || o.hotspotFrames < 0)
         throw UsageError("--frames and --hotspot-frames count from 0");
+    if (movieHotspotGiven && o.movie.empty())
+        throw UsageError("--movie-hotspot goes with --movie FILE.mp4");
     if (!o.movie.empty()) {
         try {
             checkMovieRequest(o.width, o.height, o.frames ? o.frames : kDefaultMovieFrames);
@@ -671,12 +691,20 @@ Memory:  --volume-budget MB (GPU memory for the volume, default 2048: a larger o
 Output:  --out FILE.png [--force] [--dicom-sc FILE.dcm]
          [--annotate] (orientation letters, scale bar at the hotspot's depth)
          [--annotate-patient] (also the patient's name and ID: patient data, only when asked)
-         [--annotate-header] (also a header block: modality, study date, series, the layers,
-         the hotspot's radius, the cut faces' window/level; implies --annotate)
+         [--annotate-header] (also a header block: modality, study date, series, the view
+         direction, the layers, the hotspot's radius, the cut faces' window/level; implies
+         --annotate; beside the body, or in a strip added above the image where it has no
+         room there: never over what was drawn)
+         [--annotate-legend] (also a legend of the focus segments: colour, name, volume in mL;
+         placed as the header; implies --annotate)
 Movie:   --movie FILE.mp4 [--frames N] (H.264 at 24 frames a second, default 72 frames: one
          turn of the camera about the patient's superior axis from the view asked, the hotspot
          staying at its point in the patient; frame i at azimuth + 360 i/N degrees, so that it
-         loops; --annotate* burns the annotations into every frame; even width and height)
+         loops; --annotate* burns the annotations into every frame; even width and height;
+         with a header or legend the frames are taller by their strip)
+         [--movie-hotspot fixed|follow] (fixed, the default: the hotspot stays at its point in
+         the patient; follow: in every frame on the focus under the image's centre, the
+         frames' points as movie_hotspots_lps in the JSON on stdout)
 Surface: --export-stl SEGMENT=FILE.stl (a segment's smooth surface in LPS mm; repeatable)
 Segments: --segment-add NAME:RULE[:RULE...] (repeatable, in order: a new segment on the
          volume's grid, usable at once as segment:NAME; rules threshold=LO..HI (HU, or the

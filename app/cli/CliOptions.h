@@ -50,6 +50,8 @@ struct CliOptions {
     bool annotatePatient = false;  // --annotate-patient: also the patient ID (patient data)
     bool annotateHeader = false;   // --annotate-header: also the header block (study, layers)
     std::string movie;             // --movie FILE.mp4: the orbit, --frames N frames
+    bool movieFollow = false;      // --movie-hotspot follow: each frame's hotspot under the centre
+    bool annotateLegend = false;   // --annotate-legend: the focus segments' colours and volumes
 
     bool info = false;
     std::vector<Vec3> probes;  // --probe-lps

@@ -430,13 +430,19 @@ int run(const std::vector<std::string>& args) {
             report["hotspot_closest"] = nullptr;
     }
 
+    // --annotate-legend: the focus segments' volumes on the label map's own grid.
+    const std::vector<app::LegendEntry> legend =
+        o.annotateLegend && study.labels
+            ? app::legendEntries(s, study.labelsAsStored ? *study.labelsAsStored : *study.labels)
+            : std::vector<app::LegendEntry>{};
     if (!o.outPng.empty() || !o.dicomSc.empty()) {
         render::RgbaImage image = target.read();
         if (const GLenum err = glGetError(); err != GL_NO_ERROR)
             throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
         const app::AnnotationOptions annotations =
-            o.annotate ? app::AnnotationOptions{true, true, o.annotatePatient, o.annotateHeader}
-                       : app::AnnotationOptions{false, false, false, false};
+            o.annotate
+                ? app::AnnotationOptions{true, true, o.annotatePatient, o.annotateHeader, legend}
+                : app::AnnotationOptions{false, false, false, false};
         if (o.annotate)
             app::burnAnnotations(image, renderer.camera(), s, study.volume, annotations);
         if (!o.outPng.empty()) {
@@ -457,10 +463,20 @@ int run(const std::vector<std::string>& args) {
         // The orbit from the final image's view, the hotspot where it was placed.
         const int frames = o.frames ? o.frames : app::kDefaultMovieFrames;
         const bool tty = isatty(STDERR_FILENO);
+        // --movie-hotspot follow: each frame's hotspot as placeHotspot() puts the final image's.
+        json followed = json::array();
+        std::function<std::optional<Vec3>(const render::ViewSettings&)> follow;
+        if (o.movieFollow)
+            follow = [&](const render::ViewSettings& frame) {
+                renderer.setSettings(frame);
+                const std::optional<Vec3> hit = renderer.hotspotAt(o.width / 2, o.height / 2);
+                followed.push_back(hit ? vec(*hit) : vec(frame.focusPoint));
+                return hit;
+            };
         outputs.write(o.movie, [&](const std::string& tmp) {
             app::writeOrbitMovie(
                 tmp, o.width, o.height, frames, s, study.volume,
-                {o.annotate, o.annotate, o.annotatePatient, o.annotateHeader},
+                {o.annotate, o.annotate, o.annotatePatient, o.annotateHeader, legend},
                 [&](const render::ViewSettings& frame) {
                     renderer.setSettings(frame);
                     renderer.render(target.framebuffer());
@@ -477,8 +493,11 @@ int run(const std::vector<std::string>& args) {
                                      done >= frames ? "\n" : "");
                     last = done;
                     return true;
-                });
+                },
+                follow);
         });
+        if (o.movieFollow)
+            report["movie_hotspots_lps"] = followed;
         renderer.setSettings(s);
         wrote.push_back(o.movie + " (" + std::to_string(frames) + " frames)");
     }

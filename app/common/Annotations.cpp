@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "app/common/TextFont.h"
@@ -16,9 +17,11 @@ namespace {
 constexpr std::array<uint8_t, 3> kWhite{255, 255, 255}, kBlack{0, 0, 0};
 
 std::string letterOf(Vec3 d) {
+    // Between two axes (a turn of 45 degrees) the first of L/R, A/P, S/I wins, whatever the
+    // rounding of the camera's vectors: +45 and -45 degrees read alike (docs/CLI.md, Movies).
     int axis = 0;
     for (int a = 1; a < 3; ++a)
-        if (std::abs(d[a]) > std::abs(d[axis]))
+        if (std::abs(d[a]) > std::abs(d[axis]) + 1e-6)
             axis = a;
     static const char* positive[] = {"L", "P", "S"};
     static const char* negative[] = {"R", "A", "I"};
@@ -106,7 +109,258 @@ void solidRect(render::RgbaImage& im, int x, int y, int w, int h, int outline) {
     shadeRect(im, x, y, w, h, kWhite, 1.0);
 }
 
+using Rgb = std::array<uint8_t, 3>;
+
+// The header's or the legend's lines as drawn: wrapped, each with a colour swatch or none.
+struct TextBlock {
+    std::vector<std::string> lines;
+    std::vector<std::optional<Rgb>> swatches;
+    int width = 0, height = 0;  // with the panel's padding
+};
+
+struct BlockMetrics {
+    int px = 0, lineH = 0, ascent = 0, pad = 0, swatch = 0;  // swatch: its width and the gap
+};
+
+BlockMetrics blockMetrics(TextFont& font, const AnnotationSizes& z) {
+    const TextFont::Extent e = font.measure("Ag", z.textPx);
+    return {z.textPx, int(std::lround((e.ascent + e.descent) * 1.1)), e.ascent,
+            std::max(3, z.textPx / 3), z.textPx + std::max(3, z.textPx / 3)};
+}
+
+TextBlock makeBlock(TextFont& font, const BlockMetrics& t, const std::vector<std::string>& rows,
+                    const std::vector<std::optional<Rgb>>& swatches, int maxWidth) {
+    TextBlock b;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        const bool swatch = r < swatches.size() && swatches[r];
+        const int indent = swatch ? t.swatch : 0;
+        bool first = true;
+        for (std::string& w : wrap(font, rows[r], t.px, maxWidth - 2 * t.pad - indent)) {
+            b.width = std::max(b.width, font.measure(w, t.px).width + indent);
+            b.lines.push_back(std::move(w));
+            b.swatches.push_back(first && swatch ? swatches[r] : std::nullopt);
+            first = false;
+        }
+    }
+    b.width += 2 * t.pad;
+    b.height = int(b.lines.size()) * t.lineH + 2 * t.pad;
+    return b;
+}
+
+std::string volumeText(double ml) {
+    char s[32];
+    std::snprintf(s, sizeof s,
+                  ml >= 100 ? "%.0f\u00a0mL"
+                  : ml >= 1 ? "%.1f\u00a0mL"
+                            : "%.2f\u00a0mL",
+                  ml);
+    return s;
+}
+
+// The header's and legend's blocks and where they go (reportLayout()).
+struct ReportPlan {
+    ReportLayout layout;
+    TextBlock header, legend;
+};
+
+ReportPlan planReport(TextFont& font, const render::RgbaImage& im, const render::ViewSettings& view,
+                      const Volume& volume, const AnnotationOptions& o) {
+    ReportPlan plan;
+    const std::vector<std::string> headerRows = headerLines(view, volume, o);
+    std::vector<std::string> legendRows;
+    std::vector<std::optional<Rgb>> legendSwatches;
+    for (const LegendEntry& e : o.legend) {
+        // No-break spaces: a row wraps between words of its name, never inside "· 12.5 mL".
+        legendRows.push_back(e.name + "\u00a0\u00b7\u00a0" + volumeText(e.volumeMl));
+        Rgb c{};
+        for (int i = 0; i < 3; ++i)
+            c[std::size_t(i)] =
+                uint8_t(std::lround(std::clamp(e.color[std::size_t(i)], 0.0f, 1.0f) * 255));
+        legendSwatches.push_back(c);
+    }
+    if (headerRows.empty() && legendRows.empty())
+        return plan;
+    const AnnotationSizes z = annotationSizes(im.height);
+    const BlockMetrics t = blockMetrics(font, z);
+    const int m = z.marginPx, w = im.width, h = im.height;
+    const int narrowest = 8 * t.px;  // a block narrower than 8 em would wrap word by word
+    // The room beside what was drawn, clear of the edge letters (a letter is at most letterPx
+    // wide, the side letters stand at mid height) and of the scale bar at the bottom left.
+    const PixelBox body = drawnBounds(im, view);
+    const int aboveSideLetters = h / 2 - z.letterPx - m;
+    struct Room {
+        PixelBox box;
+        bool right;  // blocks sit at its right edge
+    };
+    std::vector<Room> rooms;
+    if (body.empty()) {
+        rooms.push_back({{m, m, w / 2 - z.letterPx - m, aboveSideLetters}, false});
+    } else {
+        rooms.push_back({{m, m, body.x0 - m, aboveSideLetters}, false});
+        rooms.push_back({{body.x1 + m, m, w - m, aboveSideLetters}, true});
+        rooms.push_back({{m, m, w / 2 - z.letterPx - m, body.y0 - m}, false});
+        rooms.push_back({{w / 2 + z.letterPx + m, m, w - m, body.y0 - m}, true});
+        rooms.push_back({{w / 2 + z.letterPx + m, body.y1 + m, w - m, h - m}, true});
+    }
+    std::vector<PixelBox> placed;
+    auto place = [&](const std::vector<std::string>& rows,
+                     const std::vector<std::optional<Rgb>>& swatches, TextBlock& block,
+                     PixelBox& at) {
+        if (rows.empty() || o.stripPx > 0)
+            return rows.empty();
+        for (Room room : rooms) {
+            for (const PixelBox& p : placed)  // below a block already there
+                if (p.overlaps(room.box))
+                    room.box.y0 = p.y1 + m;
+            const int width =
+                std::min(room.box.x1 - room.box.x0, std::max(narrowest, int(w * 0.45)));
+            if (width < narrowest || room.box.empty())
+                continue;
+            TextBlock b = makeBlock(font, t, rows, swatches, width);
+            if (b.height > room.box.y1 - room.box.y0 || b.width > width)
+                continue;
+            const int x = room.right ? room.box.x1 - b.width : room.box.x0;
+            at = {x, room.box.y0, x + b.width, room.box.y0 + b.height};
+            placed.push_back(at);
+            block = std::move(b);
+            return true;
+        }
+        return false;
+    };
+    const bool headerBeside = place(headerRows, {}, plan.header, plan.layout.header);
+    const bool legendBeside = place(legendRows, legendSwatches, plan.legend, plan.layout.legend);
+    // What found no room goes into a strip above the image, one block below the other.
+    int strip = 0;
+    auto stack = [&](const std::vector<std::string>& rows,
+                     const std::vector<std::optional<Rgb>>& swatches, TextBlock& block,
+                     PixelBox& at) {
+        block = makeBlock(font, t, rows, swatches, w - 2 * m);
+        at = {m, strip + m, m + block.width, strip + m + block.height};
+        strip = at.y1;
+    };
+    if (!headerBeside)
+        stack(headerRows, {}, plan.header, plan.layout.header);
+    if (!legendBeside)
+        stack(legendRows, legendSwatches, plan.legend, plan.layout.legend);
+    if (strip > 0) {
+        strip += m;
+        strip += strip % 2;  // even, as a movie's frames need
+        if (o.stripPx > 0)
+            strip = o.stripPx;
+        for (auto [box, beside] : {std::pair{&plan.layout.header, headerBeside},
+                                   std::pair{&plan.layout.legend, legendBeside}}) {
+            if (box->empty())
+                continue;
+            if (beside) {
+                box->y0 += strip;
+                box->y1 += strip;
+            } else if (box->y0 >= strip) {
+                *box = {};  // beyond a strip of fixed height: not drawn
+            }
+        }
+        plan.layout.stripPx = strip;
+    }
+    return plan;
+}
+
+void drawBlock(TextFont& font, render::RgbaImage& im, const TextBlock& b, const PixelBox& at,
+               const BlockMetrics& t, int outline) {
+    if (at.empty())
+        return;
+    shadeRect(im, at.x0, at.y0, b.width, std::min(b.height, im.height - at.y0), kBlack, 0.55);
+    for (std::size_t i = 0; i < b.lines.size(); ++i) {
+        const int top = at.y0 + t.pad + int(i) * t.lineH;
+        if (top + t.lineH > im.height)
+            break;
+        int x = at.x0 + t.pad;
+        if (b.swatches[i]) {
+            const int side = t.px * 3 / 4;
+            const int y = top + t.ascent - side;
+            shadeRect(im, x - 1, y - 1, side + 2, side + 2, kWhite, 1.0);
+            shadeRect(im, x, y, side, side, *b.swatches[i], 1.0);
+            x += t.swatch;
+        } else if (std::any_of(b.swatches.begin(), b.swatches.end(),
+                               [](const auto& c) { return c.has_value(); })) {
+            x += t.swatch;  // a legend row's continuation lines up with its name
+        }
+        font.draw(im, b.lines[i], x, top + t.ascent, t.px, kWhite, outline);
+    }
+}
+
 }  // namespace
+
+PixelBox drawnBounds(const render::RgbaImage& im, const render::ViewSettings& view) {
+    Rgb bg{};
+    for (int c = 0; c < 3; ++c)
+        bg[std::size_t(c)] =
+            uint8_t(std::lround(std::clamp(view.background[std::size_t(c)], 0.0f, 1.0f) * 255));
+    PixelBox b{im.width, im.height, 0, 0};
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x) {
+            const uint8_t* p = im.at(x, y);
+            const bool drawn = view.transparentBackground
+                                   ? p[3] > 0
+                                   : std::abs(p[0] - bg[0]) > 2 || std::abs(p[1] - bg[1]) > 2 ||
+                                         std::abs(p[2] - bg[2]) > 2;
+            if (drawn) {
+                b.x0 = std::min(b.x0, x);
+                b.y0 = std::min(b.y0, y);
+                b.x1 = std::max(b.x1, x + 1);
+                b.y1 = std::max(b.y1, y + 1);
+            }
+        }
+    return b.empty() ? PixelBox{} : b;
+}
+
+ReportLayout reportLayout(const render::RgbaImage& image, const render::ViewSettings& view,
+                          const Volume& volume, const AnnotationOptions& options) {
+    TextFont font;
+    return planReport(font, image, view, volume, options).layout;
+}
+
+std::vector<LegendEntry> legendEntries(const render::ViewSettings& view, const LabelMap& labels) {
+    const double voxelMl =
+        labels.grid.spacing.x * labels.grid.spacing.y * labels.grid.spacing.z / 1000;
+    std::vector<LegendEntry> out;
+    for (const render::Layer& l : view.layers) {
+        if (!l.visible || l.role != render::LayerRole::Focus ||
+            l.source != render::LayerSource::Segment || l.segments.empty())
+            continue;
+        std::vector<bool> wanted(65536, false);
+        for (int v : l.segments)
+            if (v > 0 && v < 65536)
+                wanted[std::size_t(v)] = true;
+        std::size_t voxels = 0;
+        for (std::size_t n = 0; n < labels.labels.size(); ++n)
+            voxels += labels.carries(n, wanted) ? 1 : 0;
+        const std::string name = describeLayer(l, "");
+        out.push_back({l.color, name.substr(0, name.rfind(" (")), double(voxels) * voxelMl});
+    }
+    return out;
+}
+
+int orbitStripPx(int width, int height, const render::ViewSettings& view, const Volume& volume,
+                 const AnnotationOptions& options, int frames) {
+    if (!options.header && !options.patientId && options.legend.empty())
+        return 0;
+    // Every frame's header (its view line turns with the camera), in a strip whatever the picture.
+    TextFont font;
+    const render::RgbaImage blank{width, height,
+                                  std::vector<uint8_t>(std::size_t(width) * height * 4)};
+    AnnotationOptions strip = options;
+    strip.stripPx = 0;
+    int most = 0;
+    for (int i = 0; i < frames; ++i) {
+        render::ViewSettings s = view;
+        s.camera.azimuthDeg += 360.0 * i / frames;
+        // A picture filling the frame: no room beside it, the strip as it would be.
+        render::RgbaImage full = blank;
+        for (std::size_t n = 3; n < full.pixels.size(); n += 4)
+            full.pixels[n] = 255, full.pixels[n - 3] = 255;
+        most = std::max(most, planReport(font, full, s, volume, strip).layout.stripPx);
+    }
+    return most;
+}
 
 std::array<std::string, 4> edgeLetters(const render::CameraFrame& c) {
     return {letterOf(-c.right), letterOf(c.right), letterOf(c.up), letterOf(-c.up)};
@@ -233,14 +487,34 @@ void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera,
     const int letterOutline = std::max(1, z.letterPx / 14);
     const int textOutline = std::max(1, z.textPx / 12);
     const int m = z.marginPx;
+    // Where the header and legend go is read off the picture before anything is drawn on it.
+    const ReportPlan plan = planReport(font, im, view, volume, o);
+    const int top = plan.layout.stripPx;  // the picture's first row
+    const int height = im.height;         // the picture's
+    if (top > 0) {
+        render::RgbaImage grown{
+            im.width, im.height + top,
+            std::vector<uint8_t>(std::size_t(im.width) * (im.height + top) * 4)};
+        for (int x = 0; x < im.width; ++x)
+            for (int y = 0; y < top; ++y) {
+                uint8_t* p = grown.at(x, y);
+                for (int c = 0; c < 3; ++c)
+                    p[c] = uint8_t(
+                        std::lround(std::clamp(view.background[std::size_t(c)], 0.0f, 1.0f) * 255));
+                p[3] = 255;
+            }
+        std::copy(im.pixels.begin(), im.pixels.end(),
+                  grown.pixels.begin() + long(std::size_t(top) * im.width * 4));
+        im = std::move(grown);
+    }
     if (o.orientation && volume.orientationKnown) {  // never letters the file did not give
         const auto l = edgeLetters(camera);
         const int cap = int(std::lround(z.letterPx * 0.73));  // DejaVu's capital height
-        const int midBaseline = (im.height + cap) / 2;
+        const int midBaseline = top + (height + cap) / 2;
         font.draw(im, l[0], m, midBaseline, z.letterPx, kWhite, letterOutline);
         font.draw(im, l[1], im.width - m - font.measure(l[1], z.letterPx).width, midBaseline,
                   z.letterPx, kWhite, letterOutline);
-        font.draw(im, l[2], (im.width - font.measure(l[2], z.letterPx).width) / 2, m + cap,
+        font.draw(im, l[2], (im.width - font.measure(l[2], z.letterPx).width) / 2, top + m + cap,
                   z.letterPx, kWhite, letterOutline);
         font.draw(im, l[3], (im.width - font.measure(l[3], z.letterPx).width) / 2, im.height - m,
                   z.letterPx, kWhite, letterOutline);
@@ -248,7 +522,7 @@ void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera,
     if (o.scaleBar) {
         const bool atHotspot = view.hasFocusPoint;
         const double mmPerPixel =
-            camera.mmPerPixelAt(atHotspot ? view.focusPoint : volume.grid.centerLps(), im.height);
+            camera.mmPerPixelAt(atHotspot ? view.focusPoint : volume.grid.centerLps(), height);
         if (mmPerPixel > 0) {
             const double mm = scaleBarMm(mmPerPixel, im.width);
             const int length = int(std::lround(mm / mmPerPixel));
@@ -262,25 +536,10 @@ void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera,
                       kWhite, textOutline);
         }
     }
-    const std::vector<std::string> header = headerLines(view, volume, o);
-    if (!header.empty()) {
-        // Left of the top edge's letter, on a darkened panel so that it reads over bright skin.
-        const int maxWidth = std::max(z.textPx * 10, int(im.width * 0.45) - 2 * m);
-        std::vector<std::string> lines;
-        for (const std::string& h : header)
-            for (std::string& w : wrap(font, h, z.textPx, maxWidth))
-                lines.push_back(std::move(w));
-        const TextFont::Extent e = font.measure("Ag", z.textPx);
-        const int lineH = int(std::lround((e.ascent + e.descent) * 1.1));
-        int width = 0;
-        for (const std::string& l : lines)
-            width = std::max(width, font.measure(l, z.textPx).width);
-        const int pad = std::max(3, z.textPx / 3);
-        shadeRect(im, m, m, width + 2 * pad, int(lines.size()) * lineH + 2 * pad, kBlack, 0.55);
-        for (std::size_t i = 0; i < lines.size(); ++i)
-            font.draw(im, lines[i], m + pad, m + pad + int(i) * lineH + e.ascent, z.textPx, kWhite,
-                      std::max(1, textOutline / 2));
-    }
+    // On darkened panels, so that they read over any background.
+    const BlockMetrics t = blockMetrics(font, z);
+    drawBlock(font, im, plan.header, plan.layout.header, t, std::max(1, textOutline / 2));
+    drawBlock(font, im, plan.legend, plan.layout.legend, t, std::max(1, textOutline / 2));
 }
 
 }  // namespace cv::app

@@ -195,17 +195,32 @@ void writeOrbitMovie(
     const std::string& path, int width, int height, int frames, const render::ViewSettings& view,
     const Volume& volume, const AnnotationOptions& annotations,
     const std::function<render::RgbaImage(const render::ViewSettings&)>& renderFrame,
-    const std::function<bool(double)>& progress) {
+    const std::function<bool(double)>& progress,
+    const std::function<std::optional<Vec3>(const render::ViewSettings&)>& hotspotAtCentre) {
     checkMovieRequest(width, height, frames);
-    MovieWriter movie(path, width, height);
+    AnnotationOptions burnt = annotations;
+    if (annotations.any())
+        burnt.stripPx = orbitStripPx(width, height, view, volume, annotations, frames);
+    MovieWriter movie(path, width, height + burnt.stripPx);
+    render::ViewSettings last = view;
     for (int i = 0; i < frames; ++i) {
         if (progress && !progress(double(i) / frames))
             throw Cancelled();
-        const render::ViewSettings s = orbitFrame(view, i, frames);
+        render::ViewSettings s = orbitFrame(view, i, frames);
+        if (hotspotAtCentre) {
+            // docs/CLI.md, Movies: the hotspot on the focus under the centre of this frame.
+            s.hasFocusPoint = last.hasFocusPoint;
+            s.focusPoint = last.focusPoint;
+            if (const std::optional<Vec3> p = hotspotAtCentre(s)) {
+                s.hasFocusPoint = true;
+                s.focusPoint = *p;
+            }
+            last = s;
+        }
         render::RgbaImage image = renderFrame(s);
         if (annotations.any())
             burnAnnotations(image, render::makeCamera(s.camera, volume.grid, width, height), s,
-                            volume, annotations);
+                            volume, burnt);
         movie.addFrame(image, s.background);
     }
     if (progress && !progress(1.0))

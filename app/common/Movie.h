@@ -8,6 +8,7 @@
 #include <array>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app/common/Annotations.h"
@@ -50,10 +51,15 @@ class MovieWriter {
 // (a temporary: see OutputPolicy's writeOutput). `renderFrame` renders one frame's settings at
 // that size; annotations are burnt into each frame as asked (their letters turn with the camera).
 // `progress` gets the fraction done and returns false to cancel: Cancelled is thrown.
+// With a header or legend the frames are taller by orbitStripPx(): the strip above each.
+// `hotspotAtCentre` (--movie-hotspot follow), when given, places each frame's hotspot: it gets the
+// frame's settings and returns the focus hit under the image's centre (none: the last one stays);
+// without it the hotspot stays at its point in the patient.
 void writeOrbitMovie(
     const std::string& path, int width, int height, int frames, const render::ViewSettings& view,
     const Volume& volume, const AnnotationOptions& annotations,
     const std::function<render::RgbaImage(const render::ViewSettings&)>& renderFrame,
-    const std::function<bool(double)>& progress = {});
+    const std::function<bool(double)>& progress = {},
+    const std::function<std::optional<Vec3>(const render::ViewSettings&)>& hotspotAtCentre = {});
 
 }  // namespace cv::app

@@ -44,7 +44,9 @@ struct ExportChoice {
 // annotations, and for images the background, for movies the number of frames. Empty when the
 // user cancels.
 std::optional<ExportChoice> askExport(QWidget* parent, const QString& title, int width, int height,
-                                      bool withTransparent, bool withFrames) {
+                                      bool withTransparent, bool withFrames,
+                                      const std::shared_ptr<Study>& study,
+                                      const render::ViewSettings& view) {
     QDialog dialog(parent);
     dialog.setObjectName("exportDialog");
     dialog.setWindowTitle(title);
@@ -84,8 +86,16 @@ std::optional<ExportChoice> askExport(QWidget* parent, const QString& title, int
         "Header: modality, study date, series, layers, hotspot radius, window/level", &dialog);
     auto* patient =
         new QCheckBox("Patient name and ID (patient data)", &dialog);  // off unless asked
+    // The focus segments' legend (colour, name, volume), where the study has a label map.
+    QCheckBox* legend = nullptr;
+    if (study && study->labels) {
+        legend = new QCheckBox("Legend: colour, name and volume of each focus segment", &dialog);
+        legend->setObjectName("exportLegend");
+    }
     form->addRow(annotate);
     form->addRow(header);
+    if (legend)
+        form->addRow(legend);
     form->addRow(patient);
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
     form->addRow(buttons);
@@ -106,6 +116,9 @@ std::optional<ExportChoice> askExport(QWidget* parent, const QString& title, int
     c.transparent = transparent && transparent->isChecked();
     c.annotations = {annotate->isChecked(), annotate->isChecked(), patient->isChecked(),
                      header->isChecked()};
+    if (legend && legend->isChecked())
+        c.annotations.legend =
+            legendEntries(view, study->labelsAsStored ? *study->labelsAsStored : *study->labels);
     return c;
 }
 
@@ -185,9 +198,10 @@ bool MainWindow::exportImage(const QString& path, int width, int height, bool tr
 
 void MainWindow::saveImage() {
     // Size (any, above the window's too), background and annotations, then where.
-    const auto c = askExport(
-        this, "Export image", int(viewport_->width() * viewport_->devicePixelRatioF()) * 2,
-        int(viewport_->height() * viewport_->devicePixelRatioF()) * 2, true, false);
+    const auto c = askExport(this, "Export image",
+                             int(viewport_->width() * viewport_->devicePixelRatioF()) * 2,
+                             int(viewport_->height() * viewport_->devicePixelRatioF()) * 2, true,
+                             false, study_, viewport_->settings());
     if (!c)
         return;
     const QString path =
@@ -262,10 +276,10 @@ void MainWindow::exportSecondaryCaptureDialog() {
                   "export one");
         return;
     }
-    const auto c =
-        askExport(this, "Export DICOM Secondary Capture",
-                  int(viewport_->width() * viewport_->devicePixelRatioF()),
-                  int(viewport_->height() * viewport_->devicePixelRatioF()), false, false);
+    const auto c = askExport(this, "Export DICOM Secondary Capture",
+                             int(viewport_->width() * viewport_->devicePixelRatioF()),
+                             int(viewport_->height() * viewport_->devicePixelRatioF()), false,
+                             false, study_, viewport_->settings());
     if (!c)
         return;
     const std::optional<QString> sendTo = askArchiveToSend();  // only asked when there are archives
@@ -315,7 +329,8 @@ void MainWindow::exportMovieDialog() {
         return;
     const auto c =
         askExport(this, "Export movie", int(viewport_->width() * viewport_->devicePixelRatioF()),
-                  int(viewport_->height() * viewport_->devicePixelRatioF()), false, true);
+                  int(viewport_->height() * viewport_->devicePixelRatioF()), false, true, study_,
+                  viewport_->settings());
     if (!c)
         return;
     const QString path =

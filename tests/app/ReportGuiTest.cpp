@@ -44,17 +44,6 @@ TEST_F(ReportGuiTest, SecondaryCaptureAtAChosenSizeWithTheHeader) {
     const AnnotationOptions all{true, true, false, true};
     ASSERT_TRUE(window->exportSecondaryCapture(sc, 1000, 750, all))
         << window->lastError().toStdString();
-    DcmFileFormat f;
-    ASSERT_TRUE(f.loadFile(sc.toStdString().c_str()).good());
-    Uint16 rows = 0, columns = 0;
-    f.getDataset()->findAndGetUint16(DCM_Rows, rows);
-    f.getDataset()->findAndGetUint16(DCM_Columns, columns);
-    EXPECT_EQ(rows, 750);
-    EXPECT_EQ(columns, 1000);
-    if (test::haveDciodvfy()) {
-        const test::DciodvfyReport report = test::dciodvfy(sc.toStdString());
-        EXPECT_TRUE(report.errors.empty()) << report.text;
-    }
     // The same view exported plain (2 x 2 tiles), annotated here once over the whole image:
     // the capture's pixels, so the export annotates the whole image once, not tile by tile.
     ASSERT_TRUE(window->exportImage(png, 1000, 750, false, {false, false, false, false}));
@@ -62,12 +51,25 @@ TEST_F(ReportGuiTest, SecondaryCaptureAtAChosenSizeWithTheHeader) {
     const render::ViewSettings& s = window->viewport()->settings();
     burnAnnotations(expected, render::makeCamera(s.camera, window->study()->volume.grid, 1000, 750),
                     s, window->study()->volume, all);
+    // 750 rows, and the header's strip above them where it has no room beside the body.
+    ASSERT_GE(expected.height, 750);
+    DcmFileFormat f;
+    ASSERT_TRUE(f.loadFile(sc.toStdString().c_str()).good());
+    Uint16 rows = 0, columns = 0;
+    f.getDataset()->findAndGetUint16(DCM_Rows, rows);
+    f.getDataset()->findAndGetUint16(DCM_Columns, columns);
+    EXPECT_EQ(rows, expected.height);
+    EXPECT_EQ(columns, 1000);
+    if (test::haveDciodvfy()) {
+        const test::DciodvfyReport report = test::dciodvfy(sc.toStdString());
+        EXPECT_TRUE(report.errors.empty()) << report.text;
+    }
     const Uint8* pixels = nullptr;
     unsigned long count = 0;
     ASSERT_TRUE(f.getDataset()->findAndGetUint8Array(DCM_PixelData, pixels, &count).good());
-    ASSERT_EQ(count, 1000ul * 750ul * 3ul);
+    ASSERT_EQ(count, 1000ul * std::size_t(expected.height) * 3ul);
     int differing = 0;
-    for (std::size_t i = 0; i < 1000u * 750u; ++i)
+    for (std::size_t i = 0; i < 1000u * std::size_t(expected.height); ++i)
         for (std::size_t c = 0; c < 3; ++c)
             differing += std::abs(int(pixels[3 * i + c]) - int(expected.pixels[4 * i + c])) > 2;
     EXPECT_LT(differing, 50) << "channels differing from the annotated still";

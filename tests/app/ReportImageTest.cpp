@@ -11,8 +11,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <set>
 #include <thread>
 
@@ -23,6 +25,7 @@
 #include "app/common/Movie.h"
 #include "app/common/PngFile.h"
 #include "app/common/Study.h"
+#include "io/VolumeReaders.h"
 #include "render/Camera.h"
 #include "support/DicomChecks.h"
 #include "support/ImageCompare.h"
@@ -210,7 +213,8 @@ TEST(ReportImage, AnnotatedSecondaryCaptureOfEverySharedSeriesPassesDciodvfy) {
     const auto check = [](const std::string& folder, const fs::path& sc, const test::CliResult& r) {
         DcmFileFormat capture, source;
         ASSERT_TRUE(capture.loadFile(sc.c_str()).good());
-        EXPECT_EQ(tag(capture, DCM_Rows), "270") << folder;
+        // 270 rows, and the header's strip above them where it found no room beside the body.
+        EXPECT_GE(std::stoi(tag(capture, DCM_Rows)), 270) << folder;
         EXPECT_EQ(tag(capture, DCM_Columns), "360") << folder;
         // The source's patient and study, where it has them.
         std::string first;
@@ -258,7 +262,9 @@ TEST(ReportImage, SecondaryCaptureCarriesTheHeader) {
     unsigned long na = 0, nb = 0;
     ASSERT_TRUE(a.getDataset()->findAndGetUint8Array(DCM_PixelData, pa, &na).good());
     ASSERT_TRUE(b.getDataset()->findAndGetUint8Array(DCM_PixelData, pb, &nb).good());
-    ASSERT_EQ(na, nb);
+    // As many rows, or more: the header's strip above the picture where it has no room beside it.
+    ASSERT_GE(nb, na);
+    ASSERT_EQ((nb - na) % (400 * 3), 0u);
     // The header's panel in the top left darkens the background there, and its text is white.
     int white = 0, changed = 0;
     for (int y = 4; y < 100; ++y)
@@ -370,6 +376,64 @@ TEST(ReportImage, MovieFramesAreTheStillsAtTheirAngles) {
     }
 }
 
+// docs/CLI.md, Movies: --movie-hotspot follow puts each frame's hotspot on the focus under the
+// image's centre, as a still of that frame's view places it; the default keeps it where it was.
+TEST(ReportImage, MovieHotspotFollowsTheFocusUnderTheCentre) {
+    const fs::path movie = scratch("follow.mp4"), fixed = scratch("fixed.mp4");
+    const test::CliResult r = runCli({"--size", "160x120", "--movie", movie.string(), "--frames",
+                                      "8", "--movie-hotspot", "follow"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json followed = json::parse(r.out)["movie_hotspots_lps"];
+    ASSERT_EQ(followed.size(), 8u);
+    EXPECT_EQ(test::readMovie(movie.string()).frames, 8);
+    const test::CliResult f =
+        runCli({"--size", "160x120", "--movie", fixed.string(), "--frames", "8"});
+    ASSERT_EQ(f.status, 0) << f.err;
+    EXPECT_EQ(f.out.find("movie_hotspots_lps"), std::string::npos);
+    auto point = [](const json& p) { return Vec3{p[0], p[1], p[2]}; };
+    Vec3 fixedPoint{};
+    int fixedOffFocus = 0;
+    for (int i = 0; i < 8; ++i) {
+        // The still of frame i's view: its hotspot and the focus surface under the centre.
+        const fs::path session = scratch("follow-" + std::to_string(i) + ".json");
+        const test::CliResult still =
+            runCli({"--size", "160x120", "--rotate", std::to_string(45 * i) + ",0", "--measure",
+                    "80,60", "--save-session", session.string()});
+        ASSERT_EQ(still.status, 0) << still.err;
+        const json saved = json::parse(std::ifstream(session));
+        const Vec3 hotspot = point(saved["hotspot_lps"]);
+        if (i == 0)
+            fixedPoint = hotspot;
+        EXPECT_LT(length(point(followed[std::size_t(i)]) - hotspot), 0.5) << "frame " << i;
+        const json measured = json::parse(still.out);
+        const json& bone = measured["measures"][0]["layers"][1];
+        ASSERT_EQ(bone["role"], "focus");
+        ASSERT_FALSE(bone["hit_lps"].is_null()) << "frame " << i;
+        EXPECT_LT(length(point(followed[std::size_t(i)]) - point(bone["hit_lps"])), 1.0)
+            << "frame " << i << ": the hotspot on the bone under the centre";
+        fixedOffFocus += length(fixedPoint - point(bone["hit_lps"])) > 20 ? 1 : 0;
+    }
+    EXPECT_GE(fixedOffFocus, 5) << "the fixed hotspot lies far from the focus under the centre";
+    EXPECT_EQ(runCli({"--size", "160x120", "--movie-hotspot", "follow", "--out",
+                      scratch("x.png").string()})
+                  .status,
+              2)
+        << "--movie-hotspot without --movie";
+}
+
+// Side letters between two axes read alike turned either way.
+TEST(ReportImage, SideLettersAtFortyFiveDegrees) {
+    const Volume v = phantom();
+    for (double az : {45.0, -45.0, 135.0, -135.0}) {
+        render::CameraSettings c;
+        c.azimuthDeg = az;
+        const auto l = app::edgeLetters(render::makeCamera(c, v.grid, 800, 600));
+        EXPECT_TRUE((l[0] == "R" && l[1] == "L") || (l[0] == "L" && l[1] == "R"))
+            << az << ": " << l[0] << " " << l[1];
+        EXPECT_EQ(l[2], "S");
+    }
+}
+
 TEST(ReportImage, MovieRefusesWhatItCannotWrite) {
     const fs::path odd = scratch("odd.mp4"), gif = scratch("orbit.gif");
     const test::CliResult r = runCli({"--size", "191x144", "--movie", odd.string()});
@@ -396,6 +460,119 @@ TEST(ReportImage, InterruptedMovieLeavesNoFile) {
     for (const auto& e : fs::directory_iterator(folder))
         EXPECT_NE(e.path().filename().string().rfind(".clearview-tmp-", 0), 0u)
             << "a temporary was left: " << e.path();
+}
+
+// docs/CLI.md, "Report images": the header (and the legend) lie beside what was drawn or in a
+// strip above it, never over it. Each study from four sides: the picture with the header equals
+// the one without it wherever the rendering drew, and the box of what the header changed lies
+// clear of the drawn box.
+struct Placed {
+    app::PixelBox body;     // what the rendering drew, in the annotated image's rows
+    app::PixelBox changed;  // what the header or legend changed there
+    int strip = 0;
+    int unchangedOverBody = 0, changedOverBody = 0;
+};
+
+Placed placeOnto(const std::vector<std::string>& input, const std::string& view,
+                 const std::string& name, const std::vector<std::string>& extra) {
+    Placed p;
+    const fs::path plain = scratch(name + "-plain.png"), letters = scratch(name + "-letters.png"),
+                   header = scratch(name + "-header.png");
+    std::vector<std::string> base = input;
+    for (const char* a : {"--size", "480x360", "--view"})
+        base.push_back(a);
+    base.push_back(view);
+    auto run = [&](const fs::path& out, std::vector<std::string> more) {
+        std::vector<std::string> args = base;
+        args.insert(args.end(), more.begin(), more.end());
+        args.insert(args.end(), {"--out", out.string()});
+        const test::CliResult r = runCli(args);
+        EXPECT_EQ(r.status, 0) << r.err;
+        return app::readPng(out.string());
+    };
+    const render::RgbaImage a = run(plain, {});
+    const render::RgbaImage b = run(letters, {"--annotate"});
+    std::vector<std::string> more = {"--annotate-header"};
+    more.insert(more.end(), extra.begin(), extra.end());
+    const render::RgbaImage c = run(header, more);
+    EXPECT_EQ(c.width, b.width);
+    p.strip = c.height - b.height;
+    EXPECT_GE(p.strip, 0);
+    p.body = app::drawnBounds(a, render::ViewSettings{});
+    EXPECT_FALSE(p.body.empty()) << name;
+    p.body.y0 += p.strip;
+    p.body.y1 += p.strip;
+    p.changed = {c.width, c.height, 0, 0};
+    const uint8_t background[3] = {20, 20, 26};  // the default background, 0.08 0.08 0.1
+    for (int y = 0; y < c.height; ++y)
+        for (int x = 0; x < c.width; ++x) {
+            const uint8_t* now = c.at(x, y);
+            const bool changed = y < p.strip ? std::memcmp(now, background, 3) != 0
+                                             : std::memcmp(now, b.at(x, y - p.strip), 4) != 0;
+            const bool overBody =
+                x >= p.body.x0 && x < p.body.x1 && y >= p.body.y0 && y < p.body.y1;
+            if (overBody)
+                ++(changed ? p.changedOverBody : p.unchangedOverBody);
+            if (changed) {
+                p.changed.x0 = std::min(p.changed.x0, x);
+                p.changed.y0 = std::min(p.changed.y0, y);
+                p.changed.x1 = std::max(p.changed.x1, x + 1);
+                p.changed.y1 = std::max(p.changed.y1, y + 1);
+            }
+        }
+    return p;
+}
+
+TEST(ReportImage, HeaderNeverCoversTheBody) {
+    REQUIRE_SHARED_DATA();
+    const std::vector<std::pair<std::string, std::vector<std::string>>> studies = {
+        {"ge-head", {"--dicom", test::sharedData("ct/ge-head-tilt-gaps")}},
+        {"abdomen", {"--volume", test::sharedData("labels/totalseg-abdomen-ct.nii.gz")}},
+        {"lidc-chest", {"--volume", test::sharedData("volumes/lidc-chest-8bit.mha")}}};
+    int inStrip = 0, beside = 0;
+    for (const auto& [name, input] : studies)
+        for (const std::string view : {"anterior", "posterior", "left", "right"}) {
+            const Placed p = placeOnto(input, view, name + "-" + view, {});
+            EXPECT_EQ(p.changedOverBody, 0) << name << " " << view << ": header over the body";
+            EXPECT_GT(p.unchangedOverBody, 1000) << name << " " << view;
+            ASSERT_FALSE(p.changed.x1 <= p.changed.x0) << name << " " << view << ": no header";
+            EXPECT_FALSE(p.changed.overlaps(p.body))
+                << name << " " << view << ": header box " << p.changed.x0 << "," << p.changed.y0
+                << "-" << p.changed.x1 << "," << p.changed.y1 << ", body " << p.body.x0 << ","
+                << p.body.y0 << "-" << p.body.x1 << "," << p.body.y1;
+            (p.strip > 0 ? inStrip : beside) += 1;
+        }
+    std::cout << "header beside the body in " << beside << " of 12 images, in a strip in "
+              << inStrip << "\n";
+}
+
+// The legend: each focus segment's colour, name and volume, placed as the header is.
+TEST(ReportImage, LegendListsTheFocusSegmentsBesideTheBody) {
+    REQUIRE_SHARED_DATA();
+    const std::vector<std::string> input = {
+        "--volume", test::sharedData("labels/totalseg-abdomen-ct.nii.gz"),
+        "--labels", test::sharedData("labels/totalseg-abdomen-seg.nii.gz"),
+        "--preset", "organs"};
+    const Placed p = placeOnto(input, "anterior", "legend", {"--annotate-legend"});
+    EXPECT_EQ(p.changedOverBody, 0);
+    EXPECT_FALSE(p.changed.overlaps(p.body));
+    // The volumes, counted here on the map's own grid.
+    const LabelMap map = io::readLabelMap(test::sharedData("labels/totalseg-abdomen-seg.nii.gz"));
+    render::ViewSettings v;
+    render::Layer liver;
+    liver.role = render::LayerRole::Focus;
+    liver.source = render::LayerSource::Segment;
+    liver.name = "liver";
+    liver.segments = {5};
+    liver.color = {0.5f, 0.2f, 0.1f};
+    v.layers = {render::skinBonePreset().layers[0], liver};
+    const std::vector<app::LegendEntry> legend = app::legendEntries(v, map);
+    ASSERT_EQ(legend.size(), 1u);
+    EXPECT_EQ(legend[0].name, "liver");
+    const double voxels = double(std::count(map.labels.begin(), map.labels.end(), uint16_t(5)));
+    EXPECT_NEAR(legend[0].volumeMl,
+                voxels * map.grid.spacing.x * map.grid.spacing.y * map.grid.spacing.z / 1000, 1e-6);
+    EXPECT_GT(legend[0].volumeMl, 500) << "an adult liver";
 }
 
 }  // namespace
