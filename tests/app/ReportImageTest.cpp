@@ -414,6 +414,17 @@ TEST(ReportImage, MovieHotspotFollowsTheFocusUnderTheCentre) {
         fixedOffFocus += length(fixedPoint - point(bone["hit_lps"])) > 20 ? 1 : 0;
     }
     EXPECT_GE(fixedOffFocus, 5) << "the fixed hotspot lies far from the focus under the centre";
+    // With a header every frame carries one strip above the picture: taller, even, one size.
+    const fs::path headed = scratch("headed.mp4");
+    ASSERT_EQ(runCli({"--size", "160x120", "--movie", headed.string(), "--frames", "8",
+                      "--annotate-header", "--movie-hotspot", "follow"})
+                  .status,
+              0);
+    const test::MovieContents h = test::readMovie(headed.string());
+    EXPECT_EQ(h.frames, 8);
+    EXPECT_EQ(h.width, 160);
+    EXPECT_GT(h.height, 120);
+    EXPECT_EQ(h.height % 2, 0);
     EXPECT_EQ(runCli({"--size", "160x120", "--movie-hotspot", "follow", "--out",
                       scratch("x.png").string()})
                   .status,
