@@ -196,9 +196,10 @@ ReportPlan planReport(TextFont& font, const render::RgbaImage& im, const render:
     if (body.empty()) {
         rooms.push_back({{m, m, w / 2 - z.letterPx - m, aboveSideLetters}, false});
     } else {
+        // The top left first, where a reader looks for the header, then the right.
         rooms.push_back({{m, m, body.x0 - m, aboveSideLetters}, false});
-        rooms.push_back({{body.x1 + m, m, w - m, aboveSideLetters}, true});
         rooms.push_back({{m, m, w / 2 - z.letterPx - m, body.y0 - m}, false});
+        rooms.push_back({{body.x1 + m, m, w - m, aboveSideLetters}, true});
         rooms.push_back({{w / 2 + z.letterPx + m, m, w - m, body.y0 - m}, true});
         rooms.push_back({{w / 2 + z.letterPx + m, body.y1 + m, w - m, h - m}, true});
     }
