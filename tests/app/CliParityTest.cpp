@@ -181,6 +181,11 @@ TEST(CliParity, OptionsTheInputCannotTakeAreRefusedBeforeAnyWork) {
         EXPECT_FALSE(fs::exists(out));
         EXPECT_FALSE(fs::exists(dcm));
     }
+    // A legend of segments needs a label map: the bundled head has none.
+    const test::CliResult legend = runCli({"--annotate-legend", "--out", out.string()});
+    EXPECT_EQ(legend.status, 3);
+    EXPECT_NE(legend.err.find("--annotate-legend"), std::string::npos) << legend.err;
+    EXPECT_FALSE(fs::exists(out));
     // The bundled abdomen is a volume file too.
     const test::CliResult sample =
         runCli({"--sample", "abdomen", "--dicom-sc", dcm.string(), "--out", out.string()});
