@@ -10,6 +10,7 @@
 #include <QDir>
 #include <QFile>
 #include <QProgressDialog>
+#include <QSignalSpy>
 #include <QSpinBox>
 #include <QTest>
 #include <QTimer>
@@ -130,6 +131,53 @@ TEST_F(ReportGuiTest, ExportMovieDialogAsksFramesSizeAndAnnotations) {
     ASSERT_NE(action, nullptr) << "File > Export Movie...";
     action->trigger();
     EXPECT_TRUE(seen);
+}
+
+// With a label map the export dialogs offer the segment legend beside the other annotations; the
+// legend burnt in lists the focus segments (docs/CLI.md, Report images).
+TEST_F(ReportGuiTest, ExportDialogOffersTheLegendWithALabelMap) {
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
+    ASSERT_TRUE(window->applyPreset("organs")) << window->lastError().toStdString();
+    bool seen = false;
+    QTimer::singleShot(300, window.get(), [&] {
+        for (QDialog* d : window->findChildren<QDialog*>("exportDialog")) {
+            seen = true;
+            EXPECT_NE(d->findChild<QCheckBox*>("exportLegend"), nullptr);
+            EXPECT_EQ(d->findChildren<QCheckBox*>().size(), 4)
+                << "letters and scale bar, header, legend, patient";
+            d->reject();
+        }
+    });
+    QAction* action = nullptr;
+    for (QAction* a : window->findChildren<QAction*>())
+        if (a->text() == "Export &Movie...")
+            action = a;
+    ASSERT_NE(action, nullptr);
+    action->trigger();
+    EXPECT_TRUE(seen);
+    // The legend's rows: the preset's organs, each with its volume.
+    const Study* study = window->study();
+    ASSERT_TRUE(study->labels);
+    const std::vector<LegendEntry> legend =
+        legendEntries(window->viewport()->settings(),
+                      study->labelsAsStored ? *study->labelsAsStored : *study->labels);
+    ASSERT_GE(legend.size(), 5u);
+    bool liver = false;
+    for (const LegendEntry& e : legend) {
+        EXPECT_GT(e.volumeMl, 0) << e.name;
+        liver |= e.name == "liver";
+    }
+    EXPECT_TRUE(liver);
+    const QString plain = dir + "/no-legend.png", with = dir + "/legend.png";
+    ASSERT_TRUE(window->exportImage(plain, 640, 480, false, {true, true, false, false}));
+    const AnnotationOptions withLegend{true, true, false, false, legend};
+    ASSERT_TRUE(window->exportImage(with, 640, 480, false, withLegend));
+    const render::RgbaImage a = readPng(plain.toStdString()), b = readPng(with.toStdString());
+    EXPECT_GE(b.height, a.height);
+    EXPECT_NE(a.pixels, b.pixels) << "the legend drawn";
 }
 
 }  // namespace
