@@ -9,6 +9,7 @@
 
 #include "app/common/TextFont.h"
 #include "io/SecondaryCapture.h"
+#include "segmentation/LabelOps.h"
 
 namespace cv::app {
 
@@ -202,7 +203,18 @@ ReportPlan planReport(TextFont& font, const render::RgbaImage& im, const render:
         rooms.push_back({{body.x1 + m, m, w - m, aboveSideLetters}, true});
         rooms.push_back({{w / 2 + z.letterPx + m, m, w - m, body.y0 - m}, true});
         rooms.push_back({{w / 2 + z.letterPx + m, body.y1 + m, w - m, h - m}, true});
+        // The whole height beside the body, inside the side letters, above the scale bar.
+        rooms.push_back({{2 * m + z.letterPx, m, body.x0 - m, h - 2 * m - 3 * z.textPx}, false});
+        rooms.push_back({{body.x1 + m, m, w - 2 * m - z.letterPx, h - m}, true});
     }
+    // Never under the top or bottom letter, which stand in the middle of their edges.
+    for (Room& r : rooms)
+        if (r.box.x0 < w / 2 + z.letterPx && r.box.x1 > w / 2 - z.letterPx) {
+            if (r.right)
+                r.box.x0 = std::max(r.box.x0, w / 2 + z.letterPx + m);
+            else
+                r.box.x1 = std::min(r.box.x1, w / 2 - z.letterPx - m);
+        }
     std::vector<PixelBox> placed;
     auto place = [&](const std::vector<std::string>& rows,
                      const std::vector<std::optional<Rgb>>& swatches, TextBlock& block,
@@ -320,20 +332,18 @@ ReportLayout reportLayout(const render::RgbaImage& image, const render::ViewSett
 }
 
 std::vector<LegendEntry> legendEntries(const render::ViewSettings& view, const LabelMap& labels) {
-    const double voxelMl =
-        labels.grid.spacing.x * labels.grid.spacing.y * labels.grid.spacing.z / 1000;
+    const Vec3 d = labels.grid.spacing;
+    const double voxelMl = d.x * d.y * d.z / 1000;
+    const std::vector<seg::SegmentStats> stats = seg::segmentStats(labels);
     std::vector<LegendEntry> out;
     for (const render::Layer& l : view.layers) {
         if (!l.visible || l.role != render::LayerRole::Focus ||
             l.source != render::LayerSource::Segment || l.segments.empty())
             continue;
-        std::vector<bool> wanted(65536, false);
-        for (int v : l.segments)
-            if (v > 0 && v < 65536)
-                wanted[std::size_t(v)] = true;
         std::size_t voxels = 0;
-        for (std::size_t n = 0; n < labels.labels.size(); ++n)
-            voxels += labels.carries(n, wanted) ? 1 : 0;
+        for (const seg::SegmentStats& st : stats)
+            if (std::find(l.segments.begin(), l.segments.end(), st.value) != l.segments.end())
+                voxels += st.voxels;
         const std::string name = describeLayer(l, "");
         out.push_back({l.color, name.substr(0, name.rfind(" (")), double(voxels) * voxelMl});
     }

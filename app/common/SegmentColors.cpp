@@ -9,6 +9,7 @@
 
 #include "app/common/Resources.h"
 #include "io/LabelValues.h"
+#include "segmentation/LabelOps.h"
 
 namespace cv::app {
 
@@ -255,21 +256,11 @@ std::string nameTotalSegmentatorClasses(LabelMap& map) {
         embedded::appResources().find("segment-colors/totalsegmentator-total.tsv");
     const std::map<int, std::string> names =
         io::parseLabelNames(std::string(f->text()), "totalsegmentator-total.tsv");
-    // Each class's centroid in LPS mm, from one pass over the map's first layer.
-    std::vector<std::array<double, 4>> sums(kClasses + 1, {0, 0, 0, 0});
-    const auto& d = map.grid.dims;
-    std::size_t n = 0;
-    for (int k = 0; k < d[2]; ++k)
-        for (int j = 0; j < d[1]; ++j)
-            for (int i = 0; i < d[0]; ++i, ++n)
-                if (const uint16_t v = map.labels[n]; v > 0 && v <= kClasses)
-                    sums[v] = {sums[v][0] + i, sums[v][1] + j, sums[v][2] + k, sums[v][3] + 1};
+    // Each class's centroid in LPS mm.
     std::map<std::string, Vec3> centre;
-    for (int v = 1; v <= kClasses; ++v)
-        if (sums[std::size_t(v)][3] > 0) {
-            const auto& c = sums[std::size_t(v)];
-            centre[names.at(v)] = map.grid.indexToLps({c[0] / c[3], c[1] / c[3], c[2] / c[3]});
-        }
+    for (const seg::SegmentStats& st : seg::segmentStats(map))
+        if (st.voxels > 0)
+            centre[names.at(st.value)] = st.centroidLps;
     // The checks that apply: a side's pair (LPS x grows to the patient's left), the liver right
     // of the spleen, each vertebra above the one below it (labels 26..50 run from S1 up to C1).
     int checks = 0, held = 0;

@@ -490,7 +490,7 @@ Placed placeOnto(const std::vector<std::string>& input, const std::string& view,
     const fs::path plain = scratch(name + "-plain.png"), letters = scratch(name + "-letters.png"),
                    header = scratch(name + "-header.png");
     std::vector<std::string> base = input;
-    for (const char* a : {"--size", "480x360", "--view"})
+    for (const char* a : {"--size", "640x480", "--view"})
         base.push_back(a);
     base.push_back(view);
     auto run = [&](const fs::path& out, std::vector<std::string> more) {
@@ -540,10 +540,16 @@ TEST(ReportImage, HeaderNeverCoversTheBody) {
         {"ge-head", {"--dicom", test::sharedData("ct/ge-head-tilt-gaps")}},
         {"abdomen", {"--volume", test::sharedData("labels/totalseg-abdomen-ct.nii.gz")}},
         {"lidc-chest", {"--volume", test::sharedData("volumes/lidc-chest-8bit.mha")}}};
+    // Zoomed out, where the header finds room beside the body, and from the front as framed by
+    // default, where it mostly takes a strip.
     int inStrip = 0, beside = 0;
-    for (const auto& [name, input] : studies)
-        for (const std::string view : {"anterior", "posterior", "left", "right"}) {
-            const Placed p = placeOnto(input, view, name + "-" + view, {});
+    for (const auto& [name, study] : studies)
+        for (const std::string view : {"anterior", "posterior", "left", "right", "front"}) {
+            std::vector<std::string> input = study;
+            if (view != "front")
+                input.insert(input.end(), {"--zoom", "0.5"});
+            const Placed p =
+                placeOnto(input, view == "front" ? "anterior" : view, name + "-" + view, {});
             EXPECT_EQ(p.changedOverBody, 0) << name << " " << view << ": header over the body";
             EXPECT_GT(p.unchangedOverBody, 1000) << name << " " << view;
             ASSERT_FALSE(p.changed.x1 <= p.changed.x0) << name << " " << view << ": no header";
@@ -553,12 +559,13 @@ TEST(ReportImage, HeaderNeverCoversTheBody) {
                 << p.body.y0 << "-" << p.body.x1 << "," << p.body.y1;
             (p.strip > 0 ? inStrip : beside) += 1;
         }
-    std::cout << "header beside the body in " << beside << " of 12 images, in a strip in "
+    std::cout << "header beside the body in " << beside << " of 15 images, in a strip in "
               << inStrip << "\n";
+    EXPECT_GE(beside, 6) << "the room beside the body is used where there is some";
 }
 
 // The legend: each focus segment's colour, name and volume, placed as the header is.
-TEST(ReportImage, LegendListsTheFocusSegmentsBesideTheBody) {
+TEST(ReportImage, LegendListsTheFocusSegmentsClearOfTheBody) {
     REQUIRE_SHARED_DATA();
     const std::vector<std::string> input = {
         "--volume", test::sharedData("labels/totalseg-abdomen-ct.nii.gz"),
