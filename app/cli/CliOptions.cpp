@@ -92,7 +92,7 @@ void refuseWhatTheInputCannotTake(const CliOptions& o) {
                                   ? "the volume file " + o.study.volumeFile
                                   : "the sample \"abdomen\" (a volume file)";
     auto refuse = [&](const std::string& option, const std::string& why) {
-        throw InputError(option + " " + why + ": the input, " + input + ", is no DICOM series");
+        throw InputError(option + " " + why + ": the input must be a DICOM series, not " + input);
     };
     if (!o.dicomSc.empty())
         refuse("--dicom-sc", "files the image into the source study");
