@@ -11,7 +11,7 @@
 #include "io/SecondaryCapture.h"
 #include "segmentation/LabelOps.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -553,4 +553,4 @@ void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera,
     drawBlock(font, im, plan.legend, plan.layout.legend, t, std::max(1, textOutline / 2));
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

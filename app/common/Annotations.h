@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "io/data/LabelMap.h"
-#include "io/data/Volume.h"
+#include "core/LabelMap.h"
+#include "core/Volume.h"
 #include "render/Camera.h"
 #include "render/PngImage.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // One row of the segment legend: the layer's colour, its name and the volume it holds.
 struct LegendEntry {
@@ -118,4 +118,4 @@ void burnAnnotations(render::RgbaImage& image, const render::CameraFrame& camera
                      const render::ViewSettings& view, const Volume& volume,
                      const AnnotationOptions& options);
 
-}  // namespace cv::app
+}  // namespace clearview::app

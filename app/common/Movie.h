@@ -12,11 +12,11 @@
 #include <string>
 
 #include "app/common/Annotations.h"
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/PngImage.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 inline constexpr int kMovieFps = 24;
 inline constexpr int kDefaultMovieFrames = 72;  // 3 seconds, a turn every 5 degrees
@@ -62,4 +62,4 @@ void writeOrbitMovie(
     const std::function<bool(double)>& progress = {},
     const std::function<std::optional<Vec3>(const render::ViewSettings&)>& hotspotAtCentre = {});
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -11,7 +11,7 @@
 #include "io/LabelValues.h"
 #include "segmentation/LabelOps.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -356,4 +356,4 @@ void applySegmentStyles(LabelMap& map, const std::vector<Segment>& styles) {
             }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -11,7 +11,7 @@
 
 #include "app/gui/SettingWidgets.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -139,4 +139,4 @@ void HotspotPanel::setSettings(const render::ViewSettings& s) {
     syncing_ = false;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

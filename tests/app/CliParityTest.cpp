@@ -15,7 +15,7 @@
 #include "support/Paths.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -195,4 +195,4 @@ TEST(CliParity, OptionsTheInputCannotTakeAreRefusedBeforeAnyWork) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

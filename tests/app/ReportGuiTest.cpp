@@ -35,7 +35,7 @@
 #include "support/ImageCompare.h"
 #include "support/MovieRead.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 class ReportGuiTest : public ExportWindowTest {};
@@ -181,4 +181,4 @@ TEST_F(ReportGuiTest, ExportDialogOffersTheLegendWithALabelMap) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -32,7 +32,7 @@
 #include "support/MovieRead.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -594,4 +594,4 @@ TEST(ReportImage, LegendListsTheFocusSegmentsClearOfTheBody) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

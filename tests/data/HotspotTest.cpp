@@ -16,7 +16,7 @@
 #include "render/Renderer.h"
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 struct Frame {
@@ -292,4 +292,4 @@ TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview
