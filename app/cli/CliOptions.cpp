@@ -101,6 +101,43 @@ std::string alternatives(std::span<const std::string_view> names) {
     return out;
 }
 
+// "skin-bone, organs, vessels"
+std::string presetNames(const std::vector<PresetInfo>& presets) {
+    std::string out;
+    for (const PresetInfo& p : presets)
+        out += (out.empty() ? "" : ", ") + p.id;
+    return out;
+}
+
+// docs/CLI.md, "Options the input cannot take": refused before anything is read or rendered,
+// naming the option, as bad input (the same exit status as when the study shows it).
+void refuseWhatTheInputCannotTake(const CliOptions& o) {
+    if (o.batch)
+        return;  // each job's input is the list's, checked by its own run
+    if (o.annotateLegend && o.study.labelsFile.empty() && o.study.segmentRecipes.empty() &&
+        o.study.sample != "abdomen")
+        throw InputError(
+            "--annotate-legend lists the focus segments: the input has no label map "
+            "(--labels FILE) and no --segment-add");
+    const bool volumeFile = !o.study.volumeFile.empty() || o.study.sample == "abdomen";
+    if (!volumeFile)
+        return;
+    const std::string input = !o.study.volumeFile.empty()
+                                  ? "the volume file " + o.study.volumeFile
+                                  : "the sample \"abdomen\" (a volume file)";
+    auto refuse = [&](const std::string& option, const std::string& why) {
+        throw InputError(option + " " + why + ": the input must be a DICOM series, not " + input);
+    };
+    if (!o.dicomSc.empty())
+        refuse("--dicom-sc", "files the image into the source study");
+    if (!o.exportSeg.empty())
+        refuse("--export-seg", "files the segments into the source study");
+    if (!o.study.series.empty())
+        refuse("--series", "picks a series of a DICOM folder");
+    if (o.study.fillGaps)
+        refuse("--fill-gaps", "interpolates missing slices of a DICOM series");
+}
+
 // Options that name one study, one output or one study's report: each job of a batch has its own
 // input, output and session in the list, and the summary gives each job's time.
 const char* notInBatch(const std::string& option) {
@@ -329,6 +366,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     std::vector<render::Layer> layers;
     std::vector<bool> layerColorGiven;
     bool presetGiven = false;
+    bool movieHotspotGiven = false;
     std::optional<std::array<double, 2>> hotspotGiven;  // pixels, checked against the final size
     std::vector<std::array<double, 2>> measuresGiven;
     std::optional<double> slabMm;
@@ -408,9 +446,15 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
                 &colorGiven));
             layerColorGiven.push_back(colorGiven);
         } else if (a == "--preset") {
-            if (value() != "skin-bone")
-                throw UsageError("--preset: the preset is skin-bone");
+            const std::string& id = value();
+            const auto builtIn = builtInPresets();
+            const bool known = std::any_of(builtIn.begin(), builtIn.end(),
+                                           [&](const PresetInfo& p) { return p.id == id; });
+            if (!known && (id.size() < 5 || id.substr(id.size() - 5) != ".json"))
+                throw UsageError("--preset: \"" + id + "\" is no preset (there are: " +
+                                 presetNames(builtIn) + ", or a preset FILE.json)");
             presetGiven = true;
+            o.preset = id == "skin-bone" ? std::string() : id;
         } else if (a == "--hotspot") {
             const auto v = parseNumbers(a, value(), 2);
             hotspotGiven = std::array<double, 2>{v[0], v[1]};
@@ -468,7 +512,19 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             o.annotate = o.annotatePatient = true;
         else if (a == "--annotate-header")
             o.annotate = o.annotateHeader = true;
-        else if (a == "--movie") {
+        else if (a == "--annotate-legend")
+            o.annotate = o.annotateLegend = true;
+        else if (a == "--movie-hotspot") {
+            const std::string& mode = value();
+            if (mode != "fixed" && mode != "follow")
+                throw UsageError(
+                    "--movie-hotspot: fixed (the hotspot stays at its point in the "
+                    "patient) or follow (on the focus under the image's centre), "
+                    "not \"" +
+                    mode + "\"");
+            o.movieFollow = mode == "follow";
+            movieHotspotGiven = true;
+        } else if (a == "--movie") {
             o.movie = value();
             const std::string ext =
                 o.movie.size() >= 4 ? o.movie.substr(o.movie.size() - 4) : std::string();
@@ -557,6 +613,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             Session s{o.study, o.view, o.width, o.height};
             for (const auto& [row, v] : parseOptionValues(a, text)) {
                 row->set(s, v);
+                o.settingsGiven.emplace_back(row->key);
                 o.radiusGiven |= row->key == "radius_mm";
                 o.distanceScaleGiven |= row->key == "distance_scale_mm";
             }
@@ -569,6 +626,8 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     }
     if (o.frames < 0 || o.hotspotFrames < 0)
         throw UsageError("--frames and --hotspot-frames count from 0");
+    if (movieHotspotGiven && o.movie.empty())
+        throw UsageError("--movie-hotspot goes with --movie FILE.mp4");
     if (!o.movie.empty()) {
         try {
             checkMovieRequest(o.width, o.height, o.frames ? o.frames : kDefaultMovieFrames);
@@ -685,6 +744,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
                                  " is for the 3D image: --slice makes a slice image instead");
     }
     checkArchiveOptions(o);
+    refuseWhatTheInputCannotTake(o);
     if (!o.info && !o.help && o.outPng.empty() && o.dicomSc.empty() && o.movie.empty() &&
         !o.timing && o.measures.empty() && o.sessionOut.empty() && o.stlExports.empty() &&
         o.closest.empty() && o.archive.find.empty() && !o.archiveOnly && !o.storeCheck &&
@@ -711,8 +771,10 @@ Layers:  --context SPEC --focus SPEC, front to back (a lone --focus keeps the de
          [,shader=)") +
         alternatives(render::enumNames<render::SurfaceShader>()) +
         R"(][,color=#rrggbb][,opacity=0..1]
-         --preset skin-bone            (default: skin -500 HU context, bone 200 HU focus;
-         fitted to the histogram where the values are not Hounsfield units)
+         --preset skin-bone|organs|vessels|FILE.json (the window's View > Presets; default
+         skin-bone: skin -500 HU context, bone 200 HU focus, fitted to the histogram where the
+         values are not Hounsfield units; organs: the abdominal organs the label map names,
+         vessels: its vessels as one red surface; the settings given here stand over it)
 Hotspot: --hotspot X,Y (the focus hit under that output pixel, origin top-left)
          --closest SEGMENT[,SEGMENT] (where SEGMENT comes closest to the first iso or segment
          context surface, or to the second SEGMENT; the hotspot goes on that context surface,
@@ -724,8 +786,12 @@ Memory:  --volume-budget MB (GPU memory for the volume, default 2048: a larger o
 Output:  --out FILE.png [--force] [--dicom-sc FILE.dcm]
          [--annotate] (orientation letters, scale bar at the hotspot's depth)
          [--annotate-patient] (also the patient's name and ID: patient data, only when asked)
-         [--annotate-header] (also a header block: modality, study date, series, the layers,
-         the hotspot's radius, the cut faces' window/level; implies --annotate)
+         [--annotate-header] (also a header block: modality, study date, series, the view
+         direction, the layers, the hotspot's radius, the cut faces' window/level; implies
+         --annotate; beside the body, or in a strip added above the image where it has no
+         room there: never over what was drawn)
+         [--annotate-legend] (also a legend of the focus segments: colour, name, volume in mL;
+         placed as the header; implies --annotate)
 Slice:   --slice axial|coronal|sagittal|oblique[:INDEX|:X,Y,Z] (instead of the 3D image, one
          slice view as the window draws it, radiological convention: by slice index from 0, or
          through an LPS point, else through --hotspot-lps or the volume's centre; oblique faces
@@ -737,7 +803,11 @@ Slice:   --slice axial|coronal|sagittal|oblique[:INDEX|:X,Y,Z] (instead of the 3
 Movie:   --movie FILE.mp4 [--frames N] (H.264 at 24 frames a second, default 72 frames: one
          turn of the camera about the patient's superior axis from the view asked, the hotspot
          staying at its point in the patient; frame i at azimuth + 360 i/N degrees, so that it
-         loops; --annotate* burns the annotations into every frame; even width and height)
+         loops; --annotate* burns the annotations into every frame; even width and height;
+         with a header or legend the frames are taller by their strip)
+         [--movie-hotspot fixed|follow] (fixed, the default: the hotspot stays at its point in
+         the patient; follow: in every frame on the focus under the image's centre, the
+         frames' points as movie_hotspots_lps in the JSON on stdout)
 Surface: --export-stl SEGMENT=FILE.stl (a segment's smooth surface in LPS mm; repeatable)
 Segments: --segment-add NAME:RULE[:RULE...] (repeatable, in order: a new segment on the
          volume's grid, usable at once as segment:NAME; rules threshold=LO..HI (HU, or the

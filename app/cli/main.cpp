@@ -464,8 +464,21 @@ int run(const std::vector<std::string>& args) {
     }
 
     render::ViewSettings s = o.view;
-    // Layers a session keeps hidden are not drawn (their colour flags go with them).
     std::vector<bool> colorGiven = o.layerColorGiven, isDefault = o.layerIsDefault;
+    if (!o.preset.empty()) {
+        // The preset picks its focus from this study's segments; what the command line set stands.
+        app::Session given{o.study, s, o.width, o.height};
+        app::Session preset = given;
+        preset.view = app::applyPreset(o.preset, study, s);
+        for (const app::SettingRow& r : app::settingsSchema())
+            if (r.get && std::find(o.settingsGiven.begin(), o.settingsGiven.end(), r.key) !=
+                             o.settingsGiven.end())
+                r.set(preset, r.get(given));
+        s = preset.view;
+        colorGiven.assign(s.layers.size(), true);  // the preset's colours, fitted already
+        isDefault.assign(s.layers.size(), false);
+    }
+    // Layers a session keeps hidden are not drawn (their colour flags go with them).
     for (std::size_t i = s.layers.size(); i-- > 0;)
         if (!s.layers[i].visible) {
             s.layers.erase(s.layers.begin() + long(i));
@@ -487,7 +500,8 @@ int run(const std::vector<std::string>& args) {
     fitMs += clock.lap();
     if (!o.radiusGiven)
         s.radiusMm = app::defaultRadiusMm(study.volume);
-    if (!o.distanceScaleGiven && s.importance != render::ImportanceMode::Curvature) {
+    if (!o.distanceScaleGiven && o.preset.empty() &&
+        s.importance != render::ImportanceMode::Curvature) {
         renderer.setSettings(s);
         s.distanceScaleMm = app::measuredDistanceScaleMm(renderer, s.distanceScaleMm);
     }
@@ -534,13 +548,19 @@ int run(const std::vector<std::string>& args) {
             report["hotspot_closest"] = nullptr;
     }
 
+    // --annotate-legend: the focus segments' volumes on the label map's own grid.
+    const std::vector<app::LegendEntry> legend =
+        o.annotateLegend && study.labels
+            ? app::legendEntries(s, study.labelsAsStored ? *study.labelsAsStored : *study.labels)
+            : std::vector<app::LegendEntry>{};
     if (!o.outPng.empty() || !o.dicomSc.empty()) {
         render::RgbaImage image = target.read();
         if (const GLenum err = glGetError(); err != GL_NO_ERROR)
             throw GraphicsError("rendering failed (GL error " + std::to_string(err) + ")");
         const app::AnnotationOptions annotations =
-            o.annotate ? app::AnnotationOptions{true, true, o.annotatePatient, o.annotateHeader}
-                       : app::AnnotationOptions{false, false, false, false};
+            o.annotate
+                ? app::AnnotationOptions{true, true, o.annotatePatient, o.annotateHeader, legend}
+                : app::AnnotationOptions{false, false, false, false};
         if (o.annotate)
             app::burnAnnotations(image, renderer.camera(), s, study.volume, annotations);
         if (!o.outPng.empty()) {
@@ -561,10 +581,20 @@ int run(const std::vector<std::string>& args) {
         // The orbit from the final image's view, the hotspot where it was placed.
         const int frames = o.frames ? o.frames : app::kDefaultMovieFrames;
         const bool tty = isatty(STDERR_FILENO);
+        // --movie-hotspot follow: each frame's hotspot as placeHotspot() puts the final image's.
+        json followed = json::array();
+        std::function<std::optional<Vec3>(const render::ViewSettings&)> follow;
+        if (o.movieFollow)
+            follow = [&](const render::ViewSettings& frame) {
+                renderer.setSettings(frame);
+                const std::optional<Vec3> hit = renderer.hotspotAt(o.width / 2, o.height / 2);
+                followed.push_back(hit ? vec(*hit) : vec(frame.focusPoint));
+                return hit;
+            };
         outputs.write(o.movie, [&](const std::string& tmp) {
             app::writeOrbitMovie(
                 tmp, o.width, o.height, frames, s, study.volume,
-                {o.annotate, o.annotate, o.annotatePatient, o.annotateHeader},
+                {o.annotate, o.annotate, o.annotatePatient, o.annotateHeader, legend},
                 [&](const render::ViewSettings& frame) {
                     renderer.setSettings(frame);
                     renderer.render(target.framebuffer());
@@ -581,8 +611,11 @@ int run(const std::vector<std::string>& args) {
                                      done >= frames ? "\n" : "");
                     last = done;
                     return true;
-                });
+                },
+                follow);
         });
+        if (o.movieFollow)
+            report["movie_hotspots_lps"] = followed;
         renderer.setSettings(s);
         wrote.push_back(o.movie + " (" + std::to_string(frames) + " frames)");
     }

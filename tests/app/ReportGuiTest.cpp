@@ -10,6 +10,7 @@
 #include <QDir>
 #include <QFile>
 #include <QProgressDialog>
+#include <QSignalSpy>
 #include <QSpinBox>
 #include <QTest>
 #include <QTimer>
@@ -44,17 +45,6 @@ TEST_F(ReportGuiTest, SecondaryCaptureAtAChosenSizeWithTheHeader) {
     const AnnotationOptions all{true, true, false, true};
     ASSERT_TRUE(window->exportSecondaryCapture(sc, 1000, 750, all))
         << window->lastError().toStdString();
-    DcmFileFormat f;
-    ASSERT_TRUE(f.loadFile(sc.toStdString().c_str()).good());
-    Uint16 rows = 0, columns = 0;
-    f.getDataset()->findAndGetUint16(DCM_Rows, rows);
-    f.getDataset()->findAndGetUint16(DCM_Columns, columns);
-    EXPECT_EQ(rows, 750);
-    EXPECT_EQ(columns, 1000);
-    if (test::haveDciodvfy()) {
-        const test::DciodvfyReport report = test::dciodvfy(sc.toStdString());
-        EXPECT_TRUE(report.errors.empty()) << report.text;
-    }
     // The same view exported plain (2 x 2 tiles), annotated here once over the whole image:
     // the capture's pixels, so the export annotates the whole image once, not tile by tile.
     ASSERT_TRUE(window->exportImage(png, 1000, 750, false, {false, false, false, false}));
@@ -62,12 +52,25 @@ TEST_F(ReportGuiTest, SecondaryCaptureAtAChosenSizeWithTheHeader) {
     const render::ViewSettings& s = window->viewport()->settings();
     burnAnnotations(expected, render::makeCamera(s.camera, window->study()->volume.grid, 1000, 750),
                     s, window->study()->volume, all);
+    // 750 rows, and the header's strip above them where it has no room beside the body.
+    ASSERT_GE(expected.height, 750);
+    DcmFileFormat f;
+    ASSERT_TRUE(f.loadFile(sc.toStdString().c_str()).good());
+    Uint16 rows = 0, columns = 0;
+    f.getDataset()->findAndGetUint16(DCM_Rows, rows);
+    f.getDataset()->findAndGetUint16(DCM_Columns, columns);
+    EXPECT_EQ(rows, expected.height);
+    EXPECT_EQ(columns, 1000);
+    if (test::haveDciodvfy()) {
+        const test::DciodvfyReport report = test::dciodvfy(sc.toStdString());
+        EXPECT_TRUE(report.errors.empty()) << report.text;
+    }
     const Uint8* pixels = nullptr;
     unsigned long count = 0;
     ASSERT_TRUE(f.getDataset()->findAndGetUint8Array(DCM_PixelData, pixels, &count).good());
-    ASSERT_EQ(count, 1000ul * 750ul * 3ul);
+    ASSERT_EQ(count, 1000ul * std::size_t(expected.height) * 3ul);
     int differing = 0;
-    for (std::size_t i = 0; i < 1000u * 750u; ++i)
+    for (std::size_t i = 0; i < 1000u * std::size_t(expected.height); ++i)
         for (std::size_t c = 0; c < 3; ++c)
             differing += std::abs(int(pixels[3 * i + c]) - int(expected.pixels[4 * i + c])) > 2;
     EXPECT_LT(differing, 50) << "channels differing from the annotated still";
@@ -128,6 +131,53 @@ TEST_F(ReportGuiTest, ExportMovieDialogAsksFramesSizeAndAnnotations) {
     ASSERT_NE(action, nullptr) << "File > Export Movie...";
     action->trigger();
     EXPECT_TRUE(seen);
+}
+
+// With a label map the export dialogs offer the segment legend beside the other annotations; the
+// legend burnt in lists the focus segments (docs/CLI.md, Report images).
+TEST_F(ReportGuiTest, ExportDialogOffersTheLegendWithALabelMap) {
+    QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
+    window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
+    ASSERT_TRUE(QTest::qWaitFor([&] { return loaded.count() > 0; }, kWaitMs))
+        << window->lastError().toStdString();
+    ASSERT_TRUE(window->applyPreset("organs")) << window->lastError().toStdString();
+    bool seen = false;
+    QTimer::singleShot(300, window.get(), [&] {
+        for (QDialog* d : window->findChildren<QDialog*>("exportDialog")) {
+            seen = true;
+            EXPECT_NE(d->findChild<QCheckBox*>("exportLegend"), nullptr);
+            EXPECT_EQ(d->findChildren<QCheckBox*>().size(), 4)
+                << "letters and scale bar, header, legend, patient";
+            d->reject();
+        }
+    });
+    QAction* action = nullptr;
+    for (QAction* a : window->findChildren<QAction*>())
+        if (a->text() == "Export &Movie...")
+            action = a;
+    ASSERT_NE(action, nullptr);
+    action->trigger();
+    EXPECT_TRUE(seen);
+    // The legend's rows: the preset's organs, each with its volume.
+    const Study* study = window->study();
+    ASSERT_TRUE(study->labels);
+    const std::vector<LegendEntry> legend =
+        legendEntries(window->viewport()->settings(),
+                      study->labelsAsStored ? *study->labelsAsStored : *study->labels);
+    ASSERT_GE(legend.size(), 5u);
+    bool liver = false;
+    for (const LegendEntry& e : legend) {
+        EXPECT_GT(e.volumeMl, 0) << e.name;
+        liver |= e.name == "liver";
+    }
+    EXPECT_TRUE(liver);
+    const QString plain = dir + "/no-legend.png", with = dir + "/legend.png";
+    ASSERT_TRUE(window->exportImage(plain, 640, 480, false, {true, true, false, false}));
+    const AnnotationOptions withLegend{true, true, false, false, legend};
+    ASSERT_TRUE(window->exportImage(with, 640, 480, false, withLegend));
+    const render::RgbaImage a = readPng(plain.toStdString()), b = readPng(with.toStdString());
+    EXPECT_GE(b.height, a.height);
+    EXPECT_NE(a.pixels, b.pixels) << "the legend drawn";
 }
 
 }  // namespace
