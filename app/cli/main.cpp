@@ -34,6 +34,7 @@
 #include "app/common/StudyDefaults.h"
 #include "core/AtomicFile.h"
 #include "core/Error.h"
+#include "core/Text.h"
 #include "render/Camera.h"
 #include "render/OffscreenTarget.h"
 #include "render/PngImage.h"
@@ -272,8 +273,8 @@ app::SlicePlane requestedSlicePlane(const app::CliOptions& o, const Volume& volu
         if (at < lo - tol || at > hi + tol)
             throw InputError(what + ": the point lies outside the volume (its " +
                              app::orientationName(r.orientation) + " planes run from " +
-                             app::formatNumber(std::round(lo * 10) / 10) + " to " +
-                             app::formatNumber(std::round(hi * 10) / 10) + " mm along the normal)");
+                             formatNumber(std::round(lo * 10) / 10) + " to " +
+                             formatNumber(std::round(hi * 10) / 10) + " mm along the normal)");
     }
     return app::snappedToSlice(p, grid);
 }
@@ -307,15 +308,15 @@ render::RgbaImage sliceImage(const app::CliOptions& o, const app::Study& study,
     if (s.axis >= 0 && o.slice->orientation != app::SliceOrientation::Oblique)
         described += " " + std::to_string(s.index + 1) + "/" + std::to_string(s.count);
     else
-        described += " through " + app::formatNumber(std::round(p.centre.x * 10) / 10) + "," +
-                     app::formatNumber(std::round(p.centre.y * 10) / 10) + "," +
-                     app::formatNumber(std::round(p.centre.z * 10) / 10) + " mm";
+        described += " through " + formatNumber(std::round(p.centre.x * 10) / 10) + "," +
+                     formatNumber(std::round(p.centre.y * 10) / 10) + "," +
+                     formatNumber(std::round(p.centre.z * 10) / 10) + " mm";
     if (o.slab.thick()) {
         const std::size_t n = app::slabOffsetsMm(p, volume.grid, o.slab).size();
         described += ", " + app::slabText(o.slab) + " (" + std::to_string(n) + " samples)";
     }
     described +=
-        ", W " + app::formatNumber(o.sliceWindow) + " L " + app::formatNumber(o.sliceLevel);
+        ", W " + formatNumber(o.sliceWindow) + " L " + formatNumber(o.sliceLevel);
     return image;
 }
 

@@ -82,7 +82,7 @@ void StudyLoader::stopProgress() {
 namespace {
 
 // For the worker: the bar is updated on the UI thread; Cancel (or a newer request) stops it.
-io::Progress progressOn(const QPointer<QProgressBar>& bar, const TaskControl& control) {
+Progress progressOn(const QPointer<QProgressBar>& bar, const TaskControl& control) {
     return [control, bar](double f) {
         QMetaObject::invokeMethod(
             bar,

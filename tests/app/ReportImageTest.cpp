@@ -584,7 +584,7 @@ TEST(ReportImage, LegendListsTheFocusSegmentsClearOfTheBody) {
     liver.name = "liver";
     liver.segments = {5};
     liver.color = {0.5f, 0.2f, 0.1f};
-    v.layers = {render::skinBonePreset().layers[0], liver};
+    v.layers = {app::skinBonePreset().layers[0], liver};
     const std::vector<app::LegendEntry> legend = app::legendEntries(v, map);
     ASSERT_EQ(legend.size(), 1u);
     EXPECT_EQ(legend[0].name, "liver");
