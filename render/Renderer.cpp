@@ -145,6 +145,7 @@ struct Renderer::Impl {
     CompositePass composite;
     LayerTargets targets;
     std::unique_ptr<VolumeTexture> volume;
+    std::unique_ptr<VolumeTexture> smoothCt;  // thick slices: the CT prefiltered (4.2)
     gl::Texture reserved;  // reserveVolume(): the next volume's storage, made in advance
     std::array<int, 3> reservedDims{};
     std::map<DataKey, std::unique_ptr<VolumeTexture>> fields;
@@ -241,7 +242,7 @@ struct Renderer::Impl {
                 ++counts.proxy;
             }
             extraction.run(slots, cam, settings, plan, targets, depths);
-            normals.run(slots, cam, settings, plan, targets);
+            normals.run(slots, smoothCt.get(), cam, settings, plan, targets);
             mesh.run(meshes, cam, settings, plan, targets);
             ++counts.extraction;
             ++counts.normals;
@@ -347,6 +348,12 @@ void Renderer::setVolume(const Volume& volume) {
     impl_->volume =
         std::make_unique<VolumeTexture>(volume, gl::kSnorm16Max, false, std::move(storage));
     impl_->countSetup(*impl_->volume);
+    impl_->smoothCt.reset();
+    if (volume.grid.hasThickSlices()) {
+        impl_->smoothCt =
+            std::make_unique<VolumeTexture>(smoothingPrefilter(volume), gl::kSnorm16Max, false);
+        impl_->countSetup(*impl_->smoothCt);
+    }
     impl_->fields.clear();
     impl_->meshes.clear();
     impl_->noData = std::move(noData);

@@ -4,6 +4,8 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstddef>
 #include <future>
 #include <string>
 #include <thread>
@@ -189,6 +191,62 @@ VolumeTexture::VolumeTexture(const Volume& volume, double scale, bool zeroOutsid
                                 ? "the GPU has not enough memory for this volume"
                                 : "uploading the volume failed (GL error " + std::to_string(err) +
                                       ")");
+}
+
+void VolumeTexture::bindAs(const gl::ShaderProgram& p, const char* name, int unit) const {
+    glBindTextureUnit(GLuint(unit), texture_.id());
+    p.set(name, unit);
+}
+
+namespace {
+
+// The lines along `axis` of slices [o0, o1) of the other axes, each filtered by the kernel w in
+// place.
+void filterLines(Volume& v, int axis, int o0, int o1,
+                 const std::array<double, 2 * kSmoothingTaps + 1>& w) {
+    const std::array<int, 3> d = v.grid.dims;
+    const int inner = axis == 0 ? d[1] : d[0];
+    const std::size_t stride = axis == 0   ? 1
+                               : axis == 1 ? std::size_t(d[0])
+                                           : std::size_t(d[0]) * std::size_t(d[1]);
+    std::vector<double> line(std::size_t(d[axis]));
+    for (int o = o0; o < o1; ++o)
+        for (int n = 0; n < inner; ++n) {
+            const std::size_t first = axis == 0   ? v.grid.linearIndex(0, n, o)
+                                      : axis == 1 ? v.grid.linearIndex(n, 0, o)
+                                                  : v.grid.linearIndex(n, o, 0);
+            for (int q = 0; q < d[axis]; ++q)
+                line[std::size_t(q)] = v.voxels[first + std::size_t(q) * stride];
+            for (int q = 0; q < d[axis]; ++q) {
+                double r = 0;
+                for (int t = -kSmoothingTaps; t <= kSmoothingTaps; ++t)
+                    r += w[std::size_t(t + kSmoothingTaps)] *
+                         line[std::size_t(std::clamp(q + t, 0, d[axis] - 1))];
+                v.voxels[first + std::size_t(q) * stride] =
+                    int16_t(std::clamp(std::lround(r), -32768L, 32767L));
+            }
+        }
+}
+
+}  // namespace
+
+Volume smoothingPrefilter(const Volume& v) {
+    std::array<double, 2 * kSmoothingTaps + 1> w{};
+    double sum = 0;
+    for (int k = -kSmoothingTaps; k <= kSmoothingTaps; ++k)
+        sum += w[std::size_t(k + kSmoothingTaps)] =
+            std::exp(-0.5 * (k / kSmoothingSigmaVoxels) * (k / kSmoothingSigmaVoxels));
+    for (double& x : w)
+        x /= sum;
+    Volume out = v.describedLike();
+    out.grid = v.grid;
+    out.voxels = v.voxels;
+    // One axis at a time, in place, line by line (no copy of the volume beyond the output); the
+    // slices of k (of j for the k axis) shared out among the cores.
+    for (int axis = 0; axis < 3; ++axis)
+        parallelFor(axis == 2 ? v.grid.dims[1] : v.grid.dims[2], out.voxels.size(),
+                    [&out, &w, axis](int o0, int o1) { filterLines(out, axis, o0, o1, w); });
+    return out;
 }
 
 void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {

@@ -39,6 +39,9 @@ class VolumeTexture {
     // uBricks and the other per-slot uniform arrays), on texture units gl::fieldUnit(slot) and
     // gl::brickUnit(slot).
     void bind(const gl::ShaderProgram& program, int slot) const;
+    // Binds the field alone on texture unit `unit` as sampler `name` (a copy on another field's
+    // grid: the CT's prefiltered copy, uSmoothCt).
+    void bindAs(const gl::ShaderProgram& program, const char* name, int unit) const;
     // The coarse cells' maxima (level kCoarseLevel of the brick grid, field units), kept in main
     // memory for the occupancy proxies (render/passes/Proxy.h), x fastest, and their grid's size.
     const std::vector<float>& coarseMaxima() const { return coarseMaxima_; }
@@ -62,6 +65,13 @@ class VolumeTexture {
 // `bricks` receives the grid's size (dims / brick, rounded up).
 std::vector<float> brickMaxima(const Volume& volume, int brick, double scale,
                                std::array<int, 3>& bricks);
+// The prefilter of the CT's smooth reconstruction on thick slices (docs/RENDERING.md, 4.2): a
+// Gaussian of kSmoothingSigmaVoxels on each index axis, taps out to kSmoothingTaps voxels
+// (weights normalised), edge voxels continued, rounded to int16. The grid is the volume's.
+inline constexpr double kSmoothingSigmaVoxels = 0.6;
+inline constexpr int kSmoothingTaps = 2;
+Volume smoothingPrefilter(const Volume& volume);
+
 // The next mip level of a maximum grid: each cell the highest of the 2x2x2 cells below it (the
 // last cell of an odd size takes three). `dims` becomes the new level's size, max(d / 2, 1) as GL
 // sizes mip levels.

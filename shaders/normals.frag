@@ -6,9 +6,11 @@
 //      surface layers; other layers are left as they are. On a cut face (lib/span.glsl) the
 //      normal is the cut's, facing the eye, and w = 2.
 // With CV_SMOOTH_CT (coarse CT: Grid::hasThickSlices) the normals of the CT's iso-surfaces come
-// from the CT's cubic B-spline approximation: the slices' terraces leave the shading and the
-// curvature. (Moving the hits onto that approximation's surface too cost 40 % more of a camera
-// frame and changed the belly's curvature by nothing measurable: 16.5 against 16.9.)
+// from the CT's smooth reconstruction, the cubic B-spline of its prefiltered copy (uSmoothCt,
+// lib/fields.glsl): the slices' terraces and the rings of the grid's iso-contours leave the
+// shading and the curvature; the hits stay where the march found them (docs/RENDERING.md, 4.2).
+// (Moving the hits onto that reconstruction's surface too cost 40 % more of a camera frame and
+// changed the belly's high-pass RMS by nothing: 1.39 against 1.36 of 255.)
 #version 450 core
 
 #include "lib/fields.glsl"

@@ -362,15 +362,18 @@ std::string ExtractionPass::defines(const ViewSettings&, const LayerPlan& plan) 
     return definesFor(plan, true);
 }
 
-void NormalsPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
-                      const LayerPlan& plan, LayerTargets& t) {
-    // Coarse CT: its iso-surfaces' normals from its B-spline approximation (compiled in only then).
-    const bool smooth = s.smoothThickSlices && fields[0]->grid().hasThickSlices();
+void NormalsPass::run(const FieldSlots& fields, const VolumeTexture* smoothCt,
+                      const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
+                      LayerTargets& t) {
+    // Coarse CT: its iso-surfaces' normals from its smooth reconstruction (compiled in only then).
+    const bool smooth = s.smoothThickSlices && smoothCt && fields[0]->grid().hasThickSlices();
     const gl::ShaderProgram& p = program(definesFor(plan, smooth));
     bindImageForWriting(gl::kImageNormals, t.normal.id(), GL_RGBA16F);
     bindFields(p, fields);
     setLayerUniforms(p, plan);
     bindInput(p, "uPositions", t.position, kFirstInputUnit);
+    if (smooth)
+        smoothCt->bindAs(p, "uSmoothCt", kFirstInputUnit + 1);
     setCameraUniforms(p, camera, t);
     setClipUniforms(p, s, camera, plan.noData);
     drawForImageStores(p, t.width, t.height);

@@ -114,8 +114,10 @@ class ExtractionPass : public FullscreenPass {
 class NormalsPass : public FullscreenPass {
   public:
     NormalsPass() : FullscreenPass("normals.frag") {}
-    void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings,
-             const LayerPlan& plan, LayerTargets& targets);
+    // `smoothCt`: the CT's prefiltered copy (smoothingPrefilter), made where its grid has thick
+    // slices; with settings.smoothThickSlices the CT's normals come from it (4.2).
+    void run(const FieldSlots& fields, const VolumeTexture* smoothCt, const CameraFrame& camera,
+             const ViewSettings& settings, const LayerPlan& plan, LayerTargets& targets);
 
   protected:
     // What prepare() builds: the variant without smooth CT normals, the one run() takes for a

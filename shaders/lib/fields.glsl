@@ -27,11 +27,15 @@ float fieldAtIndex(int f, vec3 idx) {
 vec3 lpsToFieldIndex(int f, vec3 lps) { return (uFieldLpsToIndex[f] * vec4(lps, 1.0)).xyz; }
 vec3 lpsDirToFieldIndex(int f, vec3 dir) { return mat3(uFieldLpsToIndex[f]) * dir; }
 
-// The field's cubic B-spline approximation at index idx (C2 across voxels, where trilinear
-// interpolation has kinks at every slice): 64 voxels weighted, read as 8 trilinear fetches
-// placed by the weights (Sigg and Hadwiger, GPU Gems 2, chapter 20). C++ twin: the reference's
-// Field::bsplineAtIndex.
-float fieldBSplineAtIndex(int f, vec3 idx) {
+// The CT prefiltered for thick slices (render/VolumeTexture.h, smoothingPrefilter: a Gaussian of
+// 0.6 voxels on each axis), on the CT's grid, same scale; bound by the normals pass only
+// (docs/RENDERING.md, 4.2).
+uniform sampler3D uSmoothCt;
+
+// The cubic B-spline approximation of 3D texture tex on field f's grid at index idx (C2 across
+// voxels, where trilinear interpolation has kinks at every slice): 64 voxels weighted, read as 8
+// trilinear fetches placed by the weights (Sigg and Hadwiger, GPU Gems 2, chapter 20).
+float bsplineOf(sampler3D tex, int f, vec3 idx) {
     vec3 i0 = floor(idx), a = idx - i0;
     vec3 w0 = (1.0 - a) * (1.0 - a) * (1.0 - a) / 6.0;
     vec3 w1 = (4.0 - 6.0 * a * a + 3.0 * a * a * a) / 6.0;
@@ -43,19 +47,23 @@ float fieldBSplineAtIndex(int f, vec3 idx) {
     for (int n = 0; n < 8; ++n) {
         bvec3 upper = bvec3((n & 1) != 0, (n & 2) != 0, (n & 4) != 0);
         vec3 g = mix(g0, g1, upper);
-        r += g.x * g.y * g.z * fieldAtIndex(f, mix(h0, h1, upper));
+        r += g.x * g.y * g.z * texture(tex, (mix(h0, h1, upper) + 0.5) / uFieldDims[f]).r;
     }
-    return r;
+    return r * uFieldScale[f];
 }
 
-// The field at idx, or (smoothed) its B-spline approximation.
+// The CT's smooth reconstruction on thick slices: the cubic B-spline of its prefiltered copy.
+// C++ twin: the reference's Field::smoothAtIndex.
+float smoothCtAtIndex(vec3 idx) { return bsplineOf(uSmoothCt, 0, idx); }
+
+// The field at idx, or (smoothed, the CT only) its smooth reconstruction.
 float fieldSample(int f, vec3 idx, bool smoothed) {
-    return smoothed ? fieldBSplineAtIndex(f, idx) : fieldAtIndex(f, idx);
+    return smoothed ? smoothCtAtIndex(idx) : fieldAtIndex(f, idx);
 }
 
 // Gradient (field units per mm, LPS) by central differences of one voxel in index space, one axis
 // at a time (a stencil across the axes at once, a tetrahedron, samples off thin shells such as a
-// skull's skin and turns their normals), of the field or of its B-spline approximation.
+// skull's skin and turns their normals), of the field or of the CT's smooth reconstruction.
 vec3 fieldGradientLps(int f, vec3 idx, bool smoothed) {
     vec3 g;
     g.x = fieldSample(f, idx + vec3(1, 0, 0), smoothed) - fieldSample(f, idx - vec3(1, 0, 0), smoothed);
@@ -65,7 +73,7 @@ vec3 fieldGradientLps(int f, vec3 idx, bool smoothed) {
 }
 
 // Outward surface normal (the field rises inward), flipped to face the viewer (N.V >= 0).
-// V: unit vector from the surface to the eye, LPS. `smoothed`: from the B-spline approximation.
+// V: unit vector from the surface to the eye, LPS. `smoothed`: from the CT's smooth reconstruction.
 vec3 surfaceNormal(int f, vec3 idx, vec3 V, bool smoothed) {
     vec3 g = fieldGradientLps(f, idx, smoothed);
     float len = length(g);

@@ -217,6 +217,62 @@ TEST(ThickSlices, TheBellyOfTheAbdomenLosesItsTerraces) {
     EXPECT_LT(smooth, 0.7 * raw) << "the slices' terraces must leave the curvature";
 }
 
+// The rings of the grid's iso-contours on the skin: the RMS (of 255) of the luminance (Rec. 709)
+// less its running mean over 15 pixels down the image (rows y - 7 .. y + 7), over the lower belly
+// of the abdomen sample from the front at 800x600: x in [300, 500), y in [380, 470), inside the
+// body (docs/RENDERING.md, 4.2).
+double bellyHighPassRms(const render::RgbaImage& image) {
+    auto luminance = [&](int x, int y) {
+        const auto p = image.at(x, y);
+        return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+    };
+    double sum = 0;
+    int n = 0;
+    for (int y = 380; y < 470; ++y)
+        for (int x = 300; x < 500; ++x) {
+            double mean = 0;
+            for (int k = -7; k <= 7; ++k)
+                mean += luminance(x, y + k) / 15;
+            sum += (luminance(x, y) - mean) * (luminance(x, y) - mean);
+            ++n;
+        }
+    return std::sqrt(sum / n);
+}
+
+TEST(ThickSlices, TheBellySkinShowsNoRingsAndStaysWhereTheDataHasIt) {
+    REQUIRE_SHARED_DATA();
+    // The 3 mm abdomen sample from the front, the skin alone and opaque (no hotspot): with the
+    // smooth reconstruction the belly's rings fall to at most 1.6/255 (3.3 with the B-spline of
+    // the voxels as they are, 6.7 without smoothing), and the centre's skin hit stays within
+    // 1.5 mm of where the slices as they are put it.
+    REQUIRE_GL();
+    app::StudyRequest abdomen;
+    abdomen.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
+    const app::Study study = app::loadStudy(abdomen);
+    render::ViewSettings s = render::skinBonePreset();
+    s.layers = {s.layers[0]};
+    s.hasFocusPoint = false;
+    double rms[2];
+    Vec3 hit[2];
+    for (const bool smooth : {true, false}) {
+        s.smoothThickSlices = smooth;
+        Frame f(study, s, 800, 600);
+        const render::RgbaImage image = f.draw(s);
+        rms[smooth ? 0 : 1] = bellyHighPassRms(image);
+        const render::PixelProbe probe = f.renderer.probe(400, 300);
+        ASSERT_TRUE(probe.layers.at(0).hit);
+        hit[smooth ? 0 : 1] = probe.layers[0].lps;
+    }
+    const double moved = length(hit[0] - hit[1]);
+    std::printf(
+        "belly high-pass RMS: %.2f smoothed, %.2f as sampled (of 255); the centre's skin "
+        "hit moves %.2f mm\n",
+        rms[0], rms[1], moved);
+    EXPECT_LE(rms[0], 1.6) << "the grid's iso-contours must leave the skin";
+    EXPECT_GT(rms[1], 2 * 1.6) << "the measure must see the rings where they are";
+    EXPECT_LE(moved, 1.5);
+}
+
 TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
     REQUIRE_SHARED_DATA();
     // The abdomen sample's liver as the focus under distance importance, every other setting its

@@ -378,8 +378,10 @@ TEST_F(ReferenceTest, VolumeFocusUnderASkin) {
 }
 
 TEST_F(ReferenceTest, ThickSlicesShadedFromTheBSpline) {
-    // The phantom resampled to 3 mm slices: its iso-surfaces' normals come from the CT's B-spline
-    // approximation, in both renderers; without it the slices show as terraces.
+    // The phantom resampled to 3 mm slices: its iso-surfaces' normals come from the CT's smooth
+    // reconstruction (the B-spline of its prefiltered copy), in both renderers; without it the
+    // slices show as terraces. The smoothed frames agree on all but 0.5 % of the pixels: a
+    // reference that left the prefilter out differed on 1.3 %.
     Volume thick = phantom.volume;
     thick.grid.dims[2] = 14;
     thick.grid.spacing.z = 3.0;
@@ -409,7 +411,8 @@ TEST_F(ReferenceTest, ThickSlicesShadedFromTheBSpline) {
         const ImageDiff d = compareImages(gl, render::reference::renderFrame(scene, s, kW, kH), 2);
         std::printf("thick slices, smoothing %s: %.3f%% of pixels beyond 2/255\n",
                     smooth ? "on" : "off", d.fractionOverTolerance * 100);
-        EXPECT_LT(d.fractionOverTolerance, 0.02) << (smooth ? "smoothed" : "as sampled");
+        EXPECT_LT(d.fractionOverTolerance, smooth ? 0.005 : 0.02)
+            << (smooth ? "smoothed" : "as sampled");
     }
     EXPECT_GT(compareImages(frames[0], frames[1], 2).fractionOverTolerance, 0.01)
         << "the smoothing must show";

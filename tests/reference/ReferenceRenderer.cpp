@@ -14,6 +14,7 @@
 #include "render/Clipping.h"
 #include "render/ScreenScale.h"
 #include "render/TransferFunction.h"
+#include "render/VolumeTexture.h"
 #include "render/passes/LayerPlan.h"
 
 namespace cv::render::reference {
@@ -56,8 +57,46 @@ struct Field {
         return r;
     }
     double at(Vec3 lps) const { return atIndex(index(lps)); }
-    // The cubic B-spline approximation over the 64 voxels about p (shaders/lib/fields.glsl).
-    double bsplineAtIndex(Vec3 p) const {
+    // The CT prefiltered for thick slices (docs/RENDERING.md, 4.2): a normalised Gaussian of
+    // kSmoothingSigmaVoxels out to kSmoothingTaps voxels on each axis, edge voxels continued, in
+    // double precision (the GL passes round it to int16).
+    std::vector<double> smooth;
+    void prefilter() {
+        const auto& d = v->grid.dims;
+        std::vector<double> w;
+        double sum = 0;
+        for (int k = -kSmoothingTaps; k <= kSmoothingTaps; ++k) {
+            w.push_back(std::exp(-0.5 * k * k / (kSmoothingSigmaVoxels * kSmoothingSigmaVoxels)));
+            sum += w.back();
+        }
+        smooth.assign(v->voxels.begin(), v->voxels.end());
+        for (int axis = 0; axis < 3; ++axis) {
+            std::vector<double> out(smooth.size());
+            for (int k = 0; k < d[2]; ++k)
+                for (int j = 0; j < d[1]; ++j)
+                    for (int i = 0; i < d[0]; ++i) {
+                        std::array<int, 3> q{i, j, k};
+                        const int at = q[std::size_t(axis)];
+                        double r = 0;
+                        for (int t = -kSmoothingTaps; t <= kSmoothingTaps; ++t) {
+                            q[std::size_t(axis)] = std::clamp(at + t, 0, d[axis] - 1);
+                            r += w[std::size_t(t + kSmoothingTaps)] / sum *
+                                 smooth[v->grid.linearIndex(q[0], q[1], q[2])];
+                        }
+                        out[v->grid.linearIndex(i, j, k)] = r;
+                    }
+            smooth = std::move(out);
+        }
+    }
+    double smoothTexel(int i, int j, int k) const {
+        const auto& d = v->grid.dims;
+        return smooth[v->grid.linearIndex(std::clamp(i, 0, d[0] - 1), std::clamp(j, 0, d[1] - 1),
+                                          std::clamp(k, 0, d[2] - 1))] /
+               kIndicatorOne * scale;
+    }
+    // The cubic B-spline approximation over the 64 voxels about p (shaders/lib/fields.glsl,
+    // bsplineOf), of the voxels or (smoothed, the CT) of their prefiltered copy.
+    double bsplineAtIndex(Vec3 p, bool smoothed = false) const {
         const int i0 = int(std::floor(p.x)), j0 = int(std::floor(p.y)), k0 = int(std::floor(p.z));
         auto weights = [](double a) {
             return std::array<double, 4>{
@@ -69,12 +108,15 @@ struct Field {
         for (int c = 0; c < 4; ++c)
             for (int b = 0; b < 4; ++b)
                 for (int a = 0; a < 4; ++a)
-                    r += wx[a] * wy[b] * wz[c] * texel(i0 - 1 + a, j0 - 1 + b, k0 - 1 + c);
+                    r += wx[a] * wy[b] * wz[c] *
+                         (smoothed ? smoothTexel(i0 - 1 + a, j0 - 1 + b, k0 - 1 + c)
+                                   : texel(i0 - 1 + a, j0 - 1 + b, k0 - 1 + c));
         return r;
     }
-    Vec3 normal(Vec3 lps, Vec3 V, bool smooth = false) const {
+    Vec3 normal(Vec3 lps, Vec3 V, bool smoothed = false) const {
         const Vec3 p = index(lps);
-        auto value = [&](Vec3 q) { return smooth ? bsplineAtIndex(q) : atIndex(q); };
+        // smooth: the CT's smooth reconstruction, the B-spline of its prefiltered copy (4.2).
+        auto value = [&](Vec3 q) { return smoothed ? bsplineAtIndex(q, true) : atIndex(q); };
         const Vec3 g{value(p + Vec3{1, 0, 0}) - value(p - Vec3{1, 0, 0}),
                      value(p + Vec3{0, 1, 0}) - value(p - Vec3{0, 1, 0}),
                      value(p + Vec3{0, 0, 1}) - value(p - Vec3{0, 0, 1})};
@@ -234,7 +276,7 @@ Hit intersectMesh(const Mesh& m, int outward, Vec3 eye, Vec3 dir, Kept kept) {
 }  // namespace
 
 RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, const Luts& luts) {
-    const Field ct(scene.ct, kVoxelMax, false);
+    Field ct(scene.ct, kVoxelMax, false);
     const CameraFrame cam = makeCamera(s.camera, scene.ct->grid, W, H);
     const std::size_t L = s.layers.size();
     std::vector<Field> fields;
@@ -270,6 +312,8 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     };
 
     const bool smoothCt = s.smoothThickSlices && scene.ct->grid.hasThickSlices();
+    if (smoothCt)
+        ct.prefilter();
     const std::vector<NoDataSlab> noData = noDataSlabs(*scene.ct);
 
     // Stage 1 per pixel.
