@@ -146,6 +146,7 @@ struct Renderer::Impl {
     LayerTargets targets;
     std::unique_ptr<VolumeTexture> volume;
     std::unique_ptr<VolumeTexture> smoothCt;  // thick slices: the CT prefiltered (4.2)
+    ValueScale values;                        // the CT's values against HU (10.4)
     gl::Texture reserved;  // reserveVolume(): the next volume's storage, made in advance
     std::array<int, 3> reservedDims{};
     std::map<DataKey, std::unique_ptr<VolumeTexture>> fields;
@@ -348,6 +349,7 @@ void Renderer::setVolume(const Volume& volume) {
     impl_->volume =
         std::make_unique<VolumeTexture>(volume, gl::kSnorm16Max, false, std::move(storage));
     impl_->countSetup(*impl_->volume);
+    impl_->values = volume.values;
     impl_->smoothCt.reset();
     if (volume.grid.hasThickSlices()) {
         impl_->smoothCt =
@@ -510,7 +512,8 @@ void Renderer::render(unsigned framebuffer, int outputWidth, int outputHeight) {
             region =
                 std::array<int, 4>{r.x0, r.y0, std::max(r.x1 - r.x0, 0), std::max(r.y1 - r.y0, 0)};
         }
-        d.composite.run(camera(), d.settings, d.plan, d.targets, d.frame->framebuffer(), region);
+        d.composite.run(*d.volume, d.values, camera(), d.settings, d.plan, d.targets,
+                        d.frame->framebuffer(), region);
         ++d.counts.composite;
     }
     d.fullComposite = false;
@@ -566,8 +569,8 @@ RgbaImage Renderer::renderRegion(int x, int y, int w, int h) {
     OffscreenTarget target(w, h);
     {
         PassTimer timer(d.timing, d.timings.compositeMs);
-        d.composite.run(camera(), d.settings, d.plan, d.targets, target.framebuffer(),
-                        std::nullopt);
+        d.composite.run(*d.volume, d.values, camera(), d.settings, d.plan, d.targets,
+                        target.framebuffer(), std::nullopt);
         ++d.counts.composite;
     }
     RgbaImage image = target.read();

@@ -41,6 +41,11 @@ bool differFocus(const ViewSettings& a, const ViewSettings& b) {
     return a.hasFocusPoint != b.hasFocusPoint || !(a.focusPoint == b.focusPoint);
 }
 
+bool differInnerWindow(const ViewSettings& a, const ViewSettings& b) {
+    return a.innerContextWindow != b.innerContextWindow ||
+           a.innerContextLevel != b.innerContextLevel;
+}
+
 bool differLayerCount(const ViewSettings& a, const ViewSettings& b) {
     return a.layers.size() != b.layers.size();
 }
@@ -50,7 +55,7 @@ using L = Layer;
 using C = CameraSettings;
 using F = ViewField;
 
-const std::array<FieldStages, 42> kFields{{
+const std::array<FieldStages, 45> kFields{{
     {F::CameraView, "camera.view", kExtract, differCamera<&C::view>},
     {F::CameraAzimuth, "camera.azimuthDeg", kExtract, differCamera<&C::azimuthDeg>},
     {F::CameraElevation, "camera.elevationDeg", kExtract, differCamera<&C::elevationDeg>},
@@ -67,6 +72,9 @@ const std::array<FieldStages, 42> kFields{{
     {F::DistanceScale, "distanceScaleMm", kShade, differ<&V::distanceScaleMm>},
     {F::Border, "border", kComposite, differ<&V::border>},
     {F::MaxProximity, "maxProximityMm", kProximity, differ<&V::maxProximityMm>},
+    {F::InnerContext, "innerContext", kComposite, differ<&V::innerContext>},
+    {F::InnerContextOpacity, "innerContextOpacity", kComposite, differ<&V::innerContextOpacity>},
+    {F::InnerContextWindow, "innerContextWindow, innerContextLevel", kComposite, differInnerWindow},
     {F::Ambient, "ambient", kShade, differ<&V::ambient>},
     {F::LightAzimuth, "lightAzimuthDeg", kShade, differ<&V::lightAzimuthDeg>},
     {F::LightElevation, "lightElevationDeg", kShade, differ<&V::lightElevationDeg>},

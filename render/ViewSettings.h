@@ -103,6 +103,13 @@ struct ViewSettings {
     double distanceScaleMm = 10;  // delta
     double border = 0.4;          // b
     double maxProximityMm = 100;  // how far the distance importance marches along -N
+    // The inner context: inside the hotspot, where no focus lies under the pixel, the CT's grey
+    // values on the hotspot's back face at this window and level (HU: lung dark grey, fat and soft
+    // tissue light, bone white; converted where the values are not HU) and opacity, so that a
+    // cleared context with nothing behind it is no dark hole (docs/RENDERING.md, 7.9).
+    bool innerContext = false;
+    double innerContextOpacity = 0.4;
+    double innerContextWindow = 1600, innerContextLevel = -300;
 
     double ambient = 0.25;  // ka of the diffuse shader
     // The light: a point at the eye's distance from the orbit centre, turned from the eye by
@@ -115,9 +122,10 @@ struct ViewSettings {
     bool transparentBackground = false;
 
     double stepVoxels = 0.5;  // ray-march step, in voxels along the ray's dominant axis
-    // Normals of CT iso-surfaces from the CT's cubic B-spline approximation where its slices are
-    // thick or its voxels coarse (Grid::hasThickSlices): no terraces of the slices in the shading
-    // and the curvature. Fine CT keeps the central differences of the CT itself.
+    // Normals of CT iso-surfaces from the CT's smooth reconstruction (the B-spline of a prefiltered
+    // copy) where its slices are thick or its voxels coarse (Grid::hasThickSlices): no terraces of
+    // the slices in the shading and the curvature. Fine CT keeps the central differences of the CT
+    // itself.
     bool smoothThickSlices = true;
     bool emptySpaceSkipping = true;  // jump over bricks that cannot hold the next surface
 

@@ -11,12 +11,17 @@
 //      (dist: to C, or to the view ray through C for the lens); a volume layer's own alpha is
 //      scaled by the same factor. Layers occlude by depth whatever their kind: a context hit
 //      behind the nearest focus hit is hidden by it.
+// With CV_INNER_CONTEXT, inside the hotspot where no focus (surface or volume) lies under the
+// pixel, the CT's grey values on the hotspot's back (innerContextDepth) go at uInnerOpacity
+// behind the context hits in front of it, so that a cleared context is no dark hole
+// (docs/RENDERING.md, 7.9).
 // Context hits lie front to back in layer order (extraction chains them), so they blend in
 // reverse layer order; mesh layers are rasterised apart from that chain, and a plan with any
 // sorts its hits by t.
 #version 450 core
 
 #include "lib/importance.glsl"
+#include "lib/fields.glsl"
 #include "lib/layers.glsl"
 #include "lib/camera.glsl"
 
@@ -31,6 +36,8 @@ uniform int uLens;
 uniform float uPixelAngle;  // mm one pixel spans per mm of depth
 uniform vec4 uBackground;
 uniform float uOpacity[kMaxLayers];  // each layer's opacity, 0..1
+uniform float uInnerOpacity;
+uniform vec2 uInnerWindow;  // window, level in the CT's values
 
 layout(location = 0) out vec4 oColor;
 
@@ -88,16 +95,40 @@ void blendFocus() {
 
 // A volume focus lies in front of every focus surface (it integrates up to the nearest): its
 // premultiplied colour goes over them.
+bool gVolumeFocus = false;  // a volume focus has a hit under the pixel
+
 void volumeFocusOver(int i) {
     if (kLayerIsFocus[i] == 0 || kLayerKind[i] != kKindVolume || layerT(i) < 0.0) return;
+    gVolumeFocus = true;
     vec4 c = layerColor(i);
     gAcc = c + (1.0 - c.a) * gAcc;  // it does not hide what lies behind its start: it is no surface
+}
+
+float gInnerT = -1.0;  // where the inner context still to be blended lies on the ray; -1: none
+vec4 gInner;
+
+// The inner context of this pixel, if any: premultiplied grey at uInnerOpacity.
+void innerContext() {
+    if (uHasFocusPoint == 0 || gFocusHits > 0 || gVolumeFocus) return;
+    float t = innerContextDepth(uEye, gDir, uFocusPoint, gAxis, uRadius, uLens != 0);
+    vec3 idx = lpsToFieldIndex(0, uEye + t * gDir);
+    if (t < 0.0 || any(lessThan(idx, vec3(0.0))) || any(greaterThan(idx, uFieldDims[0] - 1.0))) return;
+    float grey = windowGrey(fieldAtIndex(0, idx), uInnerWindow.x, uInnerWindow.y);
+    gInner = uInnerOpacity * vec4(vec3(grey), 1.0);
+    gInnerT = t;
 }
 
 void blendContext(int i) {
     if (kLayerIsFocus[i] != 0) return;
     float t = layerT(i);
     if (t < 0.0 || (gFocusT >= 0.0 && t > gFocusT)) return;
+#if CV_INNER_CONTEXT
+    // Only behind a context hit: it shows where the context was cleared, not beside the body.
+    if (gInnerT >= 0.0 && t <= gInnerT) {
+        gAcc = gInner + (1.0 - gInner.a) * gAcc;
+        gInnerT = -1.0;
+    }
+#endif
     vec4 c = layerColor(i);
     float alpha = 1.0;
     float border = 1.0;
@@ -137,6 +168,9 @@ void main() {
     CV_EACH_LAYER(nearestFocus)
     blendFocus();
     CV_EACH_LAYER(volumeFocusOver)
+#if CV_INNER_CONTEXT
+    innerContext();
+#endif
 #if CV_HAS_MESH_LAYERS
     CV_EACH_LAYER(sortContext)
     for (int k = 0; k < gContexts; ++k) blendContext(gOrder[k]);

@@ -77,7 +77,7 @@ void shadeLayer(int i) {
         vec3 inward = normalize(pos.xyz - uEye);
         vec3 idx = lpsToFieldIndex(0, pos.xyz) + 0.5 * normalize(lpsDirToFieldIndex(0, inward));
         float hu = fieldAtIndex(0, idx);
-        float grey = clamp((hu - (uCutWindowLevel.y - 0.5 * uCutWindowLevel.x)) / uCutWindowLevel.x, 0.0, 1.0);
+        float grey = windowGrey(hu, uCutWindowLevel.x, uCutWindowLevel.y);
         color = vec4(vec3(grey), 1.0);
     } else {
         vec3 V = normalize(uEye - pos.xyz);

@@ -110,6 +110,24 @@ HotspotPanel::HotspotPanel(QWidget* parent) : QWidget(parent) {
     connect(border_, &QSlider::valueChanged, this, [this](int v) {
         edit([v](render::ViewSettings& s) { s.border = sliderValue(Setting::Border, v); });
     });
+
+    // Where nothing of the focus lies behind the cleared context: the CT's grey values on the
+    // hotspot's back, faint, to keep one's bearings (docs/RENDERING.md, 7.9).
+    innerContextOn_ = new QCheckBox("On", this);
+    innerContextOn_->setObjectName("innerContextOn");
+    innerContextOn_->setToolTip(
+        "Inside the hotspot, where no focus lies behind, the CT's grey "
+        "values on the hotspot's back (at the cut faces' window)");
+    innerContext_ = sliderRow(this, form, Setting::InnerContextOpacity, "innerContextSlider",
+                              &innerContextLabel_, innerContextOn_);
+    innerContext_->setToolTip("The inner context's opacity");
+    connect(innerContext_, &QSlider::valueChanged, this, [this](int v) {
+        edit([v](render::ViewSettings& s) {
+            s.innerContextOpacity = sliderValue(Setting::InnerContextOpacity, v);
+        });
+    });
+    connect(innerContextOn_, &QCheckBox::toggled, this,
+            [this](bool on) { edit([on](render::ViewSettings& s) { s.innerContext = on; }); });
 }
 
 void HotspotPanel::edit(const std::function<void(render::ViewSettings&)>& change) {
@@ -136,6 +154,10 @@ void HotspotPanel::setSettings(const render::ViewSettings& s) {
                                              : QString("off"));
     maxProximity_->setValue(sliderPosition(Setting::MaxProximityMm, s.maxProximityMm));
     maxProximityLabel_->setText(withUnit(s.maxProximityMm, 0, Setting::MaxProximityMm));
+    innerContextOn_->setChecked(s.innerContext);
+    innerContext_->setEnabled(s.innerContext);
+    innerContext_->setValue(sliderPosition(Setting::InnerContextOpacity, s.innerContextOpacity));
+    innerContextLabel_->setText(withUnit(s.innerContextOpacity, 2, Setting::InnerContextOpacity));
     syncing_ = false;
 }
 

@@ -1,6 +1,6 @@
 // The Hotspot panel: the focus radius, context weight, importance, distance scale, shape, focus
-// depth (or the paper's rule), proximity reach and border. Each control's range comes from the
-// shared settings table (app/gui/SettingWidgets.h).
+// depth (or the paper's rule), proximity reach, border and the inner context. Each control's range
+// comes from the shared settings table (app/gui/SettingWidgets.h).
 #pragma once
 
 #include <QWidget>
@@ -46,6 +46,9 @@ class HotspotPanel : public QWidget {
     QSlider* maxProximity_ = nullptr;
     QLabel* maxProximityLabel_ = nullptr;
     QSlider* border_ = nullptr;
+    QSlider* innerContext_ = nullptr;  // its opacity
+    QLabel* innerContextLabel_ = nullptr;
+    QCheckBox* innerContextOn_ = nullptr;
 };
 
 }  // namespace cv::app

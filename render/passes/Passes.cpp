@@ -519,7 +519,12 @@ void ShadePass::run(const FieldSlots& fields, const CameraFrame& camera, const V
     drawForImageStores(p, t.width, t.height);
 }
 
-void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
+std::string CompositePass::defines(const ViewSettings& s, const LayerPlan& plan) const {
+    return shaderDefines(plan) + "#define CV_INNER_CONTEXT " + (s.innerContext ? "1" : "0") + "\n";
+}
+
+void CompositePass::run(const VolumeTexture& ct, const ValueScale& values,
+                        const CameraFrame& camera, const ViewSettings& s, const LayerPlan& plan,
                         const LayerTargets& t, GLuint framebuffer,
                         const std::optional<std::array<int, 4>>& region) {
     if (s.debugView != DebugView::Off) {
@@ -537,6 +542,14 @@ void CompositePass::run(const CameraFrame& camera, const ViewSettings& s, const 
     p.set("uBorderWidthPx", float(borderWidthPx(t.imageHeight)));
     p.set("uLens", s.hotspotShape == HotspotShape::Lens ? 1 : 0);
     p.set("uPixelAngle", float(2 * camera.tanHalfY / std::max(t.imageHeight, 1)));
+    if (s.innerContext) {  // docs/RENDERING.md, 7.9
+        ct.bind(p, 0);
+        p.set("uInnerOpacity", float(std::clamp(s.innerContextOpacity, 0.0, 1.0)));
+        // The window in HU, as the volume's values (10.4).
+        const double perValue = values.hounsfield ? 1.0 : std::max(values.huPerValue, 1e-9);
+        p.set("uInnerWindow", gl::Vec2f{float(s.innerContextWindow / perValue),
+                                        float(values.fromHu(s.innerContextLevel))});
+    }
     std::vector<float> opacity;
     for (const Layer& l : s.layers)
         opacity.push_back(std::clamp(l.opacity, 0.0f, 1.0f));

@@ -192,9 +192,15 @@ class CompositePass : public FullscreenPass {
     CompositePass() : FullscreenPass("composite.frag") {}
     // Draws the final premultiplied RGBA image into `framebuffer` over the targets' size, or only
     // into `region` (x, y, w, h, origin bottom-left) of it.
-    void run(const CameraFrame& camera, const ViewSettings& settings, const LayerPlan& plan,
-             const LayerTargets& targets, GLuint framebuffer,
-             const std::optional<std::array<int, 4>>& region = std::nullopt);
+    // `ct`: the CT, which the inner context samples (settings.innerContext); `values`: how its
+    // values relate to HU (the inner context's window is in HU).
+    void run(const VolumeTexture& ct, const ValueScale& values, const CameraFrame& camera,
+             const ViewSettings& settings, const LayerPlan& plan, const LayerTargets& targets,
+             GLuint framebuffer, const std::optional<std::array<int, 4>>& region = std::nullopt);
+
+  protected:
+    // With the inner context, its code is compiled in (CV_INNER_CONTEXT).
+    std::string defines(const ViewSettings& settings, const LayerPlan& plan) const override;
 
   private:
     class DebugViewPass : public FullscreenPass {

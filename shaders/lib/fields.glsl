@@ -27,6 +27,13 @@ float fieldAtIndex(int f, vec3 idx) {
 vec3 lpsToFieldIndex(int f, vec3 lps) { return (uFieldLpsToIndex[f] * vec4(lps, 1.0)).xyz; }
 vec3 lpsDirToFieldIndex(int f, vec3 dir) { return mat3(uFieldLpsToIndex[f]) * dir; }
 
+// A value's grey at a window and level (cut faces, the inner context):
+// saturate((v - (level - W/2)) / W), W = max(window, 1). C++ twin: tests/reference/Shading.h.
+float windowGrey(float v, float window, float level) {
+    float w = max(window, 1.0);
+    return clamp((v - (level - 0.5 * w)) / w, 0.0, 1.0);
+}
+
 // The CT prefiltered for thick slices (render/VolumeTexture.h, smoothingPrefilter: a Gaussian of
 // 0.6 voxels on each axis), on the CT's grid, same scale; bound by the normals pass only
 // (docs/RENDERING.md, 4.2).

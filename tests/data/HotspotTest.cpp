@@ -273,6 +273,69 @@ TEST(ThickSlices, TheBellySkinShowsNoRingsAndStaysWhereTheDataHasIt) {
     EXPECT_LE(moved, 1.5);
 }
 
+TEST(InnerContext, TheLateralChestsHotspotIsNoDarkHoleWithItOn) {
+    REQUIRE_SHARED_DATA();
+    // The LIDC chest from the patient's left, the hotspot (40 mm) on the skin over the costal
+    // margin (LPS 300, 118, 75), where nothing of the focus lies behind: the cleared skin leaves a
+    // hole as dark as the background. With the inner context on, the hotspot's centre shows the
+    // CT's grey values there; outside the hotspot, and at opacity 0, nothing changes.
+    REQUIRE_GL();
+    app::StudyRequest chest;
+    chest.volumeFile = test::sharedData("volumes/lidc-chest-8bit.mha");
+    const app::Study study = app::loadStudy(chest);
+    render::ViewSettings s = render::skinBonePreset();
+    app::fitDefaultLayersToStudy(s, study.volume, {true, true});
+    s.camera.view = render::ViewDirection::Left;
+    s.hasFocusPoint = true;
+    s.focusPoint = {300, 118, 75};
+    s.radiusMm = 40;
+    Frame f(study, s, 800, 600);
+    // The hotspot's centre on screen: the pixels within 12 of (305, 440).
+    auto centre = [](const render::RgbaImage& image, int& dark) {
+        double sum = 0;
+        int n = 0;
+        dark = 0;
+        for (int y = 428; y <= 452; ++y)
+            for (int x = 293; x <= 317; ++x)
+                if ((x - 305) * (x - 305) + (y - 440) * (y - 440) <= 144) {
+                    const auto p = image.at(x, y);
+                    const double l = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+                    sum += l;
+                    dark += l < 60 ? 1 : 0;
+                    ++n;
+                }
+        dark = dark * 100 / n;
+        return sum / n;
+    };
+    const render::PixelProbe probe = f.renderer.probe(305, 440);
+    ASSERT_TRUE(probe.layers.at(0).hit) << "the skin under the hotspot";
+    ASSERT_FALSE(probe.layers.at(1).hit) << "nothing of the focus behind it";
+    ASSERT_FALSE(s.innerContext) << "off by default";
+    const render::RgbaImage off = f.draw(s);
+    s.innerContext = true;
+    const render::RgbaImage on = f.draw(s);
+    s.innerContextOpacity = 0;
+    const render::RgbaImage clear = f.draw(s);
+    int darkOff = 0, darkOn = 0;
+    const double lOff = centre(off, darkOff), lOn = centre(on, darkOn);
+    std::printf(
+        "hotspot centre: luminance %.1f with the inner context off (%d %% of pixels below "
+        "60), %.1f on (%d %%)\n",
+        lOff, darkOff, lOn, darkOn);
+    EXPECT_EQ(test::compareImages(clear, off, 0).fractionOverTolerance, 0.0)
+        << "at opacity 0 the frame is the one without it";
+    EXPECT_GE(darkOff, 20) << "without it the hole is near-black, as before";
+    EXPECT_LE(darkOn, 5);
+    EXPECT_GT(lOn, lOff + 25);
+    // Beyond the hotspot's reach on screen (its 40 mm are under 60 pixels here) nothing changes.
+    int changedOutside = 0;
+    for (int y = 0; y < 600; ++y)
+        for (int x = 0; x < 800; ++x)
+            if ((x - 305) * (x - 305) + (y - 440) * (y - 440) > 80 * 80)
+                changedOutside += std::equal(on.at(x, y), on.at(x, y) + 4, off.at(x, y)) ? 0 : 1;
+    EXPECT_EQ(changedOutside, 0);
+}
+
 TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
     REQUIRE_SHARED_DATA();
     // The abdomen sample's liver as the focus under distance importance, every other setting its

@@ -237,6 +237,63 @@ TEST(ShaderTwin, ContextAlphaMatchesCpp) {
     EXPECT_GT(lensDiffers, 50);
 }
 
+TEST(ShaderTwin, InnerContextMatchesCpp) {
+    // Where rays from an eye 400-700 mm away meet the back of a hotspot (sphere, or the lens's
+    // plane through C), and the grey of a value at a window: GLSL against the C++ twins.
+    REQUIRE_GL();
+    std::vector<float> eye(std::size_t(kSize) * kSize * 4), dir(eye.size()), c(eye.size());
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> u(0, 1);
+    const Vec3 C{100, -20, 700};
+    for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
+        const Vec3 e = C + randomUnit(rng) * (400 + 300 * u(rng));
+        // Aimed near C: most rays meet the hotspot, some miss it.
+        const Vec3 aim = C + randomUnit(rng) * (60 * u(rng));
+        put(eye, i, e, float(5 + 40 * u(rng)));                // s
+        put(dir, i, normalize(aim - e), i % 2 ? 1.0f : 0.0f);  // lens
+        put(c, i, C, float(-1200 + 2400 * u(rng)));            // a value
+    }
+    const auto out =
+        runGlsl("#include \"lib/importance.glsl\"\n#include \"lib/fields.glsl\"\n",
+                "vec4(innerContextDepth(A.xyz, normalize(B.xyz), C.xyz, normalize(C.xyz - "
+                "A.xyz), A.w, B.w > 0.5), windowGrey(C.w, 1600.0, -300.0), 0, 1)",
+                eye, dir, c);
+    int hits = 0, misses = 0, lensHits = 0;
+    for (std::size_t i = 0; i < std::size_t(kSize * kSize); ++i) {
+        const Vec3 e = get(eye, i), d = normalize(get(dir, i));  // as stored, made unit
+        const double s = eye[4 * i + 3];
+        const bool lens = dir[4 * i + 3] > 0.5f;
+        const Vec3 axis = normalize(C - e);
+        const double t = render::reference::innerContextDepth(e, d, C, axis, s, lens);
+        // Near the hotspot's rim the float GLSL may fall on either side: leave those out.
+        const double a = dot(C - e, d), h = s * s - (dot(C - e, C - e) - a * a);
+        const double tPlane = dot(C - e, axis) / dot(d, axis);
+        const double rim = render::reference::hotspotDistance(e + tPlane * d, C, axis, true) - s;
+        if (lens ? std::abs(rim) < 0.05 : std::abs(h) < 25)
+            continue;
+        if (t < 0) {
+            ASSERT_LT(out[4 * i], 0.0f) << "case " << i;
+            ++misses;
+        } else {
+            ASSERT_NEAR(out[4 * i], t, 0.1) << "case " << i;
+            // On the hotspot's back: at its edge for the sphere, at C's depth for the lens.
+            const Vec3 P = e + t * d;
+            if (lens) {
+                ASSERT_NEAR(dot(P - C, axis), 0, 1e-6);
+                ++lensHits;
+            } else {
+                ASSERT_NEAR(length(P - C), s, 1e-6);
+                ASSERT_GE(dot(P - C, d), -1e-9) << "the far side, not the near";
+            }
+            ++hits;
+        }
+        ASSERT_NEAR(out[4 * i + 1], render::reference::windowGrey(c[4 * i + 3], 1600, -300), 1e-5);
+    }
+    EXPECT_GT(hits, 200);
+    EXPECT_GT(misses, 100);
+    EXPECT_GT(lensHits, 100);
+}
+
 // Normals of a random field with holes (no hit) and a disc-shaped surface, so silhouettes occur;
 // the disc touches the target's left edge, which must not count as a silhouette.
 std::vector<float> curvatureCase() {

@@ -76,6 +76,24 @@ inline double contextAlpha(double dist, double s, double w, double I) {
     return saturate(std::max(dist / s, w * I));
 }
 
+// Where the ray eye + t dir (dir unit) meets the hotspot's back: the sphere's far side, or the
+// lens's plane through C facing the eye within s of the axis; -1 where it misses.
+inline double innerContextDepth(Vec3 eye, Vec3 dir, Vec3 C, Vec3 axis, double s, bool lens) {
+    const Vec3 e = C - eye;
+    if (lens) {
+        const double t = dot(e, axis) / std::max(dot(dir, axis), 1e-6);
+        return t > 0 && hotspotDistance(eye + t * dir, C, axis, true) <= s ? t : -1;
+    }
+    const double a = dot(e, dir), h = s * s - (dot(e, e) - a * a);
+    return h >= 0 && a + std::sqrt(h) > 0 ? a + std::sqrt(h) : -1;
+}
+
+// saturate((v - (level - W/2)) / W), W = max(window, 1).
+inline double windowGrey(double v, double window, double level) {
+    const double w = std::max(window, 1.0);
+    return saturate((v - (level - 0.5 * w)) / w);
+}
+
 // The ring where dist = s, antialiased, widthPx pixels wide; mmPerPx: dist's change per pixel.
 inline double borderScale(double dist, double mmPerPx, double s, double b, double widthPx) {
     const double px = std::abs(dist - s) / std::max(mmPerPx, 1e-6);

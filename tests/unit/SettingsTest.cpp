@@ -269,6 +269,10 @@ TEST(Session, JsonRoundTripKeepsEverySetting) {
     v.lightAzimuthDeg = 20;
     v.lightElevationDeg = -10;
     v.smoothThickSlices = false;
+    v.innerContext = true;
+    v.innerContextOpacity = 0.25;
+    v.innerContextWindow = 1500;
+    v.innerContextLevel = -600;
     const app::Session back =
         app::sessionFromJson(nlohmann::json::parse(app::sessionToJson(s).dump()), "test");
     EXPECT_EQ(back.view.hotspotShape, render::HotspotShape::Lens);
@@ -281,6 +285,9 @@ TEST(Session, JsonRoundTripKeepsEverySetting) {
     EXPECT_EQ(back.view.camera, v.camera);
     EXPECT_TRUE(back.view.hasFocusPoint);
     EXPECT_EQ(back.view.focusPoint.z, 700.125);
+    EXPECT_TRUE(back.view.innerContext);
+    EXPECT_EQ(back.view.innerContextOpacity, 0.25);
+    EXPECT_EQ(back.view.innerContextLevel, -600);
     EXPECT_EQ(render::invalidatedStages(back.view, v), render::kStageNone) << "nothing differs";
 }
 
@@ -997,6 +1004,10 @@ TEST(SessionVersion, AVersionOneFileAsWrittenBeforeTheSchemaStillOpens) {
     for (nlohmann::json& layer : file["layers"])
         layer["opacity"] = 1.0;
     file["target_fps"] = 15.0;  // the window's frame rate while moving
+    // The inner context came later, off: the picture such a file showed.
+    file["inner_context"] = "off";
+    file["inner_context_opacity"] = 0.4;
+    file["inner_context_window"] = {1600.0, -300.0};
     EXPECT_EQ(nlohmann::json::parse(app::sessionToJson(s).dump()), file);
 }
 
