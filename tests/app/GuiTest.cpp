@@ -962,7 +962,8 @@ TEST_F(GuiTest, EveryPanelSettingRoundTripsThroughTheSliderTheSessionAndTheCli) 
         {Setting::DistanceScaleMm, "distanceScaleSlider"},
         {Setting::FocusDepthMm, "focusDepthSlider"},
         {Setting::MaxProximityMm, "maxProximitySlider"},
-        {Setting::Border, "borderSlider"}};
+        {Setting::Border, "borderSlider"},
+        {Setting::InnerContextOpacity, "innerContextSlider"}};
     openHead();
     std::map<Setting, double> chosen;  // a tick a third of the way along each reach
     for (const SettingRow& row : settingsSchema()) {
@@ -1024,7 +1025,8 @@ TEST_F(GuiTest, ControlsTakeTheSchemasRangesAndOneZoomReach) {
         {"distanceScaleSlider", Setting::DistanceScaleMm},
         {"focusDepthSlider", Setting::FocusDepthMm},
         {"maxProximitySlider", Setting::MaxProximityMm},
-        {"borderSlider", Setting::Border}};
+        {"borderSlider", Setting::Border},
+        {"innerContextSlider", Setting::InnerContextOpacity}};
     for (const auto& [name, setting] : sliders) {
         auto* slider = window->findChild<QSlider*>(name);
         ASSERT_TRUE(slider) << name;
@@ -1034,6 +1036,13 @@ TEST_F(GuiTest, ControlsTakeTheSchemasRangesAndOneZoomReach) {
     }
     window->findChild<QSlider*>("weightSlider")->setValue(57);
     EXPECT_EQ(window->viewport()->settings().contextWeight, 0.57);
+    // The inner context: off by default, its tick turns it on (docs/RENDERING.md, 7.9).
+    auto* inner = window->findChild<QCheckBox*>("innerContextOn");
+    ASSERT_TRUE(inner);
+    EXPECT_FALSE(inner->isChecked());
+    EXPECT_FALSE(window->viewport()->settings().innerContext);
+    inner->setChecked(true);
+    EXPECT_TRUE(window->viewport()->settings().innerContext);
     auto* cutWindow = window->cropPanel()->findChild<QDoubleSpinBox*>("cutWindow");
     EXPECT_EQ(cutWindow->minimum(), settingRange(Setting::CutWindow).min);
     EXPECT_EQ(cutWindow->maximum(), settingRange(Setting::CutWindow).max);
