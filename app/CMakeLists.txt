@@ -24,7 +24,7 @@ pkg_check_modules(CV_FFMPEG REQUIRED IMPORTED_TARGET GLOBAL libavformat libavcod
 # Shared by the window and the CLI: opening studies, the --info report, output rules.
 add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/OutputPolicy.cpp
             common/LayerData.cpp common/Session.cpp common/Export.cpp common/CaptureSeries.cpp common/Presets.cpp common/Proximity.cpp
-            common/SlicePlane.cpp common/Annotations.cpp common/SettingsRanges.cpp common/ClosestApproach.cpp
+            common/SlicePlane.cpp common/Annotations.cpp common/SettingsSchema.cpp common/ClosestApproach.cpp
             common/StudyDefaults.cpp common/SegmentSurface.cpp common/Archive.cpp
             common/TextFont.cpp common/Movie.cpp common/Measurement.cpp common/SegmentColors.cpp
             common/SegmentSidecar.cpp common/MadeSegments.cpp common/SegmentRecipe.cpp common/SegmentExport.cpp

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-namespace cv::bench {
+namespace clearview::bench {
 
 namespace fs = std::filesystem;
 
@@ -88,4 +88,4 @@ bool writePhantomSeries(const fs::path& dir, const std::string& sharedData,
     return true;
 }
 
-}  // namespace cv::bench
+}  // namespace clearview::bench

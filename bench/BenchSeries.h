@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-namespace cv::bench {
+namespace clearview::bench {
 
 struct PhantomSeries {
     int slices = 141;
@@ -24,4 +24,4 @@ struct PhantomSeries {
 bool writePhantomSeries(const std::filesystem::path& dir, const std::string& sharedData,
                         const PhantomSeries& plan);
 
-}  // namespace cv::bench
+}  // namespace clearview::bench

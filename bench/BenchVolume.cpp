@@ -5,7 +5,7 @@
 
 #include "io/VolumeReaders.h"
 
-namespace cv::bench {
+namespace clearview::bench {
 
 Volume makeCube512(const std::string& sharedData) {
     return makeTallVolume(sharedData, 512);
@@ -36,4 +36,4 @@ Volume loadGeHead(const std::string& sharedData) {
     return io::readDicomSeries(sharedData + "/ct/ge-head-tilt-gaps", "");
 }
 
-}  // namespace cv::bench
+}  // namespace clearview::bench

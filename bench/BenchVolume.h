@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::bench {
+namespace clearview::bench {
 
 // The 512x512x28 phantom (0.45 x 0.45 x 5 mm) resampled along z to 512 slices (linear).
 Volume makeCube512(const std::string& sharedData);
@@ -23,4 +23,4 @@ inline double median(std::vector<double> v) {
     return v.empty() ? 0 : v[v.size() / 2];
 }
 
-}  // namespace cv::bench
+}  // namespace clearview::bench

@@ -27,7 +27,7 @@
 
 namespace {
 
-using namespace cv;
+using namespace clearview;
 using bench::median;
 
 render::ViewSettings layers(int count) {

@@ -54,22 +54,22 @@ int main(int argc, char** argv) {
     const std::string out = argc > 1 ? argv[1] : "bench-exports.json";
     const std::filesystem::path dir = argc > 2 ? argv[2] : ".";
     try {
-        cv::render::gl::HeadlessContext context;
+        clearview::render::gl::HeadlessContext context;
         nlohmann::ordered_json rows = nlohmann::ordered_json::array();
         std::printf("%-8s %10s %5s %10s %10s %10s %10s %10s %12s\n", "sample", "size", "tiles",
                     "tiles ms", "annotate", "png ms", "export ms", "cpu ms", "whole frame");
         bool allHold = true;
         std::vector<std::string> verdicts;
         for (const std::string sample : {"abdomen", "head"}) {
-            const cv::app::Study study =
-                cv::app::loadStudy(cv::app::StudyRequest{"", "", "", "", "", sample});
-            cv::render::ViewSettings s = cv::render::skinBonePreset();
-            cv::app::fitDefaultLayersToStudy(s, study.volume);
-            s.radiusMm = cv::app::defaultRadiusMm(study.volume);
-            cv::render::Renderer r;
+            const clearview::app::Study study =
+                clearview::app::loadStudy(clearview::app::StudyRequest{"", "", "", "", "", sample});
+            clearview::render::ViewSettings s = clearview::render::skinBonePreset();
+            clearview::app::fitDefaultLayersToStudy(s, study.volume);
+            s.radiusMm = clearview::app::defaultRadiusMm(study.volume);
+            clearview::render::Renderer r;
             r.setVolume(study.volume);
             r.setViewport(800, 600);
-            cv::app::provideLayerData(r, s, study);
+            clearview::app::provideLayerData(r, s, study);
             r.setSettings(s);
             if (const auto hit = r.hotspotAt(400, 300)) {
                 s.hasFocusPoint = true;
@@ -86,16 +86,16 @@ int main(int argc, char** argv) {
                     Phases p;
                     auto t0 = Clock::now();
                     const double cpu0 = cpuMs();
-                    cv::render::RgbaImage image = cv::app::renderTiled(r, w, h);
+                    clearview::render::RgbaImage image = clearview::app::renderTiled(r, w, h);
                     p.renderMs = msSince(t0);
                     t0 = Clock::now();
-                    cv::app::burnAnnotations(image, r.camera(), s, study.volume,
+                    clearview::app::burnAnnotations(image, r.camera(), s, study.volume,
                                              {true, true, false});
                     p.annotateMs = msSince(t0);
                     t0 = Clock::now();
                     const std::string png =
                         (dir / ("export-" + sample + "-" + std::to_string(w) + ".png")).string();
-                    cv::app::writePng(png, image);
+                    clearview::app::writePng(png, image);
                     p.pngMs = msSince(t0);
                     p.cpuMs = cpuMs() - cpu0;
                     if (rep == 0) {
@@ -129,12 +129,12 @@ int main(int argc, char** argv) {
                 ms[i] = totals[totals.size() / 2];
                 cpu[i] = p.cpuMs;
                 std::printf("%-8s %4dx%-5d %5d %10.0f %10.0f %10.0f %10.0f %10.0f %12.0f\n",
-                            sample.c_str(), w, h, int(cv::app::exportTiles(w, h).size()),
+                            sample.c_str(), w, h, int(clearview::app::exportTiles(w, h).size()),
                             p.renderMs, p.annotateMs, p.pngMs, ms[i], p.cpuMs, p.wholeMs);
                 rows.push_back({{"sample", sample},
                                 {"width", w},
                                 {"height", h},
-                                {"tiles", cv::app::exportTiles(w, h).size()},
+                                {"tiles", clearview::app::exportTiles(w, h).size()},
                                 {"tiles_ms", p.renderMs},
                                 {"annotate_ms", p.annotateMs},
                                 {"png_ms", p.pngMs},

@@ -35,7 +35,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
-using cv::bench::median;
+using clearview::bench::median;
 
 constexpr int kRepeats = 3;                 // medians of three where a figure is repeated
 constexpr double kTargetSecondStart = 1.3;  // first image / read alone, second start
@@ -211,8 +211,8 @@ int main(int argc, char** argv) {
         const Caches caches{work / "program-cache", work / "mesa-shader-cache"};
         const fs::path series141 = build / "bench-series-512x512x141";
         const fs::path series600 = build / "bench-series-512x512x600";
-        cv::bench::writePhantomSeries(series141, shared, {141});
-        cv::bench::writePhantomSeries(series600, shared, {600});
+        clearview::bench::writePhantomSeries(series141, shared, {141});
+        clearview::bench::writePhantomSeries(series600, shared, {600});
         const std::vector<Study> studies = {
             {"head", {"--sample", "head"}},
             {"abdomen", {"--sample", "abdomen"}},

@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
     const std::string shared = argc > 4 ? argv[4] : CLEARVIEW_SHARED_DATA;
     try {
         const auto t0 = std::chrono::steady_clock::now();
-        if (cv::bench::writePhantomSeries(dir, shared, {kSlices, kSliceMm, 0, true}))
+        if (clearview::bench::writePhantomSeries(dir, shared, {kSlices, kSliceMm, 0, true}))
             std::printf(
                 "wrote the 512x512x%d series in %.0f s\n", kSlices,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

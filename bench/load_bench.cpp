@@ -29,7 +29,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-using cv::bench::median;
+using clearview::bench::median;
 
 constexpr int kSlices = 141;
 
@@ -81,9 +81,9 @@ int main(int argc, char** argv) {
     const fs::path dir = argc > 2 ? argv[2] : "bench-series-512x512x141";
     const std::string shared = argc > 3 ? argv[3] : CLEARVIEW_SHARED_DATA;
     try {
-        cv::bench::writePhantomSeries(dir, shared, {kSlices});
+        clearview::bench::writePhantomSeries(dir, shared, {kSlices});
         auto ours = [&] {
-            const cv::Volume v = cv::io::readDicomSeries(dir.string(), "");
+            const clearview::Volume v = clearview::io::readDicomSeries(dir.string(), "");
             if (v.grid.dims[2] != kSlices)
                 _exit(2);
         };

@@ -31,7 +31,7 @@
 #include "BenchVolume.h"
 #include "io/SurfaceExport.h"
 #include "io/VolumeReaders.h"
-#include "io/data/Parallel.h"
+#include "core/Parallel.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
@@ -39,7 +39,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-using cv::bench::median;
+using clearview::bench::median;
 using Clock = std::chrono::steady_clock;
 
 double msSince(Clock::time_point t0) {
@@ -56,7 +56,7 @@ double timeMs(const std::function<void()>& f) {
 struct Crop {
     std::array<int, 3> start, dims;
 };
-Crop indicatorCrop(const cv::seg::IndexBox& b, int margin) {
+Crop indicatorCrop(const clearview::seg::IndexBox& b, int margin) {
     Crop c;
     for (int a = 0; a < 3; ++a) {
         c.start[a] = b.lo[a] - margin;
@@ -64,14 +64,14 @@ Crop indicatorCrop(const cv::seg::IndexBox& b, int margin) {
     }
     return c;
 }
-Crop distanceCrop(const cv::Grid& map, const cv::seg::IndexBox& b, double marginMm) {
-    const cv::seg::FieldCrop f = cv::seg::distanceFieldCrop(map, b, marginMm);
+Crop distanceCrop(const clearview::Grid& map, const clearview::seg::IndexBox& b, double marginMm) {
+    const clearview::seg::FieldCrop f = clearview::seg::distanceFieldCrop(map, b, marginMm);
     return {f.start, f.dims};
 }
 
 template <typename T>
 typename itk::Image<T, 3>::Pointer itkImage(const std::vector<uint8_t>& mask, const Crop& c,
-                                            const cv::Vec3& spacing) {
+                                            const clearview::Vec3& spacing) {
     using Image = itk::Image<T, 3>;
     auto image = Image::New();
     typename Image::RegionType region;
@@ -89,8 +89,8 @@ typename itk::Image<T, 3>::Pointer itkImage(const std::vector<uint8_t>& mask, co
     return image;
 }
 
-double itkGaussianMs(const std::vector<uint8_t>& mask, const Crop& c, const cv::Vec3& spacing,
-                     const cv::seg::IndexBox& b, double sigma) {
+double itkGaussianMs(const std::vector<uint8_t>& mask, const Crop& c, const clearview::Vec3& spacing,
+                     const clearview::seg::IndexBox& b, double sigma) {
     auto image = itkImage<float>(mask, c, spacing);
     using Filter = itk::DiscreteGaussianImageFilter<itk::Image<float, 3>, itk::Image<float, 3>>;
     auto filter = Filter::New();
@@ -106,7 +106,7 @@ double itkGaussianMs(const std::vector<uint8_t>& mask, const Crop& c, const cv::
     return timeMs([&] { filter->Update(); });
 }
 
-double itkMaurerMs(const std::vector<uint8_t>& mask, const Crop& c, const cv::Vec3& spacing) {
+double itkMaurerMs(const std::vector<uint8_t>& mask, const Crop& c, const clearview::Vec3& spacing) {
     auto image = itkImage<uint8_t>(mask, c, spacing);
     using Filter =
         itk::SignedMaurerDistanceMapImageFilter<itk::Image<uint8_t, 3>, itk::Image<float, 3>>;
@@ -125,31 +125,31 @@ std::string cropText(const Crop& c) {
 }
 
 // Ours beside ITK for one segment: medians of `reps` alternating runs.
-nlohmann::json compareSegment(const cv::LabelMap& map, const cv::seg::LabelExtents& extents,
+nlohmann::json compareSegment(const clearview::LabelMap& map, const clearview::seg::LabelExtents& extents,
                               const std::string& name, int value, int reps,
                               const fs::path& stlDir) {
     const std::vector<int> labels{value};
-    const cv::seg::IndexBox box = cv::seg::segmentBounds(map, extents, labels);
+    const clearview::seg::IndexBox box = clearview::seg::segmentBounds(map, extents, labels);
     const Crop smoothCrop = indicatorCrop(box, 4);
     const Crop distCrop = distanceCrop(map.grid, box, 40);
     const std::vector<uint8_t> smoothMask =
-        cv::seg::cropIndicator(map, labels, smoothCrop.start, smoothCrop.dims);
+        clearview::seg::cropIndicator(map, labels, smoothCrop.start, smoothCrop.dims);
     const std::vector<uint8_t> distMask =
-        cv::seg::cropIndicator(map, labels, distCrop.start, distCrop.dims);
+        clearview::seg::cropIndicator(map, labels, distCrop.start, distCrop.dims);
     std::vector<double> ours, itkS, oursD, itkD, stl;
-    cv::Volume indicator;
+    clearview::Volume indicator;
     for (int r = 0; r < reps; ++r) {
         ours.push_back(
-            timeMs([&] { indicator = cv::seg::smoothedIndicator(map, extents, labels); }));
+            timeMs([&] { indicator = clearview::seg::smoothedIndicator(map, extents, labels); }));
         itkS.push_back(itkGaussianMs(smoothMask, smoothCrop, map.grid.spacing, box, 1.0));
-        oursD.push_back(timeMs([&] { (void)cv::seg::signedDistance(map, extents, labels); }));
+        oursD.push_back(timeMs([&] { (void)clearview::seg::signedDistance(map, extents, labels); }));
         itkD.push_back(itkMaurerMs(distMask, distCrop, map.grid.spacing));
     }
     std::size_t triangles = 0;
     const std::string stlPath = (stlDir / (name + ".stl")).string();
     for (int r = 0; r < std::max(1, reps / 2); ++r)
         stl.push_back(
-            timeMs([&] { triangles = cv::io::writeSurfaceStl(stlPath, indicator, true); }));
+            timeMs([&] { triangles = clearview::io::writeSurfaceStl(stlPath, indicator, true); }));
     fs::remove(stlPath);
     return {{"segment", name},
             {"label", value},
@@ -165,13 +165,13 @@ nlohmann::json compareSegment(const cv::LabelMap& map, const cv::seg::LabelExten
 }
 
 // The abdomen sample's map resampled by nearest label onto 512x512x600 voxels over its extent.
-cv::LabelMap largeMap(const cv::LabelMap& map) {
-    cv::Grid g = map.grid;
+clearview::LabelMap largeMap(const clearview::LabelMap& map) {
+    clearview::Grid g = map.grid;
     const std::array<int, 3> dims{512, 512, 600};
     for (int a = 0; a < 3; ++a)
         g.spacing[a] = map.grid.spacing[a] * (map.grid.dims[a] - 1) / double(dims[a] - 1);
     g.dims = dims;
-    return cv::seg::resampleNearest(map, g);
+    return clearview::seg::resampleNearest(map, g);
 }
 
 }  // namespace
@@ -180,11 +180,11 @@ int main(int argc, char** argv) {
     try {
         const std::string out = argc > 1 ? argv[1] : "bench-segments.json";
         const fs::path samples = argc > 2 ? fs::path(argv[2]) : fs::path(CLEARVIEW_SAMPLE_DIR);
-        const int cores = cv::workerThreads();
+        const int cores = clearview::workerThreads();
         itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(cores);
         std::cerr << "segment bench: " << cores << " threads for ours and for ITK\n";
-        cv::LabelMap map = cv::io::readLabelMap((samples / "abdomen/labels.nii.gz").string());
-        cv::io::applyLabelNames(map, (samples / "abdomen/label-names.tsv").string());
+        clearview::LabelMap map = clearview::io::readLabelMap((samples / "abdomen/labels.nii.gz").string());
+        clearview::io::applyLabelNames(map, (samples / "abdomen/label-names.tsv").string());
         const fs::path stlDir = fs::temp_directory_path() / "clearview-segment-bench";
         fs::create_directories(stlDir);
 
@@ -193,14 +193,14 @@ int main(int argc, char** argv) {
         report["threads"] = cores;
         report["abdomen_grid"] = {map.grid.dims[0], map.grid.dims[1], map.grid.dims[2]};
         std::vector<double> extentsMs;
-        cv::seg::LabelExtents extents;
+        clearview::seg::LabelExtents extents;
         for (int r = 0; r < 5; ++r)
-            extentsMs.push_back(timeMs([&] { extents = cv::seg::labelExtents(map); }));
+            extentsMs.push_back(timeMs([&] { extents = clearview::seg::labelExtents(map); }));
         report["abdomen_extents_ms"] = median(extentsMs);
         nlohmann::json organs = nlohmann::json::array();
         for (const char* name : {"liver", "spleen", "kidney_left", "kidney_right", "pancreas",
                                  "gallbladder", "stomach"}) {
-            for (const cv::Segment& s : map.segments)
+            for (const clearview::Segment& s : map.segments)
                 if (s.name == name) {
                     std::cerr << "  abdomen " << name << "\n";
                     organs.push_back(compareSegment(map, extents, name, s.value, 7, stlDir));
@@ -212,30 +212,30 @@ int main(int argc, char** argv) {
         // (the preset's seven, the aorta, the inferior vena cava, the portal and splenic vein),
         // and the ten labels with the most voxels (the colon's box spans the abdomen).
         const auto t0 = Clock::now();
-        const cv::LabelMap large = largeMap(map);
+        const clearview::LabelMap large = largeMap(map);
         report["large_made_ms"] = msSince(t0);
         report["large_grid"] = {large.grid.dims[0], large.grid.dims[1], large.grid.dims[2]};
         std::vector<double> passMs;
-        cv::seg::LabelExtents largeExtents;
+        clearview::seg::LabelExtents largeExtents;
         for (int r = 0; r < 3; ++r)
-            passMs.push_back(timeMs([&] { largeExtents = cv::seg::labelExtents(large); }));
+            passMs.push_back(timeMs([&] { largeExtents = clearview::seg::labelExtents(large); }));
         report["large_extents_ms"] = median(passMs);
-        std::vector<const cv::Segment*> organTen, largestTen;
+        std::vector<const clearview::Segment*> organTen, largestTen;
         for (const char* name :
              {"liver", "spleen", "kidney_left", "kidney_right", "pancreas", "gallbladder",
               "stomach", "aorta", "inferior_vena_cava", "portal_vein_and_splenic_vein"})
-            for (const cv::Segment& s : large.segments)
+            for (const clearview::Segment& s : large.segments)
                 if (s.name == name && largeExtents[std::size_t(s.value)].voxels > 0)
                     organTen.push_back(&s);
-        for (const cv::Segment& s : large.segments)
+        for (const clearview::Segment& s : large.segments)
             if (largeExtents[std::size_t(s.value)].voxels > 0)
                 largestTen.push_back(&s);
-        auto voxels = [&](const cv::Segment* s) {
+        auto voxels = [&](const clearview::Segment* s) {
             return largeExtents[std::size_t(s->value)].voxels;
         };
         std::sort(
             largestTen.begin(), largestTen.end(),
-            [&](const cv::Segment* a, const cv::Segment* b) { return voxels(a) > voxels(b); });
+            [&](const clearview::Segment* a, const clearview::Segment* b) { return voxels(a) > voxels(b); });
         largestTen.resize(std::min<std::size_t>(10, largestTen.size()));
         nlohmann::json sets = nlohmann::json::array();
         for (const auto& [setName, set] :
@@ -243,30 +243,30 @@ int main(int argc, char** argv) {
             std::cerr << "  512x512x600: ten " << setName << "\n";
             // "One of them": the one with the most voxels, prepared alone from the map as the
             // window prepares a first segment (the pass over the map included).
-            const cv::Segment* one = *std::max_element(
+            const clearview::Segment* one = *std::max_element(
                 set->begin(), set->end(),
-                [&](const cv::Segment* a, const cv::Segment* b) { return voxels(a) < voxels(b); });
+                [&](const clearview::Segment* a, const clearview::Segment* b) { return voxels(a) < voxels(b); });
             // Timed before the ten and again after them, and the quicker taken: the first
             // large fields of a process also pay for the kernel's first huge pages.
             auto prepareOne = [&] {
                 return timeMs([&] {
-                    const cv::seg::LabelExtents e = cv::seg::labelExtents(large);
-                    cv::seg::Scratch scratch;
-                    (void)cv::seg::smoothedIndicator(large, e, {one->value}, scratch);
-                    (void)cv::seg::signedDistance(large, e, {one->value}, scratch);
+                    const clearview::seg::LabelExtents e = clearview::seg::labelExtents(large);
+                    clearview::seg::Scratch scratch;
+                    (void)clearview::seg::smoothedIndicator(large, e, {one->value}, scratch);
+                    (void)clearview::seg::signedDistance(large, e, {one->value}, scratch);
                 });
             };
             const double oneBefore = prepareOne();
             // All ten as the window prepares them: one pass, then each segment.
             nlohmann::json each = nlohmann::json::array();
             const auto start = Clock::now();
-            const cv::seg::LabelExtents e = cv::seg::labelExtents(large);
-            cv::seg::Scratch scratch;
-            for (const cv::Segment* s : *set) {
+            const clearview::seg::LabelExtents e = clearview::seg::labelExtents(large);
+            clearview::seg::Scratch scratch;
+            for (const clearview::Segment* s : *set) {
                 const double smooth = timeMs(
-                    [&] { (void)cv::seg::smoothedIndicator(large, e, {s->value}, scratch); });
+                    [&] { (void)clearview::seg::smoothedIndicator(large, e, {s->value}, scratch); });
                 const double dist =
-                    timeMs([&] { (void)cv::seg::signedDistance(large, e, {s->value}, scratch); });
+                    timeMs([&] { (void)clearview::seg::signedDistance(large, e, {s->value}, scratch); });
                 each.push_back({{"segment", s->name},
                                 {"voxels", voxels(s)},
                                 {"smooth_ms", smooth},
@@ -282,7 +282,7 @@ int main(int argc, char** argv) {
         }
         report["large_sets"] = sets;
         // The liver of the big map beside ITK (once each: the crops are large).
-        for (const cv::Segment* s : organTen)
+        for (const clearview::Segment* s : organTen)
             if (s->name == "liver") {
                 std::cerr << "  512x512x600: liver beside ITK\n";
                 report["large_compare"] =

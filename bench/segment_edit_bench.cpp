@@ -21,15 +21,15 @@
 #include <nlohmann/json.hpp>
 
 #include "BenchVolume.h"
-#include "io/data/Parallel.h"
+#include "core/Parallel.h"
 #include "segmentation/EditHistory.h"
 #include "segmentation/SegmentEditing.h"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using cv::bench::median;
-namespace seg = cv::seg;
+using clearview::bench::median;
+namespace seg = clearview::seg;
 
 double timeMs(const std::function<void()>& f) {
     const auto t0 = Clock::now();
@@ -50,12 +50,12 @@ int main(int argc, char** argv) {
     const std::string out = argc > 1 ? argv[1] : "";
     nlohmann::ordered_json r;
     const auto t0 = Clock::now();
-    const cv::Volume ct = cv::bench::makeTallVolume(CLEARVIEW_SHARED_DATA, 600);
-    const cv::Grid& g = ct.grid;
+    const clearview::Volume ct = clearview::bench::makeTallVolume(CLEARVIEW_SHARED_DATA, 600);
+    const clearview::Grid& g = ct.grid;
     r["grid"] = {g.dims[0], g.dims[1], g.dims[2]};
     r["spacing_mm"] = {g.spacing.x, g.spacing.y, g.spacing.z};
     r["voxels"] = g.voxelCount();
-    r["threads"] = cv::workerThreads();
+    r["threads"] = clearview::workerThreads();
     r["volume_made_ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
     // Threshold preview: the slider's ranges one after another, into one mask.
@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
     seg::EditHistory history;
     seg::BitMask mask = grown;
     auto maskOf = [&](int) -> seg::BitMask& { return mask; };
-    const cv::Vec3 from = g.indexToLps({120, 256, 300}), to = g.indexToLps({400, 256, 300});
+    const clearview::Vec3 from = g.indexToLps({120, 256, 300}), to = g.indexToLps({400, 256, 300});
     seg::BitMask before = mask;
     const double strokeMs = timeMs([&] {
         for (int d = 0; d < 40; ++d)
@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
     r["margin_2mm_ms"] = median(repeat(3, [&](int) { (void)seg::margin(grown, 2); }));
     r["margin_minus_2mm_ms"] = median(repeat(3, [&](int) { (void)seg::margin(grown, -2); }));
     r["fill_holes_ms"] = median(repeat(3, [&](int) { (void)seg::fillHoles(grown); }));
-    const cv::Vec3 c = g.centerLps(), n = g.direction.column(1), u = g.direction.column(0),
+    const clearview::Vec3 c = g.centerLps(), n = g.direction.column(1), u = g.direction.column(0),
                    w = g.direction.column(2);
     const seg::ScissorsShape cut{
         {c - u * 60 - w * 80, c + u * 60 - w * 80, c + u * 10 + w * 90}, n, std::nullopt};

@@ -34,11 +34,11 @@ int main(int argc, char** argv) {
     const std::string data = argc > 2 ? argv[2] : CLEARVIEW_SHARED_DATA;
     nlohmann::ordered_json frames = nlohmann::ordered_json::array();
     try {
-        const cv::Volume ge = cv::bench::loadGeHead(data);
-        const cv::Volume cube = cv::bench::makeCube512(data);
+        const clearview::Volume ge = clearview::bench::loadGeHead(data);
+        const clearview::Volume cube = clearview::bench::makeCube512(data);
         std::printf("%-18s %-10s %6s %12s\n", "volume", "size", "isos", "VTK frame ms");
         for (const auto& [name, v] :
-             {std::pair<const char*, const cv::Volume*>{"512^3", &cube}, {"ge-head", &ge}}) {
+             {std::pair<const char*, const clearview::Volume*>{"512^3", &cube}, {"ge-head", &ge}}) {
             vtkNew<vtkImageData> image;
             image->SetDimensions(v->grid.dims[0], v->grid.dims[1], v->grid.dims[2]);
             image->SetSpacing(v->grid.spacing.x, v->grid.spacing.y, v->grid.spacing.z);
@@ -87,13 +87,13 @@ int main(int argc, char** argv) {
                     // orbit about the patient's long axis; so both cast the same rays.
                     vtkCamera* cam = renderer->GetActiveCamera();
                     // Named copies: a lambda may not capture the loops' structured bindings.
-                    const cv::Grid& grid = v->grid;
+                    const clearview::Grid& grid = v->grid;
                     const int width = w, height = h;
                     auto place = [&](double azimuthDeg) {
-                        cv::render::CameraSettings settings;
+                        clearview::render::CameraSettings settings;
                         settings.azimuthDeg = azimuthDeg;
-                        const cv::render::CameraFrame c =
-                            cv::render::makeCamera(settings, grid, width, height);
+                        const clearview::render::CameraFrame c =
+                            clearview::render::makeCamera(settings, grid, width, height);
                         cam->SetPosition(c.eye.x, c.eye.y, c.eye.z);
                         cam->SetFocalPoint(c.target.x, c.target.y, c.target.z);
                         cam->SetViewUp(c.up.x, c.up.y, c.up.z);
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
                                             std::chrono::steady_clock::now() - t0)
                                             .count());
                     }
-                    const double ms = cv::bench::median(times);
+                    const double ms = clearview::bench::median(times);
                     std::printf("%-18s %4dx%-5d %6d %12.1f\n", name, w, h, isos, ms);
                     frames.push_back({{"volume", name},
                                       {"width", w},

@@ -1,6 +1,6 @@
 # cv_embed(out function base files [header]): a custom command that writes `out`, a C++ file
-# embedding `files` (paths relative to `base`) as the cv::embedded::Table returned by
-# cv::embedded::<function>() (cmake/EmbedFiles.cmake). `header` declares that function
+# embedding `files` (paths relative to `base`) as the clearview::embedded::Table returned by
+# clearview::embedded::<function>() (cmake/EmbedFiles.cmake). `header` declares that function
 # (default render/Embedded.h).
 function(cv_embed out function base files)
     set(header render/Embedded.h)

@@ -1,8 +1,8 @@
-# cv_data: our own plain data types (Volume, LabelMap, Grid, errors) with no third-party include.
-add_library(cv_data STATIC data/AtomicFile.cpp data/BlockAverage.cpp data/BoundedFile.cpp data/FreshMemory.cpp
+# cv_core: our own plain data types (Volume, LabelMap, Grid, errors) with no third-party include.
+add_library(cv_core STATIC data/AtomicFile.cpp data/BlockAverage.cpp data/BoundedFile.cpp data/FreshMemory.cpp
             data/MeshTopology.cpp)
-target_include_directories(cv_data PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(cv_data PRIVATE cv_warnings)
+target_include_directories(cv_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(cv_core PRIVATE cv_warnings)
 
 # cv_io: readers on top of ITK (DICOM via GDCM, NIfTI, NRRD, MetaImage: each reader chosen by
 # name in VolumeReaders.cpp, no format probing), DCMTK, and VTK for surfaces only (iso-surfaces,
@@ -17,7 +17,7 @@ find_package(ZLIB REQUIRED)
 add_library(cv_io STATIC VolumeReaders.cpp ItkGrid.cpp NrrdReader.cpp MeshReader.cpp VoxelData.cpp ImageHeaders.cpp LabelValues.cpp MeshFormats.cpp SliceGeometry.cpp SecondaryCapture.cpp
             SurfaceExport.cpp DicomSeg.cpp DicomHeaders.cpp SlicerSegments.cpp DicomScan.cpp LibraryLogs.cpp
             DicomProbe.cpp DicomSeries.cpp DicomVerify.cpp DicomSegWriter.cpp)
-target_link_libraries(cv_io PUBLIC cv_data PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod
+target_link_libraries(cv_io PUBLIC cv_core PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod
                       DCMTK::dcmjpeg DCMTK::dcmjpls
                       VTK::CommonCore VTK::CommonDataModel VTK::FiltersCore VTK::IOGeometry)
 find_package(GDCM REQUIRED)
@@ -33,5 +33,5 @@ find_package(CURL REQUIRED)
 find_package(Threads REQUIRED)
 add_library(cv_net STATIC net/Archive.cpp net/DicomNode.cpp net/DicomArchive.cpp net/StudyStore.cpp
             net/DicomWebArchive.cpp net/Multipart.cpp)
-target_link_libraries(cv_net PUBLIC cv_data PRIVATE cv_io cv_warnings DCMTK::dcmnet DCMTK::dcmdata
+target_link_libraries(cv_net PUBLIC cv_core PRIVATE cv_io cv_warnings DCMTK::dcmnet DCMTK::dcmdata
                       SQLite::SQLite3 Threads::Threads CURL::libcurl nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -13,7 +13,7 @@
 
 #include "io/DicomProbe.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 // What went wrong with a file, in words, without its name: "not DICOM", "cannot be read: permission
 // denied", "damaged DICOM file (...)".
@@ -53,4 +53,4 @@ inline OFCondition loadDicomFile(DcmFileFormat& file, const std::string& path,
     return loadProbedDicomFile(file, path, maxReadLength, mode);
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

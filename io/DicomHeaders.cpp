@@ -15,9 +15,9 @@
 
 #include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -360,4 +360,4 @@ std::optional<SlicePlacement> readPlacement(const std::string& file) {
     return readPlacementTags(file).placement;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

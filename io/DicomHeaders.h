@@ -15,7 +15,7 @@
 
 class DcmDataset;
 
-namespace cv::io {
+namespace clearview::io {
 
 // The most one file's decoded pixels may take when the caller names no limit: twice the default
 // volume budget of 2 GB (io/VoxelData.h: a read holds at most twice the budget at once).
@@ -66,4 +66,4 @@ std::optional<SlicePlacement> readPlacement(const std::string& file);
 // The transfer syntax's name when `file` is a DICOM file with pixel data, else empty.
 std::string dicomTransferSyntax(const std::string& file);
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -12,7 +12,7 @@
 
 #include <zlib.h>
 
-namespace cv::io {
+namespace clearview::io {
 
 std::string openFailure(const std::string& path, int error) {
     switch (error) {
@@ -492,4 +492,4 @@ DicomProbe probeDicomFile(const std::string& path) {
     return out;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

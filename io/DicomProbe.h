@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <string>
 
-namespace cv::io {
+namespace clearview::io {
 
 struct DicomProbe {
     enum class Kind {
@@ -33,4 +33,4 @@ DicomProbe probeDicomFile(const std::string& path);
 // path is 4200 characters long, more than this system opens (4095)", ...
 std::string openFailure(const std::string& path, int error);
 
-}  // namespace cv::io
+}  // namespace clearview::io

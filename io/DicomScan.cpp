@@ -19,9 +19,9 @@
 #include "io/DicomFile.h"
 #include "io/DicomProbe.h"
 #include "io/LibraryLogs.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace fs = std::filesystem;
 
@@ -393,4 +393,4 @@ FolderScan scanDicomFolder(const std::string& folder, const std::function<bool(d
     return scan;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

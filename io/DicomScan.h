@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace cv::io {
+namespace clearview::io {
 
 struct SeriesEntry {
     std::string uid;
@@ -64,8 +64,8 @@ struct FolderScan {
 };
 
 // Throws InputError if the folder is missing. Progress: called with the fraction of files read;
-// returning false cancels (cv::Cancelled).
+// returning false cancels (clearview::Cancelled).
 FolderScan scanDicomFolder(const std::string& folder,
                            const std::function<bool(double)>& progress = {});
 
-}  // namespace cv::io
+}  // namespace clearview::io

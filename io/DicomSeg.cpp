@@ -21,9 +21,9 @@
 #include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
 #include "io/VoxelData.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -427,4 +427,4 @@ LabelMap readSegmentation(DcmDataset& dataset, const std::string& path, std::siz
 
 }  // namespace
 
-}  // namespace cv::io
+}  // namespace clearview::io

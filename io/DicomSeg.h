@@ -9,11 +9,11 @@
 #include <string>
 
 #include "io/DicomHeaders.h"
-#include "io/data/LabelMap.h"
+#include "core/LabelMap.h"
 
 class DcmDataset;
 
-namespace cv::io {
+namespace clearview::io {
 
 // Whether `path` is a DICOM file whose SOP class is a Segmentation Storage, binary/fractional or
 // label map (reads the meta header only).
@@ -36,4 +36,4 @@ LabelMap readDicomSegmentation(DcmDataset& dataset, const std::string& path,
 // DICOM's CIELab (each of L*, a*, b* scaled to 0..65535; D65) as 8-bit sRGB.
 std::array<uint8_t, 3> dicomLabToRgb(uint16_t L, uint16_t a, uint16_t b);
 
-}  // namespace cv::io
+}  // namespace clearview::io

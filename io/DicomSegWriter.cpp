@@ -20,10 +20,10 @@
 
 #include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
-#include "io/data/AtomicFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -338,4 +338,4 @@ std::string writeDicomSegmentation(const std::string& path, const LabelMap& map,
     return notice;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

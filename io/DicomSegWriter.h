@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/LabelMap.h"
+#include "core/LabelMap.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 // A coded concept: scheme ("SCT", "DCM"), code value, meaning.
 struct CodedConcept {
@@ -52,4 +52,4 @@ std::string writeDicomSegmentation(const std::string& path, const LabelMap& map,
                                    const std::vector<std::string>& sourceFiles,
                                    const SegDescription& description, bool overwrite);
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -24,12 +24,12 @@
 #include "io/LibraryLogs.h"
 #include "io/SliceGeometry.h"
 #include "io/VoxelData.h"
-#include "io/data/BlockAverage.h"
-#include "io/data/Error.h"
-#include "io/data/FreshMemory.h"
-#include "io/data/Volume.h"
+#include "core/BlockAverage.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
+#include "core/Volume.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -472,4 +472,4 @@ Volume readSeries(const std::string& folder, const std::string& selector, const 
 
 }  // namespace
 
-}  // namespace cv::io
+}  // namespace clearview::io

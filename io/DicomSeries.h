@@ -14,11 +14,11 @@
 
 #include "io/DicomHeaders.h"
 #include "io/DicomScan.h"
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::io {
+namespace clearview::io {
 
-// Called with the fraction done (0..1); returning false cancels (cv::Cancelled is thrown).
+// Called with the fraction done (0..1); returning false cancels (clearview::Cancelled is thrown).
 using Progress = std::function<bool(double fraction)>;
 
 // Every DICOM image series under `folder` (io/DicomScan.h), in a stable order. Throws InputError if
@@ -32,7 +32,7 @@ std::vector<SeriesEntry> listDicomSeries(const std::string& folder);
 std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::string& selector,
                          std::string& choice);
 
-// The reduction a series' grid needs (voxels averaged along i, j, k: io/data/BlockAverage.h), asked
+// The reduction a series' grid needs (voxels averaged along i, j, k: core/BlockAverage.h), asked
 // once the grid is known from the headers and before any pixel is decoded; {1, 1, 1} for none.
 using ReductionPlan = std::function<std::array<int, 3>(const Grid& full)>;
 
@@ -50,4 +50,4 @@ Volume readDicomSeries(const std::string& folder, const std::string& selector,
                        std::size_t budgetBytes = 0, const ReductionPlan& reduce = {},
                        bool fillGaps = false);
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -21,9 +21,9 @@
 #include "io/DicomFile.h"
 #include "io/DicomHeaders.h"
 #include "io/LibraryLogs.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -376,4 +376,4 @@ InstanceHeader verifyDicomInstance(const std::string& path, const InstanceName& 
     return h;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -15,7 +15,7 @@
 
 #include "io/DicomProbe.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 // What files an instance in the study store, as its header says (empty where it says nothing).
 struct InstanceHeader {
@@ -45,4 +45,4 @@ using InstanceName = std::function<std::string(const InstanceHeader&)>;
 // frame that does not decode) with `name` naming the file.
 InstanceHeader verifyDicomInstance(const std::string& path, const InstanceName& name);
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -9,10 +9,10 @@
 #include <map>
 #include <sstream>
 
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -1039,4 +1039,4 @@ VoxelData vtiVoxelData(const VtiHeader& h, const std::string& path, std::uint64_
     return d;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

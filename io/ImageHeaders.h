@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "io/VoxelData.h"
-#include "io/data/Math.h"
+#include "core/Math.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 // ---- Orientation ---------------------------------------------------------------------------
 
@@ -108,4 +108,4 @@ VoxelData vtiVoxelData(const VtiHeader& h, const std::string& path, std::uint64_
 // header and its data as two encodings). Throws InputError naming `path` for other characters.
 std::string decodeBase64(const char* text, std::size_t n, const std::string& path);
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -3,9 +3,9 @@
 #include <cmath>
 
 #include "io/VolumeReaders.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 void validateGrid(const Grid& g, const std::string& path) {
     for (int a = 0; a < 3; ++a) {
@@ -28,4 +28,4 @@ void validateGrid(const Grid& g, const std::string& path) {
                          std::to_string(kMaxVoxels) + ")");
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

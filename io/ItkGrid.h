@@ -4,9 +4,9 @@
 
 #include <string>
 
-#include "io/data/Grid.h"
+#include "core/Grid.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 // Dimensions, spacing, origin and direction (index -> LPS, as ITK defines them).
 template <typename ImagePointer>
@@ -28,4 +28,4 @@ Grid gridOf(const ImagePointer& img) {
 // number, an origin that is not finite, an orientation that is no rotation, more than kMaxVoxels.
 void validateGrid(const Grid& g, const std::string& path);
 
-}  // namespace cv::io
+}  // namespace clearview::io

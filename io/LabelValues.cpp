@@ -6,9 +6,9 @@
 #include <cstdlib>
 
 #include "io/VoxelData.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -228,4 +228,4 @@ std::map<int, std::string> parseLabelNames(const std::string& text, const std::s
     return names;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -14,7 +14,7 @@
 #include <unordered_set>
 #include <vector>
 
-namespace cv::io {
+namespace clearview::io {
 
 // The largest number of different label values a label map may hold before it is taken for an
 // image: TotalSegmentator names 117 structures, the largest atlases some hundreds.
@@ -77,4 +77,4 @@ bool validUtf8(const std::string& s);
 // `s` with every ill-formed UTF-8 sequence and control character replaced by '?'.
 std::string sanitizedUtf8(const std::string& s);
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -3,7 +3,7 @@
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/oflog/oflog.h>
 
-namespace cv::io {
+namespace clearview::io {
 
 void quietDcmtk() {
     static const bool once = [] {
@@ -13,4 +13,4 @@ void quietDcmtk() {
     (void)once;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

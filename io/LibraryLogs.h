@@ -3,9 +3,9 @@
 // reaches those libraries calls one of these first.
 #pragma once
 
-namespace cv::io {
+namespace clearview::io {
 
 void quietDcmtk();      // DCMTK's logger: fatal messages only
 void quietLibraries();  // DCMTK, GDCM and ITK (io/VolumeReaders.cpp, which links all three)
 
-}  // namespace cv::io
+}  // namespace clearview::io

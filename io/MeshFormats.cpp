@@ -8,9 +8,9 @@
 #include <cstring>
 #include <unordered_map>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -671,4 +671,4 @@ PolygonMesh parsePly(const std::string& b, const std::string& path) {
     return m;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Math.h"
+#include "core/Math.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 // Polygons over vertices, as stored: polygon p has the indices
 // indices[offsets[p] .. offsets[p + 1]), each a valid vertex index.
@@ -40,4 +40,4 @@ PolygonMesh parseObj(const std::string& bytes, const std::string& path);
 // property vertex_indices (or vertex_index); other elements and properties are skipped.
 PolygonMesh parsePly(const std::string& bytes, const std::string& path);
 
-}  // namespace cv::io
+}  // namespace clearview::io

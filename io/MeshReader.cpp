@@ -16,10 +16,10 @@
 
 #include "io/MeshFormats.h"
 #include "io/VoxelData.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -107,4 +107,4 @@ Mesh readMesh(const std::string& path) {
     return readingFile(path, [&] { return readMeshFile(path); });
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -12,11 +12,11 @@
 
 #include "io/ImageHeaders.h"
 #include "io/LabelValues.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
-#include "io/data/FreshMemory.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace fs = std::filesystem;
 
@@ -524,4 +524,4 @@ NrrdLabelLayers readNrrdLabelLayers(const std::string& path, std::size_t budgetB
     return readingFile(path, [&] { return readNrrdLayers(path, budgetBytes, progress); });
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "io/VoxelData.h"
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 struct NrrdHeader {
     std::array<int, 3> sizes{0, 0, 0};  // the three space axes
@@ -78,4 +78,4 @@ struct NrrdLabelLayers {
 NrrdLabelLayers readNrrdLabelLayers(const std::string& path, std::size_t budgetBytes = 0,
                                     const std::function<bool(double)>& progress = {});
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -11,10 +11,10 @@
 #include <filesystem>
 
 #include "io/DicomFile.h"
-#include "io/data/AtomicFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -141,4 +141,4 @@ std::string writeSecondaryCapture(const std::string& path, const CaptureImage& i
     return notice;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace cv::io {
+namespace clearview::io {
 
 struct CaptureImage {
     int width = 0, height = 0;
@@ -39,4 +39,4 @@ std::string writeSecondaryCapture(const std::string& path, const CaptureImage& i
                                   const std::string& sourceFile,
                                   const CaptureDescription& description, bool overwrite);
 
-}  // namespace cv::io
+}  // namespace clearview::io

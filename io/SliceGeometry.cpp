@@ -5,11 +5,11 @@
 #include <numeric>
 #include <sstream>
 
-#include "io/data/Error.h"
-#include "io/data/NoData.h"
-#include "io/data/Volume.h"
+#include "core/Error.h"
+#include "core/NoData.h"
+#include "core/Volume.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -465,4 +465,4 @@ Volume resampleSlices(const std::vector<SlicePlacement>& s, const std::vector<in
     return v;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 struct SlicePlacement {
     Vec3 position;      // ImagePositionPatient: LPS mm of pixel (0, 0)'s centre
@@ -78,4 +78,4 @@ Volume resampleSlices(const std::vector<SlicePlacement>& sorted, const std::vect
                       std::size_t maxVoxels = std::size_t(1) << 31,
                       const std::vector<SliceGap>& gaps = {});
 
-}  // namespace cv::io
+}  // namespace clearview::io

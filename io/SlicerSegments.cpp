@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "io/LabelValues.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace {
 
@@ -246,4 +246,4 @@ LabelMap slicerLayeredMap(NrrdLabelLayers&& in, const std::string& path) {
     return m;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "io/NrrdReader.h"
-#include "io/data/LabelMap.h"
+#include "core/LabelMap.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 struct SlicerSegment {
     std::string name;
@@ -42,4 +42,4 @@ void applySlicerSegments(LabelMap& map, const std::map<std::string, std::string>
 // sharing a voxel in different layers stay separate. Throws InputError naming `path`.
 LabelMap slicerLayeredMap(NrrdLabelLayers&& layers, const std::string& path);
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -13,11 +13,11 @@
 
 #include <filesystem>
 
-#include "io/data/AtomicFile.h"
-#include "io/data/Error.h"
-#include "io/data/Volume.h"
+#include "core/AtomicFile.h"
+#include "core/Error.h"
+#include "core/Volume.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 std::size_t writeSurfaceStl(const std::string& path, const Volume& indicator, bool overwrite) {
     namespace fs = std::filesystem;
@@ -70,4 +70,4 @@ std::size_t writeSurfaceStl(const std::string& path, const Volume& indicator, bo
     return std::size_t(out->GetNumberOfPolys());
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -4,13 +4,13 @@
 
 #include <string>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 // `indicator`: int16 0..32767 for 0..1 on its grid in LPS. Returns the number of triangles.
 // Throws OutputError when writing fails (or the file exists and !overwrite), InputError when the
 // indicator holds no surface.
 std::size_t writeSurfaceStl(const std::string& path, const Volume& indicator, bool overwrite);
 
-}  // namespace cv::io
+}  // namespace clearview::io

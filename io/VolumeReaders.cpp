@@ -34,11 +34,11 @@
 #include "io/SliceGeometry.h"
 #include "io/SlicerSegments.h"
 #include "io/VoxelData.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
-#include "io/data/FreshMemory.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 namespace fs = std::filesystem;
 using ImageType = itk::Image<int16_t, 3>;
@@ -557,4 +557,4 @@ void applyLabelNames(LabelMap& labels, const std::string& tsvPath) {
         labels.warnings.push_back(tsvPath + " names none of the labels present in the map");
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -1,6 +1,6 @@
-// Reading CT studies and label maps into our own types (io/data). ITK (DICOM through GDCM, NIfTI,
+// Reading CT studies and label maps into our own types (core). ITK (DICOM through GDCM, NIfTI,
 // NRRD, MetaImage), DCMTK (DICOM metadata) and VTK (.vti) stay behind this header; every failure
-// comes out as cv::InputError naming the file and the problem.
+// comes out as clearview::InputError naming the file and the problem.
 #pragma once
 
 #include <functional>
@@ -9,18 +9,18 @@
 
 #include "io/DicomScan.h"
 #include "io/DicomSeries.h"
-#include "io/data/LabelMap.h"
-#include "io/data/Volume.h"
+#include "core/LabelMap.h"
+#include "core/Volume.h"
 
-namespace cv::io {
+namespace clearview::io {
 
-// Called with the fraction done (0..1); returning false cancels (cv::Cancelled is thrown).
+// Called with the fraction done (0..1); returning false cancels (clearview::Cancelled is thrown).
 using Progress = std::function<bool(double fraction)>;
 
 // DICOM series (listDicomSeries, chooseSeries, readDicomSeries): io/DicomSeries.h.
 
 // NIfTI (.nii, .nii.gz), NRRD (.nrrd, .nhdr), MetaImage (.mha, .mhd) or VTK XML image (.vti);
-// a single DICOM file. Only regular files are read (io/data/BoundedFile.h); the header is checked
+// a single DICOM file. Only regular files are read (core/BoundedFile.h); the header is checked
 // by our own parser (io/ImageHeaders.h) and the image's size against twice the volume budget
 // (`budgetBytes`, 0 for the default: io/VoxelData.h) before anything is allocated; the voxels are
 // decoded by io/VoxelData.h (never zero-filled: data that end early are refused, compressed data
@@ -50,4 +50,4 @@ void applyLabelNames(LabelMap& labels, const std::string& tsvPath);
 // The largest volume we accept, in voxels, checked from headers before anything is allocated.
 constexpr std::size_t kMaxVoxels = std::size_t(1) << 31;
 
-}  // namespace cv::io
+}  // namespace clearview::io

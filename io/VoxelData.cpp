@@ -10,11 +10,11 @@
 #include <cstring>
 #include <optional>
 
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
-#include "io/data/Volume.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
+#include "core/Volume.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 int bytesOf(VoxelType t) {
     switch (t) {
@@ -669,4 +669,4 @@ std::string Int16Converter::finish(const std::string& path,
            " beyond the 16-bit range (" + range + ") clipped to -32768..32767";
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 enum class VoxelType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float32, Float64 };
 int bytesOf(VoxelType t);
@@ -92,7 +92,7 @@ inline constexpr std::uint64_t kCheckedInflateBytes = std::uint64_t(32) << 20;
 
 // Decodes every value in order (layer fastest, then i, j, k), calling sink(values, n, first) with
 // chunks of values as doubles (the scaling applied), `first` the index of values[0]. progress
-// (0..1) may cancel (cv::Cancelled). Throws InputError naming `path` for data that ends early, is
+// (0..1) may cancel (clearview::Cancelled). Throws InputError naming `path` for data that ends early, is
 // damaged, or a part that cannot be read.
 using VoxelSink = std::function<void(const double* values, std::size_t n, std::size_t first)>;
 void decodeVoxels(const VoxelData& data, const std::string& path, const VoxelSink& sink,
@@ -137,4 +137,4 @@ auto readingFile(const std::string& path, Read&& read) -> decltype(read()) {
     }
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

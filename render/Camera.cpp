@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace cv::render {
+namespace clearview::render {
 
 namespace {
 
@@ -127,4 +127,4 @@ double CameraFrame::mmPerPixelAt(Vec3 lps, int h) const {
     return 2 * dot(lps - eye, forward) * tanHalfY / std::max(h, 1);
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

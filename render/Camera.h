@@ -4,10 +4,10 @@
 
 #include <optional>
 
-#include "io/data/Grid.h"
+#include "core/Grid.h"
 #include "render/ViewSettings.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 struct CameraFrame {
     Vec3 eye;      // LPS mm
@@ -36,4 +36,4 @@ CameraFrame makeCamera(const CameraSettings& settings, const Grid& grid, int wid
 Vec3 lightPosition(const CameraFrame& camera, double azimuthDeg, double elevationDeg,
                    Vec3 offsetMm);
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -1,6 +1,6 @@
 #include "render/Clipping.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 std::vector<ClipPlane> activeClipPlanes(const ViewSettings& s, const CameraFrame& camera) {
     std::vector<ClipPlane> planes;
@@ -24,4 +24,4 @@ bool insideCut(const ViewSettings& s, const CameraFrame& camera, Vec3 p) {
     return true;
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

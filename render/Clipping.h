@@ -7,7 +7,7 @@
 #include "render/Camera.h"
 #include "render/ViewSettings.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 // The settings' clip planes and, with clipAtHotspot and a focus point, the hotspot's plane: the
 // one through the focus point facing the eye, keeping what lies beyond it along the view.
@@ -19,4 +19,4 @@ std::vector<ClipPlane> activeClipPlanes(const ViewSettings& settings, const Came
 // Whether the point (LPS mm) is kept by the crop box and by every plane of activeClipPlanes.
 bool insideCut(const ViewSettings& settings, const CameraFrame& camera, Vec3 lps);
 
-}  // namespace cv::render
+}  // namespace clearview::render

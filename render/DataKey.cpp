@@ -1,6 +1,6 @@
 #include "render/DataKey.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 std::string DataKey::text() const {
     switch (kind) {
@@ -20,4 +20,4 @@ std::string DataKey::text() const {
     return "";
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace cv::render {
+namespace clearview::render {
 
 struct DataKey {
     enum class Kind { Ct, Segment, Mesh, MeshField };
@@ -31,4 +31,4 @@ struct DataKey {
     std::string text() const;
 };
 
-}  // namespace cv::render
+}  // namespace clearview::render

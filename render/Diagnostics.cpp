@@ -2,7 +2,7 @@
 
 #include <atomic>
 
-namespace cv::render {
+namespace clearview::render {
 
 namespace {
 
@@ -19,4 +19,4 @@ void diagnostic(std::string_view message) {
         s(message);
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -6,7 +6,7 @@
 
 #include <string_view>
 
-namespace cv::render {
+namespace clearview::render {
 
 using DiagnosticSink = void (*)(std::string_view message);
 
@@ -16,4 +16,4 @@ void setDiagnosticSink(DiagnosticSink sink);
 // Hands `message` (one line, no newline) to the sink.
 void diagnostic(std::string_view message);
 
-}  // namespace cv::render
+}  // namespace clearview::render

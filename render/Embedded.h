@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <string_view>
 
-namespace cv::embedded {
+namespace clearview::embedded {
 
 struct File {
     const char* path;
@@ -28,4 +28,4 @@ struct Table {
 const Table& shaders();    // shaders/**.{vert,frag,comp,glsl}
 const Table& resources();  // resources/luts/*.png and other small resources
 
-}  // namespace cv::embedded
+}  // namespace clearview::embedded

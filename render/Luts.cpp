@@ -1,10 +1,10 @@
 #include "render/Luts.h"
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/Embedded.h"
 #include "render/PngImage.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 namespace {
 
@@ -29,4 +29,4 @@ const Luts& defaultLuts() {
     return luts;
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -6,7 +6,7 @@
 #include <array>
 #include <cstdint>
 
-namespace cv::render {
+namespace clearview::render {
 
 // A 256-entry RGB table over [0,1], looked up with linear interpolation between entries (the
 // GPU's linear filtering of the 256x1 texture, render/passes/Passes.h uploadLut).
@@ -29,7 +29,7 @@ struct Luts {
     Lut bone;
 };
 
-// Decodes the embedded resources/luts/{skin,bone}.png. Throws cv::Error if they are malformed.
+// Decodes the embedded resources/luts/{skin,bone}.png. Throws clearview::Error if they are malformed.
 const Luts& defaultLuts();
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -3,10 +3,10 @@
 #include <cmath>
 #include <string>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/gl/GlState.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 OffscreenTarget::OffscreenTarget(int width, int height) : width_(width), height_(height) {
     GLint maxSize = 0;
@@ -53,4 +53,4 @@ RgbaImage OffscreenTarget::read() const {
     return img;
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

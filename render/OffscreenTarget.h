@@ -4,7 +4,7 @@
 #include "render/PngImage.h"
 #include "render/gl/GlObjects.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 class OffscreenTarget {
   public:
@@ -20,4 +20,4 @@ class OffscreenTarget {
     gl::Framebuffer fbo_;
 };
 
-}  // namespace cv::render
+}  // namespace clearview::render

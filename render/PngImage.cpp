@@ -4,9 +4,9 @@
 
 #include <cstring>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 RgbaImage decodePng(const unsigned char* data, std::size_t size, const std::string& what) {
     png_image img;
@@ -27,4 +27,4 @@ RgbaImage decodePng(const unsigned char* data, std::size_t size, const std::stri
     return out;
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

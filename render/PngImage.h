@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace cv::render {
+namespace clearview::render {
 
 struct RgbaImage {
     int width = 0, height = 0;
@@ -17,7 +17,7 @@ struct RgbaImage {
     uint8_t* at(int x, int y) { return &pixels[(std::size_t(y) * width + x) * 4]; }
 };
 
-// PNG data in memory. Throws cv::InputError naming `what` when it is not a readable PNG.
+// PNG data in memory. Throws clearview::InputError naming `what` when it is not a readable PNG.
 RgbaImage decodePng(const unsigned char* data, std::size_t size, const std::string& what);
 
-}  // namespace cv::render
+}  // namespace clearview::render

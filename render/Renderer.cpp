@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/ScreenScale.h"
 #include "render/Stages.h"
@@ -17,7 +17,7 @@
 #include "render/gl/ShaderConstants.h"
 #include "render/passes/Passes.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 namespace {
 
@@ -176,7 +176,7 @@ struct Renderer::Impl {
     // width x height image the targets hold.
     std::optional<std::array<int, 4>> region;
 
-    std::vector<NoDataSlab> noData;  // the volume's (io/data/NoData.h)
+    std::vector<NoDataSlab> noData;  // the volume's (core/NoData.h)
 
     LayerPlan planFor(const ViewSettings& s) const {
         LayerPlan plan = planLayers(
@@ -695,4 +695,4 @@ SetupTimings Renderer::setupTimings() const {
     return impl_->setup;
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

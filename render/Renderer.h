@@ -10,8 +10,8 @@
 #include <memory>
 #include <optional>
 
-#include "io/data/Mesh.h"
-#include "io/data/Volume.h"
+#include "core/Mesh.h"
+#include "core/Volume.h"
 #include "render/Camera.h"
 #include "render/DataKey.h"
 #include "render/Luts.h"
@@ -19,7 +19,7 @@
 #include "render/TransferFunction.h"
 #include "render/ViewSettings.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 // How many times each pass has run since construction (tests count them).
 struct PassCounts {
@@ -164,4 +164,4 @@ class Renderer {
     std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -4,9 +4,9 @@
 
 #include <chrono>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 namespace {
 
@@ -146,4 +146,4 @@ Renderer& RendererStartup::renderer() {
     return *renderer_;
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

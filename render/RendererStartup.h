@@ -18,7 +18,7 @@
 #include "render/Renderer.h"
 #include "render/gl/HeadlessContext.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 class RendererStartup {
   public:
@@ -75,4 +75,4 @@ class RendererStartup {
     std::thread worker_;
 };
 
-}  // namespace cv::render
+}  // namespace clearview::render

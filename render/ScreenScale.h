@@ -5,7 +5,7 @@
 
 #include <algorithm>
 
-namespace cv::render {
+namespace clearview::render {
 
 constexpr int kReferenceRows = 600;
 
@@ -27,4 +27,4 @@ inline double borderWidthPx(int rows) {
     return std::max(1.0, 2.0 * rows / kReferenceRows);
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

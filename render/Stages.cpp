@@ -3,7 +3,7 @@
 #include <array>
 #include <stdexcept>
 
-namespace cv::render {
+namespace clearview::render {
 
 namespace {
 
@@ -129,4 +129,4 @@ unsigned invalidatedStages(const ViewSettings& a, const ViewSettings& b) {
     return stages;
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -3,14 +3,14 @@
 // Camera, viewport and layer definitions -> extraction (and everything after it); shaders,
 // colours, light, importance, distance scale -> shading (and compositing); hotspot, radius,
 // weight, border, background -> compositing alone. The app's settings schema
-// (app/common/SettingsRanges.h) names each of its rows' field here.
+// (app/common/SettingsSchema.h) names each of its rows' field here.
 #pragma once
 
 #include <span>
 
 #include "render/ViewSettings.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 enum Stage : unsigned {
     kStageNone = 0,
@@ -89,4 +89,4 @@ unsigned stagesOf(ViewField field);
 // The stages that must re-run when the settings change from `before` to `after`.
 unsigned invalidatedStages(const ViewSettings& before, const ViewSettings& after);
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-namespace cv::render {
+namespace clearview::render {
 
 std::array<float, 4> TransferFunction::at(double hu) const {
     if (points.empty())
@@ -34,4 +34,4 @@ std::vector<float> TransferFunction::table() const {
     return t;
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

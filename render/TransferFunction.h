@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace cv::render {
+namespace clearview::render {
 
 struct TransferPoint {
     double hu = 0;
@@ -30,4 +30,4 @@ struct TransferFunction {
     bool operator==(const TransferFunction&) const = default;
 };
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -2,7 +2,7 @@
 
 #include <array>
 
-namespace cv::render {
+namespace clearview::render {
 
 DataKey Layer::key() const {
     switch (source) {
@@ -150,4 +150,4 @@ bool parseView(const std::string& s, ViewDirection& out) {
     return parseEnum(s, out);
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

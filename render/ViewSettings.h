@@ -10,10 +10,10 @@
 #include <string_view>
 #include <vector>
 
-#include "io/data/Math.h"
+#include "core/Math.h"
 #include "render/DataKey.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 enum class LayerRole { Context, Focus };
 // Where a layer's surface comes from: an iso-surface of the CT, the smooth 0.5 surface of a
@@ -206,4 +206,4 @@ bool parseView(const std::string& s, ViewDirection& out);
 bool parseHotspotShape(const std::string& s, HotspotShape& out);
 const char* toString(DebugView d);
 
-}  // namespace cv::render
+}  // namespace clearview::render

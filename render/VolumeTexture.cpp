@@ -11,12 +11,12 @@
 #include <thread>
 #include <vector>
 
-#include "io/data/Error.h"
-#include "io/data/FreshMemory.h"
-#include "io/data/Parallel.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
+#include "core/Parallel.h"
 #include "render/gl/GlState.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 namespace {
 
@@ -44,7 +44,7 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
     // each brick's window along x; then along z.
     // Fresh memory of tens of MB, huge pages advised: page by page, first touching it cost more
     // than the maxima themselves (a repeated call on 512x512x600 voxels: 87 ms, and 33 ms so).
-    std::vector<int16_t> alongY = io::freshVector<int16_t>(bx * by * std::size_t(d[2]), -32768);
+    std::vector<int16_t> alongY = freshVector<int16_t>(bx * by * std::size_t(d[2]), -32768);
     auto slices = [&](int kBegin, int kEnd) {
         std::vector<int16_t> rowMax(static_cast<std::size_t>(d[0]));
         for (int k = kBegin; k < kEnd; ++k)
@@ -68,7 +68,7 @@ std::vector<float> brickMaxima(const Volume& v, int brick, double scale,
     // voxel is far less work than the filters' voxels, which threadsFor() weighs).
     const int parts = int(std::clamp<std::size_t>(v.voxels.size() >> 24, 1, workerThreads()));
     parallelRanges(d[2], parts, [&](int k0, int k1, int) { slices(k0, k1); });
-    std::vector<float> out = io::freshVector<float>(bx * by * bz);
+    std::vector<float> out = freshVector<float>(bx * by * bz);
     std::vector<int16_t> m(bx * by);
     for (int bk = 0; bk < bricks[2]; ++bk) {
         const auto [k0, k1] = window(bk, 2);
@@ -269,4 +269,4 @@ void VolumeTexture::bind(const gl::ShaderProgram& p, int slot) const {
     p.set(gl::uniformName("uFieldGradToLps", slot), gl::mat3(transpose(inv)));  // M^-T
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

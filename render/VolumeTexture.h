@@ -8,12 +8,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/gl/GlObjects.h"
 #include "render/gl/ShaderConstants.h"
 #include "render/gl/ShaderProgram.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 class VolumeTexture {
   public:
@@ -77,4 +77,4 @@ Volume smoothingPrefilter(const Volume& volume);
 // sizes mip levels.
 std::vector<float> coarserMaxima(const std::vector<float>& fine, std::array<int, 3>& dims);
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -11,16 +11,16 @@ root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
 # layer: the project layers it may include (besides its own), then the third-party headers it may
 # include (a prefix of the path inside <>; "std" stands for the C++ and POSIX headers).
 declare -A below=(
-    [io/data]=""
-    [segmentation]="io/data"
-    [render]="io/data"
-    [io]="io/data"
-    [app/common]="io/data io segmentation render"
-    [app/cli]="io/data io segmentation render app/common"
-    [app/gui]="io/data io segmentation render app/common"
+    [core]=""
+    [segmentation]="core"
+    [render]="core"
+    [io]="core"
+    [app/common]="core io segmentation render"
+    [app/cli]="core io segmentation render app/common"
+    [app/gui]="core io segmentation render app/common"
 )
 declare -A third=(
-    [io/data]=""
+    [core]=""
     [segmentation]=""
     [render]="epoxy/ png.h"
     [io]="dcmtk/ itk gdcm vtk curl/ sqlite3.h nlohmann/ zlib.h"
@@ -28,7 +28,7 @@ declare -A third=(
     [app/cli]="nlohmann/"
     [app/gui]="Q nlohmann/"
 )
-layers=(io/data segmentation render io app/common app/cli app/gui)
+layers=(core segmentation render io app/common app/cli app/gui)
 
 # The layer a project path belongs to ("" for none): the longest layer that prefixes it.
 layerOf() {

@@ -6,11 +6,11 @@
 #include <limits>
 #include <mutex>
 
-#include "io/data/Error.h"
-#include "io/data/FreshMemory.h"
-#include "io/data/Parallel.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
+#include "core/Parallel.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 namespace {
 
@@ -41,7 +41,7 @@ BitMask::BitMask(const Grid& grid) : grid_(grid) {
     wordsPerRow_ = (grid.dims[0] + 63) / 64;
     const int tail = grid.dims[0] % 64;
     lastWordBits_ = tail == 0 ? ~uint64_t(0) : (uint64_t(1) << tail) - 1;
-    words_ = io::freshVector<uint64_t>(std::size_t(wordsPerRow_) * std::size_t(grid.dims[1]) *
+    words_ = freshVector<uint64_t>(std::size_t(wordsPerRow_) * std::size_t(grid.dims[1]) *
                                        std::size_t(grid.dims[2]));
 }
 
@@ -241,4 +241,4 @@ bool overlapsLabels(const BitMask& m, const std::vector<uint16_t>& layer, uint16
     return found.load();
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -20,11 +20,11 @@
 #include <optional>
 #include <vector>
 
-#include "io/data/Grid.h"
-#include "io/data/LabelMap.h"
+#include "core/Grid.h"
+#include "core/LabelMap.h"
 #include "segmentation/LabelOps.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 class BitMask {
   public:
@@ -110,4 +110,4 @@ void writeLabel(const BitMask& mask, uint16_t value, std::vector<uint16_t>& laye
 // Whether the mask is set anywhere `layer` holds a label other than 0 and `except`.
 bool overlapsLabels(const BitMask& mask, const std::vector<uint16_t>& layer, uint16_t except = 0);
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

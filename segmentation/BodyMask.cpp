@@ -1,6 +1,6 @@
 #include "segmentation/BodyMask.h"
-#include "io/data/Parallel.h"
-#include "io/data/Volume.h"
+#include "core/Parallel.h"
+#include "core/Volume.h"
 
 #include <algorithm>
 #include <array>
@@ -12,12 +12,12 @@
 #include <numeric>
 #include <thread>
 
-namespace cv::seg {
+namespace clearview::seg {
 
 namespace {
 
 // fn(item, worker) for item 0..count-1 on up to `threads` threads (worker 0..threads-1, for the
-// scratch memory of each), through the one parallel-for (io/data/Parallel.h).
+// scratch memory of each), through the one parallel-for (core/Parallel.h).
 template <typename Fn>
 void forEachItem(int count, int threads, Fn&& fn) {
     parallelRanges(count, threads, [&fn](int begin, int end, int worker) {
@@ -742,4 +742,4 @@ BodyRemoval removeOutsideBody(Volume& ct, const BodyMaskOptions& o) {
     return r;
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

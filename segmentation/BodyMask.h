@@ -33,9 +33,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 struct BodyMaskOptions {
     double thresholdHu = -500;
@@ -81,4 +81,4 @@ struct BodyRemoval {
 // Removes what is not connected to the body from `ct` (in memory), returning what was removed.
 BodyRemoval removeOutsideBody(Volume& ct, const BodyMaskOptions& options = {});
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

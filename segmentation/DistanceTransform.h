@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/data/Math.h"
+#include "core/Math.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 // Squared distance (mm^2) between voxel centres, from every voxel of a box of `dims` voxels
 // (`spacing` mm apart along i, j, k) to the nearest voxel where site[n] == siteValue, into `f`
@@ -17,4 +17,4 @@ namespace cv::seg {
 void squaredDistance(const std::vector<uint8_t>& site, uint8_t siteValue,
                      const std::array<int, 3>& dims, const Vec3& spacing, std::vector<float>& f);
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

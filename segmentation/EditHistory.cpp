@@ -5,10 +5,10 @@
 #include <limits>
 #include <mutex>
 
-#include "io/data/Error.h"
-#include "io/data/Parallel.h"
+#include "core/Error.h"
+#include "core/Parallel.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 namespace {
 
@@ -244,4 +244,4 @@ void EditHistory::forget(int id) {
     }
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

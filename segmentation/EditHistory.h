@@ -20,7 +20,7 @@
 
 #include "segmentation/BitMask.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 class MaskDiff {
   public:
@@ -89,4 +89,4 @@ class EditHistory {
     std::size_t budget_;
 };
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

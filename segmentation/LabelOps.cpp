@@ -5,11 +5,11 @@
 #include <string>
 #include <unordered_map>
 
-#include "io/data/Error.h"
-#include "io/data/FreshMemory.h"
-#include "io/data/Parallel.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
+#include "core/Parallel.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 std::vector<SegmentStats> segmentStats(const LabelMap& map) {
     std::unordered_map<int, std::size_t> slot;
@@ -75,10 +75,10 @@ LabelMap resampleNearest(const LabelMap& map, const Grid& target) {
     out.segments = map.segments;
     out.sourcePath = map.sourcePath;
     out.warnings = map.warnings;
-    out.labels = io::freshVector<uint16_t>(target.voxelCount());
+    out.labels = freshVector<uint16_t>(target.voxelCount());
     out.moreLayers.resize(map.moreLayers.size());
     for (std::vector<uint16_t>& layer : out.moreLayers)
-        layer = io::freshVector<uint16_t>(target.voxelCount());
+        layer = freshVector<uint16_t>(target.voxelCount());
     forEachMapped(map.grid, target, [&](std::size_t t, long s) {
         if (s < 0)
             return;
@@ -203,4 +203,4 @@ std::size_t overlapVoxels(const LabelMap& map, const Grid& target) {
     return count;
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

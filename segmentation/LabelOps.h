@@ -6,9 +6,9 @@
 #include <limits>
 #include <vector>
 
-#include "io/data/LabelMap.h"
+#include "core/LabelMap.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 struct SegmentStats {
     int value = 0;
@@ -54,4 +54,4 @@ IndexBox segmentBounds(const LabelMap& map, const LabelExtents& extents,
 // How many voxels of `target` the map covers (non-zero overlap in LPS).
 std::size_t overlapVoxels(const LabelMap& map, const Grid& target);
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <vector>
 
-#include "io/data/Error.h"
-#include "io/data/LabelMap.h"
-#include "io/data/MeshTopology.h"
+#include "core/Error.h"
+#include "core/LabelMap.h"
+#include "core/MeshTopology.h"
 #include "segmentation/SmoothedIndicator.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 namespace {
 
@@ -152,7 +152,7 @@ Volume meshIndicator(const Mesh& mesh, double spacingMm) {
     map.grid.origin = lo - Vec3{kMargin * h, kMargin * h, kMargin * h};
     for (int a = 0; a < 3; ++a)
         map.grid.dims[a] = int(std::ceil((hi[a] - lo[a]) / h)) + 2 * kMargin + 1;
-    if (!io::isClosed(mesh))
+    if (!isClosed(mesh))
         return shellField(mesh, map.grid);
     map.labels.assign(map.grid.voxelCount(), 0);
     fillInside(mesh, map);
@@ -160,4 +160,4 @@ Volume meshIndicator(const Mesh& mesh, double spacingMm) {
     return smoothedIndicator(map, {1});
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

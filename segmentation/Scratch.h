@@ -17,9 +17,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/data/FreshMemory.h"
+#include "core/FreshMemory.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 class Scratch {
   public:
@@ -47,10 +47,10 @@ class Scratch {
     template <typename T>
     static void renew(std::vector<T>& v, std::size_t count, const T& value) {
         std::vector<T>().swap(v);  // the old memory back before the new is made
-        v = io::freshVector<T>(count, value);
+        v = freshVector<T>(count, value);
     }
     std::array<std::vector<float>, 4> floats_;
     std::array<std::vector<uint8_t>, 2> bytes_;
 };
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

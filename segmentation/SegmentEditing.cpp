@@ -13,12 +13,12 @@
 #include <emmintrin.h>
 #endif
 
-#include "io/data/Error.h"
-#include "io/data/FreshMemory.h"
-#include "io/data/Parallel.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
+#include "core/Parallel.h"
 #include "segmentation/DistanceTransform.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 namespace {
 
@@ -284,7 +284,7 @@ Box grownWithin(const IndexBox& bounds, const Grid& g, const std::array<int, 3>&
 
 // Within each of the box's voxels: 1 where the mask is set (0 for voxels outside the grid).
 std::vector<uint8_t> boxSites(const BitMask& m, const Box& b) {
-    std::vector<uint8_t> site = io::freshVector<uint8_t>(b.count(), 0);
+    std::vector<uint8_t> site = freshVector<uint8_t>(b.count(), 0);
     const auto& d = m.dims();
     parallelFor(b.dims[2], b.count(), [&](int z0, int z1) {
         for (int z = z0; z < z1; ++z) {
@@ -332,7 +332,7 @@ BitMask grow(const BitMask& m, double mm) {
         r[std::size_t(a)] = int(std::floor(reach / g.spacing[a] + 1e-6));
     const Box b = grownWithin(*bounds, g, r);
     const std::vector<uint8_t> site = boxSites(m, b);
-    std::vector<float> d2 = io::freshVector<float>(b.count());
+    std::vector<float> d2 = freshVector<float>(b.count());
     squaredDistance(site, 1, b.dims, g.spacing, d2);
     const float limit = withinSquared(reach);
     BitMask out = m;
@@ -367,7 +367,7 @@ BitMask shrink(const BitMask& m, double mm, bool edgeOutside) {
             std::min(bounds->hi[a] + 1, edgeOutside ? g.dims[a] : g.dims[a] - 1) - b.start[a] + 1;
     }
     const std::vector<uint8_t> site = boxSites(m, b);
-    std::vector<float> d2 = io::freshVector<float>(b.count());
+    std::vector<float> d2 = freshVector<float>(b.count());
     squaredDistance(site, 0, b.dims, g.spacing, d2);
     const float limit = withinSquared(mm + halfVoxel(g));
     BitMask out(g);
@@ -660,7 +660,7 @@ BitMask median(const BitMask& m, const std::array<int, 3>& h) {
     const Grid& g = m.grid();
     const Box b = grownWithin(*bounds, g, h);
     // Counts along i first, from the whole rows (voxels left of the box count too).
-    std::vector<uint32_t> count = io::freshVector<uint32_t>(b.count());
+    std::vector<uint32_t> count = freshVector<uint32_t>(b.count());
     parallelFor(b.dims[2], b.count(), [&](int z0, int z1) {
         for (int z = z0; z < z1; ++z)
             for (int y = 0; y < b.dims[1]; ++y) {
@@ -976,4 +976,4 @@ void erase(BitMask& target, const BitMask& region, const EditMask& e) {
     subtract(target, r);
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -1,7 +1,7 @@
 // The Segment Editor's rules: one implementation of each, pure algorithms on our types, shared by
 // the window's Segment Editor and the CLI's --segment-add (app/common/MadeSegments.h), so that a
 // session replays the same voxels. Every operation works on a BitMask on the CT's grid
-// (segmentation/BitMask.h) and uses every core (io/data/Parallel.h); the result does not
+// (segmentation/BitMask.h) and uses every core (core/Parallel.h); the result does not
 // depend on the number of threads.
 //
 // Units: values are the volume's own (Volume::voxels: HU for a CT, the file's values where
@@ -24,10 +24,10 @@
 #include <optional>
 #include <vector>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "segmentation/BitMask.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 enum class Connectivity { Faces = 6, Full = 26 };
 
@@ -144,4 +144,4 @@ void erase(BitMask& target, const BitMask& region, const EditMask& editable = {}
 // touching only the rows it covers (a dab costs its own voxels, not the volume's).
 void paintBrush(BitMask& target, const Brush& brush, bool erase, const EditMask& editable = {});
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -5,14 +5,14 @@
 #include <cstdint>
 #include <limits>
 
-#include "io/data/Error.h"
-#include "io/data/FreshMemory.h"
-#include "io/data/Parallel.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
+#include "core/Parallel.h"
 #include "segmentation/DistanceTransform.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SmoothedIndicator.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 namespace {
 
@@ -365,12 +365,12 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
     perSlice.clear();
     std::sort(ends.begin(), ends.end());
     // Each site (a voxel at an end of some crossing edge) numbered by its first entry in `ends`.
-    std::vector<int32_t> site = io::freshVector<int32_t>(count, -1);
+    std::vector<int32_t> site = freshVector<int32_t>(count, -1);
     for (std::size_t e = 0; e < ends.size(); ++e)
         if (e == 0 || ends[e].first != ends[e - 1].first)
             site[ends[e].first] = int32_t(e);
 
-    std::vector<float> mm = io::freshVector<float>(count);
+    std::vector<float> mm = freshVector<float>(count);
     if (!crossings.empty())
         nearestSites(dims, sp, mm, site);
     // The distance from each voxel to the surface: to the crossings of its nearest site. The
@@ -383,7 +383,7 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
     // a narrow angle and the crossings of the nearest site stand for it.
     const float radius = float(0.5 * std::max({sp.x, sp.y, sp.z}));
     const float near2 = float(4 * std::max({sp.x * sp.x, sp.y * sp.y, sp.z * sp.z}));
-    std::vector<int32_t> nearest = io::freshVector<int32_t>(count, -1);  // a crossing per voxel
+    std::vector<int32_t> nearest = freshVector<int32_t>(count, -1);  // a crossing per voxel
     auto distanceTo = [&](int32_t c, std::size_t t) {
         const int i = int(t % nx), j = int(t / nx % std::size_t(dims[1])), k = int(t / plane);
         return patchDistance(crossings[std::size_t(c)], float(i * sp.x), float(j * sp.y),
@@ -482,7 +482,7 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
 
 void squaredDistance(const std::vector<uint8_t>& sites, uint8_t siteValue,
                      const std::array<int, 3>& dims, const Vec3& spacing, std::vector<float>& f) {
-    std::vector<int32_t> site = io::freshVector<int32_t>(sites.size());
+    std::vector<int32_t> site = freshVector<int32_t>(sites.size());
     parallelFor(dims[2], sites.size(), [&](int k0, int k1) {
         const std::size_t plane = std::size_t(dims[0]) * std::size_t(dims[1]);
         for (std::size_t i = std::size_t(k0) * plane; i < std::size_t(k1) * plane; ++i)
@@ -492,4 +492,4 @@ void squaredDistance(const std::vector<uint8_t>& sites, uint8_t siteValue,
     nearestSites(dims, spacing, f, site);
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

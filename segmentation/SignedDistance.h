@@ -14,12 +14,12 @@
 #include <optional>
 #include <vector>
 
-#include "io/data/LabelMap.h"
-#include "io/data/Volume.h"
+#include "core/LabelMap.h"
+#include "core/Volume.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/Scratch.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 // How far from a segment the readouts' fields reach (mm): the window's and --measure's; the
 // closest approach's reaches at least as far, with the same values where both reach.
@@ -57,4 +57,4 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
                                    const std::vector<int>& labels, const Volume& indicator,
                                    Scratch& scratch, double marginMm = kReadoutMarginMm);
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -4,13 +4,13 @@
 #include <cmath>
 #include <string>
 
-#include "io/data/Error.h"
-#include "io/data/FreshMemory.h"
-#include "io/data/Parallel.h"
-#include "io/data/Volume.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
+#include "core/Parallel.h"
+#include "core/Volume.h"
 #include "segmentation/LabelOps.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 namespace {
 
@@ -29,7 +29,7 @@ std::vector<uint8_t> cropIndicator(const LabelMap& map, const std::vector<int>& 
                                    const std::array<int, 3>& start,
                                    const std::array<int, 3>& dims) {
     std::vector<uint8_t> out =
-        io::freshVector<uint8_t>(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
+        freshVector<uint8_t>(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
     cropIndicator(map, labels, start, dims, out);
     return out;
 }
@@ -443,7 +443,7 @@ Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
     out.grid.spacing = g.spacing;
     out.grid.direction = g.direction;
     out.grid.origin = g.indexToLps({double(start[0]), double(start[1]), double(start[2])});
-    out.voxels = io::freshVector<int16_t>(f.size());
+    out.voxels = freshVector<int16_t>(f.size());
     parallelFor(dims[2], f.size(), [&](int k0, int k1) {
         const std::size_t plane = std::size_t(dims[0]) * dims[1];
         for (std::size_t n = std::size_t(k0) * plane; n < std::size_t(k1) * plane; ++n)
@@ -453,4 +453,4 @@ Volume smoothedIndicator(const LabelMap& map, const LabelExtents& extents,
     return out;
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

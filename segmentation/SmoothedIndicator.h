@@ -12,12 +12,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/data/LabelMap.h"
-#include "io/data/Volume.h"
+#include "core/LabelMap.h"
+#include "core/Volume.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/Scratch.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 // The indicator as int16 0..32767 (for 0..1) on the cropped grid (same orientation and spacing as
 // the map, LPS). sigmaVoxels: the Gaussian's standard deviation along each axis, in voxels; along
@@ -44,4 +44,4 @@ void cropIndicator(const LabelMap& map, const std::vector<int>& labels,
                    const std::array<int, 3>& start, const std::array<int, 3>& dims,
                    std::vector<uint8_t>& out);
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <vector>
 
-namespace cv::seg {
+namespace clearview::seg {
 
 namespace {
 
@@ -188,4 +188,4 @@ std::string valueScaleNotice(const ValueScale& s) {
            "): the default layers and table removal are fitted to them";
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

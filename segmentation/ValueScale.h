@@ -28,9 +28,9 @@
 
 #include <string>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 ValueScale fitValueScale(const Volume& volume);
 
@@ -38,4 +38,4 @@ ValueScale fitValueScale(const Volume& volume);
 // and table removal are fitted to them": the warning for a volume fitValueScale found not in HU.
 std::string valueScaleNotice(const ValueScale& scale);
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "io/data/BlockAverage.h"
+#include "core/BlockAverage.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 namespace {
 
@@ -20,11 +20,11 @@ VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits) {
     VolumeFit fit;
     auto update = [&] {
         for (int a = 0; a < 3; ++a)
-            fit.dims[a] = io::blockCount(grid.dims[a], fit.factors[a]);
+            fit.dims[a] = blockCount(grid.dims[a], fit.factors[a]);
     };
     if (limits.maxTextureSize > 0)
         for (int a = 0; a < 3; ++a)
-            fit.factors[a] = std::max(1, io::blockCount(grid.dims[a], limits.maxTextureSize));
+            fit.factors[a] = std::max(1, blockCount(grid.dims[a], limits.maxTextureSize));
     update();
     const std::size_t copies = limits.textureInMainMemory ? 2 : 1;
     while (limits.budgetBytes > 0 && textureBytes(fit.dims) * copies > limits.budgetBytes) {
@@ -52,7 +52,7 @@ VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits) {
 Volume downsample(const Volume& volume, std::array<int, 3> factors) {
     const Grid& g = volume.grid;
     Volume out = volume.describedLike();
-    out.grid = io::blockAveragedGrid(g, factors);
+    out.grid = blockAveragedGrid(g, factors);
     // A reduced plane that averaged a plane of no data holds none either.
     for (SliceGap& gap : out.gaps)
         if (gap.firstPlane <= gap.lastPlane) {
@@ -60,12 +60,12 @@ Volume downsample(const Volume& volume, std::array<int, 3> factors) {
             gap.lastPlane /= factors[2];
         }
     if (factors != std::array<int, 3>{1, 1, 1})
-        out.reconstructions.push_back(io::reductionLine(out.grid, factors));
+        out.reconstructions.push_back(reductionLine(out.grid, factors));
     out.voxels.assign(out.grid.voxelCount(), 0);
     const std::size_t plane = std::size_t(g.dims[0]) * std::size_t(g.dims[1]);
     for (int k = 0; k < out.grid.dims[2]; ++k) {
         const int first = k * factors[2], planes = std::min(g.dims[2], first + factors[2]) - first;
-        io::averageSlab(&volume.voxels[std::size_t(first) * plane], planes, g.dims[0], g.dims[1],
+        averageSlab(&volume.voxels[std::size_t(first) * plane], planes, g.dims[0], g.dims[1],
                         factors, &out.voxels[out.grid.linearIndex(0, 0, k)]);
     }
     return out;
@@ -103,4 +103,4 @@ std::string fitNotice(const Grid& before, const VolumeFit& fit, const VolumeLimi
     return text;
 }
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -7,9 +7,9 @@
 #include <cstddef>
 #include <string>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 
 struct VolumeLimits {
     int maxTextureSize = 0;       // GL_MAX_3D_TEXTURE_SIZE; 0 = not known, not checked
@@ -40,4 +40,4 @@ Volume downsample(const Volume& volume, std::array<int, 3> factors);
 // The notice a user reads: what was reduced, to what, and why.
 std::string fitNotice(const Grid& before, const VolumeFit& fit, const VolumeLimits& limits);
 
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -3,10 +3,10 @@
 #include <iostream>
 
 #include "app/common/Archive.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/StudyStore.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -106,4 +106,4 @@ void sendArchiveCapture(const CliOptions& o) {
         }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

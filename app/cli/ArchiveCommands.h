@@ -7,7 +7,7 @@
 
 #include "app/cli/CliOptions.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // Before the study is loaded. Returns true when the run is over (--find, --store-check or
 // --store-rebuild printed its JSON, or --study only retrieved, nothing else being asked); with
@@ -19,4 +19,4 @@ bool runArchiveCommands(CliOptions& o);
 // archive ("sent UID" on stderr, each). Throws InputError (exit 3) when the archive refuses one.
 void sendArchiveCapture(const CliOptions& o);
 
-}  // namespace cv::app
+}  // namespace clearview::app

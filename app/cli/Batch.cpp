@@ -29,11 +29,11 @@
 
 #include "app/common/ExitCodes.h"
 #include "app/common/OutputPolicy.h"
-#include "io/data/AtomicFile.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -510,4 +510,4 @@ int runBatch(const BatchOptions& o) {
     return failed.empty() ? kExitSuccess : kExitInput;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -1,7 +1,7 @@
 // clearview-render --batch LIST.tsv: many studies, one job a line (docs/CLI.md, Many
 // studies). Each job runs as a child process of the same executable under a time limit, so a job
 // that fails, crashes or hangs is reported and the others go on; a job whose output exists is
-// skipped (outputs appear only complete: io/data/AtomicFile.h), so a run interrupted and started
+// skipped (outputs appear only complete: core/AtomicFile.h), so a run interrupted and started
 // again does only what is left. A part K/N of the list (a Slurm job array's task) renders every
 // N-th job; scripts/slurm-batch.sh submits the parts and gathers their summaries.
 #pragma once
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace cv::app {
+namespace clearview::app {
 
 // One line of the list. Paths are absolute: relative ones are resolved against the list file's
 // folder (not the working directory), so a list moves with its studies.
@@ -60,4 +60,4 @@ std::pair<int, int> slurmArrayPart();
 // rendered, as a run started again would find it.
 int runBatch(const BatchOptions& options);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -12,13 +12,13 @@
 #include "app/common/MadeSegments.h"
 #include "app/common/Movie.h"
 #include "app/common/Session.h"
-#include "app/common/SettingsRanges.h"
-#include "io/data/Error.h"
+#include "app/common/SettingsSchema.h"
+#include "core/Error.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomNode.h"
 #include "io/net/DicomWebArchive.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -304,7 +304,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
             return args[++i];
         };
         auto number = [&]() { return parseNumber(a, value()); };
-        // A row of the settings schema (app/common/SettingsRanges.h) the option sets.
+        // A row of the settings schema (app/common/SettingsSchema.h) the option sets.
         auto schemaValue = [&]() {
             const SettingRow* row = findSettingByOption(a);
             return parseOptionValue(*row, row->type == SettingType::Bool ? std::string() : value(),
@@ -685,4 +685,4 @@ Settings (unit, range, default; the same names and ranges as session files):
     return text;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -1,5 +1,5 @@
 // The clearview-render command line (docs/CLI.md) parsed into our settings struct plus what
-// only the CLI needs. Throws cv::UsageError with a message naming the option.
+// only the CLI needs. Throws clearview::UsageError with a message naming the option.
 #pragma once
 
 #include <optional>
@@ -12,7 +12,7 @@
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct CliOptions {
     StudyRequest study;
@@ -71,7 +71,7 @@ struct CliOptions {
 
 // Throws UsageError for bad usage, InputError for a session file that cannot be read.
 CliOptions parseCommandLine(const std::vector<std::string>& args);
-// --help: the options by hand, the settings from the schema (app/common/SettingsRanges.h).
+// --help: the options by hand, the settings from the schema (app/common/SettingsSchema.h).
 const std::string& usageText();
 
 // "iso:-500,shader=skin,color=#ffeedd", "segment:liver+spleen", "volume,tf=ct-bone", "mesh:x.ply"
@@ -79,4 +79,4 @@ const std::string& usageText();
 render::Layer parseLayerSpec(const std::string& spec, render::LayerRole role,
                              bool* colorGiven = nullptr);
 
-}  // namespace cv::app
+}  // namespace clearview::app

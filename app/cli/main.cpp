@@ -29,8 +29,8 @@
 #include "app/common/Session.h"
 #include "app/common/Study.h"
 #include "app/common/StudyDefaults.h"
-#include "io/data/AtomicFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/PngImage.h"
 #include "render/Renderer.h"
@@ -40,7 +40,7 @@
 
 namespace {
 
-using namespace cv;
+using namespace clearview;
 using json = nlohmann::ordered_json;
 
 double median(std::vector<double> v) {
@@ -520,25 +520,25 @@ int run(const std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    cv::app::reuseFreedMemory();       // app/common/MemoryPolicy.h: fewer page faults
-    cv::removeTemporariesOnSignals();  // an interrupted run leaves no temporary behind
-    cv::app::setUpRender();            // the program cache folder, render's diagnostics on stderr
+    clearview::app::reuseFreedMemory();       // app/common/MemoryPolicy.h: fewer page faults
+    clearview::removeTemporariesOnSignals();  // an interrupted run leaves no temporary behind
+    clearview::app::setUpRender();            // the program cache folder, render's diagnostics on stderr
     try {
         return run(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const UsageError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
-        return cv::app::kExitUsage;
+        return clearview::app::kExitUsage;
     } catch (const InputError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
-        return cv::app::kExitInput;
+        return clearview::app::kExitInput;
     } catch (const OutputError& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
-        return cv::app::kExitInput;
+        return clearview::app::kExitInput;
     } catch (const GraphicsError& e) {
         std::cerr << "clearview-render: graphics failure: " << e.what() << "\n";
-        return cv::app::kExitGraphics;
+        return clearview::app::kExitGraphics;
     } catch (const std::exception& e) {
         std::cerr << "clearview-render: " << e.what() << "\n";
-        return cv::app::kExitInput;
+        return clearview::app::kExitInput;
     }
 }

@@ -9,7 +9,7 @@
 #include "app/common/TextFont.h"
 #include "io/SecondaryCapture.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -283,4 +283,4 @@ void burnAnnotations(render::RgbaImage& im, const render::CameraFrame& camera,
     }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

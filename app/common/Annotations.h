@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/Camera.h"
 #include "render/PngImage.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct AnnotationOptions {
     bool orientation = true;
@@ -69,4 +69,4 @@ void burnAnnotations(render::RgbaImage& image, const render::CameraFrame& camera
                      const render::ViewSettings& view, const Volume& volume,
                      const AnnotationOptions& options);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -6,12 +6,12 @@
 #include <filesystem>
 #include <ostream>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -134,4 +134,4 @@ std::string sendToArchive(const ArchiveOptions& options, const std::string& file
     return openArchive(options)->store(file);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -14,7 +14,7 @@
 #include "io/net/Archive.h"
 #include "io/net/DicomNode.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct ArchiveOptions {
     std::string pacs;      // --pacs AET@HOST:PORT
@@ -59,4 +59,4 @@ StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& 
 // --send: C-STORE (DICOMweb: STOW-RS) of the file; returns its SOP Instance UID.
 std::string sendToArchive(const ArchiveOptions& options, const std::string& file);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -11,10 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/data/AtomicFile.h"
-#include "io/data/BoundedFile.h"
+#include "core/AtomicFile.h"
+#include "core/BoundedFile.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -105,4 +105,4 @@ int nextCaptureSeriesNumber(const std::string& studyUid) {
     return next;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

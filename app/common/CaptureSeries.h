@@ -7,7 +7,7 @@
 
 #include <string>
 
-namespace cv::app {
+namespace clearview::app {
 
 inline constexpr int kFirstCaptureSeries = 9001;
 
@@ -20,4 +20,4 @@ int nextCaptureSeriesNumber(const std::string& studyUid);
 // The state file's path.
 std::string captureSeriesFile();
 
-}  // namespace cv::app
+}  // namespace clearview::app

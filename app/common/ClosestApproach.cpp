@@ -6,12 +6,12 @@
 #include <sstream>
 
 #include "app/common/LayerData.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/Scratch.h"
 #include "segmentation/SignedDistance.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -127,4 +127,4 @@ ClosestApproach closestApproach(const Study& study, const render::ViewSettings& 
     return best;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -14,7 +14,7 @@
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct ClosestApproach {
     double distanceMm = 0;  // 0 where the two overlap; unrounded
@@ -41,4 +41,4 @@ ClosestApproach closestApproach(const Study& study, const render::ViewSettings& 
                                 const std::vector<std::string>& segments,
                                 ProximityCache* cache = nullptr);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -6,10 +6,10 @@
 
 #include "app/common/CaptureSeries.h"
 #include "io/SecondaryCapture.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/ScreenScale.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 int exportTilePx(int width, int height) {
     return std::max(kMinExportTilePx, ((std::max(width, height) + 3) / 4 + 1) & ~1);
@@ -111,4 +111,4 @@ std::string exportSecondaryCapture(const std::string& path, const render::RgbaIm
     return io::writeSecondaryCapture(path, capture, study.volume.study.files.front(), d, overwrite);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -14,7 +14,7 @@
 #include "io/DicomSeries.h"
 #include "render/Renderer.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // The inner side of an export tile, pixels (even): about four tiles across and at least
 // kMinExportTilePx, so that the margins cost a larger image no more than a smaller one (about 7 %
@@ -35,7 +35,7 @@ std::vector<ExportTile> exportTiles(int width, int height, int tilePx = 0);
 
 // The renderer's current settings at width x height pixels, tile by tile (sets its viewport).
 // `progress` is called before each tile with the fraction done; returning false cancels
-// (cv::Cancelled is thrown). It may let the caller's event loop run: the viewport is set again
+// (clearview::Cancelled is thrown). It may let the caller's event loop run: the viewport is set again
 // before each tile. Throws GraphicsError.
 render::RgbaImage renderTiled(render::Renderer& renderer, int width, int height,
                               const io::Progress& progress = {}, int tilePx = 0);
@@ -57,4 +57,4 @@ std::string exportSecondaryCapture(const std::string& path, const render::RgbaIm
 // "ClearView 3D anterior - research, not for diagnosis": a capture's Series Description.
 std::string captureSeriesDescription(const render::ViewSettings& view);
 
-}  // namespace cv::app
+}  // namespace clearview::app

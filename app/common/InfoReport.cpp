@@ -2,11 +2,11 @@
 
 #include <algorithm>
 
-#include "io/data/NoData.h"
+#include "core/NoData.h"
 #include "segmentation/BitMask.h"
 #include "segmentation/LabelOps.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 VolumeProbe probeVolume(const Volume& volume, Vec3 lps) {
     double v = 0;
@@ -92,4 +92,4 @@ nlohmann::ordered_json infoReport(const Study& s, const std::vector<Vec3>& probe
     return j;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

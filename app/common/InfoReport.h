@@ -8,12 +8,12 @@
 
 #include "app/common/Study.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 nlohmann::ordered_json infoReport(const Study& study, const std::vector<Vec3>& probesLps);
 
 // The volume's value at an LPS point (trilinear, HU for CT); empty outside the volume and where
-// it holds no data (a gap between slices: io/data/NoData.h), with the reason.
+// it holds no data (a gap between slices: core/NoData.h), with the reason.
 struct VolumeProbe {
     std::optional<double> value;
     std::string reason;  // "outside the volume" or "no data" when there is no value
@@ -21,4 +21,4 @@ struct VolumeProbe {
 VolumeProbe probeVolume(const Volume& volume, Vec3 lps);
 std::optional<double> probeLps(const Volume& volume, Vec3 lps);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -7,13 +7,13 @@
 
 #include "app/common/TransferFunctions.h"
 #include "io/MeshReader.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/passes/LayerPlan.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/MeshIndicator.h"
 #include "segmentation/SmoothedIndicator.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -113,4 +113,4 @@ void provideLayerData(render::Renderer& renderer, const render::ViewSettings& se
     }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

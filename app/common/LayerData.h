@@ -11,7 +11,7 @@
 #include "render/Renderer.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // Fills each segment layer's label values from its name ("liver", "5", "liver+spleen"), and its
 // colour from the label table where `keepColor[i]` is false. Throws InputError for a name the
@@ -35,4 +35,4 @@ render::Layer focusSegmentLayer(const Segment& segment, render::SurfaceShader sh
 void provideLayerData(render::Renderer& renderer, const render::ViewSettings& settings,
                       const Study& study);
 
-}  // namespace cv::app
+}  // namespace clearview::app

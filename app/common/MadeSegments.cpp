@@ -10,12 +10,12 @@
 #include "app/common/LayerData.h"
 #include "app/common/SegmentColors.h"
 #include "app/common/SegmentSidecar.h"
-#include "app/common/SettingsRanges.h"
+#include "app/common/SettingsSchema.h"
 #include "io/VolumeReaders.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -350,4 +350,4 @@ void writeMadeSegments(const std::string& path, const Study& study) {
     writeSegNrrd(path, map);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -35,7 +35,7 @@
 #include "segmentation/BitMask.h"
 #include "segmentation/SegmentEditing.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct SegmentRule {
     enum class Kind {
@@ -112,4 +112,4 @@ std::string madeSegmentsFileFor(const std::string& sessionPath);
 // StudyRequest::madeSegmentsFile reads. Throws InputError when there are none, OutputError.
 void writeMadeSegments(const std::string& path, const Study& study);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -5,9 +5,9 @@
 #include <limits>
 #include <sstream>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -298,4 +298,4 @@ std::string measurementsCsv(const std::vector<Measurement>& list, const Volume& 
     return out.str();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "app/common/SlicePlane.h"
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 enum class MeasurementKind { Length, Angle, Ellipse, Polygon };
 // "length", "angle", "ellipse", "polygon" (as sessions and exports name them).
@@ -75,4 +75,4 @@ Measurement measurementFromJson(const nlohmann::json& j, const std::string& what
 // mm, "x y z; x y z").
 std::string measurementsCsv(const std::vector<Measurement>& list, const Volume& volume);
 
-}  // namespace cv::app
+}  // namespace clearview::app

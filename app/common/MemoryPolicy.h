@@ -10,7 +10,7 @@
 
 #include <climits>
 
-namespace cv::app {
+namespace clearview::app {
 
 // Call first thing in main(): blocks up to 32 MB (glibc's largest heap threshold) come from the
 // heap, and freed heap memory stays with the process for the next block.
@@ -19,4 +19,4 @@ inline void reuseFreedMemory() {
     mallopt(M_TRIM_THRESHOLD, INT_MAX);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -11,10 +11,10 @@ extern "C" {
 #include <cmath>
 
 #include "app/common/Export.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/Camera.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -213,4 +213,4 @@ void writeOrbitMovie(
     movie.finish();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

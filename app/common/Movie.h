@@ -11,11 +11,11 @@
 #include <string>
 
 #include "app/common/Annotations.h"
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/PngImage.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 inline constexpr int kMovieFps = 24;
 inline constexpr int kDefaultMovieFrames = 72;  // 3 seconds, a turn every 5 degrees
@@ -56,4 +56,4 @@ void writeOrbitMovie(
     const std::function<render::RgbaImage(const render::ViewSettings&)>& renderFrame,
     const std::function<bool(double)>& progress = {});
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace cv::app {
+namespace clearview::app {
 
 void MovingResolution::measured(double ms) {
     if (!(ms > 0) || !std::isfinite(ms))
@@ -29,4 +29,4 @@ void MovingResolution::reset() {
     step_ = 1.0;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

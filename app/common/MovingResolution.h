@@ -1,11 +1,11 @@
 // What the window's frames are rendered at while the camera moves, to hold a frame rate (the
-// session's "target_fps", app/common/SettingsRanges.h): chosen from the measured time of the
+// session's "target_fps", app/common/SettingsSchema.h): chosen from the measured time of the
 // frames before (app/gui/Viewport.cpp measures them).
 #pragma once
 
 #include <algorithm>
 
-namespace cv::app {
+namespace clearview::app {
 
 // The share of the window's pixels along each side, and a factor on the ray-march step. A frame's
 // cost grows with its pixels: from each measured frame the next one's scale is chosen for the
@@ -35,4 +35,4 @@ class MovingResolution {
     double scale_ = kFirstScale, step_ = 1.0;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -11,9 +11,9 @@
 #include <set>
 #include <sstream>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace fs = std::filesystem;
 
@@ -201,4 +201,4 @@ void writeOutput(const std::string& path, const ProtectedPaths& inputs, bool ove
     out.commit();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -4,7 +4,7 @@
 // a device, pipe or folder, never over an existing file unless the user said so. A single volume
 // file's folder is not protected: only the file itself (and its data files).
 //
-// The writing itself goes through cv::OutputFiles (io/data/AtomicFile.h): staged (an unnamed file
+// The writing itself goes through clearview::OutputFiles (core/AtomicFile.h): staged (an unnamed file
 // where the file system has them, so that kill -9 leaves nothing), then made visible all together;
 // a failure names the file and gives the system's reason.
 #pragma once
@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "app/common/Study.h"
-#include "io/data/AtomicFile.h"
+#include "core/AtomicFile.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // Everything a run reads. `request` is what was asked (a sample is resolved to its files here),
 // `study` what was loaded (null before or without one: then the series' files are not known),
@@ -32,7 +32,7 @@ ProtectedPaths runInputs(const StudyRequest& request, const Study* study,
 std::vector<std::string> volumeDataFiles(const std::string& headerPath);
 
 // The checks of an output made before long work (the file dialog, the CLI before rendering).
-// Throws cv::OutputError naming the file and the reason.
+// Throws clearview::OutputError naming the file and the reason.
 void checkOutputPath(const std::string& path, const ProtectedPaths& inputs, bool overwrite);
 
 // One output written under these rules: `write` gets a temporary path and writes the whole file
@@ -40,4 +40,4 @@ void checkOutputPath(const std::string& path, const ProtectedPaths& inputs, bool
 void writeOutput(const std::string& path, const ProtectedPaths& inputs, bool overwrite,
                  const std::function<void(const std::string& temporary)>& write);
 
-}  // namespace cv::app
+}  // namespace clearview::app

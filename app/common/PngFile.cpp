@@ -8,10 +8,10 @@
 #include <iterator>
 #include <new>
 
-#include "io/data/AtomicFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 render::RgbaImage readPng(const std::string& path) {
     std::ifstream f(path, std::ios::binary);
@@ -86,4 +86,4 @@ void writePng(const std::string& path, const render::RgbaImage& image) {
     writeFileAtomic(path, out.bytes);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

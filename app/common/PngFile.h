@@ -6,13 +6,13 @@
 
 #include "render/PngImage.h"
 
-namespace cv::app {
+namespace clearview::app {
 
-// Throws cv::InputError naming the file when it is missing or not a PNG.
+// Throws clearview::InputError naming the file when it is missing or not a PNG.
 render::RgbaImage readPng(const std::string& path);
 
 // Writes atomically: a temporary file in the target folder, then a rename, so a failure never
-// leaves a partial file. Throws cv::OutputError.
+// leaves a partial file. Throws clearview::OutputError.
 void writePng(const std::string& path, const render::RgbaImage& image);
 
-}  // namespace cv::app
+}  // namespace clearview::app

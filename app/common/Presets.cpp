@@ -10,13 +10,13 @@
 #include "app/common/LayerData.h"
 #include "app/common/Resources.h"
 #include "app/common/Session.h"
-#include "app/common/SettingsRanges.h"
+#include "app/common/SettingsSchema.h"
 #include "app/common/StudyDefaults.h"
-#include "io/data/AtomicFile.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 using json = nlohmann::json;
 
@@ -60,7 +60,7 @@ render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study
         j, idOrPath,
         {"name", "description", "focus_segments", "focus_segments_containing", "focus_shader",
          "focus_as_one_layer", "focus_color", "use_ticked_segments"});
-    // The rows a preset holds (app/common/SettingsRanges.h, PresetUse): some always (their
+    // The rows a preset holds (app/common/SettingsSchema.h, PresetUse): some always (their
     // defaults where the preset does not name them), the rest where the preset names them (a
     // saved view has them all); the camera and hotspot stay.
     Session target;
@@ -159,4 +159,4 @@ void savePreset(const std::string& path, const std::string& name, const render::
     writeFileAtomic(path, j.dump(2) + "\n", overwrite);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

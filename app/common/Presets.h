@@ -9,7 +9,7 @@
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct PresetInfo {
     std::string id;    // "skin-bone", "organs", "vessels"
@@ -29,4 +29,4 @@ render::ViewSettings applyPreset(const std::string& idOrPath, const Study& study
 void savePreset(const std::string& path, const std::string& name, const render::ViewSettings& view,
                 bool overwrite);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -8,10 +8,10 @@
 #include <limits>
 
 #include "app/common/LayerData.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/SmoothedIndicator.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 std::vector<bool> exteriorBelow(const Volume& volume, double iso) {
     const Grid& g = volume.grid;
@@ -292,4 +292,4 @@ std::string distanceText(double mm, double stepMm) {
     return text;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -19,7 +19,7 @@
 #include "render/ViewSettings.h"
 #include "segmentation/SignedDistance.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct HotspotProximity {
     double mm = 0;      // the smallest distance, context surface to focus surface
@@ -92,4 +92,4 @@ double roundedDistanceMm(double mm, double stepMm);
 // "21 mm", "17.5 mm": every readout of a distance (status bar, overlay, ruler) prints this.
 std::string distanceText(double mm, double stepMm);
 
-}  // namespace cv::app
+}  // namespace clearview::app

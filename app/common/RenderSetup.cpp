@@ -7,7 +7,7 @@
 #include "render/Diagnostics.h"
 #include "render/gl/ProgramCache.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 std::string programCacheFolder() {
     if (const char* env = std::getenv("CLEARVIEW_PROGRAM_CACHE")) {
@@ -28,4 +28,4 @@ void setUpRender() {
         [](std::string_view message) { std::cerr << "ClearView: " << message << "\n"; });
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

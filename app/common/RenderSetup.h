@@ -8,7 +8,7 @@
 
 #include <string>
 
-namespace cv::app {
+namespace clearview::app {
 
 // The program cache folder the environment names, as above; empty: no cache.
 std::string programCacheFolder();
@@ -17,4 +17,4 @@ std::string programCacheFolder();
 // stderr ("ClearView: MESSAGE"). Call before the first renderer is made.
 void setUpRender();
 
-}  // namespace cv::app
+}  // namespace clearview::app

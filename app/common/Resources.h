@@ -6,10 +6,10 @@
 
 #include "render/Embedded.h"
 
-namespace cv::embedded {
+namespace clearview::embedded {
 
 // presets/*.json, transfer-functions/*.json, segment-colors/anatomy-colors.tsv and
 // segment-colors/anatomy-codes.tsv
 const Table& appResources();
 
-}  // namespace cv::embedded
+}  // namespace clearview::embedded

@@ -9,7 +9,7 @@
 
 #include "app/common/Resources.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -306,4 +306,4 @@ void applySegmentStyles(LabelMap& map, const std::vector<Segment>& styles) {
             }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

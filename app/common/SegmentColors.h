@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/LabelMap.h"
+#include "core/LabelMap.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // The table's colour for a structure name ("liver", "Kidney left", "left_kidney", "rib_left_3"),
 // compared without case, with spaces, '-' and '_' alike and the side ("left", "right") in any
@@ -54,4 +54,4 @@ void applyDefaultColors(LabelMap& map);
 // the same label value; values the map lacks are ignored.
 void applySegmentStyles(LabelMap& map, const std::vector<Segment>& styles);
 
-}  // namespace cv::app
+}  // namespace clearview::app

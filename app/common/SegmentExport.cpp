@@ -8,10 +8,10 @@
 #include "app/common/Resources.h"
 #include "app/common/SegmentColors.h"
 #include "app/common/SegmentSidecar.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -124,4 +124,4 @@ std::string exportStudySegmentation(const std::string& path, const Study& study)
     return io::writeDicomSegmentation(path, map, segments, study.volume.study.files, {}, true);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -11,7 +11,7 @@
 #include "app/common/Study.h"
 #include "io/DicomSegWriter.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // The codes of a segment's name: the anatomical table's where it knows the structure ("liver",
 // "Kidney left", "aorta"), its generic words (bone, vessel, tumour, lesion, tissue), else
@@ -31,4 +31,4 @@ void saveStudySegments(const std::string& path, const Study& study);
 // is not on the series' own slices; OutputError.
 std::string exportStudySegmentation(const std::string& path, const Study& study);
 
-}  // namespace cv::app
+}  // namespace clearview::app

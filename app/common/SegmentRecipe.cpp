@@ -9,9 +9,9 @@
 #include <limits>
 #include <sstream>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -180,4 +180,4 @@ SegmentRecipe parseSegmentRecipe(const std::string& text) {
     return r;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

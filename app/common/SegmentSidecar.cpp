@@ -7,9 +7,9 @@
 #include <cstring>
 #include <sstream>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -123,4 +123,4 @@ void writeSegNrrd(const std::string& path, const LabelMap& map,
         throw OutputError(path + ": could not be written completely (" + reason + ")");
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

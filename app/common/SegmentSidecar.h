@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/LabelMap.h"
+#include "core/LabelMap.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // Writes `map`'s voxels (gzip) with the names, colours and label values of `segments` (those of
 // `map` where empty) to `path` (a temporary file of writeOutput()). One layer: a 3-D NRRD; a map of
@@ -19,4 +19,4 @@ namespace cv::app {
 void writeSegNrrd(const std::string& path, const LabelMap& map,
                   const std::vector<Segment>& segments = {});
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -1,10 +1,10 @@
 #include "app/common/SegmentSurface.h"
 
 #include "io/SurfaceExport.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/SmoothedIndicator.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 Volume segmentSurfaceIndicator(const Study& study, const std::vector<int>& labels) {
     const LabelMap* map =
@@ -19,4 +19,4 @@ std::size_t writeSegmentStl(const std::string& path, const Study& study,
     return io::writeSurfaceStl(path, segmentSurfaceIndicator(study, labels), true);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "app/common/Study.h"
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // The smoothed indicator of `labels` (label values) on the label map's own grid.
 // Throws InputError when the study has no label map or none of `labels` occurs in it.
@@ -30,4 +30,4 @@ Volume segmentSurfaceIndicator(const Study& study, const std::vector<int>& label
 std::size_t writeSegmentStl(const std::string& path, const Study& study,
                             const std::vector<int>& labels);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -7,13 +7,13 @@
 #include <cmath>
 #include <cstdio>
 
-#include "app/common/SettingsRanges.h"
+#include "app/common/SettingsSchema.h"
 #include "io/LabelValues.h"
-#include "io/data/AtomicFile.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 using json = nlohmann::json;
 using ojson = nlohmann::ordered_json;
@@ -642,4 +642,4 @@ void writeSession(const std::string& path, const Session& session, bool overwrit
     writeFileAtomic(path, sessionToJson(session).dump(2) + "\n", overwrite);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

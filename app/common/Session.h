@@ -15,7 +15,7 @@
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // The slice views beyond their window/level: the layout, the label overlay and the measurements
 // (session key "slice_views"; written only when it differs from a fresh view's).
@@ -43,7 +43,7 @@ struct Session {
 };
 
 nlohmann::ordered_json sessionToJson(const Session& session);
-// Both go by the settings schema (app/common/SettingsRanges.h): its keys, types and ranges.
+// Both go by the settings schema (app/common/SettingsSchema.h): its keys, types and ranges.
 // Throws InputError naming `what` and the key for malformed JSON, a missing or newer version, a
 // key it does not know (a preset passes its own in extraKeys), a value of the wrong type, an
 // unknown name or a value outside its range (the CLI's ranges).
@@ -56,4 +56,4 @@ Session readSession(const std::string& path);
 // Atomic; refuses an existing file unless overwrite.
 void writeSession(const std::string& path, const Session& session, bool overwrite);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace cv::app {
+namespace clearview::app {
 
 Vec3 SlicePlane::lpsAt(double px, double py) const {
     return centre + right * ((px + 0.5 - width / 2.0) * mmPerPixel) +
@@ -177,4 +177,4 @@ const std::array<WindowLevel, 4>& windowLevelPresets() {
     return presets;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

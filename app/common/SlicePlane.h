@@ -11,9 +11,9 @@
 #include <string>
 #include <string_view>
 
-#include "io/data/Grid.h"
+#include "core/Grid.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 enum class SliceOrientation { Axial, Coronal, Sagittal, Oblique };
 // "axial", "coronal", "sagittal", "oblique" (as sessions name them); nullopt for another text.
@@ -86,4 +86,4 @@ inline int windowed(double hu, double window, double level) {
     return v <= 0 ? 0 : v >= 255 ? 255 : int(std::lround(v));
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -10,8 +10,8 @@
 
 #include "io/DicomSeg.h"
 #include "io/VoxelData.h"
-#include "io/data/Error.h"
-#include "io/data/NoData.h"
+#include "core/Error.h"
+#include "core/NoData.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/ValueScale.h"
 
@@ -19,7 +19,7 @@
 #define CLEARVIEW_SAMPLE_DIR "resources/samples"
 #endif
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace fs = std::filesystem;
 
@@ -223,4 +223,4 @@ Study loadStudy(const StudyRequest& request, const io::Progress& progress,
     return s;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

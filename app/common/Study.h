@@ -9,12 +9,12 @@
 #include <vector>
 
 #include "io/VolumeReaders.h"
-#include "io/data/LabelMap.h"
-#include "io/data/Volume.h"
+#include "core/LabelMap.h"
+#include "core/Volume.h"
 #include "segmentation/BodyMask.h"
 #include "segmentation/VolumeFit.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct StudyRequest {
     std::string dicomFolder;  // --dicom
@@ -117,4 +117,4 @@ struct VolumeTarget {
 Study loadStudy(const StudyRequest& request, const io::Progress& progress = {},
                 const VolumeTarget& target = {});
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -6,7 +6,7 @@
 #include <optional>
 #include <vector>
 
-namespace cv::app {
+namespace clearview::app {
 
 double defaultRadiusMm(const Volume& volume) {
     return std::clamp(std::round(0.15 * volume.grid.diagonalMm()), 20.0, 60.0);
@@ -101,4 +101,4 @@ double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm) {
     return std::clamp(std::round(2.0 * *at), 5.0, std::max(5.0, std::round(2 * s.maxProximityMm)));
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -2,11 +2,11 @@
 // study, the CLI without --radius / --distance-scale): a body is not a skull under thin skin.
 #pragma once
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/Renderer.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // The hotspot radius (mm): 15 % of the volume's diagonal (the paper's), within 20..60 mm, whole
 // millimetres: 57 mm on a head, 60 mm on a chest, where 15 % (93 mm) would open half the body.
@@ -36,4 +36,4 @@ void fitDefaultLayersToStudy(render::ViewSettings& view, const Volume& volume,
 // scale below 1); `fallbackMm` where no pixel has a depth. The renderer keeps its settings.
 double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm);
 
-}  // namespace cv::app
+}  // namespace clearview::app

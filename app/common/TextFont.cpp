@@ -8,9 +8,9 @@
 #include <cstdlib>
 #include <vector>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -197,4 +197,4 @@ void shadeRect(render::RgbaImage& im, int x, int y, int w, int h, std::array<uin
             blend(im.at(px, py), color, opacity);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -10,7 +10,7 @@
 
 #include "render/PngImage.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // Where the font is looked for: $CLEARVIEW_FONT when set, else Debian's path of DejaVu Sans.
 std::string annotationFontPath();
@@ -46,4 +46,4 @@ class TextFont {
 void shadeRect(render::RgbaImage& image, int x, int y, int w, int h, std::array<uint8_t, 3> color,
                double opacity);
 
-}  // namespace cv::app
+}  // namespace clearview::app

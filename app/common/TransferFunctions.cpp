@@ -5,10 +5,10 @@
 #include <algorithm>
 
 #include "app/common/Resources.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 using render::TransferFunction;
 using render::TransferPoint;
@@ -59,4 +59,4 @@ TransferFunction transferPreset(const std::string& name) {
     return parseTransferFunction(std::string(f->text()), name);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -8,17 +8,17 @@
 
 #include "render/TransferFunction.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // Preset names: "ct-soft-tissue", "ct-bone", "ct-angio".
 std::vector<std::string> transferPresetNames();
-// Throws cv::UsageError for a name that is not a preset.
+// Throws clearview::UsageError for a name that is not a preset.
 render::TransferFunction transferPreset(const std::string& name);
 // A preset name, or the path of a JSON file of one's own (ending in .json) with the presets' form:
 // {"name": ..., "points": [{"hu": -100, "rgb": [r, g, b], "opacity": per_mm}, ...]}.
-// Throws cv::UsageError for an unknown preset, cv::InputError for an unreadable file.
+// Throws clearview::UsageError for an unknown preset, clearview::InputError for an unreadable file.
 render::TransferFunction transferFunctionNamed(const std::string& nameOrPath);
-// Parses the JSON of a preset file. Throws cv::InputError naming `what`.
+// Parses the JSON of a preset file. Throws clearview::InputError naming `what`.
 render::TransferFunction parseTransferFunction(const std::string& json, const std::string& what);
 
-}  // namespace cv::app
+}  // namespace clearview::app

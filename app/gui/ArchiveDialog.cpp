@@ -27,11 +27,11 @@
 #include <sstream>
 
 #include "app/gui/SeriesBrowser.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/Archive.h"
 #include "io/net/DicomWebArchive.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -810,4 +810,4 @@ void ArchiveSender::send(const QString& file, const ArchiveNode& node, const QSt
     });
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

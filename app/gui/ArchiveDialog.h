@@ -44,7 +44,7 @@ class QSpinBox;
 class QTreeWidget;
 class QTreeWidgetItem;
 
-namespace cv::app {
+namespace clearview::app {
 
 // "Radiology PACS (ORTHANC@10.0.0.5:104)", a DICOMweb URL's credentials masked: how the views
 // name a node.
@@ -199,4 +199,4 @@ class ArchiveSender : public QObject {
     BackgroundTask<Sent> task_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -9,11 +9,11 @@
 #include <set>
 
 #include "app/gui/ConfigFile.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/DicomNode.h"
 #include "io/net/DicomWebArchive.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -185,4 +185,4 @@ void saveArchiveNodes(const std::vector<ArchiveNode>& nodes, const QString& file
     writeConfigJson(file, QJsonObject{{"version", 1}, {"nodes", list}});
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -12,7 +12,7 @@
 
 #include "app/common/Archive.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct ArchiveNode {
     enum class Kind { Dicom, DicomWeb };
@@ -61,4 +61,4 @@ ArchiveNodeList loadArchiveNodes(const QString& file = archiveNodesFile());
 void saveArchiveNodes(const std::vector<ArchiveNode>& nodes,
                       const QString& file = archiveNodesFile());
 
-}  // namespace cv::app
+}  // namespace clearview::app

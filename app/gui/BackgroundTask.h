@@ -20,9 +20,9 @@
 #include <utility>
 #include <vector>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // What a worker sees of its run: whether it has been asked to stop (Cancel, or a newer run).
 class TaskControl {
@@ -151,4 +151,4 @@ class BackgroundTask {
     std::vector<Run> runs_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -41,4 +41,4 @@ render::CameraSettings panned(const render::CameraSettings& start, QPoint by, do
     return c;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -1,14 +1,14 @@
 // How the window moves the camera: a left-drag orbits, a middle- or Shift-drag pans, the wheel
 // and the View menu zoom, Ctrl+wheel changes the focus radius. The values stay within the
-// ranges a session keeps (app/common/SettingsRanges.h).
+// ranges a session keeps (app/common/SettingsSchema.h).
 #pragma once
 
 #include <QPoint>
 
-#include "app/common/SettingsRanges.h"
+#include "app/common/SettingsSchema.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // The wheel's zoom for `steps` notches (120ths of an angle delta), 10 % a notch. The wheel and
 // the View menu reach the same zoom: app::zoomedBy of the settings schema, kZoomMin to kZoomMax
@@ -24,4 +24,4 @@ render::CameraSettings orbited(const render::CameraSettings& start, QPoint by);
 // mmPerPixel (at the orbit centre's depth).
 render::CameraSettings panned(const render::CameraSettings& start, QPoint by, double mmPerPixel);
 
-}  // namespace cv::app
+}  // namespace clearview::app

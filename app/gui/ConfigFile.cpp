@@ -6,11 +6,11 @@
 
 #include <cstdio>
 
-#include "io/data/AtomicFile.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 ConfigJson readConfigJson(const QString& file, const std::string& what) {
     ConfigJson out;
@@ -99,4 +99,4 @@ QString ProblemList::text() const {
     return t;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -1,7 +1,7 @@
 // The window's own files in $XDG_CONFIG_HOME/ClearView (recent-studies.json, archive-nodes.json):
 // read only as regular files of at most kMaxConfigFileBytes (never a pipe, a device such as
-// /dev/zero, or a folder: io/data/BoundedFile.h), written whole or not at all and never onto
-// anything but a regular file (io/data/AtomicFile.h). What is wrong in one is summarised for one
+// /dev/zero, or a folder: core/BoundedFile.h), written whole or not at all and never onto
+// anything but a regular file (core/AtomicFile.h). What is wrong in one is summarised for one
 // dialog of a few lines, whatever the file holds.
 #pragma once
 
@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <string>
 
-namespace cv::app {
+namespace clearview::app {
 
 inline constexpr std::uint64_t kMaxConfigFileBytes = std::uint64_t(1) << 20;
 
@@ -49,4 +49,4 @@ class ProblemList {
     QStringList first_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

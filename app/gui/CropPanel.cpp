@@ -19,7 +19,7 @@
 #include "app/gui/SettingWidgets.h"
 #include "render/Camera.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -295,4 +295,4 @@ void CropPanel::emitCrop() {
     emit settingsEdited([box](render::ViewSettings& s) { s.cropLps = box; });
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -18,7 +18,7 @@ class QListWidget;
 class QPushButton;
 class QSlider;
 
-namespace cv::app {
+namespace clearview::app {
 
 class CropPanel : public QWidget {
     Q_OBJECT
@@ -37,7 +37,7 @@ class CropPanel : public QWidget {
 
   signals:
     // A change the window applies to its view settings.
-    void settingsEdited(const std::function<void(cv::render::ViewSettings&)>& change);
+    void settingsEdited(const std::function<void(clearview::render::ViewSettings&)>& change);
     // The user ticked or unticked "Remove table": the study is to be reloaded with it.
     void removeTableRequested(bool on);
     // The user ticked or unticked "Interpolate across missing slices": likewise reloaded.
@@ -65,4 +65,4 @@ class CropPanel : public QWidget {
     QCheckBox* fillGaps_ = nullptr;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -4,7 +4,7 @@
 
 #include "app/common/Proximity.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 CursorReadout describeProbe(const render::PixelProbe& probe, const render::ViewSettings& view,
                             const Volume& ct, const DistanceFields& distances) {
@@ -58,4 +58,4 @@ CursorReadout describeProbe(const render::PixelProbe& probe, const render::ViewS
     return out;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

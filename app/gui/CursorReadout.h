@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/Renderer.h"
 #include "segmentation/SignedDistance.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // Per segment layer key: the signed distance to its surface.
 using DistanceFields = std::map<render::DataKey, std::shared_ptr<const seg::SignedDistanceField>>;
@@ -32,4 +32,4 @@ struct CursorReadout {
 CursorReadout describeProbe(const render::PixelProbe& probe, const render::ViewSettings& shown,
                             const Volume& ct, const DistanceFields& distances);
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace cv::app {
+namespace clearview::app {
 
 HistogramSlider::HistogramSlider(QWidget* parent) : QWidget(parent) {
     setMinimumHeight(40);
@@ -86,4 +86,4 @@ void HistogramSlider::mouseMoveEvent(QMouseEvent* e) {
     emit valueChanged(value_);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -6,9 +6,9 @@
 
 #include <vector>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 class HistogramSlider : public QWidget {
     Q_OBJECT
@@ -38,4 +38,4 @@ class HistogramSlider : public QWidget {
     double lo_ = -1024, hi_ = 3071, value_ = 0;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

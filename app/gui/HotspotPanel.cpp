@@ -11,7 +11,7 @@
 
 #include "app/gui/SettingWidgets.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -161,4 +161,4 @@ void HotspotPanel::setSettings(const render::ViewSettings& s) {
     syncing_ = false;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

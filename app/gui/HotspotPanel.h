@@ -14,7 +14,7 @@ class QComboBox;
 class QLabel;
 class QSlider;
 
-namespace cv::app {
+namespace clearview::app {
 
 class HotspotPanel : public QWidget {
     Q_OBJECT
@@ -26,7 +26,7 @@ class HotspotPanel : public QWidget {
 
   signals:
     // A change the window applies to its view settings.
-    void settingsEdited(const std::function<void(cv::render::ViewSettings&)>& change);
+    void settingsEdited(const std::function<void(clearview::render::ViewSettings&)>& change);
 
   private:
     void edit(const std::function<void(render::ViewSettings&)>& change);
@@ -51,4 +51,4 @@ class HotspotPanel : public QWidget {
     QCheckBox* innerContextOn_ = nullptr;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

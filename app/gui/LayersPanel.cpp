@@ -21,7 +21,7 @@
 #include "app/gui/SegmentList.h"
 #include "app/gui/SettingWidgets.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -356,4 +356,4 @@ void LayersPanel::syncSegmentChecks() {
     syncing_ = false;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

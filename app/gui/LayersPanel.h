@@ -16,7 +16,7 @@ class QCheckBox;
 class QListWidget;
 class QPushButton;
 
-namespace cv::app {
+namespace clearview::app {
 
 class HistogramSlider;
 class SegmentList;
@@ -42,7 +42,7 @@ class LayersPanel : public QWidget {
     SegmentList* segmentList() const { return segmentList_; }
 
   signals:
-    void layersChanged(const std::vector<cv::render::Layer>& layers);
+    void layersChanged(const std::vector<clearview::render::Layer>& layers);
     // "Mesh file..." chose this file: the window reads it, then adds meshLayer(path).
     void meshFileChosen(const QString& path);
 
@@ -69,4 +69,4 @@ class LayersPanel : public QWidget {
     bool hiddenBySegments_ = false;  // the iso focus was hidden when a segment was ticked
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

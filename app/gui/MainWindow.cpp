@@ -22,7 +22,7 @@
 #include "app/gui/Viewport.h"
 #include "io/MeshReader.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent),
@@ -328,4 +328,4 @@ void MainWindow::showError(const QString& title, const QString& message) {
     box->open();  // window-modal, does not block the event loop
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -35,7 +35,7 @@
 class QLabel;
 class QMenu;
 
-namespace cv::app {
+namespace clearview::app {
 
 class ArchiveDialog;
 class ArchiveSender;
@@ -257,4 +257,4 @@ class MainWindow : public QMainWindow {
     std::pair<std::string, QString> retrieved_;  // the folder retrieved last, and from where
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -9,7 +9,7 @@
 
 #include "app/common/Measurement.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 class MeasurementStore : public QObject {
     Q_OBJECT
@@ -59,4 +59,4 @@ class MeasurementStore : public QObject {
     int selected_ = -1;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -4,7 +4,7 @@
 #include <utility>
 #include <vector>
 
-namespace cv::app {
+namespace clearview::app {
 
 ProximityReadout::ProximityReadout(QObject* context,
                                    std::function<std::shared_ptr<const Study>()> study,
@@ -71,4 +71,4 @@ void ProximityReadout::start() {
     });
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

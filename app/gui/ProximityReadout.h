@@ -16,7 +16,7 @@
 #include "app/gui/CursorReadout.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 class ProximityReadout {
   public:
@@ -50,4 +50,4 @@ class ProximityReadout {
     BackgroundTask<Result> task_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -5,9 +5,9 @@
 #include <optional>
 #include <vector>
 
-#include "io/data/Math.h"
+#include "core/Math.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 class RulerTool {
   public:
@@ -28,7 +28,7 @@ class RulerTool {
         return std::nullopt;
     }
     double length() const {
-        return points_.size() == 2 ? cv::length(points_[1] - points_[0]) : 0.0;
+        return points_.size() == 2 ? clearview::length(points_[1] - points_[0]) : 0.0;
     }
     const std::vector<Vec3>& points() const { return points_; }
 
@@ -37,4 +37,4 @@ class RulerTool {
     std::vector<Vec3> points_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -33,7 +33,7 @@
 #include "app/gui/SliceDock.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -648,4 +648,4 @@ void SegmentEditor::showAs(bool focus) {
                  focus && distanceImportance->isChecked() ? " with distance importance" : ""));
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -47,7 +47,7 @@ class QSlider;
 class QStackedWidget;
 class QToolButton;
 
-namespace cv::app {
+namespace clearview::app {
 
 class MainWindow;
 class SegmentEditorInput;
@@ -219,4 +219,4 @@ class SegmentEditor : public QWidget {
     QButtonGroup* toolGroup_ = nullptr;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -8,7 +8,7 @@
 
 #include "app/gui/SegmentEditor.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -261,4 +261,4 @@ void SegmentEditorInput::finishShape(bool inSlice) {
         editor_.cut(shape);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

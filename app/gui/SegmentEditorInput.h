@@ -16,7 +16,7 @@
 #include "app/gui/SliceView.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 class SegmentEditor;
 
@@ -56,4 +56,4 @@ class SegmentEditorInput : public SliceInput, public ViewportInput {
     QPointF hoverAt_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -3,7 +3,7 @@
 #include "app/gui/Viewport.h"
 #include "segmentation/SmoothedIndicator.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 std::shared_ptr<const Volume> maskIndicator(const seg::BitMask& mask) {
     const std::optional<seg::IndexBox> box = seg::maskBounds(mask);
@@ -74,4 +74,4 @@ void SurfacePreview::clear() {
     view_->clearPreviewSurface();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

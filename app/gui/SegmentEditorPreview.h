@@ -13,11 +13,11 @@
 #include <optional>
 
 #include "app/gui/BackgroundTask.h"
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/ViewSettings.h"
 #include "segmentation/BitMask.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 class Viewport;
 
@@ -46,4 +46,4 @@ class SurfacePreview {
     BackgroundTask<std::shared_ptr<const Volume>> task_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

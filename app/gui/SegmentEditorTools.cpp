@@ -22,9 +22,9 @@
 #include "app/gui/SliceDock.h"
 #include "app/gui/UndoHistory.h"
 #include "app/gui/Viewport.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -626,4 +626,4 @@ void SegmentEditor::apply() {
     }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

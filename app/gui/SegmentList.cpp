@@ -16,7 +16,7 @@
 
 #include "segmentation/LabelOps.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -375,4 +375,4 @@ void SegmentList::chooseColor(const std::vector<int>& values) {
         setSegmentColor(v, {uint8_t(c.red()), uint8_t(c.green()), uint8_t(c.blue())});
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

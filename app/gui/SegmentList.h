@@ -11,7 +11,7 @@
 
 #include <vector>
 
-#include "io/data/LabelMap.h"
+#include "core/LabelMap.h"
 
 class QDoubleSpinBox;
 class QLabel;
@@ -19,7 +19,7 @@ class QLineEdit;
 class QPushButton;
 class QTableView;
 
-namespace cv::app {
+namespace clearview::app {
 
 // One row: a segment (its name, colour and opacity as the user set them) and its size, counted on
 // the label map as stored.
@@ -104,7 +104,7 @@ class SegmentList : public QWidget {
 
   signals:
     void toggled(int value, bool shown);
-    void styleChanged(const cv::Segment& segment);
+    void styleChanged(const clearview::Segment& segment);
 
   private:
     std::vector<int> selectedValues() const;
@@ -121,4 +121,4 @@ class SegmentList : public QWidget {
     bool syncing_ = false;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

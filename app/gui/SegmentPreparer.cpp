@@ -5,11 +5,11 @@
 
 #include <algorithm>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 SegmentPreparer::SegmentPreparer(QObject* context, Handlers handlers)
     : context_(context),
@@ -219,4 +219,4 @@ void SegmentPreparer::failed(const QString& error) {
     handlers_.finished(keys, error);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -27,7 +27,7 @@
 #include "render/ViewSettings.h"
 #include "segmentation/LabelOps.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 class SegmentPreparer {
   public:
@@ -103,4 +103,4 @@ class SegmentPreparer {
     BackgroundTask<Prepared> task_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -14,7 +14,7 @@
 
 #include "io/net/StudyStore.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -252,4 +252,4 @@ QString SeriesBrowser::selectedSeries() const {
     return table_->item(rows.front().row(), 5)->data(Qt::UserRole).toString();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

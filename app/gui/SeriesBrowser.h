@@ -16,7 +16,7 @@ class QLabel;
 class QTabWidget;
 class QTableWidget;
 
-namespace cv::app {
+namespace clearview::app {
 
 // How the window shows DICOM values: a DA as 2015-02-06 (others as they are), a PN with spaces
 // for its ^ separators.
@@ -54,4 +54,4 @@ class SeriesBrowser : public QDialog {
     QLabel* storeNote_ = nullptr;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -73,4 +73,4 @@ int sliderPosition(Setting s, double value) {
     return int(std::lround(n > 0 ? value * n : value / step));
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

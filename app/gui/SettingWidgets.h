@@ -1,4 +1,4 @@
-// Widgets for one numeric setting, ranged from the settings schema (app/common/SettingsRanges.h):
+// Widgets for one numeric setting, ranged from the settings schema (app/common/SettingsSchema.h):
 // a spin box covers the setting's whole range, with its unit; a slider covers the reach the
 // schema's panel range gives (a radius may be 0.001 mm to 1 km, a hand on a slider wants 2 to
 // 300 mm), in the panel's steps. A value beyond the reach (from a session) is still shown in
@@ -7,13 +7,13 @@
 
 #include <QString>
 
-#include "app/common/SettingsRanges.h"
+#include "app/common/SettingsSchema.h"
 
 class QDoubleSpinBox;
 class QSlider;
 class QSpinBox;
 
-namespace cv::app {
+namespace clearview::app {
 
 // The setting's range and unit (" mm", " HU", ...) on a spin box.
 void rangeFromTable(QDoubleSpinBox* box, Setting s);
@@ -30,4 +30,4 @@ QString panelLabel(Setting s);
 // The setting's unit with a leading space, or "" for a setting without one.
 QString unitSuffix(Setting s);
 
-}  // namespace cv::app
+}  // namespace clearview::app

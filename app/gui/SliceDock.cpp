@@ -20,7 +20,7 @@
 #include "app/gui/MeasurementStore.h"
 #include "render/Camera.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -421,4 +421,4 @@ double SliceDock::level() const {
     return views_.front()->level();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -22,7 +22,7 @@ class QActionGroup;
 class QSplitter;
 class QTableWidget;
 
-namespace cv::app {
+namespace clearview::app {
 
 class MeasurementStore;
 
@@ -83,7 +83,7 @@ class SliceDock : public QWidget {
 
   signals:
     // A click in a slice: the 3D focus point goes there.
-    void focusPicked(const cv::Vec3& lps);
+    void focusPicked(const clearview::Vec3& lps);
     void cursorText(const QString& text);  // the readout under the cursor in a slice view
     void exportMeasurementsRequested();    // the list's Export button
 
@@ -112,4 +112,4 @@ class SliceDock : public QWidget {
     std::optional<render::CameraSettings> camera_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -9,11 +9,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "app/common/SettingsRanges.h"
+#include "app/common/SettingsSchema.h"
 #include "app/gui/MeasurementStore.h"
-#include "io/data/NoData.h"
+#include "core/NoData.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -115,7 +115,7 @@ void SliceView::setObliqueAxes(Vec3 normal, Vec3 right, Vec3 down) {
 }
 
 void SliceView::setWindowLevel(double window, double level) {
-    // Within the ranges a session keeps (app/common/SettingsRanges.h), so a saved view reopens.
+    // Within the ranges a session keeps (app/common/SettingsSchema.h), so a saved view reopens.
     const SettingRange& w = settingRange(Setting::SliceWindow);
     const SettingRange& l = settingRange(Setting::SliceLevel);
     window_ = std::clamp(window, w.min, w.max);
@@ -804,4 +804,4 @@ void SliceView::leaveEvent(QEvent*) {
     update();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -26,7 +26,7 @@
 
 class QPainter;
 
-namespace cv::app {
+namespace clearview::app {
 
 class MeasurementStore;
 class SliceView;
@@ -62,7 +62,7 @@ struct SliceReadout {
     Vec3 lps;                           // LPS mm of the point on the plane
     std::array<int, 3> voxel{0, 0, 0};  // the voxel whose centre is nearest (i, j, k from 0)
     int hu = 0;                         // that voxel's own value (HU for CT), not the display's
-    bool noData = false;  // in a stretch of the series without slices (io/data/NoData.h)
+    bool noData = false;  // in a stretch of the series without slices (core/NoData.h)
     SliceIndex slice;     // the slice shown (axis -1: oblique)
 };
 
@@ -114,7 +114,7 @@ class SliceView : public QWidget {
     const QImage& image() const { return image_; }  // the last slice drawn (for tests)
 
   signals:
-    void focusPicked(const cv::Vec3& lps);
+    void focusPicked(const clearview::Vec3& lps);
     void windowLevelChanged(double window, double level);
     void cursorText(const QString& text);  // the readout under the cursor, for the status bar
     void zoomPanChanged();
@@ -180,4 +180,4 @@ class SliceView : public QWidget {
     std::optional<SliceReadout> cursor_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -3,7 +3,7 @@
 #include <QPainter>
 #include <QResizeEvent>
 
-namespace cv::app {
+namespace clearview::app {
 
 StatusField::StatusField(const QString& objectName, int minimumWidth, QWidget* parent)
     : QLabel(parent), minimumWidth_(minimumWidth) {
@@ -48,4 +48,4 @@ void StatusField::updateToolTip() {
     setToolTip(isElided() ? text() : QString());
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

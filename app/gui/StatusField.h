@@ -8,7 +8,7 @@
 
 #include <QLabel>
 
-namespace cv::app {
+namespace clearview::app {
 
 class StatusField : public QLabel {
   public:
@@ -31,4 +31,4 @@ class StatusField : public QLabel {
     int minimumWidth_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

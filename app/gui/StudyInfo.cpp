@@ -6,7 +6,7 @@
 
 #include "app/common/InfoReport.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -102,4 +102,4 @@ StudyInfoDialog::StudyInfoDialog(const Study& study, QWidget* parent) : QDialog(
     resize(720, 560);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -9,7 +9,7 @@
 
 #include "app/common/Study.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // The same facts as HTML (also what the dialog shows; tests read it).
 QString studyInformationHtml(const Study& study);
@@ -20,4 +20,4 @@ class StudyInfoDialog : public QDialog {
     StudyInfoDialog(const Study& study, QWidget* parent = nullptr);
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -7,7 +7,7 @@
 
 #include "app/gui/SeriesBrowser.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 StudyLoader::StudyLoader(QMainWindow* window, std::function<seg::VolumeLimits()> limits)
     : QObject(window),
@@ -144,4 +144,4 @@ void StudyLoader::scanned(io::FolderScan&& scan) {
     emit seriesListed();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -20,7 +20,7 @@ class QMainWindow;
 class QProgressBar;
 class QPushButton;
 
-namespace cv::app {
+namespace clearview::app {
 
 class StudyLoader : public QObject {
     Q_OBJECT
@@ -35,7 +35,7 @@ class StudyLoader : public QObject {
     SeriesBrowser* seriesBrowser() const { return browser_; }
 
   signals:
-    void loaded(std::shared_ptr<cv::app::Study> study, const cv::app::StudyRequest& request);
+    void loaded(std::shared_ptr<clearview::app::Study> study, const clearview::app::StudyRequest& request);
     // A load that failed ("Cannot open the study") or a folder without a series to open.
     void failed(const QString& title, const QString& message);
     void loadCancelled();
@@ -59,4 +59,4 @@ class StudyLoader : public QObject {
     BackgroundTask<io::FolderScan> scan_;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

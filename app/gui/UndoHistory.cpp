@@ -2,7 +2,7 @@
 
 #include <QUndoCommand>
 
-namespace cv::app {
+namespace clearview::app {
 
 class UndoHistory::Step : public QUndoCommand {
   public:
@@ -123,4 +123,4 @@ void UndoHistory::apply(const ViewState& s) {
     emit changed();
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -13,10 +13,10 @@
 #include <functional>
 #include <vector>
 
-#include "io/data/LabelMap.h"
+#include "core/LabelMap.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct ViewState {
     render::ViewSettings view;
@@ -71,4 +71,4 @@ class UndoHistory : public QObject {
     bool restoring_ = false;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

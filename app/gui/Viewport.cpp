@@ -7,14 +7,14 @@
 
 #include "app/common/Export.h"
 #include "app/common/LayerData.h"
-#include "app/common/SettingsRanges.h"
+#include "app/common/SettingsSchema.h"
 #include "app/common/StudyDefaults.h"
 #include "app/gui/CursorReadout.h"
 #include "app/gui/ViewportOverlay.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/Camera.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 Viewport::Viewport(QWidget* parent)
     : QOpenGLWidget(parent),
@@ -372,4 +372,4 @@ void Viewport::reportCursor(QPoint widgetPos) {
     emit cursorInfo(r.text);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

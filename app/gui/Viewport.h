@@ -23,7 +23,7 @@
 
 class QPainter;
 
-namespace cv::app {
+namespace clearview::app {
 
 class Viewport;
 
@@ -61,9 +61,9 @@ class Viewport : public QOpenGLWidget {
     bool moveHotspotTo(QPoint widgetPos);
     // The current view rendered offscreen at width x height pixels (any size up to the GPU's
     // texture limit), top row first, straight alpha, tile by tile (app/common/Export.h):
-    // `progress` (the fraction done; false cancels, cv::Cancelled is thrown) may run the event
+    // `progress` (the fraction done; false cancels, clearview::Cancelled is thrown) may run the event
     // loop between tiles. `view`: other settings than the shown ones (a movie's frame). Throws
-    // cv::Error on failure.
+    // clearview::Error on failure.
     render::RgbaImage renderImage(int width, int height, bool transparent,
                                   const std::function<bool(double)>& progress = {},
                                   const render::ViewSettings* view = nullptr);
@@ -127,7 +127,7 @@ class Viewport : public QOpenGLWidget {
     bool showsPreviewSurface() const { return bool(previewLayer_); }
 
   signals:
-    void settingsChanged(const cv::render::ViewSettings& settings);
+    void settingsChanged(const clearview::render::ViewSettings& settings);
     // Under the cursor: the LPS point on the nearest surface and the HU there; empty off the data.
     void cursorInfo(const QString& text);
     void frameRendered();
@@ -198,4 +198,4 @@ class Viewport : public QOpenGLWidget {
     void addPreviewSurface(render::ViewSettings& shown);
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -8,7 +8,7 @@
 #include "app/gui/Viewport.h"
 #include "render/Camera.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 // The preview's field is keyed by a label no label map holds.
@@ -82,4 +82,4 @@ void Viewport::addPreviewSurface(render::ViewSettings& shown) {
         shown.layers.push_back(*previewLayer_);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

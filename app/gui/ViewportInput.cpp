@@ -9,7 +9,7 @@
 #include "app/gui/Viewport.h"
 #include "render/Camera.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 void Viewport::mousePressEvent(QMouseEvent* e) {
     if (e->button() == Qt::LeftButton && editInput_ &&
@@ -102,4 +102,4 @@ void Viewport::wheelEvent(QWheelEvent* e) {
     setSettings(s);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -4,7 +4,7 @@
 
 #include "app/common/Annotations.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -90,4 +90,4 @@ void paintOverlay(QPainter& painter, const OverlayContent& c) {
     }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

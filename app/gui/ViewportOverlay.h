@@ -15,7 +15,7 @@
 
 class QPainter;
 
-namespace cv::app {
+namespace clearview::app {
 
 struct OverlayContent {
     render::CameraFrame camera;  // for the frame's physical size below
@@ -34,4 +34,4 @@ struct OverlayContent {
 
 void paintOverlay(QPainter& painter, const OverlayContent& c);
 
-}  // namespace cv::app
+}  // namespace clearview::app

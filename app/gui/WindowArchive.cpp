@@ -15,7 +15,7 @@
 #include "app/gui/MainWindow.h"
 #include "app/gui/SeriesBrowser.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 void MainWindow::buildArchiveMenu(QMenu* file) {
     file->addAction("&Archive (search, retrieve)...", this, [this] { showArchiveDialog(); })
@@ -171,4 +171,4 @@ void MainWindow::sendLastCaptureDialog() {
     sendToArchive(lastCapture_, name);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -9,7 +9,7 @@
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 bool MainWindow::showClosestApproach(const std::vector<std::string>& segments) {
     if (!study_ || segments.empty()) {
@@ -89,4 +89,4 @@ void MainWindow::closestApproachDialog() {
     showClosestApproach(names);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -24,10 +24,10 @@
 #include "app/gui/MainWindow.h"
 #include "app/gui/SettingWidgets.h"
 #include "app/gui/Viewport.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/Camera.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 const char* const kNoSegmentToExport =
@@ -357,4 +357,4 @@ bool MainWindow::exportMovie(const QString& path, int frames, int width, int hei
     });
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

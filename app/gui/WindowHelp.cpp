@@ -21,7 +21,7 @@
 #include "app/gui/ConfigFile.h"
 #include "app/gui/MainWindow.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -260,4 +260,4 @@ void MainWindow::buildHelpMenu() {
     });
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -16,7 +16,7 @@
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 void MainWindow::buildMenus() {
     QMenu* file = menuBar()->addMenu("&File");
@@ -225,4 +225,4 @@ void MainWindow::buildMenus() {
         bar->addAction(a);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

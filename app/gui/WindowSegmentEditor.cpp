@@ -15,10 +15,10 @@
 #include "app/gui/SegmentList.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/Viewport.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/BitMask.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 void MainWindow::buildSegmentEditor() {
     editor_ = new SegmentEditor(this);
@@ -135,4 +135,4 @@ void MainWindow::exportSegmentationDialog() {
         exportSegmentation(path, *sendTo);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -21,7 +21,7 @@
 #include "app/gui/Viewport.h"
 #include "io/DicomSeg.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 void MainWindow::buildSegmentDock() {
     auto* dock = new QDockWidget("Segments", this);
@@ -215,4 +215,4 @@ bool MainWindow::saveSegmentNames(const QString& path) {
     }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -12,7 +12,7 @@
 #include "app/gui/SliceDock.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 void MainWindow::openSession(const QString& path) {
     try {
@@ -72,7 +72,7 @@ bool MainWindow::applyPreset(const QString& idOrPath) {
         return false;
     try {
         const render::ViewSettings s =
-            cv::app::applyPreset(idOrPath.toStdString(), *study_, viewport_->settings());
+            clearview::app::applyPreset(idOrPath.toStdString(), *study_, viewport_->settings());
         viewport_->setSettings(s);
         layers_->setLayers(s.layers);
         return true;
@@ -82,4 +82,4 @@ bool MainWindow::applyPreset(const QString& idOrPath) {
     }
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -15,10 +15,10 @@
 #include "app/gui/SliceDock.h"
 #include "app/gui/SliceView.h"
 #include "app/gui/StatusField.h"
-#include "io/data/AtomicFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 void MainWindow::buildSliceMenu(QMenu* view) {
     QMenu* layout = view->addMenu("La&yout");
@@ -124,4 +124,4 @@ void MainWindow::exportSliceViewDialog() {
         exportSliceView(f);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -57,7 +57,7 @@ double msBeforeMain() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    cv::app::reuseFreedMemory();  // app/common/MemoryPolicy.h: fewer page faults
+    clearview::app::reuseFreedMemory();  // app/common/MemoryPolicy.h: fewer page faults
     const auto mainEntered = std::chrono::steady_clock::now();
     const double beforeMainMs = msBeforeMain();
     QSurfaceFormat format;
@@ -98,19 +98,19 @@ int main(int argc, char** argv) {
     if (!parser.parse(args)) {
         std::cerr << "clearview: " << parser.errorText().toStdString()
                   << " (clearview --help lists the options)\n";
-        return cv::app::kExitUsage;
+        return clearview::app::kExitUsage;
     }
     if (parser.isSet(help) || parser.optionNames().contains("help-all")) {
         // Read before the application object exists, whose name the usage line would take.
         std::cout << parser.helpText().replace("<executable_name>", "clearview").toStdString();
-        return cv::app::kExitSuccess;
+        return clearview::app::kExitSuccess;
     }
     if (parser.isSet(version)) {
         std::cout << "clearview " CLEARVIEW_VERSION "\n";
-        return cv::app::kExitSuccess;
+        return clearview::app::kExitSuccess;
     }
 
-    cv::app::StudyRequest request;
+    clearview::app::StudyRequest request;
     request.labelsFile = parser.value(labels).toStdString();
     request.labelNames = parser.value(labelNames).toStdString();
     request.sample = parser.value(sample).toStdString();
@@ -124,12 +124,12 @@ int main(int argc, char** argv) {
     const QString screenshotFile = parser.value(screenshot), sessionFile = parser.value(session);
     const bool reportFrames = parser.isSet(reportFirstFrame);
 
-    cv::app::setUpRender();
+    clearview::app::setUpRender();
     QApplication app(argc, argv);
     QApplication::setApplicationName("ClearView");
     QApplication::setApplicationVersion(CLEARVIEW_VERSION);
 
-    cv::app::MainWindow window;
+    clearview::app::MainWindow window;
     window.show();
     if (!sessionFile.isEmpty())
         window.openSession(sessionFile);
@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
     bool firstShown = false, fullShown = false;
     if (reportFrames)
         QObject::connect(window.viewport(), &QOpenGLWidget::frameSwapped, &window, [&] {
-            const cv::app::Viewport* v = window.viewport();
+            const clearview::app::Viewport* v = window.viewport();
             const double ms = beforeMainMs + std::chrono::duration<double, std::milli>(
                                                  std::chrono::steady_clock::now() - mainEntered)
                                                  .count();
@@ -166,26 +166,26 @@ int main(int argc, char** argv) {
     int status = 1;  // the screenshot not (yet) saved
     bool shotTaken = false;
     if (!screenshotFile.isEmpty()) {
-        QObject::connect(&window, &cv::app::MainWindow::loadFailed, [&](const QString& m) {
+        QObject::connect(&window, &clearview::app::MainWindow::loadFailed, [&](const QString& m) {
             std::cerr << "clearview: " << m.toStdString() << "\n";
-            status = cv::app::kExitInput;
+            status = clearview::app::kExitInput;
             app.exit(status);
         });
-        QObject::connect(window.viewport(), &cv::app::Viewport::frameRendered, &window, [&] {
+        QObject::connect(window.viewport(), &clearview::app::Viewport::frameRendered, &window, [&] {
             if (shotTaken || !window.viewport()->hasRenderedVolume() ||
                 window.viewport()->isPreparingSegments())
                 return;
             shotTaken = true;
             QTimer::singleShot(0, &window, [&] {
                 if (window.viewport()->grabFramebuffer().save(screenshotFile))
-                    status = cv::app::kExitSuccess;
+                    status = clearview::app::kExitSuccess;
                 app.exit(status);
             });
         });
         QObject::connect(
-            window.viewport(), &cv::app::Viewport::graphicsFailed, [&](const QString& m) {
+            window.viewport(), &clearview::app::Viewport::graphicsFailed, [&](const QString& m) {
                 std::cerr << "clearview: graphics failure: " << m.toStdString() << "\n";
-                app.exit(cv::app::kExitGraphics);
+                app.exit(clearview::app::kExitGraphics);
             });
     }
     return app.exec();

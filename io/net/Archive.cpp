@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cstdint>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 namespace {
 
@@ -155,4 +155,4 @@ void checkFindKey(const std::string& key, const std::string& value) {
     }
 }
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 struct SeriesInfo {
     std::string seriesUid, modality, description;
@@ -75,7 +75,7 @@ struct Retrieved {
 // Progress of a retrieve or an import: called after each instance is safely on disk, with the
 // number received so far and the number expected (0 when the archive has not said), on the
 // thread that called retrieve() or importFolder(). Returning false cancels: the operation stops
-// as soon as it can and throws cv::Cancelled; nothing is indexed and the staging folder is the
+// as soon as it can and throws clearview::Cancelled; nothing is indexed and the staging folder is the
 // caller's to abandon.
 using Progress = std::function<bool(int done, int expected)>;
 
@@ -104,4 +104,4 @@ class Archive {  // DicomArchive (DIMSE) and DicomWebArchive (QIDO-RS/WADO-RS/ST
     virtual std::string store(const std::string& file) const = 0;
 };
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

@@ -29,9 +29,9 @@
 #include <dcmtk/dcmnet/scu.h>
 
 #include "io/LibraryLogs.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 namespace {
 
@@ -814,4 +814,4 @@ std::string DicomArchive::store(const std::string& file) const {
     return sop;
 }
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

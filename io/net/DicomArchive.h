@@ -13,7 +13,7 @@
 #include "io/net/Archive.h"
 #include "io/net/DicomNode.h"
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 class DicomArchive : public Archive {
   public:
@@ -49,4 +49,4 @@ class DicomArchive : public Archive {
     AssociationSettings settings_;
 };
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

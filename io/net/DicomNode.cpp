@@ -2,9 +2,9 @@
 
 #include <cstdlib>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 void checkAeTitle(const std::string& aet, const std::string& option) {
     bool printable = !aet.empty() && aet.size() <= 16;
@@ -39,4 +39,4 @@ DicomNode parseDicomNode(const std::string& text, const std::string& option) {
     return node;
 }
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 struct DicomNode {
     std::string aet;   // the archive's (called) AE title
@@ -39,4 +39,4 @@ DicomNode parseDicomNode(const std::string& text, const std::string& option = "-
 // backslash or control character, not only spaces).
 void checkAeTitle(const std::string& aet, const std::string& option);
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

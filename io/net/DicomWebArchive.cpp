@@ -29,10 +29,10 @@
 #include <dcmtk/dcmdata/dcfilefo.h>
 
 #include "io/LibraryLogs.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/Multipart.h"
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 namespace {
 
@@ -1117,4 +1117,4 @@ std::string DicomWebArchive::store(const std::string& file) const {
     return sop;
 }
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

@@ -20,7 +20,7 @@
 #include "io/net/Archive.h"
 #include "io/net/DicomNode.h"
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 // The least rate of an answer once the timeout has passed, bytes a second.
 constexpr double kMinBytesPerSecond = 16 * 1024;
@@ -73,4 +73,4 @@ class DicomWebArchive : public Archive {
     AssociationSettings settings_;
 };
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

@@ -4,10 +4,10 @@
 #include <cstdlib>
 #include <utility>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/Archive.h"
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 namespace {
 
@@ -217,4 +217,4 @@ void MultipartParser::finish() const {
          ", before the closing boundary");
 }
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

@@ -10,7 +10,7 @@
 #include <map>
 #include <string>
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 // Header names in lower case -> values (folded lines unfolded, spaces trimmed).
 using PartHeaders = std::map<std::string, std::string>;
@@ -55,4 +55,4 @@ class MultipartParser {
     long long partLength_ = -1;  // the part's Content-Length, -1 without one
 };
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

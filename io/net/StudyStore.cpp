@@ -21,9 +21,9 @@
 #include <utility>
 
 #include "io/DicomVerify.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 namespace fs = std::filesystem;
 
@@ -1331,4 +1331,4 @@ StoreRebuild StudyStore::rebuild(const std::string& rootIn) {
     return out;
 }
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

@@ -21,7 +21,7 @@
 
 #include "io/net/Archive.h"
 
-namespace cv::io::net {
+namespace clearview::io::net {
 
 struct StoreCounts {
     int patients = 0, studies = 0, series = 0, files = 0;
@@ -153,4 +153,4 @@ class StudyStore {
     std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace cv::io::net
+}  // namespace clearview::io::net

@@ -8,7 +8,7 @@
 
 #include <utility>
 
-namespace cv::render::gl {
+namespace clearview::render::gl {
 
 template <void (*Delete)(GLuint)>
 class Handle {
@@ -97,4 +97,4 @@ inline Query createQuery(GLenum target) {
     return Query(id);
 }
 
-}  // namespace cv::render::gl
+}  // namespace clearview::render::gl

@@ -12,7 +12,7 @@
 
 #include "render/gl/ShaderConstants.h"
 
-namespace cv::render::gl {
+namespace clearview::render::gl {
 
 // GL_PACK_ALIGNMENT and GL_UNPACK_ALIGNMENT, which uploads and read-backs set for their rows.
 class SavedPixelStore {
@@ -191,4 +191,4 @@ inline void setDrawState(bool depthTest, const std::optional<std::array<int, 4>>
     }
 }
 
-}  // namespace cv::render::gl
+}  // namespace clearview::render::gl

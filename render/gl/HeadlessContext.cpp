@@ -6,9 +6,9 @@
 #include <cstring>
 #include <vector>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::render::gl {
+namespace clearview::render::gl {
 
 struct HeadlessContext::Impl {
     EGLDisplay display = EGL_NO_DISPLAY;
@@ -113,4 +113,4 @@ std::string HeadlessContext::description() const {
     return std::string(version ? version : "?") + " / " + (renderer ? renderer : "?");
 }
 
-}  // namespace cv::render::gl
+}  // namespace clearview::render::gl

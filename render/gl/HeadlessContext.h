@@ -6,11 +6,11 @@
 #include <memory>
 #include <string>
 
-namespace cv::render::gl {
+namespace clearview::render::gl {
 
 class HeadlessContext {
   public:
-    // Throws cv::GraphicsError when no GL 4.5 core context can be had.
+    // Throws clearview::GraphicsError when no GL 4.5 core context can be had.
     HeadlessContext();
     ~HeadlessContext();
     HeadlessContext(const HeadlessContext&) = delete;
@@ -25,4 +25,4 @@ class HeadlessContext {
     std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace cv::render::gl
+}  // namespace clearview::render::gl

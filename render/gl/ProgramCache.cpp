@@ -8,11 +8,11 @@
 #include <system_error>
 #include <vector>
 
-#include "io/data/AtomicFile.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 
-namespace cv::render::gl {
+namespace clearview::render::gl {
 
 namespace {
 
@@ -155,7 +155,7 @@ ProgramHandle ProgramCache::load(std::string_view source) {
     std::error_code ec;
     if (!fs::exists(fs::symlink_status(path, ec)))
         return {};  // no entry: nothing to reject
-    // A regular file within the size limit, or no entry (io/data/BoundedFile.h): a named pipe or
+    // A regular file within the size limit, or no entry (core/BoundedFile.h): a named pipe or
     // a device planted under the entry's name is never waited on. The bytes are those of the file
     // opened, whatever another process renames over the path meanwhile.
     std::string bytes;
@@ -255,4 +255,4 @@ void ProgramCache::resetStats() {
     stats_ = {};
 }
 
-}  // namespace cv::render::gl
+}  // namespace clearview::render::gl

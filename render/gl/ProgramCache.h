@@ -5,11 +5,11 @@
 // trusted: its header, lengths, driver, source and checksum must all match, the driver must offer
 // the binary's format, and the binary must link; otherwise the program is compiled from source and
 // the entry written anew. Entries are written atomically (a temporary renamed into place,
-// io/data/AtomicFile.h), so processes sharing the folder never read half an entry.
+// core/AtomicFile.h), so processes sharing the folder never read half an entry.
 //
 // The folder is the application's to choose (render reads no environment): it calls setFolder()
 // before the first program is built (app/common/RenderSetup.h says where the programs keep it);
-// until then there is no cache. Entries are read as the inputs are (io/data/BoundedFile.h):
+// until then there is no cache. Entries are read as the inputs are (core/BoundedFile.h):
 // only a regular file of at most kMaxEntryBytes, opened without waiting, so a named pipe or a
 // device planted in the folder is an entry ignored, never a hang. Without a folder, or one that
 // cannot be written, or a driver that offers no binary format (Mesa with its own shader cache
@@ -25,7 +25,7 @@
 
 #include "render/gl/GlObjects.h"
 
-namespace cv::render::gl {
+namespace clearview::render::gl {
 
 // What the cache did in this process (or since resetStats()); wall-clock milliseconds.
 struct ProgramCacheStats {
@@ -79,4 +79,4 @@ std::string encodeProgramEntry(std::string_view driver, std::string_view source,
 // The driver as the cache keys it: "GL_VENDOR\nGL_RENDERER\nGL_VERSION" of the current context.
 std::string driverIdentity();
 
-}  // namespace cv::render::gl
+}  // namespace clearview::render::gl

@@ -6,12 +6,12 @@
 
 #include <string>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/Clipping.h"
 #include "render/ViewSettings.h"
 #include "render/passes/LayerKind.h"
 
-namespace cv::render::gl {
+namespace clearview::render::gl {
 
 // Layers one frame draws (ViewSettings::kMaxLayers): CV_MAX_LAYERS, lib/layers.glsl's kMaxLayers.
 inline constexpr int kMaxLayers = ViewSettings::kMaxLayers;
@@ -86,4 +86,4 @@ inline std::string shaderConstantDefines() {
            line("CV_IMPORTANCE_VIEW_DISTANCE", i(int(ImportanceMode::ViewDistance)));
 }
 
-}  // namespace cv::render::gl
+}  // namespace clearview::render::gl

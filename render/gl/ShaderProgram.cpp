@@ -8,13 +8,13 @@
 #include <regex>
 #include <sstream>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/Diagnostics.h"
 #include "render/Embedded.h"
 #include "render/gl/ProgramCache.h"
 #include "render/gl/ShaderConstants.h"
 
-namespace cv::render::gl {
+namespace clearview::render::gl {
 
 namespace {
 
@@ -241,4 +241,4 @@ Mat3f mat3(const Mat3& m) {
     return out;
 }
 
-}  // namespace cv::render::gl
+}  // namespace clearview::render::gl

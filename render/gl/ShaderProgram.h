@@ -13,10 +13,10 @@
 #include <unordered_map>
 #include <vector>
 
-#include "io/data/Math.h"
+#include "core/Math.h"
 #include "render/gl/GlObjects.h"
 
-namespace cv::render::gl {
+namespace clearview::render::gl {
 
 // Shader source with includes resolved and #line directives that map back to `files`.
 struct PreprocessedSource {
@@ -59,7 +59,7 @@ struct Mat4f {
 inline Vec3f vec3(Vec3 v) {
     return {float(v.x), float(v.y), float(v.z)};
 }
-// A row-major double matrix (io/data/Math.h) as a GLSL mat3.
+// A row-major double matrix (core/Math.h) as a GLSL mat3.
 Mat3f mat3(const Mat3& m);
 
 // The names a GLSL source declares as uniforms (block members not included).
@@ -145,4 +145,4 @@ class ShaderProgram {
     mutable std::unordered_map<std::string, GLint, NameHash, std::equal_to<>> locations_;
 };
 
-}  // namespace cv::render::gl
+}  // namespace clearview::render::gl

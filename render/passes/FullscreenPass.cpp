@@ -2,11 +2,11 @@
 
 #include <cstdio>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/gl/GlState.h"
 #include "render/passes/LayerPlan.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 void attachLayers(GLuint fbo, const std::vector<Attachment>& targets, GLuint depthTexture) {
     GLint maxBuffers = 0;
@@ -80,4 +80,4 @@ void FullscreenPass::drawInto(const gl::ShaderProgram& program, GLuint framebuff
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

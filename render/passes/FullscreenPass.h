@@ -15,7 +15,7 @@
 #include "render/gl/GlObjects.h"
 #include "render/gl/ShaderProgram.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 // One colour attachment: a layer of a 2D array texture, or nothing (texture 0).
 struct Attachment {
@@ -66,4 +66,4 @@ void bindImageForWriting(GLuint unit, GLuint texture, GLenum format);
 // Attaches colour attachments to `fbo` (0 leaves one unused) and checks completeness.
 void attachLayers(GLuint fbo, const std::vector<Attachment>& targets, GLuint depthTexture = 0);
 
-}  // namespace cv::render
+}  // namespace clearview::render

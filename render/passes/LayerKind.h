@@ -2,8 +2,8 @@
 // Its values reach GLSL as CV_KIND_* (render/gl/ShaderConstants.h, lib/layers.glsl's kKind*).
 #pragma once
 
-namespace cv::render {
+namespace clearview::render {
 
 enum class LayerKind { Surface = 0, Volume = 1, Mesh = 2 };
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/Clipping.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 DataKey meshFieldKey(const Layer& mesh) {
     return DataKey::meshField(mesh.meshPath);
@@ -102,4 +102,4 @@ std::string shaderDefines(const LayerPlan& plan) {
            backward + "\n";
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

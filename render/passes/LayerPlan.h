@@ -8,14 +8,14 @@
 #include <string>
 #include <vector>
 
-#include "io/data/NoData.h"
+#include "core/NoData.h"
 #include "render/DataKey.h"
 #include "render/TransferFunction.h"
 #include "render/ViewSettings.h"
 #include "render/gl/ShaderConstants.h"
 #include "render/passes/LayerKind.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 struct LayerPlan {
     static constexpr int kMaxFields = gl::kMaxFields;  // the CT and nine segment surfaces
@@ -33,7 +33,7 @@ struct LayerPlan {
     std::vector<TransferFunction> transfers;        // one per volume layer
     int focusSurface =
         -1;  // the first focus surface layer (a proximity target: surfaces, meshes with a field)
-    // Where the CT holds no data (io/data/NoData.h), which every ray-cast layer leaves out as a
+    // Where the CT holds no data (core/NoData.h), which every ray-cast layer leaves out as a
     // cut; the renderer gives them from its volume. Their number is compiled in.
     std::vector<NoDataSlab> noData;
 };
@@ -64,4 +64,4 @@ std::string shaderDefines(const LayerPlan& plan);
 // initialiser.
 std::string glslLayerList(const std::vector<int>& values);
 
-}  // namespace cv::render
+}  // namespace clearview::render

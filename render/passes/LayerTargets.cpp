@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <string>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 namespace {
 
@@ -54,4 +54,4 @@ void LayerTargets::allocate(int w, int h, int layerCount) {
     layers = layerCount;
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -15,7 +15,7 @@
 
 #include "render/gl/GlObjects.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 struct LayerTargets {
     int width = 0, height = 0, layers = 0;
@@ -30,4 +30,4 @@ struct LayerTargets {
     void allocate(int w, int h, int layerCount);
 };
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -6,14 +6,14 @@
 #include <string>
 #include <tuple>
 
-#include "io/data/Error.h"
-#include "io/data/MeshTopology.h"
+#include "core/Error.h"
+#include "core/MeshTopology.h"
 #include "render/Clipping.h"
 #include "render/ScreenScale.h"
 #include "render/gl/GlState.h"
 #include "render/gl/ShaderConstants.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 namespace {
 
@@ -420,7 +420,7 @@ double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan) {
     return step < 1e30 ? step : 1.0;
 }
 
-MeshBuffers::MeshBuffers(const Mesh& mesh) : outward_(io::outwardNormalSign(mesh)) {
+MeshBuffers::MeshBuffers(const Mesh& mesh) : outward_(outwardNormalSign(mesh)) {
     std::vector<float> interleaved;
     interleaved.reserve(mesh.vertices.size() * 6);
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
@@ -573,4 +573,4 @@ void CompositePass::DebugViewPass::run(const ViewSettings& s, const LayerPlan& p
     drawInto(p, framebuffer, t.width, t.height);
 }
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -21,7 +21,7 @@
 #include <memory>
 #include <optional>
 
-#include "io/data/Mesh.h"
+#include "core/Mesh.h"
 #include "render/Camera.h"
 #include "render/Luts.h"
 #include "render/VolumeTexture.h"
@@ -29,7 +29,7 @@
 #include "render/passes/LayerPlan.h"
 #include "render/passes/LayerTargets.h"
 
-namespace cv::render {
+namespace clearview::render {
 
 // The fields of a plan's slots, in slot order (slot 0: the CT).
 using FieldSlots = std::vector<const VolumeTexture*>;
@@ -151,7 +151,7 @@ class MeshBuffers {
     explicit MeshBuffers(const Mesh& mesh);
     void draw() const;
     // +1 or -1: the sign that turns the normals out of a closed mesh; 0 for an open one, which
-    // has no inside to cap where a cut opens it (io/data/MeshTopology.h).
+    // has no inside to cap where a cut opens it (core/MeshTopology.h).
     int outward() const { return outward_; }
 
   private:
@@ -212,4 +212,4 @@ class CompositePass : public FullscreenPass {
     DebugViewPass debug_;
 };
 
-}  // namespace cv::render
+}  // namespace clearview::render

@@ -4,7 +4,7 @@
 
 const int kMaxClipPlanes = CV_MAX_CLIP_PLANES;  // render/gl/ShaderConstants.h
 
-// Where the CT holds no data (io/data/NoData.h: a stretch of the series no slice covers): every
+// Where the CT holds no data (core/NoData.h: a stretch of the series no slice covers): every
 // ray-cast layer leaves it out as a cut. CV_NO_DATA_SLABS comes with the layer plan
 // (render/passes/LayerPlan.cpp); programs without it (meshes) are not cut there.
 #ifndef CV_NO_DATA_SLABS

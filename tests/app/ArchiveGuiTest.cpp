@@ -54,7 +54,7 @@
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 namespace fs = std::filesystem;
@@ -605,4 +605,4 @@ TEST_F(ArchiveGuiTest, ImportFolderIntoStoreAndTheSeriesBrowserListsIt) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -17,7 +17,7 @@
 #include "support/ImageCompare.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -525,4 +525,4 @@ TEST_F(BadInput, WhatTheCliSavesItReopens) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -19,7 +19,7 @@
 #include "support/ImageCompare.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -611,4 +611,4 @@ TEST(Cli, RemoveTableShowsTheBackAndIsKeptInTheSession) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

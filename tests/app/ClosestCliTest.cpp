@@ -17,7 +17,7 @@
 #include "support/ImageCompare.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -271,4 +271,4 @@ TEST(ClosestCli, RefusesWhatItCannotMeasure) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -20,7 +20,7 @@
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 class ExportGuiTest : public ExportWindowTest {};
@@ -56,4 +56,4 @@ TEST_F(ExportGuiTest, CancelLeavesNoFile) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -19,7 +19,7 @@
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 class ExportWindowTest : public ::testing::Test {
   protected:
@@ -63,4 +63,4 @@ class ExportWindowTest : public ::testing::Test {
     std::vector<int> values;
 };
 
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -10,7 +10,7 @@
 #include "support/ImageCompare.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -126,4 +126,4 @@ TEST_F(GraphicsFailure, GpuMemoryRunsOut) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

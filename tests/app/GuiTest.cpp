@@ -44,7 +44,7 @@
 #include "app/common/PngFile.h"
 #include "app/common/Presets.h"
 #include "app/common/Session.h"
-#include "app/common/SettingsRanges.h"
+#include "app/common/SettingsSchema.h"
 #include "app/gui/BackgroundTask.h"
 #include "app/gui/CropPanel.h"
 #include "app/gui/HistogramSlider.h"
@@ -65,7 +65,7 @@
 #include "support/ImageCompare.h"
 #include "support/RunCli.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 // Press `button` at `from`, move by `by` with it held (QTest's mouseMove carries no buttons),
@@ -1542,4 +1542,4 @@ TEST(GuiGraphics, ShaderThatDoesNotBuildShowsDialogNotABlackView) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
         std::perror("xvfb-run");
         return 1;
     }
-    cv::app::setUpRender();
+    clearview::app::setUpRender();
     ::testing::InitGoogleTest(&argc, argv);
     char config[] = "/tmp/cv-gui-config-XXXXXX";
     if (!mkdtemp(config))

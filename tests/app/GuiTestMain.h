@@ -3,10 +3,10 @@
 
 #include <QTest>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 // How long QTest::qWaitFor waits for the window by default: a frame of llvmpipe under Xvfb on a
 // loaded 2-core machine can take seconds, and only a hang should fail a test.
@@ -22,4 +22,4 @@ inline render::ViewSettings wideOpenHotspot(render::ViewSettings s, const Volume
     return s;
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

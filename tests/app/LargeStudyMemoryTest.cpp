@@ -25,7 +25,7 @@
 
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -148,4 +148,4 @@ TEST(LargeStudy, ReducedWithANoticeAndWithinOneAndAHalfTimesTheBudget) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

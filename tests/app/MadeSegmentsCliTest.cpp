@@ -32,7 +32,7 @@
 #include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -415,4 +415,4 @@ TEST(MadeSegmentsCli, HandMadeSegmentsKeptBesideTheSessionOpenAgain) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

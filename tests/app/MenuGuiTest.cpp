@@ -13,7 +13,7 @@
 
 #include "app/gui/MainWindow.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 // The Alt letter of a menu text, lower case; 0 when it has none. "&&" is a literal '&'.
@@ -62,4 +62,4 @@ TEST(MenuGuiTest, TheLetterIsTheOneAfterASingleAmpersand) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -28,7 +28,7 @@
 #include "support/ImageCompare.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -438,4 +438,4 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<FullCase>& param) { return std::string(param.param.name); });
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

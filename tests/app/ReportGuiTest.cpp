@@ -34,7 +34,7 @@
 #include "support/ImageCompare.h"
 #include "support/MovieRead.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 class ReportGuiTest : public ExportWindowTest {};
@@ -131,4 +131,4 @@ TEST_F(ReportGuiTest, ExportMovieDialogAsksFramesSizeAndAnnotations) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

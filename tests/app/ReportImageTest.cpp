@@ -29,7 +29,7 @@
 #include "support/MovieRead.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -399,4 +399,4 @@ TEST(ReportImage, InterruptedMovieLeavesNoFile) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

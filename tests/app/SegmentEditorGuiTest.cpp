@@ -59,7 +59,7 @@
 #include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 namespace fs = std::filesystem;
@@ -851,4 +851,4 @@ TEST_F(SegmentEditorGuiTest, ExportedSegmentationSentByStowRs) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

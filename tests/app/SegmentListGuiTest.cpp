@@ -37,7 +37,7 @@
 #include "io/VolumeReaders.h"
 #include "support/ImageCompare.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 const std::string kCt = "labels/totalseg-abdomen-ct.nii.gz";
@@ -469,4 +469,4 @@ TEST_F(SegmentListGuiTest, UndoAndRedoRestoreTheCameraALayerAndASegmentsColourEx
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -16,7 +16,7 @@
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 TEST(SegmentReadyGuiTest, EachOrganShowsWhenItsSurfaceIsReady) {
@@ -82,4 +82,4 @@ TEST(SegmentReadyGuiTest, EachOrganShowsWhenItsSurfaceIsReady) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

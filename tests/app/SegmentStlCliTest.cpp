@@ -13,12 +13,12 @@
 #include "app/common/SegmentSurface.h"
 #include "app/common/Study.h"
 #include "io/MeshReader.h"
-#include "io/data/MeshTopology.h"
+#include "core/MeshTopology.h"
 #include "segmentation/LabelOps.h"
 #include "support/ImageCompare.h"
 #include "support/RunCli.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -103,7 +103,7 @@ TEST(Cli, ExportedSurfacesEncloseTheirLabelsVolumes) {
             if (st.value == value)
                 labelMl = double(st.voxels) * voxelMl;
         const Mesh mesh = io::readMesh((dir / (organ + ".stl")).string());
-        ASSERT_TRUE(io::isClosed(mesh)) << organ;
+        ASSERT_TRUE(isClosed(mesh)) << organ;
         const double surfaceMl = enclosedVolume(mesh) / 1000.0;
         const double error = surfaceMl / labelMl - 1;
         std::printf("%-30s label %8.2f mL  surface %8.2f mL  %+6.1f %%\n", organ.c_str(), labelMl,
@@ -114,4 +114,4 @@ TEST(Cli, ExportedSurfacesEncloseTheirLabelsVolumes) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -35,7 +35,7 @@
 #include "render/Camera.h"
 #include "support/ImageCompare.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 using CtImage = itk::Image<float, 3>;
@@ -559,4 +559,4 @@ TEST_F(SliceViewsGuiTest, TheGeHeadReadsInEveryLayout) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

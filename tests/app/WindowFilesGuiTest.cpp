@@ -22,7 +22,7 @@
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 namespace fs = std::filesystem;
@@ -274,4 +274,4 @@ TEST(WindowFilesNodes, AHostWithControlCharactersIsRefused) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

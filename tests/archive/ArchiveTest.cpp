@@ -29,7 +29,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
@@ -39,7 +39,7 @@
 #include "support/Orthanc.h"
 #include "support/RunCli.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -966,4 +966,4 @@ TEST_F(ArchiveTest, ZFindListsAtMostTheLimitAndReportsAFailingSeriesSearch) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -22,7 +22,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/Archive.h"
 #include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
@@ -32,7 +32,7 @@
 #include "support/Orthanc.h"
 #include "support/RunCli.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -617,4 +617,4 @@ TEST_F(HostileArchiveTest, ADicomPeerSilentMidAssociationEndsWithinTheTimeout) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

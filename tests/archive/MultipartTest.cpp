@@ -9,11 +9,11 @@
 
 #include <gtest/gtest.h>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/Archive.h"
 #include "io/net/Multipart.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 using io::net::MultipartParser;
@@ -180,4 +180,4 @@ TEST(RemoteText, UidsHaveTheUidSyntax) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -19,7 +19,7 @@
 #include "support/RunCli.h"
 #include "support/StoreIndex.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -232,4 +232,4 @@ TEST_F(StoreDamageTest, TheStoreOptionsAreUsedAlone) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -26,7 +26,7 @@
 
 #include "io/DicomProbe.h"
 #include "io/DicomVerify.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomNode.h"
 #include "io/net/StudyStore.h"
@@ -35,7 +35,7 @@
 #include "support/ImageCompare.h"
 #include "support/StoreIndex.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -942,4 +942,4 @@ TEST(DicomNode, ParsesAetHostPortAndRefusesTheRest) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

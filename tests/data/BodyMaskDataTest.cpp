@@ -9,7 +9,7 @@
 #include "segmentation/BodyMask.h"
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 using test::sharedData;
@@ -117,4 +117,4 @@ TEST(BodyMaskData, SkullPhantomKeepsAllItsBone) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

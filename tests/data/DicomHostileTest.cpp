@@ -34,7 +34,7 @@
 #include "io/MeshReader.h"
 #include "io/VolumeReaders.h"
 #include "io/VoxelData.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/VolumeFit.h"
 #include "support/DicomChecks.h"
 #include "support/HostileDicom.h"
@@ -43,7 +43,7 @@
 
 #include <zlib.h>
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -1011,4 +1011,4 @@ TEST_F(DicomHostile, SecondaryCaptureOfEverySharedSeriesPassesDciodvfy) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

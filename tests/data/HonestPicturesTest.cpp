@@ -22,7 +22,7 @@
 #include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -306,4 +306,4 @@ TEST(HonestPictures, TheGeHeadsCoarseStretchIsSlicesAndFourTakenOutAreNot) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

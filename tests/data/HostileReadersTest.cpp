@@ -11,11 +11,11 @@
 #include <functional>
 #include <sstream>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "support/HostileCorpus.h"
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -155,4 +155,4 @@ TEST_F(Hostile, BinaryStlWithASolidHeaderIsReadAsBinary) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

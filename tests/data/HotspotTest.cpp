@@ -16,7 +16,7 @@
 #include "render/Renderer.h"
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 struct Frame {
@@ -411,4 +411,4 @@ TEST(DistanceImportance, TheLiverShowsThroughTheSkinWithTheDefaults) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

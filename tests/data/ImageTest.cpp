@@ -10,7 +10,7 @@
 #include "render/Renderer.h"
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 render::RgbaImage renderVolume(const Volume& v, const render::ViewSettings& s, int w, int h) {
@@ -125,4 +125,4 @@ TEST(ImageBaseline, AbdomenSoftTissueVolumeOverBone) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

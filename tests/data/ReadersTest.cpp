@@ -11,12 +11,12 @@
 #include "io/MeshReader.h"
 #include "io/SurfaceExport.h"
 #include "io/VolumeReaders.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SmoothedIndicator.h"
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 using test::sharedData;
@@ -582,4 +582,4 @@ TEST(Study, ProbeIsTrilinearHu) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

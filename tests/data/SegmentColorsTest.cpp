@@ -11,10 +11,10 @@
 #include "app/common/Session.h"
 #include "app/common/Study.h"
 #include "io/VolumeReaders.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "support/ImageCompare.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 using Rgb = std::array<uint8_t, 3>;
@@ -142,4 +142,4 @@ TEST(SegmentColorsTest, ASessionKeepsTheSegmentsAndTheCliDrawsWithThem) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -7,10 +7,10 @@
 #include <map>
 
 #include "io/VolumeReaders.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -125,4 +125,4 @@ TEST(TransferSyntaxes, SameCtDecodesAlikeInEverySyntax) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -11,13 +11,13 @@
 #include "app/common/LayerData.h"
 #include "app/common/PngFile.h"
 #include "app/common/Study.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
 #include "render/ScreenScale.h"
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 struct Scene {
@@ -195,4 +195,4 @@ TEST(TiledExport, CancelStopsBetweenTiles) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

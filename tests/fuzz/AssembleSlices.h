@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "io/SliceGeometry.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::fuzz {
+namespace clearview::fuzz {
 
 inline void assembleTinySeries(const std::vector<io::SlicePlacement>& slices, int columns, int rows,
                                int16_t value) {
@@ -32,4 +32,4 @@ inline void assembleTinySeries(const std::vector<io::SlicePlacement>& slices, in
     }
 }
 
-}  // namespace cv::fuzz
+}  // namespace clearview::fuzz

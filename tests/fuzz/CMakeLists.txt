@@ -31,9 +31,9 @@ if(CLEARVIEW_FUZZ)
         ${CMAKE_SOURCE_DIR}/io/SliceGeometry.cpp ${CMAKE_SOURCE_DIR}/io/DicomHeaders.cpp
         ${CMAKE_SOURCE_DIR}/io/DicomProbe.cpp ${CMAKE_SOURCE_DIR}/io/LibraryLogs.cpp
         ${CMAKE_SOURCE_DIR}/io/DicomSeg.cpp ${CMAKE_SOURCE_DIR}/io/SlicerSegments.cpp
-        ${CMAKE_SOURCE_DIR}/io/MeshFormats.cpp ${CMAKE_SOURCE_DIR}/io/data/BoundedFile.cpp
-        ${CMAKE_SOURCE_DIR}/io/data/AtomicFile.cpp ${CMAKE_SOURCE_DIR}/io/data/FreshMemory.cpp
-        ${CMAKE_SOURCE_DIR}/app/common/Session.cpp ${CMAKE_SOURCE_DIR}/app/common/SettingsRanges.cpp
+        ${CMAKE_SOURCE_DIR}/io/MeshFormats.cpp ${CMAKE_SOURCE_DIR}/core/BoundedFile.cpp
+        ${CMAKE_SOURCE_DIR}/core/AtomicFile.cpp ${CMAKE_SOURCE_DIR}/core/FreshMemory.cpp
+        ${CMAKE_SOURCE_DIR}/app/common/Session.cpp ${CMAKE_SOURCE_DIR}/app/common/SettingsSchema.cpp
         ${CMAKE_SOURCE_DIR}/app/common/TransferFunctions.cpp
         ${CMAKE_SOURCE_DIR}/app/common/SegmentRecipe.cpp ${CMAKE_SOURCE_DIR}/app/common/Measurement.cpp
         ${CMAKE_SOURCE_DIR}/app/common/SlicePlane.cpp

@@ -12,7 +12,7 @@
 #include <dcmtk/config/osconfig.h>
 #include <dcmtk/oflog/oflog.h>
 
-namespace cv::fuzz {
+namespace clearview::fuzz {
 
 inline std::string writeInput(const uint8_t* data, std::size_t size, const char* suffix) {
     static const std::string path = [suffix] {
@@ -28,4 +28,4 @@ inline std::string writeInput(const uint8_t* data, std::size_t size, const char*
     return path;
 }
 
-}  // namespace cv::fuzz
+}  // namespace clearview::fuzz

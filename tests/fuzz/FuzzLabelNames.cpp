@@ -1,6 +1,6 @@
 // libFuzzer target: the label validator (io/LabelValues.h): --label-names TSV files, UTF-8
 // checks, and stored values (the input's bytes read as 16-bit numbers, halved so that fractions
-// occur) as label values. Any input must give names or values, or throw cv::InputError.
+// occur) as label values. Any input must give names or values, or throw clearview::InputError.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -8,20 +8,20 @@
 #include <string>
 
 #include "io/LabelValues.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);
     try {
-        for (const auto& [value, name] : cv::io::parseLabelNames(text, "fuzz.tsv")) {
-            if (value < 1 || value > 65535 || name.empty() || !cv::io::validUtf8(name))
+        for (const auto& [value, name] : clearview::io::parseLabelNames(text, "fuzz.tsv")) {
+            if (value < 1 || value > 65535 || name.empty() || !clearview::io::validUtf8(name))
                 std::abort();
         }
-    } catch (const cv::InputError&) {
+    } catch (const clearview::InputError&) {
     }
-    if (!cv::io::validUtf8(cv::io::sanitizedUtf8(text)))
+    if (!clearview::io::validUtf8(clearview::io::sanitizedUtf8(text)))
         std::abort();
-    cv::io::LabelCheck check;
+    clearview::io::LabelCheck check;
     const std::size_t n = size / 2;
     for (std::size_t i = 0; i < n; ++i) {
         int16_t v;
@@ -33,7 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     }
     try {
         check.finish("fuzz.nrrd", {n ? n : 1, 1, 1});
-    } catch (const cv::InputError&) {
+    } catch (const clearview::InputError&) {
     }
     return 0;
 }

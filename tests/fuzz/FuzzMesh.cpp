@@ -1,6 +1,6 @@
 // libFuzzer target: our STL, OBJ and PLY parsers (io/MeshFormats.h), which check every mesh
 // before VTK sees it. Any input must give a mesh whose every index names one of its finite
-// vertices, or throw cv::InputError.
+// vertices, or throw clearview::InputError.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -8,11 +8,11 @@
 #include <string>
 
 #include "io/MeshFormats.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
 namespace {
 
-void check(const cv::io::PolygonMesh& m) {
+void check(const clearview::io::PolygonMesh& m) {
     if (m.offsets.empty() || m.offsets.front() != 0 || m.offsets.back() != m.indices.size())
         std::abort();
     for (std::size_t p = 0; p + 1 < m.offsets.size(); ++p)
@@ -21,7 +21,7 @@ void check(const cv::io::PolygonMesh& m) {
     for (std::uint32_t i : m.indices)
         if (i >= m.vertices.size())
             std::abort();
-    for (const cv::Vec3& v : m.vertices)
+    for (const clearview::Vec3& v : m.vertices)
         if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
             std::abort();
 }
@@ -30,10 +30,10 @@ void check(const cv::io::PolygonMesh& m) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string bytes(reinterpret_cast<const char*>(data), size);
-    for (auto parse : {&cv::io::parseStl, &cv::io::parseObj, &cv::io::parsePly}) {
+    for (auto parse : {&clearview::io::parseStl, &clearview::io::parseObj, &clearview::io::parsePly}) {
         try {
             check(parse(bytes, "fuzz.mesh"));
-        } catch (const cv::InputError&) {
+        } catch (const clearview::InputError&) {
         }
     }
     return 0;

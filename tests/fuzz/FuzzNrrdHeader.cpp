@@ -1,19 +1,19 @@
 // libFuzzer target: our NRRD header parser (also the geometry check before ITK reads a header,
-// and the source of Slicer's segment fields). Any input must parse or throw cv::InputError.
+// and the source of Slicer's segment fields). Any input must parse or throw clearview::InputError.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
 #include "io/NrrdReader.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);
     for (bool anyEncoding : {false, true}) {
         try {
-            const cv::io::NrrdHeader h = cv::io::parseNrrdHeader(text, "fuzz.nhdr", anyEncoding);
+            const clearview::io::NrrdHeader h = clearview::io::parseNrrdHeader(text, "fuzz.nhdr", anyEncoding);
             (void)h.bytesPerVoxel();
-        } catch (const cv::InputError&) {
+        } catch (const clearview::InputError&) {
         }
     }
     return 0;

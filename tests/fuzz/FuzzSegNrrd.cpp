@@ -7,28 +7,28 @@
 
 #include "io/NrrdReader.h"
 #include "io/SlicerSegments.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);
-    cv::io::NrrdHeader h;
+    clearview::io::NrrdHeader h;
     try {
-        h = cv::io::parseNrrdHeader(text, "fuzz.seg.nrrd", true);
-    } catch (const cv::InputError&) {
+        h = clearview::io::parseNrrdHeader(text, "fuzz.seg.nrrd", true);
+    } catch (const clearview::InputError&) {
         return 0;
     }
     // A one-layer map holding values 1..4.
-    cv::LabelMap one;
+    clearview::LabelMap one;
     one.grid.dims = {2, 2, 1};
     one.labels = {1, 2, 3, 4};
     for (int v = 1; v <= 4; ++v)
-        one.segments.push_back(cv::Segment{v, "label", cv::labelColor(v)});
+        one.segments.push_back(clearview::Segment{v, "label", clearview::labelColor(v)});
     try {
-        cv::io::applySlicerSegments(one, h.keyValues, "fuzz.seg.nrrd");
-    } catch (const cv::InputError&) {
+        clearview::io::applySlicerSegments(one, h.keyValues, "fuzz.seg.nrrd");
+    } catch (const clearview::InputError&) {
     }
     // The header's layers (at most 8 here) over 4 voxels, values from the bytes.
-    cv::io::NrrdLabelLayers layers;
+    clearview::io::NrrdLabelLayers layers;
     layers.grid.dims = {2, 2, 1};
     layers.header = h;
     const std::size_t count = std::size_t(std::min(h.layers, 8));
@@ -41,9 +41,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
         layers.layers.push_back(layer);
     }
     try {
-        const cv::LabelMap m = cv::io::slicerLayeredMap(std::move(layers), "fuzz.seg.nrrd");
+        const clearview::LabelMap m = clearview::io::slicerLayeredMap(std::move(layers), "fuzz.seg.nrrd");
         (void)m;
-    } catch (const cv::InputError&) {
+    } catch (const clearview::InputError&) {
     }
     return 0;
 }

@@ -1,4 +1,4 @@
-// libFuzzer target: session (and preset) JSON. Any input must give a session or cv::InputError.
+// libFuzzer target: session (and preset) JSON. Any input must give a session or clearview::InputError.
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
@@ -6,7 +6,7 @@
 #include <string>
 
 #include "app/common/Session.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     nlohmann::json j;
@@ -16,9 +16,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
         return 0;
     }
     try {
-        const cv::app::Session s = cv::app::sessionFromJson(j, "fuzz.json");
-        (void)cv::app::sessionToJson(s).dump();
-    } catch (const cv::InputError&) {
+        const clearview::app::Session s = clearview::app::sessionFromJson(j, "fuzz.json");
+        (void)clearview::app::sessionToJson(s).dump();
+    } catch (const clearview::InputError&) {
     }
     return 0;
 }

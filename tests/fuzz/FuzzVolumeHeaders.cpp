@@ -1,7 +1,7 @@
 // libFuzzer target: our NIfTI-1, MetaImage and VTK XML image header parsers (io/ImageHeaders.h)
 // and, for images of at most 65536 values, the voxel decoder (io/VoxelData.h) on the input's own
 // bytes: raw, zlib/gzip and base64 data, block headers, data that end early. Any input must
-// parse and decode, or throw cv::InputError.
+// parse and decode, or throw clearview::InputError.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -11,23 +11,23 @@
 
 #include "io/ImageHeaders.h"
 #include "io/VoxelData.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
 namespace {
 
 // Decodes small images from memory (every part pointed at the input itself).
-void decodeSmall(cv::io::VoxelData d, const std::shared_ptr<const std::string>& bytes) {
+void decodeSmall(clearview::io::VoxelData d, const std::shared_ptr<const std::string>& bytes) {
     if (d.values() == 0 || d.values() > 65536 || d.dims[0] == 0 || d.dims[1] == 0 || d.dims[2] == 0)
         return;
-    for (cv::io::VoxelPart& p : d.parts) {
+    for (clearview::io::VoxelPart& p : d.parts) {
         if (!p.bytes)
             p.bytes = bytes;
         p.file.clear();
     }
     std::vector<int16_t> out(d.values());
-    cv::io::Int16Converter convert(out);
+    clearview::io::Int16Converter convert(out);
     std::size_t seen = 0;
-    cv::io::decodeVoxels(d, "fuzz", [&](const double* v, std::size_t n, std::size_t first) {
+    clearview::io::decodeVoxels(d, "fuzz", [&](const double* v, std::size_t n, std::size_t first) {
         if (first != seen || first + n > out.size())
             std::abort();  // in order, never beyond the grid
         seen += n;
@@ -44,23 +44,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const auto bytes =
         std::make_shared<const std::string>(reinterpret_cast<const char*>(data), size);
     try {
-        const cv::io::NiftiHeader h = cv::io::parseNiftiHeader(*bytes, "fuzz.nii", false);
-        (void)cv::io::niftiPlacementDisagreementMm(h);
+        const clearview::io::NiftiHeader h = clearview::io::parseNiftiHeader(*bytes, "fuzz.nii", false);
+        (void)clearview::io::niftiPlacementDisagreementMm(h);
         decodeSmall(h.data, bytes);
-    } catch (const cv::InputError&) {
+    } catch (const clearview::InputError&) {
     }
     try {
-        const cv::io::MetaImageHeader h = cv::io::parseMetaImageHeader(*bytes, "fuzz.mha");
+        const clearview::io::MetaImageHeader h = clearview::io::parseMetaImageHeader(*bytes, "fuzz.mha");
         if (h.local)
             decodeSmall(h.data, bytes);
-    } catch (const cv::InputError&) {
+    } catch (const clearview::InputError&) {
     }
     try {
-        const cv::io::VtiHeader h = cv::io::parseVtiHeader(*bytes, "fuzz.vti");
+        const clearview::io::VtiHeader h = clearview::io::parseVtiHeader(*bytes, "fuzz.vti");
         const auto dims = h.dims();
         if (double(dims[0]) * double(dims[1]) * double(dims[2]) <= 65536)
-            decodeSmall(cv::io::vtiVoxelData(h, "fuzz.vti", bytes->size(), bytes), bytes);
-    } catch (const cv::InputError&) {
+            decodeSmall(clearview::io::vtiVoxelData(h, "fuzz.vti", bytes->size(), bytes), bytes);
+    } catch (const clearview::InputError&) {
     }
     return 0;
 }

@@ -19,7 +19,7 @@
 #include "render/gl/ShaderConstants.h"
 #include "render/gl/ShaderProgram.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 constexpr int kW = 96, kH = 72;
@@ -332,4 +332,4 @@ TEST_F(RendererGlState, TheCallersStateDoesNotChangeThePicture) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

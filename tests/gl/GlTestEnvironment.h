@@ -9,7 +9,7 @@
 
 #include "render/gl/HeadlessContext.h"
 
-namespace cv::test {
+namespace clearview::test {
 
 inline std::unique_ptr<render::gl::HeadlessContext>& glContext() {
     static std::unique_ptr<render::gl::HeadlessContext> ctx;
@@ -34,10 +34,10 @@ inline bool haveGl() {
     return glContext() != nullptr;
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test
 
 #define REQUIRE_GL()                                                      \
     do {                                                                  \
-        if (!::cv::test::haveGl())                                        \
-            GTEST_SKIP() << "no OpenGL 4.5: " << ::cv::test::glFailure(); \
+        if (!::clearview::test::haveGl())                                        \
+            GTEST_SKIP() << "no OpenGL 4.5: " << ::clearview::test::glFailure(); \
     } while (0)

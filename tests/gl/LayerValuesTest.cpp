@@ -9,13 +9,13 @@
 #include "GlTestEnvironment.h"
 #include "Phantom.h"
 #include "app/common/TransferFunctions.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
 #include "support/ImageCompare.h"
 #include "support/Messages.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 constexpr int kW = 96, kH = 72;
@@ -128,4 +128,4 @@ TEST_F(LayerValuesTest, FieldsAndMeshesAreKeptUnderTypedKeys) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

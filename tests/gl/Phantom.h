@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::test {
+namespace clearview::test {
 
 struct BallPhantom {
     Volume volume;
@@ -40,4 +40,4 @@ inline BallPhantom makeBallPhantom() {
     return p;
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

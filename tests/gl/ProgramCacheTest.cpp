@@ -25,7 +25,7 @@
 #include "render/Renderer.h"
 #include "render/gl/ProgramCache.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -255,4 +255,4 @@ TEST_F(ProgramCacheTest, AFolderThatCannotBeWrittenCostsOnlyTheCache) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -12,7 +12,7 @@
 #include "GlTestEnvironment.h"
 #include "Phantom.h"
 #include "app/common/TransferFunctions.h"
-#include "io/data/MeshTopology.h"
+#include "core/MeshTopology.h"
 #include "reference/ReferenceRenderer.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
@@ -21,7 +21,7 @@
 #include "segmentation/SmoothedIndicator.h"
 #include "support/ImageCompare.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 constexpr int kW = 72, kH = 56;
@@ -460,7 +460,7 @@ TEST_F(ReferenceTest, AnOpenMeshFocusIsMeasuredToItsSurface) {
     const Vec3 c = phantom.centre;
     Mesh open = sphereMesh(c, 10);
     open.triangles.erase(open.triangles.begin() + 80, open.triangles.begin() + 110);
-    ASSERT_FALSE(io::isClosed(open));
+    ASSERT_FALSE(isClosed(open));
     const Volume shell = seg::meshIndicator(open, 1.0);
     int onSurface = 0;
     for (int k = 0; k < shell.grid.dims[2]; ++k)
@@ -730,16 +730,16 @@ TEST_F(ReferenceTest, AClosedMeshOpenedByACutShowsItsCap) {
     // its inside come in through the cut, and see the cap there, a cut face in the CT's grey
     // values. An open mesh (the same sphere, a band of triangles missing) has no inside to cap.
     const Mesh closed = sphereMesh(phantom.centre, 12);
-    ASSERT_TRUE(io::isClosed(closed));
-    EXPECT_EQ(io::outwardNormalSign(closed), 1);
+    ASSERT_TRUE(isClosed(closed));
+    EXPECT_EQ(outwardNormalSign(closed), 1);
     Mesh inward = closed;
     for (Vec3& n : inward.normals)
         n = -n;
-    EXPECT_EQ(io::outwardNormalSign(inward), -1) << "normals pointing in are turned out";
+    EXPECT_EQ(outwardNormalSign(inward), -1) << "normals pointing in are turned out";
     Mesh open = closed;
     open.triangles.erase(open.triangles.begin() + 40, open.triangles.begin() + 60);
-    EXPECT_FALSE(io::isClosed(open));
-    EXPECT_EQ(io::outwardNormalSign(open), 0);
+    EXPECT_FALSE(isClosed(open));
+    EXPECT_EQ(outwardNormalSign(open), 0);
     renderer->setMesh(render::DataKey::mesh("closed"), closed);
     renderer->setMesh(render::DataKey::mesh("open"), open);
 
@@ -776,4 +776,4 @@ TEST_F(ReferenceTest, AClosedMeshOpenedByACutShowsItsCap) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -13,7 +13,7 @@
 #include "render/ScreenScale.h"
 #include "render/Stages.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 constexpr int kW = 160, kH = 120;
@@ -393,4 +393,4 @@ TEST_F(RendererTest, DebugViewShowsNormals) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -12,7 +12,7 @@
 
 #include "GlTestEnvironment.h"
 #include "Phantom.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/Embedded.h"
 #include "render/OffscreenTarget.h"
 #include "render/Renderer.h"
@@ -22,7 +22,7 @@
 #include "render/gl/ShaderProgram.h"
 #include "render/passes/LayerPlan.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 namespace gl = render::gl;
@@ -364,4 +364,4 @@ TEST(ShaderProgram, NoPassSetsAUniformItsShadersLack) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

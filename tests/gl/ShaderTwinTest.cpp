@@ -10,14 +10,14 @@
 #include <vector>
 
 #include "GlTestEnvironment.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "reference/Shading.h"
 #include "render/Luts.h"
 #include "render/gl/GlObjects.h"
 #include "render/gl/ShaderProgram.h"
 #include "render/passes/Passes.h"
 
-namespace cv::test {
+namespace clearview::test {
 namespace {
 
 using render::reference::Rgb;
@@ -387,4 +387,4 @@ TEST(HeadlessGl, ContextIsCore45) {
 }
 
 }  // namespace
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -6,9 +6,9 @@
 #include <optional>
 #include <vector>
 
-#include "io/data/MeshTopology.h"
-#include "io/data/NoData.h"
-#include "io/data/Volume.h"
+#include "core/MeshTopology.h"
+#include "core/NoData.h"
+#include "core/Volume.h"
 #include "reference/Shading.h"
 #include "render/Camera.h"
 #include "render/Clipping.h"
@@ -17,7 +17,7 @@
 #include "render/VolumeTexture.h"
 #include "render/passes/LayerPlan.h"
 
-namespace cv::render::reference {
+namespace clearview::render::reference {
 
 namespace {
 
@@ -238,7 +238,7 @@ Hit integrate(const Field& ct, const TransferFunction& tf, Vec3 eye, Vec3 dir, d
 }
 
 // Nearest triangle hit (Moller-Trumbore) among the points `kept` keeps. `outward` turns the
-// normals out of a closed mesh (io::outwardNormalSign; 0 for an open one): a hit whose normal
+// normals out of a closed mesh (outwardNormalSign; 0 for an open one): a hit whose normal
 // then faces away from the eye is on the mesh's inside.
 template <typename Kept>
 Hit intersectMesh(const Mesh& m, int outward, Vec3 eye, Vec3 dir, Kept kept) {
@@ -320,7 +320,7 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     std::vector<int> outward(L, 0);  // closed meshes: the sign that turns their normals out
     for (std::size_t i = 0; i < L; ++i)
         if (s.layers[i].source == LayerSource::Mesh)
-            outward[i] = io::outwardNormalSign(*scene.meshes.at(s.layers[i].key()));
+            outward[i] = outwardNormalSign(*scene.meshes.at(s.layers[i].key()));
     std::vector<Hit> hits(std::size_t(W) * H * L);
     auto hitAt = [&](int x, int y, std::size_t i) -> Hit& {
         return hits[(std::size_t(y) * W + x) * L + i];
@@ -679,4 +679,4 @@ RgbaImage renderFrame(const Scene& scene, const ViewSettings& s, int W, int H, c
     return img;
 }
 
-}  // namespace cv::render::reference
+}  // namespace clearview::render::reference

@@ -8,15 +8,15 @@
 #include <map>
 #include <string>
 
-#include "io/data/Mesh.h"
-#include "io/data/Volume.h"
+#include "core/Mesh.h"
+#include "core/Volume.h"
 #include "render/DataKey.h"
 #include "render/Luts.h"
 #include "render/PngImage.h"
 #include "render/TransferFunction.h"
 #include "render/ViewSettings.h"
 
-namespace cv::render::reference {
+namespace clearview::render::reference {
 
 struct Scene {
     const Volume* ct = nullptr;
@@ -29,4 +29,4 @@ struct Scene {
 RgbaImage renderFrame(const Scene& scene, const ViewSettings& settings, int width, int height,
                       const Luts& luts = defaultLuts());
 
-}  // namespace cv::render::reference
+}  // namespace clearview::render::reference

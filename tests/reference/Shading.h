@@ -9,10 +9,10 @@
 #include <cstdint>
 #include <utility>
 
-#include "io/data/Math.h"
+#include "core/Math.h"
 #include "render/Luts.h"
 
-namespace cv::render::reference {
+namespace clearview::render::reference {
 
 using Rgb = std::array<double, 3>;
 
@@ -120,4 +120,4 @@ double umbrellaCurvature(NormalAt normalAt, Inside inside, int x, int y, double 
     return k * std::min(scalePx, 1.0);
 }
 
-}  // namespace cv::render::reference
+}  // namespace clearview::render::reference

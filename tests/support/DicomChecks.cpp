@@ -10,7 +10,7 @@
 #include "app/common/Study.h"
 #include "support/Paths.h"
 
-namespace cv::test {
+namespace clearview::test {
 
 namespace fs = std::filesystem;
 
@@ -87,4 +87,4 @@ int captureEverySharedSeries(
     return captured;
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -10,7 +10,7 @@
 
 #include "support/RunCli.h"
 
-namespace cv::test {
+namespace clearview::test {
 
 // Whether dciodvfy is on the PATH.
 bool haveDciodvfy();
@@ -36,4 +36,4 @@ int captureEverySharedSeries(
     const std::function<void(const std::string& folder, const std::filesystem::path& capture,
                              const CliResult& run)>& check);
 
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <system_error>
 
-namespace cv::test {
+namespace clearview::test {
 
 // Regular files anywhere under `dir`; 0 when it does not exist.
 inline int filesUnder(const std::filesystem::path& dir) {
@@ -16,4 +16,4 @@ inline int filesUnder(const std::filesystem::path& dir) {
     return n;
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

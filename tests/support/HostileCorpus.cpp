@@ -22,13 +22,13 @@
 #include "io/MeshReader.h"
 #include "io/VolumeReaders.h"
 #include "io/VoxelData.h"
-#include "io/data/BoundedFile.h"
-#include "io/data/Error.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 #include "support/ImageCompare.h"
 
 #include <zlib.h>
 
-namespace cv::test::hostile {
+namespace clearview::test::hostile {
 
 namespace fs = std::filesystem;
 
@@ -1425,4 +1425,4 @@ void Corpus::solidBinaryStl() {
     accepted(t, ascii, sameAsFoot(ascii));
 }
 
-}  // namespace cv::test::hostile
+}  // namespace clearview::test::hostile

@@ -14,7 +14,7 @@
 #include <type_traits>
 #include <vector>
 
-namespace cv::test::hostile {
+namespace clearview::test::hostile {
 
 // Which reader a refused input is meant for (the window opens each kind its own way).
 enum class Reader { Volume, Labels, Mesh, Other };
@@ -77,4 +77,4 @@ class Corpus {
     static Call mesh(const std::filesystem::path& p);
 };
 
-}  // namespace cv::test::hostile
+}  // namespace clearview::test::hostile

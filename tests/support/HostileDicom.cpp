@@ -9,7 +9,7 @@
 
 #include "support/ImageCompare.h"
 
-namespace cv::test::dicom {
+namespace clearview::test::dicom {
 
 namespace fs = std::filesystem;
 
@@ -110,4 +110,4 @@ std::vector<HostileSeries> hostileSeries(const fs::path& dir) {
     return out;
 }
 
-}  // namespace cv::test::dicom
+}  // namespace clearview::test::dicom

@@ -12,7 +12,7 @@
 
 class DcmDataset;
 
-namespace cv::test::dicom {
+namespace clearview::test::dicom {
 
 // A writable copy in `to` of a shared series (its DICOMDIR and licence files left out), or of its
 // first `count` files (sorted by name).
@@ -35,4 +35,4 @@ struct HostileSeries {
 // The series above, each in its own folder under dir.
 std::vector<HostileSeries> hostileSeries(const std::filesystem::path& dir);
 
-}  // namespace cv::test::dicom
+}  // namespace clearview::test::dicom

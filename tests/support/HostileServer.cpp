@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-namespace cv::test {
+namespace clearview::test {
 
 namespace {
 
@@ -386,4 +386,4 @@ void StallingDimseProxy::serve(int client, bool stall) {
     ::close(server);
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

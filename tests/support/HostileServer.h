@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-namespace cv::test {
+namespace clearview::test {
 
 struct HttpRequest {
     std::string method, target;  // "GET", "/dicom-web/studies?limit=101"
@@ -147,4 +147,4 @@ class StallingDimseProxy : public LoopbackPeer {
     std::atomic<int> stalls_{0};
 };
 
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
-namespace cv::test {
+namespace clearview::test {
 
 namespace fs = std::filesystem;
 
@@ -88,4 +88,4 @@ std::string matchesBaseline(const render::RgbaImage& image, const std::string& n
     return msg.str();
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

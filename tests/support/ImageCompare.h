@@ -8,7 +8,7 @@
 #include "app/common/PngFile.h"
 #include "support/Paths.h"
 
-namespace cv::test {
+namespace clearview::test {
 
 struct ImageDiff {
     int width = 0, height = 0;
@@ -28,4 +28,4 @@ std::string matchesBaseline(const render::RgbaImage& image, const std::string& n
 void writeComparison(const std::string& name, const render::RgbaImage& a,
                      const render::RgbaImage& b);
 
-}  // namespace cv::test
+}  // namespace clearview::test

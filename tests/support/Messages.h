@@ -5,7 +5,7 @@
 #include <functional>
 #include <string>
 
-namespace cv::test {
+namespace clearview::test {
 
 // What `f` throws, as its message; "(nothing thrown)" when it returns.
 inline std::string messageOf(const std::function<void()>& f) {
@@ -17,4 +17,4 @@ inline std::string messageOf(const std::function<void()>& f) {
     return "(nothing thrown)";
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

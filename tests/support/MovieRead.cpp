@@ -10,7 +10,7 @@ extern "C" {
 #include <memory>
 #include <stdexcept>
 
-namespace cv::test {
+namespace clearview::test {
 
 MovieContents readMovie(const std::string& path) {
     auto fail = [&](const std::string& why) { return std::runtime_error(path + ": " + why); };
@@ -73,4 +73,4 @@ MovieContents readMovie(const std::string& path) {
     return m;
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

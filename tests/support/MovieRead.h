@@ -6,7 +6,7 @@
 
 #include "render/PngImage.h"
 
-namespace cv::test {
+namespace clearview::test {
 
 struct MovieContents {
     int width = 0, height = 0;
@@ -19,4 +19,4 @@ struct MovieContents {
 // Throws std::runtime_error naming the file when it cannot be read as a movie.
 MovieContents readMovie(const std::string& path);
 
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -19,7 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace cv::test {
+namespace clearview::test {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -217,4 +217,4 @@ std::size_t Orthanc::instancesOfStudy(const std::string& studyUid) const {
     return j.is_array() ? j.size() : 0;
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <string>
 
-namespace cv::test {
+namespace clearview::test {
 
 // A TCP port on 127.0.0.1 that nothing listens on now (0 if none could be had).
 int freePort();
@@ -78,4 +78,4 @@ class Orthanc {
     std::string skipReason_, problem_;
 };
 
-}  // namespace cv::test
+}  // namespace clearview::test

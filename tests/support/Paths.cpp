@@ -3,7 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-namespace cv::test {
+namespace clearview::test {
 
 namespace fs = std::filesystem;
 
@@ -42,4 +42,4 @@ std::string outputDir() {
     return dir.string();
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

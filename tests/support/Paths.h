@@ -9,7 +9,7 @@
 
 #include <string>
 
-namespace cv::test {
+namespace clearview::test {
 
 // The shared data folder: $CLEARVIEW_SHARED_DATA when set (a test run pointed elsewhere, or at
 // nothing to check the skips), else the one CMake found beside the source tree.
@@ -25,10 +25,10 @@ std::string sharedDataAbsent();
 // need a folder of their own), made if missing.
 std::string outputDir();
 
-}  // namespace cv::test
+}  // namespace clearview::test
 
 #define REQUIRE_SHARED_DATA()                               \
     do {                                                    \
-        if (!::cv::test::haveSharedData())                  \
-            GTEST_SKIP() << ::cv::test::sharedDataAbsent(); \
+        if (!::clearview::test::haveSharedData())                  \
+            GTEST_SKIP() << ::clearview::test::sharedDataAbsent(); \
     } while (0)

@@ -10,7 +10,7 @@
 
 #include "support/ImageCompare.h"
 
-namespace cv::test {
+namespace clearview::test {
 
 namespace fs = std::filesystem;
 
@@ -64,4 +64,4 @@ CliResult runCli(const std::vector<std::string>& args, const std::vector<std::st
     return r;
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace cv::test {
+namespace clearview::test {
 
 struct CliResult {
     int status = -1;  // the exit status, or 128 + the signal that ended it
@@ -21,4 +21,4 @@ CliResult runCli(const std::vector<std::string>& args,
                  const std::vector<std::string>& environment = {},
                  const std::string& shellPrefix = "");
 
-}  // namespace cv::test
+}  // namespace clearview::test

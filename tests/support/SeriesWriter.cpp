@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace cv::test {
+namespace clearview::test {
 
 namespace {
 
@@ -83,4 +83,4 @@ void writeCtSeries(const Volume& v, const std::filesystem::path& folder, const S
     }
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <set>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv::test {
+namespace clearview::test {
 
 struct SeriesOptions {
     double slope = 1, intercept = 0;  // Rescale Slope and Intercept written
@@ -21,4 +21,4 @@ struct SeriesOptions {
 void writeCtSeries(const Volume& volume, const std::filesystem::path& folder,
                    const SeriesOptions& options = {});
 
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -10,7 +10,7 @@
 #include <random>
 #include <string>
 
-namespace cv::test {
+namespace clearview::test {
 
 // PRAGMA integrity_check of DIR/index.sqlite: "ok", or what SQLite finds wrong.
 inline std::string indexIntegrity(const std::filesystem::path& store) {
@@ -55,4 +55,4 @@ inline std::string readBytes(const std::filesystem::path& file) {
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-}  // namespace cv::test
+}  // namespace clearview::test

@@ -7,7 +7,7 @@
 #include "app/common/RenderSetup.h"
 
 int main(int argc, char** argv) {
-    cv::app::setUpRender();
+    clearview::app::setUpRender();
     ::testing::InitGoogleTest(&argc, argv);
     return RUN_ALL_TESTS();
 }

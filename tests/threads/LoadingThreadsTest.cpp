@@ -7,12 +7,12 @@
 #include <thread>
 
 #include "app/common/Study.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SmoothedIndicator.h"
 #include "support/ImageCompare.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 app::StudyRequest head() {
@@ -79,4 +79,4 @@ TEST(LoadingThreads, SegmentsPreparedInParallelFromOneMap) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

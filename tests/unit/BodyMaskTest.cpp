@@ -9,7 +9,7 @@
 #include "app/common/Study.h"
 #include "segmentation/BodyMask.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 namespace {
 
 constexpr int16_t kAir = -1000, kSoft = 40, kLung = -850, kTable = 200, kBone = 700;
@@ -327,4 +327,4 @@ TEST(BodyMask, StudyRemovesTheTableInMemoryWithANotice) {
 }
 
 }  // namespace
-}  // namespace cv::seg
+}  // namespace clearview::seg

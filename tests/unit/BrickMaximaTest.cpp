@@ -8,7 +8,7 @@
 
 #include "render/VolumeTexture.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 Volume randomVolume(std::array<int, 3> dims, unsigned seed) {
@@ -69,4 +69,4 @@ TEST(BrickMaxima, CoarserLevelsCoverTheCellsBelowWithGlMipSizes) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "app/common/ClosestApproach.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 constexpr double kRadius = 10;
@@ -230,4 +230,4 @@ TEST(ClosestApproach, ParsesOneOrTwoNames) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -3,11 +3,11 @@
 
 #include <map>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "render/DataKey.h"
 #include "render/ViewSettings.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 using render::DataKey;
@@ -58,4 +58,4 @@ TEST(DataKey, SpecOfAnUnnamedSegmentLayerListsItsValues) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

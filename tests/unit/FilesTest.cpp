@@ -14,12 +14,12 @@
 #include "app/common/OutputPolicy.h"
 #include "app/common/PngFile.h"
 #include "io/NrrdReader.h"
-#include "io/data/AtomicFile.h"
-#include "io/data/Error.h"
+#include "core/AtomicFile.h"
+#include "core/Error.h"
 #include "render/Luts.h"
 #include "render/gl/ShaderProgram.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -492,4 +492,4 @@ TEST(ShaderSource, DriverLogsNameTheOriginalFile) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

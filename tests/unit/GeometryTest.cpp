@@ -1,10 +1,10 @@
 // Grid, sampling and camera geometry against values worked out by hand.
 #include <gtest/gtest.h>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 #include "render/Camera.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 Grid obliqueGrid() {
@@ -159,4 +159,4 @@ TEST(Camera, WholeVolumeFitsAtZoomOne) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -3,11 +3,11 @@
 
 #include <cmath>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SignedDistance.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 LabelMap boxMap() {
@@ -106,4 +106,4 @@ TEST(SignedDistance, BallOnAnAnisotropicGrid) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "app/common/Measurement.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 // 20 x 20 x 5 voxels of 0.5 x 0.8 x 2 mm; value i + 20 j + 400 k.
@@ -165,4 +165,4 @@ TEST(Measurement, CsvHasOneRowEach) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -7,7 +7,7 @@
 
 #include "app/common/MovingResolution.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 // A frame's time at `scale` and `step`: a fixed part (the copy to the window, the overlay) and
@@ -116,4 +116,4 @@ TEST(MovingResolution, UnmeasuredFramesChangeNothingAndANewStudyStartsAgain) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

@@ -10,7 +10,7 @@
 #include "app/common/RenderSetup.h"
 #include "render/Diagnostics.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 // Sets or unsets one environment variable for the scope, restoring what was there.
@@ -87,4 +87,4 @@ TEST(RenderSetup, RenderDiagnosticsGoToTheSinkSetOrNowhere) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

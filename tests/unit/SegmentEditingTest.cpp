@@ -9,13 +9,13 @@
 #include <functional>
 #include <random>
 
-#include "io/data/Error.h"
-#include "io/data/Parallel.h"
+#include "core/Error.h"
+#include "core/Parallel.h"
 #include "segmentation/BitMask.h"
 #include "segmentation/EditHistory.h"
 #include "segmentation/SegmentEditing.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 // Failures print the masks' voxel counts and boxes.
 void PrintTo(const BitMask& m, std::ostream* os) {
     *os << m.count() << " voxels";
@@ -23,9 +23,9 @@ void PrintTo(const BitMask& m, std::ostream* os) {
         *os << " in (" << b->lo[0] << "," << b->lo[1] << "," << b->lo[2] << ")-(" << b->hi[0] << ","
             << b->hi[1] << "," << b->hi[2] << ")";
 }
-}  // namespace cv::seg
+}  // namespace clearview::seg
 
-namespace cv {
+namespace clearview {
 namespace {
 
 using seg::BitMask;
@@ -486,4 +486,4 @@ TEST_P(SegmentEditing, UndoAndRedoRestoreEveryStepAtAtMostOneBitAVoxel) {
 INSTANTIATE_TEST_SUITE_P(Threads, SegmentEditing, ::testing::Values(1, 2));
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

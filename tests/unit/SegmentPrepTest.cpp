@@ -1,4 +1,4 @@
-// Segment preparation on several threads (io/data/Parallel.h): the label boxes of one pass
+// Segment preparation on several threads (core/Parallel.h): the label boxes of one pass
 // over the map, the smoothed indicator and the signed distance field come out bit for bit as on
 // one thread, whatever the split, and agree with plain, direct computations.
 #include <gtest/gtest.h>
@@ -11,13 +11,13 @@
 #include <limits>
 #include <new>
 
-#include "io/data/Error.h"
-#include "io/data/Parallel.h"
+#include "core/Error.h"
+#include "core/Parallel.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 // Organ-like blobs on an anisotropic grid: two ellipsoids, a slab cut by the map's edge, a thin
@@ -418,4 +418,4 @@ TEST(SegmentPrepParallel, WorkersAreNumberedAndTheirBadAllocReachesTheCaller) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -15,11 +15,11 @@
 #include "app/common/SegmentSurface.h"
 #include "io/MeshReader.h"
 #include "io/SurfaceExport.h"
-#include "io/data/Error.h"
+#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SmoothedIndicator.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 namespace fs = std::filesystem;
@@ -201,4 +201,4 @@ TEST(SegmentStl, RefusesWithoutALabelMapOrTheSegment) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -14,14 +14,14 @@
 #include "app/cli/CliOptions.h"
 #include "app/common/Presets.h"
 #include "app/common/Session.h"
-#include "app/common/SettingsRanges.h"
-#include "io/data/Error.h"
+#include "app/common/SettingsSchema.h"
+#include "core/Error.h"
 #include "render/Camera.h"
 #include "render/Stages.h"
 
 #include <nlohmann/json.hpp>
 
-namespace cv {
+namespace clearview {
 namespace {
 
 using render::ViewSettings;
@@ -309,10 +309,10 @@ TEST(CliOptions, InfoNeedsNoOutput) {
     EXPECT_EQ(o.probes[1].y, 5.5);
 }
 
-// ---- One range per setting (app/common/SettingsRanges.h), shared by the CLI, sessions and
+// ---- One range per setting (app/common/SettingsSchema.h), shared by the CLI, sessions and
 // presets.
 
-TEST(SettingsRanges, EveryDefaultLiesInItsRange) {
+TEST(SettingsSchema, EveryDefaultLiesInItsRange) {
     const auto& table = app::settingRanges();
     for (std::size_t i = 0; i < table.size(); ++i) {
         const app::SettingRange& r = table[i];
@@ -330,7 +330,7 @@ TEST(SettingsRanges, EveryDefaultLiesInItsRange) {
     EXPECT_EQ(app::formatNumber(-5), "-5");
 }
 
-TEST(SettingsRanges, TheCliRefusesOutOfRangeValuesNamingTheOptionAndTheRange) {
+TEST(SettingsSchema, TheCliRefusesOutOfRangeValuesNamingTheOptionAndTheRange) {
     const std::pair<std::vector<std::string>, const char*> cases[] = {
         {args({"--context-weight", "-5"}),
          "--context-weight: -5 is out of range; allowed are values from 0 to"},
@@ -412,7 +412,7 @@ TEST(SettingsRanges, TheCliRefusesOutOfRangeValuesNamingTheOptionAndTheRange) {
                                                 "x.png"})));
 }
 
-TEST(SettingsRanges, TheSessionReaderRefusesTheSameValuesNamingTheKey) {
+TEST(SettingsSchema, TheSessionReaderRefusesTheSameValuesNamingTheKey) {
     const std::pair<const char*, const char*> cases[] = {
         {R"({"version": 1, "context_weight": -5})",
          "\"context_weight\" = -5 is out of range; allowed are values from 0"},
@@ -468,7 +468,7 @@ TEST(SettingsRanges, TheSessionReaderRefusesTheSameValuesNamingTheKey) {
 }
 
 // Whatever the CLI accepts, a session written from it reads back, unchanged.
-TEST(SettingsRanges, EverySessionTheCliCanWriteReadsBack) {
+TEST(SettingsSchema, EverySessionTheCliCanWriteReadsBack) {
     const std::vector<std::vector<std::string>> runs = {
         args({"--context-weight", "0",
               "--border",         "1",
@@ -514,7 +514,7 @@ TEST(SettingsRanges, EverySessionTheCliCanWriteReadsBack) {
     }
 }
 
-TEST(SettingsRanges, PresetsKeepTheirOwnKeysAndShareTheRanges) {
+TEST(SettingsSchema, PresetsKeepTheirOwnKeysAndShareTheRanges) {
     const app::Study none;
     // The bundled presets load (the segment ones then ask for a label map, not about their keys).
     EXPECT_NO_THROW(app::applyPreset("skin-bone", none, render::skinBonePreset()));
@@ -1059,4 +1059,4 @@ TEST(SessionVersion, ANewerOrAMissingVersionIsRefusedSayingSo) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

@@ -6,10 +6,10 @@
 #include <cmath>
 
 #include "io/SliceGeometry.h"
-#include "io/data/Error.h"
-#include "io/data/NoData.h"
+#include "core/Error.h"
+#include "core/NoData.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -290,4 +290,4 @@ TEST(SeriesLayout, ResampledGridIsDecidedBeforeAllocating) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

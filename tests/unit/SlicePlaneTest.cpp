@@ -5,7 +5,7 @@
 #include "app/common/Annotations.h"
 #include "app/common/SlicePlane.h"
 
-namespace cv::app {
+namespace clearview::app {
 namespace {
 
 Grid headGrid() {
@@ -83,4 +83,4 @@ TEST(Annotations, ScaleBarIsARoundNumber) {
 }
 
 }  // namespace
-}  // namespace cv::app
+}  // namespace clearview::app

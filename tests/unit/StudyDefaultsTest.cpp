@@ -6,7 +6,7 @@
 #include "app/common/StudyDefaults.h"
 #include "render/ViewSettings.h"
 
-namespace cv {
+namespace clearview {
 namespace {
 
 // 10000 voxels (two whole counting blocks and a part): 100 each of 0..99 HU, and `count` voxels
@@ -53,4 +53,4 @@ TEST(StudyDefaults, LevelsFollowValuesThatAreNotHu) {
 }
 
 }  // namespace
-}  // namespace cv
+}  // namespace clearview

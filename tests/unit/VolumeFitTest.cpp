@@ -6,7 +6,7 @@
 
 #include "segmentation/VolumeFit.h"
 
-namespace cv::seg {
+namespace clearview::seg {
 namespace {
 
 Grid gridOf(int x, int y, int z, Vec3 spacing) {
@@ -117,4 +117,4 @@ TEST(VolumeFit, NoticeSaysWhatAndWhy) {
 }
 
 }  // namespace
-}  // namespace cv::seg
+}  // namespace clearview::seg

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Grid.h"
+#include "core/Grid.h"
 
-namespace cv {
+namespace clearview {
 
 // What a 16-bit voxel holds: whole values from kVoxelMin to kVoxelMax (HU for a CT; the GPU's
 // R16_SNORM texel reads kVoxelMax as 1.0). A segment's smoothed indicator stores its 0..1 as
@@ -125,4 +125,4 @@ inline bool sampleTrilinear(const Grid& g, const std::vector<int16_t>& v, Vec3 p
     return true;
 }
 
-}  // namespace cv
+}  // namespace clearview

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <string>
 
-namespace cv {
+namespace clearview {
 
 // Size limits, in bytes, of the files read whole into memory.
 inline constexpr std::uint64_t kMaxTextFileBytes =
@@ -67,4 +67,4 @@ std::string dataFileBeside(const std::string& headerPath, const std::string& nam
 // "4.2 GB", "16 MB", "512 bytes": a size as a radiographer reads it.
 std::string byteSize(std::uint64_t bytes);
 
-}  // namespace cv
+}  // namespace clearview

@@ -7,9 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "io/data/Math.h"
+#include "core/Math.h"
 
-namespace cv {
+namespace clearview {
 
 struct Grid {
     std::array<int, 3> dims{0, 0, 0};
@@ -65,4 +65,4 @@ inline bool Grid::sameAs(const Grid& o, double tolMm) const {
     return true;
 }
 
-}  // namespace cv
+}  // namespace clearview

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace cv {
+namespace clearview {
 
 class Error : public std::runtime_error {
   public:
@@ -42,4 +42,4 @@ class OutputError : public Error {
     using Error::Error;
 };
 
-}  // namespace cv
+}  // namespace clearview

@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-namespace cv {
+namespace clearview {
 
 namespace detail {
 inline std::atomic<int>& threadOverride() {
@@ -102,4 +102,4 @@ void parallelFor(int n, std::size_t voxels, F&& f) {
     parallelRanges(n, threadsFor(n, voxels), [&f](int begin, int end, int) { f(begin, end); });
 }
 
-}  // namespace cv
+}  // namespace clearview

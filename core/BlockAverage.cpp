@@ -1,10 +1,10 @@
-#include "io/data/BlockAverage.h"
+#include "core/BlockAverage.h"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-namespace cv::io {
+namespace clearview::io {
 
 Grid blockAveragedGrid(const Grid& grid, const std::array<int, 3>& factors) {
     Grid out = grid;
@@ -42,4 +42,4 @@ void averageSlab(const int16_t* slab, int planes, int columns, int rows,
     }
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

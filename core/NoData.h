@@ -6,9 +6,9 @@
 
 #include <vector>
 
-#include "io/data/Volume.h"
+#include "core/Volume.h"
 
-namespace cv {
+namespace clearview {
 
 // At most this many stretches of no data a volume may have: the renderer compiles each into its
 // passes (a series with more is refused, io/SliceGeometry.h).
@@ -43,4 +43,4 @@ inline bool inNoData(const std::vector<NoDataSlab>& slabs, Vec3 lps) {
     return false;
 }
 
-}  // namespace cv
+}  // namespace clearview

@@ -1,4 +1,4 @@
-#include "app/common/SettingsRanges.h"
+#include "app/common/SettingsSchema.h"
 
 #include <algorithm>
 #include <array>
@@ -9,11 +9,11 @@
 #include <stdexcept>
 
 #include "app/common/Session.h"
-#include "io/data/Error.h"
-#include "io/data/Volume.h"
+#include "core/Error.h"
+#include "core/Volume.h"
 #include "render/ViewSettings.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 namespace {
 
@@ -1025,4 +1025,4 @@ double zoomedBy(double zoom, double factor) {
     return std::clamp(zoom * factor, kZoomMin, kZoomMax);
 }
 
-}  // namespace cv::app
+}  // namespace clearview::app

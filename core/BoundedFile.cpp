@@ -1,4 +1,4 @@
-#include "io/data/BoundedFile.h"
+#include "core/BoundedFile.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,9 +11,9 @@
 #include <cstring>
 #include <filesystem>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv {
+namespace clearview {
 
 namespace fs = std::filesystem;
 
@@ -223,4 +223,4 @@ std::string dataFileBeside(const std::string& headerPath, const std::string& nam
     return resolved.string();
 }
 
-}  // namespace cv
+}  // namespace clearview

@@ -1,10 +1,10 @@
-#include "io/data/MeshTopology.h"
+#include "core/MeshTopology.h"
 
 #include <algorithm>
 #include <cstdint>
 #include <unordered_map>
 
-namespace cv::io {
+namespace clearview::io {
 
 bool isClosed(const Mesh& mesh) {
     if (mesh.triangles.empty())
@@ -41,4 +41,4 @@ int outwardNormalSign(const Mesh& mesh) {
     return (volume > 0) == (agreement > 0) ? 1 : -1;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

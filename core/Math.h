@@ -5,7 +5,7 @@
 #include <array>
 #include <cmath>
 
-namespace cv {
+namespace clearview {
 
 struct Vec3 {
     double x = 0, y = 0, z = 0;
@@ -92,4 +92,4 @@ inline Mat3 inverse(const Mat3& a) {
     return Mat3::fromColumns(r0, r1, r2);
 }
 
-}  // namespace cv
+}  // namespace clearview

@@ -20,7 +20,7 @@
 
 #include "render/Stages.h"
 
-namespace cv::app {
+namespace clearview::app {
 
 struct Session;
 
@@ -203,4 +203,4 @@ inline constexpr double kZoomMin = 0.05, kZoomMax = 20;
 // Zoom times `factor`, kept within [kZoomMin, kZoomMax].
 double zoomedBy(double zoom, double factor);
 
-}  // namespace cv::app
+}  // namespace clearview::app

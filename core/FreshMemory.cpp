@@ -1,4 +1,4 @@
-#include "io/data/FreshMemory.h"
+#include "core/FreshMemory.h"
 
 #include <cstdint>
 
@@ -6,7 +6,7 @@
 #include <sys/mman.h>
 #endif
 
-namespace cv::io {
+namespace clearview::io {
 
 void adviseHugePages(void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
@@ -24,4 +24,4 @@ void adviseHugePages(void* data, std::size_t bytes) {
 #endif
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

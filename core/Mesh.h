@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Math.h"
+#include "core/Math.h"
 
-namespace cv {
+namespace clearview {
 
 struct Mesh {
     std::vector<Vec3> vertices;  // LPS mm
@@ -18,4 +18,4 @@ struct Mesh {
     std::string sourcePath;
 };
 
-}  // namespace cv
+}  // namespace clearview

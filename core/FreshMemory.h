@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace cv::io {
+namespace clearview::io {
 
 // Asks for huge pages over the 2 MiB-aligned part of [data, data + bytes), before anything there
 // is written. Nothing happens for less than 4 MiB, or where the system refuses.
@@ -26,4 +26,4 @@ std::vector<T> freshVector(std::size_t count, const T& value = T()) {
     return v;
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "io/data/Grid.h"
+#include "core/Grid.h"
 
-namespace cv {
+namespace clearview {
 
 struct Segment {
     int value = 0;
@@ -81,4 +81,4 @@ struct LabelMap {
     }
 };
 
-}  // namespace cv
+}  // namespace clearview

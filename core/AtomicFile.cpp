@@ -1,4 +1,4 @@
-#include "io/data/AtomicFile.h"
+#include "core/AtomicFile.h"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -20,9 +20,9 @@
 #include <mutex>
 #include <set>
 
-#include "io/data/Error.h"
+#include "core/Error.h"
 
-namespace cv {
+namespace clearview {
 
 namespace fs = std::filesystem;
 
@@ -732,4 +732,4 @@ void removeTemporariesOnSignals() {
     ::signal(SIGXFSZ, SIG_IGN);
 }
 
-}  // namespace cv
+}  // namespace clearview

@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <string>
 
-#include "io/data/Grid.h"
+#include "core/Grid.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 // How many blocks of `factor` voxels cover `size` voxels (a last, partial block included).
 inline int blockCount(int size, int factor) {
@@ -37,4 +37,4 @@ inline std::string reductionLine(const Grid& reduced, const std::array<int, 3>& 
            " x " + n(factors[2]) + ")";
 }
 
-}  // namespace cv::io
+}  // namespace clearview::io

@@ -23,7 +23,7 @@
 #include <string_view>
 #include <vector>
 
-namespace cv {
+namespace clearview {
 
 // A file or folder a run reads, which no output may replace (or, for a folder, lie inside).
 struct ProtectedPath {
@@ -128,4 +128,4 @@ int removeStaleTemporaries(const std::string& folder);
 // is ignored so that a file size limit makes a write fail with a message instead of killing.
 void removeTemporariesOnSignals();
 
-}  // namespace cv
+}  // namespace clearview

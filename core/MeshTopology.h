@@ -4,9 +4,9 @@
 // surfaces show theirs, and needs the normals' outward sense to know where the inside is.
 #pragma once
 
-#include "io/data/Mesh.h"
+#include "core/Mesh.h"
 
-namespace cv::io {
+namespace clearview::io {
 
 // Whether every edge of the mesh is shared by exactly two of its triangles (no border, no fin).
 bool isClosed(const Mesh& mesh);
@@ -17,4 +17,4 @@ bool isClosed(const Mesh& mesh);
 // how the vertex normals agree with it.
 int outwardNormalSign(const Mesh& mesh);
 
-}  // namespace cv::io
+}  // namespace clearview::io
