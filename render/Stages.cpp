@@ -41,6 +41,11 @@ bool differFocus(const ViewSettings& a, const ViewSettings& b) {
     return a.hasFocusPoint != b.hasFocusPoint || !(a.focusPoint == b.focusPoint);
 }
 
+bool differInnerWindow(const ViewSettings& a, const ViewSettings& b) {
+    return a.innerContextWindow != b.innerContextWindow ||
+           a.innerContextLevel != b.innerContextLevel;
+}
+
 bool differLayerCount(const ViewSettings& a, const ViewSettings& b) {
     return a.layers.size() != b.layers.size();
 }
@@ -68,6 +73,9 @@ const auto kFields = std::to_array<FieldStages>({
     {F::DistanceScale, "distanceScaleMm", kShade, differ<&V::distanceScaleMm>},
     {F::Border, "border", kComposite, differ<&V::border>},
     {F::MaxProximity, "maxProximityMm", kProximity, differ<&V::maxProximityMm>},
+    {F::InnerContext, "innerContext", kComposite, differ<&V::innerContext>},
+    {F::InnerContextOpacity, "innerContextOpacity", kComposite, differ<&V::innerContextOpacity>},
+    {F::InnerContextWindow, "innerContextWindow, innerContextLevel", kComposite, differInnerWindow},
     {F::Ambient, "ambient", kShade, differ<&V::ambient>},
     {F::LightAzimuth, "lightAzimuthDeg", kShade, differ<&V::lightAzimuthDeg>},
     {F::LightElevation, "lightElevationDeg", kShade, differ<&V::lightElevationDeg>},
