@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
                     p.renderMs = msSince(t0);
                     t0 = Clock::now();
                     clearview::app::burnAnnotations(image, r.camera(), s, study.volume,
-                                             {true, true, false});
+                                                    {true, true, false});
                     p.annotateMs = msSince(t0);
                     t0 = Clock::now();
                     const std::string png =

@@ -29,9 +29,9 @@
 #include <nlohmann/json.hpp>
 
 #include "BenchVolume.h"
+#include "core/Parallel.h"
 #include "io/SurfaceExport.h"
 #include "io/VolumeReaders.h"
-#include "core/Parallel.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SignedDistance.h"
 #include "segmentation/SmoothedIndicator.h"
@@ -89,8 +89,9 @@ typename itk::Image<T, 3>::Pointer itkImage(const std::vector<uint8_t>& mask, co
     return image;
 }
 
-double itkGaussianMs(const std::vector<uint8_t>& mask, const Crop& c, const clearview::Vec3& spacing,
-                     const clearview::seg::IndexBox& b, double sigma) {
+double itkGaussianMs(const std::vector<uint8_t>& mask, const Crop& c,
+                     const clearview::Vec3& spacing, const clearview::seg::IndexBox& b,
+                     double sigma) {
     auto image = itkImage<float>(mask, c, spacing);
     using Filter = itk::DiscreteGaussianImageFilter<itk::Image<float, 3>, itk::Image<float, 3>>;
     auto filter = Filter::New();
@@ -106,7 +107,8 @@ double itkGaussianMs(const std::vector<uint8_t>& mask, const Crop& c, const clea
     return timeMs([&] { filter->Update(); });
 }
 
-double itkMaurerMs(const std::vector<uint8_t>& mask, const Crop& c, const clearview::Vec3& spacing) {
+double itkMaurerMs(const std::vector<uint8_t>& mask, const Crop& c,
+                   const clearview::Vec3& spacing) {
     auto image = itkImage<uint8_t>(mask, c, spacing);
     using Filter =
         itk::SignedMaurerDistanceMapImageFilter<itk::Image<uint8_t, 3>, itk::Image<float, 3>>;
@@ -125,9 +127,9 @@ std::string cropText(const Crop& c) {
 }
 
 // Ours beside ITK for one segment: medians of `reps` alternating runs.
-nlohmann::json compareSegment(const clearview::LabelMap& map, const clearview::seg::LabelExtents& extents,
-                              const std::string& name, int value, int reps,
-                              const fs::path& stlDir) {
+nlohmann::json compareSegment(const clearview::LabelMap& map,
+                              const clearview::seg::LabelExtents& extents, const std::string& name,
+                              int value, int reps, const fs::path& stlDir) {
     const std::vector<int> labels{value};
     const clearview::seg::IndexBox box = clearview::seg::segmentBounds(map, extents, labels);
     const Crop smoothCrop = indicatorCrop(box, 4);
@@ -142,7 +144,8 @@ nlohmann::json compareSegment(const clearview::LabelMap& map, const clearview::s
         ours.push_back(
             timeMs([&] { indicator = clearview::seg::smoothedIndicator(map, extents, labels); }));
         itkS.push_back(itkGaussianMs(smoothMask, smoothCrop, map.grid.spacing, box, 1.0));
-        oursD.push_back(timeMs([&] { (void)clearview::seg::signedDistance(map, extents, labels); }));
+        oursD.push_back(
+            timeMs([&] { (void)clearview::seg::signedDistance(map, extents, labels); }));
         itkD.push_back(itkMaurerMs(distMask, distCrop, map.grid.spacing));
     }
     std::size_t triangles = 0;
@@ -183,7 +186,8 @@ int main(int argc, char** argv) {
         const int cores = clearview::workerThreads();
         itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(cores);
         std::cerr << "segment bench: " << cores << " threads for ours and for ITK\n";
-        clearview::LabelMap map = clearview::io::readLabelMap((samples / "abdomen/labels.nii.gz").string());
+        clearview::LabelMap map =
+            clearview::io::readLabelMap((samples / "abdomen/labels.nii.gz").string());
         clearview::io::applyLabelNames(map, (samples / "abdomen/label-names.tsv").string());
         const fs::path stlDir = fs::temp_directory_path() / "clearview-segment-bench";
         fs::create_directories(stlDir);
@@ -233,9 +237,10 @@ int main(int argc, char** argv) {
         auto voxels = [&](const clearview::Segment* s) {
             return largeExtents[std::size_t(s->value)].voxels;
         };
-        std::sort(
-            largestTen.begin(), largestTen.end(),
-            [&](const clearview::Segment* a, const clearview::Segment* b) { return voxels(a) > voxels(b); });
+        std::sort(largestTen.begin(), largestTen.end(),
+                  [&](const clearview::Segment* a, const clearview::Segment* b) {
+                      return voxels(a) > voxels(b);
+                  });
         largestTen.resize(std::min<std::size_t>(10, largestTen.size()));
         nlohmann::json sets = nlohmann::json::array();
         for (const auto& [setName, set] :
@@ -243,9 +248,11 @@ int main(int argc, char** argv) {
             std::cerr << "  512x512x600: ten " << setName << "\n";
             // "One of them": the one with the most voxels, prepared alone from the map as the
             // window prepares a first segment (the pass over the map included).
-            const clearview::Segment* one = *std::max_element(
-                set->begin(), set->end(),
-                [&](const clearview::Segment* a, const clearview::Segment* b) { return voxels(a) < voxels(b); });
+            const clearview::Segment* one =
+                *std::max_element(set->begin(), set->end(),
+                                  [&](const clearview::Segment* a, const clearview::Segment* b) {
+                                      return voxels(a) < voxels(b);
+                                  });
             // Timed before the ten and again after them, and the quicker taken: the first
             // large fields of a process also pay for the kernel's first huge pages.
             auto prepareOne = [&] {
@@ -263,10 +270,11 @@ int main(int argc, char** argv) {
             const clearview::seg::LabelExtents e = clearview::seg::labelExtents(large);
             clearview::seg::Scratch scratch;
             for (const clearview::Segment* s : *set) {
-                const double smooth = timeMs(
-                    [&] { (void)clearview::seg::smoothedIndicator(large, e, {s->value}, scratch); });
-                const double dist =
-                    timeMs([&] { (void)clearview::seg::signedDistance(large, e, {s->value}, scratch); });
+                const double smooth = timeMs([&] {
+                    (void)clearview::seg::smoothedIndicator(large, e, {s->value}, scratch);
+                });
+                const double dist = timeMs(
+                    [&] { (void)clearview::seg::signedDistance(large, e, {s->value}, scratch); });
                 each.push_back({{"segment", s->name},
                                 {"voxels", voxels(s)},
                                 {"smooth_ms", smooth},

@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
     r["margin_minus_2mm_ms"] = median(repeat(3, [&](int) { (void)seg::margin(grown, -2); }));
     r["fill_holes_ms"] = median(repeat(3, [&](int) { (void)seg::fillHoles(grown); }));
     const clearview::Vec3 c = g.centerLps(), n = g.direction.column(1), u = g.direction.column(0),
-                   w = g.direction.column(2);
+                          w = g.direction.column(2);
     const seg::ScissorsShape cut{
         {c - u * 60 - w * 80, c + u * 60 - w * 80, c + u * 10 + w * 90}, n, std::nullopt};
     r["scissors_ms"] = median(repeat(3, [&](int) { (void)seg::scissorsRegion(g, cut); }));

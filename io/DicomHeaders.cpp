@@ -13,11 +13,11 @@
 #include <sstream>
 #include <vector>
 
-#include "io/DicomText.h"
+#include "core/Error.h"
 #include "core/Text.h"
 #include "io/DicomFile.h"
+#include "io/DicomText.h"
 #include "io/LibraryLogs.h"
-#include "core/Error.h"
 
 namespace clearview::io {
 
@@ -216,7 +216,8 @@ PixelModule checkSlice(DcmDataset& dataset, const std::string& file, std::size_t
     Float64 spacing = 1;
     for (unsigned i = 0; i < 2; ++i)
         if (ds->findAndGetFloat64(DCM_PixelSpacing, spacing, i).good() && !(spacing > 0))
-            throw InputError(file + ": pixel spacing " + formatNumber(spacing) + " mm is not positive");
+            throw InputError(file + ": pixel spacing " + formatNumber(spacing) +
+                             " mm is not positive");
     DcmElement* pixels = nullptr;
     if (ds->findAndGetElement(DCM_PixelData, pixels).bad() || !pixels)
         throw InputError(file + ": the file holds no pixel data");
@@ -304,10 +305,11 @@ PlacementTags placementTagsOf(DcmDataset& dataset) {
     }
     const double cosine = dot(row, col) / (lr * lc);
     if (std::abs(cosine) > 0.01) {
-        t.problem = "Image Orientation (Patient) \"" + tagText(*ds, DCM_ImageOrientationPatient) +
-                    "\" is not two perpendicular directions (" +
-                    formatNumber(std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / 3.14159265358979) +
-                    " degrees apart)";
+        t.problem =
+            "Image Orientation (Patient) \"" + tagText(*ds, DCM_ImageOrientationPatient) +
+            "\" is not two perpendicular directions (" +
+            formatNumber(std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / 3.14159265358979) +
+            " degrees apart)";
         return t;
     }
     for (double v : ipp)

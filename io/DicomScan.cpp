@@ -16,11 +16,11 @@
 #include <map>
 #include <tuple>
 
-#include "io/DicomText.h"
+#include "core/Error.h"
 #include "io/DicomFile.h"
 #include "io/DicomProbe.h"
+#include "io/DicomText.h"
 #include "io/LibraryLogs.h"
-#include "core/Error.h"
 
 namespace clearview::io {
 

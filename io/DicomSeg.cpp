@@ -18,10 +18,10 @@
 #include <memory>
 #include <optional>
 
+#include "core/Error.h"
 #include "io/DicomFile.h"
 #include "io/LibraryLogs.h"
 #include "io/VoxelData.h"
-#include "core/Error.h"
 
 namespace clearview::io {
 

@@ -8,8 +8,8 @@
 #include <array>
 #include <string>
 
-#include "io/DicomHeaders.h"
 #include "core/LabelMap.h"
+#include "io/DicomHeaders.h"
 
 class DcmDataset;
 

@@ -18,10 +18,10 @@
 #include <filesystem>
 #include <memory>
 
-#include "io/DicomFile.h"
-#include "io/LibraryLogs.h"
 #include "core/AtomicFile.h"
 #include "core/Error.h"
+#include "io/DicomFile.h"
+#include "io/LibraryLogs.h"
 
 namespace clearview::io {
 

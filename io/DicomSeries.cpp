@@ -20,16 +20,16 @@
 #include <system_error>
 #include <thread>
 
-#include "io/DicomText.h"
-#include "io/DicomFile.h"
-#include "io/ItkGrid.h"
-#include "io/LibraryLogs.h"
-#include "io/SliceGeometry.h"
-#include "io/VoxelData.h"
 #include "core/BlockAverage.h"
 #include "core/Error.h"
 #include "core/FreshMemory.h"
 #include "core/Volume.h"
+#include "io/DicomFile.h"
+#include "io/DicomText.h"
+#include "io/ItkGrid.h"
+#include "io/LibraryLogs.h"
+#include "io/SliceGeometry.h"
+#include "io/VoxelData.h"
 
 namespace clearview::io {
 

@@ -13,12 +13,11 @@
 #include <vector>
 
 #include "core/Progress.h"
+#include "core/Volume.h"
 #include "io/DicomHeaders.h"
 #include "io/DicomScan.h"
-#include "core/Volume.h"
 
 namespace clearview::io {
-
 
 // Every DICOM image series under `folder` (io/DicomScan.h), in a stable order. Throws InputError if
 // the folder is missing or holds no image series.

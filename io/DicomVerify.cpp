@@ -18,11 +18,11 @@
 #include <cstdlib>
 #include <vector>
 
-#include "io/DicomText.h"
+#include "core/Error.h"
 #include "io/DicomFile.h"
 #include "io/DicomHeaders.h"
+#include "io/DicomText.h"
 #include "io/LibraryLogs.h"
-#include "core/Error.h"
 
 namespace clearview::io {
 
@@ -47,8 +47,8 @@ InstanceHeader headerOf(DcmFileFormat& ff) {
     const long long n = std::strtoll(number.c_str(), &end, 10);
     if (!number.empty() && *end == '\0')
         h.seriesNumber = n;
-    h.directory =
-        dicomString(ff.getMetaInfo(), DCM_MediaStorageSOPClassUID) == UID_MediaStorageDirectoryStorage;
+    h.directory = dicomString(ff.getMetaInfo(), DCM_MediaStorageSOPClassUID) ==
+                  UID_MediaStorageDirectoryStorage;
     return h;
 }
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "io/VolumeReaders.h"
 #include "core/Error.h"
+#include "io/VolumeReaders.h"
 
 namespace clearview::io {
 

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "core/Error.h"
 #include "core/Text.h"
 #include "io/VoxelData.h"
-#include "core/Error.h"
 
 namespace clearview::io {
 
@@ -66,18 +66,20 @@ void LabelCheck::finish(const std::string& path, const std::array<std::size_t, 3
             path + ": holds " +
             (different > kMaxDistinctLabels ? "more than " + std::to_string(kMaxDistinctLabels)
                                             : std::to_string(different)) +
-            " different values, from " + formatNumber(lowest_, 10) + " to " + formatNumber(highest_, 10) +
+            " different values, from " + formatNumber(lowest_, 10) + " to " +
+            formatNumber(highest_, 10) +
             ": this looks like a CT or other image, not a label map; " + kWhatALabelIs);
     if (negative_.count > 0)
-        throw InputError(path + ": " + where(negative_) + " holds " + formatNumber(negative_.value, 10) +
-                         ", a negative value" + more(negative_, "negative values") + "; " +
-                         kWhatALabelIs);
+        throw InputError(path + ": " + where(negative_) + " holds " +
+                         formatNumber(negative_.value, 10) + ", a negative value" +
+                         more(negative_, "negative values") + "; " + kWhatALabelIs);
     if (fractional_.count > 0)
-        throw InputError(path + ": " + where(fractional_) + " holds " + formatNumber(fractional_.value, 10) +
-                         ", not a whole number" + more(fractional_, "fractions") + "; " +
-                         kWhatALabelIs);
+        throw InputError(path + ": " + where(fractional_) + " holds " +
+                         formatNumber(fractional_.value, 10) + ", not a whole number" +
+                         more(fractional_, "fractions") + "; " + kWhatALabelIs);
     if (tooLarge_.count > 0)
-        throw InputError(path + ": " + where(tooLarge_) + " holds " + formatNumber(tooLarge_.value, 10) +
+        throw InputError(path + ": " + where(tooLarge_) + " holds " +
+                         formatNumber(tooLarge_.value, 10) +
                          ", beyond the largest label value 65535" + more(tooLarge_, "such values") +
                          "; " + kWhatALabelIs);
 }

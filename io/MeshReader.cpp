@@ -14,10 +14,10 @@
 #include <cctype>
 #include <filesystem>
 
-#include "io/MeshFormats.h"
-#include "io/VoxelData.h"
 #include "core/BoundedFile.h"
 #include "core/Error.h"
+#include "io/MeshFormats.h"
+#include "io/VoxelData.h"
 
 namespace clearview::io {
 

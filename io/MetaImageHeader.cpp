@@ -93,7 +93,8 @@ MetaImageHeader parseMetaImageHeader(const std::string& text, const std::string&
         volumes *= size[std::size_t(a)];
     if (volumes > 1)
         throw InputError(
-            path + ": a " + std::to_string(ndims) + "-D MetaImage holding " + formatNumber(volumes) +
+            path + ": a " + std::to_string(ndims) + "-D MetaImage holding " +
+            formatNumber(volumes) +
             " volumes; ClearView shows one 3-D volume. Save the volume you want on its own");
     h.data.dims = {std::size_t(size[0]), ndims > 1 ? std::size_t(size[1]) : 1,
                    ndims > 2 ? std::size_t(size[2]) : 1};
@@ -107,8 +108,8 @@ MetaImageHeader parseMetaImageHeader(const std::string& text, const std::string&
         for (int a = 0; a < std::min(ndims, 3); ++a) {
             if (!(v[std::size_t(a)] > 0) || !std::isfinite(v[std::size_t(a)]))
                 throw InputError(path + ": the MetaImage voxel spacing along " + axes[a] + " is " +
-                                 formatNumber(v[std::size_t(a)]) + " mm (ElementSpacing \"" + shownValue(*sp) +
-                                 "\"); a spacing must be a positive number");
+                                 formatNumber(v[std::size_t(a)]) + " mm (ElementSpacing \"" +
+                                 shownValue(*sp) + "\"); a spacing must be a positive number");
             h.spacing[std::size_t(a)] = v[std::size_t(a)];
         }
     }

@@ -10,12 +10,12 @@
 #include <iterator>
 #include <sstream>
 
-#include "core/Text.h"
-#include "io/ImageHeaders.h"
-#include "io/LabelValues.h"
 #include "core/BoundedFile.h"
 #include "core/Error.h"
 #include "core/FreshMemory.h"
+#include "core/Text.h"
+#include "io/ImageHeaders.h"
+#include "io/LabelValues.h"
 
 namespace clearview::io {
 

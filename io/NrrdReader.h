@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "io/VoxelData.h"
 #include "core/Volume.h"
+#include "io/VoxelData.h"
 
 namespace clearview::io {
 

@@ -10,10 +10,10 @@
 #include <ctime>
 #include <filesystem>
 
-#include "io/DicomText.h"
-#include "io/DicomFile.h"
 #include "core/AtomicFile.h"
 #include "core/Error.h"
+#include "io/DicomFile.h"
+#include "io/DicomText.h"
 
 namespace clearview::io {
 

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "io/LabelValues.h"
 #include "core/Error.h"
+#include "io/LabelValues.h"
 
 namespace clearview::io {
 

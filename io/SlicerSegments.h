@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "io/NrrdReader.h"
 #include "core/LabelMap.h"
+#include "io/NrrdReader.h"
 
 namespace clearview::io {
 

@@ -23,23 +23,23 @@
 #include <optional>
 #include <sstream>
 
+#include "core/BoundedFile.h"
+#include "core/Error.h"
+#include "core/FreshMemory.h"
 #include "io/DicomFile.h"
 #include "io/DicomHeaders.h"
 #include "io/DicomSeg.h"
 #include "io/ImageHeaders.h"
-#include "io/MetaImageHeader.h"
-#include "io/NiftiHeader.h"
-#include "io/VtiHeader.h"
 #include "io/ItkGrid.h"
 #include "io/LabelValues.h"
 #include "io/LibraryLogs.h"
+#include "io/MetaImageHeader.h"
+#include "io/NiftiHeader.h"
 #include "io/NrrdReader.h"
 #include "io/SliceGeometry.h"
 #include "io/SlicerSegments.h"
 #include "io/VoxelData.h"
-#include "core/BoundedFile.h"
-#include "core/Error.h"
-#include "core/FreshMemory.h"
+#include "io/VtiHeader.h"
 
 namespace clearview::io {
 

@@ -7,14 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "core/LabelMap.h"
 #include "core/Progress.h"
+#include "core/Volume.h"
 #include "io/DicomScan.h"
 #include "io/DicomSeries.h"
-#include "core/LabelMap.h"
-#include "core/Volume.h"
 
 namespace clearview::io {
-
 
 // DICOM series (listDicomSeries, chooseSeries, readDicomSeries): io/DicomSeries.h.
 

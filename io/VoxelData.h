@@ -92,8 +92,8 @@ inline constexpr std::uint64_t kCheckedInflateBytes = std::uint64_t(32) << 20;
 
 // Decodes every value in order (layer fastest, then i, j, k), calling sink(values, n, first) with
 // chunks of values as doubles (the scaling applied), `first` the index of values[0]. progress
-// (0..1) may cancel (clearview::Cancelled). Throws InputError naming `path` for data that ends early, is
-// damaged, or a part that cannot be read.
+// (0..1) may cancel (clearview::Cancelled). Throws InputError naming `path` for data that ends
+// early, is damaged, or a part that cannot be read.
 using VoxelSink = std::function<void(const double* values, std::size_t n, std::size_t first)>;
 void decodeVoxels(const VoxelData& data, const std::string& path, const VoxelSink& sink,
                   const std::function<bool(double)>& progress = {});

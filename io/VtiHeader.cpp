@@ -138,11 +138,13 @@ VtiHeader parseVtiHeader(const std::string& xml, const std::string& path) {
                                  "\" file, not an image (ImageData)");
             const std::string order = attribute(tag, "byte_order", "LittleEndian");
             if (order != "LittleEndian" && order != "BigEndian")
-                throw InputError(path + ": VTK byte_order \"" + shownValue(order) + "\" is not known");
+                throw InputError(path + ": VTK byte_order \"" + shownValue(order) +
+                                 "\" is not known");
             h.bigEndian = order == "BigEndian";
             const std::string header = attribute(tag, "header_type", "UInt32");
             if (header != "UInt32" && header != "UInt64")
-                throw InputError(path + ": VTK header_type \"" + shownValue(header) + "\" is not known");
+                throw InputError(path + ": VTK header_type \"" + shownValue(header) +
+                                 "\" is not known");
             h.header64 = header == "UInt64";
             const std::string compressor = attribute(tag, "compressor");
             if (!compressor.empty() && compressor != "vtkZLibDataCompressor")
@@ -166,7 +168,8 @@ VtiHeader parseVtiHeader(const std::string& xml, const std::string& path) {
             for (int a = 0; a < 3; ++a)
                 if (h.wholeExtent[std::size_t(2 * a + 1)] < h.wholeExtent[std::size_t(2 * a)])
                     throw InputError(path + ": the VTK image's WholeExtent \"" +
-                                     shownValue(attribute(tag, "WholeExtent")) + "\" holds no voxels");
+                                     shownValue(attribute(tag, "WholeExtent")) +
+                                     "\" holds no voxels");
             const std::vector<double> o = numbersIn(attribute(tag, "Origin", "0 0 0"));
             const std::vector<double> s = numbersIn(attribute(tag, "Spacing", "1 1 1"));
             if (o.size() != 3 || s.size() != 3)
@@ -281,8 +284,8 @@ VtiHeader parseVtiHeader(const std::string& xml, const std::string& path) {
                 path + ": the VTK array's data are appended, but the file has no AppendedData");
         h.appendedEncoding = attribute(app, "encoding", "raw");
         if (h.appendedEncoding != "raw" && h.appendedEncoding != "base64")
-            throw InputError(path + ": VTK appended data encoding \"" + shownValue(h.appendedEncoding) +
-                             "\" is not known");
+            throw InputError(path + ": VTK appended data encoding \"" +
+                             shownValue(h.appendedEncoding) + "\" is not known");
         const std::size_t underscore = xml.find('_', app.end);
         if (underscore == std::string::npos)
             throw InputError(path + ": the VTK appended data has no start mark ('_')");

@@ -1,5 +1,5 @@
-// Our parser of VTK XML image headers (.vti) and its data blocks (raw, base64, zlib): io/ImageHeaders.h
-// says what the parsers share.
+// Our parser of VTK XML image headers (.vti) and its data blocks (raw, base64, zlib):
+// io/ImageHeaders.h says what the parsers share.
 #pragma once
 
 #include <array>

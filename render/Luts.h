@@ -29,7 +29,8 @@ struct Luts {
     Lut bone;
 };
 
-// Decodes the embedded resources/luts/{skin,bone}.png. Throws clearview::Error if they are malformed.
+// Decodes the embedded resources/luts/{skin,bone}.png. Throws clearview::Error if they are
+// malformed.
 const Luts& defaultLuts();
 
 }  // namespace clearview::render

@@ -42,7 +42,7 @@ BitMask::BitMask(const Grid& grid) : grid_(grid) {
     const int tail = grid.dims[0] % 64;
     lastWordBits_ = tail == 0 ? ~uint64_t(0) : (uint64_t(1) << tail) - 1;
     words_ = freshVector<uint64_t>(std::size_t(wordsPerRow_) * std::size_t(grid.dims[1]) *
-                                       std::size_t(grid.dims[2]));
+                                   std::size_t(grid.dims[2]));
 }
 
 std::size_t BitMask::count() const {

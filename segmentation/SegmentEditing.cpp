@@ -390,7 +390,8 @@ BitMask shrink(const BitMask& m, double mm, bool edgeOutside) {
 
 void checkMm(double mm, const char* what) {
     if (!std::isfinite(mm) || std::abs(mm) > 1000)
-        throw InputError(std::string(what) + " of " + formatNumber(mm, 4) + " mm: expected at most 1000 mm");
+        throw InputError(std::string(what) + " of " + formatNumber(mm, 4) +
+                         " mm: expected at most 1000 mm");
 }
 
 // ---- Geometry of grid rows: voxel centres of row (j, k) are origin + i * step (LPS mm).
@@ -614,7 +615,8 @@ BitMask margin(const BitMask& m, double mm) {
 BitMask hollow(const BitMask& m, double thicknessMm, ShellSide side) {
     checkMm(thicknessMm, "a shell");
     if (!(thicknessMm > 0))
-        throw InputError("a shell of " + formatNumber(thicknessMm, 4) + " mm: expected more than 0 mm");
+        throw InputError("a shell of " + formatNumber(thicknessMm, 4) +
+                         " mm: expected more than 0 mm");
     BitMask outer = side == ShellSide::Inside    ? m
                     : side == ShellSide::Outside ? grow(m, thicknessMm)
                                                  : grow(m, thicknessMm / 2);

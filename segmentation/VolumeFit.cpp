@@ -66,7 +66,7 @@ Volume downsample(const Volume& volume, std::array<int, 3> factors) {
     for (int k = 0; k < out.grid.dims[2]; ++k) {
         const int first = k * factors[2], planes = std::min(g.dims[2], first + factors[2]) - first;
         averageSlab(&volume.voxels[std::size_t(first) * plane], planes, g.dims[0], g.dims[1],
-                        factors, &out.voxels[out.grid.linearIndex(0, 0, k)]);
+                    factors, &out.voxels[out.grid.linearIndex(0, 0, k)]);
     }
     return out;
 }

@@ -315,8 +315,7 @@ render::RgbaImage sliceImage(const app::CliOptions& o, const app::Study& study,
         const std::size_t n = app::slabOffsetsMm(p, volume.grid, o.slab).size();
         described += ", " + app::slabText(o.slab) + " (" + std::to_string(n) + " samples)";
     }
-    described +=
-        ", W " + formatNumber(o.sliceWindow) + " L " + formatNumber(o.sliceLevel);
+    described += ", W " + formatNumber(o.sliceWindow) + " L " + formatNumber(o.sliceLevel);
     return image;
 }
 
@@ -676,7 +675,7 @@ int run(const std::vector<std::string>& args) {
 int main(int argc, char** argv) {
     clearview::app::reuseFreedMemory();       // app/common/MemoryPolicy.h: fewer page faults
     clearview::removeTemporariesOnSignals();  // an interrupted run leaves no temporary behind
-    clearview::app::setUpRender();            // the program cache folder, render's diagnostics on stderr
+    clearview::app::setUpRender();  // the program cache folder, render's diagnostics on stderr
     try {
         return run(std::vector<std::string>(argv + 1, argv + argc));
     } catch (const UsageError& e) {

@@ -5,8 +5,8 @@
 #include <cstring>
 
 #include "app/common/CaptureSeries.h"
-#include "io/SecondaryCapture.h"
 #include "core/Error.h"
+#include "io/SecondaryCapture.h"
 #include "render/ScreenScale.h"
 
 namespace clearview::app {

@@ -35,8 +35,8 @@ std::vector<ExportTile> exportTiles(int width, int height, int tilePx = 0);
 
 // The renderer's current settings at width x height pixels, tile by tile (sets its viewport).
 // `progress` is called before each tile with the fraction done; returning false cancels
-// (clearview::Cancelled is thrown). It may let the caller's event loop run: the viewport is set again
-// before each tile. Throws GraphicsError.
+// (clearview::Cancelled is thrown). It may let the caller's event loop run: the viewport is set
+// again before each tile. Throws GraphicsError.
 render::RgbaImage renderTiled(render::Renderer& renderer, int width, int height,
                               const Progress& progress = {}, int tilePx = 0);
 

@@ -6,8 +6,8 @@
 #include <sstream>
 
 #include "app/common/TransferFunctions.h"
-#include "io/MeshReader.h"
 #include "core/Error.h"
+#include "io/MeshReader.h"
 #include "render/passes/LayerPlan.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/MeshIndicator.h"

@@ -11,9 +11,9 @@
 #include "app/common/SegmentColors.h"
 #include "app/common/SegmentSidecar.h"
 #include "app/common/SettingsSchema.h"
+#include "core/Error.h"
 #include "core/Text.h"
 #include "io/VolumeReaders.h"
-#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 
 namespace clearview::app {

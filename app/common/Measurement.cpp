@@ -172,9 +172,10 @@ std::string figuresText(const Measurement& m, const Volume& volume) {
         case MeasurementKind::Ellipse:
         case MeasurementKind::Polygon: {
             const RoiStats s = roiStats(m, volume);
-            return "mean " + formatFixed(s.meanHu, 1) + " HU  SD " + formatFixed(s.sdHu, 1) + "  min " +
-                   formatFixed(s.minHu, 0) + "  max " + formatFixed(s.maxHu, 0) + "  area " +
-                   formatFixed(s.areaMm2, 0) + " mm\u00b2 (" + std::to_string(s.voxels) + " voxels)";
+            return "mean " + formatFixed(s.meanHu, 1) + " HU  SD " + formatFixed(s.sdHu, 1) +
+                   "  min " + formatFixed(s.minHu, 0) + "  max " + formatFixed(s.maxHu, 0) +
+                   "  area " + formatFixed(s.areaMm2, 0) + " mm\u00b2 (" +
+                   std::to_string(s.voxels) + " voxels)";
         }
     }
     return "";
@@ -297,15 +298,16 @@ std::string measurementsCsv(const std::vector<Measurement>& list, const Volume& 
         out << ',';
         if (m.isRoi()) {
             const RoiStats r = roiStats(m, volume);
-            out << formatFixed(r.meanHu, 2) << ',' << formatFixed(r.sdHu, 2) << ',' << formatFixed(r.minHu, 0) << ','
-                << formatFixed(r.maxHu, 0) << ',' << formatFixed(r.areaMm2, 2) << ',' << r.voxels;
+            out << formatFixed(r.meanHu, 2) << ',' << formatFixed(r.sdHu, 2) << ','
+                << formatFixed(r.minHu, 0) << ',' << formatFixed(r.maxHu, 0) << ','
+                << formatFixed(r.areaMm2, 2) << ',' << r.voxels;
         } else {
             out << ",,,,,";
         }
         out << ",\"";
         for (std::size_t k = 0; k < m.points.size(); ++k)
-            out << (k ? "; " : "") << formatFixed(m.points[k].x, 2) << ' ' << formatFixed(m.points[k].y, 2)
-                << ' ' << formatFixed(m.points[k].z, 2);
+            out << (k ? "; " : "") << formatFixed(m.points[k].x, 2) << ' '
+                << formatFixed(m.points[k].y, 2) << ' ' << formatFixed(m.points[k].z, 2);
         out << "\"\n";
     }
     return out.str();

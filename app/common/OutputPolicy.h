@@ -4,9 +4,9 @@
 // a device, pipe or folder, never over an existing file unless the user said so. A single volume
 // file's folder is not protected: only the file itself (and its data files).
 //
-// The writing itself goes through clearview::OutputFiles (core/AtomicFile.h): staged (an unnamed file
-// where the file system has them, so that kill -9 leaves nothing), then made visible all together;
-// a failure names the file and gives the system's reason.
+// The writing itself goes through clearview::OutputFiles (core/AtomicFile.h): staged (an unnamed
+// file where the file system has them, so that kill -9 leaves nothing), then made visible all
+// together; a failure names the file and gives the system's reason.
 #pragma once
 
 #include <functional>

@@ -15,7 +15,8 @@ namespace clearview::app {
 std::string programCacheFolder();
 
 // Points the process's program cache at programCacheFolder(), its shaders at
-// $CLEARVIEW_SHADER_DIR when set, and prints render's diagnostics on stderr ("ClearView: MESSAGE"). Call before the first renderer is made.
+// $CLEARVIEW_SHADER_DIR when set, and prints render's diagnostics on stderr ("ClearView: MESSAGE").
+// Call before the first renderer is made.
 void setUpRender();
 
 }  // namespace clearview::app

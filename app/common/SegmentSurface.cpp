@@ -1,7 +1,7 @@
 #include "app/common/SegmentSurface.h"
 
-#include "io/SurfaceExport.h"
 #include "core/Error.h"
+#include "io/SurfaceExport.h"
 #include "segmentation/SmoothedIndicator.h"
 
 namespace clearview::app {

@@ -9,10 +9,10 @@
 #include <cstdio>
 
 #include "app/common/SettingsSchema.h"
-#include "io/LabelValues.h"
 #include "core/AtomicFile.h"
 #include "core/BoundedFile.h"
 #include "core/Error.h"
+#include "io/LabelValues.h"
 
 namespace clearview::app {
 

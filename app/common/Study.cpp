@@ -8,10 +8,10 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "io/DicomSeg.h"
-#include "io/VoxelData.h"
 #include "core/Error.h"
 #include "core/NoData.h"
+#include "io/DicomSeg.h"
+#include "io/VoxelData.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/ValueScale.h"
 
@@ -118,8 +118,8 @@ std::string describeGrid(const Grid& g) {
            " mm LPS";
 }
 
-StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& r,
-                            const Progress& progress, std::size_t budgetBytes) {
+StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& r, const Progress& progress,
+                            std::size_t budgetBytes) {
     StudyLabels out;
     LabelMap map = io::readLabelMap(r.labelsFile, progress, budgetBytes);
     if (map.segments.empty())
@@ -150,8 +150,7 @@ StudyLabels readStudyLabels(const Volume& volume, const StudyRequest& r,
     return out;
 }
 
-Study loadStudy(const StudyRequest& request, const Progress& progress,
-                const VolumeTarget& target) {
+Study loadStudy(const StudyRequest& request, const Progress& progress, const VolumeTarget& target) {
     const StudyRequest r = resolveSample(request);
     const seg::VolumeLimits& limits = target.limits;
     if (!r.dicomFolder.empty() && !r.volumeFile.empty())

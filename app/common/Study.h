@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "io/VolumeReaders.h"
 #include "core/LabelMap.h"
 #include "core/Volume.h"
+#include "io/VolumeReaders.h"
 #include "segmentation/BodyMask.h"
 #include "segmentation/VolumeFit.h"
 

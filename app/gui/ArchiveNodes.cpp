@@ -12,7 +12,6 @@
 #include "core/Error.h"
 #include "io/net/DicomNode.h"
 #include "io/net/DicomWebArchive.h"
-#include "io/net/DicomWebArchive.h"
 
 namespace clearview::app {
 

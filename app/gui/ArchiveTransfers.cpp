@@ -107,8 +107,8 @@ ArchiveSender::ArchiveSender(QWidget* window)
                                what_ == "the Secondary Capture"
                                    ? "File > Send Last Capture to Archive tries again"
                                    : "exporting it again sends it again";
-                           const QString message = (node_ ? namingNode(*node_, error) : error) + "\n(" +
-                                                   file_ + " is saved; " + again + ")";
+                           const QString message = (node_ ? namingNode(*node_, error) : error) +
+                                                   "\n(" + file_ + " is saved; " + again + ")";
                            if (auto* w = qobject_cast<QMainWindow*>(window_))
                                w->statusBar()->clearMessage();
                            showPlainError(window_, "Cannot send " + what_, message);

@@ -64,8 +64,8 @@ struct SliceReadout {
     Vec3 lps;                           // LPS mm of the point on the plane
     std::array<int, 3> voxel{0, 0, 0};  // the voxel whose centre is nearest (i, j, k from 0)
     int hu = 0;                         // that voxel's own value (HU for CT), not the display's
-    bool noData = false;  // in a stretch of the series without slices (core/NoData.h)
-    SliceIndex slice;     // the slice shown (axis -1: oblique)
+    bool noData = false;                // in a stretch of the series without slices (core/NoData.h)
+    SliceIndex slice;                   // the slice shown (axis -1: oblique)
 };
 
 class SliceView : public QWidget {

@@ -35,7 +35,8 @@ class StudyLoader : public QObject {
     SeriesBrowser* seriesBrowser() const { return browser_; }
 
   signals:
-    void loaded(std::shared_ptr<clearview::app::Study> study, const clearview::app::StudyRequest& request);
+    void loaded(std::shared_ptr<clearview::app::Study> study,
+                const clearview::app::StudyRequest& request);
     // A load that failed ("Cannot open the study") or a folder without a series to open.
     void failed(const QString& title, const QString& message);
     void loadCancelled();

@@ -62,9 +62,9 @@ class Viewport : public QOpenGLWidget {
     bool moveHotspotTo(QPoint widgetPos);
     // The current view rendered offscreen at width x height pixels (any size up to the GPU's
     // texture limit), top row first, straight alpha, tile by tile (app/common/Export.h):
-    // `progress` (the fraction done; false cancels, clearview::Cancelled is thrown) may run the event
-    // loop between tiles. `view`: other settings than the shown ones (a movie's frame). Throws
-    // clearview::Error on failure.
+    // `progress` (the fraction done; false cancels, clearview::Cancelled is thrown) may run the
+    // event loop between tiles. `view`: other settings than the shown ones (a movie's frame).
+    // Throws clearview::Error on failure.
     render::RgbaImage renderImage(int width, int height, bool transparent,
                                   const std::function<bool(double)>& progress = {},
                                   const render::ViewSettings* view = nullptr);

@@ -13,9 +13,9 @@
 
 #include "app/gui/ArchiveDialog.h"
 #include "app/gui/ArchiveTransfers.h"
+#include "app/gui/MainWindow.h"
 #include "app/gui/NodeEditor.h"
 #include "app/gui/PlainText.h"
-#include "app/gui/MainWindow.h"
 #include "app/gui/SeriesBrowser.h"
 
 namespace clearview::app {

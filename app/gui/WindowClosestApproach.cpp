@@ -6,8 +6,8 @@
 #include <QFormLayout>
 #include <QStatusBar>
 
-#include "app/gui/MainWindow.h"
 #include "app/common/Presets.h"
+#include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
 namespace clearview::app {
@@ -59,8 +59,9 @@ void MainWindow::closestApproachDialog() {
     for (const render::Layer& l : s.layers)
         if (l.visible && l.role == render::LayerRole::Context &&
             (l.source == render::LayerSource::Iso || l.source == render::LayerSource::Segment)) {
-            to->addItem(QString("the context surface (%1)").arg(QString::fromStdString(layerSpec(l))),
-                        QString());
+            to->addItem(
+                QString("the context surface (%1)").arg(QString::fromStdString(layerSpec(l))),
+                QString());
             break;
         }
     for (const Segment& segment : study_->labels->segments) {

@@ -80,8 +80,8 @@ struct Retrieved {
 // The progress of a retrieve or an import: called after each instance is safely on disk, with the
 // number received so far and the number expected (0 when the archive has not said), on the
 // thread that called retrieve() or importFolder(). Returning false cancels: the operation stops
-// as soon as it can and throws clearview::Cancelled; nothing is indexed and the staging folder is the
-// caller's to abandon.
+// as soon as it can and throws clearview::Cancelled; nothing is indexed and the staging folder is
+// the caller's to abandon.
 using InstanceProgress = std::function<bool(int done, int expected)>;
 
 class Archive {  // DicomArchive (DIMSE) and DicomWebArchive (QIDO-RS/WADO-RS/STOW-RS)
@@ -103,7 +103,8 @@ class Archive {  // DicomArchive (DIMSE) and DicomWebArchive (QIDO-RS/WADO-RS/ST
     // otherwise throws InputError (or Cancelled, when `progress` said so), the files already
     // written left for the caller to remove.
     virtual Retrieved retrieve(const std::string& studyUid, const std::string& seriesUid,
-                               const std::string& folder, const InstanceProgress& progress = {}) const = 0;
+                               const std::string& folder,
+                               const InstanceProgress& progress = {}) const = 0;
     // Stores one DICOM file. Returns its SOP Instance UID once the archive confirmed it; throws
     // InputError when the archive refuses it.
     virtual std::string store(const std::string& file) const = 0;

@@ -28,11 +28,11 @@
 #include <dcmtk/dcmnet/scp.h>
 #include <dcmtk/dcmnet/scu.h>
 
-#include "io/DicomText.h"
 #include "core/AtomicFile.h"
-#include "core/Text.h"
-#include "io/LibraryLogs.h"
 #include "core/Error.h"
+#include "core/Text.h"
+#include "io/DicomText.h"
+#include "io/LibraryLogs.h"
 
 namespace clearview::io::net {
 
@@ -629,7 +629,8 @@ std::vector<SeriesInfo> DicomArchive::findSeries(const std::string& studyUid) co
 }
 
 Retrieved DicomArchive::retrieve(const std::string& studyUid, const std::string& seriesUid,
-                                 const std::string& folder, const InstanceProgress& progress) const {
+                                 const std::string& folder,
+                                 const InstanceProgress& progress) const {
     const bool move = settings_.movePort > 0;
     const char* model = move ? UID_MOVEStudyRootQueryRetrieveInformationModel
                              : UID_GETStudyRootQueryRetrieveInformationModel;

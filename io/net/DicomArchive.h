@@ -38,7 +38,8 @@ class DicomArchive : public Archive {
     // the archive's pending responses announce; when it returns false the C-GET association is
     // aborted (C-MOVE: a C-CANCEL is sent, then the association aborted) and Cancelled thrown.
     Retrieved retrieve(const std::string& studyUid, const std::string& seriesUid,
-                       const std::string& folder, const InstanceProgress& progress = {}) const override;
+                       const std::string& folder,
+                       const InstanceProgress& progress = {}) const override;
 
     // C-STORE of one DICOM file. Returns its SOP Instance UID; throws InputError when the
     // archive refuses it.

@@ -28,10 +28,10 @@
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
 
-#include "io/DicomText.h"
-#include "core/Text.h"
-#include "io/LibraryLogs.h"
 #include "core/Error.h"
+#include "core/Text.h"
+#include "io/DicomText.h"
+#include "io/LibraryLogs.h"
 #include "io/net/HttpRequest.h"
 #include "io/net/InstanceWriter.h"
 #include "io/net/Multipart.h"
@@ -401,7 +401,8 @@ std::vector<SeriesInfo> DicomWebArchive::findSeries(const std::string& studyUid)
 }
 
 Retrieved DicomWebArchive::retrieve(const std::string& studyUid, const std::string& seriesUid,
-                                    const std::string& folder, const InstanceProgress& progress) const {
+                                    const std::string& folder,
+                                    const InstanceProgress& progress) const {
     const std::string prefix = "the archive " + label_ + " ";
     for (const std::string* uid : {&studyUid, &seriesUid})
         if ((uid == &studyUid || !uid->empty()) && !isDicomUid(*uid))

@@ -50,7 +50,8 @@ class DicomWebArchive : public Archive {
     // more), each of that study (and series); `progress` hears of each written. Cancelling
     // aborts the transfer.
     Retrieved retrieve(const std::string& studyUid, const std::string& seriesUid,
-                       const std::string& folder, const InstanceProgress& progress = {}) const override;
+                       const std::string& folder,
+                       const InstanceProgress& progress = {}) const override;
     // STOW-RS of the file to /studies. Returns its SOP Instance UID; throws InputError when the
     // service lists it as failed, or does not list it as stored.
     std::string store(const std::string& file) const override;

@@ -63,8 +63,8 @@ std::string megabytes(std::uint64_t bytes) {
 }
 
 Answer Request::send(const std::string& path, const std::string& what,
-            const std::vector<std::string>& headers, const std::string* post,
-            const Body& onBody) {
+                     const std::vector<std::string>& headers, const std::string* post,
+                     const Body& onBody) {
     globalInit();
     const std::unique_ptr<CURL, void (*)(CURL*)> curl(curl_easy_init(), curl_easy_cleanup);
     if (!curl)
@@ -135,8 +135,8 @@ Answer Request::send(const std::string& path, const std::string& what,
             std::snprintf(rate, sizeof rate,
                           "answered too slowly (%llu bytes in %.1f s; an answer may take the "
                           "timeout, %d s, and 1 s more for every %d KB)",
-                          static_cast<unsigned long long>(moved_), elapsed,
-                          bounds_.timeoutSeconds, int(kMinBytesPerSecond / 1024));
+                          static_cast<unsigned long long>(moved_), elapsed, bounds_.timeoutSeconds,
+                          int(kMinBytesPerSecond / 1024));
             throw InputError(at + rate + " during " + what);
         }
         case Stop::Deadline:
@@ -148,8 +148,8 @@ Answer Request::send(const std::string& path, const std::string& what,
     if (code != CURLE_OK && !errorCut_) {
         long osErrno = 0;
         curl_easy_getinfo(c, CURLINFO_OS_ERRNO, &osErrno);
-        throw InputError(at + describe(code, osErrno, error, bounds_.timeoutSeconds) +
-                         " during " + what);
+        throw InputError(at + describe(code, osErrno, error, bounds_.timeoutSeconds) + " during " +
+                         what);
     }
     if (!errorCut_)
         curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &answer_.status);
@@ -166,8 +166,7 @@ void Request::expectOk(const Answer& a, const std::string& what) const {
         text = "(a gzip-compressed message)";
     } else {
         text = a.body;
-        const json j =
-            a.body.size() < kMaxErrorBody ? json::parse(a.body, nullptr, false) : json();
+        const json j = a.body.size() < kMaxErrorBody ? json::parse(a.body, nullptr, false) : json();
         if (j.is_object()) {
             if (j.contains("Message") && j["Message"].is_string())  // Orthanc's error object
                 text = j["Message"].get<std::string>();
@@ -229,12 +228,11 @@ void Request::header(std::string line) {
         const std::string problem = redirectProblem(current_, value);
         const UrlParts to = urlParts(current_, value);
         if (!problem.empty())
-            refuse("redirected to " + remoteText(maskedUrl(to.ok ? to.url : value), 200) +
-                   ", " + problem + ": not followed");
+            refuse("redirected to " + remoteText(maskedUrl(to.ok ? to.url : value), 200) + ", " +
+                   problem + ": not followed");
         current_ = to.url;  // where libcurl goes next
     }
 }
-
 
 std::size_t Request::onHeader(char* data, std::size_t size, std::size_t n, void* self) {
     auto* r = static_cast<Request*>(self);
@@ -279,8 +277,7 @@ void Request::body(const char* data, std::size_t bytes) {
         refuse("sent more than the " + megabytes(bounds_.maxBytes) + " its answer may be" +
                capNote());
     if (answer_.encoded())
-        refuse("sent its answer in Content-Encoding \"" +
-               remoteText(answer_.contentEncoding, 40) +
+        refuse("sent its answer in Content-Encoding \"" + remoteText(answer_.contentEncoding, 40) +
                "\", which was not asked for (the answer is not read)");
     if (*onBody_)
         (*onBody_)(answer_, data, bytes);

@@ -89,8 +89,8 @@ std::string InstanceWriter::part() const {
 }
 
 void InstanceWriter::cannotWrite() const {
-    throw OutputError("the study store cannot take " + part() + " from the archive " +
-                      service_ + " (" + std::strerror(errno) + ")");
+    throw OutputError("the study store cannot take " + part() + " from the archive " + service_ +
+                      " (" + std::strerror(errno) + ")");
 }
 
 InstanceWriter::~InstanceWriter() {

@@ -20,8 +20,8 @@
 #include <set>
 #include <utility>
 
-#include "io/DicomVerify.h"
 #include "core/Error.h"
+#include "io/DicomVerify.h"
 
 namespace clearview::io::net {
 

@@ -43,10 +43,10 @@
 
 #include "GuiTestMain.h"
 #include "app/gui/ArchiveDialog.h"
-#include "app/gui/ArchiveTransfers.h"
-#include "app/gui/NodeEditor.h"
 #include "app/gui/ArchiveNodes.h"
+#include "app/gui/ArchiveTransfers.h"
 #include "app/gui/MainWindow.h"
+#include "app/gui/NodeEditor.h"
 #include "app/gui/SegmentEditor.h"
 #include "app/gui/SeriesBrowser.h"
 #include "app/gui/Viewport.h"

@@ -24,9 +24,9 @@
 
 #include <gtest/gtest.h>
 
+#include "core/Error.h"
 #include "io/DicomProbe.h"
 #include "io/DicomVerify.h"
-#include "core/Error.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomNode.h"
 #include "io/net/StudyStore.h"

@@ -250,7 +250,7 @@ TEST(ThickSlices, TheBellySkinShowsNoRingsAndStaysWhereTheDataHasIt) {
     app::StudyRequest abdomen;
     abdomen.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
     const app::Study study = app::loadStudy(abdomen);
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     s.layers = {s.layers[0]};
     s.hasFocusPoint = false;
     double rms[2];
@@ -284,7 +284,7 @@ TEST(InnerContext, TheLateralChestsHotspotIsNoDarkHoleWithItOn) {
     app::StudyRequest chest;
     chest.volumeFile = test::sharedData("volumes/lidc-chest-8bit.mha");
     const app::Study study = app::loadStudy(chest);
-    render::ViewSettings s = render::skinBonePreset();
+    render::ViewSettings s = app::skinBonePreset();
     app::fitDefaultLayersToStudy(s, study.volume, {true, true});
     s.camera.view = render::ViewDirection::Left;
     s.hasFocusPoint = true;

@@ -7,11 +7,11 @@
 
 #include "app/common/InfoReport.h"
 #include "app/common/Study.h"
+#include "core/Error.h"
 #include "io/DicomSeg.h"
 #include "io/MeshReader.h"
 #include "io/SurfaceExport.h"
 #include "io/VolumeReaders.h"
-#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SmoothedIndicator.h"
 #include "support/ImageCompare.h"

@@ -10,8 +10,8 @@
 #include "app/common/SegmentColors.h"
 #include "app/common/Session.h"
 #include "app/common/Study.h"
-#include "io/VolumeReaders.h"
 #include "core/Error.h"
+#include "io/VolumeReaders.h"
 #include "support/ImageCompare.h"
 
 namespace clearview::app {

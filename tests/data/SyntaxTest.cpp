@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <map>
 
-#include "io/VolumeReaders.h"
 #include "core/Error.h"
+#include "io/VolumeReaders.h"
 #include "support/ImageCompare.h"
 
 namespace clearview {

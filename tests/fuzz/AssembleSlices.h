@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "io/SliceGeometry.h"
 #include "core/Error.h"
+#include "io/SliceGeometry.h"
 
 namespace clearview::fuzz {
 

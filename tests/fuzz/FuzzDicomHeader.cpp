@@ -25,7 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     if (size >= 8)
         std::memcpy(&spacing, data + size - 8, 8);
     std::vector<clearview::io::SlicePlacement> slices;
-    const clearview::Vec3 n = clearview::normalize(clearview::cross(p->rowDirection, p->colDirection));
+    const clearview::Vec3 n =
+        clearview::normalize(clearview::cross(p->rowDirection, p->colDirection));
     for (int k : {2, 0, 1}) {
         clearview::io::SlicePlacement s = *p;
         s.position = p->position + n * (spacing * k);

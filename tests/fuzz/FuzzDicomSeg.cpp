@@ -3,9 +3,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/Error.h"
 #include "fuzz/DicomFuzzFile.h"
 #include "io/DicomSeg.h"
-#include "core/Error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string file = clearview::fuzz::writeInput(data, size, ".dcm");

@@ -7,8 +7,8 @@
 #include <cstring>
 #include <string>
 
-#include "io/LabelValues.h"
 #include "core/Error.h"
+#include "io/LabelValues.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);

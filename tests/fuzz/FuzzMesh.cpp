@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "io/MeshFormats.h"
 #include "core/Error.h"
+#include "io/MeshFormats.h"
 
 namespace {
 
@@ -30,7 +30,8 @@ void check(const clearview::io::PolygonMesh& m) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string bytes(reinterpret_cast<const char*>(data), size);
-    for (auto parse : {&clearview::io::parseStl, &clearview::io::parseObj, &clearview::io::parsePly}) {
+    for (auto parse :
+         {&clearview::io::parseStl, &clearview::io::parseObj, &clearview::io::parsePly}) {
         try {
             check(parse(bytes, "fuzz.mesh"));
         } catch (const clearview::InputError&) {

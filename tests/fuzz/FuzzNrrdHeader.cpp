@@ -4,14 +4,15 @@
 #include <cstdint>
 #include <string>
 
-#include "io/NrrdReader.h"
 #include "core/Error.h"
+#include "io/NrrdReader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);
     for (bool anyEncoding : {false, true}) {
         try {
-            const clearview::io::NrrdHeader h = clearview::io::parseNrrdHeader(text, "fuzz.nhdr", anyEncoding);
+            const clearview::io::NrrdHeader h =
+                clearview::io::parseNrrdHeader(text, "fuzz.nhdr", anyEncoding);
             (void)h.bytesPerVoxel();
         } catch (const clearview::InputError&) {
         }

@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <string>
 
+#include "core/Error.h"
 #include "io/NrrdReader.h"
 #include "io/SlicerSegments.h"
-#include "core/Error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);
@@ -41,7 +41,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
         layers.layers.push_back(layer);
     }
     try {
-        const clearview::LabelMap m = clearview::io::slicerLayeredMap(std::move(layers), "fuzz.seg.nrrd");
+        const clearview::LabelMap m =
+            clearview::io::slicerLayeredMap(std::move(layers), "fuzz.seg.nrrd");
         (void)m;
     } catch (const clearview::InputError&) {
     }

@@ -1,4 +1,5 @@
-// libFuzzer target: session (and preset) JSON. Any input must give a session or clearview::InputError.
+// libFuzzer target: session (and preset) JSON. Any input must give a session or
+// clearview::InputError.
 #include <nlohmann/json.hpp>
 
 #include <cstddef>

@@ -1,7 +1,7 @@
-// libFuzzer target: our NIfTI-1, MetaImage and VTK XML image header parsers (io/NiftiHeader.h, io/MetaImageHeader.h, io/VtiHeader.h)
-// and, for images of at most 65536 values, the voxel decoder (io/VoxelData.h) on the input's own
-// bytes: raw, zlib/gzip and base64 data, block headers, data that end early. Any input must
-// parse and decode, or throw clearview::InputError.
+// libFuzzer target: our NIfTI-1, MetaImage and VTK XML image header parsers (io/NiftiHeader.h,
+// io/MetaImageHeader.h, io/VtiHeader.h) and, for images of at most 65536 values, the voxel decoder
+// (io/VoxelData.h) on the input's own bytes: raw, zlib/gzip and base64 data, block headers, data
+// that end early. Any input must parse and decode, or throw clearview::InputError.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "core/Error.h"
 #include "io/MetaImageHeader.h"
 #include "io/NiftiHeader.h"
-#include "io/VtiHeader.h"
 #include "io/VoxelData.h"
-#include "core/Error.h"
+#include "io/VtiHeader.h"
 
 namespace {
 
@@ -46,13 +46,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     const auto bytes =
         std::make_shared<const std::string>(reinterpret_cast<const char*>(data), size);
     try {
-        const clearview::io::NiftiHeader h = clearview::io::parseNiftiHeader(*bytes, "fuzz.nii", false);
+        const clearview::io::NiftiHeader h =
+            clearview::io::parseNiftiHeader(*bytes, "fuzz.nii", false);
         (void)clearview::io::niftiPlacementDisagreementMm(h);
         decodeSmall(h.data, bytes);
     } catch (const clearview::InputError&) {
     }
     try {
-        const clearview::io::MetaImageHeader h = clearview::io::parseMetaImageHeader(*bytes, "fuzz.mha");
+        const clearview::io::MetaImageHeader h =
+            clearview::io::parseMetaImageHeader(*bytes, "fuzz.mha");
         if (h.local)
             decodeSmall(h.data, bytes);
     } catch (const clearview::InputError&) {

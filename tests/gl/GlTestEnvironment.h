@@ -36,8 +36,8 @@ inline bool haveGl() {
 
 }  // namespace clearview::test
 
-#define REQUIRE_GL()                                                      \
-    do {                                                                  \
+#define REQUIRE_GL()                                                             \
+    do {                                                                         \
         if (!::clearview::test::haveGl())                                        \
             GTEST_SKIP() << "no OpenGL 4.5: " << ::clearview::test::glFailure(); \
     } while (0)

@@ -18,12 +18,12 @@
 #include <tuple>
 
 #include "app/common/TransferFunctions.h"
+#include "core/BoundedFile.h"
+#include "core/Error.h"
 #include "io/LabelValues.h"
 #include "io/MeshReader.h"
 #include "io/VolumeReaders.h"
 #include "io/VoxelData.h"
-#include "core/BoundedFile.h"
-#include "core/Error.h"
 #include "support/ImageCompare.h"
 
 #include <zlib.h>

@@ -27,8 +27,8 @@ std::string outputDir();
 
 }  // namespace clearview::test
 
-#define REQUIRE_SHARED_DATA()                               \
-    do {                                                    \
+#define REQUIRE_SHARED_DATA()                                      \
+    do {                                                           \
         if (!::clearview::test::haveSharedData())                  \
             GTEST_SKIP() << ::clearview::test::sharedDataAbsent(); \
     } while (0)

@@ -60,8 +60,8 @@ TEST(CoreText, TrimAndLower) {
 }
 
 TEST(CoreFiles, SyncToDiskFlushesAFileAndSaysWhereItCannot) {
-    const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                      ("clearview-core-" + std::to_string(::getpid()));
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("clearview-core-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     const std::filesystem::path file = dir / "x.bin";
     std::ofstream(file) << "data";

@@ -3,8 +3,8 @@
 
 #include <map>
 
-#include "core/Error.h"
 #include "app/common/Presets.h"
+#include "core/Error.h"
 #include "render/DataKey.h"
 #include "render/ViewSettings.h"
 

@@ -14,9 +14,9 @@
 #include "app/common/OutputPolicy.h"
 #include "app/common/PngFile.h"
 #include "app/common/Presets.h"
-#include "io/NrrdReader.h"
 #include "core/AtomicFile.h"
 #include "core/Error.h"
+#include "io/NrrdReader.h"
 #include "render/Luts.h"
 #include "render/gl/ShaderProgram.h"
 

@@ -13,9 +13,9 @@
 #include <iterator>
 
 #include "app/common/SegmentSurface.h"
+#include "core/Error.h"
 #include "io/MeshReader.h"
 #include "io/SurfaceExport.h"
-#include "core/Error.h"
 #include "segmentation/LabelOps.h"
 #include "segmentation/SmoothedIndicator.h"
 

@@ -520,8 +520,7 @@ TEST(SettingsSchema, PresetsKeepTheirOwnKeysAndShareTheRanges) {
     // The bundled presets load (the segment ones then ask for a label map, not about their keys).
     EXPECT_NO_THROW(app::applyPreset("skin-bone", none, app::skinBonePreset()));
     for (const char* id : {"organs", "vessels"}) {
-        const std::string m =
-            messageOf([&] { app::applyPreset(id, none, app::skinBonePreset()); });
+        const std::string m = messageOf([&] { app::applyPreset(id, none, app::skinBonePreset()); });
         EXPECT_NE(m.find("no label map"), std::string::npos) << id << ": " << m;
     }
     const fs::path d =

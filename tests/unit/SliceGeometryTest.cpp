@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/SliceGeometry.h"
 #include "core/Error.h"
 #include "core/NoData.h"
+#include "io/SliceGeometry.h"
 
 namespace clearview {
 namespace {

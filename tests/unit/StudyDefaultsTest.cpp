@@ -3,8 +3,8 @@
 // HU.
 #include <gtest/gtest.h>
 
-#include "app/common/StudyDefaults.h"
 #include "app/common/Presets.h"
+#include "app/common/StudyDefaults.h"
 #include "render/ViewSettings.h"
 
 namespace clearview {
