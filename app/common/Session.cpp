@@ -9,10 +9,10 @@
 #include <cstdio>
 
 #include "app/common/SettingsSchema.h"
-#include "io/LabelValues.h"
 #include "core/AtomicFile.h"
 #include "core/BoundedFile.h"
 #include "core/Error.h"
+#include "io/LabelValues.h"
 
 namespace clearview::app {
 
@@ -518,7 +518,40 @@ ojson sliceViewsJson(const SliceViewState& v) {
         }
         out["zoom"] = zoom;
     }
+    if (v.obliqueFree) {
+        const auto xyz = [](Vec3 a) { return ojson::array({a.x, a.y, a.z}); };
+        out["oblique_normal"] = xyz(v.obliqueFree->normal);
+        out["oblique_right"] = xyz(v.obliqueFree->right);
+    }
     return out;
+}
+
+// "slice_views.oblique_normal" and "oblique_right": the free oblique plane's unit axes,
+// perpendicular, both or neither.
+void readObliqueFree(const json& s, SliceViewState& out, const std::string& what) {
+    const bool n = s.contains("oblique_normal"), r = s.contains("oblique_right");
+    if (!n && !r)
+        return;
+    if (!n || !r)
+        throw InputError(what + ": \"slice_views." + (n ? "oblique_normal" : "oblique_right") +
+                         "\" needs \"slice_views." + (n ? "oblique_right" : "oblique_normal") +
+                         "\" beside it (the free oblique plane's two axes)");
+    ObliqueAxes a;
+    const std::pair<const char*, Vec3*> axes[] = {{"oblique_normal", &a.normal},
+                                                  {"oblique_right", &a.right}};
+    for (const auto& [key, v] : axes) {
+        const std::string name = std::string("slice_views.") + key;
+        *v = vecFrom(s.at(key), Setting::HotspotLpsMm, what, name);
+        if (!(std::abs(length(*v) - 1) < 1e-6))
+            throw InputError(what + ": \"" + name + "\" must be a unit vector, not one of length " +
+                             formatNumber(length(*v)));
+    }
+    if (!(std::abs(dot(a.normal, a.right)) < 1e-6))
+        throw InputError(what +
+                         ": \"slice_views.oblique_right\" must be perpendicular to "
+                         "\"slice_views.oblique_normal\" (their dot product is " +
+                         formatNumber(dot(a.normal, a.right)) + ")");
+    out.obliqueFree = a;
 }
 
 // "slice_views.splitter_sizes": {"rows": [...], "top": [...], "bottom": [...]}, whole pixels.
@@ -585,9 +618,10 @@ void readSliceViews(const json& j, SliceViewState& out, const std::string& what)
         return;
     onlyKeys(*s,
              {"layout", "single_view", "overlay_opacity", "overlay_outline", "slab_mm", "slab_mode",
-              "measurements", "splitter_sizes", "zoom"},
+              "measurements", "splitter_sizes", "zoom", "oblique_normal", "oblique_right"},
              what, "slice_views.");
     readSplitterSizes(*s, out, what);
+    readObliqueFree(*s, out, what);
     readSliceZoom(*s, out, what);
     auto name = [&](const char* key) -> std::optional<std::string> {
         if (!s->contains(key))

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "app/common/Presets.h"
 #include "app/common/Measurement.h"
+#include "app/common/Presets.h"
 #include "app/common/SlicePlane.h"
 #include "app/common/Study.h"
 #include "render/ViewSettings.h"
@@ -25,8 +25,8 @@ struct SliceZoom {
 };
 
 // The slice views beyond their window/level: the layout, the splitters, each view's zoom, the
-// label overlay, the slab and the measurements (session key "slice_views"; written only when it differs
-// from a fresh view's; docs/CLI.md, "Sessions").
+// label overlay, the slab, the measurements and the free oblique plane (session key
+// "slice_views"; written only when it differs from a fresh view's; docs/CLI.md, "Sessions").
 struct SliceViewState {
     SliceLayout layout = SliceLayout::ThreeDAndSlices;
     SliceOrientation single = SliceOrientation::Axial;  // the view the Single layout shows
@@ -38,6 +38,8 @@ struct SliceViewState {
     // shown in the top and in the bottom row, in order. Empty: the layout's own shares.
     std::vector<int> rowSizes, topSizes, bottomSizes;
     std::array<SliceZoom, 4> zoom{};  // axial, coronal, sagittal, oblique
+    // The oblique view's plane as its handles tilted it; none: it faces the 3D view.
+    std::optional<ObliqueAxes> obliqueFree;
     bool operator==(const SliceViewState&) const = default;
 };
 

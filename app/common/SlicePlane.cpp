@@ -132,6 +132,27 @@ SlicePlane makeObliquePlane(Vec3 centre, Vec3 normal, Vec3 right, Vec3 down, con
     return p;
 }
 
+ObliqueAxes turned(const ObliqueAxes& axes, ObliqueTurn turn, double radians) {
+    const double c = std::cos(radians), s = std::sin(radians);
+    const Vec3 n = axes.normal, r = axes.right, d = axes.down();
+    ObliqueAxes out = axes;
+    switch (turn) {
+        case ObliqueTurn::AboutDown:
+            out = {n * c + r * s, r * c - n * s};
+            break;
+        case ObliqueTurn::AboutRight:  // down becomes d * c - n * s
+            out = {n * c + d * s, r};
+            break;
+        case ObliqueTurn::InPlane:
+            out = {n, r * c + d * s};
+            break;
+    }
+    // Many small turns must not let the axes drift off unit length or off perpendicular.
+    out.normal = normalize(out.normal);
+    out.right = normalize(out.right - out.normal * dot(out.right, out.normal));
+    return out;
+}
+
 std::array<double, 2> extentAlong(const Grid& grid, Vec3 unit) {
     std::array<double, 2> e{1e30, -1e30};
     for (const Vec3& c : grid.cornersLps()) {

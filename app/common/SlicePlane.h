@@ -52,6 +52,21 @@ SlicePlane makeSlicePlane(SliceOrientation orientation, Vec3 centre, const Grid&
 SlicePlane makeObliquePlane(Vec3 centre, Vec3 normal, Vec3 right, Vec3 down, const Grid& grid,
                             int width, int height);
 
+// A free oblique plane's axes, set by the reader with the oblique view's handles instead of the
+// 3D camera (README.md, the slice views): unit normal and screen right, perpendicular; screen
+// down is cross(normal, right), as the camera's is, so the view is never mirrored.
+struct ObliqueAxes {
+    Vec3 normal, right;
+    Vec3 down() const { return cross(normal, right); }
+    bool operator==(const ObliqueAxes&) const = default;
+};
+// How a handle turns the plane: about its own down axis (positive: its right side tips toward
+// the reader, -normal), about its right axis (positive: its lower side toward the reader), or
+// within itself about the normal (positive: right turns toward down, clockwise on the screen).
+enum class ObliqueTurn { AboutDown, AboutRight, InPlane };
+// The axes turned by `radians`, kept orthonormal.
+ObliqueAxes turned(const ObliqueAxes& axes, ObliqueTurn turn, double radians);
+
 // The lowest and highest dot(P, unit) over the volume's voxel centres (its corners): how far the
 // volume reaches along a direction, in mm.
 std::array<double, 2> extentAlong(const Grid& grid, Vec3 unit);

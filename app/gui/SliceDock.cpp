@@ -143,6 +143,13 @@ SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
     connect(cine, &QPushButton::toggled, this, [this](bool on) { setCine(on); });
     connect(fps, &QDoubleSpinBox::valueChanged, this, [this](double f) { setCineFps(f); });
 
+    // A free oblique plane (tilted by its handles) faces the 3D view again.
+    auto* follow = new QAction("Follow 3D View", this);
+    follow->setObjectName("obliqueFollow3D");
+    follow->setToolTip("The oblique view faces the 3D view again (a double click on a handle)");
+    follow->setEnabled(false);
+    row->addAction(follow);
+
     auto* tools = new QActionGroup(this);
     const std::pair<const char*, SliceTool> toolNames[] = {
         {"&Navigate (click sets the focus point)", SliceTool::Navigate},
@@ -197,6 +204,9 @@ SliceDock::SliceDock(QWidget* threeD, QWidget* parent)
     }
     current_ = views_.front();
     layout->addWidget(outer_, 1);
+    SliceView* oblique = view(SliceOrientation::Oblique);
+    connect(follow, &QAction::triggered, oblique, &SliceView::followCamera);
+    connect(oblique, &SliceView::obliqueFreeChanged, follow, &QAction::setEnabled);
 
     // The measurements' list, for a dock of the window.
     list_ = new QWidget;
@@ -501,6 +511,7 @@ SliceViewState SliceDock::state() const {
     }
     for (std::size_t i = 0; i < views_.size(); ++i)
         s.zoom[i] = {views_[i]->zoom(), views_[i]->panRightMm(), views_[i]->panDownMm()};
+    s.obliqueFree = view(SliceOrientation::Oblique)->freeOblique();
     return s;
 }
 
@@ -513,6 +524,7 @@ void SliceDock::setState(const SliceViewState& s) {
     applySizes();
     for (std::size_t i = 0; i < views_.size(); ++i)
         views_[i]->setZoomPan(s.zoom[i].zoom, s.zoom[i].panRightMm, s.zoom[i].panDownMm);
+    view(SliceOrientation::Oblique)->setFreeOblique(s.obliqueFree);
     setOverlay(s.overlayOpacity, s.overlayOutline);
     setSlab(s.slab);
     store_->setAll(s.measurements);

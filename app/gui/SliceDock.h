@@ -48,7 +48,8 @@ class SliceDock : public QWidget {
     void refreshMaskOverlay();
     // The planes pass through it (only a point that moved redraws them).
     void setFocusPoint(const Vec3& lps);
-    // The oblique view's plane: across the 3D camera's direction of view (`grid` is the study's).
+    // The oblique view's plane: across the 3D camera's direction of view (`grid` is the study's),
+    // unless its handles made it free; the tool bar's "Follow 3D View" makes it follow again.
     void setCamera(const render::CameraSettings& camera);
     // Every view at this window/level, and the list above them showing it (a preset's name, or
     // "Custom W/L" for values no preset has, as a right-drag leaves them).

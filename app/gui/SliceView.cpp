@@ -106,8 +106,57 @@ void SliceView::setObliqueAxes(Vec3 normal, Vec3 right, Vec3 down) {
     obliqueNormal_ = normal;
     obliqueRight_ = right;
     obliqueDown_ = down;
+    if (orientation_ == SliceOrientation::Oblique && !free_)
+        rebuild();
+}
+
+void SliceView::setFreeOblique(const std::optional<ObliqueAxes>& axes) {
+    if (axes == free_)
+        return;
+    const bool was = free_.has_value();
+    free_ = axes;
     if (orientation_ == SliceOrientation::Oblique)
         rebuild();
+    if (was != free_.has_value())
+        emit obliqueFreeChanged(free_.has_value());
+}
+
+SlicePlane SliceView::obliqueFitted(const Grid& grid, int w, int h) const {
+    if (free_)
+        return makeObliquePlane(focus_, free_->normal, free_->right, free_->down(), grid, w, h);
+    return makeObliquePlane(focus_, obliqueNormal_, obliqueRight_, obliqueDown_, grid, w, h);
+}
+
+std::array<QPointF, 4> SliceView::obliqueHandles() const {
+    const auto c = plane().pixelOf(focus_);
+    const double r = 0.3 * std::min(width(), height()), edge = kHandlePx + 2;
+    // On the crosshair's lines, kept inside the view when the focus point lies outside it.
+    const double x = std::clamp(c[0] + 0.5, edge, std::max(edge, width() - edge));
+    const double y = std::clamp(c[1] + 0.5, edge, std::max(edge, height() - edge));
+    return {QPointF(width() / 2.0 - r, y), QPointF(width() / 2.0 + r, y),
+            QPointF(x, height() / 2.0 - r), QPointF(x, height() / 2.0 + r)};
+}
+
+int SliceView::obliqueHandleAt(QPointF pos) const {
+    if (orientation_ != SliceOrientation::Oblique || !hasFocus_ || !study_)
+        return -1;
+    const auto handles = obliqueHandles();
+    for (int i = 0; i < 4; ++i) {
+        const QPointF d = pos - handles[std::size_t(i)];
+        if (std::hypot(d.x(), d.y()) <= kHandlePx + 2)
+            return i;
+    }
+    return -1;
+}
+
+void SliceView::drawObliqueHandles(QPainter& painter) const {
+    painter.save();
+    painter.setRenderHint(QPainter::Antialiasing);
+    painter.setPen(QPen(QColor(0, 0, 0, 200), 1.5));
+    painter.setBrush(free_ ? QColor(255, 150, 40) : QColor(80, 220, 80));
+    for (const QPointF& h : obliqueHandles())
+        painter.drawEllipse(h, 5.0, 5.0);
+    painter.restore();
 }
 
 void SliceView::setWindowLevel(double window, double level) {
@@ -165,8 +214,7 @@ void SliceView::zoomAbout(QPointF pixel, double factor) {
 SlicePlane SliceView::plane() const {
     const Grid g = study_ ? study_->volume.grid : Grid{};
     const SlicePlane fitted = orientation_ == SliceOrientation::Oblique
-                                  ? makeObliquePlane(focus_, obliqueNormal_, obliqueRight_,
-                                                     obliqueDown_, g, width(), height())
+                                  ? obliqueFitted(g, width(), height())
                                   : makeSlicePlane(orientation_, focus_, g, width(), height());
     const SlicePlane p = zoomedPlane(fitted, zoom_, panRightMm_, panDownMm_);
     return study_ ? snappedToSlice(p, g) : p;
@@ -235,6 +283,8 @@ QString SliceView::headerText() const {
     const SliceIndex s =
         study_ ? sliceIndexOf(plane(), study_->volume.grid, sliceTilt()) : SliceIndex{};
     QString title = viewTitle(orientation_);
+    if (free_ && orientation_ == SliceOrientation::Oblique)
+        title += " (free)";
     if (s.axis >= 0)
         title += QString("  %1/%2").arg(s.index + 1).arg(s.count);
     if (slab_.thick())
@@ -261,10 +311,9 @@ void SliceView::rebuild() {
     const double dpr = devicePixelRatioF();
     const Grid& grid = study_->volume.grid;
     const int w = int(width() * dpr), h = int(height() * dpr);
-    const SlicePlane fitted =
-        orientation_ == SliceOrientation::Oblique
-            ? makeObliquePlane(focus_, obliqueNormal_, obliqueRight_, obliqueDown_, grid, w, h)
-            : makeSlicePlane(orientation_, focus_, grid, w, h);
+    const SlicePlane fitted = orientation_ == SliceOrientation::Oblique
+                                  ? obliqueFitted(grid, w, h)
+                                  : makeSlicePlane(orientation_, focus_, grid, w, h);
     const SlicePlane p = snappedToSlice(zoomedPlane(fitted, zoom_, panRightMm_, panDownMm_), grid);
     const LabelMap* labels = study_->labels ? &*study_->labels : nullptr;
     const seg::BitMask* mask =
@@ -406,6 +455,8 @@ void SliceView::paintEvent(QPaintEvent*) {
         painter.drawLine(QPointF(0, c[1] + 0.5), QPointF(width(), c[1] + 0.5));
         painter.drawLine(QPointF(c[0] + 0.5, 0), QPointF(c[0] + 0.5, height()));
     }
+    if (orientation_ == SliceOrientation::Oblique && hasFocus_)
+        drawObliqueHandles(painter);
     painter.setRenderHint(QPainter::Antialiasing);
     if (store_ && study_) {
         const auto& list = store_->list();
@@ -683,6 +734,16 @@ void SliceView::mousePressEvent(QMouseEvent* e) {
     if (!study_)
         return;
     const QPointF pos = e->position();
+    if (e->button() == Qt::LeftButton) {
+        if (const int h = obliqueHandleAt(pos); h >= 0) {
+            const SlicePlane p = plane();
+            const auto c = p.pixelOf(focus_);
+            const bool inPlane = e->modifiers() & Qt::ShiftModifier;
+            turning_ =
+                Turning{h, pos, QPointF(c[0] + 0.5, c[1] + 0.5), {p.normal, p.right}, inPlane};
+            return;
+        }
+    }
     if (e->button() == Qt::MiddleButton ||
         (e->button() == Qt::LeftButton && (e->modifiers() & Qt::ShiftModifier))) {
         panning_ = true;
@@ -755,7 +816,26 @@ void SliceView::mouseMoveEvent(QMouseEvent* e) {
     if (!study_)
         return;
     const QPointF pos = e->position();
-    if (panning_) {
+    if (turning_) {
+        const Turning& t = *turning_;
+        const QPointF d = pos - t.from;
+        constexpr double kRadPerDeg = 3.14159265358979323846 / 180;
+        if (d.isNull()) {
+            // a press on a handle alone leaves the plane as it is
+        } else if (t.inPlane) {
+            // The anatomy under the handle follows the mouse round the focus point: the axes turn
+            // the other way.
+            const QPointF a = t.from - t.centre, b = pos - t.centre;
+            setFreeOblique(turned(t.start, ObliqueTurn::InPlane,
+                                  -(std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x()))));
+        } else if (t.handle < 2) {  // the horizontal line's handles: about the vertical axis
+            setFreeOblique(
+                turned(t.start, ObliqueTurn::AboutDown, -d.x() * kTiltDegPerPx * kRadPerDeg));
+        } else {
+            setFreeOblique(
+                turned(t.start, ObliqueTurn::AboutRight, -d.y() * kTiltDegPerPx * kRadPerDeg));
+        }
+    } else if (panning_) {
         const QPoint d = pos.toPoint() - dragFrom_;
         dragFrom_ = pos.toPoint();
         const double mm = plane().mmPerPixel;  // the content follows the mouse
@@ -775,6 +855,10 @@ void SliceView::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void SliceView::mouseReleaseEvent(QMouseEvent* e) {
+    if (e->button() == Qt::LeftButton && turning_) {
+        turning_.reset();
+        return;
+    }
     if (e->button() == Qt::MiddleButton || (e->button() == Qt::LeftButton && panning_)) {
         panning_ = false;
         return;
@@ -793,6 +877,11 @@ void SliceView::mouseReleaseEvent(QMouseEvent* e) {
 void SliceView::mouseDoubleClickEvent(QMouseEvent* e) {
     if (e->button() != Qt::LeftButton)
         return;
+    if (obliqueHandleAt(e->position()) >= 0) {  // back to facing the 3D view
+        turning_.reset();
+        followCamera();
+        return;
+    }
     if (input_ && !(e->modifiers() & Qt::ShiftModifier) && input_->slicePress(*this, e->position()))
         return;  // a second dab or seed, not a zoom reset
     if (edit_ && edit_->index < 0 && edit_->m.kind == MeasurementKind::Polygon) {

@@ -10,6 +10,10 @@
 // them); wheel or Up/Down, Page Up/Page Down: the next slice; Ctrl+wheel: zoom about the cursor;
 // middle drag or Shift+left drag: pan; right drag: window (horizontal) and level (vertical);
 // double click: zoom and pan reset (or a polygon closed); Delete: the selected measurement.
+// The oblique view has four round handles on its crosshair: dragging one along its line tilts the
+// plane about the in-plane axis across that line (kTiltDegPerPx), Shift+drag turns the plane
+// within itself; the plane is then free ("Oblique (free)") and no longer faces the 3D view until
+// followCamera() (a double click on a handle).
 #pragma once
 
 #include <QFont>
@@ -64,8 +68,8 @@ struct SliceReadout {
     Vec3 lps;                           // LPS mm of the point on the plane
     std::array<int, 3> voxel{0, 0, 0};  // the voxel whose centre is nearest (i, j, k from 0)
     int hu = 0;                         // that voxel's own value (HU for CT), not the display's
-    bool noData = false;  // in a stretch of the series without slices (core/NoData.h)
-    SliceIndex slice;     // the slice shown (axis -1: oblique)
+    bool noData = false;                // in a stretch of the series without slices (core/NoData.h)
+    SliceIndex slice;                   // the slice shown (axis -1: oblique)
 };
 
 class SliceView : public QWidget {
@@ -78,8 +82,18 @@ class SliceView : public QWidget {
     // until then).
     void setSegmentStyles(const std::vector<Segment>& segments);
     void setFocusPoint(Vec3 lps);  // the plane passes through it; the crosshair marks it
-    // The oblique view's plane: unit normal and screen axes (LPS), the 3D camera's.
+    // The oblique view's plane: unit normal and screen axes (LPS), the 3D camera's. A free plane
+    // keeps its own axes (it takes these again with followCamera()).
     void setObliqueAxes(Vec3 normal, Vec3 right, Vec3 down);
+    // The oblique plane as the reader tilted it (none: facing the 3D view, as set above).
+    void setFreeOblique(const std::optional<ObliqueAxes>& axes);
+    const std::optional<ObliqueAxes>& freeOblique() const { return free_; }
+    void followCamera() { setFreeOblique(std::nullopt); }
+    // The oblique view's handles in widget pixels: left and right on the crosshair's horizontal
+    // line, top and bottom on its vertical one, 0.3 of the view's shorter side from its centre.
+    std::array<QPointF, 4> obliqueHandles() const;
+    // Degrees a handle's drag along its line tilts the plane, per pixel.
+    static constexpr double kTiltDegPerPx = 0.5;
     void setWindowLevel(double window, double level);
     // A thick slab about the plane (MIP, MinIP or mean; 0 mm: the plane alone), up to
     // kMaxSlabMm; the header says it ("MIP 20 mm").
@@ -132,6 +146,7 @@ class SliceView : public QWidget {
     void windowLevelChanged(double window, double level);
     void cursorText(const QString& text);  // the readout under the cursor, for the status bar
     void zoomPanChanged();
+    void obliqueFreeChanged(bool free);  // the oblique plane became free, or faces the 3D view
 
   protected:
     void paintEvent(QPaintEvent*) override;
@@ -169,6 +184,10 @@ class SliceView : public QWidget {
     QStringList readoutLines() const;
 
     void rebuild();
+    // The oblique plane fitted to w x h pixels: the free axes, else the 3D camera's.
+    SlicePlane obliqueFitted(const Grid& grid, int w, int h) const;
+    int obliqueHandleAt(QPointF pos) const;  // 0 to 3 (as obliqueHandles()), -1: none
+    void drawObliqueHandles(QPainter& painter) const;
     double sliceTilt() const;  // how far off a voxel axis its slices are still numbered
     void stepSlices(int steps);
     void drawMeasurement(QPainter& painter, const SlicePlane& p, const Measurement& m,
@@ -188,6 +207,16 @@ class SliceView : public QWidget {
     Vec3 focus_;
     bool hasFocus_ = false;
     Vec3 obliqueNormal_{0, 1, 0}, obliqueRight_{1, 0, 0}, obliqueDown_{0, 0, -1};
+    std::optional<ObliqueAxes> free_;
+    // A handle being dragged: which, where the press was and the focus point's pixel then, the
+    // axes then, Shift held.
+    struct Turning {
+        int handle = 0;
+        QPointF from, centre;
+        ObliqueAxes start;
+        bool inPlane = false;
+    };
+    std::optional<Turning> turning_;
     double window_ = 400, level_ = 40;
     double overlayOpacity_ = 0.4;
     bool overlayOutline_ = false;

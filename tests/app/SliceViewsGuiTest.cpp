@@ -24,6 +24,7 @@
 #include <QTest>
 #include <QWheelEvent>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <memory>
@@ -37,6 +38,7 @@
 #include "app/gui/SliceDock.h"
 #include "app/gui/SliceView.h"
 #include "app/gui/Viewport.h"
+#include "core/Error.h"
 #include "render/Camera.h"
 #include "support/ImageCompare.h"
 
@@ -539,6 +541,151 @@ TEST_F(SliceViewsGuiTest, TheObliqueSlicePassesThroughTheFocusPoint) {
     const render::ViewSettings clicked = window->viewport()->settings();
     EXPECT_GT(length(clicked.focusPoint - s.focusPoint), 1);
     check(clicked);
+}
+
+TEST_F(SliceViewsGuiTest, TheObliqueHandlesTiltAFreePlane) {
+    openAbdomen();
+    layoutByShortcut(Qt::Key_2);
+    SliceView* obl = view(SliceOrientation::Oblique);
+    const Grid& g = window->study()->volume.grid;
+    render::ViewSettings s = window->viewport()->settings();
+    s.camera.azimuthDeg = 35;
+    s.camera.elevationDeg = 20;
+    s.hasFocusPoint = true;
+    s.focusPoint = g.centerLps() + Vec3{12, -7, 9};
+    window->viewport()->setSettings(s);
+    QAction* follow = window->sliceDock()->findChild<QAction*>("obliqueFollow3D");
+    ASSERT_NE(follow, nullptr);
+    EXPECT_FALSE(follow->isEnabled()) << "nothing to follow again while it follows";
+    const SlicePlane facing = obl->plane();
+    const QImage before = obl->image();
+    constexpr double kDeg = 180 / 3.14159265358979323846;
+    auto degrees = [&](Vec3 a, Vec3 b) {
+        return std::acos(std::clamp(dot(a, b), -1.0, 1.0)) * kDeg;
+    };
+
+    // The right handle pulled 40 px toward the centre: 20 degrees about the plane's down axis,
+    // its right side toward the reader.
+    const QPointF right = obl->obliqueHandles()[1];
+    dragBy(obl, Qt::LeftButton, right, right + QPointF(-40, 0));
+    const SlicePlane tilted = obl->plane();
+    EXPECT_NEAR(degrees(facing.normal, tilted.normal), 40 * SliceView::kTiltDegPerPx, 1);
+    const Vec3 axis = normalize(cross(facing.normal, tilted.normal));
+    EXPECT_GT(dot(axis, facing.down), std::cos(1 / kDeg)) << "about the in-plane vertical axis";
+    EXPECT_NEAR(dot(tilted.down, facing.down), 1, 1e-9);
+    EXPECT_LT(dot(tilted.right, facing.normal), -0.3) << "its right side toward the reader";
+    EXPECT_NEAR(dot(s.focusPoint - tilted.centre, tilted.normal), 0, 1e-9) << "through the focus";
+    EXPECT_NE(obl->image(), before);
+    EXPECT_TRUE(obl->headerText().startsWith("Oblique (free)")) << obl->headerText().toStdString();
+    EXPECT_TRUE(follow->isEnabled());
+    // The letters come from the tilted plane's own axes: the right edge names the patient side
+    // its right axis runs toward most (LPS: +x left, +y posterior, +z superior).
+    {
+        int a = 0;
+        for (int i = 1; i < 3; ++i)
+            if (std::abs(tilted.right[i]) > std::abs(tilted.right[a]))
+                a = i;
+        const char* sides[3][2] = {{"R", "L"}, {"A", "P"}, {"I", "S"}};
+        const std::string side = sides[a][tilted.right[a] > 0 ? 1 : 0];
+        EXPECT_NE(tilted.edgeLetters()[1].find(side), std::string::npos)
+            << tilted.edgeLetters()[1] << " for right " << tilted.right.x << ", " << tilted.right.y
+            << ", " << tilted.right.z;
+    }
+
+    // The bottom handle pulled 20 px up: 10 degrees about the plane's right axis.
+    const QPointF bottom = obl->obliqueHandles()[3];
+    dragBy(obl, Qt::LeftButton, bottom, bottom + QPointF(0, -20));
+    const SlicePlane tilted2 = obl->plane();
+    EXPECT_NEAR(degrees(tilted.normal, tilted2.normal), 20 * SliceView::kTiltDegPerPx, 1);
+    EXPECT_NEAR(dot(tilted2.right, tilted.right), 1, 1e-9) << "about the in-plane horizontal axis";
+    // Shift+drag turns it within itself: the normal stays, right turns by the angle swept round
+    // the focus point (the anatomy follows the mouse).
+    const QPointF centre = mouseAt(obl, s.focusPoint), from = obl->obliqueHandles()[1];
+    const QPointF to = from + QPointF(0, 60);
+    const double swept = (std::atan2(to.y() - centre.y(), to.x() - centre.x()) -
+                          std::atan2(from.y() - centre.y(), from.x() - centre.x())) *
+                         kDeg;
+    dragBy(obl, Qt::LeftButton, from, to, Qt::ShiftModifier);
+    const SlicePlane turnedIn = obl->plane();
+    EXPECT_NEAR(dot(turnedIn.normal, tilted2.normal), 1, 1e-9);
+    EXPECT_NEAR(degrees(turnedIn.right, tilted2.right), std::abs(swept), 1);
+    EXPECT_GT(dot(cross(turnedIn.right, tilted2.right), tilted2.normal) * swept, 0)
+        << "turned against the sweep";
+    shot("abdomen-oblique-free");
+
+    // The 3D camera turns: the free plane stays as it is.
+    s.camera.azimuthDeg = 80;
+    window->viewport()->setSettings(s);
+    EXPECT_EQ(obl->plane().normal, turnedIn.normal);
+    EXPECT_EQ(obl->plane().right, turnedIn.right);
+
+    // Kept in the session and restored by another window.
+    const QString path = QString::fromStdString(test::outputDir()) + "/slices-oblique-free.json";
+    ASSERT_TRUE(window->saveSession(path)) << window->lastError().toStdString();
+    ASSERT_TRUE(readSession(path.toStdString()).sliceViews.obliqueFree);
+    {
+        // A bad value is refused naming its key; without the keys the plane faces the 3D view.
+        std::ifstream in(path.toStdString());
+        const nlohmann::json saved = nlohmann::json::parse(in);
+        auto refusal = [&](const char* key, nlohmann::json value) -> std::string {
+            nlohmann::json j = saved;
+            j["slice_views"][key] = value;
+            try {
+                sessionFromJson(j, "edited.json");
+            } catch (const InputError& e) {
+                return e.what();
+            }
+            return "accepted";
+        };
+        EXPECT_NE(refusal("oblique_normal", {0, 0, 2}).find("\"slice_views.oblique_normal\""),
+                  std::string::npos);
+        EXPECT_NE(refusal("oblique_right", {0, 0, "x"}).find("slice_views.oblique_right"),
+                  std::string::npos);
+        const Vec3 n = turnedIn.normal;
+        EXPECT_NE(refusal("oblique_right", {n.x, n.y, n.z}).find("perpendicular"),
+                  std::string::npos);
+        nlohmann::json old = saved;
+        old["slice_views"].erase("oblique_right");
+        EXPECT_THROW(sessionFromJson(old, "half.json"), InputError) << "both axes or neither";
+        old["slice_views"].erase("oblique_normal");
+        EXPECT_FALSE(sessionFromJson(old, "old.json").sliceViews.obliqueFree);
+    }
+    {
+        MainWindow other;
+        other.resize(window->size());
+        other.show();
+        ASSERT_TRUE(QTest::qWaitForWindowExposed(&other));
+        int loaded = 0;
+        QObject::connect(&other, &MainWindow::studyLoaded, &other, [&] { ++loaded; });
+        other.openSession(path);
+        ASSERT_TRUE(QTest::qWaitFor([&] { return loaded > 0; }, kWaitMs))
+            << other.lastError().toStdString();
+        QTest::qWait(50);
+        const SlicePlane restored = other.sliceDock()->view(SliceOrientation::Oblique)->plane();
+        EXPECT_LT(length(restored.normal - turnedIn.normal), 1e-12);
+        EXPECT_LT(length(restored.right - turnedIn.right), 1e-12);
+        EXPECT_TRUE(other.sliceDock()
+                        ->view(SliceOrientation::Oblique)
+                        ->headerText()
+                        .startsWith("Oblique (free)"));
+    }
+
+    // "Follow 3D View": across the camera's direction again, and following it.
+    follow->trigger();
+    const render::CameraFrame cam = render::makeCamera(s.camera, g, 100, 100);
+    EXPECT_NEAR(dot(obl->plane().normal, cam.forward), 1, 1e-9);
+    EXPECT_NEAR(dot(obl->plane().right, cam.right), 1, 1e-9);
+    EXPECT_FALSE(obl->headerText().contains("free"));
+    EXPECT_FALSE(follow->isEnabled());
+    EXPECT_FALSE(window->sliceDock()->state().obliqueFree);
+    // Free again, then a double click on a handle follows the camera too.
+    const QPointF top = obl->obliqueHandles()[2];
+    dragBy(obl, Qt::LeftButton, top, top + QPointF(0, 16));
+    EXPECT_NEAR(degrees(obl->plane().normal, cam.forward), 16 * SliceView::kTiltDegPerPx, 1);
+    const QPointF again = obl->obliqueHandles()[2];
+    QTest::mouseDClick(obl, Qt::LeftButton, Qt::NoModifier, again.toPoint());
+    EXPECT_NEAR(dot(obl->plane().normal, cam.forward), 1, 1e-9);
+    EXPECT_FALSE(obl->freeOblique());
 }
 
 TEST_F(SliceViewsGuiTest, TheGeHeadReadsInEveryLayout) {
