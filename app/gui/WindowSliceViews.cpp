@@ -49,6 +49,9 @@ void MainWindow::buildSliceMenu(QMenu* view) {
         tools->addAction(a);
     view->addAction("Reset Slice &Zoom and Pan", this, [this] { slices_->resetZoomPan(); })
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_0));
+    // The slice tool bar's: the oblique view, tilted by its handles, faces the 3D view again.
+    if (QAction* follow = slices_->findChild<QAction*>("obliqueFollow3D"))
+        view->addAction(follow);
 }
 
 void MainWindow::buildMeasurementDock() {

@@ -16,6 +16,7 @@
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
 #include <QLabel>
+#include <QMenu>
 #include <QMouseEvent>
 #include <QPushButton>
 #include <QSlider>
@@ -557,6 +558,10 @@ TEST_F(SliceViewsGuiTest, TheObliqueHandlesTiltAFreePlane) {
     QAction* follow = window->sliceDock()->findChild<QAction*>("obliqueFollow3D");
     ASSERT_NE(follow, nullptr);
     EXPECT_FALSE(follow->isEnabled()) << "nothing to follow again while it follows";
+    const QList<QMenu*> menus = window->findChildren<QMenu*>();
+    EXPECT_TRUE(std::any_of(menus.begin(), menus.end(), [&](QMenu* m) {
+        return m->actions().contains(follow);
+    })) << "in the View menu too";
     const SlicePlane facing = obl->plane();
     const QImage before = obl->image();
     constexpr double kDeg = 180 / 3.14159265358979323846;
