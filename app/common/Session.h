@@ -25,8 +25,8 @@ struct SliceZoom {
 };
 
 // The slice views beyond their window/level: the layout, the splitters, each view's zoom, the
-// label overlay, the slab, the measurements and the free oblique plane (session key
-// "slice_views"; written only when it differs from a fresh view's; docs/CLI.md, "Sessions").
+// label overlay, the slab and the measurements (session key "slice_views"; written only when it
+// differs from a fresh view's; docs/CLI.md, "Sessions").
 struct SliceViewState {
     SliceLayout layout = SliceLayout::ThreeDAndSlices;
     SliceOrientation single = SliceOrientation::Axial;  // the view the Single layout shows
