@@ -38,6 +38,8 @@ struct SliceViewState {
     // shown in the top and in the bottom row, in order. Empty: the layout's own shares.
     std::vector<int> rowSizes, topSizes, bottomSizes;
     std::array<SliceZoom, 4> zoom{};  // axial, coronal, sagittal, oblique
+    // The oblique view's plane as its handles tilted it; none: it faces the 3D view.
+    std::optional<ObliqueAxes> obliqueFree;
     bool operator==(const SliceViewState&) const = default;
 };
 
