@@ -67,6 +67,14 @@ void forEachMapped(const Grid& source, const Grid& target, F f) {
         }
 }
 
+// The segment the labels make is empty: no box to give.
+[[noreturn]] void throwNoVoxelCarries(const LabelMap& map, const std::vector<int>& labels) {
+    std::string list;
+    for (int l : labels)
+        list += (list.empty() ? "" : ", ") + std::to_string(l);
+    throw InputError(map.sourcePath + ": no voxel carries label " + list);
+}
+
 }  // namespace
 
 LabelMap resampleNearest(const LabelMap& map, const Grid& target) {
@@ -111,12 +119,8 @@ IndexBox segmentBounds(const LabelMap& map, const std::vector<bool>& wanted,
                     box.hi = {std::max(box.hi[0], i), std::max(box.hi[1], j),
                               std::max(box.hi[2], k)};
                 }
-    if (box.hi[0] < 0) {
-        std::string list;
-        for (int l : labels)
-            list += (list.empty() ? "" : ", ") + std::to_string(l);
-        throw InputError(map.sourcePath + ": no voxel carries label " + list);
-    }
+    if (box.hi[0] < 0)
+        throwNoVoxelCarries(map, labels);
     return box;
 }
 
@@ -188,12 +192,8 @@ IndexBox segmentBounds(const LabelMap& map, const LabelExtents& extents,
             box.hi[a] = std::max(box.hi[a], b.hi[a]);
         }
     }
-    if (box.hi[0] < 0) {
-        std::string list;
-        for (int l : labels)
-            list += (list.empty() ? "" : ", ") + std::to_string(l);
-        throw InputError(map.sourcePath + ": no voxel carries label " + list);
-    }
+    if (box.hi[0] < 0)
+        throwNoVoxelCarries(map, labels);
     return box;
 }
 
