@@ -1,6 +1,7 @@
 #include "app/common/SettingsSchema.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +24,9 @@ using P = PresetUse;
 using S = Setting;
 using V = SettingValue;
 using Part = SettingRow::Part;
+
+// The names of an on/off setting's two states (index 0 off, 1 on).
+constexpr std::array<std::string_view, 2> kOffOn{"off", "on"};
 
 V many(std::vector<double> x) {
     V v;
@@ -294,6 +298,50 @@ std::vector<SettingRow> makeSchema() {
          .panel = {10, 300, 1},
          .get = [](const Sn& s) { return one(s.view.maxProximityMm); },
          .set = [](Sn& s, const V& v) { s.view.maxProximityMm = v.numbers[0]; }},
+        {.key = "inner_context",
+         .option = "--inner-context",
+         .label = "Inner context on",
+         .type = T::Enum,
+         .names = kOffOn,
+         .help = "inside the hotspot, where no focus lies behind, the CT's grey values on the "
+                 "hotspot's back, faint",
+         .fields = {F::InnerContext},
+         .preset = P::IfNamed,
+         .get = [](const Sn& s) { return indexOf(int(s.view.innerContext)); },
+         .set = [](Sn& s, const V& v) { s.view.innerContext = v.index == 1; }},
+        {.key = "inner_context_opacity",
+         .option = "--inner-context-opacity",
+         .label = "Inner context",
+         .type = T::Number,
+         .parts = {{S::InnerContextOpacity, 0, 1}},
+         .metavar = "A",
+         .help = "the inner context's opacity",
+         .fields = {F::InnerContextOpacity},
+         .preset = P::IfNamed,
+         .panel = {0.05, 1, 0.05},
+         .get = [](const Sn& s) { return one(s.view.innerContextOpacity); },
+         .set = [](Sn& s, const V& v) { s.view.innerContextOpacity = v.numbers[0]; }},
+        {.key = "inner_context_window",
+         .option = "--inner-context-window",
+         .label = "Inner context: window, level",
+         .type = T::Vec,
+         .unit = "HU",
+         .parts = {{S::InnerContextWindow, 1, 100000}, {S::InnerContextLevel, kHuMin, kHuMax}},
+         .count = 2,
+         .metavar = "W,L",
+         .help = "the inner context's window and level (HU; converted where the values are not HU)",
+         .form = "[window, level] in HU",
+         .fields = {F::InnerContextWindow},
+         .preset = P::IfNamed,
+         .get =
+             [](const Sn& s) {
+                 return many({s.view.innerContextWindow, s.view.innerContextLevel});
+             },
+         .set =
+             [](Sn& s, const V& v) {
+                 s.view.innerContextWindow = v.numbers[0];
+                 s.view.innerContextLevel = v.numbers[1];
+             }},
         {.key = "crop_lps",
          .option = "--crop-lps",
          .label = "Crop",

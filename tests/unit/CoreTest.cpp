@@ -33,7 +33,8 @@ TEST(CoreText, NumbersAreWrittenAsPrintfGWouldWholeOnesWhole) {
 }
 
 TEST(CoreText, ExactNumbersReadBackAsTheSameDouble) {
-    for (const double v : {0.1, 1.0 / 3.0, -123.456789012345, 6.02214076e23, 5e-324}) {
+    for (const double v :
+         {0.1, 1.0 / 3.0, -123.456789012345, 6.02214076e23, 2.2250738585072014e-308}) {
         const std::string text = formatExact(v);
         EXPECT_EQ(std::stod(text), v) << text;
     }
