@@ -14,6 +14,15 @@ std::size_t textureBytes(const std::array<int, 3>& dims) {
     return std::size_t(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]) * sizeof(int16_t);
 }
 
+// How many volume-sized copies of `fitted` the budget has to hold: the texture; with textures in
+// main memory the volume the program holds beside it, and on thick slices the renderer's
+// smoothed copy of the CT, a second texture (docs/RENDERING.md, 4.2).
+std::size_t copiesOf(const Grid& fitted, const VolumeLimits& limits) {
+    if (!limits.textureInMainMemory)
+        return 1;
+    return fitted.hasThickSlices() ? 3 : 2;
+}
+
 }  // namespace
 
 VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits) {
@@ -26,8 +35,9 @@ VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits) {
         for (int a = 0; a < 3; ++a)
             fit.factors[a] = std::max(1, blockCount(grid.dims[a], limits.maxTextureSize));
     update();
-    const std::size_t copies = limits.textureInMainMemory ? 2 : 1;
-    while (limits.budgetBytes > 0 && textureBytes(fit.dims) * copies > limits.budgetBytes) {
+    while (limits.budgetBytes > 0 &&
+           textureBytes(fit.dims) * copiesOf(blockAveragedGrid(grid, fit.factors), limits) >
+               limits.budgetBytes) {
         int finest = -1;
         for (int a = 0; a < 3; ++a) {
             if (fit.dims[a] <= 1)
@@ -80,15 +90,16 @@ std::string fitNotice(const Grid& before, const VolumeFit& fit, const VolumeLimi
     if (overTexture)
         why = "the GPU's 3D texture limit of " + std::to_string(limits.maxTextureSize) +
               " voxels a side";
-    const std::size_t copies = limits.textureInMainMemory ? 2 : 1;
-    if (limits.budgetBytes > 0 && textureBytes(before.dims) * copies > limits.budgetBytes) {
+    if (limits.budgetBytes > 0 &&
+        textureBytes(before.dims) * copiesOf(before, limits) > limits.budgetBytes) {
         if (!why.empty())
             why += " and ";
         why += "the volume memory budget of " + std::to_string(limits.budgetBytes >> 20) + " MB";
         if (limits.textureInMainMemory)
-            why +=
-                " (this GPU keeps the volume's texture in main memory: the volume and its "
-                "copy share the budget)";
+            why += std::string(
+                       " (this GPU keeps textures in main memory: the volume and its texture") +
+                   (before.hasThickSlices() ? ", and the smoothed copy of its thick slices," : "") +
+                   " share the budget)";
     }
     std::snprintf(text, sizeof text,
                   "the volume (%dx%dx%d voxels of %.2f x %.2f x %.2f mm) is shown averaged over "

@@ -15,7 +15,8 @@ struct VolumeLimits {
     int maxTextureSize = 0;       // GL_MAX_3D_TEXTURE_SIZE; 0 = not known, not checked
     std::size_t budgetBytes = 0;  // for the 16-bit volume texture; 0 = no budget
     // The GL keeps textures in main memory (a software renderer such as Mesa's llvmpipe): the
-    // texture is a second copy beside the volume the program holds, so the budget holds both.
+    // texture is a second copy beside the volume the program holds (on thick slices the
+    // renderer's smoothed copy a third), so the budget holds them all.
     bool textureInMainMemory = false;
 };
 
@@ -28,7 +29,7 @@ struct VolumeFit {
 // The smallest reduction within `limits`: each axis over the texture limit is divided first; then,
 // while the 16-bit texture exceeds the budget, the axis whose reduced spacing is finest is divided
 // further, among equally fine axes the longest (keeping voxels as near to cubes as possible). With
-// textureInMainMemory the volume and its texture together stay within the budget.
+// textureInMainMemory the volume and its textures together stay within the budget.
 VolumeFit planVolumeFit(const Grid& grid, const VolumeLimits& limits);
 
 // The volume averaged over blocks of factors[0] x factors[1] x factors[2] voxels. Voxel centres of

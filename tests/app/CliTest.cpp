@@ -200,10 +200,10 @@ TEST(Cli, VolumeBeyondTheBudgetIsReducedWithANotice) {
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.err.find("notice: the volume (512x512x28 voxels"), std::string::npos) << r.err;
     // 14.7 MB into 2: a GPU with texture memory of its own takes 3x3 blocks (1.6 MB); one that
-    // keeps the texture in main memory (llvmpipe) holds the volume twice, so 4x4 (0.9 MB,
-    // twice 1.8).
-    const bool shared = r.err.find("the volume and its copy share the budget") != std::string::npos;
-    EXPECT_NE(r.err.find(shared ? "128x128x28" : "171x171x28"), std::string::npos) << r.err;
+    // keeps textures in main memory (llvmpipe) holds the volume, its texture and the smoothed
+    // copy of these thick slices, so 5x5 (0.57 MB, three times 1.7).
+    const bool shared = r.err.find("share the budget") != std::string::npos;
+    EXPECT_NE(r.err.find(shared ? "103x103x28" : "171x171x28"), std::string::npos) << r.err;
     const render::RgbaImage a = app::readPng(full.string()), b = app::readPng(reduced.string());
     ASSERT_EQ(a.pixels.size(), b.pixels.size());
     const auto bg = [](const render::RgbaImage& im, std::size_t p) {

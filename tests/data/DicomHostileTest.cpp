@@ -197,10 +197,11 @@ TEST_F(DicomHostile, SeriesBeyondTheBudgetIsReducedWhileItIsRead) {
     const test::CliResult r =
         cli({"--dicom", folder, "--volume-budget", "4", "--size", "64x64", "--out", png.string()});
     EXPECT_EQ(r.status, 0) << r.err;
-    // 14.7 MB into 4: 2x2 blocks (3.7 MB) on a GPU of its own; 3x3 (1.6 MB, twice 3.3) where the
-    // texture is a second copy in main memory (llvmpipe), as the notice then says.
-    const bool shared = r.err.find("the volume and its copy share the budget") != std::string::npos;
-    EXPECT_NE(r.err.find(shared ? "averaged over 3x3x1 voxel blocks (171x171x28 voxels"
+    // 14.7 MB into 4: 2x2 blocks (3.7 MB) on a GPU of its own; 4x3 (1.2 MB, three times 3.5)
+    // where the texture and the smoothed copy of these thick slices are copies in main memory
+    // (llvmpipe), as the notice then says.
+    const bool shared = r.err.find("share the budget") != std::string::npos;
+    EXPECT_NE(r.err.find(shared ? "averaged over 4x3x1 voxel blocks (128x171x28 voxels"
                                 : "averaged over 2x2x1 voxel blocks (256x256x28 voxels"),
               std::string::npos)
         << r.err;

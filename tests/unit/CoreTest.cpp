@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <clocale>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -41,14 +43,34 @@ TEST(CoreText, ExactNumbersReadBackAsTheSameDouble) {
     EXPECT_EQ(formatExact(0.1), "0.1");
 }
 
+// A German LC_NUMERIC: the system's, else one made with localedef into a folder of the test's.
+bool germanNumbers(const std::filesystem::path& folder) {
+    if (std::setlocale(LC_NUMERIC, "de_DE.UTF-8"))
+        return true;
+    std::filesystem::create_directories(folder);
+    const std::string make =
+        "localedef -i de_DE -f UTF-8 '" + (folder / "de_DE.UTF-8").string() + "' >/dev/null 2>&1";
+    if (std::system(make.c_str()) != 0)
+        return false;
+    ::setenv("LOCPATH", folder.c_str(), 1);
+    return std::setlocale(LC_NUMERIC, "de_DE.UTF-8") != nullptr;
+}
+
 TEST(CoreText, NumbersIgnoreTheUsersLocale) {
     // A German desktop writes "0,5" through printf; sessions and headers must still say "0.5".
     const char* was = std::setlocale(LC_NUMERIC, nullptr);
     const std::string saved = was ? was : "C";
-    if (!std::setlocale(LC_NUMERIC, "de_DE.UTF-8"))
-        GTEST_SKIP() << "no de_DE.UTF-8 locale on this machine";
+    const std::filesystem::path folder =
+        std::filesystem::temp_directory_path() / ("clearview-locale-" + std::to_string(::getpid()));
+    if (!germanNumbers(folder))
+        GTEST_SKIP() << "no de_DE.UTF-8 locale and no localedef to make one";
+    char printed[16];
+    std::snprintf(printed, sizeof printed, "%g", 0.5);
     const std::string half = formatNumber(0.5), fixed = formatFixed(2.25, 2);
     std::setlocale(LC_NUMERIC, saved.c_str());
+    ::unsetenv("LOCPATH");
+    std::filesystem::remove_all(folder);
+    EXPECT_EQ(std::string(printed), "0,5") << "the locale is German: printf writes a comma";
     EXPECT_EQ(half, "0.5");
     EXPECT_EQ(fixed, "2.25");
 }

@@ -24,6 +24,23 @@ TEST(VolumeFit, LargeCtWithinTheLimitsIsKept) {
     EXPECT_EQ(fit.dims, (std::array<int, 3>{512, 512, 2000}));
 }
 
+TEST(VolumeFit, ThickSlicesInMainMemoryAlsoHoldTheSmoothedCopy) {
+    // 512 x 512 x 300 slices of 3 mm (150 MiB): the volume, its texture and the renderer's
+    // smoothed copy of the thick slices are three copies where textures live in main memory.
+    const Grid g = gridOf(512, 512, 300, {0.7, 0.7, 3.0});
+    ASSERT_TRUE(g.hasThickSlices());
+    const VolumeLimits thrice{2048, std::size_t(400) << 20, true};
+    const VolumeFit fit = planVolumeFit(g, thrice);
+    const std::size_t bytes = std::size_t(fit.dims[0]) * fit.dims[1] * fit.dims[2] * 2;
+    EXPECT_TRUE(fit.reduced()) << "3 x 150 MiB exceed 400 MiB";
+    EXPECT_LE(3 * bytes, thrice.budgetBytes);
+    EXPECT_LE(2 * (std::size_t(512) * 512 * 300 * 2), thrice.budgetBytes)
+        << "two copies alone would fit: the smoothed copy is what reduces it";
+    EXPECT_NE(fitNotice(g, fit, thrice).find("smoothed copy"), std::string::npos);
+    EXPECT_FALSE(planVolumeFit(g, {2048, std::size_t(400) << 20, false}).reduced())
+        << "a GPU of its own: the budget is the texture's";
+}
+
 TEST(VolumeFit, ATextureInMainMemorySharesTheBudgetWithTheVolume) {
     // llvmpipe: the texture is a second copy in main memory. 512 x 512 x 2000 (1000 MiB) twice
     // exceeds 1.5 GiB; once it does not.
