@@ -27,6 +27,7 @@ find_package(nlohmann_json REQUIRED)
 set(CLEARVIEW_SAMPLE_DIR "${CMAKE_SOURCE_DIR}/resources/samples")
 set(CLEARVIEW_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
 
+include(cmake/Layers.cmake)
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(segmentation)

@@ -15,6 +15,7 @@ add_library(cv_appresources STATIC common/TransferFunctions.cpp common/PngFile.c
             common/RenderSetup.cpp ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedAppResources.cpp)
 target_link_libraries(cv_appresources PUBLIC cv_render PRIVATE cv_warnings nlohmann_json::nlohmann_json
                       PNG::PNG)
+cv_layer_headers(cv_appresources app/common)
 
 # Annotations' font (FreeType) and orbit movies (FFmpeg's libraries): Debian's libfreetype-dev,
 # libavcodec-dev, libavformat-dev, libswscale-dev.
@@ -33,9 +34,11 @@ add_library(cv_appcommon STATIC common/Study.cpp common/InfoReport.cpp common/Ou
 target_link_libraries(cv_appcommon PUBLIC cv_io cv_net cv_seg cv_render cv_appresources nlohmann_json::nlohmann_json
                       PRIVATE cv_warnings Freetype::Freetype PkgConfig::CV_FFMPEG ZLIB::ZLIB)
 target_compile_definitions(cv_appcommon PRIVATE CLEARVIEW_SAMPLE_DIR="${CLEARVIEW_SAMPLE_DIR}")
+cv_layer_headers(cv_appcommon app/common)
 
 add_library(cv_cli STATIC cli/CliOptions.cpp cli/Batch.cpp cli/ArchiveCommands.cpp)
 target_link_libraries(cv_cli PUBLIC cv_appcommon cv_render PRIVATE cv_warnings)
+cv_layer_headers(cv_cli app/cli)
 
 add_executable(clearview-render cli/main.cpp)
 target_link_libraries(clearview-render PRIVATE cv_cli cv_render cv_warnings)

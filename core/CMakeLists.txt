@@ -3,5 +3,5 @@
 # parallelFor, text formatting), with no third-party include.
 add_library(cv_core STATIC AtomicFile.cpp BlockAverage.cpp BoundedFile.cpp FreshMemory.cpp
             MeshTopology.cpp Text.cpp)
-target_include_directories(cv_core PUBLIC ${CMAKE_SOURCE_DIR})
+cv_layer_headers(cv_core core)
 target_link_libraries(cv_core PRIVATE cv_warnings)

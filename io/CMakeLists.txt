@@ -29,5 +29,7 @@ find_package(Threads REQUIRED)
 add_library(cv_net STATIC net/Archive.cpp net/DicomNode.cpp net/DicomArchive.cpp net/StudyStore.cpp
             net/DicomWebArchive.cpp net/HttpRequest.cpp net/InstanceWriter.cpp net/Multipart.cpp
             net/Urls.cpp)
-target_link_libraries(cv_net PUBLIC cv_core PRIVATE cv_io cv_warnings DCMTK::dcmnet DCMTK::dcmdata
+target_link_libraries(cv_net PUBLIC cv_core cv_io PRIVATE cv_warnings DCMTK::dcmnet DCMTK::dcmdata
                       SQLite::SQLite3 Threads::Threads CURL::libcurl nlohmann_json::nlohmann_json ZLIB::ZLIB)
+cv_layer_headers(cv_io io)
+cv_layer_headers(cv_net io/net)

@@ -103,30 +103,42 @@ unsigned fileThreads() {
 // a false from it stops the others after their file and throws Cancelled. Where files fail, the
 // first of them in order is reported, as one thread reading them in order would: once file k has
 // failed, only the files before k are still read.
+//
+// The first file is read on the caller's thread before any other starts: ITK sets up its object
+// factories on first use, and not safely from two threads at once (Debian's ITK asserts in
+// ObjectFactoryBase::RegisterInternal when two decoders are its first).
 void forEachFile(std::size_t n, const Progress& progress,
                  const std::function<void(std::size_t)>& job) {
     std::atomic<std::size_t> next{0}, done{0}, limit{n};
     std::atomic<bool> cancelled{false};
     std::mutex failuresMutex;
     std::map<std::size_t, std::exception_ptr> failures;
-    auto work = [&](bool caller) {
-        for (std::size_t k; !cancelled && (k = next.fetch_add(1)) < n;) {
-            if (k >= limit)
-                continue;
-            try {
-                job(k);
-            } catch (...) {
-                const std::lock_guard<std::mutex> lock(failuresMutex);
-                failures.emplace(k, std::current_exception());
-                std::size_t l = limit.load();
-                while (k < l && !limit.compare_exchange_weak(l, k)) {
-                }
+    // Takes the next file and reads it; false when none is left.
+    auto step = [&](bool caller) {
+        const std::size_t k = next.fetch_add(1);
+        if (k >= n)
+            return false;
+        if (k >= limit)
+            return true;
+        try {
+            job(k);
+        } catch (...) {
+            const std::lock_guard<std::mutex> lock(failuresMutex);
+            failures.emplace(k, std::current_exception());
+            std::size_t l = limit.load();
+            while (k < l && !limit.compare_exchange_weak(l, k)) {
             }
-            ++done;
-            if (caller && progress && !progress(double(done) / double(n)))
-                cancelled = true;
+        }
+        ++done;
+        if (caller && progress && !progress(double(done) / double(n)))
+            cancelled = true;
+        return true;
+    };
+    auto work = [&](bool caller) {
+        while (!cancelled && step(caller)) {
         }
     };
+    step(true);
     std::vector<std::thread> others;
     for (unsigned t = 1; t < fileThreads() && t < n; ++t) {
         try {

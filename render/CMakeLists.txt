@@ -19,3 +19,4 @@ add_library(cv_render STATIC
     passes/FullscreenPass.cpp passes/LayerPlan.cpp passes/LayerTargets.cpp passes/Passes.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedShaders.cpp ${CMAKE_CURRENT_BINARY_DIR}/EmbeddedResources.cpp)
 target_link_libraries(cv_render PUBLIC cv_core PkgConfig::EPOXY PRIVATE cv_warnings PNG::PNG)
+cv_layer_headers(cv_render render)

@@ -30,13 +30,15 @@ declare -A third=(
 )
 layers=(core segmentation render io app/common app/cli app/gui)
 
-# The layer a project path belongs to ("" for none): the longest layer that prefixes it.
+# The layer a project path belongs to, into $layer ("" for none): the longest layer that prefixes
+# it. (It sets a variable rather than printing: a command substitution per include, a subshell
+# each, made the check take seconds.)
 layerOf() {
-    local path=$1 best=""
+    local path=$1 l
+    layer=""
     for l in "${layers[@]}"; do
-        if [[ $path == "$l/"* && ${#l} -gt ${#best} ]]; then best=$l; fi
+        if [[ $path == "$l/"* && ${#l} -gt ${#layer} ]]; then layer=$l; fi
     done
-    printf '%s' "$best"
 }
 
 # A third-party header is one with a directory, a capital letter or a library's name at its
@@ -60,11 +62,13 @@ isKnownLibrary() {
 bad=0
 while IFS=: read -r file line text; do
     rel=${file#"$root"/}
-    own=$(layerOf "$rel")
+    layerOf "$rel"
+    own=$layer
     [ -n "$own" ] || continue
     if [[ $text =~ \#include[[:space:]]*\"([^\"]+)\" ]]; then
         inc=${BASH_REMATCH[1]}
-        target=$(layerOf "$inc")
+        layerOf "$inc"
+        target=$layer
         [ -n "$target" ] || continue  # a header beside the file
         [ "$target" = "$own" ] && continue
         if [[ " ${below[$own]} " != *" $target "* ]]; then
@@ -84,7 +88,7 @@ while IFS=: read -r file line text; do
         fi
     fi
 done < <(grep -rnH --include='*.h' --include='*.cpp' '^[[:space:]]*#[[:space:]]*include' \
-    "$root/io" "$root/segmentation" "$root/render" "$root/app" 2>/dev/null || true)
+    "$root/core" "$root/io" "$root/segmentation" "$root/render" "$root/app" 2>/dev/null || true)
 
 if [ $bad = 0 ]; then
     echo "layers hold: every include is of its own layer, a layer below or a library it links"

@@ -152,7 +152,7 @@ if(TARGET cv_gui)
     # Without a DISPLAY the binaries re-run themselves under xvfb-run (tests/app/GuiTestMain.cpp,
     # their main(), in cv_test_support_gui).
     find_program(XVFB_RUN xvfb-run REQUIRED)
-    add_library(cv_test_support_gui STATIC app/GuiTestMain.cpp)
+    add_library(cv_test_support_gui STATIC app/GuiTestMain.cpp app/ShownWindow.cpp)
     target_link_libraries(cv_test_support_gui PUBLIC cv_gui cv_test_support_app Qt6::Test GTest::gtest
                           PRIVATE cv_warnings)
     # cv_gui_test(NAME SOURCES...): one window test program, its tests labelled app.

@@ -161,6 +161,14 @@ const char* notInBatch(const std::string& option) {
     return nullptr;
 }
 
+// The value of the option args[i]: the next argument, i moved onto it; UsageError when the
+// option is the last argument.
+const std::string& optionValue(const std::vector<std::string>& args, std::size_t& i) {
+    if (i + 1 >= args.size())
+        throw UsageError(args[i] + " needs a value");
+    return args[++i];
+}
+
 // --batch LIST.tsv [--batch-part K/N|slurm] [--job-timeout S] [--batch-parallel N] and the
 // options every job gets, which are checked here as one job's would be.
 CliOptions parseBatchCommandLine(const std::vector<std::string>& args) {
@@ -169,11 +177,7 @@ CliOptions parseBatchCommandLine(const std::vector<std::string>& args) {
     std::vector<std::string> rest;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
-        auto value = [&]() -> const std::string& {
-            if (i + 1 >= args.size())
-                throw UsageError(a + " needs a value");
-            return args[++i];
-        };
+        auto value = [&]() -> const std::string& { return optionValue(args, i); };
         if (a == "--help" || a == "-h") {
             o.help = true;
             return o;
@@ -374,11 +378,7 @@ CliOptions parseCommandLine(const std::vector<std::string>& args) {
     std::optional<std::array<double, 2>> windowGiven;
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& a = args[i];
-        auto value = [&]() -> const std::string& {
-            if (i + 1 >= args.size())
-                throw UsageError(a + " needs a value");
-            return args[++i];
-        };
+        auto value = [&]() -> const std::string& { return optionValue(args, i); };
         auto number = [&]() { return parseNumber(a, value()); };
         // A row of the settings schema (app/common/SettingsSchema.h) the option sets.
         auto schemaValue = [&]() {

@@ -27,6 +27,7 @@ add_library(cv_gui STATIC
 target_link_libraries(cv_gui PUBLIC cv_appcommon cv_render Qt6::Widgets Qt6::OpenGLWidgets
                       Qt6::Concurrent PRIVATE cv_warnings)
 target_compile_definitions(cv_gui PRIVATE CLEARVIEW_VERSION="${PROJECT_VERSION}")
+cv_layer_headers(cv_gui app/gui)
 
 add_executable(clearview main.cpp)
 target_link_libraries(clearview PRIVATE cv_gui cv_warnings)

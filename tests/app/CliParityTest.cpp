@@ -23,10 +23,7 @@ using json = nlohmann::json;
 using test::runCli;
 
 fs::path scratch(const std::string& name) {
-    const fs::path d = fs::path(test::outputDir()) / "cli-parity";
-    fs::create_directories(d);
-    fs::remove(d / name);
-    return d / name;
+    return test::freshOutputPath("cli-parity", name);
 }
 
 // The mean absolute difference of the two images' RGB over a box (x0, y0, x1, y1 exclusive).

@@ -29,10 +29,7 @@ using test::runCli;
 using Result = test::CliResult;
 
 fs::path scratch(const std::string& name) {
-    const fs::path d = fs::path(test::outputDir()) / "cli-scratch";
-    fs::create_directories(d);
-    fs::remove(d / name);
-    return d / name;
+    return test::freshOutputPath("cli-scratch", name);
 }
 
 TEST(Cli, MissingPathExits3AndWritesNothing) {

@@ -36,10 +36,7 @@ const app::Study& abdomen() {
 }
 
 fs::path scratch(const std::string& name) {
-    const fs::path d = fs::path(test::outputDir()) / "closest-scratch";
-    fs::create_directories(d);
-    fs::remove(d / name);
-    return d / name;
+    return test::freshOutputPath("closest-scratch", name);
 }
 
 Vec3 lps(const json& v) {

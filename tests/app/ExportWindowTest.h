@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "GuiTestMain.h"
+#include "ShownWindow.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
@@ -24,13 +25,9 @@ namespace clearview::app {
 class ExportWindowTest : public ::testing::Test {
   protected:
     void SetUp() override {
-        window = std::make_unique<MainWindow>();
-        window->resize(900, 650);
-        window->show();
-        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
-        if (!window->viewport()->graphicsError().isEmpty())
-            GTEST_SKIP() << "no OpenGL 4.5 in the window: "
-                         << window->viewport()->graphicsError().toStdString();
+        showMainWindow(window);
+        if (IsSkipped() || HasFatalFailure())
+            return;
         window->openStudy(StudyRequest{"", "", "", "", "", "head"});
         ASSERT_TRUE(QTest::qWaitFor(
             [&] { return window->study() && window->viewport()->hasRenderedVolume(); }, kWaitMs))

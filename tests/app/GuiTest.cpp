@@ -41,6 +41,7 @@
 
 #include <QCheckBox>
 #include "GuiTestMain.h"
+#include "ShownWindow.h"
 #include "app/common/PngFile.h"
 #include "app/common/Presets.h"
 #include "app/common/RenderSetup.h"
@@ -82,15 +83,7 @@ void drag(QWidget* w, Qt::MouseButton button, QPoint from, QPoint by) {
 
 class GuiTest : public ::testing::Test {
   protected:
-    void SetUp() override {
-        window = std::make_unique<MainWindow>();
-        window->resize(900, 650);
-        window->show();
-        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
-        if (!window->viewport()->graphicsError().isEmpty())
-            GTEST_SKIP() << "no OpenGL 4.5 in the window: "
-                         << window->viewport()->graphicsError().toStdString();
-    }
+    void SetUp() override { showMainWindow(window); }
     void openHead() {
         QSignalSpy loaded(window.get(), &MainWindow::studyLoaded);
         window->openStudy(StudyRequest{});

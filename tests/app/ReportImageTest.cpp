@@ -41,10 +41,7 @@ using json = nlohmann::json;
 using test::runCli;
 
 fs::path scratch(const std::string& name) {
-    const fs::path d = fs::path(test::outputDir()) / "report-scratch";
-    fs::create_directories(d);
-    fs::remove_all(d / name);
-    return d / name;
+    return test::freshOutputPath("report-scratch", name);
 }
 
 render::RgbaImage uniform(int w, int h, uint8_t grey) {

@@ -41,6 +41,7 @@
 #include <nlohmann/json.hpp>
 
 #include "GuiTestMain.h"
+#include "ShownWindow.h"
 #include "app/common/LayerData.h"
 #include "app/common/MadeSegments.h"
 #include "app/gui/ArchiveDialog.h"
@@ -177,13 +178,10 @@ class SegmentEditorGuiTest : public ::testing::Test {
   protected:
     void SetUp() override {
         QCoreApplication::setAttribute(Qt::AA_DontUseNativeDialogs);
-        window = std::make_unique<MainWindow>();
-        window->resize(1400, 950);
-        window->show();
-        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+        showMainWindow(window, QSize(1400, 950));
+        if (IsSkipped() || HasFatalFailure())
+            return;
         v = window->viewport();
-        if (!v->graphicsError().isEmpty())
-            GTEST_SKIP() << "no OpenGL 4.5 in the window: " << v->graphicsError().toStdString();
         editor = window->segmentEditor();
         ASSERT_NE(editor, nullptr);
         list = window->layersPanel()->segmentList();

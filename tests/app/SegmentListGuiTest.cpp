@@ -25,6 +25,7 @@
 #include <sstream>
 
 #include "GuiTestMain.h"
+#include "ShownWindow.h"
 #include "app/common/SegmentColors.h"
 #include "app/common/SegmentSidecar.h"
 #include "app/gui/LayersPanel.h"
@@ -83,13 +84,10 @@ class SegmentListGuiTest : public ::testing::Test {
     void SetUp() override {
         REQUIRE_SHARED_DATA();  // every case opens the shared abdomen and its label maps
         QCoreApplication::setAttribute(Qt::AA_DontUseNativeDialogs);
-        window = std::make_unique<MainWindow>();
-        window->resize(1300, 900);
-        window->show();
-        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+        showMainWindow(window, QSize(1300, 900));
+        if (IsSkipped() || HasFatalFailure())
+            return;
         v = window->viewport();
-        if (!v->graphicsError().isEmpty())
-            GTEST_SKIP() << "no OpenGL 4.5 in the window: " << v->graphicsError().toStdString();
         list = window->findChild<SegmentList*>("segmentList");
         ASSERT_NE(list, nullptr);
     }

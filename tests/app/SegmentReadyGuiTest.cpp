@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "GuiTestMain.h"
+#include "ShownWindow.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
 
@@ -20,13 +21,11 @@ namespace clearview::app {
 namespace {
 
 TEST(SegmentReadyGuiTest, EachOrganShowsWhenItsSurfaceIsReady) {
-    auto window = std::make_unique<MainWindow>();
-    window->resize(900, 650);
-    window->show();
-    ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
+    std::unique_ptr<MainWindow> window;
+    showMainWindow(window);
+    if (IsSkipped() || HasFatalFailure())
+        return;
     Viewport* v = window->viewport();
-    if (!v->graphicsError().isEmpty())
-        GTEST_SKIP() << "no OpenGL 4.5 in the window: " << v->graphicsError().toStdString();
     window->openStudy(StudyRequest{"", "", "", "", "", "abdomen"});
     ASSERT_TRUE(QTest::qWaitFor([&] { return window->study() && v->hasRenderedVolume(); }, kWaitMs))
         << window->lastError().toStdString();

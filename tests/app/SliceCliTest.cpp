@@ -34,10 +34,7 @@ std::string abdomen() {
 }
 
 fs::path scratch(const std::string& name) {
-    const fs::path d = fs::path(test::outputDir()) / "slice-cli";
-    fs::create_directories(d);
-    fs::remove(d / name);
-    return d / name;
+    return test::freshOutputPath("slice-cli", name);
 }
 
 enum class Mode { Max, Min, Mean };

@@ -18,6 +18,7 @@
 #include <fstream>
 
 #include "GuiTestMain.h"
+#include "ShownWindow.h"
 #include "app/gui/ArchiveNodes.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/Viewport.h"
@@ -128,15 +129,7 @@ void expectOneBoxOnScreenSaying(const QString& part) {
 
 class WindowFiles : public ::testing::TestWithParam<Hostile> {
   protected:
-    void SetUp() override {
-        window = std::make_unique<MainWindow>();
-        window->resize(900, 650);
-        window->show();
-        ASSERT_TRUE(QTest::qWaitForWindowExposed(window.get()));
-        if (!window->viewport()->graphicsError().isEmpty())
-            GTEST_SKIP() << "no OpenGL 4.5 in the window: "
-                         << window->viewport()->graphicsError().toStdString();
-    }
+    void SetUp() override { showMainWindow(window); }
     void TearDown() override {
         closeBoxes();
         window.reset();

@@ -42,4 +42,11 @@ std::string outputDir() {
     return dir.string();
 }
 
+fs::path freshOutputPath(const std::string& folder, const std::string& name) {
+    const fs::path d = fs::path(outputDir()) / folder;
+    fs::create_directories(d);
+    fs::remove_all(d / name);
+    return d / name;
+}
+
 }  // namespace clearview::test

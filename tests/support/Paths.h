@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 
 namespace clearview::test {
@@ -24,6 +25,9 @@ std::string sharedDataAbsent();
 // The build's test output folder ($CLEARVIEW_TEST_OUTPUT when set, as the runs under another user
 // need a folder of their own), made if missing.
 std::string outputDir();
+// <output folder>/<folder>/<name>, with nothing there yet (what an earlier run left there is
+// removed) and its folder made: where a test writes one output of its own.
+std::filesystem::path freshOutputPath(const std::string& folder, const std::string& name);
 
 }  // namespace clearview::test
 
