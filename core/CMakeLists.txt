@@ -1,7 +1,7 @@
 # cv_core: the base layer (docs/ARCHITECTURE.md, "Layers"): our own plain data types (Volume,
 # LabelMap, Grid, Mesh, errors) and the helpers every layer shares (atomic and bounded files,
-# parallelFor, text formatting), with no third-party include.
+# parallelFor, child processes, text formatting), with no third-party include.
 add_library(cv_core STATIC AtomicFile.cpp BlockAverage.cpp BoundedFile.cpp FreshMemory.cpp
-            MeshTopology.cpp Text.cpp)
+            MeshTopology.cpp Process.cpp Text.cpp)
 target_include_directories(cv_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(cv_core PRIVATE cv_warnings)
