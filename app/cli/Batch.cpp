@@ -1,11 +1,7 @@
 #include "app/cli/Batch.h"
 
-#include <fcntl.h>
 #include <sys/mman.h>
-#include <sys/prctl.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,6 +28,7 @@
 #include "core/AtomicFile.h"
 #include "core/BoundedFile.h"
 #include "core/Error.h"
+#include "core/Process.h"
 
 namespace clearview::app {
 
@@ -91,10 +88,6 @@ std::vector<std::string> splitTabs(const std::string& line) {
             return fields;
         start = tab + 1;
     }
-}
-
-double seconds(const timeval& t) {
-    return double(t.tv_sec) + double(t.tv_usec) * 1e-6;
 }
 
 double milliRound(double s) {  // seconds to the millisecond, for the summary
@@ -170,43 +163,23 @@ Running startJob(const BatchJob& job, const BatchOptions& o, const std::string& 
         args.push_back("--job-session");
         args.push_back(job.session);
     }
-    std::vector<char*> argv;
-    for (std::string& a : args)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
 
     Running r;
     r.job = job;
     r.outputExisted = ::stat(job.output.c_str(), &r.before) == 0;
     r.errFd = anonymousFile();
-    const int devNull = open("/dev/null", O_RDWR | O_CLOEXEC);
-    const pid_t parent = getpid();
+    // stdin and stdout /dev/null. The job ends with the batch (SIGTERM: it removes its
+    // temporaries), even when the batch is killed outright.
+    ProcessOptions options;
+    options.err = ChildStream::descriptor(r.errFd);
+    options.parentDeathSignal = SIGTERM;
     r.started = Clock::now();
-    r.pid = fork();
-    if (r.pid < 0) {
-        const int e = errno;
+    try {
+        r.pid = startProcess(args, options);
+    } catch (...) {
         close(r.errFd);
-        close(devNull);
-        throw OutputError(std::string("cannot start a job: ") + std::strerror(e));
+        throw;
     }
-    if (r.pid == 0) {
-        // Only async-signal-safe calls until exec. The job ends with the batch (SIGTERM: it
-        // removes its temporaries), even when the batch is killed outright.
-        prctl(PR_SET_PDEATHSIG, SIGTERM);
-        if (getppid() != parent)
-            _exit(127);
-        dup2(devNull, STDIN_FILENO);
-        dup2(devNull, STDOUT_FILENO);
-        dup2(r.errFd, STDERR_FILENO);
-        sigset_t none;
-        sigemptyset(&none);
-        sigprocmask(SIG_SETMASK, &none, nullptr);
-        execv(self.c_str(), argv.data());
-        const char msg[] = "clearview-render: cannot run the renderer for this job\n";
-        [[maybe_unused]] const ssize_t n = write(STDERR_FILENO, msg, sizeof msg - 1);
-        _exit(127);
-    }
-    close(devNull);
     return r;
 }
 
@@ -219,11 +192,6 @@ bool outputPlaced(const Running& r) {
     return !r.outputExisted || now.st_dev != r.before.st_dev || now.st_ino != r.before.st_ino ||
            now.st_mtim.tv_sec != r.before.st_mtim.tv_sec ||
            now.st_mtim.tv_nsec != r.before.st_mtim.tv_nsec;
-}
-
-std::string signalName(int sig) {
-    const char* d = strsignal(sig);
-    return "signal " + std::to_string(sig) + (d ? std::string(" (") + d + ")" : "");
 }
 
 }  // namespace
@@ -424,10 +392,14 @@ int runBatch(const BatchOptions& o) {
         }
         const Clock::time_point now = Clock::now();
         for (auto it = running.begin(); it != running.end();) {
-            int status = 0;
-            rusage ru{};
-            const pid_t done = wait4(it->pid, &status, WNOHANG, &ru);
-            if (done == 0) {
+            std::optional<ChildEnd> end;
+            std::string lost;  // why the job's end cannot be known
+            try {
+                end = pollProcess(it->pid);
+            } catch (const Error& e) {
+                lost = e.what();
+            }
+            if (!end && lost.empty()) {
                 if (!it->terminated && now - it->started > limit) {
                     it->timedOut = true;
                     it->terminated = now;
@@ -439,7 +411,7 @@ int runBatch(const BatchOptions& o) {
                 continue;
             }
             const double wall = std::chrono::duration<double>(now - it->started).count();
-            const double jobCpu = done > 0 ? seconds(ru.ru_utime) + seconds(ru.ru_stime) : 0;
+            const double jobCpu = end ? end->cpuSeconds : 0;
             cpu += jobCpu;
             const std::string err = readAll(it->errFd);
             close(it->errFd);
@@ -447,21 +419,19 @@ int runBatch(const BatchOptions& o) {
             const BatchJob& j = it->job;
             // Stopped by a signal (the batch's end, its time limit) after its image was placed:
             // the job is done, as a run started again would find it.
-            const bool placed =
-                done > 0 && (WIFSIGNALED(status) || it->timedOut) && outputPlaced(*it);
-            if (done < 0) {
-                fail(j, std::string("lost track of the job: ") + std::strerror(errno));
+            const bool placed = end && (!end->exited() || it->timedOut) && outputPlaced(*it);
+            if (!end) {
+                fail(j, "lost track of the job: " + lost);
             } else if (it->timedOut && !placed) {
                 std::ostringstream s;
                 s << "stopped after " << o.jobTimeoutSeconds << " s (--job-timeout)";
                 fail(j, s.str());
-            } else if (WIFSIGNALED(status) && !placed) {
+            } else if (!end->exited() && !placed) {
                 fail(j, (gStopSignal ? "interrupted: " : "the renderer stopped on ") +
-                            signalName(WTERMSIG(status)) +
+                            signalName(end->signal) +
                             (message.empty() ? "" : " after: " + message));
-            } else if (!placed && WEXITSTATUS(status) != 0) {
-                fail(j, message.empty() ? "exit status " + std::to_string(WEXITSTATUS(status))
-                                        : message);
+            } else if (!placed && end->exitCode != 0) {
+                fail(j, message.empty() ? end->describe() : message);
             } else if (!regularFile(j.output)) {
                 fail(j, "the renderer ended without writing " + j.output);
             } else {
