@@ -311,13 +311,13 @@ TEST_F(BadInput, ALaterFailureLeavesNoEarlierOutput) {
     // A write that fails late: a file size limit the PNG fits and the Secondary Capture does not.
     const fs::path probe = dir / "probe.png";
     ASSERT_EQ(test::runCli({"--size", "400x300", "--out", probe.string()}).status, 0);
-    // In blocks of 512 bytes (dash) or 1024 (bash): the PNG fits either way, the capture not.
-    const std::uintmax_t limit = fs::file_size(probe) / 512 + 8;
-    ASSERT_LT(limit * 1024, 350000u) << "the capture (360 kB of pixels) must exceed the limit";
+    // The PNG's size rounded down to 512 bytes, and 4 KiB more: the PNG fits, the capture not.
+    const std::uint64_t limitBytes = (fs::file_size(probe) / 512 + 8) * 512;
+    ASSERT_LT(limitBytes, 350000u) << "the capture (360 kB of pixels) must exceed the limit";
     const test::CliResult late =
         test::runCli({"--size", "400x300", "--out", (out / "a.png").string(), "--dicom-sc",
                       (out / "a.dcm").string(), "--save-session", (out / "a.json").string()},
-                     {}, "ulimit -f " + std::to_string(limit) + ";");
+                     {}, {.fileSizeBytes = limitBytes});
     EXPECT_EQ(late.status, 3) << late.err;
     EXPECT_NE(late.err.find((out / "a.dcm").string()), std::string::npos)
         << "names the file: " << late.err;

@@ -118,7 +118,8 @@ TEST_F(GraphicsFailure, GpuMemoryRunsOut) {
 #else
     // Under a 3 GB address-space limit the layer images of a 6000x6000 frame cannot be allocated
     // (llvmpipe keeps GPU memory in ours).
-    const auto r = test::runCli(renderArgs({"--size", "6000x6000"}), {}, "ulimit -v 3000000;");
+    const auto r =
+        test::runCli(renderArgs({"--size", "6000x6000"}), {}, {.addressSpaceBytes = 3'072'000'000});
     if (r.status == 0)
         GTEST_SKIP() << "this GPU's memory lies outside the process: nothing ran out";
     expectGraphicsFailure(r, "memory");

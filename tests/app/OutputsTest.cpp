@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 #include <csignal>
 
@@ -17,14 +16,17 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <set>
 #include <thread>
 
 #include "app/common/PngFile.h"
+#include "core/Process.h"
 #include "support/ImageCompare.h"
 #include "support/RunCli.h"
 
@@ -41,33 +43,11 @@ fs::path freshDir(const std::string& name) {
     return d;
 }
 
-// clearview-render started in the background; stderr goes to `err`.
+// clearview-render started in the background (stdin and stdout /dev/null); stderr goes to `err`.
 pid_t spawnCli(const std::vector<std::string>& args, const fs::path& err) {
     std::vector<std::string> all = {CLEARVIEW_RENDER_EXE};
     all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    argv.reserve(all.size() + 1);
-    for (std::string& a : all)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const std::string errPath = err.string();
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-        const int null = ::open("/dev/null", O_RDWR);
-        const int e = ::open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        ::dup2(null, 0);
-        ::dup2(null, 1);
-        ::dup2(e, 2);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
-    }
-    return pid;
-}
-
-int waitFor(pid_t pid) {
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    return status;
+    return startProcess(all, {.err = ChildStream::file(err.string())});
 }
 
 std::string slurp(const fs::path& p) {
@@ -187,17 +167,24 @@ TEST_P(KillDuringWrite, LeavesNoPartialOutputAndTheNextRunIsUnaffected) {
     const pid_t pid = spawnCli(args, err);
     const auto start = std::chrono::steady_clock::now();
     bool seen = false, unnamed = false;
+    std::optional<ChildEnd> end;  // once it has ended
     while (!(seen = stagedWithBytes(d, pid, std::string(".") + c.kind, before, &unnamed)) &&
            std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
-        if (::waitpid(pid, nullptr, WNOHANG) == pid)
+        if ((end = pollProcess(pid)))
             break;  // ended before writing: see below
         std::this_thread::sleep_for(std::chrono::microseconds(300));
     }
-    if (seen)
+    if (seen) {
         ::kill(pid, SIGKILL);
-    const int status = seen ? waitFor(pid) : 0;
-    ASSERT_TRUE(seen) << "the run never wrote its " << c.kind << ": " << slurp(err);
-    ASSERT_TRUE(WIFSIGNALED(status) || WIFEXITED(status));
+        end = waitProcess(pid);
+    } else if (!end) {
+        end = stopProcess(pid);
+    }
+    ASSERT_TRUE(seen) << "the run never wrote its " << c.kind << " (" << end->describe()
+                      << "): " << slurp(err);
+    // Killed, or finished just before the kill.
+    ASSERT_TRUE(end->signal == SIGKILL || end->exitCode == 0)
+        << end->describe() << ": " << slurp(err);
 
     std::size_t visible = 0;
     for (const fs::path& t : targets)
@@ -275,13 +262,13 @@ TEST(Outputs, TwoRunsWritingOneFileCannotBothWin) {
                 d.string() + "-err-" + std::to_string(i));
         int won = -1, lost = 0;
         for (int i = 0; i < 2; ++i) {
-            const int status = waitFor(pids[i]);
-            ASSERT_TRUE(WIFEXITED(status)) << status;
-            if (WEXITSTATUS(status) == 0) {
+            const ChildEnd end = waitProcess(pids[i]);
+            ASSERT_TRUE(end.exited()) << end.describe();
+            if (end.exitCode == 0) {
                 EXPECT_EQ(won, -1) << "both runs won (round " << round << ")";
                 won = i;
             } else {
-                EXPECT_EQ(WEXITSTATUS(status), 3);
+                EXPECT_EQ(end.exitCode, 3);
                 const std::string err = slurp(d.string() + "-err-" + std::to_string(i));
                 EXPECT_NE(err.find("shared.json: the file exists already"), std::string::npos)
                     << err;
@@ -311,9 +298,9 @@ TEST(Outputs, AnInterruptedRunRemovesItsTemporaries) {
         std::this_thread::sleep_for(std::chrono::microseconds(300));
     ASSERT_TRUE(seen) << slurp(err);
     ::kill(pid, SIGTERM);
-    const int status = waitFor(pid);
-    ASSERT_TRUE(WIFSIGNALED(status)) << status;
-    EXPECT_EQ(WTERMSIG(status), SIGTERM);
+    const ChildEnd end = waitProcess(pid);
+    ASSERT_FALSE(end.exited()) << end.describe();
+    EXPECT_EQ(end.signal, SIGTERM);
     const std::set<std::string> left = namesIn(d);
     if (!left.empty()) {
         // The signal came during the commit, which finished first: both outputs are whole.
@@ -333,7 +320,7 @@ struct FullCase {
     std::vector<std::string> args;  // "@" stands for the output folder
     std::string output;             // the file name that must be named in the message
     int freeKb;                     // left free on the 512 KB tmpfs
-    int sizeLimitKb;                // ulimit -f for the size-limit run
+    std::uint64_t sizeLimitBytes;   // RLIMIT_FSIZE of the size-limit run
 };
 
 void PrintTo(const FullCase& c, std::ostream* os) {
@@ -402,7 +389,7 @@ TEST_P(FullDisk, AFileSizeLimitFailsWithTheSystemsReasonAndLeavesNothing) {
     const FullCase& c = GetParam();
     const fs::path d = freshDir(std::string("size-limit-") + c.name);
     const test::CliResult r =
-        test::runCli(withFolder(c.args, d), {}, "ulimit -f " + std::to_string(c.sizeLimitKb) + ";");
+        test::runCli(withFolder(c.args, d), {}, {.fileSizeBytes = c.sizeLimitBytes});
     EXPECT_EQ(r.status, 3) << r.err;
     EXPECT_NE(r.err.find((d / c.output).string() + ": "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
@@ -412,29 +399,33 @@ TEST_P(FullDisk, AFileSizeLimitFailsWithTheSystemsReasonAndLeavesNothing) {
 INSTANTIATE_TEST_SUITE_P(
     EveryOutputKind, FullDisk,
     ::testing::Values(
-        FullCase{"png", {"--size", "400x300", "--out", "@/f.png"}, "f.png", 0, 4},
-        FullCase{"dicom_sc", {"--size", "400x300", "--dicom-sc", "@/f.dcm"}, "f.dcm", 0, 4},
-        FullCase{"stl", {"--sample", "abdomen", "--export-stl", "liver=@/f.stl"}, "f.stl", 0, 64},
-        FullCase{"session", {"--size", "400x300", "--save-session", "@/f.json"}, "f.json", 0, 1},
+        FullCase{"png", {"--size", "400x300", "--out", "@/f.png"}, "f.png", 0, 2048},
+        FullCase{"dicom_sc", {"--size", "400x300", "--dicom-sc", "@/f.dcm"}, "f.dcm", 0, 2048},
+        FullCase{
+            "stl", {"--sample", "abdomen", "--export-stl", "liver=@/f.stl"}, "f.stl", 0, 32768},
+        FullCase{"session", {"--size", "400x300", "--save-session", "@/f.json"}, "f.json", 0, 512},
         FullCase{"segments",
                  {"--sample", "abdomen", "--save-segments", "@/f.seg.nrrd"},
                  "f.seg.nrrd",
                  0,
-                 4},
+                 2048},
         FullCase{"dicom_seg",
                  {"--segment-add", "bone:threshold=300..3000", "--export-seg", "@/f.dcm"},
                  "f.dcm",
                  0,
-                 64},
-        FullCase{
-            "movie", {"--size", "320x240", "--frames", "12", "--movie", "@/f.mp4"}, "f.mp4", 0, 1},
+                 32768},
+        FullCase{"movie",
+                 {"--size", "320x240", "--frames", "12", "--movie", "@/f.mp4"},
+                 "f.mp4",
+                 0,
+                 512},
         // Room for the header and the frames, none for the index: av_write_trailer fails (it
         // once ran a second time from the destructor, and crashed).
         FullCase{"movie_trailer",
                  {"--size", "320x240", "--frames", "12", "--movie", "@/f.mp4"},
                  "f.mp4",
                  16,
-                 24}),
+                 12288}),
     [](const ::testing::TestParamInfo<FullCase>& param) { return std::string(param.param.name); });
 
 }  // namespace

@@ -464,9 +464,8 @@ TEST(ReportImage, InterruptedMovieLeavesNoFile) {
     fs::create_directories(folder);
     const fs::path movie = folder / "interrupted.mp4";
     // Stopped part-way through its frames (SIGTERM, as a cancelled job is).
-    const test::CliResult r =
-        runCli({"--size", "320x240", "--movie", movie.string(), "--frames", "2000"}, {},
-               "timeout -s TERM 8");
+    const test::CliResult r = runCli(
+        {"--size", "320x240", "--movie", movie.string(), "--frames", "2000"}, {}, {.seconds = 8});
     EXPECT_NE(r.status, 0) << "the movie should not have finished in 8 s";
     EXPECT_FALSE(fs::exists(movie));
     for (const auto& e : fs::directory_iterator(folder))

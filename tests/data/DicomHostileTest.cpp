@@ -93,11 +93,11 @@ class DicomHostile : public ::testing::Test {
     static void modifyAll(const fs::path& folder, const std::function<void(DcmDataset&)>& change) {
         test::dicom::modifyAll(folder, change);
     }
-    // The CLI's outcome on `args` (under `timeout`, so that a hang is a failure and not a stuck
-    // test).
+    // The CLI's outcome on `args` (under a time limit, so that a hang is a failure and not a
+    // stuck test).
     test::CliResult cli(const std::vector<std::string>& args,
                         const std::vector<std::string>& env = {}) {
-        return test::runCli(args, env, "timeout 120");
+        return test::runCli(args, env, {.seconds = 120});
     }
     void expectRefused(const std::vector<std::string>& args,
                        const std::vector<std::string>& fragments,
@@ -127,8 +127,8 @@ TEST_F(DicomHostile, Jpeg2000SlicesClaiming30000x30000AreRefusedBeforeDecoding) 
         first.string(), "the header says 30000x30000 pixels, but its compressed image",
         "is 512x512"};
     // Under a 3 GB address-space limit: a decoder that allocated what the header claims would fail.
-    const test::CliResult r =
-        test::runCli({"--dicom", d.string(), "--info"}, {}, "ulimit -v 3000000; timeout 120");
+    const test::CliResult r = test::runCli({"--dicom", d.string(), "--info"}, {},
+                                           {.addressSpaceBytes = 3'072'000'000, .seconds = 120});
     EXPECT_EQ(r.status, 3) << r.err;
     for (const std::string& f : why)
         EXPECT_NE(r.err.find(f), std::string::npos) << f << " in: " << r.err;
@@ -279,8 +279,8 @@ TEST_F(DicomHostile, DeflateBombAmongTheSlicesIsSkipped) {
     deflateEnd(&z);
     ASSERT_LT(bytes.size(), std::size_t(4) << 20);
     std::ofstream(bomb, std::ios::binary) << bytes;
-    const test::CliResult r =
-        test::runCli({"--dicom", d.string(), "--info"}, {}, "ulimit -v 3000000; timeout 120");
+    const test::CliResult r = test::runCli({"--dicom", d.string(), "--info"}, {},
+                                           {.addressSpaceBytes = 3'072'000'000, .seconds = 120});
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_LT(r.seconds, 20);
     EXPECT_NE(
@@ -585,7 +585,7 @@ TEST_F(DicomHostile, SegmentationGridBeyondTheMemoryIsSaidSoAndBeyondTheBudgetRe
         far);
     const std::string ct = test::sharedData("seg/dcmqi/ct-3slice");
     const test::CliResult r = test::runCli({"--dicom", ct, "--labels", far.string(), "--info"}, {},
-                                           "ulimit -v 3000000; timeout 120");
+                                           {.addressSpaceBytes = 3'072'000'000, .seconds = 120});
     EXPECT_EQ(r.status, 3) << r.err;
     EXPECT_NE(r.err.find("not enough memory to read " + far.string() + " ("), std::string::npos)
         << r.err;
@@ -736,8 +736,8 @@ TEST_F(DicomHostile, VolumeBeyondTheMemoryIsSaidSoNotABareBadAlloc) {
     const fs::path big = dir / "big.nii";
     std::ofstream(big, std::ios::binary) << h;
     fs::resize_file(big, h.size() + std::uintmax_t(1024) * 1024 * 1200 * 2);
-    const test::CliResult r =
-        test::runCli({"--volume", big.string(), "--info"}, {}, "ulimit -v 2000000; timeout 120");
+    const test::CliResult r = test::runCli({"--volume", big.string(), "--info"}, {},
+                                           {.addressSpaceBytes = 2'048'000'000, .seconds = 120});
     EXPECT_EQ(r.status, 3) << r.err;
     EXPECT_NE(r.err.find("not enough memory to read " + big.string() + " (2400 MB needed)"),
               std::string::npos)
@@ -763,8 +763,8 @@ TEST_F(DicomHostile, CompressedVolumeClaimingMoreThanItHoldsIsRefusedUnderAMemor
     lying.replace(at, 21, "DimSize = 256 256 13300");
     const fs::path p = dir / "chest-100x.mha";
     std::ofstream(p, std::ios::binary) << lying;
-    const test::CliResult r =
-        test::runCli({"--volume", p.string(), "--info"}, {}, "ulimit -v 1000000; timeout 120");
+    const test::CliResult r = test::runCli({"--volume", p.string(), "--info"}, {},
+                                           {.addressSpaceBytes = 1'024'000'000, .seconds = 120});
     EXPECT_EQ(r.status, 3) << r.err;
     EXPECT_NE(r.err.find(p.string() + ": the voxel data ends early: the header declares "
                                       "256x256x13300 voxels"),

@@ -1,13 +1,13 @@
 #include "support/RunCli.h"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
+#include "core/Process.h"
 #include "support/ImageCompare.h"
 
 namespace clearview::test {
@@ -27,32 +27,28 @@ std::string shellQuote(const std::string& s) {
 }
 
 CliResult runCli(const std::vector<std::string>& args, const std::vector<std::string>& environment,
-                 const std::string& shellPrefix) {
+                 const CliLimits& limits) {
     static int n = 0;
     const fs::path dir = fs::path(outputDir()) / "cli";
     fs::create_directories(dir);
     const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(n++);
     const fs::path out = dir / ("out-" + tag), err = dir / ("err-" + tag);
-    std::string cmd = shellPrefix.empty() ? "" : shellPrefix + " ";
-    if (!environment.empty()) {
-        cmd.append("env");
-        for (const auto& e : environment)
-            cmd.append(" ").append(shellQuote(e));
-        cmd.append(" ");
-    }
-    cmd.append(shellQuote(CLEARVIEW_RENDER_EXE));
-    for (const auto& a : args)
-        cmd.append(" ").append(shellQuote(a));
-    cmd.append(" >")
-        .append(shellQuote(out.string()))
-        .append(" 2>")
-        .append(shellQuote(err.string()));
-    cmd.append(" </dev/null");
+    std::vector<std::string> argv{CLEARVIEW_RENDER_EXE};
+    argv.insert(argv.end(), args.begin(), args.end());
+    ProcessOptions options;
+    options.out = ChildStream::file(out.string());
+    options.err = ChildStream::file(err.string());
+    options.environment = environment;
+    options.addressSpaceBytes = limits.addressSpaceBytes;
+    options.fileSizeBytes = limits.fileSizeBytes;
+    std::optional<std::chrono::milliseconds> timeLimit;
+    if (limits.seconds > 0)
+        timeLimit = std::chrono::milliseconds(std::int64_t(limits.seconds * 1000));
     const auto start = std::chrono::steady_clock::now();
-    const int raw = std::system(cmd.c_str());
+    const ChildEnd end = runProcess(argv, options, timeLimit);
     CliResult r;
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    r.status = end.status();
     auto slurp = [](const fs::path& p) {
         std::ifstream f(p);
         return std::string{std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
