@@ -8,8 +8,6 @@
 // memory: without counting it (seg::VolumeLimits::textureInMainMemory) the volume and its texture
 // take 2x the budget, and this fails.
 #include <gtest/gtest.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <dcmtk/config/osconfig.h>
@@ -23,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "core/Process.h"
 #include "support/ImageCompare.h"
 
 namespace clearview {
@@ -87,24 +86,10 @@ struct ChildRun {
 ChildRun render(const std::vector<std::string>& args, const fs::path& errFile) {
     std::vector<std::string> all{CLEARVIEW_RENDER_EXE};
     all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    std::fflush(stdout);
-    const pid_t pid = fork();
-    if (pid == 0) {
-        if (!std::freopen(errFile.c_str(), "w", stderr) || !std::freopen("/dev/null", "w", stdout))
-            _exit(127);
-        execv(argv[0], argv.data());
-        _exit(127);
-    }
-    int status = 0;
-    rusage usage{};
-    wait4(pid, &status, 0, &usage);
+    const ChildEnd end = runProcess(all, {.err = ChildStream::file(errFile.string())});
     ChildRun r;
-    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.peakMb = usage.ru_maxrss / 1024.0;
+    r.status = end.status();
+    r.peakMb = end.peakRssKb / 1024.0;
     std::ifstream in(errFile);
     r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     return r;

@@ -8,20 +8,20 @@
 // not answer, a wrong AE title, a retrieve cut off part-way; the library's progress and cancel.
 // Orthanc is stopped at the end, and dies with this process if it dies first.
 #include <arpa/inet.h>
-#include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/Error.h"
+#include "core/Process.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
@@ -50,40 +51,21 @@ using Clock = std::chrono::steady_clock;
 struct Running {
     pid_t pid = -1;
     fs::path err;
+    std::optional<ChildEnd> end;  // once it has ended (a child is waited for once)
     // Waits up to `seconds`; returns the exit status (128 + signal), or -1 if still running.
     int wait(double seconds) {
-        const auto until = Clock::now() + std::chrono::duration<double>(seconds);
-        for (;;) {
-            int raw = 0;
-            if (::waitpid(pid, &raw, WNOHANG) == pid)
-                return WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-            if (Clock::now() > until)
-                return -1;
-            std::this_thread::sleep_for(std::chrono::milliseconds(5));
-        }
+        if (!end)
+            end = waitProcessFor(pid, std::chrono::milliseconds(std::int64_t(seconds * 1000)));
+        return end ? end->status() : -1;
     }
 };
 
 Running spawnCli(const std::vector<std::string>& args, const fs::path& err) {
+    std::vector<std::string> all = {CLEARVIEW_RENDER_EXE};
+    all.insert(all.end(), args.begin(), args.end());
     Running r;
     r.err = err;
-    r.pid = ::fork();
-    if (r.pid == 0) {
-        const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        ::dup2(fd, 2);
-        const int null = ::open("/dev/null", O_RDWR);
-        ::dup2(null, 0);
-        ::dup2(null, 1);
-        std::vector<std::string> all = {CLEARVIEW_RENDER_EXE};
-        all.insert(all.end(), args.begin(), args.end());
-        std::vector<char*> argv;
-        argv.reserve(all.size() + 1);
-        for (std::string& a : all)
-            argv.push_back(a.data());
-        argv.push_back(nullptr);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
-    }
+    r.pid = startProcess(all, {.err = ChildStream::file(err.string())});
     return r;
 }
 

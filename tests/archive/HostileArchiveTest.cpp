@@ -6,9 +6,6 @@
 // for --find's limit, a failing series search, a refused STOW-RS. Each asserts the exit status,
 // the message naming the archive (its credentials masked), the time it took, and that nothing was
 // stored. The instances served are the shared 28-slice Philips series.
-#include <fcntl.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/Error.h"
+#include "core/Process.h"
 #include "io/net/Archive.h"
 #include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
@@ -53,29 +51,14 @@ std::string closing() {
     return "--" + std::string(kBoundary) + "--\r\n";
 }
 
-// clearview-render with `args` (its output dropped): its peak resident memory in KB, and its
+// clearview-render with `args` (its output dropped): its peak resident memory in KiB, and its
 // exit status through `status`.
 long peakMemoryKb(const std::vector<std::string>& args, int& status) {
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-        const int null = ::open("/dev/null", O_RDWR);
-        for (int fd : {0, 1, 2})
-            ::dup2(null, fd);
-        std::vector<std::string> all = {CLEARVIEW_RENDER_EXE};
-        all.insert(all.end(), args.begin(), args.end());
-        std::vector<char*> argv;
-        for (std::string& a : all)
-            argv.push_back(a.data());
-        argv.push_back(nullptr);
-        ::execv(argv[0], argv.data());
-        ::_exit(127);
-    }
-    int raw = 0;
-    rusage usage{};
-    if (pid < 0 || ::wait4(pid, &raw, 0, &usage) != pid)
-        return -1;
-    status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-    return usage.ru_maxrss;
+    std::vector<std::string> all = {CLEARVIEW_RENDER_EXE};
+    all.insert(all.end(), args.begin(), args.end());
+    const ChildEnd end = runProcess(all);
+    status = end.status();
+    return end.peakRssKb;
 }
 
 // What the service does for each kind of request; unset ones answer as a good service would.

@@ -1,11 +1,8 @@
 #include "support/Orthanc.h"
 
 #include <arpa/inet.h>
-#include <fcntl.h>
 #include <netinet/in.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -14,10 +11,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
 #include <nlohmann/json.hpp>
+
+#include "core/Error.h"
+#include "core/Process.h"
 
 namespace clearview::test {
 
@@ -130,23 +131,26 @@ bool Orthanc::start() {
     problem_.clear();
     const std::string log = (fs::path(dir_) / "orthanc.log").string();
     const std::string cfg = (fs::path(dir_) / "orthanc.json").string();
-    pid_ = ::fork();
-    if (pid_ == 0) {
-        ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlives the test
-        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-        ::execl(kExecutable, kExecutable, cfg.c_str(), static_cast<char*>(nullptr));
-        ::_exit(127);
+    ProcessOptions options;
+    options.out = ChildStream::appendTo(log);
+    options.err = ChildStream::appendTo(log);
+    options.parentDeathSignal = SIGKILL;  // never outlives the test
+    try {
+        pid_ = startProcess({kExecutable, cfg}, options);
+    } catch (const Error& e) {
+        problem_ = std::string("Orthanc did not start: ") + e.what();
+        return false;
     }
     const auto until = Clock::now() + std::chrono::seconds(30);
     while (http(httpPort_, "GET", "/system").status != 200) {
-        int raw = 0;
-        if (::waitpid(pid_, &raw, WNOHANG) == pid_ || Clock::now() > until) {
-            problem_ = "Orthanc did not start: " + slurp(log);
-            if (Clock::now() > until)
-                stop();
+        if (const std::optional<ChildEnd> end = pollProcess(pid_)) {
+            problem_ = "Orthanc did not start (" + end->describe() + "): " + slurp(log);
             pid_ = -1;
+            return false;
+        }
+        if (Clock::now() > until) {
+            problem_ = "Orthanc did not start within 30 s: " + slurp(log);
+            stop();
             return false;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -157,17 +161,10 @@ bool Orthanc::start() {
 void Orthanc::stop() {
     if (pid_ <= 0)
         return;
-    ::kill(pid_, SIGCONT);
-    ::kill(pid_, SIGTERM);
-    const auto until = Clock::now() + std::chrono::seconds(10);
-    int raw = 0;
-    while (::waitpid(pid_, &raw, WNOHANG) != pid_) {
-        if (Clock::now() > until) {
-            ::kill(pid_, SIGKILL);
-            ::waitpid(pid_, &raw, 0);
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    try {
+        stopProcess(pid_, std::chrono::seconds(10));
+    } catch (const Error&) {
+        // Waited for elsewhere already: there is nothing left to stop.
     }
     pid_ = -1;
 }
