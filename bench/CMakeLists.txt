@@ -36,7 +36,7 @@ endif()
 
 # A 512x512x3000 series rendered by the CLI, its peak memory against the budget.
 add_executable(clearview-large-bench large_bench.cpp)
-target_link_libraries(clearview-large-bench PRIVATE cv_bench_series nlohmann_json::nlohmann_json cv_warnings)
+target_link_libraries(clearview-large-bench PRIVATE cv_bench_series cv_core nlohmann_json::nlohmann_json cv_warnings)
 target_compile_definitions(clearview-large-bench PRIVATE CLEARVIEW_SHARED_DATA="${CLEARVIEW_SHARED_DATA}")
 
 # Annotated exports at 2000x1500 and 4000x3000, tile by tile, phase by phase.

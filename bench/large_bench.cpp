@@ -5,10 +5,6 @@
 // VmHWM) is compared with the budget (target: at most 1.5x). The baseline is the same program
 // rendering the bundled head sample (512x512x28, 14 MB of voxels): GL, llvmpipe and the libraries.
 //   clearview-large-bench OUT.json SERIES_DIR CLEARVIEW_RENDER [SHARED_DATA]
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "BenchSeries.h"
+#include "core/Process.h"
 
 namespace {
 
@@ -35,30 +32,17 @@ struct Run {
     std::string err, out;
 };
 
-// Runs the program with `args` as a child (stderr to a file) and takes its peak memory from wait4.
+// Runs the program with `args` as a child (stderr to a file, stdout to the file and ".out") and
+// takes its peak memory from wait4.
 Run runChild(const std::vector<std::string>& args, const fs::path& errFile) {
-    std::vector<char*> argv;
-    for (const std::string& a : args)
-        argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
     const auto t0 = std::chrono::steady_clock::now();
-    std::fflush(stdout);  // the child's freopen must not print what this process buffered
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const std::string outFile = errFile.string() + ".out";
-        if (!std::freopen(errFile.c_str(), "w", stderr) ||
-            !std::freopen(outFile.c_str(), "w", stdout))
-            _exit(127);
-        execv(argv[0], argv.data());
-        _exit(127);
-    }
-    int status = 0;
-    rusage usage{};
-    wait4(pid, &status, 0, &usage);
+    const clearview::ChildEnd end =
+        clearview::runProcess(args, {.out = clearview::ChildStream::file(errFile.string() + ".out"),
+                                     .err = clearview::ChildStream::file(errFile.string())});
     Run r;
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.peakMb = usage.ru_maxrss / 1024.0;
-    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.peakMb = end.peakRssKb / 1024.0;
+    r.status = end.status();
     std::ifstream in(errFile);
     r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     std::ifstream out(errFile.string() + ".out");

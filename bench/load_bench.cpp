@@ -44,7 +44,8 @@ double maxRssMb() {
     return u.ru_maxrss / 1024.0;
 }
 
-// Runs `load` in a child; the child reports its wall time and peak memory through a pipe.
+// Runs `load` in a child; the child reports its wall time and peak memory through a pipe. (A fork
+// running our own code, not a program: core/Process.h is for programs.)
 template <typename F>
 Run inChild(F load) {
     int fd[2];
