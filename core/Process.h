@@ -49,6 +49,8 @@ class ChildStream {
     int fd_ = -1;
 };
 
+// Every member has an initialiser, so that a designated initialiser may leave any out (GCC 12
+// warns of those without one: -Wmissing-field-initializers).
 struct ProcessOptions {
     ChildStream in = {}, out = {}, err = {};
     // "NAME=value" entries added to this process's environment for the child (one with the name
