@@ -11,7 +11,8 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore IOGe
 find_package(ZLIB REQUIRED)
 add_library(cv_io STATIC VolumeReaders.cpp ItkGrid.cpp NrrdReader.cpp MeshReader.cpp VoxelData.cpp ImageHeaders.cpp NiftiHeader.cpp MetaImageHeader.cpp VtiHeader.cpp Base64.cpp LabelValues.cpp MeshFormats.cpp SliceGeometry.cpp SecondaryCapture.cpp
             SurfaceExport.cpp DicomSeg.cpp DicomHeaders.cpp SlicerSegments.cpp DicomScan.cpp LibraryLogs.cpp
-            DicomProbe.cpp DicomSeries.cpp DicomText.cpp DicomVerify.cpp DicomSegWriter.cpp)
+            DicomProbe.cpp DicomSeries.cpp DicomText.cpp DicomVerify.cpp DicomSegWriter.cpp
+            SeriesSummary.cpp)
 target_link_libraries(cv_io PUBLIC cv_core PRIVATE cv_warnings ${ITK_LIBRARIES} DCMTK::dcmdata DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod
                       DCMTK::dcmjpeg DCMTK::dcmjpls
                       VTK::CommonCore VTK::CommonDataModel VTK::FiltersCore VTK::IOGeometry)

@@ -1,5 +1,6 @@
 // The outputs of a run (staged, all or none, never onto inputs, devices or each other), PNG round
-// trips, NRRD headers and shader preprocessing: the parts that need no GL and no data set.
+// trips, NRRD headers, DICOM Series Numbers and shader preprocessing: the parts that need no GL
+// and no data set.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -17,6 +18,7 @@
 #include "core/AtomicFile.h"
 #include "core/Error.h"
 #include "io/NrrdReader.h"
+#include "io/SeriesSummary.h"
 #include "render/Luts.h"
 #include "render/gl/ShaderProgram.h"
 
@@ -472,6 +474,46 @@ TEST(Nrrd, DataFilePatternsAreNeverFormatStrings) {
         "12 2\n\n",
         "x.nhdr");
     EXPECT_EQ(h.dataFiles, (std::vector<std::string>{"s008.raw", "s010.raw", "s012.raw"}));
+}
+
+// A Series Number is a DICOM IS (PS3.5): spaces around it, a sign, digits, 32 bits; anything
+// else is no number, never a number read up to the garbage.
+TEST(SeriesNumber, ParsesAnIsAndNothingElse) {
+    EXPECT_EQ(io::parseSeriesNumber("201"), 201);
+    EXPECT_EQ(io::parseSeriesNumber("  12 "), 12);
+    EXPECT_EQ(io::parseSeriesNumber("+7"), 7);
+    EXPECT_EQ(io::parseSeriesNumber("-3"), -3);
+    EXPECT_EQ(io::parseSeriesNumber("0001"), 1);
+    EXPECT_EQ(io::parseSeriesNumber("2147483647"), 2147483647);
+    EXPECT_EQ(io::parseSeriesNumber("-2147483648"), -2147483647 - 1);
+    for (const char* none : {"", "   ", "1.5", "99999999999", "2147483648", "-2147483649", "12a",
+                             "a12", "1 2", "1\\2", "+", "-", "+-3", "--3", "\t12", "1e3"})
+        EXPECT_EQ(io::parseSeriesNumber(none), std::nullopt) << '"' << none << '"';
+}
+
+TEST(SeriesNumber, ShownAsItsDigitsAndEmptyWhenAbsent) {
+    EXPECT_EQ(io::seriesNumberText(201), "201");
+    EXPECT_EQ(io::seriesNumberText(-3), "-3");
+    EXPECT_EQ(io::seriesNumberText(io::parseSeriesNumber(" +0007 ")), "7");
+    EXPECT_EQ(io::seriesNumberText(std::nullopt), "");
+}
+
+// By number, those without one last; the order they came in among equals (an archive's).
+TEST(SeriesNumber, SortsByNumberStablyThoseWithoutOneLast) {
+    std::vector<io::SeriesSummary> series;
+    for (const auto& [uid, number] : std::vector<std::pair<std::string, std::optional<int>>>{
+             {"a", std::nullopt}, {"b", 10}, {"c", 2}, {"d", std::nullopt}, {"e", 2}, {"f", -1}})
+        series.push_back({uid, "CT", "", number});
+    io::sortBySeriesNumber(series);
+    std::string order;
+    for (const io::SeriesSummary& s : series)
+        order += s.seriesUid;
+    EXPECT_EQ(order, "fcebad");
+    // A number beyond what a placeholder for "none" could be still comes before none.
+    std::vector<io::SeriesSummary> large = {{"none", "", "", std::nullopt},
+                                            {"max", "", "", 2147483647}};
+    io::sortBySeriesNumber(large);
+    EXPECT_EQ(large.front().seriesUid, "max");
 }
 
 TEST(ShaderSource, IncludesAreExpandedWithLineMapping) {
