@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <climits>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -287,10 +286,10 @@ FolderScan scanDicomFolder(const std::string& folder, const Progress& progress) 
             scan.series.size());
         if (fresh) {
             SeriesEntry e;
-            e.uid = uid;
+            e.seriesUid = uid;
             e.modality = dicomString(ds, DCM_Modality);
             e.description = dicomString(ds, DCM_SeriesDescription);
-            e.seriesNumber = dicomString(ds, DCM_SeriesNumber);
+            e.number = parseSeriesNumber(dicomString(ds, DCM_SeriesNumber));
             e.patientName = dicomString(ds, DCM_PatientName);
             e.patientId = dicomString(ds, DCM_PatientID);
             e.studyUid = study;
@@ -336,8 +335,8 @@ FolderScan scanDicomFolder(const std::string& folder, const Progress& progress) 
     // A series UID that several studies or frames of reference share: kept apart, and said so.
     std::map<std::string, std::vector<std::size_t>> byUid;
     for (std::size_t i = 0; i < scan.series.size(); ++i)
-        if (!scan.series[i].uid.empty())
-            byUid[scan.series[i].uid].push_back(i);
+        if (!scan.series[i].seriesUid.empty())
+            byUid[scan.series[i].seriesUid].push_back(i);
     for (const auto& [uid, members] : byUid) {
         if (members.size() < 2)
             continue;
@@ -363,26 +362,26 @@ FolderScan scanDicomFolder(const std::string& folder, const Progress& progress) 
     for (auto& [uid, list] : damagedByUid) {
         bool found = false;
         for (SeriesEntry& e : scan.series)
-            if (e.uid == uid) {
+            if (e.seriesUid == uid) {
                 e.damaged.insert(e.damaged.end(), list.begin(), list.end());
                 found = true;
             }
         if (!found) {
             SeriesEntry e;
-            e.uid = uid;
+            e.seriesUid = uid;
             e.damaged = list;
             scan.series.push_back(e);
         }
     }
     if (progress && !progress(1.0))
         throw Cancelled();
-    // Patient, then study (date, UID), then series number (numerically), then UID.
+    // Patient, then study (date, UID), then Series Number (the archives' order: numbered ones by
+    // their number, those without one last), then UID.
     std::stable_sort(scan.series.begin(), scan.series.end(),
                      [](const SeriesEntry& a, const SeriesEntry& b) {
-                         const long na = std::strtol(a.seriesNumber.c_str(), nullptr, 10),
-                                    nb = std::strtol(b.seriesNumber.c_str(), nullptr, 10);
-                         return std::tie(a.patientId, a.studyDate, a.studyUid, na, a.uid) <
-                                std::tie(b.patientId, b.studyDate, b.studyUid, nb, b.uid);
+                         const auto na = seriesNumberKey(a.number), nb = seriesNumberKey(b.number);
+                         return std::tie(a.patientId, a.studyDate, a.studyUid, na, a.seriesUid) <
+                                std::tie(b.patientId, b.studyDate, b.studyUid, nb, b.seriesUid);
                      });
     return scan;
 }

@@ -14,14 +14,13 @@
 #include <vector>
 
 #include "core/Progress.h"
+#include "io/SeriesSummary.h"
 
 namespace clearview::io {
 
-struct SeriesEntry {
-    std::string uid;
-    std::string modality;
-    std::string description;
-    std::string seriesNumber;
+// A series as a folder scan finds it: its summary (a SeriesSummary, io/SeriesSummary.h says why
+// derived) and what the files say of its patient, study and acquisition.
+struct SeriesEntry : SeriesSummary {
     std::string patientName, patientId;  // patient data: shown in the window, never logged
     std::string studyUid, studyDate, studyDescription;
     std::string frameOfReferenceUid;

@@ -187,12 +187,12 @@ std::size_t chooseSeries(const std::vector<SeriesEntry>& series, const std::stri
         return "series " + std::to_string(i + 1) + " of " + std::to_string(series.size()) + " (" +
                (e.modality.empty() ? "?" : e.modality) + ", " + std::to_string(e.files) +
                " slices" + (e.description.empty() ? "" : ", \"" + e.description + "\"") +
-               (e.uid.empty() ? ", no series UID" : ", UID " + e.uid) + ")";
+               (e.seriesUid.empty() ? ", no series UID" : ", UID " + e.seriesUid) + ")";
     };
     if (!selector.empty()) {
         std::vector<std::size_t> byUid;
         for (std::size_t i = 0; i < series.size(); ++i)
-            if (series[i].uid == selector)
+            if (series[i].seriesUid == selector)
                 byUid.push_back(i);
         if (byUid.size() == 1) {
             choice = "using " + describe(byUid[0]);
@@ -285,7 +285,7 @@ Volume readSeries(const std::string& folder, const std::string& selector, const 
                               : ""));
     std::vector<std::string> files = entry.paths;
     if (files.empty())
-        throw InputError(folder + ": series " + entry.uid + " has no readable files");
+        throw InputError(folder + ": series " + entry.seriesUid + " has no readable files");
     std::vector<std::string> notices;
     if (const std::string skipped = scan.notice(folder); !skipped.empty())
         notices.push_back(skipped);

@@ -170,7 +170,7 @@ Study loadStudy(const StudyRequest& request, const Progress& progress, const Vol
             // The series the segmentation references, when the folder holds it.
             const std::string uid = io::referencedSeriesUid(r.labelsFile);
             for (const io::SeriesEntry& e : io::listDicomSeries(r.dicomFolder))
-                if (!uid.empty() && e.uid == uid)
+                if (!uid.empty() && e.seriesUid == uid)
                     series = uid;
             if (series.empty())
                 s.notices.push_back(r.labelsFile + ": the series it was made on (" +

@@ -8,10 +8,10 @@
 #include <QTableWidget>
 #include <QVBoxLayout>
 
-#include <cstdlib>
 #include <filesystem>
 #include <vector>
 
+#include "io/SeriesSummary.h"
 #include "io/net/StudyStore.h"
 
 namespace clearview::app {
@@ -84,18 +84,18 @@ SeriesBrowser::SeriesBrowser(const QString& folder, const io::FolderScan& scan, 
                                    QString::fromStdString(e.studyDescription)};
         for (int c = 0; c < cells.size(); ++c)
             table_->setItem(row, c, new QTableWidgetItem(cells[c]));
-        table_->setItem(
-            row, 4,
-            numberItem(std::atof(e.seriesNumber.c_str()), QString::fromStdString(e.seriesNumber)));
+        table_->setItem(row, 4,
+                        numberItem(e.number.value_or(0),
+                                   QString::fromStdString(io::seriesNumberText(e.number))));
         auto* description = new QTableWidgetItem(QString::fromStdString(e.description));
         // The selector this row opens: its UID, or its number where the files carry no UID or
         // share it with another series (split by study or frame of reference: io/DicomScan.h).
-        description->setData(Qt::UserRole, e.uid.empty() || (e.images && e.sharedUid > 1)
+        description->setData(Qt::UserRole, e.seriesUid.empty() || (e.images && e.sharedUid > 1)
                                                ? QString::number(number)
-                                               : QString::fromStdString(e.uid));
+                                               : QString::fromStdString(e.seriesUid));
         if (e.segmentation)
             description->setData(Qt::UserRole + 2, QString::fromStdString(e.paths.front()));
-        description->setToolTip(e.damaged.empty() ? QString::fromStdString(e.uid)
+        description->setToolTip(e.damaged.empty() ? QString::fromStdString(e.seriesUid)
                                                   : QString::fromStdString(e.damaged.front()));
         table_->setItem(row, 5, description);
         table_->setItem(row, 6, new QTableWidgetItem(QString::fromStdString(e.modality)));
@@ -177,7 +177,8 @@ void SeriesBrowser::listStore(const std::string& store) {
                     storeTable_->setItem(row, c, new QTableWidgetItem(cells[c]));
                 storeTable_->setItem(
                     row, 4,
-                    numberItem(e.number.value_or(0), e.number ? QString::number(*e.number) : ""));
+                    numberItem(e.number.value_or(0),
+                               QString::fromStdString(io::seriesNumberText(e.number))));
                 auto* description = new QTableWidgetItem(QString::fromStdString(e.description));
                 description->setData(Qt::UserRole, QString::fromStdString(e.seriesUid));
                 description->setData(Qt::UserRole + 1, QString::fromStdString(study.folder));
