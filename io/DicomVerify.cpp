@@ -32,7 +32,7 @@ InstanceHeader headerOf(DcmFileFormat& ff) {
     DcmDataset* ds = ff.getDataset();
     InstanceHeader h;
     h.studyUid = dicomString(ds, DCM_StudyInstanceUID);
-    h.seriesUid = dicomString(ds, DCM_SeriesInstanceUID);
+    h.series.seriesUid = dicomString(ds, DCM_SeriesInstanceUID);
     h.sopUid = dicomString(ds, DCM_SOPInstanceUID);
     h.sopClassUid = dicomString(ds, DCM_SOPClassUID);
     h.patientId = dicomString(ds, DCM_PatientID);
@@ -40,13 +40,9 @@ InstanceHeader headerOf(DcmFileFormat& ff) {
     h.studyDate = dicomString(ds, DCM_StudyDate);
     h.accession = dicomString(ds, DCM_AccessionNumber);
     h.studyDescription = dicomString(ds, DCM_StudyDescription);
-    h.modality = dicomString(ds, DCM_Modality);
-    h.seriesDescription = dicomString(ds, DCM_SeriesDescription);
-    const std::string number = dicomString(ds, DCM_SeriesNumber);
-    char* end = nullptr;
-    const long long n = std::strtoll(number.c_str(), &end, 10);
-    if (!number.empty() && *end == '\0')
-        h.seriesNumber = n;
+    h.series.modality = dicomString(ds, DCM_Modality);
+    h.series.description = dicomString(ds, DCM_SeriesDescription);
+    h.series.number = parseSeriesNumber(dicomString(ds, DCM_SeriesNumber));
     h.directory = dicomString(ff.getMetaInfo(), DCM_MediaStorageSOPClassUID) ==
                   UID_MediaStorageDirectoryStorage;
     return h;
@@ -354,9 +350,9 @@ InstanceHeader verifyDicomInstance(const std::string& path, const InstanceName& 
     InstanceHeader h = headerOf(ff);
     if (loaded.bad()) {
         // What the probe saw before the damage names the file (DCMTK never parses it then).
-        for (auto [uid, seen] :
-             {std::pair{&h.studyUid, &probe.studyUid}, std::pair{&h.seriesUid, &probe.seriesUid},
-              std::pair{&h.sopUid, &probe.sopUid}})
+        for (auto [uid, seen] : {std::pair{&h.studyUid, &probe.studyUid},
+                                 std::pair{&h.series.seriesUid, &probe.seriesUid},
+                                 std::pair{&h.sopUid, &probe.sopUid}})
             if (uid->empty())
                 *uid = *seen;
         throw InputError(name(h) + ": " + loadFailure(probe, loaded));

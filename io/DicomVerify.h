@@ -10,20 +10,19 @@
 #pragma once
 
 #include <functional>
-#include <optional>
 #include <string>
 
 #include "io/DicomProbe.h"
+#include "io/SeriesSummary.h"
 
 namespace clearview::io {
 
 // What files an instance in the study store, as its header says (empty where it says nothing).
 struct InstanceHeader {
-    std::string studyUid, seriesUid, sopUid, sopClassUid;
+    std::string studyUid, sopUid, sopClassUid;
+    SeriesSummary series;                // the series it belongs to (io/SeriesSummary.h)
     std::string patientId, patientName;  // patient data: indexed, never logged
     std::string studyDate, accession, studyDescription;
-    std::string modality, seriesDescription;
-    std::optional<long long> seriesNumber;
     bool directory = false;  // a DICOMDIR (Media Storage Directory), an index and not an instance
 };
 

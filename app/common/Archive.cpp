@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <ostream>
 
 #include "core/Error.h"
+#include "io/SeriesSummary.h"
 #include "io/net/DicomArchive.h"
 #include "io/net/DicomWebArchive.h"
 #include "io/net/StudyStore.h"
@@ -85,9 +85,11 @@ StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& 
     const std::string held = "the store " + store.root() + " holds ";
     // A Series Number: its UID from the store's index, else from the archive.
     std::string seriesUid = series;
-    if (isNumber(series))
-        seriesUid =
-            store.seriesWithNumber(study, std::strtoll(series.c_str(), nullptr, 10)).value_or("");
+    // (isNumber: at most 9 digits, an IS parseSeriesNumber always reads.)
+    const bool byNumber = isNumber(series);
+    const int number = byNumber ? io::parseSeriesNumber(series).value_or(0) : 0;
+    if (byNumber)
+        seriesUid = store.seriesWithNumber(study, number).value_or("");
     if (const auto folder = store.find(study)) {
         if (!series.empty() && seriesUid.empty())
             throw InputError("study " + study + " in the store " + store.root() +
@@ -96,13 +98,13 @@ StoredStudy retrieveIntoStore(const ArchiveOptions& options, const std::string& 
         return {*folder, seriesUid};
     }
     const std::unique_ptr<io::net::Archive> archive = openArchive(options);
-    if (isNumber(series) && seriesUid.empty()) {
+    if (byNumber && seriesUid.empty()) {
         std::string numbers;
         for (const io::net::SeriesInfo& s : archive->findSeries(study)) {
-            if (s.number && std::to_string(*s.number) == series)
+            if (s.number == number)
                 seriesUid = s.seriesUid;
             if (s.number)
-                numbers += (numbers.empty() ? "" : ", ") + std::to_string(*s.number);
+                numbers += (numbers.empty() ? "" : ", ") + io::seriesNumberText(s.number);
         }
         if (seriesUid.empty())
             throw InputError("the archive " + archive->label() + " has no series " + series +

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <climits>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -471,17 +472,17 @@ class IndexRows {
             .run();
     }
     void series(const InstanceHeader& h) {
-        series_.bind(1, h.seriesUid)
+        series_.bind(1, h.series.seriesUid)
             .bind(2, h.studyUid)
-            .bind(3, h.seriesNumber)
-            .bind(4, h.modality)
-            .bind(5, h.seriesDescription)
+            .bind(3, std::optional<long long>(h.series.number))
+            .bind(4, h.series.modality)
+            .bind(5, h.series.description)
             .run();
     }
     void file(const InstanceHeader& h, const Content& c) {
         file_.bind(1, h.sopUid)
-            .bind(2, h.seriesUid)
-            .bind(3, fileRelative(h.studyUid, h.seriesUid, h.sopUid))
+            .bind(2, h.series.seriesUid)
+            .bind(3, fileRelative(h.studyUid, h.series.seriesUid, h.sopUid))
             .bind(4, c.size)
             .bind(5, c.crc)
             .bind(6, c.inode)
@@ -636,7 +637,7 @@ std::optional<std::string> StudyStore::find(const std::string& studyUid,
 }
 
 std::optional<std::string> StudyStore::seriesWithNumber(const std::string& studyUid,
-                                                        long long number) const {
+                                                        int number) const {
     Statement s(impl_->db, "SELECT series_uid FROM series WHERE study_uid = ? AND number = ?",
                 impl_->root);
     s.bind(1, studyUid).bind(2, std::optional<long long>(number));
@@ -715,11 +716,11 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
         if (h.studyUid != studyUid)
             throw InputError(shown + ": belongs to study " + h.studyUid + ", not to " + studyUid +
                              nothing);
-        if (!seriesUid.empty() && h.seriesUid != seriesUid)
-            throw InputError(shown + ": belongs to series " + h.seriesUid + ", not to " +
+        if (!seriesUid.empty() && h.series.seriesUid != seriesUid)
+            throw InputError(shown + ": belongs to series " + h.series.seriesUid + ", not to " +
                              seriesUid + nothing);
-        if (!isDicomUid(h.seriesUid))
-            throw InputError(shown + ": its Series Instance UID \"" + h.seriesUid +
+        if (!isDicomUid(h.series.seriesUid))
+            throw InputError(shown + ": its Series Instance UID \"" + h.series.seriesUid +
                              "\" is not a DICOM UID (digits and dots, at most 64)" + nothing);
         if (!isDicomUid(h.sopUid))
             throw InputError(shown + ": its SOP Instance UID \"" + h.sopUid +
@@ -732,7 +733,7 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
         if (!fresh) {
             const Instance& first = instances[seen->second];
             if (first.content.size != in.content.size || first.content.crc != in.content.crc ||
-                first.header.seriesUid != h.seriesUid)
+                first.header.series.seriesUid != h.series.seriesUid)
                 throw InputError(shown + " came twice with different content (also as " +
                                  describe(first.staged, first.header) +
                                  "): one SOP Instance UID for two instances" + nothing);
@@ -756,10 +757,10 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
         for (const Instance& in : instances) {
             const InstanceHeader& h = in.header;
             const std::string shown = describe(in.staged, h);
-            if (seriesSeen.insert(h.seriesUid).second) {
-                seriesOwner.bind(1, h.seriesUid);
+            if (seriesSeen.insert(h.series.seriesUid).second) {
+                seriesOwner.bind(1, h.series.seriesUid);
                 if (seriesOwner.step() && seriesOwner.text(0) != studyUid)
-                    throw InputError(shown + ": its series " + h.seriesUid +
+                    throw InputError(shown + ": its series " + h.series.seriesUid +
                                      " is already in the store as a series of study " +
                                      seriesOwner.text(0) +
                                      ": one Series Instance UID for two studies" + nothing);
@@ -767,8 +768,8 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
             }
             sopOwner.bind(1, h.sopUid);
             if (sopOwner.step() &&
-                (sopOwner.text(0) != h.seriesUid || sopOwner.text(1) != studyUid))
-                throw InputError(shown + " (series " + h.seriesUid +
+                (sopOwner.text(0) != h.series.seriesUid || sopOwner.text(1) != studyUid))
+                throw InputError(shown + " (series " + h.series.seriesUid +
                                  "): its SOP Instance UID is already in the store as an " +
                                  "instance of series " + sopOwner.text(0) + " of study " +
                                  sopOwner.text(1) + ": one SOP Instance UID for two instances" +
@@ -799,7 +800,7 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
         const Fd studyFd = folderAt(studiesFd.get(), studyUid, "studies/" + studyUid, nothing);
         std::map<std::string, Fd> seriesFds;
         for (Instance& in : instances) {
-            const std::string& series = in.header.seriesUid;
+            const std::string& series = in.header.series.seriesUid;
             auto it = seriesFds.find(series);
             if (it == seriesFds.end())
                 it = seriesFds
@@ -834,7 +835,7 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
         rows.study(instances.front().header, seriesUid.empty());
         std::set<std::string> seriesDone;
         for (const Instance& in : instances) {
-            if (seriesDone.insert(in.header.seriesUid).second)
+            if (seriesDone.insert(in.header.series.seriesUid).second)
                 rows.series(in.header);
             rows.file(in.header, in.content);
         }
@@ -881,8 +882,11 @@ std::vector<StoredStudyEntry> StudyStore::studies() const {
         while (series.step()) {
             StoredSeries x;
             x.seriesUid = series.text(0);
-            if (!series.isNull(1))
-                x.number = int(series.integer(1));
+            // An SQLite INTEGER holds 64 bits: a value beyond a Series Number's 32 (in an index an
+            // older ClearView wrote) is none.
+            if (const std::optional<long long> n = series.optional(1);
+                n && *n >= INT_MIN && *n <= INT_MAX)
+                x.number = int(*n);
             x.modality = series.text(2);
             x.description = series.text(3);
             x.files = int(series.integer(4));
@@ -1040,9 +1044,9 @@ std::string instanceProblem(const std::string& root, const std::string& rel,
     try {
         const InstanceHeader h = verifyDicomInstance((fs::path(root) / rel).string(),
                                                      [&](const InstanceHeader&) { return rel; });
-        if (h.studyUid != study || h.seriesUid != series || h.sopUid != sop)
-            return "its UIDs (study " + h.studyUid + ", series " + h.seriesUid + ", instance " +
-                   h.sopUid + ") are not those it is filed by";
+        if (h.studyUid != study || h.series.seriesUid != series || h.sopUid != sop)
+            return "its UIDs (study " + h.studyUid + ", series " + h.series.seriesUid +
+                   ", instance " + h.sopUid + ") are not those it is filed by";
         if (out)
             *out = h;
         return {};

@@ -27,10 +27,9 @@ struct StoreCounts {
     int patients = 0, studies = 0, series = 0, files = 0;
 };
 
-struct StoredSeries {
-    std::string seriesUid, modality, description;
-    std::string folder;         // DIR/studies/STUDY_UID/SERIES_UID
-    std::optional<int> number;  // Series Number
+// A series the store holds: its summary (io/SeriesSummary.h says why derived), where and how many.
+struct StoredSeries : SeriesSummary {
+    std::string folder;  // DIR/studies/STUDY_UID/SERIES_UID
     int files = 0;
 };
 
@@ -99,8 +98,7 @@ class StudyStore {
                                     const std::string& seriesUid = "") const;
 
     // The UID of the series with that Series Number in a study the store indexes, if one has it.
-    std::optional<std::string> seriesWithNumber(const std::string& studyUid,
-                                                long long number) const;
+    std::optional<std::string> seriesWithNumber(const std::string& studyUid, int number) const;
 
     // A new empty folder inside the store for an import under way.
     std::string beginImport();
