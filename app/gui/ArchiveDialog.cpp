@@ -30,6 +30,7 @@
 #include "app/gui/PlainText.h"
 #include "app/gui/SeriesBrowser.h"
 #include "core/Error.h"
+#include "io/SeriesSummary.h"
 #include "io/net/Archive.h"
 #include "io/net/DicomWebArchive.h"
 
@@ -478,7 +479,7 @@ void ArchiveDialog::showResults(const Found& found) {
         for (const io::net::SeriesInfo& x : s.series) {
             auto* series = new QTreeWidgetItem(study);
             series->setText(What, x.description.empty() ? "Series" : q(x.description));
-            series->setText(Id, x.number ? QString::number(*x.number) : QString());
+            series->setText(Id, q(io::seriesNumberText(x.number)));
             series->setText(Description, q(x.description));
             series->setText(Modality, q(x.modality));
             series->setText(Instances, QString::number(x.instances));

@@ -102,12 +102,6 @@ std::string clean(const std::string& text, std::size_t maxBytes, bool message, b
 
 }  // namespace
 
-void sortBySeriesNumber(std::vector<SeriesInfo>& series) {
-    std::stable_sort(series.begin(), series.end(), [](const SeriesInfo& x, const SeriesInfo& y) {
-        return x.number.value_or(1 << 30) < y.number.value_or(1 << 30);
-    });
-}
-
 std::string remoteText(const std::string& text, std::size_t maxBytes) {
     bool cut = false;
     std::string out = clean(text, std::max<std::size_t>(maxBytes, 8), true, cut);

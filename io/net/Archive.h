@@ -12,24 +12,24 @@
 
 #include <cstddef>
 #include <functional>
-#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "io/DicomVerify.h"
+#include "io/SeriesSummary.h"
 
 namespace clearview::io::net {
 
-struct SeriesInfo {
-    std::string seriesUid, modality, description;
-    std::optional<int> number;  // Series Number, when the archive gives one
-    int instances = 0;          // Number of Series Related Instances
+// A series as an archive's search lists it: its summary (io/SeriesSummary.h says why derived; the
+// number when the archive gives one) and how many instances it has.
+struct SeriesInfo : SeriesSummary {
+    int instances = 0;  // Number of Series Related Instances
 };
 
 // The series in the order of their Series Numbers, those without one last (a stable sort: the
-// archive's order among equals).
-void sortBySeriesNumber(std::vector<SeriesInfo>& series);
+// archive's order among equals), as a folder scan orders them within a study.
+using io::sortBySeriesNumber;
 
 struct StudyInfo {
     std::string studyUid, patientId, patientName, studyDate, accession, description;

@@ -33,6 +33,7 @@
 #include "core/Text.h"
 #include "io/DicomText.h"
 #include "io/LibraryLogs.h"
+#include "io/SeriesSummary.h"
 
 namespace clearview::io::net {
 
@@ -448,6 +449,17 @@ class Match {
             bad(name, "is \"" + remoteText(v, 40) + "\", not a whole number");
         return int(std::strtol(v.c_str(), nullptr, 10));
     }
+    // A Series Number: none when absent or empty, else a DICOM IS (io/SeriesSummary.h).
+    std::optional<int> seriesNumber(const DcmTagKey& tag, const char* name) const {
+        const std::string v = trim(dicomString(ds_, tag), kDicomPadding);
+        if (v.empty())
+            return std::nullopt;
+        const std::optional<int> n = parseSeriesNumber(v);
+        if (!n)
+            bad(name, "is \"" + remoteText(v, 40) +
+                          "\", not a whole number from -2147483648 to 2147483647");
+        return n;
+    }
 
   private:
     [[noreturn]] void bad(const char* name, const std::string& problem) const {
@@ -506,7 +518,7 @@ std::vector<SeriesInfo> seriesOn(Association& a, const std::string& label,
         s.seriesUid = m.uid(DCM_SeriesInstanceUID, "Series Instance UID");
         s.modality = m.text(DCM_Modality, "Modality");
         s.description = m.text(DCM_SeriesDescription, "Series Description");
-        s.number = m.number(DCM_SeriesNumber, "Series Number");
+        s.number = m.seriesNumber(DCM_SeriesNumber, "Series Number");
         s.instances =
             m.number(DCM_NumberOfSeriesRelatedInstances, "Number of Series Related Instances")
                 .value_or(0);

@@ -32,6 +32,7 @@
 #include "core/Text.h"
 #include "io/DicomText.h"
 #include "io/LibraryLogs.h"
+#include "io/SeriesSummary.h"
 #include "io/net/HttpRequest.h"
 #include "io/net/InstanceWriter.h"
 #include "io/net/Multipart.h"
@@ -220,6 +221,27 @@ class Attributes {
                 ", not a whole number");
     }
 
+    // A Series Number: a JSON whole number or the text of a DICOM IS (io/SeriesSummary.h), none
+    // when absent or all spaces.
+    std::optional<int> seriesNumber(const char* tag, const char* name) const {
+        const json* v = first(tag, name);
+        if (!v)
+            return std::nullopt;
+        if (!v->is_string() && !v->is_number_integer())  // unsigned numbers are integers too
+            bad(tag, name,
+                std::string("is ") + (v->is_number() ? v->dump() : jsonType(*v)) +
+                    ", not a whole number");
+        const std::string text = v->is_string() ? v->get<std::string>() : v->dump();
+        if (text.find_first_not_of(' ') == std::string::npos)
+            return std::nullopt;
+        const std::optional<int> n = parseSeriesNumber(text);
+        if (!n)
+            bad(tag, name,
+                "is " + (v->is_string() ? "\"" + remoteText(text, 40) + "\"" : text) +
+                    ", not a whole number from -2147483648 to 2147483647");
+        return n;
+    }
+
   private:
     [[noreturn]] void bad(const char* tag, const char* name, const std::string& problem) const {
         const std::string t = tag;
@@ -319,8 +341,7 @@ std::vector<SeriesInfo> seriesOf(const std::string& root, const std::string& lab
         s.seriesUid = ds.uid("0020000E", "Series Instance UID");
         s.modality = ds.text("00080060", "Modality");
         s.description = ds.text("0008103E", "Series Description");
-        if (const auto n = ds.integer("00200011", "Series Number", 999'999'999))
-            s.number = int(*n);
+        s.number = ds.seriesNumber("00200011", "Series Number");
         s.instances = int(
             ds.integer("00201209", "Number of Series Related Instances", 999'999'999).value_or(0));
         if (!s.seriesUid.empty())
