@@ -23,6 +23,7 @@
 #include "core/BlockAverage.h"
 #include "core/Error.h"
 #include "core/FreshMemory.h"
+#include "core/Parallel.h"
 #include "core/Volume.h"
 #include "io/DicomFile.h"
 #include "io/DicomText.h"
@@ -92,9 +93,10 @@ struct Clipping {
     }
 };
 
-// The threads that read a series' files: every core, the caller's thread among them.
+// The threads that read a series' files: those of the one thread setting (core/Parallel.h,
+// workerThreads: every core unless set), the caller's thread among them.
 unsigned fileThreads() {
-    return std::max(1u, std::thread::hardware_concurrency());
+    return unsigned(workerThreads());
 }
 
 // job(k) for every k in [0, n), the files handed out one at a time to fileThreads() threads, the
