@@ -5,8 +5,10 @@ set(CMAKE_AUTOMOC ON)
 add_library(cv_gui STATIC
     # The main window, spread by what each part does (MainWindow.h lists them).
     MainWindow.cpp MainWindow.h WindowMenus.cpp WindowHelp.cpp WindowSessions.cpp WindowExports.cpp
-    WindowClosestApproach.cpp WindowArchive.cpp WindowSliceViews.cpp WindowSegments.cpp
+    WindowClosestApproach.cpp WindowSliceViews.cpp WindowSegments.cpp
     WindowSegmentEditor.cpp UndoHistory.cpp UndoHistory.h
+    # The controllers that own parts of the window's work, seeing it through WindowContext.h.
+    WindowContext.h ArchiveController.cpp ArchiveController.h
     StudyLoader.cpp StudyLoader.h BackgroundTask.h
     # The docks and dialogs.
     HotspotPanel.cpp HotspotPanel.h LayersPanel.cpp LayersPanel.h CropPanel.cpp CropPanel.h

@@ -12,6 +12,7 @@
 #include "app/common/LayerData.h"
 #include "app/common/Presets.h"
 #include "app/common/StudyDefaults.h"
+#include "app/gui/ArchiveController.h"
 #include "app/gui/CropPanel.h"
 #include "app/gui/HotspotPanel.h"
 #include "app/gui/LayersPanel.h"
@@ -22,9 +23,26 @@
 #include "app/gui/StudyLoader.h"
 #include "app/gui/UndoHistory.h"
 #include "app/gui/Viewport.h"
+#include "app/gui/WindowContext.h"
 #include "io/MeshReader.h"
 
 namespace clearview::app {
+
+class MainWindow::Context final : public WindowContext {
+  public:
+    explicit Context(MainWindow& window) : w_(window) {}
+    QMainWindow* window() const override { return &w_; }
+    QStatusBar* statusBar() const override { return w_.statusBar(); }
+    void showError(const QString& title, const QString& message) override {
+        w_.showError(title, message);
+    }
+    void noteError(const QString& message) override { w_.lastError_ = message; }
+    void openStudy(const StudyRequest& request) override { w_.openStudy(request); }
+    void browseFolder(const QString& folder) override { w_.browseFolder(folder); }
+
+  private:
+    MainWindow& w_;
+};
 
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent),
@@ -74,6 +92,8 @@ MainWindow::MainWindow(QWidget* parent)
     viewport_ = new Viewport(this);
     slices_ = new SliceDock(viewport_, this);  // the 3D view among the slice views
     setCentralWidget(slices_);
+    context_ = std::make_unique<Context>(*this);
+    archive_ = std::make_unique<ArchiveController>(*context_);
     buildMenus();
     buildDocks();
     buildSegmentDock();
@@ -138,6 +158,27 @@ MainWindow::~MainWindow() {
 SeriesBrowser* MainWindow::seriesBrowser() const {
     return loader_->seriesBrowser();
 }
+
+// The controllers' part of the window's API.
+ArchiveDialog* MainWindow::showArchiveDialog() {
+    return archive_->showArchiveDialog();
+}
+SeriesBrowser* MainWindow::showStudyStore() {
+    return archive_->showStudyStore();
+}
+SeriesBrowser* MainWindow::storeBrowser() const {
+    return archive_->storeBrowser();
+}
+void MainWindow::importFolderIntoStore(const QString& folder) {
+    archive_->importFolderIntoStore(folder);
+}
+StoreImporter* MainWindow::storeImporter() const {
+    return archive_->storeImporter();
+}
+ArchiveSender* MainWindow::archiveSender() {
+    return archive_->sender();
+}
+
 const std::vector<SliceView*>& MainWindow::sliceViews() const {
     return slices_->views();
 }
@@ -262,10 +303,7 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
         pendingView_ = viewport_->settings();
     study_ = std::move(loaded);
     current_ = request;
-    // A study retrieved from an archive: its exports go back there unless the user says otherwise.
-    studyFrom_ = !retrieved_.first.empty() && request.dicomFolder.rfind(retrieved_.first, 0) == 0
-                     ? retrieved_.second
-                     : QString();
+    archive_->studyShown(request);  // its exports go back to the archive it came from, if any
     const bool fresh = !pendingView_;
     render::ViewSettings s = skinBonePreset();
     if (fresh) {  // else the view asked for (a session, a reload) stands as it is

@@ -7,17 +7,18 @@
 //   WindowExports.cpp       image, Secondary Capture and surface exports; protected inputs
 //   WindowClosestApproach.cpp  the closest-approach tool
 //   WindowHelp.cpp          the Help menu and File > Open Recent
-//   WindowArchive.cpp       File > Archive..., the study store, sending the Secondary Capture
 //   WindowSliceViews.cpp    the slice views' layouts, tools and exports
 //   WindowSegments.cpp      File > Open Segmentation, the segment list's dock, segment names and
 //                           colours saved for Slicer, Edit > Undo/Redo
 //   WindowSegmentEditor.cpp the Segment Editor's dock, segments changed in the study shown,
 //                           File > Export Segmentation as DICOM-SEG
-// and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock.
+// and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock, and the
+// controllers that own a part of its work and its state, seeing the window through
+// WindowContext.h:
+//   ArchiveController       File > Archive..., the study store, sending files to archives
 #pragma once
 
 #include <QMainWindow>
-#include <QPointer>
 
 #include <functional>
 #include <memory>
@@ -37,6 +38,7 @@ class QMenu;
 
 namespace clearview::app {
 
+class ArchiveController;
 class ArchiveDialog;
 class ArchiveSender;
 class StoreImporter;
@@ -107,7 +109,7 @@ class MainWindow : public QMainWindow {
     // The measurements of the slice views with their figures as CSV; false with a dialog.
     bool exportMeasurements(const QString& path);
 
-    // Archives (WindowArchive.cpp). File > Archive...: the dialog, made once and kept (a retrieve
+    // Archives (ArchiveController). File > Archive...: the dialog, made once and kept (a retrieve
     // goes on while it is closed); a retrieved study opens as a folder would.
     ArchiveDialog* showArchiveDialog();
     // File > Study Store...: the series browser on the local study store alone.
@@ -116,7 +118,7 @@ class MainWindow : public QMainWindow {
     // File > Import Folder into Store...: the folder's studies copied into the store (the folder
     // is only read), with a progress dialog and Cancel; then the store is shown.
     void importFolderIntoStore(const QString& folder);
-    StoreImporter* storeImporter() const { return importer_; }
+    StoreImporter* storeImporter() const;
     // The Secondary Capture as exportSecondaryCapture writes it, then (nodeName not empty) sent
     // to that archive of File > Archive... on a worker thread (archiveSender() says how it went).
     bool exportAndSendSecondaryCapture(const QString& path, const QString& nodeName, int width = 0,
@@ -178,15 +180,6 @@ class MainWindow : public QMainWindow {
 
     void buildMenus();
     void buildRecentMenu(QMenu* file);
-    void buildArchiveMenu(QMenu* file);
-    // Which archive to send an export to (`preferred` chosen first, else the last one): "" none,
-    // nullopt cancelled.
-    std::optional<QString> askArchiveToSend(const QString& title = "Export DICOM Secondary Capture",
-                                            const QString& preferred = {});
-    // `what` names the file in messages ("the Secondary Capture").
-    bool sendToArchive(const QString& file, const QString& nodeName,
-                       const QString& what = "the Secondary Capture");
-    void sendLastCaptureDialog();
     void buildHelpMenu();
     void buildSliceMenu(QMenu* view);  // WindowSliceViews.cpp
     void buildMeasurementDock();
@@ -237,12 +230,6 @@ class MainWindow : public QMainWindow {
     BackgroundTask<SurfaceExport> surfaceTask_;
     BackgroundTask<ClosestApproach> closestTask_;
     BackgroundTask<QString> meshTask_;  // the mesh file read, to add as a layer
-    ArchiveDialog* archive_ = nullptr;
-    StoreImporter* importer_ = nullptr;
-    ArchiveSender* sender_ = nullptr;
-    QPointer<SeriesBrowser> storeBrowser_;
-    QString lastCapture_;  // the Secondary Capture written last
-    QString lastSendTo_;   // the archive it was last sent to
     struct SegmentationRead {
         StudyLabels labels;
         StudyRequest request;  // the study shown with the segmentation read
@@ -251,10 +238,11 @@ class MainWindow : public QMainWindow {
     UndoHistory* history_ = nullptr;
     SegmentEditor* editor_ = nullptr;
     QString lastSegmentation_;  // the DICOM-SEG exported last
-    // The archive the study shown was retrieved from (File > Archive...), to send its exports
-    // back to; empty when it came from elsewhere.
-    QString studyFrom_;
-    std::pair<std::string, QString> retrieved_;  // the folder retrieved last, and from where
+
+    // What the controllers see of the window (WindowContext.h); made before them, gone after.
+    class Context;
+    std::unique_ptr<Context> context_;
+    std::unique_ptr<ArchiveController> archive_;
 };
 
 }  // namespace clearview::app

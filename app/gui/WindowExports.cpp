@@ -20,6 +20,7 @@
 #include "app/common/Movie.h"
 #include "app/common/PngFile.h"
 #include "app/common/SegmentSurface.h"
+#include "app/gui/ArchiveController.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/SettingWidgets.h"
@@ -282,7 +283,8 @@ void MainWindow::exportSecondaryCaptureDialog() {
                              false, study_, viewport_->settings());
     if (!c)
         return;
-    const std::optional<QString> sendTo = askArchiveToSend();  // only asked when there are archives
+    // Only asked when there are archives.
+    const std::optional<QString> sendTo = archive_->askArchiveToSend();
     if (!sendTo)
         return;
     const QString path = QFileDialog::getSaveFileName(this, "Export DICOM Secondary Capture",
@@ -319,9 +321,17 @@ bool MainWindow::exportSecondaryCapture(const QString& path, int width, int heig
         statusBar()->showMessage(
             "Saved " + path + (notice.empty() ? QString() : ": " + QString::fromStdString(notice)),
             notice.empty() ? 5000 : 15000);
-        lastCapture_ = path;  // File > Send Last Capture to Archive
+        archive_->captureWritten(path);  // File > Send Last Capture to Archive
         return true;
     });
+}
+
+bool MainWindow::exportAndSendSecondaryCapture(const QString& path, const QString& nodeName,
+                                               int width, int height,
+                                               const AnnotationOptions& annotations) {
+    if (!exportSecondaryCapture(path, width, height, annotations))
+        return false;
+    return nodeName.isEmpty() || archive_->send(path, nodeName);
 }
 
 void MainWindow::exportMovieDialog() {

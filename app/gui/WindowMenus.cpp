@@ -9,6 +9,7 @@
 
 #include "app/common/Presets.h"
 #include "app/common/SlicePlane.h"
+#include "app/gui/ArchiveController.h"
 #include "app/gui/CameraControl.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/MeasurementStore.h"
@@ -35,7 +36,7 @@ void MainWindow::buildMenus() {
         browseFolder(QString::fromStdString(current_.dicomFolder));
     });
     browse->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_B));
-    buildArchiveMenu(file);
+    archive_->addMenuActions(file);
     QAction* info = file->addAction("Study &Information...", this, [this] {
         if (!study_)
             return;
@@ -84,7 +85,8 @@ void MainWindow::buildMenus() {
     file->addAction("Export Segmentation as DICOM-SEG...", this,
                     &MainWindow::exportSegmentationDialog);
     file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
-    file->addAction("Send &Last Capture to Archive...", this, &MainWindow::sendLastCaptureDialog);
+    file->addAction("Send &Last Capture to Archive...", archive_.get(),
+                    &ArchiveController::sendLastCaptureDialog);
     file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
     file->addAction("Export Slice Vie&w (PNG, measurements as CSV)...", this,
                     &MainWindow::exportSliceViewDialog);

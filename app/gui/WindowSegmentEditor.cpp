@@ -9,6 +9,7 @@
 #include <algorithm>
 
 #include "app/common/SegmentExport.h"
+#include "app/gui/ArchiveController.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/SegmentEditor.h"
@@ -106,7 +107,7 @@ bool MainWindow::exportSegmentation(const QString& path, const QString& nodeName
         lastSegmentation_ = path;
         return true;
     });
-    return written && (nodeName.isEmpty() || sendToArchive(path, nodeName, "the segmentation"));
+    return written && (nodeName.isEmpty() || archive_->send(path, nodeName, "the segmentation"));
 }
 
 void MainWindow::exportSegmentationDialog() {
@@ -126,7 +127,7 @@ void MainWindow::exportSegmentationDialog() {
         return;
     }
     const std::optional<QString> sendTo =
-        askArchiveToSend("Export Segmentation as DICOM-SEG", studyFrom_);
+        archive_->askArchiveToSend("Export Segmentation as DICOM-SEG", archive_->studyFrom());
     if (!sendTo)
         return;
     const QString path = QFileDialog::getSaveFileName(this, "Export Segmentation as DICOM-SEG",

@@ -1,88 +1,100 @@
-// The window and the archives: File > Archive... (ArchiveDialog), File > Study Store... (the
-// series browser on the local study store), File > Import Folder into Store... (StoreImporter),
-// and the Secondary Capture sent to an archive (ArchiveSender). Node names and addresses are
-// shown as plain text, credentials masked (ArchiveDialog.h).
+#include "app/gui/ArchiveController.h"
+
 #include <QComboBox>
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QInputDialog>
+#include <QMainWindow>
 #include <QMenu>
 #include <QStatusBar>
 
+#include <algorithm>
+
 #include "app/gui/ArchiveDialog.h"
+#include "app/gui/ArchiveNodes.h"
 #include "app/gui/ArchiveTransfers.h"
-#include "app/gui/MainWindow.h"
-#include "app/gui/NodeEditor.h"
-#include "app/gui/PlainText.h"
 #include "app/gui/SeriesBrowser.h"
+#include "app/gui/WindowContext.h"
 
 namespace clearview::app {
 
-void MainWindow::buildArchiveMenu(QMenu* file) {
+ArchiveController::ArchiveController(WindowContext& window) : window_(window) {}
+
+ArchiveController::~ArchiveController() {
+    // Children of the window for their dialogs' sake, but this controller's: they go with it.
+    delete storeBrowser_.data();
+    delete sender_;
+    delete importer_;
+    delete dialog_;
+}
+
+void ArchiveController::addMenuActions(QMenu* file) {
     file->addAction("&Archive (search, retrieve)...", this, [this] { showArchiveDialog(); })
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_A));
     file->addAction("Study Stor&e...", this, [this] { showStudyStore(); })
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_B));
     file->addAction("Import Folder into S&tore...", this, [this] {
-        const QString dir =
-            QFileDialog::getExistingDirectory(this, "Import a DICOM folder into the study store");
+        const QString dir = QFileDialog::getExistingDirectory(
+            window_.window(), "Import a DICOM folder into the study store");
         if (!dir.isEmpty())
             importFolderIntoStore(dir);
     });
 }
 
-ArchiveDialog* MainWindow::showArchiveDialog() {
-    if (!archive_) {
-        archive_ = new ArchiveDialog(this);
-        connect(archive_, &ArchiveDialog::studyRetrieved, this,
+ArchiveDialog* ArchiveController::showArchiveDialog() {
+    if (!dialog_) {
+        dialog_ = new ArchiveDialog(window_.window());
+        connect(dialog_, &ArchiveDialog::studyRetrieved, this,
                 [this](const QString& folder, const QString& series) {
                     // Exports of this study go back to where it came from by default.
-                    if (const std::optional<ArchiveNode> from = archive_->selectedNode())
+                    if (const std::optional<ArchiveNode> from = dialog_->selectedNode())
                         retrieved_ = {folder.toStdString(), QString::fromStdString(from->name)};
                     // As a folder open: a study of several series shows the series browser.
                     if (series.isEmpty())
-                        browseFolder(folder);
+                        window_.browseFolder(folder);
                     else
-                        openStudy(StudyRequest{folder.toStdString(), series.toStdString(), "", "",
-                                               "", ""});
+                        window_.openStudy(StudyRequest{folder.toStdString(), series.toStdString(),
+                                                       "", "", "", ""});
                 });
     }
-    archive_->show();
-    archive_->raise();
-    archive_->activateWindow();
-    return archive_;
+    dialog_->show();
+    dialog_->raise();
+    dialog_->activateWindow();
+    return dialog_;
 }
 
-SeriesBrowser* MainWindow::showStudyStore() {
+SeriesBrowser* ArchiveController::showStudyStore() {
     if (storeBrowser_)
         storeBrowser_->deleteLater();
-    storeBrowser_ = new SeriesBrowser(this);
+    storeBrowser_ = new SeriesBrowser(window_.window());
     storeBrowser_->setAttribute(Qt::WA_DeleteOnClose);
     connect(storeBrowser_, &SeriesBrowser::seriesChosen, this,
             [this](const QString& folder, const QString& series) {
-                openStudy(StudyRequest{folder.toStdString(), series.toStdString(), "", "", "", ""});
+                window_.openStudy(
+                    StudyRequest{folder.toStdString(), series.toStdString(), "", "", "", ""});
             });
     storeBrowser_->open();
     return storeBrowser_;
 }
 
-SeriesBrowser* MainWindow::storeBrowser() const {
+SeriesBrowser* ArchiveController::storeBrowser() const {
     return storeBrowser_;
 }
 
-void MainWindow::importFolderIntoStore(const QString& folder) {
+void ArchiveController::importFolderIntoStore(const QString& folder) {
     if (!importer_) {
-        importer_ = new StoreImporter(this);
+        importer_ = new StoreImporter(window_.window());
         connect(importer_, &StoreImporter::imported, this, [this](const QString& summary) {
-            statusBar()->showMessage(summary, 20000);
+            window_.statusBar()->showMessage(summary, 20000);
             showStudyStore();
         });
         connect(importer_, &StoreImporter::importFailed, this,
-                [this](const QString& error) { lastError_ = error; });
+                [this](const QString& error) { window_.noteError(error); });
         connect(importer_, &StoreImporter::importCancelled, this, [this] {
-            statusBar()->showMessage(
+            window_.statusBar()->showMessage(
                 "Import cancelled: the studies copied whole before stay in "
                 "the store, the one under way was not stored",
                 10000);
@@ -91,21 +103,21 @@ void MainWindow::importFolderIntoStore(const QString& folder) {
     importer_->start(folder);
 }
 
-ArchiveSender* MainWindow::archiveSender() {
+ArchiveSender* ArchiveController::sender() {
     if (!sender_) {
-        sender_ = new ArchiveSender(this);
+        sender_ = new ArchiveSender(window_.window());
         connect(sender_, &ArchiveSender::sendFailed, this,
-                [this](const QString& error) { lastError_ = error; });
+                [this](const QString& error) { window_.noteError(error); });
     }
     return sender_;
 }
 
-std::optional<QString> MainWindow::askArchiveToSend(const QString& title,
-                                                    const QString& preferred) {
+std::optional<QString> ArchiveController::askArchiveToSend(const QString& title,
+                                                           const QString& preferred) {
     const ArchiveNodeList list = loadArchiveNodes();
     if (list.nodes.empty())
         return QString();  // nothing configured: File > Archive... adds archives
-    QDialog dialog(this);
+    QDialog dialog(window_.window());
     dialog.setWindowTitle(title);
     auto* form = new QFormLayout(&dialog);
     auto* to = new QComboBox(&dialog);
@@ -126,39 +138,41 @@ std::optional<QString> MainWindow::askArchiveToSend(const QString& title,
     return lastSendTo_;
 }
 
-bool MainWindow::sendToArchive(const QString& file, const QString& nodeName, const QString& what) {
+bool ArchiveController::send(const QString& file, const QString& nodeName, const QString& what) {
     const ArchiveNodeList list = loadArchiveNodes();
     for (const ArchiveNode& n : list.nodes)
         if (QString::fromStdString(n.name) == nodeName) {
-            archiveSender()->send(file, n, what);
+            sender()->send(file, n, what);
             return true;
         }
-    lastError_ = QString("No archive is called \"%1\" (File > Archive... lists them)%2")
-                     .arg(nodeName, list.problem.isEmpty() ? "" : "\n" + list.problem);
-    showPlainError(this, "Cannot send " + what, lastError_);
+    window_.showError("Cannot send " + what,
+                      QString("No archive is called \"%1\" (File > Archive... lists them)%2")
+                          .arg(nodeName, list.problem.isEmpty() ? "" : "\n" + list.problem));
     return false;
 }
 
-bool MainWindow::exportAndSendSecondaryCapture(const QString& path, const QString& nodeName,
-                                               int width, int height,
-                                               const AnnotationOptions& annotations) {
-    if (!exportSecondaryCapture(path, width, height, annotations))
-        return false;
-    return nodeName.isEmpty() || sendToArchive(path, nodeName);
+void ArchiveController::captureWritten(const QString& path) {
+    lastCapture_ = path;
 }
 
-void MainWindow::sendLastCaptureDialog() {
+void ArchiveController::studyShown(const StudyRequest& request) {
+    studyFrom_ = !retrieved_.first.empty() && request.dicomFolder.rfind(retrieved_.first, 0) == 0
+                     ? retrieved_.second
+                     : QString();
+}
+
+void ArchiveController::sendLastCaptureDialog() {
     if (lastCapture_.isEmpty() || !QFileInfo::exists(lastCapture_)) {
-        showError("Cannot send the Secondary Capture",
-                  "No Secondary Capture was exported in this window yet (File > Export DICOM "
-                  "Secondary Capture...)");
+        window_.showError("Cannot send the Secondary Capture",
+                          "No Secondary Capture was exported in this window yet (File > Export "
+                          "DICOM Secondary Capture...)");
         return;
     }
     const ArchiveNodeList list = loadArchiveNodes();
     if (list.nodes.empty()) {
-        lastError_ = "No archive is configured: add one in File > Archive..." +
-                     (list.problem.isEmpty() ? QString() : "\n" + list.problem);
-        showPlainError(this, "Cannot send the Secondary Capture", lastError_);
+        window_.showError("Cannot send the Secondary Capture",
+                          "No archive is configured: add one in File > Archive..." +
+                              (list.problem.isEmpty() ? QString() : "\n" + list.problem));
         return;
     }
     QStringList names;
@@ -166,12 +180,12 @@ void MainWindow::sendLastCaptureDialog() {
         names << QString::fromStdString(n.name);
     bool ok = false;
     const QString name =
-        QInputDialog::getItem(this, "Send to archive", "Send " + lastCapture_ + " to", names,
-                              std::max(0, int(names.indexOf(lastSendTo_))), false, &ok);
+        QInputDialog::getItem(window_.window(), "Send to archive", "Send " + lastCapture_ + " to",
+                              names, std::max(0, int(names.indexOf(lastSendTo_))), false, &ok);
     if (!ok)
         return;
     lastSendTo_ = name;
-    sendToArchive(lastCapture_, name);
+    send(lastCapture_, name);
 }
 
 }  // namespace clearview::app
