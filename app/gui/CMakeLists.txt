@@ -4,11 +4,12 @@ set(CMAKE_AUTOMOC ON)
 # The window's widgets as a library, so the GUI tests drive the real widgets.
 add_library(cv_gui STATIC
     # The main window, spread by what each part does (MainWindow.h lists them).
-    MainWindow.cpp MainWindow.h WindowMenus.cpp WindowHelp.cpp WindowSessions.cpp WindowExports.cpp
+    MainWindow.cpp MainWindow.h WindowMenus.cpp WindowHelp.cpp WindowSessions.cpp
     WindowClosestApproach.cpp WindowSliceViews.cpp WindowSegments.cpp
     WindowSegmentEditor.cpp UndoHistory.cpp UndoHistory.h
     # The controllers that own parts of the window's work, seeing it through WindowContext.h.
-    WindowContext.h ArchiveController.cpp ArchiveController.h
+    WindowContext.h WindowContext.cpp ArchiveController.cpp ArchiveController.h
+    ExportsController.cpp ExportsController.h
     StudyLoader.cpp StudyLoader.h BackgroundTask.h
     # The docks and dialogs.
     HotspotPanel.cpp HotspotPanel.h LayersPanel.cpp LayersPanel.h CropPanel.cpp CropPanel.h

@@ -14,6 +14,7 @@
 #include "app/common/StudyDefaults.h"
 #include "app/gui/ArchiveController.h"
 #include "app/gui/CropPanel.h"
+#include "app/gui/ExportsController.h"
 #include "app/gui/HotspotPanel.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/PlainText.h"
@@ -33,6 +34,10 @@ class MainWindow::Context final : public WindowContext {
     explicit Context(MainWindow& window) : w_(window) {}
     QMainWindow* window() const override { return &w_; }
     QStatusBar* statusBar() const override { return w_.statusBar(); }
+    Viewport* viewport() const override { return w_.viewport_; }
+    LayersPanel* layersPanel() const override { return w_.layers_; }
+    std::shared_ptr<Study> study() const override { return w_.study_; }
+    ProtectedPaths protectedInputs() const override { return w_.protectedInputs(); }
     void showError(const QString& title, const QString& message) override {
         w_.showError(title, message);
     }
@@ -46,18 +51,6 @@ class MainWindow::Context final : public WindowContext {
 
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent),
-      surfaceTask_(
-          this, {.done =
-                     [this](SurfaceExport&& done) {
-                         statusBar()->showMessage(
-                             QString("Saved %1 (%2 triangles)").arg(done.path).arg(done.triangles),
-                             5000);
-                     },
-                 .failed =
-                     [this](const QString& error) {
-                         statusBar()->clearMessage();
-                         showError("Cannot export the surface", error);
-                     }}),
       closestTask_(this, {.done = [this](ClosestApproach&& c) { closestApproachFound(c); },
                           .failed =
                               [this](const QString& error) {
@@ -94,6 +87,7 @@ MainWindow::MainWindow(QWidget* parent)
     setCentralWidget(slices_);
     context_ = std::make_unique<Context>(*this);
     archive_ = std::make_unique<ArchiveController>(*context_);
+    exports_ = std::make_unique<ExportsController>(*context_, *archive_);
     buildMenus();
     buildDocks();
     buildSegmentDock();
@@ -150,7 +144,6 @@ MainWindow::MainWindow(QWidget* parent)
 
 MainWindow::~MainWindow() {
     cancelLoading();
-    surfaceTask_.waitForFinished();  // a surface being written is finished, not cut off
     // The Segment Editor goes before the views it hands its mouse input to.
     delete std::exchange(editor_, nullptr);
 }
@@ -160,6 +153,29 @@ SeriesBrowser* MainWindow::seriesBrowser() const {
 }
 
 // The controllers' part of the window's API.
+bool MainWindow::exportImage(const QString& path, int width, int height, bool transparent,
+                             const AnnotationOptions& annotations) {
+    return exports_->exportImage(path, width, height, transparent, annotations);
+}
+bool MainWindow::exportSecondaryCapture(const QString& path, int width, int height,
+                                        const AnnotationOptions& annotations) {
+    return exports_->exportSecondaryCapture(path, width, height, annotations);
+}
+bool MainWindow::exportAndSendSecondaryCapture(const QString& path, const QString& nodeName,
+                                               int width, int height,
+                                               const AnnotationOptions& annotations) {
+    return exports_->exportAndSendSecondaryCapture(path, nodeName, width, height, annotations);
+}
+bool MainWindow::exportMovie(const QString& path, int frames, int width, int height,
+                             const AnnotationOptions& annotations) {
+    return exports_->exportMovie(path, frames, width, height, annotations);
+}
+bool MainWindow::exportSurface(const QString& path) {
+    return exports_->exportSurface(path);
+}
+bool MainWindow::isExportingSurface() const {
+    return exports_->isExportingSurface();
+}
 ArchiveDialog* MainWindow::showArchiveDialog() {
     return archive_->showArchiveDialog();
 }

@@ -3,8 +3,7 @@
 // does is spread over files by what it is about:
 //   MainWindow.cpp          the docks, the study shown, dialogs
 //   WindowMenus.cpp         the menu bar and the toolbar
-//   WindowSessions.cpp      sessions and presets
-//   WindowExports.cpp       image, Secondary Capture and surface exports; protected inputs
+//   WindowSessions.cpp      sessions and presets; what no output may replace
 //   WindowClosestApproach.cpp  the closest-approach tool
 //   WindowHelp.cpp          the Help menu and File > Open Recent
 //   WindowSliceViews.cpp    the slice views' layouts, tools and exports
@@ -16,6 +15,7 @@
 // controllers that own a part of its work and its state, seeing the window through
 // WindowContext.h:
 //   ArchiveController       File > Archive..., the study store, sending files to archives
+//   ExportsController       image, Secondary Capture, movie and surface exports, their dialogs
 #pragma once
 
 #include <QMainWindow>
@@ -41,6 +41,7 @@ namespace clearview::app {
 class ArchiveController;
 class ArchiveDialog;
 class ArchiveSender;
+class ExportsController;
 class StoreImporter;
 class CropPanel;
 class HotspotPanel;
@@ -53,6 +54,7 @@ class StatusField;
 class StudyLoader;
 class UndoHistory;
 class Viewport;
+class WindowContext;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -87,7 +89,7 @@ class MainWindow : public QMainWindow {
     // on a worker thread (the status bar says when it is saved; a dialog if it fails). False,
     // with a dialog, when there is nothing to export or the path is refused.
     bool exportSurface(const QString& path);
-    bool isExportingSurface() const { return surfaceTask_.isRunning(); }
+    bool isExportingSurface() const;
     // Adds a mesh file (STL, OBJ, PLY in LPS mm) as a focus layer, as the Layers panel's "Mesh
     // file..." does: the file is read on a worker thread first, then added; meshAdded once a
     // frame shows it. One that cannot be read or shown gives a dialog naming it and the problem
@@ -172,12 +174,6 @@ class MainWindow : public QMainWindow {
     void segmentsChanged();  // changeSegments() is done
 
   private:
-    // The outcome of a background surface export.
-    struct SurfaceExport {
-        QString path;
-        std::size_t triangles = 0;
-    };
-
     void buildMenus();
     void buildRecentMenu(QMenu* file);
     void buildHelpMenu();
@@ -194,12 +190,6 @@ class MainWindow : public QMainWindow {
     ProtectedPaths protectedInputs(const render::ViewSettings& view) const;
     void updateSettings(const std::function<void(render::ViewSettings&)>& change);
     void showError(const QString& title, const QString& message);
-    bool runExport(const QString& failureTitle, const std::function<bool()>& work);
-    void saveImage();
-    void exportSecondaryCaptureDialog();
-    void exportMovieDialog();
-    void exportSurfaceDialog();
-    int surfaceLayerToExport() const;  // the selected segment layer, or the first; -1: none
     void closestApproachDialog();
     void closestApproachFound(const ClosestApproach& c);
     bool showsMesh(const QString& path) const;  // a mesh layer of the view reads path
@@ -225,9 +215,7 @@ class MainWindow : public QMainWindow {
     std::optional<render::ViewSettings> pendingView_;  // from a session, applied after loading
     QString lastError_;
     std::optional<QString> pendingMesh_;  // added, not yet shown in a frame
-    // A surface being written is finished and reported whatever is shown meanwhile; the other
-    // two are dropped when another study is shown (their results belong to the one replaced).
-    BackgroundTask<SurfaceExport> surfaceTask_;
+    // Dropped when another study is shown (their results belong to the one replaced).
     BackgroundTask<ClosestApproach> closestTask_;
     BackgroundTask<QString> meshTask_;  // the mesh file read, to add as a layer
     struct SegmentationRead {
@@ -241,8 +229,9 @@ class MainWindow : public QMainWindow {
 
     // What the controllers see of the window (WindowContext.h); made before them, gone after.
     class Context;
-    std::unique_ptr<Context> context_;
+    std::unique_ptr<WindowContext> context_;
     std::unique_ptr<ArchiveController> archive_;
+    std::unique_ptr<ExportsController> exports_;
 };
 
 }  // namespace clearview::app

@@ -1,17 +1,25 @@
-// What the main window's controllers (ArchiveController and the others MainWindow.h lists) see of
-// the window: the window itself as the parent of their dialogs and docks, its status bar, where
-// errors go, and the loading of a study. MainWindow implements it; the window outlives its
-// controllers, so they hold it by reference.
+// What the main window's controllers (ArchiveController, ExportsController and the others
+// MainWindow.h lists) see of the window: the window itself as the parent of their dialogs and
+// docks, its status bar, the study shown, the 3D view and the Layers panel, what no output may
+// replace, where errors go, and the loading of a study. MainWindow implements it; the window
+// outlives its controllers, so they hold it by reference.
 #pragma once
 
 #include <QString>
 
+#include <functional>
+#include <memory>
+
+#include "app/common/OutputPolicy.h"
 #include "app/common/Study.h"
 
 class QMainWindow;
 class QStatusBar;
 
 namespace clearview::app {
+
+class LayersPanel;
+class Viewport;
 
 class WindowContext {
   public:
@@ -21,6 +29,14 @@ class WindowContext {
     virtual QMainWindow* window() const = 0;
     // Messages: saved, sent, cancelled (QStatusBar::showMessage).
     virtual QStatusBar* statusBar() const = 0;
+    virtual Viewport* viewport() const = 0;  // the 3D view and its settings
+    virtual LayersPanel* layersPanel() const = 0;
+
+    // The study shown; null before the first is loaded. Workers hold it for as long as they read.
+    virtual std::shared_ptr<Study> study() const = 0;
+    // What no output of the window may replace: the study's files, the layers' files and the
+    // session opened last (app/common/OutputPolicy.h).
+    virtual ProtectedPaths protectedInputs() const = 0;
 
     // A plain-text dialog over the window (app/gui/PlainText.h); the window's lastError() becomes
     // `message`.
@@ -32,5 +48,10 @@ class WindowContext {
     virtual void openStudy(const StudyRequest& request) = 0;
     virtual void browseFolder(const QString& folder) = 0;
 };
+
+// Runs an export to its end: Cancel (`work` throws Cancelled, core/Error.h) says in the status
+// bar that nothing was written, a failure gives a dialog with `failureTitle`; false then.
+bool runExport(WindowContext& window, const QString& failureTitle,
+               const std::function<bool()>& work);
 
 }  // namespace clearview::app

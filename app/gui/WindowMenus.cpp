@@ -11,6 +11,7 @@
 #include "app/common/SlicePlane.h"
 #include "app/gui/ArchiveController.h"
 #include "app/gui/CameraControl.h"
+#include "app/gui/ExportsController.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/MeasurementStore.h"
 #include "app/gui/SettingWidgets.h"
@@ -76,18 +77,20 @@ void MainWindow::buildMenus() {
     });
     saveSess->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
     file->addSeparator();
-    QAction* save = file->addAction("E&xport Image...", this, &MainWindow::saveImage);
+    QAction* save =
+        file->addAction("E&xport Image...", exports_.get(), &ExportsController::imageDialog);
     save->setShortcut(QKeySequence::Save);
-    file->addAction("Export DICOM Secondary &Capture...", this,
-                    &MainWindow::exportSecondaryCaptureDialog)
+    file->addAction("Export DICOM Secondary &Capture...", exports_.get(),
+                    &ExportsController::secondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
     // No Alt letter: every one of its letters belongs to another File entry already.
     file->addAction("Export Segmentation as DICOM-SEG...", this,
                     &MainWindow::exportSegmentationDialog);
-    file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
+    file->addAction("Export &Movie...", exports_.get(), &ExportsController::movieDialog);
     file->addAction("Send &Last Capture to Archive...", archive_.get(),
                     &ArchiveController::sendLastCaptureDialog);
-    file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
+    file->addAction("Export Segment Sur&face (STL)...", exports_.get(),
+                    &ExportsController::surfaceDialog);
     file->addAction("Export Slice Vie&w (PNG, measurements as CSV)...", this,
                     &MainWindow::exportSliceViewDialog);
     file->addSeparator();

@@ -16,6 +16,7 @@
 #include "app/gui/SegmentList.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/Viewport.h"
+#include "app/gui/WindowContext.h"
 #include "core/Error.h"
 #include "segmentation/BitMask.h"
 
@@ -72,7 +73,7 @@ void MainWindow::changeSegments(const std::function<void(Study&)>& change,
 bool MainWindow::exportSegmentation(const QString& path, const QString& nodeName) {
     if (!study_)
         return false;
-    const bool written = runExport("Cannot export the segmentation", [&] {
+    const bool written = runExport(*context_, "Cannot export the segmentation", [&] {
         const ProtectedPaths inputs = protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
         // The names and colours as the Segments dock shows them.

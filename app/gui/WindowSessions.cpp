@@ -1,5 +1,6 @@
 // Sessions (a study and its view in one file, opened and saved, with the segments made in the
-// window beside it) and presets (a view's layers and settings applied to the study shown).
+// window beside it), presets (a view's layers and settings applied to the study shown), and what
+// no output of the window may replace (the run's inputs and the session opened last).
 #include <QStatusBar>
 
 #include "app/common/MadeSegments.h"
@@ -13,6 +14,17 @@
 #include "app/gui/Viewport.h"
 
 namespace clearview::app {
+
+ProtectedPaths MainWindow::protectedInputs() const {
+    return protectedInputs(viewport_->settings());
+}
+
+ProtectedPaths MainWindow::protectedInputs(const render::ViewSettings& view) const {
+    std::vector<ProtectedPath> more;
+    if (!openedSession_.empty())
+        more.push_back({openedSession_, "the session file"});
+    return runInputs(current_, study_.get(), view, more);
+}
 
 void MainWindow::openSession(const QString& path) {
     try {

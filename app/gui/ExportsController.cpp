@@ -1,13 +1,12 @@
-// What the window writes besides sessions: the view as PNG and as a DICOM Secondary Capture (any
-// size, tile by tile with a progress bar and Cancel, annotations and a header burnt in if asked),
-// an orbit movie (MP4), a segment's surface as STL (on a worker thread); and what none of them may
-// replace (the run's inputs).
+#include "app/gui/ExportsController.h"
+
 #include <QCheckBox>
 #include <QCoreApplication>
 #include <QDialog>
 #include <QDialogButtonBox>
 #include <QFileDialog>
 #include <QFormLayout>
+#include <QMainWindow>
 #include <QMessageBox>
 #include <QProgressDialog>
 #include <QSpinBox>
@@ -22,9 +21,9 @@
 #include "app/common/SegmentSurface.h"
 #include "app/gui/ArchiveController.h"
 #include "app/gui/LayersPanel.h"
-#include "app/gui/MainWindow.h"
 #include "app/gui/SettingWidgets.h"
 #include "app/gui/Viewport.h"
+#include "app/gui/WindowContext.h"
 #include "core/Error.h"
 #include "render/Camera.h"
 
@@ -142,49 +141,53 @@ struct ExportProgress {
 };
 }  // namespace
 
-ProtectedPaths MainWindow::protectedInputs() const {
-    return protectedInputs(viewport_->settings());
+ExportsController::ExportsController(WindowContext& window, ArchiveController& archive)
+    : window_(window),
+      archive_(archive),
+      surfaceTask_(
+          this, {.done =
+                     [this](SurfaceExport&& done) {
+                         window_.statusBar()->showMessage(
+                             QString("Saved %1 (%2 triangles)").arg(done.path).arg(done.triangles),
+                             5000);
+                     },
+                 .failed =
+                     [this](const QString& error) {
+                         window_.statusBar()->clearMessage();
+                         window_.showError("Cannot export the surface", error);
+                     }}) {}
+
+ExportsController::~ExportsController() {
+    surfaceTask_.waitForFinished();
 }
 
-ProtectedPaths MainWindow::protectedInputs(const render::ViewSettings& view) const {
-    std::vector<ProtectedPath> more;
-    if (!openedSession_.empty())
-        more.push_back({openedSession_, "the session file"});
-    return runInputs(current_, study_.get(), view, more);
+int ExportsController::viewWidth() const {
+    return int(window_.viewport()->width() * window_.viewport()->devicePixelRatioF());
+}
+int ExportsController::viewHeight() const {
+    return int(window_.viewport()->height() * window_.viewport()->devicePixelRatioF());
 }
 
-// Runs an export to its end: Cancel says in the status bar that nothing was written, a failure
-// gives a dialog with that title; false then.
-bool MainWindow::runExport(const QString& failureTitle, const std::function<bool()>& work) {
-    try {
-        return work();
-    } catch (const Cancelled&) {
-        statusBar()->showMessage("Export cancelled: nothing was written", 5000);
-        return false;
-    } catch (const std::exception& e) {
-        showError(failureTitle, QString::fromStdString(e.what()));
-        return false;
-    }
-}
-
-bool MainWindow::exportImage(const QString& path, int width, int height, bool transparent,
-                             const AnnotationOptions& annotations) {
-    return runExport("Cannot export the image", [&] {
+bool ExportsController::exportImage(const QString& path, int width, int height, bool transparent,
+                                    const AnnotationOptions& annotations) {
+    return runExport(window_, "Cannot export the image", [&] {
         // The file dialog has already asked before replacing a file.
-        const ProtectedPaths inputs = protectedInputs();
+        const ProtectedPaths inputs = window_.protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);
         // Tile by tile with a progress bar; Cancel stops between tiles and nothing is written (the
         // file appears only once whole: writeOutput).
-        ExportProgress bar(this, QString("Exporting the %1x%2 image...").arg(width).arg(height),
+        ExportProgress bar(window_.window(),
+                           QString("Exporting the %1x%2 image...").arg(width).arg(height),
                            "Export image");
         QProgressDialog& progress = bar.dialog;
+        Viewport* viewport = window_.viewport();
         // Writing the PNG: the last 5 %. The whole image is annotated once, after its tiles.
-        render::RgbaImage image = viewport_->renderImage(
+        render::RgbaImage image = viewport->renderImage(
             width, height, transparent, [&bar](double fraction) { return bar(fraction); });
-        if (study_ && annotations.any()) {
-            const render::ViewSettings& s = viewport_->settings();
-            burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, width, height),
-                            s, study_->volume, annotations);
+        if (const std::shared_ptr<Study> study = window_.study(); study && annotations.any()) {
+            const render::ViewSettings& s = viewport->settings();
+            burnAnnotations(image, render::makeCamera(s.camera, study->volume.grid, width, height),
+                            s, study->volume, annotations);
         }
         if (progress.wasCanceled())
             throw Cancelled();
@@ -192,30 +195,29 @@ bool MainWindow::exportImage(const QString& path, int width, int height, bool tr
         writeOutput(path.toStdString(), inputs, true,
                     [&](const std::string& tmp) { app::writePng(tmp, image); });
         progress.setValue(1000);
-        statusBar()->showMessage("Saved " + path, 5000);
+        window_.statusBar()->showMessage("Saved " + path, 5000);
         return true;
     });
 }
 
-void MainWindow::saveImage() {
+void ExportsController::imageDialog() {
     // Size (any, above the window's too), background and annotations, then where.
-    const auto c = askExport(this, "Export image",
-                             int(viewport_->width() * viewport_->devicePixelRatioF()) * 2,
-                             int(viewport_->height() * viewport_->devicePixelRatioF()) * 2, true,
-                             false, study_, viewport_->settings());
+    const auto c = askExport(window_.window(), "Export image", viewWidth() * 2, viewHeight() * 2,
+                             true, false, window_.study(), window_.viewport()->settings());
     if (!c)
         return;
-    const QString path =
-        QFileDialog::getSaveFileName(this, "Export image", "clearview.png", "PNG (*.png)");
+    const QString path = QFileDialog::getSaveFileName(window_.window(), "Export image",
+                                                      "clearview.png", "PNG (*.png)");
     if (!path.isEmpty())
         exportImage(path, c->width, c->height, c->transparent, c->annotations);
 }
 
-int MainWindow::surfaceLayerToExport() const {
-    if (!study_ || !study_->labels)
+int ExportsController::surfaceLayerToExport() const {
+    const std::shared_ptr<Study> study = window_.study();
+    if (!study || !study->labels)
         return -1;
-    const auto& layers = viewport_->settings().layers;
-    const int selected = layers_->selectedLayer();
+    const auto& layers = window_.viewport()->settings().layers;
+    const int selected = window_.layersPanel()->selectedLayer();
     if (selected >= 0 && layers[std::size_t(selected)].source == render::LayerSource::Segment)
         return selected;
     for (int i = 0; i < int(layers.size()); ++i)
@@ -224,24 +226,24 @@ int MainWindow::surfaceLayerToExport() const {
     return -1;
 }
 
-bool MainWindow::exportSurface(const QString& path) {
-    const auto& layers = viewport_->settings().layers;
+bool ExportsController::exportSurface(const QString& path) {
+    const auto& layers = window_.viewport()->settings().layers;
     const int chosen = surfaceLayerToExport();
     try {
         if (isExportingSurface())
             throw Error("a surface is still being written; try again when it is saved");
         if (chosen < 0)
             throw Error(kNoSegmentToExport);
-        checkOutputPath(path.toStdString(), protectedInputs(), true);
+        checkOutputPath(path.toStdString(), window_.protectedInputs(), true);
     } catch (const std::exception& e) {
-        showError("Cannot export the surface", QString::fromStdString(e.what()));
+        window_.showError("Cannot export the surface", QString::fromStdString(e.what()));
         return false;
     }
     // The surface of a large organ takes a second or more: the window stays responsive. The
     // worker holds the study, so opening another meanwhile is safe; the file appears whole or not.
-    statusBar()->showMessage("Exporting the surface to " + path + "...");
-    surfaceTask_.start([study = study_, segments = layers[std::size_t(chosen)].segments, path,
-                        inputs = protectedInputs()] {
+    window_.statusBar()->showMessage("Exporting the surface to " + path + "...");
+    surfaceTask_.start([study = window_.study(), segments = layers[std::size_t(chosen)].segments,
+                        path, inputs = window_.protectedInputs()] {
         SurfaceExport out{path, 0};
         writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
             out.triangles = writeSegmentStl(tmp, *study, segments);  // on the label map's own grid
@@ -251,124 +253,126 @@ bool MainWindow::exportSurface(const QString& path) {
     return true;
 }
 
-void MainWindow::exportSurfaceDialog() {
+void ExportsController::surfaceDialog() {
     // Whether there is anything to export is said before a file name is asked for.
     const int chosen = surfaceLayerToExport();
     if (chosen < 0) {
-        showError("Cannot export the surface", kNoSegmentToExport);
+        window_.showError("Cannot export the surface", kNoSegmentToExport);
         return;
     }
-    std::string name = viewport_->settings().layers[std::size_t(chosen)].name;
+    std::string name = window_.viewport()->settings().layers[std::size_t(chosen)].name;
     std::replace_if(
         name.begin(), name.end(), [](char c) { return c == '/' || c == '+' || c == ' '; }, '_');
     const QString path = QFileDialog::getSaveFileName(
-        this, "Export segment surface",
+        window_.window(), "Export segment surface",
         QString::fromStdString(name.empty() ? "segment" : name) + ".stl", "STL (*.stl)");
     if (!path.isEmpty())
         exportSurface(path);
 }
 
-void MainWindow::exportSecondaryCaptureDialog() {
-    if (!study_)
+void ExportsController::secondaryCaptureDialog() {
+    const std::shared_ptr<Study> study = window_.study();
+    if (!study)
         return;
-    if (study_->volume.study.files.empty()) {  // said before any size or file name is asked
-        showError("Cannot export the Secondary Capture",
-                  "a Secondary Capture is filed into the source study: open a DICOM series to "
-                  "export one");
+    if (study->volume.study.files.empty()) {  // said before any size or file name is asked
+        window_.showError("Cannot export the Secondary Capture",
+                          "a Secondary Capture is filed into the source study: open a DICOM "
+                          "series to export one");
         return;
     }
-    const auto c = askExport(this, "Export DICOM Secondary Capture",
-                             int(viewport_->width() * viewport_->devicePixelRatioF()),
-                             int(viewport_->height() * viewport_->devicePixelRatioF()), false,
-                             false, study_, viewport_->settings());
+    const auto c = askExport(window_.window(), "Export DICOM Secondary Capture", viewWidth(),
+                             viewHeight(), false, false, study, window_.viewport()->settings());
     if (!c)
         return;
     // Only asked when there are archives.
-    const std::optional<QString> sendTo = archive_->askArchiveToSend();
+    const std::optional<QString> sendTo = archive_.askArchiveToSend();
     if (!sendTo)
         return;
-    const QString path = QFileDialog::getSaveFileName(this, "Export DICOM Secondary Capture",
-                                                      "clearview.dcm", "DICOM (*.dcm)");
+    const QString path = QFileDialog::getSaveFileName(
+        window_.window(), "Export DICOM Secondary Capture", "clearview.dcm", "DICOM (*.dcm)");
     if (!path.isEmpty())
         exportAndSendSecondaryCapture(path, *sendTo, c->width, c->height, c->annotations);
 }
 
-bool MainWindow::exportSecondaryCapture(const QString& path, int width, int height,
-                                        const AnnotationOptions& annotations) {
-    if (!study_)
+bool ExportsController::exportSecondaryCapture(const QString& path, int width, int height,
+                                               const AnnotationOptions& annotations) {
+    const std::shared_ptr<Study> study = window_.study();
+    if (!study)
         return false;
-    return runExport("Cannot export the Secondary Capture", [&] {
-        const ProtectedPaths inputs = protectedInputs();
+    return runExport(window_, "Cannot export the Secondary Capture", [&] {
+        const ProtectedPaths inputs = window_.protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
-        const int w = width > 0 ? width : int(viewport_->width() * viewport_->devicePixelRatioF());
-        const int h =
-            height > 0 ? height : int(viewport_->height() * viewport_->devicePixelRatioF());
-        ExportProgress bar(this, QString("Exporting the %1x%2 Secondary Capture...").arg(w).arg(h),
+        const int w = width > 0 ? width : viewWidth();
+        const int h = height > 0 ? height : viewHeight();
+        ExportProgress bar(window_.window(),
+                           QString("Exporting the %1x%2 Secondary Capture...").arg(w).arg(h),
                            "Export DICOM Secondary Capture");
+        Viewport* viewport = window_.viewport();
         render::RgbaImage image =
-            viewport_->renderImage(w, h, false, [&bar](double fraction) { return bar(fraction); });
-        const render::ViewSettings& s = viewport_->settings();
+            viewport->renderImage(w, h, false, [&bar](double fraction) { return bar(fraction); });
+        const render::ViewSettings& s = viewport->settings();
         if (annotations.any())
-            burnAnnotations(image, render::makeCamera(s.camera, study_->volume.grid, w, h), s,
-                            study_->volume, annotations);
+            burnAnnotations(image, render::makeCamera(s.camera, study->volume.grid, w, h), s,
+                            study->volume, annotations);
         if (bar.dialog.wasCanceled())
             throw Cancelled();
         std::string notice;
         writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
-            notice = app::exportSecondaryCapture(tmp, image, *study_, s, annotations, true);
+            notice = app::exportSecondaryCapture(tmp, image, *study, s, annotations, true);
         });
         bar.dialog.setValue(1000);
-        statusBar()->showMessage(
+        window_.statusBar()->showMessage(
             "Saved " + path + (notice.empty() ? QString() : ": " + QString::fromStdString(notice)),
             notice.empty() ? 5000 : 15000);
-        archive_->captureWritten(path);  // File > Send Last Capture to Archive
+        archive_.captureWritten(path);  // File > Send Last Capture to Archive
         return true;
     });
 }
 
-bool MainWindow::exportAndSendSecondaryCapture(const QString& path, const QString& nodeName,
-                                               int width, int height,
-                                               const AnnotationOptions& annotations) {
+bool ExportsController::exportAndSendSecondaryCapture(const QString& path, const QString& nodeName,
+                                                      int width, int height,
+                                                      const AnnotationOptions& annotations) {
     if (!exportSecondaryCapture(path, width, height, annotations))
         return false;
-    return nodeName.isEmpty() || archive_->send(path, nodeName);
+    return nodeName.isEmpty() || archive_.send(path, nodeName);
 }
 
-void MainWindow::exportMovieDialog() {
-    if (!study_)
+void ExportsController::movieDialog() {
+    const std::shared_ptr<Study> study = window_.study();
+    if (!study)
         return;
-    const auto c =
-        askExport(this, "Export movie", int(viewport_->width() * viewport_->devicePixelRatioF()),
-                  int(viewport_->height() * viewport_->devicePixelRatioF()), false, true, study_,
-                  viewport_->settings());
+    const auto c = askExport(window_.window(), "Export movie", viewWidth(), viewHeight(), false,
+                             true, study, window_.viewport()->settings());
     if (!c)
         return;
-    const QString path =
-        QFileDialog::getSaveFileName(this, "Export movie", "clearview.mp4", "MP4 movie (*.mp4)");
+    const QString path = QFileDialog::getSaveFileName(window_.window(), "Export movie",
+                                                      "clearview.mp4", "MP4 movie (*.mp4)");
     if (!path.isEmpty())
         exportMovie(path, c->frames, c->width, c->height, c->annotations);
 }
 
-bool MainWindow::exportMovie(const QString& path, int frames, int width, int height,
-                             const AnnotationOptions& annotations) {
-    if (!study_)
+bool ExportsController::exportMovie(const QString& path, int frames, int width, int height,
+                                    const AnnotationOptions& annotations) {
+    const std::shared_ptr<Study> study = window_.study();
+    if (!study)
         return false;
-    return runExport("Cannot export the movie", [&] {
+    return runExport(window_, "Cannot export the movie", [&] {
         checkMovieRequest(width, height, frames);
-        const ProtectedPaths inputs = protectedInputs();
+        const ProtectedPaths inputs = window_.protectedInputs();
         checkOutputPath(path.toStdString(), inputs, true);  // the dialog has asked
         ExportProgress bar(
-            this,
+            window_.window(),
             QString("Exporting the %1-frame %2x%3 movie...").arg(frames).arg(width).arg(height),
             "Export movie");
-        const render::ViewSettings view = viewport_->settings();
+        Viewport* viewport = window_.viewport();
+        const render::ViewSettings view = viewport->settings();
         int frame = 0;
         // Into a temporary that becomes the file only when whole: Cancel leaves nothing.
         writeOutput(path.toStdString(), inputs, true, [&](const std::string& tmp) {
             writeOrbitMovie(
-                tmp, width, height, frames, view, study_->volume, annotations,
+                tmp, width, height, frames, view, study->volume, annotations,
                 [&](const render::ViewSettings& s) {
-                    render::RgbaImage image = viewport_->renderImage(
+                    render::RgbaImage image = viewport->renderImage(
                         width, height, false,
                         [&](double f) { return bar((frame + f) / frames, 990); }, &s);
                     ++frame;
@@ -377,7 +381,7 @@ bool MainWindow::exportMovie(const QString& path, int frames, int width, int hei
                 [&](double fraction) { return bar(fraction, 990); });
         });
         bar.dialog.setValue(1000);
-        statusBar()->showMessage("Saved " + path, 5000);
+        window_.statusBar()->showMessage("Saved " + path, 5000);
         return true;
     });
 }
