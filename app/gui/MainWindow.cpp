@@ -20,6 +20,7 @@
 #include "app/gui/PlainText.h"
 #include "app/gui/SegmentEditor.h"
 #include "app/gui/SliceDock.h"
+#include "app/gui/SliceViewsController.h"
 #include "app/gui/StatusField.h"
 #include "app/gui/StudyLoader.h"
 #include "app/gui/UndoHistory.h"
@@ -36,6 +37,7 @@ class MainWindow::Context final : public WindowContext {
     QStatusBar* statusBar() const override { return w_.statusBar(); }
     Viewport* viewport() const override { return w_.viewport_; }
     LayersPanel* layersPanel() const override { return w_.layers_; }
+    SliceDock* sliceDock() const override { return w_.slices_; }
     std::shared_ptr<Study> study() const override { return w_.study_; }
     ProtectedPaths protectedInputs() const override { return w_.protectedInputs(); }
     void showError(const QString& title, const QString& message) override {
@@ -88,6 +90,7 @@ MainWindow::MainWindow(QWidget* parent)
     context_ = std::make_unique<Context>(*this);
     archive_ = std::make_unique<ArchiveController>(*context_);
     exports_ = std::make_unique<ExportsController>(*context_, *archive_);
+    sliceViews_ = std::make_unique<SliceViewsController>(*context_);
     buildMenus();
     buildDocks();
     buildSegmentDock();
@@ -175,6 +178,12 @@ bool MainWindow::exportSurface(const QString& path) {
 }
 bool MainWindow::isExportingSurface() const {
     return exports_->isExportingSurface();
+}
+bool MainWindow::exportSliceView(const QString& path, SliceView* view) {
+    return sliceViews_->exportSliceView(path, view);
+}
+bool MainWindow::exportMeasurements(const QString& path) {
+    return sliceViews_->exportMeasurements(path);
 }
 ArchiveDialog* MainWindow::showArchiveDialog() {
     return archive_->showArchiveDialog();
@@ -270,7 +279,8 @@ void MainWindow::buildDocks() {
     // A short figure, never cut: where the bar is short of room the readouts give way instead.
     proximityLabel_->setSizePolicy(QSizePolicy::Minimum, QSizePolicy::Preferred);
     statusBar()->addPermanentWidget(proximityLabel_);
-    buildMeasurementDock();
+    connect(slices_, &SliceDock::cursorText, cursorLabel_, &StatusField::setFullText);
+    sliceViews_->buildMeasurementDock();
     syncControls(viewport_->settings());
 }
 

@@ -6,7 +6,6 @@
 //   WindowSessions.cpp      sessions and presets; what no output may replace
 //   WindowClosestApproach.cpp  the closest-approach tool
 //   WindowHelp.cpp          the Help menu and File > Open Recent
-//   WindowSliceViews.cpp    the slice views' layouts, tools and exports
 //   WindowSegments.cpp      File > Open Segmentation, the segment list's dock, segment names and
 //                           colours saved for Slicer, Edit > Undo/Redo
 //   WindowSegmentEditor.cpp the Segment Editor's dock, segments changed in the study shown,
@@ -16,6 +15,7 @@
 // WindowContext.h:
 //   ArchiveController       File > Archive..., the study store, sending files to archives
 //   ExportsController       image, Secondary Capture, movie and surface exports, their dialogs
+//   SliceViewsController    the slice views' layouts, tools, Measurements dock and exports
 #pragma once
 
 #include <QMainWindow>
@@ -50,6 +50,7 @@ class SegmentEditor;
 class SeriesBrowser;
 class SliceDock;
 class SliceView;
+class SliceViewsController;
 class StatusField;
 class StudyLoader;
 class UndoHistory;
@@ -177,9 +178,6 @@ class MainWindow : public QMainWindow {
     void buildMenus();
     void buildRecentMenu(QMenu* file);
     void buildHelpMenu();
-    void buildSliceMenu(QMenu* view);  // WindowSliceViews.cpp
-    void buildMeasurementDock();
-    void exportSliceViewDialog();
     void rememberStudy(const StudyRequest& request);
     void buildDocks();
     void showStudy(std::shared_ptr<Study> study, const StudyRequest& request);
@@ -232,6 +230,7 @@ class MainWindow : public QMainWindow {
     std::unique_ptr<WindowContext> context_;
     std::unique_ptr<ArchiveController> archive_;
     std::unique_ptr<ExportsController> exports_;
+    std::unique_ptr<SliceViewsController> sliceViews_;
 };
 
 }  // namespace clearview::app

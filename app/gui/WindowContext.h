@@ -1,8 +1,8 @@
-// What the main window's controllers (ArchiveController, ExportsController and the others
-// MainWindow.h lists) see of the window: the window itself as the parent of their dialogs and
-// docks, its status bar, the study shown, the 3D view and the Layers panel, what no output may
-// replace, where errors go, and the loading of a study. MainWindow implements it; the window
-// outlives its controllers, so they hold it by reference.
+// What the main window's controllers (ArchiveController, ExportsController, SliceViewsController
+// and the others MainWindow.h lists) see of the window: the window itself as the parent of their
+// dialogs and docks, its status bar, the study shown, the 3D view, the Layers panel and the slice
+// views' dock, what no output may replace, where errors go, and the loading of a study. MainWindow
+// implements it; the window outlives its controllers, so they hold it by reference.
 #pragma once
 
 #include <QString>
@@ -19,6 +19,7 @@ class QStatusBar;
 namespace clearview::app {
 
 class LayersPanel;
+class SliceDock;
 class Viewport;
 
 class WindowContext {
@@ -31,6 +32,7 @@ class WindowContext {
     virtual QStatusBar* statusBar() const = 0;
     virtual Viewport* viewport() const = 0;  // the 3D view and its settings
     virtual LayersPanel* layersPanel() const = 0;
+    virtual SliceDock* sliceDock() const = 0;  // the slice views, their tools and measurements
 
     // The study shown; null before the first is loaded. Workers hold it for as long as they read.
     virtual std::shared_ptr<Study> study() const = 0;

@@ -16,6 +16,7 @@
 #include "app/gui/MeasurementStore.h"
 #include "app/gui/SettingWidgets.h"
 #include "app/gui/SliceDock.h"
+#include "app/gui/SliceViewsController.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 
@@ -91,8 +92,8 @@ void MainWindow::buildMenus() {
                     &ArchiveController::sendLastCaptureDialog);
     file->addAction("Export Segment Sur&face (STL)...", exports_.get(),
                     &ExportsController::surfaceDialog);
-    file->addAction("Export Slice Vie&w (PNG, measurements as CSV)...", this,
-                    &MainWindow::exportSliceViewDialog);
+    file->addAction("Export Slice Vie&w (PNG, measurements as CSV)...", sliceViews_.get(),
+                    &SliceViewsController::exportSliceViewDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
@@ -157,7 +158,7 @@ void MainWindow::buildMenus() {
                       [this, i] { slices_->choosePreset(int(i)); })
             ->setShortcut(QKeySequence(QChar('1' + int(i))));
     }
-    buildSliceMenu(view);
+    sliceViews_->addViewActions(view);
     view->addSeparator();
     QMenu* presets = view->addMenu("Pr&esets");
     for (const PresetInfo& p : builtInPresets()) {

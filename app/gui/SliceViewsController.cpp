@@ -1,26 +1,28 @@
-// The slice views' menus and exports: View > Layout and View > Slice Tools, zoom reset, and
-// File > Export Slice View (the view as PNG with its measurements drawn, their CSV beside it) and
-// the measurements' CSV alone.
+#include "app/gui/SliceViewsController.h"
+
 #include <QAction>
 #include <QBuffer>
 #include <QDockWidget>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QMainWindow>
 #include <QMenu>
 #include <QStatusBar>
 
 #include "app/common/Measurement.h"
-#include "app/gui/MainWindow.h"
 #include "app/gui/MeasurementStore.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/SliceView.h"
-#include "app/gui/StatusField.h"
+#include "app/gui/WindowContext.h"
 #include "core/AtomicFile.h"
 #include "core/Error.h"
 
 namespace clearview::app {
 
-void MainWindow::buildSliceMenu(QMenu* view) {
+SliceViewsController::SliceViewsController(WindowContext& window) : window_(window) {}
+
+void SliceViewsController::addViewActions(QMenu* view) {
+    SliceDock* slices = window_.sliceDock();
     QMenu* layout = view->addMenu("La&yout");
     struct Entry {
         const char* name;
@@ -42,62 +44,68 @@ void MainWindow::buildSliceMenu(QMenu* view) {
         {"One Large &Oblique Slice (across the 3D view)", SliceLayout::Single,
          SliceOrientation::Oblique, Qt::Key_6}};
     for (const Entry& e : entries)
-        layout->addAction(e.name, this, [this, e] { slices_->setSliceLayout(e.layout, e.single); })
+        layout->addAction(e.name, this, [slices, e] { slices->setSliceLayout(e.layout, e.single); })
             ->setShortcut(QKeySequence(Qt::CTRL | e.key));
     QMenu* tools = view->addMenu("Slice &Tools");
-    for (QAction* a : slices_->toolActions())
+    for (QAction* a : slices->toolActions())
         tools->addAction(a);
-    view->addAction("Reset Slice &Zoom and Pan", this, [this] { slices_->resetZoomPan(); })
+    view->addAction("Reset Slice &Zoom and Pan", this, [slices] { slices->resetZoomPan(); })
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_0));
     // The slice tool bar's: the oblique view, tilted by its handles, faces the 3D view again.
-    if (QAction* follow = slices_->findChild<QAction*>("obliqueFollow3D"))
+    if (QAction* follow = slices->findChild<QAction*>("obliqueFollow3D"))
         view->addAction(follow);
 }
 
-void MainWindow::buildMeasurementDock() {
-    auto* dock = new QDockWidget("Measurements", this);
+void SliceViewsController::buildMeasurementDock() {
+    QMainWindow* window = window_.window();
+    SliceDock* slices = window_.sliceDock();
+    auto* dock = new QDockWidget("Measurements", window);
     dock->setObjectName("measurementsDock");
-    dock->setWidget(slices_->measurementList());
+    dock->setWidget(slices->measurementList());
     // Under the segment list: the right-hand column is already as tall as a laptop's screen.
-    addDockWidget(Qt::LeftDockWidgetArea, dock);  // buildSegmentDock puts the segments above
-    connect(slices_, &SliceDock::exportMeasurementsRequested, this, [this] {
-        const QString f = QFileDialog::getSaveFileName(this, "Export measurements",
+    window->addDockWidget(Qt::LeftDockWidgetArea, dock);  // the segments go above
+    measurementDock_ = dock;
+    connect(slices, &SliceDock::exportMeasurementsRequested, this, [this] {
+        const QString f = QFileDialog::getSaveFileName(window_.window(), "Export measurements",
                                                        "measurements.csv", "CSV (*.csv)");
         if (!f.isEmpty())
             exportMeasurements(f);
     });
-    connect(slices_, &SliceDock::cursorText, cursorLabel_, &StatusField::setFullText);
 }
 
-bool MainWindow::exportMeasurements(const QString& path) {
+bool SliceViewsController::exportMeasurements(const QString& path) {
     try {
-        if (!study_)
+        const std::shared_ptr<Study> study = window_.study();
+        if (!study)
             throw InputError("no study is shown");
-        const std::string csv = measurementsCsv(slices_->measurements()->list(), study_->volume);
-        writeOutput(path.toStdString(), protectedInputs(), true,
+        const std::string csv =
+            measurementsCsv(window_.sliceDock()->measurements()->list(), study->volume);
+        writeOutput(path.toStdString(), window_.protectedInputs(), true,
                     [&](const std::string& tmp) { writeFileAtomic(tmp, csv, true); });
-        statusBar()->showMessage("Saved " + path, 5000);
+        window_.statusBar()->showMessage("Saved " + path, 5000);
         return true;
     } catch (const std::exception& e) {
-        showError("Cannot export the measurements", QString::fromStdString(e.what()));
+        window_.showError("Cannot export the measurements", QString::fromStdString(e.what()));
         return false;
     }
 }
 
-bool MainWindow::exportSliceView(const QString& path, SliceView* view) {
+bool SliceViewsController::exportSliceView(const QString& path, SliceView* view) {
     try {
-        if (!study_)
+        const std::shared_ptr<Study> study = window_.study();
+        if (!study)
             throw InputError("no study is shown");
+        SliceDock* slices = window_.sliceDock();
         if (!view)
-            view = slices_->currentView();
+            view = slices->currentView();
         if (!view->isVisible())
             throw InputError("the slice view to export is not shown in this layout");
         const QImage image = view->grab().toImage();
-        const ProtectedPaths inputs = protectedInputs();
+        const ProtectedPaths inputs = window_.protectedInputs();
         // The measurements' figures beside the picture: name.png, name.csv.
         const QFileInfo info(path);
         const QString csvPath = info.path() + "/" + info.completeBaseName() + ".csv";
-        const bool withCsv = !slices_->measurements()->list().empty();
+        const bool withCsv = !slices->measurements()->list().empty();
         if (withCsv)
             checkOutputPath(csvPath.toStdString(), inputs, true);
         // Encoded in memory, written by writeFileAtomic: a failure gives the system's reason.
@@ -110,24 +118,24 @@ bool MainWindow::exportSliceView(const QString& path, SliceView* view) {
             writeFileAtomic(tmp, std::string_view(png.constData(), std::size_t(png.size())), true);
         });
         if (withCsv) {
-            const std::string csv =
-                measurementsCsv(slices_->measurements()->list(), study_->volume);
+            const std::string csv = measurementsCsv(slices->measurements()->list(), study->volume);
             writeOutput(csvPath.toStdString(), inputs, true,
                         [&](const std::string& tmp) { writeFileAtomic(tmp, csv, true); });
         }
-        statusBar()->showMessage("Saved " + path + (withCsv ? " and " + csvPath : QString()), 5000);
+        window_.statusBar()->showMessage(
+            "Saved " + path + (withCsv ? " and " + csvPath : QString()), 5000);
         return true;
     } catch (const std::exception& e) {
-        showError("Cannot export the slice view", QString::fromStdString(e.what()));
+        window_.showError("Cannot export the slice view", QString::fromStdString(e.what()));
         return false;
     }
 }
 
-void MainWindow::exportSliceViewDialog() {
-    const QString f =
-        QFileDialog::getSaveFileName(this, "Export slice view", "slice.png", "PNG (*.png)");
+void SliceViewsController::exportSliceViewDialog() {
+    const QString f = QFileDialog::getSaveFileName(window_.window(), "Export slice view",
+                                                   "slice.png", "PNG (*.png)");
     if (!f.isEmpty())
-        exportSliceView(f);
+        exportSliceView(f, nullptr);
 }
 
 }  // namespace clearview::app
