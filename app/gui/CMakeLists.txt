@@ -5,11 +5,11 @@ set(CMAKE_AUTOMOC ON)
 add_library(cv_gui STATIC
     # The main window, spread by what each part does (MainWindow.h lists them).
     MainWindow.cpp MainWindow.h WindowMenus.cpp WindowHelp.cpp WindowSessions.cpp
-    WindowClosestApproach.cpp WindowSegments.cpp
-    WindowSegmentEditor.cpp UndoHistory.cpp UndoHistory.h
+    WindowClosestApproach.cpp UndoHistory.cpp UndoHistory.h
     # The controllers that own parts of the window's work, seeing it through WindowContext.h.
     WindowContext.h WindowContext.cpp ArchiveController.cpp ArchiveController.h
     ExportsController.cpp ExportsController.h SliceViewsController.cpp SliceViewsController.h
+    SegmentsController.cpp SegmentsController.h
     StudyLoader.cpp StudyLoader.h BackgroundTask.h
     # The docks and dialogs.
     HotspotPanel.cpp HotspotPanel.h LayersPanel.cpp LayersPanel.h CropPanel.cpp CropPanel.h

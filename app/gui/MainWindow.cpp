@@ -18,12 +18,11 @@
 #include "app/gui/HotspotPanel.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/PlainText.h"
-#include "app/gui/SegmentEditor.h"
+#include "app/gui/SegmentsController.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/SliceViewsController.h"
 #include "app/gui/StatusField.h"
 #include "app/gui/StudyLoader.h"
-#include "app/gui/UndoHistory.h"
 #include "app/gui/Viewport.h"
 #include "app/gui/WindowContext.h"
 #include "io/MeshReader.h"
@@ -39,6 +38,7 @@ class MainWindow::Context final : public WindowContext {
     LayersPanel* layersPanel() const override { return w_.layers_; }
     SliceDock* sliceDock() const override { return w_.slices_; }
     std::shared_ptr<Study> study() const override { return w_.study_; }
+    const StudyRequest& request() const override { return w_.current_; }
     ProtectedPaths protectedInputs() const override { return w_.protectedInputs(); }
     void showError(const QString& title, const QString& message) override {
         w_.showError(title, message);
@@ -46,6 +46,15 @@ class MainWindow::Context final : public WindowContext {
     void noteError(const QString& message) override { w_.lastError_ = message; }
     void openStudy(const StudyRequest& request) override { w_.openStudy(request); }
     void browseFolder(const QString& folder) override { w_.browseFolder(folder); }
+    void showStudy(std::shared_ptr<Study> study, const StudyRequest& request,
+                   const render::ViewSettings& view) override {
+        w_.pendingView_ = view;
+        w_.showStudy(std::move(study), request);
+    }
+    void replaceStudy(std::shared_ptr<Study> study) override { w_.study_ = std::move(study); }
+    void setRequestSegments(const std::vector<Segment>& segments) override {
+        w_.current_.segments = segments;
+    }
 
   private:
     MainWindow& w_;
@@ -72,17 +81,7 @@ MainWindow::MainWindow(QWidget* parent)
                            [this](const QString& error) {
                                showError("Cannot add the mesh", error);
                                emit meshFailed(error);
-                           }}),
-      segmentationTask_(this, {.done =
-                                   [this](SegmentationRead&& r) {
-                                       segmentationRead(std::move(r.labels), r.request);
-                                   },
-                               .failed =
-                                   [this](const QString& error) {
-                                       statusBar()->clearMessage();
-                                       showError("Cannot open the segmentation", error);
-                                       emit loadFailed(lastError_);
-                                   }}) {
+                           }}) {
     setWindowTitle("ClearView");
     viewport_ = new Viewport(this);
     slices_ = new SliceDock(viewport_, this);  // the 3D view among the slice views
@@ -91,10 +90,15 @@ MainWindow::MainWindow(QWidget* parent)
     archive_ = std::make_unique<ArchiveController>(*context_);
     exports_ = std::make_unique<ExportsController>(*context_, *archive_);
     sliceViews_ = std::make_unique<SliceViewsController>(*context_);
+    segments_ = std::make_unique<SegmentsController>(*context_, *archive_);
+    connect(segments_.get(), &SegmentsController::segmentationOpened, this,
+            &MainWindow::segmentationOpened);
+    connect(segments_.get(), &SegmentsController::segmentsChanged, this,
+            &MainWindow::segmentsChanged);
+    connect(segments_.get(), &SegmentsController::loadFailed, this, &MainWindow::loadFailed);
     buildMenus();
     buildDocks();
-    buildSegmentDock();
-    buildSegmentEditor();
+    segments_->buildDocks(sliceViews_->measurementDock());
     loader_ = new StudyLoader(this, [this] { return viewport_->volumeLimits(); });
     connect(loader_, &StudyLoader::loaded, this, &MainWindow::showStudy);
     connect(loader_, &StudyLoader::failed, this,
@@ -147,8 +151,6 @@ MainWindow::MainWindow(QWidget* parent)
 
 MainWindow::~MainWindow() {
     cancelLoading();
-    // The Segment Editor goes before the views it hands its mouse input to.
-    delete std::exchange(editor_, nullptr);
 }
 
 SeriesBrowser* MainWindow::seriesBrowser() const {
@@ -184,6 +186,28 @@ bool MainWindow::exportSliceView(const QString& path, SliceView* view) {
 }
 bool MainWindow::exportMeasurements(const QString& path) {
     return sliceViews_->exportMeasurements(path);
+}
+void MainWindow::openSegmentation(const QString& path, const QString& namesTsv) {
+    segments_->openSegmentation(path, namesTsv);
+}
+bool MainWindow::isOpeningSegmentation() const {
+    return segments_->isOpeningSegmentation();
+}
+bool MainWindow::saveSegmentNames(const QString& path) {
+    return segments_->saveSegmentNames(path);
+}
+UndoHistory* MainWindow::undoHistory() const {
+    return segments_->undoHistory();
+}
+SegmentEditor* MainWindow::segmentEditor() const {
+    return segments_->segmentEditor();
+}
+void MainWindow::changeSegments(const std::function<void(Study&)>& change,
+                                const std::vector<int>& changed) {
+    segments_->changeSegments(change, changed);
+}
+bool MainWindow::exportSegmentation(const QString& path, const QString& nodeName) {
+    return segments_->exportSegmentation(path, nodeName);
 }
 ArchiveDialog* MainWindow::showArchiveDialog() {
     return archive_->showArchiveDialog();
@@ -314,7 +338,7 @@ void MainWindow::cancelLoading() {
 void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& request) {
     closestTask_.abandon();  // worked out on the study being replaced
     meshTask_.abandon();
-    segmentationTask_.abandon();
+    segments_->studyChanging();
     pendingMesh_.reset();
     layers_->setStudy(nullptr);  // it points into the study being replaced
     // The study shown, opened again (the series browser on a folder of one series, File > Open
@@ -370,8 +394,7 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
         notes = "Opened again: the view, layers and hotspot are kept.  " + notes;
     if (!notes.isEmpty())
         statusBar()->showMessage(notes, 15000);
-    history_->reset();  // a new study, a new history
-    editor_->studyShown();
+    segments_->studyShown();  // a new history, nothing edited
     emit studyLoaded();
 }
 

@@ -6,16 +6,15 @@
 //   WindowSessions.cpp      sessions and presets; what no output may replace
 //   WindowClosestApproach.cpp  the closest-approach tool
 //   WindowHelp.cpp          the Help menu and File > Open Recent
-//   WindowSegments.cpp      File > Open Segmentation, the segment list's dock, segment names and
-//                           colours saved for Slicer, Edit > Undo/Redo
-//   WindowSegmentEditor.cpp the Segment Editor's dock, segments changed in the study shown,
-//                           File > Export Segmentation as DICOM-SEG
 // and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock, and the
 // controllers that own a part of its work and its state, seeing the window through
 // WindowContext.h:
 //   ArchiveController       File > Archive..., the study store, sending files to archives
 //   ExportsController       image, Secondary Capture, movie and surface exports, their dialogs
 //   SliceViewsController    the slice views' layouts, tools, Measurements dock and exports
+//   SegmentsController      File > Open Segmentation, the Segments and Segment Editor docks,
+//                           segment names and colours for Slicer, Edit > Undo/Redo, segments
+//                           changed in the study shown, File > Export Segmentation as DICOM-SEG
 #pragma once
 
 #include <QMainWindow>
@@ -47,6 +46,7 @@ class CropPanel;
 class HotspotPanel;
 class LayersPanel;
 class SegmentEditor;
+class SegmentsController;
 class SeriesBrowser;
 class SliceDock;
 class SliceView;
@@ -136,12 +136,12 @@ class MainWindow : public QMainWindow {
     // segmentationOpened; one that cannot be read or does not overlap the study gives a dialog
     // naming the file and what differs, and the segmentation shown stays (loadFailed).
     void openSegmentation(const QString& path, const QString& namesTsv = {});
-    bool isOpeningSegmentation() const { return segmentationTask_.isRunning(); }
+    bool isOpeningSegmentation() const;
     // Writes the label map with the segments' names and colours as a Slicer .seg.nrrd (never over
     // an input); false with a dialog.
     bool saveSegmentNames(const QString& path);
-    UndoHistory* undoHistory() const { return history_; }
-    SegmentEditor* segmentEditor() const { return editor_; }
+    UndoHistory* undoHistory() const;
+    SegmentEditor* segmentEditor() const;
     // The Segment Editor's change of the study's segments: made on a copy of the study shown
     // (what `change` throws leaves the study as it was), which is then shown, the segments
     // `changed` (label values) made again in the 3D view and counted again in the Segments dock;
@@ -191,12 +191,6 @@ class MainWindow : public QMainWindow {
     void closestApproachDialog();
     void closestApproachFound(const ClosestApproach& c);
     bool showsMesh(const QString& path) const;  // a mesh layer of the view reads path
-    void buildSegmentDock();
-    void buildSegmentEditor();  // WindowSegmentEditor.cpp
-    void exportSegmentationDialog();
-    void buildEditMenu();
-    void addSegmentationActions(QMenu* file);
-    void segmentationRead(StudyLabels&& labels, const StudyRequest& request);
 
     Viewport* viewport_ = nullptr;
     HotspotPanel* hotspot_ = nullptr;
@@ -216,14 +210,6 @@ class MainWindow : public QMainWindow {
     // Dropped when another study is shown (their results belong to the one replaced).
     BackgroundTask<ClosestApproach> closestTask_;
     BackgroundTask<QString> meshTask_;  // the mesh file read, to add as a layer
-    struct SegmentationRead {
-        StudyLabels labels;
-        StudyRequest request;  // the study shown with the segmentation read
-    };
-    BackgroundTask<SegmentationRead> segmentationTask_;  // File > Open Segmentation
-    UndoHistory* history_ = nullptr;
-    SegmentEditor* editor_ = nullptr;
-    QString lastSegmentation_;  // the DICOM-SEG exported last
 
     // What the controllers see of the window (WindowContext.h); made before them, gone after.
     class Context;
@@ -231,6 +217,7 @@ class MainWindow : public QMainWindow {
     std::unique_ptr<ArchiveController> archive_;
     std::unique_ptr<ExportsController> exports_;
     std::unique_ptr<SliceViewsController> sliceViews_;
+    std::unique_ptr<SegmentsController> segments_;
 };
 
 }  // namespace clearview::app

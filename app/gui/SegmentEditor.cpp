@@ -12,6 +12,7 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMainWindow>
 #include <QPushButton>
 #include <QSignalBlocker>
 #include <QSlider>
@@ -26,12 +27,12 @@
 #include "app/common/LayerData.h"
 #include "app/common/SegmentColors.h"
 #include "app/gui/LayersPanel.h"
-#include "app/gui/MainWindow.h"
 #include "app/gui/SegmentEditorInput.h"
 #include "app/gui/SegmentEditorPreview.h"
 #include "app/gui/SegmentList.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/Viewport.h"
+#include "app/gui/WindowContext.h"
 
 namespace clearview::app {
 
@@ -80,11 +81,12 @@ QLabel* hint(QWidget* parent, const QString& text) {
 
 }  // namespace
 
-SegmentEditor::SegmentEditor(MainWindow* window)
-    : QWidget(window),
-      window_(window),
+SegmentEditor::SegmentEditor(WindowContext& window, SegmentsController& segments)
+    : QWidget(window.window()),
+      window_(&window),
+      segments_(&segments),
       input_(std::make_unique<SegmentEditorInput>(*this)),
-      surface_(std::make_unique<SurfacePreview>(this, window->viewport())) {
+      surface_(std::make_unique<SurfacePreview>(this, window.viewport())) {
     setObjectName("segmentEditor");
     buildWidgets();
     window_->sliceDock()->setSliceInput(input_.get());
@@ -443,7 +445,7 @@ void SegmentEditor::studyShown() {
 }
 
 void SegmentEditor::fitValueRanges() {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     if (!study)
         return;
     const Volume& v = study->volume;
@@ -476,7 +478,7 @@ void SegmentEditor::fitValueRanges() {
 }
 
 void SegmentEditor::fillSegmentBox() {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     syncing_ = true;
     segmentBox->clear();
     if (pendingName_)
@@ -493,7 +495,7 @@ void SegmentEditor::fillSegmentBox() {
 }
 
 void SegmentEditor::fillLogicalBox() {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     const int keep = logicalSegment->currentData().toInt();
     logicalSegment->clear();
     if (study && study->labels)
@@ -563,7 +565,7 @@ void SegmentEditor::say(const QString& text, bool error) {
 }
 
 std::array<uint8_t, 3> SegmentEditor::segmentColor() const {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     if (value_ > 0 && study && study->labels)
         if (const Segment* s = window_->layersPanel()->segmentList()->segment(value_))
             return s->color;
@@ -584,7 +586,7 @@ void SegmentEditor::showOverlay() {
 }
 
 void SegmentEditor::showSegmentInfo() {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     QString text;
     if (!study) {
         text = "Open a study to make segments on it.";
@@ -613,7 +615,7 @@ void SegmentEditor::showSegmentInfo() {
 }
 
 void SegmentEditor::showAs(bool focus) {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     const Segment* s =
         value_ > 0 ? window_->layersPanel()->segmentList()->segment(value_) : nullptr;
     if (!study || !s) {

@@ -49,9 +49,10 @@ class QToolButton;
 
 namespace clearview::app {
 
-class MainWindow;
 class SegmentEditorInput;
+class SegmentsController;
 class SurfacePreview;
+class WindowContext;
 
 class SegmentEditor : public QWidget {
     Q_OBJECT
@@ -74,7 +75,8 @@ class SegmentEditor : public QWidget {
     enum class ScissorsMode { EraseInside, EraseOutside, FillInside };
     enum class MaskMode { Everywhere, Inside, Outside };
 
-    explicit SegmentEditor(MainWindow* window);
+    // In `window`, its steps in the undo history of `segments`, which changes the study's segments.
+    SegmentEditor(WindowContext& window, SegmentsController& segments);
     ~SegmentEditor() override;
 
     // Another study is shown: nothing is being edited, the history starts anew.
@@ -196,7 +198,8 @@ class SegmentEditor : public QWidget {
     QString valueText(double v) const;
     QString pointText(Vec3 lps) const;
 
-    MainWindow* window_;
+    WindowContext* window_;
+    SegmentsController* segments_;
     Tool tool_ = Tool::None;
     int value_ = 0;
     std::optional<QString> pendingName_;  // the new segment, not made yet

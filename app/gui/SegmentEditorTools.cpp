@@ -1,8 +1,9 @@
 // The Segment Editor's edits (app/gui/SegmentEditor.h): every tool runs one of the core's rules
 // (segmentation/SegmentEditing.h) on the working segment's voxels, through the masking
 // (seg::applyEdit), and becomes one step of the window's Edit > Undo holding the voxels it flipped
-// (seg::EditHistory). The study shown then holds the new voxels (MainWindow::changeSegments): the
-// Segments dock counts them, the 3D view makes the surface again, the slices draw them.
+// (seg::EditHistory). The study shown then holds the new voxels
+// (SegmentsController::changeSegments): the Segments dock counts them, the 3D view makes the
+// surface again, the slices draw them.
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
@@ -16,12 +17,13 @@
 
 #include "app/common/LayerData.h"
 #include "app/common/MadeSegments.h"
-#include "app/gui/MainWindow.h"
 #include "app/gui/SegmentEditor.h"
 #include "app/gui/SegmentEditorPreview.h"
+#include "app/gui/SegmentsController.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/UndoHistory.h"
 #include "app/gui/Viewport.h"
+#include "app/gui/WindowContext.h"
 #include "core/Error.h"
 
 namespace clearview::app {
@@ -46,7 +48,7 @@ struct Busy {
 }  // namespace
 
 QString SegmentEditor::valueText(double v) const {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     return QString::number(v, 'f', 0) +
            (study && !showsHounsfield(study->volume) ? " (the volume's own value, not HU)" : " HU");
 }
@@ -61,7 +63,7 @@ QString SegmentEditor::pointText(Vec3 lps) const {
 // ---- The working segment
 
 void SegmentEditor::startNewSegment() {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     const QString name = nameEdit->text().trimmed();
     if (!study) {
         say("Open a study first: segments are made on its grid.", true);
@@ -101,7 +103,7 @@ void SegmentEditor::startNewSegment() {
 }
 
 void SegmentEditor::chooseSegment(int value) {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     clearPreview();
     if (value > 0 && study) {
         value_ = value;
@@ -127,7 +129,7 @@ seg::BitMask& SegmentEditor::maskOf(int value) {
 seg::BitMask& SegmentEditor::target() {
     if (value_ > 0)
         return maskOf(value_);
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     if (study && pendingMask_.dims() != study->volume.grid.dims)
         pendingMask_ = seg::BitMask(study->volume.grid);
     return pendingMask_;
@@ -185,7 +187,7 @@ bool SegmentEditor::edit(const QString& what,
         say("Choose a segment to edit, or name a new one and press New.", true);
         return false;
     }
-    window_->undoHistory()->settle();  // a view change still resting is a step before this one
+    segments_->undoHistory()->settle();  // a view change still resting is a step before this one
     const Busy busy;
     try {
         const seg::EditMask editable = editMask();
@@ -220,8 +222,8 @@ bool SegmentEditor::record(const QString& what, const seg::BitMask& before) {
         int made = 0;
         const std::string name = pendingName_->toStdString();
         try {
-            window_->changeSegments([&](Study& s) { made = addMadeSegment(s, name, pendingMask_); },
-                                    {});
+            segments_->changeSegments(
+                [&](Study& s) { made = addMadeSegment(s, name, pendingMask_); }, {});
         } catch (const std::exception& e) {
             pendingMask_ = before;
             say(dockText(e.what()), true);
@@ -247,7 +249,7 @@ bool SegmentEditor::record(const QString& what, const seg::BitMask& before) {
         say({});
     }
     history_.record(seg::EditStep{what.toStdString(), {{value_, diff}}});
-    window_->undoHistory()->pushStep(
+    segments_->undoHistory()->pushStep(
         what, [this] { undoStep(); }, [this] { redoStep(); });
     showOverlay();
     showSegmentInfo();
@@ -256,7 +258,7 @@ bool SegmentEditor::record(const QString& what, const seg::BitMask& before) {
 }
 
 void SegmentEditor::commit(const std::vector<int>& values) {
-    window_->changeSegments(
+    segments_->changeSegments(
         [&](Study& s) {
             for (int v : values)
                 setMadeSegmentVoxels(s, v, maskOf(v));
@@ -314,7 +316,7 @@ void SegmentEditor::beginStroke() {
         say("Choose a segment to paint, or name a new one and press New.", true);
         return;
     }
-    window_->undoHistory()->settle();
+    segments_->undoHistory()->settle();
     try {
         strokeMask_ = editMask();
     } catch (const std::exception& e) {
@@ -364,7 +366,7 @@ seg::ValueRange SegmentEditor::growRange() const {
 }
 
 void SegmentEditor::updatePreview() {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     if (!study || !hasSegment() || (tool_ != Tool::Threshold && tool_ != Tool::Grow)) {
         clearPreview();
         return;
@@ -424,7 +426,7 @@ void SegmentEditor::clearPreview() {
 }
 
 void SegmentEditor::addSeed(Vec3 lps) {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     if (!study)
         return;
     if (!hasSegment()) {
@@ -476,7 +478,7 @@ void SegmentEditor::clearSeeds() {
 // ---- The other tools
 
 void SegmentEditor::keepIslandAt(Vec3 lps) {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     if (!study || !hasSegment())
         return;
     const std::optional<std::array<int, 3>> v = seg::voxelAt(study->volume.grid, lps);
@@ -490,7 +492,7 @@ void SegmentEditor::keepIslandAt(Vec3 lps) {
 }
 
 void SegmentEditor::cut(const seg::ScissorsShape& shape) {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     if (!study)
         return;
     const auto mode = ScissorsMode(scissorsMode->currentIndex());
@@ -514,7 +516,7 @@ void SegmentEditor::cut(const seg::ScissorsShape& shape) {
 }
 
 void SegmentEditor::apply() {
-    const Study* study = window_->study();
+    const Study* study = window_->study().get();
     if (!study)
         return;
     switch (tool_) {

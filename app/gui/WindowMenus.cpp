@@ -14,6 +14,7 @@
 #include "app/gui/ExportsController.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/MeasurementStore.h"
+#include "app/gui/SegmentsController.h"
 #include "app/gui/SettingWidgets.h"
 #include "app/gui/SliceDock.h"
 #include "app/gui/SliceViewsController.h"
@@ -53,7 +54,7 @@ void MainWindow::buildMenus() {
         if (!f.isEmpty())
             openStudy(StudyRequest{"", "", f.toStdString(), "", "", ""});
     });
-    addSegmentationActions(file);
+    segments_->addFileActions(file);
     QMenu* samples = file->addMenu("Open Sam&ple");
     samples->addAction("&Head CT (skull phantom)", this, [this] {
         openStudy(StudyRequest{"", "", "", "", "", "head"});
@@ -85,8 +86,8 @@ void MainWindow::buildMenus() {
                     &ExportsController::secondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
     // No Alt letter: every one of its letters belongs to another File entry already.
-    file->addAction("Export Segmentation as DICOM-SEG...", this,
-                    &MainWindow::exportSegmentationDialog);
+    file->addAction("Export Segmentation as DICOM-SEG...", segments_.get(),
+                    &SegmentsController::exportSegmentationDialog);
     file->addAction("Export &Movie...", exports_.get(), &ExportsController::movieDialog);
     file->addAction("Send &Last Capture to Archive...", archive_.get(),
                     &ArchiveController::sendLastCaptureDialog);
@@ -98,7 +99,7 @@ void MainWindow::buildMenus() {
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
 
-    buildEditMenu();
+    segments_->addEditMenu();
     QMenu* view = menuBar()->addMenu("&View");
     const std::pair<const char*, render::ViewDirection> views[] = {
         {"&Anterior", render::ViewDirection::Anterior},
