@@ -1,20 +1,22 @@
 // The ClearView main window: the viewport in the middle, the Hotspot, Layers, Cropping and
-// Slices docks around it, and a dialog for anything that cannot be opened or written. What it
-// does is spread over files by what it is about:
-//   MainWindow.cpp          the docks, the study shown, dialogs
-//   WindowMenus.cpp         the menu bar and the toolbar
+// Slices docks around it, and a dialog for anything that cannot be opened or written. The window
+// keeps the study shown and its loading, sessions and presets, the docks it builds, the status
+// bar, the menus and the toolbar, over these files:
+//   MainWindow.cpp          the docks, the study shown, dialogs, the forwards to the controllers
+//   WindowMenus.cpp         the menu bar and the toolbar (the controllers add their entries)
 //   WindowSessions.cpp      sessions and presets; what no output may replace
 //   WindowClosestApproach.cpp  the closest-approach tool
 //   WindowHelp.cpp          the Help menu and File > Open Recent
-// and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock, and the
-// controllers that own a part of its work and its state, seeing the window through
-// WindowContext.h:
+// with the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock. The rest
+// of its work, and the state that goes with it, belongs to four controllers, each seeing the
+// window through WindowContext.h (which MainWindow implements, no more of it); the functions below
+// for that work forward to them:
 //   ArchiveController       File > Archive..., the study store, sending files to archives
 //   ExportsController       image, Secondary Capture, movie and surface exports, their dialogs
-//   SliceViewsController    the slice views' layouts, tools, Measurements dock and exports
 //   SegmentsController      File > Open Segmentation, the Segments and Segment Editor docks,
 //                           segment names and colours for Slicer, Edit > Undo/Redo, segments
 //                           changed in the study shown, File > Export Segmentation as DICOM-SEG
+//   SliceViewsController    the slice views' layouts, tools, Measurements dock and exports
 #pragma once
 
 #include <QMainWindow>
@@ -74,8 +76,8 @@ class MainWindow : public QMainWindow {
     void openSession(const QString& path);
     // Writes the current study request and settings; false (with a dialog) if refused.
     bool saveSession(const QString& path);
-    // Renders the current view at width x height and writes it as PNG (atomically); false with a
-    // dialog on failure.
+    // Exports (ExportsController). Renders the current view at width x height and writes it as
+    // PNG (atomically); false with a dialog on failure.
     bool exportImage(const QString& path, int width, int height, bool transparent,
                      const AnnotationOptions& annotations = {false, false, false});
     // The view as a DICOM Secondary Capture filed into the source study, width x height pixels
@@ -106,8 +108,9 @@ class MainWindow : public QMainWindow {
     bool showClosestApproach(const std::vector<std::string>& segments);
     bool isLoading() const;
     void cancelLoading();
-    // The slice view (the current one when null) as PNG with its measurements drawn, and when
-    // there are measurements their CSV beside it (name.csv); false with a dialog.
+    // Slice views (SliceViewsController). The slice view (the current one when null) as PNG with
+    // its measurements drawn, and when there are measurements their CSV beside it (name.csv);
+    // false with a dialog.
     bool exportSliceView(const QString& path, SliceView* view = nullptr);
     // The measurements of the slice views with their figures as CSV; false with a dialog.
     bool exportMeasurements(const QString& path);
@@ -129,12 +132,13 @@ class MainWindow : public QMainWindow {
                                        const AnnotationOptions& annotations = {false, false,
                                                                                false});
     ArchiveSender* archiveSender();
-    // Opens a label map (NIfTI, NRRD, Slicer .seg.nrrd, MetaImage) or a DICOM Segmentation for the
-    // study shown, names from `namesTsv` where given, read on a worker thread and placed as
-    // --labels places it (resampled where the grids differ). It replaces the segmentation shown
-    // once it is read whole (segment layers its segments lack are removed, said in the status bar):
-    // segmentationOpened; one that cannot be read or does not overlap the study gives a dialog
-    // naming the file and what differs, and the segmentation shown stays (loadFailed).
+    // Segments (SegmentsController). Opens a label map (NIfTI, NRRD, Slicer .seg.nrrd,
+    // MetaImage) or a DICOM Segmentation for the study shown, names from `namesTsv` where given,
+    // read on a worker thread and placed as --labels places it (resampled where the grids
+    // differ). It replaces the segmentation shown once it is read whole (segment layers its
+    // segments lack are removed, said in the status bar): segmentationOpened; one that cannot be
+    // read or does not overlap the study gives a dialog naming the file and what differs, and the
+    // segmentation shown stays (loadFailed).
     void openSegmentation(const QString& path, const QString& namesTsv = {});
     bool isOpeningSegmentation() const;
     // Writes the label map with the segments' names and colours as a Slicer .seg.nrrd (never over

@@ -61,7 +61,7 @@ class SegmentsController : public QObject {
 
   signals:
     void segmentationOpened();
-    void segmentsChanged();                    // changeSegments() is done
+    void segmentsChanged();                   // changeSegments() is done
     void loadFailed(const QString& message);  // a segmentation could not be opened
 
   private:
