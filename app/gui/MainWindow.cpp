@@ -12,34 +12,56 @@
 #include "app/common/LayerData.h"
 #include "app/common/Presets.h"
 #include "app/common/StudyDefaults.h"
+#include "app/gui/ArchiveController.h"
 #include "app/gui/CropPanel.h"
+#include "app/gui/ExportsController.h"
 #include "app/gui/HotspotPanel.h"
 #include "app/gui/LayersPanel.h"
 #include "app/gui/PlainText.h"
-#include "app/gui/SegmentEditor.h"
+#include "app/gui/SegmentsController.h"
 #include "app/gui/SliceDock.h"
+#include "app/gui/SliceViewsController.h"
 #include "app/gui/StatusField.h"
 #include "app/gui/StudyLoader.h"
-#include "app/gui/UndoHistory.h"
 #include "app/gui/Viewport.h"
+#include "app/gui/WindowContext.h"
 #include "io/MeshReader.h"
 
 namespace clearview::app {
 
+class MainWindow::Context final : public WindowContext {
+  public:
+    explicit Context(MainWindow& window) : w_(window) {}
+    QMainWindow* window() const override { return &w_; }
+    QStatusBar* statusBar() const override { return w_.statusBar(); }
+    Viewport* viewport() const override { return w_.viewport_; }
+    LayersPanel* layersPanel() const override { return w_.layers_; }
+    SliceDock* sliceDock() const override { return w_.slices_; }
+    std::shared_ptr<Study> study() const override { return w_.study_; }
+    const StudyRequest& request() const override { return w_.current_; }
+    ProtectedPaths protectedInputs() const override { return w_.protectedInputs(); }
+    void showError(const QString& title, const QString& message) override {
+        w_.showError(title, message);
+    }
+    void noteError(const QString& message) override { w_.lastError_ = message; }
+    void openStudy(const StudyRequest& request) override { w_.openStudy(request); }
+    void browseFolder(const QString& folder) override { w_.browseFolder(folder); }
+    void showStudy(std::shared_ptr<Study> study, const StudyRequest& request,
+                   const render::ViewSettings& view) override {
+        w_.pendingView_ = view;
+        w_.showStudy(std::move(study), request);
+    }
+    void replaceStudy(std::shared_ptr<Study> study) override { w_.study_ = std::move(study); }
+    void setRequestSegments(const std::vector<Segment>& segments) override {
+        w_.current_.segments = segments;
+    }
+
+  private:
+    MainWindow& w_;
+};
+
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent),
-      surfaceTask_(
-          this, {.done =
-                     [this](SurfaceExport&& done) {
-                         statusBar()->showMessage(
-                             QString("Saved %1 (%2 triangles)").arg(done.path).arg(done.triangles),
-                             5000);
-                     },
-                 .failed =
-                     [this](const QString& error) {
-                         statusBar()->clearMessage();
-                         showError("Cannot export the surface", error);
-                     }}),
       closestTask_(this, {.done = [this](ClosestApproach&& c) { closestApproachFound(c); },
                           .failed =
                               [this](const QString& error) {
@@ -59,25 +81,24 @@ MainWindow::MainWindow(QWidget* parent)
                            [this](const QString& error) {
                                showError("Cannot add the mesh", error);
                                emit meshFailed(error);
-                           }}),
-      segmentationTask_(this, {.done =
-                                   [this](SegmentationRead&& r) {
-                                       segmentationRead(std::move(r.labels), r.request);
-                                   },
-                               .failed =
-                                   [this](const QString& error) {
-                                       statusBar()->clearMessage();
-                                       showError("Cannot open the segmentation", error);
-                                       emit loadFailed(lastError_);
-                                   }}) {
+                           }}) {
     setWindowTitle("ClearView");
     viewport_ = new Viewport(this);
     slices_ = new SliceDock(viewport_, this);  // the 3D view among the slice views
     setCentralWidget(slices_);
+    context_ = std::make_unique<Context>(*this);
+    archive_ = std::make_unique<ArchiveController>(*context_);
+    exports_ = std::make_unique<ExportsController>(*context_, *archive_);
+    sliceViews_ = std::make_unique<SliceViewsController>(*context_);
+    segments_ = std::make_unique<SegmentsController>(*context_, *archive_);
+    connect(segments_.get(), &SegmentsController::segmentationOpened, this,
+            &MainWindow::segmentationOpened);
+    connect(segments_.get(), &SegmentsController::segmentsChanged, this,
+            &MainWindow::segmentsChanged);
+    connect(segments_.get(), &SegmentsController::loadFailed, this, &MainWindow::loadFailed);
     buildMenus();
     buildDocks();
-    buildSegmentDock();
-    buildSegmentEditor();
+    segments_->buildDocks(sliceViews_->measurementDock());
     loader_ = new StudyLoader(this, [this] { return viewport_->volumeLimits(); });
     connect(loader_, &StudyLoader::loaded, this, &MainWindow::showStudy);
     connect(loader_, &StudyLoader::failed, this,
@@ -130,14 +151,83 @@ MainWindow::MainWindow(QWidget* parent)
 
 MainWindow::~MainWindow() {
     cancelLoading();
-    surfaceTask_.waitForFinished();  // a surface being written is finished, not cut off
-    // The Segment Editor goes before the views it hands its mouse input to.
-    delete std::exchange(editor_, nullptr);
 }
 
 SeriesBrowser* MainWindow::seriesBrowser() const {
     return loader_->seriesBrowser();
 }
+
+// The controllers' part of the window's API.
+bool MainWindow::exportImage(const QString& path, int width, int height, bool transparent,
+                             const AnnotationOptions& annotations) {
+    return exports_->exportImage(path, width, height, transparent, annotations);
+}
+bool MainWindow::exportSecondaryCapture(const QString& path, int width, int height,
+                                        const AnnotationOptions& annotations) {
+    return exports_->exportSecondaryCapture(path, width, height, annotations);
+}
+bool MainWindow::exportAndSendSecondaryCapture(const QString& path, const QString& nodeName,
+                                               int width, int height,
+                                               const AnnotationOptions& annotations) {
+    return exports_->exportAndSendSecondaryCapture(path, nodeName, width, height, annotations);
+}
+bool MainWindow::exportMovie(const QString& path, int frames, int width, int height,
+                             const AnnotationOptions& annotations) {
+    return exports_->exportMovie(path, frames, width, height, annotations);
+}
+bool MainWindow::exportSurface(const QString& path) {
+    return exports_->exportSurface(path);
+}
+bool MainWindow::isExportingSurface() const {
+    return exports_->isExportingSurface();
+}
+bool MainWindow::exportSliceView(const QString& path, SliceView* view) {
+    return sliceViews_->exportSliceView(path, view);
+}
+bool MainWindow::exportMeasurements(const QString& path) {
+    return sliceViews_->exportMeasurements(path);
+}
+void MainWindow::openSegmentation(const QString& path, const QString& namesTsv) {
+    segments_->openSegmentation(path, namesTsv);
+}
+bool MainWindow::isOpeningSegmentation() const {
+    return segments_->isOpeningSegmentation();
+}
+bool MainWindow::saveSegmentNames(const QString& path) {
+    return segments_->saveSegmentNames(path);
+}
+UndoHistory* MainWindow::undoHistory() const {
+    return segments_->undoHistory();
+}
+SegmentEditor* MainWindow::segmentEditor() const {
+    return segments_->segmentEditor();
+}
+void MainWindow::changeSegments(const std::function<void(Study&)>& change,
+                                const std::vector<int>& changed) {
+    segments_->changeSegments(change, changed);
+}
+bool MainWindow::exportSegmentation(const QString& path, const QString& nodeName) {
+    return segments_->exportSegmentation(path, nodeName);
+}
+ArchiveDialog* MainWindow::showArchiveDialog() {
+    return archive_->showArchiveDialog();
+}
+SeriesBrowser* MainWindow::showStudyStore() {
+    return archive_->showStudyStore();
+}
+SeriesBrowser* MainWindow::storeBrowser() const {
+    return archive_->storeBrowser();
+}
+void MainWindow::importFolderIntoStore(const QString& folder) {
+    archive_->importFolderIntoStore(folder);
+}
+StoreImporter* MainWindow::storeImporter() const {
+    return archive_->storeImporter();
+}
+ArchiveSender* MainWindow::archiveSender() {
+    return archive_->sender();
+}
+
 const std::vector<SliceView*>& MainWindow::sliceViews() const {
     return slices_->views();
 }
@@ -213,7 +303,8 @@ void MainWindow::buildDocks() {
     // A short figure, never cut: where the bar is short of room the readouts give way instead.
     proximityLabel_->setSizePolicy(QSizePolicy::Minimum, QSizePolicy::Preferred);
     statusBar()->addPermanentWidget(proximityLabel_);
-    buildMeasurementDock();
+    connect(slices_, &SliceDock::cursorText, cursorLabel_, &StatusField::setFullText);
+    sliceViews_->buildMeasurementDock();
     syncControls(viewport_->settings());
 }
 
@@ -247,7 +338,7 @@ void MainWindow::cancelLoading() {
 void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& request) {
     closestTask_.abandon();  // worked out on the study being replaced
     meshTask_.abandon();
-    segmentationTask_.abandon();
+    segments_->studyChanging();
     pendingMesh_.reset();
     layers_->setStudy(nullptr);  // it points into the study being replaced
     // The study shown, opened again (the series browser on a folder of one series, File > Open
@@ -262,10 +353,7 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
         pendingView_ = viewport_->settings();
     study_ = std::move(loaded);
     current_ = request;
-    // A study retrieved from an archive: its exports go back there unless the user says otherwise.
-    studyFrom_ = !retrieved_.first.empty() && request.dicomFolder.rfind(retrieved_.first, 0) == 0
-                     ? retrieved_.second
-                     : QString();
+    archive_->studyShown(request);  // its exports go back to the archive it came from, if any
     const bool fresh = !pendingView_;
     render::ViewSettings s = skinBonePreset();
     if (fresh) {  // else the view asked for (a session, a reload) stands as it is
@@ -306,8 +394,7 @@ void MainWindow::showStudy(std::shared_ptr<Study> loaded, const StudyRequest& re
         notes = "Opened again: the view, layers and hotspot are kept.  " + notes;
     if (!notes.isEmpty())
         statusBar()->showMessage(notes, 15000);
-    history_->reset();  // a new study, a new history
-    editor_->studyShown();
+    segments_->studyShown();  // a new history, nothing edited
     emit studyLoaded();
 }
 

@@ -1,23 +1,25 @@
 // The ClearView main window: the viewport in the middle, the Hotspot, Layers, Cropping and
-// Slices docks around it, and a dialog for anything that cannot be opened or written. What it
-// does is spread over files by what it is about:
-//   MainWindow.cpp          the docks, the study shown, dialogs
-//   WindowMenus.cpp         the menu bar and the toolbar
-//   WindowSessions.cpp      sessions and presets
-//   WindowExports.cpp       image, Secondary Capture and surface exports; protected inputs
+// Slices docks around it, and a dialog for anything that cannot be opened or written. The window
+// keeps the study shown and its loading, sessions and presets, the docks it builds, the status
+// bar, the menus and the toolbar, over these files:
+//   MainWindow.cpp          the docks, the study shown, dialogs, the forwards to the controllers
+//   WindowMenus.cpp         the menu bar and the toolbar (the controllers add their entries)
+//   WindowSessions.cpp      sessions and presets; what no output may replace
 //   WindowClosestApproach.cpp  the closest-approach tool
 //   WindowHelp.cpp          the Help menu and File > Open Recent
-//   WindowArchive.cpp       File > Archive..., the study store, sending the Secondary Capture
-//   WindowSliceViews.cpp    the slice views' layouts, tools and exports
-//   WindowSegments.cpp      File > Open Segmentation, the segment list's dock, segment names and
-//                           colours saved for Slicer, Edit > Undo/Redo
-//   WindowSegmentEditor.cpp the Segment Editor's dock, segments changed in the study shown,
-//                           File > Export Segmentation as DICOM-SEG
-// and the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock.
+// with the classes it holds: StudyLoader (background loading), HotspotPanel, SliceDock. The rest
+// of its work, and the state that goes with it, belongs to four controllers, each seeing the
+// window through WindowContext.h (which MainWindow implements, no more of it); the functions below
+// for that work forward to them:
+//   ArchiveController       File > Archive..., the study store, sending files to archives
+//   ExportsController       image, Secondary Capture, movie and surface exports, their dialogs
+//   SegmentsController      File > Open Segmentation, the Segments and Segment Editor docks,
+//                           segment names and colours for Slicer, Edit > Undo/Redo, segments
+//                           changed in the study shown, File > Export Segmentation as DICOM-SEG
+//   SliceViewsController    the slice views' layouts, tools, Measurements dock and exports
 #pragma once
 
 #include <QMainWindow>
-#include <QPointer>
 
 #include <functional>
 #include <memory>
@@ -37,20 +39,25 @@ class QMenu;
 
 namespace clearview::app {
 
+class ArchiveController;
 class ArchiveDialog;
 class ArchiveSender;
+class ExportsController;
 class StoreImporter;
 class CropPanel;
 class HotspotPanel;
 class LayersPanel;
 class SegmentEditor;
+class SegmentsController;
 class SeriesBrowser;
 class SliceDock;
 class SliceView;
+class SliceViewsController;
 class StatusField;
 class StudyLoader;
 class UndoHistory;
 class Viewport;
+class WindowContext;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -69,8 +76,8 @@ class MainWindow : public QMainWindow {
     void openSession(const QString& path);
     // Writes the current study request and settings; false (with a dialog) if refused.
     bool saveSession(const QString& path);
-    // Renders the current view at width x height and writes it as PNG (atomically); false with a
-    // dialog on failure.
+    // Exports (ExportsController). Renders the current view at width x height and writes it as
+    // PNG (atomically); false with a dialog on failure.
     bool exportImage(const QString& path, int width, int height, bool transparent,
                      const AnnotationOptions& annotations = {false, false, false});
     // The view as a DICOM Secondary Capture filed into the source study, width x height pixels
@@ -85,7 +92,7 @@ class MainWindow : public QMainWindow {
     // on a worker thread (the status bar says when it is saved; a dialog if it fails). False,
     // with a dialog, when there is nothing to export or the path is refused.
     bool exportSurface(const QString& path);
-    bool isExportingSurface() const { return surfaceTask_.isRunning(); }
+    bool isExportingSurface() const;
     // Adds a mesh file (STL, OBJ, PLY in LPS mm) as a focus layer, as the Layers panel's "Mesh
     // file..." does: the file is read on a worker thread first, then added; meshAdded once a
     // frame shows it. One that cannot be read or shown gives a dialog naming it and the problem
@@ -101,13 +108,14 @@ class MainWindow : public QMainWindow {
     bool showClosestApproach(const std::vector<std::string>& segments);
     bool isLoading() const;
     void cancelLoading();
-    // The slice view (the current one when null) as PNG with its measurements drawn, and when
-    // there are measurements their CSV beside it (name.csv); false with a dialog.
+    // Slice views (SliceViewsController). The slice view (the current one when null) as PNG with
+    // its measurements drawn, and when there are measurements their CSV beside it (name.csv);
+    // false with a dialog.
     bool exportSliceView(const QString& path, SliceView* view = nullptr);
     // The measurements of the slice views with their figures as CSV; false with a dialog.
     bool exportMeasurements(const QString& path);
 
-    // Archives (WindowArchive.cpp). File > Archive...: the dialog, made once and kept (a retrieve
+    // Archives (ArchiveController). File > Archive...: the dialog, made once and kept (a retrieve
     // goes on while it is closed); a retrieved study opens as a folder would.
     ArchiveDialog* showArchiveDialog();
     // File > Study Store...: the series browser on the local study store alone.
@@ -116,7 +124,7 @@ class MainWindow : public QMainWindow {
     // File > Import Folder into Store...: the folder's studies copied into the store (the folder
     // is only read), with a progress dialog and Cancel; then the store is shown.
     void importFolderIntoStore(const QString& folder);
-    StoreImporter* storeImporter() const { return importer_; }
+    StoreImporter* storeImporter() const;
     // The Secondary Capture as exportSecondaryCapture writes it, then (nodeName not empty) sent
     // to that archive of File > Archive... on a worker thread (archiveSender() says how it went).
     bool exportAndSendSecondaryCapture(const QString& path, const QString& nodeName, int width = 0,
@@ -124,19 +132,20 @@ class MainWindow : public QMainWindow {
                                        const AnnotationOptions& annotations = {false, false,
                                                                                false});
     ArchiveSender* archiveSender();
-    // Opens a label map (NIfTI, NRRD, Slicer .seg.nrrd, MetaImage) or a DICOM Segmentation for the
-    // study shown, names from `namesTsv` where given, read on a worker thread and placed as
-    // --labels places it (resampled where the grids differ). It replaces the segmentation shown
-    // once it is read whole (segment layers its segments lack are removed, said in the status bar):
-    // segmentationOpened; one that cannot be read or does not overlap the study gives a dialog
-    // naming the file and what differs, and the segmentation shown stays (loadFailed).
+    // Segments (SegmentsController). Opens a label map (NIfTI, NRRD, Slicer .seg.nrrd,
+    // MetaImage) or a DICOM Segmentation for the study shown, names from `namesTsv` where given,
+    // read on a worker thread and placed as --labels places it (resampled where the grids
+    // differ). It replaces the segmentation shown once it is read whole (segment layers its
+    // segments lack are removed, said in the status bar): segmentationOpened; one that cannot be
+    // read or does not overlap the study gives a dialog naming the file and what differs, and the
+    // segmentation shown stays (loadFailed).
     void openSegmentation(const QString& path, const QString& namesTsv = {});
-    bool isOpeningSegmentation() const { return segmentationTask_.isRunning(); }
+    bool isOpeningSegmentation() const;
     // Writes the label map with the segments' names and colours as a Slicer .seg.nrrd (never over
     // an input); false with a dialog.
     bool saveSegmentNames(const QString& path);
-    UndoHistory* undoHistory() const { return history_; }
-    SegmentEditor* segmentEditor() const { return editor_; }
+    UndoHistory* undoHistory() const;
+    SegmentEditor* segmentEditor() const;
     // The Segment Editor's change of the study's segments: made on a copy of the study shown
     // (what `change` throws leaves the study as it was), which is then shown, the segments
     // `changed` (label values) made again in the 3D view and counted again in the Segments dock;
@@ -170,27 +179,9 @@ class MainWindow : public QMainWindow {
     void segmentsChanged();  // changeSegments() is done
 
   private:
-    // The outcome of a background surface export.
-    struct SurfaceExport {
-        QString path;
-        std::size_t triangles = 0;
-    };
-
     void buildMenus();
     void buildRecentMenu(QMenu* file);
-    void buildArchiveMenu(QMenu* file);
-    // Which archive to send an export to (`preferred` chosen first, else the last one): "" none,
-    // nullopt cancelled.
-    std::optional<QString> askArchiveToSend(const QString& title = "Export DICOM Secondary Capture",
-                                            const QString& preferred = {});
-    // `what` names the file in messages ("the Secondary Capture").
-    bool sendToArchive(const QString& file, const QString& nodeName,
-                       const QString& what = "the Secondary Capture");
-    void sendLastCaptureDialog();
     void buildHelpMenu();
-    void buildSliceMenu(QMenu* view);  // WindowSliceViews.cpp
-    void buildMeasurementDock();
-    void exportSliceViewDialog();
     void rememberStudy(const StudyRequest& request);
     void buildDocks();
     void showStudy(std::shared_ptr<Study> study, const StudyRequest& request);
@@ -201,21 +192,9 @@ class MainWindow : public QMainWindow {
     ProtectedPaths protectedInputs(const render::ViewSettings& view) const;
     void updateSettings(const std::function<void(render::ViewSettings&)>& change);
     void showError(const QString& title, const QString& message);
-    bool runExport(const QString& failureTitle, const std::function<bool()>& work);
-    void saveImage();
-    void exportSecondaryCaptureDialog();
-    void exportMovieDialog();
-    void exportSurfaceDialog();
-    int surfaceLayerToExport() const;  // the selected segment layer, or the first; -1: none
     void closestApproachDialog();
     void closestApproachFound(const ClosestApproach& c);
     bool showsMesh(const QString& path) const;  // a mesh layer of the view reads path
-    void buildSegmentDock();
-    void buildSegmentEditor();  // WindowSegmentEditor.cpp
-    void exportSegmentationDialog();
-    void buildEditMenu();
-    void addSegmentationActions(QMenu* file);
-    void segmentationRead(StudyLabels&& labels, const StudyRequest& request);
 
     Viewport* viewport_ = nullptr;
     HotspotPanel* hotspot_ = nullptr;
@@ -232,29 +211,17 @@ class MainWindow : public QMainWindow {
     std::optional<render::ViewSettings> pendingView_;  // from a session, applied after loading
     QString lastError_;
     std::optional<QString> pendingMesh_;  // added, not yet shown in a frame
-    // A surface being written is finished and reported whatever is shown meanwhile; the other
-    // two are dropped when another study is shown (their results belong to the one replaced).
-    BackgroundTask<SurfaceExport> surfaceTask_;
+    // Dropped when another study is shown (their results belong to the one replaced).
     BackgroundTask<ClosestApproach> closestTask_;
     BackgroundTask<QString> meshTask_;  // the mesh file read, to add as a layer
-    ArchiveDialog* archive_ = nullptr;
-    StoreImporter* importer_ = nullptr;
-    ArchiveSender* sender_ = nullptr;
-    QPointer<SeriesBrowser> storeBrowser_;
-    QString lastCapture_;  // the Secondary Capture written last
-    QString lastSendTo_;   // the archive it was last sent to
-    struct SegmentationRead {
-        StudyLabels labels;
-        StudyRequest request;  // the study shown with the segmentation read
-    };
-    BackgroundTask<SegmentationRead> segmentationTask_;  // File > Open Segmentation
-    UndoHistory* history_ = nullptr;
-    SegmentEditor* editor_ = nullptr;
-    QString lastSegmentation_;  // the DICOM-SEG exported last
-    // The archive the study shown was retrieved from (File > Archive...), to send its exports
-    // back to; empty when it came from elsewhere.
-    QString studyFrom_;
-    std::pair<std::string, QString> retrieved_;  // the folder retrieved last, and from where
+
+    // What the controllers see of the window (WindowContext.h); made before them, gone after.
+    class Context;
+    std::unique_ptr<WindowContext> context_;
+    std::unique_ptr<ArchiveController> archive_;
+    std::unique_ptr<ExportsController> exports_;
+    std::unique_ptr<SliceViewsController> sliceViews_;
+    std::unique_ptr<SegmentsController> segments_;
 };
 
 }  // namespace clearview::app

@@ -9,11 +9,15 @@
 
 #include "app/common/Presets.h"
 #include "app/common/SlicePlane.h"
+#include "app/gui/ArchiveController.h"
 #include "app/gui/CameraControl.h"
+#include "app/gui/ExportsController.h"
 #include "app/gui/MainWindow.h"
 #include "app/gui/MeasurementStore.h"
+#include "app/gui/SegmentsController.h"
 #include "app/gui/SettingWidgets.h"
 #include "app/gui/SliceDock.h"
+#include "app/gui/SliceViewsController.h"
 #include "app/gui/StudyInfo.h"
 #include "app/gui/Viewport.h"
 
@@ -35,7 +39,7 @@ void MainWindow::buildMenus() {
         browseFolder(QString::fromStdString(current_.dicomFolder));
     });
     browse->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_B));
-    buildArchiveMenu(file);
+    archive_->addMenuActions(file);
     QAction* info = file->addAction("Study &Information...", this, [this] {
         if (!study_)
             return;
@@ -50,7 +54,7 @@ void MainWindow::buildMenus() {
         if (!f.isEmpty())
             openStudy(StudyRequest{"", "", f.toStdString(), "", "", ""});
     });
-    addSegmentationActions(file);
+    segments_->addFileActions(file);
     QMenu* samples = file->addMenu("Open Sam&ple");
     samples->addAction("&Head CT (skull phantom)", this, [this] {
         openStudy(StudyRequest{"", "", "", "", "", "head"});
@@ -75,24 +79,27 @@ void MainWindow::buildMenus() {
     });
     saveSess->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_S));
     file->addSeparator();
-    QAction* save = file->addAction("E&xport Image...", this, &MainWindow::saveImage);
+    QAction* save =
+        file->addAction("E&xport Image...", exports_.get(), &ExportsController::imageDialog);
     save->setShortcut(QKeySequence::Save);
-    file->addAction("Export DICOM Secondary &Capture...", this,
-                    &MainWindow::exportSecondaryCaptureDialog)
+    file->addAction("Export DICOM Secondary &Capture...", exports_.get(),
+                    &ExportsController::secondaryCaptureDialog)
         ->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_E));
     // No Alt letter: every one of its letters belongs to another File entry already.
-    file->addAction("Export Segmentation as DICOM-SEG...", this,
-                    &MainWindow::exportSegmentationDialog);
-    file->addAction("Export &Movie...", this, &MainWindow::exportMovieDialog);
-    file->addAction("Send &Last Capture to Archive...", this, &MainWindow::sendLastCaptureDialog);
-    file->addAction("Export Segment Sur&face (STL)...", this, &MainWindow::exportSurfaceDialog);
-    file->addAction("Export Slice Vie&w (PNG, measurements as CSV)...", this,
-                    &MainWindow::exportSliceViewDialog);
+    file->addAction("Export Segmentation as DICOM-SEG...", segments_.get(),
+                    &SegmentsController::exportSegmentationDialog);
+    file->addAction("Export &Movie...", exports_.get(), &ExportsController::movieDialog);
+    file->addAction("Send &Last Capture to Archive...", archive_.get(),
+                    &ArchiveController::sendLastCaptureDialog);
+    file->addAction("Export Segment Sur&face (STL)...", exports_.get(),
+                    &ExportsController::surfaceDialog);
+    file->addAction("Export Slice Vie&w (PNG, measurements as CSV)...", sliceViews_.get(),
+                    &SliceViewsController::exportSliceViewDialog);
     file->addSeparator();
     QAction* quit = file->addAction("&Quit", this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
 
-    buildEditMenu();
+    segments_->addEditMenu();
     QMenu* view = menuBar()->addMenu("&View");
     const std::pair<const char*, render::ViewDirection> views[] = {
         {"&Anterior", render::ViewDirection::Anterior},
@@ -152,7 +159,7 @@ void MainWindow::buildMenus() {
                       [this, i] { slices_->choosePreset(int(i)); })
             ->setShortcut(QKeySequence(QChar('1' + int(i))));
     }
-    buildSliceMenu(view);
+    sliceViews_->addViewActions(view);
     view->addSeparator();
     QMenu* presets = view->addMenu("Pr&esets");
     for (const PresetInfo& p : builtInPresets()) {
