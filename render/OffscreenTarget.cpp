@@ -9,14 +9,7 @@
 namespace clearview::render {
 
 OffscreenTarget::OffscreenTarget(int width, int height) : width_(width), height_(height) {
-    GLint maxSize = 0;
-    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
-    if (width < 1 || height < 1 || width > maxSize || height > maxSize)
-        throw GraphicsError("image size " + std::to_string(width) + "x" + std::to_string(height) +
-                            " is outside this GPU's limit of " + std::to_string(maxSize) +
-                            " pixels a side");
-    while (glGetError() != GL_NO_ERROR) {
-    }
+    gl::requireImageSize(width, height);
     color_ = gl::createTexture(GL_TEXTURE_2D);
     glTextureStorage2D(color_.id(), 1, GL_RGBA8, width, height);
     fbo_ = gl::createFramebuffer();

@@ -201,9 +201,10 @@ std::vector<int> EditHistory::undo(const std::function<BitMask&(int)>& maskOf) {
         return {};
     const EditStep& s = steps_[done_ - 1];
     std::vector<int> ids;
-    for (auto it = s.changes.rbegin(); it != s.changes.rend(); ++it) {
-        it->second.flip(maskOf(it->first));
-        ids.push_back(it->first);
+    for (std::size_t n = s.changes.size(); n-- > 0;) {  // the last change first
+        const auto& [id, diff] = s.changes[n];
+        diff.flip(maskOf(id));
+        ids.push_back(id);
     }
     --done_;
     return ids;

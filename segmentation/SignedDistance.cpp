@@ -256,7 +256,11 @@ SignedDistanceField signedDistance(const LabelMap& map, const LabelExtents& exte
     const IndexBox box = segmentBounds(map, extents, labels);
     SignedDistanceField out;
     out.marginMm = marginMm;
-    const auto [start, dims] = distanceFieldCrop(g, box, marginMm);
+    // Named, not a structured binding: the lambdas below capture `dims`, which clang 14 (the
+    // tidy check's) does not allow of a binding.
+    const FieldCrop crop = distanceFieldCrop(g, box, marginMm);
+    const auto& start = crop.start;
+    const auto& dims = crop.dims;
     out.grid = g;
     out.grid.dims = dims;
     out.grid.origin = g.indexToLps({double(start[0]), double(start[1]), double(start[2])});

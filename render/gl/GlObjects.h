@@ -6,9 +6,26 @@
 
 #include <epoxy/gl.h>
 
+#include <string>
 #include <utility>
 
+#include "core/Error.h"
+
 namespace clearview::render::gl {
+
+// Before a w x h image is allocated (a framebuffer's texture, the layers' arrays): throws
+// GraphicsError unless it fits this GPU's textures (GL_MAX_TEXTURE_SIZE a side), then clears the
+// GL error flags, so that a GL_OUT_OF_MEMORY read after the allocation is the allocation's own.
+inline void requireImageSize(int w, int h) {
+    GLint maxSize = 0;
+    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
+    if (w < 1 || h < 1 || w > maxSize || h > maxSize)
+        throw GraphicsError("image size " + std::to_string(w) + "x" + std::to_string(h) +
+                            " is outside this GPU's limit of " + std::to_string(maxSize) +
+                            " pixels a side");
+    while (glGetError() != GL_NO_ERROR) {
+    }
+}
 
 template <void (*Delete)(GLuint)>
 class Handle {

@@ -27,14 +27,7 @@ void LayerTargets::allocate(int w, int h, int layerCount) {
     imageHeight = h;
     if (w == width && h == height && layerCount == layers)
         return;
-    GLint maxSize = 0;
-    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
-    if (w < 1 || h < 1 || w > maxSize || h > maxSize)
-        throw GraphicsError("image size " + std::to_string(w) + "x" + std::to_string(h) +
-                            " is outside this GPU's limit of " + std::to_string(maxSize) +
-                            " pixels a side");
-    while (glGetError() != GL_NO_ERROR) {
-    }
+    gl::requireImageSize(w, h);
     const int n = std::max(layerCount, 1);
     position = makeArray(GL_RGBA32F, w, h, n);
     normal = makeArray(GL_RGBA16F, w, h, n);

@@ -604,38 +604,18 @@ class CuttingProxy : public LoopbackPeer {
 
   private:
     void serve(int client) {
-        const int server = connectLoopback(target_);
-        if (server < 0)
-            return;
         std::size_t passed = 0;
-        bool stalled = false;
-        char buf[65536];
-        while (!stopping()) {
-            pollfd p[2] = {{client, POLLIN, 0}, {server, short(stalled ? 0 : POLLIN), 0}};
-            if (::poll(p, 2, 50) <= 0)
-                continue;
-            if (p[0].revents) {
-                const ssize_t n = ::recv(client, buf, sizeof buf, 0);
-                if (n <= 0 || ::send(server, buf, std::size_t(n), MSG_NOSIGNAL) != n)
-                    break;
-            }
-            if (!stalled && p[1].revents) {
-                const ssize_t n = ::recv(server, buf, sizeof buf, 0);
-                if (n <= 0)
-                    break;
-                const std::size_t pass = std::min(std::size_t(n), limit_ - passed);
-                if (::send(client, buf, pass, MSG_NOSIGNAL) != ssize_t(pass))
-                    break;
-                passed += pass;
-                if (passed >= limit_) {
-                    ++cuts_;
-                    if (!stall_)
-                        break;
-                    stalled = true;  // nothing more, the connection left open
-                }
-            }
-        }
-        ::close(server);
+        relay(client, target_, [&](const char* bytes, std::size_t n) {
+            const std::size_t pass = std::min(n, limit_ - passed);
+            if (::send(client, bytes, pass, MSG_NOSIGNAL) != ssize_t(pass))
+                return Relay::Close;
+            passed += pass;
+            if (passed < limit_)
+                return Relay::Go;
+            ++cuts_;
+            return stall_ ? Relay::Stall
+                          : Relay::Close;  // Stall: nothing more, the connection open
+        });
     }
 
     int target_;

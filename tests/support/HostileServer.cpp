@@ -334,14 +334,11 @@ StallingDimseProxy::~StallingDimseProxy() {
     stop();
 }
 
-void StallingDimseProxy::serve(int client, bool stall) {
-    const int server = connectLoopback(target_);
+void LoopbackPeer::relay(int client, int target,
+                         const std::function<Relay(const char* bytes, std::size_t n)>& fromServer) {
+    const int server = connectLoopback(target);
     if (server < 0)
         return;
-    // The archive's bytes, PDU by PDU: `left` bytes of the current PDU still to pass on, `cut`
-    // the byte count after which nothing more goes (once the chosen PDU began).
-    std::string pending;
-    int pdata = 0;
     bool stalled = false;
     char buf[65536];
     while (!stopping()) {
@@ -358,8 +355,21 @@ void StallingDimseProxy::serve(int client, bool stall) {
         const ssize_t n = ::recv(server, buf, sizeof buf, 0);
         if (n <= 0)
             break;
-        pending.append(buf, std::size_t(n));
-        // Pass whole PDUs on; the chosen P-DATA-TF only in part.
+        const Relay next = fromServer(buf, std::size_t(n));
+        if (next == Relay::Close)
+            break;
+        stalled = next == Relay::Stall;
+    }
+    ::close(server);
+}
+
+void StallingDimseProxy::serve(int client, bool stall) {
+    // The archive's bytes, PDU by PDU: whole PDUs are passed on; the chosen P-DATA-TF only in
+    // part, and then nothing more.
+    std::string pending;
+    int pdata = 0;
+    relay(client, target_, [&](const char* bytes, std::size_t n) {
+        pending.append(bytes, n);
         while (pending.size() >= 6) {
             const auto b = [&](int i) {
                 return std::size_t(static_cast<unsigned char>(pending[std::size_t(i)]));
@@ -369,9 +379,8 @@ void StallingDimseProxy::serve(int client, bool stall) {
                 const std::size_t part = 6 + length / 2;
                 const std::size_t give = std::min(part, pending.size());
                 sendAll(client, pending.data(), give, stopFlag());
-                stalled = true;
                 ++stalls_;
-                break;
+                return Relay::Stall;
             }
             if (pending.size() < 6 + length) {
                 if (stall && pending[0] == '\x04')
@@ -379,11 +388,11 @@ void StallingDimseProxy::serve(int client, bool stall) {
                 break;
             }
             if (!sendAll(client, pending.data(), 6 + length, stopFlag()))
-                break;
+                return Relay::Close;
             pending.erase(0, 6 + length);
         }
-    }
-    ::close(server);
+        return Relay::Go;
+    });
 }
 
 }  // namespace clearview::test

@@ -41,6 +41,15 @@ class LoopbackPeer {
     bool stopping() const { return stop_; }
     const std::atomic<bool>& stopFlag() const { return stop_; }
 
+    // What a proxy does after the server's bytes: go on, stall (read nothing more from the
+    // server, both connections kept open) or close.
+    enum class Relay { Go, Stall, Close };
+    // A proxy's connection: relays between `client` and a new connection to loopback port `target`
+    // until a side closes, `fromServer` says Close or the peer stops. The client's bytes go to the
+    // server whole; the server's go to `fromServer`, which sends the client what it lets through.
+    void relay(int client, int target,
+               const std::function<Relay(const char* bytes, std::size_t n)>& fromServer);
+
   private:
     int listener_ = -1, port_ = 0;
     std::atomic<bool> stop_{false};
