@@ -146,6 +146,17 @@ class SliceViewsGuiTest : public ::testing::Test {
         window->grab().save(QString::fromStdString(test::outputDir() + "/slices-" + name + ".png"));
     }
     SliceView* view(SliceOrientation o) const { return window->sliceDock()->view(o); }
+    // The 3D view turned off its axes (35 degrees round, 20 up) with a focus point off the
+    // volume's centre, as the oblique view's tests start; returns the settings set.
+    render::ViewSettings turnedWithAFocusPoint() {
+        render::ViewSettings s = window->viewport()->settings();
+        s.camera.azimuthDeg = 35;
+        s.camera.elevationDeg = 20;
+        s.hasFocusPoint = true;
+        s.focusPoint = window->study()->volume.grid.centerLps() + Vec3{12, -7, 9};
+        window->viewport()->setSettings(s);
+        return s;
+    }
     const std::vector<Measurement>& measurements() const {
         return window->sliceDock()->measurements()->list();
     }
@@ -513,12 +524,7 @@ TEST_F(SliceViewsGuiTest, TheObliqueSlicePassesThroughTheFocusPoint) {
     layoutByShortcut(Qt::Key_2);
     SliceView* obl = view(SliceOrientation::Oblique);
     const Grid& g = window->study()->volume.grid;
-    render::ViewSettings s = window->viewport()->settings();
-    s.camera.azimuthDeg = 35;
-    s.camera.elevationDeg = 20;
-    s.hasFocusPoint = true;
-    s.focusPoint = g.centerLps() + Vec3{12, -7, 9};
-    window->viewport()->setSettings(s);
+    render::ViewSettings s = turnedWithAFocusPoint();
     auto check = [&](const render::ViewSettings& now) {
         const SlicePlane p = obl->plane();
         const render::CameraFrame cam = render::makeCamera(now.camera, g, 100, 100);
@@ -549,12 +555,7 @@ TEST_F(SliceViewsGuiTest, TheObliqueHandlesTiltAFreePlane) {
     layoutByShortcut(Qt::Key_2);
     SliceView* obl = view(SliceOrientation::Oblique);
     const Grid& g = window->study()->volume.grid;
-    render::ViewSettings s = window->viewport()->settings();
-    s.camera.azimuthDeg = 35;
-    s.camera.elevationDeg = 20;
-    s.hasFocusPoint = true;
-    s.focusPoint = g.centerLps() + Vec3{12, -7, 9};
-    window->viewport()->setSettings(s);
+    render::ViewSettings s = turnedWithAFocusPoint();
     QAction* follow = window->sliceDock()->findChild<QAction*>("obliqueFollow3D");
     ASSERT_NE(follow, nullptr);
     EXPECT_FALSE(follow->isEnabled()) << "nothing to follow again while it follows";

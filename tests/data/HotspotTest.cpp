@@ -1,5 +1,5 @@
-// Where the hotspot goes on real bodies, and pictures that do not depend on the resolution:
-// issue "ClearView on real patients". The figures are printed as well as checked.
+// Where the hotspot goes on real bodies, and pictures that do not depend on the resolution. The
+// figures are printed as well as checked.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,6 +19,13 @@
 
 namespace clearview {
 namespace {
+
+// The shared 3 mm abdomen (TotalSegmentator's CT) as a volume file.
+app::StudyRequest abdomenSample() {
+    app::StudyRequest r;
+    r.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
+    return r;
+}
 
 struct Frame {
     render::Renderer renderer;
@@ -90,8 +97,8 @@ struct Body {
 TEST(HotspotOnRealBodies, FollowsTheCursorWithTheDefaults) {
     REQUIRE_SHARED_DATA();
     REQUIRE_GL();
-    app::StudyRequest abdomen, slab, head;
-    abdomen.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
+    const app::StudyRequest abdomen = abdomenSample();
+    app::StudyRequest slab, head;
     slab.dicomFolder = test::sharedData("ct/totalseg-abdomen-j2k");
     head.dicomFolder = test::sharedData("ct/ge-head-tilt-gaps");
     // The GE head's slices lie up to 7 mm apart: its skin's terraces keep some curvature
@@ -193,9 +200,7 @@ TEST(ThickSlices, TheBellyOfTheAbdomenLosesItsTerraces) {
     // The 3 mm abdomen sample from the front: the mean curvature over the flat belly (the debug
     // view's grey level, 0..255) with the B-spline surface and with the voxels as they are.
     REQUIRE_GL();
-    app::StudyRequest abdomen;
-    abdomen.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
-    const app::Study study = app::loadStudy(abdomen);
+    const app::Study study = app::loadStudy(abdomenSample());
     render::ViewSettings s = app::skinBonePreset();
     s.debugView = render::DebugView::Curvature;
     auto bellyCurvature = [&](bool smooth) {
@@ -247,9 +252,7 @@ TEST(ThickSlices, TheBellySkinShowsNoRingsAndStaysWhereTheDataHasIt) {
     // the voxels as they are, 6.7 without smoothing), and the centre's skin hit stays within
     // 1.5 mm of where the slices as they are put it.
     REQUIRE_GL();
-    app::StudyRequest abdomen;
-    abdomen.volumeFile = test::sharedData("labels/totalseg-abdomen-ct.nii.gz");
-    const app::Study study = app::loadStudy(abdomen);
+    const app::Study study = app::loadStudy(abdomenSample());
     render::ViewSettings s = app::skinBonePreset();
     s.layers = {s.layers[0]};
     s.hasFocusPoint = false;
