@@ -250,6 +250,7 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s, bool fillGaps) {
     // (docs/RENDERING.md, "No data"): it is left empty, unless asked to be interpolated. Narrower
     // wide stretches are interpolated with a notice, runs of them reported as one.
     std::vector<std::string> interpolated, empty, filled;
+    std::vector<double> widestInterpolated;  // the widest distance in each interpolated run
     for (std::size_t k = 0; k < gaps.size(); ++k) {
         if (gaps[k] <= 1.5 * v.medianDistance)
             continue;
@@ -272,6 +273,8 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s, bool fillGaps) {
                gaps[end + 1] <= kNoDataFactor * v.medianDistance)
             ++end;
         interpolated.push_back(stretch(k, end));
+        widestInterpolated.push_back(*std::max_element(gaps.begin() + std::ptrdiff_t(k),
+                                                       gaps.begin() + std::ptrdiff_t(end) + 1));
         k = end;
     }
     if (!fillGaps && int(v.gaps.size()) > kMaxNoDataSlabs)
@@ -300,6 +303,9 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s, bool fillGaps) {
         v.notices.push_back("slices farther apart than the usual " + mm(v.medianDistance) +
                             " mm between " + listed(interpolated) +
                             " along the slice normal: interpolated between them");
+    for (std::size_t i = 0; i < interpolated.size(); ++i)
+        v.reconstructions.push_back("interpolated between " + interpolated[i] + " (slices up to " +
+                                    mm(widestInterpolated[i]) + " mm apart)");
     for (const SliceGap& g : v.gaps)
         v.reconstructions.push_back((g.filled ? "interpolated between " : "no data between ") +
                                     mm(g.fromMm) + " and " + mm(g.toMm) + " mm");

@@ -172,6 +172,9 @@ TEST(ReportImage, HeaderOfTheGeHead) {
     // The view it shows and what the picture reconstructs, one line each, at the end.
     EXPECT_NE(all.find("View: anterior"), std::string::npos) << all;
     EXPECT_NE(all.find("\ngantry tilt of 18.5 degrees corrected\n"), std::string::npos) << all;
+    EXPECT_NE(all.find("\ninterpolated between 19.4 and 110.4 mm (slices up to 7.00 mm apart)\n"),
+              std::string::npos)
+        << all;
     EXPECT_NE(all.find("\nresampled onto a regular grid of 1.08 mm"), std::string::npos) << all;
     EXPECT_EQ(all.find(id.c_str()), std::string::npos) << "no patient data unless asked";
     const auto withPatient = app::headerLines(s, study.volume, {true, true, true, true});

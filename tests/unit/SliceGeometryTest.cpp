@@ -134,6 +134,10 @@ TEST(SliceGeometry, AStretchTwiceTheUsualDistanceIsNoDataNarrowerIsInterpolated)
     EXPECT_NE(near.notices[0].find("farther apart than the usual 2.00 mm between 4.00 and 7.50"),
               std::string::npos)
         << near.notices[0];
+    // The header and the Secondary Capture say it too, with the widest distance in the run.
+    EXPECT_NE(std::find(near.reconstructions.begin(), near.reconstructions.end(),
+                        "interpolated between 4.00 and 7.50 mm (slices up to 3.50 mm apart)"),
+              near.reconstructions.end());
     // 4 mm is twice the usual: still slices; 4.2 mm is not.
     EXPECT_TRUE(io::surveySlices(tiltedSeries(0, {0, 2, 4, 8, 10, 12}).slices).gaps.empty());
     const Series s = tiltedSeries(0, {0, 2, 4, 8.2, 10.2, 12.2});
