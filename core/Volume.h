@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,7 @@ struct StudyInfo {
     std::string modality;  // "CT", "MR", ... ; empty for non-DICOM volumes
     std::string seriesUid, studyUid;
     std::string seriesDescription, studyDescription, studyDate;
-    std::string seriesNumber;
+    std::optional<int> seriesNumber;     // Series Number, as io::parseSeriesNumber reads it
     std::string patientName, patientId;  // never printed by default (patient data)
     // How the series was acquired, as its first file gives it (empty: the file does not say).
     std::string kernel;           // Convolution Kernel

@@ -29,6 +29,7 @@
 #include "io/DicomText.h"
 #include "io/ItkGrid.h"
 #include "io/LibraryLogs.h"
+#include "io/SeriesSummary.h"
 #include "io/SliceGeometry.h"
 #include "io/VoxelData.h"
 
@@ -505,7 +506,7 @@ Volume readSeries(const std::string& folder, const std::string& selector, const 
         v.study.studyDate = dicomString(ds, DCM_StudyDate);
         v.study.patientName = dicomString(ds, DCM_PatientName);
         v.study.patientId = dicomString(ds, DCM_PatientID);
-        v.study.seriesNumber = dicomString(ds, DCM_SeriesNumber);
+        v.study.seriesNumber = parseSeriesNumber(dicomString(ds, DCM_SeriesNumber));
         v.study.kernel = dicomString(ds, DCM_ConvolutionKernel);
         v.study.kvp = dicomString(ds, DCM_KVP);
         v.study.patientPosition = dicomString(ds, DCM_PatientPosition);

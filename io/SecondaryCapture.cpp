@@ -38,8 +38,8 @@ SeriesHeader readSeriesHeader(const std::string& sourceFile) {
     if (loadDicomFile(file, sourceFile, 1024, ERM_autoDetect, &probe).bad())
         return {};
     DcmDataset* ds = file.getDataset();
-    return {dicomString(ds, DCM_SeriesNumber), dicomString(ds, DCM_StudyTime),
-            dicomString(ds, DCM_InstitutionName), dicomString(ds, DCM_BodyPartExamined)};
+    return {dicomString(ds, DCM_StudyTime), dicomString(ds, DCM_InstitutionName),
+            dicomString(ds, DCM_BodyPartExamined)};
 }
 
 std::string writeSecondaryCapture(const std::string& path, const CaptureImage& image,

@@ -18,10 +18,11 @@ struct CaptureImage {
 // cannot be read, OutputError when the capture cannot be written (or exists and !overwrite).
 // Returns a notice for the user, empty when there is nothing to say: a source without Study
 // Instance UID (anonymised data) gives the capture a newly generated one, and the notice says so.
-// What a report's header says of the series beyond io's StudyInfo, read from one of its files
-// (its header only). Empty strings where the file has no such tag or cannot be read.
+// What a report's header says of the series beyond io's StudyInfo (which has its Series Number),
+// read from one of its files (its header only). Empty strings where the file has no such tag or
+// cannot be read.
 struct SeriesHeader {
-    std::string seriesNumber, studyTime, institution, bodyPart;
+    std::string studyTime, institution, bodyPart;
 };
 SeriesHeader readSeriesHeader(const std::string& sourceFile);
 

@@ -10,6 +10,7 @@
 #include "app/common/TextFont.h"
 #include "core/Text.h"
 #include "io/SecondaryCapture.h"
+#include "io/SeriesSummary.h"
 #include "segmentation/LabelOps.h"
 
 namespace clearview::app {
@@ -450,8 +451,8 @@ std::vector<std::string> headerLines(const render::ViewSettings& view, const Vol
     }
     if (!st.files.empty()) {
         std::string series = "Series";
-        if (!sh.seriesNumber.empty())
-            series += " " + sh.seriesNumber;
+        if (st.seriesNumber)
+            series += " " + io::seriesNumberText(st.seriesNumber);
         if (!st.seriesDescription.empty())
             series += ": " + st.seriesDescription;
         series += dot + std::to_string(st.slices) + " slices";

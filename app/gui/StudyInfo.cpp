@@ -5,6 +5,7 @@
 #include <QVBoxLayout>
 
 #include "app/common/InfoReport.h"
+#include "io/SeriesSummary.h"
 
 namespace clearview::app {
 
@@ -37,8 +38,9 @@ QString studyInformationHtml(const Study& study) {
                                        (s.studyDate.empty() ? "" : "  (" + s.studyDate + ")")));
     const bool dicom = !s.modality.empty();  // a volume file says none of the acquisition
     if (dicom) {
-        const QString number = s.seriesNumber.empty() ? QString("(no number in the file)")
-                                                      : QString::fromStdString(s.seriesNumber);
+        const QString number = s.seriesNumber
+                                   ? QString::fromStdString(io::seriesNumberText(s.seriesNumber))
+                                   : QString("(no number in the file)");
         html += row("Series", s.seriesDescription.empty()
                                   ? number + "  (no description in the file)"
                                   : number + "  " + QString::fromStdString(s.seriesDescription));

@@ -374,7 +374,7 @@ TEST_F(ReadingRoomGuiTest, StudyInformationListsTheGeHeadsAcquisition) {
         text.contains("slices farther apart than the usual 4.00 mm between 19.4 and "
                       "110.4 mm along the slice normal"));
     const StudyInfo& s = window->study()->volume.study;
-    EXPECT_EQ(s.seriesNumber, "2");
+    EXPECT_EQ(s.seriesNumber, 2);
     EXPECT_EQ(s.sliceThicknessesMm, (std::vector<double>{4, 7}));
     EXPECT_EQ(s.tubeCurrentsMa, (std::vector<double>{160, 180}));
 }
