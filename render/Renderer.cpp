@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <future>
 #include <map>
 #include <string>
 #include <vector>
@@ -343,6 +344,11 @@ void Renderer::setVolume(const Volume& volume) {
         throw UsageError("the volume has " + std::to_string(noData.size()) +
                          " stretches of no data; the renderer shows at most " +
                          std::to_string(kMaxNoDataSlabs));
+    impl_->smoothCt.reset();
+    // Thick slices: the prefiltered copy is made on other threads while this one uploads the CT.
+    std::future<Volume> smooth;
+    if (volume.grid.hasThickSlices())
+        smooth = std::async(std::launch::async, [&volume] { return smoothingPrefilter(volume); });
     gl::Texture storage = std::move(impl_->reserved);
     if (impl_->reservedDims != volume.grid.dims)
         storage.reset();  // before the new texture is made: never both in memory
@@ -350,10 +356,8 @@ void Renderer::setVolume(const Volume& volume) {
         std::make_unique<VolumeTexture>(volume, gl::kSnorm16Max, false, std::move(storage));
     impl_->countSetup(*impl_->volume);
     impl_->values = volume.values;
-    impl_->smoothCt.reset();
-    if (volume.grid.hasThickSlices()) {
-        impl_->smoothCt =
-            std::make_unique<VolumeTexture>(smoothingPrefilter(volume), gl::kSnorm16Max, false);
+    if (smooth.valid()) {
+        impl_->smoothCt = std::make_unique<VolumeTexture>(smooth.get(), gl::kSnorm16Max, false);
         impl_->countSetup(*impl_->smoothCt);
     }
     impl_->fields.clear();

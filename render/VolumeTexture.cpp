@@ -200,38 +200,72 @@ void VolumeTexture::bindAs(const gl::ShaderProgram& p, const char* name, int uni
 
 namespace {
 
+using SmoothingKernel = std::array<double, 2 * kSmoothingTaps + 1>;
+
+// std::clamp(std::lround(r), -32768, 32767) without the library call: r - long(r) is exact, so
+// halves round away from zero as lround's do, bit for bit.
+int16_t roundedVoxel(double r) {
+    const long whole = long(r);
+    const double fraction = r - double(whole);
+    const long n = whole + long(fraction >= 0.5) - long(fraction <= -0.5);
+    return int16_t(std::clamp(n, long(kVoxelMin), long(kVoxelMax)));
+}
+
+// One output voxel: the kernel over five inputs, summed in the kernel's order (the same sum, and
+// so the same bits, whichever way the lines are walked).
+double filtered(const SmoothingKernel& w, const double* const in[2 * kSmoothingTaps + 1],
+                std::size_t i) {
+    double r = 0;
+    for (std::size_t t = 0; t < w.size(); ++t)
+        r += w[t] * in[t][i];
+    return r;
+}
+
 // The lines along `axis` of slices [o0, o1) of the other axes, each filtered by the kernel w in
-// place.
-void filterLines(Volume& v, int axis, int o0, int o1,
-                 const std::array<double, 2 * kSmoothingTaps + 1>& w) {
+// place, edge voxels continued. Along i a line is a row, copied out with its continued edges;
+// along j and k the lines of one slice (of j for the k axis) are filtered together, a row of i at
+// a time, so that every read and write runs along memory.
+void filterLines(Volume& v, int axis, int o0, int o1, const SmoothingKernel& w) {
     const std::array<int, 3> d = v.grid.dims;
-    const int inner = axis == 0 ? d[1] : d[0];
-    const std::size_t stride = axis == 0   ? 1
-                               : axis == 1 ? std::size_t(d[0])
-                                           : std::size_t(d[0]) * std::size_t(d[1]);
-    std::vector<double> line(std::size_t(d[axis]));
-    for (int o = o0; o < o1; ++o)
-        for (int n = 0; n < inner; ++n) {
-            const std::size_t first = axis == 0   ? v.grid.linearIndex(0, n, o)
-                                      : axis == 1 ? v.grid.linearIndex(n, 0, o)
-                                                  : v.grid.linearIndex(n, o, 0);
-            for (int q = 0; q < d[axis]; ++q)
-                line[std::size_t(q)] = v.voxels[first + std::size_t(q) * stride];
-            for (int q = 0; q < d[axis]; ++q) {
-                double r = 0;
-                for (int t = -kSmoothingTaps; t <= kSmoothingTaps; ++t)
-                    r += w[std::size_t(t + kSmoothingTaps)] *
-                         line[std::size_t(std::clamp(q + t, 0, d[axis] - 1))];
-                v.voxels[first + std::size_t(q) * stride] =
-                    int16_t(std::clamp(std::lround(r), -32768L, 32767L));
+    const std::size_t row = std::size_t(d[0]);
+    const int length = d[axis];
+    if (axis == 0) {
+        std::vector<double> line(row + 2 * kSmoothingTaps);
+        for (int o = o0; o < o1; ++o)
+            for (int j = 0; j < d[1]; ++j) {
+                int16_t* voxels = &v.voxels[v.grid.linearIndex(0, j, o)];
+                for (int q = -kSmoothingTaps; q < length + kSmoothingTaps; ++q)
+                    line[std::size_t(q + kSmoothingTaps)] = voxels[std::clamp(q, 0, length - 1)];
+                const double* in[2 * kSmoothingTaps + 1];
+                for (std::size_t t = 0; t < w.size(); ++t)
+                    in[t] = &line[t];
+                for (std::size_t i = 0; i < row; ++i)
+                    voxels[i] = roundedVoxel(filtered(w, in, i));
             }
+        return;
+    }
+    std::vector<double> rows(std::size_t(length) * row);  // the slice's rows along the axis
+    for (int o = o0; o < o1; ++o) {
+        auto start = [&](int q) {
+            return axis == 1 ? v.grid.linearIndex(0, q, o) : v.grid.linearIndex(0, o, q);
+        };
+        for (int q = 0; q < length; ++q)
+            std::copy_n(&v.voxels[start(q)], row, &rows[std::size_t(q) * row]);
+        for (int q = 0; q < length; ++q) {
+            const double* in[2 * kSmoothingTaps + 1];
+            for (int t = -kSmoothingTaps; t <= kSmoothingTaps; ++t)
+                in[t + kSmoothingTaps] = &rows[std::size_t(std::clamp(q + t, 0, length - 1)) * row];
+            int16_t* out = &v.voxels[start(q)];
+            for (std::size_t i = 0; i < row; ++i)
+                out[i] = roundedVoxel(filtered(w, in, i));
         }
+    }
 }
 
 }  // namespace
 
 Volume smoothingPrefilter(const Volume& v) {
-    std::array<double, 2 * kSmoothingTaps + 1> w{};
+    SmoothingKernel w{};
     double sum = 0;
     for (int k = -kSmoothingTaps; k <= kSmoothingTaps; ++k)
         sum += w[std::size_t(k + kSmoothingTaps)] =
@@ -241,8 +275,8 @@ Volume smoothingPrefilter(const Volume& v) {
     Volume out = v.describedLike();
     out.grid = v.grid;
     out.voxels = v.voxels;
-    // One axis at a time, in place, line by line (no copy of the volume beyond the output); the
-    // slices of k (of j for the k axis) shared out among the cores.
+    // One axis at a time, in place (no copy of the volume beyond the output and a slice's rows
+    // per thread); the slices of k (of j for the k axis) shared out among the cores.
     for (int axis = 0; axis < 3; ++axis)
         parallelFor(axis == 2 ? v.grid.dims[1] : v.grid.dims[2], out.voxels.size(),
                     [&out, &w, axis](int o0, int o1) { filterLines(out, axis, o0, o1, w); });

@@ -1,9 +1,11 @@
 // The empty-space skipping grids (render/VolumeTexture.h) against the definition, brute force:
 // a brick's maximum covers its voxels and a one-voxel apron; each coarser level the 2x2x2 cells
 // below it, with GL's mip sizes. A brick reported too low would hide a surface from the march.
+// And the thick-slice prefilter the upload makes, against its definition voxel by voxel.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "render/VolumeTexture.h"
@@ -69,4 +71,54 @@ TEST(BrickMaxima, CoarserLevelsCoverTheCellsBelowWithGlMipSizes) {
 }
 
 }  // namespace
+// The prefilter by its definition (docs/RENDERING.md, 4.2): one axis after another, each voxel
+// the normalised Gaussian over the five voxels of its line around it (edge voxels continued),
+// summed from the lowest index up in double, then std::lround and clamped to int16.
+Volume prefilteredByDefinition(const Volume& v) {
+    std::array<double, 2 * render::kSmoothingTaps + 1> w{};
+    double sum = 0;
+    for (int t = -render::kSmoothingTaps; t <= render::kSmoothingTaps; ++t) {
+        const double x = t / render::kSmoothingSigmaVoxels;
+        sum += w[std::size_t(t + render::kSmoothingTaps)] = std::exp(-0.5 * x * x);
+    }
+    for (double& x : w)
+        x /= sum;
+    Volume out = v;
+    const std::array<int, 3> d = v.grid.dims;
+    for (int axis = 0; axis < 3; ++axis) {
+        const Volume in = out;
+        for (int k = 0; k < d[2]; ++k)
+            for (int j = 0; j < d[1]; ++j)
+                for (int i = 0; i < d[0]; ++i) {
+                    double r = 0;
+                    for (int t = -render::kSmoothingTaps; t <= render::kSmoothingTaps; ++t) {
+                        std::array<int, 3> at{i, j, k};
+                        at[std::size_t(axis)] =
+                            std::clamp(at[std::size_t(axis)] + t, 0, d[std::size_t(axis)] - 1);
+                        r += w[std::size_t(t + render::kSmoothingTaps)] *
+                             in.voxels[in.grid.linearIndex(at[0], at[1], at[2])];
+                    }
+                    out.voxels[out.grid.linearIndex(i, j, k)] =
+                        int16_t(std::clamp(std::lround(r), -32768L, 32767L));
+                }
+    }
+    return out;
+}
+
+TEST(SmoothingPrefilter, IsItsDefinitionBitForBit) {
+    for (const auto& dims : {std::array<int, 3>{9, 7, 5}, std::array<int, 3>{1, 6, 3},
+                             std::array<int, 3>{33, 2, 17}, std::array<int, 3>{4, 5, 1}}) {
+        Volume v = randomVolume(dims, unsigned(dims[0] * 7 + dims[2]));
+        // The extremes and exact halves: neighbours of +-32768/32767 and of odd pairs.
+        for (std::size_t n = 0; n < v.voxels.size(); n += 3)
+            v.voxels[n] = n % 2 ? int16_t(32767) : int16_t(-32768);
+        const Volume got = render::smoothingPrefilter(v);
+        const Volume want = prefilteredByDefinition(v);
+        ASSERT_EQ(got.grid.dims, dims);
+        for (std::size_t n = 0; n < want.voxels.size(); ++n)
+            ASSERT_EQ(got.voxels[n], want.voxels[n])
+                << "voxel " << n << " of " << dims[0] << "x" << dims[1] << "x" << dims[2];
+    }
+}
+
 }  // namespace clearview
