@@ -267,7 +267,7 @@ std::string writeDicomSegmentation(const std::string& path, const LabelMap& map,
               path, "segment colour");
         Uint16 number = 0;
         check(seg->addSegment(owned.get(), number), path, "segment \"" + s.label + "\"");
-        owned.release();  // the segmentation's now
+        static_cast<void>(owned.release());  // the segmentation's now
         std::size_t framesOfSegment = 0;
         for (int k = 0; k < g.dims[2]; ++k) {
             bool any = false;

@@ -121,7 +121,7 @@ std::string checkRleFrame(const std::vector<uint8_t>& f, uint32_t frame, std::si
             continue;
         std::size_t out = 0;
         for (uint32_t p = start; p < end && out < segmentBytes;) {
-            const int c = int8_t(f[p++]);
+            const int c = int8_t(static_cast<unsigned char>(f[p++]));
             if (c >= 0) {
                 p += uint32_t(c) + 1;  // a literal run of c + 1 bytes
                 if (p > end)
@@ -201,7 +201,7 @@ std::string checkFragments(DcmPixelData& pixels, uint32_t frames, Codec codec,
                 .bad())
             return "its compressed pixel data cannot be read (fragment " + std::to_string(f) + ")";
         if (f == 1 || startsCodeStream(head)) {
-            if (const std::string problem = ended(); !problem.empty())
+            if (std::string problem = ended(); !problem.empty())
                 return problem;
             ++frame;
         }

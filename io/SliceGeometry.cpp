@@ -244,7 +244,7 @@ SliceSurvey surveySlices(const std::vector<SlicePlacement>& s, bool fillGaps) {
         v.notices.push_back(
             "slice positions up to " + mm(offLine) +
             " mm off a straight line: resampled so that every slice lies where its tags put it");
-        v.reconstructions.push_back("slices resampled to where their positions put them");
+        v.reconstructions.emplace_back("slices resampled to where their positions put them");
     }
     // Between two slices, a stretch wider than twice the usual distance holds no data
     // (docs/RENDERING.md, "No data"): it is left empty, unless asked to be interpolated. Narrower

@@ -52,6 +52,7 @@ std::string emptySegmentsNotice(const std::vector<const SlicerSegment*>& empty,
     if (empty.empty())
         return {};
     std::vector<std::string> items;
+    items.reserve(empty.size());
     for (const SlicerSegment* d : empty)
         items.push_back(segmentText(*d));
     return path + ": " + (empty.size() > 1 ? "segments " : "segment ") + listed(items) +
@@ -126,6 +127,7 @@ std::vector<SlicerSegment> slicerSegments(const std::map<std::string, std::strin
     }
     if (!missing.empty() && notices) {
         std::vector<std::string> items;
+        items.reserve(missing.size());
         for (long n : missing)
             items.push_back("Segment" + std::to_string(n));
         if (missingCount > long(missing.size()))

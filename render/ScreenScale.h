@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 
 namespace clearview::render {
 
@@ -19,7 +20,7 @@ inline double curvatureScalePx(int rows) {
 // at least one pixel away (the border ring's slope stays within the pixel's 2x2 quad). A region
 // rendered by itself (Renderer::renderRegion) is exact this far inside its edges.
 inline int screenReachPx(int rows) {
-    return std::max(1, int(curvatureScalePx(rows) + 0.5));
+    return std::max(1, int(std::lround(curvatureScalePx(rows))));
 }
 
 // The focus border ring's width in pixels: two reference pixels, never under one.

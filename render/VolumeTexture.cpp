@@ -230,7 +230,7 @@ void filterLines(Volume& v, int axis, int o0, int o1, const SmoothingKernel& w) 
     const std::size_t row = std::size_t(d[0]);
     const int length = d[axis];
     if (axis == 0) {
-        std::vector<double> line(row + 2 * kSmoothingTaps);
+        std::vector<double> line(row + std::size_t(2 * kSmoothingTaps));
         for (int o = o0; o < o1; ++o)
             for (int j = 0; j < d[1]; ++j) {
                 int16_t* voxels = &v.voxels[v.grid.linearIndex(0, j, o)];

@@ -430,7 +430,7 @@ class Match {
             ds_->convertToUTF8();
     }
     std::string uid(const DcmTagKey& tag, const char* name) const {
-        const std::string v = trim(dicomString(ds_, tag), kDicomPadding);
+        std::string v = trim(dicomString(ds_, tag), kDicomPadding);
         if (!v.empty() && !isDicomUid(v))
             bad(name, "is \"" + remoteText(v, 80) + "\", not a UID");
         return v;

@@ -292,8 +292,8 @@ DicomWebArchive::DicomWebArchive(const std::string& url, int timeoutSeconds)
           return s;
       }()) {}
 
-DicomWebArchive::DicomWebArchive(const std::string& url, const AssociationSettings& settings)
-    : url_(checkDicomWebUrl(url)), label_(maskedUrl(url_)), settings_(settings) {}
+DicomWebArchive::DicomWebArchive(const std::string& url, AssociationSettings settings)
+    : url_(checkDicomWebUrl(url)), label_(maskedUrl(url_)), settings_(std::move(settings)) {}
 
 namespace {
 
@@ -524,7 +524,7 @@ std::string DicomWebArchive::store(const std::string& file) const {
                             ERM_autoDetect, DCM_PixelData)
             .bad())
         throw InputError(file + ": not a DICOM file that can be sent");
-    const std::string sop = dicomString(ff.getDataset(), DCM_SOPInstanceUID);
+    std::string sop = dicomString(ff.getDataset(), DCM_SOPInstanceUID);
     if (sop.empty() || dicomString(ff.getDataset(), DCM_SOPClassUID).empty())
         throw InputError(file + ": has no SOP Class or SOP Instance UID to send it with");
     std::ifstream in(file, std::ios::binary);

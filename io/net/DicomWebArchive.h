@@ -32,7 +32,7 @@ class DicomWebArchive : public Archive {
     // connection and, once connected, for the next byte (the limits otherwise the defaults).
     explicit DicomWebArchive(const std::string& url, int timeoutSeconds = 30);
     // The timeout and the size limits from `settings` (its AE titles and ports do not apply).
-    DicomWebArchive(const std::string& url, const AssociationSettings& settings);
+    DicomWebArchive(const std::string& url, AssociationSettings settings);
 
     const std::string& url() const { return url_; }
     // The URL with its credentials masked.

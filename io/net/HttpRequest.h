@@ -21,9 +21,9 @@ namespace clearview::io::net {
 using Clock = std::chrono::steady_clock;
 
 // An error answer's message: what is past this is not read.
-constexpr std::size_t kMaxErrorBody = 64 * 1024;
+constexpr std::size_t kMaxErrorBody = std::size_t(64) * 1024;
 // An answer's headers together.
-constexpr std::size_t kMaxHeaderBytes = 256 * 1024;
+constexpr std::size_t kMaxHeaderBytes = std::size_t(256) * 1024;
 
 // "12 MB": a size in messages.
 std::string megabytes(std::uint64_t bytes);

@@ -12,7 +12,7 @@ namespace clearview::io::net {
 
 namespace {
 
-constexpr std::size_t kMaxHeaders = 64 * 1024;
+constexpr std::size_t kMaxHeaders = std::size_t(64) * 1024;
 // Text before the first boundary and after the last: a body of parts has little (RFC 2046 5.1.1
 // allows it, nobody sends much).
 constexpr std::size_t kMaxOutside = 1 << 20;
@@ -51,7 +51,7 @@ std::string contentTypeParameter(const std::string& contentType, const std::stri
     return {};
 }
 
-MultipartParser::MultipartParser(std::string boundary, Handler handler, std::string source)
+MultipartParser::MultipartParser(const std::string& boundary, Handler handler, std::string source)
     : delimiter_("\r\n--" + boundary), handler_(std::move(handler)), source_(std::move(source)) {
     if (boundary.empty() || boundary.size() > 70)
         fail("a multipart boundary of " + std::to_string(boundary.size()) +

@@ -28,7 +28,7 @@ class MultipartParser {
     };
 
     // `boundary` as the Content-Type's boundary parameter gives it (1-70 characters).
-    MultipartParser(std::string boundary, Handler handler, std::string source);
+    MultipartParser(const std::string& boundary, Handler handler, std::string source);
 
     // The next bytes of the body. Throws InputError on a malformed body (and whatever the
     // handler throws).

@@ -697,8 +697,9 @@ CommittedImport StudyStore::Impl::commit(const std::string& staging, const std::
     };
     std::vector<Instance> instances;
     std::map<std::string, std::size_t> bySop;
-    for (const auto& [name, st] : entriesOf(stagingFd.get())) {
-        if (!S_ISREG(st.st_mode))
+    for (const auto& entry : entriesOf(stagingFd.get())) {
+        const std::string& name = entry.first;  // named, not bound: the lambda below takes it
+        if (!S_ISREG(entry.second.st_mode))
             continue;
         const std::string path = (stagingPath / name).string();
         Instance in;

@@ -327,6 +327,7 @@ TEST_P(SegmentEditing, ScissorsRemoveExactlyThePolygonsPrism) {
     const std::vector<std::array<double, 2>> flat = {{-21.3, -17.7}, {18.9, -16.1}, {19.7, 3.3},
                                                      {1.1, 4.9},     {-2.9, 21.7},  {-20.1, 19.3}};
     std::vector<Vec3> poly;
+    poly.reserve(flat.size());
     for (const auto& q : flat)
         poly.push_back(p.centre + u * q[0] + w * q[1]);
     for (const bool pinhole : {false, true}) {
@@ -442,7 +443,7 @@ TEST_P(SegmentEditing, UndoAndRedoRestoreEveryStepAtAtMostOneBitAVoxel) {
         history.record(
             {what,
              {{1, seg::MaskDiff::between(beforeA, a)}, {2, seg::MaskDiff::between(beforeB, b)}}});
-        states.push_back({a, b});
+        states.emplace_back(a, b);
     };
     step("Paint", [&] { seg::paintBrush(a, {p.centre, 4, std::nullopt}, false); });
     step("Islands", [&] { a = seg::keepLargestIsland(a); });
@@ -466,7 +467,7 @@ TEST_P(SegmentEditing, UndoAndRedoRestoreEveryStepAtAtMostOneBitAVoxel) {
         EXPECT_EQ(b, states[s].second);
     }
     bytes = history.bytes();
-    EXPECT_LE(bytes, 4 * (g.voxelCount() / 8 + 2 * g.dims[1] * g.dims[2] + 1024))
+    EXPECT_LE(bytes, 4 * (g.voxelCount() / 8 + std::size_t(2 * g.dims[1] * g.dims[2]) + 1024))
         << "at most one bit a voxel per step and segment";
     const seg::MaskDiff paintDiff = seg::MaskDiff::between(startA[0], states[1].first);
     EXPECT_TRUE(paintDiff.heldAsRuns());
