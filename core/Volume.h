@@ -21,6 +21,15 @@ inline constexpr int kVoxelMin = std::numeric_limits<int16_t>::min();
 inline constexpr int kVoxelMax = std::numeric_limits<int16_t>::max();
 inline constexpr double kIndicatorOne = kVoxelMax;
 
+// A finite value as a voxel: clamped to [kVoxelMin, kVoxelMax], then rounded half away from zero,
+// as std::lround rounds, bit for bit (c - long(c) is exact), without the library call.
+inline int16_t roundedVoxel(double v) {
+    const double c = std::clamp(v, double(kVoxelMin), double(kVoxelMax));
+    const long whole = long(c);
+    const double fraction = c - double(whole);
+    return int16_t(whole + long(fraction >= 0.5) - long(fraction <= -0.5));
+}
+
 struct StudyInfo {
     std::string modality;  // "CT", "MR", ... ; empty for non-DICOM volumes
     std::string seriesUid, studyUid;

@@ -173,8 +173,7 @@ class Assembler {
                 continue;
             }
             const std::size_t whole = std::min((n - used) / bpv_, total_ - emitted());
-            for (std::size_t k = 0; k < whole; ++k)
-                push(decode(p + used + k * bpv_));
+            pushWhole(p + used, whole);
             used += whole * bpv_;
         }
         return used;
@@ -195,6 +194,54 @@ class Assembler {
 
   private:
     static constexpr std::size_t kChunk = 1 << 16;
+    // `count` whole values from p: decode()'s values, the type chosen once for the run.
+    void pushWhole(const unsigned char* p, std::size_t count) {
+        switch (d_.type) {
+            case VoxelType::Int8:
+                return pushRun<int8_t>(p, count);
+            case VoxelType::UInt8:
+                return pushRun<uint8_t>(p, count);
+            case VoxelType::Int16:
+                return pushRun<int16_t>(p, count);
+            case VoxelType::UInt16:
+                return pushRun<uint16_t>(p, count);
+            case VoxelType::Int32:
+                return pushRun<int32_t>(p, count);
+            case VoxelType::UInt32:
+                return pushRun<uint32_t>(p, count);
+            case VoxelType::Int64:
+                return pushRun<int64_t>(p, count);
+            case VoxelType::UInt64:
+                return pushRun<uint64_t>(p, count);
+            case VoxelType::Float32:
+                return pushRun<float>(p, count);
+            case VoxelType::Float64:
+                return pushRun<double>(p, count);
+        }
+    }
+    template <class T>
+    void pushRun(const unsigned char* p, std::size_t count) {
+        while (count > 0) {
+            const std::size_t base = buffer_.size(), n = std::min(count, kChunk - base);
+            buffer_.resize(base + n);
+            double* out = buffer_.data() + base;
+            for (std::size_t k = 0; k < n; ++k, p += sizeof(T)) {
+                T x;
+                if (d_.bigEndian) {
+                    unsigned char b[sizeof(T)];
+                    for (std::size_t j = 0; j < sizeof(T); ++j)
+                        b[j] = p[sizeof(T) - 1 - j];
+                    std::memcpy(&x, b, sizeof(T));
+                } else {
+                    std::memcpy(&x, p, sizeof(T));
+                }
+                out[k] = double(x) * d_.slope + d_.intercept;
+            }
+            count -= n;
+            if (buffer_.size() == kChunk)
+                flush();
+        }
+    }
     void push(double v) {
         buffer_.push_back(v);
         if (buffer_.size() == kChunk)
@@ -650,7 +697,7 @@ void Int16Converter::operator()(const double* values, std::size_t n, std::size_t
             lowest_ = std::min(lowest_, v);
             highest_ = std::max(highest_, v);
         }
-        out_[first + k] = int16_t(std::lround(std::clamp(v, double(kVoxelMin), double(kVoxelMax))));
+        out_[first + k] = roundedVoxel(v);
     }
 }
 

@@ -202,15 +202,6 @@ namespace {
 
 using SmoothingKernel = std::array<double, 2 * kSmoothingTaps + 1>;
 
-// std::clamp(std::lround(r), -32768, 32767) without the library call: r - long(r) is exact, so
-// halves round away from zero as lround's do, bit for bit.
-int16_t roundedVoxel(double r) {
-    const long whole = long(r);
-    const double fraction = r - double(whole);
-    const long n = whole + long(fraction >= 0.5) - long(fraction <= -0.5);
-    return int16_t(std::clamp(n, long(kVoxelMin), long(kVoxelMax)));
-}
-
 // One output voxel: the kernel over five inputs, summed in the kernel's order (the same sum, and
 // so the same bits, whichever way the lines are walked).
 double filtered(const SmoothingKernel& w, const double* const in[2 * kSmoothingTaps + 1],
