@@ -405,13 +405,16 @@ std::string itkOrientationNotice(const std::string& path) {
     return {};
 }
 
-Volume readVolume(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
+Volume readVolume(const std::string& path, const Progress& progress, std::size_t budgetBytes,
+                  const std::function<void(const Grid&)>& onGrid) {
     checkInputFile(path, "");
     if (std::optional<ImageSource> source = imageSource(path, sizeof(int16_t), budgetBytes)) {
         if (source->data.layers != 1)
             throw InputError(path + ": holds " + std::to_string(source->data.layers) +
                              " volumes (layers of a segmentation); open one volume at a time");
         validateGrid(source->grid, path);
+        if (onGrid)
+            onGrid(source->grid);
         Volume v;
         v.grid = source->grid;
         v.voxels = freshVector<int16_t>(v.grid.voxelCount());
@@ -446,6 +449,8 @@ Volume readVolume(const std::string& path, const Progress& progress, std::size_t
         v.warnings.push_back(notice);
     }
     validateGrid(v.grid, path);
+    if (onGrid)
+        onGrid(v.grid);
     v.voxels = freshVector<int16_t>(v.grid.voxelCount());
     Int16Converter convert(v.voxels);
     std::vector<double> chunk;
@@ -537,9 +542,10 @@ LabelMap readLabels(const std::string& path, const Progress& progress, std::size
 
 }  // namespace
 
-Volume readVolumeFile(const std::string& path, const Progress& progress, std::size_t budgetBytes) {
+Volume readVolumeFile(const std::string& path, const Progress& progress, std::size_t budgetBytes,
+                      const std::function<void(const Grid&)>& onGrid) {
     quietLibraries();
-    return readingFile(path, [&] { return readVolume(path, progress, budgetBytes); });
+    return readingFile(path, [&] { return readVolume(path, progress, budgetBytes, onGrid); });
 }
 
 LabelMap readLabelMap(const std::string& path, const Progress& progress, std::size_t budgetBytes) {

@@ -29,9 +29,12 @@ namespace clearview::io {
 // without Direction, a DICOM image without Image Orientation) is read with its axes taken as L, P,
 // S: Volume::orientationKnown is false and a warning starting "orientation unknown: assumed"
 // (io/ImageHeaders.h, orientationUnknown) says so. Throws InputError naming the file (also "not
-// enough memory to read FILE (N MB needed)"), or Cancelled.
+// enough memory to read FILE (N MB needed)"), or Cancelled. `onGrid`, when given, learns the grid
+// once the header is checked and before the voxels are decoded (a renderer may allocate the
+// volume's texture meanwhile); files that ITK reads call it after the read.
 Volume readVolumeFile(const std::string& path, const Progress& progress = {},
-                      std::size_t budgetBytes = 0);
+                      std::size_t budgetBytes = 0,
+                      const std::function<void(const Grid&)>& onGrid = {});
 
 // A label map (NIfTI, NRRD, Slicer .seg.nrrd, MetaImage; a DICOM Segmentation, io/DicomSeg.h),
 // read as readVolumeFile() reads volumes; every value must be a label value (io/LabelValues.h:

@@ -193,7 +193,14 @@ Study loadStudy(const StudyRequest& request, const Progress& progress, const Vol
                                        limits.budgetBytes, reduce, r.fillGaps);
         s.inputFolders.push_back(r.dicomFolder);
     } else {
-        s.volume = io::readVolumeFile(r.volumeFile, part(0, split), limits.budgetBytes);
+        // The texture is allocated for the size the volume will have once fitted (below).
+        std::function<void(const Grid&)> onGrid;
+        if (target.expectVolume)
+            onGrid = [&](const Grid& full) {
+                const seg::VolumeFit fit = seg::planVolumeFit(full, limits);
+                target.expectVolume(fit.reduced() ? fit.dims : full.dims);
+            };
+        s.volume = io::readVolumeFile(r.volumeFile, part(0, split), limits.budgetBytes, onGrid);
     }
     for (const std::string& w : s.volume.warnings)
         s.notices.push_back(w);
