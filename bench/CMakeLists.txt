@@ -25,13 +25,22 @@ add_dependencies(clearview-first-image-bench clearview-render)
 
 # The peer: VTK's GPU ray-caster (non-Qt modules only).
 find_package(VTK COMPONENTS CommonCore CommonDataModel RenderingCore RenderingOpenGL2 RenderingVolume
-             RenderingVolumeOpenGL2 OPTIONAL_COMPONENTS RenderingUI)
+             RenderingVolumeOpenGL2 OPTIONAL_COMPONENTS RenderingUI IOImage)
 if(TARGET VTK::RenderingVolumeOpenGL2)
     add_executable(vtk-peer vtk_peer.cpp)
     target_link_libraries(vtk-peer PRIVATE cv_bench_volume cv_render VTK::CommonCore VTK::CommonDataModel VTK::RenderingCore
                           VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingVolumeOpenGL2
                           nlohmann_json::nlohmann_json)
     vtk_module_autoinit(TARGETS vtk-peer MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+endif()
+# The first-image peer: VTK reading one MetaImage file and drawing it once (first_image_bench).
+if(TARGET VTK::RenderingVolumeOpenGL2 AND TARGET VTK::IOImage)
+    add_executable(vtk-first-image vtk_first_image.cpp)
+    target_link_libraries(vtk-first-image PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOImage
+                          VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolume
+                          VTK::RenderingVolumeOpenGL2)
+    vtk_module_autoinit(TARGETS vtk-first-image MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+    add_dependencies(clearview-first-image-bench vtk-first-image)
 endif()
 
 # A 512x512x3000 series rendered by the CLI, its peak memory against the budget.

@@ -5,11 +5,14 @@
 // low-resolution preview) and to the full frame. Every figure comes from child processes, as a user
 // meets them. Studies: the bundled samples (head, abdomen), the 512x512x141 series of the load
 // benchmark and a 512x512x600 CT, both written at benchmark time into the build folder from the
-// Philips phantom's slices. Prints a phase table and the ratios against the targets ("holds" /
-// "MISSED"), writes JSON.
+// Philips phantom's slices. Then the first image beside VTK's: the 512x512x141 series as one
+// MetaImage file, `clearview-render --volume FILE --out x.png` against vtk-first-image (VTK's
+// reader and GPU ray-caster, two isos, one frame in a window), launch to exit, 800x600, both with
+// the file in the page cache and the shader caches warm. Prints a phase table and the ratios
+// against the targets ("holds" / "MISSED"), writes JSON.
 //   clearview-first-image-bench [OUT.json] [BUILD_DIR] [SHARED_DATA]
-// The window is measured only where a display exists (scripts/bench-first-image.sh runs this
-// under xvfb-run without one).
+// The window and VTK are measured only where a display exists (scripts/bench-first-image.sh
+// runs this under xvfb-run without one).
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -30,6 +33,7 @@
 
 #include "BenchSeries.h"
 #include "BenchVolume.h"
+#include "io/DicomSeries.h"
 
 namespace {
 
@@ -37,8 +41,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 using clearview::bench::median;
 
-constexpr int kRepeats = 3;                 // medians of three where a figure is repeated
-constexpr double kTargetSecondStart = 1.3;  // first image / read alone, second start
+constexpr int kRepeats = 3;             // medians of three where a figure is repeated
+constexpr double kTargetBesideVtk = 5;  // VTK's launch to picture / ours, same file
 
 std::string quote(const std::string& s) {
     std::string out = "'";
@@ -151,6 +155,61 @@ Result measure(const Study& study, const std::string& exe, const Caches& caches,
     return r;
 }
 
+// The series as one uncompressed MetaImage file, as VTK's reader and clearview-render --volume
+// both read it; written once (beside the series, which says when it is whole).
+fs::path writeMetaImage(const fs::path& series, const fs::path& file) {
+    if (fs::exists(file))
+        return file;
+    const clearview::Volume v = clearview::io::readDicomSeries(series.string(), "");
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            if (v.grid.direction.m[r][c] != (r == c ? 1.0 : 0.0))
+                throw std::runtime_error(series.string() + ": not an axial series; no MetaImage");
+    const fs::path partial = file.string() + ".partial";
+    {
+        std::ofstream out(partial, std::ios::binary);
+        out << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+            << "CompressedData = False\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n"
+            << "Offset = " << v.grid.origin.x << " " << v.grid.origin.y << " " << v.grid.origin.z
+            << "\nAnatomicalOrientation = RAI\nElementSpacing = " << v.grid.spacing.x << " "
+            << v.grid.spacing.y << " " << v.grid.spacing.z << "\nDimSize = " << v.grid.dims[0]
+            << " " << v.grid.dims[1] << " " << v.grid.dims[2]
+            << "\nElementType = MET_SHORT\nElementDataFile = LOCAL\n";
+        out.write(reinterpret_cast<const char*>(v.voxels.data()),
+                  std::streamsize(v.voxels.size() * sizeof(int16_t)));
+        if (!out)
+            throw std::runtime_error("cannot write " + partial.string());
+    }
+    fs::rename(partial, file);
+    return file;
+}
+
+struct BesideVtk {
+    double oursMs = 0, vtkMs = 0;  // launch to exit, median
+};
+
+// The first image of one MetaImage file, ours and VTK's, each started kRepeats times in turn
+// after one start of each that fills the page cache and the shader caches.
+std::optional<BesideVtk> measureBesideVtk(const std::string& exe, const fs::path& vtk,
+                                          const fs::path& file, const Caches& caches,
+                                          const fs::path& work) {
+    if (!std::getenv("DISPLAY") || !fs::exists(vtk))
+        return std::nullopt;
+    const std::string ours = caches.env() + quote(exe) + " --volume " + quote(file.string()) +
+                             " --size 800x600 --out " + quote((work / "mha.png").string()) +
+                             " --force 2>&1";
+    const std::string theirs =
+        caches.env() + quote(vtk.string()) + " " + quote(file.string()) + " 800 600 2>&1";
+    runCommand(ours);
+    runCommand(theirs);
+    std::vector<double> a, b;
+    for (int i = 0; i < kRepeats; ++i) {
+        a.push_back(runCommand(ours).ms);
+        b.push_back(runCommand(theirs).ms);
+    }
+    return BesideVtk{median(a), median(b)};
+}
+
 struct WindowStart {
     double previewMs = 0, fullMs = 0;  // launch to the frame on screen, median
     std::string previewSize, fullSize;
@@ -225,6 +284,9 @@ int main(int argc, char** argv) {
             results.push_back(measure(s, exe, caches, work));
         }
         const std::optional<WindowStart> window = measureWindow(gui, caches, work);
+        const std::optional<BesideVtk> peer = measureBesideVtk(
+            exe, build / "bench/vtk-first-image",
+            writeMetaImage(series141, build / "bench-512x512x141.mha"), caches, work);
 
         // The phase table: each study's first start and second start, ms.
         const char* names[] = {"read",    "fit",         "upload", "brick_maxima",
@@ -262,20 +324,37 @@ int main(int argc, char** argv) {
             "programs compiled from source)\n\n",
             kRepeats, kRepeats);
 
+        // First image / read alone is printed, without a target: on small studies llvmpipe's
+        // own frame is more than a third of the read (the target against VTK replaces it).
         bool allHold = true;
         for (const Result& r : results) {
             const double cold = r.cold.wallMs / r.readMs, second = r.second.wallMs / r.readMs;
             const int compiled = r.second.programs.value("compiled", -1);
-            const bool ok = second <= kTargetSecondStart;
-            allHold = allHold && ok && compiled == 0;
+            allHold = allHold && compiled == 0;
             std::printf(
-                "%-12s first image / read: first start %.2f, second start %.2f (target "
-                "<= %.1f): %s; second start compiles %d programs in %.0f ms "
-                "(target 0): %s\n",
-                r.study.c_str(), cold, second, kTargetSecondStart, verdict(ok), compiled,
-                phase(r.second.phases, "compile"), verdict(compiled == 0));
+                "%-12s first image / read: first start %.2f, second start %.2f; second start "
+                "compiles %d programs in %.0f ms (target 0): %s\n",
+                r.study.c_str(), cold, second, compiled, phase(r.second.phases, "compile"),
+                verdict(compiled == 0));
         }
-        json report{{"studies", jr}, {"target_second_start_ratio", kTargetSecondStart}};
+        json report{{"studies", jr}};
+        if (peer) {
+            const double sooner = peer->vtkMs / peer->oursMs;
+            const bool ok = sooner >= kTargetBesideVtk;
+            allHold = allHold && ok;
+            std::printf(
+                "first image of the 512x512x141 series from one MetaImage file, 800x600, launch "
+                "to exit: ClearView %.0f ms, VTK %.0f ms: %.2fx sooner (target >= %.0f): %s\n",
+                peer->oursMs, peer->vtkMs, sooner, kTargetBesideVtk, verdict(ok));
+            report["beside_vtk"] = {{"clearview_ms", peer->oursMs},
+                                    {"vtk_ms", peer->vtkMs},
+                                    {"sooner", sooner},
+                                    {"target_sooner", kTargetBesideVtk}};
+        } else {
+            std::printf(
+                "first image beside VTK: not measured (no DISPLAY, or vtk-first-image "
+                "not built)\n");
+        }
         if (window) {
             const bool ok = window->previewMs < window->fullMs;
             std::printf(

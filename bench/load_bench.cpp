@@ -2,8 +2,8 @@
 // from the Philips phantom's slices, read (a) by ClearView (folder scan through DCMTK, header
 // checks, slice geometry, GDCM decoding) and (b) by a plain ITK ImageSeriesReader over the same
 // files, each in its own child process, alternating, several times. Prints median wall times, their
-// ratio (target at most 1.5) and our peak memory over the volume's bytes (target at most 4); writes
-// JSON.
+// ratio (target at most 0.7) and our peak memory over the volume's bytes (target at most 1.5), each
+// with "holds" or "MISSED"; writes JSON.
 //   clearview-load-bench [OUT.json] [SERIES_DIR] [SHARED_DATA]
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -32,6 +32,8 @@ namespace fs = std::filesystem;
 using clearview::bench::median;
 
 constexpr int kSlices = 141;
+constexpr double kTargetRatio = 0.7;   // our read / ITK's series read
+constexpr double kTargetMemory = 1.5;  // peak memory while loading / the volume's bytes
 
 struct Run {
     double ms = 0;
@@ -108,15 +110,15 @@ int main(int argc, char** argv) {
         }
         const double volumeMb = 512.0 * 512 * kSlices * 2 / (1 << 20);
         const double o = median(oursMs), p = median(itkMs), m = median(oursMb);
+        auto verdict = [](bool ok) { return ok ? "holds" : "MISSED"; };
         std::printf(
             "load 512x512x%d series (%d files): ClearView %.0f ms, plain ITK ImageSeriesReader "
-            "%.0f ms, "
-            "ratio %.2f (target <= 1.5)\n",
-            kSlices, kSlices, o, p, o / p);
+            "%.0f ms, ratio %.2f (target <= %.1f): %s\n",
+            kSlices, kSlices, o, p, o / p, kTargetRatio, verdict(o / p <= kTargetRatio));
         std::printf(
-            "ClearView peak memory while loading: %.0f MB = %.2f x the volume's %.0f MB (target <= "
-            "4)\n",
-            m, m / volumeMb, volumeMb);
+            "ClearView peak memory while loading: %.0f MB = %.2f x the volume's %.0f MB (target "
+            "<= %.1f): %s\n",
+            m, m / volumeMb, volumeMb, kTargetMemory, verdict(m / volumeMb <= kTargetMemory));
         std::ofstream(out) << nlohmann::ordered_json{
             {"slices", kSlices},
             {"clearview_ms", o},

@@ -2,9 +2,10 @@
 # Benchmark, in one run:
 #  1. loading a 512x512x141 DICOM series beside a plain ITK series reader; ClearView's camera and
 #     hotspot frames beside VTK's GPU ray-caster (isosurface mode) on the same volumes, viewport
-#     and GL implementation (the first round's three frame targets);
-#  2. the first image phase by phase, first and second start, and the window's first frame
-#     (scripts/bench-first-image.sh);
+#     and GL implementation (camera move 20x VTK's, hotspot move 200x cheaper; read <= 0.7x
+#     ITK's, memory while loading <= 1.5x the volume);
+#  2. the first image phase by phase, first and second start, the window's first frame, and the
+#     first image beside VTK's on one MetaImage file (5x sooner) (scripts/bench-first-image.sh);
 #  3. segment preparation beside ITK's filters, ten segments beside one (bench-segments.sh);
 #  4. exports at 2000x1500 and 4000x3000, a 512x512x3000 CT's memory (bench-exports.sh);
 #  5. batches: studies per hour per core, locally and through Slurm (bench-batch.sh);
@@ -37,15 +38,16 @@ for f in ours:
     ratio = f"{f['camera_ms'] / v:8.3f}" if v else "       -"
     print(f"{f['volume']:10} {f['width']:>4}x{f['height']:<5} {f['layers']:>6} {f['camera_ms']:10.1f} "
           f"{f['hotspot_ms']:9.2f} {v or 0:10.1f} {ratio} {f['hotspot_ms'] / f['camera_ms']:8.3f}")
-# The first round's three frame targets, on the 512^3 CT at 800x600 with skin context + bone focus.
+# The frame targets, on the 512^3 CT at 800x600 with skin context + bone focus: a camera move 20x
+# faster than VTK's two-iso frame, a hotspot move 200x cheaper than a camera move.
 main = next(f for f in ours if f["volume"] == "512^3" and f["width"] == 800 and f["layers"] == 2)
 peer = vtk.get(("512^3", 800, 2))
 def verdict(ok): return "holds" if ok else "MISSED"
 if peer:
     r = main["camera_ms"] / peer
-    print(f"camera move / VTK two-iso frame: {r:.3f} (target <= 0.1): {verdict(r <= 0.1)}")
+    print(f"camera move / VTK two-iso frame: {r:.3f}, {1 / r:.1f}x faster (target <= 0.05): {verdict(r <= 0.05)}")
 r = main["camera_ms"] / main["hotspot_ms"]
-print(f"camera move / hotspot move: {r:.0f} (target >= 50): {verdict(r >= 50)}")
+print(f"camera move / hotspot move: {r:.0f} (target >= 200): {verdict(r >= 200)}")
 r = main["camera_ms"] / main["whole_composite_ms"]
 print(f"  (a hotspot move re-composites the pixels its sphere covers; compositing every pixel: "
       f"{main['whole_composite_ms']:.2f} ms, 1/{r:.0f} of a camera move)")
