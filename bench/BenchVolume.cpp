@@ -1,7 +1,10 @@
 #include "BenchVolume.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <fstream>
+#include <stdexcept>
 
 #include "io/VolumeReaders.h"
 
@@ -34,6 +37,25 @@ Volume makeTallVolume(const std::string& sharedData, int nz) {
 
 Volume loadGeHead(const std::string& sharedData) {
     return io::readDicomSeries(sharedData + "/ct/ge-head-tilt-gaps", "");
+}
+
+void writeNrrd(const Volume& v, const std::string& path) {
+    static_assert(std::endian::native == std::endian::little, "the header says little-endian");
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    const Grid& g = v.grid;
+    f << "NRRD0004\ntype: short\ndimension: 3\nsizes: " << g.dims[0] << " " << g.dims[1] << " "
+      << g.dims[2] << "\nspace: left-posterior-superior\nspace directions:";
+    f.precision(17);
+    for (int a = 0; a < 3; ++a) {
+        const Vec3 d = g.direction.column(a) * g.spacing[a];
+        f << " (" << d.x << "," << d.y << "," << d.z << ")";
+    }
+    f << "\nspace origin: (" << g.origin.x << "," << g.origin.y << "," << g.origin.z
+      << ")\nendian: little\nencoding: raw\n\n";
+    f.write(reinterpret_cast<const char*>(v.voxels.data()),
+            std::streamsize(v.voxels.size() * sizeof(int16_t)));
+    if (!f.flush())
+        throw std::runtime_error("cannot write " + path);
 }
 
 }  // namespace clearview::bench

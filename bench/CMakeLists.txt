@@ -57,3 +57,10 @@ target_compile_definitions(clearview-segment-bench PRIVATE CLEARVIEW_SAMPLE_DIR=
 add_executable(clearview-segment-edit-bench segment_edit_bench.cpp)
 target_link_libraries(clearview-segment-edit-bench PRIVATE cv_bench_volume cv_seg nlohmann_json::nlohmann_json
                       cv_warnings)
+
+# The window itself, its 3D view 1400x900, dragged and hovered as a user does on the 512^3 CT and
+# the abdomen sample: frame times, resolution scale, the full frame after the release
+# (scripts/bench-window.sh, under Xvfb without a display).
+add_executable(clearview-window-bench window_bench.cpp)
+target_link_libraries(clearview-window-bench PRIVATE cv_bench_volume cv_gui nlohmann_json::nlohmann_json
+                      cv_warnings)

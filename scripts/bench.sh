@@ -5,9 +5,11 @@
 #     and GL implementation (the first round's three frame targets);
 #  2. the first image phase by phase, first and second start, and the window's first frame
 #     (scripts/bench-first-image.sh);
-#  3. segment preparation beside ITK's filters, ten segments beside one (bench-segments.sh);
-#  4. exports at 2000x1500 and 4000x3000, a 512x512x3000 CT's memory (bench-exports.sh);
-#  5. batches: studies per hour per core, locally and through Slurm (bench-batch.sh);
+#  3. the window dragged and hovered, its 3D view 1400x900: frame times, resolution scale, the
+#     full frame after the release (bench-window.sh);
+#  4. segment preparation beside ITK's filters, ten segments beside one (bench-segments.sh);
+#  5. exports at 2000x1500 and 4000x3000, a 512x512x3000 CT's memory (bench-exports.sh);
+#  6. batches: studies per hour per core, locally and through Slurm (bench-batch.sh);
 # then every target's verdict once more, together.
 #   bash scripts/bench.sh [BUILD_DIR]      (default build/release; figures and ratios printed,
 #                                          JSON written to BUILD_DIR/bench-*.json)
@@ -55,7 +57,7 @@ print(f"compositing 512^3 {a:.2f} ms, 64^3 {b:.2f} ms: differ by {100 * d:.0f} %
 PY
 fi
 
-for part in first-image segments exports batch; do
+for part in first-image window segments exports batch; do
     echo
     echo "== scripts/bench-$part.sh"
     bash "scripts/bench-$part.sh" "$build" || echo "bench-$part.sh failed: MISSED"
