@@ -311,6 +311,23 @@ struct Renderer::Impl {
                              GL_FLOAT, sizeof v, v.data());
         return v;
     }
+    // The proximity of one pixel of layer `layer`: read from the whole image's pass when that is
+    // current, else made by the pass over this pixel alone. A cursor over a view whose picture
+    // needs no proximity (curvature importance) so waits for one pixel, not for the whole view's
+    // pass (seconds at 1400x900 on llvmpipe); the whole pass stays due for a frame that needs it.
+    float proximityAt(int layer, int x, int y) {
+        if (!(dirty & kStageProximity))
+            return readTexel<1>(targets.proximity, layer, x, y)[0];
+        const int row = targets.height - 1 - y;
+        proximity.run(fieldSlots(), makeCamera(settings.camera, volume->grid(), width, height),
+                      settings, plan, targets, std::array<int, 4>{x, row, 1, 1});
+        ++counts.proximityPixels;
+        copies.erase(targets.proximity.id());  // any copy is of images before this pixel
+        float v = 0;
+        glGetTextureSubImage(targets.proximity.id(), 0, x, row, layer, 1, 1, 1, GL_RED, GL_FLOAT,
+                             sizeof v, &v);
+        return v;
+    }
     static constexpr int kTexelReadsBeforeCopy = 16;
     static constexpr std::size_t kMaxCopyBytes = std::size_t{64} << 20;  // else texel by texel
     struct CpuCopy {
@@ -634,6 +651,13 @@ std::optional<Vec3> Renderer::hotspotAt(int x, int y) {
     return cam.eye + t * cam.rayDirection(x + 0.5, y + 0.5, d.width, d.height);
 }
 
+void Renderer::prepareProbes() {
+    if (!impl_->volume)
+        return;
+    gl::SavedGlState saved;
+    impl_->updateLayers(impl_->plan.focusSurface >= 0, false);
+}
+
 PixelProbe Renderer::probe(int x, int y) {
     Impl& d = *impl_;
     PixelProbe out;
@@ -641,7 +665,7 @@ PixelProbe Renderer::probe(int x, int y) {
     if (!d.volume || x < 0 || y < 0 || x >= d.width || y >= d.height)
         return out;
     gl::SavedGlState saved;
-    d.updateLayers(d.plan.focusSurface >= 0, false);
+    d.updateLayers(false, false);  // proximity below, for the one pixel, where it is not current
     int firstContext = -1, nearestFocus = -1;
     for (int i = 0; i < int(d.settings.layers.size()); ++i) {
         const auto p = d.readTexel<4>(d.targets.position, i, x, y);
@@ -666,7 +690,7 @@ PixelProbe Renderer::probe(int x, int y) {
     }
     if (firstContext >= 0 && d.plan.focusSurface >= 0 &&
         !out.layers[std::size_t(firstContext)].onCut) {
-        const float dn = d.readTexel<1>(d.targets.proximity, firstContext, x, y)[0];
+        const float dn = d.proximityAt(firstContext, x, y);
         if (dn >= 0)
             out.normalDistanceMm = dn;
         if (nearestFocus >= 0)

@@ -25,6 +25,7 @@ namespace clearview::render {
 struct PassCounts {
     int proxy = 0, extraction = 0, normals = 0, mesh = 0, curvature = 0, proximity = 0, shading = 0,
         composite = 0;
+    int proximityPixels = 0;  // proximity made for one probed pixel alone (Renderer::probe)
 };
 
 // GPU time of each pass in the last frame rendered (GL timer queries), in milliseconds; 0 for a
@@ -145,8 +146,13 @@ class Renderer {
     // it, so the hotspot follows the cursor anywhere on the body); without m, focusHitAt.
     // Empty where the ray meets neither.
     std::optional<Vec3> hotspotAt(int x, int y);
-    // Everything under pixel (x, y), origin top-left (runs the proximity pass if needed).
+    // Everything under pixel (x, y), origin top-left. Its proximity comes from the view's
+    // proximity pass where the frame made it, else from the pass over this one pixel, so a probe
+    // costs one pixel's march, not the view's.
     PixelProbe probe(int x, int y);
+    // Runs the proximity pass over the whole view where it is due: before many probes of one view
+    // (a distance scale measured over hundreds of pixels), one pass instead of one per pixel.
+    void prepareProbes();
 
     // Occupancy proxies (docs/RENDERING.md, 3.2): on by default. The layers' hits are the same
     // bits either way (tests/gl/RendererTest.cpp); off is for comparing and measuring.

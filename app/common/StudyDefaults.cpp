@@ -83,6 +83,7 @@ double measuredDistanceScaleMm(render::Renderer& renderer, double fallbackMm) {
     std::vector<double> depths;
     const int w = renderer.width(), h = renderer.height();
     constexpr int kColumns = 24, kRows = 18;
+    renderer.prepareProbes();
     for (int r = 0; r < kRows; ++r)
         for (int c = 0; c < kColumns; ++c) {
             const int x = (2 * c + 1) * w / (2 * kColumns), y = (2 * r + 1) * h / (2 * kRows);

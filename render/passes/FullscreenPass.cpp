@@ -61,11 +61,12 @@ void bindImageForWriting(GLuint unit, GLuint texture, GLenum format) {
     glBindImageTexture(unit, texture, 0, GL_TRUE, 0, GL_WRITE_ONLY, format);
 }
 
-void FullscreenPass::drawForImageStores(const gl::ShaderProgram& program, int width, int height) {
+void FullscreenPass::drawForImageStores(const gl::ShaderProgram& program, int width, int height,
+                                        const std::optional<std::array<int, 4>>& scissor) {
     glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_WIDTH, width);
     glNamedFramebufferParameteri(fbo_.id(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, height);
     attachLayers(fbo_.id(), {});
-    drawInto(program, fbo_.id(), width, height);
+    drawInto(program, fbo_.id(), width, height, scissor);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
                     GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
 }

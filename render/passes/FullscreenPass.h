@@ -48,8 +48,11 @@ class FullscreenPass {
     void drawInto(const gl::ShaderProgram& program, GLuint framebuffer, int width, int height,
                   const std::optional<std::array<int, 4>>& scissor = std::nullopt) const;
     // Draws over width x height pixels into a framebuffer without attachments: the program writes
-    // its results with image stores. A memory barrier makes them visible to later passes.
-    void drawForImageStores(const gl::ShaderProgram& program, int width, int height);
+    // its results with image stores, only inside `scissor` (x, y, width, height, origin
+    // bottom-left) when given: the scissor test comes before the fragment shader. A memory barrier
+    // makes them visible to later passes.
+    void drawForImageStores(const gl::ShaderProgram& program, int width, int height,
+                            const std::optional<std::array<int, 4>>& scissor = std::nullopt);
 
   private:
     static constexpr std::size_t kMaxPrograms = 24;  // variants kept per pass

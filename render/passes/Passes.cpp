@@ -396,7 +396,8 @@ void CurvaturePass::run(const LayerPlan& plan, LayerTargets& t) {
 }
 
 void ProximityPass::run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& s,
-                        const LayerPlan& plan, LayerTargets& t) {
+                        const LayerPlan& plan, LayerTargets& t,
+                        const std::optional<std::array<int, 4>>& pixels) {
     const gl::ShaderProgram& p = program(defines(s, plan));
     bindImageForWriting(gl::kImageProximity, t.proximity.id(), GL_R32F);
     bindFields(p, fields);
@@ -406,7 +407,7 @@ void ProximityPass::run(const FieldSlots& fields, const CameraFrame& camera, con
     bindInput(p, "uNormals", t.normal, kFirstInputUnit + 1);
     p.set("uMaxDistance", plan.focusSurface >= 0 ? float(s.maxProximityMm) : 0.0f);
     p.set("uStepMm", float(proximityStepMm(fields, plan)));
-    drawForImageStores(p, t.width, t.height);
+    drawForImageStores(p, t.width, t.height, pixels);
 }
 
 double proximityStepMm(const FieldSlots& fields, const LayerPlan& plan) {

@@ -137,8 +137,11 @@ class CurvaturePass : public FullscreenPass {
 class ProximityPass : public FullscreenPass {
   public:
     ProximityPass() : FullscreenPass("proximity.frag") {}
+    // Every pixel, or those of `pixels` (x, y, width, height in the targets' rows, bottom-up):
+    // each pixel's distance depends on its own layer hits alone.
     void run(const FieldSlots& fields, const CameraFrame& camera, const ViewSettings& settings,
-             const LayerPlan& plan, LayerTargets& targets);
+             const LayerPlan& plan, LayerTargets& targets,
+             const std::optional<std::array<int, 4>>& pixels = std::nullopt);
 };
 
 // The proximity march's step (mm): half the finest voxel of the focus surfaces' fields.

@@ -4,7 +4,10 @@
 
 #include <epoxy/gl.h>
 
+#include <array>
+#include <optional>
 #include <tuple>
+#include <vector>
 
 #include "GlTestEnvironment.h"
 #include "Phantom.h"
@@ -95,6 +98,27 @@ TEST_F(RendererTest, ProximityEqualsTheGapBetweenSpheres) {
     const render::PixelProbe off = renderer->probe(kW / 2 + 18, kH / 2 - 6);
     ASSERT_TRUE(off.normalDistanceMm.has_value());
     EXPECT_NEAR(*off.normalDistanceMm, gap, 0.6);
+}
+
+TEST_F(RendererTest, AProbeMarchesItsOwnPixelNotTheWholeView) {
+    draw(phantomSettings());  // curvature importance: the frame needs no proximity
+    const render::PassCounts before = renderer->passCounts();
+    const std::array<std::array<int, 2>, 4> pixels{
+        {{kW / 2, kH / 2}, {kW / 2 + 18, kH / 2 - 6}, {kW / 2 - 25, kH / 2 + 9}, {3, 4}}};
+    std::vector<std::optional<double>> one;
+    for (const auto& [x, y] : pixels)
+        one.push_back(renderer->probe(x, y).normalDistanceMm);
+    const render::PassCounts after = renderer->passCounts();
+    EXPECT_EQ(after.proximity, before.proximity) << "no pass over the whole view";
+    EXPECT_EQ(after.proximityPixels, before.proximityPixels + 3) << "the three on the body";
+    ASSERT_TRUE(one[0] && one[1] && one[2]);
+    EXPECT_FALSE(one[3]) << "a corner pixel meets nothing";
+    // The whole view's pass gives each pixel the same march, bit for bit.
+    renderer->prepareProbes();
+    EXPECT_EQ(renderer->passCounts().proximity, before.proximity + 1);
+    for (std::size_t i = 0; i < pixels.size(); ++i)
+        EXPECT_EQ(renderer->probe(pixels[i][0], pixels[i][1]).normalDistanceMm, one[i]) << i;
+    EXPECT_EQ(renderer->passCounts().proximityPixels, after.proximityPixels);
 }
 
 TEST_F(RendererTest, MissesOutsideTheVolume) {
