@@ -37,6 +37,12 @@ Viewport::Viewport(QWidget* parent)
         moving_ = false;
         update();
     });
+    // What a moving frame costs beyond its render: the window's copy and swap.
+    connect(this, &QOpenGLWidget::frameSwapped, this, [this] {
+        if (awaitingSwap_)
+            movingResolution_.measuredBeyondRender(double(sinceRender_.nsecsElapsed()) * 1e-6);
+        awaitingSwap_ = false;
+    });
 }
 
 Viewport::~Viewport() {
@@ -180,9 +186,16 @@ void Viewport::paintGL() {
         renderer_->render(defaultFramebufferObject(), w, h);
         render::Renderer::finish();  // the frame's time, not the time to queue it
         lastFrameMs_ = double(clock.nsecsElapsed()) * 1e-6;
-        // A moving camera's frame that cast its rays again tells what the next one may cost.
-        if (moving_ && renderer_->passCounts().extraction > extractions)
-            movingResolution_.measured(lastFrameMs_);
+        // A moving camera's frame that cast its rays again tells what the next one may cost; a
+        // settled one what the first move's may.
+        if (renderer_->passCounts().extraction > extractions) {
+            if (moving_)
+                movingResolution_.measured(lastFrameMs_);
+            else if (!preview_)
+                movingResolution_.settled(lastFrameMs_);
+            awaitingSwap_ = moving_;
+            sinceRender_.start();
+        }
         lastRenderSize_ = QSize(renderer_->width(), renderer_->height());
         previewShown_ = preview_ && renderer_->hasVolume();
         if (previewShown_) {

@@ -3,6 +3,7 @@
 // Ctrl+wheel changes the focus radius.
 #pragma once
 
+#include <QElapsedTimer>
 #include <QOpenGLWidget>
 #include <QTimer>
 
@@ -186,6 +187,8 @@ class Viewport : public QOpenGLWidget {
     QSize lastRenderSize_;
     MovingResolution movingResolution_;
     double lastFrameMs_ = 0;
+    QElapsedTimer sinceRender_;  // a moving frame's render end, until its swap (frameSwapped)
+    bool awaitingSwap_ = false;
     void clearCursorReadout();  // the readout and the note beside the cursor, until it moves
     QString cursorNote_;
     QPoint cursorAt_;

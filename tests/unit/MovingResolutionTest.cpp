@@ -115,5 +115,49 @@ TEST(MovingResolution, UnmeasuredFramesChangeNothingAndANewStudyStartsAgain) {
     EXPECT_EQ(m.stepFactor(), 1.0);
 }
 
+TEST(MovingResolution, TheWindowsCopyComesOutOfTheRendersTime) {
+    // The window's copy and swap of a 2110x1460 window, 25 ms whatever the scale: the render is
+    // planned for 0.9 x 66.7 - 25 = 35 ms, so that the frame on screen holds 15 fps.
+    MovingResolution m;
+    const double copyMs = 25;
+    m.measuredBeyondRender(copyMs);
+    EXPECT_NEAR(m.plannedMs(), MovingResolution::kMeasuredShare * m.targetMs() - copyMs, 1e-9);
+    const FrameCost render{0, 1280};  // a 512^3 CT's full frame at 1400x900 on llvmpipe
+    const double ms = drag(m, render);
+    EXPECT_LE(ms + copyMs, m.targetMs());
+    EXPECT_GE(ms + copyMs, 0.75 * m.targetMs()) << "no more resolution given away than the margin";
+    // Unmeasured, the same render would be planned for 0.8 of the target: 53 + 25 ms on screen.
+    MovingResolution unaware;
+    EXPECT_GT(drag(unaware, render) + copyMs, unaware.targetMs());
+    // A slow copy leaves the render its least share; one late swap moves the estimate halfway.
+    m.measuredBeyondRender(200);
+    EXPECT_NEAR(m.plannedMs(), MovingResolution::kLeastRenderShare * m.targetMs(), 1e-9);
+    m.measuredBeyondRender(-1);
+    m.measuredBeyondRender(std::nan(""));
+    EXPECT_NEAR(m.plannedMs(), MovingResolution::kLeastRenderShare * m.targetMs(), 1e-9);
+}
+
+TEST(MovingResolution, TheFirstMoveOfAStudyIsPlannedFromItsSettledFrame) {
+    MovingResolution m;
+    const FrameCost render{0, 1280};
+    m.settled(render(m) * 4);  // measured at scale 0.5: the full frame is four times as costly
+    m.settled(1280);           // the full frame itself
+    EXPECT_NEAR(m.scale(), std::sqrt(m.plannedMs() / 1280), 1e-12);
+    EXPECT_LE(render(m), m.plannedMs() * 1.0001) << "the first moving frame holds the target";
+    // Once a move was measured, settled frames leave the scale to the moves.
+    m.measured(render(m) * 2);
+    const double s = m.scale();
+    m.settled(100000);
+    EXPECT_EQ(m.scale(), s);
+    // A new study plans its first move from its own settled frame again; a cheap one moves at
+    // full resolution.
+    m.reset();
+    m.settled(10);
+    EXPECT_EQ(m.scale(), 1.0);
+    m.settled(0);
+    m.settled(std::nan(""));
+    EXPECT_EQ(m.scale(), 1.0);
+}
+
 }  // namespace
 }  // namespace clearview::app
