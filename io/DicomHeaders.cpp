@@ -178,7 +178,8 @@ void checkEncapsulatedPixels(DcmDataset& ds, const PixelModule& m, unsigned bits
                              ": the file is damaged or its header was edited");
     }
     // A run of RLE stores at most 128 bytes in 2.
-    if (rle && double(m.rows) * m.columns * samples * double(bits / 8) * m.frames >
+    const int bytesPerSample = bits / 8;
+    if (rle && double(m.rows) * m.columns * samples * bytesPerSample * m.frames >
                    64.0 * double(total) + 64.0 * m.frames)
         throw InputError(file + ": its RLE data (" + std::to_string(total) +
                          " bytes) cannot hold " + std::to_string(m.columns) + "x" +

@@ -121,7 +121,7 @@ std::string checkRleFrame(const std::vector<uint8_t>& f, uint32_t frame, std::si
             continue;
         std::size_t out = 0;
         for (uint32_t p = start; p < end && out < segmentBytes;) {
-            const int c = int8_t(static_cast<unsigned char>(f[p++]));
+            const int u = static_cast<unsigned char>(f[p++]), c = u < 128 ? u : u - 256;  // signed
             if (c >= 0) {
                 p += uint32_t(c) + 1;  // a literal run of c + 1 bytes
                 if (p > end)

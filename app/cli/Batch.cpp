@@ -155,12 +155,12 @@ Running startJob(const BatchJob& job, const BatchOptions& o, const std::string& 
     std::vector<std::string> args{self};
     args.insert(args.end(), o.jobArgs.begin(), o.jobArgs.end());
     std::error_code ec;
-    args.push_back(fs::is_directory(job.input, ec) ? "--dicom" : "--volume");
+    args.emplace_back(fs::is_directory(job.input, ec) ? "--dicom" : "--volume");
     args.push_back(job.input);
-    args.push_back("--out");
+    args.emplace_back("--out");
     args.push_back(job.output);
     if (!job.session.empty()) {
-        args.push_back("--job-session");
+        args.emplace_back("--job-session");
         args.push_back(job.session);
     }
 

@@ -178,7 +178,7 @@ ReportPlan planReport(TextFont& font, const render::RgbaImage& im, const render:
         for (int i = 0; i < 3; ++i)
             c[std::size_t(i)] =
                 uint8_t(std::lround(std::clamp(e.color[std::size_t(i)], 0.0f, 1.0f) * 255));
-        legendSwatches.push_back(c);
+        legendSwatches.emplace_back(c);
     }
     if (headerRows.empty() && legendRows.empty())
         return plan;
@@ -402,7 +402,7 @@ std::vector<std::string> reconstructionLines(const render::ViewSettings& view,
     std::vector<std::string> lines = volume.reconstructions;
     if (!volume.values.hounsfield &&
         (volume.study.modality.empty() || volume.study.modality == "CT"))
-        lines.push_back("values are not Hounsfield units: levels fitted to them");
+        lines.emplace_back("values are not Hounsfield units: levels fitted to them");
     auto mm = [](double v) { return number(std::round(v * 10) / 10); };
     if (view.cropLps) {
         const render::CropBox& b = *view.cropLps;
@@ -414,7 +414,7 @@ std::vector<std::string> reconstructionLines(const render::ViewSettings& view,
         lines.push_back("cut by " + std::to_string(view.clipPlanes.size()) + " clip plane" +
                         (view.clipPlanes.size() > 1 ? "s" : ""));
     if (view.clipAtHotspot && view.hasFocusPoint)
-        lines.push_back("cut away in front of the hotspot");
+        lines.emplace_back("cut away in front of the hotspot");
     return lines;
 }
 
@@ -480,7 +480,7 @@ std::vector<std::string> headerLines(const render::ViewSettings& view, const Vol
                         std::string(render::toString(view.hotspotShape)) + ", " +
                         std::string(render::toString(view.importance)) + " importance");
     else
-        lines.push_back("Hotspot: none (the context is opaque)");
+        lines.emplace_back("Hotspot: none (the context is opaque)");
     lines.push_back("Window/level " + number(view.cutWindow) + "/" + number(view.cutLevel) + unit +
                     " (cut faces)");
     // What was assumed or reconstructed rather than read: never left for the reader to guess.

@@ -724,7 +724,7 @@ Session sessionFromJson(const json& j, const std::string& what,
         const int version = versionOf(j, what);
         std::vector<std::string> topKeys = keysOf(settingsSchema(), "");
         topKeys.insert(topKeys.end(), extraKeys.begin(), extraKeys.end());
-        topKeys.push_back("slice_views");
+        topKeys.emplace_back("slice_views");
         onlyKeys(j, topKeys, what, "");
         readInput(j, s.study, what);
         readLayers(j, s.view.layers, what);

@@ -34,6 +34,7 @@ SliceSamples sampleSlice(const Volume& volume, const SlicePlane& p, const Slab& 
     const Vec3 di = toIndex * (p.right * p.mmPerPixel);
     const std::vector<double> offsets = slabOffsetsMm(p, grid, slab);
     std::vector<Vec3> along;  // each offset in voxel index units
+    along.reserve(offsets.size());
     for (double o : offsets)
         along.push_back(toIndex * (p.normal * o));
     // Stretches without slices stay without: never interpolated (docs/RENDERING.md, "No data").

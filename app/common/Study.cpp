@@ -209,7 +209,7 @@ Study loadStudy(const StudyRequest& request, const Progress& progress, const Vol
         (s.volume.study.modality.empty() || s.volume.study.modality == "CT"))
         s.notices.push_back(seg::valueScaleNotice(s.volume.values));
     if (!s.volume.orientationKnown)
-        s.volume.reconstructions.push_back("orientation unknown");
+        s.volume.reconstructions.emplace_back("orientation unknown");
     if (r.removeTable)
         removeTable(s);
     if (const seg::VolumeFit fit = seg::planVolumeFit(s.volume.grid, limits); fit.reduced()) {

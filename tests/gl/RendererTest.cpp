@@ -313,12 +313,12 @@ Volume proxyPhantom(bool withGap) {
 TEST_F(RendererTest, OccupancyProxiesLeaveEveryHitTheSameBits) {
     // The march started and ended by the occupancy proxies takes the same samples from the first
     // one that can meet a surface: every layer's hit is the same float, every pixel the same.
-    constexpr int w = 96, h = 72;
+    constexpr int kProxyW = 96, kProxyH = 72;
     for (bool gap : {false, true}) {
         render::Renderer r;
         r.setVolume(proxyPhantom(gap));
-        r.setViewport(w, h);
-        render::OffscreenTarget out(w, h);
+        r.setViewport(kProxyW, kProxyH);
+        render::OffscreenTarget out(kProxyW, kProxyH);
         render::ViewSettings s = test::skinAndBone();
         s.layers[1].isoHu = 500;
         struct View {
@@ -345,8 +345,8 @@ TEST_F(RendererTest, OccupancyProxiesLeaveEveryHitTheSameBits) {
                 r.render(out.framebuffer());
                 EXPECT_EQ(r.passCounts().proxy, proxyRuns + on) << "the eye lies outside the CT";
                 images[on] = out.read();
-                for (int y = 0; y < h; ++y)
-                    for (int x = 0; x < w; ++x)
+                for (int y = 0; y < kProxyH; ++y)
+                    for (int x = 0; x < kProxyW; ++x)
                         probes[on].push_back(r.probe(x, y));
             }
             int hits = 0, differing = 0;
