@@ -6,10 +6,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
+#include <type_traits>
+#include <vector>
 
 #include "../support/Messages.h"
 #include "app/common/OutputPolicy.h"
@@ -19,6 +25,7 @@
 #include "core/Error.h"
 #include "io/NrrdReader.h"
 #include "io/SeriesSummary.h"
+#include "io/VolumeReaders.h"
 #include "render/Luts.h"
 #include "render/gl/ShaderProgram.h"
 
@@ -418,6 +425,66 @@ TEST(Luts, SkinRunsDarkRedToNearWhiteAndBoneBrownToWhite) {
     // Lookups interpolate between neighbouring entries.
     const auto mid = l.bone(0.5 / 255.0);
     EXPECT_NEAR(mid[0], 0.5 * (l.bone.entries[0][0] + l.bone.entries[1][0]) / 255.0, 1e-12);
+}
+
+// A raw NRRD of 4x3x2 voxels of type T holding `values` (cycled), in either byte order.
+template <class T>
+fs::path writeRawNrrd(const std::string& name, const char* type, bool bigEndian,
+                      const std::vector<double>& values) {
+    const fs::path file = fs::path(testing::TempDir()) / name;
+    std::ofstream out(file, std::ios::binary);
+    out << "NRRD0004\ndimension: 3\nsizes: 4 3 2\ntype: " << type
+        << "\nencoding: raw\nendian: " << (bigEndian ? "big" : "little")
+        << "\nspace: left-posterior-superior\nspace directions: (1,0,0) (0,1,0) (0,0,1)\n"
+           "space origin: (0,0,0)\n\n";
+    for (int n = 0; n < 24; ++n) {
+        const T x = T(values[std::size_t(n) % values.size()]);
+        unsigned char b[sizeof(T)];
+        std::memcpy(b, &x, sizeof(T));
+        if (bigEndian)
+            std::reverse(b, b + sizeof(T));
+        out.write(reinterpret_cast<const char*>(b), sizeof(T));
+    }
+    return file;
+}
+
+template <class T>
+void expectEveryValueRead(const char* type, std::vector<double> values) {
+    values.erase(std::remove_if(values.begin(), values.end(),
+                                [](double v) {
+                                    return v < double(std::numeric_limits<T>::lowest()) ||
+                                           v > double(std::numeric_limits<T>::max()) ||
+                                           (std::is_integral_v<T> && v != std::floor(v));
+                                }),
+                 values.end());
+    for (const bool big : {false, true}) {
+        const Volume v = io::readVolumeFile(
+            writeRawNrrd<T>(std::string("types-") + type + (big ? "-big" : "") + ".nrrd", type, big,
+                            values)
+                .string());
+        ASSERT_EQ(v.voxels.size(), 24u) << type;
+        for (std::size_t n = 0; n < 24; ++n) {
+            const double x = double(T(values[n % values.size()]));
+            // Clamped to 16 bits, then rounded half away from zero.
+            const auto want = int16_t(std::lround(std::clamp(x, -32768.0, 32767.0)));
+            EXPECT_EQ(v.voxels[n], want) << type << (big ? " big" : " little") << " value " << x;
+        }
+    }
+}
+
+TEST(VolumeFile, EveryVoxelTypeInEitherByteOrderReadsItsValues) {
+    // The types a NRRD may hold (our reader takes no 64-bit integers from it), little and big.
+    const std::vector<double> values{0,     1,      -1,    127,    -128,  255,   300,  -300,
+                                     32767, -32768, 40000, -40000, 65535, 2.5,   -2.5, 0.49999,
+                                     -0.5,  1e6,    -7,    1000,   12.25, 99.75, 3,    -3000};
+    expectEveryValueRead<int8_t>("signed char", values);
+    expectEveryValueRead<uint8_t>("uchar", values);
+    expectEveryValueRead<int16_t>("short", values);
+    expectEveryValueRead<uint16_t>("ushort", values);
+    expectEveryValueRead<int32_t>("int", values);
+    expectEveryValueRead<uint32_t>("uint", values);
+    expectEveryValueRead<float>("float", values);
+    expectEveryValueRead<double>("double", values);
 }
 
 TEST(Nrrd, ParsesDetachedHeaderWithNumberedFiles) {

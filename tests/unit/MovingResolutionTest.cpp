@@ -117,7 +117,7 @@ TEST(MovingResolution, UnmeasuredFramesChangeNothingAndANewStudyStartsAgain) {
 
 TEST(MovingResolution, TheWindowsCopyComesOutOfTheRendersTime) {
     // The window's copy and swap of a 2110x1460 window, 25 ms whatever the scale: the render is
-    // planned for 0.9 x 66.7 - 25 = 35 ms, so that the frame on screen holds 15 fps.
+    // planned for 0.8 x 66.7 - 25 = 28 ms, so that the frame on screen holds 15 fps.
     MovingResolution m;
     const double copyMs = 25;
     m.measuredBeyondRender(copyMs);
