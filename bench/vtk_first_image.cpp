@@ -1,27 +1,23 @@
 // The first-image peer (docs/TESTING.md, Benchmarks): VTK reading one MetaImage file and drawing
-// it once, as a VTK program a user starts would: vtkMetaImageReader, vtkGPUVolumeRayCastMapper in
-// isosurface blend mode with the skin and bone iso-values of vtk-peer (-500 and 300 HU, shaded,
-// the sample distance half the smallest spacing), a WIDTHxHEIGHT window (VTK's X window; under
+// it once, as a VTK program a user starts would: vtkMetaImageReader and vtk-peer's volume with the
+// skin and bone iso-values (bench/VtkIsoVolume.h), a WIDTHxHEIGHT window (VTK's X window; under
 // Xvfb without a display) and the camera VTK's renderer places. It exits when the frame is
 // finished: clearview-first-image-bench times it from launch to exit, beside clearview-render
 // --volume FILE --out x.png on the same file.
 //   vtk-first-image FILE.mha [WIDTH HEIGHT]
-#include <vtkColorTransferFunction.h>
-#include <vtkContourValues.h>
 #include <vtkGPUVolumeRayCastMapper.h>
 #include <vtkImageData.h>
 #include <vtkMetaImageReader.h>
 #include <vtkNew.h>
-#include <vtkPiecewiseFunction.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
 #include <vtkVolume.h>
-#include <vtkVolumeProperty.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <string>
+
+#include "VtkIsoVolume.h"
 
 int main(int argc, char** argv) {
     if (argc < 2) {
@@ -39,28 +35,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "vtk-first-image: %s: no volume read\n", argv[1]);
         return 1;
     }
-    const double* spacing = image->GetSpacing();
     vtkNew<vtkGPUVolumeRayCastMapper> mapper;
     mapper->SetInputConnection(reader->GetOutputPort());
-    mapper->SetBlendModeToIsoSurface();
-    mapper->SetAutoAdjustSampleDistances(false);
-    mapper->SetSampleDistance(float(0.5 * std::min({spacing[0], spacing[1], spacing[2]})));
-    vtkNew<vtkColorTransferFunction> color;
-    color->AddRGBPoint(-500, 0.9, 0.7, 0.6);
-    color->AddRGBPoint(300, 1.0, 1.0, 0.9);
-    vtkNew<vtkPiecewiseFunction> opacity;
-    opacity->AddPoint(-1024, 0.3);
-    opacity->AddPoint(3071, 1.0);
-    vtkNew<vtkVolumeProperty> property;
-    property->SetColor(color);
-    property->SetScalarOpacity(opacity);
-    property->ShadeOn();
-    property->SetInterpolationTypeToLinear();
-    property->GetIsoSurfaceValues()->SetValue(0, -500);
-    property->GetIsoSurfaceValues()->SetValue(1, 300);
-    vtkNew<vtkVolume> volume;
-    volume->SetMapper(mapper);
-    volume->SetProperty(property);
+    const vtkSmartPointer<vtkVolume> volume =
+        clearview::bench::isoVolume(mapper, image->GetSpacing(), 2);
     vtkNew<vtkRenderer> renderer;
     renderer->AddVolume(volume);
     renderer->ResetCamera();

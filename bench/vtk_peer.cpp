@@ -4,20 +4,15 @@
 // The camera is ClearView's (render/Camera.h). Prints median frame times of the same orbit about
 // the patient's long axis as clearview-bench; JSON to argv[1].
 #include <vtkCamera.h>
-#include <vtkColorTransferFunction.h>
-#include <vtkContourValues.h>
 #include <vtkGPUVolumeRayCastMapper.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
-#include <vtkPiecewiseFunction.h>
 #include <vtkPointData.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkShortArray.h>
 #include <vtkVolume.h>
-#include <vtkVolumeProperty.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "BenchVolume.h"
+#include "VtkIsoVolume.h"
 #include "render/Camera.h"
 
 int main(int argc, char** argv) {
@@ -55,27 +51,10 @@ int main(int argc, char** argv) {
                 for (int isos : {1, 2}) {
                     vtkNew<vtkGPUVolumeRayCastMapper> mapper;
                     mapper->SetInputData(image);
-                    mapper->SetBlendModeToIsoSurface();
-                    mapper->SetAutoAdjustSampleDistances(false);
-                    mapper->SetSampleDistance(float(
-                        0.5 * std::min({v->grid.spacing.x, v->grid.spacing.y, v->grid.spacing.z})));
-                    vtkNew<vtkColorTransferFunction> color;
-                    color->AddRGBPoint(-500, 0.9, 0.7, 0.6);
-                    color->AddRGBPoint(300, 1.0, 1.0, 0.9);
-                    vtkNew<vtkPiecewiseFunction> opacity;
-                    opacity->AddPoint(-1024, isos == 2 ? 0.3 : 1.0);
-                    opacity->AddPoint(3071, 1.0);
-                    vtkNew<vtkVolumeProperty> property;
-                    property->SetColor(color);
-                    property->SetScalarOpacity(opacity);
-                    property->ShadeOn();
-                    property->SetInterpolationTypeToLinear();
-                    property->GetIsoSurfaceValues()->SetValue(0, -500);
-                    if (isos == 2)
-                        property->GetIsoSurfaceValues()->SetValue(1, 300);
-                    vtkNew<vtkVolume> volume;
-                    volume->SetMapper(mapper);
-                    volume->SetProperty(property);
+                    const double spacing[3] = {v->grid.spacing.x, v->grid.spacing.y,
+                                               v->grid.spacing.z};
+                    const vtkSmartPointer<vtkVolume> volume =
+                        clearview::bench::isoVolume(mapper, spacing, isos);
                     vtkNew<vtkRenderer> renderer;
                     renderer->AddVolume(volume);
                     vtkNew<vtkRenderWindow> window;
