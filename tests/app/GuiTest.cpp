@@ -516,26 +516,29 @@ TEST_F(GuiTest, DragRotatesAndReextracts) {
     openHead();
     Viewport* v = window->viewport();
     const int extractions = v->passCounts().extraction;
+    // The first move of a study is planned from its settled full frame (its own cost not
+    // measured yet): whatever that gave, not the fixed first guess (app/common/MovingResolution.h).
+    const double planned = v->movingScale();
+    EXPECT_NE(planned, MovingResolution::kFirstScale) << "planned from the settled frame";
     const QPoint c(v->width() / 2, v->height() / 2);
     drag(v, Qt::LeftButton, c, QPoint(60, 0));
     EXPECT_NE(v->settings().camera.azimuthDeg, 0);
     EXPECT_TRUE(v->isMovingCamera());
     v->grabFramebuffer();
     EXPECT_GT(v->passCounts().extraction, extractions);
-    // Progressive: a move's first frame at half resolution (its cost not measured yet), full
-    // resolution as soon as the button is released (app/common/MovingResolution.h).
+    // Progressive: the move's first frame at the planned scale, full resolution as soon as the
+    // button is released.
     const QSize full(int(v->width() * v->devicePixelRatioF()),
                      int(v->height() * v->devicePixelRatioF()));
-    EXPECT_EQ(v->lastRenderSize(),
-              QSize(int(full.width() * MovingResolution::kFirstScale),
-                    int(full.height() * MovingResolution::kFirstScale)));  // rounded down
+    EXPECT_EQ(v->lastRenderSize(), QSize(int(v->width() * v->devicePixelRatioF() * planned),
+                                         int(v->height() * v->devicePixelRatioF() * planned)));
     EXPECT_GT(v->lastFrameMs(), 0);
     // The next frame's scale follows from the one measured: within its bounds, and smaller where
-    // this frame missed the target's time.
+    // this frame missed the time planned for it (less still once the window's copy is measured).
     EXPECT_GE(v->movingScale(), MovingResolution::kMinScale);
     EXPECT_LE(v->movingScale(), 1.0);
     if (v->lastFrameMs() > MovingResolution::kPlannedShare * 1000.0 / v->targetFps()) {
-        EXPECT_LT(v->movingScale(), MovingResolution::kFirstScale);
+        EXPECT_LT(v->movingScale(), planned);
     }
     ASSERT_TRUE(QTest::qWaitFor([&] { return !v->isMovingCamera(); }, 500))
         << "the full-resolution frame follows the release within half a second";
