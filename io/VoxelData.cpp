@@ -167,7 +167,7 @@ class Assembler {
                 carryN_ += take;
                 used += take;
                 if (carryN_ == bpv_) {
-                    push(decode(carry_));
+                    pushWhole(carry_, 1);
                     carryN_ = 0;
                 }
                 continue;
@@ -194,7 +194,8 @@ class Assembler {
 
   private:
     static constexpr std::size_t kChunk = 1 << 16;
-    // `count` whole values from p: decode()'s values, the type chosen once for the run.
+    // `count` whole values from p, in the file's byte order, times slope plus intercept; the type
+    // chosen once for the run (a value split across reads comes here alone, from carry_).
     void pushWhole(const unsigned char* p, std::size_t count) {
         switch (d_.type) {
             case VoxelType::Int8:
@@ -247,70 +248,6 @@ class Assembler {
         if (buffer_.size() == kChunk)
             flush();
     }
-    double decode(const unsigned char* p) const {
-        unsigned char b[8];
-        for (std::size_t k = 0; k < bpv_; ++k)
-            b[k] = p[d_.bigEndian ? bpv_ - 1 - k : k];
-        double v = 0;
-        switch (d_.type) {
-            case VoxelType::Int8:
-                v = double(int8_t(b[0]));
-                break;
-            case VoxelType::UInt8:
-                v = b[0];
-                break;
-            case VoxelType::Int16: {
-                int16_t x;
-                std::memcpy(&x, b, 2);
-                v = x;
-                break;
-            }
-            case VoxelType::UInt16: {
-                uint16_t x;
-                std::memcpy(&x, b, 2);
-                v = x;
-                break;
-            }
-            case VoxelType::Int32: {
-                int32_t x;
-                std::memcpy(&x, b, 4);
-                v = x;
-                break;
-            }
-            case VoxelType::UInt32: {
-                uint32_t x;
-                std::memcpy(&x, b, 4);
-                v = x;
-                break;
-            }
-            case VoxelType::Int64: {
-                int64_t x;
-                std::memcpy(&x, b, 8);
-                v = double(x);
-                break;
-            }
-            case VoxelType::UInt64: {
-                uint64_t x;
-                std::memcpy(&x, b, 8);
-                v = double(x);
-                break;
-            }
-            case VoxelType::Float32: {
-                float x;
-                std::memcpy(&x, b, 4);
-                v = x;
-                break;
-            }
-            case VoxelType::Float64: {
-                double x;
-                std::memcpy(&x, b, 8);
-                v = x;
-                break;
-            }
-        }
-        return v * d_.slope + d_.intercept;
-    }
-
     const VoxelData& d_;
     const VoxelSink& sink_;
     const std::function<bool(double)>& progress_;
