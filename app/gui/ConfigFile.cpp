@@ -51,8 +51,8 @@ void writeConfigJson(const QString& file, const QJsonObject& object) {
 std::string printable(const std::string& text, int maxChars) {
     std::string out;
     int chars = 0;
-    for (std::size_t i = 0; i < text.size(); ++i) {
-        const auto c = static_cast<unsigned char>(text[i]);
+    for (const char byte : text) {
+        const auto c = static_cast<unsigned char>(byte);
         if ((c & 0xC0) != 0x80 && ++chars > maxChars) {  // a UTF-8 character starts
             out += "...";
             break;

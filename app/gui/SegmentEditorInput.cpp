@@ -211,7 +211,7 @@ bool SegmentEditorInput::viewMove(Viewport& view, QPoint pos, bool held) {
         const QPointF d = QPointF(pos) - shape_.back();
         if (std::hypot(d.x(), d.y()) >= kShapeStepPx) {
             if (const std::optional<ViewRay> ray = view.viewRay(pos)) {
-                shape_.push_back(pos);
+                shape_.emplace_back(pos);
                 shapeLps_.push_back(ray->eye + ray->direction / dot(ray->direction, ray->forward));
             }
         }

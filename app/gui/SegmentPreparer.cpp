@@ -124,7 +124,7 @@ void SegmentPreparer::startRun() {
                     : std::make_shared<const seg::LabelExtents>(seg::labelExtents(*study->labels));
         // To the UI thread at once, not at the end of the run; dropped there when the study
         // changed meanwhile, and never run once the context is gone.
-        auto post = [&](std::shared_ptr<Result> r) {
+        auto post = [&](const std::shared_ptr<Result>& r) {
             QMetaObject::invokeMethod(
                 context,
                 [this, token, r] {

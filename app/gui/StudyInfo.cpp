@@ -57,7 +57,7 @@ QString studyInformationHtml(const Study& study) {
         // series of mixed thicknesses).
         auto values = [&](const std::vector<double>& v, const QString& unit, int decimals) {
             if (v.empty())
-                return absent;
+                return QString(absent);  // a copy: the lambda returns by value
             if (v.size() == 1)
                 return QString::number(v[0], 'f', decimals) + unit;
             if (v.size() <= 4) {

@@ -183,7 +183,7 @@ void MainWindow::buildRecentMenu(QMenu* file) {
         recent->clear();
         const std::vector<StudyRequest> list = recentStudies();
         for (std::size_t i = 0; i < list.size(); ++i) {
-            const StudyRequest r = list[i];
+            const StudyRequest& r = list[i];
             const QString key = i < 9 ? QString("&%1 ").arg(i + 1) : QString("1&0 ");
             recent->addAction(key + describe(r), this, [this, r] { openStudy(r); });
         }
