@@ -16,8 +16,6 @@
 #include <QElapsedTimer>
 #include <QEventLoop>
 #include <QMouseEvent>
-#include <QOpenGLContext>
-#include <QOpenGLFunctions>
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <QWindow>
@@ -61,7 +59,7 @@ constexpr double kTargetRefineMs = 500;  // the full-resolution frame after the 
 constexpr int kWaitMs = 180000;          // only a hang ends a wait
 
 // One frame of the viewport, in ms on the benchmark's clock: when its paint event began, when
-// paintGL was done (frameRendered), when the window had it on screen (frameSwapped).
+// the frame was drawn (frameRendered), when the window had it on screen (frameSwapped).
 struct Frame {
     double paintAt = 0, renderedAt = 0, swappedAt = 0;
     double renderMs = 0;  // Viewport::lastFrameMs(): settings, rays, compositing, glFinish
@@ -70,12 +68,13 @@ struct Frame {
     bool moving = false;  // drawn as a moving camera's frame
 };
 
-// Logs every frame of the viewport (the paint event is seen by an event filter before paintGL).
+// Logs every frame of the viewport (its GL window's paint, an update request or an expose, is seen
+// by an event filter before the frame is drawn).
 class FrameLog : public QObject {
   public:
     explicit FrameLog(Viewport* view) : view_(view) {
         clock_.start();
-        view->installEventFilter(this);
+        view->surface()->installEventFilter(this);
         connect(view, &Viewport::frameRendered, this, [this] {
             if (painting_) {
                 current_.renderedAt = now();
@@ -84,7 +83,7 @@ class FrameLog : public QObject {
                                  (view_->width() * view_->devicePixelRatioF());
             }
         });
-        connect(view, &QOpenGLWidget::frameSwapped, this, [this] {
+        connect(view, &app::Viewport::frameSwapped, this, [this] {
             if (!painting_)
                 return;
             painting_ = false;
@@ -105,7 +104,7 @@ class FrameLog : public QObject {
 
   protected:
     bool eventFilter(QObject*, QEvent* e) override {
-        if (e->type() == QEvent::Paint) {
+        if (e->type() == QEvent::UpdateRequest || e->type() == QEvent::Expose) {
             painting_ = true;
             current_ = Frame{};
             current_.paintAt = now();
@@ -196,7 +195,7 @@ struct Figures {
     int frames = 0;
     std::vector<double> handlerMs;  // the viewport's handling of each mouse move
     std::vector<double> intervalMs, renderMs, scales, steps;
-    // Where a frame's time goes besides its render: the rest of paintGL (the overlay), the copy
+    // Where a frame's time goes besides its render: the rest of the paint (the overlay), the copy
     // to the window and its swap, the event loop until the next paint (mouse, panels, timers).
     std::vector<double> overlayMs, composeMs, loopMs;
 };
@@ -373,7 +372,7 @@ void printRuns(const std::vector<Run>& runs) {
     std::printf("a drag frame besides its render, medians (ms):\n");
     for (const Run& r : runs)
         std::printf(
-            "  %-8s rest of paintGL (overlay) %.1f, copy to the window and swap %.1f, event "
+            "  %-8s rest of the paint (overlay) %.1f, copy to the window and swap %.1f, event "
             "loop until the next paint %.1f (a move's handling %.1f)\n",
             r.volume.c_str(), median(r.drag.overlayMs), median(r.drag.composeMs),
             median(r.drag.loopMs), median(r.drag.handlerMs));
@@ -448,12 +447,8 @@ int main(int argc, char** argv) {
         waitFor([&] { return window.windowHandle() && window.windowHandle()->isExposed(); },
                 "the window to show");
         fitView(window, log);
-        if (QOpenGLContext* context = window.viewport()->context()) {
-            window.viewport()->makeCurrent();
-            const auto* gl = context->functions()->glGetString(GL_RENDERER);
-            std::printf("the window's OpenGL: %s\n", gl ? reinterpret_cast<const char*>(gl) : "?");
-            window.viewport()->doneCurrent();
-        }
+        std::printf("the window's OpenGL: %s\n",
+                    window.viewport()->graphicsName().toStdString().c_str());
         const std::string loadAtStart = loadAverage();
         std::printf("machine load (1-minute average) at the start: %s\n", loadAtStart.c_str());
         app::StudyRequest cubeRequest;

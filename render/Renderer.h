@@ -1,5 +1,5 @@
 // The ClearView renderer: owns the volume on the GPU and the passes, and draws into a framebuffer
-// that someone else owns (a QOpenGLWidget's, or an offscreen one headless). Needs a current
+// that someone else owns (the window's 3D view's, or an offscreen one headless). Needs a current
 // OpenGL 4.5 core context for its whole life; every call leaves that context's state as it found
 // it (render/gl/GlState.h).
 //

@@ -1,6 +1,10 @@
 #include "app/gui/Viewport.h"
 
 #include <QElapsedTimer>
+#include <QOpenGLContext>
+#include <QOpenGLFramebufferObject>
+#include <QOpenGLFunctions>
+#include <QOpenGLPaintDevice>
 #include <QPainter>
 
 #include <algorithm>
@@ -10,6 +14,7 @@
 #include "app/common/SettingsSchema.h"
 #include "app/common/StudyDefaults.h"
 #include "app/gui/CursorReadout.h"
+#include "app/gui/ViewSurface.h"
 #include "app/gui/ViewportOverlay.h"
 #include "core/Error.h"
 #include "render/Camera.h"
@@ -17,7 +22,15 @@
 namespace clearview::app {
 
 Viewport::Viewport(QWidget* parent)
-    : QOpenGLWidget(parent),
+    : QWidget(parent),
+      surface_(new ViewSurface(*this, {.initialize = [this] { initializeGraphics(); },
+                                       .paint = [this] { paintSurface(); },
+                                       .failed =
+                                           [this](const QString& message) {
+                                               graphicsError_ = message;
+                                               emit graphicsFailed(graphicsError_);
+                                           }})),
+      container_(QWidget::createWindowContainer(surface_, this)),
       segments_(
           this,
           {.started = [this](const QString& names) { emit preparingSegments(names); },
@@ -31,17 +44,19 @@ Viewport::Viewport(QWidget* parent)
     setMouseTracking(true);
     setMinimumSize(320, 240);
     setFocusPolicy(Qt::StrongFocus);
+    container_->setFocusPolicy(Qt::NoFocus);  // the focus is this widget's (ViewSurface.h)
     settle_.setSingleShot(true);
     settle_.setInterval(kSettleMs);
     connect(&settle_, &QTimer::timeout, this, [this] {
         moving_ = false;
-        update();
+        requestFrame();
     });
-    // What a moving frame costs beyond its render: the window's copy and swap.
-    connect(this, &QOpenGLWidget::frameSwapped, this, [this] {
+    // What a moving frame costs beyond its render: the copy to the window and its swap.
+    connect(surface_, &QOpenGLWindow::frameSwapped, this, [this] {
         if (awaitingSwap_)
             movingResolution_.measuredBeyondRender(double(sinceRender_.nsecsElapsed()) * 1e-6);
         awaitingSwap_ = false;
+        emit frameSwapped();
     });
 }
 
@@ -49,7 +64,30 @@ Viewport::~Viewport() {
     // GL objects must die with their context current.
     makeCurrent();
     renderer_.reset();
+    frame_.reset();
     doneCurrent();
+}
+
+void Viewport::makeCurrent() {
+    surface_->makeCurrent();
+}
+
+void Viewport::doneCurrent() {
+    surface_->doneCurrent();
+}
+
+void Viewport::requestFrame() {
+    frameCurrent_ = false;
+    surface_->paintSoon();
+}
+
+QWindow* Viewport::surface() const {
+    return surface_;
+}
+
+void Viewport::resizeEvent(QResizeEvent*) {
+    container_->setGeometry(rect());
+    requestFrame();
 }
 
 void Viewport::setStudy(std::shared_ptr<const Study> study) {
@@ -63,7 +101,7 @@ void Viewport::setStudy(std::shared_ptr<const Study> study) {
     renderedVolume_ = false;
     preview_ = true;  // something on screen soon, the full frame right after
     movingResolution_.reset();
-    update();
+    requestFrame();
 }
 
 void Viewport::setSettings(const render::ViewSettings& s) {
@@ -85,14 +123,16 @@ void Viewport::setSettings(const render::ViewSettings& s) {
             // reported by the next frame's applySettings()
         }
     }
-    update();
+    requestFrame();
 }
 
 render::PassCounts Viewport::passCounts() const {
     return renderer_ ? renderer_->passCounts() : render::PassCounts{};
 }
 
-void Viewport::initializeGL() {
+void Viewport::initializeGraphics() {
+    const GLubyte* name = surface_->context()->functions()->glGetString(GL_RENDERER);
+    graphicsName_ = name ? QString::fromLatin1(reinterpret_cast<const char*>(name)) : QString();
     try {
         renderer_ = std::make_unique<render::Renderer>();
         volumeLimits_.maxTextureSize = render::Renderer::maxVolumeTextureSize();
@@ -101,10 +141,6 @@ void Viewport::initializeGL() {
         graphicsError_ = QString::fromStdString(e.what());
         emit graphicsFailed(graphicsError_);
     }
-}
-
-void Viewport::resizeGL(int, int) {
-    update();
 }
 
 bool Viewport::applySettings() {
@@ -166,11 +202,41 @@ void Viewport::onSegmentsPrepared(const std::vector<render::DataKey>& failedKeys
         emit settingsRefused(error);
         emit settingsChanged(settings_);
     }
-    update();
+    requestFrame();
     emit segmentsPrepared();
 }
 
-void Viewport::paintGL() {
+void Viewport::paintSurface() {
+    const int w = int(width() * devicePixelRatioF()), h = int(height() * devicePixelRatioF());
+    // An expose of an unchanged view (a dialog moved away) copies the frame again.
+    if (!frameCurrent_ || !frame_ || frame_->size() != QSize(w, h))
+        drawFrame();
+    if (frame_ && frame_->size() == QSize(w, h)) {
+        QOpenGLFramebufferObject::blitFramebuffer(nullptr, QRect(0, 0, w, h), frame_.get(),
+                                                  QRect(0, 0, w, h));
+    } else {  // no frame (no renderer: the graphics failed)
+        QOpenGLFunctions* gl = surface_->context()->functions();
+        gl->glClearColor(0, 0, 0, 1);
+        gl->glClear(GL_COLOR_BUFFER_BIT);
+    }
+}
+
+QImage Viewport::grabFramebuffer() {
+    if (!surface_->isValid())
+        return {};
+    makeCurrent();
+    if (!frameCurrent_)
+        drawFrame();
+    QImage image;
+    if (frame_) {
+        image = frame_->toImage().convertToFormat(QImage::Format_RGB32);
+        image.setDevicePixelRatio(devicePixelRatioF());
+    }
+    doneCurrent();
+    return image;
+}
+
+void Viewport::drawFrame() {
     if (!renderer_)
         return;
     try {
@@ -182,8 +248,11 @@ void Viewport::paintGL() {
         clock.start();
         applySettings();
         const int w = int(width() * devicePixelRatioF()), h = int(height() * devicePixelRatioF());
+        if (!frame_ || frame_->size() != QSize(w, h))  // depth and stencil for the overlay's paths
+            frame_ = std::make_unique<QOpenGLFramebufferObject>(
+                QSize(w, h), QOpenGLFramebufferObject::CombinedDepthStencil);
         const int extractions = renderer_->passCounts().extraction;
-        renderer_->render(defaultFramebufferObject(), w, h);
+        renderer_->render(frame_->handle(), w, h);
         render::Renderer::finish();  // the frame's time, not the time to queue it
         lastFrameMs_ = double(clock.nsecsElapsed()) * 1e-6;
         // A moving camera's frame that cast its rays again tells what the next one may cost; a
@@ -201,7 +270,7 @@ void Viewport::paintGL() {
         if (previewShown_) {
             // Shown once this returns; the full frame is made at the next turn of the event loop.
             preview_ = false;
-            QTimer::singleShot(0, this, [this] { update(); });
+            QTimer::singleShot(0, this, [this] { requestFrame(); });
         }
         renderedVolume_ = renderer_->hasVolume() && !previewShown_;
         if (renderedVolume_ && measureDistanceScale_ && !moving_) {
@@ -221,6 +290,7 @@ void Viewport::paintGL() {
         }
         if (renderer_->hasVolume())
             drawOverlay();
+        frameCurrent_ = true;
         emit frameRendered();
     } catch (const std::exception& e) {
         graphicsError_ = QString::fromStdString(e.what());
@@ -240,7 +310,8 @@ void Viewport::showClosestApproach(const ClosestApproach& closest) {
 void Viewport::setRulerMode(bool on) {
     ruler_.setOn(on);
     setCursor(on ? Qt::CrossCursor : Qt::ArrowCursor);
-    update();
+    surface_->setCursor(cursor());  // the pointer over the GL window is that window's
+    requestFrame();
 }
 
 std::optional<Vec3> Viewport::surfaceAt(QPoint widgetPos) {
@@ -267,7 +338,7 @@ void Viewport::addRulerPoint(QPoint widgetPos) {
         return;  // off every surface
     if (const std::optional<double> mm = ruler_.add(*hit))
         emit rulerMeasured(*mm);
-    update();
+    requestFrame();
 }
 
 void Viewport::drawOverlay() {
@@ -286,10 +357,16 @@ void Viewport::drawOverlay() {
         c.closest = closest_;
     c.ruler = ruler_.points();
     c.distanceStepMm = distanceStepMm(renderer_->grid());
-    QPainter painter(this);
-    paintOverlay(painter, c);
-    if (editInput_)
-        editInput_->viewPaint(*this, painter);
+    frame_->bind();
+    QOpenGLPaintDevice device(c.width, c.height);
+    device.setDevicePixelRatio(c.devicePixelRatio);
+    {
+        QPainter painter(&device);
+        paintOverlay(painter, c);
+        if (editInput_)
+            editInput_->viewPaint(*this, painter);
+    }
+    frame_->release();
 }
 
 QPoint Viewport::toPixels(QPoint p) const {
@@ -307,7 +384,7 @@ render::RgbaImage Viewport::renderImage(int w, int h, bool transparent,
         Viewport* v;
         ~Restore() {
             v->doneCurrent();
-            v->update();
+            v->requestFrame();
         }
     } restore{this};
     render::ViewSettings s = view ? *view : settings_;
@@ -351,14 +428,14 @@ bool Viewport::moveHotspotTo(QPoint widgetPos) {
     settings_.focusPoint = *hit;
     proximity_.changed();
     emit settingsChanged(settings_);
-    update();
+    requestFrame();
     return true;
 }
 
 void Viewport::clearCursorReadout() {
     if (!cursorNote_.isEmpty()) {
         cursorNote_.clear();
-        update();
+        requestFrame();
     }
     emit cursorInfo(QString());
 }
@@ -380,7 +457,7 @@ void Viewport::reportCursor(QPoint widgetPos) {
     if (r.note != cursorNote_ || cursorAt_ != widgetPos) {
         cursorNote_ = r.note;
         cursorAt_ = widgetPos;
-        update();
+        requestFrame();
     }
     emit cursorInfo(r.text);
 }

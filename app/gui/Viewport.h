@@ -1,11 +1,13 @@
-// The ClearView viewport: a QOpenGLWidget that hands its own GL context and framebuffer to the
-// renderer. The hotspot follows the mouse (compositing only); left-drag rotates, the wheel zooms,
-// Ctrl+wheel changes the focus radius.
+// The ClearView viewport: the 3D view's widget. It draws through a GL window of its own that it
+// hosts (app/gui/ViewSurface.h): each frame is rendered into the viewport's frame buffer, the
+// overlay painted over it, and the frame copied to that window. The hotspot follows the mouse
+// (compositing only); left-drag rotates, the wheel zooms, Ctrl+wheel changes the focus radius.
 #pragma once
 
 #include <QElapsedTimer>
-#include <QOpenGLWidget>
+#include <QImage>
 #include <QTimer>
+#include <QWidget>
 
 #include <functional>
 #include <memory>
@@ -23,11 +25,14 @@
 #include "render/Renderer.h"
 #include "render/ViewSettings.h"
 
+class QOpenGLFramebufferObject;
 class QPainter;
+class QWindow;
 
 namespace clearview::app {
 
 class Viewport;
+class ViewSurface;
 
 // An editing tool's hold on the left button and its drawing over the 3D view (the Segment
 // Editor's sphere brush, seeds and scissors: app/gui/SegmentEditorInput.h). While one is set it
@@ -48,7 +53,7 @@ struct ViewRay {
     Vec3 forward;    // the camera's, unit
 };
 
-class Viewport : public QOpenGLWidget {
+class Viewport : public QWidget {
     Q_OBJECT
   public:
     explicit Viewport(QWidget* parent = nullptr);
@@ -73,7 +78,7 @@ class Viewport : public QOpenGLWidget {
     bool hotspotPinned() const { return pinned_; }
     void setHotspotPinned(bool pinned) {
         pinned_ = pinned;
-        update();  // the overlay says which
+        requestFrame();  // the overlay says which
     }
     // Measures the distance scale on the next full frame (app/common/StudyDefaults.h) and takes it.
     void measureDistanceScaleOnNextFrame() { measureDistanceScale_ = true; }
@@ -98,6 +103,16 @@ class Viewport : public QOpenGLWidget {
     double movingStepFactor() const { return movingResolution_.stepFactor(); }
     double lastFrameMs() const { return lastFrameMs_; }
     QString graphicsError() const { return graphicsError_; }
+    // The GL renderer the view draws with (GL_RENDERER), once its window has a context.
+    QString graphicsName() const { return graphicsName_; }
+    // The frame as the window shows it (the overlay included), device pixels, made first where the
+    // view changed since the last one; null before the GL window exists.
+    QImage grabFramebuffer();
+    // A new frame of the view, drawn at the next turn of the event loop.
+    void requestFrame();
+    // The GL window the view draws in (ViewSurface): its update requests and exposes are its
+    // paints (for the window benchmark).
+    QWindow* surface() const;
     // The ruler: while on, clicks put its two ends on the nearest surface under the cursor (a third
     // click starts a new one); the line and its length in mm are drawn over the view.
     void setRulerMode(bool on);
@@ -133,6 +148,8 @@ class Viewport : public QOpenGLWidget {
     // Under the cursor: the LPS point on the nearest surface and the HU there; empty off the data.
     void cursorInfo(const QString& text);
     void frameRendered();
+    // The frame drawn last is on screen (its window swapped).
+    void frameSwapped();
     void graphicsFailed(const QString& message);
     // Settings the renderer could not take (a layer's data cannot be prepared, too many layers):
     // the previous settings stay in force.
@@ -147,15 +164,21 @@ class Viewport : public QOpenGLWidget {
     void rulerMeasured(double mm);
 
   protected:
-    void initializeGL() override;
-    void paintGL() override;
-    void resizeGL(int w, int h) override;
+    void resizeEvent(QResizeEvent* e) override;
     void mouseMoveEvent(QMouseEvent* e) override;
     void mousePressEvent(QMouseEvent* e) override;
     void mouseReleaseEvent(QMouseEvent* e) override;
     void wheelEvent(QWheelEvent* e) override;
 
   private:
+    // The GL window's hooks (ViewSurface::Hooks): the renderer made; a frame shown, rendered
+    // first unless frame_ holds the current one.
+    void initializeGraphics();
+    void paintSurface();
+    // Renders the view and its overlay into frame_ (the window's context current).
+    void drawFrame();
+    void makeCurrent();
+    void doneCurrent();
     QPoint toPixels(QPoint widgetPos) const;
     // Hands size, layer data and settings to the renderer (GL context current). False if refused.
     bool applySettings();
@@ -167,6 +190,10 @@ class Viewport : public QOpenGLWidget {
     // Over the frame: orientation letters, the distance beside the cursor, the ruler.
     void drawOverlay();
 
+    ViewSurface* surface_;  // owned by container_, a child of this
+    QWidget* container_;
+    std::unique_ptr<QOpenGLFramebufferObject> frame_;  // the last frame and its overlay
+    bool frameCurrent_ = false;  // frame_ shows the view as it is (a grab drew it)
     std::unique_ptr<render::Renderer> renderer_;
     std::shared_ptr<const Study> study_;
     bool volumeDirty_ = false;
@@ -176,6 +203,7 @@ class Viewport : public QOpenGLWidget {
     std::optional<QPoint> dragStart_;
     render::CameraSettings dragCamera_;
     QString graphicsError_;
+    QString graphicsName_;
     seg::VolumeLimits volumeLimits_{0, defaultVolumeBudgetBytes()};
     bool moving_ = false;
     bool pinned_ = false;

@@ -18,7 +18,7 @@ constexpr std::size_t kMaxSegmentSurfaces = 9;
 
 void Viewport::setEditInput(ViewportInput* input) {
     editInput_ = input;
-    update();
+    requestFrame();
 }
 
 std::optional<ViewRay> Viewport::viewRay(QPointF widgetPos) const {
@@ -45,7 +45,7 @@ void Viewport::setStudySegments(std::shared_ptr<const Study> study,
             // reported by the next frame's applySettings()
         }
     }
-    update();
+    requestFrame();
 }
 
 void Viewport::setPreviewSurface(const render::Layer& layer, std::shared_ptr<const Volume> field) {
@@ -54,7 +54,7 @@ void Viewport::setPreviewSurface(const render::Layer& layer, std::shared_ptr<con
     previewLayer_->segments = {kPreviewLabel};
     previewLayer_->visible = true;
     previewField_ = std::move(field);
-    update();
+    requestFrame();
 }
 
 void Viewport::clearPreviewSurface() {
@@ -62,7 +62,7 @@ void Viewport::clearPreviewSurface() {
         return;
     previewLayer_.reset();
     previewField_.reset();
-    update();
+    requestFrame();
 }
 
 void Viewport::addPreviewSurface(render::ViewSettings& shown) {

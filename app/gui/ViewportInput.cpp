@@ -37,7 +37,7 @@ void Viewport::mouseReleaseEvent(QMouseEvent* e) {
     if (editInput_ && editInput_->viewRelease(*this, e->position().toPoint())) {
         pressAt_.reset();
         dragStart_.reset();
-        update();
+        requestFrame();
         return;
     }
     // A click without a drag pins the hotspot there, or releases it (with the ruler on: puts an
@@ -49,7 +49,7 @@ void Viewport::mouseReleaseEvent(QMouseEvent* e) {
             if (!pinned_)
                 moveHotspotTo(e->position().toPoint());
             pinned_ = !pinned_;
-            update();
+            requestFrame();
         }
     }
     pressAt_.reset();
@@ -59,7 +59,7 @@ void Viewport::mouseReleaseEvent(QMouseEvent* e) {
 void Viewport::mouseMoveEvent(QMouseEvent* e) {
     const QPoint pos = e->position().toPoint();
     if (editInput_ && editInput_->viewMove(*this, pos, e->buttons() & Qt::LeftButton)) {
-        update();
+        requestFrame();
         return;
     }
     if (dragStart_ && (e->buttons() & (Qt::LeftButton | Qt::MiddleButton)) &&

@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
     // When the frames reached the screen: after the widget's frame was composed and swapped.
     bool firstShown = false, fullShown = false;
     if (reportFrames)
-        QObject::connect(window.viewport(), &QOpenGLWidget::frameSwapped, &window, [&] {
+        QObject::connect(window.viewport(), &clearview::app::Viewport::frameSwapped, &window, [&] {
             const clearview::app::Viewport* v = window.viewport();
             const double ms = beforeMainMs + std::chrono::duration<double, std::milli>(
                                                  std::chrono::steady_clock::now() - mainEntered)

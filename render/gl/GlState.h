@@ -1,5 +1,5 @@
 // The GL state the renderer changes, saved and put back: the renderer draws inside a caller's
-// context (a QOpenGLWidget's, whose paint engine keeps its own state) and leaves that context's
+// context (the window's, whose QPainter keeps its own state) and leaves that context's
 // state as it found it. Every public Renderer call that touches GL holds a SavedGlState; a pass
 // sets the state it draws with (setDrawState) and never hand-restores anything.
 // Requires a current GL 4.5 core context.

@@ -59,7 +59,7 @@ cpack --config "$build/CPackConfig.cmake" -B "$work/pkg" >/dev/null \
 deb=$(ls "$work"/pkg/clearview_*.deb)
 info=$(dpkg-deb -I "$deb")
 depends=$(sed -n 's/^ Depends: //p' <<<"$info")
-for dep in libqt6widgets6 libqt6openglwidgets6 libepoxy0 libpng16-16 libdcmtk17 libgdcm3.0 \
+for dep in libqt6widgets6 libqt6opengl6 libepoxy0 libpng16-16 libdcmtk17 libgdcm3.0 \
            libegl-mesa0 libgl1-mesa-dri; do
     grep -q "$dep" <<<"$depends" || fail "the package does not depend on $dep (Depends: $depends)"
 done
