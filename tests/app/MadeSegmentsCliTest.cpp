@@ -29,6 +29,7 @@
 #include "io/VolumeReaders.h"
 #include "segmentation/SegmentEditing.h"
 #include "support/ImageCompare.h"
+#include "support/Paths.h"
 #include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
@@ -39,15 +40,14 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 fs::path outDir(const std::string& name) {
-    const fs::path d = fs::path(test::outputDir()) / "made-segments" / name;
-    fs::remove_all(d);
+    fs::path d = test::freshOutputPath("made-segments", name);
     fs::create_directories(d);
     return d;
 }
 
 json infoOf(const std::vector<std::string>& args) {
     std::vector<std::string> a = args;
-    a.push_back("--info");
+    a.emplace_back("--info");
     const test::CliResult r = test::runCli(a);
     EXPECT_EQ(r.status, 0) << r.err;
     if (r.status != 0)
@@ -117,17 +117,11 @@ const Volume& chestBytes() {
 
 // One series per test: ctest may run tests side by side.
 fs::path chestSeries(const std::string& name) {
-    const fs::path dir = fs::path(test::outputDir()) / "made-segments" / name;
-    const fs::path done = dir.string() + ".written";
-    if (!fs::exists(done)) {
-        fs::remove_all(dir);
-        test::SeriesOptions o;  // the bytes stored, read as 8 x byte - 1000 HU
-        o.slope = 8;
-        o.intercept = -1000;
-        test::writeCtSeries(chestBytes(), dir, o);
-        std::ofstream(done) << "1\n";
-    }
-    return dir;
+    test::SeriesOptions o;  // the bytes stored, read as 8 x byte - 1000 HU
+    o.slope = 8;
+    o.intercept = -1000;
+    return test::writeCtSeriesOnce(chestBytes(),
+                                   fs::path(test::outputDir()) / "made-segments" / name, o);
 }
 
 struct SeriesFacts {

@@ -35,7 +35,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -59,6 +58,7 @@
 #include "io/VolumeReaders.h"
 #include "support/ImageCompare.h"
 #include "support/Orthanc.h"
+#include "support/Paths.h"
 #include "support/RunCli.h"
 #include "support/SeriesWriter.h"
 
@@ -70,31 +70,24 @@ using json = nlohmann::json;
 using Tool = SegmentEditor::Tool;
 
 fs::path outDir(const std::string& name) {
-    const fs::path d = fs::path(test::outputDir()) / "segment-editor" / name;
-    fs::remove_all(d);
+    fs::path d = test::freshOutputPath("segment-editor", name);
     fs::create_directories(d);
     return d;
 }
 
 // The chest as a DICOM series: byte b -> 8 b - 1000 HU.
 fs::path chestSeries() {
-    const fs::path dir = fs::path(test::outputDir()) / "segment-editor" / "chest-series";
-    const fs::path done = dir.string() + ".written";
-    if (!fs::exists(done)) {
-        fs::remove_all(dir);
-        test::SeriesOptions o;
-        o.slope = 8;
-        o.intercept = -1000;
-        test::writeCtSeries(io::readVolumeFile(test::sharedData("volumes/lidc-chest-8bit.mha")),
-                            dir, o);
-        std::ofstream(done) << "1\n";
-    }
-    return dir;
+    static const Volume chest = io::readVolumeFile(test::sharedData("volumes/lidc-chest-8bit.mha"));
+    test::SeriesOptions o;
+    o.slope = 8;
+    o.intercept = -1000;
+    return test::writeCtSeriesOnce(
+        chest, fs::path(test::outputDir()) / "segment-editor" / "chest-series", o);
 }
 
 // Label name -> voxels, as the CLI's --info counts them.
 std::map<std::string, std::size_t> cliVoxels(std::vector<std::string> args) {
-    args.push_back("--info");
+    args.emplace_back("--info");
     const test::CliResult r = test::runCli(args);
     EXPECT_EQ(r.status, 0) << r.err;
     std::map<std::string, std::size_t> out;

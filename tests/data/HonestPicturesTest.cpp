@@ -39,16 +39,10 @@ const Volume& chestBytes() {
 
 // The chest as a DICOM series of its bytes, without the slices in `leaveOut`; once per run.
 fs::path chestSeries(const std::string& name, const std::set<int>& leaveOut) {
-    const fs::path dir = fs::path(test::outputDir()) / "honest-pictures" / name;
-    const fs::path done = dir.string() + ".written";
-    if (!fs::exists(done)) {
-        fs::remove_all(dir);
-        test::SeriesOptions o;
-        o.leaveOut = leaveOut;
-        test::writeCtSeries(chestBytes(), dir, o);
-        std::ofstream(done) << "1\n";
-    }
-    return dir;
+    test::SeriesOptions o;
+    o.leaveOut = leaveOut;
+    return test::writeCtSeriesOnce(chestBytes(),
+                                   fs::path(test::outputDir()) / "honest-pictures" / name, o);
 }
 
 std::set<int> takenOut() {
@@ -233,7 +227,7 @@ void writeAsBytes(const Volume& hu, const fs::path& to) {
 std::array<Vec3, 2> centreHits(const std::vector<std::string>& input) {
     std::vector<std::string> args = input;
     for (const char* a : {"--measure", "400,300"})
-        args.push_back(a);
+        args.emplace_back(a);
     const json j = runJson(args);
     std::array<Vec3, 2> p{};
     for (int l = 0; l < 2; ++l) {

@@ -4,6 +4,7 @@
 #include <dcmtk/dcmdata/dctk.h>
 
 #include <cstdio>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -81,6 +82,17 @@ void writeCtSeries(const Volume& v, const std::filesystem::path& folder, const S
         if (file.saveFile((folder / name).c_str(), EXS_LittleEndianExplicit).bad())
             throw std::runtime_error("cannot write " + (folder / name).string());
     }
+}
+
+std::filesystem::path writeCtSeriesOnce(const Volume& v, const std::filesystem::path& folder,
+                                        const SeriesOptions& o) {
+    const std::filesystem::path done = folder.string() + ".written";
+    if (!std::filesystem::exists(done)) {
+        std::filesystem::remove_all(folder);  // a run stopped part-way
+        writeCtSeries(v, folder, o);
+        std::ofstream(done) << "1\n";
+    }
+    return folder;
 }
 
 }  // namespace clearview::test
