@@ -15,11 +15,11 @@
 #include <QSurfaceFormat>
 #include <QTimer>
 
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>  // clock_gettime, CLOCK_BOOTTIME (POSIX)
 #include <fstream>
 #include <iostream>
 #include <sstream>

@@ -46,11 +46,12 @@ void writeSeries(const fs::path& dir, int slices) {
         DcmDataset* ds = ff.getDataset();
         const Uint16* pixels = nullptr;
         ASSERT_TRUE(ds->findAndGetUint16Array(DCM_PixelData, pixels).good());
-        std::vector<Uint16> half(256 * 256);
+        std::vector<Uint16> half(std::size_t(256) * 256);
         for (int y = 0; y < 256; ++y)
             for (int x = 0; x < 256; ++x)
-                half[std::size_t(y) * 256 + x] = pixels[std::size_t(2 * y) * 512 + 2 * x];
-        ASSERT_TRUE(ds->putAndInsertUint16Array(DCM_PixelData, half.data(), 256 * 256).good());
+                half[std::size_t(y) * 256 + std::size_t(x)] =
+                    pixels[std::size_t(2 * y) * 512 + std::size_t(2 * x)];
+        ASSERT_TRUE(ds->putAndInsertUint16Array(DCM_PixelData, half.data(), half.size()).good());
         ds->putAndInsertUint16(DCM_Rows, 256);
         ds->putAndInsertUint16(DCM_Columns, 256);
         ds->putAndInsertString(DCM_PixelSpacing, "0.9\\0.9");

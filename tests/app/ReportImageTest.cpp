@@ -265,7 +265,7 @@ TEST(ReportImage, SecondaryCaptureCarriesTheHeader) {
     ASSERT_TRUE(b.getDataset()->findAndGetUint8Array(DCM_PixelData, pb, &nb).good());
     // As many rows, or more: the header's strip above the picture where it has no room beside it.
     ASSERT_GE(nb, na);
-    ASSERT_EQ((nb - na) % (400 * 3), 0u);
+    ASSERT_EQ((nb - na) % (std::size_t(400) * 3), 0u);
     // The header's panel in the top left darkens the background there, and its text is white.
     int white = 0, changed = 0;
     for (int y = 4; y < 100; ++y)
@@ -331,7 +331,7 @@ TEST(ReportImage, EachCaptureIsASeriesOfItsOwnThatSaysWhatItShows) {
 std::string headCentre() {
     const test::CliResult r = runCli({"--info"});
     const json j = json::parse(r.out);
-    const auto d = j["dims"], sp = j["spacing"], o = j["origin"], m = j["direction"];
+    const json &d = j["dims"], &sp = j["spacing"], &o = j["origin"], &m = j["direction"];
     std::string out;
     for (int a = 0; a < 3; ++a) {
         double v = o[a].get<double>();
@@ -491,7 +491,7 @@ Placed placeOnto(const std::vector<std::string>& input, const std::string& view,
                    header = scratch(name + "-header.png");
     std::vector<std::string> base = input;
     for (const char* a : {"--size", "640x480", "--view"})
-        base.push_back(a);
+        base.emplace_back(a);
     base.push_back(view);
     auto run = [&](const fs::path& out, std::vector<std::string> more) {
         std::vector<std::string> args = base;

@@ -169,7 +169,7 @@ class ArchiveTest : public ::testing::Test {
             ADD_FAILURE() << "no \"sent UID\": " << err;
             return {};
         }
-        const std::string sop = m[1];
+        std::string sop = m[1];
         const HttpReply found =
             http(archive->httpPort(), "POST", "/tools/find",
                  json{{"Level", "Instance"}, {"Query", {{"SOPInstanceUID", sop}}}}.dump());

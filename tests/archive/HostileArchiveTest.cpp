@@ -109,7 +109,7 @@ class HostileArchiveTest : public ::testing::Test {
     static fs::path newStore() { return dir / ("store-" + std::to_string(stores++)); }
 
     // A service answering as `routes` says, the rest as a good one holding the series.
-    static HostileServer::Handler service(Routes routes) {
+    static HostileServer::Handler service(const Routes& routes) {
         return [routes](const HttpRequest& r, Responder& out) {
             const std::string& t = r.target;
             if (r.method == "POST") {
@@ -444,7 +444,8 @@ TEST_F(HostileArchiveTest, UidsThatAreNoUidsAreRefused) {
 
 // A gzip body (said in Content-Encoding, or not said at all) is called what it is.
 TEST_F(HostileArchiveTest, AGzipBodyIsSaidToBeOne) {
-    const std::string gz = "\x1f\x8b\x08\x00\x00\x00\x00\x00\x00\x03" + std::string(4000, 'z');
+    const std::string gz =  // the 10-byte gzip header (no file name, no time), then a body
+        std::string("\x1f\x8b\x08\x00\x00\x00\x00\x00\x00\x03", 10) + std::string(4000, 'z');
     for (const bool said : {true, false}) {
         const HostileServer web(service({.wado = [&gz, said](const HttpRequest&, Responder& out) {
             out.send(httpAnswer(

@@ -104,7 +104,7 @@ class StoreDamageTest : public ::testing::Test {
         if (status != 0) {
             EXPECT_TRUE(contains(r.err, "the study store " + store.string())) << r.err;
         }
-        const json j = json::parse(r.out, nullptr, false);
+        json j = json::parse(r.out, nullptr, false);
         EXPECT_FALSE(j.is_discarded()) << r.out;
         return j;
     }

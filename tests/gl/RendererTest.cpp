@@ -106,6 +106,7 @@ TEST_F(RendererTest, AProbeMarchesItsOwnPixelNotTheWholeView) {
     const std::array<std::array<int, 2>, 4> pixels{
         {{kW / 2, kH / 2}, {kW / 2 + 18, kH / 2 - 6}, {kW / 2 - 25, kH / 2 + 9}, {3, 4}}};
     std::vector<std::optional<double>> one;
+    one.reserve(pixels.size());
     for (const auto& [x, y] : pixels)
         one.push_back(renderer->probe(x, y).normalDistanceMm);
     const render::PassCounts after = renderer->passCounts();

@@ -1304,7 +1304,7 @@ void Corpus::orientation() {
         n.sformCode = 1;
         const fs::path sform = file("chest-sform-1.nii", n.bytes());
         accepted(t, sform, [&] {
-            const std::vector<std::string> w = volumeSays(sform, false)();
+            std::vector<std::string> w = volumeSays(sform, false)();
             const Volume placed = io::readVolumeFile(sform.string());
             EXPECT_TRUE(placed.grid.sameAs(v.grid, 1e-3)) << "the sform places it as the MetaImage";
             return w;

@@ -431,7 +431,7 @@ TEST(Luts, SkinRunsDarkRedToNearWhiteAndBoneBrownToWhite) {
 template <class T>
 fs::path writeRawNrrd(const std::string& name, const char* type, bool bigEndian,
                       const std::vector<double>& values) {
-    const fs::path file = fs::path(testing::TempDir()) / name;
+    fs::path file = fs::path(testing::TempDir()) / name;
     std::ofstream out(file, std::ios::binary);
     out << "NRRD0004\ndimension: 3\nsizes: 4 3 2\ntype: " << type
         << "\nencoding: raw\nendian: " << (bigEndian ? "big" : "little")
