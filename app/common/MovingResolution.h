@@ -19,9 +19,12 @@ class MovingResolution {
     // The share of the target's time a frame's render is planned for: room for what a frame costs
     // besides (the copy to the window and its swap, the overlay, the event loop) until that is
     // measured (measuredBeyondRender). Once it is, the render gets kMeasuredShare of the target
-    // less that time, never under kLeastRenderShare of it.
+    // less that time, never under kLeastRenderShare of it: the frames of a turning volume take
+    // up to a sixth longer than the one they were planned from (its rays grow and shrink with the
+    // view: the window benchmark's render p95 is 1.17 of its p50), and the slow ones must hold
+    // the rate too.
     static constexpr double kPlannedShare = 0.8;
-    static constexpr double kMeasuredShare = 0.8, kLeastRenderShare = 0.2;
+    static constexpr double kMeasuredShare = 0.75, kLeastRenderShare = 0.2;
 
     void setTargetFps(double fps) { targetMs_ = 1000.0 / std::max(fps, 0.1); }
     double targetMs() const { return targetMs_; }

@@ -116,8 +116,8 @@ TEST(MovingResolution, UnmeasuredFramesChangeNothingAndANewStudyStartsAgain) {
 }
 
 TEST(MovingResolution, TheWindowsCopyComesOutOfTheRendersTime) {
-    // The window's copy and swap of a 2110x1460 window, 25 ms whatever the scale: the render is
-    // planned for 0.8 x 66.7 - 25 = 28 ms, so that the frame on screen holds 15 fps.
+    // A window's copy and swap of 25 ms whatever the scale (a 2110x1460 QOpenGLWidget's): the
+    // render is planned for 0.75 x 66.7 - 25 = 25 ms, so that the frame on screen holds 15 fps.
     MovingResolution m;
     const double copyMs = 25;
     m.measuredBeyondRender(copyMs);
@@ -125,7 +125,7 @@ TEST(MovingResolution, TheWindowsCopyComesOutOfTheRendersTime) {
     const FrameCost render{0, 1280};  // a 512^3 CT's full frame at 1400x900 on llvmpipe
     const double ms = drag(m, render);
     EXPECT_LE(ms + copyMs, m.targetMs());
-    EXPECT_GE(ms + copyMs, 0.75 * m.targetMs()) << "no more resolution given away than the margin";
+    EXPECT_GE(ms + copyMs, 0.7 * m.targetMs()) << "no more resolution given away than the margin";
     // Unmeasured, the same render would be planned for 0.8 of the target: 53 + 25 ms on screen.
     MovingResolution unaware;
     EXPECT_GT(drag(unaware, render) + copyMs, unaware.targetMs());
