@@ -13,6 +13,7 @@
 #include <QThread>
 #include <QTimer>
 #include <QWheelEvent>
+#include <QWindow>
 
 #include <unistd.h>
 
@@ -510,6 +511,48 @@ TEST_F(GuiTest, HotspotFollowsTheMouseWithCompositingOnly) {
     EXPECT_EQ(v->passCounts().extraction, counts.extraction)
         << "moving the hotspot must not re-extract";
     EXPECT_GT(v->passCounts().composite, counts.composite);
+}
+
+// The window system gives the mouse over the 3D view to its GL window (app/gui/ViewSurface.h),
+// not to the viewport widget the other tests send it to: that window hands each event on. A move
+// places the hotspot, a click pins it and focuses the viewport (never the GL window), a drag
+// rotates, the wheel zooms.
+TEST_F(GuiTest, TheViewsGlWindowHandsTheMouseToTheViewport) {
+    openHead();
+    Viewport* v = window->viewport();
+    QWindow* gl = v->surface();
+    ASSERT_TRUE(gl->isExposed());
+    const QPoint c(v->width() / 2, v->height() / 2);
+    QTest::mouseMove(gl, c);
+    ASSERT_TRUE(QTest::qWaitFor([&] { return v->settings().hasFocusPoint; }, kWaitMs));
+    const Vec3 first = v->settings().focusPoint;
+    QTest::mouseMove(gl, c + QPoint(40, -30));
+    ASSERT_TRUE(
+        QTest::qWaitFor([&] { return length(v->settings().focusPoint - first) > 1; }, kWaitMs));
+
+    const bool pinned = v->hotspotPinned();
+    QTest::mouseClick(gl, Qt::LeftButton, Qt::NoModifier, c);
+    EXPECT_NE(v->hotspotPinned(), pinned);
+    EXPECT_EQ(window->focusWidget(), v);
+    EXPECT_TRUE(gl->flags() & Qt::WindowDoesNotAcceptFocus);
+
+    // Only the rotation is asserted: whether the camera still counts as moving at the release
+    // depends on how long the frames in between took (Viewport::kSettleMs).
+    const double azimuth = v->settings().camera.azimuthDeg;
+    const bool pinnedBeforeDrag = v->hotspotPinned();
+    QTest::mousePress(gl, Qt::LeftButton, Qt::NoModifier, c);
+    QTest::mouseMove(gl, c + QPoint(30, 0));
+    QTest::mouseMove(gl, c + QPoint(60, 0));
+    QTest::mouseRelease(gl, Qt::LeftButton, Qt::NoModifier, c + QPoint(60, 0));
+    EXPECT_NE(v->settings().camera.azimuthDeg, azimuth);
+    EXPECT_EQ(v->hotspotPinned(), pinnedBeforeDrag) << "a drag is no click";
+
+    const double zoom = v->settings().camera.zoom;
+    const QPointF at(c);
+    QWheelEvent wheel(at, gl->mapToGlobal(at), {}, {0, 120}, Qt::NoButton, Qt::NoModifier,
+                      Qt::NoScrollPhase, false);
+    QApplication::sendEvent(gl, &wheel);
+    EXPECT_GT(v->settings().camera.zoom, zoom);
 }
 
 TEST_F(GuiTest, DragRotatesAndReextracts) {
