@@ -2,7 +2,6 @@
 
 #include <QCoreApplication>
 #include <QMouseEvent>
-#include <QOpenGLContext>
 #include <QWheelEvent>
 #include <QWidget>
 

@@ -193,7 +193,7 @@ class Viewport : public QWidget {
     ViewSurface* surface_;  // owned by container_, a child of this
     QWidget* container_;
     std::unique_ptr<QOpenGLFramebufferObject> frame_;  // the last frame and its overlay
-    bool frameCurrent_ = false;  // frame_ shows the view as it is (a grab drew it)
+    bool frameCurrent_ = false;  // frame_ shows the view as it is: an expose copies it again
     std::unique_ptr<render::Renderer> renderer_;
     std::shared_ptr<const Study> study_;
     bool volumeDirty_ = false;
