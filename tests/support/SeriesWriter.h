@@ -20,8 +20,8 @@ struct SeriesOptions {
 // are, which with slope and intercept become value * slope + intercept in the reader's HU.
 void writeCtSeries(const Volume& volume, const std::filesystem::path& folder,
                    const SeriesOptions& options = {});
-// writeCtSeries once per run of the tests: a folder whose marker (folder + ".written") exists was
-// written whole by an earlier test and is used as it is. Returns the folder.
+// writeCtSeries once per test output folder: a folder whose marker (folder + ".written") exists
+// was written whole before, by an earlier test or run, and is used as it is. Returns the folder.
 std::filesystem::path writeCtSeriesOnce(const Volume& volume, const std::filesystem::path& folder,
                                         const SeriesOptions& options = {});
 
