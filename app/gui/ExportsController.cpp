@@ -162,10 +162,10 @@ ExportsController::~ExportsController() {
 }
 
 int ExportsController::viewWidth() const {
-    return int(window_.viewport()->width() * window_.viewport()->devicePixelRatioF());
+    return window_.viewport()->framePixels().width();
 }
 int ExportsController::viewHeight() const {
-    return int(window_.viewport()->height() * window_.viewport()->devicePixelRatioF());
+    return window_.viewport()->framePixels().height();
 }
 
 bool ExportsController::exportImage(const QString& path, int width, int height, bool transparent,

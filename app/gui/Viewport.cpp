@@ -207,13 +207,13 @@ void Viewport::onSegmentsPrepared(const std::vector<render::DataKey>& failedKeys
 }
 
 void Viewport::paintSurface() {
-    const int w = int(width() * devicePixelRatioF()), h = int(height() * devicePixelRatioF());
+    const QSize size = framePixels();
     // An expose of an unchanged view (a dialog moved away) copies the frame again.
-    if (!frameCurrent_ || !frame_ || frame_->size() != QSize(w, h))
+    if (!frameCurrent_ || !frame_ || frame_->size() != size)
         drawFrame();
-    if (frame_ && frame_->size() == QSize(w, h)) {
-        QOpenGLFramebufferObject::blitFramebuffer(nullptr, QRect(0, 0, w, h), frame_.get(),
-                                                  QRect(0, 0, w, h));
+    if (frame_ && frame_->size() == size) {
+        const QRect all(QPoint(0, 0), size);
+        QOpenGLFramebufferObject::blitFramebuffer(nullptr, all, frame_.get(), all);
     } else {  // no frame (no renderer: the graphics failed)
         QOpenGLFunctions* gl = surface_->context()->functions();
         gl->glClearColor(0, 0, 0, 1);
@@ -247,12 +247,12 @@ void Viewport::drawFrame() {
         QElapsedTimer clock;
         clock.start();
         applySettings();
-        const int w = int(width() * devicePixelRatioF()), h = int(height() * devicePixelRatioF());
-        if (!frame_ || frame_->size() != QSize(w, h))  // depth and stencil for the overlay's paths
+        const QSize size = framePixels();
+        if (!frame_ || frame_->size() != size)  // depth and stencil for the overlay's paths
             frame_ = std::make_unique<QOpenGLFramebufferObject>(
-                QSize(w, h), QOpenGLFramebufferObject::CombinedDepthStencil);
+                size, QOpenGLFramebufferObject::CombinedDepthStencil);
         const int extractions = renderer_->passCounts().extraction;
-        renderer_->render(frame_->handle(), w, h);
+        renderer_->render(frame_->handle(), size.width(), size.height());
         render::Renderer::finish();  // the frame's time, not the time to queue it
         lastFrameMs_ = double(clock.nsecsElapsed()) * 1e-6;
         // A moving camera's frame that cast its rays again tells what the next one may cost; a
@@ -343,8 +343,8 @@ void Viewport::addRulerPoint(QPoint widgetPos) {
 
 void Viewport::drawOverlay() {
     OverlayContent c;
-    c.width = int(width() * devicePixelRatioF());
-    c.height = int(height() * devicePixelRatioF());
+    c.width = framePixels().width();
+    c.height = framePixels().height();
     c.camera = render::makeCamera(settings_.camera, renderer_->grid(), c.width, c.height);
     c.devicePixelRatio = devicePixelRatioF();
     c.rect = rect();
@@ -367,6 +367,10 @@ void Viewport::drawOverlay() {
             editInput_->viewPaint(*this, painter);
     }
     frame_->release();
+}
+
+QSize Viewport::framePixels() const {
+    return {int(width() * devicePixelRatioF()), int(height() * devicePixelRatioF())};
 }
 
 QPoint Viewport::toPixels(QPoint p) const {

@@ -103,6 +103,8 @@ class Viewport : public QWidget {
     double movingStepFactor() const { return movingResolution_.stepFactor(); }
     double lastFrameMs() const { return lastFrameMs_; }
     QString graphicsError() const { return graphicsError_; }
+    // The view's size in device pixels: its full-resolution frame's.
+    QSize framePixels() const;
     // The GL renderer the view draws with (GL_RENDERER), once its window has a context.
     QString graphicsName() const { return graphicsName_; }
     // The frame as the window shows it (the overlay included), device pixels, made first where the

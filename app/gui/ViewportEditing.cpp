@@ -26,7 +26,7 @@ std::optional<ViewRay> Viewport::viewRay(QPointF widgetPos) const {
         return std::nullopt;
     // The camera of the frame on screen, in physical pixels (drawOverlay's).
     const double dpr = devicePixelRatioF();
-    const int w = int(width() * dpr), h = int(height() * dpr);
+    const int w = framePixels().width(), h = framePixels().height();
     const render::CameraFrame c = render::makeCamera(settings_.camera, renderer_->grid(), w, h);
     return ViewRay{c.eye, c.rayDirection(widgetPos.x() * dpr, widgetPos.y() * dpr, w, h),
                    c.forward};
