@@ -593,9 +593,12 @@ TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsT
     chooseTool(Tool::Paint);
     editor->brushRadius->setValue(15);
     editor->sphereBrush->setChecked(true);
+    // Where the brush lands, as the view maps it when the drag is given (the window may lay its
+    // docks out again while it waits after a drag, and the slice view's mapping moves with them).
+    const Vec3 ballCentre = axial->lpsAtMouse(c);
     drag(axial, {c});
     ASSERT_GT(editor->segmentValue(), 0) << editor->message().toStdString();
-    const seg::BitMask ball = seg::brushRegion(g, {axial->lpsAtMouse(c), 15, std::nullopt});
+    const seg::BitMask ball = seg::brushRegion(g, {ballCentre, 15, std::nullopt});
     EXPECT_EQ(editor->mask(), ball);
     const double sphere = 4.0 / 3.0 * M_PI * 15 * 15 * 15 / voxelMm3;
     EXPECT_NEAR(double(ball.count()), sphere, 0.1 * sphere);
@@ -605,9 +608,11 @@ TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsT
     chooseTool(Tool::Erase);
     editor->brushRadius->setValue(8);
     editor->sphereBrush->setChecked(false);
+    const Vec3 discCentre = axial->lpsAtMouse(c);
+    const Vec3 discNormal = axial->plane().normal;
     drag(axial, {c});
     seg::BitMask erased = ball;
-    seg::erase(erased, seg::brushRegion(g, {axial->lpsAtMouse(c), 8, axial->plane().normal}));
+    seg::erase(erased, seg::brushRegion(g, {discCentre, 8, discNormal}));
     EXPECT_EQ(editor->mask(), erased) << editor->message().toStdString();
     const double disc = M_PI * 8 * 8 / (g.spacing.x * g.spacing.y);
     EXPECT_NEAR(double(ball.count() - erased.count()), disc, 0.15 * disc);
@@ -687,9 +692,11 @@ TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsT
     const QPointF left = c + QPointF(0.37, 0.29);
     const std::vector<QPointF> half = {left + QPointF(-s, -s), left + QPointF(0, -s),
                                        left + QPointF(0, s), left + QPointF(-s, s)};
+    // Each shape as the view maps it when the drag is given (as the brush's centre above).
+    const seg::ScissorsShape halfShape = sliceShape(axial, half);
     drag(axial, half);
     seg::BitMask kept = median;
-    seg::intersect(kept, seg::scissorsRegion(g, sliceShape(axial, half)));
+    seg::intersect(kept, seg::scissorsRegion(g, halfShape));
     EXPECT_EQ(editor->mask(), kept) << editor->message().toStdString();
     EXPECT_GT(kept.count(), median.count() * 3 / 10);
     EXPECT_LT(kept.count(), median.count() * 7 / 10);
@@ -700,13 +707,14 @@ TEST_F(SegmentEditorGuiTest, TumourInTheLiverErasedSmoothedIslandsAndScissorsAsT
     const QPointF away = c + QPointF(1.5 * s + 0.37, 0.29);
     const std::vector<QPointF> box = {away + QPointF(-s / 2, -s / 2), away + QPointF(s / 2, -s / 2),
                                       away + QPointF(s / 2, s / 2), away + QPointF(-s / 2, s / 2)};
+    const seg::ScissorsShape boxShape = sliceShape(axial, box);
+    const double sideMm = s * axial->plane().mmPerPixel;
     drag(axial, box);
-    const seg::BitMask prism = seg::scissorsRegion(g, sliceShape(axial, box));
+    const seg::BitMask prism = seg::scissorsRegion(g, boxShape);
     seg::BitMask filled = median;
     seg::unite(filled, prism);
     EXPECT_EQ(editor->mask(), filled) << editor->message().toStdString();
     // The box's area on every slice along the view.
-    const double sideMm = s * axial->plane().mmPerPixel;
     const double column = sideMm * sideMm / (g.spacing.x * g.spacing.y) * g.dims[2];
     EXPECT_NEAR(double(prism.count()), column, 0.05 * column);
     std::cout << "scissors: " << kept.count() << " kept outside the half box, a prism of "
@@ -741,9 +749,10 @@ TEST_F(SegmentEditorGuiTest, MaskingInsideTheLiverAndAValueRangeAsTheCore) {
     chooseTool(Tool::Paint);
     editor->brushRadius->setValue(20);
     editor->sphereBrush->setChecked(true);
+    const Vec3 brushAt = axial->lpsAtMouse(at);  // as the view maps it at the drag
     drag(axial, {at});
     ASSERT_GT(editor->segmentValue(), 0) << editor->message().toStdString();
-    const seg::BitMask region = seg::brushRegion(g, {axial->lpsAtMouse(at), 20, std::nullopt});
+    const seg::BitMask region = seg::brushRegion(g, {brushAt, 20, std::nullopt});
     seg::BitMask inLiver = region;
     seg::intersect(inLiver, liver);
     EXPECT_EQ(editor->mask(), inLiver);
